@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Run every test, installing what is missing on a fresh machine first:
+#   fmt, clippy -D warnings (native and wasm), native unit/integration/doc tests (incl. egui_kittest
+#   UI tests), wasm tests in headless Chromium (wasm-pack), Python checks, and an end-to-end run of
+#   the release web build in headless Chromium (Playwright).
+# Nothing is skipped: a missing tool is installed, and any failure stops the run with non-zero exit.
+source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+cd "$ROOT"
+started=$(date +%s)
+timings=()
+timed() {
+    local name="$1"
+    shift
+    step "$name"
+    local t0
+    t0=$(date +%s)
+    "$@"
+    timings+=("$(printf '%-34s %4ds' "$name" "$(($(date +%s) - t0))")")
+}
+
+step "set-up (installs only what is missing)"
+ensure_rust_components
+ensure_wasm_target
+ensure_wasm_bindgen
+ensure_wasm_pack
+ensure_chromium
+ensure_node_packages
+ensure_python_packages
+
+timed "cargo fmt --check" cargo fmt --all -- --check
+timed "clippy (native)" cargo clippy --locked --all-targets -- -D warnings
+timed "clippy (wasm32)" cargo clippy --locked --all-targets --target wasm32-unknown-unknown -- -D warnings
+timed "native tests" cargo test --locked
+timed "Python checks" python3 tests/python/check_tracks.py target/debug/reward-studio
+# wasm-pack looks for chromedriver on PATH or in CHROMEDRIVER, reads ./webdriver.json for the
+# Chromium binary and flags, and must find the pinned wasm-bindgen (never download it).
+timed "wasm tests (headless Chromium)" env CHROMEDRIVER=/usr/bin/chromedriver \
+    wasm-pack test --headless --chrome --chromedriver /usr/bin/chromedriver --mode no-install -- --locked --test web
+timed "web build (release)" build_web
+timed "end-to-end (headless Chromium)" node web/e2e.mjs
+
+step "all tests passed in $(($(date +%s) - started)) s"
+printf '%s\n' "${timings[@]}"

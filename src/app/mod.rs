@@ -1,0 +1,276 @@
+//! The Reward Studio user interface (egui). Depends on the pure core; nothing in the core
+//! depends on this module.
+//!
+//! Shape (after egui_demo_app): one persisted [`State`]; panels draw from it and return
+//! [`Command`]s, which [`RewardStudioApp::apply`] carries out after the frame.
+
+mod plot_panel;
+mod side_panel;
+pub mod track_view;
+
+use serde::{Deserialize, Serialize};
+
+use crate::catalog;
+use crate::track::Track;
+
+use track_view::TrackViewState;
+
+/// Everything a user would lose on reload. `#[serde(default)]` keeps old saves loading after
+/// fields are added.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct State {
+    /// The built-in track in use, by file stem (`reinvent_base`).
+    pub track_stem: String,
+    pub view: TrackViewState,
+}
+
+impl Default for State {
+    fn default() -> Self {
+        Self {
+            track_stem: catalog::DEFAULT_TRACK.to_owned(),
+            view: TrackViewState::default(),
+        }
+    }
+}
+
+/// What the user asked for this frame; applied after the frame in one place.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    SelectTrack(String),
+    FitView,
+    DismissMessage,
+}
+
+/// The track in use, with what is derived from it (not persisted).
+pub struct LoadedTrack {
+    pub entry: &'static catalog::Entry,
+    pub track: Track,
+    pub curvature_per_m: Vec<f64>,
+}
+
+impl LoadedTrack {
+    fn load(stem: &str) -> Result<Self, String> {
+        let entry =
+            catalog::find(stem).ok_or_else(|| format!("there is no built-in track {stem:?}"))?;
+        let track = entry
+            .load()
+            .map_err(|e| format!("{}.npy: {e}", entry.file_stem))?;
+        let curvature_per_m = track.curvature_per_waypoint();
+        Ok(Self {
+            entry,
+            track,
+            curvature_per_m,
+        })
+    }
+}
+
+/// A message for the user, shown until dismissed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Message {
+    pub text: String,
+    pub is_error: bool,
+}
+
+const STORAGE_KEY: &str = "reward-studio-state";
+
+pub struct RewardStudioApp {
+    state: State,
+    track: LoadedTrack,
+    message: Option<Message>,
+    /// The waypoint hovered in the track view or the plot this frame (not persisted).
+    hovered_waypoint: Option<usize>,
+    frames: u64,
+}
+
+impl RewardStudioApp {
+    /// Start from saved state when there is one.
+    pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
+        let saved: Option<State> = cc
+            .storage
+            .and_then(|storage| eframe::get_value(storage, STORAGE_KEY));
+        Self::with_state(saved.unwrap_or_default())
+    }
+
+    /// Start from `state`; a saved track that no longer exists falls back to the default, with
+    /// a message saying so.
+    pub fn with_state(mut state: State) -> Self {
+        let (track, message) = match LoadedTrack::load(&state.track_stem) {
+            Ok(track) => (track, None),
+            Err(why) => {
+                state.track_stem = catalog::DEFAULT_TRACK.to_owned();
+                let track = LoadedTrack::load(catalog::DEFAULT_TRACK)
+                    .expect("the default built-in track loads (checked by the tests)");
+                let message = Message {
+                    text: format!(
+                        "Could not restore the saved track: {why}. Showing re:Invent 2018."
+                    ),
+                    is_error: true,
+                };
+                (track, Some(message))
+            }
+        };
+        Self {
+            state,
+            track,
+            message,
+            hovered_waypoint: None,
+            frames: 0,
+        }
+    }
+
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    pub fn track(&self) -> &LoadedTrack {
+        &self.track
+    }
+
+    pub fn message(&self) -> Option<&Message> {
+        self.message.as_ref()
+    }
+
+    /// How many frames have been drawn: proof for the browser tests that the app runs.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// A JSON summary of what is on screen, for end-to-end tests and scripting.
+    pub fn status_json(&self) -> String {
+        serde_json::json!({
+            "frames": self.frames,
+            "track": self.state.track_stem,
+            "track_name": self.track.entry.display_name(),
+            "waypoints": self.track.track.waypoints_m().len(),
+            "length_m": self.track.track.length_m(),
+            "message": self.message.as_ref().map(|m| m.text.clone()),
+        })
+        .to_string()
+    }
+
+    /// Carry out one command.
+    pub fn apply(&mut self, command: Command) {
+        match command {
+            Command::SelectTrack(stem) => match LoadedTrack::load(&stem) {
+                Ok(track) => {
+                    self.track = track;
+                    self.state.track_stem = stem;
+                    self.state.view.fit();
+                    self.message = None;
+                }
+                // The track in use stays.
+                Err(text) => {
+                    self.message = Some(Message {
+                        text,
+                        is_error: true,
+                    })
+                }
+            },
+            Command::FitView => self.state.view.fit(),
+            Command::DismissMessage => self.message = None,
+        }
+    }
+
+    /// Lay out the whole UI and return what the user asked for.
+    pub fn draw(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
+        let mut commands = Vec::new();
+        egui::Panel::top("top_bar").show(ui, |ui| {
+            top_bar(ui, self.message.as_ref(), &mut commands);
+        });
+        egui::Panel::left("designer")
+            .resizable(true)
+            .default_size(300.0)
+            .min_size(240.0)
+            .show(ui, |ui| {
+                side_panel::show(ui, &self.state, &self.track, &mut commands);
+            });
+        let plot_hover = egui::Panel::bottom("traces")
+            .resizable(true)
+            .default_size(210.0)
+            .min_size(120.0)
+            .show(ui, |ui| {
+                plot_panel::show(ui, &self.track, self.hovered_waypoint)
+            })
+            .inner;
+        let view_hover = egui::CentralPanel::no_frame()
+            .show(ui, |ui| {
+                let response =
+                    track_view::show(ui, &self.track.track, &mut self.state.view, plot_hover);
+                if response.fit_requested {
+                    commands.push(Command::FitView);
+                }
+                response.hovered_waypoint
+            })
+            .inner;
+        self.hovered_waypoint = view_hover.or(plot_hover);
+        commands
+    }
+}
+
+fn top_bar(ui: &mut egui::Ui, message: Option<&Message>, commands: &mut Vec<Command>) {
+    ui.horizontal(|ui| {
+        ui.heading("Reward Studio");
+        ui.label(
+            egui::RichText::new(concat!("v", env!("CARGO_PKG_VERSION")))
+                .small()
+                .weak(),
+        );
+        ui.separator();
+        theme_picker(ui);
+        if ui
+            .button("Fit view")
+            .on_hover_text("Show the whole track (or double-click the track)")
+            .clicked()
+        {
+            commands.push(Command::FitView);
+        }
+        if let Some(message) = message {
+            ui.separator();
+            let colour = if message.is_error {
+                ui.visuals().error_fg_color
+            } else {
+                ui.visuals().text_color()
+            };
+            ui.colored_label(colour, &message.text);
+            if ui.small_button("Dismiss").clicked() {
+                commands.push(Command::DismissMessage);
+            }
+        }
+    });
+}
+
+/// System / Dark / Light, in words (egui's own switch uses emoji that the bundled fonts lack).
+fn theme_picker(ui: &mut egui::Ui) {
+    let mut preference = ui.options(|o| o.theme_preference);
+    let before = preference;
+    for (value, label) in [
+        (egui::ThemePreference::System, "System"),
+        (egui::ThemePreference::Dark, "Dark"),
+        (egui::ThemePreference::Light, "Light"),
+    ] {
+        ui.selectable_value(&mut preference, value, label)
+            .on_hover_text("Colour theme");
+    }
+    if preference != before {
+        ui.set_theme(preference);
+    }
+}
+
+impl eframe::App for RewardStudioApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.frames += 1;
+        for command in self.draw(ui) {
+            self.apply(command);
+        }
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, STORAGE_KEY, &self.state);
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(&mut *self)
+    }
+}

@@ -1,0 +1,103 @@
+//! The designer panel on the left. For now: the track picker and the facts of the track in use.
+
+use super::{Command, LoadedTrack, State};
+use crate::catalog;
+
+pub fn show(ui: &mut egui::Ui, state: &State, track: &LoadedTrack, commands: &mut Vec<Command>) {
+    egui::ScrollArea::vertical().show(ui, |ui| {
+        ui.add_space(4.0);
+        track_picker(ui, state, track, commands);
+        ui.add_space(6.0);
+        track_facts(ui, track);
+        if !track.entry.description.is_empty() {
+            ui.add_space(4.0);
+            ui.label(egui::RichText::new(&track.entry.description).small().weak());
+        }
+    });
+}
+
+/// A searchable list of all built-in tracks by official name.
+fn track_picker(
+    ui: &mut egui::Ui,
+    state: &State,
+    track: &LoadedTrack,
+    commands: &mut Vec<Command>,
+) {
+    let filter_id = ui.scope_id().with("track_filter");
+    let mut filter: String = ui.data_mut(|d| d.get_temp(filter_id).unwrap_or_default());
+    egui::ComboBox::from_label("Track")
+        .selected_text(track.entry.display_name())
+        .width(ui.available_width() - 48.0)
+        .height(400.0)
+        .show_ui(ui, |ui| {
+            ui.add(
+                egui::TextEdit::singleline(&mut filter)
+                    .hint_text("Search by name or id")
+                    .desired_width(f32::INFINITY),
+            );
+            let needle = filter.to_lowercase();
+            for entry in catalog::entries() {
+                let name = entry.display_name();
+                if !needle.is_empty()
+                    && !name.to_lowercase().contains(&needle)
+                    && !entry.file_stem.to_lowercase().contains(&needle)
+                {
+                    continue;
+                }
+                let selected = entry.file_stem == state.track_stem;
+                if ui
+                    .selectable_label(selected, name)
+                    .on_hover_text(entry.file_stem)
+                    .clicked()
+                    && !selected
+                {
+                    commands.push(Command::SelectTrack(entry.file_stem.to_owned()));
+                }
+            }
+        });
+    ui.data_mut(|d| d.insert_temp(filter_id, filter));
+}
+
+fn track_facts(ui: &mut egui::Ui, track: &LoadedTrack) {
+    let t = &track.track;
+    let (w_lo, w_hi) = t.width_range_m();
+    let k_max = track
+        .curvature_per_m
+        .iter()
+        .fold(0.0f64, |m, k| m.max(k.abs()));
+    egui::Grid::new("track_facts")
+        .num_columns(2)
+        .striped(true)
+        .show(ui, |ui| {
+            ui.label("Id");
+            ui.monospace(track.entry.file_stem);
+            ui.end_row();
+            ui.label("Length")
+                .on_hover_text("Centre-line length L, as the simulator's track_len");
+            ui.label(format!("{:.3} m", t.length_m()));
+            ui.end_row();
+            ui.label("Width")
+                .on_hover_text("Inner-to-outer border distance, same row");
+            if (w_hi - w_lo) < 0.0005 {
+                ui.label(format!("{w_lo:.3} m"));
+            } else {
+                ui.label(format!("{w_lo:.3}–{w_hi:.3} m"));
+            }
+            ui.end_row();
+            ui.label("Direction");
+            ui.label(track.entry.direction.label());
+            ui.end_row();
+            ui.label("Waypoints")
+                .on_hover_text("len(params[\"waypoints\"]), closing copy included");
+            ui.label(t.waypoints_m().len().to_string());
+            ui.end_row();
+            ui.label("Tightest turn")
+                .on_hover_text("Smallest radius 1/|κ| of the centre line (Menger estimator)");
+            if k_max > 0.0 {
+                ui.label(format!("{:.2} m radius", 1.0 / k_max));
+            } else {
+                ui.label("straight");
+            }
+            ui.end_row();
+        });
+}

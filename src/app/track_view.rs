@@ -1,0 +1,318 @@
+//! The track drawn to scale: road, borders, centre line, start line, waypoints; zoom, pan, fit.
+
+use egui::{Color32, Mesh, Pos2, Rect, Sense, Shape, Stroke, Vec2, pos2, vec2};
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+
+use crate::track::Track;
+
+/// Zoom and pan of the track view, persisted with the rest of the state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct TrackViewState {
+    /// Magnification relative to "fit the whole track": 1 = fit.
+    pub zoom: f64,
+    /// How far the view centre is moved from the track's centre, in metres.
+    pub pan_m: DVec2,
+    pub show_waypoints: bool,
+}
+
+impl Default for TrackViewState {
+    fn default() -> Self {
+        Self {
+            zoom: 1.0,
+            pan_m: DVec2::ZERO,
+            show_waypoints: true,
+        }
+    }
+}
+
+impl TrackViewState {
+    pub const MIN_ZOOM: f64 = 0.2;
+    pub const MAX_ZOOM: f64 = 40.0;
+
+    pub fn fit(&mut self) {
+        self.zoom = 1.0;
+        self.pan_m = DVec2::ZERO;
+    }
+}
+
+/// Maps world metres (y up) to screen points (y down) for one frame.
+#[derive(Clone, Copy, Debug)]
+pub struct ScreenFromWorld {
+    /// The world point at the centre of `rect`.
+    centre_m: DVec2,
+    points_per_m: f64,
+    rect: Rect,
+}
+
+impl ScreenFromWorld {
+    /// The transform that shows `bounds_m` (min, max corners) in `rect` with a margin, then
+    /// applies the view's zoom and pan.
+    pub fn new(rect: Rect, bounds_m: (DVec2, DVec2), view: &TrackViewState) -> Self {
+        let (lo, hi) = bounds_m;
+        let size_m = (hi - lo).max(DVec2::splat(1e-3));
+        let margin = 0.92;
+        let fit = (rect.width() as f64 / size_m.x).min(rect.height() as f64 / size_m.y) * margin;
+        Self {
+            centre_m: (lo + hi) / 2.0 + view.pan_m,
+            points_per_m: fit * view.zoom,
+            rect,
+        }
+    }
+
+    pub fn points_per_m(&self) -> f64 {
+        self.points_per_m
+    }
+
+    pub fn apply(&self, p_m: DVec2) -> Pos2 {
+        let d = (p_m - self.centre_m) * self.points_per_m;
+        let c = self.rect.center();
+        pos2(c.x + d.x as f32, c.y - d.y as f32)
+    }
+
+    /// The world point under a screen point (the inverse of [`Self::apply`]).
+    pub fn invert(&self, p: Pos2) -> DVec2 {
+        let c = self.rect.center();
+        let d = DVec2::new((p.x - c.x) as f64, (c.y - p.y) as f64);
+        self.centre_m + d / self.points_per_m
+    }
+}
+
+/// Colours of the track drawing, chosen to read well on both themes.
+struct Palette {
+    ground: Color32,
+    road: Color32,
+    border: Color32,
+    centre: Color32,
+    waypoint: Color32,
+    highlight: Color32,
+}
+
+impl Palette {
+    fn new(dark: bool) -> Self {
+        if dark {
+            Self {
+                ground: Color32::from_rgb(28, 46, 32),
+                road: Color32::from_rgb(62, 64, 70),
+                border: Color32::from_rgb(235, 235, 235),
+                centre: Color32::from_rgb(240, 200, 60),
+                waypoint: Color32::from_rgba_unmultiplied(240, 200, 60, 150),
+                highlight: Color32::from_rgb(90, 200, 255),
+            }
+        } else {
+            Self {
+                ground: Color32::from_rgb(196, 222, 190),
+                road: Color32::from_rgb(92, 94, 100),
+                border: Color32::WHITE,
+                centre: Color32::from_rgb(250, 210, 50),
+                waypoint: Color32::from_rgba_unmultiplied(250, 210, 50, 170),
+                highlight: Color32::from_rgb(0, 110, 220),
+            }
+        }
+    }
+}
+
+/// What the user did in the view this frame.
+#[derive(Default)]
+pub struct TrackViewResponse {
+    /// The waypoint under the pointer, if any.
+    pub hovered_waypoint: Option<usize>,
+    /// The user asked to fit the track (double-click).
+    pub fit_requested: bool,
+}
+
+/// Draw `track` filling the available space; pan by dragging, zoom with the wheel or a pinch,
+/// double-click to fit. `highlight` marks one waypoint (e.g. the one hovered in a plot).
+pub fn show(
+    ui: &mut egui::Ui,
+    track: &Track,
+    view: &mut TrackViewState,
+    highlight: Option<usize>,
+) -> TrackViewResponse {
+    let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
+    let response = response.on_hover_cursor(egui::CursorIcon::Grab);
+    let mut out = TrackViewResponse::default();
+    let transform = ScreenFromWorld::new(rect, track.bounds_m(), view);
+
+    // Interaction: drag to pan, wheel/pinch to zoom around the pointer, double-click to fit.
+    if response.dragged() {
+        let d = response.drag_delta();
+        view.pan_m -= DVec2::new(d.x as f64, -d.y as f64) / transform.points_per_m();
+    }
+    if response.double_clicked() {
+        out.fit_requested = true;
+    }
+    if let Some(pointer) = response.hover_pos() {
+        let (scroll, pinch) = ui.input(|i| (i.smooth_scroll_delta(), i.zoom_delta()));
+        let factor = pinch as f64 * (scroll.y as f64 / 200.0).exp();
+        if factor != 1.0 {
+            let anchor_m = transform.invert(pointer);
+            let new_zoom =
+                (view.zoom * factor).clamp(TrackViewState::MIN_ZOOM, TrackViewState::MAX_ZOOM);
+            let applied = new_zoom / view.zoom;
+            // Keep the world point under the pointer where it is.
+            let centre_m = transform.invert(rect.center());
+            view.pan_m += (anchor_m - centre_m) * (1.0 - 1.0 / applied);
+            view.zoom = new_zoom;
+        }
+    }
+    let transform = ScreenFromWorld::new(rect, track.bounds_m(), view);
+    let palette = Palette::new(ui.visuals().dark_mode);
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 0.0, palette.ground);
+
+    let to_screen = |pts: &[DVec2]| pts.iter().map(|p| transform.apply(*p)).collect::<Vec<_>>();
+    let inner = to_screen(track.inner_border_m());
+    let outer = to_screen(track.outer_border_m());
+    let centre = to_screen(track.waypoints_m());
+
+    // Road surface: a strip of quads between matching inner and outer rows.
+    let mut road = Mesh::default();
+    for (i, o) in inner.iter().zip(&outer) {
+        road.colored_vertex(*i, palette.road);
+        road.colored_vertex(*o, palette.road);
+    }
+    for k in 0..inner.len().saturating_sub(1) as u32 {
+        let (a, b, c, d) = (2 * k, 2 * k + 1, 2 * k + 2, 2 * k + 3);
+        road.add_triangle(a, b, c);
+        road.add_triangle(b, d, c);
+    }
+    painter.add(Shape::mesh(road));
+
+    let border_width = (0.05 * transform.points_per_m()).clamp(1.0, 4.0) as f32;
+    painter.add(Shape::line(
+        inner.clone(),
+        Stroke::new(border_width, palette.border),
+    ));
+    painter.add(Shape::line(
+        outer.clone(),
+        Stroke::new(border_width, palette.border),
+    ));
+    painter.extend(Shape::dashed_line(
+        &centre,
+        Stroke::new(1.5, palette.centre),
+        8.0,
+        6.0,
+    ));
+
+    draw_start_line(&painter, &inner, &outer, &centre);
+
+    if view.show_waypoints && transform.points_per_m() > 12.0 {
+        for p in &centre {
+            painter.circle_filled(*p, 2.0, palette.waypoint);
+        }
+    }
+
+    draw_scale_bar(&painter, rect, transform.points_per_m(), palette.border);
+
+    // Hover: the nearest waypoint within a few points of the pointer.
+    if let Some(pointer) = response.hover_pos() {
+        let nearest = centre
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (i, p.distance(pointer)))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((i, dist)) = nearest.filter(|(_, d)| *d < 12.0) {
+            out.hovered_waypoint = Some(i);
+            let _ = dist;
+        }
+    }
+    if let Some(i) = out.hovered_waypoint.or(highlight)
+        && let Some(p) = centre.get(i)
+    {
+        painter.circle_stroke(*p, 6.0, Stroke::new(2.0, palette.highlight));
+    }
+    if let Some(i) = out.hovered_waypoint {
+        let s_m = track.arc_length_table_m()[i];
+        let w = track.waypoints_m()[i];
+        response.on_hover_text_at_pointer(format!(
+            "waypoint {i}\nx = {:.3} m, y = {:.3} m\n{s_m:.2} m along the centre line",
+            w.x, w.y
+        ));
+    }
+    out
+}
+
+/// A chequered bar across the road at waypoint 0, and an arrow showing the driving direction.
+fn draw_start_line(painter: &egui::Painter, inner: &[Pos2], outer: &[Pos2], centre: &[Pos2]) {
+    let (Some(a), Some(b)) = (inner.first(), outer.first()) else {
+        return;
+    };
+    let across = *b - *a;
+    let len = across.length();
+    if len < 1.0 {
+        return;
+    }
+    let along = vec2(-across.y, across.x) / len * (len / 12.0).max(2.0);
+    let squares = 8;
+    for k in 0..squares {
+        let t0 = k as f32 / squares as f32;
+        let t1 = (k + 1) as f32 / squares as f32;
+        for (row, offset) in [(0, Vec2::ZERO), (1, along)] {
+            let colour = if (k + row) % 2 == 0 {
+                Color32::WHITE
+            } else {
+                Color32::BLACK
+            };
+            let p0 = *a + across * t0 + offset - along / 2.0;
+            let p1 = *a + across * t1 + offset - along / 2.0;
+            let quad = vec![p0, p1, p1 + along, p0 + along];
+            painter.add(Shape::convex_polygon(quad, colour, Stroke::NONE));
+        }
+    }
+    // Direction arrow from waypoint 0 towards the next distinct waypoint.
+    if let Some(next) = centre.iter().skip(1).find(|p| p.distance(centre[0]) > 0.5) {
+        let dir = (*next - centre[0]).normalized() * (len * 0.6).clamp(12.0, 60.0);
+        painter.arrow(
+            centre[0] + dir * 0.3,
+            dir,
+            Stroke::new(2.5, Color32::from_rgb(255, 80, 80)),
+        );
+    }
+}
+
+/// A "1 m" (or 5 m, 10 m) scale bar in the bottom-left corner, so the drawing reads to scale.
+fn draw_scale_bar(painter: &egui::Painter, rect: Rect, points_per_m: f64, colour: Color32) {
+    let metres = [0.1, 0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0]
+        .into_iter()
+        .find(|m| m * points_per_m >= 60.0)
+        .unwrap_or(50.0);
+    let len = (metres * points_per_m) as f32;
+    let start = rect.left_bottom() + vec2(16.0, -16.0);
+    let end = start + vec2(len, 0.0);
+    let stroke = Stroke::new(2.0, colour);
+    painter.line_segment([start, end], stroke);
+    painter.line_segment([start, start - vec2(0.0, 6.0)], stroke);
+    painter.line_segment([end, end - vec2(0.0, 6.0)], stroke);
+    painter.text(
+        start + vec2(len / 2.0, -8.0),
+        egui::Align2::CENTER_BOTTOM,
+        if metres < 1.0 {
+            format!("{:.0} cm", metres * 100.0)
+        } else {
+            format!("{metres:.0} m")
+        },
+        egui::FontId::proportional(12.0),
+        colour,
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn screen_from_world_round_trips_and_flips_y() {
+        let rect = Rect::from_min_size(pos2(10.0, 20.0), vec2(400.0, 300.0));
+        let bounds = (DVec2::new(-2.0, -1.0), DVec2::new(2.0, 1.0));
+        let t = ScreenFromWorld::new(rect, bounds, &TrackViewState::default());
+        // Fit: 4 m wide into 400 pt, 2 m into 300 pt → 100 pt/m, times the margin.
+        assert!((t.points_per_m() - 92.0).abs() < 1e-9);
+        assert_eq!(t.apply(DVec2::ZERO), rect.center());
+        let up = t.apply(DVec2::new(0.0, 1.0));
+        assert!(up.y < rect.center().y, "world +y is screen up");
+        let p = DVec2::new(1.25, -0.5);
+        assert!((t.invert(t.apply(p)) - p).length() < 1e-5);
+    }
+}

@@ -1,0 +1,166 @@
+//! Small pure 2-D helpers on `f64` points (`glam::DVec2`), shared by the track code.
+//!
+//! Points and vectors are both `DVec2`; names say which is which (`_point`, `_vec`, `_dir`).
+
+use glam::DVec2;
+
+/// Twice the signed area of a closed ring (shoelace formula): positive for counter-clockwise.
+/// A repeated closing point is harmless (its term is zero).
+///
+/// ```
+/// use glam::DVec2;
+/// let square = [DVec2::new(0.0, 0.0), DVec2::new(1.0, 0.0), DVec2::new(1.0, 1.0), DVec2::new(0.0, 1.0)];
+/// assert_eq!(reward_studio::geometry::signed_area_m2(&square), 1.0);
+/// ```
+pub fn signed_area_m2(ring: &[DVec2]) -> f64 {
+    if ring.len() < 3 {
+        return 0.0;
+    }
+    let mut twice = 0.0;
+    for i in 0..ring.len() {
+        let a = ring[i];
+        let b = ring[(i + 1) % ring.len()];
+        twice += a.perp_dot(b);
+    }
+    twice / 2.0
+}
+
+/// Whether the closed segments `a0–a1` and `b0–b1` share a point (touching counts).
+/// Zero-length segments are treated as points.
+///
+/// ```
+/// use glam::DVec2;
+/// use reward_studio::geometry::segments_intersect;
+/// let d = |x, y| DVec2::new(x, y);
+/// assert!(segments_intersect(d(0.0, 0.0), d(2.0, 2.0), d(0.0, 2.0), d(2.0, 0.0)));
+/// assert!(!segments_intersect(d(0.0, 0.0), d(1.0, 0.0), d(0.0, 1.0), d(1.0, 1.0)));
+/// ```
+pub fn segments_intersect(a0: DVec2, a1: DVec2, b0: DVec2, b1: DVec2) -> bool {
+    let o1 = orientation(a0, a1, b0);
+    let o2 = orientation(a0, a1, b1);
+    let o3 = orientation(b0, b1, a0);
+    let o4 = orientation(b0, b1, a1);
+    if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
+        return true;
+    }
+    (o1 == 0.0 && on_segment(a0, a1, b0))
+        || (o2 == 0.0 && on_segment(a0, a1, b1))
+        || (o3 == 0.0 && on_segment(b0, b1, a0))
+        || (o4 == 0.0 && on_segment(b0, b1, a1))
+}
+
+/// Signed doubled area of the triangle `a, b, c` (> 0 when `c` is left of `a→b`).
+fn orientation(a: DVec2, b: DVec2, c: DVec2) -> f64 {
+    (b - a).perp_dot(c - a)
+}
+
+/// For a point `p` collinear with `a–b`: does it lie within the segment's bounding box?
+fn on_segment(a: DVec2, b: DVec2, p: DVec2) -> bool {
+    p.x >= a.x.min(b.x) && p.x <= a.x.max(b.x) && p.y >= a.y.min(b.y) && p.y <= a.y.max(b.y)
+}
+
+/// The closest point to `p` on segment `a–b` as the parameter `t ∈ [0, 1]`, exactly as shapely
+/// projects: `t = clamp((p−a)·(b−a)/|b−a|², 0, 1)`, and `t = 0` for a zero-length segment.
+///
+/// ```
+/// use glam::DVec2;
+/// let t = reward_studio::geometry::project_onto_segment(DVec2::new(0.5, 3.0), DVec2::ZERO, DVec2::X);
+/// assert_eq!(t, 0.5);
+/// ```
+pub fn project_onto_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let ab = b - a;
+    let len2 = ab.length_squared();
+    if len2 == 0.0 {
+        return 0.0;
+    }
+    ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+}
+
+/// Signed curvature (1/m, + = turning left) of the circle through three points — the Menger
+/// curvature `κ = 2·((b−a)×(c−b)) / (|b−a|·|c−b|·|c−a|)`.
+///
+/// `None` when two of the points coincide (no circle is defined); collinear distinct points give
+/// `Some(0.0)`.
+///
+/// ```
+/// use glam::DVec2;
+/// use reward_studio::geometry::menger_curvature;
+/// // Three points on a circle of radius 2 around the origin, counter-clockwise.
+/// let on_circle = |deg: f64| DVec2::new(2.0 * deg.to_radians().cos(), 2.0 * deg.to_radians().sin());
+/// let k = menger_curvature(on_circle(0.0), on_circle(30.0), on_circle(60.0)).unwrap();
+/// assert!((k - 0.5).abs() < 1e-12);
+/// assert_eq!(menger_curvature(DVec2::ZERO, DVec2::ZERO, DVec2::X), None);
+/// ```
+pub fn menger_curvature(a: DVec2, b: DVec2, c: DVec2) -> Option<f64> {
+    let ab = b - a;
+    let bc = c - b;
+    let ac = c - a;
+    let denominator = ab.length() * bc.length() * ac.length();
+    if denominator == 0.0 {
+        return None;
+    }
+    Some(2.0 * ab.perp_dot(bc) / denominator)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clockwise_ring_has_negative_area() {
+        let ring = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(0.0, 2.0),
+            DVec2::new(3.0, 2.0),
+            DVec2::new(3.0, 0.0),
+            DVec2::new(0.0, 0.0),
+        ];
+        assert_eq!(signed_area_m2(&ring), -6.0);
+    }
+
+    #[test]
+    fn touching_and_collinear_segments() {
+        let d = DVec2::new;
+        // T junction: the end of one segment lies on the other.
+        assert!(segments_intersect(
+            d(0.0, 0.0),
+            d(2.0, 0.0),
+            d(1.0, 0.0),
+            d(1.0, 1.0)
+        ));
+        // Collinear, overlapping.
+        assert!(segments_intersect(
+            d(0.0, 0.0),
+            d(2.0, 0.0),
+            d(1.0, 0.0),
+            d(3.0, 0.0)
+        ));
+        // Collinear, apart.
+        assert!(!segments_intersect(
+            d(0.0, 0.0),
+            d(1.0, 0.0),
+            d(2.0, 0.0),
+            d(3.0, 0.0)
+        ));
+    }
+
+    #[test]
+    fn projection_clamps_to_the_ends() {
+        let (a, b) = (DVec2::new(1.0, 1.0), DVec2::new(3.0, 1.0));
+        assert_eq!(project_onto_segment(DVec2::new(-5.0, 0.0), a, b), 0.0);
+        assert_eq!(project_onto_segment(DVec2::new(9.0, 4.0), a, b), 1.0);
+        assert_eq!(project_onto_segment(DVec2::new(2.5, 7.0), a, b), 0.75);
+        assert_eq!(project_onto_segment(DVec2::new(2.5, 7.0), a, a), 0.0);
+    }
+
+    #[test]
+    fn clockwise_turn_has_negative_curvature() {
+        let k = menger_curvature(
+            DVec2::new(0.0, 1.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(0.0, -1.0),
+        )
+        .unwrap();
+        assert!((k + 1.0).abs() < 1e-12, "{k}");
+    }
+}

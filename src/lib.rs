@@ -1,0 +1,20 @@
+//! Reward Studio: design a DeepRacer reward function by hand and see it work.
+//!
+//! The crate is a pure core (track geometry, DeepRacer semantics) that knows nothing of egui or
+//! the browser, with the [`app`] (egui) on top, a thin native entry point in `main.rs` and a
+//! thin web entry point in [`web`].
+
+pub mod catalog;
+pub mod geometry;
+pub mod npy;
+pub mod track;
+
+pub mod app;
+
+#[cfg(not(target_arch = "wasm32"))]
+pub mod cli;
+
+#[cfg(target_arch = "wasm32")]
+pub mod web;
+
+pub use app::RewardStudioApp;

@@ -1,0 +1,376 @@
+//! A DeepRacer track: the centre line and the two borders as matching polylines, in metres.
+//!
+//! Loaded from a DeepRacer route file (`.npy`, columns centre x,y | inner x,y | outer x,y) and
+//! checked so that nothing downstream meets NaN, a zero-length track or crossed borders.
+//!
+//! ```
+//! use reward_studio::catalog;
+//! let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+//! assert_eq!(track.waypoints_m().len(), 119);
+//! assert_eq!(track.length_m(), 17.709159380834848); // the logs' `track_len`, bit for bit
+//! assert!(track.is_ccw());
+//! ```
+
+use std::fmt;
+
+use glam::DVec2;
+
+use crate::geometry::{menger_curvature, segments_intersect, signed_area_m2};
+use crate::npy::{self, NpyError};
+
+/// A validated track. Row `i` of the centre line, the inner and the outer border belong together.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Track {
+    centre_m: Vec<DVec2>,
+    inner_m: Vec<DVec2>,
+    outer_m: Vec<DVec2>,
+    /// Cumulative centre-line length at each waypoint: `s_0 = 0`, `s_{j+1} = s_j + |Q_{j+1} − Q_j|`.
+    arc_length_m: Vec<f64>,
+}
+
+/// Why a set of polylines is not a usable track.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TrackError {
+    Npy(NpyError),
+    /// The matrix has fewer than the six columns of a route file.
+    Columns {
+        found: usize,
+    },
+    TooFewPoints {
+        found: usize,
+    },
+    /// A NaN or infinite value at `row` (0-based), in the named column.
+    NonFinite {
+        row: usize,
+        column: &'static str,
+    },
+    ZeroLength,
+    /// A border segment crosses a centre-line segment (segments `i → i+1`, 0-based).
+    BorderCrossesCentre {
+        border: &'static str,
+        border_segment: usize,
+        centre_segment: usize,
+    },
+}
+
+impl fmt::Display for TrackError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Npy(e) => e.fmt(f),
+            Self::Columns { found } => write!(
+                f,
+                "{found} columns, expected at least 6 (centre x,y, inner x,y, outer x,y)"
+            ),
+            Self::TooFewPoints { found } => {
+                write!(f, "only {found} waypoints, a track needs at least 4")
+            }
+            Self::NonFinite { row, column } => {
+                write!(f, "row {row}, column {column}: value is NaN or infinite")
+            }
+            Self::ZeroLength => write!(f, "the centre line has zero length"),
+            Self::BorderCrossesCentre {
+                border,
+                border_segment,
+                centre_segment,
+            } => write!(
+                f,
+                "the {border} border (segment {border_segment}–{}) crosses the centre line \
+                 (segment {centre_segment}–{})",
+                border_segment + 1,
+                centre_segment + 1
+            ),
+        }
+    }
+}
+
+impl std::error::Error for TrackError {}
+
+impl From<NpyError> for TrackError {
+    fn from(e: NpyError) -> Self {
+        Self::Npy(e)
+    }
+}
+
+const COLUMN_NAMES: [&str; 6] = [
+    "centre x", "centre y", "inner x", "inner y", "outer x", "outer y",
+];
+
+impl Track {
+    /// Parse and validate a DeepRacer route file.
+    pub fn from_npy(bytes: &[u8]) -> Result<Self, TrackError> {
+        let m = npy::read_f64_matrix(bytes)?;
+        if m.cols < 6 {
+            return Err(TrackError::Columns { found: m.cols });
+        }
+        for row in 0..m.rows {
+            for (col, v) in m.row(row)[..6].iter().enumerate() {
+                if !v.is_finite() {
+                    return Err(TrackError::NonFinite {
+                        row,
+                        column: COLUMN_NAMES[col],
+                    });
+                }
+            }
+        }
+        let column = |c: usize| -> Vec<DVec2> {
+            (0..m.rows)
+                .map(|r| DVec2::new(m.row(r)[c], m.row(r)[c + 1]))
+                .collect()
+        };
+        Self::new(column(0), column(2), column(4))
+    }
+
+    /// Build a track from its three polylines (same length, driving order).
+    ///
+    /// Panics if the three have different lengths (a programming error).
+    pub fn new(
+        centre_m: Vec<DVec2>,
+        inner_m: Vec<DVec2>,
+        outer_m: Vec<DVec2>,
+    ) -> Result<Self, TrackError> {
+        assert!(centre_m.len() == inner_m.len() && centre_m.len() == outer_m.len());
+        if centre_m.len() < 4 {
+            return Err(TrackError::TooFewPoints {
+                found: centre_m.len(),
+            });
+        }
+        for (row, points) in centre_m
+            .iter()
+            .zip(&inner_m)
+            .zip(&outer_m)
+            .map(|((c, i), o)| [c, i, o])
+            .enumerate()
+        {
+            for (k, p) in points.iter().enumerate() {
+                if !p.x.is_finite() {
+                    return Err(TrackError::NonFinite {
+                        row,
+                        column: COLUMN_NAMES[2 * k],
+                    });
+                }
+                if !p.y.is_finite() {
+                    return Err(TrackError::NonFinite {
+                        row,
+                        column: COLUMN_NAMES[2 * k + 1],
+                    });
+                }
+            }
+        }
+        let mut arc_length_m = Vec::with_capacity(centre_m.len());
+        let mut s = 0.0;
+        arc_length_m.push(s);
+        for w in centre_m.windows(2) {
+            s += w[0].distance(w[1]);
+            arc_length_m.push(s);
+        }
+        if s <= 0.0 {
+            return Err(TrackError::ZeroLength);
+        }
+        for (border, points) in [("inner", &inner_m), ("outer", &outer_m)] {
+            if let Some((border_segment, centre_segment)) = first_crossing(points, &centre_m) {
+                return Err(TrackError::BorderCrossesCentre {
+                    border,
+                    border_segment,
+                    centre_segment,
+                });
+            }
+        }
+        Ok(Self {
+            centre_m,
+            inner_m,
+            outer_m,
+            arc_length_m,
+        })
+    }
+
+    /// The centre-line waypoints in driving order, closing copy included (DeepRacer's
+    /// `params["waypoints"]`).
+    pub fn waypoints_m(&self) -> &[DVec2] {
+        &self.centre_m
+    }
+
+    pub fn inner_border_m(&self) -> &[DVec2] {
+        &self.inner_m
+    }
+
+    pub fn outer_border_m(&self) -> &[DVec2] {
+        &self.outer_m
+    }
+
+    /// Cumulative centre-line length at each waypoint.
+    pub fn arc_length_table_m(&self) -> &[f64] {
+        &self.arc_length_m
+    }
+
+    /// Centre-line length `L`, summed segment by segment in file order (bit-exact with the
+    /// simulator's `track_len`).
+    pub fn length_m(&self) -> f64 {
+        *self.arc_length_m.last().expect("a track has ≥ 4 points")
+    }
+
+    /// Whether the last row repeats the first (true of every official track).
+    pub fn is_closed(&self) -> bool {
+        let last = self.centre_m.len() - 1;
+        self.centre_m[0] == self.centre_m[last]
+            && self.inner_m[0] == self.inner_m[last]
+            && self.outer_m[0] == self.outer_m[last]
+    }
+
+    /// Whether the centre line runs counter-clockwise (positive shoelace area).
+    pub fn is_ccw(&self) -> bool {
+        signed_area_m2(&self.centre_m) > 0.0
+    }
+
+    /// The same-row inner–outer distances, smallest and largest.
+    pub fn width_range_m(&self) -> (f64, f64) {
+        self.inner_m
+            .iter()
+            .zip(&self.outer_m)
+            .map(|(i, o)| i.distance(*o))
+            .fold((f64::INFINITY, 0.0), |(lo, hi), w| (lo.min(w), hi.max(w)))
+    }
+
+    /// The axis-aligned box around both borders: (min corner, max corner).
+    pub fn bounds_m(&self) -> (DVec2, DVec2) {
+        self.inner_m
+            .iter()
+            .chain(&self.outer_m)
+            .chain(&self.centre_m)
+            .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(*p), hi.max(*p))
+            })
+    }
+
+    /// Signed centre-line curvature at every waypoint (1/m, + = left turn), by the Menger
+    /// estimator (the circle through the previous, this and the next distinct waypoint; see
+    /// [`menger_curvature`]). On a closed track the neighbours wrap around the closing row; the
+    /// closing copy gets the value of waypoint 0. A duplicated waypoint is skipped as a
+    /// neighbour, so it gets the same value as its twin.
+    pub fn curvature_per_waypoint(&self) -> Vec<f64> {
+        let n = self.centre_m.len();
+        let closed = self.is_closed();
+        // Distinct points of the loop, without the closing copy.
+        let ring = if closed { n - 1 } else { n };
+        let p = &self.centre_m;
+        let step = |i: usize, forward: bool| -> Option<usize> {
+            // The nearest index in the given direction whose point differs from p[i].
+            let mut j = i;
+            for _ in 0..ring {
+                j = match (forward, closed) {
+                    (true, true) => (j + 1) % ring,
+                    (false, true) => (j + ring - 1) % ring,
+                    (true, false) => (j + 1 < ring).then_some(j + 1)?,
+                    (false, false) => j.checked_sub(1)?,
+                };
+                if p[j] != p[i] {
+                    return Some(j);
+                }
+            }
+            None
+        };
+        let mut out: Vec<f64> = (0..ring)
+            .map(|i| {
+                let (Some(a), Some(c)) = (step(i, false), step(i, true)) else {
+                    return 0.0;
+                };
+                menger_curvature(p[a], p[i], p[c]).unwrap_or(0.0)
+            })
+            .collect();
+        if closed {
+            out.push(out[0]);
+        }
+        out
+    }
+}
+
+/// The first (border segment, centre segment) pair that intersects, skipping zero-length
+/// segments. O(N²), which is a few hundred thousand cheap tests for the largest official track.
+fn first_crossing(border: &[DVec2], centre: &[DVec2]) -> Option<(usize, usize)> {
+    for (bi, b) in border.windows(2).enumerate() {
+        if b[0] == b[1] {
+            continue;
+        }
+        let (b_lo, b_hi) = (b[0].min(b[1]), b[0].max(b[1]));
+        for (ci, c) in centre.windows(2).enumerate() {
+            if c[0] == c[1] {
+                continue;
+            }
+            let (c_lo, c_hi) = (c[0].min(c[1]), c[0].max(c[1]));
+            if b_hi.x < c_lo.x || c_hi.x < b_lo.x || b_hi.y < c_lo.y || c_hi.y < b_lo.y {
+                continue;
+            }
+            if segments_intersect(b[0], b[1], c[0], c[1]) {
+                return Some((bi, ci));
+            }
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A square "track" around the origin: centre radius 2, borders at 1.5 and 2.5.
+    fn square() -> (Vec<DVec2>, Vec<DVec2>, Vec<DVec2>) {
+        let ring = |r: f64| {
+            let mut v = vec![
+                DVec2::new(r, -r),
+                DVec2::new(r, r),
+                DVec2::new(-r, r),
+                DVec2::new(-r, -r),
+            ];
+            v.push(v[0]);
+            v
+        };
+        (ring(2.0), ring(1.5), ring(2.5))
+    }
+
+    #[test]
+    fn square_track_measures_by_hand() {
+        let (c, i, o) = square();
+        let t = Track::new(c, i, o).unwrap();
+        assert_eq!(t.length_m(), 16.0);
+        assert_eq!(t.arc_length_table_m(), &[0.0, 4.0, 8.0, 12.0, 16.0]);
+        assert!(t.is_ccw() && t.is_closed());
+        let (lo, hi) = t.width_range_m();
+        assert!((lo - 2f64.sqrt()).abs() < 1e-12 && (hi - 2f64.sqrt()).abs() < 1e-12);
+        // Corner of a square: circle through (2,-2), (2,2), (-2,2) has radius 2√2.
+        for k in t.curvature_per_waypoint() {
+            assert!((k - 1.0 / (2.0 * 2f64.sqrt())).abs() < 1e-12, "{k}");
+        }
+    }
+
+    #[test]
+    fn bad_tracks_are_refused_with_a_reason() {
+        let (c, i, o) = square();
+        assert_eq!(
+            Track::new(c[..3].to_vec(), i[..3].to_vec(), o[..3].to_vec()),
+            Err(TrackError::TooFewPoints { found: 3 })
+        );
+        let mut nan = c.clone();
+        nan[2].y = f64::NAN;
+        assert_eq!(
+            Track::new(nan, i.clone(), o.clone())
+                .unwrap_err()
+                .to_string(),
+            "row 2, column centre y: value is NaN or infinite"
+        );
+        let same = vec![DVec2::ONE; 5];
+        assert_eq!(
+            Track::new(same.clone(), same.clone(), same),
+            Err(TrackError::ZeroLength)
+        );
+        // Swap one inner point far outside: its segments cross the centre line.
+        let mut crossing = i.clone();
+        crossing[1] = DVec2::new(3.0, 3.0);
+        assert!(matches!(
+            Track::new(c, crossing, o),
+            Err(TrackError::BorderCrossesCentre {
+                border: "inner",
+                border_segment: 0,
+                ..
+            })
+        ));
+    }
+}

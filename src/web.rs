@@ -1,0 +1,60 @@
+//! The browser entry point: `index.html` calls [`start`] with the id of its canvas.
+
+use wasm_bindgen::prelude::*;
+
+use crate::RewardStudioApp;
+
+/// The running app, as JavaScript sees it (`window.reward_studio`).
+#[wasm_bindgen]
+pub struct WebHandle {
+    runner: eframe::WebRunner,
+}
+
+#[wasm_bindgen]
+impl WebHandle {
+    /// Whether the app has panicked (the page then shows the message).
+    pub fn has_panicked(&self) -> bool {
+        self.runner.has_panicked()
+    }
+
+    /// The panic message, if any.
+    pub fn panic_message(&self) -> Option<String> {
+        self.runner.panic_summary().map(|s| s.message())
+    }
+
+    /// A JSON summary of the app's state (frames drawn, track in use…), for tests and scripts.
+    pub fn status_json(&self) -> Option<String> {
+        self.runner
+            .app_mut::<RewardStudioApp>()
+            .map(|app| app.status_json())
+    }
+
+    pub fn destroy(&self) {
+        self.runner.destroy();
+    }
+}
+
+/// Start the app on the canvas with this id. Errors (no WebGPU and no WebGL, a missing canvas)
+/// are returned to JavaScript, which shows them on the page.
+#[wasm_bindgen]
+pub async fn start(canvas_id: &str) -> Result<WebHandle, JsValue> {
+    // Route `log` to the console once; a second start (tests) keeps the first logger.
+    let _ = eframe::WebLogger::init(log::LevelFilter::Info);
+    let document = web_sys::window()
+        .and_then(|w| w.document())
+        .ok_or_else(|| JsValue::from_str("no document"))?;
+    let canvas = document
+        .get_element_by_id(canvas_id)
+        .ok_or_else(|| JsValue::from_str(&format!("no element with id {canvas_id:?}")))?
+        .dyn_into::<web_sys::HtmlCanvasElement>()
+        .map_err(|_| JsValue::from_str(&format!("#{canvas_id} is not a canvas")))?;
+    let runner = eframe::WebRunner::new();
+    runner
+        .start(
+            canvas,
+            eframe::WebOptions::default(),
+            Box::new(|cc| Ok(Box::new(RewardStudioApp::new(cc)))),
+        )
+        .await?;
+    Ok(WebHandle { runner })
+}

@@ -1,0 +1,77 @@
+//! The first screen, driven through AccessKit with egui_kittest (no GPU, no display).
+#![cfg(not(target_arch = "wasm32"))]
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use reward_studio::RewardStudioApp;
+use reward_studio::app::State;
+
+fn harness(state: State) -> Harness<'static, RewardStudioApp> {
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(
+            |ui, app: &mut RewardStudioApp| {
+                for command in app.draw(ui) {
+                    app.apply(command);
+                }
+            },
+            RewardStudioApp::with_state(state),
+        );
+    harness.run();
+    harness
+}
+
+#[test]
+fn opens_on_reinvent_2018_with_its_facts() {
+    let harness = harness(State::default());
+    assert_eq!(harness.state().state().track_stem, "reinvent_base");
+    assert_eq!(
+        harness.get_by_label("Track").value().as_deref(),
+        Some("re:Invent 2018")
+    );
+    harness.get_by_label("17.709 m");
+    harness.get_by_label("119");
+}
+
+#[test]
+fn picking_a_track_in_the_list_switches_to_it() {
+    let mut harness = harness(State::default());
+    harness.get_by_label("Track").click();
+    harness.run();
+    harness.get_by_label("Ace Speedway (clockwise)").click();
+    harness.run();
+    let app = harness.state();
+    assert_eq!(app.state().track_stem, "2022_april_open_cw");
+    assert_eq!(app.track().track.waypoints_m().len(), 170);
+    harness.get_by_label("50.281 m");
+}
+
+#[test]
+fn a_saved_track_that_no_longer_exists_falls_back_with_a_message() {
+    let state = State {
+        track_stem: "no_such_track".to_owned(),
+        ..State::default()
+    };
+    let harness = harness(state);
+    let app = harness.state();
+    assert_eq!(app.state().track_stem, "reinvent_base");
+    let message = app.message().expect("a message");
+    assert!(
+        message.is_error && message.text.contains("\"no_such_track\""),
+        "{}",
+        message.text
+    );
+}
+
+#[test]
+fn state_survives_a_serde_round_trip_and_old_saves_load() {
+    let mut state = State::default();
+    state.track_stem = "Monaco".to_owned();
+    state.view.zoom = 2.5;
+    let json = serde_json::to_string(&state).unwrap();
+    assert_eq!(serde_json::from_str::<State>(&json).unwrap(), state);
+    // A save from before the view existed still loads, with defaults for the rest.
+    let old: State = serde_json::from_str(r#"{"track_stem":"Monaco"}"#).unwrap();
+    assert_eq!(old.track_stem, "Monaco");
+    assert_eq!(old.view.zoom, 1.0);
+}

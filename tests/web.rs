@@ -1,0 +1,63 @@
+//! Tests that run inside headless Chromium (`wasm-pack test --headless --chrome`): the core
+//! computes the same numbers in wasm, and the real eframe app starts on a canvas and draws.
+#![cfg(target_arch = "wasm32")]
+
+use reward_studio::catalog;
+use wasm_bindgen::JsCast as _;
+use wasm_bindgen_test::*;
+
+wasm_bindgen_test_configure!(run_in_browser);
+
+#[wasm_bindgen_test]
+fn embedded_tracks_load_with_the_same_lengths_in_wasm() {
+    assert_eq!(catalog::entries().len(), 91);
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    assert_eq!(track.length_m(), 17.709159380834848);
+    for entry in catalog::entries() {
+        assert!(entry.load().is_ok(), "{}", entry.file_stem);
+    }
+}
+
+#[wasm_bindgen_test]
+async fn the_app_starts_on_a_canvas_and_draws_frames() {
+    let document = web_sys::window().unwrap().document().unwrap();
+    let canvas: web_sys::HtmlCanvasElement = document
+        .create_element("canvas")
+        .unwrap()
+        .dyn_into()
+        .unwrap();
+    canvas.set_id("test_canvas");
+    canvas
+        .set_attribute("style", "width: 800px; height: 600px")
+        .unwrap();
+    document.body().unwrap().append_child(&canvas).unwrap();
+
+    let handle = reward_studio::web::start("test_canvas")
+        .await
+        .expect("the app starts");
+    // Give the browser a few animation frames.
+    let mut frames = 0;
+    for _ in 0..100 {
+        sleep_ms(50).await;
+        let status: serde_json::Value =
+            serde_json::from_str(&handle.status_json().expect("app is running")).unwrap();
+        frames = status["frames"].as_u64().unwrap();
+        if frames >= 3 {
+            assert_eq!(status["track"], "reinvent_base");
+            break;
+        }
+    }
+    assert!(frames >= 3, "the app drew {frames} frames in 5 s");
+    assert!(!handle.has_panicked());
+    handle.destroy();
+}
+
+async fn sleep_ms(ms: i32) {
+    let promise = js_sys::Promise::new(&mut |resolve, _| {
+        web_sys::window()
+            .unwrap()
+            .set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, ms)
+            .unwrap();
+    });
+    wasm_bindgen_futures::JsFuture::from(promise).await.unwrap();
+}
