@@ -7,6 +7,9 @@
 pub mod catalog;
 pub mod geometry;
 pub mod npy;
+pub mod params;
+pub mod polygon;
+pub mod polyline;
 pub mod track;
 
 pub mod app;

@@ -17,15 +17,21 @@ use glam::DVec2;
 
 use crate::geometry::{menger_curvature, segments_intersect, signed_area_m2};
 use crate::npy::{self, NpyError};
+use crate::polygon::RingWithHole;
+use crate::polyline::Polyline;
 
 /// A validated track. Row `i` of the centre line, the inner and the outer border belong together.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Track {
-    centre_m: Vec<DVec2>,
-    inner_m: Vec<DVec2>,
-    outer_m: Vec<DVec2>,
-    /// Cumulative centre-line length at each waypoint: `s_0 = 0`, `s_{j+1} = s_j + |Q_{j+1} − Q_j|`.
-    arc_length_m: Vec<f64>,
+    centre: Polyline,
+    inner: Polyline,
+    outer: Polyline,
+    /// nd_i = project(Q_i)/L for i ≤ N−2 and nd_{N−1} = 1: the table `closest_waypoints`
+    /// bisects (DEEPRACER.md §3).
+    ndists: Vec<f64>,
+    /// The outer ring with the inner ring as a hole.
+    road: RingWithHole,
+    is_ccw: bool,
 }
 
 /// Why a set of polylines is not a usable track.
@@ -156,18 +162,14 @@ impl Track {
                 }
             }
         }
-        let mut arc_length_m = Vec::with_capacity(centre_m.len());
-        let mut s = 0.0;
-        arc_length_m.push(s);
-        for w in centre_m.windows(2) {
-            s += w[0].distance(w[1]);
-            arc_length_m.push(s);
-        }
-        if s <= 0.0 {
+        let centre = Polyline::new(centre_m);
+        let length_m = centre.length_m();
+        if length_m <= 0.0 {
             return Err(TrackError::ZeroLength);
         }
+        let centre_m = centre.points_m();
         for (border, points) in [("inner", &inner_m), ("outer", &outer_m)] {
-            if let Some((border_segment, centre_segment)) = first_crossing(points, &centre_m) {
+            if let Some((border_segment, centre_segment)) = first_crossing(points, centre_m) {
                 return Err(TrackError::BorderCrossesCentre {
                     border,
                     border_segment,
@@ -175,67 +177,149 @@ impl Track {
                 });
             }
         }
+        let n = centre_m.len();
+        let mut ndists: Vec<f64> = centre_m[..n - 1]
+            .iter()
+            .map(|q| centre.project(*q).s_m / length_m)
+            .collect();
+        ndists.push(1.0);
+        let is_ccw = signed_area_m2(centre_m) > 0.0;
+        let road = RingWithHole::new(outer_m.clone(), inner_m.clone());
         Ok(Self {
-            centre_m,
-            inner_m,
-            outer_m,
-            arc_length_m,
+            centre,
+            inner: Polyline::new(inner_m),
+            outer: Polyline::new(outer_m),
+            ndists,
+            road,
+            is_ccw,
         })
+    }
+
+    /// The same track driven the other way (`REVERSE_DIR`): all three polylines reversed.
+    pub fn reversed(&self) -> Self {
+        let rev = |p: &[DVec2]| p.iter().rev().copied().collect::<Vec<_>>();
+        Self::new(
+            rev(self.waypoints_m()),
+            rev(self.inner_border_m()),
+            rev(self.outer_border_m()),
+        )
+        .expect("reversing a valid track keeps it valid")
+    }
+
+    /// The community simulator's `_sanitize_waypoints` (≥ 2026-03-12): drop rows whose centre is
+    /// within 1e-9 m of the previous row, keeping the closing row. AWS keeps duplicates; this is
+    /// the switch for the newer behaviour.
+    pub fn without_duplicate_waypoints(&self) -> Self {
+        let n = self.waypoints_m().len();
+        let keep: Vec<usize> = (0..n)
+            .filter(|&i| {
+                i == 0
+                    || i == n - 1
+                    || self.waypoints_m()[i].distance(self.waypoints_m()[i - 1]) > 1e-9
+            })
+            .collect();
+        let pick = |p: &[DVec2]| keep.iter().map(|&i| p[i]).collect::<Vec<_>>();
+        Self::new(
+            pick(self.waypoints_m()),
+            pick(self.inner_border_m()),
+            pick(self.outer_border_m()),
+        )
+        .expect("dropping duplicate rows keeps a valid track valid")
+    }
+
+    pub fn centre_line(&self) -> &Polyline {
+        &self.centre
+    }
+
+    pub fn inner_line(&self) -> &Polyline {
+        &self.inner
+    }
+
+    pub fn outer_line(&self) -> &Polyline {
+        &self.outer
+    }
+
+    /// The bisect table of `closest_waypoints`.
+    pub fn ndists(&self) -> &[f64] {
+        &self.ndists
+    }
+
+    /// `[prev, next]` for a normalised distance `nd ∈ [0, 1]`: `n = bisect_right(ndists, nd)`,
+    /// `p = n − 1`, wrapping −1 → N−1 and N → 0 (DEEPRACER.md §3).
+    ///
+    /// ```
+    /// use reward_studio::catalog;
+    /// let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    /// assert_eq!(track.closest_waypoints(0.0), [0, 1]);
+    /// assert_eq!(track.closest_waypoints(0.9999), [117, 118]);
+    /// assert_eq!(track.closest_waypoints(1.0), [118, 0]);
+    /// ```
+    pub fn closest_waypoints(&self, nd: f64) -> [usize; 2] {
+        let n_points = self.ndists.len();
+        let mut next = self.ndists.partition_point(|x| *x <= nd);
+        let prev = if next == 0 { n_points - 1 } else { next - 1 };
+        if next == n_points {
+            next = 0;
+        }
+        [prev, next]
+    }
+
+    /// Whether a point is strictly inside the road polygon.
+    pub fn road_contains(&self, p: DVec2) -> bool {
+        self.road.contains(p)
     }
 
     /// The centre-line waypoints in driving order, closing copy included (DeepRacer's
     /// `params["waypoints"]`).
     pub fn waypoints_m(&self) -> &[DVec2] {
-        &self.centre_m
+        self.centre.points_m()
     }
 
     pub fn inner_border_m(&self) -> &[DVec2] {
-        &self.inner_m
+        self.inner.points_m()
     }
 
     pub fn outer_border_m(&self) -> &[DVec2] {
-        &self.outer_m
+        self.outer.points_m()
     }
 
     /// Cumulative centre-line length at each waypoint.
     pub fn arc_length_table_m(&self) -> &[f64] {
-        &self.arc_length_m
+        self.centre.arc_length_table_m()
     }
 
     /// Centre-line length `L`, summed segment by segment in file order (bit-exact with the
     /// simulator's `track_len`).
     pub fn length_m(&self) -> f64 {
-        *self.arc_length_m.last().expect("a track has ≥ 4 points")
+        self.centre.length_m()
     }
 
     /// Whether the last row repeats the first (true of every official track).
     pub fn is_closed(&self) -> bool {
-        let last = self.centre_m.len() - 1;
-        self.centre_m[0] == self.centre_m[last]
-            && self.inner_m[0] == self.inner_m[last]
-            && self.outer_m[0] == self.outer_m[last]
+        let closed = |p: &[DVec2]| p.first() == p.last();
+        closed(self.waypoints_m()) && closed(self.inner_border_m()) && closed(self.outer_border_m())
     }
 
     /// Whether the centre line runs counter-clockwise (positive shoelace area).
     pub fn is_ccw(&self) -> bool {
-        signed_area_m2(&self.centre_m) > 0.0
+        self.is_ccw
     }
 
     /// The same-row inner–outer distances, smallest and largest.
     pub fn width_range_m(&self) -> (f64, f64) {
-        self.inner_m
+        self.inner_border_m()
             .iter()
-            .zip(&self.outer_m)
+            .zip(self.outer_border_m())
             .map(|(i, o)| i.distance(*o))
             .fold((f64::INFINITY, 0.0), |(lo, hi), w| (lo.min(w), hi.max(w)))
     }
 
     /// The axis-aligned box around both borders: (min corner, max corner).
     pub fn bounds_m(&self) -> (DVec2, DVec2) {
-        self.inner_m
+        self.inner_border_m()
             .iter()
-            .chain(&self.outer_m)
-            .chain(&self.centre_m)
+            .chain(self.outer_border_m())
+            .chain(self.waypoints_m())
             .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(lo, hi), p| {
                 (lo.min(*p), hi.max(*p))
             })
@@ -247,11 +331,11 @@ impl Track {
     /// closing copy gets the value of waypoint 0. A duplicated waypoint is skipped as a
     /// neighbour, so it gets the same value as its twin.
     pub fn curvature_per_waypoint(&self) -> Vec<f64> {
-        let n = self.centre_m.len();
+        let p = self.waypoints_m();
+        let n = p.len();
         let closed = self.is_closed();
         // Distinct points of the loop, without the closing copy.
         let ring = if closed { n - 1 } else { n };
-        let p = &self.centre_m;
         let step = |i: usize, forward: bool| -> Option<usize> {
             // The nearest index in the given direction whose point differs from p[i].
             let mut j = i;

@@ -65,8 +65,10 @@ fn a_saved_track_that_no_longer_exists_falls_back_with_a_message() {
 
 #[test]
 fn state_survives_a_serde_round_trip_and_old_saves_load() {
-    let mut state = State::default();
-    state.track_stem = "Monaco".to_owned();
+    let mut state = State {
+        track_stem: "Monaco".to_owned(),
+        ..State::default()
+    };
     state.view.zoom = 2.5;
     let json = serde_json::to_string(&state).unwrap();
     assert_eq!(serde_json::from_str::<State>(&json).unwrap(), state);

@@ -9,9 +9,10 @@ pub fn show(ui: &mut egui::Ui, state: &State, track: &LoadedTrack, commands: &mu
         track_picker(ui, state, track, commands);
         ui.add_space(6.0);
         track_facts(ui, track);
-        if !track.entry.description.is_empty() {
+        let description = official_description(&track.entry.description);
+        if !description.is_empty() {
             ui.add_space(4.0);
-            ui.label(egui::RichText::new(&track.entry.description).small().weak());
+            ui.label(egui::RichText::new(description).small().weak());
         }
     });
 }
@@ -100,4 +101,15 @@ fn track_facts(ui: &mut egui::Ui, track: &LoadedTrack) {
             }
             ui.end_row();
         });
+}
+
+/// The prose of a tracks.json description, without its "Length: … / Width: …" lines: those are
+/// API figures that can be far off (DEEPRACER.md §2.4); the facts above are computed.
+fn official_description(text: &str) -> String {
+    text.lines()
+        .filter(|line| !line.starts_with("Length:") && !line.starts_with("Width:"))
+        .collect::<Vec<_>>()
+        .join("\n")
+        .trim()
+        .to_owned()
 }

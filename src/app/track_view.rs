@@ -213,10 +213,7 @@ pub fn show(
             .enumerate()
             .map(|(i, p)| (i, p.distance(pointer)))
             .min_by(|a, b| a.1.total_cmp(&b.1));
-        if let Some((i, dist)) = nearest.filter(|(_, d)| *d < 12.0) {
-            out.hovered_waypoint = Some(i);
-            let _ = dist;
-        }
+        out.hovered_waypoint = nearest.filter(|(_, d)| *d < 12.0).map(|(i, _)| i);
     }
     if let Some(i) = out.hovered_waypoint.or(highlight)
         && let Some(p) = centre.get(i)
