@@ -10,6 +10,9 @@ pub mod npy;
 pub mod params;
 pub mod polygon;
 pub mod polyline;
+pub mod replay;
+pub mod samples;
+pub mod simtrace;
 pub mod track;
 
 pub mod app;

@@ -243,7 +243,7 @@ impl<'t> ParamsBuilder<'t> {
         let is_offtrack = wheels_in == 0;
         self.params_at_front_point(
             front,
-            pose.yaw_rad,
+            pose.yaw_rad.to_degrees(),
             speed_mps,
             steering_deg,
             steps,
@@ -252,13 +252,13 @@ impl<'t> ParamsBuilder<'t> {
         )
     }
 
-    /// As [`Self::params`], from the front point P itself (what logs record), with the wheel
-    /// flags given.
+    /// As [`Self::params`], from the front point P and the heading in degrees (what logs
+    /// record), with the wheel flags given.
     #[expect(clippy::too_many_arguments, reason = "one argument per logged column")]
     pub fn params_at_front_point(
         &mut self,
         front_m: DVec2,
-        yaw_rad: f64,
+        heading_deg: f64,
         speed_mps: f64,
         steering_deg: f64,
         steps: f64,
@@ -293,7 +293,7 @@ impl<'t> ParamsBuilder<'t> {
             all_wheels_on_track,
             x: front_m.x,
             y: front_m.y,
-            heading: yaw_rad.to_degrees(),
+            heading: heading_deg,
             distance_from_center: front_m.distance(centre_point),
             is_left_of_center: (d_in < d_out) != !is_ccw,
             is_offtrack,

@@ -1,0 +1,103 @@
+//! Rebuilding the `params` of every row of a real log from the track and the logged state
+//! (DEEPRACER.md §10.2): position, heading, steps, speed, steering and all_wheels_on_track are
+//! copied as logged; everything else is recomputed as the simulator computes it.
+
+use glam::DVec2;
+
+use crate::params::{Params, ParamsBuilder};
+use crate::simtrace::LogRow;
+use crate::track::Track;
+
+/// How far (as a lap fraction) the start moves each episode in training (`CHANGE_START_POSITION`,
+/// `round_robin_advance_dist`).
+pub const ROUND_ROBIN_ADVANCE: f64 = 0.05;
+
+/// One replayed row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReplayedStep {
+    /// Index into the log's rows.
+    pub row: usize,
+    pub params: Params,
+    /// The episode's start s0 (lap fraction) the replay inferred.
+    pub start_fraction: f64,
+}
+
+/// The starts a worker goes through: s0_0 = 0, s0_{k+1} = (s0_k + 0.05) mod 1, accumulated (not
+/// multiplied) to stay bit-exact with the simulator.
+pub fn round_robin_starts(count: usize) -> Vec<f64> {
+    let mut starts = Vec::with_capacity(count);
+    let mut s0 = 0.0f64;
+    for _ in 0..count {
+        starts.push(s0);
+        s0 = (s0 + ROUND_ROBIN_ADVANCE) % 1.0;
+    }
+    starts
+}
+
+/// Replay every row of `rows` (in order; an episode is a run of rows with the same episode
+/// number). Each episode's start is inferred from its first row: the logged progress there is
+/// 100·(nd − s0), so s0 = nd − progress/100, snapped to the round-robin start it matches
+/// (training) or to 0 (evaluation).
+pub fn replay(track: &Track, rows: &[LogRow]) -> Vec<ReplayedStep> {
+    let max_episode = rows.iter().map(|r| r.episode.max(0)).max().unwrap_or(0) as usize;
+    let starts = round_robin_starts(max_episode + 2);
+    let mut out = Vec::with_capacity(rows.len());
+    let mut i = 0;
+    while i < rows.len() {
+        let episode = rows[i].episode;
+        let end = rows[i..]
+            .iter()
+            .position(|r| r.episode != episode)
+            .map_or(rows.len(), |k| i + k);
+        let first = &rows[i];
+        let start_fraction = infer_start(track, first, &starts);
+        let mut builder = ParamsBuilder::new(track, start_fraction);
+        for (k, row) in rows[i..end].iter().enumerate() {
+            let params = builder.params_at_front_point(
+                DVec2::new(row.x_m, row.y_m),
+                row.yaw_deg,
+                row.speed_mps,
+                row.steering_deg,
+                row.steps,
+                row.all_wheels_on_track,
+                row.status == "off_track",
+            );
+            out.push(ReplayedStep {
+                row: i + k,
+                params,
+                start_fraction,
+            });
+        }
+        i = end;
+    }
+    out
+}
+
+fn infer_start(track: &Track, first: &LogRow, starts: &[f64]) -> f64 {
+    let nd = track
+        .centre_line()
+        .project(DVec2::new(first.x_m, first.y_m))
+        .s_m
+        / track.length_m();
+    let estimate = (nd - first.progress / 100.0).rem_euclid(1.0);
+    let lap_distance = |a: f64, b: f64| {
+        let d = (a - b).rem_euclid(1.0);
+        d.min(1.0 - d)
+    };
+    // The episode's own round-robin start first, then any start of the schedule (evaluation
+    // always starts at 0), then the estimate itself.
+    let own = usize::try_from(first.episode)
+        .ok()
+        .and_then(|e| starts.get(e))
+        .copied();
+    const TOLERANCE: f64 = 1e-3;
+    if let Some(s0) = own.filter(|s0| lap_distance(*s0, estimate) < TOLERANCE) {
+        return s0;
+    }
+    starts
+        .iter()
+        .copied()
+        .min_by(|a, b| lap_distance(*a, estimate).total_cmp(&lap_distance(*b, estimate)))
+        .filter(|s0| lap_distance(*s0, estimate) < TOLERANCE)
+        .unwrap_or(estimate)
+}
