@@ -31,7 +31,12 @@ timed "cargo fmt --check" cargo fmt --all -- --check
 timed "clippy (native)" cargo clippy --locked --all-targets -- -D warnings
 timed "clippy (wasm32)" cargo clippy --locked --all-targets --target wasm32-unknown-unknown -- -D warnings
 timed "native tests" cargo test --locked
-timed "Python checks" python3 tests/python/check_tracks.py target/debug/reward-studio
+python_checks() {
+    python3 -m flake8 --max-line-length 110 tests/python web/serve.py
+    python3 tests/python/check_tracks.py target/debug/reward-studio
+    python3 tests/python/check_score.py target/debug/reward-studio
+}
+timed "Python checks" python_checks
 # wasm-pack looks for chromedriver on PATH or in CHROMEDRIVER, reads ./webdriver.json for the
 # Chromium binary and flags, and must find the pinned wasm-bindgen (never download it).
 timed "wasm tests (headless Chromium)" env CHROMEDRIVER=/usr/bin/chromedriver \

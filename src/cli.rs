@@ -1,10 +1,15 @@
 //! The command-line interface of the native binary (`reward-studio <subcommand>`).
 
 use std::io::Write;
+use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
 
 use crate::catalog;
+use crate::replay::replay;
+use crate::samples;
+use crate::simtrace::parse_log;
+use crate::track::Track;
 
 /// Reward Studio: design a DeepRacer reward function and see it work.
 ///
@@ -24,15 +29,102 @@ pub enum CliCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Re-score a real log: rebuild every row's params from the track and the logged state,
+    /// run the reward on it, and write one JSON object per row.
+    Score {
+        /// A built-in track id (`reinvent_base`, `2022_april_open_cw`) or a path to a `.npy`.
+        #[arg(long)]
+        track: String,
+        /// A built-in reward preset.
+        #[arg(long, value_parser = ["centerline"])]
+        preset: String,
+        /// A simtrace CSV or a robomaker/simulation log with SIM_TRACE_LOG lines.
+        #[arg(long)]
+        log: PathBuf,
+        /// Where to write the JSON lines (`-` for standard output).
+        #[arg(long, default_value = "-")]
+        out: PathBuf,
+    },
 }
 
 /// Run a subcommand, writing its output to `out`. Errors are returned as text for `main` to
 /// print once.
 pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
     match command {
-        CliCommand::Tracks { json } => list_tracks(*json, out),
+        CliCommand::Tracks { json } => {
+            list_tracks(*json, out).map_err(|e| format!("could not write the output: {e}"))
+        }
+        CliCommand::Score {
+            track,
+            preset,
+            log,
+            out: out_path,
+        } => score(track, preset, log, out_path, out),
     }
-    .map_err(|e| format!("could not write the output: {e}"))
+}
+
+/// A built-in track by id, or a route file by path. Errors name the file.
+pub fn load_track_arg(arg: &str) -> Result<Track, String> {
+    if let Some(entry) = catalog::find(arg) {
+        return entry.load().map_err(|e| format!("{arg}: {e}"));
+    }
+    let path = Path::new(arg);
+    if !path.exists() {
+        return Err(format!(
+            "{arg}: no built-in track has this id and no such file exists \
+             (`reward-studio tracks` lists the ids)"
+        ));
+    }
+    let bytes = std::fs::read(path).map_err(|e| format!("{arg}: {e}"))?;
+    Track::from_npy(&bytes).map_err(|e| format!("{arg}: {e}"))
+}
+
+fn score(
+    track_arg: &str,
+    preset: &str,
+    log_path: &Path,
+    out_path: &Path,
+    stdout: &mut dyn Write,
+) -> Result<(), String> {
+    let track = load_track_arg(track_arg)?;
+    let name = log_path.display();
+    let text = std::fs::read_to_string(log_path).map_err(|e| format!("{name}: {e}"))?;
+    let log = parse_log(&text).map_err(|e| format!("{name}: {e}"))?;
+    for skipped in &log.skipped {
+        eprintln!("reward-studio: {name}: {skipped} (skipped)");
+    }
+    let mut file;
+    let out: &mut dyn Write = if out_path == Path::new("-") {
+        stdout
+    } else {
+        file = std::io::BufWriter::new(
+            std::fs::File::create(out_path).map_err(|e| format!("{}: {e}", out_path.display()))?,
+        );
+        &mut file
+    };
+    let write_err = |e: std::io::Error| format!("{}: {e}", out_path.display());
+    for step in replay(&track, &log.rows) {
+        let row = &log.rows[step.row];
+        // The simulator never calls the reward on prepare (or pause) rows.
+        let (reward, components) = if row.is_prepare_or_pause() {
+            (0.0, serde_json::json!({}))
+        } else {
+            let r = match preset {
+                "centerline" => samples::centre_line(&step.params),
+                other => return Err(format!("unknown preset {other:?}")),
+            };
+            (r, serde_json::json!({ "centerline": r }))
+        };
+        let line = serde_json::json!({
+            "params": step.params,
+            "reward": reward,
+            "components": components,
+            "episode": row.episode,
+            "status": row.status,
+        });
+        writeln!(out, "{line}").map_err(write_err)?;
+    }
+    out.flush().map_err(write_err)
 }
 
 fn list_tracks(json: bool, out: &mut dyn Write) -> std::io::Result<()> {

@@ -14,6 +14,7 @@ pub mod replay;
 pub mod samples;
 pub mod simtrace;
 pub mod track;
+pub mod track_file;
 
 pub mod app;
 

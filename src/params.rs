@@ -295,7 +295,8 @@ impl<'t> ParamsBuilder<'t> {
             y: front_m.y,
             heading: heading_deg,
             distance_from_center: front_m.distance(centre_point),
-            is_left_of_center: (d_in < d_out) != !is_ccw,
+            // (d_in < d_out) XOR (not is_ccw).
+            is_left_of_center: (d_in < d_out) == is_ccw,
             is_offtrack,
             is_crashed: false,
             is_reversed: self.is_reversed,

@@ -135,3 +135,84 @@ fn an_npy_that_is_not_a_track_is_refused_with_the_reason() {
         })
     );
 }
+
+#[test]
+fn each_bad_track_file_gets_a_message_naming_file_and_problem() {
+    use reward_studio::track_file::load;
+    let json = |centre: &str, inner: &str, outer: &str| {
+        format!(
+            r#"{{"format": "reward-studio-track", "version": 1, "centre": {centre}, "inner": {inner}, "outer": {outer}}}"#
+        )
+    };
+    let three = "[[0,0],[1,0],[0,0]]";
+    assert_eq!(
+        load("tiny.json", json(three, three, three).as_bytes())
+            .unwrap_err()
+            .to_string(),
+        "tiny.json: only 3 waypoints, a track needs at least 4"
+    );
+    let zero = "[[1,1],[1,1],[1,1],[1,1]]";
+    assert_eq!(
+        load("dot.json", json(zero, zero, zero).as_bytes())
+            .unwrap_err()
+            .to_string(),
+        "dot.json: the centre line has zero length"
+    );
+    // The inner border swings across the centre line between rows 1 and 2.
+    let centre = "[[2,-2],[2,2],[-2,2],[-2,-2],[2,-2]]";
+    let inner = "[[1.5,-1.5],[3,3],[-1.5,1.5],[-1.5,-1.5],[1.5,-1.5]]";
+    let outer = "[[2.5,-2.5],[2.5,2.5],[-2.5,2.5],[-2.5,-2.5],[2.5,-2.5]]";
+    assert_eq!(
+        load("crossed.json", json(centre, inner, outer).as_bytes())
+            .unwrap_err()
+            .to_string(),
+        "crossed.json: the inner border (segment 0–1) crosses the centre line (segment 0–1)"
+    );
+    // NaN cannot be written in JSON; in an .npy it can.
+    let mut data = vec![0.0; 6 * 5];
+    for (i, v) in data.iter_mut().enumerate() {
+        *v = i as f64;
+    }
+    data[7] = f64::NAN;
+    let nan = npy::write_f64_matrix(5, 6, &data);
+    assert_eq!(
+        load("nan.npy", &nan).unwrap_err().to_string(),
+        "nan.npy: row 1, column centre y: value is NaN or infinite"
+    );
+    let mut fortran = npy::write_f64_matrix(4, 6, &[0.0; 24]);
+    let header_end = 10 + u16::from_le_bytes([fortran[8], fortran[9]]) as usize;
+    let header = String::from_utf8(fortran[10..header_end].to_vec()).unwrap();
+    let swapped = header.replace("False", "True ");
+    fortran.splice(10..header_end, swapped.bytes());
+    assert_eq!(
+        load("f.npy", &fortran).unwrap_err().to_string(),
+        "f.npy: array is in Fortran (column-major) order, expected fortran_order False"
+    );
+    let mut f4 = npy::write_f64_matrix(4, 6, &[0.0; 24]);
+    let at = f4.windows(3).position(|w| w == b"<f8").unwrap();
+    f4[at + 2] = b'4';
+    let e = load("f4.npy", &f4).unwrap_err().to_string();
+    assert!(
+        e.starts_with("f4.npy: dtype is '<f4', expected '<f8'"),
+        "{e}"
+    );
+    assert!(
+        load("zip.npy", b"PK\x03\x04")
+            .unwrap_err()
+            .to_string()
+            .starts_with("zip.npy: not a NumPy .npy file")
+    );
+    let mut v9 = npy::write_f64_matrix(4, 6, &[0.0; 24]);
+    v9[6] = 9;
+    assert!(
+        load("v9.npy", &v9)
+            .unwrap_err()
+            .to_string()
+            .starts_with("v9.npy: unsupported .npy format version 9.0")
+    );
+    let five_cols = npy::write_f64_matrix(4, 5, &[0.0; 20]);
+    assert_eq!(
+        load("five.npy", &five_cols).unwrap_err().to_string(),
+        "five.npy: 5 columns, expected at least 6 (centre x,y, inner x,y, outer x,y)"
+    );
+}

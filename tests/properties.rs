@@ -1,0 +1,151 @@
+//! Property tests: random points on random (and on real) tracks. Degenerate inputs are
+//! rejected explicitly; failures print the values (proptest shrinks them).
+#![cfg(not(target_arch = "wasm32"))]
+
+use glam::DVec2;
+use proptest::prelude::*;
+use reward_studio::catalog;
+use reward_studio::params::{BasePose, ParamsBuilder};
+use reward_studio::track::Track;
+
+/// A smooth random closed track: centre radius r(θ) = R0·(1 + Σ a_k sin(kθ + φ_k)), borders at
+/// ±w/2 along the normals, N waypoints plus the closing copy. Amplitudes are kept small enough
+/// that the borders never cross the centre line.
+fn random_track() -> impl Strategy<Value = Track> {
+    (
+        3.0f64..8.0,
+        prop::collection::vec((0.0f64..0.08, 0.0f64..std::f64::consts::TAU), 1..4),
+        0.5f64..1.2,
+        24usize..200,
+        any::<bool>(),
+    )
+        .prop_map(|(r0, harmonics, width, n, reverse)| {
+            let centre_at = |theta: f64| {
+                let r = r0
+                    * (1.0
+                        + harmonics
+                            .iter()
+                            .enumerate()
+                            .map(|(k, (a, phi))| a * ((k + 2) as f64 * theta + phi).sin())
+                            .sum::<f64>());
+                DVec2::new(r * theta.cos(), r * theta.sin())
+            };
+            let mut centre = Vec::new();
+            let mut inner = Vec::new();
+            let mut outer = Vec::new();
+            for i in 0..n {
+                let theta = i as f64 / n as f64 * std::f64::consts::TAU;
+                let c = centre_at(theta);
+                let tangent = (centre_at(theta + 1e-4) - centre_at(theta - 1e-4)).normalize();
+                let left = DVec2::new(-tangent.y, tangent.x);
+                centre.push(c);
+                inner.push(c + left * width / 2.0);
+                outer.push(c - left * width / 2.0);
+            }
+            centre.push(centre[0]);
+            inner.push(inner[0]);
+            outer.push(outer[0]);
+            let track = Track::new(centre, inner, outer).expect("a valid random track");
+            if reverse { track.reversed() } else { track }
+        })
+}
+
+fn consecutive(track: &Track, [prev, next]: [usize; 2]) -> bool {
+    let n = track.waypoints_m().len();
+    next == (prev + 1) % n
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn projection_is_idempotent_and_distances_non_negative(
+        track in random_track(),
+        points in prop::collection::vec((-12.0f64..12.0, -12.0f64..12.0), 1..40),
+    ) {
+        let centre = track.centre_line();
+        for (x, y) in points {
+            let p = DVec2::new(x, y);
+            let proj = centre.project(p);
+            prop_assert!(proj.distance_m >= 0.0);
+            prop_assert!((0.0..=track.length_m()).contains(&proj.s_m));
+            // The closest point projects onto itself.
+            let q = centre.interpolate(proj.s_m);
+            let again = centre.project(q);
+            prop_assert!((again.s_m - proj.s_m).abs() < 1e-9 || again.distance_m < 1e-12,
+                "{p}: s {} then {}", proj.s_m, again.s_m);
+            // The local search gives the global answer from any hint.
+            for hint in [0, proj.segment, track.waypoints_m().len() / 2] {
+                prop_assert_eq!(centre.project_near(p, hint), proj);
+            }
+        }
+    }
+
+    #[test]
+    fn a_lap_keeps_progress_in_range_and_waypoints_consecutive(
+        track in random_track(),
+        start in 0.0f64..1.0,
+        wobble in prop::collection::vec(-0.9f64..0.9, 50..400),
+    ) {
+        let mut builder = ParamsBuilder::new(&track, start);
+        let spawn = BasePose::spawn(&track, start);
+        let centre = track.centre_line();
+        let length = track.length_m();
+        let steps = wobble.len();
+        let (w_lo, _) = track.width_range_m();
+        for (k, w) in wobble.iter().enumerate() {
+            // March once round the lap from just past the spawn point to just before it, with
+            // a lateral offset of up to 0.9 half-widths.
+            let s = (start * length + 0.2 + (k as f64) / steps as f64 * (length - 0.4)) % length;
+            let a = centre.interpolate(s);
+            let b = centre.interpolate((s + 0.02).min(length));
+            let dir = (b - a).normalize_or_zero();
+            if dir == DVec2::ZERO { continue; }
+            let pose = if k == 0 { spawn } else {
+                let front = a + DVec2::new(-dir.y, dir.x) * w * w_lo / 2.0;
+                BasePose::from_front_point(front, dir.y.atan2(dir.x))
+            };
+            let params = builder.params(&pose, 1.0, 0.0, k as f64 + 2.0, None);
+            let progress = params.progress.value();
+            prop_assert!((0.0..=100.0).contains(&progress), "step {k}: progress {progress}");
+            prop_assert!(params.distance_from_center >= 0.0);
+            prop_assert!(params.track_width > 0.0);
+            prop_assert!(consecutive(&track, params.closest_waypoints),
+                "step {k}: {:?}", params.closest_waypoints);
+        }
+    }
+}
+
+#[test]
+fn real_tracks_keep_closest_waypoints_consecutive() {
+    for stem in [
+        "reinvent_base",
+        "Albert",
+        "Oval_track",
+        "penbay_pro_cw",
+        "Bowtie_track",
+    ] {
+        let track = catalog::find(stem).unwrap().load().unwrap();
+        for k in 0..=1000 {
+            let nd = k as f64 / 1000.0;
+            let cw = track.closest_waypoints(nd);
+            assert!(consecutive(&track, cw), "{stem} nd {nd}: {cw:?}");
+        }
+    }
+}
+
+#[test]
+fn oval_track_duplicate_waypoint_follows_the_simulator_rule() {
+    // DEEPRACER.md §2.3: rows 66 and 67 of Oval_track are the same point; with equal ndists the
+    // first copy can only be `next` and the second only `prev`.
+    let track = catalog::find("Oval_track").unwrap().load().unwrap();
+    assert_eq!(track.waypoints_m()[66], track.waypoints_m()[67]);
+    assert_eq!(track.ndists()[66], track.ndists()[67]);
+    let nd = track.ndists()[66];
+    assert_eq!(track.closest_waypoints(nd), [67, 68]);
+    assert_eq!(track.closest_waypoints(nd - 1e-9), [65, 66]);
+    // The community simulator's rule drops the copy: one waypoint fewer, same length.
+    let sanitized = track.without_duplicate_waypoints();
+    assert_eq!(sanitized.waypoints_m().len(), 101);
+    assert_eq!(sanitized.length_m(), track.length_m());
+}
