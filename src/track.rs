@@ -325,29 +325,45 @@ impl Track {
             })
     }
 
-    /// Signed centre-line curvature at every waypoint (1/m, + = left turn), by the Menger
-    /// estimator (the circle through the previous, this and the next distinct waypoint; see
-    /// [`menger_curvature`]). On a closed track the neighbours wrap around the closing row; the
-    /// closing copy gets the value of waypoint 0. A duplicated waypoint is skipped as a
-    /// neighbour, so it gets the same value as its twin.
-    pub fn curvature_per_waypoint(&self) -> Vec<f64> {
+    /// Signed centre-line curvature at every waypoint (1/m, + = left turn), by the **windowed
+    /// Menger estimator**: the circle through the waypoints `window` steps before and after
+    /// (see [`menger_curvature`]). `window = 1` uses the direct neighbours; a larger window
+    /// smooths the noise of hand-placed waypoints. On a closed track the neighbours wrap around
+    /// the closing row, and the closing copy gets the value of waypoint 0. Steps skip duplicated
+    /// waypoints, so a duplicate gets the same value as its twin.
+    ///
+    /// ```
+    /// use reward_studio::catalog;
+    /// let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    /// let k = track.curvature_per_waypoint(2);
+    /// assert_eq!(k.len(), 119);
+    /// assert!(k[5].abs() < 0.01); // the start straight
+    /// assert!(k[30] > 0.5); // the first left-hander of a counter-clockwise lap
+    /// ```
+    pub fn curvature_per_waypoint(&self, window: usize) -> Vec<f64> {
         let p = self.waypoints_m();
         let n = p.len();
         let closed = self.is_closed();
+        let window = window.max(1);
         // Distinct points of the loop, without the closing copy.
         let ring = if closed { n - 1 } else { n };
+        // The index `window` distinct points away from i (None past an open end).
         let step = |i: usize, forward: bool| -> Option<usize> {
-            // The nearest index in the given direction whose point differs from p[i].
             let mut j = i;
+            let mut moved = 0;
             for _ in 0..ring {
+                let before = p[j];
                 j = match (forward, closed) {
                     (true, true) => (j + 1) % ring,
                     (false, true) => (j + ring - 1) % ring,
                     (true, false) => (j + 1 < ring).then_some(j + 1)?,
                     (false, false) => j.checked_sub(1)?,
                 };
-                if p[j] != p[i] {
-                    return Some(j);
+                if p[j] != before {
+                    moved += 1;
+                    if moved == window {
+                        return Some(j);
+                    }
                 }
             }
             None
@@ -364,6 +380,43 @@ impl Track {
             out.push(out[0]);
         }
         out
+    }
+
+    /// Curvature at arc length `s_m` along the centre line: the per-waypoint values of
+    /// [`Self::curvature_per_waypoint`] interpolated linearly in arc length.
+    pub fn curvature_at(&self, per_waypoint: &[f64], s_m: f64) -> f64 {
+        let s_table = self.arc_length_table_m();
+        let s_m = s_m.clamp(0.0, self.length_m());
+        let k = s_table
+            .partition_point(|s| *s <= s_m)
+            .clamp(1, s_table.len() - 1);
+        let (s0, s1) = (s_table[k - 1], s_table[k]);
+        let t = if s1 > s0 { (s_m - s0) / (s1 - s0) } else { 0.0 };
+        per_waypoint[k - 1] + t * (per_waypoint[k] - per_waypoint[k - 1])
+    }
+}
+
+/// Straight or curve, by |κ| against a threshold (1/m).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum SegmentKind {
+    Straight,
+    Curve,
+}
+
+impl SegmentKind {
+    /// `Curve` when |κ| ≥ `threshold_per_m`.
+    ///
+    /// ```
+    /// use reward_studio::track::SegmentKind;
+    /// assert_eq!(SegmentKind::classify(0.05, 0.2), SegmentKind::Straight);
+    /// assert_eq!(SegmentKind::classify(-0.4, 0.2), SegmentKind::Curve);
+    /// ```
+    pub fn classify(curvature_per_m: f64, threshold_per_m: f64) -> Self {
+        if curvature_per_m.abs() >= threshold_per_m {
+            Self::Curve
+        } else {
+            Self::Straight
+        }
     }
 }
 
@@ -420,7 +473,7 @@ mod tests {
         let (lo, hi) = t.width_range_m();
         assert!((lo - 2f64.sqrt()).abs() < 1e-12 && (hi - 2f64.sqrt()).abs() < 1e-12);
         // Corner of a square: circle through (2,-2), (2,2), (-2,2) has radius 2√2.
-        for k in t.curvature_per_waypoint() {
+        for k in t.curvature_per_waypoint(1) {
             assert!((k - 1.0 / (2.0 * 2f64.sqrt())).abs() < 1e-12, "{k}");
         }
     }

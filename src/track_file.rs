@@ -118,12 +118,13 @@ pub fn load(file: &str, bytes: &[u8]) -> Result<NamedTrack, TrackFileError> {
         .and_then(|s| s.to_str())
         .unwrap_or(file)
         .to_owned();
-    if bytes.starts_with(b"\x93NUMPY") || file.ends_with(".npy") {
+    let text = String::from_utf8_lossy(bytes);
+    let looks_like_json = text.trim_start().starts_with('{');
+    if bytes.starts_with(b"\x93NUMPY") || (!looks_like_json && file.ends_with(".npy")) {
         let track = Track::from_npy(bytes).map_err(|e| fail(TrackFileProblem::Track(e)))?;
         return Ok(NamedTrack { name: stem, track });
     }
-    let text = String::from_utf8_lossy(bytes);
-    if !text.trim_start().starts_with('{') {
+    if !looks_like_json {
         return Err(fail(TrackFileProblem::UnknownKind));
     }
     let json: TrackJson =

@@ -21,7 +21,10 @@ fn every_shipped_track_loads() {
             entry.file_stem
         );
         assert!(
-            track.curvature_per_waypoint().iter().all(|k| k.is_finite()),
+            track
+                .curvature_per_waypoint(2)
+                .iter()
+                .all(|k| k.is_finite()),
             "{}",
             entry.file_stem
         );

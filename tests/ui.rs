@@ -77,3 +77,57 @@ fn state_survives_a_serde_round_trip_and_old_saves_load() {
     assert_eq!(old.track_stem, "Monaco");
     assert_eq!(old.view.zoom, 1.0);
 }
+
+#[test]
+fn a_dropped_track_file_is_used_and_a_bad_one_keeps_the_current_track() {
+    let mut harness = harness(State::default());
+    let bytes = reward_studio::catalog::find("Oval_track")
+        .unwrap()
+        .npy_bytes()
+        .to_vec();
+    harness
+        .state_mut()
+        .apply(reward_studio::app::Command::LoadTrackFile {
+            file: "my_oval.npy".to_owned(),
+            bytes,
+        });
+    harness.run();
+    assert_eq!(harness.state().track().id, "my_oval.npy");
+    assert_eq!(harness.state().track().track.waypoints_m().len(), 102);
+    harness.get_by_label("my_oval.npy");
+
+    harness
+        .state_mut()
+        .apply(reward_studio::app::Command::LoadTrackFile {
+            file: "broken.npy".to_owned(),
+            bytes: b"\x93NUMPY\x01\x00".to_vec(),
+        });
+    harness.run();
+    let app = harness.state();
+    assert_eq!(
+        app.track().id,
+        "my_oval.npy",
+        "the bad file did not replace the track"
+    );
+    let message = app.message().unwrap();
+    assert!(message.is_error);
+    assert!(
+        message.text.starts_with("broken.npy: file is truncated"),
+        "{}",
+        message.text
+    );
+    // The user track survives a reload (it is in the saved state).
+    let reloaded = RewardStudioApp::with_state(app.state().clone());
+    assert_eq!(reloaded.track().track, app.track().track);
+}
+
+#[test]
+fn driving_in_reverse_reverses_the_waypoints() {
+    let mut harness = harness(State::default());
+    harness.get_by_label("Drive in reverse").click();
+    harness.run();
+    let app = harness.state();
+    assert!(app.state().reverse);
+    assert!(!app.track().track.is_ccw());
+    harness.get_by_label("clockwise");
+}

@@ -4,6 +4,7 @@
 //! Shape (after egui_demo_app): one persisted [`State`]; panels draw from it and return
 //! [`Command`]s, which [`RewardStudioApp::apply`] carries out after the frame.
 
+mod files;
 mod plot_panel;
 mod side_panel;
 pub mod track_view;
@@ -12,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::catalog;
 use crate::track::Track;
+use crate::track_file;
 
 use track_view::TrackViewState;
 
@@ -20,8 +22,14 @@ use track_view::TrackViewState;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct State {
-    /// The built-in track in use, by file stem (`reinvent_base`).
+    /// The built-in track in use, by file stem (`reinvent_base`), when no user track is.
     pub track_stem: String,
+    /// A track the user loaded from a file; while set, it is the track in use.
+    pub user_track: Option<UserTrack>,
+    /// Drive the track the other way (`REVERSE_DIR`: all polylines reversed, `is_reversed`).
+    pub reverse: bool,
+    /// The community simulator's rule (≥ 2026-03-12): drop duplicated waypoints.
+    pub drop_duplicate_waypoints: bool,
     pub view: TrackViewState,
 }
 
@@ -29,39 +37,109 @@ impl Default for State {
     fn default() -> Self {
         Self {
             track_stem: catalog::DEFAULT_TRACK.to_owned(),
+            user_track: None,
+            reverse: false,
+            drop_duplicate_waypoints: false,
             view: TrackViewState::default(),
         }
     }
+}
+
+/// A user's track, kept in the saved state in our JSON track format.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UserTrack {
+    /// The file it came from.
+    pub file: String,
+    pub json: String,
 }
 
 /// What the user asked for this frame; applied after the frame in one place.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Command {
     SelectTrack(String),
+    /// A file's bytes (dropped or opened); a track that fails to load leaves the current one.
+    LoadTrackFile {
+        file: String,
+        bytes: Vec<u8>,
+    },
+    SetReverse(bool),
+    SetDropDuplicateWaypoints(bool),
     FitView,
     DismissMessage,
 }
 
 /// The track in use, with what is derived from it (not persisted).
 pub struct LoadedTrack {
-    pub entry: &'static catalog::Entry,
+    /// The built-in file stem, or the user's file name.
+    pub id: String,
+    pub name: String,
+    pub description: String,
+    pub is_builtin: bool,
     pub track: Track,
     pub curvature_per_m: Vec<f64>,
 }
 
+/// The window of the windowed Menger curvature shown in the app (waypoints each side).
+pub const CURVATURE_WINDOW: usize = 2;
+
 impl LoadedTrack {
-    fn load(stem: &str) -> Result<Self, String> {
-        let entry =
-            catalog::find(stem).ok_or_else(|| format!("there is no built-in track {stem:?}"))?;
-        let track = entry
-            .load()
-            .map_err(|e| format!("{}.npy: {e}", entry.file_stem))?;
-        let curvature_per_m = track.curvature_per_waypoint();
+    /// The track `state` describes, with its direction and waypoint switches applied.
+    fn from_state(state: &State) -> Result<Self, String> {
+        let (id, name, description, is_builtin, track) = match &state.user_track {
+            Some(user) => {
+                let named = track_file::load(&user.file, user.json.as_bytes())
+                    .map_err(|e| e.to_string())?;
+                (
+                    user.file.clone(),
+                    named.name,
+                    String::new(),
+                    false,
+                    named.track,
+                )
+            }
+            None => {
+                let entry = catalog::find(&state.track_stem)
+                    .ok_or_else(|| format!("there is no built-in track {:?}", state.track_stem))?;
+                let track = entry
+                    .load()
+                    .map_err(|e| format!("{}.npy: {e}", entry.file_stem))?;
+                (
+                    entry.file_stem.to_owned(),
+                    entry.display_name(),
+                    entry.description.clone(),
+                    true,
+                    track,
+                )
+            }
+        };
+        let track = if state.drop_duplicate_waypoints {
+            track.without_duplicate_waypoints()
+        } else {
+            track
+        };
+        let track = if state.reverse {
+            track.reversed()
+        } else {
+            track
+        };
+        let curvature_per_m = track.curvature_per_waypoint(CURVATURE_WINDOW);
         Ok(Self {
-            entry,
+            id,
+            name,
+            description,
+            is_builtin,
             track,
             curvature_per_m,
         })
+    }
+
+    /// Counter-clockwise or clockwise, as driven.
+    pub fn direction_label(&self) -> &'static str {
+        if self.track.is_ccw() {
+            "counter-clockwise"
+        } else {
+            "clockwise"
+        }
     }
 }
 
@@ -77,6 +155,7 @@ const STORAGE_KEY: &str = "reward-studio-state";
 pub struct RewardStudioApp {
     state: State,
     track: LoadedTrack,
+    inbox: files::FileInbox,
     message: Option<Message>,
     /// The waypoint hovered in the track view or the plot this frame (not persisted).
     hovered_waypoint: Option<usize>,
@@ -95,11 +174,12 @@ impl RewardStudioApp {
     /// Start from `state`; a saved track that no longer exists falls back to the default, with
     /// a message saying so.
     pub fn with_state(mut state: State) -> Self {
-        let (track, message) = match LoadedTrack::load(&state.track_stem) {
+        let (track, message) = match LoadedTrack::from_state(&state) {
             Ok(track) => (track, None),
             Err(why) => {
                 state.track_stem = catalog::DEFAULT_TRACK.to_owned();
-                let track = LoadedTrack::load(catalog::DEFAULT_TRACK)
+                state.user_track = None;
+                let track = LoadedTrack::from_state(&state)
                     .expect("the default built-in track loads (checked by the tests)");
                 let message = Message {
                     text: format!(
@@ -113,6 +193,7 @@ impl RewardStudioApp {
         Self {
             state,
             track,
+            inbox: files::FileInbox::default(),
             message,
             hovered_waypoint: None,
             frames: 0,
@@ -140,8 +221,8 @@ impl RewardStudioApp {
     pub fn status_json(&self) -> String {
         serde_json::json!({
             "frames": self.frames,
-            "track": self.state.track_stem,
-            "track_name": self.track.entry.display_name(),
+            "track": self.track.id,
+            "track_name": self.track.name,
             "waypoints": self.track.track.waypoints_m().len(),
             "length_m": self.track.track.length_m(),
             "message": self.message.as_ref().map(|m| m.text.clone()),
@@ -152,24 +233,61 @@ impl RewardStudioApp {
     /// Carry out one command.
     pub fn apply(&mut self, command: Command) {
         match command {
-            Command::SelectTrack(stem) => match LoadedTrack::load(&stem) {
-                Ok(track) => {
-                    self.track = track;
-                    self.state.track_stem = stem;
-                    self.state.view.fit();
-                    self.message = None;
+            Command::SelectTrack(stem) => self.change_state(|s| {
+                s.track_stem = stem;
+                s.user_track = None;
+            }),
+            Command::LoadTrackFile { file, bytes } => match track_file::load(&file, &bytes) {
+                Ok(named) => {
+                    let json = track_file::to_json(&named.name, &named.track);
+                    self.change_state(|s| {
+                        s.user_track = Some(UserTrack { file, json });
+                        s.reverse = false;
+                    });
+                    if self.message.is_none() {
+                        self.message = Some(Message {
+                            text: format!("Loaded {}.", self.track.id),
+                            is_error: false,
+                        });
+                    }
                 }
                 // The track in use stays.
-                Err(text) => {
-                    self.message = Some(Message {
-                        text,
-                        is_error: true,
-                    })
-                }
+                Err(e) => self.show_error(e.to_string()),
             },
+            Command::SetReverse(reverse) => self.change_state(|s| s.reverse = reverse),
+            Command::SetDropDuplicateWaypoints(drop) => {
+                self.change_state(|s| s.drop_duplicate_waypoints = drop)
+            }
             Command::FitView => self.state.view.fit(),
             Command::DismissMessage => self.message = None,
         }
+    }
+
+    /// Change the track-defining state; if the result does not load, keep everything as it
+    /// was and say why.
+    fn change_state(&mut self, change: impl FnOnce(&mut State)) {
+        let mut next = self.state.clone();
+        change(&mut next);
+        match LoadedTrack::from_state(&next) {
+            Ok(track) => {
+                let track_changed = track.id != self.track.id;
+                self.track = track;
+                self.state = next;
+                if track_changed {
+                    self.state.view.fit();
+                }
+                self.message = None;
+            }
+            Err(text) => self.show_error(text),
+        }
+    }
+
+    fn show_error(&mut self, text: String) {
+        log::warn!("{text}");
+        self.message = Some(Message {
+            text,
+            is_error: true,
+        });
     }
 
     /// Lay out the whole UI and return what the user asked for.
@@ -260,7 +378,16 @@ fn theme_picker(ui: &mut egui::Ui) {
 impl eframe::App for RewardStudioApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.frames += 1;
-        for command in self.draw(ui) {
+        let mut commands = Vec::new();
+        for (file, read) in self.inbox.collect(ui.ctx()) {
+            match read {
+                Ok(bytes) => commands.push(Command::LoadTrackFile { file, bytes }),
+                Err(why) => self.show_error(format!("{file}: could not read the file: {why}")),
+            }
+        }
+        commands.extend(self.draw(ui));
+        files::show_drop_hint(ui.ctx());
+        for command in commands {
             self.apply(command);
         }
     }

@@ -9,7 +9,8 @@ pub fn show(ui: &mut egui::Ui, state: &State, track: &LoadedTrack, commands: &mu
         track_picker(ui, state, track, commands);
         ui.add_space(6.0);
         track_facts(ui, track);
-        let description = official_description(&track.entry.description);
+        track_options(ui, state, commands);
+        let description = official_description(&track.description);
         if !description.is_empty() {
             ui.add_space(4.0);
             ui.label(egui::RichText::new(description).small().weak());
@@ -27,7 +28,7 @@ fn track_picker(
     let filter_id = ui.scope_id().with("track_filter");
     let mut filter: String = ui.data_mut(|d| d.get_temp(filter_id).unwrap_or_default());
     egui::ComboBox::from_label("Track")
-        .selected_text(track.entry.display_name())
+        .selected_text(&track.name)
         .width(ui.available_width() - 48.0)
         .height(400.0)
         .show_ui(ui, |ui| {
@@ -45,7 +46,7 @@ fn track_picker(
                 {
                     continue;
                 }
-                let selected = entry.file_stem == state.track_stem;
+                let selected = state.user_track.is_none() && entry.file_stem == state.track_stem;
                 if ui
                     .selectable_label(selected, name)
                     .on_hover_text(entry.file_stem)
@@ -70,8 +71,13 @@ fn track_facts(ui: &mut egui::Ui, track: &LoadedTrack) {
         .num_columns(2)
         .striped(true)
         .show(ui, |ui| {
-            ui.label("Id");
-            ui.monospace(track.entry.file_stem);
+            if track.is_builtin {
+                ui.label("Id")
+                    .on_hover_text("The simulator's WORLD_NAME (with _cw/_ccw)");
+            } else {
+                ui.label("File");
+            }
+            ui.monospace(&track.id);
             ui.end_row();
             ui.label("Length")
                 .on_hover_text("Centre-line length L, as the simulator's track_len");
@@ -86,7 +92,7 @@ fn track_facts(ui: &mut egui::Ui, track: &LoadedTrack) {
             }
             ui.end_row();
             ui.label("Direction");
-            ui.label(track.entry.direction.label());
+            ui.label(track.direction_label());
             ui.end_row();
             ui.label("Waypoints")
                 .on_hover_text("len(params[\"waypoints\"]), closing copy included");
@@ -101,6 +107,40 @@ fn track_facts(ui: &mut egui::Ui, track: &LoadedTrack) {
             }
             ui.end_row();
         });
+}
+
+/// Direction and waypoint switches, and how to bring a track of one's own.
+fn track_options(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) {
+    let mut reverse = state.reverse;
+    if ui
+        .checkbox(&mut reverse, "Drive in reverse")
+        .on_hover_text(
+            "REVERSE_DIR: all three polylines reversed and params[\"is_reversed\"] = True. \
+             For a two-way track, picking its other direction is what the console does instead.",
+        )
+        .changed()
+    {
+        commands.push(Command::SetReverse(reverse));
+    }
+    let mut drop = state.drop_duplicate_waypoints;
+    if ui
+        .checkbox(&mut drop, "Drop duplicate waypoints")
+        .on_hover_text(
+            "The community simulator (since 2026-03-12) drops rows within 1e-9 m of the previous \
+             one, so N shrinks by one and later indices shift. AWS and DeepRacer-on-AWS keep \
+             them (off).",
+        )
+        .changed()
+    {
+        commands.push(Command::SetDropDuplicateWaypoints(drop));
+    }
+    ui.label(
+        egui::RichText::new(
+            "Drop a .npy route file or a Reward Studio .json track on the window to use it.",
+        )
+        .small()
+        .weak(),
+    );
 }
 
 /// The prose of a tracks.json description, without its "Length: … / Width: …" lines: those are
