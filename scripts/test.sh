@@ -37,11 +37,13 @@ python_checks() {
     python3 tests/python/check_score.py target/debug/reward-studio
 }
 timed "Python checks" python_checks
+timed "web build (release)" build_web
+# In the release profile, so the wasm tests reuse the dependencies the web build just compiled.
 # wasm-pack looks for chromedriver on PATH or in CHROMEDRIVER, reads ./webdriver.json for the
 # Chromium binary and flags, and must find the pinned wasm-bindgen (never download it).
 timed "wasm tests (headless Chromium)" env CHROMEDRIVER=/usr/bin/chromedriver \
-    wasm-pack test --headless --chrome --chromedriver /usr/bin/chromedriver --mode no-install -- --locked --test web
-timed "web build (release)" build_web
+    wasm-pack test --release --headless --chrome --chromedriver /usr/bin/chromedriver \
+    --mode no-install -- --locked --test web
 timed "end-to-end (headless Chromium)" node web/e2e.mjs
 
 step "all tests passed in $(($(date +%s) - started)) s"

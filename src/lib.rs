@@ -11,6 +11,7 @@ pub mod params;
 pub mod polygon;
 pub mod polyline;
 pub mod replay;
+pub mod reward;
 pub mod samples;
 pub mod simtrace;
 pub mod track;
