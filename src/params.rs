@@ -279,8 +279,12 @@ impl<'t> ParamsBuilder<'t> {
         let centre_point = centre.interpolate(d_m);
         let inner = track.inner_line();
         let outer = track.outer_line();
-        let inner_point = inner.interpolate(inner.project(centre_point).s_m);
-        let outer_point = outer.interpolate(outer.project(centre_point).s_m);
+        // Rows of the three polylines correspond, so the centre segment is a good place to
+        // start the (exact) border searches.
+        let inner_point =
+            inner.interpolate(inner.project_near(centre_point, projection.segment).s_m);
+        let outer_point =
+            outer.interpolate(outer.project_near(centre_point, projection.segment).s_m);
         let d_in = front_m.distance(inner_point);
         let d_out = front_m.distance(outer_point);
         let is_ccw = track.is_ccw() != self.is_reversed;

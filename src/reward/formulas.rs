@@ -124,7 +124,11 @@ pub fn curve_weight(mode: CurveWeighting, gamma: f64, curvature_per_m: f64) -> f
     let kappa = curvature_per_m.abs();
     let w = match mode {
         CurveWeighting::None => 0.0,
-        CurveWeighting::Linear => (gamma * kappa).min(1.0),
+        // γ·κ is NaN only for ∞·0 (or a NaN input): no weight then.
+        CurveWeighting::Linear => {
+            let w = gamma * kappa;
+            if w.is_nan() { 0.0 } else { w.min(1.0) }
+        }
         CurveWeighting::Ratio => {
             if kappa + gamma > 0.0 {
                 kappa / (kappa + gamma)
@@ -195,6 +199,10 @@ mod tests {
         assert_eq!(
             curve_weight(CurveWeighting::Linear, f64::INFINITY, 0.0),
             0.0
+        );
+        assert_eq!(
+            curve_weight(CurveWeighting::Linear, f64::INFINITY, 0.1),
+            1.0
         );
         assert_eq!(steering_penalty(0.01, f64::NAN, 0.0, 1.0), 0.0);
         assert_eq!(adaptive_epsilon(0.5, &[]), 0.0);
