@@ -59,23 +59,6 @@ fn on_segment(a: DVec2, b: DVec2, p: DVec2) -> bool {
     p.x >= a.x.min(b.x) && p.x <= a.x.max(b.x) && p.y >= a.y.min(b.y) && p.y <= a.y.max(b.y)
 }
 
-/// The closest point to `p` on segment `a–b` as the parameter `t ∈ [0, 1]`, exactly as shapely
-/// projects: `t = clamp((p−a)·(b−a)/|b−a|², 0, 1)`, and `t = 0` for a zero-length segment.
-///
-/// ```
-/// use glam::DVec2;
-/// let t = reward_studio::geometry::project_onto_segment(DVec2::new(0.5, 3.0), DVec2::ZERO, DVec2::X);
-/// assert_eq!(t, 0.5);
-/// ```
-pub fn project_onto_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
-    let ab = b - a;
-    let len2 = ab.length_squared();
-    if len2 == 0.0 {
-        return 0.0;
-    }
-    ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
-}
-
 /// Signed curvature (1/m, + = turning left) of the circle through three points — the Menger
 /// curvature `κ = 2·((b−a)×(c−b)) / (|b−a|·|c−b|·|c−a|)`.
 ///
@@ -142,15 +125,6 @@ mod tests {
             d(2.0, 0.0),
             d(3.0, 0.0)
         ));
-    }
-
-    #[test]
-    fn projection_clamps_to_the_ends() {
-        let (a, b) = (DVec2::new(1.0, 1.0), DVec2::new(3.0, 1.0));
-        assert_eq!(project_onto_segment(DVec2::new(-5.0, 0.0), a, b), 0.0);
-        assert_eq!(project_onto_segment(DVec2::new(9.0, 4.0), a, b), 1.0);
-        assert_eq!(project_onto_segment(DVec2::new(2.5, 7.0), a, b), 0.75);
-        assert_eq!(project_onto_segment(DVec2::new(2.5, 7.0), a, a), 0.0);
     }
 
     #[test]

@@ -108,16 +108,7 @@ impl Track {
         if m.cols < 6 {
             return Err(TrackError::Columns { found: m.cols });
         }
-        for row in 0..m.rows {
-            for (col, v) in m.row(row)[..6].iter().enumerate() {
-                if !v.is_finite() {
-                    return Err(TrackError::NonFinite {
-                        row,
-                        column: COLUMN_NAMES[col],
-                    });
-                }
-            }
-        }
+        // `new` checks every value (NaN, infinity) and names the row and column.
         let column = |c: usize| -> Vec<DVec2> {
             (0..m.rows)
                 .map(|r| DVec2::new(m.row(r)[c], m.row(r)[c + 1]))
