@@ -157,11 +157,7 @@ fn list_tracks(json: bool, out: &mut dyn Write) -> std::io::Result<()> {
             });
             writeln!(out, "{line}")?;
         } else {
-            let width = if w_hi - w_lo < 0.0005 {
-                format!("{w_lo:.3}")
-            } else {
-                format!("{w_lo:.3}–{w_hi:.3}")
-            };
+            let width = track.width_label_m();
             writeln!(
                 out,
                 "{:<28} {:<44} {:<18} {:>9.3} {:>13} {:>5}",

@@ -121,14 +121,6 @@ impl Serialize for Progress {
     }
 }
 
-/// An obstacle or bot car as the `objects_*` keys describe it. None exist in time trials.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct TrackObject {
-    pub position_m: DVec2,
-    pub heading_rad: f64,
-    pub speed_mps: f64,
-}
-
 /// The `params` dict. Field names and types are the simulator's; serialising with serde gives
 /// the dict as JSON (tuples become arrays).
 #[derive(Clone, Debug, PartialEq, Serialize)]

@@ -305,6 +305,17 @@ impl Track {
             .fold((f64::INFINITY, 0.0), |(lo, hi), w| (lo.min(w), hi.max(w)))
     }
 
+    /// The width range in metres to 3 decimals: one figure when the width is constant to
+    /// that precision (`0.762`), else the range (`0.756–0.762`).
+    pub fn width_label_m(&self) -> String {
+        let (lo, hi) = self.width_range_m();
+        if hi - lo < 0.0005 {
+            format!("{lo:.3}")
+        } else {
+            format!("{lo:.3}–{hi:.3}")
+        }
+    }
+
     /// The axis-aligned box around both borders: (min corner, max corner).
     pub fn bounds_m(&self) -> (DVec2, DVec2) {
         self.inner_border_m()

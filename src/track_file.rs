@@ -118,8 +118,7 @@ pub fn load(file: &str, bytes: &[u8]) -> Result<NamedTrack, TrackFileError> {
         .and_then(|s| s.to_str())
         .unwrap_or(file)
         .to_owned();
-    let text = String::from_utf8_lossy(bytes);
-    let looks_like_json = text.trim_start().starts_with('{');
+    let looks_like_json = bytes.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{');
     if bytes.starts_with(b"\x93NUMPY") || (!looks_like_json && file.ends_with(".npy")) {
         let track = Track::from_npy(bytes).map_err(|e| fail(TrackFileProblem::Track(e)))?;
         return Ok(NamedTrack { name: stem, track });
@@ -127,6 +126,7 @@ pub fn load(file: &str, bytes: &[u8]) -> Result<NamedTrack, TrackFileError> {
     if !looks_like_json {
         return Err(fail(TrackFileProblem::UnknownKind));
     }
+    let text = String::from_utf8_lossy(bytes);
     let json: TrackJson =
         serde_json::from_str(&text).map_err(|e| fail(TrackFileProblem::Json(e.to_string())))?;
     if json.format != FORMAT_TAG {

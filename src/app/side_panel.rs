@@ -62,7 +62,6 @@ fn track_picker(
 
 fn track_facts(ui: &mut egui::Ui, track: &LoadedTrack) {
     let t = &track.track;
-    let (w_lo, w_hi) = t.width_range_m();
     let k_max = track
         .curvature_per_m
         .iter()
@@ -85,11 +84,7 @@ fn track_facts(ui: &mut egui::Ui, track: &LoadedTrack) {
             ui.end_row();
             ui.label("Width")
                 .on_hover_text("Inner-to-outer border distance, same row");
-            if (w_hi - w_lo) < 0.0005 {
-                ui.label(format!("{w_lo:.3} m"));
-            } else {
-                ui.label(format!("{w_lo:.3}–{w_hi:.3} m"));
-            }
+            ui.label(format!("{} m", t.width_label_m()));
             ui.end_row();
             ui.label("Direction");
             ui.label(track.direction_label());
