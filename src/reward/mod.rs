@@ -1,6 +1,12 @@
-//! The reward engine. So far: the paper's formulas as pure functions ([`formulas`]) and the
-//! curvature a reward function can compute from `params` ([`curvature`]); the composite, its
-//! per-call state and the design format follow (issue: reward engine).
+//! The reward engine: the paper's formulas ([`formulas`]), the curvature a reward function can
+//! compute from `params` ([`curvature`]), the design document ([`design`]), its evaluation with
+//! per-call state ([`engine`]) and the built-in designs ([`presets`]).
 
 pub mod curvature;
+pub mod design;
+pub mod engine;
 pub mod formulas;
+pub mod presets;
+
+pub use design::Design;
+pub use engine::{Breakdown, RewardEngine, Term};

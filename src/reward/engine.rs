@@ -1,0 +1,495 @@
+//! The composite reward: a [`Design`] evaluated on a sequence of `params` dicts.
+//!
+//! The engine sees nothing but what DeepRacer passes to `reward_function(params)`, plus the
+//! state a Python module would keep in globals between calls ([`RewardState`]), so the export
+//! reproduces it exactly. Per call:
+//!
+//! 1. **New episode?** Yes on the first call of the process, when `steps ≤ 2` (the simulator's
+//!    first call sees 2), when `steps` did not grow since the previous call, or when `progress`
+//!    jumped by more than 50 points. On a new episode nothing is measured against the previous
+//!    call: ΔL = ΔProgress = Δθ = 0 and the progress term is 0.
+//! 2. **Measured:** ΔL = |(x, y) − (x, y)_prev| (the front point), ΔProgress = progress −
+//!    progress_prev (× track_length/100 in metres), Δθ = |steering_angle −
+//!    steering_angle_prev| in degrees; ΔL joins the window of the last W step lengths (kept
+//!    across episodes, like a module-level list). t = the number of earlier calls of the process.
+//! 3. **κ** = the windowed Menger curvature at waypoint `closest_waypoints[1]`
+//!    ([`crate::reward::curvature`]).
+//! 4. **Terms**, each its weight × value when enabled: progress, velocity, steering (the
+//!    paper's three, with the segment factors), centre line, borders, heading, step cost.
+//! 5. **Total** = the sum in that order; then the zig-zag rule, then the off-track rule; a
+//!    non-finite total becomes 0, and the result is clamped to ±1e5 (DeepRacer's limit).
+//!
+//! ```
+//! use reward_studio::{catalog, params::{BasePose, ParamsBuilder}};
+//! use reward_studio::reward::{engine::RewardEngine, presets};
+//! let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+//! let mut builder = ParamsBuilder::new(&track, 0.0);
+//! let mut engine = RewardEngine::new(presets::preset("centerline").unwrap());
+//! let params = builder.params(&BasePose::spawn(&track, 0.0), 1.0, 0.0, 2.0, None);
+//! assert_eq!(engine.reward(&params).total, 1.0); // on the centre line
+//! ```
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+use glam::DVec2;
+use serde::Serialize;
+use serde::ser::SerializeMap as _;
+
+use crate::params::Params;
+use crate::reward::curvature::{curvature_at_waypoint, mean_curvature, mean_curvature_around};
+use crate::reward::design::{
+    Design, EpsilonMode, GammaMode, HeadingShape, OffTrackCondition, ProgressUnits, SegmentMode,
+    SpeedScale, VelocityShape,
+};
+use crate::reward::formulas::{
+    ZeroDistanceRule, adaptive_epsilon, curvature_epsilon, curve_weight, decaying_epsilon,
+    finite_or_zero, progress_per_distance, steering_penalty, velocity_exponential,
+    velocity_quadratic,
+};
+use crate::samples;
+
+/// DeepRacer fails the job for |reward| > 1e5 (DEEPRACER.md §6).
+pub const REWARD_LIMIT: f64 = 1e5;
+
+/// A jump of `progress` by more than this many points between calls starts a new episode.
+pub const PROGRESS_JUMP_PCT: f64 = 50.0;
+
+/// The additive terms, in the order they are summed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Term {
+    Progress,
+    Velocity,
+    Steering,
+    Centerline,
+    Borders,
+    Heading,
+    StepCost,
+}
+
+impl Term {
+    pub const ALL: [Term; 7] = [
+        Term::Progress,
+        Term::Velocity,
+        Term::Steering,
+        Term::Centerline,
+        Term::Borders,
+        Term::Heading,
+        Term::StepCost,
+    ];
+
+    /// The key in the design and in traces.
+    pub fn key(self) -> &'static str {
+        match self {
+            Term::Progress => "progress",
+            Term::Velocity => "velocity",
+            Term::Steering => "steering",
+            Term::Centerline => "centerline",
+            Term::Borders => "borders",
+            Term::Heading => "heading",
+            Term::StepCost => "step_cost",
+        }
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Term::Progress => "Progress",
+            Term::Velocity => "Velocity",
+            Term::Steering => "Steering smoothness",
+            Term::Centerline => "Centre line",
+            Term::Borders => "Inside the borders",
+            Term::Heading => "Heading alignment",
+            Term::StepCost => "Step cost",
+        }
+    }
+
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// One term's part of a reward.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct TermValue {
+    pub enabled: bool,
+    /// The term before weighting (R_progress, R_velocity, …).
+    pub value: f64,
+    /// The weight in effect (segment factors included).
+    pub weight: f64,
+    /// weight × value: what the term adds to the total.
+    pub contribution: f64,
+}
+
+/// A reward and everything that went into it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Breakdown {
+    /// What `reward_function` returns.
+    pub total: f64,
+    /// The sum of the contributions, before the zig-zag and off-track rules and the clamp.
+    pub weighted_sum: f64,
+    #[serde(serialize_with = "serialize_enabled_terms")]
+    pub terms: [TermValue; 7],
+    /// t: reward calls of this process before this one.
+    pub call: u64,
+    pub new_episode: bool,
+    pub delta_distance_m: f64,
+    /// ΔProgress in the progress term's units.
+    pub delta_progress: f64,
+    pub delta_steering_deg: f64,
+    pub curvature_per_m: f64,
+    pub epsilon_m: f64,
+    pub gamma: f64,
+    pub curve_weight: f64,
+    /// 0 on a straight, 1 in a curve, between when blending.
+    pub curve_share: f64,
+    pub heading_error_deg: f64,
+    pub zigzag_applied: bool,
+    pub offtrack_applied: bool,
+}
+
+impl Breakdown {
+    pub fn term(&self, term: Term) -> &TermValue {
+        &self.terms[term.index()]
+    }
+}
+
+fn serialize_enabled_terms<S: serde::Serializer>(
+    terms: &[TermValue; 7],
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    let mut map = s.serialize_map(None)?;
+    for term in Term::ALL {
+        let value = &terms[term.index()];
+        if value.enabled {
+            map.serialize_entry(term.key(), value)?;
+        }
+    }
+    map.end()
+}
+
+/// What the reward function remembers between calls (module-level globals in the export).
+#[derive(Clone, Debug, Default)]
+pub struct RewardState {
+    calls: u64,
+    previous: Option<PreviousCall>,
+    recent_distances_m: VecDeque<f64>,
+    track_mean: Option<TrackMeanCurvature>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct PreviousCall {
+    steps: f64,
+    progress: f64,
+    position_m: DVec2,
+    steering_deg: f64,
+}
+
+/// mean(κ) over the whole track, computed once per track (and window).
+#[derive(Clone, Debug)]
+struct TrackMeanCurvature {
+    waypoints: Arc<[DVec2]>,
+    window: u32,
+    mean_per_m: f64,
+}
+
+impl RewardState {
+    /// The number of calls so far.
+    pub fn calls(&self) -> u64 {
+        self.calls
+    }
+
+    fn track_mean_curvature(&mut self, waypoints: &Arc<[DVec2]>, window: u32) -> f64 {
+        let cached = self.track_mean.as_ref().filter(|c| {
+            c.window == window
+                && (Arc::ptr_eq(&c.waypoints, waypoints) || *c.waypoints == **waypoints)
+        });
+        if let Some(c) = cached {
+            return c.mean_per_m;
+        }
+        let mean_per_m = mean_curvature(waypoints, window as usize);
+        self.track_mean = Some(TrackMeanCurvature {
+            waypoints: waypoints.clone(),
+            window,
+            mean_per_m,
+        });
+        mean_per_m
+    }
+}
+
+/// A design and its state: one DeepRacer worker process running the exported file.
+#[derive(Clone, Debug)]
+pub struct RewardEngine {
+    design: Design,
+    state: RewardState,
+}
+
+impl RewardEngine {
+    pub fn new(design: Design) -> Self {
+        Self {
+            design,
+            state: RewardState::default(),
+        }
+    }
+
+    pub fn design(&self) -> &Design {
+        &self.design
+    }
+
+    pub fn state(&self) -> &RewardState {
+        &self.state
+    }
+
+    /// Forget every earlier call (a fresh process).
+    pub fn reset(&mut self) {
+        self.state = RewardState::default();
+    }
+
+    /// One call of `reward_function(params)`.
+    pub fn reward(&mut self, params: &Params) -> Breakdown {
+        evaluate(&self.design, &mut self.state, params)
+    }
+}
+
+/// One reward call: the design on `params`, reading and updating `state`.
+pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Breakdown {
+    let call = state.calls;
+    state.calls += 1;
+    let progress_pct = params.progress.value();
+    let position_m = DVec2::new(params.x, params.y);
+    let previous = state.previous.filter(|p| {
+        params.steps > 2.0
+            && params.steps > p.steps
+            && (progress_pct - p.progress).abs() <= PROGRESS_JUMP_PCT
+    });
+    let new_episode = previous.is_none();
+    state.previous = Some(PreviousCall {
+        steps: params.steps,
+        progress: progress_pct,
+        position_m,
+        steering_deg: params.steering_angle,
+    });
+
+    let (delta_distance_m, delta_progress_pct, delta_steering_deg) = match previous {
+        Some(p) => {
+            let d = position_m - p.position_m;
+            (
+                finite_or_zero((d.x * d.x + d.y * d.y).sqrt()),
+                finite_or_zero(progress_pct - p.progress),
+                finite_or_zero((params.steering_angle - p.steering_deg).abs()),
+            )
+        }
+        None => (0.0, 0.0, 0.0),
+    };
+    let epsilon = &design.progress.epsilon;
+    let window = epsilon.window.max(1) as usize;
+    if !new_episode {
+        state.recent_distances_m.push_back(delta_distance_m);
+    }
+    while state.recent_distances_m.len() > window {
+        state.recent_distances_m.pop_front();
+    }
+
+    let curvature_window = design.curvature.window.max(1);
+    let next = params.closest_waypoints[1];
+    let curvature_per_m = curvature_at_waypoint(&params.waypoints, next, curvature_window as usize);
+
+    // Progress.
+    let delta_progress = match design.progress.units {
+        ProgressUnits::Percent => delta_progress_pct,
+        ProgressUnits::Metres => finite_or_zero(delta_progress_pct / 100.0 * params.track_length),
+    };
+    let epsilon_m = match epsilon.mode {
+        EpsilonMode::Zero => 0.0,
+        EpsilonMode::Fixed => epsilon.fixed_m,
+        EpsilonMode::Adaptive => {
+            let (front, back) = state.recent_distances_m.as_slices();
+            let recent: Vec<f64> = front.iter().chain(back).copied().collect();
+            adaptive_epsilon(epsilon.alpha, &recent)
+        }
+        EpsilonMode::Decaying => decaying_epsilon(epsilon.epsilon0_m, epsilon.beta, call as f64),
+        EpsilonMode::Curvature => {
+            curvature_epsilon(epsilon.epsilon0_m, epsilon.gain_m, curvature_per_m)
+        }
+    };
+    let progress_value = if new_episode {
+        0.0
+    } else {
+        progress_per_distance(
+            delta_progress,
+            delta_distance_m,
+            epsilon_m,
+            ZeroDistanceRule::Zero,
+        )
+    };
+
+    // Velocity.
+    let velocity = &design.velocity;
+    let velocity_value = match velocity.shape {
+        VelocityShape::Exponential => {
+            velocity_exponential(velocity.alpha, velocity.target_mps, params.speed)
+        }
+        VelocityShape::Quadratic => {
+            velocity_quadratic(velocity.alpha, velocity.target_mps, params.speed)
+        }
+    };
+
+    // Steering.
+    let steering = &design.steering;
+    let gamma = match steering.gamma.mode {
+        GammaMode::Fixed => steering.gamma.value,
+        GammaMode::AdaptiveTrack => finite_or_zero(
+            steering.gamma.alpha * state.track_mean_curvature(&params.waypoints, curvature_window),
+        ),
+        GammaMode::AdaptiveWindow => finite_or_zero(
+            steering.gamma.alpha
+                * mean_curvature_around(
+                    &params.waypoints,
+                    next,
+                    steering.gamma.half_window as usize,
+                    curvature_window as usize,
+                ),
+        ),
+    };
+    let w_curve = curve_weight(steering.curve_weighting, gamma, curvature_per_m);
+    let speed_scale = match steering.speed_scale {
+        SpeedScale::One => 1.0,
+        SpeedScale::Proportional => {
+            finite_or_zero(params.speed / steering.reference_speed_mps.max(f64::MIN_POSITIVE))
+        }
+    };
+    let steering_value =
+        steering_penalty(steering.k_per_deg, delta_steering_deg, w_curve, speed_scale);
+
+    // Segment factors.
+    let segments = &design.segments;
+    let curve_share = match segments.mode {
+        SegmentMode::Off => 0.0,
+        SegmentMode::Threshold => {
+            if curvature_per_m >= segments.threshold_per_m {
+                1.0
+            } else {
+                0.0
+            }
+        }
+        SegmentMode::Blend => w_curve,
+    };
+    let factor = |straight: f64, curve: f64| match segments.mode {
+        SegmentMode::Off => 1.0,
+        _ => (1.0 - curve_share) * straight + curve_share * curve,
+    };
+
+    // Heading.
+    let heading_error_deg = samples::track_direction_deg(params).map_or(0.0, |direction| {
+        finite_or_zero(samples::angle_difference_deg(direction, params.heading))
+    });
+    let heading = &design.heading;
+    let heading_value = match heading.shape {
+        HeadingShape::Cosine => heading_error_deg.to_radians().cos().max(0.0),
+        HeadingShape::Threshold => {
+            if heading_error_deg <= heading.threshold_deg {
+                1.0
+            } else {
+                heading.outside_value
+            }
+        }
+    };
+
+    let mut terms = [TermValue::default(); 7];
+    let mut set = |term: Term, enabled: bool, weight: f64, value: f64| {
+        let value = finite_or_zero(value);
+        terms[term.index()] = TermValue {
+            enabled,
+            value,
+            weight,
+            contribution: if enabled {
+                finite_or_zero(weight * value)
+            } else {
+                0.0
+            },
+        };
+    };
+    set(
+        Term::Progress,
+        design.progress.enabled,
+        design.progress.weight * factor(segments.straight.progress, segments.curve.progress),
+        progress_value,
+    );
+    set(
+        Term::Velocity,
+        velocity.enabled,
+        velocity.weight * factor(segments.straight.velocity, segments.curve.velocity),
+        velocity_value,
+    );
+    set(
+        Term::Steering,
+        steering.enabled,
+        steering.weight * factor(segments.straight.steering, segments.curve.steering),
+        steering_value,
+    );
+    set(
+        Term::Centerline,
+        design.centerline.enabled,
+        design.centerline.weight,
+        samples::centre_line(params),
+    );
+    set(
+        Term::Borders,
+        design.borders.enabled,
+        design.borders.weight,
+        samples::borders(params, design.borders.margin_m),
+    );
+    set(
+        Term::Heading,
+        heading.enabled,
+        heading.weight,
+        heading_value,
+    );
+    set(
+        Term::StepCost,
+        design.step_cost.enabled,
+        1.0,
+        -design.step_cost.cost,
+    );
+
+    let mut weighted_sum = 0.0;
+    for term in &terms {
+        weighted_sum += term.contribution;
+    }
+    let weighted_sum = finite_or_zero(weighted_sum);
+    let mut total = weighted_sum;
+    let zigzag = &design.zigzag;
+    let zigzag_applied = zigzag.enabled && params.steering_angle.abs() > zigzag.threshold_deg;
+    if zigzag_applied {
+        total -= (1.0 - zigzag.factor) * total.abs();
+    }
+    let offtrack = &design.offtrack;
+    let offtrack_applied = offtrack.enabled
+        && match offtrack.condition {
+            OffTrackCondition::Offtrack => params.is_offtrack,
+            OffTrackCondition::AnyWheelOff => !params.all_wheels_on_track,
+        };
+    if offtrack_applied {
+        total = offtrack.reward;
+    }
+    let total = finite_or_zero(total).clamp(-REWARD_LIMIT, REWARD_LIMIT);
+
+    Breakdown {
+        total,
+        weighted_sum,
+        terms,
+        call,
+        new_episode,
+        delta_distance_m,
+        delta_progress,
+        delta_steering_deg,
+        curvature_per_m,
+        epsilon_m,
+        gamma,
+        curve_weight: w_curve,
+        curve_share,
+        heading_error_deg,
+        zigzag_applied,
+        offtrack_applied,
+    }
+}

@@ -1,0 +1,102 @@
+//! Built-in designs: the paper's composite (with and without curvature weighting) and the AWS
+//! sample rewards.
+//!
+//! ```
+//! use reward_studio::reward::presets;
+//! let names: Vec<_> = presets::PRESETS.iter().map(|p| p.name).collect();
+//! assert_eq!(names, ["paper", "paper-unweighted", "centerline", "borders", "zigzag"]);
+//! assert!(presets::preset("paper").unwrap().steering.enabled);
+//! assert!(presets::preset("nope").is_none());
+//! ```
+
+use crate::reward::design::{CurveWeightingMode, Design};
+
+/// A named design with a one-line summary.
+#[derive(Clone, Copy, Debug)]
+pub struct Preset {
+    pub name: &'static str,
+    pub summary: &'static str,
+    build: fn() -> Design,
+}
+
+impl Preset {
+    pub fn design(&self) -> Design {
+        let mut design = (self.build)();
+        self.name.clone_into(&mut design.name);
+        design
+    }
+}
+
+pub static PRESETS: &[Preset] = &[
+    Preset {
+        name: "paper",
+        summary: "The paper's composite: progress per metre (ε = 0.01 m) + velocity \
+                  e^(−3|1 − v|) − 0.01·|Δθ|·(1 − min(γκ, 1)), γ = 1 m; 0.001 off track",
+        build: paper,
+    },
+    Preset {
+        name: "paper-unweighted",
+        summary: "The paper's composite without curvature weighting: −0.01·|Δθ| everywhere",
+        build: paper_unweighted,
+    },
+    Preset {
+        name: "centerline",
+        summary: "AWS sample 1: 1 / 0.5 / 0.1 within 0.1 / 0.25 / 0.5 of the width from the \
+                  centre line, else 0.001",
+        build: centerline,
+    },
+    Preset {
+        name: "borders",
+        summary: "AWS sample 2: 1 with all wheels on and 5 cm from the borders, else 0.001",
+        build: borders,
+    },
+    Preset {
+        name: "zigzag",
+        summary: "AWS sample 3: the centre-line reward, ×0.8 when |steering| > 15°",
+        build: zigzag,
+    },
+];
+
+/// The preset named `name`, as a design.
+pub fn preset(name: &str) -> Option<Design> {
+    PRESETS.iter().find(|p| p.name == name).map(Preset::design)
+}
+
+fn paper() -> Design {
+    let mut d = Design {
+        notes: "R = w_p·ΔProgress/(ΔL + ε) + w_s·(−k·|Δθ|·(1 − w_curve)) + \
+                w_v·e^(−α|v_target − v|) (paper, \"Composite Reward Function\")"
+            .to_owned(),
+        ..Design::default()
+    };
+    d.progress.enabled = true;
+    d.velocity.enabled = true;
+    d.steering.enabled = true;
+    d.steering.curve_weighting = CurveWeightingMode::Linear;
+    d.offtrack.enabled = true;
+    d
+}
+
+fn paper_unweighted() -> Design {
+    let mut d = paper();
+    d.steering.curve_weighting = CurveWeightingMode::None;
+    d
+}
+
+fn centerline() -> Design {
+    let mut d = Design::default();
+    d.centerline.enabled = true;
+    d
+}
+
+fn borders() -> Design {
+    let mut d = Design::default();
+    d.borders.enabled = true;
+    d
+}
+
+fn zigzag() -> Design {
+    let mut d = centerline();
+    d.zigzag.enabled = true;
+    d
+}
