@@ -7,7 +7,8 @@ use clap::{Parser, Subcommand};
 
 use crate::catalog;
 use crate::replay::replay;
-use crate::samples;
+use crate::reward::engine::Term;
+use crate::reward::{Design, RewardEngine, presets};
 use crate::simtrace::parse_log;
 use crate::track::Track;
 
@@ -35,9 +36,8 @@ pub enum CliCommand {
         /// A built-in track id (`reinvent_base`, `2022_april_open_cw`) or a path to a `.npy`.
         #[arg(long)]
         track: String,
-        /// A built-in reward preset.
-        #[arg(long, value_parser = ["centerline"])]
-        preset: String,
+        #[command(flatten)]
+        design: DesignArg,
         /// A simtrace CSV or a robomaker/simulation log with SIM_TRACE_LOG lines.
         #[arg(long)]
         log: PathBuf,
@@ -45,6 +45,47 @@ pub enum CliCommand {
         #[arg(long, default_value = "-")]
         out: PathBuf,
     },
+    /// List the built-in reward presets, one line each.
+    Presets,
+    /// Print a preset's design JSON (a starting point for `--design FILE`), or check a design
+    /// file.
+    Design {
+        #[command(flatten)]
+        design: DesignArg,
+    },
+}
+
+/// A reward design: a built-in preset or a design JSON file.
+#[derive(Debug, clap::Args)]
+#[group(required = true, multiple = false)]
+pub struct DesignArg {
+    /// A built-in preset (`reward-studio presets` lists them).
+    #[arg(long)]
+    preset: Option<String>,
+    /// A design JSON file (version 1).
+    #[arg(long)]
+    design: Option<PathBuf>,
+}
+
+impl DesignArg {
+    /// The design, with errors naming the preset or the file.
+    pub fn load(&self) -> Result<Design, String> {
+        match (&self.preset, &self.design) {
+            (Some(name), _) => presets::preset(name).ok_or_else(|| {
+                let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.name).collect();
+                format!(
+                    "unknown preset {name:?}; the presets are {}",
+                    names.join(", ")
+                )
+            }),
+            (None, Some(path)) => {
+                let name = path.display().to_string();
+                let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+                Design::from_json(&name, &text).map_err(|e| e.to_string())
+            }
+            (None, None) => Err("give --preset NAME or --design FILE".to_owned()),
+        }
+    }
 }
 
 /// Run a subcommand, writing its output to `out`. Errors are returned as text for `main` to
@@ -56,10 +97,15 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         }
         CliCommand::Score {
             track,
-            preset,
+            design,
             log,
             out: out_path,
-        } => score(track, preset, log, out_path, out),
+        } => score(track, &design.load()?, log, out_path, out),
+        CliCommand::Presets => list_presets(out).map_err(|e| format!("could not write: {e}")),
+        CliCommand::Design { design } => {
+            let design = design.load()?;
+            writeln!(out, "{}", design.to_json()).map_err(|e| format!("could not write: {e}"))
+        }
     }
 }
 
@@ -79,9 +125,16 @@ pub fn load_track_arg(arg: &str) -> Result<Track, String> {
     Track::from_npy(&bytes).map_err(|e| format!("{arg}: {e}"))
 }
 
+fn list_presets(out: &mut dyn Write) -> std::io::Result<()> {
+    for preset in presets::PRESETS {
+        writeln!(out, "{:<18} {}", preset.name, preset.summary)?;
+    }
+    Ok(())
+}
+
 fn score(
     track_arg: &str,
-    preset: &str,
+    design: &Design,
     log_path: &Path,
     out_path: &Path,
     stdout: &mut dyn Write,
@@ -103,22 +156,27 @@ fn score(
         &mut file
     };
     let write_err = |e: std::io::Error| format!("{}: {e}", out_path.display());
+    // One engine for the whole log: one worker process, its state carried across episodes.
+    let mut engine = RewardEngine::new(design.clone());
     for step in replay(&track, &log.rows) {
         let row = &log.rows[step.row];
         // The simulator never calls the reward on prepare (or pause) rows.
-        let (reward, components) = if row.is_prepare_or_pause() {
-            (0.0, serde_json::json!({}))
+        let (reward, components, breakdown) = if row.is_prepare_or_pause() {
+            (0.0, serde_json::json!({}), serde_json::Value::Null)
         } else {
-            let r = match preset {
-                "centerline" => samples::centre_line(&step.params),
-                other => return Err(format!("unknown preset {other:?}")),
-            };
-            (r, serde_json::json!({ "centerline": r }))
+            let b = engine.reward(&step.params);
+            let components: serde_json::Map<String, serde_json::Value> = Term::ALL
+                .iter()
+                .filter(|t| b.term(**t).enabled)
+                .map(|t| (t.key().to_owned(), b.term(*t).contribution.into()))
+                .collect();
+            (b.total, components.into(), serde_json::json!(b))
         };
         let line = serde_json::json!({
             "params": step.params,
             "reward": reward,
             "components": components,
+            "breakdown": breakdown,
             "episode": row.episode,
             "status": row.status,
         });

@@ -168,7 +168,8 @@ pub fn steering_penalty(
     speed_scale: f64,
 ) -> f64 {
     let r = -k * delta_steering_deg.abs() * (1.0 - curve_weight) * speed_scale;
-    finite_or_zero(r).min(0.0)
+    // `+ 0.0` turns −0.0 (no change of steering) into 0.0.
+    finite_or_zero(r).min(0.0) + 0.0
 }
 
 /// NaN and ±∞ become 0.

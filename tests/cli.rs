@@ -1,0 +1,115 @@
+//! The `reward-studio` binary: presets, design files and their errors, scoring with a design.
+#![cfg(not(target_arch = "wasm32"))]
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use reward_studio::reward::Design;
+
+fn reward_studio(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_reward-studio"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stdout(output: &Output) -> String {
+    String::from_utf8(output.stdout.clone()).unwrap()
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8(output.stderr.clone()).unwrap()
+}
+
+fn scratch(name: &str, text: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn presets_lists_every_preset_and_design_prints_valid_json() {
+    let out = reward_studio(&["presets"]);
+    assert!(out.status.success());
+    let names: Vec<String> = stdout(&out)
+        .lines()
+        .map(|l| l.split_whitespace().next().unwrap().to_owned())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "paper",
+            "paper-unweighted",
+            "centerline",
+            "borders",
+            "zigzag"
+        ]
+    );
+    for name in &names {
+        let out = reward_studio(&["design", "--preset", name]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let design = Design::from_json(name, &stdout(&out)).unwrap();
+        assert_eq!(
+            design,
+            reward_studio::reward::presets::preset(name).unwrap()
+        );
+    }
+}
+
+#[test]
+fn a_bad_design_file_is_an_error_naming_the_file_and_field() {
+    let path = scratch(
+        "bad-design.json",
+        r#"{"version": 1, "steering": {"enabled": true, "k_per_deg": 50}}"#,
+    );
+    let out = reward_studio(&["design", "--design", path.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(
+        err.contains("bad-design.json: steering.k_per_deg = 50 is outside its range [0, 10]"),
+        "{err}"
+    );
+    let out = reward_studio(&["design", "--preset", "nope"]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("unknown preset \"nope\""));
+}
+
+#[test]
+fn score_with_a_design_file_writes_every_component() {
+    let design = scratch(
+        "velocity-only.json",
+        r#"{"version": 1, "velocity": {"enabled": true, "alpha": 1.0, "target_mps": 2.0},
+            "step_cost": {"enabled": true, "cost": 0.5}}"#,
+    );
+    let log = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/logs/console-training-simtrace-2-iteration.csv");
+    let out = reward_studio(&[
+        "score",
+        "--track",
+        "reinvent_base",
+        "--design",
+        design.to_str().unwrap(),
+        "--log",
+        log.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let mut scored = 0;
+    for line in stdout(&out).lines() {
+        let row: serde_json::Value = serde_json::from_str(line).unwrap();
+        if row["status"] == "prepare" {
+            assert_eq!(row["reward"], 0.0);
+            continue;
+        }
+        // R = e^(−|2 − v|) − 0.5 with v the logged (commanded) speed.
+        let speed = row["params"]["speed"].as_f64().unwrap();
+        let velocity = (-(2.0 - speed).abs()).exp();
+        let components = &row["components"];
+        assert_eq!(components["velocity"].as_f64().unwrap(), velocity);
+        assert_eq!(components["step_cost"].as_f64().unwrap(), -0.5);
+        assert_eq!(components.as_object().unwrap().len(), 2);
+        assert!((row["reward"].as_f64().unwrap() - (velocity - 0.5)).abs() < 1e-15);
+        scored += 1;
+    }
+    assert!(scored > 100, "{scored} rows scored");
+}
