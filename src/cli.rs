@@ -5,11 +5,14 @@ use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
 
+use crate::action_space::ModelMetadata;
 use crate::catalog;
+use crate::driver::{Driver, Greedy, PurePursuit, SpeedPlan};
 use crate::replay::replay;
 use crate::reward::engine::Term;
 use crate::reward::{Design, RewardEngine, presets};
 use crate::simtrace::parse_log;
+use crate::simulator::Simulator;
 use crate::track::Track;
 
 /// Reward Studio: design a DeepRacer reward function and see it work.
@@ -45,6 +48,49 @@ pub enum CliCommand {
         #[arg(long, default_value = "-")]
         out: PathBuf,
     },
+    /// Drive episodes in the simulator and write every step (params, reward, each component,
+    /// the car) as JSON lines; a summary of each episode goes to standard error.
+    Simulate {
+        /// A built-in track id or a path to a `.npy`.
+        #[arg(long)]
+        track: String,
+        #[command(flatten)]
+        design: DesignArg,
+        /// Who drives.
+        #[arg(long, value_enum, default_value_t = DriverKind::PurePursuit)]
+        driver: DriverKind,
+        /// Pure pursuit: the look-ahead distance (m).
+        #[arg(long, default_value_t = 0.5)]
+        lookahead: f64,
+        /// Pure pursuit: a constant speed (m/s) instead of the curvature speed plan.
+        #[arg(long)]
+        speed: Option<f64>,
+        /// Pure pursuit's speed plan: the lateral acceleration allowed (m/s²).
+        #[arg(long, default_value_t = 2.0)]
+        lateral_accel: f64,
+        /// A `model_metadata.json` with the action space (default: continuous, 0.5–1 m/s,
+        /// ±30°, as in the paper).
+        #[arg(long)]
+        action_space: Option<PathBuf>,
+        /// Episodes to run (one reward process: state carries over).
+        #[arg(long, default_value_t = 1)]
+        episodes: usize,
+        /// The first start, as a fraction of the lap.
+        #[arg(long, default_value_t = 0.0)]
+        start: f64,
+        /// Advance the start by 0.05 of the lap each episode, as DeepRacer training does.
+        #[arg(long)]
+        round_robin: bool,
+        /// Drive the track in the other direction (`is_reversed`).
+        #[arg(long)]
+        reverse: bool,
+        /// The step cap of an episode.
+        #[arg(long, default_value_t = crate::simulator::DEFAULT_MAX_STEPS)]
+        max_steps: u32,
+        /// Where to write the JSON lines (`-` for standard output).
+        #[arg(long, default_value = "-")]
+        out: PathBuf,
+    },
     /// List the built-in reward presets, one line each.
     Presets,
     /// Print a preset's design JSON (a starting point for `--design FILE`), or check a design
@@ -53,6 +99,12 @@ pub enum CliCommand {
         #[command(flatten)]
         design: DesignArg,
     },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum DriverKind {
+    PurePursuit,
+    Greedy,
 }
 
 /// A reward design: a built-in preset or a design JSON file.
@@ -101,6 +153,7 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
             log,
             out: out_path,
         } => score(track, &design.load()?, log, out_path, out),
+        CliCommand::Simulate { .. } => simulate(command, out),
         CliCommand::Presets => list_presets(out).map_err(|e| format!("could not write: {e}")),
         CliCommand::Design { design } => {
             let design = design.load()?;
@@ -125,6 +178,99 @@ pub fn load_track_arg(arg: &str) -> Result<Track, String> {
     Track::from_npy(&bytes).map_err(|e| format!("{arg}: {e}"))
 }
 
+fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> {
+    let CliCommand::Simulate {
+        track,
+        design,
+        driver,
+        lookahead,
+        speed,
+        lateral_accel,
+        action_space,
+        episodes,
+        start,
+        round_robin,
+        reverse,
+        max_steps,
+        out,
+    } = command
+    else {
+        unreachable!("simulate is called with its own command")
+    };
+    let mut track = load_track_arg(track)?;
+    if *reverse {
+        track = track.reversed();
+    }
+    let design = design.load()?;
+    let mut sim = Simulator::new(&track);
+    sim.is_reversed = *reverse;
+    sim.max_steps = *max_steps;
+    if let Some(path) = action_space {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+        sim.action_space = ModelMetadata::from_json(&name, &text)
+            .map_err(|e| e.to_string())?
+            .action_space;
+    }
+    let mut driver: Box<dyn Driver> = match driver {
+        DriverKind::PurePursuit => Box::new(PurePursuit::new(
+            *lookahead,
+            match speed {
+                Some(speed_mps) => SpeedPlan::Constant {
+                    speed_mps: *speed_mps,
+                },
+                None => SpeedPlan::Curvature {
+                    max_speed_mps: sim.action_space.max_speed_mps(),
+                    max_lateral_accel_mps2: *lateral_accel,
+                    preview_m: 1.0,
+                },
+            },
+        )),
+        DriverKind::Greedy => Box::new(Greedy::default()),
+    };
+    let mut engine = RewardEngine::new(design);
+    let advance = if *round_robin {
+        crate::replay::ROUND_ROBIN_ADVANCE
+    } else {
+        0.0
+    };
+    let mut output = Output::open(out, stdout)?;
+    let mut start_fraction = *start;
+    for episode_index in 0..*episodes {
+        let episode = sim.run_episode(driver.as_mut(), &mut engine, start_fraction);
+        for step in &episode.steps {
+            let car = serde_json::json!({
+                "x_m": step.car.pose.position_m.x,
+                "y_m": step.car.pose.position_m.y,
+                "yaw_rad": step.car.pose.yaw_rad,
+                "speed_mps": step.car.speed_mps,
+                "steering_rad": step.car.steering_rad,
+                "time_secs": step.time_secs,
+            });
+            output.line(&trace_line(
+                &step.params,
+                step.reward.as_ref(),
+                episode_index as i64,
+                step.status.label(),
+                Some(("car", car)),
+            ))?;
+        }
+        let lap = episode
+            .lap_time_secs()
+            .map_or_else(|| "no lap".to_owned(), |t| format!("lap {t:.2} s"));
+        eprintln!(
+            "episode {episode_index}: start {start_fraction:.2}, {} after {} steps, {lap}, \
+             progress {:.1} %, total reward {:.3}",
+            episode.status.label(),
+            episode.steps.len(),
+            episode.completion_pct(),
+            episode.total_reward()
+        );
+        start_fraction = (start_fraction + advance) % 1.0;
+    }
+    output.finish()
+}
+
 fn list_presets(out: &mut dyn Write) -> std::io::Result<()> {
     for preset in presets::PRESETS {
         writeln!(out, "{:<18} {}", preset.name, preset.summary)?;
@@ -146,43 +292,84 @@ fn score(
     for skipped in &log.skipped {
         eprintln!("reward-studio: {name}: {skipped} (skipped)");
     }
-    let mut file;
-    let out: &mut dyn Write = if out_path == Path::new("-") {
-        stdout
-    } else {
-        file = std::io::BufWriter::new(
-            std::fs::File::create(out_path).map_err(|e| format!("{}: {e}", out_path.display()))?,
-        );
-        &mut file
-    };
-    let write_err = |e: std::io::Error| format!("{}: {e}", out_path.display());
+    let mut output = Output::open(out_path, stdout)?;
     // One engine for the whole log: one worker process, its state carried across episodes.
     let mut engine = RewardEngine::new(design.clone());
     for step in replay(&track, &log.rows) {
         let row = &log.rows[step.row];
         // The simulator never calls the reward on prepare (or pause) rows.
-        let (reward, components, breakdown) = if row.is_prepare_or_pause() {
-            (0.0, serde_json::json!({}), serde_json::Value::Null)
-        } else {
-            let b = engine.reward(&step.params);
-            let components: serde_json::Map<String, serde_json::Value> = Term::ALL
+        let breakdown = (!row.is_prepare_or_pause()).then(|| engine.reward(&step.params));
+        output.line(&trace_line(
+            &step.params,
+            breakdown.as_ref(),
+            row.episode,
+            &row.status,
+            None,
+        ))?;
+    }
+    output.finish()
+}
+
+/// One step of a trace as a JSON line: the params, the reward (0.0 where the reward function
+/// is not called), each enabled term's contribution, the full breakdown, episode and status.
+fn trace_line(
+    params: &crate::params::Params,
+    breakdown: Option<&crate::reward::Breakdown>,
+    episode: i64,
+    status: &str,
+    extra: Option<(&str, serde_json::Value)>,
+) -> serde_json::Value {
+    let components: serde_json::Map<String, serde_json::Value> = breakdown
+        .map(|b| {
+            Term::ALL
                 .iter()
                 .filter(|t| b.term(**t).enabled)
                 .map(|t| (t.key().to_owned(), b.term(*t).contribution.into()))
-                .collect();
-            (b.total, components.into(), serde_json::json!(b))
-        };
-        let line = serde_json::json!({
-            "params": step.params,
-            "reward": reward,
-            "components": components,
-            "breakdown": breakdown,
-            "episode": row.episode,
-            "status": row.status,
-        });
-        writeln!(out, "{line}").map_err(write_err)?;
+                .collect()
+        })
+        .unwrap_or_default();
+    let mut line = serde_json::json!({
+        "params": params,
+        "reward": breakdown.map_or(0.0, |b| b.total),
+        "components": components,
+        "breakdown": breakdown,
+        "episode": episode,
+        "status": status,
+    });
+    if let Some((key, value)) = extra {
+        line[key] = value;
     }
-    out.flush().map_err(write_err)
+    line
+}
+
+/// Standard output or a file, with write errors that name the file.
+struct Output<'a> {
+    name: String,
+    writer: Box<dyn Write + 'a>,
+}
+
+impl<'a> Output<'a> {
+    fn open(path: &Path, stdout: &'a mut dyn Write) -> Result<Self, String> {
+        let name = path.display().to_string();
+        let writer: Box<dyn Write + 'a> = if path == Path::new("-") {
+            Box::new(stdout)
+        } else {
+            Box::new(std::io::BufWriter::new(
+                std::fs::File::create(path).map_err(|e| format!("{name}: {e}"))?,
+            ))
+        };
+        Ok(Self { name, writer })
+    }
+
+    fn line(&mut self, value: &serde_json::Value) -> Result<(), String> {
+        writeln!(self.writer, "{value}").map_err(|e| format!("{}: {e}", self.name))
+    }
+
+    fn finish(mut self) -> Result<(), String> {
+        self.writer
+            .flush()
+            .map_err(|e| format!("{}: {e}", self.name))
+    }
 }
 
 fn list_tracks(json: bool, out: &mut dyn Write) -> std::io::Result<()> {

@@ -4,7 +4,10 @@
 //! the browser, with the [`app`] (egui) on top, a thin native entry point in `main.rs` and a
 //! thin web entry point in [`web`].
 
+pub mod action_space;
+pub mod car;
 pub mod catalog;
+pub mod driver;
 pub mod geometry;
 pub mod npy;
 pub mod params;
@@ -14,6 +17,7 @@ pub mod replay;
 pub mod reward;
 pub mod samples;
 pub mod simtrace;
+pub mod simulator;
 pub mod track;
 pub mod track_file;
 

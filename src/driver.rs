@@ -1,0 +1,242 @@
+//! Drivers: what chooses the action at each step. One small trait, so that policies plug in.
+//!
+//! - [`PurePursuit`]: steer at a point `lookahead_m` ahead on a line (the centre line unless a
+//!   racing line is given), with a constant speed or a curvature-based speed plan, mapped onto
+//!   the action space in use.
+//! - [`Greedy`]: the action with the highest reward over this call and the next (one step of
+//!   look-ahead, the action held) — it shows what the reward literally pays for.
+//!
+//! Replaying a log is not a driver (the poses come from the log): see [`crate::replay`].
+
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+
+use crate::action_space::{Action, ActionSpace};
+use crate::car::{CarModel, CarState, REAR_AXLE_IN_CAR_M};
+use crate::params::ParamsBuilder;
+use crate::polyline::Polyline;
+use crate::reward::RewardEngine;
+use crate::simulator::STEP_SECS;
+use crate::track::Track;
+
+/// What a driver may look at when it chooses the action of a step.
+pub struct DriverView<'a> {
+    pub track: &'a Track,
+    pub model: &'a CarModel,
+    pub action_space: &'a ActionSpace,
+    /// The car as it will be read at this step.
+    pub car: &'a CarState,
+    /// The episode's params state before this step (clone it to look ahead).
+    pub builder: &'a ParamsBuilder<'a>,
+    /// The reward function's state before this step (clone it to look ahead).
+    pub engine: &'a RewardEngine,
+    /// This step's `steps` (1 on PREPARE).
+    pub steps: f64,
+    /// The action of the previous moving step.
+    pub last_action: Option<Action>,
+}
+
+pub trait Driver {
+    fn act(&mut self, view: &DriverView<'_>) -> Action;
+}
+
+/// How pure pursuit chooses its speed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "mode", rename_all = "snake_case")]
+pub enum SpeedPlan {
+    Constant {
+        speed_mps: f64,
+    },
+    /// v = min(max_speed, √(a_lat / κ_max)) with κ_max the largest |κ| of the line within
+    /// `preview_m` ahead.
+    Curvature {
+        max_speed_mps: f64,
+        max_lateral_accel_mps2: f64,
+        preview_m: f64,
+    },
+}
+
+/// Pure pursuit on a closed line.
+#[derive(Clone, Debug)]
+pub struct PurePursuit {
+    pub lookahead_m: f64,
+    pub speed_plan: SpeedPlan,
+    /// The line to follow (`None`: the track's centre line).
+    pub line: Option<Polyline>,
+    /// The segment of the last projection (a hint for the next).
+    last_segment: Option<usize>,
+}
+
+impl Default for PurePursuit {
+    fn default() -> Self {
+        Self::new(
+            0.5,
+            SpeedPlan::Curvature {
+                max_speed_mps: 4.0,
+                max_lateral_accel_mps2: 2.0,
+                preview_m: 1.0,
+            },
+        )
+    }
+}
+
+impl PurePursuit {
+    pub fn new(lookahead_m: f64, speed_plan: SpeedPlan) -> Self {
+        Self {
+            lookahead_m,
+            speed_plan,
+            line: None,
+            last_segment: None,
+        }
+    }
+
+    pub fn with_line(mut self, line: Polyline) -> Self {
+        self.line = Some(line);
+        self
+    }
+
+    /// The point the car steers at, for drawing.
+    pub fn target_point_m(&mut self, track: &Track, car: &CarState) -> DVec2 {
+        self.target(track, car).1
+    }
+
+    /// (s of the rear axle on the line, the target point).
+    fn target(&mut self, track: &Track, car: &CarState) -> (f64, DVec2) {
+        let line = self.line.as_ref().unwrap_or(track.centre_line());
+        let rear = car.pose.world_from_car(DVec2::new(REAR_AXLE_IN_CAR_M, 0.0));
+        let projection = match self.last_segment {
+            Some(hint) if hint + 1 < line.points_m().len() => line.project_near(rear, hint),
+            _ => line.project(rear),
+        };
+        self.last_segment = Some(projection.segment);
+        let length = line.length_m();
+        let s = projection.s_m;
+        let target = line.interpolate((s + self.lookahead_m.max(0.05)).rem_euclid(length));
+        (s, target)
+    }
+
+    fn wanted(&mut self, track: &Track, model: &CarModel, car: &CarState) -> Action {
+        let (s, target) = self.target(track, car);
+        let rear = car.pose.world_from_car(DVec2::new(REAR_AXLE_IN_CAR_M, 0.0));
+        let to_target = target - rear;
+        let heading = DVec2::new(car.pose.yaw_rad.cos(), car.pose.yaw_rad.sin());
+        // Angle from the heading to the target: perp_dot/dot atan2 (exact, unlike angle_to).
+        let alpha = heading.perp_dot(to_target).atan2(heading.dot(to_target));
+        let distance = to_target.length().max(1e-6);
+        let steering_rad = (2.0 * model.wheelbase_m * alpha.sin()).atan2(distance);
+        let speed_mps = match &self.speed_plan {
+            SpeedPlan::Constant { speed_mps } => *speed_mps,
+            SpeedPlan::Curvature {
+                max_speed_mps,
+                max_lateral_accel_mps2,
+                preview_m,
+            } => {
+                let line = self.line.as_ref().unwrap_or(track.centre_line());
+                let kappa = max_curvature_ahead(line, s, *preview_m);
+                if kappa > 1e-9 {
+                    (max_lateral_accel_mps2 / kappa).sqrt().min(*max_speed_mps)
+                } else {
+                    *max_speed_mps
+                }
+            }
+        };
+        Action {
+            steering_angle_deg: steering_rad.to_degrees(),
+            speed_mps,
+        }
+    }
+}
+
+impl Driver for PurePursuit {
+    fn act(&mut self, view: &DriverView<'_>) -> Action {
+        let wanted = self.wanted(view.track, view.model, view.car);
+        view.action_space.nearest(wanted)
+    }
+}
+
+/// The largest |κ| of a closed line between `s_m` and `s_m + preview_m`, from circles through
+/// points 0.25 m apart along it.
+pub fn max_curvature_ahead(line: &Polyline, s_m: f64, preview_m: f64) -> f64 {
+    const SPACING_M: f64 = 0.25;
+    let length = line.length_m();
+    let at = |s: f64| line.interpolate(s.rem_euclid(length));
+    let samples = (preview_m.max(0.0) / SPACING_M).ceil() as usize + 1;
+    (0..samples)
+        .map(|i| {
+            let s = s_m + i as f64 * SPACING_M;
+            crate::geometry::menger_curvature(at(s - SPACING_M), at(s), at(s + SPACING_M))
+                .map_or(0.0, f64::abs)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The action with the highest reward this call plus the next (the action held for one step).
+/// Continuous spaces are searched on a grid.
+#[derive(Clone, Debug)]
+pub struct Greedy {
+    pub steering_count: usize,
+    pub speed_count: usize,
+}
+
+impl Default for Greedy {
+    fn default() -> Self {
+        Self {
+            steering_count: 13,
+            speed_count: 4,
+        }
+    }
+}
+
+impl Driver for Greedy {
+    fn act(&mut self, view: &DriverView<'_>) -> Action {
+        let candidates = view
+            .action_space
+            .candidates(self.steering_count, self.speed_count);
+        let mut best: Option<(f64, Action)> = None;
+        for action in candidates {
+            let mut builder = view.builder.clone();
+            let mut engine = view.engine.clone();
+            let now = builder.params(
+                &view.car.pose,
+                action.speed_mps,
+                action.steering_angle_deg,
+                view.steps,
+                None,
+            );
+            let reward_now = if view.steps >= 2.0 {
+                engine.reward(&now).total
+            } else {
+                0.0
+            };
+            let next_car = if view.steps >= 2.0 {
+                view.model.step(
+                    view.car,
+                    action.speed_mps,
+                    action.steering_angle_deg,
+                    STEP_SECS,
+                )
+            } else {
+                *view.car
+            };
+            let next = builder.params(
+                &next_car.pose,
+                action.speed_mps,
+                action.steering_angle_deg,
+                view.steps + 1.0,
+                None,
+            );
+            let score = reward_now + engine.reward(&next).total;
+            // Ties keep the first candidate: deterministic.
+            if best.is_none_or(|(b, _)| score > b) {
+                best = Some((score, action));
+            }
+        }
+        best.map_or(
+            Action {
+                steering_angle_deg: 0.0,
+                speed_mps: 1.0,
+            },
+            |(_, a)| a,
+        )
+    }
+}

@@ -1,0 +1,281 @@
+//! Episodes exactly as DeepRacer runs them (DEEPRACER.md §5), at 15 Hz, deterministic.
+//!
+//! Each step t: the driver chooses a_t from the current state; the state is read *before* a_t
+//! acts and `params` are built with a_t's commanded values; the status is judged on that
+//! state; the reward is called (from step 2 on — step 1 is PREPARE: no call, the car is held);
+//! then the car moves for 1/15 s under a_t.
+//!
+//! Termination: lap complete (progress ≥ 100) > off track (all four wheels off) > immobilised
+//! (base_link moved ≤ 0.3 mm for 15 consecutive steps) > reversed (progress fell for 15
+//! consecutive steps) > the step cap.
+//!
+//! ```
+//! use reward_studio::{catalog, simulator::{Simulator, Status}, driver::PurePursuit};
+//! use reward_studio::reward::{RewardEngine, presets};
+//! let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+//! let sim = Simulator::new(&track);
+//! let mut engine = RewardEngine::new(presets::preset("centerline").unwrap());
+//! let episode = sim.run_episode(&mut PurePursuit::default(), &mut engine, 0.0);
+//! assert_eq!(episode.status, Status::LapComplete);
+//! assert!(episode.steps[0].reward.is_none()); // PREPARE
+//! ```
+
+use glam::DVec2;
+use serde::Serialize;
+
+use crate::action_space::{Action, ActionSpace};
+use crate::car::{CarModel, CarState};
+use crate::driver::{Driver, DriverView};
+use crate::params::{BasePose, Params, ParamsBuilder, Progress};
+use crate::reward::{Breakdown, RewardEngine};
+use crate::track::Track;
+
+/// One simulator step: the camera frame rate.
+pub const STEP_SECS: f64 = 1.0 / 15.0;
+/// `NUMBER_OF_REVERSE_COUNTS` and the immobilised count.
+pub const TERMINATION_COUNT: u32 = 15;
+/// base_link moving at most this far in a step counts as immobile.
+pub const IMMOBILE_DISTANCE_M: f64 = 0.0003;
+/// The default step cap of an episode (200 s of driving).
+pub const DEFAULT_MAX_STEPS: u32 = 3000;
+
+/// The status of a step (the simtrace `episode_status`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Prepare,
+    InProgress,
+    LapComplete,
+    OffTrack,
+    Immobilized,
+    Reversed,
+    /// The episode reached the step cap.
+    StepLimit,
+}
+
+impl Status {
+    pub fn is_terminal(self) -> bool {
+        !matches!(self, Status::Prepare | Status::InProgress)
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Status::Prepare => "prepare",
+            Status::InProgress => "in progress",
+            Status::LapComplete => "lap complete",
+            Status::OffTrack => "off track",
+            Status::Immobilized => "immobilised",
+            Status::Reversed => "reversed",
+            Status::StepLimit => "step limit",
+        }
+    }
+}
+
+/// One step of an episode or of a replayed log.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TraceStep {
+    /// The car as read at this step (before the step's action acts).
+    pub car: CarState,
+    /// The commanded action of this step.
+    pub action: Action,
+    pub params: Params,
+    /// None on PREPARE (and pause) rows: the reward function is not called.
+    pub reward: Option<Breakdown>,
+    pub status: Status,
+    /// Simulated time of the reading, from the first step.
+    pub time_secs: f64,
+}
+
+/// A finished episode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Episode {
+    pub start_fraction: f64,
+    pub steps: Vec<TraceStep>,
+    /// The final status.
+    pub status: Status,
+}
+
+impl Episode {
+    /// The time from the first moving step to the lap-complete reading.
+    pub fn lap_time_secs(&self) -> Option<f64> {
+        (self.status == Status::LapComplete).then(|| {
+            let last = self.steps.last().map_or(0.0, |s| s.params.steps);
+            (last - 2.0).max(0.0) * STEP_SECS
+        })
+    }
+
+    /// The highest progress reached (%).
+    pub fn completion_pct(&self) -> f64 {
+        self.steps
+            .iter()
+            .map(|s| s.params.progress.value())
+            .fold(0.0, f64::max)
+    }
+
+    pub fn total_reward(&self) -> f64 {
+        self.steps
+            .iter()
+            .filter_map(|s| s.reward.as_ref())
+            .map(|b| b.total)
+            .sum()
+    }
+}
+
+/// A track, a car and an action space.
+#[derive(Clone, Debug)]
+pub struct Simulator<'t> {
+    pub track: &'t Track,
+    pub model: CarModel,
+    pub action_space: ActionSpace,
+    /// `is_reversed` in params (the track must already be the reversed one).
+    pub is_reversed: bool,
+    pub max_steps: u32,
+}
+
+impl<'t> Simulator<'t> {
+    pub fn new(track: &'t Track) -> Self {
+        Self {
+            track,
+            model: CarModel::default(),
+            action_space: ActionSpace::default(),
+            is_reversed: false,
+            max_steps: DEFAULT_MAX_STEPS,
+        }
+    }
+
+    /// Run one episode from `start_fraction` of the lap.
+    pub fn run_episode(
+        &self,
+        driver: &mut dyn Driver,
+        engine: &mut RewardEngine,
+        start_fraction: f64,
+    ) -> Episode {
+        let mut car = CarState::at_rest(BasePose::spawn(self.track, start_fraction));
+        let mut builder =
+            ParamsBuilder::new(self.track, start_fraction).with_is_reversed(self.is_reversed);
+        let mut counters = Counters::default();
+        let mut previous_base_m = car.pose.position_m;
+        let mut steps = Vec::new();
+        let mut last_action = None;
+        for step in 1..=self.max_steps.max(2) {
+            let steps_f = f64::from(step);
+            let action = driver.act(&DriverView {
+                track: self.track,
+                model: &self.model,
+                action_space: &self.action_space,
+                car: &car,
+                builder: &builder,
+                engine: &*engine,
+                steps: steps_f,
+                last_action,
+            });
+            let prev_progress = builder.prev_progress();
+            let params = builder.params(
+                &car.pose,
+                action.speed_mps,
+                action.steering_angle_deg,
+                steps_f,
+                None,
+            );
+            let status = if step == 1 {
+                Status::Prepare
+            } else {
+                counters.judge(
+                    &params,
+                    prev_progress,
+                    car.pose.position_m.distance(previous_base_m),
+                    step >= self.max_steps,
+                )
+            };
+            let reward = (step >= 2).then(|| engine.reward(&params));
+            steps.push(TraceStep {
+                car,
+                action,
+                params,
+                reward,
+                status,
+                time_secs: f64::from(step - 1) * STEP_SECS,
+            });
+            if status.is_terminal() {
+                break;
+            }
+            previous_base_m = car.pose.position_m;
+            // PREPARE sends zeros: the car is held at spawn.
+            if step >= 2 {
+                car = self
+                    .model
+                    .step(&car, action.speed_mps, action.steering_angle_deg, STEP_SECS);
+                last_action = Some(action);
+            }
+        }
+        let status = steps.last().map_or(Status::StepLimit, |s| s.status);
+        Episode {
+            start_fraction,
+            steps,
+            status,
+        }
+    }
+
+    /// `count` episodes in a row with one engine (one worker process), the start advancing by
+    /// `advance` of the lap each episode (DeepRacer's round robin; 0 for a fixed start).
+    pub fn run_episodes(
+        &self,
+        driver: &mut dyn Driver,
+        engine: &mut RewardEngine,
+        first_start_fraction: f64,
+        advance: f64,
+        count: usize,
+    ) -> Vec<Episode> {
+        let mut start = first_start_fraction;
+        let mut episodes = Vec::with_capacity(count);
+        for _ in 0..count {
+            episodes.push(self.run_episode(driver, engine, start));
+            start = (start + advance) % 1.0;
+        }
+        episodes
+    }
+}
+
+/// The reset rules' counters.
+#[derive(Default)]
+struct Counters {
+    immobile: u32,
+    reversed: u32,
+}
+
+impl Counters {
+    fn judge(&mut self, params: &Params, prev_progress: f64, moved_m: f64, at_cap: bool) -> Status {
+        self.immobile = if moved_m <= IMMOBILE_DISTANCE_M {
+            self.immobile + 1
+        } else {
+            0
+        };
+        let progress = params.progress.value();
+        self.reversed = if progress < prev_progress {
+            self.reversed + 1
+        } else {
+            0
+        };
+        if params.progress == Progress::Capped || progress >= 100.0 {
+            Status::LapComplete
+        } else if params.is_offtrack {
+            Status::OffTrack
+        } else if self.immobile >= TERMINATION_COUNT {
+            Status::Immobilized
+        } else if self.reversed >= TERMINATION_COUNT {
+            Status::Reversed
+        } else if at_cap {
+            Status::StepLimit
+        } else {
+            Status::InProgress
+        }
+    }
+}
+
+/// The front-point path of an episode (for drawing and figures).
+pub fn front_points_m(steps: &[TraceStep]) -> Vec<DVec2> {
+    steps
+        .iter()
+        .map(|s| DVec2::new(s.params.x, s.params.y))
+        .collect()
+}
