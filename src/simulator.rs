@@ -279,3 +279,56 @@ pub fn front_points_m(steps: &[TraceStep]) -> Vec<DVec2> {
         .map(|s| DVec2::new(s.params.x, s.params.y))
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catalog;
+
+    fn params_with_progress(progress: Progress, is_offtrack: bool) -> Params {
+        let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+        let mut p = ParamsBuilder::new(&track, 0.0).params(
+            &BasePose::spawn(&track, 0.0),
+            1.0,
+            0.0,
+            2.0,
+            None,
+        );
+        p.progress = progress;
+        p.is_offtrack = is_offtrack;
+        p
+    }
+
+    #[test]
+    fn immobilised_after_fifteen_still_steps_and_reversed_after_fifteen_falls() {
+        let mut c = Counters::default();
+        let p = params_with_progress(Progress::Percent(5.0), false);
+        for k in 1..TERMINATION_COUNT {
+            assert_eq!(c.judge(&p, 5.0, 0.0003, false), Status::InProgress, "{k}");
+        }
+        assert_eq!(c.judge(&p, 5.0, 0.0, false), Status::Immobilized);
+        // A step that moves resets the count.
+        let mut c = Counters::default();
+        for _ in 1..TERMINATION_COUNT {
+            c.judge(&p, 5.0, 0.0, false);
+        }
+        assert_eq!(c.judge(&p, 5.0, 0.01, false), Status::InProgress);
+
+        let mut c = Counters::default();
+        for _ in 1..TERMINATION_COUNT {
+            assert_eq!(c.judge(&p, 5.1, 0.01, false), Status::InProgress);
+        }
+        assert_eq!(c.judge(&p, 5.1, 0.01, false), Status::Reversed);
+    }
+
+    #[test]
+    fn precedence_lap_then_offtrack_then_the_cap() {
+        let mut c = Counters::default();
+        let lap = params_with_progress(Progress::Capped, true);
+        assert_eq!(c.judge(&lap, 99.0, 0.01, true), Status::LapComplete);
+        let off = params_with_progress(Progress::Percent(50.0), true);
+        assert_eq!(c.judge(&off, 49.0, 0.01, true), Status::OffTrack);
+        let on = params_with_progress(Progress::Percent(50.0), false);
+        assert_eq!(c.judge(&on, 49.0, 0.01, true), Status::StepLimit);
+    }
+}

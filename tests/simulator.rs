@@ -1,0 +1,160 @@
+//! The simulator's episodes: DeepRacer's step semantics and rules, drivers, determinism.
+#![cfg(not(target_arch = "wasm32"))]
+
+use reward_studio::action_space::{Action, ActionSpace};
+use reward_studio::catalog;
+use reward_studio::driver::{Driver, DriverView, Greedy, PurePursuit, SpeedPlan};
+use reward_studio::reward::{RewardEngine, presets};
+use reward_studio::simulator::{STEP_SECS, Simulator, Status};
+use reward_studio::track::Track;
+
+fn track(stem: &str) -> Track {
+    catalog::find(stem).unwrap().load().unwrap()
+}
+
+fn centerline() -> RewardEngine {
+    RewardEngine::new(presets::preset("centerline").unwrap())
+}
+
+/// Always the same command.
+struct Fixed(Action);
+
+impl Driver for Fixed {
+    fn act(&mut self, _: &DriverView<'_>) -> Action {
+        self.0
+    }
+}
+
+#[test]
+fn prepare_step_then_one_call_per_step_with_steps_from_two() {
+    let t = track("reinvent_base");
+    let sim = Simulator::new(&t);
+    let mut engine = centerline();
+    let episode = sim.run_episode(&mut PurePursuit::default(), &mut engine, 0.0);
+    let first = &episode.steps[0];
+    assert_eq!(first.status, Status::Prepare);
+    assert_eq!(first.params.steps, 1.0);
+    assert!(first.reward.is_none());
+    // Step 2 reads the car still at spawn (PREPARE sends zeros), and is the first call.
+    let second = &episode.steps[1];
+    assert_eq!(second.car.pose, first.car.pose);
+    assert_eq!(second.params.steps, 2.0);
+    assert!(second.reward.as_ref().unwrap().new_episode);
+    assert_eq!(engine.state().calls(), episode.steps.len() as u64 - 1);
+    // Motion starts after step 2; steps count up by one.
+    assert_ne!(episode.steps[2].car.pose, second.car.pose);
+    for (k, step) in episode.steps.iter().enumerate() {
+        assert_eq!(step.params.steps, (k + 1) as f64);
+        assert!((step.time_secs - k as f64 * STEP_SECS).abs() < 1e-12);
+    }
+    // The lap: terminal lap_complete with int-capped progress, about L / (0.5…1 m/s).
+    assert_eq!(episode.status, Status::LapComplete);
+    let lap = episode.lap_time_secs().unwrap();
+    assert!(
+        lap > t.length_m() / 1.1 && lap < t.length_m() / 0.5,
+        "{lap}"
+    );
+}
+
+#[test]
+fn hard_steering_leaves_the_track_and_the_terminal_step_is_scored() {
+    let t = track("reinvent_base");
+    let sim = Simulator::new(&t);
+    let mut engine = centerline();
+    let mut driver = Fixed(Action {
+        steering_angle_deg: -30.0,
+        speed_mps: 1.0,
+    });
+    let episode = sim.run_episode(&mut driver, &mut engine, 0.0);
+    assert_eq!(episode.status, Status::OffTrack);
+    let last = episode.steps.last().unwrap();
+    assert!(last.params.is_offtrack && !last.params.all_wheels_on_track);
+    assert_eq!(last.reward.as_ref().unwrap().total, 1e-3);
+    assert!(episode.steps.len() < 100);
+}
+
+#[test]
+fn the_step_cap_ends_an_episode() {
+    let t = track("reinvent_base");
+    let mut sim = Simulator::new(&t);
+    sim.max_steps = 40;
+    let episode = sim.run_episode(&mut PurePursuit::default(), &mut centerline(), 0.0);
+    assert_eq!(episode.status, Status::StepLimit);
+    assert_eq!(episode.steps.len(), 40);
+}
+
+#[test]
+fn episodes_are_deterministic() {
+    let t = track("2022_april_open_cw");
+    let sim = Simulator::new(&t);
+    let run = || {
+        let mut engine = RewardEngine::new(presets::preset("paper").unwrap());
+        sim.run_episodes(&mut PurePursuit::default(), &mut engine, 0.0, 0.05, 2)
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn pure_pursuit_laps_real_tracks_both_ways_discrete_and_continuous() {
+    for stem in [
+        "reinvent_base",
+        "2022_april_open_cw",
+        "Spain_track",
+        "Oval_track",
+    ] {
+        for reverse in [false, true] {
+            let base = track(stem);
+            let t = if reverse { base.reversed() } else { base };
+            for action_space in [
+                ActionSpace::default(),
+                ActionSpace::discrete_grid(30.0, 7, 2.0, 2),
+            ] {
+                let mut sim = Simulator::new(&t);
+                sim.is_reversed = reverse;
+                sim.action_space = action_space.clone();
+                let mut driver = PurePursuit::new(
+                    0.5,
+                    SpeedPlan::Curvature {
+                        max_speed_mps: 2.0,
+                        max_lateral_accel_mps2: 2.0,
+                        preview_m: 1.0,
+                    },
+                );
+                let episode = sim.run_episode(&mut driver, &mut centerline(), 0.3);
+                assert_eq!(
+                    episode.status,
+                    Status::LapComplete,
+                    "{stem} reverse {reverse} {action_space:?}: {:.1} %",
+                    episode.completion_pct()
+                );
+                assert!(
+                    episode
+                        .steps
+                        .iter()
+                        .all(|s| s.params.is_reversed == reverse)
+                );
+                // Every commanded action lies in the action space.
+                for s in &episode.steps {
+                    assert_eq!(action_space.nearest(s.action), s.action);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn greedy_chases_the_centre_line_reward() {
+    // On the centre-line reward, greedy stays in the 1.0 band for a good while.
+    let t = track("reinvent_base");
+    let mut sim = Simulator::new(&t);
+    sim.max_steps = 100;
+    let mut engine = centerline();
+    let episode = sim.run_episode(&mut Greedy::default(), &mut engine, 0.0);
+    let rewards: Vec<f64> = episode
+        .steps
+        .iter()
+        .filter_map(|s| s.reward.as_ref().map(|b| b.total))
+        .collect();
+    let ones = rewards.iter().filter(|r| **r == 1.0).count();
+    assert!(ones * 2 > rewards.len(), "{ones} of {}", rewards.len());
+}
