@@ -91,6 +91,19 @@ pub enum CliCommand {
         #[arg(long, default_value = "-")]
         out: PathBuf,
     },
+    /// Write the paper's five figures, computed by the engine, as PNG and CSV into a folder.
+    Figures {
+        /// The folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// The track of the progress figure's pure-pursuit lap.
+        #[arg(long, default_value = "reinvent_base")]
+        track: String,
+        /// The track of the curvature-weighting figure (default: the built-in track of highest
+        /// mean curvature that pure pursuit laps).
+        #[arg(long)]
+        curvy_track: Option<String>,
+    },
     /// List the built-in reward presets, one line each.
     Presets,
     /// Print a preset's design JSON (a starting point for `--design FILE`), or check a design
@@ -154,6 +167,11 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
             out: out_path,
         } => score(track, &design.load()?, log, out_path, out),
         CliCommand::Simulate { .. } => simulate(command, out),
+        CliCommand::Figures {
+            out: dir,
+            track,
+            curvy_track,
+        } => figures(dir, track, curvy_track.as_deref(), out),
         CliCommand::Presets => list_presets(out).map_err(|e| format!("could not write: {e}")),
         CliCommand::Design { design } => {
             let design = design.load()?;
@@ -269,6 +287,61 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
         start_fraction = (start_fraction + advance) % 1.0;
     }
     output.finish()
+}
+
+fn figures(
+    dir: &Path,
+    track_arg: &str,
+    curvy_arg: Option<&str>,
+    out: &mut dyn Write,
+) -> Result<(), String> {
+    use crate::figures::{self as f, FigureSettings};
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let settings = FigureSettings::default();
+    let track = load_track_arg(track_arg)?;
+    let lap = f::pure_pursuit_lap(&track);
+    let (curvy_name, curvy_lap) = match curvy_arg {
+        Some(arg) => (arg.to_owned(), f::pure_pursuit_lap(&load_track_arg(arg)?)),
+        None => most_curved_lapped_track()?,
+    };
+    let figures = [
+        f::velocity_alpha(&settings),
+        f::velocity_scatter(&settings),
+        f::progress_regularisation(&settings, &display_name(track_arg), &lap),
+        f::steering_smooth_abrupt(&settings),
+        f::steering_curvature_weighting(&settings, &curvy_name, &curvy_lap),
+    ];
+    for figure in &figures {
+        crate::figure_png::write(figure, dir)?;
+        writeln!(out, "{}", dir.join(format!("{}.png", figure.id)).display())
+            .map_err(|e| format!("could not write: {e}"))?;
+    }
+    Ok(())
+}
+
+/// A track argument's official name when it is a built-in id.
+fn display_name(track_arg: &str) -> String {
+    catalog::find(track_arg).map_or_else(|| track_arg.to_owned(), |e| e.display_name())
+}
+
+/// The built-in track with the highest mean |κ| whose pure-pursuit lap completes.
+fn most_curved_lapped_track() -> Result<(String, crate::simulator::Episode), String> {
+    let mut ranked: Vec<(f64, &catalog::Entry, Track)> = catalog::entries()
+        .iter()
+        .filter_map(|e| {
+            e.load()
+                .ok()
+                .map(|t| (crate::figures::mean_abs_curvature(&t), e, t))
+        })
+        .collect();
+    ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for (_, entry, track) in &ranked {
+        let lap = crate::figures::pure_pursuit_lap(track);
+        if lap.status == crate::simulator::Status::LapComplete {
+            return Ok((entry.display_name(), lap));
+        }
+    }
+    Err("no built-in track could be lapped by pure pursuit".to_owned())
 }
 
 fn list_presets(out: &mut dyn Write) -> std::io::Result<()> {

@@ -8,6 +8,7 @@ pub mod action_space;
 pub mod car;
 pub mod catalog;
 pub mod driver;
+pub mod figures;
 pub mod geometry;
 pub mod npy;
 pub mod params;
@@ -15,6 +16,7 @@ pub mod polygon;
 pub mod polyline;
 pub mod replay;
 pub mod reward;
+pub mod rng;
 pub mod samples;
 pub mod simtrace;
 pub mod simulator;
@@ -25,6 +27,8 @@ pub mod app;
 
 #[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod figure_png;
 
 #[cfg(target_arch = "wasm32")]
 pub mod web;

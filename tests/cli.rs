@@ -113,3 +113,60 @@ fn score_with_a_design_file_writes_every_component() {
     }
     assert!(scored > 100, "{scored} rows scored");
 }
+
+#[test]
+fn figures_writes_five_pngs_and_csvs() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("figures");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = reward_studio(&["figures", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let ids = [
+        "velocity_alpha",
+        "velocity_scatter",
+        "progress_regularisation",
+        "steering_smooth_abrupt",
+        "steering_curvature_weighting",
+    ];
+    for id in ids {
+        let png = std::fs::File::open(dir.join(format!("{id}.png"))).unwrap();
+        let reader = png::Decoder::new(std::io::BufReader::new(png))
+            .read_info()
+            .unwrap();
+        assert_eq!(
+            (reader.info().width, reader.info().height),
+            (1200, 760),
+            "{id}"
+        );
+        let csv = std::fs::read_to_string(dir.join(format!("{id}.csv"))).unwrap();
+        assert!(
+            csv.starts_with("series,x,y\n") && csv.lines().count() > 100,
+            "{id}"
+        );
+    }
+    // Figure 1 at α = 3: R = e^(−3·error) on every row.
+    let csv = std::fs::read_to_string(dir.join("velocity_alpha.csv")).unwrap();
+    let rows: Vec<(f64, f64)> = csv
+        .lines()
+        .filter(|l| l.starts_with("α = 3,"))
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[1].parse().unwrap(), f[2].parse().unwrap())
+        })
+        .collect();
+    assert_eq!(rows.len(), 101);
+    for (error, r) in rows {
+        assert!((r - (-3.0 * error).exp()).abs() < 1e-12);
+    }
+    // Figure 5: the weighted penalty is never below the unweighted one at the same step.
+    let csv = std::fs::read_to_string(dir.join("steering_curvature_weighting.csv")).unwrap();
+    let of = |name: &str| -> Vec<f64> {
+        csv.lines()
+            .filter(|l| l.starts_with(name))
+            .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+            .collect()
+    };
+    let (unweighted, weighted) = (of("unweighted,"), of("curvature-weighted,"));
+    assert_eq!(unweighted.len(), weighted.len());
+    assert!(unweighted.iter().zip(&weighted).all(|(u, w)| w >= u));
+    assert!(unweighted.iter().zip(&weighted).any(|(u, w)| w > u));
+}
