@@ -37,8 +37,7 @@ pub const MAX_SPEED_MPS: f64 = 4.0;
 /// The rear axle in the base_link frame (SIM urdf: rear wheels at x = −0.081663).
 pub const REAR_AXLE_IN_CAR_M: f64 = -0.081663;
 
-/// The car's constants. The defaults are the fit to the real evaluation log
-/// (`reward-studio calibrate`, README "Car model"); every field is tunable.
+/// The car's constants, every one tunable; the defaults are the fit to a real log.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CarModel {
@@ -54,19 +53,25 @@ pub struct CarModel {
     pub understeer_s2_per_m: f64,
     /// a_max: the grip limit on v²·|κ|.
     pub max_lateral_accel_mps2: f64,
+    /// ω_max: the limit on the yaw rate v·|κ|.
+    pub max_yaw_rate_radps: f64,
     /// Physics substeps per 1/15 s step (the simulator's controllers run at 60 Hz).
     pub substeps: u32,
 }
 
 impl Default for CarModel {
+    /// Fitted to the console evaluation log (`reward-studio calibrate --log
+    /// ../shared/logs/console-evaluation-simtrace-0-iteration.csv`, README "Car model"): the
+    /// mean 1-s open-loop position error falls from 0.64 m (plain kinematic bicycle) to 0.089 m.
     fn default() -> Self {
         Self {
             wheelbase_m: 0.163974,
-            speed_time_constant_secs: 0.2,
-            speed_gain: 1.0,
-            steering_time_constant_secs: 0.1,
-            understeer_s2_per_m: 0.0,
-            max_lateral_accel_mps2: 4.0,
+            speed_time_constant_secs: 0.238,
+            speed_gain: 1.018,
+            steering_time_constant_secs: 0.548,
+            understeer_s2_per_m: 0.0636,
+            max_lateral_accel_mps2: 2.30,
+            max_yaw_rate_radps: 27.7,
             substeps: 4,
         }
     }
@@ -114,7 +119,29 @@ impl CarModel {
         let v2 = speed_mps * speed_mps;
         let kappa = steering_rad.tan() / (self.wheelbase_m + self.understeer_s2_per_m * v2);
         let grip_limit = self.max_lateral_accel_mps2 / v2.max(1e-12);
-        kappa.clamp(-grip_limit, grip_limit)
+        let yaw_limit = self.max_yaw_rate_radps / speed_mps.abs().max(1e-6);
+        let limit = grip_limit.min(yaw_limit);
+        kappa.clamp(-limit, limit)
+    }
+
+    /// The wheel angle after `dt_secs` of steering towards `steering_command_deg` (clipped)
+    /// from `steering_rad`: the steering part of [`Self::step`] alone.
+    pub fn steering_response(
+        &self,
+        steering_rad: f64,
+        steering_command_deg: f64,
+        dt_secs: f64,
+    ) -> f64 {
+        let (_, command_deg) = clip_command(MIN_SPEED_MPS, steering_command_deg);
+        let target = command_deg.to_radians();
+        let substeps = self.substeps.max(1);
+        let h = dt_secs / f64::from(substeps);
+        let blend = 1.0 - (-h / self.steering_time_constant_secs.max(1e-6)).exp();
+        let mut delta = steering_rad;
+        for _ in 0..substeps {
+            delta += (target - delta) * blend;
+        }
+        delta
     }
 
     /// Advance `state` by `dt_secs` under the commanded speed and steering (clipped here).
@@ -187,6 +214,8 @@ mod tests {
         let model = CarModel {
             speed_time_constant_secs: 1e-6,
             steering_time_constant_secs: 1e-6,
+            understeer_s2_per_m: 0.0,
+            max_lateral_accel_mps2: 100.0,
             ..CarModel::default()
         };
         let r = model.wheelbase_m / 10f64.to_radians().tan();
@@ -213,7 +242,10 @@ mod tests {
     #[test]
     fn grip_limits_the_turn_at_speed() {
         // At 3 m/s with a_max = 4: |κ| ≤ 4/9, R ≥ 2.25 m however hard the wheels turn.
-        let model = CarModel::default();
+        let model = CarModel {
+            max_lateral_accel_mps2: 4.0,
+            ..CarModel::default()
+        };
         let kappa = model.curvature_per_m(30f64.to_radians(), 3.0);
         assert!((kappa - 4.0 / 9.0).abs() < 1e-12);
         // Understeer widens the turn: κ = tan 10° / (L + 0.05·1).

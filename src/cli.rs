@@ -104,6 +104,20 @@ pub enum CliCommand {
         #[arg(long)]
         curvy_track: Option<String>,
     },
+    /// Fit the car model to a real log: one-second open-loop predictions of the logged
+    /// actions from the logged states, mean and 95th-percentile position error before (plain
+    /// kinematic bicycle) and after the fit; `--check` logs are held out and only reported.
+    Calibrate {
+        /// The log to fit (the README uses the console evaluation CSV).
+        #[arg(long)]
+        log: PathBuf,
+        /// Further logs to report the fitted model on.
+        #[arg(long)]
+        check: Vec<PathBuf>,
+        /// The most objective evaluations of the search.
+        #[arg(long, default_value_t = 600)]
+        evaluations: usize,
+    },
     /// List the built-in reward presets, one line each.
     Presets,
     /// Print a preset's design JSON (a starting point for `--design FILE`), or check a design
@@ -172,6 +186,11 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
             track,
             curvy_track,
         } => figures(dir, track, curvy_track.as_deref(), out),
+        CliCommand::Calibrate {
+            log,
+            check,
+            evaluations,
+        } => calibrate(log, check, *evaluations, out),
         CliCommand::Presets => list_presets(out).map_err(|e| format!("could not write: {e}")),
         CliCommand::Design { design } => {
             let design = design.load()?;
@@ -342,6 +361,60 @@ fn most_curved_lapped_track() -> Result<(String, crate::simulator::Episode), Str
         }
     }
     Err("no built-in track could be lapped by pure pursuit".to_owned())
+}
+
+fn read_log(path: &Path) -> Result<crate::simtrace::Log, String> {
+    let name = path.display();
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+    let log = parse_log(&text).map_err(|e| format!("{name}: {e}"))?;
+    for skipped in &log.skipped {
+        eprintln!("reward-studio: {name}: {skipped} (skipped)");
+    }
+    Ok(log)
+}
+
+fn calibrate(
+    log_path: &Path,
+    check: &[PathBuf],
+    evaluations: usize,
+    out: &mut dyn Write,
+) -> Result<(), String> {
+    use crate::calibration::{
+        HORIZON_STEPS, error_stats, fit, kinematic_model, prediction_errors, windows_from_log,
+    };
+    let windows = windows_from_log(&read_log(log_path)?.rows, HORIZON_STEPS);
+    if windows.is_empty() {
+        return Err(format!(
+            "{}: no stretch of {HORIZON_STEPS} plain steps to fit on",
+            log_path.display()
+        ));
+    }
+    let result = fit(&windows, &crate::calibration::fit_start(), evaluations);
+    let mut report = vec![serde_json::json!({
+        "log": log_path.display().to_string(),
+        "role": "fit",
+        "kinematic": result.before,
+        "fitted": result.after,
+        "default_model": error_stats(&prediction_errors(&crate::car::CarModel::default(), &windows)),
+    })];
+    for path in check {
+        let windows = windows_from_log(&read_log(path)?.rows, HORIZON_STEPS);
+        report.push(serde_json::json!({
+            "log": path.display().to_string(),
+            "role": "held out",
+            "kinematic": error_stats(&prediction_errors(&kinematic_model(), &windows)),
+            "fitted": error_stats(&prediction_errors(&result.model, &windows)),
+            "default_model": error_stats(&prediction_errors(&crate::car::CarModel::default(), &windows)),
+        }));
+    }
+    let text = serde_json::to_string_pretty(&serde_json::json!({
+        "horizon_steps": HORIZON_STEPS,
+        "evaluations": result.evaluations,
+        "model": result.model,
+        "logs": report,
+    }))
+    .expect("plain data serialises");
+    writeln!(out, "{text}").map_err(|e| format!("could not write: {e}"))
 }
 
 fn list_presets(out: &mut dyn Write) -> std::io::Result<()> {

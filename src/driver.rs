@@ -56,13 +56,19 @@ pub enum SpeedPlan {
     },
 }
 
-/// Pure pursuit on a closed line.
+/// Pure pursuit on a closed line, with delay compensation: the geometry is computed from the
+/// pose the car will have after `prediction_secs` under its last command (the real car's
+/// steering responds slowly, [`CarModel::steering_time_constant_secs`]), and the command leads
+/// the wheel angle by `steering_lead` (1 = none) so that the lagging wheels reach the wanted
+/// angle sooner.
 #[derive(Clone, Debug)]
 pub struct PurePursuit {
     pub lookahead_m: f64,
     pub speed_plan: SpeedPlan,
     /// The line to follow (`None`: the track's centre line).
     pub line: Option<Polyline>,
+    pub prediction_secs: f64,
+    pub steering_lead: f64,
     /// The segment of the last projection (a hint for the next).
     last_segment: Option<usize>,
 }
@@ -86,6 +92,11 @@ impl PurePursuit {
             lookahead_m,
             speed_plan,
             line: None,
+            // Tuned on the fitted car: with these, pure pursuit laps all 91 built-in tracks from
+            // the start line at the default speed plan; without prediction 10 of 24 test laps
+            // fail (README "Car model").
+            prediction_secs: 0.3,
+            steering_lead: 1.5,
             last_segment: None,
         }
     }
@@ -149,7 +160,22 @@ impl PurePursuit {
 
 impl Driver for PurePursuit {
     fn act(&mut self, view: &DriverView<'_>) -> Action {
-        let wanted = self.wanted(view.track, view.model, view.car);
+        let mut predicted = *view.car;
+        if let Some(last) = view.last_action {
+            let steps = (self.prediction_secs.max(0.0) / STEP_SECS).round() as u32;
+            for _ in 0..steps {
+                predicted = view.model.step(
+                    &predicted,
+                    last.speed_mps,
+                    last.steering_angle_deg,
+                    STEP_SECS,
+                );
+            }
+        }
+        let mut wanted = self.wanted(view.track, view.model, &predicted);
+        let now_deg = predicted.steering_rad.to_degrees();
+        wanted.steering_angle_deg =
+            now_deg + (wanted.steering_angle_deg - now_deg) * self.steering_lead;
         view.action_space.nearest(wanted)
     }
 }

@@ -5,6 +5,7 @@
 //! thin web entry point in [`web`].
 
 pub mod action_space;
+pub mod calibration;
 pub mod car;
 pub mod catalog;
 pub mod driver;
