@@ -4,8 +4,12 @@
 
 use glam::DVec2;
 
-use crate::params::{Params, ParamsBuilder};
+use crate::action_space::Action;
+use crate::car::{CarState, clip_command};
+use crate::params::{BasePose, Params, ParamsBuilder};
+use crate::reward::RewardEngine;
 use crate::simtrace::LogRow;
+use crate::simulator::{Episode, STEP_SECS, Status, TraceStep};
 use crate::track::Track;
 
 /// How far (as a lap fraction) the start moves each episode in training (`CHANGE_START_POSITION`,
@@ -100,4 +104,72 @@ fn infer_start(track: &Track, first: &LogRow, starts: &[f64]) -> f64 {
         .min_by(|a, b| lap_distance(*a, estimate).total_cmp(&lap_distance(*b, estimate)))
         .filter(|s0| lap_distance(*s0, estimate) < TOLERANCE)
         .unwrap_or(estimate)
+}
+
+/// A log as episodes, the way the simulator reports its own: every row's logged pose and
+/// action, the params rebuilt ([`replay`]), and `engine`'s reward on every row the simulator
+/// called the reward function on (not PREPARE or pause rows). One engine for the whole log: one
+/// worker process. The car's speed is measured from the logged motion; an unknown status reads
+/// as in progress (legacy logs have none), the last row of an episode as its end.
+///
+/// ```
+/// # let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"),
+/// #     "/../shared/logs/console-evaluation-simtrace-0-iteration.csv")).unwrap();
+/// use reward_studio::{catalog, replay::replay_episodes, simtrace::parse_log};
+/// use reward_studio::reward::{RewardEngine, presets};
+/// let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+/// let log = parse_log(&text).unwrap();
+/// let mut engine = RewardEngine::new(presets::preset("centerline").unwrap());
+/// let episodes = replay_episodes(&track, &log.rows, &mut engine);
+/// assert_eq!(episodes.len(), 3); // three evaluation laps
+/// assert!(episodes.iter().all(|e| e.lap_time_secs().is_some()));
+/// ```
+pub fn replay_episodes(track: &Track, rows: &[LogRow], engine: &mut RewardEngine) -> Vec<Episode> {
+    let replayed = replay(track, rows);
+    let mut episodes: Vec<Episode> = Vec::new();
+    for (k, step) in replayed.iter().enumerate() {
+        let row = &rows[step.row];
+        let first_of_episode = k == 0 || rows[replayed[k - 1].row].episode != row.episode;
+        if first_of_episode {
+            episodes.push(Episode {
+                start_fraction: step.start_fraction,
+                steps: Vec::new(),
+                status: Status::InProgress,
+            });
+        }
+        let episode = episodes.last_mut().expect("pushed above");
+        let previous = episode.steps.last();
+        let pose = BasePose::from_front_point(
+            DVec2::new(row.x_m, row.y_m),
+            row.yaw_deg.to_radians(),
+        );
+        let (speed_mps, time_secs) = match previous {
+            Some(p) => {
+                let dt = row.tstamp_secs - rows[replayed[k - 1].row].tstamp_secs;
+                let dt = if dt > 0.0 && dt < 1.0 { dt } else { STEP_SECS };
+                let moved = pose.position_m.distance(p.car.pose.position_m);
+                (moved / dt, p.time_secs + dt)
+            }
+            None => (0.0, 0.0),
+        };
+        let status = Status::from_log(&row.status).unwrap_or(Status::InProgress);
+        let reward = (!row.is_prepare_or_pause()).then(|| engine.reward(&step.params));
+        episode.steps.push(TraceStep {
+            car: CarState {
+                pose,
+                speed_mps,
+                steering_rad: clip_command(row.speed_mps, row.steering_deg).1.to_radians(),
+            },
+            action: Action {
+                steering_angle_deg: row.steering_deg,
+                speed_mps: row.speed_mps,
+            },
+            params: step.params.clone(),
+            reward,
+            status,
+            time_secs,
+        });
+        episode.status = status;
+    }
+    episodes
 }

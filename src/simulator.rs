@@ -51,11 +51,33 @@ pub enum Status {
     Reversed,
     /// The episode reached the step cap.
     StepLimit,
+    /// Logged only: a collision with a bot or an obstacle.
+    Crashed,
+    /// Logged only: an evaluation reset's pause (no reward call).
+    Pause,
+    /// Logged only: a virtual event's time limit.
+    TimeUp,
 }
 
 impl Status {
     pub fn is_terminal(self) -> bool {
-        !matches!(self, Status::Prepare | Status::InProgress)
+        !matches!(self, Status::Prepare | Status::InProgress | Status::Pause)
+    }
+
+    /// A simtrace `episode_status` (`None` for an empty or unknown one).
+    pub fn from_log(status: &str) -> Option<Self> {
+        Some(match status {
+            "prepare" => Status::Prepare,
+            "in_progress" => Status::InProgress,
+            "lap_complete" => Status::LapComplete,
+            "off_track" => Status::OffTrack,
+            "immobilized" => Status::Immobilized,
+            "reversed" => Status::Reversed,
+            "crashed" => Status::Crashed,
+            "pause" | "park" => Status::Pause,
+            "time_up" => Status::TimeUp,
+            _ => return None,
+        })
     }
 
     pub fn label(self) -> &'static str {
@@ -67,6 +89,9 @@ impl Status {
             Status::Immobilized => "immobilised",
             Status::Reversed => "reversed",
             Status::StepLimit => "step limit",
+            Status::Crashed => "crashed",
+            Status::Pause => "pause",
+            Status::TimeUp => "time up",
         }
     }
 }

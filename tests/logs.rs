@@ -276,3 +276,32 @@ fn test_vectors_of_deepracer_md_13() {
         );
     }
 }
+
+#[test]
+fn replayed_episodes_carry_the_logged_statuses_and_rewards() {
+    use reward_studio::replay::replay_episodes;
+    use reward_studio::reward::{RewardEngine, presets};
+    use reward_studio::simulator::Status;
+    let log = shared_log("drfc-training-simtrace-2-iteration.csv");
+    let mut engine = RewardEngine::new(presets::preset("centerline").unwrap());
+    let episodes = replay_episodes(&track("reinvent_base"), &log.rows, &mut engine);
+    assert_eq!(episodes.len(), 20);
+    let mut row = 0;
+    for episode in &episodes {
+        assert_eq!(episode.status, Status::OffTrack);
+        assert_eq!(episode.steps[0].status, Status::Prepare);
+        assert!(episode.steps[0].reward.is_none());
+        for step in &episode.steps {
+            let logged = &log.rows[row];
+            if let Some(b) = &step.reward {
+                // The run used the centre-line sample: the logged reward, exactly.
+                assert_eq!(b.total, logged.reward, "row {}", logged.line);
+            }
+            assert_eq!(step.action.speed_mps, logged.speed_mps);
+            row += 1;
+        }
+    }
+    assert_eq!(row, log.rows.len());
+    // One worker: the engine saw every non-prepare row.
+    assert_eq!(engine.state().calls() as usize, log.rows.len() - 20);
+}
