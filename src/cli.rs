@@ -56,8 +56,9 @@ pub enum CliCommand {
         track: String,
         #[command(flatten)]
         design: DesignArg,
-        /// Who drives.
-        #[arg(long, value_enum, default_value_t = DriverKind::PurePursuit)]
+        /// Who drives: `pure-pursuit`, `greedy`, or `replay:LOG` (the poses and actions of a
+        /// simtrace CSV or simulation log, re-scored).
+        #[arg(long, default_value = "pure-pursuit", value_parser = parse_driver)]
         driver: DriverKind,
         /// Pure pursuit: the look-ahead distance (m).
         #[arg(long, default_value_t = 0.5)]
@@ -87,6 +88,15 @@ pub enum CliCommand {
         /// The step cap of an episode.
         #[arg(long, default_value_t = crate::simulator::DEFAULT_MAX_STEPS)]
         max_steps: u32,
+        /// Actuator noise: σ of the executed steering around the command (degrees).
+        #[arg(long, default_value_t = 0.0)]
+        steering_noise: f64,
+        /// Seeds the noise (runs are deterministic for a seed).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Print the episode summaries as JSON lines instead of a table.
+        #[arg(long)]
+        json: bool,
         /// Where to write the JSON lines (`-` for standard output).
         #[arg(long, default_value = "-")]
         out: PathBuf,
@@ -128,10 +138,24 @@ pub enum CliCommand {
     },
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub enum DriverKind {
     PurePursuit,
     Greedy,
+    Replay(PathBuf),
+}
+
+fn parse_driver(text: &str) -> Result<DriverKind, String> {
+    match text {
+        "pure-pursuit" => Ok(DriverKind::PurePursuit),
+        "greedy" => Ok(DriverKind::Greedy),
+        _ => match text.strip_prefix("replay:") {
+            Some(path) if !path.is_empty() => Ok(DriverKind::Replay(PathBuf::from(path))),
+            _ => Err(format!(
+                "{text:?} is not a driver: use pure-pursuit, greedy or replay:LOG"
+            )),
+        },
+    }
 }
 
 /// A reward design: a built-in preset or a design JSON file.
@@ -229,6 +253,9 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
         round_robin,
         reverse,
         max_steps,
+        steering_noise,
+        seed,
+        json,
         out,
     } = command
     else {
@@ -238,10 +265,12 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
     if *reverse {
         track = track.reversed();
     }
-    let design = design.load()?;
+    let mut engine = RewardEngine::new(design.load()?);
     let mut sim = Simulator::new(&track);
     sim.is_reversed = *reverse;
     sim.max_steps = *max_steps;
+    sim.steering_noise_deg = *steering_noise;
+    sim.seed = *seed;
     if let Some(path) = action_space {
         let name = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
@@ -249,32 +278,38 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
             .map_err(|e| e.to_string())?
             .action_space;
     }
-    let mut driver: Box<dyn Driver> = match driver {
-        DriverKind::PurePursuit => Box::new(PurePursuit::new(
-            *lookahead,
-            match speed {
-                Some(speed_mps) => SpeedPlan::Constant {
-                    speed_mps: *speed_mps,
-                },
-                None => SpeedPlan::Curvature {
-                    max_speed_mps: sim.action_space.max_speed_mps(),
-                    max_lateral_accel_mps2: *lateral_accel,
-                    preview_m: 1.0,
-                },
-            },
-        )),
-        DriverKind::Greedy => Box::new(Greedy::default()),
-    };
-    let mut engine = RewardEngine::new(design);
     let advance = if *round_robin {
         crate::replay::ROUND_ROBIN_ADVANCE
     } else {
         0.0
     };
+    let runs = match driver {
+        DriverKind::Replay(log) => {
+            crate::replay::replay_episodes(&track, &read_log(log)?.rows, &mut engine)
+        }
+        DriverKind::PurePursuit | DriverKind::Greedy => {
+            let mut driver: Box<dyn Driver> = if *driver == DriverKind::Greedy {
+                Box::new(Greedy::default())
+            } else {
+                Box::new(PurePursuit::new(
+                    *lookahead,
+                    match speed {
+                        Some(speed_mps) => SpeedPlan::Constant {
+                            speed_mps: *speed_mps,
+                        },
+                        None => SpeedPlan::Curvature {
+                            max_speed_mps: sim.action_space.max_speed_mps(),
+                            max_lateral_accel_mps2: *lateral_accel,
+                            preview_m: 1.0,
+                        },
+                    },
+                ))
+            };
+            sim.run_episodes(driver.as_mut(), &mut engine, *start, advance, *episodes)
+        }
+    };
     let mut output = Output::open(out, stdout)?;
-    let mut start_fraction = *start;
-    for episode_index in 0..*episodes {
-        let episode = sim.run_episode(driver.as_mut(), &mut engine, start_fraction);
+    for (episode_index, episode) in runs.iter().enumerate() {
         for step in &episode.steps {
             let car = serde_json::json!({
                 "x_m": step.car.pose.position_m.x,
@@ -292,20 +327,55 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
                 Some(("car", car)),
             ))?;
         }
-        let lap = episode
-            .lap_time_secs()
-            .map_or_else(|| "no lap".to_owned(), |t| format!("lap {t:.2} s"));
-        eprintln!(
-            "episode {episode_index}: start {start_fraction:.2}, {} after {} steps, {lap}, \
-             progress {:.1} %, total reward {:.3}",
-            episode.status.label(),
-            episode.steps.len(),
-            episode.completion_pct(),
-            episode.total_reward()
-        );
-        start_fraction = (start_fraction + advance) % 1.0;
     }
-    output.finish()
+    output.finish()?;
+    print_summaries(&runs, *json);
+    Ok(())
+}
+
+/// Episode summaries on standard error (the trace may be on standard output).
+fn print_summaries(episodes: &[crate::simulator::Episode], json: bool) {
+    if !json {
+        eprintln!(
+            "{:>3} {:>5} {:<13} {:>5} {:>7} {:>7} {:>9} {:>8} {:>7} {:>11}",
+            "ep",
+            "start",
+            "status",
+            "steps",
+            "lap s",
+            "prog %",
+            "|Δsteer|°",
+            "xtrack m",
+            "speed",
+            "reward"
+        );
+    }
+    for (i, episode) in episodes.iter().enumerate() {
+        let m = episode.metrics();
+        if json {
+            let line = serde_json::json!({
+                "episode": i,
+                "start_fraction": episode.start_fraction,
+                "metrics": m,
+            });
+            eprintln!("{line}");
+        } else {
+            let lap = m
+                .lap_time_secs
+                .map_or_else(|| "-".to_owned(), |t| format!("{t:.2}"));
+            eprintln!(
+                "{i:>3} {:>5.2} {:<13} {:>5} {lap:>7} {:>7.1} {:>9.2} {:>8.3} {:>7.2} {:>11.3}",
+                episode.start_fraction,
+                m.status.label(),
+                m.steps,
+                m.completion_pct,
+                m.mean_abs_steering_change_deg,
+                m.cross_track_rms_m,
+                m.mean_speed_mps,
+                m.total_reward
+            );
+        }
+    }
 }
 
 fn figures(

@@ -139,10 +139,8 @@ pub fn replay_episodes(track: &Track, rows: &[LogRow], engine: &mut RewardEngine
         }
         let episode = episodes.last_mut().expect("pushed above");
         let previous = episode.steps.last();
-        let pose = BasePose::from_front_point(
-            DVec2::new(row.x_m, row.y_m),
-            row.yaw_deg.to_radians(),
-        );
+        let pose =
+            BasePose::from_front_point(DVec2::new(row.x_m, row.y_m), row.yaw_deg.to_radians());
         let (speed_mps, time_secs) = match previous {
             Some(p) => {
                 let dt = row.tstamp_secs - rows[replayed[k - 1].row].tstamp_secs;

@@ -28,6 +28,7 @@ use crate::car::{CarModel, CarState};
 use crate::driver::{Driver, DriverView};
 use crate::params::{BasePose, Params, ParamsBuilder, Progress};
 use crate::reward::{Breakdown, RewardEngine};
+use crate::rng::SplitMix64;
 use crate::track::Track;
 
 /// One simulator step: the camera frame rate.
@@ -144,6 +145,76 @@ impl Episode {
             .map(|b| b.total)
             .sum()
     }
+
+    /// The statistics the CLI prints and the app shows.
+    pub fn metrics(&self) -> EpisodeMetrics {
+        let called: Vec<&TraceStep> = self.steps.iter().filter(|s| s.reward.is_some()).collect();
+        let n = called.len();
+        let mean = |f: &dyn Fn(&TraceStep) -> f64| {
+            if n == 0 {
+                0.0
+            } else {
+                called.iter().map(|s| f(s)).sum::<f64>() / n as f64
+            }
+        };
+        let steering_changes: Vec<f64> = called
+            .windows(2)
+            .map(|w| (w[1].action.steering_angle_deg - w[0].action.steering_angle_deg).abs())
+            .collect();
+        let mean_abs_steering_change_deg = if steering_changes.is_empty() {
+            0.0
+        } else {
+            steering_changes.iter().sum::<f64>() / steering_changes.len() as f64
+        };
+        let steering_rate_rms_degps = if steering_changes.is_empty() {
+            0.0
+        } else {
+            (steering_changes.iter().map(|d| d * d).sum::<f64>() / steering_changes.len() as f64)
+                .sqrt()
+                / STEP_SECS
+        };
+        let off_track_count = self
+            .steps
+            .windows(2)
+            .filter(|w| w[0].params.all_wheels_on_track && !w[1].params.all_wheels_on_track)
+            .count();
+        let total_reward = self.total_reward();
+        EpisodeMetrics {
+            status: self.status,
+            steps: self.steps.len(),
+            lap_time_secs: self.lap_time_secs(),
+            completion_pct: self.completion_pct(),
+            off_track_count,
+            mean_abs_steering_change_deg,
+            steering_rate_rms_degps,
+            cross_track_rms_m: mean(&|s| s.params.distance_from_center.powi(2)).sqrt(),
+            mean_speed_mps: mean(&|s| s.car.speed_mps),
+            total_reward,
+            mean_reward: if n == 0 { 0.0 } else { total_reward / n as f64 },
+        }
+    }
+}
+
+/// An episode's statistics.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct EpisodeMetrics {
+    pub status: Status,
+    pub steps: usize,
+    pub lap_time_secs: Option<f64>,
+    /// The highest progress (%).
+    pub completion_pct: f64,
+    /// Excursions: steps where the car went from all wheels on to a wheel off.
+    pub off_track_count: usize,
+    /// Mean |Δ commanded steering| between consecutive calls (degrees).
+    pub mean_abs_steering_change_deg: f64,
+    /// RMS of the commanded steering rate (degrees per second).
+    pub steering_rate_rms_degps: f64,
+    /// RMS distance of the front point from the centre line.
+    pub cross_track_rms_m: f64,
+    /// Mean actual speed over the called steps.
+    pub mean_speed_mps: f64,
+    pub total_reward: f64,
+    pub mean_reward: f64,
 }
 
 /// A track, a car and an action space.
@@ -155,6 +226,13 @@ pub struct Simulator<'t> {
     /// `is_reversed` in params (the track must already be the reversed one).
     pub is_reversed: bool,
     pub max_steps: u32,
+    /// Actuator noise: the executed steering is the command plus N(0, σ²) degrees (the params
+    /// still report the command, as DeepRacer's do). 0 for none.
+    pub steering_noise_deg: f64,
+    /// Seeds the noise; each episode draws from `seed` mixed with its start.
+    pub seed: u64,
+    /// Added to the spawn yaw (π starts the car facing backwards: a what-if, not DeepRacer).
+    pub start_yaw_offset_rad: f64,
 }
 
 impl<'t> Simulator<'t> {
@@ -165,6 +243,9 @@ impl<'t> Simulator<'t> {
             action_space: ActionSpace::default(),
             is_reversed: false,
             max_steps: DEFAULT_MAX_STEPS,
+            steering_noise_deg: 0.0,
+            seed: 0,
+            start_yaw_offset_rad: 0.0,
         }
     }
 
@@ -175,13 +256,29 @@ impl<'t> Simulator<'t> {
         engine: &mut RewardEngine,
         start_fraction: f64,
     ) -> Episode {
-        let mut car = CarState::at_rest(BasePose::spawn(self.track, start_fraction));
+        self.run_numbered_episode(driver, engine, start_fraction, 0)
+    }
+
+    /// As [`Self::run_episode`], as the `index`-th episode of a run (it seeds the noise).
+    pub fn run_numbered_episode(
+        &self,
+        driver: &mut dyn Driver,
+        engine: &mut RewardEngine,
+        start_fraction: f64,
+        index: u64,
+    ) -> Episode {
+        let mut spawn = BasePose::spawn(self.track, start_fraction);
+        spawn.yaw_rad = crate::car::wrap_angle_rad(spawn.yaw_rad + self.start_yaw_offset_rad);
+        let mut car = CarState::at_rest(spawn);
         let mut builder =
             ParamsBuilder::new(self.track, start_fraction).with_is_reversed(self.is_reversed);
         let mut counters = Counters::default();
         let mut previous_base_m = car.pose.position_m;
         let mut steps = Vec::new();
         let mut last_action = None;
+        let mut rng = SplitMix64::new(
+            self.seed ^ start_fraction.to_bits() ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15),
+        );
         for step in 1..=self.max_steps.max(2) {
             let steps_f = f64::from(step);
             let action = driver.act(&DriverView {
@@ -227,9 +324,17 @@ impl<'t> Simulator<'t> {
             previous_base_m = car.pose.position_m;
             // PREPARE sends zeros: the car is held at spawn.
             if step >= 2 {
-                car = self
-                    .model
-                    .step(&car, action.speed_mps, action.steering_angle_deg, STEP_SECS);
+                let noise_deg = if self.steering_noise_deg > 0.0 {
+                    self.steering_noise_deg * rng.normal()
+                } else {
+                    0.0
+                };
+                car = self.model.step(
+                    &car,
+                    action.speed_mps,
+                    action.steering_angle_deg + noise_deg,
+                    STEP_SECS,
+                );
                 last_action = Some(action);
             }
         }
@@ -253,8 +358,8 @@ impl<'t> Simulator<'t> {
     ) -> Vec<Episode> {
         let mut start = first_start_fraction;
         let mut episodes = Vec::with_capacity(count);
-        for _ in 0..count {
-            episodes.push(self.run_episode(driver, engine, start));
+        for index in 0..count {
+            episodes.push(self.run_numbered_episode(driver, engine, start, index as u64));
             start = (start + advance) % 1.0;
         }
         episodes

@@ -27,7 +27,10 @@ fn the_fitted_model_predicts_the_evaluation_log() {
     let kinematic = error_stats(&prediction_errors(&kinematic_model(), &w));
     let fitted = error_stats(&prediction_errors(&CarModel::default(), &w));
     // Before: the plain kinematic bicycle is 0.64 m off after one second (p95 1.39 m).
-    assert!(kinematic.mean_m > 0.6 && kinematic.p95_m > 1.3, "{kinematic:?}");
+    assert!(
+        kinematic.mean_m > 0.6 && kinematic.p95_m > 1.3,
+        "{kinematic:?}"
+    );
     // After: 0.089 m (p95 0.19 m).
     assert!(fitted.mean_m < 0.092 && fitted.p95_m < 0.2, "{fitted:?}");
 }
@@ -42,7 +45,10 @@ fn the_fit_holds_on_logs_it_never_saw() {
         let w = windows(name);
         let kinematic = error_stats(&prediction_errors(&kinematic_model(), &w));
         let fitted = error_stats(&prediction_errors(&CarModel::default(), &w));
-        assert!(fitted.mean_m < 0.6 * kinematic.mean_m, "{name}: {fitted:?} vs {kinematic:?}");
+        assert!(
+            fitted.mean_m < 0.6 * kinematic.mean_m,
+            "{name}: {fitted:?} vs {kinematic:?}"
+        );
     }
 }
 
@@ -54,9 +60,13 @@ fn the_defaults_are_a_minimum_of_the_fit() {
     let best = mean(&CarModel::default());
     type Field = fn(&mut CarModel) -> &mut f64;
     let fields: [(&str, Field); 5] = [
-        ("speed_time_constant_secs", |m| &mut m.speed_time_constant_secs),
+        ("speed_time_constant_secs", |m| {
+            &mut m.speed_time_constant_secs
+        }),
         ("speed_gain", |m| &mut m.speed_gain),
-        ("steering_time_constant_secs", |m| &mut m.steering_time_constant_secs),
+        ("steering_time_constant_secs", |m| {
+            &mut m.steering_time_constant_secs
+        }),
         ("understeer_s2_per_m", |m| &mut m.understeer_s2_per_m),
         ("max_lateral_accel_mps2", |m| &mut m.max_lateral_accel_mps2),
     ];

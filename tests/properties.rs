@@ -149,3 +149,46 @@ fn oval_track_duplicate_waypoint_follows_the_simulator_rule() {
     assert_eq!(sanitized.waypoints_m().len(), 101);
     assert_eq!(sanitized.length_m(), track.length_m());
 }
+
+/// A command: sometimes absurd (NaN, ±∞, far out of range).
+fn command() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        8 => -60.0f64..60.0,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => -1e9f64..1e9,
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn the_car_stays_finite_and_within_the_clipped_ranges(
+        commands in prop::collection::vec((command(), command(), 0.0f64..0.2), 1..200),
+        tau_v in 0.001f64..2.0,
+        tau_d in 0.001f64..2.0,
+        gain in 0.5f64..2.0,
+        understeer in 0.0f64..1.0,
+        grip in 0.1f64..50.0,
+    ) {
+        use reward_studio::car::{CarModel, CarState, MAX_SPEED_MPS, MAX_STEERING_DEG};
+        let model = CarModel {
+            speed_time_constant_secs: tau_v,
+            steering_time_constant_secs: tau_d,
+            speed_gain: gain,
+            understeer_s2_per_m: understeer,
+            max_lateral_accel_mps2: grip,
+            ..CarModel::default()
+        };
+        let mut car = CarState::at_rest(BasePose { position_m: DVec2::new(1.0, 2.0), yaw_rad: 0.3 });
+        for (speed, steering, dt) in commands {
+            car = model.step(&car, speed, steering, dt);
+            prop_assert!(car.pose.position_m.is_finite() && car.pose.yaw_rad.is_finite(), "{car:?}");
+            prop_assert!(car.speed_mps >= 0.0 && car.speed_mps <= gain * MAX_SPEED_MPS + 1e-9, "{car:?}");
+            prop_assert!(car.steering_rad.abs() <= MAX_STEERING_DEG.to_radians() + 1e-12, "{car:?}");
+            prop_assert!(car.pose.yaw_rad.abs() <= std::f64::consts::PI + 1e-12);
+        }
+    }
+}

@@ -158,3 +158,103 @@ fn greedy_chases_the_centre_line_reward() {
     let ones = rewards.iter().filter(|r| **r == 1.0).count();
     assert!(ones * 2 > rewards.len(), "{ones} of {}", rewards.len());
 }
+
+#[test]
+fn pure_pursuit_laps_every_built_in_track_at_one_metre_per_second() {
+    let mut failures = Vec::new();
+    for entry in catalog::entries() {
+        let t = entry.load().unwrap();
+        let sim = Simulator::new(&t);
+        let mut driver = PurePursuit::new(0.5, SpeedPlan::Constant { speed_mps: 1.0 });
+        let episode = sim.run_episode(&mut driver, &mut centerline(), 0.0);
+        if episode.status != Status::LapComplete {
+            failures.push(format!(
+                "{}: {} at {:.1} %",
+                entry.file_stem,
+                episode.status.label(),
+                episode.completion_pct()
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn re_invent_at_its_fastest_constant_speed() {
+    // The grip limit (2.3 m/s², fitted) makes corner speed matter: with look-ahead 0.5 m,
+    // 1.6 m/s is the fastest constant speed that laps re:Invent 2018 (11.67 s); at 1.8 m/s the
+    // car runs wide in the first left-hander.
+    let t = track("reinvent_base");
+    let mut sim = Simulator::new(&t);
+    sim.action_space = ActionSpace::Continuous {
+        speed_mps: reward_studio::action_space::Interval {
+            low: 0.5,
+            high: 4.0,
+        },
+        steering_angle_deg: reward_studio::action_space::Interval {
+            low: -30.0,
+            high: 30.0,
+        },
+    };
+    let lap = |speed_mps: f64| {
+        let mut driver = PurePursuit::new(0.5, SpeedPlan::Constant { speed_mps });
+        sim.run_episode(&mut driver, &mut centerline(), 0.0)
+    };
+    let fast = lap(1.6);
+    assert_eq!(fast.status, Status::LapComplete);
+    let lap_secs = fast.lap_time_secs().unwrap();
+    assert!((11.0..12.5).contains(&lap_secs), "{lap_secs}");
+    let too_fast = lap(1.8);
+    assert_eq!(too_fast.status, Status::OffTrack);
+    assert!(too_fast.completion_pct() < 40.0);
+}
+
+#[test]
+fn a_car_that_cannot_move_is_immobilised_and_one_driving_backwards_is_reversed() {
+    let t = track("reinvent_base");
+    let mut sim = Simulator::new(&t);
+    sim.model.speed_gain = 0.0; // the wheels get a command but the car does not move
+    let episode = sim.run_episode(&mut PurePursuit::default(), &mut centerline(), 0.0);
+    assert_eq!(episode.status, Status::Immobilized);
+    // Steps 2 … 16 are the 15 still RUN steps.
+    assert_eq!(episode.steps.len(), 16);
+
+    let mut sim = Simulator::new(&t);
+    sim.start_yaw_offset_rad = std::f64::consts::PI;
+    let mut backwards = Fixed(Action {
+        steering_angle_deg: 0.0,
+        speed_mps: 0.5,
+    });
+    let episode = sim.run_episode(&mut backwards, &mut centerline(), 0.0);
+    assert_eq!(episode.status, Status::Reversed);
+    let progress: Vec<f64> = episode
+        .steps
+        .iter()
+        .map(|s| s.params.progress.value())
+        .collect();
+    assert!(
+        progress.windows(2).skip(2).all(|w| w[1] < w[0]),
+        "{progress:?}"
+    );
+}
+
+#[test]
+fn metrics_of_a_lap() {
+    let t = track("reinvent_base");
+    let sim = Simulator::new(&t);
+    let episode = sim.run_episode(&mut PurePursuit::default(), &mut centerline(), 0.0);
+    let m = episode.metrics();
+    assert_eq!(m.status, Status::LapComplete);
+    assert_eq!(m.steps, episode.steps.len());
+    assert_eq!(m.completion_pct, 100.0);
+    assert_eq!(m.off_track_count, 0);
+    assert!(
+        m.cross_track_rms_m > 0.0 && m.cross_track_rms_m < 0.15,
+        "{m:?}"
+    );
+    assert!(m.mean_speed_mps > 0.8 && m.mean_speed_mps < 1.1, "{m:?}");
+    assert_eq!(m.total_reward, episode.total_reward());
+    // The centre-line reward is at most 1 per call.
+    assert!(m.mean_reward <= 1.0 && m.mean_reward > 0.5);
+    assert!(m.steering_rate_rms_degps >= m.mean_abs_steering_change_deg / STEP_SECS * 0.99);
+}
