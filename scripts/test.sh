@@ -43,7 +43,7 @@ timed "web build (release)" build_web
 # Chromium binary and flags, and must find the pinned wasm-bindgen (never download it).
 timed "wasm tests (headless Chromium)" env CHROMEDRIVER=/usr/bin/chromedriver \
     wasm-pack test --release --headless --chrome --chromedriver /usr/bin/chromedriver \
-    --mode no-install -- --locked --test web
+    --mode no-install -- --locked --test web -- --nocapture
 timed "end-to-end (headless Chromium)" node web/e2e.mjs
 
 step "all tests passed in $(($(date +%s) - started)) s"

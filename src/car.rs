@@ -173,24 +173,21 @@ impl CarModel {
 /// Move base_link so that the rear axle travels `distance_m` along an arc of curvature
 /// `kappa_per_m` (a straight line for κ ≈ 0).
 pub fn advance_on_arc(pose: BasePose, kappa_per_m: f64, distance_m: f64) -> BasePose {
-    let rear_from_base = DVec2::new(REAR_AXLE_IN_CAR_M, 0.0);
-    let rear = pose.world_from_car(rear_from_base);
     let yaw = pose.yaw_rad;
     let dyaw = kappa_per_m * distance_m;
     let (sin0, cos0) = yaw.sin_cos();
     let (sin1, cos1) = (yaw + dyaw).sin_cos();
+    // The rear axle: base_link + R(yaw)·(REAR_AXLE_IN_CAR_M, 0).
+    let rear = pose.position_m + DVec2::new(cos0, sin0) * REAR_AXLE_IN_CAR_M;
     let rear_next = if dyaw.abs() < 1e-9 {
-        // Second-order expansion of the arc for tiny turns.
-        let mid = yaw + 0.5 * dyaw;
-        rear + DVec2::new(mid.cos(), mid.sin()) * distance_m
+        // The chord of a tiny arc: the direction of the mid-heading (to second order).
+        rear + DVec2::new(cos0 + cos1, sin0 + sin1).normalize_or_zero() * distance_m
     } else {
         rear + DVec2::new(sin1 - sin0, cos0 - cos1) / kappa_per_m
     };
-    let yaw_next = wrap_angle_rad(yaw + dyaw);
-    let (sin, cos) = yaw_next.sin_cos();
     BasePose {
-        position_m: rear_next - DVec2::new(cos, sin) * REAR_AXLE_IN_CAR_M,
-        yaw_rad: yaw_next,
+        position_m: rear_next - DVec2::new(cos1, sin1) * REAR_AXLE_IN_CAR_M,
+        yaw_rad: wrap_angle_rad(yaw + dyaw),
     }
 }
 

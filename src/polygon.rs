@@ -16,20 +16,137 @@ use glam::DVec2;
 /// A polygon shell with one hole. Rings may repeat their first point at the end.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RingWithHole {
-    shell: Vec<DVec2>,
-    hole: Vec<DVec2>,
+    shell: IndexedRing,
+    hole: IndexedRing,
 }
 
 impl RingWithHole {
     pub fn new(shell: Vec<DVec2>, hole: Vec<DVec2>) -> Self {
-        Self { shell, hole }
+        Self {
+            shell: IndexedRing::new(shell),
+            hole: IndexedRing::new(hole),
+        }
     }
 
     /// Strictly inside the shell and strictly outside the hole (boundaries excluded).
     pub fn contains(&self, p: DVec2) -> bool {
-        ring_location(&self.shell, p) == Location::Inside
-            && ring_location(&self.hole, p) == Location::Outside
+        self.shell.location(p) == Location::Inside && self.hole.location(p) == Location::Outside
     }
+}
+
+/// A ring with its edges bucketed by horizontal slabs: a query visits only the edges whose
+/// y-range overlaps the slab of the point. Every edge that can change the answer (one whose
+/// closed y-range holds p.y) is in that slab, and the per-edge arithmetic is that of
+/// [`ring_location`], so the result is identical to the full scan.
+#[derive(Clone, Debug, PartialEq)]
+struct IndexedRing {
+    ring: Vec<DVec2>,
+    y0: f64,
+    /// The ring's highest y (exactly, not y0 + slabs·height).
+    y1: f64,
+    slab_height: f64,
+    /// Slab k's edges are `edges[offsets[k]..offsets[k + 1]]` (edge i runs from point i).
+    offsets: Vec<u32>,
+    edges: Vec<u32>,
+}
+
+impl IndexedRing {
+    fn new(ring: Vec<DVec2>) -> Self {
+        let n = ring.len();
+        let (y_lo, y_hi) = ring
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p.y), hi.max(p.y))
+            });
+        let slabs = (n / 2).clamp(1, 1024);
+        let span = y_hi - y_lo;
+        let slab_height = if span > 0.0 && span.is_finite() {
+            span / slabs as f64
+        } else {
+            1.0
+        };
+        let slab_of =
+            |y: f64| (((y - y_lo) / slab_height).floor().max(0.0) as usize).min(slabs - 1);
+        let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); slabs];
+        if n >= 3 && y_lo.is_finite() {
+            for i in 0..n {
+                let (a, b) = (ring[i], ring[(i + 1) % n]);
+                for bucket in &mut buckets[slab_of(a.y.min(b.y))..=slab_of(a.y.max(b.y))] {
+                    bucket.push(i as u32);
+                }
+            }
+        }
+        let mut offsets = Vec::with_capacity(slabs + 1);
+        let mut edges = Vec::new();
+        offsets.push(0);
+        for bucket in buckets {
+            edges.extend(bucket);
+            offsets.push(edges.len() as u32);
+        }
+        Self {
+            ring,
+            y0: y_lo,
+            y1: y_hi,
+            slab_height,
+            offsets,
+            edges,
+        }
+    }
+
+    fn location(&self, p: DVec2) -> Location {
+        let n = self.ring.len();
+        let slabs = self.offsets.len() - 1;
+        // Outside the ring's y-range (or NaN) no edge can cross the ray or hold the point.
+        if n < 3 || !(p.y >= self.y0 && p.y <= self.y1) {
+            return Location::Outside;
+        }
+        let k = (((p.y - self.y0) / self.slab_height).floor().max(0.0) as usize).min(slabs - 1);
+        let edges = &self.edges[self.offsets[k] as usize..self.offsets[k + 1] as usize];
+        let mut inside = false;
+        for &i in edges {
+            let i = i as usize;
+            match edge_test(self.ring[i], self.ring[(i + 1) % n], p) {
+                EdgeTest::Boundary => return Location::Boundary,
+                EdgeTest::Crosses => inside = !inside,
+                EdgeTest::Misses => {}
+            }
+        }
+        if inside {
+            Location::Inside
+        } else {
+            Location::Outside
+        }
+    }
+}
+
+enum EdgeTest {
+    Boundary,
+    Crosses,
+    Misses,
+}
+
+/// One edge against the point: on it, crossing the horizontal ray to its right (half-open in
+/// y), or neither.
+fn edge_test(a: DVec2, b: DVec2, p: DVec2) -> EdgeTest {
+    if a == b {
+        return EdgeTest::Misses;
+    }
+    let cross = (b - a).perp_dot(p - a);
+    if cross == 0.0
+        && p.x >= a.x.min(b.x)
+        && p.x <= a.x.max(b.x)
+        && p.y >= a.y.min(b.y)
+        && p.y <= a.y.max(b.y)
+    {
+        return EdgeTest::Boundary;
+    }
+    if (a.y > p.y) != (b.y > p.y) {
+        let x_at = a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y);
+        if p.x < x_at {
+            return EdgeTest::Crosses;
+        }
+    }
+    EdgeTest::Misses
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -39,8 +156,10 @@ enum Location {
     Outside,
 }
 
-/// Where `p` lies relative to a closed ring: crossing-number test, with exact on-segment
-/// detection so that boundary points are reported as such.
+#[cfg(test)]
+/// Where `p` lies relative to a closed ring: crossing-number test over every edge, with exact
+/// on-segment detection so that boundary points are reported as such (the reference the index is
+/// tested against).
 fn ring_location(ring: &[DVec2], p: DVec2) -> Location {
     let n = ring.len();
     if n < 3 {
@@ -48,27 +167,10 @@ fn ring_location(ring: &[DVec2], p: DVec2) -> Location {
     }
     let mut inside = false;
     for i in 0..n {
-        let a = ring[i];
-        let b = ring[(i + 1) % n];
-        if a == b {
-            continue;
-        }
-        // On the segment?
-        let cross = (b - a).perp_dot(p - a);
-        if cross == 0.0
-            && p.x >= a.x.min(b.x)
-            && p.x <= a.x.max(b.x)
-            && p.y >= a.y.min(b.y)
-            && p.y <= a.y.max(b.y)
-        {
-            return Location::Boundary;
-        }
-        // Does the edge cross the horizontal ray to the right of p? (half-open in y)
-        if (a.y > p.y) != (b.y > p.y) {
-            let x_at = a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y);
-            if p.x < x_at {
-                inside = !inside;
-            }
+        match edge_test(ring[i], ring[(i + 1) % n], p) {
+            EdgeTest::Boundary => return Location::Boundary,
+            EdgeTest::Crosses => inside = !inside,
+            EdgeTest::Misses => {}
         }
     }
     if inside {
@@ -109,5 +211,39 @@ mod tests {
         );
         // A ray through a vertex is counted once.
         assert_eq!(ring_location(&ring, DVec2::new(0.5, 1.0)), Location::Inside);
+    }
+
+    #[test]
+    fn the_slab_index_agrees_with_the_full_scan() {
+        // Every official track's borders, at points on a grid over the track and on every
+        // border vertex and edge midpoint (boundary cases).
+        for entry in crate::catalog::entries() {
+            let track = entry.load().unwrap();
+            for ring in [track.outer_border_m(), track.inner_border_m()] {
+                let indexed = IndexedRing::new(ring.to_vec());
+                let (lo, hi) = track.bounds_m();
+                let mut points: Vec<DVec2> = Vec::new();
+                for i in 0..=40 {
+                    for j in 0..=40 {
+                        points.push(DVec2::new(
+                            lo.x - 0.5 + (hi.x - lo.x + 1.0) * i as f64 / 40.0,
+                            lo.y - 0.5 + (hi.y - lo.y + 1.0) * j as f64 / 40.0,
+                        ));
+                    }
+                }
+                for w in ring.windows(2) {
+                    points.push(w[0]);
+                    points.push((w[0] + w[1]) * 0.5);
+                }
+                for p in points {
+                    assert_eq!(
+                        indexed.location(p),
+                        ring_location(ring, p),
+                        "{} {p}",
+                        entry.file_stem
+                    );
+                }
+            }
+        }
     }
 }

@@ -23,6 +23,98 @@ use glam::DVec2;
 pub struct Polyline {
     points_m: Vec<DVec2>,
     arc_length_m: Vec<f64>,
+    grid: SegmentGrid,
+}
+
+/// Segments bucketed by the grid cells their bounding boxes overlap, for [`Polyline::project_near`].
+#[derive(Clone, Debug, PartialEq)]
+struct SegmentGrid {
+    origin_m: DVec2,
+    cell_m: f64,
+    cols: usize,
+    rows: usize,
+    /// Cell (c, r)'s segments are `items[offsets[r·cols + c]..offsets[r·cols + c + 1]]`, ascending.
+    offsets: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl SegmentGrid {
+    const MAX_CELLS_PER_AXIS: usize = 128;
+
+    fn new(points: &[DVec2]) -> Self {
+        let (lo, hi) = points.iter().fold(
+            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        let extent = hi - lo;
+        let finite = lo.is_finite() && hi.is_finite();
+        let cell_m = if finite {
+            (extent.max_element() / Self::MAX_CELLS_PER_AXIS as f64).max(0.25)
+        } else {
+            1.0
+        };
+        let (cols, rows) = if finite {
+            (
+                ((extent.x / cell_m).floor() as usize + 1).min(Self::MAX_CELLS_PER_AXIS + 1),
+                ((extent.y / cell_m).floor() as usize + 1).min(Self::MAX_CELLS_PER_AXIS + 1),
+            )
+        } else {
+            (1, 1)
+        };
+        let mut grid = Self {
+            origin_m: if finite { lo } else { DVec2::ZERO },
+            cell_m,
+            cols,
+            rows,
+            offsets: Vec::new(),
+            items: Vec::new(),
+        };
+        let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); cols * rows];
+        for (j, w) in points.windows(2).enumerate() {
+            let (c0, r0) = grid.cell_of(w[0].min(w[1]));
+            let (c1, r1) = grid.cell_of(w[0].max(w[1]));
+            for r in r0..=r1 {
+                for c in c0..=c1 {
+                    buckets[r * cols + c].push(j as u32);
+                }
+            }
+        }
+        grid.offsets.push(0);
+        for bucket in buckets {
+            grid.items.extend(bucket);
+            grid.offsets.push(grid.items.len() as u32);
+        }
+        grid
+    }
+
+    /// The cell holding `p`, clamped into the grid (NaN → the first cell).
+    fn cell_of(&self, p: DVec2) -> (usize, usize) {
+        let q = (p - self.origin_m) / self.cell_m;
+        let clamp = |v: f64, n: usize| (v.floor().max(0.0) as usize).min(n - 1);
+        (clamp(q.x, self.cols), clamp(q.y, self.rows))
+    }
+
+    /// Every segment whose box may lie within `bound` of `p`, ascending; `None` when the query
+    /// would visit more cells than a plain scan visits segments.
+    fn candidates(&self, p: DVec2, bound: f64, segments: usize) -> Option<Vec<u32>> {
+        let (c0, r0) = self.cell_of(p - bound);
+        let (c1, r1) = self.cell_of(p + bound);
+        if (c1 - c0 + 1) * (r1 - r0 + 1) > segments || !bound.is_finite() || !p.is_finite() {
+            return None;
+        }
+        let mut out = Vec::with_capacity(32);
+        for r in r0..=r1 {
+            for c in c0..=c1 {
+                let k = r * self.cols + c;
+                out.extend_from_slice(
+                    &self.items[self.offsets[k] as usize..self.offsets[k + 1] as usize],
+                );
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+        Some(out)
+    }
 }
 
 /// The result of projecting a point onto a polyline.
@@ -47,9 +139,11 @@ impl Polyline {
             s += segment_length(w[0], w[1]);
             arc_length_m.push(s);
         }
+        let grid = SegmentGrid::new(&points_m);
         Self {
             points_m,
             arc_length_m,
+            grid,
         }
     }
 
@@ -96,16 +190,20 @@ impl Polyline {
         }
         let hint = hint.min(n - 1);
         // A window of segments around the hint gives a good upper bound.
-        const WINDOW: usize = 6;
+        const WINDOW: usize = 2;
         let lo = hint.saturating_sub(WINDOW);
         let hi = (hint + WINDOW + 1).min(n);
         let local = self.best_of(p, lo..hi);
         // A hair of slack so that rounding in the box test never drops a segment that ties.
         let bound = local.distance_m * (1.0 + 1e-12) + 1e-12;
         // Any segment whose box (grown by the bound) misses p is strictly farther than the
-        // local best, so it can neither win nor tie.
+        // local best, so it can neither win nor tie. The grid lists, in index order, every
+        // segment whose box overlaps the square of half-side `bound` around p (a superset).
+        let candidates = self.grid.candidates(p, bound, n);
+        let all = || (0..n as u32).collect::<Vec<u32>>();
         let mut best: Option<Projection> = None;
-        for j in 0..n {
+        for j in candidates.unwrap_or_else(all) {
+            let j = j as usize;
             let (a, b) = (self.points_m[j], self.points_m[j + 1]);
             let (box_lo, box_hi) = (a.min(b) - bound, a.max(b) + bound);
             if p.x < box_lo.x || p.x > box_hi.x || p.y < box_lo.y || p.y > box_hi.y {

@@ -52,6 +52,49 @@ async fn the_app_starts_on_a_canvas_and_draws_frames() {
     handle.destroy();
 }
 
+#[wasm_bindgen_test]
+fn simulation_speed_in_the_browser() {
+    // The wasm half of `cargo bench --bench simulate`: a recorded pure-pursuit lap of re:Invent
+    // 2018 replayed through the car model, the params and the paper reward, for about a second.
+    use reward_studio::action_space::Action;
+    use reward_studio::driver::{Driver, DriverView, PurePursuit};
+    use reward_studio::reward::{RewardEngine, presets};
+    use reward_studio::simulator::{Simulator, Status};
+
+    struct Recorded(Vec<Action>, usize);
+    impl Driver for Recorded {
+        fn act(&mut self, _: &DriverView<'_>) -> Action {
+            self.1 += 1;
+            self.0[(self.1 - 1) % self.0.len()]
+        }
+    }
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let sim = Simulator::new(&track);
+    let design = presets::preset("paper").unwrap();
+    let lap = sim.run_episode(
+        &mut PurePursuit::default(),
+        &mut RewardEngine::new(design.clone()),
+        0.0,
+    );
+    assert_eq!(lap.status, Status::LapComplete);
+    assert!((260..280).contains(&lap.steps.len()), "{}", lap.steps.len());
+    let actions: Vec<Action> = lap.steps.iter().map(|s| s.action).collect();
+    let started = js_sys::Date::now();
+    let mut steps = 0usize;
+    while js_sys::Date::now() - started < 1000.0 {
+        let mut engine = RewardEngine::new(design.clone());
+        steps += sim
+            .run_episode(&mut Recorded(actions.clone(), 0), &mut engine, 0.0)
+            .steps
+            .len();
+    }
+    let secs = (js_sys::Date::now() - started) / 1000.0;
+    console_log!(
+        "simulate in wasm: {steps} steps in {secs:.2} s = {:.0} steps/s",
+        steps as f64 / secs
+    );
+}
+
 async fn sleep_ms(ms: i32) {
     let promise = js_sys::Promise::new(&mut |resolve, _| {
         web_sys::window()

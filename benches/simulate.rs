@@ -1,0 +1,94 @@
+//! Simulated steps per second: the car model, the params dict and the composite reward (the
+//! paper preset), as the simulator runs them, with pure pursuit driving re:Invent 2018.
+//! Run with `cargo bench --bench simulate`; the wasm figure comes from the browser test
+//! `simulation_speed_in_the_browser` (tests/web.rs). Results are in the README.
+
+#[cfg(not(target_arch = "wasm32"))]
+mod bench {
+    use criterion::{Criterion, Throughput};
+    use reward_studio::action_space::Action;
+    use reward_studio::car::CarModel;
+    use reward_studio::catalog;
+    use reward_studio::driver::{Driver, DriverView, PurePursuit};
+    use reward_studio::reward::{RewardEngine, presets};
+    use reward_studio::simulator::Simulator;
+    use std::hint::black_box;
+
+    /// A recorded lap's actions, replayed (no driver cost in the loop).
+    struct Recorded {
+        actions: Vec<Action>,
+        next: usize,
+    }
+
+    impl Driver for Recorded {
+        fn act(&mut self, _: &DriverView<'_>) -> Action {
+            let a = self.actions[self.next % self.actions.len()];
+            self.next += 1;
+            a
+        }
+    }
+
+    pub fn steps_per_second(c: &mut Criterion) {
+        let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+        let sim = Simulator::new(&track);
+        let design = presets::preset("paper").unwrap();
+        let lap = sim.run_episode(
+            &mut PurePursuit::default(),
+            &mut RewardEngine::new(design.clone()),
+            0.0,
+        );
+        let steps = lap.steps.len() as u64;
+        let mut group = c.benchmark_group("simulate");
+        group.throughput(Throughput::Elements(steps));
+        group.bench_function("episode, recorded actions (car + params + reward)", |b| {
+            let actions: Vec<Action> = lap.steps.iter().map(|s| s.action).collect();
+            b.iter(|| {
+                let mut driver = Recorded {
+                    actions: actions.clone(),
+                    next: 0,
+                };
+                let mut engine = RewardEngine::new(design.clone());
+                black_box(sim.run_episode(&mut driver, &mut engine, 0.0).steps.len())
+            })
+        });
+        group.bench_function("episode, pure pursuit driving", |b| {
+            b.iter(|| {
+                let mut engine = RewardEngine::new(design.clone());
+                black_box(
+                    sim.run_episode(&mut PurePursuit::default(), &mut engine, 0.0)
+                        .steps
+                        .len(),
+                )
+            })
+        });
+        group.finish();
+        let model = CarModel::default();
+        c.bench_function("car model step alone", |b| {
+            let mut car = lap.steps[10].car;
+            b.iter(|| {
+                car = model.step(&car, 1.0, 5.0, 1.0 / 15.0);
+                black_box(car.speed_mps)
+            })
+        });
+        c.bench_function("paper reward alone", |b| {
+            let mut engine = RewardEngine::new(design.clone());
+            let mut i = 0;
+            b.iter(|| {
+                i += 1;
+                black_box(
+                    engine
+                        .reward(&lap.steps[1 + i % (lap.steps.len() - 1)].params)
+                        .total,
+                )
+            })
+        });
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+criterion::criterion_group!(benches, bench::steps_per_second);
+#[cfg(not(target_arch = "wasm32"))]
+criterion::criterion_main!(benches);
+
+#[cfg(target_arch = "wasm32")]
+fn main() {}
