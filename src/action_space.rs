@@ -5,7 +5,7 @@
 //! ```
 //! use reward_studio::action_space::{ActionSpace, ModelMetadata};
 //! let grid = ActionSpace::discrete_grid(30.0, 5, 1.0, 2);
-//! let ActionSpace::Discrete(actions) = &grid else { unreachable!() };
+//! let ActionSpace::Discrete { actions } = &grid else { unreachable!() };
 //! assert_eq!(actions.len(), 10);
 //! assert_eq!((actions[0].steering_angle_deg, actions[0].speed_mps), (-30.0, 0.5));
 //! assert_eq!((actions[9].steering_angle_deg, actions[9].speed_mps), (30.0, 1.0));
