@@ -35,6 +35,9 @@ python_checks() {
     python3 -m flake8 --max-line-length 110 tests/python web/serve.py
     python3 tests/python/check_tracks.py target/debug/reward-studio
     python3 tests/python/check_score.py target/debug/reward-studio
+    # Exported reward_function.py: parity with the engine to 1e-9 on simulated and real traces,
+    # adversarial inputs, flake8 with the validator's flags.
+    python3 tests/python/check_export.py target/debug/reward-studio
 }
 timed "Python checks" python_checks
 timed "web build (release)" build_web

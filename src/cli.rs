@@ -5,6 +5,8 @@ use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
 
+mod export;
+
 use crate::action_space::ModelMetadata;
 use crate::catalog;
 use crate::driver::{Driver, Greedy, PurePursuit, SpeedPlan};
@@ -128,6 +130,32 @@ pub enum CliCommand {
         #[arg(long, default_value_t = 600)]
         evaluations: usize,
     },
+    /// Export a design as a `reward_function.py` for the DeepRacer console (checked against
+    /// the validator's rules before it is written), or check any reward file with `--check`.
+    Export {
+        /// A built-in preset.
+        #[arg(long, conflicts_with_all = ["design", "check"])]
+        preset: Option<String>,
+        /// A design JSON file.
+        #[arg(long, conflicts_with = "check")]
+        design: Option<PathBuf>,
+        /// Where to write the reward function (`-` for standard output).
+        #[arg(long, default_value = "reward_function.py", conflicts_with = "check")]
+        out: PathBuf,
+        /// Also write the action space of this `model_metadata.json` (validated) here.
+        #[arg(long, value_name = "FILE", requires = "action_space")]
+        metadata_out: Option<PathBuf>,
+        /// The `model_metadata.json` whose action space `--metadata-out` writes.
+        #[arg(long, value_name = "FILE")]
+        action_space: Option<PathBuf>,
+        /// Check a reward file as the console's validator would: the static rules here, then
+        /// flake8 and the validator's five test inputs in CPython when python3 is installed.
+        #[arg(long, value_name = "FILE.py")]
+        check: Option<PathBuf>,
+        /// The track whose data the `--check` test inputs use.
+        #[arg(long, default_value = "reinvent_base")]
+        track: String,
+    },
     /// List the built-in reward presets, one line each.
     Presets,
     /// Print a preset's design JSON (a starting point for `--design FILE`), or check a design
@@ -168,26 +196,43 @@ pub struct DesignArg {
     /// A design JSON file (version 1).
     #[arg(long)]
     design: Option<PathBuf>,
+    /// A random valid design from this seed (for fuzzing).
+    #[arg(long, value_name = "SEED")]
+    random_design: Option<u64>,
 }
 
 impl DesignArg {
     /// The design, with errors naming the preset or the file.
     pub fn load(&self) -> Result<Design, String> {
-        match (&self.preset, &self.design) {
-            (Some(name), _) => presets::preset(name).ok_or_else(|| {
-                let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.name).collect();
-                format!(
-                    "unknown preset {name:?}; the presets are {}",
-                    names.join(", ")
-                )
-            }),
-            (None, Some(path)) => {
-                let name = path.display().to_string();
-                let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
-                Design::from_json(&name, &text).map_err(|e| e.to_string())
-            }
-            (None, None) => Err("give --preset NAME or --design FILE".to_owned()),
+        load_design(
+            self.preset.as_deref(),
+            self.design.as_deref(),
+            self.random_design,
+        )
+    }
+}
+
+/// A preset, a design file or a random design; errors name the preset or the file.
+fn load_design(
+    preset: Option<&str>,
+    file: Option<&Path>,
+    random: Option<u64>,
+) -> Result<Design, String> {
+    match (preset, file, random) {
+        (Some(name), _, _) => presets::preset(name).ok_or_else(|| {
+            let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.name).collect();
+            format!(
+                "unknown preset {name:?}; the presets are {}",
+                names.join(", ")
+            )
+        }),
+        (None, Some(path), _) => {
+            let name = path.display().to_string();
+            let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+            Design::from_json(&name, &text).map_err(|e| e.to_string())
         }
+        (None, None, Some(seed)) => Ok(Design::random(seed)),
+        (None, None, None) => Err("give --preset NAME or --design FILE".to_owned()),
     }
 }
 
@@ -215,6 +260,7 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
             check,
             evaluations,
         } => calibrate(log, check, *evaluations, out),
+        CliCommand::Export { .. } => export::run(command, out),
         CliCommand::Presets => list_presets(out).map_err(|e| format!("could not write: {e}")),
         CliCommand::Design { design } => {
             let design = design.load()?;

@@ -170,3 +170,47 @@ fn figures_writes_five_pngs_and_csvs() {
     assert!(unweighted.iter().zip(&weighted).all(|(u, w)| w >= u));
     assert!(unweighted.iter().zip(&weighted).any(|(u, w)| w > u));
 }
+
+#[test]
+fn export_writes_a_file_that_passes_its_own_check() {
+    let py = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("paper_reward_function.py");
+    let out = reward_studio(&["export", "--preset", "paper", "--out", py.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = std::fs::read_to_string(&py).unwrap();
+    assert!(text.starts_with("# Reward function for AWS DeepRacer."));
+    assert!(text.contains("\ndef reward_function(params):\n"));
+    let check = reward_studio(&["export", "--check", py.to_str().unwrap()]);
+    let report = stdout(&check);
+    assert!(check.status.success(), "{report}{}", stderr(&check));
+    assert!(report.contains("passes every check"), "{report}");
+    // With python3 present (it is wherever scripts/test.sh ran its set-up), the runtime tests
+    // ran on all five validator inputs.
+    if report.contains("no import at call time") {
+        assert_eq!(report.matches(" input -> ").count(), 5, "{report}");
+    }
+}
+
+#[test]
+fn export_check_rejects_what_the_validator_rejects() {
+    let py = scratch(
+        "bad_reward.py",
+        "import os\n# download the model\n\n\ndef reward_function(params):\n    return 1\n",
+    );
+    let check = reward_studio(&["export", "--check", py.to_str().unwrap()]);
+    assert!(!check.status.success());
+    let report = stdout(&check);
+    assert!(report.contains("\"load\""), "{report}");
+    assert!(report.contains("imports \"os\""), "{report}");
+    if report.contains("no import at call time") || report.contains("input") {
+        // CPython ran it: `return 1` is an int, not a float.
+        assert!(report.contains("not a float"), "{report}");
+    }
+    // A design that is not valid is refused before anything is written.
+    let design = scratch(
+        "bad_export_design.json",
+        r#"{"version": 1, "zigzag": {"factor": 2}}"#,
+    );
+    let out = reward_studio(&["export", "--design", design.to_str().unwrap(), "--out", "-"]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("zigzag.factor = 2 is outside its range [0, 1]"));
+}

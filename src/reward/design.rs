@@ -615,6 +615,60 @@ impl Design {
         }
     }
 
+    /// A random valid design (every knob anywhere in its range, sometimes at an end; every
+    /// mode and switch random), deterministic for `seed`: for fuzzing the engine and the export.
+    pub fn random(seed: u64) -> Self {
+        let mut rng = crate::rng::SplitMix64::new(seed);
+        let mut d = Design {
+            name: format!("random design {seed}"),
+            ..Design::default()
+        };
+        for knob in KNOBS {
+            let f = match rng.next_u64() % 8 {
+                0 => 0.0,
+                1 => 1.0,
+                _ => rng.next_f64(),
+            };
+            (knob.set)(&mut d, knob.min + f * (knob.max - knob.min));
+        }
+        let mut coin = || rng.next_u64().is_multiple_of(2);
+        d.progress.enabled = coin();
+        d.velocity.enabled = coin();
+        d.steering.enabled = coin();
+        d.centerline.enabled = coin();
+        d.borders.enabled = coin();
+        d.heading.enabled = coin();
+        d.step_cost.enabled = coin();
+        d.zigzag.enabled = coin();
+        d.offtrack.enabled = coin();
+        let mut pick = |n: u64| (rng.next_u64() % n) as usize;
+        d.progress.units = [ProgressUnits::Percent, ProgressUnits::Metres][pick(2)];
+        d.progress.epsilon.mode = [
+            EpsilonMode::Zero,
+            EpsilonMode::Fixed,
+            EpsilonMode::Adaptive,
+            EpsilonMode::Decaying,
+            EpsilonMode::Curvature,
+        ][pick(5)];
+        d.velocity.shape = [VelocityShape::Exponential, VelocityShape::Quadratic][pick(2)];
+        d.steering.curve_weighting = [
+            CurveWeightingMode::None,
+            CurveWeightingMode::Linear,
+            CurveWeightingMode::Ratio,
+        ][pick(3)];
+        d.steering.gamma.mode = [
+            GammaMode::Fixed,
+            GammaMode::AdaptiveTrack,
+            GammaMode::AdaptiveWindow,
+        ][pick(3)];
+        d.steering.speed_scale = [SpeedScale::One, SpeedScale::Proportional][pick(2)];
+        d.segments.mode = [SegmentMode::Off, SegmentMode::Threshold, SegmentMode::Blend][pick(3)];
+        d.heading.shape = [HeadingShape::Cosine, HeadingShape::Threshold][pick(2)];
+        d.offtrack.condition =
+            [OffTrackCondition::Offtrack, OffTrackCondition::AnyWheelOff][pick(2)];
+        d
+    }
+
     /// The design with every value clamped into its range (for a slider's typed entry).
     pub fn clamped(mut self) -> Self {
         for knob in KNOBS {
@@ -1092,6 +1146,16 @@ mod tests {
         assert!(e.to_string().contains("unknown variant `feet`"), "{e}");
         let e = Design::from_json("d.json", "[1, 2").unwrap_err();
         assert!(matches!(e.problem, DesignProblem::Json(_)));
+    }
+
+    #[test]
+    fn random_designs_are_valid_and_deterministic() {
+        for seed in 0..200 {
+            let d = Design::random(seed);
+            assert_eq!(d.validate(), Ok(()), "seed {seed}");
+            assert_eq!(d, Design::random(seed));
+        }
+        assert_ne!(Design::random(1), Design::random(2));
     }
 
     #[test]

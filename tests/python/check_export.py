@@ -1,0 +1,217 @@
+"""CPython checks of `reward-studio export`.
+
+Parity: for every preset and for random designs, CPython runs the exported reward_function.py
+on every called step of traces from `reward-studio simulate` (several tracks, pure pursuit and
+greedy) and `reward-studio score` (the real logs), in order and on a fresh module per trace
+(one worker process), and every reward equals the engine's within 1e-9.
+
+Adversarial: each exported file gets thousands of generated params dicts (the validator's odd
+inputs and random ones) and never raises, never returns a non-float, NaN or infinity, and
+stays within [-1e5, 1e5].
+
+It also runs flake8 with the validator's flags on every exported file.
+
+Usage: python3 tests/python/check_export.py PATH/TO/reward-studio [RANDOM_DESIGNS]
+"""
+import importlib.util
+import json
+import math
+import pathlib
+import random
+import subprocess
+import sys
+import tempfile
+
+import numpy
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+LOGS = ROOT.parent / "shared" / "logs"
+PRESETS = ["paper", "paper-unweighted", "centerline", "borders", "zigzag"]
+SCORED_LOGS = [
+    ("reinvent_base", "console-evaluation-simtrace-0-iteration.csv"),
+    ("reinvent_base", "drfc-training-simtrace-2-iteration.csv"),
+    ("reinvent_base", "console-training-simtrace-2-iteration.csv"),
+    ("reInvent2019_wide_cw", "drona-continuous-training-simtrace-0-iteration.csv"),
+    ("reinvent_base", "console-evaluation-robomaker-SIM_TRACE_LOG-lines.log"),
+    ("reInvent2019_wide_cw", "drona-simulation-log-SIM_TRACE_LOG-first300.log"),
+]
+TOLERANCE = 1e-9
+
+
+def run(binary, *args):
+    out = subprocess.run([binary, *args], check=True, capture_output=True, text=True)
+    return out.stdout
+
+
+def fresh_module(path):
+    spec = importlib.util.spec_from_file_location("customer_reward_function", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def traces(binary, design_args, workdir, full):
+    """(label, rows) of the traces for a design: all of them for a preset, one simulation and
+    two real logs for a random design (the binary's JSON dominates the run time)."""
+    runs = [
+        ("simulate reinvent_base", ["--track", "reinvent_base"]),
+        ("simulate Spain_track reversed",
+         ["--track", "Spain_track", "--reverse", "--start", "0.3"]),
+        ("simulate 2022_april_open_cw x2 round robin",
+         ["--track", "2022_april_open_cw", "--episodes", "2", "--round-robin",
+          "--steering-noise", "4", "--seed", "3"]),
+    ]
+    if full:
+        runs.append(("simulate greedy",
+                     ["--track", "reinvent_base", "--driver", "greedy", "--max-steps", "120"]))
+    else:
+        runs = runs[2:]
+    for label, args in runs:
+        out = workdir / "trace.jsonl"
+        subprocess.run([binary, "simulate", *design_args, *args, "--out", str(out)],
+                       check=True, capture_output=True, text=True)
+        yield label, [json.loads(line) for line in out.read_text().splitlines()]
+    for track, log in SCORED_LOGS if full else SCORED_LOGS[1::2]:
+        text = run(binary, "score", "--track", track, *design_args, "--log", str(LOGS / log))
+        yield "score " + log, [json.loads(line) for line in text.splitlines()]
+
+
+def parity(binary, label, design_args, workdir, full, stats):
+    py = workdir / "reward_function.py"
+    run(binary, "export", *design_args, "--out", str(py))
+    lint = subprocess.run([sys.executable, "-m", "flake8", "--select=E,F",
+                           "--ignore=E5,E226,E261", str(py)], capture_output=True, text=True)
+    failures = []
+    if lint.returncode != 0:
+        failures.append(f"{label}: flake8: {lint.stdout.strip()}")
+    for trace_label, rows in traces(binary, design_args, workdir, full):
+        module = fresh_module(py)
+        for k, row in enumerate(rows):
+            if row["breakdown"] is None:
+                continue  # PREPARE/pause rows: the simulator does not call the reward
+            params = row["params"]
+            params["waypoints"] = [tuple(w) for w in params["waypoints"]]
+            got = module.reward_function(params)
+            want = row["reward"]
+            stats["calls"] += 1
+            diff = abs(got - want)
+            stats["max_diff"] = max(stats["max_diff"], diff)
+            if not isinstance(got, float) or diff > TOLERANCE * max(1.0, abs(want)):
+                failures.append(
+                    f"{label}, {trace_label}, row {k}: CPython {got!r}, engine {want!r}")
+                break
+    return py, failures
+
+
+def adversarial_inputs(rng, waypoints_sets):
+    """Generated params dicts: the validator's odd cases and random ones."""
+    for _ in range(2000):
+        kind = rng.randrange(4)
+        wps = waypoints_sets[rng.randrange(len(waypoints_sets))]
+        n = len(wps)
+        if kind == 0:
+            waypoints = numpy.array(wps, dtype=float)
+        elif kind == 1:
+            waypoints = [tuple(w) for w in wps]
+        elif kind == 2:
+            waypoints = [list(w) for w in wps]
+        else:
+            waypoints = numpy.array(wps[: max(3, n // 2)], dtype=float)
+        n = len(waypoints)
+        i = rng.choice([0, n - 2, rng.randrange(max(n - 1, 1))])
+        p = {
+            "x": rng.choice([0, 1, rng.uniform(-10, 10)]),
+            "y": rng.choice([0, rng.uniform(-10, 10)]),
+            "heading": rng.choice([0, 359.9, -180, 180, rng.uniform(-360, 360)]),
+            "speed": rng.choice([0, 0.1, 5.0, 5, rng.uniform(0, 5)]),
+            "steering_angle": rng.choice([0, 6, 15, -30, 30.0, rng.uniform(-45, 45)]),
+            "steps": rng.choice([1, 2, 10000, 100, rng.randrange(1, 3000),
+                                 float(rng.randrange(1, 50))]),
+            "progress": rng.choice([0, 100, 50, 100.0, rng.uniform(-50, 100)]),
+            "track_width": rng.choice([0.0, 0.76, rng.uniform(0.1, 2)]),
+            "track_length": rng.choice([0, 17.7, rng.uniform(1, 100)]),
+            "distance_from_center": rng.choice([0, rng.uniform(0, 2)]),
+            "all_wheels_on_track": rng.random() < 0.8,
+            "is_offtrack": rng.random() < 0.2,
+            "is_reversed": rng.random() < 0.5,
+            "is_left_of_center": rng.random() < 0.5,
+            "waypoints": waypoints,
+            "closest_waypoints": rng.choice(
+                [[0, 1], [n - 2, n - 1], [i, (i + 1) % n], [n - 1, 0]]),
+        }
+        for key in list(p):
+            if key not in ("waypoints", "closest_waypoints") and rng.random() < 0.03:
+                del p[key]  # a missing optional key
+        yield p
+
+
+def hostile_inputs():
+    """Inputs no simulator sends: the function must still return a float."""
+    yield {}
+    yield {"waypoints": [], "closest_waypoints": [0, 1]}
+    yield {"waypoints": [(0.0, 0.0)], "closest_waypoints": [5, 9], "progress": float("nan")}
+    yield {"x": float("inf"), "y": float("-inf"), "speed": float("nan"), "steps": None}
+    yield {"closest_waypoints": None, "waypoints": None}
+    yield {"progress": "fifty", "heading": [1], "track_width": {}}
+
+
+def adversarial(py, label):
+    failures = []
+    rng = random.Random(label)
+    tracks = json.loads((ROOT / "target" / "check_export_tracks.json").read_text())
+    module = fresh_module(py)
+    for params in adversarial_inputs(rng, tracks):
+        try:
+            r = module._reward(params)  # the inner function: no exception may be swallowed
+        except Exception as e:
+            failures.append(f"{label}: _reward raised {type(e).__name__}: {e} on {summary(params)}")
+            break
+        r = module.reward_function(params)
+        if not isinstance(r, float) or math.isnan(r) or math.isinf(r) or abs(r) > 1e5:
+            failures.append(f"{label}: returned {r!r} on {summary(params)}")
+            break
+    for params in hostile_inputs():
+        r = module.reward_function(params)
+        if not isinstance(r, float) or math.isnan(r) or math.isinf(r) or abs(r) > 1e5:
+            failures.append(f"{label}: hostile input gave {r!r}")
+    return failures
+
+
+def summary(params):
+    return {k: v for k, v in params.items() if k != "waypoints"}
+
+
+def main():
+    binary = sys.argv[1]
+    random_designs = int(sys.argv[2]) if len(sys.argv) > 2 else 12
+    # Waypoint sets for the adversarial inputs: centre lines and inner borders of real tracks.
+    listing = [json.loads(line)["id"] for line in run(binary, "tracks", "--json").splitlines()]
+    sets = []
+    for track_id in listing[::15]:
+        sets.append(numpy.load(ROOT / "tracks" / (track_id + ".npy"))[:, 0:2].tolist())
+        sets.append(numpy.load(ROOT / "tracks" / (track_id + ".npy"))[:, 2:4].tolist())
+    (ROOT / "target").mkdir(exist_ok=True)
+    (ROOT / "target" / "check_export_tracks.json").write_text(json.dumps(sets))
+    failures = []
+    stats = {"calls": 0, "max_diff": 0.0}
+    designs = [(name, ["--preset", name], True) for name in PRESETS]
+    with tempfile.TemporaryDirectory() as tmp:
+        workdir = pathlib.Path(tmp)
+        for seed in range(random_designs):
+            path = workdir / f"design-{seed}.json"
+            path.write_text(run(binary, "design", "--random-design", str(seed)))
+            designs.append((f"random design {seed}", ["--design", str(path)], False))
+        for label, args, full in designs:
+            py, problems = parity(binary, label, args, workdir, full, stats)
+            failures += problems
+            failures += adversarial(py, label)
+    for f in failures[:20]:
+        print("FAIL", f)
+    print(f"check_export: {len(designs)} designs, {stats['calls']} reward calls compared "
+          f"(largest difference {stats['max_diff']:.3g}), {len(designs) * 2006} adversarial "
+          f"calls, {len(failures)} failure(s)")
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()
