@@ -131,3 +131,49 @@ fn driving_in_reverse_reverses_the_waypoints() {
     assert!(!app.track().track.is_ccw());
     harness.get_by_label("clockwise");
 }
+
+#[test]
+fn moving_a_slider_changes_the_design_and_the_plotted_reward() {
+    let mut harness = harness(State::default());
+    let before = harness.state().episode().total_reward();
+    assert_eq!(harness.state().state().design.velocity.target_mps, 1.0);
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "v_target")
+        .set_value_accesskit(0.8);
+    harness.run();
+    let app = harness.state();
+    assert!((app.state().design.velocity.target_mps - 0.8).abs() < 1e-9);
+    // The episode re-ran: pure pursuit commands 1 m/s here, so every velocity term drops from
+    // e^0 = 1 to e^(−3·0.2) = 0.549.
+    let after = app.episode().total_reward();
+    let calls = app.episode().steps.len() as f64 - 1.0;
+    assert!(
+        (before - after - calls * (1.0 - (-0.6f64).exp())).abs() < 1e-6 * calls,
+        "{before} → {after}"
+    );
+}
+
+#[test]
+fn switching_preset_replaces_the_design_and_reset_restores_it() {
+    let mut harness = harness(State::default());
+    harness.get_by_label("Preset").click();
+    harness.run();
+    harness.get_by_label("centerline").click();
+    harness.run();
+    let app = harness.state();
+    assert_eq!(app.state().preset, "centerline");
+    assert!(app.state().design.centerline.enabled && !app.state().design.progress.enabled);
+    // The centre-line reward pays at most 1 a step.
+    let m = app.episode().metrics();
+    assert!(m.mean_reward <= 1.0 && m.mean_reward > 0.5, "{m:?}");
+    // Turn the step cost on, then reset to the preset.
+    harness.get_by_label("Step cost on").click_accesskit();
+    harness.run();
+    assert!(harness.state().state().design.step_cost.enabled);
+    harness.get_by_label("Reset to preset").click_accesskit();
+    harness.run();
+    assert_eq!(
+        harness.state().state().design,
+        reward_studio::reward::presets::preset("centerline").unwrap()
+    );
+}

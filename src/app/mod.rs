@@ -4,6 +4,7 @@
 //! Shape (after egui_demo_app): one persisted [`State`]; panels draw from it and return
 //! [`Command`]s, which [`RewardStudioApp::apply`] carries out after the frame.
 
+mod designer;
 mod files;
 mod plot_panel;
 mod side_panel;
@@ -12,6 +13,9 @@ pub mod track_view;
 use serde::{Deserialize, Serialize};
 
 use crate::catalog;
+use crate::driver::{PurePursuit, SpeedPlan};
+use crate::reward::{Design, RewardEngine, presets};
+use crate::simulator::{Episode, Simulator};
 use crate::track::Track;
 use crate::track_file;
 
@@ -31,6 +35,11 @@ pub struct State {
     /// The community simulator's rule (≥ 2026-03-12): drop duplicated waypoints.
     pub drop_duplicate_waypoints: bool,
     pub view: TrackViewState,
+    /// The reward design being edited.
+    pub design: Design,
+    /// The preset the design started from (for "Reset to preset").
+    pub preset: String,
+    pub driver: DriverSettings,
 }
 
 impl Default for State {
@@ -41,6 +50,29 @@ impl Default for State {
             reverse: false,
             drop_duplicate_waypoints: false,
             view: TrackViewState::default(),
+            design: presets::preset(DEFAULT_PRESET).expect("the default preset exists"),
+            preset: DEFAULT_PRESET.to_owned(),
+            driver: DriverSettings::default(),
+        }
+    }
+}
+
+pub const DEFAULT_PRESET: &str = "paper";
+
+/// The pure-pursuit driver of the live simulation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct DriverSettings {
+    pub lookahead_m: f64,
+    /// The curvature speed plan's lateral acceleration.
+    pub max_lateral_accel_mps2: f64,
+}
+
+impl Default for DriverSettings {
+    fn default() -> Self {
+        Self {
+            lookahead_m: 0.5,
+            max_lateral_accel_mps2: 2.0,
         }
     }
 }
@@ -64,6 +96,11 @@ pub enum Command {
     },
     SetReverse(bool),
     SetDropDuplicateWaypoints(bool),
+    /// A changed design (already within its ranges).
+    SetDesign(Box<Design>),
+    /// Replace the design with a preset.
+    SelectPreset(String),
+    SetDriver(DriverSettings),
     FitView,
     DismissMessage,
 }
@@ -155,6 +192,8 @@ const STORAGE_KEY: &str = "reward-studio-state";
 pub struct RewardStudioApp {
     state: State,
     track: LoadedTrack,
+    /// The episode the current design, track and driver give (re-run on every change).
+    episode: Episode,
     inbox: files::FileInbox,
     message: Option<Message>,
     /// The waypoint hovered in the track view or the plot this frame (not persisted).
@@ -190,9 +229,15 @@ impl RewardStudioApp {
                 (track, Some(message))
             }
         };
+        if let Err(problem) = state.design.validate() {
+            log::warn!("the saved design is not valid ({problem:?}); using the paper preset");
+            state.design = presets::preset(DEFAULT_PRESET).expect("the default preset exists");
+        }
+        let episode = simulate(&track.track, &state);
         Self {
             state,
             track,
+            episode,
             inbox: files::FileInbox::default(),
             message,
             hovered_waypoint: None,
@@ -206,6 +251,10 @@ impl RewardStudioApp {
 
     pub fn track(&self) -> &LoadedTrack {
         &self.track
+    }
+
+    pub fn episode(&self) -> &Episode {
+        &self.episode
     }
 
     pub fn message(&self) -> Option<&Message> {
@@ -226,6 +275,8 @@ impl RewardStudioApp {
             "waypoints": self.track.track.waypoints_m().len(),
             "length_m": self.track.track.length_m(),
             "message": self.message.as_ref().map(|m| m.text.clone()),
+            "design": self.state.design.name,
+            "episode": self.episode.metrics(),
         })
         .to_string()
     }
@@ -258,9 +309,32 @@ impl RewardStudioApp {
             Command::SetDropDuplicateWaypoints(drop) => {
                 self.change_state(|s| s.drop_duplicate_waypoints = drop)
             }
+            Command::SetDesign(design) => match design.validate() {
+                Ok(()) => {
+                    self.state.design = *design;
+                    self.resimulate();
+                }
+                Err(problem) => self.show_error(format!("the design is not valid: {problem:?}")),
+            },
+            Command::SelectPreset(name) => match presets::preset(&name) {
+                Some(design) => {
+                    self.state.design = design;
+                    self.state.preset = name;
+                    self.resimulate();
+                }
+                None => self.show_error(format!("there is no preset {name:?}")),
+            },
+            Command::SetDriver(driver) => {
+                self.state.driver = driver;
+                self.resimulate();
+            }
             Command::FitView => self.state.view.fit(),
             Command::DismissMessage => self.message = None,
         }
+    }
+
+    fn resimulate(&mut self) {
+        self.episode = simulate(&self.track.track, &self.state);
     }
 
     /// Change the track-defining state; if the result does not load, keep everything as it
@@ -277,6 +351,7 @@ impl RewardStudioApp {
                     self.state.view.fit();
                 }
                 self.message = None;
+                self.resimulate();
             }
             Err(text) => self.show_error(text),
         }
@@ -301,20 +376,30 @@ impl RewardStudioApp {
             .default_size(300.0)
             .min_size(240.0)
             .show(ui, |ui| {
-                side_panel::show(ui, &self.state, &self.track, &mut commands);
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    side_panel::show(ui, &self.state, &self.track, &mut commands);
+                    ui.separator();
+                    designer::show(ui, &self.state, &self.episode, &mut commands);
+                });
             });
         let plot_hover = egui::Panel::bottom("traces")
             .resizable(true)
             .default_size(210.0)
             .min_size(120.0)
             .show(ui, |ui| {
-                plot_panel::show(ui, &self.track, self.hovered_waypoint)
+                plot_panel::show(ui, &self.track, &self.episode, self.hovered_waypoint)
             })
             .inner;
         let view_hover = egui::CentralPanel::no_frame()
             .show(ui, |ui| {
-                let response =
-                    track_view::show(ui, &self.track.track, &mut self.state.view, plot_hover);
+                let overlay = track_view::Overlay::of_episode(&self.episode);
+                let response = track_view::show(
+                    ui,
+                    &self.track.track,
+                    &mut self.state.view,
+                    plot_hover,
+                    &overlay,
+                );
                 if response.fit_requested {
                     commands.push(Command::FitView);
                 }
@@ -324,6 +409,22 @@ impl RewardStudioApp {
         self.hovered_waypoint = view_hover.or(plot_hover);
         commands
     }
+}
+
+/// The live episode: pure pursuit from the start line, the design's reward.
+fn simulate(track: &Track, state: &State) -> Episode {
+    let mut sim = Simulator::new(track);
+    sim.is_reversed = state.reverse;
+    let mut driver = PurePursuit::new(
+        state.driver.lookahead_m,
+        SpeedPlan::Curvature {
+            max_speed_mps: sim.action_space.max_speed_mps(),
+            max_lateral_accel_mps2: state.driver.max_lateral_accel_mps2,
+            preview_m: 1.0,
+        },
+    );
+    let mut engine = RewardEngine::new(state.design.clone());
+    sim.run_episode(&mut driver, &mut engine, 0.0)
 }
 
 fn top_bar(ui: &mut egui::Ui, message: Option<&Message>, commands: &mut Vec<Command>) {

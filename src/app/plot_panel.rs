@@ -1,34 +1,86 @@
-//! The plot area at the bottom. For now: centre-line curvature along the track; the reward
-//! traces join it later, on the same linked x axis (metres along the track).
+//! The plot area at the bottom: the live episode's reward — the total and each enabled term's
+//! contribution — beside the centre-line curvature, both against distance along the track
+//! (linked x axes), with the hovered point shared with the track view.
 
-use egui_plot::{Line, Plot, VLine};
+use egui_plot::{Legend, Line, Plot, VLine};
 
 use super::LoadedTrack;
+use crate::reward::Term;
+use crate::simulator::Episode;
 
 /// Draw the plots; returns the waypoint under the pointer, if the pointer is over a plot.
-pub fn show(ui: &mut egui::Ui, track: &LoadedTrack, highlight: Option<usize>) -> Option<usize> {
+pub fn show(
+    ui: &mut egui::Ui,
+    track: &LoadedTrack,
+    episode: &Episode,
+    highlight: Option<usize>,
+) -> Option<usize> {
     let s_m = track.track.arc_length_table_m();
-    let points: Vec<[f64; 2]> = s_m
-        .iter()
-        .zip(&track.curvature_per_m)
-        .map(|(s, k)| [*s, *k])
-        .collect();
-    ui.label("Centre-line curvature κ (1/m, + = left turn) against distance along the track");
-    let response = Plot::new("curvature_plot")
-        .x_axis_label("distance along the centre line s (m)")
-        .y_axis_label("κ (1/m)")
-        .allow_scroll(false)
-        .show(ui, |plot_ui| {
-            plot_ui.line(Line::new("curvature κ", points));
-            if let Some(i) = highlight {
-                plot_ui.vline(VLine::new("cursor", s_m[i]));
-            }
-            plot_ui.pointer_coordinate()
-        });
-    let hovered_s = response.inner.filter(|_| response.response.hovered())?;
+    let link = egui::Id::unique("track_distance_axis");
+    let cursor = highlight.map(|i| s_m[i]);
+    let mut hovered = None;
+    ui.columns(2, |columns| {
+        let ui = &mut columns[0];
+        ui.label("Reward per step (total and each term) against distance along the track");
+        let called: Vec<_> = episode
+            .steps
+            .iter()
+            .filter_map(|s| s.reward.as_ref().map(|b| (s.params.projection_distance, b)))
+            .collect();
+        let response = Plot::new("reward_plot")
+            .x_axis_label("s (m)")
+            .y_axis_label("reward")
+            .legend(Legend::default())
+            .link_axis(link, [true, false])
+            .allow_scroll(false)
+            .show(ui, |plot_ui| {
+                let total: Vec<[f64; 2]> = called.iter().map(|(s, b)| [*s, b.total]).collect();
+                plot_ui.line(Line::new("total", total).width(2.0));
+                for term in Term::ALL {
+                    if called.first().is_some_and(|(_, b)| b.term(term).enabled) {
+                        let points: Vec<[f64; 2]> = called
+                            .iter()
+                            .map(|(s, b)| [*s, b.term(term).contribution])
+                            .collect();
+                        plot_ui.line(Line::new(term.label(), points));
+                    }
+                }
+                if let Some(s) = cursor {
+                    plot_ui.vline(VLine::new("cursor", s));
+                }
+                plot_ui.pointer_coordinate()
+            });
+        if response.response.hovered() {
+            hovered = response.inner.map(|p| p.x);
+        }
+
+        let ui = &mut columns[1];
+        ui.label("Centre-line curvature κ (1/m, + = left turn)");
+        let points: Vec<[f64; 2]> = s_m
+            .iter()
+            .zip(&track.curvature_per_m)
+            .map(|(s, k)| [*s, *k])
+            .collect();
+        let response = Plot::new("curvature_plot")
+            .x_axis_label("distance along the centre line s (m)")
+            .y_axis_label("κ (1/m)")
+            .link_axis(link, [true, false])
+            .allow_scroll(false)
+            .show(ui, |plot_ui| {
+                plot_ui.line(Line::new("curvature κ", points));
+                if let Some(s) = cursor {
+                    plot_ui.vline(VLine::new("cursor", s));
+                }
+                plot_ui.pointer_coordinate()
+            });
+        if response.response.hovered() {
+            hovered = response.inner.map(|p| p.x);
+        }
+    });
+    let hovered_s = hovered?;
     // The waypoint whose arc length is nearest to the pointer's s.
-    let i = s_m.partition_point(|s| *s < hovered_s.x).min(s_m.len() - 1);
-    let nearest = if i > 0 && (hovered_s.x - s_m[i - 1]).abs() < (s_m[i] - hovered_s.x).abs() {
+    let i = s_m.partition_point(|s| *s < hovered_s).min(s_m.len() - 1);
+    let nearest = if i > 0 && (hovered_s - s_m[i - 1]).abs() < (s_m[i] - hovered_s).abs() {
         i - 1
     } else {
         i

@@ -4,18 +4,16 @@ use super::{Command, LoadedTrack, State};
 use crate::catalog;
 
 pub fn show(ui: &mut egui::Ui, state: &State, track: &LoadedTrack, commands: &mut Vec<Command>) {
-    egui::ScrollArea::vertical().show(ui, |ui| {
+    ui.add_space(4.0);
+    track_picker(ui, state, track, commands);
+    ui.add_space(6.0);
+    track_facts(ui, track);
+    track_options(ui, state, commands);
+    let description = official_description(&track.description);
+    if !description.is_empty() {
         ui.add_space(4.0);
-        track_picker(ui, state, track, commands);
-        ui.add_space(6.0);
-        track_facts(ui, track);
-        track_options(ui, state, commands);
-        let description = official_description(&track.description);
-        if !description.is_empty() {
-            ui.add_space(4.0);
-            ui.label(egui::RichText::new(description).small().weak());
-        }
-    });
+        ui.label(egui::RichText::new(description).small().weak());
+    }
 }
 
 /// A searchable list of all built-in tracks by official name.

@@ -113,6 +113,55 @@ impl Palette {
     }
 }
 
+/// What is drawn over the track: the car's trail coloured by reward and the car itself.
+#[derive(Default)]
+pub struct Overlay {
+    /// Front points with the total reward there (None: no reward call).
+    pub trail: Vec<(DVec2, Option<f64>)>,
+    /// The car's base_link pose and heading at each trail point (for the car marker).
+    pub poses: Vec<crate::params::BasePose>,
+}
+
+impl Overlay {
+    pub fn of_episode(episode: &crate::simulator::Episode) -> Self {
+        Self {
+            trail: episode
+                .steps
+                .iter()
+                .map(|s| {
+                    (
+                        DVec2::new(s.params.x, s.params.y),
+                        s.reward.as_ref().map(|b| b.total),
+                    )
+                })
+                .collect(),
+            poses: episode.steps.iter().map(|s| s.car.pose).collect(),
+        }
+    }
+}
+
+/// A colour for t in [0, 1]: dark blue → teal → light green (readable on grey road and
+/// on both themes' ground).
+fn reward_colour(t: f64) -> Color32 {
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let stops = [
+        (40.0, 60.0, 180.0),
+        (20.0, 170.0, 170.0),
+        (170.0, 230.0, 90.0),
+    ];
+    let (a, b, f) = if t < 0.5 {
+        (stops[0], stops[1], t * 2.0)
+    } else {
+        (stops[1], stops[2], (t - 0.5) * 2.0)
+    };
+    let mix = |x: f64, y: f64| (x + (y - x) * f).round() as u8;
+    Color32::from_rgb(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
 /// What the user did in the view this frame.
 #[derive(Default)]
 pub struct TrackViewResponse {
@@ -129,6 +178,7 @@ pub fn show(
     track: &Track,
     view: &mut TrackViewState,
     highlight: Option<usize>,
+    overlay: &Overlay,
 ) -> TrackViewResponse {
     let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
     let response = response.on_hover_cursor(egui::CursorIcon::Grab);
@@ -204,6 +254,14 @@ pub fn show(
         }
     }
 
+    draw_overlay(
+        &painter,
+        &transform,
+        overlay,
+        highlight,
+        track,
+        palette.border,
+    );
     draw_scale_bar(&painter, rect, transform.points_per_m(), palette.border);
 
     // Hover: the nearest waypoint within a few points of the pointer.
@@ -232,6 +290,82 @@ pub fn show(
 }
 
 /// A chequered bar across the road at waypoint 0, and an arrow showing the driving direction.
+/// The trail coloured by reward (with a legend) and the car at the highlighted place (or at
+/// the end of the episode).
+fn draw_overlay(
+    painter: &egui::Painter,
+    transform: &ScreenFromWorld,
+    overlay: &Overlay,
+    highlight: Option<usize>,
+    track: &Track,
+    text_colour: Color32,
+) {
+    if overlay.trail.is_empty() {
+        return;
+    }
+    let values: Vec<f64> = overlay.trail.iter().filter_map(|(_, r)| *r).collect();
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(*v), hi.max(*v))
+        });
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let width = (0.03 * transform.points_per_m()).clamp(2.0, 6.0) as f32;
+    for w in overlay.trail.windows(2) {
+        let colour = w[1]
+            .1
+            .map_or(Color32::GRAY, |r| reward_colour((r - lo) / span));
+        painter.line_segment(
+            [transform.apply(w[0].0), transform.apply(w[1].0)],
+            Stroke::new(width, colour),
+        );
+    }
+    // The car: at the step nearest the highlighted waypoint, else where the episode ended.
+    let index = highlight
+        .and_then(|i| {
+            let target = track.waypoints_m().get(i)?;
+            overlay
+                .trail
+                .iter()
+                .enumerate()
+                .min_by(|a, b| a.1.0.distance(*target).total_cmp(&b.1.0.distance(*target)))
+                .map(|(k, _)| k)
+        })
+        .unwrap_or(overlay.trail.len() - 1);
+    if let Some(pose) = overlay.poses.get(index) {
+        let corners = [(0.16, 0.10), (0.16, -0.10), (-0.16, -0.10), (-0.16, 0.10)]
+            .map(|(x, y)| transform.apply(pose.world_from_car(DVec2::new(x, y))));
+        painter.add(Shape::convex_polygon(
+            corners.to_vec(),
+            Color32::from_rgb(230, 80, 40),
+            Stroke::new(1.0, Color32::BLACK),
+        ));
+        let front = transform.apply(pose.front_point_m());
+        let ahead = transform.apply(pose.world_from_car(DVec2::new(0.30, 0.0)));
+        painter.line_segment([front, ahead], Stroke::new(2.0, Color32::BLACK));
+        painter.circle_filled(front, 3.0, Color32::WHITE);
+    }
+    // Legend: the colour scale with the episode's reward range.
+    let rect = painter.clip_rect();
+    let origin = egui::pos2(rect.right() - 170.0, rect.top() + 12.0);
+    for k in 0..40 {
+        let x = origin.x + k as f32 * 3.0;
+        painter.rect_filled(
+            Rect::from_min_size(egui::pos2(x, origin.y), egui::vec2(3.0, 10.0)),
+            0.0,
+            reward_colour(f64::from(k) / 39.0),
+        );
+    }
+    let font = egui::FontId::proportional(11.0);
+    painter.text(
+        egui::pos2(origin.x, origin.y + 13.0),
+        egui::Align2::LEFT_TOP,
+        format!("reward {lo:.3} … {hi:.3}"),
+        font,
+        text_colour,
+    );
+}
+
 fn draw_start_line(painter: &egui::Painter, inner: &[Pos2], outer: &[Pos2], centre: &[Pos2]) {
     let (Some(a), Some(b)) = (inner.first(), outer.first()) else {
         return;

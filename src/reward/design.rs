@@ -775,7 +775,7 @@ pub static KNOBS: &[Knob] = &[
         curvature.window
     ),
     // Progress.
-    knob!(
+    log_knob!(
         "progress.weight",
         "Progress weight w_p",
         "",
@@ -784,7 +784,7 @@ pub static KNOBS: &[Knob] = &[
         "R = w_p·R_progress + w_s·R_steer + w_v·R_velocity + …",
         progress.weight
     ),
-    knob!(
+    log_knob!(
         "progress.epsilon.fixed_m",
         "ε (fixed)",
         "m",
@@ -793,7 +793,7 @@ pub static KNOBS: &[Knob] = &[
         "R_progress = ΔProgress / (ΔL + ε)",
         progress.epsilon.fixed_m
     ),
-    knob!(
+    log_knob!(
         "progress.epsilon.alpha",
         "α_ε (adaptive)",
         "",
@@ -811,7 +811,7 @@ pub static KNOBS: &[Knob] = &[
         "ε = α_ε · mean(ΔL) over the last W steps",
         progress.epsilon.window
     ),
-    knob!(
+    log_knob!(
         "progress.epsilon.epsilon0_m",
         "ε0 (decaying, curvature)",
         "m",
@@ -829,7 +829,7 @@ pub static KNOBS: &[Knob] = &[
         "ε_t = ε0 · e^(−β·t), t = reward calls since the process started",
         progress.epsilon.beta
     ),
-    knob!(
+    log_knob!(
         "progress.epsilon.gain_m",
         "g (curvature gain)",
         "m",
@@ -839,7 +839,7 @@ pub static KNOBS: &[Knob] = &[
         progress.epsilon.gain_m
     ),
     // Velocity.
-    knob!(
+    log_knob!(
         "velocity.weight",
         "Velocity weight w_v",
         "",
@@ -848,7 +848,7 @@ pub static KNOBS: &[Knob] = &[
         "R = w_p·R_progress + w_s·R_steer + w_v·R_velocity + …",
         velocity.weight
     ),
-    knob!(
+    log_knob!(
         "velocity.alpha",
         "α (velocity)",
         "s/m",
@@ -867,7 +867,7 @@ pub static KNOBS: &[Knob] = &[
         velocity.target_mps
     ),
     // Steering.
-    knob!(
+    log_knob!(
         "steering.weight",
         "Steering weight w_s",
         "",
@@ -876,7 +876,7 @@ pub static KNOBS: &[Knob] = &[
         "R = w_p·R_progress + w_s·R_steer + w_v·R_velocity + …",
         steering.weight
     ),
-    knob!(
+    log_knob!(
         "steering.k_per_deg",
         "k",
         "1/deg",
@@ -885,7 +885,7 @@ pub static KNOBS: &[Knob] = &[
         "R_steer = −k · |Δθ_steer| · (1 − w_curve) · v_scale",
         steering.k_per_deg
     ),
-    knob!(
+    log_knob!(
         "steering.gamma.value",
         "γ (fixed)",
         "m or 1/m",
@@ -894,7 +894,7 @@ pub static KNOBS: &[Knob] = &[
         "w_curve = min(γ·κ, 1) (γ in m)  or  κ / (κ + γ) (γ in 1/m)",
         steering.gamma.value
     ),
-    knob!(
+    log_knob!(
         "steering.gamma.alpha",
         "α_γ (adaptive)",
         "",
@@ -922,7 +922,7 @@ pub static KNOBS: &[Knob] = &[
         steering.reference_speed_mps
     ),
     // Segments.
-    knob!(
+    log_knob!(
         "segments.threshold_per_m",
         "Curve threshold κ_c",
         "1/m",
@@ -986,7 +986,7 @@ pub static KNOBS: &[Knob] = &[
         segments.curve.velocity
     ),
     // AWS samples and rules.
-    knob!(
+    log_knob!(
         "centerline.weight",
         "Centre-line weight",
         "",
@@ -995,7 +995,7 @@ pub static KNOBS: &[Knob] = &[
         "1 / 0.5 / 0.1 / 0.001 within 0.1 / 0.25 / 0.5 / beyond of track_width",
         centerline.weight
     ),
-    knob!(
+    log_knob!(
         "borders.weight",
         "Borders weight",
         "",
@@ -1013,7 +1013,7 @@ pub static KNOBS: &[Knob] = &[
         "1 if track_width/2 − distance_from_center ≥ margin",
         borders.margin_m
     ),
-    knob!(
+    log_knob!(
         "heading.weight",
         "Heading weight",
         "",
@@ -1040,7 +1040,7 @@ pub static KNOBS: &[Knob] = &[
         "the heading term beyond the threshold",
         heading.outside_value
     ),
-    knob!(
+    log_knob!(
         "step_cost.cost",
         "Cost per step",
         "",

@@ -1,0 +1,443 @@
+//! The reward designer: the preset picker, every component with its switch, modes and
+//! parameters (sliders with typed entry, each tooltip giving the formula, the units and the
+//! range), the driver, and the live episode's statistics.
+
+use super::{Command, DriverSettings, State};
+use crate::reward::Design;
+use crate::reward::design::{
+    CurveWeightingMode, EpsilonMode, GammaMode, HeadingShape, Knob, OffTrackCondition,
+    ProgressUnits, SegmentMode, SpeedScale, VelocityShape,
+};
+use crate::reward::presets;
+use crate::simulator::Episode;
+
+pub fn show(ui: &mut egui::Ui, state: &State, episode: &Episode, commands: &mut Vec<Command>) {
+    ui.heading("Reward");
+    preset_picker(ui, state, commands);
+    let mut d = state.design.clone();
+    design_controls(ui, &mut d);
+    if d != state.design {
+        commands.push(Command::SetDesign(Box::new(d)));
+    }
+    ui.separator();
+    ui.heading("Driver");
+    let mut driver = state.driver.clone();
+    driver_controls(ui, &mut driver);
+    if driver != state.driver {
+        commands.push(Command::SetDriver(driver));
+    }
+    ui.separator();
+    episode_stats(ui, episode);
+}
+
+fn preset_picker(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) {
+    ui.horizontal(|ui| {
+        egui::ComboBox::from_label("Preset")
+            .selected_text(&state.preset)
+            .show_ui(ui, |ui| {
+                for preset in presets::PRESETS {
+                    if ui
+                        .selectable_label(state.preset == preset.name, preset.name)
+                        .on_hover_text(preset.summary)
+                        .clicked()
+                    {
+                        commands.push(Command::SelectPreset(preset.name.to_owned()));
+                    }
+                }
+            });
+        if ui
+            .button("Reset to preset")
+            .on_hover_text("Discard the changes made since the preset was picked")
+            .clicked()
+        {
+            commands.push(Command::SelectPreset(state.preset.clone()));
+        }
+    });
+}
+
+/// A slider for the knob at `path`, with the formula, units and range in its tooltip.
+fn knob(ui: &mut egui::Ui, d: &mut Design, path: &str) {
+    let Some(k) = Knob::find(path) else {
+        debug_assert!(false, "no knob {path}");
+        return;
+    };
+    let mut value = (k.get)(d);
+    let unit = if k.unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {}", k.unit)
+    };
+    let mut slider = egui::Slider::new(&mut value, k.min..=k.max)
+        .text(k.label)
+        .suffix(unit.clone())
+        .clamping(egui::SliderClamping::Always);
+    if k.integer {
+        slider = slider.integer();
+    }
+    if k.logarithmic {
+        slider = slider.logarithmic(true);
+    }
+    let tooltip = format!(
+        "{}\n\nunits: {}\nrange: {} to {}\nfield: {}",
+        k.formula,
+        if k.unit.is_empty() { "none" } else { k.unit },
+        k.min,
+        k.max,
+        k.path
+    );
+    if ui.add(slider).on_hover_text(tooltip).changed() && value.is_finite() {
+        (k.set)(d, value.clamp(k.min, k.max));
+    }
+}
+
+/// A combo box over a mode.
+fn choice<T: PartialEq + Copy>(
+    ui: &mut egui::Ui,
+    label: &str,
+    value: &mut T,
+    options: &[(T, &str)],
+) {
+    let selected = options
+        .iter()
+        .find(|(v, _)| v == value)
+        .map_or("?", |(_, name)| *name);
+    egui::ComboBox::from_label(label)
+        .selected_text(selected)
+        .show_ui(ui, |ui| {
+            for (option, name) in options {
+                ui.selectable_value(value, *option, *name);
+            }
+        });
+}
+
+/// A collapsible component with its on/off switch in the header row.
+fn component(
+    ui: &mut egui::Ui,
+    title: &str,
+    enabled: &mut bool,
+    formula: &str,
+    body: impl FnOnce(&mut egui::Ui),
+) {
+    ui.horizontal(|ui| {
+        ui.checkbox(enabled, format!("{title} on"))
+            .on_hover_text(formula);
+    });
+    egui::CollapsingHeader::new(format!("{title} settings"))
+        .id_salt(title)
+        .default_open(*enabled)
+        .show(ui, |ui| {
+            ui.label(egui::RichText::new(formula).small().weak());
+            body(ui);
+        });
+}
+
+fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
+    knob(ui, d, "curvature.window");
+
+    let mut on = d.progress.enabled;
+    component(
+        ui,
+        "Progress",
+        &mut on,
+        "R_progress = ΔProgress / (ΔL + ε)",
+        |ui| {
+            knob(ui, d, "progress.weight");
+            choice(
+                ui,
+                "Progress units",
+                &mut d.progress.units,
+                &[
+                    (ProgressUnits::Metres, "metres along the centre line"),
+                    (ProgressUnits::Percent, "per cent (the paper)"),
+                ],
+            );
+            choice(
+                ui,
+                "ε mode",
+                &mut d.progress.epsilon.mode,
+                &[
+                    (EpsilonMode::Zero, "zero (unregularised)"),
+                    (EpsilonMode::Fixed, "fixed"),
+                    (EpsilonMode::Adaptive, "adaptive: α·mean(ΔL)"),
+                    (EpsilonMode::Decaying, "time-decaying: ε0·e^(−βt)"),
+                    (EpsilonMode::Curvature, "curvature-aware: ε0·(1 + gκ)"),
+                ],
+            );
+            match d.progress.epsilon.mode {
+                EpsilonMode::Zero => {
+                    ui.label("ε = 0; a step with ΔL = 0 scores 0.");
+                }
+                EpsilonMode::Fixed => knob(ui, d, "progress.epsilon.fixed_m"),
+                EpsilonMode::Adaptive => {
+                    knob(ui, d, "progress.epsilon.alpha");
+                    knob(ui, d, "progress.epsilon.window");
+                }
+                EpsilonMode::Decaying => {
+                    knob(ui, d, "progress.epsilon.epsilon0_m");
+                    knob(ui, d, "progress.epsilon.beta");
+                }
+                EpsilonMode::Curvature => {
+                    knob(ui, d, "progress.epsilon.epsilon0_m");
+                    knob(ui, d, "progress.epsilon.gain_m");
+                }
+            }
+        },
+    );
+    d.progress.enabled = on;
+
+    let mut on = d.velocity.enabled;
+    component(
+        ui,
+        "Velocity",
+        &mut on,
+        "R_velocity = e^(−α·|v_target − v|)",
+        |ui| {
+            knob(ui, d, "velocity.weight");
+            choice(
+                ui,
+                "Velocity shape",
+                &mut d.velocity.shape,
+                &[
+                    (VelocityShape::Exponential, "exponential"),
+                    (VelocityShape::Quadratic, "quadratic: max(0, 1 − α·e²)"),
+                ],
+            );
+            knob(ui, d, "velocity.alpha");
+            knob(ui, d, "velocity.target_mps");
+        },
+    );
+    d.velocity.enabled = on;
+
+    let mut on = d.steering.enabled;
+    component(
+        ui,
+        "Steering",
+        &mut on,
+        "R_steer = −k·|Δθ|·(1 − w_curve)·v_scale",
+        |ui| {
+            knob(ui, d, "steering.weight");
+            knob(ui, d, "steering.k_per_deg");
+            choice(
+                ui,
+                "w_curve",
+                &mut d.steering.curve_weighting,
+                &[
+                    (CurveWeightingMode::None, "none (unweighted)"),
+                    (CurveWeightingMode::Linear, "min(γ·κ, 1)"),
+                    (CurveWeightingMode::Ratio, "κ / (κ + γ)"),
+                ],
+            );
+            if d.steering.curve_weighting != CurveWeightingMode::None {
+                choice(
+                    ui,
+                    "γ mode",
+                    &mut d.steering.gamma.mode,
+                    &[
+                        (GammaMode::Fixed, "fixed"),
+                        (GammaMode::AdaptiveTrack, "α·mean(κ) over the track"),
+                        (GammaMode::AdaptiveWindow, "α·mean(κ) around the car"),
+                    ],
+                );
+                match d.steering.gamma.mode {
+                    GammaMode::Fixed => knob(ui, d, "steering.gamma.value"),
+                    GammaMode::AdaptiveTrack => knob(ui, d, "steering.gamma.alpha"),
+                    GammaMode::AdaptiveWindow => {
+                        knob(ui, d, "steering.gamma.alpha");
+                        knob(ui, d, "steering.gamma.half_window");
+                    }
+                }
+            }
+            choice(
+                ui,
+                "v_scale",
+                &mut d.steering.speed_scale,
+                &[
+                    (SpeedScale::One, "1"),
+                    (SpeedScale::Proportional, "v / v_ref"),
+                ],
+            );
+            if d.steering.speed_scale == SpeedScale::Proportional {
+                knob(ui, d, "steering.reference_speed_mps");
+            }
+        },
+    );
+    d.steering.enabled = on;
+
+    egui::CollapsingHeader::new("Segment weights")
+        .default_open(d.segments.mode != SegmentMode::Off)
+        .show(ui, |ui| {
+            ui.label(
+                egui::RichText::new("The paper's weights differ on straights and in curves")
+                    .small()
+                    .weak(),
+            );
+            choice(
+                ui,
+                "Segments",
+                &mut d.segments.mode,
+                &[
+                    (SegmentMode::Off, "off"),
+                    (SegmentMode::Threshold, "curve where κ ≥ κ_c"),
+                    (SegmentMode::Blend, "blend by w_curve"),
+                ],
+            );
+            if d.segments.mode != SegmentMode::Off {
+                if d.segments.mode == SegmentMode::Threshold {
+                    knob(ui, d, "segments.threshold_per_m");
+                }
+                for path in [
+                    "segments.straight.progress",
+                    "segments.straight.steering",
+                    "segments.straight.velocity",
+                    "segments.curve.progress",
+                    "segments.curve.steering",
+                    "segments.curve.velocity",
+                ] {
+                    knob(ui, d, path);
+                }
+            }
+        });
+
+    let mut on = d.centerline.enabled;
+    component(
+        ui,
+        "Centre line",
+        &mut on,
+        "1 / 0.5 / 0.1 / 0.001 by distance from the centre",
+        |ui| {
+            knob(ui, d, "centerline.weight");
+        },
+    );
+    d.centerline.enabled = on;
+
+    let mut on = d.borders.enabled;
+    component(
+        ui,
+        "Borders",
+        &mut on,
+        "1 inside the borders with a margin, else 0.001",
+        |ui| {
+            knob(ui, d, "borders.weight");
+            knob(ui, d, "borders.margin_m");
+        },
+    );
+    d.borders.enabled = on;
+
+    let mut on = d.heading.enabled;
+    component(
+        ui,
+        "Heading",
+        &mut on,
+        "alignment with the centre line's direction",
+        |ui| {
+            knob(ui, d, "heading.weight");
+            choice(
+                ui,
+                "Heading shape",
+                &mut d.heading.shape,
+                &[
+                    (HeadingShape::Threshold, "threshold"),
+                    (HeadingShape::Cosine, "max(0, cos error)"),
+                ],
+            );
+            if d.heading.shape == HeadingShape::Threshold {
+                knob(ui, d, "heading.threshold_deg");
+                knob(ui, d, "heading.outside_value");
+            }
+        },
+    );
+    d.heading.enabled = on;
+
+    let mut on = d.step_cost.enabled;
+    component(
+        ui,
+        "Step cost",
+        &mut on,
+        "R ← R − cost on every call: time matters",
+        |ui| {
+            knob(ui, d, "step_cost.cost");
+        },
+    );
+    d.step_cost.enabled = on;
+
+    let mut on = d.zigzag.enabled;
+    component(
+        ui,
+        "Zig-zag rule",
+        &mut on,
+        "above the threshold: R ← R − (1 − f)·|R|",
+        |ui| {
+            knob(ui, d, "zigzag.threshold_deg");
+            knob(ui, d, "zigzag.factor");
+        },
+    );
+    d.zigzag.enabled = on;
+
+    let mut on = d.offtrack.enabled;
+    component(
+        ui,
+        "Off-track rule",
+        &mut on,
+        "off track, R is replaced by a floor",
+        |ui| {
+            choice(
+                ui,
+                "Off track when",
+                &mut d.offtrack.condition,
+                &[
+                    (OffTrackCondition::Offtrack, "all four wheels are off"),
+                    (OffTrackCondition::AnyWheelOff, "any wheel is off"),
+                ],
+            );
+            knob(ui, d, "offtrack.reward");
+        },
+    );
+    d.offtrack.enabled = on;
+}
+
+fn driver_controls(ui: &mut egui::Ui, driver: &mut DriverSettings) {
+    ui.add(
+        egui::Slider::new(&mut driver.lookahead_m, 0.1..=2.0)
+            .text("Look-ahead")
+            .suffix(" m"),
+    )
+    .on_hover_text("Pure pursuit steers at the centre-line point this far ahead (m)");
+    ui.add(
+        egui::Slider::new(&mut driver.max_lateral_accel_mps2, 0.2..=6.0)
+            .text("Corner grip plan")
+            .suffix(" m/s²"),
+    )
+    .on_hover_text("Speed plan: v = min(v_max, √(a_lat / κ_max)) over the next metre (m/s²)");
+}
+
+fn episode_stats(ui: &mut egui::Ui, episode: &Episode) {
+    let m = episode.metrics();
+    ui.heading("Episode");
+    egui::Grid::new("episode_stats")
+        .num_columns(2)
+        .striped(true)
+        .show(ui, |ui| {
+            let mut row = |name: &str, value: String| {
+                ui.label(name);
+                ui.label(value);
+                ui.end_row();
+            };
+            row("Status", m.status.label().to_owned());
+            row(
+                "Lap time",
+                m.lap_time_secs
+                    .map_or_else(|| "no lap".to_owned(), |t| format!("{t:.2} s")),
+            );
+            row("Completion", format!("{:.1} %", m.completion_pct));
+            row("Steps", m.steps.to_string());
+            row("Off-track excursions", m.off_track_count.to_string());
+            row(
+                "Mean |Δsteering|",
+                format!("{:.2}°", m.mean_abs_steering_change_deg),
+            );
+            row("Cross-track RMS", format!("{:.3} m", m.cross_track_rms_m));
+            row("Mean speed", format!("{:.2} m/s", m.mean_speed_mps));
+            row("Total reward", format!("{:.3}", m.total_reward));
+            row("Mean reward", format!("{:.4}", m.mean_reward));
+        });
+}
