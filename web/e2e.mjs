@@ -87,6 +87,11 @@ try {
       Math.abs(status.length_m - 17.709159380834848) < 1e-12,
       `and length 17.709159380834848 m (got ${status.length_m})`,
     );
+    // The live episode: pure pursuit under the paper preset completes its lap.
+    check(
+      status.design === "paper" && status.episode?.status === "lap_complete",
+      `the paper design's episode completes a lap (got ${status.design}, ${status.episode?.status})`,
+    );
   }
   const crashed = await page.evaluate(() => window.reward_studio?.has_panicked() ?? false);
   check(!crashed, "the app has not panicked");
@@ -99,12 +104,14 @@ try {
   const counts = new Map();
   let centreLine = 0;
   let road = 0;
+  let trail = 0;
   for (let i = 0; i < png.data.length; i += 4) {
     const [r, g, b] = [png.data[i], png.data[i + 1], png.data[i + 2]];
     const key = (r << 16) | (g << 8) | b;
     counts.set(key, (counts.get(key) ?? 0) + 1);
     if (r > 200 && g > 160 && b < 120) centreLine++; // yellow centre line / waypoints
     if (Math.abs(r - g) < 8 && Math.abs(g - b) < 12 && r > 55 && r < 105) road++; // grey road
+    if (g > 150 && g - r > 40 && b < 200 && r < 190) trail++; // teal-to-green reward trail
   }
   const pixels = png.width * png.height;
   const mostCommon = Math.max(...counts.values()) / pixels;
@@ -112,6 +119,7 @@ try {
   check(mostCommon < 0.8, `no single colour fills the page (${(mostCommon * 100).toFixed(1)} %)`);
   check(centreLine > 300, `the yellow centre line is drawn (${centreLine} px)`);
   check(road > 20_000, `the grey road is drawn (${road} px)`);
+  check(trail > 300, `the car's reward-coloured trail is drawn (${trail} px)`);
   console.log(`screenshot: ${shot}`);
 
   check(consoleErrors.length === 0, `no console errors${consoleErrors.length ? ": " + consoleErrors.join(" | ") : ""}`);
