@@ -9,24 +9,10 @@ mod bench {
     use reward_studio::action_space::Action;
     use reward_studio::car::CarModel;
     use reward_studio::catalog;
-    use reward_studio::driver::{Driver, DriverView, PurePursuit};
+    use reward_studio::driver::{PurePursuit, Recorded};
     use reward_studio::reward::{RewardEngine, presets};
     use reward_studio::simulator::Simulator;
     use std::hint::black_box;
-
-    /// A recorded lap's actions, replayed (no driver cost in the loop).
-    struct Recorded {
-        actions: Vec<Action>,
-        next: usize,
-    }
-
-    impl Driver for Recorded {
-        fn act(&mut self, _: &DriverView<'_>) -> Action {
-            let a = self.actions[self.next % self.actions.len()];
-            self.next += 1;
-            a
-        }
-    }
 
     pub fn steps_per_second(c: &mut Criterion) {
         let track = catalog::find("reinvent_base").unwrap().load().unwrap();
@@ -43,10 +29,8 @@ mod bench {
         group.bench_function("episode, recorded actions (car + params + reward)", |b| {
             let actions: Vec<Action> = lap.steps.iter().map(|s| s.action).collect();
             b.iter(|| {
-                let mut driver = Recorded {
-                    actions: actions.clone(),
-                    next: 0,
-                };
+                // A recorded lap's actions, replayed (no driver cost in the loop).
+                let mut driver = Recorded::new(actions.clone());
                 let mut engine = RewardEngine::new(design.clone());
                 black_box(sim.run_episode(&mut driver, &mut engine, 0.0).steps.len())
             })

@@ -47,18 +47,10 @@ fn pose_of(row: &LogRow) -> BasePose {
 /// Every window of `horizon` steps inside one episode whose intervals are all plain physics
 /// steps (no pause, reset or terminal row inside).
 pub fn windows_from_log(rows: &[LogRow], horizon: usize) -> Vec<Window> {
-    let mut windows = Vec::new();
-    let mut start = 0;
-    while start < rows.len() {
-        let episode = rows[start].episode;
-        let end = rows[start..]
-            .iter()
-            .position(|r| r.episode != episode)
-            .map_or(rows.len(), |n| start + n);
-        windows.extend(episode_windows(&rows[start..end], horizon));
-        start = end;
-    }
-    windows
+    crate::simtrace::episode_ranges(rows)
+        .into_iter()
+        .flat_map(|range| episode_windows(&rows[range], horizon))
+        .collect()
 }
 
 fn episode_windows(rows: &[LogRow], horizon: usize) -> Vec<Window> {

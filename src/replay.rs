@@ -46,13 +46,8 @@ pub fn replay(track: &Track, rows: &[LogRow]) -> Vec<ReplayedStep> {
     let max_episode = rows.iter().map(|r| r.episode.max(0)).max().unwrap_or(0) as usize;
     let starts = round_robin_starts(max_episode + 2);
     let mut out = Vec::with_capacity(rows.len());
-    let mut i = 0;
-    while i < rows.len() {
-        let episode = rows[i].episode;
-        let end = rows[i..]
-            .iter()
-            .position(|r| r.episode != episode)
-            .map_or(rows.len(), |k| i + k);
+    for range in crate::simtrace::episode_ranges(rows) {
+        let (i, end) = (range.start, range.end);
         let first = &rows[i];
         let start_fraction = infer_start(track, first, &starts);
         let mut builder = ParamsBuilder::new(track, start_fraction);
@@ -72,7 +67,6 @@ pub fn replay(track: &Track, rows: &[LogRow]) -> Vec<ReplayedStep> {
                 start_fraction,
             });
         }
-        i = end;
     }
     out
 }

@@ -64,6 +64,32 @@ impl LogRow {
     }
 }
 
+/// The rows of each episode: maximal runs of consecutive rows with the same episode number.
+///
+/// ```
+/// # use reward_studio::simtrace::{episode_ranges, parse_log};
+/// # let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"),
+/// #     "/../shared/logs/console-evaluation-simtrace-0-iteration.csv")).unwrap();
+/// let log = parse_log(&text).unwrap();
+/// let ranges = episode_ranges(&log.rows);
+/// assert_eq!(ranges.len(), 3);
+/// assert_eq!(ranges.last().unwrap().end, log.rows.len());
+/// ```
+pub fn episode_ranges(rows: &[LogRow]) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    while start < rows.len() {
+        let episode = rows[start].episode;
+        let end = rows[start..]
+            .iter()
+            .position(|r| r.episode != episode)
+            .map_or(rows.len(), |n| start + n);
+        out.push(start..end);
+        start = end;
+    }
+    out
+}
+
 /// A `Training> … Worker=W, Episode=E, Total reward=R, Steps=S, …` summary line.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EpisodeSummary {

@@ -57,17 +57,9 @@ fn simulation_speed_in_the_browser() {
     // The wasm half of `cargo bench --bench simulate`: a recorded pure-pursuit lap of re:Invent
     // 2018 replayed through the car model, the params and the paper reward, for about a second.
     use reward_studio::action_space::Action;
-    use reward_studio::driver::{Driver, DriverView, PurePursuit};
+    use reward_studio::driver::{PurePursuit, Recorded};
     use reward_studio::reward::{RewardEngine, presets};
     use reward_studio::simulator::{Simulator, Status};
-
-    struct Recorded(Vec<Action>, usize);
-    impl Driver for Recorded {
-        fn act(&mut self, _: &DriverView<'_>) -> Action {
-            self.1 += 1;
-            self.0[(self.1 - 1) % self.0.len()]
-        }
-    }
     let track = catalog::find("reinvent_base").unwrap().load().unwrap();
     let sim = Simulator::new(&track);
     let design = presets::preset("paper").unwrap();
@@ -84,7 +76,7 @@ fn simulation_speed_in_the_browser() {
     while js_sys::Date::now() - started < 1000.0 {
         let mut engine = RewardEngine::new(design.clone());
         steps += sim
-            .run_episode(&mut Recorded(actions.clone(), 0), &mut engine, 0.0)
+            .run_episode(&mut Recorded::new(actions.clone()), &mut engine, 0.0)
             .steps
             .len();
     }
