@@ -177,3 +177,24 @@ fn switching_preset_replaces_the_design_and_reset_restores_it() {
         reward_studio::reward::presets::preset("centerline").unwrap()
     );
 }
+
+#[test]
+fn the_export_panel_shows_the_python_of_the_current_design() {
+    let mut harness = harness(State::default());
+    harness.get_by_label("Export").click();
+    harness.run();
+    assert!(harness.state().state().show_export);
+    // The rule check passed and the preview holds the entry point.
+    harness.get_by_label_contains("Passes the validator's static rules");
+    harness.get_by_label_contains("def reward_function(params):");
+    harness.get_by_label("Copy to clipboard").click_accesskit();
+    harness.run();
+    let message = harness.state().message().expect("a message").text.clone();
+    assert_eq!(message, "Copied reward_function.py.");
+    // A design change is in the preview at once.
+    harness.get_by_label("Preset").click();
+    harness.run();
+    harness.get_by_label("zigzag").click();
+    harness.run();
+    harness.get_by_label_contains("ZIGZAG_ON = True");
+}

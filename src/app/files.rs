@@ -68,3 +68,45 @@ pub fn show_drop_hint(ctx: &egui::Context) {
         egui::Color32::WHITE,
     );
 }
+
+#[cfg(target_arch = "wasm32")]
+pub const DOWNLOAD_HINT: &str = "Save the file through the browser's download";
+#[cfg(not(target_arch = "wasm32"))]
+pub const DOWNLOAD_HINT: &str = "Write the file into the folder the app was started from";
+
+/// Hand `text` to the user as a file named `file`: a browser download on the web, a file in
+/// the working folder natively. Returns what happened, for the message line.
+pub fn download(file: &str, text: &str) -> Result<String, String> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        use wasm_bindgen::JsCast as _;
+        let fail = |what: &str| format!("{file}: the browser refused the download ({what})");
+        let parts = js_sys::Array::of1(&wasm_bindgen::JsValue::from_str(text));
+        let options = web_sys::BlobPropertyBag::new();
+        options.set_type("text/plain");
+        let blob = web_sys::Blob::new_with_str_sequence_and_options(&parts, &options)
+            .map_err(|_| fail("blob"))?;
+        let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(|_| fail("url"))?;
+        let document = web_sys::window()
+            .and_then(|w| w.document())
+            .ok_or_else(|| fail("no document"))?;
+        let anchor: web_sys::HtmlAnchorElement = document
+            .create_element("a")
+            .map_err(|_| fail("anchor"))?
+            .dyn_into()
+            .map_err(|_| fail("anchor"))?;
+        anchor.set_href(&url);
+        anchor.set_download(file);
+        anchor.click();
+        let _ = web_sys::Url::revoke_object_url(&url);
+        Ok(format!("Downloaded {file}."))
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let path = std::env::current_dir()
+            .map_err(|e| format!("{file}: {e}"))?
+            .join(file);
+        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(format!("Wrote {}.", path.display()))
+    }
+}

@@ -5,6 +5,7 @@
 //! [`Command`]s, which [`RewardStudioApp::apply`] carries out after the frame.
 
 mod designer;
+mod export_panel;
 mod files;
 mod plot_panel;
 mod side_panel;
@@ -40,6 +41,8 @@ pub struct State {
     /// The preset the design started from (for "Reset to preset").
     pub preset: String,
     pub driver: DriverSettings,
+    /// The export panel is open.
+    pub show_export: bool,
 }
 
 impl Default for State {
@@ -53,6 +56,7 @@ impl Default for State {
             design: presets::preset(DEFAULT_PRESET).expect("the default preset exists"),
             preset: DEFAULT_PRESET.to_owned(),
             driver: DriverSettings::default(),
+            show_export: false,
         }
     }
 }
@@ -101,6 +105,14 @@ pub enum Command {
     /// Replace the design with a preset.
     SelectPreset(String),
     SetDriver(DriverSettings),
+    SetShowExport(bool),
+    /// Offer a text as a file (a browser download; a file in the working folder natively).
+    Download {
+        file: String,
+        text: String,
+    },
+    /// Show a plain message.
+    Notify(String),
     FitView,
     DismissMessage,
 }
@@ -194,6 +206,8 @@ pub struct RewardStudioApp {
     track: LoadedTrack,
     /// The episode the current design, track and driver give (re-run on every change).
     episode: Episode,
+    /// The exported Python of the current design.
+    export: export_panel::Preview,
     inbox: files::FileInbox,
     message: Option<Message>,
     /// The waypoint hovered in the track view or the plot this frame (not persisted).
@@ -234,10 +248,12 @@ impl RewardStudioApp {
             state.design = presets::preset(DEFAULT_PRESET).expect("the default preset exists");
         }
         let episode = simulate(&track.track, &state);
+        let export = export_panel::Preview::of(&state.design);
         Self {
             state,
             track,
             episode,
+            export,
             inbox: files::FileInbox::default(),
             message,
             hovered_waypoint: None,
@@ -328,6 +344,22 @@ impl RewardStudioApp {
                 self.state.driver = driver;
                 self.resimulate();
             }
+            Command::SetShowExport(show) => self.state.show_export = show,
+            Command::Download { file, text } => match files::download(&file, &text) {
+                Ok(done) => {
+                    self.message = Some(Message {
+                        text: done,
+                        is_error: false,
+                    })
+                }
+                Err(e) => self.show_error(e),
+            },
+            Command::Notify(text) => {
+                self.message = Some(Message {
+                    text,
+                    is_error: false,
+                })
+            }
             Command::FitView => self.state.view.fit(),
             Command::DismissMessage => self.message = None,
         }
@@ -335,6 +367,7 @@ impl RewardStudioApp {
 
     fn resimulate(&mut self) {
         self.episode = simulate(&self.track.track, &self.state);
+        self.export = export_panel::Preview::of(&self.state.design);
     }
 
     /// Change the track-defining state; if the result does not load, keep everything as it
@@ -369,8 +402,22 @@ impl RewardStudioApp {
     pub fn draw(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
         let mut commands = Vec::new();
         egui::Panel::top("top_bar").show(ui, |ui| {
-            top_bar(ui, self.message.as_ref(), &mut commands);
+            top_bar(
+                ui,
+                self.message.as_ref(),
+                self.state.show_export,
+                &mut commands,
+            );
         });
+        if self.state.show_export {
+            egui::Panel::right("export")
+                .resizable(true)
+                .default_size(460.0)
+                .min_size(300.0)
+                .show(ui, |ui| {
+                    export_panel::show(ui, &self.export, &mut commands);
+                });
+        }
         egui::Panel::left("designer")
             .resizable(true)
             .default_size(300.0)
@@ -427,7 +474,12 @@ fn simulate(track: &Track, state: &State) -> Episode {
     sim.run_episode(&mut driver, &mut engine, 0.0)
 }
 
-fn top_bar(ui: &mut egui::Ui, message: Option<&Message>, commands: &mut Vec<Command>) {
+fn top_bar(
+    ui: &mut egui::Ui,
+    message: Option<&Message>,
+    show_export: bool,
+    commands: &mut Vec<Command>,
+) {
     ui.horizontal(|ui| {
         ui.heading("Reward Studio");
         ui.label(
@@ -443,6 +495,13 @@ fn top_bar(ui: &mut egui::Ui, message: Option<&Message>, commands: &mut Vec<Comm
             .clicked()
         {
             commands.push(Command::FitView);
+        }
+        if ui
+            .selectable_label(show_export, "Export")
+            .on_hover_text("Show the reward_function.py of this design, to copy or download")
+            .clicked()
+        {
+            commands.push(Command::SetShowExport(!show_export));
         }
         if let Some(message) = message {
             ui.separator();
