@@ -87,7 +87,7 @@ fn a_dropped_track_file_is_used_and_a_bad_one_keeps_the_current_track() {
         .to_vec();
     harness
         .state_mut()
-        .apply(reward_studio::app::Command::LoadTrackFile {
+        .apply(reward_studio::app::Command::LoadFile {
             file: "my_oval.npy".to_owned(),
             bytes,
         });
@@ -98,7 +98,7 @@ fn a_dropped_track_file_is_used_and_a_bad_one_keeps_the_current_track() {
 
     harness
         .state_mut()
-        .apply(reward_studio::app::Command::LoadTrackFile {
+        .apply(reward_studio::app::Command::LoadFile {
             file: "broken.npy".to_owned(),
             bytes: b"\x93NUMPY\x01\x00".to_vec(),
         });
@@ -197,4 +197,40 @@ fn the_export_panel_shows_the_python_of_the_current_design() {
     harness.get_by_label("zigzag").click();
     harness.run();
     harness.get_by_label_contains("ZIGZAG_ON = True");
+}
+
+#[test]
+fn a_dropped_design_is_used_and_a_bad_one_keeps_the_current_design() {
+    let mut harness = harness(State::default());
+    let mut design = reward_studio::reward::presets::preset("borders").unwrap();
+    design.borders.margin_m = 0.1;
+    harness
+        .state_mut()
+        .apply(reward_studio::app::Command::LoadFile {
+            file: "mine.design.json".to_owned(),
+            bytes: design.to_json().into_bytes(),
+        });
+    harness.run();
+    assert_eq!(harness.state().state().design, design);
+    assert_eq!(harness.state().state().preset, "mine.design.json");
+    // A design with a field out of range: the message names the file and the field, and the
+    // design in use stays.
+    harness
+        .state_mut()
+        .apply(reward_studio::app::Command::LoadFile {
+            file: "bad.design.json".to_owned(),
+            bytes:
+                br#"{"format": "reward-studio-design", "version": 1, "borders": {"margin_m": 7}}"#
+                    .to_vec(),
+        });
+    harness.run();
+    let app = harness.state();
+    assert_eq!(app.state().design, design);
+    let message = app.message().expect("a message");
+    assert!(message.is_error);
+    assert_eq!(
+        message.text,
+        "bad.design.json: borders.margin_m = 7 is outside its range [0, 1]"
+    );
+    harness.get_by_label_contains("borders.margin_m = 7");
 }

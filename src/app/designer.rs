@@ -45,14 +45,45 @@ fn preset_picker(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) 
                     }
                 }
             });
-        if ui
-            .button("Reset to preset")
-            .on_hover_text("Discard the changes made since the preset was picked")
-            .clicked()
+        if presets::preset(&state.preset).is_some()
+            && ui
+                .button("Reset to preset")
+                .on_hover_text("Discard the changes made since the preset was picked")
+                .clicked()
         {
             commands.push(Command::SelectPreset(state.preset.clone()));
         }
     });
+    if ui
+        .button("Save design")
+        .on_hover_text(
+            "The design as JSON (version 1): drop it on the window to load it again, or use it \
+             with `reward-studio score/simulate/export --design FILE`",
+        )
+        .clicked()
+    {
+        let stem: String = state
+            .design
+            .name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        let stem = if stem.is_empty() {
+            "design".to_owned()
+        } else {
+            stem
+        };
+        commands.push(Command::Download {
+            file: format!("{stem}.design.json"),
+            text: state.design.to_json(),
+        });
+    }
 }
 
 /// A slider for the knob at `path`, with the formula, units and range in its tooltip.

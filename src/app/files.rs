@@ -63,7 +63,7 @@ pub fn show_drop_hint(ctx: &egui::Context) {
     painter.text(
         screen.center(),
         egui::Align2::CENTER_CENTER,
-        "Drop a track file: DeepRacer route (.npy) or Reward Studio track (.json)",
+        "Drop a track (DeepRacer .npy, Reward Studio .json) or a design (.json)",
         egui::FontId::proportional(20.0),
         egui::Color32::WHITE,
     );

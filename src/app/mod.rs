@@ -93,8 +93,9 @@ pub struct UserTrack {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Command {
     SelectTrack(String),
-    /// A file's bytes (dropped or opened); a track that fails to load leaves the current one.
-    LoadTrackFile {
+    /// A file's bytes (dropped or opened): a track (.npy or our JSON) or a design (JSON); one
+    /// that fails to load leaves everything as it was and says why.
+    LoadFile {
         file: String,
         bytes: Vec<u8>,
     },
@@ -304,7 +305,24 @@ impl RewardStudioApp {
                 s.track_stem = stem;
                 s.user_track = None;
             }),
-            Command::LoadTrackFile { file, bytes } => match track_file::load(&file, &bytes) {
+            Command::LoadFile { file, bytes } if is_design_file(&bytes) => {
+                match std::str::from_utf8(&bytes)
+                    .map_err(|e| format!("{file}: not UTF-8 text: {e}"))
+                    .and_then(|text| Design::from_json(&file, text).map_err(|e| e.to_string()))
+                {
+                    Ok(design) => {
+                        self.state.design = design;
+                        self.state.preset = file.clone();
+                        self.resimulate();
+                        self.message = Some(Message {
+                            text: format!("Loaded the design {file}."),
+                            is_error: false,
+                        });
+                    }
+                    Err(e) => self.show_error(e),
+                }
+            }
+            Command::LoadFile { file, bytes } => match track_file::load(&file, &bytes) {
                 Ok(named) => {
                     let json = track_file::to_json(&named.name, &named.track);
                     self.change_state(|s| {
@@ -458,6 +476,18 @@ impl RewardStudioApp {
     }
 }
 
+/// Whether dropped bytes are a design document (JSON whose "format" is ours, or a versioned
+/// object without the track format's polylines).
+fn is_design_file(bytes: &[u8]) -> bool {
+    let Ok(value) = serde_json::from_slice::<serde_json::Value>(bytes) else {
+        return false;
+    };
+    match value.get("format").and_then(|f| f.as_str()) {
+        Some(format) => format == crate::reward::design::DESIGN_FORMAT,
+        None => value.get("version").is_some() && value.get("centre").is_none(),
+    }
+}
+
 /// The live episode: pure pursuit from the start line, the design's reward.
 fn simulate(track: &Track, state: &State) -> Episode {
     let mut sim = Simulator::new(track);
@@ -541,7 +571,7 @@ impl eframe::App for RewardStudioApp {
         let mut commands = Vec::new();
         for (file, read) in self.inbox.collect(ui.ctx()) {
             match read {
-                Ok(bytes) => commands.push(Command::LoadTrackFile { file, bytes }),
+                Ok(bytes) => commands.push(Command::LoadFile { file, bytes }),
                 Err(why) => self.show_error(format!("{file}: could not read the file: {why}")),
             }
         }

@@ -129,7 +129,7 @@ fn track_options(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) 
     }
     ui.label(
         egui::RichText::new(
-            "Drop a .npy route file or a Reward Studio .json track on the window to use it.",
+            "Drop a .npy route file, a Reward Studio .json track or a design .json on the window to use it.",
         )
         .small()
         .weak(),
