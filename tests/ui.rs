@@ -234,3 +234,34 @@ fn a_dropped_design_is_used_and_a_bad_one_keeps_the_current_design() {
     );
     harness.get_by_label_contains("borders.margin_m = 7");
 }
+
+#[test]
+fn playback_buttons_and_keys_move_through_the_episode() {
+    let mut harness = harness(State::default());
+    let steps = harness.state().episode().steps.len();
+    assert_eq!(harness.state().playback(), (steps - 1, false));
+    harness.get_by_label("Restart").click_accesskit();
+    harness.run_steps(3);
+    let (step, playing) = harness.state().playback();
+    assert!(playing && step < steps / 2, "{step}");
+    harness.key_press(egui::Key::Space);
+    harness.run();
+    let (paused_at, playing) = harness.state().playback();
+    assert!(!playing);
+    harness.key_press(egui::Key::ArrowRight);
+    harness.run();
+    assert_eq!(harness.state().playback().0, paused_at + 1);
+    harness.get_by_label("Step back").click_accesskit();
+    harness.run();
+    assert_eq!(harness.state().playback().0, paused_at);
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "Playback step")
+        .set_value_accesskit(100.0);
+    harness.run();
+    assert_eq!(harness.state().playback(), (100, false));
+    // The help overlay lists the shortcuts.
+    harness.key_press(egui::Key::F1);
+    harness.run();
+    harness.get_by_label("Keyboard shortcuts");
+    harness.get_by_label("play / pause");
+}

@@ -7,6 +7,7 @@
 mod designer;
 mod export_panel;
 mod files;
+mod playback;
 mod plot_panel;
 mod side_panel;
 pub mod track_view;
@@ -114,6 +115,13 @@ pub enum Command {
     },
     /// Show a plain message.
     Notify(String),
+    /// Playback of the live episode.
+    Play(bool),
+    SeekStep(usize),
+    StepBy(i64),
+    Restart,
+    SetPlaybackSpeed(f64),
+    ToggleHelp,
     FitView,
     DismissMessage,
 }
@@ -209,6 +217,7 @@ pub struct RewardStudioApp {
     episode: Episode,
     /// The exported Python of the current design.
     export: export_panel::Preview,
+    playback: playback::Playback,
     inbox: files::FileInbox,
     message: Option<Message>,
     /// The waypoint hovered in the track view or the plot this frame (not persisted).
@@ -250,11 +259,14 @@ impl RewardStudioApp {
         }
         let episode = simulate(&track.track, &state);
         let export = export_panel::Preview::of(&state.design);
+        let mut playback = playback::Playback::default();
+        playback.clamp(episode.steps.len());
         Self {
             state,
             track,
             episode,
             export,
+            playback,
             inbox: files::FileInbox::default(),
             message,
             hovered_waypoint: None,
@@ -272,6 +284,11 @@ impl RewardStudioApp {
 
     pub fn episode(&self) -> &Episode {
         &self.episode
+    }
+
+    /// The playback step and whether it is playing.
+    pub fn playback(&self) -> (usize, bool) {
+        (self.playback.step, self.playback.playing)
     }
 
     pub fn message(&self) -> Option<&Message> {
@@ -294,6 +311,8 @@ impl RewardStudioApp {
             "message": self.message.as_ref().map(|m| m.text.clone()),
             "design": self.state.design.name,
             "episode": self.episode.metrics(),
+            "playback_step": self.playback.step,
+            "playing": self.playback.playing,
         })
         .to_string()
     }
@@ -372,6 +391,12 @@ impl RewardStudioApp {
                 }
                 Err(e) => self.show_error(e),
             },
+            Command::Play(_)
+            | Command::SeekStep(_)
+            | Command::StepBy(_)
+            | Command::Restart
+            | Command::SetPlaybackSpeed(_)
+            | Command::ToggleHelp => self.playback.apply(&command, self.episode.steps.len()),
             Command::Notify(text) => {
                 self.message = Some(Message {
                     text,
@@ -384,7 +409,12 @@ impl RewardStudioApp {
     }
 
     fn resimulate(&mut self) {
+        let was_at_end = self.playback.step + 1 >= self.episode.steps.len();
         self.episode = simulate(&self.track.track, &self.state);
+        if was_at_end {
+            self.playback.step = usize::MAX;
+        }
+        self.playback.clamp(self.episode.steps.len());
         self.export = export_panel::Preview::of(&self.state.design);
     }
 
@@ -452,12 +482,20 @@ impl RewardStudioApp {
             .default_size(210.0)
             .min_size(120.0)
             .show(ui, |ui| {
-                plot_panel::show(ui, &self.track, &self.episode, self.hovered_waypoint)
+                playback::controls(ui, &self.playback, self.episode.steps.len(), &mut commands);
+                plot_panel::show(
+                    ui,
+                    &self.track,
+                    &self.episode,
+                    self.hovered_waypoint,
+                    self.playback.step,
+                )
             })
             .inner;
         let view_hover = egui::CentralPanel::no_frame()
             .show(ui, |ui| {
-                let overlay = track_view::Overlay::of_episode(&self.episode);
+                let overlay =
+                    track_view::Overlay::of_episode(&self.episode).at_step(self.playback.step);
                 let response = track_view::show(
                     ui,
                     &self.track.track,
@@ -472,6 +510,13 @@ impl RewardStudioApp {
             })
             .inner;
         self.hovered_waypoint = view_hover.or(plot_hover);
+        playback::shortcuts(ui.ctx(), &self.playback, &mut commands);
+        playback::help_window(ui.ctx(), &self.playback, &mut commands);
+        let dt_secs = f64::from(ui.input(|i| i.stable_dt)).min(0.1);
+        self.playback.tick(dt_secs, self.episode.steps.len());
+        if self.playback.playing {
+            ui.ctx().request_repaint();
+        }
         commands
     }
 }

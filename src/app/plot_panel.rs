@@ -14,6 +14,7 @@ pub fn show(
     track: &LoadedTrack,
     episode: &Episode,
     highlight: Option<usize>,
+    playback_step: usize,
 ) -> Option<usize> {
     let s_m = track.track.arc_length_table_m();
     let link = egui::Id::unique("track_distance_axis");
@@ -22,10 +23,17 @@ pub fn show(
     ui.columns(2, |columns| {
         let ui = &mut columns[0];
         ui.label("Reward per step (total and each term) against distance along the track");
+        // x: the distance driven from the start line (progress × L), which equals the arc
+        // length of the curvature plot for a start at waypoint 0 and, unlike the projection,
+        // does not wrap when the car crosses the line at the end of the lap.
+        let start_m = episode.start_fraction * track.track.length_m();
+        let x_of = |s: &crate::simulator::TraceStep| {
+            start_m + s.params.progress.value() / 100.0 * s.params.track_length
+        };
         let called: Vec<_> = episode
             .steps
             .iter()
-            .filter_map(|s| s.reward.as_ref().map(|b| (s.params.projection_distance, b)))
+            .filter_map(|s| s.reward.as_ref().map(|b| (x_of(s), b)))
             .collect();
         let response = Plot::new("reward_plot")
             .x_axis_label("s (m)")
@@ -47,6 +55,9 @@ pub fn show(
                 }
                 if let Some(s) = cursor {
                     plot_ui.vline(VLine::new("cursor", s));
+                }
+                if let Some(step) = episode.steps.get(playback_step) {
+                    plot_ui.vline(VLine::new("playback", x_of(step)).width(2.0));
                 }
                 plot_ui.pointer_coordinate()
             });

@@ -120,6 +120,9 @@ pub struct Overlay {
     pub trail: Vec<(DVec2, Option<f64>)>,
     /// The car's base_link pose and heading at each trail point (for the car marker).
     pub poses: Vec<crate::params::BasePose>,
+    /// The playback position: the trail is drawn up to it and the car stands there (unless a
+    /// waypoint is hovered).
+    pub step: usize,
 }
 
 impl Overlay {
@@ -136,7 +139,13 @@ impl Overlay {
                 })
                 .collect(),
             poses: episode.steps.iter().map(|s| s.car.pose).collect(),
+            step: episode.steps.len().saturating_sub(1),
         }
+    }
+
+    pub fn at_step(mut self, step: usize) -> Self {
+        self.step = step.min(self.trail.len().saturating_sub(1));
+        self
     }
 }
 
@@ -311,7 +320,8 @@ fn draw_overlay(
         });
     let span = if hi > lo { hi - lo } else { 1.0 };
     let width = (0.03 * transform.points_per_m()).clamp(2.0, 6.0) as f32;
-    for w in overlay.trail.windows(2) {
+    let shown = &overlay.trail[..(overlay.step + 1).min(overlay.trail.len())];
+    for w in shown.windows(2) {
         let colour = w[1]
             .1
             .map_or(Color32::GRAY, |r| reward_colour((r - lo) / span));
@@ -320,7 +330,7 @@ fn draw_overlay(
             Stroke::new(width, colour),
         );
     }
-    // The car: at the step nearest the highlighted waypoint, else where the episode ended.
+    // The car: at the step nearest the highlighted waypoint, else at the playback step.
     let index = highlight
         .and_then(|i| {
             let target = track.waypoints_m().get(i)?;
@@ -331,7 +341,7 @@ fn draw_overlay(
                 .min_by(|a, b| a.1.0.distance(*target).total_cmp(&b.1.0.distance(*target)))
                 .map(|(k, _)| k)
         })
-        .unwrap_or(overlay.trail.len() - 1);
+        .unwrap_or(overlay.step);
     if let Some(pose) = overlay.poses.get(index) {
         let corners = [(0.16, 0.10), (0.16, -0.10), (-0.16, -0.10), (-0.16, 0.10)]
             .map(|(x, y)| transform.apply(pose.world_from_car(DVec2::new(x, y))));
