@@ -302,10 +302,9 @@ pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Br
     let epsilon_m = match epsilon.mode {
         EpsilonMode::Zero => 0.0,
         EpsilonMode::Fixed => epsilon.fixed_m,
+        // Oldest first, as the Python list keeps them (the sum's order matters to the last bit).
         EpsilonMode::Adaptive => {
-            let (front, back) = state.recent_distances_m.as_slices();
-            let recent: Vec<f64> = front.iter().chain(back).copied().collect();
-            adaptive_epsilon(epsilon.alpha, &recent)
+            adaptive_epsilon(epsilon.alpha, state.recent_distances_m.make_contiguous())
         }
         EpsilonMode::Decaying => decaying_epsilon(epsilon.epsilon0_m, epsilon.beta, call as f64),
         EpsilonMode::Curvature => {
