@@ -265,3 +265,24 @@ fn playback_buttons_and_keys_move_through_the_episode() {
     harness.get_by_label("Keyboard shortcuts");
     harness.get_by_label("play / pause");
 }
+
+#[test]
+fn the_second_plot_switches_to_the_speed_trace() {
+    let mut harness = harness(State::default());
+    assert_eq!(
+        harness.state().state().trace,
+        reward_studio::app::plot_panel::TraceKind::Curvature
+    );
+    harness.get_by_label("Second plot").click();
+    harness.run();
+    harness.get_by_label("Speed").click();
+    harness.run();
+    assert_eq!(
+        harness.state().state().trace,
+        reward_studio::app::plot_panel::TraceKind::Speed
+    );
+    assert_eq!(
+        harness.get_by_label("Second plot").value().as_deref(),
+        Some("Speed")
+    );
+}

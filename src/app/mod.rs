@@ -8,7 +8,7 @@ mod designer;
 mod export_panel;
 mod files;
 mod playback;
-mod plot_panel;
+pub mod plot_panel;
 mod side_panel;
 pub mod track_view;
 
@@ -44,6 +44,8 @@ pub struct State {
     pub driver: DriverSettings,
     /// The export panel is open.
     pub show_export: bool,
+    /// What the second plot shows.
+    pub trace: plot_panel::TraceKind,
 }
 
 impl Default for State {
@@ -58,6 +60,7 @@ impl Default for State {
             preset: DEFAULT_PRESET.to_owned(),
             driver: DriverSettings::default(),
             show_export: false,
+            trace: plot_panel::TraceKind::default(),
         }
     }
 }
@@ -108,6 +111,7 @@ pub enum Command {
     SelectPreset(String),
     SetDriver(DriverSettings),
     SetShowExport(bool),
+    SetTrace(plot_panel::TraceKind),
     /// Offer a text as a file (a browser download; a file in the working folder natively).
     Download {
         file: String,
@@ -382,6 +386,7 @@ impl RewardStudioApp {
                 self.resimulate();
             }
             Command::SetShowExport(show) => self.state.show_export = show,
+            Command::SetTrace(trace) => self.state.trace = trace,
             Command::Download { file, text } => match files::download(&file, &text) {
                 Ok(done) => {
                     self.message = Some(Message {
@@ -489,6 +494,8 @@ impl RewardStudioApp {
                     &self.episode,
                     self.hovered_waypoint,
                     self.playback.step,
+                    self.state.trace,
+                    &mut commands,
                 )
             })
             .inner;

@@ -4,9 +4,83 @@
 
 use egui_plot::{Legend, Line, Plot, VLine};
 
-use super::LoadedTrack;
+use serde::{Deserialize, Serialize};
+
+use super::{Command, LoadedTrack};
 use crate::reward::Term;
-use crate::simulator::Episode;
+use crate::simulator::{Episode, TraceStep};
+
+/// What the right-hand plot shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TraceKind {
+    #[default]
+    Curvature,
+    Speed,
+    Steering,
+    Progress,
+    DistanceFromCentre,
+}
+
+impl TraceKind {
+    pub const ALL: [TraceKind; 5] = [
+        TraceKind::Curvature,
+        TraceKind::Speed,
+        TraceKind::Steering,
+        TraceKind::Progress,
+        TraceKind::DistanceFromCentre,
+    ];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            TraceKind::Curvature => "Centre-line curvature",
+            TraceKind::Speed => "Speed",
+            TraceKind::Steering => "Steering",
+            TraceKind::Progress => "Progress",
+            TraceKind::DistanceFromCentre => "Distance from centre",
+        }
+    }
+
+    fn plot_id(self) -> &'static str {
+        match self {
+            TraceKind::Curvature => "curvature_plot",
+            TraceKind::Speed => "speed_plot",
+            TraceKind::Steering => "steering_plot",
+            TraceKind::Progress => "progress_plot",
+            TraceKind::DistanceFromCentre => "distance_plot",
+        }
+    }
+
+    fn y_label(self) -> &'static str {
+        match self {
+            TraceKind::Curvature => "κ (1/m, + = left)",
+            TraceKind::Speed => "m/s",
+            TraceKind::Steering => "degrees (+ = left)",
+            TraceKind::Progress => "%",
+            TraceKind::DistanceFromCentre => "m",
+        }
+    }
+
+    /// The named series of this trace for one step (the car's, not the track's).
+    fn of_step(self, step: &TraceStep) -> [(&'static str, f64); 2] {
+        match self {
+            TraceKind::Speed => [
+                ("commanded speed", step.params.speed),
+                ("actual speed", step.car.speed_mps),
+            ],
+            TraceKind::Steering => [
+                ("commanded steering", step.params.steering_angle),
+                ("wheel angle", step.car.steering_rad.to_degrees()),
+            ],
+            TraceKind::Progress => [("progress", step.params.progress.value()), ("", f64::NAN)],
+            TraceKind::DistanceFromCentre => [
+                ("distance from centre", step.params.distance_from_center),
+                ("half the track width", 0.5 * step.params.track_width),
+            ],
+            TraceKind::Curvature => [("", f64::NAN), ("", f64::NAN)],
+        }
+    }
+}
 
 /// Draw the plots; returns the waypoint under the pointer, if the pointer is over a plot.
 pub fn show(
@@ -15,6 +89,8 @@ pub fn show(
     episode: &Episode,
     highlight: Option<usize>,
     playback_step: usize,
+    trace: TraceKind,
+    commands: &mut Vec<Command>,
 ) -> Option<usize> {
     let s_m = track.track.arc_length_table_m();
     let link = egui::Id::unique("track_distance_axis");
@@ -27,9 +103,8 @@ pub fn show(
         // length of the curvature plot for a start at waypoint 0 and, unlike the projection,
         // does not wrap when the car crosses the line at the end of the lap.
         let start_m = episode.start_fraction * track.track.length_m();
-        let x_of = |s: &crate::simulator::TraceStep| {
-            start_m + s.params.progress.value() / 100.0 * s.params.track_length
-        };
+        let x_of =
+            |s: &TraceStep| start_m + s.params.progress.value() / 100.0 * s.params.track_length;
         let called: Vec<_> = episode
             .steps
             .iter()
@@ -66,21 +141,56 @@ pub fn show(
         }
 
         let ui = &mut columns[1];
-        ui.label("Centre-line curvature κ (1/m, + = left turn)");
-        let points: Vec<[f64; 2]> = s_m
-            .iter()
-            .zip(&track.curvature_per_m)
-            .map(|(s, k)| [*s, *k])
-            .collect();
-        let response = Plot::new("curvature_plot")
-            .x_axis_label("distance along the centre line s (m)")
-            .y_axis_label("κ (1/m)")
+        let mut chosen = trace;
+        egui::ComboBox::from_label("Second plot")
+            .selected_text(trace.label())
+            .show_ui(ui, |ui| {
+                for kind in TraceKind::ALL {
+                    ui.selectable_value(&mut chosen, kind, kind.label());
+                }
+            });
+        if chosen != trace {
+            commands.push(Command::SetTrace(chosen));
+        }
+        let response = Plot::new(trace.plot_id())
+            .x_axis_label("distance along the track s (m)")
+            .y_axis_label(trace.y_label())
+            .legend(Legend::default())
             .link_axis(link, [true, false])
             .allow_scroll(false)
             .show(ui, |plot_ui| {
-                plot_ui.line(Line::new("curvature κ", points));
+                if trace == TraceKind::Curvature {
+                    let points: Vec<[f64; 2]> = s_m
+                        .iter()
+                        .zip(&track.curvature_per_m)
+                        .map(|(s, k)| [*s, *k])
+                        .collect();
+                    plot_ui.line(Line::new("curvature κ", points));
+                } else {
+                    let called: Vec<&TraceStep> = episode
+                        .steps
+                        .iter()
+                        .filter(|s| s.reward.is_some())
+                        .collect();
+                    for series in 0..2 {
+                        let Some(name) = called.first().map(|s| trace.of_step(s)[series].0) else {
+                            continue;
+                        };
+                        if name.is_empty() {
+                            continue;
+                        }
+                        let points: Vec<[f64; 2]> = called
+                            .iter()
+                            .map(|s| [x_of(s), trace.of_step(s)[series].1])
+                            .collect();
+                        plot_ui.line(Line::new(name, points));
+                    }
+                }
                 if let Some(s) = cursor {
                     plot_ui.vline(VLine::new("cursor", s));
+                }
+                if let Some(step) = episode.steps.get(playback_step) {
+                    plot_ui.vline(VLine::new("playback", x_of(step)).width(2.0));
                 }
                 plot_ui.pointer_coordinate()
             });
