@@ -263,15 +263,10 @@ pub fn show(
         }
     }
 
-    draw_overlay(
-        &painter,
-        &transform,
-        overlay,
-        highlight,
-        track,
-        palette.border,
-    );
-    draw_scale_bar(&painter, rect, transform.points_per_m(), palette.border);
+    // Labels in the theme's text colour (the white border colour vanishes on the light ground).
+    let text_colour = ui.visuals().text_color();
+    draw_overlay(&painter, &transform, overlay, highlight, track, text_colour);
+    draw_scale_bar(&painter, rect, transform.points_per_m(), text_colour);
 
     // Hover: the nearest waypoint within a few points of the pointer.
     if let Some(pointer) = response.hover_pos() {
