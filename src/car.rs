@@ -105,12 +105,21 @@ pub fn clip_command(speed_mps: f64, steering_deg: f64) -> (f64, f64) {
     } else {
         MIN_SPEED_MPS
     };
-    let steering = if steering_deg.is_finite() {
+    (speed, clip_steering_deg(steering_deg))
+}
+
+/// The steering half of [`clip_command`].
+pub fn clip_steering_deg(steering_deg: f64) -> f64 {
+    if steering_deg.is_finite() {
         steering_deg.clamp(-MAX_STEERING_DEG, MAX_STEERING_DEG)
     } else {
         0.0
-    };
-    (speed, steering)
+    }
+}
+
+/// The share of the way a first-order lag of time constant `tau_secs` moves in `h_secs`.
+fn lag_blend(h_secs: f64, tau_secs: f64) -> f64 {
+    1.0 - (-h_secs / tau_secs.max(1e-6)).exp()
 }
 
 impl CarModel {
@@ -132,11 +141,10 @@ impl CarModel {
         steering_command_deg: f64,
         dt_secs: f64,
     ) -> f64 {
-        let (_, command_deg) = clip_command(MIN_SPEED_MPS, steering_command_deg);
-        let target = command_deg.to_radians();
+        let target = clip_steering_deg(steering_command_deg).to_radians();
         let substeps = self.substeps.max(1);
         let h = dt_secs / f64::from(substeps);
-        let blend = 1.0 - (-h / self.steering_time_constant_secs.max(1e-6)).exp();
+        let blend = lag_blend(h, self.steering_time_constant_secs);
         let mut delta = steering_rad;
         for _ in 0..substeps {
             delta += (target - delta) * blend;
@@ -157,8 +165,8 @@ impl CarModel {
         let target_steering = steering_cmd_deg.to_radians();
         let substeps = self.substeps.max(1);
         let h = dt_secs / f64::from(substeps);
-        let speed_blend = 1.0 - (-h / self.speed_time_constant_secs.max(1e-6)).exp();
-        let steering_blend = 1.0 - (-h / self.steering_time_constant_secs.max(1e-6)).exp();
+        let speed_blend = lag_blend(h, self.speed_time_constant_secs);
+        let steering_blend = lag_blend(h, self.steering_time_constant_secs);
         let mut s = *state;
         for _ in 0..substeps {
             s.speed_mps += (target_speed - s.speed_mps) * speed_blend;

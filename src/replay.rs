@@ -5,7 +5,7 @@
 use glam::DVec2;
 
 use crate::action_space::Action;
-use crate::car::{CarState, clip_command};
+use crate::car::{CarState, clip_steering_deg};
 use crate::params::{BasePose, Params, ParamsBuilder};
 use crate::reward::RewardEngine;
 use crate::simtrace::LogRow;
@@ -150,7 +150,7 @@ pub fn replay_episodes(track: &Track, rows: &[LogRow], engine: &mut RewardEngine
             car: CarState {
                 pose,
                 speed_mps,
-                steering_rad: clip_command(row.speed_mps, row.steering_deg).1.to_radians(),
+                steering_rad: clip_steering_deg(row.steering_deg).to_radians(),
             },
             action: Action {
                 steering_angle_deg: row.steering_deg,

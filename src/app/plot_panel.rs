@@ -61,25 +61,46 @@ impl TraceKind {
         }
     }
 
-    /// The named series of this trace for one step (the car's, not the track's).
-    fn of_step(self, step: &TraceStep) -> [(&'static str, f64); 2] {
+    /// The names of this trace's series of car values (none for the track's curvature).
+    fn series(self) -> &'static [&'static str] {
         match self {
-            TraceKind::Speed => [
-                ("commanded speed", step.params.speed),
-                ("actual speed", step.car.speed_mps),
-            ],
-            TraceKind::Steering => [
-                ("commanded steering", step.params.steering_angle),
-                ("wheel angle", step.car.steering_rad.to_degrees()),
-            ],
-            TraceKind::Progress => [("progress", step.params.progress.value()), ("", f64::NAN)],
-            TraceKind::DistanceFromCentre => [
-                ("distance from centre", step.params.distance_from_center),
-                ("half the track width", 0.5 * step.params.track_width),
-            ],
-            TraceKind::Curvature => [("", f64::NAN), ("", f64::NAN)],
+            TraceKind::Curvature => &[],
+            TraceKind::Speed => &["commanded speed", "actual speed"],
+            TraceKind::Steering => &["commanded steering", "wheel angle"],
+            TraceKind::Progress => &["progress"],
+            TraceKind::DistanceFromCentre => &["distance from centre", "half the track width"],
         }
     }
+
+    /// Series `i` of [`Self::series`] at one step.
+    fn value(self, i: usize, step: &TraceStep) -> f64 {
+        let p = &step.params;
+        match (self, i) {
+            (TraceKind::Speed, 0) => p.speed,
+            (TraceKind::Speed, _) => step.car.speed_mps,
+            (TraceKind::Steering, 0) => p.steering_angle,
+            (TraceKind::Steering, _) => step.car.steering_rad.to_degrees(),
+            (TraceKind::Progress, _) => p.progress.value(),
+            (TraceKind::DistanceFromCentre, 0) => p.distance_from_center,
+            (TraceKind::DistanceFromCentre, _) => 0.5 * p.track_width,
+            (TraceKind::Curvature, _) => 0.0,
+        }
+    }
+}
+
+/// The hover cursor and the playback position, then the pointer's plot coordinate.
+fn cursor_lines(
+    plot_ui: &mut egui_plot::PlotUi<'_>,
+    cursor: Option<f64>,
+    playback_x: Option<f64>,
+) -> Option<egui_plot::PlotPoint> {
+    if let Some(s) = cursor {
+        plot_ui.vline(VLine::new("cursor", s));
+    }
+    if let Some(x) = playback_x {
+        plot_ui.vline(VLine::new("playback", x).width(2.0));
+    }
+    plot_ui.pointer_coordinate()
 }
 
 /// Draw the plots; returns the waypoint under the pointer, if the pointer is over a plot.
@@ -110,6 +131,7 @@ pub fn show(
             .iter()
             .filter_map(|s| s.reward.as_ref().map(|b| (x_of(s), b)))
             .collect();
+        let playback_x = episode.steps.get(playback_step).map(x_of);
         let response = Plot::new("reward_plot")
             .x_axis_label("s (m)")
             .y_axis_label("reward")
@@ -128,13 +150,7 @@ pub fn show(
                         plot_ui.line(Line::new(term.label(), points));
                     }
                 }
-                if let Some(s) = cursor {
-                    plot_ui.vline(VLine::new("cursor", s));
-                }
-                if let Some(step) = episode.steps.get(playback_step) {
-                    plot_ui.vline(VLine::new("playback", x_of(step)).width(2.0));
-                }
-                plot_ui.pointer_coordinate()
+                cursor_lines(plot_ui, cursor, playback_x)
             });
         if response.response.hovered() {
             hovered = response.inner.map(|p| p.x);
@@ -172,27 +188,15 @@ pub fn show(
                         .iter()
                         .filter(|s| s.reward.is_some())
                         .collect();
-                    for series in 0..2 {
-                        let Some(name) = called.first().map(|s| trace.of_step(s)[series].0) else {
-                            continue;
-                        };
-                        if name.is_empty() {
-                            continue;
-                        }
+                    for (i, name) in trace.series().iter().enumerate() {
                         let points: Vec<[f64; 2]> = called
                             .iter()
-                            .map(|s| [x_of(s), trace.of_step(s)[series].1])
+                            .map(|s| [x_of(s), trace.value(i, s)])
                             .collect();
-                        plot_ui.line(Line::new(name, points));
+                        plot_ui.line(Line::new(*name, points));
                     }
                 }
-                if let Some(s) = cursor {
-                    plot_ui.vline(VLine::new("cursor", s));
-                }
-                if let Some(step) = episode.steps.get(playback_step) {
-                    plot_ui.vline(VLine::new("playback", x_of(step)).width(2.0));
-                }
-                plot_ui.pointer_coordinate()
+                cursor_lines(plot_ui, cursor, playback_x)
             });
         if response.response.hovered() {
             hovered = response.inner.map(|p| p.x);
