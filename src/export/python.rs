@@ -5,11 +5,9 @@
 
 use crate::reward::Design;
 use crate::reward::design::{
-    EpsilonMode, GammaMode, HeadingShape, OffTrackCondition, ProgressUnits, SegmentMode,
-    SpeedScale, VelocityShape,
+    HeadingShape, OffTrackCondition, ProgressUnits, SpeedScale, VelocityShape,
 };
 use crate::reward::engine::{PROGRESS_JUMP_PCT, REWARD_LIMIT, Term};
-use crate::reward::formulas::CurveWeighting;
 
 /// A Python float literal that reads back as exactly `x` (always with a `.` or an exponent).
 pub fn py_float(x: f64) -> String {
@@ -18,6 +16,14 @@ pub fn py_float(x: f64) -> String {
         text
     } else {
         format!("{text}.0")
+    }
+}
+
+/// A mode's name as the design JSON spells it (serde's snake_case), which the Python compares.
+fn mode_name(mode: &impl serde::Serialize) -> String {
+    match serde_json::to_value(mode) {
+        Ok(serde_json::Value::String(name)) => name,
+        _ => unreachable!("modes are unit enum variants"),
     }
 }
 
@@ -441,13 +447,7 @@ def reward_function(params):
         progress_on = py_bool(d.progress.enabled),
         progress_weight = py_float(d.progress.weight),
         progress_metres = py_bool(d.progress.units == ProgressUnits::Metres),
-        epsilon_mode = match e.mode {
-            EpsilonMode::Zero => "zero",
-            EpsilonMode::Fixed => "fixed",
-            EpsilonMode::Adaptive => "adaptive",
-            EpsilonMode::Decaying => "decaying",
-            EpsilonMode::Curvature => "curvature",
-        },
+        epsilon_mode = mode_name(&e.mode),
         fixed_m = py_float(e.fixed_m),
         eps_alpha = py_float(e.alpha),
         eps_window = e.window,
@@ -462,26 +462,14 @@ def reward_function(params):
         steering_on = py_bool(s.enabled),
         steering_weight = py_float(s.weight),
         k = py_float(s.k_per_deg),
-        curve_weighting = match s.curve_weighting {
-            CurveWeighting::None => "none",
-            CurveWeighting::Linear => "linear",
-            CurveWeighting::Ratio => "ratio",
-        },
-        gamma_mode = match g.mode {
-            GammaMode::Fixed => "fixed",
-            GammaMode::AdaptiveTrack => "adaptive_track",
-            GammaMode::AdaptiveWindow => "adaptive_window",
-        },
+        curve_weighting = mode_name(&s.curve_weighting),
+        gamma_mode = mode_name(&g.mode),
         gamma_value = py_float(g.value),
         gamma_alpha = py_float(g.alpha),
         half_window = g.half_window,
         proportional = py_bool(s.speed_scale == SpeedScale::Proportional),
         reference = py_float(s.reference_speed_mps),
-        segment_mode = match seg.mode {
-            SegmentMode::Off => "off",
-            SegmentMode::Threshold => "threshold",
-            SegmentMode::Blend => "blend",
-        },
+        segment_mode = mode_name(&seg.mode),
         threshold = py_float(seg.threshold_per_m),
         sp = py_float(seg.straight.progress),
         ss = py_float(seg.straight.steering),
