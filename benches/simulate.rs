@@ -35,6 +35,14 @@ mod bench {
                 black_box(sim.run_episode(&mut driver, &mut engine, 0.0).steps.len())
             })
         });
+        group.bench_function("rollout, recorded actions (no trace kept)", |b| {
+            let actions: Vec<Action> = lap.steps.iter().map(|s| s.action).collect();
+            b.iter(|| {
+                let mut driver = Recorded::new(actions.clone());
+                let mut engine = RewardEngine::new(design.clone());
+                black_box(sim.rollout(&mut driver, &mut engine, 0.0, 0).steps)
+            })
+        });
         group.bench_function("episode, pure pursuit driving", |b| {
             b.iter(|| {
                 let mut engine = RewardEngine::new(design.clone());

@@ -61,18 +61,26 @@ impl BasePose {
 
     /// A point given in the car frame (x forward, y left), in world coordinates.
     pub fn world_from_car(&self, point_in_car_m: DVec2) -> DVec2 {
+        self.world_from_car_transform()(point_in_car_m)
+    }
+
+    /// [`Self::world_from_car`] as a function, for many points (one `sin_cos`).
+    pub fn world_from_car_transform(&self) -> impl Fn(DVec2) -> DVec2 + use<> {
         let (sin, cos) = self.yaw_rad.sin_cos();
-        let p = point_in_car_m;
+        let position_m = self.position_m;
         // Same operation order as the simulator's `x + cos·dx − sin·dy`.
-        DVec2::new(
-            self.position_m.x + cos * p.x - sin * p.y,
-            self.position_m.y + sin * p.x + cos * p.y,
-        )
+        move |p: DVec2| {
+            DVec2::new(
+                position_m.x + cos * p.x - sin * p.y,
+                position_m.y + sin * p.x + cos * p.y,
+            )
+        }
     }
 
     /// The four wheel centres in world coordinates.
     pub fn wheel_centres_m(&self) -> [DVec2; 4] {
-        WHEEL_CENTRES_IN_CAR_M.map(|w| self.world_from_car(w))
+        let world_from_car = self.world_from_car_transform();
+        WHEEL_CENTRES_IN_CAR_M.map(world_from_car)
     }
 
     /// Spawn (DEEPRACER.md §5.3): base_link on the centre line at `start_fraction · L`, yaw
@@ -225,8 +233,9 @@ impl<'t> ParamsBuilder<'t> {
         steps: f64,
         all_wheels_on_track: Option<bool>,
     ) -> Params {
-        let front = pose.front_point_m();
-        let wheels = pose.wheel_centres_m();
+        let world_from_car = pose.world_from_car_transform();
+        let front = world_from_car(DVec2::new(FRONT_POINT_OFFSET_M, 0.0));
+        let wheels = WHEEL_CENTRES_IN_CAR_M.map(&world_from_car);
         let wheels_in = wheels
             .iter()
             .filter(|w| self.track.road_contains(**w))
@@ -268,15 +277,15 @@ impl<'t> ParamsBuilder<'t> {
         let d_m = projection.s_m;
         let nd = d_m / length_m;
         let closest_waypoints = track.closest_waypoints(nd);
-        let centre_point = centre.interpolate(d_m);
-        let inner = track.inner_line();
-        let outer = track.outer_line();
+        let centre_point = centre.interpolate_near(d_m, projection.segment);
         // Rows of the three polylines correspond, so the centre segment is a good place to
         // start the (exact) border searches.
-        let inner_point =
-            inner.interpolate(inner.project_near(centre_point, projection.segment).s_m);
-        let outer_point =
-            outer.interpolate(outer.project_near(centre_point, projection.segment).s_m);
+        let border_point = |line: &crate::polyline::Polyline| {
+            let on_border = line.project_near(centre_point, projection.segment);
+            line.interpolate_near(on_border.s_m, on_border.segment)
+        };
+        let inner_point = border_point(track.inner_line());
+        let outer_point = border_point(track.outer_line());
         let d_in = front_m.distance(inner_point);
         let d_out = front_m.distance(outer_point);
         let is_ccw = track.is_ccw() != self.is_reversed;

@@ -24,6 +24,7 @@ pub struct Polyline {
     points_m: Vec<DVec2>,
     arc_length_m: Vec<f64>,
     grid: SegmentGrid,
+    neighbours: Neighbours,
 }
 
 /// Segments bucketed by the grid cells their bounding boxes overlap, for [`Polyline::project_near`].
@@ -94,27 +95,98 @@ impl SegmentGrid {
         (clamp(q.x, self.cols), clamp(q.y, self.rows))
     }
 
-    /// Every segment whose box may lie within `bound` of `p`, ascending; `None` when the query
-    /// would visit more cells than a plain scan visits segments.
-    fn candidates(&self, p: DVec2, bound: f64, segments: usize) -> Option<Vec<u32>> {
-        let (c0, r0) = self.cell_of(p - bound);
-        let (c1, r1) = self.cell_of(p + bound);
-        if (c1 - c0 + 1) * (r1 - r0 + 1) > segments || !bound.is_finite() || !p.is_finite() {
+    /// The cells of the square of half-side `bound` around `p`; `None` when the query would
+    /// visit more cells than a plain scan visits segments (or `p`, `bound` are not finite).
+    fn cells(&self, p: DVec2, bound: f64, segments: usize) -> Option<impl Iterator<Item = &[u32]>> {
+        if !bound.is_finite() || !p.is_finite() {
             return None;
         }
-        let mut out = Vec::with_capacity(32);
-        for r in r0..=r1 {
-            for c in c0..=c1 {
-                let k = r * self.cols + c;
-                out.extend_from_slice(
-                    &self.items[self.offsets[k] as usize..self.offsets[k + 1] as usize],
-                );
-            }
+        let (c0, r0) = self.cell_of(p - bound);
+        let (c1, r1) = self.cell_of(p + bound);
+        if (c1 - c0 + 1) * (r1 - r0 + 1) > segments {
+            return None;
         }
-        out.sort_unstable();
-        out.dedup();
-        Some(out)
+        Some((r0..=r1).flat_map(move |r| {
+            (c0..=c1).map(move |c| {
+                let k = r * self.cols + c;
+                &self.items[self.offsets[k] as usize..self.offsets[k + 1] as usize]
+            })
+        }))
     }
+}
+
+/// For each segment, every segment within [`Neighbours::RADIUS_M`] of it (itself included),
+/// nearest first: the only segments that can hold the projection of a point that lies within
+/// half that radius of the segment (triangle inequality).
+#[derive(Clone, Debug, PartialEq)]
+struct Neighbours {
+    /// Segment i's neighbours are `segment[offsets[i]..offsets[i + 1]]`, sorted by `distance_m`.
+    offsets: Vec<u32>,
+    segment: Vec<u32>,
+    distance_m: Vec<f64>,
+}
+
+impl Neighbours {
+    /// Covers points up to 1 m from their nearest segment: the centre line and the borders of
+    /// every official track as seen from a car on or near the road.
+    const RADIUS_M: f64 = 2.0;
+
+    fn new(points: &[DVec2], grid: &SegmentGrid) -> Self {
+        let n = points.len().saturating_sub(1);
+        let mut offsets = Vec::with_capacity(n + 1);
+        let mut segment = Vec::new();
+        let mut distance_m = Vec::new();
+        offsets.push(0);
+        let mut near: Vec<(f64, u32)> = Vec::new();
+        for i in 0..n {
+            let (a, b) = (points[i], points[i + 1]);
+            near.clear();
+            let centre = (a + b) * 0.5;
+            let reach = a.distance(b) * 0.5 + Self::RADIUS_M;
+            let mut visit = |k: usize| {
+                let d = segment_distance(a, b, points[k], points[k + 1]);
+                if d <= Self::RADIUS_M {
+                    near.push((d, k as u32));
+                }
+            };
+            match grid.cells(centre, reach, n) {
+                Some(cells) => {
+                    let mut seen: Vec<u32> = cells.flatten().copied().collect();
+                    seen.sort_unstable();
+                    seen.dedup();
+                    seen.into_iter().for_each(|k| visit(k as usize));
+                }
+                None => (0..n).for_each(&mut visit),
+            }
+            near.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+            segment.extend(near.iter().map(|x| x.1));
+            distance_m.extend(near.iter().map(|x| x.0));
+            offsets.push(segment.len() as u32);
+        }
+        Self {
+            offsets,
+            segment,
+            distance_m,
+        }
+    }
+
+    fn of(&self, i: usize) -> (&[u32], &[f64]) {
+        let range = self.offsets[i] as usize..self.offsets[i + 1] as usize;
+        (&self.segment[range.clone()], &self.distance_m[range])
+    }
+}
+
+/// A lower bound of the distance between segments `a–b` and `c–d` (0 if they touch), a hair
+/// below the exact value so that rounding never makes it too large.
+fn segment_distance(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> f64 {
+    if crate::geometry::segments_intersect(a, b, c, d) {
+        return 0.0;
+    }
+    let exact = geos_point_to_segment(a, c, d)
+        .min(geos_point_to_segment(b, c, d))
+        .min(geos_point_to_segment(c, a, b))
+        .min(geos_point_to_segment(d, a, b));
+    (exact * (1.0 - 1e-12) - 1e-9).max(0.0)
 }
 
 /// The result of projecting a point onto a polyline.
@@ -140,10 +212,12 @@ impl Polyline {
             arc_length_m.push(s);
         }
         let grid = SegmentGrid::new(&points_m);
+        let neighbours = Neighbours::new(&points_m, &grid);
         Self {
             points_m,
             arc_length_m,
             grid,
+            neighbours,
         }
     }
 
@@ -176,46 +250,62 @@ impl Polyline {
         self.best_of(p, 0..self.segment_count())
     }
 
-    /// The same result as [`Self::project`], usually much faster: the search starts around
-    /// `hint` (the previous step's segment) and widens until no farther segment can be closer.
+    /// The same result as [`Self::project`], usually much faster: the search starts at `hint`
+    /// (the previous step's segment).
     ///
-    /// Exactness: the local candidate gives an upper bound `d*`. Every segment not yet visited
-    /// is then checked whether it *could* be within `d*` (its bounding box, grown by `d*`, must
-    /// hold `p`); only those are measured, in index order, so ties resolve exactly as in the
-    /// global search.
+    /// Exactness: the best of the hint and its two neighbours, at distance `d`, bounds the
+    /// answer. A segment farther than `2d` from that segment is farther than `d` from `p`
+    /// (triangle inequality), so it can neither win nor tie; the precomputed neighbour lists
+    /// hold every nearer one. Among those, the smallest distance wins and ties go to the lower
+    /// index, exactly as in the global scan. When `2d` exceeds the lists' radius, a grid of
+    /// segment boxes finds the candidates instead.
     pub fn project_near(&self, p: DVec2, hint: usize) -> Projection {
         let n = self.segment_count();
         if n == 0 {
             return self.project(p);
         }
         let hint = hint.min(n - 1);
-        // A window of segments around the hint gives a good upper bound.
-        const WINDOW: usize = 2;
-        let lo = hint.saturating_sub(WINDOW);
-        let hi = (hint + WINDOW + 1).min(n);
-        let local = self.best_of(p, lo..hi);
-        // A hair of slack so that rounding in the box test never drops a segment that ties.
-        let bound = local.distance_m * (1.0 + 1e-12) + 1e-12;
+        let start = self.best_of(p, hint.saturating_sub(1)..(hint + 2).min(n));
+        // A hair of slack so that rounding never drops a segment that ties.
+        let reach = 2.0 * start.distance_m * (1.0 + 1e-12) + 1e-9;
+        if reach <= Neighbours::RADIUS_M {
+            let (segments, distances_m) = self.neighbours.of(start.segment);
+            let mut best = start;
+            for (&k, &d) in segments.iter().zip(distances_m) {
+                if d > reach {
+                    break;
+                }
+                let k = k as usize;
+                // A segment clearly farther than the best so far (a cheap squared distance,
+                // with slack far above its rounding) can neither win nor tie: skip the exact
+                // measurement.
+                let bound = best.distance_m * (1.0 + 1e-9) + 1e-12;
+                if squared_distance_to_segment(p, self.points_m[k], self.points_m[k + 1])
+                    > bound * bound
+                {
+                    continue;
+                }
+                best = first_best(best, self.measure(p, k));
+            }
+            return best;
+        }
+        let bound = start.distance_m * (1.0 + 1e-12) + 1e-9;
         // Any segment whose box (grown by the bound) misses p is strictly farther than the
-        // local best, so it can neither win nor tie. The grid lists, in index order, every
-        // segment whose box overlaps the square of half-side `bound` around p (a superset).
-        let candidates = self.grid.candidates(p, bound, n);
-        let all = || (0..n as u32).collect::<Vec<u32>>();
-        let mut best: Option<Projection> = None;
-        for j in candidates.unwrap_or_else(all) {
-            let j = j as usize;
+        // start, so it can neither win nor tie.
+        let Some(cells) = self.grid.cells(p, bound, n) else {
+            return self.project(p);
+        };
+        let mut best = start;
+        for j in cells.flatten() {
+            let j = *j as usize;
             let (a, b) = (self.points_m[j], self.points_m[j + 1]);
             let (box_lo, box_hi) = (a.min(b) - bound, a.max(b) + bound);
             if p.x < box_lo.x || p.x > box_hi.x || p.y < box_lo.y || p.y > box_hi.y {
                 continue;
             }
-            let candidate = self.measure(p, j);
-            if best.is_none_or(|b| candidate.distance_m < b.distance_m) {
-                best = Some(candidate);
-            }
+            best = first_best(best, self.measure(p, j));
         }
-        // The local best's own segment always passes the box test, so `best` is set.
-        best.unwrap_or(local)
+        best
     }
 
     fn best_of(&self, p: DVec2, segments: std::ops::Range<usize>) -> Projection {
@@ -244,6 +334,12 @@ impl Polyline {
 
     /// shapely's `interpolate`: the point at arc length `s_m`, clamped to `[0, L]`.
     pub fn interpolate(&self, s_m: f64) -> DVec2 {
+        self.interpolate_near(s_m, 0)
+    }
+
+    /// [`Self::interpolate`], checking segment `hint` first (the segment a projection just
+    /// returned) before searching the arc-length table: the same point either way.
+    pub fn interpolate_near(&self, s_m: f64, hint: usize) -> DVec2 {
         let n = self.points_m.len();
         if n == 1 || s_m <= 0.0 || s_m.is_nan() {
             return self.points_m[0];
@@ -253,8 +349,15 @@ impl Polyline {
         }
         // GEOS (`LengthLocationMap::getLocationForward`) walks the segments in order and stops
         // at the first whose end lies strictly beyond s; s on a waypoint starts the next segment.
-        let k = self.arc_length_m.partition_point(|s| *s <= s_m);
-        let j = k - 1; // arc[0] = 0 ≤ s, so k ≥ 1; and arc[k] > s, so segment j has length.
+        // That segment j is the one with arc[j] ≤ s < arc[j + 1] (unique: arc is sorted).
+        let arc = &self.arc_length_m;
+        let j = if hint + 1 < n && arc[hint] <= s_m && s_m < arc[hint + 1] {
+            hint
+        } else {
+            // arc[0] = 0 ≤ s, so the partition point is ≥ 1; and arc[k] > s, so segment j has
+            // length.
+            arc.partition_point(|s| *s <= s_m) - 1
+        };
         let (a, b) = (self.points_m[j], self.points_m[j + 1]);
         let frac = (s_m - self.arc_length_m[j]) / segment_length(a, b);
         if frac <= 0.0 {
@@ -265,6 +368,31 @@ impl Polyline {
         }
         DVec2::new((b.x - a.x) * frac + a.x, (b.y - a.y) * frac + a.y)
     }
+}
+
+/// The smaller distance wins; a tie goes to the lower segment index (the global scan's "first
+/// strict minimum", whatever order the candidates come in).
+fn first_best(best: Projection, candidate: Projection) -> Projection {
+    if candidate.distance_m < best.distance_m
+        || (candidate.distance_m == best.distance_m && candidate.segment < best.segment)
+    {
+        candidate
+    } else {
+        best
+    }
+}
+
+/// The squared distance from `p` to segment `a–b` (no square root; not GEOS's arithmetic, so
+/// only for pruning with slack).
+fn squared_distance_to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let (ab, ap) = (b - a, p - a);
+    let len2 = ab.length_squared();
+    let t = if len2 > 0.0 {
+        (ap.dot(ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (ap - ab * t).length_squared()
 }
 
 /// `sqrt(dx² + dy²)`, as GEOS measures a segment.

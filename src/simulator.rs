@@ -41,9 +41,10 @@ pub const IMMOBILE_DISTANCE_M: f64 = 0.0003;
 pub const DEFAULT_MAX_STEPS: u32 = 3000;
 
 /// The status of a step (the simtrace `episode_status`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
+    #[default]
     Prepare,
     InProgress,
     LapComplete,
@@ -122,12 +123,16 @@ pub struct Episode {
 }
 
 impl Episode {
+    pub fn summary(&self) -> EpisodeSummary {
+        let mut summary = EpisodeSummary::default();
+        self.steps.iter().for_each(|step| summary.add(step));
+        summary.status = self.status;
+        summary
+    }
+
     /// The time from the first moving step to the lap-complete reading.
     pub fn lap_time_secs(&self) -> Option<f64> {
-        (self.status == Status::LapComplete).then(|| {
-            let last = self.steps.last().map_or(0.0, |s| s.params.steps);
-            (last - 2.0).max(0.0) * STEP_SECS
-        })
+        self.summary().lap_time_secs()
     }
 
     /// The highest progress reached (%).
@@ -192,6 +197,35 @@ impl Episode {
             total_reward,
             mean_reward: if n == 0 { 0.0 } else { total_reward / n as f64 },
         }
+    }
+}
+
+/// What an episode came to, gathered step by step ([`Simulator::rollout`]) or from a kept
+/// trace ([`Episode::summary`]); both give the same values.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct EpisodeSummary {
+    pub status: Status,
+    pub steps: usize,
+    /// The highest progress (%).
+    pub completion_pct: f64,
+    pub total_reward: f64,
+    /// `steps` of the last reading (2 on the first call).
+    pub last_params_steps: f64,
+}
+
+impl EpisodeSummary {
+    fn add(&mut self, step: &TraceStep) {
+        self.steps += 1;
+        self.status = step.status;
+        self.completion_pct = self.completion_pct.max(step.params.progress.value());
+        self.total_reward += step.reward.as_ref().map_or(0.0, |b| b.total);
+        self.last_params_steps = step.params.steps;
+    }
+
+    /// As [`Episode::lap_time_secs`].
+    pub fn lap_time_secs(&self) -> Option<f64> {
+        (self.status == Status::LapComplete)
+            .then(|| (self.last_params_steps - 2.0).max(0.0) * STEP_SECS)
     }
 }
 
@@ -267,6 +301,42 @@ impl<'t> Simulator<'t> {
         start_fraction: f64,
         index: u64,
     ) -> Episode {
+        let mut steps = Vec::with_capacity(256);
+        let status = self.drive(driver, engine, start_fraction, index, &mut |step| {
+            steps.push(step)
+        });
+        Episode {
+            start_fraction,
+            steps,
+            status,
+        }
+    }
+
+    /// The same episode as [`Self::run_numbered_episode`] without keeping its steps: only the
+    /// summary a trainer needs (what it costs to keep a trace is then not paid).
+    pub fn rollout(
+        &self,
+        driver: &mut dyn Driver,
+        engine: &mut RewardEngine,
+        start_fraction: f64,
+        index: u64,
+    ) -> EpisodeSummary {
+        let mut summary = EpisodeSummary::default();
+        summary.status = self.drive(driver, engine, start_fraction, index, &mut |step| {
+            summary.add(&step)
+        });
+        summary
+    }
+
+    /// The episode loop: every step goes to `visit`, in order; returns the final status.
+    fn drive(
+        &self,
+        driver: &mut dyn Driver,
+        engine: &mut RewardEngine,
+        start_fraction: f64,
+        index: u64,
+        visit: &mut dyn FnMut(TraceStep),
+    ) -> Status {
         let mut spawn = BasePose::spawn(self.track, start_fraction);
         spawn.yaw_rad = crate::car::wrap_angle_rad(spawn.yaw_rad + self.start_yaw_offset_rad);
         let mut car = CarState::at_rest(spawn);
@@ -274,7 +344,6 @@ impl<'t> Simulator<'t> {
             ParamsBuilder::new(self.track, start_fraction).with_is_reversed(self.is_reversed);
         let mut counters = Counters::default();
         let mut previous_base_m = car.pose.position_m;
-        let mut steps = Vec::new();
         let mut last_action = None;
         let mut rng = SplitMix64::new(
             self.seed ^ start_fraction.to_bits() ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15),
@@ -310,7 +379,7 @@ impl<'t> Simulator<'t> {
                 )
             };
             let reward = (step >= 2).then(|| engine.reward(&params));
-            steps.push(TraceStep {
+            visit(TraceStep {
                 car,
                 action,
                 params,
@@ -319,7 +388,7 @@ impl<'t> Simulator<'t> {
                 time_secs: f64::from(step - 1) * STEP_SECS,
             });
             if status.is_terminal() {
-                break;
+                return status;
             }
             previous_base_m = car.pose.position_m;
             // PREPARE sends zeros: the car is held at spawn.
@@ -338,12 +407,8 @@ impl<'t> Simulator<'t> {
                 last_action = Some(action);
             }
         }
-        let status = steps.last().map_or(Status::StepLimit, |s| s.status);
-        Episode {
-            start_fraction,
-            steps,
-            status,
-        }
+        // The last step is at the cap, which is terminal.
+        Status::StepLimit
     }
 
     /// `count` episodes in a row with one engine (one worker process), the start advancing by

@@ -116,6 +116,46 @@ proptest! {
     }
 }
 
+/// The neighbour-list search equals shapely's global scan on every official track, for the
+/// three polylines the params use, from points on and around the road (up to 1.5 m out, past
+/// the lists' reach) and hints a few segments off, as a moving car gives them; and the hinted
+/// interpolation equals the plain one.
+#[test]
+fn fast_projection_equals_the_global_scan_on_every_official_track() {
+    let mut checked = 0usize;
+    for entry in catalog::entries() {
+        let track = entry.load().unwrap();
+        let centre = track.centre_line();
+        let n = track.waypoints_m().len() - 1;
+        for i in 0..n * 3 {
+            let s = i as f64 / (n * 3) as f64 * track.length_m();
+            let a = centre.interpolate(s);
+            let b = centre.interpolate(s + 0.01);
+            let normal = (b - a).normalize_or_zero().perp();
+            let offset_m = 1.5 * ((i as f64) * 0.37).sin();
+            let p = a + normal * offset_m;
+            for line in [centre, track.inner_line(), track.outer_line()] {
+                let global = line.project(p);
+                let point = line.interpolate(global.s_m);
+                for hint in [global.segment, global.segment + 1, 0] {
+                    assert_eq!(line.interpolate_near(global.s_m, hint), point);
+                }
+                for shift in [-3isize, -1, 0, 2, 5] {
+                    let hint = (global.segment as isize + shift).rem_euclid(n as isize) as usize;
+                    assert_eq!(
+                        line.project_near(p, hint),
+                        global,
+                        "{} point {p} hint {hint}",
+                        entry.file_stem
+                    );
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked > 100_000, "{checked}");
+}
+
 #[test]
 fn real_tracks_keep_closest_waypoints_consecutive() {
     for stem in [

@@ -258,3 +258,39 @@ fn metrics_of_a_lap() {
     assert!(m.mean_reward <= 1.0 && m.mean_reward > 0.5);
     assert!(m.steering_rate_rms_degps >= m.mean_abs_steering_change_deg / STEP_SECS * 0.99);
 }
+
+#[test]
+fn a_rollout_gives_the_summary_of_the_kept_episode() {
+    // Laps and off-track ends from two starts, with actuator noise: the summary gathered
+    // without a trace equals the one of the kept trace, field for field.
+    let t = track("reinvent_base");
+    let mut sim = Simulator::new(&t);
+    sim.steering_noise_deg = 3.0;
+    sim.seed = 11;
+    let drivers: Vec<(Box<dyn Fn() -> Box<dyn Driver>>, Status)> = vec![
+        (
+            Box::new(|| Box::new(PurePursuit::default())),
+            Status::LapComplete,
+        ),
+        (
+            Box::new(|| {
+                Box::new(Fixed(Action {
+                    steering_angle_deg: 30.0,
+                    speed_mps: 1.0,
+                }))
+            }),
+            Status::OffTrack,
+        ),
+    ];
+    for (make, expected) in drivers {
+        for (index, start) in [(0u64, 0.0), (3, 0.35)] {
+            let episode = sim.run_numbered_episode(&mut *make(), &mut centerline(), start, index);
+            let summary = sim.rollout(&mut *make(), &mut centerline(), start, index);
+            assert_eq!(summary.status, expected);
+            assert_eq!(summary, episode.summary());
+            assert_eq!(summary.steps, episode.steps.len());
+            assert_eq!(summary.lap_time_secs(), episode.lap_time_secs());
+            assert_eq!(summary.total_reward, episode.total_reward());
+        }
+    }
+}
