@@ -267,7 +267,8 @@ fn a_rollout_gives_the_summary_of_the_kept_episode() {
     let mut sim = Simulator::new(&t);
     sim.steering_noise_deg = 3.0;
     sim.seed = 11;
-    let drivers: Vec<(Box<dyn Fn() -> Box<dyn Driver>>, Status)> = vec![
+    type MakeDriver = Box<dyn Fn() -> Box<dyn Driver>>;
+    let drivers: Vec<(MakeDriver, Status)> = vec![
         (
             Box::new(|| Box::new(PurePursuit::default())),
             Status::LapComplete,
