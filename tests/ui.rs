@@ -286,3 +286,222 @@ fn the_second_plot_switches_to_the_speed_trace() {
         Some("Speed")
     );
 }
+
+fn shared(file: &str) -> Vec<u8> {
+    std::fs::read(format!(
+        "{}/../shared/logs/{file}",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+}
+
+#[test]
+fn undo_and_redo_step_through_design_changes() {
+    let mut harness = harness(State::default());
+    let original = harness.state().state().design.clone();
+    let undo = |h: &Harness<'static, RewardStudioApp>| {
+        use egui_kittest::kittest::NodeT as _;
+        h.get_by_label("Undo").accesskit_node().is_disabled()
+    };
+    assert!(undo(&harness), "nothing to undo at first");
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "v_target")
+        .set_value_accesskit(0.8);
+    harness.run();
+    let changed = harness.state().state().design.clone();
+    assert_ne!(changed, original);
+    let total_changed = harness.state().episode().total_reward();
+    harness.get_by_label("Undo").click_accesskit();
+    harness.run();
+    assert_eq!(harness.state().state().design, original);
+    assert_ne!(harness.state().episode().total_reward(), total_changed);
+    harness.get_by_label("Redo").click_accesskit();
+    harness.run();
+    assert_eq!(harness.state().state().design, changed);
+    assert_eq!(harness.state().episode().total_reward(), total_changed);
+    // A preset switch is a step too, and Ctrl+Z undoes it.
+    harness.get_by_label("Preset").click();
+    harness.run();
+    harness.get_by_label("zigzag").click();
+    harness.run();
+    assert_eq!(harness.state().state().design.name, "zigzag");
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    harness.run();
+    assert_eq!(harness.state().state().design, changed);
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Y);
+    harness.run();
+    assert_eq!(harness.state().state().design.name, "zigzag");
+}
+
+#[test]
+fn switching_the_driver_to_greedy_and_to_a_constant_speed() {
+    let mut harness = harness(State::default());
+    let pure_pursuit = harness.state().episode().clone();
+    harness.get_by_label("Greedy").click_accesskit();
+    harness.run();
+    let app = harness.state();
+    assert_eq!(
+        app.state().driver.kind,
+        reward_studio::app::DriverKind::Greedy
+    );
+    assert_ne!(app.episode().steps, pure_pursuit.steps);
+    harness.get_by_label("Pure pursuit").click_accesskit();
+    harness.run();
+    assert_eq!(harness.state().episode().steps, pure_pursuit.steps);
+    harness.get_by_label("Speed plan").click_accesskit();
+    harness.run();
+    harness.get_by_label("Constant").click_accesskit();
+    harness.run();
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "Speed")
+        .set_value_accesskit(0.7);
+    harness.run();
+    // Every command is 0.7 m/s (inside the default 0.5–1 m/s range).
+    let episode = harness.state().episode();
+    assert!(
+        episode
+            .steps
+            .iter()
+            .all(|s| (s.action.speed_mps - 0.7).abs() < 1e-12)
+    );
+    assert!(episode.lap_time_secs().unwrap() > pure_pursuit.lap_time_secs().unwrap());
+}
+
+#[test]
+fn a_dropped_log_is_replayed_on_its_track_and_re_scored() {
+    let mut harness = harness(State::default());
+    // Start elsewhere: the log's track_len says re:Invent 2018, so the app switches to it.
+    harness
+        .state_mut()
+        .apply(reward_studio::app::Command::SelectTrack(
+            "Monaco".to_owned(),
+        ));
+    harness.run();
+    harness
+        .state_mut()
+        .apply(reward_studio::app::Command::LoadFile {
+            file: "eval.csv".to_owned(),
+            bytes: shared("console-evaluation-simtrace-0-iteration.csv"),
+        });
+    harness.run();
+    let app = harness.state();
+    assert_eq!(app.track().id, "reinvent_base");
+    assert_eq!(
+        app.state().driver.kind,
+        reward_studio::app::DriverKind::Replay
+    );
+    let message = app.message().unwrap().text.clone();
+    assert!(
+        message.contains("3 episodes") && message.contains("switched"),
+        "{message}"
+    );
+    // The replayed episode follows the log's rows (positions as logged).
+    let text = String::from_utf8(shared("console-evaluation-simtrace-0-iteration.csv")).unwrap();
+    let log = reward_studio::simtrace::parse_log(&text).unwrap();
+    let first = &reward_studio::simtrace::episode_ranges(&log.rows)[0];
+    let episode = app.episode().clone();
+    assert_eq!(episode.steps.len(), first.len());
+    for (step, row) in episode.steps.iter().zip(&log.rows[first.clone()]) {
+        assert_eq!((step.params.x, step.params.y), (row.x_m, row.y_m));
+    }
+    // Re-scored: another design changes the rewards, not the path.
+    harness.get_by_label("Preset").click();
+    harness.run();
+    harness.get_by_label("centerline").click();
+    harness.run();
+    let rescored = harness.state().episode();
+    assert_ne!(rescored.total_reward(), episode.total_reward());
+    assert_eq!(
+        reward_studio::simulator::front_points_m(&rescored.steps),
+        reward_studio::simulator::front_points_m(&episode.steps)
+    );
+    // The second episode is another lap.
+    harness.get_by_label("Log episode").click_accesskit();
+    harness.run();
+    harness
+        .get_by_label_contains("1: episode")
+        .click_accesskit();
+    harness.run();
+    assert_eq!(harness.state().state().driver.replay_episode, 1);
+    assert_ne!(harness.state().episode().steps.len(), episode.steps.len());
+    // A file that is not a log says so and keeps the replay.
+    harness
+        .state_mut()
+        .apply(reward_studio::app::Command::LoadFile {
+            file: "notes.txt".to_owned(),
+            bytes: b"hello".to_vec(),
+        });
+    harness.run();
+    let app = harness.state();
+    let message = app.message().unwrap();
+    assert!(message.is_error && message.text.starts_with("notes.txt: not a DeepRacer log"));
+    assert_eq!(app.state().driver.replay_episode, 1);
+}
+
+#[test]
+fn model_metadata_loads_into_the_action_space_and_a_bad_one_is_refused() {
+    let mut harness = harness(State::default());
+    harness
+        .state_mut()
+        .apply(reward_studio::app::Command::LoadFile {
+            file: "model_metadata.json".to_owned(),
+            bytes: shared("drfc-model_metadata.json"),
+        });
+    harness.run();
+    let app = harness.state();
+    let expected = reward_studio::action_space::ModelMetadata::from_json(
+        "m",
+        &String::from_utf8(shared("drfc-model_metadata.json")).unwrap(),
+    )
+    .unwrap()
+    .action_space;
+    assert_eq!(app.state().action_space, expected);
+    // The live episode drives with it: every command is one of its actions (discrete) or
+    // inside its ranges (continuous).
+    for step in &app.episode().steps {
+        assert_eq!(app.state().action_space.nearest(step.action), step.action);
+    }
+    harness
+        .state_mut()
+        .apply(reward_studio::app::Command::LoadFile {
+            file: "bad_metadata.json".to_owned(),
+            bytes: br#"{"action_space": {"speed": {"low": 0.5, "high": 9}, "steering_angle": {"low": -30, "high": 30}}, "action_space_type": "continuous"}"#.to_vec(),
+        });
+    harness.run();
+    let app = harness.state();
+    let message = app.message().unwrap();
+    assert!(
+        message.is_error && message.text.starts_with("bad_metadata.json:"),
+        "{}",
+        message.text
+    );
+    assert_eq!(app.state().action_space, expected);
+}
+
+#[test]
+fn the_action_space_editor_switches_to_a_discrete_list() {
+    let mut harness = harness(State::default());
+    harness.get_by_label("Action space").click_accesskit();
+    harness.run();
+    harness.get_by_label("Discrete").click_accesskit();
+    harness.run();
+    let app = harness.state();
+    let reward_studio::action_space::ActionSpace::Discrete { actions } = &app.state().action_space
+    else {
+        panic!("not discrete: {:?}", app.state().action_space);
+    };
+    // The console's 5 × 2 grid over ±30° and up to 1 m/s.
+    assert_eq!(actions.len(), 10);
+    assert_eq!(actions[0].steering_angle_deg, -30.0);
+    assert_eq!(actions[9].speed_mps, 1.0);
+    harness
+        .get_all_by_label("Remove")
+        .next()
+        .unwrap()
+        .click_accesskit();
+    harness.run();
+    assert_eq!(
+        harness.state().state().action_space.candidates(1, 1).len(),
+        9
+    );
+}

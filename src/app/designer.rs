@@ -2,7 +2,7 @@
 //! parameters (sliders with typed entry, each tooltip giving the formula, the units and the
 //! range), the driver, and the live episode's statistics.
 
-use super::{Command, DriverSettings, State};
+use super::{Command, LoadedLog, State};
 use crate::reward::Design;
 use crate::reward::design::{
     CurveWeightingMode, EpsilonMode, GammaMode, HeadingShape, Knob, OffTrackCondition,
@@ -11,23 +11,72 @@ use crate::reward::design::{
 use crate::reward::presets;
 use crate::simulator::Episode;
 
-pub fn show(ui: &mut egui::Ui, state: &State, episode: &Episode, commands: &mut Vec<Command>) {
-    ui.heading("Reward");
+/// Whether there is a design change to undo and one to redo.
+pub struct UndoState {
+    pub can_undo: bool,
+    pub can_redo: bool,
+}
+
+pub fn show(
+    ui: &mut egui::Ui,
+    state: &State,
+    episode: &Episode,
+    log: Option<&LoadedLog>,
+    undo: &UndoState,
+    commands: &mut Vec<Command>,
+) {
+    ui.horizontal(|ui| {
+        ui.heading("Reward");
+        if ui
+            .add_enabled(undo.can_undo, egui::Button::new("Undo").small())
+            .on_hover_text("Undo the last design change (Ctrl+Z)")
+            .clicked()
+        {
+            commands.push(Command::Undo);
+        }
+        if ui
+            .add_enabled(undo.can_redo, egui::Button::new("Redo").small())
+            .on_hover_text("Redo (Ctrl+Shift+Z or Ctrl+Y)")
+            .clicked()
+        {
+            commands.push(Command::Redo);
+        }
+    });
     preset_picker(ui, state, commands);
     let mut d = state.design.clone();
     design_controls(ui, &mut d);
     if d != state.design {
-        commands.push(Command::SetDesign(Box::new(d)));
+        commands.push(Command::SetDesign {
+            design: Box::new(d),
+            gesture: ui.input(|i| i.pointer.any_down()),
+        });
     }
     ui.separator();
     ui.heading("Driver");
-    let mut driver = state.driver.clone();
-    driver_controls(ui, &mut driver);
-    if driver != state.driver {
-        commands.push(Command::SetDriver(driver));
-    }
+    super::driver_panel::show(ui, state, log, commands);
     ui.separator();
     episode_stats(ui, episode);
+}
+
+/// Ctrl+Z, Ctrl+Shift+Z and Ctrl+Y, unless a text field has the keyboard (it has its own undo).
+pub fn undo_shortcuts(ctx: &egui::Context, commands: &mut Vec<Command>) {
+    if ctx.egui_wants_keyboard_input() {
+        return;
+    }
+    let redo_y = egui::KeyboardShortcut::new(egui::Modifiers::COMMAND, egui::Key::Y);
+    let redo_z = egui::KeyboardShortcut::new(
+        egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+        egui::Key::Z,
+    );
+    let undo = egui::KeyboardShortcut::new(egui::Modifiers::COMMAND, egui::Key::Z);
+    ctx.input_mut(|i| {
+        // The longer shortcut first: Ctrl+Shift+Z also matches Ctrl+Z's keys.
+        if i.consume_shortcut(&redo_z) || i.consume_shortcut(&redo_y) {
+            commands.push(Command::Redo);
+        } else if i.consume_shortcut(&undo) {
+            commands.push(Command::Undo);
+        }
+    });
 }
 
 fn preset_picker(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) {
@@ -424,21 +473,6 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
         },
     );
     d.offtrack.enabled = on;
-}
-
-fn driver_controls(ui: &mut egui::Ui, driver: &mut DriverSettings) {
-    ui.add(
-        egui::Slider::new(&mut driver.lookahead_m, 0.1..=2.0)
-            .text("Look-ahead")
-            .suffix(" m"),
-    )
-    .on_hover_text("Pure pursuit steers at the centre-line point this far ahead (m)");
-    ui.add(
-        egui::Slider::new(&mut driver.max_lateral_accel_mps2, 0.2..=6.0)
-            .text("Corner grip plan")
-            .suffix(" m/s²"),
-    )
-    .on_hover_text("Speed plan: v = min(v_max, √(a_lat / κ_max)) over the next metre (m/s²)");
 }
 
 fn episode_stats(ui: &mut egui::Ui, episode: &Episode) {

@@ -21,7 +21,12 @@ impl Preview {
     }
 }
 
-pub fn show(ui: &mut egui::Ui, preview: &Preview, commands: &mut Vec<Command>) {
+pub fn show(
+    ui: &mut egui::Ui,
+    preview: &Preview,
+    action_space: &crate::action_space::ActionSpace,
+    commands: &mut Vec<Command>,
+) {
     ui.heading("Export");
     match &preview.result {
         Err(e) => {
@@ -61,6 +66,7 @@ pub fn show(ui: &mut egui::Ui, preview: &Preview, commands: &mut Vec<Command>) {
                         text: text.clone(),
                     });
                 }
+                super::driver_panel::metadata_button(ui, action_space, commands);
             });
             ui.separator();
             egui::ScrollArea::both()

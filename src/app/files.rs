@@ -43,6 +43,62 @@ impl FileInbox {
     }
 }
 
+impl FileInbox {
+    /// Whether this platform has an open dialog (the browser's file picker).
+    pub const HAS_OPEN_DIALOG: bool = cfg!(target_arch = "wasm32");
+
+    /// Show the browser's file picker; the chosen files arrive in the inbox like dropped ones.
+    /// Returns why it could not open (natively: drop the file on the window instead).
+    pub fn open_dialog(&self, ctx: &egui::Context) -> Result<(), String> {
+        #[cfg(target_arch = "wasm32")]
+        {
+            use wasm_bindgen::JsCast as _;
+            use wasm_bindgen::closure::Closure;
+            let fail = |what: &str| format!("the browser refused the file picker ({what})");
+            let document = web_sys::window()
+                .and_then(|w| w.document())
+                .ok_or_else(|| fail("no document"))?;
+            let input: web_sys::HtmlInputElement = document
+                .create_element("input")
+                .map_err(|_| fail("input"))?
+                .dyn_into()
+                .map_err(|_| fail("input"))?;
+            input.set_type("file");
+            input.set_multiple(true);
+            input.set_accept(".npy,.json,.csv,.log,.txt");
+            let pending = self.pending.clone();
+            let ctx = ctx.clone();
+            let picked = input.clone();
+            let on_change = Closure::<dyn FnMut()>::new(move || {
+                let Some(files) = picked.files() else { return };
+                for i in 0..files.length() {
+                    let Some(file) = files.get(i) else { continue };
+                    let pending = pending.clone();
+                    let ctx = ctx.clone();
+                    wasm_bindgen_futures::spawn_local(async move {
+                        let read = wasm_bindgen_futures::JsFuture::from(file.array_buffer())
+                            .await
+                            .map(|buffer| js_sys::Uint8Array::new(&buffer).to_vec())
+                            .map_err(|e| format!("{e:?}"));
+                        pending.borrow_mut().push((file.name(), read));
+                        ctx.request_repaint();
+                    });
+                }
+            });
+            input.set_onchange(Some(on_change.as_ref().unchecked_ref()));
+            // The input lives as long as the page may call back into it.
+            on_change.forget();
+            input.click();
+            Ok(())
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let _ = (self, ctx);
+            Err("no open dialog in the desktop app: drop the file on the window".to_owned())
+        }
+    }
+}
+
 fn file_name(path: &std::path::Path) -> String {
     path.file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -63,7 +119,7 @@ pub fn show_drop_hint(ctx: &egui::Context) {
     painter.text(
         screen.center(),
         egui::Align2::CENTER_CENTER,
-        "Drop a track (DeepRacer .npy, Reward Studio .json) or a design (.json)",
+        "Drop a track (.npy, .json), a design (.json), a log (.csv, .log) or model_metadata.json",
         egui::FontId::proportional(20.0),
         egui::Color32::WHITE,
     );

@@ -5,8 +5,10 @@
 //! [`Command`]s, which [`RewardStudioApp::apply`] carries out after the frame.
 
 mod designer;
+mod driver_panel;
 mod export_panel;
 mod files;
+mod history;
 mod playback;
 pub mod plot_panel;
 mod side_panel;
@@ -14,9 +16,11 @@ pub mod track_view;
 
 use serde::{Deserialize, Serialize};
 
+use crate::action_space::{ActionSpace, ModelMetadata};
 use crate::catalog;
-use crate::driver::{PurePursuit, SpeedPlan};
+use crate::driver::{Greedy, PurePursuit, SpeedPlan};
 use crate::reward::{Design, RewardEngine, presets};
+use crate::simtrace::{self, LogRow};
 use crate::simulator::{Episode, Simulator};
 use crate::track::Track;
 use crate::track_file;
@@ -42,6 +46,8 @@ pub struct State {
     /// The preset the design started from (for "Reset to preset").
     pub preset: String,
     pub driver: DriverSettings,
+    /// The action space the driver maps its commands onto (and the export's metadata).
+    pub action_space: ActionSpace,
     /// The export panel is open.
     pub show_export: bool,
     /// What the second plot shows.
@@ -59,6 +65,7 @@ impl Default for State {
             design: presets::preset(DEFAULT_PRESET).expect("the default preset exists"),
             preset: DEFAULT_PRESET.to_owned(),
             driver: DriverSettings::default(),
+            action_space: ActionSpace::default(),
             show_export: false,
             trace: plot_panel::TraceKind::default(),
         }
@@ -67,20 +74,81 @@ impl Default for State {
 
 pub const DEFAULT_PRESET: &str = "paper";
 
-/// The pure-pursuit driver of the live simulation.
+/// Who drives the live episode, and how.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct DriverSettings {
+    pub kind: DriverKind,
     pub lookahead_m: f64,
+    pub speed_plan: SpeedPlanKind,
     /// The curvature speed plan's lateral acceleration.
     pub max_lateral_accel_mps2: f64,
+    /// The constant speed plan's speed.
+    pub constant_speed_mps: f64,
+    pub greedy_horizon_steps: u32,
+    /// The episode of the loaded log that the replay shows.
+    pub replay_episode: usize,
 }
 
 impl Default for DriverSettings {
     fn default() -> Self {
         Self {
+            kind: DriverKind::PurePursuit,
             lookahead_m: 0.5,
+            speed_plan: SpeedPlanKind::Curvature,
             max_lateral_accel_mps2: 2.0,
+            constant_speed_mps: 1.0,
+            greedy_horizon_steps: Greedy::default().horizon_steps,
+            replay_episode: 0,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DriverKind {
+    #[default]
+    PurePursuit,
+    Greedy,
+    /// The loaded log's episode (pure pursuit while no log is loaded).
+    Replay,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpeedPlanKind {
+    #[default]
+    Curvature,
+    Constant,
+}
+
+/// A simtrace CSV or log, loaded for replay (kept in memory only: logs can be large).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadedLog {
+    pub file: String,
+    pub rows: Vec<LogRow>,
+    /// Each episode's rows.
+    pub episodes: Vec<std::ops::Range<usize>>,
+}
+
+impl LoadedLog {
+    pub fn episode_label(&self, k: usize) -> String {
+        match self.episodes.get(k) {
+            Some(range) => {
+                let first = &self.rows[range.start];
+                let last = &self.rows[range.end - 1];
+                format!(
+                    "{k}: episode {}, {} steps, {}",
+                    first.episode,
+                    range.len(),
+                    if last.status.is_empty() {
+                        "?"
+                    } else {
+                        &last.status
+                    }
+                )
+            }
+            None => "none".to_owned(),
         }
     }
 }
@@ -105,11 +173,18 @@ pub enum Command {
     },
     SetReverse(bool),
     SetDropDuplicateWaypoints(bool),
-    /// A changed design (already within its ranges).
-    SetDesign(Box<Design>),
+    /// A changed design (already within its ranges). `gesture`: the pointer is held down (a
+    /// slider drag), so undo treats the changes until it is released as one.
+    SetDesign {
+        design: Box<Design>,
+        gesture: bool,
+    },
+    Undo,
+    Redo,
     /// Replace the design with a preset.
     SelectPreset(String),
     SetDriver(DriverSettings),
+    SetActionSpace(ActionSpace),
     SetShowExport(bool),
     SetTrace(plot_panel::TraceKind),
     /// Offer a text as a file (a browser download; a file in the working folder natively).
@@ -128,6 +203,8 @@ pub enum Command {
     ToggleHelp,
     FitView,
     DismissMessage,
+    /// Show the browser's file picker.
+    OpenFile,
 }
 
 /// The track in use, with what is derived from it (not persisted).
@@ -222,7 +299,12 @@ pub struct RewardStudioApp {
     /// The exported Python of the current design.
     export: export_panel::Preview,
     playback: playback::Playback,
+    history: history::History,
+    /// A log loaded for replay.
+    log: Option<LoadedLog>,
     inbox: files::FileInbox,
+    /// The context of the last frame (the file picker reports back through it).
+    ctx: Option<egui::Context>,
     message: Option<Message>,
     /// The waypoint hovered in the track view or the plot this frame (not persisted).
     hovered_waypoint: Option<usize>,
@@ -261,7 +343,11 @@ impl RewardStudioApp {
             log::warn!("the saved design is not valid ({problem:?}); using the paper preset");
             state.design = presets::preset(DEFAULT_PRESET).expect("the default preset exists");
         }
-        let episode = simulate(&track.track, &state);
+        if let Err(problem) = state.action_space.validate() {
+            log::warn!("the saved action space is not valid ({problem}); using the default");
+            state.action_space = ActionSpace::default();
+        }
+        let episode = simulate(&track.track, &state, None);
         let export = export_panel::Preview::of(&state.design);
         let mut playback = playback::Playback::default();
         playback.clamp(episode.steps.len());
@@ -271,7 +357,10 @@ impl RewardStudioApp {
             episode,
             export,
             playback,
+            history: history::History::default(),
+            log: None,
             inbox: files::FileInbox::default(),
+            ctx: None,
             message,
             hovered_waypoint: None,
             frames: 0,
@@ -314,6 +403,9 @@ impl RewardStudioApp {
             "length_m": self.track.track.length_m(),
             "message": self.message.as_ref().map(|m| m.text.clone()),
             "design": self.state.design.name,
+            "driver": self.state.driver.kind,
+            "action_space": self.state.action_space,
+            "log": self.log.as_ref().map(|l| l.file.clone()),
             "episode": self.episode.metrics(),
             "playback_step": self.playback.step,
             "playing": self.playback.playing,
@@ -328,12 +420,24 @@ impl RewardStudioApp {
                 s.track_stem = stem;
                 s.user_track = None;
             }),
+            Command::LoadFile { file, bytes } if is_model_metadata(&bytes) => {
+                let text = String::from_utf8_lossy(&bytes);
+                match ModelMetadata::from_json(&file, &text) {
+                    Ok(metadata) => {
+                        self.state.action_space = metadata.action_space;
+                        self.resimulate();
+                        self.notify(format!("Loaded the action space of {file}."));
+                    }
+                    Err(e) => self.show_error(e.to_string()),
+                }
+            }
             Command::LoadFile { file, bytes } if is_design_file(&bytes) => {
                 match std::str::from_utf8(&bytes)
                     .map_err(|e| format!("{file}: not UTF-8 text: {e}"))
                     .and_then(|text| Design::from_json(&file, text).map_err(|e| e.to_string()))
                 {
                     Ok(design) => {
+                        self.history.record(&self.state.design, false);
                         self.state.design = design;
                         self.state.preset = file.clone();
                         self.resimulate();
@@ -344,6 +448,9 @@ impl RewardStudioApp {
                     }
                     Err(e) => self.show_error(e),
                 }
+            }
+            Command::LoadFile { file, bytes } if is_log_file(&file, &bytes) => {
+                self.load_log(file, &bytes)
             }
             Command::LoadFile { file, bytes } => match track_file::load(&file, &bytes) {
                 Ok(named) => {
@@ -366,15 +473,29 @@ impl RewardStudioApp {
             Command::SetDropDuplicateWaypoints(drop) => {
                 self.change_state(|s| s.drop_duplicate_waypoints = drop)
             }
-            Command::SetDesign(design) => match design.validate() {
+            Command::SetDesign { design, gesture } => match design.validate() {
                 Ok(()) => {
+                    self.history.record(&self.state.design, gesture);
                     self.state.design = *design;
                     self.resimulate();
                 }
                 Err(problem) => self.show_error(format!("the design is not valid: {problem:?}")),
             },
+            Command::Undo => {
+                if let Some(design) = self.history.undo(&self.state.design) {
+                    self.state.design = design;
+                    self.resimulate();
+                }
+            }
+            Command::Redo => {
+                if let Some(design) = self.history.redo(&self.state.design) {
+                    self.state.design = design;
+                    self.resimulate();
+                }
+            }
             Command::SelectPreset(name) => match presets::preset(&name) {
                 Some(design) => {
+                    self.history.record(&self.state.design, false);
                     self.state.design = design;
                     self.state.preset = name;
                     self.resimulate();
@@ -385,6 +506,15 @@ impl RewardStudioApp {
                 self.state.driver = driver;
                 self.resimulate();
             }
+            Command::SetActionSpace(space) => match space.validate() {
+                Ok(()) => {
+                    self.state.action_space = space;
+                    self.resimulate();
+                }
+                Err(problem) => {
+                    self.show_error(format!("the action space is not valid: {problem}"))
+                }
+            },
             Command::SetShowExport(show) => self.state.show_export = show,
             Command::SetTrace(trace) => self.state.trace = trace,
             Command::Download { file, text } => match files::download(&file, &text) {
@@ -410,12 +540,19 @@ impl RewardStudioApp {
             }
             Command::FitView => self.state.view.fit(),
             Command::DismissMessage => self.message = None,
+            Command::OpenFile => {
+                if let Some(ctx) = &self.ctx
+                    && let Err(why) = self.inbox.open_dialog(ctx)
+                {
+                    self.show_error(why);
+                }
+            }
         }
     }
 
     fn resimulate(&mut self) {
         let was_at_end = self.playback.step + 1 >= self.episode.steps.len();
-        self.episode = simulate(&self.track.track, &self.state);
+        self.episode = simulate(&self.track.track, &self.state, self.log.as_ref());
         if was_at_end {
             self.playback.step = usize::MAX;
         }
@@ -443,6 +580,67 @@ impl RewardStudioApp {
         }
     }
 
+    /// A simtrace CSV or log: replay it (on the built-in track it was recorded on, when the
+    /// track in use is another one).
+    fn load_log(&mut self, file: String, bytes: &[u8]) {
+        let text = String::from_utf8_lossy(bytes);
+        let log = match simtrace::parse_log(&text) {
+            Ok(log) => log,
+            Err(e) => return self.show_error(format!("{file}: {e}")),
+        };
+        let episodes = simtrace::episode_ranges(&log.rows);
+        let track_len_m = log.rows[0].track_len_m;
+        let mut note = String::new();
+        if (track_len_m - self.track.track.length_m()).abs() > 1e-6 {
+            match recorded_track(&log.rows[0]) {
+                Some(stem) => {
+                    self.change_state(|s| {
+                        s.track_stem = stem.to_owned();
+                        s.user_track = None;
+                        s.reverse = false;
+                    });
+                    note = format!(" It was recorded on {}: switched to it.", self.track.name);
+                }
+                None => {
+                    note = format!(
+                        " Its track_len {track_len_m} m matches no built-in track; replayed on                          {} ({:.3} m).",
+                        self.track.name,
+                        self.track.track.length_m()
+                    )
+                }
+            }
+        }
+        if !log.skipped.is_empty() {
+            note.push_str(&format!(
+                " {} malformed lines skipped (first: {}).",
+                log.skipped.len(),
+                log.skipped[0]
+            ));
+        }
+        let summary = format!(
+            "Loaded {file}: {} episodes, {} rows.{note}",
+            episodes.len(),
+            log.rows.len()
+        );
+        self.log = Some(LoadedLog {
+            file,
+            rows: log.rows,
+            episodes,
+        });
+        self.state.driver.kind = DriverKind::Replay;
+        self.state.driver.replay_episode = 0;
+        self.playback.step = 0;
+        self.resimulate();
+        self.notify(summary);
+    }
+
+    fn notify(&mut self, text: String) {
+        self.message = Some(Message {
+            text,
+            is_error: false,
+        });
+    }
+
     fn show_error(&mut self, text: String) {
         log::warn!("{text}");
         self.message = Some(Message {
@@ -453,6 +651,7 @@ impl RewardStudioApp {
 
     /// Lay out the whole UI and return what the user asked for.
     pub fn draw(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
+        self.ctx = Some(ui.ctx().clone());
         let mut commands = Vec::new();
         egui::Panel::top("top_bar").show(ui, |ui| {
             top_bar(
@@ -468,7 +667,7 @@ impl RewardStudioApp {
                 .default_size(460.0)
                 .min_size(300.0)
                 .show(ui, |ui| {
-                    export_panel::show(ui, &self.export, &mut commands);
+                    export_panel::show(ui, &self.export, &self.state.action_space, &mut commands);
                 });
         }
         egui::Panel::left("designer")
@@ -479,7 +678,17 @@ impl RewardStudioApp {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     side_panel::show(ui, &self.state, &self.track, &mut commands);
                     ui.separator();
-                    designer::show(ui, &self.state, &self.episode, &mut commands);
+                    designer::show(
+                        ui,
+                        &self.state,
+                        &self.episode,
+                        self.log.as_ref(),
+                        &designer::UndoState {
+                            can_undo: self.history.can_undo(),
+                            can_redo: self.history.can_redo(),
+                        },
+                        &mut commands,
+                    );
                 });
             });
         let plot_hover = egui::Panel::bottom("traces")
@@ -517,7 +726,11 @@ impl RewardStudioApp {
             })
             .inner;
         self.hovered_waypoint = view_hover.or(plot_hover);
+        designer::undo_shortcuts(ui.ctx(), &mut commands);
         playback::shortcuts(ui.ctx(), &self.playback, &mut commands);
+        if !ui.input(|i| i.pointer.any_down()) {
+            self.history.end_gesture();
+        }
         playback::help_window(ui.ctx(), &self.playback, &mut commands);
         let dt_secs = f64::from(ui.input(|i| i.stable_dt)).min(0.1);
         self.playback.tick(dt_secs, self.episode.steps.len());
@@ -540,20 +753,86 @@ fn is_design_file(bytes: &[u8]) -> bool {
     }
 }
 
-/// The live episode: pure pursuit from the start line, the design's reward.
-fn simulate(track: &Track, state: &State) -> Episode {
+/// The live episode from the start line under the design's reward: the chosen driver, or the
+/// loaded log's episode replayed and re-scored (as an episode of its own).
+fn simulate(track: &Track, state: &State, log: Option<&LoadedLog>) -> Episode {
+    let mut engine = RewardEngine::new(state.design.clone());
+    let settings = &state.driver;
+    if settings.kind == DriverKind::Replay
+        && let Some(log) = log
+        && let Some(range) = log.episodes.get(
+            settings
+                .replay_episode
+                .min(log.episodes.len().saturating_sub(1)),
+        )
+        && let Some(episode) =
+            crate::replay::replay_episodes(track, &log.rows[range.clone()], &mut engine)
+                .into_iter()
+                .next()
+    {
+        return episode;
+    }
     let mut sim = Simulator::new(track);
     sim.is_reversed = state.reverse;
-    let mut driver = PurePursuit::new(
-        state.driver.lookahead_m,
-        SpeedPlan::Curvature {
+    sim.action_space = state.action_space.clone();
+    if settings.kind == DriverKind::Greedy {
+        let mut driver = Greedy {
+            horizon_steps: settings.greedy_horizon_steps.clamp(1, 10),
+            ..Greedy::default()
+        };
+        return sim.run_episode(&mut driver, &mut engine, 0.0);
+    }
+    let speed_plan = match settings.speed_plan {
+        SpeedPlanKind::Curvature => SpeedPlan::Curvature {
             max_speed_mps: sim.action_space.max_speed_mps(),
-            max_lateral_accel_mps2: state.driver.max_lateral_accel_mps2,
+            max_lateral_accel_mps2: settings.max_lateral_accel_mps2,
             preview_m: 1.0,
         },
-    );
-    let mut engine = RewardEngine::new(state.design.clone());
+        SpeedPlanKind::Constant => SpeedPlan::Constant {
+            speed_mps: settings.constant_speed_mps,
+        },
+    };
+    let mut driver = PurePursuit::new(settings.lookahead_m, speed_plan);
     sim.run_episode(&mut driver, &mut engine, 0.0)
+}
+
+/// The built-in track a log row was recorded on: the same `track_len` (to 1 µm) and the row's
+/// point nearest its `closest_waypoint`'s neighbourhood (the two directions of a track share
+/// their length).
+fn recorded_track(row: &LogRow) -> Option<&'static str> {
+    let point = glam::DVec2::new(row.x_m, row.y_m);
+    let mut best: Option<(&'static str, f64)> = None;
+    for entry in catalog::entries() {
+        let Ok(track) = entry.load() else { continue };
+        if (track.length_m() - row.track_len_m).abs() > 1e-6 {
+            continue;
+        }
+        let waypoints = track.waypoints_m();
+        let miss_m = waypoints
+            .get(row.closest_waypoint)
+            .map_or(f64::INFINITY, |w| w.distance(point));
+        if best.is_none_or(|(_, d)| miss_m < d) {
+            best = Some((entry.file_stem, miss_m));
+        }
+    }
+    best.map(|(stem, _)| stem)
+}
+
+/// A `model_metadata.json`: a JSON object with an `action_space`.
+fn is_model_metadata(bytes: &[u8]) -> bool {
+    serde_json::from_slice::<serde_json::Value>(bytes)
+        .is_ok_and(|v| v.get("action_space").is_some())
+}
+
+/// A simtrace CSV or a log: named so, or text that is neither JSON nor `.npy`.
+fn is_log_file(file: &str, bytes: &[u8]) -> bool {
+    let lower = file.to_lowercase();
+    if lower.ends_with(".csv") || lower.ends_with(".log") || lower.ends_with(".txt") {
+        return true;
+    }
+    !bytes.starts_with(b"\x93NUMPY")
+        && !bytes.trim_ascii_start().starts_with(b"{")
+        && std::str::from_utf8(bytes).is_ok()
 }
 
 fn top_bar(

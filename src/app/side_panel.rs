@@ -127,14 +127,26 @@ fn track_options(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) 
     {
         commands.push(Command::SetDropDuplicateWaypoints(drop));
     }
-    ui.label(
-        egui::RichText::new(
-            "Drop a .npy route file, a Reward Studio .json track or a design .json on the window to use it.",
-        )
-        .small()
-        .weak(),
-    );
+    ui.horizontal(|ui| {
+        if super::files::FileInbox::HAS_OPEN_DIALOG
+            && ui.button("Open file...").on_hover_text(OPEN_HINT).clicked()
+        {
+            commands.push(Command::OpenFile);
+        }
+        ui.label(
+            egui::RichText::new(
+                "Or drop files on the window: a .npy route or .json track, a design .json, a \
+                 simtrace .csv or log to replay, a model_metadata.json.",
+            )
+            .small()
+            .weak(),
+        );
+    });
 }
+
+const OPEN_HINT: &str = "A DeepRacer .npy route file or a Reward Studio .json track; a design \
+    .json; a simtrace .csv or a robomaker log (replayed and re-scored); a model_metadata.json \
+    (its action space)";
 
 /// The prose of a tracks.json description, without its "Length: … / Width: …" lines: those are
 /// API figures that can be far off (DEEPRACER.md §2.4); the facts above are computed.

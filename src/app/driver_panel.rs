@@ -1,0 +1,384 @@
+//! Who drives the live episode (pure pursuit, greedy, a replayed log) and the action space it
+//! drives with, with `model_metadata.json` save (load by dropping the file).
+
+use super::{Command, DriverKind, DriverSettings, LoadedLog, SpeedPlanKind, State};
+use crate::action_space::{
+    Action, ActionSpace, Interval, MAX_DISCRETE_ACTIONS, MIN_DISCRETE_ACTIONS, ModelMetadata,
+};
+use crate::car::{MAX_SPEED_MPS, MAX_STEERING_DEG, MIN_SPEED_MPS};
+
+pub fn show(
+    ui: &mut egui::Ui,
+    state: &State,
+    log: Option<&LoadedLog>,
+    commands: &mut Vec<Command>,
+) {
+    let mut driver = state.driver.clone();
+    driver_controls(ui, &mut driver, log);
+    if driver != state.driver {
+        commands.push(Command::SetDriver(driver));
+    }
+    ui.add_space(4.0);
+    egui::CollapsingHeader::new("Action space")
+        .id_salt("action_space")
+        .default_open(false)
+        .show(ui, |ui| {
+            let mut space = state.action_space.clone();
+            action_space_editor(ui, &mut space);
+            if space != state.action_space {
+                match space.validate() {
+                    Ok(()) => commands.push(Command::SetActionSpace(space)),
+                    Err(problem) => {
+                        ui.colored_label(ui.visuals().error_fg_color, problem);
+                    }
+                }
+            }
+            metadata_button(ui, &state.action_space, commands);
+        });
+}
+
+/// Download the action space as `model_metadata.json`.
+pub fn metadata_button(ui: &mut egui::Ui, space: &ActionSpace, commands: &mut Vec<Command>) {
+    if ui
+        .button("Download model_metadata.json")
+        .on_hover_text(
+            "The action space as DeepRacer's model_metadata.json (camera, shallow CNN, clipped \
+             PPO). Drop a model_metadata.json on the window to load one.",
+        )
+        .clicked()
+    {
+        commands.push(Command::Download {
+            file: "model_metadata.json".to_owned(),
+            text: ModelMetadata::new(space.clone()).to_json(),
+        });
+    }
+}
+
+fn driver_controls(ui: &mut egui::Ui, driver: &mut DriverSettings, log: Option<&LoadedLog>) {
+    ui.horizontal(|ui| {
+        for (kind, label, hint) in [
+            (
+                DriverKind::PurePursuit,
+                "Pure pursuit",
+                "Follows the centre line: steers at a point ahead, speed from a plan",
+            ),
+            (
+                DriverKind::Greedy,
+                "Greedy",
+                "Each step, the action with the highest reward over the next few steps: what \
+                 the reward literally pays for",
+            ),
+            (
+                DriverKind::Replay,
+                "Replay log",
+                "Drive exactly along a loaded simtrace CSV or log, re-scored with this design",
+            ),
+        ] {
+            ui.selectable_value(&mut driver.kind, kind, label)
+                .on_hover_text(hint);
+        }
+    });
+    match driver.kind {
+        DriverKind::PurePursuit => {
+            ui.add(
+                egui::Slider::new(&mut driver.lookahead_m, 0.1..=2.0)
+                    .text("Look-ahead")
+                    .suffix(" m"),
+            )
+            .on_hover_text(
+                "Pure pursuit steers at the centre-line point this far ahead of the rear axle: \
+                 δ = atan(2·L·sin α / look-ahead) (m)",
+            );
+            egui::ComboBox::from_label("Speed plan")
+                .selected_text(match driver.speed_plan {
+                    SpeedPlanKind::Curvature => "From curvature",
+                    SpeedPlanKind::Constant => "Constant",
+                })
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(
+                        &mut driver.speed_plan,
+                        SpeedPlanKind::Curvature,
+                        "From curvature",
+                    );
+                    ui.selectable_value(
+                        &mut driver.speed_plan,
+                        SpeedPlanKind::Constant,
+                        "Constant",
+                    );
+                });
+            match driver.speed_plan {
+                SpeedPlanKind::Curvature => {
+                    ui.add(
+                        egui::Slider::new(&mut driver.max_lateral_accel_mps2, 0.2..=6.0)
+                            .text("Corner grip plan")
+                            .suffix(" m/s²"),
+                    )
+                    .on_hover_text(
+                        "v = min(v_max, √(a_lat / κ_max)), κ_max the sharpest curvature of the \
+                         next metre; v_max the action space's top speed (m/s²)",
+                    );
+                }
+                SpeedPlanKind::Constant => {
+                    ui.add(
+                        egui::Slider::new(
+                            &mut driver.constant_speed_mps,
+                            MIN_SPEED_MPS..=MAX_SPEED_MPS,
+                        )
+                        .text("Speed")
+                        .suffix(" m/s"),
+                    )
+                    .on_hover_text(
+                        "The commanded speed at every step, mapped onto the action space \
+                         (nearest discrete action, or clipped to the range) (m/s)",
+                    );
+                }
+            }
+        }
+        DriverKind::Greedy => {
+            ui.add(
+                egui::Slider::new(&mut driver.greedy_horizon_steps, 1..=10)
+                    .text("Horizon")
+                    .suffix(" steps"),
+            )
+            .on_hover_text(
+                "Each candidate action is held for this many steps and scored by the summed \
+                 reward; the best one is taken (11 × 3 grid on a continuous space)",
+            );
+        }
+        DriverKind::Replay => match log {
+            None => {
+                ui.label(
+                    egui::RichText::new(
+                        "Drop a simtrace CSV or a robomaker log with SIM_TRACE_LOG lines on the \
+                         window: its episodes are replayed exactly and re-scored with this design.",
+                    )
+                    .small(),
+                );
+            }
+            Some(log) => {
+                ui.label(format!(
+                    "{}: {} episodes, {} rows",
+                    log.file,
+                    log.episodes.len(),
+                    log.rows.len()
+                ));
+                let selected = driver
+                    .replay_episode
+                    .min(log.episodes.len().saturating_sub(1));
+                egui::ComboBox::from_label("Log episode")
+                    .selected_text(log.episode_label(selected))
+                    .height(300.0)
+                    .show_ui(ui, |ui| {
+                        for k in 0..log.episodes.len() {
+                            ui.selectable_value(
+                                &mut driver.replay_episode,
+                                k,
+                                log.episode_label(k),
+                            );
+                        }
+                    });
+            }
+        },
+    }
+}
+
+fn action_space_editor(ui: &mut egui::Ui, space: &mut ActionSpace) {
+    let is_continuous = matches!(space, ActionSpace::Continuous { .. });
+    ui.horizontal(|ui| {
+        if ui
+            .selectable_label(is_continuous, "Continuous")
+            .on_hover_text("Speed and steering ranges; the policy picks any value inside")
+            .clicked()
+            && !is_continuous
+        {
+            *space = continuous_around(space);
+        }
+        if ui
+            .selectable_label(!is_continuous, "Discrete")
+            .on_hover_text("A list of 2–30 (steering, speed) actions")
+            .clicked()
+            && is_continuous
+        {
+            *space = ActionSpace::discrete_grid(
+                max_abs_steering_deg(space),
+                5,
+                space.max_speed_mps(),
+                2,
+            );
+        }
+    });
+    match space {
+        ActionSpace::Continuous {
+            speed_mps,
+            steering_angle_deg,
+        } => {
+            egui::Grid::new("continuous_space")
+                .num_columns(3)
+                .show(ui, |ui| {
+                    ui.label("Speed");
+                    range_edit(
+                        ui,
+                        speed_mps,
+                        "m/s",
+                        (0.5, MAX_SPEED_MPS),
+                        (0.1, MAX_SPEED_MPS),
+                    );
+                    ui.end_row();
+                    ui.label("Steering");
+                    range_edit(
+                        ui,
+                        steering_angle_deg,
+                        "°",
+                        (-MAX_STEERING_DEG, 0.0),
+                        (0.0, MAX_STEERING_DEG),
+                    );
+                    ui.end_row();
+                });
+        }
+        ActionSpace::Discrete { actions } => discrete_editor(ui, actions),
+    }
+}
+
+/// Low and high of a range, each within the console's limits for it.
+fn range_edit(
+    ui: &mut egui::Ui,
+    range: &mut Interval,
+    unit: &str,
+    low_limits: (f64, f64),
+    high_limits: (f64, f64),
+) {
+    ui.add(
+        egui::DragValue::new(&mut range.low)
+            .range(low_limits.0..=low_limits.1)
+            .speed(0.05)
+            .suffix(format!(" {unit}")),
+    )
+    .on_hover_text(format!(
+        "low: {} to {} {unit} (the console's limits)",
+        low_limits.0, low_limits.1
+    ));
+    ui.add(
+        egui::DragValue::new(&mut range.high)
+            .range(high_limits.0..=high_limits.1)
+            .speed(0.05)
+            .suffix(format!(" {unit}")),
+    )
+    .on_hover_text(format!(
+        "high: {} to {} {unit}, above low",
+        high_limits.0, high_limits.1
+    ));
+}
+
+fn discrete_editor(ui: &mut egui::Ui, actions: &mut Vec<Action>) {
+    let mut remove = None;
+    let can_remove = actions.len() > MIN_DISCRETE_ACTIONS;
+    egui::Grid::new("discrete_space")
+        .num_columns(4)
+        .striped(true)
+        .show(ui, |ui| {
+            ui.label("#");
+            ui.label("Steering");
+            ui.label("Speed");
+            ui.label("");
+            ui.end_row();
+            for (i, action) in actions.iter_mut().enumerate() {
+                ui.label(i.to_string());
+                ui.add(
+                    egui::DragValue::new(&mut action.steering_angle_deg)
+                        .range(-MAX_STEERING_DEG..=MAX_STEERING_DEG)
+                        .speed(0.5)
+                        .suffix("°"),
+                )
+                .on_hover_text("steering_angle, −30 to 30 degrees (+ = left)");
+                ui.add(
+                    egui::DragValue::new(&mut action.speed_mps)
+                        .range(MIN_SPEED_MPS..=MAX_SPEED_MPS)
+                        .speed(0.05)
+                        .suffix(" m/s"),
+                )
+                .on_hover_text("speed, 0.1 to 4 m/s");
+                if ui
+                    .add_enabled(can_remove, egui::Button::new("Remove").small())
+                    .on_hover_text(format!("Remove action {i}"))
+                    .clicked()
+                {
+                    remove = Some(i);
+                }
+                ui.end_row();
+            }
+        });
+    if let Some(i) = remove {
+        actions.remove(i);
+    }
+    ui.horizontal(|ui| {
+        if ui
+            .add_enabled(
+                actions.len() < MAX_DISCRETE_ACTIONS,
+                egui::Button::new("Add action"),
+            )
+            .on_hover_text("Append a copy of the last action (at most 30)")
+            .clicked()
+            && let Some(last) = actions.last().copied()
+        {
+            actions.push(last);
+        }
+        for (label, n_steer, n_speed) in [("5 × 2 grid", 5, 2), ("7 × 3 grid", 7, 3)] {
+            if ui
+                .button(label)
+                .on_hover_text(format!(
+                    "The console's generator: {n_steer} angles evenly on ±max × speeds max·i/{n_speed}"
+                ))
+                .clicked()
+            {
+                let space = ActionSpace::Discrete {
+                    actions: actions.clone(),
+                };
+                if let ActionSpace::Discrete { actions: grid } = ActionSpace::discrete_grid(
+                    max_abs_steering_deg(&space).max(1.0),
+                    n_steer,
+                    space.max_speed_mps().max(MIN_SPEED_MPS),
+                    n_speed,
+                ) {
+                    *actions = grid;
+                }
+            }
+        }
+    });
+}
+
+fn max_abs_steering_deg(space: &ActionSpace) -> f64 {
+    match space {
+        ActionSpace::Continuous {
+            steering_angle_deg, ..
+        } => steering_angle_deg
+            .low
+            .abs()
+            .max(steering_angle_deg.high.abs()),
+        ActionSpace::Discrete { actions } => actions
+            .iter()
+            .map(|a| a.steering_angle_deg.abs())
+            .fold(0.0, f64::max),
+    }
+}
+
+/// The continuous space spanning a discrete one's actions (within the console's limits).
+fn continuous_around(space: &ActionSpace) -> ActionSpace {
+    let ActionSpace::Discrete { actions } = space else {
+        return space.clone();
+    };
+    let (lo_speed, hi_speed) = actions.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), a| {
+        (lo.min(a.speed_mps), hi.max(a.speed_mps))
+    });
+    let low = lo_speed.clamp(0.5, MAX_SPEED_MPS - 0.1);
+    let steer = max_abs_steering_deg(space).clamp(1.0, MAX_STEERING_DEG);
+    ActionSpace::Continuous {
+        speed_mps: Interval {
+            low,
+            high: hi_speed.clamp(low + 0.1, MAX_SPEED_MPS),
+        },
+        steering_angle_deg: Interval {
+            low: -steer,
+            high: steer,
+        },
+    }
+}
