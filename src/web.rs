@@ -3,6 +3,7 @@
 use wasm_bindgen::prelude::*;
 
 use crate::RewardStudioApp;
+use crate::app::Command;
 
 /// The running app, as JavaScript sees it (`window.reward_studio`).
 #[wasm_bindgen]
@@ -27,6 +28,43 @@ impl WebHandle {
         self.runner
             .app_mut::<RewardStudioApp>()
             .map(|app| app.status_json())
+    }
+
+    /// Scripting, for tests and automation: the commands the UI issues. Use the built-in
+    /// track with this file stem (`2022_april_open_cw`).
+    pub fn select_track(&self, stem: &str) {
+        self.apply(Command::SelectTrack(stem.to_owned()));
+    }
+
+    /// Replace the design with a preset (`paper`, `centerline`, …).
+    pub fn select_preset(&self, name: &str) {
+        self.apply(Command::SelectPreset(name.to_owned()));
+    }
+
+    /// Play the live episode from its first step.
+    pub fn restart(&self) {
+        self.apply(Command::Restart);
+    }
+
+    /// What the Export panel's download button does: offer `reward_function.py`.
+    pub fn download_export(&self) {
+        let text = self
+            .runner
+            .app_mut::<RewardStudioApp>()
+            .and_then(|app| app.export_text().map(str::to_owned));
+        if let Some(text) = text {
+            self.apply(Command::Download {
+                file: "reward_function.py".to_owned(),
+                text,
+            });
+        }
+    }
+
+    fn apply(&self, command: Command) {
+        if let Some(mut app) = self.runner.app_mut::<RewardStudioApp>() {
+            app.apply(command);
+            app.request_repaint();
+        }
     }
 
     pub fn destroy(&self) {

@@ -1,13 +1,16 @@
 // End-to-end check of the release web build in real headless Chromium (Debian's /usr/bin/chromium).
 //
 // Serves target/site on a free 127.0.0.1 port, loads the page, waits for the app's frames,
-// asserts the app state (track, waypoints), that the canvas shows the track (not blank), and that
-// the console shows no error. Writes target/e2e/app.png.
+// asserts the app state (track, waypoints), that the canvas shows the track (not blank), picks a
+// track, watches the car drive, drops a .npy, compares the page's export download with the CLI's,
+// and checks that the console shows no error. Writes screenshots and measurements.json into
+// target/e2e/.
 //
 // Usage (from the repository root, after scripts/test.sh built target/site): node web/e2e.mjs
 
-import { spawn } from "node:child_process";
-import { mkdirSync, readFileSync } from "node:fs";
+import { spawn, spawnSync } from "node:child_process";
+import { existsSync, mkdirSync, readdirSync, readFileSync, statSync, writeFileSync } from "node:fs";
+import { brotliCompressSync, constants as zlibConstants, gzipSync } from "node:zlib";
 import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
 import { createInterface } from "node:readline";
@@ -63,6 +66,15 @@ try {
 
   const t0 = Date.now();
   await page.goto(url, { waitUntil: "load" });
+  // Time to the first frame the app reports.
+  const firstFrameMs = await page
+    .waitForFunction(() => {
+      const s = window.reward_studio?.status_json();
+      return s && JSON.parse(s).frames >= 1;
+    }, null, { timeout: 90_000, polling: 20 })
+    .then(() => Date.now() - t0)
+    .catch(() => null);
+  check(firstFrameMs !== null && firstFrameMs < 3000, `a frame is drawn within 3 s (${firstFrameMs} ms)`);
 
   // 3. Wait for the app to draw frames (the exported handle reports them).
   const status = await page
@@ -121,6 +133,94 @@ try {
   check(road > 20_000, `the grey road is drawn (${road} px)`);
   check(trail > 300, `the car's reward-coloured trail is drawn (${trail} px)`);
   console.log(`screenshot: ${shot}`);
+
+  const status_ = async () => JSON.parse(await page.evaluate(() => window.reward_studio.status_json()));
+  const screenshotPng = async (name) => {
+    const path = join(outDir, name);
+    await page.screenshot({ path });
+    return PNG.sync.read(readFileSync(path));
+  };
+  const differingPixels = (a, b) => {
+    let n = 0;
+    for (let i = 0; i < a.data.length; i += 4) {
+      if (Math.abs(a.data[i] - b.data[i]) + Math.abs(a.data[i + 1] - b.data[i + 1]) + Math.abs(a.data[i + 2] - b.data[i + 2]) > 30) n++;
+    }
+    return n;
+  };
+
+  // 5. Choose another track; the live episode re-runs on it.
+  await page.evaluate(() => window.reward_studio.select_track("2022_april_open_cw"));
+  await page.waitForFunction(() => JSON.parse(window.reward_studio.status_json()).track === "2022_april_open_cw", null, { timeout: 10_000 }).catch(() => {});
+  let s = await status_();
+  check(s.track === "2022_april_open_cw" && s.waypoints === 170, `Ace Speedway chosen (${s.track}, ${s.waypoints} waypoints)`);
+
+  // 6. The car drives: playback from the start, two screenshots a moment apart differ, and the
+  // frame interval while playing (with the live plots) is measured.
+  await page.evaluate(() => window.reward_studio.restart());
+  await page.waitForTimeout(300);
+  const before = await screenshotPng("driving-1.png");
+  const stepBefore = (await status_()).playback_step;
+  const intervals = await page.evaluate(() => new Promise((resolve) => {
+    const times = [];
+    const tick = (t) => {
+      times.push(t);
+      if (times.length < 120) requestAnimationFrame(tick);
+      else resolve(times.slice(1).map((x, i) => x - times[i]));
+    };
+    requestAnimationFrame(tick);
+  }));
+  const after = await screenshotPng("driving-2.png");
+  s = await status_();
+  const moved = differingPixels(before, after);
+  check(s.playing && s.playback_step > stepBefore, `the car drives (step ${stepBefore} → ${s.playback_step})`);
+  check(moved > 200, `the screen changes while it drives (${moved} px differ)`);
+  intervals.sort((a, b) => a - b);
+  const mean = intervals.reduce((a, b) => a + b, 0) / intervals.length;
+  const p95 = intervals[Math.floor(intervals.length * 0.95)];
+  console.log(`frame interval while playing: mean ${mean.toFixed(1)} ms, p95 ${p95.toFixed(1)} ms (${(1000 / mean).toFixed(1)} fps)`);
+
+  // 7. A .npy dropped on the page (a synthetic drop event) replaces the track.
+  const npy = readFileSync(join(root, "tracks", "Oval_track.npy")).toString("base64");
+  await page.evaluate((b64) => {
+    const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+    const dt = new DataTransfer();
+    dt.items.add(new File([bytes], "dropped_oval.npy", { type: "application/octet-stream" }));
+    const canvas = document.querySelector("canvas");
+    for (const type of ["dragenter", "dragover", "drop"]) {
+      canvas.dispatchEvent(new DragEvent(type, { dataTransfer: dt, bubbles: true, cancelable: true }));
+    }
+  }, npy);
+  await page.waitForFunction(() => JSON.parse(window.reward_studio.status_json()).track === "dropped_oval.npy", null, { timeout: 10_000 }).catch(() => {});
+  s = await status_();
+  check(s.track === "dropped_oval.npy" && s.waypoints === 102, `the dropped .npy replaced the track (${s.track}, ${s.waypoints} waypoints)`);
+
+  // 8. The page's export download is byte-identical to `reward-studio export` of the same design.
+  await page.evaluate(() => window.reward_studio.select_preset("paper"));
+  const [download] = await Promise.all([
+    page.waitForEvent("download", { timeout: 10_000 }),
+    page.evaluate(() => window.reward_studio.download_export()),
+  ]);
+  const downloaded = join(outDir, "downloaded_reward_function.py");
+  await download.saveAs(downloaded);
+  const cli = join(root, "target", "debug", "reward-studio");
+  const fromCli = join(outDir, "cli_reward_function.py");
+  const run = existsSync(cli)
+    ? spawnSync(cli, ["export", "--preset", "paper", "--out", fromCli])
+    : spawnSync("cargo", ["run", "--quiet", "--", "export", "--preset", "paper", "--out", fromCli], { cwd: root });
+  check(run.status === 0, `reward-studio export ran (${run.stderr?.toString().trim()})`);
+  const same = run.status === 0 && Buffer.compare(readFileSync(downloaded), readFileSync(fromCli)) === 0;
+  check(same, `the downloaded reward_function.py equals the CLI's (${download.suggestedFilename()})`);
+
+  // 9. Sizes of the shipped wasm.
+  const wasmFile = readdirSync(site).find((f) => f.endsWith(".wasm"));
+  if (wasmFile) {
+    const wasm = readFileSync(join(site, wasmFile));
+    const gz = gzipSync(wasm, { level: 9 }).length;
+    const br = brotliCompressSync(wasm, { params: { [zlibConstants.BROTLI_PARAM_QUALITY]: 11 } }).length;
+    const mb = (n) => (n / 1e6).toFixed(2);
+    console.log(`wasm ${wasmFile}: ${mb(statSync(join(site, wasmFile)).size)} MB raw, ${mb(gz)} MB gzip -9, ${mb(br)} MB brotli 11`);
+    writeFileSync(join(outDir, "measurements.json"), JSON.stringify({ first_frame_ms: firstFrameMs, frame_interval_mean_ms: mean, frame_interval_p95_ms: p95, wasm_raw: wasm.length, wasm_gzip: gz, wasm_brotli: br }, null, 2));
+  }
 
   check(consoleErrors.length === 0, `no console errors${consoleErrors.length ? ": " + consoleErrors.join(" | ") : ""}`);
   exitCode = failures.length === 0 ? 0 : 1;

@@ -384,6 +384,18 @@ impl RewardStudioApp {
         (self.playback.step, self.playback.playing)
     }
 
+    /// The `reward_function.py` of the current design (`None` if the export failed).
+    pub fn export_text(&self) -> Option<&str> {
+        self.export.result.as_ref().ok().map(String::as_str)
+    }
+
+    /// Ask for a new frame (after a command from outside the UI).
+    pub fn request_repaint(&self) {
+        if let Some(ctx) = &self.ctx {
+            ctx.request_repaint();
+        }
+    }
+
     pub fn message(&self) -> Option<&Message> {
         self.message.as_ref()
     }
