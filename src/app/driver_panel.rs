@@ -247,26 +247,32 @@ fn range_edit(
     low_limits: (f64, f64),
     high_limits: (f64, f64),
 ) {
+    bound_edit(
+        ui,
+        &mut range.low,
+        unit,
+        low_limits,
+        "low",
+        "the console's limits",
+    );
+    bound_edit(ui, &mut range.high, unit, high_limits, "high", "above low");
+}
+
+fn bound_edit(
+    ui: &mut egui::Ui,
+    value: &mut f64,
+    unit: &str,
+    (min, max): (f64, f64),
+    name: &str,
+    note: &str,
+) {
     ui.add(
-        egui::DragValue::new(&mut range.low)
-            .range(low_limits.0..=low_limits.1)
+        egui::DragValue::new(value)
+            .range(min..=max)
             .speed(0.05)
             .suffix(format!(" {unit}")),
     )
-    .on_hover_text(format!(
-        "low: {} to {} {unit} (the console's limits)",
-        low_limits.0, low_limits.1
-    ));
-    ui.add(
-        egui::DragValue::new(&mut range.high)
-            .range(high_limits.0..=high_limits.1)
-            .speed(0.05)
-            .suffix(format!(" {unit}")),
-    )
-    .on_hover_text(format!(
-        "high: {} to {} {unit}, above low",
-        high_limits.0, high_limits.1
-    ));
+    .on_hover_text(format!("{name}: {min} to {max} {unit} ({note})"));
 }
 
 fn discrete_editor(ui: &mut egui::Ui, actions: &mut Vec<Action>) {

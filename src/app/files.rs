@@ -55,14 +55,8 @@ impl FileInbox {
             use wasm_bindgen::JsCast as _;
             use wasm_bindgen::closure::Closure;
             let fail = |what: &str| format!("the browser refused the file picker ({what})");
-            let document = web_sys::window()
-                .and_then(|w| w.document())
-                .ok_or_else(|| fail("no document"))?;
-            let input: web_sys::HtmlInputElement = document
-                .create_element("input")
-                .map_err(|_| fail("input"))?
-                .dyn_into()
-                .map_err(|_| fail("input"))?;
+            let input: web_sys::HtmlInputElement =
+                new_element("input").map_err(|what| fail(&what))?;
             input.set_type("file");
             input.set_multiple(true);
             input.set_accept(".npy,.json,.csv,.log,.txt");
@@ -97,6 +91,19 @@ impl FileInbox {
             Err("no open dialog in the desktop app: drop the file on the window".to_owned())
         }
     }
+}
+
+/// A new element of the page's document, as its type; the error names what was missing.
+#[cfg(target_arch = "wasm32")]
+fn new_element<T: wasm_bindgen::JsCast>(tag: &str) -> Result<T, String> {
+    use wasm_bindgen::JsCast as _;
+    web_sys::window()
+        .and_then(|w| w.document())
+        .ok_or_else(|| "no document".to_owned())?
+        .create_element(tag)
+        .map_err(|_| format!("no <{tag}>"))?
+        .dyn_into()
+        .map_err(|_| format!("<{tag}> of another type"))
 }
 
 fn file_name(path: &std::path::Path) -> String {
@@ -135,7 +142,6 @@ pub const DOWNLOAD_HINT: &str = "Write the file into the folder the app was star
 pub fn download(file: &str, text: &str) -> Result<String, String> {
     #[cfg(target_arch = "wasm32")]
     {
-        use wasm_bindgen::JsCast as _;
         let fail = |what: &str| format!("{file}: the browser refused the download ({what})");
         let parts = js_sys::Array::of1(&wasm_bindgen::JsValue::from_str(text));
         let options = web_sys::BlobPropertyBag::new();
@@ -143,14 +149,7 @@ pub fn download(file: &str, text: &str) -> Result<String, String> {
         let blob = web_sys::Blob::new_with_str_sequence_and_options(&parts, &options)
             .map_err(|_| fail("blob"))?;
         let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(|_| fail("url"))?;
-        let document = web_sys::window()
-            .and_then(|w| w.document())
-            .ok_or_else(|| fail("no document"))?;
-        let anchor: web_sys::HtmlAnchorElement = document
-            .create_element("a")
-            .map_err(|_| fail("anchor"))?
-            .dyn_into()
-            .map_err(|_| fail("anchor"))?;
+        let anchor: web_sys::HtmlAnchorElement = new_element("a").map_err(|what| fail(&what))?;
         anchor.set_href(&url);
         anchor.set_download(file);
         anchor.click();
