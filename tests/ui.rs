@@ -505,3 +505,26 @@ fn the_action_space_editor_switches_to_a_discrete_list() {
         9
     );
 }
+
+#[test]
+fn the_default_layout_fits_1280_by_720() {
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1280.0, 720.0))
+        .build_ui_state(
+            |ui, app: &mut RewardStudioApp| {
+                for command in app.draw(ui) {
+                    app.apply(command);
+                }
+            },
+            RewardStudioApp::with_state(State::default()),
+        );
+    harness.run();
+    // The designer keeps its default width (no long line widens it), so the track view gets
+    // most of the window, and the playback bar's last control is inside the window.
+    let track_picker = harness.get_by_label("Track").rect();
+    assert!(track_picker.right() < 400.0, "{track_picker:?}");
+    let speed = harness.get_by_label("Playback speed").rect();
+    assert!(speed.right() <= 1280.0, "{speed:?}");
+    let second_plot = harness.get_by_label("Second plot").rect();
+    assert!(second_plot.right() <= 1280.0, "{second_plot:?}");
+}

@@ -127,21 +127,23 @@ fn track_options(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) 
     {
         commands.push(Command::SetDropDuplicateWaypoints(drop));
     }
-    ui.horizontal(|ui| {
-        if super::files::FileInbox::HAS_OPEN_DIALOG
-            && ui.button("Open file...").on_hover_text(OPEN_HINT).clicked()
-        {
-            commands.push(Command::OpenFile);
-        }
-        ui.label(
+    if super::files::FileInbox::HAS_OPEN_DIALOG
+        && ui.button("Open file...").on_hover_text(OPEN_HINT).clicked()
+    {
+        commands.push(Command::OpenFile);
+    }
+    // A wrapping label: it must not widen the panel.
+    ui.add(
+        egui::Label::new(
             egui::RichText::new(
-                "Or drop files on the window: a .npy route or .json track, a design .json, a \
+                "Drop files on the window: a .npy route or .json track, a design .json, a \
                  simtrace .csv or log to replay, a model_metadata.json.",
             )
             .small()
             .weak(),
-        );
-    });
+        )
+        .wrap(),
+    );
 }
 
 const OPEN_HINT: &str = "A DeepRacer .npy route file or a Reward Studio .json track; a design \
