@@ -528,3 +528,38 @@ fn the_default_layout_fits_1280_by_720() {
     let second_plot = harness.get_by_label("Second plot").rect();
     assert!(second_plot.right() <= 1280.0, "{second_plot:?}");
 }
+
+#[test]
+fn track_overlays_switch_and_the_look_ahead_point_follows_the_driver() {
+    use egui_kittest::kittest::NodeT as _;
+    use reward_studio::app::track_view::CentreColour;
+    let mut harness = harness(State::default());
+    assert_eq!(
+        harness.state().state().view.centre_colour,
+        CentreColour::Plain
+    );
+    harness.get_by_label("straight / curve").click();
+    harness.run();
+    assert_eq!(
+        harness.state().state().view.centre_colour,
+        CentreColour::Segments
+    );
+    harness.get_by_label("curvature").click();
+    harness.run();
+    assert_eq!(
+        harness.state().state().view.centre_colour,
+        CentreColour::Curvature
+    );
+    let look_ahead = |h: &Harness<'static, RewardStudioApp>| {
+        h.get_by_label("Look-ahead point")
+            .accesskit_node()
+            .is_disabled()
+    };
+    assert!(!look_ahead(&harness));
+    harness.get_by_label("Greedy").click_accesskit();
+    harness.run();
+    assert!(look_ahead(&harness), "greedy has no look-ahead point");
+    // The overlay choice is part of the saved state.
+    let json = serde_json::to_string(harness.state().state()).unwrap();
+    assert!(json.contains("\"centre_colour\":\"curvature\""), "{json}");
+}

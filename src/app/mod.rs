@@ -724,12 +724,30 @@ impl RewardStudioApp {
             .show(ui, |ui| {
                 let overlay =
                     track_view::Overlay::of_episode(&self.episode).at_step(self.playback.step);
+                let design = &self.state.design;
+                // Only an overlay that shows it needs the design's curvature.
+                let curvature_per_m =
+                    if self.state.view.centre_colour == track_view::CentreColour::Plain {
+                        Vec::new()
+                    } else {
+                        self.track
+                            .track
+                            .curvature_per_waypoint(design.curvature.window as usize)
+                    };
+                let pure_pursuit = self.state.driver.kind == DriverKind::PurePursuit
+                    || (self.state.driver.kind == DriverKind::Replay && self.log.is_none());
+                let extras = track_view::Extras {
+                    curvature_per_m: &curvature_per_m,
+                    curve_threshold_per_m: design.segments.threshold_per_m,
+                    lookahead_m: pure_pursuit.then_some(self.state.driver.lookahead_m),
+                };
                 let response = track_view::show(
                     ui,
                     &self.track.track,
                     &mut self.state.view,
                     plot_hover,
                     &overlay,
+                    &extras,
                 );
                 if response.fit_requested {
                     commands.push(Command::FitView);

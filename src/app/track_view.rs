@@ -15,6 +15,10 @@ pub struct TrackViewState {
     /// How far the view centre is moved from the track's centre, in metres.
     pub pan_m: DVec2,
     pub show_waypoints: bool,
+    /// What colours the centre line.
+    pub centre_colour: CentreColour,
+    /// Mark the pure-pursuit look-ahead point of the car shown.
+    pub show_lookahead: bool,
 }
 
 impl Default for TrackViewState {
@@ -23,8 +27,32 @@ impl Default for TrackViewState {
             zoom: 1.0,
             pan_m: DVec2::ZERO,
             show_waypoints: true,
+            centre_colour: CentreColour::Plain,
+            show_lookahead: true,
         }
     }
+}
+
+/// An overlay along the centre line.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CentreColour {
+    #[default]
+    Plain,
+    /// |κ| of the design's curvature estimator, white (straight) to red (the sharpest turn).
+    Curvature,
+    /// Straight (|κ| below the design's segment threshold) in blue, curve in orange.
+    Segments,
+}
+
+/// What the view draws besides the track and the episode.
+pub struct Extras<'a> {
+    /// κ per waypoint as the design's engine sees it (its curvature window).
+    pub curvature_per_m: &'a [f64],
+    /// The segment threshold: |κ| at or above it is a curve.
+    pub curve_threshold_per_m: f64,
+    /// The pure-pursuit look-ahead distance, when pure pursuit drives.
+    pub lookahead_m: Option<f64>,
 }
 
 impl TrackViewState {
@@ -188,7 +216,9 @@ pub fn show(
     view: &mut TrackViewState,
     highlight: Option<usize>,
     overlay: &Overlay,
+    extras: &Extras<'_>,
 ) -> TrackViewResponse {
+    overlay_controls(ui, view, extras.lookahead_m.is_some());
     let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
     let response = response.on_hover_cursor(egui::CursorIcon::Grab);
     let mut out = TrackViewResponse::default();
@@ -248,6 +278,13 @@ pub fn show(
         outer.clone(),
         Stroke::new(border_width, palette.border),
     ));
+    draw_centre_colour(
+        &painter,
+        &centre,
+        view.centre_colour,
+        extras,
+        border_width * 2.5,
+    );
     painter.extend(Shape::dashed_line(
         &centre,
         Stroke::new(1.5, palette.centre),
@@ -265,7 +302,22 @@ pub fn show(
 
     // Labels in the theme's text colour (the white border colour vanishes on the light ground).
     let text_colour = ui.visuals().text_color();
-    draw_overlay(&painter, &transform, overlay, highlight, track, text_colour);
+    let car_index = draw_overlay(&painter, &transform, overlay, highlight, track, text_colour);
+    if view.show_lookahead
+        && let Some(lookahead_m) = extras.lookahead_m
+        && let Some(pose) = car_index.and_then(|k| overlay.poses.get(k))
+    {
+        let car = crate::car::CarState::at_rest(*pose);
+        let mut pursuit = crate::driver::PurePursuit::new(
+            lookahead_m,
+            crate::driver::SpeedPlan::Constant { speed_mps: 1.0 },
+        );
+        let target = transform.apply(pursuit.target_point_m(track, &car));
+        let rear =
+            transform.apply(pose.world_from_car(DVec2::new(crate::car::REAR_AXLE_IN_CAR_M, 0.0)));
+        painter.line_segment([rear, target], Stroke::new(1.0, palette.highlight));
+        painter.circle_stroke(target, 5.0, Stroke::new(2.0, palette.highlight));
+    }
     draw_scale_bar(&painter, rect, transform.points_per_m(), text_colour);
 
     // Hover: the nearest waypoint within a few points of the pointer.
@@ -303,9 +355,9 @@ fn draw_overlay(
     highlight: Option<usize>,
     track: &Track,
     text_colour: Color32,
-) {
+) -> Option<usize> {
     if overlay.trail.is_empty() {
-        return;
+        return None;
     }
     let values: Vec<f64> = overlay.trail.iter().filter_map(|(_, r)| *r).collect();
     let (lo, hi) = values
@@ -369,6 +421,68 @@ fn draw_overlay(
         font,
         text_colour,
     );
+    Some(index)
+}
+
+/// The overlay switches, in a row above the view.
+fn overlay_controls(ui: &mut egui::Ui, view: &mut TrackViewState, pure_pursuit: bool) {
+    ui.horizontal(|ui| {
+        ui.label("Centre line:");
+        for (value, label, hint) in [
+            (CentreColour::Plain, "plain", "The dashed centre line only"),
+            (
+                CentreColour::Curvature,
+                "curvature",
+                "Coloured by |κ| of the design's curvature estimator: white on straights, red \
+                 at the sharpest turn (1/m)",
+            ),
+            (
+                CentreColour::Segments,
+                "straight / curve",
+                "Blue where |κ| is below the design's segment threshold (a straight), orange \
+                 where it is at or above it (a curve)",
+            ),
+        ] {
+            ui.selectable_value(&mut view.centre_colour, value, label)
+                .on_hover_text(hint);
+        }
+        ui.add_enabled(
+            pure_pursuit,
+            egui::Checkbox::new(&mut view.show_lookahead, "Look-ahead point"),
+        )
+        .on_hover_text(
+            "The centre-line point pure pursuit steers at, from the rear axle of the car shown",
+        );
+    });
+}
+
+/// The centre line coloured by curvature or by segment, under the dashed line.
+fn draw_centre_colour(
+    painter: &egui::Painter,
+    centre: &[Pos2],
+    mode: CentreColour,
+    extras: &Extras<'_>,
+    width: f32,
+) {
+    let kappa = extras.curvature_per_m;
+    if mode == CentreColour::Plain || kappa.len() != centre.len() {
+        return;
+    }
+    let k_max = kappa.iter().fold(0.0f64, |m, k| m.max(k.abs())).max(1e-9);
+    for (i, w) in centre.windows(2).enumerate() {
+        // A segment takes the larger |κ| of its two waypoints.
+        let k = kappa[i].abs().max(kappa[i + 1].abs());
+        let colour = match mode {
+            CentreColour::Curvature => {
+                let t = (k / k_max).clamp(0.0, 1.0) as f32;
+                let fade = |c: f32| (255.0 - t * (255.0 - c)) as u8;
+                Color32::from_rgb(fade(220.0), fade(40.0), fade(40.0))
+            }
+            _ if k >= extras.curve_threshold_per_m => Color32::from_rgb(240, 150, 40),
+            _ => Color32::from_rgb(70, 140, 230),
+        };
+        painter.line_segment([w[0], w[1]], Stroke::new(width, colour));
+    }
 }
 
 fn draw_start_line(painter: &egui::Painter, inner: &[Pos2], outer: &[Pos2], centre: &[Pos2]) {
