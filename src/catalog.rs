@@ -73,6 +73,21 @@ impl Entry {
         Track::from_npy(self.bytes)
     }
 
+    /// The centre line's length as [`Track::length_m`] sums it, without building the track
+    /// (its indexes): for matching a log's `track_len` against all tracks at once.
+    pub fn centre_length_m(&self) -> Option<f64> {
+        let m = crate::npy::read_f64_matrix(self.bytes).ok()?;
+        let centre: Vec<glam::DVec2> = (0..m.rows)
+            .map(|r| glam::DVec2::new(m.row(r)[0], m.row(r)[1]))
+            .collect();
+        Some(
+            centre
+                .windows(2)
+                .map(|w| crate::polyline::segment_length(w[0], w[1]))
+                .fold(0.0, |s, l| s + l),
+        )
+    }
+
     /// The raw `.npy` bytes, as shipped.
     pub fn npy_bytes(&self) -> &'static [u8] {
         self.bytes

@@ -219,3 +219,15 @@ fn each_bad_track_file_gets_a_message_naming_file_and_problem() {
         "five.npy: 5 columns, expected at least 6 (centre x,y, inner x,y, outer x,y)"
     );
 }
+
+#[test]
+fn the_quick_centre_length_equals_the_track_length_bit_for_bit() {
+    for entry in catalog::entries() {
+        assert_eq!(
+            entry.centre_length_m(),
+            Some(entry.load().unwrap().length_m()),
+            "{}",
+            entry.file_stem
+        );
+    }
+}

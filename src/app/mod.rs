@@ -833,10 +833,13 @@ fn recorded_track(row: &LogRow) -> Option<&'static str> {
     let point = glam::DVec2::new(row.x_m, row.y_m);
     let mut best: Option<(&'static str, f64)> = None;
     for entry in catalog::entries() {
-        let Ok(track) = entry.load() else { continue };
-        if (track.length_m() - row.track_len_m).abs() > 1e-6 {
+        if entry
+            .centre_length_m()
+            .is_none_or(|l| (l - row.track_len_m).abs() > 1e-6)
+        {
             continue;
         }
+        let Ok(track) = entry.load() else { continue };
         let waypoints = track.waypoints_m();
         let miss_m = waypoints
             .get(row.closest_waypoint)
