@@ -197,116 +197,180 @@ const COLUMNS_17: [&str; 17] = [
 
 /// Parse a simtrace CSV or a log with `SIM_TRACE_LOG:` lines, detected from the content.
 pub fn parse_log(text: &str) -> Result<Log, LogError> {
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    if text.trim().is_empty() {
-        return Err(LogError::Empty);
-    }
-    let first = text.lines().next().unwrap_or_default().trim();
-    if first.starts_with("episode,") {
-        parse_csv(text)
-    } else if text.contains("SIM_TRACE_LOG:") {
-        parse_sim_trace_log(text)
-    } else {
-        Err(LogError::NotALog)
-    }
+    let (mut parser, start) = LogParser::new(text)?;
+    parser.feed(&text[start..], parser.first_line_no);
+    parser.finish()
 }
 
-fn parse_csv(text: &str) -> Result<Log, LogError> {
-    let mut lines = text.lines().enumerate();
-    let (_, header) = lines.next().ok_or(LogError::Empty)?;
-    let names: Vec<&str> = header.trim().split(',').map(str::trim).collect();
-    let mut index = [0usize; 17];
-    for (k, name) in COLUMNS_17.iter().enumerate() {
-        index[k] = names
-            .iter()
-            .position(|n| n == name)
-            .ok_or(LogError::MissingColumn(name))?;
-    }
-    let crash = names.iter().position(|n| *n == "obstacle_crash_counter");
-    let wall = names.iter().position(|n| *n == "wall_clock");
-    let mut rows = Vec::new();
-    let mut skipped = Vec::new();
-    for (i, line) in lines {
-        let line_no = i + 1;
-        let line = line.trim();
-        if line.is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = line.split(',').collect();
-        if fields.len() != names.len() {
-            skipped.push(SkippedLine {
-                line: line_no,
-                reason: format!(
-                    "{} fields, the header has {} columns",
-                    fields.len(),
-                    names.len()
-                ),
-            });
-            continue;
-        }
-        let ordered: Vec<&str> = index.iter().map(|&k| fields[k]).collect();
-        let extra = Extra {
-            crash: crash.map(|k| fields[k]),
-            wall: wall.map(|k| fields[k]),
+/// A log parsed a piece at a time (so that a large file can show progress and be cancelled):
+/// [`LogParser::new`] reads the layout, then [`LogParser::feed`] takes whole lines in order.
+///
+/// ```
+/// use reward_studio::simtrace::{LogParser, parse_log};
+/// let text = "episode,steps,X,Y,yaw,steer,throttle,action,reward,done,all_wheels_on_track,\
+///     progress,closest_waypoint,track_len,tstamp,episode_status,pause_duration\n\
+///     0,1,3.0,0.7,0.0,0.0,0.0,0,0.0,False,True,0.5,1,17.7,1.0,prepare,0.0\n\
+///     0,2,3.1,0.7,0.0,0.0,1.0,0,1.0,False,True,1.0,1,17.7,1.1,in_progress,0.0\n";
+/// let (mut parser, start) = LogParser::new(text).unwrap();
+/// let body = &text[start..];
+/// let cut = body.find('\n').unwrap() + 1; // two pieces, each of whole lines
+/// parser.feed(&body[..cut], 2);
+/// parser.feed(&body[cut..], 3);
+/// assert_eq!(parser.finish().unwrap(), parse_log(text).unwrap());
+/// ```
+#[derive(Clone, Debug)]
+pub struct LogParser {
+    layout: Layout,
+    /// The line number (1-based) of the first line after the header.
+    pub first_line_no: usize,
+    rows: Vec<LogRow>,
+    summaries: Vec<EpisodeSummary>,
+    skipped: Vec<SkippedLine>,
+}
+
+#[derive(Clone, Debug)]
+enum Layout {
+    Csv {
+        columns: usize,
+        index: [usize; 17],
+        crash: Option<usize>,
+        wall: Option<usize>,
+    },
+    SimTraceLog,
+}
+
+impl LogParser {
+    /// The layout, from the header (or from the presence of `SIM_TRACE_LOG:` lines), and the
+    /// byte offset in `text` where the lines to feed begin.
+    pub fn new(text: &str) -> Result<(Self, usize), LogError> {
+        let bom = if text.starts_with('\u{feff}') {
+            '\u{feff}'.len_utf8()
+        } else {
+            0
         };
-        match row_from_fields(line_no, &ordered, extra, false) {
-            Ok(row) => rows.push(row),
-            Err(reason) => skipped.push(SkippedLine {
+        let body = &text[bom..];
+        if body.trim().is_empty() {
+            return Err(LogError::Empty);
+        }
+        let header = body.lines().next().unwrap_or_default();
+        let (layout, start, first_line_no) = if header.trim().starts_with("episode,") {
+            let names: Vec<&str> = header.trim().split(',').map(str::trim).collect();
+            let mut index = [0usize; 17];
+            for (k, name) in COLUMNS_17.iter().enumerate() {
+                index[k] = names
+                    .iter()
+                    .position(|n| n == name)
+                    .ok_or(LogError::MissingColumn(name))?;
+            }
+            let layout = Layout::Csv {
+                columns: names.len(),
+                index,
+                crash: names.iter().position(|n| *n == "obstacle_crash_counter"),
+                wall: names.iter().position(|n| *n == "wall_clock"),
+            };
+            let after_header = body.find('\n').map_or(body.len(), |i| i + 1);
+            (layout, bom + after_header, 2)
+        } else if body.contains("SIM_TRACE_LOG:") {
+            (Layout::SimTraceLog, bom, 1)
+        } else {
+            return Err(LogError::NotALog);
+        };
+        let parser = Self {
+            layout,
+            first_line_no,
+            rows: Vec::new(),
+            summaries: Vec::new(),
+            skipped: Vec::new(),
+        };
+        Ok((parser, start))
+    }
+
+    /// Whole lines, the first of them being line `first_line_no` of the file.
+    pub fn feed(&mut self, text: &str, first_line_no: usize) {
+        for (k, line) in text.lines().enumerate() {
+            self.line(first_line_no + k, line);
+        }
+    }
+
+    /// Rows read so far.
+    pub fn rows_read(&self) -> usize {
+        self.rows.len()
+    }
+
+    pub fn finish(self) -> Result<Log, LogError> {
+        let format = match self.layout {
+            Layout::Csv { columns, .. } => LogFormat::SimtraceCsv { columns },
+            Layout::SimTraceLog => LogFormat::SimTraceLog,
+        };
+        finish(format, self.rows, self.summaries, self.skipped)
+    }
+
+    fn line(&mut self, line_no: usize, line: &str) {
+        let parsed = match &self.layout {
+            Layout::Csv {
+                columns,
+                index,
+                crash,
+                wall,
+            } => {
+                let line = line.trim();
+                if line.is_empty() {
+                    return;
+                }
+                let fields: Vec<&str> = line.split(',').collect();
+                if fields.len() != *columns {
+                    Err(format!(
+                        "{} fields, the header has {columns} columns",
+                        fields.len()
+                    ))
+                } else {
+                    let ordered: Vec<&str> = index.iter().map(|&k| fields[k]).collect();
+                    let extra = Extra {
+                        crash: crash.map(|k| fields[k]),
+                        wall: wall.map(|k| fields[k]),
+                    };
+                    row_from_fields(line_no, &ordered, extra, false)
+                }
+            }
+            Layout::SimTraceLog => {
+                if let Some(at) = line.find("SIM_TRACE_LOG:") {
+                    let payload = line[at + "SIM_TRACE_LOG:".len()..].trim();
+                    let fields: Vec<&str> = payload.split(',').collect();
+                    match fields.len() {
+                        15 => legacy_row(line_no, &fields),
+                        17..=19 => {
+                            let extra = Extra {
+                                crash: fields.get(17).copied(),
+                                wall: fields.get(18).copied(),
+                            };
+                            row_from_fields(line_no, &fields[..17], extra, false)
+                        }
+                        n => Err(format!(
+                            "SIM_TRACE_LOG line with {n} fields (expected 15, 17, 18 or 19)"
+                        )),
+                    }
+                } else if let Some(at) = line.find("Training>") {
+                    match summary(line_no, &line[at..]) {
+                        Some(s) => self.summaries.push(s),
+                        None => self.skipped.push(SkippedLine {
+                            line: line_no,
+                            reason: "unreadable Training> summary line".to_owned(),
+                        }),
+                    }
+                    return;
+                } else {
+                    return;
+                }
+            }
+        };
+        match parsed {
+            Ok(row) => self.rows.push(row),
+            Err(reason) => self.skipped.push(SkippedLine {
                 line: line_no,
                 reason,
             }),
         }
     }
-    finish(
-        LogFormat::SimtraceCsv {
-            columns: names.len(),
-        },
-        rows,
-        Vec::new(),
-        skipped,
-    )
-}
-
-fn parse_sim_trace_log(text: &str) -> Result<Log, LogError> {
-    let mut rows = Vec::new();
-    let mut summaries = Vec::new();
-    let mut skipped = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let line_no = i + 1;
-        if let Some(at) = line.find("SIM_TRACE_LOG:") {
-            let payload = line[at + "SIM_TRACE_LOG:".len()..].trim();
-            let fields: Vec<&str> = payload.split(',').collect();
-            let parsed = match fields.len() {
-                15 => legacy_row(line_no, &fields),
-                17..=19 => {
-                    let extra = Extra {
-                        crash: fields.get(17).copied(),
-                        wall: fields.get(18).copied(),
-                    };
-                    row_from_fields(line_no, &fields[..17], extra, false)
-                }
-                n => Err(format!(
-                    "SIM_TRACE_LOG line with {n} fields (expected 15, 17, 18 or 19)"
-                )),
-            };
-            match parsed {
-                Ok(row) => rows.push(row),
-                Err(reason) => skipped.push(SkippedLine {
-                    line: line_no,
-                    reason,
-                }),
-            }
-        } else if let Some(at) = line.find("Training>") {
-            match summary(line_no, &line[at..]) {
-                Some(s) => summaries.push(s),
-                None => skipped.push(SkippedLine {
-                    line: line_no,
-                    reason: "unreadable Training> summary line".to_owned(),
-                }),
-            }
-        }
-    }
-    finish(LogFormat::SimTraceLog, rows, summaries, skipped)
 }
 
 fn finish(

@@ -305,3 +305,42 @@ fn replayed_episodes_carry_the_logged_statuses_and_rewards() {
     // One worker: the engine saw every non-prepare row.
     assert_eq!(engine.state().calls() as usize, log.rows.len() - 20);
 }
+
+#[test]
+fn every_log_parsed_in_pieces_equals_the_whole_parse() {
+    // Pieces of a few kilobytes, cut after a newline, as the app feeds a large file frame by
+    // frame: the same rows, summaries, skipped lines and line numbers.
+    for name in [
+        "console-evaluation-simtrace-0-iteration.csv",
+        "console-training-simtrace-2-iteration.csv",
+        "drfc-training-simtrace-2-iteration.csv",
+        "drona-continuous-training-simtrace-0-iteration.csv",
+        "console-evaluation-robomaker-SIM_TRACE_LOG-lines.log",
+        "drona-simulation-log-SIM_TRACE_LOG-first300.log",
+    ] {
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../shared/logs")
+            .join(name);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let (mut parser, mut offset) = reward_studio::simtrace::LogParser::new(&text).unwrap();
+        let mut line_no = parser.first_line_no;
+        let mut pieces = 0;
+        while offset < text.len() {
+            let wanted = (offset + 3000).min(text.len());
+            let end = text[wanted..]
+                .find('\n')
+                .map_or(text.len(), |i| wanted + i + 1);
+            let piece = &text[offset..end];
+            parser.feed(piece, line_no);
+            line_no += piece.lines().count();
+            offset = end;
+            pieces += 1;
+        }
+        assert!(pieces > 5, "{name}: {pieces}");
+        assert_eq!(
+            parser.finish().unwrap(),
+            parse_log(&text).unwrap(),
+            "{name}"
+        );
+    }
+}

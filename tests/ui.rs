@@ -563,3 +563,41 @@ fn track_overlays_switch_and_the_look_ahead_point_follows_the_driver() {
     let json = serde_json::to_string(harness.state().state()).unwrap();
     assert!(json.contains("\"centre_colour\":\"curvature\""), "{json}");
 }
+
+#[test]
+fn a_large_log_shows_its_progress_and_can_be_cancelled() {
+    // 60 copies of a real evaluation trace's rows: about 7 MB, several frames of reading.
+    let text = String::from_utf8(shared("console-evaluation-simtrace-0-iteration.csv")).unwrap();
+    let (header, body) = text.split_once('\n').unwrap();
+    let big = format!("{header}\n{}", body.repeat(60));
+    let load = |h: &mut Harness<'static, RewardStudioApp>| {
+        h.state_mut().apply(reward_studio::app::Command::LoadFile {
+            file: "big.csv".to_owned(),
+            bytes: big.clone().into_bytes(),
+        })
+    };
+    let mut harness = harness(State::default());
+    let before = harness.state().episode().clone();
+    load(&mut harness);
+    let first = harness.state().loading_progress().expect("still reading");
+    assert!(first > 0.0 && first < 0.5, "{first}");
+    harness.step();
+    let second = harness.state().loading_progress().expect("still reading");
+    assert!(second > first, "{first} → {second}");
+    // The progress bar says what it reads.
+    harness.get_by_label_contains("Reading big.csv:");
+    harness.get_by_label("Cancel").click_accesskit();
+    harness.run();
+    let app = harness.state();
+    assert!(app.loading_progress().is_none());
+    assert!(app.loaded_log().is_none());
+    assert_eq!(app.episode(), &before, "nothing changed");
+    assert_eq!(app.message().unwrap().text, "Stopped reading big.csv.");
+    // Read to the end, it is used.
+    load(&mut harness);
+    harness.run_steps(12);
+    let app = harness.state();
+    assert!(app.loading_progress().is_none());
+    let rows = body.lines().filter(|l| !l.trim().is_empty()).count() * 60;
+    assert_eq!(app.loaded_log(), Some(("big.csv", rows)));
+}

@@ -9,6 +9,7 @@ mod driver_panel;
 mod export_panel;
 mod files;
 mod history;
+mod log_job;
 mod playback;
 pub mod plot_panel;
 mod side_panel;
@@ -205,6 +206,8 @@ pub enum Command {
     DismissMessage,
     /// Show the browser's file picker.
     OpenFile,
+    /// Stop reading the log being loaded (nothing changes).
+    CancelLoad,
 }
 
 /// The track in use, with what is derived from it (not persisted).
@@ -302,6 +305,8 @@ pub struct RewardStudioApp {
     history: history::History,
     /// A log loaded for replay.
     log: Option<LoadedLog>,
+    /// A log being read (a piece per frame).
+    log_job: Option<log_job::LogJob>,
     inbox: files::FileInbox,
     /// The context of the last frame (the file picker reports back through it).
     ctx: Option<egui::Context>,
@@ -359,6 +364,7 @@ impl RewardStudioApp {
             playback,
             history: history::History::default(),
             log: None,
+            log_job: None,
             inbox: files::FileInbox::default(),
             ctx: None,
             message,
@@ -382,6 +388,16 @@ impl RewardStudioApp {
     /// The playback step and whether it is playing.
     pub fn playback(&self) -> (usize, bool) {
         (self.playback.step, self.playback.playing)
+    }
+
+    /// The share of the log being read (`None` when none is).
+    pub fn loading_progress(&self) -> Option<f32> {
+        self.log_job.as_ref().map(|j| j.progress())
+    }
+
+    /// The file and row count of the log loaded for replay.
+    pub fn loaded_log(&self) -> Option<(&str, usize)> {
+        self.log.as_ref().map(|l| (l.file.as_str(), l.rows.len()))
     }
 
     /// The `reward_function.py` of the current design (`None` if the export failed).
@@ -418,6 +434,7 @@ impl RewardStudioApp {
             "driver": self.state.driver.kind,
             "action_space": self.state.action_space,
             "log": self.log.as_ref().map(|l| l.file.clone()),
+            "loading": self.log_job.as_ref().map(|j| j.progress()),
             "episode": self.episode.metrics(),
             "playback_step": self.playback.step,
             "playing": self.playback.playing,
@@ -462,7 +479,19 @@ impl RewardStudioApp {
                 }
             }
             Command::LoadFile { file, bytes } if is_log_file(&file, &bytes) => {
-                self.load_log(file, &bytes)
+                match log_job::LogJob::start(file, &bytes) {
+                    Ok(job) => {
+                        self.log_job = Some(job);
+                        // A small file is read at once.
+                        self.advance_log_job();
+                    }
+                    Err(e) => self.show_error(e),
+                }
+            }
+            Command::CancelLoad => {
+                if let Some(job) = self.log_job.take() {
+                    self.notify(format!("Stopped reading {}.", job.file));
+                }
             }
             Command::LoadFile { file, bytes } => match track_file::load(&file, &bytes) {
                 Ok(named) => {
@@ -592,14 +621,25 @@ impl RewardStudioApp {
         }
     }
 
-    /// A simtrace CSV or log: replay it (on the built-in track it was recorded on, when the
-    /// track in use is another one).
-    fn load_log(&mut self, file: String, bytes: &[u8]) {
-        let text = String::from_utf8_lossy(bytes);
-        let log = match simtrace::parse_log(&text) {
-            Ok(log) => log,
-            Err(e) => return self.show_error(format!("{file}: {e}")),
+    /// Read the next piece of the log being loaded; use it once it is read.
+    fn advance_log_job(&mut self) {
+        let Some(job) = self.log_job.as_mut() else {
+            return;
         };
+        let Some(result) = job.advance(log_job::BYTES_PER_FRAME) else {
+            return;
+        };
+        let file = job.file.clone();
+        self.log_job = None;
+        match result {
+            Ok(log) => self.use_log(file, log),
+            Err(e) => self.show_error(e),
+        }
+    }
+
+    /// A read simtrace CSV or log: replay it (on the built-in track it was recorded on, when
+    /// the track in use is another one).
+    fn use_log(&mut self, file: String, log: simtrace::Log) {
         let episodes = simtrace::episode_ranges(&log.rows);
         let track_len_m = log.rows[0].track_len_m;
         let mut note = String::new();
@@ -664,11 +704,20 @@ impl RewardStudioApp {
     /// Lay out the whole UI and return what the user asked for.
     pub fn draw(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
         self.ctx = Some(ui.ctx().clone());
+        self.advance_log_job();
+        if self.log_job.is_some() {
+            ui.ctx().request_repaint();
+        }
         let mut commands = Vec::new();
+        let job = self
+            .log_job
+            .as_ref()
+            .map(|j| (j.file.as_str(), j.progress()));
         egui::Panel::top("top_bar").show(ui, |ui| {
             top_bar(
                 ui,
                 self.message.as_ref(),
+                job,
                 self.state.show_export,
                 &mut commands,
             );
@@ -871,6 +920,7 @@ fn is_log_file(file: &str, bytes: &[u8]) -> bool {
 fn top_bar(
     ui: &mut egui::Ui,
     message: Option<&Message>,
+    job: Option<(&str, f32)>,
     show_export: bool,
     commands: &mut Vec<Command>,
 ) {
@@ -896,6 +946,21 @@ fn top_bar(
             .clicked()
         {
             commands.push(Command::SetShowExport(!show_export));
+        }
+        if let Some((file, progress)) = job {
+            ui.separator();
+            ui.add(
+                egui::ProgressBar::new(progress)
+                    .desired_width(160.0)
+                    .text(format!("Reading {file}: {:.0} %", progress * 100.0)),
+            );
+            if ui
+                .button("Cancel")
+                .on_hover_text("Stop reading the log; nothing changes")
+                .clicked()
+            {
+                commands.push(Command::CancelLoad);
+            }
         }
         if let Some(message) = message {
             ui.separator();
