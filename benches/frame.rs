@@ -72,7 +72,7 @@ mod bench {
             )),
             ..Default::default()
         };
-        let mut frame = |app: &mut RewardStudioApp| {
+        let frame = |app: &mut RewardStudioApp| {
             let output = ctx.run_ui(input(), |ui| {
                 for command in app.draw(ui) {
                     app.apply(command);

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use clap::{Parser, Subcommand};
 
 mod export;
+mod train;
 
 use crate::action_space::ModelMetadata;
 use crate::catalog;
@@ -156,6 +157,60 @@ pub enum CliCommand {
         #[arg(long, default_value = "reinvent_base")]
         track: String,
     },
+    /// Train a policy against the design's reward (the cross-entropy method over a linear or
+    /// small MLP policy); the learning curve goes to standard error, the policy to `--out`.
+    Train {
+        /// A built-in track id or a path to a `.npy`.
+        #[arg(long)]
+        track: String,
+        #[command(flatten)]
+        design: DesignArg,
+        /// The trainer: `cem` (the fast preview).
+        #[arg(long, default_value = "cem", value_parser = ["cem"])]
+        algo: String,
+        /// Stop after this many seconds of training.
+        #[arg(long, default_value_t = 60.0)]
+        seconds: f64,
+        /// Stop after this many iterations.
+        #[arg(long, default_value_t = 50)]
+        iterations: usize,
+        /// Hidden layer sizes, comma-separated (empty: a linear policy).
+        #[arg(long, default_value = "")]
+        hidden: String,
+        /// A `model_metadata.json` with the action space (default: continuous 0.5–1 m/s, ±30°).
+        #[arg(long)]
+        action_space: Option<PathBuf>,
+        /// The step cap of a training episode (default: 2.5 laps' worth at the top speed).
+        #[arg(long)]
+        max_steps: Option<u32>,
+        /// Runs are deterministic for a seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Where to write the policy JSON.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Drive episodes with a saved policy and print their metrics.
+    Evaluate {
+        /// A built-in track id or a path to a `.npy`.
+        #[arg(long)]
+        track: String,
+        /// A policy JSON written by `train`.
+        #[arg(long)]
+        policy: PathBuf,
+        /// Episodes, from starts evenly spread over the lap.
+        #[arg(long, default_value_t = 4)]
+        episodes: usize,
+        /// The design whose reward is reported (default: the paper preset).
+        #[arg(long, default_value = "paper")]
+        preset: String,
+        /// The step cap of an episode.
+        #[arg(long, default_value_t = crate::simulator::DEFAULT_MAX_STEPS)]
+        max_steps: u32,
+        /// Print the summaries as JSON lines instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// List the built-in reward presets, one line each.
     Presets,
     /// Print a preset's design JSON (a starting point for `--design FILE`), or check a design
@@ -261,6 +316,8 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
             evaluations,
         } => calibrate(log, check, *evaluations, out),
         CliCommand::Export { .. } => export::run(command, out),
+        CliCommand::Train { .. } => train::train(command, out),
+        CliCommand::Evaluate { .. } => train::evaluate(command, out),
         CliCommand::Presets => list_presets(out).map_err(|e| format!("could not write: {e}")),
         CliCommand::Design { design } => {
             let design = design.load()?;
@@ -318,11 +375,7 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
     sim.steering_noise_deg = *steering_noise;
     sim.seed = *seed;
     if let Some(path) = action_space {
-        let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
-        sim.action_space = ModelMetadata::from_json(&name, &text)
-            .map_err(|e| e.to_string())?
-            .action_space;
+        sim.action_space = read_action_space(path)?;
     }
     let advance = if *round_robin {
         crate::replay::ROUND_ROBIN_ADVANCE
@@ -380,6 +433,15 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
 }
 
 /// Episode summaries on standard error (the trace may be on standard output).
+/// The action space of a `model_metadata.json`; errors name the file.
+fn read_action_space(path: &Path) -> Result<crate::action_space::ActionSpace, String> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+    Ok(ModelMetadata::from_json(&name, &text)
+        .map_err(|e| e.to_string())?
+        .action_space)
+}
+
 fn print_summaries(episodes: &[crate::simulator::Episode], json: bool) {
     if !json {
         eprintln!(

@@ -14,6 +14,7 @@ pub mod figures;
 pub mod geometry;
 pub mod npy;
 pub mod params;
+pub mod policy;
 pub mod polygon;
 pub mod polyline;
 pub mod replay;
@@ -24,6 +25,7 @@ pub mod simtrace;
 pub mod simulator;
 pub mod track;
 pub mod track_file;
+pub mod train;
 
 pub mod app;
 

@@ -214,3 +214,71 @@ fn export_check_rejects_what_the_validator_rejects() {
     assert!(!out.status.success());
     assert!(stderr(&out).contains("zigzag.factor = 2 is outside its range [0, 1]"));
 }
+
+#[test]
+fn train_writes_a_policy_that_evaluate_drives_and_a_bad_policy_is_named() {
+    let policy = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("policy.json");
+    let out = reward_studio(&[
+        "train",
+        "--track",
+        "reinvent_base",
+        "--preset",
+        "paper",
+        "--iterations",
+        "6",
+        "--seed",
+        "3",
+        "--out",
+        policy.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    // The learning curve: a header and one line per iteration.
+    let curve = stderr(&out);
+    assert!(
+        curve.lines().next().unwrap().contains("mean return"),
+        "{curve}"
+    );
+    assert_eq!(curve.lines().count(), 7, "{curve}");
+    let text = std::fs::read_to_string(&policy).unwrap();
+    assert!(text.contains("\"format\": \"reward-studio-policy\""));
+    let out = reward_studio(&[
+        "evaluate",
+        "--track",
+        "reinvent_base",
+        "--policy",
+        policy.to_str().unwrap(),
+        "--episodes",
+        "4",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let lines: Vec<serde_json::Value> = stderr(&out)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 4);
+    assert!(
+        lines
+            .iter()
+            .all(|l| l["metrics"]["status"] == "lap_complete"),
+        "{lines:?}"
+    );
+    // A policy with a wrong shape: the error names the file and the field.
+    let broken = scratch(
+        "broken_policy.json",
+        &text.replacen("\"bias\": [", "\"bias\": [0.5, ", 1),
+    );
+    let out = reward_studio(&[
+        "evaluate",
+        "--track",
+        "reinvent_base",
+        "--policy",
+        broken.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(
+        err.contains("broken_policy.json: layers[0].bias has 3 entries"),
+        "{err}"
+    );
+}

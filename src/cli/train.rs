@@ -1,0 +1,108 @@
+//! `reward-studio train` and `reward-studio evaluate`.
+
+use std::io::Write;
+use std::time::Instant;
+
+use super::{CliCommand, load_track_arg, print_summaries, read_action_space};
+use crate::policy::{Policy, PolicyDriver};
+use crate::reward::{RewardEngine, presets};
+use crate::simulator::Simulator;
+use crate::train::{TrainSettings, Trainer};
+
+pub fn train(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
+    let CliCommand::Train {
+        track,
+        design,
+        algo: _,
+        seconds,
+        iterations,
+        hidden,
+        action_space,
+        max_steps,
+        seed,
+        out: out_path,
+    } = command
+    else {
+        unreachable!("train is called with its own command")
+    };
+    let track = load_track_arg(track)?;
+    let design = design.load()?;
+    let hidden: Vec<usize> = hidden
+        .split(',')
+        .filter(|s| !s.trim().is_empty())
+        .map(|s| {
+            s.trim()
+                .parse()
+                .map_err(|_| format!("--hidden: {s:?} is not a layer size"))
+        })
+        .collect::<Result<_, _>>()?;
+    let mut sim = Simulator::new(&track);
+    if let Some(path) = action_space {
+        sim.action_space = read_action_space(path)?;
+    }
+    let settings = TrainSettings {
+        max_steps: *max_steps,
+        hidden,
+        seed: *seed,
+        ..TrainSettings::default()
+    };
+    let mut trainer = Trainer::new(sim, design, settings);
+    let started = Instant::now();
+    eprintln!(
+        "{:>4} {:>12} {:>12} {:>7} {:>5} {:>7} {:>9} {:>7}",
+        "iter", "mean return", "best return", "prog %", "laps", "lap s", "steps", "secs"
+    );
+    for _ in 0..*iterations {
+        let it = trainer.iterate();
+        let lap = it
+            .lap_time_secs
+            .map_or_else(|| "-".to_owned(), |t| format!("{t:.2}"));
+        eprintln!(
+            "{:>4} {:>12.3} {:>12.3} {:>7.1} {:>2}/{:<2} {lap:>7} {:>9} {:>7.2}",
+            it.index,
+            it.mean_return,
+            it.best_return,
+            it.completion_pct,
+            it.laps,
+            trainer.settings().starts,
+            it.steps,
+            started.elapsed().as_secs_f64()
+        );
+        if started.elapsed().as_secs_f64() >= *seconds {
+            break;
+        }
+    }
+    let name = out_path.display().to_string();
+    std::fs::write(out_path, trainer.policy().to_json()).map_err(|e| format!("{name}: {e}"))?;
+    writeln!(out, "reward-studio: wrote {name}").map_err(|e| format!("could not write: {e}"))
+}
+
+pub fn evaluate(command: &CliCommand, _out: &mut dyn Write) -> Result<(), String> {
+    let CliCommand::Evaluate {
+        track,
+        policy,
+        episodes,
+        preset,
+        max_steps,
+        json,
+    } = command
+    else {
+        unreachable!("evaluate is called with its own command")
+    };
+    let track = load_track_arg(track)?;
+    let name = policy.display().to_string();
+    let text = std::fs::read_to_string(policy).map_err(|e| format!("{name}: {e}"))?;
+    let policy = Policy::from_json(&name, &text).map_err(|e| e.to_string())?;
+    let design = presets::preset(preset).ok_or_else(|| format!("unknown preset {preset:?}"))?;
+    let mut sim = Simulator::new(&track);
+    sim.action_space = policy.action_head.clone();
+    sim.max_steps = *max_steps;
+    let mut engine = RewardEngine::new(design);
+    let mut driver = PolicyDriver::new(&policy, &track);
+    let n = (*episodes).max(1);
+    let runs: Vec<_> = (0..n)
+        .map(|i| sim.run_numbered_episode(&mut driver, &mut engine, i as f64 / n as f64, i as u64))
+        .collect();
+    print_summaries(&runs, *json);
+    Ok(())
+}

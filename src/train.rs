@@ -1,0 +1,206 @@
+//! The fast preview trainer: the cross-entropy method (CEM) over a policy's parameters, from
+//! the design's reward alone. Deterministic for a seed.
+//!
+//! Each iteration samples `population` parameter vectors from N(μ, σ²) (diagonal), scores each
+//! by the summed reward of one episode from each of `starts` start positions spread over the
+//! lap (DeepRacer's round robin visits them in turn; here every candidate sees all of them, so
+//! candidates compare fairly), and moves μ and σ to the mean and spread of the `elite` best.
+//! The reward engine carries its state across a candidate's episodes, as a DeepRacer worker's
+//! does.
+//!
+//! ```
+//! use reward_studio::{catalog, simulator::Simulator, reward::presets};
+//! use reward_studio::train::{Trainer, TrainSettings};
+//! let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+//! let settings = TrainSettings { population: 6, elite: 2, starts: 2, max_steps: Some(60), ..TrainSettings::default() };
+//! let mut trainer = Trainer::new(Simulator::new(&track), presets::preset("centerline").unwrap(), settings);
+//! let first = trainer.iterate();
+//! let second = trainer.iterate();
+//! assert!(second.best_return.is_finite() && first.index == 0 && second.index == 1);
+//! ```
+
+use serde::Serialize;
+
+use crate::policy::observation::ObservationSpec;
+use crate::policy::{Policy, PolicyDriver};
+use crate::reward::{Design, RewardEngine};
+use crate::rng::SplitMix64;
+use crate::simulator::{EpisodeSummary, Simulator, Status};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainSettings {
+    pub population: usize,
+    pub elite: usize,
+    pub initial_std: f64,
+    /// σ never falls below this (keeps exploring).
+    pub min_std: f64,
+    /// Start positions per evaluation, evenly spread over the lap.
+    pub starts: usize,
+    /// The step cap of a training episode; `None`: 2.5 laps' worth at the action space's top
+    /// speed ([`auto_max_steps`]).
+    pub max_steps: Option<u32>,
+    /// Hidden layer sizes (none: a linear policy).
+    pub hidden: Vec<usize>,
+    pub seed: u64,
+}
+
+impl Default for TrainSettings {
+    fn default() -> Self {
+        Self {
+            population: 24,
+            elite: 6,
+            initial_std: 0.5,
+            min_std: 0.02,
+            starts: 4,
+            max_steps: None,
+            hidden: Vec::new(),
+            seed: 0,
+        }
+    }
+}
+
+/// What one iteration achieved, for the learning curve.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Iteration {
+    pub index: usize,
+    /// Mean over the population of the summed reward.
+    pub mean_return: f64,
+    pub best_return: f64,
+    /// The mean policy (μ) from every start: mean completion (%), laps, mean lap time.
+    pub completion_pct: f64,
+    pub laps: usize,
+    pub lap_time_secs: Option<f64>,
+    /// Simulated steps so far.
+    pub steps: u64,
+}
+
+/// 2.5 times the steps of a lap at the action space's top speed: room for a slower lap, not
+/// for circling for ever.
+pub fn auto_max_steps(sim: &Simulator<'_>) -> u32 {
+    let top_mps = sim.action_space.max_speed_mps().max(0.1);
+    let lap_steps = sim.track.length_m() / top_mps / crate::simulator::STEP_SECS;
+    (2.5 * lap_steps).ceil().clamp(50.0, 20_000.0) as u32
+}
+
+pub struct Trainer<'t> {
+    sim: Simulator<'t>,
+    design: Design,
+    settings: TrainSettings,
+    template: Policy,
+    mean: Vec<f64>,
+    std: Vec<f64>,
+    rng: SplitMix64,
+    iteration: usize,
+    steps: u64,
+}
+
+impl<'t> Trainer<'t> {
+    /// A trainer for the simulator's track and action space.
+    pub fn new(mut sim: Simulator<'t>, design: Design, settings: TrainSettings) -> Self {
+        sim.max_steps = settings
+            .max_steps
+            .unwrap_or_else(|| auto_max_steps(&sim))
+            .max(2);
+        let template = Policy::zeros(
+            ObservationSpec::default(),
+            &settings.hidden,
+            sim.action_space.clone(),
+        );
+        let n = template.parameters().len();
+        Self {
+            rng: SplitMix64::new(settings.seed),
+            mean: vec![0.0; n],
+            std: vec![settings.initial_std; n],
+            sim,
+            design,
+            settings,
+            template,
+            iteration: 0,
+            steps: 0,
+        }
+    }
+
+    /// The policy at the current mean.
+    pub fn policy(&self) -> Policy {
+        let mut p = self.template.clone();
+        p.set_parameters(&self.mean);
+        p
+    }
+
+    fn starts(&self) -> Vec<f64> {
+        let k = self.settings.starts.max(1);
+        (0..k).map(|i| i as f64 / k as f64).collect()
+    }
+
+    /// The episodes of `policy` from every start, one engine for all of them.
+    fn evaluate(&mut self, policy: &Policy) -> Vec<EpisodeSummary> {
+        let mut engine = RewardEngine::new(self.design.clone());
+        let mut driver = PolicyDriver::new(policy, self.sim.track);
+        let summaries: Vec<EpisodeSummary> = self
+            .starts()
+            .iter()
+            .enumerate()
+            .map(|(i, start)| self.sim.rollout(&mut driver, &mut engine, *start, i as u64))
+            .collect();
+        self.steps += summaries.iter().map(|s| s.steps as u64).sum::<u64>();
+        summaries
+    }
+
+    /// One CEM iteration.
+    pub fn iterate(&mut self) -> Iteration {
+        let n = self.mean.len();
+        let population = self.settings.population.max(2);
+        let elite = self.settings.elite.clamp(1, population);
+        let mut scored: Vec<(f64, Vec<f64>)> = Vec::with_capacity(population);
+        for k in 0..population {
+            // The first candidate is the mean itself (elitism of the current estimate).
+            let theta: Vec<f64> = if k == 0 {
+                self.mean.clone()
+            } else {
+                (0..n)
+                    .map(|i| self.mean[i] + self.std[i] * self.rng.normal())
+                    .collect()
+            };
+            let mut policy = self.template.clone();
+            policy.set_parameters(&theta);
+            let total: f64 = self.evaluate(&policy).iter().map(|s| s.total_reward).sum();
+            scored.push((if total.is_finite() { total } else { f64::MIN }, theta));
+        }
+        let mean_return = scored.iter().map(|s| s.0).sum::<f64>() / population as f64;
+        // Best first; ties keep the sampling order (a stable sort), so runs are reproducible.
+        scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let best_return = scored[0].0;
+        for i in 0..n {
+            let m = scored[..elite].iter().map(|s| s.1[i]).sum::<f64>() / elite as f64;
+            let var = scored[..elite]
+                .iter()
+                .map(|s| (s.1[i] - m).powi(2))
+                .sum::<f64>()
+                / elite as f64;
+            self.mean[i] = m;
+            self.std[i] = var.sqrt().max(self.settings.min_std);
+        }
+        let policy = self.policy();
+        let summaries = self.evaluate(&policy);
+        let laps: Vec<f64> = summaries.iter().filter_map(|s| s.lap_time_secs()).collect();
+        let index = self.iteration;
+        self.iteration += 1;
+        Iteration {
+            index,
+            mean_return,
+            best_return,
+            completion_pct: summaries.iter().map(|s| s.completion_pct).sum::<f64>()
+                / summaries.len() as f64,
+            laps: summaries
+                .iter()
+                .filter(|s| s.status == Status::LapComplete)
+                .count(),
+            lap_time_secs: (!laps.is_empty()).then(|| laps.iter().sum::<f64>() / laps.len() as f64),
+            steps: self.steps,
+        }
+    }
+
+    pub fn settings(&self) -> &TrainSettings {
+        &self.settings
+    }
+}

@@ -1,0 +1,69 @@
+//! The fast trainer (CEM) and policies: it learns laps from the reward alone, deterministically.
+#![cfg(not(target_arch = "wasm32"))]
+
+use reward_studio::catalog;
+use reward_studio::policy::{Policy, PolicyDriver};
+use reward_studio::reward::{RewardEngine, presets};
+use reward_studio::simulator::{Simulator, Status};
+use reward_studio::train::{TrainSettings, Trainer};
+
+#[test]
+fn the_paper_reward_teaches_laps_from_every_round_robin_start() {
+    // The paper's setting: re:Invent 2018, continuous 0.5–1 m/s and ±30°, the paper preset.
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let design = presets::preset("paper").unwrap();
+    let mut trainer = Trainer::new(
+        Simulator::new(&track),
+        design.clone(),
+        TrainSettings::default(),
+    );
+    let curve: Vec<_> = (0..8).map(|_| trainer.iterate()).collect();
+    assert!(
+        curve[0].laps < 4,
+        "the zero policy does not lap: {:?}",
+        curve[0]
+    );
+    assert_eq!(curve.last().unwrap().laps, 4, "{curve:#?}");
+    // From each of DeepRacer's 20 round-robin starts (0.05 apart), a lap.
+    let policy = trainer.policy();
+    let sim = Simulator::new(&track);
+    let mut engine = RewardEngine::new(design);
+    let mut driver = PolicyDriver::new(&policy, &track);
+    for k in 0..20 {
+        let start = k as f64 * 0.05;
+        let episode = sim.run_numbered_episode(&mut driver, &mut engine, start, k);
+        assert_eq!(episode.status, Status::LapComplete, "start {start}");
+        // Within the action space: the head maps onto the ranges.
+        assert!(
+            episode
+                .steps
+                .iter()
+                .all(|s| (0.5..=1.0).contains(&s.action.speed_mps)
+                    && s.action.steering_angle_deg.abs() <= 30.0)
+        );
+    }
+    // The saved policy loads and drives the same way.
+    let loaded = Policy::from_json("policy.json", &policy.to_json()).unwrap();
+    assert_eq!(loaded, policy);
+}
+
+#[test]
+fn training_is_deterministic_for_a_seed_and_seeds_differ() {
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let run = |seed| {
+        let settings = TrainSettings {
+            population: 8,
+            elite: 3,
+            starts: 2,
+            max_steps: Some(120),
+            seed,
+            ..TrainSettings::default()
+        };
+        let design = presets::preset("centerline").unwrap();
+        let mut trainer = Trainer::new(Simulator::new(&track), design, settings);
+        let curve: Vec<_> = (0..3).map(|_| trainer.iterate()).collect();
+        (curve, trainer.policy())
+    };
+    assert_eq!(run(7), run(7));
+    assert_ne!(run(7).1, run(8).1);
+}
