@@ -13,9 +13,10 @@
 //! use reward_studio::train::{Trainer, TrainSettings};
 //! let track = catalog::find("reinvent_base").unwrap().load().unwrap();
 //! let settings = TrainSettings { population: 6, elite: 2, starts: 2, max_steps: Some(60), ..TrainSettings::default() };
-//! let mut trainer = Trainer::new(Simulator::new(&track), presets::preset("centerline").unwrap(), settings);
-//! let first = trainer.iterate();
-//! let second = trainer.iterate();
+//! let sim = Simulator::new(&track);
+//! let mut trainer = Trainer::new(&sim, presets::preset("centerline").unwrap(), settings);
+//! let first = trainer.iterate(&sim);
+//! let second = trainer.iterate(&sim);
 //! assert!(second.best_return.is_finite() && first.index == 0 && second.index == 1);
 //! ```
 
@@ -82,24 +83,30 @@ pub fn auto_max_steps(sim: &Simulator<'_>) -> u32 {
     (2.5 * lap_steps).ceil().clamp(50.0, 20_000.0) as u32
 }
 
-pub struct Trainer<'t> {
-    sim: Simulator<'t>,
+/// The trainer's state. It holds no track: each call is given the simulator (the same one
+/// every time), so an app can keep a trainer beside the track it owns and work a few
+/// candidates per frame ([`Trainer::advance`]).
+pub struct Trainer {
     design: Design,
     settings: TrainSettings,
+    max_steps: u32,
     template: Policy,
     mean: Vec<f64>,
     std: Vec<f64>,
     rng: SplitMix64,
     iteration: usize,
     steps: u64,
+    /// The candidates of the iteration under way, with the returns measured so far.
+    candidates: Vec<Vec<f64>>,
+    returns: Vec<f64>,
 }
 
-impl<'t> Trainer<'t> {
+impl Trainer {
     /// A trainer for the simulator's track and action space.
-    pub fn new(mut sim: Simulator<'t>, design: Design, settings: TrainSettings) -> Self {
-        sim.max_steps = settings
+    pub fn new(sim: &Simulator<'_>, design: Design, settings: TrainSettings) -> Self {
+        let max_steps = settings
             .max_steps
-            .unwrap_or_else(|| auto_max_steps(&sim))
+            .unwrap_or_else(|| auto_max_steps(sim))
             .max(2);
         let template = Policy::zeros(
             ObservationSpec::default(),
@@ -111,13 +118,20 @@ impl<'t> Trainer<'t> {
             rng: SplitMix64::new(settings.seed),
             mean: vec![0.0; n],
             std: vec![settings.initial_std; n],
-            sim,
             design,
             settings,
+            max_steps,
             template,
             iteration: 0,
             steps: 0,
+            candidates: Vec::new(),
+            returns: Vec::new(),
         }
+    }
+
+    /// Iterations finished so far.
+    pub fn iterations(&self) -> usize {
+        self.iteration
     }
 
     /// The policy at the current mean.
@@ -133,39 +147,74 @@ impl<'t> Trainer<'t> {
     }
 
     /// The episodes of `policy` from every start, one engine for all of them.
-    fn evaluate(&mut self, policy: &Policy) -> Vec<EpisodeSummary> {
+    fn evaluate(&mut self, sim: &Simulator<'_>, policy: &Policy) -> Vec<EpisodeSummary> {
+        let mut sim = sim.clone();
+        sim.max_steps = self.max_steps;
         let mut engine = RewardEngine::new(self.design.clone());
-        let mut driver = PolicyDriver::new(policy, self.sim.track);
+        let mut driver = PolicyDriver::new(policy, sim.track);
         let summaries: Vec<EpisodeSummary> = self
             .starts()
             .iter()
             .enumerate()
-            .map(|(i, start)| self.sim.rollout(&mut driver, &mut engine, *start, i as u64))
+            .map(|(i, start)| sim.rollout(&mut driver, &mut engine, *start, i as u64))
             .collect();
         self.steps += summaries.iter().map(|s| s.steps as u64).sum::<u64>();
         summaries
     }
 
     /// One CEM iteration.
-    pub fn iterate(&mut self) -> Iteration {
-        let n = self.mean.len();
-        let population = self.settings.population.max(2);
-        let elite = self.settings.elite.clamp(1, population);
-        let mut scored: Vec<(f64, Vec<f64>)> = Vec::with_capacity(population);
-        for k in 0..population {
-            // The first candidate is the mean itself (elitism of the current estimate).
-            let theta: Vec<f64> = if k == 0 {
-                self.mean.clone()
-            } else {
-                (0..n)
-                    .map(|i| self.mean[i] + self.std[i] * self.rng.normal())
-                    .collect()
-            };
-            let mut policy = self.template.clone();
-            policy.set_parameters(&theta);
-            let total: f64 = self.evaluate(&policy).iter().map(|s| s.total_reward).sum();
-            scored.push((if total.is_finite() { total } else { f64::MIN }, theta));
+    pub fn iterate(&mut self, sim: &Simulator<'_>) -> Iteration {
+        loop {
+            if let Some(done) = self.advance(sim, usize::MAX) {
+                return done;
+            }
         }
+    }
+
+    /// Score up to `budget` more candidates of the iteration under way; the iteration's report
+    /// once its last candidate is scored. Working in pieces gives the same result as
+    /// [`Self::iterate`].
+    pub fn advance(&mut self, sim: &Simulator<'_>, budget: usize) -> Option<Iteration> {
+        let population = self.settings.population.max(2);
+        if self.candidates.is_empty() {
+            let n = self.mean.len();
+            // The first candidate is the mean itself (elitism of the current estimate).
+            self.candidates.push(self.mean.clone());
+            for _ in 1..population {
+                let theta = (0..n)
+                    .map(|i| self.mean[i] + self.std[i] * self.rng.normal())
+                    .collect();
+                self.candidates.push(theta);
+            }
+            self.returns.clear();
+        }
+        for _ in 0..budget.max(1) {
+            let k = self.returns.len();
+            if k >= population {
+                break;
+            }
+            let mut policy = self.template.clone();
+            policy.set_parameters(&self.candidates[k]);
+            let total: f64 = self
+                .evaluate(sim, &policy)
+                .iter()
+                .map(|s| s.total_reward)
+                .sum();
+            self.returns
+                .push(if total.is_finite() { total } else { f64::MIN });
+        }
+        (self.returns.len() >= population).then(|| self.finish_iteration(sim))
+    }
+
+    fn finish_iteration(&mut self, sim: &Simulator<'_>) -> Iteration {
+        let n = self.mean.len();
+        let population = self.returns.len();
+        let elite = self.settings.elite.clamp(1, population);
+        let mut scored: Vec<(f64, Vec<f64>)> = self
+            .returns
+            .drain(..)
+            .zip(self.candidates.drain(..))
+            .collect();
         let mean_return = scored.iter().map(|s| s.0).sum::<f64>() / population as f64;
         // Best first; ties keep the sampling order (a stable sort), so runs are reproducible.
         scored.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -181,7 +230,7 @@ impl<'t> Trainer<'t> {
             self.std[i] = var.sqrt().max(self.settings.min_std);
         }
         let policy = self.policy();
-        let summaries = self.evaluate(&policy);
+        let summaries = self.evaluate(sim, &policy);
         let laps: Vec<f64> = summaries.iter().filter_map(|s| s.lap_time_secs()).collect();
         let index = self.iteration;
         self.iteration += 1;

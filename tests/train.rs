@@ -12,12 +12,9 @@ fn the_paper_reward_teaches_laps_from_every_round_robin_start() {
     // The paper's setting: re:Invent 2018, continuous 0.5–1 m/s and ±30°, the paper preset.
     let track = catalog::find("reinvent_base").unwrap().load().unwrap();
     let design = presets::preset("paper").unwrap();
-    let mut trainer = Trainer::new(
-        Simulator::new(&track),
-        design.clone(),
-        TrainSettings::default(),
-    );
-    let curve: Vec<_> = (0..8).map(|_| trainer.iterate()).collect();
+    let sim = Simulator::new(&track);
+    let mut trainer = Trainer::new(&sim, design.clone(), TrainSettings::default());
+    let curve: Vec<_> = (0..8).map(|_| trainer.iterate(&sim)).collect();
     assert!(
         curve[0].laps < 4,
         "the zero policy does not lap: {:?}",
@@ -26,7 +23,6 @@ fn the_paper_reward_teaches_laps_from_every_round_robin_start() {
     assert_eq!(curve.last().unwrap().laps, 4, "{curve:#?}");
     // From each of DeepRacer's 20 round-robin starts (0.05 apart), a lap.
     let policy = trainer.policy();
-    let sim = Simulator::new(&track);
     let mut engine = RewardEngine::new(design);
     let mut driver = PolicyDriver::new(&policy, &track);
     for k in 0..20 {
@@ -60,10 +56,28 @@ fn training_is_deterministic_for_a_seed_and_seeds_differ() {
             ..TrainSettings::default()
         };
         let design = presets::preset("centerline").unwrap();
-        let mut trainer = Trainer::new(Simulator::new(&track), design, settings);
-        let curve: Vec<_> = (0..3).map(|_| trainer.iterate()).collect();
+        let sim = Simulator::new(&track);
+        let mut trainer = Trainer::new(&sim, design, settings);
+        let curve: Vec<_> = (0..3).map(|_| trainer.iterate(&sim)).collect();
         (curve, trainer.policy())
     };
     assert_eq!(run(7), run(7));
     assert_ne!(run(7).1, run(8).1);
+    // Three candidates at a time (as the app works per frame) gives the same iteration.
+    let sim = Simulator::new(&track);
+    let settings = TrainSettings {
+        population: 8,
+        elite: 3,
+        starts: 2,
+        max_steps: Some(120),
+        seed: 7,
+        ..TrainSettings::default()
+    };
+    let design = presets::preset("centerline").unwrap();
+    let mut trainer = Trainer::new(&sim, design, settings);
+    let mut curve = Vec::new();
+    while curve.len() < 3 {
+        curve.extend(trainer.advance(&sim, 3));
+    }
+    assert_eq!((curve, trainer.policy()), run(7));
 }

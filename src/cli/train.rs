@@ -46,14 +46,14 @@ pub fn train(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         seed: *seed,
         ..TrainSettings::default()
     };
-    let mut trainer = Trainer::new(sim, design, settings);
+    let mut trainer = Trainer::new(&sim, design, settings);
     let started = Instant::now();
     eprintln!(
         "{:>4} {:>12} {:>12} {:>7} {:>5} {:>7} {:>9} {:>7}",
         "iter", "mean return", "best return", "prog %", "laps", "lap s", "steps", "secs"
     );
     for _ in 0..*iterations {
-        let it = trainer.iterate();
+        let it = trainer.iterate(&sim);
         let lap = it
             .lap_time_secs
             .map_or_else(|| "-".to_owned(), |t| format!("{t:.2}"));
