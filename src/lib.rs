@@ -12,6 +12,7 @@ pub mod driver;
 pub mod export;
 pub mod figures;
 pub mod geometry;
+pub mod lesson;
 pub mod npy;
 pub mod params;
 pub mod policy;

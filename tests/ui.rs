@@ -601,3 +601,40 @@ fn a_large_log_shows_its_progress_and_can_be_cancelled() {
     let rows = body.lines().filter(|l| !l.trim().is_empty()).count() * 60;
     assert_eq!(app.loaded_log(), Some(("big.csv", rows)));
 }
+
+#[test]
+fn the_trained_driver_learns_laps_live_and_restarts_on_a_design_change() {
+    let mut harness = harness(State::default());
+    harness.get_by_label("Trained").click_accesskit();
+    harness.step();
+    assert_eq!(harness.state().training_iterations(), Some(0));
+    // A few candidates a frame: after enough frames the policy laps from the start line.
+    let mut frames = 0;
+    while harness.state().training_iterations().unwrap() < 6 {
+        harness.step();
+        frames += 1;
+        assert!(frames < 200, "training stalled");
+    }
+    let app = harness.state();
+    assert_eq!(
+        app.episode().status,
+        reward_studio::simulator::Status::LapComplete,
+        "{:?}",
+        app.episode().metrics()
+    );
+    harness.get_by_label("What does this reward teach?");
+    harness.get_by_label_contains("Trained lap");
+    // Pause stops the iterations; a slider change starts a new run from zero.
+    harness.get_by_label("Pause").click_accesskit();
+    harness.step();
+    let paused_at = harness.state().training_iterations().unwrap();
+    for _ in 0..20 {
+        harness.step();
+    }
+    assert_eq!(harness.state().training_iterations(), Some(paused_at));
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "v_target")
+        .set_value_accesskit(0.8);
+    harness.step();
+    assert!(harness.state().training_iterations().unwrap() < paused_at);
+}

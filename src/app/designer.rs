@@ -22,6 +22,7 @@ pub fn show(
     state: &State,
     episode: &Episode,
     log: Option<&LoadedLog>,
+    training: Option<&super::training::TrainingRun>,
     undo: &UndoState,
     commands: &mut Vec<Command>,
 ) {
@@ -53,7 +54,7 @@ pub fn show(
     }
     ui.separator();
     ui.heading("Driver");
-    super::driver_panel::show(ui, state, log, commands);
+    super::driver_panel::show(ui, state, log, training, commands);
     ui.separator();
     episode_stats(ui, episode);
 }

@@ -11,12 +11,16 @@ pub fn show(
     ui: &mut egui::Ui,
     state: &State,
     log: Option<&LoadedLog>,
+    training: Option<&super::training::TrainingRun>,
     commands: &mut Vec<Command>,
 ) {
     let mut driver = state.driver.clone();
     driver_controls(ui, &mut driver, log);
     if driver != state.driver {
         commands.push(Command::SetDriver(driver));
+    }
+    if state.driver.kind == DriverKind::Trained {
+        super::training::show(ui, training, commands);
     }
     ui.add_space(4.0);
     egui::CollapsingHeader::new("Action space")
@@ -55,7 +59,7 @@ pub fn metadata_button(ui: &mut egui::Ui, space: &ActionSpace, commands: &mut Ve
 }
 
 fn driver_controls(ui: &mut egui::Ui, driver: &mut DriverSettings, log: Option<&LoadedLog>) {
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         for (kind, label, hint) in [
             (
                 DriverKind::PurePursuit,
@@ -72,6 +76,13 @@ fn driver_controls(ui: &mut egui::Ui, driver: &mut DriverSettings, log: Option<&
                 DriverKind::Replay,
                 "Replay log",
                 "Drive exactly along a loaded simtrace CSV or log, re-scored with this design",
+            ),
+            (
+                DriverKind::Trained,
+                "Trained",
+                "A policy learned from this design's reward alone (the cross-entropy method, \
+                 a few candidates per frame), retrained on every change: what the reward \
+                 teaches",
             ),
         ] {
             ui.selectable_value(&mut driver.kind, kind, label)
@@ -145,6 +156,7 @@ fn driver_controls(ui: &mut egui::Ui, driver: &mut DriverSettings, log: Option<&
                  reward; the best one is taken (11 × 3 grid on a continuous space)",
             );
         }
+        DriverKind::Trained => {}
         DriverKind::Replay => match log {
             None => {
                 ui.label(

@@ -14,6 +14,7 @@ mod playback;
 pub mod plot_panel;
 mod side_panel;
 pub mod track_view;
+mod training;
 
 use serde::{Deserialize, Serialize};
 
@@ -113,6 +114,8 @@ pub enum DriverKind {
     Greedy,
     /// The loaded log's episode (pure pursuit while no log is loaded).
     Replay,
+    /// A policy the fast trainer learns from the design's reward, live.
+    Trained,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -208,6 +211,10 @@ pub enum Command {
     OpenFile,
     /// Stop reading the log being loaded (nothing changes).
     CancelLoad,
+    /// Pause (true) or continue (false) the training of the trained-policy driver.
+    PauseTraining(bool),
+    /// Forget the trained policy and learn again.
+    RestartTraining,
 }
 
 /// The track in use, with what is derived from it (not persisted).
@@ -307,6 +314,8 @@ pub struct RewardStudioApp {
     log: Option<LoadedLog>,
     /// A log being read (a piece per frame).
     log_job: Option<log_job::LogJob>,
+    /// The fast trainer's run, while the trained-policy driver is chosen.
+    training: Option<training::TrainingRun>,
     inbox: files::FileInbox,
     /// The context of the last frame (the file picker reports back through it).
     ctx: Option<egui::Context>,
@@ -352,7 +361,7 @@ impl RewardStudioApp {
             log::warn!("the saved action space is not valid ({problem}); using the default");
             state.action_space = ActionSpace::default();
         }
-        let episode = simulate(&track.track, &state, None);
+        let episode = simulate(&track.track, &state, None, None);
         let export = export_panel::Preview::of(&state.design);
         let mut playback = playback::Playback::default();
         playback.clamp(episode.steps.len());
@@ -365,6 +374,7 @@ impl RewardStudioApp {
             history: history::History::default(),
             log: None,
             log_job: None,
+            training: None,
             inbox: files::FileInbox::default(),
             ctx: None,
             message,
@@ -388,6 +398,11 @@ impl RewardStudioApp {
     /// The playback step and whether it is playing.
     pub fn playback(&self) -> (usize, bool) {
         (self.playback.step, self.playback.playing)
+    }
+
+    /// Iterations the trained-policy driver has learned (`None` when it is not chosen).
+    pub fn training_iterations(&self) -> Option<usize> {
+        self.training.as_ref().map(|t| t.curve.len())
     }
 
     /// The share of the log being read (`None` when none is).
@@ -435,6 +450,7 @@ impl RewardStudioApp {
             "action_space": self.state.action_space,
             "log": self.log.as_ref().map(|l| l.file.clone()),
             "loading": self.log_job.as_ref().map(|j| j.progress()),
+            "training_iterations": self.training.as_ref().map(|t| t.curve.len()),
             "episode": self.episode.metrics(),
             "playback_step": self.playback.step,
             "playing": self.playback.playing,
@@ -487,6 +503,19 @@ impl RewardStudioApp {
                     }
                     Err(e) => self.show_error(e),
                 }
+            }
+            Command::PauseTraining(pause) => {
+                if let Some(run) = &mut self.training {
+                    if pause {
+                        run.paused = true;
+                    } else {
+                        run.extend(training::ITERATIONS_PER_RUN);
+                    }
+                }
+            }
+            Command::RestartTraining => {
+                self.training = None;
+                self.resimulate();
             }
             Command::CancelLoad => {
                 if let Some(job) = self.log_job.take() {
@@ -593,7 +622,28 @@ impl RewardStudioApp {
 
     fn resimulate(&mut self) {
         let was_at_end = self.playback.step + 1 >= self.episode.steps.len();
-        self.episode = simulate(&self.track.track, &self.state, self.log.as_ref());
+        if self.state.driver.kind == DriverKind::Trained {
+            let key = training_key(&self.track.id, &self.state);
+            if self.training.as_ref().is_none_or(|run| run.key != key) {
+                let sim = simulator(&self.track.track, &self.state);
+                let mut reference_state = self.state.clone();
+                reference_state.driver.kind = DriverKind::PurePursuit;
+                let reference = simulate(&self.track.track, &reference_state, None, None);
+                self.training = Some(training::TrainingRun::new(
+                    key,
+                    &sim,
+                    self.state.design.clone(),
+                    reference,
+                ));
+            }
+        } else {
+            self.training = None;
+        }
+        let policy = self.training.as_ref().map(|run| &run.policy);
+        self.episode = simulate(&self.track.track, &self.state, self.log.as_ref(), policy);
+        if let Some(run) = &mut self.training {
+            training::update_lesson(run, &self.episode);
+        }
         if was_at_end {
             self.playback.step = usize::MAX;
         }
@@ -618,6 +668,21 @@ impl RewardStudioApp {
                 self.resimulate();
             }
             Err(text) => self.show_error(text),
+        }
+    }
+
+    /// Score a few of the trainer's candidates; show the new policy after each iteration.
+    fn advance_training(&mut self, ctx: &egui::Context) {
+        let Some(run) = &mut self.training else {
+            return;
+        };
+        if !run.is_running() {
+            return;
+        }
+        ctx.request_repaint();
+        let sim = simulator(&self.track.track, &self.state);
+        if run.work(&sim) {
+            self.resimulate();
         }
     }
 
@@ -705,6 +770,7 @@ impl RewardStudioApp {
     pub fn draw(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
         self.ctx = Some(ui.ctx().clone());
         self.advance_log_job();
+        self.advance_training(ui.ctx());
         if self.log_job.is_some() {
             ui.ctx().request_repaint();
         }
@@ -744,6 +810,7 @@ impl RewardStudioApp {
                         &self.state,
                         &self.episode,
                         self.log.as_ref(),
+                        self.training.as_ref(),
                         &designer::UndoState {
                             can_undo: self.history.can_undo(),
                             can_redo: self.history.can_redo(),
@@ -834,7 +901,12 @@ fn is_design_file(bytes: &[u8]) -> bool {
 
 /// The live episode from the start line under the design's reward: the chosen driver, or the
 /// loaded log's episode replayed and re-scored (as an episode of its own).
-fn simulate(track: &Track, state: &State, log: Option<&LoadedLog>) -> Episode {
+fn simulate(
+    track: &Track,
+    state: &State,
+    log: Option<&LoadedLog>,
+    policy: Option<&crate::policy::Policy>,
+) -> Episode {
     let mut engine = RewardEngine::new(state.design.clone());
     let settings = &state.driver;
     if settings.kind == DriverKind::Replay
@@ -851,9 +923,13 @@ fn simulate(track: &Track, state: &State, log: Option<&LoadedLog>) -> Episode {
     {
         return episode;
     }
-    let mut sim = Simulator::new(track);
-    sim.is_reversed = state.reverse;
-    sim.action_space = state.action_space.clone();
+    let sim = simulator(track, state);
+    if settings.kind == DriverKind::Trained
+        && let Some(policy) = policy
+    {
+        let mut driver = crate::policy::PolicyDriver::new(policy, track);
+        return sim.run_episode(&mut driver, &mut engine, 0.0);
+    }
     if settings.kind == DriverKind::Greedy {
         let mut driver = Greedy {
             horizon_steps: settings.greedy_horizon_steps.clamp(1, 10),
@@ -873,6 +949,26 @@ fn simulate(track: &Track, state: &State, log: Option<&LoadedLog>) -> Episode {
     };
     let mut driver = PurePursuit::new(settings.lookahead_m, speed_plan);
     sim.run_episode(&mut driver, &mut engine, 0.0)
+}
+
+/// The simulator of the live episode: the track in use, its direction, the action space.
+fn simulator<'t>(track: &'t Track, state: &State) -> Simulator<'t> {
+    let mut sim = Simulator::new(track);
+    sim.is_reversed = state.reverse;
+    sim.action_space = state.action_space.clone();
+    sim
+}
+
+/// What a training run is trained for: a change of any of these starts a new run.
+fn training_key(track_id: &str, state: &State) -> String {
+    serde_json::json!({
+        "track": track_id,
+        "reverse": state.reverse,
+        "drop_duplicates": state.drop_duplicate_waypoints,
+        "design": state.design,
+        "action_space": state.action_space,
+    })
+    .to_string()
 }
 
 /// The built-in track a log row was recorded on: the same `track_len` (to 1 µm) and the row's
