@@ -87,6 +87,42 @@ fn simulation_speed_in_the_browser() {
     );
 }
 
+#[wasm_bindgen_test]
+fn the_fast_trainer_in_the_browser() {
+    // The paper's setting (re:Invent 2018, continuous 0.5–1 m/s, ±30°, the paper preset), as
+    // `reward-studio train` runs it natively: the wall time until the mean policy laps from
+    // all four training starts (printed; the README keeps the figure).
+    use reward_studio::reward::presets;
+    use reward_studio::simulator::Simulator;
+    use reward_studio::train::{TrainSettings, Trainer};
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let sim = Simulator::new(&track);
+    let mut trainer = Trainer::new(
+        &sim,
+        presets::preset("paper").unwrap(),
+        TrainSettings::default(),
+    );
+    let started = js_sys::Date::now();
+    let mut curve = Vec::new();
+    while curve
+        .last()
+        .is_none_or(|it: &reward_studio::train::Iteration| it.laps < 4)
+    {
+        assert!(
+            curve.len() < 20,
+            "no lap from every start after 20 iterations"
+        );
+        curve.push(trainer.iterate(&sim));
+    }
+    let ms = js_sys::Date::now() - started;
+    let last = curve.last().unwrap();
+    console_log!(
+        "fast trainer in wasm: laps from all 4 starts after {} iterations, {} steps, {ms:.0} ms",
+        curve.len(),
+        last.steps
+    );
+}
+
 async fn sleep_ms(ms: i32) {
     let promise = js_sys::Promise::new(&mut |resolve, _| {
         web_sys::window()
