@@ -638,3 +638,65 @@ fn the_trained_driver_learns_laps_live_and_restarts_on_a_design_change() {
     harness.step();
     assert!(harness.state().training_iterations().unwrap() < paused_at);
 }
+
+#[test]
+fn a_dropped_policy_drives_and_a_broken_one_is_refused() {
+    use reward_studio::policy::{Policy, PolicyDriver};
+    use reward_studio::reward::{RewardEngine, presets};
+    use reward_studio::simulator::Simulator;
+    use reward_studio::train::{TrainSettings, Trainer};
+    // A policy trained natively for a few iterations.
+    let track = reward_studio::catalog::find("reinvent_base")
+        .unwrap()
+        .load()
+        .unwrap();
+    let sim = Simulator::new(&track);
+    let mut trainer = Trainer::new(
+        &sim,
+        presets::preset("paper").unwrap(),
+        TrainSettings::default(),
+    );
+    for _ in 0..3 {
+        trainer.iterate(&sim);
+    }
+    let policy = trainer.policy();
+    let mut harness = harness(State::default());
+    harness
+        .state_mut()
+        .apply(reward_studio::app::Command::LoadFile {
+            file: "policy.json".to_owned(),
+            bytes: policy.to_json().into_bytes(),
+        });
+    harness.run();
+    let app = harness.state();
+    assert_eq!(
+        app.state().driver.kind,
+        reward_studio::app::DriverKind::LoadedPolicy
+    );
+    assert_eq!(app.loaded_policy_file(), Some("policy.json"));
+    // The live episode is the policy's own episode from the start line.
+    let mut engine = RewardEngine::new(app.state().design.clone());
+    let expected = sim.run_episode(&mut PolicyDriver::new(&policy, &track), &mut engine, 0.0);
+    assert_eq!(app.episode().steps, expected.steps);
+    harness.get_by_label_contains("policy.json drives");
+    // A policy whose layer does not fit: the message names the file and the field; the
+    // loaded policy stays.
+    let mut broken: Policy = policy.clone();
+    broken.layers[0].bias.push(1.0);
+    harness
+        .state_mut()
+        .apply(reward_studio::app::Command::LoadFile {
+            file: "broken.json".to_owned(),
+            bytes: serde_json::to_vec(&broken).unwrap(),
+        });
+    harness.run();
+    let app = harness.state();
+    let message = app.message().unwrap();
+    assert!(
+        message.is_error && message.text.starts_with("broken.json: layers[0].bias"),
+        "{}",
+        message.text
+    );
+    assert_eq!(app.loaded_policy_file(), Some("policy.json"));
+    assert_eq!(app.episode().steps, expected.steps);
+}

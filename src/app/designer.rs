@@ -23,6 +23,7 @@ pub fn show(
     episode: &Episode,
     log: Option<&LoadedLog>,
     training: Option<&super::training::TrainingRun>,
+    loaded_policy: Option<&str>,
     undo: &UndoState,
     commands: &mut Vec<Command>,
 ) {
@@ -54,7 +55,7 @@ pub fn show(
     }
     ui.separator();
     ui.heading("Driver");
-    super::driver_panel::show(ui, state, log, training, commands);
+    super::driver_panel::show(ui, state, log, training, loaded_policy, commands);
     ui.separator();
     episode_stats(ui, episode);
 }

@@ -12,10 +12,11 @@ pub fn show(
     state: &State,
     log: Option<&LoadedLog>,
     training: Option<&super::training::TrainingRun>,
+    loaded_policy: Option<&str>,
     commands: &mut Vec<Command>,
 ) {
     let mut driver = state.driver.clone();
-    driver_controls(ui, &mut driver, log);
+    driver_controls(ui, &mut driver, log, loaded_policy);
     if driver != state.driver {
         commands.push(Command::SetDriver(driver));
     }
@@ -58,7 +59,12 @@ pub fn metadata_button(ui: &mut egui::Ui, space: &ActionSpace, commands: &mut Ve
     }
 }
 
-fn driver_controls(ui: &mut egui::Ui, driver: &mut DriverSettings, log: Option<&LoadedLog>) {
+fn driver_controls(
+    ui: &mut egui::Ui,
+    driver: &mut DriverSettings,
+    log: Option<&LoadedLog>,
+    loaded_policy: Option<&str>,
+) {
     ui.horizontal_wrapped(|ui| {
         for (kind, label, hint) in [
             (
@@ -76,6 +82,12 @@ fn driver_controls(ui: &mut egui::Ui, driver: &mut DriverSettings, log: Option<&
                 DriverKind::Replay,
                 "Replay log",
                 "Drive exactly along a loaded simtrace CSV or log, re-scored with this design",
+            ),
+            (
+                DriverKind::LoadedPolicy,
+                "Policy file",
+                "A reward-studio-policy JSON (from `reward-studio train` or the Trained \
+                 driver's download), dropped on the window",
             ),
             (
                 DriverKind::Trained,
@@ -157,6 +169,19 @@ fn driver_controls(ui: &mut egui::Ui, driver: &mut DriverSettings, log: Option<&
             );
         }
         DriverKind::Trained => {}
+        DriverKind::LoadedPolicy => match loaded_policy {
+            Some(file) => {
+                ui.label(format!("{file} drives (its own action head)."));
+            }
+            None => {
+                ui.label(
+                    egui::RichText::new(
+                        "Drop a policy .json on the window (pure pursuit drives until then).",
+                    )
+                    .small(),
+                );
+            }
+        },
         DriverKind::Replay => match log {
             None => {
                 ui.label(

@@ -116,6 +116,8 @@ pub enum DriverKind {
     Replay,
     /// A policy the fast trainer learns from the design's reward, live.
     Trained,
+    /// A policy file the user loaded (pure pursuit while none is).
+    LoadedPolicy,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -316,6 +318,8 @@ pub struct RewardStudioApp {
     log_job: Option<log_job::LogJob>,
     /// The fast trainer's run, while the trained-policy driver is chosen.
     training: Option<training::TrainingRun>,
+    /// A policy file loaded by the user (file name, policy); kept in memory only.
+    loaded_policy: Option<(String, crate::policy::Policy)>,
     inbox: files::FileInbox,
     /// The context of the last frame (the file picker reports back through it).
     ctx: Option<egui::Context>,
@@ -375,6 +379,7 @@ impl RewardStudioApp {
             log: None,
             log_job: None,
             training: None,
+            loaded_policy: None,
             inbox: files::FileInbox::default(),
             ctx: None,
             message,
@@ -408,6 +413,11 @@ impl RewardStudioApp {
     /// The share of the log being read (`None` when none is).
     pub fn loading_progress(&self) -> Option<f32> {
         self.log_job.as_ref().map(|j| j.progress())
+    }
+
+    /// The file name of the policy loaded by the user.
+    pub fn loaded_policy_file(&self) -> Option<&str> {
+        self.loaded_policy.as_ref().map(|(f, _)| f.as_str())
     }
 
     /// The file and row count of the log loaded for replay.
@@ -472,6 +482,18 @@ impl RewardStudioApp {
                         self.state.action_space = metadata.action_space;
                         self.resimulate();
                         self.notify(format!("Loaded the action space of {file}."));
+                    }
+                    Err(e) => self.show_error(e.to_string()),
+                }
+            }
+            Command::LoadFile { file, bytes } if is_policy_file(&bytes) => {
+                let text = String::from_utf8_lossy(&bytes);
+                match crate::policy::Policy::from_json(&file, &text) {
+                    Ok(policy) => {
+                        self.loaded_policy = Some((file.clone(), policy));
+                        self.state.driver.kind = DriverKind::LoadedPolicy;
+                        self.resimulate();
+                        self.notify(format!("Loaded the policy {file}: it drives now."));
                     }
                     Err(e) => self.show_error(e.to_string()),
                 }
@@ -639,7 +661,10 @@ impl RewardStudioApp {
         } else {
             self.training = None;
         }
-        let policy = self.training.as_ref().map(|run| &run.policy);
+        let policy = match self.state.driver.kind {
+            DriverKind::LoadedPolicy => self.loaded_policy.as_ref().map(|(_, p)| p),
+            _ => self.training.as_ref().map(|run| &run.policy),
+        };
         self.episode = simulate(&self.track.track, &self.state, self.log.as_ref(), policy);
         if let Some(run) = &mut self.training {
             training::update_lesson(run, &self.episode);
@@ -811,6 +836,7 @@ impl RewardStudioApp {
                         &self.episode,
                         self.log.as_ref(),
                         self.training.as_ref(),
+                        self.loaded_policy.as_ref().map(|(f, _)| f.as_str()),
                         &designer::UndoState {
                             can_undo: self.history.can_undo(),
                             can_redo: self.history.can_redo(),
@@ -924,8 +950,10 @@ fn simulate(
         return episode;
     }
     let sim = simulator(track, state);
-    if settings.kind == DriverKind::Trained
-        && let Some(policy) = policy
+    if matches!(
+        settings.kind,
+        DriverKind::Trained | DriverKind::LoadedPolicy
+    ) && let Some(policy) = policy
     {
         let mut driver = crate::policy::PolicyDriver::new(policy, track);
         return sim.run_episode(&mut driver, &mut engine, 0.0);
@@ -994,6 +1022,13 @@ fn recorded_track(row: &LogRow) -> Option<&'static str> {
         }
     }
     best.map(|(stem, _)| stem)
+}
+
+/// A policy file: a JSON object whose "format" is ours.
+fn is_policy_file(bytes: &[u8]) -> bool {
+    serde_json::from_slice::<serde_json::Value>(bytes).is_ok_and(|v| {
+        v.get("format").and_then(|f| f.as_str()) == Some(crate::policy::POLICY_FORMAT)
+    })
 }
 
 /// A `model_metadata.json`: a JSON object with an `action_space`.
