@@ -2,7 +2,7 @@
 //! parameters (sliders with typed entry, each tooltip giving the formula, the units and the
 //! range), the driver, and the live episode's statistics.
 
-use super::{Command, LoadedLog, State};
+use super::{Command, State};
 use crate::reward::Design;
 use crate::reward::design::{
     CurveWeightingMode, EpsilonMode, GammaMode, HeadingShape, Knob, OffTrackCondition,
@@ -21,9 +21,7 @@ pub fn show(
     ui: &mut egui::Ui,
     state: &State,
     episode: &Episode,
-    log: Option<&LoadedLog>,
-    training: Option<&super::training::TrainingRun>,
-    loaded_policy: Option<&str>,
+    drivers: &super::driver_panel::DriverContext<'_>,
     undo: &UndoState,
     commands: &mut Vec<Command>,
 ) {
@@ -55,7 +53,7 @@ pub fn show(
     }
     ui.separator();
     ui.heading("Driver");
-    super::driver_panel::show(ui, state, log, training, loaded_policy, commands);
+    super::driver_panel::show(ui, state, drivers, commands);
     ui.separator();
     episode_stats(ui, episode);
 }

@@ -7,21 +7,27 @@ use crate::action_space::{
 };
 use crate::car::{MAX_SPEED_MPS, MAX_STEERING_DEG, MIN_SPEED_MPS};
 
+/// What the drivers other than pure pursuit and greedy run on.
+pub struct DriverContext<'a> {
+    pub log: Option<&'a LoadedLog>,
+    pub training: Option<&'a super::training::TrainingRun>,
+    /// The file name of the loaded policy.
+    pub loaded_policy: Option<&'a str>,
+}
+
 pub fn show(
     ui: &mut egui::Ui,
     state: &State,
-    log: Option<&LoadedLog>,
-    training: Option<&super::training::TrainingRun>,
-    loaded_policy: Option<&str>,
+    context: &DriverContext<'_>,
     commands: &mut Vec<Command>,
 ) {
     let mut driver = state.driver.clone();
-    driver_controls(ui, &mut driver, log, loaded_policy);
+    driver_controls(ui, &mut driver, context.log, context.loaded_policy);
     if driver != state.driver {
         commands.push(Command::SetDriver(driver));
     }
     if state.driver.kind == DriverKind::Trained {
-        super::training::show(ui, training, commands);
+        super::training::show(ui, context.training, commands);
     }
     ui.add_space(4.0);
     egui::CollapsingHeader::new("Action space")

@@ -834,9 +834,11 @@ impl RewardStudioApp {
                         ui,
                         &self.state,
                         &self.episode,
-                        self.log.as_ref(),
-                        self.training.as_ref(),
-                        self.loaded_policy.as_ref().map(|(f, _)| f.as_str()),
+                        &driver_panel::DriverContext {
+                            log: self.log.as_ref(),
+                            training: self.training.as_ref(),
+                            loaded_policy: self.loaded_policy.as_ref().map(|(f, _)| f.as_str()),
+                        },
                         &designer::UndoState {
                             can_undo: self.history.can_undo(),
                             can_redo: self.history.can_redo(),
