@@ -190,6 +190,29 @@ pub enum CliCommand {
         #[arg(long)]
         out: PathBuf,
     },
+    /// The paper's experiment: train each design with N seeds, drive each trained policy from
+    /// the 20 round-robin starts, and print completion, lap time, mean |Δsteering|,
+    /// steering-rate RMS and cross-track RMS per design (mean ± sample standard deviation).
+    Experiment {
+        /// A built-in track id or a path to a `.npy`.
+        #[arg(long)]
+        track: String,
+        /// Presets or design files, comma-separated (`paper,paper-unweighted`).
+        #[arg(long, value_delimiter = ',', required = true)]
+        designs: Vec<String>,
+        /// Seeds per design (0, 1, …).
+        #[arg(long, default_value_t = 10)]
+        seeds: u64,
+        /// The trainer: `cem`.
+        #[arg(long, default_value = "cem", value_parser = ["cem"])]
+        algo: String,
+        /// Training iterations per run.
+        #[arg(long, default_value_t = 15)]
+        iterations: usize,
+        /// Also write one CSV row per run here.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+    },
     /// Drive episodes with a saved policy and print their metrics.
     Evaluate {
         /// A built-in track id or a path to a `.npy`.
@@ -318,6 +341,7 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         CliCommand::Export { .. } => export::run(command, out),
         CliCommand::Train { .. } => train::train(command, out),
         CliCommand::Evaluate { .. } => train::evaluate(command, out),
+        CliCommand::Experiment { .. } => train::experiment(command, out),
         CliCommand::Presets => list_presets(out).map_err(|e| format!("could not write: {e}")),
         CliCommand::Design { design } => {
             let design = design.load()?;

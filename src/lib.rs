@@ -9,6 +9,7 @@ pub mod calibration;
 pub mod car;
 pub mod catalog;
 pub mod driver;
+pub mod experiment;
 pub mod export;
 pub mod figures;
 pub mod geometry;

@@ -282,3 +282,61 @@ fn train_writes_a_policy_that_evaluate_drives_and_a_bad_policy_is_named() {
         "{err}"
     );
 }
+
+#[test]
+fn experiment_prints_a_table_per_design_and_a_csv_row_per_run() {
+    let csv = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("experiment.csv");
+    let out = reward_studio(&[
+        "experiment",
+        "--track",
+        "reinvent_base",
+        "--designs",
+        "paper,centerline",
+        "--seeds",
+        "2",
+        "--iterations",
+        "2",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let table = stdout(&out);
+    let lines: Vec<&str> = table.lines().collect();
+    assert_eq!(lines.len(), 4, "{table}");
+    assert!(lines[1].contains("completion %") && lines[1].contains("xtrack m"));
+    assert!(lines[2].starts_with("paper ") && lines[3].starts_with("centerline "));
+    // Every cell is "mean ± sd" (or "-" for a lap time without laps), never NaN.
+    assert!(!table.contains("NaN"), "{table}");
+    let rows = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(rows.lines().count(), 1 + 4, "{rows}");
+    assert!(rows.lines().nth(1).unwrap().starts_with("paper,0,"));
+    // The same seed gives the same row (training is deterministic).
+    let again = reward_studio(&[
+        "experiment",
+        "--track",
+        "reinvent_base",
+        "--designs",
+        "paper",
+        "--seeds",
+        "1",
+        "--iterations",
+        "2",
+    ]);
+    assert_eq!(stdout(&again).lines().nth(2), Some(lines[2]));
+    // An unknown design names itself.
+    let bad = reward_studio(&[
+        "experiment",
+        "--track",
+        "reinvent_base",
+        "--designs",
+        "nope",
+        "--seeds",
+        "1",
+    ]);
+    assert!(!bad.status.success());
+    assert!(
+        stderr(&bad).contains("nope: not a preset"),
+        "{}",
+        stderr(&bad)
+    );
+}
