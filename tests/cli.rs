@@ -311,6 +311,7 @@ fn experiment_prints_a_table_per_design_and_a_csv_row_per_run() {
     assert_eq!(rows.lines().count(), 1 + 4, "{rows}");
     assert!(rows.lines().nth(1).unwrap().starts_with("paper,0,"));
     // The same seed gives the same row (training is deterministic).
+    let csv_again = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("experiment_again.csv");
     let again = reward_studio(&[
         "experiment",
         "--track",
@@ -321,8 +322,12 @@ fn experiment_prints_a_table_per_design_and_a_csv_row_per_run() {
         "1",
         "--iterations",
         "2",
+        "--csv",
+        csv_again.to_str().unwrap(),
     ]);
-    assert_eq!(stdout(&again).lines().nth(2), Some(lines[2]));
+    assert!(again.status.success());
+    let rows_again = std::fs::read_to_string(&csv_again).unwrap();
+    assert_eq!(rows_again.lines().nth(1), rows.lines().nth(1));
     // An unknown design names itself.
     let bad = reward_studio(&[
         "experiment",
