@@ -126,7 +126,7 @@ pub fn show_drop_hint(ctx: &egui::Context) {
     painter.text(
         screen.center(),
         egui::Align2::CENTER_CENTER,
-        "Drop a track (.npy, .json), a design (.json), a log (.csv, .log) or model_metadata.json",
+        "Drop a track, a design, a log, a model_metadata.json or a policy",
         egui::FontId::proportional(20.0),
         egui::Color32::WHITE,
     );

@@ -137,7 +137,7 @@ fn track_options(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) 
         egui::Label::new(
             egui::RichText::new(
                 "Drop files on the window: a .npy route or .json track, a design .json, a \
-                 simtrace .csv or log to replay, a model_metadata.json.",
+                 simtrace .csv or log to replay, a model_metadata.json, a policy .json.",
             )
             .small()
             .weak(),
@@ -148,7 +148,7 @@ fn track_options(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) 
 
 const OPEN_HINT: &str = "A DeepRacer .npy route file or a Reward Studio .json track; a design \
     .json; a simtrace .csv or a robomaker log (replayed and re-scored); a model_metadata.json \
-    (its action space)";
+    (its action space); a policy .json (it drives)";
 
 /// The prose of a tracks.json description, without its "Length: … / Width: …" lines: those are
 /// API figures that can be far off (DEEPRACER.md §2.4); the facts above are computed.
