@@ -426,6 +426,18 @@ fn draw_overlay(
 
 /// The overlay switches, in a row above the view.
 fn overlay_controls(ui: &mut egui::Ui, view: &mut TrackViewState, pure_pursuit: bool) {
+    // On the panel colour: the central panel has no frame, and the bare window background
+    // is dark in both themes.
+    egui::Frame::new()
+        .fill(ui.visuals().panel_fill)
+        .inner_margin(egui::Margin::symmetric(6, 2))
+        .show(ui, |ui| {
+            ui.set_width(ui.available_width());
+            overlay_row(ui, view, pure_pursuit);
+        });
+}
+
+fn overlay_row(ui: &mut egui::Ui, view: &mut TrackViewState, pure_pursuit: bool) {
     ui.horizontal(|ui| {
         ui.label("Centre line:");
         for (value, label, hint) in [
