@@ -7,7 +7,7 @@
 
 use serde::Serialize;
 
-use crate::policy::PolicyDriver;
+use crate::policy::{Policy, PolicyDriver};
 use crate::reward::{Design, RewardEngine};
 use crate::simulator::{Simulator, Status};
 use crate::train::{TrainSettings, Trainer};
@@ -41,15 +41,9 @@ pub fn run(sim: &Simulator<'_>, name: &str, design: &Design, seed: u64, iteratio
     for _ in 0..iterations {
         steps = trainer.iterate(sim).steps;
     }
-    let policy = trainer.policy();
-    let mut driver = PolicyDriver::new(&policy, sim.track);
-    let mut engine = RewardEngine::new(design.clone());
-    let metrics: Vec<_> = (0..EVALUATION_STARTS)
-        .map(|k| {
-            let start = k as f64 / EVALUATION_STARTS as f64;
-            sim.run_numbered_episode(&mut driver, &mut engine, start, k as u64)
-                .metrics()
-        })
+    let metrics: Vec<_> = evaluate(sim, &trainer.policy(), design, EVALUATION_STARTS)
+        .iter()
+        .map(|e| e.metrics())
         .collect();
     let n = metrics.len() as f64;
     let laps: Vec<f64> = metrics.iter().filter_map(|m| m.lap_time_secs).collect();
@@ -70,6 +64,24 @@ pub fn run(sim: &Simulator<'_>, name: &str, design: &Design, seed: u64, iteratio
         cross_track_rms_m: mean(&|m| m.cross_track_rms_m),
         training_steps: steps,
     }
+}
+
+/// `policy`'s episodes from `count` starts evenly spread over the lap (episode k from k/count,
+/// numbered k), one reward process for all of them.
+pub fn evaluate(
+    sim: &Simulator<'_>,
+    policy: &Policy,
+    design: &Design,
+    count: usize,
+) -> Vec<crate::simulator::Episode> {
+    let mut driver = PolicyDriver::new(policy, sim.track);
+    let mut engine = RewardEngine::new(design.clone());
+    (0..count)
+        .map(|k| {
+            let start = k as f64 / count as f64;
+            sim.run_numbered_episode(&mut driver, &mut engine, start, k as u64)
+        })
+        .collect()
 }
 
 /// Mean and sample standard deviation (0 for one value; `None` for none).

@@ -458,9 +458,9 @@ impl RewardStudioApp {
             "design": self.state.design.name,
             "driver": self.state.driver.kind,
             "action_space": self.state.action_space,
-            "log": self.log.as_ref().map(|l| l.file.clone()),
-            "loading": self.log_job.as_ref().map(|j| j.progress()),
-            "training_iterations": self.training.as_ref().map(|t| t.curve.len()),
+            "log": self.loaded_log().map(|(file, _)| file),
+            "loading": self.loading_progress(),
+            "training_iterations": self.training_iterations(),
             "episode": self.episode.metrics(),
             "playback_step": self.playback.step,
             "playing": self.playback.playing,
@@ -475,57 +475,7 @@ impl RewardStudioApp {
                 s.track_stem = stem;
                 s.user_track = None;
             }),
-            Command::LoadFile { file, bytes } if is_model_metadata(&bytes) => {
-                let text = String::from_utf8_lossy(&bytes);
-                match ModelMetadata::from_json(&file, &text) {
-                    Ok(metadata) => {
-                        self.state.action_space = metadata.action_space;
-                        self.resimulate();
-                        self.notify(format!("Loaded the action space of {file}."));
-                    }
-                    Err(e) => self.show_error(e.to_string()),
-                }
-            }
-            Command::LoadFile { file, bytes } if is_policy_file(&bytes) => {
-                let text = String::from_utf8_lossy(&bytes);
-                match crate::policy::Policy::from_json(&file, &text) {
-                    Ok(policy) => {
-                        self.loaded_policy = Some((file.clone(), policy));
-                        self.state.driver.kind = DriverKind::LoadedPolicy;
-                        self.resimulate();
-                        self.notify(format!("Loaded the policy {file}: it drives now."));
-                    }
-                    Err(e) => self.show_error(e.to_string()),
-                }
-            }
-            Command::LoadFile { file, bytes } if is_design_file(&bytes) => {
-                match std::str::from_utf8(&bytes)
-                    .map_err(|e| format!("{file}: not UTF-8 text: {e}"))
-                    .and_then(|text| Design::from_json(&file, text).map_err(|e| e.to_string()))
-                {
-                    Ok(design) => {
-                        self.history.record(&self.state.design, false);
-                        self.state.design = design;
-                        self.state.preset = file.clone();
-                        self.resimulate();
-                        self.message = Some(Message {
-                            text: format!("Loaded the design {file}."),
-                            is_error: false,
-                        });
-                    }
-                    Err(e) => self.show_error(e),
-                }
-            }
-            Command::LoadFile { file, bytes } if is_log_file(&file, &bytes) => {
-                match log_job::LogJob::start(file, &bytes) {
-                    Ok(job) => {
-                        self.log_job = Some(job);
-                        // A small file is read at once.
-                        self.advance_log_job();
-                    }
-                    Err(e) => self.show_error(e),
-                }
-            }
+            Command::LoadFile { file, bytes } => self.load_file(file, bytes),
             Command::PauseTraining(pause) => {
                 if let Some(run) = &mut self.training {
                     if pause {
@@ -544,23 +494,6 @@ impl RewardStudioApp {
                     self.notify(format!("Stopped reading {}.", job.file));
                 }
             }
-            Command::LoadFile { file, bytes } => match track_file::load(&file, &bytes) {
-                Ok(named) => {
-                    let json = track_file::to_json(&named.name, &named.track);
-                    self.change_state(|s| {
-                        s.user_track = Some(UserTrack { file, json });
-                        s.reverse = false;
-                    });
-                    if self.message.is_none() {
-                        self.message = Some(Message {
-                            text: format!("Loaded {}.", self.track.id),
-                            is_error: false,
-                        });
-                    }
-                }
-                // The track in use stays.
-                Err(e) => self.show_error(e.to_string()),
-            },
             Command::SetReverse(reverse) => self.change_state(|s| s.reverse = reverse),
             Command::SetDropDuplicateWaypoints(drop) => {
                 self.change_state(|s| s.drop_duplicate_waypoints = drop)
@@ -610,12 +543,7 @@ impl RewardStudioApp {
             Command::SetShowExport(show) => self.state.show_export = show,
             Command::SetTrace(trace) => self.state.trace = trace,
             Command::Download { file, text } => match files::download(&file, &text) {
-                Ok(done) => {
-                    self.message = Some(Message {
-                        text: done,
-                        is_error: false,
-                    })
-                }
+                Ok(done) => self.notify(done),
                 Err(e) => self.show_error(e),
             },
             Command::Play(_)
@@ -624,12 +552,7 @@ impl RewardStudioApp {
             | Command::Restart
             | Command::SetPlaybackSpeed(_)
             | Command::ToggleHelp => self.playback.apply(&command, self.episode.steps.len()),
-            Command::Notify(text) => {
-                self.message = Some(Message {
-                    text,
-                    is_error: false,
-                })
-            }
+            Command::Notify(text) => self.notify(text),
             Command::FitView => self.state.view.fit(),
             Command::DismissMessage => self.message = None,
             Command::OpenFile => {
@@ -642,7 +565,14 @@ impl RewardStudioApp {
         }
     }
 
+    /// After any change: the episode again, and the export of the design.
     fn resimulate(&mut self) {
+        self.rerun_episode();
+        self.export = export_panel::Preview::of(&self.state.design);
+    }
+
+    /// The live episode again (the design is unchanged when only the policy learned more).
+    fn rerun_episode(&mut self) {
         let was_at_end = self.playback.step + 1 >= self.episode.steps.len();
         if self.state.driver.kind == DriverKind::Trained {
             let key = training_key(&self.track.id, &self.state);
@@ -673,7 +603,6 @@ impl RewardStudioApp {
             self.playback.step = usize::MAX;
         }
         self.playback.clamp(self.episode.steps.len());
-        self.export = export_panel::Preview::of(&self.state.design);
     }
 
     /// Change the track-defining state; if the result does not load, keep everything as it
@@ -707,7 +636,74 @@ impl RewardStudioApp {
         ctx.request_repaint();
         let sim = simulator(&self.track.track, &self.state);
         if run.work(&sim) {
-            self.resimulate();
+            self.rerun_episode();
+        }
+    }
+
+    /// A dropped or opened file, by what it is; one that fails to load leaves everything as it
+    /// was and says why.
+    fn load_file(&mut self, file: String, bytes: Vec<u8>) {
+        match FileKind::of(&file, &bytes) {
+            FileKind::ModelMetadata => {
+                let text = String::from_utf8_lossy(&bytes);
+                match ModelMetadata::from_json(&file, &text) {
+                    Ok(metadata) => {
+                        self.state.action_space = metadata.action_space;
+                        self.resimulate();
+                        self.notify(format!("Loaded the action space of {file}."));
+                    }
+                    Err(e) => self.show_error(e.to_string()),
+                }
+            }
+            FileKind::Policy => {
+                let text = String::from_utf8_lossy(&bytes);
+                match crate::policy::Policy::from_json(&file, &text) {
+                    Ok(policy) => {
+                        self.loaded_policy = Some((file.clone(), policy));
+                        self.state.driver.kind = DriverKind::LoadedPolicy;
+                        self.resimulate();
+                        self.notify(format!("Loaded the policy {file}: it drives now."));
+                    }
+                    Err(e) => self.show_error(e.to_string()),
+                }
+            }
+            FileKind::Design => {
+                match std::str::from_utf8(&bytes)
+                    .map_err(|e| format!("{file}: not UTF-8 text: {e}"))
+                    .and_then(|text| Design::from_json(&file, text).map_err(|e| e.to_string()))
+                {
+                    Ok(design) => {
+                        self.history.record(&self.state.design, false);
+                        self.state.design = design;
+                        self.state.preset = file.clone();
+                        self.resimulate();
+                        self.notify(format!("Loaded the design {file}."));
+                    }
+                    Err(e) => self.show_error(e),
+                }
+            }
+            FileKind::Log => match log_job::LogJob::start(file, &bytes) {
+                Ok(job) => {
+                    self.log_job = Some(job);
+                    // A small file is read at once.
+                    self.advance_log_job();
+                }
+                Err(e) => self.show_error(e),
+            },
+            FileKind::Track => match track_file::load(&file, &bytes) {
+                Ok(named) => {
+                    let json = track_file::to_json(&named.name, &named.track);
+                    self.change_state(|s| {
+                        s.user_track = Some(UserTrack { file, json });
+                        s.reverse = false;
+                    });
+                    if self.message.is_none() {
+                        self.notify(format!("Loaded {}.", self.track.id));
+                    }
+                }
+                // The track in use stays.
+                Err(e) => self.show_error(e.to_string()),
+            },
         }
     }
 
@@ -745,7 +741,7 @@ impl RewardStudioApp {
                 }
                 None => {
                     note = format!(
-                        " Its track_len {track_len_m} m matches no built-in track; replayed on                          {} ({:.3} m).",
+                        " Its track_len {track_len_m} m matches no built-in track; replayed on {} ({:.3} m).",
                         self.track.name,
                         self.track.track.length_m()
                     )
@@ -915,15 +911,52 @@ impl RewardStudioApp {
     }
 }
 
-/// Whether dropped bytes are a design document (JSON whose "format" is ours, or a versioned
-/// object without the track format's polylines).
-fn is_design_file(bytes: &[u8]) -> bool {
-    let Ok(value) = serde_json::from_slice::<serde_json::Value>(bytes) else {
-        return false;
-    };
-    match value.get("format").and_then(|f| f.as_str()) {
-        Some(format) => format == crate::reward::design::DESIGN_FORMAT,
-        None => value.get("version").is_some() && value.get("centre").is_none(),
+/// What a dropped or opened file is, from its content (and, for logs, its name).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FileKind {
+    /// A JSON object with an `action_space`.
+    ModelMetadata,
+    /// A JSON object whose "format" is the policy format.
+    Policy,
+    /// JSON whose "format" is ours, or a versioned object without the track format's
+    /// polylines.
+    Design,
+    /// Named `.csv`/`.log`/`.txt`, or text that is neither JSON nor `.npy`.
+    Log,
+    /// Anything else: a `.npy` route file or our JSON track (the track loader says what is
+    /// wrong with it otherwise).
+    Track,
+}
+
+impl FileKind {
+    fn of(file: &str, bytes: &[u8]) -> Self {
+        // The content is parsed once; the loader of the kind then parses it for real.
+        if let Ok(value) = serde_json::from_slice::<serde_json::Value>(bytes) {
+            let format = value.get("format").and_then(|f| f.as_str());
+            if value.get("action_space").is_some() {
+                return Self::ModelMetadata;
+            }
+            if format == Some(crate::policy::POLICY_FORMAT) {
+                return Self::Policy;
+            }
+            let is_design = match format {
+                Some(format) => format == crate::reward::design::DESIGN_FORMAT,
+                None => value.get("version").is_some() && value.get("centre").is_none(),
+            };
+            if is_design {
+                return Self::Design;
+            }
+        }
+        let lower = file.to_lowercase();
+        let log_named = [".csv", ".log", ".txt"].iter().any(|e| lower.ends_with(e));
+        let plain_text = !bytes.starts_with(b"\x93NUMPY")
+            && !bytes.trim_ascii_start().starts_with(b"{")
+            && std::str::from_utf8(bytes).is_ok();
+        if log_named || plain_text {
+            Self::Log
+        } else {
+            Self::Track
+        }
     }
 }
 
@@ -1024,30 +1057,6 @@ fn recorded_track(row: &LogRow) -> Option<&'static str> {
         }
     }
     best.map(|(stem, _)| stem)
-}
-
-/// A policy file: a JSON object whose "format" is ours.
-fn is_policy_file(bytes: &[u8]) -> bool {
-    serde_json::from_slice::<serde_json::Value>(bytes).is_ok_and(|v| {
-        v.get("format").and_then(|f| f.as_str()) == Some(crate::policy::POLICY_FORMAT)
-    })
-}
-
-/// A `model_metadata.json`: a JSON object with an `action_space`.
-fn is_model_metadata(bytes: &[u8]) -> bool {
-    serde_json::from_slice::<serde_json::Value>(bytes)
-        .is_ok_and(|v| v.get("action_space").is_some())
-}
-
-/// A simtrace CSV or a log: named so, or text that is neither JSON nor `.npy`.
-fn is_log_file(file: &str, bytes: &[u8]) -> bool {
-    let lower = file.to_lowercase();
-    if lower.ends_with(".csv") || lower.ends_with(".log") || lower.ends_with(".txt") {
-        return true;
-    }
-    !bytes.starts_with(b"\x93NUMPY")
-        && !bytes.trim_ascii_start().starts_with(b"{")
-        && std::str::from_utf8(bytes).is_ok()
 }
 
 fn top_bar(

@@ -1,11 +1,11 @@
-//! `reward-studio train` and `reward-studio evaluate`.
+//! `reward-studio train`, `evaluate` and `experiment`.
 
 use std::io::Write;
 use std::time::Instant;
 
 use super::{CliCommand, load_track_arg, print_summaries, read_action_space};
-use crate::policy::{Policy, PolicyDriver};
-use crate::reward::{RewardEngine, presets};
+use crate::policy::Policy;
+use crate::reward::presets;
 use crate::simulator::Simulator;
 use crate::train::{TrainSettings, Trainer};
 
@@ -97,12 +97,7 @@ pub fn evaluate(command: &CliCommand, _out: &mut dyn Write) -> Result<(), String
     let mut sim = Simulator::new(&track);
     sim.action_space = policy.action_head.clone();
     sim.max_steps = *max_steps;
-    let mut engine = RewardEngine::new(design);
-    let mut driver = PolicyDriver::new(&policy, &track);
-    let n = (*episodes).max(1);
-    let runs: Vec<_> = (0..n)
-        .map(|i| sim.run_numbered_episode(&mut driver, &mut engine, i as f64 / n as f64, i as u64))
-        .collect();
+    let runs = crate::experiment::evaluate(&sim, &policy, &design, (*episodes).max(1));
     print_summaries(&runs, *json);
     Ok(())
 }
