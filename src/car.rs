@@ -24,6 +24,7 @@
 //! assert!(car.pose.position_m.x > 0.7 && car.pose.position_m.x < 1.0);
 //! ```
 
+use crate::math;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
@@ -119,14 +120,14 @@ pub fn clip_steering_deg(steering_deg: f64) -> f64 {
 
 /// The share of the way a first-order lag of time constant `tau_secs` moves in `h_secs`.
 fn lag_blend(h_secs: f64, tau_secs: f64) -> f64 {
-    1.0 - (-h_secs / tau_secs.max(1e-6)).exp()
+    1.0 - math::exp(-h_secs / tau_secs.max(1e-6))
 }
 
 impl CarModel {
     /// The path curvature (1/m, + = left) at wheel angle `steering_rad` and speed `speed_mps`.
     pub fn curvature_per_m(&self, steering_rad: f64, speed_mps: f64) -> f64 {
         let v2 = speed_mps * speed_mps;
-        let kappa = steering_rad.tan() / (self.wheelbase_m + self.understeer_s2_per_m * v2);
+        let kappa = math::tan(steering_rad) / (self.wheelbase_m + self.understeer_s2_per_m * v2);
         let grip_limit = self.max_lateral_accel_mps2 / v2.max(1e-12);
         let yaw_limit = self.max_yaw_rate_radps / speed_mps.abs().max(1e-6);
         let limit = grip_limit.min(yaw_limit);
@@ -183,8 +184,8 @@ impl CarModel {
 pub fn advance_on_arc(pose: BasePose, kappa_per_m: f64, distance_m: f64) -> BasePose {
     let yaw = pose.yaw_rad;
     let dyaw = kappa_per_m * distance_m;
-    let (sin0, cos0) = yaw.sin_cos();
-    let (sin1, cos1) = (yaw + dyaw).sin_cos();
+    let (sin0, cos0) = math::sin_cos(yaw);
+    let (sin1, cos1) = math::sin_cos(yaw + dyaw);
     // The rear axle: base_link + R(yaw)·(REAR_AXLE_IN_CAR_M, 0).
     let rear = pose.position_m + DVec2::new(cos0, sin0) * REAR_AXLE_IN_CAR_M;
     let rear_next = if dyaw.abs() < 1e-9 {

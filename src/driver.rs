@@ -8,6 +8,7 @@
 //!
 //! Replaying a log is not a driver (the poses come from the log): see [`crate::replay`].
 
+use crate::math;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
@@ -159,11 +160,11 @@ impl PurePursuit {
         let (s, target) = self.target(track, car);
         let rear = car.pose.world_from_car(DVec2::new(REAR_AXLE_IN_CAR_M, 0.0));
         let to_target = target - rear;
-        let heading = DVec2::new(car.pose.yaw_rad.cos(), car.pose.yaw_rad.sin());
+        let heading = DVec2::new(math::cos(car.pose.yaw_rad), math::sin(car.pose.yaw_rad));
         // Angle from the heading to the target: perp_dot/dot atan2 (exact, unlike angle_to).
-        let alpha = heading.perp_dot(to_target).atan2(heading.dot(to_target));
+        let alpha = math::atan2(heading.perp_dot(to_target), heading.dot(to_target));
         let distance = to_target.length().max(1e-6);
-        let steering_rad = (2.0 * model.wheelbase_m * alpha.sin()).atan2(distance);
+        let steering_rad = math::atan2(2.0 * model.wheelbase_m * math::sin(alpha), distance);
         let speed_mps = match &self.speed_plan {
             SpeedPlan::Constant { speed_mps } => *speed_mps,
             SpeedPlan::Curvature {

@@ -14,6 +14,7 @@ pub mod export;
 pub mod figures;
 pub mod geometry;
 pub mod lesson;
+pub mod math;
 pub mod npy;
 pub mod params;
 pub mod policy;

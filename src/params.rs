@@ -17,6 +17,7 @@
 //! assert!((params.progress.value() - 100.0 * 0.14 / track.length_m()).abs() < 1e-9);
 //! ```
 
+use crate::math;
 use std::sync::Arc;
 
 use glam::DVec2;
@@ -47,7 +48,7 @@ pub struct BasePose {
 impl BasePose {
     /// The pose whose front point is `front_m` (what the logs' X, Y record) at yaw `yaw_rad`.
     pub fn from_front_point(front_m: DVec2, yaw_rad: f64) -> Self {
-        let (sin, cos) = yaw_rad.sin_cos();
+        let (sin, cos) = math::sin_cos(yaw_rad);
         Self {
             position_m: front_m - DVec2::new(cos, sin) * FRONT_POINT_OFFSET_M,
             yaw_rad,
@@ -66,7 +67,7 @@ impl BasePose {
 
     /// [`Self::world_from_car`] as a function, for many points (one `sin_cos`).
     pub fn world_from_car_transform(&self) -> impl Fn(DVec2) -> DVec2 + use<> {
-        let (sin, cos) = self.yaw_rad.sin_cos();
+        let (sin, cos) = math::sin_cos(self.yaw_rad);
         let position_m = self.position_m;
         // Same operation order as the simulator's `x + cos·dx − sin·dy`.
         move |p: DVec2| {
@@ -94,7 +95,7 @@ impl BasePose {
         let yaw_rad = if to_next == DVec2::ZERO {
             0.0
         } else {
-            to_next.y.atan2(to_next.x)
+            math::atan2(to_next.y, to_next.x)
         };
         Self {
             position_m,

@@ -69,7 +69,7 @@ pub fn track_direction_deg(params: &Params) -> Option<f64> {
     let from = *params.waypoints.get(prev)?;
     let to = *params.waypoints.get(next)?;
     let d = to - from;
-    (d.x != 0.0 || d.y != 0.0).then(|| d.y.atan2(d.x).to_degrees())
+    (d.x != 0.0 || d.y != 0.0).then(|| crate::math::atan2(d.y, d.x).to_degrees())
 }
 
 /// |a − b| for two angles in degrees, wrapped to [0, 180].

@@ -81,3 +81,20 @@ fn training_is_deterministic_for_a_seed_and_seeds_differ() {
     }
     assert_eq!((curve, trainer.policy()), run(7));
 }
+
+#[path = "common/cross_target.rs"]
+mod cross_target;
+
+#[test]
+fn a_saved_policy_and_a_training_run_give_the_digests_the_browser_checks() {
+    let episode = cross_target::policy_episode();
+    let training = cross_target::short_training();
+    assert_eq!(
+        (episode, training),
+        (
+            cross_target::EXPECTED_EPISODE,
+            cross_target::EXPECTED_TRAINING
+        ),
+        "new digests (update tests/common/cross_target.rs if the change is deliberate)"
+    );
+}

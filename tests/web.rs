@@ -132,3 +132,19 @@ async fn sleep_ms(ms: i32) {
     });
     wasm_bindgen_futures::JsFuture::from(promise).await.unwrap();
 }
+
+#[path = "common/cross_target.rs"]
+mod cross_target;
+
+#[wasm_bindgen_test]
+fn a_saved_policy_drives_the_same_trajectory_as_natively() {
+    // The same constants `tests/train.rs` checks natively: bit-identical episodes and training.
+    assert_eq!(
+        cross_target::policy_episode(),
+        cross_target::EXPECTED_EPISODE
+    );
+    assert_eq!(
+        cross_target::short_training(),
+        cross_target::EXPECTED_TRAINING
+    );
+}

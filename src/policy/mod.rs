@@ -19,6 +19,7 @@
 
 pub mod observation;
 
+use crate::math;
 use serde::{Deserialize, Serialize};
 
 use crate::action_space::{Action, ActionSpace};
@@ -40,7 +41,7 @@ pub enum Activation {
 impl Activation {
     fn apply(self, x: f64) -> f64 {
         match self {
-            Self::Tanh => x.tanh(),
+            Self::Tanh => math::tanh(x),
             Self::Relu => x.max(0.0),
         }
     }
@@ -219,8 +220,8 @@ impl Policy {
                 speed_mps,
                 steering_angle_deg,
             } => Action {
-                steering_angle_deg: steering_angle_deg.from_unit(x[0].tanh()),
-                speed_mps: speed_mps.from_unit(x[1].tanh()),
+                steering_angle_deg: steering_angle_deg.from_unit(math::tanh(x[0])),
+                speed_mps: speed_mps.from_unit(math::tanh(x[1])),
             },
             ActionSpace::Discrete { actions } => {
                 let best = x

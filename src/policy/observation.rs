@@ -21,6 +21,7 @@
 //! assert!(obs[0].abs() < 0.5); // spawned on the centre line
 //! ```
 
+use crate::math;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
@@ -139,7 +140,7 @@ impl<'t> Observer<'t> {
         let side = direction.perp_dot(to_car).signum();
         let half_width_m = self.half_width_m[j].min(self.half_width_m[j + 1]);
         let offset = side * projection.distance_m / half_width_m;
-        let centre_yaw = direction.y.atan2(direction.x);
+        let centre_yaw = math::atan2(direction.y, direction.x);
         let heading_error = wrap_angle_rad(car.pose.yaw_rad - centre_yaw);
         let mut obs = Vec::with_capacity(self.spec.len());
         obs.push(offset);
@@ -155,7 +156,8 @@ impl<'t> Observer<'t> {
             let kappa = self.curvature_per_m[k - 1] * (1.0 - t) + self.curvature_per_m[k] * t;
             obs.push(kappa * 0.5);
         }
-        let velocity = DVec2::new(car.pose.yaw_rad.cos(), car.pose.yaw_rad.sin()) * car.speed_mps;
+        let velocity =
+            DVec2::new(math::cos(car.pose.yaw_rad), math::sin(car.pose.yaw_rad)) * car.speed_mps;
         obs.push(car.speed_mps / 4.0);
         obs.push(last_action.map_or(0.0, |a| a.steering_angle_deg / 30.0));
         obs.push(velocity.dot(direction) / 4.0);

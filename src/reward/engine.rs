@@ -29,6 +29,7 @@
 //! assert_eq!(engine.reward(&params).total, 1.0); // on the centre line
 //! ```
 
+use crate::math;
 use std::collections::VecDeque;
 use std::sync::Arc;
 
@@ -384,7 +385,7 @@ pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Br
     });
     let heading = &design.heading;
     let heading_value = match heading.shape {
-        HeadingShape::Cosine => heading_error_deg.to_radians().cos().max(0.0),
+        HeadingShape::Cosine => math::cos(heading_error_deg.to_radians()).max(0.0),
         HeadingShape::Threshold => {
             if heading_error_deg <= heading.threshold_deg {
                 1.0
