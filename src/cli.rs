@@ -157,32 +157,26 @@ pub enum CliCommand {
         #[arg(long, default_value = "reinvent_base")]
         track: String,
     },
-    /// Train a policy against the design's reward (the cross-entropy method over a linear or
-    /// small MLP policy); the learning curve goes to standard error, the policy to `--out`.
+    /// Train a policy against the design's reward (`--algo cem`: the cross-entropy method, the
+    /// fast preview; `--algo ppo`: clipped PPO with the console's hyperparameters); the learning
+    /// curve goes to standard error, the policy to `--out`.
     Train {
         /// A built-in track id or a path to a `.npy`.
         #[arg(long)]
         track: String,
         #[command(flatten)]
         design: DesignArg,
-        /// The trainer: `cem` (the fast preview).
-        #[arg(long, default_value = "cem", value_parser = ["cem"])]
-        algo: String,
+        #[command(flatten)]
+        trainer: TrainerArgs,
         /// Stop after this many seconds of training.
         #[arg(long, default_value_t = 60.0)]
         seconds: f64,
         /// Stop after this many iterations.
         #[arg(long, default_value_t = 50)]
         iterations: usize,
-        /// Hidden layer sizes, comma-separated (empty: a linear policy).
-        #[arg(long, default_value = "")]
-        hidden: String,
         /// A `model_metadata.json` with the action space (default: continuous 0.5–1 m/s, ±30°).
         #[arg(long)]
         action_space: Option<PathBuf>,
-        /// The step cap of a training episode (default: 2.5 laps' worth at the top speed).
-        #[arg(long)]
-        max_steps: Option<u32>,
         /// Runs are deterministic for a seed.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -203,9 +197,8 @@ pub enum CliCommand {
         /// Seeds per design (0, 1, …).
         #[arg(long, default_value_t = 10)]
         seeds: u64,
-        /// The trainer: `cem`.
-        #[arg(long, default_value = "cem", value_parser = ["cem"])]
-        algo: String,
+        #[command(flatten)]
+        trainer: TrainerArgs,
         /// Training iterations per run.
         #[arg(long, default_value_t = 15)]
         iterations: usize,
@@ -242,6 +235,46 @@ pub enum CliCommand {
         #[command(flatten)]
         design: DesignArg,
     },
+}
+
+/// How `train` and `experiment` train: the algorithm and its settings.
+#[derive(Clone, Debug, PartialEq, clap::Args)]
+pub struct TrainerArgs {
+    /// The trainer: `cem` (the fast preview) or `ppo` (DeepRacer-like clipped PPO).
+    #[arg(long, default_value = "cem", value_parser = ["cem", "ppo"])]
+    pub algo: String,
+    /// Hidden layer sizes, comma-separated (empty: a linear policy; default: none for CEM, 32
+    /// for PPO).
+    #[arg(long)]
+    pub hidden: Option<String>,
+    /// The step cap of a training episode (default: 2.5 laps' worth at the top speed).
+    #[arg(long)]
+    pub max_steps: Option<u32>,
+    /// PPO: a DeepRacer `hyperparameters.json` (batch_size, num_epochs, lr, beta_entropy,
+    /// discount_factor, loss_type, num_episodes_between_training); the flags below override it.
+    #[arg(long)]
+    pub hyperparameters: Option<PathBuf>,
+    /// PPO: gradient descent batch size (console default 64).
+    #[arg(long)]
+    pub batch_size: Option<usize>,
+    /// PPO: number of epochs (console default 10).
+    #[arg(long)]
+    pub num_epochs: Option<usize>,
+    /// PPO: learning rate (console default 0.0003).
+    #[arg(long)]
+    pub lr: Option<f64>,
+    /// PPO: entropy β (console default 0.01).
+    #[arg(long)]
+    pub beta_entropy: Option<f64>,
+    /// PPO: discount factor (console default 0.999).
+    #[arg(long)]
+    pub discount_factor: Option<f64>,
+    /// PPO: `huber` (console default) or `mse`.
+    #[arg(long, value_parser = ["huber", "mse"])]
+    pub loss_type: Option<String>,
+    /// PPO: experience episodes between policy updates (console default 20).
+    #[arg(long)]
+    pub num_episodes_between_training: Option<usize>,
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]

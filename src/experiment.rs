@@ -1,7 +1,7 @@
 //! The paper's experiment: train each design with several seeds and compare what the trained
 //! policies do — completion, lap time, steering smoothness and line — with their spread.
 //!
-//! Each run trains with [`crate::train::Trainer`] for a fixed number of iterations, then
+//! Each run trains with a [`crate::train::Learner`] for a fixed number of iterations, then
 //! drives the mean policy from DeepRacer's 20 round-robin starts (0.05 of the lap apart) and
 //! averages the episode metrics over them.
 
@@ -10,7 +10,7 @@ use serde::Serialize;
 use crate::policy::{Policy, PolicyDriver};
 use crate::reward::{Design, RewardEngine};
 use crate::simulator::{Simulator, Status};
-use crate::train::{TrainSettings, Trainer};
+use crate::train::LearnerSettings;
 
 /// Starts of the evaluation: DeepRacer's round robin.
 pub const EVALUATION_STARTS: usize = 20;
@@ -30,18 +30,24 @@ pub struct Run {
     pub training_steps: u64,
 }
 
-/// Train `design` with `seed` for `iterations` and evaluate the result.
-pub fn run(sim: &Simulator<'_>, name: &str, design: &Design, seed: u64, iterations: usize) -> Run {
-    let settings = TrainSettings {
-        seed,
-        ..TrainSettings::default()
+/// Train `design` with `settings` (their seed) for `iterations` and evaluate the result.
+pub fn run(
+    sim: &Simulator<'_>,
+    name: &str,
+    design: &Design,
+    settings: &LearnerSettings,
+    iterations: usize,
+) -> Run {
+    let seed = match settings {
+        LearnerSettings::Cem(s) => s.seed,
+        LearnerSettings::Ppo(s) => s.seed,
     };
-    let mut trainer = Trainer::new(sim, design.clone(), settings);
+    let mut learner = settings.build(sim, design.clone());
     let mut steps = 0;
     for _ in 0..iterations {
-        steps = trainer.iterate(sim).steps;
+        steps = learner.iterate(sim).steps;
     }
-    let metrics: Vec<_> = evaluate(sim, &trainer.policy(), design, EVALUATION_STARTS)
+    let metrics: Vec<_> = evaluate(sim, &learner.policy(), design, EVALUATION_STARTS)
         .iter()
         .map(|e| e.metrics())
         .collect();

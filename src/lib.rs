@@ -15,6 +15,7 @@ pub mod figures;
 pub mod geometry;
 pub mod lesson;
 pub mod math;
+pub mod nn;
 pub mod npy;
 pub mod params;
 pub mod policy;

@@ -328,8 +328,10 @@ impl<'t> Simulator<'t> {
         summary
     }
 
-    /// The episode loop: every step goes to `visit`, in order; returns the final status.
-    fn drive(
+    /// The episode loop: every step goes to `visit`, in order; returns the final status. (What
+    /// [`Self::run_numbered_episode`] and [`Self::rollout`] are built on; a learner that needs
+    /// every step's reward without the kept trace calls it directly.)
+    pub fn drive(
         &self,
         driver: &mut dyn Driver,
         engine: &mut RewardEngine,

@@ -345,3 +345,79 @@ fn experiment_prints_a_table_per_design_and_a_csv_row_per_run() {
         stderr(&bad)
     );
 }
+
+#[test]
+fn train_with_ppo_reads_deepracers_hyperparameters_and_names_bad_ones() {
+    let policy = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("ppo_policy.json");
+    let hyperparameters = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/drfc-hyperparameters.json"
+    );
+    let base = [
+        "train",
+        "--track",
+        "reinvent_base",
+        "--preset",
+        "paper",
+        "--algo",
+        "ppo",
+        "--max-steps",
+        "60",
+        "--iterations",
+        "2",
+        "--out",
+        policy.to_str().unwrap(),
+    ];
+    let with = |extra: &[&str]| {
+        let mut args = base.to_vec();
+        args.extend_from_slice(extra);
+        reward_studio(&args)
+    };
+    let out = with(&[
+        "--hyperparameters",
+        hyperparameters,
+        "--num-episodes-between-training",
+        "3",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let curve = stderr(&out);
+    assert!(curve.starts_with("PPO"), "{curve}");
+    assert_eq!(curve.lines().count(), 3, "{curve}");
+    let trained = reward_studio::policy::Policy::from_json(
+        "ppo_policy.json",
+        &std::fs::read_to_string(&policy).unwrap(),
+    )
+    .unwrap();
+    // PPO's default network: one hidden layer of 32.
+    assert_eq!(trained.layers.len(), 2);
+    assert_eq!(trained.layers[0].weights.len(), 32);
+
+    let out = with(&["--lr", "0.5"]);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("PPO hyperparameters: lr 0.5 is outside (0, 0.01]"),
+        "{}",
+        stderr(&out)
+    );
+    let bad = scratch("hyperparameters.json", r#"{"batch_size": 4}"#);
+    let out = with(&["--hyperparameters", bad.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("hyperparameters.json: batch_size 4 is outside 8–512"),
+        "{}",
+        stderr(&out)
+    );
+    let out = reward_studio(&[
+        "train",
+        "--track",
+        "reinvent_base",
+        "--preset",
+        "paper",
+        "--lr",
+        "0.001",
+        "--out",
+        policy.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("need --algo ppo"), "{}", stderr(&out));
+}

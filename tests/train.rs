@@ -98,3 +98,74 @@ fn a_saved_policy_and_a_training_run_give_the_digests_the_browser_checks() {
         "new digests (update tests/common/cross_target.rs if the change is deliberate)"
     );
 }
+
+#[test]
+fn ppo_learns_laps_from_every_round_robin_start_in_the_papers_setting() {
+    use reward_studio::train::ppo::{PpoSettings, PpoTrainer};
+    // The console's hyperparameters (batch 64, 10 epochs, lr 0.0003, entropy 0.01, discount
+    // 0.999, Huber, 20 episodes per iteration); re:Invent 2018, continuous 0.5–1 m/s, ±30°.
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let design = presets::preset("paper").unwrap();
+    let sim = Simulator::new(&track);
+    let mut trainer = PpoTrainer::new(&sim, design.clone(), PpoSettings::default());
+    let curve: Vec<_> = (0..10).map(|_| trainer.iterate(&sim)).collect();
+    assert_eq!(curve[0].laps, 0, "{:?}", curve[0]);
+    assert!(
+        curve[9].mean_return > 3.0 * curve[0].mean_return,
+        "{curve:#?}"
+    );
+    let policy = trainer.policy();
+    let mut engine = RewardEngine::new(design);
+    let mut driver = PolicyDriver::new(&policy, &track);
+    for k in 0..20 {
+        let start = k as f64 * 0.05;
+        let episode = sim.run_numbered_episode(&mut driver, &mut engine, start, k);
+        assert_eq!(episode.status, Status::LapComplete, "start {start}");
+    }
+}
+
+#[test]
+fn ppo_is_deterministic_in_pieces_for_discrete_and_continuous_spaces() {
+    use reward_studio::action_space::ActionSpace;
+    use reward_studio::train::ppo::{PpoSettings, PpoTrainer};
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    for space in [
+        ActionSpace::default(),
+        ActionSpace::discrete_grid(30.0, 5, 1.0, 2),
+    ] {
+        let mut sim = Simulator::new(&track);
+        sim.action_space = space.clone();
+        let mut settings = PpoSettings {
+            hidden: vec![8],
+            max_steps: Some(80),
+            seed: 4,
+            ..PpoSettings::default()
+        };
+        settings.hyperparameters.num_episodes_between_training = 3;
+        settings.hyperparameters.num_epochs = 2;
+        let design = presets::preset("paper").unwrap();
+        let whole = {
+            let mut t = PpoTrainer::new(&sim, design.clone(), settings.clone());
+            let curve: Vec<_> = (0..3).map(|_| t.iterate(&sim)).collect();
+            (curve, t.policy())
+        };
+        let pieces = {
+            let mut t = PpoTrainer::new(&sim, design.clone(), settings.clone());
+            let mut curve = Vec::new();
+            while curve.len() < 3 {
+                curve.extend(t.advance(&sim, 1));
+            }
+            (curve, t.policy())
+        };
+        assert_eq!(whole, pieces, "{space:?}");
+        let other = {
+            settings.seed = 5;
+            let mut t = PpoTrainer::new(&sim, design, settings);
+            t.iterate(&sim);
+            t.policy()
+        };
+        assert_ne!(other, whole.1);
+        // The learnt policy acts in the space it was trained for.
+        assert_eq!(whole.1.action_head, space);
+    }
+}

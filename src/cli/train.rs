@@ -3,57 +3,147 @@
 use std::io::Write;
 use std::time::Instant;
 
+use super::TrainerArgs;
 use super::{CliCommand, load_track_arg, print_summaries, read_action_space};
 use crate::policy::Policy;
 use crate::reward::presets;
 use crate::simulator::Simulator;
-use crate::train::{TrainSettings, Trainer};
+use crate::train::ppo::{Hyperparameters, LossType, PpoSettings};
+use crate::train::{Learner, LearnerSettings, TrainSettings};
+
+impl TrainerArgs {
+    /// The learner settings these flags ask for (`seed` is set per run).
+    pub fn settings(&self) -> Result<LearnerSettings, String> {
+        let hidden = self
+            .hidden
+            .as_deref()
+            .map(|text| {
+                text.split(',')
+                    .filter(|s| !s.trim().is_empty())
+                    .map(|s| {
+                        s.trim()
+                            .parse()
+                            .map_err(|_| format!("--hidden: {s:?} is not a layer size"))
+                    })
+                    .collect::<Result<Vec<usize>, _>>()
+            })
+            .transpose()?;
+        match self.algo.as_str() {
+            "ppo" => {
+                let mut h = match &self.hyperparameters {
+                    Some(path) => {
+                        let name = path.display().to_string();
+                        let text =
+                            std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+                        Hyperparameters::from_json(&name, &text)?
+                    }
+                    None => Hyperparameters::default(),
+                };
+                if let Some(v) = self.batch_size {
+                    h.batch_size = v;
+                }
+                if let Some(v) = self.num_epochs {
+                    h.num_epochs = v;
+                }
+                if let Some(v) = self.lr {
+                    h.lr = v;
+                }
+                if let Some(v) = self.beta_entropy {
+                    h.beta_entropy = v;
+                }
+                if let Some(v) = self.discount_factor {
+                    h.discount_factor = v;
+                }
+                if let Some(v) = &self.loss_type {
+                    h.loss_type = if v == "mse" {
+                        LossType::MeanSquaredError
+                    } else {
+                        LossType::Huber
+                    };
+                }
+                if let Some(v) = self.num_episodes_between_training {
+                    h.num_episodes_between_training = v;
+                }
+                h.validate()
+                    .map_err(|e| format!("PPO hyperparameters: {e}"))?;
+                let defaults = PpoSettings::default();
+                Ok(LearnerSettings::Ppo(PpoSettings {
+                    hyperparameters: h,
+                    hidden: hidden.unwrap_or(defaults.hidden),
+                    max_steps: self.max_steps,
+                    ..defaults
+                }))
+            }
+            _ => {
+                let ppo_only = self.hyperparameters.is_some()
+                    || self.batch_size.is_some()
+                    || self.num_epochs.is_some()
+                    || self.lr.is_some()
+                    || self.beta_entropy.is_some()
+                    || self.discount_factor.is_some()
+                    || self.loss_type.is_some()
+                    || self.num_episodes_between_training.is_some();
+                if ppo_only {
+                    return Err("the PPO hyperparameters need --algo ppo".to_owned());
+                }
+                Ok(LearnerSettings::Cem(TrainSettings {
+                    max_steps: self.max_steps,
+                    hidden: hidden.unwrap_or_default(),
+                    ..TrainSettings::default()
+                }))
+            }
+        }
+    }
+}
 
 pub fn train(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
     let CliCommand::Train {
         track,
         design,
-        algo: _,
+        trainer,
         seconds,
         iterations,
-        hidden,
         action_space,
-        max_steps,
         seed,
         out: out_path,
     } = command
     else {
         unreachable!("train is called with its own command")
     };
+    let track_name = track.clone();
     let track = load_track_arg(track)?;
     let design = design.load()?;
-    let hidden: Vec<usize> = hidden
-        .split(',')
-        .filter(|s| !s.trim().is_empty())
-        .map(|s| {
-            s.trim()
-                .parse()
-                .map_err(|_| format!("--hidden: {s:?} is not a layer size"))
-        })
-        .collect::<Result<_, _>>()?;
+    let settings = trainer.settings()?.with_seed(*seed);
     let mut sim = Simulator::new(&track);
     if let Some(path) = action_space {
         sim.action_space = read_action_space(path)?;
     }
-    let settings = TrainSettings {
-        max_steps: *max_steps,
-        hidden,
-        seed: *seed,
-        ..TrainSettings::default()
-    };
-    let mut trainer = Trainer::new(&sim, design, settings);
+    let mut learner = settings.build(&sim, design);
+    let starts = learner.report_starts();
     let started = Instant::now();
+    let progress = Progress::new(*iterations, *seconds);
     eprintln!(
-        "{:>4} {:>12} {:>12} {:>7} {:>5} {:>7} {:>9} {:>7}",
-        "iter", "mean return", "best return", "prog %", "laps", "lap s", "steps", "secs"
+        "{} on {}: {:>4} {:>12} {:>12} {:>7} {:>5} {:>7} {:>9} {:>7}",
+        settings.algorithm().label(),
+        track_name,
+        "iter",
+        "mean return",
+        "best return",
+        "prog %",
+        "laps",
+        "lap s",
+        "steps",
+        "secs"
     );
     for _ in 0..*iterations {
-        let it = trainer.iterate(&sim);
+        // Small pieces, so the progress bar moves within an iteration.
+        let it = loop {
+            if let Some(it) = learner.advance(&sim, 4) {
+                break it;
+            }
+            progress.show(learner_done(&learner), started.elapsed().as_secs_f64());
+        };
+        progress.clear();
         let lap = it
             .lap_time_secs
             .map_or_else(|| "-".to_owned(), |t| format!("{t:.2}"));
@@ -64,7 +154,7 @@ pub fn train(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
             it.best_return,
             it.completion_pct,
             it.laps,
-            trainer.settings().starts,
+            starts,
             it.steps,
             started.elapsed().as_secs_f64()
         );
@@ -73,8 +163,60 @@ pub fn train(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         }
     }
     let name = out_path.display().to_string();
-    std::fs::write(out_path, trainer.policy().to_json()).map_err(|e| format!("{name}: {e}"))?;
+    std::fs::write(out_path, learner.policy().to_json()).map_err(|e| format!("{name}: {e}"))?;
     writeln!(out, "reward-studio: wrote {name}").map_err(|e| format!("could not write: {e}"))
+}
+
+/// Iterations finished, for the progress bar.
+fn learner_done(learner: &Learner) -> usize {
+    match learner {
+        Learner::Cem(t) => t.iterations(),
+        Learner::Ppo(t) => t.iterations(),
+    }
+}
+
+/// A one-line progress bar on standard error, drawn only when it is a terminal (logs and
+/// pipes get the per-iteration lines alone).
+struct Progress {
+    iterations: usize,
+    seconds: f64,
+    enabled: bool,
+}
+
+impl Progress {
+    fn new(iterations: usize, seconds: f64) -> Self {
+        use std::io::IsTerminal as _;
+        Self {
+            iterations: iterations.max(1),
+            seconds,
+            enabled: std::io::stderr().is_terminal(),
+        }
+    }
+
+    fn show(&self, done: usize, elapsed_secs: f64) {
+        if !self.enabled {
+            return;
+        }
+        let fraction = (done as f64 / self.iterations as f64)
+            .max(elapsed_secs / self.seconds.max(1e-9))
+            .clamp(0.0, 1.0);
+        let filled = (fraction * 30.0).round() as usize;
+        eprint!(
+            "\r[{}{}] {:>3.0} %  iteration {}/{}  {:.1} s",
+            "#".repeat(filled),
+            ".".repeat(30 - filled),
+            fraction * 100.0,
+            done + 1,
+            self.iterations,
+            elapsed_secs
+        );
+    }
+
+    fn clear(&self) {
+        if self.enabled {
+            eprint!("\r{}\r", " ".repeat(72));
+        }
+    }
 }
 
 pub fn evaluate(command: &CliCommand, _out: &mut dyn Write) -> Result<(), String> {
@@ -108,7 +250,7 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
         track,
         designs,
         seeds,
-        algo: _,
+        trainer,
         iterations,
         csv,
     } = command
@@ -116,6 +258,7 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
         unreachable!("experiment is called with its own command")
     };
     let track_name = track.clone();
+    let settings = trainer.settings()?;
     let track = load_track_arg(track)?;
     let sim = Simulator::new(&track);
     let mut loaded = Vec::new();
@@ -135,7 +278,13 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
     let mut runs: Vec<Run> = Vec::new();
     for (name, design) in &loaded {
         for seed in 0..*seeds {
-            let r = run(&sim, name, design, seed, *iterations);
+            let r = run(
+                &sim,
+                name,
+                design,
+                &settings.clone().with_seed(seed),
+                *iterations,
+            );
             eprintln!(
                 "{name} seed {seed}: completion {:.0} %, lap {}, {:.1} s elapsed",
                 r.completion_rate * 100.0,
@@ -149,8 +298,9 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
     let w = |e: std::io::Error| format!("could not write: {e}");
     writeln!(
         out,
-        "track {track_name}: {seeds} seeds per design, {iterations} CEM iterations, evaluated \
+        "track {track_name}: {seeds} seeds per design, {iterations} iterations of {}, evaluated \
          from {} round-robin starts (mean ± sample sd over seeds)",
+        settings.algorithm().label(),
         crate::experiment::EVALUATION_STARTS
     )
     .map_err(w)?;

@@ -20,13 +20,13 @@
 //! assert!(second.best_return.is_finite() && first.index == 0 && second.index == 1);
 //! ```
 
-use serde::Serialize;
-
 use crate::policy::observation::ObservationSpec;
 use crate::policy::{Policy, PolicyDriver};
 use crate::reward::{Design, RewardEngine};
 use crate::rng::SplitMix64;
-use crate::simulator::{EpisodeSummary, Simulator, Status};
+use crate::simulator::{EpisodeSummary, Simulator};
+
+use super::{Iteration, auto_max_steps, report};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrainSettings {
@@ -58,29 +58,6 @@ impl Default for TrainSettings {
             seed: 0,
         }
     }
-}
-
-/// What one iteration achieved, for the learning curve.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Iteration {
-    pub index: usize,
-    /// Mean over the population of the summed reward.
-    pub mean_return: f64,
-    pub best_return: f64,
-    /// The mean policy (μ) from every start: mean completion (%), laps, mean lap time.
-    pub completion_pct: f64,
-    pub laps: usize,
-    pub lap_time_secs: Option<f64>,
-    /// Simulated steps so far.
-    pub steps: u64,
-}
-
-/// 2.5 times the steps of a lap at the action space's top speed: room for a slower lap, not
-/// for circling for ever.
-pub fn auto_max_steps(sim: &Simulator<'_>) -> u32 {
-    let top_mps = sim.action_space.max_speed_mps().max(0.1);
-    let lap_steps = sim.track.length_m() / top_mps / crate::simulator::STEP_SECS;
-    (2.5 * lap_steps).ceil().clamp(50.0, 20_000.0) as u32
 }
 
 /// The trainer's state. It holds no track: each call is given the simulator (the same one
@@ -231,22 +208,9 @@ impl Trainer {
         }
         let policy = self.policy();
         let summaries = self.evaluate(sim, &policy);
-        let laps: Vec<f64> = summaries.iter().filter_map(|s| s.lap_time_secs()).collect();
         let index = self.iteration;
         self.iteration += 1;
-        Iteration {
-            index,
-            mean_return,
-            best_return,
-            completion_pct: summaries.iter().map(|s| s.completion_pct).sum::<f64>()
-                / summaries.len() as f64,
-            laps: summaries
-                .iter()
-                .filter(|s| s.status == Status::LapComplete)
-                .count(),
-            lap_time_secs: (!laps.is_empty()).then(|| laps.iter().sum::<f64>() / laps.len() as f64),
-            steps: self.steps,
-        }
+        report(index, mean_return, best_return, &summaries, self.steps)
     }
 
     pub fn settings(&self) -> &TrainSettings {
