@@ -613,7 +613,7 @@ fn the_trained_driver_learns_laps_live_and_restarts_on_a_design_change() {
     while harness.state().training_iterations().unwrap() < 6 {
         harness.step();
         frames += 1;
-        assert!(frames < 200, "training stalled");
+        assert!(frames < 400, "training stalled");
     }
     let app = harness.state();
     assert_eq!(
@@ -637,6 +637,51 @@ fn the_trained_driver_learns_laps_live_and_restarts_on_a_design_change() {
         .set_value_accesskit(0.8);
     harness.step();
     assert!(harness.state().training_iterations().unwrap() < paused_at);
+}
+
+#[test]
+fn the_trained_driver_trains_with_ppo_and_its_hyperparameters_restart_it() {
+    use egui::accesskit::Role;
+    let mut harness = harness(State::default());
+    harness.get_by_label("Trained").click_accesskit();
+    harness.step();
+    harness.get_by_label("PPO").click_accesskit();
+    harness.step();
+    harness.get_by_label("Hyperparameters").click_accesskit();
+    harness.step();
+    // Quick iterations: 5 episodes, one epoch.
+    harness
+        .get_by_role_and_label(Role::Slider, "Episodes between updates")
+        .set_value_accesskit(5.0);
+    harness.step();
+    harness
+        .get_by_role_and_label(Role::Slider, "Number of epochs")
+        .set_value_accesskit(1.0);
+    harness.step();
+    let driver = harness.state().state().driver.clone();
+    assert_eq!(driver.algorithm, reward_studio::train::Algorithm::Ppo);
+    assert_eq!(driver.hyperparameters.num_episodes_between_training, 5);
+    assert_eq!(driver.hyperparameters.num_epochs, 1);
+    let mut frames = 0;
+    while harness.state().training_iterations().unwrap() < 2 {
+        harness.step();
+        frames += 1;
+        assert!(frames < 400, "PPO stalled");
+    }
+    harness.get_by_label_contains("PPO (DeepRacer-like) iteration 2 of 50");
+    // Another hyperparameter: a new run from zero.
+    harness
+        .get_by_role_and_label(Role::Slider, "Entropy")
+        .set_value_accesskit(0.05);
+    harness.step();
+    assert_eq!(harness.state().training_iterations(), Some(0));
+    // Console defaults restores them.
+    harness.get_by_label("Console defaults").click_accesskit();
+    harness.step();
+    assert_eq!(
+        harness.state().state().driver.hyperparameters,
+        reward_studio::train::ppo::Hyperparameters::default()
+    );
 }
 
 #[test]

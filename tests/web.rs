@@ -123,6 +123,45 @@ fn the_fast_trainer_in_the_browser() {
     );
 }
 
+#[wasm_bindgen_test]
+fn ppo_in_the_browser() {
+    // PPO with the console's hyperparameters in the paper's setting, as the native test runs
+    // it: the wall time until the deterministic policy laps from the four report starts
+    // (printed; the README keeps the figure), then a lap from all 20 round-robin starts.
+    use reward_studio::policy::PolicyDriver;
+    use reward_studio::reward::{RewardEngine, presets};
+    use reward_studio::simulator::{Simulator, Status};
+    use reward_studio::train::ppo::{PpoSettings, PpoTrainer};
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let sim = Simulator::new(&track);
+    let design = presets::preset("paper").unwrap();
+    let mut trainer = PpoTrainer::new(&sim, design.clone(), PpoSettings::default());
+    let started = js_sys::Date::now();
+    let mut iterations = 0;
+    let mut last = trainer.iterate(&sim);
+    while last.laps < 4 {
+        iterations += 1;
+        assert!(
+            iterations < 40,
+            "no lap from every start after 40 iterations"
+        );
+        last = trainer.iterate(&sim);
+    }
+    let ms = js_sys::Date::now() - started;
+    console_log!(
+        "PPO in wasm: laps from all 4 report starts after {} iterations, {} steps, {ms:.0} ms",
+        last.index + 1,
+        last.steps
+    );
+    let policy = trainer.policy();
+    let mut engine = RewardEngine::new(design);
+    let mut driver = PolicyDriver::new(&policy, &track);
+    for k in 0..20 {
+        let episode = sim.run_numbered_episode(&mut driver, &mut engine, k as f64 * 0.05, k);
+        assert_eq!(episode.status, Status::LapComplete, "start {k}");
+    }
+}
+
 async fn sleep_ms(ms: i32) {
     let promise = js_sys::Promise::new(&mut |resolve, _| {
         web_sys::window()

@@ -98,8 +98,8 @@ fn driver_controls(
             (
                 DriverKind::Trained,
                 "Trained",
-                "A policy learned from this design's reward alone (the cross-entropy method, \
-                 a few candidates per frame), retrained on every change: what the reward \
+                "A policy learned from this design's reward alone (the cross-entropy method or \
+                 PPO, a few milliseconds per frame), retrained on every change: what the reward \
                  teaches",
             ),
         ] {
@@ -174,7 +174,7 @@ fn driver_controls(
                  reward; the best one is taken (11 × 3 grid on a continuous space)",
             );
         }
-        DriverKind::Trained => {}
+        DriverKind::Trained => super::training::trainer_controls(ui, driver),
         DriverKind::LoadedPolicy => match loaded_policy {
             Some(file) => {
                 ui.label(format!("{file} drives (its own action head)."));

@@ -26,6 +26,8 @@ use crate::simtrace::{self, LogRow};
 use crate::simulator::{Episode, Simulator};
 use crate::track::Track;
 use crate::track_file;
+use crate::train::Algorithm;
+use crate::train::ppo::Hyperparameters;
 
 use track_view::TrackViewState;
 
@@ -90,6 +92,9 @@ pub struct DriverSettings {
     pub greedy_horizon_steps: u32,
     /// The episode of the loaded log that the replay shows.
     pub replay_episode: usize,
+    /// The trained driver's trainer, and PPO's hyperparameters.
+    pub algorithm: Algorithm,
+    pub hyperparameters: Hyperparameters,
 }
 
 impl Default for DriverSettings {
@@ -102,6 +107,8 @@ impl Default for DriverSettings {
             constant_speed_mps: 1.0,
             greedy_horizon_steps: Greedy::default().horizon_steps,
             replay_episode: 0,
+            algorithm: Algorithm::default(),
+            hyperparameters: Hyperparameters::default(),
         }
     }
 }
@@ -481,7 +488,7 @@ impl RewardStudioApp {
                     if pause {
                         run.paused = true;
                     } else {
-                        run.extend(training::ITERATIONS_PER_RUN);
+                        run.extend(run.iterations_per_run());
                     }
                 }
             }
@@ -586,6 +593,7 @@ impl RewardStudioApp {
                     &sim,
                     self.state.design.clone(),
                     reference,
+                    training::settings(&self.state.driver),
                 ));
             }
         } else {
@@ -635,7 +643,7 @@ impl RewardStudioApp {
         }
         ctx.request_repaint();
         let sim = simulator(&self.track.track, &self.state);
-        if run.work(&sim) {
+        if run.work(&sim, training::WORK_PER_FRAME_SECS) {
             self.rerun_episode();
         }
     }
@@ -1030,6 +1038,9 @@ fn training_key(track_id: &str, state: &State) -> String {
         "drop_duplicates": state.drop_duplicate_waypoints,
         "design": state.design,
         "action_space": state.action_space,
+        "algorithm": state.driver.algorithm,
+        "hyperparameters": (state.driver.algorithm == Algorithm::Ppo)
+            .then_some(&state.driver.hyperparameters),
     })
     .to_string()
 }

@@ -1,25 +1,42 @@
-//! The trained-policy driver: the fast trainer runs a few candidates per frame against the
-//! current design, restarts whenever the design, the track or the action space changes, and
-//! its current policy drives the live episode while it learns.
+//! The trained-policy driver: a trainer (the fast CEM preview, or PPO with the console's
+//! hyperparameters) works a few milliseconds per frame against the current design, restarts
+//! whenever the design, the track, the action space or the trainer's settings change, and its
+//! current policy drives the live episode while it learns.
 
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
 use super::Command;
+use super::DriverSettings;
 use crate::lesson::{Lesson, lesson};
 use crate::policy::Policy;
 use crate::reward::Design;
 use crate::simulator::{Episode, Simulator};
-use crate::train::{Iteration, TrainSettings, Trainer};
+use crate::train::ppo::{Hyperparameters, LossType, PpoSettings};
+use crate::train::{Algorithm, Iteration, Learner, LearnerSettings, TrainSettings};
 
-/// Training stops (and can be continued) after this many iterations.
-pub const ITERATIONS_PER_RUN: usize = 30;
-/// Candidates scored per frame: about 4 × 600 simulated steps each.
-pub const CANDIDATES_PER_FRAME: usize = 3;
+/// CEM stops (and can be continued) after this many iterations.
+pub const CEM_ITERATIONS_PER_RUN: usize = 30;
+/// PPO stops after this many (its iterations are 20 episodes and 10 epochs each).
+pub const PPO_ITERATIONS_PER_RUN: usize = 50;
+/// Training time per frame: the page stays responsive at 60 frames per second.
+pub const WORK_PER_FRAME_SECS: f64 = 0.008;
+
+/// The learner the driver settings ask for.
+pub fn settings(driver: &DriverSettings) -> LearnerSettings {
+    match driver.algorithm {
+        Algorithm::Cem => LearnerSettings::Cem(TrainSettings::default()),
+        Algorithm::Ppo => LearnerSettings::Ppo(PpoSettings {
+            hyperparameters: driver.hyperparameters.clone(),
+            ..PpoSettings::default()
+        }),
+    }
+}
 
 pub struct TrainingRun {
     /// What the run was trained for (design, track, direction, action space), as text.
     pub key: String,
-    trainer: Trainer,
+    learner: Learner,
+    algorithm: Algorithm,
     pub curve: Vec<Iteration>,
     pub paused: bool,
     /// Iterations to run before stopping by itself.
@@ -31,15 +48,23 @@ pub struct TrainingRun {
 }
 
 impl TrainingRun {
-    pub fn new(key: String, sim: &Simulator<'_>, design: Design, reference: Episode) -> Self {
-        let trainer = Trainer::new(sim, design, TrainSettings::default());
-        let policy = trainer.policy();
+    pub fn new(
+        key: String,
+        sim: &Simulator<'_>,
+        design: Design,
+        reference: Episode,
+        settings: LearnerSettings,
+    ) -> Self {
+        let learner = settings.build(sim, design);
+        let policy = learner.policy();
+        let algorithm = settings.algorithm();
         Self {
             key,
-            trainer,
+            learner,
+            algorithm,
             curve: Vec::new(),
             paused: false,
-            target_iterations: ITERATIONS_PER_RUN,
+            target_iterations: iterations_per_run(algorithm),
             policy,
             reference,
             lesson: None,
@@ -50,18 +75,26 @@ impl TrainingRun {
         !self.paused && self.curve.len() < self.target_iterations
     }
 
-    /// Score a few candidates; true when an iteration finished (the policy changed).
-    pub fn work(&mut self, sim: &Simulator<'_>) -> bool {
+    pub fn iterations_per_run(&self) -> usize {
+        iterations_per_run(self.algorithm)
+    }
+
+    /// Learn for about `budget_secs` (at least one unit of work: a CEM candidate, a PPO
+    /// episode or minibatch); true when an iteration finished (the policy changed).
+    pub fn work(&mut self, sim: &Simulator<'_>, budget_secs: f64) -> bool {
         if !self.is_running() {
             return false;
         }
-        match self.trainer.advance(sim, CANDIDATES_PER_FRAME) {
-            Some(iteration) => {
+        let started = web_time::Instant::now();
+        loop {
+            if let Some(iteration) = self.learner.advance(sim, 1) {
                 self.curve.push(iteration);
-                self.policy = self.trainer.policy();
-                true
+                self.policy = self.learner.policy();
+                return true;
             }
-            None => false,
+            if started.elapsed().as_secs_f64() >= budget_secs {
+                return false;
+            }
         }
     }
 
@@ -69,6 +102,109 @@ impl TrainingRun {
     pub fn extend(&mut self, more: usize) {
         self.target_iterations = self.curve.len() + more;
         self.paused = false;
+    }
+}
+
+fn iterations_per_run(algorithm: Algorithm) -> usize {
+    match algorithm {
+        Algorithm::Cem => CEM_ITERATIONS_PER_RUN,
+        Algorithm::Ppo => PPO_ITERATIONS_PER_RUN,
+    }
+}
+
+/// The trainer picker and PPO's hyperparameters, under the console's names.
+pub fn trainer_controls(ui: &mut egui::Ui, driver: &mut DriverSettings) {
+    ui.horizontal(|ui| {
+        ui.label("Trainer");
+        ui.selectable_value(&mut driver.algorithm, Algorithm::Cem, "CEM")
+            .on_hover_text(
+                "The cross-entropy method over a linear policy: 24 candidates per iteration, \
+                 each driven from 4 starts, the 6 best set the next mean and spread. Laps in a \
+                 fraction of a second: the fast preview of what the reward teaches.",
+            );
+        ui.selectable_value(&mut driver.algorithm, Algorithm::Ppo, "PPO")
+            .on_hover_text(
+                "Clipped PPO as DeepRacer trains: episodes from round-robin starts, then epochs \
+                 of minibatch Adam steps on the clipped surrogate. Slower; shows how the \
+                 console's hyperparameters interact with the reward.",
+            );
+    });
+    if driver.algorithm != Algorithm::Ppo {
+        return;
+    }
+    egui::CollapsingHeader::new("Hyperparameters")
+        .id_salt("ppo_hyperparameters")
+        .default_open(false)
+        .show(ui, |ui| {
+            hyperparameter_controls(ui, &mut driver.hyperparameters)
+        });
+}
+
+fn hyperparameter_controls(ui: &mut egui::Ui, h: &mut Hyperparameters) {
+    egui::ComboBox::from_label("Gradient descent batch size")
+        .selected_text(h.batch_size.to_string())
+        .show_ui(ui, |ui| {
+            for size in [32, 64, 128, 256, 512] {
+                ui.selectable_value(&mut h.batch_size, size, size.to_string());
+            }
+        })
+        .response
+        .on_hover_text("Steps per Adam step (batch_size; console default 64)");
+    ui.add(egui::Slider::new(&mut h.num_epochs, 1..=10).text("Number of epochs"))
+        .on_hover_text(
+            "Passes over the collected steps per iteration (num_epochs; console default 10)",
+        );
+    ui.add(
+        egui::Slider::new(&mut h.lr, 1e-5..=1e-2)
+            .logarithmic(true)
+            .text("Learning rate"),
+    )
+    .on_hover_text("Adam's step size: θ ← θ − lr · m̂ / (√v̂ + 1e-8) (lr; console default 0.0003)");
+    ui.add(egui::Slider::new(&mut h.beta_entropy, 0.0..=0.1).text("Entropy"))
+        .on_hover_text(
+            "β in loss = −clipped surrogate − β·H(π): more keeps exploring longer \
+             (beta_entropy; console default 0.01)",
+        );
+    ui.add(egui::Slider::new(&mut h.discount_factor, 0.9..=1.0).text("Discount factor"))
+        .on_hover_text(
+            "γ in the return Σ γᵏ r_k: 0.999 looks about 1000 steps ahead, 0.9 about 10 \
+             (discount_factor; console default 0.999)",
+        );
+    egui::ComboBox::from_label("Loss type")
+        .selected_text(match h.loss_type {
+            LossType::Huber => "Huber",
+            LossType::MeanSquaredError => "Mean squared error",
+        })
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut h.loss_type, LossType::Huber, "Huber");
+            ui.selectable_value(
+                &mut h.loss_type,
+                LossType::MeanSquaredError,
+                "Mean squared error",
+            );
+        })
+        .response
+        .on_hover_text(
+            "The value network's loss on e = V(s) − target: Huber ½e² for |e| ≤ 1, |e| − ½ \
+             beyond; or ½e² (loss_type; console default Huber)",
+        );
+    ui.add(
+        egui::Slider::new(&mut h.num_episodes_between_training, 5..=100)
+            .text("Episodes between updates"),
+    )
+    .on_hover_text(
+        "Number of experience episodes between each policy-updating iteration, each from the \
+         next round-robin start, 0.05 of the lap on (num_episodes_between_training; console \
+         default 20)",
+    );
+    if ui
+        .button("Console defaults")
+        .on_hover_text(
+            "batch 64, 10 epochs, lr 0.0003, entropy 0.01, discount 0.999, Huber, 20 episodes",
+        )
+        .clicked()
+    {
+        *h = Hyperparameters::default();
     }
 }
 
@@ -82,10 +218,13 @@ pub fn show(ui: &mut egui::Ui, run: Option<&TrainingRun>, commands: &mut Vec<Com
     ui.label(match last {
         None => "Learning: the first iteration is under way...".to_owned(),
         Some(it) => format!(
-            "Iteration {} of {}: {} of 4 starts lap{}, completion {:.0} %, {} steps simulated",
+            "{} iteration {} of {}: {} of {} starts lap{}, completion {:.0} %, {} steps \
+             simulated",
+            run.algorithm.label(),
             it.index + 1,
             run.target_iterations,
             it.laps,
+            run.learner.report_starts(),
             it.lap_time_secs
                 .map_or_else(String::new, |t| format!(" in {t:.1} s")),
             it.completion_pct,
@@ -103,7 +242,10 @@ pub fn show(ui: &mut egui::Ui, run: Option<&TrainingRun>, commands: &mut Vec<Com
             }
         } else if ui
             .button("Continue")
-            .on_hover_text(format!("Learn for {ITERATIONS_PER_RUN} more iterations"))
+            .on_hover_text(format!(
+                "Learn for {} more iterations",
+                run.iterations_per_run()
+            ))
             .clicked()
         {
             commands.push(Command::PauseTraining(false));
