@@ -161,19 +161,54 @@ impl CarModel {
         steering_command_deg: f64,
         dt_secs: f64,
     ) -> CarState {
-        let (speed_cmd, steering_cmd_deg) = clip_command(speed_command_mps, steering_command_deg);
-        let target_speed = self.speed_gain * speed_cmd;
-        let target_steering = steering_cmd_deg.to_radians();
+        self.stepper(dt_secs)
+            .step(state, speed_command_mps, steering_command_deg)
+    }
+
+    /// [`Self::step`] for a fixed `dt_secs`, with what depends only on the model and the step
+    /// worked out once (the simulator's 15 Hz loop makes one per episode).
+    pub fn stepper(&self, dt_secs: f64) -> CarStepper {
         let substeps = self.substeps.max(1);
-        let h = dt_secs / f64::from(substeps);
-        let speed_blend = lag_blend(h, self.speed_time_constant_secs);
-        let steering_blend = lag_blend(h, self.steering_time_constant_secs);
+        let h_secs = dt_secs / f64::from(substeps);
+        CarStepper {
+            model: self.clone(),
+            substeps,
+            h_secs,
+            speed_blend: lag_blend(h_secs, self.speed_time_constant_secs),
+            steering_blend: lag_blend(h_secs, self.steering_time_constant_secs),
+        }
+    }
+}
+
+/// A [`CarModel`] bound to one step length.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CarStepper {
+    model: CarModel,
+    substeps: u32,
+    h_secs: f64,
+    speed_blend: f64,
+    steering_blend: f64,
+}
+
+impl CarStepper {
+    /// Advance `state` by one step under the commanded speed and steering (clipped here).
+    pub fn step(
+        &self,
+        state: &CarState,
+        speed_command_mps: f64,
+        steering_command_deg: f64,
+    ) -> CarState {
+        let (speed_cmd, steering_cmd_deg) = clip_command(speed_command_mps, steering_command_deg);
+        let target_speed = self.model.speed_gain * speed_cmd;
+        let target_steering = steering_cmd_deg.to_radians();
         let mut s = *state;
-        for _ in 0..substeps {
-            s.speed_mps += (target_speed - s.speed_mps) * speed_blend;
-            s.steering_rad += (target_steering - s.steering_rad) * steering_blend;
-            let kappa = self.curvature_per_m(s.steering_rad, s.speed_mps);
-            s.pose = advance_on_arc(s.pose, kappa, s.speed_mps * h);
+        // The heading's sine and cosine carry from one substep's end to the next's start.
+        let mut heading = math::sin_cos(s.pose.yaw_rad);
+        for _ in 0..self.substeps {
+            s.speed_mps += (target_speed - s.speed_mps) * self.speed_blend;
+            s.steering_rad += (target_steering - s.steering_rad) * self.steering_blend;
+            let kappa = self.model.curvature_per_m(s.steering_rad, s.speed_mps);
+            (s.pose, heading) = arc_step(s.pose, heading, kappa, s.speed_mps * self.h_secs);
         }
         s
     }
@@ -182,9 +217,19 @@ impl CarModel {
 /// Move base_link so that the rear axle travels `distance_m` along an arc of curvature
 /// `kappa_per_m` (a straight line for κ ≈ 0).
 pub fn advance_on_arc(pose: BasePose, kappa_per_m: f64, distance_m: f64) -> BasePose {
+    arc_step(pose, math::sin_cos(pose.yaw_rad), kappa_per_m, distance_m).0
+}
+
+/// [`advance_on_arc`] given the sine and cosine of the start yaw; also returns those of the
+/// end yaw (before wrapping), for the next substep.
+fn arc_step(
+    pose: BasePose,
+    (sin0, cos0): (f64, f64),
+    kappa_per_m: f64,
+    distance_m: f64,
+) -> (BasePose, (f64, f64)) {
     let yaw = pose.yaw_rad;
     let dyaw = kappa_per_m * distance_m;
-    let (sin0, cos0) = math::sin_cos(yaw);
     let (sin1, cos1) = math::sin_cos(yaw + dyaw);
     // The rear axle: base_link + R(yaw)·(REAR_AXLE_IN_CAR_M, 0).
     let rear = pose.position_m + DVec2::new(cos0, sin0) * REAR_AXLE_IN_CAR_M;
@@ -194,10 +239,11 @@ pub fn advance_on_arc(pose: BasePose, kappa_per_m: f64, distance_m: f64) -> Base
     } else {
         rear + DVec2::new(sin1 - sin0, cos0 - cos1) / kappa_per_m
     };
-    BasePose {
+    let next = BasePose {
         position_m: rear_next - DVec2::new(cos1, sin1) * REAR_AXLE_IN_CAR_M,
         yaw_rad: wrap_angle_rad(yaw + dyaw),
-    }
+    };
+    (next, (sin1, cos1))
 }
 
 /// An angle wrapped to (−π, π].

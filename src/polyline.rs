@@ -265,29 +265,19 @@ impl Polyline {
             return self.project(p);
         }
         let hint = hint.min(n - 1);
-        let start = self.best_of(p, hint.saturating_sub(1)..(hint + 2).min(n));
+        let start = self.nearest_of(p, hint.saturating_sub(1)..(hint + 2).min(n));
         // A hair of slack so that rounding never drops a segment that ties.
         let reach = 2.0 * start.distance_m * (1.0 + 1e-12) + 1e-9;
+        let mut best = start;
         if reach <= Neighbours::RADIUS_M {
             let (segments, distances_m) = self.neighbours.of(start.segment);
-            let mut best = start;
             for (&k, &d) in segments.iter().zip(distances_m) {
                 if d > reach {
                     break;
                 }
-                let k = k as usize;
-                // A segment clearly farther than the best so far (a cheap squared distance,
-                // with slack far above its rounding) can neither win nor tie: skip the exact
-                // measurement.
-                let bound = best.distance_m * (1.0 + 1e-9) + 1e-12;
-                if squared_distance_to_segment(p, self.points_m[k], self.points_m[k + 1])
-                    > bound * bound
-                {
-                    continue;
-                }
-                best = first_best(best, self.measure(p, k));
+                best.consider(self.distance_to(p, k as usize), k as usize);
             }
-            return best;
+            return self.projection(p, best);
         }
         let bound = start.distance_m * (1.0 + 1e-12) + 1e-9;
         // Any segment whose box (grown by the bound) misses p is strictly farther than the
@@ -295,7 +285,6 @@ impl Polyline {
         let Some(cells) = self.grid.cells(p, bound, n) else {
             return self.project(p);
         };
-        let mut best = start;
         for j in cells.flatten() {
             let j = *j as usize;
             let (a, b) = (self.points_m[j], self.points_m[j + 1]);
@@ -303,32 +292,51 @@ impl Polyline {
             if p.x < box_lo.x || p.x > box_hi.x || p.y < box_lo.y || p.y > box_hi.y {
                 continue;
             }
-            best = first_best(best, self.measure(p, j));
+            best.consider(self.distance_to(p, j), j);
+        }
+        self.projection(p, best)
+    }
+
+    fn best_of(&self, p: DVec2, segments: std::ops::Range<usize>) -> Projection {
+        let nearest = self.nearest_of(p, segments);
+        self.projection(p, nearest)
+    }
+
+    /// The nearest of `segments` (the first on ties).
+    fn nearest_of(&self, p: DVec2, segments: std::ops::Range<usize>) -> Nearest {
+        let first = segments.start;
+        let mut best = Nearest {
+            distance_m: self.distance_to(p, first),
+            segment: first,
+        };
+        for j in segments.skip(1) {
+            let d = self.distance_to(p, j);
+            if d < best.distance_m {
+                best = Nearest {
+                    distance_m: d,
+                    segment: j,
+                };
+            }
         }
         best
     }
 
-    fn best_of(&self, p: DVec2, segments: std::ops::Range<usize>) -> Projection {
-        let mut best: Option<Projection> = None;
-        for j in segments {
-            let candidate = self.measure(p, j);
-            if best.is_none_or(|b| candidate.distance_m < b.distance_m) {
-                best = Some(candidate);
-            }
-        }
-        best.expect("a non-empty range of segments")
+    /// Distance to segment `j`, as GEOS computes it.
+    fn distance_to(&self, p: DVec2, j: usize) -> f64 {
+        geos_point_to_segment(p, self.points_m[j], self.points_m[j + 1])
     }
 
-    /// Distance to segment `j` and the arc length of the closest point on it, as GEOS computes
-    /// them (`LengthIndexOfPoint::segmentNearestMeasure`).
-    fn measure(&self, p: DVec2, j: usize) -> Projection {
+    /// The projection onto the nearest segment: the arc length of the closest point on it, as
+    /// GEOS computes it (`LengthIndexOfPoint::segmentNearestMeasure`). Only the winner's is
+    /// computed; the search compares distances alone.
+    fn projection(&self, p: DVec2, nearest: Nearest) -> Projection {
+        let j = nearest.segment;
         let (a, b) = (self.points_m[j], self.points_m[j + 1]);
-        let distance_m = geos_point_to_segment(p, a, b);
         let fraction = geos_segment_fraction(p, a, b);
         Projection {
             s_m: self.arc_length_m[j] + segment_length(a, b) * fraction,
             segment: j,
-            distance_m,
+            distance_m: nearest.distance_m,
         }
     }
 
@@ -372,27 +380,24 @@ impl Polyline {
 
 /// The smaller distance wins; a tie goes to the lower segment index (the global scan's "first
 /// strict minimum", whatever order the candidates come in).
-fn first_best(best: Projection, candidate: Projection) -> Projection {
-    if candidate.distance_m < best.distance_m
-        || (candidate.distance_m == best.distance_m && candidate.segment < best.segment)
-    {
-        candidate
-    } else {
-        best
-    }
+/// The nearest segment found so far.
+#[derive(Clone, Copy, Debug)]
+struct Nearest {
+    distance_m: f64,
+    segment: usize,
 }
 
-/// The squared distance from `p` to segment `a–b` (no square root; not GEOS's arithmetic, so
-/// only for pruning with slack).
-fn squared_distance_to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
-    let (ab, ap) = (b - a, p - a);
-    let len2 = ab.length_squared();
-    let t = if len2 > 0.0 {
-        (ap.dot(ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (ap - ab * t).length_squared()
+impl Nearest {
+    /// Keep segment `j` at `distance_m` if it is nearer, or as near with a lower index (the
+    /// global scan's first strict minimum).
+    fn consider(&mut self, distance_m: f64, j: usize) {
+        if distance_m < self.distance_m || (distance_m == self.distance_m && j < self.segment) {
+            *self = Self {
+                distance_m,
+                segment: j,
+            };
+        }
+    }
 }
 
 /// `sqrt(dx² + dy²)`, as GEOS measures a segment.

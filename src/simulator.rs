@@ -350,6 +350,7 @@ impl<'t> Simulator<'t> {
         let mut rng = SplitMix64::new(
             self.seed ^ start_fraction.to_bits() ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15),
         );
+        let stepper = self.model.stepper(STEP_SECS);
         for step in 1..=self.max_steps.max(2) {
             let steps_f = f64::from(step);
             let action = driver.act(&DriverView {
@@ -400,11 +401,10 @@ impl<'t> Simulator<'t> {
                 } else {
                     0.0
                 };
-                car = self.model.step(
+                car = stepper.step(
                     &car,
                     action.speed_mps,
                     action.steering_angle_deg + noise_deg,
-                    STEP_SECS,
                 );
                 last_action = Some(action);
             }

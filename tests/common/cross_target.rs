@@ -92,5 +92,5 @@ pub fn short_training() -> Digest {
 }
 
 pub const EXPECTED_EPISODE: (Status, usize, Digest) =
-    (Status::LapComplete, 304, Digest(11_636_853_220_039_530_893));
-pub const EXPECTED_TRAINING: Digest = Digest(8_710_112_255_012_169_651);
+    (Status::LapComplete, 304, Digest(5_418_252_968_723_608_011));
+pub const EXPECTED_TRAINING: Digest = Digest(13_953_481_217_986_907_244);
