@@ -279,14 +279,7 @@ impl<'t> ParamsBuilder<'t> {
         let nd = d_m / length_m;
         let closest_waypoints = track.closest_waypoints(nd);
         let centre_point = centre.interpolate_near(d_m, projection.segment);
-        // Rows of the three polylines correspond, so the centre segment is a good place to
-        // start the (exact) border searches.
-        let border_point = |line: &crate::polyline::Polyline| {
-            let on_border = line.project_near(centre_point, projection.segment);
-            line.interpolate_near(on_border.s_m, on_border.segment)
-        };
-        let inner_point = border_point(track.inner_line());
-        let outer_point = border_point(track.outer_line());
+        let (inner_point, outer_point) = track.border_points_m(centre_point, projection.segment);
         let d_in = front_m.distance(inner_point);
         let d_out = front_m.distance(outer_point);
         let is_ccw = track.is_ccw() != self.is_reversed;

@@ -176,6 +176,106 @@ impl Neighbours {
     }
 }
 
+/// For each segment of a guide polyline (a track's centre line), the segments of another (a
+/// border) that can hold the projection of a point lying on that guide segment, ascending:
+/// [`Polyline::project_covered`] then measures only those (one to three on the official tracks).
+///
+/// Exactness: the distance from a point moving along a segment to a fixed segment is convex,
+/// so the border segment nearest either end of the guide segment, at the farther end, bounds
+/// the distance `U` from every point of the guide segment to the border. A border segment
+/// whose distance to the guide segment exceeds `U` is farther than `U` from every such point,
+/// so it can neither win nor tie; every other one is listed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cover {
+    /// Guide segment i's candidates are `items[offsets[i]..offsets[i + 1]]`.
+    offsets: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Cover {
+    fn of(&self, i: usize) -> &[u32] {
+        match (self.offsets.get(i), self.offsets.get(i + 1)) {
+            (Some(&a), Some(&b)) => &self.items[a as usize..b as usize],
+            _ => &[],
+        }
+    }
+}
+
+impl Polyline {
+    /// The [`Cover`] of this polyline's segments for the points of `guide`.
+    pub fn cover(&self, guide: &Polyline) -> Cover {
+        let n = self.segment_count();
+        let guide_points = guide.points_m();
+        let mut offsets = vec![0u32];
+        let mut items = Vec::new();
+        if n == 0 {
+            offsets.resize(guide_points.len().max(1), 0);
+            return Cover { offsets, items };
+        }
+        let mut hint: Option<usize> = None;
+        let mut found: Vec<u32> = Vec::new();
+        for w in guide_points.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let near = |p: DVec2, hint: Option<usize>| match hint {
+                Some(h) => self.project_near(p, h).segment,
+                None => self.project(p).segment,
+            };
+            let at_a = near(a, hint);
+            let at_b = near(b, Some(at_a));
+            hint = Some(at_b);
+            let upper_m = [at_a, at_b]
+                .iter()
+                .map(|&k| self.distance_to(a, k).max(self.distance_to(b, k)))
+                .fold(f64::INFINITY, f64::min);
+            // Slack far above the rounding of the interpolated points the searches get.
+            let bound_m = upper_m * (1.0 + 1e-9) + 1e-9;
+            found.clear();
+            let mut visit = |k: usize| {
+                let d = segment_distance(a, b, self.points_m[k], self.points_m[k + 1]);
+                if d <= bound_m {
+                    found.push(k as u32);
+                }
+            };
+            match self
+                .grid
+                .cells((a + b) * 0.5, a.distance(b) * 0.5 + bound_m, n)
+            {
+                Some(cells) => cells.flatten().for_each(|k| visit(*k as usize)),
+                None => (0..n).for_each(&mut visit),
+            }
+            found.sort_unstable();
+            found.dedup();
+            items.extend_from_slice(&found);
+            offsets.push(items.len() as u32);
+        }
+        Cover { offsets, items }
+    }
+
+    /// The same result as [`Self::project`] for a point `p` that lies on segment
+    /// `guide_segment` of the polyline `cover` was built for (as a track's centre point lies on
+    /// the centre segment it was interpolated on): only the listed candidates are measured.
+    pub fn project_covered(&self, p: DVec2, cover: &Cover, guide_segment: usize) -> Projection {
+        let candidates = cover.of(guide_segment);
+        let Some((&first, rest)) = candidates.split_first() else {
+            return self.project(p);
+        };
+        let mut best = Nearest {
+            distance_m: self.distance_to(p, first as usize),
+            segment: first as usize,
+        };
+        for &k in rest {
+            let d = self.distance_to(p, k as usize);
+            if d < best.distance_m {
+                best = Nearest {
+                    distance_m: d,
+                    segment: k as usize,
+                };
+            }
+        }
+        self.projection(p, best)
+    }
+}
+
 /// A lower bound of the distance between segments `a–b` and `c–d` (0 if they touch), a hair
 /// below the exact value so that rounding never makes it too large.
 fn segment_distance(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> f64 {

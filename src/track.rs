@@ -18,7 +18,7 @@ use glam::DVec2;
 use crate::geometry::{menger_curvature, segments_intersect, signed_area_m2};
 use crate::npy::{self, NpyError};
 use crate::polygon::RingWithHole;
-use crate::polyline::Polyline;
+use crate::polyline::{Cover, Polyline};
 
 /// A validated track. Row `i` of the centre line, the inner and the outer border belong together.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,6 +26,9 @@ pub struct Track {
     centre: Polyline,
     inner: Polyline,
     outer: Polyline,
+    /// Per centre segment, the border segments that can be nearest to a point on it.
+    inner_cover: Cover,
+    outer_cover: Cover,
     /// nd_i = project(Q_i)/L for i ≤ N−2 and nd_{N−1} = 1: the table `closest_waypoints`
     /// bisects (DEEPRACER.md §3).
     ndists: Vec<f64>,
@@ -176,10 +179,14 @@ impl Track {
         ndists.push(1.0);
         let is_ccw = signed_area_m2(centre_m) > 0.0;
         let road = RingWithHole::new(outer_m.clone(), inner_m.clone());
+        let inner = Polyline::new(inner_m);
+        let outer = Polyline::new(outer_m);
         Ok(Self {
+            inner_cover: inner.cover(&centre),
+            outer_cover: outer.cover(&centre),
             centre,
-            inner: Polyline::new(inner_m),
-            outer: Polyline::new(outer_m),
+            inner,
+            outer,
             ndists,
             road,
             is_ccw,
@@ -228,6 +235,20 @@ impl Track {
 
     pub fn outer_line(&self) -> &Polyline {
         &self.outer
+    }
+
+    /// The point of the inner and of the outer border nearest to `centre_point`, a point on
+    /// centre segment `centre_segment` (exactly shapely's projection onto each border,
+    /// interpolated back), measuring only the border segments that can be nearest.
+    pub fn border_points_m(&self, centre_point: DVec2, centre_segment: usize) -> (DVec2, DVec2) {
+        let on = |line: &Polyline, cover: &Cover| {
+            let p = line.project_covered(centre_point, cover, centre_segment);
+            line.interpolate_near(p.s_m, p.segment)
+        };
+        (
+            on(&self.inner, &self.inner_cover),
+            on(&self.outer, &self.outer_cover),
+        )
     }
 
     /// The bisect table of `closest_waypoints`.

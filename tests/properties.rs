@@ -157,6 +157,44 @@ fn fast_projection_equals_the_global_scan_on_every_official_track() {
 }
 
 #[test]
+fn covered_border_projections_equal_the_global_scans_on_every_official_track() {
+    // params: the centre point (the front point projected onto the centre line, interpolated
+    // back) projected onto each border. The cover measures only a few border segments; the
+    // answer must be the global scan's, bit for bit, in both directions.
+    let mut checked = 0usize;
+    for entry in catalog::entries() {
+        let forward = entry.load().unwrap();
+        for track in [forward.reversed(), forward] {
+            let centre = track.centre_line();
+            let n = track.waypoints_m().len() - 1;
+            let mut fronts: Vec<DVec2> = track.waypoints_m().to_vec();
+            for i in 0..n * 4 {
+                let s = i as f64 / (n * 4) as f64 * track.length_m();
+                let a = centre.interpolate(s);
+                let b = centre.interpolate(s + 0.01);
+                let normal = (b - a).normalize_or_zero().perp();
+                fronts.push(a + normal * 1.2 * ((i as f64) * 0.61).sin());
+            }
+            for front in fronts {
+                let projection = centre.project(front);
+                let p = centre.interpolate_near(projection.s_m, projection.segment);
+                let global = |line: &reward_studio::polyline::Polyline| {
+                    line.interpolate(line.project(p).s_m)
+                };
+                assert_eq!(
+                    track.border_points_m(p, projection.segment),
+                    (global(track.inner_line()), global(track.outer_line())),
+                    "{} front {front}",
+                    entry.file_stem
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 50_000, "{checked}");
+}
+
+#[test]
 fn real_tracks_keep_closest_waypoints_consecutive() {
     for stem in [
         "reinvent_base",
