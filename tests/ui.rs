@@ -624,6 +624,7 @@ fn the_trained_driver_learns_laps_live_and_restarts_on_a_design_change() {
     );
     harness.get_by_label("What does this reward teach?");
     harness.get_by_label_contains("Trained lap");
+    harness.get_by_label_contains("Pure pursuit's line is the dashed magenta line");
     // Pause stops the iterations; a slider change starts a new run from zero.
     harness.get_by_label("Pause").click_accesskit();
     harness.step();

@@ -888,6 +888,10 @@ impl RewardStudioApp {
                     curvature_per_m: &curvature_per_m,
                     curve_threshold_per_m: design.segments.threshold_per_m,
                     lookahead_m: pure_pursuit.then_some(self.state.driver.lookahead_m),
+                    reference_line_m: self
+                        .training
+                        .as_ref()
+                        .map(|run| run.reference_line_m.as_slice()),
                 };
                 let response = track_view::show(
                     ui,

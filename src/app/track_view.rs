@@ -53,6 +53,9 @@ pub struct Extras<'a> {
     pub curve_threshold_per_m: f64,
     /// The pure-pursuit look-ahead distance, when pure pursuit drives.
     pub lookahead_m: Option<f64>,
+    /// Pure pursuit's line (front points), drawn under the trail while a trained policy
+    /// drives, for comparison.
+    pub reference_line_m: Option<&'a [DVec2]>,
 }
 
 impl TrackViewState {
@@ -115,6 +118,8 @@ struct Palette {
     centre: Color32,
     waypoint: Color32,
     highlight: Color32,
+    /// Pure pursuit's line beside a trained policy's.
+    reference: Color32,
 }
 
 impl Palette {
@@ -127,6 +132,7 @@ impl Palette {
                 centre: Color32::from_rgb(240, 200, 60),
                 waypoint: Color32::from_rgba_unmultiplied(240, 200, 60, 150),
                 highlight: Color32::from_rgb(90, 200, 255),
+                reference: Color32::from_rgba_unmultiplied(255, 120, 220, 200),
             }
         } else {
             Self {
@@ -136,9 +142,15 @@ impl Palette {
                 centre: Color32::from_rgb(250, 210, 50),
                 waypoint: Color32::from_rgba_unmultiplied(250, 210, 50, 170),
                 highlight: Color32::from_rgb(0, 110, 220),
+                reference: Color32::from_rgba_unmultiplied(150, 0, 120, 210),
             }
         }
     }
+}
+
+/// The colour of pure pursuit's line on the track, for the plots that show it beside it.
+pub fn reference_colour(dark_mode: bool) -> Color32 {
+    Palette::new(dark_mode).reference
 }
 
 /// What is drawn over the track: the car's trail coloured by reward and the car itself.
@@ -298,6 +310,15 @@ pub fn show(
         for p in &centre {
             painter.circle_filled(*p, 2.0, palette.waypoint);
         }
+    }
+
+    if let Some(line) = extras.reference_line_m {
+        painter.extend(Shape::dashed_line(
+            &to_screen(line),
+            Stroke::new(2.0, palette.reference),
+            6.0,
+            4.0,
+        ));
     }
 
     // Labels in the theme's text colour (the white border colour vanishes on the light ground).

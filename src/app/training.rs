@@ -44,6 +44,11 @@ pub struct TrainingRun {
     pub policy: Policy,
     /// Pure pursuit on the same track, for the lesson.
     pub reference: Episode,
+    /// Its front points (drawn on the track) and speed against progress (plotted).
+    pub reference_line_m: Vec<glam::DVec2>,
+    reference_speed: Vec<[f64; 2]>,
+    /// The trained policy's speed against progress, from the live episode.
+    trained_speed: Vec<[f64; 2]>,
     pub lesson: Option<Lesson>,
 }
 
@@ -58,7 +63,16 @@ impl TrainingRun {
         let learner = settings.build(sim, design);
         let policy = learner.policy();
         let algorithm = settings.algorithm();
+        let reference_line_m = reference
+            .steps
+            .iter()
+            .map(|s| glam::DVec2::new(s.params.x, s.params.y))
+            .collect();
+        let reference_speed = speed_profile(&reference);
         Self {
+            reference_line_m,
+            reference_speed,
+            trained_speed: Vec::new(),
             key,
             learner,
             algorithm,
@@ -301,6 +315,13 @@ pub fn show(ui: &mut egui::Ui, run: Option<&TrainingRun>, commands: &mut Vec<Com
         for warning in &lesson.warnings {
             ui.colored_label(ui.visuals().warn_fg_color, warning);
         }
+        ui.label(
+            egui::RichText::new(
+                "Pure pursuit's line is the dashed magenta line on the track; speeds below.",
+            )
+            .small(),
+        );
+        speed_plot(ui, run);
         if let Some((term, share)) = lesson.top_term {
             ui.label(format!(
                 "The reward pays for this mostly through {} ({:.0} % of what it paid).",
@@ -314,4 +335,40 @@ pub fn show(ui: &mut egui::Ui, run: Option<&TrainingRun>, commands: &mut Vec<Com
 /// Refresh the lesson after the policy's episode changed.
 pub fn update_lesson(run: &mut TrainingRun, episode: &Episode) {
     run.lesson = Some(lesson(episode, &run.reference));
+    run.trained_speed = speed_profile(episode);
+}
+
+/// Speed (m/s) against progress (%) at every rewarded step.
+fn speed_profile(episode: &Episode) -> Vec<[f64; 2]> {
+    episode
+        .steps
+        .iter()
+        .filter(|s| s.reward.is_some())
+        .map(|s| [s.params.progress.value(), s.car.speed_mps])
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+        .collect()
+}
+
+/// The trained policy's speed profile against pure pursuit's.
+fn speed_plot(ui: &mut egui::Ui, run: &TrainingRun) {
+    let dark_mode = ui.visuals().dark_mode;
+    Plot::new("lesson_speed")
+        .height(90.0)
+        .legend(Legend::default())
+        .x_axis_label("progress %")
+        .y_axis_label("speed m/s")
+        .allow_scroll(false)
+        .show(ui, |plot| {
+            plot.line(Line::new(
+                "trained",
+                PlotPoints::from(run.trained_speed.clone()),
+            ));
+            plot.line(
+                Line::new(
+                    "pure pursuit",
+                    PlotPoints::from(run.reference_speed.clone()),
+                )
+                .color(super::track_view::reference_colour(dark_mode)),
+            );
+        });
 }
