@@ -29,9 +29,11 @@ pub fn lesson(trained: &Episode, reference: &Episode) -> Lesson {
         Status::Immobilized => {
             warnings.push("It stops: the car stands still until the episode ends.".to_owned())
         }
-        Status::Reversed => {
-            warnings.push("It turns back: the car drives the wrong way.".to_owned())
-        }
+        Status::Reversed => warnings.push(
+            "It turns back or circles: the car drove the wrong way for 15 steps (a U-turn, \
+                 or half of a circle)."
+                .to_owned(),
+        ),
         status => warnings.push(format!(
             "It does not finish a lap ({} at {:.0} %).",
             status.label(),
@@ -104,5 +106,46 @@ mod tests {
         // The centre-line preset pays through its one term.
         assert_eq!(l.top_term.map(|t| t.0), Some(Term::Centerline));
         assert!(lesson(&fast, &fast).warnings.is_empty());
+    }
+
+    #[test]
+    fn a_car_at_full_lock_circles_and_is_said_to_turn_back() {
+        use crate::action_space::Action;
+        use crate::driver::Recorded;
+        // A wide ring road (radius 6 m, 4 m wide): room to circle on the spot.
+        let ring = |r: f64| {
+            (0..=120)
+                .map(|k| {
+                    let a = k as f64 / 120.0 * std::f64::consts::TAU;
+                    glam::DVec2::new(r * a.cos(), r * a.sin())
+                })
+                .collect::<Vec<_>>()
+        };
+        let track = crate::track::Track::new(ring(6.0), ring(4.0), ring(8.0)).unwrap();
+        let sim = Simulator::new(&track);
+        let design = presets::preset("centerline").unwrap();
+        let reference = sim.run_episode(
+            &mut PurePursuit::default(),
+            &mut RewardEngine::new(design.clone()),
+            0.0,
+        );
+        let full_lock = Action {
+            steering_angle_deg: 30.0,
+            speed_mps: 0.4,
+        };
+        let circling = sim.run_episode(
+            &mut Recorded::new(vec![full_lock]),
+            &mut RewardEngine::new(design),
+            0.0,
+        );
+        // Circling drives backwards half of every turn: DeepRacer's reversed rule ends it.
+        assert_eq!(circling.status, crate::simulator::Status::Reversed);
+        let l = lesson(&circling, &reference);
+        assert!(
+            l.warnings[0].starts_with("It turns back or circles"),
+            "{:?}",
+            l.warnings
+        );
+        assert!(lesson(&reference, &reference).warnings.is_empty());
     }
 }
