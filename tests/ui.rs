@@ -267,23 +267,36 @@ fn playback_buttons_and_keys_move_through_the_episode() {
 }
 
 #[test]
-fn the_second_plot_switches_to_the_speed_trace() {
+fn the_second_plot_stacks_the_chosen_traces() {
+    use reward_studio::app::plot_panel::TraceKind;
     let mut harness = harness(State::default());
-    assert_eq!(
-        harness.state().state().trace,
-        reward_studio::app::plot_panel::TraceKind::Curvature
-    );
+    assert_eq!(harness.state().state().traces, vec![TraceKind::Curvature]);
     harness.get_by_label("Second plot").click();
     harness.run();
-    harness.get_by_label("Speed").click();
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::CheckBox, "Steering")
+        .click();
+    harness.run();
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::CheckBox, "Speed")
+        .click();
+    harness.run();
+    // In the menu's order, whatever order they were ticked in.
+    assert_eq!(
+        harness.state().state().traces,
+        vec![TraceKind::Curvature, TraceKind::Speed, TraceKind::Steering]
+    );
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::CheckBox, "Centre-line curvature")
+        .click();
     harness.run();
     assert_eq!(
-        harness.state().state().trace,
-        reward_studio::app::plot_panel::TraceKind::Speed
+        harness.state().state().traces,
+        vec![TraceKind::Speed, TraceKind::Steering]
     );
     assert_eq!(
         harness.get_by_label("Second plot").value().as_deref(),
-        Some("Speed")
+        Some("Speed, Steering")
     );
 }
 

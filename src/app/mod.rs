@@ -55,7 +55,8 @@ pub struct State {
     /// The export panel is open.
     pub show_export: bool,
     /// What the second plot shows.
-    pub trace: plot_panel::TraceKind,
+    /// The plots beside the reward plot, stacked (linked x axes).
+    pub traces: Vec<plot_panel::TraceKind>,
 }
 
 impl Default for State {
@@ -71,7 +72,7 @@ impl Default for State {
             driver: DriverSettings::default(),
             action_space: ActionSpace::default(),
             show_export: false,
-            trace: plot_panel::TraceKind::default(),
+            traces: vec![plot_panel::TraceKind::default()],
         }
     }
 }
@@ -199,7 +200,7 @@ pub enum Command {
     SetDriver(DriverSettings),
     SetActionSpace(ActionSpace),
     SetShowExport(bool),
-    SetTrace(plot_panel::TraceKind),
+    SetTraces(Vec<plot_panel::TraceKind>),
     /// Offer a text as a file (a browser download; a file in the working folder natively).
     Download {
         file: String,
@@ -548,7 +549,7 @@ impl RewardStudioApp {
                 }
             },
             Command::SetShowExport(show) => self.state.show_export = show,
-            Command::SetTrace(trace) => self.state.trace = trace,
+            Command::SetTraces(traces) => self.state.traces = traces,
             Command::Download { file, text } => match files::download(&file, &text) {
                 Ok(done) => self.notify(done),
                 Err(e) => self.show_error(e),
@@ -863,7 +864,7 @@ impl RewardStudioApp {
                     &self.episode,
                     self.hovered_waypoint,
                     self.playback.step,
-                    self.state.trace,
+                    &self.state.traces,
                     &mut commands,
                 )
             })

@@ -1,6 +1,7 @@
 //! The plot area at the bottom: the live episode's reward — the total and each enabled term's
-//! contribution — beside the centre-line curvature, both against distance along the track
-//! (linked x axes), with the hovered point shared with the track view.
+//! contribution — beside a stack of traces (curvature, speed, steering, progress, distance from
+//! centre; any of them), all against distance along the track (linked x axes), with the
+//! hovered point shared with the track view.
 
 use egui_plot::{Legend, Line, Plot, VLine};
 
@@ -10,7 +11,7 @@ use super::{Command, LoadedTrack};
 use crate::reward::Term;
 use crate::simulator::{Episode, TraceStep};
 
-/// What the right-hand plot shows.
+/// What a plot beside the reward plot shows.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TraceKind {
@@ -110,7 +111,7 @@ pub fn show(
     episode: &Episode,
     highlight: Option<usize>,
     playback_step: usize,
-    trace: TraceKind,
+    traces: &[TraceKind],
     commands: &mut Vec<Command>,
 ) -> Option<usize> {
     let s_m = track.track.arc_length_table_m();
@@ -157,49 +158,87 @@ pub fn show(
         }
 
         let ui = &mut columns[1];
-        let mut chosen = trace;
+        let mut chosen: Vec<TraceKind> = traces.to_vec();
+        let summary = if traces.is_empty() {
+            "none".to_owned()
+        } else {
+            traces
+                .iter()
+                .map(|t| t.label())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
         egui::ComboBox::from_label("Second plot")
-            .selected_text(trace.label())
+            .selected_text(summary)
+            // Several can be ticked: the menu stays open until a click outside it.
+            .close_behavior(egui::PopupCloseBehavior::CloseOnClickOutside)
             .show_ui(ui, |ui| {
                 for kind in TraceKind::ALL {
-                    ui.selectable_value(&mut chosen, kind, kind.label());
-                }
-            });
-        if chosen != trace {
-            commands.push(Command::SetTrace(chosen));
-        }
-        let response = Plot::new(trace.plot_id())
-            .x_axis_label("distance along the track s (m)")
-            .y_axis_label(trace.y_label())
-            .legend(Legend::default())
-            .link_axis(link, [true, false])
-            .allow_scroll(false)
-            .show(ui, |plot_ui| {
-                if trace == TraceKind::Curvature {
-                    let points: Vec<[f64; 2]> = s_m
-                        .iter()
-                        .zip(&track.curvature_per_m)
-                        .map(|(s, k)| [*s, *k])
-                        .collect();
-                    plot_ui.line(Line::new("curvature κ", points));
-                } else {
-                    let called: Vec<&TraceStep> = episode
-                        .steps
-                        .iter()
-                        .filter(|s| s.reward.is_some())
-                        .collect();
-                    for (i, name) in trace.series().iter().enumerate() {
-                        let points: Vec<[f64; 2]> = called
-                            .iter()
-                            .map(|s| [x_of(s), trace.value(i, s)])
-                            .collect();
-                        plot_ui.line(Line::new(*name, points));
+                    let mut on = chosen.contains(&kind);
+                    if ui.checkbox(&mut on, kind.label()).changed() {
+                        if on {
+                            chosen.push(kind);
+                        } else {
+                            chosen.retain(|k| *k != kind);
+                        }
                     }
                 }
-                cursor_lines(plot_ui, cursor, playback_x)
-            });
-        if response.response.hovered() {
-            hovered = response.inner.map(|p| p.x);
+            })
+            .response
+            .on_hover_text("Tick several: they stack, all against the same distance axis");
+        // Keep the list in the menu's order, whatever order they were ticked in.
+        chosen.sort_by_key(|k| TraceKind::ALL.iter().position(|a| a == k));
+        if chosen != traces {
+            commands.push(Command::SetTraces(chosen));
+        }
+        if traces.is_empty() {
+            ui.label("No trace chosen: tick one under Second plot.");
+        }
+        let spacing = ui.spacing().item_spacing.y;
+        let height = ((ui.available_height() - spacing * traces.len() as f32)
+            / traces.len().max(1) as f32)
+            .max(60.0);
+        let called: Vec<&TraceStep> = episode
+            .steps
+            .iter()
+            .filter(|s| s.reward.is_some())
+            .collect();
+        for (k, trace) in traces.iter().enumerate() {
+            let last = k + 1 == traces.len();
+            let response = Plot::new(trace.plot_id())
+                .height(height)
+                .x_axis_label(if last {
+                    "distance along the track s (m)"
+                } else {
+                    ""
+                })
+                .y_axis_label(trace.y_label())
+                .legend(Legend::default())
+                .link_axis(link, [true, false])
+                .link_cursor(link, [true, false])
+                .allow_scroll(false)
+                .show(ui, |plot_ui| {
+                    if *trace == TraceKind::Curvature {
+                        let points: Vec<[f64; 2]> = s_m
+                            .iter()
+                            .zip(&track.curvature_per_m)
+                            .map(|(s, k)| [*s, *k])
+                            .collect();
+                        plot_ui.line(Line::new("curvature κ", points));
+                    } else {
+                        for (i, name) in trace.series().iter().enumerate() {
+                            let points: Vec<[f64; 2]> = called
+                                .iter()
+                                .map(|s| [x_of(s), trace.value(i, s)])
+                                .collect();
+                            plot_ui.line(Line::new(*name, points));
+                        }
+                    }
+                    cursor_lines(plot_ui, cursor, playback_x)
+                });
+            if response.response.hovered() {
+                hovered = response.inner.map(|p| p.x);
+            }
         }
     });
     let hovered_s = hovered?;
