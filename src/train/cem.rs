@@ -21,12 +21,12 @@
 //! ```
 
 use crate::policy::observation::ObservationSpec;
-use crate::policy::{Policy, PolicyDriver};
-use crate::reward::{Design, RewardEngine};
+use crate::policy::Policy;
+use crate::reward::Design;
 use crate::rng::SplitMix64;
 use crate::simulator::{EpisodeSummary, Simulator};
 
-use super::{Iteration, auto_max_steps, report};
+use super::{Iteration, auto_max_steps, drive_from_starts, report, whole_iteration};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrainSettings {
@@ -118,34 +118,22 @@ impl Trainer {
         p
     }
 
-    fn starts(&self) -> Vec<f64> {
-        let k = self.settings.starts.max(1);
-        (0..k).map(|i| i as f64 / k as f64).collect()
-    }
-
     /// The episodes of `policy` from every start, one engine for all of them.
     fn evaluate(&mut self, sim: &Simulator<'_>, policy: &Policy) -> Vec<EpisodeSummary> {
-        let mut sim = sim.clone();
-        sim.max_steps = self.max_steps;
-        let mut engine = RewardEngine::new(self.design.clone());
-        let mut driver = PolicyDriver::new(policy, sim.track);
-        let summaries: Vec<EpisodeSummary> = self
-            .starts()
-            .iter()
-            .enumerate()
-            .map(|(i, start)| sim.rollout(&mut driver, &mut engine, *start, i as u64))
-            .collect();
+        let summaries = drive_from_starts(
+            sim,
+            &self.design,
+            policy,
+            self.settings.starts,
+            self.max_steps,
+        );
         self.steps += summaries.iter().map(|s| s.steps as u64).sum::<u64>();
         summaries
     }
 
     /// One CEM iteration.
     pub fn iterate(&mut self, sim: &Simulator<'_>) -> Iteration {
-        loop {
-            if let Some(done) = self.advance(sim, usize::MAX) {
-                return done;
-            }
-        }
+        whole_iteration(|budget| self.advance(sim, budget))
     }
 
     /// Score up to `budget` more candidates of the iteration under way; the iteration's report

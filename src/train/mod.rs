@@ -42,6 +42,35 @@ pub fn auto_max_steps(sim: &Simulator<'_>) -> u32 {
     (2.5 * lap_steps).ceil().clamp(50.0, 20_000.0) as u32
 }
 
+/// Run `advance` with an unlimited budget until it reports: one whole iteration (what every
+/// trainer's `iterate` is).
+fn whole_iteration(mut advance: impl FnMut(usize) -> Option<Iteration>) -> Iteration {
+    loop {
+        if let Some(done) = advance(usize::MAX) {
+            return done;
+        }
+    }
+}
+
+/// The episodes of `policy` from `starts` evenly spread over the lap (0, 1/k, …), capped at
+/// `max_steps`, one reward engine for all of them.
+fn drive_from_starts(
+    sim: &Simulator<'_>,
+    design: &crate::reward::Design,
+    policy: &Policy,
+    starts: usize,
+    max_steps: u32,
+) -> Vec<EpisodeSummary> {
+    let mut sim = sim.clone();
+    sim.max_steps = max_steps;
+    let mut engine = crate::reward::RewardEngine::new(design.clone());
+    let mut driver = crate::policy::PolicyDriver::new(policy, sim.track);
+    let k = starts.max(1);
+    (0..k)
+        .map(|i| sim.rollout(&mut driver, &mut engine, i as f64 / k as f64, i as u64))
+        .collect()
+}
+
 /// The learning-curve entry of an iteration whose mean policy gave `summaries`.
 fn report(
     index: usize,
@@ -104,11 +133,7 @@ impl Learner {
 
     /// One whole iteration.
     pub fn iterate(&mut self, sim: &Simulator<'_>) -> Iteration {
-        loop {
-            if let Some(done) = self.advance(sim, usize::MAX) {
-                return done;
-            }
-        }
+        whole_iteration(|budget| self.advance(sim, budget))
     }
 
     /// The current deterministic policy.

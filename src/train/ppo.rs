@@ -38,13 +38,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Iteration, auto_max_steps, report};
+use super::{Iteration, auto_max_steps, drive_from_starts, report, whole_iteration};
 use crate::action_space::{Action, ActionSpace};
 use crate::driver::{Driver, DriverView};
 use crate::math;
 use crate::nn::{Adam, Mlp, Tape, clip_norm};
 use crate::policy::observation::{ObservationSpec, Observer};
-use crate::policy::{Policy, PolicyDriver};
+use crate::policy::Policy;
 use crate::reward::{Design, RewardEngine};
 use crate::rng::SplitMix64;
 use crate::simulator::{Simulator, Status};
@@ -296,11 +296,7 @@ impl PpoTrainer {
 
     /// One whole iteration.
     pub fn iterate(&mut self, sim: &Simulator<'_>) -> Iteration {
-        loop {
-            if let Some(done) = self.advance(sim, usize::MAX) {
-                return done;
-            }
-        }
+        whole_iteration(|budget| self.advance(sim, budget))
     }
 
     /// Up to `budget` units of work: an episode while collecting, a minibatch while updating,
@@ -548,21 +544,13 @@ impl PpoTrainer {
     }
 
     fn finish_iteration(&mut self, sim: &Simulator<'_>) -> Iteration {
-        let policy = self.policy();
-        let mut sim = sim.clone();
-        sim.max_steps = self.max_steps;
-        let mut engine = RewardEngine::new(self.design.clone());
-        let mut driver = PolicyDriver::new(&policy, sim.track);
-        let summaries: Vec<_> = (0..REPORT_STARTS)
-            .map(|i| {
-                sim.rollout(
-                    &mut driver,
-                    &mut engine,
-                    i as f64 / REPORT_STARTS as f64,
-                    i as u64,
-                )
-            })
-            .collect();
+        let summaries = drive_from_starts(
+            sim,
+            &self.design,
+            &self.policy(),
+            REPORT_STARTS,
+            self.max_steps,
+        );
         self.steps += summaries.iter().map(|s| s.steps as u64).sum::<u64>();
         let n = self.returns.len().max(1) as f64;
         let mean_return = self.returns.iter().sum::<f64>() / n;
