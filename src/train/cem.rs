@@ -20,8 +20,8 @@
 //! assert!(second.best_return.is_finite() && first.index == 0 && second.index == 1);
 //! ```
 
-use crate::policy::observation::ObservationSpec;
 use crate::policy::Policy;
+use crate::policy::observation::ObservationSpec;
 use crate::reward::Design;
 use crate::rng::SplitMix64;
 use crate::simulator::{EpisodeSummary, Simulator};
