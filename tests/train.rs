@@ -3,9 +3,28 @@
 
 use reward_studio::catalog;
 use reward_studio::policy::{Policy, PolicyDriver};
-use reward_studio::reward::{RewardEngine, presets};
+use reward_studio::reward::{Design, RewardEngine, presets};
 use reward_studio::simulator::{Simulator, Status};
 use reward_studio::train::{TrainSettings, Trainer};
+
+/// From each of DeepRacer's 20 round-robin starts (0.05 apart), one engine for all: a lap,
+/// with every action inside the paper's action space (the head maps onto the ranges).
+fn laps_from_every_round_robin_start(sim: &Simulator<'_>, policy: &Policy, design: Design) {
+    let mut engine = RewardEngine::new(design);
+    let mut driver = PolicyDriver::new(policy, sim.track);
+    for k in 0..20 {
+        let start = k as f64 * 0.05;
+        let episode = sim.run_numbered_episode(&mut driver, &mut engine, start, k);
+        assert_eq!(episode.status, Status::LapComplete, "start {start}");
+        assert!(
+            episode
+                .steps
+                .iter()
+                .all(|s| (0.5..=1.0).contains(&s.action.speed_mps)
+                    && s.action.steering_angle_deg.abs() <= 30.0)
+        );
+    }
+}
 
 #[test]
 fn the_paper_reward_teaches_laps_from_every_round_robin_start() {
@@ -21,23 +40,8 @@ fn the_paper_reward_teaches_laps_from_every_round_robin_start() {
         curve[0]
     );
     assert_eq!(curve.last().unwrap().laps, 4, "{curve:#?}");
-    // From each of DeepRacer's 20 round-robin starts (0.05 apart), a lap.
     let policy = trainer.policy();
-    let mut engine = RewardEngine::new(design);
-    let mut driver = PolicyDriver::new(&policy, &track);
-    for k in 0..20 {
-        let start = k as f64 * 0.05;
-        let episode = sim.run_numbered_episode(&mut driver, &mut engine, start, k);
-        assert_eq!(episode.status, Status::LapComplete, "start {start}");
-        // Within the action space: the head maps onto the ranges.
-        assert!(
-            episode
-                .steps
-                .iter()
-                .all(|s| (0.5..=1.0).contains(&s.action.speed_mps)
-                    && s.action.steering_angle_deg.abs() <= 30.0)
-        );
-    }
+    laps_from_every_round_robin_start(&sim, &policy, design);
     // The saved policy loads and drives the same way.
     let loaded = Policy::from_json("policy.json", &policy.to_json()).unwrap();
     assert_eq!(loaded, policy);
@@ -114,14 +118,7 @@ fn ppo_learns_laps_from_every_round_robin_start_in_the_papers_setting() {
         curve[9].mean_return > 3.0 * curve[0].mean_return,
         "{curve:#?}"
     );
-    let policy = trainer.policy();
-    let mut engine = RewardEngine::new(design);
-    let mut driver = PolicyDriver::new(&policy, &track);
-    for k in 0..20 {
-        let start = k as f64 * 0.05;
-        let episode = sim.run_numbered_episode(&mut driver, &mut engine, start, k);
-        assert_eq!(episode.status, Status::LapComplete, "start {start}");
-    }
+    laps_from_every_round_robin_start(&sim, &trainer.policy(), design);
 }
 
 #[test]

@@ -26,7 +26,7 @@ use crate::reward::Design;
 use crate::rng::SplitMix64;
 use crate::simulator::{EpisodeSummary, Simulator};
 
-use super::{Iteration, auto_max_steps, drive_from_starts, report, whole_iteration};
+use super::{Iteration, drive_from_starts, episode_cap, report, whole_iteration};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrainSettings {
@@ -38,7 +38,7 @@ pub struct TrainSettings {
     /// Start positions per evaluation, evenly spread over the lap.
     pub starts: usize,
     /// The step cap of a training episode; `None`: 2.5 laps' worth at the action space's top
-    /// speed ([`auto_max_steps`]).
+    /// speed ([`super::auto_max_steps`]).
     pub max_steps: Option<u32>,
     /// Hidden layer sizes (none: a linear policy).
     pub hidden: Vec<usize>,
@@ -81,10 +81,7 @@ pub struct Trainer {
 impl Trainer {
     /// A trainer for the simulator's track and action space.
     pub fn new(sim: &Simulator<'_>, design: Design, settings: TrainSettings) -> Self {
-        let max_steps = settings
-            .max_steps
-            .unwrap_or_else(|| auto_max_steps(sim))
-            .max(2);
+        let max_steps = episode_cap(sim, settings.max_steps);
         let template = Policy::zeros(
             ObservationSpec::default(),
             &settings.hidden,

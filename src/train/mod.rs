@@ -42,6 +42,11 @@ pub fn auto_max_steps(sim: &Simulator<'_>) -> u32 {
     (2.5 * lap_steps).ceil().clamp(50.0, 20_000.0) as u32
 }
 
+/// The step cap of a training episode: `max_steps`, or [`auto_max_steps`]; at least 2.
+fn episode_cap(sim: &Simulator<'_>, max_steps: Option<u32>) -> u32 {
+    max_steps.unwrap_or_else(|| auto_max_steps(sim)).max(2)
+}
+
 /// Run `advance` with an unlimited budget until it reports: one whole iteration (what every
 /// trainer's `iterate` is).
 fn whole_iteration(mut advance: impl FnMut(usize) -> Option<Iteration>) -> Iteration {

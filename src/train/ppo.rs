@@ -38,7 +38,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Iteration, auto_max_steps, drive_from_starts, report, whole_iteration};
+use super::{Iteration, drive_from_starts, episode_cap, report, whole_iteration};
 use crate::action_space::{Action, ActionSpace};
 use crate::driver::{Driver, DriverView};
 use crate::math;
@@ -164,7 +164,7 @@ pub struct PpoSettings {
     pub hidden: Vec<usize>,
     /// σ of the continuous head at the start (before tanh).
     pub initial_std: f64,
-    /// The step cap of a training episode; `None`: [`auto_max_steps`].
+    /// The step cap of a training episode; `None`: [`super::auto_max_steps`].
     pub max_steps: Option<u32>,
     pub seed: u64,
 }
@@ -232,10 +232,7 @@ pub struct PpoTrainer {
 
 impl PpoTrainer {
     pub fn new(sim: &Simulator<'_>, design: Design, settings: PpoSettings) -> Self {
-        let max_steps = settings
-            .max_steps
-            .unwrap_or_else(|| auto_max_steps(sim))
-            .max(2);
+        let max_steps = episode_cap(sim, settings.max_steps);
         let spec = ObservationSpec::default();
         let head = sim.action_space.clone();
         let outputs = match &head {
