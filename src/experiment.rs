@@ -38,10 +38,7 @@ pub fn run(
     settings: &LearnerSettings,
     iterations: usize,
 ) -> Run {
-    let seed = match settings {
-        LearnerSettings::Cem(s) => s.seed,
-        LearnerSettings::Ppo(s) => s.seed,
-    };
+    let seed = settings.seed();
     let mut learner = settings.build(sim, design.clone());
     let mut steps = 0;
     for _ in 0..iterations {

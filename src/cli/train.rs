@@ -9,7 +9,7 @@ use crate::policy::Policy;
 use crate::reward::presets;
 use crate::simulator::Simulator;
 use crate::train::ppo::{Hyperparameters, LossType, PpoSettings};
-use crate::train::{Learner, LearnerSettings, TrainSettings};
+use crate::train::{LearnerSettings, TrainSettings};
 
 impl TrainerArgs {
     /// The learner settings these flags ask for (`seed` is set per run).
@@ -141,7 +141,7 @@ pub fn train(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
             if let Some(it) = learner.advance(&sim, 4) {
                 break it;
             }
-            progress.show(learner_done(&learner), started.elapsed().as_secs_f64());
+            progress.show(learner.iterations(), started.elapsed().as_secs_f64());
         };
         progress.clear();
         let lap = it
@@ -165,14 +165,6 @@ pub fn train(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
     let name = out_path.display().to_string();
     std::fs::write(out_path, learner.policy().to_json()).map_err(|e| format!("{name}: {e}"))?;
     writeln!(out, "reward-studio: wrote {name}").map_err(|e| format!("could not write: {e}"))
-}
-
-/// Iterations finished, for the progress bar.
-fn learner_done(learner: &Learner) -> usize {
-    match learner {
-        Learner::Cem(t) => t.iterations(),
-        Learner::Ppo(t) => t.iterations(),
-    }
 }
 
 /// A one-line progress bar on standard error, drawn only when it is a terminal (logs and

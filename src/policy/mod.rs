@@ -22,7 +22,7 @@ pub mod observation;
 use crate::math;
 use serde::{Deserialize, Serialize};
 
-use crate::action_space::{Action, ActionSpace};
+use crate::action_space::{Action, ActionSpace, Interval};
 use crate::driver::{Driver, DriverView};
 use crate::track::Track;
 use observation::{ObservationSpec, Observer};
@@ -219,10 +219,7 @@ impl Policy {
             ActionSpace::Continuous {
                 speed_mps,
                 steering_angle_deg,
-            } => Action {
-                steering_angle_deg: steering_angle_deg.from_unit(math::tanh(x[0])),
-                speed_mps: speed_mps.from_unit(math::tanh(x[1])),
-            },
+            } => continuous_action(speed_mps, steering_angle_deg, [x[0], x[1]]),
             ActionSpace::Discrete { actions } => {
                 let best = x
                     .iter()
@@ -260,6 +257,19 @@ impl Policy {
                 .iter_mut()
                 .for_each(|b| *b = it.next().unwrap_or(*b));
         }
+    }
+}
+
+/// A continuous head's action from its two outputs (steering, speed) before tanh squashes
+/// them onto the ranges (PPO's sampling draws in the same space).
+pub fn continuous_action(
+    speed_mps: &Interval,
+    steering_angle_deg: &Interval,
+    pre_tanh: [f64; 2],
+) -> Action {
+    Action {
+        steering_angle_deg: steering_angle_deg.from_unit(math::tanh(pre_tanh[0])),
+        speed_mps: speed_mps.from_unit(math::tanh(pre_tanh[1])),
     }
 }
 

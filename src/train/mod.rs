@@ -149,6 +149,14 @@ impl Learner {
         }
     }
 
+    /// Iterations finished so far.
+    pub fn iterations(&self) -> usize {
+        match self {
+            Self::Cem(t) => t.iterations(),
+            Self::Ppo(t) => t.iterations(),
+        }
+    }
+
     /// How many start positions an iteration's report drives the policy from.
     pub fn report_starts(&self) -> usize {
         match self {
@@ -184,6 +192,13 @@ impl LearnerSettings {
         match self {
             Self::Cem(_) => Algorithm::Cem,
             Self::Ppo(_) => Algorithm::Ppo,
+        }
+    }
+
+    pub fn seed(&self) -> u64 {
+        match self {
+            Self::Cem(s) => s.seed,
+            Self::Ppo(s) => s.seed,
         }
     }
 

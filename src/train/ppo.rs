@@ -43,8 +43,8 @@ use crate::action_space::{Action, ActionSpace};
 use crate::driver::{Driver, DriverView};
 use crate::math;
 use crate::nn::{Adam, Mlp, Tape, clip_norm};
-use crate::policy::Policy;
 use crate::policy::observation::{ObservationSpec, Observer};
+use crate::policy::{Policy, continuous_action};
 use crate::reward::{Design, RewardEngine};
 use crate::rng::SplitMix64;
 use crate::simulator::{Simulator, Status};
@@ -643,11 +643,7 @@ impl Driver for SamplingDriver<'_, '_> {
                     out[0] + math::exp(self.log_std[0]) * self.rng.normal(),
                     out[1] + math::exp(self.log_std[1]) * self.rng.normal(),
                 ];
-                let action = Action {
-                    steering_angle_deg: steering_angle_deg.from_unit(math::tanh(u[0])),
-                    speed_mps: speed_mps.from_unit(math::tanh(u[1])),
-                };
-                (action, u)
+                (continuous_action(speed_mps, steering_angle_deg, u), u)
             }
             ActionSpace::Discrete { actions } => {
                 let probs = softmax(out);
