@@ -100,6 +100,10 @@ impl From<NpyError> for TrackError {
     }
 }
 
+/// The window of the windowed Menger curvature the app shows and the drawn-track checks use
+/// (waypoints each side).
+pub const CURVATURE_WINDOW: usize = 2;
+
 const COLUMN_NAMES: [&str; 6] = [
     "centre x", "centre y", "inner x", "inner y", "outer x", "outer y",
 ];

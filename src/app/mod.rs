@@ -238,8 +238,7 @@ pub struct LoadedTrack {
     pub curvature_per_m: Vec<f64>,
 }
 
-/// The window of the windowed Menger curvature shown in the app (waypoints each side).
-pub const CURVATURE_WINDOW: usize = 2;
+pub use crate::track::CURVATURE_WINDOW;
 
 impl LoadedTrack {
     /// The track `state` describes, with its direction and waypoint switches applied.
