@@ -26,6 +26,7 @@ pub mod replay;
 pub mod reward;
 pub mod rng;
 pub mod samples;
+pub mod share;
 pub mod simtrace;
 pub mod simulator;
 pub mod spline;
