@@ -79,6 +79,26 @@ pub struct FigureSettings {
     pub curvature_window: u32,
 }
 
+impl FigureSettings {
+    /// The figures of `design`: its α, v_target, ε, k, γ and curvature window; the α sweep
+    /// of figure 1 includes the design's α.
+    pub fn of_design(design: &Design) -> Self {
+        let mut settings = Self::default();
+        let alpha = design.velocity.alpha;
+        if !settings.alphas.contains(&alpha) {
+            settings.alphas.push(alpha);
+            settings.alphas.sort_by(f64::total_cmp);
+        }
+        settings.scatter_alpha = alpha;
+        settings.target_mps = design.velocity.target_mps;
+        settings.epsilon_m = design.progress.epsilon.fixed_m;
+        settings.k_per_deg = design.steering.k_per_deg;
+        settings.gamma_m = design.steering.gamma.value;
+        settings.curvature_window = design.curvature.window;
+        settings
+    }
+}
+
 impl Default for FigureSettings {
     fn default() -> Self {
         Self {
@@ -161,12 +181,11 @@ pub fn pure_pursuit_lap(track: &Track) -> Episode {
 
 /// Re-score an episode's params with `design` (a fresh process); (time, breakdown) per call.
 fn rescore(episode: &Episode, design: Design) -> Vec<(f64, crate::reward::Breakdown)> {
-    let mut engine = RewardEngine::new(design);
     episode
+        .rescored(design)
         .steps
-        .iter()
-        .filter(|s| s.reward.is_some())
-        .map(|s| (s.time_secs, engine.reward(&s.params)))
+        .into_iter()
+        .filter_map(|s| Some((s.time_secs, s.reward?)))
         .collect()
 }
 

@@ -143,6 +143,19 @@ impl Episode {
             .fold(0.0, f64::max)
     }
 
+    /// The same trajectory scored by another design (a fresh reward process, as DeepRacer
+    /// starts one per episode): every called step's breakdown replaced, the rest kept.
+    pub fn rescored(&self, design: crate::reward::Design) -> Episode {
+        let mut engine = RewardEngine::new(design);
+        let mut out = self.clone();
+        for step in &mut out.steps {
+            if step.reward.is_some() {
+                step.reward = Some(engine.reward(&step.params));
+            }
+        }
+        out
+    }
+
     pub fn total_reward(&self) -> f64 {
         self.steps
             .iter()
@@ -230,7 +243,7 @@ impl EpisodeSummary {
 }
 
 /// An episode's statistics.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct EpisodeMetrics {
     pub status: Status,
     pub steps: usize,

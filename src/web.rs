@@ -60,6 +60,44 @@ impl WebHandle {
         }
     }
 
+    /// Open or close the track editor.
+    pub fn edit_track(&self, editing: bool) {
+        self.apply(Command::SetEditing(editing));
+    }
+
+    /// What the Link menu's "Copy link" does; returns the fragment (without `#`), which is
+    /// also put in the address bar.
+    pub fn copy_link(&self) -> Option<String> {
+        self.apply(Command::CopyLink);
+        let app = self.runner.app_mut::<RewardStudioApp>()?;
+        serde_json::from_str::<serde_json::Value>(&app.status_json())
+            .ok()?
+            .get("link")?
+            .as_str()
+            .map(str::to_owned)
+    }
+
+    /// Restore the state of a share link (a URL or its fragment).
+    pub fn open_link(&self, link: &str) {
+        self.apply(Command::OpenLink(link.to_owned()));
+    }
+
+    /// Pin the live design as A of a comparison (false: unpin).
+    pub fn pin(&self, pin: bool) {
+        self.apply(Command::Pin(pin));
+    }
+
+    /// Switch the colour theme: "dark", "light" or "system".
+    pub fn set_theme(&self, theme: &str) {
+        if let Some(app) = self.runner.app_mut::<RewardStudioApp>() {
+            app.set_theme(match theme {
+                "dark" => egui::ThemePreference::Dark,
+                "light" => egui::ThemePreference::Light,
+                _ => egui::ThemePreference::System,
+            });
+        }
+    }
+
     fn apply(&self, command: Command) {
         if let Some(mut app) = self.runner.app_mut::<RewardStudioApp>() {
             app.apply(command);
@@ -94,5 +132,33 @@ pub async fn start(canvas_id: &str) -> Result<WebHandle, JsValue> {
             Box::new(|cc| Ok(Box::new(RewardStudioApp::new(cc)))),
         )
         .await?;
-    Ok(WebHandle { runner })
+    let handle = WebHandle { runner };
+    // A share link opened the page, or the fragment changes later (a link pasted into the
+    // address bar of an open page).
+    let location_hash = || {
+        web_sys::window()
+            .and_then(|w| w.location().hash().ok())
+            .filter(|h| h.len() > 1)
+    };
+    if let Some(hash) = location_hash() {
+        handle.open_link(&hash);
+    }
+    let runner = handle.runner.clone();
+    let on_hash_change = Closure::<dyn FnMut()>::new(move || {
+        if let Some(hash) = location_hash()
+            && let Some(mut app) = runner.app_mut::<RewardStudioApp>()
+        {
+            app.apply(Command::OpenLink(hash));
+            app.request_repaint();
+        }
+    });
+    if let Some(window) = web_sys::window() {
+        let _ = window.add_event_listener_with_callback(
+            "hashchange",
+            on_hash_change.as_ref().unchecked_ref(),
+        );
+    }
+    // The listener lives as long as the page.
+    on_hash_change.forget();
+    Ok(handle)
 }

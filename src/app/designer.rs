@@ -59,7 +59,7 @@ pub fn show(
 }
 
 /// Ctrl+Z, Ctrl+Shift+Z and Ctrl+Y, unless a text field has the keyboard (it has its own undo).
-pub fn undo_shortcuts(ctx: &egui::Context, commands: &mut Vec<Command>) {
+pub fn undo_shortcuts(ctx: &egui::Context, editing_track: bool, commands: &mut Vec<Command>) {
     if ctx.egui_wants_keyboard_input() {
         return;
     }
@@ -72,9 +72,17 @@ pub fn undo_shortcuts(ctx: &egui::Context, commands: &mut Vec<Command>) {
     ctx.input_mut(|i| {
         // The longer shortcut first: Ctrl+Shift+Z also matches Ctrl+Z's keys.
         if i.consume_shortcut(&redo_z) || i.consume_shortcut(&redo_y) {
-            commands.push(Command::Redo);
+            commands.push(if editing_track {
+                Command::RedoDrawing
+            } else {
+                Command::Redo
+            });
         } else if i.consume_shortcut(&undo) {
-            commands.push(Command::Undo);
+            commands.push(if editing_track {
+                Command::UndoDrawing
+            } else {
+                Command::Undo
+            });
         }
     });
 }

@@ -140,13 +140,18 @@ pub const DOWNLOAD_HINT: &str = "Write the file into the folder the app was star
 /// Hand `text` to the user as a file named `file`: a browser download on the web, a file in
 /// the working folder natively. Returns what happened, for the message line.
 pub fn download(file: &str, text: &str) -> Result<String, String> {
+    download_bytes(file, text.as_bytes())
+}
+
+/// [`download`] for any bytes (a `.npy`).
+pub fn download_bytes(file: &str, bytes: &[u8]) -> Result<String, String> {
     #[cfg(target_arch = "wasm32")]
     {
         let fail = |what: &str| format!("{file}: the browser refused the download ({what})");
-        let parts = js_sys::Array::of1(&wasm_bindgen::JsValue::from_str(text));
+        let parts = js_sys::Array::of1(&js_sys::Uint8Array::from(bytes));
         let options = web_sys::BlobPropertyBag::new();
-        options.set_type("text/plain");
-        let blob = web_sys::Blob::new_with_str_sequence_and_options(&parts, &options)
+        options.set_type("application/octet-stream");
+        let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &options)
             .map_err(|_| fail("blob"))?;
         let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(|_| fail("url"))?;
         let anchor: web_sys::HtmlAnchorElement = new_element("a").map_err(|what| fail(&what))?;
@@ -161,7 +166,37 @@ pub fn download(file: &str, text: &str) -> Result<String, String> {
         let path = std::env::current_dir()
             .map_err(|e| format!("{file}: {e}"))?
             .join(file);
-        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+        std::fs::write(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
         Ok(format!("Wrote {}.", path.display()))
     }
+}
+
+/// The page's address without its fragment (a share link is this plus `#rs1.…`); empty
+/// natively, where a link is its fragment alone (paste it under Link → Open).
+pub fn page_url() -> String {
+    #[cfg(target_arch = "wasm32")]
+    {
+        web_sys::window()
+            .and_then(|w| w.location().href().ok())
+            .map(|href| href.split('#').next().unwrap_or_default().to_owned())
+            .unwrap_or_default()
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        String::new()
+    }
+}
+
+/// Put `#fragment` in the address bar without a reload or a history entry (web only).
+pub fn show_link_in_address_bar(fragment: &str) {
+    #[cfg(target_arch = "wasm32")]
+    if let Some(history) = web_sys::window().and_then(|w| w.history().ok()) {
+        let _ = history.replace_state_with_url(
+            &wasm_bindgen::JsValue::NULL,
+            "",
+            Some(&format!("#{fragment}")),
+        );
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    let _ = fragment;
 }

@@ -1,25 +1,33 @@
-//! Undo and redo of design changes.
+//! Undo and redo: of design changes, and of the track editor's drawing.
 //!
 //! Every change records the design it replaced. The changes of one gesture (a slider dragged
 //! with the pointer held down) coalesce into one step, so an undo reverts the whole drag.
 
-use crate::reward::Design;
-
-/// At most this many designs are kept to undo.
+/// At most this many states are kept to undo.
 const MAX_UNDO: usize = 100;
 
-#[derive(Clone, Debug, Default)]
-pub struct History {
-    undo: Vec<Design>,
-    redo: Vec<Design>,
+#[derive(Clone, Debug)]
+pub struct History<T> {
+    undo: Vec<T>,
+    redo: Vec<T>,
     /// The last change was part of a gesture that may still go on.
     gesture_open: bool,
 }
 
-impl History {
+impl<T> Default for History<T> {
+    fn default() -> Self {
+        Self {
+            undo: Vec::new(),
+            redo: Vec::new(),
+            gesture_open: false,
+        }
+    }
+}
+
+impl<T: Clone> History<T> {
     /// `before` is being replaced. `gesture`: this change continues the pointer gesture of
     /// the previous one (then `before` is not recorded again).
-    pub fn record(&mut self, before: &Design, gesture: bool) {
+    pub fn record(&mut self, before: &T, gesture: bool) {
         if !(gesture && self.gesture_open) {
             self.undo.push(before.clone());
             if self.undo.len() > MAX_UNDO {
@@ -36,7 +44,7 @@ impl History {
     }
 
     /// The design to go back to, given the current one (which becomes redoable).
-    pub fn undo(&mut self, current: &Design) -> Option<Design> {
+    pub fn undo(&mut self, current: &T) -> Option<T> {
         let previous = self.undo.pop()?;
         self.redo.push(current.clone());
         self.gesture_open = false;
@@ -44,7 +52,7 @@ impl History {
     }
 
     /// The design to go forward to, given the current one (which becomes undoable).
-    pub fn redo(&mut self, current: &Design) -> Option<Design> {
+    pub fn redo(&mut self, current: &T) -> Option<T> {
         let next = self.redo.pop()?;
         self.undo.push(current.clone());
         self.gesture_open = false;
@@ -63,6 +71,7 @@ impl History {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::reward::Design;
 
     fn named(name: &str) -> Design {
         Design {
@@ -73,7 +82,7 @@ mod tests {
 
     #[test]
     fn a_drag_is_one_step_and_a_new_change_clears_redo() {
-        let mut h = History::default();
+        let mut h = History::<Design>::default();
         // a → b by a click, then b → c → d in one drag.
         h.record(&named("a"), false);
         h.record(&named("b"), true);
@@ -93,7 +102,7 @@ mod tests {
 
     #[test]
     fn two_drags_in_a_row_are_two_steps() {
-        let mut h = History::default();
+        let mut h = History::<Design>::default();
         h.record(&named("a"), true);
         h.record(&named("b"), true);
         // The pointer is released between the drags.

@@ -4,12 +4,15 @@
 //! Shape (after egui_demo_app): one persisted [`State`]; panels draw from it and return
 //! [`Command`]s, which [`RewardStudioApp::apply`] carries out after the frame.
 
+mod compare;
 mod designer;
 mod driver_panel;
+mod editor;
 mod export_panel;
 mod files;
 mod history;
 mod log_job;
+mod paper_view;
 mod playback;
 pub mod plot_panel;
 mod side_panel;
@@ -20,8 +23,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::action_space::{ActionSpace, ModelMetadata};
 use crate::catalog;
+use crate::drawn_track::DrawnTrack;
 use crate::driver::{Greedy, PurePursuit, SpeedPlan};
 use crate::reward::{Design, RewardEngine, presets};
+use crate::share;
 use crate::simtrace::{self, LogRow};
 use crate::simulator::{Episode, Simulator};
 use crate::track::Track;
@@ -54,9 +59,23 @@ pub struct State {
     pub action_space: ActionSpace,
     /// The export panel is open.
     pub show_export: bool,
-    /// What the second plot shows.
     /// The plots beside the reward plot, stacked (linked x axes).
     pub traces: Vec<plot_panel::TraceKind>,
+    /// The track editor's drawing (kept while another track is in use).
+    pub drawn: DrawnTrack,
+    /// The centre of the window shows the track editor.
+    pub editing: bool,
+    /// Zoom and pan of the editor, and the area it shows at zoom 1 (min x, min y, max x,
+    /// max y in metres).
+    pub editor_view: TrackViewState,
+    pub editor_frame_m: [f64; 4],
+    /// Design A of a comparison (the live design is B).
+    pub pinned: Option<Design>,
+    pub compare_mode: compare::CompareMode,
+    /// Colour the trail by B − A (while a design is pinned) instead of by B's reward.
+    pub trail_by_difference: bool,
+    /// The paper's figures, drawn from the live design.
+    pub show_paper: bool,
 }
 
 impl Default for State {
@@ -73,6 +92,14 @@ impl Default for State {
             action_space: ActionSpace::default(),
             show_export: false,
             traces: vec![plot_panel::TraceKind::default()],
+            drawn: DrawnTrack::default(),
+            editing: false,
+            editor_view: TrackViewState::default(),
+            editor_frame_m: editor::DEFAULT_FRAME_M,
+            pinned: None,
+            compare_mode: compare::CompareMode::default(),
+            trail_by_difference: false,
+            show_paper: false,
         }
     }
 }
@@ -173,6 +200,10 @@ pub struct UserTrack {
     /// The file it came from.
     pub file: String,
     pub json: String,
+    /// The drawing it was made from, when it was drawn in the editor (links then carry the
+    /// control points instead of the polylines).
+    #[serde(default)]
+    pub drawn: Option<DrawnTrack>,
 }
 
 /// What the user asked for this frame; applied after the frame in one place.
@@ -225,6 +256,29 @@ pub enum Command {
     PauseTraining(bool),
     /// Forget the trained policy and learn again.
     RestartTraining,
+    /// Open (true) or close the track editor.
+    SetEditing(bool),
+    /// A changed drawing; `gesture` as for [`Command::SetDesign`]. A valid drawing becomes
+    /// the track in use at once.
+    SetDrawn {
+        drawn: Box<DrawnTrack>,
+        gesture: bool,
+    },
+    UndoDrawing,
+    RedoDrawing,
+    /// Offer the drawing as a file: our JSON track (`json`) or a DeepRacer `.npy`.
+    SaveDrawing {
+        npy: bool,
+    },
+    /// Restore the state of a share link (a URL or its `#rs1.…` fragment).
+    OpenLink(String),
+    /// Put the share link of the current state on the clipboard (and in the address bar).
+    CopyLink,
+    /// Pin the live design as A of a comparison (None: unpin).
+    Pin(bool),
+    SetCompareMode(compare::CompareMode),
+    SetTrailByDifference(bool),
+    SetShowPaper(bool),
 }
 
 /// The track in use, with what is derived from it (not persisted).
@@ -318,7 +372,17 @@ pub struct RewardStudioApp {
     /// The exported Python of the current design.
     export: export_panel::Preview,
     playback: playback::Playback,
-    history: history::History,
+    history: history::History<Design>,
+    drawing_history: history::History<DrawnTrack>,
+    /// What the editor knows of the drawing (rebuilt on every change).
+    drawing: editor::DrawingStatus,
+    editor_ui: editor::EditorUi,
+    /// A's episodes while a design is pinned.
+    comparison: Option<compare::Comparison>,
+    /// The trained policy at the moment A was pinned (A's own trajectory drives it).
+    pinned_policy: Option<crate::policy::Policy>,
+    /// The last share link made (fragment, without `#`).
+    last_link: Option<String>,
     /// A log loaded for replay.
     log: Option<LoadedLog>,
     /// A log being read (a piece per frame).
@@ -374,15 +438,22 @@ impl RewardStudioApp {
         }
         let episode = simulate(&track.track, &state, None, None);
         let export = export_panel::Preview::of(&state.design);
+        let drawing = editor::DrawingStatus::of(&state.drawn, &state.action_space);
         let mut playback = playback::Playback::default();
         playback.clamp(episode.steps.len());
-        Self {
+        let mut app = Self {
             state,
             track,
             episode,
             export,
             playback,
             history: history::History::default(),
+            drawing_history: history::History::default(),
+            drawing,
+            editor_ui: editor::EditorUi::default(),
+            comparison: None,
+            pinned_policy: None,
+            last_link: None,
             log: None,
             log_job: None,
             training: None,
@@ -392,7 +463,9 @@ impl RewardStudioApp {
             message,
             hovered_waypoint: None,
             frames: 0,
-        }
+        };
+        app.update_comparison();
+        app
     }
 
     pub fn state(&self) -> &State {
@@ -437,6 +510,14 @@ impl RewardStudioApp {
         self.export.result.as_ref().ok().map(String::as_str)
     }
 
+    /// Switch the colour theme (scripting and tests; the top bar has the same switch).
+    pub fn set_theme(&self, preference: egui::ThemePreference) {
+        if let Some(ctx) = &self.ctx {
+            ctx.set_theme(preference);
+            ctx.request_repaint();
+        }
+    }
+
     /// Ask for a new frame (after a command from outside the UI).
     pub fn request_repaint(&self) {
         if let Some(ctx) = &self.ctx {
@@ -471,6 +552,12 @@ impl RewardStudioApp {
             "episode": self.episode.metrics(),
             "playback_step": self.playback.step,
             "playing": self.playback.playing,
+            "editing": self.state.editing,
+            "drawn_points": self.state.drawn.controls.len(),
+            "drawing_error": self.drawing.error,
+            "drawing_warnings": self.drawing.warnings,
+            "pinned": self.state.pinned.as_ref().map(|d| d.name.clone()),
+            "link": self.last_link,
         })
         .to_string()
     }
@@ -562,6 +649,48 @@ impl RewardStudioApp {
             Command::Notify(text) => self.notify(text),
             Command::FitView => self.state.view.fit(),
             Command::DismissMessage => self.message = None,
+            Command::SetEditing(editing) => {
+                if editing && !self.state.editing {
+                    self.state.editor_frame_m = editor::frame_for(&self.state.drawn);
+                    self.state.editor_view.fit();
+                }
+                self.state.editing = editing;
+            }
+            Command::SetDrawn { drawn, gesture } => {
+                self.drawing_history.record(&self.state.drawn, gesture);
+                self.state.drawn = *drawn;
+                self.use_drawing();
+            }
+            Command::UndoDrawing => {
+                if let Some(drawn) = self.drawing_history.undo(&self.state.drawn) {
+                    self.state.drawn = drawn;
+                    self.use_drawing();
+                }
+            }
+            Command::RedoDrawing => {
+                if let Some(drawn) = self.drawing_history.redo(&self.state.drawn) {
+                    self.state.drawn = drawn;
+                    self.use_drawing();
+                }
+            }
+            Command::SaveDrawing { npy } => self.save_drawing(npy),
+            Command::OpenLink(link) => self.open_link(&link),
+            Command::CopyLink => self.copy_link(),
+            Command::Pin(pin) => {
+                self.state.pinned = pin.then(|| self.state.design.clone());
+                self.pinned_policy = if pin {
+                    self.training.as_ref().map(|run| run.policy.clone())
+                } else {
+                    None
+                };
+                self.update_comparison();
+            }
+            Command::SetCompareMode(mode) => {
+                self.state.compare_mode = mode;
+                self.update_comparison();
+            }
+            Command::SetTrailByDifference(on) => self.state.trail_by_difference = on,
+            Command::SetShowPaper(show) => self.state.show_paper = show,
             Command::OpenFile => {
                 if let Some(ctx) = &self.ctx
                     && let Err(why) = self.inbox.open_dialog(ctx)
@@ -611,6 +740,155 @@ impl RewardStudioApp {
             self.playback.step = usize::MAX;
         }
         self.playback.clamp(self.episode.steps.len());
+        self.update_comparison();
+    }
+
+    /// A's episodes again (after B's episode or A changed).
+    fn update_comparison(&mut self) {
+        self.comparison = self.state.pinned.as_ref().map(|design_a| {
+            let mut state_a = self.state.clone();
+            state_a.design = design_a.clone();
+            let policy = match self.state.driver.kind {
+                DriverKind::LoadedPolicy => self.loaded_policy.as_ref().map(|(_, p)| p),
+                _ => self.pinned_policy.as_ref(),
+            };
+            compare::Comparison {
+                same: self.episode.rescored(design_a.clone()),
+                own: simulate(&self.track.track, &state_a, self.log.as_ref(), policy),
+            }
+        });
+    }
+
+    /// The drawing changed: check it, and make it the track in use when it is valid.
+    fn use_drawing(&mut self) {
+        self.drawing = editor::DrawingStatus::of(&self.state.drawn, &self.state.action_space);
+        let Some(track) = &self.drawing.track else {
+            return;
+        };
+        let drawn = self.state.drawn.clone();
+        let user = UserTrack {
+            file: editor::file_name(&drawn.name),
+            json: track_file::to_json(&drawn.name, track),
+            drawn: Some(drawn),
+        };
+        self.change_state(|s| s.user_track = Some(user));
+    }
+
+    /// Offer the drawing as our JSON track or as a DeepRacer route file.
+    fn save_drawing(&mut self, npy: bool) {
+        let Some(track) = &self.drawing.track else {
+            let why = self.drawing.error.clone().unwrap_or_default();
+            self.show_error(format!("The drawing is not a track yet: {why}"));
+            return;
+        };
+        let stem = editor::file_stem(&self.state.drawn.name);
+        let result = if npy {
+            files::download_bytes(&format!("{stem}.npy"), &track_file::to_npy(track))
+        } else {
+            let json = track_file::to_json(&self.state.drawn.name, track);
+            files::download(&format!("{stem}.json"), &json)
+        };
+        match result {
+            Ok(done) => self.notify(done),
+            Err(e) => self.show_error(e),
+        }
+    }
+
+    /// What a share link of the current state holds.
+    pub fn shared_state(&self) -> share::SharedState {
+        let track = match &self.state.user_track {
+            Some(UserTrack {
+                drawn: Some(drawn), ..
+            }) => share::SharedTrack::Drawn {
+                drawn: drawn.clone(),
+            },
+            Some(user) => share::SharedTrack::File {
+                name: user.file.clone(),
+                json: user.json.clone(),
+            },
+            None => share::SharedTrack::Builtin {
+                stem: self.state.track_stem.clone(),
+            },
+        };
+        share::SharedState {
+            design: self.state.design.clone(),
+            action_space: self.state.action_space.clone(),
+            track,
+            reverse: self.state.reverse,
+            drop_duplicate_waypoints: self.state.drop_duplicate_waypoints,
+        }
+    }
+
+    /// Make the share link; copy it, and show it in the address bar on the web.
+    fn copy_link(&mut self) {
+        let fragment = share::encode(&self.shared_state());
+        let url = format!("{}#{fragment}", files::page_url());
+        files::show_link_in_address_bar(&fragment);
+        if let Some(ctx) = &self.ctx {
+            ctx.copy_text(url.clone());
+        }
+        self.notify(format!(
+            "Copied the link ({} characters): opening it restores this design, action space and track.",
+            url.len()
+        ));
+        self.last_link = Some(fragment);
+    }
+
+    /// Restore a share link's state; a link that fails leaves everything as it was and says
+    /// which field is wrong.
+    pub fn open_link(&mut self, link: &str) {
+        let fragment = link.rsplit_once('#').map_or(link, |(_, f)| f);
+        let shared = match share::decode(fragment) {
+            Ok(shared) => shared,
+            Err(e) => return self.show_error(e.to_string()),
+        };
+        let mut next = self.state.clone();
+        next.design = shared.design;
+        next.action_space = shared.action_space;
+        next.reverse = shared.reverse;
+        next.drop_duplicate_waypoints = shared.drop_duplicate_waypoints;
+        match shared.track {
+            share::SharedTrack::Builtin { stem } => {
+                next.track_stem = stem;
+                next.user_track = None;
+            }
+            share::SharedTrack::Drawn { drawn } => {
+                let json = match drawn.polylines().and_then(|l| l.into_track()) {
+                    Ok(track) => track_file::to_json(&drawn.name, &track),
+                    Err(e) => return self.show_error(format!("link: track.drawn: {e}")),
+                };
+                next.user_track = Some(UserTrack {
+                    file: editor::file_name(&drawn.name),
+                    json,
+                    drawn: Some(drawn.clone()),
+                });
+                next.drawn = drawn;
+            }
+            share::SharedTrack::File { name, json } => {
+                next.user_track = Some(UserTrack {
+                    file: name,
+                    json,
+                    drawn: None,
+                });
+            }
+        }
+        match LoadedTrack::from_state(&next) {
+            Ok(track) => {
+                self.history.record(&self.state.design, false);
+                next.preset = "link".to_owned();
+                self.drawing = editor::DrawingStatus::of(&next.drawn, &next.action_space);
+                self.track = track;
+                self.state = next;
+                self.state.view.fit();
+                self.resimulate();
+                self.notify(format!(
+                    "Opened the link: {} on {}.",
+                    display_design_name(&self.state.design),
+                    self.track.name
+                ));
+            }
+            Err(why) => self.show_error(format!("link: track: {why}")),
+        }
     }
 
     /// Change the track-defining state; if the result does not load, keep everything as it
@@ -702,7 +980,11 @@ impl RewardStudioApp {
                 Ok(named) => {
                     let json = track_file::to_json(&named.name, &named.track);
                     self.change_state(|s| {
-                        s.user_track = Some(UserTrack { file, json });
+                        s.user_track = Some(UserTrack {
+                            file,
+                            json,
+                            drawn: None,
+                        });
                         s.reverse = false;
                     });
                     if self.message.is_none() {
@@ -809,13 +1091,7 @@ impl RewardStudioApp {
             .as_ref()
             .map(|j| (j.file.as_str(), j.progress()));
         egui::Panel::top("top_bar").show(ui, |ui| {
-            top_bar(
-                ui,
-                self.message.as_ref(),
-                job,
-                self.state.show_export,
-                &mut commands,
-            );
+            top_bar(ui, self.message.as_ref(), job, &self.state, &mut commands);
         });
         if self.state.show_export {
             egui::Panel::right("export")
@@ -832,7 +1108,37 @@ impl RewardStudioApp {
             .min_size(240.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
-                    side_panel::show(ui, &self.state, &self.track, &mut commands);
+                    if self.state.editing {
+                        editor::panel(
+                            ui,
+                            &self.state.drawn,
+                            &self.drawing,
+                            &mut self.editor_ui,
+                            &editor::UndoState {
+                                can_undo: self.drawing_history.can_undo(),
+                                can_redo: self.drawing_history.can_redo(),
+                            },
+                            &mut commands,
+                        );
+                    } else {
+                        side_panel::show(ui, &self.state, &self.track, &mut commands);
+                    }
+                    ui.separator();
+                    egui::CollapsingHeader::new("Compare A/B")
+                        .default_open(self.state.pinned.is_some())
+                        .show(ui, |ui| {
+                            compare::section(
+                                ui,
+                                self.state.pinned.as_ref(),
+                                &self.state.design,
+                                self.state.compare_mode,
+                                self.state.trail_by_difference,
+                                self.comparison
+                                    .as_ref()
+                                    .map(|c| (c.a(self.state.compare_mode), &self.episode)),
+                                &mut commands,
+                            );
+                        });
                     ui.separator();
                     designer::show(
                         ui,
@@ -860,7 +1166,12 @@ impl RewardStudioApp {
                 plot_panel::show(
                     ui,
                     &self.track,
-                    &self.episode,
+                    (
+                        &self.episode,
+                        self.comparison
+                            .as_ref()
+                            .map(|c| c.a(self.state.compare_mode)),
+                    ),
                     self.hovered_waypoint,
                     self.playback.step,
                     &self.state.traces,
@@ -870,8 +1181,25 @@ impl RewardStudioApp {
             .inner;
         let view_hover = egui::CentralPanel::no_frame()
             .show(ui, |ui| {
-                let overlay =
-                    track_view::Overlay::of_episode(&self.episode).at_step(self.playback.step);
+                if self.state.editing {
+                    editor::view(
+                        ui,
+                        &self.state.drawn,
+                        &self.drawing,
+                        &mut self.state.editor_view,
+                        self.state.editor_frame_m,
+                        &mut self.editor_ui,
+                        &mut commands,
+                    );
+                    return None;
+                }
+                let overlay = match &self.comparison {
+                    Some(c) if self.state.trail_by_difference => {
+                        track_view::Overlay::of_difference(&self.episode, &c.same)
+                    }
+                    _ => track_view::Overlay::of_episode(&self.episode),
+                }
+                .at_step(self.playback.step);
                 let design = &self.state.design;
                 // Only an overlay that shows it needs the design's curvature.
                 let curvature_per_m =
@@ -908,7 +1236,16 @@ impl RewardStudioApp {
             })
             .inner;
         self.hovered_waypoint = view_hover.or(plot_hover);
-        designer::undo_shortcuts(ui.ctx(), &mut commands);
+        designer::undo_shortcuts(ui.ctx(), self.state.editing, &mut commands);
+        if self.state.show_paper {
+            paper_view::window(
+                ui.ctx(),
+                &self.state.design,
+                &self.track,
+                &self.episode,
+                &mut commands,
+            );
+        }
         playback::shortcuts(ui.ctx(), &self.playback, &mut commands);
         if !ui.input(|i| i.pointer.any_down()) {
             self.history.end_gesture();
@@ -920,6 +1257,15 @@ impl RewardStudioApp {
             ui.ctx().request_repaint();
         }
         commands
+    }
+}
+
+/// A design's name for messages ("unnamed design" when it has none).
+fn display_design_name(design: &Design) -> String {
+    if design.name.trim().is_empty() {
+        "unnamed design".to_owned()
+    } else {
+        format!("{:?}", design.name)
     }
 }
 
@@ -1078,9 +1424,10 @@ fn top_bar(
     ui: &mut egui::Ui,
     message: Option<&Message>,
     job: Option<(&str, f32)>,
-    show_export: bool,
+    state: &State,
     commands: &mut Vec<Command>,
 ) {
+    let show_export = state.show_export;
     ui.horizontal(|ui| {
         ui.heading("Reward Studio");
         ui.label(
@@ -1104,6 +1451,23 @@ fn top_bar(
         {
             commands.push(Command::SetShowExport(!show_export));
         }
+        if ui
+            .selectable_label(state.editing, "Draw track")
+            .on_hover_text(
+                "The track editor: click control points of a closed smooth curve; the drawing                  is the track in use as soon as it is valid",
+            )
+            .clicked()
+        {
+            commands.push(Command::SetEditing(!state.editing));
+        }
+        if ui
+            .selectable_label(state.show_paper, "Paper")
+            .on_hover_text("The paper's five figures, drawn from this design and the live lap")
+            .clicked()
+        {
+            commands.push(Command::SetShowPaper(!state.show_paper));
+        }
+        link_menu(ui, commands);
         if let Some((file, progress)) = job {
             ui.separator();
             ui.add(
@@ -1131,6 +1495,38 @@ fn top_bar(
                 commands.push(Command::DismissMessage);
             }
         }
+    });
+}
+
+/// Copy a share link of the current state, or open one (pasted).
+fn link_menu(ui: &mut egui::Ui, commands: &mut Vec<Command>) {
+    ui.menu_button("Link", |ui| {
+        if ui
+            .button("Copy link")
+            .on_hover_text(
+                "A link to this design, action space and track (a drawn track travels with it);                  opening it restores exactly this state",
+            )
+            .clicked()
+        {
+            commands.push(Command::CopyLink);
+            ui.close();
+        }
+        ui.separator();
+        let id = ui.scope_id().with("pasted_link");
+        let mut text: String = ui.data_mut(|d| d.get_temp(id).unwrap_or_default());
+        ui.add(
+            egui::TextEdit::singleline(&mut text)
+                .hint_text("Paste a link (…#rs1.…)")
+                .desired_width(240.0),
+        );
+        if ui
+            .add_enabled(!text.trim().is_empty(), egui::Button::new("Open link"))
+            .clicked()
+        {
+            commands.push(Command::OpenLink(std::mem::take(&mut text)));
+            ui.close();
+        }
+        ui.data_mut(|d| d.insert_temp(id, text));
     });
 }
 

@@ -108,7 +108,7 @@ fn cursor_lines(
 pub fn show(
     ui: &mut egui::Ui,
     track: &LoadedTrack,
-    episode: &Episode,
+    (episode, episode_a): (&Episode, Option<&Episode>),
     highlight: Option<usize>,
     playback_step: usize,
     traces: &[TraceKind],
@@ -141,7 +141,29 @@ pub fn show(
             .allow_scroll(false)
             .show(ui, |plot_ui| {
                 let total: Vec<[f64; 2]> = called.iter().map(|(s, b)| [*s, b.total]).collect();
-                plot_ui.line(Line::new("total", total).width(2.0));
+                plot_ui.line(
+                    Line::new(
+                        if episode_a.is_some() {
+                            "B: total"
+                        } else {
+                            "total"
+                        },
+                        total,
+                    )
+                    .width(2.0),
+                );
+                if let Some(a) = episode_a {
+                    let total_a: Vec<[f64; 2]> = a
+                        .steps
+                        .iter()
+                        .filter_map(|s| s.reward.as_ref().map(|b| [x_of(s), b.total]))
+                        .collect();
+                    plot_ui.line(
+                        Line::new("A: total", total_a)
+                            .width(2.0)
+                            .style(egui_plot::LineStyle::dashed_loose()),
+                    );
+                }
                 for term in Term::ALL {
                     if called.first().is_some_and(|(_, b)| b.term(term).enabled) {
                         let points: Vec<[f64; 2]> = called
@@ -232,6 +254,28 @@ pub fn show(
                                 .map(|s| [x_of(s), trace.value(i, s)])
                                 .collect();
                             plot_ui.line(Line::new(*name, points));
+                        }
+                        // A's own run, when it drove differently.
+                        if let Some(a) = episode_a.filter(|a| {
+                            a.steps.len() != episode.steps.len()
+                                || a.steps
+                                    .iter()
+                                    .zip(&episode.steps)
+                                    .any(|(x, y)| x.car != y.car)
+                        }) {
+                            let points: Vec<[f64; 2]> = a
+                                .steps
+                                .iter()
+                                .filter(|s| s.reward.is_some())
+                                .map(|s| [x_of(s), trace.value(trace.series().len() - 1, s)])
+                                .collect();
+                            plot_ui.line(
+                                Line::new(
+                                    format!("A: {}", trace.series()[trace.series().len() - 1]),
+                                    points,
+                                )
+                                .style(egui_plot::LineStyle::dashed_loose()),
+                            );
                         }
                     }
                     cursor_lines(plot_ui, cursor, playback_x)

@@ -111,19 +111,19 @@ impl ScreenFromWorld {
 }
 
 /// Colours of the track drawing, chosen to read well on both themes.
-struct Palette {
-    ground: Color32,
-    road: Color32,
-    border: Color32,
-    centre: Color32,
-    waypoint: Color32,
-    highlight: Color32,
+pub(super) struct Palette {
+    pub ground: Color32,
+    pub road: Color32,
+    pub border: Color32,
+    pub centre: Color32,
+    pub waypoint: Color32,
+    pub highlight: Color32,
     /// Pure pursuit's line beside a trained policy's.
     reference: Color32,
 }
 
 impl Palette {
-    fn new(dark: bool) -> Self {
+    pub fn new(dark: bool) -> Self {
         if dark {
             Self {
                 ground: Color32::from_rgb(28, 46, 32),
@@ -163,6 +163,8 @@ pub struct Overlay {
     /// The playback position: the trail is drawn up to it and the car stands there (unless a
     /// waypoint is hovered).
     pub step: usize,
+    /// The trail's values are a difference (B − A): a diverging scale centred on zero.
+    pub difference: bool,
 }
 
 impl Overlay {
@@ -180,7 +182,21 @@ impl Overlay {
                 .collect(),
             poses: episode.steps.iter().map(|s| s.car.pose).collect(),
             step: episode.steps.len().saturating_sub(1),
+            difference: false,
         }
+    }
+
+    /// The trail of `b` coloured by the reward of `b` minus that of `a` step by step (`a` is
+    /// the same trajectory scored by another design).
+    pub fn of_difference(b: &crate::simulator::Episode, a: &crate::simulator::Episode) -> Self {
+        let mut overlay = Self::of_episode(b);
+        for ((_, value), step_a) in overlay.trail.iter_mut().zip(&a.steps) {
+            *value = value
+                .zip(step_a.reward.as_ref())
+                .map(|(vb, ra)| vb - ra.total);
+        }
+        overlay.difference = true;
+        overlay
     }
 
     pub fn at_step(mut self, step: usize) -> Self {
@@ -211,6 +227,22 @@ fn reward_colour(t: f64) -> Color32 {
     Color32::from_rgb(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
+/// A diverging colour for t in [−1, 1]: blue (A pays more) → white → red (B pays more).
+fn difference_colour(t: f64) -> Color32 {
+    let t = if t.is_finite() {
+        t.clamp(-1.0, 1.0)
+    } else {
+        0.0
+    };
+    let (end, f) = if t < 0.0 {
+        ((40.0, 90.0, 220.0), -t)
+    } else {
+        ((220.0, 50.0, 40.0), t)
+    };
+    let mix = |e: f64| (245.0 + (e - 245.0) * f).round() as u8;
+    Color32::from_rgb(mix(end.0), mix(end.1), mix(end.2))
+}
+
 /// What the user did in the view this frame.
 #[derive(Default)]
 pub struct TrackViewResponse {
@@ -234,31 +266,17 @@ pub fn show(
     let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
     let response = response.on_hover_cursor(egui::CursorIcon::Grab);
     let mut out = TrackViewResponse::default();
-    let transform = ScreenFromWorld::new(rect, track.bounds_m(), view);
-
-    // Interaction: drag to pan, wheel/pinch to zoom around the pointer, double-click to fit.
-    if response.dragged() {
-        let d = response.drag_delta();
-        view.pan_m -= DVec2::new(d.x as f64, -d.y as f64) / transform.points_per_m();
-    }
     if response.double_clicked() {
         out.fit_requested = true;
     }
-    if let Some(pointer) = response.hover_pos() {
-        let (scroll, pinch) = ui.input(|i| (i.smooth_scroll_delta(), i.zoom_delta()));
-        let factor = pinch as f64 * (scroll.y as f64 / 200.0).exp();
-        if factor != 1.0 {
-            let anchor_m = transform.invert(pointer);
-            let new_zoom =
-                (view.zoom * factor).clamp(TrackViewState::MIN_ZOOM, TrackViewState::MAX_ZOOM);
-            let applied = new_zoom / view.zoom;
-            // Keep the world point under the pointer where it is.
-            let centre_m = transform.invert(rect.center());
-            view.pan_m += (anchor_m - centre_m) * (1.0 - 1.0 / applied);
-            view.zoom = new_zoom;
-        }
-    }
-    let transform = ScreenFromWorld::new(rect, track.bounds_m(), view);
+    let transform = navigate(
+        ui,
+        &response,
+        rect,
+        track.bounds_m(),
+        view,
+        response.dragged(),
+    );
     let palette = Palette::new(ui.visuals().dark_mode);
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 0.0, palette.ground);
@@ -267,29 +285,8 @@ pub fn show(
     let inner = to_screen(track.inner_border_m());
     let outer = to_screen(track.outer_border_m());
     let centre = to_screen(track.waypoints_m());
-
-    // Road surface: a strip of quads between matching inner and outer rows.
-    let mut road = Mesh::default();
-    for (i, o) in inner.iter().zip(&outer) {
-        road.colored_vertex(*i, palette.road);
-        road.colored_vertex(*o, palette.road);
-    }
-    for k in 0..inner.len().saturating_sub(1) as u32 {
-        let (a, b, c, d) = (2 * k, 2 * k + 1, 2 * k + 2, 2 * k + 3);
-        road.add_triangle(a, b, c);
-        road.add_triangle(b, d, c);
-    }
-    painter.add(Shape::mesh(road));
-
-    let border_width = (0.05 * transform.points_per_m()).clamp(1.0, 4.0) as f32;
-    painter.add(Shape::line(
-        inner.clone(),
-        Stroke::new(border_width, palette.border),
-    ));
-    painter.add(Shape::line(
-        outer.clone(),
-        Stroke::new(border_width, palette.border),
-    ));
+    let border_width = border_width_of(&transform);
+    draw_road(&painter, &palette, &inner, &outer, border_width);
     draw_centre_colour(
         &painter,
         &centre,
@@ -297,12 +294,7 @@ pub fn show(
         extras,
         border_width * 2.5,
     );
-    painter.extend(Shape::dashed_line(
-        &centre,
-        Stroke::new(1.5, palette.centre),
-        8.0,
-        6.0,
-    ));
+    draw_centre_line(&painter, &palette, &centre);
 
     draw_start_line(&painter, &inner, &outer, &centre);
 
@@ -366,6 +358,80 @@ pub fn show(
     out
 }
 
+/// Pan by dragging (when `pan`), zoom with the wheel or a pinch around the pointer; the
+/// transform of this frame after both.
+pub(super) fn navigate(
+    ui: &egui::Ui,
+    response: &egui::Response,
+    rect: Rect,
+    bounds_m: (DVec2, DVec2),
+    view: &mut TrackViewState,
+    pan: bool,
+) -> ScreenFromWorld {
+    let transform = ScreenFromWorld::new(rect, bounds_m, view);
+    if pan {
+        let d = response.drag_delta();
+        view.pan_m -= DVec2::new(d.x as f64, -d.y as f64) / transform.points_per_m();
+    }
+    if let Some(pointer) = response.hover_pos() {
+        let (scroll, pinch) = ui.input(|i| (i.smooth_scroll_delta(), i.zoom_delta()));
+        let factor = pinch as f64 * (scroll.y as f64 / 200.0).exp();
+        if factor != 1.0 {
+            let anchor_m = transform.invert(pointer);
+            let new_zoom =
+                (view.zoom * factor).clamp(TrackViewState::MIN_ZOOM, TrackViewState::MAX_ZOOM);
+            let applied = new_zoom / view.zoom;
+            // Keep the world point under the pointer where it is.
+            let centre_m = transform.invert(rect.center());
+            view.pan_m += (anchor_m - centre_m) * (1.0 - 1.0 / applied);
+            view.zoom = new_zoom;
+        }
+    }
+    ScreenFromWorld::new(rect, bounds_m, view)
+}
+
+/// The border line width at this zoom (points).
+pub(super) fn border_width_of(transform: &ScreenFromWorld) -> f32 {
+    (0.05 * transform.points_per_m()).clamp(1.0, 4.0) as f32
+}
+
+/// The road surface (a strip of quads between matching inner and outer rows) and its borders.
+pub(super) fn draw_road(
+    painter: &egui::Painter,
+    palette: &Palette,
+    inner: &[Pos2],
+    outer: &[Pos2],
+    border_width: f32,
+) {
+    let mut road = Mesh::default();
+    for (i, o) in inner.iter().zip(outer) {
+        road.colored_vertex(*i, palette.road);
+        road.colored_vertex(*o, palette.road);
+    }
+    for k in 0..inner.len().min(outer.len()).saturating_sub(1) as u32 {
+        let (a, b, c, d) = (2 * k, 2 * k + 1, 2 * k + 2, 2 * k + 3);
+        road.add_triangle(a, b, c);
+        road.add_triangle(b, d, c);
+    }
+    painter.add(Shape::mesh(road));
+    for border in [inner, outer] {
+        painter.add(Shape::line(
+            border.to_vec(),
+            Stroke::new(border_width, palette.border),
+        ));
+    }
+}
+
+/// The dashed centre line.
+pub(super) fn draw_centre_line(painter: &egui::Painter, palette: &Palette, centre: &[Pos2]) {
+    painter.extend(Shape::dashed_line(
+        centre,
+        Stroke::new(1.5, palette.centre),
+        8.0,
+        6.0,
+    ));
+}
+
 /// A chequered bar across the road at waypoint 0, and an arrow showing the driving direction.
 /// The trail coloured by reward (with a legend) and the car at the highlighted place (or at
 /// the end of the episode).
@@ -387,12 +453,19 @@ fn draw_overlay(
             (lo.min(*v), hi.max(*v))
         });
     let span = if hi > lo { hi - lo } else { 1.0 };
+    // A difference: symmetric about zero, so white is "no difference".
+    let reach = lo.abs().max(hi.abs()).max(1e-12);
+    let colour_of = |r: f64| {
+        if overlay.difference {
+            difference_colour(r / reach)
+        } else {
+            reward_colour((r - lo) / span)
+        }
+    };
     let width = (0.03 * transform.points_per_m()).clamp(2.0, 6.0) as f32;
     let shown = &overlay.trail[..(overlay.step + 1).min(overlay.trail.len())];
     for w in shown.windows(2) {
-        let colour = w[1]
-            .1
-            .map_or(Color32::GRAY, |r| reward_colour((r - lo) / span));
+        let colour = w[1].1.map_or(Color32::GRAY, colour_of);
         painter.line_segment(
             [transform.apply(w[0].0), transform.apply(w[1].0)],
             Stroke::new(width, colour),
@@ -431,14 +504,22 @@ fn draw_overlay(
         painter.rect_filled(
             Rect::from_min_size(egui::pos2(x, origin.y), egui::vec2(3.0, 10.0)),
             0.0,
-            reward_colour(f64::from(k) / 39.0),
+            if overlay.difference {
+                difference_colour(f64::from(k) / 19.5 - 1.0)
+            } else {
+                reward_colour(f64::from(k) / 39.0)
+            },
         );
     }
     let font = egui::FontId::proportional(11.0);
     painter.text(
         egui::pos2(origin.x, origin.y + 13.0),
         egui::Align2::LEFT_TOP,
-        format!("reward {lo:.3} … {hi:.3}"),
+        if overlay.difference {
+            format!("B − A  {:.3} … +{:.3}", -reach, reach)
+        } else {
+            format!("reward {lo:.3} … {hi:.3}")
+        },
         font,
         text_colour,
     );
@@ -518,7 +599,12 @@ fn draw_centre_colour(
     }
 }
 
-fn draw_start_line(painter: &egui::Painter, inner: &[Pos2], outer: &[Pos2], centre: &[Pos2]) {
+pub(super) fn draw_start_line(
+    painter: &egui::Painter,
+    inner: &[Pos2],
+    outer: &[Pos2],
+    centre: &[Pos2],
+) {
     let (Some(a), Some(b)) = (inner.first(), outer.first()) else {
         return;
     };
@@ -556,7 +642,12 @@ fn draw_start_line(painter: &egui::Painter, inner: &[Pos2], outer: &[Pos2], cent
 }
 
 /// A "1 m" (or 5 m, 10 m) scale bar in the bottom-left corner, so the drawing reads to scale.
-fn draw_scale_bar(painter: &egui::Painter, rect: Rect, points_per_m: f64, colour: Color32) {
+pub(super) fn draw_scale_bar(
+    painter: &egui::Painter,
+    rect: Rect,
+    points_per_m: f64,
+    colour: Color32,
+) {
     let metres = [0.1, 0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0]
         .into_iter()
         .find(|m| m * points_per_m >= 60.0)
