@@ -759,3 +759,227 @@ fn a_dropped_policy_drives_and_a_broken_one_is_refused() {
     assert_eq!(app.loaded_policy_file(), Some("policy.json"));
     assert_eq!(app.episode().steps, expected.steps);
 }
+
+/// Click the harness at `pos` (a real pointer press and release, as a user's click).
+fn click_at(harness: &mut Harness<'static, RewardStudioApp>, pos: egui::Pos2) {
+    harness.hover_at(pos);
+    harness.drag_at(pos);
+    harness.event(egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
+    harness.run();
+}
+
+#[test]
+fn drawing_a_track_by_clicking_five_points_drives_it_and_undo_takes_a_point_back() {
+    let mut harness = harness(State::default());
+    harness.get_by_label("Draw track").click();
+    harness.run();
+    assert!(harness.state().state().editing);
+    let canvas = harness.get_by_label("Track editor canvas").rect();
+    let at = |fx: f32, fy: f32| {
+        egui::pos2(
+            canvas.left() + fx * canvas.width(),
+            canvas.top() + fy * canvas.height(),
+        )
+    };
+    let clicks = [
+        (0.3, 0.7),
+        (0.7, 0.7),
+        (0.8, 0.45),
+        (0.5, 0.25),
+        (0.2, 0.45),
+    ];
+    for (k, (fx, fy)) in clicks.iter().enumerate() {
+        click_at(&mut harness, at(*fx, *fy));
+        assert_eq!(harness.state().state().drawn.controls.len(), k + 1);
+    }
+    let app = harness.state();
+    // Five points make a track: it is the track in use, and the car laps it.
+    assert_eq!(app.track().id, "Drawn track (drawn)");
+    assert!(app.track().track.is_closed());
+    assert_eq!(app.episode().metrics().status.label(), "lap complete");
+    let waypoints = app.track().track.waypoints_m().len();
+    harness.get_by_label_contains(&format!("5 control points, {waypoints} waypoints"));
+
+    // Undo takes the fifth point back (a four-point track), redo brings it again.
+    harness.get_by_label("Undo drawing").click();
+    harness.run();
+    assert_eq!(harness.state().state().drawn.controls.len(), 4);
+    assert_ne!(harness.state().track().track.waypoints_m().len(), waypoints);
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Y);
+    harness.run();
+    assert_eq!(harness.state().state().drawn.controls.len(), 5);
+    assert_eq!(harness.state().track().track.waypoints_m().len(), waypoints);
+
+    // Dragging point 2 moves it (one undo step for the whole drag).
+    let before = harness.state().state().drawn.controls[2];
+    let from = at(0.8, 0.45);
+    harness.hover_at(from);
+    harness.drag_at(from);
+    harness.run();
+    for k in 1..=5 {
+        harness.hover_at(from + egui::vec2(8.0 * k as f32, -6.0 * k as f32));
+        harness.run();
+    }
+    harness.drop_at(from + egui::vec2(40.0, -30.0));
+    harness.run();
+    let after = harness.state().state().drawn.controls[2];
+    assert!(
+        after.x_m > before.x_m && after.y_m > before.y_m,
+        "{before:?} → {after:?}"
+    );
+    harness.get_by_label("Undo drawing").click();
+    harness.run();
+    assert_eq!(harness.state().state().drawn.controls[2], before);
+
+    // A right-click on a point deletes it.
+    harness.hover_at(at(0.5, 0.25));
+    harness.event(egui::Event::PointerButton {
+        pos: at(0.5, 0.25),
+        button: egui::PointerButton::Secondary,
+        pressed: true,
+        modifiers: egui::Modifiers::NONE,
+    });
+    harness.event(egui::Event::PointerButton {
+        pos: at(0.5, 0.25),
+        button: egui::PointerButton::Secondary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
+    harness.run();
+    assert_eq!(harness.state().state().drawn.controls.len(), 4);
+
+    // Done: the track view again, on the drawn track.
+    harness.get_by_label("Done").click();
+    harness.run();
+    assert!(!harness.state().state().editing);
+    assert_eq!(harness.state().track().id, "Drawn track (drawn)");
+}
+
+#[test]
+fn a_drawing_that_is_not_a_track_says_why_and_keeps_the_track_in_use() {
+    let mut harness = harness(State::default());
+    harness.get_by_label("Draw track").click();
+    harness.run();
+    let canvas = harness.get_by_label("Track editor canvas").rect();
+    click_at(&mut harness, canvas.center());
+    click_at(&mut harness, canvas.center() + egui::vec2(100.0, 0.0));
+    harness.get_by_label("2 control points: a closed track needs at least 3");
+    assert_eq!(harness.state().track().id, "reinvent_base");
+}
+
+#[test]
+fn pinning_a_and_moving_a_slider_shows_the_difference_in_the_table() {
+    let mut harness = harness(State::default());
+    harness.get_by_label("Compare A/B").click();
+    harness.run();
+    harness.get_by_label("Pin as A").click();
+    harness.run();
+    assert!(harness.state().state().pinned.is_some());
+    // B = A so far: no difference.
+    harness.get_by_label("B is the same as A: change a slider.");
+    let total_a = harness.state().episode().total_reward();
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "v_target")
+        .set_value_accesskit(0.8);
+    harness.run();
+    let total_b = harness.state().episode().total_reward();
+    assert!(total_b < total_a);
+    // The table's B − A of the total reward, to its 3 decimals.
+    harness.get_by_label(&format!("{:+.3}", total_b - total_a));
+    harness.get_by_label("velocity.target_mps: 1.0 → 0.8");
+    // Colour the trail by the difference, then unpin.
+    harness.get_by_label("Colour the trail by B − A").click();
+    harness.run();
+    assert!(harness.state().state().trail_by_difference);
+    harness.get_by_label("Unpin").click();
+    harness.run();
+    assert!(harness.state().state().pinned.is_none());
+}
+
+#[test]
+fn a_copied_link_opens_the_same_design_and_drawn_track_in_a_new_app() {
+    let mut harness = harness(State::default());
+    let mut drawn = reward_studio::drawn_track::DrawnTrack::default();
+    for (x, y) in [(0.0, 0.0), (6.0, 0.0), (7.0, 4.0), (3.0, 6.0), (-1.0, 4.0)] {
+        drawn.push(x, y);
+    }
+    let app = harness.state_mut();
+    app.apply(reward_studio::app::Command::SetDrawn {
+        drawn: Box::new(drawn),
+        gesture: false,
+    });
+    app.apply(reward_studio::app::Command::SelectPreset(
+        "centerline".to_owned(),
+    ));
+    harness.run();
+    harness.get_by_label("Link").click();
+    harness.run();
+    harness.get_by_label("Copy link").click();
+    // The frame that sees the click, then the one that hands the text to the clipboard.
+    let mut copied = false;
+    for _ in 0..3 {
+        harness.step();
+        copied |=
+            harness.output().platform_output.commands.iter().any(
+                |c| matches!(c, egui::OutputCommand::CopyText(text) if text.starts_with("#rs1.")),
+            );
+    }
+    assert!(copied, "the link went to the clipboard");
+    harness.run();
+    let link = harness
+        .state()
+        .status_json()
+        .parse::<serde_json::Value>()
+        .unwrap()["link"]
+        .as_str()
+        .unwrap()
+        .to_owned();
+
+    // A fresh app opened on the link: the same design, action space and track.
+    let mut other = self::harness(State::default());
+    other
+        .state_mut()
+        .apply(reward_studio::app::Command::OpenLink(format!(
+            "http://127.0.0.1:8080/#{link}"
+        )));
+    other.run();
+    let (a, b) = (harness.state(), other.state());
+    assert_eq!(b.state().design, a.state().design);
+    assert_eq!(b.state().action_space, a.state().action_space);
+    assert_eq!(b.track().track, a.track().track);
+    assert_eq!(b.state().drawn, a.state().drawn);
+    assert_eq!(b.episode(), a.episode());
+
+    // A damaged link says so, and nothing changes.
+    let before = other.state().state().clone();
+    other
+        .state_mut()
+        .apply(reward_studio::app::Command::OpenLink(format!(
+            "#{}",
+            &link[..link.len() - 5]
+        )));
+    other.run();
+    assert_eq!(other.state().state(), &before);
+    let message = other.state().message().unwrap();
+    assert!(
+        message.is_error && message.text.starts_with("link: "),
+        "{}",
+        message.text
+    );
+}
+
+#[test]
+fn the_paper_view_draws_the_five_figures_of_the_design() {
+    let mut harness = harness(State::default());
+    harness.get_by_label("Paper").click();
+    harness.run();
+    harness.get_by_label("The paper's figures");
+    harness.get_by_label_contains("Figure 1: Velocity reward against velocity error");
+    harness.get_by_label_contains("Figure 5: Steering penalty along the pure-pursuit lap");
+    harness.get_by_label("R = e^(−α·|v_target − v|)");
+}

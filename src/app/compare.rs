@@ -215,7 +215,7 @@ pub fn section(
         ui.label(egui::RichText::new("B is the same as A: change a slider.").weak());
     } else {
         ui.label(format!("B changes {}:", changed.len()))
-            .on_hover_text(changed.join("\n"));
+            .on_hover_text(egui::RichText::new(changed.join("\n")).monospace());
         for line in changed.iter().take(6) {
             ui.label(egui::RichText::new(line).small().monospace());
         }

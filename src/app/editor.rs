@@ -166,8 +166,10 @@ pub fn panel(
     let mut next = drawn.clone();
     let mut gesture = ui.input(|i| i.pointer.any_down());
     ui.horizontal(|ui| {
-        ui.label("Name");
-        let response = ui.add(egui::TextEdit::singleline(&mut next.name).desired_width(160.0));
+        let label = ui.label("Name");
+        let response = ui
+            .add(egui::TextEdit::singleline(&mut next.name).desired_width(160.0))
+            .labelled_by(label.id);
         gesture |= response.has_focus();
     });
     ui.add(
@@ -249,14 +251,14 @@ pub fn panel(
     ui.separator();
     ui.horizontal(|ui| {
         if ui
-            .add_enabled(undo.can_undo, egui::Button::new("Undo"))
+            .add_enabled(undo.can_undo, egui::Button::new("Undo drawing"))
             .on_hover_text("Undo the last change of the drawing (Ctrl+Z)")
             .clicked()
         {
             commands.push(Command::UndoDrawing);
         }
         if ui
-            .add_enabled(undo.can_redo, egui::Button::new("Redo"))
+            .add_enabled(undo.can_redo, egui::Button::new("Redo drawing"))
             .on_hover_text("Redo (Ctrl+Shift+Z or Ctrl+Y)")
             .clicked()
         {
@@ -283,7 +285,7 @@ pub fn panel(
         }
         (None, Some(track)) => {
             ui.label(format!(
-                "{} control points → {} waypoints, {:.2} m, {} m wide, {}",
+                "{} control points, {} waypoints, {:.2} m, {} m wide, {}",
                 drawn.controls.len(),
                 track.waypoints_m().len(),
                 track.length_m(),
@@ -298,7 +300,7 @@ pub fn panel(
         _ => {}
     }
     for warning in &status.warnings {
-        ui.colored_label(ui.visuals().warn_fg_color, format!("⚠ {warning}"));
+        ui.colored_label(ui.visuals().warn_fg_color, format!("Warning: {warning}"));
     }
     ui.horizontal(|ui| {
         let ok = status.track.is_some();

@@ -383,6 +383,8 @@ pub struct RewardStudioApp {
     pinned_policy: Option<crate::policy::Policy>,
     /// The last share link made (fragment, without `#`).
     last_link: Option<String>,
+    /// Text for the clipboard, handed over in the next frame (egui takes it inside a frame).
+    pending_copy: Option<String>,
     /// A log loaded for replay.
     log: Option<LoadedLog>,
     /// A log being read (a piece per frame).
@@ -454,6 +456,7 @@ impl RewardStudioApp {
             comparison: None,
             pinned_policy: None,
             last_link: None,
+            pending_copy: None,
             log: None,
             log_job: None,
             training: None,
@@ -824,9 +827,8 @@ impl RewardStudioApp {
         let fragment = share::encode(&self.shared_state());
         let url = format!("{}#{fragment}", files::page_url());
         files::show_link_in_address_bar(&fragment);
-        if let Some(ctx) = &self.ctx {
-            ctx.copy_text(url.clone());
-        }
+        self.pending_copy = Some(url.clone());
+        self.request_repaint();
         self.notify(format!(
             "Copied the link ({} characters): opening it restores this design, action space and track.",
             url.len()
@@ -1080,6 +1082,9 @@ impl RewardStudioApp {
     /// Lay out the whole UI and return what the user asked for.
     pub fn draw(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
         self.ctx = Some(ui.ctx().clone());
+        if let Some(text) = self.pending_copy.take() {
+            ui.ctx().copy_text(text);
+        }
         self.advance_log_job();
         self.advance_training(ui.ctx());
         if self.log_job.is_some() {
