@@ -39,7 +39,7 @@ pub enum CliCommand {
     /// Re-score a real log: rebuild every row's params from the track and the logged state,
     /// run the reward on it, and write one JSON object per row.
     Score {
-        /// A built-in track id (`reinvent_base`, `2022_april_open_cw`) or a path to a `.npy`.
+        /// A built-in track id (`reinvent_base`, `2022_april_open_cw`), or a path to a `.npy` or our `.json` track.
         #[arg(long)]
         track: String,
         #[command(flatten)]
@@ -54,7 +54,7 @@ pub enum CliCommand {
     /// Drive episodes in the simulator and write every step (params, reward, each component,
     /// the car) as JSON lines; a summary of each episode goes to standard error.
     Simulate {
-        /// A built-in track id or a path to a `.npy`.
+        /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
         #[arg(long)]
         track: String,
         #[command(flatten)]
@@ -161,7 +161,7 @@ pub enum CliCommand {
     /// fast preview; `--algo ppo`: clipped PPO with the console's hyperparameters); the learning
     /// curve goes to standard error, the policy to `--out`.
     Train {
-        /// A built-in track id or a path to a `.npy`.
+        /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
         #[arg(long)]
         track: String,
         #[command(flatten)]
@@ -188,7 +188,7 @@ pub enum CliCommand {
     /// the 20 round-robin starts, and print completion, lap time, mean |Δsteering|,
     /// steering-rate RMS and cross-track RMS per design (mean ± sample standard deviation).
     Experiment {
-        /// A built-in track id or a path to a `.npy`.
+        /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
         #[arg(long)]
         track: String,
         /// Presets or design files, comma-separated (`paper,paper-unweighted`).
@@ -208,7 +208,7 @@ pub enum CliCommand {
     },
     /// Drive episodes with a saved policy and print their metrics.
     Evaluate {
-        /// A built-in track id or a path to a `.npy`.
+        /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
         #[arg(long)]
         track: String,
         /// A policy JSON written by `train`.
@@ -229,6 +229,35 @@ pub enum CliCommand {
     },
     /// List the built-in reward presets, one line each.
     Presets,
+    /// Draw a track through control points (a closed centripetal Catmull-Rom spline, as the
+    /// app's editor does) and write it as a DeepRacer route file (`.npy`) or our JSON track
+    /// (`.json`), by the extension. The checks (crossings, turns too tight at --speed) go to
+    /// standard error; the file is written unless the drawing is not a track.
+    Draw {
+        /// A control point `X,Y` or `X,Y,WIDTH` in metres; three or more, in driving order (the
+        /// first is the start line).
+        #[arg(
+            long = "point",
+            required = true,
+            value_name = "X,Y[,W]",
+            allow_hyphen_values = true
+        )]
+        points: Vec<String>,
+        /// Road width border to border where a point sets none (m).
+        #[arg(long, default_value_t = 0.76)]
+        width: f64,
+        /// Waypoint spacing along the centre line (m).
+        #[arg(long, default_value_t = 0.15)]
+        spacing: f64,
+        #[arg(long, default_value = "My track")]
+        name: String,
+        /// The speed of the tight-turn check (m/s).
+        #[arg(long, default_value_t = 1.0)]
+        speed: f64,
+        /// The file to write (`.npy` or `.json`).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Print a preset's design JSON (a starting point for `--design FILE`), or check a design
     /// file.
     Design {
@@ -375,6 +404,7 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         CliCommand::Train { .. } => train::train(command, out),
         CliCommand::Evaluate { .. } => train::evaluate(command, out),
         CliCommand::Experiment { .. } => train::experiment(command, out),
+        CliCommand::Draw { .. } => draw(command, out),
         CliCommand::Presets => list_presets(out).map_err(|e| format!("could not write: {e}")),
         CliCommand::Design { design } => {
             let design = design.load()?;
@@ -396,7 +426,84 @@ pub fn load_track_arg(arg: &str) -> Result<Track, String> {
         ));
     }
     let bytes = std::fs::read(path).map_err(|e| format!("{arg}: {e}"))?;
-    Track::from_npy(&bytes).map_err(|e| format!("{arg}: {e}"))
+    // A route file or our JSON track (a drawn one); the error names the file.
+    crate::track_file::load(arg, &bytes)
+        .map(|named| named.track)
+        .map_err(|e| e.to_string())
+}
+
+/// `reward-studio draw`.
+fn draw(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
+    let CliCommand::Draw {
+        points,
+        width,
+        spacing,
+        name,
+        speed,
+        out: path,
+    } = command
+    else {
+        unreachable!("draw is called for the draw command")
+    };
+    let mut drawn = crate::drawn_track::DrawnTrack {
+        name: name.clone(),
+        width_m: *width,
+        spacing_m: *spacing,
+        ..Default::default()
+    };
+    for (i, text) in points.iter().enumerate() {
+        let values: Result<Vec<f64>, _> = text.split(',').map(|v| v.trim().parse()).collect();
+        match values.as_deref() {
+            Ok([x, y]) => drawn.push(*x, *y),
+            Ok([x, y, w]) => {
+                drawn.push(*x, *y);
+                drawn.controls[i].width_m = Some(*w);
+            }
+            _ => {
+                return Err(format!(
+                    "--point {text:?}: expected X,Y or X,Y,WIDTH in metres"
+                ));
+            }
+        }
+    }
+    let lines = drawn.polylines().map_err(|e| e.to_string())?;
+    let mut warnings = lines.crossings();
+    let track = lines
+        .into_track()
+        .map_err(|e| format!("not drivable: {e}"))?;
+    warnings.extend(crate::drawn_track::tight_turn(
+        &track,
+        &crate::car::CarModel::default(),
+        *speed,
+        crate::car::MAX_STEERING_DEG,
+    ));
+    for warning in &warnings {
+        eprintln!("warning: {warning}");
+    }
+    let is_json = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let bytes = if is_json {
+        crate::track_file::to_json(name, &track).into_bytes()
+    } else {
+        crate::track_file::to_npy(&track)
+    };
+    std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    writeln!(
+        out,
+        "wrote {}: {} waypoints, {:.3} m, {} m wide, {}, {} warning(s)",
+        path.display(),
+        track.waypoints_m().len(),
+        track.length_m(),
+        track.width_label_m(),
+        if track.is_ccw() {
+            "counter-clockwise"
+        } else {
+            "clockwise"
+        },
+        warnings.len()
+    )
+    .map_err(|e| format!("could not write: {e}"))
 }
 
 fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> {

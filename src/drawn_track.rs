@@ -57,7 +57,7 @@ pub struct DrawnTrack {
 impl Default for DrawnTrack {
     fn default() -> Self {
         Self {
-            name: "Drawn track".to_owned(),
+            name: "My track".to_owned(),
             controls: Vec::new(),
             // re:Invent 2018's width and waypoint spacing.
             width_m: 0.76,

@@ -60,6 +60,11 @@ impl WebHandle {
         }
     }
 
+    /// Pause the playback at this step (scripting, and a screenshot of a whole lap).
+    pub fn seek(&self, step: usize) {
+        self.apply(Command::SeekStep(step));
+    }
+
     /// Open or close the track editor.
     pub fn edit_track(&self, editing: bool) {
         self.apply(Command::SetEditing(editing));
@@ -85,6 +90,32 @@ impl WebHandle {
     /// Pin the live design as A of a comparison (false: unpin).
     pub fn pin(&self, pin: bool) {
         self.apply(Command::Pin(pin));
+    }
+
+    /// Set one numeric parameter of the design by its path (`velocity.target_mps`, as in the
+    /// design file), clamped to its range, as its slider does. False for an unknown path.
+    pub fn set_parameter(&self, path: &str, value: f64) -> bool {
+        let Some(knob) = crate::reward::design::KNOBS.iter().find(|k| k.path == path) else {
+            return false;
+        };
+        let Some(mut design) = self
+            .runner
+            .app_mut::<RewardStudioApp>()
+            .map(|app| app.state().design.clone())
+        else {
+            return false;
+        };
+        (knob.set)(&mut design, value.clamp(knob.min, knob.max));
+        self.apply(Command::SetDesign {
+            design: Box::new(design),
+            gesture: false,
+        });
+        true
+    }
+
+    /// Colour the trail by B − A while a design is pinned.
+    pub fn trail_by_difference(&self, on: bool) {
+        self.apply(Command::SetTrailByDifference(on));
     }
 
     /// Switch the colour theme: "dark", "light" or "system".

@@ -421,3 +421,86 @@ fn train_with_ppo_reads_deepracers_hyperparameters_and_names_bad_ones() {
     assert!(!out.status.success());
     assert!(stderr(&out).contains("need --algo ppo"), "{}", stderr(&out));
 }
+
+#[test]
+fn draw_writes_a_track_that_simulate_and_train_use_and_bad_points_are_named() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let npy = dir.join("drawn_cli.npy");
+    let json = dir.join("drawn_cli.json");
+    let points = ["0,0", "8,0", "10,4,1.1", "7,6", "4,4.5", "1,6"];
+    for out in [&npy, &json] {
+        let mut args = vec!["draw"];
+        for p in &points {
+            args.extend(["--point", p]);
+        }
+        args.extend(["--name", "Kidney", "--out", out.to_str().unwrap()]);
+        let run = reward_studio(&args);
+        assert!(run.status.success(), "{}", stderr(&run));
+        assert!(
+            stdout(&run).contains("counter-clockwise, 0 warning(s)"),
+            "{}",
+            stdout(&run)
+        );
+    }
+    // Both files are the same track, and the app's loader reads them back identically.
+    let from_npy = reward_studio::track_file::load("a.npy", &std::fs::read(&npy).unwrap()).unwrap();
+    let from_json =
+        reward_studio::track_file::load("a.json", &std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(from_npy.track, from_json.track);
+    assert_eq!(from_json.name, "Kidney");
+    // The drawn track is usable where a built-in one is: simulate laps it, train learns on it.
+    let sim = reward_studio(&[
+        "simulate",
+        "--track",
+        npy.to_str().unwrap(),
+        "--preset",
+        "paper",
+        "--out",
+        dir.join("drawn_sim.jsonl").to_str().unwrap(),
+    ]);
+    assert!(sim.status.success(), "{}", stderr(&sim));
+    assert!(stderr(&sim).contains("lap complete"), "{}", stderr(&sim));
+    let train = reward_studio(&[
+        "train",
+        "--track",
+        json.to_str().unwrap(),
+        "--preset",
+        "paper",
+        "--iterations",
+        "2",
+        "--out",
+        dir.join("drawn_policy.json").to_str().unwrap(),
+    ]);
+    assert!(train.status.success(), "{}", stderr(&train));
+    // A tight turn at speed is flagged; a malformed point is named.
+    let tight = reward_studio(&[
+        "draw",
+        "--point",
+        "0,0",
+        "--point",
+        "1,0",
+        "--point",
+        "1,1",
+        "--point",
+        "0,1",
+        "--speed",
+        "4",
+        "--out",
+        dir.join("tight.npy").to_str().unwrap(),
+    ]);
+    assert!(tight.status.success());
+    assert!(
+        stderr(&tight).contains("at 4.0 m/s the car turns no tighter than"),
+        "{}",
+        stderr(&tight)
+    );
+    let bad = reward_studio(&[
+        "draw", "--point", "0,0", "--point", "1;0", "--point", "1,1", "--out", "x.npy",
+    ]);
+    assert!(!bad.status.success());
+    assert!(
+        stderr(&bad).contains("--point \"1;0\": expected X,Y or X,Y,WIDTH"),
+        "{}",
+        stderr(&bad)
+    );
+}

@@ -799,7 +799,7 @@ fn drawing_a_track_by_clicking_five_points_drives_it_and_undo_takes_a_point_back
     }
     let app = harness.state();
     // Five points make a track: it is the track in use, and the car laps it.
-    assert_eq!(app.track().id, "Drawn track (drawn)");
+    assert_eq!(app.track().id, "My track (drawn)");
     assert!(app.track().track.is_closed());
     assert_eq!(app.episode().metrics().status.label(), "lap complete");
     let waypoints = app.track().track.waypoints_m().len();
@@ -857,7 +857,7 @@ fn drawing_a_track_by_clicking_five_points_drives_it_and_undo_takes_a_point_back
     harness.get_by_label("Done").click();
     harness.run();
     assert!(!harness.state().state().editing);
-    assert_eq!(harness.state().track().id, "Drawn track (drawn)");
+    assert_eq!(harness.state().track().id, "My track (drawn)");
 }
 
 #[test]

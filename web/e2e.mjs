@@ -211,7 +211,93 @@ try {
   const same = run.status === 0 && Buffer.compare(readFileSync(downloaded), readFileSync(fromCli)) === 0;
   check(same, `the downloaded reward_function.py equals the CLI's (${download.suggestedFilename()})`);
 
-  // 9. Sizes of the shipped wasm.
+  // 9. The light theme draws too (a screenshot to look at, and light ground on the page).
+  await page.evaluate(() => window.reward_studio.set_theme("light"));
+  await page.waitForTimeout(600);
+  const light = await screenshotPng("app-light.png");
+  let lightGround = 0;
+  for (let i = 0; i < light.data.length; i += 4) {
+    const [r, g, b] = [light.data[i], light.data[i + 1], light.data[i + 2]];
+    if (Math.abs(r - 196) < 12 && Math.abs(g - 222) < 12 && Math.abs(b - 190) < 12) lightGround++;
+  }
+  check(lightGround > 20_000, `the light theme draws the light ground (${lightGround} px)`);
+  await page.evaluate(() => window.reward_studio.set_theme("dark"));
+
+  // 10. Draw a track by clicking five points in the editor; the car drives it.
+  await page.evaluate(() => window.reward_studio.edit_track(true));
+  await page.waitForTimeout(500);
+  // The editor canvas: right of the 300 px designer panel, below the top bar, above the
+  // 210 px plot panel (the default layout).
+  const area = { x0: 330, x1: 1260, y0: 70, y1: 560 };
+  const clicks = [[0.3, 0.8], [0.7, 0.8], [0.85, 0.45], [0.5, 0.15], [0.15, 0.45]];
+  for (const [fx, fy] of clicks) {
+    await page.mouse.click(area.x0 + fx * (area.x1 - area.x0), area.y0 + fy * (area.y1 - area.y0));
+    await page.waitForTimeout(250);
+  }
+  await page.waitForFunction(() => JSON.parse(window.reward_studio.status_json()).drawn_points === 5, null, { timeout: 10_000 }).catch(() => {});
+  s = await status_();
+  check(
+    s.drawn_points === 5 && s.track === "My track (drawn)" && s.drawing_error === null,
+    `five clicks drew a track (${s.drawn_points} points, ${s.track}, ${s.waypoints} waypoints, error ${s.drawing_error})`,
+  );
+  await page.screenshot({ path: join(outDir, "editor.png") });
+  await page.evaluate(() => window.reward_studio.edit_track(false));
+  await page.evaluate(() => window.reward_studio.restart());
+  await page.waitForTimeout(1500);
+  s = await status_();
+  check(
+    s.track === "My track (drawn)" && s.playing && s.playback_step > 0 && s.episode?.status === "lap_complete",
+    `the car drives the drawn track (step ${s.playback_step}, ${s.episode?.status})`,
+  );
+
+  // 11. Copy link, open it in a new page: the same design, action space and track.
+  await page.evaluate(() => window.reward_studio.set_parameter("velocity.target_mps", 0.8));
+  const fragment = await page.evaluate(() => window.reward_studio.copy_link());
+  const hash = await page.evaluate(() => window.location.hash);
+  check(typeof fragment === "string" && hash === `#${fragment}`, `copy link put the link in the address bar (${hash.length} characters)`);
+  const here = await status_();
+  const other = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+  other.on("console", (msg) => {
+    if (msg.type() === "error") consoleErrors.push(`second page: ${msg.text()}`);
+  });
+  other.on("pageerror", (err) => consoleErrors.push(`second page error: ${err.message}`));
+  await other.goto(`${url}#${fragment}`, { waitUntil: "load" });
+  const there = await other
+    .waitForFunction(() => {
+      const st = window.reward_studio?.status_json();
+      return st && JSON.parse(st).frames >= 3 ? st : null;
+    }, null, { timeout: 60_000, polling: 200 })
+    .then((h) => h.jsonValue().then(JSON.parse))
+    .catch(() => null);
+  const sameField = (k) => JSON.stringify(here[k]) === JSON.stringify(there?.[k]);
+  check(
+    there && ["track", "waypoints", "length_m", "design", "action_space", "episode"].every(sameField),
+    `the link opens the same state in a new page (${there?.track}, ${there?.waypoints} waypoints, total reward ${there?.episode?.total_reward} vs ${here.episode?.total_reward})`,
+  );
+  await other.close();
+
+  // 12. Compare: pin A, change B, colour the trail by B − A.
+  await page.evaluate(() => {
+    window.reward_studio.select_track("reinvent_base");
+    window.reward_studio.select_preset("paper");
+    window.reward_studio.pin(true);
+    window.reward_studio.set_parameter("velocity.target_mps", 0.7);
+    window.reward_studio.trail_by_difference(true);
+    // The whole lap: the trail to the end.
+    window.reward_studio.seek(100000);
+  });
+  await page.waitForTimeout(800);
+  s = await status_();
+  check(s.pinned === "paper", `design A is pinned (${s.pinned})`);
+  const compareShot = await screenshotPng("compare.png");
+  let red = 0;
+  for (let i = 0; i < compareShot.data.length; i += 4) {
+    const [r, g, b] = [compareShot.data[i], compareShot.data[i + 1], compareShot.data[i + 2]];
+    if ((r > 180 && g < 150 && b < 150) || (b > 180 && r < 150 && g < 170)) red++;
+  }
+  check(red > 200, `the trail is coloured by B − A (${red} px red or blue)`);
+
+  // 13. Sizes of the shipped wasm.
   const wasmFile = readdirSync(site).find((f) => f.endsWith(".wasm"));
   if (wasmFile) {
     const wasm = readFileSync(join(site, wasmFile));

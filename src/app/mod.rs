@@ -383,6 +383,8 @@ pub struct RewardStudioApp {
     pinned_policy: Option<crate::policy::Policy>,
     /// The last share link made (fragment, without `#`).
     last_link: Option<String>,
+    /// Open the comparison section in the next frame (after a pin).
+    reveal_compare: bool,
     /// Text for the clipboard, handed over in the next frame (egui takes it inside a frame).
     pending_copy: Option<String>,
     /// A log loaded for replay.
@@ -457,6 +459,7 @@ impl RewardStudioApp {
             pinned_policy: None,
             last_link: None,
             pending_copy: None,
+            reveal_compare: false,
             log: None,
             log_job: None,
             training: None,
@@ -681,6 +684,7 @@ impl RewardStudioApp {
             Command::CopyLink => self.copy_link(),
             Command::Pin(pin) => {
                 self.state.pinned = pin.then(|| self.state.design.clone());
+                self.reveal_compare = pin;
                 self.pinned_policy = if pin {
                     self.training.as_ref().map(|run| run.policy.clone())
                 } else {
@@ -1131,6 +1135,7 @@ impl RewardStudioApp {
                     ui.separator();
                     egui::CollapsingHeader::new("Compare A/B")
                         .default_open(self.state.pinned.is_some())
+                        .open(std::mem::take(&mut self.reveal_compare).then_some(true))
                         .show(ui, |ui| {
                             compare::section(
                                 ui,

@@ -61,11 +61,18 @@ def traces(binary, design_args, workdir, full):
          ["--track", "2022_april_open_cw", "--episodes", "2", "--round-robin",
           "--steering-noise", "4", "--seed", "3"]),
     ]
+    # A drawn track (the editor's spline, from `reward-studio draw`): the waypoint-based terms
+    # (curvature, segments) read its params["waypoints"] like a built-in track's.
+    drawn = workdir / "drawn.npy"
+    subprocess.run([binary, "draw", "--point", "0,0", "--point", "8,0", "--point", "10,4,1.1",
+                    "--point", "7,6", "--point", "4,4.5", "--point", "1,6", "--out", str(drawn)],
+                   check=True, capture_output=True, text=True)
+    runs.append(("simulate a drawn track", ["--track", str(drawn)]))
     if full:
         runs.append(("simulate greedy",
                      ["--track", "reinvent_base", "--driver", "greedy", "--max-steps", "120"]))
     else:
-        runs = runs[2:]
+        runs = runs[2:3]
     for label, args in runs:
         out = workdir / "trace.jsonl"
         subprocess.run([binary, "simulate", *design_args, *args, "--out", str(out)],
