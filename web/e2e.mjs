@@ -281,7 +281,8 @@ try {
     window.reward_studio.select_track("reinvent_base");
     window.reward_studio.select_preset("paper");
     window.reward_studio.pin(true);
-    window.reward_studio.set_parameter("velocity.target_mps", 0.7);
+    // A heavier steering penalty: B pays less where the car steers (the turns), the same on straights.
+    window.reward_studio.set_parameter("steering.k_per_deg", 0.08);
     window.reward_studio.trail_by_difference(true);
     // The whole lap: the trail to the end.
     window.reward_studio.seek(100000);
