@@ -983,3 +983,37 @@ fn the_paper_view_draws_the_five_figures_of_the_design() {
     harness.get_by_label_contains("Figure 5: Steering penalty along the pure-pursuit lap");
     harness.get_by_label("R = e^(−α·|v_target − v|)");
 }
+
+#[test]
+fn the_trained_driver_learns_on_a_drawn_track_and_starts_again_when_it_is_redrawn() {
+    let mut harness = harness(State::default());
+    let mut drawn = reward_studio::drawn_track::DrawnTrack::default();
+    for (x, y) in [(0.0, 0.0), (6.0, 0.0), (7.0, 4.0), (3.0, 6.0), (-1.0, 4.0)] {
+        drawn.push(x, y);
+    }
+    let set = |harness: &mut Harness<'static, RewardStudioApp>,
+               drawn: &reward_studio::drawn_track::DrawnTrack| {
+        harness
+            .state_mut()
+            .apply(reward_studio::app::Command::SetDrawn {
+                drawn: Box::new(drawn.clone()),
+                gesture: false,
+            });
+    };
+    set(&mut harness, &drawn);
+    harness.run();
+    harness.get_by_label("Trained").click_accesskit();
+    harness.step();
+    let mut frames = 0;
+    while harness.state().training_iterations().unwrap() < 3 {
+        harness.step();
+        frames += 1;
+        assert!(frames < 400, "training stalled");
+    }
+    assert_eq!(harness.state().track().id, "My track (drawn)");
+    // Moving a point keeps the track's name but changes its geometry: a new run.
+    drawn.controls[2].x_m += 0.5;
+    set(&mut harness, &drawn);
+    harness.step();
+    assert!(harness.state().training_iterations().unwrap() < 3);
+}

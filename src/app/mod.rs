@@ -718,7 +718,7 @@ impl RewardStudioApp {
     fn rerun_episode(&mut self) {
         let was_at_end = self.playback.step + 1 >= self.episode.steps.len();
         if self.state.driver.kind == DriverKind::Trained {
-            let key = training_key(&self.track.id, &self.state);
+            let key = training_key(&self.track, &self.state);
             if self.training.as_ref().is_none_or(|run| run.key != key) {
                 let sim = simulator(&self.track.track, &self.state);
                 let mut reference_state = self.state.clone();
@@ -1391,9 +1391,21 @@ fn simulator<'t>(track: &'t Track, state: &State) -> Simulator<'t> {
 }
 
 /// What a training run is trained for: a change of any of these starts a new run.
-fn training_key(track_id: &str, state: &State) -> String {
+fn training_key(track: &LoadedTrack, state: &State) -> String {
+    // The track's geometry, not only its name: a drawing keeps its name while it is edited.
+    let geometry = track
+        .track
+        .waypoints_m()
+        .iter()
+        .chain(track.track.inner_border_m())
+        .chain(track.track.outer_border_m())
+        .flat_map(|p| [p.x.to_bits(), p.y.to_bits()])
+        .fold(0xcbf2_9ce4_8422_2325_u64, |h, bits| {
+            (h ^ bits).wrapping_mul(0x0100_0000_01b3)
+        });
     serde_json::json!({
-        "track": track_id,
+        "track": track.id,
+        "geometry": geometry,
         "reverse": state.reverse,
         "drop_duplicates": state.drop_duplicate_waypoints,
         "design": state.design,
