@@ -169,6 +169,18 @@ try {
     };
     requestAnimationFrame(tick);
   }));
+  // The CPU side of a frame (egui's logic, tessellation and the WebGL calls) as eframe
+  // measures it, sampled while playing.
+  const cpuMs = await page.evaluate(() => new Promise((resolve) => {
+    const samples = [];
+    const tick = () => {
+      const v = JSON.parse(window.reward_studio.status_json()).frame_cpu_ms;
+      if (v !== null) samples.push(v);
+      if (samples.length < 60) requestAnimationFrame(tick);
+      else resolve(samples);
+    };
+    requestAnimationFrame(tick);
+  }));
   const after = await screenshotPng("driving-2.png");
   s = await status_();
   const moved = differingPixels(before, after);
@@ -178,6 +190,9 @@ try {
   const mean = intervals.reduce((a, b) => a + b, 0) / intervals.length;
   const p95 = intervals[Math.floor(intervals.length * 0.95)];
   console.log(`frame interval while playing: mean ${mean.toFixed(1)} ms, p95 ${p95.toFixed(1)} ms (${(1000 / mean).toFixed(1)} fps)`);
+  cpuMs.sort((a, b) => a - b);
+  const cpuMean = cpuMs.reduce((a, b) => a + b, 0) / Math.max(cpuMs.length, 1);
+  console.log(`frame CPU time while playing: mean ${cpuMean.toFixed(1)} ms, median ${cpuMs[cpuMs.length >> 1]?.toFixed(1)} ms`);
 
   // 7. A .npy dropped on the page (a synthetic drop event) replaces the track.
   const npy = readFileSync(join(root, "tracks", "Oval_track.npy")).toString("base64");
@@ -306,7 +321,7 @@ try {
     const br = brotliCompressSync(wasm, { params: { [zlibConstants.BROTLI_PARAM_QUALITY]: 11 } }).length;
     const mb = (n) => (n / 1e6).toFixed(2);
     console.log(`wasm ${wasmFile}: ${mb(statSync(join(site, wasmFile)).size)} MB raw, ${mb(gz)} MB gzip -9, ${mb(br)} MB brotli 11`);
-    writeFileSync(join(outDir, "measurements.json"), JSON.stringify({ first_frame_ms: firstFrameMs, frame_interval_mean_ms: mean, frame_interval_p95_ms: p95, wasm_raw: wasm.length, wasm_gzip: gz, wasm_brotli: br }, null, 2));
+    writeFileSync(join(outDir, "measurements.json"), JSON.stringify({ first_frame_ms: firstFrameMs, frame_interval_mean_ms: mean, frame_interval_p95_ms: p95, frame_cpu_mean_ms: cpuMean, wasm_raw: wasm.length, wasm_gzip: gz, wasm_brotli: br }, null, 2));
   }
 
   check(consoleErrors.length === 0, `no console errors${consoleErrors.length ? ": " + consoleErrors.join(" | ") : ""}`);

@@ -402,6 +402,9 @@ pub struct RewardStudioApp {
     /// The waypoint hovered in the track view or the plot this frame (not persisted).
     hovered_waypoint: Option<usize>,
     frames: u64,
+    /// The time the last frame took on the CPU (logic and paint submission), as eframe
+    /// reports it.
+    last_frame_cpu_secs: Option<f32>,
 }
 
 impl RewardStudioApp {
@@ -469,6 +472,7 @@ impl RewardStudioApp {
             message,
             hovered_waypoint: None,
             frames: 0,
+            last_frame_cpu_secs: None,
         };
         app.update_comparison();
         app
@@ -544,6 +548,7 @@ impl RewardStudioApp {
     pub fn status_json(&self) -> String {
         serde_json::json!({
             "frames": self.frames,
+            "frame_cpu_ms": self.last_frame_cpu_secs.map(|s| f64::from(s) * 1e3),
             "track": self.track.id,
             "track_name": self.track.name,
             "waypoints": self.track.track.waypoints_m().len(),
@@ -1570,8 +1575,9 @@ fn theme_picker(ui: &mut egui::Ui) {
 }
 
 impl eframe::App for RewardStudioApp {
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         self.frames += 1;
+        self.last_frame_cpu_secs = frame.info().cpu_usage;
         let mut commands = Vec::new();
         for (file, read) in self.inbox.collect(ui.ctx()) {
             match read {
