@@ -491,16 +491,9 @@ fn draw(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
     std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
     writeln!(
         out,
-        "wrote {}: {} waypoints, {:.3} m, {} m wide, {}, {} warning(s)",
+        "wrote {}: {}, {} warning(s)",
         path.display(),
-        track.waypoints_m().len(),
-        track.length_m(),
-        track.width_label_m(),
-        if track.is_ccw() {
-            "counter-clockwise"
-        } else {
-            "clockwise"
-        },
+        track.summary(),
         warnings.len()
     )
     .map_err(|e| format!("could not write: {e}"))

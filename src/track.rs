@@ -321,6 +321,27 @@ impl Track {
         self.is_ccw
     }
 
+    /// "counter-clockwise" or "clockwise", as driven.
+    pub fn direction_label(&self) -> &'static str {
+        if self.is_ccw {
+            "counter-clockwise"
+        } else {
+            "clockwise"
+        }
+    }
+
+    /// One line for people: waypoints, length, width and direction
+    /// (`204 waypoints, 30.516 m, 0.760 m wide, counter-clockwise`).
+    pub fn summary(&self) -> String {
+        format!(
+            "{} waypoints, {:.3} m, {} m wide, {}",
+            self.waypoints_m().len(),
+            self.length_m(),
+            self.width_label_m(),
+            self.direction_label()
+        )
+    }
+
     /// The same-row inner–outer distances, smallest and largest.
     pub fn width_range_m(&self) -> (f64, f64) {
         self.inner_border_m()

@@ -285,16 +285,9 @@ pub fn panel(
         }
         (None, Some(track)) => {
             ui.label(format!(
-                "{} control points, {} waypoints, {:.2} m, {} m wide, {}",
+                "{} control points, {}",
                 drawn.controls.len(),
-                track.waypoints_m().len(),
-                track.length_m(),
-                track.width_label_m(),
-                if track.is_ccw() {
-                    "counter-clockwise"
-                } else {
-                    "clockwise"
-                }
+                track.summary()
             ));
         }
         _ => {}

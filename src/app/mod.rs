@@ -347,11 +347,7 @@ impl LoadedTrack {
 
     /// Counter-clockwise or clockwise, as driven.
     pub fn direction_label(&self) -> &'static str {
-        if self.track.is_ccw() {
-            "counter-clockwise"
-        } else {
-            "clockwise"
-        }
+        self.track.direction_label()
     }
 }
 

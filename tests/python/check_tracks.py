@@ -87,6 +87,7 @@ def check_drawn(binary):
     if 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)) <= 0:
         failures.append("drawn .npy: clockwise, clicked counter-clockwise")
     # The inner border is inside: its ring encloses less area than the outer one.
+
     def area(cx, cy):
         return abs(0.5 * float(np.sum(cx * np.roll(cy, -1) - np.roll(cx, -1) * cy)))
     if area(a[:, 2], a[:, 3]) >= area(a[:, 4], a[:, 5]):
