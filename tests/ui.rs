@@ -832,6 +832,22 @@ fn drawing_a_track_by_clicking_five_points_drives_it_and_undo_takes_a_point_back
         after.x_m > before.x_m && after.y_m > before.y_m,
         "{before:?} → {after:?}"
     );
+    // A second drag is a step of its own: undo takes back only the second.
+    let moved = after;
+    let from = from + egui::vec2(40.0, -30.0);
+    harness.hover_at(from);
+    harness.drag_at(from);
+    harness.run();
+    for k in 1..=3 {
+        harness.hover_at(from + egui::vec2(0.0, 10.0 * k as f32));
+        harness.run();
+    }
+    harness.drop_at(from + egui::vec2(0.0, 30.0));
+    harness.run();
+    assert_ne!(harness.state().state().drawn.controls[2], moved);
+    harness.get_by_label("Undo drawing").click();
+    harness.run();
+    assert_eq!(harness.state().state().drawn.controls[2], moved);
     harness.get_by_label("Undo drawing").click();
     harness.run();
     assert_eq!(harness.state().state().drawn.controls[2], before);

@@ -305,6 +305,10 @@ try {
   await page.waitForTimeout(800);
   s = await status_();
   check(s.pinned === "paper", `design A is pinned (${s.pinned})`);
+  // The state moved on from the copied link, so the link left the address bar (a reload now
+  // restores the saved state, not the old link).
+  const hashAfter = await page.evaluate(() => window.location.hash);
+  check(hashAfter === "", `the link leaves the address bar once the state changes (${JSON.stringify(hashAfter)})`);
   const compareShot = await screenshotPng("compare.png");
   let red = 0;
   for (let i = 0; i < compareShot.data.length; i += 4) {

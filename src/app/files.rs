@@ -187,6 +187,22 @@ pub fn page_url() -> String {
     }
 }
 
+/// Take a share link out of the address bar (web only), without a reload or a history entry.
+pub fn clear_link_from_address_bar() {
+    #[cfg(target_arch = "wasm32")]
+    if let Some(window) = web_sys::window()
+        && let Ok(path) = window.location().pathname()
+        && let Ok(history) = window.history()
+    {
+        let search = window.location().search().unwrap_or_default();
+        let _ = history.replace_state_with_url(
+            &wasm_bindgen::JsValue::NULL,
+            "",
+            Some(&format!("{path}{search}")),
+        );
+    }
+}
+
 /// Put `#fragment` in the address bar without a reload or a history entry (web only).
 pub fn show_link_in_address_bar(fragment: &str) {
     #[cfg(target_arch = "wasm32")]

@@ -379,6 +379,8 @@ pub struct RewardStudioApp {
     pinned_policy: Option<crate::policy::Policy>,
     /// The last share link made (fragment, without `#`).
     last_link: Option<String>,
+    /// The address bar shows a share link of the current state (web).
+    link_in_address_bar: bool,
     /// Open the comparison section in the next frame (after a pin).
     reveal_compare: bool,
     /// Text for the clipboard, handed over in the next frame (egui takes it inside a frame).
@@ -459,6 +461,7 @@ impl RewardStudioApp {
             last_link: None,
             pending_copy: None,
             reveal_compare: false,
+            link_in_address_bar: false,
             log: None,
             log_job: None,
             training: None,
@@ -571,6 +574,20 @@ impl RewardStudioApp {
 
     /// Carry out one command.
     pub fn apply(&mut self, command: Command) {
+        // A link in the address bar describes the state it was made of: once the state moves
+        // on, it goes (a reload then restores the saved state, not the old link).
+        let keeps_link = matches!(command, Command::CopyLink | Command::OpenLink(_));
+        let before = (self.link_in_address_bar && !keeps_link).then(|| self.state.clone());
+        self.apply_command(command);
+        if let Some(before) = before
+            && self.state != before
+        {
+            files::clear_link_from_address_bar();
+            self.link_in_address_bar = false;
+        }
+    }
+
+    fn apply_command(&mut self, command: Command) {
         match command {
             Command::SelectTrack(stem) => self.change_state(|s| {
                 s.track_stem = stem;
@@ -832,6 +849,7 @@ impl RewardStudioApp {
         let fragment = share::encode(&self.shared_state());
         let url = format!("{}#{fragment}", files::page_url());
         files::show_link_in_address_bar(&fragment);
+        self.link_in_address_bar = true;
         self.pending_copy = Some(url.clone());
         self.request_repaint();
         self.notify(format!(
@@ -888,6 +906,8 @@ impl RewardStudioApp {
                 self.state = next;
                 self.state.view.fit();
                 self.resimulate();
+                // The page was opened on it (or the fragment changed): it is in the address bar.
+                self.link_in_address_bar = true;
                 self.notify(format!(
                     "Opened the link: {} on {}.",
                     display_design_name(&self.state.design),
@@ -1260,6 +1280,7 @@ impl RewardStudioApp {
         playback::shortcuts(ui.ctx(), &self.playback, &mut commands);
         if !ui.input(|i| i.pointer.any_down()) {
             self.history.end_gesture();
+            self.drawing_history.end_gesture();
         }
         playback::help_window(ui.ctx(), &self.playback, &mut commands);
         let dt_secs = f64::from(ui.input(|i| i.stable_dt)).min(0.1);
