@@ -1033,3 +1033,38 @@ fn the_trained_driver_learns_on_a_drawn_track_and_starts_again_when_it_is_redraw
     harness.step();
     assert!(harness.state().training_iterations().unwrap() < 3);
 }
+
+#[test]
+fn a_own_trajectory_is_the_run_its_design_gave_and_the_same_trajectory_is_b_rescored() {
+    let mut harness = harness(State::default());
+    harness.get_by_label("Greedy").click_accesskit();
+    harness.run();
+    // Greedy looks ahead with the reward, so its run depends on the design.
+    let run_a = harness.state().episode().clone();
+    harness.get_by_label("Compare A/B").click();
+    harness.run();
+    harness.get_by_label("Pin as A").click();
+    harness.run();
+    harness
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "v_target")
+        .set_value_accesskit(0.6);
+    harness.run();
+    let app = harness.state();
+    let run_b = app.episode().clone();
+    assert_ne!(run_b.steps, run_a.steps, "greedy drove differently for B");
+    // Same trajectory: B's run, every step scored by A.
+    let same = app.comparison_episode().unwrap();
+    assert_eq!(same.steps.len(), run_b.steps.len());
+    assert!(
+        same.steps
+            .iter()
+            .zip(&run_b.steps)
+            .all(|(a, b)| a.car == b.car)
+    );
+    let design_a = app.state().pinned.clone().unwrap();
+    assert_eq!(same, &run_b.rescored(design_a));
+    // Own trajectories: A's own run is the run A's design gave before the change.
+    harness.get_by_label("Own trajectories").click();
+    harness.run();
+    assert_eq!(harness.state().comparison_episode().unwrap(), &run_a);
+}

@@ -489,6 +489,13 @@ impl RewardStudioApp {
         &self.episode
     }
 
+    /// Design A's episode in the comparison's mode (None while nothing is pinned).
+    pub fn comparison_episode(&self) -> Option<&Episode> {
+        self.comparison
+            .as_ref()
+            .map(|c| c.a(self.state.compare_mode))
+    }
+
     /// The playback step and whether it is playing.
     pub fn playback(&self) -> (usize, bool) {
         (self.playback.step, self.playback.playing)
