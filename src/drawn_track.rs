@@ -23,7 +23,7 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use crate::car::CarModel;
-use crate::geometry::{segments_intersect, signed_area_m2};
+use crate::geometry::{first_crossing, signed_area_m2};
 use crate::spline::closed_catmull_rom;
 use crate::track::{Track, TrackError};
 
@@ -73,6 +73,8 @@ pub const SPACING_RANGE_M: (f64, f64) = (0.05, 1.0);
 /// At most this many control points and waypoints.
 pub const MAX_CONTROLS: usize = 500;
 pub const MAX_WAYPOINTS: usize = 10_000;
+/// Control points lie within this distance of the origin on each axis (10 km).
+pub const MAX_COORDINATE_M: f64 = 10_000.0;
 /// Spline samples per control segment before the even resampling.
 const SAMPLES_PER_SEGMENT: usize = 48;
 
@@ -321,10 +323,11 @@ impl DrawnTrack {
             );
         }
         for (i, c) in self.controls.iter().enumerate() {
-            if !c.x_m.is_finite() || !c.y_m.is_finite() {
+            let within = |v: f64| v.is_finite() && v.abs() <= MAX_COORDINATE_M;
+            if !within(c.x_m) || !within(c.y_m) {
                 return bad(
                     format!("controls[{i}]"),
-                    "a coordinate is not finite".into(),
+                    format!("({}, {}) is not within ±{MAX_COORDINATE_M} m", c.x_m, c.y_m),
                 );
             }
             if let Some(w) = c.width_m
@@ -417,38 +420,12 @@ impl DrawnTrack {
 /// The first pair of non-adjacent segments of a closed ring (last point = first) that cross.
 fn ring_self_crossing(ring: &[DVec2]) -> Option<(usize, usize)> {
     let m = ring.len().saturating_sub(1);
-    for i in 0..m {
-        for j in i + 2..m {
-            if i == 0 && j == m - 1 {
-                continue;
-            }
-            if boxes_overlap(ring, i, ring, j)
-                && segments_intersect(ring[i], ring[i + 1], ring[j], ring[j + 1])
-            {
-                return Some((i, j));
-            }
-        }
-    }
-    None
+    first_crossing(ring, ring, |i, j| j <= i + 1 || (i == 0 && j + 1 == m))
 }
 
 /// The first segments of two rings that cross.
 fn rings_crossing(a: &[DVec2], b: &[DVec2]) -> Option<(usize, usize)> {
-    for i in 0..a.len().saturating_sub(1) {
-        for j in 0..b.len().saturating_sub(1) {
-            if boxes_overlap(a, i, b, j) && segments_intersect(a[i], a[i + 1], b[j], b[j + 1]) {
-                return Some((i, j));
-            }
-        }
-    }
-    None
-}
-
-/// A cheap rejection before the exact test: do the bounding boxes of two segments overlap?
-fn boxes_overlap(a: &[DVec2], i: usize, b: &[DVec2], j: usize) -> bool {
-    let (a_lo, a_hi) = (a[i].min(a[i + 1]), a[i].max(a[i + 1]));
-    let (b_lo, b_hi) = (b[j].min(b[j + 1]), b[j].max(b[j + 1]));
-    a_lo.x <= b_hi.x && b_lo.x <= a_hi.x && a_lo.y <= b_hi.y && b_lo.y <= a_hi.y
+    first_crossing(a, b, |_, _| false)
 }
 
 #[cfg(test)]
@@ -641,7 +618,12 @@ mod tests {
             d.polylines()
                 .unwrap_err()
                 .to_string()
-                .starts_with("controls[1]")
+                .starts_with("controls[1]: (NaN, 0)")
+        );
+        d.controls[1].x_m = 2e4;
+        assert_eq!(
+            d.polylines().unwrap_err().to_string(),
+            "controls[1]: (20000, 0) is not within ±10000 m"
         );
     }
 

@@ -49,6 +49,70 @@ pub fn segments_intersect(a0: DVec2, a1: DVec2, b0: DVec2, b1: DVec2) -> bool {
         || (o4 == 0.0 && on_segment(b0, b1, a1))
 }
 
+/// The crossing of a segment of `a` (`a[i]–a[i+1]`) with a segment of `b` that has the lowest
+/// `(i, j)`, leaving out the pairs `skip` names and zero-length segments. A sweep over x: only
+/// segments whose x ranges overlap are tested, so a track costs O(n·k) for k segments per
+/// vertical strip, not O(n²).
+///
+/// ```
+/// use glam::DVec2;
+/// use reward_studio::geometry::first_crossing;
+/// let d = DVec2::new;
+/// let a = [d(0.0, 0.0), d(2.0, 2.0), d(4.0, 0.0)];
+/// let b = [d(0.0, 2.0), d(2.0, 0.0), d(3.0, 3.0)];
+/// assert_eq!(first_crossing(&a, &b, |_, _| false), Some((0, 0)));
+/// assert_eq!(first_crossing(&a, &b, |i, j| (i, j) == (0, 0)), Some((1, 1)));
+/// ```
+pub fn first_crossing(
+    a: &[DVec2],
+    b: &[DVec2],
+    skip: impl Fn(usize, usize) -> bool,
+) -> Option<(usize, usize)> {
+    // (x min, x max, index, from b) of every segment with a length, by x min.
+    let mut events: Vec<(f64, f64, usize, bool)> = [(a, false), (b, true)]
+        .iter()
+        .flat_map(|(points, from_b)| {
+            points
+                .windows(2)
+                .enumerate()
+                .filter(|(_, w)| w[0] != w[1])
+                .map(move |(i, w)| (w[0].x.min(w[1].x), w[0].x.max(w[1].x), i, *from_b))
+        })
+        .collect();
+    events.sort_by(|p, q| p.0.total_cmp(&q.0));
+    let (mut active_a, mut active_b): (Vec<(f64, usize)>, Vec<(f64, usize)>) =
+        (Vec::new(), Vec::new());
+    let mut best: Option<(usize, usize)> = None;
+    for (x_min, x_max, index, from_b) in events {
+        active_a.retain(|(end, _)| *end >= x_min);
+        active_b.retain(|(end, _)| *end >= x_min);
+        let others = if from_b { &active_a } else { &active_b };
+        for &(_, other) in others {
+            let (i, j) = if from_b {
+                (other, index)
+            } else {
+                (index, other)
+            };
+            if best.is_some_and(|found| found <= (i, j)) || skip(i, j) {
+                continue;
+            }
+            let (p0, p1, q0, q1) = (a[i], a[i + 1], b[j], b[j + 1]);
+            if p0.y.max(p1.y) < q0.y.min(q1.y) || q0.y.max(q1.y) < p0.y.min(p1.y) {
+                continue;
+            }
+            if segments_intersect(p0, p1, q0, q1) {
+                best = Some((i, j));
+            }
+        }
+        if from_b {
+            active_b.push((x_max, index));
+        } else {
+            active_a.push((x_max, index));
+        }
+    }
+    best
+}
+
 /// Signed doubled area of the triangle `a, b, c` (> 0 when `c` is left of `a→b`).
 fn orientation(a: DVec2, b: DVec2, c: DVec2) -> f64 {
     (b - a).perp_dot(c - a)
@@ -88,6 +152,33 @@ pub fn menger_curvature(a: DVec2, b: DVec2, c: DVec2) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_sweep_finds_the_same_first_crossing_as_a_full_scan() {
+        let mut rng = crate::rng::SplitMix64::new(11);
+        let mut line = |n: usize| -> Vec<DVec2> {
+            (0..n)
+                .map(|_| DVec2::new(rng.uniform(0.0, 10.0), rng.uniform(0.0, 10.0)))
+                .collect()
+        };
+        let skip = |i: usize, j: usize| (i + j) % 7 == 0;
+        let mut found = 0;
+        for _ in 0..200 {
+            let (a, b) = (line(12), line(9));
+            let mut scan = None;
+            'outer: for i in 0..a.len() - 1 {
+                for j in 0..b.len() - 1 {
+                    if !skip(i, j) && segments_intersect(a[i], a[i + 1], b[j], b[j + 1]) {
+                        scan = Some((i, j));
+                        break 'outer;
+                    }
+                }
+            }
+            found += usize::from(scan.is_some());
+            assert_eq!(first_crossing(&a, &b, skip), scan);
+        }
+        assert!(found > 150, "the random lines mostly cross ({found})");
+    }
 
     #[test]
     fn clockwise_ring_has_negative_area() {

@@ -15,7 +15,7 @@ use std::fmt;
 
 use glam::DVec2;
 
-use crate::geometry::{menger_curvature, segments_intersect, signed_area_m2};
+use crate::geometry::{menger_curvature, signed_area_m2};
 use crate::npy::{self, NpyError};
 use crate::polygon::RingWithHole;
 use crate::polyline::{Cover, Polyline};
@@ -471,25 +471,7 @@ impl SegmentKind {
 /// The first (border segment, centre segment) pair that intersects, skipping zero-length
 /// segments. O(N²), which is a few hundred thousand cheap tests for the largest official track.
 fn first_crossing(border: &[DVec2], centre: &[DVec2]) -> Option<(usize, usize)> {
-    for (bi, b) in border.windows(2).enumerate() {
-        if b[0] == b[1] {
-            continue;
-        }
-        let (b_lo, b_hi) = (b[0].min(b[1]), b[0].max(b[1]));
-        for (ci, c) in centre.windows(2).enumerate() {
-            if c[0] == c[1] {
-                continue;
-            }
-            let (c_lo, c_hi) = (c[0].min(c[1]), c[0].max(c[1]));
-            if b_hi.x < c_lo.x || c_hi.x < b_lo.x || b_hi.y < c_lo.y || c_hi.y < b_lo.y {
-                continue;
-            }
-            if segments_intersect(b[0], b[1], c[0], c[1]) {
-                return Some((bi, ci));
-            }
-        }
-    }
-    None
+    crate::geometry::first_crossing(border, centre, |_, _| false)
 }
 
 #[cfg(test)]
