@@ -80,8 +80,9 @@ pub fn first_crossing(
         })
         .collect();
     events.sort_by(|p, q| p.0.total_cmp(&q.0));
-    let (mut active_a, mut active_b): (Vec<(f64, usize)>, Vec<(f64, usize)>) =
-        (Vec::new(), Vec::new());
+    // The segments whose x range reaches the sweep line: (x max, index).
+    let mut active_a: Vec<(f64, usize)> = Vec::new();
+    let mut active_b: Vec<(f64, usize)> = Vec::new();
     let mut best: Option<(usize, usize)> = None;
     for (x_min, x_max, index, from_b) in events {
         active_a.retain(|(end, _)| *end >= x_min);
