@@ -162,7 +162,7 @@ mod tests {
                 .map(|_| DVec2::new(rng.uniform(0.0, 10.0), rng.uniform(0.0, 10.0)))
                 .collect()
         };
-        let skip = |i: usize, j: usize| (i + j) % 7 == 0;
+        let skip = |i: usize, j: usize| (i + j).is_multiple_of(7);
         let mut found = 0;
         for _ in 0..200 {
             let (a, b) = (line(12), line(9));
