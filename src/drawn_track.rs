@@ -242,6 +242,47 @@ pub fn tight_turn(
 }
 
 impl DrawnTrack {
+    /// A drawing that follows `track`: control points every `control_spacing_m` or so along
+    /// its centre line (at least 8), starting at waypoint 0, each with the road width there
+    /// (kept as the point's own width where it differs from the median by more than 1 cm), and
+    /// the track's waypoint spacing. For editing an official track's shape.
+    pub fn following(track: &Track, name: &str, control_spacing_m: f64) -> Self {
+        let length_m = track.length_m();
+        let count =
+            ((length_m / control_spacing_m.max(0.1)).round() as usize).clamp(8, MAX_CONTROLS);
+        let centre = track.centre_line();
+        let width_at = |p: DVec2| {
+            let k = centre.project(p).segment;
+            track.inner_border_m()[k].distance(track.outer_border_m()[k])
+        };
+        let points: Vec<(DVec2, f64)> = (0..count)
+            .map(|k| {
+                let p = centre.interpolate(length_m * k as f64 / count as f64);
+                (p, width_at(p))
+            })
+            .collect();
+        let mut widths: Vec<f64> = points.iter().map(|(_, w)| *w).collect();
+        widths.sort_by(f64::total_cmp);
+        let median = widths[widths.len() / 2].clamp(WIDTH_RANGE_M.0, WIDTH_RANGE_M.1);
+        let n = track.waypoints_m().len().max(2);
+        let spacing = (length_m / (n - 1) as f64).clamp(SPACING_RANGE_M.0, SPACING_RANGE_M.1);
+        let round_cm = |v: f64| (v * 100.0).round() / 100.0;
+        Self {
+            name: name.to_owned(),
+            controls: points
+                .iter()
+                .map(|(p, w)| ControlPoint {
+                    x_m: round_cm(p.x),
+                    y_m: round_cm(p.y),
+                    width_m: ((w - median).abs() > 0.01)
+                        .then(|| round_cm(w.clamp(WIDTH_RANGE_M.0, WIDTH_RANGE_M.1))),
+                })
+                .collect(),
+            width_m: round_cm(median),
+            spacing_m: round_cm(spacing).max(SPACING_RANGE_M.0),
+        }
+    }
+
     /// Append a control point (before the closing segment back to the start).
     pub fn push(&mut self, x_m: f64, y_m: f64) {
         self.controls.push(ControlPoint {
@@ -625,6 +666,24 @@ mod tests {
             d.polylines().unwrap_err().to_string(),
             "controls[1]: (20000, 0) is not within ±10000 m"
         );
+    }
+
+    #[test]
+    fn a_drawing_can_follow_an_official_track() {
+        for stem in ["reinvent_base", "2022_april_open_cw", "Oval_track"] {
+            let official = crate::catalog::find(stem).unwrap().load().unwrap();
+            let d = DrawnTrack::following(&official, "copy", 1.5);
+            assert!(d.controls.len() >= 8);
+            let lines = d.polylines().unwrap();
+            assert_eq!(lines.crossings(), vec![], "{stem}");
+            let copy = lines.into_track().unwrap();
+            // The spline through points 1.5 m apart keeps the shape: length within 2 %, same
+            // direction, the start at the official start.
+            let ratio = copy.length_m() / official.length_m();
+            assert!((ratio - 1.0).abs() < 0.02, "{stem}: {ratio}");
+            assert_eq!(copy.is_ccw(), official.is_ccw());
+            assert!(copy.waypoints_m()[0].distance(official.waypoints_m()[0]) < 0.01);
+        }
     }
 
     #[test]

@@ -1068,3 +1068,31 @@ fn a_own_trajectory_is_the_run_its_design_gave_and_the_same_trajectory_is_b_resc
     harness.run();
     assert_eq!(harness.state().comparison_episode().unwrap(), &run_a);
 }
+
+#[test]
+fn the_editor_starts_from_the_track_in_use_and_the_copy_is_driven() {
+    let mut harness = harness(State::default());
+    harness.get_by_label("Draw track").click();
+    harness.run();
+    harness.get_by_label("Start from re:Invent 2018").click();
+    harness.run();
+    let app = harness.state();
+    let points = app.state().drawn.controls.len();
+    assert!(points >= 10, "{points} control points");
+    assert_eq!(app.track().id, "re:Invent 2018 copy (drawn)");
+    let official = reward_studio::catalog::find("reinvent_base")
+        .unwrap()
+        .load()
+        .unwrap();
+    let ratio = app.track().track.length_m() / official.length_m();
+    assert!((ratio - 1.0).abs() < 0.02, "{ratio}");
+    assert_eq!(
+        app.episode().status,
+        reward_studio::simulator::Status::LapComplete
+    );
+    // While the drawing is the track in use, the button is not offered (it would copy itself).
+    assert!(harness.query_by_label_contains("Start from").is_none());
+    harness.get_by_label("Undo drawing").click();
+    harness.run();
+    assert!(harness.state().state().drawn.controls.is_empty());
+}

@@ -137,6 +137,7 @@ pub struct UndoState {
 /// The editor's side panel: name, widths, the selected point, checks, saving.
 pub fn panel(
     ui: &mut egui::Ui,
+    current: Option<(&str, &Track)>,
     drawn: &DrawnTrack,
     status: &DrawingStatus,
     editor: &mut EditorUi,
@@ -158,11 +159,30 @@ pub fn panel(
             "Click to add a point (the first is the start line; the order is the driving \
              direction). Shift-click inserts into the nearest stretch. Drag a point to move \
              it; right-click it or press Delete to remove it. Drag the background to pan, \
-             scroll to zoom.",
+             scroll to zoom, double-click to fit.",
         )
         .small()
         .weak(),
     );
+    if let Some((name, track)) = current
+        && ui
+            .button(format!("Start from {name}"))
+            .on_hover_text(
+                "Replace the drawing with control points about 1.5 m apart along the track in                  use, with its widths: a start for editing an official shape (undoable)",
+            )
+            .clicked()
+    {
+        commands.push(Command::SetDrawn {
+            drawn: Box::new(DrawnTrack::following(
+                track,
+                &format!("{name} copy"),
+                1.5,
+            )),
+            gesture: false,
+        });
+        commands.push(Command::FitEditorView);
+        editor.selected = None;
+    }
     let mut next = drawn.clone();
     let mut gesture = ui.input(|i| i.pointer.any_down());
     ui.horizontal(|ui| {
@@ -350,6 +370,9 @@ pub fn view(
         if editor.dragging.is_some() {
             editor.selected = editor.dragging;
         }
+    }
+    if response.double_clicked() {
+        commands.push(Command::FitEditorView);
     }
     let pan = response.dragged() && editor.dragging.is_none();
     let transform = track_view::navigate(ui, &response, rect, bounds, state_view, pan);

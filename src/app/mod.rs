@@ -266,6 +266,8 @@ pub enum Command {
     },
     UndoDrawing,
     RedoDrawing,
+    /// Show the whole drawing in the editor.
+    FitEditorView,
     /// Offer the drawing as a file: our JSON track (`json`) or a DeepRacer `.npy`.
     SaveDrawing {
         npy: bool,
@@ -691,6 +693,10 @@ impl RewardStudioApp {
                 self.drawing_history.record(&self.state.drawn, gesture);
                 self.state.drawn = *drawn;
                 self.use_drawing();
+            }
+            Command::FitEditorView => {
+                self.state.editor_frame_m = editor::frame_for(&self.state.drawn);
+                self.state.editor_view.fit();
             }
             Command::UndoDrawing => {
                 if let Some(drawn) = self.drawing_history.undo(&self.state.drawn) {
@@ -1146,8 +1152,14 @@ impl RewardStudioApp {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     if self.state.editing {
+                        let is_drawing = self
+                            .state
+                            .user_track
+                            .as_ref()
+                            .is_some_and(|u| u.drawn.is_some());
                         editor::panel(
                             ui,
+                            (!is_drawing).then_some((self.track.name.as_str(), &self.track.track)),
                             &self.state.drawn,
                             &self.drawing,
                             &mut self.editor_ui,
