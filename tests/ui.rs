@@ -1096,3 +1096,35 @@ fn the_editor_starts_from_the_track_in_use_and_the_copy_is_driven() {
     harness.run();
     assert!(harness.state().state().drawn.controls.is_empty());
 }
+
+#[test]
+fn a_saved_drawing_comparison_and_editor_come_back_and_a_bad_saved_a_is_dropped() {
+    let mut harness = harness(State::default());
+    harness.get_by_label("Draw track").click();
+    harness.run();
+    harness.get_by_label("Start from re:Invent 2018").click();
+    harness.run();
+    harness
+        .state_mut()
+        .apply(reward_studio::app::Command::Pin(true));
+    harness.run();
+    // What eframe saves, loaded into a new app.
+    let saved = serde_json::to_string(harness.state().state()).unwrap();
+    let state: State = serde_json::from_str(&saved).unwrap();
+    assert_eq!(&state, harness.state().state());
+    let reloaded = self::harness(state);
+    let app = reloaded.state();
+    assert!(app.state().editing);
+    assert_eq!(app.track().id, "re:Invent 2018 copy (drawn)");
+    assert_eq!(app.track().track, harness.state().track().track);
+    assert_eq!(
+        app.comparison_episode(),
+        harness.state().comparison_episode()
+    );
+    // A saved A that no longer validates is unpinned instead of scoring with it.
+    let mut state: State = serde_json::from_str(&saved).unwrap();
+    state.pinned.as_mut().unwrap().velocity.alpha = -5.0;
+    let reloaded = self::harness(state);
+    assert!(reloaded.state().state().pinned.is_none());
+    assert!(reloaded.state().comparison_episode().is_none());
+}

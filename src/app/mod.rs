@@ -439,6 +439,10 @@ impl RewardStudioApp {
             log::warn!("the saved design is not valid ({problem:?}); using the paper preset");
             state.design = presets::preset(DEFAULT_PRESET).expect("the default preset exists");
         }
+        if let Some(Err(problem)) = state.pinned.as_ref().map(Design::validate) {
+            log::warn!("the saved design A is not valid ({problem:?}); unpinned");
+            state.pinned = None;
+        }
         if let Err(problem) = state.action_space.validate() {
             log::warn!("the saved action space is not valid ({problem}); using the default");
             state.action_space = ActionSpace::default();
