@@ -917,6 +917,10 @@ impl RewardStudioApp {
         match LoadedTrack::from_state(&next) {
             Ok(track) => {
                 self.history.record(&self.state.design, false);
+                if next.drawn != self.state.drawn {
+                    // The link's drawing replaces the editor's: undo brings the old one back.
+                    self.drawing_history.record(&self.state.drawn, false);
+                }
                 next.preset = "link".to_owned();
                 self.drawing = editor::DrawingStatus::of(&next.drawn, &next.action_space);
                 self.track = track;
