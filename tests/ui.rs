@@ -971,7 +971,9 @@ fn a_copied_link_opens_the_same_design_and_drawn_track_in_a_new_app() {
     assert_eq!(b.state().drawn, a.state().drawn);
     assert_eq!(b.episode(), a.episode());
     // The link's drawing replaced the new app's (empty) one: undo in the editor brings it back.
-    other.state_mut().apply(reward_studio::app::Command::UndoDrawing);
+    other
+        .state_mut()
+        .apply(reward_studio::app::Command::UndoDrawing);
     assert!(other.state().state().drawn.controls.is_empty());
 
     // A damaged link says so, and nothing changes.
