@@ -760,6 +760,15 @@ fn a_dropped_policy_drives_and_a_broken_one_is_refused() {
     assert_eq!(app.episode().steps, expected.steps);
 }
 
+/// A five-point drawing (a valid track), as in the drawn-track unit tests.
+fn pentagon() -> reward_studio::drawn_track::DrawnTrack {
+    let mut drawn = reward_studio::drawn_track::DrawnTrack::default();
+    for (x, y) in [(0.0, 0.0), (6.0, 0.0), (7.0, 4.0), (3.0, 6.0), (-1.0, 4.0)] {
+        drawn.push(x, y);
+    }
+    drawn
+}
+
 /// Click the harness at `pos` (a real pointer press and release, as a user's click).
 fn click_at(harness: &mut Harness<'static, RewardStudioApp>, pos: egui::Pos2) {
     harness.hover_at(pos);
@@ -920,10 +929,7 @@ fn pinning_a_and_moving_a_slider_shows_the_difference_in_the_table() {
 #[test]
 fn a_copied_link_opens_the_same_design_and_drawn_track_in_a_new_app() {
     let mut harness = harness(State::default());
-    let mut drawn = reward_studio::drawn_track::DrawnTrack::default();
-    for (x, y) in [(0.0, 0.0), (6.0, 0.0), (7.0, 4.0), (3.0, 6.0), (-1.0, 4.0)] {
-        drawn.push(x, y);
-    }
+    let drawn = pentagon();
     let app = harness.state_mut();
     app.apply(reward_studio::app::Command::SetDrawn {
         drawn: Box::new(drawn),
@@ -1008,10 +1014,7 @@ fn the_paper_view_draws_the_five_figures_of_the_design() {
 #[test]
 fn the_trained_driver_learns_on_a_drawn_track_and_starts_again_when_it_is_redrawn() {
     let mut harness = harness(State::default());
-    let mut drawn = reward_studio::drawn_track::DrawnTrack::default();
-    for (x, y) in [(0.0, 0.0), (6.0, 0.0), (7.0, 4.0), (3.0, 6.0), (-1.0, 4.0)] {
-        drawn.push(x, y);
-    }
+    let mut drawn = pentagon();
     let set = |harness: &mut Harness<'static, RewardStudioApp>,
                drawn: &reward_studio::drawn_track::DrawnTrack| {
         harness
