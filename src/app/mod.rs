@@ -788,15 +788,19 @@ impl RewardStudioApp {
     /// A's episodes again (after B's episode or A changed).
     fn update_comparison(&mut self) {
         self.comparison = self.state.pinned.as_ref().map(|design_a| {
-            let mut state_a = self.state.clone();
-            state_a.design = design_a.clone();
-            let policy = match self.state.driver.kind {
-                DriverKind::LoadedPolicy => self.loaded_policy.as_ref().map(|(_, p)| p),
-                _ => self.pinned_policy.as_ref(),
-            };
+            let own =
+                (self.state.compare_mode == compare::CompareMode::OwnTrajectories).then(|| {
+                    let mut state_a = self.state.clone();
+                    state_a.design = design_a.clone();
+                    let policy = match self.state.driver.kind {
+                        DriverKind::LoadedPolicy => self.loaded_policy.as_ref().map(|(_, p)| p),
+                        _ => self.pinned_policy.as_ref(),
+                    };
+                    simulate(&self.track.track, &state_a, self.log.as_ref(), policy)
+                });
             compare::Comparison {
                 same: self.episode.rescored(design_a.clone()),
-                own: simulate(&self.track.track, &state_a, self.log.as_ref(), policy),
+                own,
             }
         });
     }
