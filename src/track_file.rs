@@ -113,15 +113,13 @@ pub fn load(file: &str, bytes: &[u8]) -> Result<NamedTrack, TrackFileError> {
         file: file.to_owned(),
         problem,
     };
-    let stem = std::path::Path::new(file)
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .unwrap_or(file)
-        .to_owned();
     let looks_like_json = bytes.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{');
     if bytes.starts_with(b"\x93NUMPY") || (!looks_like_json && file.ends_with(".npy")) {
         let track = Track::from_npy(bytes).map_err(|e| fail(TrackFileProblem::Track(e)))?;
-        return Ok(NamedTrack { name: stem, track });
+        return Ok(NamedTrack {
+            name: file_stem(file),
+            track,
+        });
     }
     if !looks_like_json {
         return Err(fail(TrackFileProblem::UnknownKind));
@@ -149,12 +147,27 @@ pub fn load(file: &str, bytes: &[u8]) -> Result<NamedTrack, TrackFileError> {
         points(&json.outer),
     )
     .map_err(|e| fail(TrackFileProblem::Track(e)))?;
-    let name = if json.name.trim().is_empty() {
-        stem
+    Ok(NamedTrack {
+        name: name_or_stem(file, &json.name),
+        track,
+    })
+}
+
+/// The name a JSON track is shown under: its `name`, or the file's stem when that is blank.
+pub fn name_or_stem(file: &str, name: &str) -> String {
+    if name.trim().is_empty() {
+        file_stem(file)
     } else {
-        json.name
-    };
-    Ok(NamedTrack { name, track })
+        name.to_owned()
+    }
+}
+
+fn file_stem(file: &str) -> String {
+    std::path::Path::new(file)
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or(file)
+        .to_owned()
 }
 
 /// Our JSON track format for `track` (round-trips exactly: serde_json writes the shortest

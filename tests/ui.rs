@@ -1115,6 +1115,15 @@ fn a_saved_drawing_comparison_and_editor_come_back_and_a_bad_saved_a_is_dropped(
     harness
         .state_mut()
         .apply(reward_studio::app::Command::Pin(true));
+    // A blank name: the track is shown under its file's stem, after a reload too.
+    let mut unnamed = harness.state().state().drawn.clone();
+    unnamed.name = " ".to_owned();
+    harness
+        .state_mut()
+        .apply(reward_studio::app::Command::SetDrawn {
+            drawn: Box::new(unnamed),
+            gesture: false,
+        });
     harness.run();
     // What eframe saves, loaded into a new app.
     let saved = serde_json::to_string(harness.state().state()).unwrap();
@@ -1123,7 +1132,9 @@ fn a_saved_drawing_comparison_and_editor_come_back_and_a_bad_saved_a_is_dropped(
     let reloaded = self::harness(state);
     let app = reloaded.state();
     assert!(app.state().editing);
-    assert_eq!(app.track().id, "re:Invent 2018 copy (drawn)");
+    assert_eq!(app.track().id, "Unnamed track (drawn)");
+    assert_eq!(app.track().name, "Unnamed track (drawn)");
+    assert_eq!(harness.state().track().name, "Unnamed track (drawn)");
     assert_eq!(app.track().track, harness.state().track().track);
     assert_eq!(
         app.comparison_episode(),

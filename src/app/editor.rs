@@ -46,7 +46,15 @@ pub fn frame_for(drawn: &DrawnTrack) -> [f64; 4] {
 
 /// The name a drawing is shown under as the track in use.
 pub fn file_name(name: &str) -> String {
-    format!("{} (drawn)", name.trim())
+    let name = name.trim();
+    format!(
+        "{} (drawn)",
+        if name.is_empty() {
+            "Unnamed track"
+        } else {
+            name
+        }
+    )
 }
 
 /// A file stem for the drawing's downloads: letters, digits and `_` only.
@@ -566,6 +574,7 @@ mod tests {
         assert_eq!(file_stem("My loop #2"), "my_loop__2");
         assert_eq!(file_stem("  "), "drawn_track");
         assert_eq!(file_name(" Kidney "), "Kidney (drawn)");
+        assert_eq!(file_name(" "), "Unnamed track (drawn)");
     }
 
     #[test]

@@ -299,10 +299,27 @@ pub use crate::track::CURVATURE_WINDOW;
 impl LoadedTrack {
     /// The track `state` describes, with its direction and waypoint switches applied.
     fn from_state(state: &State) -> Result<Self, String> {
+        Self::from_state_with(state, None)
+    }
+
+    /// As [`Self::from_state`], with the user track already built from its JSON (the editor
+    /// has it: a drag then builds the track once, not twice).
+    fn from_state_with(state: &State, user_track: Option<Track>) -> Result<Self, String> {
         let (id, name, description, is_builtin, track) = match &state.user_track {
             Some(user) => {
-                let named = track_file::load(&user.file, user.json.as_bytes())
-                    .map_err(|e| e.to_string())?;
+                let named = match user_track {
+                    Some(track) => track_file::NamedTrack {
+                        // The name `track_file::load` would give the JSON (`use_drawing`
+                        // writes it with the drawing's name).
+                        name: track_file::name_or_stem(
+                            &user.file,
+                            user.drawn.as_ref().map_or("", |d| d.name.as_str()),
+                        ),
+                        track,
+                    },
+                    None => track_file::load(&user.file, user.json.as_bytes())
+                        .map_err(|e| e.to_string())?,
+                };
                 (
                     user.file.clone(),
                     named.name,
@@ -817,7 +834,8 @@ impl RewardStudioApp {
             json: track_file::to_json(&drawn.name, track),
             drawn: Some(drawn),
         };
-        self.change_state(|s| s.user_track = Some(user));
+        let track = track.clone();
+        self.change_state_with(|s| s.user_track = Some(user), Some(track));
     }
 
     /// Offer the drawing as our JSON track or as a DeepRacer route file.
@@ -946,9 +964,14 @@ impl RewardStudioApp {
     /// Change the track-defining state; if the result does not load, keep everything as it
     /// was and say why.
     fn change_state(&mut self, change: impl FnOnce(&mut State)) {
+        self.change_state_with(change, None);
+    }
+
+    /// As [`Self::change_state`], with the new user track already built.
+    fn change_state_with(&mut self, change: impl FnOnce(&mut State), user_track: Option<Track>) {
         let mut next = self.state.clone();
         change(&mut next);
-        match LoadedTrack::from_state(&next) {
+        match LoadedTrack::from_state_with(&next, user_track) {
             Ok(track) => {
                 let track_changed = track.id != self.track.id;
                 self.track = track;
