@@ -65,6 +65,24 @@ impl WebHandle {
         self.apply(Command::SeekStep(step));
     }
 
+    /// Choose the driver: "pure_pursuit", "greedy", "replay", "trained" or "loaded_policy"
+    /// (the names of the status JSON). False for an unknown name.
+    pub fn set_driver(&self, kind: &str) -> bool {
+        let Ok(kind) = serde_json::from_value(serde_json::Value::from(kind)) else {
+            return false;
+        };
+        let Some(mut driver) = self
+            .runner
+            .app_mut::<RewardStudioApp>()
+            .map(|app| app.state().driver.clone())
+        else {
+            return false;
+        };
+        driver.kind = kind;
+        self.apply(Command::SetDriver(driver));
+        true
+    }
+
     /// Open or close the track editor.
     pub fn edit_track(&self, editing: bool) {
         self.apply(Command::SetEditing(editing));

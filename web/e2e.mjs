@@ -236,6 +236,22 @@ try {
     if (Math.abs(r - 196) < 12 && Math.abs(g - 222) < 12 && Math.abs(b - 190) < 12) lightGround++;
   }
   check(lightGround > 20_000, `the light theme draws the light ground (${lightGround} px)`);
+  // The trained driver in the light theme: pure pursuit's line (the dashed reference) must
+  // read on the light ground too.
+  await page.evaluate(() => window.reward_studio.set_driver("trained"));
+  await page
+    .waitForFunction(() => (JSON.parse(window.reward_studio.status_json()).training_iterations ?? 0) >= 3, null, { timeout: 30_000 })
+    .catch(() => {});
+  s = await status_();
+  check(s.driver === "trained" && s.training_iterations >= 3, `the trained driver learns in the light theme (${s.training_iterations} iterations)`);
+  const lightTrained = await screenshotPng("app-light-trained.png");
+  let reference = 0;
+  for (let i = 0; i < lightTrained.data.length; i += 4) {
+    const [r, g, b] = [lightTrained.data[i], lightTrained.data[i + 1], lightTrained.data[i + 2]];
+    if (r > 110 && r < 200 && g < 70 && b > 80 && b < 170) reference++; // (150, 0, 120) on grey
+  }
+  check(reference > 200, `pure pursuit's magenta line shows on the light theme (${reference} px)`);
+  await page.evaluate(() => window.reward_studio.set_driver("pure_pursuit"));
   await page.evaluate(() => window.reward_studio.set_theme("dark"));
 
   // 10. Draw a track by clicking five points in the editor; the car drives it.
