@@ -980,7 +980,8 @@ impl RewardStudioApp {
                     self.state.view.fit();
                 }
                 self.message = None;
-                self.resimulate();
+                // The track changed, not the design: the export stays as it is.
+                self.rerun_episode();
             }
             Err(text) => self.show_error(text),
         }
