@@ -344,25 +344,16 @@ impl DrawnTrack {
                 found: self.controls.len(),
             });
         }
-        let in_range = |v: f64, (lo, hi): (f64, f64)| v.is_finite() && (lo..=hi).contains(&v);
-        if !in_range(self.width_m, WIDTH_RANGE_M) {
-            return bad(
-                "width_m".into(),
-                format!(
-                    "{} is outside {}–{} m",
-                    self.width_m, WIDTH_RANGE_M.0, WIDTH_RANGE_M.1
-                ),
-            );
-        }
-        if !in_range(self.spacing_m, SPACING_RANGE_M) {
-            return bad(
-                "spacing_m".into(),
-                format!(
-                    "{} is outside {}–{} m",
-                    self.spacing_m, SPACING_RANGE_M.0, SPACING_RANGE_M.1
-                ),
-            );
-        }
+        // "width_m: 9 is outside 0.3–3 m"
+        let in_range = |field: &str, v: f64, (lo, hi): (f64, f64)| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                bad(field.to_owned(), format!("{v} is outside {lo}–{hi} m"))
+            }
+        };
+        in_range("width_m", self.width_m, WIDTH_RANGE_M)?;
+        in_range("spacing_m", self.spacing_m, SPACING_RANGE_M)?;
         for (i, c) in self.controls.iter().enumerate() {
             let within = |v: f64| v.is_finite() && v.abs() <= MAX_COORDINATE_M;
             if !within(c.x_m) || !within(c.y_m) {
@@ -371,13 +362,8 @@ impl DrawnTrack {
                     format!("({}, {}) is not within ±{MAX_COORDINATE_M} m", c.x_m, c.y_m),
                 );
             }
-            if let Some(w) = c.width_m
-                && !in_range(w, WIDTH_RANGE_M)
-            {
-                return bad(
-                    format!("controls[{i}].width_m"),
-                    format!("{w} is outside {}–{} m", WIDTH_RANGE_M.0, WIDTH_RANGE_M.1),
-                );
+            if let Some(w) = c.width_m {
+                in_range(&format!("controls[{i}].width_m"), w, WIDTH_RANGE_M)?;
             }
         }
         Ok(())

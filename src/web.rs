@@ -25,9 +25,7 @@ impl WebHandle {
 
     /// A JSON summary of the app's state (frames drawn, track in use…), for tests and scripts.
     pub fn status_json(&self) -> Option<String> {
-        self.runner
-            .app_mut::<RewardStudioApp>()
-            .map(|app| app.status_json())
+        self.read(RewardStudioApp::status_json)
     }
 
     /// Scripting, for tests and automation: the commands the UI issues. Use the built-in
@@ -48,11 +46,10 @@ impl WebHandle {
 
     /// What the Export panel's download button does: offer `reward_function.py`.
     pub fn download_export(&self) {
-        let text = self
-            .runner
-            .app_mut::<RewardStudioApp>()
-            .and_then(|app| app.export_text().map(str::to_owned));
-        if let Some(text) = text {
+        if let Some(text) = self
+            .read(|app| app.export_text().map(str::to_owned))
+            .flatten()
+        {
             self.apply(Command::Download {
                 file: "reward_function.py".to_owned(),
                 text,
@@ -71,11 +68,7 @@ impl WebHandle {
         let Ok(kind) = serde_json::from_value(serde_json::Value::from(kind)) else {
             return false;
         };
-        let Some(mut driver) = self
-            .runner
-            .app_mut::<RewardStudioApp>()
-            .map(|app| app.state().driver.clone())
-        else {
+        let Some(mut driver) = self.read(|app| app.state().driver.clone()) else {
             return false;
         };
         driver.kind = kind;
@@ -92,12 +85,8 @@ impl WebHandle {
     /// also put in the address bar.
     pub fn copy_link(&self) -> Option<String> {
         self.apply(Command::CopyLink);
-        let app = self.runner.app_mut::<RewardStudioApp>()?;
-        serde_json::from_str::<serde_json::Value>(&app.status_json())
-            .ok()?
-            .get("link")?
-            .as_str()
-            .map(str::to_owned)
+        self.read(|app| app.last_link().map(str::to_owned))
+            .flatten()
     }
 
     /// Restore the state of a share link (a URL or its fragment).
@@ -116,11 +105,7 @@ impl WebHandle {
         let Some(knob) = crate::reward::design::KNOBS.iter().find(|k| k.path == path) else {
             return false;
         };
-        let Some(mut design) = self
-            .runner
-            .app_mut::<RewardStudioApp>()
-            .map(|app| app.state().design.clone())
-        else {
+        let Some(mut design) = self.read(|app| app.state().design.clone()) else {
             return false;
         };
         (knob.set)(&mut design, value.clamp(knob.min, knob.max));
@@ -138,13 +123,17 @@ impl WebHandle {
 
     /// Switch the colour theme: "dark", "light" or "system".
     pub fn set_theme(&self, theme: &str) {
-        if let Some(app) = self.runner.app_mut::<RewardStudioApp>() {
-            app.set_theme(match theme {
-                "dark" => egui::ThemePreference::Dark,
-                "light" => egui::ThemePreference::Light,
-                _ => egui::ThemePreference::System,
-            });
-        }
+        let preference = match theme {
+            "dark" => egui::ThemePreference::Dark,
+            "light" => egui::ThemePreference::Light,
+            _ => egui::ThemePreference::System,
+        };
+        self.read(|app| app.set_theme(preference));
+    }
+
+    /// Something read from the app (None before it runs).
+    fn read<T>(&self, f: impl FnOnce(&RewardStudioApp) -> T) -> Option<T> {
+        self.runner.app_mut::<RewardStudioApp>().map(|app| f(&app))
     }
 
     fn apply(&self, command: Command) {

@@ -512,6 +512,11 @@ impl RewardStudioApp {
         &self.episode
     }
 
+    /// The last share link made (its fragment, without `#`).
+    pub fn last_link(&self) -> Option<&str> {
+        self.last_link.as_deref()
+    }
+
     /// Design A's episode in the comparison's mode (None while nothing is pinned).
     pub fn comparison_episode(&self) -> Option<&Episode> {
         self.comparison
@@ -597,7 +602,7 @@ impl RewardStudioApp {
             "drawing_error": self.drawing.error,
             "drawing_warnings": self.drawing.warnings,
             "pinned": self.state.pinned.as_ref().map(|d| d.name.clone()),
-            "link": self.last_link,
+            "link": self.last_link(),
         })
         .to_string()
     }
