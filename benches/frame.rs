@@ -7,10 +7,10 @@ mod bench {
     use criterion::Criterion;
     use reward_studio::RewardStudioApp;
     use reward_studio::app::{Command, State};
-    use reward_studio::catalog;
-    use reward_studio::driver::{PurePursuit, SpeedPlan};
+    use reward_studio::drivers::{PurePursuit, SpeedPlan};
     use reward_studio::reward::{RewardEngine, presets};
-    use reward_studio::simulator::Simulator;
+    use reward_studio::sim::Simulator;
+    use reward_studio::track::catalog;
     use std::fmt::Write as _;
     use std::hint::black_box;
 
@@ -21,7 +21,7 @@ mod bench {
         sim.max_steps = 10_000;
         // Fine steering at a crawl (the console's minimum speed is the car's clip, 0.1 m/s).
         sim.action_space =
-            reward_studio::action_space::ActionSpace::discrete_grid(30.0, 61, 0.1, 1);
+            reward_studio::deepracer::action_space::ActionSpace::discrete_grid(30.0, 61, 0.1, 1);
         let mut driver = PurePursuit::new(0.5, SpeedPlan::Constant { speed_mps: 0.1 });
         let mut engine = RewardEngine::new(presets::preset("paper").unwrap());
         let episode = sim.run_episode(&mut driver, &mut engine, 0.0);

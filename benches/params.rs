@@ -6,8 +6,8 @@
 mod bench {
     use criterion::Criterion;
     use glam::DVec2;
-    use reward_studio::catalog;
-    use reward_studio::params::{BasePose, ParamsBuilder};
+    use reward_studio::deepracer::params::{BasePose, ParamsBuilder};
+    use reward_studio::track::catalog;
     use std::hint::black_box;
 
     pub fn params_per_step(c: &mut Criterion) {

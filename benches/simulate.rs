@@ -6,12 +6,12 @@
 #[cfg(not(target_arch = "wasm32"))]
 mod bench {
     use criterion::{Criterion, Throughput};
-    use reward_studio::action_space::Action;
-    use reward_studio::car::CarModel;
-    use reward_studio::catalog;
-    use reward_studio::driver::{PurePursuit, Recorded};
+    use reward_studio::deepracer::action_space::Action;
+    use reward_studio::drivers::{PurePursuit, Recorded};
     use reward_studio::reward::{RewardEngine, presets};
-    use reward_studio::simulator::Simulator;
+    use reward_studio::sim::Simulator;
+    use reward_studio::sim::car::CarModel;
+    use reward_studio::track::catalog;
     use std::hint::black_box;
 
     pub fn steps_per_second(c: &mut Criterion) {

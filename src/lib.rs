@@ -1,45 +1,52 @@
 //! Reward Studio: design a DeepRacer reward function by hand and see it work.
 //!
-//! The crate is a pure core (track geometry, DeepRacer semantics) that knows nothing of egui or
-//! the browser, with the [`app`] (egui) on top, a thin native entry point in `main.rs` and a
-//! thin web entry point in [`web`].
+//! # The layer map
+//!
+//! Each folder of `src/` is a layer. A layer uses only the layers below it, never one beside
+//! or above it; `tests/layers.rs` reads every `crate::` path in `src/` and fails on an edge
+//! that runs up this map. From the bottom:
+//!
+//! | layer | what it holds |
+//! |---|---|
+//! | [`util`] | one implementation of `sin`, `exp`… on every target, a seeded RNG, `.npy` files |
+//! | [`geom`] | plane geometry: segments, polylines, polygons, the closed spline |
+//! | [`track`] | a validated track, the built-in catalogue, track files, drawn tracks |
+//! | [`deepracer`] | DeepRacer's side: the `params` dict, action spaces, simtrace logs, step time and command limits |
+//! | [`reward`] | the paper's formulas, curvature, AWS samples, the design document and its engine |
+//! | [`sim`] | the calibrated car, episodes as DeepRacer runs them, the `Driver` trait, log replay, calibration |
+//! | [`drivers`], [`policy`] | what chooses the action: pure pursuit, greedy, recorded; a learned policy |
+//! | [`train`] | CEM and PPO trainers, the network, the design experiment |
+//! | [`analysis`], [`export`] | the lesson and the paper's figures; `reward_function.py`, the validator's rules, share links |
+//! | [`app`], `cli` | the egui app; the command-line interface (native only) |
+//! | `web` | the wasm entry point: starts the app on the page's canvas and hands the page a handle |
+//!
+//! Everything below [`app`] is the pure core: it knows nothing of egui, the browser or the
+//! file system's paths beyond what a caller hands it. The entry points stay thin: `main.rs`
+//! (desktop app and CLI) and `web` (the wasm start function and the page's handle).
 
-pub mod action_space;
-pub mod calibration;
-pub mod car;
-pub mod catalog;
-pub mod drawn_track;
-pub mod driver;
-pub mod experiment;
-pub mod export;
-pub mod figures;
-pub mod geometry;
-pub mod lesson;
-pub mod math;
-pub mod nn;
-pub mod npy;
-pub mod params;
-pub mod policy;
-pub mod polygon;
-pub mod polyline;
-pub mod replay;
-pub mod reward;
-pub mod rng;
-pub mod samples;
-pub mod share;
-pub mod simtrace;
-pub mod simulator;
-pub mod spline;
+pub mod util;
+
+pub mod geom;
+
 pub mod track;
-pub mod track_file;
+
+pub mod deepracer;
+
+pub mod reward;
+
+pub mod sim;
+
+pub mod drivers;
+pub mod policy;
+
 pub mod train;
 
-pub mod app;
+pub mod analysis;
+pub mod export;
 
+pub mod app;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
-#[cfg(not(target_arch = "wasm32"))]
-pub mod figure_png;
 
 #[cfg(target_arch = "wasm32")]
 pub mod web;

@@ -2,7 +2,7 @@
 
 use wasm_bindgen::prelude::*;
 
-use crate::RewardStudioApp;
+use crate::app::RewardStudioApp;
 use crate::app::Command;
 
 /// The running app, as JavaScript sees it (`window.reward_studio`).

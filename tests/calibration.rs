@@ -4,11 +4,11 @@
 
 use std::path::PathBuf;
 
-use reward_studio::calibration::{
+use reward_studio::deepracer::simtrace::parse_log;
+use reward_studio::sim::calibration::{
     HORIZON_STEPS, Window, error_stats, kinematic_model, prediction_errors, windows_from_log,
 };
-use reward_studio::car::CarModel;
-use reward_studio::simtrace::parse_log;
+use reward_studio::sim::car::CarModel;
 
 fn windows(name: &str) -> Vec<Window> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))

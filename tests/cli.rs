@@ -443,9 +443,10 @@ fn draw_writes_a_track_that_simulate_and_train_use_and_bad_points_are_named() {
         );
     }
     // Both files are the same track, and the app's loader reads them back identically.
-    let from_npy = reward_studio::track_file::load("a.npy", &std::fs::read(&npy).unwrap()).unwrap();
+    let from_npy =
+        reward_studio::track::file::load("a.npy", &std::fs::read(&npy).unwrap()).unwrap();
     let from_json =
-        reward_studio::track_file::load("a.json", &std::fs::read(&json).unwrap()).unwrap();
+        reward_studio::track::file::load("a.json", &std::fs::read(&json).unwrap()).unwrap();
     assert_eq!(from_npy.track, from_json.track);
     assert_eq!(from_json.name, "Kidney");
     // The drawn track is usable where a built-in one is: simulate laps it, train learns on it.

@@ -4,12 +4,12 @@
 
 use std::path::PathBuf;
 
-use reward_studio::catalog;
-use reward_studio::params::Params;
-use reward_studio::replay::{ReplayedStep, replay};
-use reward_studio::samples;
-use reward_studio::simtrace::{Log, LogFormat, parse_log};
+use reward_studio::deepracer::params::Params;
+use reward_studio::deepracer::simtrace::{Log, LogFormat, parse_log};
+use reward_studio::reward::samples;
+use reward_studio::sim::replay::{ReplayedStep, replay};
 use reward_studio::track::Track;
+use reward_studio::track::catalog;
 
 fn shared_log(name: &str) -> Log {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -279,9 +279,9 @@ fn test_vectors_of_deepracer_md_13() {
 
 #[test]
 fn replayed_episodes_carry_the_logged_statuses_and_rewards() {
-    use reward_studio::replay::replay_episodes;
     use reward_studio::reward::{RewardEngine, presets};
-    use reward_studio::simulator::Status;
+    use reward_studio::sim::Status;
+    use reward_studio::sim::replay::replay_episodes;
     let log = shared_log("drfc-training-simtrace-2-iteration.csv");
     let mut engine = RewardEngine::new(presets::preset("centerline").unwrap());
     let episodes = replay_episodes(&track("reinvent_base"), &log.rows, &mut engine);
@@ -322,7 +322,8 @@ fn every_log_parsed_in_pieces_equals_the_whole_parse() {
             .join("../shared/logs")
             .join(name);
         let text = std::fs::read_to_string(&path).unwrap();
-        let (mut parser, mut offset) = reward_studio::simtrace::LogParser::new(&text).unwrap();
+        let (mut parser, mut offset) =
+            reward_studio::deepracer::simtrace::LogParser::new(&text).unwrap();
         let mut line_no = parser.first_line_no;
         let mut pieces = 0;
         while offset < text.len() {

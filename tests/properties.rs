@@ -4,9 +4,9 @@
 
 use glam::DVec2;
 use proptest::prelude::*;
-use reward_studio::catalog;
-use reward_studio::params::{BasePose, ParamsBuilder};
+use reward_studio::deepracer::params::{BasePose, ParamsBuilder};
 use reward_studio::track::Track;
+use reward_studio::track::catalog;
 
 /// A smooth random closed track: centre radius r(θ) = R0·(1 + Σ a_k sin(kθ + φ_k)), borders at
 /// ±w/2 along the normals, N waypoints plus the closing copy. Amplitudes are kept small enough
@@ -178,7 +178,7 @@ fn covered_border_projections_equal_the_global_scans_on_every_official_track() {
             for front in fronts {
                 let projection = centre.project(front);
                 let p = centre.interpolate_near(projection.s_m, projection.segment);
-                let global = |line: &reward_studio::polyline::Polyline| {
+                let global = |line: &reward_studio::geom::polyline::Polyline| {
                     line.interpolate(line.project(p).s_m)
                 };
                 assert_eq!(
@@ -251,7 +251,8 @@ proptest! {
         understeer in 0.0f64..1.0,
         grip in 0.1f64..50.0,
     ) {
-        use reward_studio::car::{CarModel, CarState, MAX_SPEED_MPS, MAX_STEERING_DEG};
+        use reward_studio::deepracer::{MAX_SPEED_MPS, MAX_STEERING_DEG};
+        use reward_studio::sim::car::{CarModel, CarState};
         let model = CarModel {
             speed_time_constant_secs: tau_v,
             steering_time_constant_secs: tau_d,

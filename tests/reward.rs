@@ -6,15 +6,15 @@
 use std::sync::Arc;
 
 use glam::DVec2;
-use reward_studio::catalog;
-use reward_studio::params::{BasePose, Params, ParamsBuilder, Progress};
+use reward_studio::deepracer::params::{BasePose, Params, ParamsBuilder, Progress};
 use reward_studio::reward::design::{
     CurveWeightingMode, Design, EpsilonMode, GammaMode, HeadingShape, OffTrackCondition,
     ProgressUnits, SegmentMode, SpeedScale, VelocityShape,
 };
 use reward_studio::reward::engine::{Breakdown, REWARD_LIMIT, RewardEngine, Term};
 use reward_studio::reward::presets;
-use reward_studio::samples;
+use reward_studio::reward::samples;
+use reward_studio::track::catalog;
 
 const TOL: f64 = 1e-12;
 
@@ -492,15 +492,15 @@ fn aws_presets_equal_the_aws_samples_on_a_real_log() {
             .join("../shared/logs")
             .join(log_name);
         let text = std::fs::read_to_string(&path).expect("the logs in ../shared/logs");
-        let log = reward_studio::simtrace::parse_log(&text).unwrap();
+        let log = reward_studio::deepracer::simtrace::parse_log(&text).unwrap();
         let track = catalog::find(track_stem).unwrap().load().unwrap();
-        let steps = reward_studio::replay::replay(&track, &log.rows);
+        let steps = reward_studio::sim::replay::replay(&track, &log.rows);
         assert!(steps.len() > 100, "{log_name}");
         check_samples(&steps);
     }
 }
 
-fn check_samples(steps: &[reward_studio::replay::ReplayedStep]) {
+fn check_samples(steps: &[reward_studio::sim::replay::ReplayedStep]) {
     for (name, sample) in [
         ("centerline", samples::centre_line as fn(&Params) -> f64),
         ("zigzag", samples::zig_zag),

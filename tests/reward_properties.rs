@@ -7,13 +7,13 @@ use std::sync::Arc;
 
 use glam::DVec2;
 use proptest::prelude::*;
-use reward_studio::catalog;
-use reward_studio::params::{BasePose, Params, ParamsBuilder, Progress};
+use reward_studio::deepracer::params::{BasePose, Params, ParamsBuilder, Progress};
 use reward_studio::reward::design::{
     CurveWeightingMode, Design, EpsilonMode, GammaMode, HeadingShape, KNOBS, OffTrackCondition,
     ProgressUnits, SegmentMode, SpeedScale, VelocityShape,
 };
 use reward_studio::reward::engine::{REWARD_LIMIT, RewardEngine};
+use reward_studio::track::catalog;
 
 fn pick<T: Copy>(options: &[T], choice: u8) -> T {
     options[usize::from(choice) % options.len()]

@@ -1,12 +1,14 @@
 //! The simulator's episodes: DeepRacer's step semantics and rules, drivers, determinism.
 #![cfg(not(target_arch = "wasm32"))]
 
-use reward_studio::action_space::{Action, ActionSpace};
-use reward_studio::catalog;
-use reward_studio::driver::{Driver, DriverView, Greedy, PurePursuit, SpeedPlan};
+use reward_studio::deepracer::STEP_SECS;
+use reward_studio::deepracer::action_space::{Action, ActionSpace};
+use reward_studio::drivers::{Greedy, PurePursuit, SpeedPlan};
 use reward_studio::reward::{RewardEngine, presets};
-use reward_studio::simulator::{STEP_SECS, Simulator, Status};
+use reward_studio::sim::{Driver, DriverView};
+use reward_studio::sim::{Simulator, Status};
 use reward_studio::track::Track;
+use reward_studio::track::catalog;
 
 fn track(stem: &str) -> Track {
     catalog::find(stem).unwrap().load().unwrap()
@@ -187,11 +189,11 @@ fn re_invent_at_its_fastest_constant_speed() {
     let t = track("reinvent_base");
     let mut sim = Simulator::new(&t);
     sim.action_space = ActionSpace::Continuous {
-        speed_mps: reward_studio::action_space::Interval {
+        speed_mps: reward_studio::deepracer::action_space::Interval {
             low: 0.5,
             high: 4.0,
         },
-        steering_angle_deg: reward_studio::action_space::Interval {
+        steering_angle_deg: reward_studio::deepracer::action_space::Interval {
             low: -30.0,
             high: 30.0,
         },

@@ -2,9 +2,9 @@
 //! the simulator's `track_len` in the real logs, and the table of §2.4).
 #![cfg(not(target_arch = "wasm32"))]
 
-use reward_studio::catalog::{self, Direction};
-use reward_studio::npy;
+use reward_studio::track::catalog::{self, Direction};
 use reward_studio::track::{Track, TrackError};
+use reward_studio::util::npy;
 
 #[test]
 fn every_shipped_track_loads() {
@@ -141,7 +141,7 @@ fn an_npy_that_is_not_a_track_is_refused_with_the_reason() {
 
 #[test]
 fn each_bad_track_file_gets_a_message_naming_file_and_problem() {
-    use reward_studio::track_file::load;
+    use reward_studio::track::file::load;
     let json = |centre: &str, inner: &str, outer: &str| {
         format!(
             r#"{{"format": "reward-studio-track", "version": 1, "centre": {centre}, "inner": {inner}, "outer": {outer}}}"#

@@ -1,10 +1,10 @@
 //! The fast trainer (CEM) and policies: it learns laps from the reward alone, deterministically.
 #![cfg(not(target_arch = "wasm32"))]
 
-use reward_studio::catalog;
 use reward_studio::policy::{Policy, PolicyDriver};
 use reward_studio::reward::{Design, RewardEngine, presets};
-use reward_studio::simulator::{Simulator, Status};
+use reward_studio::sim::{Simulator, Status};
+use reward_studio::track::catalog;
 use reward_studio::train::{TrainSettings, Trainer};
 
 /// From each of DeepRacer's 20 round-robin starts (0.05 apart), one engine for all: a lap,
@@ -123,7 +123,7 @@ fn ppo_learns_laps_from_every_round_robin_start_in_the_papers_setting() {
 
 #[test]
 fn ppo_is_deterministic_in_pieces_for_discrete_and_continuous_spaces() {
-    use reward_studio::action_space::ActionSpace;
+    use reward_studio::deepracer::action_space::ActionSpace;
     use reward_studio::train::ppo::{PpoSettings, PpoTrainer};
     let track = catalog::find("reinvent_base").unwrap().load().unwrap();
     for space in [

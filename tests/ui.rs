@@ -81,7 +81,7 @@ fn state_survives_a_serde_round_trip_and_old_saves_load() {
 #[test]
 fn a_dropped_track_file_is_used_and_a_bad_one_keeps_the_current_track() {
     let mut harness = harness(State::default());
-    let bytes = reward_studio::catalog::find("Oval_track")
+    let bytes = reward_studio::track::catalog::find("Oval_track")
         .unwrap()
         .npy_bytes()
         .to_vec();
@@ -410,8 +410,8 @@ fn a_dropped_log_is_replayed_on_its_track_and_re_scored() {
     );
     // The replayed episode follows the log's rows (positions as logged).
     let text = String::from_utf8(shared("console-evaluation-simtrace-0-iteration.csv")).unwrap();
-    let log = reward_studio::simtrace::parse_log(&text).unwrap();
-    let first = &reward_studio::simtrace::episode_ranges(&log.rows)[0];
+    let log = reward_studio::deepracer::simtrace::parse_log(&text).unwrap();
+    let first = &reward_studio::deepracer::simtrace::episode_ranges(&log.rows)[0];
     let episode = app.episode().clone();
     assert_eq!(episode.steps.len(), first.len());
     for (step, row) in episode.steps.iter().zip(&log.rows[first.clone()]) {
@@ -425,8 +425,8 @@ fn a_dropped_log_is_replayed_on_its_track_and_re_scored() {
     let rescored = harness.state().episode();
     assert_ne!(rescored.total_reward(), episode.total_reward());
     assert_eq!(
-        reward_studio::simulator::front_points_m(&rescored.steps),
-        reward_studio::simulator::front_points_m(&episode.steps)
+        reward_studio::sim::front_points_m(&rescored.steps),
+        reward_studio::sim::front_points_m(&episode.steps)
     );
     // The second episode is another lap.
     harness.get_by_label("Log episode").click_accesskit();
@@ -462,7 +462,7 @@ fn model_metadata_loads_into_the_action_space_and_a_bad_one_is_refused() {
         });
     harness.run();
     let app = harness.state();
-    let expected = reward_studio::action_space::ModelMetadata::from_json(
+    let expected = reward_studio::deepracer::action_space::ModelMetadata::from_json(
         "m",
         &String::from_utf8(shared("drfc-model_metadata.json")).unwrap(),
     )
@@ -499,7 +499,8 @@ fn the_action_space_editor_switches_to_a_discrete_list() {
     harness.get_by_label("Discrete").click_accesskit();
     harness.run();
     let app = harness.state();
-    let reward_studio::action_space::ActionSpace::Discrete { actions } = &app.state().action_space
+    let reward_studio::deepracer::action_space::ActionSpace::Discrete { actions } =
+        &app.state().action_space
     else {
         panic!("not discrete: {:?}", app.state().action_space);
     };
@@ -631,7 +632,7 @@ fn the_trained_driver_learns_laps_live_and_restarts_on_a_design_change() {
     let app = harness.state();
     assert_eq!(
         app.episode().status,
-        reward_studio::simulator::Status::LapComplete,
+        reward_studio::sim::Status::LapComplete,
         "{:?}",
         app.episode().metrics()
     );
@@ -702,10 +703,10 @@ fn the_trained_driver_trains_with_ppo_and_its_hyperparameters_restart_it() {
 fn a_dropped_policy_drives_and_a_broken_one_is_refused() {
     use reward_studio::policy::{Policy, PolicyDriver};
     use reward_studio::reward::{RewardEngine, presets};
-    use reward_studio::simulator::Simulator;
+    use reward_studio::sim::Simulator;
     use reward_studio::train::{TrainSettings, Trainer};
     // A policy trained natively for a few iterations.
-    let track = reward_studio::catalog::find("reinvent_base")
+    let track = reward_studio::track::catalog::find("reinvent_base")
         .unwrap()
         .load()
         .unwrap();
@@ -761,8 +762,8 @@ fn a_dropped_policy_drives_and_a_broken_one_is_refused() {
 }
 
 /// A five-point drawing (a valid track), as in the drawn-track unit tests.
-fn pentagon() -> reward_studio::drawn_track::DrawnTrack {
-    let mut drawn = reward_studio::drawn_track::DrawnTrack::default();
+fn pentagon() -> reward_studio::track::drawn::DrawnTrack {
+    let mut drawn = reward_studio::track::drawn::DrawnTrack::default();
     for (x, y) in [(0.0, 0.0), (6.0, 0.0), (7.0, 4.0), (3.0, 6.0), (-1.0, 4.0)] {
         drawn.push(x, y);
     }
@@ -1016,7 +1017,7 @@ fn the_trained_driver_learns_on_a_drawn_track_and_starts_again_when_it_is_redraw
     let mut harness = harness(State::default());
     let mut drawn = pentagon();
     let set = |harness: &mut Harness<'static, RewardStudioApp>,
-               drawn: &reward_studio::drawn_track::DrawnTrack| {
+               drawn: &reward_studio::track::drawn::DrawnTrack| {
         harness
             .state_mut()
             .apply(reward_studio::app::Command::SetDrawn {
@@ -1088,7 +1089,7 @@ fn the_editor_starts_from_the_track_in_use_and_the_copy_is_driven() {
     let points = app.state().drawn.controls.len();
     assert!(points >= 10, "{points} control points");
     assert_eq!(app.track().id, "re:Invent 2018 copy (drawn)");
-    let official = reward_studio::catalog::find("reinvent_base")
+    let official = reward_studio::track::catalog::find("reinvent_base")
         .unwrap()
         .load()
         .unwrap();
@@ -1096,7 +1097,7 @@ fn the_editor_starts_from_the_track_in_use_and_the_copy_is_driven() {
     assert!((ratio - 1.0).abs() < 0.02, "{ratio}");
     assert_eq!(
         app.episode().status,
-        reward_studio::simulator::Status::LapComplete
+        reward_studio::sim::Status::LapComplete
     );
     // While the drawing is the track in use, the button is not offered (it would copy itself).
     assert!(harness.query_by_label_contains("Start from").is_none());

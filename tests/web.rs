@@ -2,7 +2,7 @@
 //! computes the same numbers in wasm, and the real eframe app starts on a canvas and draws.
 #![cfg(target_arch = "wasm32")]
 
-use reward_studio::catalog;
+use reward_studio::track::catalog;
 use wasm_bindgen::JsCast as _;
 use wasm_bindgen_test::*;
 
@@ -56,10 +56,10 @@ async fn the_app_starts_on_a_canvas_and_draws_frames() {
 fn simulation_speed_in_the_browser() {
     // The wasm half of `cargo bench --bench simulate`: a recorded pure-pursuit lap of re:Invent
     // 2018 replayed through the car model, the params and the paper reward, for about a second.
-    use reward_studio::action_space::Action;
-    use reward_studio::driver::{PurePursuit, Recorded};
+    use reward_studio::deepracer::action_space::Action;
+    use reward_studio::drivers::{PurePursuit, Recorded};
     use reward_studio::reward::{RewardEngine, presets};
-    use reward_studio::simulator::{Simulator, Status};
+    use reward_studio::sim::{Simulator, Status};
     let track = catalog::find("reinvent_base").unwrap().load().unwrap();
     let sim = Simulator::new(&track);
     let design = presets::preset("paper").unwrap();
@@ -93,7 +93,7 @@ fn the_fast_trainer_in_the_browser() {
     // `reward-studio train` runs it natively: the wall time until the mean policy laps from
     // all four training starts (printed; the README keeps the figure).
     use reward_studio::reward::presets;
-    use reward_studio::simulator::Simulator;
+    use reward_studio::sim::Simulator;
     use reward_studio::train::{TrainSettings, Trainer};
     let track = catalog::find("reinvent_base").unwrap().load().unwrap();
     let sim = Simulator::new(&track);
@@ -130,7 +130,7 @@ fn ppo_in_the_browser() {
     // (printed; the README keeps the figure), then a lap from all 20 round-robin starts.
     use reward_studio::policy::PolicyDriver;
     use reward_studio::reward::{RewardEngine, presets};
-    use reward_studio::simulator::{Simulator, Status};
+    use reward_studio::sim::{Simulator, Status};
     use reward_studio::train::ppo::{PpoSettings, PpoTrainer};
     let track = catalog::find("reinvent_base").unwrap().load().unwrap();
     let sim = Simulator::new(&track);

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::Command;
 use crate::reward::Design;
-use crate::simulator::{Episode, EpisodeMetrics};
+use crate::sim::{Episode, EpisodeMetrics};
 
 /// Which trajectory A is scored on.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

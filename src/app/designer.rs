@@ -9,7 +9,7 @@ use crate::reward::design::{
     ProgressUnits, SegmentMode, SpeedScale, VelocityShape,
 };
 use crate::reward::presets;
-use crate::simulator::Episode;
+use crate::sim::Episode;
 
 /// Whether there is a design change to undo and one to redo.
 pub struct UndoState {

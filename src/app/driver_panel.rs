@@ -2,10 +2,10 @@
 //! drives with, with `model_metadata.json` save (load by dropping the file).
 
 use super::{Command, DriverKind, DriverSettings, LoadedLog, SpeedPlanKind, State};
-use crate::action_space::{
+use crate::deepracer::action_space::{
     Action, ActionSpace, Interval, MAX_DISCRETE_ACTIONS, MIN_DISCRETE_ACTIONS, ModelMetadata,
 };
-use crate::car::{MAX_SPEED_MPS, MAX_STEERING_DEG, MIN_SPEED_MPS};
+use crate::deepracer::{MAX_SPEED_MPS, MAX_STEERING_DEG, MIN_SPEED_MPS};
 
 /// What the drivers other than pure pursuit and greedy run on.
 pub struct DriverContext<'a> {

@@ -8,12 +8,12 @@ use glam::DVec2;
 
 use super::Command;
 use super::track_view::{self, Palette, ScreenFromWorld, TrackViewState};
-use crate::action_space::ActionSpace;
-use crate::car::{CarModel, MAX_STEERING_DEG};
-use crate::drawn_track::{
+use crate::deepracer::action_space::ActionSpace;
+use crate::sim::car::CarModel;
+use crate::track::Track;
+use crate::track::drawn::{
     DrawnTrack, Polylines, SPACING_RANGE_M, WIDTH_RANGE_M, Warning, tight_turn,
 };
-use crate::track::Track;
 
 /// The area a new drawing starts on (min x, min y, max x, max y): 14 × 10 m, about the size
 /// of a DeepRacer track's mat.
@@ -104,11 +104,11 @@ impl DrawingStatus {
         let mut warnings = lines.crossings();
         match lines.clone().into_track() {
             Ok(track) => {
+                let speed_mps = action_space.max_speed_mps();
                 warnings.extend(tight_turn(
                     &track,
-                    &CarModel::default(),
-                    action_space.max_speed_mps(),
-                    MAX_STEERING_DEG,
+                    CarModel::default().max_curvature_per_m(speed_mps),
+                    speed_mps,
                 ));
                 status.track = Some(track);
             }

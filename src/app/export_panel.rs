@@ -24,7 +24,7 @@ impl Preview {
 pub fn show(
     ui: &mut egui::Ui,
     preview: &Preview,
-    action_space: &crate::action_space::ActionSpace,
+    action_space: &crate::deepracer::action_space::ActionSpace,
     commands: &mut Vec<Command>,
 ) {
     ui.heading("Export");

@@ -1,7 +1,7 @@
 //! Reading a log a piece per frame, so that a large file shows its progress and can be
 //! cancelled while the app stays responsive.
 
-use crate::simtrace::{Log, LogParser};
+use crate::deepracer::simtrace::{Log, LogParser};
 
 /// How much of the file one frame parses.
 pub const BYTES_PER_FRAME: usize = 1 << 20;

@@ -21,16 +21,16 @@ mod training;
 
 use serde::{Deserialize, Serialize};
 
-use crate::action_space::{ActionSpace, ModelMetadata};
-use crate::catalog;
-use crate::drawn_track::DrawnTrack;
-use crate::driver::{Greedy, PurePursuit, SpeedPlan};
+use crate::deepracer::action_space::{ActionSpace, ModelMetadata};
+use crate::deepracer::simtrace::{self, LogRow};
+use crate::drivers::{Greedy, PurePursuit, SpeedPlan};
+use crate::export::share;
 use crate::reward::{Design, RewardEngine, presets};
-use crate::share;
-use crate::simtrace::{self, LogRow};
-use crate::simulator::{Episode, Simulator};
+use crate::sim::{Episode, Simulator};
 use crate::track::Track;
-use crate::track_file;
+use crate::track::catalog;
+use crate::track::drawn::DrawnTrack;
+use crate::track::file as track_file;
 use crate::train::Algorithm;
 use crate::train::ppo::Hyperparameters;
 
@@ -1428,7 +1428,7 @@ fn simulate(
                 .min(log.episodes.len().saturating_sub(1)),
         )
         && let Some(episode) =
-            crate::replay::replay_episodes(track, &log.rows[range.clone()], &mut engine)
+            crate::sim::replay::replay_episodes(track, &log.rows[range.clone()], &mut engine)
                 .into_iter()
                 .next()
     {

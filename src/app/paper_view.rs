@@ -4,9 +4,9 @@
 use egui_plot::{Legend, Line, Plot, Points};
 
 use super::{Command, LoadedTrack};
-use crate::figures::{self, Figure, FigureKind, FigureSettings};
+use crate::analysis::figures::{self, Figure, FigureKind, FigureSettings};
 use crate::reward::Design;
-use crate::simulator::Episode;
+use crate::sim::Episode;
 
 /// The five figures for this design, track and lap.
 pub fn figures_of(design: &Design, track: &LoadedTrack, lap: &Episode) -> Vec<Figure> {

@@ -2,7 +2,7 @@
 //! shortcuts and their help overlay.
 
 use super::Command;
-use crate::simulator::STEP_SECS;
+use crate::deepracer::STEP_SECS;
 
 /// Where playback is (not persisted: a reload starts at the end of the lap).
 #[derive(Clone, Debug, PartialEq)]

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Command, LoadedTrack};
 use crate::reward::Term;
-use crate::simulator::{Episode, TraceStep};
+use crate::sim::{Episode, TraceStep};
 
 /// What a plot beside the reward plot shows.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

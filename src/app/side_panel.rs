@@ -1,7 +1,7 @@
 //! The designer panel on the left. For now: the track picker and the facts of the track in use.
 
 use super::{Command, LoadedTrack, State};
-use crate::catalog;
+use crate::track::catalog;
 
 pub fn show(ui: &mut egui::Ui, state: &State, track: &LoadedTrack, commands: &mut Vec<Command>) {
     ui.add_space(4.0);

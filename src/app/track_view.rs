@@ -159,7 +159,7 @@ pub struct Overlay {
     /// Front points with the total reward there (None: no reward call).
     pub trail: Vec<(DVec2, Option<f64>)>,
     /// The car's base_link pose and heading at each trail point (for the car marker).
-    pub poses: Vec<crate::params::BasePose>,
+    pub poses: Vec<crate::deepracer::params::BasePose>,
     /// The playback position: the trail is drawn up to it and the car stands there (unless a
     /// waypoint is hovered).
     pub step: usize,
@@ -168,7 +168,7 @@ pub struct Overlay {
 }
 
 impl Overlay {
-    pub fn of_episode(episode: &crate::simulator::Episode) -> Self {
+    pub fn of_episode(episode: &crate::sim::Episode) -> Self {
         Self {
             trail: episode
                 .steps
@@ -188,7 +188,7 @@ impl Overlay {
 
     /// The trail of `b` coloured by the reward of `b` minus that of `a` step by step (`a` is
     /// the same trajectory scored by another design).
-    pub fn of_difference(b: &crate::simulator::Episode, a: &crate::simulator::Episode) -> Self {
+    pub fn of_difference(b: &crate::sim::Episode, a: &crate::sim::Episode) -> Self {
         let mut overlay = Self::of_episode(b);
         for ((_, value), step_a) in overlay.trail.iter_mut().zip(&a.steps) {
             *value = value
@@ -320,14 +320,14 @@ pub fn show(
         && let Some(lookahead_m) = extras.lookahead_m
         && let Some(pose) = car_index.and_then(|k| overlay.poses.get(k))
     {
-        let car = crate::car::CarState::at_rest(*pose);
-        let mut pursuit = crate::driver::PurePursuit::new(
+        let car = crate::sim::car::CarState::at_rest(*pose);
+        let mut pursuit = crate::drivers::PurePursuit::new(
             lookahead_m,
-            crate::driver::SpeedPlan::Constant { speed_mps: 1.0 },
+            crate::drivers::SpeedPlan::Constant { speed_mps: 1.0 },
         );
         let target = transform.apply(pursuit.target_point_m(track, &car));
-        let rear =
-            transform.apply(pose.world_from_car(DVec2::new(crate::car::REAR_AXLE_IN_CAR_M, 0.0)));
+        let rear = transform
+            .apply(pose.world_from_car(DVec2::new(crate::sim::car::REAR_AXLE_IN_CAR_M, 0.0)));
         painter.line_segment([rear, target], Stroke::new(1.0, palette.highlight));
         painter.circle_stroke(target, 5.0, Stroke::new(2.0, palette.highlight));
     }

@@ -7,10 +7,10 @@ use egui_plot::{Legend, Line, Plot, PlotPoints};
 
 use super::Command;
 use super::DriverSettings;
-use crate::lesson::{Lesson, lesson};
+use crate::analysis::lesson::{Lesson, lesson};
 use crate::policy::Policy;
 use crate::reward::Design;
-use crate::simulator::{Episode, Simulator};
+use crate::sim::{Episode, Simulator};
 use crate::train::ppo::{Hyperparameters, LossType, PpoSettings};
 use crate::train::{Algorithm, Iteration, Learner, LearnerSettings, TrainSettings};
 

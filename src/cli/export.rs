@@ -8,7 +8,7 @@ use std::process::Command;
 use glam::DVec2;
 
 use super::{CliCommand, load_design, load_track_arg};
-use crate::action_space::ModelMetadata;
+use crate::deepracer::action_space::ModelMetadata;
 use crate::export::{export_python, rules};
 use crate::track::Track;
 

@@ -7,7 +7,7 @@ use super::TrainerArgs;
 use super::{CliCommand, load_track_arg, print_summaries, read_action_space};
 use crate::policy::Policy;
 use crate::reward::presets;
-use crate::simulator::Simulator;
+use crate::sim::Simulator;
 use crate::train::ppo::{Hyperparameters, LossType, PpoSettings};
 use crate::train::{LearnerSettings, TrainSettings};
 
@@ -231,13 +231,13 @@ pub fn evaluate(command: &CliCommand, _out: &mut dyn Write) -> Result<(), String
     let mut sim = Simulator::new(&track);
     sim.action_space = policy.action_head.clone();
     sim.max_steps = *max_steps;
-    let runs = crate::experiment::evaluate(&sim, &policy, &design, (*episodes).max(1));
+    let runs = crate::train::experiment::evaluate(&sim, &policy, &design, (*episodes).max(1));
     print_summaries(&runs, *json);
     Ok(())
 }
 
 pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
-    use crate::experiment::{Run, mean_and_spread, run};
+    use crate::train::experiment::{Run, mean_and_spread, run};
     let CliCommand::Experiment {
         track,
         designs,
@@ -293,7 +293,7 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
         "track {track_name}: {seeds} seeds per design, {iterations} iterations of {}, evaluated \
          from {} round-robin starts (mean ± sample sd over seeds)",
         settings.algorithm().label(),
-        crate::experiment::EVALUATION_STARTS
+        crate::train::experiment::EVALUATION_STARTS
     )
     .map_err(w)?;
     writeln!(

@@ -12,6 +12,7 @@
 
 pub mod python;
 pub mod rules;
+pub mod share;
 
 use std::fmt;
 

@@ -19,11 +19,11 @@
 
 pub mod observation;
 
-use crate::math;
+use crate::util::math;
 use serde::{Deserialize, Serialize};
 
-use crate::action_space::{Action, ActionSpace, Interval};
-use crate::driver::{Driver, DriverView};
+use crate::deepracer::action_space::{Action, ActionSpace, Interval};
+use crate::sim::{Driver, DriverView};
 use crate::track::Track;
 use observation::{ObservationSpec, Observer};
 

@@ -11,7 +11,7 @@
 //! | … | `progress_rate` | the speed along the centre line's direction over 4 m/s (negative when driving backwards) |
 //!
 //! ```
-//! use reward_studio::{catalog, car::CarState, params::BasePose};
+//! use reward_studio::{deepracer::params::BasePose, sim::car::CarState, track::catalog};
 //! use reward_studio::policy::observation::{ObservationSpec, Observer};
 //! let track = catalog::find("reinvent_base").unwrap().load().unwrap();
 //! let observer = Observer::new(&track, &ObservationSpec::default());
@@ -21,13 +21,13 @@
 //! assert!(obs[0].abs() < 0.5); // spawned on the centre line
 //! ```
 
-use crate::math;
+use crate::util::math;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
-use crate::action_space::Action;
-use crate::car::{CarState, wrap_angle_rad};
-use crate::params::FRONT_POINT_OFFSET_M;
+use crate::deepracer::action_space::Action;
+use crate::deepracer::params::FRONT_POINT_OFFSET_M;
+use crate::sim::car::{CarState, wrap_angle_rad};
 use crate::track::Track;
 
 /// Which curvature look-aheads the observation holds (the rest of the vector is fixed).

@@ -22,7 +22,7 @@
 
 use glam::DVec2;
 
-use crate::geometry::menger_curvature;
+use crate::geom::segment::menger_curvature;
 
 /// |κ| (1/m) at waypoint `i` with window `w` (≥ 1). 0 for fewer than three distinct points.
 pub fn curvature_at_waypoint(waypoints: &[DVec2], i: usize, window: usize) -> f64 {

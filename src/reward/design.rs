@@ -618,7 +618,7 @@ impl Design {
     /// A random valid design (every knob anywhere in its range, sometimes at an end; every
     /// mode and switch random), deterministic for `seed`: for fuzzing the engine and the export.
     pub fn random(seed: u64) -> Self {
-        let mut rng = crate::rng::SplitMix64::new(seed);
+        let mut rng = crate::util::rng::SplitMix64::new(seed);
         let mut d = Design {
             name: format!("random design {seed}"),
             ..Design::default()

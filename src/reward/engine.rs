@@ -20,7 +20,7 @@
 //!    non-finite total becomes 0, and the result is clamped to ±1e5 (DeepRacer's limit).
 //!
 //! ```
-//! use reward_studio::{catalog, params::{BasePose, ParamsBuilder}};
+//! use reward_studio::{deepracer::params::{BasePose, ParamsBuilder}, track::catalog};
 //! use reward_studio::reward::{engine::RewardEngine, presets};
 //! let track = catalog::find("reinvent_base").unwrap().load().unwrap();
 //! let mut builder = ParamsBuilder::new(&track, 0.0);
@@ -29,7 +29,7 @@
 //! assert_eq!(engine.reward(&params).total, 1.0); // on the centre line
 //! ```
 
-use crate::math;
+use crate::util::math;
 use std::collections::VecDeque;
 use std::sync::Arc;
 
@@ -37,7 +37,7 @@ use glam::DVec2;
 use serde::Serialize;
 use serde::ser::SerializeMap as _;
 
-use crate::params::Params;
+use crate::deepracer::params::Params;
 use crate::reward::curvature::{curvature_at_waypoint, mean_curvature, mean_curvature_around};
 use crate::reward::design::{
     Design, EpsilonMode, GammaMode, HeadingShape, OffTrackCondition, ProgressUnits, SegmentMode,
@@ -48,7 +48,7 @@ use crate::reward::formulas::{
     finite_or_zero, progress_per_distance, steering_penalty, velocity_exponential,
     velocity_quadratic,
 };
-use crate::samples;
+use crate::reward::samples;
 
 /// DeepRacer fails the job for |reward| > 1e5 (DEEPRACER.md §6).
 pub const REWARD_LIMIT: f64 = 1e5;

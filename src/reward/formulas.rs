@@ -62,7 +62,7 @@ pub fn adaptive_epsilon(alpha: f64, recent_distances_m: &[f64]) -> f64 {
 /// assert!((eps - 0.2 * (-1.0f64).exp()).abs() < 1e-15);
 /// ```
 pub fn decaying_epsilon(epsilon0_m: f64, beta: f64, t: f64) -> f64 {
-    finite_or_zero(epsilon0_m * crate::math::exp(-beta * t))
+    finite_or_zero(epsilon0_m * crate::util::math::exp(-beta * t))
 }
 
 /// Curvature-aware regularisation `ε = ε0 · (1 + g·|κ|)`: more smoothing in corners, where the
@@ -83,7 +83,9 @@ pub fn curvature_epsilon(epsilon0_m: f64, gain_m: f64, curvature_per_m: f64) -> 
 /// assert!((r - (-0.6f64).exp()).abs() < 1e-15);
 /// ```
 pub fn velocity_exponential(alpha: f64, target_mps: f64, speed_mps: f64) -> f64 {
-    finite_or_zero(crate::math::exp(-alpha * (target_mps - speed_mps).abs()))
+    finite_or_zero(crate::util::math::exp(
+        -alpha * (target_mps - speed_mps).abs(),
+    ))
 }
 
 /// The quadratic alternative the paper names beside the exponential:

@@ -7,6 +7,7 @@ pub mod design;
 pub mod engine;
 pub mod formulas;
 pub mod presets;
+pub mod samples;
 
 pub use design::Design;
 pub use engine::{Breakdown, RewardEngine, Term};

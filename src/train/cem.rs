@@ -9,7 +9,7 @@
 //! does.
 //!
 //! ```
-//! use reward_studio::{catalog, simulator::Simulator, reward::presets};
+//! use reward_studio::{reward::presets, sim::Simulator, track::catalog};
 //! use reward_studio::train::{Trainer, TrainSettings};
 //! let track = catalog::find("reinvent_base").unwrap().load().unwrap();
 //! let settings = TrainSettings { population: 6, elite: 2, starts: 2, max_steps: Some(60), ..TrainSettings::default() };
@@ -23,8 +23,8 @@
 use crate::policy::Policy;
 use crate::policy::observation::ObservationSpec;
 use crate::reward::Design;
-use crate::rng::SplitMix64;
-use crate::simulator::{EpisodeSummary, Simulator};
+use crate::sim::{EpisodeSummary, Simulator};
+use crate::util::rng::SplitMix64;
 
 use super::{Iteration, drive_from_starts, episode_cap, report, whole_iteration};
 

@@ -10,6 +10,8 @@
 //! same result as whole iterations.
 
 pub mod cem;
+pub mod experiment;
+pub mod nn;
 pub mod ppo;
 
 use serde::Serialize;
@@ -17,7 +19,7 @@ use serde::Serialize;
 pub use cem::{TrainSettings, Trainer};
 
 use crate::policy::Policy;
-use crate::simulator::{EpisodeSummary, Simulator, Status};
+use crate::sim::{EpisodeSummary, Simulator, Status};
 
 /// What one iteration achieved, for the learning curve.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -38,7 +40,7 @@ pub struct Iteration {
 /// for circling for ever.
 pub fn auto_max_steps(sim: &Simulator<'_>) -> u32 {
     let top_mps = sim.action_space.max_speed_mps().max(0.1);
-    let lap_steps = sim.track.length_m() / top_mps / crate::simulator::STEP_SECS;
+    let lap_steps = sim.track.length_m() / top_mps / crate::deepracer::STEP_SECS;
     (2.5 * lap_steps).ceil().clamp(50.0, 20_000.0) as u32
 }
 

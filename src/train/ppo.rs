@@ -23,7 +23,7 @@
 //! the raw returns), gradients clipped to norm 0.5, separate policy and value networks.
 //!
 //! ```
-//! use reward_studio::{catalog, simulator::Simulator, reward::presets};
+//! use reward_studio::{reward::presets, sim::Simulator, track::catalog};
 //! use reward_studio::train::ppo::{PpoSettings, PpoTrainer};
 //! let track = catalog::find("reinvent_base").unwrap().load().unwrap();
 //! let mut sim = Simulator::new(&track);
@@ -39,15 +39,15 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Iteration, drive_from_starts, episode_cap, report, whole_iteration};
-use crate::action_space::{Action, ActionSpace};
-use crate::driver::{Driver, DriverView};
-use crate::math;
-use crate::nn::{Adam, Mlp, Tape, clip_norm};
+use crate::deepracer::action_space::{Action, ActionSpace};
 use crate::policy::observation::{ObservationSpec, Observer};
 use crate::policy::{Policy, continuous_action};
 use crate::reward::{Design, RewardEngine};
-use crate::rng::SplitMix64;
-use crate::simulator::{Simulator, Status};
+use crate::sim::{Driver, DriverView};
+use crate::sim::{Simulator, Status};
+use crate::train::nn::{Adam, Mlp, Tape, clip_norm};
+use crate::util::math;
+use crate::util::rng::SplitMix64;
 
 /// The learning curve's starts (0, ¼, ½, ¾ of the lap).
 pub const REPORT_STARTS: usize = 4;
@@ -726,7 +726,7 @@ mod tests {
 
     /// A trainer that has collected one iteration's steps, ready to update.
     fn collected(action_space: ActionSpace) -> (crate::track::Track, PpoTrainer) {
-        let track = crate::catalog::find("reinvent_base")
+        let track = crate::track::catalog::find("reinvent_base")
             .unwrap()
             .load()
             .unwrap();

@@ -7,10 +7,10 @@
 //! native test prints the new digests: update [`EXPECTED_EPISODE`] and [`EXPECTED_TRAINING`]
 //! (the browser test then checks the new ones).
 
-use reward_studio::catalog;
 use reward_studio::policy::{Policy, PolicyDriver};
 use reward_studio::reward::{RewardEngine, presets};
-use reward_studio::simulator::{Simulator, Status};
+use reward_studio::sim::{Simulator, Status};
+use reward_studio::track::catalog;
 use reward_studio::train::{TrainSettings, Trainer};
 
 /// A policy trained by `reward-studio train --track reinvent_base --preset paper --iterations 30

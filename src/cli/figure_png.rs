@@ -1,0 +1,146 @@
+//! Drawing a [`Figure`] as a PNG (native only): plotters into an RGB buffer, text in the Ubuntu
+//! font egui bundles (no system fonts needed), encoded with the png crate.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::analysis::figures::{Figure, FigureKind};
+
+pub const WIDTH_PX: u32 = 1200;
+pub const HEIGHT_PX: u32 = 760;
+
+const FONT: &str = "sans-serif";
+
+/// Series colours (colour-blind-safe Okabe–Ito order).
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+];
+
+fn register_font() -> Result<(), String> {
+    plotters::style::register_font(FONT, FontStyle::Normal, epaint_default_fonts::UBUNTU_LIGHT)
+        .map_err(|_| "the bundled Ubuntu font could not be read".to_owned())
+}
+
+/// The figure drawn into an RGB8 buffer of `WIDTH_PX × HEIGHT_PX`.
+pub fn render_rgb(figure: &Figure) -> Result<Vec<u8>, String> {
+    register_font()?;
+    let mut buffer = vec![255u8; (WIDTH_PX * HEIGHT_PX * 3) as usize];
+    {
+        let root =
+            BitMapBackend::with_buffer(&mut buffer, (WIDTH_PX, HEIGHT_PX)).into_drawing_area();
+        draw(figure, &root).map_err(|e| format!("{}: {e}", figure.id))?;
+        root.present().map_err(|e| format!("{}: {e}", figure.id))?;
+    }
+    Ok(buffer)
+}
+
+type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+fn draw(figure: &Figure, root: &Area<'_>) -> Result<(), Box<dyn std::error::Error>> {
+    root.fill(&WHITE)?;
+    let (x_range, y_range) = ranges(figure);
+    let (title_area, chart_area) = root.split_vertically(70);
+    title_area.draw(&Text::new(
+        figure.title.clone(),
+        (20, 10),
+        (FONT, 30).into_font().color(&BLACK),
+    ))?;
+    title_area.draw(&Text::new(
+        figure.formula.clone(),
+        (20, 44),
+        (FONT, 20).into_font().color(&RGBColor(70, 70, 70)),
+    ))?;
+    let mut chart = ChartBuilder::on(&chart_area)
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x_range, y_range)?;
+    chart
+        .configure_mesh()
+        .x_desc(figure.x_label.as_str())
+        .y_desc(figure.y_label.as_str())
+        .label_style((FONT, 18))
+        .axis_desc_style((FONT, 20))
+        .light_line_style(RGBColor(235, 235, 235))
+        .x_label_formatter(&|x| tick_label(*x))
+        .y_label_formatter(&|y| tick_label(*y))
+        .draw()?;
+    for (i, series) in figure.series.iter().enumerate() {
+        let colour = PALETTE[i % PALETTE.len()];
+        let points = series.points.iter().map(|[x, y]| (*x, *y));
+        let drawn = match figure.kind {
+            FigureKind::Lines => {
+                chart.draw_series(LineSeries::new(points, colour.stroke_width(2)))?
+            }
+            FigureKind::Scatter => {
+                chart.draw_series(points.map(|p| Circle::new(p, 3, colour.mix(0.7).filled())))?
+            }
+        };
+        drawn.label(series.name.as_str()).legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
+        });
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 18))
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(180, 180, 180))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    Ok(())
+}
+
+/// A tick value without float noise or a negative zero.
+fn tick_label(x: f64) -> String {
+    let rounded = (x * 1e6).round() / 1e6;
+    if rounded == 0.0 {
+        "0".to_owned()
+    } else {
+        format!("{rounded}")
+    }
+}
+
+/// Axis ranges covering every finite point, padded by 5 % (and 25 % above, where the legend
+/// sits).
+fn ranges(figure: &Figure) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    let mut x = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut y = (f64::INFINITY, f64::NEG_INFINITY);
+    for [px, py] in figure.series.iter().flat_map(|s| s.points.iter()) {
+        if px.is_finite() && py.is_finite() {
+            x = (x.0.min(*px), x.1.max(*px));
+            y = (y.0.min(*py), y.1.max(*py));
+        }
+    }
+    let pad = |(lo, hi): (f64, f64), top: f64| {
+        if !lo.is_finite() {
+            return 0.0..1.0;
+        }
+        let span = if hi > lo { hi - lo } else { 1.0 };
+        (lo - 0.05 * span)..(hi + top * span)
+    };
+    (pad(x, 0.05), pad(y, 0.25))
+}
+
+/// Write the figure as `DIR/<id>.png` and `DIR/<id>.csv`.
+pub fn write(figure: &Figure, dir: &Path) -> Result<(), String> {
+    let rgb = render_rgb(figure)?;
+    let png_path = dir.join(format!("{}.png", figure.id));
+    let name = png_path.display().to_string();
+    let file = std::fs::File::create(&png_path).map_err(|e| format!("{name}: {e}"))?;
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), WIDTH_PX, HEIGHT_PX);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header().map_err(|e| format!("{name}: {e}"))?;
+    writer
+        .write_image_data(&rgb)
+        .map_err(|e| format!("{name}: {e}"))?;
+    writer.finish().map_err(|e| format!("{name}: {e}"))?;
+    let csv_path = dir.join(format!("{}.csv", figure.id));
+    std::fs::write(&csv_path, figure.to_csv()).map_err(|e| format!("{}: {e}", csv_path.display()))
+}

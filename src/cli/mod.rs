@@ -1,0 +1,901 @@
+//! The command-line interface of the native binary (`reward-studio <subcommand>`).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand};
+
+mod export;
+pub mod figure_png;
+mod train;
+
+use crate::deepracer::action_space::ModelMetadata;
+use crate::deepracer::simtrace::parse_log;
+use crate::drivers::{Greedy, PurePursuit, SpeedPlan};
+use crate::reward::engine::Term;
+use crate::reward::{Design, RewardEngine, presets};
+use crate::sim::Driver;
+use crate::sim::Simulator;
+use crate::sim::replay::replay;
+use crate::track::Track;
+use crate::track::catalog;
+
+/// Reward Studio: design a DeepRacer reward function and see it work.
+///
+/// With no subcommand, opens the desktop app.
+#[derive(Debug, Parser)]
+#[command(name = "reward-studio", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<CliCommand>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum CliCommand {
+    /// List the built-in tracks: id, official name, direction, length, width, waypoints.
+    Tracks {
+        /// Print JSON lines instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Re-score a real log: rebuild every row's params from the track and the logged state,
+    /// run the reward on it, and write one JSON object per row.
+    Score {
+        /// A built-in track id (`reinvent_base`, `2022_april_open_cw`), or a path to a `.npy` or our `.json` track.
+        #[arg(long)]
+        track: String,
+        #[command(flatten)]
+        design: DesignArg,
+        /// A simtrace CSV or a robomaker/simulation log with SIM_TRACE_LOG lines.
+        #[arg(long)]
+        log: PathBuf,
+        /// Where to write the JSON lines (`-` for standard output).
+        #[arg(long, default_value = "-")]
+        out: PathBuf,
+    },
+    /// Drive episodes in the simulator and write every step (params, reward, each component,
+    /// the car) as JSON lines; a summary of each episode goes to standard error.
+    Simulate {
+        /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
+        #[arg(long)]
+        track: String,
+        #[command(flatten)]
+        design: DesignArg,
+        /// Who drives: `pure-pursuit`, `greedy`, or `replay:LOG` (the poses and actions of a
+        /// simtrace CSV or simulation log, re-scored).
+        #[arg(long, default_value = "pure-pursuit", value_parser = parse_driver)]
+        driver: DriverKind,
+        /// Pure pursuit: the look-ahead distance (m).
+        #[arg(long, default_value_t = 0.5)]
+        lookahead: f64,
+        /// Pure pursuit: a constant speed (m/s) instead of the curvature speed plan.
+        #[arg(long)]
+        speed: Option<f64>,
+        /// Pure pursuit's speed plan: the lateral acceleration allowed (m/s²).
+        #[arg(long, default_value_t = 2.0)]
+        lateral_accel: f64,
+        /// A `model_metadata.json` with the action space (default: continuous, 0.5–1 m/s,
+        /// ±30°, as in the paper).
+        #[arg(long)]
+        action_space: Option<PathBuf>,
+        /// Episodes to run (one reward process: state carries over).
+        #[arg(long, default_value_t = 1)]
+        episodes: usize,
+        /// The first start, as a fraction of the lap.
+        #[arg(long, default_value_t = 0.0)]
+        start: f64,
+        /// Advance the start by 0.05 of the lap each episode, as DeepRacer training does.
+        #[arg(long)]
+        round_robin: bool,
+        /// Drive the track in the other direction (`is_reversed`).
+        #[arg(long)]
+        reverse: bool,
+        /// The step cap of an episode.
+        #[arg(long, default_value_t = crate::sim::DEFAULT_MAX_STEPS)]
+        max_steps: u32,
+        /// Actuator noise: σ of the executed steering around the command (degrees).
+        #[arg(long, default_value_t = 0.0)]
+        steering_noise: f64,
+        /// Seeds the noise (runs are deterministic for a seed).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Print the episode summaries as JSON lines instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Where to write the JSON lines (`-` for standard output).
+        #[arg(long, default_value = "-")]
+        out: PathBuf,
+    },
+    /// Write the paper's five figures, computed by the engine, as PNG and CSV into a folder.
+    Figures {
+        /// The folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// The track of the progress figure's pure-pursuit lap.
+        #[arg(long, default_value = "reinvent_base")]
+        track: String,
+        /// The track of the curvature-weighting figure (default: the built-in track of highest
+        /// mean curvature that pure pursuit laps).
+        #[arg(long)]
+        curvy_track: Option<String>,
+    },
+    /// Fit the car model to a real log: one-second open-loop predictions of the logged
+    /// actions from the logged states, mean and 95th-percentile position error before (plain
+    /// kinematic bicycle) and after the fit; `--check` logs are held out and only reported.
+    Calibrate {
+        /// The log to fit (the README uses the console evaluation CSV).
+        #[arg(long)]
+        log: PathBuf,
+        /// Further logs to report the fitted model on.
+        #[arg(long)]
+        check: Vec<PathBuf>,
+        /// The most objective evaluations of the search.
+        #[arg(long, default_value_t = 600)]
+        evaluations: usize,
+    },
+    /// Export a design as a `reward_function.py` for the DeepRacer console (checked against
+    /// the validator's rules before it is written), or check any reward file with `--check`.
+    Export {
+        /// A built-in preset.
+        #[arg(long, conflicts_with_all = ["design", "check"])]
+        preset: Option<String>,
+        /// A design JSON file.
+        #[arg(long, conflicts_with = "check")]
+        design: Option<PathBuf>,
+        /// Where to write the reward function (`-` for standard output).
+        #[arg(long, default_value = "reward_function.py", conflicts_with = "check")]
+        out: PathBuf,
+        /// Also write the action space of this `model_metadata.json` (validated) here.
+        #[arg(long, value_name = "FILE", requires = "action_space")]
+        metadata_out: Option<PathBuf>,
+        /// The `model_metadata.json` whose action space `--metadata-out` writes.
+        #[arg(long, value_name = "FILE")]
+        action_space: Option<PathBuf>,
+        /// Check a reward file as the console's validator would: the static rules here, then
+        /// flake8 and the validator's five test inputs in CPython when python3 is installed.
+        #[arg(long, value_name = "FILE.py")]
+        check: Option<PathBuf>,
+        /// The track whose data the `--check` test inputs use.
+        #[arg(long, default_value = "reinvent_base")]
+        track: String,
+    },
+    /// Train a policy against the design's reward (`--algo cem`: the cross-entropy method, the
+    /// fast preview; `--algo ppo`: clipped PPO with the console's hyperparameters); the learning
+    /// curve goes to standard error, the policy to `--out`.
+    Train {
+        /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
+        #[arg(long)]
+        track: String,
+        #[command(flatten)]
+        design: DesignArg,
+        #[command(flatten)]
+        trainer: TrainerArgs,
+        /// Stop after this many seconds of training.
+        #[arg(long, default_value_t = 60.0)]
+        seconds: f64,
+        /// Stop after this many iterations.
+        #[arg(long, default_value_t = 50)]
+        iterations: usize,
+        /// A `model_metadata.json` with the action space (default: continuous 0.5–1 m/s, ±30°).
+        #[arg(long)]
+        action_space: Option<PathBuf>,
+        /// Runs are deterministic for a seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Where to write the policy JSON.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// The paper's experiment: train each design with N seeds, drive each trained policy from
+    /// the 20 round-robin starts, and print completion, lap time, mean |Δsteering|,
+    /// steering-rate RMS and cross-track RMS per design (mean ± sample standard deviation).
+    Experiment {
+        /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
+        #[arg(long)]
+        track: String,
+        /// Presets or design files, comma-separated (`paper,paper-unweighted`).
+        #[arg(long, value_delimiter = ',', required = true)]
+        designs: Vec<String>,
+        /// Seeds per design (0, 1, …).
+        #[arg(long, default_value_t = 10)]
+        seeds: u64,
+        #[command(flatten)]
+        trainer: TrainerArgs,
+        /// Training iterations per run.
+        #[arg(long, default_value_t = 15)]
+        iterations: usize,
+        /// Also write one CSV row per run here.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+    },
+    /// Drive episodes with a saved policy and print their metrics.
+    Evaluate {
+        /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
+        #[arg(long)]
+        track: String,
+        /// A policy JSON written by `train`.
+        #[arg(long)]
+        policy: PathBuf,
+        /// Episodes, from starts evenly spread over the lap.
+        #[arg(long, default_value_t = 4)]
+        episodes: usize,
+        /// The design whose reward is reported (default: the paper preset).
+        #[arg(long, default_value = "paper")]
+        preset: String,
+        /// The step cap of an episode.
+        #[arg(long, default_value_t = crate::sim::DEFAULT_MAX_STEPS)]
+        max_steps: u32,
+        /// Print the summaries as JSON lines instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// List the built-in reward presets, one line each.
+    Presets,
+    /// Draw a track through control points (a closed centripetal Catmull-Rom spline, as the
+    /// app's editor does) and write it as a DeepRacer route file (`.npy`) or our JSON track
+    /// (`.json`), by the extension. The checks (crossings, turns too tight at --speed) go to
+    /// standard error; the file is written unless the drawing is not a track.
+    Draw {
+        /// A control point `X,Y` or `X,Y,WIDTH` in metres; three or more, in driving order (the
+        /// first is the start line).
+        #[arg(
+            long = "point",
+            required = true,
+            value_name = "X,Y[,W]",
+            allow_hyphen_values = true
+        )]
+        points: Vec<String>,
+        /// Road width border to border where a point sets none (m).
+        #[arg(long, default_value_t = 0.76)]
+        width: f64,
+        /// Waypoint spacing along the centre line (m).
+        #[arg(long, default_value_t = 0.15)]
+        spacing: f64,
+        #[arg(long, default_value = "My track")]
+        name: String,
+        /// The speed of the tight-turn check (m/s).
+        #[arg(long, default_value_t = 1.0)]
+        speed: f64,
+        /// The file to write (`.npy` or `.json`).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Print a preset's design JSON (a starting point for `--design FILE`), or check a design
+    /// file.
+    Design {
+        #[command(flatten)]
+        design: DesignArg,
+    },
+}
+
+/// How `train` and `experiment` train: the algorithm and its settings.
+#[derive(Clone, Debug, PartialEq, clap::Args)]
+pub struct TrainerArgs {
+    /// The trainer: `cem` (the fast preview) or `ppo` (DeepRacer-like clipped PPO).
+    #[arg(long, default_value = "cem", value_parser = ["cem", "ppo"])]
+    pub algo: String,
+    /// Hidden layer sizes, comma-separated (empty: a linear policy; default: none for CEM, 32
+    /// for PPO).
+    #[arg(long)]
+    pub hidden: Option<String>,
+    /// The step cap of a training episode (default: 2.5 laps' worth at the top speed).
+    #[arg(long)]
+    pub max_steps: Option<u32>,
+    /// PPO: a DeepRacer `hyperparameters.json` (batch_size, num_epochs, lr, beta_entropy,
+    /// discount_factor, loss_type, num_episodes_between_training); the flags below override it.
+    #[arg(long)]
+    pub hyperparameters: Option<PathBuf>,
+    /// PPO: gradient descent batch size (console default 64).
+    #[arg(long)]
+    pub batch_size: Option<usize>,
+    /// PPO: number of epochs (console default 10).
+    #[arg(long)]
+    pub num_epochs: Option<usize>,
+    /// PPO: learning rate (console default 0.0003).
+    #[arg(long)]
+    pub lr: Option<f64>,
+    /// PPO: entropy β (console default 0.01).
+    #[arg(long)]
+    pub beta_entropy: Option<f64>,
+    /// PPO: discount factor (console default 0.999).
+    #[arg(long)]
+    pub discount_factor: Option<f64>,
+    /// PPO: `huber` (console default) or `mse`.
+    #[arg(long, value_parser = ["huber", "mse"])]
+    pub loss_type: Option<String>,
+    /// PPO: experience episodes between policy updates (console default 20).
+    #[arg(long)]
+    pub num_episodes_between_training: Option<usize>,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum DriverKind {
+    PurePursuit,
+    Greedy,
+    Replay(PathBuf),
+}
+
+fn parse_driver(text: &str) -> Result<DriverKind, String> {
+    match text {
+        "pure-pursuit" => Ok(DriverKind::PurePursuit),
+        "greedy" => Ok(DriverKind::Greedy),
+        _ => match text.strip_prefix("replay:") {
+            Some(path) if !path.is_empty() => Ok(DriverKind::Replay(PathBuf::from(path))),
+            _ => Err(format!(
+                "{text:?} is not a driver: use pure-pursuit, greedy or replay:LOG"
+            )),
+        },
+    }
+}
+
+/// A reward design: a built-in preset or a design JSON file.
+#[derive(Debug, clap::Args)]
+#[group(required = true, multiple = false)]
+pub struct DesignArg {
+    /// A built-in preset (`reward-studio presets` lists them).
+    #[arg(long)]
+    preset: Option<String>,
+    /// A design JSON file (version 1).
+    #[arg(long)]
+    design: Option<PathBuf>,
+    /// A random valid design from this seed (for fuzzing).
+    #[arg(long, value_name = "SEED")]
+    random_design: Option<u64>,
+}
+
+impl DesignArg {
+    /// The design, with errors naming the preset or the file.
+    pub fn load(&self) -> Result<Design, String> {
+        load_design(
+            self.preset.as_deref(),
+            self.design.as_deref(),
+            self.random_design,
+        )
+    }
+}
+
+/// A preset, a design file or a random design; errors name the preset or the file.
+fn load_design(
+    preset: Option<&str>,
+    file: Option<&Path>,
+    random: Option<u64>,
+) -> Result<Design, String> {
+    match (preset, file, random) {
+        (Some(name), _, _) => presets::preset(name).ok_or_else(|| {
+            let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.name).collect();
+            format!(
+                "unknown preset {name:?}; the presets are {}",
+                names.join(", ")
+            )
+        }),
+        (None, Some(path), _) => {
+            let name = path.display().to_string();
+            let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+            Design::from_json(&name, &text).map_err(|e| e.to_string())
+        }
+        (None, None, Some(seed)) => Ok(Design::random(seed)),
+        (None, None, None) => Err("give --preset NAME or --design FILE".to_owned()),
+    }
+}
+
+/// Run a subcommand, writing its output to `out`. Errors are returned as text for `main` to
+/// print once.
+pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
+    match command {
+        CliCommand::Tracks { json } => {
+            list_tracks(*json, out).map_err(|e| format!("could not write the output: {e}"))
+        }
+        CliCommand::Score {
+            track,
+            design,
+            log,
+            out: out_path,
+        } => score(track, &design.load()?, log, out_path, out),
+        CliCommand::Simulate { .. } => simulate(command, out),
+        CliCommand::Figures {
+            out: dir,
+            track,
+            curvy_track,
+        } => figures(dir, track, curvy_track.as_deref(), out),
+        CliCommand::Calibrate {
+            log,
+            check,
+            evaluations,
+        } => calibrate(log, check, *evaluations, out),
+        CliCommand::Export { .. } => export::run(command, out),
+        CliCommand::Train { .. } => train::train(command, out),
+        CliCommand::Evaluate { .. } => train::evaluate(command, out),
+        CliCommand::Experiment { .. } => train::experiment(command, out),
+        CliCommand::Draw { .. } => draw(command, out),
+        CliCommand::Presets => list_presets(out).map_err(|e| format!("could not write: {e}")),
+        CliCommand::Design { design } => {
+            let design = design.load()?;
+            writeln!(out, "{}", design.to_json()).map_err(|e| format!("could not write: {e}"))
+        }
+    }
+}
+
+/// A built-in track by id, or a route file by path. Errors name the file.
+pub fn load_track_arg(arg: &str) -> Result<Track, String> {
+    if let Some(entry) = catalog::find(arg) {
+        return entry.load().map_err(|e| format!("{arg}: {e}"));
+    }
+    let path = Path::new(arg);
+    if !path.exists() {
+        return Err(format!(
+            "{arg}: no built-in track has this id and no such file exists \
+             (`reward-studio tracks` lists the ids)"
+        ));
+    }
+    let bytes = std::fs::read(path).map_err(|e| format!("{arg}: {e}"))?;
+    // A route file or our JSON track (a drawn one); the error names the file.
+    crate::track::file::load(arg, &bytes)
+        .map(|named| named.track)
+        .map_err(|e| e.to_string())
+}
+
+/// `reward-studio draw`.
+fn draw(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
+    let CliCommand::Draw {
+        points,
+        width,
+        spacing,
+        name,
+        speed,
+        out: path,
+    } = command
+    else {
+        unreachable!("draw is called for the draw command")
+    };
+    let mut drawn = crate::track::drawn::DrawnTrack {
+        name: name.clone(),
+        width_m: *width,
+        spacing_m: *spacing,
+        ..Default::default()
+    };
+    for (i, text) in points.iter().enumerate() {
+        let values: Result<Vec<f64>, _> = text.split(',').map(|v| v.trim().parse()).collect();
+        match values.as_deref() {
+            Ok([x, y]) => drawn.push(*x, *y),
+            Ok([x, y, w]) => {
+                drawn.push(*x, *y);
+                drawn.controls[i].width_m = Some(*w);
+            }
+            _ => {
+                return Err(format!(
+                    "--point {text:?}: expected X,Y or X,Y,WIDTH in metres"
+                ));
+            }
+        }
+    }
+    let lines = drawn.polylines().map_err(|e| e.to_string())?;
+    let mut warnings = lines.crossings();
+    let track = lines
+        .into_track()
+        .map_err(|e| format!("not drivable: {e}"))?;
+    warnings.extend(crate::track::drawn::tight_turn(
+        &track,
+        crate::sim::car::CarModel::default().max_curvature_per_m(*speed),
+        *speed,
+    ));
+    for warning in &warnings {
+        eprintln!("warning: {warning}");
+    }
+    let is_json = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let bytes = if is_json {
+        crate::track::file::to_json(name, &track).into_bytes()
+    } else {
+        crate::track::file::to_npy(&track)
+    };
+    std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    writeln!(
+        out,
+        "wrote {}: {}, {} warning(s)",
+        path.display(),
+        track.summary(),
+        warnings.len()
+    )
+    .map_err(|e| format!("could not write: {e}"))
+}
+
+fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> {
+    let CliCommand::Simulate {
+        track,
+        design,
+        driver,
+        lookahead,
+        speed,
+        lateral_accel,
+        action_space,
+        episodes,
+        start,
+        round_robin,
+        reverse,
+        max_steps,
+        steering_noise,
+        seed,
+        json,
+        out,
+    } = command
+    else {
+        unreachable!("simulate is called with its own command")
+    };
+    let mut track = load_track_arg(track)?;
+    if *reverse {
+        track = track.reversed();
+    }
+    let mut engine = RewardEngine::new(design.load()?);
+    let mut sim = Simulator::new(&track);
+    sim.is_reversed = *reverse;
+    sim.max_steps = *max_steps;
+    sim.steering_noise_deg = *steering_noise;
+    sim.seed = *seed;
+    if let Some(path) = action_space {
+        sim.action_space = read_action_space(path)?;
+    }
+    let advance = if *round_robin {
+        crate::sim::replay::ROUND_ROBIN_ADVANCE
+    } else {
+        0.0
+    };
+    let runs = match driver {
+        DriverKind::Replay(log) => {
+            crate::sim::replay::replay_episodes(&track, &read_log(log)?.rows, &mut engine)
+        }
+        DriverKind::PurePursuit | DriverKind::Greedy => {
+            let mut driver: Box<dyn Driver> = if *driver == DriverKind::Greedy {
+                Box::new(Greedy::default())
+            } else {
+                Box::new(PurePursuit::new(
+                    *lookahead,
+                    match speed {
+                        Some(speed_mps) => SpeedPlan::Constant {
+                            speed_mps: *speed_mps,
+                        },
+                        None => SpeedPlan::Curvature {
+                            max_speed_mps: sim.action_space.max_speed_mps(),
+                            max_lateral_accel_mps2: *lateral_accel,
+                            preview_m: 1.0,
+                        },
+                    },
+                ))
+            };
+            sim.run_episodes(driver.as_mut(), &mut engine, *start, advance, *episodes)
+        }
+    };
+    let mut output = Output::open(out, stdout)?;
+    for (episode_index, episode) in runs.iter().enumerate() {
+        for step in &episode.steps {
+            let car = serde_json::json!({
+                "x_m": step.car.pose.position_m.x,
+                "y_m": step.car.pose.position_m.y,
+                "yaw_rad": step.car.pose.yaw_rad,
+                "speed_mps": step.car.speed_mps,
+                "steering_rad": step.car.steering_rad,
+                "time_secs": step.time_secs,
+            });
+            output.line(&trace_line(
+                &step.params,
+                step.reward.as_ref(),
+                episode_index as i64,
+                step.status.label(),
+                Some(("car", car)),
+            ))?;
+        }
+    }
+    output.finish()?;
+    print_summaries(&runs, *json);
+    Ok(())
+}
+
+/// Episode summaries on standard error (the trace may be on standard output).
+/// The action space of a `model_metadata.json`; errors name the file.
+fn read_action_space(path: &Path) -> Result<crate::deepracer::action_space::ActionSpace, String> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+    Ok(ModelMetadata::from_json(&name, &text)
+        .map_err(|e| e.to_string())?
+        .action_space)
+}
+
+fn print_summaries(episodes: &[crate::sim::Episode], json: bool) {
+    if !json {
+        eprintln!(
+            "{:>3} {:>5} {:<13} {:>5} {:>7} {:>7} {:>9} {:>8} {:>7} {:>11}",
+            "ep",
+            "start",
+            "status",
+            "steps",
+            "lap s",
+            "prog %",
+            "|Δsteer|°",
+            "xtrack m",
+            "speed",
+            "reward"
+        );
+    }
+    for (i, episode) in episodes.iter().enumerate() {
+        let m = episode.metrics();
+        if json {
+            let line = serde_json::json!({
+                "episode": i,
+                "start_fraction": episode.start_fraction,
+                "metrics": m,
+            });
+            eprintln!("{line}");
+        } else {
+            let lap = m
+                .lap_time_secs
+                .map_or_else(|| "-".to_owned(), |t| format!("{t:.2}"));
+            eprintln!(
+                "{i:>3} {:>5.2} {:<13} {:>5} {lap:>7} {:>7.1} {:>9.2} {:>8.3} {:>7.2} {:>11.3}",
+                episode.start_fraction,
+                m.status.label(),
+                m.steps,
+                m.completion_pct,
+                m.mean_abs_steering_change_deg,
+                m.cross_track_rms_m,
+                m.mean_speed_mps,
+                m.total_reward
+            );
+        }
+    }
+}
+
+fn figures(
+    dir: &Path,
+    track_arg: &str,
+    curvy_arg: Option<&str>,
+    out: &mut dyn Write,
+) -> Result<(), String> {
+    use crate::analysis::figures::{self as f, FigureSettings};
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let settings = FigureSettings::default();
+    let track = load_track_arg(track_arg)?;
+    let lap = f::pure_pursuit_lap(&track);
+    let (curvy_name, curvy_lap) = match curvy_arg {
+        Some(arg) => (arg.to_owned(), f::pure_pursuit_lap(&load_track_arg(arg)?)),
+        None => most_curved_lapped_track()?,
+    };
+    let figures = [
+        f::velocity_alpha(&settings),
+        f::velocity_scatter(&settings),
+        f::progress_regularisation(&settings, &display_name(track_arg), &lap),
+        f::steering_smooth_abrupt(&settings),
+        f::steering_curvature_weighting(&settings, &curvy_name, &curvy_lap),
+    ];
+    for figure in &figures {
+        crate::cli::figure_png::write(figure, dir)?;
+        writeln!(out, "{}", dir.join(format!("{}.png", figure.id)).display())
+            .map_err(|e| format!("could not write: {e}"))?;
+    }
+    Ok(())
+}
+
+/// A track argument's official name when it is a built-in id.
+fn display_name(track_arg: &str) -> String {
+    catalog::find(track_arg).map_or_else(|| track_arg.to_owned(), |e| e.display_name())
+}
+
+/// The built-in track with the highest mean |κ| whose pure-pursuit lap completes.
+fn most_curved_lapped_track() -> Result<(String, crate::sim::Episode), String> {
+    let mut ranked: Vec<(f64, &catalog::Entry, Track)> = catalog::entries()
+        .iter()
+        .filter_map(|e| {
+            e.load()
+                .ok()
+                .map(|t| (crate::analysis::figures::mean_abs_curvature(&t), e, t))
+        })
+        .collect();
+    ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for (_, entry, track) in &ranked {
+        let lap = crate::analysis::figures::pure_pursuit_lap(track);
+        if lap.status == crate::sim::Status::LapComplete {
+            return Ok((entry.display_name(), lap));
+        }
+    }
+    Err("no built-in track could be lapped by pure pursuit".to_owned())
+}
+
+fn read_log(path: &Path) -> Result<crate::deepracer::simtrace::Log, String> {
+    let name = path.display();
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+    let log = parse_log(&text).map_err(|e| format!("{name}: {e}"))?;
+    for skipped in &log.skipped {
+        eprintln!("reward-studio: {name}: {skipped} (skipped)");
+    }
+    Ok(log)
+}
+
+fn calibrate(
+    log_path: &Path,
+    check: &[PathBuf],
+    evaluations: usize,
+    out: &mut dyn Write,
+) -> Result<(), String> {
+    use crate::sim::calibration::{
+        HORIZON_STEPS, error_stats, fit, kinematic_model, prediction_errors, windows_from_log,
+    };
+    let windows = windows_from_log(&read_log(log_path)?.rows, HORIZON_STEPS);
+    if windows.is_empty() {
+        return Err(format!(
+            "{}: no stretch of {HORIZON_STEPS} plain steps to fit on",
+            log_path.display()
+        ));
+    }
+    let result = fit(&windows, &crate::sim::calibration::fit_start(), evaluations);
+    let mut report = vec![serde_json::json!({
+        "log": log_path.display().to_string(),
+        "role": "fit",
+        "kinematic": result.before,
+        "fitted": result.after,
+        "default_model": error_stats(&prediction_errors(&crate::sim::car::CarModel::default(), &windows)),
+    })];
+    for path in check {
+        let windows = windows_from_log(&read_log(path)?.rows, HORIZON_STEPS);
+        report.push(serde_json::json!({
+            "log": path.display().to_string(),
+            "role": "held out",
+            "kinematic": error_stats(&prediction_errors(&kinematic_model(), &windows)),
+            "fitted": error_stats(&prediction_errors(&result.model, &windows)),
+            "default_model": error_stats(&prediction_errors(&crate::sim::car::CarModel::default(), &windows)),
+        }));
+    }
+    let text = serde_json::to_string_pretty(&serde_json::json!({
+        "horizon_steps": HORIZON_STEPS,
+        "evaluations": result.evaluations,
+        "model": result.model,
+        "logs": report,
+    }))
+    .expect("plain data serialises");
+    writeln!(out, "{text}").map_err(|e| format!("could not write: {e}"))
+}
+
+fn list_presets(out: &mut dyn Write) -> std::io::Result<()> {
+    for preset in presets::PRESETS {
+        writeln!(out, "{:<18} {}", preset.name, preset.summary)?;
+    }
+    Ok(())
+}
+
+fn score(
+    track_arg: &str,
+    design: &Design,
+    log_path: &Path,
+    out_path: &Path,
+    stdout: &mut dyn Write,
+) -> Result<(), String> {
+    let track = load_track_arg(track_arg)?;
+    let name = log_path.display();
+    let text = std::fs::read_to_string(log_path).map_err(|e| format!("{name}: {e}"))?;
+    let log = parse_log(&text).map_err(|e| format!("{name}: {e}"))?;
+    for skipped in &log.skipped {
+        eprintln!("reward-studio: {name}: {skipped} (skipped)");
+    }
+    let mut output = Output::open(out_path, stdout)?;
+    // One engine for the whole log: one worker process, its state carried across episodes.
+    let mut engine = RewardEngine::new(design.clone());
+    for step in replay(&track, &log.rows) {
+        let row = &log.rows[step.row];
+        // The simulator never calls the reward on prepare (or pause) rows.
+        let breakdown = (!row.is_prepare_or_pause()).then(|| engine.reward(&step.params));
+        output.line(&trace_line(
+            &step.params,
+            breakdown.as_ref(),
+            row.episode,
+            &row.status,
+            None,
+        ))?;
+    }
+    output.finish()
+}
+
+/// One step of a trace as a JSON line: the params, the reward (0.0 where the reward function
+/// is not called), each enabled term's contribution, the full breakdown, episode and status.
+fn trace_line(
+    params: &crate::deepracer::params::Params,
+    breakdown: Option<&crate::reward::Breakdown>,
+    episode: i64,
+    status: &str,
+    extra: Option<(&str, serde_json::Value)>,
+) -> serde_json::Value {
+    let components: serde_json::Map<String, serde_json::Value> = breakdown
+        .map(|b| {
+            Term::ALL
+                .iter()
+                .filter(|t| b.term(**t).enabled)
+                .map(|t| (t.key().to_owned(), b.term(*t).contribution.into()))
+                .collect()
+        })
+        .unwrap_or_default();
+    let mut line = serde_json::json!({
+        "params": params,
+        "reward": breakdown.map_or(0.0, |b| b.total),
+        "components": components,
+        "breakdown": breakdown,
+        "episode": episode,
+        "status": status,
+    });
+    if let Some((key, value)) = extra {
+        line[key] = value;
+    }
+    line
+}
+
+/// Standard output or a file, with write errors that name the file.
+struct Output<'a> {
+    name: String,
+    writer: Box<dyn Write + 'a>,
+}
+
+impl<'a> Output<'a> {
+    fn open(path: &Path, stdout: &'a mut dyn Write) -> Result<Self, String> {
+        let name = path.display().to_string();
+        let writer: Box<dyn Write + 'a> = if path == Path::new("-") {
+            Box::new(stdout)
+        } else {
+            Box::new(std::io::BufWriter::new(
+                std::fs::File::create(path).map_err(|e| format!("{name}: {e}"))?,
+            ))
+        };
+        Ok(Self { name, writer })
+    }
+
+    fn line(&mut self, value: &serde_json::Value) -> Result<(), String> {
+        writeln!(self.writer, "{value}").map_err(|e| format!("{}: {e}", self.name))
+    }
+
+    fn finish(mut self) -> Result<(), String> {
+        self.writer
+            .flush()
+            .map_err(|e| format!("{}: {e}", self.name))
+    }
+}
+
+fn list_tracks(json: bool, out: &mut dyn Write) -> std::io::Result<()> {
+    if !json {
+        writeln!(
+            out,
+            "{:<28} {:<44} {:<18} {:>9} {:>13} {:>5}",
+            "id", "name", "direction", "length m", "width m", "N"
+        )?;
+    }
+    for entry in catalog::entries() {
+        let track = match entry.load() {
+            Ok(track) => track,
+            Err(e) => {
+                writeln!(out, "{}: {e}", entry.file_stem)?;
+                continue;
+            }
+        };
+        let (w_lo, w_hi) = track.width_range_m();
+        if json {
+            let line = serde_json::json!({
+                "id": entry.file_stem,
+                "track_id": entry.track_id,
+                "name": entry.name,
+                "direction": entry.direction.label(),
+                "length_m": track.length_m(),
+                "width_min_m": w_lo,
+                "width_max_m": w_hi,
+                "waypoints": track.waypoints_m().len(),
+            });
+            writeln!(out, "{line}")?;
+        } else {
+            let width = track.width_label_m();
+            writeln!(
+                out,
+                "{:<28} {:<44} {:<18} {:>9.3} {:>13} {:>5}",
+                entry.file_stem,
+                entry.name,
+                entry.direction.label(),
+                track.length_m(),
+                width,
+                track.waypoints_m().len()
+            )?;
+        }
+    }
+    Ok(())
+}

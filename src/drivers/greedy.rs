@@ -1,0 +1,88 @@
+//! [`Greedy`]: the action the reward pays most for over a short look-ahead.
+
+use crate::deepracer::STEP_SECS;
+use crate::deepracer::action_space::Action;
+use crate::sim::{Driver, DriverView};
+
+/// The action with the highest reward over the next `horizon_steps` calls when held (this call
+/// included): what the reward literally pays for, a short look-ahead deep. Ties go to the
+/// action closest to the previous steering, then to the earlier candidate. Continuous spaces
+/// are searched on a grid.
+#[derive(Clone, Debug)]
+pub struct Greedy {
+    pub steering_count: usize,
+    pub speed_count: usize,
+    pub horizon_steps: u32,
+}
+
+impl Default for Greedy {
+    fn default() -> Self {
+        Self {
+            steering_count: 11,
+            speed_count: 3,
+            horizon_steps: 5,
+        }
+    }
+}
+
+impl Greedy {
+    /// The summed reward of holding `action` from this step.
+    fn score(&self, view: &DriverView<'_>, action: Action) -> f64 {
+        let mut builder = view.builder.clone();
+        let mut engine = view.engine.clone();
+        let mut car = *view.car;
+        let mut steps = view.steps;
+        let mut total = 0.0;
+        for _ in 0..self.horizon_steps.max(1) {
+            let params = builder.params(
+                &car.pose,
+                action.speed_mps,
+                action.steering_angle_deg,
+                steps,
+                None,
+            );
+            if steps >= 2.0 {
+                total += engine.reward(&params).total;
+                car = view
+                    .model
+                    .step(&car, action.speed_mps, action.steering_angle_deg, STEP_SECS);
+            }
+            if params.is_offtrack {
+                break;
+            }
+            steps += 1.0;
+        }
+        total
+    }
+}
+
+impl Driver for Greedy {
+    fn act(&mut self, view: &DriverView<'_>) -> Action {
+        let previous_steering = view.last_action.map_or(0.0, |a| a.steering_angle_deg);
+        let mut best: Option<(f64, f64, Action)> = None;
+        for action in view
+            .action_space
+            .candidates(self.steering_count, self.speed_count)
+        {
+            let score = self.score(view, action);
+            let change = (action.steering_angle_deg - previous_steering).abs();
+            let better = match best {
+                None => true,
+                Some((best_score, best_change, _)) => {
+                    score > best_score + 1e-12
+                        || ((score - best_score).abs() <= 1e-12 && change < best_change)
+                }
+            };
+            if better {
+                best = Some((score, change, action));
+            }
+        }
+        best.map_or(
+            Action {
+                steering_angle_deg: 0.0,
+                speed_mps: 1.0,
+            },
+            |(_, _, a)| a,
+        )
+    }
+}

@@ -1,0 +1,376 @@
+//! Share links: the design, the action space and the track in a URL fragment.
+//!
+//! A fragment is `rs<version>.<payload>`: the payload is the state as JSON, zlib-compressed
+//! (its Adler-32 checksum catches a damaged link) and base64url-encoded without padding.
+//! Version 1 is the first; a later version will keep reading every older one, and a link from
+//! a newer Reward Studio fails with a message saying so, never silently.
+//!
+//! ```
+//! use reward_studio::export::share::{self, SharedState, SharedTrack};
+//! let state = SharedState::builtin("reinvent_base", "paper");
+//! let fragment = share::encode(&state);
+//! assert!(fragment.starts_with("rs1."));
+//! assert_eq!(share::decode(&fragment).unwrap(), state);
+//! assert!(share::decode("rs1.AAAA").is_err());
+//! ```
+
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+
+use crate::deepracer::action_space::ActionSpace;
+use crate::reward::Design;
+use crate::track::catalog;
+use crate::track::drawn::DrawnTrack;
+use crate::track::file as track_file;
+
+pub const LINK_VERSION: u32 = 1;
+const PREFIX: &str = "rs";
+/// A link never inflates to more than this (a drawn track of 500 points is ~30 kB).
+const MAX_JSON_BYTES: usize = 8 << 20;
+
+/// Everything a link restores.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SharedState {
+    pub design: Design,
+    pub action_space: ActionSpace,
+    pub track: SharedTrack,
+    /// Driven the other way (`REVERSE_DIR`).
+    pub reverse: bool,
+    pub drop_duplicate_waypoints: bool,
+}
+
+/// The track of a link: a built-in one by file stem, a drawing (its control points), or a
+/// loaded track file's polylines (our JSON track format).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum SharedTrack {
+    Builtin { stem: String },
+    Drawn { drawn: DrawnTrack },
+    File { name: String, json: String },
+}
+
+impl SharedState {
+    /// A built-in track and a preset, with the default action space (panics on an unknown
+    /// preset: for tests and examples).
+    pub fn builtin(stem: &str, preset: &str) -> Self {
+        Self {
+            design: crate::reward::presets::preset(preset).expect("a known preset"),
+            action_space: ActionSpace::default(),
+            track: SharedTrack::Builtin {
+                stem: stem.to_owned(),
+            },
+            reverse: false,
+            drop_duplicate_waypoints: false,
+        }
+    }
+}
+
+/// The wire form of version 1. The design travels as its own versioned document, so the
+/// design loader's checks (and its migrations, later) apply.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LinkV1 {
+    design: serde_json::Value,
+    action_space: ActionSpace,
+    track: SharedTrack,
+    #[serde(default)]
+    reverse: bool,
+    #[serde(default)]
+    drop_duplicate_waypoints: bool,
+}
+
+/// Why a link does not restore.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LinkError {
+    /// Not `rs<n>.…` at all.
+    NotALink,
+    /// Made by a newer Reward Studio.
+    NewerVersion(u32),
+    /// Cut short or changed: base64, zlib or its checksum fails.
+    Damaged(String),
+    /// The JSON inside is not a version-1 link (serde names the field).
+    Json(String),
+    /// The design inside does not load (its error names the field).
+    Design(crate::reward::design::DesignError),
+    /// A field holds a value the app cannot use; `field` names it.
+    Invalid { field: String, why: String },
+}
+
+impl fmt::Display for LinkError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "link: ")?;
+        match self {
+            Self::NotALink => write!(f, "not a Reward Studio link (expected #rs1.…)"),
+            Self::NewerVersion(v) => write!(
+                f,
+                "made by a newer Reward Studio (link format {v}; this one reads up to \
+                 {LINK_VERSION}); update the app"
+            ),
+            Self::Damaged(why) => write!(f, "the link is cut short or damaged ({why})"),
+            Self::Json(why) => write!(f, "not a valid link: {why}"),
+            Self::Design(e) => e.fmt(f),
+            Self::Invalid { field, why } => write!(f, "{field}: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for LinkError {}
+
+/// The fragment (without `#`) for `state`.
+pub fn encode(state: &SharedState) -> String {
+    let wire = LinkV1 {
+        design: serde_json::to_value(&state.design).expect("a design serialises"),
+        action_space: state.action_space.clone(),
+        track: state.track.clone(),
+        reverse: state.reverse,
+        drop_duplicate_waypoints: state.drop_duplicate_waypoints,
+    };
+    let json = serde_json::to_vec(&wire).expect("a link serialises");
+    let compressed = miniz_oxide::deflate::compress_to_vec_zlib(&json, 9);
+    format!("{PREFIX}{LINK_VERSION}.{}", base64url_encode(&compressed))
+}
+
+/// The state of a fragment (with or without its `#`), every field checked.
+pub fn decode(fragment: &str) -> Result<SharedState, LinkError> {
+    let fragment = fragment.trim().trim_start_matches('#');
+    let (tag, payload) = fragment.split_once('.').ok_or(LinkError::NotALink)?;
+    let version: u32 = tag
+        .strip_prefix(PREFIX)
+        .and_then(|v| v.parse().ok())
+        .ok_or(LinkError::NotALink)?;
+    if version == 0 {
+        return Err(LinkError::NotALink);
+    }
+    if version > LINK_VERSION {
+        return Err(LinkError::NewerVersion(version));
+    }
+    let compressed = base64url_decode(payload).map_err(LinkError::Damaged)?;
+    let json = miniz_oxide::inflate::decompress_to_vec_zlib_with_limit(&compressed, MAX_JSON_BYTES)
+        .map_err(|e| LinkError::Damaged(format!("zlib: {:?}", e.status)))?;
+    let wire: LinkV1 = serde_json::from_slice(&json).map_err(|e| LinkError::Json(e.to_string()))?;
+    let invalid = |field: &str, why: String| LinkError::Invalid {
+        field: field.to_owned(),
+        why,
+    };
+    let design =
+        Design::from_json("design", &wire.design.to_string()).map_err(LinkError::Design)?;
+    wire.action_space
+        .validate()
+        .map_err(|why| invalid("action_space", why))?;
+    match &wire.track {
+        SharedTrack::Builtin { stem } => {
+            if catalog::find(stem).is_none() {
+                return Err(invalid(
+                    "track.stem",
+                    format!("there is no built-in track {stem:?}"),
+                ));
+            }
+        }
+        SharedTrack::Drawn { drawn } => {
+            drawn
+                .polylines()
+                .and_then(|lines| lines.into_track())
+                .map_err(|e| invalid("track.drawn", e.to_string()))?;
+        }
+        SharedTrack::File { name, json } => {
+            track_file::load(name, json.as_bytes())
+                .map_err(|e| invalid("track.json", e.to_string()))?;
+        }
+    }
+    Ok(SharedState {
+        design,
+        action_space: wire.action_space,
+        track: wire.track,
+        reverse: wire.reverse,
+        drop_duplicate_waypoints: wire.drop_duplicate_waypoints,
+    })
+}
+
+const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
+
+/// RFC 4648 §5 base64url, no padding (safe in a URL fragment as it is).
+fn base64url_encode(bytes: &[u8]) -> String {
+    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for chunk in bytes.chunks(3) {
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
+        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for k in 0..=chunk.len() {
+            out.push(ALPHABET[(n >> (18 - 6 * k) & 63) as usize] as char);
+        }
+    }
+    out
+}
+
+fn base64url_decode(text: &str) -> Result<Vec<u8>, String> {
+    let mut out = Vec::with_capacity(text.len() * 3 / 4);
+    let (mut acc, mut bits) = (0u32, 0u32);
+    for (i, c) in text.bytes().enumerate() {
+        let v = ALPHABET
+            .iter()
+            .position(|a| *a == c)
+            .ok_or_else(|| format!("character {i} ({:?}) is not base64url", c as char))?;
+        acc = (acc << 6) | v as u32;
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+            acc &= (1 << bits) - 1;
+        }
+    }
+    if bits >= 6 {
+        return Err("the length is not that of base64url".to_owned());
+    }
+    // Canonical only: the unused low bits of the last character are zero.
+    if acc != 0 {
+        return Err("the last character is not canonical base64url".to_owned());
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::deepracer::action_space::ActionSpace;
+    use crate::reward::presets::PRESETS;
+
+    fn drawn_state() -> SharedState {
+        let mut drawn = DrawnTrack {
+            name: "Kidney".to_owned(),
+            ..DrawnTrack::default()
+        };
+        for (x, y) in [(0.0, 0.0), (8.0, 0.0), (10.0, 4.0), (7.0, 6.0), (4.0, 4.5)] {
+            drawn.push(x, y);
+        }
+        drawn.controls[2].width_m = Some(1.1);
+        SharedState {
+            track: SharedTrack::Drawn { drawn },
+            reverse: true,
+            ..SharedState::builtin("reinvent_base", "paper")
+        }
+    }
+
+    #[test]
+    fn every_preset_and_a_drawn_track_round_trip() {
+        for preset in PRESETS {
+            let mut state = SharedState::builtin("2022_april_open_cw", preset.name);
+            state.action_space = ActionSpace::discrete_grid(30.0, 3, 2.0, 2);
+            assert_eq!(decode(&encode(&state)).unwrap(), state, "{}", preset.name);
+        }
+        let state = drawn_state();
+        let fragment = encode(&state);
+        assert_eq!(decode(&format!("#{fragment}")).unwrap(), state);
+        // A drawn track travels as its control points: the link stays short.
+        assert!(fragment.len() < 2000, "{}", fragment.len());
+    }
+
+    #[test]
+    fn a_loaded_track_file_round_trips() {
+        let track = catalog::find("Oval_track").unwrap().load().unwrap();
+        let state = SharedState {
+            track: SharedTrack::File {
+                name: "oval.json".to_owned(),
+                json: track_file::to_json("My oval", &track),
+            },
+            ..SharedState::builtin("reinvent_base", "centerline")
+        };
+        assert_eq!(decode(&encode(&state)).unwrap(), state);
+    }
+
+    #[test]
+    fn a_truncated_or_corrupted_link_is_an_error_not_a_panic() {
+        let fragment = encode(&drawn_state());
+        for cut in 0..fragment.len() {
+            assert!(decode(&fragment[..cut]).is_err(), "cut at {cut}");
+        }
+        // Every single-character change in the payload is caught (zlib's checksum).
+        let payload_start = fragment.find('.').unwrap() + 1;
+        for i in payload_start..fragment.len() {
+            let mut bytes = fragment.clone().into_bytes();
+            bytes[i] = if bytes[i] == b'A' { b'B' } else { b'A' };
+            let changed = String::from_utf8(bytes).unwrap();
+            assert!(decode(&changed).is_err(), "change at {i}");
+        }
+        assert_eq!(decode("hello"), Err(LinkError::NotALink));
+        assert_eq!(decode("rs0.AAAA"), Err(LinkError::NotALink));
+        assert!(
+            decode("rs1.a*b")
+                .unwrap_err()
+                .to_string()
+                .contains("not base64url")
+        );
+    }
+
+    /// A link made by the first version (session 5). It must keep opening to the same state in
+    /// every later version: change the format by adding a version, never by editing this.
+    const LINK_MADE_BY_VERSION_1: &str = "rs1.eNp9VEtu2zAQvYrAVYw6qdTESWCgqwLdtIsi26YVGHEkEZZIgaLsOLb3XRe5SBeFu_YBfIiepDOkLMsfdGNTw_m8efOGCyaglpli4wV70kaAqekIij8VINg45UUNQ1Zyk0kVl2wcXoWjIZuBzHLLxtFVuBqyBJQFU0gF52KPfBsz5bYxznUmldAzNn6HF6k2JUc3ZmDGjbisbSOkvmzhDVkOXEiVnaugG1tLAfGUFw0QRERY57zCM7O5gTrXhcAU3TkWgIki7OUYnuIlRVUYbDBCaQtICHsI3gezuNqst69fjM4wTf32Yvv6OXgTbH8P8HcW15v1xd8fPyeb9XL7uv2zxM8oQANeUc8w8G7TzRq-k-P213IaW-QVrHObLgfBhas7DB7ZB11WupYWggdHR_CxUYmVWj2yAeLSaWoNTybERqKVkHSFODv7cE-SNQ1y5Fl18wsjbLRq2zjg07tCVctCO0nwosp5y-gTWO7jw6hzCveaSOUziPYTHTLuBRMRyaUWRKtzQWy7uUdEeaOkJY5LsAiIHU-khqxEfTmgjkg67NG79LUFME4cESGdQqETaee7FG11JIeRr-E-_3_ThIdpRqu-fHBIvlEy76NagLFvwJkYbQU3p_PIeFnyHsXvqGLOizTekTM6oa3Vt29q4lA4IXvCDaRgQCUQ1xXQJKquL_ddJ7xwNOCanpBsoYoTXVsvKPr3SQ9XbdUnpYN-TTWO2tutHzxXWE9ZyQtaQCf3HrJDFFN8fZyOsfCLzF742W1PeWK1IYD3pys9wkSYibtdQSJ44vRi5w4NrgqOpdENyazH0oIVxLiTeY6IerS40cZcZQX4Eq3v5bV7Pbw3nalst5MTnCHWE4bP6O3y_2hvn5dPUiiY4wUBMrpACF8X7LldniGbt6fVsLXen7VGe-cbx6YUNvc7F3VOd53PbS_0phc5Wn3rxYZXd7dEDk-ocWeIRtScAZoPdHMQRlexaKpCJtyi6Pm80tItqtfKP2YbHIY";
+
+    #[test]
+    fn a_version_1_link_keeps_opening() {
+        let mut state = SharedState::builtin("reinvent_base", "paper");
+        state.track = drawn_state().track;
+        assert_eq!(decode(LINK_MADE_BY_VERSION_1).unwrap(), state);
+    }
+
+    #[test]
+    fn a_newer_link_says_so() {
+        let e = decode("rs2.eJyrrgUAAXUA-Q").unwrap_err();
+        assert_eq!(e, LinkError::NewerVersion(2));
+        assert_eq!(
+            e.to_string(),
+            "link: made by a newer Reward Studio (link format 2; this one reads up to 1); update the app"
+        );
+    }
+
+    #[test]
+    fn a_bad_field_is_named() {
+        let relink = |edit: &dyn Fn(&mut serde_json::Value)| {
+            let fragment = encode(&drawn_state());
+            let payload = fragment.split_once('.').unwrap().1;
+            let json =
+                miniz_oxide::inflate::decompress_to_vec_zlib(&base64url_decode(payload).unwrap())
+                    .unwrap();
+            let mut value: serde_json::Value = serde_json::from_slice(&json).unwrap();
+            edit(&mut value);
+            let packed =
+                miniz_oxide::deflate::compress_to_vec_zlib(value.to_string().as_bytes(), 6);
+            decode(&format!("rs1.{}", base64url_encode(&packed)))
+                .unwrap_err()
+                .to_string()
+        };
+        assert_eq!(
+            relink(&|v| v["track"]["drawn"]["controls"][1]["width_m"] = 7.0.into()),
+            "link: track.drawn: controls[1].width_m: 7 is outside 0.3–3 m"
+        );
+        assert!(
+            relink(&|v| v["design"]["velocity"]["alpha"] = (-1.0).into())
+                .starts_with("link: design: "),
+        );
+        assert!(
+            relink(&|v| v["track"] = serde_json::json!({"kind": "builtin", "stem": "nope"}))
+                .contains("there is no built-in track \"nope\"")
+        );
+        assert!(relink(&|v| v["extra"] = 1.into()).contains("unknown field `extra`"));
+    }
+
+    #[test]
+    fn base64url_matches_rfc_4648_test_vectors() {
+        for (plain, coded) in [
+            ("", ""),
+            ("f", "Zg"),
+            ("fo", "Zm8"),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg"),
+            ("fooba", "Zm9vYmE"),
+            ("foobar", "Zm9vYmFy"),
+        ] {
+            assert_eq!(base64url_encode(plain.as_bytes()), coded);
+            assert_eq!(base64url_decode(coded).unwrap(), plain.as_bytes());
+        }
+        assert_eq!(base64url_encode(&[0xfb, 0xff]), "-_8");
+    }
+}

@@ -1,0 +1,244 @@
+//! An episode as the simulator records it: a [`TraceStep`] per step, the [`Status`] it ended
+//! with, and what is read off it ([`EpisodeSummary`], [`EpisodeMetrics`]).
+
+use glam::DVec2;
+use serde::Serialize;
+
+use crate::deepracer::STEP_SECS;
+use crate::deepracer::action_space::Action;
+use crate::deepracer::params::Params;
+use crate::reward::{Breakdown, RewardEngine};
+use crate::sim::car::CarState;
+
+/// The status of a step (the simtrace `episode_status`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    #[default]
+    Prepare,
+    InProgress,
+    LapComplete,
+    OffTrack,
+    Immobilized,
+    Reversed,
+    /// The episode reached the step cap.
+    StepLimit,
+    /// Logged only: a collision with a bot or an obstacle.
+    Crashed,
+    /// Logged only: an evaluation reset's pause (no reward call).
+    Pause,
+    /// Logged only: a virtual event's time limit.
+    TimeUp,
+}
+
+impl Status {
+    pub fn is_terminal(self) -> bool {
+        !matches!(self, Status::Prepare | Status::InProgress | Status::Pause)
+    }
+
+    /// A simtrace `episode_status` (`None` for an empty or unknown one).
+    pub fn from_log(status: &str) -> Option<Self> {
+        Some(match status {
+            "prepare" => Status::Prepare,
+            "in_progress" => Status::InProgress,
+            "lap_complete" => Status::LapComplete,
+            "off_track" => Status::OffTrack,
+            "immobilized" => Status::Immobilized,
+            "reversed" => Status::Reversed,
+            "crashed" => Status::Crashed,
+            "pause" | "park" => Status::Pause,
+            "time_up" => Status::TimeUp,
+            _ => return None,
+        })
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Status::Prepare => "prepare",
+            Status::InProgress => "in progress",
+            Status::LapComplete => "lap complete",
+            Status::OffTrack => "off track",
+            Status::Immobilized => "immobilised",
+            Status::Reversed => "reversed",
+            Status::StepLimit => "step limit",
+            Status::Crashed => "crashed",
+            Status::Pause => "pause",
+            Status::TimeUp => "time up",
+        }
+    }
+}
+
+/// One step of an episode or of a replayed log.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TraceStep {
+    /// The car as read at this step (before the step's action acts).
+    pub car: CarState,
+    /// The commanded action of this step.
+    pub action: Action,
+    pub params: Params,
+    /// None on PREPARE (and pause) rows: the reward function is not called.
+    pub reward: Option<Breakdown>,
+    pub status: Status,
+    /// Simulated time of the reading, from the first step.
+    pub time_secs: f64,
+}
+
+/// A finished episode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Episode {
+    pub start_fraction: f64,
+    pub steps: Vec<TraceStep>,
+    /// The final status.
+    pub status: Status,
+}
+
+impl Episode {
+    pub fn summary(&self) -> EpisodeSummary {
+        let mut summary = EpisodeSummary::default();
+        self.steps.iter().for_each(|step| summary.add(step));
+        summary.status = self.status;
+        summary
+    }
+
+    /// The time from the first moving step to the lap-complete reading.
+    pub fn lap_time_secs(&self) -> Option<f64> {
+        self.summary().lap_time_secs()
+    }
+
+    /// The highest progress reached (%).
+    pub fn completion_pct(&self) -> f64 {
+        self.steps
+            .iter()
+            .map(|s| s.params.progress.value())
+            .fold(0.0, f64::max)
+    }
+
+    /// The same trajectory scored by another design (a fresh reward process, as DeepRacer
+    /// starts one per episode): every called step's breakdown replaced, the rest kept.
+    pub fn rescored(&self, design: crate::reward::Design) -> Episode {
+        let mut engine = RewardEngine::new(design);
+        let mut out = self.clone();
+        for step in &mut out.steps {
+            if step.reward.is_some() {
+                step.reward = Some(engine.reward(&step.params));
+            }
+        }
+        out
+    }
+
+    pub fn total_reward(&self) -> f64 {
+        self.steps
+            .iter()
+            .filter_map(|s| s.reward.as_ref())
+            .map(|b| b.total)
+            .sum()
+    }
+
+    /// The statistics the CLI prints and the app shows.
+    pub fn metrics(&self) -> EpisodeMetrics {
+        let called: Vec<&TraceStep> = self.steps.iter().filter(|s| s.reward.is_some()).collect();
+        let n = called.len();
+        let mean = |f: &dyn Fn(&TraceStep) -> f64| {
+            if n == 0 {
+                0.0
+            } else {
+                called.iter().map(|s| f(s)).sum::<f64>() / n as f64
+            }
+        };
+        let steering_changes: Vec<f64> = called
+            .windows(2)
+            .map(|w| (w[1].action.steering_angle_deg - w[0].action.steering_angle_deg).abs())
+            .collect();
+        let mean_abs_steering_change_deg = if steering_changes.is_empty() {
+            0.0
+        } else {
+            steering_changes.iter().sum::<f64>() / steering_changes.len() as f64
+        };
+        let steering_rate_rms_degps = if steering_changes.is_empty() {
+            0.0
+        } else {
+            (steering_changes.iter().map(|d| d * d).sum::<f64>() / steering_changes.len() as f64)
+                .sqrt()
+                / STEP_SECS
+        };
+        let off_track_count = self
+            .steps
+            .windows(2)
+            .filter(|w| w[0].params.all_wheels_on_track && !w[1].params.all_wheels_on_track)
+            .count();
+        let total_reward = self.total_reward();
+        EpisodeMetrics {
+            status: self.status,
+            steps: self.steps.len(),
+            lap_time_secs: self.lap_time_secs(),
+            completion_pct: self.completion_pct(),
+            off_track_count,
+            mean_abs_steering_change_deg,
+            steering_rate_rms_degps,
+            cross_track_rms_m: mean(&|s| s.params.distance_from_center.powi(2)).sqrt(),
+            mean_speed_mps: mean(&|s| s.car.speed_mps),
+            total_reward,
+            mean_reward: if n == 0 { 0.0 } else { total_reward / n as f64 },
+        }
+    }
+}
+
+/// What an episode came to, gathered step by step ([`Simulator::rollout`]) or from a kept
+/// trace ([`Episode::summary`]); both give the same values.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct EpisodeSummary {
+    pub status: Status,
+    pub steps: usize,
+    /// The highest progress (%).
+    pub completion_pct: f64,
+    pub total_reward: f64,
+    /// `steps` of the last reading (2 on the first call).
+    pub last_params_steps: f64,
+}
+
+impl EpisodeSummary {
+    pub(super) fn add(&mut self, step: &TraceStep) {
+        self.steps += 1;
+        self.status = step.status;
+        self.completion_pct = self.completion_pct.max(step.params.progress.value());
+        self.total_reward += step.reward.as_ref().map_or(0.0, |b| b.total);
+        self.last_params_steps = step.params.steps;
+    }
+
+    /// As [`Episode::lap_time_secs`].
+    pub fn lap_time_secs(&self) -> Option<f64> {
+        (self.status == Status::LapComplete)
+            .then(|| (self.last_params_steps - 2.0).max(0.0) * STEP_SECS)
+    }
+}
+
+/// An episode's statistics.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct EpisodeMetrics {
+    pub status: Status,
+    pub steps: usize,
+    pub lap_time_secs: Option<f64>,
+    /// The highest progress (%).
+    pub completion_pct: f64,
+    /// Excursions: steps where the car went from all wheels on to a wheel off.
+    pub off_track_count: usize,
+    /// Mean |Δ commanded steering| between consecutive calls (degrees).
+    pub mean_abs_steering_change_deg: f64,
+    /// RMS of the commanded steering rate (degrees per second).
+    pub steering_rate_rms_degps: f64,
+    /// RMS distance of the front point from the centre line.
+    pub cross_track_rms_m: f64,
+    /// Mean actual speed over the called steps.
+    pub mean_speed_mps: f64,
+    pub total_reward: f64,
+    pub mean_reward: f64,
+}
+
+/// A track, a car and an action space.
+/// The front-point path of an episode (for drawing and figures).
+pub fn front_points_m(steps: &[TraceStep]) -> Vec<DVec2> {
+    steps
+        .iter()
+        .map(|s| DVec2::new(s.params.x, s.params.y))
+        .collect()
+}

@@ -1,0 +1,14 @@
+//! Simulation: the calibrated car ([`car`]), episodes exactly as DeepRacer runs them
+//! ([`Simulator`], [`Episode`]), the [`Driver`] trait a driver or policy implements, the replay
+//! of a logged episode ([`replay`]) and the fit of the car model to a log ([`calibration`]).
+
+pub mod calibration;
+pub mod car;
+mod driver;
+mod episode;
+pub mod replay;
+mod simulator;
+
+pub use driver::{Driver, DriverView};
+pub use episode::{Episode, EpisodeMetrics, EpisodeSummary, Status, TraceStep, front_points_m};
+pub use simulator::{DEFAULT_MAX_STEPS, IMMOBILE_DISTANCE_M, Simulator, TERMINATION_COUNT};

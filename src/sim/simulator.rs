@@ -1,0 +1,307 @@
+//! Episodes exactly as DeepRacer runs them (DEEPRACER.md §5), at 15 Hz, deterministic.
+//!
+//! Each step t: the driver chooses a_t from the current state; the state is read *before* a_t
+//! acts and `params` are built with a_t's commanded values; the status is judged on that
+//! state; the reward is called (from step 2 on — step 1 is PREPARE: no call, the car is held);
+//! then the car moves for 1/15 s under a_t.
+//!
+//! Termination: lap complete (progress ≥ 100) > off track (all four wheels off) > immobilised
+//! (base_link moved ≤ 0.3 mm for 15 consecutive steps) > reversed (progress fell for 15
+//! consecutive steps) > the step cap.
+//!
+//! ```
+//! use reward_studio::{drivers::PurePursuit, sim::{Simulator, Status}, track::catalog};
+//! use reward_studio::reward::{RewardEngine, presets};
+//! let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+//! let sim = Simulator::new(&track);
+//! let mut engine = RewardEngine::new(presets::preset("centerline").unwrap());
+//! let episode = sim.run_episode(&mut PurePursuit::default(), &mut engine, 0.0);
+//! assert_eq!(episode.status, Status::LapComplete);
+//! assert!(episode.steps[0].reward.is_none()); // PREPARE
+//! ```
+
+use crate::deepracer::STEP_SECS;
+use crate::deepracer::action_space::ActionSpace;
+use crate::deepracer::params::{BasePose, Params, ParamsBuilder, Progress};
+use crate::reward::RewardEngine;
+use crate::sim::car::{CarModel, CarState};
+use crate::sim::{Driver, DriverView, Episode, EpisodeSummary, Status, TraceStep};
+use crate::track::Track;
+use crate::util::rng::SplitMix64;
+
+/// `NUMBER_OF_REVERSE_COUNTS` and the immobilised count.
+pub const TERMINATION_COUNT: u32 = 15;
+/// base_link moving at most this far in a step counts as immobile.
+pub const IMMOBILE_DISTANCE_M: f64 = 0.0003;
+/// The default step cap of an episode (200 s of driving).
+pub const DEFAULT_MAX_STEPS: u32 = 3000;
+
+#[derive(Clone, Debug)]
+pub struct Simulator<'t> {
+    pub track: &'t Track,
+    pub model: CarModel,
+    pub action_space: ActionSpace,
+    /// `is_reversed` in params (the track must already be the reversed one).
+    pub is_reversed: bool,
+    pub max_steps: u32,
+    /// Actuator noise: the executed steering is the command plus N(0, σ²) degrees (the params
+    /// still report the command, as DeepRacer's do). 0 for none.
+    pub steering_noise_deg: f64,
+    /// Seeds the noise; each episode draws from `seed` mixed with its start.
+    pub seed: u64,
+    /// Added to the spawn yaw (π starts the car facing backwards: a what-if, not DeepRacer).
+    pub start_yaw_offset_rad: f64,
+}
+
+impl<'t> Simulator<'t> {
+    pub fn new(track: &'t Track) -> Self {
+        Self {
+            track,
+            model: CarModel::default(),
+            action_space: ActionSpace::default(),
+            is_reversed: false,
+            max_steps: DEFAULT_MAX_STEPS,
+            steering_noise_deg: 0.0,
+            seed: 0,
+            start_yaw_offset_rad: 0.0,
+        }
+    }
+
+    /// Run one episode from `start_fraction` of the lap.
+    pub fn run_episode(
+        &self,
+        driver: &mut dyn Driver,
+        engine: &mut RewardEngine,
+        start_fraction: f64,
+    ) -> Episode {
+        self.run_numbered_episode(driver, engine, start_fraction, 0)
+    }
+
+    /// As [`Self::run_episode`], as the `index`-th episode of a run (it seeds the noise).
+    pub fn run_numbered_episode(
+        &self,
+        driver: &mut dyn Driver,
+        engine: &mut RewardEngine,
+        start_fraction: f64,
+        index: u64,
+    ) -> Episode {
+        let mut steps = Vec::with_capacity(256);
+        let status = self.drive(driver, engine, start_fraction, index, &mut |step| {
+            steps.push(step)
+        });
+        Episode {
+            start_fraction,
+            steps,
+            status,
+        }
+    }
+
+    /// The same episode as [`Self::run_numbered_episode`] without keeping its steps: only the
+    /// summary a trainer needs (what it costs to keep a trace is then not paid).
+    pub fn rollout(
+        &self,
+        driver: &mut dyn Driver,
+        engine: &mut RewardEngine,
+        start_fraction: f64,
+        index: u64,
+    ) -> EpisodeSummary {
+        let mut summary = EpisodeSummary::default();
+        summary.status = self.drive(driver, engine, start_fraction, index, &mut |step| {
+            summary.add(&step)
+        });
+        summary
+    }
+
+    /// The episode loop: every step goes to `visit`, in order; returns the final status. (What
+    /// [`Self::run_numbered_episode`] and [`Self::rollout`] are built on; a learner that needs
+    /// every step's reward without the kept trace calls it directly.)
+    pub fn drive(
+        &self,
+        driver: &mut dyn Driver,
+        engine: &mut RewardEngine,
+        start_fraction: f64,
+        index: u64,
+        visit: &mut dyn FnMut(TraceStep),
+    ) -> Status {
+        let mut spawn = BasePose::spawn(self.track, start_fraction);
+        spawn.yaw_rad = crate::sim::car::wrap_angle_rad(spawn.yaw_rad + self.start_yaw_offset_rad);
+        let mut car = CarState::at_rest(spawn);
+        let mut builder =
+            ParamsBuilder::new(self.track, start_fraction).with_is_reversed(self.is_reversed);
+        let mut counters = Counters::default();
+        let mut previous_base_m = car.pose.position_m;
+        let mut last_action = None;
+        let mut rng = SplitMix64::new(
+            self.seed ^ start_fraction.to_bits() ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15),
+        );
+        let stepper = self.model.stepper(STEP_SECS);
+        for step in 1..=self.max_steps.max(2) {
+            let steps_f = f64::from(step);
+            let action = driver.act(&DriverView {
+                track: self.track,
+                model: &self.model,
+                action_space: &self.action_space,
+                car: &car,
+                builder: &builder,
+                engine: &*engine,
+                steps: steps_f,
+                last_action,
+            });
+            let prev_progress = builder.prev_progress();
+            let params = builder.params(
+                &car.pose,
+                action.speed_mps,
+                action.steering_angle_deg,
+                steps_f,
+                None,
+            );
+            let status = if step == 1 {
+                Status::Prepare
+            } else {
+                counters.judge(
+                    &params,
+                    prev_progress,
+                    car.pose.position_m.distance(previous_base_m),
+                    step >= self.max_steps,
+                )
+            };
+            let reward = (step >= 2).then(|| engine.reward(&params));
+            visit(TraceStep {
+                car,
+                action,
+                params,
+                reward,
+                status,
+                time_secs: f64::from(step - 1) * STEP_SECS,
+            });
+            if status.is_terminal() {
+                return status;
+            }
+            previous_base_m = car.pose.position_m;
+            // PREPARE sends zeros: the car is held at spawn.
+            if step >= 2 {
+                let noise_deg = if self.steering_noise_deg > 0.0 {
+                    self.steering_noise_deg * rng.normal()
+                } else {
+                    0.0
+                };
+                car = stepper.step(
+                    &car,
+                    action.speed_mps,
+                    action.steering_angle_deg + noise_deg,
+                );
+                last_action = Some(action);
+            }
+        }
+        // The last step is at the cap, which is terminal.
+        Status::StepLimit
+    }
+
+    /// `count` episodes in a row with one engine (one worker process), the start advancing by
+    /// `advance` of the lap each episode (DeepRacer's round robin; 0 for a fixed start).
+    pub fn run_episodes(
+        &self,
+        driver: &mut dyn Driver,
+        engine: &mut RewardEngine,
+        first_start_fraction: f64,
+        advance: f64,
+        count: usize,
+    ) -> Vec<Episode> {
+        let mut start = first_start_fraction;
+        let mut episodes = Vec::with_capacity(count);
+        for index in 0..count {
+            episodes.push(self.run_numbered_episode(driver, engine, start, index as u64));
+            start = (start + advance) % 1.0;
+        }
+        episodes
+    }
+}
+
+/// The reset rules' counters.
+#[derive(Default)]
+struct Counters {
+    immobile: u32,
+    reversed: u32,
+}
+
+impl Counters {
+    fn judge(&mut self, params: &Params, prev_progress: f64, moved_m: f64, at_cap: bool) -> Status {
+        self.immobile = if moved_m <= IMMOBILE_DISTANCE_M {
+            self.immobile + 1
+        } else {
+            0
+        };
+        let progress = params.progress.value();
+        self.reversed = if progress < prev_progress {
+            self.reversed + 1
+        } else {
+            0
+        };
+        if params.progress == Progress::Capped || progress >= 100.0 {
+            Status::LapComplete
+        } else if params.is_offtrack {
+            Status::OffTrack
+        } else if self.immobile >= TERMINATION_COUNT {
+            Status::Immobilized
+        } else if self.reversed >= TERMINATION_COUNT {
+            Status::Reversed
+        } else if at_cap {
+            Status::StepLimit
+        } else {
+            Status::InProgress
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::track::catalog;
+
+    fn params_with_progress(progress: Progress, is_offtrack: bool) -> Params {
+        let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+        let mut p = ParamsBuilder::new(&track, 0.0).params(
+            &BasePose::spawn(&track, 0.0),
+            1.0,
+            0.0,
+            2.0,
+            None,
+        );
+        p.progress = progress;
+        p.is_offtrack = is_offtrack;
+        p
+    }
+
+    #[test]
+    fn immobilised_after_fifteen_still_steps_and_reversed_after_fifteen_falls() {
+        let mut c = Counters::default();
+        let p = params_with_progress(Progress::Percent(5.0), false);
+        for k in 1..TERMINATION_COUNT {
+            assert_eq!(c.judge(&p, 5.0, 0.0003, false), Status::InProgress, "{k}");
+        }
+        assert_eq!(c.judge(&p, 5.0, 0.0, false), Status::Immobilized);
+        // A step that moves resets the count.
+        let mut c = Counters::default();
+        for _ in 1..TERMINATION_COUNT {
+            c.judge(&p, 5.0, 0.0, false);
+        }
+        assert_eq!(c.judge(&p, 5.0, 0.01, false), Status::InProgress);
+
+        let mut c = Counters::default();
+        for _ in 1..TERMINATION_COUNT {
+            assert_eq!(c.judge(&p, 5.1, 0.01, false), Status::InProgress);
+        }
+        assert_eq!(c.judge(&p, 5.1, 0.01, false), Status::Reversed);
+    }
+
+    #[test]
+    fn precedence_lap_then_offtrack_then_the_cap() {
+        let mut c = Counters::default();
+        let lap = params_with_progress(Progress::Capped, true);
+        assert_eq!(c.judge(&lap, 99.0, 0.01, true), Status::LapComplete);
+        let off = params_with_progress(Progress::Percent(50.0), true);
+        assert_eq!(c.judge(&off, 49.0, 0.01, true), Status::OffTrack);
+        let on = params_with_progress(Progress::Percent(50.0), false);
+        assert_eq!(c.judge(&on, 49.0, 0.01, true), Status::StepLimit);
+    }
+}

@@ -1,0 +1,164 @@
+//! The official DeepRacer tracks, embedded in the binary and the wasm module.
+//!
+//! Each entry is one route file of `tracks/` (a two-direction track has a `_ccw` and a `_cw`
+//! file), named by the official display name from `tracks/tracks.json`.
+//!
+//! ```
+//! use reward_studio::track::catalog;
+//! let ace = catalog::find("2022_april_open_cw").unwrap();
+//! assert_eq!(ace.name, "Ace Speedway");
+//! assert_eq!(ace.track_id, "2022_april_open");
+//! assert_eq!(ace.direction, catalog::Direction::Clockwise);
+//! assert_eq!(catalog::entries().len(), 91);
+//! ```
+
+use std::sync::OnceLock;
+
+use serde::Deserialize;
+
+use crate::track::{Track, TrackError};
+
+include!(concat!(env!("OUT_DIR"), "/track_files.rs"));
+
+const TRACKS_JSON: &str = include_str!("../../tracks/tracks.json");
+
+/// The track a new user sees first: re:Invent 2018, the classic DeepRacer oval-ish loop.
+pub const DEFAULT_TRACK: &str = "reinvent_base";
+
+/// The direction the route file runs in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    Clockwise,
+    CounterClockwise,
+}
+
+impl Direction {
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Clockwise => "clockwise",
+            Self::CounterClockwise => "counter-clockwise",
+        }
+    }
+}
+
+/// One built-in route file.
+#[derive(Clone, Debug)]
+pub struct Entry {
+    /// The file name without `.npy`: what the simulator calls the world (`reinvent_base`,
+    /// `2022_april_open_cw`), and the id the CLI and saved state use.
+    pub file_stem: &'static str,
+    /// The key into `tracks.json` (`2022_april_open`).
+    pub track_id: String,
+    /// The official display name (`Ace Speedway`).
+    pub name: String,
+    pub description: String,
+    pub direction: Direction,
+    /// Whether the track ships in both directions (then `file_stem` carries `_cw`/`_ccw`).
+    pub has_both_directions: bool,
+    bytes: &'static [u8],
+}
+
+impl Entry {
+    /// The name to show in a list: the official name, plus the direction for two-way tracks.
+    pub fn display_name(&self) -> String {
+        if self.has_both_directions {
+            format!("{} ({})", self.name, self.direction.label())
+        } else {
+            self.name.clone()
+        }
+    }
+
+    /// Parse the embedded route file.
+    pub fn load(&self) -> Result<Track, TrackError> {
+        Track::from_npy(self.bytes)
+    }
+
+    /// The centre line's length as [`Track::length_m`] sums it, without building the track
+    /// (its indexes): for matching a log's `track_len` against all tracks at once.
+    pub fn centre_length_m(&self) -> Option<f64> {
+        let m = crate::util::npy::read_f64_matrix(self.bytes).ok()?;
+        let centre: Vec<glam::DVec2> = (0..m.rows)
+            .map(|r| glam::DVec2::new(m.row(r)[0], m.row(r)[1]))
+            .collect();
+        Some(
+            centre
+                .windows(2)
+                .map(|w| crate::geom::polyline::segment_length(w[0], w[1]))
+                .fold(0.0, |s, l| s + l),
+        )
+    }
+
+    /// The raw `.npy` bytes, as shipped.
+    pub fn npy_bytes(&self) -> &'static [u8] {
+        self.bytes
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct TracksJson {
+    tracks: Vec<TrackJson>,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct TrackJson {
+    track_id: String,
+    name: String,
+    #[serde(default)]
+    description: String,
+    enabled_directions: Vec<String>,
+}
+
+/// Every built-in route file, sorted by display name (then by file name).
+pub fn entries() -> &'static [Entry] {
+    static ENTRIES: OnceLock<Vec<Entry>> = OnceLock::new();
+    ENTRIES.get_or_init(build_entries)
+}
+
+/// The entry with this file stem (`reinvent_base`, `2022_april_open_cw`).
+pub fn find(file_stem: &str) -> Option<&'static Entry> {
+    entries().iter().find(|e| e.file_stem == file_stem)
+}
+
+fn build_entries() -> Vec<Entry> {
+    // tracks.json ships with the crate and is checked by the tests: a parse failure here is a
+    // build defect, not user input.
+    let meta: TracksJson = serde_json::from_str(TRACKS_JSON).expect("tracks/tracks.json parses");
+    let mut entries: Vec<Entry> = TRACK_FILES
+        .iter()
+        .map(|&(file_stem, bytes)| {
+            let (base, suffix) = match file_stem.rsplit_once('_') {
+                Some((base, s @ ("cw" | "ccw"))) => (base, Some(s)),
+                _ => (file_stem, None),
+            };
+            let info = meta
+                .tracks
+                .iter()
+                .find(|t| suffix.is_some() && t.track_id == base)
+                .or_else(|| meta.tracks.iter().find(|t| t.track_id == file_stem));
+            let has_both_directions = info.is_some_and(|t| t.enabled_directions.len() > 1);
+            let direction = match (suffix, info) {
+                (Some("cw"), _) => Direction::Clockwise,
+                (Some(_), _) => Direction::CounterClockwise,
+                (None, Some(t)) if t.enabled_directions.iter().any(|d| d == "CLOCKWISE") => {
+                    Direction::Clockwise
+                }
+                _ => Direction::CounterClockwise,
+            };
+            Entry {
+                file_stem,
+                track_id: info.map_or(file_stem, |t| &t.track_id).to_owned(),
+                name: info.map_or(file_stem, |t| &t.name).to_owned(),
+                description: info.map(|t| t.description.clone()).unwrap_or_default(),
+                direction,
+                has_both_directions,
+                bytes,
+            }
+        })
+        .collect();
+    entries.sort_by(|a, b| {
+        (a.name.to_lowercase(), a.file_stem).cmp(&(b.name.to_lowercase(), b.file_stem))
+    });
+    entries
+}

@@ -1,0 +1,115 @@
+//! The paper's experiment: train each design with several seeds and compare what the trained
+//! policies do — completion, lap time, steering smoothness and line — with their spread.
+//!
+//! Each run trains with a [`crate::train::Learner`] for a fixed number of iterations, then
+//! drives the mean policy from DeepRacer's 20 round-robin starts (0.05 of the lap apart) and
+//! averages the episode metrics over them.
+
+use serde::Serialize;
+
+use crate::policy::{Policy, PolicyDriver};
+use crate::reward::{Design, RewardEngine};
+use crate::sim::{Simulator, Status};
+use crate::train::LearnerSettings;
+
+/// Starts of the evaluation: DeepRacer's round robin.
+pub const EVALUATION_STARTS: usize = 20;
+
+/// One trained policy's evaluation.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Run {
+    pub design: String,
+    pub seed: u64,
+    /// Laps over starts.
+    pub completion_rate: f64,
+    /// Mean over the completed laps (`None`: no lap).
+    pub lap_time_secs: Option<f64>,
+    pub mean_abs_steering_change_deg: f64,
+    pub steering_rate_rms_degps: f64,
+    pub cross_track_rms_m: f64,
+    pub training_steps: u64,
+}
+
+/// Train `design` with `settings` (their seed) for `iterations` and evaluate the result.
+pub fn run(
+    sim: &Simulator<'_>,
+    name: &str,
+    design: &Design,
+    settings: &LearnerSettings,
+    iterations: usize,
+) -> Run {
+    let seed = settings.seed();
+    let mut learner = settings.build(sim, design.clone());
+    let mut steps = 0;
+    for _ in 0..iterations {
+        steps = learner.iterate(sim).steps;
+    }
+    let metrics: Vec<_> = evaluate(sim, &learner.policy(), design, EVALUATION_STARTS)
+        .iter()
+        .map(|e| e.metrics())
+        .collect();
+    let n = metrics.len() as f64;
+    let laps: Vec<f64> = metrics.iter().filter_map(|m| m.lap_time_secs).collect();
+    let mean =
+        |f: &dyn Fn(&crate::sim::EpisodeMetrics) -> f64| metrics.iter().map(f).sum::<f64>() / n;
+    Run {
+        design: name.to_owned(),
+        seed,
+        completion_rate: metrics
+            .iter()
+            .filter(|m| m.status == Status::LapComplete)
+            .count() as f64
+            / n,
+        lap_time_secs: (!laps.is_empty()).then(|| laps.iter().sum::<f64>() / laps.len() as f64),
+        mean_abs_steering_change_deg: mean(&|m| m.mean_abs_steering_change_deg),
+        steering_rate_rms_degps: mean(&|m| m.steering_rate_rms_degps),
+        cross_track_rms_m: mean(&|m| m.cross_track_rms_m),
+        training_steps: steps,
+    }
+}
+
+/// `policy`'s episodes from `count` starts evenly spread over the lap (episode k from k/count,
+/// numbered k), one reward process for all of them.
+pub fn evaluate(
+    sim: &Simulator<'_>,
+    policy: &Policy,
+    design: &Design,
+    count: usize,
+) -> Vec<crate::sim::Episode> {
+    let mut driver = PolicyDriver::new(policy, sim.track);
+    let mut engine = RewardEngine::new(design.clone());
+    (0..count)
+        .map(|k| {
+            let start = k as f64 / count as f64;
+            sim.run_numbered_episode(&mut driver, &mut engine, start, k as u64)
+        })
+        .collect()
+}
+
+/// Mean and sample standard deviation (0 for one value; `None` for none).
+pub fn mean_and_spread(values: &[f64]) -> Option<(f64, f64)> {
+    let n = values.len();
+    if n == 0 {
+        return None;
+    }
+    let mean = values.iter().sum::<f64>() / n as f64;
+    if n < 2 {
+        return Some((mean, 0.0));
+    }
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    Some((mean, var.sqrt()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spread_is_the_sample_standard_deviation() {
+        let (m, s) = mean_and_spread(&[1.0, 2.0, 3.0, 4.0]).unwrap();
+        assert_eq!(m, 2.5);
+        assert!((s - (5.0f64 / 3.0).sqrt()).abs() < 1e-15);
+        assert_eq!(mean_and_spread(&[7.0]), Some((7.0, 0.0)));
+        assert_eq!(mean_and_spread(&[]), None);
+    }
+}

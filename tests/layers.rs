@@ -1,0 +1,301 @@
+//! The layering of `src/` stays true: every `crate::…` (and `super::…` that leaves its layer)
+//! path in library code names a layer below its own, as the layer map in the crate doc of
+//! `src/lib.rs` orders them. Doc comments, comments, string literals and `#[cfg(test)]` items
+//! are not dependencies and are skipped.
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+/// The layers from the table in `src/lib.rs`'s crate doc, bottom first: each row's first cell
+/// names one or more modules in backticks; modules on one row are beside each other.
+fn layer_map(lib_rs: &str) -> BTreeMap<String, usize> {
+    let mut map = BTreeMap::new();
+    let rows = lib_rs
+        .lines()
+        .take_while(|l| l.starts_with("//!"))
+        .map(|l| l.trim_start_matches("//!").trim())
+        .filter(|l| l.starts_with('|') && !l.starts_with("|---") && !l.starts_with("| layer"));
+    for (rank, row) in rows.enumerate() {
+        let first_cell = row.trim_start_matches('|').split('|').next().unwrap_or("");
+        for (k, name) in first_cell.split('`').enumerate() {
+            if k % 2 == 1 {
+                map.insert(name.to_owned(), rank);
+            }
+        }
+    }
+    map
+}
+
+/// `text` with comments, string and char literals blanked and `#[cfg(test)]` items removed;
+/// newlines are kept so that line numbers still hold.
+fn code_only(text: &str) -> String {
+    let chars: Vec<char> = text.chars().collect();
+    let mut out = String::with_capacity(text.len());
+    let mut i = 0;
+    let blank = |c: char| if c == '\n' { '\n' } else { ' ' };
+    while i < chars.len() {
+        let rest = &chars[i..];
+        let starts = |s: &str| rest.iter().take(s.len()).copied().eq(s.chars());
+        if starts("//") {
+            while i < chars.len() && chars[i] != '\n' {
+                i += 1;
+            }
+        } else if starts("/*") {
+            let mut depth = 0;
+            while i < chars.len() {
+                if chars[i..].starts_with(&['/', '*']) {
+                    depth += 1;
+                    i += 2;
+                } else if chars[i..].starts_with(&['*', '/']) {
+                    depth -= 1;
+                    i += 2;
+                    if depth == 0 {
+                        break;
+                    }
+                } else {
+                    out.push(blank(chars[i]));
+                    i += 1;
+                }
+            }
+        } else if starts("r#\"") || starts("r\"") {
+            let hashes = rest[1..].iter().take_while(|&&c| c == '#').count();
+            let close: Vec<char> = std::iter::once('"')
+                .chain(std::iter::repeat_n('#', hashes))
+                .collect();
+            i += 2 + hashes;
+            while i < chars.len() && !chars[i..].starts_with(&close) {
+                out.push(blank(chars[i]));
+                i += 1;
+            }
+            i += close.len();
+        } else if chars[i] == '"' {
+            i += 1;
+            while i < chars.len() && chars[i] != '"' {
+                if chars[i] == '\\' {
+                    i += 1;
+                }
+                out.push(blank(chars[i.min(chars.len() - 1)]));
+                i += 1;
+            }
+            i += 1;
+        } else if chars[i] == '\'' && (starts("'\\") || rest.get(2) == Some(&'\'')) {
+            // A char literal ('{', '\n', '\''); a lifetime ('a) has no closing quote there.
+            i += 1;
+            while i < chars.len() && chars[i] != '\'' {
+                if chars[i] == '\\' {
+                    i += 1;
+                }
+                i += 1;
+            }
+            i += 1;
+        } else if starts("#[cfg(test)]") {
+            i += "#[cfg(test)]".len();
+            skip_item(&chars, &mut i, &mut out);
+        } else {
+            out.push(chars[i]);
+            i += 1;
+        }
+    }
+    out
+}
+
+/// Skips the item that starts at `i`: up to a `;` before any brace, or to the brace that
+/// closes its first `{`. Only newlines are kept.
+fn skip_item(chars: &[char], i: &mut usize, out: &mut String) {
+    let mut depth = 0usize;
+    while *i < chars.len() {
+        let c = chars[*i];
+        *i += 1;
+        if c == '\n' {
+            out.push('\n');
+        }
+        match c {
+            ';' if depth == 0 => return,
+            '{' => depth += 1,
+            '}' => {
+                depth -= 1;
+                if depth == 0 {
+                    return;
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+/// The module path of a source file: `src/sim/car.rs` → `[sim, car]`, `src/sim/mod.rs` →
+/// `[sim]`.
+fn module_path(src: &Path, file: &Path) -> Vec<String> {
+    let mut parts: Vec<String> = file
+        .strip_prefix(src)
+        .unwrap()
+        .with_extension("")
+        .iter()
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect();
+    if parts.last().map(String::as_str) == Some("mod") {
+        parts.pop();
+    }
+    parts
+}
+
+fn is_ident(c: char) -> bool {
+    c.is_alphanumeric() || c == '_'
+}
+
+/// The top-level modules that `code` (of the file at `module`) names, with their line numbers:
+/// `crate::x…`, `crate::{x, y…}` and `super::…` paths that reach the crate root.
+fn references(code: &str, module: &[String]) -> Vec<(usize, String)> {
+    let mut out = Vec::new();
+    for (n, line) in code.lines().enumerate() {
+        let mut rest = line;
+        while let Some(at) = rest.find("crate::").or_else(|| rest.find("super::")) {
+            let before_ok = !rest[..at].ends_with(is_ident);
+            let (depth, mut tail) = if rest[at..].starts_with("crate::") {
+                (None, &rest[at + "crate::".len()..])
+            } else {
+                let mut tail = &rest[at..];
+                let mut count = 0;
+                while let Some(t) = tail.strip_prefix("super::") {
+                    count += 1;
+                    tail = t;
+                }
+                (Some(count), tail)
+            };
+            let reaches_root = match depth {
+                None => true,
+                Some(count) => count >= module.len(),
+            };
+            if before_ok && reaches_root {
+                if let Some(group) = tail.strip_prefix('{') {
+                    let end = group.find('}').unwrap_or(group.len());
+                    for name in group[..end].split(',') {
+                        let name: String = name.trim().chars().take_while(|&c| is_ident(c)).collect();
+                        if !name.is_empty() {
+                            out.push((n + 1, name));
+                        }
+                    }
+                } else {
+                    let name: String = tail.chars().take_while(|&c| is_ident(c)).collect();
+                    out.push((n + 1, name));
+                }
+            }
+            tail = &tail[tail.len().min(1)..];
+            rest = tail;
+        }
+    }
+    out
+}
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            rust_files(&path, out);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
+        }
+    }
+}
+
+/// Every edge of `src/` that runs up or across the map, as "file:line: a → b (why)".
+fn violations(src: &Path) -> Vec<String> {
+    let map = layer_map(&fs::read_to_string(src.join("lib.rs")).unwrap());
+    let mut files = Vec::new();
+    rust_files(src, &mut files);
+    files.sort();
+    let mut out = Vec::new();
+    for file in files {
+        let module = module_path(src, &file);
+        let Some(own) = module.first().filter(|m| *m != "lib" && *m != "main") else {
+            continue;
+        };
+        let shown = file.strip_prefix(src.parent().unwrap()).unwrap().display();
+        let Some(&own_rank) = map.get(own) else {
+            out.push(format!("{shown}: module `{own}` is not on the layer map in src/lib.rs"));
+            continue;
+        };
+        let code = code_only(&fs::read_to_string(&file).unwrap());
+        for (line, target) in references(&code, &module) {
+            if &target == own {
+                continue;
+            }
+            match map.get(&target) {
+                Some(&rank) if rank < own_rank => {}
+                Some(&rank) => out.push(format!(
+                    "{shown}:{line}: {own} → {target} runs {} the layer map",
+                    if rank == own_rank { "across" } else { "up" }
+                )),
+                None => out.push(format!(
+                    "{shown}:{line}: {own} → `{target}`, not a layer of src/lib.rs"
+                )),
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn every_import_runs_down_the_layer_map() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let map = layer_map(&fs::read_to_string(src.join("lib.rs")).unwrap());
+    for layer in ["util", "geom", "track", "deepracer", "reward", "sim", "app", "web"] {
+        assert!(map.contains_key(layer), "{layer} missing from {map:?}");
+    }
+    assert!(map["util"] < map["geom"] && map["sim"] < map["drivers"]);
+    assert_eq!(map["drivers"], map["policy"]);
+    let found = violations(&src);
+    assert!(found.is_empty(), "edges against the layer map:\n{}", found.join("\n"));
+}
+
+#[test]
+fn the_checker_sees_paths_and_skips_what_is_not_code() {
+    let module = ["track".to_owned(), "drawn".to_owned()];
+    let code = code_only(
+        "use crate::sim::car::CarModel;\n\
+         use crate::{geom::segment, util::math};\n\
+         // use crate::app::Hidden;\n\
+         /// [`crate::export`]\n\
+         let s = \"crate::cli\"; let c = '{';\n\
+         fn f<'a>(x: &'a str) { super::super::drivers::Greedy::default(); }\n\
+         #[cfg(test)]\n\
+         mod tests { use crate::train::Trainer; fn g() { let _ = '}'; } }\n\
+         use super::Track;\n",
+    );
+    let names: Vec<(usize, String)> = references(&code, &module);
+    assert_eq!(
+        names,
+        [
+            (1, "sim".to_owned()),
+            (2, "geom".to_owned()),
+            (2, "util".to_owned()),
+            (6, "drivers".to_owned())
+        ]
+    );
+}
+
+#[test]
+fn an_upward_import_fails_the_check() {
+    // A copy of src/ with one upward edge added: the geometry layer importing the simulator.
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let copy = std::env::temp_dir().join(format!("layers-check-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&copy);
+    let copy_src = copy.join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    for file in &files {
+        let target = copy_src.join(file.strip_prefix(&src).unwrap());
+        fs::create_dir_all(target.parent().unwrap()).unwrap();
+        fs::copy(file, &target).unwrap();
+    }
+    let spline = copy_src.join("geom/spline.rs");
+    let text = fs::read_to_string(&spline).unwrap();
+    fs::write(&spline, format!("use crate::sim::Simulator;\n{text}")).unwrap();
+    let found = violations(&copy_src);
+    fs::remove_dir_all(&copy).unwrap();
+    assert_eq!(
+        found,
+        ["src/geom/spline.rs:1: geom → sim runs up the layer map"]
+    );
+}
