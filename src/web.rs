@@ -2,8 +2,8 @@
 
 use wasm_bindgen::prelude::*;
 
-use crate::app::RewardStudioApp;
 use crate::app::Command;
+use crate::app::RewardStudioApp;
 
 /// The running app, as JavaScript sees it (`window.reward_studio`).
 #[wasm_bindgen]

@@ -176,7 +176,7 @@ pub fn panel(
         && ui
             .button(format!("Start from {name}"))
             .on_hover_text(
-                "Replace the drawing with control points about 1.5 m apart along the track in                  use, with its widths: a start for editing an official shape (undoable)",
+                "Replace the drawing with control points about 1.5 m apart along the track in use, with its widths: a start for editing an official shape (undoable)",
             )
             .clicked()
     {

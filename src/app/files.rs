@@ -48,6 +48,7 @@ impl FileInbox {
     pub const HAS_OPEN_DIALOG: bool = cfg!(target_arch = "wasm32");
 
     /// Show the browser's file picker; the chosen files arrive in the inbox like dropped ones.
+    ///
     /// Returns why it could not open (natively: drop the file on the window instead).
     pub fn open_dialog(&self, ctx: &egui::Context) -> Result<(), String> {
         #[cfg(target_arch = "wasm32")]

@@ -1097,11 +1097,15 @@ impl RewardStudioApp {
     /// A read simtrace CSV or log: replay it (on the built-in track it was recorded on, when
     /// the track in use is another one).
     fn use_log(&mut self, file: String, log: simtrace::Log) {
+        let Some(first) = log.rows.first() else {
+            return self.show_error(format!("{file}: the log has no step rows"));
+        };
+        let track_len_m = first.track_len_m;
+        let recorded_on = recorded_track(first);
         let episodes = simtrace::episode_ranges(&log.rows);
-        let track_len_m = log.rows[0].track_len_m;
         let mut note = String::new();
         if (track_len_m - self.track.track.length_m()).abs() > 1e-6 {
-            match recorded_track(&log.rows[0]) {
+            match recorded_on {
                 Some(stem) => {
                     self.change_state(|s| {
                         s.track_stem = stem.to_owned();
@@ -1558,7 +1562,7 @@ fn top_bar(
         if ui
             .selectable_label(state.editing, "Draw track")
             .on_hover_text(
-                "The track editor: click control points of a closed smooth curve; the drawing                  is the track in use as soon as it is valid",
+                "The track editor: click control points of a closed smooth curve; the drawing is the track in use as soon as it is valid",
             )
             .clicked()
         {
@@ -1608,7 +1612,7 @@ fn link_menu(ui: &mut egui::Ui, commands: &mut Vec<Command>) {
         if ui
             .button("Copy link")
             .on_hover_text(
-                "A link to this design, action space and track (a drawn track travels with it);                  opening it restores exactly this state",
+                "A link to this design, action space and track (a drawn track travels with it); opening it restores exactly this state",
             )
             .clicked()
         {
@@ -1676,5 +1680,29 @@ impl eframe::App for RewardStudioApp {
     #[cfg(target_arch = "wasm32")]
     fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
         Some(&mut *self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The parser never hands on a log without rows today; the app does not rely on that.
+    #[test]
+    fn a_log_without_rows_is_an_error_naming_the_file_and_nothing_changes() {
+        let mut app = RewardStudioApp::with_state(State::default());
+        let before = app.state.clone();
+        let empty = simtrace::Log {
+            format: simtrace::LogFormat::SimTraceLog,
+            rows: Vec::new(),
+            summaries: Vec::new(),
+            skipped: Vec::new(),
+        };
+        app.use_log("empty.log".to_owned(), empty);
+        let message = app.message.clone().expect("a message");
+        assert!(message.is_error, "{message:?}");
+        assert_eq!(message.text, "empty.log: the log has no step rows");
+        assert!(app.log.is_none());
+        assert_eq!(app.state, before);
     }
 }

@@ -432,7 +432,6 @@ pub(super) fn draw_centre_line(painter: &egui::Painter, palette: &Palette, centr
     ));
 }
 
-/// A chequered bar across the road at waypoint 0, and an arrow showing the driving direction.
 /// The trail coloured by reward (with a legend) and the car at the highlighted place (or at
 /// the end of the episode).
 fn draw_overlay(
@@ -599,6 +598,7 @@ fn draw_centre_colour(
     }
 }
 
+/// A chequered bar across the road at waypoint 0, and an arrow showing the driving direction.
 pub(super) fn draw_start_line(
     painter: &egui::Painter,
     inner: &[Pos2],

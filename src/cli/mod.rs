@@ -590,7 +590,6 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
     Ok(())
 }
 
-/// Episode summaries on standard error (the trace may be on standard output).
 /// The action space of a `model_metadata.json`; errors name the file.
 fn read_action_space(path: &Path) -> Result<crate::deepracer::action_space::ActionSpace, String> {
     let name = path.display().to_string();
@@ -600,6 +599,7 @@ fn read_action_space(path: &Path) -> Result<crate::deepracer::action_space::Acti
         .action_space)
 }
 
+/// Episode summaries on standard error (the trace may be on standard output).
 fn print_summaries(episodes: &[crate::sim::Episode], json: bool) {
     if !json {
         eprintln!(

@@ -15,6 +15,7 @@ pub const MIN_SPEED_MPS: f64 = 0.1;
 pub const MAX_SPEED_MPS: f64 = 4.0;
 
 /// Commands as the simulator applies them: speed clipped to [0.1, 4] m/s, steering to ±30°.
+///
 /// Non-finite commands are treated as the lowest speed and straight steering.
 pub fn clip_command(speed_mps: f64, steering_deg: f64) -> (f64, f64) {
     let speed = if speed_mps.is_finite() {

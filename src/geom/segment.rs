@@ -5,6 +5,7 @@
 use glam::DVec2;
 
 /// Twice the signed area of a closed ring (shoelace formula): positive for counter-clockwise.
+///
 /// A repeated closing point is harmless (its term is zero).
 ///
 /// ```
@@ -26,6 +27,7 @@ pub fn signed_area_m2(ring: &[DVec2]) -> f64 {
 }
 
 /// Whether the closed segments `a0–a1` and `b0–b1` share a point (touching counts).
+///
 /// Zero-length segments are treated as points.
 ///
 /// ```

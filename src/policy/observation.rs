@@ -117,6 +117,7 @@ impl<'t> Observer<'t> {
     }
 
     /// The observation of `car`; `hint` keeps the last centre-line segment between calls.
+    ///
     /// Every entry is finite.
     pub fn observe(
         &self,

@@ -234,7 +234,6 @@ pub struct EpisodeMetrics {
     pub mean_reward: f64,
 }
 
-/// A track, a car and an action space.
 /// The front-point path of an episode (for drawing and figures).
 pub fn front_points_m(steps: &[TraceStep]) -> Vec<DVec2> {
     steps

@@ -36,6 +36,7 @@ pub const IMMOBILE_DISTANCE_M: f64 = 0.0003;
 /// The default step cap of an episode (200 s of driving).
 pub const DEFAULT_MAX_STEPS: u32 = 3000;
 
+/// A track, a car and an action space.
 #[derive(Clone, Debug)]
 pub struct Simulator<'t> {
     pub track: &'t Track,

@@ -1,4 +1,4 @@
-//! The layering of `src/` stays true: every `crate::…` (and `super::…` that leaves its layer)
+//! Rules the source itself keeps. The layering of `src/` stays true: every `crate::…` (and `super::…` that leaves its layer)
 //! path in library code names a layer below its own, as the layer map in the crate doc of
 //! `src/lib.rs` orders them. Doc comments, comments, string literals and `#[cfg(test)]` items
 //! are not dependencies and are skipped.
@@ -27,13 +27,22 @@ fn layer_map(lib_rs: &str) -> BTreeMap<String, usize> {
     map
 }
 
-/// `text` with comments, string and char literals blanked and `#[cfg(test)]` items removed;
-/// newlines are kept so that line numbers still hold.
-fn code_only(text: &str) -> String {
+/// What the lexer hands on: `text` with comments, string and char literals blanked and
+/// `#[cfg(test)]` items removed (newlines kept, so that line numbers still hold), and the
+/// string literals of the code that is left, each with its line and its value (escapes and
+/// line continuations applied).
+struct Lexed {
+    code: String,
+    strings: Vec<(usize, String)>,
+}
+
+fn lex(text: &str) -> Lexed {
     let chars: Vec<char> = text.chars().collect();
-    let mut out = String::with_capacity(text.len());
+    let mut code = String::with_capacity(text.len());
+    let mut strings = Vec::new();
     let mut i = 0;
     let blank = |c: char| if c == '\n' { '\n' } else { ' ' };
+    let line_of = |code: &str| code.matches('\n').count() + 1;
     while i < chars.len() {
         let rest = &chars[i..];
         let starts = |s: &str| rest.iter().take(s.len()).copied().eq(s.chars());
@@ -54,31 +63,53 @@ fn code_only(text: &str) -> String {
                         break;
                     }
                 } else {
-                    out.push(blank(chars[i]));
+                    code.push(blank(chars[i]));
                     i += 1;
                 }
             }
         } else if starts("r#\"") || starts("r\"") {
+            let line = line_of(&code);
             let hashes = rest[1..].iter().take_while(|&&c| c == '#').count();
             let close: Vec<char> = std::iter::once('"')
                 .chain(std::iter::repeat_n('#', hashes))
                 .collect();
             i += 2 + hashes;
+            let mut value = String::new();
             while i < chars.len() && !chars[i..].starts_with(&close) {
-                out.push(blank(chars[i]));
+                value.push(chars[i]);
+                code.push(blank(chars[i]));
                 i += 1;
             }
             i += close.len();
+            strings.push((line, value));
         } else if chars[i] == '"' {
+            let line = line_of(&code);
+            let mut value = String::new();
             i += 1;
             while i < chars.len() && chars[i] != '"' {
-                if chars[i] == '\\' {
+                if chars[i] == '\\' && i + 1 < chars.len() {
+                    code.push(' ');
                     i += 1;
+                    match chars[i] {
+                        'n' => value.push('\n'),
+                        't' => value.push('\t'),
+                        '\n' => {
+                            // A line continuation: the newline and the next line's indent go.
+                            while i + 1 < chars.len() && chars[i + 1].is_whitespace() {
+                                code.push(blank(chars[i]));
+                                i += 1;
+                            }
+                        }
+                        c => value.push(c),
+                    }
+                } else {
+                    value.push(chars[i]);
                 }
-                out.push(blank(chars[i.min(chars.len() - 1)]));
+                code.push(blank(chars[i]));
                 i += 1;
             }
             i += 1;
+            strings.push((line, value));
         } else if chars[i] == '\'' && (starts("'\\") || rest.get(2) == Some(&'\'')) {
             // A char literal ('{', '\n', '\''); a lifetime ('a) has no closing quote there.
             i += 1;
@@ -91,13 +122,13 @@ fn code_only(text: &str) -> String {
             i += 1;
         } else if starts("#[cfg(test)]") {
             i += "#[cfg(test)]".len();
-            skip_item(&chars, &mut i, &mut out);
+            skip_item(&chars, &mut i, &mut code);
         } else {
-            out.push(chars[i]);
+            code.push(chars[i]);
             i += 1;
         }
     }
-    out
+    Lexed { code, strings }
 }
 
 /// Skips the item that starts at `i`: up to a `;` before any brace, or to the brace that
@@ -171,7 +202,8 @@ fn references(code: &str, module: &[String]) -> Vec<(usize, String)> {
                 if let Some(group) = tail.strip_prefix('{') {
                     let end = group.find('}').unwrap_or(group.len());
                     for name in group[..end].split(',') {
-                        let name: String = name.trim().chars().take_while(|&c| is_ident(c)).collect();
+                        let name: String =
+                            name.trim().chars().take_while(|&c| is_ident(c)).collect();
                         if !name.is_empty() {
                             out.push((n + 1, name));
                         }
@@ -213,10 +245,12 @@ fn violations(src: &Path) -> Vec<String> {
         };
         let shown = file.strip_prefix(src.parent().unwrap()).unwrap().display();
         let Some(&own_rank) = map.get(own) else {
-            out.push(format!("{shown}: module `{own}` is not on the layer map in src/lib.rs"));
+            out.push(format!(
+                "{shown}: module `{own}` is not on the layer map in src/lib.rs"
+            ));
             continue;
         };
-        let code = code_only(&fs::read_to_string(&file).unwrap());
+        let code = lex(&fs::read_to_string(&file).unwrap()).code;
         for (line, target) in references(&code, &module) {
             if &target == own {
                 continue;
@@ -240,20 +274,32 @@ fn violations(src: &Path) -> Vec<String> {
 fn every_import_runs_down_the_layer_map() {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let map = layer_map(&fs::read_to_string(src.join("lib.rs")).unwrap());
-    for layer in ["util", "geom", "track", "deepracer", "reward", "sim", "app", "web"] {
+    for layer in [
+        "util",
+        "geom",
+        "track",
+        "deepracer",
+        "reward",
+        "sim",
+        "app",
+        "web",
+    ] {
         assert!(map.contains_key(layer), "{layer} missing from {map:?}");
     }
     assert!(map["util"] < map["geom"] && map["sim"] < map["drivers"]);
     assert_eq!(map["drivers"], map["policy"]);
     let found = violations(&src);
-    assert!(found.is_empty(), "edges against the layer map:\n{}", found.join("\n"));
+    assert!(
+        found.is_empty(),
+        "edges against the layer map:\n{}",
+        found.join("\n")
+    );
 }
 
 #[test]
 fn the_checker_sees_paths_and_skips_what_is_not_code() {
     let module = ["track".to_owned(), "drawn".to_owned()];
-    let code = code_only(
-        "use crate::sim::car::CarModel;\n\
+    let code = lex("use crate::sim::car::CarModel;\n\
          use crate::{geom::segment, util::math};\n\
          // use crate::app::Hidden;\n\
          /// [`crate::export`]\n\
@@ -261,8 +307,8 @@ fn the_checker_sees_paths_and_skips_what_is_not_code() {
          fn f<'a>(x: &'a str) { super::super::drivers::Greedy::default(); }\n\
          #[cfg(test)]\n\
          mod tests { use crate::train::Trainer; fn g() { let _ = '}'; } }\n\
-         use super::Track;\n",
-    );
+         use super::Track;\n")
+    .code;
     let names: Vec<(usize, String)> = references(&code, &module);
     assert_eq!(
         names,
@@ -297,5 +343,95 @@ fn an_upward_import_fails_the_check() {
     assert_eq!(
         found,
         ["src/geom/spline.rs:1: geom → sim runs up the layer map"]
+    );
+}
+
+/// Every string literal of library code in `src/` with a run of three or more spaces after a
+/// word: the mark of a line continuation lost when a long text was re-wrapped (a tooltip that
+/// reads "in                  use"). Indentation after a newline is fine.
+fn spaced_strings(src: &Path) -> Vec<String> {
+    let mut files = Vec::new();
+    rust_files(src, &mut files);
+    files.sort();
+    let mut out = Vec::new();
+    for file in files {
+        let shown = file
+            .strip_prefix(src.parent().unwrap())
+            .unwrap()
+            .display()
+            .to_string();
+        for (line, value) in lex(&fs::read_to_string(&file).unwrap()).strings {
+            let gap = value.split('\n').any(|l| l.trim_start().contains("   "));
+            if gap {
+                out.push(format!("{shown}:{line}: {value:?}"));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn no_text_carries_the_spaces_of_a_lost_line_continuation() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let found = spaced_strings(&src);
+    assert!(
+        found.is_empty(),
+        "runs of spaces inside texts:\n{}",
+        found.join("\n")
+    );
+}
+
+#[test]
+fn continuations_and_escapes_are_read_as_rustc_reads_them() {
+    let lexed =
+        lex("let a = \"one \\\n        two\";\nlet b = \"x\\n    y\";\nlet c = \"in      use\";\n");
+    let values: Vec<&str> = lexed.strings.iter().map(|(_, v)| v.as_str()).collect();
+    assert_eq!(values, ["one two", "x\n    y", "in      use"]);
+    assert_eq!(lexed.strings[2].0, 4); // the continuation is a line of the source
+}
+
+/// Doc blocks whose one-line summary is followed at once by another sentence: the mark of a
+/// doc line left behind when the item under it moved (the next item's own doc then reads as
+/// two summaries, and the item the stray line described has none). A summary that goes on is
+/// its own paragraph: a blank `///` line follows it.
+fn merged_doc_summaries(src: &Path) -> Vec<String> {
+    let mut files = Vec::new();
+    rust_files(src, &mut files);
+    files.sort();
+    let mut out = Vec::new();
+    for file in files {
+        let shown = file
+            .strip_prefix(src.parent().unwrap())
+            .unwrap()
+            .display()
+            .to_string();
+        let text = fs::read_to_string(&file).unwrap();
+        let lines: Vec<&str> = text.lines().map(str::trim).collect();
+        for (n, pair) in lines.windows(2).enumerate() {
+            let starts_block = n == 0 || !lines[n - 1].starts_with("///");
+            let (Some(first), Some(second)) =
+                (pair[0].strip_prefix("/// "), pair[1].strip_prefix("/// "))
+            else {
+                continue;
+            };
+            if starts_block
+                && first.ends_with('.')
+                && second.starts_with(|c: char| c.is_uppercase())
+            {
+                out.push(format!("{shown}:{}: {first:?} then {second:?}", n + 1));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn every_doc_summary_is_its_own_paragraph() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let found = merged_doc_summaries(&src);
+    assert!(
+        found.is_empty(),
+        "doc blocks with two summaries:\n{}",
+        found.join("\n")
     );
 }
