@@ -86,8 +86,7 @@ fn training_is_deterministic_for_a_seed_and_seeds_differ() {
     assert_eq!((curve, trainer.policy()), run(7));
 }
 
-#[path = "common/cross_target.rs"]
-mod cross_target;
+use crate::cross_target;
 
 #[test]
 fn a_saved_policy_and_a_training_run_give_the_digests_the_browser_checks() {
