@@ -33,6 +33,9 @@ timed "clippy (wasm32)" cargo clippy --locked --all-targets --target wasm32-unkn
 timed "native tests" cargo test --locked
 python_checks() {
     python3 -m flake8 --max-line-length 110 tests/python web/serve.py
+    # The export's template as a file, with the validator's flags (its filled copies are
+    # linted the same way by check_export.py).
+    python3 -m flake8 --select=E,F --ignore=E5,E226,E261 src/export/reward_function.py
     python3 tests/python/check_tracks.py target/debug/reward-studio
     python3 tests/python/check_score.py target/debug/reward-studio
     # Exported reward_function.py: parity with the engine to 1e-9 on simulated and real traces,

@@ -2,7 +2,7 @@
 //! warnings for the behaviours that usually mean the reward is being gamed, and the component
 //! that pays for the behaviour most.
 
-use crate::reward::engine::Term;
+use crate::reward::Term;
 use crate::sim::{Episode, Status};
 
 /// A trained lap slower than this many pure-pursuit laps is "crawling".

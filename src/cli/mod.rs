@@ -12,7 +12,7 @@ mod train;
 use crate::deepracer::action_space::ModelMetadata;
 use crate::deepracer::simtrace::parse_log;
 use crate::drivers::{Greedy, PurePursuit, SpeedPlan};
-use crate::reward::engine::Term;
+use crate::reward::Term;
 use crate::reward::{Design, RewardEngine, presets};
 use crate::sim::Driver;
 use crate::sim::Simulator;

@@ -2,12 +2,15 @@
 //! one helper per component, module-level state, and `reward_function(params)` — a line-by-line
 //! translation of [`crate::reward::engine::evaluate`] (keep the two in step: the parity test
 //! runs CPython on this file against the engine).
-
+//!
+//! The Python lives in `reward_function.py` beside this file: a real, runnable module (with the
+//! `paper` preset's values) that flake8 checks as a file; [`source`] fills its slots.
 use crate::reward::Design;
+use crate::reward::Term;
 use crate::reward::design::{
     HeadingShape, OffTrackCondition, ProgressUnits, SpeedScale, VelocityShape,
 };
-use crate::reward::engine::{PROGRESS_JUMP_PCT, REWARD_LIMIT, Term};
+use crate::reward::engine::{PROGRESS_JUMP_PCT, REWARD_LIMIT};
 
 /// A Python float literal that reads back as exactly `x` (always with a `.` or an exponent).
 pub fn py_float(x: f64) -> String {
@@ -31,470 +34,225 @@ fn py_bool(b: bool) -> &'static str {
     if b { "True" } else { "False" }
 }
 
+/// The template: a runnable `reward_function.py` (the `paper` preset's values) in which the
+/// exporter fills the slots — `# {header}`, the `{name}` words of the comments and the value
+/// of every design constant (`NAME = value` at the top level). The test command lints it with
+/// flake8 as a file.
+pub const TEMPLATE: &str = include_str!("reward_function.py");
+
 /// The file. `header` lines become comments (already sanitised by the caller).
 pub fn source(design: &Design, header: &[String]) -> String {
-    let d = design;
-    let e = &d.progress.epsilon;
-    let s = &d.steering;
-    let g = &s.gamma;
-    let seg = &d.segments;
-    let enabled: Vec<&str> = Term::ALL
+    fill(TEMPLATE, header, &words(design), &constants(design))
+}
+
+/// The words of the template's comments: which terms and rules are on, and two engine limits.
+fn words(d: &Design) -> Vec<(&'static str, String)> {
+    let list = |names: Vec<&str>| {
+        if names.is_empty() {
+            "none".to_owned()
+        } else {
+            names.join(", ")
+        }
+    };
+    let terms = Term::ALL
         .iter()
-        .filter(|t| match t {
-            Term::Progress => d.progress.enabled,
-            Term::Velocity => d.velocity.enabled,
-            Term::Steering => d.steering.enabled,
-            Term::Centerline => d.centerline.enabled,
-            Term::Borders => d.borders.enabled,
-            Term::Heading => d.heading.enabled,
-            Term::StepCost => d.step_cost.enabled,
-        })
+        .filter(|&&t| d.enabled(t))
         .map(|t| t.key())
         .collect();
-    let mut out = String::new();
-    for line in header {
-        if line.is_empty() {
-            out.push_str("#\n");
-        } else {
-            out.push_str("# ");
-            out.push_str(line);
-            out.push('\n');
-        }
-    }
-    let enabled_text = if enabled.is_empty() {
-        "none".to_owned()
-    } else {
-        enabled.join(", ")
-    };
     let rules = [
         d.zigzag.enabled.then_some("zig-zag"),
         d.offtrack.enabled.then_some("off-track"),
     ]
     .into_iter()
     .flatten()
-    .collect::<Vec<_>>();
-    let rules_text = if rules.is_empty() {
-        "none".to_owned()
-    } else {
-        rules.join(", ")
+    .collect();
+    vec![
+        ("terms", list(terms)),
+        ("rules", list(rules)),
+        ("limit", py_float(REWARD_LIMIT)),
+        ("jump", py_float(PROGRESS_JUMP_PCT)),
+    ]
+}
+
+/// Every design constant of the template with its value for `d`, as Python source.
+fn constants(d: &Design) -> Vec<(&'static str, String)> {
+    let e = &d.progress.epsilon;
+    let s = &d.steering;
+    let g = &s.gamma;
+    let seg = &d.segments;
+    let text = |mode: String| format!("\"{mode}\"");
+    let triple = |f: &crate::reward::design::SegmentFactors| {
+        format!(
+            "({}, {}, {})",
+            py_float(f.progress),
+            py_float(f.steering),
+            py_float(f.velocity)
+        )
     };
-    out.push_str(&format!(
-        r#"#
-# Terms on: {enabled_text}. Rules on: {rules_text}.
-# R = the sum of the enabled terms (weight x value), then the zig-zag rule,
-# then the off-track rule; NaN or infinity becomes 0 and R is clamped to
-# [-{limit}, {limit}]. State between calls (one worker process) is kept in
-# _STATE. A new episode starts on the first call, when steps <= 2, when steps
-# did not grow, or when progress jumped by more than {jump} points; nothing
-# is then measured against the previous call.
-import math
+    vec![
+        ("CURVATURE_WINDOW", d.curvature.window.to_string()),
+        ("PROGRESS_ON", py_bool(d.enabled(Term::Progress)).into()),
+        ("PROGRESS_WEIGHT", py_float(d.progress.weight)),
+        (
+            "PROGRESS_IN_METRES",
+            py_bool(d.progress.units == ProgressUnits::Metres).into(),
+        ),
+        ("EPSILON_MODE", text(mode_name(&e.mode))),
+        ("EPSILON_FIXED_M", py_float(e.fixed_m)),
+        ("EPSILON_ALPHA", py_float(e.alpha)),
+        ("EPSILON_WINDOW", e.window.to_string()),
+        ("EPSILON0_M", py_float(e.epsilon0_m)),
+        ("EPSILON_BETA", py_float(e.beta)),
+        ("EPSILON_GAIN_M", py_float(e.gain_m)),
+        ("VELOCITY_ON", py_bool(d.enabled(Term::Velocity)).into()),
+        ("VELOCITY_WEIGHT", py_float(d.velocity.weight)),
+        (
+            "VELOCITY_QUADRATIC",
+            py_bool(d.velocity.shape == VelocityShape::Quadratic).into(),
+        ),
+        ("VELOCITY_ALPHA", py_float(d.velocity.alpha)),
+        ("VELOCITY_TARGET_MPS", py_float(d.velocity.target_mps)),
+        ("STEERING_ON", py_bool(d.enabled(Term::Steering)).into()),
+        ("STEERING_WEIGHT", py_float(s.weight)),
+        ("STEERING_K_PER_DEG", py_float(s.k_per_deg)),
+        ("CURVE_WEIGHTING", text(mode_name(&s.curve_weighting))),
+        ("GAMMA_MODE", text(mode_name(&g.mode))),
+        ("GAMMA_VALUE", py_float(g.value)),
+        ("GAMMA_ALPHA", py_float(g.alpha)),
+        ("GAMMA_HALF_WINDOW", g.half_window.to_string()),
+        (
+            "SPEED_SCALE_PROPORTIONAL",
+            py_bool(s.speed_scale == SpeedScale::Proportional).into(),
+        ),
+        ("REFERENCE_SPEED_MPS", py_float(s.reference_speed_mps)),
+        ("SEGMENT_MODE", text(mode_name(&seg.mode))),
+        ("SEGMENT_THRESHOLD_PER_M", py_float(seg.threshold_per_m)),
+        ("STRAIGHT_FACTORS", triple(&seg.straight)),
+        ("CURVE_FACTORS", triple(&seg.curve)),
+        ("CENTERLINE_ON", py_bool(d.enabled(Term::Centerline)).into()),
+        ("CENTERLINE_WEIGHT", py_float(d.centerline.weight)),
+        ("BORDERS_ON", py_bool(d.enabled(Term::Borders)).into()),
+        ("BORDERS_WEIGHT", py_float(d.borders.weight)),
+        ("BORDERS_MARGIN_M", py_float(d.borders.margin_m)),
+        ("HEADING_ON", py_bool(d.enabled(Term::Heading)).into()),
+        ("HEADING_WEIGHT", py_float(d.heading.weight)),
+        (
+            "HEADING_COSINE",
+            py_bool(d.heading.shape == HeadingShape::Cosine).into(),
+        ),
+        ("HEADING_THRESHOLD_DEG", py_float(d.heading.threshold_deg)),
+        ("HEADING_OUTSIDE_VALUE", py_float(d.heading.outside_value)),
+        ("STEP_COST_ON", py_bool(d.enabled(Term::StepCost)).into()),
+        ("STEP_COST", py_float(d.step_cost.cost)),
+        ("ZIGZAG_ON", py_bool(d.zigzag.enabled).into()),
+        ("ZIGZAG_THRESHOLD_DEG", py_float(d.zigzag.threshold_deg)),
+        ("ZIGZAG_FACTOR", py_float(d.zigzag.factor)),
+        ("OFFTRACK_ON", py_bool(d.offtrack.enabled).into()),
+        (
+            "OFFTRACK_ANY_WHEEL",
+            py_bool(d.offtrack.condition == OffTrackCondition::AnyWheelOff).into(),
+        ),
+        ("OFFTRACK_REWARD", py_float(d.offtrack.reward)),
+        ("REWARD_LIMIT", py_float(REWARD_LIMIT)),
+        ("PROGRESS_JUMP_PCT", py_float(PROGRESS_JUMP_PCT)),
+    ]
+}
 
-# Curvature: Menger curvature of the circle through waypoints next - w,
-# next, next + w (next = closest_waypoints[1]).
-CURVATURE_WINDOW = {curvature_window}
+/// A top-level `NAME = value  # comment` line of the template: (NAME, the comment with its
+/// two leading spaces, or "").
+fn constant_line(line: &str) -> Option<(&str, &str)> {
+    let (name, rest) = line.split_once(" = ")?;
+    let is_name = !name.is_empty()
+        && name.starts_with(|c: char| c.is_ascii_uppercase())
+        && name
+            .chars()
+            .all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_');
+    is_name.then(|| (name, rest.find("  # ").map_or("", |at| &rest[at..])))
+}
 
-# Progress: R = dProgress / (dL + eps), dL = distance the front point moved.
-PROGRESS_ON = {progress_on}
-PROGRESS_WEIGHT = {progress_weight}
-PROGRESS_IN_METRES = {progress_metres}
-EPSILON_MODE = "{epsilon_mode}"  # zero, fixed, adaptive, decaying, curvature
-EPSILON_FIXED_M = {fixed_m}
-EPSILON_ALPHA = {eps_alpha}  # adaptive: eps = alpha * mean(dL of last W)
-EPSILON_WINDOW = {eps_window}
-EPSILON0_M = {eps0}  # decaying: eps0 * exp(-beta * t); curvature: eps0 * (1 + g * k)
-EPSILON_BETA = {beta}
-EPSILON_GAIN_M = {gain}
-
-# Velocity: R = exp(-alpha * |v_target - v|) or max(0, 1 - alpha * (v_target - v)^2).
-VELOCITY_ON = {velocity_on}
-VELOCITY_WEIGHT = {velocity_weight}
-VELOCITY_QUADRATIC = {velocity_quadratic}
-VELOCITY_ALPHA = {velocity_alpha}
-VELOCITY_TARGET_MPS = {target}
-
-# Steering: R = -k * |d_steering_deg| * (1 - w_curve) * v_scale.
-STEERING_ON = {steering_on}
-STEERING_WEIGHT = {steering_weight}
-STEERING_K_PER_DEG = {k}
-CURVE_WEIGHTING = "{curve_weighting}"  # none, linear: min(gamma * k, 1), ratio: k / (k + gamma)
-GAMMA_MODE = "{gamma_mode}"  # fixed, adaptive_track, adaptive_window: gamma = alpha * mean(k)
-GAMMA_VALUE = {gamma_value}
-GAMMA_ALPHA = {gamma_alpha}
-GAMMA_HALF_WINDOW = {half_window}
-SPEED_SCALE_PROPORTIONAL = {proportional}  # v_scale = speed / v_ref, else 1
-REFERENCE_SPEED_MPS = {reference}
-
-# Segment factors on the three weights above: off, threshold (k >= K_C is a
-# curve), blend (by w_curve).
-SEGMENT_MODE = "{segment_mode}"
-SEGMENT_THRESHOLD_PER_M = {threshold}
-STRAIGHT_FACTORS = ({sp}, {ss}, {sv})  # progress, steering, velocity
-CURVE_FACTORS = ({cp}, {cs}, {cv})
-
-# AWS samples.
-CENTERLINE_ON = {centerline_on}
-CENTERLINE_WEIGHT = {centerline_weight}
-BORDERS_ON = {borders_on}
-BORDERS_WEIGHT = {borders_weight}
-BORDERS_MARGIN_M = {margin}
-HEADING_ON = {heading_on}
-HEADING_WEIGHT = {heading_weight}
-HEADING_COSINE = {heading_cosine}
-HEADING_THRESHOLD_DEG = {heading_threshold}
-HEADING_OUTSIDE_VALUE = {outside}
-STEP_COST_ON = {step_cost_on}
-STEP_COST = {step_cost}
-ZIGZAG_ON = {zigzag_on}
-ZIGZAG_THRESHOLD_DEG = {zigzag_threshold}
-ZIGZAG_FACTOR = {zigzag_factor}
-OFFTRACK_ON = {offtrack_on}
-OFFTRACK_ANY_WHEEL = {any_wheel}
-OFFTRACK_REWARD = {offtrack_reward}
-
-REWARD_LIMIT = {limit}
-PROGRESS_JUMP_PCT = {jump}
-
-_STATE = {{"calls": 0, "prev": None, "distances": [], "track": None, "track_mean": 0.0}}
-
-
-def _finite(x):
-    try:
-        x = float(x)
-    except (TypeError, ValueError):
-        return 0.0
-    if math.isnan(x) or math.isinf(x):
-        return 0.0
-    return x
-
-
-def _point(waypoints, i):
-    p = waypoints[i]
-    return _finite(p[0]), _finite(p[1])
-
-
-def _loop_len(waypoints):
-    n = len(waypoints)
-    if n >= 2:
-        first = _point(waypoints, 0)
-        last = _point(waypoints, n - 1)
-        if first[0] == last[0] and first[1] == last[1]:
-            return n - 1
-    return n
-
-
-def _menger(a, b, c):
-    abx = b[0] - a[0]
-    aby = b[1] - a[1]
-    bcx = c[0] - b[0]
-    bcy = c[1] - b[1]
-    acx = c[0] - a[0]
-    acy = c[1] - a[1]
-    den = math.sqrt(abx * abx + aby * aby) * math.sqrt(bcx * bcx + bcy * bcy)
-    den = den * math.sqrt(acx * acx + acy * acy)
-    if den == 0.0:
-        return 0.0
-    return 2.0 * (abx * bcy - aby * bcx) / den
-
-
-def _curvature(waypoints, i, window):
-    n = _loop_len(waypoints)
-    if n < 3:
-        return 0.0
-    w = max(window, 1) % n
-    i = i % n
-    a = _point(waypoints, (i + n - w) % n)
-    b = _point(waypoints, i)
-    c = _point(waypoints, (i + w) % n)
-    return abs(_menger(a, b, c))
-
-
-def _mean_curvature(waypoints, window):
-    n = _loop_len(waypoints)
-    if n < 3:
-        return 0.0
-    total = 0.0
-    for i in range(n):
-        total += _curvature(waypoints, i, window)
-    return total / n
-
-
-def _mean_curvature_around(waypoints, i, half, window):
-    n = _loop_len(waypoints)
-    if n < 3:
-        return 0.0
-    h = min(half, n // 2)
-    count = 2 * h + 1
-    total = 0.0
-    for k in range(count):
-        total += _curvature(waypoints, (i % n + n - h + k) % n, window)
-    return total / count
-
-
-def _track_mean_curvature(waypoints):
-    n = len(waypoints)
-    key = (n, _point(waypoints, 0), _point(waypoints, n - 1)) if n > 0 else (0,)
-    cached = _STATE["track"]
-    if cached is not None and cached == key:
-        return _STATE["track_mean"]
-    mean = _mean_curvature(waypoints, CURVATURE_WINDOW)
-    _STATE["track_mean"] = mean
-    _STATE["track"] = key
-    return mean
-
-
-def _epsilon(call, distances, kappa):
-    if EPSILON_MODE == "fixed":
-        return EPSILON_FIXED_M
-    if EPSILON_MODE == "adaptive":
-        if len(distances) == 0:
-            return 0.0
-        return _finite(EPSILON_ALPHA * (sum(distances) / len(distances)))
-    if EPSILON_MODE == "decaying":
-        return _finite(EPSILON0_M * math.exp(-EPSILON_BETA * call))
-    if EPSILON_MODE == "curvature":
-        return _finite(EPSILON0_M * (1.0 + EPSILON_GAIN_M * abs(kappa)))
-    return 0.0
-
-
-def _progress_term(d_progress, d_distance, epsilon):
-    den = d_distance + epsilon
-    if math.isnan(d_progress) or math.isinf(d_progress):
-        return 0.0
-    if math.isnan(den) or math.isinf(den) or den <= 0.0:
-        return 0.0
-    return d_progress / den
-
-
-def _velocity_term(speed):
-    e = VELOCITY_TARGET_MPS - speed
-    if VELOCITY_QUADRATIC:
-        return _finite(max(1.0 - VELOCITY_ALPHA * e * e, 0.0))
-    return _finite(math.exp(-VELOCITY_ALPHA * abs(e)))
-
-
-def _gamma(waypoints, nxt):
-    if GAMMA_MODE == "adaptive_track":
-        return _finite(GAMMA_ALPHA * _track_mean_curvature(waypoints))
-    if GAMMA_MODE == "adaptive_window":
-        mean = _mean_curvature_around(waypoints, nxt, GAMMA_HALF_WINDOW, CURVATURE_WINDOW)
-        return _finite(GAMMA_ALPHA * mean)
-    return GAMMA_VALUE
-
-
-def _curve_weight(gamma, kappa):
-    kappa = abs(kappa)
-    w = 0.0
-    if CURVE_WEIGHTING == "linear":
-        w = gamma * kappa
-        w = 0.0 if math.isnan(w) else min(w, 1.0)
-    elif CURVE_WEIGHTING == "ratio":
-        w = kappa / (kappa + gamma) if kappa + gamma > 0.0 else 0.0
-    return min(max(_finite(w), 0.0), 1.0)
-
-
-def _steering_term(d_steering, w_curve, speed):
-    scale = 1.0
-    if SPEED_SCALE_PROPORTIONAL:
-        scale = _finite(speed / max(REFERENCE_SPEED_MPS, 2.2250738585072014e-308))
-    r = -STEERING_K_PER_DEG * abs(d_steering) * (1.0 - w_curve) * scale
-    return min(_finite(r), 0.0) + 0.0
-
-
-def _centerline_term(width, distance):
-    if distance <= 0.1 * width:
-        return 1.0
-    if distance <= 0.25 * width:
-        return 0.5
-    if distance <= 0.5 * width:
-        return 0.1
-    return 1e-3
-
-
-def _borders_term(width, distance, all_wheels):
-    if all_wheels and 0.5 * width - distance >= BORDERS_MARGIN_M:
-        return 1.0
-    return 1e-3
-
-
-def _heading_error(waypoints, prev, nxt, heading):
-    n = len(waypoints)
-    if prev < 0 or nxt < 0 or prev >= n or nxt >= n:
-        return 0.0
-    a = _point(waypoints, prev)
-    b = _point(waypoints, nxt)
-    dx = b[0] - a[0]
-    dy = b[1] - a[1]
-    if dx == 0.0 and dy == 0.0:
-        return 0.0
-    d = abs(math.degrees(math.atan2(dy, dx)) - heading) % 360.0
-    if d > 180.0:
-        d = 360.0 - d
-    return _finite(d)
-
-
-def _heading_term(error):
-    if HEADING_COSINE:
-        return max(math.cos(math.radians(error)), 0.0)
-    if error <= HEADING_THRESHOLD_DEG:
-        return 1.0
-    return HEADING_OUTSIDE_VALUE
-
-
-def _factor(share, i):
-    if SEGMENT_MODE == "off":
-        return 1.0
-    return (1.0 - share) * STRAIGHT_FACTORS[i] + share * CURVE_FACTORS[i]
-
-
-def _add(total, on, weight, value):
-    if not on:
-        return total
-    return total + _finite(weight * _finite(value))
-
-
-def _reward(params):
-    call = _STATE["calls"]
-    _STATE["calls"] = call + 1
-    x = _finite(params.get("x", 0.0))
-    y = _finite(params.get("y", 0.0))
-    steps = _finite(params.get("steps", 0.0))
-    progress = _finite(params.get("progress", 0.0))
-    speed = _finite(params.get("speed", 0.0))
-    steering = _finite(params.get("steering_angle", 0.0))
-    heading = _finite(params.get("heading", 0.0))
-    width = _finite(params.get("track_width", 0.0))
-    distance = _finite(params.get("distance_from_center", 0.0))
-    length = _finite(params.get("track_length", 0.0))
-    all_wheels = bool(params.get("all_wheels_on_track", True))
-    offtrack = bool(params.get("is_offtrack", False))
-    waypoints = params.get("waypoints", [])
-    closest = params.get("closest_waypoints", [0, 1])
-    prev_wp = int(closest[0])
-    next_wp = int(closest[1])
-
-    previous = _STATE["prev"]
-    if previous is not None:
-        if steps <= 2.0 or steps <= previous[0]:
-            previous = None
-        elif abs(progress - previous[1]) > PROGRESS_JUMP_PCT:
-            previous = None
-    new_episode = previous is None
-    _STATE["prev"] = (steps, progress, x, y, steering)
-    d_distance = 0.0
-    d_progress = 0.0
-    d_steering = 0.0
-    if not new_episode:
-        dx = x - previous[2]
-        dy = y - previous[3]
-        d_distance = _finite(math.sqrt(dx * dx + dy * dy))
-        d_progress = _finite(progress - previous[1])
-        d_steering = _finite(abs(steering - previous[4]))
-    distances = _STATE["distances"]
-    if not new_episode:
-        distances = distances + [d_distance]
-    distances = distances[-max(EPSILON_WINDOW, 1):]
-    _STATE["distances"] = distances
-
-    kappa = _curvature(waypoints, next_wp, CURVATURE_WINDOW)
-    if not PROGRESS_IN_METRES:
-        d_progress_units = d_progress
-    else:
-        d_progress_units = _finite(d_progress / 100.0 * length)
-    epsilon = _epsilon(call, distances, kappa)
-    r_progress = 0.0
-    if not new_episode:
-        r_progress = _progress_term(d_progress_units, d_distance, epsilon)
-    r_velocity = _velocity_term(speed)
-    gamma = _gamma(waypoints, next_wp)
-    w_curve = _curve_weight(gamma, kappa)
-    r_steering = _steering_term(d_steering, w_curve, speed)
-
-    share = 0.0
-    if SEGMENT_MODE == "threshold":
-        share = 1.0 if kappa >= SEGMENT_THRESHOLD_PER_M else 0.0
-    elif SEGMENT_MODE == "blend":
-        share = w_curve
-    error = _heading_error(waypoints, prev_wp, next_wp, heading)
-
-    total = 0.0
-    total = _add(total, PROGRESS_ON, PROGRESS_WEIGHT * _factor(share, 0), r_progress)
-    total = _add(total, VELOCITY_ON, VELOCITY_WEIGHT * _factor(share, 2), r_velocity)
-    total = _add(total, STEERING_ON, STEERING_WEIGHT * _factor(share, 1), r_steering)
-    total = _add(total, CENTERLINE_ON, CENTERLINE_WEIGHT, _centerline_term(width, distance))
-    total = _add(total, BORDERS_ON, BORDERS_WEIGHT, _borders_term(width, distance, all_wheels))
-    total = _add(total, HEADING_ON, HEADING_WEIGHT, _heading_term(error))
-    total = _add(total, STEP_COST_ON, 1.0, -STEP_COST)
-    total = _finite(total)
-    if ZIGZAG_ON and abs(steering) > ZIGZAG_THRESHOLD_DEG:
-        total -= (1.0 - ZIGZAG_FACTOR) * abs(total)
-    hit = (not all_wheels) if OFFTRACK_ANY_WHEEL else offtrack
-    if OFFTRACK_ON and hit:
-        total = OFFTRACK_REWARD
-    total = _finite(total)
-    return min(max(total, -REWARD_LIMIT), REWARD_LIMIT)
-
-
-def reward_function(params):
-    try:
-        reward = _reward(params)
-    except Exception:
-        reward = 0.0
-    return float(reward)
-"#,
-        limit = py_float(REWARD_LIMIT),
-        jump = py_float(PROGRESS_JUMP_PCT),
-        curvature_window = d.curvature.window,
-        progress_on = py_bool(d.progress.enabled),
-        progress_weight = py_float(d.progress.weight),
-        progress_metres = py_bool(d.progress.units == ProgressUnits::Metres),
-        epsilon_mode = mode_name(&e.mode),
-        fixed_m = py_float(e.fixed_m),
-        eps_alpha = py_float(e.alpha),
-        eps_window = e.window,
-        eps0 = py_float(e.epsilon0_m),
-        beta = py_float(e.beta),
-        gain = py_float(e.gain_m),
-        velocity_on = py_bool(d.velocity.enabled),
-        velocity_weight = py_float(d.velocity.weight),
-        velocity_quadratic = py_bool(d.velocity.shape == VelocityShape::Quadratic),
-        velocity_alpha = py_float(d.velocity.alpha),
-        target = py_float(d.velocity.target_mps),
-        steering_on = py_bool(s.enabled),
-        steering_weight = py_float(s.weight),
-        k = py_float(s.k_per_deg),
-        curve_weighting = mode_name(&s.curve_weighting),
-        gamma_mode = mode_name(&g.mode),
-        gamma_value = py_float(g.value),
-        gamma_alpha = py_float(g.alpha),
-        half_window = g.half_window,
-        proportional = py_bool(s.speed_scale == SpeedScale::Proportional),
-        reference = py_float(s.reference_speed_mps),
-        segment_mode = mode_name(&seg.mode),
-        threshold = py_float(seg.threshold_per_m),
-        sp = py_float(seg.straight.progress),
-        ss = py_float(seg.straight.steering),
-        sv = py_float(seg.straight.velocity),
-        cp = py_float(seg.curve.progress),
-        cs = py_float(seg.curve.steering),
-        cv = py_float(seg.curve.velocity),
-        centerline_on = py_bool(d.centerline.enabled),
-        centerline_weight = py_float(d.centerline.weight),
-        borders_on = py_bool(d.borders.enabled),
-        borders_weight = py_float(d.borders.weight),
-        margin = py_float(d.borders.margin_m),
-        heading_on = py_bool(d.heading.enabled),
-        heading_weight = py_float(d.heading.weight),
-        heading_cosine = py_bool(d.heading.shape == HeadingShape::Cosine),
-        heading_threshold = py_float(d.heading.threshold_deg),
-        outside = py_float(d.heading.outside_value),
-        step_cost_on = py_bool(d.step_cost.enabled),
-        step_cost = py_float(d.step_cost.cost),
-        zigzag_on = py_bool(d.zigzag.enabled),
-        zigzag_threshold = py_float(d.zigzag.threshold_deg),
-        zigzag_factor = py_float(d.zigzag.factor),
-        offtrack_on = py_bool(d.offtrack.enabled),
-        any_wheel = py_bool(d.offtrack.condition == OffTrackCondition::AnyWheelOff),
-        offtrack_reward = py_float(d.offtrack.reward),
-    ));
+/// `template` with its slots filled: the `# {header}` line by the header, `{word}` in comment
+/// lines by `words`, and the value of each constant line named in `constants`.
+fn fill(
+    template: &str,
+    header: &[String],
+    words: &[(&str, String)],
+    constants: &[(&str, String)],
+) -> String {
+    let mut out = String::with_capacity(template.len() + 1024);
+    for line in template.split_inclusive('\n') {
+        let (line, newline) = line.strip_suffix('\n').map_or((line, ""), |l| (l, "\n"));
+        if line == "# {header}" {
+            for text in header {
+                out.push('#');
+                if !text.is_empty() {
+                    out.push(' ');
+                    out.push_str(text);
+                }
+                out.push('\n');
+            }
+            continue;
+        }
+        if line.starts_with('#') {
+            let mut text = line.to_owned();
+            for (word, value) in words {
+                text = text.replace(&format!("{{{word}}}"), value);
+            }
+            out.push_str(&text);
+        } else if let Some((name, comment)) = constant_line(line)
+            && let Some((_, value)) = constants.iter().find(|(n, _)| *n == name)
+        {
+            out.push_str(name);
+            out.push_str(" = ");
+            out.push_str(value);
+            out.push_str(comment);
+        } else {
+            out.push_str(line);
+        }
+        out.push_str(newline);
+    }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reward::presets;
+
+    #[test]
+    fn every_constant_of_the_template_is_a_slot_and_every_slot_is_in_the_template() {
+        let template_names: Vec<&str> = TEMPLATE
+            .lines()
+            .filter_map(constant_line)
+            .map(|(name, _)| name)
+            .collect();
+        let slots: Vec<&str> = constants(&Design::default())
+            .iter()
+            .map(|(name, _)| *name)
+            .collect();
+        assert_eq!(template_names, slots);
+    }
+
+    #[test]
+    fn every_word_of_the_comments_is_filled() {
+        let header = vec!["a header".to_owned(), String::new()];
+        for name in presets::PRESETS.iter().map(|p| p.name) {
+            let text = source(&presets::preset(name).unwrap(), &header);
+            assert!(text.starts_with("# a header\n#\n#\n# Terms on: "), "{name}");
+            for line in text.lines().filter(|l| l.starts_with('#')) {
+                assert!(!line.contains(['{', '}']), "{name}: {line}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_constant_takes_the_designs_value_and_keeps_its_comment() {
+        let mut design = presets::preset("paper").unwrap();
+        design.progress.epsilon.fixed_m = 0.25;
+        design.progress.epsilon.alpha = 0.75;
+        let text = source(&design, &[]);
+        assert!(text.contains("\nEPSILON_FIXED_M = 0.25\n"));
+        assert!(
+            text.contains("\nEPSILON_ALPHA = 0.75  # adaptive: eps = alpha * mean(dL of last W)\n")
+        );
+    }
 }

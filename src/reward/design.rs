@@ -26,6 +26,8 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
+use crate::reward::term::Term;
+
 pub const DESIGN_FORMAT: &str = "reward-studio-design";
 pub const DESIGN_VERSION: u32 = 1;
 
@@ -543,6 +545,32 @@ pub const MAX_NAME_CHARS: usize = 200;
 pub const MAX_NOTES_CHARS: usize = 4000;
 
 impl Design {
+    /// Whether `term` is on.
+    pub fn enabled(&self, term: Term) -> bool {
+        match term {
+            Term::Progress => self.progress.enabled,
+            Term::Velocity => self.velocity.enabled,
+            Term::Steering => self.steering.enabled,
+            Term::Centerline => self.centerline.enabled,
+            Term::Borders => self.borders.enabled,
+            Term::Heading => self.heading.enabled,
+            Term::StepCost => self.step_cost.enabled,
+        }
+    }
+
+    /// The on/off switch of `term`.
+    pub fn enabled_mut(&mut self, term: Term) -> &mut bool {
+        match term {
+            Term::Progress => &mut self.progress.enabled,
+            Term::Velocity => &mut self.velocity.enabled,
+            Term::Steering => &mut self.steering.enabled,
+            Term::Centerline => &mut self.centerline.enabled,
+            Term::Borders => &mut self.borders.enabled,
+            Term::Heading => &mut self.heading.enabled,
+            Term::StepCost => &mut self.step_cost.enabled,
+        }
+    }
+
     /// Parse and validate a design document. `source` names it in errors.
     pub fn from_json(source: &str, text: &str) -> Result<Self, DesignError> {
         let err = |problem| DesignError {

@@ -49,66 +49,13 @@ use crate::reward::formulas::{
     velocity_quadratic,
 };
 use crate::reward::samples;
+use crate::reward::term::Term;
 
 /// DeepRacer fails the job for |reward| > 1e5 (DEEPRACER.md §6).
 pub const REWARD_LIMIT: f64 = 1e5;
 
 /// A jump of `progress` by more than this many points between calls starts a new episode.
 pub const PROGRESS_JUMP_PCT: f64 = 50.0;
-
-/// The additive terms, in the order they are summed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Term {
-    Progress,
-    Velocity,
-    Steering,
-    Centerline,
-    Borders,
-    Heading,
-    StepCost,
-}
-
-impl Term {
-    pub const ALL: [Term; 7] = [
-        Term::Progress,
-        Term::Velocity,
-        Term::Steering,
-        Term::Centerline,
-        Term::Borders,
-        Term::Heading,
-        Term::StepCost,
-    ];
-
-    /// The key in the design and in traces.
-    pub fn key(self) -> &'static str {
-        match self {
-            Term::Progress => "progress",
-            Term::Velocity => "velocity",
-            Term::Steering => "steering",
-            Term::Centerline => "centerline",
-            Term::Borders => "borders",
-            Term::Heading => "heading",
-            Term::StepCost => "step_cost",
-        }
-    }
-
-    pub fn label(self) -> &'static str {
-        match self {
-            Term::Progress => "Progress",
-            Term::Velocity => "Velocity",
-            Term::Steering => "Steering smoothness",
-            Term::Centerline => "Centre line",
-            Term::Borders => "Inside the borders",
-            Term::Heading => "Heading alignment",
-            Term::StepCost => "Step cost",
-        }
-    }
-
-    pub fn index(self) -> usize {
-        self as usize
-    }
-}
 
 /// One term's part of a reward.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -396,7 +343,8 @@ pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Br
     };
 
     let mut terms = [TermValue::default(); 7];
-    let mut set = |term: Term, enabled: bool, weight: f64, value: f64| {
+    let mut set = |term: Term, weight: f64, value: f64| {
+        let enabled = design.enabled(term);
         let value = finite_or_zero(value);
         terms[term.index()] = TermValue {
             enabled,
@@ -411,46 +359,31 @@ pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Br
     };
     set(
         Term::Progress,
-        design.progress.enabled,
         design.progress.weight * factor(segments.straight.progress, segments.curve.progress),
         progress_value,
     );
     set(
         Term::Velocity,
-        velocity.enabled,
         velocity.weight * factor(segments.straight.velocity, segments.curve.velocity),
         velocity_value,
     );
     set(
         Term::Steering,
-        steering.enabled,
         steering.weight * factor(segments.straight.steering, segments.curve.steering),
         steering_value,
     );
     set(
         Term::Centerline,
-        design.centerline.enabled,
         design.centerline.weight,
         samples::centre_line(params),
     );
     set(
         Term::Borders,
-        design.borders.enabled,
         design.borders.weight,
         samples::borders(params, design.borders.margin_m),
     );
-    set(
-        Term::Heading,
-        heading.enabled,
-        heading.weight,
-        heading_value,
-    );
-    set(
-        Term::StepCost,
-        design.step_cost.enabled,
-        1.0,
-        -design.step_cost.cost,
-    );
+    set(Term::Heading, heading.weight, heading_value);
+    set(Term::StepCost, 1.0, -design.step_cost.cost);
 
     let mut weighted_sum = 0.0;
     for term in &terms {

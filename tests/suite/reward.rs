@@ -7,11 +7,12 @@ use std::sync::Arc;
 
 use glam::DVec2;
 use reward_studio::deepracer::params::{BasePose, Params, ParamsBuilder, Progress};
+use reward_studio::reward::Term;
 use reward_studio::reward::design::{
     CurveWeightingMode, Design, EpsilonMode, GammaMode, HeadingShape, OffTrackCondition,
     ProgressUnits, SegmentMode, SpeedScale, VelocityShape,
 };
-use reward_studio::reward::engine::{Breakdown, REWARD_LIMIT, RewardEngine, Term};
+use reward_studio::reward::engine::{Breakdown, REWARD_LIMIT, RewardEngine};
 use reward_studio::reward::presets;
 use reward_studio::reward::samples;
 use reward_studio::track::catalog;

@@ -1,0 +1,362 @@
+# {header}
+#
+# Terms on: {terms}. Rules on: {rules}.
+# R = the sum of the enabled terms (weight x value), then the zig-zag rule,
+# then the off-track rule; NaN or infinity becomes 0 and R is clamped to
+# [-{limit}, {limit}]. State between calls (one worker process) is kept in
+# _STATE. A new episode starts on the first call, when steps <= 2, when steps
+# did not grow, or when progress jumped by more than {jump} points; nothing
+# is then measured against the previous call.
+import math
+
+# Curvature: Menger curvature of the circle through waypoints next - w,
+# next, next + w (next = closest_waypoints[1]).
+CURVATURE_WINDOW = 2
+
+# Progress: R = dProgress / (dL + eps), dL = distance the front point moved.
+PROGRESS_ON = True
+PROGRESS_WEIGHT = 1.0
+PROGRESS_IN_METRES = True
+EPSILON_MODE = "fixed"  # zero, fixed, adaptive, decaying, curvature
+EPSILON_FIXED_M = 0.01
+EPSILON_ALPHA = 0.5  # adaptive: eps = alpha * mean(dL of last W)
+EPSILON_WINDOW = 10
+EPSILON0_M = 0.05  # decaying: eps0 * exp(-beta * t); curvature: eps0 * (1 + g * k)
+EPSILON_BETA = 0.0001
+EPSILON_GAIN_M = 1.0
+
+# Velocity: R = exp(-alpha * |v_target - v|) or max(0, 1 - alpha * (v_target - v)^2).
+VELOCITY_ON = True
+VELOCITY_WEIGHT = 1.0
+VELOCITY_QUADRATIC = False
+VELOCITY_ALPHA = 3.0
+VELOCITY_TARGET_MPS = 1.0
+
+# Steering: R = -k * |d_steering_deg| * (1 - w_curve) * v_scale.
+STEERING_ON = True
+STEERING_WEIGHT = 1.0
+STEERING_K_PER_DEG = 0.01
+CURVE_WEIGHTING = "linear"  # none, linear: min(gamma * k, 1), ratio: k / (k + gamma)
+GAMMA_MODE = "fixed"  # fixed, adaptive_track, adaptive_window: gamma = alpha * mean(k)
+GAMMA_VALUE = 1.0
+GAMMA_ALPHA = 2.0
+GAMMA_HALF_WINDOW = 5
+SPEED_SCALE_PROPORTIONAL = False  # v_scale = speed / v_ref, else 1
+REFERENCE_SPEED_MPS = 1.0
+
+# Segment factors on the three weights above: off, threshold (k >= K_C is a
+# curve), blend (by w_curve).
+SEGMENT_MODE = "off"
+SEGMENT_THRESHOLD_PER_M = 0.5
+STRAIGHT_FACTORS = (1.0, 1.0, 1.5)  # progress, steering, velocity
+CURVE_FACTORS = (1.0, 1.5, 1.0)
+
+# AWS samples.
+CENTERLINE_ON = False
+CENTERLINE_WEIGHT = 1.0
+BORDERS_ON = False
+BORDERS_WEIGHT = 1.0
+BORDERS_MARGIN_M = 0.05
+HEADING_ON = False
+HEADING_WEIGHT = 1.0
+HEADING_COSINE = False
+HEADING_THRESHOLD_DEG = 10.0
+HEADING_OUTSIDE_VALUE = 0.5
+STEP_COST_ON = False
+STEP_COST = 0.01
+ZIGZAG_ON = False
+ZIGZAG_THRESHOLD_DEG = 15.0
+ZIGZAG_FACTOR = 0.8
+OFFTRACK_ON = True
+OFFTRACK_ANY_WHEEL = False
+OFFTRACK_REWARD = 0.001
+
+REWARD_LIMIT = 100000.0
+PROGRESS_JUMP_PCT = 50.0
+
+_STATE = {"calls": 0, "prev": None, "distances": [], "track": None, "track_mean": 0.0}
+
+
+def _finite(x):
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return 0.0
+    if math.isnan(x) or math.isinf(x):
+        return 0.0
+    return x
+
+
+def _point(waypoints, i):
+    p = waypoints[i]
+    return _finite(p[0]), _finite(p[1])
+
+
+def _loop_len(waypoints):
+    n = len(waypoints)
+    if n >= 2:
+        first = _point(waypoints, 0)
+        last = _point(waypoints, n - 1)
+        if first[0] == last[0] and first[1] == last[1]:
+            return n - 1
+    return n
+
+
+def _menger(a, b, c):
+    abx = b[0] - a[0]
+    aby = b[1] - a[1]
+    bcx = c[0] - b[0]
+    bcy = c[1] - b[1]
+    acx = c[0] - a[0]
+    acy = c[1] - a[1]
+    den = math.sqrt(abx * abx + aby * aby) * math.sqrt(bcx * bcx + bcy * bcy)
+    den = den * math.sqrt(acx * acx + acy * acy)
+    if den == 0.0:
+        return 0.0
+    return 2.0 * (abx * bcy - aby * bcx) / den
+
+
+def _curvature(waypoints, i, window):
+    n = _loop_len(waypoints)
+    if n < 3:
+        return 0.0
+    w = max(window, 1) % n
+    i = i % n
+    a = _point(waypoints, (i + n - w) % n)
+    b = _point(waypoints, i)
+    c = _point(waypoints, (i + w) % n)
+    return abs(_menger(a, b, c))
+
+
+def _mean_curvature(waypoints, window):
+    n = _loop_len(waypoints)
+    if n < 3:
+        return 0.0
+    total = 0.0
+    for i in range(n):
+        total += _curvature(waypoints, i, window)
+    return total / n
+
+
+def _mean_curvature_around(waypoints, i, half, window):
+    n = _loop_len(waypoints)
+    if n < 3:
+        return 0.0
+    h = min(half, n // 2)
+    count = 2 * h + 1
+    total = 0.0
+    for k in range(count):
+        total += _curvature(waypoints, (i % n + n - h + k) % n, window)
+    return total / count
+
+
+def _track_mean_curvature(waypoints):
+    n = len(waypoints)
+    key = (n, _point(waypoints, 0), _point(waypoints, n - 1)) if n > 0 else (0,)
+    cached = _STATE["track"]
+    if cached is not None and cached == key:
+        return _STATE["track_mean"]
+    mean = _mean_curvature(waypoints, CURVATURE_WINDOW)
+    _STATE["track_mean"] = mean
+    _STATE["track"] = key
+    return mean
+
+
+def _epsilon(call, distances, kappa):
+    if EPSILON_MODE == "fixed":
+        return EPSILON_FIXED_M
+    if EPSILON_MODE == "adaptive":
+        if len(distances) == 0:
+            return 0.0
+        return _finite(EPSILON_ALPHA * (sum(distances) / len(distances)))
+    if EPSILON_MODE == "decaying":
+        return _finite(EPSILON0_M * math.exp(-EPSILON_BETA * call))
+    if EPSILON_MODE == "curvature":
+        return _finite(EPSILON0_M * (1.0 + EPSILON_GAIN_M * abs(kappa)))
+    return 0.0
+
+
+def _progress_term(d_progress, d_distance, epsilon):
+    den = d_distance + epsilon
+    if math.isnan(d_progress) or math.isinf(d_progress):
+        return 0.0
+    if math.isnan(den) or math.isinf(den) or den <= 0.0:
+        return 0.0
+    return d_progress / den
+
+
+def _velocity_term(speed):
+    e = VELOCITY_TARGET_MPS - speed
+    if VELOCITY_QUADRATIC:
+        return _finite(max(1.0 - VELOCITY_ALPHA * e * e, 0.0))
+    return _finite(math.exp(-VELOCITY_ALPHA * abs(e)))
+
+
+def _gamma(waypoints, nxt):
+    if GAMMA_MODE == "adaptive_track":
+        return _finite(GAMMA_ALPHA * _track_mean_curvature(waypoints))
+    if GAMMA_MODE == "adaptive_window":
+        mean = _mean_curvature_around(waypoints, nxt, GAMMA_HALF_WINDOW, CURVATURE_WINDOW)
+        return _finite(GAMMA_ALPHA * mean)
+    return GAMMA_VALUE
+
+
+def _curve_weight(gamma, kappa):
+    kappa = abs(kappa)
+    w = 0.0
+    if CURVE_WEIGHTING == "linear":
+        w = gamma * kappa
+        w = 0.0 if math.isnan(w) else min(w, 1.0)
+    elif CURVE_WEIGHTING == "ratio":
+        w = kappa / (kappa + gamma) if kappa + gamma > 0.0 else 0.0
+    return min(max(_finite(w), 0.0), 1.0)
+
+
+def _steering_term(d_steering, w_curve, speed):
+    scale = 1.0
+    if SPEED_SCALE_PROPORTIONAL:
+        scale = _finite(speed / max(REFERENCE_SPEED_MPS, 2.2250738585072014e-308))
+    r = -STEERING_K_PER_DEG * abs(d_steering) * (1.0 - w_curve) * scale
+    return min(_finite(r), 0.0) + 0.0
+
+
+def _centerline_term(width, distance):
+    if distance <= 0.1 * width:
+        return 1.0
+    if distance <= 0.25 * width:
+        return 0.5
+    if distance <= 0.5 * width:
+        return 0.1
+    return 1e-3
+
+
+def _borders_term(width, distance, all_wheels):
+    if all_wheels and 0.5 * width - distance >= BORDERS_MARGIN_M:
+        return 1.0
+    return 1e-3
+
+
+def _heading_error(waypoints, prev, nxt, heading):
+    n = len(waypoints)
+    if prev < 0 or nxt < 0 or prev >= n or nxt >= n:
+        return 0.0
+    a = _point(waypoints, prev)
+    b = _point(waypoints, nxt)
+    dx = b[0] - a[0]
+    dy = b[1] - a[1]
+    if dx == 0.0 and dy == 0.0:
+        return 0.0
+    d = abs(math.degrees(math.atan2(dy, dx)) - heading) % 360.0
+    if d > 180.0:
+        d = 360.0 - d
+    return _finite(d)
+
+
+def _heading_term(error):
+    if HEADING_COSINE:
+        return max(math.cos(math.radians(error)), 0.0)
+    if error <= HEADING_THRESHOLD_DEG:
+        return 1.0
+    return HEADING_OUTSIDE_VALUE
+
+
+def _factor(share, i):
+    if SEGMENT_MODE == "off":
+        return 1.0
+    return (1.0 - share) * STRAIGHT_FACTORS[i] + share * CURVE_FACTORS[i]
+
+
+def _add(total, on, weight, value):
+    if not on:
+        return total
+    return total + _finite(weight * _finite(value))
+
+
+def _reward(params):
+    call = _STATE["calls"]
+    _STATE["calls"] = call + 1
+    x = _finite(params.get("x", 0.0))
+    y = _finite(params.get("y", 0.0))
+    steps = _finite(params.get("steps", 0.0))
+    progress = _finite(params.get("progress", 0.0))
+    speed = _finite(params.get("speed", 0.0))
+    steering = _finite(params.get("steering_angle", 0.0))
+    heading = _finite(params.get("heading", 0.0))
+    width = _finite(params.get("track_width", 0.0))
+    distance = _finite(params.get("distance_from_center", 0.0))
+    length = _finite(params.get("track_length", 0.0))
+    all_wheels = bool(params.get("all_wheels_on_track", True))
+    offtrack = bool(params.get("is_offtrack", False))
+    waypoints = params.get("waypoints", [])
+    closest = params.get("closest_waypoints", [0, 1])
+    prev_wp = int(closest[0])
+    next_wp = int(closest[1])
+
+    previous = _STATE["prev"]
+    if previous is not None:
+        if steps <= 2.0 or steps <= previous[0]:
+            previous = None
+        elif abs(progress - previous[1]) > PROGRESS_JUMP_PCT:
+            previous = None
+    new_episode = previous is None
+    _STATE["prev"] = (steps, progress, x, y, steering)
+    d_distance = 0.0
+    d_progress = 0.0
+    d_steering = 0.0
+    if not new_episode:
+        dx = x - previous[2]
+        dy = y - previous[3]
+        d_distance = _finite(math.sqrt(dx * dx + dy * dy))
+        d_progress = _finite(progress - previous[1])
+        d_steering = _finite(abs(steering - previous[4]))
+    distances = _STATE["distances"]
+    if not new_episode:
+        distances = distances + [d_distance]
+    distances = distances[-max(EPSILON_WINDOW, 1):]
+    _STATE["distances"] = distances
+
+    kappa = _curvature(waypoints, next_wp, CURVATURE_WINDOW)
+    if not PROGRESS_IN_METRES:
+        d_progress_units = d_progress
+    else:
+        d_progress_units = _finite(d_progress / 100.0 * length)
+    epsilon = _epsilon(call, distances, kappa)
+    r_progress = 0.0
+    if not new_episode:
+        r_progress = _progress_term(d_progress_units, d_distance, epsilon)
+    r_velocity = _velocity_term(speed)
+    gamma = _gamma(waypoints, next_wp)
+    w_curve = _curve_weight(gamma, kappa)
+    r_steering = _steering_term(d_steering, w_curve, speed)
+
+    share = 0.0
+    if SEGMENT_MODE == "threshold":
+        share = 1.0 if kappa >= SEGMENT_THRESHOLD_PER_M else 0.0
+    elif SEGMENT_MODE == "blend":
+        share = w_curve
+    error = _heading_error(waypoints, prev_wp, next_wp, heading)
+
+    total = 0.0
+    total = _add(total, PROGRESS_ON, PROGRESS_WEIGHT * _factor(share, 0), r_progress)
+    total = _add(total, VELOCITY_ON, VELOCITY_WEIGHT * _factor(share, 2), r_velocity)
+    total = _add(total, STEERING_ON, STEERING_WEIGHT * _factor(share, 1), r_steering)
+    total = _add(total, CENTERLINE_ON, CENTERLINE_WEIGHT, _centerline_term(width, distance))
+    total = _add(total, BORDERS_ON, BORDERS_WEIGHT, _borders_term(width, distance, all_wheels))
+    total = _add(total, HEADING_ON, HEADING_WEIGHT, _heading_term(error))
+    total = _add(total, STEP_COST_ON, 1.0, -STEP_COST)
+    total = _finite(total)
+    if ZIGZAG_ON and abs(steering) > ZIGZAG_THRESHOLD_DEG:
+        total -= (1.0 - ZIGZAG_FACTOR) * abs(total)
+    hit = (not all_wheels) if OFFTRACK_ANY_WHEEL else offtrack
+    if OFFTRACK_ON and hit:
+        total = OFFTRACK_REWARD
+    total = _finite(total)
+    return min(max(total, -REWARD_LIMIT), REWARD_LIMIT)
+
+
+def reward_function(params):
+    try:
+        reward = _reward(params)
+    except Exception:
+        reward = 0.0
+    return float(reward)
