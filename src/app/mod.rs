@@ -427,9 +427,14 @@ pub struct RewardStudioApp {
 impl RewardStudioApp {
     /// Start from saved state when there is one.
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
-        let saved: Option<State> = cc
-            .storage
-            .and_then(|storage| eframe::get_value(storage, STORAGE_KEY));
+        Self::from_storage(cc.storage)
+    }
+
+    /// Start from the state saved in `storage` (the browser's local storage, or eframe's file
+    /// natively), or from the defaults.
+    pub fn from_storage(storage: Option<&dyn eframe::Storage>) -> Self {
+        let saved: Option<State> =
+            storage.and_then(|storage| eframe::get_value(storage, STORAGE_KEY));
         Self::with_state(saved.unwrap_or_default())
     }
 

@@ -1148,3 +1148,52 @@ fn a_saved_drawing_comparison_and_editor_come_back_and_a_bad_saved_a_is_dropped(
     assert!(reloaded.state().state().pinned.is_none());
     assert!(reloaded.state().comparison_episode().is_none());
 }
+
+/// eframe's storage in memory: what the browser's local storage holds for the app.
+struct MemoryStorage(std::collections::BTreeMap<String, String>);
+
+impl eframe::Storage for MemoryStorage {
+    fn get_string(&self, key: &str) -> Option<String> {
+        self.0.get(key).cloned()
+    }
+    fn set_string(&mut self, key: &str, value: String) {
+        self.0.insert(key.to_owned(), value);
+    }
+    fn remove_string(&mut self, key: &str) {
+        self.0.remove(key);
+    }
+    fn flush(&mut self) {}
+}
+
+/// `tests/data/saved-state-session5.ron` is what the app of session 5 saved (its storage key
+/// and RON, made by driving that app with commands): a drawn pentagon in use, reversed, design
+/// A pinned and B with k = 0.08/°, the greedy driver, the export open. A later app restores it.
+#[test]
+fn a_state_saved_by_the_session_5_app_loads() {
+    let saved = include_str!("../data/saved-state-session5.ron");
+    let storage = MemoryStorage([("reward-studio-state".to_owned(), saved.to_owned())].into());
+    let app = RewardStudioApp::from_storage(Some(&storage));
+    assert!(app.message().is_none(), "{:?}", app.message());
+    let state = app.state();
+    assert_eq!(state.drawn.name, "Pentagon");
+    assert_eq!(app.track().name, "Pentagon");
+    assert_eq!(app.track().id, "Pentagon (drawn)");
+    assert!(state.reverse);
+    assert_eq!(state.design.name, "Heavier steering");
+    assert_eq!(state.design.steering.k_per_deg, 0.08);
+    assert_eq!(
+        state.pinned.as_ref().map(|a| a.steering.k_per_deg),
+        Some(0.01)
+    );
+    assert_eq!(state.driver.kind, reward_studio::app::DriverKind::Greedy);
+    assert_eq!(state.driver.lookahead_m, 0.7);
+    assert!(state.show_export && state.trail_by_difference);
+    assert!(app.comparison_episode().is_some());
+    assert!(app.episode().steps.len() > 10);
+    // And what it saves again loads to the same state.
+    let mut again = MemoryStorage(Default::default());
+    let mut app = app;
+    eframe::App::save(&mut app, &mut again);
+    let reloaded = RewardStudioApp::from_storage(Some(&again));
+    assert_eq!(reloaded.state(), app.state());
+}
