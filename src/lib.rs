@@ -14,7 +14,8 @@
 //! | [`deepracer`] | DeepRacer's side: the `params` dict, action spaces, simtrace logs, step time and command limits |
 //! | [`reward`] | the paper's formulas, curvature, AWS samples, the design document and its engine |
 //! | [`sim`] | the calibrated car, episodes as DeepRacer runs them, the `Driver` trait, log replay, calibration |
-//! | [`drivers`], [`policy`] | what chooses the action: pure pursuit, greedy, recorded; a learned policy |
+//! | [`policy`] | a learned policy: its observation, its network, the policy as a driver |
+//! | [`drivers`] | pure pursuit, greedy, recorded actions; `DriverSpec`, the one way from settings to a driver |
 //! | [`train`] | CEM and PPO trainers, the network, the design experiment |
 //! | [`analysis`], [`export`] | the lesson and the paper's figures; `reward_function.py`, the validator's rules, share links |
 //! | [`app`], `cli` | the egui app; the command-line interface (native only) |
@@ -36,8 +37,9 @@ pub mod reward;
 
 pub mod sim;
 
-pub mod drivers;
 pub mod policy;
+
+pub mod drivers;
 
 pub mod train;
 

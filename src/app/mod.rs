@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::deepracer::action_space::{ActionSpace, ModelMetadata};
 use crate::deepracer::simtrace::{self, LogRow};
-use crate::drivers::{Greedy, PurePursuit, SpeedPlan};
+use crate::drivers::{DriverSpec, EpisodeSource, Greedy, SpeedChoice};
 use crate::export::share;
 use crate::reward::{Design, RewardEngine, presets};
 use crate::sim::{Episode, Simulator};
@@ -123,6 +123,29 @@ pub struct DriverSettings {
     /// The trained driver's trainer, and PPO's hyperparameters.
     pub algorithm: Algorithm,
     pub hyperparameters: Hyperparameters,
+}
+
+impl DriverSettings {
+    /// The driver these settings describe, when it is one the settings alone make (pure
+    /// pursuit stands in for a replay without a log and a policy driver without a policy).
+    pub fn spec(&self) -> DriverSpec {
+        match self.kind {
+            DriverKind::Greedy => DriverSpec::Greedy {
+                horizon_steps: self.greedy_horizon_steps,
+            },
+            _ => DriverSpec::PurePursuit {
+                lookahead_m: self.lookahead_m,
+                speed: match self.speed_plan {
+                    SpeedPlanKind::Curvature => SpeedChoice::Curvature {
+                        max_lateral_accel_mps2: self.max_lateral_accel_mps2,
+                    },
+                    SpeedPlanKind::Constant => SpeedChoice::Constant {
+                        speed_mps: self.constant_speed_mps,
+                    },
+                },
+            },
+        }
+    }
 }
 
 impl Default for DriverSettings {
@@ -780,7 +803,7 @@ impl RewardStudioApp {
     fn rerun_episode(&mut self) {
         let was_at_end = self.playback.step + 1 >= self.episode.steps.len();
         if self.state.driver.kind == DriverKind::Trained {
-            let key = training_key(&self.track, &self.state);
+            let key = TrainingKey::of(&self.track, &self.state);
             if self.training.as_ref().is_none_or(|run| run.key != key) {
                 let sim = simulator(&self.track.track, &self.state);
                 let mut reference_state = self.state.clone();
@@ -1106,7 +1129,13 @@ impl RewardStudioApp {
             return self.show_error(format!("{file}: the log has no step rows"));
         };
         let track_len_m = first.track_len_m;
-        let recorded_on = recorded_track(first);
+        let recorded_on = catalog::recorded_on(
+            first.track_len_m,
+            glam::DVec2::new(first.x_m, first.y_m),
+            first.yaw_deg,
+            first.closest_waypoint,
+        )
+        .map(|entry| entry.file_stem);
         let episodes = simtrace::episode_ranges(&log.rows);
         let mut note = String::new();
         if (track_len_m - self.track.track.length_m()).abs() > 1e-6 {
@@ -1427,50 +1456,29 @@ fn simulate(
     log: Option<&LoadedLog>,
     policy: Option<&crate::policy::Policy>,
 ) -> Episode {
-    let mut engine = RewardEngine::new(state.design.clone());
     let settings = &state.driver;
-    if settings.kind == DriverKind::Replay
-        && let Some(log) = log
-        && let Some(range) = log.episodes.get(
-            settings
-                .replay_episode
-                .min(log.episodes.len().saturating_sub(1)),
+    let replay = log
+        .filter(|_| settings.kind == DriverKind::Replay)
+        .and_then(|log| {
+            let last = log.episodes.len().checked_sub(1)?;
+            let range = log.episodes[settings.replay_episode.min(last)].clone();
+            Some(&log.rows[range])
+        });
+    let policy = policy.filter(|_| {
+        matches!(
+            settings.kind,
+            DriverKind::Trained | DriverKind::LoadedPolicy
         )
-        && let Some(episode) =
-            crate::sim::replay::replay_episodes(track, &log.rows[range.clone()], &mut engine)
-                .into_iter()
-                .next()
-    {
-        return episode;
-    }
-    let sim = simulator(track, state);
-    if matches!(
-        settings.kind,
-        DriverKind::Trained | DriverKind::LoadedPolicy
-    ) && let Some(policy) = policy
-    {
-        let mut driver = crate::policy::PolicyDriver::new(policy, track);
-        return sim.run_episode(&mut driver, &mut engine, 0.0);
-    }
-    if settings.kind == DriverKind::Greedy {
-        let mut driver = Greedy {
-            horizon_steps: settings.greedy_horizon_steps.clamp(1, 10),
-            ..Greedy::default()
-        };
-        return sim.run_episode(&mut driver, &mut engine, 0.0);
-    }
-    let speed_plan = match settings.speed_plan {
-        SpeedPlanKind::Curvature => SpeedPlan::Curvature {
-            max_speed_mps: sim.action_space.max_speed_mps(),
-            max_lateral_accel_mps2: settings.max_lateral_accel_mps2,
-            preview_m: 1.0,
-        },
-        SpeedPlanKind::Constant => SpeedPlan::Constant {
-            speed_mps: settings.constant_speed_mps,
-        },
+    });
+    let source = match (replay, policy) {
+        (Some(rows), _) => EpisodeSource::Replay(rows),
+        (None, Some(policy)) => EpisodeSource::Policy(policy),
+        (None, None) => EpisodeSource::Drive(settings.spec()),
     };
-    let mut driver = PurePursuit::new(settings.lookahead_m, speed_plan);
-    sim.run_episode(&mut driver, &mut engine, 0.0)
+    source.run(
+        &simulator(track, state),
+        &mut RewardEngine::new(state.design.clone()),
+    )
 }
 
 /// The simulator of the live episode: the track in use, its direction, the action space.
@@ -1482,55 +1490,34 @@ fn simulator<'t>(track: &'t Track, state: &State) -> Simulator<'t> {
 }
 
 /// What a training run is trained for: a change of any of these starts a new run.
-fn training_key(track: &LoadedTrack, state: &State) -> String {
-    // The track's geometry, not only its name: a drawing keeps its name while it is edited.
-    let geometry = track
-        .track
-        .waypoints_m()
-        .iter()
-        .chain(track.track.inner_border_m())
-        .chain(track.track.outer_border_m())
-        .flat_map(|p| [p.x.to_bits(), p.y.to_bits()])
-        .fold(0xcbf2_9ce4_8422_2325_u64, |h, bits| {
-            (h ^ bits).wrapping_mul(0x0100_0000_01b3)
-        });
-    serde_json::json!({
-        "track": track.id,
-        "geometry": geometry,
-        "reverse": state.reverse,
-        "drop_duplicates": state.drop_duplicate_waypoints,
-        "design": state.design,
-        "action_space": state.action_space,
-        "algorithm": state.driver.algorithm,
-        "hyperparameters": (state.driver.algorithm == Algorithm::Ppo)
-            .then_some(&state.driver.hyperparameters),
-    })
-    .to_string()
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainingKey {
+    track_id: String,
+    /// The track's geometry, not only its name: a drawing keeps its name while it is edited.
+    geometry: u64,
+    reverse: bool,
+    drop_duplicate_waypoints: bool,
+    design: Design,
+    action_space: ActionSpace,
+    algorithm: Algorithm,
+    /// PPO's; none for CEM (they do not enter it).
+    hyperparameters: Option<Hyperparameters>,
 }
 
-/// The built-in track a log row was recorded on: the same `track_len` (to 1 µm) and the row's
-/// point nearest its `closest_waypoint`'s neighbourhood (the two directions of a track share
-/// their length).
-fn recorded_track(row: &LogRow) -> Option<&'static str> {
-    let point = glam::DVec2::new(row.x_m, row.y_m);
-    let mut best: Option<(&'static str, f64)> = None;
-    for entry in catalog::entries() {
-        if entry
-            .centre_length_m()
-            .is_none_or(|l| (l - row.track_len_m).abs() > 1e-6)
-        {
-            continue;
-        }
-        let Ok(track) = entry.load() else { continue };
-        let waypoints = track.waypoints_m();
-        let miss_m = waypoints
-            .get(row.closest_waypoint)
-            .map_or(f64::INFINITY, |w| w.distance(point));
-        if best.is_none_or(|(_, d)| miss_m < d) {
-            best = Some((entry.file_stem, miss_m));
+impl TrainingKey {
+    fn of(track: &LoadedTrack, state: &State) -> Self {
+        Self {
+            track_id: track.id.clone(),
+            geometry: track.track.geometry_digest(),
+            reverse: state.reverse,
+            drop_duplicate_waypoints: state.drop_duplicate_waypoints,
+            design: state.design.clone(),
+            action_space: state.action_space.clone(),
+            algorithm: state.driver.algorithm,
+            hyperparameters: (state.driver.algorithm == Algorithm::Ppo)
+                .then(|| state.driver.hyperparameters.clone()),
         }
     }
-    best.map(|(stem, _)| stem)
 }
 
 fn top_bar(

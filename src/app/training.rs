@@ -34,7 +34,7 @@ pub fn settings(driver: &DriverSettings) -> LearnerSettings {
 
 pub struct TrainingRun {
     /// What the run was trained for (design, track, direction, action space), as text.
-    pub key: String,
+    pub key: super::TrainingKey,
     learner: Learner,
     algorithm: Algorithm,
     pub curve: Vec<Iteration>,
@@ -54,7 +54,7 @@ pub struct TrainingRun {
 
 impl TrainingRun {
     pub fn new(
-        key: String,
+        key: super::TrainingKey,
         sim: &Simulator<'_>,
         design: Design,
         reference: Episode,

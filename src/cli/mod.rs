@@ -11,10 +11,9 @@ mod train;
 
 use crate::deepracer::action_space::ModelMetadata;
 use crate::deepracer::simtrace::parse_log;
-use crate::drivers::{Greedy, PurePursuit, SpeedPlan};
+use crate::drivers::{DriverSpec, Greedy, SpeedChoice};
 use crate::reward::Term;
 use crate::reward::{Design, RewardEngine, presets};
-use crate::sim::Driver;
 use crate::sim::Simulator;
 use crate::sim::replay::replay;
 use crate::track::Track;
@@ -64,7 +63,7 @@ pub enum CliCommand {
         /// Who drives: `pure-pursuit`, `greedy`, or `replay:LOG` (the poses and actions of a
         /// simtrace CSV or simulation log, re-scored).
         #[arg(long, default_value = "pure-pursuit", value_parser = parse_driver)]
-        driver: DriverKind,
+        driver: DriverArg,
         /// Pure pursuit: the look-ahead distance (m).
         #[arg(long, default_value_t = 0.5)]
         lookahead: f64,
@@ -308,19 +307,20 @@ pub struct TrainerArgs {
     pub num_episodes_between_training: Option<usize>,
 }
 
+/// `--driver`: a driver the flags describe, or a log to replay.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub enum DriverKind {
+pub enum DriverArg {
     PurePursuit,
     Greedy,
     Replay(PathBuf),
 }
 
-fn parse_driver(text: &str) -> Result<DriverKind, String> {
+fn parse_driver(text: &str) -> Result<DriverArg, String> {
     match text {
-        "pure-pursuit" => Ok(DriverKind::PurePursuit),
-        "greedy" => Ok(DriverKind::Greedy),
+        "pure-pursuit" => Ok(DriverArg::PurePursuit),
+        "greedy" => Ok(DriverArg::Greedy),
         _ => match text.strip_prefix("replay:") {
-            Some(path) if !path.is_empty() => Ok(DriverKind::Replay(PathBuf::from(path))),
+            Some(path) if !path.is_empty() => Ok(DriverArg::Replay(PathBuf::from(path))),
             _ => Err(format!(
                 "{text:?} is not a driver: use pure-pursuit, greedy or replay:LOG"
             )),
@@ -541,27 +541,28 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
         0.0
     };
     let runs = match driver {
-        DriverKind::Replay(log) => {
+        DriverArg::Replay(log) => {
             crate::sim::replay::replay_episodes(&track, &read_log(log)?.rows, &mut engine)
         }
-        DriverKind::PurePursuit | DriverKind::Greedy => {
-            let mut driver: Box<dyn Driver> = if *driver == DriverKind::Greedy {
-                Box::new(Greedy::default())
+        DriverArg::PurePursuit | DriverArg::Greedy => {
+            let spec = if *driver == DriverArg::Greedy {
+                DriverSpec::Greedy {
+                    horizon_steps: Greedy::default().horizon_steps,
+                }
             } else {
-                Box::new(PurePursuit::new(
-                    *lookahead,
-                    match speed {
-                        Some(speed_mps) => SpeedPlan::Constant {
+                DriverSpec::PurePursuit {
+                    lookahead_m: *lookahead,
+                    speed: match speed {
+                        Some(speed_mps) => SpeedChoice::Constant {
                             speed_mps: *speed_mps,
                         },
-                        None => SpeedPlan::Curvature {
-                            max_speed_mps: sim.action_space.max_speed_mps(),
+                        None => SpeedChoice::Curvature {
                             max_lateral_accel_mps2: *lateral_accel,
-                            preview_m: 1.0,
                         },
                     },
-                ))
+                }
             };
+            let mut driver = spec.build(&sim.action_space);
             sim.run_episodes(driver.as_mut(), &mut engine, *start, advance, *episodes)
         }
     };

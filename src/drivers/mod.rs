@@ -8,12 +8,17 @@
 //!   (`horizon_steps`) — it shows what the reward literally pays for.
 //! - [`Recorded`]: a list of actions played back.
 //!
+//! [`DriverSpec`] describes a driver by its settings and builds it (the app and the CLI both
+//! go through it); [`EpisodeSource`] adds a policy and a replayed log, and runs the episode.
+//!
 //! Replaying a log is not a driver (the poses come from the log): see [`crate::sim::replay`].
 
 mod greedy;
 mod pure_pursuit;
 mod recorded;
+mod spec;
 
 pub use greedy::Greedy;
 pub use pure_pursuit::{PurePursuit, SpeedPlan, max_curvature_ahead};
 pub use recorded::Recorded;
+pub use spec::{DriverSpec, EpisodeSource, SpeedChoice};

@@ -162,3 +162,37 @@ fn build_entries() -> Vec<Entry> {
     });
     entries
 }
+
+/// The built-in track a log was recorded on, from one logged row: the same `track_len` (to
+/// 1 µm); of those (the two directions of a track share their length), one whose driving
+/// direction at the row's `closest_waypoint` agrees with the car's yaw, and of those the one
+/// whose `closest_waypoint` lies nearest the logged position `point_m`.
+pub fn recorded_on(
+    track_len_m: f64,
+    point_m: glam::DVec2,
+    yaw_deg: f64,
+    closest_waypoint: usize,
+) -> Option<&'static Entry> {
+    let heading = glam::DVec2::from_angle(yaw_deg.to_radians());
+    let mut best: Option<(&'static Entry, (bool, f64))> = None;
+    for entry in entries() {
+        if entry
+            .centre_length_m()
+            .is_none_or(|l| (l - track_len_m).abs() > 1e-6)
+        {
+            continue;
+        }
+        let Ok(track) = entry.load() else { continue };
+        let waypoints = track.waypoints_m();
+        let Some(&at) = waypoints.get(closest_waypoint) else {
+            continue;
+        };
+        let next = waypoints[(closest_waypoint + 1) % waypoints.len()];
+        let against = (next - at).dot(heading) < 0.0;
+        let score = (against, at.distance(point_m));
+        if best.is_none_or(|(_, b)| score < b) {
+            best = Some((entry, score));
+        }
+    }
+    best.map(|(entry, _)| entry)
+}

@@ -113,6 +113,19 @@ const COLUMN_NAMES: [&str; 6] = [
 ];
 
 impl Track {
+    /// A digest of the geometry (every coordinate's bits, FNV-1a): equal for the same
+    /// polylines, different — but for a collision — when any point moves.
+    pub fn geometry_digest(&self) -> u64 {
+        self.waypoints_m()
+            .iter()
+            .chain(self.inner_border_m())
+            .chain(self.outer_border_m())
+            .flat_map(|p| [p.x.to_bits(), p.y.to_bits()])
+            .fold(0xcbf2_9ce4_8422_2325_u64, |h, bits| {
+                (h ^ bits).wrapping_mul(0x0100_0000_01b3)
+            })
+    }
+
     /// Parse and validate a DeepRacer route file.
     pub fn from_npy(bytes: &[u8]) -> Result<Self, TrackError> {
         let m = npy::read_f64_matrix(bytes)?;

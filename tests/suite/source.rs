@@ -286,8 +286,8 @@ fn every_import_runs_down_the_layer_map() {
     ] {
         assert!(map.contains_key(layer), "{layer} missing from {map:?}");
     }
-    assert!(map["util"] < map["geom"] && map["sim"] < map["drivers"]);
-    assert_eq!(map["drivers"], map["policy"]);
+    assert!(map["util"] < map["geom"] && map["sim"] < map["policy"]);
+    assert!(map["policy"] < map["drivers"] && map["analysis"] == map["export"]);
     let found = violations(&src);
     assert!(
         found.is_empty(),

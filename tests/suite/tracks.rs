@@ -231,3 +231,43 @@ fn the_quick_centre_length_equals_the_track_length_bit_for_bit() {
         );
     }
 }
+
+/// The first rows of the real logs name the tracks they were recorded on (README of
+/// ../shared/logs): re:Invent 2018 for the console and DRfC runs, and the clockwise wide
+/// re:Invent 2019 for the DeepRacer-on-AWS continuous run, whose length both directions share.
+#[test]
+fn a_logs_first_row_finds_the_track_it_was_recorded_on() {
+    use reward_studio::deepracer::simtrace::parse_log;
+    for (file, stem) in [
+        ("console-training-simtrace-2-iteration.csv", "reinvent_base"),
+        ("drfc-training-simtrace-2-iteration.csv", "reinvent_base"),
+        (
+            "drona-continuous-training-simtrace-0-iteration.csv",
+            "reInvent2019_wide_cw",
+        ),
+    ] {
+        let path = format!("{}/../shared/logs/{file}", env!("CARGO_MANIFEST_DIR"));
+        let log = parse_log(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let row = &log.rows[0];
+        let found = catalog::recorded_on(
+            row.track_len_m,
+            glam::DVec2::new(row.x_m, row.y_m),
+            row.yaw_deg,
+            row.closest_waypoint,
+        );
+        assert_eq!(found.map(|e| e.file_stem), Some(stem), "{file}");
+    }
+    assert!(catalog::recorded_on(12.345, glam::DVec2::ZERO, 0.0, 0).is_none());
+}
+
+#[test]
+fn the_geometry_digest_follows_every_point() {
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    assert_eq!(track.geometry_digest(), track.clone().geometry_digest());
+    assert_ne!(track.geometry_digest(), track.reversed().geometry_digest());
+    let other = catalog::find("reInvent2019_wide_ccw")
+        .unwrap()
+        .load()
+        .unwrap();
+    assert_ne!(track.geometry_digest(), other.geometry_digest());
+}
