@@ -10,7 +10,7 @@ use crate::drivers::{Greedy, PurePursuit, SpeedPlan};
 use crate::policy::{Policy, PolicyDriver};
 use crate::reward::RewardEngine;
 use crate::sim::replay::replay_episodes;
-use crate::sim::{Driver, Episode, Simulator, Status};
+use crate::sim::{Driver, Episode, Simulator};
 
 /// How pure pursuit chooses its speed, before the action space is known.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -97,11 +97,7 @@ impl EpisodeSource<'_> {
             Self::Replay(rows) => replay_episodes(sim.track, rows, engine)
                 .into_iter()
                 .next()
-                .unwrap_or(Episode {
-                    start_fraction: 0.0,
-                    steps: Vec::new(),
-                    status: Status::InProgress,
-                }),
+                .unwrap_or_default(),
         }
     }
 }

@@ -84,7 +84,7 @@ pub struct TraceStep {
 }
 
 /// A finished episode.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Episode {
     pub start_fraction: f64,
     pub steps: Vec<TraceStep>,

@@ -268,7 +268,7 @@ fn playback_buttons_and_keys_move_through_the_episode() {
 
 #[test]
 fn the_second_plot_stacks_the_chosen_traces() {
-    use reward_studio::app::plot_panel::TraceKind;
+    use reward_studio::app::panels::plot_panel::TraceKind;
     let mut harness = harness(State::default());
     assert_eq!(harness.state().state().traces, vec![TraceKind::Curvature]);
     harness.get_by_label("Second plot").click();
@@ -546,7 +546,7 @@ fn the_default_layout_fits_1280_by_720() {
 #[test]
 fn track_overlays_switch_and_the_look_ahead_point_follows_the_driver() {
     use egui_kittest::kittest::NodeT as _;
-    use reward_studio::app::track_view::CentreColour;
+    use reward_studio::app::canvas::track_view::CentreColour;
     let mut harness = harness(State::default());
     assert_eq!(
         harness.state().state().view.centre_colour,

@@ -1,7 +1,38 @@
 //! Reading a log a piece per frame, so that a large file shows its progress and can be
 //! cancelled while the app stays responsive.
 
-use crate::deepracer::simtrace::{Log, LogParser};
+use crate::deepracer::simtrace::{Log, LogParser, LogRow};
+
+/// A simtrace CSV or log, loaded for replay (kept in memory only: logs can be large).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadedLog {
+    pub file: String,
+    pub rows: Vec<LogRow>,
+    /// Each episode's rows.
+    pub episodes: Vec<std::ops::Range<usize>>,
+}
+
+impl LoadedLog {
+    pub fn episode_label(&self, k: usize) -> String {
+        match self.episodes.get(k) {
+            Some(range) => {
+                let first = &self.rows[range.start];
+                let last = &self.rows[range.end - 1];
+                format!(
+                    "{k}: episode {}, {} steps, {}",
+                    first.episode,
+                    range.len(),
+                    if last.status.is_empty() {
+                        "?"
+                    } else {
+                        &last.status
+                    }
+                )
+            }
+            None => "none".to_owned(),
+        }
+    }
+}
 
 /// How much of the file one frame parses.
 pub const BYTES_PER_FRAME: usize = 1 << 20;

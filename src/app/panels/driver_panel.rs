@@ -1,7 +1,7 @@
 //! Who drives the live episode (pure pursuit, greedy, a replayed log) and the action space it
 //! drives with, with `model_metadata.json` save (load by dropping the file).
 
-use super::{Command, DriverKind, DriverSettings, LoadedLog, SpeedPlanKind, State};
+use crate::app::{Command, DriverKind, DriverSettings, LoadedLog, SpeedPlanKind, State};
 use crate::deepracer::action_space::{
     Action, ActionSpace, Interval, MAX_DISCRETE_ACTIONS, MIN_DISCRETE_ACTIONS, ModelMetadata,
 };

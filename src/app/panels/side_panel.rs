@@ -1,6 +1,6 @@
 //! The designer panel on the left. For now: the track picker and the facts of the track in use.
 
-use super::{Command, LoadedTrack, State};
+use crate::app::{Command, LoadedTrack, State};
 use crate::track::catalog;
 
 pub fn show(ui: &mut egui::Ui, state: &State, track: &LoadedTrack, commands: &mut Vec<Command>) {
@@ -127,7 +127,7 @@ fn track_options(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) 
     {
         commands.push(Command::SetDropDuplicateWaypoints(drop));
     }
-    if super::files::FileInbox::HAS_OPEN_DIALOG
+    if crate::app::io::files::FileInbox::HAS_OPEN_DIALOG
         && ui.button("Open file...").on_hover_text(OPEN_HINT).clicked()
     {
         commands.push(Command::OpenFile);

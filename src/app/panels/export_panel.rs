@@ -4,7 +4,7 @@
 use egui::text::{LayoutJob, TextFormat};
 use egui::{Color32, FontId};
 
-use super::Command;
+use crate::app::Command;
 use crate::export::{ExportError, export_python, rules};
 use crate::reward::Design;
 
@@ -58,7 +58,7 @@ pub fn show(
                 }
                 if ui
                     .button("Download reward_function.py")
-                    .on_hover_text(super::files::DOWNLOAD_HINT)
+                    .on_hover_text(crate::app::io::files::DOWNLOAD_HINT)
                     .clicked()
                 {
                     commands.push(Command::Download {

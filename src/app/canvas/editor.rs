@@ -6,8 +6,8 @@
 use egui::{Color32, Sense, Stroke, pos2, vec2};
 use glam::DVec2;
 
-use super::Command;
 use super::track_view::{self, Palette, ScreenFromWorld, TrackViewState};
+use crate::app::Command;
 use crate::deepracer::action_space::ActionSpace;
 use crate::sim::car::CarModel;
 use crate::track::Track;

@@ -5,9 +5,9 @@
 
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
-use super::Command;
-use super::DriverSettings;
 use crate::analysis::lesson::{Lesson, lesson};
+use crate::app::Command;
+use crate::app::DriverSettings;
 use crate::policy::Policy;
 use crate::reward::Design;
 use crate::sim::{Episode, Simulator};
@@ -34,7 +34,7 @@ pub fn settings(driver: &DriverSettings) -> LearnerSettings {
 
 pub struct TrainingRun {
     /// What the run was trained for (design, track, direction, action space), as text.
-    pub key: super::TrainingKey,
+    pub key: crate::app::live::TrainingKey,
     learner: Learner,
     algorithm: Algorithm,
     pub curve: Vec<Iteration>,
@@ -54,7 +54,7 @@ pub struct TrainingRun {
 
 impl TrainingRun {
     pub fn new(
-        key: super::TrainingKey,
+        key: crate::app::live::TrainingKey,
         sim: &Simulator<'_>,
         design: Design,
         reference: Episode,
@@ -368,7 +368,7 @@ fn speed_plot(ui: &mut egui::Ui, run: &TrainingRun) {
                     "pure pursuit",
                     PlotPoints::from(run.reference_speed.clone()),
                 )
-                .color(super::track_view::reference_colour(dark_mode)),
+                .color(crate::app::canvas::track_view::reference_colour(dark_mode)),
             );
         });
 }

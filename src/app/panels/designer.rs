@@ -2,7 +2,7 @@
 //! parameters (sliders with typed entry, each tooltip giving the formula, the units and the
 //! range), the driver, and the live episode's statistics.
 
-use super::{Command, State};
+use crate::app::{Command, State};
 use crate::reward::Design;
 use crate::reward::design::{
     CurveWeightingMode, EpsilonMode, GammaMode, HeadingShape, Knob, OffTrackCondition,

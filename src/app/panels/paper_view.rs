@@ -3,8 +3,8 @@
 
 use egui_plot::{Legend, Line, Plot, Points};
 
-use super::{Command, LoadedTrack};
 use crate::analysis::figures::{self, Figure, FigureKind, FigureSettings};
+use crate::app::{Command, LoadedTrack};
 use crate::reward::Design;
 use crate::sim::Episode;
 

@@ -7,7 +7,7 @@ use egui_plot::{Legend, Line, Plot, VLine};
 
 use serde::{Deserialize, Serialize};
 
-use super::{Command, LoadedTrack};
+use crate::app::{Command, LoadedTrack};
 use crate::reward::Term;
 use crate::sim::{Episode, TraceStep};
 

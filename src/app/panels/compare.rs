@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::Command;
+use crate::app::Command;
 use crate::reward::Design;
 use crate::sim::{Episode, EpisodeMetrics};
 

@@ -1,0 +1,575 @@
+//! Carrying out [`Command`]s after the frame: each handler changes the state and says what it
+//! changed; [`Live::update`](crate::app::live::Live::update) recomputes what follows.
+
+use crate::app::canvas::editor;
+use crate::app::io::file_kind::FileKind;
+use crate::app::io::files;
+use crate::app::io::log_job::{self, LoadedLog};
+use crate::app::live::{self, Changes, Inputs, LoadedTrack};
+use crate::app::panels::training;
+use crate::app::{Command, DriverKind, Message, RewardStudioApp, State, UserTrack};
+use crate::deepracer::action_space::ModelMetadata;
+use crate::deepracer::simtrace;
+use crate::export::share;
+use crate::reward::{Design, presets};
+use crate::track::Track;
+use crate::track::catalog;
+use crate::track::file as track_file;
+
+impl RewardStudioApp {
+    /// Carry out one command.
+    pub fn apply(&mut self, command: Command) {
+        // A link in the address bar describes the state it was made of: once the state moves
+        // on, it goes (a reload then restores the saved state, not the old link).
+        let keeps_link = matches!(command, Command::CopyLink | Command::OpenLink(_));
+        let before = (self.ui.link_in_address_bar && !keeps_link).then(|| self.state.clone());
+        self.apply_command(command);
+        if let Some(before) = before
+            && self.state != before
+        {
+            files::clear_link_from_address_bar();
+            self.ui.link_in_address_bar = false;
+        }
+    }
+
+    fn apply_command(&mut self, command: Command) {
+        match command {
+            Command::SelectTrack(stem) => self.change_state(|s| {
+                s.track_stem = stem;
+                s.user_track = None;
+            }),
+            Command::LoadFile { file, bytes } => self.load_file(file, bytes),
+            Command::PauseTraining(pause) => {
+                if let Some(run) = &mut self.live.training {
+                    if pause {
+                        run.paused = true;
+                    } else {
+                        run.extend(run.iterations_per_run());
+                    }
+                }
+            }
+            Command::RestartTraining => {
+                self.live.training = None;
+                self.refresh(Changes::POLICY);
+            }
+            Command::CancelLoad => {
+                if let Some(job) = self.log_job.take() {
+                    self.notify(format!("Stopped reading {}.", job.file));
+                }
+            }
+            Command::SetReverse(reverse) => self.change_state(|s| s.reverse = reverse),
+            Command::SetDropDuplicateWaypoints(drop) => {
+                self.change_state(|s| s.drop_duplicate_waypoints = drop)
+            }
+            Command::SetDesign { design, gesture } => match design.validate() {
+                Ok(()) => {
+                    self.history.record(&self.state.design, gesture);
+                    self.state.design = *design;
+                    self.refresh(Changes::DESIGN);
+                }
+                Err(problem) => self.show_error(format!("the design is not valid: {problem:?}")),
+            },
+            Command::Undo => {
+                if let Some(design) = self.history.undo(&self.state.design) {
+                    self.state.design = design;
+                    self.refresh(Changes::DESIGN);
+                }
+            }
+            Command::Redo => {
+                if let Some(design) = self.history.redo(&self.state.design) {
+                    self.state.design = design;
+                    self.refresh(Changes::DESIGN);
+                }
+            }
+            Command::SelectPreset(name) => match presets::preset(&name) {
+                Some(design) => {
+                    self.history.record(&self.state.design, false);
+                    self.state.design = design;
+                    self.state.preset = name;
+                    self.refresh(Changes::DESIGN);
+                }
+                None => self.show_error(format!("there is no preset {name:?}")),
+            },
+            Command::SetDriver(driver) => {
+                self.state.driver = driver;
+                self.refresh(Changes::DRIVER);
+            }
+            Command::SetActionSpace(space) => match space.validate() {
+                Ok(()) => {
+                    self.state.action_space = space;
+                    self.refresh(Changes::ACTION_SPACE);
+                }
+                Err(problem) => {
+                    self.show_error(format!("the action space is not valid: {problem}"))
+                }
+            },
+            Command::SetShowExport(show) => self.state.show_export = show,
+            Command::SetTraces(traces) => self.state.traces = traces,
+            Command::Download { file, text } => match files::download(&file, &text) {
+                Ok(done) => self.notify(done),
+                Err(e) => self.show_error(e),
+            },
+            Command::Play(_)
+            | Command::SeekStep(_)
+            | Command::StepBy(_)
+            | Command::Restart
+            | Command::SetPlaybackSpeed(_)
+            | Command::ToggleHelp => self
+                .ui
+                .playback
+                .apply(&command, self.live.episode.steps.len()),
+            Command::Notify(text) => self.notify(text),
+            Command::FitView => self.state.view.fit(),
+            Command::DismissMessage => self.ui.message = None,
+            Command::SetEditing(editing) => {
+                if editing && !self.state.editing {
+                    self.state.editor_frame_m = editor::frame_for(&self.state.drawn);
+                    self.state.editor_view.fit();
+                }
+                self.state.editing = editing;
+            }
+            Command::SetDrawn { drawn, gesture } => {
+                self.drawing_history.record(&self.state.drawn, gesture);
+                self.state.drawn = *drawn;
+                self.use_drawing();
+            }
+            Command::FitEditorView => {
+                self.state.editor_frame_m = editor::frame_for(&self.state.drawn);
+                self.state.editor_view.fit();
+            }
+            Command::UndoDrawing => {
+                if let Some(drawn) = self.drawing_history.undo(&self.state.drawn) {
+                    self.state.drawn = drawn;
+                    self.use_drawing();
+                }
+            }
+            Command::RedoDrawing => {
+                if let Some(drawn) = self.drawing_history.redo(&self.state.drawn) {
+                    self.state.drawn = drawn;
+                    self.use_drawing();
+                }
+            }
+            Command::SaveDrawing { npy } => self.save_drawing(npy),
+            Command::OpenLink(link) => self.open_link(&link),
+            Command::CopyLink => self.copy_link(),
+            Command::Pin(pin) => {
+                self.state.pinned = pin.then(|| self.state.design.clone());
+                self.ui.reveal_compare = pin;
+                self.pinned_policy = if pin {
+                    self.live.training.as_ref().map(|run| run.policy.clone())
+                } else {
+                    None
+                };
+                self.refresh(Changes::COMPARISON);
+            }
+            Command::SetCompareMode(mode) => {
+                self.state.compare_mode = mode;
+                self.refresh(Changes::COMPARISON);
+            }
+            Command::SetTrailByDifference(on) => self.state.trail_by_difference = on,
+            Command::SetShowPaper(show) => self.state.show_paper = show,
+            Command::OpenFile => {
+                if let Some(ctx) = &self.ui.ctx
+                    && let Err(why) = self.ui.inbox.open_dialog(ctx)
+                {
+                    self.show_error(why);
+                }
+            }
+        }
+    }
+
+    /// Recompute what follows from `changes` (`live.rs` knows what that is); the playback
+    /// stays at the end of the episode when it was there.
+    fn refresh(&mut self, changes: Changes) {
+        let was_at_end = self.ui.playback.step + 1 >= self.live.episode.steps.len();
+        let inputs = Inputs {
+            state: &self.state,
+            log: self.log.as_ref(),
+            loaded_policy: self.loaded_policy.as_ref().map(|(_, p)| p),
+            pinned_policy: self.pinned_policy.as_ref(),
+        };
+        if self.live.update(changes, inputs) {
+            if was_at_end {
+                self.ui.playback.step = usize::MAX;
+            }
+            self.ui.playback.clamp(self.live.episode.steps.len());
+        }
+    }
+
+    /// The drawing changed: check it, and make it the track in use when it is valid.
+    fn use_drawing(&mut self) {
+        self.refresh(Changes::DRAWING);
+        let Some(track) = &self.live.drawing.track else {
+            return;
+        };
+        let drawn = self.state.drawn.clone();
+        let user = UserTrack {
+            file: editor::file_name(&drawn.name),
+            json: track_file::to_json(&drawn.name, track),
+            drawn: Some(drawn),
+        };
+        let track = track.clone();
+        self.change_state_with(|s| s.user_track = Some(user), Some(track));
+    }
+
+    /// Offer the drawing as our JSON track or as a DeepRacer route file.
+    fn save_drawing(&mut self, npy: bool) {
+        let Some(track) = &self.live.drawing.track else {
+            let why = self.live.drawing.error.clone().unwrap_or_default();
+            self.show_error(format!("The drawing is not a track yet: {why}"));
+            return;
+        };
+        let stem = editor::file_stem(&self.state.drawn.name);
+        let result = if npy {
+            files::download_bytes(&format!("{stem}.npy"), &track_file::to_npy(track))
+        } else {
+            let json = track_file::to_json(&self.state.drawn.name, track);
+            files::download(&format!("{stem}.json"), &json)
+        };
+        match result {
+            Ok(done) => self.notify(done),
+            Err(e) => self.show_error(e),
+        }
+    }
+
+    /// What a share link of the current state holds.
+    pub fn shared_state(&self) -> share::SharedState {
+        let track = match &self.state.user_track {
+            Some(UserTrack {
+                drawn: Some(drawn), ..
+            }) => share::SharedTrack::Drawn {
+                drawn: drawn.clone(),
+            },
+            Some(user) => share::SharedTrack::File {
+                name: user.file.clone(),
+                json: user.json.clone(),
+            },
+            None => share::SharedTrack::Builtin {
+                stem: self.state.track_stem.clone(),
+            },
+        };
+        share::SharedState {
+            design: self.state.design.clone(),
+            action_space: self.state.action_space.clone(),
+            track,
+            reverse: self.state.reverse,
+            drop_duplicate_waypoints: self.state.drop_duplicate_waypoints,
+        }
+    }
+
+    /// Make the share link; copy it, and show it in the address bar on the web.
+    fn copy_link(&mut self) {
+        let fragment = share::encode(&self.shared_state());
+        let url = format!("{}#{fragment}", files::page_url());
+        files::show_link_in_address_bar(&fragment);
+        self.ui.link_in_address_bar = true;
+        self.ui.pending_copy = Some(url.clone());
+        self.request_repaint();
+        self.notify(format!(
+            "Copied the link ({} characters): opening it restores this design, action space and track.",
+            url.len()
+        ));
+        self.ui.last_link = Some(fragment);
+    }
+
+    /// Restore a share link's state; a link that fails leaves everything as it was and says
+    /// which field is wrong.
+    pub fn open_link(&mut self, link: &str) {
+        let fragment = link.rsplit_once('#').map_or(link, |(_, f)| f);
+        let shared = match share::decode(fragment) {
+            Ok(shared) => shared,
+            Err(e) => return self.show_error(e.to_string()),
+        };
+        let mut next = self.state.clone();
+        next.design = shared.design;
+        next.action_space = shared.action_space;
+        next.reverse = shared.reverse;
+        next.drop_duplicate_waypoints = shared.drop_duplicate_waypoints;
+        match shared.track {
+            share::SharedTrack::Builtin { stem } => {
+                next.track_stem = stem;
+                next.user_track = None;
+            }
+            share::SharedTrack::Drawn { drawn } => {
+                let json = match drawn.polylines().and_then(|l| l.into_track()) {
+                    Ok(track) => track_file::to_json(&drawn.name, &track),
+                    Err(e) => return self.show_error(format!("link: track.drawn: {e}")),
+                };
+                next.user_track = Some(UserTrack {
+                    file: editor::file_name(&drawn.name),
+                    json,
+                    drawn: Some(drawn.clone()),
+                });
+                next.drawn = drawn;
+            }
+            share::SharedTrack::File { name, json } => {
+                next.user_track = Some(UserTrack {
+                    file: name,
+                    json,
+                    drawn: None,
+                });
+            }
+        }
+        match LoadedTrack::from_state(&next) {
+            Ok(track) => {
+                self.history.record(&self.state.design, false);
+                if next.drawn != self.state.drawn {
+                    // The link's drawing replaces the editor's: undo brings the old one back.
+                    self.drawing_history.record(&self.state.drawn, false);
+                }
+                next.preset = "link".to_owned();
+                self.live.track = track;
+                self.state = next;
+                self.state.view.fit();
+                self.refresh(
+                    Changes::TRACK | Changes::DESIGN | Changes::ACTION_SPACE | Changes::DRAWING,
+                );
+                // The page was opened on it (or the fragment changed): it is in the address bar.
+                self.ui.link_in_address_bar = true;
+                self.notify(format!(
+                    "Opened the link: {} on {}.",
+                    display_design_name(&self.state.design),
+                    self.live.track.name
+                ));
+            }
+            Err(why) => self.show_error(format!("link: track: {why}")),
+        }
+    }
+
+    /// Change the track-defining state; if the result does not load, keep everything as it
+    /// was and say why.
+    fn change_state(&mut self, change: impl FnOnce(&mut State)) {
+        self.change_state_with(change, None);
+    }
+
+    /// As [`Self::change_state`], with the new user track already built.
+    fn change_state_with(&mut self, change: impl FnOnce(&mut State), user_track: Option<Track>) {
+        let mut next = self.state.clone();
+        change(&mut next);
+        match LoadedTrack::from_state_with(&next, user_track) {
+            Ok(track) => {
+                let track_changed = track.id != self.live.track.id;
+                self.live.track = track;
+                self.state = next;
+                if track_changed {
+                    self.state.view.fit();
+                }
+                self.ui.message = None;
+                self.refresh(Changes::TRACK);
+            }
+            Err(text) => self.show_error(text),
+        }
+    }
+
+    /// Score a few of the trainer's candidates; show the new policy after each iteration.
+    pub(super) fn advance_training(&mut self, ctx: &egui::Context) {
+        let Some(run) = &mut self.live.training else {
+            return;
+        };
+        if !run.is_running() {
+            return;
+        }
+        ctx.request_repaint();
+        let sim = live::simulator(&self.live.track.track, &self.state);
+        if run.work(&sim, training::WORK_PER_FRAME_SECS) {
+            self.refresh(Changes::POLICY);
+        }
+    }
+
+    /// A dropped or opened file, by what it is; one that fails to load leaves everything as it
+    /// was and says why.
+    fn load_file(&mut self, file: String, bytes: Vec<u8>) {
+        match FileKind::of(&file, &bytes) {
+            FileKind::ModelMetadata => {
+                let text = String::from_utf8_lossy(&bytes);
+                match ModelMetadata::from_json(&file, &text) {
+                    Ok(metadata) => {
+                        self.state.action_space = metadata.action_space;
+                        self.refresh(Changes::ACTION_SPACE);
+                        self.notify(format!("Loaded the action space of {file}."));
+                    }
+                    Err(e) => self.show_error(e.to_string()),
+                }
+            }
+            FileKind::Policy => {
+                let text = String::from_utf8_lossy(&bytes);
+                match crate::policy::Policy::from_json(&file, &text) {
+                    Ok(policy) => {
+                        self.loaded_policy = Some((file.clone(), policy));
+                        self.state.driver.kind = DriverKind::LoadedPolicy;
+                        self.refresh(Changes::DRIVER);
+                        self.notify(format!("Loaded the policy {file}: it drives now."));
+                    }
+                    Err(e) => self.show_error(e.to_string()),
+                }
+            }
+            FileKind::Design => {
+                match std::str::from_utf8(&bytes)
+                    .map_err(|e| format!("{file}: not UTF-8 text: {e}"))
+                    .and_then(|text| Design::from_json(&file, text).map_err(|e| e.to_string()))
+                {
+                    Ok(design) => {
+                        self.history.record(&self.state.design, false);
+                        self.state.design = design;
+                        self.state.preset = file.clone();
+                        self.refresh(Changes::DESIGN);
+                        self.notify(format!("Loaded the design {file}."));
+                    }
+                    Err(e) => self.show_error(e),
+                }
+            }
+            FileKind::Log => match log_job::LogJob::start(file, &bytes) {
+                Ok(job) => {
+                    self.log_job = Some(job);
+                    // A small file is read at once.
+                    self.advance_log_job();
+                }
+                Err(e) => self.show_error(e),
+            },
+            FileKind::Track => match track_file::load(&file, &bytes) {
+                Ok(named) => {
+                    let json = track_file::to_json(&named.name, &named.track);
+                    self.change_state(|s| {
+                        s.user_track = Some(UserTrack {
+                            file,
+                            json,
+                            drawn: None,
+                        });
+                        s.reverse = false;
+                    });
+                    if self.ui.message.is_none() {
+                        self.notify(format!("Loaded {}.", self.live.track.id));
+                    }
+                }
+                // The track in use stays.
+                Err(e) => self.show_error(e.to_string()),
+            },
+        }
+    }
+
+    /// Read the next piece of the log being loaded; use it once it is read.
+    pub(super) fn advance_log_job(&mut self) {
+        let Some(job) = self.log_job.as_mut() else {
+            return;
+        };
+        let Some(result) = job.advance(log_job::BYTES_PER_FRAME) else {
+            return;
+        };
+        let file = job.file.clone();
+        self.log_job = None;
+        match result {
+            Ok(log) => self.use_log(file, log),
+            Err(e) => self.show_error(e),
+        }
+    }
+
+    /// A read simtrace CSV or log: replay it (on the built-in track it was recorded on, when
+    /// the track in use is another one).
+    pub(super) fn use_log(&mut self, file: String, log: simtrace::Log) {
+        let Some(first) = log.rows.first() else {
+            return self.show_error(format!("{file}: the log has no step rows"));
+        };
+        let track_len_m = first.track_len_m;
+        let recorded_on = catalog::recorded_on(
+            first.track_len_m,
+            glam::DVec2::new(first.x_m, first.y_m),
+            first.yaw_deg,
+            first.closest_waypoint,
+        )
+        .map(|entry| entry.file_stem);
+        let episodes = simtrace::episode_ranges(&log.rows);
+        let mut note = String::new();
+        if (track_len_m - self.live.track.track.length_m()).abs() > 1e-6 {
+            match recorded_on {
+                Some(stem) => {
+                    self.change_state(|s| {
+                        s.track_stem = stem.to_owned();
+                        s.user_track = None;
+                        s.reverse = false;
+                    });
+                    note = format!(
+                        " It was recorded on {}: switched to it.",
+                        self.live.track.name
+                    );
+                }
+                None => {
+                    note = format!(
+                        " Its track_len {track_len_m} m matches no built-in track; replayed on {} ({:.3} m).",
+                        self.live.track.name,
+                        self.live.track.track.length_m()
+                    )
+                }
+            }
+        }
+        if !log.skipped.is_empty() {
+            note.push_str(&format!(
+                " {} malformed lines skipped (first: {}).",
+                log.skipped.len(),
+                log.skipped[0]
+            ));
+        }
+        let summary = format!(
+            "Loaded {file}: {} episodes, {} rows.{note}",
+            episodes.len(),
+            log.rows.len()
+        );
+        self.log = Some(LoadedLog {
+            file,
+            rows: log.rows,
+            episodes,
+        });
+        self.state.driver.kind = DriverKind::Replay;
+        self.state.driver.replay_episode = 0;
+        self.ui.playback.step = 0;
+        self.refresh(Changes::DRIVER);
+        self.notify(summary);
+    }
+
+    fn notify(&mut self, text: String) {
+        self.ui.message = Some(Message {
+            text,
+            is_error: false,
+        });
+    }
+
+    pub(super) fn show_error(&mut self, text: String) {
+        log::warn!("{text}");
+        self.ui.message = Some(Message {
+            text,
+            is_error: true,
+        });
+    }
+}
+
+/// A design's name for messages ("unnamed design" when it has none).
+fn display_design_name(design: &Design) -> String {
+    if design.name.trim().is_empty() {
+        "unnamed design".to_owned()
+    } else {
+        format!("{:?}", design.name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The parser never hands on a log without rows today; the app does not rely on that.
+    #[test]
+    fn a_log_without_rows_is_an_error_naming_the_file_and_nothing_changes() {
+        let mut app = RewardStudioApp::with_state(State::default());
+        let before = app.state.clone();
+        let empty = simtrace::Log {
+            format: simtrace::LogFormat::SimTraceLog,
+            rows: Vec::new(),
+            summaries: Vec::new(),
+            skipped: Vec::new(),
+        };
+        app.use_log("empty.log".to_owned(), empty);
+        let message = app.ui.message.clone().expect("a message");
+        assert!(message.is_error, "{message:?}");
+        assert_eq!(message.text, "empty.log: the log has no step rows");
+        assert!(app.log.is_none());
+        assert_eq!(app.state, before);
+    }
+}

@@ -1,0 +1,85 @@
+//! [`Command`]: what the user asked for in a frame. Panels push commands; the app applies
+//! them after the frame, in one place (`apply.rs`).
+
+use crate::app::DriverSettings;
+use crate::app::panels::{compare, plot_panel};
+use crate::deepracer::action_space::ActionSpace;
+use crate::reward::Design;
+use crate::track::drawn::DrawnTrack;
+
+/// What the user asked for this frame; applied after the frame in one place.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    SelectTrack(String),
+    /// A file's bytes (dropped or opened): a track (.npy or our JSON) or a design (JSON); one
+    /// that fails to load leaves everything as it was and says why.
+    LoadFile {
+        file: String,
+        bytes: Vec<u8>,
+    },
+    SetReverse(bool),
+    SetDropDuplicateWaypoints(bool),
+    /// A changed design (already within its ranges). `gesture`: the pointer is held down (a
+    /// slider drag), so undo treats the changes until it is released as one.
+    SetDesign {
+        design: Box<Design>,
+        gesture: bool,
+    },
+    Undo,
+    Redo,
+    /// Replace the design with a preset.
+    SelectPreset(String),
+    SetDriver(DriverSettings),
+    SetActionSpace(ActionSpace),
+    SetShowExport(bool),
+    SetTraces(Vec<plot_panel::TraceKind>),
+    /// Offer a text as a file (a browser download; a file in the working folder natively).
+    Download {
+        file: String,
+        text: String,
+    },
+    /// Show a plain message.
+    Notify(String),
+    /// Playback of the live episode.
+    Play(bool),
+    SeekStep(usize),
+    StepBy(i64),
+    Restart,
+    SetPlaybackSpeed(f64),
+    ToggleHelp,
+    FitView,
+    DismissMessage,
+    /// Show the browser's file picker.
+    OpenFile,
+    /// Stop reading the log being loaded (nothing changes).
+    CancelLoad,
+    /// Pause (true) or continue (false) the training of the trained-policy driver.
+    PauseTraining(bool),
+    /// Forget the trained policy and learn again.
+    RestartTraining,
+    /// Open (true) or close the track editor.
+    SetEditing(bool),
+    /// A changed drawing; `gesture` as for [`Command::SetDesign`]. A valid drawing becomes
+    /// the track in use at once.
+    SetDrawn {
+        drawn: Box<DrawnTrack>,
+        gesture: bool,
+    },
+    UndoDrawing,
+    RedoDrawing,
+    /// Show the whole drawing in the editor.
+    FitEditorView,
+    /// Offer the drawing as a file: our JSON track (`json`) or a DeepRacer `.npy`.
+    SaveDrawing {
+        npy: bool,
+    },
+    /// Restore the state of a share link (a URL or its `#rs1.…` fragment).
+    OpenLink(String),
+    /// Put the share link of the current state on the clipboard (and in the address bar).
+    CopyLink,
+    /// Pin the live design as A of a comparison (None: unpin).
+    Pin(bool),
+    SetCompareMode(compare::CompareMode),
+    SetTrailByDifference(bool),
+    SetShowPaper(bool),
+}

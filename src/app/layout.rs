@@ -1,0 +1,227 @@
+//! One frame of the UI: the panels around the central canvas, each drawing from the state and
+//! pushing the commands the user gave.
+
+use crate::app::canvas::{editor, track_view};
+use crate::app::panels::{
+    compare, designer, driver_panel, export_panel, paper_view, playback, plot_panel, side_panel,
+    top_bar,
+};
+use crate::app::{Command, DriverKind, RewardStudioApp};
+
+impl RewardStudioApp {
+    /// Lay out the whole UI and return what the user asked for.
+    pub fn draw(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
+        self.ui.ctx = Some(ui.ctx().clone());
+        if let Some(text) = self.ui.pending_copy.take() {
+            ui.ctx().copy_text(text);
+        }
+        self.advance_log_job();
+        self.advance_training(ui.ctx());
+        if self.log_job.is_some() {
+            ui.ctx().request_repaint();
+        }
+        let mut commands = Vec::new();
+        let job = self
+            .log_job
+            .as_ref()
+            .map(|j| (j.file.as_str(), j.progress()));
+        egui::Panel::top("top_bar").show(ui, |ui| {
+            top_bar::top_bar(
+                ui,
+                self.ui.message.as_ref(),
+                job,
+                &self.state,
+                &mut commands,
+            );
+        });
+        if self.state.show_export {
+            egui::Panel::right("export")
+                .resizable(true)
+                .default_size(460.0)
+                .min_size(300.0)
+                .show(ui, |ui| {
+                    export_panel::show(
+                        ui,
+                        &self.live.export,
+                        &self.state.action_space,
+                        &mut commands,
+                    );
+                });
+        }
+        egui::Panel::left("designer")
+            .resizable(true)
+            .default_size(300.0)
+            .min_size(240.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    if self.state.editing {
+                        let is_drawing = self
+                            .state
+                            .user_track
+                            .as_ref()
+                            .is_some_and(|u| u.drawn.is_some());
+                        editor::panel(
+                            ui,
+                            (!is_drawing)
+                                .then_some((self.live.track.name.as_str(), &self.live.track.track)),
+                            &self.state.drawn,
+                            &self.live.drawing,
+                            &mut self.ui.editor,
+                            &editor::UndoState {
+                                can_undo: self.drawing_history.can_undo(),
+                                can_redo: self.drawing_history.can_redo(),
+                            },
+                            &mut commands,
+                        );
+                    } else {
+                        side_panel::show(ui, &self.state, &self.live.track, &mut commands);
+                    }
+                    ui.separator();
+                    egui::CollapsingHeader::new("Compare A/B")
+                        .default_open(self.state.pinned.is_some())
+                        .open(std::mem::take(&mut self.ui.reveal_compare).then_some(true))
+                        .show(ui, |ui| {
+                            compare::section(
+                                ui,
+                                self.state.pinned.as_ref(),
+                                &self.state.design,
+                                self.state.compare_mode,
+                                self.state.trail_by_difference,
+                                self.live
+                                    .comparison
+                                    .as_ref()
+                                    .map(|c| (c.a(self.state.compare_mode), &self.live.episode)),
+                                &mut commands,
+                            );
+                        });
+                    ui.separator();
+                    designer::show(
+                        ui,
+                        &self.state,
+                        &self.live.episode,
+                        &driver_panel::DriverContext {
+                            log: self.log.as_ref(),
+                            training: self.live.training.as_ref(),
+                            loaded_policy: self.loaded_policy.as_ref().map(|(f, _)| f.as_str()),
+                        },
+                        &designer::UndoState {
+                            can_undo: self.history.can_undo(),
+                            can_redo: self.history.can_redo(),
+                        },
+                        &mut commands,
+                    );
+                });
+            });
+        let plot_hover = egui::Panel::bottom("traces")
+            .resizable(true)
+            .default_size(210.0)
+            .min_size(120.0)
+            .show(ui, |ui| {
+                playback::controls(
+                    ui,
+                    &self.ui.playback,
+                    self.live.episode.steps.len(),
+                    &mut commands,
+                );
+                plot_panel::show(
+                    ui,
+                    &self.live.track,
+                    (
+                        &self.live.episode,
+                        self.live
+                            .comparison
+                            .as_ref()
+                            .map(|c| c.a(self.state.compare_mode)),
+                    ),
+                    self.ui.hovered_waypoint,
+                    self.ui.playback.step,
+                    &self.state.traces,
+                    &mut commands,
+                )
+            })
+            .inner;
+        let view_hover = egui::CentralPanel::no_frame()
+            .show(ui, |ui| {
+                if self.state.editing {
+                    editor::view(
+                        ui,
+                        &self.state.drawn,
+                        &self.live.drawing,
+                        &mut self.state.editor_view,
+                        self.state.editor_frame_m,
+                        &mut self.ui.editor,
+                        &mut commands,
+                    );
+                    return None;
+                }
+                let overlay = match &self.live.comparison {
+                    Some(c) if self.state.trail_by_difference => {
+                        track_view::Overlay::of_difference(&self.live.episode, &c.same)
+                    }
+                    _ => track_view::Overlay::of_episode(&self.live.episode),
+                }
+                .at_step(self.ui.playback.step);
+                let design = &self.state.design;
+                // Only an overlay that shows it needs the design's curvature.
+                let curvature_per_m =
+                    if self.state.view.centre_colour == track_view::CentreColour::Plain {
+                        Vec::new()
+                    } else {
+                        self.live
+                            .track
+                            .track
+                            .curvature_per_waypoint(design.curvature.window as usize)
+                    };
+                let pure_pursuit = self.state.driver.kind == DriverKind::PurePursuit
+                    || (self.state.driver.kind == DriverKind::Replay && self.log.is_none());
+                let extras = track_view::Extras {
+                    curvature_per_m: &curvature_per_m,
+                    curve_threshold_per_m: design.segments.threshold_per_m,
+                    lookahead_m: pure_pursuit.then_some(self.state.driver.lookahead_m),
+                    reference_line_m: self
+                        .live
+                        .training
+                        .as_ref()
+                        .map(|run| run.reference_line_m.as_slice()),
+                };
+                let response = track_view::show(
+                    ui,
+                    &self.live.track.track,
+                    &mut self.state.view,
+                    plot_hover,
+                    &overlay,
+                    &extras,
+                );
+                if response.fit_requested {
+                    commands.push(Command::FitView);
+                }
+                response.hovered_waypoint
+            })
+            .inner;
+        self.ui.hovered_waypoint = view_hover.or(plot_hover);
+        designer::undo_shortcuts(ui.ctx(), self.state.editing, &mut commands);
+        if self.state.show_paper {
+            paper_view::window(
+                ui.ctx(),
+                &self.state.design,
+                &self.live.track,
+                &self.live.episode,
+                &mut commands,
+            );
+        }
+        playback::shortcuts(ui.ctx(), &self.ui.playback, &mut commands);
+        if !ui.input(|i| i.pointer.any_down()) {
+            self.history.end_gesture();
+            self.drawing_history.end_gesture();
+        }
+        playback::help_window(ui.ctx(), &self.ui.playback, &mut commands);
+        let dt_secs = f64::from(ui.input(|i| i.stable_dt)).min(0.1);
+        self.ui
+            .playback
+            .tick(dt_secs, self.live.episode.steps.len());
+        if self.ui.playback.playing {
+            ui.ctx().request_repaint();
+        }
+        commands
+    }
+}

@@ -1,0 +1,391 @@
+//! What is derived from the state, and the one place that knows what follows from what.
+//!
+//! A command changes the [`State`] (or the in-memory inputs: a loaded log, a policy file) and
+//! says what it changed as a [`Changes`] set; [`Live::update`] recomputes exactly what depends
+//! on it, in order:
+//!
+//! | changed | recomputed |
+//! |---|---|
+//! | drawing, action space | the drawing's checks (tight turns depend on the top speed) |
+//! | design | the export preview |
+//! | track, design, driver, action space, policy | the training run (kept while its key holds), the live episode |
+//! | any of those, or design A / the comparison mode | the comparison |
+//!
+//! The track itself is built by the caller ([`LoadedTrack::from_state_with`]) before the state
+//! changes, because a track that does not load leaves everything as it was.
+
+use std::ops::BitOr;
+
+use crate::app::canvas::editor::DrawingStatus;
+use crate::app::io::log_job::LoadedLog;
+use crate::app::panels::{compare, export_panel, training};
+use crate::app::{DriverKind, State};
+use crate::deepracer::action_space::ActionSpace;
+use crate::drivers::EpisodeSource;
+use crate::policy::Policy;
+use crate::reward::{Design, RewardEngine};
+use crate::sim::{Episode, Simulator};
+use crate::track::Track;
+use crate::track::catalog;
+use crate::track::file as track_file;
+use crate::train::Algorithm;
+use crate::train::ppo::Hyperparameters;
+
+/// What a command changed among the inputs of the derived data.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Changes {
+    /// The track in use (`Live::track` is already the new one).
+    pub track: bool,
+    pub design: bool,
+    /// The driver settings, or a loaded log or policy file a driver uses.
+    pub driver: bool,
+    pub action_space: bool,
+    /// The editor's drawing.
+    pub drawing: bool,
+    /// The trained policy learned more, or was forgotten.
+    pub policy: bool,
+    /// Design A, the comparison's mode, or the policy kept for A.
+    pub comparison: bool,
+}
+
+impl Changes {
+    pub const NONE: Self = Self {
+        track: false,
+        design: false,
+        driver: false,
+        action_space: false,
+        drawing: false,
+        policy: false,
+        comparison: false,
+    };
+    pub const TRACK: Self = Self {
+        track: true,
+        ..Self::NONE
+    };
+    pub const DESIGN: Self = Self {
+        design: true,
+        ..Self::NONE
+    };
+    pub const DRIVER: Self = Self {
+        driver: true,
+        ..Self::NONE
+    };
+    pub const ACTION_SPACE: Self = Self {
+        action_space: true,
+        ..Self::NONE
+    };
+    pub const DRAWING: Self = Self {
+        drawing: true,
+        ..Self::NONE
+    };
+    pub const POLICY: Self = Self {
+        policy: true,
+        ..Self::NONE
+    };
+    pub const COMPARISON: Self = Self {
+        comparison: true,
+        ..Self::NONE
+    };
+    pub const ALL: Self = Self {
+        track: true,
+        design: true,
+        driver: true,
+        action_space: true,
+        drawing: true,
+        policy: true,
+        comparison: true,
+    };
+
+    /// The live episode depends on what changed.
+    pub fn episode(self) -> bool {
+        self.track || self.design || self.driver || self.action_space || self.policy
+    }
+}
+
+impl BitOr for Changes {
+    type Output = Self;
+    fn bitor(self, other: Self) -> Self {
+        Self {
+            track: self.track || other.track,
+            design: self.design || other.design,
+            driver: self.driver || other.driver,
+            action_space: self.action_space || other.action_space,
+            drawing: self.drawing || other.drawing,
+            policy: self.policy || other.policy,
+            comparison: self.comparison || other.comparison,
+        }
+    }
+}
+
+/// The inputs beside the state that the derived data reads (kept in memory, not persisted).
+#[derive(Clone, Copy)]
+pub struct Inputs<'a> {
+    pub state: &'a State,
+    pub log: Option<&'a LoadedLog>,
+    /// A policy file the user loaded.
+    pub loaded_policy: Option<&'a Policy>,
+    /// The trained policy at the moment A was pinned (A's own trajectory drives it).
+    pub pinned_policy: Option<&'a Policy>,
+}
+
+/// Everything derived from the state and the inputs.
+pub struct Live {
+    pub track: LoadedTrack,
+    /// The episode the current design, track and driver give.
+    pub episode: Episode,
+    /// The exported Python of the current design.
+    pub export: export_panel::Preview,
+    /// What the editor knows of the drawing.
+    pub drawing: DrawingStatus,
+    /// A's episodes while a design is pinned.
+    pub comparison: Option<compare::Comparison>,
+    /// The trainer's run, while the trained-policy driver is chosen.
+    pub training: Option<training::TrainingRun>,
+}
+
+impl Live {
+    /// All of it, for `track` (built from `inputs.state`).
+    pub fn new(track: LoadedTrack, inputs: Inputs<'_>) -> Self {
+        let state = inputs.state;
+        let mut live = Self {
+            episode: Episode::default(),
+            track,
+            export: export_panel::Preview::of(&state.design),
+            drawing: DrawingStatus::of(&state.drawn, &state.action_space),
+            comparison: None,
+            training: None,
+        };
+        // The drawing and the export are done; the rest follows from the track.
+        live.update(Changes::TRACK | Changes::COMPARISON, inputs);
+        live
+    }
+
+    /// Recompute what depends on `changes`; true when the live episode was run again.
+    pub fn update(&mut self, changes: Changes, inputs: Inputs<'_>) -> bool {
+        let state = inputs.state;
+        if changes.drawing || changes.action_space {
+            self.drawing = DrawingStatus::of(&state.drawn, &state.action_space);
+        }
+        if changes.design {
+            self.export = export_panel::Preview::of(&state.design);
+        }
+        if changes.episode() {
+            self.update_training(state);
+            let policy = match state.driver.kind {
+                DriverKind::LoadedPolicy => inputs.loaded_policy,
+                _ => self.training.as_ref().map(|run| &run.policy),
+            };
+            self.episode = simulate(&self.track.track, state, inputs.log, policy);
+            if let Some(run) = &mut self.training {
+                training::update_lesson(run, &self.episode);
+            }
+        }
+        if changes.episode() || changes.comparison {
+            self.update_comparison(inputs);
+        }
+        changes.episode()
+    }
+
+    /// Keep the training run while it is trained for what is in use; start one when the
+    /// trained driver is chosen and none is; drop it for any other driver.
+    fn update_training(&mut self, state: &State) {
+        if state.driver.kind != DriverKind::Trained {
+            self.training = None;
+            return;
+        }
+        let key = TrainingKey::of(&self.track, state);
+        if self.training.as_ref().is_some_and(|run| run.key == key) {
+            return;
+        }
+        let sim = simulator(&self.track.track, state);
+        let mut reference_state = state.clone();
+        reference_state.driver.kind = DriverKind::PurePursuit;
+        let reference = simulate(&self.track.track, &reference_state, None, None);
+        self.training = Some(training::TrainingRun::new(
+            key,
+            &sim,
+            state.design.clone(),
+            reference,
+            training::settings(&state.driver),
+        ));
+    }
+
+    /// A's episodes (after B's episode or A changed).
+    fn update_comparison(&mut self, inputs: Inputs<'_>) {
+        let state = inputs.state;
+        self.comparison = state.pinned.as_ref().map(|design_a| {
+            let own = (state.compare_mode == compare::CompareMode::OwnTrajectories).then(|| {
+                let mut state_a = state.clone();
+                state_a.design = design_a.clone();
+                let policy = match state.driver.kind {
+                    DriverKind::LoadedPolicy => inputs.loaded_policy,
+                    _ => inputs.pinned_policy,
+                };
+                simulate(&self.track.track, &state_a, inputs.log, policy)
+            });
+            compare::Comparison {
+                same: self.episode.rescored(design_a.clone()),
+                own,
+            }
+        });
+    }
+}
+
+/// The track in use, with what is derived from it (not persisted).
+pub struct LoadedTrack {
+    /// The built-in file stem, or the user's file name.
+    pub id: String,
+    pub name: String,
+    pub description: String,
+    pub is_builtin: bool,
+    pub track: Track,
+    pub curvature_per_m: Vec<f64>,
+}
+
+use crate::track::CURVATURE_WINDOW;
+
+impl LoadedTrack {
+    /// The track `state` describes, with its direction and waypoint switches applied.
+    pub fn from_state(state: &State) -> Result<Self, String> {
+        Self::from_state_with(state, None)
+    }
+
+    /// As [`Self::from_state`], with the user track already built from its JSON (the editor
+    /// has it: a drag then builds the track once, not twice).
+    pub fn from_state_with(state: &State, user_track: Option<Track>) -> Result<Self, String> {
+        let (id, name, description, is_builtin, track) = match &state.user_track {
+            Some(user) => {
+                let named = match user_track {
+                    Some(track) => track_file::NamedTrack {
+                        // The name `track_file::load` would give the JSON (`use_drawing`
+                        // writes it with the drawing's name).
+                        name: track_file::name_or_stem(
+                            &user.file,
+                            user.drawn.as_ref().map_or("", |d| d.name.as_str()),
+                        ),
+                        track,
+                    },
+                    None => track_file::load(&user.file, user.json.as_bytes())
+                        .map_err(|e| e.to_string())?,
+                };
+                (
+                    user.file.clone(),
+                    named.name,
+                    String::new(),
+                    false,
+                    named.track,
+                )
+            }
+            None => {
+                let entry = catalog::find(&state.track_stem)
+                    .ok_or_else(|| format!("there is no built-in track {:?}", state.track_stem))?;
+                let track = entry
+                    .load()
+                    .map_err(|e| format!("{}.npy: {e}", entry.file_stem))?;
+                (
+                    entry.file_stem.to_owned(),
+                    entry.display_name(),
+                    entry.description.clone(),
+                    true,
+                    track,
+                )
+            }
+        };
+        let track = if state.drop_duplicate_waypoints {
+            track.without_duplicate_waypoints()
+        } else {
+            track
+        };
+        let track = if state.reverse {
+            track.reversed()
+        } else {
+            track
+        };
+        let curvature_per_m = track.curvature_per_waypoint(CURVATURE_WINDOW);
+        Ok(Self {
+            id,
+            name,
+            description,
+            is_builtin,
+            track,
+            curvature_per_m,
+        })
+    }
+
+    /// Counter-clockwise or clockwise, as driven.
+    pub fn direction_label(&self) -> &'static str {
+        self.track.direction_label()
+    }
+}
+
+/// The live episode from the start line under the design's reward: the chosen driver, or the
+/// loaded log's episode replayed and re-scored (as an episode of its own).
+pub fn simulate(
+    track: &Track,
+    state: &State,
+    log: Option<&LoadedLog>,
+    policy: Option<&crate::policy::Policy>,
+) -> Episode {
+    let settings = &state.driver;
+    let replay = log
+        .filter(|_| settings.kind == DriverKind::Replay)
+        .and_then(|log| {
+            let last = log.episodes.len().checked_sub(1)?;
+            let range = log.episodes[settings.replay_episode.min(last)].clone();
+            Some(&log.rows[range])
+        });
+    let policy = policy.filter(|_| {
+        matches!(
+            settings.kind,
+            DriverKind::Trained | DriverKind::LoadedPolicy
+        )
+    });
+    let source = match (replay, policy) {
+        (Some(rows), _) => EpisodeSource::Replay(rows),
+        (None, Some(policy)) => EpisodeSource::Policy(policy),
+        (None, None) => EpisodeSource::Drive(settings.spec()),
+    };
+    source.run(
+        &simulator(track, state),
+        &mut RewardEngine::new(state.design.clone()),
+    )
+}
+
+/// The simulator of the live episode: the track in use, its direction, the action space.
+pub fn simulator<'t>(track: &'t Track, state: &State) -> Simulator<'t> {
+    let mut sim = Simulator::new(track);
+    sim.is_reversed = state.reverse;
+    sim.action_space = state.action_space.clone();
+    sim
+}
+
+/// What a training run is trained for: a change of any of these starts a new run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainingKey {
+    track_id: String,
+    /// The track's geometry, not only its name: a drawing keeps its name while it is edited.
+    geometry: u64,
+    reverse: bool,
+    drop_duplicate_waypoints: bool,
+    design: Design,
+    action_space: ActionSpace,
+    algorithm: Algorithm,
+    /// PPO's; none for CEM (they do not enter it).
+    hyperparameters: Option<Hyperparameters>,
+}
+
+impl TrainingKey {
+    pub fn of(track: &LoadedTrack, state: &State) -> Self {
+        Self {
+            track_id: track.id.clone(),
+            geometry: track.track.geometry_digest(),
+            reverse: state.reverse,
+            drop_duplicate_waypoints: state.drop_duplicate_waypoints,
+            design: state.design.clone(),
+            action_space: state.action_space.clone(),
+            algorithm: state.driver.algorithm,
+            hyperparameters: (state.driver.algorithm == Algorithm::Ppo)
+                .then(|| state.driver.hyperparameters.clone()),
+        }
+    }
+}
