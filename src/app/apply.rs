@@ -553,6 +553,8 @@ fn display_design_name(design: &Design) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::deepracer::action_space::{ActionSpace, Interval};
+    use crate::track::drawn::DrawnTrack;
 
     /// The parser never hands on a log without rows today; the app does not rely on that.
     #[test]
@@ -571,5 +573,62 @@ mod tests {
         assert_eq!(message.text, "empty.log: the log has no step rows");
         assert!(app.log.is_none());
         assert_eq!(app.state, before);
+    }
+
+    fn pentagon() -> DrawnTrack {
+        let mut drawn = DrawnTrack::default();
+        for (x, y) in [(0.0, 0.0), (6.0, 0.0), (7.0, 4.0), (3.0, 6.0), (-1.0, 4.0)] {
+            drawn.push(x, y);
+        }
+        drawn
+    }
+
+    /// The drawing's checks depend on the action space's top speed (`live.rs`'s table): a
+    /// faster action space re-checks the drawing at once.
+    #[test]
+    fn a_faster_action_space_rechecks_the_drawing() {
+        let mut app = RewardStudioApp::with_state(State::default());
+        app.apply(Command::SetDrawn {
+            drawn: Box::new(pentagon()),
+            gesture: false,
+        });
+        let tight = |app: &RewardStudioApp| {
+            app.live
+                .drawing
+                .warnings
+                .iter()
+                .any(|w| w.contains("the car turns no tighter"))
+        };
+        assert!(!tight(&app), "{:?}", app.live.drawing.warnings);
+        let fast = ActionSpace::Continuous {
+            speed_mps: Interval {
+                low: 0.5,
+                high: 4.0,
+            },
+            steering_angle_deg: Interval {
+                low: -30.0,
+                high: 30.0,
+            },
+        };
+        app.apply(Command::SetActionSpace(fast));
+        assert!(tight(&app), "{:?}", app.live.drawing.warnings);
+    }
+
+    /// A state saved with the trained driver trains again after a reload.
+    #[test]
+    fn the_trained_driver_trains_from_the_start() {
+        let mut state = State::default();
+        state.driver.kind = DriverKind::Trained;
+        let app = RewardStudioApp::with_state(state);
+        assert!(app.live.training.is_some());
+    }
+
+    #[test]
+    fn what_a_change_touches() {
+        assert!(Changes::TRACK.episode() && Changes::POLICY.episode());
+        assert!(!Changes::DRAWING.episode() && !Changes::COMPARISON.episode());
+        let both = Changes::DESIGN | Changes::DRAWING;
+        assert!(both.design && both.drawing && !both.track);
+        assert_eq!(Changes::NONE | Changes::NONE, Changes::default());
     }
 }
