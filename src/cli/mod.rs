@@ -18,6 +18,8 @@ use crate::sim::Simulator;
 use crate::sim::replay::replay;
 use crate::track::Track;
 use crate::track::catalog;
+use crate::train::Algorithm;
+use crate::train::ppo::LossType;
 
 /// Reward Studio: design a DeepRacer reward function and see it work.
 ///
@@ -271,8 +273,8 @@ pub enum CliCommand {
 #[derive(Clone, Debug, PartialEq, clap::Args)]
 pub struct TrainerArgs {
     /// The trainer: `cem` (the fast preview) or `ppo` (DeepRacer-like clipped PPO).
-    #[arg(long, default_value = "cem", value_parser = ["cem", "ppo"])]
-    pub algo: String,
+    #[arg(long, value_enum, default_value_t = Algorithm::Cem)]
+    pub algo: Algorithm,
     /// Hidden layer sizes, comma-separated (empty: a linear policy; default: none for CEM, 32
     /// for PPO).
     #[arg(long)]
@@ -300,8 +302,8 @@ pub struct TrainerArgs {
     #[arg(long)]
     pub discount_factor: Option<f64>,
     /// PPO: `huber` (console default) or `mse`.
-    #[arg(long, value_parser = ["huber", "mse"])]
-    pub loss_type: Option<String>,
+    #[arg(long, value_enum)]
+    pub loss_type: Option<LossType>,
     /// PPO: experience episodes between policy updates (console default 20).
     #[arg(long)]
     pub num_episodes_between_training: Option<usize>,
@@ -899,4 +901,40 @@ fn list_tracks(json: bool, out: &mut dyn Write) -> std::io::Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trainer(args: &[&str]) -> Result<TrainerArgs, clap::Error> {
+        let mut all = vec![
+            "reward-studio",
+            "train",
+            "--track",
+            "reinvent_base",
+            "--preset",
+            "paper",
+            "--out",
+            "p.json",
+        ];
+        all.extend_from_slice(args);
+        match Cli::try_parse_from(all)?.command {
+            Some(CliCommand::Train { trainer, .. }) => Ok(trainer),
+            other => panic!("not train: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn the_trainer_and_the_loss_are_parsed_into_their_enums() {
+        assert_eq!(trainer(&[]).unwrap().algo, Algorithm::Cem);
+        assert_eq!(trainer(&["--algo", "ppo"]).unwrap().algo, Algorithm::Ppo);
+        let args = trainer(&["--algo", "ppo", "--loss-type", "mse"]).unwrap();
+        assert_eq!(args.loss_type, Some(LossType::MeanSquaredError));
+        let e = trainer(&["--algo", "sgd"]).unwrap_err().to_string();
+        assert!(
+            e.contains("'sgd'") && e.contains("cem") && e.contains("ppo"),
+            "{e}"
+        );
+    }
 }

@@ -9,7 +9,7 @@ use crate::policy::Policy;
 use crate::reward::presets;
 use crate::sim::Simulator;
 use crate::train::ppo::{Hyperparameters, LossType, PpoSettings};
-use crate::train::{LearnerSettings, TrainSettings};
+use crate::train::{Algorithm, LearnerSettings, TrainSettings};
 
 impl TrainerArgs {
     /// The learner settings these flags ask for (`seed` is set per run).
@@ -28,8 +28,8 @@ impl TrainerArgs {
                     .collect::<Result<Vec<usize>, _>>()
             })
             .transpose()?;
-        match self.algo.as_str() {
-            "ppo" => {
+        match self.algo {
+            Algorithm::Ppo => {
                 let mut h = match &self.hyperparameters {
                     Some(path) => {
                         let name = path.display().to_string();
@@ -54,12 +54,8 @@ impl TrainerArgs {
                 if let Some(v) = self.discount_factor {
                     h.discount_factor = v;
                 }
-                if let Some(v) = &self.loss_type {
-                    h.loss_type = if v == "mse" {
-                        LossType::MeanSquaredError
-                    } else {
-                        LossType::Huber
-                    };
+                if let Some(v) = self.loss_type {
+                    h.loss_type = v;
                 }
                 if let Some(v) = self.num_episodes_between_training {
                     h.num_episodes_between_training = v;
@@ -74,7 +70,7 @@ impl TrainerArgs {
                     ..defaults
                 }))
             }
-            _ => {
+            Algorithm::Cem => {
                 let ppo_only = self.hyperparameters.is_some()
                     || self.batch_size.is_some()
                     || self.num_epochs.is_some()
@@ -344,4 +340,32 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
         std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(())
+}
+
+/// `--algo cem|ppo`.
+impl clap::ValueEnum for Algorithm {
+    fn value_variants<'a>() -> &'a [Self] {
+        &[Algorithm::Cem, Algorithm::Ppo]
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(match self {
+            Algorithm::Cem => "cem",
+            Algorithm::Ppo => "ppo",
+        }))
+    }
+}
+
+/// `--loss-type huber|mse`.
+impl clap::ValueEnum for LossType {
+    fn value_variants<'a>() -> &'a [Self] {
+        &[LossType::Huber, LossType::MeanSquaredError]
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(match self {
+            LossType::Huber => "huber",
+            LossType::MeanSquaredError => "mse",
+        }))
+    }
 }
