@@ -6,7 +6,7 @@ use crate::app::{Command, State};
 use crate::reward::Design;
 use crate::reward::design::{
     CurveWeightingMode, EpsilonMode, GammaMode, HeadingShape, Knob, OffTrackCondition,
-    ProgressUnits, SegmentMode, SpeedScale, VelocityShape,
+    ProgressUnits, SegmentMode, SpeedScale, VelocityShape, knobs,
 };
 use crate::reward::presets;
 use crate::sim::Episode;
@@ -143,12 +143,8 @@ fn preset_picker(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) 
     }
 }
 
-/// A slider for the knob at `path`, with the formula, units and range in its tooltip.
-fn knob(ui: &mut egui::Ui, d: &mut Design, path: &str) {
-    let Some(k) = Knob::find(path) else {
-        debug_assert!(false, "no knob {path}");
-        return;
-    };
+/// A slider for knob `k`, with the formula, units and range in its tooltip.
+fn knob(ui: &mut egui::Ui, d: &mut Design, k: &Knob) {
     let mut value = (k.get)(d);
     let unit = if k.unit.is_empty() {
         String::new()
@@ -220,7 +216,7 @@ fn component(
 }
 
 fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
-    knob(ui, d, "curvature.window");
+    knob(ui, d, &knobs::CURVATURE_WINDOW);
 
     let mut on = d.progress.enabled;
     component(
@@ -229,7 +225,7 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
         &mut on,
         "R_progress = ΔProgress / (ΔL + ε)",
         |ui| {
-            knob(ui, d, "progress.weight");
+            knob(ui, d, &knobs::PROGRESS_WEIGHT);
             choice(
                 ui,
                 "Progress units",
@@ -255,18 +251,18 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
                 EpsilonMode::Zero => {
                     ui.label("ε = 0; a step with ΔL = 0 scores 0.");
                 }
-                EpsilonMode::Fixed => knob(ui, d, "progress.epsilon.fixed_m"),
+                EpsilonMode::Fixed => knob(ui, d, &knobs::PROGRESS_EPSILON_FIXED_M),
                 EpsilonMode::Adaptive => {
-                    knob(ui, d, "progress.epsilon.alpha");
-                    knob(ui, d, "progress.epsilon.window");
+                    knob(ui, d, &knobs::PROGRESS_EPSILON_ALPHA);
+                    knob(ui, d, &knobs::PROGRESS_EPSILON_WINDOW);
                 }
                 EpsilonMode::Decaying => {
-                    knob(ui, d, "progress.epsilon.epsilon0_m");
-                    knob(ui, d, "progress.epsilon.beta");
+                    knob(ui, d, &knobs::PROGRESS_EPSILON_EPSILON0_M);
+                    knob(ui, d, &knobs::PROGRESS_EPSILON_BETA);
                 }
                 EpsilonMode::Curvature => {
-                    knob(ui, d, "progress.epsilon.epsilon0_m");
-                    knob(ui, d, "progress.epsilon.gain_m");
+                    knob(ui, d, &knobs::PROGRESS_EPSILON_EPSILON0_M);
+                    knob(ui, d, &knobs::PROGRESS_EPSILON_GAIN_M);
                 }
             }
         },
@@ -280,7 +276,7 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
         &mut on,
         "R_velocity = e^(−α·|v_target − v|)",
         |ui| {
-            knob(ui, d, "velocity.weight");
+            knob(ui, d, &knobs::VELOCITY_WEIGHT);
             choice(
                 ui,
                 "Velocity shape",
@@ -290,8 +286,8 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
                     (VelocityShape::Quadratic, "quadratic: max(0, 1 − α·e²)"),
                 ],
             );
-            knob(ui, d, "velocity.alpha");
-            knob(ui, d, "velocity.target_mps");
+            knob(ui, d, &knobs::VELOCITY_ALPHA);
+            knob(ui, d, &knobs::VELOCITY_TARGET_MPS);
         },
     );
     d.velocity.enabled = on;
@@ -303,8 +299,8 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
         &mut on,
         "R_steer = −k·|Δθ|·(1 − w_curve)·v_scale",
         |ui| {
-            knob(ui, d, "steering.weight");
-            knob(ui, d, "steering.k_per_deg");
+            knob(ui, d, &knobs::STEERING_WEIGHT);
+            knob(ui, d, &knobs::STEERING_K_PER_DEG);
             choice(
                 ui,
                 "w_curve",
@@ -327,11 +323,11 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
                     ],
                 );
                 match d.steering.gamma.mode {
-                    GammaMode::Fixed => knob(ui, d, "steering.gamma.value"),
-                    GammaMode::AdaptiveTrack => knob(ui, d, "steering.gamma.alpha"),
+                    GammaMode::Fixed => knob(ui, d, &knobs::STEERING_GAMMA_VALUE),
+                    GammaMode::AdaptiveTrack => knob(ui, d, &knobs::STEERING_GAMMA_ALPHA),
                     GammaMode::AdaptiveWindow => {
-                        knob(ui, d, "steering.gamma.alpha");
-                        knob(ui, d, "steering.gamma.half_window");
+                        knob(ui, d, &knobs::STEERING_GAMMA_ALPHA);
+                        knob(ui, d, &knobs::STEERING_GAMMA_HALF_WINDOW);
                     }
                 }
             }
@@ -345,7 +341,7 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
                 ],
             );
             if d.steering.speed_scale == SpeedScale::Proportional {
-                knob(ui, d, "steering.reference_speed_mps");
+                knob(ui, d, &knobs::STEERING_REFERENCE_SPEED_MPS);
             }
         },
     );
@@ -371,17 +367,17 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
             );
             if d.segments.mode != SegmentMode::Off {
                 if d.segments.mode == SegmentMode::Threshold {
-                    knob(ui, d, "segments.threshold_per_m");
+                    knob(ui, d, &knobs::SEGMENTS_THRESHOLD_PER_M);
                 }
-                for path in [
-                    "segments.straight.progress",
-                    "segments.straight.steering",
-                    "segments.straight.velocity",
-                    "segments.curve.progress",
-                    "segments.curve.steering",
-                    "segments.curve.velocity",
+                for k in [
+                    &knobs::SEGMENTS_STRAIGHT_PROGRESS,
+                    &knobs::SEGMENTS_STRAIGHT_STEERING,
+                    &knobs::SEGMENTS_STRAIGHT_VELOCITY,
+                    &knobs::SEGMENTS_CURVE_PROGRESS,
+                    &knobs::SEGMENTS_CURVE_STEERING,
+                    &knobs::SEGMENTS_CURVE_VELOCITY,
                 ] {
-                    knob(ui, d, path);
+                    knob(ui, d, k);
                 }
             }
         });
@@ -393,7 +389,7 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
         &mut on,
         "1 / 0.5 / 0.1 / 0.001 by distance from the centre",
         |ui| {
-            knob(ui, d, "centerline.weight");
+            knob(ui, d, &knobs::CENTERLINE_WEIGHT);
         },
     );
     d.centerline.enabled = on;
@@ -405,8 +401,8 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
         &mut on,
         "1 inside the borders with a margin, else 0.001",
         |ui| {
-            knob(ui, d, "borders.weight");
-            knob(ui, d, "borders.margin_m");
+            knob(ui, d, &knobs::BORDERS_WEIGHT);
+            knob(ui, d, &knobs::BORDERS_MARGIN_M);
         },
     );
     d.borders.enabled = on;
@@ -418,7 +414,7 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
         &mut on,
         "alignment with the centre line's direction",
         |ui| {
-            knob(ui, d, "heading.weight");
+            knob(ui, d, &knobs::HEADING_WEIGHT);
             choice(
                 ui,
                 "Heading shape",
@@ -429,8 +425,8 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
                 ],
             );
             if d.heading.shape == HeadingShape::Threshold {
-                knob(ui, d, "heading.threshold_deg");
-                knob(ui, d, "heading.outside_value");
+                knob(ui, d, &knobs::HEADING_THRESHOLD_DEG);
+                knob(ui, d, &knobs::HEADING_OUTSIDE_VALUE);
             }
         },
     );
@@ -443,7 +439,7 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
         &mut on,
         "R ← R − cost on every call: time matters",
         |ui| {
-            knob(ui, d, "step_cost.cost");
+            knob(ui, d, &knobs::STEP_COST_COST);
         },
     );
     d.step_cost.enabled = on;
@@ -455,8 +451,8 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
         &mut on,
         "above the threshold: R ← R − (1 − f)·|R|",
         |ui| {
-            knob(ui, d, "zigzag.threshold_deg");
-            knob(ui, d, "zigzag.factor");
+            knob(ui, d, &knobs::ZIGZAG_THRESHOLD_DEG);
+            knob(ui, d, &knobs::ZIGZAG_FACTOR);
         },
     );
     d.zigzag.enabled = on;
@@ -477,7 +473,7 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
                     (OffTrackCondition::AnyWheelOff, "any wheel is off"),
                 ],
             );
-            knob(ui, d, "offtrack.reward");
+            knob(ui, d, &knobs::OFFTRACK_REWARD);
         },
     );
     d.offtrack.enabled = on;
