@@ -7,7 +7,7 @@ use crate::app::io::files;
 use crate::app::io::log_job::{self, LoadedLog};
 use crate::app::live::{self, Changes, Inputs, LoadedTrack};
 use crate::app::panels::training;
-use crate::app::{Command, DriverKind, Message, RewardStudioApp, State, UserTrack};
+use crate::app::{Command, DesignOrigin, DriverKind, Message, RewardStudioApp, State};
 use crate::deepracer::action_space::ModelMetadata;
 use crate::deepracer::simtrace;
 use crate::export::share;
@@ -15,6 +15,7 @@ use crate::reward::{Design, presets};
 use crate::track::Track;
 use crate::track::catalog;
 use crate::track::file as track_file;
+use crate::track::source::TrackSource;
 
 impl RewardStudioApp {
     /// Carry out one command.
@@ -34,10 +35,9 @@ impl RewardStudioApp {
 
     fn apply_command(&mut self, command: Command) {
         match command {
-            Command::SelectTrack(stem) => self.change_state(|s| {
-                s.track_stem = stem;
-                s.user_track = None;
-            }),
+            Command::SelectTrack(stem) => {
+                self.change_state(|s| s.track = TrackSource::Builtin { stem })
+            }
             Command::LoadFile { file, bytes } => self.load_file(file, bytes),
             Command::PauseTraining(pause) => {
                 if let Some(run) = &mut self.live.training {
@@ -85,7 +85,7 @@ impl RewardStudioApp {
                 Some(design) => {
                     self.history.record(&self.state.design, false);
                     self.state.design = design;
-                    self.state.preset = name;
+                    self.state.design_origin = DesignOrigin::Preset { name };
                     self.refresh(Changes::DESIGN);
                 }
                 None => self.show_error(format!("there is no preset {name:?}")),
@@ -203,13 +203,8 @@ impl RewardStudioApp {
             return;
         };
         let drawn = self.state.drawn.clone();
-        let user = UserTrack {
-            file: editor::file_name(&drawn.name),
-            json: track_file::to_json(&drawn.name, track),
-            drawn: Some(drawn),
-        };
         let track = track.clone();
-        self.change_state_with(|s| s.user_track = Some(user), Some(track));
+        self.change_state_with(|s| s.track = TrackSource::Drawn { drawn }, Some(track));
     }
 
     /// Offer the drawing as our JSON track or as a DeepRacer route file.
@@ -234,24 +229,10 @@ impl RewardStudioApp {
 
     /// What a share link of the current state holds.
     pub fn shared_state(&self) -> share::SharedState {
-        let track = match &self.state.user_track {
-            Some(UserTrack {
-                drawn: Some(drawn), ..
-            }) => share::SharedTrack::Drawn {
-                drawn: drawn.clone(),
-            },
-            Some(user) => share::SharedTrack::File {
-                name: user.file.clone(),
-                json: user.json.clone(),
-            },
-            None => share::SharedTrack::Builtin {
-                stem: self.state.track_stem.clone(),
-            },
-        };
         share::SharedState {
             design: self.state.design.clone(),
             action_space: self.state.action_space.clone(),
-            track,
+            track: self.state.track.clone(),
             reverse: self.state.reverse,
             drop_duplicate_waypoints: self.state.drop_duplicate_waypoints,
         }
@@ -285,39 +266,24 @@ impl RewardStudioApp {
         next.action_space = shared.action_space;
         next.reverse = shared.reverse;
         next.drop_duplicate_waypoints = shared.drop_duplicate_waypoints;
-        match shared.track {
-            share::SharedTrack::Builtin { stem } => {
-                next.track_stem = stem;
-                next.user_track = None;
+        let mut drawn_track = None;
+        if let TrackSource::Drawn { drawn } = &shared.track {
+            match drawn.polylines().and_then(|l| l.into_track()) {
+                Ok(track) => drawn_track = Some(track),
+                Err(e) => return self.show_error(format!("link: track.drawn: {e}")),
             }
-            share::SharedTrack::Drawn { drawn } => {
-                let json = match drawn.polylines().and_then(|l| l.into_track()) {
-                    Ok(track) => track_file::to_json(&drawn.name, &track),
-                    Err(e) => return self.show_error(format!("link: track.drawn: {e}")),
-                };
-                next.user_track = Some(UserTrack {
-                    file: editor::file_name(&drawn.name),
-                    json,
-                    drawn: Some(drawn.clone()),
-                });
-                next.drawn = drawn;
-            }
-            share::SharedTrack::File { name, json } => {
-                next.user_track = Some(UserTrack {
-                    file: name,
-                    json,
-                    drawn: None,
-                });
-            }
+            // The link's drawing is the editor's drawing too.
+            next.drawn = drawn.clone();
         }
-        match LoadedTrack::from_state(&next) {
+        next.track = shared.track;
+        match LoadedTrack::from_state_with(&next, drawn_track) {
             Ok(track) => {
                 self.history.record(&self.state.design, false);
                 if next.drawn != self.state.drawn {
                     // The link's drawing replaces the editor's: undo brings the old one back.
                     self.drawing_history.record(&self.state.drawn, false);
                 }
-                next.preset = "link".to_owned();
+                next.design_origin = DesignOrigin::Link;
                 self.live.track = track;
                 self.state = next;
                 self.state.view.fit();
@@ -343,10 +309,10 @@ impl RewardStudioApp {
     }
 
     /// As [`Self::change_state`], with the new user track already built.
-    fn change_state_with(&mut self, change: impl FnOnce(&mut State), user_track: Option<Track>) {
+    fn change_state_with(&mut self, change: impl FnOnce(&mut State), drawn_track: Option<Track>) {
         let mut next = self.state.clone();
         change(&mut next);
-        match LoadedTrack::from_state_with(&next, user_track) {
+        match LoadedTrack::from_state_with(&next, drawn_track) {
             Ok(track) => {
                 let track_changed = track.id != self.live.track.id;
                 self.live.track = track;
@@ -411,7 +377,7 @@ impl RewardStudioApp {
                     Ok(design) => {
                         self.history.record(&self.state.design, false);
                         self.state.design = design;
-                        self.state.preset = file.clone();
+                        self.state.design_origin = DesignOrigin::File { name: file.clone() };
                         self.refresh(Changes::DESIGN);
                         self.notify(format!("Loaded the design {file}."));
                     }
@@ -430,11 +396,7 @@ impl RewardStudioApp {
                 Ok(named) => {
                     let json = track_file::to_json(&named.name, &named.track);
                     self.change_state(|s| {
-                        s.user_track = Some(UserTrack {
-                            file,
-                            json,
-                            drawn: None,
-                        });
+                        s.track = TrackSource::File { name: file, json };
                         s.reverse = false;
                     });
                     if self.ui.message.is_none() {
@@ -483,8 +445,7 @@ impl RewardStudioApp {
             match recorded_on {
                 Some(stem) => {
                     self.change_state(|s| {
-                        s.track_stem = stem.to_owned();
-                        s.user_track = None;
+                        s.track = TrackSource::builtin(stem);
                         s.reverse = false;
                     });
                     note = format!(

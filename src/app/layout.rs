@@ -55,11 +55,7 @@ impl RewardStudioApp {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     if self.state.editing {
-                        let is_drawing = self
-                            .state
-                            .user_track
-                            .as_ref()
-                            .is_some_and(|u| u.drawn.is_some());
+                        let is_drawing = self.state.track.drawn().is_some();
                         editor::panel(
                             ui,
                             (!is_drawing)

@@ -16,7 +16,7 @@
 
 use std::ops::BitOr;
 
-use crate::app::canvas::editor::DrawingStatus;
+use crate::app::canvas::editor::{self, DrawingStatus};
 use crate::app::io::log_job::LoadedLog;
 use crate::app::panels::{compare, export_panel, training};
 use crate::app::{DriverKind, State};
@@ -28,6 +28,7 @@ use crate::sim::{Episode, Simulator};
 use crate::track::Track;
 use crate::track::catalog;
 use crate::track::file as track_file;
+use crate::track::source::TrackSource;
 use crate::train::Algorithm;
 use crate::train::ppo::Hyperparameters;
 
@@ -250,35 +251,13 @@ impl LoadedTrack {
         Self::from_state_with(state, None)
     }
 
-    /// As [`Self::from_state`], with the user track already built from its JSON (the editor
-    /// has it: a drag then builds the track once, not twice).
-    pub fn from_state_with(state: &State, user_track: Option<Track>) -> Result<Self, String> {
-        let (id, name, description, is_builtin, track) = match &state.user_track {
-            Some(user) => {
-                let named = match user_track {
-                    Some(track) => track_file::NamedTrack {
-                        // The name `track_file::load` would give the JSON (`use_drawing`
-                        // writes it with the drawing's name).
-                        name: track_file::name_or_stem(
-                            &user.file,
-                            user.drawn.as_ref().map_or("", |d| d.name.as_str()),
-                        ),
-                        track,
-                    },
-                    None => track_file::load(&user.file, user.json.as_bytes())
-                        .map_err(|e| e.to_string())?,
-                };
-                (
-                    user.file.clone(),
-                    named.name,
-                    String::new(),
-                    false,
-                    named.track,
-                )
-            }
-            None => {
-                let entry = catalog::find(&state.track_stem)
-                    .ok_or_else(|| format!("there is no built-in track {:?}", state.track_stem))?;
+    /// As [`Self::from_state`], with a drawn track already built (the editor has it: a drag
+    /// then builds the track once, not twice).
+    pub fn from_state_with(state: &State, drawn_track: Option<Track>) -> Result<Self, String> {
+        let (id, name, description, is_builtin, track) = match &state.track {
+            TrackSource::Builtin { stem } => {
+                let entry = catalog::find(stem)
+                    .ok_or_else(|| format!("there is no built-in track {stem:?}"))?;
                 let track = entry
                     .load()
                     .map_err(|e| format!("{}.npy: {e}", entry.file_stem))?;
@@ -289,6 +268,22 @@ impl LoadedTrack {
                     true,
                     track,
                 )
+            }
+            TrackSource::File { name, json } => {
+                let named = track_file::load(name, json.as_bytes()).map_err(|e| e.to_string())?;
+                (name.clone(), named.name, String::new(), false, named.track)
+            }
+            TrackSource::Drawn { drawn } => {
+                let track = match drawn_track {
+                    Some(track) => track,
+                    None => drawn
+                        .polylines()
+                        .and_then(|lines| lines.into_track())
+                        .map_err(|e| format!("the drawing: {e}"))?,
+                };
+                let file = editor::file_name(&drawn.name);
+                let name = track_file::name_or_stem(&file, &drawn.name);
+                (file, name, String::new(), false, track)
             }
         };
         let track = if state.drop_duplicate_waypoints {

@@ -20,7 +20,8 @@ pub use command::Command;
 pub use io::log_job::LoadedLog;
 pub use live::LoadedTrack;
 pub use state::{
-    DEFAULT_PRESET, DriverKind, DriverSettings, STORAGE_KEY, SpeedPlanKind, State, UserTrack,
+    DEFAULT_PRESET, DesignOrigin, DriverKind, DriverSettings, LegacyUserTrack, STORAGE_KEY,
+    SpeedPlanKind, State,
 };
 
 use crate::app::canvas::editor;
@@ -32,8 +33,8 @@ use crate::deepracer::action_space::ActionSpace;
 use crate::policy::Policy;
 use crate::reward::{Design, presets};
 use crate::sim::Episode;
-use crate::track::catalog;
 use crate::track::drawn::DrawnTrack;
+use crate::track::source::TrackSource;
 
 /// A message for the user, shown until dismissed.
 #[derive(Clone, Debug, PartialEq)]
@@ -93,10 +94,21 @@ impl RewardStudioApp {
 
     /// Start from the state saved in `storage` (the browser's local storage, or eframe's file
     /// natively), or from the defaults.
+    /// A save that no longer reads starts the defaults, with a message saying why.
     pub fn from_storage(storage: Option<&dyn eframe::Storage>) -> Self {
-        let saved: Option<State> =
-            storage.and_then(|storage| eframe::get_value(storage, STORAGE_KEY));
-        Self::with_state(saved.unwrap_or_default())
+        let Some(text) = storage.and_then(|storage| storage.get_string(STORAGE_KEY)) else {
+            return Self::with_state(State::default());
+        };
+        match ron::from_str::<State>(&text) {
+            Ok(state) => Self::with_state(state),
+            Err(e) => {
+                let mut app = Self::with_state(State::default());
+                app.show_error(format!(
+                    "Could not restore the saved session ({e}); starting from the defaults."
+                ));
+                app
+            }
+        }
     }
 
     /// Start from `state`; a saved track that no longer exists falls back to the default, with
@@ -105,8 +117,7 @@ impl RewardStudioApp {
         let (track, message) = match LoadedTrack::from_state(&state) {
             Ok(track) => (track, None),
             Err(why) => {
-                state.track_stem = catalog::DEFAULT_TRACK.to_owned();
-                state.user_track = None;
+                state.track = TrackSource::default();
                 let track = LoadedTrack::from_state(&state)
                     .expect("the default built-in track loads (checked by the tests)");
                 let message = Message {

@@ -8,8 +8,8 @@ use crate::app::panels::{compare, plot_panel};
 use crate::deepracer::action_space::ActionSpace;
 use crate::drivers::{DriverSpec, Greedy, SpeedChoice};
 use crate::reward::{Design, presets};
-use crate::track::catalog;
 use crate::track::drawn::DrawnTrack;
+use crate::track::source::TrackSource;
 use crate::train::Algorithm;
 use crate::train::ppo::Hyperparameters;
 
@@ -17,14 +17,13 @@ use crate::train::ppo::Hyperparameters;
 pub const STORAGE_KEY: &str = "reward-studio-state";
 
 /// Everything a user would lose on reload. `#[serde(default)]` keeps old saves loading after
-/// fields are added.
+/// fields are added; saves whose fields were since replaced are migrated on load
+/// ([`State::migrate`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, remote = "Self")]
 pub struct State {
-    /// The built-in track in use, by file stem (`reinvent_base`), when no user track is.
-    pub track_stem: String,
-    /// A track the user loaded from a file; while set, it is the track in use.
-    pub user_track: Option<UserTrack>,
+    /// The track in use: a built-in one, a loaded file, or the drawing.
+    pub track: TrackSource,
     /// Drive the track the other way (`REVERSE_DIR`: all polylines reversed, `is_reversed`).
     pub reverse: bool,
     /// The community simulator's rule (≥ 2026-03-12): drop duplicated waypoints.
@@ -32,8 +31,8 @@ pub struct State {
     pub view: TrackViewState,
     /// The reward design being edited.
     pub design: Design,
-    /// The preset the design started from (for "Reset to preset").
-    pub preset: String,
+    /// Where the design came from (a preset can be reset to).
+    pub design_origin: DesignOrigin,
     pub driver: DriverSettings,
     /// The action space the driver maps its commands onto (and the export's metadata).
     pub action_space: ActionSpace,
@@ -56,18 +55,114 @@ pub struct State {
     pub trail_by_difference: bool,
     /// The paper's figures, drawn from the live design.
     pub show_paper: bool,
+    /// Saves of session 5 and before (read, never written; [`State::migrate`] moves them
+    /// into `track` and `design_origin`). Plain strings, empty when absent, as RON wrote them
+    /// (an `Option` would want `Some("…")`).
+    #[doc(hidden)]
+    #[serde(rename = "track_stem", skip_serializing)]
+    pub legacy_track_stem: String,
+    #[doc(hidden)]
+    #[serde(rename = "user_track", skip_serializing)]
+    pub legacy_user_track: Option<LegacyUserTrack>,
+    #[doc(hidden)]
+    #[serde(rename = "preset", skip_serializing)]
+    pub legacy_preset: String,
+}
+
+impl Serialize for State {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        State::serialize(self, serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for State {
+    /// The fields as saved, then [`State::migrate`].
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let mut state = State::deserialize(deserializer)?;
+        state.migrate();
+        Ok(state)
+    }
+}
+
+impl State {
+    /// Move what an older save holds into today's fields: `track_stem` and `user_track`
+    /// (session 5) become `track`, `preset` (a preset's name, `"link"` or a file's name)
+    /// becomes `design_origin`.
+    pub fn migrate(&mut self) {
+        let stem = std::mem::take(&mut self.legacy_track_stem);
+        match self.legacy_user_track.take() {
+            Some(LegacyUserTrack {
+                drawn: Some(drawn), ..
+            }) => self.track = TrackSource::Drawn { drawn },
+            Some(LegacyUserTrack { file, json, .. }) => {
+                self.track = TrackSource::File { name: file, json }
+            }
+            None => {
+                if !stem.is_empty() {
+                    self.track = TrackSource::Builtin { stem };
+                }
+            }
+        }
+        let preset = std::mem::take(&mut self.legacy_preset);
+        if !preset.is_empty() {
+            self.design_origin = if preset == "link" {
+                DesignOrigin::Link
+            } else if presets::preset(&preset).is_some() {
+                DesignOrigin::Preset { name: preset }
+            } else {
+                DesignOrigin::File { name: preset }
+            };
+        }
+    }
+}
+
+/// Where the design being edited came from.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "from", rename_all = "snake_case")]
+pub enum DesignOrigin {
+    /// A built-in preset, by name ("Reset to preset" goes back to it).
+    Preset { name: String },
+    /// A design file the user loaded.
+    File { name: String },
+    /// A share link.
+    Link,
+}
+
+impl Default for DesignOrigin {
+    fn default() -> Self {
+        Self::Preset {
+            name: DEFAULT_PRESET.to_owned(),
+        }
+    }
+}
+
+impl DesignOrigin {
+    /// The preset's name, when the design started from one.
+    pub fn preset(&self) -> Option<&str> {
+        match self {
+            Self::Preset { name } => Some(name),
+            _ => None,
+        }
+    }
+
+    /// As the preset picker shows it.
+    pub fn label(&self) -> &str {
+        match self {
+            Self::Preset { name } | Self::File { name } => name,
+            Self::Link => "link",
+        }
+    }
 }
 
 impl Default for State {
     fn default() -> Self {
         Self {
-            track_stem: catalog::DEFAULT_TRACK.to_owned(),
-            user_track: None,
+            track: TrackSource::default(),
             reverse: false,
             drop_duplicate_waypoints: false,
             view: TrackViewState::default(),
             design: presets::preset(DEFAULT_PRESET).expect("the default preset exists"),
-            preset: DEFAULT_PRESET.to_owned(),
+            design_origin: DesignOrigin::default(),
             driver: DriverSettings::default(),
             action_space: ActionSpace::default(),
             show_export: false,
@@ -80,6 +175,9 @@ impl Default for State {
             compare_mode: compare::CompareMode::default(),
             trail_by_difference: false,
             show_paper: false,
+            legacy_track_stem: String::new(),
+            legacy_user_track: None,
+            legacy_preset: String::new(),
         }
     }
 }
@@ -166,9 +264,9 @@ pub enum SpeedPlanKind {
     Constant,
 }
 
-/// A user's track, kept in the saved state in our JSON track format.
+/// A user's track as session 5 saved it (our JSON track, and the drawing it came from).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct UserTrack {
+pub struct LegacyUserTrack {
     /// The file it came from.
     pub file: String,
     pub json: String,

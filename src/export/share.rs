@@ -6,7 +6,7 @@
 //! a newer Reward Studio fails with a message saying so, never silently.
 //!
 //! ```
-//! use reward_studio::export::share::{self, SharedState, SharedTrack};
+//! use reward_studio::export::share::{self, SharedState};
 //! let state = SharedState::builtin("reinvent_base", "paper");
 //! let fragment = share::encode(&state);
 //! assert!(fragment.starts_with("rs1."));
@@ -21,8 +21,8 @@ use serde::{Deserialize, Serialize};
 use crate::deepracer::action_space::ActionSpace;
 use crate::reward::Design;
 use crate::track::catalog;
-use crate::track::drawn::DrawnTrack;
 use crate::track::file as track_file;
+use crate::track::source::TrackSource;
 
 pub const LINK_VERSION: u32 = 1;
 const PREFIX: &str = "rs";
@@ -34,20 +34,10 @@ const MAX_JSON_BYTES: usize = 8 << 20;
 pub struct SharedState {
     pub design: Design,
     pub action_space: ActionSpace,
-    pub track: SharedTrack,
+    pub track: TrackSource,
     /// Driven the other way (`REVERSE_DIR`).
     pub reverse: bool,
     pub drop_duplicate_waypoints: bool,
-}
-
-/// The track of a link: a built-in one by file stem, a drawing (its control points), or a
-/// loaded track file's polylines (our JSON track format).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum SharedTrack {
-    Builtin { stem: String },
-    Drawn { drawn: DrawnTrack },
-    File { name: String, json: String },
 }
 
 impl SharedState {
@@ -57,7 +47,7 @@ impl SharedState {
         Self {
             design: crate::reward::presets::preset(preset).expect("a known preset"),
             action_space: ActionSpace::default(),
-            track: SharedTrack::Builtin {
+            track: TrackSource::Builtin {
                 stem: stem.to_owned(),
             },
             reverse: false,
@@ -73,7 +63,7 @@ impl SharedState {
 struct LinkV1 {
     design: serde_json::Value,
     action_space: ActionSpace,
-    track: SharedTrack,
+    track: TrackSource,
     #[serde(default)]
     reverse: bool,
     #[serde(default)]
@@ -159,7 +149,7 @@ pub fn decode(fragment: &str) -> Result<SharedState, LinkError> {
         .validate()
         .map_err(|why| invalid("action_space", why))?;
     match &wire.track {
-        SharedTrack::Builtin { stem } => {
+        TrackSource::Builtin { stem } => {
             if catalog::find(stem).is_none() {
                 return Err(invalid(
                     "track.stem",
@@ -167,13 +157,13 @@ pub fn decode(fragment: &str) -> Result<SharedState, LinkError> {
                 ));
             }
         }
-        SharedTrack::Drawn { drawn } => {
+        TrackSource::Drawn { drawn } => {
             drawn
                 .polylines()
                 .and_then(|lines| lines.into_track())
                 .map_err(|e| invalid("track.drawn", e.to_string()))?;
         }
-        SharedTrack::File { name, json } => {
+        TrackSource::File { name, json } => {
             track_file::load(name, json.as_bytes())
                 .map_err(|e| invalid("track.json", e.to_string()))?;
         }
@@ -237,6 +227,7 @@ mod tests {
     use super::*;
     use crate::deepracer::action_space::ActionSpace;
     use crate::reward::presets::PRESETS;
+    use crate::track::drawn::DrawnTrack;
 
     fn drawn_state() -> SharedState {
         let mut drawn = DrawnTrack {
@@ -248,7 +239,7 @@ mod tests {
         }
         drawn.controls[2].width_m = Some(1.1);
         SharedState {
-            track: SharedTrack::Drawn { drawn },
+            track: TrackSource::Drawn { drawn },
             reverse: true,
             ..SharedState::builtin("reinvent_base", "paper")
         }
@@ -272,7 +263,7 @@ mod tests {
     fn a_loaded_track_file_round_trips() {
         let track = catalog::find("Oval_track").unwrap().load().unwrap();
         let state = SharedState {
-            track: SharedTrack::File {
+            track: TrackSource::File {
                 name: "oval.json".to_owned(),
                 json: track_file::to_json("My oval", &track),
             },

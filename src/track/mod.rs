@@ -14,6 +14,7 @@
 pub mod catalog;
 pub mod drawn;
 pub mod file;
+pub mod source;
 
 use std::fmt;
 

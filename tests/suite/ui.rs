@@ -4,7 +4,8 @@
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use reward_studio::RewardStudioApp;
-use reward_studio::app::State;
+use reward_studio::app::{DesignOrigin, State};
+use reward_studio::track::source::TrackSource;
 
 fn harness(state: State) -> Harness<'static, RewardStudioApp> {
     let mut harness = Harness::builder()
@@ -24,7 +25,10 @@ fn harness(state: State) -> Harness<'static, RewardStudioApp> {
 #[test]
 fn opens_on_reinvent_2018_with_its_facts() {
     let harness = harness(State::default());
-    assert_eq!(harness.state().state().track_stem, "reinvent_base");
+    assert_eq!(
+        harness.state().state().track,
+        TrackSource::builtin("reinvent_base")
+    );
     assert_eq!(
         harness.get_by_label("Track").value().as_deref(),
         Some("re:Invent 2018")
@@ -41,7 +45,10 @@ fn picking_a_track_in_the_list_switches_to_it() {
     harness.get_by_label("Ace Speedway (clockwise)").click();
     harness.run();
     let app = harness.state();
-    assert_eq!(app.state().track_stem, "2022_april_open_cw");
+    assert_eq!(
+        app.state().track,
+        TrackSource::builtin("2022_april_open_cw")
+    );
     assert_eq!(app.track().track.waypoints_m().len(), 170);
     harness.get_by_label("50.281 m");
 }
@@ -49,12 +56,12 @@ fn picking_a_track_in_the_list_switches_to_it() {
 #[test]
 fn a_saved_track_that_no_longer_exists_falls_back_with_a_message() {
     let state = State {
-        track_stem: "no_such_track".to_owned(),
+        track: TrackSource::builtin("no_such_track"),
         ..State::default()
     };
     let harness = harness(state);
     let app = harness.state();
-    assert_eq!(app.state().track_stem, "reinvent_base");
+    assert_eq!(app.state().track, TrackSource::builtin("reinvent_base"));
     let message = app.message().expect("a message");
     assert!(
         message.is_error && message.text.contains("\"no_such_track\""),
@@ -66,15 +73,41 @@ fn a_saved_track_that_no_longer_exists_falls_back_with_a_message() {
 #[test]
 fn state_survives_a_serde_round_trip_and_old_saves_load() {
     let mut state = State {
-        track_stem: "Monaco".to_owned(),
+        track: TrackSource::builtin("Monaco"),
         ..State::default()
     };
     state.view.zoom = 2.5;
     let json = serde_json::to_string(&state).unwrap();
     assert_eq!(serde_json::from_str::<State>(&json).unwrap(), state);
-    // A save from before the view existed still loads, with defaults for the rest.
-    let old: State = serde_json::from_str(r#"{"track_stem":"Monaco"}"#).unwrap();
-    assert_eq!(old.track_stem, "Monaco");
+    // A save from before the view existed still loads, with defaults for the rest, and its
+    // track and preset fields are migrated.
+    let old: State =
+        serde_json::from_str(r#"{"track_stem":"Monaco","preset":"centerline"}"#).unwrap();
+    assert_eq!(old.track, TrackSource::builtin("Monaco"));
+    assert_eq!(
+        old.design_origin,
+        DesignOrigin::Preset {
+            name: "centerline".to_owned()
+        }
+    );
+    for (preset, origin) in [
+        ("link", DesignOrigin::Link),
+        (
+            "mine.json",
+            DesignOrigin::File {
+                name: "mine.json".to_owned(),
+            },
+        ),
+    ] {
+        let old: State = serde_json::from_str(&format!(r#"{{"preset":"{preset}"}}"#)).unwrap();
+        assert_eq!(old.design_origin, origin);
+    }
+    // What is saved now holds none of the old fields.
+    let saved = serde_json::to_string(&old).unwrap();
+    assert!(
+        !saved.contains("track_stem") && !saved.contains("\"preset\":"),
+        "{saved}"
+    );
     assert_eq!(old.view.zoom, 1.0);
 }
 
@@ -161,7 +194,7 @@ fn switching_preset_replaces_the_design_and_reset_restores_it() {
     harness.get_by_label("centerline").click();
     harness.run();
     let app = harness.state();
-    assert_eq!(app.state().preset, "centerline");
+    assert_eq!(app.state().design_origin.preset(), Some("centerline"));
     assert!(app.state().design.centerline.enabled && !app.state().design.progress.enabled);
     // The centre-line reward pays at most 1 a step.
     let m = app.episode().metrics();
@@ -212,7 +245,12 @@ fn a_dropped_design_is_used_and_a_bad_one_keeps_the_current_design() {
         });
     harness.run();
     assert_eq!(harness.state().state().design, design);
-    assert_eq!(harness.state().state().preset, "mine.design.json");
+    assert_eq!(
+        harness.state().state().design_origin,
+        DesignOrigin::File {
+            name: "mine.design.json".to_owned()
+        }
+    );
     // A design with a field out of range: the message names the file and the field, and the
     // design in use stays.
     harness
@@ -1176,6 +1214,9 @@ fn a_state_saved_by_the_session_5_app_loads() {
     assert!(app.message().is_none(), "{:?}", app.message());
     let state = app.state();
     assert_eq!(state.drawn.name, "Pentagon");
+    // Session 5's user_track (its JSON and its drawing) is now the drawn track source.
+    assert_eq!(state.track.drawn().map(|d| &d.name[..]), Some("Pentagon"));
+    assert_eq!(state.design_origin.preset(), Some("paper"));
     assert_eq!(app.track().name, "Pentagon");
     assert_eq!(app.track().id, "Pentagon (drawn)");
     assert!(state.reverse);
@@ -1196,4 +1237,26 @@ fn a_state_saved_by_the_session_5_app_loads() {
     eframe::App::save(&mut app, &mut again);
     let reloaded = RewardStudioApp::from_storage(Some(&again));
     assert_eq!(reloaded.state(), app.state());
+}
+
+#[test]
+fn a_saved_session_that_does_not_read_says_so_and_starts_fresh() {
+    let storage = MemoryStorage(
+        [(
+            "reward-studio-state".to_owned(),
+            "(track: Builtin(stem: 7))".to_owned(),
+        )]
+        .into(),
+    );
+    let app = RewardStudioApp::from_storage(Some(&storage));
+    let message = app.message().expect("a message");
+    assert!(message.is_error, "{message:?}");
+    assert!(
+        message
+            .text
+            .starts_with("Could not restore the saved session ("),
+        "{}",
+        message.text
+    );
+    assert_eq!(app.state(), &State::default());
 }

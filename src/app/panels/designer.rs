@@ -90,11 +90,14 @@ pub fn undo_shortcuts(ctx: &egui::Context, editing_track: bool, commands: &mut V
 fn preset_picker(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) {
     ui.horizontal(|ui| {
         egui::ComboBox::from_label("Preset")
-            .selected_text(&state.preset)
+            .selected_text(state.design_origin.label())
             .show_ui(ui, |ui| {
                 for preset in presets::PRESETS {
                     if ui
-                        .selectable_label(state.preset == preset.name, preset.name)
+                        .selectable_label(
+                            state.design_origin.preset() == Some(preset.name),
+                            preset.name,
+                        )
                         .on_hover_text(preset.summary)
                         .clicked()
                     {
@@ -102,13 +105,13 @@ fn preset_picker(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) 
                     }
                 }
             });
-        if presets::preset(&state.preset).is_some()
+        if let Some(name) = state.design_origin.preset()
             && ui
                 .button("Reset to preset")
                 .on_hover_text("Discard the changes made since the preset was picked")
                 .clicked()
         {
-            commands.push(Command::SelectPreset(state.preset.clone()));
+            commands.push(Command::SelectPreset(name.to_owned()));
         }
     });
     if ui

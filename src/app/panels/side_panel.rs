@@ -44,7 +44,7 @@ fn track_picker(
                 {
                     continue;
                 }
-                let selected = state.user_track.is_none() && entry.file_stem == state.track_stem;
+                let selected = state.track.builtin_stem() == Some(entry.file_stem);
                 if ui
                     .selectable_label(selected, name)
                     .on_hover_text(entry.file_stem)
