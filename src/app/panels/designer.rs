@@ -3,12 +3,12 @@
 //! range), the driver, and the live episode's statistics.
 
 use crate::app::{Command, State};
-use crate::reward::Design;
 use crate::reward::design::{
     CurveWeightingMode, EpsilonMode, GammaMode, HeadingShape, Knob, OffTrackCondition,
     ProgressUnits, SegmentMode, SpeedScale, VelocityShape, knobs,
 };
 use crate::reward::presets;
+use crate::reward::{Design, Term};
 use crate::sim::Episode;
 
 /// Whether there is a design change to undo and one to redo.
@@ -198,158 +198,231 @@ fn choice<T: PartialEq + Copy>(
 }
 
 /// A collapsible component with its on/off switch in the header row.
+/// One component's switch and settings: `switch` finds its on/off field, `body` draws its
+/// settings.
 fn component(
     ui: &mut egui::Ui,
+    d: &mut Design,
     title: &str,
-    enabled: &mut bool,
+    switch: fn(&mut Design) -> &mut bool,
     formula: &str,
-    body: impl FnOnce(&mut egui::Ui),
+    body: impl FnOnce(&mut egui::Ui, &mut Design),
 ) {
+    let mut enabled = *switch(d);
     ui.horizontal(|ui| {
-        ui.checkbox(enabled, format!("{title} on"))
+        ui.checkbox(&mut enabled, format!("{title} on"))
             .on_hover_text(formula);
     });
     egui::CollapsingHeader::new(format!("{title} settings"))
         .id_salt(title)
-        .default_open(*enabled)
+        .default_open(enabled)
         .show(ui, |ui| {
             ui.label(egui::RichText::new(formula).small().weak());
-            body(ui);
+            body(ui, d);
         });
+    *switch(d) = enabled;
 }
 
 fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
     knob(ui, d, &knobs::CURVATURE_WINDOW);
-
-    let mut on = d.progress.enabled;
     component(
         ui,
+        d,
         "Progress",
-        &mut on,
+        |d| d.enabled_mut(Term::Progress),
         "R_progress = ΔProgress / (ΔL + ε)",
-        |ui| {
-            knob(ui, d, &knobs::PROGRESS_WEIGHT);
-            choice(
-                ui,
-                "Progress units",
-                &mut d.progress.units,
-                &[
-                    (ProgressUnits::Metres, "metres along the centre line"),
-                    (ProgressUnits::Percent, "per cent (the paper)"),
-                ],
-            );
-            choice(
-                ui,
-                "ε mode",
-                &mut d.progress.epsilon.mode,
-                &[
-                    (EpsilonMode::Zero, "zero (unregularised)"),
-                    (EpsilonMode::Fixed, "fixed"),
-                    (EpsilonMode::Adaptive, "adaptive: α·mean(ΔL)"),
-                    (EpsilonMode::Decaying, "time-decaying: ε0·e^(−βt)"),
-                    (EpsilonMode::Curvature, "curvature-aware: ε0·(1 + gκ)"),
-                ],
-            );
-            match d.progress.epsilon.mode {
-                EpsilonMode::Zero => {
-                    ui.label("ε = 0; a step with ΔL = 0 scores 0.");
-                }
-                EpsilonMode::Fixed => knob(ui, d, &knobs::PROGRESS_EPSILON_FIXED_M),
-                EpsilonMode::Adaptive => {
-                    knob(ui, d, &knobs::PROGRESS_EPSILON_ALPHA);
-                    knob(ui, d, &knobs::PROGRESS_EPSILON_WINDOW);
-                }
-                EpsilonMode::Decaying => {
-                    knob(ui, d, &knobs::PROGRESS_EPSILON_EPSILON0_M);
-                    knob(ui, d, &knobs::PROGRESS_EPSILON_BETA);
-                }
-                EpsilonMode::Curvature => {
-                    knob(ui, d, &knobs::PROGRESS_EPSILON_EPSILON0_M);
-                    knob(ui, d, &knobs::PROGRESS_EPSILON_GAIN_M);
-                }
-            }
-        },
+        progress_controls,
     );
-    d.progress.enabled = on;
-
-    let mut on = d.velocity.enabled;
     component(
         ui,
+        d,
         "Velocity",
-        &mut on,
+        |d| d.enabled_mut(Term::Velocity),
         "R_velocity = e^(−α·|v_target − v|)",
-        |ui| {
-            knob(ui, d, &knobs::VELOCITY_WEIGHT);
-            choice(
-                ui,
-                "Velocity shape",
-                &mut d.velocity.shape,
-                &[
-                    (VelocityShape::Exponential, "exponential"),
-                    (VelocityShape::Quadratic, "quadratic: max(0, 1 − α·e²)"),
-                ],
-            );
-            knob(ui, d, &knobs::VELOCITY_ALPHA);
-            knob(ui, d, &knobs::VELOCITY_TARGET_MPS);
-        },
+        velocity_controls,
     );
-    d.velocity.enabled = on;
-
-    let mut on = d.steering.enabled;
     component(
         ui,
+        d,
         "Steering",
-        &mut on,
+        |d| d.enabled_mut(Term::Steering),
         "R_steer = −k·|Δθ|·(1 − w_curve)·v_scale",
-        |ui| {
-            knob(ui, d, &knobs::STEERING_WEIGHT);
-            knob(ui, d, &knobs::STEERING_K_PER_DEG);
-            choice(
-                ui,
-                "w_curve",
-                &mut d.steering.curve_weighting,
-                &[
-                    (CurveWeightingMode::None, "none (unweighted)"),
-                    (CurveWeightingMode::Linear, "min(γ·κ, 1)"),
-                    (CurveWeightingMode::Ratio, "κ / (κ + γ)"),
-                ],
-            );
-            if d.steering.curve_weighting != CurveWeightingMode::None {
-                choice(
-                    ui,
-                    "γ mode",
-                    &mut d.steering.gamma.mode,
-                    &[
-                        (GammaMode::Fixed, "fixed"),
-                        (GammaMode::AdaptiveTrack, "α·mean(κ) over the track"),
-                        (GammaMode::AdaptiveWindow, "α·mean(κ) around the car"),
-                    ],
-                );
-                match d.steering.gamma.mode {
-                    GammaMode::Fixed => knob(ui, d, &knobs::STEERING_GAMMA_VALUE),
-                    GammaMode::AdaptiveTrack => knob(ui, d, &knobs::STEERING_GAMMA_ALPHA),
-                    GammaMode::AdaptiveWindow => {
-                        knob(ui, d, &knobs::STEERING_GAMMA_ALPHA);
-                        knob(ui, d, &knobs::STEERING_GAMMA_HALF_WINDOW);
-                    }
-                }
-            }
-            choice(
-                ui,
-                "v_scale",
-                &mut d.steering.speed_scale,
-                &[
-                    (SpeedScale::One, "1"),
-                    (SpeedScale::Proportional, "v / v_ref"),
-                ],
-            );
-            if d.steering.speed_scale == SpeedScale::Proportional {
-                knob(ui, d, &knobs::STEERING_REFERENCE_SPEED_MPS);
-            }
+        steering_controls,
+    );
+    segment_controls(ui, d);
+    component(
+        ui,
+        d,
+        "Centre line",
+        |d| d.enabled_mut(Term::Centerline),
+        "1 / 0.5 / 0.1 / 0.001 by distance from the centre",
+        |ui, d| knob(ui, d, &knobs::CENTERLINE_WEIGHT),
+    );
+    component(
+        ui,
+        d,
+        "Borders",
+        |d| d.enabled_mut(Term::Borders),
+        "1 inside the borders with a margin, else 0.001",
+        |ui, d| {
+            knob(ui, d, &knobs::BORDERS_WEIGHT);
+            knob(ui, d, &knobs::BORDERS_MARGIN_M);
         },
     );
-    d.steering.enabled = on;
+    component(
+        ui,
+        d,
+        "Heading",
+        |d| d.enabled_mut(Term::Heading),
+        "alignment with the centre line's direction",
+        heading_controls,
+    );
+    component(
+        ui,
+        d,
+        "Step cost",
+        |d| d.enabled_mut(Term::StepCost),
+        "R ← R − cost on every call: time matters",
+        |ui, d| knob(ui, d, &knobs::STEP_COST_COST),
+    );
+    component(
+        ui,
+        d,
+        "Zig-zag rule",
+        |d| &mut d.zigzag.enabled,
+        "above the threshold: R ← R − (1 − f)·|R|",
+        |ui, d| {
+            knob(ui, d, &knobs::ZIGZAG_THRESHOLD_DEG);
+            knob(ui, d, &knobs::ZIGZAG_FACTOR);
+        },
+    );
+    component(
+        ui,
+        d,
+        "Off-track rule",
+        |d| &mut d.offtrack.enabled,
+        "off track, R is replaced by a floor",
+        |ui, d| {
+            choice(
+                ui,
+                "Off track when",
+                &mut d.offtrack.condition,
+                &[
+                    (OffTrackCondition::Offtrack, "all four wheels are off"),
+                    (OffTrackCondition::AnyWheelOff, "any wheel is off"),
+                ],
+            );
+            knob(ui, d, &knobs::OFFTRACK_REWARD);
+        },
+    );
+}
 
+fn progress_controls(ui: &mut egui::Ui, d: &mut Design) {
+    knob(ui, d, &knobs::PROGRESS_WEIGHT);
+    choice(
+        ui,
+        "Progress units",
+        &mut d.progress.units,
+        &[
+            (ProgressUnits::Metres, "metres along the centre line"),
+            (ProgressUnits::Percent, "per cent (the paper)"),
+        ],
+    );
+    choice(
+        ui,
+        "ε mode",
+        &mut d.progress.epsilon.mode,
+        &[
+            (EpsilonMode::Zero, "zero (unregularised)"),
+            (EpsilonMode::Fixed, "fixed"),
+            (EpsilonMode::Adaptive, "adaptive: α·mean(ΔL)"),
+            (EpsilonMode::Decaying, "time-decaying: ε0·e^(−βt)"),
+            (EpsilonMode::Curvature, "curvature-aware: ε0·(1 + gκ)"),
+        ],
+    );
+    match d.progress.epsilon.mode {
+        EpsilonMode::Zero => {
+            ui.label("ε = 0; a step with ΔL = 0 scores 0.");
+        }
+        EpsilonMode::Fixed => knob(ui, d, &knobs::PROGRESS_EPSILON_FIXED_M),
+        EpsilonMode::Adaptive => {
+            knob(ui, d, &knobs::PROGRESS_EPSILON_ALPHA);
+            knob(ui, d, &knobs::PROGRESS_EPSILON_WINDOW);
+        }
+        EpsilonMode::Decaying => {
+            knob(ui, d, &knobs::PROGRESS_EPSILON_EPSILON0_M);
+            knob(ui, d, &knobs::PROGRESS_EPSILON_BETA);
+        }
+        EpsilonMode::Curvature => {
+            knob(ui, d, &knobs::PROGRESS_EPSILON_EPSILON0_M);
+            knob(ui, d, &knobs::PROGRESS_EPSILON_GAIN_M);
+        }
+    }
+}
+
+fn velocity_controls(ui: &mut egui::Ui, d: &mut Design) {
+    knob(ui, d, &knobs::VELOCITY_WEIGHT);
+    choice(
+        ui,
+        "Velocity shape",
+        &mut d.velocity.shape,
+        &[
+            (VelocityShape::Exponential, "exponential"),
+            (VelocityShape::Quadratic, "quadratic: max(0, 1 − α·e²)"),
+        ],
+    );
+    knob(ui, d, &knobs::VELOCITY_ALPHA);
+    knob(ui, d, &knobs::VELOCITY_TARGET_MPS);
+}
+
+fn steering_controls(ui: &mut egui::Ui, d: &mut Design) {
+    knob(ui, d, &knobs::STEERING_WEIGHT);
+    knob(ui, d, &knobs::STEERING_K_PER_DEG);
+    choice(
+        ui,
+        "w_curve",
+        &mut d.steering.curve_weighting,
+        &[
+            (CurveWeightingMode::None, "none (unweighted)"),
+            (CurveWeightingMode::Linear, "min(γ·κ, 1)"),
+            (CurveWeightingMode::Ratio, "κ / (κ + γ)"),
+        ],
+    );
+    if d.steering.curve_weighting != CurveWeightingMode::None {
+        choice(
+            ui,
+            "γ mode",
+            &mut d.steering.gamma.mode,
+            &[
+                (GammaMode::Fixed, "fixed"),
+                (GammaMode::AdaptiveTrack, "α·mean(κ) over the track"),
+                (GammaMode::AdaptiveWindow, "α·mean(κ) around the car"),
+            ],
+        );
+        match d.steering.gamma.mode {
+            GammaMode::Fixed => knob(ui, d, &knobs::STEERING_GAMMA_VALUE),
+            GammaMode::AdaptiveTrack => knob(ui, d, &knobs::STEERING_GAMMA_ALPHA),
+            GammaMode::AdaptiveWindow => {
+                knob(ui, d, &knobs::STEERING_GAMMA_ALPHA);
+                knob(ui, d, &knobs::STEERING_GAMMA_HALF_WINDOW);
+            }
+        }
+    }
+    choice(
+        ui,
+        "v_scale",
+        &mut d.steering.speed_scale,
+        &[
+            (SpeedScale::One, "1"),
+            (SpeedScale::Proportional, "v / v_ref"),
+        ],
+    );
+    if d.steering.speed_scale == SpeedScale::Proportional {
+        knob(ui, d, &knobs::STEERING_REFERENCE_SPEED_MPS);
+    }
+}
+
+fn segment_controls(ui: &mut egui::Ui, d: &mut Design) {
     egui::CollapsingHeader::new("Segment weights")
         .default_open(d.segments.mode != SegmentMode::Off)
         .show(ui, |ui| {
@@ -368,118 +441,40 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
                     (SegmentMode::Blend, "blend by w_curve"),
                 ],
             );
-            if d.segments.mode != SegmentMode::Off {
-                if d.segments.mode == SegmentMode::Threshold {
-                    knob(ui, d, &knobs::SEGMENTS_THRESHOLD_PER_M);
-                }
-                for k in [
-                    &knobs::SEGMENTS_STRAIGHT_PROGRESS,
-                    &knobs::SEGMENTS_STRAIGHT_STEERING,
-                    &knobs::SEGMENTS_STRAIGHT_VELOCITY,
-                    &knobs::SEGMENTS_CURVE_PROGRESS,
-                    &knobs::SEGMENTS_CURVE_STEERING,
-                    &knobs::SEGMENTS_CURVE_VELOCITY,
-                ] {
-                    knob(ui, d, k);
-                }
+            if d.segments.mode == SegmentMode::Off {
+                return;
+            }
+            if d.segments.mode == SegmentMode::Threshold {
+                knob(ui, d, &knobs::SEGMENTS_THRESHOLD_PER_M);
+            }
+            for k in [
+                &knobs::SEGMENTS_STRAIGHT_PROGRESS,
+                &knobs::SEGMENTS_STRAIGHT_STEERING,
+                &knobs::SEGMENTS_STRAIGHT_VELOCITY,
+                &knobs::SEGMENTS_CURVE_PROGRESS,
+                &knobs::SEGMENTS_CURVE_STEERING,
+                &knobs::SEGMENTS_CURVE_VELOCITY,
+            ] {
+                knob(ui, d, k);
             }
         });
+}
 
-    let mut on = d.centerline.enabled;
-    component(
+fn heading_controls(ui: &mut egui::Ui, d: &mut Design) {
+    knob(ui, d, &knobs::HEADING_WEIGHT);
+    choice(
         ui,
-        "Centre line",
-        &mut on,
-        "1 / 0.5 / 0.1 / 0.001 by distance from the centre",
-        |ui| {
-            knob(ui, d, &knobs::CENTERLINE_WEIGHT);
-        },
+        "Heading shape",
+        &mut d.heading.shape,
+        &[
+            (HeadingShape::Threshold, "threshold"),
+            (HeadingShape::Cosine, "max(0, cos error)"),
+        ],
     );
-    d.centerline.enabled = on;
-
-    let mut on = d.borders.enabled;
-    component(
-        ui,
-        "Borders",
-        &mut on,
-        "1 inside the borders with a margin, else 0.001",
-        |ui| {
-            knob(ui, d, &knobs::BORDERS_WEIGHT);
-            knob(ui, d, &knobs::BORDERS_MARGIN_M);
-        },
-    );
-    d.borders.enabled = on;
-
-    let mut on = d.heading.enabled;
-    component(
-        ui,
-        "Heading",
-        &mut on,
-        "alignment with the centre line's direction",
-        |ui| {
-            knob(ui, d, &knobs::HEADING_WEIGHT);
-            choice(
-                ui,
-                "Heading shape",
-                &mut d.heading.shape,
-                &[
-                    (HeadingShape::Threshold, "threshold"),
-                    (HeadingShape::Cosine, "max(0, cos error)"),
-                ],
-            );
-            if d.heading.shape == HeadingShape::Threshold {
-                knob(ui, d, &knobs::HEADING_THRESHOLD_DEG);
-                knob(ui, d, &knobs::HEADING_OUTSIDE_VALUE);
-            }
-        },
-    );
-    d.heading.enabled = on;
-
-    let mut on = d.step_cost.enabled;
-    component(
-        ui,
-        "Step cost",
-        &mut on,
-        "R ← R − cost on every call: time matters",
-        |ui| {
-            knob(ui, d, &knobs::STEP_COST_COST);
-        },
-    );
-    d.step_cost.enabled = on;
-
-    let mut on = d.zigzag.enabled;
-    component(
-        ui,
-        "Zig-zag rule",
-        &mut on,
-        "above the threshold: R ← R − (1 − f)·|R|",
-        |ui| {
-            knob(ui, d, &knobs::ZIGZAG_THRESHOLD_DEG);
-            knob(ui, d, &knobs::ZIGZAG_FACTOR);
-        },
-    );
-    d.zigzag.enabled = on;
-
-    let mut on = d.offtrack.enabled;
-    component(
-        ui,
-        "Off-track rule",
-        &mut on,
-        "off track, R is replaced by a floor",
-        |ui| {
-            choice(
-                ui,
-                "Off track when",
-                &mut d.offtrack.condition,
-                &[
-                    (OffTrackCondition::Offtrack, "all four wheels are off"),
-                    (OffTrackCondition::AnyWheelOff, "any wheel is off"),
-                ],
-            );
-            knob(ui, d, &knobs::OFFTRACK_REWARD);
-        },
-    );
-    d.offtrack.enabled = on;
+    if d.heading.shape == HeadingShape::Threshold {
+        knob(ui, d, &knobs::HEADING_THRESHOLD_DEG);
+        knob(ui, d, &knobs::HEADING_OUTSIDE_VALUE);
+    }
 }
 
 fn episode_stats(ui: &mut egui::Ui, episode: &Episode) {
