@@ -48,6 +48,39 @@ impl RewardStudioApp {
                     );
                 });
         }
+        self.left_panel(ui, &mut commands);
+        let plot_hover = self.bottom_panel(ui, &mut commands);
+        let view_hover = self.central_panel(ui, plot_hover, &mut commands);
+        self.ui.hovered_waypoint = view_hover.or(plot_hover);
+        designer::undo_shortcuts(ui.ctx(), self.state.editing, &mut commands);
+        if self.state.show_paper {
+            paper_view::window(
+                ui.ctx(),
+                &self.state.design,
+                &self.live.track,
+                &self.live.episode,
+                &mut commands,
+            );
+        }
+        playback::shortcuts(ui.ctx(), &self.ui.playback, &mut commands);
+        if !ui.input(|i| i.pointer.any_down()) {
+            self.history.end_gesture();
+            self.drawing_history.end_gesture();
+        }
+        playback::help_window(ui.ctx(), &self.ui.playback, &mut commands);
+        let dt_secs = f64::from(ui.input(|i| i.stable_dt)).min(0.1);
+        self.ui
+            .playback
+            .tick(dt_secs, self.live.episode.steps.len());
+        if self.ui.playback.playing {
+            ui.ctx().request_repaint();
+        }
+        commands
+    }
+
+    /// The left panel: the track and its facts (or the editor's panel), the comparison, the
+    /// designer.
+    fn left_panel(&mut self, ui: &mut egui::Ui, commands: &mut Vec<Command>) {
         egui::Panel::left("designer")
             .resizable(true)
             .default_size(300.0)
@@ -67,10 +100,10 @@ impl RewardStudioApp {
                                 can_undo: self.drawing_history.can_undo(),
                                 can_redo: self.drawing_history.can_redo(),
                             },
-                            &mut commands,
+                            commands,
                         );
                     } else {
-                        side_panel::show(ui, &self.state, &self.live.track, &mut commands);
+                        side_panel::show(ui, &self.state, &self.live.track, commands);
                     }
                     ui.separator();
                     egui::CollapsingHeader::new("Compare A/B")
@@ -87,7 +120,7 @@ impl RewardStudioApp {
                                     .comparison
                                     .as_ref()
                                     .map(|c| (c.a(self.state.compare_mode), &self.live.episode)),
-                                &mut commands,
+                                commands,
                             );
                         });
                     ui.separator();
@@ -104,11 +137,15 @@ impl RewardStudioApp {
                             can_undo: self.history.can_undo(),
                             can_redo: self.history.can_redo(),
                         },
-                        &mut commands,
+                        commands,
                     );
                 });
             });
-        let plot_hover = egui::Panel::bottom("traces")
+    }
+
+    /// The bottom panel: the playback bar and the plots; the waypoint hovered in a plot.
+    fn bottom_panel(&mut self, ui: &mut egui::Ui, commands: &mut Vec<Command>) -> Option<usize> {
+        egui::Panel::bottom("traces")
             .resizable(true)
             .default_size(210.0)
             .min_size(120.0)
@@ -117,7 +154,7 @@ impl RewardStudioApp {
                     ui,
                     &self.ui.playback,
                     self.live.episode.steps.len(),
-                    &mut commands,
+                    commands,
                 );
                 plot_panel::show(
                     ui,
@@ -132,11 +169,20 @@ impl RewardStudioApp {
                     self.ui.hovered_waypoint,
                     self.ui.playback.step,
                     &self.state.traces,
-                    &mut commands,
+                    commands,
                 )
             })
-            .inner;
-        let view_hover = egui::CentralPanel::no_frame()
+            .inner
+    }
+
+    /// The centre: the track view (or the editor's canvas); the waypoint hovered in it.
+    fn central_panel(
+        &mut self,
+        ui: &mut egui::Ui,
+        plot_hover: Option<usize>,
+        commands: &mut Vec<Command>,
+    ) -> Option<usize> {
+        egui::CentralPanel::no_frame()
             .show(ui, |ui| {
                 if self.state.editing {
                     editor::view(
@@ -146,7 +192,7 @@ impl RewardStudioApp {
                         &mut self.state.editor_view,
                         self.state.editor_frame_m,
                         &mut self.ui.editor,
-                        &mut commands,
+                        commands,
                     );
                     return None;
                 }
@@ -193,31 +239,6 @@ impl RewardStudioApp {
                 }
                 response.hovered_waypoint
             })
-            .inner;
-        self.ui.hovered_waypoint = view_hover.or(plot_hover);
-        designer::undo_shortcuts(ui.ctx(), self.state.editing, &mut commands);
-        if self.state.show_paper {
-            paper_view::window(
-                ui.ctx(),
-                &self.state.design,
-                &self.live.track,
-                &self.live.episode,
-                &mut commands,
-            );
-        }
-        playback::shortcuts(ui.ctx(), &self.ui.playback, &mut commands);
-        if !ui.input(|i| i.pointer.any_down()) {
-            self.history.end_gesture();
-            self.drawing_history.end_gesture();
-        }
-        playback::help_window(ui.ctx(), &self.ui.playback, &mut commands);
-        let dt_secs = f64::from(ui.input(|i| i.stable_dt)).min(0.1);
-        self.ui
-            .playback
-            .tick(dt_secs, self.live.episode.steps.len());
-        if self.ui.playback.playing {
-            ui.ctx().request_repaint();
-        }
-        commands
+            .inner
     }
 }
