@@ -40,8 +40,8 @@ use serde::ser::SerializeMap as _;
 use crate::deepracer::params::Params;
 use crate::reward::curvature::{curvature_at_waypoint, mean_curvature, mean_curvature_around};
 use crate::reward::design::{
-    Design, EpsilonMode, GammaMode, HeadingShape, OffTrackCondition, ProgressUnits, SegmentMode,
-    SpeedScale, VelocityShape,
+    Design, EpsilonMode, EpsilonSettings, GammaMode, HeadingShape, HeadingTerm, OffTrackCondition,
+    ProgressUnits, SegmentMode, SegmentWeights, SpeedScale, SteeringTerm, VelocityShape,
 };
 use crate::reward::formulas::{
     ZeroDistanceRule, adaptive_epsilon, curvature_epsilon, curve_weight, decaying_epsilon,
@@ -199,8 +199,21 @@ impl RewardEngine {
     }
 }
 
-/// One reward call: the design on `params`, reading and updating `state`.
-pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Breakdown {
+/// What this call measures against the previous one (nothing on a new episode), with the
+/// call counter and the window of step lengths brought up to date.
+struct Measured {
+    /// t: reward calls of this process before this one.
+    call: u64,
+    new_episode: bool,
+    delta_distance_m: f64,
+    delta_progress_pct: f64,
+    delta_steering_deg: f64,
+}
+
+/// The new-episode rule (the first call, `steps ≤ 2`, `steps` not grown, or progress jumping
+/// by more than [`PROGRESS_JUMP_PCT`]) and the deltas against the previous call; keeps the
+/// last `window` step lengths for the adaptive ε.
+fn measure(state: &mut RewardState, params: &Params, window: u32) -> Measured {
     let call = state.calls;
     state.calls += 1;
     let progress_pct = params.progress.value();
@@ -229,25 +242,30 @@ pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Br
         }
         None => (0.0, 0.0, 0.0),
     };
-    let epsilon = &design.progress.epsilon;
-    let window = epsilon.window.max(1) as usize;
+    let window = window.max(1) as usize;
     if !new_episode {
         state.recent_distances_m.push_back(delta_distance_m);
     }
     while state.recent_distances_m.len() > window {
         state.recent_distances_m.pop_front();
     }
+    Measured {
+        call,
+        new_episode,
+        delta_distance_m,
+        delta_progress_pct,
+        delta_steering_deg,
+    }
+}
 
-    let curvature_window = design.curvature.window.max(1);
-    let next = params.closest_waypoints[1];
-    let curvature_per_m = curvature_at_waypoint(&params.waypoints, next, curvature_window as usize);
-
-    // Progress.
-    let delta_progress = match design.progress.units {
-        ProgressUnits::Percent => delta_progress_pct,
-        ProgressUnits::Metres => finite_or_zero(delta_progress_pct / 100.0 * params.track_length),
-    };
-    let epsilon_m = match epsilon.mode {
+/// ε of the progress term in its mode.
+fn epsilon_m(
+    epsilon: &EpsilonSettings,
+    state: &mut RewardState,
+    call: u64,
+    curvature_per_m: f64,
+) -> f64 {
+    match epsilon.mode {
         EpsilonMode::Zero => 0.0,
         EpsilonMode::Fixed => epsilon.fixed_m,
         // Oldest first, as the Python list keeps them (the sum's order matters to the last bit).
@@ -258,7 +276,108 @@ pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Br
         EpsilonMode::Curvature => {
             curvature_epsilon(epsilon.epsilon0_m, epsilon.gain_m, curvature_per_m)
         }
+    }
+}
+
+/// γ of `w_curve`, fixed or adaptive.
+fn gamma(
+    steering: &SteeringTerm,
+    state: &mut RewardState,
+    params: &Params,
+    curvature_window: u32,
+) -> f64 {
+    match steering.gamma.mode {
+        GammaMode::Fixed => steering.gamma.value,
+        GammaMode::AdaptiveTrack => finite_or_zero(
+            steering.gamma.alpha * state.track_mean_curvature(&params.waypoints, curvature_window),
+        ),
+        GammaMode::AdaptiveWindow => finite_or_zero(
+            steering.gamma.alpha
+                * mean_curvature_around(
+                    &params.waypoints,
+                    params.closest_waypoints[1],
+                    steering.gamma.half_window as usize,
+                    curvature_window as usize,
+                ),
+        ),
+    }
+}
+
+/// How much of the curve factors applies (0 on a straight, 1 in a curve, or w_curve).
+fn curve_share(segments: &SegmentWeights, curvature_per_m: f64, w_curve: f64) -> f64 {
+    match segments.mode {
+        SegmentMode::Off => 0.0,
+        SegmentMode::Threshold => {
+            if curvature_per_m >= segments.threshold_per_m {
+                1.0
+            } else {
+                0.0
+            }
+        }
+        SegmentMode::Blend => w_curve,
+    }
+}
+
+/// The heading error against the track's direction (degrees) and the heading term's value.
+fn heading(heading: &HeadingTerm, params: &Params) -> (f64, f64) {
+    let heading_error_deg = samples::track_direction_deg(params).map_or(0.0, |direction| {
+        finite_or_zero(samples::angle_difference_deg(direction, params.heading))
+    });
+    let heading_value = match heading.shape {
+        HeadingShape::Cosine => math::cos(heading_error_deg.to_radians()).max(0.0),
+        HeadingShape::Threshold => {
+            if heading_error_deg <= heading.threshold_deg {
+                1.0
+            } else {
+                heading.outside_value
+            }
+        }
     };
+    (heading_error_deg, heading_value)
+}
+
+/// The total after the zig-zag and off-track rules, NaN/∞ as 0, clamped to
+/// ±[`REWARD_LIMIT`]; and whether each rule applied.
+fn rules(design: &Design, params: &Params, weighted_sum: f64) -> (f64, bool, bool) {
+    let mut total = weighted_sum;
+    let zigzag = &design.zigzag;
+    let zigzag_applied = zigzag.enabled && params.steering_angle.abs() > zigzag.threshold_deg;
+    if zigzag_applied {
+        total -= (1.0 - zigzag.factor) * total.abs();
+    }
+    let offtrack = &design.offtrack;
+    let offtrack_applied = offtrack.enabled
+        && match offtrack.condition {
+            OffTrackCondition::Offtrack => params.is_offtrack,
+            OffTrackCondition::AnyWheelOff => !params.all_wheels_on_track,
+        };
+    if offtrack_applied {
+        total = offtrack.reward;
+    }
+    let total = finite_or_zero(total).clamp(-REWARD_LIMIT, REWARD_LIMIT);
+    (total, zigzag_applied, offtrack_applied)
+}
+
+/// One reward call: the design on `params`, reading and updating `state`.
+pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Breakdown {
+    let Measured {
+        call,
+        new_episode,
+        delta_distance_m,
+        delta_progress_pct,
+        delta_steering_deg,
+    } = measure(state, params, design.progress.epsilon.window);
+
+    let curvature_window = design.curvature.window.max(1);
+    let next = params.closest_waypoints[1];
+    let curvature_per_m = curvature_at_waypoint(&params.waypoints, next, curvature_window as usize);
+
+    // Progress.
+    let delta_progress = match design.progress.units {
+        ProgressUnits::Percent => delta_progress_pct,
+        ProgressUnits::Metres => finite_or_zero(delta_progress_pct / 100.0 * params.track_length),
+    };
+    let epsilon_m = epsilon_m(&design.progress.epsilon, state, call, curvature_per_m);
     let progress_value = if new_episode {
         0.0
     } else {
@@ -283,21 +402,7 @@ pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Br
 
     // Steering.
     let steering = &design.steering;
-    let gamma = match steering.gamma.mode {
-        GammaMode::Fixed => steering.gamma.value,
-        GammaMode::AdaptiveTrack => finite_or_zero(
-            steering.gamma.alpha * state.track_mean_curvature(&params.waypoints, curvature_window),
-        ),
-        GammaMode::AdaptiveWindow => finite_or_zero(
-            steering.gamma.alpha
-                * mean_curvature_around(
-                    &params.waypoints,
-                    next,
-                    steering.gamma.half_window as usize,
-                    curvature_window as usize,
-                ),
-        ),
-    };
+    let gamma = gamma(steering, state, params, curvature_window);
     let w_curve = curve_weight(steering.curve_weighting, gamma, curvature_per_m);
     let speed_scale = match steering.speed_scale {
         SpeedScale::One => 1.0,
@@ -310,37 +415,14 @@ pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Br
 
     // Segment factors.
     let segments = &design.segments;
-    let curve_share = match segments.mode {
-        SegmentMode::Off => 0.0,
-        SegmentMode::Threshold => {
-            if curvature_per_m >= segments.threshold_per_m {
-                1.0
-            } else {
-                0.0
-            }
-        }
-        SegmentMode::Blend => w_curve,
-    };
+    let curve_share = curve_share(segments, curvature_per_m, w_curve);
     let factor = |straight: f64, curve: f64| match segments.mode {
         SegmentMode::Off => 1.0,
         _ => (1.0 - curve_share) * straight + curve_share * curve,
     };
 
     // Heading.
-    let heading_error_deg = samples::track_direction_deg(params).map_or(0.0, |direction| {
-        finite_or_zero(samples::angle_difference_deg(direction, params.heading))
-    });
-    let heading = &design.heading;
-    let heading_value = match heading.shape {
-        HeadingShape::Cosine => math::cos(heading_error_deg.to_radians()).max(0.0),
-        HeadingShape::Threshold => {
-            if heading_error_deg <= heading.threshold_deg {
-                1.0
-            } else {
-                heading.outside_value
-            }
-        }
-    };
+    let (heading_error_deg, heading_value) = heading(&design.heading, params);
 
     let mut terms = [TermValue::default(); 7];
     let mut set = |term: Term, weight: f64, value: f64| {
@@ -382,7 +464,7 @@ pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Br
         design.borders.weight,
         samples::borders(params, design.borders.margin_m),
     );
-    set(Term::Heading, heading.weight, heading_value);
+    set(Term::Heading, design.heading.weight, heading_value);
     set(Term::StepCost, 1.0, -design.step_cost.cost);
 
     let mut weighted_sum = 0.0;
@@ -390,22 +472,7 @@ pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Br
         weighted_sum += term.contribution;
     }
     let weighted_sum = finite_or_zero(weighted_sum);
-    let mut total = weighted_sum;
-    let zigzag = &design.zigzag;
-    let zigzag_applied = zigzag.enabled && params.steering_angle.abs() > zigzag.threshold_deg;
-    if zigzag_applied {
-        total -= (1.0 - zigzag.factor) * total.abs();
-    }
-    let offtrack = &design.offtrack;
-    let offtrack_applied = offtrack.enabled
-        && match offtrack.condition {
-            OffTrackCondition::Offtrack => params.is_offtrack,
-            OffTrackCondition::AnyWheelOff => !params.all_wheels_on_track,
-        };
-    if offtrack_applied {
-        total = offtrack.reward;
-    }
-    let total = finite_or_zero(total).clamp(-REWARD_LIMIT, REWARD_LIMIT);
+    let (total, zigzag_applied, offtrack_applied) = rules(design, params, weighted_sum);
 
     Breakdown {
         total,

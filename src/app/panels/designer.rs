@@ -197,9 +197,8 @@ fn choice<T: PartialEq + Copy>(
         });
 }
 
-/// A collapsible component with its on/off switch in the header row.
-/// One component's switch and settings: `switch` finds its on/off field, `body` draws its
-/// settings.
+/// A collapsible component with its on/off switch in the header row: `switch` finds the
+/// on/off field, `body` draws the settings.
 fn component(
     ui: &mut egui::Ui,
     d: &mut Design,
