@@ -35,7 +35,7 @@ impl TrainerArgs {
                         let name = path.display().to_string();
                         let text =
                             std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
-                        Hyperparameters::from_json(&name, &text)?
+                        Hyperparameters::from_json(&name, &text).map_err(|e| e.to_string())?
                     }
                     None => Hyperparameters::default(),
                 };

@@ -180,22 +180,36 @@ impl ActionSpace {
     }
 
     /// The console's limits (DEEPRACER.md §8); the first violation, naming the field.
-    pub fn validate(&self) -> Result<(), String> {
-        let within = |field: String, x: f64, lo: f64, hi: f64| {
-            if (lo..=hi).contains(&x) {
+    pub fn validate(&self) -> Result<(), ActionSpaceProblem> {
+        let within = |field: String, value: f64, min: f64, max: f64| {
+            if (min..=max).contains(&value) {
                 Ok(())
             } else {
-                Err(format!("{field} = {x} is outside [{lo}, {hi}]"))
+                Err(ActionSpaceProblem::OutOfRange {
+                    field,
+                    value,
+                    min,
+                    max,
+                })
+            }
+        };
+        let ordered = |field: &'static str, range: &Interval| {
+            if range.low < range.high {
+                Ok(())
+            } else {
+                Err(ActionSpaceProblem::LowNotBelowHigh {
+                    field,
+                    low: range.low,
+                    high: range.high,
+                })
             }
         };
         match self {
             Discrete { actions } => {
                 if !(MIN_DISCRETE_ACTIONS..=MAX_DISCRETE_ACTIONS).contains(&actions.len()) {
-                    return Err(format!(
-                        "a discrete action space has {MIN_DISCRETE_ACTIONS}–{MAX_DISCRETE_ACTIONS} \
-                         actions, this one has {}",
-                        actions.len()
-                    ));
+                    return Err(ActionSpaceProblem::ActionCount {
+                        count: actions.len(),
+                    });
                 }
                 for (i, a) in actions.iter().enumerate() {
                     within(
@@ -231,19 +245,8 @@ impl ActionSpace {
                     0.0,
                     30.0,
                 )?;
-                if speed_mps.low >= speed_mps.high {
-                    return Err(format!(
-                        "action_space.speed: low {} is not below high {}",
-                        speed_mps.low, speed_mps.high
-                    ));
-                }
-                if steering_angle_deg.low >= steering_angle_deg.high {
-                    return Err(format!(
-                        "action_space.steering_angle: low {} is not below high {}",
-                        steering_angle_deg.low, steering_angle_deg.high
-                    ));
-                }
-                Ok(())
+                ordered("action_space.speed", speed_mps)?;
+                ordered("action_space.steering_angle", steering_angle_deg)
             }
         }
     }
@@ -266,6 +269,49 @@ pub struct ModelMetadata {
     pub version: String,
     pub lidar_config: Option<serde_json::Value>,
 }
+
+/// Why an action space is not one the console accepts.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ActionSpaceProblem {
+    /// A discrete space with too few or too many actions.
+    ActionCount { count: usize },
+    /// A value outside the console's limits.
+    OutOfRange {
+        field: String,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
+    /// A continuous range whose low end is not below its high end.
+    LowNotBelowHigh {
+        field: &'static str,
+        low: f64,
+        high: f64,
+    },
+}
+
+impl fmt::Display for ActionSpaceProblem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::ActionCount { count } => write!(
+                f,
+                "a discrete action space has {MIN_DISCRETE_ACTIONS}–{MAX_DISCRETE_ACTIONS} \
+                 actions, this one has {count}"
+            ),
+            Self::OutOfRange {
+                field,
+                value,
+                min,
+                max,
+            } => write!(f, "{field} = {value} is outside [{min}, {max}]"),
+            Self::LowNotBelowHigh { field, low, high } => {
+                write!(f, "{field}: low {low} is not below high {high}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ActionSpaceProblem {}
 
 /// What is wrong with a `model_metadata.json`, and which file.
 #[derive(Clone, Debug, PartialEq)]
@@ -381,7 +427,7 @@ impl ModelMetadata {
                 )));
             }
         };
-        action_space.validate().map_err(err)?;
+        action_space.validate().map_err(|e| err(e.to_string()))?;
         let training_algorithm = raw
             .training_algorithm
             .unwrap_or(TrainingAlgorithm::ClippedPpo);

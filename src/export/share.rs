@@ -147,7 +147,7 @@ pub fn decode(fragment: &str) -> Result<SharedState, LinkError> {
         Design::from_json("design", &wire.design.to_string()).map_err(LinkError::Design)?;
     wire.action_space
         .validate()
-        .map_err(|why| invalid("action_space", why))?;
+        .map_err(|why| invalid("action_space", why.to_string()))?;
     match &wire.track {
         TrackSource::Builtin { stem } => {
             if catalog::find(stem).is_none() {

@@ -36,6 +36,8 @@
 //! assert!(first.steps > 0 && first.mean_return.is_finite());
 //! ```
 
+use std::fmt;
+
 use serde::{Deserialize, Serialize};
 
 use super::{Iteration, drive_from_starts, episode_cap, report, whole_iteration};
@@ -114,9 +116,14 @@ impl Default for Hyperparameters {
 
 impl Hyperparameters {
     /// `hyperparameters.json` as DeepRacer (and DRfC) writes it; `file` names it in errors.
-    pub fn from_json(file: &str, text: &str) -> Result<Self, String> {
-        let h: Self = serde_json::from_str(text).map_err(|e| format!("{file}: {e}"))?;
-        h.validate().map_err(|e| format!("{file}: {e}"))?;
+    pub fn from_json(file: &str, text: &str) -> Result<Self, HyperparameterError> {
+        let err = |problem| HyperparameterError {
+            file: file.to_owned(),
+            problem,
+        };
+        let h: Self = serde_json::from_str(text)
+            .map_err(|e| err(HyperparameterProblem::Json(e.to_string())))?;
+        h.validate().map_err(err)?;
         Ok(h)
     }
 
@@ -125,37 +132,86 @@ impl Hyperparameters {
     }
 
     /// The console's ranges; the first value outside them, by name.
-    pub fn validate(&self) -> Result<(), String> {
-        let check = |ok: bool, what: String| if ok { Ok(()) } else { Err(what) };
+    pub fn validate(&self) -> Result<(), HyperparameterProblem> {
+        let check = |ok: bool, name: &'static str, value: f64, range: &'static str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(HyperparameterProblem::OutOfRange { name, value, range })
+            }
+        };
         check(
             (8..=512).contains(&self.batch_size),
-            format!("batch_size {} is outside 8–512", self.batch_size),
+            "batch_size",
+            self.batch_size as f64,
+            "8–512",
         )?;
         check(
             (1..=10).contains(&self.num_epochs),
-            format!("num_epochs {} is outside 1–10", self.num_epochs),
+            "num_epochs",
+            self.num_epochs as f64,
+            "1–10",
         )?;
-        check(
-            self.lr > 0.0 && self.lr <= 0.01,
-            format!("lr {} is outside (0, 0.01]", self.lr),
-        )?;
+        check(self.lr > 0.0 && self.lr <= 0.01, "lr", self.lr, "(0, 0.01]")?;
         check(
             (0.0..=1.0).contains(&self.beta_entropy),
-            format!("beta_entropy {} is outside 0–1", self.beta_entropy),
+            "beta_entropy",
+            self.beta_entropy,
+            "0–1",
         )?;
         check(
             self.discount_factor > 0.0 && self.discount_factor <= 1.0,
-            format!("discount_factor {} is outside (0, 1]", self.discount_factor),
+            "discount_factor",
+            self.discount_factor,
+            "(0, 1]",
         )?;
         check(
             (1..=100).contains(&self.num_episodes_between_training),
-            format!(
-                "num_episodes_between_training {} is outside 1–100",
-                self.num_episodes_between_training
-            ),
+            "num_episodes_between_training",
+            self.num_episodes_between_training as f64,
+            "1–100",
         )
     }
 }
+
+/// Why hyperparameters are not ones the console takes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum HyperparameterProblem {
+    /// Not JSON, or not the shape of `hyperparameters.json`.
+    Json(String),
+    /// The first value outside the console's range.
+    OutOfRange {
+        name: &'static str,
+        value: f64,
+        range: &'static str,
+    },
+}
+
+impl fmt::Display for HyperparameterProblem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Json(e) => f.write_str(e),
+            Self::OutOfRange { name, value, range } => {
+                write!(f, "{name} {value} is outside {range}")
+            }
+        }
+    }
+}
+
+/// A `hyperparameters.json` that does not read, and which file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HyperparameterError {
+    pub file: String,
+    pub problem: HyperparameterProblem,
+}
+
+impl fmt::Display for HyperparameterError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.file, self.problem)
+    }
+}
+
+impl std::error::Error for HyperparameterError {}
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct PpoSettings {
@@ -717,8 +773,18 @@ mod tests {
         assert_eq!(h.loss_type, LossType::Huber);
         assert_eq!(h.num_episodes_between_training, 20);
         let e = Hyperparameters::from_json("h.json", r#"{"num_epochs": 0}"#).unwrap_err();
-        assert_eq!(e, "h.json: num_epochs 0 is outside 1–10");
-        let e = Hyperparameters::from_json("h.json", r#"{"loss_type": "l1"}"#).unwrap_err();
+        assert_eq!(
+            e.problem,
+            HyperparameterProblem::OutOfRange {
+                name: "num_epochs",
+                value: 0.0,
+                range: "1–10"
+            }
+        );
+        assert_eq!(e.to_string(), "h.json: num_epochs 0 is outside 1–10");
+        let e = Hyperparameters::from_json("h.json", r#"{"loss_type": "l1"}"#)
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("h.json: unknown variant `l1`"), "{e}");
         let back = Hyperparameters::from_json("h.json", &h.to_json()).unwrap();
         assert_eq!(back, h);

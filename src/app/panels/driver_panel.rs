@@ -40,7 +40,7 @@ pub fn show(
                 match space.validate() {
                     Ok(()) => commands.push(Command::SetActionSpace(space)),
                     Err(problem) => {
-                        ui.colored_label(ui.visuals().error_fg_color, problem);
+                        ui.colored_label(ui.visuals().error_fg_color, problem.to_string());
                     }
                 }
             }
