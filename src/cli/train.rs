@@ -342,30 +342,24 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
     Ok(())
 }
 
-/// `--algo cem|ppo`.
-impl clap::ValueEnum for Algorithm {
-    fn value_variants<'a>() -> &'a [Self] {
-        &[Algorithm::Cem, Algorithm::Ppo]
-    }
+/// clap's `ValueEnum` for a core enum (the core does not depend on clap): the variants and
+/// the word for each on the command line.
+macro_rules! value_enum {
+    ($ty:ident { $($variant:ident => $word:literal),+ $(,)? }) => {
+        impl clap::ValueEnum for $ty {
+            fn value_variants<'a>() -> &'a [Self] {
+                &[$($ty::$variant),+]
+            }
 
-    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-        Some(clap::builder::PossibleValue::new(match self {
-            Algorithm::Cem => "cem",
-            Algorithm::Ppo => "ppo",
-        }))
-    }
+            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+                Some(clap::builder::PossibleValue::new(match self {
+                    $($ty::$variant => $word),+
+                }))
+            }
+        }
+    };
 }
 
-/// `--loss-type huber|mse`.
-impl clap::ValueEnum for LossType {
-    fn value_variants<'a>() -> &'a [Self] {
-        &[LossType::Huber, LossType::MeanSquaredError]
-    }
-
-    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-        Some(clap::builder::PossibleValue::new(match self {
-            LossType::Huber => "huber",
-            LossType::MeanSquaredError => "mse",
-        }))
-    }
-}
+// `--algo cem|ppo`, `--loss-type huber|mse`.
+value_enum!(Algorithm { Cem => "cem", Ppo => "ppo" });
+value_enum!(LossType { Huber => "huber", MeanSquaredError => "mse" });

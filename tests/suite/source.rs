@@ -220,6 +220,23 @@ fn references(code: &str, module: &[String]) -> Vec<(usize, String)> {
     out
 }
 
+/// Every `.rs` file below `src`, sorted, as (its path from the repository, its text).
+fn sources(src: &Path) -> Vec<(String, String)> {
+    let mut files = Vec::new();
+    rust_files(src, &mut files);
+    files.sort();
+    files
+        .into_iter()
+        .map(|file| {
+            let shown = file.strip_prefix(src.parent().unwrap()).unwrap();
+            (
+                shown.display().to_string(),
+                fs::read_to_string(&file).unwrap(),
+            )
+        })
+        .collect()
+}
+
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
@@ -350,17 +367,9 @@ fn an_upward_import_fails_the_check() {
 /// word: the mark of a line continuation lost when a long text was re-wrapped (a tooltip that
 /// reads "in                  use"). Indentation after a newline is fine.
 fn spaced_strings(src: &Path) -> Vec<String> {
-    let mut files = Vec::new();
-    rust_files(src, &mut files);
-    files.sort();
     let mut out = Vec::new();
-    for file in files {
-        let shown = file
-            .strip_prefix(src.parent().unwrap())
-            .unwrap()
-            .display()
-            .to_string();
-        for (line, value) in lex(&fs::read_to_string(&file).unwrap()).strings {
+    for (shown, text) in sources(src) {
+        for (line, value) in lex(&text).strings {
             let gap = value.split('\n').any(|l| l.trim_start().contains("   "));
             if gap {
                 out.push(format!("{shown}:{line}: {value:?}"));
@@ -395,17 +404,8 @@ fn continuations_and_escapes_are_read_as_rustc_reads_them() {
 /// two summaries, and the item the stray line described has none). A summary that goes on is
 /// its own paragraph: a blank `///` line follows it.
 fn merged_doc_summaries(src: &Path) -> Vec<String> {
-    let mut files = Vec::new();
-    rust_files(src, &mut files);
-    files.sort();
     let mut out = Vec::new();
-    for file in files {
-        let shown = file
-            .strip_prefix(src.parent().unwrap())
-            .unwrap()
-            .display()
-            .to_string();
-        let text = fs::read_to_string(&file).unwrap();
+    for (shown, text) in sources(src) {
         let lines: Vec<&str> = text.lines().map(str::trim).collect();
         for (n, pair) in lines.windows(2).enumerate() {
             let starts_block = n == 0 || !lines[n - 1].starts_with("///");

@@ -516,13 +516,9 @@ impl Design {
             (knob.set)(&mut d, knob.min + f * (knob.max - knob.min));
         }
         let mut coin = || rng.next_u64().is_multiple_of(2);
-        d.progress.enabled = coin();
-        d.velocity.enabled = coin();
-        d.steering.enabled = coin();
-        d.centerline.enabled = coin();
-        d.borders.enabled = coin();
-        d.heading.enabled = coin();
-        d.step_cost.enabled = coin();
+        for term in Term::ALL {
+            *d.enabled_mut(term) = coin();
+        }
         d.zigzag.enabled = coin();
         d.offtrack.enabled = coin();
         let mut pick = |n: u64| (rng.next_u64() % n) as usize;
