@@ -22,10 +22,10 @@ pub mod observation;
 use crate::util::math;
 use serde::{Deserialize, Serialize};
 
-use crate::deepracer::action_space::{Action, ActionSpace, Interval};
+use crate::deepracer::action_space::{Action, ActionSpace, ActionSpaceProblem, Interval};
 use crate::sim::{Driver, DriverView};
 use crate::track::Track;
-use observation::{ObservationSpec, Observer};
+use observation::{ObservationProblem, ObservationSpec, Observer};
 
 pub const POLICY_FORMAT: &str = "reward-studio-policy";
 pub const POLICY_VERSION: u32 = 1;
@@ -90,7 +90,94 @@ pub struct Policy {
 #[derive(Clone, Debug, PartialEq)]
 pub struct PolicyError {
     pub file: String,
-    pub problem: String,
+    pub problem: PolicyProblem,
+}
+
+/// The first thing wrong with a policy document.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PolicyProblem {
+    NotJson(String),
+    /// Its `"format"` (`None`: there is none).
+    Format(Option<String>),
+    NewerVersion(u64),
+    BadVersion,
+    /// JSON of another shape (serde's message, naming the field).
+    Shape(String),
+    Observation(ObservationProblem),
+    ActionHead(ActionSpaceProblem),
+    NoLayers,
+    NoRows {
+        layer: usize,
+    },
+    /// A row of weights whose length is not the layer's input count.
+    Columns {
+        layer: usize,
+        row: usize,
+        found: usize,
+        expected: usize,
+    },
+    /// A weight or bias that is NaN or infinite (its field, as `layers[0].bias[2]`).
+    NotFinite(String),
+    BiasLength {
+        layer: usize,
+        found: usize,
+        expected: usize,
+    },
+    /// The last layer's outputs do not fit the action head.
+    Outputs {
+        found: usize,
+        wanted: usize,
+    },
+}
+
+impl std::fmt::Display for PolicyProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::NotJson(e) => write!(f, "not JSON: {e}"),
+            Self::Format(Some(other)) => {
+                write!(f, "\"format\" is {other:?}, expected {POLICY_FORMAT:?}")
+            }
+            Self::Format(None) => write!(f, "no \"format\": {POLICY_FORMAT:?}"),
+            Self::NewerVersion(v) => write!(
+                f,
+                "version {v} is newer than this Reward Studio reads ({POLICY_VERSION})"
+            ),
+            Self::BadVersion => write!(f, "\"version\" must be 1"),
+            Self::Shape(e) => f.write_str(e),
+            Self::Observation(problem) => write!(f, "{problem}"),
+            Self::ActionHead(problem) => write!(f, "action_head: {problem}"),
+            Self::NoLayers => write!(f, "layers is empty (a linear policy has one layer)"),
+            Self::NoRows { layer } => write!(f, "layers[{layer}].weights has no rows"),
+            Self::Columns {
+                layer,
+                row,
+                found,
+                expected,
+            } => write!(
+                f,
+                "layers[{layer}].weights[{row}] has {found} columns, expected {expected} (the {})",
+                if *layer == 0 {
+                    "observation length"
+                } else {
+                    "previous layer's outputs"
+                }
+            ),
+            Self::NotFinite(field) => write!(f, "{field} is not finite"),
+            Self::BiasLength {
+                layer,
+                found,
+                expected,
+            } => write!(
+                f,
+                "layers[{layer}].bias has {found} entries, expected {expected} (one per row of \
+                 weights)"
+            ),
+            Self::Outputs { found, wanted } => write!(
+                f,
+                "the last layer has {found} outputs, the action head needs {wanted}"
+            ),
+        }
+    }
 }
 
 impl std::fmt::Display for PolicyError {
@@ -119,31 +206,25 @@ impl Policy {
     }
 
     pub fn from_json(file: &str, text: &str) -> Result<Self, PolicyError> {
-        let err = |problem: String| PolicyError {
+        let err = |problem| PolicyError {
             file: file.to_owned(),
             problem,
         };
         let value: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| err(format!("not JSON: {e}")))?;
+            serde_json::from_str(text).map_err(|e| err(PolicyProblem::NotJson(e.to_string())))?;
         match value.get("format").and_then(|f| f.as_str()) {
             Some(POLICY_FORMAT) => {}
-            Some(other) => {
-                return Err(err(format!(
-                    "\"format\" is {other:?}, expected {POLICY_FORMAT:?}"
-                )));
-            }
-            None => return Err(err(format!("no \"format\": {POLICY_FORMAT:?}"))),
+            other => return Err(err(PolicyProblem::Format(other.map(str::to_owned)))),
         }
         match value.get("version").and_then(|v| v.as_u64()) {
             Some(v) if v == u64::from(POLICY_VERSION) => {}
             Some(v) if v > u64::from(POLICY_VERSION) => {
-                return Err(err(format!(
-                    "version {v} is newer than this Reward Studio reads ({POLICY_VERSION})"
-                )));
+                return Err(err(PolicyProblem::NewerVersion(v)));
             }
-            _ => return Err(err("\"version\" must be 1".to_owned())),
+            _ => return Err(err(PolicyProblem::BadVersion)),
         }
-        let policy: Policy = serde_json::from_value(value).map_err(|e| err(e.to_string()))?;
+        let policy: Policy =
+            serde_json::from_value(value).map_err(|e| err(PolicyProblem::Shape(e.to_string())))?;
         policy.validate().map_err(err)?;
         Ok(policy)
     }
@@ -153,52 +234,54 @@ impl Policy {
     }
 
     /// The first shape or value problem, naming the field.
-    pub fn validate(&self) -> Result<(), String> {
-        self.observation.validate()?;
+    pub fn validate(&self) -> Result<(), PolicyProblem> {
+        self.observation
+            .validate()
+            .map_err(PolicyProblem::Observation)?;
         self.action_head
             .validate()
-            .map_err(|e| format!("action_head: {e}"))?;
+            .map_err(PolicyProblem::ActionHead)?;
         if self.layers.is_empty() {
-            return Err("layers is empty (a linear policy has one layer)".to_owned());
+            return Err(PolicyProblem::NoLayers);
         }
         let mut inputs = self.observation.len();
         for (i, layer) in self.layers.iter().enumerate() {
             if layer.weights.is_empty() {
-                return Err(format!("layers[{i}].weights has no rows"));
+                return Err(PolicyProblem::NoRows { layer: i });
             }
             for (r, row) in layer.weights.iter().enumerate() {
                 if row.len() != inputs {
-                    return Err(format!(
-                        "layers[{i}].weights[{r}] has {} columns, expected {inputs} (the {})",
-                        row.len(),
-                        if i == 0 {
-                            "observation length"
-                        } else {
-                            "previous layer's outputs"
-                        }
-                    ));
+                    return Err(PolicyProblem::Columns {
+                        layer: i,
+                        row: r,
+                        found: row.len(),
+                        expected: inputs,
+                    });
                 }
                 if let Some(c) = row.iter().position(|w| !w.is_finite()) {
-                    return Err(format!("layers[{i}].weights[{r}][{c}] is not finite"));
+                    return Err(PolicyProblem::NotFinite(format!(
+                        "layers[{i}].weights[{r}][{c}]"
+                    )));
                 }
             }
             if layer.bias.len() != layer.weights.len() {
-                return Err(format!(
-                    "layers[{i}].bias has {} entries, expected {} (one per row of weights)",
-                    layer.bias.len(),
-                    layer.weights.len()
-                ));
+                return Err(PolicyProblem::BiasLength {
+                    layer: i,
+                    found: layer.bias.len(),
+                    expected: layer.weights.len(),
+                });
             }
             if let Some(c) = layer.bias.iter().position(|b| !b.is_finite()) {
-                return Err(format!("layers[{i}].bias[{c}] is not finite"));
+                return Err(PolicyProblem::NotFinite(format!("layers[{i}].bias[{c}]")));
             }
             inputs = layer.weights.len();
         }
         let wanted = head_outputs(&self.action_head);
         if inputs != wanted {
-            return Err(format!(
-                "the last layer has {inputs} outputs, the action head needs {wanted}"
-            ));
+            return Err(PolicyProblem::Outputs {
+                found: inputs,
+                wanted,
+            });
         }
         Ok(())
     }
@@ -340,13 +423,25 @@ mod tests {
         let mut p = linear();
         p.layers[0].bias.push(0.0);
         let e = Policy::from_json("p.json", &p.to_json()).unwrap_err();
-        assert!(e.problem.starts_with("layers[0].bias has 3 entries"), "{e}");
+        assert_eq!(
+            e.problem,
+            PolicyProblem::BiasLength {
+                layer: 0,
+                found: 3,
+                expected: 2
+            }
+        );
+        assert_eq!(
+            e.to_string(),
+            "p.json: layers[0].bias has 3 entries, expected 2 (one per row of weights)"
+        );
         let e = Policy::from_json(
             "p.json",
             r#"{"format": "reward-studio-policy", "version": 2}"#,
         )
         .unwrap_err();
-        assert!(e.problem.contains("newer"), "{e}");
+        assert_eq!(e.problem, PolicyProblem::NewerVersion(2));
+        assert!(e.to_string().contains("newer"), "{e}");
     }
 
     #[test]

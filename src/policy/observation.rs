@@ -67,21 +67,53 @@ impl ObservationSpec {
     }
 
     /// The first problem with the spec: too many look-aheads, or one not in (0, 20] m.
-    pub fn validate(&self) -> Result<(), String> {
-        if self.curvature_ahead_m.len() > 16 {
-            return Err(format!(
-                "observation.curvature_ahead_m has {} entries, at most 16",
-                self.curvature_ahead_m.len()
-            ));
+    pub fn validate(&self) -> Result<(), ObservationProblem> {
+        let count = self.curvature_ahead_m.len();
+        if count > MAX_LOOK_AHEADS {
+            return Err(ObservationProblem::TooManyLookAheads { count });
         }
-        for (i, d) in self.curvature_ahead_m.iter().enumerate() {
-            if !(*d > 0.0 && *d <= 20.0) {
-                return Err(format!(
-                    "observation.curvature_ahead_m[{i}] = {d} is outside (0, 20] m"
-                ));
-            }
+        match self
+            .curvature_ahead_m
+            .iter()
+            .position(|d| !(*d > 0.0 && *d <= 20.0))
+        {
+            Some(index) => Err(ObservationProblem::LookAheadOutOfRange {
+                index,
+                distance_m: self.curvature_ahead_m[index],
+            }),
+            None => Ok(()),
         }
-        Ok(())
+    }
+}
+
+/// The most curvature look-aheads an observation takes.
+pub const MAX_LOOK_AHEADS: usize = 16;
+
+/// What is wrong with an observation spec.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ObservationProblem {
+    TooManyLookAheads {
+        count: usize,
+    },
+    /// A look-ahead distance not in (0, 20] m.
+    LookAheadOutOfRange {
+        index: usize,
+        distance_m: f64,
+    },
+}
+
+impl std::fmt::Display for ObservationProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::TooManyLookAheads { count } => write!(
+                f,
+                "observation.curvature_ahead_m has {count} entries, at most {MAX_LOOK_AHEADS}"
+            ),
+            Self::LookAheadOutOfRange { index, distance_m } => write!(
+                f,
+                "observation.curvature_ahead_m[{index}] = {distance_m} is outside (0, 20] m"
+            ),
+        }
     }
 }
 
