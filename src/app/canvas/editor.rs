@@ -3,7 +3,7 @@
 //! the result as our JSON track or a DeepRacer `.npy`. A valid drawing is the track in use
 //! from the moment it is valid, so the car drives it and the plots follow every change.
 
-use egui::{Color32, Sense, Stroke, pos2, vec2};
+use egui::{Color32, Rect, Sense, Stroke, pos2, vec2};
 use glam::DVec2;
 
 use super::track_view::{self, Palette, ScreenFromWorld, TrackViewState};
@@ -152,6 +152,29 @@ pub fn panel(
     undo: &UndoState,
     commands: &mut Vec<Command>,
 ) {
+    header(ui, current, editor, commands);
+    let mut next = drawn.clone();
+    let gesture = drawing_settings(ui, &mut next);
+    selected_point(ui, &mut next, drawn.width_m, editor);
+    if next != *drawn {
+        commands.push(Command::SetDrawn {
+            drawn: Box::new(next),
+            gesture,
+        });
+    }
+    ui.separator();
+    undo_row(ui, drawn, undo, editor, commands);
+    checks(ui, drawn, status);
+    save_row(ui, status, commands);
+}
+
+/// The heading, "Done", the help text and "Start from" the track in use.
+fn header(
+    ui: &mut egui::Ui,
+    current: Option<(&str, &Track)>,
+    editor: &mut EditorUi,
+    commands: &mut Vec<Command>,
+) {
     ui.horizontal(|ui| {
         ui.heading("Track editor");
         if ui
@@ -191,7 +214,10 @@ pub fn panel(
         commands.push(Command::FitEditorView);
         editor.selected = None;
     }
-    let mut next = drawn.clone();
+}
+
+/// Name, width and waypoint spacing of `next`; true while the pointer is down or the name has focus (one undo step).
+fn drawing_settings(ui: &mut egui::Ui, next: &mut DrawnTrack) -> bool {
     let mut gesture = ui.input(|i| i.pointer.any_down());
     ui.horizontal(|ui| {
         let label = ui.label("Name");
@@ -218,6 +244,16 @@ pub fn panel(
         "The spline is resampled to waypoints this far apart along the centre line: \
          N = round(L / spacing). re:Invent 2018 has 0.15 m (m)",
     );
+    gesture
+}
+
+/// The selected point of `next`: its position, its own width, Delete.
+fn selected_point(
+    ui: &mut egui::Ui,
+    next: &mut DrawnTrack,
+    default_width_m: f64,
+    editor: &mut EditorUi,
+) {
     let selected = editor.selected.filter(|i| *i < next.controls.len());
     if let Some(i) = selected {
         ui.separator();
@@ -251,7 +287,7 @@ pub fn panel(
             )
             .changed()
         {
-            point.width_m = own.then_some(drawn.width_m);
+            point.width_m = own.then_some(default_width_m);
         }
         if let Some(w) = &mut point.width_m {
             ui.add(
@@ -270,13 +306,16 @@ pub fn panel(
             editor.selected = None;
         }
     }
-    if next != *drawn {
-        commands.push(Command::SetDrawn {
-            drawn: Box::new(next),
-            gesture,
-        });
-    }
-    ui.separator();
+}
+
+/// Undo, redo and clear the drawing.
+fn undo_row(
+    ui: &mut egui::Ui,
+    drawn: &DrawnTrack,
+    undo: &UndoState,
+    editor: &mut EditorUi,
+    commands: &mut Vec<Command>,
+) {
     ui.horizontal(|ui| {
         if ui
             .add_enabled(undo.can_undo, egui::Button::new("Undo drawing"))
@@ -307,6 +346,10 @@ pub fn panel(
             editor.selected = None;
         }
     });
+}
+
+/// What the drawing is (or why it is not a track yet) and its warnings.
+fn checks(ui: &mut egui::Ui, drawn: &DrawnTrack, status: &DrawingStatus) {
     match (&status.error, &status.track) {
         (Some(error), _) => {
             ui.colored_label(ui.visuals().error_fg_color, error);
@@ -323,6 +366,10 @@ pub fn panel(
     for warning in &status.warnings {
         ui.colored_label(ui.visuals().warn_fg_color, format!("Warning: {warning}"));
     }
+}
+
+/// The downloads: our JSON track and a DeepRacer route file.
+fn save_row(ui: &mut egui::Ui, status: &DrawingStatus, commands: &mut Vec<Command>) {
     ui.horizontal(|ui| {
         let ok = status.track.is_some();
         if ui
@@ -358,10 +405,42 @@ pub fn view(
     let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
     response
         .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "Track editor canvas"));
-    let bounds = (
-        DVec2::new(frame_m[0], frame_m[1]),
-        DVec2::new(frame_m[2], frame_m[3]),
-    );
+    let canvas = Canvas {
+        response: &response,
+        rect,
+        bounds: (
+            DVec2::new(frame_m[0], frame_m[1]),
+            DVec2::new(frame_m[2], frame_m[3]),
+        ),
+    };
+    let transform = edit(ui, &canvas, drawn, state_view, editor, commands);
+    paint(ui, &response, rect, &transform, drawn, status, editor);
+}
+
+/// The editor's canvas this frame: its response, its rectangle and the area it shows at
+/// zoom 1 (min, max in metres).
+struct Canvas<'a> {
+    response: &'a egui::Response,
+    rect: Rect,
+    bounds: (DVec2, DVec2),
+}
+
+/// What the pointer and the keys do to the drawing: drag a point, click to add (shift:
+/// insert), right-click or Delete to remove, drag the background to pan, scroll to zoom,
+/// double-click to fit. The view's transform after the navigation.
+fn edit(
+    ui: &mut egui::Ui,
+    canvas: &Canvas<'_>,
+    drawn: &DrawnTrack,
+    state_view: &mut TrackViewState,
+    editor: &mut EditorUi,
+    commands: &mut Vec<Command>,
+) -> ScreenFromWorld {
+    let Canvas {
+        response,
+        rect,
+        bounds,
+    } = *canvas;
     let before = ScreenFromWorld::new(rect, bounds, state_view);
     let hit = |pos: egui::Pos2| {
         drawn
@@ -383,7 +462,7 @@ pub fn view(
         commands.push(Command::FitEditorView);
     }
     let pan = response.dragged() && editor.dragging.is_none();
-    let transform = track_view::navigate(ui, &response, rect, bounds, state_view, pan);
+    let transform = track_view::navigate(ui, response, rect, bounds, state_view, pan);
     let snap = |p: DVec2| (p * 100.0).round() / 100.0;
     if let (Some(i), true, Some(pos)) = (
         editor.dragging,
@@ -448,11 +527,24 @@ pub fn view(
     {
         remove(i, editor, commands);
     }
+    transform
+}
 
+/// The drawing: the road it makes (red while it is not a track), the marks of its warnings,
+/// the control points in driving order, the hints and the pointer's coordinates.
+fn paint(
+    ui: &egui::Ui,
+    response: &egui::Response,
+    rect: Rect,
+    transform: &ScreenFromWorld,
+    drawn: &DrawnTrack,
+    status: &DrawingStatus,
+    editor: &EditorUi,
+) {
     let palette = Palette::new(ui.visuals().dark_mode);
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 0.0, palette.ground);
-    draw_grid(&painter, &transform, rect, ui.visuals().dark_mode);
+    draw_grid(&painter, transform, rect, ui.visuals().dark_mode);
     if let Some(lines) = &status.polylines {
         let to_screen = |pts: &[DVec2]| pts.iter().map(|p| transform.apply(*p)).collect::<Vec<_>>();
         let (inner, outer, centre) = (
@@ -469,7 +561,7 @@ pub fn view(
             &road_palette,
             &inner,
             &outer,
-            track_view::border_width_of(&transform),
+            track_view::border_width_of(transform),
         );
         track_view::draw_centre_line(&painter, &palette, &centre);
         track_view::draw_start_line(&painter, &inner, &outer, &centre);

@@ -115,183 +115,237 @@ pub fn show(
     commands: &mut Vec<Command>,
 ) -> Option<usize> {
     let s_m = track.track.arc_length_table_m();
-    let link = egui::Id::unique("track_distance_axis");
-    let cursor = highlight.map(|i| s_m[i]);
-    let mut hovered = None;
-    ui.columns(2, |columns| {
-        let ui = &mut columns[0];
-        ui.label("Reward per step (total and each term) against distance along the track");
+    let axis = Axis {
+        link: egui::Id::unique("track_distance_axis"),
         // x: the distance driven from the start line (progress × L), which equals the arc
         // length of the curvature plot for a start at waypoint 0 and, unlike the projection,
         // does not wrap when the car crosses the line at the end of the lap.
-        let start_m = episode.start_fraction * track.track.length_m();
-        let x_of =
-            |s: &TraceStep| start_m + s.params.progress.value() / 100.0 * s.params.track_length;
-        let called: Vec<_> = episode
-            .steps
-            .iter()
-            .filter_map(|s| s.reward.as_ref().map(|b| (x_of(s), b)))
-            .collect();
-        let playback_x = episode.steps.get(playback_step).map(x_of);
-        let response = Plot::new("reward_plot")
-            .x_axis_label("s (m)")
-            .y_axis_label("reward")
-            .legend(Legend::default())
-            .link_axis(link, [true, false])
-            .allow_scroll(false)
-            .show(ui, |plot_ui| {
-                let total: Vec<[f64; 2]> = called.iter().map(|(s, b)| [*s, b.total]).collect();
+        start_m: episode.start_fraction * track.track.length_m(),
+        cursor: highlight.map(|i| s_m[i]),
+        playback_x: None,
+    };
+    let axis = Axis {
+        playback_x: episode.steps.get(playback_step).map(|s| axis.x(s)),
+        ..axis
+    };
+    let mut hovered = None;
+    ui.columns(2, |columns| {
+        hovered = reward_plot(&mut columns[0], &axis, episode, episode_a);
+        let ui = &mut columns[1];
+        trace_picker(ui, traces, commands);
+        if let Some(x) = trace_plots(ui, &axis, track, episode, episode_a, traces) {
+            hovered = Some(x);
+        }
+    });
+    Some(nearest_waypoint(s_m, hovered?))
+}
+
+/// The shared x axis of the plots: distance driven from the start line, linked, with the
+/// hovered waypoint's and the playback step's cursors.
+struct Axis {
+    link: egui::Id,
+    start_m: f64,
+    cursor: Option<f64>,
+    playback_x: Option<f64>,
+}
+
+impl Axis {
+    fn x(&self, s: &TraceStep) -> f64 {
+        self.start_m + s.params.progress.value() / 100.0 * s.params.track_length
+    }
+}
+
+/// The reward per step, total and each enabled term (A's total dashed while one is pinned);
+/// the x the pointer hovers.
+fn reward_plot(
+    ui: &mut egui::Ui,
+    axis: &Axis,
+    episode: &Episode,
+    episode_a: Option<&Episode>,
+) -> Option<f64> {
+    ui.label("Reward per step (total and each term) against distance along the track");
+    let called: Vec<_> = episode
+        .steps
+        .iter()
+        .filter_map(|s| s.reward.as_ref().map(|b| (axis.x(s), b)))
+        .collect();
+    let response = Plot::new("reward_plot")
+        .x_axis_label("s (m)")
+        .y_axis_label("reward")
+        .legend(Legend::default())
+        .link_axis(axis.link, [true, false])
+        .allow_scroll(false)
+        .show(ui, |plot_ui| {
+            let total: Vec<[f64; 2]> = called.iter().map(|(s, b)| [*s, b.total]).collect();
+            plot_ui.line(
+                Line::new(
+                    if episode_a.is_some() {
+                        "B: total"
+                    } else {
+                        "total"
+                    },
+                    total,
+                )
+                .width(2.0),
+            );
+            if let Some(a) = episode_a {
+                let total_a: Vec<[f64; 2]> = a
+                    .steps
+                    .iter()
+                    .filter_map(|s| s.reward.as_ref().map(|b| [axis.x(s), b.total]))
+                    .collect();
                 plot_ui.line(
-                    Line::new(
-                        if episode_a.is_some() {
-                            "B: total"
-                        } else {
-                            "total"
-                        },
-                        total,
-                    )
-                    .width(2.0),
+                    Line::new("A: total", total_a)
+                        .width(2.0)
+                        .style(egui_plot::LineStyle::dashed_loose()),
                 );
-                if let Some(a) = episode_a {
-                    let total_a: Vec<[f64; 2]> = a
-                        .steps
+            }
+            for term in Term::ALL {
+                if called.first().is_some_and(|(_, b)| b.term(term).enabled) {
+                    let points: Vec<[f64; 2]> = called
                         .iter()
-                        .filter_map(|s| s.reward.as_ref().map(|b| [x_of(s), b.total]))
+                        .map(|(s, b)| [*s, b.term(term).contribution])
                         .collect();
-                    plot_ui.line(
-                        Line::new("A: total", total_a)
-                            .width(2.0)
-                            .style(egui_plot::LineStyle::dashed_loose()),
-                    );
+                    plot_ui.line(Line::new(term.label(), points));
                 }
-                for term in Term::ALL {
-                    if called.first().is_some_and(|(_, b)| b.term(term).enabled) {
-                        let points: Vec<[f64; 2]> = called
-                            .iter()
-                            .map(|(s, b)| [*s, b.term(term).contribution])
-                            .collect();
-                        plot_ui.line(Line::new(term.label(), points));
+            }
+            cursor_lines(plot_ui, axis.cursor, axis.playback_x)
+        });
+    if response.response.hovered() {
+        response.inner.map(|p| p.x)
+    } else {
+        None
+    }
+}
+
+/// "Second plot": which traces stack beside the reward plot.
+fn trace_picker(ui: &mut egui::Ui, traces: &[TraceKind], commands: &mut Vec<Command>) {
+    let mut chosen: Vec<TraceKind> = traces.to_vec();
+    let summary = if traces.is_empty() {
+        "none".to_owned()
+    } else {
+        traces
+            .iter()
+            .map(|t| t.label())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    egui::ComboBox::from_label("Second plot")
+        .selected_text(summary)
+        // Several can be ticked: the menu stays open until a click outside it.
+        .close_behavior(egui::PopupCloseBehavior::CloseOnClickOutside)
+        .show_ui(ui, |ui| {
+            for kind in TraceKind::ALL {
+                let mut on = chosen.contains(&kind);
+                if ui.checkbox(&mut on, kind.label()).changed() {
+                    if on {
+                        chosen.push(kind);
+                    } else {
+                        chosen.retain(|k| *k != kind);
                     }
                 }
-                cursor_lines(plot_ui, cursor, playback_x)
+            }
+        })
+        .response
+        .on_hover_text("Tick several: they stack, all against the same distance axis");
+    // Keep the list in the menu's order, whatever order they were ticked in.
+    chosen.sort_by_key(|k| TraceKind::ALL.iter().position(|a| a == k));
+    if chosen != traces {
+        commands.push(Command::SetTraces(chosen));
+    }
+    if traces.is_empty() {
+        ui.label("No trace chosen: tick one under Second plot.");
+    }
+}
+
+/// The chosen traces, stacked on the shared axis (A's own run dashed when it drove
+/// differently); the x the pointer hovers.
+fn trace_plots(
+    ui: &mut egui::Ui,
+    axis: &Axis,
+    track: &LoadedTrack,
+    episode: &Episode,
+    episode_a: Option<&Episode>,
+    traces: &[TraceKind],
+) -> Option<f64> {
+    let s_m = track.track.arc_length_table_m();
+    let spacing = ui.spacing().item_spacing.y;
+    let height = ((ui.available_height() - spacing * traces.len() as f32)
+        / traces.len().max(1) as f32)
+        .max(60.0);
+    let called: Vec<&TraceStep> = episode
+        .steps
+        .iter()
+        .filter(|s| s.reward.is_some())
+        .collect();
+    // A's own run, when it drove differently.
+    let own_a = episode_a.filter(|a| {
+        a.steps.len() != episode.steps.len()
+            || a.steps
+                .iter()
+                .zip(&episode.steps)
+                .any(|(x, y)| x.car != y.car)
+    });
+    let mut hovered = None;
+    for (k, trace) in traces.iter().enumerate() {
+        let last = k + 1 == traces.len();
+        let response = Plot::new(trace.plot_id())
+            .height(height)
+            .x_axis_label(if last {
+                "distance along the track s (m)"
+            } else {
+                ""
+            })
+            .y_axis_label(trace.y_label())
+            .legend(Legend::default())
+            .link_axis(axis.link, [true, false])
+            .link_cursor(axis.link, [true, false])
+            .allow_scroll(false)
+            .show(ui, |plot_ui| {
+                if *trace == TraceKind::Curvature {
+                    let points: Vec<[f64; 2]> = s_m
+                        .iter()
+                        .zip(&track.curvature_per_m)
+                        .map(|(s, k)| [*s, *k])
+                        .collect();
+                    plot_ui.line(Line::new("curvature κ", points));
+                } else {
+                    for (i, name) in trace.series().iter().enumerate() {
+                        let points: Vec<[f64; 2]> = called
+                            .iter()
+                            .map(|s| [axis.x(s), trace.value(i, s)])
+                            .collect();
+                        plot_ui.line(Line::new(*name, points));
+                    }
+                    if let Some(a) = own_a {
+                        let last_series = trace.series().len() - 1;
+                        let points: Vec<[f64; 2]> = a
+                            .steps
+                            .iter()
+                            .filter(|s| s.reward.is_some())
+                            .map(|s| [axis.x(s), trace.value(last_series, s)])
+                            .collect();
+                        plot_ui.line(
+                            Line::new(format!("A: {}", trace.series()[last_series]), points)
+                                .style(egui_plot::LineStyle::dashed_loose()),
+                        );
+                    }
+                }
+                cursor_lines(plot_ui, axis.cursor, axis.playback_x)
             });
         if response.response.hovered() {
             hovered = response.inner.map(|p| p.x);
         }
+    }
+    hovered
+}
 
-        let ui = &mut columns[1];
-        let mut chosen: Vec<TraceKind> = traces.to_vec();
-        let summary = if traces.is_empty() {
-            "none".to_owned()
-        } else {
-            traces
-                .iter()
-                .map(|t| t.label())
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        egui::ComboBox::from_label("Second plot")
-            .selected_text(summary)
-            // Several can be ticked: the menu stays open until a click outside it.
-            .close_behavior(egui::PopupCloseBehavior::CloseOnClickOutside)
-            .show_ui(ui, |ui| {
-                for kind in TraceKind::ALL {
-                    let mut on = chosen.contains(&kind);
-                    if ui.checkbox(&mut on, kind.label()).changed() {
-                        if on {
-                            chosen.push(kind);
-                        } else {
-                            chosen.retain(|k| *k != kind);
-                        }
-                    }
-                }
-            })
-            .response
-            .on_hover_text("Tick several: they stack, all against the same distance axis");
-        // Keep the list in the menu's order, whatever order they were ticked in.
-        chosen.sort_by_key(|k| TraceKind::ALL.iter().position(|a| a == k));
-        if chosen != traces {
-            commands.push(Command::SetTraces(chosen));
-        }
-        if traces.is_empty() {
-            ui.label("No trace chosen: tick one under Second plot.");
-        }
-        let spacing = ui.spacing().item_spacing.y;
-        let height = ((ui.available_height() - spacing * traces.len() as f32)
-            / traces.len().max(1) as f32)
-            .max(60.0);
-        let called: Vec<&TraceStep> = episode
-            .steps
-            .iter()
-            .filter(|s| s.reward.is_some())
-            .collect();
-        for (k, trace) in traces.iter().enumerate() {
-            let last = k + 1 == traces.len();
-            let response = Plot::new(trace.plot_id())
-                .height(height)
-                .x_axis_label(if last {
-                    "distance along the track s (m)"
-                } else {
-                    ""
-                })
-                .y_axis_label(trace.y_label())
-                .legend(Legend::default())
-                .link_axis(link, [true, false])
-                .link_cursor(link, [true, false])
-                .allow_scroll(false)
-                .show(ui, |plot_ui| {
-                    if *trace == TraceKind::Curvature {
-                        let points: Vec<[f64; 2]> = s_m
-                            .iter()
-                            .zip(&track.curvature_per_m)
-                            .map(|(s, k)| [*s, *k])
-                            .collect();
-                        plot_ui.line(Line::new("curvature κ", points));
-                    } else {
-                        for (i, name) in trace.series().iter().enumerate() {
-                            let points: Vec<[f64; 2]> = called
-                                .iter()
-                                .map(|s| [x_of(s), trace.value(i, s)])
-                                .collect();
-                            plot_ui.line(Line::new(*name, points));
-                        }
-                        // A's own run, when it drove differently.
-                        if let Some(a) = episode_a.filter(|a| {
-                            a.steps.len() != episode.steps.len()
-                                || a.steps
-                                    .iter()
-                                    .zip(&episode.steps)
-                                    .any(|(x, y)| x.car != y.car)
-                        }) {
-                            let points: Vec<[f64; 2]> = a
-                                .steps
-                                .iter()
-                                .filter(|s| s.reward.is_some())
-                                .map(|s| [x_of(s), trace.value(trace.series().len() - 1, s)])
-                                .collect();
-                            plot_ui.line(
-                                Line::new(
-                                    format!("A: {}", trace.series()[trace.series().len() - 1]),
-                                    points,
-                                )
-                                .style(egui_plot::LineStyle::dashed_loose()),
-                            );
-                        }
-                    }
-                    cursor_lines(plot_ui, cursor, playback_x)
-                });
-            if response.response.hovered() {
-                hovered = response.inner.map(|p| p.x);
-            }
-        }
-    });
-    let hovered_s = hovered?;
-    // The waypoint whose arc length is nearest to the pointer's s.
-    let i = s_m.partition_point(|s| *s < hovered_s).min(s_m.len() - 1);
-    let nearest = if i > 0 && (hovered_s - s_m[i - 1]).abs() < (s_m[i] - hovered_s).abs() {
+/// The waypoint whose arc length is nearest to `s`.
+fn nearest_waypoint(s_m: &[f64], s: f64) -> usize {
+    let i = s_m.partition_point(|x| *x < s).min(s_m.len() - 1);
+    if i > 0 && (s - s_m[i - 1]).abs() < (s_m[i] - s).abs() {
         i - 1
     } else {
         i
-    };
-    Some(nearest)
+    }
 }
