@@ -1,5 +1,7 @@
 //! Reading episodes and designs for people: the lesson a design teaches (what the car learns
-//! to do under it, [`lesson`]) and the paper's figures computed from the engine ([`figures`]).
+//! to do under it, [`lesson`]), the paper's figures computed from the engine ([`figures`]) and
+//! the comparison of two designs ([`comparison`]).
 
+pub mod comparison;
 pub mod figures;
 pub mod lesson;

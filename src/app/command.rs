@@ -1,8 +1,9 @@
 //! [`Command`]: what the user asked for in a frame. Panels push commands; the app applies
 //! them after the frame, in one place (`apply.rs`).
 
+use crate::app::CompareMode;
 use crate::app::DriverSettings;
-use crate::app::panels::{compare, plot_panel};
+use crate::app::panels::plot_panel;
 use crate::deepracer::action_space::ActionSpace;
 use crate::reward::Design;
 use crate::track::drawn::DrawnTrack;
@@ -79,7 +80,7 @@ pub enum Command {
     CopyLink,
     /// Pin the live design as A of a comparison (None: unpin).
     Pin(bool),
-    SetCompareMode(compare::CompareMode),
+    SetCompareMode(CompareMode),
     SetTrailByDifference(bool),
     SetShowPaper(bool),
 }

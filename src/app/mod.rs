@@ -20,8 +20,8 @@ pub use command::Command;
 pub use io::log_job::LoadedLog;
 pub use live::LoadedTrack;
 pub use state::{
-    DEFAULT_PRESET, DesignOrigin, DriverKind, DriverSettings, LegacyUserTrack, STORAGE_KEY,
-    SpeedPlanKind, State,
+    CompareMode, DEFAULT_PRESET, DesignOrigin, DriverKind, DriverSettings, LegacyUserTrack,
+    STORAGE_KEY, SpeedPlanKind, State,
 };
 
 use crate::app::canvas::editor;

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::app::canvas::{editor, track_view::TrackViewState};
-use crate::app::panels::{compare, plot_panel};
+use crate::app::panels::plot_panel;
 use crate::deepracer::action_space::ActionSpace;
 use crate::drivers::{DriverSpec, Greedy, SpeedChoice};
 use crate::reward::{Design, presets};
@@ -50,7 +50,7 @@ pub struct State {
     pub editor_frame_m: [f64; 4],
     /// Design A of a comparison (the live design is B).
     pub pinned: Option<Design>,
-    pub compare_mode: compare::CompareMode,
+    pub compare_mode: CompareMode,
     /// Colour the trail by B − A (while a design is pinned) instead of by B's reward.
     pub trail_by_difference: bool,
     /// The paper's figures, drawn from the live design.
@@ -172,7 +172,7 @@ impl Default for State {
             editor_view: TrackViewState::default(),
             editor_frame_m: editor::DEFAULT_FRAME_M,
             pinned: None,
-            compare_mode: compare::CompareMode::default(),
+            compare_mode: CompareMode::default(),
             trail_by_difference: false,
             show_paper: false,
             legacy_track_stem: String::new(),
@@ -274,4 +274,16 @@ pub struct LegacyUserTrack {
     /// control points instead of the polylines).
     #[serde(default)]
     pub drawn: Option<DrawnTrack>,
+}
+
+/// Which trajectory A is scored on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CompareMode {
+    /// B's trajectory, scored by A as well: only the reward differs.
+    #[default]
+    SameTrajectory,
+    /// Each design's own driver run (a greedy or trained driver drives differently for a
+    /// different reward; pure pursuit and replays do not).
+    OwnTrajectories,
 }

@@ -10,7 +10,7 @@ use crate::deepracer::{MAX_SPEED_MPS, MAX_STEERING_DEG, MIN_SPEED_MPS};
 /// What the drivers other than pure pursuit and greedy run on.
 pub struct DriverContext<'a> {
     pub log: Option<&'a LoadedLog>,
-    pub training: Option<&'a super::training::TrainingRun>,
+    pub training: Option<&'a crate::app::live::TrainingRun>,
     /// The file name of the loaded policy.
     pub loaded_policy: Option<&'a str>,
 }

@@ -5,25 +5,12 @@ use egui::text::{LayoutJob, TextFormat};
 use egui::{Color32, FontId};
 
 use crate::app::Command;
-use crate::export::{ExportError, export_python, rules};
-use crate::reward::Design;
-
-/// What the panel shows: the exported text, or why the export was refused.
-pub struct Preview {
-    pub result: Result<String, ExportError>,
-}
-
-impl Preview {
-    pub fn of(design: &Design) -> Self {
-        Self {
-            result: export_python(design),
-        }
-    }
-}
+use crate::app::live::ExportPreview;
+use crate::export::rules;
 
 pub fn show(
     ui: &mut egui::Ui,
-    preview: &Preview,
+    preview: &ExportPreview,
     action_space: &crate::deepracer::action_space::ActionSpace,
     commands: &mut Vec<Command>,
 ) {

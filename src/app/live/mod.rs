@@ -16,12 +16,19 @@
 
 use std::ops::BitOr;
 
+pub mod comparison;
+pub mod training;
+
+pub use comparison::Comparison;
+pub use training::TrainingRun;
+
+use crate::app::CompareMode;
 use crate::app::canvas::editor::{self, DrawingStatus};
 use crate::app::io::log_job::LoadedLog;
-use crate::app::panels::{compare, export_panel, training};
 use crate::app::{DriverKind, State};
 use crate::deepracer::action_space::ActionSpace;
 use crate::drivers::EpisodeSource;
+use crate::export::{ExportError, export_python};
 use crate::policy::Policy;
 use crate::reward::{Design, RewardEngine};
 use crate::sim::{Episode, Simulator};
@@ -129,19 +136,32 @@ pub struct Inputs<'a> {
     pub pinned_policy: Option<&'a Policy>,
 }
 
+/// The exported Python of a design, or why the export was refused.
+pub struct ExportPreview {
+    pub result: Result<String, ExportError>,
+}
+
+impl ExportPreview {
+    pub fn of(design: &Design) -> Self {
+        Self {
+            result: export_python(design),
+        }
+    }
+}
+
 /// Everything derived from the state and the inputs.
 pub struct Live {
     pub track: LoadedTrack,
     /// The episode the current design, track and driver give.
     pub episode: Episode,
     /// The exported Python of the current design.
-    pub export: export_panel::Preview,
+    pub export: ExportPreview,
     /// What the editor knows of the drawing.
     pub drawing: DrawingStatus,
     /// A's episodes while a design is pinned.
-    pub comparison: Option<compare::Comparison>,
+    pub comparison: Option<Comparison>,
     /// The trainer's run, while the trained-policy driver is chosen.
-    pub training: Option<training::TrainingRun>,
+    pub training: Option<TrainingRun>,
 }
 
 impl Live {
@@ -151,7 +171,7 @@ impl Live {
         let mut live = Self {
             episode: Episode::default(),
             track,
-            export: export_panel::Preview::of(&state.design),
+            export: ExportPreview::of(&state.design),
             drawing: DrawingStatus::of(&state.drawn, &state.action_space),
             comparison: None,
             training: None,
@@ -168,7 +188,7 @@ impl Live {
             self.drawing = DrawingStatus::of(&state.drawn, &state.action_space);
         }
         if changes.design {
-            self.export = export_panel::Preview::of(&state.design);
+            self.export = ExportPreview::of(&state.design);
         }
         if changes.episode() {
             self.update_training(state);
@@ -215,7 +235,7 @@ impl Live {
     fn update_comparison(&mut self, inputs: Inputs<'_>) {
         let state = inputs.state;
         self.comparison = state.pinned.as_ref().map(|design_a| {
-            let own = (state.compare_mode == compare::CompareMode::OwnTrajectories).then(|| {
+            let own = (state.compare_mode == CompareMode::OwnTrajectories).then(|| {
                 let mut state_a = state.clone();
                 state_a.design = design_a.clone();
                 let policy = match state.driver.kind {
@@ -224,7 +244,7 @@ impl Live {
                 };
                 simulate(&self.track.track, &state_a, inputs.log, policy)
             });
-            compare::Comparison {
+            Comparison {
                 same: self.episode.rescored(design_a.clone()),
                 own,
             }
