@@ -134,7 +134,7 @@ pub enum CliCommand {
         #[arg(long, default_value_t = 600)]
         evaluations: usize,
     },
-    /// Export a design as a `reward_function.py` for the DeepRacer console (checked against
+    /// Export a design as a `reward_function.py` for DeepRacer-on-AWS or DRfC (checked against
     /// the validator's rules before it is written), or check any reward file with `--check`.
     Export {
         /// A built-in preset.

@@ -37,7 +37,10 @@ pub fn show(
             ui.horizontal(|ui| {
                 if ui
                     .button("Copy to clipboard")
-                    .on_hover_text("Paste it into the DeepRacer console's code editor")
+                    .on_hover_text(
+                        "Paste it where DeepRacer-on-AWS asks for the reward function, or save \
+                         it as reward_function.py for DeepRacer for Cloud",
+                    )
                     .clicked()
                 {
                     ui.ctx().copy_text(text.clone());
