@@ -102,7 +102,7 @@ impl WebHandle {
     /// Set one numeric parameter of the design by its path (`velocity.target_mps`, as in the
     /// design file), clamped to its range, as its slider does. False for an unknown path.
     pub fn set_parameter(&self, path: &str, value: f64) -> bool {
-        let Some(knob) = crate::reward::design::KNOBS.iter().find(|k| k.path == path) else {
+        let Some(knob) = crate::reward::design::Knob::find(path) else {
             return false;
         };
         let Some(mut design) = self.read(|app| app.state().design.clone()) else {

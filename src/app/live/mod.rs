@@ -94,15 +94,6 @@ impl Changes {
         comparison: true,
         ..Self::NONE
     };
-    pub const ALL: Self = Self {
-        track: true,
-        design: true,
-        driver: true,
-        action_space: true,
-        drawing: true,
-        policy: true,
-        comparison: true,
-    };
 
     /// The live episode depends on what changed.
     pub fn episode(self) -> bool {
