@@ -40,7 +40,7 @@ mod bench {
             b.iter(|| {
                 let mut driver = Recorded::new(actions.clone());
                 let mut engine = RewardEngine::new(design.clone());
-                black_box(sim.rollout(&mut driver, &mut engine, 0.0, 0).steps)
+                black_box(sim.rollout(&mut driver, &mut engine, 0.0, 0).unwrap().steps)
             })
         });
         group.bench_function("episode, pure pursuit driving", |b| {

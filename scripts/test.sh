@@ -38,6 +38,9 @@ python_checks() {
     python3 -m flake8 --select=E,F --ignore=E5,E226,E261 src/export/reward_function.py
     python3 tests/python/check_tracks.py target/debug/reward-studio
     python3 tests/python/check_score.py target/debug/reward-studio
+    # --python FILE: the community rewards run by our worker pay what CPython pays, bit for bit.
+    python3 tests/python/check_python_rewards.py target/debug/reward-studio
+    python3 -m flake8 --max-line-length 110 src/python/worker.py
     # Exported reward_function.py: parity with the engine to 1e-9 on simulated and real traces,
     # adversarial inputs, flake8 with the validator's flags.
     python3 tests/python/check_export.py target/debug/reward-studio

@@ -17,7 +17,7 @@
 //! | [`policy`] | a learned policy: its observation, its network, the policy as a driver |
 //! | [`drivers`] | pure pursuit, greedy, recorded actions; `DriverSpec`, the one way from settings to a driver |
 //! | [`train`] | CEM and PPO trainers, the network, the design experiment |
-//! | [`analysis`], [`export`] | the lesson and the paper's figures; `reward_function.py`, the validator's rules, share links |
+//! | [`analysis`], [`export`], [`python`] | the lesson and the paper's figures; `reward_function.py`, the validator's rules, share links; a user's Python reward run by CPython (a `python3` worker natively) |
 //! | [`app`], `cli` | the egui app; the command-line interface (native only) |
 //! | `web` | the wasm entry point: starts the app on the page's canvas and hands the page a handle |
 //!
@@ -45,6 +45,7 @@ pub mod train;
 
 pub mod analysis;
 pub mod export;
+pub mod python;
 
 pub mod app;
 #[cfg(not(target_arch = "wasm32"))]

@@ -112,7 +112,7 @@ fn the_fast_trainer_in_the_browser() {
             curve.len() < 20,
             "no lap from every start after 20 iterations"
         );
-        curve.push(trainer.iterate(&sim));
+        curve.push(trainer.iterate(&sim).unwrap());
     }
     let ms = js_sys::Date::now() - started;
     let last = curve.last().unwrap();
@@ -138,14 +138,14 @@ fn ppo_in_the_browser() {
     let mut trainer = PpoTrainer::new(&sim, design.clone(), PpoSettings::default());
     let started = js_sys::Date::now();
     let mut iterations = 0;
-    let mut last = trainer.iterate(&sim);
+    let mut last = trainer.iterate(&sim).unwrap();
     while last.laps < 4 {
         iterations += 1;
         assert!(
             iterations < 40,
             "no lap from every start after 40 iterations"
         );
-        last = trainer.iterate(&sim);
+        last = trainer.iterate(&sim).unwrap();
     }
     let ms = js_sys::Date::now() - started;
     console_log!(

@@ -182,7 +182,7 @@ pub fn pure_pursuit_lap(track: &Track) -> Episode {
 /// Re-score an episode's params with `design` (a fresh process); (time, breakdown) per call.
 fn rescore(episode: &Episode, design: Design) -> Vec<(f64, crate::reward::Breakdown)> {
     episode
-        .rescored(design)
+        .rescored(&mut RewardEngine::new(design))
         .steps
         .into_iter()
         .filter_map(|s| Some((s.time_secs, s.reward?)))

@@ -7,7 +7,8 @@ use std::process::Command;
 
 use glam::DVec2;
 
-use super::{CliCommand, load_design, load_track_arg};
+use super::reward::load_design;
+use super::{CliCommand, load_track_arg};
 use crate::deepracer::action_space::ModelMetadata;
 use crate::export::{export_python, rules};
 use crate::track::Track;

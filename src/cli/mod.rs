@@ -7,13 +7,16 @@ use clap::{Parser, Subcommand};
 
 mod export;
 pub mod figure_png;
+mod reward;
 mod train;
+
+pub use reward::{DesignArg, RewardArg};
 
 use crate::deepracer::action_space::ModelMetadata;
 use crate::deepracer::simtrace::parse_log;
 use crate::drivers::{DriverSpec, Greedy, SpeedChoice};
 use crate::reward::Term;
-use crate::reward::{Design, RewardEngine, presets};
+use crate::reward::presets;
 use crate::sim::Simulator;
 use crate::sim::replay::replay;
 use crate::track::Track;
@@ -46,7 +49,7 @@ pub enum CliCommand {
         #[arg(long)]
         track: String,
         #[command(flatten)]
-        design: DesignArg,
+        reward: RewardArg,
         /// A simtrace CSV or a robomaker/simulation log with SIM_TRACE_LOG lines.
         #[arg(long)]
         log: PathBuf,
@@ -61,7 +64,7 @@ pub enum CliCommand {
         #[arg(long)]
         track: String,
         #[command(flatten)]
-        design: DesignArg,
+        reward: RewardArg,
         /// Who drives: `pure-pursuit`, `greedy`, or `replay:LOG` (the poses and actions of a
         /// simtrace CSV or simulation log, re-scored).
         #[arg(long, default_value = "pure-pursuit", value_parser = parse_driver)]
@@ -168,7 +171,7 @@ pub enum CliCommand {
         #[arg(long)]
         track: String,
         #[command(flatten)]
-        design: DesignArg,
+        reward: RewardArg,
         #[command(flatten)]
         trainer: TrainerArgs,
         /// Stop after this many seconds of training.
@@ -194,7 +197,8 @@ pub enum CliCommand {
         /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
         #[arg(long)]
         track: String,
-        /// Presets or design files, comma-separated (`paper,paper-unweighted`).
+        /// Presets, design files or Python reward files, comma-separated
+        /// (`paper,paper-unweighted,my_reward.py`).
         #[arg(long, value_delimiter = ',', required = true)]
         designs: Vec<String>,
         /// Seeds per design (0, 1, …).
@@ -223,6 +227,9 @@ pub enum CliCommand {
         /// The design whose reward is reported (default: the paper preset).
         #[arg(long, default_value = "paper")]
         preset: String,
+        /// Report the reward of your own `reward_function.py` instead.
+        #[arg(long, value_name = "FILE.py", conflicts_with = "preset")]
+        python: Option<PathBuf>,
         /// The step cap of an episode.
         #[arg(long, default_value_t = crate::sim::DEFAULT_MAX_STEPS)]
         max_steps: u32,
@@ -330,56 +337,6 @@ fn parse_driver(text: &str) -> Result<DriverArg, String> {
     }
 }
 
-/// A reward design: a built-in preset or a design JSON file.
-#[derive(Debug, clap::Args)]
-#[group(required = true, multiple = false)]
-pub struct DesignArg {
-    /// A built-in preset (`reward-studio presets` lists them).
-    #[arg(long)]
-    preset: Option<String>,
-    /// A design JSON file (version 1).
-    #[arg(long)]
-    design: Option<PathBuf>,
-    /// A random valid design from this seed (for fuzzing).
-    #[arg(long, value_name = "SEED")]
-    random_design: Option<u64>,
-}
-
-impl DesignArg {
-    /// The design, with errors naming the preset or the file.
-    pub fn load(&self) -> Result<Design, String> {
-        load_design(
-            self.preset.as_deref(),
-            self.design.as_deref(),
-            self.random_design,
-        )
-    }
-}
-
-/// A preset, a design file or a random design; errors name the preset or the file.
-fn load_design(
-    preset: Option<&str>,
-    file: Option<&Path>,
-    random: Option<u64>,
-) -> Result<Design, String> {
-    match (preset, file, random) {
-        (Some(name), _, _) => presets::preset(name).ok_or_else(|| {
-            let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.name).collect();
-            format!(
-                "unknown preset {name:?}; the presets are {}",
-                names.join(", ")
-            )
-        }),
-        (None, Some(path), _) => {
-            let name = path.display().to_string();
-            let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
-            Design::from_json(&name, &text).map_err(|e| e.to_string())
-        }
-        (None, None, Some(seed)) => Ok(Design::random(seed)),
-        (None, None, None) => Err("give --preset NAME or --design FILE".to_owned()),
-    }
-}
-
 /// Run a subcommand, writing its output to `out`. Errors are returned as text for `main` to
 /// print once.
 pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
@@ -389,10 +346,10 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         }
         CliCommand::Score {
             track,
-            design,
+            reward,
             log,
             out: out_path,
-        } => score(track, &design.load()?, log, out_path, out),
+        } => score(track, &reward.load()?, log, out_path, out),
         CliCommand::Simulate { .. } => simulate(command, out),
         CliCommand::Figures {
             out: dir,
@@ -505,7 +462,7 @@ fn draw(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
 fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> {
     let CliCommand::Simulate {
         track,
-        design,
+        reward,
         driver,
         lookahead,
         speed,
@@ -528,7 +485,18 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
     if *reverse {
         track = track.reversed();
     }
-    let mut engine = RewardEngine::new(design.load()?);
+    let reward = reward.load()?;
+    if *driver == DriverArg::Greedy && reward.python_file.is_some() {
+        return Err(format!(
+            "{}: the greedy driver looks ahead with copies of the reward's state, and a Python \
+             module's state cannot be copied; drive with pure-pursuit or replay:LOG",
+            reward.name
+        ));
+    }
+    let mut run = reward
+        .program
+        .start()
+        .map_err(|f| reward::describe_failure(&reward.name, &f))?;
     let mut sim = Simulator::new(&track);
     sim.is_reversed = *reverse;
     sim.max_steps = *max_steps;
@@ -544,7 +512,7 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
     };
     let runs = match driver {
         DriverArg::Replay(log) => {
-            crate::sim::replay::replay_episodes(&track, &read_log(log)?.rows, &mut engine)
+            crate::sim::replay::replay_episodes(&track, &read_log(log)?.rows, run.as_mut())
         }
         DriverArg::PurePursuit | DriverArg::Greedy => {
             let spec = if *driver == DriverArg::Greedy {
@@ -565,12 +533,17 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
                 }
             };
             let mut driver = spec.build(&sim.action_space);
-            sim.run_episodes(driver.as_mut(), &mut engine, *start, advance, *episodes)
+            sim.run_episodes(driver.as_mut(), run.as_mut(), *start, advance, *episodes)
         }
     };
     let mut output = Output::open(out, stdout)?;
     for (episode_index, episode) in runs.iter().enumerate() {
-        for step in &episode.steps {
+        // The steps before a failed call; the failure itself is the error below.
+        for step in episode
+            .steps
+            .iter()
+            .take_while(|s| s.status != crate::sim::Status::RewardError)
+        {
             let car = serde_json::json!({
                 "x_m": step.car.pose.position_m.x,
                 "y_m": step.car.pose.position_m.y,
@@ -590,7 +563,17 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
     }
     output.finish()?;
     print_summaries(&runs, *json);
-    Ok(())
+    match runs
+        .iter()
+        .enumerate()
+        .find_map(|(k, e)| Some((k, e.failure.as_ref()?)))
+    {
+        Some((episode, failure)) => Err(format!(
+            "episode {episode}: {}",
+            reward::describe_failure(&reward.name, failure)
+        )),
+        None => Ok(()),
+    }
 }
 
 /// The action space of a `model_metadata.json`; errors name the file.
@@ -765,7 +748,7 @@ fn list_presets(out: &mut dyn Write) -> std::io::Result<()> {
 
 fn score(
     track_arg: &str,
-    design: &Design,
+    reward: &reward::LoadedReward,
     log_path: &Path,
     out_path: &Path,
     stdout: &mut dyn Write,
@@ -778,12 +761,31 @@ fn score(
         eprintln!("reward-studio: {name}: {skipped} (skipped)");
     }
     let mut output = Output::open(out_path, stdout)?;
-    // One engine for the whole log: one worker process, its state carried across episodes.
-    let mut engine = RewardEngine::new(design.clone());
+    // One run for the whole log: one worker process, its state carried across episodes.
+    let mut run = reward
+        .program
+        .start()
+        .map_err(|f| reward::describe_failure(&reward.name, &f))?;
     for step in replay(&track, &log.rows) {
         let row = &log.rows[step.row];
         // The simulator never calls the reward on prepare (or pause) rows.
-        let breakdown = (!row.is_prepare_or_pause()).then(|| engine.reward(&step.params));
+        let breakdown = if row.is_prepare_or_pause() {
+            None
+        } else {
+            match run.call(&step.params) {
+                Ok(breakdown) => Some(breakdown),
+                Err(failure) => {
+                    output.finish()?;
+                    return Err(format!(
+                        "{name}: line {} (episode {}, steps {}): {}",
+                        row.line,
+                        row.episode,
+                        row.steps,
+                        reward::describe_failure(&reward.name, &failure.at_call(&step.params))
+                    ));
+                }
+            }
+        };
         output.line(&trace_line(
             &step.params,
             breakdown.as_ref(),

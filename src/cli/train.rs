@@ -4,9 +4,9 @@ use std::io::Write;
 use std::time::Instant;
 
 use super::TrainerArgs;
+use super::reward::{LoadedReward, describe_failure, load_named, load_python};
 use super::{CliCommand, load_track_arg, print_summaries, read_action_space};
 use crate::policy::Policy;
-use crate::reward::presets;
 use crate::sim::Simulator;
 use crate::train::ppo::{Hyperparameters, LossType, PpoSettings};
 use crate::train::{Algorithm, LearnerSettings, TrainSettings};
@@ -95,7 +95,7 @@ impl TrainerArgs {
 pub fn train(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
     let CliCommand::Train {
         track,
-        design,
+        reward,
         trainer,
         seconds,
         iterations,
@@ -108,13 +108,13 @@ pub fn train(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
     };
     let track_name = track.clone();
     let track = load_track_arg(track)?;
-    let design = design.load()?;
+    let reward = reward.load()?;
     let settings = trainer.settings()?.with_seed(*seed);
     let mut sim = Simulator::new(&track);
     if let Some(path) = action_space {
         sim.action_space = read_action_space(path)?;
     }
-    let mut learner = settings.build(&sim, design);
+    let mut learner = settings.build(&sim, reward.program.clone());
     let starts = learner.report_starts();
     let started = Instant::now();
     let progress = Progress::new(*iterations, *seconds);
@@ -134,8 +134,17 @@ pub fn train(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
     for _ in 0..*iterations {
         // Small pieces, so the progress bar moves within an iteration.
         let it = loop {
-            if let Some(it) = learner.advance(&sim, 4) {
-                break it;
+            match learner.advance(&sim, 4) {
+                Ok(Some(it)) => break it,
+                Ok(None) => {}
+                Err(failure) => {
+                    progress.clear();
+                    return Err(format!(
+                        "training stopped in iteration {}: {}",
+                        learner.iterations(),
+                        describe_failure(&reward.name, &failure)
+                    ));
+                }
             }
             progress.show(learner.iterations(), started.elapsed().as_secs_f64());
         };
@@ -213,6 +222,7 @@ pub fn evaluate(command: &CliCommand, _out: &mut dyn Write) -> Result<(), String
         policy,
         episodes,
         preset,
+        python,
         max_steps,
         json,
     } = command
@@ -223,11 +233,20 @@ pub fn evaluate(command: &CliCommand, _out: &mut dyn Write) -> Result<(), String
     let name = policy.display().to_string();
     let text = std::fs::read_to_string(policy).map_err(|e| format!("{name}: {e}"))?;
     let policy = Policy::from_json(&name, &text).map_err(|e| e.to_string())?;
-    let design = presets::preset(preset).ok_or_else(|| format!("unknown preset {preset:?}"))?;
+    let reward = match python {
+        Some(path) => load_python(path)?,
+        None => load_named(preset)?,
+    };
     let mut sim = Simulator::new(&track);
     sim.action_space = policy.action_head.clone();
     sim.max_steps = *max_steps;
-    let runs = crate::train::experiment::evaluate(&sim, &policy, &design, (*episodes).max(1));
+    let runs = crate::train::experiment::evaluate(
+        &sim,
+        &policy,
+        reward.program.as_ref(),
+        (*episodes).max(1),
+    )
+    .map_err(|failure| describe_failure(&reward.name, &failure))?;
     print_summaries(&runs, *json);
     Ok(())
 }
@@ -249,30 +268,23 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
     let settings = trainer.settings()?;
     let track = load_track_arg(track)?;
     let sim = Simulator::new(&track);
-    let mut loaded = Vec::new();
-    for name in designs {
-        let design = match presets::preset(name) {
-            Some(d) => d,
-            None => {
-                let text = std::fs::read_to_string(name).map_err(|e| {
-                    format!("{name}: not a preset and not a readable design file ({e})")
-                })?;
-                crate::reward::Design::from_json(name, &text).map_err(|e| e.to_string())?
-            }
-        };
-        loaded.push((name.clone(), design));
-    }
+    let loaded: Vec<LoadedReward> = designs
+        .iter()
+        .map(|name| load_named(name))
+        .collect::<Result<_, _>>()?;
     let started = Instant::now();
     let mut runs: Vec<Run> = Vec::new();
-    for (name, design) in &loaded {
+    for reward in &loaded {
+        let name = &reward.name;
         for seed in 0..*seeds {
             let r = run(
                 &sim,
                 name,
-                design,
+                &reward.program,
                 &settings.clone().with_seed(seed),
                 *iterations,
-            );
+            )
+            .map_err(|failure| format!("seed {seed}: {}", describe_failure(name, &failure)))?;
             eprintln!(
                 "{name} seed {seed}: completion {:.0} %, lap {}, {:.1} s elapsed",
                 r.completion_rate * 100.0,
@@ -302,7 +314,7 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
         Some((m, s)) => format!("{:.digits$} ± {:.digits$}", m * scale, s * scale),
         None => "-".to_owned(),
     };
-    for (name, _) in &loaded {
+    for LoadedReward { name, .. } in &loaded {
         let mine: Vec<&Run> = runs.iter().filter(|r| &r.design == name).collect();
         let of = |f: &dyn Fn(&Run) -> Option<f64>| {
             mine.iter().filter_map(|r| f(r)).collect::<Vec<f64>>()

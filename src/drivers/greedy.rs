@@ -26,10 +26,15 @@ impl Default for Greedy {
 }
 
 impl Greedy {
-    /// The summed reward of holding `action` from this step.
+    /// The summed reward of holding `action` from this step (a failed call scores −∞: the
+    /// action would end the run).
     fn score(&self, view: &DriverView<'_>, action: Action) -> f64 {
+        let Some(mut reward) = view.reward.fork() else {
+            // A reward without a copyable state (Python) cannot be looked ahead with;
+            // `DriverSpec::check` refuses the pair before a run starts.
+            return 0.0;
+        };
         let mut builder = view.builder.clone();
-        let mut engine = view.engine.clone();
         let mut car = *view.car;
         let mut steps = view.steps;
         let mut total = 0.0;
@@ -42,7 +47,10 @@ impl Greedy {
                 None,
             );
             if steps >= 2.0 {
-                total += engine.reward(&params).total;
+                match reward.call(&params) {
+                    Ok(breakdown) => total += breakdown.total,
+                    Err(_) => return f64::NEG_INFINITY,
+                }
                 car = view
                     .model
                     .step(&car, action.speed_mps, action.steering_angle_deg, STEP_SECS);

@@ -100,6 +100,29 @@ impl Breakdown {
     pub fn term(&self, term: Term) -> &TermValue {
         &self.terms[term.index()]
     }
+
+    /// A reward known only by its total (what a Python reward returns): no terms, nothing
+    /// measured; `call` is t, the calls of the run before this one.
+    pub fn total_only(total: f64, call: u64) -> Self {
+        Self {
+            total,
+            weighted_sum: total,
+            terms: [TermValue::default(); 7],
+            call,
+            new_episode: false,
+            delta_distance_m: 0.0,
+            delta_progress: 0.0,
+            delta_steering_deg: 0.0,
+            curvature_per_m: 0.0,
+            epsilon_m: 0.0,
+            gamma: 0.0,
+            curve_weight: 0.0,
+            curve_share: 0.0,
+            heading_error_deg: 0.0,
+            zigzag_applied: false,
+            offtrack_applied: false,
+        }
+    }
 }
 
 fn serialize_enabled_terms<S: serde::Serializer>(

@@ -1,16 +1,21 @@
 //! The reward engine: the paper's formulas ([`formulas`]), the curvature a reward function can
 //! compute from `params` ([`curvature`]), the design document ([`design`]), its evaluation with
-//! per-call state ([`engine`]), the additive terms ([`term`]), the AWS samples ([`samples`])
-//! and the built-in designs ([`presets`]).
+//! per-call state ([`engine`]), the additive terms ([`term`]), the AWS samples ([`samples`]),
+//! the built-in designs ([`presets`]), what answers the calls of a run — a design or a Python
+//! module — ([`function`]) and which of the two the user chose ([`source`]).
 
 pub mod curvature;
 pub mod design;
 pub mod engine;
 pub mod formulas;
+pub mod function;
 pub mod presets;
 pub mod samples;
+pub mod source;
 pub mod term;
 
 pub use design::Design;
 pub use engine::{Breakdown, RewardEngine};
+pub use function::{FailureKind, RewardFailure, RewardFunction, RewardProgram};
+pub use source::{PythonSource, RewardSource};
 pub use term::Term;

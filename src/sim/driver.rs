@@ -4,7 +4,7 @@
 
 use crate::deepracer::action_space::{Action, ActionSpace};
 use crate::deepracer::params::ParamsBuilder;
-use crate::reward::RewardEngine;
+use crate::reward::RewardFunction;
 use crate::sim::car::{CarModel, CarState};
 use crate::track::Track;
 
@@ -17,8 +17,9 @@ pub struct DriverView<'a> {
     pub car: &'a CarState,
     /// The episode's params state before this step (clone it to look ahead).
     pub builder: &'a ParamsBuilder<'a>,
-    /// The reward function's state before this step (clone it to look ahead).
-    pub engine: &'a RewardEngine,
+    /// The reward function's state before this step ([`RewardFunction::fork`] it to look
+    /// ahead).
+    pub reward: &'a dyn RewardFunction,
     /// This step's `steps` (1 on PREPARE).
     pub steps: f64,
     /// The action of the previous moving step.

@@ -7,7 +7,7 @@ use serde::Serialize;
 use crate::deepracer::STEP_SECS;
 use crate::deepracer::action_space::Action;
 use crate::deepracer::params::Params;
-use crate::reward::{Breakdown, RewardEngine};
+use crate::reward::{Breakdown, RewardFailure, RewardFunction};
 use crate::sim::car::CarState;
 
 /// The status of a step (the simtrace `episode_status`).
@@ -29,6 +29,9 @@ pub enum Status {
     Pause,
     /// Logged only: a virtual event's time limit.
     TimeUp,
+    /// The reward function failed at this step (raised, NaN, ±inf, |r| > 1e5, a non-number):
+    /// DeepRacer fails the job here.
+    RewardError,
 }
 
 impl Status {
@@ -64,6 +67,7 @@ impl Status {
             Status::Crashed => "crashed",
             Status::Pause => "pause",
             Status::TimeUp => "time up",
+            Status::RewardError => "reward error",
         }
     }
 }
@@ -90,6 +94,9 @@ pub struct Episode {
     pub steps: Vec<TraceStep>,
     /// The final status.
     pub status: Status,
+    /// Why the reward function stopped the episode ([`Status::RewardError`]); its last step is
+    /// the call that failed.
+    pub failure: Option<RewardFailure>,
 }
 
 impl Episode {
@@ -113,14 +120,26 @@ impl Episode {
             .fold(0.0, f64::max)
     }
 
-    /// The same trajectory scored by another design (a fresh reward process, as DeepRacer
-    /// starts one per episode): every called step's breakdown replaced, the rest kept.
-    pub fn rescored(&self, design: crate::reward::Design) -> Episode {
-        let mut engine = RewardEngine::new(design);
+    /// The same trajectory scored by another reward function from its current state (restart
+    /// it first for a fresh process): every called step's breakdown replaced, the rest kept. A
+    /// failed call ends the copy there, as it would have ended the episode (an episode that
+    /// another reward already ended keeps its end).
+    pub fn rescored(&self, reward: &mut dyn RewardFunction) -> Episode {
         let mut out = self.clone();
-        for step in &mut out.steps {
-            if step.reward.is_some() {
-                step.reward = Some(engine.reward(&step.params));
+        for (k, step) in out.steps.iter_mut().enumerate() {
+            if step.reward.is_none() {
+                continue;
+            }
+            match reward.call(&step.params) {
+                Ok(breakdown) => step.reward = Some(breakdown),
+                Err(failure) => {
+                    step.reward = None;
+                    step.status = Status::RewardError;
+                    out.status = Status::RewardError;
+                    out.failure = Some(failure.at_call(&step.params));
+                    out.steps.truncate(k + 1);
+                    break;
+                }
             }
         }
         out

@@ -9,7 +9,7 @@ use crate::deepracer::action_space::Action;
 use crate::deepracer::clip_steering_deg;
 use crate::deepracer::params::{BasePose, Params, ParamsBuilder};
 use crate::deepracer::simtrace::LogRow;
-use crate::reward::RewardEngine;
+use crate::reward::RewardFunction;
 use crate::sim::car::CarState;
 use crate::sim::{Episode, Status, TraceStep};
 use crate::track::Track;
@@ -103,9 +103,9 @@ fn infer_start(track: &Track, first: &LogRow, starts: &[f64]) -> f64 {
 }
 
 /// A log as episodes, the way the simulator reports its own: every row's logged pose and
-/// action, the params rebuilt ([`replay`]), and `engine`'s reward on every row the simulator
-/// called the reward function on (not PREPARE or pause rows). One engine for the whole log: one
-/// worker process. The car's speed is measured from the logged motion; an unknown status reads
+/// action, the params rebuilt ([`replay`]), and `reward`'s answer on every row the simulator
+/// called the reward function on (not PREPARE or pause rows). One reward function for the whole
+/// log: one worker process. A failed call ends the replay at its row ([`Status::RewardError`]). The car's speed is measured from the logged motion; an unknown status reads
 /// as in progress (legacy logs have none), the last row of an episode as its end.
 ///
 /// ```
@@ -120,7 +120,11 @@ fn infer_start(track: &Track, first: &LogRow, starts: &[f64]) -> f64 {
 /// assert_eq!(episodes.len(), 3); // three evaluation laps
 /// assert!(episodes.iter().all(|e| e.lap_time_secs().is_some()));
 /// ```
-pub fn replay_episodes(track: &Track, rows: &[LogRow], engine: &mut RewardEngine) -> Vec<Episode> {
+pub fn replay_episodes(
+    track: &Track,
+    rows: &[LogRow],
+    reward: &mut dyn RewardFunction,
+) -> Vec<Episode> {
     let replayed = replay(track, rows);
     let mut episodes: Vec<Episode> = Vec::new();
     for (k, step) in replayed.iter().enumerate() {
@@ -131,6 +135,7 @@ pub fn replay_episodes(track: &Track, rows: &[LogRow], engine: &mut RewardEngine
                 start_fraction: step.start_fraction,
                 steps: Vec::new(),
                 status: Status::InProgress,
+                failure: None,
             });
         }
         let episode = episodes.last_mut().expect("pushed above");
@@ -146,8 +151,18 @@ pub fn replay_episodes(track: &Track, rows: &[LogRow], engine: &mut RewardEngine
             }
             None => (0.0, 0.0),
         };
-        let status = Status::from_log(&row.status).unwrap_or(Status::InProgress);
-        let reward = (!row.is_prepare_or_pause()).then(|| engine.reward(&step.params));
+        let mut status = Status::from_log(&row.status).unwrap_or(Status::InProgress);
+        let (breakdown, failure) = if row.is_prepare_or_pause() {
+            (None, None)
+        } else {
+            match reward.call(&step.params) {
+                Ok(breakdown) => (Some(breakdown), None),
+                Err(failure) => {
+                    status = Status::RewardError;
+                    (None, Some(failure.at_call(&step.params)))
+                }
+            }
+        };
         episode.steps.push(TraceStep {
             car: CarState {
                 pose,
@@ -159,11 +174,16 @@ pub fn replay_episodes(track: &Track, rows: &[LogRow], engine: &mut RewardEngine
                 speed_mps: row.speed_mps,
             },
             params: step.params.clone(),
-            reward,
+            reward: breakdown,
             status,
             time_secs,
         });
         episode.status = status;
+        if failure.is_some() {
+            // The run stops here, as the job would: the rows after it are not replayed.
+            episode.failure = failure;
+            break;
+        }
     }
     episodes
 }

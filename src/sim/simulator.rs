@@ -7,7 +7,9 @@
 //!
 //! Termination: lap complete (progress ≥ 100) > off track (all four wheels off) > immobilised
 //! (base_link moved ≤ 0.3 mm for 15 consecutive steps) > reversed (progress fell for 15
-//! consecutive steps) > the step cap.
+//! consecutive steps) > the step cap. A reward call that fails ([`RewardFailure`]) ends the
+//! episode at that step with [`Status::RewardError`] (and a run of episodes with it), as it
+//! fails a DeepRacer job.
 //!
 //! ```
 //! use reward_studio::{drivers::PurePursuit, sim::{Simulator, Status}, track::catalog};
@@ -23,7 +25,7 @@
 use crate::deepracer::STEP_SECS;
 use crate::deepracer::action_space::ActionSpace;
 use crate::deepracer::params::{BasePose, Params, ParamsBuilder, Progress};
-use crate::reward::RewardEngine;
+use crate::reward::{RewardFailure, RewardFunction};
 use crate::sim::car::{CarModel, CarState};
 use crate::sim::{Driver, DriverView, Episode, EpisodeSummary, Status, TraceStep};
 use crate::track::Track;
@@ -72,28 +74,33 @@ impl<'t> Simulator<'t> {
     pub fn run_episode(
         &self,
         driver: &mut dyn Driver,
-        engine: &mut RewardEngine,
+        reward: &mut dyn RewardFunction,
         start_fraction: f64,
     ) -> Episode {
-        self.run_numbered_episode(driver, engine, start_fraction, 0)
+        self.run_numbered_episode(driver, reward, start_fraction, 0)
     }
 
     /// As [`Self::run_episode`], as the `index`-th episode of a run (it seeds the noise).
     pub fn run_numbered_episode(
         &self,
         driver: &mut dyn Driver,
-        engine: &mut RewardEngine,
+        reward: &mut dyn RewardFunction,
         start_fraction: f64,
         index: u64,
     ) -> Episode {
         let mut steps = Vec::with_capacity(256);
-        let status = self.drive(driver, engine, start_fraction, index, &mut |step| {
+        let ending = self.drive(driver, reward, start_fraction, index, &mut |step| {
             steps.push(step)
         });
+        let (status, failure) = match ending {
+            Ok(status) => (status, None),
+            Err(failure) => (Status::RewardError, Some(failure)),
+        };
         Episode {
             start_fraction,
             steps,
             status,
+            failure,
         }
     }
 
@@ -102,28 +109,29 @@ impl<'t> Simulator<'t> {
     pub fn rollout(
         &self,
         driver: &mut dyn Driver,
-        engine: &mut RewardEngine,
+        reward: &mut dyn RewardFunction,
         start_fraction: f64,
         index: u64,
-    ) -> EpisodeSummary {
+    ) -> Result<EpisodeSummary, RewardFailure> {
         let mut summary = EpisodeSummary::default();
-        summary.status = self.drive(driver, engine, start_fraction, index, &mut |step| {
+        summary.status = self.drive(driver, reward, start_fraction, index, &mut |step| {
             summary.add(&step)
-        });
-        summary
+        })?;
+        Ok(summary)
     }
 
     /// The episode loop: every step goes to `visit`, in order; returns the final status. (What
     /// [`Self::run_numbered_episode`] and [`Self::rollout`] are built on; a learner that needs
-    /// every step's reward without the kept trace calls it directly.)
+    /// every step's reward without the kept trace calls it directly.) A failed reward call is
+    /// visited as a [`Status::RewardError`] step without a reward, then returned.
     pub fn drive(
         &self,
         driver: &mut dyn Driver,
-        engine: &mut RewardEngine,
+        reward: &mut dyn RewardFunction,
         start_fraction: f64,
         index: u64,
         visit: &mut dyn FnMut(TraceStep),
-    ) -> Status {
+    ) -> Result<Status, RewardFailure> {
         let mut spawn = BasePose::spawn(self.track, start_fraction);
         spawn.yaw_rad = crate::sim::car::wrap_angle_rad(spawn.yaw_rad + self.start_yaw_offset_rad);
         let mut car = CarState::at_rest(spawn);
@@ -144,7 +152,7 @@ impl<'t> Simulator<'t> {
                 action_space: &self.action_space,
                 car: &car,
                 builder: &builder,
-                engine: &*engine,
+                reward: &*reward,
                 steps: steps_f,
                 last_action,
             });
@@ -166,17 +174,36 @@ impl<'t> Simulator<'t> {
                     step >= self.max_steps,
                 )
             };
-            let reward = (step >= 2).then(|| engine.reward(&params));
+            let time_secs = f64::from(step - 1) * STEP_SECS;
+            let breakdown = if step >= 2 {
+                match reward.call(&params) {
+                    Ok(breakdown) => Some(breakdown),
+                    Err(failure) => {
+                        let failure = failure.at_call(&params);
+                        visit(TraceStep {
+                            car,
+                            action,
+                            params,
+                            reward: None,
+                            status: Status::RewardError,
+                            time_secs,
+                        });
+                        return Err(failure);
+                    }
+                }
+            } else {
+                None
+            };
             visit(TraceStep {
                 car,
                 action,
                 params,
-                reward,
+                reward: breakdown,
                 status,
-                time_secs: f64::from(step - 1) * STEP_SECS,
+                time_secs,
             });
             if status.is_terminal() {
-                return status;
+                return Ok(status);
             }
             previous_base_m = car.pose.position_m;
             // PREPARE sends zeros: the car is held at spawn.
@@ -195,15 +222,16 @@ impl<'t> Simulator<'t> {
             }
         }
         // The last step is at the cap, which is terminal.
-        Status::StepLimit
+        Ok(Status::StepLimit)
     }
 
-    /// `count` episodes in a row with one engine (one worker process), the start advancing by
-    /// `advance` of the lap each episode (DeepRacer's round robin; 0 for a fixed start).
+    /// `count` episodes in a row with one reward function (one worker process), the start
+    /// advancing by `advance` of the lap each episode (DeepRacer's round robin; 0 for a fixed
+    /// start). A failed reward call ends the run: its episode is the last.
     pub fn run_episodes(
         &self,
         driver: &mut dyn Driver,
-        engine: &mut RewardEngine,
+        reward: &mut dyn RewardFunction,
         first_start_fraction: f64,
         advance: f64,
         count: usize,
@@ -211,7 +239,12 @@ impl<'t> Simulator<'t> {
         let mut start = first_start_fraction;
         let mut episodes = Vec::with_capacity(count);
         for index in 0..count {
-            episodes.push(self.run_numbered_episode(driver, engine, start, index as u64));
+            let episode = self.run_numbered_episode(driver, reward, start, index as u64);
+            let failed = episode.failure.is_some();
+            episodes.push(episode);
+            if failed {
+                break;
+            }
             start = (start + advance) % 1.0;
         }
         episodes

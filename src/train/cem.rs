@@ -1,12 +1,12 @@
 //! The fast preview trainer: the cross-entropy method (CEM) over a policy's parameters, from
-//! the design's reward alone. Deterministic for a seed.
+//! the reward alone. Deterministic for a seed.
 //!
 //! Each iteration samples `population` parameter vectors from N(μ, σ²) (diagonal), scores each
 //! by the summed reward of one episode from each of `starts` start positions spread over the
 //! lap (DeepRacer's round robin visits them in turn; here every candidate sees all of them, so
 //! candidates compare fairly), and moves μ and σ to the mean and spread of the `elite` best.
-//! The reward engine carries its state across a candidate's episodes, as a DeepRacer worker's
-//! does.
+//! Each candidate is scored by a fresh run of the reward, which carries its state across the
+//! candidate's episodes, as a DeepRacer worker's does.
 //!
 //! ```
 //! use reward_studio::{reward::presets, sim::Simulator, track::catalog};
@@ -15,14 +15,16 @@
 //! let settings = TrainSettings { population: 6, elite: 2, starts: 2, max_steps: Some(60), ..TrainSettings::default() };
 //! let sim = Simulator::new(&track);
 //! let mut trainer = Trainer::new(&sim, presets::preset("centerline").unwrap(), settings);
-//! let first = trainer.iterate(&sim);
-//! let second = trainer.iterate(&sim);
+//! let first = trainer.iterate(&sim).unwrap();
+//! let second = trainer.iterate(&sim).unwrap();
 //! assert!(second.best_return.is_finite() && first.index == 0 && second.index == 1);
 //! ```
 
+use std::rc::Rc;
+
 use crate::policy::Policy;
 use crate::policy::observation::ObservationSpec;
-use crate::reward::Design;
+use crate::reward::{RewardFailure, RewardProgram};
 use crate::sim::{EpisodeSummary, Simulator};
 use crate::util::rng::SplitMix64;
 
@@ -64,7 +66,7 @@ impl Default for TrainSettings {
 /// every time), so an app can keep a trainer beside the track it owns and work a few
 /// candidates per frame ([`Trainer::advance`]).
 pub struct Trainer {
-    design: Design,
+    program: Rc<dyn RewardProgram>,
     settings: TrainSettings,
     max_steps: u32,
     template: Policy,
@@ -80,7 +82,11 @@ pub struct Trainer {
 
 impl Trainer {
     /// A trainer for the simulator's track and action space.
-    pub fn new(sim: &Simulator<'_>, design: Design, settings: TrainSettings) -> Self {
+    pub fn new(
+        sim: &Simulator<'_>,
+        program: impl Into<Rc<dyn RewardProgram>>,
+        settings: TrainSettings,
+    ) -> Self {
         let max_steps = episode_cap(sim, settings.max_steps);
         let template = Policy::zeros(
             ObservationSpec::default(),
@@ -92,7 +98,7 @@ impl Trainer {
             rng: SplitMix64::new(settings.seed),
             mean: vec![0.0; n],
             std: vec![settings.initial_std; n],
-            design,
+            program: program.into(),
             settings,
             max_steps,
             template,
@@ -115,28 +121,36 @@ impl Trainer {
         p
     }
 
-    /// The episodes of `policy` from every start, one engine for all of them.
-    fn evaluate(&mut self, sim: &Simulator<'_>, policy: &Policy) -> Vec<EpisodeSummary> {
+    /// The episodes of `policy` from every start, one run of the reward for all of them.
+    fn evaluate(
+        &mut self,
+        sim: &Simulator<'_>,
+        policy: &Policy,
+    ) -> Result<Vec<EpisodeSummary>, RewardFailure> {
         let summaries = drive_from_starts(
             sim,
-            &self.design,
+            self.program.as_ref(),
             policy,
             self.settings.starts,
             self.max_steps,
-        );
+        )?;
         self.steps += summaries.iter().map(|s| s.steps as u64).sum::<u64>();
-        summaries
+        Ok(summaries)
     }
 
     /// One CEM iteration.
-    pub fn iterate(&mut self, sim: &Simulator<'_>) -> Iteration {
+    pub fn iterate(&mut self, sim: &Simulator<'_>) -> Result<Iteration, RewardFailure> {
         whole_iteration(|budget| self.advance(sim, budget))
     }
 
     /// Score up to `budget` more candidates of the iteration under way; the iteration's report
     /// once its last candidate is scored. Working in pieces gives the same result as
-    /// [`Self::iterate`].
-    pub fn advance(&mut self, sim: &Simulator<'_>, budget: usize) -> Option<Iteration> {
+    /// [`Self::iterate`]. A failed reward call stops the piece (the candidate is not counted).
+    pub fn advance(
+        &mut self,
+        sim: &Simulator<'_>,
+        budget: usize,
+    ) -> Result<Option<Iteration>, RewardFailure> {
         let population = self.settings.population.max(2);
         if self.candidates.is_empty() {
             let n = self.mean.len();
@@ -158,17 +172,20 @@ impl Trainer {
             let mut policy = self.template.clone();
             policy.set_parameters(&self.candidates[k]);
             let total: f64 = self
-                .evaluate(sim, &policy)
+                .evaluate(sim, &policy)?
                 .iter()
                 .map(|s| s.total_reward)
                 .sum();
             self.returns
                 .push(if total.is_finite() { total } else { f64::MIN });
         }
-        (self.returns.len() >= population).then(|| self.finish_iteration(sim))
+        if self.returns.len() < population {
+            return Ok(None);
+        }
+        self.finish_iteration(sim).map(Some)
     }
 
-    fn finish_iteration(&mut self, sim: &Simulator<'_>) -> Iteration {
+    fn finish_iteration(&mut self, sim: &Simulator<'_>) -> Result<Iteration, RewardFailure> {
         let n = self.mean.len();
         let population = self.returns.len();
         let elite = self.settings.elite.clamp(1, population);
@@ -192,10 +209,16 @@ impl Trainer {
             self.std[i] = var.sqrt().max(self.settings.min_std);
         }
         let policy = self.policy();
-        let summaries = self.evaluate(sim, &policy);
+        let summaries = self.evaluate(sim, &policy)?;
         let index = self.iteration;
         self.iteration += 1;
-        report(index, mean_return, best_return, &summaries, self.steps)
+        Ok(report(
+            index,
+            mean_return,
+            best_return,
+            &summaries,
+            self.steps,
+        ))
     }
 
     pub fn settings(&self) -> &TrainSettings {

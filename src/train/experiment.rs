@@ -7,8 +7,10 @@
 
 use serde::Serialize;
 
+use std::rc::Rc;
+
 use crate::policy::{Policy, PolicyDriver};
-use crate::reward::{Design, RewardEngine};
+use crate::reward::{RewardFailure, RewardProgram};
 use crate::sim::{Simulator, Status};
 use crate::train::LearnerSettings;
 
@@ -30,29 +32,28 @@ pub struct Run {
     pub training_steps: u64,
 }
 
-/// Train `design` with `settings` (their seed) for `iterations` and evaluate the result.
+/// Train against `program` (a design or a Python file) with `settings` (their seed) for
+/// `iterations` and evaluate the result.
 pub fn run(
     sim: &Simulator<'_>,
     name: &str,
-    design: &Design,
+    program: &Rc<dyn RewardProgram>,
     settings: &LearnerSettings,
     iterations: usize,
-) -> Run {
+) -> Result<Run, RewardFailure> {
     let seed = settings.seed();
-    let mut learner = settings.build(sim, design.clone());
+    let mut learner = settings.build(sim, program.clone());
     let mut steps = 0;
     for _ in 0..iterations {
-        steps = learner.iterate(sim).steps;
+        steps = learner.iterate(sim)?.steps;
     }
-    let metrics: Vec<_> = evaluate(sim, &learner.policy(), design, EVALUATION_STARTS)
-        .iter()
-        .map(|e| e.metrics())
-        .collect();
+    let episodes = evaluate(sim, &learner.policy(), program.as_ref(), EVALUATION_STARTS)?;
+    let metrics: Vec<_> = episodes.iter().map(|e| e.metrics()).collect();
     let n = metrics.len() as f64;
     let laps: Vec<f64> = metrics.iter().filter_map(|m| m.lap_time_secs).collect();
     let mean =
         |f: &dyn Fn(&crate::sim::EpisodeMetrics) -> f64| metrics.iter().map(f).sum::<f64>() / n;
-    Run {
+    Ok(Run {
         design: name.to_owned(),
         seed,
         completion_rate: metrics
@@ -65,25 +66,30 @@ pub fn run(
         steering_rate_rms_degps: mean(&|m| m.steering_rate_rms_degps),
         cross_track_rms_m: mean(&|m| m.cross_track_rms_m),
         training_steps: steps,
-    }
+    })
 }
 
 /// `policy`'s episodes from `count` starts evenly spread over the lap (episode k from k/count,
-/// numbered k), one reward process for all of them.
+/// numbered k), one run of the reward for all of them. A failed reward call ends the
+/// evaluation with its failure.
 pub fn evaluate(
     sim: &Simulator<'_>,
     policy: &Policy,
-    design: &Design,
+    program: &dyn RewardProgram,
     count: usize,
-) -> Vec<crate::sim::Episode> {
+) -> Result<Vec<crate::sim::Episode>, RewardFailure> {
     let mut driver = PolicyDriver::new(policy, sim.track);
-    let mut engine = RewardEngine::new(design.clone());
-    (0..count)
-        .map(|k| {
-            let start = k as f64 / count as f64;
-            sim.run_numbered_episode(&mut driver, &mut engine, start, k as u64)
-        })
-        .collect()
+    let mut reward = program.start()?;
+    let mut episodes = Vec::with_capacity(count);
+    for k in 0..count {
+        let start = k as f64 / count as f64;
+        let mut episode = sim.run_numbered_episode(&mut driver, reward.as_mut(), start, k as u64);
+        if let Some(failure) = episode.failure.take() {
+            return Err(failure);
+        }
+        episodes.push(episode);
+    }
+    Ok(episodes)
 }
 
 /// Mean and sample standard deviation (0 for one value; `None` for none).

@@ -1,4 +1,5 @@
-//! Trainers that learn a [`Policy`] from the design's reward alone, deterministic for a seed:
+//! Trainers that learn a [`Policy`] from a reward alone (a design or a Python file, any
+//! [`RewardProgram`]), deterministic for a seed:
 //!
 //! - [`cem`]: the fast preview, the cross-entropy method over a linear or small MLP policy —
 //!   a first lap in a few thousand simulated steps, what the app re-runs on every change;
@@ -7,18 +8,22 @@
 //!
 //! Both report an [`Iteration`] per update for the learning curve and work in small pieces
 //! ([`Learner::advance`]), so the browser can train a little every frame; the pieces give the
-//! same result as whole iterations.
+//! same result as whole iterations. A reward call that fails stops the work with the
+//! [`RewardFailure`] (DeepRacer fails the job).
 
 pub mod cem;
 pub mod experiment;
 pub mod nn;
 pub mod ppo;
 
+use std::rc::Rc;
+
 use serde::Serialize;
 
 pub use cem::{TrainSettings, Trainer};
 
 use crate::policy::Policy;
+use crate::reward::{RewardFailure, RewardProgram};
 use crate::sim::{EpisodeSummary, Simulator, Status};
 
 /// What one iteration achieved, for the learning curve.
@@ -51,30 +56,32 @@ fn episode_cap(sim: &Simulator<'_>, max_steps: Option<u32>) -> u32 {
 
 /// Run `advance` with an unlimited budget until it reports: one whole iteration (what every
 /// trainer's `iterate` is).
-fn whole_iteration(mut advance: impl FnMut(usize) -> Option<Iteration>) -> Iteration {
+fn whole_iteration(
+    mut advance: impl FnMut(usize) -> Result<Option<Iteration>, RewardFailure>,
+) -> Result<Iteration, RewardFailure> {
     loop {
-        if let Some(done) = advance(usize::MAX) {
-            return done;
+        if let Some(done) = advance(usize::MAX)? {
+            return Ok(done);
         }
     }
 }
 
 /// The episodes of `policy` from `starts` evenly spread over the lap (0, 1/k, …), capped at
-/// `max_steps`, one reward engine for all of them.
+/// `max_steps`, one fresh run of the reward for all of them.
 fn drive_from_starts(
     sim: &Simulator<'_>,
-    design: &crate::reward::Design,
+    program: &dyn RewardProgram,
     policy: &Policy,
     starts: usize,
     max_steps: u32,
-) -> Vec<EpisodeSummary> {
+) -> Result<Vec<EpisodeSummary>, RewardFailure> {
     let mut sim = sim.clone();
     sim.max_steps = max_steps;
-    let mut engine = crate::reward::RewardEngine::new(design.clone());
+    let mut reward = program.start()?;
     let mut driver = crate::policy::PolicyDriver::new(policy, sim.track);
     let k = starts.max(1);
     (0..k)
-        .map(|i| sim.rollout(&mut driver, &mut engine, i as f64 / k as f64, i as u64))
+        .map(|i| sim.rollout(&mut driver, reward.as_mut(), i as f64 / k as f64, i as u64))
         .collect()
 }
 
@@ -131,7 +138,11 @@ pub enum Learner {
 impl Learner {
     /// Do up to `budget` units of work (a CEM candidate, a PPO episode or minibatch); the
     /// iteration's report when one finished.
-    pub fn advance(&mut self, sim: &Simulator<'_>, budget: usize) -> Option<Iteration> {
+    pub fn advance(
+        &mut self,
+        sim: &Simulator<'_>,
+        budget: usize,
+    ) -> Result<Option<Iteration>, RewardFailure> {
         match self {
             Self::Cem(t) => t.advance(sim, budget),
             Self::Ppo(t) => t.advance(sim, budget),
@@ -139,7 +150,7 @@ impl Learner {
     }
 
     /// One whole iteration.
-    pub fn iterate(&mut self, sim: &Simulator<'_>) -> Iteration {
+    pub fn iterate(&mut self, sim: &Simulator<'_>) -> Result<Iteration, RewardFailure> {
         whole_iteration(|budget| self.advance(sim, budget))
     }
 
@@ -212,10 +223,12 @@ impl LearnerSettings {
         self
     }
 
-    pub fn build(&self, sim: &Simulator<'_>, design: crate::reward::Design) -> Learner {
+    /// A learner paid by `program`'s runs.
+    pub fn build(&self, sim: &Simulator<'_>, program: impl Into<Rc<dyn RewardProgram>>) -> Learner {
+        let program = program.into();
         match self {
-            Self::Cem(s) => Learner::Cem(Box::new(Trainer::new(sim, design, s.clone()))),
-            Self::Ppo(s) => Learner::Ppo(Box::new(ppo::PpoTrainer::new(sim, design, s.clone()))),
+            Self::Cem(s) => Learner::Cem(Box::new(Trainer::new(sim, program, s.clone()))),
+            Self::Ppo(s) => Learner::Ppo(Box::new(ppo::PpoTrainer::new(sim, program, s.clone()))),
         }
     }
 }

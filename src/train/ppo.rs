@@ -3,7 +3,7 @@
 //!
 //! Each iteration drives `num_episodes_between_training` episodes with the stochastic policy,
 //! the start advancing by 0.05 of the lap from one episode to the next (DeepRacer's round
-//! robin, carried on across iterations), one reward engine for all of them (one worker). Then
+//! robin, carried on across iterations), one run of the reward for all of them (one worker). Then
 //! `num_epochs` passes over the collected steps in shuffled minibatches of `batch_size`, each
 //! an Adam step (`lr`) on the clipped surrogate (ε = 0.2) minus `beta_entropy` × entropy, and
 //! on the value network's loss (`loss_type`: Huber or mean squared error) against
@@ -32,11 +32,12 @@
 //! settings.hyperparameters.num_episodes_between_training = 2;
 //! settings.hyperparameters.num_epochs = 1;
 //! let mut trainer = PpoTrainer::new(&sim, presets::preset("centerline").unwrap(), settings);
-//! let first = trainer.iterate(&sim);
+//! let first = trainer.iterate(&sim).unwrap();
 //! assert!(first.steps > 0 && first.mean_return.is_finite());
 //! ```
 
 use std::fmt;
+use std::rc::Rc;
 
 use serde::{Deserialize, Serialize};
 
@@ -44,7 +45,7 @@ use super::{Iteration, drive_from_starts, episode_cap, report, whole_iteration};
 use crate::deepracer::action_space::{Action, ActionSpace};
 use crate::policy::observation::{ObservationSpec, Observer};
 use crate::policy::{Policy, continuous_action};
-use crate::reward::{Design, RewardEngine};
+use crate::reward::{RewardFailure, RewardFunction, RewardProgram};
 use crate::sim::{Driver, DriverView};
 use crate::sim::{Simulator, Status};
 use crate::train::nn::{Adam, Mlp, Tape, clip_norm};
@@ -261,7 +262,7 @@ enum Phase {
 }
 
 pub struct PpoTrainer {
-    design: Design,
+    program: Rc<dyn RewardProgram>,
     settings: PpoSettings,
     max_steps: u32,
     spec: ObservationSpec,
@@ -272,7 +273,8 @@ pub struct PpoTrainer {
     log_std: [f64; 2],
     policy_adam: Adam,
     value_adam: Adam,
-    engine: RewardEngine,
+    /// The training worker's run of the reward, started by the first episode.
+    worker: Option<Box<dyn RewardFunction>>,
     rng: SplitMix64,
     episodes: u64,
     iteration: usize,
@@ -287,7 +289,11 @@ pub struct PpoTrainer {
 }
 
 impl PpoTrainer {
-    pub fn new(sim: &Simulator<'_>, design: Design, settings: PpoSettings) -> Self {
+    pub fn new(
+        sim: &Simulator<'_>,
+        program: impl Into<Rc<dyn RewardProgram>>,
+        settings: PpoSettings,
+    ) -> Self {
         let max_steps = episode_cap(sim, settings.max_steps);
         let spec = ObservationSpec::default();
         let head = sim.action_space.clone();
@@ -312,8 +318,8 @@ impl PpoTrainer {
             policy_net,
             value_net,
             log_std: [log_std; 2],
-            engine: RewardEngine::new(design.clone()),
-            design,
+            worker: None,
+            program: program.into(),
             max_steps,
             spec,
             head,
@@ -348,31 +354,43 @@ impl PpoTrainer {
     }
 
     /// One whole iteration.
-    pub fn iterate(&mut self, sim: &Simulator<'_>) -> Iteration {
+    pub fn iterate(&mut self, sim: &Simulator<'_>) -> Result<Iteration, RewardFailure> {
         whole_iteration(|budget| self.advance(sim, budget))
     }
 
     /// Up to `budget` units of work: an episode while collecting, a minibatch while updating,
     /// the four report episodes at the end. The iteration's report once it is done.
-    pub fn advance(&mut self, sim: &Simulator<'_>, budget: usize) -> Option<Iteration> {
+    pub fn advance(
+        &mut self,
+        sim: &Simulator<'_>,
+        budget: usize,
+    ) -> Result<Option<Iteration>, RewardFailure> {
         let observer = Observer::new(sim.track, &self.spec);
         for _ in 0..budget.max(1) {
             match self.phase {
                 Phase::Collect => {
-                    self.collect_episode(sim, &observer);
+                    self.collect_episode(sim, &observer)?;
                     let wanted = self.settings.hyperparameters.num_episodes_between_training;
                     if self.returns.len() >= wanted.max(1) {
                         self.prepare_update();
                     }
                 }
                 Phase::Update { .. } => self.update_minibatch(),
-                Phase::Report => return Some(self.finish_iteration(sim)),
+                Phase::Report => return self.finish_iteration(sim).map(Some),
             }
         }
-        None
+        Ok(None)
     }
 
-    fn collect_episode(&mut self, sim: &Simulator<'_>, observer: &Observer<'_>) {
+    fn collect_episode(
+        &mut self,
+        sim: &Simulator<'_>,
+        observer: &Observer<'_>,
+    ) -> Result<(), RewardFailure> {
+        if self.worker.is_none() {
+            self.worker = Some(self.program.start()?);
+        }
+        let worker = self.worker.as_mut().expect("started above");
         let mut sim = sim.clone();
         sim.max_steps = self.max_steps;
         let start = (self.episodes as f64 * START_ADVANCE).fract();
@@ -390,7 +408,7 @@ impl PpoTrainer {
         let mut rewards = Vec::new();
         let status = sim.drive(
             &mut driver,
-            &mut self.engine,
+            worker.as_mut(),
             start,
             self.episodes,
             &mut |step| {
@@ -398,7 +416,7 @@ impl PpoTrainer {
                     rewards.push(r.total);
                 }
             },
-        );
+        )?;
         let mut samples = driver.samples;
         // Steps 2… are recorded and paid, one for one.
         samples.truncate(rewards.len());
@@ -437,6 +455,7 @@ impl PpoTrainer {
         }
         self.advantages.extend(advantages);
         self.samples.extend(samples);
+        Ok(())
     }
 
     fn prepare_update(&mut self) {
@@ -596,14 +615,14 @@ impl PpoTrainer {
         out
     }
 
-    fn finish_iteration(&mut self, sim: &Simulator<'_>) -> Iteration {
+    fn finish_iteration(&mut self, sim: &Simulator<'_>) -> Result<Iteration, RewardFailure> {
         let summaries = drive_from_starts(
             sim,
-            &self.design,
+            self.program.as_ref(),
             &self.policy(),
             REPORT_STARTS,
             self.max_steps,
-        );
+        )?;
         self.steps += summaries.iter().map(|s| s.steps as u64).sum::<u64>();
         let n = self.returns.len().max(1) as f64;
         let mean_return = self.returns.iter().sum::<f64>() / n;
@@ -619,7 +638,13 @@ impl PpoTrainer {
         self.phase = Phase::Collect;
         let index = self.iteration;
         self.iteration += 1;
-        report(index, mean_return, best_return, &summaries, self.steps)
+        Ok(report(
+            index,
+            mean_return,
+            best_return,
+            &summaries,
+            self.steps,
+        ))
     }
 }
 
@@ -807,10 +832,10 @@ mod tests {
         let design = crate::reward::presets::preset("paper").unwrap();
         let mut trainer = PpoTrainer::new(&sim, design, settings);
         // One iteration moves the networks off their start, then collect again.
-        trainer.iterate(&sim);
+        trainer.iterate(&sim).unwrap();
         let observer = Observer::new(&track, &trainer.spec);
         while matches!(trainer.phase, Phase::Collect) {
-            trainer.collect_episode(&sim, &observer);
+            trainer.collect_episode(&sim, &observer).unwrap();
             if trainer.returns.len() >= 2 {
                 trainer.prepare_update();
             }

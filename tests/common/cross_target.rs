@@ -79,7 +79,7 @@ pub fn short_training() -> Digest {
     let mut trainer = Trainer::new(&sim, presets::preset("paper").unwrap(), settings);
     let mut digest = Digest::new();
     for _ in 0..3 {
-        let it = trainer.iterate(&sim);
+        let it = trainer.iterate(&sim).unwrap();
         digest.add(it.mean_return);
         digest.add(it.best_return);
     }

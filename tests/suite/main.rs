@@ -10,6 +10,7 @@ mod calibration;
 mod cli;
 mod logs;
 mod properties;
+mod python;
 mod reward;
 mod reward_properties;
 mod simulator;

@@ -288,7 +288,9 @@ fn a_rollout_gives_the_summary_of_the_kept_episode() {
     for (make, expected) in drivers {
         for (index, start) in [(0u64, 0.0), (3, 0.35)] {
             let episode = sim.run_numbered_episode(&mut *make(), &mut centerline(), start, index);
-            let summary = sim.rollout(&mut *make(), &mut centerline(), start, index);
+            let summary = sim
+                .rollout(&mut *make(), &mut centerline(), start, index)
+                .unwrap();
             assert_eq!(summary.status, expected);
             assert_eq!(summary, episode.summary());
             assert_eq!(summary.steps, episode.steps.len());

@@ -33,7 +33,7 @@ fn the_paper_reward_teaches_laps_from_every_round_robin_start() {
     let design = presets::preset("paper").unwrap();
     let sim = Simulator::new(&track);
     let mut trainer = Trainer::new(&sim, design.clone(), TrainSettings::default());
-    let curve: Vec<_> = (0..8).map(|_| trainer.iterate(&sim)).collect();
+    let curve: Vec<_> = (0..8).map(|_| trainer.iterate(&sim).unwrap()).collect();
     assert!(
         curve[0].laps < 4,
         "the zero policy does not lap: {:?}",
@@ -62,7 +62,7 @@ fn training_is_deterministic_for_a_seed_and_seeds_differ() {
         let design = presets::preset("centerline").unwrap();
         let sim = Simulator::new(&track);
         let mut trainer = Trainer::new(&sim, design, settings);
-        let curve: Vec<_> = (0..3).map(|_| trainer.iterate(&sim)).collect();
+        let curve: Vec<_> = (0..3).map(|_| trainer.iterate(&sim).unwrap()).collect();
         (curve, trainer.policy())
     };
     assert_eq!(run(7), run(7));
@@ -81,7 +81,7 @@ fn training_is_deterministic_for_a_seed_and_seeds_differ() {
     let mut trainer = Trainer::new(&sim, design, settings);
     let mut curve = Vec::new();
     while curve.len() < 3 {
-        curve.extend(trainer.advance(&sim, 3));
+        curve.extend(trainer.advance(&sim, 3).unwrap());
     }
     assert_eq!((curve, trainer.policy()), run(7));
 }
@@ -111,7 +111,7 @@ fn ppo_learns_laps_from_every_round_robin_start_in_the_papers_setting() {
     let design = presets::preset("paper").unwrap();
     let sim = Simulator::new(&track);
     let mut trainer = PpoTrainer::new(&sim, design.clone(), PpoSettings::default());
-    let curve: Vec<_> = (0..10).map(|_| trainer.iterate(&sim)).collect();
+    let curve: Vec<_> = (0..10).map(|_| trainer.iterate(&sim).unwrap()).collect();
     assert_eq!(curve[0].laps, 0, "{:?}", curve[0]);
     assert!(
         curve[9].mean_return > 3.0 * curve[0].mean_return,
@@ -142,14 +142,14 @@ fn ppo_is_deterministic_in_pieces_for_discrete_and_continuous_spaces() {
         let design = presets::preset("paper").unwrap();
         let whole = {
             let mut t = PpoTrainer::new(&sim, design.clone(), settings.clone());
-            let curve: Vec<_> = (0..3).map(|_| t.iterate(&sim)).collect();
+            let curve: Vec<_> = (0..3).map(|_| t.iterate(&sim).unwrap()).collect();
             (curve, t.policy())
         };
         let pieces = {
             let mut t = PpoTrainer::new(&sim, design.clone(), settings.clone());
             let mut curve = Vec::new();
             while curve.len() < 3 {
-                curve.extend(t.advance(&sim, 1));
+                curve.extend(t.advance(&sim, 1).unwrap());
             }
             (curve, t.policy())
         };
@@ -157,7 +157,7 @@ fn ppo_is_deterministic_in_pieces_for_discrete_and_continuous_spaces() {
         let other = {
             settings.seed = 5;
             let mut t = PpoTrainer::new(&sim, design, settings);
-            t.iterate(&sim);
+            t.iterate(&sim).unwrap();
             t.policy()
         };
         assert_ne!(other, whole.1);

@@ -755,7 +755,7 @@ fn a_dropped_policy_drives_and_a_broken_one_is_refused() {
         TrainSettings::default(),
     );
     for _ in 0..3 {
-        trainer.iterate(&sim);
+        trainer.iterate(&sim).unwrap();
     }
     let policy = trainer.policy();
     let mut harness = harness(State::default());
@@ -1109,7 +1109,10 @@ fn a_own_trajectory_is_the_run_its_design_gave_and_the_same_trajectory_is_b_resc
             .all(|(a, b)| a.car == b.car)
     );
     let design_a = app.state().pinned.clone().unwrap();
-    assert_eq!(same, &run_b.rescored(design_a));
+    assert_eq!(
+        same,
+        &run_b.rescored(&mut reward_studio::reward::RewardEngine::new(design_a))
+    );
     // Own trajectories: A's own run is the run A's design gave before the change.
     harness.get_by_label("Own trajectories").click();
     harness.run();

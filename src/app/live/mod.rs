@@ -236,7 +236,9 @@ impl Live {
                 simulate(&self.track.track, &state_a, inputs.log, policy)
             });
             Comparison {
-                same: self.episode.rescored(design_a.clone()),
+                same: self
+                    .episode
+                    .rescored(&mut RewardEngine::new(design_a.clone())),
                 own,
             }
         });

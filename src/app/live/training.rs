@@ -48,6 +48,8 @@ pub struct TrainingRun {
     /// The trained policy's speed against progress, from the live episode.
     pub(in crate::app) trained_speed: Vec<[f64; 2]>,
     pub lesson: Option<Lesson>,
+    /// The reward call that stopped training (DeepRacer would have failed the job).
+    pub failure: Option<crate::reward::RewardFailure>,
 }
 
 impl TrainingRun {
@@ -80,11 +82,12 @@ impl TrainingRun {
             policy,
             reference,
             lesson: None,
+            failure: None,
         }
     }
 
     pub fn is_running(&self) -> bool {
-        !self.paused && self.curve.len() < self.target_iterations
+        !self.paused && self.failure.is_none() && self.curve.len() < self.target_iterations
     }
 
     pub fn iterations_per_run(&self) -> usize {
@@ -99,10 +102,17 @@ impl TrainingRun {
         }
         let started = web_time::Instant::now();
         loop {
-            if let Some(iteration) = self.learner.advance(sim, 1) {
-                self.curve.push(iteration);
-                self.policy = self.learner.policy();
-                return true;
+            match self.learner.advance(sim, 1) {
+                Ok(Some(iteration)) => {
+                    self.curve.push(iteration);
+                    self.policy = self.learner.policy();
+                    return true;
+                }
+                Ok(None) => {}
+                Err(failure) => {
+                    self.failure = Some(failure);
+                    return false;
+                }
             }
             if started.elapsed().as_secs_f64() >= budget_secs {
                 return false;

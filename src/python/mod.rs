@@ -1,0 +1,184 @@
+//! Python rewards: a user's `reward_function.py` run by a real CPython — the system `python3`
+//! natively ([`native`]), Pyodide in the browser — through one worker script
+//! ([`WORKER_PY`], `src/python/worker.py`) that runs the file as a DeepRacer worker does: one
+//! module per run, loaded once, `reward_function(params)` once per step in step order, its
+//! globals kept, `float()` of the result, and the job's failures (an exception, a non-number,
+//! NaN, ±inf, |r| > 1e5) reported with the traceback instead of being turned into 0.
+//!
+//! This module holds what both runtimes share: the requests the worker reads and the replies
+//! it writes, as JSON (see the worker's docstring for the protocol).
+
+#[cfg(not(target_arch = "wasm32"))]
+pub mod native;
+
+use std::sync::Arc;
+
+use glam::DVec2;
+use serde::Deserialize;
+
+use crate::deepracer::params::Params;
+use crate::reward::{FailureKind, PythonSource, RewardFailure};
+
+/// The worker script, run natively by `python3 -c` and in the browser by Pyodide.
+pub const WORKER_PY: &str = include_str!("worker.py");
+
+/// The name tracebacks give the worker's own frames (it is compiled from a string).
+pub const WORKER_FILE: &str = "<reward-studio worker>";
+
+/// The default limit of one call, in seconds: a reward that runs longer stops the run.
+pub const DEFAULT_TIME_LIMIT_SECS: f64 = 2.0;
+
+/// A run's module: `load` executes the file once for run `run`.
+pub fn load_request(run: u64, source: &PythonSource) -> String {
+    serde_json::json!({
+        "op": "load",
+        "run": run,
+        "file": source.file_name,
+        "code": source.code,
+    })
+    .to_string()
+}
+
+/// `reward_function(params)` for each of `params`, in order, in run `run`. `waypoints` goes
+/// with the request when the run has not been sent this track's yet (each call's dict gets a
+/// fresh copy of the last one sent); the params themselves travel without theirs.
+pub fn call_request(run: u64, params: &[&Params], waypoints: Option<&[DVec2]>) -> String {
+    let mut text = format!("{{\"op\":\"call\",\"run\":{run},");
+    if let Some(points) = waypoints {
+        let points: Vec<[f64; 2]> = points.iter().map(|p| [p.x, p.y]).collect();
+        text.push_str("\"waypoints\":");
+        text.push_str(&serde_json::to_string(&points).expect("finite numbers serialise"));
+        text.push(',');
+    }
+    text.push_str("\"params\":[");
+    let no_waypoints: Arc<[DVec2]> = Arc::new([]);
+    for (k, p) in params.iter().enumerate() {
+        if k > 0 {
+            text.push(',');
+        }
+        // The dict in its order, `waypoints` as [] for the worker to fill in.
+        let mut bare = (*p).clone();
+        bare.waypoints = no_waypoints.clone();
+        text.push_str(&serde_json::to_string(&bare).expect("params serialise"));
+    }
+    text.push_str("]}");
+    text
+}
+
+/// A run that is no longer needed.
+pub fn drop_request(run: u64) -> String {
+    format!("{{\"op\":\"drop\",\"run\":{run}}}")
+}
+
+/// The time limit of every later call.
+pub fn limit_request(secs: f64) -> String {
+    format!("{{\"op\":\"limit\",\"secs\":{secs}}}")
+}
+
+/// The worker's answer to `load` or `call`.
+#[derive(Debug, Deserialize)]
+pub struct Reply {
+    pub ok: bool,
+    /// One per call that succeeded, in order.
+    #[serde(default)]
+    pub rewards: Vec<f64>,
+    /// What the reward printed during the calls (its last characters).
+    #[serde(default)]
+    pub output: String,
+    #[serde(default)]
+    pub failure: Option<WireFailure>,
+}
+
+/// A failure as the worker reports it.
+#[derive(Debug, Deserialize)]
+pub struct WireFailure {
+    pub kind: FailureKind,
+    pub message: String,
+    #[serde(default)]
+    pub traceback: String,
+    #[serde(default)]
+    pub line: Option<u32>,
+}
+
+impl Reply {
+    /// A reply line; a line that is not one is the runtime's failure.
+    pub fn parse(line: &str) -> Result<Self, RewardFailure> {
+        serde_json::from_str(line).map_err(|e| {
+            RewardFailure::new(
+                FailureKind::Runtime,
+                format!("the Python worker answered something unreadable ({e}): {line:.200}"),
+            )
+        })
+    }
+
+    /// The failure this reply carries: its own, or one that says a failed reply named none.
+    pub fn failure(&mut self) -> Option<RewardFailure> {
+        if self.ok {
+            return None;
+        }
+        let failure = match self.failure.take() {
+            Some(wire) => RewardFailure {
+                kind: wire.kind,
+                message: wire.message,
+                traceback: wire.traceback,
+                line: wire.line,
+                output: std::mem::take(&mut self.output),
+                params: None,
+            },
+            None => RewardFailure::new(FailureKind::Runtime, "the Python worker failed silently"),
+        };
+        Some(failure)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::deepracer::params::{BasePose, ParamsBuilder};
+    use crate::track::catalog;
+
+    #[test]
+    fn a_call_request_carries_the_params_and_the_waypoints_once() {
+        let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+        let params = ParamsBuilder::new(&track, 0.0).params(
+            &BasePose::spawn(&track, 0.0),
+            1.0,
+            0.0,
+            2.0,
+            None,
+        );
+        let with = call_request(7, &[&params, &params], Some(&params.waypoints));
+        let value: serde_json::Value = serde_json::from_str(&with).unwrap();
+        assert_eq!(value["run"], 7);
+        assert_eq!(
+            value["waypoints"].as_array().unwrap().len(),
+            params.waypoints.len()
+        );
+        assert_eq!(value["params"][1]["waypoints"], serde_json::json!([]));
+        assert_eq!(value["params"][0]["steps"], 2.0);
+        let without = call_request(7, &[&params], None);
+        assert!(!without.contains("\"waypoints\":[["));
+    }
+
+    #[test]
+    fn a_failed_reply_becomes_the_failure_with_what_was_printed() {
+        let mut reply = Reply::parse(
+            r#"{"ok": false, "rewards": [1.0], "output": "hi\n", "failure": {"kind": "raised",
+            "message": "ZeroDivisionError: division by zero", "traceback": "Traceback ...", "line": 4}}"#,
+        )
+        .unwrap();
+        assert_eq!(reply.rewards, [1.0]);
+        let failure = reply.failure().unwrap();
+        assert_eq!(failure.kind, FailureKind::Raised);
+        assert_eq!(failure.line, Some(4));
+        assert_eq!(failure.output, "hi\n");
+        assert_eq!(
+            failure.to_string(),
+            "the reward function raised an exception at line 4: ZeroDivisionError: division by zero"
+        );
+        assert_eq!(
+            Reply::parse("nonsense").unwrap_err().kind,
+            FailureKind::Runtime
+        );
+    }
+}

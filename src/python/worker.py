@@ -1,0 +1,210 @@
+"""Reward Studio's Python worker: runs a user's reward_function.py as a DeepRacer worker does.
+
+One request in, at most one response out, both JSON objects (natively one per line on the
+pipes; in the browser, strings passed by Pyodide). Requests:
+
+- {"op": "load", "run": R, "file": NAME, "code": TEXT}: a fresh module for run R (its own
+  globals), executed once, as DeepRacer imports the file once per worker process.
+- {"op": "call", "run": R, "params": [P, ...], "waypoints": W}: reward_function(P) for each P
+  in order, with the run's module. `waypoints` (a list of [x, y]) is sent when it changes;
+  each call's params["waypoints"] is a fresh list of (x, y) tuples, as DeepRacer's deep copy.
+- {"op": "drop", "run": R}: forget run R (no response).
+- {"op": "limit", "secs": S}: the time limit of a call from now on (no response).
+
+Responses: {"ok": true} for a load; {"ok": true, "rewards": [...], "output": TEXT} for calls,
+or with "ok": false, the rewards before the failed call and "failure": {kind, message,
+traceback, line}. The value of a call is float(result), as DeepRacer's SIM computes it; NaN,
++-inf and |r| > 1e5 fail as they fail the job there.
+"""
+import io
+import json
+import math
+import sys
+import traceback
+import types
+
+REWARD_LIMIT = 1e5
+# What a failure keeps of the reward's printed output.
+OUTPUT_LIMIT = 8000
+MODULE_NAME = "customer_reward_function"
+# This file's name in tracebacks (natively it is compiled from a string, in Pyodide too).
+WORKER_FILE = (lambda: None).__code__.co_filename
+
+
+class Timeout(BaseException):
+    """Raised inside the reward function when a call runs past the time limit."""
+
+
+class Run:
+    def __init__(self, file_name, function):
+        self.file_name = file_name
+        self.function = function
+        self.waypoints = []
+
+
+runs = {}
+# Seconds a call may take (0: no limit); natively enforced with SIGALRM.
+time_limit_secs = 2.0
+
+
+def failure(kind, message, file_name=None, error=None):
+    out = {"kind": kind, "message": message, "traceback": "", "line": None}
+    if error is not None:
+        # Drop the worker's own frames: the traceback starts in the user's file.
+        tb = error.__traceback__
+        while tb is not None and tb.tb_frame.f_code.co_filename == WORKER_FILE:
+            tb = tb.tb_next
+        out["traceback"] = "".join(traceback.format_exception(type(error), error, tb))
+        lines = [f.lineno for f in traceback.extract_tb(tb) if f.filename == file_name]
+        if isinstance(error, SyntaxError) and error.filename == file_name:
+            lines.append(error.lineno)
+        if lines:
+            out["line"] = lines[-1]
+    return out
+
+
+def describe(error):
+    text = str(error)
+    return f"{type(error).__name__}: {text}" if text else type(error).__name__
+
+
+def load(request):
+    file_name = request["file"]
+    module = types.ModuleType(MODULE_NAME)
+    module.__file__ = file_name
+    try:
+        code = compile(request["code"], file_name, "exec")
+        with limited():
+            exec(code, module.__dict__)
+    except Timeout:
+        return {"ok": False, "failure": failure(
+            "timed_out", f"loading the file ran past {time_limit_secs:g} s")}
+    except BaseException as error:  # noqa: B902 - a SystemExit in the file is the file's error
+        return {"ok": False, "failure": failure("load", describe(error), file_name, error)}
+    function = module.__dict__.get("reward_function")
+    if not callable(function):
+        return {"ok": False, "failure": failure(
+            "load", f"{file_name} defines no reward_function(params)")}
+    runs[request["run"]] = Run(file_name, function)
+    return {"ok": True}
+
+
+def call(request):
+    run = runs.get(request["run"])
+    if run is None:
+        return {"ok": False, "rewards": [], "output": "", "failure": failure(
+            "runtime", "the reward file is not loaded")}
+    if "waypoints" in request:
+        run.waypoints = [tuple(w) for w in request["waypoints"]]
+    rewards = []
+    printed = io.StringIO()
+    stdout = sys.stdout
+    sys.stdout = printed
+    try:
+        for params in request["params"]:
+            params["waypoints"] = list(run.waypoints)
+            outcome = one_call(run, params)
+            if isinstance(outcome, dict):
+                return {"ok": False, "rewards": rewards, "failure": outcome,
+                        "output": printed.getvalue()[-OUTPUT_LIMIT:]}
+            rewards.append(outcome)
+    finally:
+        sys.stdout = stdout
+    return {"ok": True, "rewards": rewards, "output": printed.getvalue()[-OUTPUT_LIMIT:]}
+
+
+def one_call(run, params):
+    """The reward of one call, or the failure (a dict) that stops the run."""
+    try:
+        with limited():
+            result = run.function(params)
+    except Timeout:
+        return failure("timed_out", f"a call ran past {time_limit_secs:g} s")
+    except BaseException as error:  # noqa: B902
+        return failure("raised", describe(error), run.file_name, error)
+    try:
+        value = float(result)
+    except BaseException as error:  # noqa: B902
+        return failure("not_a_number",
+                       f"reward_function returned {short_repr(result)}, which float() refuses: "
+                       f"{describe(error)}")
+    if not math.isfinite(value):
+        return failure("not_finite", f"reward_function returned {value!r}")
+    if abs(value) > REWARD_LIMIT:
+        return failure("out_of_range", f"reward_function returned {value!r}, beyond +-1e5")
+    return value
+
+
+def short_repr(value):
+    try:
+        text = repr(value)
+    except BaseException:  # noqa: B902
+        text = f"a {type(value).__name__}"
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+class limited:
+    """Raise Timeout in the running code after time_limit_secs (where signals exist)."""
+
+    def __enter__(self):
+        self.armed = signals is not None and time_limit_secs > 0
+        if self.armed:
+            signals.setitimer(signals.ITIMER_REAL, time_limit_secs)
+        return self
+
+    def __exit__(self, *exc):
+        if self.armed:
+            signals.setitimer(signals.ITIMER_REAL, 0)
+        return False
+
+
+def on_alarm(signum, frame):
+    raise Timeout()
+
+
+try:
+    import signal as signals
+    signals.signal(signals.SIGALRM, on_alarm)
+except (ImportError, AttributeError, ValueError, OSError):
+    # No SIGALRM (Windows, Pyodide): the host enforces the limit.
+    signals = None
+
+
+def handle(line):
+    """One request (JSON text); the response as JSON text, or None for none."""
+    global time_limit_secs
+    request = json.loads(line)
+    op = request.get("op")
+    if op == "load":
+        response = load(request)
+    elif op == "call":
+        response = call(request)
+    elif op == "drop":
+        runs.pop(request["run"], None)
+        return None
+    elif op == "limit":
+        time_limit_secs = float(request["secs"])
+        return None
+    else:
+        response = {"ok": False, "failure": failure("runtime", f"unknown request {op!r}")}
+    return json.dumps(response, allow_nan=False)
+
+
+def main():
+    # The protocol keeps the real standard output; anything else written to file descriptor 1
+    # (a print outside a call, a C extension) goes to standard error instead.
+    import os
+    protocol = os.fdopen(os.dup(1), "w", encoding="utf-8")
+    os.dup2(2, 1)
+    sys.stdout = sys.stderr
+    for line in sys.stdin:
+        if not line.strip():
+            continue
+        response = handle(line)
+        if response is not None:
+            protocol.write(response + "\n")
+            protocol.flush()
+
+
+if __name__ == "__main__":
+    main()

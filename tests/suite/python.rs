@@ -1,0 +1,360 @@
+//! Python rewards natively: a user's `reward_function.py` run by the system's python3 as a
+//! DeepRacer worker runs it — the community files of `../shared/rewards`, every preset's own
+//! export read back as Python, module state, and each way a reward can fail a job.
+#![cfg(not(target_arch = "wasm32"))]
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+use std::rc::Rc;
+
+use reward_studio::drivers::PurePursuit;
+use reward_studio::policy::{Policy, PolicyDriver};
+use reward_studio::python::native::{PythonOptions, PythonProgram};
+use reward_studio::reward::{FailureKind, PythonSource, RewardEngine, RewardProgram, presets};
+use reward_studio::sim::{Episode, Simulator, Status};
+use reward_studio::track::catalog;
+
+use crate::cross_target::POLICY_JSON;
+
+fn shared(path: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared")
+        .join(path)
+}
+
+fn program(name: &str, code: &str) -> Result<PythonProgram, reward_studio::reward::RewardFailure> {
+    PythonProgram::load(PythonSource::new(name, code), &PythonOptions::default())
+}
+
+fn rewards_of(episode: &Episode) -> Vec<f64> {
+    episode
+        .steps
+        .iter()
+        .filter_map(|s| s.reward.as_ref().map(|b| b.total))
+        .collect()
+}
+
+#[test]
+fn module_globals_live_for_a_run_and_a_new_run_starts_afresh() {
+    let counter = program(
+        "counter.py",
+        "calls = 0\n\n\ndef reward_function(params):\n    global calls\n    calls += 1\n    return calls\n",
+    )
+    .unwrap();
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let mut sim = Simulator::new(&track);
+    sim.max_steps = 20;
+    let mut run = counter.start().unwrap();
+    let episodes = sim.run_episodes(&mut PurePursuit::default(), run.as_mut(), 0.0, 0.05, 2);
+    // Steps 2…20 of each episode are called: 19 calls, counted on across the episodes; an int
+    // result is float()-ed, as DeepRacer does.
+    let counted: Vec<f64> = episodes.iter().flat_map(rewards_of).collect();
+    assert_eq!(counted, (1..=38).map(f64::from).collect::<Vec<_>>());
+    let mut fresh = counter.start().unwrap();
+    let again = sim.run_episode(&mut PurePursuit::default(), fresh.as_mut(), 0.0);
+    assert_eq!(rewards_of(&again)[..3], [1.0, 2.0, 3.0]);
+    // The first run's module was not touched by the second.
+    let next = sim.run_episode(&mut PurePursuit::default(), run.as_mut(), 0.0);
+    assert_eq!(rewards_of(&next)[0], 39.0);
+}
+
+#[test]
+fn every_preset_exported_and_read_back_as_python_pays_what_the_design_pays() {
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let policy = Policy::from_json("reinvent_paper_policy.json", POLICY_JSON).unwrap();
+    let sim = Simulator::new(&track);
+    for preset in presets::PRESETS {
+        let design = presets::preset(preset.name).unwrap();
+        let code = reward_studio::export::export_python(&design).unwrap();
+        let python = program(&format!("{}.py", preset.name), &code).unwrap();
+        for (driver, label) in [
+            (
+                Box::new(PurePursuit::default()) as Box<dyn reward_studio::sim::Driver>,
+                "pure pursuit",
+            ),
+            (
+                Box::new(PolicyDriver::new(&policy, &track)),
+                "trained policy",
+            ),
+        ] {
+            let mut driver = driver;
+            let ours =
+                sim.run_episode(driver.as_mut(), &mut RewardEngine::new(design.clone()), 0.0);
+            let mut run = python.start().unwrap();
+            let theirs = sim.run_episode(driver.as_mut(), run.as_mut(), 0.0);
+            assert_eq!(ours.status, Status::LapComplete, "{} {label}", preset.name);
+            assert_eq!(theirs.status, ours.status, "{} {label}", preset.name);
+            let (a, b) = (rewards_of(&ours), rewards_of(&theirs));
+            assert_eq!(a.len(), b.len());
+            let worst = a
+                .iter()
+                .zip(&b)
+                .map(|(x, y)| (x - y).abs() / x.abs().max(1.0))
+                .fold(0.0, f64::max);
+            assert!(
+                worst <= 1e-9,
+                "{} {label}: differs by {worst:e}",
+                preset.name
+            );
+        }
+    }
+}
+
+#[test]
+fn each_way_a_reward_fails_stops_the_run_at_that_step_with_its_reason() {
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let sim = Simulator::new(&track);
+    let cases = [
+        (
+            "raises.py",
+            "def reward_function(params):\n    if params['steps'] >= 9:\n        return 1.0 / 0\n    return 1.0\n",
+            FailureKind::Raised,
+            Some(3),
+            "ZeroDivisionError: float division by zero",
+        ),
+        (
+            "nan.py",
+            "def reward_function(params):\n    return float('nan') if params['steps'] >= 9 else 1.0\n",
+            FailureKind::NotFinite,
+            None,
+            "reward_function returned nan",
+        ),
+        (
+            "inf.py",
+            "def reward_function(params):\n    return -1e400 if params['steps'] >= 9 else 1.0\n",
+            FailureKind::NotFinite,
+            None,
+            "reward_function returned -inf",
+        ),
+        (
+            "none.py",
+            "def reward_function(params):\n    if params['steps'] >= 9:\n        return None\n    return True\n",
+            FailureKind::NotANumber,
+            None,
+            "reward_function returned None, which float() refuses",
+        ),
+        (
+            "large.py",
+            "def reward_function(params):\n    return 100001 if params['steps'] >= 9 else 1e5\n",
+            FailureKind::OutOfRange,
+            None,
+            "reward_function returned 100001.0, beyond +-1e5",
+        ),
+    ];
+    for (name, code, kind, line, message) in cases {
+        let python = program(name, code).unwrap();
+        let mut run = python.start().unwrap();
+        let episode = sim.run_episode(&mut PurePursuit::default(), run.as_mut(), 0.0);
+        assert_eq!(episode.status, Status::RewardError, "{name}");
+        let failure = episode.failure.as_ref().unwrap();
+        assert_eq!(failure.kind, kind, "{name}");
+        assert_eq!(failure.line, line, "{name}");
+        assert!(
+            failure.message.starts_with(message),
+            "{name}: {}",
+            failure.message
+        );
+        // The failed call is the last step, with its params; the steps before were paid.
+        assert_eq!(failure.steps(), Some(9.0), "{name}");
+        let last = episode.steps.last().unwrap();
+        assert_eq!(last.status, Status::RewardError);
+        assert_eq!(last.params.steps, 9.0);
+        assert!(last.reward.is_none());
+        assert_eq!(rewards_of(&episode).len(), 7, "{name}: steps 2…8 paid");
+    }
+    let raised = program("raises.py", cases[0].1).unwrap();
+    let failure = sim
+        .run_episode(
+            &mut PurePursuit::default(),
+            raised.start().unwrap().as_mut(),
+            0.0,
+        )
+        .failure
+        .unwrap();
+    assert!(
+        failure
+            .traceback
+            .contains("File \"raises.py\", line 3, in reward_function")
+    );
+    assert!(
+        !failure.traceback.contains("reward-studio worker"),
+        "{}",
+        failure.traceback
+    );
+}
+
+#[test]
+fn a_file_that_does_not_load_says_why_and_where() {
+    let syntax = program("syntax.py", "def reward_function(params)\n    return 1.0\n")
+        .err()
+        .unwrap();
+    assert_eq!(syntax.kind, FailureKind::Load);
+    assert_eq!(syntax.line, Some(1));
+    assert!(
+        syntax.message.starts_with("SyntaxError"),
+        "{}",
+        syntax.message
+    );
+    let missing = program("nothing.py", "x = 1\n").err().unwrap();
+    assert_eq!(
+        missing.message,
+        "nothing.py defines no reward_function(params)"
+    );
+    let import = program("imports.py", "import no_such_module_here\n")
+        .err()
+        .unwrap();
+    assert_eq!(import.kind, FailureKind::Load);
+    assert!(
+        import.message.starts_with("ModuleNotFoundError"),
+        "{}",
+        import.message
+    );
+    let nowhere = PythonProgram::load(
+        PythonSource::new("a.py", "def reward_function(params):\n    return 1.0\n"),
+        &PythonOptions {
+            interpreter: Some("/no/such/python3".into()),
+            ..PythonOptions::default()
+        },
+    )
+    .err()
+    .unwrap();
+    assert_eq!(nowhere.kind, FailureKind::Runtime);
+    assert!(nowhere.message.contains("could not start /no/such/python3"));
+}
+
+#[test]
+fn a_reward_that_never_returns_is_stopped_at_the_time_limit() {
+    let options = PythonOptions {
+        time_limit_secs: 0.3,
+        ..PythonOptions::default()
+    };
+    let python = PythonProgram::load(
+        PythonSource::new(
+            "hang.py",
+            "def reward_function(params):\n    while True:\n        pass\n",
+        ),
+        &options,
+    )
+    .unwrap();
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let started = std::time::Instant::now();
+    let mut run = python.start().unwrap();
+    let episode =
+        Simulator::new(&track).run_episode(&mut PurePursuit::default(), run.as_mut(), 0.0);
+    assert_eq!(episode.failure.unwrap().kind, FailureKind::TimedOut);
+    assert!(started.elapsed().as_secs_f64() < 5.0);
+    // The worker goes on serving: a new run of a good file in it works.
+    let fine: Rc<dyn RewardProgram> = Rc::new(
+        PythonProgram::load(
+            PythonSource::new("fine.py", "def reward_function(params):\n    return 0.5\n"),
+            &options,
+        )
+        .unwrap(),
+    );
+    assert_eq!(
+        fine.start()
+            .unwrap()
+            .call(&episode.steps[1].params)
+            .unwrap()
+            .total,
+        0.5
+    );
+}
+
+#[test]
+fn cem_learns_a_lap_from_a_python_reward() {
+    use reward_studio::train::{TrainSettings, Trainer};
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let code = std::fs::read_to_string(shared("rewards/drfc-default.py")).unwrap();
+    let python: Rc<dyn RewardProgram> = Rc::new(program("drfc-default.py", &code).unwrap());
+    let sim = Simulator::new(&track);
+    let mut trainer = Trainer::new(&sim, python, TrainSettings::default());
+    let laps = (0..6)
+        .map(|_| trainer.iterate(&sim).unwrap().laps)
+        .max()
+        .unwrap();
+    assert!(laps >= 1, "no lap in 6 iterations");
+}
+
+fn reward_studio(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_reward-studio"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+#[test]
+fn score_and_simulate_exit_non_zero_at_a_failing_call_after_the_rows_before_it() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let file = dir.join("fails_at_40.py");
+    std::fs::write(
+        &file,
+        "def reward_function(params):\n    if params['steps'] >= 40:\n        raise ValueError('too far')\n    return 1.0\n",
+    )
+    .unwrap();
+    let file = file.to_str().unwrap();
+    let trace = dir.join("fails_at_40.jsonl");
+    let out = reward_studio(&[
+        "simulate",
+        "--track",
+        "reinvent_base",
+        "--python",
+        file,
+        "--out",
+        trace.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(
+            "raised an exception at line 3 on the call with steps = 40: ValueError: too far"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.contains("params of that call: {\"all_wheels_on_track\""),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_to_string(&trace).unwrap().lines().count(), 39);
+
+    let log = shared("logs/console-evaluation-simtrace-0-iteration.csv");
+    let out = reward_studio(&[
+        "score",
+        "--track",
+        "reinvent_base",
+        "--python",
+        file,
+        "--log",
+        log.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("line "), "{err}");
+    assert!(err.contains("(episode 0, steps 40)"), "{err}");
+    // Rows 1…39 of episode 0 (steps 1…39) were written before it.
+    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 39);
+}
+
+#[test]
+fn the_class_based_community_reward_keeps_its_object_between_calls() {
+    // deepracer-analysis's sample keeps a `Reward` object at module level; wrapped so that each
+    // call returns what the object remembered from the call before it.
+    let mut code = std::fs::read_to_string(shared("rewards/deepracer-analysis-sample.py")).unwrap();
+    code.push_str(
+        "\n\n_sample = reward_function\n\n\ndef reward_function(params):\n    before = reward_object.previous_steps\n    _sample(params)\n    return -1.0 if before is None else before\n",
+    );
+    let python = program("deepracer-analysis-sample.py", &code).unwrap();
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let mut sim = Simulator::new(&track);
+    sim.max_steps = 12;
+    let mut run = python.start().unwrap();
+    let episodes = sim.run_episodes(&mut PurePursuit::default(), run.as_mut(), 0.0, 0.05, 2);
+    let remembered: Vec<f64> = episodes.iter().flat_map(rewards_of).collect();
+    // Nothing before the first call; then the previous call's steps, across the episode
+    // boundary too (the second episode's first call remembers the first's last, 12).
+    let mut expected = vec![-1.0];
+    expected.extend((2..12).map(f64::from));
+    expected.extend([12.0]);
+    expected.extend((2..12).map(f64::from));
+    assert_eq!(remembered, expected);
+}
