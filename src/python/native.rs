@@ -119,7 +119,7 @@ pub struct PythonRun {
 impl PythonRun {
     /// `reward_function(params)` for each of `params` in order, in one request: the rewards of
     /// the calls before the first failure, and that failure (with its call's params).
-    pub fn call_many(&mut self, params: &[&Params]) -> (Vec<f64>, Option<RewardFailure>) {
+    pub fn totals(&mut self, params: &[&Params]) -> (Vec<f64>, Option<RewardFailure>) {
         let Some(first) = params.first() else {
             return (Vec::new(), None);
         };
@@ -181,9 +181,20 @@ fn same_points(a: &Arc<[DVec2]>, b: &Arc<[DVec2]>) -> bool {
 }
 
 impl RewardFunction for PythonRun {
+    fn call_many(&mut self, params: &[&Params]) -> (Vec<Breakdown>, Option<RewardFailure>) {
+        let first_call = self.calls;
+        let (totals, failure) = self.totals(params);
+        let rewards = totals
+            .iter()
+            .zip(first_call..)
+            .map(|(total, call)| Breakdown::total_only(*total, call))
+            .collect();
+        (rewards, failure)
+    }
+
     fn call(&mut self, params: &Params) -> Result<Breakdown, RewardFailure> {
         let call = self.calls;
-        let (rewards, failure) = self.call_many(&[params]);
+        let (rewards, failure) = self.totals(&[params]);
         match (rewards.first(), failure) {
             (_, Some(failure)) => Err(failure),
             (Some(total), None) => Ok(Breakdown::total_only(*total, call)),
@@ -193,6 +204,10 @@ impl RewardFunction for PythonRun {
             )
             .at_call(params)),
         }
+    }
+
+    fn prefers_batches(&self) -> bool {
+        true
     }
 
     fn fork(&self) -> Option<Box<dyn RewardFunction>> {

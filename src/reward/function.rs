@@ -33,6 +33,25 @@ pub trait RewardFunction {
     /// One call, the next step of the run. An `Err` ends the run: DeepRacer would fail the job.
     fn call(&mut self, params: &Params) -> Result<Breakdown, RewardFailure>;
 
+    /// The calls of `params` in order: the rewards before the first failure, and that failure
+    /// with its call's params. (A Python run overrides it to send them in one request.)
+    fn call_many(&mut self, params: &[&Params]) -> (Vec<Breakdown>, Option<RewardFailure>) {
+        let mut rewards = Vec::with_capacity(params.len());
+        for p in params {
+            match self.call(p) {
+                Ok(breakdown) => rewards.push(breakdown),
+                Err(failure) => return (rewards, Some(failure.at_call(p))),
+            }
+        }
+        (rewards, None)
+    }
+
+    /// True when a call costs a round trip (a Python worker), so that calls are better sent
+    /// in batches ([`crate::reward::host`]) than one by one as the episode is driven.
+    fn prefers_batches(&self) -> bool {
+        false
+    }
+
     /// A copy of the current state to look ahead with (what the greedy driver needs), or
     /// `None` when the state cannot be copied (a running Python module).
     fn fork(&self) -> Option<Box<dyn RewardFunction>>;

@@ -2,13 +2,15 @@
 //! compute from `params` ([`curvature`]), the design document ([`design`]), its evaluation with
 //! per-call state ([`engine`]), the additive terms ([`term`]), the AWS samples ([`samples`]),
 //! the built-in designs ([`presets`]), what answers the calls of a run — a design or a Python
-//! module — ([`function`]) and which of the two the user chose ([`source`]).
+//! module — ([`function`]), the same in batches for a reward that answers later ([`host`]) and
+//! which of the two the user chose ([`source`]).
 
 pub mod curvature;
 pub mod design;
 pub mod engine;
 pub mod formulas;
 pub mod function;
+pub mod host;
 pub mod presets;
 pub mod samples;
 pub mod source;

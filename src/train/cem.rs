@@ -6,7 +6,8 @@
 //! lap (DeepRacer's round robin visits them in turn; here every candidate sees all of them, so
 //! candidates compare fairly), and moves μ and σ to the mean and spread of the `elite` best.
 //! Each candidate is scored by a fresh run of the reward, which carries its state across the
-//! candidate's episodes, as a DeepRacer worker's does.
+//! candidate's episodes, as a DeepRacer worker's does. The candidates are driven first and
+//! their runs' calls go to the host as one batch; then the mean policy's report episodes.
 //!
 //! ```
 //! use reward_studio::{reward::presets, sim::Simulator, track::catalog};
@@ -20,15 +21,14 @@
 //! assert!(second.best_return.is_finite() && first.index == 0 && second.index == 1);
 //! ```
 
-use std::rc::Rc;
-
 use crate::policy::Policy;
 use crate::policy::observation::ObservationSpec;
-use crate::reward::{RewardFailure, RewardProgram};
-use crate::sim::{EpisodeSummary, Simulator};
+use crate::reward::RewardFailure;
+use crate::reward::host::{RewardHost, RunId};
 use crate::util::rng::SplitMix64;
 
-use super::{Iteration, drive_from_starts, episode_cap, report, whole_iteration};
+use super::{Iteration, Pending, Rollouts, episode_cap, report, whole_iteration};
+use crate::sim::Simulator;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrainSettings {
@@ -62,11 +62,26 @@ impl Default for TrainSettings {
     }
 }
 
+/// Where the iteration under way is.
+enum Phase {
+    /// Driving the candidates (each kept with its run until all are driven).
+    Rollouts,
+    /// The candidates' calls are with the host.
+    Scoring(Pending),
+    /// The mean policy's report episodes are with the host.
+    Reporting {
+        pending: Pending,
+        rollouts: Rollouts,
+        mean_return: f64,
+        best_return: f64,
+    },
+}
+
 /// The trainer's state. It holds no track: each call is given the simulator (the same one
 /// every time), so an app can keep a trainer beside the track it owns and work a few
 /// candidates per frame ([`Trainer::advance`]).
 pub struct Trainer {
-    program: Rc<dyn RewardProgram>,
+    host: Box<dyn RewardHost>,
     settings: TrainSettings,
     max_steps: u32,
     template: Policy,
@@ -75,16 +90,18 @@ pub struct Trainer {
     rng: SplitMix64,
     iteration: usize,
     steps: u64,
-    /// The candidates of the iteration under way, with the returns measured so far.
+    /// The candidates of the iteration under way, and the ones driven so far with their runs.
     candidates: Vec<Vec<f64>>,
-    returns: Vec<f64>,
+    driven: Vec<(RunId, Rollouts)>,
+    phase: Phase,
+    waiting: bool,
 }
 
 impl Trainer {
-    /// A trainer for the simulator's track and action space.
+    /// A trainer for the simulator's track and action space, paid by `host`'s runs.
     pub fn new(
         sim: &Simulator<'_>,
-        program: impl Into<Rc<dyn RewardProgram>>,
+        host: impl Into<Box<dyn RewardHost>>,
         settings: TrainSettings,
     ) -> Self {
         let max_steps = episode_cap(sim, settings.max_steps);
@@ -98,14 +115,16 @@ impl Trainer {
             rng: SplitMix64::new(settings.seed),
             mean: vec![0.0; n],
             std: vec![settings.initial_std; n],
-            program: program.into(),
+            host: host.into(),
             settings,
             max_steps,
             template,
             iteration: 0,
             steps: 0,
             candidates: Vec::new(),
-            returns: Vec::new(),
+            driven: Vec::new(),
+            phase: Phase::Rollouts,
+            waiting: false,
         }
     }
 
@@ -121,21 +140,24 @@ impl Trainer {
         p
     }
 
-    /// The episodes of `policy` from every start, one run of the reward for all of them.
-    fn evaluate(
-        &mut self,
-        sim: &Simulator<'_>,
-        policy: &Policy,
-    ) -> Result<Vec<EpisodeSummary>, RewardFailure> {
-        let summaries = drive_from_starts(
+    /// True when the last [`Self::advance`] stopped to wait for the host.
+    pub fn is_waiting(&self) -> bool {
+        self.waiting
+    }
+
+    /// The episodes of `policy` from every start, for a fresh run of the reward.
+    fn drive(&mut self, sim: &Simulator<'_>, policy: &Policy) -> (RunId, Rollouts) {
+        let run = self.host.open_run();
+        let rollouts = Rollouts::from_starts(
             sim,
-            self.program.as_ref(),
             policy,
             self.settings.starts,
             self.max_steps,
-        )?;
-        self.steps += summaries.iter().map(|s| s.steps as u64).sum::<u64>();
-        Ok(summaries)
+            self.host.as_mut(),
+            run,
+        );
+        self.steps += rollouts.steps();
+        (run, rollouts)
     }
 
     /// One CEM iteration.
@@ -143,57 +165,127 @@ impl Trainer {
         whole_iteration(|budget| self.advance(sim, budget))
     }
 
-    /// Score up to `budget` more candidates of the iteration under way; the iteration's report
-    /// once its last candidate is scored. Working in pieces gives the same result as
-    /// [`Self::iterate`]. A failed reward call stops the piece (the candidate is not counted).
+    /// Up to `budget` units of work (driving a candidate, handing the batch to the host,
+    /// taking its answer); the iteration's report once its last candidate is scored. Working
+    /// in pieces gives the same result as [`Self::iterate`]. A failed reward call stops the
+    /// iteration under way (the next advance starts a new one).
     pub fn advance(
         &mut self,
         sim: &Simulator<'_>,
         budget: usize,
     ) -> Result<Option<Iteration>, RewardFailure> {
-        let population = self.settings.population.max(2);
-        if self.candidates.is_empty() {
-            let n = self.mean.len();
-            // The first candidate is the mean itself (elitism of the current estimate).
-            self.candidates.push(self.mean.clone());
-            for _ in 1..population {
-                let theta = (0..n)
-                    .map(|i| self.mean[i] + self.std[i] * self.rng.normal())
-                    .collect();
-                self.candidates.push(theta);
+        self.waiting = false;
+        let outcome = self.work(sim, budget);
+        if outcome.is_err() {
+            for (run, _) in self.driven.drain(..) {
+                self.host.close_run(run);
             }
-            self.returns.clear();
+            self.candidates.clear();
+            self.phase = Phase::Rollouts;
         }
-        for _ in 0..budget.max(1) {
-            let k = self.returns.len();
-            if k >= population {
-                break;
-            }
-            let mut policy = self.template.clone();
-            policy.set_parameters(&self.candidates[k]);
-            let total: f64 = self
-                .evaluate(sim, &policy)?
-                .iter()
-                .map(|s| s.total_reward)
-                .sum();
-            self.returns
-                .push(if total.is_finite() { total } else { f64::MIN });
-        }
-        if self.returns.len() < population {
-            return Ok(None);
-        }
-        self.finish_iteration(sim).map(Some)
+        outcome
     }
 
-    fn finish_iteration(&mut self, sim: &Simulator<'_>) -> Result<Iteration, RewardFailure> {
+    fn work(
+        &mut self,
+        sim: &Simulator<'_>,
+        budget: usize,
+    ) -> Result<Option<Iteration>, RewardFailure> {
+        let population = self.settings.population.max(2);
+        for _ in 0..budget.max(1) {
+            match &self.phase {
+                Phase::Rollouts => {
+                    if self.candidates.is_empty() {
+                        self.sample(population);
+                    }
+                    let k = self.driven.len();
+                    if k < population {
+                        let mut policy = self.template.clone();
+                        policy.set_parameters(&self.candidates[k]);
+                        let driven = self.drive(sim, &policy);
+                        self.driven.push(driven);
+                    } else {
+                        let pending = Pending::submit(self.host.as_mut(), &mut self.driven, true);
+                        self.phase = Phase::Scoring(pending);
+                    }
+                }
+                Phase::Scoring(pending) => {
+                    let Some(scored) = pending.poll(self.host.as_mut()) else {
+                        self.waiting = true;
+                        return Ok(None);
+                    };
+                    let driven = self.driven.drain(..).map(|(_, r)| r).collect();
+                    let returns: Vec<f64> = Pending::distribute(scored, driven)?
+                        .iter()
+                        .map(|summaries| {
+                            let total: f64 = summaries.iter().map(|s| s.total_reward).sum();
+                            if total.is_finite() { total } else { f64::MIN }
+                        })
+                        .collect();
+                    let (mean_return, best_return) = self.update_distribution(returns);
+                    let policy = self.policy();
+                    let mut report = vec![self.drive(sim, &policy)];
+                    let pending = Pending::submit(self.host.as_mut(), &mut report, true);
+                    let (_, rollouts) = report.pop().expect("one run");
+                    self.phase = Phase::Reporting {
+                        pending,
+                        rollouts,
+                        mean_return,
+                        best_return,
+                    };
+                }
+                Phase::Reporting { pending, .. } => {
+                    let Some(scored) = pending.poll(self.host.as_mut()) else {
+                        self.waiting = true;
+                        return Ok(None);
+                    };
+                    let Phase::Reporting {
+                        rollouts,
+                        mean_return,
+                        best_return,
+                        ..
+                    } = std::mem::replace(&mut self.phase, Phase::Rollouts)
+                    else {
+                        unreachable!("matched above")
+                    };
+                    let summaries = Pending::distribute(scored, vec![rollouts])?
+                        .pop()
+                        .unwrap_or_default();
+                    let index = self.iteration;
+                    self.iteration += 1;
+                    return Ok(Some(report(
+                        index,
+                        mean_return,
+                        best_return,
+                        &summaries,
+                        self.steps,
+                    )));
+                }
+            }
+        }
+        Ok(None)
+    }
+
+    /// The population of an iteration: the mean itself first (elitism of the current
+    /// estimate), then samples of N(μ, σ²).
+    fn sample(&mut self, population: usize) {
         let n = self.mean.len();
-        let population = self.returns.len();
+        self.candidates.push(self.mean.clone());
+        for _ in 1..population {
+            let theta = (0..n)
+                .map(|i| self.mean[i] + self.std[i] * self.rng.normal())
+                .collect();
+            self.candidates.push(theta);
+        }
+    }
+
+    /// μ and σ moved to the elite of the scored candidates; the mean and best return.
+    fn update_distribution(&mut self, returns: Vec<f64>) -> (f64, f64) {
+        let n = self.mean.len();
+        let population = returns.len();
         let elite = self.settings.elite.clamp(1, population);
-        let mut scored: Vec<(f64, Vec<f64>)> = self
-            .returns
-            .drain(..)
-            .zip(self.candidates.drain(..))
-            .collect();
+        let mut scored: Vec<(f64, Vec<f64>)> =
+            returns.into_iter().zip(self.candidates.drain(..)).collect();
         let mean_return = scored.iter().map(|s| s.0).sum::<f64>() / population as f64;
         // Best first; ties keep the sampling order (a stable sort), so runs are reproducible.
         scored.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -208,17 +300,7 @@ impl Trainer {
             self.mean[i] = m;
             self.std[i] = var.sqrt().max(self.settings.min_std);
         }
-        let policy = self.policy();
-        let summaries = self.evaluate(sim, &policy)?;
-        let index = self.iteration;
-        self.iteration += 1;
-        Ok(report(
-            index,
-            mean_return,
-            best_return,
-            &summaries,
-            self.steps,
-        ))
+        (mean_return, best_return)
     }
 
     pub fn settings(&self) -> &TrainSettings {

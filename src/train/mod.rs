@@ -1,5 +1,5 @@
-//! Trainers that learn a [`Policy`] from a reward alone (a design or a Python file, any
-//! [`RewardProgram`]), deterministic for a seed:
+//! Trainers that learn a [`Policy`] from a reward alone (a design or a Python file, through a
+//! [`RewardHost`]), deterministic for a seed:
 //!
 //! - [`cem`]: the fast preview, the cross-entropy method over a linear or small MLP policy —
 //!   a first lap in a few thousand simulated steps, what the app re-runs on every change;
@@ -8,7 +8,10 @@
 //!
 //! Both report an [`Iteration`] per update for the learning curve and work in small pieces
 //! ([`Learner::advance`]), so the browser can train a little every frame; the pieces give the
-//! same result as whole iterations. A reward call that fails stops the work with the
+//! same result as whole iterations. The reward never steers a rollout, so each batch of
+//! episodes is driven first and its calls go to the host together (a candidate's run, an
+//! iteration's episodes, a report); a host that answers later leaves the trainer waiting
+//! ([`Learner::is_waiting`]). A reward call that fails stops the work with the
 //! [`RewardFailure`] (DeepRacer fails the job).
 
 pub mod cem;
@@ -16,14 +19,14 @@ pub mod experiment;
 pub mod nn;
 pub mod ppo;
 
-use std::rc::Rc;
-
 use serde::Serialize;
 
 pub use cem::{TrainSettings, Trainer};
 
 use crate::policy::Policy;
-use crate::reward::{RewardFailure, RewardProgram};
+use crate::reward::Breakdown;
+use crate::reward::RewardFailure;
+use crate::reward::host::{Calls, Recorder, RewardHost, RunId, Scored, Ticket};
 use crate::sim::{EpisodeSummary, Simulator, Status};
 
 /// What one iteration achieved, for the learning curve.
@@ -66,23 +69,157 @@ fn whole_iteration(
     }
 }
 
-/// The episodes of `policy` from `starts` evenly spread over the lap (0, 1/k, …), capped at
-/// `max_steps`, one fresh run of the reward for all of them.
-fn drive_from_starts(
-    sim: &Simulator<'_>,
-    program: &dyn RewardProgram,
-    policy: &Policy,
-    starts: usize,
-    max_steps: u32,
-) -> Result<Vec<EpisodeSummary>, RewardFailure> {
-    let mut sim = sim.clone();
-    sim.max_steps = max_steps;
-    let mut reward = program.start()?;
-    let mut driver = crate::policy::PolicyDriver::new(policy, sim.track);
-    let k = starts.max(1);
-    (0..k)
-        .map(|i| sim.rollout(&mut driver, reward.as_mut(), i as f64 / k as f64, i as u64))
-        .collect()
+/// Episodes of a policy for one run of the reward: driven with the run itself when the host
+/// lends it ([`RewardHost::inline`]: a design), else with a [`Recorder`] in its place, the
+/// params of the calls kept for the host to score in one batch.
+pub(crate) struct Rollouts {
+    /// `total_reward` is 0 until scored when recorded.
+    summaries: Vec<EpisodeSummary>,
+    /// The reward calls of each episode.
+    calls: Vec<usize>,
+    params: Vec<crate::deepracer::params::Params>,
+    /// Driven with the run itself: the totals are in (and a failure ended the rollouts).
+    inline: Option<Option<RewardFailure>>,
+}
+
+impl Rollouts {
+    /// The episodes of `policy` from `starts` evenly spread over the lap (0, 1/k, …), capped
+    /// at `max_steps`, as the calls of `run`.
+    fn from_starts(
+        sim: &Simulator<'_>,
+        policy: &Policy,
+        starts: usize,
+        max_steps: u32,
+        host: &mut dyn RewardHost,
+        run: RunId,
+    ) -> Self {
+        let mut sim = sim.clone();
+        sim.max_steps = max_steps;
+        let mut driver = crate::policy::PolicyDriver::new(policy, sim.track);
+        let k = starts.max(1);
+        let mut rollouts = Self {
+            summaries: Vec::with_capacity(k),
+            calls: Vec::with_capacity(k),
+            params: Vec::new(),
+            inline: None,
+        };
+        let start = |i: usize| i as f64 / k as f64;
+        if let Some(reward) = host.inline(run) {
+            let mut failure = None;
+            for i in 0..k {
+                match sim.rollout(&mut driver, reward, start(i), i as u64) {
+                    Ok(summary) => rollouts.summaries.push(summary),
+                    Err(f) => {
+                        failure = Some(f);
+                        break;
+                    }
+                }
+            }
+            rollouts.inline = Some(failure);
+            return rollouts;
+        }
+        let mut recorder = Recorder::default();
+        for i in 0..k {
+            let before = recorder.params.len();
+            let summary = sim
+                .rollout(&mut driver, &mut recorder, start(i), i as u64)
+                .expect("a recorder never fails");
+            rollouts.summaries.push(summary);
+            rollouts.calls.push(recorder.params.len() - before);
+        }
+        rollouts.params = recorder.params;
+        rollouts
+    }
+
+    /// Simulated steps of all the episodes.
+    fn steps(&self) -> u64 {
+        self.summaries.iter().map(|s| s.steps as u64).sum()
+    }
+
+    /// The run's calls for the host (the params move out); none when driven inline.
+    fn calls(&mut self, run: RunId) -> Option<Calls> {
+        self.inline.is_none().then(|| Calls {
+            run,
+            params: std::mem::take(&mut self.params),
+        })
+    }
+
+    /// The summaries with their totals: as driven inline, or from `rewards`, the run's
+    /// rewards in call order (summed as [`EpisodeSummary`] sums them).
+    fn scored(mut self, rewards: &[Breakdown]) -> Result<Vec<EpisodeSummary>, RewardFailure> {
+        if let Some(inline) = self.inline {
+            return match inline {
+                Some(failure) => Err(failure),
+                None => Ok(self.summaries),
+            };
+        }
+        let mut offset = 0;
+        for (summary, calls) in self.summaries.iter_mut().zip(&self.calls) {
+            let end = (offset + calls).min(rewards.len());
+            summary.total_reward = rewards[offset..end]
+                .iter()
+                .fold(0.0, |total, b| total + b.total);
+            offset = end;
+        }
+        Ok(self.summaries)
+    }
+}
+
+/// The rollouts of several runs with the host: the ticket of their recorded calls (none when
+/// every one was driven inline) and the runs to close once answered.
+struct Pending {
+    ticket: Option<Ticket>,
+    runs: Vec<RunId>,
+}
+
+impl Pending {
+    /// Hand the recorded calls of `rollouts` (one run each) to the host.
+    fn submit(host: &mut dyn RewardHost, rollouts: &mut [(RunId, Rollouts)], close: bool) -> Self {
+        let batch: Vec<Calls> = rollouts
+            .iter_mut()
+            .filter_map(|(run, r)| r.calls(*run))
+            .collect();
+        Self {
+            ticket: (!batch.is_empty()).then(|| host.submit(batch)),
+            runs: if close {
+                rollouts.iter().map(|(run, _)| *run).collect()
+            } else {
+                Vec::new()
+            },
+        }
+    }
+
+    /// The answer when it has come (the runs closed), else `None`.
+    fn poll(&self, host: &mut dyn RewardHost) -> Option<Scored> {
+        let scored = match self.ticket {
+            Some(ticket) => host.poll(ticket)?,
+            None => Scored::default(),
+        };
+        for run in &self.runs {
+            host.close_run(*run);
+        }
+        Some(scored)
+    }
+
+    /// Each run's summaries, scored by the host's answer (given to the recorded rollouts in
+    /// order) or as driven inline; the first failure, if any.
+    fn distribute(
+        scored: Scored,
+        rollouts: Vec<Rollouts>,
+    ) -> Result<Vec<Vec<EpisodeSummary>>, RewardFailure> {
+        let mut answers = scored.into_result()?.into_iter();
+        rollouts
+            .into_iter()
+            .map(|r| {
+                let rewards = if r.inline.is_none() {
+                    answers.next().unwrap_or_default()
+                } else {
+                    Vec::new()
+                };
+                r.scored(&rewards)
+            })
+            .collect()
+    }
 }
 
 /// The learning-curve entry of an iteration whose mean policy gave `summaries`.
@@ -170,6 +307,15 @@ impl Learner {
         }
     }
 
+    /// True when the last [`Self::advance`] stopped to wait for the host's rewards (a host in
+    /// the browser answers a few frames later): advancing again before then does nothing.
+    pub fn is_waiting(&self) -> bool {
+        match self {
+            Self::Cem(t) => t.is_waiting(),
+            Self::Ppo(t) => t.is_waiting(),
+        }
+    }
+
     /// How many start positions an iteration's report drives the policy from.
     pub fn report_starts(&self) -> usize {
         match self {
@@ -223,12 +369,12 @@ impl LearnerSettings {
         self
     }
 
-    /// A learner paid by `program`'s runs.
-    pub fn build(&self, sim: &Simulator<'_>, program: impl Into<Rc<dyn RewardProgram>>) -> Learner {
-        let program = program.into();
+    /// A learner paid by the runs of `host` (a design: [`crate::reward::host::SyncHost`]).
+    pub fn build(&self, sim: &Simulator<'_>, host: impl Into<Box<dyn RewardHost>>) -> Learner {
+        let host = host.into();
         match self {
-            Self::Cem(s) => Learner::Cem(Box::new(Trainer::new(sim, program, s.clone()))),
-            Self::Ppo(s) => Learner::Ppo(Box::new(ppo::PpoTrainer::new(sim, program, s.clone()))),
+            Self::Cem(s) => Learner::Cem(Box::new(Trainer::new(sim, host, s.clone()))),
+            Self::Ppo(s) => Learner::Ppo(Box::new(ppo::PpoTrainer::new(sim, host, s.clone()))),
         }
     }
 }

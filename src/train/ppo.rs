@@ -37,15 +37,15 @@
 //! ```
 
 use std::fmt;
-use std::rc::Rc;
 
 use serde::{Deserialize, Serialize};
 
-use super::{Iteration, drive_from_starts, episode_cap, report, whole_iteration};
+use super::{Iteration, Pending, Rollouts, episode_cap, report, whole_iteration};
 use crate::deepracer::action_space::{Action, ActionSpace};
 use crate::policy::observation::{ObservationSpec, Observer};
 use crate::policy::{Policy, continuous_action};
-use crate::reward::{RewardFailure, RewardFunction, RewardProgram};
+use crate::reward::RewardFailure;
+use crate::reward::host::{Calls, Recorder, RewardHost, RunId};
 use crate::sim::{Driver, DriverView};
 use crate::sim::{Simulator, Status};
 use crate::train::nn::{Adam, Mlp, Tape, clip_norm};
@@ -250,19 +250,35 @@ struct Sample {
 }
 
 /// Where the iteration under way is.
-#[derive(Clone, Debug)]
 enum Phase {
     Collect,
+    /// The collected episodes' calls are with the host.
+    Scoring(Pending),
     Update {
         epoch: usize,
         order: Vec<usize>,
         cursor: usize,
     },
     Report,
+    /// The report episodes are with the host.
+    Reporting {
+        pending: Pending,
+        rollouts: Rollouts,
+    },
+}
+
+/// An episode collected with the stochastic policy, with its rewards when the worker's run
+/// was called inline, else waiting for them.
+struct Collected {
+    samples: Vec<Sample>,
+    /// Its reward calls (steps 2…).
+    calls: usize,
+    status: Status,
+    rewards: Option<Vec<f64>>,
 }
 
 pub struct PpoTrainer {
-    program: Rc<dyn RewardProgram>,
+    host: Box<dyn RewardHost>,
     settings: PpoSettings,
     max_steps: u32,
     spec: ObservationSpec,
@@ -273,8 +289,12 @@ pub struct PpoTrainer {
     log_std: [f64; 2],
     policy_adam: Adam,
     value_adam: Adam,
-    /// The training worker's run of the reward, started by the first episode.
-    worker: Option<Box<dyn RewardFunction>>,
+    /// The training worker's run of the reward, opened by the first episode and kept.
+    worker: Option<RunId>,
+    /// This iteration's episodes before their rewards came, and their calls.
+    collected: Vec<Collected>,
+    collected_calls: Vec<crate::deepracer::params::Params>,
+    waiting: bool,
     rng: SplitMix64,
     episodes: u64,
     iteration: usize,
@@ -291,7 +311,7 @@ pub struct PpoTrainer {
 impl PpoTrainer {
     pub fn new(
         sim: &Simulator<'_>,
-        program: impl Into<Rc<dyn RewardProgram>>,
+        host: impl Into<Box<dyn RewardHost>>,
         settings: PpoSettings,
     ) -> Self {
         let max_steps = episode_cap(sim, settings.max_steps);
@@ -319,7 +339,10 @@ impl PpoTrainer {
             value_net,
             log_std: [log_std; 2],
             worker: None,
-            program: program.into(),
+            collected: Vec::new(),
+            collected_calls: Vec::new(),
+            waiting: false,
+            host: host.into(),
             max_steps,
             spec,
             head,
@@ -358,39 +381,115 @@ impl PpoTrainer {
         whole_iteration(|budget| self.advance(sim, budget))
     }
 
-    /// Up to `budget` units of work: an episode while collecting, a minibatch while updating,
-    /// the four report episodes at the end. The iteration's report once it is done.
+    /// True when the last [`Self::advance`] stopped to wait for the host.
+    pub fn is_waiting(&self) -> bool {
+        self.waiting
+    }
+
+    /// Up to `budget` units of work: an episode while collecting, handing the episodes to the
+    /// host and taking its answer, a minibatch while updating, the four report episodes at the
+    /// end. The iteration's report once it is done.
     pub fn advance(
         &mut self,
         sim: &Simulator<'_>,
         budget: usize,
     ) -> Result<Option<Iteration>, RewardFailure> {
+        self.waiting = false;
         let observer = Observer::new(sim.track, &self.spec);
         for _ in 0..budget.max(1) {
-            match self.phase {
+            match &self.phase {
                 Phase::Collect => {
                     self.collect_episode(sim, &observer)?;
                     let wanted = self.settings.hyperparameters.num_episodes_between_training;
-                    if self.returns.len() >= wanted.max(1) {
-                        self.prepare_update();
+                    if self.collected.len() >= wanted.max(1) {
+                        let params = std::mem::take(&mut self.collected_calls);
+                        let ticket = match (self.worker, params.is_empty()) {
+                            (Some(run), false) => {
+                                Some(self.host.submit(vec![Calls { run, params }]))
+                            }
+                            _ => None,
+                        };
+                        // The worker's run lives on: nothing to close.
+                        self.phase = Phase::Scoring(Pending {
+                            ticket,
+                            runs: Vec::new(),
+                        });
                     }
                 }
+                Phase::Scoring(pending) => {
+                    let Some(scored) = pending.poll(self.host.as_mut()) else {
+                        self.waiting = true;
+                        return Ok(None);
+                    };
+                    let rewards = scored.into_result().inspect_err(|_| {
+                        self.collected.clear();
+                        self.phase = Phase::Collect;
+                    })?;
+                    let recorded: Vec<f64> = rewards
+                        .first()
+                        .map_or(&[][..], Vec::as_slice)
+                        .iter()
+                        .map(|b| b.total)
+                        .collect();
+                    let mut offset = 0;
+                    for mut episode in std::mem::take(&mut self.collected) {
+                        let rewards = match episode.rewards.take() {
+                            Some(inline) => inline,
+                            None => {
+                                let end = (offset + episode.calls).min(recorded.len());
+                                let slice = recorded[offset..end].to_vec();
+                                offset = end;
+                                slice
+                            }
+                        };
+                        self.learn_from(episode, &rewards);
+                    }
+                    self.prepare_update();
+                }
                 Phase::Update { .. } => self.update_minibatch(),
-                Phase::Report => return self.finish_iteration(sim).map(Some),
+                Phase::Report => {
+                    let run = self.host.open_run();
+                    let rollouts = Rollouts::from_starts(
+                        sim,
+                        &self.policy(),
+                        REPORT_STARTS,
+                        self.max_steps,
+                        self.host.as_mut(),
+                        run,
+                    );
+                    let mut report = vec![(run, rollouts)];
+                    let pending = Pending::submit(self.host.as_mut(), &mut report, true);
+                    let (_, rollouts) = report.pop().expect("one run");
+                    self.phase = Phase::Reporting { pending, rollouts };
+                }
+                Phase::Reporting { pending, .. } => {
+                    let Some(scored) = pending.poll(self.host.as_mut()) else {
+                        self.waiting = true;
+                        return Ok(None);
+                    };
+                    let Phase::Reporting { rollouts, .. } =
+                        std::mem::replace(&mut self.phase, Phase::Report)
+                    else {
+                        unreachable!("matched above")
+                    };
+                    let summaries = Pending::distribute(scored, vec![rollouts])?
+                        .pop()
+                        .unwrap_or_default();
+                    return Ok(Some(self.finish_iteration(&summaries)));
+                }
             }
         }
         Ok(None)
     }
 
+    /// One episode with the stochastic policy, on the worker's run: paid as it is driven when
+    /// the host lends the run, else recorded for the host.
     fn collect_episode(
         &mut self,
         sim: &Simulator<'_>,
         observer: &Observer<'_>,
     ) -> Result<(), RewardFailure> {
-        if self.worker.is_none() {
-            self.worker = Some(self.program.start()?);
-        }
-        let worker = self.worker.as_mut().expect("started above");
+        let run = *self.worker.get_or_insert_with(|| self.host.open_run());
         let mut sim = sim.clone();
         sim.max_steps = self.max_steps;
         let start = (self.episodes as f64 * START_ADVANCE).fract();
@@ -405,29 +504,53 @@ impl PpoTrainer {
             tape: Tape::default(),
             samples: Vec::new(),
         };
-        let mut rewards = Vec::new();
-        let status = sim.drive(
-            &mut driver,
-            worker.as_mut(),
-            start,
-            self.episodes,
-            &mut |step| {
+        let episode = self.episodes;
+        self.episodes += 1;
+        if let Some(reward) = self.host.inline(run) {
+            let mut rewards = Vec::new();
+            let status = sim.drive(&mut driver, reward, start, episode, &mut |step| {
                 if let Some(r) = step.reward {
                     rewards.push(r.total);
                 }
-            },
-        )?;
-        let mut samples = driver.samples;
+            })?;
+            self.collected.push(Collected {
+                samples: driver.samples,
+                calls: rewards.len(),
+                status,
+                rewards: Some(rewards),
+            });
+            return Ok(());
+        }
+        let mut recorder = Recorder::default();
+        let status = sim
+            .drive(&mut driver, &mut recorder, start, episode, &mut |_| {})
+            .expect("a recorder never fails");
+        self.collected.push(Collected {
+            samples: driver.samples,
+            calls: recorder.params.len(),
+            status,
+            rewards: None,
+        });
+        self.collected_calls.extend(recorder.params);
+        Ok(())
+    }
+
+    /// An episode's samples paid by its rewards: the return, and GAE.
+    fn learn_from(&mut self, episode: Collected, rewards: &[f64]) {
+        let Collected {
+            mut samples,
+            status,
+            ..
+        } = episode;
         // Steps 2… are recorded and paid, one for one.
         samples.truncate(rewards.len());
         let mut total = 0.0;
-        for (sample, reward) in samples.iter_mut().zip(&rewards) {
+        for (sample, reward) in samples.iter_mut().zip(rewards) {
             let r = if reward.is_finite() { *reward } else { 0.0 };
             sample.reward = r;
             total += r;
         }
         self.steps += rewards.len() as u64 + 1;
-        self.episodes += 1;
         self.returns.push(total);
         // GAE over the episode, with rewards scaled by the running return spread.
         let gamma = self.settings.hyperparameters.discount_factor;
@@ -455,7 +578,6 @@ impl PpoTrainer {
         }
         self.advantages.extend(advantages);
         self.samples.extend(samples);
-        Ok(())
     }
 
     fn prepare_update(&mut self) {
@@ -615,14 +737,7 @@ impl PpoTrainer {
         out
     }
 
-    fn finish_iteration(&mut self, sim: &Simulator<'_>) -> Result<Iteration, RewardFailure> {
-        let summaries = drive_from_starts(
-            sim,
-            self.program.as_ref(),
-            &self.policy(),
-            REPORT_STARTS,
-            self.max_steps,
-        )?;
+    fn finish_iteration(&mut self, summaries: &[crate::sim::EpisodeSummary]) -> Iteration {
         self.steps += summaries.iter().map(|s| s.steps as u64).sum::<u64>();
         let n = self.returns.len().max(1) as f64;
         let mean_return = self.returns.iter().sum::<f64>() / n;
@@ -638,13 +753,7 @@ impl PpoTrainer {
         self.phase = Phase::Collect;
         let index = self.iteration;
         self.iteration += 1;
-        Ok(report(
-            index,
-            mean_return,
-            best_return,
-            &summaries,
-            self.steps,
-        ))
+        report(index, mean_return, best_return, summaries, self.steps)
     }
 }
 
@@ -833,18 +942,14 @@ mod tests {
         let mut trainer = PpoTrainer::new(&sim, design, settings);
         // One iteration moves the networks off their start, then collect again.
         trainer.iterate(&sim).unwrap();
-        let observer = Observer::new(&track, &trainer.spec);
-        while matches!(trainer.phase, Phase::Collect) {
-            trainer.collect_episode(&sim, &observer).unwrap();
-            if trainer.returns.len() >= 2 {
-                trainer.prepare_update();
-            }
+        // Collect and score two episodes, up to the first minibatch.
+        while !matches!(trainer.phase, Phase::Update { .. }) {
+            trainer.advance(&sim, 1).unwrap();
         }
         // Move the policy a little, so the ratios are not all 1.
         for p in &mut trainer.policy_net.params {
             *p *= 1.05;
         }
-        drop(observer);
         (track, trainer)
     }
 

@@ -165,3 +165,86 @@ fn ppo_is_deterministic_in_pieces_for_discrete_and_continuous_spaces() {
         assert_eq!(whole.1.action_head, space);
     }
 }
+
+/// A host that never lends a run and answers each batch only on the third poll: a Python
+/// worker in the browser, as the trainers see it.
+struct Later {
+    inner: reward_studio::reward::host::SyncHost,
+    polls: std::collections::HashMap<u64, usize>,
+    waits: std::rc::Rc<std::cell::Cell<usize>>,
+}
+
+impl reward_studio::reward::host::RewardHost for Later {
+    fn open_run(&mut self) -> u64 {
+        self.inner.open_run()
+    }
+    fn close_run(&mut self, run: u64) {
+        self.inner.close_run(run);
+    }
+    fn submit(&mut self, batch: Vec<reward_studio::reward::host::Calls>) -> u64 {
+        self.inner.submit(batch)
+    }
+    fn poll(&mut self, ticket: u64) -> Option<reward_studio::reward::host::Scored> {
+        let polls = self.polls.entry(ticket).or_default();
+        *polls += 1;
+        if *polls < 3 {
+            self.waits.set(self.waits.get() + 1);
+            return None;
+        }
+        self.inner.poll(ticket)
+    }
+}
+
+#[test]
+fn recorded_rewards_that_come_later_train_exactly_as_rewards_called_in_step() {
+    use reward_studio::train::{Algorithm, LearnerSettings};
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let mut sim = Simulator::new(&track);
+    sim.max_steps = 150;
+    let design = presets::preset("paper").unwrap();
+    for algorithm in [Algorithm::Cem, Algorithm::Ppo] {
+        let settings = match LearnerSettings::of(algorithm) {
+            LearnerSettings::Cem(s) => LearnerSettings::Cem(TrainSettings {
+                population: 6,
+                elite: 2,
+                max_steps: Some(120),
+                ..s
+            }),
+            LearnerSettings::Ppo(mut s) => {
+                s.max_steps = Some(120);
+                s.hyperparameters.num_episodes_between_training = 3;
+                s.hyperparameters.num_epochs = 2;
+                LearnerSettings::Ppo(s)
+            }
+        };
+        let mut inline = settings.build(&sim, design.clone());
+        let waits = std::rc::Rc::new(std::cell::Cell::new(0));
+        let host = Later {
+            inner: reward_studio::reward::host::SyncHost::new(design.clone()),
+            polls: Default::default(),
+            waits: waits.clone(),
+        };
+        let mut later = settings.build(
+            &sim,
+            Box::new(host) as Box<dyn reward_studio::reward::host::RewardHost>,
+        );
+        let want: Vec<_> = (0..2).map(|_| inline.iterate(&sim).unwrap()).collect();
+        let mut got = Vec::new();
+        let mut waited = 0;
+        while got.len() < 2 {
+            match later.advance(&sim, 1).unwrap() {
+                Some(iteration) => got.push(iteration),
+                None if later.is_waiting() => waited += 1,
+                None => {}
+            }
+        }
+        assert_eq!(got, want, "{algorithm:?}");
+        assert_eq!(later.policy(), inline.policy(), "{algorithm:?}");
+        // Every wait the host caused was reported as waiting.
+        assert!(
+            waited > 0 && waited == waits.get(),
+            "{algorithm:?}: {waited} vs {}",
+            waits.get()
+        );
+    }
+}
