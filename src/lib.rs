@@ -17,12 +17,14 @@
 //! | [`policy`] | a learned policy: its observation, its network, the policy as a driver |
 //! | [`drivers`] | pure pursuit, greedy, recorded actions; `DriverSpec`, the one way from settings to a driver |
 //! | [`train`] | CEM and PPO trainers, the network, the design experiment |
-//! | [`analysis`], [`export`], [`python`] | the lesson and the paper's figures; `reward_function.py`, the validator's rules, share links; a user's Python reward run by CPython (a `python3` worker natively) |
+//! | [`analysis`], [`export`] | the lesson and the paper's figures; `reward_function.py`, the validator's rules, share links |
+//! | [`python`] | a user's own `reward_function.py` run by a real CPython: a `python3` worker process natively, Pyodide in a Web Worker in the browser |
 //! | [`app`], `cli` | the egui app; the command-line interface (native only) |
 //! | `web` | the wasm entry point: starts the app on the page's canvas and hands the page a handle |
 //!
-//! Everything below [`app`] is the pure core: it knows nothing of egui, the browser or the
-//! file system's paths beyond what a caller hands it. The entry points stay thin: `main.rs`
+//! Everything below [`python`] is the pure core: it knows nothing of egui, processes, the
+//! browser or the file system's paths beyond what a caller hands it. [`python`] is where a
+//! process or a Web Worker runs the user's Python, behind the core's reward traits. The entry points stay thin: `main.rs`
 //! (desktop app and CLI) and `web` (the wasm start function and the page's handle).
 
 pub mod util;
@@ -45,6 +47,7 @@ pub mod train;
 
 pub mod analysis;
 pub mod export;
+
 pub mod python;
 
 pub mod app;

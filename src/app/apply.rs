@@ -11,7 +11,7 @@ use crate::app::{Command, DesignOrigin, DriverKind, Message, RewardStudioApp, St
 use crate::deepracer::action_space::ModelMetadata;
 use crate::deepracer::simtrace;
 use crate::export::share;
-use crate::reward::{Design, presets};
+use crate::reward::{Design, PythonSource, presets};
 use crate::track::Track;
 use crate::track::catalog;
 use crate::track::file as track_file;
@@ -90,6 +90,22 @@ impl RewardStudioApp {
                 }
                 None => self.show_error(format!("there is no preset {name:?}")),
             },
+            Command::SetPython(source) => self.set_python(source),
+            Command::SetDiscountFactor(gamma) => {
+                self.state.driver.hyperparameters.discount_factor = gamma.clamp(0.9, 1.0);
+                self.refresh(Changes::DRIVER);
+            }
+            Command::UsePython(on) => {
+                if on && self.state.python.is_none() {
+                    let starter = PythonSource::new(
+                        "reward_function.py",
+                        crate::app::panels::code_panel::STARTER,
+                    );
+                    self.state.python = Some(starter);
+                }
+                self.state.use_python = on;
+                self.refresh(Changes::DESIGN);
+            }
             Command::SetDriver(driver) => {
                 self.state.driver = driver;
                 self.refresh(Changes::DRIVER);
@@ -181,6 +197,12 @@ impl RewardStudioApp {
     /// Recompute what follows from `changes` (`live.rs` knows what that is); the playback
     /// stays at the end of the episode when it was there.
     fn refresh(&mut self, changes: Changes) {
+        self.update_live(|live, inputs| live.update(changes, inputs));
+    }
+
+    /// Run `update` on the derived data; when it says the live episode changed, keep the
+    /// playback at the end if it was there, else where it was (within the new episode).
+    fn update_live(&mut self, update: impl FnOnce(&mut live::Live, Inputs<'_>) -> bool) {
         let was_at_end = self.ui.playback.step + 1 >= self.live.episode.steps.len();
         let inputs = Inputs {
             state: &self.state,
@@ -188,7 +210,7 @@ impl RewardStudioApp {
             loaded_policy: self.loaded_policy.as_ref().map(|(_, p)| p),
             pinned_policy: self.pinned_policy.as_ref(),
         };
-        if self.live.update(changes, inputs) {
+        if update(&mut self.live, inputs) {
             if was_at_end {
                 self.ui.playback.step = usize::MAX;
             }
@@ -327,6 +349,19 @@ impl RewardStudioApp {
         }
     }
 
+    /// Take the Python host's answer for the live episode when it has come (the browser's
+    /// worker answers in a later frame); keep frames coming while it is awaited.
+    pub(super) fn advance_python(&mut self, ctx: &egui::Context) {
+        let Some(python) = &self.live.python else {
+            return;
+        };
+        if !python.is_scoring() {
+            return;
+        }
+        ctx.request_repaint();
+        self.update_live(|live, inputs| live.poll_python(inputs));
+    }
+
     /// Score a few of the trainer's candidates; show the new policy after each iteration.
     pub(super) fn advance_training(&mut self, ctx: &egui::Context) {
         let Some(run) = &mut self.live.training else {
@@ -342,10 +377,26 @@ impl RewardStudioApp {
         }
     }
 
+    /// Make `source` the reward; say whether it loaded.
+    fn set_python(&mut self, source: PythonSource) {
+        let name = source.short_name().to_owned();
+        self.state.python = Some(source);
+        self.state.use_python = true;
+        self.refresh(Changes::DESIGN);
+        match self.live.python.as_ref().and_then(|p| p.load_failure()) {
+            Some(failure) => self.show_error(format!("{name}: {failure}")),
+            None => self.notify(format!("{name} is the reward now.")),
+        }
+    }
+
     /// A dropped or opened file, by what it is; one that fails to load leaves everything as it
     /// was and says why.
     fn load_file(&mut self, file: String, bytes: Vec<u8>) {
         match FileKind::of(&file, &bytes) {
+            FileKind::Python => match String::from_utf8(bytes) {
+                Ok(code) => self.set_python(PythonSource::new(file, code)),
+                Err(e) => self.show_error(format!("{file}: not UTF-8 text: {e}")),
+            },
             FileKind::ModelMetadata => {
                 let text = String::from_utf8_lossy(&bytes);
                 match ModelMetadata::from_json(&file, &text) {

@@ -5,7 +5,7 @@ use crate::app::CompareMode;
 use crate::app::DriverSettings;
 use crate::app::panels::plot_panel;
 use crate::deepracer::action_space::ActionSpace;
-use crate::reward::Design;
+use crate::reward::{Design, PythonSource};
 use crate::track::drawn::DrawnTrack;
 
 /// What the user asked for this frame; applied after the frame in one place.
@@ -30,7 +30,13 @@ pub enum Command {
     Redo,
     /// Replace the design with a preset.
     SelectPreset(String),
+    /// Make this Python file the reward (opened, dropped, pasted or edited and applied).
+    SetPython(PythonSource),
+    /// Pay the car by the Python file (true) or by the design (false); the file is kept.
+    UsePython(bool),
     SetDriver(DriverSettings),
+    /// γ of the discounted return (PPO's `discount_factor`).
+    SetDiscountFactor(f64),
     SetActionSpace(ActionSpace),
     SetShowExport(bool),
     SetTraces(Vec<plot_panel::TraceKind>),

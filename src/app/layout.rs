@@ -3,8 +3,8 @@
 
 use crate::app::canvas::{editor, track_view};
 use crate::app::panels::{
-    compare, designer, driver_panel, export_panel, paper_view, playback, plot_panel, side_panel,
-    top_bar,
+    code_panel, compare, designer, driver_panel, export_panel, paper_view, playback, plot_panel,
+    side_panel, top_bar,
 };
 use crate::app::{Command, DriverKind, RewardStudioApp};
 
@@ -16,6 +16,7 @@ impl RewardStudioApp {
             ui.ctx().copy_text(text);
         }
         self.advance_log_job();
+        self.advance_python(ui.ctx());
         self.advance_training(ui.ctx());
         if self.log_job.is_some() {
             ui.ctx().request_repaint();
@@ -34,7 +35,22 @@ impl RewardStudioApp {
                 &mut commands,
             );
         });
-        if self.state.show_export {
+        if self.state.use_python {
+            self.ui.code.follow(self.state.python.as_ref());
+            egui::Panel::right("python")
+                .resizable(true)
+                .default_size(520.0)
+                .min_size(320.0)
+                .show(ui, |ui| {
+                    code_panel::show(
+                        ui,
+                        self.live.python.as_ref(),
+                        &self.live.episode,
+                        &mut self.ui.code,
+                        &mut commands,
+                    );
+                });
+        } else if self.state.show_export {
             egui::Panel::right("export")
                 .resizable(true)
                 .default_size(460.0)
@@ -168,7 +184,10 @@ impl RewardStudioApp {
                     ),
                     self.ui.hovered_waypoint,
                     self.ui.playback.step,
-                    &self.state.traces,
+                    (
+                        &self.state.traces,
+                        self.state.driver.hyperparameters.discount_factor,
+                    ),
                     commands,
                 )
             })

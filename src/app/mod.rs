@@ -84,6 +84,8 @@ struct UiState {
     /// The time the last frame took on the CPU (logic and paint submission), as eframe
     /// reports it.
     last_frame_cpu_secs: Option<f32>,
+    /// The Python panel's text between applies.
+    code: crate::app::panels::code_panel::CodeEditor,
 }
 
 impl RewardStudioApp {

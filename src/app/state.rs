@@ -7,7 +7,7 @@ use crate::app::canvas::{editor, track_view::TrackViewState};
 use crate::app::panels::plot_panel;
 use crate::deepracer::action_space::ActionSpace;
 use crate::drivers::{DriverSpec, Greedy, SpeedChoice};
-use crate::reward::{Design, presets};
+use crate::reward::{Design, PythonSource, RewardSource, presets};
 use crate::track::drawn::DrawnTrack;
 use crate::track::source::TrackSource;
 use crate::train::Algorithm;
@@ -33,6 +33,10 @@ pub struct State {
     pub design: Design,
     /// Where the design came from (a preset can be reset to).
     pub design_origin: DesignOrigin,
+    /// The user's own `reward_function.py` (kept while the design is in use).
+    pub python: Option<PythonSource>,
+    /// The live reward is the Python file rather than the design.
+    pub use_python: bool,
     pub driver: DriverSettings,
     /// The action space the driver maps its commands onto (and the export's metadata).
     pub action_space: ActionSpace,
@@ -85,6 +89,19 @@ impl<'de> Deserialize<'de> for State {
 }
 
 impl State {
+    /// The reward in use: the Python file when it is chosen and loaded, else the design.
+    pub fn reward(&self) -> RewardSource {
+        match (&self.python, self.use_python) {
+            (Some(python), true) => RewardSource::Python(python.clone()),
+            _ => RewardSource::from(self.design.clone()),
+        }
+    }
+
+    /// The Python file in use, when it is the reward.
+    pub fn active_python(&self) -> Option<&PythonSource> {
+        self.python.as_ref().filter(|_| self.use_python)
+    }
+
     /// Move what an older save holds into today's fields: `track_stem` and `user_track`
     /// (session 5) become `track`, `preset` (a preset's name, `"link"` or a file's name)
     /// becomes `design_origin`.
@@ -163,6 +180,8 @@ impl Default for State {
             view: TrackViewState::default(),
             design: presets::preset(DEFAULT_PRESET).expect("the default preset exists"),
             design_origin: DesignOrigin::default(),
+            python: None,
+            use_python: false,
             driver: DriverSettings::default(),
             action_space: ActionSpace::default(),
             show_export: false,

@@ -8,7 +8,7 @@ use crate::deepracer::action_space::ActionSpace;
 use crate::deepracer::simtrace::LogRow;
 use crate::drivers::{Greedy, PurePursuit, SpeedPlan};
 use crate::policy::{Policy, PolicyDriver};
-use crate::reward::RewardEngine;
+use crate::reward::RewardFunction;
 use crate::sim::replay::replay_episodes;
 use crate::sim::{Driver, Episode, Simulator};
 
@@ -84,9 +84,9 @@ pub enum EpisodeSource<'a> {
 }
 
 impl EpisodeSource<'_> {
-    /// One episode from the start line under `engine`'s reward (a replay: the logged
-    /// episode, which is empty only for no rows).
-    pub fn run(&self, sim: &Simulator<'_>, engine: &mut RewardEngine) -> Episode {
+    /// One episode from the start line paid by `engine` (a replay: the logged episode, which
+    /// is empty only for no rows).
+    pub fn run(&self, sim: &Simulator<'_>, engine: &mut dyn RewardFunction) -> Episode {
         match *self {
             Self::Drive(spec) => {
                 sim.run_episode(spec.build(&sim.action_space).as_mut(), engine, 0.0)
@@ -105,7 +105,7 @@ impl EpisodeSource<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reward::presets;
+    use crate::reward::{RewardEngine, presets};
     use crate::track::catalog;
 
     fn episode(sim: &Simulator<'_>, driver: &mut dyn Driver) -> Episode {

@@ -17,6 +17,7 @@ use glam::DVec2;
 use serde::Deserialize;
 
 use crate::deepracer::params::Params;
+use crate::reward::host::RewardHost;
 use crate::reward::{FailureKind, PythonSource, RewardFailure};
 
 /// The worker script, run natively by `python3 -c` and in the browser by Pyodide.
@@ -27,6 +28,28 @@ pub const WORKER_FILE: &str = "<reward-studio worker>";
 
 /// The default limit of one call, in seconds: a reward that runs longer stops the run.
 pub const DEFAULT_TIME_LIMIT_SECS: f64 = 2.0;
+
+/// A host for the runs of `source`: natively a python3 worker of its own, which answers at
+/// once (the file is loaded here, so a file that does not load fails here).
+#[cfg(not(target_arch = "wasm32"))]
+pub fn host_for(source: &PythonSource) -> Result<Box<dyn RewardHost>, RewardFailure> {
+    let program = native::PythonProgram::load(source.clone(), &native::PythonOptions::default())?;
+    let program: std::rc::Rc<dyn crate::reward::RewardProgram> = std::rc::Rc::new(program);
+    Ok(Box::new(crate::reward::host::SyncHost::new(program)))
+}
+
+/// In the browser: not yet (the Pyodide worker is the next step).
+#[cfg(target_arch = "wasm32")]
+pub fn host_for(source: &PythonSource) -> Result<Box<dyn RewardHost>, RewardFailure> {
+    Err(RewardFailure::new(
+        FailureKind::Runtime,
+        format!(
+            "{}: Python rewards do not run in the browser yet; the desktop app and \
+             `reward-studio --python FILE` run them with CPython",
+            source.short_name()
+        ),
+    ))
+}
 
 /// A run's module: `load` executes the file once for run `run`.
 pub fn load_request(run: u64, source: &PythonSource) -> String {

@@ -145,6 +145,49 @@ impl Episode {
         out
     }
 
+    /// The episode driven with a [`crate::reward::host::Recorder`], paid by the rewards a
+    /// host returned for its calls (in order). A `failure` ends it at the call after the last
+    /// reward, as it would have ended the episode.
+    pub fn paid(mut self, rewards: Vec<Breakdown>, failure: Option<RewardFailure>) -> Episode {
+        let mut rewards = rewards.into_iter();
+        for k in 0..self.steps.len() {
+            if self.steps[k].reward.is_none() {
+                continue;
+            }
+            match rewards.next() {
+                Some(breakdown) => self.steps[k].reward = Some(breakdown),
+                None => {
+                    let step = &mut self.steps[k];
+                    step.reward = None;
+                    step.status = Status::RewardError;
+                    self.status = Status::RewardError;
+                    self.failure = Some(match failure {
+                        Some(f) => f.at_call(&step.params),
+                        None => RewardFailure::new(
+                            crate::reward::FailureKind::Runtime,
+                            "the reward host answered fewer calls than were made",
+                        )
+                        .at_call(&step.params),
+                    });
+                    self.steps.truncate(k + 1);
+                    break;
+                }
+            }
+        }
+        self
+    }
+
+    /// The discounted return G_t = Σ_k γ^k r_{t+k} at each called step, in order: what a
+    /// policy trained with discount γ maximises ([`discounted_returns`]).
+    pub fn discounted_returns(&self, gamma: f64) -> Vec<f64> {
+        let rewards: Vec<f64> = self
+            .steps
+            .iter()
+            .filter_map(|s| s.reward.as_ref().map(|b| b.total))
+            .collect();
+        discounted_returns(&rewards, gamma)
+    }
+
     pub fn total_reward(&self) -> f64 {
         self.steps
             .iter()
@@ -251,6 +294,23 @@ pub struct EpisodeMetrics {
     pub mean_speed_mps: f64,
     pub total_reward: f64,
     pub mean_reward: f64,
+}
+
+/// G_t = Σ_k γ^k r_{t+k} for every t, computed backwards (G_t = r_t + γ·G_{t+1}; the episode
+/// ends after the last reward).
+///
+/// ```
+/// use reward_studio::sim::discounted_returns;
+/// assert_eq!(discounted_returns(&[1.0, 2.0, 4.0], 0.5), [3.0, 4.0, 4.0]);
+/// ```
+pub fn discounted_returns(rewards: &[f64], gamma: f64) -> Vec<f64> {
+    let mut returns = vec![0.0; rewards.len()];
+    let mut next = 0.0;
+    for (g, r) in returns.iter_mut().zip(rewards).rev() {
+        next = r + gamma * next;
+        *g = next;
+    }
+    returns
 }
 
 /// The front-point path of an episode (for drawing and figures).

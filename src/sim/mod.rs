@@ -10,5 +10,7 @@ pub mod replay;
 mod simulator;
 
 pub use driver::{Driver, DriverView};
-pub use episode::{Episode, EpisodeMetrics, EpisodeSummary, Status, TraceStep, front_points_m};
+pub use episode::{
+    Episode, EpisodeMetrics, EpisodeSummary, Status, TraceStep, discounted_returns, front_points_m,
+};
 pub use simulator::{DEFAULT_MAX_STEPS, IMMOBILE_DISTANCE_M, Simulator, TERMINATION_COUNT};

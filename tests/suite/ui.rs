@@ -1263,3 +1263,87 @@ fn a_saved_session_that_does_not_read_says_so_and_starts_fresh() {
     );
     assert_eq!(app.state(), &State::default());
 }
+
+#[test]
+fn a_dropped_reward_function_py_pays_the_live_episode_and_its_failure_shows_with_the_line() {
+    use reward_studio::app::Command;
+    use reward_studio::sim::Status;
+    let mut harness = harness(State::default());
+    let code = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/rewards/drfc-default.py"
+    ))
+    .unwrap();
+    harness.state_mut().apply(Command::LoadFile {
+        file: "drfc-default.py".to_owned(),
+        bytes: code.clone().into_bytes(),
+    });
+    harness.run();
+    let app = harness.state();
+    assert!(app.state().use_python);
+    let episode = app.episode();
+    assert_eq!(episode.status, Status::LapComplete);
+    // DRfC's default pays 1, 0.5, 0.1 or 0.001 by the distance from the centre line, times
+    // 0.8 when |steering| > 15°: computed here from each step's params.
+    let mut paid = 0;
+    for step in &episode.steps[1..] {
+        let p = &step.params;
+        let mut expected = if p.distance_from_center <= 0.1 * p.track_width {
+            1.0
+        } else if p.distance_from_center <= 0.25 * p.track_width {
+            0.5
+        } else if p.distance_from_center <= 0.5 * p.track_width {
+            0.1
+        } else {
+            1e-3
+        };
+        if p.steering_angle.abs() > 15.0 {
+            expected *= 0.8;
+        }
+        assert_eq!(
+            step.reward.as_ref().unwrap().total,
+            expected,
+            "steps {}",
+            p.steps
+        );
+        paid += 1;
+    }
+    assert!(paid > 200);
+    harness.get_by_label("Python reward");
+    harness.get_by_label("Paid by:");
+
+    // An edit that raises at step 30: the run stops there, and the panel says where.
+    let raising = code.replace(
+        "    # Read input parameters",
+        "    if params['steps'] >= 30:\n        raise ValueError('boom')\n    # Read input parameters",
+    );
+    harness.state_mut().apply(Command::SetPython(
+        reward_studio::reward::PythonSource::new("drfc-default.py", raising),
+    ));
+    harness.run();
+    let episode = harness.state().episode();
+    assert_eq!(episode.status, Status::RewardError);
+    let failure = episode.failure.as_ref().unwrap();
+    assert_eq!(failure.line, Some(7));
+    assert_eq!(failure.steps(), Some(30.0));
+    harness.get_by_label(
+        "the reward function raised an exception at line 7 on the call with steps = 30: ValueError: boom",
+    );
+    harness.get_by_label("params of the call (steps = 30)");
+
+    // Back to the design: the sliders pay again, and the file is kept.
+    harness.state_mut().apply(Command::UsePython(false));
+    harness.run();
+    let app = harness.state();
+    assert_eq!(app.episode().status, Status::LapComplete);
+    assert!(app.state().python.is_some());
+    assert!(
+        app.episode().steps[1]
+            .reward
+            .as_ref()
+            .unwrap()
+            .terms
+            .iter()
+            .any(|t| t.enabled)
+    );
+}

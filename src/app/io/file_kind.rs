@@ -3,6 +3,8 @@
 /// What a dropped or opened file is, from its content (and, for logs, its name).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FileKind {
+    /// Named `.py`: a reward function.
+    Python,
     /// A JSON object with an `action_space`.
     ModelMetadata,
     /// A JSON object whose "format" is the policy format.
@@ -19,6 +21,9 @@ pub enum FileKind {
 
 impl FileKind {
     pub fn of(file: &str, bytes: &[u8]) -> Self {
+        if file.to_lowercase().ends_with(".py") {
+            return Self::Python;
+        }
         // The content is parsed once; the loader of the kind then parses it for real.
         if let Ok(value) = serde_json::from_slice::<serde_json::Value>(bytes) {
             let format = value.get("format").and_then(|f| f.as_str());

@@ -60,7 +60,7 @@ impl FileInbox {
                 new_element("input").map_err(|what| fail(&what))?;
             input.set_type("file");
             input.set_multiple(true);
-            input.set_accept(".npy,.json,.csv,.log,.txt");
+            input.set_accept(".npy,.json,.csv,.log,.txt,.py");
             let pending = self.pending.clone();
             let ctx = ctx.clone();
             let picked = input.clone();
@@ -127,7 +127,7 @@ pub fn show_drop_hint(ctx: &egui::Context) {
     painter.text(
         screen.center(),
         egui::Align2::CENTER_CENTER,
-        "Drop a track, a design, a log, a model_metadata.json or a policy",
+        "Drop a track, a design, a reward_function.py, a log, a model_metadata.json or a policy",
         egui::FontId::proportional(20.0),
         egui::Color32::WHITE,
     );

@@ -7,8 +7,9 @@
 //! | changed | recomputed |
 //! |---|---|
 //! | drawing, action space | the drawing's checks (tight turns depend on the top speed) |
-//! | design | the export preview |
+//! | design (or the Python reward, or which of the two is used) | the export preview, the Python file's host |
 //! | track, design, driver, action space, policy | the training run (kept while its key holds), the live episode |
+//! | (the Python host answered) | the live episode's rewards, the lesson, the comparison |
 //! | any of those, or design A / the comparison mode | the comparison |
 //!
 //! The track itself is built by the caller ([`LoadedTrack::from_state_with`]) before the state
@@ -17,9 +18,11 @@
 use std::ops::BitOr;
 
 pub mod comparison;
+pub mod python;
 pub mod training;
 
 pub use comparison::Comparison;
+pub use python::LivePython;
 pub use training::TrainingRun;
 
 use crate::app::CompareMode;
@@ -153,6 +156,8 @@ pub struct Live {
     pub comparison: Option<Comparison>,
     /// The trainer's run, while the trained-policy driver is chosen.
     pub training: Option<TrainingRun>,
+    /// The Python reward, while it is the one in use.
+    pub python: Option<LivePython>,
 }
 
 impl Live {
@@ -166,6 +171,7 @@ impl Live {
             drawing: DrawingStatus::of(&state.drawn, &state.action_space),
             comparison: None,
             training: None,
+            python: None,
         };
         // The drawing and the export are done; the rest follows from the track.
         live.update(Changes::TRACK | Changes::COMPARISON, inputs);
@@ -180,6 +186,11 @@ impl Live {
         }
         if changes.design {
             self.export = ExportPreview::of(&state.design);
+            self.python = match (state.active_python(), self.python.take()) {
+                (None, _) => None,
+                (Some(source), Some(live)) if live.source == *source => Some(live),
+                (Some(source), _) => Some(LivePython::load(source)),
+            };
         }
         if changes.episode() {
             self.update_training(state);
@@ -187,7 +198,18 @@ impl Live {
                 DriverKind::LoadedPolicy => inputs.loaded_policy,
                 _ => self.training.as_ref().map(|run| &run.policy),
             };
-            self.episode = simulate(&self.track.track, state, inputs.log, policy);
+            self.episode = match &mut self.python {
+                None => simulate(&self.track.track, state, inputs.log, policy),
+                Some(_) if state.driver.kind == DriverKind::Greedy => greedy_refused(state),
+                Some(python) => {
+                    let mut recorder = crate::reward::host::Recorder::default();
+                    let recorded =
+                        simulate_with(&self.track.track, state, inputs.log, policy, &mut recorder);
+                    let shown = python.score(recorded, recorder);
+                    // Natively the worker has answered already.
+                    python.poll().unwrap_or(shown)
+                }
+            };
             if let Some(run) = &mut self.training {
                 training::update_lesson(run, &self.episode);
             }
@@ -196,6 +218,20 @@ impl Live {
             self.update_comparison(inputs);
         }
         changes.episode()
+    }
+
+    /// Take the Python host's answer for the live episode, once it has come (a host in the
+    /// browser answers a few frames after [`Self::update`]); true when the episode changed.
+    pub fn poll_python(&mut self, inputs: Inputs<'_>) -> bool {
+        let Some(paid) = self.python.as_mut().and_then(LivePython::poll) else {
+            return false;
+        };
+        self.episode = paid;
+        if let Some(run) = &mut self.training {
+            training::update_lesson(run, &self.episode);
+        }
+        self.update_comparison(inputs);
+        true
     }
 
     /// Keep the training run while it is trained for what is in use; start one when the
@@ -213,10 +249,21 @@ impl Live {
         let mut reference_state = state.clone();
         reference_state.driver.kind = DriverKind::PurePursuit;
         let reference = simulate(&self.track.track, &reference_state, None, None);
+        let host: Box<dyn crate::reward::host::RewardHost> = match state.active_python() {
+            None => state.design.clone().into(),
+            Some(source) => match crate::python::host_for(source) {
+                Ok(host) => host,
+                // The live episode shows why the file does not load.
+                Err(_) => {
+                    self.training = None;
+                    return;
+                }
+            },
+        };
         self.training = Some(training::TrainingRun::new(
             key,
             &sim,
-            state.design.clone(),
+            host,
             reference,
             training::settings(&state.driver),
         ));
@@ -327,12 +374,13 @@ impl LoadedTrack {
 }
 
 /// The live episode from the start line under the design's reward: the chosen driver, or the
-/// loaded log's episode replayed and re-scored (as an episode of its own).
-pub fn simulate(
+/// loaded log's episode replayed and re-scored (as an episode of its own) — paid by `reward`.
+pub fn simulate_with(
     track: &Track,
     state: &State,
     log: Option<&LoadedLog>,
     policy: Option<&crate::policy::Policy>,
+    reward: &mut dyn crate::reward::RewardFunction,
 ) -> Episode {
     let settings = &state.driver;
     let replay = log
@@ -353,10 +401,35 @@ pub fn simulate(
         (None, Some(policy)) => EpisodeSource::Policy(policy),
         (None, None) => EpisodeSource::Drive(settings.spec()),
     };
-    source.run(
-        &simulator(track, state),
-        &mut RewardEngine::new(state.design.clone()),
-    )
+    source.run(&simulator(track, state), reward)
+}
+
+/// The live episode paid by the design (see [`simulate_with`]).
+pub fn simulate(
+    track: &Track,
+    state: &State,
+    log: Option<&LoadedLog>,
+    policy: Option<&crate::policy::Policy>,
+) -> Episode {
+    let mut engine = RewardEngine::new(state.design.clone());
+    simulate_with(track, state, log, policy, &mut engine)
+}
+
+/// What stands for the live episode when the greedy driver is asked to drive for a Python
+/// reward: it looks ahead with copies of the reward's state, which a module's is not.
+fn greedy_refused(state: &State) -> Episode {
+    let name = state.active_python().map_or("", |p| p.short_name());
+    Episode {
+        status: crate::sim::Status::RewardError,
+        failure: Some(crate::reward::RewardFailure::new(
+            crate::reward::FailureKind::Runtime,
+            format!(
+                "the greedy driver looks ahead with copies of the reward's state, and the state \
+                 of {name} (a Python module) cannot be copied: choose another driver"
+            ),
+        )),
+        ..Episode::default()
+    }
 }
 
 /// The simulator of the live episode: the track in use, its direction, the action space.
@@ -375,7 +448,7 @@ pub struct TrainingKey {
     geometry: u64,
     reverse: bool,
     drop_duplicate_waypoints: bool,
-    design: Design,
+    reward: crate::reward::RewardSource,
     action_space: ActionSpace,
     algorithm: Algorithm,
     /// PPO's; none for CEM (they do not enter it).
@@ -389,7 +462,7 @@ impl TrainingKey {
             geometry: track.track.geometry_digest(),
             reverse: state.reverse,
             drop_duplicate_waypoints: state.drop_duplicate_waypoints,
-            design: state.design.clone(),
+            reward: state.reward(),
             action_space: state.action_space.clone(),
             algorithm: state.driver.algorithm,
             hyperparameters: (state.driver.algorithm == Algorithm::Ppo)

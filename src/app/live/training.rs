@@ -7,7 +7,6 @@
 use crate::analysis::lesson::{Lesson, lesson};
 use crate::app::DriverSettings;
 use crate::policy::Policy;
-use crate::reward::Design;
 use crate::sim::{Episode, Simulator};
 use crate::train::ppo::PpoSettings;
 use crate::train::{Algorithm, Iteration, Learner, LearnerSettings, TrainSettings};
@@ -56,11 +55,11 @@ impl TrainingRun {
     pub fn new(
         key: crate::app::live::TrainingKey,
         sim: &Simulator<'_>,
-        design: Design,
+        host: Box<dyn crate::reward::host::RewardHost>,
         reference: Episode,
         settings: LearnerSettings,
     ) -> Self {
-        let learner = settings.build(sim, design);
+        let learner = settings.build(sim, host);
         let policy = learner.policy();
         let algorithm = settings.algorithm();
         let reference_line_m = reference
@@ -108,6 +107,8 @@ impl TrainingRun {
                     self.policy = self.learner.policy();
                     return true;
                 }
+                // The host answers in a later frame.
+                Ok(None) if self.learner.is_waiting() => return false,
                 Ok(None) => {}
                 Err(failure) => {
                     self.failure = Some(failure);

@@ -42,20 +42,68 @@ pub fn show(
             commands.push(Command::Redo);
         }
     });
-    preset_picker(ui, state, commands);
-    let mut d = state.design.clone();
-    design_controls(ui, &mut d);
-    if d != state.design {
-        commands.push(Command::SetDesign {
-            design: Box::new(d),
-            gesture: ui.input(|i| i.pointer.any_down()),
-        });
+    reward_source(ui, state, commands);
+    if state.use_python {
+        ui.label(format!(
+            "The car is paid by {} (the Python panel). The design is kept for when you switch \
+             back.",
+            state
+                .python
+                .as_ref()
+                .map_or("the Python file", |p| p.short_name())
+        ));
+    } else {
+        preset_picker(ui, state, commands);
+        let mut d = state.design.clone();
+        design_controls(ui, &mut d);
+        if d != state.design {
+            commands.push(Command::SetDesign {
+                design: Box::new(d),
+                gesture: ui.input(|i| i.pointer.any_down()),
+            });
+        }
     }
     ui.separator();
     ui.heading("Driver");
     super::driver_panel::show(ui, state, drivers, commands);
     ui.separator();
     episode_stats(ui, episode);
+}
+
+/// Which reward pays the car: the design, or the user's own Python file.
+fn reward_source(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) {
+    ui.horizontal(|ui| {
+        ui.label("Paid by:");
+        if ui
+            .radio(!state.use_python, "the design")
+            .on_hover_text("The components below, with their sliders")
+            .clicked()
+        {
+            commands.push(Command::UsePython(false));
+        }
+        let python = state
+            .python
+            .as_ref()
+            .map_or("a Python file", |p| p.short_name());
+        if ui
+            .radio(state.use_python, python)
+            .on_hover_text(
+                "Your own reward_function.py, run by CPython: open or drop a .py file, or \
+                 start from the AWS centre-line sample and edit it",
+            )
+            .clicked()
+        {
+            commands.push(Command::UsePython(true));
+        }
+        if crate::app::io::files::FileInbox::HAS_OPEN_DIALOG
+            && ui
+                .small_button("Open .py…")
+                .on_hover_text("Pick a reward_function.py (or drop one on the window)")
+                .clicked()
+        {
+            commands.push(Command::OpenFile);
+        }
+    });
 }
 
 /// Ctrl+Z, Ctrl+Shift+Z and Ctrl+Y, unless a text field has the keyboard (it has its own undo).

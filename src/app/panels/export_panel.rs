@@ -69,13 +69,21 @@ pub fn show(
     }
 }
 
-const KEYWORDS: [&str; 17] = [
+const KEYWORDS: [&str; 35] = [
     "def", "return", "if", "elif", "else", "for", "in", "import", "not", "and", "or", "try",
-    "except", "None", "True", "False", "is",
+    "except", "None", "True", "False", "is", "from", "as", "class", "while", "global", "lambda",
+    "with", "pass", "break", "continue", "raise", "finally", "yield", "del", "assert", "nonlocal",
+    "async", "await",
 ];
 
-/// A Python colouring good enough for our own files: comments, strings, keywords, numbers.
+/// A Python colouring good enough for reward files: comments, strings, keywords, numbers.
 pub fn highlight(text: &str, dark: bool) -> LayoutJob {
+    highlight_marked(text, dark, &[])
+}
+
+/// As [`highlight`], with the 1-based `marked` lines on a red background (a failure's line,
+/// a validator's finding).
+pub fn highlight_marked(text: &str, dark: bool, marked: &[u32]) -> LayoutJob {
     let font = FontId::monospace(12.0);
     let (plain, comment, string, keyword, number) = if dark {
         (
@@ -94,21 +102,34 @@ pub fn highlight(text: &str, dark: bool) -> LayoutJob {
             Color32::from_rgb(170, 80, 0),
         )
     };
-    let mut job = LayoutJob::default();
-    let push = |job: &mut LayoutJob, s: &str, colour: Color32| {
-        job.append(s, 0.0, TextFormat::simple(font.clone(), colour));
+    let mark = if dark {
+        Color32::from_rgb(90, 30, 30)
+    } else {
+        Color32::from_rgb(255, 215, 215)
     };
-    for line in text.split_inclusive('\n') {
+    let mut job = LayoutJob::default();
+    let mut background;
+    let push = |job: &mut LayoutJob, s: &str, colour: Color32, background: Color32| {
+        let mut format = TextFormat::simple(font.clone(), colour);
+        format.background = background;
+        job.append(s, 0.0, format);
+    };
+    for (line_number, line) in (1u32..).zip(text.split_inclusive('\n')) {
+        background = if marked.contains(&line_number) {
+            mark
+        } else {
+            Color32::TRANSPARENT
+        };
         let mut rest = line;
         while !rest.is_empty() {
             let c = rest.chars().next().unwrap_or(' ');
             if c == '#' {
-                push(&mut job, rest, comment);
+                push(&mut job, rest, comment, background);
                 break;
             }
             if c == '"' || c == '\'' {
                 let end = rest[1..].find(c).map_or(rest.len(), |i| i + 2);
-                push(&mut job, &rest[..end], string);
+                push(&mut job, &rest[..end], string, background);
                 rest = &rest[end..];
                 continue;
             }
@@ -124,7 +145,7 @@ pub fn highlight(text: &str, dark: bool) -> LayoutJob {
                 } else {
                     plain
                 };
-                push(&mut job, word, colour);
+                push(&mut job, word, colour, background);
                 rest = &rest[end..];
                 continue;
             }
@@ -132,7 +153,7 @@ pub fn highlight(text: &str, dark: bool) -> LayoutJob {
                 .find(|ch: char| ch.is_ascii_alphanumeric() || matches!(ch, '_' | '#' | '"' | '\''))
                 .unwrap_or(rest.len())
                 .max(c.len_utf8());
-            push(&mut job, &rest[..end], plain);
+            push(&mut job, &rest[..end], plain, background);
             rest = &rest[end..];
         }
     }

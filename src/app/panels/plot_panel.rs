@@ -21,15 +21,18 @@ pub enum TraceKind {
     Steering,
     Progress,
     DistanceFromCentre,
+    /// The discounted return G_t along the episode.
+    Return,
 }
 
 impl TraceKind {
-    pub const ALL: [TraceKind; 5] = [
+    pub const ALL: [TraceKind; 6] = [
         TraceKind::Curvature,
         TraceKind::Speed,
         TraceKind::Steering,
         TraceKind::Progress,
         TraceKind::DistanceFromCentre,
+        TraceKind::Return,
     ];
 
     pub fn label(self) -> &'static str {
@@ -39,6 +42,7 @@ impl TraceKind {
             TraceKind::Steering => "Steering",
             TraceKind::Progress => "Progress",
             TraceKind::DistanceFromCentre => "Distance from centre",
+            TraceKind::Return => "Discounted return G_t",
         }
     }
 
@@ -49,6 +53,7 @@ impl TraceKind {
             TraceKind::Steering => "steering_plot",
             TraceKind::Progress => "progress_plot",
             TraceKind::DistanceFromCentre => "distance_plot",
+            TraceKind::Return => "return_plot",
         }
     }
 
@@ -59,6 +64,7 @@ impl TraceKind {
             TraceKind::Steering => "degrees (+ = left)",
             TraceKind::Progress => "%",
             TraceKind::DistanceFromCentre => "m",
+            TraceKind::Return => "G_t = Σ γ^k r_(t+k)",
         }
     }
 
@@ -70,6 +76,7 @@ impl TraceKind {
             TraceKind::Steering => &["commanded steering", "wheel angle"],
             TraceKind::Progress => &["progress"],
             TraceKind::DistanceFromCentre => &["distance from centre", "half the track width"],
+            TraceKind::Return => &["discounted return G_t"],
         }
     }
 
@@ -84,7 +91,8 @@ impl TraceKind {
             (TraceKind::Progress, _) => p.progress.value(),
             (TraceKind::DistanceFromCentre, 0) => p.distance_from_center,
             (TraceKind::DistanceFromCentre, _) => 0.5 * p.track_width,
-            (TraceKind::Curvature, _) => 0.0,
+            // Not a value of one step: see `trace_points`.
+            (TraceKind::Curvature | TraceKind::Return, _) => 0.0,
         }
     }
 }
@@ -104,14 +112,15 @@ fn cursor_lines(
     plot_ui.pointer_coordinate()
 }
 
-/// Draw the plots; returns the waypoint under the pointer, if the pointer is over a plot.
+/// Draw the plots (the traces chosen, γ of the discounted return); returns the waypoint under
+/// the pointer, if the pointer is over a plot.
 pub fn show(
     ui: &mut egui::Ui,
     track: &LoadedTrack,
     (episode, episode_a): (&Episode, Option<&Episode>),
     highlight: Option<usize>,
     playback_step: usize,
-    traces: &[TraceKind],
+    (traces, gamma): (&[TraceKind], f64),
     commands: &mut Vec<Command>,
 ) -> Option<usize> {
     let s_m = track.track.arc_length_table_m();
@@ -132,8 +141,8 @@ pub fn show(
     ui.columns(2, |columns| {
         hovered = reward_plot(&mut columns[0], &axis, episode, episode_a);
         let ui = &mut columns[1];
-        trace_picker(ui, traces, commands);
-        if let Some(x) = trace_plots(ui, &axis, track, episode, episode_a, traces) {
+        trace_picker(ui, traces, gamma, commands);
+        if let Some(x) = trace_plots(ui, &axis, track, (episode, episode_a), traces, gamma) {
             hovered = Some(x);
         }
     });
@@ -219,7 +228,7 @@ fn reward_plot(
 }
 
 /// "Second plot": which traces stack beside the reward plot.
-fn trace_picker(ui: &mut egui::Ui, traces: &[TraceKind], commands: &mut Vec<Command>) {
+fn trace_picker(ui: &mut egui::Ui, traces: &[TraceKind], gamma: f64, commands: &mut Vec<Command>) {
     let mut chosen: Vec<TraceKind> = traces.to_vec();
     let summary = if traces.is_empty() {
         "none".to_owned()
@@ -256,6 +265,25 @@ fn trace_picker(ui: &mut egui::Ui, traces: &[TraceKind], commands: &mut Vec<Comm
     if traces.is_empty() {
         ui.label("No trace chosen: tick one under Second plot.");
     }
+    if traces.contains(&TraceKind::Return) {
+        let mut g = gamma;
+        ui.horizontal(|ui| {
+            ui.label("γ");
+            ui.add(
+                egui::DragValue::new(&mut g)
+                    .range(0.9..=1.0)
+                    .speed(0.0005)
+                    .max_decimals(4),
+            )
+            .on_hover_text(
+                "The discount factor γ of G_t = Σ_k γ^k · r_(t+k), the return from step t that \
+                     PPO maximises: PPO's discount_factor (console default 0.999), in [0.9, 1]",
+            );
+        });
+        if g != gamma {
+            commands.push(Command::SetDiscountFactor(g));
+        }
+    }
 }
 
 /// The chosen traces, stacked on the shared axis (A's own run dashed when it drove
@@ -264,9 +292,9 @@ fn trace_plots(
     ui: &mut egui::Ui,
     axis: &Axis,
     track: &LoadedTrack,
-    episode: &Episode,
-    episode_a: Option<&Episode>,
+    (episode, episode_a): (&Episode, Option<&Episode>),
     traces: &[TraceKind],
+    gamma: f64,
 ) -> Option<f64> {
     let s_m = track.track.arc_length_table_m();
     let spacing = ui.spacing().item_spacing.y;
@@ -309,6 +337,17 @@ fn trace_plots(
                         .map(|(s, k)| [*s, *k])
                         .collect();
                     plot_ui.line(Line::new("curvature κ", points));
+                } else if *trace == TraceKind::Return {
+                    plot_ui.line(Line::new(
+                        format!("G_t, γ = {gamma}"),
+                        return_points(axis, episode, gamma),
+                    ));
+                    if let Some(a) = episode_a {
+                        plot_ui.line(
+                            Line::new("A: G_t", return_points(axis, a, gamma))
+                                .style(egui_plot::LineStyle::dashed_loose()),
+                        );
+                    }
                 } else {
                     for (i, name) in trace.series().iter().enumerate() {
                         let points: Vec<[f64; 2]> = called
@@ -338,6 +377,17 @@ fn trace_plots(
         }
     }
     hovered
+}
+
+/// G_t at each called step of `episode`, against the distance axis.
+fn return_points(axis: &Axis, episode: &Episode, gamma: f64) -> Vec<[f64; 2]> {
+    episode
+        .steps
+        .iter()
+        .filter(|s| s.reward.is_some())
+        .zip(episode.discounted_returns(gamma))
+        .map(|(s, g)| [axis.x(s), g])
+        .collect()
 }
 
 /// The waypoint whose arc length is nearest to `s`.

@@ -1,0 +1,211 @@
+//! The Python panel: the user's own `reward_function.py` in a code editor (line numbers, the
+//! export's colouring, the failing line marked), Apply, download, and what went wrong — the
+//! exception, its line, the traceback, the step and that call's params — when the reward
+//! stopped the run.
+
+use crate::app::Command;
+use crate::app::live::LivePython;
+use crate::app::panels::export_panel::highlight_marked;
+use crate::reward::{PythonSource, RewardFailure};
+use crate::sim::Episode;
+
+/// A starting point: the AWS sample that follows the centre line, as DeepRacer ships it.
+pub const STARTER: &str = "def reward_function(params):
+    '''
+    Example of rewarding the agent to follow center line
+    '''
+
+    # Read input parameters
+    track_width = params['track_width']
+    distance_from_center = params['distance_from_center']
+
+    # Calculate 3 markers that are at varying distances away from the center line
+    marker_1 = 0.1 * track_width
+    marker_2 = 0.25 * track_width
+    marker_3 = 0.5 * track_width
+
+    # Give higher reward if the car is closer to center line and vice versa
+    if distance_from_center <= marker_1:
+        reward = 1.0
+    elif distance_from_center <= marker_2:
+        reward = 0.5
+    elif distance_from_center <= marker_3:
+        reward = 0.1
+    else:
+        reward = 1e-3  # likely crashed/ close to off track
+
+    return float(reward)
+";
+
+/// The editor's text between applies (not persisted: the applied file is, in the state).
+#[derive(Clone, Debug, Default)]
+pub struct CodeEditor {
+    pub file_name: String,
+    pub text: String,
+    /// The applied source the text was last loaded from (a new one replaces the text).
+    pub loaded_from: Option<PythonSource>,
+}
+
+impl CodeEditor {
+    /// Take the applied source's text when it changed (opened, dropped, from a link).
+    pub fn follow(&mut self, applied: Option<&PythonSource>) {
+        if let Some(source) = applied
+            && self.loaded_from.as_ref() != Some(source)
+        {
+            self.file_name = source.file_name.clone();
+            self.text = source.code.clone();
+            self.loaded_from = Some(source.clone());
+        }
+    }
+
+    fn edited(&self) -> bool {
+        self.loaded_from.as_ref().map(|s| s.code.as_str()) != Some(self.text.as_str())
+    }
+
+    fn source(&self) -> PythonSource {
+        let name = if self.file_name.trim().is_empty() {
+            "reward_function.py"
+        } else {
+            self.file_name.trim()
+        };
+        PythonSource::new(name, self.text.clone())
+    }
+}
+
+/// The panel (shown while a Python file is the reward).
+pub fn show(
+    ui: &mut egui::Ui,
+    python: Option<&LivePython>,
+    episode: &Episode,
+    editor: &mut CodeEditor,
+    commands: &mut Vec<Command>,
+) {
+    ui.heading("Python reward");
+    ui.label(
+        "Your own reward_function.py, run by CPython as a DeepRacer worker runs it: one module \
+         per run, reward_function(params) once per step, its globals kept between calls.",
+    );
+    let failure = python
+        .and_then(LivePython::load_failure)
+        .or(episode.failure.as_ref());
+    ui.horizontal(|ui| {
+        let label = ui.label("File:");
+        ui.add(egui::TextEdit::singleline(&mut editor.file_name).desired_width(180.0))
+            .labelled_by(label.id);
+        let apply = ui
+            .add_enabled(editor.edited(), egui::Button::new("Apply"))
+            .on_hover_text("Run the edited file: the live episode, training and plots follow it");
+        if apply.clicked() {
+            commands.push(Command::SetPython(editor.source()));
+        }
+        if ui
+            .button("Download")
+            .on_hover_text(crate::app::io::files::DOWNLOAD_HINT)
+            .clicked()
+        {
+            let source = editor.source();
+            commands.push(Command::Download {
+                file: source.short_name().to_owned(),
+                text: source.code,
+            });
+        }
+        if ui
+            .button("Use the design")
+            .on_hover_text("Pay the car by the design's sliders again (the file is kept)")
+            .clicked()
+        {
+            commands.push(Command::UsePython(false));
+        }
+    });
+    status(ui, python, episode, failure);
+    if let Some(failure) = failure {
+        failure_box(ui, failure);
+    }
+    ui.separator();
+    let marked: Vec<u32> = failure.and_then(|f| f.line).into_iter().collect();
+    let label = ui.label("reward_function.py (edit, then Apply):");
+    code_editor(ui, editor, &marked, label.id);
+}
+
+fn status(
+    ui: &mut egui::Ui,
+    python: Option<&LivePython>,
+    episode: &Episode,
+    failure: Option<&RewardFailure>,
+) {
+    if python.is_some_and(LivePython::is_scoring) {
+        ui.horizontal(|ui| {
+            ui.spinner();
+            ui.label("Scoring the episode…");
+        });
+    } else if failure.is_none() {
+        let calls = episode.steps.iter().filter(|s| s.reward.is_some()).count();
+        ui.label(format!(
+            "{calls} calls, total reward {:.3}.",
+            episode.total_reward()
+        ));
+    }
+}
+
+/// What stopped the run, as DeepRacer's job log would say it.
+fn failure_box(ui: &mut egui::Ui, failure: &RewardFailure) {
+    let error = ui.visuals().error_fg_color;
+    egui::Frame::group(ui.style()).show(ui, |ui| {
+        ui.colored_label(error, failure.to_string());
+        ui.label(
+            "DeepRacer fails the training job on this (nothing is clipped or turned into 0), \
+             so the run stops here.",
+        );
+        if !failure.traceback.is_empty() {
+            ui.label(egui::RichText::new(failure.traceback.trim_end()).monospace());
+        }
+        if !failure.output.is_empty() {
+            egui::CollapsingHeader::new("What it printed").show(ui, |ui| {
+                ui.label(egui::RichText::new(failure.output.trim_end()).monospace());
+            });
+        }
+        if let Some(params) = &failure.params {
+            egui::CollapsingHeader::new(format!("params of the call (steps = {})", params.steps))
+                .show(ui, |ui| {
+                    let text = serde_json::to_string_pretty(params).unwrap_or_default();
+                    egui::ScrollArea::vertical()
+                        .id_salt("failure_params")
+                        .max_height(220.0)
+                        .show(ui, |ui| ui.label(egui::RichText::new(text).monospace()));
+                });
+        }
+    });
+}
+
+/// The editor: line numbers beside the coloured text, `marked` lines on red.
+fn code_editor(ui: &mut egui::Ui, editor: &mut CodeEditor, marked: &[u32], label: egui::Id) {
+    let dark = ui.visuals().dark_mode;
+    let mut layouter = |ui: &egui::Ui, text: &dyn egui::TextBuffer, wrap_width: f32| {
+        let mut job = highlight_marked(text.as_str(), dark, marked);
+        job.wrap.max_width = wrap_width;
+        ui.fonts_mut(|f| f.layout_job(job))
+    };
+    egui::ScrollArea::both()
+        .id_salt("python_code")
+        .auto_shrink([false, false])
+        .show(ui, |ui| {
+            ui.horizontal_top(|ui| {
+                let lines = editor.text.lines().count().max(1);
+                let numbers: String = (1..=lines).map(|n| format!("{n:>3}\n")).collect();
+                ui.label(
+                    egui::RichText::new(numbers.trim_end())
+                        .font(egui::FontId::monospace(12.0))
+                        .weak(),
+                );
+                ui.add(
+                    egui::TextEdit::multiline(&mut editor.text)
+                        .code_editor()
+                        .desired_width(f32::INFINITY)
+                        .desired_rows(30)
+                        .lock_focus(true)
+                        .layouter(&mut layouter),
+                )
+                .labelled_by(label);
+            });
+        });
+}
