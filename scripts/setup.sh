@@ -51,8 +51,9 @@ ensure_chromium() {
 }
 
 ensure_node_packages() {
-    if [ ! -d "$ROOT/web/node_modules/playwright-core" ] || [ ! -d "$ROOT/web/node_modules/pngjs" ]; then
-        step "installing the end-to-end test's npm packages (web/package-lock.json)"
+    if [ ! -d "$ROOT/web/node_modules/playwright-core" ] || [ ! -d "$ROOT/web/node_modules/pngjs" ] \
+        || [ ! -f "$ROOT/web/node_modules/pyodide/pyodide.asm.wasm" ]; then
+        step "installing the npm packages: Pyodide for the site, Playwright for the end-to-end test"
         (cd "$ROOT/web" && npm ci --no-audit --no-fund)
     fi
 }
@@ -75,6 +76,15 @@ build_web() {
     wasm-bindgen --target web --no-typescript --out-dir "$SITE_DIR" \
         "$ROOT/target/wasm32-unknown-unknown/release/reward_studio.wasm"
     cp "$ROOT/index.html" "$SITE_DIR/"
+    # Python rewards: the worker and Pyodide (npm `pyodide`, pinned in web/package.json), from
+    # the site's own origin; the page loads them only when a Python reward is first used.
+    ensure_node_packages
+    cp "$ROOT/web/python_worker.mjs" "$SITE_DIR/"
+    mkdir -p "$SITE_DIR/pyodide"
+    local f
+    for f in pyodide.mjs pyodide.asm.mjs pyodide.asm.wasm python_stdlib.zip pyodide-lock.json; do
+        cp "$ROOT/web/node_modules/pyodide/$f" "$SITE_DIR/pyodide/"
+    done
     local wasm="$SITE_DIR/reward_studio_bg.wasm"
     local raw gz
     raw=$(stat -c %s "$wasm")

@@ -57,6 +57,29 @@ impl WebHandle {
         }
     }
 
+    /// The live episode's called steps as JSON lines (`params`, `reward`), as `reward-studio
+    /// score` writes them.
+    pub fn trace_json(&self) -> Option<String> {
+        self.read(RewardStudioApp::trace_json)
+    }
+
+    /// What opening or dropping a `.py` file does: make it the reward.
+    pub fn set_python(&self, file: &str, code: &str) {
+        self.apply(Command::SetPython(crate::reward::PythonSource::new(
+            file, code,
+        )));
+    }
+
+    /// Pay the car by the Python file (true) or by the design (false).
+    pub fn use_python(&self, on: bool) {
+        self.apply(Command::UsePython(on));
+    }
+
+    /// How long Pyodide took to load in this page (ms), once it has.
+    pub fn python_load_ms(&self) -> Option<f64> {
+        crate::python::pyodide::load_ms()
+    }
+
     /// Pause the playback at this step (scripting, and a screenshot of a whole lap).
     pub fn seek(&self, step: usize) {
         self.apply(Command::SeekStep(step));

@@ -15,6 +15,8 @@ class Handler(http.server.SimpleHTTPRequestHandler):
         **http.server.SimpleHTTPRequestHandler.extensions_map,
         ".wasm": "application/wasm",
         ".js": "text/javascript",
+        ".mjs": "text/javascript",
+        ".zip": "application/zip",
         ".html": "text/html; charset=utf-8",
         ".json": "application/json",
     }

@@ -274,8 +274,34 @@ impl RewardStudioApp {
             "drawing_warnings": self.live.drawing.warnings,
             "pinned": self.state.pinned.as_ref().map(|d| d.name.clone()),
             "link": self.last_link(),
+            "python": self.state.python.as_ref().map(|p| serde_json::json!({
+                "file": p.file_name,
+                "in_use": self.state.use_python,
+                "scoring": self.live.python.as_ref().is_some_and(|l| l.is_scoring()),
+            })),
+            "failure": self.live.episode.failure.as_ref().map(|f| serde_json::json!({
+                "kind": f.kind,
+                "message": f.to_string(),
+                "line": f.line,
+                "steps": f.steps(),
+                "traceback": f.traceback,
+            })),
         })
         .to_string()
+    }
+
+    /// The live episode's called steps as JSON lines, as `reward-studio score` writes them
+    /// (`params`, `reward`): for checking the page's rewards against CPython.
+    pub fn trace_json(&self) -> String {
+        let mut out = String::new();
+        for step in &self.live.episode.steps {
+            if let Some(reward) = &step.reward {
+                let line = serde_json::json!({"params": step.params, "reward": reward.total});
+                out.push_str(&line.to_string());
+                out.push('\n');
+            }
+        }
+        out
     }
 }
 

@@ -1,5 +1,5 @@
 //! Python rewards: a user's `reward_function.py` run by a real CPython — the system `python3`
-//! natively ([`native`]), Pyodide in the browser — through one worker script
+//! natively (`native`), Pyodide in a Web Worker in the browser (`pyodide`) — through one worker script
 //! ([`WORKER_PY`], `src/python/worker.py`) that runs the file as a DeepRacer worker does: one
 //! module per run, loaded once, `reward_function(params)` once per step in step order, its
 //! globals kept, `float()` of the result, and the job's failures (an exception, a non-number,
@@ -10,6 +10,8 @@
 
 #[cfg(not(target_arch = "wasm32"))]
 pub mod native;
+#[cfg(target_arch = "wasm32")]
+pub mod pyodide;
 
 use std::sync::Arc;
 
@@ -38,17 +40,11 @@ pub fn host_for(source: &PythonSource) -> Result<Box<dyn RewardHost>, RewardFail
     Ok(Box::new(crate::reward::host::SyncHost::new(program)))
 }
 
-/// In the browser: not yet (the Pyodide worker is the next step).
+/// In the browser: the page's Pyodide worker, which answers in a later frame (a file that does
+/// not load fails its first batch).
 #[cfg(target_arch = "wasm32")]
 pub fn host_for(source: &PythonSource) -> Result<Box<dyn RewardHost>, RewardFailure> {
-    Err(RewardFailure::new(
-        FailureKind::Runtime,
-        format!(
-            "{}: Python rewards do not run in the browser yet; the desktop app and \
-             `reward-studio --python FILE` run them with CPython",
-            source.short_name()
-        ),
-    ))
+    Ok(Box::new(pyodide::PyodideHost::new(source)))
 }
 
 /// A run's module: `load` executes the file once for run `run`.

@@ -45,6 +45,10 @@ class Run:
 runs = {}
 # Seconds a call may take (0: no limit); natively enforced with SIGALRM.
 time_limit_secs = 2.0
+# Called after every call when set (the browser's worker: it tells the page it is alive).
+progress = None
+# Allowed by DeepRacer but not in the browser's Pyodide (their wheels are not on PyPI).
+NOT_IN_THE_BROWSER = ("numpy", "scipy", "shapely")
 
 
 def failure(kind, message, file_name=None, error=None):
@@ -79,6 +83,16 @@ def load(request):
     except Timeout:
         return {"ok": False, "failure": failure(
             "timed_out", f"loading the file ran past {time_limit_secs:g} s")}
+    except ModuleNotFoundError as error:
+        top = (error.name or "").split(".")[0]
+        if sys.platform == "emscripten" and top in NOT_IN_THE_BROWSER:
+            return {"ok": False, "failure": failure(
+                "runtime",
+                f"{file_name} imports {top}, which DeepRacer allows but the browser's Python "
+                f"(Pyodide) does not have: run it with the desktop app or "
+                f"`reward-studio simulate --python {file_name}` (CPython with {top} installed)",
+                file_name, error)}
+        return {"ok": False, "failure": failure("load", describe(error), file_name, error)}
     except BaseException as error:  # noqa: B902 - a SystemExit in the file is the file's error
         return {"ok": False, "failure": failure("load", describe(error), file_name, error)}
     function = module.__dict__.get("reward_function")
@@ -108,6 +122,8 @@ def call(request):
                 return {"ok": False, "rewards": rewards, "failure": outcome,
                         "output": printed.getvalue()[-OUTPUT_LIMIT:]}
             rewards.append(outcome)
+            if progress is not None:
+                progress()
     finally:
         sys.stdout = stdout
     return {"ok": True, "rewards": rewards, "output": printed.getvalue()[-OUTPUT_LIMIT:]}
@@ -164,6 +180,7 @@ def on_alarm(signum, frame):
 
 try:
     import signal as signals
+    signals.setitimer  # Pyodide's signal module has SIGALRM but no timers
     signals.signal(signals.SIGALRM, on_alarm)
 except (ImportError, AttributeError, ValueError, OSError):
     # No SIGALRM (Windows, Pyodide): the host enforces the limit.
@@ -206,5 +223,6 @@ def main():
             protocol.flush()
 
 
-if __name__ == "__main__":
+# Natively run as a script on the pipes; in the browser's Pyodide the page calls handle().
+if __name__ == "__main__" and sys.platform != "emscripten":
     main()

@@ -1,0 +1,410 @@
+//! Python rewards in the browser: Pyodide (CPython compiled to wasm) in a Web Worker
+//! (`web/python_worker.mjs`), started the first time a Python reward is used and loaded from
+//! the site's own `pyodide/` folder, running the same worker script as natively.
+//!
+//! The page never waits on the worker: a batch goes out as one request per run and its
+//! answer is picked up by [`RewardHost::poll`] in a later frame. One worker serves every host
+//! of the page (the live episode, the comparison, training), each run its own module. A call
+//! that runs past the time limit cannot be interrupted inside the worker, so the page stops
+//! the worker when it has been silent (it reports in between calls) for longer than the limit;
+//! the batches it was working on fail as timed out, and the next request starts a new one.
+
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::rc::Rc;
+use std::sync::Arc;
+
+use glam::DVec2;
+use wasm_bindgen::JsCast as _;
+use wasm_bindgen::prelude::*;
+
+use super::{
+    DEFAULT_TIME_LIMIT_SECS, Reply, WORKER_FILE, WORKER_PY, call_request, drop_request,
+    load_request,
+};
+use crate::deepracer::params::Params;
+use crate::reward::host::{Calls, RewardHost, RunId, Scored, Ticket};
+use crate::reward::{Breakdown, FailureKind, PythonSource};
+
+/// The worker script's URL, relative to the page.
+pub const WORKER_URL: &str = "./python_worker.mjs";
+
+/// Slack beyond the per-call limit before a silent worker is stopped: its heartbeat comes at
+/// most every 100 ms between calls.
+const SILENCE_SLACK_MS: f64 = 500.0;
+
+/// What the page knows of the worker.
+struct Shared {
+    worker: Option<web_sys::Worker>,
+    /// Kept alive as long as the worker may call it.
+    _on_message: Option<Closure<dyn FnMut(web_sys::MessageEvent)>>,
+    /// Bumped each time a worker is started: runs of an earlier one are gone.
+    generation: u64,
+    next_request: u64,
+    next_run: RunId,
+    /// Answers by request, until taken.
+    replies: HashMap<u64, String>,
+    /// Requests that want an answer and have none yet.
+    outstanding: Vec<u64>,
+    /// The last time the worker was heard from, or was given work while idle (ms).
+    last_heard_ms: f64,
+    /// How long Pyodide took to load, once it has.
+    pub load_ms: Option<f64>,
+    /// Why the worker could not start (then every request fails with it).
+    broken: Option<String>,
+}
+
+thread_local! {
+    static SHARED: Rc<RefCell<Shared>> = Rc::new(RefCell::new(Shared {
+        worker: None,
+        _on_message: None,
+        generation: 0,
+        next_request: 0,
+        next_run: 0,
+        replies: HashMap::new(),
+        outstanding: Vec::new(),
+        last_heard_ms: 0.0,
+        load_ms: None,
+        broken: None,
+    }));
+}
+
+fn now_ms() -> f64 {
+    web_sys::window()
+        .and_then(|w| w.performance())
+        .map_or(0.0, |p| p.now())
+}
+
+/// How long Pyodide took to load in this page, once it has (for the docs' measurements).
+pub fn load_ms() -> Option<f64> {
+    SHARED.with(|shared| shared.borrow().load_ms)
+}
+
+impl Shared {
+    /// The worker, started (and sent the worker script) when there is none.
+    fn ensure_worker(this: &Rc<RefCell<Self>>) -> Result<(), String> {
+        if this.borrow().worker.is_some() {
+            return Ok(());
+        }
+        let options = web_sys::WorkerOptions::new();
+        options.set_type(web_sys::WorkerType::Module);
+        let worker = web_sys::Worker::new_with_options(WORKER_URL, &options)
+            .map_err(|e| format!("the browser refused the Python worker: {e:?}"))?;
+        let weak = Rc::downgrade(this);
+        let on_message = Closure::<dyn FnMut(web_sys::MessageEvent)>::new(
+            move |event: web_sys::MessageEvent| {
+                if let Some(shared) = weak.upgrade() {
+                    shared.borrow_mut().receive(&event.data());
+                }
+            },
+        );
+        worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
+        let init = js_sys::Object::new();
+        set(&init, "type", &"init".into());
+        set(&init, "script", &WORKER_PY.into());
+        set(&init, "file", &WORKER_FILE.into());
+        worker
+            .post_message(&init)
+            .map_err(|e| format!("could not start the Python worker: {e:?}"))?;
+        let mut shared = this.borrow_mut();
+        shared.worker = Some(worker);
+        shared._on_message = Some(on_message);
+        shared.generation += 1;
+        shared.last_heard_ms = now_ms();
+        Ok(())
+    }
+
+    fn receive(&mut self, data: &JsValue) {
+        self.last_heard_ms = now_ms();
+        let kind = get(data, "type").as_string().unwrap_or_default();
+        match kind.as_str() {
+            "reply" => {
+                let id = get(data, "id").as_f64().unwrap_or(-1.0) as u64;
+                let text = get(data, "text").as_string().unwrap_or_default();
+                self.outstanding.retain(|r| *r != id);
+                self.replies.insert(id, text);
+            }
+            "ready" => self.load_ms = get(data, "ms").as_f64(),
+            "failed" => {
+                let message = get(data, "message").as_string().unwrap_or_default();
+                self.broken = Some(format!("Python (Pyodide) did not start: {message}"));
+                self.fail_outstanding(
+                    FailureKind::Runtime,
+                    self.broken.clone().unwrap_or_default(),
+                );
+            }
+            _ => {}
+        }
+    }
+
+    /// Send one request; its id (answers come to [`Shared::replies`] when `reply`).
+    fn send(this: &Rc<RefCell<Self>>, text: &str, reply: bool) -> u64 {
+        let started = Self::ensure_worker(this);
+        let mut shared = this.borrow_mut();
+        shared.next_request += 1;
+        let id = shared.next_request;
+        if let Err(why) = started {
+            shared.broken = Some(why);
+        }
+        if let Some(why) = shared.broken.clone() {
+            if reply {
+                shared
+                    .replies
+                    .insert(id, failed_reply(FailureKind::Runtime, &why));
+            }
+            return id;
+        }
+        if shared.outstanding.is_empty() {
+            shared.last_heard_ms = now_ms();
+        }
+        let message = js_sys::Object::new();
+        set(&message, "type", &"request".into());
+        set(&message, "id", &(id as f64).into());
+        set(&message, "text", &text.into());
+        set(&message, "reply", &reply.into());
+        let posted = shared
+            .worker
+            .as_ref()
+            .map(|w| w.post_message(&message).is_ok())
+            .unwrap_or(false);
+        if reply {
+            if posted {
+                shared.outstanding.push(id);
+            } else {
+                shared.replies.insert(
+                    id,
+                    failed_reply(FailureKind::Runtime, "could not reach the Python worker"),
+                );
+            }
+        }
+        id
+    }
+
+    /// Stop a worker that has been silent past the limit while it had work: its calls fail
+    /// as timed out, and the next request starts a new worker.
+    fn watch(&mut self, limit_secs: f64) {
+        if self.outstanding.is_empty() || self.worker.is_none() {
+            return;
+        }
+        let silent_ms = now_ms() - self.last_heard_ms;
+        // Loading Pyodide itself is not a call: it gets its own, longer allowance.
+        let allowance_ms = if self.load_ms.is_some() {
+            limit_secs * 1000.0 + SILENCE_SLACK_MS
+        } else {
+            60_000.0
+        };
+        if silent_ms <= allowance_ms {
+            return;
+        }
+        if let Some(worker) = self.worker.take() {
+            worker.terminate();
+        }
+        self._on_message = None;
+        self.load_ms = None;
+        self.fail_outstanding(
+            FailureKind::TimedOut,
+            format!(
+                "a call ran past {limit_secs} s (the worker was silent for {:.1} s and was \
+                 stopped; the next run starts a fresh Python)",
+                silent_ms / 1000.0
+            ),
+        );
+    }
+
+    fn fail_outstanding(&mut self, kind: FailureKind, message: String) {
+        for id in std::mem::take(&mut self.outstanding) {
+            self.replies.insert(id, failed_reply(kind, &message));
+        }
+    }
+}
+
+/// A reply that says the request failed.
+fn failed_reply(kind: FailureKind, message: &str) -> String {
+    serde_json::json!({
+        "ok": false,
+        "failure": {"kind": kind, "message": message},
+    })
+    .to_string()
+}
+
+fn set(object: &js_sys::Object, key: &str, value: &JsValue) {
+    let _ = js_sys::Reflect::set(object, &key.into(), value);
+}
+
+fn get(object: &JsValue, key: &str) -> JsValue {
+    js_sys::Reflect::get(object, &key.into()).unwrap_or(JsValue::UNDEFINED)
+}
+
+/// A run of the file in the worker.
+struct Run {
+    load: u64,
+    generation: u64,
+    waypoints_sent: Option<Arc<[DVec2]>>,
+    calls: u64,
+}
+
+/// A batch with the worker: per [`Calls`], its run, its request and its params.
+struct Batch {
+    parts: Vec<(RunId, u64, Vec<Params>)>,
+}
+
+/// The runs of one Python file in the page's worker.
+pub struct PyodideHost {
+    shared: Rc<RefCell<Shared>>,
+    source: PythonSource,
+    time_limit_secs: f64,
+    runs: HashMap<RunId, Run>,
+    batches: HashMap<Ticket, Batch>,
+    next_ticket: Ticket,
+}
+
+impl PyodideHost {
+    pub fn new(source: &PythonSource) -> Self {
+        Self {
+            shared: SHARED.with(Rc::clone),
+            source: source.clone(),
+            time_limit_secs: DEFAULT_TIME_LIMIT_SECS,
+            runs: HashMap::new(),
+            batches: HashMap::new(),
+            next_ticket: 0,
+        }
+    }
+
+    /// The answer of a request, once there is one (taken).
+    fn take(&self, id: u64) -> Option<String> {
+        self.shared.borrow_mut().replies.remove(&id)
+    }
+
+    fn has(&self, id: u64) -> bool {
+        self.shared.borrow().replies.contains_key(&id)
+    }
+}
+
+impl RewardHost for PyodideHost {
+    fn open_run(&mut self) -> RunId {
+        let run = {
+            let mut shared = self.shared.borrow_mut();
+            shared.next_run += 1;
+            shared.next_run
+        };
+        let load = Shared::send(&self.shared, &load_request(run, &self.source), true);
+        let generation = self.shared.borrow().generation;
+        self.runs.insert(
+            run,
+            Run {
+                load,
+                generation,
+                waypoints_sent: None,
+                calls: 0,
+            },
+        );
+        run
+    }
+
+    fn close_run(&mut self, run: RunId) {
+        if let Some(info) = self.runs.remove(&run) {
+            self.shared.borrow_mut().replies.remove(&info.load);
+            if info.generation == self.shared.borrow().generation {
+                Shared::send(&self.shared, &drop_request(run), false);
+            }
+        }
+    }
+
+    fn submit(&mut self, batch: Vec<Calls>) -> Ticket {
+        let mut parts = Vec::with_capacity(batch.len());
+        let generation = self.shared.borrow().generation;
+        for Calls { run, params } in batch {
+            let Some(info) = self.runs.get_mut(&run) else {
+                continue;
+            };
+            if info.generation != generation {
+                // The worker that held this run's module was stopped.
+                let mut shared = self.shared.borrow_mut();
+                shared.next_request += 1;
+                let id = shared.next_request;
+                shared.replies.insert(
+                    id,
+                    failed_reply(
+                        FailureKind::Runtime,
+                        "the Python worker was restarted after a call ran past the time limit: \
+                         this run's module is gone",
+                    ),
+                );
+                drop(shared);
+                parts.push((run, id, params));
+                continue;
+            }
+            let waypoints = params.first().map(|p| p.waypoints.clone());
+            let send_waypoints = match (&waypoints, &info.waypoints_sent) {
+                (Some(w), Some(sent)) => !(Arc::ptr_eq(w, sent) || **w == **sent),
+                (Some(_), None) => true,
+                (None, _) => false,
+            };
+            let refs: Vec<&Params> = params.iter().collect();
+            let text = call_request(run, &refs, waypoints.as_deref().filter(|_| send_waypoints));
+            if send_waypoints {
+                info.waypoints_sent = waypoints;
+            }
+            let id = Shared::send(&self.shared, &text, true);
+            parts.push((run, id, params));
+        }
+        self.next_ticket += 1;
+        self.batches.insert(self.next_ticket, Batch { parts });
+        self.next_ticket
+    }
+
+    fn poll(&mut self, ticket: Ticket) -> Option<Scored> {
+        self.shared.borrow_mut().watch(self.time_limit_secs);
+        let batch = self.batches.get(&ticket)?;
+        let ready = batch.parts.iter().all(|(run, id, _)| {
+            self.has(*id) && self.runs.get(run).is_none_or(|r| self.has(r.load))
+        });
+        if !ready {
+            return None;
+        }
+        let batch = self.batches.remove(&ticket)?;
+        let mut scored = Scored::default();
+        for (k, (run, id, params)) in batch.parts.into_iter().enumerate() {
+            let text = self.take(id).unwrap_or_default();
+            let Some(info) = self.runs.get_mut(&run) else {
+                continue;
+            };
+            // A run whose file did not load fails with that, whatever its calls answered.
+            let load_failure = self
+                .shared
+                .borrow()
+                .replies
+                .get(&info.load)
+                .and_then(|t| Reply::parse(t).ok())
+                .and_then(|mut r| r.failure());
+            let mut reply = match Reply::parse(&text) {
+                Ok(reply) => reply,
+                Err(failure) => {
+                    scored.rewards.push(Vec::new());
+                    scored.failure = Some((k, failure));
+                    break;
+                }
+            };
+            let first = info.calls;
+            info.calls += reply.rewards.len() as u64;
+            let rewards: Vec<Breakdown> = reply
+                .rewards
+                .iter()
+                .zip(first..)
+                .map(|(total, call)| Breakdown::total_only(*total, call))
+                .collect();
+            let failure = load_failure.or_else(|| reply.failure());
+            let done = rewards.len();
+            scored.rewards.push(rewards);
+            if let Some(failure) = failure {
+                let failure = match params.get(done) {
+                    Some(p) => failure.at_call(p),
+                    None => failure,
+                };
+                scored.failure = Some((k, failure));
+                break;
+            }
+        }
+        Some(scored)
+    }
+}

@@ -1,0 +1,61 @@
+// Reward Studio's Python worker in the browser: Pyodide (CPython compiled to wasm), loaded from
+// this site's own ./pyodide/ folder the first time a Python reward is used, running the same
+// worker script as the native python3 worker (src/python/worker.py, sent by the page).
+//
+// Messages from the page:
+//   {type: "init", script, file}        run the worker script (first message)
+//   {type: "request", id, text, reply}  one protocol request (JSON text); reply: answer wanted
+// Messages to the page:
+//   {type: "ready", ms}                 Pyodide is loaded (ms: how long it took)
+//   {type: "reply", id, text}           the answer to request id
+//   {type: "alive"}                     still working (at most every 100 ms), for the page's
+//                                       per-call time limit: a silent worker is stopped
+//   {type: "failed", message}           Pyodide could not start
+
+let handle = null;
+let lastAlive = 0;
+
+function alive() {
+    const now = performance.now();
+    if (now - lastAlive >= 100) {
+        lastAlive = now;
+        postMessage({ type: "alive" });
+    }
+}
+
+async function start(script, file) {
+    const started = performance.now();
+    const { loadPyodide } = await import("./pyodide/pyodide.mjs");
+    const pyodide = await loadPyodide({ indexURL: new URL("./pyodide/", import.meta.url).href });
+    pyodide.globals.set("_worker_script", script);
+    pyodide.globals.set("_worker_file", file);
+    pyodide.runPython("exec(compile(_worker_script, _worker_file, 'exec'))");
+    pyodide.globals.set("progress", alive);
+    handle = pyodide.globals.get("handle");
+    postMessage({ type: "ready", ms: performance.now() - started });
+}
+
+let ready = null;
+
+onmessage = async (event) => {
+    const message = event.data;
+    if (message.type === "init") {
+        ready = start(message.script, message.file).catch((error) => {
+            postMessage({ type: "failed", message: String(error) });
+            throw error;
+        });
+        return;
+    }
+    try {
+        await ready;
+    } catch {
+        return;
+    }
+    if (message.type === "request") {
+        lastAlive = performance.now();
+        const text = handle(message.text);
+        if (message.reply) {
+            postMessage({ type: "reply", id: message.id, text: text ?? "" });
+        }
+    }
+};
