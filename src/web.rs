@@ -70,6 +70,18 @@ impl WebHandle {
         )));
     }
 
+    /// The plots stacked beside the reward plot, by their names in the status JSON
+    /// (`["speed", "return"]`); false for an unknown name.
+    pub fn set_traces(&self, json: &str) -> bool {
+        match serde_json::from_str(json) {
+            Ok(traces) => {
+                self.apply(Command::SetTraces(traces));
+                true
+            }
+            Err(_) => false,
+        }
+    }
+
     /// Pay the car by the Python file (true) or by the design (false).
     pub fn use_python(&self, on: bool) {
         self.apply(Command::UsePython(on));

@@ -3,7 +3,8 @@
 // Serves target/site on a free 127.0.0.1 port, loads the page, waits for the app's frames,
 // asserts the app state (track, waypoints), that the canvas shows the track (not blank), picks a
 // track, watches the car drive, drops a .npy, compares the page's export download with the CLI's,
-// and checks that the console shows no error. Writes screenshots and measurements.json into
+// runs Python rewards in the page (Pyodide, against CPython, a raising and a hanging one, CEM to a
+// lap) and checks that the console shows no error. Writes screenshots and measurements.json into
 // target/e2e/.
 //
 // Usage (from the repository root, after scripts/test.sh built target/site): node web/e2e.mjs
@@ -333,7 +334,130 @@ try {
   }
   check(red > 200, `the trail is coloured by B − A (${red} px red or blue)`);
 
-  // 13. Sizes of the shipped wasm.
+  // 13. Python rewards (Pyodide in a Web Worker, loaded on first use from the site itself).
+  const python = {};
+  const rewardsDir = join(root, "..", "shared", "rewards");
+  const pyStatus = () => status_();
+  const scored = (file) =>
+    page
+      .waitForFunction((f) => {
+        const s = JSON.parse(window.reward_studio.status_json());
+        return s.python && s.python.file === f && !s.python.scoring;
+      }, file, { timeout: 60_000, polling: 25 })
+      .then(() => true)
+      .catch(() => false);
+  const rescore = (file, trace) => {
+    const tracePath = join(outDir, "python-trace.jsonl");
+    writeFileSync(tracePath, trace);
+    const run = spawnSync("python3", [join(root, "tests", "python", "rescore_trace.py"), join(rewardsDir, file), tracePath]);
+    try {
+      return JSON.parse(run.stdout.toString());
+    } catch {
+      return { calls: 0, error: run.stderr.toString() };
+    }
+  };
+  await page.evaluate(() => {
+    window.reward_studio.pin(false);
+    window.reward_studio.trail_by_difference(false);
+    window.reward_studio.select_track("reinvent_base");
+    window.reward_studio.set_driver("pure_pursuit");
+  });
+  const pageBytesBefore = await page.evaluate(() => performance.getEntriesByType("resource").filter((e) => e.name.includes("pyodide")).length);
+  check(pageBytesBefore === 0, `Pyodide is not loaded before a Python reward is used (${pageBytesBefore} requests)`);
+  let t = Date.now();
+  const drfc = readFileSync(join(rewardsDir, "drfc-default.py"), "utf8");
+  await page.evaluate((code) => window.reward_studio.set_python("drfc-default.py", code), drfc);
+  check(await scored("drfc-default.py"), "drfc-default.py is loaded and pays the live episode");
+  python.first_use_ms = Date.now() - t;
+  python.pyodide_load_ms = await page.evaluate(() => window.reward_studio.python_load_ms());
+  python.pyodide_bytes = readdirSync(join(site, "pyodide")).reduce((n, f) => n + statSync(join(site, "pyodide", f)).size, 0);
+  s = await pyStatus();
+  check(s.episode.status === "lap_complete" && !s.failure, `drfc-default.py: a pure-pursuit lap (${s.episode.status}, total ${s.episode.total_reward})`);
+  await page.evaluate(() => window.reward_studio.set_traces(JSON.stringify(["speed", "return"])));
+  await page.waitForTimeout(300);
+  await screenshotPng("python.png");
+  s = await pyStatus();
+  check(JSON.stringify(s.traces) === '["speed","return"]', `the discounted return is plotted beside the speed (${JSON.stringify(s.traces)})`);
+  // Every community file on the same lap, against CPython on the page's own params.
+  for (const file of readdirSync(rewardsDir).filter((f) => f.endsWith(".py")).sort()) {
+    const code = readFileSync(join(rewardsDir, file), "utf8");
+    await page.evaluate(([f, c]) => window.reward_studio.set_python(f, c), [file, code]);
+    await scored(file);
+    s = await pyStatus();
+    if (code.includes("import numpy")) {
+      check(s.failure && s.failure.message.includes("numpy") && s.failure.message.includes("reward-studio"),
+        `${file}: says the browser lacks numpy and points to the CLI (${s.failure?.message?.slice(0, 90)}…)`);
+      continue;
+    }
+    const trace = await page.evaluate(() => window.reward_studio.trace_json());
+    const cpython = rescore(file, trace);
+    check(!s.failure && cpython.calls > 200 && cpython.differ === 0,
+      `${file}: ${cpython.calls} calls on a pure-pursuit lap equal CPython's (largest relative difference ${cpython.max_relative})`);
+  }
+  // The lap re-scored, warm: from the calls' submission to the rewards.
+  await page.evaluate((code) => window.reward_studio.set_python("drfc-default.py", code), drfc);
+  await scored("drfc-default.py");
+  await page.evaluate(() => window.reward_studio.select_track("2022_april_open_cw"));
+  await page.waitForFunction(() => { const s = JSON.parse(window.reward_studio.status_json()); return s.track === "2022_april_open_cw" && !s.python.scoring; }, null, { timeout: 30_000 });
+  s = await pyStatus();
+  python.lap_rescored_ms = s.python.last_scoring_ms;
+  python.lap_calls = s.episode.steps - 1;
+  console.log(`a lap of ${python.lap_calls} calls re-scored in ${python.lap_rescored_ms?.toFixed(1)} ms`);
+  await page.evaluate(() => window.reward_studio.select_track("reinvent_base"));
+  // A reward that raises at step 40: the run stops there with the line and the params; the
+  // app goes on.
+  const raising = drfc.replace("    # Read input parameters", "    if params['steps'] >= 40:\n        raise ValueError('boom')\n    # Read input parameters");
+  await page.evaluate((code) => window.reward_studio.set_python("drfc-default.py", code), raising);
+  await page.waitForFunction(() => JSON.parse(window.reward_studio.status_json()).failure !== null, null, { timeout: 30_000 }).catch(() => {});
+  s = await pyStatus();
+  check(s.failure && s.failure.line === 7 && s.failure.steps === 40 && s.failure.traceback.includes("ValueError: boom"),
+    `a raising reward stops the run at steps 40, line 7 (${s.failure?.message})`);
+  await screenshotPng("python-failure.png");
+  await page.evaluate(() => window.reward_studio.select_preset("centerline"));
+  await page.evaluate(() => window.reward_studio.use_python(false));
+  await page.waitForTimeout(300);
+  s = await pyStatus();
+  check(s.episode.status === "lap_complete" && !s.failure && s.design === "centerline", `the app stays usable after it (${s.episode.status}, ${s.design})`);
+  // A reward that never returns: stopped at the time limit while the page keeps answering.
+  await page.evaluate(() => window.reward_studio.set_python("hang.py", "def reward_function(params):\n    while True:\n        pass\n"));
+  t = Date.now();
+  const framesAtHang = (await pyStatus()).frames;
+  let answered = 0;
+  let slowest = 0;
+  for (let i = 0; i < 10; i++) {
+    await page.waitForTimeout(150);
+    const asked = Date.now();
+    await page.mouse.click(640, 300);
+    await pyStatus();
+    slowest = Math.max(slowest, Date.now() - asked);
+    answered++;
+  }
+  await page.waitForFunction(() => JSON.parse(window.reward_studio.status_json()).failure !== null, null, { timeout: 20_000 }).catch(() => {});
+  python.hang_stopped_ms = Date.now() - t;
+  s = await pyStatus();
+  check(s.failure && s.failure.kind === "timed_out" && python.hang_stopped_ms < 8000,
+    `while True: pass is stopped (${s.failure?.kind}, ${python.hang_stopped_ms} ms after it started, Pyodide start included)`);
+  check(answered === 10 && slowest < 1000 && s.frames > framesAtHang + 5,
+    `the page answered every click meanwhile (slowest ${slowest} ms, ${s.frames - framesAtHang} frames drawn)`);
+  // CEM against a Python reward, to a lap.
+  await page.evaluate((code) => window.reward_studio.set_python("drfc-default.py", code), drfc);
+  await scored("drfc-default.py");
+  t = Date.now();
+  await page.evaluate(() => window.reward_studio.set_driver("trained"));
+  const lapped = await page
+    .waitForFunction(() => {
+      const s = JSON.parse(window.reward_studio.status_json());
+      return s.driver === "trained" && s.training_iterations > 0 && s.episode.status === "lap_complete" && !s.python.scoring;
+    }, null, { timeout: 90_000, polling: 100 })
+    .then(() => true)
+    .catch(() => false);
+  python.cem_to_lap_ms = Date.now() - t;
+  s = await pyStatus();
+  check(lapped, `CEM learns a lap from drfc-default.py in the page (${s.training_iterations} iterations, ${python.cem_to_lap_ms} ms)`);
+  await page.evaluate(() => { window.reward_studio.set_driver("pure_pursuit"); window.reward_studio.use_python(false); });
+  console.log(`python: ${JSON.stringify(python)}`);
+
+  // 14. Sizes of the shipped wasm.
   const wasmFile = readdirSync(site).find((f) => f.endsWith(".wasm"));
   if (wasmFile) {
     const wasm = readFileSync(join(site, wasmFile));
@@ -341,7 +465,7 @@ try {
     const br = brotliCompressSync(wasm, { params: { [zlibConstants.BROTLI_PARAM_QUALITY]: 11 } }).length;
     const mb = (n) => (n / 1e6).toFixed(2);
     console.log(`wasm ${wasmFile}: ${mb(statSync(join(site, wasmFile)).size)} MB raw, ${mb(gz)} MB gzip -9, ${mb(br)} MB brotli 11`);
-    writeFileSync(join(outDir, "measurements.json"), JSON.stringify({ first_frame_ms: firstFrameMs, frame_interval_mean_ms: mean, frame_interval_p95_ms: p95, frame_cpu_mean_ms: cpuMean, wasm_raw: wasm.length, wasm_gzip: gz, wasm_brotli: br }, null, 2));
+    writeFileSync(join(outDir, "measurements.json"), JSON.stringify({ first_frame_ms: firstFrameMs, frame_interval_mean_ms: mean, frame_interval_p95_ms: p95, frame_cpu_mean_ms: cpuMean, wasm_raw: wasm.length, wasm_gzip: gz, wasm_brotli: br, python }, null, 2));
   }
 
   check(consoleErrors.length === 0, `no console errors${consoleErrors.length ? ": " + consoleErrors.join(" | ") : ""}`);

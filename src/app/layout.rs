@@ -39,7 +39,7 @@ impl RewardStudioApp {
             self.ui.code.follow(self.state.python.as_ref());
             egui::Panel::right("python")
                 .resizable(true)
-                .default_size(520.0)
+                .default_size(460.0)
                 .min_size(320.0)
                 .show(ui, |ui| {
                     code_panel::show(

@@ -274,10 +274,12 @@ impl RewardStudioApp {
             "drawing_warnings": self.live.drawing.warnings,
             "pinned": self.state.pinned.as_ref().map(|d| d.name.clone()),
             "link": self.last_link(),
+            "traces": self.state.traces,
             "python": self.state.python.as_ref().map(|p| serde_json::json!({
                 "file": p.file_name,
                 "in_use": self.state.use_python,
                 "scoring": self.live.python.as_ref().is_some_and(|l| l.is_scoring()),
+                "last_scoring_ms": self.live.python.as_ref().and_then(|l| l.last_scoring_ms),
             })),
             "failure": self.live.episode.failure.as_ref().map(|f| serde_json::json!({
                 "kind": f.kind,

@@ -15,6 +15,8 @@ pub struct LivePython {
     /// The file's host, or why the file did not load.
     host: Result<Box<dyn RewardHost>, RewardFailure>,
     pending: Option<Pending>,
+    /// How long the last episode took from its calls' submission to its rewards (ms).
+    pub last_scoring_ms: Option<f64>,
 }
 
 /// The live episode's calls with the host.
@@ -23,6 +25,7 @@ struct Pending {
     run: RunId,
     /// The episode as driven, with the recorder's placeholder rewards.
     recorded: Episode,
+    submitted: web_time::Instant,
 }
 
 impl LivePython {
@@ -31,6 +34,7 @@ impl LivePython {
             source: source.clone(),
             host: crate::python::host_for(source),
             pending: None,
+            last_scoring_ms: None,
         }
     }
 
@@ -61,6 +65,7 @@ impl LivePython {
                     ticket,
                     run,
                     recorded,
+                    submitted: web_time::Instant::now(),
                 });
                 unpaid
             }
@@ -75,6 +80,7 @@ impl LivePython {
         let scored = host.poll(pending.ticket)?;
         let pending = self.pending.take()?;
         host.close_run(pending.run);
+        self.last_scoring_ms = Some(pending.submitted.elapsed().as_secs_f64() * 1e3);
         let failure = scored.failure.map(|(_, f)| f);
         let rewards = scored.rewards.into_iter().next().unwrap_or_default();
         Some(pending.recorded.paid(rewards, failure))

@@ -180,9 +180,10 @@ fn failure_box(ui: &mut egui::Ui, failure: &RewardFailure) {
 /// The editor: line numbers beside the coloured text, `marked` lines on red.
 fn code_editor(ui: &mut egui::Ui, editor: &mut CodeEditor, marked: &[u32], label: egui::Id) {
     let dark = ui.visuals().dark_mode;
-    let mut layouter = |ui: &egui::Ui, text: &dyn egui::TextBuffer, wrap_width: f32| {
+    // No wrapping: a line of code stays one row, beside its number (the area scrolls).
+    let mut layouter = |ui: &egui::Ui, text: &dyn egui::TextBuffer, _wrap_width: f32| {
         let mut job = highlight_marked(text.as_str(), dark, marked);
-        job.wrap.max_width = wrap_width;
+        job.wrap.max_width = f32::INFINITY;
         ui.fonts_mut(|f| f.layout_job(job))
     };
     egui::ScrollArea::both()
