@@ -92,6 +92,11 @@ impl WebHandle {
         crate::python::pyodide::load_ms()
     }
 
+    /// How long the Python worker spent on its last request (ms): a batch of calls.
+    pub fn python_request_ms(&self) -> Option<f64> {
+        crate::python::pyodide::last_request_ms()
+    }
+
     /// Pause the playback at this step (scripting, and a screenshot of a whole lap).
     pub fn seek(&self, step: usize) {
         self.apply(Command::SeekStep(step));

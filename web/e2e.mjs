@@ -401,8 +401,9 @@ try {
   await page.waitForFunction(() => { const s = JSON.parse(window.reward_studio.status_json()); return s.track === "2022_april_open_cw" && !s.python.scoring; }, null, { timeout: 30_000 });
   s = await pyStatus();
   python.lap_rescored_ms = s.python.last_scoring_ms;
+  python.lap_worker_ms = await page.evaluate(() => window.reward_studio.python_request_ms());
   python.lap_calls = s.episode.steps - 1;
-  console.log(`a lap of ${python.lap_calls} calls re-scored in ${python.lap_rescored_ms?.toFixed(1)} ms`);
+  console.log(`a lap of ${python.lap_calls} calls re-scored in ${python.lap_rescored_ms?.toFixed(1)} ms from submission to the frame that took the answer (${python.lap_worker_ms?.toFixed(1)} ms in the worker)`);
   await page.evaluate(() => window.reward_studio.select_track("reinvent_base"));
   // A reward that raises at step 40: the run stops there with the line and the params; the
   // app goes on.

@@ -7,7 +7,7 @@
 //   {type: "request", id, text, reply}  one protocol request (JSON text); reply: answer wanted
 // Messages to the page:
 //   {type: "ready", ms}                 Pyodide is loaded (ms: how long it took)
-//   {type: "reply", id, text}           the answer to request id
+//   {type: "reply", id, text, ms}       the answer to request id, and how long it took
 //   {type: "alive"}                     still working (at most every 100 ms), for the page's
 //                                       per-call time limit: a silent worker is stopped
 //   {type: "failed", message}           Pyodide could not start
@@ -52,10 +52,11 @@ onmessage = async (event) => {
         return;
     }
     if (message.type === "request") {
-        lastAlive = performance.now();
+        const started = performance.now();
+        lastAlive = started;
         const text = handle(message.text);
         if (message.reply) {
-            postMessage({ type: "reply", id: message.id, text: text ?? "" });
+            postMessage({ type: "reply", id: message.id, text: text ?? "", ms: performance.now() - started });
         }
     }
 };

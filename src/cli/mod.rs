@@ -16,7 +16,7 @@ use crate::deepracer::action_space::ModelMetadata;
 use crate::deepracer::simtrace::parse_log;
 use crate::drivers::{DriverSpec, Greedy, SpeedChoice};
 use crate::reward::Term;
-use crate::reward::presets;
+use crate::reward::{FailureKind, RewardFailure, presets};
 use crate::sim::Simulator;
 use crate::sim::replay::replay;
 use crate::track::Track;
@@ -766,36 +766,53 @@ fn score(
         .program
         .start()
         .map_err(|f| reward::describe_failure(&reward.name, &f))?;
-    for step in replay(&track, &log.rows) {
-        let row = &log.rows[step.row];
-        // The simulator never calls the reward on prepare (or pause) rows.
-        let breakdown = if row.is_prepare_or_pause() {
-            None
-        } else {
-            match run.call(&step.params) {
-                Ok(breakdown) => Some(breakdown),
-                Err(failure) => {
-                    output.finish()?;
-                    return Err(format!(
-                        "{name}: line {} (episode {}, steps {}): {}",
-                        row.line,
-                        row.episode,
-                        row.steps,
-                        reward::describe_failure(&reward.name, &failure.at_call(&step.params))
-                    ));
+    let replayed = replay(&track, &log.rows);
+    // The calls go in chunks (one request each to a Python worker), then the rows are written.
+    for chunk in replayed.chunks(SCORE_CHUNK) {
+        let called: Vec<&crate::deepracer::params::Params> = chunk
+            .iter()
+            .filter(|step| !log.rows[step.row].is_prepare_or_pause())
+            .map(|step| &step.params)
+            .collect();
+        let (rewards, failure) = run.call_many(&called);
+        let mut rewards = rewards.into_iter();
+        for step in chunk {
+            let row = &log.rows[step.row];
+            // The simulator never calls the reward on prepare (or pause) rows.
+            let breakdown = if row.is_prepare_or_pause() {
+                None
+            } else {
+                match rewards.next() {
+                    Some(breakdown) => Some(breakdown),
+                    None => {
+                        output.finish()?;
+                        let failure = failure.unwrap_or_else(|| {
+                            RewardFailure::new(FailureKind::Runtime, "no reward came back")
+                        });
+                        return Err(format!(
+                            "{name}: line {} (episode {}, steps {}): {}",
+                            row.line,
+                            row.episode,
+                            row.steps,
+                            reward::describe_failure(&reward.name, &failure)
+                        ));
+                    }
                 }
-            }
-        };
-        output.line(&trace_line(
-            &step.params,
-            breakdown.as_ref(),
-            row.episode,
-            &row.status,
-            None,
-        ))?;
+            };
+            output.line(&trace_line(
+                &step.params,
+                breakdown.as_ref(),
+                row.episode,
+                &row.status,
+                None,
+            ))?;
+        }
     }
     output.finish()
 }
+
+/// Rows of a log scored per request to the reward's worker.
+const SCORE_CHUNK: usize = 512;
 
 /// One step of a trace as a JSON line: the params, the reward (0.0 where the reward function
 /// is not called), each enabled term's contribution, the full breakdown, episode and status.

@@ -50,6 +50,8 @@ struct Shared {
     last_heard_ms: f64,
     /// How long Pyodide took to load, once it has.
     pub load_ms: Option<f64>,
+    /// How long the worker took over its last answered request (ms).
+    last_request_ms: Option<f64>,
     /// Why the worker could not start (then every request fails with it).
     broken: Option<String>,
 }
@@ -65,6 +67,7 @@ thread_local! {
         outstanding: Vec::new(),
         last_heard_ms: 0.0,
         load_ms: None,
+        last_request_ms: None,
         broken: None,
     }));
 }
@@ -78,6 +81,11 @@ fn now_ms() -> f64 {
 /// How long Pyodide took to load in this page, once it has (for the docs' measurements).
 pub fn load_ms() -> Option<f64> {
     SHARED.with(|shared| shared.borrow().load_ms)
+}
+
+/// How long the worker spent on its last answered request (ms): a batch's calls.
+pub fn last_request_ms() -> Option<f64> {
+    SHARED.with(|shared| shared.borrow().last_request_ms)
 }
 
 impl Shared {
@@ -123,6 +131,7 @@ impl Shared {
                 let text = get(data, "text").as_string().unwrap_or_default();
                 self.outstanding.retain(|r| *r != id);
                 self.replies.insert(id, text);
+                self.last_request_ms = get(data, "ms").as_f64();
             }
             "ready" => self.load_ms = get(data, "ms").as_f64(),
             "failed" => {
