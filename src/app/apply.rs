@@ -170,6 +170,7 @@ impl RewardStudioApp {
             Command::CopyLink => self.copy_link(),
             Command::Pin(pin) => {
                 self.state.pinned = pin.then(|| self.state.design.clone());
+                self.state.pinned_python = self.state.active_python().filter(|_| pin).cloned();
                 self.ui.reveal_compare = pin;
                 self.pinned_policy = if pin {
                     self.live.training.as_ref().map(|run| run.policy.clone())
@@ -257,6 +258,7 @@ impl RewardStudioApp {
             track: self.state.track.clone(),
             reverse: self.state.reverse,
             drop_duplicate_waypoints: self.state.drop_duplicate_waypoints,
+            python: self.state.active_python().cloned(),
         }
     }
 
@@ -288,6 +290,11 @@ impl RewardStudioApp {
         next.action_space = shared.action_space;
         next.reverse = shared.reverse;
         next.drop_duplicate_waypoints = shared.drop_duplicate_waypoints;
+        // The link's reward: its Python file, else its design (a file of one's own is kept).
+        next.use_python = shared.python.is_some();
+        if let Some(python) = shared.python {
+            next.python = Some(python);
+        }
         let mut drawn_track = None;
         if let TrackSource::Drawn { drawn } = &shared.track {
             match drawn.polylines().and_then(|l| l.into_track()) {
@@ -352,10 +359,7 @@ impl RewardStudioApp {
     /// Take the Python host's answer for the live episode when it has come (the browser's
     /// worker answers in a later frame); keep frames coming while it is awaited.
     pub(super) fn advance_python(&mut self, ctx: &egui::Context) {
-        let Some(python) = &self.live.python else {
-            return;
-        };
-        if !python.is_scoring() {
+        if !self.live.is_scoring() {
             return;
         }
         ctx.request_repaint();

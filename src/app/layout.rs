@@ -128,8 +128,8 @@ impl RewardStudioApp {
                         .show(ui, |ui| {
                             compare::section(
                                 ui,
-                                self.state.pinned.as_ref(),
-                                &self.state.design,
+                                self.state.reward_a().as_ref(),
+                                &self.state.reward(),
                                 self.state.compare_mode,
                                 self.state.trail_by_difference,
                                 self.live

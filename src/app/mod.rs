@@ -272,7 +272,8 @@ impl RewardStudioApp {
             "drawn_points": self.state.drawn.controls.len(),
             "drawing_error": self.live.drawing.error,
             "drawing_warnings": self.live.drawing.warnings,
-            "pinned": self.state.pinned.as_ref().map(|d| d.name.clone()),
+            "pinned": self.state.reward_a().map(|a| a.name().to_owned()),
+            "a_episode": self.comparison_episode().map(Episode::metrics),
             "link": self.last_link(),
             "traces": self.state.traces,
             "python": self.state.python.as_ref().map(|p| serde_json::json!({

@@ -52,8 +52,10 @@ pub struct State {
     /// max y in metres).
     pub editor_view: TrackViewState,
     pub editor_frame_m: [f64; 4],
-    /// Design A of a comparison (the live design is B).
+    /// Design A of a comparison (the live reward is B); set whenever A is pinned.
     pub pinned: Option<Design>,
+    /// A is this Python file (pinned while it was the reward); `pinned` then keeps the design.
+    pub pinned_python: Option<PythonSource>,
     pub compare_mode: CompareMode,
     /// Colour the trail by B − A (while a design is pinned) instead of by B's reward.
     pub trail_by_difference: bool,
@@ -94,6 +96,15 @@ impl State {
         match (&self.python, self.use_python) {
             (Some(python), true) => RewardSource::Python(python.clone()),
             _ => RewardSource::from(self.design.clone()),
+        }
+    }
+
+    /// A of the comparison: the pinned Python file, else the pinned design.
+    pub fn reward_a(&self) -> Option<RewardSource> {
+        match (&self.pinned_python, &self.pinned) {
+            (Some(python), _) => Some(RewardSource::Python(python.clone())),
+            (None, Some(design)) => Some(RewardSource::from(design.clone())),
+            (None, None) => None,
         }
     }
 
@@ -191,6 +202,7 @@ impl Default for State {
             editor_view: TrackViewState::default(),
             editor_frame_m: editor::DEFAULT_FRAME_M,
             pinned: None,
+            pinned_python: None,
             compare_mode: CompareMode::default(),
             trail_by_difference: false,
             show_paper: false,

@@ -1,9 +1,11 @@
-//! Share links: the design, the action space and the track in a URL fragment.
+//! Share links: the design (or the Python reward in use), the action space and the track in a
+//! URL fragment.
 //!
 //! A fragment is `rs<version>.<payload>`: the payload is the state as JSON, zlib-compressed
 //! (its Adler-32 checksum catches a damaged link) and base64url-encoded without padding.
-//! Version 1 is the first; a later version will keep reading every older one, and a link from
-//! a newer Reward Studio fails with a message saying so, never silently.
+//! Version 1 is the first; version 2 adds the Python file (a link without one is still written
+//! as version 1, so older apps open it). Every later version keeps reading the older ones, and
+//! a link from a newer Reward Studio fails with a message saying so, never silently.
 //!
 //! ```
 //! use reward_studio::export::share::{self, SharedState};
@@ -19,12 +21,12 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use crate::deepracer::action_space::ActionSpace;
-use crate::reward::Design;
+use crate::reward::{Design, PythonSource};
 use crate::track::catalog;
 use crate::track::file as track_file;
 use crate::track::source::TrackSource;
 
-pub const LINK_VERSION: u32 = 1;
+pub const LINK_VERSION: u32 = 2;
 const PREFIX: &str = "rs";
 /// A link never inflates to more than this (a drawn track of 500 points is ~30 kB).
 const MAX_JSON_BYTES: usize = 8 << 20;
@@ -38,6 +40,8 @@ pub struct SharedState {
     /// Driven the other way (`REVERSE_DIR`).
     pub reverse: bool,
     pub drop_duplicate_waypoints: bool,
+    /// The Python file that is the reward, when it is (version 2).
+    pub python: Option<PythonSource>,
 }
 
 impl SharedState {
@@ -52,12 +56,13 @@ impl SharedState {
             },
             reverse: false,
             drop_duplicate_waypoints: false,
+            python: None,
         }
     }
 }
 
-/// The wire form of version 1. The design travels as its own versioned document, so the
-/// design loader's checks (and its migrations, later) apply.
+/// The wire form of versions 1 and 2 (2 adds `python`). The design travels as its own
+/// versioned document, so the design loader's checks (and its migrations, later) apply.
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct LinkV1 {
@@ -68,6 +73,8 @@ struct LinkV1 {
     reverse: bool,
     #[serde(default)]
     drop_duplicate_waypoints: bool,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    python: Option<PythonSource>,
 }
 
 /// Why a link does not restore.
@@ -115,10 +122,12 @@ pub fn encode(state: &SharedState) -> String {
         track: state.track.clone(),
         reverse: state.reverse,
         drop_duplicate_waypoints: state.drop_duplicate_waypoints,
+        python: state.python.clone(),
     };
+    let version = if state.python.is_some() { 2 } else { 1 };
     let json = serde_json::to_vec(&wire).expect("a link serialises");
     let compressed = miniz_oxide::deflate::compress_to_vec_zlib(&json, 9);
-    format!("{PREFIX}{LINK_VERSION}.{}", base64url_encode(&compressed))
+    format!("{PREFIX}{version}.{}", base64url_encode(&compressed))
 }
 
 /// The state of a fragment (with or without its `#`), every field checked.
@@ -174,6 +183,7 @@ pub fn decode(fragment: &str) -> Result<SharedState, LinkError> {
         track: wire.track,
         reverse: wire.reverse,
         drop_duplicate_waypoints: wire.drop_duplicate_waypoints,
+        python: wire.python,
     })
 }
 
@@ -309,11 +319,35 @@ mod tests {
 
     #[test]
     fn a_newer_link_says_so() {
-        let e = decode("rs2.eJyrrgUAAXUA-Q").unwrap_err();
-        assert_eq!(e, LinkError::NewerVersion(2));
+        let e = decode("rs3.eJyrrgUAAXUA-Q").unwrap_err();
+        assert_eq!(e, LinkError::NewerVersion(3));
         assert_eq!(
             e.to_string(),
-            "link: made by a newer Reward Studio (link format 2; this one reads up to 1); update the app"
+            "link: made by a newer Reward Studio (link format 3; this one reads up to 2); update the app"
+        );
+    }
+
+    #[test]
+    fn a_python_reward_travels_compressed_in_a_version_2_link() {
+        let code = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../shared/rewards/akielbowicz-RatesModel-L1.py"
+        ))
+        .unwrap();
+        let code = code.as_str();
+        let mut state = SharedState::builtin("reinvent_base", "paper");
+        state.python = Some(PythonSource::new("akielbowicz-RatesModel-L1.py", code));
+        let fragment = encode(&state);
+        assert!(fragment.starts_with("rs2."), "{fragment}");
+        assert_eq!(decode(&fragment).unwrap(), state);
+        // The code is compressed: the link is shorter than the file and the design together.
+        let without = encode(&SharedState::builtin("reinvent_base", "paper"));
+        assert!(fragment.starts_with("rs2.") && without.starts_with("rs1."));
+        assert!(
+            fragment.len() - without.len() < code.len(),
+            "{} vs {}",
+            fragment.len(),
+            code.len()
         );
     }
 

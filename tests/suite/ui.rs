@@ -1347,3 +1347,86 @@ fn a_dropped_reward_function_py_pays_the_live_episode_and_its_failure_shows_with
             .any(|t| t.enabled)
     );
 }
+
+#[test]
+fn a_python_a_compares_with_a_python_b_on_the_same_trajectory_and_on_its_own() {
+    use reward_studio::app::{Command, CompareMode};
+    let shared = |name: &str| {
+        std::fs::read_to_string(format!(
+            "{}/../shared/rewards/{name}",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap()
+    };
+    let mut harness = harness(State::default());
+    let app = harness.state_mut();
+    app.apply(Command::SetPython(
+        reward_studio::reward::PythonSource::new("drfc-default.py", shared("drfc-default.py")),
+    ));
+    app.apply(Command::Pin(true));
+    app.apply(Command::SetPython(
+        reward_studio::reward::PythonSource::new(
+            "akielbowicz-RatesModel-L1.py",
+            shared("akielbowicz-RatesModel-L1.py"),
+        ),
+    ));
+    harness.run();
+    let app = harness.state();
+    assert_eq!(
+        app.state().pinned_python.as_ref().unwrap().file_name,
+        "drfc-default.py"
+    );
+    let b = app.episode().clone();
+    let a = app.comparison_episode().unwrap().clone();
+    // The same trajectory, scored by each file: A pays what drfc-default pays (B's params).
+    assert_eq!(a.steps.len(), b.steps.len());
+    assert!(a.steps.iter().zip(&b.steps).all(|(x, y)| x.car == y.car));
+    let pays = |e: &reward_studio::sim::Episode| -> Vec<f64> {
+        e.steps
+            .iter()
+            .filter_map(|s| s.reward.as_ref().map(|r| r.total))
+            .collect()
+    };
+    assert_ne!(pays(&a), pays(&b));
+    assert!(
+        pays(&a)
+            .iter()
+            .all(|r| [1.0, 0.8, 0.5, 0.4, 0.1, 0.08, 1e-3, 8e-4].contains(r))
+    );
+    harness.get_by_label("A: drfc-default.py, B: akielbowicz-RatesModel-L1.py");
+    // Own trajectories: pure pursuit drives the same for both, A still paid by its file.
+    harness
+        .state_mut()
+        .apply(Command::SetCompareMode(CompareMode::OwnTrajectories));
+    harness.run();
+    let own = harness.state().comparison_episode().unwrap().clone();
+    assert_eq!(pays(&own), pays(&a));
+}
+
+#[test]
+fn a_link_carries_the_python_reward_and_opens_it_as_the_reward() {
+    use reward_studio::app::Command;
+    let code = "def reward_function(params):\n    return 0.25\n";
+    let mut harness = harness(State::default());
+    harness.state_mut().apply(Command::SetPython(
+        reward_studio::reward::PythonSource::new("quarter.py", code),
+    ));
+    harness.run();
+    let fragment = reward_studio::export::share::encode(&harness.state().shared_state());
+    assert!(fragment.starts_with("rs2."));
+    let mut other = self::harness(State::default());
+    other
+        .state_mut()
+        .apply(Command::OpenLink(format!("#{fragment}")));
+    other.run();
+    let app = other.state();
+    assert!(app.state().use_python);
+    assert_eq!(app.state().python.as_ref().unwrap().code, code);
+    let paid: Vec<f64> = app
+        .episode()
+        .steps
+        .iter()
+        .filter_map(|s| s.reward.as_ref().map(|r| r.total))
+        .collect();
+    assert!(paid.len() > 200 && paid.iter().all(|r| *r == 0.25));
+}

@@ -33,7 +33,7 @@ use crate::deepracer::action_space::ActionSpace;
 use crate::drivers::EpisodeSource;
 use crate::export::{ExportError, export_python};
 use crate::policy::Policy;
-use crate::reward::{Design, RewardEngine};
+use crate::reward::{Design, RewardEngine, RewardSource};
 use crate::sim::{Episode, Simulator};
 use crate::track::Track;
 use crate::track::catalog;
@@ -158,6 +158,14 @@ pub struct Live {
     pub training: Option<TrainingRun>,
     /// The Python reward, while it is the one in use.
     pub python: Option<LivePython>,
+    /// A's Python file, while A is one: its scorers of B's trajectory and of its own.
+    python_a: Option<PythonA>,
+}
+
+/// A Python A's scorers.
+struct PythonA {
+    same: LivePython,
+    own: LivePython,
 }
 
 impl Live {
@@ -172,6 +180,7 @@ impl Live {
             comparison: None,
             training: None,
             python: None,
+            python_a: None,
         };
         // The drawing and the export are done; the rest follows from the track.
         live.update(Changes::TRACK | Changes::COMPARISON, inputs);
@@ -223,15 +232,35 @@ impl Live {
     /// Take the Python host's answer for the live episode, once it has come (a host in the
     /// browser answers a few frames after [`Self::update`]); true when the episode changed.
     pub fn poll_python(&mut self, inputs: Inputs<'_>) -> bool {
-        let Some(paid) = self.python.as_mut().and_then(LivePython::poll) else {
-            return false;
-        };
-        self.episode = paid;
-        if let Some(run) = &mut self.training {
-            training::update_lesson(run, &self.episode);
+        let mut changed = false;
+        if let Some(paid) = self.python.as_mut().and_then(LivePython::poll) {
+            self.episode = paid;
+            if let Some(run) = &mut self.training {
+                training::update_lesson(run, &self.episode);
+            }
+            self.update_comparison(inputs);
+            changed = true;
         }
-        self.update_comparison(inputs);
-        true
+        if let (Some(a), Some(comparison)) = (&mut self.python_a, &mut self.comparison) {
+            if let Some(same) = a.same.poll() {
+                comparison.same = same;
+                changed = true;
+            }
+            if let Some(own) = a.own.poll() {
+                comparison.own = Some(own);
+                changed = true;
+            }
+        }
+        changed
+    }
+
+    /// True while a Python host has calls of the live episode or of A's to answer.
+    pub fn is_scoring(&self) -> bool {
+        self.python.as_ref().is_some_and(LivePython::is_scoring)
+            || self
+                .python_a
+                .as_ref()
+                .is_some_and(|a| a.same.is_scoring() || a.own.is_scoring())
     }
 
     /// Keep the training run while it is trained for what is in use; start one when the
@@ -272,23 +301,64 @@ impl Live {
     /// A's episodes (after B's episode or A changed).
     fn update_comparison(&mut self, inputs: Inputs<'_>) {
         let state = inputs.state;
-        self.comparison = state.pinned.as_ref().map(|design_a| {
-            let own = (state.compare_mode == CompareMode::OwnTrajectories).then(|| {
-                let mut state_a = state.clone();
-                state_a.design = design_a.clone();
-                let policy = match state.driver.kind {
-                    DriverKind::LoadedPolicy => inputs.loaded_policy,
-                    _ => inputs.pinned_policy,
-                };
-                simulate(&self.track.track, &state_a, inputs.log, policy)
-            });
-            Comparison {
-                same: self
-                    .episode
-                    .rescored(&mut RewardEngine::new(design_a.clone())),
-                own,
+        let policy = match state.driver.kind {
+            DriverKind::LoadedPolicy => inputs.loaded_policy,
+            _ => inputs.pinned_policy,
+        };
+        let own_mode = state.compare_mode == CompareMode::OwnTrajectories;
+        match state.reward_a() {
+            None => {
+                self.comparison = None;
+                self.python_a = None;
             }
-        });
+            Some(RewardSource::Design(design_a)) => {
+                self.python_a = None;
+                let own = own_mode.then(|| {
+                    let mut state_a = state.clone();
+                    state_a.design = (*design_a).clone();
+                    state_a.use_python = false;
+                    simulate(&self.track.track, &state_a, inputs.log, policy)
+                });
+                self.comparison = Some(Comparison {
+                    same: self.episode.rescored(&mut RewardEngine::new(*design_a)),
+                    own,
+                });
+            }
+            Some(RewardSource::Python(source_a)) => {
+                let a = match self.python_a.take() {
+                    Some(a) if a.same.source == source_a => a,
+                    _ => PythonA {
+                        same: LivePython::load(&source_a),
+                        own: LivePython::load(&source_a),
+                    },
+                };
+                let a = self.python_a.insert(a);
+                // B's trajectory, its calls recorded for A.
+                let mut recorder = crate::reward::host::Recorder::default();
+                let recorded = self.episode.rescored(&mut recorder);
+                let shown = a.same.score(recorded, recorder);
+                let same = a.same.poll().unwrap_or(shown);
+                let own = own_mode.then(|| {
+                    let mut state_a = state.clone();
+                    state_a.python = Some(source_a.clone());
+                    state_a.use_python = true;
+                    if state.driver.kind == DriverKind::Greedy {
+                        return greedy_refused(&state_a);
+                    }
+                    let mut recorder = crate::reward::host::Recorder::default();
+                    let recorded = simulate_with(
+                        &self.track.track,
+                        &state_a,
+                        inputs.log,
+                        policy,
+                        &mut recorder,
+                    );
+                    let shown = a.own.score(recorded, recorder);
+                    a.own.poll().unwrap_or(shown)
+                });
+                self.comparison = Some(Comparison { same, own });
+            }
+        }
     }
 }
 

@@ -1,17 +1,17 @@
-//! Compare two designs: A (pinned) against B (the live design), over the same trajectory or
-//! over each one's own, as a table of episode statistics with differences and a list of the
-//! parameters that differ.
+//! Compare two rewards: A (pinned) against B (the live one) — designs or Python files in any
+//! pairing — over the same trajectory or over each one's own, as a table of episode statistics
+//! with differences and, between two designs, a list of the parameters that differ.
 
 use crate::analysis::comparison::{changed_parameters, rows};
 use crate::app::{Command, CompareMode};
-use crate::reward::Design;
+use crate::reward::RewardSource;
 use crate::sim::Episode;
 
 /// The comparison section of the designer panel.
 pub fn section(
     ui: &mut egui::Ui,
-    pinned: Option<&Design>,
-    live: &Design,
+    pinned: Option<&RewardSource>,
+    live: &RewardSource,
     mode: CompareMode,
     trail_by_difference: bool,
     episodes: Option<(&Episode, &Episode)>,
@@ -25,8 +25,8 @@ pub fn section(
                 "Pin as A"
             })
             .on_hover_text(
-                "Keep the design as it is now as A; every change from here on is B, compared \
-                 with A step by step",
+                "Keep the reward as it is now (the design, or the Python file in use) as A; \
+                 every change from here on is B, compared with A step by step",
             )
             .clicked()
         {
@@ -36,13 +36,14 @@ pub fn section(
             commands.push(Command::Pin(false));
         }
     });
-    let (Some(design_a), Some((a, b))) = (pinned, episodes) else {
+    let (Some(reward_a), Some((a, b))) = (pinned, episodes) else {
         ui.label(
-            egui::RichText::new("Pin the design as A, then change it: the table shows B − A.")
+            egui::RichText::new("Pin the reward as A, then change it: the table shows B − A.")
                 .weak(),
         );
         return;
     };
+    ui.label(format!("A: {}, B: {}", reward_a.name(), live.name()));
     ui.horizontal(|ui| {
         let mut chosen = mode;
         ui.selectable_value(&mut chosen, CompareMode::SameTrajectory, "Same trajectory")
@@ -97,7 +98,14 @@ pub fn section(
                 ui.end_row();
             }
         });
-    let changed = changed_parameters(design_a, live);
+    let (Some(design_a), Some(design_b)) = (reward_a.design(), live.design()) else {
+        // A Python file on either side: no parameters to list.
+        if reward_a == live {
+            ui.label(egui::RichText::new("B is the same as A: edit it.").weak());
+        }
+        return;
+    };
+    let changed = changed_parameters(design_a, design_b);
     if changed.is_empty() {
         ui.label(egui::RichText::new("B is the same as A: change a slider.").weak());
     } else {
