@@ -163,6 +163,16 @@ pub enum CliCommand {
         #[arg(long, default_value = "reinvent_base")]
         track: String,
     },
+    /// Rewrite a reward file so that the DeepRacer-on-AWS validator accepts it, where a tool
+    /// can: unused imports (autoflake), blank lines and whitespace (autopep8). Prints the diff,
+    /// writes the file, and names what is left for you (a disallowed import the code uses).
+    Fix {
+        /// The reward_function.py to fix.
+        file: PathBuf,
+        /// Where to write the fixed file (`-` for standard output).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Train a policy against the design's reward (`--algo cem`: the cross-entropy method, the
     /// fast preview; `--algo ppo`: clipped PPO with the console's hyperparameters); the learning
     /// curve goes to standard error, the policy to `--out`.
@@ -362,6 +372,10 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
             evaluations,
         } => calibrate(log, check, *evaluations, out),
         CliCommand::Export { .. } => export::run(command, out),
+        CliCommand::Fix {
+            file,
+            out: out_path,
+        } => export::fix(file, out_path, out),
         CliCommand::Train { .. } => train::train(command, out),
         CliCommand::Evaluate { .. } => train::evaluate(command, out),
         CliCommand::Experiment { .. } => train::experiment(command, out),

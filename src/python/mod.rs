@@ -84,6 +84,36 @@ pub fn call_request(run: u64, params: &[&Params], waypoints: Option<&[DVec2]>) -
     text
 }
 
+/// flake8 with the validator's flags on a file's text.
+pub fn lint_request(source: &PythonSource) -> String {
+    serde_json::json!({"op": "lint", "file": source.file_name, "code": source.code}).to_string()
+}
+
+/// The file rewritten where a tool can fix what flake8 refuses.
+pub fn fix_request(source: &PythonSource) -> String {
+    serde_json::json!({"op": "fix", "file": source.file_name, "code": source.code}).to_string()
+}
+
+/// A problem flake8 found, with the validator's flags.
+#[derive(Clone, Debug, PartialEq, Eq, Deserialize, serde::Serialize)]
+pub struct LintProblem {
+    pub line: u32,
+    pub col: u32,
+    /// F401, E302, ….
+    pub code: String,
+    pub message: String,
+}
+
+impl std::fmt::Display for LintProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "line {}:{}: {} {}",
+            self.line, self.col, self.code, self.message
+        )
+    }
+}
+
 /// A run that is no longer needed.
 pub fn drop_request(run: u64) -> String {
     format!("{{\"op\":\"drop\",\"run\":{run}}}")
@@ -106,6 +136,12 @@ pub struct Reply {
     pub output: String,
     #[serde(default)]
     pub failure: Option<WireFailure>,
+    /// `lint`: what flake8 found.
+    #[serde(default)]
+    pub problems: Vec<LintProblem>,
+    /// `fix`: the rewritten file.
+    #[serde(default)]
+    pub code: Option<String>,
 }
 
 /// A failure as the worker reports it.

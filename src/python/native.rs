@@ -107,6 +107,28 @@ impl RewardProgram for PythonProgram {
     }
 }
 
+/// flake8 with the DeepRacer-on-AWS validator's flags on `source`, in a python3 of its own.
+pub fn lint(
+    source: &PythonSource,
+    options: &PythonOptions,
+) -> Result<Vec<super::LintProblem>, RewardFailure> {
+    let mut reply = Worker::spawn(options)?.request(&super::lint_request(source))?;
+    match reply.failure() {
+        Some(failure) => Err(failure),
+        None => Ok(reply.problems),
+    }
+}
+
+/// `source` rewritten so that flake8 passes where a tool can do it (autoflake for unused
+/// imports, autopep8 for layout), in a python3 of its own.
+pub fn fix(source: &PythonSource, options: &PythonOptions) -> Result<String, RewardFailure> {
+    let mut reply = Worker::spawn(options)?.request(&super::fix_request(source))?;
+    match reply.failure() {
+        Some(failure) => Err(failure),
+        None => Ok(reply.code.unwrap_or_default()),
+    }
+}
+
 /// One run of a Python reward: its module in the worker.
 pub struct PythonRun {
     worker: Rc<RefCell<Worker>>,

@@ -10,6 +10,11 @@ pipes; in the browser, strings passed by Pyodide). Requests:
   each call's params["waypoints"] is a fresh list of (x, y) tuples, as DeepRacer's deep copy.
 - {"op": "drop", "run": R}: forget run R (no response).
 - {"op": "limit", "secs": S}: the time limit of a call from now on (no response).
+- {"op": "lint", "file": NAME, "code": TEXT}: flake8 with the DeepRacer-on-AWS validator's
+  flags -> {"ok": true, "problems": [{code, line, col, message}]}.
+- {"op": "fix", "file": NAME, "code": TEXT}: the file rewritten so that flake8 passes where a
+  tool can do it (autoflake drops unused imports and variables, autopep8 the E-code layout)
+  -> {"ok": true, "code": TEXT}.
 
 Responses: {"ok": true} for a load; {"ok": true, "rewards": [...], "output": TEXT} for calls,
 or with "ok": false, the rewards before the failed call and "failure": {kind, message,
@@ -187,6 +192,58 @@ except (ImportError, AttributeError, ValueError, OSError):
     signals = None
 
 
+# The validator's flake8 flags (DEEPRACER.md section 7).
+FLAKE8_FLAGS = ["--select=E,F", "--ignore=E5,E226,E261"]
+
+
+def lint(request):
+    """flake8 as the validator runs it, on the text of a file (written to a scratch file)."""
+    import os
+    import tempfile
+    try:
+        from flake8.main.application import Application
+    except ImportError as error:
+        return {"ok": False, "failure": failure("runtime", f"flake8 is not available: {error}")}
+    folder = tempfile.mkdtemp()
+    path = os.path.join(folder, os.path.basename(request["file"]) or "reward_function.py")
+    with open(path, "w", encoding="utf-8") as scratch:
+        scratch.write(request["code"])
+    report = os.path.join(folder, "report.txt")
+    try:
+        Application().run(FLAKE8_FLAGS + [
+            "--jobs=1", "--format=%(row)d:%(col)d:%(code)s:%(text)s", "--output-file", report, path])
+    except SystemExit:
+        pass
+    with open(report, encoding="utf-8") as lines:
+        printed = lines.read()
+    for scratch in (path, report):
+        os.remove(scratch)
+    os.rmdir(folder)
+    problems = []
+    for row in printed.splitlines():
+        parts = row.split(":", 3)
+        if len(parts) == 4 and parts[0].isdigit():
+            problems.append({"line": int(parts[0]), "col": int(parts[1]), "code": parts[2],
+                             "message": parts[3]})
+    return {"ok": True, "problems": problems}
+
+
+def fix(request):
+    """What flake8 refuses, fixed by the tools that fix it: unused imports, then layout."""
+    try:
+        import autoflake
+        import autopep8
+    except ImportError as error:
+        return {"ok": False,
+                "failure": failure("runtime", f"the fixer needs autoflake and autopep8: {error}")}
+    code = autoflake.fix_code(request["code"], remove_all_unused_imports=True,
+                              remove_unused_variables=True)
+    # Only the E codes the validator checks (not line length, arithmetic or comment spacing;
+    # with "select" autopep8 would wrap long lines anyway, so the rest is ignored instead).
+    code = autopep8.fix_code(code, options={"ignore": ["E5", "E226", "E261", "W"]})
+    return {"ok": True, "code": code}
+
+
 def handle(line):
     """One request (JSON text); the response as JSON text, or None for none."""
     global time_limit_secs
@@ -199,6 +256,10 @@ def handle(line):
     elif op == "drop":
         runs.pop(request["run"], None)
         return None
+    elif op == "lint":
+        response = lint(request)
+    elif op == "fix":
+        response = fix(request)
     elif op == "limit":
         time_limit_secs = float(request["secs"])
         return None

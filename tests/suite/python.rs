@@ -358,3 +358,68 @@ fn the_class_based_community_reward_keeps_its_object_between_calls() {
     expected.extend((2..12).map(f64::from));
     assert_eq!(remembered, expected);
 }
+
+#[test]
+fn fix_makes_the_community_files_pass_flake8_names_what_it_cannot_and_keeps_what_they_pay() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    for (file, fixable) in [
+        ("akielbowicz-RatesModel-K1.py", true),
+        ("akielbowicz-RatesModel-L1.py", true),
+        ("deepracer-utils-sample.py", true),
+        ("drfc-default.py", true),
+        ("deepracer-analysis-sample.py", false),
+        ("drfc-debug.py", false),
+    ] {
+        let original = shared(&format!("rewards/{file}"));
+        let fixed = dir.join(format!("fixed-{file}"));
+        let out = reward_studio(&[
+            "fix",
+            original.to_str().unwrap(),
+            "--out",
+            fixed.to_str().unwrap(),
+        ]);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(out.status.success(), fixable, "{file}: {stdout}");
+        if !fixable {
+            // Both import `time` and use it: the validator's allow-list refuses it, and no
+            // tool can take it out without changing what the file does.
+            assert!(stdout.contains("not fixed automatically: line"), "{stdout}");
+            assert!(stdout.contains("imports \"time\""), "{stdout}");
+        }
+        // flake8 itself, with the validator's flags, passes the fixed file.
+        let flake8 = Command::new("python3")
+            .args(["-m", "flake8", "--select=E,F", "--ignore=E5,E226,E261"])
+            .arg(&fixed)
+            .output()
+            .unwrap();
+        assert!(
+            flake8.status.success(),
+            "{file}: {}",
+            String::from_utf8_lossy(&flake8.stdout)
+        );
+        // The fixed file pays what the original pays, call for call.
+        let lap = |path: &std::path::Path| {
+            let trace = dir.join("lap.jsonl");
+            let run = reward_studio(&[
+                "simulate",
+                "--track",
+                "reinvent_base",
+                "--python",
+                path.to_str().unwrap(),
+                "--out",
+                trace.to_str().unwrap(),
+            ]);
+            assert!(
+                run.status.success(),
+                "{}",
+                String::from_utf8_lossy(&run.stderr)
+            );
+            std::fs::read_to_string(&trace)
+                .unwrap()
+                .lines()
+                .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap()["reward"].clone())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(lap(&fixed), lap(&original), "{file}");
+    }
+}
