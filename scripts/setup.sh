@@ -65,6 +65,20 @@ ensure_python_packages() {
     fi
 }
 
+# Pure-Python wheels the site's Pyodide unpacks for the validator's check and the fixer.
+PYTHON_WHEELS="flake8==7.3.0 pyflakes==3.4.0 pycodestyle==2.14.0 mccabe==0.7.0 autoflake==2.4.0 autopep8==2.3.2"
+WHEELS_DIR="$ROOT/target/wheels"
+
+ensure_python_wheels() {
+    if [ "$(ls "$WHEELS_DIR"/*.whl 2>/dev/null | wc -l)" -ne 6 ]; then
+        step "downloading the validator's and the fixer's wheels for the site (PyPI)"
+        rm -rf "$WHEELS_DIR"
+        # shellcheck disable=SC2086
+        python3 -m pip download --quiet --disable-pip-version-check --no-deps --only-binary=:all: \
+            --dest "$WHEELS_DIR" $PYTHON_WHEELS
+    fi
+}
+
 # Release wasm build plus JS bindings, into target/site with index.html.
 build_web() {
     ensure_wasm_target
@@ -85,6 +99,12 @@ build_web() {
     for f in pyodide.mjs pyodide.asm.mjs pyodide.asm.wasm python_stdlib.zip pyodide-lock.json; do
         cp "$ROOT/web/node_modules/pyodide/$f" "$SITE_DIR/pyodide/"
     done
+    # The validator's flake8 and the fixer, as pure-Python wheels from PyPI (the versions the
+    # DeepRacer-on-AWS validator runs), unpacked into Pyodide when first asked for.
+    ensure_python_wheels
+    mkdir -p "$SITE_DIR/pyodide/wheels"
+    cp "$WHEELS_DIR"/*.whl "$SITE_DIR/pyodide/wheels/"
+    (cd "$SITE_DIR/pyodide/wheels" && ls *.whl | python3 -c 'import json, sys; print(json.dumps(sys.stdin.read().split()))' > index.json)
     local wasm="$SITE_DIR/reward_studio_bg.wasm"
     local raw gz
     raw=$(stat -c %s "$wasm")

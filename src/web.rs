@@ -82,6 +82,22 @@ impl WebHandle {
         }
     }
 
+    /// What the Python panel's "Check for the validator" does.
+    pub fn check_python(&self) {
+        self.apply(Command::CheckPython);
+    }
+
+    /// What the Python panel's "Fix for the validator" does (the diff then waits for
+    /// [`Self::accept_fix`]).
+    pub fn fix_python(&self) {
+        self.apply(Command::FixPython);
+    }
+
+    /// Apply (true) or dismiss the proposed fix.
+    pub fn accept_fix(&self, accept: bool) {
+        self.apply(Command::AcceptFix(accept));
+    }
+
     /// Pay the car by the Python file (true) or by the design (false).
     pub fn use_python(&self, on: bool) {
         self.apply(Command::UsePython(on));

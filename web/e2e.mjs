@@ -440,6 +440,66 @@ try {
     `while True: pass is stopped (${s.failure?.kind}, ${python.hang_stopped_ms} ms after it started, Pyodide start included)`);
   check(answered === 10 && slowest < 1000 && s.frames > framesAtHang + 5,
     `the page answered every click meanwhile (slowest ${slowest} ms, ${s.frames - framesAtHang} frames drawn)`);
+  // The validator's verdict in the page equals flake8 run natively, on every community file and
+  // every preset's export; the fixer rewrites drfc-debug.py after showing its diff.
+  const checked = () =>
+    page
+      .waitForFunction(() => {
+        const s = JSON.parse(window.reward_studio.status_json());
+        return !s.checking && s.verdict !== null;
+      }, null, { timeout: 60_000, polling: 50 })
+      .then(() => true)
+      .catch(() => false);
+  const nativeFlake8 = (path) =>
+    spawnSync("python3", ["-m", "flake8", "--select=E,F", "--ignore=E5,E226,E261", "--format=%(row)d:%(col)d: %(code)s %(text)s", path])
+      .stdout.toString().split("\n").filter((l) => l.trim());
+  const exportsDir = join(outDir, "exports");
+  mkdirSync(exportsDir, { recursive: true });
+  const toCheck = readdirSync(rewardsDir).filter((f) => f.endsWith(".py")).sort().map((f) => [f, join(rewardsDir, f)]);
+  for (const preset of ["paper", "paper-unweighted", "centerline", "borders", "zigzag"]) {
+    const path = join(exportsDir, `${preset}.py`);
+    spawnSync(join(root, "target", "debug", "reward-studio"), ["export", "--preset", preset, "--out", path]);
+    toCheck.push([`${preset}.py`, path]);
+  }
+  let agree = 0;
+  t = Date.now();
+  for (const [file, path] of toCheck) {
+    await page.evaluate(([f, c]) => { window.reward_studio.set_python(f, c); window.reward_studio.check_python(); }, [file, readFileSync(path, "utf8")]);
+    const done = await checked();
+    s = await pyStatus();
+    const inPage = done && s.verdict.flake8.Ok ? s.verdict.flake8.Ok : [`(no verdict: ${JSON.stringify(s.verdict?.flake8)})`];
+    const native = nativeFlake8(path);
+    const same = JSON.stringify(inPage) === JSON.stringify(native);
+    if (same) agree++;
+    else check(false, `${file}: the page's flake8 says ${JSON.stringify(inPage)}, flake8 natively ${JSON.stringify(native)}`);
+  }
+  python.checks_ms = Date.now() - t;
+  check(agree === toCheck.length, `the page's flake8 verdict equals native flake8 on all ${toCheck.length} files (6 community files, 5 preset exports)`);
+  const debug = readFileSync(join(rewardsDir, "drfc-debug.py"), "utf8");
+  await page.evaluate((c) => { window.reward_studio.set_python("drfc-debug.py", c); window.reward_studio.fix_python(); }, debug);
+  const proposed = await page
+    .waitForFunction(() => JSON.parse(window.reward_studio.status_json()).fix_proposed, null, { timeout: 60_000, polling: 50 })
+    .then(() => true)
+    .catch(() => false);
+  await screenshotPng("python-fix.png");
+  check(proposed, "the fixer shows its diff for drfc-debug.py before changing anything");
+  await page.evaluate(() => window.reward_studio.accept_fix(true));
+  await checked();
+  s = await pyStatus();
+  check(s.verdict?.flake8?.Ok?.length === 0 && s.verdict.rules.length === 1 && s.verdict.rules[0].includes('imports "time"'),
+    `after the fix flake8 passes; what is left is named: ${JSON.stringify(s.verdict?.rules)}`);
+  // Compare A/B between two Python files.
+  await page.evaluate((code) => { window.reward_studio.set_python("drfc-default.py", code); window.reward_studio.pin(true); }, drfc);
+  const l1 = readFileSync(join(rewardsDir, "akielbowicz-RatesModel-L1.py"), "utf8");
+  await page.evaluate((code) => window.reward_studio.set_python("akielbowicz-RatesModel-L1.py", code), l1);
+  await page.waitForFunction(() => { const s = JSON.parse(window.reward_studio.status_json()); return s.python.file.includes("L1") && !s.python.scoring && s.a_episode; }, null, { timeout: 30_000, polling: 50 }).catch(() => {});
+  await page.waitForTimeout(500);
+  s = await pyStatus();
+  await screenshotPng("python-compare.png");
+  check(s.pinned === "drfc-default.py" && Math.abs(s.a_episode?.total_reward - 218.7) < 1e-9 && Math.abs(s.episode.total_reward - 218.7) > 1,
+    `drfc-default.py pinned as A against RatesModel-L1 as B (A ${s.a_episode?.total_reward}, B ${s.episode.total_reward})`);
+  await page.evaluate(() => { window.reward_studio.pin(false); });
+
   // CEM against a Python reward, to a lap.
   await page.evaluate((code) => window.reward_studio.set_python("drfc-default.py", code), drfc);
   await scored("drfc-default.py");

@@ -4,7 +4,8 @@
 //
 // Messages from the page:
 //   {type: "init", script, file}        run the worker script (first message)
-//   {type: "request", id, text, reply}  one protocol request (JSON text); reply: answer wanted
+//   {type: "request", id, text, reply, tools}  one protocol request (JSON text); reply: answer
+//                                       wanted; tools: it needs flake8 and the fixer installed
 // Messages to the page:
 //   {type: "ready", ms}                 Pyodide is loaded (ms: how long it took)
 //   {type: "reply", id, text, ms}       the answer to request id, and how long it took
@@ -13,7 +14,25 @@
 //   {type: "failed", message}           Pyodide could not start
 
 let handle = null;
+let pyodide = null;
+let tools = null;
 let lastAlive = 0;
+
+// The validator's flake8 and the fixer (pure-Python wheels the build put in ./pyodide/wheels),
+// unpacked into site-packages the first time a check or a fix is asked for.
+function installTools() {
+    tools ??= (async () => {
+        const base = new URL("./pyodide/wheels/", import.meta.url);
+        const names = await (await fetch(new URL("index.json", base))).json();
+        const sitePackages = pyodide.runPython("import site; site.getsitepackages()[0]");
+        for (const name of names) {
+            const wheel = await (await fetch(new URL(name, base))).arrayBuffer();
+            pyodide.unpackArchive(wheel, "wheel", { extractDir: sitePackages });
+        }
+        pyodide.runPython("import importlib; importlib.invalidate_caches()");
+    })();
+    return tools;
+}
 
 function alive() {
     const now = performance.now();
@@ -26,7 +45,7 @@ function alive() {
 async function start(script, file) {
     const started = performance.now();
     const { loadPyodide } = await import("./pyodide/pyodide.mjs");
-    const pyodide = await loadPyodide({ indexURL: new URL("./pyodide/", import.meta.url).href });
+    pyodide = await loadPyodide({ indexURL: new URL("./pyodide/", import.meta.url).href });
     pyodide.globals.set("_worker_script", script);
     pyodide.globals.set("_worker_file", file);
     pyodide.runPython("exec(compile(_worker_script, _worker_file, 'exec'))");
@@ -52,6 +71,17 @@ onmessage = async (event) => {
         return;
     }
     if (message.type === "request") {
+        if (message.tools) {
+            try {
+                await installTools();
+            } catch (error) {
+                tools = null;
+                postMessage({ type: "reply", id: message.id, ms: 0, text: JSON.stringify({
+                    ok: false, failure: { kind: "runtime", message: `the validator's tools did not load: ${error}` },
+                }) });
+                return;
+            }
+        }
         const started = performance.now();
         lastAlive = started;
         const text = handle(message.text);

@@ -91,6 +91,22 @@ impl RewardStudioApp {
                 None => self.show_error(format!("there is no preset {name:?}")),
             },
             Command::SetPython(source) => self.set_python(source),
+            Command::CheckPython => {
+                let source = self.ui.code.source();
+                let id = self.ui.tools.lint(&source);
+                self.ui.code.pending_check = Some((id, source.code));
+            }
+            Command::FixPython => {
+                let id = self.ui.tools.fix(&self.ui.code.source());
+                self.ui.code.pending_fix = Some(id);
+            }
+            Command::AcceptFix(accept) => {
+                if let Some(fixed) = self.ui.code.proposed_fix.take().filter(|_| accept) {
+                    self.ui.code.text = fixed;
+                    self.set_python(self.ui.code.source());
+                    self.apply(Command::CheckPython);
+                }
+            }
             Command::SetDiscountFactor(gamma) => {
                 self.state.driver.hyperparameters.discount_factor = gamma.clamp(0.9, 1.0);
                 self.refresh(Changes::DRIVER);
@@ -359,11 +375,40 @@ impl RewardStudioApp {
     /// Take the Python host's answer for the live episode when it has come (the browser's
     /// worker answers in a later frame); keep frames coming while it is awaited.
     pub(super) fn advance_python(&mut self, ctx: &egui::Context) {
+        self.advance_tools(ctx);
         if !self.live.is_scoring() {
             return;
         }
         ctx.request_repaint();
         self.update_live(|live, inputs| live.poll_python(inputs));
+    }
+
+    /// Take the validator's verdict and the fixer's rewrite when they have come.
+    fn advance_tools(&mut self, ctx: &egui::Context) {
+        let code = &mut self.ui.code;
+        if let Some((id, text)) = &code.pending_check {
+            ctx.request_repaint();
+            if let Some(answer) = self.ui.tools.poll(*id) {
+                code.verdict = Some(crate::app::panels::code_panel::Verdict {
+                    rules: crate::export::rules::check(text),
+                    code: text.clone(),
+                    flake8: answer
+                        .map(|reply| reply.problems)
+                        .map_err(|f| f.to_string()),
+                });
+                code.pending_check = None;
+            }
+        }
+        if let Some(id) = code.pending_fix {
+            ctx.request_repaint();
+            if let Some(answer) = self.ui.tools.poll(id) {
+                code.pending_fix = None;
+                match answer {
+                    Ok(reply) => code.proposed_fix = reply.code,
+                    Err(failure) => self.show_error(format!("The fixer could not run: {failure}")),
+                }
+            }
+        }
     }
 
     /// Score a few of the trainer's candidates; show the new policy after each iteration.
@@ -384,6 +429,8 @@ impl RewardStudioApp {
     /// Make `source` the reward; say whether it loaded.
     fn set_python(&mut self, source: PythonSource) {
         let name = source.short_name().to_owned();
+        // The editor shows (and a check or fix that follows reads) the new file at once.
+        self.ui.code.follow(Some(&source));
         self.state.python = Some(source);
         self.state.use_python = true;
         self.refresh(Changes::DESIGN);

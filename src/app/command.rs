@@ -34,6 +34,12 @@ pub enum Command {
     SetPython(PythonSource),
     /// Pay the car by the Python file (true) or by the design (false); the file is kept.
     UsePython(bool),
+    /// Ask for the validator's verdict on the Python panel's text.
+    CheckPython,
+    /// Ask for the fixer's rewrite of the Python panel's text (shown as a diff).
+    FixPython,
+    /// Apply the proposed fix (true) or dismiss it.
+    AcceptFix(bool),
     SetDriver(DriverSettings),
     /// γ of the discounted return (PPO's `discount_factor`).
     SetDiscountFactor(f64),

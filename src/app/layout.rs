@@ -78,6 +78,9 @@ impl RewardStudioApp {
                 &mut commands,
             );
         }
+        if self.state.use_python {
+            code_panel::fix_window(ui.ctx(), &self.ui.code, &mut commands);
+        }
         playback::shortcuts(ui.ctx(), &self.ui.playback, &mut commands);
         if !ui.input(|i| i.pointer.any_down()) {
             self.history.end_gesture();

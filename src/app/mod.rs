@@ -86,6 +86,8 @@ struct UiState {
     last_frame_cpu_secs: Option<f32>,
     /// The Python panel's text between applies.
     code: crate::app::panels::code_panel::CodeEditor,
+    /// The validator's checks and the fixer, asked of a Python worker.
+    tools: crate::python::Tools,
 }
 
 impl RewardStudioApp {
@@ -282,6 +284,16 @@ impl RewardStudioApp {
                 "scoring": self.live.python.as_ref().is_some_and(|l| l.is_scoring()),
                 "last_scoring_ms": self.live.python.as_ref().and_then(|l| l.last_scoring_ms),
             })),
+            "verdict": self.ui.code.verdict.as_ref().map(|v| serde_json::json!({
+                "passes": v.passes(),
+                "rules": v.rules.iter().map(ToString::to_string).collect::<Vec<_>>(),
+                "flake8": v.flake8.as_ref().map(|p| {
+                    p.iter().map(|p| format!("{}:{}: {} {}", p.line, p.col, p.code, p.message))
+                        .collect::<Vec<_>>()
+                }).map_err(Clone::clone),
+            })),
+            "checking": self.ui.code.pending_check.is_some() || self.ui.code.pending_fix.is_some(),
+            "fix_proposed": self.ui.code.proposed_fix.is_some(),
             "failure": self.live.episode.failure.as_ref().map(|f| serde_json::json!({
                 "kind": f.kind,
                 "message": f.to_string(),

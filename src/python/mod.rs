@@ -94,6 +94,62 @@ pub fn fix_request(source: &PythonSource) -> String {
     serde_json::json!({"op": "fix", "file": source.file_name, "code": source.code}).to_string()
 }
 
+/// Checks and fixes asked of a Python worker: answered at once natively (a python3 of their
+/// own), a few frames later in the browser (the page's Pyodide worker).
+#[derive(Default)]
+pub struct Tools {
+    next: u64,
+    #[cfg(not(target_arch = "wasm32"))]
+    answers: std::collections::HashMap<u64, Result<Reply, RewardFailure>>,
+    /// Our id → the page worker's request id.
+    #[cfg(target_arch = "wasm32")]
+    sent: std::collections::HashMap<u64, u64>,
+}
+
+impl Tools {
+    /// flake8 with the validator's flags on `source`; the answer comes from [`Self::poll`].
+    pub fn lint(&mut self, source: &PythonSource) -> u64 {
+        self.submit(&lint_request(source))
+    }
+
+    /// `source` rewritten for the validator; the answer comes from [`Self::poll`].
+    pub fn fix(&mut self, source: &PythonSource) -> u64 {
+        self.submit(&fix_request(source))
+    }
+
+    fn submit(&mut self, text: &str) -> u64 {
+        self.next += 1;
+        #[cfg(not(target_arch = "wasm32"))]
+        self.answers.insert(
+            self.next,
+            native::request_once(text, &native::PythonOptions::default()),
+        );
+        #[cfg(target_arch = "wasm32")]
+        self.sent.insert(self.next, pyodide::send_tool(text));
+        self.next
+    }
+
+    /// The answer to `id`, once it has come (taken): the reply, or why there is none.
+    pub fn poll(&mut self, id: u64) -> Option<Result<Reply, RewardFailure>> {
+        #[cfg(not(target_arch = "wasm32"))]
+        let answer = self.answers.remove(&id);
+        #[cfg(target_arch = "wasm32")]
+        let answer = {
+            let request = *self.sent.get(&id)?;
+            let text = pyodide::take_reply(request)?;
+            self.sent.remove(&id);
+            Some(Reply::parse(&text))
+        };
+        answer.map(|reply| {
+            let mut reply = reply?;
+            match reply.failure() {
+                Some(failure) => Err(failure),
+                None => Ok(reply),
+            }
+        })
+    }
+}
+
 /// A problem flake8 found, with the validator's flags.
 #[derive(Clone, Debug, PartialEq, Eq, Deserialize, serde::Serialize)]
 pub struct LintProblem {

@@ -107,6 +107,11 @@ impl RewardProgram for PythonProgram {
     }
 }
 
+/// One request to a python3 of its own, and its reply.
+pub fn request_once(text: &str, options: &PythonOptions) -> Result<Reply, RewardFailure> {
+    Worker::spawn(options)?.request(text)
+}
+
 /// flake8 with the DeepRacer-on-AWS validator's flags on `source`, in a python3 of its own.
 pub fn lint(
     source: &PythonSource,

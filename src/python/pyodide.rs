@@ -83,6 +83,22 @@ pub fn load_ms() -> Option<f64> {
     SHARED.with(|shared| shared.borrow().load_ms)
 }
 
+/// Send a check or a fix to the worker; its answer comes to [`take_reply`].
+pub fn send_tool(text: &str) -> u64 {
+    SHARED.with(|shared| Shared::send(shared, text, true, true))
+}
+
+/// The answer to a request, once it has come (taken); a silent worker is stopped meanwhile
+/// (its requests then answer as timed out).
+pub fn take_reply(id: u64) -> Option<String> {
+    SHARED.with(|shared| {
+        let mut shared = shared.borrow_mut();
+        // A check or a fix may take a while (flake8 starts on the first): a generous limit.
+        shared.watch(30.0);
+        shared.replies.remove(&id)
+    })
+}
+
 /// How long the worker spent on its last answered request (ms): a batch's calls.
 pub fn last_request_ms() -> Option<f64> {
     SHARED.with(|shared| shared.borrow().last_request_ms)
@@ -146,8 +162,9 @@ impl Shared {
         }
     }
 
-    /// Send one request; its id (answers come to [`Shared::replies`] when `reply`).
-    fn send(this: &Rc<RefCell<Self>>, text: &str, reply: bool) -> u64 {
+    /// Send one request; its id (answers come to [`Shared::replies`] when `reply`; `tools`:
+    /// it needs the validator's flake8 and the fixer unpacked first).
+    fn send(this: &Rc<RefCell<Self>>, text: &str, reply: bool, tools: bool) -> u64 {
         let started = Self::ensure_worker(this);
         let mut shared = this.borrow_mut();
         shared.next_request += 1;
@@ -171,6 +188,7 @@ impl Shared {
         set(&message, "id", &(id as f64).into());
         set(&message, "text", &text.into());
         set(&message, "reply", &reply.into());
+        set(&message, "tools", &tools.into());
         let posted = shared
             .worker
             .as_ref()
@@ -296,7 +314,7 @@ impl RewardHost for PyodideHost {
             shared.next_run += 1;
             shared.next_run
         };
-        let load = Shared::send(&self.shared, &load_request(run, &self.source), true);
+        let load = Shared::send(&self.shared, &load_request(run, &self.source), true, false);
         let generation = self.shared.borrow().generation;
         self.runs.insert(
             run,
@@ -314,7 +332,7 @@ impl RewardHost for PyodideHost {
         if let Some(info) = self.runs.remove(&run) {
             self.shared.borrow_mut().replies.remove(&info.load);
             if info.generation == self.shared.borrow().generation {
-                Shared::send(&self.shared, &drop_request(run), false);
+                Shared::send(&self.shared, &drop_request(run), false, false);
             }
         }
     }
@@ -354,7 +372,7 @@ impl RewardHost for PyodideHost {
             if send_waypoints {
                 info.waypoints_sent = waypoints;
             }
-            let id = Shared::send(&self.shared, &text, true);
+            let id = Shared::send(&self.shared, &text, true, false);
             parts.push((run, id, params));
         }
         self.next_ticket += 1;

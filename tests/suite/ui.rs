@@ -1430,3 +1430,55 @@ fn a_link_carries_the_python_reward_and_opens_it_as_the_reward() {
         .collect();
     assert!(paid.len() > 200 && paid.iter().all(|r| *r == 0.25));
 }
+
+#[test]
+fn the_fixer_rewrites_a_refused_file_after_showing_its_diff_and_the_check_names_what_is_left() {
+    use reward_studio::app::Command;
+    let code = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/rewards/drfc-debug.py"
+    ))
+    .unwrap();
+    let mut harness = harness(State::default());
+    harness.state_mut().apply(Command::LoadFile {
+        file: "drfc-debug.py".to_owned(),
+        bytes: code.clone().into_bytes(),
+    });
+    harness.run();
+    harness.state_mut().apply(Command::CheckPython);
+    harness.run();
+    harness.run();
+    let status: serde_json::Value = serde_json::from_str(&harness.state().status_json()).unwrap();
+    let flake8 = status["verdict"]["flake8"]["Ok"]
+        .as_array()
+        .unwrap()
+        .clone();
+    assert!(flake8.iter().any(|p| {
+        p.as_str()
+            .unwrap()
+            .contains("F401 'math' imported but unused")
+    }));
+    harness.get_by_label("flake8: line 1:1: F401 'math' imported but unused");
+    harness.state_mut().apply(Command::FixPython);
+    harness.run();
+    harness.run();
+    // The diff is shown; nothing changed yet.
+    harness.get_by_label("Apply the fix");
+    harness.get_by_label("-import math");
+    assert_eq!(harness.state().state().python.as_ref().unwrap().code, code);
+    harness.state_mut().apply(Command::AcceptFix(true));
+    harness.run();
+    harness.run();
+    let status: serde_json::Value = serde_json::from_str(&harness.state().status_json()).unwrap();
+    // flake8 passes the fixed file; the import of time is used, so it is named, not removed.
+    assert_eq!(
+        status["verdict"]["flake8"]["Ok"],
+        serde_json::json!([]),
+        "{status}"
+    );
+    let rules = status["verdict"]["rules"].as_array().unwrap();
+    assert_eq!(rules.len(), 1, "{rules:?}");
+    assert!(rules[0].as_str().unwrap().contains("imports \"time\""));
+    let applied = &harness.state().state().python.as_ref().unwrap().code;
+    assert!(!applied.contains("import math") && applied.contains("import time"));
+}

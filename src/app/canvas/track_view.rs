@@ -514,7 +514,10 @@ fn draw_overlay(
     painter.text(
         egui::pos2(origin.x, origin.y + 13.0),
         egui::Align2::LEFT_TOP,
-        if overlay.difference {
+        if values.is_empty() {
+            // Nothing paid (yet): a Python reward being scored, or one that failed at once.
+            "no reward".to_owned()
+        } else if overlay.difference {
             format!("B − A  {:.3} … +{:.3}", -reach, reach)
         } else {
             format!("reward {lo:.3} … {hi:.3}")

@@ -37,13 +37,47 @@ pub const STARTER: &str = "def reward_function(params):
     return float(reward)
 ";
 
-/// The editor's text between applies (not persisted: the applied file is, in the state).
+/// The editor's text between applies (not persisted: the applied file is, in the state), and
+/// the validator's verdict and fix while they are asked for and shown.
 #[derive(Clone, Debug, Default)]
 pub struct CodeEditor {
     pub file_name: String,
     pub text: String,
     /// The applied source the text was last loaded from (a new one replaces the text).
     pub loaded_from: Option<PythonSource>,
+    /// The validator's verdict on a text.
+    pub verdict: Option<Verdict>,
+    /// A check asked for: its job, and the text it checks.
+    pub pending_check: Option<(u64, String)>,
+    /// A fix asked for.
+    pub pending_fix: Option<u64>,
+    /// A fix to show as a diff until it is applied or dismissed.
+    pub proposed_fix: Option<String>,
+}
+
+/// The DeepRacer-on-AWS validator's verdict on a text: its static rules (here) and flake8 with
+/// its flags (in the Python worker).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Verdict {
+    pub code: String,
+    pub rules: Vec<crate::export::rules::Violation>,
+    /// flake8's problems, or why flake8 did not run.
+    pub flake8: Result<Vec<crate::python::LintProblem>, String>,
+}
+
+impl Verdict {
+    pub fn passes(&self) -> bool {
+        self.rules.is_empty() && self.flake8.as_ref().is_ok_and(Vec::is_empty)
+    }
+
+    /// The lines the verdict points at, for marking in the editor.
+    fn lines(&self) -> Vec<u32> {
+        let mut lines: Vec<u32> = self.rules.iter().map(|v| v.line as u32).collect();
+        if let Ok(problems) = &self.flake8 {
+            lines.extend(problems.iter().map(|p| p.line));
+        }
+        lines
+    }
 }
 
 impl CodeEditor {
@@ -55,6 +89,9 @@ impl CodeEditor {
             self.file_name = source.file_name.clone();
             self.text = source.code.clone();
             self.loaded_from = Some(source.clone());
+            // A verdict or a fix of another text no longer applies.
+            self.verdict = None;
+            self.proposed_fix = None;
         }
     }
 
@@ -62,7 +99,7 @@ impl CodeEditor {
         self.loaded_from.as_ref().map(|s| s.code.as_str()) != Some(self.text.as_str())
     }
 
-    fn source(&self) -> PythonSource {
+    pub fn source(&self) -> PythonSource {
         let name = if self.file_name.trim().is_empty() {
             "reward_function.py"
         } else {
@@ -121,8 +158,12 @@ pub fn show(
     if let Some(failure) = failure {
         failure_box(ui, failure);
     }
+    validator(ui, editor, commands);
     ui.separator();
-    let marked: Vec<u32> = failure.and_then(|f| f.line).into_iter().collect();
+    let mut marked: Vec<u32> = failure.and_then(|f| f.line).into_iter().collect();
+    if let Some(verdict) = editor.verdict.as_ref().filter(|v| v.code == editor.text) {
+        marked.extend(verdict.lines());
+    }
     let label = ui.label("reward_function.py (edit, then Apply):");
     code_editor(ui, editor, &marked, label.id);
 }
@@ -145,6 +186,97 @@ fn status(
             episode.total_reward()
         ));
     }
+}
+
+/// The validator's verdict and the fixer.
+fn validator(ui: &mut egui::Ui, editor: &CodeEditor, commands: &mut Vec<Command>) {
+    ui.horizontal(|ui| {
+        let busy = editor.pending_check.is_some() || editor.pending_fix.is_some();
+        if ui
+            .add_enabled(!busy, egui::Button::new("Check for the validator"))
+            .on_hover_text(
+                "What DeepRacer-on-AWS's validator says of this text: its static rules (size, \
+                 forbidden words, the import allow-list, builtins) and flake8 7.3.0 with its \
+                 flags (--select=E,F --ignore=E5,E226,E261)",
+            )
+            .clicked()
+        {
+            commands.push(Command::CheckPython);
+        }
+        if ui
+            .add_enabled(!busy, egui::Button::new("Fix for the validator"))
+            .on_hover_text(
+                "Rewrite what a tool can fix: unused imports and variables (autoflake), blank \
+                 lines and whitespace (autopep8); the diff is shown before anything changes",
+            )
+            .clicked()
+        {
+            commands.push(Command::FixPython);
+        }
+        if busy {
+            ui.spinner();
+        }
+    });
+    let Some(verdict) = &editor.verdict else {
+        return;
+    };
+    let error = ui.visuals().error_fg_color;
+    if verdict.code != editor.text {
+        ui.label(egui::RichText::new("The text changed since the check: check again.").weak());
+    }
+    if verdict.passes() {
+        ui.label("The validator's static rules and flake8 pass.");
+    }
+    for rule in &verdict.rules {
+        ui.colored_label(error, format!("validator: {rule}"));
+    }
+    match &verdict.flake8 {
+        Ok(problems) => {
+            for problem in problems {
+                ui.colored_label(error, format!("flake8: {problem}"));
+            }
+        }
+        Err(why) => {
+            ui.colored_label(error, format!("flake8 did not run: {why}"));
+        }
+    }
+}
+
+/// The fix as a diff, to apply or dismiss.
+pub fn fix_window(ctx: &egui::Context, editor: &CodeEditor, commands: &mut Vec<Command>) {
+    let Some(fixed) = &editor.proposed_fix else {
+        return;
+    };
+    let changes: Vec<_> = crate::util::diff::diff_lines(&editor.text, fixed)
+        .into_iter()
+        .filter(|c| c.is_change())
+        .collect();
+    egui::Window::new("Fix for the validator")
+        .collapsible(false)
+        .default_width(520.0)
+        .show(ctx, |ui| {
+            ui.label(format!("{} line(s) change:", changes.len()));
+            egui::ScrollArea::vertical()
+                .max_height(360.0)
+                .show(ui, |ui| {
+                    for change in &changes {
+                        let colour = if matches!(change, crate::util::diff::Change::Removed(..)) {
+                            ui.visuals().error_fg_color
+                        } else {
+                            ui.visuals().hyperlink_color
+                        };
+                        ui.colored_label(colour, egui::RichText::new(change.unified()).monospace());
+                    }
+                });
+            ui.horizontal(|ui| {
+                if ui.button("Apply the fix").clicked() {
+                    commands.push(Command::AcceptFix(true));
+                }
+                if ui.button("Cancel").clicked() {
+                    commands.push(Command::AcceptFix(false));
+                }
+            });
+        });
 }
 
 /// What stopped the run, as DeepRacer's job log would say it.
