@@ -394,6 +394,30 @@ try {
     check(!s.failure && cpython.calls > 200 && cpython.differ === 0,
       `${file}: ${cpython.calls} calls on a pure-pursuit lap equal CPython's (largest relative difference ${cpython.max_relative})`);
   }
+  // The same files re-scoring a real log: the console evaluation CSV, dropped, replayed.
+  const csv = readFileSync(join(root, "..", "shared", "logs", "console-evaluation-simtrace-0-iteration.csv")).toString("base64");
+  await page.evaluate((b64) => {
+    const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+    const dt = new DataTransfer();
+    dt.items.add(new File([bytes], "console-evaluation-simtrace-0-iteration.csv", { type: "text/csv" }));
+    const canvas = document.querySelector("canvas");
+    for (const type of ["dragenter", "dragover", "drop"]) {
+      canvas.dispatchEvent(new DragEvent(type, { dataTransfer: dt, bubbles: true, cancelable: true }));
+    }
+  }, csv);
+  await page.waitForFunction(() => JSON.parse(window.reward_studio.status_json()).log !== null, null, { timeout: 20_000 }).catch(() => {});
+  await page.evaluate(() => window.reward_studio.set_driver("replay"));
+  for (const file of readdirSync(rewardsDir).filter((f) => f.endsWith(".py")).sort()) {
+    const code = readFileSync(join(rewardsDir, file), "utf8");
+    if (code.includes("import numpy")) continue;
+    await page.evaluate(([f, c]) => window.reward_studio.set_python(f, c), [file, code]);
+    await scored(file);
+    s = await pyStatus();
+    const cpython = rescore(file, await page.evaluate(() => window.reward_studio.trace_json()));
+    check(s.driver === "replay" && !s.failure && cpython.calls > 100 && cpython.differ === 0,
+      `${file}: the replayed console evaluation lap, ${cpython.calls} calls, equals CPython (largest relative difference ${cpython.max_relative})`);
+  }
+  await page.evaluate(() => window.reward_studio.set_driver("pure_pursuit"));
   // The lap re-scored, warm: from the calls' submission to the rewards.
   await page.evaluate((code) => window.reward_studio.set_python("drfc-default.py", code), drfc);
   await scored("drfc-default.py");

@@ -75,6 +75,7 @@ impl RewardStudioApp {
                 &self.state.design,
                 &self.live.track,
                 &self.live.episode,
+                self.state.active_python().map(|p| p.short_name()),
                 &mut commands,
             );
         }

@@ -423,3 +423,80 @@ fn fix_makes_the_community_files_pass_flake8_names_what_it_cannot_and_keeps_what
         assert_eq!(lap(&fixed), lap(&original), "{file}");
     }
 }
+
+#[test]
+fn experiment_and_evaluate_take_python_files_beside_presets() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let reward = shared("rewards/drfc-default.py");
+    let reward = reward.to_str().unwrap();
+    let out = reward_studio(&[
+        "experiment",
+        "--track",
+        "reinvent_base",
+        "--designs",
+        &format!("centerline,{reward}"),
+        "--seeds",
+        "1",
+        "--iterations",
+        "2",
+    ]);
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        table.lines().any(|l| l.starts_with("centerline")),
+        "{table}"
+    );
+    assert!(
+        table.lines().any(|l| l.contains("drfc-default.py")),
+        "{table}"
+    );
+    let policy = dir.join("python-policy.json");
+    let trained = reward_studio(&[
+        "train",
+        "--track",
+        "reinvent_base",
+        "--python",
+        reward,
+        "--iterations",
+        "2",
+        "--out",
+        policy.to_str().unwrap(),
+    ]);
+    assert!(
+        trained.status.success(),
+        "{}",
+        String::from_utf8_lossy(&trained.stderr)
+    );
+    let evaluated = reward_studio(&[
+        "evaluate",
+        "--track",
+        "reinvent_base",
+        "--policy",
+        policy.to_str().unwrap(),
+        "--python",
+        reward,
+        "--episodes",
+        "2",
+        "--json",
+    ]);
+    assert!(
+        evaluated.status.success(),
+        "{}",
+        String::from_utf8_lossy(&evaluated.stderr)
+    );
+    let summaries: Vec<serde_json::Value> = String::from_utf8_lossy(&evaluated.stderr)
+        .lines()
+        .filter_map(|l| serde_json::from_str(l).ok())
+        .collect();
+    assert_eq!(summaries.len(), 2);
+    // drfc-default pays at most 1 a call: the total is at most the calls.
+    for s in &summaries {
+        let steps = s["metrics"]["steps"].as_f64().unwrap();
+        let total = s["metrics"]["total_reward"].as_f64().unwrap();
+        assert!(total > 0.0 && total <= steps, "{s}");
+    }
+}

@@ -26,6 +26,7 @@ pub fn window(
     design: &Design,
     track: &LoadedTrack,
     lap: &Episode,
+    python: Option<&str>,
     commands: &mut Vec<Command>,
 ) {
     let mut open = true;
@@ -42,6 +43,13 @@ pub fn window(
                 .small()
                 .weak(),
             );
+            if let Some(file) = python {
+                ui.label(format!(
+                    "The car is paid by {file} now: a Python reward has none of the paper's \
+                     parameters, so these figures show the design (kept for when you switch \
+                     back), on the lap the Python reward's driver drove."
+                ));
+            }
             for (k, figure) in figures_of(design, track, lap).iter().enumerate() {
                 ui.separator();
                 ui.strong(format!("Figure {}: {}", k + 1, figure.title));
