@@ -7,10 +7,11 @@ use std::rc::Rc;
 use crate::python::native::{PythonOptions, PythonProgram};
 use crate::reward::{Design, PythonSource, RewardFailure, RewardProgram, presets};
 
-/// A reward design: a built-in preset or a design JSON file.
+/// The design arguments, shared by [`DesignArg`] and [`RewardArg`]: exactly one of the group
+/// `reward`, which [`RewardArg`]'s `--python` joins.
 #[derive(Debug, clap::Args)]
-#[group(required = true, multiple = false)]
-pub struct DesignArg {
+#[group(id = "reward", required = true, multiple = false)]
+pub struct DesignFields {
     /// A built-in preset (`reward-studio presets` lists them).
     #[arg(long)]
     preset: Option<String>,
@@ -22,14 +23,27 @@ pub struct DesignArg {
     random_design: Option<u64>,
 }
 
-impl DesignArg {
-    /// The design, with errors naming the preset or the file.
-    pub fn load(&self) -> Result<Design, String> {
+impl DesignFields {
+    fn load(&self) -> Result<Design, String> {
         load_design(
             self.preset.as_deref(),
             self.design.as_deref(),
             self.random_design,
         )
+    }
+}
+
+/// A reward design: a built-in preset or a design JSON file.
+#[derive(Debug, clap::Args)]
+pub struct DesignArg {
+    #[command(flatten)]
+    fields: DesignFields,
+}
+
+impl DesignArg {
+    /// The design, with errors naming the preset or the file.
+    pub fn load(&self) -> Result<Design, String> {
+        self.fields.load()
     }
 }
 
@@ -59,20 +73,12 @@ pub(super) fn load_design(
 
 /// The reward a run is paid by: a design, or a Python `reward_function.py`.
 #[derive(Debug, clap::Args)]
-#[group(required = true, multiple = false)]
 pub struct RewardArg {
-    /// A built-in preset (`reward-studio presets` lists them).
-    #[arg(long)]
-    preset: Option<String>,
-    /// A design JSON file (version 1).
-    #[arg(long)]
-    design: Option<PathBuf>,
-    /// A random valid design from this seed (for fuzzing).
-    #[arg(long, value_name = "SEED")]
-    random_design: Option<u64>,
+    #[command(flatten)]
+    design: DesignFields,
     /// Your own `reward_function.py`, run by python3 as a DeepRacer worker runs it (one module
     /// per run, its globals kept between calls).
-    #[arg(long, value_name = "FILE.py")]
+    #[arg(long, value_name = "FILE.py", group = "reward")]
     python: Option<PathBuf>,
 }
 
@@ -92,11 +98,7 @@ impl RewardArg {
         match &self.python {
             Some(path) => load_python(path),
             None => {
-                let design = load_design(
-                    self.preset.as_deref(),
-                    self.design.as_deref(),
-                    self.random_design,
-                )?;
+                let design = self.design.load()?;
                 Ok(LoadedReward {
                     name: design.name.clone(),
                     program: Rc::new(design),
