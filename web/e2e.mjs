@@ -496,6 +496,17 @@ try {
     const same = JSON.stringify(inPage) === JSON.stringify(native);
     if (same) agree++;
     else check(false, `${file}: the page's flake8 says ${JSON.stringify(inPage)}, flake8 natively ${JSON.stringify(native)}`);
+    // The runtime tests, as `export --check` runs them natively (timings aside); a file that
+    // imports numpy cannot load in the page, which its FAIL line says.
+    const strip = (lines) => lines.filter((l) => l.startsWith("pass:") || l.startsWith("FAIL")).map((l) => l.replace(/ \([0-9.]+ ms\)$/, ""));
+    const cli = spawnSync(join(root, "target", "debug", "reward-studio"), ["export", "--check", path]).stdout.toString().split("\n");
+    const pageRuntime = strip(s.verdict?.runtime?.Ok ?? []);
+    if (readFileSync(path, "utf8").includes("import numpy")) {
+      check(pageRuntime.length === 1 && pageRuntime[0].includes("numpy"), `${file}: the page's runtime tests say it cannot import numpy (${pageRuntime[0]})`);
+    } else {
+      check(JSON.stringify(pageRuntime) === JSON.stringify(strip(cli)) && pageRuntime.length === 6,
+        `${file}: the page's runtime tests equal export --check's (${pageRuntime.length} tests)`);
+    }
   }
   python.checks_ms = Date.now() - t;
   check(agree === toCheck.length, `the page's flake8 verdict equals native flake8 on all ${toCheck.length} files (6 community files, 5 preset exports)`);

@@ -93,8 +93,13 @@ impl RewardStudioApp {
             Command::SetPython(source) => self.set_python(source),
             Command::CheckPython => {
                 let source = self.ui.code.source();
-                let id = self.ui.tools.lint(&source);
-                self.ui.code.pending_check = Some((id, source.code));
+                self.ui.code.pending_check = Some(crate::app::panels::code_panel::PendingCheck {
+                    lint: self.ui.tools.lint(&source),
+                    validate: self.ui.tools.validate(&source, &self.live.track.track),
+                    code: source.code,
+                    flake8: None,
+                    runtime: None,
+                });
             }
             Command::FixPython => {
                 let id = self.ui.tools.fix(&self.ui.code.source());
@@ -386,15 +391,24 @@ impl RewardStudioApp {
     /// Take the validator's verdict and the fixer's rewrite when they have come.
     fn advance_tools(&mut self, ctx: &egui::Context) {
         let code = &mut self.ui.code;
-        if let Some((id, text)) = &code.pending_check {
+        if let Some(check) = &mut code.pending_check {
             ctx.request_repaint();
-            if let Some(answer) = self.ui.tools.poll(*id) {
-                code.verdict = Some(crate::app::panels::code_panel::Verdict {
-                    rules: crate::export::rules::check(text),
-                    code: text.clone(),
-                    flake8: answer
+            if let Some(answer) = self.ui.tools.poll(check.lint) {
+                check.flake8 = Some(
+                    answer
                         .map(|reply| reply.problems)
                         .map_err(|f| f.to_string()),
+                );
+            }
+            if let Some(answer) = self.ui.tools.poll(check.validate) {
+                check.runtime = Some(answer.map(|reply| reply.results).map_err(|f| f.to_string()));
+            }
+            if let (Some(flake8), Some(runtime)) = (&check.flake8, &check.runtime) {
+                code.verdict = Some(crate::app::panels::code_panel::Verdict {
+                    rules: crate::export::rules::check(&check.code),
+                    code: check.code.clone(),
+                    flake8: flake8.clone(),
+                    runtime: runtime.clone(),
                 });
                 code.pending_check = None;
             }

@@ -291,6 +291,7 @@ impl RewardStudioApp {
                     p.iter().map(|p| format!("{}:{}: {} {}", p.line, p.col, p.code, p.message))
                         .collect::<Vec<_>>()
                 }).map_err(Clone::clone),
+                "runtime": v.runtime,
             })),
             "checking": self.ui.code.pending_check.is_some() || self.ui.code.pending_fix.is_some(),
             "fix_proposed": self.ui.code.proposed_fix.is_some(),

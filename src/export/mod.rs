@@ -1,6 +1,7 @@
 //! Exporting a design: a `reward_function.py` that DeepRacer's validator accepts and that
 //! computes what the engine computes ([`python`]), checked against the validator's static rules
-//! ([`rules`]) before anything is written; and the action space as `model_metadata.json`.
+//! ([`rules`]) before anything is written; the validator's runtime inputs for any reward file
+//! ([`validator`]); and the action space as `model_metadata.json`.
 //!
 //! ```
 //! use reward_studio::export::export_python;
@@ -13,6 +14,7 @@
 pub mod python;
 pub mod rules;
 pub mod share;
+pub mod validator;
 
 use std::fmt;
 

@@ -94,6 +94,18 @@ pub fn fix_request(source: &PythonSource) -> String {
     serde_json::json!({"op": "fix", "file": source.file_name, "code": source.code}).to_string()
 }
 
+/// The validator's runtime tests on a file's text, with its inputs
+/// ([`crate::export::validator::validator_inputs`]).
+pub fn validate_request(source: &PythonSource, inputs: &serde_json::Value) -> String {
+    serde_json::json!({
+        "op": "validate",
+        "file": source.file_name,
+        "code": source.code,
+        "inputs": inputs,
+    })
+    .to_string()
+}
+
 /// Checks and fixes asked of a Python worker: answered at once natively (a python3 of their
 /// own), a few frames later in the browser (the page's Pyodide worker).
 #[derive(Default)]
@@ -110,6 +122,12 @@ impl Tools {
     /// flake8 with the validator's flags on `source`; the answer comes from [`Self::poll`].
     pub fn lint(&mut self, source: &PythonSource) -> u64 {
         self.submit(&lint_request(source))
+    }
+
+    /// The validator's runtime tests on `source` with the inputs of `track`.
+    pub fn validate(&mut self, source: &PythonSource, track: &crate::track::Track) -> u64 {
+        let inputs = crate::export::validator::validator_inputs(track);
+        self.submit(&validate_request(source, &inputs))
     }
 
     /// `source` rewritten for the validator; the answer comes from [`Self::poll`].
@@ -198,6 +216,9 @@ pub struct Reply {
     /// `fix`: the rewritten file.
     #[serde(default)]
     pub code: Option<String>,
+    /// `validate`: a line per runtime test.
+    #[serde(default)]
+    pub results: Vec<String>,
 }
 
 /// A failure as the worker reports it.

@@ -15,6 +15,8 @@ pipes; in the browser, strings passed by Pyodide). Requests:
 - {"op": "fix", "file": NAME, "code": TEXT}: the file rewritten so that flake8 passes where a
   tool can do it (autoflake drops unused imports and variables, autopep8 the E-code layout)
   -> {"ok": true, "code": TEXT}.
+- {"op": "validate", "file": NAME, "code": TEXT, "inputs": {waypoints, cases}}: the validator's
+  runtime tests -> {"ok": true, "results": ["pass: ..." | "FAIL ...", ...]}.
 
 Responses: {"ok": true} for a load; {"ok": true, "rewards": [...], "output": TEXT} for calls,
 or with "ok": false, the rewards before the failed call and "failure": {kind, message,
@@ -244,6 +246,97 @@ def fix(request):
     return {"ok": True, "code": code}
 
 
+def validate(request):
+    """The DeepRacer-on-AWS validator's runtime tests (DEEPRACER.md section 7) on a file's text:
+    one parameter; no import at call time; each input on a freshly loaded module, returning a
+    float in [-1e5, 1e5] within 5 s. One line per test, "pass: ..." or "FAIL ...". """
+    global time_limit_secs
+    import builtins
+    import inspect
+    import time
+    inputs = request["inputs"]
+    try:
+        import numpy
+        waypoints = numpy.array(inputs["waypoints"], dtype=float)
+        kind = "a numpy array"
+    except ImportError:
+        waypoints = [tuple(w) for w in inputs["waypoints"]]
+        kind = "a list of tuples (numpy is not installed)"
+    file_name = request["file"]
+    code = compile(request["code"], file_name, "exec")
+
+    def fresh():
+        module = types.ModuleType(MODULE_NAME)
+        module.__file__ = file_name
+        exec(code, module.__dict__)
+        return module
+
+    def case_params(case):
+        params = dict(case["params"])
+        params["waypoints"] = waypoints
+        return params
+
+    lines = []
+    saved_limit, time_limit_secs = time_limit_secs, 5.0
+    printed = io.StringIO()
+    # What the file prints or warns is not the verdict.
+    stdout, stderr, sys.stdout, sys.stderr = sys.stdout, sys.stderr, printed, printed
+    try:
+        try:
+            with limited():
+                module = fresh()
+        except BaseException as error:  # noqa: B902
+            return {"ok": True, "results": [f"FAIL import: {describe(error)}"]}
+        function = getattr(module, "reward_function", None)
+        if function is None:
+            return {"ok": True, "results": ["FAIL no reward_function"]}
+        if len(inspect.signature(function).parameters) != 1:
+            lines.append("FAIL reward_function must take exactly one parameter")
+        real_import = builtins.__import__
+
+        def no_import(*args, **kwargs):
+            raise ImportError("Import should be put at the top of file")
+
+        builtins.__import__ = no_import
+        try:
+            with limited():
+                function(case_params(inputs["cases"][0]))
+            lines.append("pass: no import at call time")
+        except ImportError as error:
+            lines.append(f"FAIL import at call time: {error}")
+        except BaseException:  # noqa: B902 - the other tests report what else it raises
+            pass
+        finally:
+            builtins.__import__ = real_import
+        for case in inputs["cases"]:
+            label = case["label"]
+            try:
+                with limited():
+                    call = fresh().reward_function
+                    start = time.time()
+                    result = call(case_params(case))
+                    secs = time.time() - start
+            except Timeout:
+                lines.append(f"FAIL {label} input: took more than 5 s (the limit is 5 s)")
+                continue
+            except BaseException as error:  # noqa: B902
+                lines.append(f"FAIL {label} input: raised {describe(error)}")
+                continue
+            if not isinstance(result, float):
+                lines.append(f"FAIL {label} input: returned {type(result).__name__}, not a float")
+            elif math.isnan(result) or math.isinf(result) or abs(result) > REWARD_LIMIT:
+                lines.append(f"FAIL {label} input: returned {result!r}, outside [-1e5, 1e5]")
+            elif secs > 5.0:
+                lines.append(f"FAIL {label} input: took {secs:.2f} s (the limit is 5 s)")
+            else:
+                lines.append(f"pass: {label} input -> {result!r} ({secs * 1000:.1f} ms)")
+    finally:
+        sys.stdout, sys.stderr = stdout, stderr
+        time_limit_secs = saved_limit
+    lines.append(f"waypoints were given as {kind}")
+    return {"ok": True, "results": lines}
+
+
 def handle(line):
     """One request (JSON text); the response as JSON text, or None for none."""
     global time_limit_secs
@@ -260,6 +353,8 @@ def handle(line):
         response = lint(request)
     elif op == "fix":
         response = fix(request)
+    elif op == "validate":
+        response = validate(request)
     elif op == "limit":
         time_limit_secs = float(request["secs"])
         return None

@@ -1479,6 +1479,13 @@ fn the_fixer_rewrites_a_refused_file_after_showing_its_diff_and_the_check_names_
     let rules = status["verdict"]["rules"].as_array().unwrap();
     assert_eq!(rules.len(), 1, "{rules:?}");
     assert!(rules[0].as_str().unwrap().contains("imports \"time\""));
+    // The validator's runtime tests: one parameter, no import at call time, five inputs.
+    let runtime = status["verdict"]["runtime"]["Ok"].as_array().unwrap();
+    let passed = runtime
+        .iter()
+        .filter(|l| l.as_str().unwrap().starts_with("pass:"))
+        .count();
+    assert_eq!(passed, 6, "{runtime:?}");
     let applied = &harness.state().state().python.as_ref().unwrap().code;
     assert!(!applied.contains("import math") && applied.contains("import time"));
 }

@@ -47,27 +47,44 @@ pub struct CodeEditor {
     pub loaded_from: Option<PythonSource>,
     /// The validator's verdict on a text.
     pub verdict: Option<Verdict>,
-    /// A check asked for: its job, and the text it checks.
-    pub pending_check: Option<(u64, String)>,
+    /// A check asked for: its flake8 and runtime-test jobs, and the text it checks.
+    pub pending_check: Option<PendingCheck>,
     /// A fix asked for.
     pub pending_fix: Option<u64>,
     /// A fix to show as a diff until it is applied or dismissed.
     pub proposed_fix: Option<String>,
 }
 
-/// The DeepRacer-on-AWS validator's verdict on a text: its static rules (here) and flake8 with
-/// its flags (in the Python worker).
+/// A check under way: the worker's jobs, and the text.
+#[derive(Clone, Debug)]
+pub struct PendingCheck {
+    pub lint: u64,
+    pub validate: u64,
+    pub code: String,
+    pub flake8: Option<Result<Vec<crate::python::LintProblem>, String>>,
+    pub runtime: Option<Result<Vec<String>, String>>,
+}
+
+/// The DeepRacer-on-AWS validator's verdict on a text: its static rules (here), flake8 with its
+/// flags and its runtime tests on the track in use (in the Python worker).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Verdict {
     pub code: String,
     pub rules: Vec<crate::export::rules::Violation>,
     /// flake8's problems, or why flake8 did not run.
     pub flake8: Result<Vec<crate::python::LintProblem>, String>,
+    /// A line per runtime test (`pass: …`, `FAIL …`), or why they did not run.
+    pub runtime: Result<Vec<String>, String>,
 }
 
 impl Verdict {
     pub fn passes(&self) -> bool {
-        self.rules.is_empty() && self.flake8.as_ref().is_ok_and(Vec::is_empty)
+        self.rules.is_empty()
+            && self.flake8.as_ref().is_ok_and(Vec::is_empty)
+            && self
+                .runtime
+                .as_ref()
+                .is_ok_and(|lines| !lines.iter().any(|l| l.starts_with("FAIL")))
     }
 
     /// The lines the verdict points at, for marking in the editor.
@@ -225,7 +242,7 @@ fn validator(ui: &mut egui::Ui, editor: &CodeEditor, commands: &mut Vec<Command>
         ui.label(egui::RichText::new("The text changed since the check: check again.").weak());
     }
     if verdict.passes() {
-        ui.label("The validator's static rules and flake8 pass.");
+        ui.label("The validator's static rules, flake8 and its runtime tests pass.");
     }
     for rule in &verdict.rules {
         ui.colored_label(error, format!("validator: {rule}"));
@@ -238,6 +255,16 @@ fn validator(ui: &mut egui::Ui, editor: &CodeEditor, commands: &mut Vec<Command>
         }
         Err(why) => {
             ui.colored_label(error, format!("flake8 did not run: {why}"));
+        }
+    }
+    match &verdict.runtime {
+        Ok(lines) => {
+            for line in lines.iter().filter(|l| l.starts_with("FAIL")) {
+                ui.colored_label(error, format!("runtime test: {line}"));
+            }
+        }
+        Err(why) => {
+            ui.colored_label(error, format!("the runtime tests did not run: {why}"));
         }
     }
 }
