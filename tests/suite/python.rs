@@ -500,3 +500,35 @@ fn experiment_and_evaluate_take_python_files_beside_presets() {
         assert!(total > 0.0 && total <= steps, "{s}");
     }
 }
+
+#[test]
+fn ppo_trains_against_a_python_reward_as_against_the_same_design() {
+    use reward_studio::train::ppo::{PpoSettings, PpoTrainer};
+    // The centerline preset exported: the same reward as a design and as a Python file.
+    let design = presets::preset("centerline").unwrap();
+    let python: Rc<dyn RewardProgram> = Rc::new(
+        program(
+            "centerline.py",
+            &reward_studio::export::export_python(&design).unwrap(),
+        )
+        .unwrap(),
+    );
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let sim = Simulator::new(&track);
+    let mut settings = PpoSettings {
+        max_steps: Some(100),
+        ..PpoSettings::default()
+    };
+    settings.hyperparameters.num_episodes_between_training = 3;
+    settings.hyperparameters.num_epochs = 2;
+    let mut by_design = PpoTrainer::new(&sim, design, settings.clone());
+    let mut by_python = PpoTrainer::new(&sim, python, settings);
+    for _ in 0..2 {
+        let (a, b) = (
+            by_design.iterate(&sim).unwrap(),
+            by_python.iterate(&sim).unwrap(),
+        );
+        assert_eq!((a.laps, a.steps), (b.laps, b.steps));
+        assert!((a.mean_return - b.mean_return).abs() <= 1e-9 * a.mean_return.abs().max(1.0));
+    }
+}
