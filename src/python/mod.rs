@@ -20,7 +20,7 @@ use serde::Deserialize;
 
 use crate::deepracer::params::Params;
 use crate::reward::host::RewardHost;
-use crate::reward::{FailureKind, PythonSource, RewardFailure};
+use crate::reward::{Breakdown, FailureKind, PythonSource, RewardFailure};
 
 /// The worker script, run natively by `python3 -c` and in the browser by Pyodide.
 pub const WORKER_PY: &str = include_str!("worker.py");
@@ -186,6 +186,33 @@ impl std::fmt::Display for LintProblem {
             self.line, self.col, self.code, self.message
         )
     }
+}
+
+/// The same waypoints (the same `Arc`, or equal points).
+pub(crate) fn same_points(a: &Arc<[DVec2]>, b: &Arc<[DVec2]>) -> bool {
+    Arc::ptr_eq(a, b) || **a == **b
+}
+
+/// The waypoints a run's next call request must carry: `waypoints`, unless the worker holds
+/// them already (`sent`, which then records them).
+pub(crate) fn waypoints_to_send<'w>(
+    sent: &mut Option<Arc<[DVec2]>>,
+    waypoints: &'w Arc<[DVec2]>,
+) -> Option<&'w [DVec2]> {
+    if sent.as_ref().is_some_and(|s| same_points(s, waypoints)) {
+        return None;
+    }
+    *sent = Some(waypoints.clone());
+    Some(&waypoints[..])
+}
+
+/// The rewards of a run's calls from call `first_call` on, known by their totals alone.
+pub(crate) fn totals_as_breakdowns(totals: &[f64], first_call: u64) -> Vec<Breakdown> {
+    totals
+        .iter()
+        .zip(first_call..)
+        .map(|(total, call)| Breakdown::total_only(*total, call))
+        .collect()
 }
 
 /// A run that is no longer needed.

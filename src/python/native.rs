@@ -17,7 +17,7 @@ use glam::DVec2;
 
 use super::{
     DEFAULT_TIME_LIMIT_SECS, Reply, WORKER_FILE, WORKER_PY, call_request, drop_request,
-    limit_request, load_request,
+    limit_request, load_request, same_points, totals_as_breakdowns, waypoints_to_send,
 };
 use crate::deepracer::params::Params;
 use crate::reward::{
@@ -117,7 +117,7 @@ pub fn lint(
     source: &PythonSource,
     options: &PythonOptions,
 ) -> Result<Vec<super::LintProblem>, RewardFailure> {
-    let mut reply = Worker::spawn(options)?.request(&super::lint_request(source))?;
+    let mut reply = request_once(&super::lint_request(source), options)?;
     match reply.failure() {
         Some(failure) => Err(failure),
         None => Ok(reply.problems),
@@ -127,7 +127,7 @@ pub fn lint(
 /// `source` rewritten so that flake8 passes where a tool can do it (autoflake for unused
 /// imports, autopep8 for layout), in a python3 of its own.
 pub fn fix(source: &PythonSource, options: &PythonOptions) -> Result<String, RewardFailure> {
-    let mut reply = Worker::spawn(options)?.request(&super::fix_request(source))?;
+    let mut reply = request_once(&super::fix_request(source), options)?;
     match reply.failure() {
         Some(failure) => Err(failure),
         None => Ok(reply.code.unwrap_or_default()),
@@ -181,19 +181,13 @@ impl PythonRun {
         params: &[&Params],
         waypoints: &Arc<[DVec2]>,
     ) -> (Vec<f64>, Option<RewardFailure>) {
-        let send_waypoints = !self
-            .waypoints_sent
-            .as_ref()
-            .is_some_and(|sent| same_points(sent, waypoints));
-        let request = call_request(self.run, params, send_waypoints.then_some(&waypoints[..]));
+        let send = waypoints_to_send(&mut self.waypoints_sent, waypoints);
+        let request = call_request(self.run, params, send);
         let mut worker = self.worker.borrow_mut();
         let mut reply = match worker.request(&request) {
             Ok(reply) => reply,
             Err(failure) => return (Vec::new(), Some(failure)),
         };
-        if send_waypoints {
-            self.waypoints_sent = Some(waypoints.clone());
-        }
         if worker.echo_output && !reply.output.is_empty() {
             eprint!("{}", reply.output);
         }
@@ -203,28 +197,18 @@ impl PythonRun {
     }
 }
 
-fn same_points(a: &Arc<[DVec2]>, b: &Arc<[DVec2]>) -> bool {
-    Arc::ptr_eq(a, b) || **a == **b
-}
-
 impl RewardFunction for PythonRun {
     fn call_many(&mut self, params: &[&Params]) -> (Vec<Breakdown>, Option<RewardFailure>) {
         let first_call = self.calls;
         let (totals, failure) = self.totals(params);
-        let rewards = totals
-            .iter()
-            .zip(first_call..)
-            .map(|(total, call)| Breakdown::total_only(*total, call))
-            .collect();
-        (rewards, failure)
+        (totals_as_breakdowns(&totals, first_call), failure)
     }
 
     fn call(&mut self, params: &Params) -> Result<Breakdown, RewardFailure> {
-        let call = self.calls;
-        let (rewards, failure) = self.totals(&[params]);
-        match (rewards.first(), failure) {
+        let (mut rewards, failure) = self.call_many(&[params]);
+        match (rewards.pop(), failure) {
             (_, Some(failure)) => Err(failure),
-            (Some(total), None) => Ok(Breakdown::total_only(*total, call)),
+            (Some(breakdown), None) => Ok(breakdown),
             (None, None) => Err(RewardFailure::new(
                 FailureKind::Runtime,
                 "the Python worker returned no reward",

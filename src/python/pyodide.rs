@@ -20,11 +20,11 @@ use wasm_bindgen::prelude::*;
 
 use super::{
     DEFAULT_TIME_LIMIT_SECS, Reply, WORKER_FILE, WORKER_PY, call_request, drop_request,
-    load_request,
+    load_request, totals_as_breakdowns, waypoints_to_send,
 };
 use crate::deepracer::params::Params;
 use crate::reward::host::{Calls, RewardHost, RunId, Scored, Ticket};
-use crate::reward::{Breakdown, FailureKind, PythonSource};
+use crate::reward::{FailureKind, PythonSource};
 
 /// The worker script's URL, relative to the page.
 pub const WORKER_URL: &str = "./python_worker.mjs";
@@ -361,17 +361,14 @@ impl RewardHost for PyodideHost {
                 parts.push((run, id, params));
                 continue;
             }
+            // A run's calls are of one track: the waypoints of the first go with the request
+            // when the worker does not hold them yet.
             let waypoints = params.first().map(|p| p.waypoints.clone());
-            let send_waypoints = match (&waypoints, &info.waypoints_sent) {
-                (Some(w), Some(sent)) => !(Arc::ptr_eq(w, sent) || **w == **sent),
-                (Some(_), None) => true,
-                (None, _) => false,
-            };
+            let send = waypoints
+                .as_ref()
+                .and_then(|w| waypoints_to_send(&mut info.waypoints_sent, w));
             let refs: Vec<&Params> = params.iter().collect();
-            let text = call_request(run, &refs, waypoints.as_deref().filter(|_| send_waypoints));
-            if send_waypoints {
-                info.waypoints_sent = waypoints;
-            }
+            let text = call_request(run, &refs, send);
             let id = Shared::send(&self.shared, &text, true, false);
             parts.push((run, id, params));
         }
@@ -412,14 +409,8 @@ impl RewardHost for PyodideHost {
                     break;
                 }
             };
-            let first = info.calls;
-            info.calls += reply.rewards.len() as u64;
-            let rewards: Vec<Breakdown> = reply
-                .rewards
-                .iter()
-                .zip(first..)
-                .map(|(total, call)| Breakdown::total_only(*total, call))
-                .collect();
+            let rewards = totals_as_breakdowns(&reply.rewards, info.calls);
+            info.calls += rewards.len() as u64;
             let failure = load_failure.or_else(|| reply.failure());
             let done = rewards.len();
             scored.rewards.push(rewards);

@@ -125,29 +125,20 @@ impl Episode {
     /// failed call ends the copy there, as it would have ended the episode (an episode that
     /// another reward already ended keeps its end).
     pub fn rescored(&self, reward: &mut dyn RewardFunction) -> Episode {
-        let mut out = self.clone();
-        for (k, step) in out.steps.iter_mut().enumerate() {
-            if step.reward.is_none() {
-                continue;
-            }
-            match reward.call(&step.params) {
-                Ok(breakdown) => step.reward = Some(breakdown),
-                Err(failure) => {
-                    step.reward = None;
-                    step.status = Status::RewardError;
-                    out.status = Status::RewardError;
-                    out.failure = Some(failure.at_call(&step.params));
-                    out.steps.truncate(k + 1);
-                    break;
-                }
-            }
-        }
-        out
+        let called: Vec<&Params> = self
+            .steps
+            .iter()
+            .filter(|s| s.reward.is_some())
+            .map(|s| &s.params)
+            .collect();
+        let (rewards, failure) = reward.call_many(&called);
+        self.clone().paid(rewards, failure)
     }
 
-    /// The episode driven with a [`crate::reward::host::Recorder`], paid by the rewards a
-    /// host returned for its calls (in order). A `failure` ends it at the call after the last
-    /// reward, as it would have ended the episode.
+    /// The episode with its called steps paid by `rewards` (in order): driven with a
+    /// [`crate::reward::host::Recorder`] and paid by what a host returned, or re-scored. A
+    /// `failure` ends it at the call after the last reward, as it would have ended the episode
+    /// (an episode that an earlier reward already ended keeps its end).
     pub fn paid(mut self, rewards: Vec<Breakdown>, failure: Option<RewardFailure>) -> Episode {
         let mut rewards = rewards.into_iter();
         for k in 0..self.steps.len() {

@@ -175,33 +175,27 @@ impl<'t> Simulator<'t> {
                 )
             };
             let time_secs = f64::from(step - 1) * STEP_SECS;
-            let breakdown = if step >= 2 {
-                match reward.call(&params) {
-                    Ok(breakdown) => Some(breakdown),
-                    Err(failure) => {
-                        let failure = failure.at_call(&params);
-                        visit(TraceStep {
-                            car,
-                            action,
-                            params,
-                            reward: None,
-                            status: Status::RewardError,
-                            time_secs,
-                        });
-                        return Err(failure);
-                    }
-                }
-            } else {
-                None
+            // PREPARE (step 1) calls no reward; a failed call is the episode's last step.
+            let (breakdown, failure) = match (step >= 2).then(|| reward.call(&params)) {
+                None => (None, None),
+                Some(Ok(breakdown)) => (Some(breakdown), None),
+                Some(Err(failure)) => (None, Some(failure.at_call(&params))),
             };
             visit(TraceStep {
                 car,
                 action,
                 params,
                 reward: breakdown,
-                status,
+                status: if failure.is_some() {
+                    Status::RewardError
+                } else {
+                    status
+                },
                 time_secs,
             });
+            if let Some(failure) = failure {
+                return Err(failure);
+            }
             if status.is_terminal() {
                 return Ok(status);
             }

@@ -209,14 +209,8 @@ impl Live {
             };
             self.episode = match &mut self.python {
                 None => simulate(&self.track.track, state, inputs.log, policy),
-                Some(_) if state.driver.kind == DriverKind::Greedy => greedy_refused(state),
                 Some(python) => {
-                    let mut recorder = crate::reward::host::Recorder::default();
-                    let recorded =
-                        simulate_with(&self.track.track, state, inputs.log, policy, &mut recorder);
-                    let shown = python.score(recorded, recorder);
-                    // Natively the worker has answered already.
-                    python.poll().unwrap_or(shown)
+                    simulate_for_python(python, &self.track.track, state, inputs.log, policy)
                 }
             };
             if let Some(run) = &mut self.training {
@@ -336,25 +330,12 @@ impl Live {
                 // B's trajectory, its calls recorded for A.
                 let mut recorder = crate::reward::host::Recorder::default();
                 let recorded = self.episode.rescored(&mut recorder);
-                let shown = a.same.score(recorded, recorder);
-                let same = a.same.poll().unwrap_or(shown);
+                let same = a.same.score(recorded, recorder);
                 let own = own_mode.then(|| {
                     let mut state_a = state.clone();
                     state_a.python = Some(source_a.clone());
                     state_a.use_python = true;
-                    if state.driver.kind == DriverKind::Greedy {
-                        return greedy_refused(&state_a);
-                    }
-                    let mut recorder = crate::reward::host::Recorder::default();
-                    let recorded = simulate_with(
-                        &self.track.track,
-                        &state_a,
-                        inputs.log,
-                        policy,
-                        &mut recorder,
-                    );
-                    let shown = a.own.score(recorded, recorder);
-                    a.own.poll().unwrap_or(shown)
+                    simulate_for_python(&mut a.own, &self.track.track, &state_a, inputs.log, policy)
                 });
                 self.comparison = Some(Comparison { same, own });
             }
@@ -485,10 +466,26 @@ pub fn simulate(
     simulate_with(track, state, log, policy, &mut engine)
 }
 
-/// What stands for the live episode when the greedy driver is asked to drive for a Python
-/// reward: it looks ahead with copies of the reward's state, which a module's is not.
-fn greedy_refused(state: &State) -> Episode {
-    let name = state.active_python().map_or("", |p| p.short_name());
+/// The live episode for a Python reward: driven with a recorder, its calls sent to `python`
+/// (paid at once natively, later in the browser). The greedy driver is refused: it looks ahead
+/// with copies of the reward's state, which a module's is not.
+fn simulate_for_python(
+    python: &mut LivePython,
+    track: &Track,
+    state: &State,
+    log: Option<&LoadedLog>,
+    policy: Option<&crate::policy::Policy>,
+) -> Episode {
+    if state.driver.kind == DriverKind::Greedy {
+        return greedy_refused(python.source.short_name());
+    }
+    let mut recorder = crate::reward::host::Recorder::default();
+    let recorded = simulate_with(track, state, log, policy, &mut recorder);
+    python.score(recorded, recorder)
+}
+
+/// What stands for the episode when the greedy driver is asked to drive for `name`.
+fn greedy_refused(name: &str) -> Episode {
     Episode {
         status: crate::sim::Status::RewardError,
         failure: Some(crate::reward::RewardFailure::new(

@@ -49,8 +49,9 @@ impl LivePython {
     }
 
     /// Send the calls of `recorded` (driven with `recorder`) to a fresh run; the episode to
-    /// show until they are paid: the same steps without rewards (a file that did not load
-    /// shows its failure on the first call).
+    /// show now: paid when the host answered at once (natively), else the same steps without
+    /// rewards until [`Self::poll`] has them (a file that did not load shows its failure on
+    /// the first call).
     pub fn score(&mut self, recorded: Episode, recorder: Recorder) -> Episode {
         self.cancel();
         let unpaid = without_rewards(&recorded);
@@ -67,7 +68,7 @@ impl LivePython {
                     recorded,
                     submitted: web_time::Instant::now(),
                 });
-                unpaid
+                self.poll().unwrap_or(unpaid)
             }
             Err(failure) => recorded.paid(Vec::new(), Some(failure.clone())),
         }
