@@ -12,6 +12,7 @@
 //! | [`geom`] | plane geometry: segments, polylines, polygons, the closed spline |
 //! | [`track`] | a validated track, the built-in catalogue, track files, drawn tracks |
 //! | [`deepracer`] | DeepRacer's side: the `params` dict, action spaces, simtrace logs, step time and command limits |
+//! | [`raceline`] | the racing line: minimum-curvature and minimum-time lines, their speed profile and lap time |
 //! | [`reward`] | the paper's formulas, curvature, AWS samples, the design document and its engine |
 //! | [`sim`] | the calibrated car, episodes as DeepRacer runs them, the `Driver` trait, log replay, calibration |
 //! | [`policy`] | a learned policy: its observation, its network, the policy as a driver |
@@ -34,6 +35,8 @@ pub mod geom;
 pub mod track;
 
 pub mod deepracer;
+
+pub mod raceline;
 
 pub mod reward;
 

@@ -18,6 +18,42 @@ fn embedded_tracks_load_with_the_same_lengths_in_wasm() {
     }
 }
 
+#[path = "common/raceline_check.rs"]
+mod raceline_check;
+
+/// Every built-in track's racing line, computed in the browser and checked against its
+/// track; the time each took goes to the test log (docs/measurements.md).
+#[wasm_bindgen_test]
+fn every_built_in_track_gets_a_closed_racing_line_inside_the_margin() {
+    let mut failures = Vec::new();
+    let mut times_ms = Vec::new();
+    for entry in catalog::entries() {
+        let track = entry.load().unwrap();
+        let (found, plan) = raceline_check::check(entry.file_stem, &track);
+        failures.extend(found);
+        if let Some((plan, plan_secs)) = plan {
+            let plan_ms = plan_secs * 1e3;
+            times_ms.push(plan_ms);
+            console_log!(
+                "raceline {} points {} line {:.2} s centre {:.2} s in {:.0} ms",
+                entry.file_stem,
+                plan.line.points_m.len(),
+                plan.line.lap_time_secs(),
+                plan.centre.lap_time_secs,
+                plan_ms
+            );
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    times_ms.sort_by(f64::total_cmp);
+    console_log!(
+        "raceline in wasm: median {:.0} ms, max {:.0} ms over {} tracks",
+        times_ms[times_ms.len() / 2],
+        times_ms[times_ms.len() - 1],
+        times_ms.len()
+    );
+}
+
 #[wasm_bindgen_test]
 async fn the_app_starts_on_a_canvas_and_draws_frames() {
     let document = web_sys::window().unwrap().document().unwrap();

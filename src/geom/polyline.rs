@@ -17,6 +17,8 @@
 
 use glam::DVec2;
 
+use crate::geom::segment::segments_intersect;
+
 /// A sequence of points and the cumulative length at each: `s_0 = 0`,
 /// `s_{j+1} = s_j + |Q_{j+1} − Q_j|` (summed in order, as GEOS sums `length`).
 #[derive(Clone, Debug, PartialEq)]
@@ -438,6 +440,56 @@ impl Polyline {
             segment: j,
             distance_m: nearest.distance_m,
         }
+    }
+
+    /// The least distance from the segment `a`–`b` to the polyline (0 where they cross),
+    /// exactly: every polyline segment that can come nearer than the projection of the
+    /// segment's midpoint (found from `hint`) is measured segment to segment.
+    ///
+    /// ```
+    /// use glam::DVec2;
+    /// use reward_studio::geom::polyline::Polyline;
+    /// let square = Polyline::new(vec![
+    ///     DVec2::new(0.0, 0.0), DVec2::new(1.0, 0.0), DVec2::new(1.0, 1.0),
+    ///     DVec2::new(0.0, 1.0), DVec2::new(0.0, 0.0),
+    /// ]);
+    /// // A chord that passes the corner (1, 0) at 0.05·√2 while both ends are 0.5 away.
+    /// let d = square.distance_to_segment_m(DVec2::new(0.6, -0.5), DVec2::new(1.5, 0.4), 0);
+    /// assert!((d - 0.05 * 2f64.sqrt()).abs() < 1e-12);
+    /// assert_eq!(square.distance_to_segment_m(DVec2::new(0.5, 0.5), DVec2::new(1.5, 0.5), 0), 0.0);
+    /// ```
+    pub fn distance_to_segment_m(&self, a: DVec2, b: DVec2, hint: usize) -> f64 {
+        let n = self.segment_count();
+        let mid = a.lerp(b, 0.5);
+        if n == 0 {
+            return geos_point_to_segment(self.points_m[0], a, b);
+        }
+        // Every point of a–b is within half its length of the midpoint.
+        let bound = self.project_near(mid, hint).distance_m + 0.5 * a.distance(b) + 1e-9;
+        let measure = |j: usize| {
+            let (c, d) = (self.points_m[j], self.points_m[j + 1]);
+            if segments_intersect(a, b, c, d) {
+                return 0.0;
+            }
+            geos_point_to_segment(a, c, d)
+                .min(geos_point_to_segment(b, c, d))
+                .min(geos_point_to_segment(c, a, b))
+                .min(geos_point_to_segment(d, a, b))
+        };
+        let Some(cells) = self.grid.cells(mid, bound, n) else {
+            return (0..n).map(measure).fold(f64::INFINITY, f64::min);
+        };
+        let mut least = f64::INFINITY;
+        for j in cells.flatten() {
+            let j = *j as usize;
+            let (c, d) = (self.points_m[j], self.points_m[j + 1]);
+            let (box_lo, box_hi) = (c.min(d) - bound, c.max(d) + bound);
+            if mid.x < box_lo.x || mid.x > box_hi.x || mid.y < box_lo.y || mid.y > box_hi.y {
+                continue;
+            }
+            least = least.min(measure(j));
+        }
+        least
     }
 
     /// shapely's `interpolate`: the point at arc length `s_m`, clamped to `[0, L]`.

@@ -30,6 +30,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::deepracer::params::BasePose;
 use crate::deepracer::{MAX_STEERING_DEG, clip_command, clip_steering_deg};
+use crate::raceline::CarLimits;
 
 /// The rear axle in the base_link frame (SIM urdf: rear wheels at x = −0.081663).
 pub const REAR_AXLE_IN_CAR_M: f64 = -0.081663;
@@ -134,6 +135,25 @@ impl CarModel {
     pub fn max_curvature_per_m(&self, speed_mps: f64) -> f64 {
         self.curvature_per_m(MAX_STEERING_DEG.to_radians(), speed_mps)
             .abs()
+    }
+
+    /// What the racing line's speed profile needs of this car, with commands between
+    /// `floor_command_mps` and `top_command_mps` (an action space's range; both clipped to
+    /// DeepRacer's 0.1–4 m/s).
+    pub fn limits(&self, floor_command_mps: f64, top_command_mps: f64) -> CarLimits {
+        let (floor, _) = clip_command(floor_command_mps, 0.0);
+        let (top, _) = clip_command(top_command_mps, 0.0);
+        CarLimits {
+            max_lateral_accel_mps2: self.max_lateral_accel_mps2,
+            max_yaw_rate_radps: self.max_yaw_rate_radps,
+            wheelbase_m: self.wheelbase_m,
+            understeer_s2_per_m: self.understeer_s2_per_m,
+            max_steering_rad: MAX_STEERING_DEG.to_radians(),
+            top_speed_mps: self.speed_gain * top.max(floor),
+            floor_speed_mps: self.speed_gain * floor,
+            speed_time_constant_secs: self.speed_time_constant_secs,
+            speed_gain: self.speed_gain,
+        }
     }
 
     /// Advance `state` by `dt_secs` under the commanded speed and steering (clipped here).

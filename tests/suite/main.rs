@@ -5,12 +5,15 @@
 
 #[path = "../common/cross_target.rs"]
 mod cross_target;
+#[path = "../common/raceline_check.rs"]
+mod raceline_check;
 
 mod calibration;
 mod cli;
 mod logs;
 mod properties;
 mod python;
+mod raceline;
 mod reward;
 mod reward_properties;
 mod simulator;
