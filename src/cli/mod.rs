@@ -5,8 +5,27 @@ use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
 
+/// clap's `ValueEnum` for a core enum (the core does not depend on clap): the variants and
+/// the word for each on the command line.
+macro_rules! value_enum {
+    ($ty:ident { $($variant:ident => $word:literal),+ $(,)? }) => {
+        impl clap::ValueEnum for $ty {
+            fn value_variants<'a>() -> &'a [Self] {
+                &[$($ty::$variant),+]
+            }
+
+            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+                Some(clap::builder::PossibleValue::new(match self {
+                    $($ty::$variant => $word),+
+                }))
+            }
+        }
+    };
+}
+
 mod export;
 pub mod figure_png;
+mod raceline;
 mod reward;
 mod train;
 
@@ -278,6 +297,10 @@ pub enum CliCommand {
         #[arg(long)]
         out: PathBuf,
     },
+    /// The racing line of a track: the fastest line the car can hold within the road less a
+    /// margin, its speed profile and estimated lap time; prints its length, lap time and speed
+    /// range, and writes it as `.json`, `.npy` or `.csv`.
+    Raceline(raceline::RacelineArgs),
     /// Print a preset's design JSON (a starting point for `--design FILE`), or check a design
     /// file.
     Design {
@@ -380,6 +403,7 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         CliCommand::Evaluate { .. } => train::evaluate(command, out),
         CliCommand::Experiment { .. } => train::experiment(command, out),
         CliCommand::Draw { .. } => draw(command, out),
+        CliCommand::Raceline(args) => raceline::run(args, out),
         CliCommand::Presets => list_presets(out).map_err(|e| format!("could not write: {e}")),
         CliCommand::Design { design } => {
             let design = design.load()?;

@@ -354,24 +354,6 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
     Ok(())
 }
 
-/// clap's `ValueEnum` for a core enum (the core does not depend on clap): the variants and
-/// the word for each on the command line.
-macro_rules! value_enum {
-    ($ty:ident { $($variant:ident => $word:literal),+ $(,)? }) => {
-        impl clap::ValueEnum for $ty {
-            fn value_variants<'a>() -> &'a [Self] {
-                &[$($ty::$variant),+]
-            }
-
-            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-                Some(clap::builder::PossibleValue::new(match self {
-                    $($ty::$variant => $word),+
-                }))
-            }
-        }
-    };
-}
-
 // `--algo cem|ppo`, `--loss-type huber|mse`.
 value_enum!(Algorithm { Cem => "cem", Ppo => "ppo" });
 value_enum!(LossType { Huber => "huber", MeanSquaredError => "mse" });

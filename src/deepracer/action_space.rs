@@ -172,6 +172,17 @@ impl ActionSpace {
     }
 
     /// The fastest speed any action commands.
+    /// The lowest speed it commands.
+    pub fn min_speed_mps(&self) -> f64 {
+        match self {
+            Discrete { actions } => actions
+                .iter()
+                .map(|a| a.speed_mps)
+                .fold(f64::INFINITY, f64::min),
+            Continuous { speed_mps, .. } => speed_mps.low,
+        }
+    }
+
     pub fn max_speed_mps(&self) -> f64 {
         match self {
             Discrete { actions } => actions.iter().map(|a| a.speed_mps).fold(0.0, f64::max),

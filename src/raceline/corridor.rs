@@ -154,11 +154,12 @@ impl Corridor {
             while last < SECTION_GRID && on_road(last + 1) {
                 last += 1;
             }
-            let (best_t, room_m) = (first..=last)
-                .map(|i| (grid(i), room(grid(i))))
-                .fold((t_centre, f64::NEG_INFINITY), |best, x| {
+            let (best_t, room_m) = (first..=last).map(|i| (grid(i), room(grid(i)))).fold(
+                (t_centre, f64::NEG_INFINITY),
+                |best, x| {
                     if x.1 > best.1 { x } else { best }
-                });
+                },
+            );
             if room_m < wanted_m {
                 return Err(RacelineError::NoRoom {
                     s_m: k as f64 * spacing_m,

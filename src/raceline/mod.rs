@@ -27,6 +27,7 @@
 //! ```
 
 pub mod corridor;
+pub mod file;
 pub mod qp;
 pub mod speed;
 

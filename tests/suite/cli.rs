@@ -505,3 +505,121 @@ fn draw_writes_a_track_that_simulate_and_train_use_and_bad_points_are_named() {
         stderr(&bad)
     );
 }
+
+#[test]
+fn raceline_writes_json_npy_and_csv_and_prints_the_lap() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let json_path = dir.join("line.json");
+    let out = reward_studio(&[
+        "raceline",
+        "--track",
+        "reinvent_base",
+        "--spacing",
+        "0.3",
+        "--out",
+        json_path.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    for label in ["length ", "estimated lap ", "speed command ", "written "] {
+        assert!(text.contains(label), "{label} missing from {text}");
+    }
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json_path).unwrap()).unwrap();
+    assert_eq!(file["format"], "reward-studio-raceline");
+    assert_eq!(file["version"], 1);
+    assert_eq!(file["track"], "reinvent_base");
+    let points = file["points"].as_array().unwrap();
+    let speeds = file["speed_mps"].as_array().unwrap();
+    assert_eq!(points.len(), speeds.len());
+    assert_eq!(points[0], points[points.len() - 1], "the loop closes");
+    let track = reward_studio::track::catalog::find("reinvent_base")
+        .unwrap()
+        .load()
+        .unwrap();
+    for p in points {
+        let p = glam::DVec2::new(p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+        assert!(track.road_contains(p), "{p}");
+    }
+    let (lap, centre) = (
+        file["lap_time_s"].as_f64().unwrap(),
+        file["centre_lap_time_s"].as_f64().unwrap(),
+    );
+    assert!(lap < centre, "{lap} vs {centre}");
+    // The printed numbers are the file's.
+    assert!(text.contains(&format!("{lap:.2} s flying")), "{text}");
+    let speed = |v: &serde_json::Value| v.as_f64().unwrap();
+    let slowest = speeds.iter().map(speed).fold(f64::INFINITY, f64::min);
+    let fastest = speeds.iter().map(speed).fold(0.0, f64::max);
+    assert!(
+        text.contains(&format!("{slowest:.2}–{fastest:.2} m/s")),
+        "{text}"
+    );
+    assert!(fastest <= 4.0 && slowest > 0.1);
+
+    let npy_path = dir.join("line.npy");
+    let csv_path = dir.join("line.csv");
+    for path in [&npy_path, &csv_path] {
+        let out = reward_studio(&[
+            "raceline",
+            "--track",
+            "reinvent_base",
+            "--spacing",
+            "0.3",
+            "--out",
+            path.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    let matrix =
+        reward_studio::util::npy::read_f64_matrix(&std::fs::read(&npy_path).unwrap()).unwrap();
+    assert_eq!((matrix.rows, matrix.cols), (points.len(), 2));
+    assert_eq!(matrix.row(1)[0], points[1][0].as_f64().unwrap());
+    let csv = std::fs::read_to_string(&csv_path).unwrap();
+    assert_eq!(csv.lines().next(), Some("x_m,y_m,speed_mps"));
+    assert_eq!(csv.lines().count(), points.len() + 1);
+}
+
+#[test]
+fn raceline_takes_the_action_spaces_speeds_and_names_what_is_wrong() {
+    // A continuous 0.5–1 m/s action space: the line cannot go faster than 1.018 m/s anywhere,
+    // so its lap is about its length at that speed.
+    let metadata = scratch(
+        "slow_metadata.json",
+        r#"{"action_space": {"speed": {"low": 0.5, "high": 1.0},
+            "steering_angle": {"low": -30, "high": 30}},
+            "action_space_type": "continuous", "version": "5"}"#,
+    );
+    let out = reward_studio(&[
+        "raceline",
+        "--track",
+        "reinvent_base",
+        "--spacing",
+        "0.3",
+        "--method",
+        "min-curvature",
+        "--action-space",
+        metadata.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(text.contains("minimum curvature"), "{text}");
+    assert!(text.contains("–1.00 m/s"), "{text}");
+    for (args, wanted) in [
+        (vec!["--margin", "0.5"], "reinvent_base: no line fits: "),
+        (
+            vec!["--out", "line.txt"],
+            "line.txt: write the line as .json, .npy or .csv",
+        ),
+        (
+            vec!["--spacing", "2"],
+            "spacing 2 m is outside [0.03, 0.5] m",
+        ),
+    ] {
+        let mut all = vec!["raceline", "--track", "reinvent_base"];
+        all.extend(args);
+        let out = reward_studio(&all);
+        assert!(!out.status.success());
+        assert!(stderr(&out).contains(wanted), "{}", stderr(&out));
+    }
+}

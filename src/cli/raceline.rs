@@ -1,0 +1,106 @@
+//! `reward-studio raceline`: the racing line of a track, written as JSON, `.npy` or CSV.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::deepracer::{MAX_SPEED_MPS, MIN_SPEED_MPS};
+use crate::raceline::file::RacelineFile;
+use crate::raceline::{self, CarLimits, LineMethod, LineSettings};
+use crate::sim::car::CarModel;
+
+use super::{load_track_arg, read_action_space};
+
+/// The racing line's flags.
+#[derive(Debug, clap::Args)]
+pub struct RacelineArgs {
+    /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
+    #[arg(long)]
+    pub track: String,
+    /// Kept from both borders (m); the default keeps all four wheels on the road at any
+    /// heading (the wheel centres' circle round the car's centre, 0.1155 m).
+    #[arg(long)]
+    pub margin: Option<f64>,
+    /// `min-time` (the fastest lap of the curvature–length family) or `min-curvature`.
+    #[arg(long, value_enum, default_value = "min-time")]
+    pub method: LineMethod,
+    /// Distance between the line's points (m).
+    #[arg(long, default_value_t = raceline::DEFAULT_SPACING_M)]
+    pub spacing: f64,
+    /// A `model_metadata.json` whose action space sets the top and the lowest speed command
+    /// (default: DeepRacer's 0.1–4 m/s).
+    #[arg(long)]
+    pub action_space: Option<PathBuf>,
+    /// Write the line: `.json`, `.npy` (N×2 points) or `.csv` (x_m, y_m, speed_mps).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+value_enum!(LineMethod { MinTime => "min-time", MinCurvature => "min-curvature" });
+
+/// The car limits for a command range: an action space's, or DeepRacer's whole range.
+pub fn car_limits(action_space: Option<&Path>) -> Result<CarLimits, String> {
+    let (floor, top) = match action_space {
+        Some(path) => {
+            let space = read_action_space(path)?;
+            (space.min_speed_mps(), space.max_speed_mps())
+        }
+        None => (MIN_SPEED_MPS, MAX_SPEED_MPS),
+    };
+    Ok(CarModel::default().limits(floor, top))
+}
+
+pub fn run(args: &RacelineArgs, out: &mut dyn Write) -> Result<(), String> {
+    let track = load_track_arg(&args.track)?;
+    let limits = car_limits(args.action_space.as_deref())?;
+    let settings = LineSettings {
+        margin_m: args.margin.unwrap_or_else(raceline::default_margin_m),
+        spacing_m: args.spacing,
+        method: args.method,
+    };
+    let started = web_time::Instant::now();
+    let plan =
+        raceline::plan(&track, &settings, &limits).map_err(|e| format!("{}: {e}", args.track))?;
+    let compute_ms = started.elapsed().as_secs_f64() * 1e3;
+    let file = RacelineFile::of_plan(&args.track, &plan, &limits);
+    let (slowest, fastest) = file.speed_range_mps();
+    let write = |text: String| writeln!(out, "{text}").map_err(|e| format!("could not write: {e}"));
+    let mut lines = vec![
+        format!("track            {}", args.track),
+        format!(
+            "line             {} ({} points, {:.3} m from the borders)",
+            settings.method.label(),
+            plan.line.points_m.len(),
+            settings.margin_m
+        ),
+        format!(
+            "length           {:.2} m (centre line {:.2} m)",
+            plan.line.length_m(),
+            track.length_m()
+        ),
+        format!(
+            "estimated lap    {:.2} s flying, {:.2} s from rest (centre line {:.2} s flying)",
+            plan.line.lap_time_secs(),
+            plan.line.profile.lap_from_rest_secs,
+            plan.centre.lap_time_secs
+        ),
+        format!("speed command    {slowest:.2}–{fastest:.2} m/s"),
+        format!("computed in      {compute_ms:.0} ms"),
+    ];
+    if let Some(path) = &args.out {
+        let bytes = match path.extension().and_then(|e| e.to_str()) {
+            Some("json") => file.to_json().into_bytes(),
+            Some("npy") => file.to_npy(),
+            Some("csv") => file.to_csv().into_bytes(),
+            _ => {
+                return Err(format!(
+                    "{}: write the line as .json, .npy or .csv",
+                    path.display()
+                ));
+            }
+        };
+        std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+        lines.push(format!("written          {}", path.display()));
+    }
+    let mut out_text = lines.into_iter();
+    out_text.try_for_each(write)
+}
