@@ -84,13 +84,17 @@ pub enum CliCommand {
         track: String,
         #[command(flatten)]
         reward: RewardArg,
-        /// Who drives: `pure-pursuit`, `greedy`, or `replay:LOG` (the poses and actions of a
-        /// simtrace CSV or simulation log, re-scored).
+        /// Who drives: `pure-pursuit` (on the centre line), `racing-line` (pure pursuit on the
+        /// racing line at its speed profile, for the car and this action space), `greedy`, or
+        /// `replay:LOG` (the poses and actions of a simtrace CSV or simulation log, re-scored).
         #[arg(long, default_value = "pure-pursuit", value_parser = parse_driver)]
         driver: DriverArg,
-        /// Pure pursuit: the look-ahead distance (m).
-        #[arg(long, default_value_t = 0.5)]
-        lookahead: f64,
+        /// Pure pursuit: the look-ahead distance (m; default 0.5, on the racing line 0.3).
+        #[arg(long)]
+        lookahead: Option<f64>,
+        /// The racing-line driver: the share of the car's grip it corners at (0.05–1).
+        #[arg(long, default_value_t = crate::drivers::racing_line::DEFAULT_GRIP_SHARE)]
+        grip_share: f64,
         /// Pure pursuit: a constant speed (m/s) instead of the curvature speed plan.
         #[arg(long)]
         speed: Option<f64>,
@@ -354,6 +358,8 @@ pub struct TrainerArgs {
 pub enum DriverArg {
     PurePursuit,
     Greedy,
+    /// Pure pursuit on the racing line at its speed profile.
+    RacingLine,
     Replay(PathBuf),
 }
 
@@ -361,10 +367,11 @@ fn parse_driver(text: &str) -> Result<DriverArg, String> {
     match text {
         "pure-pursuit" => Ok(DriverArg::PurePursuit),
         "greedy" => Ok(DriverArg::Greedy),
+        "racing-line" => Ok(DriverArg::RacingLine),
         _ => match text.strip_prefix("replay:") {
             Some(path) if !path.is_empty() => Ok(DriverArg::Replay(PathBuf::from(path))),
             _ => Err(format!(
-                "{text:?} is not a driver: use pure-pursuit, greedy or replay:LOG"
+                "{text:?} is not a driver: use pure-pursuit, greedy, racing-line or replay:LOG"
             )),
         },
     }
@@ -503,6 +510,7 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
         reward,
         driver,
         lookahead,
+        grip_share,
         speed,
         lateral_accel,
         action_space,
@@ -519,6 +527,7 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
     else {
         unreachable!("simulate is called with its own command")
     };
+    let track_arg = track;
     let mut track = load_track_arg(track)?;
     if *reverse {
         track = track.reversed();
@@ -552,6 +561,29 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
         DriverArg::Replay(log) => {
             crate::sim::replay::replay_episodes(&track, &read_log(log)?.rows, run.as_mut())
         }
+        DriverArg::RacingLine => {
+            let line = crate::drivers::racing_line::line_of(&sim)
+                .map_err(|e| format!("{track_arg}: {e}"))?;
+            let driven = crate::drivers::racing_line::driven_profile(
+                &line,
+                &crate::drivers::racing_line::limits_of(&sim),
+                *grip_share,
+            );
+            eprintln!(
+                "racing line: {:.2} m, estimated lap {:.2} s from rest at the car's grip, \
+                 {:.2} s at the {:.0} % the driver corners at",
+                line.length_m(),
+                line.profile.lap_from_rest_secs,
+                driven.lap_from_rest_secs,
+                grip_share * 100.0
+            );
+            let spec = DriverSpec::RacingLine {
+                lookahead_m: lookahead.unwrap_or(crate::drivers::racing_line::DEFAULT_LOOKAHEAD_M),
+                grip_share: *grip_share,
+            };
+            let mut driver = spec.build(&sim, Some(&line));
+            sim.run_episodes(driver.as_mut(), run.as_mut(), *start, advance, *episodes)
+        }
         DriverArg::PurePursuit | DriverArg::Greedy => {
             let spec = if *driver == DriverArg::Greedy {
                 DriverSpec::Greedy {
@@ -559,7 +591,7 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
                 }
             } else {
                 DriverSpec::PurePursuit {
-                    lookahead_m: *lookahead,
+                    lookahead_m: lookahead.unwrap_or(0.5),
                     speed: match speed {
                         Some(speed_mps) => SpeedChoice::Constant {
                             speed_mps: *speed_mps,
@@ -570,7 +602,7 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
                     },
                 }
             };
-            let mut driver = spec.build(&sim.action_space);
+            let mut driver = spec.build(&sim, None);
             sim.run_episodes(driver.as_mut(), run.as_mut(), *start, advance, *episodes)
         }
     };

@@ -7,6 +7,8 @@
 //! - [`Greedy`]: the action with the highest summed reward over the next few steps when held
 //!   (`horizon_steps`) — it shows what the reward literally pays for.
 //! - [`Recorded`]: a list of actions played back.
+//! - [`racing_line`]: pure pursuit on the racing line at its speed profile, the reference lap
+//!   a trained policy can be measured against.
 //!
 //! [`DriverSpec`] describes a driver by its settings and builds it (the app and the CLI both
 //! go through it); [`EpisodeSource`] adds a policy and a replayed log, and runs the episode.
@@ -15,6 +17,7 @@
 
 mod greedy;
 mod pure_pursuit;
+pub mod racing_line;
 mod recorded;
 mod spec;
 

@@ -25,6 +25,13 @@ pub enum SpeedPlan {
         max_lateral_accel_mps2: f64,
         preview_m: f64,
     },
+    /// A speed command per point of the line (a racing line's profile): the least of those
+    /// between the car and `preview_secs` ahead at its speed, so that the lagging speed
+    /// brakes before a corner rather than in it.
+    Profile {
+        speed_mps: Vec<f64>,
+        preview_secs: f64,
+    },
 }
 
 /// Pure pursuit on a closed line, with delay compensation: the geometry is computed from the
@@ -35,6 +42,8 @@ pub enum SpeedPlan {
 #[derive(Clone, Debug)]
 pub struct PurePursuit {
     pub lookahead_m: f64,
+    /// Added to the look-ahead per m/s of the car's speed (0: a fixed look-ahead).
+    pub lookahead_secs: f64,
     pub speed_plan: SpeedPlan,
     /// The line to follow (`None`: the track's centre line).
     pub line: Option<Polyline>,
@@ -61,6 +70,7 @@ impl PurePursuit {
     pub fn new(lookahead_m: f64, speed_plan: SpeedPlan) -> Self {
         Self {
             lookahead_m,
+            lookahead_secs: 0.0,
             speed_plan,
             line: None,
             // Tuned on the fitted car: with these, pure pursuit laps all 91 built-in tracks from
@@ -93,7 +103,8 @@ impl PurePursuit {
         self.last_segment = Some(projection.segment);
         let length = line.length_m();
         let s = projection.s_m;
-        let target = line.interpolate((s + self.lookahead_m.max(0.05)).rem_euclid(length));
+        let ahead_m = self.lookahead_m + self.lookahead_secs * car.speed_mps.max(0.0);
+        let target = line.interpolate((s + ahead_m.max(0.05)).rem_euclid(length));
         (s, target)
     }
 
@@ -120,6 +131,14 @@ impl PurePursuit {
                 } else {
                     *max_speed_mps
                 }
+            }
+            SpeedPlan::Profile {
+                speed_mps,
+                preview_secs,
+            } => {
+                let line = self.line.as_ref().unwrap_or(track.centre_line());
+                let reach_m = car.speed_mps.max(0.0) * preview_secs.max(0.0);
+                least_speed_ahead(line, speed_mps, s, reach_m)
             }
         };
         Action {
@@ -151,6 +170,35 @@ impl Driver for PurePursuit {
     }
 }
 
+/// The least of the per-point speeds `speed_mps` of a closed line (one per point, the
+/// closing copy included) between `s_m` and `reach_m` beyond it, the ends interpolated.
+fn least_speed_ahead(line: &Polyline, speed_mps: &[f64], s_m: f64, reach_m: f64) -> f64 {
+    let arc = line.arc_length_table_m();
+    let n = arc.len().min(speed_mps.len());
+    if n < 2 {
+        return speed_mps.first().copied().unwrap_or(0.0);
+    }
+    let length = line.length_m();
+    let at = |s: f64| {
+        let s = s.rem_euclid(length);
+        let j = arc[..n].partition_point(|a| *a <= s).clamp(1, n - 1) - 1;
+        let span = arc[j + 1] - arc[j];
+        let f = if span > 0.0 { (s - arc[j]) / span } else { 0.0 };
+        (j, speed_mps[j] + (speed_mps[j + 1] - speed_mps[j]) * f)
+    };
+    let (first, start) = at(s_m);
+    let (last, end) = at(s_m + reach_m);
+    let mut least = start.min(end);
+    // The points strictly after the first segment's start, up to the last one's, round the
+    // loop (point n − 1 is the closing copy of point 0).
+    let mut j = first;
+    while j != last {
+        j = (j + 1) % (n - 1);
+        least = least.min(speed_mps[j]);
+    }
+    least
+}
+
 /// The largest |κ| of a closed line between `s_m` and `s_m + preview_m`, from circles through
 /// points 0.25 m apart along it.
 pub fn max_curvature_ahead(line: &Polyline, s_m: f64, preview_m: f64) -> f64 {
@@ -165,4 +213,29 @@ pub fn max_curvature_ahead(line: &Polyline, s_m: f64, preview_m: f64) -> f64 {
                 .map_or(0.0, f64::abs)
         })
         .fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_profile_speed_is_the_least_between_here_and_the_preview() {
+        // A square of side 1 (closing copy included) with a speed per point.
+        let line = Polyline::new(vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(0.0, 1.0),
+            DVec2::new(0.0, 0.0),
+        ]);
+        let speed = [2.0, 3.0, 1.0, 4.0, 2.0];
+        // Half way along the first side, no preview: between 2 and 3.
+        assert_eq!(least_speed_ahead(&line, &speed, 0.5, 0.0), 2.5);
+        // Reaching past point 2 (speed 1).
+        assert_eq!(least_speed_ahead(&line, &speed, 0.5, 1.6), 1.0);
+        // On the last side (4 → 2), then round the closing point (2) onto the first (2 → 3).
+        assert_eq!(least_speed_ahead(&line, &speed, 3.5, 0.25), 2.5);
+        assert_eq!(least_speed_ahead(&line, &speed, 3.5, 0.75), 2.0);
+    }
 }

@@ -4,10 +4,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::deepracer::action_space::ActionSpace;
 use crate::deepracer::simtrace::LogRow;
-use crate::drivers::{Greedy, PurePursuit, SpeedPlan};
+use crate::drivers::{Greedy, PurePursuit, SpeedPlan, racing_line};
 use crate::policy::{Policy, PolicyDriver};
+use crate::raceline::RacingLine;
 use crate::reward::RewardFunction;
 use crate::sim::replay::replay_episodes;
 use crate::sim::{Driver, Episode, Simulator};
@@ -35,6 +35,9 @@ pub enum DriverSpec {
     },
     /// The best reward over the next `horizon_steps` (1 to 10) when held.
     Greedy { horizon_steps: u32 },
+    /// Pure pursuit on the racing line at its speed profile, cornering at `grip_share` of the
+    /// car's grip (the reference lap; [`racing_line::DEFAULT_GRIP_SHARE`]).
+    RacingLine { lookahead_m: f64, grip_share: f64 },
 }
 
 impl Default for DriverSpec {
@@ -50,8 +53,12 @@ impl Default for DriverSpec {
 }
 
 impl DriverSpec {
-    /// The driver, mapped onto `action_space` (whose top speed caps the curvature speed plan).
-    pub fn build(&self, action_space: &ActionSpace) -> Box<dyn Driver> {
+    /// The driver for `sim`, mapped onto its action space (whose top speed caps the curvature
+    /// speed plan). The racing-line driver follows `line` when given (callers that run many
+    /// episodes compute it once), else the default line of `sim`'s track, car and action
+    /// space — or, where no line fits, the centre line at the curvature speed plan.
+    pub fn build(&self, sim: &Simulator<'_>, line: Option<&RacingLine>) -> Box<dyn Driver> {
+        let action_space = &sim.action_space;
         match *self {
             Self::PurePursuit { lookahead_m, speed } => {
                 let plan = match speed {
@@ -70,6 +77,29 @@ impl DriverSpec {
                 horizon_steps: horizon_steps.clamp(1, 10),
                 ..Greedy::default()
             }),
+            Self::RacingLine {
+                lookahead_m,
+                grip_share,
+            } => {
+                let limits = racing_line::limits_of(sim);
+                let own;
+                let line = match line {
+                    Some(line) => Some(line),
+                    None => {
+                        own = racing_line::line_of(sim).ok();
+                        own.as_ref()
+                    }
+                };
+                match line {
+                    Some(line) => Box::new(racing_line::racing_line_driver(
+                        line,
+                        &limits,
+                        lookahead_m,
+                        grip_share,
+                    )),
+                    None => Self::default().build(sim, None),
+                }
+            }
         }
     }
 }
@@ -77,7 +107,9 @@ impl DriverSpec {
 /// What drives an episode.
 #[derive(Clone, Copy, Debug)]
 pub enum EpisodeSource<'a> {
-    Drive(DriverSpec),
+    /// A driver by its settings, with the racing line it follows when it is the racing-line
+    /// driver (see [`DriverSpec::build`]).
+    Drive(DriverSpec, Option<&'a RacingLine>),
     Policy(&'a Policy),
     /// The rows of one logged episode, replayed and re-scored (the poses come from the log).
     Replay(&'a [LogRow]),
@@ -88,9 +120,7 @@ impl EpisodeSource<'_> {
     /// is empty only for no rows).
     pub fn run(&self, sim: &Simulator<'_>, engine: &mut dyn RewardFunction) -> Episode {
         match *self {
-            Self::Drive(spec) => {
-                sim.run_episode(spec.build(&sim.action_space).as_mut(), engine, 0.0)
-            }
+            Self::Drive(spec, line) => sim.run_episode(spec.build(sim, line).as_mut(), engine, 0.0),
             Self::Policy(policy) => {
                 sim.run_episode(&mut PolicyDriver::new(policy, sim.track), engine, 0.0)
             }
@@ -130,12 +160,12 @@ mod tests {
             },
         );
         assert_eq!(
-            episode(&sim, spec.build(&sim.action_space).as_mut()),
+            episode(&sim, spec.build(&sim, None).as_mut()),
             episode(&sim, &mut by_hand)
         );
         let mut engine = RewardEngine::new(presets::preset("paper").unwrap());
         assert_eq!(
-            EpisodeSource::Drive(spec).run(&sim, &mut engine),
+            EpisodeSource::Drive(spec, None).run(&sim, &mut engine),
             episode(&sim, &mut by_hand)
         );
         let constant = DriverSpec::PurePursuit {
@@ -144,7 +174,7 @@ mod tests {
         };
         let mut by_hand = PurePursuit::new(0.7, SpeedPlan::Constant { speed_mps: 0.8 });
         assert_eq!(
-            episode(&sim, constant.build(&sim.action_space).as_mut()),
+            episode(&sim, constant.build(&sim, None).as_mut()),
             episode(&sim, &mut by_hand)
         );
     }
@@ -158,7 +188,7 @@ mod tests {
             episode(
                 &sim,
                 DriverSpec::Greedy { horizon_steps }
-                    .build(&sim.action_space)
+                    .build(&sim, None)
                     .as_mut(),
             )
         };

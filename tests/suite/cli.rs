@@ -623,3 +623,53 @@ fn raceline_takes_the_action_spaces_speeds_and_names_what_is_wrong() {
         assert!(stderr(&out).contains(wanted), "{}", stderr(&out));
     }
 }
+
+#[test]
+fn simulate_drives_the_racing_line_faster_than_pure_pursuit_on_the_centre_line() {
+    let metadata = scratch(
+        "fast_metadata.json",
+        r#"{"action_space": {"speed": {"low": 0.5, "high": 4.0},
+            "steering_angle": {"low": -30, "high": 30}},
+            "action_space_type": "continuous", "version": "5"}"#,
+    );
+    let lap = |driver: &str| {
+        let out = reward_studio(&[
+            "simulate",
+            "--preset",
+            "paper",
+            "--track",
+            "reinvent_base",
+            "--driver",
+            driver,
+            "--action-space",
+            metadata.to_str().unwrap(),
+            "--json",
+            "--out",
+            "/dev/null",
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let summary = stderr(&out);
+        let line = summary.lines().last().unwrap().to_owned();
+        let value: serde_json::Value = serde_json::from_str(&line).unwrap();
+        assert_eq!(
+            value["metrics"]["status"], "lap_complete",
+            "{driver}: {summary}"
+        );
+        (value["metrics"]["lap_time_secs"].as_f64().unwrap(), summary)
+    };
+    let (racing, summary) = lap("racing-line");
+    let (centre, _) = lap("pure-pursuit");
+    assert!(summary.starts_with("racing line: "), "{summary}");
+    // 10.67 s against 11.47 s when this was written.
+    assert!(racing < centre - 0.5, "{racing} vs {centre}");
+    let out = reward_studio(&[
+        "simulate",
+        "--preset",
+        "paper",
+        "--track",
+        "reinvent_base",
+        "--driver",
+        "racing",
+    ]);
+    assert!(stderr(&out).contains("use pure-pursuit, greedy, racing-line or replay:LOG"));
+}

@@ -450,7 +450,7 @@ pub fn simulate_with(
     let source = match (replay, policy) {
         (Some(rows), _) => EpisodeSource::Replay(rows),
         (None, Some(policy)) => EpisodeSource::Policy(policy),
-        (None, None) => EpisodeSource::Drive(settings.spec()),
+        (None, None) => EpisodeSource::Drive(settings.spec(), None),
     };
     source.run(&simulator(track, state), reward)
 }
