@@ -506,19 +506,34 @@ fn draw_writes_a_track_that_simulate_and_train_use_and_bad_points_are_named() {
     );
 }
 
+/// `raceline --track reinvent_base` with `extra` flags, at `--spacing 0.3` unless they set one
+/// (coarse: the test profile is unoptimised).
+fn raceline(extra: &[&str]) -> Output {
+    let mut args = vec!["raceline", "--track", "reinvent_base"];
+    if !extra.contains(&"--spacing") {
+        args.extend(["--spacing", "0.3"]);
+    }
+    args.extend_from_slice(extra);
+    reward_studio(&args)
+}
+
+/// A `model_metadata.json` with a continuous action space of speeds `low`–`high`, ±30°.
+fn continuous_metadata(name: &str, low: f64, high: f64) -> PathBuf {
+    scratch(
+        name,
+        &format!(
+            r#"{{"action_space": {{"speed": {{"low": {low}, "high": {high}}},
+            "steering_angle": {{"low": -30, "high": 30}}}},
+            "action_space_type": "continuous", "version": "5"}}"#
+        ),
+    )
+}
+
 #[test]
 fn raceline_writes_json_npy_and_csv_and_prints_the_lap() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
     let json_path = dir.join("line.json");
-    let out = reward_studio(&[
-        "raceline",
-        "--track",
-        "reinvent_base",
-        "--spacing",
-        "0.3",
-        "--out",
-        json_path.to_str().unwrap(),
-    ]);
+    let out = raceline(&["--out", json_path.to_str().unwrap()]);
     assert!(out.status.success(), "{}", stderr(&out));
     let text = stdout(&out);
     for label in ["length ", "estimated lap ", "speed command ", "written "] {
@@ -560,15 +575,7 @@ fn raceline_writes_json_npy_and_csv_and_prints_the_lap() {
     let npy_path = dir.join("line.npy");
     let csv_path = dir.join("line.csv");
     for path in [&npy_path, &csv_path] {
-        let out = reward_studio(&[
-            "raceline",
-            "--track",
-            "reinvent_base",
-            "--spacing",
-            "0.3",
-            "--out",
-            path.to_str().unwrap(),
-        ]);
+        let out = raceline(&["--out", path.to_str().unwrap()]);
         assert!(out.status.success(), "{}", stderr(&out));
     }
     let matrix =
@@ -584,18 +591,8 @@ fn raceline_writes_json_npy_and_csv_and_prints_the_lap() {
 fn raceline_takes_the_action_spaces_speeds_and_names_what_is_wrong() {
     // A continuous 0.5–1 m/s action space: the line cannot go faster than 1.018 m/s anywhere,
     // so its lap is about its length at that speed.
-    let metadata = scratch(
-        "slow_metadata.json",
-        r#"{"action_space": {"speed": {"low": 0.5, "high": 1.0},
-            "steering_angle": {"low": -30, "high": 30}},
-            "action_space_type": "continuous", "version": "5"}"#,
-    );
-    let out = reward_studio(&[
-        "raceline",
-        "--track",
-        "reinvent_base",
-        "--spacing",
-        "0.3",
+    let metadata = continuous_metadata("slow_metadata.json", 0.5, 1.0);
+    let out = raceline(&[
         "--method",
         "min-curvature",
         "--action-space",
@@ -616,9 +613,7 @@ fn raceline_takes_the_action_spaces_speeds_and_names_what_is_wrong() {
             "spacing 2 m is outside [0.03, 0.5] m",
         ),
     ] {
-        let mut all = vec!["raceline", "--track", "reinvent_base"];
-        all.extend(args);
-        let out = reward_studio(&all);
+        let out = raceline(&args);
         assert!(!out.status.success());
         assert!(stderr(&out).contains(wanted), "{}", stderr(&out));
     }
@@ -626,12 +621,7 @@ fn raceline_takes_the_action_spaces_speeds_and_names_what_is_wrong() {
 
 #[test]
 fn simulate_drives_the_racing_line_faster_than_pure_pursuit_on_the_centre_line() {
-    let metadata = scratch(
-        "fast_metadata.json",
-        r#"{"action_space": {"speed": {"low": 0.5, "high": 4.0},
-            "steering_angle": {"low": -30, "high": 30}},
-            "action_space_type": "continuous", "version": "5"}"#,
-    );
+    let metadata = continuous_metadata("fast_metadata.json", 0.5, 4.0);
     let lap = |driver: &str| {
         let out = reward_studio(&[
             "simulate",
