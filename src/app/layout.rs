@@ -239,7 +239,13 @@ impl RewardStudioApp {
                     };
                 let pure_pursuit = self.state.driver.kind == DriverKind::PurePursuit
                     || (self.state.driver.kind == DriverKind::Replay && self.log.is_none());
+                let racing_line = self.state.view.show_racing_line.then(|| {
+                    self.live
+                        .racing_line
+                        .get(&self.live.track.track, &self.state.action_space)
+                });
                 let extras = track_view::Extras {
+                    racing_line,
                     curvature_per_m: &curvature_per_m,
                     curve_threshold_per_m: design.segments.threshold_per_m,
                     lookahead_m: pure_pursuit.then_some(self.state.driver.lookahead_m),

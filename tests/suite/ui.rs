@@ -1489,3 +1489,50 @@ fn the_fixer_rewrites_a_refused_file_after_showing_its_diff_and_the_check_names_
     let applied = &harness.state().state().python.as_ref().unwrap().code;
     assert!(!applied.contains("import math") && applied.contains("import time"));
 }
+
+#[test]
+fn the_racing_line_overlay_shows_its_lap_beside_the_centre_lines() {
+    let mut harness = harness(State::default());
+    // A label's text is its AccessKit value.
+    let summary = |h: &Harness<'static, RewardStudioApp>| {
+        h.query_by_label_contains("Racing line: ")
+            .and_then(|node| node.value())
+    };
+    assert_eq!(summary(&harness), None, "off by default");
+    harness.get_by_label("Racing line").click();
+    harness.run();
+    assert!(harness.state().state().view.show_racing_line);
+    let text = summary(&harness).expect("the summary is shown");
+    // With the default action space (0.5–1 m/s) the car holds its top speed everywhere, so the
+    // line is the shorter way round: "Racing line: 15.82 s estimated from rest at 1.02 m/s
+    // throughout; centre line 17.71 s".
+    let numbers: Vec<f64> = text
+        .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    assert_eq!(numbers.len(), 3, "{text}");
+    assert!(numbers[0] < numbers[2], "the line is faster: {text}");
+    assert_eq!(
+        numbers[1], 1.02,
+        "the action space's top speed, held: {text}"
+    );
+    assert!(text.contains("throughout"), "{text}");
+    // A faster action space changes the line (the cache follows it).
+    harness
+        .state_mut()
+        .apply(reward_studio::app::Command::SetActionSpace(
+            reward_studio::deepracer::action_space::ActionSpace::Continuous {
+                speed_mps: reward_studio::deepracer::action_space::Interval {
+                    low: 0.5,
+                    high: 4.0,
+                },
+                steering_angle_deg: reward_studio::deepracer::action_space::Interval {
+                    low: -30.0,
+                    high: 30.0,
+                },
+            },
+        ));
+    harness.run();
+    let fast = summary(&harness).unwrap();
+    assert!(fast.contains("–") && !fast.contains("throughout"), "{fast}");
+}

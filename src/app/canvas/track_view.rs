@@ -4,6 +4,7 @@ use egui::{Color32, Mesh, Pos2, Rect, Sense, Shape, Stroke, Vec2, pos2, vec2};
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
+use crate::app::live::racing_line::LiveRacingLine;
 use crate::track::Track;
 
 /// Zoom and pan of the track view, persisted with the rest of the state.
@@ -19,6 +20,8 @@ pub struct TrackViewState {
     pub centre_colour: CentreColour,
     /// Mark the pure-pursuit look-ahead point of the car shown.
     pub show_lookahead: bool,
+    /// Draw the racing line, coloured by its speed.
+    pub show_racing_line: bool,
 }
 
 impl Default for TrackViewState {
@@ -29,6 +32,7 @@ impl Default for TrackViewState {
             show_waypoints: true,
             centre_colour: CentreColour::Plain,
             show_lookahead: true,
+            show_racing_line: false,
         }
     }
 }
@@ -56,6 +60,8 @@ pub struct Extras<'a> {
     /// Pure pursuit's line (front points), drawn under the trail while a trained policy
     /// drives, for comparison.
     pub reference_line_m: Option<&'a [DVec2]>,
+    /// The racing line, when the overlay is on.
+    pub racing_line: Option<&'a LiveRacingLine>,
 }
 
 impl TrackViewState {
@@ -243,6 +249,57 @@ fn difference_colour(t: f64) -> Color32 {
     Color32::from_rgb(mix(end.0), mix(end.1), mix(end.2))
 }
 
+/// The racing line coloured by speed, from blue (its slowest) to red (its fastest).
+fn draw_racing_line(
+    painter: &egui::Painter,
+    transform: &ScreenFromWorld,
+    shown: &LiveRacingLine,
+    border_width: f32,
+) {
+    let Ok(plan) = &shown.plan else {
+        return;
+    };
+    let line = &plan.line;
+    let speeds = &line.profile.speed_mps;
+    let (slow, fast) = (line.profile.min_speed_mps(), line.profile.max_speed_mps());
+    let n = line.points_m.len();
+    for (i, speed) in speeds.iter().enumerate().take(n) {
+        let f = if fast > slow {
+            ((speed - slow) / (fast - slow)) as f32
+        } else {
+            0.5
+        };
+        let colour = Color32::from_rgb(
+            (40.0 + 215.0 * f) as u8,
+            (90.0 + 40.0 * (1.0 - (2.0 * f - 1.0).abs())) as u8,
+            (255.0 * (1.0 - f)) as u8,
+        );
+        let a = transform.apply(line.points_m[i]);
+        let b = transform.apply(line.points_m[(i + 1) % n]);
+        painter.line_segment([a, b], Stroke::new(border_width * 1.5, colour));
+    }
+}
+
+/// The racing line's lap beside the centre line's, or why no line fits.
+pub fn racing_line_summary(shown: &LiveRacingLine) -> String {
+    match &shown.plan {
+        Ok(plan) => {
+            let profile = &plan.line.profile;
+            let (slow, fast) = (profile.min_speed_mps(), profile.max_speed_mps());
+            let speeds = if fast - slow < 0.005 {
+                format!("{fast:.2} m/s throughout")
+            } else {
+                format!("{slow:.2}–{fast:.2} m/s")
+            };
+            format!(
+                "Racing line: {:.2} s estimated from rest at {speeds}; centre line {:.2} s",
+                profile.lap_from_rest_secs, plan.centre.lap_from_rest_secs
+            )
+        }
+        Err(why) => format!("Racing line: {why}"),
+    }
+}
+
 /// What the user did in the view this frame.
 #[derive(Default)]
 pub struct TrackViewResponse {
@@ -262,7 +319,7 @@ pub fn show(
     overlay: &Overlay,
     extras: &Extras<'_>,
 ) -> TrackViewResponse {
-    overlay_controls(ui, view, extras.lookahead_m.is_some());
+    overlay_controls(ui, view, extras.lookahead_m.is_some(), extras.racing_line);
     let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
     let response = response.on_hover_cursor(egui::CursorIcon::Grab);
     let mut out = TrackViewResponse::default();
@@ -302,6 +359,10 @@ pub fn show(
         for p in &centre {
             painter.circle_filled(*p, 2.0, palette.waypoint);
         }
+    }
+
+    if let Some(shown) = extras.racing_line {
+        draw_racing_line(&painter, &transform, shown, border_width);
     }
 
     if let Some(line) = extras.reference_line_m {
@@ -529,7 +590,12 @@ fn draw_overlay(
 }
 
 /// The overlay switches, in a row above the view.
-fn overlay_controls(ui: &mut egui::Ui, view: &mut TrackViewState, pure_pursuit: bool) {
+fn overlay_controls(
+    ui: &mut egui::Ui,
+    view: &mut TrackViewState,
+    pure_pursuit: bool,
+    racing_line: Option<&LiveRacingLine>,
+) {
     // On the panel colour: the central panel has no frame, and the bare window background
     // is dark in both themes.
     egui::Frame::new()
@@ -538,6 +604,14 @@ fn overlay_controls(ui: &mut egui::Ui, view: &mut TrackViewState, pure_pursuit: 
         .show(ui, |ui| {
             ui.set_width(ui.available_width());
             overlay_row(ui, view, pure_pursuit);
+            if let Some(shown) = racing_line.filter(|_| view.show_racing_line) {
+                ui.label(racing_line_summary(shown)).on_hover_text(format!(
+                    "Computed in {:.0} ms. The estimate assumes a driver that holds the line; \
+                     the simulated driver on it corners at half the grip \
+                     (`simulate --driver racing-line`)",
+                    shown.compute_ms
+                ));
+            }
         });
 }
 
@@ -562,6 +636,13 @@ fn overlay_row(ui: &mut egui::Ui, view: &mut TrackViewState, pure_pursuit: bool)
             ui.selectable_value(&mut view.centre_colour, value, label)
                 .on_hover_text(hint);
         }
+        ui.checkbox(&mut view.show_racing_line, "Racing line")
+            .on_hover_text(
+                "The fastest line the calibrated car holds 0.1155 m inside both borders (all \
+                 four wheels on the road), coloured by its speed: blue slow, red fast. Its \
+                 estimated lap from a standing start is shown beside the centre line's under \
+                 the same car and the action space's speeds (`reward-studio raceline`)",
+            );
         ui.add_enabled(
             pure_pursuit,
             egui::Checkbox::new(&mut view.show_lookahead, "Look-ahead point"),

@@ -19,6 +19,7 @@ use std::ops::BitOr;
 
 pub mod comparison;
 pub mod python;
+pub mod racing_line;
 pub mod training;
 
 pub use comparison::Comparison;
@@ -160,6 +161,8 @@ pub struct Live {
     pub python: Option<LivePython>,
     /// A's Python file, while A is one: its scorers of B's trajectory and of its own.
     python_a: Option<PythonA>,
+    /// The racing line, once the track view's overlay has asked for it.
+    pub racing_line: racing_line::RacingLineCache,
 }
 
 /// A Python A's scorers.
@@ -181,6 +184,7 @@ impl Live {
             training: None,
             python: None,
             python_a: None,
+            racing_line: racing_line::RacingLineCache::default(),
         };
         // The drawing and the export are done; the rest follows from the track.
         live.update(Changes::TRACK | Changes::COMPARISON, inputs);
