@@ -44,6 +44,35 @@ fn every_built_in_track_gets_a_closed_racing_line_inside_the_margin() {
             );
         }
     }
+    // The drawn track of docs/measurements.md (`reward-studio draw --point 0,0 --point 4,0
+    // --point 7,2 --point 5,5 --point 2,4 --point -1,5 --point -3,2 --width 1.0`).
+    let mut drawn = reward_studio::track::drawn::DrawnTrack {
+        width_m: 1.0,
+        ..Default::default()
+    };
+    for (x, y) in [
+        (0.0, 0.0),
+        (4.0, 0.0),
+        (7.0, 2.0),
+        (5.0, 5.0),
+        (2.0, 4.0),
+        (-1.0, 5.0),
+        (-3.0, 2.0),
+    ] {
+        drawn.push(x, y);
+    }
+    let track = drawn.polylines().unwrap().into_track().unwrap();
+    let (found, plan) = raceline_check::check("drawn", &track);
+    failures.extend(found);
+    if let Some((plan, plan_secs)) = plan {
+        console_log!(
+            "raceline drawn points {} line {:.2} s centre {:.2} s in {:.0} ms",
+            plan.line.points_m.len(),
+            plan.line.lap_time_secs(),
+            plan.centre.lap_time_secs,
+            plan_secs * 1e3
+        );
+    }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     times_ms.sort_by(f64::total_cmp);
     console_log!(

@@ -232,6 +232,9 @@ pub struct DriverSettings {
     /// The trained driver's trainer, and PPO's hyperparameters.
     pub algorithm: Algorithm,
     pub hyperparameters: Hyperparameters,
+    /// The racing-line driver's look-ahead and the share of the grip it corners at.
+    pub racing_line_lookahead_m: f64,
+    pub racing_line_grip_share: f64,
 }
 
 impl DriverSettings {
@@ -241,6 +244,10 @@ impl DriverSettings {
         match self.kind {
             DriverKind::Greedy => DriverSpec::Greedy {
                 horizon_steps: self.greedy_horizon_steps,
+            },
+            DriverKind::RacingLine => DriverSpec::RacingLine {
+                lookahead_m: self.racing_line_lookahead_m,
+                grip_share: self.racing_line_grip_share,
             },
             _ => DriverSpec::PurePursuit {
                 lookahead_m: self.lookahead_m,
@@ -269,6 +276,8 @@ impl Default for DriverSettings {
             replay_episode: 0,
             algorithm: Algorithm::default(),
             hyperparameters: Hyperparameters::default(),
+            racing_line_lookahead_m: crate::drivers::racing_line::DEFAULT_LOOKAHEAD_M,
+            racing_line_grip_share: crate::drivers::racing_line::DEFAULT_GRIP_SHARE,
         }
     }
 }
@@ -279,6 +288,8 @@ pub enum DriverKind {
     #[default]
     PurePursuit,
     Greedy,
+    /// Pure pursuit on the racing line at its speed profile (the reference lap).
+    RacingLine,
     /// The loaded log's episode (pure pursuit while no log is loaded).
     Replay,
     /// A policy the fast trainer learns from the design's reward, live.

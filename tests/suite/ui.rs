@@ -1499,7 +1499,7 @@ fn the_racing_line_overlay_shows_its_lap_beside_the_centre_lines() {
             .and_then(|node| node.value())
     };
     assert_eq!(summary(&harness), None, "off by default");
-    harness.get_by_label("Racing line").click();
+    harness.get_by_label("Show racing line").click();
     harness.run();
     assert!(harness.state().state().view.show_racing_line);
     let text = summary(&harness).expect("the summary is shown");
@@ -1535,4 +1535,20 @@ fn the_racing_line_overlay_shows_its_lap_beside_the_centre_lines() {
     harness.run();
     let fast = summary(&harness).unwrap();
     assert!(fast.contains("–") && !fast.contains("throughout"), "{fast}");
+    // The racing-line driver laps faster than pure pursuit on the centre line.
+    let lap = |h: &Harness<'static, RewardStudioApp>| {
+        let app = h.state();
+        let metrics = app.episode().metrics();
+        assert_eq!(metrics.status, reward_studio::sim::Status::LapComplete);
+        metrics.lap_time_secs.unwrap()
+    };
+    let centre = lap(&harness);
+    harness.get_by_label("Racing line").click_accesskit();
+    harness.run();
+    assert_eq!(
+        harness.state().state().driver.kind,
+        reward_studio::app::DriverKind::RacingLine
+    );
+    let racing = lap(&harness);
+    assert!(racing < centre - 0.5, "{racing} vs {centre}");
 }

@@ -636,7 +636,7 @@ fn overlay_row(ui: &mut egui::Ui, view: &mut TrackViewState, pure_pursuit: bool)
             ui.selectable_value(&mut view.centre_colour, value, label)
                 .on_hover_text(hint);
         }
-        ui.checkbox(&mut view.show_racing_line, "Racing line")
+        ui.checkbox(&mut view.show_racing_line, "Show racing line")
             .on_hover_text(
                 "The fastest line the calibrated car holds 0.1155 m inside both borders (all \
                  four wheels on the road), coloured by its speed: blue slow, red fast. Its \

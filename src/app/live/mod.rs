@@ -34,6 +34,7 @@ use crate::deepracer::action_space::ActionSpace;
 use crate::drivers::EpisodeSource;
 use crate::export::{ExportError, export_python};
 use crate::policy::Policy;
+use crate::raceline::RacingLine;
 use crate::reward::{Design, RewardEngine, RewardSource};
 use crate::sim::{Episode, Simulator};
 use crate::track::Track;
@@ -211,10 +212,11 @@ impl Live {
                 DriverKind::LoadedPolicy => inputs.loaded_policy,
                 _ => self.training.as_ref().map(|run| &run.policy),
             };
+            let line = self.racing_line.line_for(&self.track.track, state);
             self.episode = match &mut self.python {
-                None => simulate(&self.track.track, state, inputs.log, policy),
+                None => simulate(&self.track.track, state, inputs.log, policy, line),
                 Some(python) => {
-                    simulate_for_python(python, &self.track.track, state, inputs.log, policy)
+                    simulate_for_python(python, &self.track.track, state, inputs.log, policy, line)
                 }
             };
             if let Some(run) = &mut self.training {
@@ -275,7 +277,7 @@ impl Live {
         let sim = simulator(&self.track.track, state);
         let mut reference_state = state.clone();
         reference_state.driver.kind = DriverKind::PurePursuit;
-        let reference = simulate(&self.track.track, &reference_state, None, None);
+        let reference = simulate(&self.track.track, &reference_state, None, None, None);
         let host: Box<dyn crate::reward::host::RewardHost> = match state.active_python() {
             None => state.design.clone().into(),
             Some(source) => match crate::python::host_for(source) {
@@ -315,7 +317,8 @@ impl Live {
                     let mut state_a = state.clone();
                     state_a.design = (*design_a).clone();
                     state_a.use_python = false;
-                    simulate(&self.track.track, &state_a, inputs.log, policy)
+                    let line = self.racing_line.line_for(&self.track.track, &state_a);
+                    simulate(&self.track.track, &state_a, inputs.log, policy, line)
                 });
                 self.comparison = Some(Comparison {
                     same: self.episode.rescored(&mut RewardEngine::new(*design_a)),
@@ -339,7 +342,15 @@ impl Live {
                     let mut state_a = state.clone();
                     state_a.python = Some(source_a.clone());
                     state_a.use_python = true;
-                    simulate_for_python(&mut a.own, &self.track.track, &state_a, inputs.log, policy)
+                    let line = self.racing_line.line_for(&self.track.track, &state_a);
+                    simulate_for_python(
+                        &mut a.own,
+                        &self.track.track,
+                        &state_a,
+                        inputs.log,
+                        policy,
+                        line,
+                    )
                 });
                 self.comparison = Some(Comparison { same, own });
             }
@@ -435,6 +446,7 @@ pub fn simulate_with(
     state: &State,
     log: Option<&LoadedLog>,
     policy: Option<&crate::policy::Policy>,
+    line: Option<&RacingLine>,
     reward: &mut dyn crate::reward::RewardFunction,
 ) -> Episode {
     let settings = &state.driver;
@@ -454,7 +466,7 @@ pub fn simulate_with(
     let source = match (replay, policy) {
         (Some(rows), _) => EpisodeSource::Replay(rows),
         (None, Some(policy)) => EpisodeSource::Policy(policy),
-        (None, None) => EpisodeSource::Drive(settings.spec(), None),
+        (None, None) => EpisodeSource::Drive(settings.spec(), line),
     };
     source.run(&simulator(track, state), reward)
 }
@@ -465,9 +477,10 @@ pub fn simulate(
     state: &State,
     log: Option<&LoadedLog>,
     policy: Option<&crate::policy::Policy>,
+    line: Option<&RacingLine>,
 ) -> Episode {
     let mut engine = RewardEngine::new(state.design.clone());
-    simulate_with(track, state, log, policy, &mut engine)
+    simulate_with(track, state, log, policy, line, &mut engine)
 }
 
 /// The live episode for a Python reward: driven with a recorder, its calls sent to `python`
@@ -479,12 +492,13 @@ fn simulate_for_python(
     state: &State,
     log: Option<&LoadedLog>,
     policy: Option<&crate::policy::Policy>,
+    line: Option<&RacingLine>,
 ) -> Episode {
     if state.driver.kind == DriverKind::Greedy {
         return greedy_refused(python.source.short_name());
     }
     let mut recorder = crate::reward::host::Recorder::default();
-    let recorded = simulate_with(track, state, log, policy, &mut recorder);
+    let recorded = simulate_with(track, state, log, policy, line, &mut recorder);
     python.score(recorded, recorder)
 }
 

@@ -1,8 +1,9 @@
 //! The racing line the track view draws: computed when the overlay is first shown for a
 //! track and an action space's speed range, and kept until either changes.
 
+use crate::app::{DriverKind, State};
 use crate::deepracer::action_space::ActionSpace;
-use crate::raceline::{self, LineSettings, Plan};
+use crate::raceline::{self, LineSettings, Plan, RacingLine};
 use crate::sim::car::CarModel;
 use crate::track::Track;
 
@@ -44,5 +45,17 @@ impl RacingLineCache {
             self.last = Some((key, LiveRacingLine { plan, compute_ms }));
         }
         &self.last.as_ref().expect("just set").1
+    }
+
+    /// The line for `state`'s racing-line driver, when it is the one driving and a line fits.
+    pub fn line_for(&mut self, track: &Track, state: &State) -> Option<&RacingLine> {
+        if state.driver.kind != DriverKind::RacingLine {
+            return None;
+        }
+        self.get(track, &state.action_space)
+            .plan
+            .as_ref()
+            .ok()
+            .map(|plan| &plan.line)
     }
 }

@@ -79,6 +79,12 @@ fn driver_controls(
                 "Follows the centre line: steers at a point ahead, speed from a plan",
             ),
             (
+                DriverKind::RacingLine,
+                "Racing line",
+                "Pure pursuit on the racing line (the track view's overlay) at its speed \
+                 profile: the reference lap a trained policy can be measured against",
+            ),
+            (
                 DriverKind::Greedy,
                 "Greedy",
                 "Each step, the action with the highest reward over the next few steps: what \
@@ -162,6 +168,27 @@ fn driver_controls(
                     );
                 }
             }
+        }
+        DriverKind::RacingLine => {
+            ui.add(
+                egui::Slider::new(&mut driver.racing_line_lookahead_m, 0.1..=1.5)
+                    .text("Look-ahead")
+                    .suffix(" m"),
+            )
+            .on_hover_text(
+                "Steers at the racing-line point this far ahead of the rear axle: \
+                 δ = atan(2·L·sin α / look-ahead) (m)",
+            );
+            ui.add(
+                egui::Slider::new(&mut driver.racing_line_grip_share, 0.2..=1.0)
+                    .text("Corner grip share")
+                    .fixed_decimals(2),
+            )
+            .on_hover_text(
+                "Corners at this share of the car's grip: v ≤ √(share · a_max / |κ|), a_max = \
+                 2.3 m/s² fitted. The line's estimate uses all of it; with the car's 0.55 s \
+                 steering lag pure pursuit needs about half to stay on the road (share, 0–1)",
+            );
         }
         DriverKind::Greedy => {
             ui.add(
