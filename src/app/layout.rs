@@ -176,6 +176,14 @@ impl RewardStudioApp {
                     self.live.episode.steps.len(),
                     commands,
                 );
+                // The line's speed and curvature join the plots while it is shown or driven.
+                let racing_line = (self.state.view.show_racing_line
+                    || self.state.driver.kind == DriverKind::RacingLine)
+                    .then(|| {
+                        self.live
+                            .racing_line
+                            .get(&self.live.track.track, &self.state.action_space)
+                    });
                 plot_panel::show(
                     ui,
                     &self.live.track,
@@ -191,6 +199,7 @@ impl RewardStudioApp {
                     (
                         &self.state.traces,
                         self.state.driver.hyperparameters.discount_factor,
+                        racing_line,
                     ),
                     commands,
                 )

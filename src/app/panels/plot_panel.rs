@@ -7,6 +7,7 @@ use egui_plot::{Legend, Line, Plot, VLine};
 
 use serde::{Deserialize, Serialize};
 
+use crate::app::live::racing_line::{LinePoint, LiveRacingLine};
 use crate::app::{Command, LoadedTrack};
 use crate::reward::Term;
 use crate::sim::{Episode, TraceStep};
@@ -120,7 +121,7 @@ pub fn show(
     (episode, episode_a): (&Episode, Option<&Episode>),
     highlight: Option<usize>,
     playback_step: usize,
-    (traces, gamma): (&[TraceKind], f64),
+    (traces, gamma, racing_line): (&[TraceKind], f64, Option<&LiveRacingLine>),
     commands: &mut Vec<Command>,
 ) -> Option<usize> {
     let s_m = track.track.arc_length_table_m();
@@ -142,7 +143,15 @@ pub fn show(
         hovered = reward_plot(&mut columns[0], &axis, episode, episode_a);
         let ui = &mut columns[1];
         trace_picker(ui, traces, gamma, commands);
-        if let Some(x) = trace_plots(ui, &axis, track, (episode, episode_a), traces, gamma) {
+        let along = racing_line.map(|line| line.along_centre.as_slice());
+        if let Some(x) = trace_plots(
+            ui,
+            &axis,
+            track,
+            (episode, episode_a),
+            traces,
+            (gamma, along),
+        ) {
             hovered = Some(x);
         }
     });
@@ -294,9 +303,13 @@ fn trace_plots(
     track: &LoadedTrack,
     (episode, episode_a): (&Episode, Option<&Episode>),
     traces: &[TraceKind],
-    gamma: f64,
+    (gamma, racing_line): (f64, Option<&[LinePoint]>),
 ) -> Option<f64> {
     let s_m = track.track.arc_length_table_m();
+    // The racing line's speed command or curvature against the centre line's s.
+    let line_series = |pick: fn(&LinePoint) -> f64| -> Option<Vec<[f64; 2]>> {
+        racing_line.map(|rows| rows.iter().map(|r| [r.along_centre_m, pick(r)]).collect())
+    };
     let spacing = ui.spacing().item_spacing.y;
     let height = ((ui.available_height() - spacing * traces.len() as f32)
         / traces.len().max(1) as f32)
@@ -337,6 +350,9 @@ fn trace_plots(
                         .map(|(s, k)| [*s, *k])
                         .collect();
                     plot_ui.line(Line::new("curvature κ", points));
+                    if let Some(points) = line_series(|r| r.curvature_per_m) {
+                        plot_ui.line(Line::new("racing line κ", points));
+                    }
                 } else if *trace == TraceKind::Return {
                     plot_ui.line(Line::new(
                         format!("G_t, γ = {gamma}"),
@@ -355,6 +371,14 @@ fn trace_plots(
                             .map(|s| [axis.x(s), trace.value(i, s)])
                             .collect();
                         plot_ui.line(Line::new(*name, points));
+                    }
+                    if *trace == TraceKind::Speed
+                        && let Some(points) = line_series(|r| r.command_mps)
+                    {
+                        plot_ui.line(
+                            Line::new("racing line speed command", points)
+                                .style(egui_plot::LineStyle::dashed_loose()),
+                        );
                     }
                     if let Some(a) = own_a {
                         let last_series = trace.series().len() - 1;
