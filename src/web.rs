@@ -118,8 +118,8 @@ impl WebHandle {
         self.apply(Command::SeekStep(step));
     }
 
-    /// Choose the driver: "pure_pursuit", "greedy", "replay", "trained" or "loaded_policy"
-    /// (the names of the status JSON). False for an unknown name.
+    /// Choose the driver: "pure_pursuit", "racing_line", "greedy", "replay", "trained" or
+    /// "loaded_policy" (the names of the status JSON). False for an unknown name.
     pub fn set_driver(&self, kind: &str) -> bool {
         let Ok(kind) = serde_json::from_value(serde_json::Value::from(kind)) else {
             return false;
@@ -130,6 +130,11 @@ impl WebHandle {
         driver.kind = kind;
         self.apply(Command::SetDriver(driver));
         true
+    }
+
+    /// Draw the racing line on the track view, or stop (the status JSON's `racing_line`).
+    pub fn show_racing_line(&self, on: bool) {
+        self.apply(Command::ShowRacingLine(on));
     }
 
     /// Open or close the track editor.

@@ -136,6 +136,8 @@ try {
   console.log(`screenshot: ${shot}`);
 
   const status_ = async () => JSON.parse(await page.evaluate(() => window.reward_studio.status_json()));
+  // What the racing line's checks measure, for measurements.json.
+  let racingLine = {};
   const screenshotPng = async (name) => {
     const path = join(outDir, name);
     await page.screenshot({ path });
@@ -254,6 +256,37 @@ try {
   check(reference > 200, `pure pursuit's magenta line shows on the light theme (${reference} px)`);
   await page.evaluate(() => window.reward_studio.set_driver("pure_pursuit"));
   await page.evaluate(() => window.reward_studio.set_theme("dark"));
+
+  // The racing line: the overlay shows its estimated lap beside the centre line's, and the
+  // racing-line driver laps faster than pure pursuit on the centre line (the default 0.5–1 m/s
+  // action space: the line is the shorter way round).
+  s = await status_();
+  const centreLap = s.episode.lap_time_secs;
+  await page.evaluate(() => window.reward_studio.show_racing_line(true));
+  await page
+    .waitForFunction(() => JSON.parse(window.reward_studio.status_json()).racing_line !== null, null, { timeout: 30_000 })
+    .catch(() => {});
+  s = await status_();
+  const line = s.racing_line ?? {};
+  check(line.lap_from_rest_s > 0 && line.lap_from_rest_s < line.centre_lap_from_rest_s,
+    `the racing line overlay: ${line.lap_from_rest_s?.toFixed(2)} s estimated against the centre line's ${line.centre_lap_from_rest_s?.toFixed(2)} s (computed in ${line.compute_ms?.toFixed(0)} ms)`);
+  racingLine = { compute_ms: line.compute_ms, lap_from_rest_s: line.lap_from_rest_s, centre_lap_from_rest_s: line.centre_lap_from_rest_s };
+  const overlayShot = await screenshotPng("app-racing-line.png");
+  let lineBlue = 0;
+  for (let i = 0; i < overlayShot.data.length; i += 4) {
+    const [r, g, b] = [overlayShot.data[i], overlayShot.data[i + 1], overlayShot.data[i + 2]];
+    if (b > 200 && r < 90 && g < 140) lineBlue++; // the slow end of the line's colours
+  }
+  check(lineBlue > 100, `the racing line is drawn in its speed colours (${lineBlue} px)`);
+  await page.evaluate(() => window.reward_studio.set_driver("racing_line"));
+  await page.waitForTimeout(500);
+  s = await status_();
+  check(s.driver === "racing_line" && s.episode.status === "lap_complete" && s.episode.lap_time_secs < centreLap,
+    `the racing-line driver laps in ${s.episode.lap_time_secs?.toFixed(2)} s against pure pursuit's ${centreLap?.toFixed(2)} s (${s.episode.status})`);
+  racingLine.driven_lap_s = s.episode.lap_time_secs;
+  racingLine.centre_driven_lap_s = centreLap;
+  await page.evaluate(() => window.reward_studio.set_driver("pure_pursuit"));
+  await page.evaluate(() => window.reward_studio.show_racing_line(false));
 
   // 10. Draw a track by clicking five points in the editor; the car drives it.
   await page.evaluate(() => window.reward_studio.edit_track(true));
@@ -561,7 +594,7 @@ try {
     const br = brotliCompressSync(wasm, { params: { [zlibConstants.BROTLI_PARAM_QUALITY]: 11 } }).length;
     const mb = (n) => (n / 1e6).toFixed(2);
     console.log(`wasm ${wasmFile}: ${mb(statSync(join(site, wasmFile)).size)} MB raw, ${mb(gz)} MB gzip -9, ${mb(br)} MB brotli 11`);
-    writeFileSync(join(outDir, "measurements.json"), JSON.stringify({ first_frame_ms: firstFrameMs, frame_interval_mean_ms: mean, frame_interval_p95_ms: p95, frame_cpu_mean_ms: cpuMean, wasm_raw: wasm.length, wasm_gzip: gz, wasm_brotli: br, python }, null, 2));
+    writeFileSync(join(outDir, "measurements.json"), JSON.stringify({ first_frame_ms: firstFrameMs, frame_interval_mean_ms: mean, frame_interval_p95_ms: p95, frame_cpu_mean_ms: cpuMean, wasm_raw: wasm.length, wasm_gzip: gz, wasm_brotli: br, python, racing_line: racingLine }, null, 2));
   }
 
   check(consoleErrors.length === 0, `no console errors${consoleErrors.length ? ": " + consoleErrors.join(" | ") : ""}`);

@@ -157,6 +157,8 @@ impl RewardStudioApp {
                 .apply(&command, self.live.episode.steps.len()),
             Command::Notify(text) => self.notify(text),
             Command::FitView => self.state.view.fit(),
+            // The line itself is computed by the next frame that draws it.
+            Command::ShowRacingLine(on) => self.state.view.show_racing_line = on,
             Command::DismissMessage => self.ui.message = None,
             Command::SetEditing(editing) => {
                 if editing && !self.state.editing {

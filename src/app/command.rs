@@ -61,6 +61,8 @@ pub enum Command {
     SetPlaybackSpeed(f64),
     ToggleHelp,
     FitView,
+    /// Draw the racing line on the track view (its lap beside the centre line's).
+    ShowRacingLine(bool),
     DismissMessage,
     /// Show the browser's file picker.
     OpenFile,

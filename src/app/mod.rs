@@ -278,6 +278,15 @@ impl RewardStudioApp {
             "a_episode": self.comparison_episode().map(Episode::metrics),
             "link": self.last_link(),
             "traces": self.state.traces,
+            "racing_line": self.state.view.show_racing_line.then(|| self.live.racing_line.last()).flatten().map(|line| match &line.plan {
+                Ok(plan) => serde_json::json!({
+                    "lap_from_rest_s": plan.line.profile.lap_from_rest_secs,
+                    "centre_lap_from_rest_s": plan.centre.lap_from_rest_secs,
+                    "length_m": plan.line.length_m(),
+                    "compute_ms": line.compute_ms,
+                }),
+                Err(why) => serde_json::json!({ "error": why }),
+            }),
             "python": self.state.python.as_ref().map(|p| serde_json::json!({
                 "file": p.file_name,
                 "in_use": self.state.use_python,

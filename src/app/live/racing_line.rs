@@ -94,6 +94,11 @@ impl RacingLineCache {
         &self.last.as_ref().expect("just set").1
     }
 
+    /// The last line computed, without computing one.
+    pub fn last(&self) -> Option<&LiveRacingLine> {
+        self.last.as_ref().map(|(_, line)| line)
+    }
+
     /// The line for `state`'s racing-line driver, when it is the one driving and a line fits.
     pub fn line_for(&mut self, track: &Track, state: &State) -> Option<&RacingLine> {
         if state.driver.kind != DriverKind::RacingLine {
