@@ -272,12 +272,13 @@ try {
     `the racing line overlay: ${line.lap_from_rest_s?.toFixed(2)} s estimated against the centre line's ${line.centre_lap_from_rest_s?.toFixed(2)} s (computed in ${line.compute_ms?.toFixed(0)} ms)`);
   racingLine = { compute_ms: line.compute_ms, lap_from_rest_s: line.lap_from_rest_s, centre_lap_from_rest_s: line.centre_lap_from_rest_s };
   const overlayShot = await screenshotPng("app-racing-line.png");
-  let lineBlue = 0;
+  // The line's colours run from (40, 90, 255) to (255, 90, 0): green 90, red + blue 255–295.
+  let onRamp = 0;
   for (let i = 0; i < overlayShot.data.length; i += 4) {
     const [r, g, b] = [overlayShot.data[i], overlayShot.data[i + 1], overlayShot.data[i + 2]];
-    if (b > 200 && r < 90 && g < 140) lineBlue++; // the slow end of the line's colours
+    if (Math.abs(g - 90) < 12 && Math.abs(r + b - 275) < 30 && (r > 200 || b > 200)) onRamp++;
   }
-  check(lineBlue > 100, `the racing line is drawn in its speed colours (${lineBlue} px)`);
+  check(onRamp > 200, `the racing line is drawn in its speed colours (${onRamp} px)`);
   await page.evaluate(() => window.reward_studio.set_driver("racing_line"));
   await page.waitForTimeout(500);
   s = await status_();

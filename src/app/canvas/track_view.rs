@@ -249,7 +249,7 @@ fn difference_colour(t: f64) -> Color32 {
     Color32::from_rgb(mix(end.0), mix(end.1), mix(end.2))
 }
 
-/// The racing line coloured by speed, from blue (its slowest) to red (its fastest).
+/// The racing line coloured by speed ([`racing_line_colour`]).
 fn draw_racing_line(
     painter: &egui::Painter,
     transform: &ScreenFromWorld,
@@ -264,20 +264,24 @@ fn draw_racing_line(
     let (slow, fast) = (line.profile.min_speed_mps(), line.profile.max_speed_mps());
     let n = line.points_m.len();
     for (i, speed) in speeds.iter().enumerate().take(n) {
-        let f = if fast > slow {
+        // A line at one speed throughout (the car's top speed) is drawn in the fast colour.
+        let f = if fast - slow > 0.01 {
             ((speed - slow) / (fast - slow)) as f32
         } else {
-            0.5
+            1.0
         };
-        let colour = Color32::from_rgb(
-            (40.0 + 215.0 * f) as u8,
-            (90.0 + 40.0 * (1.0 - (2.0 * f - 1.0).abs())) as u8,
-            (255.0 * (1.0 - f)) as u8,
-        );
+        let colour = racing_line_colour(f);
         let a = transform.apply(line.points_m[i]);
         let b = transform.apply(line.points_m[(i + 1) % n]);
         painter.line_segment([a, b], Stroke::new(border_width * 1.5, colour));
     }
+}
+
+/// The racing line's colour at `f` of its speed range: blue (40, 90, 255) at its slowest to
+/// orange-red (255, 90, 0) at its fastest.
+pub fn racing_line_colour(f: f32) -> Color32 {
+    let f = f.clamp(0.0, 1.0);
+    Color32::from_rgb((40.0 + 215.0 * f) as u8, 90, (255.0 * (1.0 - f)) as u8)
 }
 
 /// The racing line's lap beside the centre line's, or why no line fits.
