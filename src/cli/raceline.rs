@@ -64,27 +64,38 @@ pub fn run(args: &RacelineArgs, out: &mut dyn Write) -> Result<(), String> {
     let file = RacelineFile::of_plan(&args.track, &plan, &limits);
     let (slowest, fastest) = file.speed_range_mps();
     let write = |text: String| writeln!(out, "{text}").map_err(|e| format!("could not write: {e}"));
+    // A label column, then the value.
+    let row = |label: &str, value: String| format!("{label:<16} {value}");
     let mut lines = vec![
-        format!("track            {}", args.track),
-        format!(
-            "line             {} ({} points, {:.3} m from the borders)",
-            settings.method.label(),
-            plan.line.points_m.len(),
-            settings.margin_m
+        row("track", args.track.clone()),
+        row(
+            "line",
+            format!(
+                "{} ({} points, {:.3} m from the borders)",
+                settings.method.label(),
+                plan.line.points_m.len(),
+                settings.margin_m
+            ),
         ),
-        format!(
-            "length           {:.2} m (centre line {:.2} m)",
-            plan.line.length_m(),
-            track.length_m()
+        row(
+            "length",
+            format!(
+                "{:.2} m (centre line {:.2} m)",
+                plan.line.length_m(),
+                track.length_m()
+            ),
         ),
-        format!(
-            "estimated lap    {:.2} s flying, {:.2} s from rest (centre line {:.2} s flying)",
-            plan.line.lap_time_secs(),
-            plan.line.profile.lap_from_rest_secs,
-            plan.centre.lap_time_secs
+        row(
+            "estimated lap",
+            format!(
+                "{:.2} s flying, {:.2} s from rest (centre line {:.2} s flying)",
+                plan.line.lap_time_secs(),
+                plan.line.profile.lap_from_rest_secs,
+                plan.centre.lap_time_secs
+            ),
         ),
-        format!("speed command    {slowest:.2}–{fastest:.2} m/s"),
-        format!("computed in      {compute_ms:.0} ms"),
+        row("speed command", format!("{slowest:.2}–{fastest:.2} m/s")),
+        row("computed in", format!("{compute_ms:.0} ms")),
     ];
     if let Some(path) = &args.out {
         let bytes = match path.extension().and_then(|e| e.to_str()) {
@@ -99,7 +110,7 @@ pub fn run(args: &RacelineArgs, out: &mut dyn Write) -> Result<(), String> {
             }
         };
         std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
-        lines.push(format!("written          {}", path.display()));
+        lines.push(row("written", path.display().to_string()));
     }
     let mut out_text = lines.into_iter();
     out_text.try_for_each(write)

@@ -171,8 +171,7 @@ impl ActionSpace {
         }
     }
 
-    /// The fastest speed any action commands.
-    /// The lowest speed it commands.
+    /// The slowest speed any action commands.
     pub fn min_speed_mps(&self) -> f64 {
         match self {
             Discrete { actions } => actions
@@ -183,6 +182,7 @@ impl ActionSpace {
         }
     }
 
+    /// The fastest speed any action commands.
     pub fn max_speed_mps(&self) -> f64 {
         match self {
             Discrete { actions } => actions.iter().map(|a| a.speed_mps).fold(0.0, f64::max),
