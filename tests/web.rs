@@ -22,12 +22,15 @@ fn embedded_tracks_load_with_the_same_lengths_in_wasm() {
 mod raceline_check;
 
 /// Every built-in track's racing line, computed in the browser and checked against its
-/// track; the time each took goes to the test log (docs/measurements.md).
+/// track; the time each took goes to the test log (docs/measurements.md). The test yields to
+/// the page between tracks: all 91 take about 20 s, and the runner's WebDriver calls time out
+/// when the page does not answer for that long.
 #[wasm_bindgen_test]
-fn every_built_in_track_gets_a_closed_racing_line_inside_the_margin() {
+async fn every_built_in_track_gets_a_closed_racing_line_inside_the_margin() {
     let mut failures = Vec::new();
     let mut times_ms = Vec::new();
     for entry in catalog::entries() {
+        sleep_ms(0).await;
         let track = entry.load().unwrap();
         let (found, plan) = raceline_check::check(entry.file_stem, &track);
         failures.extend(found);
