@@ -50,7 +50,9 @@ timed "web build (release)" build_web
 # In the release profile, so the wasm tests reuse the dependencies the web build just compiled.
 # wasm-pack looks for chromedriver on PATH or in CHROMEDRIVER, reads ./webdriver.json for the
 # Chromium binary and flags, and must find the pinned wasm-bindgen (never download it).
-timed "wasm tests (headless Chromium)" env CHROMEDRIVER=/usr/bin/chromedriver \
+# WASM_BINDGEN_TEST_TIMEOUT: the runner's limit for the whole run (default 20 s); the racing
+# lines of all 91 tracks take about 20 s alone.
+timed "wasm tests (headless Chromium)" env CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_TIMEOUT=300 \
     wasm-pack test --release --headless --chrome --chromedriver /usr/bin/chromedriver \
     --mode no-install -- --locked --test web -- --nocapture
 timed "end-to-end (headless Chromium)" node web/e2e.mjs
