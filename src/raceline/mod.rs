@@ -199,12 +199,13 @@ pub fn plan(
     limits: &CarLimits,
 ) -> Result<Plan, RacelineError> {
     check_settings(settings)?;
-    let mut corridor = Corridor::new(track, settings.spacing_m, settings.margin_m)?;
+    let corridor = Corridor::new(track, settings.spacing_m, settings.margin_m)?;
     let centre = SpeedProfile::of_loop(&corridor.centre_m, limits);
     let cap = curvature_cap_per_m(limits);
     let from_centre = qp::Start::centre(&corridor);
-    // The search compares lap times, which a few millimetres do not change; the line kept
-    // is polished to the default.
+    // The search compares lap times, which a few millimetres do not change, so its solves
+    // settle at 5 mm; the line kept is the best of them (re-solved only where the clearance
+    // check tightens a bound).
     let searching = from_centre.clone().settled_at(SEARCH_SETTLED_M);
     let (lo, hi) = (corridor.lo.clone(), corridor.hi.clone());
     let lap = |t: &[f64]| SpeedProfile::of_loop(&corridor.points(t), limits).lap_time_secs;
@@ -258,7 +259,7 @@ pub fn plan(
         }
     };
     let line = checked_line(
-        &mut corridor,
+        &corridor,
         &from_centre.near(t),
         share,
         limits,
@@ -303,7 +304,7 @@ fn check_settings(settings: &LineSettings) -> Result<(), RacelineError> {
 /// The line for length share `share` from `start`, checked against the margin between its
 /// points and re-solved with tighter bounds where it cut closer.
 fn checked_line(
-    corridor: &mut Corridor,
+    corridor: &Corridor,
     start: &qp::Start,
     share: f64,
     limits: &CarLimits,
@@ -315,7 +316,7 @@ fn checked_line(
     for round in 0..=CLEARANCE_ROUNDS {
         let points_m = corridor.points(&t);
         let cuts = clearance_cuts(corridor, &points_m);
-        let Some(worst) = cuts.first() else {
+        let Some(first) = cuts.first() else {
             return Ok(RacingLine {
                 profile: SpeedProfile::of_loop(&points_m, limits),
                 points_m,
@@ -326,8 +327,8 @@ fn checked_line(
         };
         if round == CLEARANCE_ROUNDS {
             return Err(RacelineError::Clearance {
-                s_m: worst.segment as f64 * corridor.spacing_m,
-                clearance_m: corridor.margin_m - worst.deficit_m,
+                s_m: first.segment as f64 * corridor.spacing_m,
+                clearance_m: corridor.margin_m - first.deficit_m,
             });
         }
         let n = corridor.len();
