@@ -79,13 +79,12 @@ impl UpperTriangle {
     }
 }
 
-/// One quadratic term `½ tᵀ P t + qᵀ t + r` being built, with its value at a given t.
+/// The quadratic objective `½ tᵀ P t + qᵀ t` being built (its constant, which the solver
+/// does not need, is left out).
 #[derive(Clone)]
 struct Quadratic {
     p: UpperTriangle,
     q: Vec<f64>,
-    /// Σ weight·bᵢ²: the term's value at t = 0 (to normalise by the starting value).
-    r: f64,
 }
 
 impl Quadratic {
@@ -93,7 +92,6 @@ impl Quadratic {
         Self {
             p: UpperTriangle::default(),
             q: vec![0.0; n],
-            r: 0.0,
         }
     }
 
@@ -103,7 +101,6 @@ impl Quadratic {
         for &(j, a) in row {
             self.q[j] += 2.0 * weight * a * b;
         }
-        self.r += weight * b * b;
     }
 }
 
