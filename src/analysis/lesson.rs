@@ -57,7 +57,7 @@ pub fn lesson(trained: &Episode, reference: &Episode) -> Lesson {
             t.mean_abs_steering_change_deg, r.mean_abs_steering_change_deg
         ));
     }
-    let mut paid = [0.0f64; 7];
+    let mut paid = [0.0f64; Term::COUNT];
     for breakdown in trained.steps.iter().filter_map(|s| s.reward.as_ref()) {
         for (k, term) in breakdown.terms.iter().enumerate() {
             if term.enabled && term.contribution.is_finite() {

@@ -277,7 +277,7 @@ impl Default for DriverSettings {
             algorithm: Algorithm::default(),
             hyperparameters: Hyperparameters::default(),
             racing_line_lookahead_m: crate::drivers::racing_line::DEFAULT_LOOKAHEAD_M,
-            racing_line_grip_share: crate::drivers::racing_line::DEFAULT_GRIP_SHARE,
+            racing_line_grip_share: crate::raceline::DEFAULT_GRIP_SHARE,
         }
     }
 }

@@ -5,11 +5,13 @@ use std::io::Write;
 use std::path::Path;
 use std::process::Command;
 
-use super::reward::load_design;
+use super::reward::{load_design, reward_line};
 use super::{CliCommand, load_track_arg};
+use crate::deepracer::action_space::ActionSpace;
 use crate::deepracer::action_space::ModelMetadata;
 use crate::export::validator::validator_inputs;
-use crate::export::{export_python, rules};
+use crate::export::{ExportLine, export_python, export_python_with_line, rules};
+use crate::sim::car::CarModel;
 use crate::track::Track;
 
 pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
@@ -20,24 +22,67 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         metadata_out,
         action_space,
         check,
-        track,
+        track: track_arg,
+        reverse,
+        raceline,
     } = command
     else {
         unreachable!("export is called with its own command")
     };
     if let Some(file) = check {
-        return check_file(file, track, out);
+        return check_file(file, track_arg.as_deref().unwrap_or("reinvent_base"), out);
     }
     let design = load_design(preset.as_deref(), design.as_deref(), None)?;
-    let text = export_python(&design).map_err(|e| e.to_string())?;
+    let metadata = action_space
+        .as_deref()
+        .map(|source| {
+            let name = source.display().to_string();
+            let json = std::fs::read_to_string(source).map_err(|e| format!("{name}: {e}"))?;
+            ModelMetadata::from_json(&name, &json).map_err(|e| e.to_string())
+        })
+        .transpose()?;
+    let text = if design.uses_line() {
+        let mut track = track_arg.as_deref().map(load_track_arg).transpose()?;
+        if *reverse {
+            track = track.map(|t| t.reversed());
+        }
+        let mut action_space = ActionSpace::default();
+        if let Some(metadata) = &metadata {
+            action_space = metadata.action_space.clone();
+        }
+        let limits =
+            CarModel::default().limits(action_space.min_speed_mps(), action_space.max_speed_mps());
+        let table = reward_line(&design, track.as_ref(), &limits, raceline.as_deref())?;
+        let label = match (raceline, track) {
+            (Some(file), _) => file.display().to_string(),
+            (None, _) => track_arg_label(track_arg.as_deref(), *reverse),
+        };
+        let line = ExportLine {
+            table: &table,
+            track: &label,
+        };
+        export_python_with_line(&design, Some(line)).map_err(|e| e.to_string())?
+    } else {
+        if raceline.is_some() {
+            eprintln!("reward-studio: the design has no racing-line term; --raceline is not used");
+        }
+        export_python(&design).map_err(|e| e.to_string())?
+    };
     write_text(out_path, &text, out)?;
-    if let (Some(meta_path), Some(source)) = (metadata_out, action_space) {
-        let name = source.display().to_string();
-        let json = std::fs::read_to_string(source).map_err(|e| format!("{name}: {e}"))?;
-        let metadata = ModelMetadata::from_json(&name, &json).map_err(|e| e.to_string())?;
+    if let (Some(meta_path), Some(metadata)) = (metadata_out, metadata) {
         write_text(meta_path, &metadata.to_json(), out)?;
     }
     Ok(())
+}
+
+/// The track as the exported header names it.
+fn track_arg_label(track: Option<&str>, reverse: bool) -> String {
+    let track = track.unwrap_or("the track");
+    if reverse {
+        format!("{track} (reversed)")
+    } else {
+        track.to_owned()
+    }
 }
 
 fn write_text(path: &Path, text: &str, stdout: &mut dyn Write) -> Result<(), String> {

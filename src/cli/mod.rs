@@ -93,7 +93,7 @@ pub enum CliCommand {
         #[arg(long)]
         lookahead: Option<f64>,
         /// The racing-line driver: the share of the car's grip it corners at (0.05–1).
-        #[arg(long, default_value_t = crate::drivers::racing_line::DEFAULT_GRIP_SHARE)]
+        #[arg(long, default_value_t = crate::raceline::DEFAULT_GRIP_SHARE)]
         grip_share: f64,
         /// Pure pursuit: a constant speed (m/s) instead of the curvature speed plan.
         #[arg(long)]
@@ -175,16 +175,25 @@ pub enum CliCommand {
         /// Also write the action space of this `model_metadata.json` (validated) here.
         #[arg(long, value_name = "FILE", requires = "action_space")]
         metadata_out: Option<PathBuf>,
-        /// The `model_metadata.json` whose action space `--metadata-out` writes.
+        /// The `model_metadata.json` whose action space `--metadata-out` writes, and whose
+        /// speed range the racing line's speeds are found for.
         #[arg(long, value_name = "FILE")]
         action_space: Option<PathBuf>,
         /// Check a reward file as the console's validator would: the static rules here, then
         /// flake8 and the validator's five test inputs in CPython when python3 is installed.
         #[arg(long, value_name = "FILE.py")]
         check: Option<PathBuf>,
-        /// The track whose data the `--check` test inputs use.
-        #[arg(long, default_value = "reinvent_base")]
-        track: String,
+        /// The track whose racing line a design's line terms embed (required for them); with
+        /// `--check`, the track whose data the test inputs use (default reinvent_base).
+        #[arg(long)]
+        track: Option<String>,
+        /// The line of the track driven in the other direction (as `simulate --reverse`).
+        #[arg(long, requires = "track")]
+        reverse: bool,
+        /// The racing line to embed instead of the one found for `--track`: a
+        /// `reward-studio raceline` .json, or an N×2 .npy or x,y .csv of points.
+        #[arg(long, value_name = "FILE", conflicts_with = "check")]
+        raceline: Option<PathBuf>,
     },
     /// Rewrite a reward file so that the DeepRacer-on-AWS validator accepts it, where a tool
     /// can: unused imports (autoflake), blank lines and whitespace (autopep8). Prints the diff,
@@ -540,10 +549,6 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
             reward.name
         ));
     }
-    let mut run = reward
-        .program
-        .start()
-        .map_err(|f| reward::describe_failure(&reward.name, &f))?;
     let mut sim = Simulator::new(&track);
     sim.is_reversed = *reverse;
     sim.max_steps = *max_steps;
@@ -552,6 +557,10 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
     if let Some(path) = action_space {
         sim.action_space = read_action_space(path)?;
     }
+    let mut run = reward
+        .program_for(&sim)?
+        .start()
+        .map_err(|f| reward::describe_failure(&reward.name, &f))?;
     let advance = if *round_robin {
         crate::sim::replay::ROUND_ROBIN_ADVANCE
     } else {
@@ -564,11 +573,8 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
         DriverArg::RacingLine => {
             let line = crate::drivers::racing_line::line_of(&sim)
                 .map_err(|e| format!("{track_arg}: {e}"))?;
-            let driven = crate::drivers::racing_line::driven_profile(
-                &line,
-                &crate::drivers::racing_line::limits_of(&sim),
-                *grip_share,
-            );
+            let driven =
+                line.profile_at_grip(&crate::drivers::racing_line::limits_of(&sim), *grip_share);
             eprintln!(
                 "racing line: {:.2} m, estimated lap {:.2} s from rest at the car's grip, \
                  {:.2} s at the {:.0} % the driver corners at",
@@ -647,7 +653,9 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
 }
 
 /// The action space of a `model_metadata.json`; errors name the file.
-fn read_action_space(path: &Path) -> Result<crate::deepracer::action_space::ActionSpace, String> {
+pub(crate) fn read_action_space(
+    path: &Path,
+) -> Result<crate::deepracer::action_space::ActionSpace, String> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
     Ok(ModelMetadata::from_json(&name, &text)
@@ -833,7 +841,7 @@ fn score(
     let mut output = Output::open(out_path, stdout)?;
     // One run for the whole log: one worker process, its state carried across episodes.
     let mut run = reward
-        .program
+        .program_for(&Simulator::new(&track))?
         .start()
         .map_err(|f| reward::describe_failure(&reward.name, &f))?;
     let replayed = replay(&track, &log.rows);

@@ -4,8 +4,14 @@
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
+use std::sync::Arc;
+
 use crate::python::native::{PythonOptions, PythonProgram};
+use crate::raceline::CarLimits;
+use crate::raceline::file::RacelineFile;
+use crate::reward::line::{DesignOnTrack, LineTable};
 use crate::reward::{Design, PythonSource, RewardFailure, RewardProgram, presets};
+use crate::sim::Simulator;
 
 /// The design arguments, shared by [`DesignArg`] and [`RewardArg`]: exactly one of the group
 /// `reward`, which [`RewardArg`]'s `--python` joins.
@@ -15,7 +21,7 @@ pub struct DesignFields {
     /// A built-in preset (`reward-studio presets` lists them).
     #[arg(long)]
     preset: Option<String>,
-    /// A design JSON file (version 1).
+    /// A design JSON file (version 1 or 2).
     #[arg(long)]
     design: Option<PathBuf>,
     /// A random valid design from this seed (for fuzzing).
@@ -80,15 +86,96 @@ pub struct RewardArg {
     /// per run, its globals kept between calls).
     #[arg(long, value_name = "FILE.py", group = "reward")]
     python: Option<PathBuf>,
+    /// The racing line a design's line terms measure against, instead of the one found for the
+    /// track: a `reward-studio raceline` .json, or an N×2 .npy or x,y .csv of points (their
+    /// speeds found for the car, at the design's grip share).
+    #[arg(long, value_name = "FILE", conflicts_with = "python")]
+    raceline: Option<PathBuf>,
 }
 
-/// A reward that is loaded and ready to start runs.
+/// A reward that is loaded: a design, or a Python file ready to start runs.
 pub struct LoadedReward {
     /// The design's name or the file's path.
     pub name: String,
-    pub program: Rc<dyn RewardProgram>,
+    /// A design (its runs need the track: its racing-line terms measure against its line).
+    pub design: Option<Design>,
+    /// The Python file's program.
+    python: Option<Rc<dyn RewardProgram>>,
     /// The Python file's path, for messages.
     pub python_file: Option<String>,
+    /// `--raceline FILE`.
+    line_file: Option<PathBuf>,
+}
+
+impl LoadedReward {
+    fn design(name: String, design: Design) -> Self {
+        Self {
+            name,
+            design: Some(design),
+            python: None,
+            python_file: None,
+            line_file: None,
+        }
+    }
+
+    /// The program of runs on `sim`'s track: a design bound to its racing line (when a line
+    /// term is on: the `--raceline` file's, or the one found for the simulator's track, car
+    /// and action space), or the Python file.
+    pub fn program_for(&self, sim: &Simulator<'_>) -> Result<Rc<dyn RewardProgram>, String> {
+        match (&self.design, &self.python) {
+            (Some(design), _) => {
+                let line = match design.uses_line() {
+                    false => None,
+                    true => Some(Arc::new(reward_line(
+                        design,
+                        Some(sim.track),
+                        &crate::drivers::racing_line::limits_of(sim),
+                        self.line_file.as_deref(),
+                    )?)),
+                };
+                Ok(Rc::new(DesignOnTrack {
+                    design: design.clone(),
+                    line,
+                }))
+            }
+            (None, Some(python)) => Ok(python.clone()),
+            (None, None) => unreachable!("a loaded reward is a design or a Python file"),
+        }
+    }
+}
+
+/// The racing line a design's line terms measure against: read from `file`, or found for
+/// `track` as the design's `line` section says, under `limits`. Errors say which and why.
+pub fn reward_line(
+    design: &Design,
+    track: Option<&crate::track::Track>,
+    limits: &CarLimits,
+    file: Option<&Path>,
+) -> Result<LineTable, String> {
+    let name = if design.name.is_empty() {
+        "the design"
+    } else {
+        &design.name
+    };
+    match (file, track) {
+        (Some(path), _) => {
+            let file = path.display().to_string();
+            let bytes = std::fs::read(path).map_err(|e| format!("{file}: {e}"))?;
+            let limits = limits.at_grip_share(design.line.grip_share);
+            let line = RacelineFile::read(&file, &bytes, &limits)?;
+            LineTable::of_file(&line, &limits)
+                .ok_or_else(|| format!("{file}: the line has no length"))
+        }
+        (None, Some(track)) => LineTable::for_track(track, &design.line, limits).map_err(|e| {
+            format!(
+                "{name}: its racing-line terms need the track's racing line, and none fits: {e}"
+            )
+        }),
+        (None, None) => Err(format!(
+            "{name}: its racing-line terms embed the line of one track: give --track T or \
+             --raceline FILE"
+        )),
+    }
 }
 
 impl RewardArg {
@@ -100,9 +187,8 @@ impl RewardArg {
             None => {
                 let design = self.design.load()?;
                 Ok(LoadedReward {
-                    name: design.name.clone(),
-                    program: Rc::new(design),
-                    python_file: None,
+                    line_file: self.raceline.clone(),
+                    ..LoadedReward::design(design.name.clone(), design)
                 })
             }
         }
@@ -121,8 +207,10 @@ pub fn load_python(path: &Path) -> Result<LoadedReward, String> {
         .map_err(|failure| describe_failure(&name, &failure))?;
     Ok(LoadedReward {
         name: name.clone(),
-        program: Rc::new(program),
+        design: None,
+        python: Some(Rc::new(program)),
         python_file: Some(name),
+        line_file: None,
     })
 }
 
@@ -130,11 +218,7 @@ pub fn load_python(path: &Path) -> Result<LoadedReward, String> {
 /// `experiment --designs` takes).
 pub fn load_named(name: &str) -> Result<LoadedReward, String> {
     if let Some(design) = presets::preset(name) {
-        return Ok(LoadedReward {
-            name: name.to_owned(),
-            program: Rc::new(design),
-            python_file: None,
-        });
+        return Ok(LoadedReward::design(name.to_owned(), design));
     }
     if name.ends_with(".py") {
         let mut loaded = load_python(Path::new(name))?;
@@ -144,11 +228,7 @@ pub fn load_named(name: &str) -> Result<LoadedReward, String> {
     let text = std::fs::read_to_string(name)
         .map_err(|e| format!("{name}: not a preset and not a readable design file ({e})"))?;
     let design = Design::from_json(name, &text).map_err(|e| e.to_string())?;
-    Ok(LoadedReward {
-        name: name.to_owned(),
-        program: Rc::new(design),
-        python_file: None,
-    })
+    Ok(LoadedReward::design(name.to_owned(), design))
 }
 
 /// A failure as the CLI prints it: the file, the step, the exception and its line, the

@@ -114,7 +114,7 @@ pub fn train(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
     if let Some(path) = action_space {
         sim.action_space = read_action_space(path)?;
     }
-    let mut learner = settings.build(&sim, reward.program.clone());
+    let mut learner = settings.build(&sim, reward.program_for(&sim)?);
     let starts = learner.report_starts();
     let started = Instant::now();
     let progress = Progress::new(*iterations, *seconds);
@@ -243,7 +243,7 @@ pub fn evaluate(command: &CliCommand, _out: &mut dyn Write) -> Result<(), String
     let runs = crate::train::experiment::evaluate(
         &sim,
         &policy,
-        reward.program.as_ref(),
+        reward.program_for(&sim)?.as_ref(),
         (*episodes).max(1),
     )
     .map_err(|failure| describe_failure(&reward.name, &failure))?;
@@ -276,11 +276,12 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
     let mut runs: Vec<Run> = Vec::new();
     for reward in &loaded {
         let name = &reward.name;
+        let program = reward.program_for(&sim)?;
         for seed in 0..*seeds {
             let r = run(
                 &sim,
                 name,
-                &reward.program,
+                &program,
                 &settings.clone().with_seed(seed),
                 *iterations,
             )

@@ -8,6 +8,8 @@ pub mod simtrace;
 
 /// One simulator step: the camera frame rate (15 Hz).
 pub const STEP_SECS: f64 = 1.0 / 15.0;
+/// Steps per second (what a lap time in seconds is multiplied by for its steps).
+pub const STEPS_PER_SEC: f64 = 15.0;
 
 /// DeepRacer's command clip (DEEPRACER.md §5.1).
 pub const MAX_STEERING_DEG: f64 = 30.0;

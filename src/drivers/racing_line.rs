@@ -2,7 +2,7 @@
 
 use crate::drivers::{PurePursuit, SpeedPlan};
 use crate::geom::polyline::Polyline;
-use crate::raceline::{self, CarLimits, LineSettings, RacelineError, RacingLine, SpeedProfile};
+use crate::raceline::{self, CarLimits, LineSettings, RacelineError, RacingLine};
 use crate::sim::Simulator;
 
 /// How far ahead the profile's speed is read, in seconds at the car's speed: about the speed
@@ -18,13 +18,6 @@ pub const DEFAULT_LOOKAHEAD_M: f64 = 0.35;
 /// 36° a step over the built-in tracks, against 1.8° with none).
 pub const STEERING_LEAD: f64 = 1.0;
 
-/// The share of the car's grip the driver corners at. The line's estimated lap assumes a
-/// driver that holds the line exactly; pure pursuit with the car's slow steering
-/// (τ ≈ 0.55 s) does not, and at the full profile it leaves the road on most tracks. With
-/// the full DeepRacer speed range (0.5–4 m/s) and the defaults here, this share laps 86 of
-/// the 91 built-in tracks from the start line (55 %: 85; docs/measurements.md).
-pub const DEFAULT_GRIP_SHARE: f64 = 0.5;
-
 /// The car limits of a simulator: its car, with its action space's speed range.
 pub fn limits_of(sim: &Simulator<'_>) -> CarLimits {
     sim.model.limits(
@@ -38,24 +31,16 @@ pub fn line_of(sim: &Simulator<'_>) -> Result<RacingLine, RacelineError> {
     raceline::plan(sim.track, &LineSettings::default(), &limits_of(sim)).map(|plan| plan.line)
 }
 
-/// The profile the driver commands: the line's, with corners at `grip_share` of the grip.
-pub fn driven_profile(line: &RacingLine, limits: &CarLimits, grip_share: f64) -> SpeedProfile {
-    let limits = CarLimits {
-        max_lateral_accel_mps2: limits.max_lateral_accel_mps2 * grip_share.clamp(0.05, 1.0),
-        ..limits.clone()
-    };
-    SpeedProfile::of_loop(&line.points_m, &limits)
-}
-
-/// Pure pursuit `lookahead_m` ahead on `line`, commanding its [`driven_profile`] (the commands
-/// that hold it under `limits`).
+/// Pure pursuit `lookahead_m` ahead on `line`, commanding its profile at `grip_share` of the
+/// grip ([`RacingLine::profile_at_grip`]).
 pub fn racing_line_driver(
     line: &RacingLine,
     limits: &CarLimits,
     lookahead_m: f64,
     grip_share: f64,
 ) -> PurePursuit {
-    let mut speed_mps: Vec<f64> = driven_profile(line, limits, grip_share)
+    let mut speed_mps: Vec<f64> = line
+        .profile_at_grip(limits, grip_share)
         .speed_mps
         .iter()
         .map(|v| limits.command_for_speed_mps(*v))

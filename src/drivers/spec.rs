@@ -36,7 +36,7 @@ pub enum DriverSpec {
     /// The best reward over the next `horizon_steps` (1 to 10) when held.
     Greedy { horizon_steps: u32 },
     /// Pure pursuit on the racing line at its speed profile, cornering at `grip_share` of the
-    /// car's grip (the reference lap; [`racing_line::DEFAULT_GRIP_SHARE`]).
+    /// car's grip (the reference lap; [`crate::raceline::DEFAULT_GRIP_SHARE`]).
     RacingLine { lookahead_m: f64, grip_share: f64 },
 }
 

@@ -20,12 +20,23 @@ use std::fmt;
 
 use crate::reward::Design;
 use crate::reward::design::{DESIGN_FORMAT, DESIGN_VERSION};
+use crate::reward::line::LineTable;
+
+/// The racing line an export embeds, and the track it was found for (named in the header).
+#[derive(Clone, Copy, Debug)]
+pub struct ExportLine<'a> {
+    pub table: &'a LineTable,
+    pub track: &'a str,
+}
 
 /// Why an export was refused.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ExportError {
     /// The design itself is invalid.
     Design(String),
+    /// The design's racing-line terms are on and no line was given (the track has none, or
+    /// the caller has not found it).
+    NoLine,
     /// The generated file would break a validator rule (a bug in the exporter: it refuses
     /// rather than writing a file the console would reject).
     Rules(Vec<rules::Violation>),
@@ -35,6 +46,9 @@ impl fmt::Display for ExportError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ExportError::Design(e) => write!(f, "the design is not valid: {e}"),
+            ExportError::NoLine => f.write_str(
+                "the design's racing-line terms need the track's racing line, and there is none",
+            ),
             ExportError::Rules(violations) => {
                 f.write_str("the exported file would fail DeepRacer validation: ")?;
                 for (i, v) in violations.iter().enumerate() {
@@ -51,11 +65,26 @@ impl fmt::Display for ExportError {
 
 impl std::error::Error for ExportError {}
 
-/// The exported `reward_function.py` of `design`.
+/// The exported `reward_function.py` of a design without racing-line terms
+/// ([`export_python_with_line`] for one with them).
 pub fn export_python(design: &Design) -> Result<String, ExportError> {
+    export_python_with_line(design, None)
+}
+
+/// The exported `reward_function.py` of `design`; its racing-line terms measure against
+/// `line`, embedded as constants when one of them is on.
+pub fn export_python_with_line(
+    design: &Design,
+    line: Option<ExportLine<'_>>,
+) -> Result<String, ExportError> {
     design
         .validate()
         .map_err(|problem| ExportError::Design(format!("{problem:?}")))?;
+    let line = match line {
+        _ if !design.uses_line() => None,
+        Some(line) => Some(line),
+        None => return Err(ExportError::NoLine),
+    };
     let mut header = vec![
         "Reward function for AWS DeepRacer.".to_owned(),
         format!(
@@ -67,6 +96,15 @@ pub fn export_python(design: &Design) -> Result<String, ExportError> {
     if !name.is_empty() {
         header.push(format!("Design: {name}"));
     }
+    if let Some(line) = line {
+        header.push(format!(
+            "Racing line of {}: {} points, {:.2} m, {:.2} s from a standing start.",
+            comment_text(line.track),
+            line.table.len(),
+            line.table.length_m(),
+            line.table.lap_from_rest_secs()
+        ));
+    }
     let notes: Vec<String> = design
         .notes
         .lines()
@@ -77,7 +115,7 @@ pub fn export_python(design: &Design) -> Result<String, ExportError> {
         header.push(String::new());
         header.extend(notes.into_iter().map(|l| format!("  {l}")));
     }
-    let text = python::source(design, &header);
+    let text = python::source(design, line.map(|l| l.table), &header);
     let violations = rules::check(&text);
     if violations.is_empty() {
         Ok(text)
@@ -137,11 +175,46 @@ mod tests {
 
     #[test]
     fn every_preset_exports_clean() {
+        let track = crate::track::catalog::find("reinvent_base")
+            .unwrap()
+            .load()
+            .unwrap();
+        let limits = crate::raceline::CarLimits::example();
         for preset in presets::PRESETS {
-            let text = export_python(&preset.design()).unwrap();
+            let design = preset.design();
+            let table = LineTable::for_track(&track, &design.line, &limits).unwrap();
+            let line = ExportLine {
+                table: &table,
+                track: "reinvent_base",
+            };
+            let text = export_python_with_line(&design, Some(line)).unwrap();
             assert!(rules::check(&text).is_empty(), "{}", preset.name);
             assert!(text.contains(&format!("# Design: {}", preset.name)));
         }
+    }
+
+    #[test]
+    fn a_line_design_embeds_its_line_and_is_refused_without_one() {
+        let design = presets::preset("raceline").unwrap();
+        assert_eq!(export_python(&design), Err(ExportError::NoLine));
+        let rows = vec![[0.0, 0.0, 1.5], [2.0, 0.0, 2.25], [1.0, 1.0, 0.75]];
+        let table = LineTable::new(rows, 12.34).unwrap();
+        let line = ExportLine {
+            table: &table,
+            track: "a triangle",
+        };
+        let text = export_python_with_line(&design, Some(line)).unwrap();
+        assert!(text.contains(
+            "\nRACING_LINE = (\n    (0.0, 0.0, 1.5),\n    (2.0, 0.0, 2.25),\n    \
+             (1.0, 1.0, 0.75),\n)\n"
+        ));
+        assert!(text.contains("\nLINE_LAP_S = 12.34\n"));
+        assert!(text.contains("# Racing line of a triangle: 3 points, 4.83 m, 12.34 s from"));
+        // A design without line terms ignores a line and embeds none.
+        let paper = presets::preset("paper").unwrap();
+        let text = export_python_with_line(&paper, Some(line)).unwrap();
+        assert!(text.contains("\nRACING_LINE = ()\n"));
+        assert_eq!(Ok(text), export_python(&paper));
     }
 
     #[test]

@@ -11,6 +11,7 @@ use crate::reward::design::{
     HeadingShape, OffTrackCondition, ProgressUnits, SpeedScale, VelocityShape,
 };
 use crate::reward::engine::{PROGRESS_JUMP_PCT, REWARD_LIMIT};
+use crate::reward::line::LineTable;
 
 /// A Python float literal that reads back as exactly `x` (always with a `.` or an exponent).
 pub fn py_float(x: f64) -> String {
@@ -40,9 +41,26 @@ fn py_bool(b: bool) -> &'static str {
 /// flake8 as a file.
 pub const TEMPLATE: &str = include_str!("reward_function.py");
 
-/// The file. `header` lines become comments (already sanitised by the caller).
-pub fn source(design: &Design, header: &[String]) -> String {
-    fill(TEMPLATE, header, &words(design), &constants(design))
+/// The file. `header` lines become comments (already sanitised by the caller); `line` becomes
+/// `RACING_LINE` and `LINE_LAP_S` (none: an empty line, and the line terms are 0).
+pub fn source(design: &Design, line: Option<&LineTable>, header: &[String]) -> String {
+    fill(TEMPLATE, header, &words(design), &constants(design, line))
+}
+
+/// `RACING_LINE`'s value: a tuple of `(x, y, speed)` tuples, one per line.
+fn line_tuple(line: &LineTable) -> String {
+    let mut text = String::with_capacity(line.len() * 28 + 4);
+    text.push_str("(\n");
+    for [x, y, v] in line.rows() {
+        text.push_str(&format!(
+            "    ({}, {}, {}),\n",
+            py_float(*x),
+            py_float(*y),
+            py_float(*v)
+        ));
+    }
+    text.push(')');
+    text
 }
 
 /// The words of the template's comments: which terms and rules are on, and two engine limits.
@@ -74,8 +92,8 @@ fn words(d: &Design) -> Vec<(&'static str, String)> {
     ]
 }
 
-/// Every design constant of the template with its value for `d`, as Python source.
-fn constants(d: &Design) -> Vec<(&'static str, String)> {
+/// Every design constant of the template with its value for `d` and `line`, as Python source.
+fn constants(d: &Design, line: Option<&LineTable>) -> Vec<(&'static str, String)> {
     let e = &d.progress.epsilon;
     let s = &d.steering;
     let g = &s.gamma;
@@ -144,6 +162,59 @@ fn constants(d: &Design) -> Vec<(&'static str, String)> {
         ("HEADING_OUTSIDE_VALUE", py_float(d.heading.outside_value)),
         ("STEP_COST_ON", py_bool(d.enabled(Term::StepCost)).into()),
         ("STEP_COST", py_float(d.step_cost.cost)),
+        (
+            "LINE_DISTANCE_ON",
+            py_bool(d.enabled(Term::LineDistance)).into(),
+        ),
+        ("LINE_DISTANCE_WEIGHT", py_float(d.line_distance.weight)),
+        (
+            "LINE_DISTANCE_SHAPE",
+            text(mode_name(&d.line_distance.shape)),
+        ),
+        ("LINE_DISTANCE_WIDTH_M", py_float(d.line_distance.width_m)),
+        (
+            "LINE_DISTANCE_OUTSIDE",
+            py_float(d.line_distance.outside_value),
+        ),
+        ("LINE_SPEED_ON", py_bool(d.enabled(Term::LineSpeed)).into()),
+        ("LINE_SPEED_WEIGHT", py_float(d.line_speed.weight)),
+        (
+            "LINE_SPEED_QUADRATIC",
+            py_bool(d.line_speed.shape == VelocityShape::Quadratic).into(),
+        ),
+        ("LINE_SPEED_ALPHA", py_float(d.line_speed.alpha)),
+        (
+            "LINE_HEADING_ON",
+            py_bool(d.enabled(Term::LineHeading)).into(),
+        ),
+        ("LINE_HEADING_WEIGHT", py_float(d.line_heading.weight)),
+        (
+            "LINE_HEADING_COSINE",
+            py_bool(d.line_heading.shape == HeadingShape::Cosine).into(),
+        ),
+        ("LINE_LOOKAHEAD_M", py_float(d.line_heading.lookahead_m)),
+        (
+            "LINE_HEADING_THRESHOLD_DEG",
+            py_float(d.line_heading.threshold_deg),
+        ),
+        (
+            "LINE_HEADING_OUTSIDE",
+            py_float(d.line_heading.outside_value),
+        ),
+        ("PACE_ON", py_bool(d.enabled(Term::Pace)).into()),
+        ("PACE_WEIGHT", py_float(d.pace.weight)),
+        ("PACE_FAST_SHARE", py_float(d.pace.fast_share)),
+        ("PACE_SLOW_SHARE", py_float(d.pace.slow_share)),
+        ("PACE_MIN_PROGRESS_PCT", py_float(d.pace.min_progress_pct)),
+        ("PACE_FINISH_BONUS", py_float(d.pace.finish_bonus)),
+        (
+            "LINE_LAP_S",
+            py_float(line.map_or(0.0, LineTable::lap_from_rest_secs)),
+        ),
+        (
+            "RACING_LINE",
+            line.map_or_else(|| "()".to_owned(), line_tuple),
+        ),
         ("ZIGZAG_ON", py_bool(d.zigzag.enabled).into()),
         ("ZIGZAG_THRESHOLD_DEG", py_float(d.zigzag.threshold_deg)),
         ("ZIGZAG_FACTOR", py_float(d.zigzag.factor)),
@@ -225,7 +296,7 @@ mod tests {
             .filter_map(constant_line)
             .map(|(name, _)| name)
             .collect();
-        let slots: Vec<&str> = constants(&Design::default())
+        let slots: Vec<&str> = constants(&Design::default(), None)
             .iter()
             .map(|(name, _)| *name)
             .collect();
@@ -236,7 +307,7 @@ mod tests {
     fn every_word_of_the_comments_is_filled() {
         let header = vec!["a header".to_owned(), String::new()];
         for name in presets::PRESETS.iter().map(|p| p.name) {
-            let text = source(&presets::preset(name).unwrap(), &header);
+            let text = source(&presets::preset(name).unwrap(), None, &header);
             assert!(text.starts_with("# a header\n#\n#\n# Terms on: "), "{name}");
             for line in text.lines().filter(|l| l.starts_with('#')) {
                 assert!(!line.contains(['{', '}']), "{name}: {line}");
@@ -249,7 +320,7 @@ mod tests {
         let mut design = presets::preset("paper").unwrap();
         design.progress.epsilon.fixed_m = 0.25;
         design.progress.epsilon.alpha = 0.75;
-        let text = source(&design, &[]);
+        let text = source(&design, None, &[]);
         assert!(text.contains("\nEPSILON_FIXED_M = 0.25\n"));
         assert!(
             text.contains("\nEPSILON_ALPHA = 0.75  # adaptive: eps = alpha * mean(dL of last W)\n")

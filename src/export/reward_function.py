@@ -64,6 +64,39 @@ HEADING_THRESHOLD_DEG = 10.0
 HEADING_OUTSIDE_VALUE = 0.5
 STEP_COST_ON = False
 STEP_COST = 0.01
+
+# The racing line: RACING_LINE holds (x, y, speed command) per point of the
+# track's line, in driving order (the loop closes back to the first);
+# LINE_LAP_S is its estimated lap from a standing start, seconds.
+# Distance d to the line: gaussian exp(-d^2 / (2 w^2)), linear
+# max(0, 1 - d / w), band 1 if d <= w. Speed against the line's speed where
+# the car is on it, as the velocity term. Heading against the direction to
+# the line LINE_LOOKAHEAD_M ahead. Pace: N = steps * 100 / progress against
+# N_fast = PACE_FAST_SHARE * LINE_LAP_S * 15 (1) and N_slow (0).
+LINE_DISTANCE_ON = False
+LINE_DISTANCE_WEIGHT = 1.0
+LINE_DISTANCE_SHAPE = "gaussian"  # gaussian, linear, band
+LINE_DISTANCE_WIDTH_M = 0.15
+LINE_DISTANCE_OUTSIDE = 0.0
+LINE_SPEED_ON = False
+LINE_SPEED_WEIGHT = 1.0
+LINE_SPEED_QUADRATIC = False
+LINE_SPEED_ALPHA = 2.0
+LINE_HEADING_ON = False
+LINE_HEADING_WEIGHT = 1.0
+LINE_HEADING_COSINE = True
+LINE_LOOKAHEAD_M = 0.6
+LINE_HEADING_THRESHOLD_DEG = 20.0
+LINE_HEADING_OUTSIDE = 0.0
+PACE_ON = False
+PACE_WEIGHT = 1.0
+PACE_FAST_SHARE = 1.0
+PACE_SLOW_SHARE = 3.0
+PACE_MIN_PROGRESS_PCT = 5.0
+PACE_FINISH_BONUS = 100.0  # the pace term x (1 + bonus) when progress = 100
+LINE_LAP_S = 0.0
+RACING_LINE = ()
+
 ZIGZAG_ON = False
 ZIGZAG_THRESHOLD_DEG = 15.0
 ZIGZAG_FACTOR = 0.8
@@ -185,11 +218,11 @@ def _progress_term(d_progress, d_distance, epsilon):
     return d_progress / den
 
 
-def _velocity_term(speed):
-    e = VELOCITY_TARGET_MPS - speed
-    if VELOCITY_QUADRATIC:
-        return _finite(max(1.0 - VELOCITY_ALPHA * e * e, 0.0))
-    return _finite(math.exp(-VELOCITY_ALPHA * abs(e)))
+def _speed_match(alpha, quadratic, target, speed):
+    e = target - speed
+    if quadratic:
+        return _finite(max(1.0 - alpha * e * e, 0.0))
+    return _finite(math.exp(-alpha * abs(e)))
 
 
 def _gamma(waypoints, nxt):
@@ -236,14 +269,7 @@ def _borders_term(width, distance, all_wheels):
     return 1e-3
 
 
-def _heading_error(waypoints, prev, nxt, heading):
-    n = len(waypoints)
-    if prev < 0 or nxt < 0 or prev >= n or nxt >= n:
-        return 0.0
-    a = _point(waypoints, prev)
-    b = _point(waypoints, nxt)
-    dx = b[0] - a[0]
-    dy = b[1] - a[1]
+def _bearing_error(dx, dy, heading):
     if dx == 0.0 and dy == 0.0:
         return 0.0
     d = abs(math.degrees(math.atan2(dy, dx)) - heading) % 360.0
@@ -252,12 +278,125 @@ def _heading_error(waypoints, prev, nxt, heading):
     return _finite(d)
 
 
-def _heading_term(error):
-    if HEADING_COSINE:
+def _heading_error(waypoints, prev, nxt, heading):
+    n = len(waypoints)
+    if prev < 0 or nxt < 0 or prev >= n or nxt >= n:
+        return 0.0
+    a = _point(waypoints, prev)
+    b = _point(waypoints, nxt)
+    return _bearing_error(b[0] - a[0], b[1] - a[1], heading)
+
+
+def _heading_value(error, cosine, threshold, outside):
+    if cosine:
         return max(math.cos(math.radians(error)), 0.0)
-    if error <= HEADING_THRESHOLD_DEG:
+    if error <= threshold:
         return 1.0
-    return HEADING_OUTSIDE_VALUE
+    return outside
+
+
+def _line_along(line):
+    along = [0.0]
+    s = 0.0
+    n = len(line)
+    for i in range(n):
+        a = line[i]
+        b = line[(i + 1) % n]
+        dx = b[0] - a[0]
+        dy = b[1] - a[1]
+        s += math.sqrt(dx * dx + dy * dy)
+        along.append(s)
+    return along
+
+
+_LINE_ALONG = _line_along(RACING_LINE)
+
+
+def _line_project(x, y):
+    line = RACING_LINE
+    n = len(line)
+    best = (0, 0.0, math.inf)
+    for i in range(n):
+        a = line[i]
+        b = line[(i + 1) % n]
+        dx = b[0] - a[0]
+        dy = b[1] - a[1]
+        length2 = dx * dx + dy * dy
+        t = 0.0
+        if length2 > 0.0:
+            t = ((x - a[0]) * dx + (y - a[1]) * dy) / length2
+            t = min(max(t, 0.0), 1.0)
+        ex = x - (a[0] + t * dx)
+        ey = y - (a[1] + t * dy)
+        d2 = ex * ex + ey * ey
+        if d2 < best[2]:
+            best = (i, t, d2)
+    i, t, d2 = best
+    a = line[i]
+    b = line[(i + 1) % n]
+    along = _LINE_ALONG[i] + t * (_LINE_ALONG[i + 1] - _LINE_ALONG[i])
+    return i, math.sqrt(d2), along, a[2] + t * (b[2] - a[2])
+
+
+def _line_ahead(i, along, ahead):
+    line = RACING_LINE
+    n = len(line)
+    length = _LINE_ALONG[n]
+    target = along + max(ahead, 0.0)
+    while target >= length:
+        target -= length
+    if target < _LINE_ALONG[i]:
+        i = 0
+    while i + 1 < n and _LINE_ALONG[i + 1] <= target:
+        i += 1
+    a = line[i]
+    b = line[(i + 1) % n]
+    span = _LINE_ALONG[i + 1] - _LINE_ALONG[i]
+    t = 0.0
+    if span > 0.0:
+        t = (target - _LINE_ALONG[i]) / span
+    return a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])
+
+
+def _line_distance_term(d):
+    w = max(LINE_DISTANCE_WIDTH_M, 2.2250738585072014e-308)
+    if LINE_DISTANCE_SHAPE == "linear":
+        return max(1.0 - d / w, 0.0)
+    if LINE_DISTANCE_SHAPE == "band":
+        return 1.0 if d <= w else LINE_DISTANCE_OUTSIDE
+    return math.exp(-(d * d) / (2.0 * w * w))
+
+
+def _pace_term(steps, progress):
+    if not (progress >= PACE_MIN_PROGRESS_PCT and progress > 0.0):
+        return 0.0
+    projected = _finite(steps * 100.0 / progress)
+    lap = LINE_LAP_S * 15.0
+    fast = PACE_FAST_SHARE * lap
+    slow = PACE_SLOW_SHARE * lap
+    if slow > fast:
+        value = min(max((slow - projected) / (slow - fast), 0.0), 1.0)
+    elif projected <= fast:
+        value = 1.0
+    else:
+        value = 0.0
+    if progress >= 100.0:
+        value *= 1.0 + PACE_FINISH_BONUS
+    return _finite(value)
+
+
+def _line_terms(x, y, speed, heading, steps, progress):
+    if len(RACING_LINE) < 3:
+        return 0.0, 0.0, 0.0, 0.0
+    i, d, along, v_line = _line_project(x, y)
+    r_distance = _line_distance_term(d)
+    r_speed = _speed_match(LINE_SPEED_ALPHA, LINE_SPEED_QUADRATIC, v_line, speed)
+    tx, ty = _line_ahead(i, along, LINE_LOOKAHEAD_M)
+    error = _bearing_error(tx - x, ty - y, heading)
+    r_heading = _heading_value(
+        error, LINE_HEADING_COSINE, LINE_HEADING_THRESHOLD_DEG, LINE_HEADING_OUTSIDE
+    )
+    return r_distance, r_speed, r_heading, _pace_term(steps, progress)
 
 
 def _factor(share, i):
@@ -324,7 +463,7 @@ def _reward(params):
     r_progress = 0.0
     if not new_episode:
         r_progress = _progress_term(d_progress_units, d_distance, epsilon)
-    r_velocity = _velocity_term(speed)
+    r_velocity = _speed_match(VELOCITY_ALPHA, VELOCITY_QUADRATIC, VELOCITY_TARGET_MPS, speed)
     gamma = _gamma(waypoints, next_wp)
     w_curve = _curve_weight(gamma, kappa)
     r_steering = _steering_term(d_steering, w_curve, speed)
@@ -335,6 +474,10 @@ def _reward(params):
     elif SEGMENT_MODE == "blend":
         share = w_curve
     error = _heading_error(waypoints, prev_wp, next_wp, heading)
+    r_heading = _heading_value(
+        error, HEADING_COSINE, HEADING_THRESHOLD_DEG, HEADING_OUTSIDE_VALUE
+    )
+    r_line = _line_terms(x, y, speed, heading, steps, progress)
 
     total = 0.0
     total = _add(total, PROGRESS_ON, PROGRESS_WEIGHT * _factor(share, 0), r_progress)
@@ -342,8 +485,12 @@ def _reward(params):
     total = _add(total, STEERING_ON, STEERING_WEIGHT * _factor(share, 1), r_steering)
     total = _add(total, CENTERLINE_ON, CENTERLINE_WEIGHT, _centerline_term(width, distance))
     total = _add(total, BORDERS_ON, BORDERS_WEIGHT, _borders_term(width, distance, all_wheels))
-    total = _add(total, HEADING_ON, HEADING_WEIGHT, _heading_term(error))
+    total = _add(total, HEADING_ON, HEADING_WEIGHT, r_heading)
     total = _add(total, STEP_COST_ON, 1.0, -STEP_COST)
+    total = _add(total, LINE_DISTANCE_ON, LINE_DISTANCE_WEIGHT, r_line[0])
+    total = _add(total, LINE_SPEED_ON, LINE_SPEED_WEIGHT, r_line[1])
+    total = _add(total, LINE_HEADING_ON, LINE_HEADING_WEIGHT, r_line[2])
+    total = _add(total, PACE_ON, PACE_WEIGHT, r_line[3])
     total = _finite(total)
     if ZIGZAG_ON and abs(steering) > ZIGZAG_THRESHOLD_DEG:
         total -= (1.0 - ZIGZAG_FACTOR) * abs(total)

@@ -288,13 +288,19 @@ mod tests {
         for cut in 0..fragment.len() {
             assert!(decode(&fragment[..cut]).is_err(), "cut at {cut}");
         }
-        // Every single-character change in the payload is caught (zlib's checksum).
+        // Every single-character change in the payload is caught (zlib's checksum) or is
+        // harmless: the padding bits after deflate's last block are not read, so a change
+        // there decodes to the very state that was encoded.
         let payload_start = fragment.find('.').unwrap() + 1;
+        let state = drawn_state();
         for i in payload_start..fragment.len() {
             let mut bytes = fragment.clone().into_bytes();
             bytes[i] = if bytes[i] == b'A' { b'B' } else { b'A' };
             let changed = String::from_utf8(bytes).unwrap();
-            assert!(decode(&changed).is_err(), "change at {i}");
+            match decode(&changed) {
+                Err(_) => {}
+                Ok(decoded) => assert_eq!(decoded, state, "change at {i}"),
+            }
         }
         assert_eq!(decode("hello"), Err(LinkError::NotALink));
         assert_eq!(decode("rs0.AAAA"), Err(LinkError::NotALink));

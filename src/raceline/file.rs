@@ -15,11 +15,12 @@
 //! assert!(err.starts_with("line.json: "), "{err}");
 //! ```
 
+use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use crate::util::npy;
 
-use super::{CarLimits, Plan};
+use super::{CarLimits, Plan, SpeedProfile};
 
 pub const RACELINE_FORMAT: &str = "reward-studio-raceline";
 pub const RACELINE_VERSION: u32 = 1;
@@ -152,6 +153,76 @@ impl RacelineFile {
         Ok(line)
     }
 
+    /// A line from a file as the user gives it: our JSON (by its `.json` name), or points
+    /// only — an N×2 (or wider: the first two columns) `.npy` as the community's race-line
+    /// files are, or a CSV of `x,y[,…]` rows with an optional header — whose speeds are the
+    /// profile of the points under `limits`. A loop given open is closed. Errors name `file`.
+    pub fn read(file: &str, bytes: &[u8], limits: &CarLimits) -> Result<Self, String> {
+        let lower = file.to_ascii_lowercase();
+        if lower.ends_with(".json") {
+            let text = std::str::from_utf8(bytes).map_err(|_| format!("{file}: not UTF-8 text"))?;
+            let mut line = Self::from_json(file, text)?;
+            if line.points.len() < 4 {
+                return Err(format!(
+                    "{file}: {} points; a line needs at least three and the closing copy",
+                    line.points.len()
+                ));
+            }
+            if line.points.first() != line.points.last() {
+                line.points.extend(line.points.first().copied());
+                line.speed_mps.extend(line.speed_mps.first().copied());
+            }
+            return Ok(line);
+        }
+        let mut points: Vec<DVec2> = if lower.ends_with(".npy") {
+            let m = npy::read_f64_matrix(bytes).map_err(|e| format!("{file}: {e}"))?;
+            if m.cols < 2 {
+                return Err(format!(
+                    "{file}: {} column(s); a line needs x and y",
+                    m.cols
+                ));
+            }
+            (0..m.rows)
+                .map(|i| DVec2::new(m.row(i)[0], m.row(i)[1]))
+                .collect()
+        } else if lower.ends_with(".csv") {
+            csv_points(file, bytes)?
+        } else {
+            return Err(format!(
+                "{file}: not a racing line (.json from `reward-studio raceline`, .npy or .csv)"
+            ));
+        };
+        if points.iter().any(|p| !p.is_finite()) {
+            return Err(format!("{file}: a point is not a finite number"));
+        }
+        if points.len() >= 2 && points.first() == points.last() {
+            points.pop();
+        }
+        if points.len() < 3 {
+            return Err(format!(
+                "{file}: {} points; a line needs at least three",
+                points.len()
+            ));
+        }
+        let profile = SpeedProfile::of_loop(&points, limits);
+        let plan = Plan {
+            line: super::RacingLine {
+                points_m: points.clone(),
+                profile: profile.clone(),
+                method: super::LineMethod::default(),
+                length_share: 0.0,
+                margin_m: 0.0,
+            },
+            centre_points_m: points,
+            centre: profile,
+        };
+        let mut line = Self::of_plan(file, &plan, limits);
+        line.method = None;
+        line.margin_m = None;
+        line.centre_lap_time_s = None;
+        Ok(line)
+    }
+
     /// The points as an N×2 `.npy`.
     pub fn to_npy(&self) -> Vec<u8> {
         let data: Vec<f64> = self.points.iter().flatten().copied().collect();
@@ -173,6 +244,26 @@ impl RacelineFile {
             .iter()
             .fold((f64::INFINITY, 0.0), |(lo, hi), v| (lo.min(*v), hi.max(*v)))
     }
+}
+
+/// The `x,y` of each row of a CSV (more columns are ignored; a first row that is not numbers
+/// is a header).
+fn csv_points(file: &str, bytes: &[u8]) -> Result<Vec<DVec2>, String> {
+    let text = std::str::from_utf8(bytes).map_err(|_| format!("{file}: not UTF-8 text"))?;
+    let mut points = Vec::new();
+    for (k, row) in text.lines().enumerate() {
+        let row = row.trim();
+        if row.is_empty() {
+            continue;
+        }
+        let mut cells = row.split(',').map(|c| c.trim().parse::<f64>());
+        match (cells.next(), cells.next()) {
+            (Some(Ok(x)), Some(Ok(y))) => points.push(DVec2::new(x, y)),
+            _ if k == 0 => {} // a header
+            _ => return Err(format!("{file}: line {}: expected x,y numbers", k + 1)),
+        }
+    }
+    Ok(points)
 }
 
 /// A value as compact JSON.

@@ -150,6 +150,14 @@ impl fmt::Display for RacelineError {
 
 impl std::error::Error for RacelineError {}
 
+/// The share of the car's grip the racing-line driver corners at, and the line terms' speeds
+/// by default. The line's estimated lap assumes a driver that holds the line exactly; pure
+/// pursuit with the car's slow steering (τ ≈ 0.55 s) does not, and at the full profile it
+/// leaves the road on most tracks. With the full DeepRacer speed range (0.5–4 m/s) and the
+/// driver's defaults, this share laps 86 of the 91 built-in tracks from the start line
+/// (55 %: 85; docs/measurements.md).
+pub const DEFAULT_GRIP_SHARE: f64 = 0.5;
+
 /// A racing line with its speed profile.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RacingLine {
@@ -173,6 +181,12 @@ impl RacingLine {
     /// The estimated flying lap.
     pub fn lap_time_secs(&self) -> f64 {
         self.profile.lap_time_secs
+    }
+
+    /// The line's profile with corners at `grip_share` of the grip (clamped to 0.05 … 1):
+    /// what a driver that does not hold the line exactly can command.
+    pub fn profile_at_grip(&self, limits: &CarLimits, grip_share: f64) -> SpeedProfile {
+        SpeedProfile::of_loop(&self.points_m, &limits.at_grip_share(grip_share))
     }
 
     /// The points with the first repeated at the end, as track files close their loops.

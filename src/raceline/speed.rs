@@ -110,6 +110,15 @@ impl CarLimits {
             .max(self.crawl_speed_mps())
     }
 
+    /// The limits with `share` of the grip (clamped to 0.05 … 1) for cornering: what a
+    /// driver that does not hold a line exactly can use.
+    pub fn at_grip_share(&self, share: f64) -> Self {
+        Self {
+            max_lateral_accel_mps2: self.max_lateral_accel_mps2 * share.clamp(0.05, 1.0),
+            ..self.clone()
+        }
+    }
+
     /// The least speed of a profile: twice the floor, which braking towards the floor
     /// reaches in a finite distance (the lag only nears the floor itself).
     pub fn crawl_speed_mps(&self) -> f64 {

@@ -15,7 +15,9 @@
 //! 3. **κ** = the windowed Menger curvature at waypoint `closest_waypoints[1]`
 //!    ([`crate::reward::curvature`]).
 //! 4. **Terms**, each its weight × value when enabled: progress, velocity, steering (the
-//!    paper's three, with the segment factors), centre line, borders, heading, step cost.
+//!    paper's three, with the segment factors), centre line, borders, heading, step cost, and
+//!    the racing-line terms — distance to the line, speed against the line's, heading to the
+//!    line ahead, lap pace — against the engine's [`LineTable`] (0 without one).
 //! 5. **Total** = the sum in that order; then the zig-zag rule, then the off-track rule; a
 //!    non-finite total becomes 0, and the result is clamped to ±1e5 (DeepRacer's limit).
 //!
@@ -37,17 +39,20 @@ use glam::DVec2;
 use serde::Serialize;
 use serde::ser::SerializeMap as _;
 
+use crate::deepracer::STEPS_PER_SEC;
 use crate::deepracer::params::Params;
 use crate::reward::curvature::{curvature_at_waypoint, mean_curvature, mean_curvature_around};
 use crate::reward::design::{
     Design, EpsilonMode, EpsilonSettings, GammaMode, HeadingShape, HeadingTerm, OffTrackCondition,
     ProgressUnits, SegmentMode, SegmentWeights, SpeedScale, SteeringTerm, VelocityShape,
 };
+use crate::reward::design::{LineDistanceShape, LineHeadingTerm, PaceTerm};
 use crate::reward::formulas::{
     ZeroDistanceRule, adaptive_epsilon, curvature_epsilon, curve_weight, decaying_epsilon,
     finite_or_zero, progress_per_distance, steering_penalty, velocity_exponential,
     velocity_quadratic,
 };
+use crate::reward::line::{LineProjection, LineTable};
 use crate::reward::samples;
 use crate::reward::term::Term;
 
@@ -77,7 +82,7 @@ pub struct Breakdown {
     /// The sum of the contributions, before the zig-zag and off-track rules and the clamp.
     pub weighted_sum: f64,
     #[serde(serialize_with = "serialize_enabled_terms")]
-    pub terms: [TermValue; 7],
+    pub terms: [TermValue; Term::COUNT],
     /// t: reward calls of this process before this one.
     pub call: u64,
     pub new_episode: bool,
@@ -92,8 +97,23 @@ pub struct Breakdown {
     /// 0 on a straight, 1 in a curve, between when blending.
     pub curve_share: f64,
     pub heading_error_deg: f64,
+    /// The racing-line measurements (0 without a line).
+    pub line: LineMeasures,
     pub zigzag_applied: bool,
     pub offtrack_applied: bool,
+}
+
+/// Where the car is against the racing line, and its lap's pace.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct LineMeasures {
+    /// From (x, y) to the nearest point of the line.
+    pub distance_m: f64,
+    /// The line's speed command there.
+    pub speed_mps: f64,
+    /// |direction from (x, y) to the line ahead − heading|, degrees in [0, 180].
+    pub heading_error_deg: f64,
+    /// `steps · 100 / progress` (0 before the pace term's minimum progress).
+    pub projected_steps: f64,
 }
 
 impl Breakdown {
@@ -107,7 +127,7 @@ impl Breakdown {
         Self {
             total,
             weighted_sum: total,
-            terms: [TermValue::default(); 7],
+            terms: [TermValue::default(); Term::COUNT],
             call,
             new_episode: false,
             delta_distance_m: 0.0,
@@ -119,6 +139,7 @@ impl Breakdown {
             curve_weight: 0.0,
             curve_share: 0.0,
             heading_error_deg: 0.0,
+            line: LineMeasures::default(),
             zigzag_applied: false,
             offtrack_applied: false,
         }
@@ -126,7 +147,7 @@ impl Breakdown {
 }
 
 fn serialize_enabled_terms<S: serde::Serializer>(
-    terms: &[TermValue; 7],
+    terms: &[TermValue; Term::COUNT],
     s: S,
 ) -> Result<S::Ok, S::Error> {
     let mut map = s.serialize_map(None)?;
@@ -192,19 +213,36 @@ impl RewardState {
 #[derive(Clone, Debug)]
 pub struct RewardEngine {
     design: Design,
+    /// The racing line the line terms measure against (the exported file's constants).
+    line: Option<Arc<LineTable>>,
     state: RewardState,
 }
 
 impl RewardEngine {
+    /// The engine of a design without a racing line: its line terms are 0.
     pub fn new(design: Design) -> Self {
         Self {
             design,
+            line: None,
             state: RewardState::default(),
+        }
+    }
+
+    /// The engine measuring its line terms against `line` (the track's, from
+    /// [`LineTable::of_line`]).
+    pub fn with_line(design: Design, line: Option<Arc<LineTable>>) -> Self {
+        Self {
+            line,
+            ..Self::new(design)
         }
     }
 
     pub fn design(&self) -> &Design {
         &self.design
+    }
+
+    pub fn line(&self) -> Option<&Arc<LineTable>> {
+        self.line.as_ref()
     }
 
     pub fn state(&self) -> &RewardState {
@@ -218,7 +256,7 @@ impl RewardEngine {
 
     /// One call of `reward_function(params)`.
     pub fn reward(&mut self, params: &Params) -> Breakdown {
-        evaluate(&self.design, &mut self.state, params)
+        evaluate(&self.design, self.line.as_deref(), &mut self.state, params)
     }
 }
 
@@ -359,6 +397,102 @@ fn heading(heading: &HeadingTerm, params: &Params) -> (f64, f64) {
     (heading_error_deg, heading_value)
 }
 
+/// The racing-line terms' values (distance, speed, heading, pace) and what they measured; all
+/// 0 without a line.
+fn line_terms(
+    design: &Design,
+    line: Option<&LineTable>,
+    params: &Params,
+) -> ([f64; 4], LineMeasures) {
+    let Some(line) = line else {
+        return ([0.0; 4], LineMeasures::default());
+    };
+    // As the export reads them: a coordinate that is not finite counts as 0.
+    let position_m = DVec2::new(finite_or_zero(params.x), finite_or_zero(params.y));
+    let at = line.project(position_m.x, position_m.y);
+    let distance = &design.line_distance;
+    let w = distance.width_m.max(f64::MIN_POSITIVE);
+    let d = at.distance_m;
+    let distance_value = match distance.shape {
+        LineDistanceShape::Gaussian => math::exp(-(d * d) / (2.0 * w * w)),
+        LineDistanceShape::Linear => (1.0 - d / w).max(0.0),
+        LineDistanceShape::Band => {
+            if d <= w {
+                1.0
+            } else {
+                distance.outside_value
+            }
+        }
+    };
+    let speed = &design.line_speed;
+    let speed_value = match speed.shape {
+        VelocityShape::Exponential => velocity_exponential(speed.alpha, at.speed_mps, params.speed),
+        VelocityShape::Quadratic => velocity_quadratic(speed.alpha, at.speed_mps, params.speed),
+    };
+    let (heading_error_deg, heading_value) =
+        line_heading(&design.line_heading, line, &at, position_m, params.heading);
+    let (projected_steps, pace_value) = pace(&design.pace, line, params);
+    (
+        [distance_value, speed_value, heading_value, pace_value],
+        LineMeasures {
+            distance_m: finite_or_zero(d),
+            speed_mps: finite_or_zero(at.speed_mps),
+            heading_error_deg,
+            projected_steps,
+        },
+    )
+}
+
+/// The heading error against the direction to the line `lookahead_m` ahead, and its value.
+fn line_heading(
+    term: &LineHeadingTerm,
+    line: &LineTable,
+    at: &LineProjection,
+    position_m: DVec2,
+    heading_deg: f64,
+) -> (f64, f64) {
+    let to_target = line.point_ahead(at, term.lookahead_m) - position_m;
+    let error_deg = if to_target == DVec2::ZERO {
+        0.0
+    } else {
+        let bearing_deg = math::atan2(to_target.y, to_target.x).to_degrees();
+        finite_or_zero(samples::angle_difference_deg(bearing_deg, heading_deg))
+    };
+    let value = match term.shape {
+        HeadingShape::Cosine => math::cos(error_deg.to_radians()).max(0.0),
+        HeadingShape::Threshold => {
+            if error_deg <= term.threshold_deg {
+                1.0
+            } else {
+                term.outside_value
+            }
+        }
+    };
+    (error_deg, value)
+}
+
+/// The projected lap in steps and the pace term's value ([`PaceTerm`]).
+fn pace(term: &PaceTerm, line: &LineTable, params: &Params) -> (f64, f64) {
+    let progress = params.progress.value();
+    if !(progress >= term.min_progress_pct && progress > 0.0) {
+        return (0.0, 0.0);
+    }
+    let projected = finite_or_zero(params.steps * 100.0 / progress);
+    let lap_steps = line.lap_from_rest_secs() * STEPS_PER_SEC;
+    let (fast, slow) = (term.fast_share * lap_steps, term.slow_share * lap_steps);
+    let mut value = if slow > fast {
+        ((slow - projected) / (slow - fast)).clamp(0.0, 1.0)
+    } else if projected <= fast {
+        1.0
+    } else {
+        0.0
+    };
+    if progress >= 100.0 {
+        value *= 1.0 + term.finish_bonus;
+    }
+    (projected, finite_or_zero(value))
+}
+
 /// The total after the zig-zag and off-track rules, NaN/∞ as 0, clamped to
 /// ±[`REWARD_LIMIT`]; and whether each rule applied.
 fn rules(design: &Design, params: &Params, weighted_sum: f64) -> (f64, bool, bool) {
@@ -381,8 +515,14 @@ fn rules(design: &Design, params: &Params, weighted_sum: f64) -> (f64, bool, boo
     (total, zigzag_applied, offtrack_applied)
 }
 
-/// One reward call: the design on `params`, reading and updating `state`.
-pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Breakdown {
+/// One reward call: the design on `params` (its line terms against `line`), reading and
+/// updating `state`.
+pub fn evaluate(
+    design: &Design,
+    line: Option<&LineTable>,
+    state: &mut RewardState,
+    params: &Params,
+) -> Breakdown {
     let Measured {
         call,
         new_episode,
@@ -446,8 +586,10 @@ pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Br
 
     // Heading.
     let (heading_error_deg, heading_value) = heading(&design.heading, params);
+    let ([line_distance, line_speed, line_heading, pace], line_measures) =
+        line_terms(design, line, params);
 
-    let mut terms = [TermValue::default(); 7];
+    let mut terms = [TermValue::default(); Term::COUNT];
     let mut set = |term: Term, weight: f64, value: f64| {
         let enabled = design.enabled(term);
         let value = finite_or_zero(value);
@@ -489,6 +631,14 @@ pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Br
     );
     set(Term::Heading, design.heading.weight, heading_value);
     set(Term::StepCost, 1.0, -design.step_cost.cost);
+    set(
+        Term::LineDistance,
+        design.line_distance.weight,
+        line_distance,
+    );
+    set(Term::LineSpeed, design.line_speed.weight, line_speed);
+    set(Term::LineHeading, design.line_heading.weight, line_heading);
+    set(Term::Pace, design.pace.weight, pace);
 
     let mut weighted_sum = 0.0;
     for term in &terms {
@@ -512,6 +662,7 @@ pub fn evaluate(design: &Design, state: &mut RewardState, params: &Params) -> Br
         curve_weight: w_curve,
         curve_share,
         heading_error_deg,
+        line: line_measures,
         zigzag_applied,
         offtrack_applied,
     }

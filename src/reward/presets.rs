@@ -4,12 +4,13 @@
 //! ```
 //! use reward_studio::reward::presets;
 //! let names: Vec<_> = presets::PRESETS.iter().map(|p| p.name).collect();
-//! assert_eq!(names, ["paper", "paper-unweighted", "centerline", "borders", "zigzag"]);
+//! assert_eq!(names, ["paper", "paper-unweighted", "centerline", "borders", "zigzag", "raceline"]);
 //! assert!(presets::preset("paper").unwrap().steering.enabled);
 //! assert!(presets::preset("nope").is_none());
 //! ```
 
 use crate::reward::design::{CurveWeightingMode, Design};
+use crate::reward::term::Term;
 
 /// A named design with a one-line summary.
 #[derive(Clone, Copy, Debug)]
@@ -55,6 +56,13 @@ pub static PRESETS: &[Preset] = &[
         summary: "AWS sample 3: the centre-line reward, ×0.8 when |steering| > 15°",
         build: zigzag,
     },
+    Preset {
+        name: "raceline",
+        summary: "The racing line: e^(−d²/(2·0.15²)) near the line + e^(−2|v_line − v|) at its \
+                  speed + cos(heading error to the line 0.6 m ahead) + the lap's pace against \
+                  the line's lap, ×101 at the finish; 0.001 off track",
+        build: raceline,
+    },
 ];
 
 /// The preset named `name`, as a design.
@@ -98,5 +106,25 @@ fn borders() -> Design {
 fn zigzag() -> Design {
     let mut d = centerline();
     d.zigzag.enabled = true;
+    d
+}
+
+fn raceline() -> Design {
+    let mut d = Design {
+        notes: "R = e^(−d²/(2w²)) + e^(−α|v_line − v|) + cos(heading error to the line ahead) + \
+                pace, against the track's racing line (minimum time, 0.1155 m from the borders, \
+                its speeds at half the grip)"
+            .to_owned(),
+        ..Design::default()
+    };
+    for term in [
+        Term::LineDistance,
+        Term::LineSpeed,
+        Term::LineHeading,
+        Term::Pace,
+    ] {
+        *d.enabled_mut(term) = true;
+    }
+    d.offtrack.enabled = true;
     d
 }

@@ -14,10 +14,17 @@ pub enum Term {
     Borders,
     Heading,
     StepCost,
+    LineDistance,
+    LineSpeed,
+    LineHeading,
+    Pace,
 }
 
 impl Term {
-    pub const ALL: [Term; 7] = [
+    /// How many there are.
+    pub const COUNT: usize = 11;
+
+    pub const ALL: [Term; Term::COUNT] = [
         Term::Progress,
         Term::Velocity,
         Term::Steering,
@@ -25,6 +32,10 @@ impl Term {
         Term::Borders,
         Term::Heading,
         Term::StepCost,
+        Term::LineDistance,
+        Term::LineSpeed,
+        Term::LineHeading,
+        Term::Pace,
     ];
 
     /// The key in the design and in traces.
@@ -37,6 +48,10 @@ impl Term {
             Term::Borders => "borders",
             Term::Heading => "heading",
             Term::StepCost => "step_cost",
+            Term::LineDistance => "line_distance",
+            Term::LineSpeed => "line_speed",
+            Term::LineHeading => "line_heading",
+            Term::Pace => "pace",
         }
     }
 
@@ -49,7 +64,19 @@ impl Term {
             Term::Borders => "Inside the borders",
             Term::Heading => "Heading alignment",
             Term::StepCost => "Step cost",
+            Term::LineDistance => "Racing-line distance",
+            Term::LineSpeed => "Racing-line speed",
+            Term::LineHeading => "Heading to the line ahead",
+            Term::Pace => "Lap pace",
         }
+    }
+
+    /// Whether the term measures against the racing line.
+    pub fn uses_line(self) -> bool {
+        matches!(
+            self,
+            Term::LineDistance | Term::LineSpeed | Term::LineHeading | Term::Pace
+        )
     }
 
     pub fn index(self) -> usize {

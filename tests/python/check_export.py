@@ -26,7 +26,7 @@ import numpy
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 LOGS = ROOT.parent / "shared" / "logs"
-PRESETS = ["paper", "paper-unweighted", "centerline", "borders", "zigzag"]
+PRESETS = ["paper", "paper-unweighted", "centerline", "borders", "zigzag", "raceline"]
 SCORED_LOGS = [
     ("reinvent_base", "console-evaluation-simtrace-0-iteration.csv"),
     ("reinvent_base", "drfc-training-simtrace-2-iteration.csv"),
@@ -50,16 +50,27 @@ def fresh_module(path):
     return module
 
 
+def line_file(binary, track, workdir):
+    """A racing line of `track` from `reward-studio raceline`, found once (a debug build takes
+    a second or two per line): the random designs measure their line terms against it."""
+    path = workdir / f"line-{track}.json"
+    if not path.exists():
+        run(binary, "raceline", "--track", track, "--out", str(path))
+    return path
+
+
 def traces(binary, design_args, workdir, full):
-    """(label, rows) of the traces for a design: all of them for a preset, one simulation and
-    two real logs for a random design (the binary's JSON dominates the run time)."""
+    """(label, track arguments, rows) of the traces for a design: all of them for a preset, one
+    simulation and two real logs for a random design (the binary's JSON dominates the run
+    time). The track arguments are what `export` needs for the trace's racing line: a preset
+    finds the track's line, a random design reads a line file (`--raceline`)."""
     runs = [
-        ("simulate reinvent_base", ["--track", "reinvent_base"]),
+        ("simulate reinvent_base", ["--track", "reinvent_base"], []),
         ("simulate Spain_track reversed",
-         ["--track", "Spain_track", "--reverse", "--start", "0.3"]),
+         ["--track", "Spain_track", "--reverse"], ["--start", "0.3"]),
         ("simulate 2022_april_open_cw x2 round robin",
-         ["--track", "2022_april_open_cw", "--episodes", "2", "--round-robin",
-          "--steering-noise", "4", "--seed", "3"]),
+         ["--track", "2022_april_open_cw"],
+         ["--episodes", "2", "--round-robin", "--steering-noise", "4", "--seed", "3"]),
     ]
     # A drawn track (the editor's spline, from `reward-studio draw`): the waypoint-based terms
     # (curvature, segments) read its params["waypoints"] like a built-in track's.
@@ -67,31 +78,60 @@ def traces(binary, design_args, workdir, full):
     subprocess.run([binary, "draw", "--point", "0,0", "--point", "8,0", "--point", "10,4,1.1",
                     "--point", "7,6", "--point", "4,4.5", "--point", "1,6", "--out", str(drawn)],
                    check=True, capture_output=True, text=True)
-    runs.append(("simulate a drawn track", ["--track", str(drawn)]))
+    runs.append(("simulate a drawn track", ["--track", str(drawn)], []))
     if full:
-        runs.append(("simulate greedy",
-                     ["--track", "reinvent_base", "--driver", "greedy", "--max-steps", "120"]))
+        runs.append(("simulate greedy", ["--track", "reinvent_base"],
+                     ["--driver", "greedy", "--max-steps", "120"]))
+        if "raceline" in design_args:
+            runs.append(("simulate the racing-line driver", ["--track", "reinvent_base"],
+                         ["--driver", "racing-line"]))
     else:
         runs = runs[2:3]
-    for label, args in runs:
+
+    def line_args(track):
+        return [] if full else ["--raceline", str(line_file(binary, track, workdir))]
+
+    for label, track_args, args in runs:
+        track_args = track_args + line_args(track_args[1])
         out = workdir / "trace.jsonl"
-        subprocess.run([binary, "simulate", *design_args, *args, "--out", str(out)],
+        subprocess.run([binary, "simulate", *design_args, *track_args, *args, "--out", str(out)],
                        check=True, capture_output=True, text=True)
-        yield label, [json.loads(line) for line in out.read_text().splitlines()]
+        yield label, track_args, [json.loads(line) for line in out.read_text().splitlines()]
     for track, log in SCORED_LOGS if full else SCORED_LOGS[1::2]:
-        text = run(binary, "score", "--track", track, *design_args, "--log", str(LOGS / log))
-        yield "score " + log, [json.loads(line) for line in text.splitlines()]
+        track_args = ["--track", track] + line_args(track)
+        text = run(binary, "score", *track_args, *design_args, "--log", str(LOGS / log))
+        yield "score " + log, track_args, [json.loads(line) for line in text.splitlines()]
+
+
+LINE_TERMS = ["line_distance", "line_speed", "line_heading", "pace"]
+
+
+def export(binary, label, design, track_args, workdir, exports, failures):
+    """The exported file for a design on a track: one file for a design without racing-line
+    terms, one per track for a design with them (the line is the track's). The first is linted
+    with flake8 as the validator runs it (the others differ in the line's numbers only)."""
+    uses_line = any(design["json"][term]["enabled"] for term in LINE_TERMS)
+    key = tuple(track_args) if uses_line else ()
+    if key not in exports:
+        py = workdir / f"reward_function_{len(exports)}.py"
+        run(binary, "export", *design["args"], *(track_args if uses_line else []),
+            "--out", str(py))
+        if not exports:
+            lint = subprocess.run([sys.executable, "-m", "flake8", "--select=E,F",
+                                   "--ignore=E5,E226,E261", str(py)],
+                                  capture_output=True, text=True)
+            if lint.returncode != 0:
+                failures.append(f"{label}: flake8: {lint.stdout.strip()}")
+        exports[key] = py
+    return exports[key]
 
 
 def parity(binary, label, design_args, workdir, full, stats):
-    py = workdir / "reward_function.py"
-    run(binary, "export", *design_args, "--out", str(py))
-    lint = subprocess.run([sys.executable, "-m", "flake8", "--select=E,F",
-                           "--ignore=E5,E226,E261", str(py)], capture_output=True, text=True)
     failures = []
-    if lint.returncode != 0:
-        failures.append(f"{label}: flake8: {lint.stdout.strip()}")
-    for trace_label, rows in traces(binary, design_args, workdir, full):
+    exports = {}
+    design = {"args": design_args, "json": json.loads(run(binary, "design", *design_args))}
+    for trace_label, track_args, rows in traces(binary, design_args, workdir, full):
+        py = export(binary, label, design, track_args, workdir, exports, failures)
         module = fresh_module(py)
         for k, row in enumerate(rows):
             if row["breakdown"] is None:
@@ -107,7 +147,7 @@ def parity(binary, label, design_args, workdir, full, stats):
                 failures.append(
                     f"{label}, {trace_label}, row {k}: CPython {got!r}, engine {want!r}")
                 break
-    return py, failures
+    return list(exports.values()), failures
 
 
 def adversarial_inputs(rng, waypoints_sets):
@@ -209,9 +249,9 @@ def main():
             path.write_text(run(binary, "design", "--random-design", str(seed)))
             designs.append((f"random design {seed}", ["--design", str(path)], False))
         for label, args, full in designs:
-            py, problems = parity(binary, label, args, workdir, full, stats)
+            files, problems = parity(binary, label, args, workdir, full, stats)
             failures += problems
-            failures += adversarial(py, label)
+            failures += adversarial(files[0], label)
     for f in failures[:20]:
         print("FAIL", f)
     print(f"check_export: {len(designs)} designs, {stats['calls']} reward calls compared "

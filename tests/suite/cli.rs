@@ -43,7 +43,8 @@ fn presets_lists_every_preset_and_design_prints_valid_json() {
             "paper-unweighted",
             "centerline",
             "borders",
-            "zigzag"
+            "zigzag",
+            "raceline"
         ]
     );
     for name in &names {

@@ -8,9 +8,11 @@ use std::process::{Command, Output};
 use std::rc::Rc;
 
 use reward_studio::drivers::PurePursuit;
+use reward_studio::export::{ExportLine, export_python_with_line};
 use reward_studio::policy::{Policy, PolicyDriver};
 use reward_studio::python::native::{PythonOptions, PythonProgram};
-use reward_studio::reward::{FailureKind, PythonSource, RewardEngine, RewardProgram, presets};
+use reward_studio::reward::line::DesignOnTrack;
+use reward_studio::reward::{FailureKind, PythonSource, RewardProgram, presets};
 use reward_studio::sim::{Episode, Simulator, Status};
 use reward_studio::track::catalog;
 
@@ -63,9 +65,16 @@ fn every_preset_exported_and_read_back_as_python_pays_what_the_design_pays() {
     let track = catalog::find("reinvent_base").unwrap().load().unwrap();
     let policy = Policy::from_json("reinvent_paper_policy.json", POLICY_JSON).unwrap();
     let sim = Simulator::new(&track);
+    let limits = reward_studio::drivers::racing_line::limits_of(&sim);
     for preset in presets::PRESETS {
         let design = presets::preset(preset.name).unwrap();
-        let code = reward_studio::export::export_python(&design).unwrap();
+        let bound = DesignOnTrack::new(design.clone(), &track, &limits).unwrap();
+        let line = bound.line.as_deref().map(|table| ExportLine {
+            table,
+            track: "reinvent_base",
+        });
+        assert_eq!(line.is_some(), preset.name == "raceline");
+        let code = export_python_with_line(&design, line).unwrap();
         let python = program(&format!("{}.py", preset.name), &code).unwrap();
         for (driver, label) in [
             (
@@ -78,8 +87,7 @@ fn every_preset_exported_and_read_back_as_python_pays_what_the_design_pays() {
             ),
         ] {
             let mut driver = driver;
-            let ours =
-                sim.run_episode(driver.as_mut(), &mut RewardEngine::new(design.clone()), 0.0);
+            let ours = sim.run_episode(driver.as_mut(), &mut bound.engine(), 0.0);
             let mut run = python.start().unwrap();
             let theirs = sim.run_episode(driver.as_mut(), run.as_mut(), 0.0);
             assert_eq!(ours.status, Status::LapComplete, "{} {label}", preset.name);

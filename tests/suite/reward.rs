@@ -9,10 +9,11 @@ use glam::DVec2;
 use reward_studio::deepracer::params::{BasePose, Params, ParamsBuilder, Progress};
 use reward_studio::reward::Term;
 use reward_studio::reward::design::{
-    CurveWeightingMode, Design, EpsilonMode, GammaMode, HeadingShape, OffTrackCondition,
-    ProgressUnits, SegmentMode, SpeedScale, VelocityShape,
+    CurveWeightingMode, Design, EpsilonMode, GammaMode, HeadingShape, LineDistanceShape,
+    OffTrackCondition, ProgressUnits, SegmentMode, SpeedScale, VelocityShape,
 };
 use reward_studio::reward::engine::{Breakdown, REWARD_LIMIT, RewardEngine};
+use reward_studio::reward::line::LineTable;
 use reward_studio::reward::presets;
 use reward_studio::reward::samples;
 use reward_studio::track::catalog;
@@ -84,15 +85,7 @@ fn run(design: &Design, cars: Vec<Car>) -> Vec<Breakdown> {
 
 fn only(term: Term) -> Design {
     let mut d = Design::default();
-    match term {
-        Term::Progress => d.progress.enabled = true,
-        Term::Velocity => d.velocity.enabled = true,
-        Term::Steering => d.steering.enabled = true,
-        Term::Centerline => d.centerline.enabled = true,
-        Term::Borders => d.borders.enabled = true,
-        Term::Heading => d.heading.enabled = true,
-        Term::StepCost => d.step_cost.enabled = true,
-    }
+    *d.enabled_mut(term) = true;
     d
 }
 
@@ -539,4 +532,134 @@ fn every_preset_validates_and_round_trips() {
     weighted.steering.curve_weighting = CurveWeightingMode::None;
     weighted.name = unweighted.name.clone();
     assert_eq!(weighted, unweighted);
+}
+
+/// The racing-line terms on a 4 m × 2 m rectangle driven anticlockwise from (0, 0): speed
+/// commands 2 m/s at the corners on the x axis, 1 m/s at the others; its lap from rest 6 s.
+fn rectangle_line() -> Arc<LineTable> {
+    let rows = vec![
+        [0.0, 0.0, 2.0],
+        [4.0, 0.0, 2.0],
+        [4.0, 2.0, 1.0],
+        [0.0, 2.0, 1.0],
+    ];
+    Arc::new(LineTable::new(rows, 6.0).unwrap())
+}
+
+fn line_call(design: &Design, car: Car, heading_deg: f64) -> Breakdown {
+    let mut p = params(car);
+    p.heading = heading_deg;
+    RewardEngine::with_line(design.clone(), Some(rectangle_line())).reward(&p)
+}
+
+#[test]
+fn the_distance_to_the_line_by_hand() {
+    // (1, −0.3): 0.3 m below the first side.
+    let car = || Car {
+        x: 1.0,
+        y: -0.3,
+        ..Car::default()
+    };
+    let mut d = only(Term::LineDistance);
+    d.line_distance.width_m = 0.2;
+    let b = line_call(&d, car(), 0.0);
+    assert_close(b.line.distance_m, 0.3);
+    // Gaussian: e^(−0.09 / (2·0.04)) = e^(−1.125).
+    assert_close(b.total, (-1.125f64).exp());
+    d.line_distance.shape = LineDistanceShape::Linear;
+    d.line_distance.width_m = 0.5;
+    assert_close(line_call(&d, car(), 0.0).total, 0.4); // 1 − 0.3/0.5
+    d.line_distance.width_m = 0.25;
+    assert_eq!(line_call(&d, car(), 0.0).total, 0.0); // beyond the zero
+    d.line_distance.shape = LineDistanceShape::Band;
+    d.line_distance.outside_value = 0.25;
+    d.line_distance.weight = 2.0;
+    assert_eq!(line_call(&d, car(), 0.0).total, 0.5); // 2 × the outside value
+    d.line_distance.width_m = 0.3;
+    assert_eq!(line_call(&d, car(), 0.0).total, 2.0); // d ≤ w: inside the band
+}
+
+#[test]
+fn the_speed_against_the_lines_speed_by_hand() {
+    // (4.2, 1.5) projects to (4, 1.5) on the second side: ¾ of the way from 2 to 1 m/s.
+    let car = || Car {
+        x: 4.2,
+        y: 1.5,
+        speed_mps: 1.75,
+        ..Car::default()
+    };
+    let mut d = only(Term::LineSpeed);
+    d.line_speed.alpha = 2.0;
+    let b = line_call(&d, car(), 90.0);
+    assert_close(b.line.speed_mps, 1.25);
+    assert_close(b.total, (-2.0f64 * 0.5).exp()); // e^(−2·|1.25 − 1.75|)
+    d.line_speed.shape = VelocityShape::Quadratic;
+    assert_close(line_call(&d, car(), 90.0).total, 0.5); // 1 − 2·0.5²
+}
+
+#[test]
+fn the_heading_to_the_line_ahead_by_hand() {
+    // At (1, −1), the line's nearest point is (1, 0); 3 m along it is (4, 0): the direction
+    // (3, 1) is atan(1/3) = 18.43°. With heading 0 the error is 18.43°.
+    let car = || Car {
+        x: 1.0,
+        y: -1.0,
+        ..Car::default()
+    };
+    let mut d = only(Term::LineHeading);
+    d.line_heading.lookahead_m = 3.0;
+    let b = line_call(&d, car(), 0.0);
+    let error = (1.0f64 / 3.0).atan().to_degrees();
+    assert_close(b.line.heading_error_deg, error);
+    assert_close(b.total, error.to_radians().cos()); // cosine
+    // 4 m along wraps round the corner to (4, 1): direction (3, 2), heading 90° → 56.31° off.
+    d.line_heading.lookahead_m = 4.0;
+    let b = line_call(&d, car(), 90.0);
+    assert_close(
+        b.line.heading_error_deg,
+        90.0 - (2.0f64 / 3.0).atan().to_degrees(),
+    );
+    d.line_heading.shape = HeadingShape::Threshold;
+    d.line_heading.threshold_deg = 60.0;
+    assert_eq!(line_call(&d, car(), 90.0).total, 1.0);
+    d.line_heading.threshold_deg = 50.0;
+    d.line_heading.outside_value = 0.2;
+    assert_eq!(line_call(&d, car(), 90.0).total, 0.2);
+}
+
+#[test]
+fn the_pace_by_hand() {
+    // The line's lap from rest: 6 s = 90 steps; full marks at 1× (90 steps), nothing at 3×
+    // (270 steps). At step 60 with 40 % done, the projected lap is 150 steps: (270 − 150) /
+    // (270 − 90) = 2/3.
+    let car = |steps: f64, progress: f64| Car {
+        steps,
+        progress,
+        x: 1.0,
+        ..Car::default()
+    };
+    let d = only(Term::Pace);
+    let b = line_call(&d, car(60.0, 40.0), 0.0);
+    assert_close(b.line.projected_steps, 150.0);
+    assert_close(b.total, 2.0 / 3.0);
+    assert_eq!(line_call(&d, car(20.0, 40.0), 0.0).total, 1.0); // faster than the line
+    assert_eq!(line_call(&d, car(200.0, 40.0), 0.0).total, 0.0); // 500 steps: too slow
+    // Before 5 % nothing is projected.
+    let b = line_call(&d, car(3.0, 4.9), 0.0);
+    assert_eq!((b.line.projected_steps, b.total), (0.0, 0.0));
+    // The lap completed in 180 steps: ½, × (1 + 100) on that call.
+    assert_close(line_call(&d, car(180.0, 100.0), 0.0).total, 0.5 * 101.0);
+}
+
+#[test]
+fn without_a_line_the_line_terms_pay_nothing() {
+    let mut d = presets::preset("raceline").unwrap();
+    d.offtrack.enabled = false;
+    let b = RewardEngine::new(d.clone()).reward(&params(Car::default()));
+    assert_eq!(b.total, 0.0);
+    assert!(b.term(Term::LineDistance).enabled);
+    // With the line: the car at (0, 0) is on it.
+    let b = line_call(&d, Car::default(), 0.0);
+    assert_eq!(b.line.distance_m, 0.0);
+    assert_eq!(b.term(Term::LineDistance).contribution, 1.0);
 }

@@ -405,6 +405,167 @@ pub const STEP_COST_COST: Knob = log_knob!(
     step_cost.cost
 );
 
+// The racing line and its terms.
+pub const LINE_MARGIN_M: Knob = knob!(
+    "line.margin_m",
+    "Line margin",
+    "m",
+    crate::raceline::MARGIN_RANGE_M.0,
+    crate::raceline::MARGIN_RANGE_M.1,
+    "the line keeps this far from both borders (0.1155 m: all four wheels on at any heading)",
+    line.margin_m
+);
+
+pub const LINE_GRIP_SHARE: Knob = knob!(
+    "line.grip_share",
+    "Line speed grip share",
+    "",
+    0.05,
+    1.0,
+    "v_line: the line's speed profile with a_lateral ≤ share · a_max (grip)",
+    line.grip_share
+);
+
+pub const LINE_DISTANCE_WEIGHT: Knob = log_knob!(
+    "line_distance.weight",
+    "Line distance weight",
+    "",
+    0.0,
+    100.0,
+    "d = distance from (x, y) to the racing line",
+    line_distance.weight
+);
+
+pub const LINE_DISTANCE_WIDTH_M: Knob = log_knob!(
+    "line_distance.width_m",
+    "Line distance width w",
+    "m",
+    0.01,
+    2.0,
+    "e^(−d²/(2w²))  or  max(0, 1 − d/w)  or  1 if d ≤ w",
+    line_distance.width_m
+);
+
+pub const LINE_DISTANCE_OUTSIDE_VALUE: Knob = knob!(
+    "line_distance.outside_value",
+    "Line band outside value",
+    "",
+    0.0,
+    1.0,
+    "band: the value when d > w",
+    line_distance.outside_value
+);
+
+pub const LINE_SPEED_WEIGHT: Knob = log_knob!(
+    "line_speed.weight",
+    "Line speed weight",
+    "",
+    0.0,
+    100.0,
+    "v_line = the line's speed command where the car is on it",
+    line_speed.weight
+);
+
+pub const LINE_SPEED_ALPHA: Knob = log_knob!(
+    "line_speed.alpha",
+    "α (line speed)",
+    "s/m",
+    0.0,
+    100.0,
+    "e^(−α·|v_line − v|)  or  max(0, 1 − α·(v_line − v)²)",
+    line_speed.alpha
+);
+
+pub const LINE_HEADING_WEIGHT: Knob = log_knob!(
+    "line_heading.weight",
+    "Line heading weight",
+    "",
+    0.0,
+    100.0,
+    "error = |direction from (x, y) to the line L ahead − heading|",
+    line_heading.weight
+);
+
+pub const LINE_HEADING_LOOKAHEAD_M: Knob = knob!(
+    "line_heading.lookahead_m",
+    "Line look-ahead L",
+    "m",
+    0.0,
+    5.0,
+    "the target: the line point L metres along from where the car is on it",
+    line_heading.lookahead_m
+);
+
+pub const LINE_HEADING_THRESHOLD_DEG: Knob = knob!(
+    "line_heading.threshold_deg",
+    "Line heading threshold",
+    "deg",
+    0.0,
+    180.0,
+    "threshold: 1 if error ≤ threshold, else the outside value (cosine: max(0, cos error))",
+    line_heading.threshold_deg
+);
+
+pub const LINE_HEADING_OUTSIDE_VALUE: Knob = knob!(
+    "line_heading.outside_value",
+    "Line heading outside value",
+    "",
+    0.0,
+    1.0,
+    "threshold: the value when error > threshold",
+    line_heading.outside_value
+);
+
+pub const PACE_WEIGHT: Knob = log_knob!(
+    "pace.weight",
+    "Pace weight",
+    "",
+    0.0,
+    100.0,
+    "N = steps · 100 / progress: the lap's projected steps",
+    pace.weight
+);
+
+pub const PACE_FAST_SHARE: Knob = knob!(
+    "pace.fast_share",
+    "Pace: full marks at",
+    "× line lap",
+    0.5,
+    10.0,
+    "N_fast = share · T_line · 15;  value = clamp((N_slow − N)/(N_slow − N_fast), 0, 1)",
+    pace.fast_share
+);
+
+pub const PACE_SLOW_SHARE: Knob = knob!(
+    "pace.slow_share",
+    "Pace: nothing at",
+    "× line lap",
+    0.5,
+    20.0,
+    "N_slow = share · T_line · 15;  value = clamp((N_slow − N)/(N_slow − N_fast), 0, 1)",
+    pace.slow_share
+);
+
+pub const PACE_MIN_PROGRESS_PCT: Knob = knob!(
+    "pace.min_progress_pct",
+    "Pace from progress",
+    "%",
+    0.1,
+    100.0,
+    "the pace term is 0 until progress ≥ this (N is noise early in the lap)",
+    pace.min_progress_pct
+);
+
+pub const PACE_FINISH_BONUS: Knob = log_knob!(
+    "pace.finish_bonus",
+    "Finish bonus b",
+    "",
+    0.0,
+    10000.0,
+    "on the call with progress = 100: value × (1 + b)",
+    pace.finish_bonus
+);
+
 pub const ZIGZAG_THRESHOLD_DEG: Knob = knob!(
     "zigzag.threshold_deg",
     "Zig-zag threshold",
@@ -468,6 +629,22 @@ pub static KNOBS: &[Knob] = &[
     HEADING_THRESHOLD_DEG,
     HEADING_OUTSIDE_VALUE,
     STEP_COST_COST,
+    LINE_MARGIN_M,
+    LINE_GRIP_SHARE,
+    LINE_DISTANCE_WEIGHT,
+    LINE_DISTANCE_WIDTH_M,
+    LINE_DISTANCE_OUTSIDE_VALUE,
+    LINE_SPEED_WEIGHT,
+    LINE_SPEED_ALPHA,
+    LINE_HEADING_WEIGHT,
+    LINE_HEADING_LOOKAHEAD_M,
+    LINE_HEADING_THRESHOLD_DEG,
+    LINE_HEADING_OUTSIDE_VALUE,
+    PACE_WEIGHT,
+    PACE_FAST_SHARE,
+    PACE_SLOW_SHARE,
+    PACE_MIN_PROGRESS_PCT,
+    PACE_FINISH_BONUS,
     ZIGZAG_THRESHOLD_DEG,
     ZIGZAG_FACTOR,
     OFFTRACK_REWARD,

@@ -1,9 +1,13 @@
-//! The reward design: every parameter of the engine as one serde document, version 1.
+//! The reward design: every parameter of the engine as one serde document, version 2.
 //!
 //! The same JSON is used by the CLI (`--design FILE`), the app's save/load and its shareable
 //! link. Rules:
-//! - `"version": 1` is required; `"format": "reward-studio-design"` is optional but must be
-//!   that string when present.
+//! - `"version"` is required: 2, or 1 (the format before the racing-line terms: it reads the
+//!   same, the new sections off, and is written back as 2); `"format": "reward-studio-design"`
+//!   is optional but must be that string when present.
+//! - The racing-line terms (`line_distance`, `line_speed`, `line_heading`, `pace`) measure
+//!   against the racing line of the track being driven, found as `line` says; the design names
+//!   no track, the engine is given the line ([`crate::reward::line`]).
 //! - A missing field takes its default ([`Design::default`]): **every component is off** unless
 //!   it says `"enabled": true`; the parameters default to the `paper` preset's values.
 //! - An unknown field is an error naming it; a value outside its range is an error naming the
@@ -24,6 +28,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::raceline::LineMethod;
 use crate::reward::term::Term;
 
 pub mod knobs;
@@ -33,7 +38,10 @@ pub use knobs::{KNOBS, Knob};
 pub use validate::{DesignError, DesignProblem, MAX_NAME_CHARS, MAX_NOTES_CHARS, RangeViolation};
 
 pub const DESIGN_FORMAT: &str = "reward-studio-design";
-pub const DESIGN_VERSION: u32 = 1;
+/// The version written; [`DESIGN_VERSIONS`] are read.
+pub const DESIGN_VERSION: u32 = 2;
+/// Every version this build reads.
+pub const DESIGN_VERSIONS: [u32; 2] = [1, 2];
 
 /// A complete reward design.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -53,6 +61,11 @@ pub struct Design {
     pub borders: BordersTerm,
     pub heading: HeadingTerm,
     pub step_cost: StepCostTerm,
+    pub line: LineSection,
+    pub line_distance: LineDistanceTerm,
+    pub line_speed: LineSpeedTerm,
+    pub line_heading: LineHeadingTerm,
+    pub pace: PaceTerm,
     pub zigzag: ZigZagRule,
     pub offtrack: OffTrackRule,
 }
@@ -73,6 +86,11 @@ impl Default for Design {
             borders: BordersTerm::default(),
             heading: HeadingTerm::default(),
             step_cost: StepCostTerm::default(),
+            line: LineSection::default(),
+            line_distance: LineDistanceTerm::default(),
+            line_speed: LineSpeedTerm::default(),
+            line_heading: LineHeadingTerm::default(),
+            pace: PaceTerm::default(),
             zigzag: ZigZagRule::default(),
             offtrack: OffTrackRule::default(),
         }
@@ -419,6 +437,143 @@ impl Default for StepCostTerm {
     }
 }
 
+/// The racing line the line terms measure against: found for the track being driven, with the
+/// car's limits under the action space's speed range ([`crate::raceline`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LineSection {
+    /// Kept from both borders, metres (0.1155 m keeps all four wheels on at any heading).
+    pub margin_m: f64,
+    pub method: LineMethod,
+    /// The line's speeds corner at this share of the car's grip (0.5: what the racing-line
+    /// driver holds; 1: the estimate for a driver that holds the line exactly).
+    pub grip_share: f64,
+}
+
+impl Default for LineSection {
+    fn default() -> Self {
+        Self {
+            margin_m: crate::raceline::default_margin_m(),
+            method: LineMethod::default(),
+            grip_share: crate::raceline::DEFAULT_GRIP_SHARE,
+        }
+    }
+}
+
+/// The distance d from the car (x, y) to the racing line.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LineDistanceTerm {
+    pub enabled: bool,
+    pub weight: f64,
+    pub shape: LineDistanceShape,
+    /// σ of `gaussian`, the zero of `linear`, the half-width of `band`, metres.
+    pub width_m: f64,
+    /// `band`: the value beyond the band.
+    pub outside_value: f64,
+}
+
+impl Default for LineDistanceTerm {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            weight: 1.0,
+            shape: LineDistanceShape::Gaussian,
+            width_m: 0.15,
+            outside_value: 0.0,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LineDistanceShape {
+    /// e^(−d²/(2w²)).
+    Gaussian,
+    /// max(0, 1 − d/w).
+    Linear,
+    /// 1 within w, else the outside value.
+    Band,
+}
+
+/// The speed against the line's speed command where the car is on it:
+/// `e^(−α|v_line − v|)` or `max(0, 1 − α(v_line − v)²)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LineSpeedTerm {
+    pub enabled: bool,
+    pub weight: f64,
+    pub shape: VelocityShape,
+    pub alpha: f64,
+}
+
+impl Default for LineSpeedTerm {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            weight: 1.0,
+            shape: VelocityShape::Exponential,
+            alpha: 2.0,
+        }
+    }
+}
+
+/// The heading against the direction from the car to the line `lookahead_m` ahead of where
+/// the car is on it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LineHeadingTerm {
+    pub enabled: bool,
+    pub weight: f64,
+    pub shape: HeadingShape,
+    pub lookahead_m: f64,
+    /// `threshold`: errors above this score `outside_value`.
+    pub threshold_deg: f64,
+    pub outside_value: f64,
+}
+
+impl Default for LineHeadingTerm {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            weight: 1.0,
+            shape: HeadingShape::Cosine,
+            lookahead_m: 0.6,
+            threshold_deg: 20.0,
+            outside_value: 0.0,
+        }
+    }
+}
+
+/// The lap's pace so far, against the racing line's lap: the projected lap
+/// `N = steps · 100 / progress` steps, scored `clamp((N_slow − N)/(N_slow − N_fast), 0, 1)`
+/// with `N_fast = fast_share · T_line · 15` and `N_slow = slow_share · T_line · 15` (T_line:
+/// the line's lap from rest); × (1 + finish_bonus) on the call that completes the lap; 0 until
+/// `progress ≥ min_progress_pct`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PaceTerm {
+    pub enabled: bool,
+    pub weight: f64,
+    pub fast_share: f64,
+    pub slow_share: f64,
+    pub min_progress_pct: f64,
+    pub finish_bonus: f64,
+}
+
+impl Default for PaceTerm {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            weight: 1.0,
+            fast_share: 1.0,
+            slow_share: 3.0,
+            min_progress_pct: 5.0,
+            finish_bonus: 100.0,
+        }
+    }
+}
+
 /// AWS sample 3: above threshold_deg of |steering_angle| the total is lowered by (1 − factor)
 /// of its magnitude, `R ← R − (1 − factor)·|R|` (×factor for a positive R).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -478,7 +633,17 @@ impl Design {
             Term::Borders => self.borders.enabled,
             Term::Heading => self.heading.enabled,
             Term::StepCost => self.step_cost.enabled,
+            Term::LineDistance => self.line_distance.enabled,
+            Term::LineSpeed => self.line_speed.enabled,
+            Term::LineHeading => self.line_heading.enabled,
+            Term::Pace => self.pace.enabled,
         }
+    }
+
+    /// Whether a term that measures against the racing line is on: the engine needs the
+    /// track's line ([`crate::reward::line::LineTable`]).
+    pub fn uses_line(&self) -> bool {
+        Term::ALL.iter().any(|&t| t.uses_line() && self.enabled(t))
     }
 
     /// The on/off switch of `term`.
@@ -491,6 +656,10 @@ impl Design {
             Term::Borders => &mut self.borders.enabled,
             Term::Heading => &mut self.heading.enabled,
             Term::StepCost => &mut self.step_cost.enabled,
+            Term::LineDistance => &mut self.line_distance.enabled,
+            Term::LineSpeed => &mut self.line_speed.enabled,
+            Term::LineHeading => &mut self.line_heading.enabled,
+            Term::Pace => &mut self.pace.enabled,
         }
     }
 
@@ -499,8 +668,9 @@ impl Design {
         serde_json::to_string_pretty(self).expect("a design always serialises")
     }
 
-    /// A random valid design (every knob anywhere in its range, sometimes at an end; every
-    /// mode and switch random), deterministic for `seed`: for fuzzing the engine and the export.
+    /// A random valid design (every knob anywhere in its range, sometimes at an end, the line's
+    /// margin in the half of its range every built-in track fits; every mode and switch
+    /// random), deterministic for `seed`: for fuzzing the engine and the export.
     pub fn random(seed: u64) -> Self {
         let mut rng = crate::util::rng::SplitMix64::new(seed);
         let mut d = Design {
@@ -515,6 +685,8 @@ impl Design {
             };
             (knob.set)(&mut d, knob.min + f * (knob.max - knob.min));
         }
+        // A margin of at most 0.25 m: wider ones leave no line on the narrow tracks.
+        d.line.margin_m *= 0.5;
         let mut coin = || rng.next_u64().is_multiple_of(2);
         for term in Term::ALL {
             *d.enabled_mut(term) = coin();
@@ -544,6 +716,14 @@ impl Design {
         d.steering.speed_scale = [SpeedScale::One, SpeedScale::Proportional][pick(2)];
         d.segments.mode = [SegmentMode::Off, SegmentMode::Threshold, SegmentMode::Blend][pick(3)];
         d.heading.shape = [HeadingShape::Cosine, HeadingShape::Threshold][pick(2)];
+        d.line.method = [LineMethod::MinTime, LineMethod::MinCurvature][pick(2)];
+        d.line_distance.shape = [
+            LineDistanceShape::Gaussian,
+            LineDistanceShape::Linear,
+            LineDistanceShape::Band,
+        ][pick(3)];
+        d.line_speed.shape = [VelocityShape::Exponential, VelocityShape::Quadratic][pick(2)];
+        d.line_heading.shape = [HeadingShape::Cosine, HeadingShape::Threshold][pick(2)];
         d.offtrack.condition =
             [OffTrackCondition::Offtrack, OffTrackCondition::AnyWheelOff][pick(2)];
         d
@@ -604,8 +784,8 @@ mod tests {
 
         let e = Design::from_json("d.json", r#"{"velocity": {}}"#).unwrap_err();
         assert_eq!(e.problem, DesignProblem::MissingVersion);
-        let e = Design::from_json("d.json", r#"{"version": 2, "new_thing": 1}"#).unwrap_err();
-        assert_eq!(e.problem, DesignProblem::UnsupportedVersion(2));
+        let e = Design::from_json("d.json", r#"{"version": 3, "new_thing": 1}"#).unwrap_err();
+        assert_eq!(e.problem, DesignProblem::UnsupportedVersion(3));
         let e = Design::from_json(
             "d.json",
             r#"{"version": 1, "format": "reward-studio-track"}"#,

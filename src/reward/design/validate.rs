@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use crate::reward::design::{DESIGN_FORMAT, DESIGN_VERSION, Design, KNOBS};
+use crate::reward::design::{DESIGN_FORMAT, DESIGN_VERSION, DESIGN_VERSIONS, Design, KNOBS};
 
 /// What is wrong with a design document.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,12 +53,12 @@ impl fmt::Display for DesignError {
             DesignProblem::MissingVersion => {
                 write!(
                     f,
-                    "missing \"version\" (this build reads version {DESIGN_VERSION})"
+                    "missing \"version\" (this build reads versions 1 and {DESIGN_VERSION})"
                 )
             }
             DesignProblem::UnsupportedVersion(v) => write!(
                 f,
-                "design version {v} is not one this Reward Studio reads (version \
+                "design version {v} is not one this Reward Studio reads (versions 1 and \
                  {DESIGN_VERSION}); a newer file needs a newer app"
             ),
             DesignProblem::WrongFormat(tag) => write!(
@@ -98,11 +98,15 @@ impl Design {
         // The version first: a newer file's new fields are not "unknown fields".
         match value.get("version") {
             None => return Err(err(DesignProblem::MissingVersion)),
-            Some(v) if v.as_u64() == Some(u64::from(DESIGN_VERSION)) => {}
+            Some(v)
+                if v.as_u64()
+                    .is_some_and(|n| DESIGN_VERSIONS.iter().any(|&k| u64::from(k) == n)) => {}
             Some(v) => {
                 return Err(err(match v.as_u64() {
                     Some(n) => DesignProblem::UnsupportedVersion(n),
-                    None => DesignProblem::Json(format!("\"version\" is {v}, expected 1")),
+                    None => DesignProblem::Json(format!(
+                        "\"version\" is {v}, expected {DESIGN_VERSION}"
+                    )),
                 }));
             }
         }
@@ -115,9 +119,11 @@ impl Design {
             })));
         }
         // Parse the text again (not the Value) so that serde's errors carry line and column.
-        let design: Design =
+        let mut design: Design =
             serde_json::from_str(text).map_err(|e| err(DesignProblem::Json(e.to_string())))?;
         design.validate().map_err(err)?;
+        // A version 1 design reads as version 2 with the racing-line terms off.
+        design.version = DESIGN_VERSION;
         Ok(design)
     }
 
