@@ -182,7 +182,7 @@ impl RewardStudioApp {
                     .then(|| {
                         self.live
                             .racing_line
-                            .get(&self.live.track.track, &self.state.action_space)
+                            .get(&self.live.track.track, &self.state)
                     });
                 plot_panel::show(
                     ui,
@@ -251,7 +251,7 @@ impl RewardStudioApp {
                 let racing_line = self.state.view.show_racing_line.then(|| {
                     self.live
                         .racing_line
-                        .get(&self.live.track.track, &self.state.action_space)
+                        .get(&self.live.track.track, &self.state)
                 });
                 let extras = track_view::Extras {
                     racing_line,

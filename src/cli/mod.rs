@@ -254,6 +254,9 @@ pub enum CliCommand {
         /// Also write one CSV row per run here.
         #[arg(long)]
         csv: Option<PathBuf>,
+        /// A `model_metadata.json` with the action space (default: continuous 0.5–1 m/s, ±30°).
+        #[arg(long)]
+        action_space: Option<PathBuf>,
     },
     /// Drive episodes with a saved policy and print their metrics.
     Evaluate {

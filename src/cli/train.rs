@@ -260,6 +260,7 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
         trainer,
         iterations,
         csv,
+        action_space,
     } = command
     else {
         unreachable!("experiment is called with its own command")
@@ -267,7 +268,10 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
     let track_name = track.clone();
     let settings = trainer.settings()?;
     let track = load_track_arg(track)?;
-    let sim = Simulator::new(&track);
+    let mut sim = Simulator::new(&track);
+    if let Some(path) = action_space {
+        sim.action_space = read_action_space(path)?;
+    }
     let loaded: Vec<LoadedReward> = designs
         .iter()
         .map(|name| load_named(name))
@@ -299,9 +303,11 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
     let w = |e: std::io::Error| format!("could not write: {e}");
     writeln!(
         out,
-        "track {track_name}: {seeds} seeds per design, {iterations} iterations of {}, evaluated \
-         from {} round-robin starts (mean ± sample sd over seeds)",
+        "track {track_name}: {seeds} seeds per design, {iterations} iterations of {}, speeds \
+         {}–{} m/s, evaluated from {} round-robin starts (mean ± sample sd over seeds)",
         settings.algorithm().label(),
+        sim.action_space.min_speed_mps(),
+        sim.action_space.max_speed_mps(),
         crate::train::experiment::EVALUATION_STARTS
     )
     .map_err(w)?;

@@ -34,9 +34,9 @@ pub struct ExportLine<'a> {
 pub enum ExportError {
     /// The design itself is invalid.
     Design(String),
-    /// The design's racing-line terms are on and no line was given (the track has none, or
-    /// the caller has not found it).
-    NoLine,
+    /// The design's racing-line terms are on and no line was given: `why` (no line fits the
+    /// track, say), or empty when the caller has not looked for one.
+    NoLine { why: String },
     /// The generated file would break a validator rule (a bug in the exporter: it refuses
     /// rather than writing a file the console would reject).
     Rules(Vec<rules::Violation>),
@@ -46,8 +46,12 @@ impl fmt::Display for ExportError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ExportError::Design(e) => write!(f, "the design is not valid: {e}"),
-            ExportError::NoLine => f.write_str(
-                "the design's racing-line terms need the track's racing line, and there is none",
+            ExportError::NoLine { why } if why.is_empty() => f.write_str(
+                "the design's racing-line terms need the track's racing line, and none was given",
+            ),
+            ExportError::NoLine { why } => write!(
+                f,
+                "the design's racing-line terms need the track's racing line: {why}"
             ),
             ExportError::Rules(violations) => {
                 f.write_str("the exported file would fail DeepRacer validation: ")?;
@@ -83,7 +87,7 @@ pub fn export_python_with_line(
     let line = match line {
         _ if !design.uses_line() => None,
         Some(line) => Some(line),
-        None => return Err(ExportError::NoLine),
+        None => return Err(ExportError::NoLine { why: String::new() }),
     };
     let mut header = vec![
         "Reward function for AWS DeepRacer.".to_owned(),
@@ -196,7 +200,10 @@ mod tests {
     #[test]
     fn a_line_design_embeds_its_line_and_is_refused_without_one() {
         let design = presets::preset("raceline").unwrap();
-        assert_eq!(export_python(&design), Err(ExportError::NoLine));
+        assert_eq!(
+            export_python(&design),
+            Err(ExportError::NoLine { why: String::new() })
+        );
         let rows = vec![[0.0, 0.0, 1.5], [2.0, 0.0, 2.25], [1.0, 1.0, 0.75]];
         let table = LineTable::new(rows, 12.34).unwrap();
         let line = ExportLine {

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::reward::{Design, RewardEngine};
+use crate::reward::Design;
 
 /// A user's `reward_function.py`: the file's name (for tracebacks and the UI) and its text.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -60,12 +60,6 @@ impl RewardSource {
             Self::Python(python) => Some(python),
         }
     }
-
-    /// A design's engine, ready for a run; `None` for a Python file, which needs a runtime.
-    pub fn engine(&self) -> Option<RewardEngine> {
-        self.design()
-            .map(|design| RewardEngine::new(design.clone()))
-    }
 }
 
 impl From<Design> for RewardSource {
@@ -82,9 +76,9 @@ mod tests {
     fn names_come_from_the_design_or_the_file_without_its_folders() {
         let python = RewardSource::Python(PythonSource::new("runs/a\\b/my_reward.py", "x = 1"));
         assert_eq!(python.name(), "my_reward.py");
-        assert!(python.engine().is_none());
+        assert!(python.design().is_none());
         let design = RewardSource::from(crate::reward::presets::preset("paper").unwrap());
         assert_eq!(design.name(), "paper");
-        assert!(design.engine().is_some());
+        assert!(design.design().is_some());
     }
 }

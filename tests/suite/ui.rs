@@ -1552,3 +1552,62 @@ fn the_racing_line_overlay_shows_its_lap_beside_the_centre_lines() {
     let racing = lap(&harness);
     assert!(racing < centre - 0.5, "{racing} vs {centre}");
 }
+
+#[test]
+fn a_racing_line_design_pays_against_the_tracks_line_and_exports_it() {
+    use reward_studio::app::Command;
+    use reward_studio::reward::Term;
+    let mut harness = harness(State::default());
+    let design = reward_studio::reward::presets::preset("raceline").unwrap();
+    harness.state_mut().apply(Command::SetDesign {
+        design: Box::new(design.clone()),
+        gesture: false,
+    });
+    harness.run();
+    // The export embeds the line of the track in use.
+    let text = harness
+        .state()
+        .export_text()
+        .expect("a line design exports")
+        .to_owned();
+    assert!(
+        text.contains("# Racing line of reinvent_base: "),
+        "{}",
+        &text[..400]
+    );
+    assert!(text.contains("\nRACING_LINE = (\n    ("));
+    assert!(reward_studio::export::rules::check(&text).is_empty());
+    // The live episode is paid by the line terms: on the line the distance term is near 1.
+    let paid = |h: &Harness<'static, RewardStudioApp>, term: Term| -> f64 {
+        h.state()
+            .episode()
+            .steps
+            .iter()
+            .filter_map(|s| s.reward.as_ref())
+            .map(|b| b.term(term).contribution)
+            .sum()
+    };
+    let steps = harness.state().episode().steps.len() as f64;
+    let on_centre = paid(&harness, Term::LineDistance);
+    assert!(on_centre > 0.0 && on_centre < steps, "{on_centre}");
+    assert!(paid(&harness, Term::LineSpeed) > 0.0);
+    // The racing-line driver holds the line: its distance term pays more a step.
+    harness.get_by_label("Racing line").click_accesskit();
+    harness.run();
+    let racing_steps = harness.state().episode().steps.len() as f64;
+    let on_line = paid(&harness, Term::LineDistance);
+    assert!(
+        on_line / racing_steps > on_centre / steps,
+        "{on_line}/{racing_steps} vs {on_centre}/{steps}"
+    );
+    // A margin no line fits on this track: the export says why, and the app keeps running.
+    let mut tight = design;
+    tight.line.margin_m = 0.5;
+    harness.state_mut().apply(Command::SetDesign {
+        design: Box::new(tight),
+        gesture: false,
+    });
+    harness.run();
+    assert!(harness.state().export_text().is_none());
+    assert_eq!(paid(&harness, Term::LineDistance), 0.0);
+}

@@ -16,6 +16,8 @@
 //! changes, because a track that does not load leaves everything as it was.
 
 use std::ops::BitOr;
+use std::rc::Rc;
+use std::sync::Arc;
 
 pub mod comparison;
 pub mod python;
@@ -32,9 +34,10 @@ use crate::app::io::log_job::LoadedLog;
 use crate::app::{DriverKind, State};
 use crate::deepracer::action_space::ActionSpace;
 use crate::drivers::EpisodeSource;
-use crate::export::{ExportError, export_python};
+use crate::export::{ExportError, ExportLine, export_python_with_line};
 use crate::policy::Policy;
 use crate::raceline::RacingLine;
+use crate::reward::line::{DesignOnTrack, LineTable};
 use crate::reward::{Design, RewardEngine, RewardSource};
 use crate::sim::{Episode, Simulator};
 use crate::track::Track;
@@ -138,10 +141,24 @@ pub struct ExportPreview {
 }
 
 impl ExportPreview {
-    pub fn of(design: &Design) -> Self {
-        Self {
-            result: export_python(design),
-        }
+    /// The export of `design`, its line terms against `line` (found for the track `track_id`,
+    /// or why none was).
+    pub fn of(
+        design: &Design,
+        line: &Result<Option<Arc<LineTable>>, String>,
+        track_id: &str,
+    ) -> Self {
+        let result = match line {
+            Err(why) => Err(ExportError::NoLine { why: why.clone() }),
+            Ok(line) => {
+                let line = line.as_deref().map(|table| ExportLine {
+                    table,
+                    track: track_id,
+                });
+                export_python_with_line(design, line)
+            }
+        };
+        Self { result }
     }
 }
 
@@ -179,7 +196,9 @@ impl Live {
         let mut live = Self {
             episode: Episode::default(),
             track,
-            export: ExportPreview::of(&state.design),
+            export: ExportPreview {
+                result: Err(ExportError::NoLine { why: String::new() }),
+            },
             drawing: DrawingStatus::of(&state.drawn, &state.action_space),
             comparison: None,
             training: None,
@@ -187,7 +206,7 @@ impl Live {
             python_a: None,
             racing_line: racing_line::RacingLineCache::default(),
         };
-        // The drawing and the export are done; the rest follows from the track.
+        // The drawing is done; the rest follows from the track.
         live.update(Changes::TRACK | Changes::COMPARISON, inputs);
         live
     }
@@ -198,8 +217,12 @@ impl Live {
         if changes.drawing || changes.action_space {
             self.drawing = DrawingStatus::of(&state.drawn, &state.action_space);
         }
+        if changes.design || changes.track || changes.action_space {
+            // The line terms' line is the track's, its speeds the action space's.
+            let line = self.racing_line.reward_line(&self.track.track, state);
+            self.export = ExportPreview::of(&state.design, &line, &self.track.id);
+        }
         if changes.design {
-            self.export = ExportPreview::of(&state.design);
             self.python = match (state.active_python(), self.python.take()) {
                 (None, _) => None,
                 (Some(source), Some(live)) if live.source == *source => Some(live),
@@ -212,9 +235,17 @@ impl Live {
                 DriverKind::LoadedPolicy => inputs.loaded_policy,
                 _ => self.training.as_ref().map(|run| &run.policy),
             };
+            let reward_line = self.racing_line.paying_line(&self.track.track, state);
             let line = self.racing_line.line_for(&self.track.track, state);
             self.episode = match &mut self.python {
-                None => simulate(&self.track.track, state, inputs.log, policy, line),
+                None => simulate(
+                    &self.track.track,
+                    state,
+                    inputs.log,
+                    policy,
+                    line,
+                    reward_line,
+                ),
                 Some(python) => {
                     simulate_for_python(python, &self.track.track, state, inputs.log, policy, line)
                 }
@@ -277,9 +308,25 @@ impl Live {
         let sim = simulator(&self.track.track, state);
         let mut reference_state = state.clone();
         reference_state.driver.kind = DriverKind::PurePursuit;
-        let reference = simulate(&self.track.track, &reference_state, None, None, None);
+        let reward_line = self.racing_line.paying_line(&self.track.track, state);
+        let reference = simulate(
+            &self.track.track,
+            &reference_state,
+            None,
+            None,
+            None,
+            reward_line.clone(),
+        );
         let host: Box<dyn crate::reward::host::RewardHost> = match state.active_python() {
-            None => state.design.clone().into(),
+            None => {
+                let design = DesignOnTrack {
+                    design: state.design.clone(),
+                    line: reward_line,
+                };
+                Box::new(crate::reward::host::SyncHost::new(
+                    Rc::new(design) as Rc<dyn crate::reward::RewardProgram>
+                ))
+            }
             Some(source) => match crate::python::host_for(source) {
                 Ok(host) => host,
                 // The live episode shows why the file does not load.
@@ -313,15 +360,24 @@ impl Live {
             }
             Some(RewardSource::Design(design_a)) => {
                 self.python_a = None;
+                let mut state_a = state.clone();
+                state_a.design = (*design_a).clone();
+                state_a.use_python = false;
+                let reward_line = self.racing_line.paying_line(&self.track.track, &state_a);
                 let own = own_mode.then(|| {
-                    let mut state_a = state.clone();
-                    state_a.design = (*design_a).clone();
-                    state_a.use_python = false;
                     let line = self.racing_line.line_for(&self.track.track, &state_a);
-                    simulate(&self.track.track, &state_a, inputs.log, policy, line)
+                    simulate(
+                        &self.track.track,
+                        &state_a,
+                        inputs.log,
+                        policy,
+                        line,
+                        reward_line.clone(),
+                    )
                 });
+                let mut engine = RewardEngine::with_line(*design_a, reward_line);
                 self.comparison = Some(Comparison {
-                    same: self.episode.rescored(&mut RewardEngine::new(*design_a)),
+                    same: self.episode.rescored(&mut engine),
                     own,
                 });
             }
@@ -471,15 +527,17 @@ pub fn simulate_with(
     source.run(&simulator(track, state), reward)
 }
 
-/// The live episode paid by the design (see [`simulate_with`]).
+/// The live episode paid by the design, its line terms against `reward_line` (see
+/// [`simulate_with`]).
 pub fn simulate(
     track: &Track,
     state: &State,
     log: Option<&LoadedLog>,
     policy: Option<&crate::policy::Policy>,
     line: Option<&RacingLine>,
+    reward_line: Option<Arc<LineTable>>,
 ) -> Episode {
-    let mut engine = RewardEngine::new(state.design.clone());
+    let mut engine = RewardEngine::with_line(state.design.clone(), reward_line);
     simulate_with(track, state, log, policy, line, &mut engine)
 }
 

@@ -1,9 +1,14 @@
-//! The racing line the track view draws: computed when the overlay is first shown for a
-//! track and an action space's speed range, and kept until either changes.
+//! The racing line of the track in use: the one the track view draws, the racing-line driver
+//! follows and the design's line terms measure against. Computed when first asked for, for the
+//! track, the action space's speed range and the design's line settings (margin, method), and
+//! kept until one of them changes (the last two kept, so that B's and A's lines do not evict
+//! each other).
+
+use std::sync::Arc;
 
 use crate::app::{DriverKind, State};
-use crate::deepracer::action_space::ActionSpace;
-use crate::raceline::{self, CarLimits, LineSettings, Plan, RacingLine};
+use crate::raceline::{self, CarLimits, LineMethod, LineSettings, Plan, RacingLine};
+use crate::reward::line::LineTable;
 use crate::sim::car::CarModel;
 use crate::track::Track;
 
@@ -13,7 +18,28 @@ struct Key {
     track: u64,
     floor_mps: f64,
     top_mps: f64,
+    margin_m: f64,
+    method: LineMethod,
 }
+
+impl Key {
+    fn of(track: &Track, state: &State) -> Self {
+        Self {
+            track: track.geometry_digest(),
+            floor_mps: state.action_space.min_speed_mps(),
+            top_mps: state.action_space.max_speed_mps(),
+            margin_m: state.design.line.margin_m,
+            method: state.design.line.method,
+        }
+    }
+
+    fn limits(&self) -> CarLimits {
+        CarModel::default().limits(self.floor_mps, self.top_mps)
+    }
+}
+
+/// How many lines are kept.
+const KEPT: usize = 2;
 
 /// The line of the track in use, or why none fits; with the milliseconds it took.
 pub struct LiveRacingLine {
@@ -21,6 +47,8 @@ pub struct LiveRacingLine {
     pub compute_ms: f64,
     /// For the plots: the line's points sorted along the centre line.
     pub along_centre: Vec<LinePoint>,
+    /// The line terms' table at a grip share, once asked for.
+    table: Option<(f64, Arc<LineTable>)>,
 }
 
 /// A point of the racing line as the plots show it.
@@ -57,46 +85,52 @@ fn along_centre(track: &Track, plan: &Plan, limits: &CarLimits) -> Vec<LinePoint
     rows
 }
 
-/// The last line computed and its key.
+/// The lines computed last, the newest first, with their keys.
 #[derive(Default)]
 pub struct RacingLineCache {
-    last: Option<(Key, LiveRacingLine)>,
+    kept: Vec<(Key, LiveRacingLine)>,
 }
 
 impl RacingLineCache {
-    /// The line of `track` for `action_space`'s speed range and the calibrated car, computed
-    /// now unless it is the one kept.
-    pub fn get(&mut self, track: &Track, action_space: &ActionSpace) -> &LiveRacingLine {
-        let key = Key {
-            track: track.geometry_digest(),
-            floor_mps: action_space.min_speed_mps(),
-            top_mps: action_space.max_speed_mps(),
-        };
-        if self.last.as_ref().is_none_or(|(k, _)| *k != key) {
-            let limits = CarModel::default().limits(key.floor_mps, key.top_mps);
-            let started = web_time::Instant::now();
-            let plan =
-                raceline::plan(track, &LineSettings::default(), &limits).map_err(|e| e.to_string());
-            let compute_ms = started.elapsed().as_secs_f64() * 1e3;
-            let along_centre = plan
-                .as_ref()
-                .map(|plan| along_centre(track, plan, &limits))
-                .unwrap_or_default();
-            self.last = Some((
-                key,
-                LiveRacingLine {
+    /// The line of `track` for `state`'s action-space speed range, the design's line settings
+    /// and the calibrated car, computed now unless it is kept.
+    pub fn get(&mut self, track: &Track, state: &State) -> &LiveRacingLine {
+        let key = Key::of(track, state);
+        match self.kept.iter().position(|(k, _)| *k == key) {
+            Some(at) => {
+                let entry = self.kept.remove(at);
+                self.kept.insert(0, entry);
+            }
+            None => {
+                let limits = key.limits();
+                let settings = LineSettings {
+                    margin_m: key.margin_m,
+                    method: key.method,
+                    ..LineSettings::default()
+                };
+                let started = web_time::Instant::now();
+                let plan = raceline::plan(track, &settings, &limits).map_err(|e| e.to_string());
+                let compute_ms = started.elapsed().as_secs_f64() * 1e3;
+                let along_centre = plan
+                    .as_ref()
+                    .map(|plan| along_centre(track, plan, &limits))
+                    .unwrap_or_default();
+                let line = LiveRacingLine {
                     plan,
                     compute_ms,
                     along_centre,
-                },
-            ));
+                    table: None,
+                };
+                self.kept.insert(0, (key, line));
+                self.kept.truncate(KEPT);
+            }
         }
-        &self.last.as_ref().expect("just set").1
+        &self.kept[0].1
     }
 
-    /// The last line computed, without computing one.
+    /// The line asked for last, without computing one.
     pub fn last(&self) -> Option<&LiveRacingLine> {
-        self.last.as_ref().map(|(_, line)| line)
+        self.kept.first().map(|(_, line)| line)
     }
 
     /// The line for `state`'s racing-line driver, when it is the one driving and a line fits.
@@ -104,11 +138,46 @@ impl RacingLineCache {
         if state.driver.kind != DriverKind::RacingLine {
             return None;
         }
-        self.get(track, &state.action_space)
+        self.get(track, state)
             .plan
             .as_ref()
             .ok()
             .map(|plan| &plan.line)
+    }
+
+    /// The line `state`'s line terms are paid against: [`Self::reward_line`], none when no
+    /// line fits (the terms then pay 0, and the export says why).
+    pub fn paying_line(&mut self, track: &Track, state: &State) -> Option<Arc<LineTable>> {
+        self.reward_line(track, state).ok().flatten()
+    }
+
+    /// The line `state`'s design measures its line terms against (its speeds at the design's
+    /// grip share): `Ok(None)` when no line term is on, `Err` when no line fits.
+    pub fn reward_line(
+        &mut self,
+        track: &Track,
+        state: &State,
+    ) -> Result<Option<Arc<LineTable>>, String> {
+        if !state.design.uses_line() {
+            return Ok(None);
+        }
+        let grip_share = state.design.line.grip_share;
+        let limits = Key::of(track, state).limits();
+        let live = self.get(track, state);
+        let line = live.plan.as_ref().map_err(Clone::clone)?.line.clone();
+        let cached = live.table.as_ref().filter(|(grip, _)| *grip == grip_share);
+        if let Some((_, table)) = cached {
+            return Ok(Some(table.clone()));
+        }
+        let line = RacingLine {
+            profile: line.profile_at_grip(&limits, grip_share),
+            ..line
+        };
+        let table = Arc::new(
+            LineTable::of_line(&line, &limits).ok_or("the line's numbers are not finite")?,
+        );
+        self.kept[0].1.table = Some((grip_share, table.clone()));
+        Ok(Some(table))
     }
 }
 
@@ -122,10 +191,10 @@ mod tests {
             .unwrap()
             .load()
             .unwrap();
-        let space = ActionSpace::default();
+        let state = State::default();
         let mut cache = RacingLineCache::default();
-        let rows = cache.get(&track, &space).along_centre.clone();
-        let plan = cache.get(&track, &space).plan.as_ref().unwrap();
+        let rows = cache.get(&track, &state).along_centre.clone();
+        let plan = cache.get(&track, &state).plan.as_ref().unwrap();
         assert_eq!(rows.len(), plan.line.points_m.len());
         assert!(
             rows.windows(2)
@@ -140,8 +209,53 @@ mod tests {
             rows.iter()
                 .all(|r| r.command_mps <= 1.0 + 1e-9 && r.command_mps > 0.0)
         );
-        let first_ms = cache.get(&track, &space).compute_ms;
+        let first_ms = cache.get(&track, &state).compute_ms;
         // The same key: kept, not recomputed (the same timing comes back).
-        assert_eq!(cache.get(&track, &space).compute_ms, first_ms);
+        assert_eq!(cache.get(&track, &state).compute_ms, first_ms);
+        // Another margin is another line; the first is kept beside it.
+        let mut wider = state.clone();
+        wider.design.line.margin_m = 0.2;
+        let wider_ms = cache.get(&track, &wider).compute_ms;
+        assert_eq!(cache.get(&track, &state).compute_ms, first_ms);
+        assert_eq!(cache.get(&track, &wider).compute_ms, wider_ms);
+    }
+
+    #[test]
+    fn the_reward_line_is_there_only_for_a_line_design_and_follows_its_grip_share() {
+        let track = crate::track::catalog::find("reinvent_base")
+            .unwrap()
+            .load()
+            .unwrap();
+        let mut state = State::default();
+        let mut cache = RacingLineCache::default();
+        assert_eq!(cache.reward_line(&track, &state), Ok(None));
+        state.design = crate::reward::presets::preset("raceline").unwrap();
+        // Up to 4 m/s, where the grip decides how fast a corner is.
+        state.action_space = crate::deepracer::action_space::ActionSpace::Continuous {
+            speed_mps: crate::deepracer::action_space::Interval {
+                low: 0.5,
+                high: 4.0,
+            },
+            steering_angle_deg: crate::deepracer::action_space::Interval {
+                low: -30.0,
+                high: 30.0,
+            },
+        };
+        let line = |cache: &mut RacingLineCache, state: &State| {
+            cache.reward_line(&track, state).unwrap().unwrap()
+        };
+        let half = line(&mut cache, &state);
+        assert!(Arc::ptr_eq(&half, &line(&mut cache, &state)));
+        state.design.line.grip_share = 1.0;
+        let full = line(&mut cache, &state);
+        assert_eq!(full.len(), half.len());
+        // More grip: faster corners, a shorter lap.
+        assert!(full.lap_from_rest_secs() < half.lap_from_rest_secs());
+        let plan = cache.get(&track, &state).plan.as_ref().unwrap();
+        assert_eq!(full.len(), plan.line.points_m.len());
+        // No line fits 0.5 m from both borders: why, in words.
+        state.design.line.margin_m = 0.5;
+        let why = cache.reward_line(&track, &state).unwrap_err();
+        assert!(why.contains("too narrow"), "{why}");
     }
 }

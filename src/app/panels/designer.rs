@@ -3,9 +3,10 @@
 //! range), the driver, and the live episode's statistics.
 
 use crate::app::{Command, State};
+use crate::raceline::LineMethod;
 use crate::reward::design::{
-    CurveWeightingMode, EpsilonMode, GammaMode, HeadingShape, Knob, OffTrackCondition,
-    ProgressUnits, SegmentMode, SpeedScale, VelocityShape, knobs,
+    CurveWeightingMode, EpsilonMode, GammaMode, HeadingShape, Knob, LineDistanceShape,
+    OffTrackCondition, ProgressUnits, SegmentMode, SpeedScale, VelocityShape, knobs,
 };
 use crate::reward::presets;
 use crate::reward::{Design, Term};
@@ -332,6 +333,7 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
         "R ← R − cost on every call: time matters",
         |ui, d| knob(ui, d, &knobs::STEP_COST_COST),
     );
+    racing_line_controls(ui, d);
     component(
         ui,
         d,
@@ -522,6 +524,117 @@ fn heading_controls(ui: &mut egui::Ui, d: &mut Design) {
         knob(ui, d, &knobs::HEADING_THRESHOLD_DEG);
         knob(ui, d, &knobs::HEADING_OUTSIDE_VALUE);
     }
+}
+
+/// The racing-line terms and the line they measure against (the track's, found as the
+/// settings here say, shown by the track view's "Show racing line").
+fn racing_line_controls(ui: &mut egui::Ui, d: &mut Design) {
+    ui.separator();
+    ui.label(egui::RichText::new("Racing-line terms").strong())
+        .on_hover_text(
+            "These terms measure the car against the track's racing line: the fastest line \
+             the calibrated car can drive, kept a margin from both borders, with a speed for \
+             each point. The exported file embeds the line of the track in use.",
+        );
+    egui::CollapsingHeader::new("Line settings")
+        .id_salt("line settings")
+        .show(ui, |ui| {
+            knob(ui, d, &knobs::LINE_MARGIN_M);
+            choice(
+                ui,
+                "Line method",
+                &mut d.line.method,
+                &[
+                    (LineMethod::MinTime, "minimum time"),
+                    (LineMethod::MinCurvature, "minimum curvature"),
+                ],
+            );
+            knob(ui, d, &knobs::LINE_GRIP_SHARE);
+        });
+    component(
+        ui,
+        d,
+        "Line distance",
+        |d| d.enabled_mut(Term::LineDistance),
+        "d = distance from (x, y) to the racing line: e^(−d²/(2w²)), max(0, 1 − d/w) or a band",
+        |ui, d| {
+            knob(ui, d, &knobs::LINE_DISTANCE_WEIGHT);
+            choice(
+                ui,
+                "Distance shape",
+                &mut d.line_distance.shape,
+                &[
+                    (LineDistanceShape::Gaussian, "gaussian: e^(−d²/(2w²))"),
+                    (LineDistanceShape::Linear, "linear: max(0, 1 − d/w)"),
+                    (LineDistanceShape::Band, "band: 1 within w"),
+                ],
+            );
+            knob(ui, d, &knobs::LINE_DISTANCE_WIDTH_M);
+            if d.line_distance.shape == LineDistanceShape::Band {
+                knob(ui, d, &knobs::LINE_DISTANCE_OUTSIDE_VALUE);
+            }
+        },
+    );
+    component(
+        ui,
+        d,
+        "Line speed",
+        |d| d.enabled_mut(Term::LineSpeed),
+        "e^(−α·|v_line − v|): the speed against the line's where the car is on it",
+        |ui, d| {
+            knob(ui, d, &knobs::LINE_SPEED_WEIGHT);
+            choice(
+                ui,
+                "Line speed shape",
+                &mut d.line_speed.shape,
+                &[
+                    (VelocityShape::Exponential, "exponential"),
+                    (VelocityShape::Quadratic, "quadratic: max(0, 1 − α·e²)"),
+                ],
+            );
+            knob(ui, d, &knobs::LINE_SPEED_ALPHA);
+        },
+    );
+    component(
+        ui,
+        d,
+        "Line heading",
+        |d| d.enabled_mut(Term::LineHeading),
+        "alignment with the direction to the line L metres ahead",
+        |ui, d| {
+            knob(ui, d, &knobs::LINE_HEADING_WEIGHT);
+            knob(ui, d, &knobs::LINE_HEADING_LOOKAHEAD_M);
+            choice(
+                ui,
+                "Line heading shape",
+                &mut d.line_heading.shape,
+                &[
+                    (HeadingShape::Cosine, "max(0, cos error)"),
+                    (HeadingShape::Threshold, "threshold"),
+                ],
+            );
+            if d.line_heading.shape == HeadingShape::Threshold {
+                knob(ui, d, &knobs::LINE_HEADING_THRESHOLD_DEG);
+                knob(ui, d, &knobs::LINE_HEADING_OUTSIDE_VALUE);
+            }
+        },
+    );
+    component(
+        ui,
+        d,
+        "Lap pace",
+        |d| d.enabled_mut(Term::Pace),
+        "the lap's projected steps N = steps·100/progress against the line's lap: \
+         clamp((N_slow − N)/(N_slow − N_fast), 0, 1), × (1 + b) at the finish",
+        |ui, d| {
+            knob(ui, d, &knobs::PACE_WEIGHT);
+            knob(ui, d, &knobs::PACE_FAST_SHARE);
+            knob(ui, d, &knobs::PACE_SLOW_SHARE);
+            knob(ui, d, &knobs::PACE_MIN_PROGRESS_PCT);
+            knob(ui, d, &knobs::PACE_FINISH_BONUS);
+        },
+    );
+    ui.separator();
 }
 
 fn episode_stats(ui: &mut egui::Ui, episode: &Episode) {
