@@ -29,6 +29,9 @@ mod raceline_check;
 async fn every_built_in_track_gets_a_closed_racing_line_inside_the_margin() {
     let mut failures = Vec::new();
     let mut times_ms = Vec::new();
+    // The racing-line preset's export of each line: within the validator's rules and size.
+    let design = reward_studio::reward::presets::preset("raceline").unwrap();
+    let mut largest_export = (0, "");
     for entry in catalog::entries() {
         sleep_ms(0).await;
         let track = entry.load().unwrap();
@@ -37,6 +40,20 @@ async fn every_built_in_track_gets_a_closed_racing_line_inside_the_margin() {
         if let Some((plan, plan_secs)) = plan {
             let plan_ms = plan_secs * 1e3;
             times_ms.push(plan_ms);
+            let limits = raceline_check::limits();
+            let line = reward_studio::raceline::RacingLine {
+                profile: plan.line.profile_at_grip(&limits, design.line.grip_share),
+                ..plan.line.clone()
+            };
+            let table = reward_studio::reward::line::LineTable::of_line(&line, &limits).unwrap();
+            let export = reward_studio::export::ExportLine {
+                table: &table,
+                track: entry.file_stem,
+            };
+            match reward_studio::export::export_python_with_line(&design, Some(export)) {
+                Ok(text) => largest_export = largest_export.max((text.len(), entry.file_stem)),
+                Err(e) => failures.push(format!("{}: the export: {e}", entry.file_stem)),
+            }
             console_log!(
                 "raceline {} points {} line {:.2} s centre {:.2} s in {:.0} ms",
                 entry.file_stem,
@@ -79,11 +96,15 @@ async fn every_built_in_track_gets_a_closed_racing_line_inside_the_margin() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     times_ms.sort_by(f64::total_cmp);
     console_log!(
-        "raceline in wasm: median {:.0} ms, max {:.0} ms over {} tracks",
+        "raceline in wasm: median {:.0} ms, max {:.0} ms over {} tracks; the largest \
+         racing-line export {} characters ({})",
         times_ms[times_ms.len() / 2],
         times_ms[times_ms.len() - 1],
-        times_ms.len()
+        times_ms.len(),
+        largest_export.0,
+        largest_export.1
     );
+    assert!(largest_export.0 < 60_000, "{largest_export:?}");
 }
 
 #[wasm_bindgen_test]

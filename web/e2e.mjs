@@ -286,6 +286,42 @@ try {
     `the racing-line driver laps in ${s.episode.lap_time_secs?.toFixed(2)} s against pure pursuit's ${centreLap?.toFixed(2)} s (${s.episode.status})`);
   racingLine.driven_lap_s = s.episode.lap_time_secs;
   racingLine.centre_driven_lap_s = centreLap;
+  // A racing-line design: the page's export embeds the track's line, passes the validator's
+  // checks (`reward-studio export --check`), and CPython running it pays what the page's engine
+  // paid on every call of the live episode.
+  await page.evaluate(() => window.reward_studio.select_preset("raceline"));
+  await page.waitForTimeout(500);
+  const [lineDownload] = await Promise.all([
+    page.waitForEvent("download", { timeout: 10_000 }),
+    page.evaluate(() => window.reward_studio.download_export()),
+  ]);
+  const linePy = join(outDir, "raceline_reward_function.py");
+  await lineDownload.saveAs(linePy);
+  const lineText = readFileSync(linePy, "utf8");
+  const linePoints = (lineText.match(/\n {4}\(-?[0-9.]+, -?[0-9.]+, [0-9.]+\),/g) ?? []).length;
+  check(lineText.includes(`# Racing line of ${s.track}: `) && linePoints > 50 && lineText.length < 140_000,
+    `the racing-line design exports the line of ${s.track}: ${linePoints} points, ${lineText.length} characters`);
+  const lineCheck = existsSync(cli)
+    ? spawnSync(cli, ["export", "--check", linePy])
+    : spawnSync("cargo", ["run", "--quiet", "--", "export", "--check", linePy], { cwd: root });
+  const lineReport = lineCheck.stdout?.toString() ?? "";
+  check(lineCheck.status === 0 && lineReport.includes("passes every check"),
+    `the exported racing-line reward passes export --check (${lineReport.trim().split("\n").pop()})`);
+  const lineTrace = await page.evaluate(() => window.reward_studio.trace_json());
+  const lineTracePath = join(outDir, "raceline-trace.jsonl");
+  writeFileSync(lineTracePath, lineTrace ?? "");
+  const parityRun = spawnSync("python3", [join(root, "tests", "python", "rescore_trace.py"), linePy, lineTracePath]);
+  let parity = { calls: 0 };
+  try {
+    parity = JSON.parse(parityRun.stdout.toString());
+  } catch {
+    parity.error = parityRun.stderr.toString();
+  }
+  check(parity.calls > 100 && parity.max_relative <= 1e-9,
+    `CPython running the export pays what the page paid: ${parity.calls} calls, largest relative difference ${parity.max_relative} ${parity.error ?? ""}`);
+  racingLine.export_chars = lineText.length;
+  racingLine.parity_max_relative = parity.max_relative;
+  await page.evaluate(() => window.reward_studio.select_preset("paper"));
   await page.evaluate(() => window.reward_studio.set_driver("pure_pursuit"));
   await page.evaluate(() => window.reward_studio.show_racing_line(false));
 

@@ -632,7 +632,7 @@ fn display_design_name(design: &Design) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::deepracer::action_space::{ActionSpace, Interval};
+    use crate::deepracer::action_space::ActionSpace;
     use crate::track::drawn::DrawnTrack;
 
     /// The parser never hands on a log without rows today; the app does not rely on that.
@@ -679,16 +679,7 @@ mod tests {
                 .any(|w| w.contains("the car turns no tighter"))
         };
         assert!(!tight(&app), "{:?}", app.live.drawing.warnings);
-        let fast = ActionSpace::Continuous {
-            speed_mps: Interval {
-                low: 0.5,
-                high: 4.0,
-            },
-            steering_angle_deg: Interval {
-                low: -30.0,
-                high: 30.0,
-            },
-        };
+        let fast = ActionSpace::continuous(0.5, 4.0, 30.0);
         app.apply(Command::SetActionSpace(fast));
         assert!(tight(&app), "{:?}", app.live.drawing.warnings);
     }

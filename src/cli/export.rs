@@ -75,9 +75,17 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
     Ok(())
 }
 
-/// The track as the exported header names it.
+/// The track as the exported header names it: a built-in id, or a file's name without its
+/// folders (as the app names a dropped file).
 fn track_arg_label(track: Option<&str>, reverse: bool) -> String {
-    let track = track.unwrap_or("the track");
+    let track = match track {
+        None => "the track",
+        Some(id) if crate::track::catalog::find(id).is_some() => id,
+        Some(path) => Path::new(path)
+            .file_name()
+            .and_then(|name| name.to_str())
+            .unwrap_or(path),
+    };
     if reverse {
         format!("{track} (reversed)")
     } else {

@@ -171,6 +171,26 @@ impl ActionSpace {
         }
     }
 
+    /// A continuous space over speeds `low_mps … high_mps` and steering ±`steering_deg`.
+    ///
+    /// ```
+    /// use reward_studio::deepracer::action_space::ActionSpace;
+    /// let space = ActionSpace::continuous(0.5, 4.0, 30.0);
+    /// assert_eq!((space.min_speed_mps(), space.max_speed_mps()), (0.5, 4.0));
+    /// ```
+    pub fn continuous(low_mps: f64, high_mps: f64, steering_deg: f64) -> Self {
+        Continuous {
+            speed_mps: Interval {
+                low: low_mps,
+                high: high_mps,
+            },
+            steering_angle_deg: Interval {
+                low: -steering_deg,
+                high: steering_deg,
+            },
+        }
+    }
+
     /// The slowest speed any action commands.
     pub fn min_speed_mps(&self) -> f64 {
         match self {

@@ -93,7 +93,7 @@ PACE_WEIGHT = 1.0
 PACE_FAST_SHARE = 1.0
 PACE_SLOW_SHARE = 3.0
 PACE_MIN_PROGRESS_PCT = 5.0
-PACE_FINISH_BONUS = 100.0  # the pace term x (1 + bonus) when progress = 100
+PACE_FINISH_BONUS = 1000.0  # the pace term x (1 + bonus) when progress = 100
 LINE_LAP_S = 0.0
 RACING_LINE = ()
 

@@ -120,9 +120,10 @@ impl CarLimits {
     }
 
     /// The least speed of a profile: twice the floor, which braking towards the floor
-    /// reaches in a finite distance (the lag only nears the floor itself).
+    /// reaches in a finite distance (the lag only nears the floor itself), or the top speed
+    /// when that is lower (a narrow speed range is driven at its top throughout).
     pub fn crawl_speed_mps(&self) -> f64 {
-        2.0 * self.floor_speed_mps
+        (2.0 * self.floor_speed_mps).min(self.top_speed_mps.max(self.floor_speed_mps))
     }
 
     /// Whether the car turns as tight as `curvature_per_m` at some speed.

@@ -384,17 +384,33 @@ fn heading(heading: &HeadingTerm, params: &Params) -> (f64, f64) {
     let heading_error_deg = samples::track_direction_deg(params).map_or(0.0, |direction| {
         finite_or_zero(samples::angle_difference_deg(direction, params.heading))
     });
-    let heading_value = match heading.shape {
-        HeadingShape::Cosine => math::cos(heading_error_deg.to_radians()).max(0.0),
+    let value = heading_value(
+        heading.shape,
+        heading.threshold_deg,
+        heading.outside_value,
+        heading_error_deg,
+    );
+    (heading_error_deg, value)
+}
+
+/// A heading term's value for an error of `error_deg`: `max(0, cos error)`, or 1 within the
+/// threshold and `outside_value` beyond.
+fn heading_value(
+    shape: HeadingShape,
+    threshold_deg: f64,
+    outside_value: f64,
+    error_deg: f64,
+) -> f64 {
+    match shape {
+        HeadingShape::Cosine => math::cos(error_deg.to_radians()).max(0.0),
         HeadingShape::Threshold => {
-            if heading_error_deg <= heading.threshold_deg {
+            if error_deg <= threshold_deg {
                 1.0
             } else {
-                heading.outside_value
+                outside_value
             }
         }
-    };
-    (heading_error_deg, heading_value)
+    }
 }
 
 /// The racing-line terms' values (distance, speed, heading, pace) and what they measured; all
@@ -458,16 +474,12 @@ fn line_heading(
         let bearing_deg = math::atan2(to_target.y, to_target.x).to_degrees();
         finite_or_zero(samples::angle_difference_deg(bearing_deg, heading_deg))
     };
-    let value = match term.shape {
-        HeadingShape::Cosine => math::cos(error_deg.to_radians()).max(0.0),
-        HeadingShape::Threshold => {
-            if error_deg <= term.threshold_deg {
-                1.0
-            } else {
-                term.outside_value
-            }
-        }
-    };
+    let value = heading_value(
+        term.shape,
+        term.threshold_deg,
+        term.outside_value,
+        error_deg,
+    );
     (error_deg, value)
 }
 

@@ -664,3 +664,136 @@ fn simulate_drives_the_racing_line_faster_than_pure_pursuit_on_the_centre_line()
     ]);
     assert!(stderr(&out).contains("use pure-pursuit, greedy, racing-line or replay:LOG"));
 }
+
+#[test]
+fn a_racing_line_design_exports_the_tracks_line_or_a_given_one() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    // Without a track the line is unknown: the error says what to give.
+    let out = reward_studio(&["export", "--preset", "raceline", "--out", "-"]);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("give --track T or --raceline FILE"),
+        "{}",
+        stderr(&out)
+    );
+    // With one: the line's points, in mm, are the `raceline` command's for the same action
+    // space (the line depends on the speeds the car may use).
+    let space = scratch(
+        "fast_space.json",
+        r#"{"action_space": {"speed": {"low": 0.5, "high": 4.0},
+            "steering_angle": {"low": -30.0, "high": 30.0}}, "action_space_type": "continuous"}"#,
+    );
+    let space = space.to_str().unwrap();
+    let line_json = dir.join("reinvent_line.json");
+    let out = reward_studio(&[
+        "raceline",
+        "--track",
+        "reinvent_base",
+        "--action-space",
+        space,
+        "--out",
+        line_json.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let line: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&line_json).unwrap()).unwrap();
+    let points = line["points"].as_array().unwrap();
+    let out = reward_studio(&[
+        "export",
+        "--preset",
+        "raceline",
+        "--track",
+        "reinvent_base",
+        "--action-space",
+        space,
+        "--out",
+        "-",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(
+        text.contains("# Racing line of reinvent_base: "),
+        "{}",
+        &text[..300]
+    );
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .filter(|l| l.starts_with("    (") && l.ends_with("),"))
+        .map(|l| {
+            l.trim_matches(|c| " (),".contains(c))
+                .split(", ")
+                .map(|v| v.parse().unwrap())
+                .collect()
+        })
+        .collect();
+    assert_eq!(
+        rows.len(),
+        points.len() - 1,
+        "the closing copy is not repeated"
+    );
+    for (row, point) in rows.iter().zip(points) {
+        for k in 0..2 {
+            let p = point[k].as_f64().unwrap();
+            assert!((row[k] - p).abs() <= 0.0005 + 1e-12, "{row:?} vs {point}");
+        }
+    }
+    // The same line given as a file embeds the same points; its speeds are the file's.
+    let out = reward_studio(&[
+        "export",
+        "--preset",
+        "raceline",
+        "--raceline",
+        line_json.to_str().unwrap(),
+        "--out",
+        "-",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let from_file = stdout(&out);
+    assert!(
+        from_file.contains("# Racing line of "),
+        "{}",
+        &from_file[..300]
+    );
+    let points_of = |t: &str| -> Vec<String> {
+        t.lines()
+            .filter(|l| l.starts_with("    ("))
+            .map(|l| l.rsplit_once(", ").unwrap().0.to_owned())
+            .collect()
+    };
+    assert_eq!(points_of(&from_file), points_of(&text));
+    // A line file that is not one: the error names it.
+    let bad = scratch("not_a_line.txt", "hello");
+    let out = reward_studio(&[
+        "simulate",
+        "--preset",
+        "raceline",
+        "--track",
+        "reinvent_base",
+        "--raceline",
+        bad.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("not_a_line.txt: not a racing line"),
+        "{}",
+        stderr(&out)
+    );
+    // A margin no line fits: the reason, with the width.
+    let tight = scratch(
+        "tight.json",
+        r#"{"version": 2, "line": {"margin_m": 0.5}, "line_distance": {"enabled": true}}"#,
+    );
+    let out = reward_studio(&[
+        "simulate",
+        "--design",
+        tight.to_str().unwrap(),
+        "--track",
+        "reinvent_base",
+    ]);
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(
+        err.contains("none fits") && err.contains("too narrow"),
+        "{err}"
+    );
+}

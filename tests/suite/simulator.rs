@@ -188,16 +188,7 @@ fn re_invent_at_its_fastest_constant_speed() {
     // car runs wide in the first left-hander.
     let t = track("reinvent_base");
     let mut sim = Simulator::new(&t);
-    sim.action_space = ActionSpace::Continuous {
-        speed_mps: reward_studio::deepracer::action_space::Interval {
-            low: 0.5,
-            high: 4.0,
-        },
-        steering_angle_deg: reward_studio::deepracer::action_space::Interval {
-            low: -30.0,
-            high: 30.0,
-        },
-    };
+    sim.action_space = ActionSpace::continuous(0.5, 4.0, 30.0);
     let lap = |speed_mps: f64| {
         let mut driver = PurePursuit::new(0.5, SpeedPlan::Constant { speed_mps });
         sim.run_episode(&mut driver, &mut centerline(), 0.0)

@@ -1521,16 +1521,7 @@ fn the_racing_line_overlay_shows_its_lap_beside_the_centre_lines() {
     harness
         .state_mut()
         .apply(reward_studio::app::Command::SetActionSpace(
-            reward_studio::deepracer::action_space::ActionSpace::Continuous {
-                speed_mps: reward_studio::deepracer::action_space::Interval {
-                    low: 0.5,
-                    high: 4.0,
-                },
-                steering_angle_deg: reward_studio::deepracer::action_space::Interval {
-                    low: -30.0,
-                    high: 30.0,
-                },
-            },
+            reward_studio::deepracer::action_space::ActionSpace::continuous(0.5, 4.0, 30.0),
         ));
     harness.run();
     let fast = summary(&harness).unwrap();

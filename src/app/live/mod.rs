@@ -220,7 +220,12 @@ impl Live {
         if changes.design || changes.track || changes.action_space {
             // The line terms' line is the track's, its speeds the action space's.
             let line = self.racing_line.reward_line(&self.track.track, state);
-            self.export = ExportPreview::of(&state.design, &line, &self.track.id);
+            let label = if state.reverse {
+                format!("{} (reversed)", self.track.id)
+            } else {
+                self.track.id.clone()
+            };
+            self.export = ExportPreview::of(&state.design, &line, &label);
         }
         if changes.design {
             self.python = match (state.active_python(), self.python.take()) {
@@ -317,6 +322,24 @@ impl Live {
             None,
             reward_line.clone(),
         );
+        // The racing-line driver's lap under the design: the fast lap the lesson measures
+        // the policy against.
+        reference_state.driver.kind = DriverKind::RacingLine;
+        let line_reference = match (
+            state.active_python(),
+            self.racing_line
+                .line_for(&self.track.track, &reference_state),
+        ) {
+            (None, Some(line)) => Some(simulate(
+                &self.track.track,
+                &reference_state,
+                None,
+                None,
+                Some(line),
+                reward_line.clone(),
+            )),
+            _ => None,
+        };
         let host: Box<dyn crate::reward::host::RewardHost> = match state.active_python() {
             None => {
                 let design = DesignOnTrack {
@@ -340,7 +363,7 @@ impl Live {
             key,
             &sim,
             host,
-            reference,
+            (reference, line_reference),
             training::settings(&state.driver),
         ));
     }

@@ -231,16 +231,8 @@ mod tests {
         assert_eq!(cache.reward_line(&track, &state), Ok(None));
         state.design = crate::reward::presets::preset("raceline").unwrap();
         // Up to 4 m/s, where the grip decides how fast a corner is.
-        state.action_space = crate::deepracer::action_space::ActionSpace::Continuous {
-            speed_mps: crate::deepracer::action_space::Interval {
-                low: 0.5,
-                high: 4.0,
-            },
-            steering_angle_deg: crate::deepracer::action_space::Interval {
-                low: -30.0,
-                high: 30.0,
-            },
-        };
+        state.action_space =
+            crate::deepracer::action_space::ActionSpace::continuous(0.5, 4.0, 30.0);
         let line = |cache: &mut RacingLineCache, state: &State| {
             cache.reward_line(&track, state).unwrap().unwrap()
         };

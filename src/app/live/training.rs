@@ -41,6 +41,9 @@ pub struct TrainingRun {
     pub policy: Policy,
     /// Pure pursuit on the same track, for the lesson.
     pub reference: Episode,
+    /// The racing-line driver on the same track under the same reward, for the lesson (none
+    /// when no line fits or the reward is a Python file's).
+    pub line_reference: Option<Episode>,
     /// Its front points (drawn on the track) and speed against progress (plotted).
     pub reference_line_m: Vec<glam::DVec2>,
     pub(in crate::app) reference_speed: Vec<[f64; 2]>,
@@ -56,7 +59,7 @@ impl TrainingRun {
         key: crate::app::live::TrainingKey,
         sim: &Simulator<'_>,
         host: Box<dyn crate::reward::host::RewardHost>,
-        reference: Episode,
+        (reference, line_reference): (Episode, Option<Episode>),
         settings: LearnerSettings,
     ) -> Self {
         let learner = settings.build(sim, host);
@@ -80,6 +83,7 @@ impl TrainingRun {
             target_iterations: iterations_per_run(algorithm),
             policy,
             reference,
+            line_reference,
             lesson: None,
             failure: None,
         }
@@ -137,7 +141,7 @@ fn iterations_per_run(algorithm: Algorithm) -> usize {
 
 /// Refresh the lesson after the policy's episode changed.
 pub fn update_lesson(run: &mut TrainingRun, episode: &Episode) {
-    run.lesson = Some(lesson(episode, &run.reference));
+    run.lesson = Some(lesson(episode, &run.reference, run.line_reference.as_ref()));
     run.trained_speed = speed_profile(episode);
 }
 

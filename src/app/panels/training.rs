@@ -191,13 +191,21 @@ pub fn show(ui: &mut egui::Ui, run: Option<&TrainingRun>, commands: &mut Vec<Com
     if let Some(lesson) = &run.lesson {
         ui.label(egui::RichText::new("What does this reward teach?").strong());
         let lap = |t: Option<f64>| t.map_or_else(|| "no lap".to_owned(), |t| format!("{t:.1} s"));
+        let line_lap = run
+            .line_reference
+            .as_ref()
+            .and_then(|e| e.metrics().lap_time_secs);
         ui.label(format!(
-            "Trained lap {}, pure pursuit {}.",
+            "Trained lap {}, pure pursuit {}{}.",
             lap(lesson.trained_lap_secs),
-            lap(lesson.reference_lap_secs)
+            lap(lesson.reference_lap_secs),
+            line_lap.map_or_else(String::new, |t| format!(", the racing line {t:.1} s"))
         ));
         for warning in &lesson.warnings {
             ui.colored_label(ui.visuals().warn_fg_color, warning);
+        }
+        if let Some(slower) = &lesson.racing_line {
+            ui.colored_label(ui.visuals().warn_fg_color, slower.sentence());
         }
         ui.label(
             egui::RichText::new(

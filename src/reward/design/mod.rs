@@ -569,7 +569,7 @@ impl Default for PaceTerm {
             fast_share: 1.0,
             slow_share: 3.0,
             min_progress_pct: 5.0,
-            finish_bonus: 100.0,
+            finish_bonus: 1000.0,
         }
     }
 }
