@@ -51,9 +51,9 @@ def fresh_module(path):
 
 
 def line_file(binary, track, workdir):
-    """A racing line of `track` from `reward-studio raceline`, found once (a debug build takes
-    a second or two per line): the random designs measure their line terms against it."""
-    path = workdir / f"line-{track}.json"
+    """A racing line of `track` from `reward-studio raceline`, found once: the line terms of
+    most traces measure against it."""
+    path = workdir / f"line-{pathlib.Path(track).stem}.json"
     if not path.exists():
         run(binary, "raceline", "--track", track, "--out", str(path))
     return path
@@ -88,17 +88,24 @@ def traces(binary, design_args, workdir, full):
     else:
         runs = runs[2:3]
 
-    def line_args(track):
-        return [] if full else ["--raceline", str(line_file(binary, track, workdir))]
+    # The racing line: found by each command for the first two simulations (the engine's
+    # line and the export's, found apart, must agree); read from a line file elsewhere (a
+    # debug build takes a second or two per line).
+    computed = {"simulate reinvent_base", "simulate Spain_track reversed"}
+
+    def line_args(track, label):
+        if full and label in computed:
+            return []
+        return ["--raceline", str(line_file(binary, track, workdir))]
 
     for label, track_args, args in runs:
-        track_args = track_args + line_args(track_args[1])
+        track_args = track_args + line_args(track_args[1], label)
         out = workdir / "trace.jsonl"
         subprocess.run([binary, "simulate", *design_args, *track_args, *args, "--out", str(out)],
                        check=True, capture_output=True, text=True)
         yield label, track_args, [json.loads(line) for line in out.read_text().splitlines()]
     for track, log in SCORED_LOGS if full else SCORED_LOGS[1::2]:
-        track_args = ["--track", track] + line_args(track)
+        track_args = ["--track", track] + line_args(track, "score")
         text = run(binary, "score", *track_args, *design_args, "--log", str(LOGS / log))
         yield "score " + log, track_args, [json.loads(line) for line in text.splitlines()]
 
