@@ -239,7 +239,7 @@ mod tests {
         let mut finish_only = crate::reward::Design::default();
         finish_only.pace.enabled = true;
         finish_only.pace.weight = 0.01;
-        finish_only.pace.finish_bonus = 10000.0;
+        finish_only.pace.finish_bonus_per_step = 40.0;
         finish_only.pace.slow_share = 5.0;
         let (slow, fast) = episodes(finish_only);
         let l = lesson(&slow, &slow, Some(&fast)).racing_line.unwrap();

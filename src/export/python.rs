@@ -206,7 +206,10 @@ fn constants(d: &Design, line: Option<&LineTable>) -> Vec<(&'static str, String)
         ("PACE_FAST_SHARE", py_float(d.pace.fast_share)),
         ("PACE_SLOW_SHARE", py_float(d.pace.slow_share)),
         ("PACE_MIN_PROGRESS_PCT", py_float(d.pace.min_progress_pct)),
-        ("PACE_FINISH_BONUS", py_float(d.pace.finish_bonus)),
+        (
+            "PACE_FINISH_BONUS_PER_STEP",
+            py_float(d.pace.finish_bonus_per_step),
+        ),
         (
             "LINE_LAP_S",
             py_float(line.map_or(0.0, LineTable::lap_from_rest_secs)),

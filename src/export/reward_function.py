@@ -72,7 +72,8 @@ STEP_COST = 0.01
 # max(0, 1 - d / w), band 1 if d <= w. Speed against the line's speed where
 # the car is on it, as the velocity term. Heading against the direction to
 # the line LINE_LOOKAHEAD_M ahead. Pace: N = steps * 100 / progress against
-# N_fast = PACE_FAST_SHARE * LINE_LAP_S * 15 (1) and N_slow (0).
+# N_fast = PACE_FAST_SHARE * LINE_LAP_S * 15 (1) and N_slow (0), times
+# (1 + b * LINE_LAP_S * 15) on the call that completes the lap.
 LINE_DISTANCE_ON = False
 LINE_DISTANCE_WEIGHT = 1.0
 LINE_DISTANCE_SHAPE = "gaussian"  # gaussian, linear, band
@@ -93,7 +94,7 @@ PACE_WEIGHT = 1.0
 PACE_FAST_SHARE = 1.0
 PACE_SLOW_SHARE = 3.0
 PACE_MIN_PROGRESS_PCT = 5.0
-PACE_FINISH_BONUS = 1000.0  # the pace term x (1 + bonus) when progress = 100
+PACE_FINISH_BONUS_PER_STEP = 20.0  # x (1 + b * LINE_LAP_S * 15) at progress 100
 LINE_LAP_S = 0.0
 RACING_LINE = ()
 
@@ -381,7 +382,7 @@ def _pace_term(steps, progress):
     else:
         value = 0.0
     if progress >= 100.0:
-        value *= 1.0 + PACE_FINISH_BONUS
+        value *= 1.0 + PACE_FINISH_BONUS_PER_STEP * lap
     return _finite(value)
 
 

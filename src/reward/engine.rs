@@ -500,7 +500,7 @@ fn pace(term: &PaceTerm, line: &LineTable, params: &Params) -> (f64, f64) {
         0.0
     };
     if progress >= 100.0 {
-        value *= 1.0 + term.finish_bonus;
+        value *= 1.0 + term.finish_bonus_per_step * lap_steps;
     }
     (projected, finite_or_zero(value))
 }

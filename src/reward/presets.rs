@@ -60,7 +60,7 @@ pub static PRESETS: &[Preset] = &[
         name: "raceline",
         summary: "The racing line: e^(−d²/(2·0.15²)) near the line + e^(−2|v_line − v|) at its \
                   speed + cos(heading error to the line 0.6 m ahead) + the lap's pace against \
-                  the line's lap, ×1001 at the finish; 0.001 off track",
+                  the line's lap, ×(1 + 20·its steps) at the finish; 0.001 off track",
         build: raceline,
     },
 ];

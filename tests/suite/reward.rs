@@ -647,8 +647,8 @@ fn the_pace_by_hand() {
     // Before 5 % nothing is projected.
     let b = line_call(&d, car(3.0, 4.9), 0.0);
     assert_eq!((b.line.projected_steps, b.total), (0.0, 0.0));
-    // The lap completed in 180 steps: ½, × (1 + 1000) on that call.
-    assert_close(line_call(&d, car(180.0, 100.0), 0.0).total, 0.5 * 1001.0);
+    // The lap completed in 180 steps: ½, × (1 + 20 · 90) on that call.
+    assert_close(line_call(&d, car(180.0, 100.0), 0.0).total, 0.5 * 1801.0);
 }
 
 #[test]

@@ -625,13 +625,13 @@ fn racing_line_controls(ui: &mut egui::Ui, d: &mut Design) {
         "Lap pace",
         |d| d.enabled_mut(Term::Pace),
         "the lap's projected steps N = steps·100/progress against the line's lap: \
-         clamp((N_slow − N)/(N_slow − N_fast), 0, 1), × (1 + b) at the finish",
+         clamp((N_slow − N)/(N_slow − N_fast), 0, 1), × (1 + b·N_line) at the finish",
         |ui, d| {
             knob(ui, d, &knobs::PACE_WEIGHT);
             knob(ui, d, &knobs::PACE_FAST_SHARE);
             knob(ui, d, &knobs::PACE_SLOW_SHARE);
             knob(ui, d, &knobs::PACE_MIN_PROGRESS_PCT);
-            knob(ui, d, &knobs::PACE_FINISH_BONUS);
+            knob(ui, d, &knobs::PACE_FINISH_BONUS_PER_STEP);
         },
     );
     ui.separator();

@@ -556,14 +556,14 @@ pub const PACE_MIN_PROGRESS_PCT: Knob = knob!(
     pace.min_progress_pct
 );
 
-pub const PACE_FINISH_BONUS: Knob = log_knob!(
-    "pace.finish_bonus",
+pub const PACE_FINISH_BONUS_PER_STEP: Knob = log_knob!(
+    "pace.finish_bonus_per_step",
     "Finish bonus b",
-    "",
+    "per line step",
     0.0,
-    10000.0,
-    "on the call with progress = 100: value × (1 + b)",
-    pace.finish_bonus
+    1000.0,
+    "on the call with progress = 100: value × (1 + b·N_line), N_line = T_line·15 steps",
+    pace.finish_bonus_per_step
 );
 
 pub const ZIGZAG_THRESHOLD_DEG: Knob = knob!(
@@ -644,7 +644,7 @@ pub static KNOBS: &[Knob] = &[
     PACE_FAST_SHARE,
     PACE_SLOW_SHARE,
     PACE_MIN_PROGRESS_PCT,
-    PACE_FINISH_BONUS,
+    PACE_FINISH_BONUS_PER_STEP,
     ZIGZAG_THRESHOLD_DEG,
     ZIGZAG_FACTOR,
     OFFTRACK_REWARD,

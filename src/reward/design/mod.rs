@@ -548,8 +548,9 @@ impl Default for LineHeadingTerm {
 /// The lap's pace so far, against the racing line's lap: the projected lap
 /// `N = steps · 100 / progress` steps, scored `clamp((N_slow − N)/(N_slow − N_fast), 0, 1)`
 /// with `N_fast = fast_share · T_line · 15` and `N_slow = slow_share · T_line · 15` (T_line:
-/// the line's lap from rest); × (1 + finish_bonus) on the call that completes the lap; 0 until
-/// `progress ≥ min_progress_pct`.
+/// the line's lap from rest); × (1 + b·N_line) on the call that completes the lap (b =
+/// `finish_bonus_per_step`, N_line = T_line · 15: the bonus grows with the track, as the pay
+/// of the per-step terms does); 0 until `progress ≥ min_progress_pct`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PaceTerm {
@@ -558,7 +559,7 @@ pub struct PaceTerm {
     pub fast_share: f64,
     pub slow_share: f64,
     pub min_progress_pct: f64,
-    pub finish_bonus: f64,
+    pub finish_bonus_per_step: f64,
 }
 
 impl Default for PaceTerm {
@@ -569,7 +570,7 @@ impl Default for PaceTerm {
             fast_share: 1.0,
             slow_share: 3.0,
             min_progress_pct: 5.0,
-            finish_bonus: 1000.0,
+            finish_bonus_per_step: 20.0,
         }
     }
 }
