@@ -325,20 +325,21 @@ impl Live {
         // The racing-line driver's lap under the design: the fast lap the lesson measures
         // the policy against.
         reference_state.driver.kind = DriverKind::RacingLine;
-        let line_reference = match (
-            state.active_python(),
-            self.racing_line
-                .line_for(&self.track.track, &reference_state),
-        ) {
-            (None, Some(line)) => Some(simulate(
-                &self.track.track,
-                &reference_state,
-                None,
-                None,
-                Some(line),
-                reward_line.clone(),
-            )),
-            _ => None,
+        let line_reference = match state.active_python() {
+            Some(_) => None,
+            None => self
+                .racing_line
+                .line_for(&self.track.track, &reference_state)
+                .map(|line| {
+                    simulate(
+                        &self.track.track,
+                        &reference_state,
+                        None,
+                        None,
+                        Some(line),
+                        reward_line.clone(),
+                    )
+                }),
         };
         let host: Box<dyn crate::reward::host::RewardHost> = match state.active_python() {
             None => {
