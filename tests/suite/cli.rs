@@ -21,6 +21,12 @@ fn stderr(output: &Output) -> String {
     String::from_utf8(output.stderr.clone()).unwrap()
 }
 
+/// The command failed, and its standard error says `text`.
+fn fails_saying(out: &Output, text: &str) {
+    assert!(!out.status.success(), "it succeeded: {}", stdout(out));
+    assert!(stderr(out).contains(text), "{}", stderr(out));
+}
+
 fn scratch(name: &str, text: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
     let path = dir.join(name);
@@ -394,20 +400,10 @@ fn train_with_ppo_reads_deepracers_hyperparameters_and_names_bad_ones() {
     assert_eq!(trained.layers[0].weights.len(), 32);
 
     let out = with(&["--lr", "0.5"]);
-    assert!(!out.status.success());
-    assert!(
-        stderr(&out).contains("PPO hyperparameters: lr 0.5 is outside (0, 0.01]"),
-        "{}",
-        stderr(&out)
-    );
+    fails_saying(&out, "PPO hyperparameters: lr 0.5 is outside (0, 0.01]");
     let bad = scratch("hyperparameters.json", r#"{"batch_size": 4}"#);
     let out = with(&["--hyperparameters", bad.to_str().unwrap()]);
-    assert!(!out.status.success());
-    assert!(
-        stderr(&out).contains("hyperparameters.json: batch_size 4 is outside 8–512"),
-        "{}",
-        stderr(&out)
-    );
+    fails_saying(&out, "hyperparameters.json: batch_size 4 is outside 8–512");
     let out = reward_studio(&[
         "train",
         "--track",
@@ -419,8 +415,7 @@ fn train_with_ppo_reads_deepracers_hyperparameters_and_names_bad_ones() {
         "--out",
         policy.to_str().unwrap(),
     ]);
-    assert!(!out.status.success());
-    assert!(stderr(&out).contains("need --algo ppo"), "{}", stderr(&out));
+    fails_saying(&out, "need --algo ppo");
 }
 
 #[test]
@@ -670,12 +665,7 @@ fn a_racing_line_design_exports_the_tracks_line_or_a_given_one() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
     // Without a track the line is unknown: the error says what to give.
     let out = reward_studio(&["export", "--preset", "raceline", "--out", "-"]);
-    assert!(!out.status.success());
-    assert!(
-        stderr(&out).contains("give --track T or --raceline FILE"),
-        "{}",
-        stderr(&out)
-    );
+    fails_saying(&out, "give --track T or --raceline FILE");
     // With one: the line's points, in mm, are the `raceline` command's for the same action
     // space (the line depends on the speeds the car may use).
     let space = scratch(
@@ -772,12 +762,7 @@ fn a_racing_line_design_exports_the_tracks_line_or_a_given_one() {
         "--raceline",
         bad.to_str().unwrap(),
     ]);
-    assert!(!out.status.success());
-    assert!(
-        stderr(&out).contains("not_a_line.txt: not a racing line"),
-        "{}",
-        stderr(&out)
-    );
+    fails_saying(&out, "not_a_line.txt: not a racing line");
     // A margin no line fits: the reason, with the width.
     let tight = scratch(
         "tight.json",
