@@ -40,12 +40,12 @@ async fn every_built_in_track_gets_a_closed_racing_line_inside_the_margin() {
         if let Some((plan, plan_secs)) = plan {
             let plan_ms = plan_secs * 1e3;
             times_ms.push(plan_ms);
-            let limits = raceline_check::limits();
-            let line = reward_studio::raceline::RacingLine {
-                profile: plan.line.profile_at_grip(&limits, design.line.grip_share),
-                ..plan.line.clone()
-            };
-            let table = reward_studio::reward::line::LineTable::of_line(&line, &limits).unwrap();
+            let table = reward_studio::reward::line::LineTable::of_line(
+                &plan.line,
+                &raceline_check::limits(),
+                design.line.grip_share,
+            )
+            .unwrap();
             let export = reward_studio::export::ExportLine {
                 table: &table,
                 track: entry.file_stem,

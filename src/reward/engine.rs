@@ -229,7 +229,7 @@ impl RewardEngine {
     }
 
     /// The engine measuring its line terms against `line` (the track's, from
-    /// [`LineTable::of_line`]).
+    /// [`LineTable::for_track`]).
     pub fn with_line(design: Design, line: Option<Arc<LineTable>>) -> Self {
         Self {
             line,
@@ -239,10 +239,6 @@ impl RewardEngine {
 
     pub fn design(&self) -> &Design {
         &self.design
-    }
-
-    pub fn line(&self) -> Option<&Arc<LineTable>> {
-        self.line.as_ref()
     }
 
     pub fn state(&self) -> &RewardState {
@@ -393,6 +389,15 @@ fn heading(heading: &HeadingTerm, params: &Params) -> (f64, f64) {
     (heading_error_deg, value)
 }
 
+/// How well `speed_mps` matches `target_mps` in `shape` (the velocity term's formula, which
+/// the line speed term shares): `e^(−α|target − v|)` or `max(0, 1 − α(target − v)²)`.
+fn speed_match(shape: VelocityShape, alpha: f64, target_mps: f64, speed_mps: f64) -> f64 {
+    match shape {
+        VelocityShape::Exponential => velocity_exponential(alpha, target_mps, speed_mps),
+        VelocityShape::Quadratic => velocity_quadratic(alpha, target_mps, speed_mps),
+    }
+}
+
 /// A heading term's value for an error of `error_deg`: `max(0, cos error)`, or 1 within the
 /// threshold and `outside_value` beyond.
 fn heading_value(
@@ -441,10 +446,7 @@ fn line_terms(
         }
     };
     let speed = &design.line_speed;
-    let speed_value = match speed.shape {
-        VelocityShape::Exponential => velocity_exponential(speed.alpha, at.speed_mps, params.speed),
-        VelocityShape::Quadratic => velocity_quadratic(speed.alpha, at.speed_mps, params.speed),
-    };
+    let speed_value = speed_match(speed.shape, speed.alpha, at.speed_mps, params.speed);
     let (heading_error_deg, heading_value) =
         line_heading(&design.line_heading, line, &at, position_m, params.heading);
     let (projected_steps, pace_value) = pace(&design.pace, line, params);
@@ -566,14 +568,12 @@ pub fn evaluate(
 
     // Velocity.
     let velocity = &design.velocity;
-    let velocity_value = match velocity.shape {
-        VelocityShape::Exponential => {
-            velocity_exponential(velocity.alpha, velocity.target_mps, params.speed)
-        }
-        VelocityShape::Quadratic => {
-            velocity_quadratic(velocity.alpha, velocity.target_mps, params.speed)
-        }
-    };
+    let velocity_value = speed_match(
+        velocity.shape,
+        velocity.alpha,
+        velocity.target_mps,
+        params.speed,
+    );
 
     // Steering.
     let steering = &design.steering;

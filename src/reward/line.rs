@@ -76,7 +76,7 @@ pub struct LineProjection {
 
 impl LineTable {
     /// A table of at least three rows of finite numbers and a finite positive lap time; the
-    /// rows as given (round them first with [`LineTable::of_line`]).
+    /// rows as given ([`LineTable::of_line`] and [`LineTable::of_file`] round them).
     pub fn new(rows: Vec<[f64; 3]>, lap_from_rest_secs: f64) -> Option<Self> {
         let finite = rows.iter().flatten().all(|v| v.is_finite());
         if rows.len() < 3
@@ -102,22 +102,37 @@ impl LineTable {
         })
     }
 
-    /// The table of a computed line: its points in millimetres, its speed profile as the
-    /// commands that hold it under `limits` in cm/s, its lap from rest in centiseconds.
-    pub fn of_line(line: &RacingLine, limits: &CarLimits) -> Option<Self> {
-        let rows = line
-            .points_m
+    /// The table of a computed line, its speeds cornering at `grip_share` of the grip
+    /// ([`RacingLine::profile_at_grip`]): its points in millimetres, the commands that hold
+    /// the profile under `limits` in cm/s, its lap from rest in centiseconds.
+    pub fn of_line(line: &RacingLine, limits: &CarLimits, grip_share: f64) -> Option<Self> {
+        let profile = line.profile_at_grip(limits, grip_share);
+        let commands = profile
+            .speed_mps
             .iter()
-            .zip(&line.profile.speed_mps)
+            .map(|v| limits.command_for_speed_mps(*v));
+        Self::rounded(&line.points_m, commands, profile.lap_from_rest_secs)
+    }
+
+    /// The table of `points` with a speed command each, everything rounded to the digits the
+    /// export prints.
+    fn rounded(
+        points: &[DVec2],
+        commands: impl Iterator<Item = f64>,
+        lap_from_rest_secs: f64,
+    ) -> Option<Self> {
+        let rows = points
+            .iter()
+            .zip(commands)
             .map(|(p, v)| {
                 [
                     rounded(p.x, POINT_DECIMALS),
                     rounded(p.y, POINT_DECIMALS),
-                    rounded(limits.command_for_speed_mps(*v), SPEED_DECIMALS),
+                    rounded(v, SPEED_DECIMALS),
                 ]
             })
             .collect();
-        Self::new(rows, rounded(line.profile.lap_from_rest_secs, LAP_DECIMALS))
+        Self::new(rows, rounded(lap_from_rest_secs, LAP_DECIMALS))
     }
 
     /// The line of `track` the design's `line` section asks for: found under `limits`, its
@@ -133,11 +148,7 @@ impl LineTable {
             ..LineSettings::default()
         };
         let line = raceline::plan(track, &settings, limits)?.line;
-        let line = RacingLine {
-            profile: line.profile_at_grip(limits, section.grip_share),
-            ..line
-        };
-        Self::of_line(&line, limits)
+        Self::of_line(&line, limits, section.grip_share)
             .ok_or_else(|| RacelineError::Solver("the line's numbers are not finite".to_owned()))
     }
 
@@ -153,18 +164,7 @@ impl LineTable {
         let lap_from_rest_secs = file
             .lap_from_rest_s
             .unwrap_or_else(|| SpeedProfile::of_loop(&points, limits).lap_from_rest_secs);
-        let rows = points
-            .iter()
-            .zip(&file.speed_mps)
-            .map(|(p, v)| {
-                [
-                    rounded(p.x, POINT_DECIMALS),
-                    rounded(p.y, POINT_DECIMALS),
-                    rounded(*v, SPEED_DECIMALS),
-                ]
-            })
-            .collect();
-        Self::new(rows, rounded(lap_from_rest_secs, LAP_DECIMALS))
+        Self::rounded(&points, file.speed_mps.iter().copied(), lap_from_rest_secs)
     }
 
     pub fn rows(&self) -> &[[f64; 3]] {

@@ -164,17 +164,14 @@ impl RacingLineCache {
         let grip_share = state.design.line.grip_share;
         let limits = Key::of(track, state).limits();
         let live = self.get(track, state);
-        let line = live.plan.as_ref().map_err(Clone::clone)?.line.clone();
+        let line = &live.plan.as_ref().map_err(Clone::clone)?.line;
         let cached = live.table.as_ref().filter(|(grip, _)| *grip == grip_share);
         if let Some((_, table)) = cached {
             return Ok(Some(table.clone()));
         }
-        let line = RacingLine {
-            profile: line.profile_at_grip(&limits, grip_share),
-            ..line
-        };
         let table = Arc::new(
-            LineTable::of_line(&line, &limits).ok_or("the line's numbers are not finite")?,
+            LineTable::of_line(line, &limits, grip_share)
+                .ok_or("the line's numbers are not finite")?,
         );
         self.kept[0].1.table = Some((grip_share, table.clone()));
         Ok(Some(table))
