@@ -86,11 +86,7 @@ fn track_arg_label(track: Option<&str>, reverse: bool) -> String {
             .and_then(|name| name.to_str())
             .unwrap_or(path),
     };
-    if reverse {
-        format!("{track} (reversed)")
-    } else {
-        track.to_owned()
-    }
+    crate::export::track_label(track, reverse)
 }
 
 fn write_text(path: &Path, text: &str, stdout: &mut dyn Write) -> Result<(), String> {

@@ -22,6 +22,15 @@ use crate::reward::Design;
 use crate::reward::design::{DESIGN_FORMAT, DESIGN_VERSION};
 use crate::reward::line::LineTable;
 
+/// How the header names the track a line was found for: driven the other way, it says so.
+pub fn track_label(track: &str, reversed: bool) -> String {
+    if reversed {
+        format!("{track} (reversed)")
+    } else {
+        track.to_owned()
+    }
+}
+
 /// The racing line an export embeds, and the track it was found for (named in the header).
 #[derive(Clone, Copy, Debug)]
 pub struct ExportLine<'a> {

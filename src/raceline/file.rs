@@ -53,9 +53,24 @@ impl RacelineFile {
     /// The file of `plan` on the track named `track`, speeds as commands for `limits`.
     pub fn of_plan(track: &str, plan: &Plan, limits: &CarLimits) -> Self {
         let line = &plan.line;
-        let mut points: Vec<[f64; 2]> = line.points_m.iter().map(|p| [p.x, p.y]).collect();
-        let mut speed_mps: Vec<f64> = line
-            .profile
+        Self {
+            centre_lap_time_s: Some(plan.centre.lap_time_secs),
+            method: Some(line.method.label().to_owned()),
+            margin_m: Some(line.margin_m),
+            ..Self::of_points(track, &line.points_m, &line.profile, limits)
+        }
+    }
+
+    /// The file of the closed loop `points_m` driven at `profile` (its speeds as commands for
+    /// `limits`), with nothing said of a centre line, a method or a margin.
+    fn of_points(
+        track: &str,
+        points_m: &[DVec2],
+        profile: &SpeedProfile,
+        limits: &CarLimits,
+    ) -> Self {
+        let mut points: Vec<[f64; 2]> = points_m.iter().map(|p| [p.x, p.y]).collect();
+        let mut speed_mps: Vec<f64> = profile
             .speed_mps
             .iter()
             .map(|v| limits.command_for_speed_mps(*v))
@@ -72,11 +87,11 @@ impl RacelineFile {
             track: track.to_owned(),
             points,
             speed_mps,
-            lap_time_s: line.lap_time_secs(),
-            lap_from_rest_s: Some(line.profile.lap_from_rest_secs),
-            centre_lap_time_s: Some(plan.centre.lap_time_secs),
-            method: Some(line.method.label().to_owned()),
-            margin_m: Some(line.margin_m),
+            lap_time_s: profile.lap_time_secs,
+            lap_from_rest_s: Some(profile.lap_from_rest_secs),
+            centre_lap_time_s: None,
+            method: None,
+            margin_m: None,
         }
     }
 
@@ -205,22 +220,7 @@ impl RacelineFile {
             ));
         }
         let profile = SpeedProfile::of_loop(&points, limits);
-        let plan = Plan {
-            line: super::RacingLine {
-                points_m: points.clone(),
-                profile: profile.clone(),
-                method: super::LineMethod::default(),
-                length_share: 0.0,
-                margin_m: 0.0,
-            },
-            centre_points_m: points,
-            centre: profile,
-        };
-        let mut line = Self::of_plan(file, &plan, limits);
-        line.method = None;
-        line.margin_m = None;
-        line.centre_lap_time_s = None;
-        Ok(line)
+        Ok(Self::of_points(file, &points, &profile, limits))
     }
 
     /// The points as an N×2 `.npy`.

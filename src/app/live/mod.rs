@@ -220,11 +220,7 @@ impl Live {
         if changes.design || changes.track || changes.action_space {
             // The line terms' line is the track's, its speeds the action space's.
             let line = self.racing_line.reward_line(&self.track.track, state);
-            let label = if state.reverse {
-                format!("{} (reversed)", self.track.id)
-            } else {
-                self.track.id.clone()
-            };
+            let label = crate::export::track_label(&self.track.id, state.reverse);
             self.export = ExportPreview::of(&state.design, &line, &label);
         }
         if changes.design {
