@@ -517,23 +517,31 @@ try {
   await page.evaluate(() => window.reward_studio.set_python("hang.py", "def reward_function(params):\n    while True:\n        pass\n"));
   t = Date.now();
   const framesAtHang = (await pyStatus()).frames;
-  let answered = 0;
-  let slowest = 0;
+  const latencies = [];
   for (let i = 0; i < 10; i++) {
     await page.waitForTimeout(150);
     const asked = Date.now();
     await page.mouse.click(640, 300);
     await pyStatus();
-    slowest = Math.max(slowest, Date.now() - asked);
-    answered++;
+    latencies.push(Date.now() - asked);
   }
+  const answered = latencies.length;
+  const slowest = Math.max(...latencies);
+  const medianLatency = [...latencies].sort((a, b) => a - b)[Math.floor(answered / 2)];
   await page.waitForFunction(() => JSON.parse(window.reward_studio.status_json()).failure !== null, null, { timeout: 20_000 }).catch(() => {});
   python.hang_stopped_ms = Date.now() - t;
   s = await pyStatus();
-  check(s.failure && s.failure.kind === "timed_out" && python.hang_stopped_ms < 8000,
-    `while True: pass is stopped (${s.failure?.kind}, ${python.hang_stopped_ms} ms after it started, Pyodide start included)`);
-  check(answered === 10 && slowest < 1000 && s.frames > framesAtHang + 5,
-    `the page answered every click meanwhile (slowest ${slowest} ms, ${s.frames - framesAtHang} frames drawn)`);
+  // The page stops a worker silent past the 2 s limit + 0.5 s slack; the silence it measured is
+  // in the message. The wall time also holds Pyodide's start and a loaded machine's slow
+  // frames, so it is reported, and only bounded loosely.
+  const silentSecs = Number(/silent for ([0-9.]+) s/.exec(s.failure?.message ?? "")?.[1]);
+  python.hang_silent_s = silentSecs;
+  check(s.failure && s.failure.kind === "timed_out" && silentSecs >= 2.5 && silentSecs < 4.0 && python.hang_stopped_ms < 15000,
+    `while True: pass is stopped (${s.failure?.kind}, silent ${silentSecs} s when stopped; ${python.hang_stopped_ms} ms after it was set, Pyodide start included)`);
+  // A main thread held by the hung call would answer nothing for the whole 2.5 s silence; a
+  // loaded machine (Pyodide compiling beside the page) slows single clicks to 1–2 s.
+  check(answered === 10 && slowest < 2500 && medianLatency < 500 && s.frames > framesAtHang + 5,
+    `the page answered every click meanwhile (median ${medianLatency} ms, slowest ${slowest} ms, ${s.frames - framesAtHang} frames drawn)`);
   // The validator's verdict in the page equals flake8 run natively, on every community file and
   // every preset's export; the fixer rewrites drfc-debug.py after showing its diff.
   const checked = () =>

@@ -27,6 +27,29 @@ pub struct Action {
     pub speed_mps: f64,
 }
 
+/// The scales that make a degree of steering and a metre per second of speed comparable:
+/// the whole steering range (60°) and the whole speed range (3.9 m/s) count the same.
+pub const STEERING_SCALE_DEG: f64 = 60.0;
+pub const SPEED_SCALE_MPS: f64 = 3.9;
+
+impl Action {
+    /// The squared distance to `other` with both axes over their whole range
+    /// ([`STEERING_SCALE_DEG`], [`SPEED_SCALE_MPS`]); infinite when either is NaN.
+    ///
+    /// ```
+    /// use reward_studio::deepracer::action_space::Action;
+    /// let a = Action { steering_angle_deg: 0.0, speed_mps: 1.0 };
+    /// let b = Action { steering_angle_deg: 30.0, speed_mps: 1.0 };
+    /// assert_eq!(a.scaled_distance2(b), 0.25);
+    /// ```
+    pub fn scaled_distance2(&self, other: Action) -> f64 {
+        let ds = (self.steering_angle_deg - other.steering_angle_deg) / STEERING_SCALE_DEG;
+        let dv = (self.speed_mps - other.speed_mps) / SPEED_SCALE_MPS;
+        let d2 = ds * ds + dv * dv;
+        if d2.is_nan() { f64::INFINITY } else { d2 }
+    }
+}
+
 /// A closed range `[low, high]`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Interval {
@@ -114,17 +137,12 @@ impl ActionSpace {
         Discrete { actions }
     }
 
-    /// The action closest to `wanted`: the nearest discrete action (steering over 60°, speed
-    /// over 3.9 m/s, so both axes count equally), or `wanted` clipped into the ranges.
+    /// The action closest to `wanted`: the nearest discrete action
+    /// ([`Action::scaled_distance2`]), or `wanted` clipped into the ranges.
     pub fn nearest(&self, wanted: Action) -> Action {
         match self {
             Discrete { actions } => {
-                let cost = |a: &Action| {
-                    let ds = (a.steering_angle_deg - wanted.steering_angle_deg) / 60.0;
-                    let dv = (a.speed_mps - wanted.speed_mps) / 3.9;
-                    let c = ds * ds + dv * dv;
-                    if c.is_nan() { f64::INFINITY } else { c }
-                };
+                let cost = |a: &Action| a.scaled_distance2(wanted);
                 actions
                     .iter()
                     .copied()

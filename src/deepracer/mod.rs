@@ -2,6 +2,7 @@
 //! ([`params`]), action spaces ([`action_space`]), the simtrace log format ([`simtrace`]), and
 //! the console's fixed numbers: the step time and the command limits.
 
+pub mod action_fit;
 pub mod action_space;
 pub mod params;
 pub mod simtrace;
