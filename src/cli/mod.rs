@@ -317,6 +317,11 @@ pub enum CliCommand {
     /// margin, its speed profile and estimated lap time; prints its length, lap time and speed
     /// range, and writes it as `.json`, `.npy` or `.csv`.
     Raceline(raceline::RacelineArgs),
+    /// An action space fitted to the racing line: drive the line once, cluster the (steering,
+    /// speed) commands the driver sends into N discrete actions (or continuous ranges), print
+    /// them with the share of steps each serves, the coverage and a drive check within them,
+    /// and write `model_metadata.json`.
+    ActionSpace(raceline::ActionSpaceArgs),
     /// Print a preset's design JSON (a starting point for `--design FILE`), or check a design
     /// file.
     Design {
@@ -423,6 +428,7 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         CliCommand::Experiment { .. } => train::experiment(command, out),
         CliCommand::Draw { .. } => draw(command, out),
         CliCommand::Raceline(args) => raceline::run(args, out),
+        CliCommand::ActionSpace(args) => raceline::action_space(args, out),
         CliCommand::Presets => list_presets(out).map_err(|e| format!("could not write: {e}")),
         CliCommand::Design { design } => {
             let design = design.load()?;

@@ -89,6 +89,19 @@ pub fn coverage(space: &ActionSpace, commands: &[Action]) -> Coverage {
     out
 }
 
+/// How many of `commands` each discrete action of `space` is the nearest to (empty for a
+/// continuous space).
+pub fn usage(space: &ActionSpace, commands: &[Action]) -> Vec<usize> {
+    let ActionSpace::Discrete { actions } = space else {
+        return Vec::new();
+    };
+    let mut counts = vec![0; actions.len()];
+    for i in commands.iter().filter_map(|c| space.nearest_index(*c)) {
+        counts[i] += 1;
+    }
+    counts
+}
+
 /// Why no space was fitted.
 #[derive(Clone, Debug, PartialEq)]
 pub enum FitError {
@@ -196,7 +209,9 @@ fn finite_clipped(commands: &[Action]) -> Vec<Action> {
         .iter()
         .filter(|c| c.steering_angle_deg.is_finite() && c.speed_mps.is_finite())
         .map(|c| Action {
-            steering_angle_deg: c.steering_angle_deg.clamp(-MAX_STEERING_DEG, MAX_STEERING_DEG),
+            steering_angle_deg: c
+                .steering_angle_deg
+                .clamp(-MAX_STEERING_DEG, MAX_STEERING_DEG),
             speed_mps: c.speed_mps.clamp(MIN_SPEED_MPS, MAX_SPEED_MPS),
         })
         .collect()
@@ -210,7 +225,8 @@ fn anchors(points: &[Action], count: usize) -> Vec<Action> {
         steering_angle_deg: 0.0,
         speed_mps: top_mps,
     };
-    let by_steering = |a: &&Action, b: &&Action| a.steering_angle_deg.total_cmp(&b.steering_angle_deg);
+    let by_steering =
+        |a: &&Action, b: &&Action| a.steering_angle_deg.total_cmp(&b.steering_angle_deg);
     let leftmost = points.iter().max_by(by_steering).copied();
     let rightmost = points.iter().min_by(by_steering).copied();
     let mut turns: Vec<Action> = [leftmost, rightmost]
@@ -248,7 +264,7 @@ fn kmeans(points: &[Action], fixed: Vec<Action>, count: usize) -> Vec<Action> {
     while centres.len() < count {
         let d2: Vec<f64> = points.iter().map(|p| nearest(&centres, *p).1).collect();
         let total: f64 = d2.iter().sum();
-        if !(total > 0.0) {
+        if total.is_nan() || total <= 0.0 {
             break;
         }
         let mut pick = rng.next_f64() * total;
@@ -290,9 +306,11 @@ fn kmeans(points: &[Action], fixed: Vec<Action>, count: usize) -> Vec<Action> {
                 };
             } else {
                 // An empty cluster moves to the point worst served.
-                let worst = points
-                    .iter()
-                    .max_by(|a, b| nearest(&centres, **a).1.total_cmp(&nearest(&centres, **b).1));
+                let worst = points.iter().max_by(|a, b| {
+                    nearest(&centres, **a)
+                        .1
+                        .total_cmp(&nearest(&centres, **b).1)
+                });
                 if let Some(worst) = worst {
                     centres[j] = *worst;
                 }
@@ -358,10 +376,8 @@ mod tests {
         // (the first of the tightest), 12° at 2 m/s. With six, the three free ones go to the
         // blobs' other halves.
         let three = discrete_fit(&commands, 3).unwrap();
-        assert_eq!(
-            actions(&three),
-            vec![(-20.0, 1.5), (0.0, 3.2), (12.0, 2.0)]
-        );
+        assert_eq!(actions(&three), vec![(-20.0, 1.5), (0.0, 3.2), (12.0, 2.0)]);
+        assert_eq!(usage(&three, &commands), vec![20, 20, 20]);
         let c = coverage(&three, &commands);
         // 3.0 is 0.2 from 3.2 (covered); 10° is 2° from 12° (covered); 1.7 is 0.2 from 1.5.
         assert_eq!(c.covered, c.commands);

@@ -137,18 +137,25 @@ impl ActionSpace {
         Discrete { actions }
     }
 
+    /// The index of the discrete action nearest `wanted` ([`Action::scaled_distance2`], the
+    /// first of equals); `None` for a continuous space.
+    pub fn nearest_index(&self, wanted: Action) -> Option<usize> {
+        let Discrete { actions } = self else {
+            return None;
+        };
+        let cost = |a: &Action| a.scaled_distance2(wanted);
+        actions
+            .iter()
+            .enumerate()
+            .min_by(|a, b| cost(a.1).total_cmp(&cost(b.1)))
+            .map(|(i, _)| i)
+    }
+
     /// The action closest to `wanted`: the nearest discrete action
     /// ([`Action::scaled_distance2`]), or `wanted` clipped into the ranges.
     pub fn nearest(&self, wanted: Action) -> Action {
         match self {
-            Discrete { actions } => {
-                let cost = |a: &Action| a.scaled_distance2(wanted);
-                actions
-                    .iter()
-                    .copied()
-                    .min_by(|a, b| cost(a).total_cmp(&cost(b)))
-                    .unwrap_or(wanted)
-            }
+            Discrete { actions } => self.nearest_index(wanted).map_or(wanted, |i| actions[i]),
             Continuous {
                 speed_mps,
                 steering_angle_deg,

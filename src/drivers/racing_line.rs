@@ -160,14 +160,17 @@ mod tests {
             steering_angle_deg: (a.steering_angle_deg * 10.0).round() / 10.0,
             speed_mps: (a.speed_mps * 100.0).round() / 100.0,
         };
-        let top = nine.commands.iter().map(|c| c.speed_mps).fold(0.0, f64::max);
+        let top = nine
+            .commands
+            .iter()
+            .map(|c| c.speed_mps)
+            .fold(0.0, f64::max);
         assert!(actions.contains(&round(&Action {
             steering_angle_deg: 0.0,
             speed_mps: top
         })));
-        let by_steering = |a: &&Action, b: &&Action| {
-            a.steering_angle_deg.total_cmp(&b.steering_angle_deg)
-        };
+        let by_steering =
+            |a: &&Action, b: &&Action| a.steering_angle_deg.total_cmp(&b.steering_angle_deg);
         let left = nine.commands.iter().max_by(by_steering).unwrap();
         let right = nine.commands.iter().min_by(by_steering).unwrap();
         assert!(left.steering_angle_deg > 10.0 && right.steering_angle_deg < -10.0);

@@ -616,6 +616,85 @@ fn raceline_takes_the_action_spaces_speeds_and_names_what_is_wrong() {
 }
 
 #[test]
+fn action_space_from_the_raceline_writes_the_fitted_actions_and_checks_them() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let path = dir.join("fitted_model_metadata.json");
+    let fit = |extra: &[&str]| {
+        let mut args = vec![
+            "action-space",
+            "--track",
+            "reinvent_base",
+            "--spacing",
+            "0.3",
+            "--from-raceline",
+        ];
+        args.extend_from_slice(extra);
+        reward_studio(&args)
+    };
+    let out = fit(&["--actions", "9", "--out", path.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    let metadata = reward_studio::deepracer::action_space::ModelMetadata::from_json(
+        "fitted",
+        &std::fs::read_to_string(&path).unwrap(),
+    )
+    .unwrap();
+    let reward_studio::deepracer::action_space::ActionSpace::Discrete { actions } =
+        &metadata.action_space
+    else {
+        panic!("{:?}", metadata.action_space)
+    };
+    assert_eq!(actions.len(), 9);
+    // The table lists the file's actions, in order, with shares of the steps adding to 100.
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .map(|l| l.split_whitespace().collect::<Vec<_>>())
+        .filter(|w| w.len() == 4 && w[0].parse::<usize>().is_ok())
+        .collect();
+    assert_eq!(rows.len(), 9, "{text}");
+    let mut share_sum = 0.0;
+    for (row, action) in rows.iter().zip(actions) {
+        assert_eq!(row[1], format!("{:.1}°", action.steering_angle_deg));
+        assert_eq!(row[2], format!("{:.2}", action.speed_mps));
+        share_sum += row[3].trim_end_matches('%').parse::<f64>().unwrap();
+    }
+    assert!((share_sum - 100.0).abs() < 0.5, "{share_sum}");
+    // The top speed straight ahead is one of them; the drive check laps.
+    assert!(actions.iter().any(
+        |a| a.steering_angle_deg == 0.0 && a.speed_mps == metadata.action_space.max_speed_mps()
+    ));
+    for label in ["driven lap ", "coverage ", "drive check ", "written "] {
+        assert!(text.contains(label), "{label} missing from {text}");
+    }
+    assert!(text.contains("on the driven lap)"), "{text}");
+
+    let out = fit(&["--continuous", "--out", path.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stdout(&out).contains("coverage         100 % of the steps"),
+        "{}",
+        stdout(&out)
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    let metadata =
+        reward_studio::deepracer::action_space::ModelMetadata::from_json("fitted", &text).unwrap();
+    assert!(matches!(
+        metadata.action_space,
+        reward_studio::deepracer::action_space::ActionSpace::Continuous { .. }
+    ));
+    assert_eq!(metadata.action_space.validate(), Ok(()));
+
+    fails_saying(
+        &reward_studio(&["action-space", "--track", "reinvent_base"]),
+        "say where the actions come from: --from-raceline",
+    );
+    fails_saying(
+        &fit(&["--actions", "31"]),
+        "reinvent_base: a discrete action space has 2–30 actions, not 31",
+    );
+}
+
+#[test]
 fn simulate_drives_the_racing_line_faster_than_pure_pursuit_on_the_centre_line() {
     let metadata = continuous_metadata("fast_metadata.json", 0.5, 4.0);
     let lap = |driver: &str| {
