@@ -12,6 +12,7 @@ use crate::deepracer::action_space::ModelMetadata;
 use crate::deepracer::simtrace;
 use crate::export::share;
 use crate::reward::{Design, PythonSource, presets};
+use crate::sim::Status;
 use crate::track::Track;
 use crate::track::catalog;
 use crate::track::file as track_file;
@@ -140,6 +141,30 @@ impl RewardStudioApp {
                     self.show_error(format!("the action space is not valid: {problem}"))
                 }
             },
+            Command::SetActionFit(settings) => self.state.action_fit = settings,
+            Command::FitActionSpace(settings) => {
+                self.state.action_fit = settings;
+                let fitted = self
+                    .live
+                    .racing_line
+                    .fit_actions(&self.live.track.track, &self.state);
+                match fitted {
+                    Ok(fitted) => {
+                        let laps = fitted.fitted_lap.status == Status::LapComplete;
+                        let space = fitted.space.clone();
+                        self.live.fitted_actions = Some(fitted);
+                        self.apply(Command::SetActionSpace(space));
+                        if !laps {
+                            self.show_error(
+                                "Within the fitted action space the racing-line driver does \
+                                 not lap: fit more actions."
+                                    .to_owned(),
+                            );
+                        }
+                    }
+                    Err(e) => self.show_error(format!("{}: {e}", self.live.track.id)),
+                }
+            }
             Command::SetShowExport(show) => self.state.show_export = show,
             Command::SetTraces(traces) => self.state.traces = traces,
             Command::Download { file, text } => match files::download(&file, &text) {

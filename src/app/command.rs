@@ -2,8 +2,8 @@
 //! them after the frame, in one place (`apply.rs`).
 
 use crate::app::CompareMode;
-use crate::app::DriverSettings;
 use crate::app::panels::plot_panel;
+use crate::app::{ActionFitSettings, DriverSettings};
 use crate::deepracer::action_space::ActionSpace;
 use crate::reward::{Design, PythonSource};
 use crate::track::drawn::DrawnTrack;
@@ -44,6 +44,10 @@ pub enum Command {
     /// γ of the discounted return (PPO's `discount_factor`).
     SetDiscountFactor(f64),
     SetActionSpace(ActionSpace),
+    /// How the action space is fitted to the racing line (kept until the fit is asked for).
+    SetActionFit(ActionFitSettings),
+    /// Fit the action space to the racing line's lap as these settings say, and use it.
+    FitActionSpace(ActionFitSettings),
     SetShowExport(bool),
     SetTraces(Vec<plot_panel::TraceKind>),
     /// Offer a text as a file (a browser download; a file in the working folder natively).

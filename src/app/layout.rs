@@ -152,6 +152,11 @@ impl RewardStudioApp {
                             log: self.log.as_ref(),
                             training: self.live.training.as_ref(),
                             loaded_policy: self.loaded_policy.as_ref().map(|(f, _)| f.as_str()),
+                            fitted: self
+                                .live
+                                .fitted_actions
+                                .as_ref()
+                                .filter(|fit| fit.space == self.state.action_space),
                         },
                         &designer::UndoState {
                             can_undo: self.history.can_undo(),

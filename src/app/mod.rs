@@ -20,8 +20,8 @@ pub use command::Command;
 pub use io::log_job::LoadedLog;
 pub use live::LoadedTrack;
 pub use state::{
-    CompareMode, DEFAULT_PRESET, DesignOrigin, DriverKind, DriverSettings, LegacyUserTrack,
-    STORAGE_KEY, SpeedPlanKind, State,
+    ActionFitSettings, CompareMode, DEFAULT_PRESET, DesignOrigin, DriverKind, DriverSettings,
+    LegacyUserTrack, STORAGE_KEY, SpeedPlanKind, State,
 };
 
 use crate::app::canvas::editor;
@@ -220,6 +220,11 @@ impl RewardStudioApp {
     /// The file and row count of the log loaded for replay.
     pub fn loaded_log(&self) -> Option<(&str, usize)> {
         self.log.as_ref().map(|l| (l.file.as_str(), l.rows.len()))
+    }
+
+    /// The fit to the racing line made last on this track, with what it found.
+    pub fn fitted_actions(&self) -> Option<&live::racing_line::FittedActions> {
+        self.live.fitted_actions.as_ref()
     }
 
     /// The `reward_function.py` of the current design (`None` if the export failed).

@@ -61,6 +61,8 @@ pub struct State {
     pub trail_by_difference: bool,
     /// The paper's figures, drawn from the live design.
     pub show_paper: bool,
+    /// How the action-space panel fits an action space to the racing line.
+    pub action_fit: ActionFitSettings,
     /// Saves of session 5 and before (read, never written; [`State::migrate`] moves them
     /// into `track` and `design_origin`). Plain strings, empty when absent, as RON wrote them
     /// (an `Option` would want `Some("…")`).
@@ -206,6 +208,7 @@ impl Default for State {
             compare_mode: CompareMode::default(),
             trail_by_difference: false,
             show_paper: false,
+            action_fit: ActionFitSettings::default(),
             legacy_track_stem: String::new(),
             legacy_user_track: None,
             legacy_preset: String::new(),
@@ -214,6 +217,35 @@ impl Default for State {
 }
 
 pub const DEFAULT_PRESET: &str = "paper";
+
+/// How an action space is fitted to the racing line (`action-space --from-raceline`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ActionFitSettings {
+    /// Discrete actions (2–30).
+    pub actions: usize,
+    /// Continuous ranges instead of discrete actions.
+    pub continuous: bool,
+    /// The fastest command the line may use (m/s).
+    pub top_speed_mps: f64,
+}
+
+impl Default for ActionFitSettings {
+    fn default() -> Self {
+        Self {
+            actions: 15,
+            continuous: false,
+            top_speed_mps: crate::deepracer::MAX_SPEED_MPS,
+        }
+    }
+}
+
+impl ActionFitSettings {
+    /// The fit these settings ask for.
+    pub fn fit(&self) -> crate::drivers::racing_line::ActionFit {
+        crate::drivers::racing_line::ActionFit::new(self.continuous, self.actions)
+    }
+}
 
 /// Who drives the live episode, and how.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -203,13 +203,7 @@ pub fn action_space(args: &ActionSpaceArgs, out: &mut dyn Write) -> Result<(), S
     }
     let found = args.line.find()?;
     let sim = Simulator::new(&found.track);
-    let fit = if args.continuous {
-        ActionFit::Continuous
-    } else {
-        ActionFit::Discrete {
-            count: args.actions,
-        }
-    };
+    let fit = ActionFit::new(args.continuous, args.actions);
     let fitted = line_action_space(&sim, &found.plan.line, &found.limits, args.grip_share, fit)
         .map_err(|e| format!("{}: {e}", args.line.track))?;
     let mut lines = line_rows(&args.line, &found);

@@ -72,6 +72,17 @@ pub enum ActionFit {
     Continuous,
 }
 
+impl ActionFit {
+    /// Continuous ranges, or `count` discrete actions.
+    pub fn new(continuous: bool, count: usize) -> Self {
+        if continuous {
+            Self::Continuous
+        } else {
+            Self::Discrete { count }
+        }
+    }
+}
+
 /// An action space fitted to the commands the racing-line driver sends over a lap, and what
 /// it does to that driver's lap.
 #[derive(Clone, Debug, PartialEq)]

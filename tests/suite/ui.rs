@@ -559,6 +559,90 @@ fn the_action_space_editor_switches_to_a_discrete_list() {
 }
 
 #[test]
+fn the_action_space_panel_fits_the_racing_line_and_reports_the_fit() {
+    use reward_studio::app::Command;
+    use reward_studio::deepracer::action_space::ActionSpace;
+    let mut harness = harness(State::default());
+    harness.get_by_label("Action space").click_accesskit();
+    harness.run();
+    harness
+        .get_by_label("Fit to the racing line")
+        .click_accesskit();
+    harness.run();
+    let app = harness.state();
+    let ActionSpace::Discrete { actions } = &app.state().action_space else {
+        panic!("not discrete: {:?}", app.state().action_space);
+    };
+    // The default: 15 actions up to 4 m/s, and the fit that made them.
+    assert_eq!(actions.len(), 15);
+    let fitted = app.fitted_actions().expect("the fit is kept");
+    assert_eq!(fitted.space, app.state().action_space);
+    assert_eq!(fitted.usage.iter().sum::<usize>(), fitted.coverage.commands);
+    assert_eq!(
+        fitted.fitted_lap.status,
+        reward_studio::sim::Status::LapComplete
+    );
+    let max_speed = app.state().action_space.max_speed_mps();
+    assert!(max_speed > 3.0 && max_speed <= 4.0, "{max_speed}");
+    // The live episode is driven within it: every command is one of the actions.
+    assert!(
+        app.episode()
+            .steps
+            .iter()
+            .all(|s| actions.contains(&s.action))
+    );
+    // The report and the editor's step shares are shown.
+    let report = format!("of the line's {} steps within 3°", fitted.coverage.commands);
+    assert!(harness.query_by_label_contains(&report).is_some());
+    let steps_labels =
+        |h: &Harness<'static, RewardStudioApp>| h.query_all_by_label("Steps").count();
+    let with_shares = steps_labels(&harness);
+    // Continuous: the ranges holding every command.
+    harness.get_by_label("Continuous fit").click_accesskit();
+    harness.run();
+    assert!(harness.state().state().action_fit.continuous);
+    harness
+        .get_by_label("Fit to the racing line")
+        .click_accesskit();
+    harness.run();
+    let app = harness.state();
+    assert!(matches!(
+        app.state().action_space,
+        ActionSpace::Continuous { .. }
+    ));
+    assert_eq!(app.fitted_actions().unwrap().coverage.share(), 1.0);
+    // A changed space is no longer the fitted one: the report goes.
+    harness
+        .state_mut()
+        .apply(Command::SetActionSpace(ActionSpace::default()));
+    harness.run();
+    assert!(harness.query_by_label_contains("of the line's").is_none());
+    // (The editor's step-share column went with it.)
+    assert_eq!(steps_labels(&harness), with_shares - 1);
+    // No line fits a margin of 0.5 m on this track: the error says so, the space stays.
+    let mut design = harness.state().state().design.clone();
+    design.line.margin_m = 0.5;
+    harness.state_mut().apply(Command::SetDesign {
+        design: Box::new(design),
+        gesture: false,
+    });
+    let settings = harness.state().state().action_fit.clone();
+    harness.state_mut().apply(Command::FitActionSpace(settings));
+    harness.run();
+    let app = harness.state();
+    assert_eq!(app.state().action_space, ActionSpace::default());
+    let message = app.message().unwrap();
+    assert!(
+        message.is_error
+            && message
+                .text
+                .starts_with("reinvent_base: no racing line to fit"),
+        "{}",
+        message.text
+    );
+}
+
+#[test]
 fn the_default_layout_fits_1280_by_720() {
     let mut harness = Harness::builder()
         .with_size(egui::vec2(1280.0, 720.0))

@@ -181,6 +181,8 @@ pub struct Live {
     python_a: Option<PythonA>,
     /// The racing line, once the track view's overlay has asked for it.
     pub racing_line: racing_line::RacingLineCache,
+    /// The action space fitted to the racing line last, with what the fit found.
+    pub fitted_actions: Option<racing_line::FittedActions>,
 }
 
 /// A Python A's scorers.
@@ -205,6 +207,7 @@ impl Live {
             python: None,
             python_a: None,
             racing_line: racing_line::RacingLineCache::default(),
+            fitted_actions: None,
         };
         // The drawing is done; the rest follows from the track.
         live.update(Changes::TRACK | Changes::COMPARISON, inputs);
@@ -216,6 +219,10 @@ impl Live {
         let state = inputs.state;
         if changes.drawing || changes.action_space {
             self.drawing = DrawingStatus::of(&state.drawn, &state.action_space);
+        }
+        if changes.track {
+            // A fit describes the track it was made on.
+            self.fitted_actions = None;
         }
         if changes.design || changes.track || changes.action_space {
             // The line terms' line is the track's, its speeds the action space's.

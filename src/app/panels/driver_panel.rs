@@ -1,11 +1,16 @@
 //! Who drives the live episode (pure pursuit, greedy, a replayed log) and the action space it
 //! drives with, with `model_metadata.json` save (load by dropping the file).
 
-use crate::app::{Command, DriverKind, DriverSettings, LoadedLog, SpeedPlanKind, State};
+use crate::app::live::racing_line::FittedActions;
+use crate::app::{
+    ActionFitSettings, Command, DriverKind, DriverSettings, LoadedLog, SpeedPlanKind, State,
+};
+use crate::deepracer::action_fit::{COVER_SPEED_MPS, COVER_STEERING_DEG};
 use crate::deepracer::action_space::{
     Action, ActionSpace, Interval, MAX_DISCRETE_ACTIONS, MIN_DISCRETE_ACTIONS, ModelMetadata,
 };
 use crate::deepracer::{MAX_SPEED_MPS, MAX_STEERING_DEG, MIN_SPEED_MPS};
+use crate::sim::{EpisodeSummary, Status};
 
 /// What the drivers other than pure pursuit and greedy run on.
 pub struct DriverContext<'a> {
@@ -13,6 +18,8 @@ pub struct DriverContext<'a> {
     pub training: Option<&'a crate::app::live::TrainingRun>,
     /// The file name of the loaded policy.
     pub loaded_policy: Option<&'a str>,
+    /// The fit to the racing line that made the action space in use, if one did.
+    pub fitted: Option<&'a FittedActions>,
 }
 
 pub fn show(
@@ -35,7 +42,8 @@ pub fn show(
         .default_open(false)
         .show(ui, |ui| {
             let mut space = state.action_space.clone();
-            action_space_editor(ui, &mut space);
+            let usage = context.fitted.map(|fit| fit.usage.as_slice());
+            action_space_editor(ui, &mut space, usage);
             if space != state.action_space {
                 match space.validate() {
                     Ok(()) => commands.push(Command::SetActionSpace(space)),
@@ -45,7 +53,102 @@ pub fn show(
                 }
             }
             metadata_button(ui, &state.action_space, commands);
+            ui.separator();
+            fit_controls(ui, &state.action_fit, commands);
+            if let Some(fitted) = context.fitted {
+                fit_report(ui, fitted);
+            }
         });
+}
+
+/// Fit the action space to the racing line: how many actions (or continuous), the top speed.
+fn fit_controls(ui: &mut egui::Ui, settings: &ActionFitSettings, commands: &mut Vec<Command>) {
+    ui.label(egui::RichText::new("From the racing line").strong())
+        .on_hover_text(
+            "Drive the track's racing line once (pure pursuit at its speed profile, the \
+             driver panel's corner grip share), then cluster the (steering, speed) commands \
+             it sent: k-means into N actions, every step weighing the same, the top speed \
+             straight ahead and the tightest turn each way always kept. The same as \
+             `reward-studio action-space --from-raceline`.",
+        );
+    let mut next = settings.clone();
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut next.continuous, false, "Discrete fit")
+            .on_hover_text("N actions, cluster centres rounded to 0.1° and 0.01 m/s");
+        ui.selectable_value(&mut next.continuous, true, "Continuous fit")
+            .on_hover_text(
+                "The ranges holding every command: steering out to whole degrees, speed out \
+                 to 0.1 m/s within the console's 0.5–4 m/s",
+            );
+    });
+    if !next.continuous {
+        ui.add(
+            egui::Slider::new(
+                &mut next.actions,
+                MIN_DISCRETE_ACTIONS..=MAX_DISCRETE_ACTIONS,
+            )
+            .text("actions"),
+        )
+        .on_hover_text(
+            "N, the number of discrete actions (the console allows 2–30). More actions follow \
+             the line closer; each one more is one more output the policy must learn.",
+        );
+    }
+    ui.add(
+        egui::Slider::new(&mut next.top_speed_mps, 1.0..=MAX_SPEED_MPS)
+            .text("top speed")
+            .suffix(" m/s"),
+    )
+    .on_hover_text(
+        "The fastest command the line may use, m/s (params speed); its slowest is \
+         DeepRacer's 0.1 m/s. The line's speed profile: v ≤ √(a_max/|κ|) at half the grip, \
+         under this top speed.",
+    );
+    if ui
+        .button("Fit to the racing line")
+        .on_hover_text("Replace the action space with the fitted one (undo: set it back by hand)")
+        .clicked()
+    {
+        commands.push(Command::FitActionSpace(next));
+    } else if next != *settings {
+        commands.push(Command::SetActionFit(next));
+    }
+}
+
+/// What the fit found: coverage, the lap within the fitted space against the free one, and
+/// the share of the steps each action serves.
+fn fit_report(ui: &mut egui::Ui, fitted: &FittedActions) {
+    let c = &fitted.coverage;
+    ui.label(format!(
+        "{:.0} % of the line's {} steps within {COVER_STEERING_DEG}° and {COVER_SPEED_MPS} m/s \
+         of an action (mean error {:.1}°, {:.2} m/s).",
+        100.0 * c.share(),
+        c.commands,
+        c.mean_steering_error_deg,
+        c.mean_speed_error_mps
+    ))
+    .on_hover_text(
+        "Coverage: each command of the lap against the action nearest it (steering over \
+         60°, speed over 3.9 m/s, as the drivers choose)",
+    );
+    let lap = |summary: &EpisodeSummary| match summary.lap_time_secs() {
+        Some(secs) => format!("{secs:.2} s"),
+        None => format!(
+            "{} at {:.0} %",
+            summary.status.label(),
+            summary.completion_pct
+        ),
+    };
+    let text = format!(
+        "Racing line within it: {} (free: {}).",
+        lap(&fitted.fitted_lap),
+        lap(&fitted.free_lap)
+    );
+    if fitted.fitted_lap.status == Status::LapComplete {
+        ui.label(text);
+    } else {
+        ui.colored_label(ui.visuals().error_fg_color, text);
+    }
 }
 
 /// Download the action space as `model_metadata.json`.
@@ -252,7 +355,9 @@ fn driver_controls(
     }
 }
 
-fn action_space_editor(ui: &mut egui::Ui, space: &mut ActionSpace) {
+/// The space's kind and its values; `usage`: how many of the fitted lap's steps each discrete
+/// action serves, when the space was fitted to the racing line.
+fn action_space_editor(ui: &mut egui::Ui, space: &mut ActionSpace, usage: Option<&[usize]>) {
     let is_continuous = matches!(space, ActionSpace::Continuous { .. });
     ui.horizontal(|ui| {
         if ui
@@ -305,7 +410,7 @@ fn action_space_editor(ui: &mut egui::Ui, space: &mut ActionSpace) {
                     ui.end_row();
                 });
         }
-        ActionSpace::Discrete { actions } => discrete_editor(ui, actions),
+        ActionSpace::Discrete { actions } => discrete_editor(ui, actions, usage),
     }
 }
 
@@ -345,16 +450,23 @@ fn bound_edit(
     .on_hover_text(format!("{name}: {min} to {max} {unit} ({note})"));
 }
 
-fn discrete_editor(ui: &mut egui::Ui, actions: &mut Vec<Action>) {
+fn discrete_editor(ui: &mut egui::Ui, actions: &mut Vec<Action>, usage: Option<&[usize]>) {
     let mut remove = None;
     let can_remove = actions.len() > MIN_DISCRETE_ACTIONS;
+    let usage = usage.filter(|u| u.len() == actions.len());
+    let total_steps = usage.map_or(1, |u| u.iter().sum::<usize>().max(1)) as f64;
     egui::Grid::new("discrete_space")
-        .num_columns(4)
+        .num_columns(5)
         .striped(true)
         .show(ui, |ui| {
             ui.label("#");
             ui.label("Steering");
             ui.label("Speed");
+            if usage.is_some() {
+                ui.label("Steps").on_hover_text(
+                    "The share of the racing line's lap each action is the nearest command to",
+                );
+            }
             ui.label("");
             ui.end_row();
             for (i, action) in actions.iter_mut().enumerate() {
@@ -373,6 +485,9 @@ fn discrete_editor(ui: &mut egui::Ui, actions: &mut Vec<Action>) {
                         .suffix(" m/s"),
                 )
                 .on_hover_text("speed, 0.1 to 4 m/s");
+                if let Some(usage) = usage {
+                    ui.label(format!("{:.0} %", 100.0 * usage[i] as f64 / total_steps));
+                }
                 if ui
                     .add_enabled(can_remove, egui::Button::new("Remove").small())
                     .on_hover_text(format!("Remove action {i}"))
