@@ -206,7 +206,9 @@ pub struct Plan {
     pub centre: SpeedProfile,
 }
 
-/// The racing line of `track` under `limits`, found as [`LineSettings`] says.
+/// The racing line of `track` under `limits`, found as [`LineSettings`] says: the search
+/// for the length share settles loosely ([`qp::Settling::SEARCH`]), the line kept is solved
+/// once more from the search's best, to the millimetre.
 pub fn plan(
     track: &Track,
     settings: &LineSettings,
@@ -217,61 +219,15 @@ pub fn plan(
     let centre = SpeedProfile::of_loop(&corridor.centre_m, limits);
     let cap = curvature_cap_per_m(limits);
     let from_centre = qp::Start::centre(&corridor);
-    // The search compares lap times, which a few millimetres do not change, so its solves
-    // settle at 5 mm; the line kept is the best of them (re-solved only where the clearance
-    // check tightens a bound).
-    let searching = from_centre.clone().settled_at(SEARCH_SETTLED_M);
-    let (lo, hi) = (corridor.lo.clone(), corridor.hi.clone());
-    let lap = |t: &[f64]| SpeedProfile::of_loop(&corridor.points(t), limits).lap_time_secs;
-    let min_curvature = qp::solve(&corridor, &from_centre, 0.0, &lo, &hi, cap)?;
-    let (share, t) = match settings.method {
-        LineMethod::MinCurvature => (0.0, min_curvature),
-        LineMethod::MinTime => {
-            // λ = 1 − 10^(−u) on a grid of u, each from the nearest solution so far, then a
-            // golden-section search round the best.
-            let mut tried: Vec<(f64, Vec<f64>, f64)> =
-                vec![(0.0, min_curvature.clone(), lap(&min_curvature))];
-            let solve_at = |u: f64, tried: &mut Vec<(f64, Vec<f64>, f64)>| {
-                let nearest = tried
-                    .iter()
-                    .min_by(|a, b| (a.0 - u).abs().total_cmp(&(b.0 - u).abs()))
-                    .map(|x| x.1.clone())
-                    .unwrap_or_else(|| min_curvature.clone());
-                let lambda = 1.0 - 10f64.powf(-u);
-                let t = qp::solve(&corridor, &searching.near(nearest), lambda, &lo, &hi, cap)?;
-                let time = lap(&t);
-                tried.push((u, t, time));
-                Ok::<f64, RacelineError>(time)
-            };
-            for u in SHARE_GRID.into_iter().skip(1) {
-                solve_at(u, &mut tried)?;
-            }
-            let best_u = tried
-                .iter()
-                .min_by(|a, b| a.2.total_cmp(&b.2))
-                .map_or(0.0, |x| x.0);
-            let last = SHARE_GRID[SHARE_GRID.len() - 1];
-            let (mut a, mut b) = (
-                (best_u - GRID_STEP).max(0.0),
-                (best_u + GRID_STEP).min(last),
-            );
-            for _ in 0..GOLDEN_ROUNDS {
-                let third = (b - a) * 0.381_966;
-                let (x, y) = (a + third, b - third);
-                let (fx, fy) = (solve_at(x, &mut tried)?, solve_at(y, &mut tried)?);
-                if fx < fy {
-                    b = y;
-                } else {
-                    a = x;
-                }
-            }
-            let best = tried
-                .into_iter()
-                .min_by(|a, b| a.2.total_cmp(&b.2))
-                .expect("tried at least one");
-            (1.0 - 10f64.powf(-best.0), best.1)
-        }
-    };
+    let (share, searched) = search(&corridor, settings.method, limits)?;
+    let t = qp::solve(
+        &corridor,
+        &from_centre.near(searched),
+        share,
+        &corridor.lo,
+        &corridor.hi,
+        cap,
+    )?;
     let line = checked_line(
         &corridor,
         &from_centre.near(t),
@@ -286,12 +242,73 @@ pub fn plan(
     })
 }
 
+/// The length share λ of `method` on `corridor` and its line's offsets: 0 and the
+/// minimum-curvature line, or the λ whose line laps fastest.
+fn search(
+    corridor: &Corridor,
+    method: LineMethod,
+    limits: &CarLimits,
+) -> Result<(f64, Vec<f64>), RacelineError> {
+    let cap = curvature_cap_per_m(limits);
+    let from_centre = qp::Start::centre(corridor);
+    // The search compares lap times, which a few millimetres do not change.
+    let searching = from_centre.clone().settling(qp::Settling::SEARCH);
+    let (lo, hi) = (&corridor.lo, &corridor.hi);
+    let lap = |t: &[f64]| SpeedProfile::of_loop(&corridor.points(t), limits).lap_time_secs;
+    let min_curvature = qp::solve(corridor, &searching, 0.0, lo, hi, cap)?;
+    if method == LineMethod::MinCurvature {
+        return Ok((0.0, min_curvature));
+    }
+    // λ = 1 − 10^(−u) on a grid of u, each from the nearest solution so far, then a
+    // golden-section search round the best.
+    let mut tried: Vec<(f64, Vec<f64>, f64)> =
+        vec![(0.0, min_curvature.clone(), lap(&min_curvature))];
+    let solve_at = |u: f64, tried: &mut Vec<(f64, Vec<f64>, f64)>| {
+        let nearest = tried
+            .iter()
+            .min_by(|a, b| (a.0 - u).abs().total_cmp(&(b.0 - u).abs()))
+            .map(|x| x.1.clone())
+            .unwrap_or_else(|| min_curvature.clone());
+        let lambda = 1.0 - 10f64.powf(-u);
+        let t = qp::solve(corridor, &searching.near(nearest), lambda, lo, hi, cap)?;
+        let time = lap(&t);
+        tried.push((u, t, time));
+        Ok::<f64, RacelineError>(time)
+    };
+    for u in SHARE_GRID.into_iter().skip(1) {
+        solve_at(u, &mut tried)?;
+    }
+    let best_u = tried
+        .iter()
+        .min_by(|a, b| a.2.total_cmp(&b.2))
+        .map_or(0.0, |x| x.0);
+    let last = SHARE_GRID[SHARE_GRID.len() - 1];
+    let (mut a, mut b) = (
+        (best_u - GRID_STEP).max(0.0),
+        (best_u + GRID_STEP).min(last),
+    );
+    for _ in 0..GOLDEN_ROUNDS {
+        let third = (b - a) * 0.381_966;
+        let (x, y) = (a + third, b - third);
+        let (fx, fy) = (solve_at(x, &mut tried)?, solve_at(y, &mut tried)?);
+        if fx < fy {
+            b = y;
+        } else {
+            a = x;
+        }
+    }
+    let best = tried
+        .into_iter()
+        .min_by(|a, b| a.2.total_cmp(&b.2))
+        .expect("tried at least one");
+    Ok((1.0 - 10f64.powf(-best.0), best.1))
+}
+
 /// The u of λ = 1 − 10^(−u) the minimum-time search tries first (u = 0 is λ = 0, the
 /// minimum-curvature line; u = 3 is λ = 0.999, nearly the shortest path).
 const SHARE_GRID: [f64; 6] = [0.0, 0.6, 1.2, 1.8, 2.4, 3.0];
 const GRID_STEP: f64 = 0.6;
 const GOLDEN_ROUNDS: usize = 2;
-const SEARCH_SETTLED_M: f64 = 5e-3;
 
 /// The tightest the car turns, less a tenth for what the discrete curvature misses.
 fn curvature_cap_per_m(limits: &CarLimits) -> f64 {

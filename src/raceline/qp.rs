@@ -11,7 +11,7 @@
 //! `minimise (1 − λ)·J_κ/J_κ⁰ + λ·J_L/J_L⁰  subject to  lo_i ≤ t_i ≤ hi_i`
 //!
 //! (⁰: the values on the starting line, so that λ ∈ [0, 1] trades comparable numbers), solved
-//! again around each new line until no point moves more than a millimetre.
+//! again around each new line until it settles ([`Settling`]).
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -21,11 +21,6 @@ use glam::DVec2;
 
 use super::RacelineError;
 use super::corridor::Corridor;
-
-/// Linearisations at most; each is one solve.
-pub const MAX_ROUNDS: usize = 20;
-/// By default, stop when no point moved more than this in a round.
-pub const SETTLED_M: f64 = 1e-3;
 
 /// The symmetric matrix of a quadratic form, its upper triangle accumulated entry by entry.
 #[derive(Clone, Default)]
@@ -205,7 +200,8 @@ pub fn solve(
     };
     let mut value = objective(&t);
     let mut rho = start.damping;
-    for _ in 0..MAX_ROUNDS {
+    let settling = start.settling;
+    for _ in 0..settling.max_rounds {
         let curvature = curvature_rows(corridor, &t);
         let kappas: Vec<f64> = curvature_parts(&corridor.points(&t))
             .iter()
@@ -231,10 +227,17 @@ pub fn solve(
             .filter(|(_, k)| k.abs() > NEAR_CAP * max_curvature_per_m)
             .map(|(row, _)| row)
             .collect();
-        let next = match solve_qp(form.clone(), lo, hi, &capped, max_curvature_per_m) {
+        let next = match solve_qp(
+            form.clone(),
+            lo,
+            hi,
+            &capped,
+            max_curvature_per_m,
+            &settling,
+        ) {
             Ok(next) => next,
             // Too tight for the car somewhere: the least curvature the road allows.
-            Err(_) => solve_qp(form, lo, hi, &[], f64::INFINITY)?,
+            Err(_) => solve_qp(form, lo, hi, &[], f64::INFINITY, &settling)?,
         };
         let next_value = objective(&next);
         let moved_m = (0..n)
@@ -245,17 +248,51 @@ pub fn solve(
             t = next;
             value = next_value;
             rho = (rho / 3.0).max(MIN_DAMPING);
-            if moved_m < start.settled_m || gain < SETTLED_GAIN {
+            if moved_m < settling.moved_m || gain < settling.gain {
                 break;
             }
         } else {
             rho *= 4.0;
-            if moved_m < start.settled_m {
+            if moved_m < settling.moved_m {
                 break;
             }
         }
     }
     Ok(t)
+}
+
+/// When a solve has settled: after a round that moves no point more than `moved_m`, or
+/// lowers the objective by less than `gain` of it, or after `max_rounds`; each round's
+/// programme solved to `solver_tolerance` (Clarabel's gap and feasibility), with Clarabel's
+/// iterative refinement of each linear solve when `refine`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settling {
+    pub moved_m: f64,
+    pub gain: f64,
+    pub max_rounds: usize,
+    pub solver_tolerance: f64,
+    pub refine: bool,
+}
+
+impl Settling {
+    /// For the line kept: to a millimetre.
+    pub const KEPT: Self = Self {
+        moved_m: 1e-3,
+        gain: 1e-4,
+        max_rounds: 20,
+        solver_tolerance: 1e-8,
+        refine: true,
+    };
+    /// For a search that compares lap times, which a few millimetres do not change: over
+    /// the 91 built-in tracks the kept line's lap is within 1.2 % of searching to the
+    /// millimetre (median 0.0 %) in half the time (docs/measurements.md).
+    pub const SEARCH: Self = Self {
+        moved_m: 5e-3,
+        gain: 1e-3,
+        max_rounds: 6,
+        solver_tolerance: 1e-6,
+        refine: false,
+    };
 }
 
 /// Where a solve starts, and the two sums its objective is normalised by (taken on the centre
@@ -268,8 +305,7 @@ pub struct Start {
     /// ρ of the first round, per m² of movement (the objective is about 1 on the centre
     /// line): large from far away, small from a nearby solution.
     pub damping: f64,
-    /// Stop when no point moved more than this in a round.
-    pub settled_m: f64,
+    pub settling: Settling,
 }
 
 impl Start {
@@ -282,13 +318,13 @@ impl Start {
             length_sum: value_of(&length_rows(corridor), &t, 1.0).max(1e-12),
             t,
             damping: FAR_DAMPING,
-            settled_m: SETTLED_M,
+            settling: Settling::KEPT,
         }
     }
 
-    /// The same start, stopping once no point moves more than `settled_m` in a round.
-    pub fn settled_at(mut self, settled_m: f64) -> Self {
-        self.settled_m = settled_m;
+    /// The same start, settling as `settling` says.
+    pub fn settling(mut self, settling: Settling) -> Self {
+        self.settling = settling;
         self
     }
 
@@ -307,8 +343,6 @@ const NEAR_DAMPING: f64 = 1e-3;
 const MIN_DAMPING: f64 = 1e-6;
 /// A point's curvature cap joins the programme when the point is within this share of it.
 const NEAR_CAP: f64 = 0.5;
-/// Stop when a round lowers the objective by less than this share.
-const SETTLED_GAIN: f64 = 1e-4;
 
 /// `minimise ½ tᵀPt + qᵀt subject to lo ≤ t ≤ hi and |b_k + a_k·t| ≤ cap` for the
 /// `capped` rows, by Clarabel.
@@ -318,7 +352,9 @@ fn solve_qp(
     hi: &[f64],
     capped: &[&(Vec<(usize, f64)>, f64)],
     cap: f64,
+    settling: &Settling,
 ) -> Result<Vec<f64>, RacelineError> {
+    let tolerance = settling.solver_tolerance;
     let n = lo.len();
     let p = form.p.into_csc(n);
     // Rows of A·t ≤ b: t ≤ hi, −t ≤ −lo, a·t ≤ cap − b, −a·t ≤ cap + b.
@@ -350,6 +386,10 @@ fn solve_qp(
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(200)
+        .tol_gap_abs(tolerance)
+        .tol_gap_rel(tolerance)
+        .tol_feas(tolerance)
+        .iterative_refinement_enable(settling.refine)
         .build()
         .map_err(|e| RacelineError::Solver(e.to_string()))?;
     let mut solver = DefaultSolver::new(&p, &form.q, &a, &b, &cones, settings)

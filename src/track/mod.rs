@@ -238,6 +238,10 @@ impl Track {
                     || self.waypoints_m()[i].distance(self.waypoints_m()[i - 1]) > 1e-9
             })
             .collect();
+        if keep.len() == n {
+            // Nothing to drop: the track as it is (building one again costs its indexes).
+            return self.clone();
+        }
         let pick = |p: &[DVec2]| keep.iter().map(|&i| p[i]).collect::<Vec<_>>();
         Self::new(
             pick(self.waypoints_m()),
