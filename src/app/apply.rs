@@ -193,6 +193,7 @@ impl RewardStudioApp {
                 self.state.editing = editing;
             }
             Command::SetDrawn { drawn, gesture } => {
+                self.ui.drawing_changed = Some(web_time::Instant::now());
                 self.drawing_history.record(&self.state.drawn, gesture);
                 self.state.drawn = *drawn;
                 self.use_drawing();

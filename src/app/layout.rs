@@ -113,13 +113,19 @@ impl RewardStudioApp {
                             ui,
                             (!is_drawing)
                                 .then_some((self.live.track.name.as_str(), &self.live.track.track)),
-                            &self.state.drawn,
-                            &self.live.drawing,
+                            editor::Drawing {
+                                drawn: &self.state.drawn,
+                                status: &self.live.drawing,
+                            },
                             &mut self.ui.editor,
                             &editor::UndoState {
                                 can_undo: self.drawing_history.can_undo(),
                                 can_redo: self.drawing_history.can_redo(),
                             },
+                            (
+                                self.state.view.show_racing_line,
+                                self.live.racing_line.last(),
+                            ),
                             commands,
                         );
                     } else {
@@ -222,13 +228,20 @@ impl RewardStudioApp {
         egui::CentralPanel::no_frame()
             .show(ui, |ui| {
                 if self.state.editing {
+                    let racing_line = self
+                        .update_editor_racing_line(ui.ctx())
+                        .then(|| self.live.racing_line.last())
+                        .flatten();
                     editor::view(
                         ui,
-                        &self.state.drawn,
-                        &self.live.drawing,
+                        editor::Drawing {
+                            drawn: &self.state.drawn,
+                            status: &self.live.drawing,
+                        },
                         &mut self.state.editor_view,
                         self.state.editor_frame_m,
                         &mut self.ui.editor,
+                        racing_line,
                         commands,
                     );
                     return None;
@@ -284,4 +297,61 @@ impl RewardStudioApp {
             })
             .inner
     }
+}
+
+/// While a drag changes the drawing, the editor's racing line is computed at most this often…
+pub const EDITOR_LINE_REFRESH_SECS: f64 = 0.3;
+/// …and once the drawing has been still this long.
+pub const EDITOR_LINE_SETTLE_SECS: f64 = 0.15;
+
+impl RewardStudioApp {
+    /// Bring the editor's racing line up to date when it is due: none is shown unless "Show
+    /// racing line" is on and the drawing is a track (false); the drawing's line is computed
+    /// at most every [`EDITOR_LINE_REFRESH_SECS`] during a drag and once the drawing has been
+    /// still for [`EDITOR_LINE_SETTLE_SECS`]; in between the last line stays, and a frame is
+    /// asked for when the next is due.
+    fn update_editor_racing_line(&mut self, ctx: &egui::Context) -> bool {
+        if !self.state.view.show_racing_line || self.live.drawing.track.is_none() {
+            return false;
+        }
+        let track = &self.live.track.track;
+        if self.live.racing_line.is_current(track, &self.state) {
+            return true;
+        }
+        let since = |at: Option<web_time::Instant>| {
+            at.map_or(f64::INFINITY, |at| at.elapsed().as_secs_f64())
+        };
+        let wait = editor_line_wait_secs(
+            since(self.ui.drawing_changed),
+            since(self.ui.editor_line_computed),
+        );
+        if let Some(wait) = wait {
+            ctx.request_repaint_after(std::time::Duration::from_secs_f64(wait));
+            return true;
+        }
+        self.live.racing_line.get(track, &self.state);
+        // From the end of the computation: a slow one does not make every frame due.
+        self.ui.editor_line_computed = Some(web_time::Instant::now());
+        true
+    }
+}
+
+/// How long to wait before the editor's racing line is computed again, `still_secs` after
+/// the drawing last changed and `computed_secs` after the line was last computed: `None`
+/// when it is due now.
+///
+/// ```
+/// # use reward_studio::app::editor_line_wait_secs;
+/// assert_eq!(editor_line_wait_secs(1.0, 0.01), None); // still: now
+/// assert_eq!(editor_line_wait_secs(0.01, 0.5), None); // dragging, last long ago: now
+/// assert_eq!(editor_line_wait_secs(0.05, 0.1), Some(0.1)); // dragging: when still
+/// assert_eq!(editor_line_wait_secs(0.01, 0.25), Some(0.05)); // or when due, if sooner
+/// assert_eq!(editor_line_wait_secs(0.149, 0.0), Some(0.01)); // a frame at least 10 ms on
+/// ```
+pub fn editor_line_wait_secs(still_secs: f64, computed_secs: f64) -> Option<f64> {
+    if still_secs >= EDITOR_LINE_SETTLE_SECS || computed_secs >= EDITOR_LINE_REFRESH_SECS {
+        return None;
+    }
+    let wait = (EDITOR_LINE_SETTLE_SECS - still_secs).min(EDITOR_LINE_REFRESH_SECS - computed_secs);
+    Some(((wait * 1e3).round() / 1e3).max(0.01))
 }

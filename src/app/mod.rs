@@ -18,6 +18,7 @@ mod state;
 
 pub use command::Command;
 pub use io::log_job::LoadedLog;
+pub use layout::{EDITOR_LINE_REFRESH_SECS, EDITOR_LINE_SETTLE_SECS, editor_line_wait_secs};
 pub use live::LoadedTrack;
 pub use state::{
     ActionFitSettings, CompareMode, DEFAULT_PRESET, DesignOrigin, DriverKind, DriverSettings,
@@ -88,6 +89,11 @@ struct UiState {
     code: crate::app::panels::code_panel::CodeEditor,
     /// The validator's checks and the fixer, asked of a Python worker.
     tools: crate::python::Tools,
+    /// When the drawing last changed, and when the editor last had the racing line
+    /// computed: the line follows a drag at most every [`EDITOR_LINE_REFRESH_SECS`]
+    /// and once the drawing has been still for [`EDITOR_LINE_SETTLE_SECS`].
+    drawing_changed: Option<web_time::Instant>,
+    editor_line_computed: Option<web_time::Instant>,
 }
 
 impl RewardStudioApp {
@@ -220,6 +226,14 @@ impl RewardStudioApp {
     /// The file and row count of the log loaded for replay.
     pub fn loaded_log(&self) -> Option<(&str, usize)> {
         self.log.as_ref().map(|l| (l.file.as_str(), l.rows.len()))
+    }
+
+    /// Whether the racing line computed last is the one of the track in use and the state
+    /// (the editor lets it lag a drag: [`EDITOR_LINE_REFRESH_SECS`]).
+    pub fn racing_line_is_current(&self) -> bool {
+        self.live
+            .racing_line
+            .is_current(&self.live.track.track, &self.state)
     }
 
     /// The fit to the racing line made last on this track, with what it found.

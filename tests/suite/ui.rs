@@ -1232,6 +1232,52 @@ fn the_editor_starts_from_the_track_in_use_and_the_copy_is_driven() {
 }
 
 #[test]
+fn the_editor_shows_the_drawings_racing_line_and_follows_a_drag_debounced() {
+    use reward_studio::app::Command;
+    let mut harness = harness(State::default());
+    harness.get_by_label("Draw track").click();
+    harness.run();
+    harness.get_by_label("Start from re:Invent 2018").click();
+    harness.run();
+    harness.get_by_label("Show racing line").click();
+    harness.run();
+    // Shown at once: the line of the drawing, with its lap in the side panel.
+    assert!(harness.state().state().view.show_racing_line);
+    assert!(harness.state().racing_line_is_current());
+    harness.run();
+    assert!(harness.query_by_label_contains("Racing line: ").is_some());
+    // A drag: each step changes the drawing. (How far the line lags a drag is
+    // `editor_line_wait_secs`'s, tested by hand there: a debug build's frames are slower
+    // than the refresh time, so here every frame of a drag is due.)
+    let nudge = |h: &mut Harness<'static, RewardStudioApp>, dx: f64| {
+        let mut drawn = h.state().state().drawn.clone();
+        drawn.controls[0].x_m += dx;
+        h.state_mut().apply(Command::SetDrawn {
+            drawn: Box::new(drawn),
+            gesture: true,
+        });
+        h.step();
+    };
+    nudge(&mut harness, 0.02);
+    nudge(&mut harness, 0.02);
+    // Still for longer than the settle time: the next frame computes it.
+    std::thread::sleep(std::time::Duration::from_secs_f64(
+        reward_studio::app::EDITOR_LINE_SETTLE_SECS + 0.05,
+    ));
+    harness.step();
+    assert!(harness.state().racing_line_is_current());
+    // Off: nothing is computed for the editor.
+    harness.get_by_label("Show racing line").click();
+    harness.run();
+    nudge(&mut harness, 0.02);
+    std::thread::sleep(std::time::Duration::from_secs_f64(
+        reward_studio::app::EDITOR_LINE_SETTLE_SECS + 0.05,
+    ));
+    harness.step();
+    assert!(!harness.state().racing_line_is_current());
+}
+
+#[test]
 fn a_saved_drawing_comparison_and_editor_come_back_and_a_bad_saved_a_is_dropped() {
     let mut harness = harness(State::default());
     harness.get_by_label("Draw track").click();

@@ -8,6 +8,7 @@ use glam::DVec2;
 
 use super::track_view::{self, Palette, ScreenFromWorld, TrackViewState};
 use crate::app::Command;
+use crate::app::live::racing_line::LiveRacingLine;
 use crate::deepracer::action_space::ActionSpace;
 use crate::sim::car::CarModel;
 use crate::track::Track;
@@ -142,14 +143,21 @@ pub struct UndoState {
     pub can_redo: bool,
 }
 
+/// The drawing and what the editor knows of it.
+#[derive(Clone, Copy)]
+pub struct Drawing<'a> {
+    pub drawn: &'a DrawnTrack,
+    pub status: &'a DrawingStatus,
+}
+
 /// The editor's side panel: name, widths, the selected point, checks, saving.
 pub fn panel(
     ui: &mut egui::Ui,
     current: Option<(&str, &Track)>,
-    drawn: &DrawnTrack,
-    status: &DrawingStatus,
+    Drawing { drawn, status }: Drawing<'_>,
     editor: &mut EditorUi,
     undo: &UndoState,
+    racing_line: (bool, Option<&LiveRacingLine>),
     commands: &mut Vec<Command>,
 ) {
     header(ui, current, editor, commands);
@@ -165,7 +173,27 @@ pub fn panel(
     ui.separator();
     undo_row(ui, drawn, undo, editor, commands);
     checks(ui, drawn, status);
+    racing_line_row(ui, racing_line, commands);
     save_row(ui, status, commands);
+}
+
+/// "Show racing line" and, when it is shown, its lap beside the centre line's.
+fn racing_line_row(
+    ui: &mut egui::Ui,
+    (shown, line): (bool, Option<&LiveRacingLine>),
+    commands: &mut Vec<Command>,
+) {
+    let mut on = shown;
+    ui.checkbox(&mut on, "Show racing line").on_hover_text(
+        "The fastest line the car holds on the drawing, coloured by speed (blue slow, red \
+         fast); while you drag it follows at most every 0.3 s, and once the drawing is still",
+    );
+    if on != shown {
+        commands.push(Command::ShowRacingLine(on));
+    }
+    if let Some(line) = line.filter(|_| shown) {
+        ui.label(track_view::racing_line_summary(line));
+    }
 }
 
 /// The heading, "Done", the help text and "Start from" the track in use.
@@ -395,11 +423,11 @@ fn save_row(ui: &mut egui::Ui, status: &DrawingStatus, commands: &mut Vec<Comman
 /// The editor's canvas in the centre of the window.
 pub fn view(
     ui: &mut egui::Ui,
-    drawn: &DrawnTrack,
-    status: &DrawingStatus,
+    Drawing { drawn, status }: Drawing<'_>,
     state_view: &mut TrackViewState,
     frame_m: [f64; 4],
     editor: &mut EditorUi,
+    racing_line: Option<&LiveRacingLine>,
     commands: &mut Vec<Command>,
 ) {
     let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
@@ -415,6 +443,9 @@ pub fn view(
     };
     let transform = edit(ui, &canvas, drawn, state_view, editor, commands);
     paint(ui, &response, rect, &transform, drawn, status, editor);
+    if let Some(line) = racing_line.filter(|_| status.track.is_some()) {
+        track_view::draw_racing_line(&ui.painter_at(rect), &transform, line, 1.5);
+    }
 }
 
 /// The editor's canvas this frame: its response, its rectangle and the area it shows at

@@ -250,7 +250,7 @@ fn difference_colour(t: f64) -> Color32 {
 }
 
 /// The racing line coloured by speed ([`racing_line_colour`]).
-fn draw_racing_line(
+pub fn draw_racing_line(
     painter: &egui::Painter,
     transform: &ScreenFromWorld,
     shown: &LiveRacingLine,

@@ -136,6 +136,14 @@ impl RacingLineCache {
         &self.kept[0].1
     }
 
+    /// Whether the line for `track` and `state` is the one asked for last (so that
+    /// [`Self::get`] computes nothing).
+    pub fn is_current(&self, track: &Track, state: &State) -> bool {
+        self.kept
+            .first()
+            .is_some_and(|(key, _)| *key == Key::of(track, state))
+    }
+
     /// The line asked for last, without computing one.
     pub fn last(&self) -> Option<&LiveRacingLine> {
         self.kept.first().map(|(_, line)| line)
