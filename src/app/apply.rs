@@ -585,7 +585,7 @@ impl RewardStudioApp {
         .map(|entry| entry.file_stem);
         let episodes = simtrace::episode_ranges(&log.rows);
         let mut note = String::new();
-        if (track_len_m - self.live.track.track.length_m()).abs() > 1e-6 {
+        if !catalog::logged_length_matches(track_len_m, self.live.track.track.length_m()) {
             match recorded_on {
                 Some(stem) => {
                     self.change_state(|s| {

@@ -163,8 +163,29 @@ fn build_entries() -> Vec<Entry> {
     entries
 }
 
-/// The built-in track a log was recorded on, from one logged row: the same `track_len` (to
-/// 1 µm); of those (the two directions of a track share their length), one whose driving
+/// Whether a logged `track_len` is `length_m`: to 1 µm when the log prints it in full, else at
+/// the decimals it prints (DRfC prints two: its 52.87 is 52.8749… rounded).
+///
+/// ```
+/// use reward_studio::track::catalog::logged_length_matches;
+/// assert!(logged_length_matches(17.709159380834848, 17.709159380834848));
+/// assert!(logged_length_matches(17.71, 17.709159380834848));
+/// assert!(!logged_length_matches(17.72, 17.709159380834848));
+/// assert!(!logged_length_matches(17.709, 17.7081)); // three decimals: 17.708 ≠ 17.709
+/// ```
+pub fn logged_length_matches(logged_m: f64, length_m: f64) -> bool {
+    if (logged_m - length_m).abs() <= 1e-6 {
+        return true;
+    }
+    // The fewest decimals that print the logged value (five or more is "in full").
+    let scale = |decimals: i32| 10f64.powi(decimals);
+    (0..5)
+        .find(|&d| ((logged_m * scale(d)).round() / scale(d) - logged_m).abs() < 1e-9)
+        .is_some_and(|d| (length_m * scale(d)).round() == (logged_m * scale(d)).round())
+}
+
+/// The built-in track a log was recorded on, from one logged row: the same `track_len`
+/// ([`logged_length_matches`]); of those (the two directions of a track share their length), one whose driving
 /// direction at the row's `closest_waypoint` agrees with the car's yaw, and of those the one
 /// whose `closest_waypoint` lies nearest the logged position `point_m`.
 pub fn recorded_on(
@@ -178,7 +199,7 @@ pub fn recorded_on(
     for entry in entries() {
         if entry
             .centre_length_m()
-            .is_none_or(|l| (l - track_len_m).abs() > 1e-6)
+            .is_none_or(|l| !logged_length_matches(track_len_m, l))
         {
             continue;
         }

@@ -256,6 +256,33 @@ fn a_logs_first_row_finds_the_track_it_was_recorded_on() {
             row.closest_waypoint,
         );
         assert_eq!(found.map(|e| e.file_stem), Some(stem), "{file}");
+        // A copy whose track_len is printed with two decimals, as DRfC prints it, finds the
+        // same track (issue 19: it matched none and replayed on re:Invent 2018).
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut lines = text.lines();
+        let header = lines.next().unwrap();
+        let column = header.split(',').position(|c| c == "track_len").unwrap();
+        let rounded: Vec<String> = std::iter::once(header.to_owned())
+            .chain(lines.map(|line| {
+                let mut cells: Vec<String> = line.split(',').map(str::to_owned).collect();
+                if let Some(cell) = cells.get_mut(column)
+                    && let Ok(v) = cell.parse::<f64>()
+                {
+                    *cell = format!("{v:.2}");
+                }
+                cells.join(",")
+            }))
+            .collect();
+        let log = parse_log(&rounded.join("\n")).unwrap();
+        let row = &log.rows[0];
+        assert_ne!(row.track_len_m, found.unwrap().centre_length_m().unwrap());
+        let found = catalog::recorded_on(
+            row.track_len_m,
+            glam::DVec2::new(row.x_m, row.y_m),
+            row.yaw_deg,
+            row.closest_waypoint,
+        );
+        assert_eq!(found.map(|e| e.file_stem), Some(stem), "{file}, rounded");
     }
     assert!(catalog::recorded_on(12.345, glam::DVec2::ZERO, 0.0, 0).is_none());
 }
