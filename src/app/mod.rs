@@ -237,7 +237,7 @@ impl RewardStudioApp {
     }
 
     /// The fit to the racing line made last on this track, with what it found.
-    pub fn fitted_actions(&self) -> Option<&live::racing_line::FittedActions> {
+    pub fn fitted_actions(&self) -> Option<&crate::drivers::racing_line::LineActions> {
         self.live.fitted_actions.as_ref()
     }
 

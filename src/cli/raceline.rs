@@ -4,7 +4,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use crate::deepracer::action_fit::{self, COVER_SPEED_MPS, COVER_STEERING_DEG};
+use crate::deepracer::action_fit::{COVER_SPEED_MPS, COVER_STEERING_DEG};
 use crate::deepracer::action_space::{Action, ActionSpace, ModelMetadata};
 use crate::deepracer::{MAX_SPEED_MPS, MIN_SPEED_MPS};
 use crate::drivers::racing_line::{ActionFit, LineActions, line_action_space};
@@ -261,14 +261,13 @@ fn fitted_rows(fitted: &LineActions) -> Vec<String> {
                 "{:>4} {:>10} {:>8} {:>8}",
                 "#", "steering", "speed", "steps"
             ));
-            let usage = action_fit::usage(&fitted.space, &fitted.commands);
             let total = fitted.commands.len().max(1) as f64;
-            for (i, (action, used)) in actions.iter().zip(usage).enumerate() {
+            for (i, (action, used)) in actions.iter().zip(&fitted.usage).enumerate() {
                 lines.push(format!(
                     "{i:>4} {:>9.1}° {:>8.2} {:>7.1}%",
                     action.steering_angle_deg,
                     action.speed_mps,
-                    100.0 * used as f64 / total
+                    100.0 * *used as f64 / total
                 ));
             }
         }

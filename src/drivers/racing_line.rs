@@ -92,6 +92,8 @@ pub struct LineActions {
     pub commands: Vec<Action>,
     /// How the space covers them.
     pub coverage: Coverage,
+    /// How many of them each discrete action is the nearest to (empty for continuous).
+    pub usage: Vec<usize>,
     /// The lap the commands came from: the driver free to command any speed of the car's
     /// range and any steering.
     pub free_lap: EpisodeSummary,
@@ -135,6 +137,7 @@ pub fn line_action_space(
     let fitted_lap = lap(space.clone()).summary();
     Ok(LineActions {
         coverage: action_fit::coverage(&space, &commands),
+        usage: action_fit::usage(&space, &commands),
         space,
         commands,
         free_lap: free_lap.summary(),

@@ -182,7 +182,7 @@ pub struct Live {
     /// The racing line, once the track view's overlay has asked for it.
     pub racing_line: racing_line::RacingLineCache,
     /// The action space fitted to the racing line last, with what the fit found.
-    pub fitted_actions: Option<racing_line::FittedActions>,
+    pub fitted_actions: Option<crate::drivers::racing_line::LineActions>,
 }
 
 /// A Python A's scorers.

@@ -8,12 +8,9 @@ use std::sync::Arc;
 
 use crate::app::{DriverKind, State};
 use crate::deepracer::MIN_SPEED_MPS;
-use crate::deepracer::action_fit::{self, Coverage};
-use crate::deepracer::action_space::ActionSpace;
-use crate::drivers::racing_line::line_action_space;
+use crate::drivers::racing_line::{LineActions, line_action_space};
 use crate::raceline::{self, CarLimits, LineMethod, LineSettings, Plan, RacingLine};
 use crate::reward::line::LineTable;
-use crate::sim::EpisodeSummary;
 use crate::sim::car::CarModel;
 use crate::track::Track;
 
@@ -194,54 +191,29 @@ impl RacingLineCache {
     }
 }
 
-/// An action space fitted to the racing line, and what the fit found: the action-space
-/// panel's report.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FittedActions {
-    pub space: ActionSpace,
-    pub coverage: Coverage,
-    /// How many of the lap's steps each discrete action serves.
-    pub usage: Vec<usize>,
-    /// The racing-line driver's lap free of the space, and within it.
-    pub free_lap: EpisodeSummary,
-    pub fitted_lap: EpisodeSummary,
-    /// The top command the line was found for.
-    pub top_speed_mps: f64,
-}
-
 impl RacingLineCache {
-    /// Fit an action space to the racing-line driver's lap on `track` as
-    /// `state.action_fit` says: the line for DeepRacer's lowest command up to the settings' top
+    /// Fit an action space to the racing-line driver's lap on `track` (the action-space
+    /// panel's fit and report) as `state.action_fit` says: the line for DeepRacer's lowest command up to the settings' top
     /// speed (and the design's line settings), driven at the driver's grip share.
-    pub fn fit_actions(&mut self, track: &Track, state: &State) -> Result<FittedActions, String> {
-        let settings = &state.action_fit;
+    pub fn fit_actions(&mut self, track: &Track, state: &State) -> Result<LineActions, String> {
         let key = Key {
             floor_mps: MIN_SPEED_MPS,
-            top_mps: settings.top_speed_mps,
+            top_mps: state.action_fit.top_speed_mps,
             ..Key::of(track, state)
         };
         let limits = key.limits();
         let line = match &self.get_key(track, key).plan {
-            Ok(plan) => plan.line.clone(),
+            Ok(plan) => &plan.line,
             Err(why) => return Err(format!("no racing line to fit: {why}")),
         };
-        let sim = super::simulator(track, state);
-        let fitted = line_action_space(
-            &sim,
-            &line,
+        line_action_space(
+            &super::simulator(track, state),
+            line,
             &limits,
             state.driver.racing_line_grip_share,
-            settings.fit(),
+            state.action_fit.fit(),
         )
-        .map_err(|e| format!("the fit failed: {e}"))?;
-        Ok(FittedActions {
-            usage: action_fit::usage(&fitted.space, &fitted.commands),
-            space: fitted.space,
-            coverage: fitted.coverage,
-            free_lap: fitted.free_lap,
-            fitted_lap: fitted.fitted_lap,
-            top_speed_mps: settings.top_speed_mps,
-        })
+        .map_err(|e| format!("the fit failed: {e}"))
     }
 }
 

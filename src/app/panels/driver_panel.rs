@@ -1,7 +1,6 @@
 //! Who drives the live episode (pure pursuit, greedy, a replayed log) and the action space it
 //! drives with, with `model_metadata.json` save (load by dropping the file).
 
-use crate::app::live::racing_line::FittedActions;
 use crate::app::{
     ActionFitSettings, Command, DriverKind, DriverSettings, LoadedLog, SpeedPlanKind, State,
 };
@@ -10,6 +9,7 @@ use crate::deepracer::action_space::{
     Action, ActionSpace, Interval, MAX_DISCRETE_ACTIONS, MIN_DISCRETE_ACTIONS, ModelMetadata,
 };
 use crate::deepracer::{MAX_SPEED_MPS, MAX_STEERING_DEG, MIN_SPEED_MPS};
+use crate::drivers::racing_line::LineActions;
 use crate::sim::{EpisodeSummary, Status};
 
 /// What the drivers other than pure pursuit and greedy run on.
@@ -19,7 +19,7 @@ pub struct DriverContext<'a> {
     /// The file name of the loaded policy.
     pub loaded_policy: Option<&'a str>,
     /// The fit to the racing line that made the action space in use, if one did.
-    pub fitted: Option<&'a FittedActions>,
+    pub fitted: Option<&'a LineActions>,
 }
 
 pub fn show(
@@ -117,7 +117,7 @@ fn fit_controls(ui: &mut egui::Ui, settings: &ActionFitSettings, commands: &mut 
 
 /// What the fit found: coverage, the lap within the fitted space against the free one, and
 /// the share of the steps each action serves.
-fn fit_report(ui: &mut egui::Ui, fitted: &FittedActions) {
+fn fit_report(ui: &mut egui::Ui, fitted: &LineActions) {
     let c = &fitted.coverage;
     ui.label(format!(
         "{:.0} % of the line's {} steps within {COVER_STEERING_DEG}° and {COVER_SPEED_MPS} m/s \
