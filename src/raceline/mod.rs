@@ -219,7 +219,7 @@ pub fn plan(
     let centre = SpeedProfile::of_loop(&corridor.centre_m, limits);
     let cap = curvature_cap_per_m(limits);
     let from_centre = qp::Start::centre(&corridor);
-    let (share, searched) = search(&corridor, settings.method, limits)?;
+    let (share, searched) = search(&corridor, &from_centre, cap, settings.method, limits)?;
     let t = qp::solve(
         &corridor,
         &from_centre.near(searched),
@@ -242,15 +242,16 @@ pub fn plan(
     })
 }
 
-/// The length share λ of `method` on `corridor` and its line's offsets: 0 and the
-/// minimum-curvature line, or the λ whose line laps fastest.
+/// The length share λ of `method` on `corridor` and its line's offsets, solving from
+/// `from_centre` with the curvature held to `cap`: 0 and the minimum-curvature line, or the
+/// λ whose line laps fastest.
 fn search(
     corridor: &Corridor,
+    from_centre: &qp::Start,
+    cap: f64,
     method: LineMethod,
     limits: &CarLimits,
 ) -> Result<(f64, Vec<f64>), RacelineError> {
-    let cap = curvature_cap_per_m(limits);
-    let from_centre = qp::Start::centre(corridor);
     // The search compares lap times, which a few millimetres do not change.
     let searching = from_centre.clone().settling(qp::Settling::SEARCH);
     let (lo, hi) = (&corridor.lo, &corridor.hi);

@@ -185,9 +185,9 @@ pub fn logged_length_matches(logged_m: f64, length_m: f64) -> bool {
 }
 
 /// The built-in track a log was recorded on, from one logged row: the same `track_len`
-/// ([`logged_length_matches`]); of those (the two directions of a track share their length), one whose driving
-/// direction at the row's `closest_waypoint` agrees with the car's yaw, and of those the one
-/// whose `closest_waypoint` lies nearest the logged position `point_m`.
+/// ([`logged_length_matches`]); of those (the two directions of a track share their length),
+/// one whose driving direction at the row's `closest_waypoint` agrees with the car's yaw, and
+/// of those the one whose `closest_waypoint` lies nearest the logged position `point_m`.
 pub fn recorded_on(
     track_len_m: f64,
     point_m: glam::DVec2,

@@ -238,6 +238,18 @@ fn the_quick_centre_length_equals_the_track_length_bit_for_bit() {
 #[test]
 fn a_logs_first_row_finds_the_track_it_was_recorded_on() {
     use reward_studio::deepracer::simtrace::parse_log;
+    // The track the log's first row names.
+    let first_row_track = |text: &str| {
+        let log = parse_log(text).unwrap();
+        let row = &log.rows[0];
+        let found = catalog::recorded_on(
+            row.track_len_m,
+            glam::DVec2::new(row.x_m, row.y_m),
+            row.yaw_deg,
+            row.closest_waypoint,
+        );
+        (row.track_len_m, found)
+    };
     for (file, stem) in [
         ("console-training-simtrace-2-iteration.csv", "reinvent_base"),
         ("drfc-training-simtrace-2-iteration.csv", "reinvent_base"),
@@ -247,18 +259,11 @@ fn a_logs_first_row_finds_the_track_it_was_recorded_on() {
         ),
     ] {
         let path = format!("{}/../shared/logs/{file}", env!("CARGO_MANIFEST_DIR"));
-        let log = parse_log(&std::fs::read_to_string(&path).unwrap()).unwrap();
-        let row = &log.rows[0];
-        let found = catalog::recorded_on(
-            row.track_len_m,
-            glam::DVec2::new(row.x_m, row.y_m),
-            row.yaw_deg,
-            row.closest_waypoint,
-        );
+        let text = std::fs::read_to_string(&path).unwrap();
+        let (_, found) = first_row_track(&text);
         assert_eq!(found.map(|e| e.file_stem), Some(stem), "{file}");
         // A copy whose track_len is printed with two decimals, as DRfC prints it, finds the
         // same track (issue 19: it matched none and replayed on re:Invent 2018).
-        let text = std::fs::read_to_string(&path).unwrap();
         let mut lines = text.lines();
         let header = lines.next().unwrap();
         let column = header.split(',').position(|c| c == "track_len").unwrap();
@@ -273,16 +278,13 @@ fn a_logs_first_row_finds_the_track_it_was_recorded_on() {
                 cells.join(",")
             }))
             .collect();
-        let log = parse_log(&rounded.join("\n")).unwrap();
-        let row = &log.rows[0];
-        assert_ne!(row.track_len_m, found.unwrap().centre_length_m().unwrap());
-        let found = catalog::recorded_on(
-            row.track_len_m,
-            glam::DVec2::new(row.x_m, row.y_m),
-            row.yaw_deg,
-            row.closest_waypoint,
+        let (rounded_len_m, found_rounded) = first_row_track(&rounded.join("\n"));
+        assert_ne!(rounded_len_m, found.unwrap().centre_length_m().unwrap());
+        assert_eq!(
+            found_rounded.map(|e| e.file_stem),
+            Some(stem),
+            "{file}, rounded"
         );
-        assert_eq!(found.map(|e| e.file_stem), Some(stem), "{file}, rounded");
     }
     assert!(catalog::recorded_on(12.345, glam::DVec2::ZERO, 0.0, 0).is_none());
 }
