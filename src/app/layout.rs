@@ -124,7 +124,13 @@ impl RewardStudioApp {
                             },
                             (
                                 self.state.view.show_racing_line,
-                                self.live.racing_line.last(),
+                                // A drawing that is no track has no line: the last one
+                                // computed is another track's.
+                                self.live
+                                    .drawing
+                                    .track
+                                    .as_ref()
+                                    .and(self.live.racing_line.last()),
                             ),
                             commands,
                         );

@@ -1235,11 +1235,15 @@ fn the_editor_starts_from_the_track_in_use_and_the_copy_is_driven() {
 fn the_editor_shows_the_drawings_racing_line_and_follows_a_drag_debounced() {
     use reward_studio::app::Command;
     let mut harness = harness(State::default());
+    // The track view's line first (re:Invent 2018's, then the last one computed).
+    harness.get_by_label("Show racing line").click();
+    harness.run();
+    assert!(harness.query_by_label_contains("Racing line: ").is_some());
     harness.get_by_label("Draw track").click();
     harness.run();
+    // An empty drawing is no track: no line is reported for it (the track view's is not).
+    assert!(harness.query_by_label_contains("Racing line: ").is_none());
     harness.get_by_label("Start from re:Invent 2018").click();
-    harness.run();
-    harness.get_by_label("Show racing line").click();
     harness.run();
     // Shown at once: the line of the drawing, with its lap in the side panel.
     assert!(harness.state().state().view.show_racing_line);
