@@ -38,6 +38,8 @@ python_checks() {
     python3 -m flake8 --select=E,F --ignore=E5,E226,E261 src/export/reward_function.py
     python3 tests/python/check_tracks.py target/debug/reward-studio
     python3 tests/python/check_score.py target/debug/reward-studio
+    # analyze: both whole runs' tables and lap times, recomputed from the archives.
+    python3 tests/python/check_run.py target/debug/reward-studio
     # --python FILE: the community rewards run by our worker pay what CPython pays, bit for bit.
     python3 tests/python/check_python_rewards.py target/debug/reward-studio
     python3 -m flake8 --max-line-length 110 src/python/worker.py

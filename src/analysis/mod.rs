@@ -5,3 +5,4 @@
 pub mod comparison;
 pub mod figures;
 pub mod lesson;
+pub mod run;

@@ -23,6 +23,7 @@ macro_rules! value_enum {
     };
 }
 
+mod analyze;
 mod export;
 pub mod figure_png;
 mod raceline;
@@ -322,6 +323,11 @@ pub enum CliCommand {
     /// them with the share of steps each serves, the coverage and a drive check within them,
     /// and write `model_metadata.json`.
     ActionSpace(raceline::ActionSpaceArgs),
+    /// A whole run as downloaded (`.tar.gz`, `.tgz`, `.zip`, a folder, or single logs): the
+    /// track it was driven on, its facts (race type, workers, action space, hyperparameters),
+    /// the learning curve per iteration — re-scored by `--preset`, `--design` or `--python`
+    /// when given — the episodes by start position and the evaluation's lap times.
+    Analyze(analyze::AnalyzeArgs),
     /// Print a preset's design JSON (a starting point for `--design FILE`), or check a design
     /// file.
     Design {
@@ -429,6 +435,7 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         CliCommand::Draw { .. } => draw(command, out),
         CliCommand::Raceline(args) => raceline::run(args, out),
         CliCommand::ActionSpace(args) => raceline::action_space(args, out),
+        CliCommand::Analyze(args) => analyze::run(args, out),
         CliCommand::Presets => list_presets(out).map_err(|e| format!("could not write: {e}")),
         CliCommand::Design { design } => {
             let design = design.load()?;

@@ -108,7 +108,8 @@ pub struct LoadedReward {
 }
 
 impl LoadedReward {
-    fn design(name: String, design: Design) -> Self {
+    /// A design by its name.
+    pub(super) fn design(name: String, design: Design) -> Self {
         Self {
             name,
             design: Some(design),

@@ -315,6 +315,16 @@ pub enum TrainingAlgorithm {
     Sac,
 }
 
+impl TrainingAlgorithm {
+    /// As `model_metadata.json` spells it.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::ClippedPpo => "clipped_ppo",
+            Self::Sac => "sac",
+        }
+    }
+}
+
 /// `model_metadata.json`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelMetadata {

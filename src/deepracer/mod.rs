@@ -4,7 +4,9 @@
 
 pub mod action_fit;
 pub mod action_space;
+pub mod archive;
 pub mod params;
+pub mod run;
 pub mod simtrace;
 
 /// One simulator step: the camera frame rate (15 Hz).

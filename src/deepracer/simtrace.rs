@@ -100,6 +100,8 @@ pub struct EpisodeSummary {
     pub total_reward: f64,
     /// Cumulative step count of the worker.
     pub cumulative_steps: i64,
+    /// `Training iteration=N`: the policy iteration the episode was driven by.
+    pub iteration: Option<i64>,
 }
 
 /// Which layout the file had.
@@ -543,6 +545,7 @@ fn summary(line: usize, text: &str) -> Option<EpisodeSummary> {
         episode: value("Episode")?.parse().ok()?,
         total_reward: value("Total reward")?.parse().ok()?,
         cumulative_steps: value("Steps")?.parse().ok()?,
+        iteration: value("Training iteration").and_then(|v| v.parse().ok()),
     })
 }
 
@@ -602,7 +605,8 @@ mod tests {
                 worker: 0,
                 episode: 3,
                 total_reward: 7.04,
-                cumulative_steps: 58
+                cumulative_steps: 58,
+                iteration: Some(0)
             }]
         );
     }

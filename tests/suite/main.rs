@@ -16,6 +16,7 @@ mod python;
 mod raceline;
 mod reward;
 mod reward_properties;
+mod runs;
 mod simulator;
 mod source;
 mod tracks;

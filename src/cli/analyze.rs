@@ -1,0 +1,440 @@
+//! `reward-studio analyze`: a whole run as downloaded — its facts, the learning curve per
+//! iteration (re-scored by a design or a Python reward when given), the episodes by start
+//! position and the evaluation's lap times — as a table, JSON or CSV.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde_json::{Value, json};
+
+use crate::analysis::run::{RunAnalysis, analyze};
+use crate::deepracer::action_space::ActionSpace;
+use crate::deepracer::archive::Unpacker;
+use crate::deepracer::run::track_match::{self, MatchedBy, TrackMatch};
+use crate::deepracer::run::{FileKind, Phase, Run, RunReader};
+use crate::sim::Simulator;
+use crate::track::Track;
+
+use super::reward::{LoadedReward, load_design, load_python};
+
+#[derive(Debug, clap::Args)]
+pub struct AnalyzeArgs {
+    /// The run: a `.tar.gz`, `.tgz` or `.zip` as downloaded, a folder (read recursively), or
+    /// single simtrace CSVs and logs; several may be given.
+    #[arg(required = true, value_name = "PATH")]
+    paths: Vec<PathBuf>,
+    /// The track, instead of the one found from the logs: a built-in id or a track file.
+    #[arg(long)]
+    track: Option<String>,
+    /// Re-score with a built-in preset.
+    #[arg(long, group = "rescore")]
+    preset: Option<String>,
+    /// Re-score with a design JSON file.
+    #[arg(long, group = "rescore")]
+    design: Option<PathBuf>,
+    /// Re-score with your own `reward_function.py`.
+    #[arg(long, value_name = "FILE.py", group = "rescore")]
+    python: Option<PathBuf>,
+    /// Print one JSON object instead of the tables.
+    #[arg(long)]
+    json: bool,
+    /// Write the per-iteration table as CSV to this file.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+}
+
+/// Read every path into one run; errors name the file.
+pub fn read_run(paths: &[PathBuf]) -> Result<Run, String> {
+    let mut reader = RunReader::default();
+    for path in paths {
+        if path.is_dir() {
+            let mut files = Vec::new();
+            walk(path, &mut files).map_err(|e| format!("{}: {e}", path.display()))?;
+            files.sort();
+            for file in files {
+                let inside = file.strip_prefix(path).unwrap_or(&file);
+                add_file(&mut reader, &file, &inside.to_string_lossy())?;
+            }
+        } else {
+            add_file(&mut reader, path, &path.to_string_lossy())?;
+        }
+    }
+    let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+    reader
+        .finish()
+        .map_err(|e| format!("{}: {e}", names.join(", ")))
+}
+
+fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+    for entry in std::fs::read_dir(dir)? {
+        let path = entry?.path();
+        if path.is_dir() {
+            walk(&path, out)?;
+        } else {
+            out.push(path);
+        }
+    }
+    Ok(())
+}
+
+fn add_file(reader: &mut RunReader, file: &Path, name: &str) -> Result<(), String> {
+    let bytes = std::fs::read(file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let mut unpacker = Unpacker::open(name, bytes).map_err(|e| e.to_string())?;
+    let archive = !matches!(
+        unpacker.kind(),
+        crate::deepracer::archive::ArchiveKind::Plain
+    );
+    while let Some(member) = unpacker.next_member() {
+        match member {
+            Ok(mut member) => {
+                if archive {
+                    member.path = format!("{name}/{}", member.path);
+                }
+                reader.add(member);
+            }
+            Err(e) => {
+                eprintln!("reward-studio: {e} (the files before it are read)");
+                reader.add_error(&e);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The track to replay on: `--track`, else the one the logs identify.
+fn track_of(run: &Run, arg: Option<&str>) -> Result<(Track, Option<TrackMatch>), String> {
+    if let Some(arg) = arg {
+        return Ok((super::load_track_arg(arg)?, None));
+    }
+    let found =
+        track_match::identify(&run.rows, run.facts.world_name.as_deref()).ok_or_else(|| {
+            format!(
+                "no built-in track fits this run (track_len {:.3} m{}): give --track",
+                run.rows.first().map_or(0.0, |r| r.track_len_m),
+                run.facts
+                    .world_name
+                    .as_ref()
+                    .map_or(String::new(), |w| format!(", world {w}"))
+            )
+        })?;
+    let track = found
+        .entry
+        .load()
+        .map_err(|e| format!("{}: {e}", found.entry.file_stem))?;
+    Ok((track, Some(found)))
+}
+
+fn rescorer(args: &AnalyzeArgs) -> Result<Option<LoadedReward>, String> {
+    if let Some(path) = &args.python {
+        return load_python(path).map(Some);
+    }
+    if args.preset.is_none() && args.design.is_none() {
+        return Ok(None);
+    }
+    let design = load_design(args.preset.as_deref(), args.design.as_deref(), None)?;
+    Ok(Some(LoadedReward::design(design.name.clone(), design)))
+}
+
+pub fn run(args: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), String> {
+    let run = read_run(&args.paths)?;
+    for (file, skipped) in &run.skipped {
+        eprintln!("reward-studio: {file}: {skipped} (skipped)");
+    }
+    let (track, found) = track_of(&run, args.track.as_deref())?;
+    let reward = rescorer(args)?;
+    let program = match &reward {
+        Some(r) => Some(r.program_for(&Simulator::new(&track))?),
+        None => None,
+    };
+    let analysis = analyze(&run, &track, program.as_deref());
+    if let Some(failure) = &analysis.reward_failure {
+        eprintln!(
+            "reward-studio: the reward failed, so later episodes are not re-scored: {failure}"
+        );
+    }
+    if let Some(path) = &args.csv {
+        std::fs::write(path, iterations_csv(&analysis))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    let track_name = found.as_ref().map_or_else(
+        || args.track.clone().unwrap_or_default(),
+        |f| f.entry.file_stem.to_owned(),
+    );
+    let write = |out: &mut dyn Write, text: String| {
+        out.write_all(text.as_bytes())
+            .map_err(|e| format!("could not write the output: {e}"))
+    };
+    if args.json {
+        let value = to_json(
+            &run,
+            &analysis,
+            &track_name,
+            found.as_ref(),
+            reward.as_ref(),
+        );
+        write(out, format!("{value:#}\n"))
+    } else {
+        write(out, tables(&run, &analysis, &track_name, found.as_ref()))
+    }
+}
+
+fn opt(v: Option<f64>) -> Value {
+    v.filter(|x| x.is_finite())
+        .map_or(Value::Null, |x| json!(x))
+}
+
+fn action_space_json(space: Option<&ActionSpace>) -> Value {
+    space.map_or(Value::Null, |s| {
+        serde_json::to_value(s).unwrap_or(Value::Null)
+    })
+}
+
+/// The `--json` object.
+pub fn to_json(
+    run: &Run,
+    analysis: &RunAnalysis,
+    track: &str,
+    found: Option<&TrackMatch>,
+    reward: Option<&LoadedReward>,
+) -> Value {
+    let facts = &run.facts;
+    json!({
+        "track": track,
+        "track_found_by": found.map(|f| match f.by {
+            MatchedBy::Length => "track_len",
+            MatchedBy::Positions => "positions",
+        }),
+        "track_note": found.and_then(TrackMatch::note),
+        "logged_track_len": found.map(|f| f.logged_length_m),
+        "world_name": facts.world_name,
+        "race_type": facts.race_type,
+        "algorithm": facts.algorithm,
+        "started": facts.started,
+        "workers": run.workers,
+        "action_space": action_space_json(facts.action_space.as_ref()),
+        "hyperparameters": facts.hyperparameters,
+        "rescored_by": reward.map(|r| r.name.clone()),
+        "reward_failure": analysis.reward_failure,
+        "episodes": analysis.training().count(),
+        "laps_complete": analysis.laps_complete(Phase::Training),
+        "skipped_lines": run.skipped.len(),
+        "files": run.files.iter().map(|f| json!({
+            "path": f.path,
+            "kind": file_kind_label(&f.kind),
+        })).collect::<Vec<_>>(),
+        "iterations": analysis.iterations.iter().map(|r| json!({
+            "iteration": r.iteration,
+            "episodes": r.episodes,
+            "laps_complete": r.laps_complete,
+            "completion_rate": r.completion_rate,
+            "mean_progress": r.mean_progress,
+            "mean_reward_logged": r.mean_reward_logged,
+            "mean_reward_rescored": opt(r.mean_reward_rescored),
+            "best_lap_s": opt(r.best_lap_secs),
+            "mean_lap_s": opt(r.mean_lap_secs),
+            "steps": r.steps,
+        })).collect::<Vec<_>>(),
+        "starts": analysis.starts.iter().map(|r| json!({
+            "start_pct": r.start_pct,
+            "episodes": r.episodes,
+            "laps_complete": r.laps_complete,
+            "completion_rate": r.completion_rate,
+            "mean_progress": r.mean_progress,
+            "best_lap_s": opt(r.best_lap_secs),
+        })).collect::<Vec<_>>(),
+        "evaluation": analysis.evaluation.iter().map(|r| json!({
+            "trial": r.trial,
+            "lap_s": opt(r.lap_secs),
+            "lap_s_metrics": opt(r.metrics_lap_secs),
+            "status": r.status,
+            "progress": r.progress,
+            "off_track_count": r.off_track_count,
+            "reset_count": r.reset_count,
+        })).collect::<Vec<_>>(),
+    })
+}
+
+fn file_kind_label(kind: &FileKind) -> String {
+    match kind {
+        FileKind::Simtrace {
+            phase,
+            iteration,
+            rows,
+        } => format!(
+            "{} simtrace{}, {rows} rows",
+            phase.label(),
+            iteration.map_or(String::new(), |i| format!(" (iteration {i})"))
+        ),
+        FileKind::StepLog {
+            phase,
+            workers,
+            rows,
+            steps_used,
+        } => format!(
+            "{} log, {workers} worker(s), {rows} SIM_TRACE_LOG rows{}",
+            phase.label(),
+            if *steps_used {
+                ""
+            } else {
+                " (the simtrace CSVs were used)"
+            }
+        ),
+        FileKind::Log => "log (facts only)".to_owned(),
+        FileKind::Metrics { phase, entries } => {
+            format!("{} metrics, {entries} entries", phase.label())
+        }
+        FileKind::ModelMetadata => "model_metadata.json".to_owned(),
+        FileKind::Hyperparameters => "hyperparameters".to_owned(),
+        FileKind::RewardFunction => "reward function".to_owned(),
+        FileKind::TrainingParams => "training parameters".to_owned(),
+        FileKind::NotUsed => "not used".to_owned(),
+        FileKind::Unreadable(why) => format!("unreadable: {why}"),
+    }
+}
+
+fn cell(v: Option<f64>, decimals: usize) -> String {
+    v.filter(|x| x.is_finite())
+        .map_or_else(|| "–".to_owned(), |x| format!("{x:.decimals$}"))
+}
+
+/// The per-iteration table as CSV (empty cells where there is no value).
+pub fn iterations_csv(analysis: &RunAnalysis) -> String {
+    let mut text = String::from(
+        "iteration,episodes,laps_complete,completion_rate,mean_progress,mean_reward_logged,\
+         mean_reward_rescored,best_lap_s,mean_lap_s,steps\n",
+    );
+    let plain = |v: Option<f64>| {
+        v.filter(|x| x.is_finite())
+            .map_or(String::new(), |x| x.to_string())
+    };
+    for r in &analysis.iterations {
+        text.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{}\n",
+            r.iteration,
+            r.episodes,
+            r.laps_complete,
+            r.completion_rate,
+            r.mean_progress,
+            r.mean_reward_logged,
+            plain(r.mean_reward_rescored),
+            plain(r.best_lap_secs),
+            plain(r.mean_lap_secs),
+            r.steps
+        ));
+    }
+    text
+}
+
+fn tables(run: &Run, analysis: &RunAnalysis, track: &str, found: Option<&TrackMatch>) -> String {
+    let facts = &run.facts;
+    let or_dash = |v: &Option<String>| v.clone().unwrap_or_else(|| "–".to_owned());
+    let mut t = String::new();
+    t.push_str(&format!(
+        "track {track}{}\n",
+        found.map_or(String::new(), |f| match f.by {
+            MatchedBy::Length => " (by its track_len)".to_owned(),
+            MatchedBy::Positions => format!(
+                " (by the logged positions: {:.0} % on the road)",
+                100.0 * f.on_road_share
+            ),
+        })
+    ));
+    if let Some(note) = found.and_then(TrackMatch::note) {
+        t.push_str(&format!("note: {note}\n"));
+    }
+    t.push_str(&format!(
+        "world {} · race {} · {} worker(s) · started {} · algorithm {}\n",
+        or_dash(&facts.world_name),
+        or_dash(&facts.race_type),
+        run.workers,
+        or_dash(&facts.started),
+        or_dash(&facts.algorithm)
+    ));
+    t.push_str(&format!(
+        "action space: {}\n",
+        match &facts.action_space {
+            Some(ActionSpace::Discrete { actions }) =>
+                format!("discrete, {} actions", actions.len()),
+            Some(ActionSpace::Continuous {
+                speed_mps,
+                steering_angle_deg,
+            }) => format!(
+                "continuous, speed {}–{} m/s, steering {}–{}°",
+                speed_mps.low, speed_mps.high, steering_angle_deg.low, steering_angle_deg.high
+            ),
+            None => "–".to_owned(),
+        }
+    ));
+    if !facts.hyperparameters.is_empty() {
+        let pairs: Vec<String> = facts
+            .hyperparameters
+            .iter()
+            .map(|(k, v)| format!("{k} {v}"))
+            .collect();
+        t.push_str(&format!("hyperparameters: {}\n", pairs.join(", ")));
+    }
+    t.push_str(&format!(
+        "training: {} episodes, {} laps complete; {} malformed line(s) skipped\n\n",
+        analysis.training().count(),
+        analysis.laps_complete(Phase::Training),
+        run.skipped.len()
+    ));
+    t.push_str(
+        "iteration  episodes  laps  completion  progress  reward (logged)  reward (re-scored)  best lap  mean lap  steps\n",
+    );
+    for r in &analysis.iterations {
+        t.push_str(&format!(
+            "{:>9}  {:>8}  {:>4}  {:>9.0} %  {:>6.1} %  {:>15.2}  {:>18}  {:>8}  {:>8}  {:>5}\n",
+            r.iteration,
+            r.episodes,
+            r.laps_complete,
+            100.0 * r.completion_rate,
+            r.mean_progress,
+            r.mean_reward_logged,
+            cell(r.mean_reward_rescored, 2),
+            cell(r.best_lap_secs, 2),
+            cell(r.mean_lap_secs, 2),
+            r.steps
+        ));
+    }
+    if !analysis.starts.is_empty() {
+        t.push_str("\nstart  episodes  laps  completion  progress  best lap\n");
+        for r in &analysis.starts {
+            t.push_str(&format!(
+                "{:>4.0} %  {:>8}  {:>4}  {:>9.0} %  {:>6.1} %  {:>8}\n",
+                r.start_pct,
+                r.episodes,
+                r.laps_complete,
+                100.0 * r.completion_rate,
+                r.mean_progress,
+                cell(r.best_lap_secs, 2)
+            ));
+        }
+    }
+    if !analysis.evaluation.is_empty() {
+        t.push_str(&format!(
+            "\n{:>16}  {:>11}  {:>13}  {:<12}  {:>8}  {:>9}  {:>6}\n",
+            "evaluation trial",
+            "lap (steps)",
+            "lap (metrics)",
+            "status",
+            "progress",
+            "off track",
+            "resets"
+        ));
+        for r in &analysis.evaluation {
+            let count = |v: Option<u64>| v.map_or_else(|| "–".to_owned(), |n| n.to_string());
+            t.push_str(&format!(
+                "{:>16}  {:>11}  {:>13}  {:<12}  {:>6.1} %  {:>9}  {:>6}\n",
+                r.trial,
+                cell(r.lap_secs, 3),
+                cell(r.metrics_lap_secs, 3),
+                r.status,
+                r.progress,
+                count(r.off_track_count),
+                count(r.reset_count)
+            ));
+        }
+    }
+    t
+}
