@@ -132,6 +132,26 @@ impl WebHandle {
         true
     }
 
+    /// Open or close the run window (the status JSON's `run.show_window`).
+    pub fn show_run(&self, on: bool) {
+        self.apply(Command::SetShowRun(on));
+    }
+
+    /// The run's heatmap on the track: "density", "reward_logged", "reward_rescored",
+    /// "speed", "off_track", or anything else for none.
+    pub fn set_heatmap(&self, layer: &str) {
+        use crate::analysis::run::HeatLayer;
+        let layer = match layer {
+            "density" => Some(HeatLayer::Density),
+            "reward_logged" => Some(HeatLayer::RewardLogged),
+            "reward_rescored" => Some(HeatLayer::RewardRescored),
+            "speed" => Some(HeatLayer::Speed),
+            "off_track" => Some(HeatLayer::OffTrack),
+            _ => None,
+        };
+        self.apply(Command::SetHeatmap(layer));
+    }
+
     /// Draw the racing line on the track view, or stop (the status JSON's `racing_line`).
     pub fn show_racing_line(&self, on: bool) {
         self.apply(Command::ShowRacingLine(on));

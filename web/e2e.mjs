@@ -632,7 +632,52 @@ try {
   await page.evaluate(() => { window.reward_studio.set_driver("pure_pursuit"); window.reward_studio.use_python(false); });
   console.log(`python: ${JSON.stringify(python)}`);
 
-  // 14. Sizes of the shipped wasm.
+  // 14. Whole runs as downloaded, dropped on the page: both archives of ../shared/logs/runs
+  // load as they are, find their track (the console run's older version noted), set the
+  // action space, analyse (learning curves, evaluation lap times from both sources), and draw
+  // a heatmap; a screenshot of the run window for the README.
+  const dropFiles = async (files) => {
+    await page.evaluate((list) => {
+      const dt = new DataTransfer();
+      for (const [name, b64] of list) {
+        const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+        dt.items.add(new File([bytes], name));
+      }
+      const canvas = document.querySelector("canvas");
+      for (const type of ["dragenter", "dragover", "drop"]) {
+        canvas.dispatchEvent(new DragEvent(type, { dataTransfer: dt, bubbles: true, cancelable: true }));
+      }
+    }, files);
+  };
+  const runsDir = join(root, "..", "shared", "logs", "runs");
+  const runArchive = (f) => [f, readFileSync(join(runsDir, f)).toString("base64")];
+  const runLoaded = async (world) => page.waitForFunction((w) => {
+    const s = JSON.parse(window.reward_studio.status_json());
+    return s.run && s.run.world_name === w && s.run.analysed && s.loading === null;
+  }, world, { timeout: 30_000 }).then(() => true).catch(() => false);
+  await dropFiles([runArchive("console-training-2022_august_open.tar.gz")]);
+  let loadedRun = await runLoaded("2022_august_open");
+  s = await status_();
+  check(loadedRun && s.track === "2022_august_open_ccw" && s.run.episodes === 60 && s.run.iterations === 3
+    && (s.run.track_note ?? "").includes("43.312 m"),
+    `the console run's .tar.gz dropped: ${s.run?.episodes} episodes, ${s.run?.iterations} iterations on ${s.track}; note: ${s.run?.track_note}`);
+  await dropFiles([runArchive("droa-2026-03-Spain_track.tar.gz")]);
+  loadedRun = await runLoaded("Spain_track");
+  s = await status_();
+  const laps = (s.run?.evaluation ?? []).map((r) => `${r.lap_s?.toFixed(3)}/${r.lap_s_metrics?.toFixed(3)}`);
+  check(loadedRun && s.track === "Spain_track" && s.action_space.type === "discrete" && s.action_space.actions.length === 11
+    && laps.join(" ") === "30.825/30.884 28.507/28.573 28.252/28.312",
+    `the DeepRacer-on-AWS run dropped: ${s.track}, ${s.action_space.actions?.length} actions, evaluation laps (steps/metrics) ${laps.join(" ")}`);
+  await page.waitForTimeout(300);
+  const withoutHeat = await screenshotPng("run-no-heatmap.png");
+  await page.evaluate(() => window.reward_studio.set_heatmap("density"));
+  await page.waitForTimeout(400);
+  const runShot = await screenshotPng("run.png");
+  const heat = differingPixels(withoutHeat, runShot);
+  check(heat > 2000, `the density heatmap is drawn on the track (${heat} px changed)`);
+  await page.evaluate(() => { window.reward_studio.set_heatmap("off"); window.reward_studio.show_run(false); });
+
+  // 15. Sizes of the shipped wasm.
   const wasmFile = readdirSync(site).find((f) => f.endsWith(".wasm"));
   if (wasmFile) {
     const wasm = readFileSync(join(site, wasmFile));

@@ -11,6 +11,9 @@
 //! the simulator never passes to the reward function). Iteration means are over episodes.
 
 use std::collections::BTreeMap;
+use std::rc::Rc;
+
+use glam::DVec2;
 
 use crate::deepracer::params::Params;
 use crate::deepracer::run::{MetricsEntry, Phase, Run, RunEpisode};
@@ -96,6 +99,8 @@ pub struct RunAnalysis {
     pub evaluation: Vec<EvaluationRow>,
     /// The reward failed part way: what it said; the episodes after have no re-scored reward.
     pub reward_failure: Option<String>,
+    /// The training steps on the track.
+    pub heatmaps: Heatmaps,
 }
 
 impl RunAnalysis {
@@ -114,50 +119,291 @@ impl RunAnalysis {
 /// Analyse `run` on `track`, re-scoring every episode with `reward` when given (one run of the
 /// reward per worker and phase, its state carried from episode to episode as a worker's
 /// process carries it).
-pub fn analyze(run: &Run, track: &Track, reward: Option<&dyn RewardProgram>) -> RunAnalysis {
-    let mut failure: Option<String> = None;
-    let mut runs: BTreeMap<(Phase, usize), Box<dyn RewardFunction>> = BTreeMap::new();
-    let mut episodes = Vec::with_capacity(run.episodes.len());
-    for (index, episode) in run.episodes.iter().enumerate() {
-        let rows = run.rows_of(episode);
-        let replayed = replay(track, rows);
-        let start_pct = replayed.first().map_or(0.0, |s| s.start_fraction * 100.0);
-        let mut reward_rescored = None;
-        if let (Some(program), None) = (reward, &failure) {
-            let key = (episode.phase, episode.worker);
-            if let std::collections::btree_map::Entry::Vacant(slot) = runs.entry(key) {
-                match program.start() {
-                    Ok(function) => {
-                        slot.insert(function);
-                    }
-                    Err(f) => failure = Some(f.to_string()),
-                }
+pub fn analyze(run: &Run, track: &Track, reward: Option<Rc<dyn RewardProgram>>) -> RunAnalysis {
+    let mut analyzer = Analyzer::new(run, track, reward);
+    while !analyzer.advance(run, track, usize::MAX) {}
+    analyzer.finish(run)
+}
+
+/// [`analyze`] a few episodes at a time ([`Analyzer::advance`]), for a page that must stay
+/// responsive on a run of a million rows.
+pub struct Analyzer {
+    reward: Option<Rc<dyn RewardProgram>>,
+    runs: BTreeMap<(Phase, usize), Box<dyn RewardFunction>>,
+    failure: Option<String>,
+    episodes: Vec<EpisodeRecord>,
+    rows_done: usize,
+    heatmaps: Heatmaps,
+}
+
+impl Analyzer {
+    pub fn new(run: &Run, track: &Track, reward: Option<Rc<dyn RewardProgram>>) -> Self {
+        Self {
+            reward,
+            runs: BTreeMap::new(),
+            failure: None,
+            episodes: Vec::with_capacity(run.episodes.len()),
+            rows_done: 0,
+            heatmaps: Heatmaps::new(track),
+        }
+    }
+
+    /// Analyse whole episodes until about `row_budget` rows are done (one episode at least);
+    /// `true` once every episode is.
+    pub fn advance(&mut self, run: &Run, track: &Track, row_budget: usize) -> bool {
+        let mut rows_now = 0usize;
+        while let Some(episode) = run.episodes.get(self.episodes.len()) {
+            if rows_now > 0 && rows_now >= row_budget {
+                return false;
             }
-            if let Some(function) = runs.get_mut(&key) {
-                let called: Vec<&Params> = replayed
-                    .iter()
-                    .filter(|s| !rows[s.row].is_prepare_or_pause())
-                    .map(|s| &s.params)
-                    .collect();
-                let (answers, failed) = function.call_many(&called);
-                match failed {
-                    None => reward_rescored = Some(answers.iter().map(|b| b.total).sum()),
-                    Some(f) => failure = Some(f.to_string()),
+            let rows = run.rows_of(episode);
+            let rewards = self.episode(episode, rows, track);
+            rows_now += rows.len();
+            self.rows_done += rows.len();
+            let start_pct = rewards.start_fraction * 100.0;
+            let rescored = rewards.rescored.as_ref().map(|r| r.iter().sum());
+            self.heatmaps
+                .add(rows, episode.phase, rewards.rescored.as_deref());
+            let index = self.episodes.len();
+            self.episodes
+                .push(record(index, episode, rows, start_pct, rescored));
+        }
+        true
+    }
+
+    /// Rows analysed so far.
+    pub fn rows_done(&self) -> usize {
+        self.rows_done
+    }
+
+    fn episode(&mut self, episode: &RunEpisode, rows: &[LogRow], track: &Track) -> EpisodeRewards {
+        let replayed = replay(track, rows);
+        let start_fraction = replayed.first().map_or(0.0, |s| s.start_fraction);
+        let (Some(program), None) = (&self.reward, &self.failure) else {
+            return EpisodeRewards {
+                start_fraction,
+                rescored: None,
+            };
+        };
+        let key = (episode.phase, episode.worker);
+        if let std::collections::btree_map::Entry::Vacant(slot) = self.runs.entry(key) {
+            match program.start() {
+                Ok(function) => {
+                    slot.insert(function);
                 }
+                Err(f) => self.failure = Some(f.to_string()),
             }
         }
-        episodes.push(record(index, episode, rows, start_pct, reward_rescored));
+        let Some(function) = self.runs.get_mut(&key) else {
+            return EpisodeRewards {
+                start_fraction,
+                rescored: None,
+            };
+        };
+        let called: Vec<&Params> = replayed
+            .iter()
+            .filter(|s| !rows[s.row].is_prepare_or_pause())
+            .map(|s| &s.params)
+            .collect();
+        let (answers, failed) = function.call_many(&called);
+        if let Some(f) = failed {
+            self.failure = Some(f.to_string());
+            return EpisodeRewards {
+                start_fraction,
+                rescored: None,
+            };
+        }
+        // Per row, 0 on the rows the simulator does not pay.
+        let mut answers = answers.iter();
+        let per_row = rows
+            .iter()
+            .map(|r| {
+                if r.is_prepare_or_pause() {
+                    0.0
+                } else {
+                    answers.next().map_or(0.0, |b| b.total)
+                }
+            })
+            .collect();
+        EpisodeRewards {
+            start_fraction,
+            rescored: Some(per_row),
+        }
     }
-    let training: Vec<&EpisodeRecord> = episodes
-        .iter()
-        .filter(|e| e.phase == Phase::Training)
-        .collect();
-    RunAnalysis {
-        iterations: iterations(&training),
-        starts: starts(&training),
-        evaluation: evaluation(&episodes, &run.evaluation_metrics),
-        episodes,
-        reward_failure: failure,
+
+    pub fn finish(self, run: &Run) -> RunAnalysis {
+        let training: Vec<&EpisodeRecord> = self
+            .episodes
+            .iter()
+            .filter(|e| e.phase == Phase::Training)
+            .collect();
+        RunAnalysis {
+            iterations: iterations(&training),
+            starts: starts(&training),
+            evaluation: evaluation(&self.episodes, &run.evaluation_metrics),
+            episodes: self.episodes,
+            reward_failure: self.failure,
+            heatmaps: self.heatmaps,
+        }
+    }
+}
+
+struct EpisodeRewards {
+    start_fraction: f64,
+    /// The re-scored reward of each row.
+    rescored: Option<Vec<f64>>,
+}
+
+/// What a heatmap shows in each cell.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum HeatLayer {
+    /// How many steps the car spent there.
+    #[default]
+    Density,
+    /// The mean logged reward of the steps there.
+    RewardLogged,
+    /// The mean re-scored reward.
+    RewardRescored,
+    /// The mean commanded speed (m/s).
+    Speed,
+    /// Where episodes left the track (their last step).
+    OffTrack,
+}
+
+impl HeatLayer {
+    pub const ALL: [Self; 5] = [
+        Self::Density,
+        Self::RewardLogged,
+        Self::RewardRescored,
+        Self::Speed,
+        Self::OffTrack,
+    ];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Density => "Where the car went",
+            Self::RewardLogged => "Reward, as logged",
+            Self::RewardRescored => "Reward, re-scored",
+            Self::Speed => "Commanded speed",
+            Self::OffTrack => "Off-track exits",
+        }
+    }
+}
+
+/// Training steps binned on a square grid over the track (cells about 1 % of its larger
+/// side): per cell the step count, the sums of logged and re-scored reward and of commanded
+/// speed, and the off-track exits.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Heatmaps {
+    /// The grid's lower-left corner (m).
+    pub origin_m: DVec2,
+    pub cell_m: f64,
+    pub columns: usize,
+    pub rows: usize,
+    steps: Vec<u32>,
+    rescored_steps: Vec<u32>,
+    reward_logged: Vec<f64>,
+    reward_rescored: Vec<f64>,
+    speed: Vec<f64>,
+    exits: Vec<u32>,
+}
+
+/// Cells along the track's larger side.
+const HEAT_CELLS: f64 = 100.0;
+
+impl Heatmaps {
+    pub fn new(track: &Track) -> Self {
+        let (low, high) = track.bounds_m();
+        let extent = (high - low).max_element().max(1e-3);
+        let cell_m = extent / HEAT_CELLS;
+        let margin = DVec2::splat(2.0 * cell_m);
+        let origin_m = low - margin;
+        let size = high - low + 2.0 * margin;
+        let columns = (size.x / cell_m).ceil() as usize;
+        let rows = (size.y / cell_m).ceil() as usize;
+        let n = columns * rows;
+        Self {
+            origin_m,
+            cell_m,
+            columns,
+            rows,
+            steps: vec![0; n],
+            rescored_steps: vec![0; n],
+            reward_logged: vec![0.0; n],
+            reward_rescored: vec![0.0; n],
+            speed: vec![0.0; n],
+            exits: vec![0; n],
+        }
+    }
+
+    /// The cell of a point, `None` off the grid.
+    pub fn cell(&self, p: DVec2) -> Option<usize> {
+        let q = (p - self.origin_m) / self.cell_m;
+        if !(q.x >= 0.0 && q.y >= 0.0) {
+            return None;
+        }
+        let (c, r) = (q.x as usize, q.y as usize);
+        (c < self.columns && r < self.rows).then_some(r * self.columns + c)
+    }
+
+    /// The centre of cell `k`.
+    pub fn centre_m(&self, k: usize) -> DVec2 {
+        let (r, c) = (k / self.columns, k % self.columns);
+        self.origin_m + DVec2::new(c as f64 + 0.5, r as f64 + 0.5) * self.cell_m
+    }
+
+    fn add(&mut self, rows: &[LogRow], phase: Phase, rescored: Option<&[f64]>) {
+        if phase != Phase::Training {
+            return;
+        }
+        for (k, row) in rows.iter().enumerate() {
+            if row.is_prepare_or_pause() {
+                continue;
+            }
+            let Some(cell) = self.cell(DVec2::new(row.x_m, row.y_m)) else {
+                continue;
+            };
+            self.steps[cell] += 1;
+            self.reward_logged[cell] += row.reward;
+            self.speed[cell] += row.speed_mps;
+            if let Some(r) = rescored.and_then(|r| r.get(k)) {
+                self.rescored_steps[cell] += 1;
+                self.reward_rescored[cell] += r;
+            }
+        }
+        if let Some(last) = rows.last().filter(|r| r.status == "off_track")
+            && let Some(cell) = self.cell(DVec2::new(last.x_m, last.y_m))
+        {
+            self.exits[cell] += 1;
+        }
+    }
+
+    /// The layer's value in every cell that has one (cell index, value): counts for
+    /// [`HeatLayer::Density`] and [`HeatLayer::OffTrack`], means for the others.
+    pub fn values(&self, layer: HeatLayer) -> Vec<(usize, f64)> {
+        let mean = |sums: &[f64], counts: &[u32]| -> Vec<(usize, f64)> {
+            counts
+                .iter()
+                .enumerate()
+                .filter(|(_, n)| **n > 0)
+                .map(|(k, n)| (k, sums[k] / f64::from(*n)))
+                .collect()
+        };
+        let counts = |counts: &[u32]| -> Vec<(usize, f64)> {
+            counts
+                .iter()
+                .enumerate()
+                .filter(|(_, n)| **n > 0)
+                .map(|(k, n)| (k, f64::from(*n)))
+                .collect()
+        };
+        match layer {
+            HeatLayer::Density => counts(&self.steps),
+            HeatLayer::RewardLogged => mean(&self.reward_logged, &self.steps),
+            HeatLayer::RewardRescored => mean(&self.reward_rescored, &self.rescored_steps),
+            HeatLayer::Speed => mean(&self.speed, &self.steps),
+            HeatLayer::OffTrack => counts(&self.exits),
+        }
     }
 }
 
@@ -310,4 +556,95 @@ fn evaluation(episodes: &[EpisodeRecord], metrics: &[MetricsEntry]) -> Vec<Evalu
             }
         })
         .collect()
+}
+
+/// The per-iteration table as CSV (empty cells where there is no value).
+pub fn iterations_csv(analysis: &RunAnalysis) -> String {
+    let mut text = String::from(
+        "iteration,episodes,laps_complete,completion_rate,mean_progress,mean_reward_logged,\
+         mean_reward_rescored,best_lap_s,mean_lap_s,steps\n",
+    );
+    let plain = |v: Option<f64>| {
+        v.filter(|x| x.is_finite())
+            .map_or(String::new(), |x| x.to_string())
+    };
+    for r in &analysis.iterations {
+        text.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{}\n",
+            r.iteration,
+            r.episodes,
+            r.laps_complete,
+            r.completion_rate,
+            r.mean_progress,
+            r.mean_reward_logged,
+            plain(r.mean_reward_rescored),
+            plain(r.best_lap_secs),
+            plain(r.mean_lap_secs),
+            r.steps
+        ));
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::deepracer::archive::Member;
+    use crate::deepracer::run::RunReader;
+
+    const HEADER: &str = "episode,steps,X,Y,yaw,steer,throttle,action,reward,done,\
+        all_wheels_on_track,progress,closest_waypoint,track_len,tstamp,episode_status,pause_duration\n";
+
+    fn run_of(path: &str, rows: &[&str]) -> Run {
+        let mut reader = RunReader::default();
+        reader.add(Member {
+            path: path.to_owned(),
+            bytes: format!("{HEADER}{}\n", rows.join("\n")).into_bytes(),
+        });
+        reader.finish().unwrap()
+    }
+
+    /// Two steps in one cell pay 1 and 3: the cell's mean is 2 at speeds 1 and 2 (1.5); the
+    /// prepare row is not counted; the episode's last row is off track: one exit there.
+    #[test]
+    fn heatmaps_bin_training_steps_by_cell() {
+        let track = crate::track::catalog::find("reinvent_base")
+            .unwrap()
+            .load()
+            .unwrap();
+        let run = run_of(
+            "training-simtrace/0-iteration.csv",
+            &[
+                "0,1,3.0,0.7,0.0,0.0,9.0,0,7.0,False,True,0.5,1,17.709159380834848,1.0,prepare,0.0",
+                "0,2,3.001,0.7,0.0,0.0,1.0,0,1.0,False,True,0.6,1,17.709159380834848,1.1,in_progress,0.0",
+                "0,3,3.002,0.7,0.0,0.0,2.0,0,3.0,True,False,0.7,1,17.709159380834848,1.2,off_track,0.0",
+            ],
+        );
+        let analysis = analyze(&run, &track, None);
+        let maps = &analysis.heatmaps;
+        let cell = maps.cell(DVec2::new(3.0, 0.7)).unwrap();
+        let at = |layer| {
+            maps.values(layer)
+                .into_iter()
+                .find(|(k, _)| *k == cell)
+                .map(|(_, v)| v)
+        };
+        assert_eq!(at(HeatLayer::Density), Some(2.0));
+        assert_eq!(at(HeatLayer::RewardLogged), Some(2.0));
+        assert_eq!(at(HeatLayer::Speed), Some(1.5));
+        assert_eq!(at(HeatLayer::OffTrack), Some(1.0));
+        assert_eq!(at(HeatLayer::RewardRescored), None); // nothing re-scored
+        assert_eq!(maps.values(HeatLayer::Density).len(), 1);
+        assert!(maps.centre_m(cell).distance(DVec2::new(3.0, 0.7)) < maps.cell_m);
+        let record = &analysis.episodes[0];
+        assert_eq!(
+            (
+                record.steps,
+                record.progress,
+                record.reward_logged,
+                record.lap_secs
+            ),
+            (3, 0.7, 11.0, None)
+        );
+    }
 }

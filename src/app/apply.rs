@@ -9,7 +9,7 @@ use crate::app::live::training;
 use crate::app::live::{self, Changes, Inputs, LoadedTrack};
 use crate::app::{Command, DesignOrigin, DriverKind, Message, RewardStudioApp, State};
 use crate::deepracer::action_space::ModelMetadata;
-use crate::deepracer::simtrace;
+use crate::deepracer::run::{Run, track_match};
 use crate::export::share;
 use crate::reward::{Design, PythonSource, presets};
 use crate::sim::Status;
@@ -40,6 +40,16 @@ impl RewardStudioApp {
                 self.change_state(|s| s.track = TrackSource::Builtin { stem })
             }
             Command::LoadFile { file, bytes } => self.load_file(file, bytes),
+            Command::LoadFiles(files) => self.load_files(files),
+            Command::SetShowRun(show) => self.state.show_run = show,
+            Command::SetHeatmap(layer) => self.state.view.heatmap = layer,
+            Command::OpenFolder => {
+                if let Some(ctx) = &self.ui.ctx
+                    && let Err(why) = self.ui.inbox.open_folder_dialog(ctx)
+                {
+                    self.show_error(why);
+                }
+            }
             Command::PauseTraining(pause) => {
                 if let Some(run) = &mut self.live.training {
                     if pause {
@@ -528,14 +538,7 @@ impl RewardStudioApp {
                     Err(e) => self.show_error(e),
                 }
             }
-            FileKind::Log => match log_job::LogJob::start(file, &bytes) {
-                Ok(job) => {
-                    self.log_job = Some(job);
-                    // A small file is read at once.
-                    self.advance_log_job();
-                }
-                Err(e) => self.show_error(e),
-            },
+            FileKind::Log | FileKind::Archive => self.start_run(vec![(file, bytes)]),
             FileKind::Track => match track_file::load(&file, &bytes) {
                 Ok(named) => {
                     let json = track_file::to_json(&named.name, &named.track);
@@ -553,7 +556,36 @@ impl RewardStudioApp {
         }
     }
 
-    /// Read the next piece of the log being loaded; use it once it is read.
+    /// Files dropped or picked together: the run's files (logs, simtrace CSVs, archives, and
+    /// the JSON files beside them) are read as one run; each of the others as itself.
+    fn load_files(&mut self, files: Vec<(String, Vec<u8>)>) {
+        let kinds: Vec<FileKind> = files.iter().map(|(f, b)| FileKind::of(f, b)).collect();
+        let has_run = kinds
+            .iter()
+            .any(|k| matches!(k, FileKind::Log | FileKind::Archive));
+        let mut run = Vec::new();
+        for ((file, bytes), kind) in files.into_iter().zip(kinds) {
+            let beside_a_run = has_run
+                && (matches!(kind, FileKind::ModelMetadata)
+                    || (kind == FileKind::Track && file.to_lowercase().ends_with(".json")));
+            if matches!(kind, FileKind::Log | FileKind::Archive) || beside_a_run {
+                run.push((file, bytes));
+            } else {
+                self.load_file(file, bytes);
+            }
+        }
+        if !run.is_empty() {
+            self.start_run(run);
+        }
+    }
+
+    /// Start reading files as one run (a small one is read at once).
+    fn start_run(&mut self, files: Vec<(String, Vec<u8>)>) {
+        self.log_job = Some(log_job::LogJob::start(files));
+        self.advance_log_job();
+    }
+
+    /// Read the next piece of the run being loaded; use it once it is read.
     pub(super) fn advance_log_job(&mut self) {
         let Some(job) = self.log_job.as_mut() else {
             return;
@@ -564,69 +596,90 @@ impl RewardStudioApp {
         let file = job.file.clone();
         self.log_job = None;
         match result {
-            Ok(log) => self.use_log(file, log),
+            Ok(run) => self.use_run(file, run),
             Err(e) => self.show_error(e),
         }
     }
 
-    /// A read simtrace CSV or log: replay it (on the built-in track it was recorded on, when
-    /// the track in use is another one).
-    pub(super) fn use_log(&mut self, file: String, log: simtrace::Log) {
-        let Some(first) = log.rows.first() else {
-            return self.show_error(format!("{file}: the log has no step rows"));
-        };
-        let track_len_m = first.track_len_m;
-        let recorded_on = catalog::recorded_on(
-            first.track_len_m,
-            glam::DVec2::new(first.x_m, first.y_m),
-            first.yaw_deg,
-            first.closest_waypoint,
-        )
-        .map(|entry| entry.file_stem);
-        let episodes = simtrace::episode_ranges(&log.rows);
-        let mut note = String::new();
-        if !catalog::logged_length_matches(track_len_m, self.live.track.track.length_m()) {
-            match recorded_on {
-                Some(stem) => {
+    /// A read run: replay it on the built-in track it was recorded on (found by its track_len,
+    /// else by its positions), with its action space; analyse it (the run window).
+    pub(super) fn use_run(&mut self, file: String, run: Run) {
+        let found = track_match::identify(&run.rows, run.facts.world_name.as_deref());
+        let logged_m = run.rows.first().map_or(0.0, |r| r.track_len_m);
+        let mut notes = Vec::new();
+        let current_fits = !self.live.track.is_builtin
+            && catalog::logged_length_matches(logged_m, self.live.track.track.length_m());
+        match &found {
+            Some(found) if !current_fits => {
+                if self.state.track.builtin_stem() != Some(found.entry.file_stem)
+                    || self.state.reverse
+                {
+                    let stem = found.entry.file_stem;
                     self.change_state(|s| {
                         s.track = TrackSource::builtin(stem);
                         s.reverse = false;
                     });
-                    note = format!(
-                        " It was recorded on {}: switched to it.",
+                    notes.push(format!(
+                        "It was recorded on {}: switched to it.",
                         self.live.track.name
-                    );
+                    ));
                 }
-                None => {
-                    note = format!(
-                        " Its track_len {track_len_m} m matches no built-in track; replayed on {} ({:.3} m).",
-                        self.live.track.name,
-                        self.live.track.track.length_m()
-                    )
+                if let Some(note) = found.note() {
+                    notes.push(format!("It was {note}."));
                 }
             }
+            Some(_) => {}
+            None if current_fits => {}
+            None => notes.push(format!(
+                "Its track_len {logged_m} m matches no built-in track; replayed on {} ({:.3} m).",
+                self.live.track.name,
+                self.live.track.track.length_m()
+            )),
         }
-        if !log.skipped.is_empty() {
-            note.push_str(&format!(
-                " {} malformed lines skipped (first: {}).",
-                log.skipped.len(),
-                log.skipped[0]
+        let mut changes = Changes::DRIVER;
+        if let Some(space) = &run.facts.action_space
+            && *space != self.state.action_space
+        {
+            self.state.action_space = space.clone();
+            changes = changes | Changes::ACTION_SPACE;
+            notes.push(format!(
+                "Its action space (from {}) is in use now.",
+                run.facts
+                    .action_space_from
+                    .as_deref()
+                    .and_then(|p| p.rsplit('/').next())
+                    .unwrap_or("its logs")
             ));
         }
+        if let Some((path, skipped)) = run.skipped.first() {
+            notes.push(format!(
+                "{} malformed lines skipped (first: {path} {skipped}).",
+                run.skipped.len()
+            ));
+        }
+        let iterations = run
+            .episodes
+            .iter()
+            .filter_map(|e| e.iteration)
+            .collect::<std::collections::BTreeSet<_>>()
+            .len();
         let summary = format!(
-            "Loaded {file}: {} episodes, {} rows.{note}",
-            episodes.len(),
-            log.rows.len()
+            "Loaded {file}: {} episodes, {} rows{}.{}",
+            run.episodes.len(),
+            run.rows.len(),
+            if iterations > 1 {
+                format!(", {iterations} iterations")
+            } else {
+                String::new()
+            },
+            notes.iter().map(|n| format!(" {n}")).collect::<String>()
         );
-        self.log = Some(LoadedLog {
-            file,
-            rows: log.rows,
-            episodes,
-        });
+        self.log = Some(LoadedLog::new(file, run, found));
         self.state.driver.kind = DriverKind::Replay;
         self.state.driver.replay_episode = 0;
+        self.state.show_run = true;
         self.ui.playback.step = 0;
-        self.refresh(Changes::DRIVER);
+        self.refresh(changes);
         self.notify(summary);
     }
 
@@ -661,21 +714,25 @@ mod tests {
     use crate::deepracer::action_space::ActionSpace;
     use crate::track::drawn::DrawnTrack;
 
-    /// The parser never hands on a log without rows today; the app does not rely on that.
+    /// A log whose every line is malformed is an error naming the file, and nothing changes.
     #[test]
-    fn a_log_without_rows_is_an_error_naming_the_file_and_nothing_changes() {
+    fn a_log_without_readable_rows_is_an_error_naming_the_file_and_nothing_changes() {
         let mut app = RewardStudioApp::with_state(State::default());
         let before = app.state.clone();
-        let empty = simtrace::Log {
-            format: simtrace::LogFormat::SimTraceLog,
-            rows: Vec::new(),
-            summaries: Vec::new(),
-            skipped: Vec::new(),
-        };
-        app.use_log("empty.log".to_owned(), empty);
+        app.apply(Command::LoadFile {
+            file: "empty.log".to_owned(),
+            bytes: b"SIM_TRACE_LOG:0,1,2\n".to_vec(),
+        });
         let message = app.ui.message.clone().expect("a message");
         assert!(message.is_error, "{message:?}");
-        assert_eq!(message.text, "empty.log: the log has no step rows");
+        assert!(
+            message.text.starts_with("empty.log: no steps")
+                && message.text.contains(
+                    "empty.log: no readable step rows (line 1: SIM_TRACE_LOG line with 3 fields"
+                ),
+            "{}",
+            message.text
+        );
         assert!(app.log.is_none());
         assert_eq!(app.state, before);
     }

@@ -18,6 +18,15 @@ pub enum Command {
         file: String,
         bytes: Vec<u8>,
     },
+    /// Files dropped or picked together: a run's files (logs, simtrace CSVs, archives and
+    /// the JSON beside them) are read as one run, the others each as itself.
+    LoadFiles(Vec<(String, Vec<u8>)>),
+    /// Show (true) or hide the run window.
+    SetShowRun(bool),
+    /// The run's heatmap layer on the track view, or none.
+    SetHeatmap(Option<crate::analysis::run::HeatLayer>),
+    /// Show the browser's folder picker (a run as unpacked).
+    OpenFolder,
     SetReverse(bool),
     SetDropDuplicateWaypoints(bool),
     /// A changed design (already within its ranges). `gesture`: the pointer is held down (a

@@ -4,7 +4,7 @@
 use crate::app::canvas::{editor, track_view};
 use crate::app::panels::{
     code_panel, compare, designer, driver_panel, export_panel, paper_view, playback, plot_panel,
-    side_panel, top_bar,
+    run_view, side_panel, top_bar,
 };
 use crate::app::{Command, DriverKind, RewardStudioApp};
 
@@ -18,7 +18,12 @@ impl RewardStudioApp {
         self.advance_log_job();
         self.advance_python(ui.ctx());
         self.advance_training(ui.ctx());
-        if self.log_job.is_some() {
+        let analysing = self.live.run_analysis.advance(
+            self.log.as_ref(),
+            &self.live.track.track,
+            crate::app::live::run_analysis::ROWS_PER_FRAME,
+        );
+        if self.log_job.is_some() || analysing {
             ui.ctx().request_repaint();
         }
         let mut commands = Vec::new();
@@ -81,6 +86,24 @@ impl RewardStudioApp {
         }
         if self.state.use_python {
             code_panel::fix_window(ui.ctx(), &self.ui.code, &mut commands);
+        }
+        if self.state.show_run
+            && !self.state.editing
+            && let Some(log) = &self.log
+        {
+            run_view::window(
+                ui.ctx(),
+                &run_view::RunView {
+                    log,
+                    analysis: self.live.run_analysis.analysis(),
+                    progress: self.live.run_analysis.progress(Some(log)),
+                    rescored: self.live.run_analysis.rescored(),
+                    track_name: &self.live.track.name,
+                    heatmap: self.state.view.heatmap,
+                    driver: &self.state.driver,
+                },
+                &mut commands,
+            );
         }
         playback::shortcuts(ui.ctx(), &self.ui.playback, &mut commands);
         if !ui.input(|i| i.pointer.any_down()) {
@@ -277,7 +300,18 @@ impl RewardStudioApp {
                         .racing_line
                         .get(&self.live.track.track, &self.state)
                 });
+                let heatmap = self
+                    .state
+                    .view
+                    .heatmap
+                    .filter(|_| self.log.is_some())
+                    .zip(self.live.run_analysis.analysis())
+                    .map(|(layer, analysis)| track_view::Heat {
+                        maps: &analysis.heatmaps,
+                        layer,
+                    });
                 let extras = track_view::Extras {
+                    heatmap,
                     racing_line,
                     curvature_per_m: &curvature_per_m,
                     curve_threshold_per_m: design.segments.threshold_per_m,

@@ -225,7 +225,17 @@ impl RewardStudioApp {
 
     /// The file and row count of the log loaded for replay.
     pub fn loaded_log(&self) -> Option<(&str, usize)> {
-        self.log.as_ref().map(|l| (l.file.as_str(), l.rows.len()))
+        self.log.as_ref().map(|l| (l.file.as_str(), l.rows().len()))
+    }
+
+    /// The loaded run, when there is one.
+    pub fn loaded_run(&self) -> Option<&crate::deepracer::run::Run> {
+        self.log.as_ref().map(|l| l.run.as_ref())
+    }
+
+    /// The loaded run's last finished analysis.
+    pub fn run_analysis(&self) -> Option<&crate::analysis::run::RunAnalysis> {
+        self.live.run_analysis.analysis()
     }
 
     /// Whether the racing line computed last is the one of the track in use and the state
@@ -285,6 +295,22 @@ impl RewardStudioApp {
             "action_space": self.state.action_space,
             "log": self.loaded_log().map(|(file, _)| file),
             "loading": self.loading_progress(),
+            "run": self.log.as_ref().map(|log| serde_json::json!({
+                "episodes": log.run.episodes.len(),
+                "workers": log.run.workers,
+                "world_name": log.run.facts.world_name,
+                "found": log.found.as_ref().map(|f| f.entry.file_stem),
+                "track_note": log.found.as_ref().and_then(|f| f.note()),
+                "analysed": self.run_analysis().is_some(),
+                "iterations": self.run_analysis().map(|a| a.iterations.len()),
+                "evaluation": self.run_analysis().map(|a| a.evaluation.iter().map(|r| serde_json::json!({
+                    "trial": r.trial,
+                    "lap_s": r.lap_secs,
+                    "lap_s_metrics": r.metrics_lap_secs,
+                })).collect::<Vec<_>>()),
+                "show_window": self.state.show_run,
+                "heatmap": self.state.view.heatmap,
+            })),
             "training_iterations": self.training_iterations(),
             "episode": self.live.episode.metrics(),
             "playback_step": self.ui.playback.step,
@@ -354,10 +380,21 @@ impl eframe::App for RewardStudioApp {
         self.ui.frames += 1;
         self.ui.last_frame_cpu_secs = frame.info().cpu_usage;
         let mut commands = Vec::new();
-        for (file, read) in self.ui.inbox.collect(ui.ctx()) {
-            match read {
-                Ok(bytes) => commands.push(Command::LoadFile { file, bytes }),
-                Err(why) => self.show_error(format!("{file}: could not read the file: {why}")),
+        for batch in self.ui.inbox.collect(ui.ctx()) {
+            let mut read = Vec::with_capacity(batch.len());
+            for (file, bytes) in batch {
+                match bytes {
+                    Ok(bytes) => read.push((file, bytes)),
+                    Err(why) => self.show_error(format!("{file}: could not read the file: {why}")),
+                }
+            }
+            match read.len() {
+                0 => {}
+                1 => {
+                    let (file, bytes) = read.pop().expect("one");
+                    commands.push(Command::LoadFile { file, bytes });
+                }
+                _ => commands.push(Command::LoadFiles(read)),
             }
         }
         commands.extend(self.draw(ui));

@@ -63,6 +63,8 @@ pub struct State {
     pub show_paper: bool,
     /// How the action-space panel fits an action space to the racing line.
     pub action_fit: ActionFitSettings,
+    /// The run window (a loaded run's facts, learning curves, episodes, evaluation).
+    pub show_run: bool,
     /// Saves of session 5 and before (read, never written; [`State::migrate`] moves them
     /// into `track` and `design_origin`). Plain strings, empty when absent, as RON wrote them
     /// (an `Option` would want `Some("…")`).
@@ -209,6 +211,7 @@ impl Default for State {
             trail_by_difference: false,
             show_paper: false,
             action_fit: ActionFitSettings::default(),
+            show_run: true,
             legacy_track_stem: String::new(),
             legacy_user_track: None,
             legacy_preset: String::new(),

@@ -7,11 +7,11 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{Value, json};
 
-use crate::analysis::run::{RunAnalysis, analyze};
+use crate::analysis::run::{RunAnalysis, analyze, iterations_csv};
 use crate::deepracer::action_space::ActionSpace;
 use crate::deepracer::archive::Unpacker;
 use crate::deepracer::run::track_match::{self, MatchedBy, TrackMatch};
-use crate::deepracer::run::{FileKind, Phase, Run, RunReader};
+use crate::deepracer::run::{Phase, Run, RunReader};
 use crate::sim::Simulator;
 use crate::track::Track;
 
@@ -146,7 +146,7 @@ pub fn run(args: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), String> {
         Some(r) => Some(r.program_for(&Simulator::new(&track))?),
         None => None,
     };
-    let analysis = analyze(&run, &track, program.as_deref());
+    let analysis = analyze(&run, &track, program);
     if let Some(failure) = &analysis.reward_failure {
         eprintln!(
             "reward-studio: the reward failed, so later episodes are not re-scored: {failure}"
@@ -220,7 +220,7 @@ pub fn to_json(
         "skipped_lines": run.skipped.len(),
         "files": run.files.iter().map(|f| json!({
             "path": f.path,
-            "kind": file_kind_label(&f.kind),
+            "kind": f.kind.to_string(),
         })).collect::<Vec<_>>(),
         "iterations": analysis.iterations.iter().map(|r| json!({
             "iteration": r.iteration,
@@ -254,75 +254,9 @@ pub fn to_json(
     })
 }
 
-fn file_kind_label(kind: &FileKind) -> String {
-    match kind {
-        FileKind::Simtrace {
-            phase,
-            iteration,
-            rows,
-        } => format!(
-            "{} simtrace{}, {rows} rows",
-            phase.label(),
-            iteration.map_or(String::new(), |i| format!(" (iteration {i})"))
-        ),
-        FileKind::StepLog {
-            phase,
-            workers,
-            rows,
-            steps_used,
-        } => format!(
-            "{} log, {workers} worker(s), {rows} SIM_TRACE_LOG rows{}",
-            phase.label(),
-            if *steps_used {
-                ""
-            } else {
-                " (the simtrace CSVs were used)"
-            }
-        ),
-        FileKind::Log => "log (facts only)".to_owned(),
-        FileKind::Metrics { phase, entries } => {
-            format!("{} metrics, {entries} entries", phase.label())
-        }
-        FileKind::ModelMetadata => "model_metadata.json".to_owned(),
-        FileKind::Hyperparameters => "hyperparameters".to_owned(),
-        FileKind::RewardFunction => "reward function".to_owned(),
-        FileKind::TrainingParams => "training parameters".to_owned(),
-        FileKind::NotUsed => "not used".to_owned(),
-        FileKind::Unreadable(why) => format!("unreadable: {why}"),
-    }
-}
-
 fn cell(v: Option<f64>, decimals: usize) -> String {
     v.filter(|x| x.is_finite())
         .map_or_else(|| "–".to_owned(), |x| format!("{x:.decimals$}"))
-}
-
-/// The per-iteration table as CSV (empty cells where there is no value).
-pub fn iterations_csv(analysis: &RunAnalysis) -> String {
-    let mut text = String::from(
-        "iteration,episodes,laps_complete,completion_rate,mean_progress,mean_reward_logged,\
-         mean_reward_rescored,best_lap_s,mean_lap_s,steps\n",
-    );
-    let plain = |v: Option<f64>| {
-        v.filter(|x| x.is_finite())
-            .map_or(String::new(), |x| x.to_string())
-    };
-    for r in &analysis.iterations {
-        text.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{}\n",
-            r.iteration,
-            r.episodes,
-            r.laps_complete,
-            r.completion_rate,
-            r.mean_progress,
-            r.mean_reward_logged,
-            plain(r.mean_reward_rescored),
-            plain(r.best_lap_secs),
-            plain(r.mean_lap_secs),
-            r.steps
-        ));
-    }
-    text
 }
 
 fn tables(run: &Run, analysis: &RunAnalysis, track: &str, found: Option<&TrackMatch>) -> String {

@@ -144,7 +144,11 @@ impl Unpacker {
         let result = match &mut self.inner {
             Inner::Tar(walk) => walk.next(),
             Inner::Zip { archive, next } => zip_next(archive, next),
-            Inner::One(member) => member.take().map(Ok),
+            Inner::One(member) => {
+                let member = member.take();
+                self.consumed.store(self.total, Ordering::Relaxed);
+                member.map(Ok)
+            }
             Inner::Done => None,
         };
         match result {

@@ -485,7 +485,11 @@ fn a_dropped_log_is_replayed_on_its_track_and_re_scored() {
     harness.run();
     let app = harness.state();
     let message = app.message().unwrap();
-    assert!(message.is_error && message.text.starts_with("notes.txt: not a DeepRacer log"));
+    assert!(
+        message.is_error && message.text.starts_with("notes.txt: no steps"),
+        "{}",
+        message.text
+    );
     assert_eq!(app.state().driver.replay_episode, 1);
 }
 
@@ -1735,4 +1739,116 @@ fn a_racing_line_design_pays_against_the_tracks_line_and_exports_it() {
     harness.run();
     assert!(harness.state().export_text().is_none());
     assert_eq!(paid(&harness, Term::LineDistance), 0.0);
+}
+
+fn shared_run(file: &str) -> Vec<u8> {
+    shared(&format!("runs/{file}"))
+}
+
+#[test]
+fn a_dropped_run_archive_opens_the_run_window_with_its_curves_evaluation_and_episodes() {
+    use reward_studio::analysis::run::HeatLayer;
+    use reward_studio::app::Command;
+    use reward_studio::deepracer::action_space::ActionSpace;
+    let mut harness = harness(State::default());
+    harness.state_mut().apply(Command::LoadFile {
+        file: "droa.tar.gz".to_owned(),
+        bytes: shared_run("droa-2026-03-Spain_track.tar.gz"),
+    });
+    harness.run_steps(6);
+    let app = harness.state();
+    assert!(app.loading_progress().is_none());
+    assert_eq!(app.track().id, "Spain_track");
+    let ActionSpace::Discrete { actions } = &app.state().action_space else {
+        panic!("{:?}", app.state().action_space)
+    };
+    assert_eq!(actions.len(), 11, "the run's action space is in use");
+    let message = app.message().unwrap().text.clone();
+    assert!(
+        message.contains("43 episodes") && message.contains("2 iterations"),
+        "{message}"
+    );
+    let analysis = app.run_analysis().expect("analysed");
+    assert_eq!(analysis.iterations.len(), 2);
+    let rescored = analysis.iterations[0].mean_reward_rescored.unwrap();
+    // The window: the facts, and the tabs.
+    harness.get_by_label_contains("(by its track_len)");
+    harness.get_by_label("Learning curves");
+    harness.get_by_label("Evaluation").click();
+    harness.run();
+    harness.get_by_label("30.825");
+    harness.get_by_label("30.884");
+    // An episode clicked is replayed.
+    harness.get_by_label("Episodes").click();
+    harness.run();
+    harness
+        .get_by_label_contains("    3      it   0 ep     3")
+        .click_accesskit();
+    harness.run();
+    assert_eq!(harness.state().state().driver.replay_episode, 3);
+    let rows = harness.state().loaded_run().unwrap().episodes[3].rows.len();
+    assert_eq!(harness.state().episode().steps.len(), rows);
+    // A heatmap on the track.
+    harness.get_by_label("Heatmap on the track").click();
+    harness.run();
+    harness.get_by_label("Where the car went").click();
+    harness.run();
+    assert_eq!(
+        harness.state().state().view.heatmap,
+        Some(HeatLayer::Density)
+    );
+    // Another design re-scores the run; the logged curve stays.
+    harness.get_by_label("Preset").click();
+    harness.run();
+    harness.get_by_label("centerline").click();
+    harness.run_steps(4);
+    let after = harness.state().run_analysis().unwrap();
+    assert_ne!(after.iterations[0].mean_reward_rescored, Some(rescored));
+    assert_eq!(
+        after.iterations[0].mean_reward_logged,
+        analysis_logged(&harness)
+    );
+    // Closed, it stays closed until the next run.
+    harness.state_mut().apply(Command::SetShowRun(false));
+    harness.run();
+    assert!(harness.query_by_label("Learning curves").is_none());
+}
+
+fn analysis_logged(harness: &Harness<'static, RewardStudioApp>) -> f64 {
+    harness.state().run_analysis().unwrap().iterations[0].mean_reward_logged
+}
+
+/// The console run's three simtrace CSVs dropped together are one run of three iterations,
+/// on the older version of its track, which the window notes.
+#[test]
+fn files_dropped_together_are_one_run() {
+    use reward_studio::app::Command;
+    let mut files = Vec::new();
+    let mut unpacker = reward_studio::deepracer::archive::Unpacker::open(
+        "console.tar.gz",
+        shared_run("console-training-2022_august_open.tar.gz"),
+    )
+    .unwrap();
+    while let Some(member) = unpacker.next_member() {
+        let member = member.unwrap();
+        if member.path.ends_with("-iteration.csv") {
+            let name = member.path.rsplit('/').next().unwrap().to_owned();
+            files.push((name, member.bytes));
+        }
+    }
+    assert_eq!(files.len(), 3);
+    let mut harness = harness(State::default());
+    harness.state_mut().apply(Command::LoadFiles(files));
+    harness.run_steps(6);
+    let app = harness.state();
+    assert_eq!(app.track().id, "2022_august_open_ccw");
+    assert_eq!(app.run_analysis().unwrap().iterations.len(), 3);
+    // In the message and in the window's note.
+    harness.get_by_label("Note");
+    assert_eq!(
+        harness
+            .query_all_by_label_contains("recorded on another version of this track")
+            .count(),
+        2
+    );
 }

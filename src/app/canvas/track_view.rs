@@ -22,6 +22,8 @@ pub struct TrackViewState {
     pub show_lookahead: bool,
     /// Draw the racing line, coloured by its speed.
     pub show_racing_line: bool,
+    /// A loaded run's heatmap layer over the road, or none.
+    pub heatmap: Option<crate::analysis::run::HeatLayer>,
 }
 
 impl Default for TrackViewState {
@@ -33,6 +35,7 @@ impl Default for TrackViewState {
             centre_colour: CentreColour::Plain,
             show_lookahead: true,
             show_racing_line: false,
+            heatmap: None,
         }
     }
 }
@@ -62,6 +65,15 @@ pub struct Extras<'a> {
     pub reference_line_m: Option<&'a [DVec2]>,
     /// The racing line, when the overlay is on.
     pub racing_line: Option<&'a LiveRacingLine>,
+    /// A loaded run's heatmap, when one is shown.
+    pub heatmap: Option<Heat<'a>>,
+}
+
+/// A run's heatmap layer, drawn over the road.
+#[derive(Clone, Copy)]
+pub struct Heat<'a> {
+    pub maps: &'a crate::analysis::run::Heatmaps,
+    pub layer: crate::analysis::run::HeatLayer,
 }
 
 impl TrackViewState {
@@ -355,6 +367,9 @@ pub fn show(
         extras,
         border_width * 2.5,
     );
+    if let Some(heat) = extras.heatmap {
+        draw_heatmap(&painter, &transform, heat, rect, ui.visuals().text_color());
+    }
     draw_centre_line(&painter, &palette, &centre);
 
     draw_start_line(&painter, &inner, &outer, &centre);
@@ -727,6 +742,67 @@ pub(super) fn draw_start_line(
             Stroke::new(2.5, Color32::from_rgb(255, 80, 80)),
         );
     }
+}
+
+/// The range a heatmap's colours span: its values' 2nd to 98th percentile (one outlier cell
+/// does not wash out the rest); `None` without values. Counts start at 0.
+pub fn heat_range(values: &[(usize, f64)], counts: bool) -> Option<(f64, f64)> {
+    let mut sorted: Vec<f64> = values
+        .iter()
+        .map(|(_, v)| *v)
+        .filter(|v| v.is_finite())
+        .collect();
+    if sorted.is_empty() {
+        return None;
+    }
+    sorted.sort_by(f64::total_cmp);
+    let at = |q: f64| sorted[((sorted.len() - 1) as f64 * q).round() as usize];
+    let low = if counts { 0.0 } else { at(0.02) };
+    let high = at(0.98).max(low + 1e-9);
+    Some((low, high))
+}
+
+/// A run's heatmap: one square per cell that has a value, coloured low (blue) to high (green),
+/// with the range written in the lower right corner.
+fn draw_heatmap(
+    painter: &egui::Painter,
+    transform: &ScreenFromWorld,
+    heat: Heat<'_>,
+    rect: Rect,
+    text_colour: Color32,
+) {
+    use crate::analysis::run::HeatLayer;
+    let values = heat.maps.values(heat.layer);
+    let counts = matches!(heat.layer, HeatLayer::Density | HeatLayer::OffTrack);
+    let Some((low, high)) = heat_range(&values, counts) else {
+        return;
+    };
+    let half = heat.maps.cell_m / 2.0;
+    let mut mesh = Mesh::default();
+    for (k, v) in &values {
+        let centre = heat.maps.centre_m(*k);
+        let a = transform.apply(centre + DVec2::new(-half, half));
+        let b = transform.apply(centre + DVec2::new(half, -half));
+        let colour = reward_colour((v - low) / (high - low)).gamma_multiply(0.85);
+        mesh.add_colored_rect(Rect::from_two_pos(a, b), colour);
+    }
+    painter.add(Shape::mesh(mesh));
+    let unit = match heat.layer {
+        HeatLayer::Density => " steps",
+        HeatLayer::OffTrack => " exits",
+        HeatLayer::Speed => " m/s",
+        HeatLayer::RewardLogged | HeatLayer::RewardRescored => "",
+    };
+    painter.text(
+        rect.right_bottom() + vec2(-16.0, -16.0),
+        egui::Align2::RIGHT_BOTTOM,
+        format!(
+            "{}: {low:.2}–{high:.2}{unit} (blue to green)",
+            heat.layer.label()
+        ),
+        egui::FontId::proportional(12.0),
+        text_colour,
+    );
 }
 
 /// A "1 m" (or 5 m, 10 m) scale bar in the bottom-left corner, so the drawing reads to scale.

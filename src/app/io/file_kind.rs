@@ -14,6 +14,8 @@ pub enum FileKind {
     Design,
     /// Named `.csv`/`.log`/`.txt`, or text that is neither JSON nor `.npy`.
     Log,
+    /// A `.tar.gz`, `.tgz`, `.tar`, `.zip` or `.gz` (by its first bytes): a run as downloaded.
+    Archive,
     /// Anything else: a `.npy` route file or our JSON track (the track loader says what is
     /// wrong with it otherwise).
     Track,
@@ -23,6 +25,10 @@ impl FileKind {
     pub fn of(file: &str, bytes: &[u8]) -> Self {
         if file.to_lowercase().ends_with(".py") {
             return Self::Python;
+        }
+        let tar = bytes.len() > 262 && &bytes[257..262] == b"ustar";
+        if bytes.starts_with(&[0x1f, 0x8b]) || bytes.starts_with(b"PK\x03\x04") || tar {
+            return Self::Archive;
         }
         // The content is parsed once; the loader of the kind then parses it for real.
         if let Ok(value) = serde_json::from_slice::<serde_json::Value>(bytes) {

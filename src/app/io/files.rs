@@ -6,35 +6,48 @@
 /// A dropped file's name and its bytes, or why it could not be read.
 pub type DroppedFile = (String, Result<Vec<u8>, String>);
 
+/// The files dropped or picked together (a run is often several).
+pub type DroppedBatch = Vec<DroppedFile>;
+
 #[derive(Default)]
 pub struct FileInbox {
     #[cfg(target_arch = "wasm32")]
-    pending: std::rc::Rc<std::cell::RefCell<Vec<DroppedFile>>>,
+    pending: std::rc::Rc<std::cell::RefCell<Vec<DroppedBatch>>>,
 }
 
 impl FileInbox {
-    /// The files dropped this frame (native) or read since the last frame (web).
-    pub fn collect(&self, ctx: &egui::Context) -> Vec<DroppedFile> {
+    /// The files dropped this frame (native) or read since the last frame (web), batch by
+    /// batch as they were dropped or picked together.
+    pub fn collect(&self, ctx: &egui::Context) -> Vec<DroppedBatch> {
         let dropped = ctx.input(|i| i.raw.dropped_files.clone());
         #[cfg(not(target_arch = "wasm32"))]
         {
             let _ = self;
-            dropped
-                .into_iter()
-                .map(|file| {
-                    let name = file_name(file.path());
-                    (name, file.bytes())
-                })
-                .collect()
+            if dropped.is_empty() {
+                return Vec::new();
+            }
+            vec![
+                dropped
+                    .into_iter()
+                    .map(|file| {
+                        let name = file_name(file.path());
+                        (name, file.bytes())
+                    })
+                    .collect(),
+            ]
         }
         #[cfg(target_arch = "wasm32")]
         {
-            for file in dropped {
+            if !dropped.is_empty() {
                 let pending = self.pending.clone();
                 let ctx = ctx.clone();
                 wasm_bindgen_futures::spawn_local(async move {
-                    let read = file.bytes_async().await;
-                    pending.borrow_mut().push((file_name(file.path()), read));
+                    let mut batch = Vec::with_capacity(dropped.len());
+                    for file in dropped {
+                        let read = file.bytes_async().await;
+                        batch.push((file_name(file.path()), read));
+                    }
+                    pending.borrow_mut().push(batch);
                     ctx.request_repaint();
                 });
             }
@@ -51,6 +64,16 @@ impl FileInbox {
     ///
     /// Returns why it could not open (natively: drop the file on the window instead).
     pub fn open_dialog(&self, ctx: &egui::Context) -> Result<(), String> {
+        self.picker(ctx, false)
+    }
+
+    /// Show the browser's folder picker: every file under the folder arrives as one batch,
+    /// each named by its path inside the folder (`run/sim-trace/training/…/0-iteration.csv`).
+    pub fn open_folder_dialog(&self, ctx: &egui::Context) -> Result<(), String> {
+        self.picker(ctx, true)
+    }
+
+    fn picker(&self, ctx: &egui::Context, folder: bool) -> Result<(), String> {
         #[cfg(target_arch = "wasm32")]
         {
             use wasm_bindgen::JsCast as _;
@@ -60,25 +83,39 @@ impl FileInbox {
                 new_element("input").map_err(|what| fail(&what))?;
             input.set_type("file");
             input.set_multiple(true);
-            input.set_accept(".npy,.json,.csv,.log,.txt,.py");
+            if folder {
+                input
+                    .set_attribute("webkitdirectory", "")
+                    .map_err(|_| fail("webkitdirectory"))?;
+            } else {
+                input.set_accept(".npy,.json,.csv,.log,.txt,.py,.gz,.tgz,.tar,.zip");
+            }
             let pending = self.pending.clone();
             let ctx = ctx.clone();
             let picked = input.clone();
             let on_change = Closure::<dyn FnMut()>::new(move || {
                 let Some(files) = picked.files() else { return };
-                for i in 0..files.length() {
-                    let Some(file) = files.get(i) else { continue };
-                    let pending = pending.clone();
-                    let ctx = ctx.clone();
-                    wasm_bindgen_futures::spawn_local(async move {
+                let files: Vec<web_sys::File> =
+                    (0..files.length()).filter_map(|i| files.get(i)).collect();
+                let pending = pending.clone();
+                let ctx = ctx.clone();
+                wasm_bindgen_futures::spawn_local(async move {
+                    let mut batch = Vec::with_capacity(files.len());
+                    for file in files {
                         let read = wasm_bindgen_futures::JsFuture::from(file.array_buffer())
                             .await
                             .map(|buffer| js_sys::Uint8Array::new(&buffer).to_vec())
                             .map_err(|e| format!("{e:?}"));
-                        pending.borrow_mut().push((file.name(), read));
-                        ctx.request_repaint();
-                    });
-                }
+                        // A folder's files carry their path inside it.
+                        let relative = js_sys::Reflect::get(&file, &"webkitRelativePath".into())
+                            .ok()
+                            .and_then(|v| v.as_string())
+                            .filter(|p| !p.is_empty());
+                        batch.push((relative.unwrap_or_else(|| file.name()), read));
+                    }
+                    pending.borrow_mut().push(batch);
+                    ctx.request_repaint();
+                });
             });
             input.set_onchange(Some(on_change.as_ref().unchecked_ref()));
             // The input lives as long as the page may call back into it.
@@ -88,8 +125,8 @@ impl FileInbox {
         }
         #[cfg(not(target_arch = "wasm32"))]
         {
-            let _ = (self, ctx);
-            Err("no open dialog in the desktop app: drop the file on the window".to_owned())
+            let _ = (self, ctx, folder);
+            Err("no open dialog in the desktop app: drop the files on the window".to_owned())
         }
     }
 }
@@ -127,7 +164,8 @@ pub fn show_drop_hint(ctx: &egui::Context) {
     painter.text(
         screen.center(),
         egui::Align2::CENTER_CENTER,
-        "Drop a track, a design, a reward_function.py, a log, a model_metadata.json or a policy",
+        "Drop a track, a design, a reward_function.py, a log or a run's archive, a \
+         model_metadata.json or a policy",
         egui::FontId::proportional(20.0),
         egui::Color32::WHITE,
     );

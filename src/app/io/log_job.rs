@@ -1,26 +1,62 @@
-//! Reading a log a piece per frame, so that a large file shows its progress and can be
-//! cancelled while the app stays responsive.
+//! Reading a run — one simtrace CSV or log, several files, a folder, or an archive as
+//! downloaded — a piece per frame, so that a large one shows its progress and can be cancelled
+//! while the app stays responsive.
 
-use crate::deepracer::simtrace::{Log, LogParser, LogRow};
+use std::collections::VecDeque;
+use std::rc::Rc;
 
-/// A simtrace CSV or log, loaded for replay (kept in memory only: logs can be large).
-#[derive(Clone, Debug, PartialEq)]
+use crate::deepracer::archive::{ArchiveKind, Unpacker};
+use crate::deepracer::run::track_match::TrackMatch;
+use crate::deepracer::run::{Run, RunReader, StepFile};
+use crate::deepracer::simtrace::LogRow;
+
+/// A run loaded for replay and analysis (kept in memory only: runs can be large).
+#[derive(Clone, Debug)]
 pub struct LoadedLog {
+    /// The file's name (or the first of them, "and N more").
     pub file: String,
-    pub rows: Vec<LogRow>,
-    /// Each episode's rows.
+    pub run: Rc<Run>,
+    /// The built-in track it was found to be recorded on.
+    pub found: Option<TrackMatch>,
+    /// Each episode's rows (in the run's order: training, then evaluation).
     pub episodes: Vec<std::ops::Range<usize>>,
 }
 
+impl PartialEq for LoadedLog {
+    fn eq(&self, other: &Self) -> bool {
+        self.file == other.file && Rc::ptr_eq(&self.run, &other.run)
+    }
+}
+
 impl LoadedLog {
+    pub fn new(file: String, run: Run, found: Option<TrackMatch>) -> Self {
+        let episodes = run.episodes.iter().map(|e| e.rows.clone()).collect();
+        Self {
+            file,
+            run: Rc::new(run),
+            found,
+            episodes,
+        }
+    }
+
+    pub fn rows(&self) -> &[LogRow] {
+        &self.run.rows
+    }
+
     pub fn episode_label(&self, k: usize) -> String {
-        match self.episodes.get(k) {
-            Some(range) => {
-                let first = &self.rows[range.start];
-                let last = &self.rows[range.end - 1];
+        match (self.episodes.get(k), self.run.episodes.get(k)) {
+            (Some(range), Some(episode)) => {
+                let last = &self.run.rows[range.end - 1];
+                let iteration = episode
+                    .iteration
+                    .map_or(String::new(), |i| format!("iteration {i}, "));
+                let phase = match episode.phase {
+                    crate::deepracer::run::Phase::Training => "",
+                    crate::deepracer::run::Phase::Evaluation => "evaluation ",
+                };
                 format!(
-                    "{k}: episode {}, {} steps, {}",
-                    first.episode,
+                    "{k}: {phase}{iteration}episode {}, {} steps, {}",
+                    episode.episode,
                     range.len(),
                     if last.status.is_empty() {
                         "?"
@@ -29,68 +65,119 @@ impl LoadedLog {
                     }
                 )
             }
-            None => "none".to_owned(),
+            _ => "none".to_owned(),
         }
     }
 }
 
-/// How much of the file one frame parses.
+/// How much one frame reads: bytes of archive members, or of a step file's text.
 pub const BYTES_PER_FRAME: usize = 1 << 20;
 
+/// A run being read: the files given, each opened as an archive (or a plain file), their
+/// members sorted into the run, files of steps parsed a piece at a time.
 pub struct LogJob {
+    /// What the progress bar names.
     pub file: String,
-    text: String,
-    /// Taken when the file is read.
-    parser: Option<LogParser>,
-    offset: usize,
-    line_no: usize,
+    inputs: VecDeque<(String, Vec<u8>)>,
+    total_bytes: u64,
+    /// Bytes of the inputs finished.
+    done_bytes: u64,
+    /// The input being unpacked: (its size, whether it is an archive, its name, the unpacker).
+    current: Option<(u64, bool, String, Unpacker)>,
+    /// The unpacker's progress before the member being parsed was read.
+    member_start: f64,
+    steps: Option<StepFile>,
+    reader: RunReader,
 }
 
 impl LogJob {
-    /// Start reading `bytes` (a simtrace CSV or a log); an error names the file.
-    pub fn start(file: String, bytes: &[u8]) -> Result<Self, String> {
-        let text = String::from_utf8_lossy(bytes).into_owned();
-        let (parser, offset) = LogParser::new(&text).map_err(|e| format!("{file}: {e}"))?;
-        let line_no = parser.first_line_no;
-        Ok(Self {
+    /// Start reading `files` (name, bytes) as one run.
+    pub fn start(files: Vec<(String, Vec<u8>)>) -> Self {
+        let file = match files.len() {
+            0 => String::new(),
+            1 => files[0].0.clone(),
+            n => format!("{} and {} more", files[0].0, n - 1),
+        };
+        let total_bytes = files.iter().map(|(_, b)| b.len() as u64).sum();
+        Self {
             file,
-            text,
-            parser: Some(parser),
-            offset,
-            line_no,
-        })
+            inputs: files.into(),
+            total_bytes,
+            done_bytes: 0,
+            current: None,
+            member_start: 0.0,
+            steps: None,
+            reader: RunReader::default(),
+        }
     }
 
-    /// The share of the file read, 0 to 1.
+    /// The share read, 0 to 1.
     pub fn progress(&self) -> f32 {
-        if self.text.is_empty() {
-            1.0
-        } else {
-            self.offset as f32 / self.text.len() as f32
+        if self.total_bytes == 0 {
+            return 1.0;
         }
+        let current = self.current.as_ref().map_or(0.0, |(size, _, _, unpacker)| {
+            // The member being parsed counts by the share of it parsed.
+            let within = self.steps.as_ref().map_or(1.0, StepFile::progress);
+            let now = unpacker.progress();
+            *size as f64 * (self.member_start + (now - self.member_start) * within)
+        });
+        ((self.done_bytes as f64 + current) / self.total_bytes as f64).min(1.0) as f32
     }
 
-    /// Parse about `budget_bytes` more (whole lines); the log once the file is read.
-    pub fn advance(&mut self, budget_bytes: usize) -> Option<Result<Log, String>> {
-        let parser = self.parser.as_mut()?;
-        if self.offset < self.text.len() {
-            // Search the bytes: `wanted` may fall inside a multi-byte character, and a '\n'
-            // byte never does, so the piece always ends on a character boundary.
-            let wanted = (self.offset + budget_bytes.max(1)).min(self.text.len());
-            let end = self.text.as_bytes()[wanted..]
-                .iter()
-                .position(|&b| b == b'\n')
-                .map_or(self.text.len(), |i| wanted + i + 1);
-            let piece = &self.text[self.offset..end];
-            parser.feed(piece, self.line_no);
-            self.line_no += piece.lines().count();
-            self.offset = end;
+    /// Read about `budget_bytes` more; the run once every file is read (an error names the
+    /// files when they hold no steps).
+    pub fn advance(&mut self, budget_bytes: usize) -> Option<Result<Run, String>> {
+        let mut spent = 0usize;
+        while spent < budget_bytes {
+            if let Some(steps) = self.steps.as_mut() {
+                if !steps.advance(budget_bytes - spent) {
+                    return None;
+                }
+                // Its bytes were counted when the member was read.
+                let steps = self.steps.take().expect("checked above");
+                self.reader.add_steps(steps);
+                continue;
+            }
+            if let Some((size, archive, name, unpacker)) = self.current.as_mut() {
+                self.member_start = unpacker.progress();
+                match unpacker.next_member() {
+                    Some(Ok(mut member)) => {
+                        spent += member.bytes.len();
+                        if *archive {
+                            member.path = format!("{name}/{}", member.path);
+                        }
+                        self.steps = self.reader.open(member);
+                    }
+                    Some(Err(e)) => self.reader.add_error(&e),
+                    None => {
+                        self.done_bytes += *size;
+                        self.current = None;
+                    }
+                }
+                continue;
+            }
+            match self.inputs.pop_front() {
+                Some((name, bytes)) => {
+                    let size = bytes.len() as u64;
+                    match Unpacker::open(&name, bytes) {
+                        Ok(unpacker) => {
+                            let archive = unpacker.kind() != ArchiveKind::Plain;
+                            self.current = Some((size, archive, name, unpacker));
+                        }
+                        Err(e) => {
+                            self.done_bytes += size;
+                            self.reader.add_error(&e);
+                        }
+                    }
+                }
+                None => {
+                    let reader = std::mem::take(&mut self.reader);
+                    return Some(reader.finish().map_err(|e| format!("{}: {e}", self.file)));
+                }
+            }
         }
-        if self.offset < self.text.len() {
-            return None;
-        }
-        let parser = self.parser.take()?;
-        Some(parser.finish().map_err(|e| format!("{}: {e}", self.file)))
+        None
     }
 }
 
@@ -100,7 +187,7 @@ mod tests {
 
     /// A real robomaker log, repeated to over 3 MiB, with a line of multi-byte characters
     /// (and bytes that decode to U+FFFD, three bytes each) after every trace line: the chunk
-    /// boundaries land inside characters, and the log still loads whole.
+    /// boundaries land inside characters, and the log still loads whole, over several frames.
     #[test]
     fn a_large_log_with_multi_byte_characters_at_the_chunk_boundaries_loads() {
         let path = concat!(
@@ -123,23 +210,26 @@ mod tests {
             }
             copies += 1;
         }
-        let mut job = LogJob::start("big.log".to_owned(), &bytes).unwrap();
-        let mut inside_a_character = 0;
+        // Not UTF-8 as a whole (the \xff\xfe): the job reads it as this text.
+        let text = String::from_utf8_lossy(&bytes).into_owned();
+        let boundaries_inside = (1..text.len() / BYTES_PER_FRAME)
+            .filter(|k| !text.is_char_boundary(k * BYTES_PER_FRAME))
+            .count();
+        assert!(
+            boundaries_inside >= 1,
+            "no boundary fell inside a character"
+        );
+        let mut job = LogJob::start(vec![("big.log".to_owned(), bytes)]);
+        let mut frames = 0;
         let result = loop {
-            let wanted = job.offset + BYTES_PER_FRAME;
-            if wanted < job.text.len() && !job.text.is_char_boundary(wanted) {
-                inside_a_character += 1;
-            }
+            frames += 1;
             if let Some(result) = job.advance(BYTES_PER_FRAME) {
                 break result;
             }
+            assert!(job.progress() < 1.0);
         };
-        assert!(
-            inside_a_character >= 1,
-            "no boundary fell inside a character"
-        );
-        let log = result.unwrap();
-        assert_eq!(log.rows.len(), copies * trace_lines);
-        assert_eq!(job.progress(), 1.0);
+        assert!(frames >= 3, "read in {frames} frames");
+        let run = result.unwrap();
+        assert_eq!(run.rows.len(), copies * trace_lines);
     }
 }

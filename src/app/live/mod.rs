@@ -22,6 +22,7 @@ use std::sync::Arc;
 pub mod comparison;
 pub mod python;
 pub mod racing_line;
+pub mod run_analysis;
 pub mod training;
 
 pub use comparison::Comparison;
@@ -183,6 +184,8 @@ pub struct Live {
     pub racing_line: racing_line::RacingLineCache,
     /// The action space fitted to the racing line last, with what the fit found.
     pub fitted_actions: Option<crate::drivers::racing_line::LineActions>,
+    /// The loaded run's analysis (learning curves, heatmaps), re-scored by the design.
+    pub run_analysis: run_analysis::RunAnalysisCache,
 }
 
 /// A Python A's scorers.
@@ -208,6 +211,7 @@ impl Live {
             python_a: None,
             racing_line: racing_line::RacingLineCache::default(),
             fitted_actions: None,
+            run_analysis: run_analysis::RunAnalysisCache::default(),
         };
         // The drawing is done; the rest follows from the track.
         live.update(Changes::TRACK | Changes::COMPARISON, inputs);
@@ -264,6 +268,12 @@ impl Live {
         }
         if changes.episode() || changes.comparison {
             self.update_comparison(inputs);
+        }
+        if changes.episode() {
+            let design = state.active_python().is_none().then_some(&state.design);
+            let line = design.and_then(|_| self.racing_line.paying_line(&self.track.track, state));
+            self.run_analysis
+                .sync(inputs.log, &self.track.track, design, line);
         }
         changes.episode()
     }
@@ -538,7 +548,7 @@ pub fn simulate_with(
         .and_then(|log| {
             let last = log.episodes.len().checked_sub(1)?;
             let range = log.episodes[settings.replay_episode.min(last)].clone();
-            Some(&log.rows[range])
+            Some(&log.rows()[range])
         });
     let policy = policy.filter(|_| {
         matches!(

@@ -333,7 +333,7 @@ fn driver_controls(
                     "{}: {} episodes, {} rows",
                     log.file,
                     log.episodes.len(),
-                    log.rows.len()
+                    log.rows().len()
                 ));
                 let selected = driver
                     .replay_episode

@@ -127,17 +127,30 @@ fn track_options(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) 
     {
         commands.push(Command::SetDropDuplicateWaypoints(drop));
     }
-    if crate::app::io::files::FileInbox::HAS_OPEN_DIALOG
-        && ui.button("Open file...").on_hover_text(OPEN_HINT).clicked()
-    {
-        commands.push(Command::OpenFile);
+    if crate::app::io::files::FileInbox::HAS_OPEN_DIALOG {
+        ui.horizontal(|ui| {
+            if ui.button("Open file...").on_hover_text(OPEN_HINT).clicked() {
+                commands.push(Command::OpenFile);
+            }
+            if ui
+                .button("Open folder...")
+                .on_hover_text(
+                    "A training run as unpacked: every simtrace CSV, log and metrics file \
+                     under the folder is read as one run",
+                )
+                .clicked()
+            {
+                commands.push(Command::OpenFolder);
+            }
+        });
     }
     // A wrapping label: it must not widen the panel.
     ui.add(
         egui::Label::new(
             egui::RichText::new(
                 "Drop files on the window: a .npy route or .json track, a design .json, a \
-                 simtrace .csv or log to replay, a model_metadata.json, a policy .json.",
+                 simtrace .csv or log, or a whole run as downloaded (.tar.gz, .zip, several \
+                 files), a model_metadata.json, a policy .json.",
             )
             .small()
             .weak(),
@@ -147,7 +160,8 @@ fn track_options(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) 
 }
 
 const OPEN_HINT: &str = "A DeepRacer .npy route file or a Reward Studio .json track; a design \
-    .json; a simtrace .csv or a robomaker log (replayed and re-scored); a model_metadata.json \
+    .json; a simtrace .csv, a robomaker log or a training run's .tar.gz / .zip (analysed, \
+    replayed and re-scored; several files picked together are one run); a model_metadata.json \
     (its action space); a policy .json (it drives)";
 
 /// The prose of a tracks.json description, without its "Length: … / Width: …" lines: those are

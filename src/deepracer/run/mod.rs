@@ -94,6 +94,47 @@ pub enum FileKind {
     Unreadable(String),
 }
 
+impl fmt::Display for FileKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let text = match self {
+            FileKind::Simtrace {
+                phase,
+                iteration,
+                rows,
+            } => format!(
+                "{} simtrace{}, {rows} rows",
+                phase.label(),
+                iteration.map_or(String::new(), |i| format!(" (iteration {i})"))
+            ),
+            FileKind::StepLog {
+                phase,
+                workers,
+                rows,
+                steps_used,
+            } => format!(
+                "{} log, {workers} worker(s), {rows} SIM_TRACE_LOG rows{}",
+                phase.label(),
+                if *steps_used {
+                    ""
+                } else {
+                    " (the simtrace CSVs were used)"
+                }
+            ),
+            FileKind::Log => "log (facts only)".to_owned(),
+            FileKind::Metrics { phase, entries } => {
+                format!("{} metrics, {entries} entries", phase.label())
+            }
+            FileKind::ModelMetadata => "model_metadata.json".to_owned(),
+            FileKind::Hyperparameters => "hyperparameters".to_owned(),
+            FileKind::RewardFunction => "reward function".to_owned(),
+            FileKind::TrainingParams => "training parameters".to_owned(),
+            FileKind::NotUsed => "not used".to_owned(),
+            FileKind::Unreadable(why) => format!("unreadable: {why}"),
+        };
+        f.write_str(&text)
+    }
+}
+
 /// One file of the run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunFile {
@@ -203,8 +244,94 @@ pub struct RunReader {
 impl RunReader {
     /// Sort one file into the run and read what it holds.
     pub fn add(&mut self, member: Member) {
+        if let Some(mut steps) = self.open(member) {
+            while !steps.advance(usize::MAX) {}
+            self.add_steps(steps);
+        }
+    }
+
+    /// Sort one file into the run: a file of steps (a simtrace CSV, a log with
+    /// `SIM_TRACE_LOG` lines) comes back to be parsed a piece at a time
+    /// ([`StepFile::advance`]) and then handed to [`RunReader::add_steps`]; any other file is
+    /// read now.
+    pub fn open(&mut self, member: Member) -> Option<StepFile> {
         let path = member.path;
-        let kind = self.read(&path, member.bytes);
+        match self.read(&path, member.bytes) {
+            Read::Done(kind) => {
+                self.files.push(RunFile { path, kind });
+                None
+            }
+            Read::Steps {
+                text,
+                phase,
+                iteration,
+                csv,
+            } => match StepParser::new(&text, csv) {
+                Ok((parser, offset)) => Some(StepFile {
+                    line_no: parser.first_line_no(),
+                    path,
+                    text,
+                    phase,
+                    iteration,
+                    parser,
+                    offset,
+                }),
+                Err(e) => {
+                    self.files.push(RunFile {
+                        path,
+                        kind: FileKind::Unreadable(e.to_string()),
+                    });
+                    None
+                }
+            },
+        }
+    }
+
+    /// A file of steps, parsed: its steps join the run.
+    pub fn add_steps(&mut self, file: StepFile) {
+        let StepFile {
+            path,
+            phase,
+            iteration,
+            parser,
+            ..
+        } = file;
+        let kind = match parser.finish() {
+            Err(e) => FileKind::Unreadable(e.to_string()),
+            Ok(Parsed::Csv(log)) => {
+                let rows = log.rows.len();
+                self.note_skipped(&path, &log.skipped);
+                self.simtraces.push(SimtraceFile {
+                    path: path.clone(),
+                    phase,
+                    iteration,
+                    log,
+                });
+                FileKind::Simtrace {
+                    phase,
+                    iteration,
+                    rows,
+                }
+            }
+            Ok(Parsed::Workers(workers)) => {
+                let rows = workers.iter().map(|w| w.log.rows.len()).sum();
+                for worker in &workers {
+                    self.note_skipped(&path, &worker.log.skipped);
+                }
+                let count = workers.len();
+                self.step_logs.push(StepLogFile {
+                    phase,
+                    file_index: self.files.len(),
+                    workers,
+                });
+                FileKind::StepLog {
+                    phase,
+                    workers: count,
+                    rows,
+                    steps_used: false,
+                }
+            }
+        };
         self.files.push(RunFile { path, kind });
     }
 
@@ -221,7 +348,7 @@ impl RunReader {
         &self.files
     }
 
-    fn read(&mut self, path: &str, bytes: Vec<u8>) -> FileKind {
+    fn read(&mut self, path: &str, bytes: Vec<u8>) -> Read {
         let name = path.rsplit('/').next().unwrap_or(path);
         let lower = name.to_lowercase();
         let text_kind = lower.ends_with(".csv")
@@ -233,51 +360,45 @@ impl RunReader {
             || lower.ends_with(".yml")
             || !lower.contains('.');
         if !text_kind {
-            return FileKind::NotUsed;
+            return Read::Done(FileKind::NotUsed);
         }
-        let Ok(text) = String::from_utf8(bytes) else {
-            return if lower.ends_with(".csv") || lower.ends_with(".log") {
-                FileKind::Unreadable("not UTF-8 text".to_owned())
-            } else {
-                FileKind::NotUsed
-            };
+        let text = match String::from_utf8(bytes) {
+            Ok(text) => text,
+            // Logs carry stray bytes (a process's binary output): read as text with
+            // replacement characters. Anything else that is not text is not for us.
+            Err(e)
+                if lower.ends_with(".log")
+                    || lower.ends_with(".txt")
+                    || lower.ends_with(".csv")
+                    || !lower.contains('.') =>
+            {
+                String::from_utf8_lossy(e.as_bytes()).into_owned()
+            }
+            Err(_) => return Read::Done(FileKind::NotUsed),
         };
         let phase = Phase::of_path(path);
         if lower.ends_with(".json") {
-            return self.read_json(path, &lower, phase, &text);
+            return Read::Done(self.read_json(path, &lower, phase, &text));
         }
         if lower.ends_with(".py") {
             if lower == "reward_function.py" || text.contains("def reward_function") {
                 self.reward_function.get_or_insert((path.to_owned(), text));
-                return FileKind::RewardFunction;
+                return Read::Done(FileKind::RewardFunction);
             }
-            return FileKind::NotUsed;
+            return Read::Done(FileKind::NotUsed);
         }
         if lower.ends_with(".yaml") || lower.ends_with(".yml") {
             let facts = facts::log_facts(path, &text);
             self.file_facts.merge(facts);
-            return FileKind::TrainingParams;
+            return Read::Done(FileKind::TrainingParams);
         }
         let trimmed = text.trim_start_matches('\u{feff}').trim_start();
         if trimmed.starts_with("episode,") {
-            return match crate::deepracer::simtrace::parse_log(&text) {
-                Ok(log) => {
-                    let rows = log.rows.len();
-                    let iteration = iteration_of(name);
-                    self.note_skipped(path, &log.skipped);
-                    self.simtraces.push(SimtraceFile {
-                        path: path.to_owned(),
-                        phase,
-                        iteration,
-                        log,
-                    });
-                    FileKind::Simtrace {
-                        phase,
-                        iteration,
-                        rows,
-                    }
-                }
-                Err(e) => FileKind::Unreadable(e.to_string()),
+            return Read::Steps {
+                text,
+                phase,
+                iteration: iteration_of(name),
+                csv: true,
             };
         }
         // A log: its facts, and its steps split by worker. Its phase: its path, else its
@@ -291,32 +412,17 @@ impl RunReader {
         self.log_facts[phase as usize].merge(facts);
         if !text.contains("SIM_TRACE_LOG:") {
             let is_log = lower.ends_with(".log") || lower.ends_with(".txt");
-            return if is_log {
+            return Read::Done(if is_log {
                 FileKind::Log
             } else {
                 FileKind::NotUsed
-            };
+            });
         }
-        match split_by_worker(&text) {
-            Ok(workers) => {
-                let rows = workers.iter().map(|w| w.log.rows.len()).sum();
-                for worker in &workers {
-                    self.note_skipped(path, &worker.log.skipped);
-                }
-                let count = workers.len();
-                self.step_logs.push(StepLogFile {
-                    phase,
-                    file_index: self.files.len(),
-                    workers,
-                });
-                FileKind::StepLog {
-                    phase,
-                    workers: count,
-                    rows,
-                    steps_used: false,
-                }
-            }
-            Err(e) => FileKind::Unreadable(e.to_string()),
+        Read::Steps {
+            text,
+            phase,
+            iteration: None,
+            csv: false,
         }
     }
 
@@ -564,42 +670,166 @@ fn push_episodes(
 /// assert_eq!(workers[1].log.rows[2].line, 5); // line numbers are the file's
 /// ```
 pub fn split_by_worker(text: &str) -> Result<Vec<WorkerLog>, LogError> {
-    let (template, _) = LogParser::new(text)?;
-    let mut groups: Vec<(String, LogParser)> = Vec::new();
-    for (k, line) in text.lines().enumerate() {
-        let Some(at) = line
-            .find("SIM_TRACE_LOG:")
-            .or_else(|| line.find("Training>"))
-        else {
-            continue;
-        };
-        let key = worker_key(&line[..at]);
-        let parser = match groups.iter_mut().position(|(g, _)| *g == key) {
-            Some(i) => &mut groups[i].1,
-            None => {
-                groups.push((key, template.clone()));
-                &mut groups.last_mut().expect("pushed").1
-            }
-        };
-        parser.feed(line, k + 1);
+    let (mut parser, offset) = StepParser::new(text, false)?;
+    parser.feed(&text[offset..], parser.first_line_no());
+    match parser.finish()? {
+        Parsed::Workers(workers) => Ok(workers),
+        Parsed::Csv(_) => unreachable!("a parser of logs gives workers"),
     }
-    let mut out: Vec<WorkerLog> = Vec::new();
-    let mut first_error = None;
-    for (key, parser) in groups {
-        match parser.finish() {
-            Ok(log) => out.push(WorkerLog { key, log }),
-            // A prefix with only summary lines (another node's) holds no steps.
-            Err(e) => {
-                first_error.get_or_insert(e);
-            }
+}
+
+/// What [`RunReader::read`] made of a file.
+enum Read {
+    Done(FileKind),
+    /// A file of steps, to be parsed.
+    Steps {
+        text: String,
+        phase: Phase,
+        iteration: Option<usize>,
+        csv: bool,
+    },
+}
+
+/// A file of steps being parsed a piece at a time: its text is held once, until it is parsed.
+pub struct StepFile {
+    path: String,
+    text: String,
+    phase: Phase,
+    iteration: Option<usize>,
+    parser: StepParser,
+    /// Bytes of `text` parsed.
+    offset: usize,
+    /// The line number of the next line.
+    line_no: usize,
+}
+
+impl StepFile {
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+
+    /// Parse about `budget_bytes` more (whole lines); `true` once the whole file is parsed.
+    pub fn advance(&mut self, budget_bytes: usize) -> bool {
+        if self.offset < self.text.len() {
+            // Search the bytes: `wanted` may fall inside a multi-byte character, and a '\n'
+            // byte never does, so the piece always ends on a character boundary.
+            let wanted = self
+                .offset
+                .saturating_add(budget_bytes.max(1))
+                .min(self.text.len());
+            let end = self.text.as_bytes()[wanted..]
+                .iter()
+                .position(|&b| b == b'\n')
+                .map_or(self.text.len(), |i| wanted + i + 1);
+            let piece = &self.text[self.offset..end];
+            self.parser.feed(piece, self.line_no);
+            self.line_no += piece.lines().count();
+            self.offset = end;
+        }
+        if self.offset >= self.text.len() {
+            // Parsed: the text is not needed any more.
+            self.text = String::new();
+            self.offset = 0;
+            return true;
+        }
+        false
+    }
+
+    /// The share of the file parsed, 0 to 1.
+    pub fn progress(&self) -> f64 {
+        if self.text.is_empty() {
+            1.0
+        } else {
+            self.offset as f64 / self.text.len() as f64
         }
     }
-    if out.is_empty() {
-        return Err(first_error.unwrap_or(LogError::NotALog));
+}
+
+/// Steps parsed: a CSV's one log, or a log's lines per worker.
+enum Parsed {
+    Csv(Log),
+    Workers(Vec<WorkerLog>),
+}
+
+/// A simtrace CSV's parser, or a log's: one parser per worker prefix, each line routed to its
+/// worker's.
+struct StepParser {
+    template: LogParser,
+    csv: bool,
+    groups: Vec<(String, LogParser)>,
+}
+
+impl StepParser {
+    /// The layout, from the text's header (CSV) or its `SIM_TRACE_LOG:` lines, and where the
+    /// lines to feed begin.
+    fn new(text: &str, csv: bool) -> Result<(Self, usize), LogError> {
+        let (template, offset) = LogParser::new(text)?;
+        let groups = if csv {
+            vec![(String::new(), template.clone())]
+        } else {
+            Vec::new()
+        };
+        Ok((
+            Self {
+                template,
+                csv,
+                groups,
+            },
+            offset,
+        ))
     }
-    // The worker number the summaries state, else the prefix, orders the workers.
-    out.sort_by(|a, b| (a.stated_worker(), &a.key).cmp(&(b.stated_worker(), &b.key)));
-    Ok(out)
+
+    fn first_line_no(&self) -> usize {
+        self.template.first_line_no
+    }
+
+    fn feed(&mut self, text: &str, first_line_no: usize) {
+        if self.csv {
+            self.groups[0].1.feed(text, first_line_no);
+            return;
+        }
+        for (k, line) in text.lines().enumerate() {
+            let Some(at) = line
+                .find("SIM_TRACE_LOG:")
+                .or_else(|| line.find("Training>"))
+            else {
+                continue;
+            };
+            let key = worker_key(&line[..at]);
+            let parser = match self.groups.iter_mut().position(|(g, _)| *g == key) {
+                Some(i) => &mut self.groups[i].1,
+                None => {
+                    self.groups.push((key, self.template.clone()));
+                    &mut self.groups.last_mut().expect("pushed").1
+                }
+            };
+            parser.feed(line, first_line_no + k);
+        }
+    }
+
+    fn finish(self) -> Result<Parsed, LogError> {
+        if self.csv {
+            let (_, parser) = self.groups.into_iter().next().expect("one group");
+            return parser.finish().map(Parsed::Csv);
+        }
+        let mut out: Vec<WorkerLog> = Vec::new();
+        let mut first_error = None;
+        for (key, parser) in self.groups {
+            match parser.finish() {
+                Ok(log) => out.push(WorkerLog { key, log }),
+                // A prefix with only summary lines (another node's) holds no steps.
+                Err(e) => {
+                    first_error.get_or_insert(e);
+                }
+            }
+        }
+        if out.is_empty() {
+            return Err(first_error.unwrap_or(LogError::NotALog));
+        }
+        // The worker number the summaries state, else the prefix, orders the workers.
+        out.sort_by(|a, b| (a.stated_worker(), &a.key).cmp(&(b.stated_worker(), &b.key)));
+        Ok(Parsed::Workers(out))
+    }
 }
 
 /// One worker's part of a log.
