@@ -19,7 +19,7 @@ use crate::deepracer::params::Params;
 use crate::deepracer::run::{MetricsEntry, Phase, Run, RunEpisode};
 use crate::deepracer::simtrace::LogRow;
 use crate::reward::{RewardFunction, RewardProgram};
-use crate::sim::replay::replay;
+use crate::sim::replay::{replay_with_starts, round_robin_starts};
 use crate::track::Track;
 
 /// One episode of the run, summed up.
@@ -134,6 +134,8 @@ pub struct Analyzer {
     episodes: Vec<EpisodeRecord>,
     rows_done: usize,
     heatmaps: Heatmaps,
+    /// The round-robin starts of every episode number in the run, made once.
+    starts: Vec<f64>,
 }
 
 impl Analyzer {
@@ -145,6 +147,14 @@ impl Analyzer {
             episodes: Vec::with_capacity(run.episodes.len()),
             rows_done: 0,
             heatmaps: Heatmaps::new(track),
+            starts: round_robin_starts(
+                run.episodes
+                    .iter()
+                    .map(|e| e.episode.max(0) as usize)
+                    .max()
+                    .unwrap_or(0)
+                    + 2,
+            ),
         }
     }
 
@@ -177,7 +187,7 @@ impl Analyzer {
     }
 
     fn episode(&mut self, episode: &RunEpisode, rows: &[LogRow], track: &Track) -> EpisodeRewards {
-        let replayed = replay(track, rows);
+        let replayed = replay_with_starts(track, rows, &self.starts);
         let start_fraction = replayed.first().map_or(0.0, |s| s.start_fraction);
         let (Some(program), None) = (&self.reward, &self.failure) else {
             return EpisodeRewards {
@@ -414,7 +424,7 @@ fn record(
     start_pct: f64,
     reward_rescored: Option<f64>,
 ) -> EpisodeRecord {
-    let status = rows.last().map_or(String::new(), |r| r.status.clone());
+    let status = rows.last().map_or(String::new(), |r| r.status.to_string());
     let lap_secs = match (rows.first(), rows.last()) {
         (Some(first), Some(last)) if status == "lap_complete" => {
             Some(last.tstamp_secs - first.tstamp_secs)

@@ -15,14 +15,25 @@ impl RewardStudioApp {
         if let Some(text) = self.ui.pending_copy.take() {
             ui.ctx().copy_text(text);
         }
-        self.advance_log_job();
+        // A run being read or analysed works in pieces for up to FRAME_WORK_SECS a frame: a
+        // slow frame (headless Chromium draws in software) then still moves it on apace.
+        let started = web_time::Instant::now();
+        let within_budget = || started.elapsed().as_secs_f64() < FRAME_WORK_SECS;
+        while self.log_job.is_some() && within_budget() {
+            self.advance_log_job();
+        }
         self.advance_python(ui.ctx());
         self.advance_training(ui.ctx());
-        let analysing = self.live.run_analysis.advance(
-            self.log.as_ref(),
-            &self.live.track.track,
-            crate::app::live::run_analysis::ROWS_PER_FRAME,
-        );
+        let analysing = loop {
+            let going = self.live.run_analysis.advance(
+                self.log.as_ref(),
+                &self.live.track.track,
+                crate::app::live::run_analysis::ROWS_PER_FRAME,
+            );
+            if !going || !within_budget() {
+                break going;
+            }
+        };
         if self.log_job.is_some() || analysing {
             ui.ctx().request_repaint();
         }
@@ -338,6 +349,9 @@ impl RewardStudioApp {
             .inner
     }
 }
+
+/// How long a frame works on reading or analysing a run before it draws.
+pub const FRAME_WORK_SECS: f64 = 0.04;
 
 /// While a drag changes the drawing, the editor's racing line is computed at most this often…
 pub const EDITOR_LINE_REFRESH_SECS: f64 = 0.3;

@@ -295,6 +295,7 @@ impl RewardStudioApp {
             "action_space": self.state.action_space,
             "log": self.loaded_log().map(|(file, _)| file),
             "loading": self.loading_progress(),
+            "wasm_memory_bytes": wasm_memory_bytes(),
             "run": self.log.as_ref().map(|log| serde_json::json!({
                 "episodes": log.run.episodes.len(),
                 "workers": log.run.workers,
@@ -372,6 +373,18 @@ impl RewardStudioApp {
             }
         }
         out
+    }
+}
+
+/// The wasm module's linear memory (it only grows: its size is the peak); none natively.
+fn wasm_memory_bytes() -> Option<u64> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        Some(core::arch::wasm32::memory_size(0) as u64 * 65_536)
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        None
     }
 }
 

@@ -51,7 +51,7 @@ pub struct LogRow {
     /// Sim seconds at the end of the step (wall time in legacy logs).
     pub tstamp_secs: f64,
     /// `prepare`, `in_progress`, `off_track`, `lap_complete`, … (empty in legacy logs).
-    pub status: String,
+    pub status: LogStatus,
     pub pause_duration_secs: f64,
     pub obstacle_crash_counter: Option<i64>,
     pub wall_clock_secs: Option<f64>,
@@ -61,6 +61,74 @@ impl LogRow {
     /// Rows the simulator never passes to the reward function.
     pub fn is_prepare_or_pause(&self) -> bool {
         self.status == "prepare" || self.status == "pause"
+    }
+}
+
+/// A logged `episode_status`: the statuses DeepRacer writes are kept without an allocation
+/// each (a million-row run holds a million of them); any other text as it was logged.
+///
+/// ```
+/// use reward_studio::deepracer::simtrace::LogStatus;
+/// assert_eq!(LogStatus::new("off_track"), "off_track");
+/// assert_eq!(&*LogStatus::new("warming_up"), "warming_up");
+/// ```
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum LogStatus {
+    Known(&'static str),
+    Other(Box<str>),
+}
+
+/// The statuses of DEEPRACER.md §10 (and the empty one of legacy logs).
+const KNOWN_STATUSES: [&str; 9] = [
+    "prepare",
+    "in_progress",
+    "off_track",
+    "lap_complete",
+    "reversed",
+    "crashed",
+    "immobilized",
+    "pause",
+    "",
+];
+
+impl LogStatus {
+    pub fn new(text: &str) -> Self {
+        match KNOWN_STATUSES.iter().find(|k| **k == text) {
+            Some(known) => Self::Known(known),
+            None => Self::Other(text.into()),
+        }
+    }
+
+    pub fn as_str(&self) -> &str {
+        match self {
+            Self::Known(s) => s,
+            Self::Other(s) => s,
+        }
+    }
+}
+
+impl std::ops::Deref for LogStatus {
+    type Target = str;
+    fn deref(&self) -> &str {
+        self.as_str()
+    }
+}
+
+impl PartialEq<&str> for LogStatus {
+    fn eq(&self, other: &&str) -> bool {
+        self.as_str() == *other
+    }
+}
+
+impl PartialEq<str> for LogStatus {
+    fn eq(&self, other: &str) -> bool {
+        self.as_str() == other
+    }
+}
+
+impl fmt::Display for LogStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
     }
 }
 
@@ -460,7 +528,7 @@ fn row_from_fields(
             .map_err(|_| format!("closest_waypoint is {closest}, expected ≥ 0"))?,
         track_len_m: num(13)?,
         tstamp_secs: num(14)?,
-        status: f[15].trim().to_owned(),
+        status: LogStatus::new(f[15].trim()),
         pause_duration_secs: if f[16].trim().is_empty() {
             0.0
         } else {

@@ -46,12 +46,17 @@ pub fn round_robin_starts(count: usize) -> Vec<f64> {
 /// (training) or to 0 (evaluation).
 pub fn replay(track: &Track, rows: &[LogRow]) -> Vec<ReplayedStep> {
     let max_episode = rows.iter().map(|r| r.episode.max(0)).max().unwrap_or(0) as usize;
-    let starts = round_robin_starts(max_episode + 2);
+    replay_with_starts(track, rows, &round_robin_starts(max_episode + 2))
+}
+
+/// [`replay`] with the round-robin starts given (`round_robin_starts` of at least the largest
+/// episode number + 1): a caller replaying a long run an episode at a time makes them once.
+pub fn replay_with_starts(track: &Track, rows: &[LogRow], starts: &[f64]) -> Vec<ReplayedStep> {
     let mut out = Vec::with_capacity(rows.len());
     for range in crate::deepracer::simtrace::episode_ranges(rows) {
         let (i, end) = (range.start, range.end);
         let first = &rows[i];
-        let start_fraction = infer_start(track, first, &starts);
+        let start_fraction = infer_start(track, first, starts);
         let mut builder = ParamsBuilder::new(track, start_fraction);
         for (k, row) in rows[i..end].iter().enumerate() {
             let params = builder.params_at_front_point(

@@ -88,6 +88,8 @@ pub struct LogJob {
     member_start: f64,
     steps: Option<StepFile>,
     reader: RunReader,
+    /// Room for the run's steps was made from an estimate of its size.
+    reserved: bool,
 }
 
 impl LogJob {
@@ -108,6 +110,7 @@ impl LogJob {
             member_start: 0.0,
             steps: None,
             reader: RunReader::default(),
+            reserved: false,
         }
     }
 
@@ -125,6 +128,19 @@ impl LogJob {
         ((self.done_bytes as f64 + current) / self.total_bytes as f64).min(1.0) as f32
     }
 
+    /// Once a tenth of a large run is read, make room for all of its steps: the rows read
+    /// so far scaled by the share of the bytes they came from, and a tenth more.
+    fn reserve(&mut self) {
+        let progress = f64::from(self.progress());
+        let rows = self.reader.rows_read();
+        if self.reserved || progress < 0.1 || rows < 20_000 {
+            return;
+        }
+        self.reserved = true;
+        self.reader
+            .reserve_rows((rows as f64 / progress * 1.1) as usize);
+    }
+
     /// Read about `budget_bytes` more; the run once every file is read (an error names the
     /// files when they hold no steps).
     pub fn advance(&mut self, budget_bytes: usize) -> Option<Result<Run, String>> {
@@ -137,6 +153,7 @@ impl LogJob {
                 // Its bytes were counted when the member was read.
                 let steps = self.steps.take().expect("checked above");
                 self.reader.add_steps(steps);
+                self.reserve();
                 continue;
             }
             if let Some((size, archive, name, unpacker)) = self.current.as_mut() {

@@ -11,9 +11,9 @@ use crate::reward::line::{DesignOnTrack, LineTable};
 use crate::reward::{Design, RewardProgram};
 use crate::track::Track;
 
-/// Rows analysed per frame: a frame's worth in the browser (the replay and the engine cost a
-/// few microseconds a row there).
-pub const ROWS_PER_FRAME: usize = 4000;
+/// Rows analysed in one piece (a frame does pieces until its work budget is spent): a few
+/// milliseconds in the browser.
+pub const ROWS_PER_FRAME: usize = 1000;
 
 /// What an analysis was made for.
 #[derive(Clone, Debug, PartialEq)]

@@ -36,10 +36,13 @@ enum Tab {
 
 pub fn window(ctx: &egui::Context, view: &RunView<'_>, commands: &mut Vec<Command>) {
     let mut open = true;
+    // At the right, over the track view's far side: the left panel and most of the track stay
+    // in sight.
+    let screen = ctx.content_rect();
     egui::Window::new("Run")
         .open(&mut open)
-        .default_width(620.0)
-        .default_pos(egui::pos2(340.0, 80.0))
+        .default_size([600.0, (screen.height() - 120.0).clamp(300.0, 640.0)])
+        .default_pos(egui::pos2((screen.right() - 620.0).max(0.0), 40.0))
         .resizable(true)
         .vscroll(true)
         .show(ctx, |ui| contents(ui, view, commands));

@@ -209,12 +209,13 @@ impl fmt::Display for RunError {
 
 impl std::error::Error for RunError {}
 
-/// A simtrace CSV read.
+/// A simtrace CSV read: its rows are already in the reader's rows (so that a large run is
+/// never held twice), its episodes are ranges of them.
 struct SimtraceFile {
     path: String,
     phase: Phase,
     iteration: Option<usize>,
-    log: Log,
+    episodes: Vec<Range<usize>>,
 }
 
 struct StepLogFile {
@@ -239,6 +240,8 @@ pub struct RunReader {
     evaluation_metrics: Vec<MetricsEntry>,
     skipped: Vec<(String, SkippedLine)>,
     reward_function: Option<(String, String)>,
+    /// The simtrace CSVs' rows, file after file (the logs' join them at the end, when used).
+    rows: Vec<LogRow>,
 }
 
 impl RunReader {
@@ -298,14 +301,20 @@ impl RunReader {
         } = file;
         let kind = match parser.finish() {
             Err(e) => FileKind::Unreadable(e.to_string()),
-            Ok(Parsed::Csv(log)) => {
+            Ok(Parsed::Csv(mut log)) => {
                 let rows = log.rows.len();
                 self.note_skipped(&path, &log.skipped);
+                let offset = self.rows.len();
+                let episodes = episode_ranges(&log.rows)
+                    .into_iter()
+                    .map(|r| offset + r.start..offset + r.end)
+                    .collect();
+                self.rows.append(&mut log.rows);
                 self.simtraces.push(SimtraceFile {
                     path: path.clone(),
                     phase,
                     iteration,
-                    log,
+                    episodes,
                 });
                 FileKind::Simtrace {
                     phase,
@@ -346,6 +355,18 @@ impl RunReader {
     /// Files read so far.
     pub fn files(&self) -> &[RunFile] {
         &self.files
+    }
+
+    /// Steps read so far.
+    pub fn rows_read(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Make room for `total` steps in all: a caller that can estimate the run's size saves
+    /// the copies a growing list makes (in the browser a copy holds both lists at once).
+    pub fn reserve_rows(&mut self, total: usize) {
+        self.rows
+            .reserve_exact(total.saturating_sub(self.rows.len()));
     }
 
     fn read(&mut self, path: &str, bytes: Vec<u8>) -> Read {
@@ -492,7 +513,7 @@ impl RunReader {
 
     /// The run: its episodes from the simtrace CSVs of each phase, or else from its logs.
     pub fn finish(mut self) -> Result<Run, RunError> {
-        let mut rows: Vec<LogRow> = Vec::new();
+        let mut rows: Vec<LogRow> = std::mem::take(&mut self.rows);
         let mut episodes: Vec<RunEpisode> = Vec::new();
         let mut workers = 0;
         let per_iteration = self
@@ -519,7 +540,7 @@ impl RunReader {
             }
             self.simtraces = rest;
             let phase_workers = if !csvs.is_empty() {
-                from_simtraces(phase, csvs, &mut rows, &mut episodes)
+                from_simtraces(phase, csvs, &rows, &mut episodes)
             } else {
                 let mut count = 0;
                 for file in self.step_logs.iter_mut().filter(|f| f.phase == phase) {
@@ -577,12 +598,12 @@ fn iteration_of(name: &str) -> Option<usize> {
     name.strip_suffix("-iteration.csv")?.parse().ok()
 }
 
-/// The episodes of one phase's simtrace CSVs; each folder of them is one worker. Returns the
-/// number of workers.
+/// The episodes of one phase's simtrace CSVs (their rows in `rows`); each folder of them is
+/// one worker. Returns the number of workers.
 fn from_simtraces(
     phase: Phase,
     mut files: Vec<SimtraceFile>,
-    rows: &mut Vec<LogRow>,
+    rows: &[LogRow],
     episodes: &mut Vec<RunEpisode>,
 ) -> usize {
     let folder = |path: &str| path.rsplit_once('/').map_or("", |(dir, _)| dir).to_owned();
@@ -596,9 +617,15 @@ fn from_simtraces(
             .iter()
             .position(|f| *f == folder(&file.path))
             .unwrap_or(0);
-        push_episodes(phase, worker, file.log.rows, rows, episodes, |_| {
-            file.iteration
-        });
+        for range in file.episodes {
+            episodes.push(RunEpisode {
+                phase,
+                worker,
+                iteration: file.iteration,
+                episode: rows[range.start].episode,
+                rows: range,
+            });
+        }
     }
     folders.len()
 }
