@@ -18,7 +18,8 @@ use glam::DVec2;
 use crate::deepracer::params::Params;
 use crate::deepracer::run::{MetricsEntry, Phase, Run, RunEpisode};
 use crate::deepracer::simtrace::LogRow;
-use crate::reward::{RewardFunction, RewardProgram};
+use crate::reward::host::{Calls, RewardHost, RunId, Scored, SyncHost, Ticket};
+use crate::reward::{Breakdown, RewardProgram};
 use crate::sim::replay::{replay_with_starts, round_robin_starts};
 use crate::track::Track;
 
@@ -120,28 +121,41 @@ impl RunAnalysis {
 /// reward per worker and phase, its state carried from episode to episode as a worker's
 /// process carries it).
 pub fn analyze(run: &Run, track: &Track, reward: Option<Rc<dyn RewardProgram>>) -> RunAnalysis {
-    let mut analyzer = Analyzer::new(run, track, reward);
+    let host = reward.map(|program| Box::new(SyncHost::new(program)) as Box<dyn RewardHost>);
+    let mut analyzer = Analyzer::new(run, track, host);
     while !analyzer.advance(run, track, usize::MAX) {}
     analyzer.finish(run)
 }
 
 /// [`analyze`] a few episodes at a time ([`Analyzer::advance`]), for a page that must stay
-/// responsive on a run of a million rows.
+/// responsive on a run of a million rows; the re-scoring goes to a [`RewardHost`] in batches
+/// (a Python file in the browser answers a few frames later).
 pub struct Analyzer {
-    reward: Option<Rc<dyn RewardProgram>>,
-    runs: BTreeMap<(Phase, usize), Box<dyn RewardFunction>>,
+    host: Option<Box<dyn RewardHost>>,
+    /// The host's run for each (phase, worker).
+    runs: BTreeMap<(Phase, usize), RunId>,
     failure: Option<String>,
     episodes: Vec<EpisodeRecord>,
     rows_done: usize,
     heatmaps: Heatmaps,
     /// The round-robin starts of every episode number in the run, made once.
     starts: Vec<f64>,
+    /// A batch the host has not answered yet: its ticket and its episodes.
+    pending: Option<(Ticket, Vec<Replayed>)>,
+}
+
+/// An episode replayed, waiting for its re-scored rewards.
+struct Replayed {
+    start_fraction: f64,
+    /// Whether its calls are in the batch (the host's run for its worker is open and the
+    /// reward has not failed).
+    scored: bool,
 }
 
 impl Analyzer {
-    pub fn new(run: &Run, track: &Track, reward: Option<Rc<dyn RewardProgram>>) -> Self {
+    pub fn new(run: &Run, track: &Track, host: Option<Box<dyn RewardHost>>) -> Self {
         Self {
-            reward,
+            host,
             runs: BTreeMap::new(),
             failure: None,
             episodes: Vec::with_capacity(run.episodes.len()),
@@ -155,30 +169,129 @@ impl Analyzer {
                     .unwrap_or(0)
                     + 2,
             ),
+            pending: None,
         }
     }
 
-    /// Analyse whole episodes until about `row_budget` rows are done (one episode at least);
-    /// `true` once every episode is.
+    /// Analyse whole episodes, about `row_budget` rows (one episode at least) in one batch to
+    /// the host; `true` once every episode is. While the host has not answered, nothing moves.
     pub fn advance(&mut self, run: &Run, track: &Track, row_budget: usize) -> bool {
-        let mut rows_now = 0usize;
-        while let Some(episode) = run.episodes.get(self.episodes.len()) {
-            if rows_now > 0 && rows_now >= row_budget {
+        if let Some((ticket, _)) = &self.pending {
+            let ticket = *ticket;
+            let Some(scored) = self.host.as_mut().and_then(|h| h.poll(ticket)) else {
                 return false;
+            };
+            let (_, replayed) = self.pending.take().expect("checked above");
+            self.record_batch(run, replayed, Some(scored));
+        }
+        if self.episodes.len() >= run.episodes.len() {
+            return true;
+        }
+        // The next batch: whole episodes up to the budget.
+        let first = self.episodes.len();
+        let mut rows_now = 0usize;
+        let mut replayed = Vec::new();
+        let mut calls: Vec<Calls> = Vec::new();
+        for episode in &run.episodes[first..] {
+            if rows_now > 0 && rows_now >= row_budget {
+                break;
             }
             let rows = run.rows_of(episode);
-            let rewards = self.episode(episode, rows, track);
             rows_now += rows.len();
-            self.rows_done += rows.len();
-            let start_pct = rewards.start_fraction * 100.0;
-            let rescored = rewards.rescored.as_ref().map(|r| r.iter().sum());
-            self.heatmaps
-                .add(rows, episode.phase, rewards.rescored.as_deref());
-            let index = self.episodes.len();
-            self.episodes
-                .push(record(index, episode, rows, start_pct, rescored));
+            let steps = replay_with_starts(track, rows, &self.starts);
+            let start_fraction = steps.first().map_or(0.0, |s| s.start_fraction);
+            let run_id = self.run_for(episode);
+            let scored = run_id.is_some();
+            if let Some(run_id) = run_id {
+                let params: Vec<Params> = steps
+                    .into_iter()
+                    .filter(|s| !rows[s.row].is_prepare_or_pause())
+                    .map(|s| s.params)
+                    .collect();
+                calls.push(Calls {
+                    run: run_id,
+                    params,
+                });
+            }
+            replayed.push(Replayed {
+                start_fraction,
+                scored,
+            });
         }
-        true
+        let answer = match self.host.as_mut().filter(|_| !calls.is_empty()) {
+            Some(host) => {
+                let ticket = host.submit(calls);
+                // A host that answers at once (a design) is recorded now.
+                match host.poll(ticket) {
+                    Some(scored) => Ok(Some(scored)),
+                    None => Err(ticket),
+                }
+            }
+            None => Ok(None),
+        };
+        match answer {
+            Ok(scored) => self.record_batch(run, replayed, scored),
+            Err(ticket) => self.pending = Some((ticket, replayed)),
+        }
+        self.pending.is_none() && self.episodes.len() >= run.episodes.len()
+    }
+
+    /// The host's run for an episode's worker (opened on its first episode), `None` without a
+    /// host or after a failure.
+    fn run_for(&mut self, episode: &RunEpisode) -> Option<RunId> {
+        if self.failure.is_some() {
+            return None;
+        }
+        let host = self.host.as_mut()?;
+        Some(
+            *self
+                .runs
+                .entry((episode.phase, episode.worker))
+                .or_insert_with(|| host.open_run()),
+        )
+    }
+
+    /// Record a batch's episodes with their answers (in the order their calls were sent).
+    fn record_batch(&mut self, run: &Run, replayed: Vec<Replayed>, scored: Option<Scored>) {
+        let (mut answers, failed_at) = match scored {
+            Some(scored) => {
+                let failed_at = scored.failure.as_ref().map(|(k, _)| *k);
+                if let Some((_, failure)) = scored.failure {
+                    self.failure = Some(failure.to_string());
+                }
+                (scored.rewards.into_iter(), failed_at)
+            }
+            None => (Vec::new().into_iter(), None),
+        };
+        let mut call_index = 0usize;
+        for r in replayed {
+            let index = self.episodes.len();
+            let episode = &run.episodes[index];
+            let rows = run.rows_of(episode);
+            let rewards = if r.scored {
+                let k = call_index;
+                call_index += 1;
+                let rewards = answers.next();
+                // The failed episode and those after it are not re-scored.
+                match (rewards, failed_at) {
+                    (Some(_), Some(at)) if k >= at => None,
+                    (Some(rewards), _) => Some(per_row(rows, &rewards)),
+                    (None, _) => None,
+                }
+            } else {
+                None
+            };
+            let rescored = rewards.as_ref().map(|r| r.iter().sum());
+            self.heatmaps.add(rows, episode.phase, rewards.as_deref());
+            self.rows_done += rows.len();
+            self.episodes.push(record(
+                index,
+                episode,
+                rows,
+                r.start_fraction * 100.0,
+                rescored,
+            ));
+        }
     }
 
     /// Rows analysed so far.
@@ -186,59 +299,9 @@ impl Analyzer {
         self.rows_done
     }
 
-    fn episode(&mut self, episode: &RunEpisode, rows: &[LogRow], track: &Track) -> EpisodeRewards {
-        let replayed = replay_with_starts(track, rows, &self.starts);
-        let start_fraction = replayed.first().map_or(0.0, |s| s.start_fraction);
-        let (Some(program), None) = (&self.reward, &self.failure) else {
-            return EpisodeRewards {
-                start_fraction,
-                rescored: None,
-            };
-        };
-        let key = (episode.phase, episode.worker);
-        if let std::collections::btree_map::Entry::Vacant(slot) = self.runs.entry(key) {
-            match program.start() {
-                Ok(function) => {
-                    slot.insert(function);
-                }
-                Err(f) => self.failure = Some(f.to_string()),
-            }
-        }
-        let Some(function) = self.runs.get_mut(&key) else {
-            return EpisodeRewards {
-                start_fraction,
-                rescored: None,
-            };
-        };
-        let called: Vec<&Params> = replayed
-            .iter()
-            .filter(|s| !rows[s.row].is_prepare_or_pause())
-            .map(|s| &s.params)
-            .collect();
-        let (answers, failed) = function.call_many(&called);
-        if let Some(f) = failed {
-            self.failure = Some(f.to_string());
-            return EpisodeRewards {
-                start_fraction,
-                rescored: None,
-            };
-        }
-        // Per row, 0 on the rows the simulator does not pay.
-        let mut answers = answers.iter();
-        let per_row = rows
-            .iter()
-            .map(|r| {
-                if r.is_prepare_or_pause() {
-                    0.0
-                } else {
-                    answers.next().map_or(0.0, |b| b.total)
-                }
-            })
-            .collect();
-        EpisodeRewards {
-            start_fraction,
-            rescored: Some(per_row),
-        }
+    /// Whether the host has a batch to answer.
+    pub fn is_waiting(&self) -> bool {
+        self.pending.is_some()
     }
 
     pub fn finish(self, run: &Run) -> RunAnalysis {
@@ -258,10 +321,19 @@ impl Analyzer {
     }
 }
 
-struct EpisodeRewards {
-    start_fraction: f64,
-    /// The re-scored reward of each row.
-    rescored: Option<Vec<f64>>,
+/// The re-scored reward of each row: the answers on the called rows, 0 on the prepare and
+/// pause rows the simulator does not pay.
+fn per_row(rows: &[LogRow], answers: &[Breakdown]) -> Vec<f64> {
+    let mut answers = answers.iter();
+    rows.iter()
+        .map(|r| {
+            if r.is_prepare_or_pause() {
+                0.0
+            } else {
+                answers.next().map_or(0.0, |b| b.total)
+            }
+        })
+        .collect()
 }
 
 /// What a heatmap shows in each cell.
@@ -612,6 +684,72 @@ mod tests {
             bytes: format!("{HEADER}{}\n", rows.join("\n")).into_bytes(),
         });
         reader.finish().unwrap()
+    }
+
+    /// A host that answers each batch on its third poll (as Pyodide answers frames later).
+    struct LateHost {
+        inner: SyncHost,
+        polls: std::collections::HashMap<Ticket, u32>,
+    }
+
+    impl RewardHost for LateHost {
+        fn open_run(&mut self) -> RunId {
+            self.inner.open_run()
+        }
+        fn close_run(&mut self, run: RunId) {
+            self.inner.close_run(run)
+        }
+        fn submit(&mut self, batch: Vec<Calls>) -> Ticket {
+            self.inner.submit(batch)
+        }
+        fn poll(&mut self, ticket: Ticket) -> Option<Scored> {
+            let n = self.polls.entry(ticket).or_insert(0);
+            *n += 1;
+            if *n < 3 {
+                None
+            } else {
+                self.inner.poll(ticket)
+            }
+        }
+    }
+
+    /// A console training iteration re-scored through a host that answers late is
+    /// the analysis a design gives at once, and it waits meanwhile.
+    #[test]
+    fn a_late_host_gives_the_same_analysis() {
+        let text = std::fs::read(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../shared/logs/console-training-simtrace-2-iteration.csv"
+        ))
+        .unwrap();
+        let mut reader = RunReader::default();
+        reader.add(Member {
+            path: "training-simtrace/2-iteration.csv".to_owned(),
+            bytes: text,
+        });
+        let run = reader.finish().unwrap();
+        let track = crate::track::catalog::find("reinvent_base")
+            .unwrap()
+            .load()
+            .unwrap();
+        let design = crate::reward::presets::preset("paper").unwrap();
+        let at_once = analyze(&run, &track, Some(Rc::new(design.clone())));
+        let host = LateHost {
+            inner: SyncHost::new(design),
+            polls: Default::default(),
+        };
+        let mut analyzer = Analyzer::new(&run, &track, Some(Box::new(host)));
+        let mut calls = 0;
+        let mut waited = 0;
+        while !analyzer.advance(&run, &track, 100) {
+            calls += 1;
+            waited += usize::from(analyzer.is_waiting());
+            assert!(calls < 10_000);
+        }
+        let late = analyzer.finish(&run);
+        assert_eq!(late, at_once);
+        assert!(waited > 4, "waited {waited} times");
+        assert!(at_once.iterations[0].mean_reward_rescored.is_some());
     }
 
     /// Two steps in one cell pay 1 and 3: the cell's mean is 2 at speeds 1 and 2 (1.5); the

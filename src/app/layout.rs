@@ -30,7 +30,8 @@ impl RewardStudioApp {
                 &self.live.track.track,
                 crate::app::live::run_analysis::ROWS_PER_FRAME,
             );
-            if !going || !within_budget() {
+            // A Python host answers in a later frame: no use asking again in this one.
+            if !going || !within_budget() || self.live.run_analysis.is_waiting() {
                 break going;
             }
         };
@@ -108,7 +109,7 @@ impl RewardStudioApp {
                     log,
                     analysis: self.live.run_analysis.analysis(),
                     progress: self.live.run_analysis.progress(Some(log)),
-                    rescored: self.live.run_analysis.rescored(),
+                    rescored_by: self.live.run_analysis.rescored_by(),
                     track_name: &self.live.track.name,
                     heatmap: self.state.view.heatmap,
                     driver: &self.state.driver,

@@ -1808,6 +1808,24 @@ fn a_dropped_run_archive_opens_the_run_window_with_its_curves_evaluation_and_epi
         after.iterations[0].mean_reward_logged,
         analysis_logged(&harness)
     );
+    // The AWS centre-line sample as a Python file pays what the centerline preset pays: the
+    // run re-scored by CPython (a python3 worker here, Pyodide in the browser) equals it.
+    let by_preset = after.iterations[0].mean_reward_rescored.unwrap();
+    let code = String::from_utf8(shared("drfc-reward_function.py")).unwrap();
+    harness.state_mut().apply(Command::SetPython(
+        reward_studio::reward::PythonSource::new("reward_function.py".to_owned(), code),
+    ));
+    harness.run_steps(8);
+    let by_python = harness.state().run_analysis().unwrap().iterations[0]
+        .mean_reward_rescored
+        .unwrap();
+    assert!(
+        (by_python - by_preset).abs() < 1e-9 * by_preset.abs().max(1.0),
+        "{by_python} against {by_preset}"
+    );
+    harness.get_by_label("Learning curves").click();
+    harness.run();
+    harness.get_by_label_contains("Re-scored by reward_function.py");
     // Closed, it stays closed until the next run.
     harness.state_mut().apply(Command::SetShowRun(false));
     harness.run();

@@ -270,10 +270,12 @@ impl Live {
             self.update_comparison(inputs);
         }
         if changes.episode() {
-            let design = state.active_python().is_none().then_some(&state.design);
-            let line = design.and_then(|_| self.racing_line.paying_line(&self.track.track, state));
+            let line = match state.active_python() {
+                Some(_) => None,
+                None => self.racing_line.paying_line(&self.track.track, state),
+            };
             self.run_analysis
-                .sync(inputs.log, &self.track.track, design, line);
+                .sync(inputs.log, &self.track.track, state.reward(), line);
         }
         changes.episode()
     }

@@ -1,19 +1,24 @@
-//! The loaded run's analysis, kept for the run, the track and the design it was made with, and
-//! made again — a few thousand rows a frame — when any of them changes: the learning curve's
-//! re-scored reward follows the sliders.
+//! The loaded run's analysis, kept for the run, the track and the reward (the design or the
+//! Python file) it was made with, and made again — a thousand rows at a time — when any of them
+//! changes: the learning curve's re-scored reward follows the sliders.
 
 use std::rc::Rc;
 use std::sync::Arc;
 
 use crate::analysis::run::{Analyzer, RunAnalysis};
 use crate::app::io::log_job::LoadedLog;
+use crate::reward::host::{RewardHost, SyncHost};
 use crate::reward::line::{DesignOnTrack, LineTable};
-use crate::reward::{Design, RewardProgram};
+use crate::reward::{RewardProgram, RewardSource};
 use crate::track::Track;
 
 /// Rows analysed in one piece (a frame does pieces until its work budget is spent): a few
 /// milliseconds in the browser.
 pub const ROWS_PER_FRAME: usize = 1000;
+
+/// Rows in one batch to a Python host: it answers a frame or more later, so batches are
+/// large (a few hundred milliseconds of calls in the worker, within its time limit).
+pub const ROWS_PER_PYTHON_BATCH: usize = 20_000;
 
 /// What an analysis was made for.
 #[derive(Clone, Debug, PartialEq)]
@@ -21,9 +26,8 @@ struct Key {
     /// The run (its allocation: a new run is a new one).
     run: usize,
     track: u64,
-    /// The design that re-scores, `None` while a Python file is the reward (the app re-scores
-    /// by designs; `reward-studio analyze --python` re-scores by a file).
-    design: Option<Design>,
+    /// The reward that re-scores: the design, or the Python file in use.
+    reward: RewardSource,
 }
 
 #[derive(Default)]
@@ -40,7 +44,7 @@ impl RunAnalysisCache {
         &mut self,
         log: Option<&LoadedLog>,
         track: &Track,
-        design: Option<&Design>,
+        reward: RewardSource,
         line: Option<Arc<LineTable>>,
     ) {
         let Some(log) = log else {
@@ -50,7 +54,7 @@ impl RunAnalysisCache {
         let key = Key {
             run: Rc::as_ptr(&log.run) as usize,
             track: track.geometry_digest(),
-            design: design.cloned(),
+            reward,
         };
         if self.done.as_ref().is_some_and(|(k, _)| *k == key)
             || self.job.as_ref().is_some_and(|(k, _)| *k == key)
@@ -61,18 +65,31 @@ impl RunAnalysisCache {
         if self.done.as_ref().is_some_and(|(k, _)| k.run != key.run) {
             self.done = None;
         }
-        let program = key
-            .design
-            .clone()
-            .map(|design| Rc::new(DesignOnTrack { design, line }) as Rc<dyn RewardProgram>);
-        let analyzer = Analyzer::new(&log.run, track, program);
+        let host: Option<Box<dyn RewardHost>> = match &key.reward {
+            RewardSource::Design(design) => {
+                let program: Rc<dyn RewardProgram> = Rc::new(DesignOnTrack {
+                    design: (**design).clone(),
+                    line,
+                });
+                Some(Box::new(SyncHost::new(program)))
+            }
+            // A file that does not load fails the host's first batch, which the analysis
+            // reports; a host that cannot start at all re-scores nothing.
+            RewardSource::Python(source) => crate::python::host_for(source).ok(),
+        };
+        let analyzer = Analyzer::new(&log.run, track, host);
         self.job = Some((key, analyzer));
     }
 
-    /// Analyse up to `rows` more; true while the job goes on.
+    /// Analyse up to `rows` more (a Python host's batches are [`ROWS_PER_PYTHON_BATCH`]);
+    /// true while the job goes on.
     pub fn advance(&mut self, log: Option<&LoadedLog>, track: &Track, rows: usize) -> bool {
-        let (Some(log), Some((_, analyzer))) = (log, self.job.as_mut()) else {
+        let (Some(log), Some((key, analyzer))) = (log, self.job.as_mut()) else {
             return false;
+        };
+        let rows = match key.reward {
+            RewardSource::Python(_) => ROWS_PER_PYTHON_BATCH,
+            RewardSource::Design(_) => rows,
         };
         if !analyzer.advance(&log.run, track, rows) {
             return true;
@@ -94,8 +111,13 @@ impl RunAnalysisCache {
         Some((analyzer.rows_done() as f32 / total as f32).min(1.0))
     }
 
-    /// Whether the finished analysis re-scored by a design.
-    pub fn rescored(&self) -> bool {
-        self.done.as_ref().is_some_and(|(k, _)| k.design.is_some())
+    /// What re-scored the finished analysis (the design's name or the Python file's).
+    pub fn rescored_by(&self) -> Option<&str> {
+        self.done.as_ref().map(|(k, _)| k.reward.name())
+    }
+
+    /// Whether the job under way waits for a Python host's answer.
+    pub fn is_waiting(&self) -> bool {
+        self.job.as_ref().is_some_and(|(_, a)| a.is_waiting())
     }
 }

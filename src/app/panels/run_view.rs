@@ -16,8 +16,8 @@ pub struct RunView<'a> {
     pub analysis: Option<&'a RunAnalysis>,
     /// The share analysed while an analysis is made.
     pub progress: Option<f32>,
-    /// The finished analysis re-scored by the design (not while a Python file is the reward).
-    pub rescored: bool,
+    /// What re-scored the finished analysis: the design's name or the Python file's.
+    pub rescored_by: Option<&'a str>,
     /// The track replayed on (the user may pick another than the one found).
     pub track_name: &'a str,
     pub heatmap: Option<HeatLayer>,
@@ -102,7 +102,7 @@ fn contents(ui: &mut egui::Ui, view: &RunView<'_>, commands: &mut Vec<Command>) 
         return;
     };
     match tab {
-        Tab::Curves => curves(ui, analysis, view.rescored, commands),
+        Tab::Curves => curves(ui, analysis, view.rescored_by, commands),
         Tab::Starts => starts(ui, analysis),
         Tab::Episodes => episodes(ui, view, analysis, commands),
         Tab::Evaluation => evaluation(ui, analysis),
@@ -230,7 +230,12 @@ fn skipped_text(view: &RunView<'_>) -> String {
     text.join("\n")
 }
 
-fn curves(ui: &mut egui::Ui, analysis: &RunAnalysis, rescored: bool, commands: &mut Vec<Command>) {
+fn curves(
+    ui: &mut egui::Ui,
+    analysis: &RunAnalysis,
+    rescored_by: Option<&str>,
+    commands: &mut Vec<Command>,
+) {
     if analysis.iterations.is_empty() {
         ui.label("No training iterations: the run holds evaluations only.");
         return;
@@ -266,7 +271,7 @@ fn curves(ui: &mut egui::Ui, analysis: &RunAnalysis, rescored: bool, commands: &
     ui.label("Reward per episode, mean per iteration")
         .on_hover_text(
             "Logged: the sum of the reward column over the episode's rows. Re-scored: the sum of \
-         what the design pays on the same rows (their params rebuilt from the track and the \
+         what the reward in use (the design, or your Python file) pays on the same rows (their params rebuilt from the track and the \
          logged state), prepare rows left out",
         );
     Plot::new("run_reward")
@@ -276,23 +281,18 @@ fn curves(ui: &mut egui::Ui, analysis: &RunAnalysis, rescored: bool, commands: &
         .allow_scroll(false)
         .show(ui, |plot| {
             plot.line(Line::new("Logged", points(&|r| Some(r.mean_reward_logged))));
-            if rescored {
+            if let Some(name) = rescored_by {
+                let name = if name.trim().is_empty() {
+                    "the design"
+                } else {
+                    name
+                };
                 plot.line(Line::new(
-                    "Re-scored by the design",
+                    format!("Re-scored by {name}"),
                     points(&|r| r.mean_reward_rescored),
                 ));
             }
         });
-    if !rescored {
-        ui.label(
-            egui::RichText::new(
-                "A Python file is the reward: the app re-scores by designs; \
-                 reward-studio analyze RUN --python FILE re-scores by the file.",
-            )
-            .small()
-            .weak(),
-        );
-    }
     if let Some(failure) = &analysis.reward_failure {
         ui.colored_label(
             ui.visuals().error_fg_color,
