@@ -670,6 +670,19 @@ try {
     `the DeepRacer-on-AWS run dropped: ${s.track}, ${s.action_space.actions?.length} actions, evaluation laps (steps/metrics) ${laps.join(" ")}`);
   await page.waitForTimeout(300);
   const withoutHeat = await screenshotPng("run-no-heatmap.png");
+  // Re-scored by the design, then by the same reward as a Python file in Pyodide: equal.
+  const rescoredBy = async (name) => page.waitForFunction((n) => {
+    const r = JSON.parse(window.reward_studio.status_json()).run;
+    return r && r.analysed && !r.analysing && r.rescored_by === n;
+  }, name, { timeout: 60_000 }).then(() => true).catch(() => false);
+  await page.evaluate(() => window.reward_studio.select_preset("centerline"));
+  const byPreset = (await rescoredBy("centerline")) ? (await status_()).run.mean_reward_rescored_0 : null;
+  const sample = readFileSync(join(root, "..", "shared", "logs", "drfc-reward_function.py"), "utf8");
+  await page.evaluate((code) => window.reward_studio.set_python("reward_function.py", code), sample);
+  const byPython = (await rescoredBy("reward_function.py")) ? (await status_()).run.mean_reward_rescored_0 : null;
+  check(byPreset !== null && byPython !== null && Math.abs(byPython - byPreset) <= 1e-9 * Math.max(1, Math.abs(byPreset)),
+    `the run re-scored by the AWS centre-line sample in Pyodide pays what the centerline preset pays (iteration 0: ${byPython} against ${byPreset})`);
+  await page.evaluate(() => window.reward_studio.use_python(false));
   await page.evaluate(() => window.reward_studio.set_heatmap("density"));
   await page.waitForTimeout(400);
   const runShot = await screenshotPng("run.png");

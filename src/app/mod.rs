@@ -303,6 +303,9 @@ impl RewardStudioApp {
                 "found": log.found.as_ref().map(|f| f.entry.file_stem),
                 "track_note": log.found.as_ref().and_then(|f| f.note()),
                 "analysed": self.run_analysis().is_some(),
+                "analysing": self.live.run_analysis.progress(Some(log)).is_some(),
+                "rescored_by": self.live.run_analysis.rescored_by(),
+                "mean_reward_rescored_0": self.run_analysis().and_then(|a| a.iterations.first()).and_then(|r| r.mean_reward_rescored),
                 "iterations": self.run_analysis().map(|a| a.iterations.len()),
                 "evaluation": self.run_analysis().map(|a| a.evaluation.iter().map(|r| serde_json::json!({
                     "trial": r.trial,
