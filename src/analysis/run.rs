@@ -50,8 +50,9 @@ impl EpisodeRecord {
     }
 }
 
-/// The learning curve's row for one training iteration.
-#[derive(Clone, Debug, PartialEq)]
+/// The learning curve's row for one training iteration (serialised as `analyze --json` writes
+/// it: times in `_s`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct IterationRow {
     pub iteration: usize,
     pub episodes: usize,
@@ -60,30 +61,35 @@ pub struct IterationRow {
     pub mean_progress: f64,
     pub mean_reward_logged: f64,
     pub mean_reward_rescored: Option<f64>,
+    #[serde(rename = "best_lap_s")]
     pub best_lap_secs: Option<f64>,
+    #[serde(rename = "mean_lap_s")]
     pub mean_lap_secs: Option<f64>,
     pub steps: usize,
 }
 
 /// Training episodes by where they started.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct StartRow {
     pub start_pct: f64,
     pub episodes: usize,
     pub laps_complete: usize,
     pub completion_rate: f64,
     pub mean_progress: f64,
+    #[serde(rename = "best_lap_s")]
     pub best_lap_secs: Option<f64>,
 }
 
 /// One evaluation trial: the lap time from the steps and from the metrics file.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct EvaluationRow {
     /// 1-based, as the metrics file counts.
     pub trial: usize,
     /// From the step timestamps (the first and last rows the simtrace holds).
+    #[serde(rename = "lap_s")]
     pub lap_secs: Option<f64>,
     /// `elapsed_time_in_milliseconds` of the metrics file's trial (the job's own clock).
+    #[serde(rename = "lap_s_metrics")]
     pub metrics_lap_secs: Option<f64>,
     pub status: String,
     pub progress: f64,

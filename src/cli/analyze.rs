@@ -178,11 +178,6 @@ pub fn run(args: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), String> {
     }
 }
 
-fn opt(v: Option<f64>) -> Value {
-    v.filter(|x| x.is_finite())
-        .map_or(Value::Null, |x| json!(x))
-}
-
 fn action_space_json(space: Option<&ActionSpace>) -> Value {
     space.map_or(Value::Null, |s| {
         serde_json::to_value(s).unwrap_or(Value::Null)
@@ -222,35 +217,10 @@ pub fn to_json(
             "path": f.path,
             "kind": f.kind.to_string(),
         })).collect::<Vec<_>>(),
-        "iterations": analysis.iterations.iter().map(|r| json!({
-            "iteration": r.iteration,
-            "episodes": r.episodes,
-            "laps_complete": r.laps_complete,
-            "completion_rate": r.completion_rate,
-            "mean_progress": r.mean_progress,
-            "mean_reward_logged": r.mean_reward_logged,
-            "mean_reward_rescored": opt(r.mean_reward_rescored),
-            "best_lap_s": opt(r.best_lap_secs),
-            "mean_lap_s": opt(r.mean_lap_secs),
-            "steps": r.steps,
-        })).collect::<Vec<_>>(),
-        "starts": analysis.starts.iter().map(|r| json!({
-            "start_pct": r.start_pct,
-            "episodes": r.episodes,
-            "laps_complete": r.laps_complete,
-            "completion_rate": r.completion_rate,
-            "mean_progress": r.mean_progress,
-            "best_lap_s": opt(r.best_lap_secs),
-        })).collect::<Vec<_>>(),
-        "evaluation": analysis.evaluation.iter().map(|r| json!({
-            "trial": r.trial,
-            "lap_s": opt(r.lap_secs),
-            "lap_s_metrics": opt(r.metrics_lap_secs),
-            "status": r.status,
-            "progress": r.progress,
-            "off_track_count": r.off_track_count,
-            "reset_count": r.reset_count,
-        })).collect::<Vec<_>>(),
+        // serde_json writes a non-finite number as null: none reaches the JSON as NaN.
+        "iterations": analysis.iterations,
+        "starts": analysis.starts,
+        "evaluation": analysis.evaluation,
     })
 }
 

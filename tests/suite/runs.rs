@@ -346,3 +346,32 @@ fn a_run_reads_the_same_from_a_tarball_a_zip_and_a_folder() {
         "{stderr}"
     );
 }
+
+/// A log whose `track_len` is printed with two decimals (as DRfC prints it: 17.71) finds its
+/// built-in track by the length, with no note: the length agrees at the printed precision.
+#[test]
+fn a_two_decimal_track_len_finds_its_built_in_track() {
+    let text = String::from_utf8(read("drfc-training-simtrace-2-iteration.csv")).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let column = header.split(',').position(|c| c == "track_len").unwrap();
+    let mut rounded = vec![header.to_owned()];
+    for line in lines {
+        let mut fields: Vec<String> = line.split(',').map(str::to_owned).collect();
+        let len: f64 = fields[column].parse().unwrap();
+        fields[column] = format!("{len:.2}");
+        rounded.push(fields.join(","));
+    }
+    let mut reader = RunReader::default();
+    reader.add(Member {
+        path: "2-iteration.csv".to_owned(),
+        bytes: rounded.join("\n").into_bytes(),
+    });
+    let run = reader.finish().unwrap();
+    assert_eq!(run.rows[0].track_len_m, 17.71);
+    let found = identify(&run.rows, None).unwrap();
+    assert_eq!(
+        (found.entry.file_stem, found.by, found.note()),
+        ("reinvent_base", MatchedBy::Length, None)
+    );
+}
