@@ -683,6 +683,24 @@ try {
   check(byPreset !== null && byPython !== null && Math.abs(byPython - byPreset) <= 1e-9 * Math.max(1, Math.abs(byPreset)),
     `the run re-scored by the AWS centre-line sample in Pyodide pays what the centerline preset pays (iteration 0: ${byPython} against ${byPreset})`);
   await page.evaluate(() => window.reward_studio.use_python(false));
+  // The same run as a folder, through "Open folder..." (the browser's directory picker; a
+  // real click, which a file chooser needs): every file under it, by its path inside it.
+  const unpacked = join(outDir, "droa-folder");
+  spawnSync("rm", ["-rf", unpacked]);
+  mkdirSync(unpacked, { recursive: true });
+  spawnSync("tar", ["xzf", join(runsDir, "droa-2026-03-Spain_track.tar.gz"), "-C", unpacked]);
+  await page.evaluate(() => window.reward_studio.select_track("reinvent_base"));
+  const chooser = page.waitForEvent("filechooser", { timeout: 10_000 }).catch(() => null);
+  await page.mouse.click(143, 255); // "Open folder..." under the track's facts
+  const picker = await chooser;
+  if (picker) await picker.setFiles(join(unpacked, "sample-droa-solution-logs"));
+  loadedRun = picker !== null && await page.waitForFunction(() => {
+    const s = JSON.parse(window.reward_studio.status_json());
+    return s.run && s.run.files === 7 && s.run.analysed && s.loading === null && s.track === "Spain_track";
+  }, null, { timeout: 30_000 }).then(() => true).catch(() => false);
+  s = await status_();
+  check(loadedRun && s.run.episodes === 43 && (s.run.evaluation ?? []).length === 3,
+    `the same run picked as a folder: ${picker ? "a folder picker" : "no file chooser"}, ${s.run?.files} files, ${s.run?.episodes} episodes on ${s.track}`);
   await page.evaluate(() => window.reward_studio.set_heatmap("density"));
   await page.waitForTimeout(400);
   const runShot = await screenshotPng("run.png");

@@ -538,7 +538,9 @@ impl RewardStudioApp {
                     Err(e) => self.show_error(e),
                 }
             }
-            FileKind::Log | FileKind::Archive => self.start_run(vec![(file, bytes)]),
+            FileKind::Log | FileKind::Archive | FileKind::Metrics => {
+                self.start_run(vec![(file, bytes)])
+            }
             FileKind::Track => match track_file::load(&file, &bytes) {
                 Ok(named) => {
                     let json = track_file::to_json(&named.name, &named.track);
@@ -562,13 +564,14 @@ impl RewardStudioApp {
         let kinds: Vec<FileKind> = files.iter().map(|(f, b)| FileKind::of(f, b)).collect();
         let has_run = kinds
             .iter()
-            .any(|k| matches!(k, FileKind::Log | FileKind::Archive));
+            .any(|k| matches!(k, FileKind::Log | FileKind::Archive | FileKind::Metrics));
         let mut run = Vec::new();
         for ((file, bytes), kind) in files.into_iter().zip(kinds) {
             let beside_a_run = has_run
                 && (matches!(kind, FileKind::ModelMetadata)
                     || (kind == FileKind::Track && file.to_lowercase().ends_with(".json")));
-            if matches!(kind, FileKind::Log | FileKind::Archive) || beside_a_run {
+            if matches!(kind, FileKind::Log | FileKind::Archive | FileKind::Metrics) || beside_a_run
+            {
                 run.push((file, bytes));
             } else {
                 self.load_file(file, bytes);

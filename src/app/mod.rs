@@ -298,6 +298,7 @@ impl RewardStudioApp {
             "wasm_memory_bytes": wasm_memory_bytes(),
             "run": self.log.as_ref().map(|log| serde_json::json!({
                 "episodes": log.run.episodes.len(),
+                "files": log.run.files.len(),
                 "workers": log.run.workers,
                 "world_name": log.run.facts.world_name,
                 "found": log.found.as_ref().map(|f| f.entry.file_stem),

@@ -1870,3 +1870,28 @@ fn files_dropped_together_are_one_run() {
         2
     );
 }
+
+/// A folder picked (or its files dropped together) is one run with every file in it: the
+/// DeepRacer-on-AWS metrics JSON, which carries a "version" like a design, joins the run.
+#[test]
+fn a_runs_files_picked_together_are_read_whole() {
+    use reward_studio::app::Command;
+    let mut files = Vec::new();
+    let mut unpacker = reward_studio::deepracer::archive::Unpacker::open(
+        "droa.tar.gz",
+        shared_run("droa-2026-03-Spain_track.tar.gz"),
+    )
+    .unwrap();
+    while let Some(member) = unpacker.next_member() {
+        let member = member.unwrap();
+        files.push((member.path, member.bytes));
+    }
+    assert_eq!(files.len(), 7);
+    let mut harness = harness(State::default());
+    harness.state_mut().apply(Command::LoadFiles(files));
+    harness.run_steps(6);
+    let run = harness.state().loaded_run().expect("a run");
+    assert_eq!(run.files.len(), 7);
+    assert!(!run.training_metrics.is_empty() && !run.evaluation_metrics.is_empty());
+    assert!(!harness.state().message().unwrap().is_error);
+}

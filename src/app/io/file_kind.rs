@@ -16,6 +16,8 @@ pub enum FileKind {
     Log,
     /// A `.tar.gz`, `.tgz`, `.tar`, `.zip` or `.gz` (by its first bytes): a run as downloaded.
     Archive,
+    /// A run's metrics JSON (`{"metrics": [...]}`): read with the run it belongs to.
+    Metrics,
     /// Anything else: a `.npy` route file or our JSON track (the track loader says what is
     /// wrong with it otherwise).
     Track,
@@ -35,6 +37,13 @@ impl FileKind {
             let format = value.get("format").and_then(|f| f.as_str());
             if value.get("action_space").is_some() {
                 return Self::ModelMetadata;
+            }
+            // Before the design test: DeepRacer-on-AWS's metrics carry a "version" too.
+            if value
+                .get("metrics")
+                .is_some_and(serde_json::Value::is_array)
+            {
+                return Self::Metrics;
             }
             if format == Some(crate::policy::POLICY_FORMAT) {
                 return Self::Policy;
