@@ -42,6 +42,11 @@ impl RewardStudioApp {
             Command::LoadFile { file, bytes } => self.load_file(file, bytes),
             Command::LoadFiles(files) => self.load_files(files),
             Command::SetShowRun(show) => self.state.show_run = show,
+            Command::CancelRunAnalysis => {
+                if self.live.run_analysis.cancel() {
+                    self.notify("Stopped analysing the run.".to_owned());
+                }
+            }
             Command::SetHeatmap(layer) => self.state.view.heatmap = layer,
             Command::OpenFolder => {
                 if let Some(ctx) = &self.ui.ctx

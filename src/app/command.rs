@@ -23,6 +23,8 @@ pub enum Command {
     LoadFiles(Vec<(String, Vec<u8>)>),
     /// Show (true) or hide the run window.
     SetShowRun(bool),
+    /// Stop analysing the run (until the next change).
+    CancelRunAnalysis,
     /// The run's heatmap layer on the track view, or none.
     SetHeatmap(Option<crate::analysis::run::HeatLayer>),
     /// Show the browser's folder picker (a run as unpacked).

@@ -233,6 +233,11 @@ impl RewardStudioApp {
         self.log.as_ref().map(|l| l.run.as_ref())
     }
 
+    /// The share of the loaded run analysed, while an analysis is made.
+    pub fn run_analysis_progress(&self) -> Option<f32> {
+        self.live.run_analysis.progress(self.log.as_ref())
+    }
+
     /// The loaded run's last finished analysis.
     pub fn run_analysis(&self) -> Option<&crate::analysis::run::RunAnalysis> {
         self.live.run_analysis.analysis()

@@ -1895,3 +1895,37 @@ fn a_runs_files_picked_together_are_read_whole() {
     assert!(!run.training_metrics.is_empty() && !run.evaluation_metrics.is_empty());
     assert!(!harness.state().message().unwrap().is_error);
 }
+
+/// A long run's analysis shows its progress and stops on Stop; the run stays loaded.
+#[test]
+fn a_long_analysis_can_be_stopped() {
+    use reward_studio::app::Command;
+    let text = String::from_utf8(shared("console-training-simtrace-2-iteration.csv")).unwrap();
+    let (header, body) = text.split_once('\n').unwrap();
+    let big = format!("{header}\n{}", body.repeat(60));
+    let mut harness = harness(State::default());
+    harness.state_mut().apply(Command::LoadFile {
+        file: "long.csv".to_owned(),
+        bytes: big.into_bytes(),
+    });
+    for _ in 0..50 {
+        if harness.state().loaded_run().is_some() {
+            break;
+        }
+        harness.step();
+    }
+    assert!(harness.state().loaded_run().is_some());
+    // A window sizes itself in its first frame and shows in the next.
+    harness.step();
+    let progress = harness
+        .state()
+        .run_analysis_progress()
+        .expect("still analysing");
+    assert!(progress < 1.0, "{progress}");
+    harness.get_by_label("Stop").click_accesskit();
+    harness.run();
+    let app = harness.state();
+    assert!(app.run_analysis_progress().is_none());
+    assert_eq!(app.message().unwrap().text, "Stopped analysing the run.");
+    assert!(app.loaded_run().is_some());
+}

@@ -99,6 +99,12 @@ impl RunAnalysisCache {
         false
     }
 
+    /// Stop the analysis under way (the last finished one stays; the next change of the run,
+    /// the track or the reward starts one again).
+    pub fn cancel(&mut self) -> bool {
+        self.job.take().is_some()
+    }
+
     /// The analysis to show: the last finished one (while a newer one is made, the older).
     pub fn analysis(&self) -> Option<&RunAnalysis> {
         self.done.as_ref().map(|(_, a)| a)

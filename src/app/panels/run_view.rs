@@ -56,11 +56,20 @@ fn contents(ui: &mut egui::Ui, view: &RunView<'_>, commands: &mut Vec<Command>) 
     ui.label(egui::RichText::new(&view.log.file).strong());
     facts(ui, view);
     if let Some(progress) = view.progress {
-        ui.add(
-            egui::ProgressBar::new(progress)
-                .show_percentage()
-                .text(format!("Analysing {} rows", run.rows.len())),
-        );
+        ui.horizontal(|ui| {
+            if ui
+                .button("Stop")
+                .on_hover_text("Stop analysing (a change of the design or track starts again)")
+                .clicked()
+            {
+                commands.push(Command::CancelRunAnalysis);
+            }
+            ui.add(
+                egui::ProgressBar::new(progress)
+                    .show_percentage()
+                    .text(format!("Analysing {} rows", run.rows.len())),
+            );
+        });
     }
     ui.horizontal(|ui| {
         let mut layer = view.heatmap;
