@@ -9,14 +9,13 @@
 //
 // Usage (from the repository root, after scripts/test.sh built target/site): node web/e2e.mjs
 
-import { spawn, spawnSync } from "node:child_process";
+import { spawnSync } from "node:child_process";
 import { existsSync, mkdirSync, readdirSync, readFileSync, statSync, writeFileSync } from "node:fs";
 import { brotliCompressSync, constants as zlibConstants, gzipSync } from "node:zlib";
 import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
-import { createInterface } from "node:readline";
-import { chromium } from "playwright-core";
 import { PNG } from "pngjs";
+import { launchChromium, serveSite } from "./site.mjs";
 
 const root = join(dirname(fileURLToPath(import.meta.url)), "..");
 const site = join(root, "target", "site");
@@ -30,31 +29,11 @@ function check(ok, what) {
 }
 
 // 1. Serve the build.
-const server = spawn("python3", [join(root, "web", "serve.py"), "--dir", site, "--port", "0"], {
-  stdio: ["ignore", "pipe", "inherit"],
-});
-const url = await new Promise((resolve, reject) => {
-  const lines = createInterface({ input: server.stdout });
-  lines.once("line", (line) => resolve(line.match(/http:\/\/\S+/)?.[0]));
-  server.once("exit", (code) => reject(new Error(`serve.py exited with ${code}`)));
-  setTimeout(() => reject(new Error("serve.py printed no URL within 10 s")), 10_000);
-});
+const { url, server } = await serveSite(root, site);
 console.log(`serving ${site} at ${url}`);
 
 // 2. Start Chromium with the flags a closed network needs.
-const browser = await chromium.launch({
-  executablePath: "/usr/bin/chromium",
-  headless: true,
-  args: [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-  ],
-});
+const browser = await launchChromium();
 
 let exitCode = 1;
 try {

@@ -8,12 +8,10 @@
 // The archive is copied into target/site and fetched by the page, then dropped on the canvas
 // as a File (the same path a user's drop takes).
 
-import { spawn } from "node:child_process";
 import { copyFileSync, rmSync } from "node:fs";
 import { basename, dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
-import { createInterface } from "node:readline";
-import { chromium } from "playwright-core";
+import { launchChromium, serveSite } from "./site.mjs";
 
 const root = join(dirname(fileURLToPath(import.meta.url)), "..");
 const site = join(root, "target", "site");
@@ -25,20 +23,8 @@ if (!archive) {
 const name = basename(archive);
 copyFileSync(archive, join(site, name));
 
-const server = spawn("python3", [join(root, "web", "serve.py"), "--dir", site, "--port", "0"], {
-  stdio: ["ignore", "pipe", "inherit"],
-});
-const url = await new Promise((resolve, reject) => {
-  const lines = createInterface({ input: server.stdout });
-  lines.once("line", (line) => resolve(line.match(/http:\/\/\S+/)?.[0]));
-  server.once("exit", (code) => reject(new Error(`serve.py exited with ${code}`)));
-  setTimeout(() => reject(new Error("serve.py printed no URL within 10 s")), 10_000);
-});
-const browser = await chromium.launch({
-  executablePath: "/usr/bin/chromium",
-  headless: true,
-  args: ["--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking"],
-});
+const { url, server } = await serveSite(root, site);
+const browser = await launchChromium();
 try {
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
   await page.goto(url, { waitUntil: "load" });

@@ -1745,6 +1745,18 @@ fn shared_run(file: &str) -> Vec<u8> {
     shared(&format!("runs/{file}"))
 }
 
+/// The members of a shared run's archive: (path, bytes).
+fn shared_run_files(file: &str) -> Vec<(String, Vec<u8>)> {
+    let mut unpacker =
+        reward_studio::deepracer::archive::Unpacker::open(file, shared_run(file)).unwrap();
+    let mut files = Vec::new();
+    while let Some(member) = unpacker.next_member() {
+        let member = member.unwrap();
+        files.push((member.path, member.bytes));
+    }
+    files
+}
+
 #[test]
 fn a_dropped_run_archive_opens_the_run_window_with_its_curves_evaluation_and_episodes() {
     use reward_studio::analysis::run::HeatLayer;
@@ -1841,19 +1853,13 @@ fn analysis_logged(harness: &Harness<'static, RewardStudioApp>) -> f64 {
 #[test]
 fn files_dropped_together_are_one_run() {
     use reward_studio::app::Command;
-    let mut files = Vec::new();
-    let mut unpacker = reward_studio::deepracer::archive::Unpacker::open(
-        "console.tar.gz",
-        shared_run("console-training-2022_august_open.tar.gz"),
-    )
-    .unwrap();
-    while let Some(member) = unpacker.next_member() {
-        let member = member.unwrap();
-        if member.path.ends_with("-iteration.csv") {
-            let name = member.path.rsplit('/').next().unwrap().to_owned();
-            files.push((name, member.bytes));
-        }
-    }
+    // By their names alone, as a user drops them from a file manager.
+    let files: Vec<(String, Vec<u8>)> =
+        shared_run_files("console-training-2022_august_open.tar.gz")
+            .into_iter()
+            .filter(|(path, _)| path.ends_with("-iteration.csv"))
+            .map(|(path, bytes)| (path.rsplit('/').next().unwrap().to_owned(), bytes))
+            .collect();
     assert_eq!(files.len(), 3);
     let mut harness = harness(State::default());
     harness.state_mut().apply(Command::LoadFiles(files));
@@ -1876,16 +1882,7 @@ fn files_dropped_together_are_one_run() {
 #[test]
 fn a_runs_files_picked_together_are_read_whole() {
     use reward_studio::app::Command;
-    let mut files = Vec::new();
-    let mut unpacker = reward_studio::deepracer::archive::Unpacker::open(
-        "droa.tar.gz",
-        shared_run("droa-2026-03-Spain_track.tar.gz"),
-    )
-    .unwrap();
-    while let Some(member) = unpacker.next_member() {
-        let member = member.unwrap();
-        files.push((member.path, member.bytes));
-    }
+    let files = shared_run_files("droa-2026-03-Spain_track.tar.gz");
     assert_eq!(files.len(), 7);
     let mut harness = harness(State::default());
     harness.state_mut().apply(Command::LoadFiles(files));
