@@ -634,6 +634,25 @@ try {
     const s = JSON.parse(window.reward_studio.status_json());
     return s.run && s.run.world_name === w && s.run.analysed && s.loading === null;
   }, world, { timeout: 30_000 }).then(() => true).catch(() => false);
+  // Every single log of ../shared/logs dropped alone loads the same way: its track found.
+  const logsDir = join(root, "..", "shared", "logs");
+  for (const [file, track] of [
+    ["console-training-simtrace-2-iteration.csv", "reinvent_base"],
+    ["console-evaluation-simtrace-0-iteration.csv", "reinvent_base"],
+    ["console-evaluation-robomaker-SIM_TRACE_LOG-lines.log", "reinvent_base"],
+    ["drfc-training-simtrace-2-iteration.csv", "reinvent_base"],
+    ["drona-continuous-training-simtrace-0-iteration.csv", "reInvent2019_wide_cw"],
+    ["drona-simulation-log-SIM_TRACE_LOG-first300.log", "reInvent2019_wide_cw"],
+  ]) {
+    await page.evaluate(() => window.reward_studio.select_track("Monaco"));
+    await dropFiles([[file, readFileSync(join(logsDir, file)).toString("base64")]]);
+    const found = await page.waitForFunction((t) => {
+      const s = JSON.parse(window.reward_studio.status_json());
+      return s.run && s.run.analysed && s.loading === null && s.track === t && s.run.found === t;
+    }, track, { timeout: 20_000 }).then(() => true).catch(() => false);
+    s = await status_();
+    check(found, `${file} dropped alone: ${s.run?.episodes} episodes, on ${s.track}`);
+  }
   await dropFiles([runArchive("console-training-2022_august_open.tar.gz")]);
   let loadedRun = await runLoaded("2022_august_open");
   s = await status_();

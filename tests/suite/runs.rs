@@ -210,6 +210,14 @@ fn every_single_shared_log_reads_as_a_run() {
         let found = identify(&run.rows, None).unwrap();
         assert_eq!(found.entry.file_stem, track, "{file}");
         assert_eq!(found.note(), None, "{file}");
+        // And through `analyze`, as a user gives it.
+        let json = analyze_json(&[&shared(file)]);
+        assert_eq!(json["track"], track, "{file}");
+        let counted = match phase {
+            Phase::Training => json["episodes"].as_u64(),
+            Phase::Evaluation => json["evaluation"].as_array().map(|a| a.len() as u64),
+        };
+        assert_eq!(counted, Some(episodes as u64), "{file}");
     }
 }
 
