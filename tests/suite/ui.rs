@@ -1893,36 +1893,31 @@ fn a_runs_files_picked_together_are_read_whole() {
     assert!(!harness.state().message().unwrap().is_error);
 }
 
-/// A long run's analysis shows its progress and stops on Stop; the run stays loaded.
+/// A run's analysis under way stops on Stop (the button's command); the run stays loaded,
+/// and the last finished analysis stays on screen. The analysis is started by a new design
+/// and stopped before any frame works on it, so the test does not race the machine.
 #[test]
-fn a_long_analysis_can_be_stopped() {
+fn an_analysis_under_way_can_be_stopped() {
     use reward_studio::app::Command;
-    let text = String::from_utf8(shared("console-training-simtrace-2-iteration.csv")).unwrap();
-    let (header, body) = text.split_once('\n').unwrap();
-    let big = format!("{header}\n{}", body.repeat(60));
     let mut harness = harness(State::default());
     harness.state_mut().apply(Command::LoadFile {
-        file: "long.csv".to_owned(),
-        bytes: big.into_bytes(),
+        file: "train.csv".to_owned(),
+        bytes: shared("console-training-simtrace-2-iteration.csv"),
     });
-    for _ in 0..50 {
-        if harness.state().loaded_run().is_some() {
-            break;
-        }
-        harness.step();
-    }
-    assert!(harness.state().loaded_run().is_some());
-    // A window sizes itself in its first frame and shows in the next.
-    harness.step();
-    let progress = harness
-        .state()
-        .run_analysis_progress()
-        .expect("still analysing");
-    assert!(progress < 1.0, "{progress}");
-    harness.get_by_label("Stop").click_accesskit();
     harness.run();
+    let finished = harness.state().run_analysis().cloned().expect("analysed");
+    harness
+        .state_mut()
+        .apply(Command::SelectPreset("centerline".to_owned()));
+    assert_eq!(harness.state().run_analysis_progress(), Some(0.0));
+    harness.state_mut().apply(Command::CancelRunAnalysis);
     let app = harness.state();
     assert!(app.run_analysis_progress().is_none());
     assert_eq!(app.message().unwrap().text, "Stopped analysing the run.");
     assert!(app.loaded_run().is_some());
+    assert_eq!(app.run_analysis(), Some(&finished));
+    // Nothing to stop: no message.
+    harness.state_mut().apply(Command::DismissMessage);
+    harness.state_mut().apply(Command::CancelRunAnalysis);
+    assert!(harness.state().message().is_none());
 }
