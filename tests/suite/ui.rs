@@ -1745,6 +1745,19 @@ fn shared_run(file: &str) -> Vec<u8> {
     shared(&format!("runs/{file}"))
 }
 
+/// Frames until the run is read and analysed (a slow machine takes more of them).
+fn settle_run(harness: &mut Harness<'static, RewardStudioApp>) {
+    for _ in 0..500 {
+        let app = harness.state();
+        if app.loading_progress().is_none() && app.run_analysis_progress().is_none() {
+            break;
+        }
+        harness.step();
+    }
+    // And one more: a window shows in the frame after the one that sized it.
+    harness.run();
+}
+
 /// The members of a shared run's archive: (path, bytes).
 fn shared_run_files(file: &str) -> Vec<(String, Vec<u8>)> {
     let mut unpacker =
@@ -1767,7 +1780,7 @@ fn a_dropped_run_archive_opens_the_run_window_with_its_curves_evaluation_and_epi
         file: "droa.tar.gz".to_owned(),
         bytes: shared_run("droa-2026-03-Spain_track.tar.gz"),
     });
-    harness.run_steps(6);
+    settle_run(&mut harness);
     let app = harness.state();
     assert!(app.loading_progress().is_none());
     assert_eq!(app.track().id, "Spain_track");
@@ -1813,7 +1826,7 @@ fn a_dropped_run_archive_opens_the_run_window_with_its_curves_evaluation_and_epi
     harness.get_by_label("Preset").click();
     harness.run();
     harness.get_by_label("centerline").click();
-    harness.run_steps(4);
+    settle_run(&mut harness);
     let after = harness.state().run_analysis().unwrap();
     assert_ne!(after.iterations[0].mean_reward_rescored, Some(rescored));
     assert_eq!(
@@ -1827,7 +1840,7 @@ fn a_dropped_run_archive_opens_the_run_window_with_its_curves_evaluation_and_epi
     harness.state_mut().apply(Command::SetPython(
         reward_studio::reward::PythonSource::new("reward_function.py".to_owned(), code),
     ));
-    harness.run_steps(8);
+    settle_run(&mut harness);
     let by_python = harness.state().run_analysis().unwrap().iterations[0]
         .mean_reward_rescored
         .unwrap();
@@ -1863,7 +1876,7 @@ fn files_dropped_together_are_one_run() {
     assert_eq!(files.len(), 3);
     let mut harness = harness(State::default());
     harness.state_mut().apply(Command::LoadFiles(files));
-    harness.run_steps(6);
+    settle_run(&mut harness);
     let app = harness.state();
     assert_eq!(app.track().id, "2022_august_open_ccw");
     assert_eq!(app.run_analysis().unwrap().iterations.len(), 3);
@@ -1886,7 +1899,7 @@ fn a_runs_files_picked_together_are_read_whole() {
     assert_eq!(files.len(), 7);
     let mut harness = harness(State::default());
     harness.state_mut().apply(Command::LoadFiles(files));
-    harness.run_steps(6);
+    settle_run(&mut harness);
     let run = harness.state().loaded_run().expect("a run");
     assert_eq!(run.files.len(), 7);
     assert!(!run.training_metrics.is_empty() && !run.evaluation_metrics.is_empty());
