@@ -132,6 +132,12 @@ impl WebHandle {
         true
     }
 
+    /// Show the folder picker, as "Open folder..." does (the page needs a user's gesture
+    /// shortly before: a click).
+    pub fn open_folder(&self) {
+        self.apply(Command::OpenFolder);
+    }
+
     /// Open or close the run window (the status JSON's `run.show_window`).
     pub fn show_run(&self, on: bool) {
         self.apply(Command::SetShowRun(on));

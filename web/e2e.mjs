@@ -666,8 +666,6 @@ try {
   check(loadedRun && s.track === "Spain_track" && s.action_space.type === "discrete" && s.action_space.actions.length === 11
     && laps.join(" ") === "30.825/30.884 28.507/28.573 28.252/28.312",
     `the DeepRacer-on-AWS run dropped: ${s.track}, ${s.action_space.actions?.length} actions, evaluation laps (steps/metrics) ${laps.join(" ")}`);
-  await page.waitForTimeout(300);
-  const withoutHeat = await screenshotPng("run-no-heatmap.png");
   // Re-scored by the design, then by the same reward as a Python file in Pyodide: equal.
   const rescoredBy = async (name) => page.waitForFunction((n) => {
     const r = JSON.parse(window.reward_studio.status_json()).run;
@@ -689,7 +687,10 @@ try {
   spawnSync("tar", ["xzf", join(runsDir, "droa-2026-03-Spain_track.tar.gz"), "-C", unpacked]);
   await page.evaluate(() => window.reward_studio.select_track("reinvent_base"));
   const chooser = page.waitForEvent("filechooser", { timeout: 10_000 }).catch(() => null);
-  await page.mouse.click(143, 255); // "Open folder..." under the track's facts
+  // A click on the track view is the user's gesture a file chooser needs; the hook then does
+  // what "Open folder..." does (the button's place depends on the panel's scroll).
+  await page.mouse.click(500, 300);
+  await page.evaluate(() => window.reward_studio.open_folder());
   const picker = await chooser;
   if (picker) await picker.setFiles(join(unpacked, "sample-droa-solution-logs"));
   loadedRun = picker !== null && await page.waitForFunction(() => {
@@ -699,6 +700,9 @@ try {
   s = await status_();
   check(loadedRun && s.run.episodes === 43 && (s.run.evaluation ?? []).length === 3,
     `the same run picked as a folder: ${picker ? "a folder picker" : "no file chooser"}, ${s.run?.files} files, ${s.run?.episodes} episodes on ${s.track}`);
+  // The heatmap: the same view without it and with it.
+  await page.waitForTimeout(400);
+  const withoutHeat = await screenshotPng("run-no-heatmap.png");
   await page.evaluate(() => window.reward_studio.set_heatmap("density"));
   await page.waitForTimeout(400);
   const runShot = await screenshotPng("run.png");

@@ -1902,6 +1902,11 @@ fn a_runs_files_picked_together_are_read_whole() {
     settle_run(&mut harness);
     let run = harness.state().loaded_run().expect("a run");
     assert_eq!(run.files.len(), 7);
+    // Named by the folder they share.
+    assert_eq!(
+        harness.state().loaded_log().map(|(name, _)| name),
+        Some("sample-droa-solution-logs (7 files)")
+    );
     assert!(!run.training_metrics.is_empty() && !run.evaluation_metrics.is_empty());
     assert!(!harness.state().message().unwrap().is_error);
 }

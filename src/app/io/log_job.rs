@@ -95,10 +95,17 @@ pub struct LogJob {
 impl LogJob {
     /// Start reading `files` (name, bytes) as one run.
     pub fn start(files: Vec<(String, Vec<u8>)>) -> Self {
-        let file = match files.len() {
-            0 => String::new(),
-            1 => files[0].0.clone(),
-            n => format!("{} and {} more", files[0].0, n - 1),
+        // A folder's files share its name as their first path component.
+        let folder = files
+            .first()
+            .and_then(|(path, _)| path.split_once('/'))
+            .map(|(top, _)| top)
+            .filter(|top| files.iter().all(|(p, _)| p.starts_with(&format!("{top}/"))));
+        let file = match (files.len(), folder) {
+            (0, _) => String::new(),
+            (1, _) => files[0].0.clone(),
+            (n, Some(folder)) => format!("{folder} ({n} files)"),
+            (n, None) => format!("{} and {} more", files[0].0, n - 1),
         };
         let total_bytes = files.iter().map(|(_, b)| b.len() as u64).sum();
         Self {
