@@ -646,6 +646,17 @@ fn evaluation(episodes: &[EpisodeRecord], metrics: &[MetricsEntry]) -> Vec<Evalu
         .collect()
 }
 
+/// A value for a table cell at `decimals`, "–" when there is none (or it is not finite).
+///
+/// ```
+/// use reward_studio::analysis::run::number_or_dash;
+/// assert_eq!((number_or_dash(Some(30.8249), 2), number_or_dash(None, 2)), ("30.82".into(), "–".into()));
+/// ```
+pub fn number_or_dash(v: Option<f64>, decimals: usize) -> String {
+    v.filter(|x| x.is_finite())
+        .map_or_else(|| "–".to_owned(), |x| format!("{x:.decimals$}"))
+}
+
 /// The per-iteration table as CSV (empty cells where there is no value).
 pub fn iterations_csv(analysis: &RunAnalysis) -> String {
     let mut text = String::from(

@@ -110,6 +110,7 @@ impl RewardStudioApp {
                     analysis: self.live.run_analysis.analysis(),
                     progress: self.live.run_analysis.progress(Some(log)),
                     rescored_by: self.live.run_analysis.rescored_by(),
+                    track_id: &self.live.track.id,
                     track_name: &self.live.track.name,
                     heatmap: self.state.view.heatmap,
                     driver: &self.state.driver,

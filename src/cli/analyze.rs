@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{Value, json};
 
-use crate::analysis::run::{RunAnalysis, analyze, iterations_csv};
+use crate::analysis::run::{RunAnalysis, analyze, iterations_csv, number_or_dash as cell};
 use crate::deepracer::action_space::ActionSpace;
 use crate::deepracer::archive::Unpacker;
 use crate::deepracer::run::track_match::{self, MatchedBy, TrackMatch};
@@ -80,18 +80,9 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
 fn add_file(reader: &mut RunReader, file: &Path, name: &str) -> Result<(), String> {
     let bytes = std::fs::read(file).map_err(|e| format!("{}: {e}", file.display()))?;
     let mut unpacker = Unpacker::open(name, bytes).map_err(|e| e.to_string())?;
-    let archive = !matches!(
-        unpacker.kind(),
-        crate::deepracer::archive::ArchiveKind::Plain
-    );
-    while let Some(member) = unpacker.next_member() {
+    while let Some(member) = unpacker.next_member_under_name() {
         match member {
-            Ok(mut member) => {
-                if archive {
-                    member.path = format!("{name}/{}", member.path);
-                }
-                reader.add(member);
-            }
+            Ok(member) => reader.add(member),
             Err(e) => {
                 eprintln!("reward-studio: {e} (the files before it are read)");
                 reader.add_error(&e);
@@ -224,11 +215,6 @@ pub fn to_json(
     })
 }
 
-fn cell(v: Option<f64>, decimals: usize) -> String {
-    v.filter(|x| x.is_finite())
-        .map_or_else(|| "–".to_owned(), |x| format!("{x:.decimals$}"))
-}
-
 fn tables(run: &Run, analysis: &RunAnalysis, track: &str, found: Option<&TrackMatch>) -> String {
     let facts = &run.facts;
     let or_dash = |v: &Option<String>| v.clone().unwrap_or_else(|| "–".to_owned());
@@ -256,18 +242,10 @@ fn tables(run: &Run, analysis: &RunAnalysis, track: &str, found: Option<&TrackMa
     ));
     t.push_str(&format!(
         "action space: {}\n",
-        match &facts.action_space {
-            Some(ActionSpace::Discrete { actions }) =>
-                format!("discrete, {} actions", actions.len()),
-            Some(ActionSpace::Continuous {
-                speed_mps,
-                steering_angle_deg,
-            }) => format!(
-                "continuous, speed {}–{} m/s, steering {}–{}°",
-                speed_mps.low, speed_mps.high, steering_angle_deg.low, steering_angle_deg.high
-            ),
-            None => "–".to_owned(),
-        }
+        facts
+            .action_space
+            .as_ref()
+            .map_or_else(|| "–".to_owned(), ActionSpace::summary)
     ));
     if !facts.hyperparameters.is_empty() {
         let pairs: Vec<String> = facts

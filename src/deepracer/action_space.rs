@@ -112,6 +112,25 @@ pub const MIN_DISCRETE_ACTIONS: usize = 2;
 pub const MAX_DISCRETE_ACTIONS: usize = 30;
 
 impl ActionSpace {
+    /// One line for people: `discrete, 21 actions` or `continuous, 0.5–1 m/s, -30–30°`.
+    ///
+    /// ```
+    /// use reward_studio::deepracer::action_space::ActionSpace;
+    /// assert_eq!(ActionSpace::default().summary(), "continuous, 0.5–1 m/s, -30–30°");
+    /// ```
+    pub fn summary(&self) -> String {
+        match self {
+            Discrete { actions } => format!("discrete, {} actions", actions.len()),
+            Continuous {
+                speed_mps,
+                steering_angle_deg,
+            } => format!(
+                "continuous, {}–{} m/s, {}–{}°",
+                speed_mps.low, speed_mps.high, steering_angle_deg.low, steering_angle_deg.high
+            ),
+        }
+    }
+
     /// The console's generator: `n_steer` evenly spaced angles on [−max, max] × speeds
     /// `max_speed·i/n_speed` (i = 1…n_speed), steering-major.
     pub fn discrete_grid(

@@ -168,6 +168,21 @@ impl Unpacker {
         }
     }
 
+    /// [`Unpacker::next_member`] with the member's path under the archive's name
+    /// (`run.tar.gz/logs/training/…`): members of several archives stay apart, and a plain
+    /// file keeps its own name.
+    pub fn next_member_under_name(&mut self) -> Option<Result<Member, ArchiveError>> {
+        let archive = self.kind != ArchiveKind::Plain;
+        self.next_member().map(|member| {
+            member.map(|mut member| {
+                if archive {
+                    member.path = format!("{}/{}", self.name, member.path);
+                }
+                member
+            })
+        })
+    }
+
     /// The share of the archive's bytes read so far, 0–1 (for a progress bar).
     pub fn progress(&self) -> f64 {
         if self.total == 0 {

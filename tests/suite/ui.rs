@@ -1888,6 +1888,13 @@ fn files_dropped_together_are_one_run() {
             .count(),
         2
     );
+    // Another track picked: the run is replayed there, and the window says so.
+    assert!(harness.query_by_label_contains("(your pick)").is_none());
+    harness
+        .state_mut()
+        .apply(Command::SelectTrack("Monaco".to_owned()));
+    settle_run(&mut harness);
+    harness.get_by_label_contains("(your pick)");
 }
 
 /// A folder picked (or its files dropped together) is one run with every file in it: the

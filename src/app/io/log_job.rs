@@ -5,7 +5,7 @@
 use std::collections::VecDeque;
 use std::rc::Rc;
 
-use crate::deepracer::archive::{ArchiveKind, Unpacker};
+use crate::deepracer::archive::Unpacker;
 use crate::deepracer::run::track_match::TrackMatch;
 use crate::deepracer::run::{Run, RunReader, StepFile};
 use crate::deepracer::simtrace::LogRow;
@@ -18,8 +18,6 @@ pub struct LoadedLog {
     pub run: Rc<Run>,
     /// The built-in track it was found to be recorded on.
     pub found: Option<TrackMatch>,
-    /// Each episode's rows (in the run's order: training, then evaluation).
-    pub episodes: Vec<std::ops::Range<usize>>,
 }
 
 impl PartialEq for LoadedLog {
@@ -30,12 +28,10 @@ impl PartialEq for LoadedLog {
 
 impl LoadedLog {
     pub fn new(file: String, run: Run, found: Option<TrackMatch>) -> Self {
-        let episodes = run.episodes.iter().map(|e| e.rows.clone()).collect();
         Self {
             file,
             run: Rc::new(run),
             found,
-            episodes,
         }
     }
 
@@ -43,10 +39,21 @@ impl LoadedLog {
         &self.run.rows
     }
 
+    /// Episodes (in the run's order: training, then evaluation).
+    pub fn episode_count(&self) -> usize {
+        self.run.episodes.len()
+    }
+
+    /// Episode `k`'s rows.
+    pub fn episode_rows(&self, k: usize) -> Option<&[LogRow]> {
+        self.run.episodes.get(k).map(|e| self.run.rows_of(e))
+    }
+
     pub fn episode_label(&self, k: usize) -> String {
-        match (self.episodes.get(k), self.run.episodes.get(k)) {
-            (Some(range), Some(episode)) => {
-                let last = &self.run.rows[range.end - 1];
+        match self.run.episodes.get(k) {
+            Some(episode) => {
+                let rows = self.run.rows_of(episode);
+                let last = &rows[rows.len() - 1];
                 let iteration = episode
                     .iteration
                     .map_or(String::new(), |i| format!("iteration {i}, "));
@@ -57,7 +64,7 @@ impl LoadedLog {
                 format!(
                     "{k}: {phase}{iteration}episode {}, {} steps, {}",
                     episode.episode,
-                    range.len(),
+                    rows.len(),
                     if last.status.is_empty() {
                         "?"
                     } else {
@@ -65,7 +72,7 @@ impl LoadedLog {
                     }
                 )
             }
-            _ => "none".to_owned(),
+            None => "none".to_owned(),
         }
     }
 }
@@ -82,8 +89,8 @@ pub struct LogJob {
     total_bytes: u64,
     /// Bytes of the inputs finished.
     done_bytes: u64,
-    /// The input being unpacked: (its size, whether it is an archive, its name, the unpacker).
-    current: Option<(u64, bool, String, Unpacker)>,
+    /// The input being unpacked: its size and its unpacker.
+    current: Option<(u64, Unpacker)>,
     /// The unpacker's progress before the member being parsed was read.
     member_start: f64,
     steps: Option<StepFile>,
@@ -126,7 +133,7 @@ impl LogJob {
         if self.total_bytes == 0 {
             return 1.0;
         }
-        let current = self.current.as_ref().map_or(0.0, |(size, _, _, unpacker)| {
+        let current = self.current.as_ref().map_or(0.0, |(size, unpacker)| {
             // The member being parsed counts by the share of it parsed.
             let within = self.steps.as_ref().map_or(1.0, StepFile::progress);
             let now = unpacker.progress();
@@ -163,14 +170,11 @@ impl LogJob {
                 self.reserve();
                 continue;
             }
-            if let Some((size, archive, name, unpacker)) = self.current.as_mut() {
+            if let Some((size, unpacker)) = self.current.as_mut() {
                 self.member_start = unpacker.progress();
-                match unpacker.next_member() {
-                    Some(Ok(mut member)) => {
+                match unpacker.next_member_under_name() {
+                    Some(Ok(member)) => {
                         spent += member.bytes.len();
-                        if *archive {
-                            member.path = format!("{name}/{}", member.path);
-                        }
                         self.steps = self.reader.open(member);
                     }
                     Some(Err(e)) => self.reader.add_error(&e),
@@ -185,10 +189,7 @@ impl LogJob {
                 Some((name, bytes)) => {
                     let size = bytes.len() as u64;
                     match Unpacker::open(&name, bytes) {
-                        Ok(unpacker) => {
-                            let archive = unpacker.kind() != ArchiveKind::Plain;
-                            self.current = Some((size, archive, name, unpacker));
-                        }
+                        Ok(unpacker) => self.current = Some((size, unpacker)),
                         Err(e) => {
                             self.done_bytes += size;
                             self.reader.add_error(&e);

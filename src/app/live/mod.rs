@@ -548,9 +548,8 @@ pub fn simulate_with(
     let replay = log
         .filter(|_| settings.kind == DriverKind::Replay)
         .and_then(|log| {
-            let last = log.episodes.len().checked_sub(1)?;
-            let range = log.episodes[settings.replay_episode.min(last)].clone();
-            Some(&log.rows()[range])
+            let last = log.episode_count().checked_sub(1)?;
+            log.episode_rows(settings.replay_episode.min(last))
         });
     let policy = policy.filter(|_| {
         matches!(

@@ -332,17 +332,17 @@ fn driver_controls(
                 ui.label(format!(
                     "{}: {} episodes, {} rows",
                     log.file,
-                    log.episodes.len(),
+                    log.episode_count(),
                     log.rows().len()
                 ));
                 let selected = driver
                     .replay_episode
-                    .min(log.episodes.len().saturating_sub(1));
+                    .min(log.episode_count().saturating_sub(1));
                 egui::ComboBox::from_label("Log episode")
                     .selected_text(log.episode_label(selected))
                     .height(300.0)
                     .show_ui(ui, |ui| {
-                        for k in 0..log.episodes.len() {
+                        for k in 0..log.episode_count() {
                             ui.selectable_value(
                                 &mut driver.replay_episode,
                                 k,

@@ -4,7 +4,7 @@
 
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
-use crate::analysis::run::{HeatLayer, RunAnalysis, iterations_csv};
+use crate::analysis::run::{HeatLayer, RunAnalysis, iterations_csv, number_or_dash as cell};
 use crate::app::{Command, DriverSettings, LoadedLog};
 use crate::deepracer::action_space::ActionSpace;
 use crate::deepracer::run::Phase;
@@ -18,7 +18,9 @@ pub struct RunView<'a> {
     pub progress: Option<f32>,
     /// What re-scored the finished analysis: the design's name or the Python file's.
     pub rescored_by: Option<&'a str>,
-    /// The track replayed on (the user may pick another than the one found).
+    /// The track replayed on (the user may pick another than the one found): its id (a
+    /// built-in's file stem) and its name.
+    pub track_id: &'a str,
     pub track_name: &'a str,
     pub heatmap: Option<HeatLayer>,
     pub driver: &'a DriverSettings,
@@ -139,9 +141,7 @@ fn facts(ui: &mut egui::Ui, view: &RunView<'_>) {
                             100.0 * found.on_road_share
                         ),
                     };
-                    let replayed = if found.entry.display_name() == view.track_name
-                        || found.entry.name == view.track_name
-                    {
+                    let replayed = if found.entry.file_stem == view.track_id {
                         String::new()
                     } else {
                         format!("; replayed on {} (your pick)", view.track_name)
@@ -185,19 +185,12 @@ fn facts(ui: &mut egui::Ui, view: &RunView<'_>) {
             ui.end_row();
             ui.label("Action space")
                 .on_hover_text("Read from the logs or model_metadata.json; the app uses it");
-            ui.label(match &facts.action_space {
-                Some(ActionSpace::Discrete { actions }) => {
-                    format!("discrete, {} actions", actions.len())
-                }
-                Some(ActionSpace::Continuous {
-                    speed_mps,
-                    steering_angle_deg,
-                }) => format!(
-                    "continuous, {}–{} m/s, {}–{}°",
-                    speed_mps.low, speed_mps.high, steering_angle_deg.low, steering_angle_deg.high
-                ),
-                None => "–".to_owned(),
-            });
+            ui.label(
+                facts
+                    .action_space
+                    .as_ref()
+                    .map_or_else(|| "–".to_owned(), ActionSpace::summary),
+            );
             ui.end_row();
             if !facts.hyperparameters.is_empty() {
                 ui.label("Hyperparameters");
@@ -337,11 +330,6 @@ fn curves(
             text: iterations_csv(analysis),
         });
     }
-}
-
-fn cell(v: Option<f64>, decimals: usize) -> String {
-    v.filter(|x| x.is_finite())
-        .map_or_else(|| "–".to_owned(), |x| format!("{x:.decimals$}"))
 }
 
 fn iteration_table(ui: &mut egui::Ui, analysis: &RunAnalysis) {
