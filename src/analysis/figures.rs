@@ -22,12 +22,17 @@ use crate::util::rng::SplitMix64;
 pub struct Series {
     pub name: String,
     pub points: Vec<[f64; 2]>,
+    /// [`FigureKind::Intervals`]: each point's interval (low, high) of y; empty otherwise.
+    pub bars: Vec<[f64; 2]>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FigureKind {
     Lines,
     Scatter,
+    /// Points joined by lines, each with a vertical interval ([`Series::bars`]); x on a
+    /// logarithmic axis when it spans a decade or more.
+    Intervals,
 }
 
 /// A figure: what to draw and how to label it.
@@ -45,12 +50,21 @@ pub struct Figure {
 }
 
 impl Figure {
-    /// Long-format CSV: `series,x,y`.
+    /// Long-format CSV: `series,x,y` (and `low,high` for [`FigureKind::Intervals`]).
     pub fn to_csv(&self) -> String {
-        let mut out = String::from("series,x,y\n");
+        let intervals = self.kind == FigureKind::Intervals;
+        let mut out = String::from(if intervals {
+            "series,x,y,low,high\n"
+        } else {
+            "series,x,y\n"
+        });
         for series in &self.series {
-            for [x, y] in &series.points {
-                out.push_str(&format!("{},{x},{y}\n", csv_field(&series.name)));
+            for (i, [x, y]) in series.points.iter().enumerate() {
+                out.push_str(&format!("{},{x},{y}", csv_field(&series.name)));
+                if intervals && let Some([low, high]) = series.bars.get(i) {
+                    out.push_str(&format!(",{low},{high}"));
+                }
+                out.push('\n');
             }
         }
         out
@@ -122,6 +136,7 @@ pub fn velocity_alpha(settings: &FigureSettings) -> Figure {
         .iter()
         .map(|&alpha| Series {
             name: format!("α = {alpha}"),
+            bars: Vec::new(),
             points: (0..=100)
                 .map(|i| {
                     let error = f64::from(i) / 100.0;
@@ -167,6 +182,7 @@ pub fn velocity_scatter(settings: &FigureSettings) -> Figure {
         kind: FigureKind::Scatter,
         series: vec![Series {
             name: format!("α = {alpha}"),
+            bars: Vec::new(),
             points,
         }],
     }
@@ -206,6 +222,7 @@ pub fn progress_regularisation(
     };
     let series = |name: String, mode: EpsilonMode| Series {
         name,
+        bars: Vec::new(),
         points: rescore(lap, design(mode))
             .into_iter()
             .map(|(t, b)| [t, b.term(Term::Progress).value])
@@ -264,10 +281,12 @@ pub fn steering_smooth_abrupt(settings: &FigureSettings) -> Figure {
         series: vec![
             Series {
                 name: "smooth steering".to_owned(),
+                bars: Vec::new(),
                 points: penalty(&smooth),
             },
             Series {
                 name: "abrupt steering".to_owned(),
+                bars: Vec::new(),
                 points: penalty(&abrupt),
             },
         ],
@@ -291,6 +310,7 @@ pub fn steering_curvature_weighting(
     };
     let series = |name: &str, weighting: CurveWeightingMode| Series {
         name: name.to_owned(),
+        bars: Vec::new(),
         points: rescore(lap, design(weighting))
             .into_iter()
             .map(|(t, b)| [t, b.term(Term::Steering).value])
@@ -351,6 +371,7 @@ mod tests {
             kind: FigureKind::Lines,
             series: vec![Series {
                 name: "a, b".to_owned(),
+                bars: Vec::new(),
                 points: vec![[1.0, 2.5]],
             }],
         };

@@ -45,6 +45,19 @@ type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 fn draw(figure: &Figure, root: &Area<'_>) -> Result<(), Box<dyn std::error::Error>> {
     root.fill(&WHITE)?;
     let (x_range, y_range) = ranges(figure);
+    let chart_area = draw_title(figure, root)?;
+    if figure.kind == FigureKind::Intervals {
+        draw_intervals(figure, &chart_area, x_range, y_range)
+    } else {
+        draw_lines_or_points(figure, &chart_area, x_range, y_range)
+    }
+}
+
+/// The title and the formula above the chart; the area left for the chart.
+fn draw_title<'a>(
+    figure: &Figure,
+    root: &Area<'a>,
+) -> Result<Area<'a>, Box<dyn std::error::Error>> {
     let (title_area, chart_area) = root.split_vertically(70);
     title_area.draw(&Text::new(
         figure.title.clone(),
@@ -56,14 +69,106 @@ fn draw(figure: &Figure, root: &Area<'_>) -> Result<(), Box<dyn std::error::Erro
         (20, 44),
         (FONT, 20).into_font().color(&RGBColor(70, 70, 70)),
     ))?;
-    let mut chart = ChartBuilder::on(&chart_area)
-        .margin(20)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x_range, y_range)?;
+    Ok(chart_area)
+}
+
+/// Points joined by lines with their intervals as vertical bars; x logarithmic when it spans
+/// a decade or more (and is positive).
+fn draw_intervals(
+    figure: &Figure,
+    area: &Area<'_>,
+    x_range: std::ops::Range<f64>,
+    y_range: std::ops::Range<f64>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let xs = figure
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p[0]));
+    let (lo, hi) = xs.fold((f64::INFINITY, 0.0f64), |(lo, hi), x| {
+        (lo.min(x), hi.max(x))
+    });
+    let y_range = {
+        let bars = figure.series.iter().flat_map(|s| s.bars.iter()).flatten();
+        let (blo, bhi) = bars
+            .filter(|v| v.is_finite())
+            .fold((y_range.start, y_range.end), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        blo..bhi
+    };
+    let n = figure.series.len();
+    if lo > 0.0 && hi / lo >= 10.0 {
+        let x_log = (lo / 1.3..hi * 1.3).log_scale();
+        let mut chart = ChartBuilder::on(area)
+            .margin(20)
+            .x_label_area_size(50)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x_log, y_range)?;
+        mesh_of(figure, &mut chart.configure_mesh())?;
+        for (i, series) in figure.series.iter().enumerate() {
+            // Series side by side (the CSV keeps the true x): 4 % apart on the log axis.
+            let at = |x: f64| x * 1.04f64.powf(dodge(i, n));
+            draw_interval_series(&mut chart, series, PALETTE[i % PALETTE.len()], at)?;
+        }
+        legend_of(&mut chart.configure_series_labels())?;
+    } else {
+        let step = 0.01 * (x_range.end - x_range.start);
+        let mut chart = ChartBuilder::on(area)
+            .margin(20)
+            .x_label_area_size(50)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x_range, y_range)?;
+        mesh_of(figure, &mut chart.configure_mesh())?;
+        for (i, series) in figure.series.iter().enumerate() {
+            let at = |x: f64| x + step * dodge(i, n);
+            draw_interval_series(&mut chart, series, PALETTE[i % PALETTE.len()], at)?;
+        }
+        legend_of(&mut chart.configure_series_labels())?;
+    }
+    Ok(())
+}
+
+/// Series `i` of `n`'s offset in steps from the centre: −0.5, 0.5 for two.
+fn dodge(i: usize, n: usize) -> f64 {
+    i as f64 - 0.5 * (n as f64 - 1.0)
+}
+
+/// One series of an intervals figure: its line, its points and their bars, each x placed by
+/// `at`.
+fn draw_interval_series<'a, DB: DrawingBackend + 'a, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    series: &crate::analysis::figures::Series,
+    colour: RGBColor,
+    at: impl Fn(f64) -> f64,
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+    DB::ErrorType: 'static,
+{
+    let points: Vec<(f64, f64)> = series.points.iter().map(|p| (at(p[0]), p[1])).collect();
     chart
-        .configure_mesh()
-        .x_desc(figure.x_label.as_str())
+        .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))?
+        .label(series.name.as_str())
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3)));
+    chart.draw_series(points.iter().map(|&p| Circle::new(p, 5, colour.filled())))?;
+    chart.draw_series(points.iter().zip(&series.bars).map(|(p, [low, high])| {
+        ErrorBar::new_vertical(p.0, *low, p.1, *high, colour.stroke_width(2), 12)
+    }))?;
+    Ok(())
+}
+
+/// The axis labels and grid every figure has.
+fn mesh_of<'a, 'b, DB: DrawingBackend + 'a, X, Y>(
+    figure: &Figure,
+    mesh: &mut plotters::chart::MeshStyle<'a, 'b, X, Y, DB>,
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    DB::ErrorType: 'static,
+{
+    mesh.x_desc(figure.x_label.as_str())
         .y_desc(figure.y_label.as_str())
         .label_style((FONT, 18))
         .axis_desc_style((FONT, 20))
@@ -71,6 +176,37 @@ fn draw(figure: &Figure, root: &Area<'_>) -> Result<(), Box<dyn std::error::Erro
         .x_label_formatter(&|x| tick_label(*x))
         .y_label_formatter(&|y| tick_label(*y))
         .draw()?;
+    Ok(())
+}
+
+/// The legend box every figure has.
+fn legend_of<'a, 'b, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    labels: &mut plotters::chart::SeriesLabelStyle<'a, 'b, DB, CT>,
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    labels
+        .label_font((FONT, 18))
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(180, 180, 180))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    Ok(())
+}
+
+fn draw_lines_or_points(
+    figure: &Figure,
+    chart_area: &Area<'_>,
+    x_range: std::ops::Range<f64>,
+    y_range: std::ops::Range<f64>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let mut chart = ChartBuilder::on(chart_area)
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x_range, y_range)?;
+    mesh_of(figure, &mut chart.configure_mesh())?;
     for (i, series) in figure.series.iter().enumerate() {
         let colour = PALETTE[i % PALETTE.len()];
         let points = series.points.iter().map(|[x, y]| (*x, *y));
@@ -78,7 +214,7 @@ fn draw(figure: &Figure, root: &Area<'_>) -> Result<(), Box<dyn std::error::Erro
             FigureKind::Lines => {
                 chart.draw_series(LineSeries::new(points, colour.stroke_width(2)))?
             }
-            FigureKind::Scatter => {
+            FigureKind::Scatter | FigureKind::Intervals => {
                 chart.draw_series(points.map(|p| Circle::new(p, 3, colour.mix(0.7).filled())))?
             }
         };
@@ -86,13 +222,7 @@ fn draw(figure: &Figure, root: &Area<'_>) -> Result<(), Box<dyn std::error::Erro
             PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
         });
     }
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 18))
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(180, 180, 180))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()?;
+    legend_of(&mut chart.configure_series_labels())?;
     Ok(())
 }
 

@@ -24,6 +24,7 @@ macro_rules! value_enum {
 }
 
 mod analyze;
+mod experiment;
 mod export;
 pub mod figure_png;
 mod raceline;
@@ -36,6 +37,7 @@ use crate::deepracer::action_space::ModelMetadata;
 use crate::deepracer::simtrace::parse_log;
 use crate::drivers::{DriverSpec, Greedy, SpeedChoice};
 use crate::reward::Term;
+use crate::reward::design::sweep::Sweep;
 use crate::reward::{FailureKind, RewardFailure, presets};
 use crate::sim::Simulator;
 use crate::sim::replay::replay;
@@ -258,6 +260,22 @@ pub enum CliCommand {
         /// A `model_metadata.json` with the action space (default: continuous 0.5–1 m/s, ±30°).
         #[arg(long)]
         action_space: Option<PathBuf>,
+        /// Sweep a knob of every design: its path in a design file and the values
+        /// (`steering.k_per_deg=0.01,0.1,1`); give several for every combination.
+        #[arg(long, value_name = "PATH=V1,V2,…")]
+        sweep: Vec<Sweep>,
+        /// Worker threads (default: one per core); the results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Write everything into this folder: summary.txt, runs.csv, differences.csv,
+        /// learning_curves_by_run.csv, learning_curves.png/.csv and, for one swept knob,
+        /// steering_against_knob.png/.csv.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Curves are where κ ≥ this (1/m) (default: the first design's segment threshold,
+        /// `segments.threshold_per_m`).
+        #[arg(long, value_name = "PER_M")]
+        curve_threshold: Option<f64>,
     },
     /// Drive episodes with a saved policy and print their metrics.
     Evaluate {
@@ -431,7 +449,7 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         } => export::fix(file, out_path, out),
         CliCommand::Train { .. } => train::train(command, out),
         CliCommand::Evaluate { .. } => train::evaluate(command, out),
-        CliCommand::Experiment { .. } => train::experiment(command, out),
+        CliCommand::Experiment { .. } => experiment::experiment(command, out),
         CliCommand::Draw { .. } => draw(command, out),
         CliCommand::Raceline(args) => raceline::run(args, out),
         CliCommand::ActionSpace(args) => raceline::action_space(args, out),

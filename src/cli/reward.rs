@@ -119,26 +119,41 @@ impl LoadedReward {
         }
     }
 
-    /// The program of runs on `sim`'s track: a design bound to its racing line (when a line
-    /// term is on: the `--raceline` file's, or the one found for the simulator's track, car
-    /// and action space), or the Python file.
+    /// This reward with another design (a sweep's variant), its racing-line file kept.
+    pub fn with_design(&self, design: Design) -> Self {
+        Self {
+            line_file: self.line_file.clone(),
+            ..Self::design(self.name.clone(), design)
+        }
+    }
+
+    /// A design bound to its racing line on `sim`'s track (when a line term is on: the
+    /// `--raceline` file's, or the one found for the simulator's track, car and action space);
+    /// `None` for a Python file.
+    pub fn design_on_track(&self, sim: &Simulator<'_>) -> Result<Option<DesignOnTrack>, String> {
+        let Some(design) = &self.design else {
+            return Ok(None);
+        };
+        let line = match design.uses_line() {
+            false => None,
+            true => Some(Arc::new(reward_line(
+                design,
+                Some(sim.track),
+                &crate::drivers::racing_line::limits_of(sim),
+                self.line_file.as_deref(),
+            )?)),
+        };
+        Ok(Some(DesignOnTrack {
+            design: design.clone(),
+            line,
+        }))
+    }
+
+    /// The program of runs on `sim`'s track: the design on its track
+    /// ([`Self::design_on_track`]), or the Python file.
     pub fn program_for(&self, sim: &Simulator<'_>) -> Result<Rc<dyn RewardProgram>, String> {
-        match (&self.design, &self.python) {
-            (Some(design), _) => {
-                let line = match design.uses_line() {
-                    false => None,
-                    true => Some(Arc::new(reward_line(
-                        design,
-                        Some(sim.track),
-                        &crate::drivers::racing_line::limits_of(sim),
-                        self.line_file.as_deref(),
-                    )?)),
-                };
-                Ok(Rc::new(DesignOnTrack {
-                    design: design.clone(),
-                    line,
-                }))
-            }
+        match (self.design_on_track(sim)?, &self.python) {
+            (Some(design), _) => Ok(Rc::new(design)),
             (None, Some(python)) => Ok(python.clone()),
             (None, None) => unreachable!("a loaded reward is a design or a Python file"),
         }

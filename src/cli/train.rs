@@ -1,10 +1,10 @@
-//! `reward-studio train`, `evaluate` and `experiment`.
+//! `reward-studio train` and `evaluate`.
 
 use std::io::Write;
 use std::time::Instant;
 
 use super::TrainerArgs;
-use super::reward::{LoadedReward, describe_failure, load_named, load_python};
+use super::reward::{describe_failure, load_named, load_python};
 use super::{CliCommand, load_track_arg, print_summaries, read_action_space};
 use crate::policy::Policy;
 use crate::sim::Simulator;
@@ -248,116 +248,6 @@ pub fn evaluate(command: &CliCommand, _out: &mut dyn Write) -> Result<(), String
     )
     .map_err(|failure| describe_failure(&reward.name, &failure))?;
     print_summaries(&runs, *json);
-    Ok(())
-}
-
-pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
-    use crate::train::experiment::{Run, mean_and_spread, run};
-    let CliCommand::Experiment {
-        track,
-        designs,
-        seeds,
-        trainer,
-        iterations,
-        csv,
-        action_space,
-    } = command
-    else {
-        unreachable!("experiment is called with its own command")
-    };
-    let track_name = track.clone();
-    let settings = trainer.settings()?;
-    let track = load_track_arg(track)?;
-    let mut sim = Simulator::new(&track);
-    if let Some(path) = action_space {
-        sim.action_space = read_action_space(path)?;
-    }
-    let loaded: Vec<LoadedReward> = designs
-        .iter()
-        .map(|name| load_named(name))
-        .collect::<Result<_, _>>()?;
-    let started = Instant::now();
-    let mut runs: Vec<Run> = Vec::new();
-    for reward in &loaded {
-        let name = &reward.name;
-        let program = reward.program_for(&sim)?;
-        for seed in 0..*seeds {
-            let r = run(
-                &sim,
-                name,
-                &program,
-                &settings.clone().with_seed(seed),
-                *iterations,
-            )
-            .map_err(|failure| format!("seed {seed}: {}", describe_failure(name, &failure)))?;
-            eprintln!(
-                "{name} seed {seed}: completion {:.0} %, lap {}, {:.1} s elapsed",
-                r.completion_rate * 100.0,
-                r.lap_time_secs
-                    .map_or_else(|| "-".to_owned(), |t| format!("{t:.2} s")),
-                started.elapsed().as_secs_f64()
-            );
-            runs.push(r);
-        }
-    }
-    let w = |e: std::io::Error| format!("could not write: {e}");
-    writeln!(
-        out,
-        "track {track_name}: {seeds} seeds per design, {iterations} iterations of {}, speeds \
-         {}–{} m/s, evaluated from {} round-robin starts (mean ± sample sd over seeds)",
-        settings.algorithm().label(),
-        sim.action_space.min_speed_mps(),
-        sim.action_space.max_speed_mps(),
-        crate::train::experiment::EVALUATION_STARTS
-    )
-    .map_err(w)?;
-    writeln!(
-        out,
-        "{:<18} {:>14} {:>16} {:>14} {:>18} {:>16}",
-        "design", "completion %", "lap s", "|Δsteer| °", "steer rate °/s", "xtrack m"
-    )
-    .map_err(w)?;
-    let cell = |values: Vec<f64>, scale: f64, digits: usize| match mean_and_spread(&values) {
-        Some((m, s)) => format!("{:.digits$} ± {:.digits$}", m * scale, s * scale),
-        None => "-".to_owned(),
-    };
-    for LoadedReward { name, .. } in &loaded {
-        let mine: Vec<&Run> = runs.iter().filter(|r| &r.design == name).collect();
-        let of = |f: &dyn Fn(&Run) -> Option<f64>| {
-            mine.iter().filter_map(|r| f(r)).collect::<Vec<f64>>()
-        };
-        writeln!(
-            out,
-            "{:<18} {:>14} {:>16} {:>14} {:>18} {:>16}",
-            name,
-            cell(of(&|r| Some(r.completion_rate)), 100.0, 1),
-            cell(of(&|r| r.lap_time_secs), 1.0, 2),
-            cell(of(&|r| Some(r.mean_abs_steering_change_deg)), 1.0, 3),
-            cell(of(&|r| Some(r.steering_rate_rms_degps)), 1.0, 2),
-            cell(of(&|r| Some(r.cross_track_rms_m)), 1.0, 4),
-        )
-        .map_err(w)?;
-    }
-    if let Some(path) = csv {
-        let mut text = String::from(
-            "design,seed,completion_rate,lap_time_secs,mean_abs_steering_change_deg,\
-             steering_rate_rms_degps,cross_track_rms_m,training_steps\n",
-        );
-        for r in &runs {
-            text.push_str(&format!(
-                "{},{},{},{},{},{},{},{}\n",
-                r.design,
-                r.seed,
-                r.completion_rate,
-                r.lap_time_secs.map_or_else(String::new, |t| t.to_string()),
-                r.mean_abs_steering_change_deg,
-                r.steering_rate_rms_degps,
-                r.cross_track_rms_m,
-                r.training_steps
-            ));
-        }
-        std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
-    }
     Ok(())
 }
 

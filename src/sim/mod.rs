@@ -1,12 +1,14 @@
 //! Simulation: the calibrated car ([`car`]), episodes exactly as DeepRacer runs them
 //! ([`Simulator`], [`Episode`]), the [`Driver`] trait a driver or policy implements, the replay
-//! of a logged episode ([`replay`]) and the fit of the car model to a log ([`calibration`]).
+//! of a logged episode ([`replay`]), the fit of the car model to a log ([`calibration`]) and
+//! smoothness split by curves and straights ([`segments`]).
 
 pub mod calibration;
 pub mod car;
 mod driver;
 mod episode;
 pub mod replay;
+pub mod segments;
 mod simulator;
 
 pub use driver::{Driver, DriverView};

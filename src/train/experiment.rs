@@ -11,6 +11,7 @@ use std::rc::Rc;
 
 use crate::policy::{Policy, PolicyDriver};
 use crate::reward::{RewardFailure, RewardProgram};
+use crate::sim::segments::{SegmentSmoothness, SegmentSplit};
 use crate::sim::{Simulator, Status};
 use crate::train::LearnerSettings;
 
@@ -26,28 +27,42 @@ pub struct Run {
     pub completion_rate: f64,
     /// Mean over the completed laps (`None`: no lap).
     pub lap_time_secs: Option<f64>,
+    /// Means over the starts' episodes.
     pub mean_abs_steering_change_deg: f64,
     pub steering_rate_rms_degps: f64,
     pub cross_track_rms_m: f64,
+    /// Pooled over the starts' steps, split by segment ([`SegmentSplit`]).
+    pub by_segment: SegmentSmoothness,
     pub training_steps: u64,
+    /// The mean return of each training iteration (the learning curve).
+    pub learning_curve: Vec<f64>,
 }
 
 /// Train against `program` (a design or a Python file) with `settings` (their seed) for
-/// `iterations` and evaluate the result.
+/// `iterations` and evaluate the result; its steps are split into curves and straights by
+/// `split`.
 pub fn run(
     sim: &Simulator<'_>,
     name: &str,
     program: &Rc<dyn RewardProgram>,
     settings: &LearnerSettings,
     iterations: usize,
+    split: &SegmentSplit,
 ) -> Result<Run, RewardFailure> {
     let seed = settings.seed();
     let mut learner = settings.build(sim, program.clone());
     let mut steps = 0;
+    let mut learning_curve = Vec::with_capacity(iterations);
     for _ in 0..iterations {
-        steps = learner.iterate(sim)?.steps;
+        let iteration = learner.iterate(sim)?;
+        steps = iteration.steps;
+        learning_curve.push(iteration.mean_return);
     }
     let episodes = evaluate(sim, &learner.policy(), program.as_ref(), EVALUATION_STARTS)?;
+    let mut by_segment = SegmentSmoothness::default();
+    for episode in &episodes {
+        split.add_episode(episode, &mut by_segment);
+    }
     let metrics: Vec<_> = episodes.iter().map(|e| e.metrics()).collect();
     let n = metrics.len() as f64;
     let laps: Vec<f64> = metrics.iter().filter_map(|m| m.lap_time_secs).collect();
@@ -65,7 +80,9 @@ pub fn run(
         mean_abs_steering_change_deg: mean(&|m| m.mean_abs_steering_change_deg),
         steering_rate_rms_degps: mean(&|m| m.steering_rate_rms_degps),
         cross_track_rms_m: mean(&|m| m.cross_track_rms_m),
+        by_segment,
         training_steps: steps,
+        learning_curve,
     })
 }
 
@@ -90,32 +107,4 @@ pub fn evaluate(
         episodes.push(episode);
     }
     Ok(episodes)
-}
-
-/// Mean and sample standard deviation (0 for one value; `None` for none).
-pub fn mean_and_spread(values: &[f64]) -> Option<(f64, f64)> {
-    let n = values.len();
-    if n == 0 {
-        return None;
-    }
-    let mean = values.iter().sum::<f64>() / n as f64;
-    if n < 2 {
-        return Some((mean, 0.0));
-    }
-    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-    Some((mean, var.sqrt()))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn spread_is_the_sample_standard_deviation() {
-        let (m, s) = mean_and_spread(&[1.0, 2.0, 3.0, 4.0]).unwrap();
-        assert_eq!(m, 2.5);
-        assert!((s - (5.0f64 / 3.0).sqrt()).abs() < 1e-15);
-        assert_eq!(mean_and_spread(&[7.0]), Some((7.0, 0.0)));
-        assert_eq!(mean_and_spread(&[]), None);
-    }
 }

@@ -308,16 +308,28 @@ fn experiment_prints_a_table_per_design_and_a_csv_row_per_run() {
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let table = stdout(&out);
-    let lines: Vec<&str> = table.lines().collect();
-    assert_eq!(lines.len(), 4, "{table}");
-    assert!(lines[1].contains("completion %") && lines[1].contains("xtrack m"));
-    assert!(lines[2].starts_with("paper ") && lines[3].starts_with("centerline "));
+    let whole = section(&table, "Whole laps");
+    assert_eq!(whole.len(), 3, "{table}");
+    assert!(whole[0].contains("completion %") && whole[0].contains("xtrack m"));
+    assert!(whole[1].starts_with("paper ") && whole[2].starts_with("centerline "));
+    let segments = section(&table, "By segment");
+    assert!(segments[0].contains("|Δsteer| ° curves") && segments[0].contains("straights"));
+    // Every comparison of centerline with paper, one row per metric, with its interval.
+    let diffs = section(&table, "Differences from paper");
+    assert!(diffs.len() > 3, "{table}");
+    assert!(diffs[1].starts_with("centerline − paper"), "{table}");
     // Every cell is "mean ± sd" (or "-" for a lap time without laps), never NaN.
-    assert!(!table.contains("NaN"), "{table}");
+    assert!(!table.contains("NaN") && !table.contains("inf"), "{table}");
     let rows = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(rows.lines().count(), 1 + 4, "{rows}");
     assert!(rows.lines().nth(1).unwrap().starts_with("paper,0,"));
-    // The same seed gives the same row (training is deterministic).
+    assert!(
+        rows.lines()
+            .next()
+            .unwrap()
+            .contains("curves_mean_abs_steering_change_deg")
+    );
+    // The same seed gives the same row (training is deterministic), alone and with others.
     let csv_again = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("experiment_again.csv");
     let again = reward_studio(&[
         "experiment",
@@ -351,6 +363,116 @@ fn experiment_prints_a_table_per_design_and_a_csv_row_per_run() {
         "{}",
         stderr(&bad)
     );
+}
+
+/// The lines of a report's section: from the line after its title to the next blank line.
+fn section<'a>(report: &'a str, title: &str) -> Vec<&'a str> {
+    report
+        .lines()
+        .skip_while(|l| !l.starts_with(title))
+        .skip(1)
+        .take_while(|l| !l.is_empty())
+        .collect()
+}
+
+#[test]
+fn experiment_sweeps_a_knob_on_every_core_with_the_same_results_and_writes_its_figures() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("experiment_sweep");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // A design file named inside: the tables use its name, not its path.
+    let design = dir.join("mine.json");
+    let mut mine = reward_studio::reward::presets::preset("paper-unweighted").unwrap();
+    mine.name = "my unweighted design".to_owned();
+    std::fs::write(&design, mine.to_json()).unwrap();
+    let run = |threads: &str, out: &str| {
+        let out = reward_studio(&[
+            "experiment",
+            "--track",
+            "reinvent_base",
+            "--designs",
+            &format!("paper,{}", design.display()),
+            "--sweep",
+            "steering.k_per_deg=0.01,0.3",
+            "--seeds",
+            "2",
+            "--iterations",
+            "2",
+            "--threads",
+            threads,
+            "--out",
+            dir.join(out).to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        stdout(&out)
+    };
+    let one = run("1", "one");
+    let two = run("2", "two");
+    let whole = section(&one, "Whole laps");
+    let names: Vec<&str> = whole[1..]
+        .iter()
+        .map(|l| l.split("  ").next().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "paper k_per_deg=0.01",
+            "paper k_per_deg=0.3",
+            "my unweighted design k_per_deg=0.01",
+            "my unweighted design k_per_deg=0.3",
+        ]
+    );
+    // Aligned: every row of a table as long as its header.
+    let width = whole[0].chars().count();
+    assert!(whole.iter().all(|l| l.chars().count() <= width), "{one}");
+    assert!(!one.contains("mine.json"), "{one}");
+    let read = |sub: &str, file: &str| std::fs::read(dir.join(sub).join(file)).unwrap();
+    // Deterministic whatever the thread count.
+    assert_eq!(one, two);
+    for file in [
+        "runs.csv",
+        "differences.csv",
+        "learning_curves_by_run.csv",
+        "summary.txt",
+    ] {
+        assert_eq!(read("one", file), read("two", file), "{file}");
+    }
+    assert_eq!(String::from_utf8(read("one", "summary.txt")).unwrap(), one);
+    let runs = String::from_utf8(read("one", "runs.csv")).unwrap();
+    assert_eq!(runs.lines().count(), 1 + 4 * 2, "{runs}");
+    let curves = String::from_utf8(read("one", "learning_curves_by_run.csv")).unwrap();
+    assert_eq!(curves.lines().count(), 1 + 4 * 2 * 2, "{curves}");
+    let diffs = String::from_utf8(read("one", "differences.csv")).unwrap();
+    assert!(diffs.lines().any(|l| {
+        l.starts_with("my unweighted design k_per_deg=0.3 − paper k_per_deg=0.3,curves_mean_abs")
+    }));
+    for png in ["learning_curves.png", "steering_against_knob.png"] {
+        let bytes = read("one", png);
+        assert_eq!(&bytes[1..4], b"PNG", "{png}");
+        assert!(bytes.len() > 10_000, "{png}: {} bytes", bytes.len());
+    }
+    let points = String::from_utf8(read("one", "steering_against_knob.csv")).unwrap();
+    assert!(points.contains("my unweighted design,0.3,"), "{points}");
+    // A knob that does not exist, or a value outside its range, is named.
+    for (sweep, says) in [
+        (
+            "steering.k=1",
+            "no knob \"steering.k\"; did you mean steering.weight, steering.k_per_deg",
+        ),
+        ("steering.k_per_deg=20", "outside its range 0–10 1/deg"),
+    ] {
+        let bad = reward_studio(&[
+            "experiment",
+            "--track",
+            "reinvent_base",
+            "--designs",
+            "paper",
+            "--sweep",
+            sweep,
+        ]);
+        assert!(!bad.status.success());
+        assert!(stderr(&bad).contains(says), "{}", stderr(&bad));
+    }
 }
 
 #[test]

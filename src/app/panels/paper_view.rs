@@ -69,7 +69,7 @@ pub fn window(
                                 .filter(|p| p[0].is_finite() && p[1].is_finite())
                                 .collect::<Vec<_>>();
                             match figure.kind {
-                                FigureKind::Lines => {
+                                FigureKind::Lines | FigureKind::Intervals => {
                                     plot_ui.line(Line::new(series.name.clone(), points))
                                 }
                                 FigureKind::Scatter => plot_ui

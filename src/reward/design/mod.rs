@@ -32,6 +32,7 @@ use crate::raceline::LineMethod;
 use crate::reward::term::Term;
 
 pub mod knobs;
+pub mod sweep;
 mod validate;
 
 pub use knobs::{KNOBS, Knob};

@@ -1,0 +1,430 @@
+//! `reward-studio experiment`: every design (and every point of its sweeps) trained with N
+//! seeds on every core, each trained policy driven from the 20 round-robin starts; the tables
+//! (whole laps, by segment, differences with Welch's intervals), the per-run CSV, the learning
+//! curves and the figure against a swept knob.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::reward::{LoadedReward, describe_failure, load_named};
+use super::{CliCommand, load_track_arg, read_action_space};
+use crate::analysis::experiment::{
+    ALL_METRICS, COMPARED, Group, LAP_METRICS, SEGMENT_METRICS, STEER_CURVES, against_knob,
+    differences, learning_curves,
+};
+use crate::reward::RewardProgram;
+use crate::reward::design::sweep::{Sweep, expand};
+use crate::reward::line::DesignOnTrack;
+use crate::sim::Simulator;
+use crate::sim::segments::SegmentSplit;
+use crate::train::LearnerSettings;
+use crate::train::experiment::{EVALUATION_STARTS, Run, run};
+
+/// What a run is paid by, in a form every thread can start its own program from.
+enum Reward {
+    Design(Box<DesignOnTrack>),
+    /// A Python file: each run starts its own python3 worker.
+    Python(PathBuf),
+}
+
+/// One design of the experiment: a sweep's variant (or a design or Python file as given).
+struct Variant {
+    name: String,
+    base: String,
+    point: Vec<(&'static str, f64)>,
+    reward: Reward,
+}
+
+pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
+    let CliCommand::Experiment {
+        track,
+        designs,
+        seeds,
+        trainer,
+        iterations,
+        csv,
+        action_space,
+        sweep,
+        threads,
+        out: out_dir,
+        curve_threshold,
+    } = command
+    else {
+        unreachable!("experiment is called with its own command")
+    };
+    let track_name = track.clone();
+    let settings = trainer.settings()?;
+    let track = load_track_arg(track)?;
+    let mut sim = Simulator::new(&track);
+    if let Some(path) = action_space {
+        sim.action_space = read_action_space(path)?;
+    }
+    let loaded: Vec<LoadedReward> = designs
+        .iter()
+        .map(|name| load_named(name))
+        .collect::<Result<_, _>>()?;
+    let variants = variants(&loaded, designs, sweep, &sim)?;
+    let split = segment_split(&loaded, &track, *curve_threshold);
+    let jobs: Vec<(usize, u64)> = (0..variants.len())
+        .flat_map(|v| (0..*seeds).map(move |seed| (v, seed)))
+        .collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| format!("--threads: {e}"))?;
+    let started = Instant::now();
+    let done = AtomicUsize::new(0);
+    let runs: Vec<Run> = pool.install(|| {
+        jobs.par_iter()
+            .map(|&(v, seed)| {
+                let variant = &variants[v];
+                let r = run_one(
+                    &sim,
+                    variant,
+                    &settings.clone().with_seed(seed),
+                    *iterations,
+                    &split,
+                )
+                .map_err(|e| format!("{} seed {seed}: {e}", variant.name))?;
+                let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+                eprintln!(
+                    "[{k}/{}] {} seed {seed}: completion {:.0} %, lap {}, {:.1} s elapsed",
+                    jobs.len(),
+                    variant.name,
+                    r.completion_rate * 100.0,
+                    r.lap_time_secs
+                        .map_or_else(|| "-".to_owned(), |t| format!("{t:.2} s")),
+                    started.elapsed().as_secs_f64()
+                );
+                Ok(r)
+            })
+            .collect::<Result<Vec<Run>, String>>()
+    })?;
+    let groups: Vec<Group<'_>> = variants
+        .iter()
+        .map(|v| Group {
+            name: v.name.clone(),
+            base: v.base.clone(),
+            point: v.point.clone(),
+            runs: runs.iter().filter(|r| r.design == v.name).collect(),
+        })
+        .collect();
+    let heading = format!(
+        "track {track_name}: {seeds} seeds per design, {iterations} iterations of {}, speeds \
+         {}–{} m/s, evaluated from {EVALUATION_STARTS} round-robin starts; curves where κ ≥ {} /m \
+         ({:.0} % of the track's waypoints)",
+        settings.algorithm().label(),
+        sim.action_space.min_speed_mps(),
+        sim.action_space.max_speed_mps(),
+        split.threshold_per_m,
+        100.0 * split.curve_waypoint_share(),
+    );
+    let report = report(&heading, &groups);
+    out.write_all(report.as_bytes())
+        .map_err(|e| format!("could not write: {e}"))?;
+    if let Some(path) = csv {
+        write(path, &runs_csv(&runs))?;
+    }
+    if let Some(dir) = out_dir {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        write(&dir.join("summary.txt"), &report)?;
+        write(&dir.join("runs.csv"), &runs_csv(&runs))?;
+        write(&dir.join("differences.csv"), &differences_csv(&groups))?;
+        write(&dir.join("learning_curves_by_run.csv"), &curves_csv(&runs))?;
+        let title = format!(
+            "Learning curves on {track_name} ({})",
+            settings.algorithm().label()
+        );
+        super::figure_png::write(&learning_curves(&groups, title), dir)?;
+        let title = format!("Steering on curves against the swept knob, {track_name}");
+        if let Some(figure) = against_knob(&groups, &STEER_CURVES, title) {
+            super::figure_png::write(&figure, dir)?;
+        }
+    }
+    Ok(())
+}
+
+/// Every design's variants: its sweeps' points for a design, the file itself for a Python
+/// reward (a sweep sets a design's knobs). Named by the design's own name (a file's stem when
+/// it has none), kept apart when two are named alike.
+fn variants(
+    loaded: &[LoadedReward],
+    given: &[String],
+    sweeps: &[Sweep],
+    sim: &Simulator<'_>,
+) -> Result<Vec<Variant>, String> {
+    let mut names: Vec<String> = Vec::new();
+    let mut out = Vec::new();
+    for (reward, given) in loaded.iter().zip(given) {
+        let mut base = display_name(reward, given);
+        if names.contains(&base) {
+            base = format!("{base} ({given})");
+        }
+        names.push(base.clone());
+        match &reward.design {
+            Some(design) => {
+                for v in expand(&base, design, sweeps)? {
+                    let reward = reward
+                        .with_design(v.design)
+                        .design_on_track(sim)?
+                        .expect("a design's variant is a design");
+                    out.push(Variant {
+                        name: v.name,
+                        base: base.clone(),
+                        point: v.point,
+                        reward: Reward::Design(Box::new(reward)),
+                    });
+                }
+            }
+            None => {
+                if !sweeps.is_empty() {
+                    eprintln!("{given}: a Python file has no design knobs; it runs as it is");
+                }
+                out.push(Variant {
+                    name: base.clone(),
+                    base,
+                    point: Vec::new(),
+                    reward: Reward::Python(PathBuf::from(given)),
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// A preset's name, a design file's `name` (else its stem), a Python file's file name.
+fn display_name(reward: &LoadedReward, given: &str) -> String {
+    let path = Path::new(given);
+    let stem = || {
+        path.file_stem()
+            .map_or_else(|| given.to_owned(), |s| s.to_string_lossy().into_owned())
+    };
+    match &reward.design {
+        Some(design) if !design.name.trim().is_empty() => design.name.trim().to_owned(),
+        Some(_) => stem(),
+        None => path
+            .file_name()
+            .map_or_else(|| given.to_owned(), |s| s.to_string_lossy().into_owned()),
+    }
+}
+
+/// Curves and straights by the first design's threshold and curvature window (the defaults
+/// for a Python file), or `--curve-threshold`.
+fn segment_split(
+    loaded: &[LoadedReward],
+    track: &crate::track::Track,
+    threshold: Option<f64>,
+) -> SegmentSplit {
+    let reference = loaded
+        .iter()
+        .find_map(|r| r.design.clone())
+        .unwrap_or_default();
+    SegmentSplit::new(
+        track,
+        reference.curvature.window,
+        threshold.unwrap_or(reference.segments.threshold_per_m),
+    )
+}
+
+fn run_one(
+    sim: &Simulator<'_>,
+    variant: &Variant,
+    settings: &LearnerSettings,
+    iterations: usize,
+    split: &SegmentSplit,
+) -> Result<Run, String> {
+    let program: std::rc::Rc<dyn RewardProgram> = match &variant.reward {
+        Reward::Design(design) => std::rc::Rc::new(design.as_ref().clone()),
+        Reward::Python(path) => super::reward::load_python(path)?.program_for(sim)?,
+    };
+    run(sim, &variant.name, &program, settings, iterations, split)
+        .map_err(|failure| describe_failure(&variant.name, &failure))
+}
+
+/// The heading, the whole-lap table, the by-segment table and the differences.
+fn report(heading: &str, groups: &[Group<'_>]) -> String {
+    let mut text = format!("{heading}\n\nWhole laps (mean ± sample sd over seeds)\n");
+    let table_of = |metrics: &[crate::analysis::experiment::Metric]| {
+        let mut header = vec!["design".to_owned()];
+        header.extend(metrics.iter().map(|m| m.label.to_owned()));
+        let rows = groups
+            .iter()
+            .map(|g| {
+                let mut row = vec![g.name.clone()];
+                row.extend(metrics.iter().map(|m| g.cell(m)));
+                row
+            })
+            .collect();
+        aligned(header, rows)
+    };
+    text.push_str(&table_of(&LAP_METRICS));
+    text.push_str(
+        "\nBy segment (each run's steps over its 20 starts pooled; mean ± sample sd over seeds)\n",
+    );
+    text.push_str(&table_of(&SEGMENT_METRICS));
+    let diffs = differences(groups, &COMPARED);
+    if !diffs.is_empty() {
+        text.push_str(&format!(
+            "\nDifferences from {} at the same point: mean difference [95 % interval, Welch's t \
+             with unequal variances]; seeds: runs with a value on each side; to resolve: seeds a \
+             side for the interval to leave out 0 at these spreads\n",
+            groups[0].base
+        ));
+        let rows = diffs
+            .iter()
+            .map(|d| {
+                vec![
+                    d.comparison.clone(),
+                    d.metric.label.to_owned(),
+                    d.cell(),
+                    format!("{}/{}", d.seeds.0, d.seeds.1),
+                    d.seeds_cell(),
+                ]
+            })
+            .collect();
+        text.push_str(&aligned(
+            [
+                "comparison",
+                "metric",
+                "difference [95 %]",
+                "seeds",
+                "to resolve",
+            ]
+            .map(str::to_owned)
+            .to_vec(),
+            rows,
+        ));
+    }
+    text
+}
+
+/// A table with its first column left-aligned and the others right-aligned, every column as
+/// wide as its widest cell (counted in characters).
+fn aligned(header: Vec<String>, rows: Vec<Vec<String>>) -> String {
+    let width = |column: usize| {
+        std::iter::once(&header)
+            .chain(&rows)
+            .filter_map(|r| r.get(column))
+            .map(|c| c.chars().count())
+            .max()
+            .unwrap_or(0)
+    };
+    let widths: Vec<usize> = (0..header.len()).map(width).collect();
+    let mut text = String::new();
+    for row in std::iter::once(&header).chain(&rows) {
+        let cells: Vec<String> = row
+            .iter()
+            .enumerate()
+            .map(|(i, cell)| {
+                let pad = " ".repeat(widths[i] - cell.chars().count());
+                if i == 0 {
+                    format!("{cell}{pad}")
+                } else {
+                    format!("{pad}{cell}")
+                }
+            })
+            .collect();
+        text.push_str(cells.join("  ").trim_end());
+        text.push('\n');
+    }
+    text
+}
+
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_owned()
+    }
+}
+
+/// One row per run: design, seed, every metric (empty where a run has none), the curve share
+/// and the training steps.
+fn runs_csv(runs: &[Run]) -> String {
+    let mut text = String::from("design,seed");
+    for m in ALL_METRICS {
+        text.push(',');
+        text.push_str(m.id);
+    }
+    text.push_str(",curve_step_share,training_steps\n");
+    for r in runs {
+        text.push_str(&format!("{},{}", csv_field(&r.design), r.seed));
+        for m in ALL_METRICS {
+            text.push(',');
+            if let Some(v) = (m.get)(r) {
+                text.push_str(&v.to_string());
+            }
+        }
+        text.push_str(&format!(
+            ",{},{}\n",
+            r.by_segment.curve_step_share(),
+            r.training_steps
+        ));
+    }
+    text
+}
+
+/// design, seed, iteration, mean return: every run's learning curve.
+fn curves_csv(runs: &[Run]) -> String {
+    let mut text = String::from("design,seed,iteration,mean_return\n");
+    for r in runs {
+        for (i, value) in r.learning_curve.iter().enumerate() {
+            text.push_str(&format!(
+                "{},{},{i},{value}\n",
+                csv_field(&r.design),
+                r.seed
+            ));
+        }
+    }
+    text
+}
+
+fn differences_csv(groups: &[Group<'_>]) -> String {
+    let mut text = String::from(
+        "comparison,metric,difference,low_95,high_95,welch_dof,seeds_a,seeds_b,seeds_to_resolve\n",
+    );
+    for d in differences(groups, &COMPARED) {
+        text.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{}\n",
+            csv_field(&d.comparison),
+            d.metric.id,
+            d.interval.difference,
+            d.interval.low,
+            d.interval.high,
+            d.interval.dof,
+            d.seeds.0,
+            d.seeds.1,
+            d.seeds_to_resolve
+                .map_or_else(String::new, |n| n.to_string())
+        ));
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tables_align_whatever_the_name_length() {
+        let text = aligned(
+            vec!["design".into(), "lap s".into()],
+            vec![
+                vec!["a".into(), "1.00 ± 0.10".into()],
+                vec!["a much longer design name".into(), "12.00 ± 1.00".into()],
+            ],
+        );
+        let lines: Vec<&str> = text.lines().collect();
+        let widths: Vec<usize> = lines.iter().map(|l| l.chars().count()).collect();
+        assert!(widths.iter().all(|w| *w == widths[0]), "{text}");
+        assert!(lines[2].starts_with("a much longer design name  12.00 ± 1.00"));
+    }
+}
