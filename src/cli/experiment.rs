@@ -387,15 +387,19 @@ fn curves_csv(runs: &[Run]) -> String {
     text
 }
 
+/// Every difference of [`report`]'s last table, at the metric's scale (its label says the unit:
+/// completion in %).
 fn differences_csv(groups: &[Group<'_>]) -> String {
     let mut text = String::from(
-        "comparison,metric,difference,low_95,high_95,welch_dof,seeds_a,seeds_b,seeds_to_resolve\n",
+        "comparison,metric,label,difference,low_95,high_95,welch_dof,seeds_a,seeds_b,\
+         seeds_to_resolve\n",
     );
     for d in differences(groups, &COMPARED) {
         text.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{}\n",
             csv_field(&d.comparison),
             d.metric.id,
+            csv_field(d.metric.label),
             d.interval.difference,
             d.interval.low,
             d.interval.high,

@@ -462,6 +462,47 @@ fn experiment_and_evaluate_take_python_files_beside_presets() {
         table.lines().any(|l| l.contains("drfc-default.py")),
         "{table}"
     );
+    // A sweep sets a design's knobs: the design runs once per value, the Python file as it is
+    // (and is compared with nothing: no design of the first shares its empty point).
+    let swept = reward_studio(&[
+        "experiment",
+        "--track",
+        "reinvent_base",
+        "--designs",
+        &format!("centerline,{reward}"),
+        "--sweep",
+        "centerline.weight=1,2",
+        "--seeds",
+        "1",
+        "--iterations",
+        "1",
+    ]);
+    assert!(
+        swept.status.success(),
+        "{}",
+        String::from_utf8_lossy(&swept.stderr)
+    );
+    let table = String::from_utf8_lossy(&swept.stdout);
+    let designs: Vec<&str> = table
+        .lines()
+        .skip_while(|l| !l.starts_with("Whole laps"))
+        .skip(2)
+        .take_while(|l| !l.is_empty())
+        .map(|l| l.split("  ").next().unwrap())
+        .collect();
+    assert_eq!(
+        designs,
+        [
+            "centerline weight=1",
+            "centerline weight=2",
+            "drfc-default.py"
+        ]
+    );
+    assert!(
+        String::from_utf8_lossy(&swept.stderr).contains("a Python file has no design knobs"),
+        "{}",
+        String::from_utf8_lossy(&swept.stderr)
+    );
     let policy = dir.join("python-policy.json");
     let trained = reward_studio(&[
         "train",
