@@ -46,6 +46,8 @@ python_checks() {
     # Exported reward_function.py: parity with the engine to 1e-9 on simulated and real traces,
     # adversarial inputs, flake8 with the validator's flags.
     python3 tests/python/check_export.py target/debug/reward-studio
+    # web/serve.py: precompressed .br/.gz siblings sent with Content-Encoding when accepted.
+    python3 tests/python/check_serve.py
 }
 timed "Python checks" python_checks
 timed "web build (release)" build_web

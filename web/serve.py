@@ -1,13 +1,39 @@
 #!/usr/bin/env python3
 """Serve the built web app (target/site) on 127.0.0.1 with the right MIME types.
 
+A file with a precompressed sibling (`FILE.br`, `FILE.gz`, written by web/compress.mjs) is sent
+as that sibling with `Content-Encoding: br` or `gzip` when the request's Accept-Encoding takes
+it (brotli first), with the original's Content-Type and `Vary: Accept-Encoding`.
+
 Usage: serve.py --dir target/site [--port 8080]   (--port 0 picks a free port)
 Prints the URL on the first line of output, so scripts can read it.
 """
 import argparse
 import functools
 import http.server
+import os
 import sys
+
+# Content-Encoding and the sibling's suffix, in order of preference.
+ENCODINGS = (("br", ".br"), ("gzip", ".gz"))
+
+
+def accepted_encodings(header):
+    """The codings an Accept-Encoding header takes (those with q > 0), lower case."""
+    accepted = set()
+    for part in (header or "").split(","):
+        name, _, params = part.strip().partition(";")
+        q = 1.0
+        for param in params.split(";"):
+            key, _, value = param.strip().partition("=")
+            if key == "q":
+                try:
+                    q = float(value)
+                except ValueError:
+                    q = 0.0
+        if name and q > 0:
+            accepted.add(name.strip().lower())
+    return accepted
 
 
 class Handler(http.server.SimpleHTTPRequestHandler):
@@ -20,6 +46,30 @@ class Handler(http.server.SimpleHTTPRequestHandler):
         ".html": "text/html; charset=utf-8",
         ".json": "application/json",
     }
+
+    def send_head(self):
+        path = self.translate_path(self.path)
+        if os.path.isfile(path):
+            accepted = accepted_encodings(self.headers.get("Accept-Encoding"))
+            for coding, suffix in ENCODINGS:
+                if (coding in accepted or "*" in accepted) and os.path.isfile(path + suffix):
+                    return self.send_encoded(path, path + suffix, coding)
+        return super().send_head()
+
+    def send_encoded(self, path, encoded, coding):
+        """Send `encoded` (the precompressed sibling of `path`) as `path` in `coding`."""
+        try:
+            f = open(encoded, "rb")
+        except OSError:
+            return super().send_head()
+        size = os.fstat(f.fileno()).st_size
+        self.send_response(200)
+        self.send_header("Content-Type", self.guess_type(path))
+        self.send_header("Content-Encoding", coding)
+        self.send_header("Content-Length", str(size))
+        self.send_header("Vary", "Accept-Encoding")
+        self.end_headers()
+        return f
 
     def end_headers(self):
         # Always fetch the newest build while developing.

@@ -1,0 +1,75 @@
+#!/usr/bin/env python3
+"""web/serve.py sends a precompressed sibling with the right headers, and only when asked.
+
+A temporary site holds app.wasm with .br and .gz siblings (the .br bytes are a marker: the
+server must send them untouched, it never compresses), page.html without siblings. Requests
+with several Accept-Encoding headers check the coding chosen, the Content-Type of the original,
+Vary, Content-Length and the body.
+"""
+import gzip
+import os
+import subprocess
+import sys
+import tempfile
+import urllib.request
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SERVE = os.path.join(HERE, "..", "..", "web", "serve.py")
+
+
+def fetch(url, accept):
+    request = urllib.request.Request(url)
+    if accept is not None:
+        request.add_header("Accept-Encoding", accept)
+    with urllib.request.urlopen(request) as response:
+        return response.headers, response.read()
+
+
+def main():
+    wasm = bytes(range(256)) * 64
+    with tempfile.TemporaryDirectory() as site:
+        with open(os.path.join(site, "app.wasm"), "wb") as f:
+            f.write(wasm)
+        with open(os.path.join(site, "app.wasm.gz"), "wb") as f:
+            f.write(gzip.compress(wasm))
+        with open(os.path.join(site, "app.wasm.br"), "wb") as f:
+            f.write(b"brotli bytes as written")
+        with open(os.path.join(site, "page.html"), "w", encoding="utf-8") as f:
+            f.write("<p>hello</p>")
+        server = subprocess.Popen(
+            [sys.executable, SERVE, "--dir", site, "--port", "0"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            text=True,
+        )
+        try:
+            base = server.stdout.readline().split(" is at ")[1].strip()
+            cases = [
+                ("gzip, deflate, br, zstd", "br", b"brotli bytes as written"),
+                ("gzip, deflate", "gzip", wasm),
+                ("br;q=0, gzip;q=0.5", "gzip", wasm),
+                ("identity", None, wasm),
+                (None, None, wasm),
+                ("*", "br", b"brotli bytes as written"),
+            ]
+            for accept, coding, body in cases:
+                headers, data = fetch(base + "app.wasm", accept)
+                assert headers.get("Content-Encoding") == coding, (accept, dict(headers))
+                assert headers["Content-Type"] == "application/wasm", (accept, dict(headers))
+                assert int(headers["Content-Length"]) == len(data), (accept, dict(headers))
+                if coding:
+                    assert headers["Vary"] == "Accept-Encoding", (accept, dict(headers))
+                if coding == "gzip":
+                    data = gzip.decompress(data)
+                assert data == body, (accept, data[:40])
+            headers, data = fetch(base + "page.html", "br, gzip")
+            assert headers.get("Content-Encoding") is None and data == b"<p>hello</p>"
+            assert headers["Content-Type"] == "text/html; charset=utf-8", dict(headers)
+        finally:
+            server.terminate()
+            server.wait()
+    print(f"check_serve: {len(cases) + 1} requests served as asked")
+
+
+if __name__ == "__main__":
+    main()
