@@ -300,6 +300,8 @@ pub fn learning_curves(groups: &[Group<'_>], title: String) -> Figure {
                 name: g.name.clone(),
                 points,
                 bars: Vec::new(),
+                // The first design solid, the others dashed: one colour per sweep point.
+                dashed: g.base != groups[0].base,
             }
         })
         .collect();
@@ -351,6 +353,7 @@ pub fn against_knob(groups: &[Group<'_>], metric: &Metric, title: String) -> Opt
                 name: (*base).to_owned(),
                 points,
                 bars,
+                dashed: false,
             }
         })
         .collect();

@@ -24,6 +24,9 @@ pub struct Series {
     pub points: Vec<[f64; 2]>,
     /// [`FigureKind::Intervals`]: each point's interval (low, high) of y; empty otherwise.
     pub bars: Vec<[f64; 2]>,
+    /// Drawn dashed; solid and dashed series take their colours in turn from the start of the
+    /// palette each, so a dashed series matches the solid one of its rank.
+    pub dashed: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -137,6 +140,7 @@ pub fn velocity_alpha(settings: &FigureSettings) -> Figure {
         .map(|&alpha| Series {
             name: format!("α = {alpha}"),
             bars: Vec::new(),
+            dashed: false,
             points: (0..=100)
                 .map(|i| {
                     let error = f64::from(i) / 100.0;
@@ -183,6 +187,7 @@ pub fn velocity_scatter(settings: &FigureSettings) -> Figure {
         series: vec![Series {
             name: format!("α = {alpha}"),
             bars: Vec::new(),
+            dashed: false,
             points,
         }],
     }
@@ -223,6 +228,7 @@ pub fn progress_regularisation(
     let series = |name: String, mode: EpsilonMode| Series {
         name,
         bars: Vec::new(),
+        dashed: false,
         points: rescore(lap, design(mode))
             .into_iter()
             .map(|(t, b)| [t, b.term(Term::Progress).value])
@@ -282,11 +288,13 @@ pub fn steering_smooth_abrupt(settings: &FigureSettings) -> Figure {
             Series {
                 name: "smooth steering".to_owned(),
                 bars: Vec::new(),
+                dashed: false,
                 points: penalty(&smooth),
             },
             Series {
                 name: "abrupt steering".to_owned(),
                 bars: Vec::new(),
+                dashed: false,
                 points: penalty(&abrupt),
             },
         ],
@@ -311,6 +319,7 @@ pub fn steering_curvature_weighting(
     let series = |name: &str, weighting: CurveWeightingMode| Series {
         name: name.to_owned(),
         bars: Vec::new(),
+        dashed: false,
         points: rescore(lap, design(weighting))
             .into_iter()
             .map(|(t, b)| [t, b.term(Term::Steering).value])
@@ -372,6 +381,7 @@ mod tests {
             series: vec![Series {
                 name: "a, b".to_owned(),
                 bars: Vec::new(),
+                dashed: false,
                 points: vec![[1.0, 2.5]],
             }],
         };

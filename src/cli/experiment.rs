@@ -52,6 +52,7 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
         threads,
         out: out_dir,
         curve_threshold,
+        resume,
     } = command
     else {
         unreachable!("experiment is called with its own command")
@@ -78,22 +79,37 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
         .map_err(|e| format!("--threads: {e}"))?;
     let started = Instant::now();
     let done = AtomicUsize::new(0);
+    let cache = out_dir.as_ref().map(|dir| RunCache {
+        dir: dir.join("runs"),
+        reuse: *resume,
+    });
+    if let Some(cache) = &cache {
+        std::fs::create_dir_all(&cache.dir).map_err(|e| format!("{}: {e}", cache.dir.display()))?;
+    }
     let runs: Vec<Run> = pool.install(|| {
         jobs.par_iter()
             .map(|&(v, seed)| {
                 let variant = &variants[v];
-                let r = run_one(
-                    &sim,
-                    variant,
-                    &settings.clone().with_seed(seed),
-                    *iterations,
-                    &split,
-                )
-                .map_err(|e| format!("{} seed {seed}: {e}", variant.name))?;
+                let settings = settings.clone().with_seed(seed);
+                let key = run_key(&track_name, &sim, variant, &settings, *iterations, &split);
+                let kept = cache.as_ref().and_then(|c| c.get(&key));
+                let reused = kept.is_some();
+                let r = match kept {
+                    Some(r) => r,
+                    None => {
+                        let r = run_one(&sim, variant, &settings, *iterations, &split)
+                            .map_err(|e| format!("{} seed {seed}: {e}", variant.name))?;
+                        if let Some(cache) = &cache {
+                            cache.put(&key, &r)?;
+                        }
+                        r
+                    }
+                };
                 let k = done.fetch_add(1, Ordering::Relaxed) + 1;
                 eprintln!(
-                    "[{k}/{}] {} seed {seed}: completion {:.0} %, lap {}, {:.1} s elapsed",
+                    "[{k}/{}{}] {} seed {seed}: completion {:.0} %, lap {}, {:.1} s elapsed",
                     jobs.len(),
+                    if reused { ", kept" } else { "" },
                     variant.name,
                     r.completion_rate * 100.0,
                     r.lap_time_secs
@@ -227,6 +243,96 @@ fn segment_split(
         track,
         reference.curvature.window,
         threshold.unwrap_or(reference.segments.threshold_per_m),
+    )
+}
+
+/// The runs already done, one JSON file each under `DIR/runs`, named by a hash of the run's
+/// settings ([`run_key`]) and holding the key itself: `--resume` keeps a run whose key matches
+/// (training is deterministic, so the same settings give the same run) and trains the rest.
+struct RunCache {
+    dir: PathBuf,
+    reuse: bool,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct CachedRun {
+    key: String,
+    run: Run,
+}
+
+impl RunCache {
+    fn path(&self, key: &str) -> PathBuf {
+        self.dir.join(format!("{:016x}.json", fnv1a(key)))
+    }
+
+    fn get(&self, key: &str) -> Option<Run> {
+        if !self.reuse {
+            return None;
+        }
+        let text = std::fs::read_to_string(self.path(key)).ok()?;
+        let cached: CachedRun = serde_json::from_str(&text).ok()?;
+        (cached.key == key).then_some(cached.run)
+    }
+
+    fn put(&self, key: &str, run: &Run) -> Result<(), String> {
+        let cached = CachedRun {
+            key: key.to_owned(),
+            run: run.clone(),
+        };
+        let path = self.path(key);
+        let text = serde_json::to_string(&cached).map_err(|e| e.to_string())?;
+        write(&path, &text)
+    }
+}
+
+/// FNV-1a, 64 bits: a file name for a key (the file holds the key, so a collision only costs
+/// a rerun).
+fn fnv1a(text: &str) -> u64 {
+    text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// Everything a run's result depends on, as text: the build, the track, the simulator, the
+/// trainer and its seed, the iterations, the reward (the design's JSON, or the Python file's
+/// text) and the segment split.
+fn run_key(
+    track_name: &str,
+    sim: &Simulator<'_>,
+    variant: &Variant,
+    settings: &LearnerSettings,
+    iterations: usize,
+    split: &SegmentSplit,
+) -> String {
+    let reward = match &variant.reward {
+        Reward::Design(d) => format!(
+            "design {} line {:?}",
+            d.design.to_json(),
+            d.line.as_ref().map(|l| fnv1a(&format!("{l:?}")))
+        ),
+        Reward::Python(path) => format!(
+            "python {}",
+            std::fs::read_to_string(path).unwrap_or_default()
+        ),
+    };
+    format!(
+        "reward-studio {} experiment run\nname {}\ntrack {track_name} {} m {} waypoints {:x}\n\
+         simulator {:?} {:?} {} {} {} {} {}\ntrainer {settings:?}\niterations {iterations}\n\
+         split {} {}\nreward {reward}\n",
+        env!("CARGO_PKG_VERSION"),
+        variant.name,
+        sim.track.length_m(),
+        sim.track.waypoints_m().len(),
+        fnv1a(&format!("{:?}", sim.track.waypoints_m())),
+        sim.model,
+        sim.action_space,
+        sim.is_reversed,
+        sim.max_steps,
+        sim.steering_noise_deg,
+        sim.seed,
+        sim.start_yaw_offset_rad,
+        split.window,
+        split.threshold_per_m,
     )
 }
 

@@ -208,9 +208,12 @@ fn draw_lines_or_points(
         .build_cartesian_2d(x_range, y_range)?;
     mesh_of(figure, &mut chart.configure_mesh())?;
     for (i, series) in figure.series.iter().enumerate() {
-        let colour = PALETTE[i % PALETTE.len()];
+        let colour = colour_of(figure, i);
         let points = series.points.iter().map(|[x, y]| (*x, *y));
         let drawn = match figure.kind {
+            FigureKind::Lines if series.dashed => {
+                chart.draw_series(DashedLineSeries::new(points, 10, 6, colour.stroke_width(2)))?
+            }
             FigureKind::Lines => {
                 chart.draw_series(LineSeries::new(points, colour.stroke_width(2)))?
             }
@@ -218,12 +221,28 @@ fn draw_lines_or_points(
                 chart.draw_series(points.map(|p| Circle::new(p, 3, colour.mix(0.7).filled())))?
             }
         };
+        let dashed = series.dashed;
         drawn.label(series.name.as_str()).legend(move |(x, y)| {
-            PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
+            // Two strokes with a gap for a dashed series, one joined stroke for a solid one.
+            let style = colour.stroke_width(3);
+            let (end, start) = if dashed { (9, 15) } else { (12, 12) };
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), (end, 0)], style)
+                + PathElement::new(vec![(start, 0), (24, 0)], style)
         });
     }
     legend_of(&mut chart.configure_series_labels())?;
     Ok(())
+}
+
+/// Series `i`'s colour: solid and dashed series count through the palette separately.
+fn colour_of(figure: &Figure, i: usize) -> RGBColor {
+    let dashed = figure.series[i].dashed;
+    let rank = figure.series[..i]
+        .iter()
+        .filter(|s| s.dashed == dashed)
+        .count();
+    PALETTE[rank % PALETTE.len()]
 }
 
 /// A tick value without float noise or a negative zero.
@@ -236,8 +255,8 @@ fn tick_label(x: f64) -> String {
     }
 }
 
-/// Axis ranges covering every finite point, padded by 5 % (and 25 % above, where the legend
-/// sits).
+/// Axis ranges covering every finite point, padded by 5 % (and above, where the legend sits,
+/// 25 % plus 5 % for each series beyond the fourth).
 fn ranges(figure: &Figure) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
     let mut x = (f64::INFINITY, f64::NEG_INFINITY);
     let mut y = (f64::INFINITY, f64::NEG_INFINITY);
@@ -254,7 +273,8 @@ fn ranges(figure: &Figure) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
         let span = if hi > lo { hi - lo } else { 1.0 };
         (lo - 0.05 * span)..(hi + top * span)
     };
-    (pad(x, 0.05), pad(y, 0.25))
+    let legend = 0.25 + 0.05 * figure.series.len().saturating_sub(4) as f64;
+    (pad(x, 0.05), pad(y, legend))
 }
 
 /// Write the figure as `DIR/<id>.png` and `DIR/<id>.csv`.

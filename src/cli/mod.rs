@@ -276,6 +276,11 @@ pub enum CliCommand {
         /// `segments.threshold_per_m`).
         #[arg(long, value_name = "PER_M")]
         curve_threshold: Option<f64>,
+        /// Keep the runs already in `--out DIR` (DIR/runs/, one JSON each, written as each run
+        /// ends) whose settings match, and train only the others: an interrupted experiment
+        /// picks up where it stopped, and a finished one redraws its tables and figures.
+        #[arg(long, requires = "out")]
+        resume: bool,
     },
     /// Drive episodes with a saved policy and print their metrics.
     Evaluate {

@@ -15,7 +15,7 @@
 //! assert_eq!(Smoothness::default().mean_abs_steering_change_deg(), None);
 //! ```
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::deepracer::STEP_SECS;
 use crate::reward::curvature::curvature_at_waypoint;
@@ -26,6 +26,8 @@ use crate::track::Track;
 #[derive(Clone, Debug)]
 pub struct SegmentSplit {
     curvature_per_m: Vec<f64>,
+    /// κ is read through this many waypoints each side.
+    pub window: u32,
     pub threshold_per_m: f64,
 }
 
@@ -38,6 +40,7 @@ impl SegmentSplit {
             curvature_per_m: (0..waypoints.len())
                 .map(|i| curvature_at_waypoint(waypoints, i, window as usize))
                 .collect(),
+            window,
             threshold_per_m,
         }
     }
@@ -82,7 +85,7 @@ impl SegmentSplit {
 }
 
 /// Sums over steps from which the smoothness metrics follow; pooled over episodes.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Smoothness {
     pub steps: usize,
     /// Steps with a previous call (the steering changes counted).
@@ -123,7 +126,7 @@ impl Smoothness {
 }
 
 /// The smoothness of the steps on curves and on straights.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SegmentSmoothness {
     pub curves: Smoothness,
     pub straights: Smoothness,

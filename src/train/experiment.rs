@@ -5,7 +5,7 @@
 //! drives the mean policy from DeepRacer's 20 round-robin starts (0.05 of the lap apart) and
 //! averages the episode metrics over them.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use std::rc::Rc;
 
@@ -19,7 +19,7 @@ use crate::train::LearnerSettings;
 pub const EVALUATION_STARTS: usize = 20;
 
 /// One trained policy's evaluation.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Run {
     pub design: String,
     pub seed: u64,

@@ -365,6 +365,64 @@ fn experiment_prints_a_table_per_design_and_a_csv_row_per_run() {
     );
 }
 
+#[test]
+fn experiment_resumes_from_the_runs_it_wrote() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("experiment_resume");
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = |iterations: &str, resume: bool| {
+        let mut args = vec![
+            "experiment",
+            "--track",
+            "reinvent_base",
+            "--designs",
+            "paper,paper-unweighted",
+            "--seeds",
+            "2",
+            "--iterations",
+            iterations,
+            "--out",
+            dir.to_str().unwrap(),
+        ];
+        if resume {
+            args.push("--resume");
+        }
+        let out = reward_studio(&args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        (stdout(&out), stderr(&out))
+    };
+    let (first, _) = run("2", false);
+    let runs = std::fs::read_dir(dir.join("runs")).unwrap().count();
+    assert_eq!(runs, 4);
+    // Everything kept: the same report, no training.
+    let (again, log) = run("2", true);
+    assert_eq!(again, first);
+    assert_eq!(log.matches(", kept]").count(), 4, "{log}");
+    // One run lost: only it is trained again, to the same numbers.
+    let lost = std::fs::read_dir(dir.join("runs"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    std::fs::remove_file(lost).unwrap();
+    let (resumed, log) = run("2", true);
+    assert_eq!(resumed, first);
+    assert_eq!(log.matches(", kept]").count(), 3, "{log}");
+    // Other settings are other runs.
+    let (_, log) = run("3", true);
+    assert_eq!(log.matches(", kept]").count(), 0, "{log}");
+    let bad = reward_studio(&[
+        "experiment",
+        "--track",
+        "reinvent_base",
+        "--designs",
+        "paper",
+        "--resume",
+    ]);
+    assert!(!bad.status.success());
+    assert!(stderr(&bad).contains("--out"), "{}", stderr(&bad));
+}
+
 /// The lines of a report's section: from the line after its title to the next blank line.
 fn section<'a>(report: &'a str, title: &str) -> Vec<&'a str> {
     report
