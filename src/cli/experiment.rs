@@ -156,7 +156,10 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
             settings.algorithm().label()
         );
         super::figure_png::write(&learning_curves(&groups, title), dir)?;
-        let title = format!("Steering on curves against the swept knob, {track_name}");
+        let title = format!(
+            "Steering on curves against the swept knob, {track_name} ({})",
+            settings.algorithm().label()
+        );
         if let Some(figure) = against_knob(&groups, &STEER_CURVES, title) {
             super::figure_png::write(&figure, dir)?;
         }
