@@ -99,32 +99,42 @@ fn draw_intervals(
     let n = figure.series.len();
     if lo > 0.0 && hi / lo >= 10.0 {
         let x_log = (lo / 1.3..hi * 1.3).log_scale();
-        let mut chart = ChartBuilder::on(area)
-            .margin(20)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x_log, y_range)?;
-        mesh_of(figure, &mut chart.configure_mesh())?;
-        for (i, series) in figure.series.iter().enumerate() {
-            // Series side by side (the CSV keeps the true x): 4 % apart on the log axis.
-            let at = |x: f64| x * 1.04f64.powf(dodge(i, n));
-            draw_interval_series(&mut chart, series, PALETTE[i % PALETTE.len()], at)?;
-        }
-        legend_of(&mut chart.configure_series_labels())?;
+        let mut chart = chart_builder(area).build_cartesian_2d(x_log, y_range)?;
+        // Series side by side (the CSV keeps the true x): 4 % apart on the log axis.
+        fill_intervals(figure, &mut chart, |i, x| x * 1.04f64.powf(dodge(i, n)))
     } else {
         let step = 0.01 * (x_range.end - x_range.start);
-        let mut chart = ChartBuilder::on(area)
-            .margin(20)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x_range, y_range)?;
-        mesh_of(figure, &mut chart.configure_mesh())?;
-        for (i, series) in figure.series.iter().enumerate() {
-            let at = |x: f64| x + step * dodge(i, n);
-            draw_interval_series(&mut chart, series, PALETTE[i % PALETTE.len()], at)?;
-        }
-        legend_of(&mut chart.configure_series_labels())?;
+        let mut chart = chart_builder(area).build_cartesian_2d(x_range, y_range)?;
+        fill_intervals(figure, &mut chart, |i, x| x + step * dodge(i, n))
     }
+}
+
+/// The chart's margins and label areas, the same for every figure.
+fn chart_builder<'a, 'b>(area: &'a Area<'b>) -> ChartBuilder<'a, 'b, BitMapBackend<'b>> {
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(80);
+    builder
+}
+
+/// The mesh, every series of an intervals figure (series `i`'s x placed by `at(i, x)`) and
+/// the legend.
+fn fill_intervals<'a, X, Y>(
+    figure: &Figure,
+    chart: &mut ChartContext<'a, BitMapBackend<'a>, Cartesian2d<X, Y>>,
+    at: impl Fn(usize, f64) -> f64,
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    mesh_of(figure, &mut chart.configure_mesh())?;
+    for (i, series) in figure.series.iter().enumerate() {
+        draw_interval_series(chart, series, PALETTE[i % PALETTE.len()], |x| at(i, x))?;
+    }
+    legend_of(&mut chart.configure_series_labels())?;
     Ok(())
 }
 
@@ -201,11 +211,7 @@ fn draw_lines_or_points(
     x_range: std::ops::Range<f64>,
     y_range: std::ops::Range<f64>,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let mut chart = ChartBuilder::on(chart_area)
-        .margin(20)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x_range, y_range)?;
+    let mut chart = chart_builder(chart_area).build_cartesian_2d(x_range, y_range)?;
     mesh_of(figure, &mut chart.configure_mesh())?;
     for (i, series) in figure.series.iter().enumerate() {
         let colour = colour_of(figure, i);
