@@ -74,7 +74,8 @@ impl Figure {
     }
 }
 
-fn csv_field(text: &str) -> String {
+/// A CSV field: quoted (quotes doubled) when it holds a comma, a quote or a line break.
+pub fn csv_field(text: &str) -> String {
     if text.contains([',', '"', '\n']) {
         format!("\"{}\"", text.replace('"', "\"\""))
     } else {

@@ -16,6 +16,7 @@ use crate::analysis::experiment::{
     ALL_METRICS, COMPARED, Group, LAP_METRICS, SEGMENT_METRICS, STEER_CURVES, against_knob,
     differences, learning_curves,
 };
+use crate::analysis::figures::csv_field;
 use crate::reward::RewardProgram;
 use crate::reward::design::sweep::{Sweep, expand};
 use crate::reward::line::DesignOnTrack;
@@ -445,14 +446,6 @@ fn aligned(header: Vec<String>, rows: Vec<Vec<String>>) -> String {
 
 fn write(path: &Path, text: &str) -> Result<(), String> {
     std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
-}
-
-fn csv_field(text: &str) -> String {
-    if text.contains([',', '"', '\n']) {
-        format!("\"{}\"", text.replace('"', "\"\""))
-    } else {
-        text.to_owned()
-    }
 }
 
 /// One row per run: design, seed, every metric (empty where a run has none), the curve share
