@@ -38,6 +38,38 @@ struct Variant {
     base: String,
     point: Vec<(&'static str, f64)>,
     reward: Reward,
+    /// The reward's part of each run's key ([`Reward::key`]), made once per variant.
+    reward_key: String,
+}
+
+impl Variant {
+    fn new(name: String, base: String, point: Vec<(&'static str, f64)>, reward: Reward) -> Self {
+        Self {
+            name,
+            base,
+            point,
+            reward_key: reward.key(),
+            reward,
+        }
+    }
+}
+
+impl Reward {
+    /// What a run's result depends on in the reward: the design's JSON and a hash of its
+    /// racing line, or the Python file's text.
+    fn key(&self) -> String {
+        match self {
+            Reward::Design(d) => format!(
+                "design {} line {:?}",
+                d.design.to_json(),
+                d.line.as_ref().map(|l| fnv1a(&format!("{l:?}")))
+            ),
+            Reward::Python(path) => format!(
+                "python {}",
+                std::fs::read_to_string(path).unwrap_or_default()
+            ),
+        }
+    }
 }
 
 pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
@@ -192,24 +224,24 @@ fn variants(
                         .with_design(v.design)
                         .design_on_track(sim)?
                         .expect("a design's variant is a design");
-                    out.push(Variant {
-                        name: v.name,
-                        base: base.clone(),
-                        point: v.point,
-                        reward: Reward::Design(Box::new(reward)),
-                    });
+                    out.push(Variant::new(
+                        v.name,
+                        base.clone(),
+                        v.point,
+                        Reward::Design(Box::new(reward)),
+                    ));
                 }
             }
             None => {
                 if !sweeps.is_empty() {
                     eprintln!("{given}: a Python file has no design knobs; it runs as it is");
                 }
-                out.push(Variant {
-                    name: base.clone(),
+                out.push(Variant::new(
+                    base.clone(),
                     base,
-                    point: Vec::new(),
-                    reward: Reward::Python(PathBuf::from(given)),
-                });
+                    Vec::new(),
+                    Reward::Python(PathBuf::from(given)),
+                ));
             }
         }
     }
@@ -308,21 +340,10 @@ fn run_key(
     iterations: usize,
     split: &SegmentSplit,
 ) -> String {
-    let reward = match &variant.reward {
-        Reward::Design(d) => format!(
-            "design {} line {:?}",
-            d.design.to_json(),
-            d.line.as_ref().map(|l| fnv1a(&format!("{l:?}")))
-        ),
-        Reward::Python(path) => format!(
-            "python {}",
-            std::fs::read_to_string(path).unwrap_or_default()
-        ),
-    };
     format!(
         "reward-studio {} experiment run\nname {}\ntrack {track_name} {} m {} waypoints {:x}\n\
          simulator {:?} {:?} {} {} {} {} {}\ntrainer {settings:?}\niterations {iterations}\n\
-         split {} {}\nreward {reward}\n",
+         split {} {}\nreward {}\n",
         env!("CARGO_PKG_VERSION"),
         variant.name,
         sim.track.length_m(),
@@ -337,6 +358,7 @@ fn run_key(
         sim.start_yaw_offset_rad,
         split.window,
         split.threshold_per_m,
+        variant.reward_key,
     )
 }
 
