@@ -49,6 +49,8 @@ class Handler(http.server.SimpleHTTPRequestHandler):
 
     def send_head(self):
         path = self.translate_path(self.path)
+        if os.path.isdir(path) and self.path.split("?", 1)[0].endswith("/"):
+            path = os.path.join(path, "index.html")  # what the directory's URL serves
         if os.path.isfile(path):
             accepted = accepted_encodings(self.headers.get("Accept-Encoding"))
             for coding, suffix in ENCODINGS:

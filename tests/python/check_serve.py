@@ -2,7 +2,8 @@
 """web/serve.py sends a precompressed sibling with the right headers, and only when asked.
 
 A temporary site holds app.wasm with .br and .gz siblings (the .br bytes are a marker: the
-server must send them untouched, it never compresses), page.html without siblings. Requests
+server must send them untouched, it never compresses), page.html without siblings, and
+index.html with a .br sibling, which the site's own URL (`/`) must serve. Requests
 with several Accept-Encoding headers check the coding chosen, the Content-Type of the original,
 Vary, Content-Length and the body.
 """
@@ -36,6 +37,10 @@ def main():
             f.write(b"brotli bytes as written")
         with open(os.path.join(site, "page.html"), "w", encoding="utf-8") as f:
             f.write("<p>hello</p>")
+        with open(os.path.join(site, "index.html"), "w", encoding="utf-8") as f:
+            f.write("<p>the page</p>")
+        with open(os.path.join(site, "index.html.br"), "wb") as f:
+            f.write(b"the page as brotli")
         server = subprocess.Popen(
             [sys.executable, SERVE, "--dir", site, "--port", "0"],
             stdout=subprocess.PIPE,
@@ -65,10 +70,16 @@ def main():
             headers, data = fetch(base + "page.html", "br, gzip")
             assert headers.get("Content-Encoding") is None and data == b"<p>hello</p>"
             assert headers["Content-Type"] == "text/html; charset=utf-8", dict(headers)
+            # The site's own URL serves index.html, precompressed like any file.
+            headers, data = fetch(base, "br")
+            assert headers.get("Content-Encoding") == "br" and data == b"the page as brotli"
+            assert headers["Content-Type"] == "text/html; charset=utf-8", dict(headers)
+            headers, data = fetch(base, None)
+            assert headers.get("Content-Encoding") is None and data == b"<p>the page</p>"
         finally:
             server.terminate()
             server.wait()
-    print(f"check_serve: {len(cases) + 1} requests served as asked")
+    print(f"check_serve: {len(cases) + 3} requests served as asked")
 
 
 if __name__ == "__main__":
