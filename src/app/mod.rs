@@ -9,6 +9,7 @@
 mod apply;
 pub mod canvas;
 mod command;
+pub mod fonts;
 mod history;
 pub mod io;
 mod layout;
@@ -99,17 +100,26 @@ struct UiState {
 impl RewardStudioApp {
     /// Start from saved state when there is one.
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
+        // The web build carries cut-down fonts and lets the browser draw the rest
+        // (`fonts.rs`); the desktop keeps egui's whole ones.
+        #[cfg(target_arch = "wasm32")]
+        cc.egui_ctx.set_fonts(fonts::definitions());
         Self::from_storage(cc.storage)
     }
 
     /// Start from the state saved in `storage` (the browser's local storage, or eframe's file
-    /// natively), or from the defaults.
+    /// natively), or from the defaults: JSON, or RON as apps before session 13 saved it.
     /// A save that no longer reads starts the defaults, with a message saying why.
     pub fn from_storage(storage: Option<&dyn eframe::Storage>) -> Self {
         let Some(text) = storage.and_then(|storage| storage.get_string(STORAGE_KEY)) else {
             return Self::with_state(State::default());
         };
-        match ron::from_str::<State>(&text) {
+        let state = if text.trim_start().starts_with('{') {
+            serde_json::from_str::<State>(&text).map_err(|e| e.to_string())
+        } else {
+            ron::from_str::<State>(&text).map_err(|e| e.to_string())
+        };
+        match state {
             Ok(state) => Self::with_state(state),
             Err(e) => {
                 let mut app = Self::with_state(State::default());
@@ -426,8 +436,14 @@ impl eframe::App for RewardStudioApp {
         }
     }
 
+    /// The state as JSON, which the app reads and writes anyway (designs, links): RON, what
+    /// eframe's `set_value` writes, would put a second serialiser of every state type in the
+    /// page (0.3 MB of the module).
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        eframe::set_value(storage, STORAGE_KEY, &self.state);
+        match serde_json::to_string(&self.state) {
+            Ok(text) => storage.set_string(STORAGE_KEY, text),
+            Err(e) => log::warn!("the state was not saved: {e}"),
+        }
     }
 
     #[cfg(target_arch = "wasm32")]

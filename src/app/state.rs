@@ -1,5 +1,5 @@
-//! What a user would lose on reload: the persisted [`State`], saved by eframe under
-//! [`STORAGE_KEY`] (RON) and restored on the next start.
+//! What a user would lose on reload: the persisted [`State`], saved in eframe's storage under
+//! [`STORAGE_KEY`] (JSON; RON before session 13, still read) and restored on the next start.
 
 use serde::{Deserialize, Serialize};
 

@@ -1376,30 +1376,34 @@ fn a_state_saved_by_the_session_5_app_loads() {
     let mut again = MemoryStorage(Default::default());
     let mut app = app;
     eframe::App::save(&mut app, &mut again);
+    // Saved as JSON now (the page carries no RON writer for the state).
+    let text = &again.0["reward-studio-state"];
+    assert!(text.starts_with("{\"track\":"), "{}", &text[..text.len().min(80)]);
     let reloaded = RewardStudioApp::from_storage(Some(&again));
     assert_eq!(reloaded.state(), app.state());
 }
 
 #[test]
 fn a_saved_session_that_does_not_read_says_so_and_starts_fresh() {
-    let storage = MemoryStorage(
-        [(
-            "reward-studio-state".to_owned(),
-            "(track: Builtin(stem: 7))".to_owned(),
-        )]
-        .into(),
-    );
-    let app = RewardStudioApp::from_storage(Some(&storage));
-    let message = app.message().expect("a message");
-    assert!(message.is_error, "{message:?}");
-    assert!(
-        message
-            .text
-            .starts_with("Could not restore the saved session ("),
-        "{}",
-        message.text
-    );
-    assert_eq!(app.state(), &State::default());
+    // An old RON save and a JSON one, each with a number where the track's stem goes.
+    for saved in [
+        "(track: Builtin(stem: 7))",
+        r#"{"track": {"Builtin": {"stem": 7}}}"#,
+    ] {
+        let storage =
+            MemoryStorage([("reward-studio-state".to_owned(), saved.to_owned())].into());
+        let app = RewardStudioApp::from_storage(Some(&storage));
+        let message = app.message().expect("a message");
+        assert!(message.is_error, "{message:?}");
+        assert!(
+            message
+                .text
+                .starts_with("Could not restore the saved session ("),
+            "{}",
+            message.text
+        );
+        assert_eq!(app.state(), &State::default());
+    }
 }
 
 #[test]
