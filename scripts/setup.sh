@@ -2,13 +2,11 @@
 # `ensure_*` installs what is missing on a fresh machine and does nothing when it is there.
 #
 # Pins: wasm-bindgen-cli must equal the `wasm-bindgen` pin in Cargo.toml (the generated JS glue
-# and the module must come from one version). wasm-pack 0.15.1 is the newest that builds with
-# this machine's toolchain.
+# and the module must come from one version); its wasm-bindgen-test-runner runs the wasm tests.
 
 set -euo pipefail
 
 WASM_BINDGEN_VERSION="0.2.130"
-WASM_PACK_VERSION="0.15.1"
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 SITE_DIR="$ROOT/target/site"
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -27,13 +25,6 @@ ensure_wasm_bindgen() {
         step "installing wasm-bindgen-cli $WASM_BINDGEN_VERSION (about 6 minutes)"
         # Without --locked: its lock file names a crate version the registry no longer has.
         cargo install wasm-bindgen-cli --version "$WASM_BINDGEN_VERSION" --force
-    fi
-}
-
-ensure_wasm_pack() {
-    if ! wasm-pack --version 2>/dev/null | grep -q " $WASM_PACK_VERSION\$"; then
-        step "installing wasm-pack $WASM_PACK_VERSION (about 5 minutes)"
-        cargo install wasm-pack --version "$WASM_PACK_VERSION" --force
     fi
 }
 
@@ -79,20 +70,26 @@ ensure_python_wheels() {
     fi
 }
 
-# Release wasm build plus JS bindings, into target/site with index.html.
+# The web build: the wasm module (the `web` profile of Cargo.toml: dependencies optimised for
+# size), its JS bindings without the debugging names (1.4 MB raw, 0.3 MB brotli; a panic
+# still prints its message and place), the page, the Python worker, Pyodide and the wheels,
+# and a brotli and a gzip copy of every text and wasm file — a self-contained static folder,
+# `target/site`, with relative URLs only (README "Publishing the web app").
 build_web() {
     ensure_wasm_target
     ensure_wasm_bindgen
-    step "building the web app (release wasm)"
-    (cd "$ROOT" && cargo build --release --locked --target wasm32-unknown-unknown --lib)
+    ensure_node_packages
+    step "building the web app (wasm, the web profile)"
+    (cd "$ROOT" && cargo build --profile web --locked --target wasm32-unknown-unknown --lib)
     rm -rf "$SITE_DIR"
     mkdir -p "$SITE_DIR"
-    wasm-bindgen --target web --no-typescript --out-dir "$SITE_DIR" \
-        "$ROOT/target/wasm32-unknown-unknown/release/reward_studio.wasm"
+    wasm-bindgen --target web --no-typescript --remove-name-section --remove-producers-section \
+        --out-dir "$SITE_DIR" "$ROOT/target/wasm32-unknown-unknown/web/reward_studio.wasm"
     cp "$ROOT/index.html" "$SITE_DIR/"
+    # GitHub Pages: serve the folder as it is (no Jekyll).
+    touch "$SITE_DIR/.nojekyll"
     # Python rewards: the worker and Pyodide (npm `pyodide`, pinned in web/package.json), from
     # the site's own origin; the page loads them only when a Python reward is first used.
-    ensure_node_packages
     cp "$ROOT/web/python_worker.mjs" "$SITE_DIR/"
     mkdir -p "$SITE_DIR/pyodide"
     local f
@@ -105,10 +102,33 @@ build_web() {
     mkdir -p "$SITE_DIR/pyodide/wheels"
     cp "$WHEELS_DIR"/*.whl "$SITE_DIR/pyodide/wheels/"
     (cd "$SITE_DIR/pyodide/wheels" && ls *.whl | python3 -c 'import json, sys; print(json.dumps(sys.stdin.read().split()))' > index.json)
-    local wasm="$SITE_DIR/reward_studio_bg.wasm"
-    local raw gz
-    raw=$(stat -c %s "$wasm")
-    gz=$(gzip -9 -c "$wasm" | wc -c)
-    awk -v f="$wasm" -v r="$raw" -v g="$gz" \
-        'BEGIN { printf "web build: %s (%.2f MB raw, %.2f MB gzip -9)\n", f, r / 1e6, g / 1e6 }' 
+    step "precompressing the site (brotli 11 and gzip -9, each file once: target/compressed)"
+    node "$ROOT/web/compress.mjs" "$SITE_DIR" --cache "$ROOT/target/compressed" \
+        --json "$ROOT/target/site-sizes.json"
+    page_weight
+}
+
+# What a first visit downloads before the first frame — the page, the JS glue and the module —
+# raw, gzip -9 and brotli 11 (from the siblings compress.mjs wrote). `page_weight BUDGET` also
+# fails when the three pass BUDGET bytes of brotli.
+page_weight() {
+    python3 - "$ROOT/target/site-sizes.json" "${1:-}" <<'PY'
+import json, sys
+sizes = {s["file"]: s for s in json.load(open(sys.argv[1]))}
+first = ["index.html", "reward_studio.js", "reward_studio_bg.wasm"]
+mb = lambda n: f"{n / 1e6:.2f} MB"
+for f in first:
+    s = sizes[f]
+    print(f"page weight: {f}: {mb(s['raw'])} raw, {mb(s['gzip'])} gzip -9, {mb(s['brotli'])} brotli 11")
+total = {k: sum(sizes[f][k] for f in first) for k in ("raw", "gzip", "brotli")}
+print(f"page weight: first visit {mb(total['raw'])} raw, {mb(total['gzip'])} gzip, {mb(total['brotli'])} brotli")
+pyodide = [s for f, s in sizes.items() if f.startswith("pyodide/")]
+print(f"page weight: Pyodide, fetched with the first Python reward: "
+      f"{mb(sum(s['brotli'] for s in pyodide))} brotli of the compressed files")
+if sys.argv[2]:
+    budget = int(sys.argv[2])
+    if total["brotli"] > budget:
+        sys.exit(f"page weight: {total['brotli']} bytes of brotli pass the budget of {budget}")
+    print(f"page weight: within the budget of {mb(budget)} brotli")
+PY
 }

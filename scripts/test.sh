@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Run every test, installing what is missing on a fresh machine first:
 #   fmt, clippy -D warnings (native and wasm), native unit/integration/doc tests (incl. egui_kittest
-#   UI tests), wasm tests in headless Chromium (wasm-pack), Python checks, and an end-to-end run of
-#   the release web build in headless Chromium (Playwright).
+#   UI tests), Python checks, the web build with its page-weight budget, wasm tests in headless
+#   Chromium (wasm-bindgen-test-runner), and an end-to-end run of the web build, served
+#   precompressed from its static folder, in headless Chromium (Playwright).
 # Nothing is skipped: a missing tool is installed, and any failure stops the run with non-zero exit.
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$ROOT"
@@ -22,7 +23,6 @@ step "set-up (installs only what is missing)"
 ensure_rust_components
 ensure_wasm_target
 ensure_wasm_bindgen
-ensure_wasm_pack
 ensure_chromium
 ensure_node_packages
 ensure_python_packages
@@ -50,15 +50,17 @@ python_checks() {
     python3 tests/python/check_serve.py
 }
 timed "Python checks" python_checks
-timed "web build (release)" build_web
-# In the release profile, so the wasm tests reuse the dependencies the web build just compiled.
-# wasm-pack looks for chromedriver on PATH or in CHROMEDRIVER, reads ./webdriver.json for the
-# Chromium binary and flags, and must find the pinned wasm-bindgen (never download it).
-# WASM_BINDGEN_TEST_TIMEOUT: the runner's limit for the whole run (default 20 s); the racing
-# lines of all 91 tracks take about 20 s alone.
-timed "wasm tests (headless Chromium)" env CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_TIMEOUT=300 \
-    wasm-pack test --release --headless --chrome --chromedriver /usr/bin/chromedriver \
-    --mode no-install -- --locked --test web -- --nocapture
+timed "web build" build_web
+# The first visit's brotli bytes (page, JS glue, module): what session 13 reached plus 5 %.
+timed "page weight" page_weight 1575000
+# In the web profile, so the wasm tests reuse what the web build just compiled: only
+# tests/web.rs is compiled and linked. cargo runs the test with wasm-bindgen-test-runner, which
+# finds chromedriver in CHROMEDRIVER and reads ./webdriver.json for the Chromium binary and
+# flags. WASM_BINDGEN_TEST_TIMEOUT: the runner's limit for the whole run (default 20 s); the
+# racing lines of all 91 tracks take about 20 s alone.
+timed "wasm tests (headless Chromium)" env CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner \
+    CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_TIMEOUT=300 \
+    cargo test --profile web --locked --target wasm32-unknown-unknown --test web -- --nocapture
 timed "end-to-end (headless Chromium)" node web/e2e.mjs
 
 step "all tests passed in $(($(date +%s) - started)) s"

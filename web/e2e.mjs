@@ -11,7 +11,6 @@
 
 import { spawnSync } from "node:child_process";
 import { existsSync, mkdirSync, readdirSync, readFileSync, statSync, writeFileSync } from "node:fs";
-import { brotliCompressSync, constants as zlibConstants, gzipSync } from "node:zlib";
 import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
 import { PNG } from "pngjs";
@@ -43,6 +42,11 @@ try {
     if (msg.type() === "error") consoleErrors.push(msg.text());
   });
   page.on("pageerror", (err) => consoleErrors.push(`page error: ${err.message}`));
+  // How each file of the site came: its Content-Encoding (serve.py sends the .br sibling).
+  const encodings = new Map();
+  page.on("response", (response) => {
+    encodings.set(new URL(response.url()).pathname, response.headers()["content-encoding"] ?? "identity");
+  });
 
   const t0 = Date.now();
   await page.goto(url, { waitUntil: "load" });
@@ -55,6 +59,21 @@ try {
     .then(() => Date.now() - t0)
     .catch(() => null);
   check(firstFrameMs !== null && firstFrameMs < 3000, `a frame is drawn within 3 s (${firstFrameMs} ms)`);
+  // The static folder served precompressed: the page, its JS glue and the module came as brotli,
+  // and what the first frame needed over the wire is the brotli siblings' size.
+  const firstVisit = await page.evaluate(() => [
+    { name: location.pathname, bytes: performance.getEntriesByType("navigation")[0]?.encodedBodySize ?? 0 },
+    ...performance.getEntriesByType("resource").map((e) => ({ name: new URL(e.name).pathname, bytes: e.encodedBodySize })),
+  ]);
+  for (const file of ["/", "/reward_studio.js", "/reward_studio_bg.wasm"]) {
+    check(encodings.get(file) === "br", `${file} is served as brotli (${encodings.get(file)})`);
+  }
+  const firstVisitBytes = firstVisit.reduce((n, e) => n + e.bytes, 0);
+  const wasmBrotli = statSync(join(site, "reward_studio_bg.wasm.br")).size;
+  check(
+    firstVisitBytes >= wasmBrotli && firstVisitBytes < wasmBrotli + 100_000,
+    `the first frame fetched ${(firstVisitBytes / 1e6).toFixed(2)} MB over the wire (${firstVisit.length} files; the module's brotli ${(wasmBrotli / 1e6).toFixed(2)} MB)`,
+  );
 
   // 3. Wait for the app to draw frames (the exported handle reports them).
   const status = await page
@@ -419,7 +438,7 @@ try {
   check(await scored("drfc-default.py"), "drfc-default.py is loaded and pays the live episode");
   python.first_use_ms = Date.now() - t;
   python.pyodide_load_ms = await page.evaluate(() => window.reward_studio.python_load_ms());
-  python.pyodide_bytes = readdirSync(join(site, "pyodide")).reduce((n, f) => n + statSync(join(site, "pyodide", f)).size, 0);
+  python.pyodide_bytes = readdirSync(join(site, "pyodide")).filter((f) => !/\.(br|gz)$/.test(f)).reduce((n, f) => n + statSync(join(site, "pyodide", f)).size, 0);
   s = await pyStatus();
   check(s.episode.status === "lap_complete" && !s.failure, `drfc-default.py: a pure-pursuit lap (${s.episode.status}, total ${s.episode.total_reward})`);
   await page.evaluate(() => window.reward_studio.set_traces(JSON.stringify(["speed", "return"])));
@@ -515,13 +534,18 @@ try {
   // frames, so it is reported, and only bounded loosely.
   const silentSecs = Number(/silent for ([0-9.]+) s/.exec(s.failure?.message ?? "")?.[1]);
   python.hang_silent_s = silentSecs;
-  check(s.failure && s.failure.kind === "timed_out" && silentSecs >= 2.5 && silentSecs < 4.0 && python.hang_stopped_ms < 15000,
+  // How much slower than the 150 ms frames this check was tuned on the browser draws here
+  // (Chromium 156.0.8078.149 on SwiftShader draws a playing frame in 440 ms on an idle machine
+  // of our kind, .73 drew it in 140–280 ms): the wall-clock bounds below scale with it.
+  const slowness = Math.max(1, p95 / 300);
+  python.frame_slowness = slowness;
+  check(s.failure && s.failure.kind === "timed_out" && silentSecs >= 2.5 && silentSecs < 4.0 && python.hang_stopped_ms < 15000 * slowness,
     `while True: pass is stopped (${s.failure?.kind}, silent ${silentSecs} s when stopped; ${python.hang_stopped_ms} ms after it was set, Pyodide start included)`);
-  // A main thread held by the hung call would answer nothing for the whole 2.5 s silence;
-  // with Pyodide starting in the worker beside it (2 cores) a click and a status read take
-  // 0.5–0.9 s here, up to 1.6 s on a loaded machine.
-  check(answered === 10 && slowest < 2500 && s.frames > framesAtHang + 5,
-    `the page answered every click meanwhile (median ${medianLatency} ms, slowest ${slowest} ms, ${s.frames - framesAtHang} frames drawn)`);
+  // A main thread held by the hung call would answer nothing and draw nothing for the whole
+  // 2.5 s silence; with Pyodide starting in the worker beside it (2 cores) a click and a status
+  // read take 0.5–0.9 s at 150 ms frames, up to 1.6 s on a loaded machine, about four frames.
+  check(answered === 10 && slowest < 2500 * slowness && s.frames > framesAtHang + 5,
+    `the page answered every click meanwhile (median ${medianLatency} ms, slowest ${slowest} ms, ${s.frames - framesAtHang} frames drawn; frames ${slowness.toFixed(2)}× slower than the tuning's)`);
   // The validator's verdict in the page equals flake8 run natively, on every community file and
   // every preset's export; the fixer rewrites drfc-debug.py after showing its diff.
   const checked = () =>
@@ -710,16 +734,13 @@ try {
   check(heat > 2000, `the density heatmap is drawn on the track (${heat} px changed)`);
   await page.evaluate(() => { window.reward_studio.set_heatmap("off"); window.reward_studio.show_run(false); });
 
-  // 15. Sizes of the shipped wasm.
-  const wasmFile = readdirSync(site).find((f) => f.endsWith(".wasm"));
-  if (wasmFile) {
-    const wasm = readFileSync(join(site, wasmFile));
-    const gz = gzipSync(wasm, { level: 9 }).length;
-    const br = brotliCompressSync(wasm, { params: { [zlibConstants.BROTLI_PARAM_QUALITY]: 11 } }).length;
-    const mb = (n) => (n / 1e6).toFixed(2);
-    console.log(`wasm ${wasmFile}: ${mb(statSync(join(site, wasmFile)).size)} MB raw, ${mb(gz)} MB gzip -9, ${mb(br)} MB brotli 11`);
-    writeFileSync(join(outDir, "measurements.json"), JSON.stringify({ first_frame_ms: firstFrameMs, frame_interval_mean_ms: mean, frame_interval_p95_ms: p95, frame_cpu_mean_ms: cpuMean, wasm_raw: wasm.length, wasm_gzip: gz, wasm_brotli: br, python, racing_line: racingLine }, null, 2));
-  }
+  // 15. Sizes of the shipped wasm: its precompressed siblings (the build wrote them).
+  const wasmFile = "reward_studio_bg.wasm";
+  const size = (f) => statSync(join(site, f)).size;
+  const [raw, gz, br] = [size(wasmFile), size(wasmFile + ".gz"), size(wasmFile + ".br")];
+  const mb = (n) => (n / 1e6).toFixed(2);
+  console.log(`wasm ${wasmFile}: ${mb(raw)} MB raw, ${mb(gz)} MB gzip -9, ${mb(br)} MB brotli 11`);
+  writeFileSync(join(outDir, "measurements.json"), JSON.stringify({ first_frame_ms: firstFrameMs, first_visit_bytes: firstVisitBytes, frame_interval_mean_ms: mean, frame_interval_p95_ms: p95, frame_cpu_mean_ms: cpuMean, wasm_raw: raw, wasm_gzip: gz, wasm_brotli: br, python, racing_line: racingLine }, null, 2));
 
   check(consoleErrors.length === 0, `no console errors${consoleErrors.length ? ": " + consoleErrors.join(" | ") : ""}`);
   exitCode = failures.length === 0 ? 0 : 1;
