@@ -7,10 +7,11 @@
 mod bench {
     use criterion::{Criterion, Throughput};
     use reward_studio::deepracer::action_space::Action;
+    use reward_studio::deepracer::params::ParamsBuilder;
     use reward_studio::drivers::{PurePursuit, Recorded};
     use reward_studio::reward::{RewardEngine, presets};
-    use reward_studio::sim::Simulator;
     use reward_studio::sim::car::CarModel;
+    use reward_studio::sim::{Driver, DriverView, Simulator};
     use reward_studio::track::catalog;
     use std::hint::black_box;
 
@@ -54,6 +55,28 @@ mod bench {
             })
         });
         group.finish();
+        // The driver's own cost per step: pure pursuit choosing the action of every step of
+        // the lap from that step's car (no simulation around it).
+        c.bench_function("pure pursuit act alone (per step)", |b| {
+            let builder = ParamsBuilder::new(&track, 0.0);
+            let engine = RewardEngine::new(design.clone());
+            let mut driver = PurePursuit::default();
+            let mut i = 0;
+            b.iter(|| {
+                i = (i + 1) % lap.steps.len();
+                let view = DriverView {
+                    track: &track,
+                    model: &sim.model,
+                    action_space: &sim.action_space,
+                    car: &lap.steps[i].car,
+                    builder: &builder,
+                    reward: &engine,
+                    steps: (i + 1) as f64,
+                    last_action: i.checked_sub(1).map(|j| lap.steps[j].action),
+                };
+                black_box(driver.act(&view).steering_angle_deg)
+            })
+        });
         let model = CarModel::default();
         c.bench_function("car model step alone", |b| {
             let mut car = lap.steps[10].car;

@@ -47,8 +47,10 @@ mod tests {
     fn drawn(fonts: FontDefinitions, family: &FontFamily, text: &str) -> Vec<char> {
         let ctx = egui::Context::default();
         ctx.set_fonts(fonts);
-        let _ = ctx.run_ui(egui::RawInput::default(), |_| {});
-        ctx.fonts_mut(|f| text.chars().filter(|c| f.has_glyph(family, *c)).collect())
+        ctx.run_ui(egui::RawInput::default(), |_| {})
+            .drop_without_applying_deltas();
+        let font = egui::FontId::new(14.0, family.clone());
+        ctx.fonts_mut(|f| text.chars().filter(|c| f.has_glyph(&font, *c)).collect())
     }
 
     /// The characters of the app's sources outside comments: what its labels, tooltips and

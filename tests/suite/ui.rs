@@ -1378,7 +1378,11 @@ fn a_state_saved_by_the_session_5_app_loads() {
     eframe::App::save(&mut app, &mut again);
     // Saved as JSON now (the page carries no RON writer for the state).
     let text = &again.0["reward-studio-state"];
-    assert!(text.starts_with("{\"track\":"), "{}", &text[..text.len().min(80)]);
+    assert!(
+        text.starts_with("{\"track\":"),
+        "{}",
+        &text[..text.len().min(80)]
+    );
     let reloaded = RewardStudioApp::from_storage(Some(&again));
     assert_eq!(reloaded.state(), app.state());
 }
@@ -1390,8 +1394,7 @@ fn a_saved_session_that_does_not_read_says_so_and_starts_fresh() {
         "(track: Builtin(stem: 7))",
         r#"{"track": {"Builtin": {"stem": 7}}}"#,
     ] {
-        let storage =
-            MemoryStorage([("reward-studio-state".to_owned(), saved.to_owned())].into());
+        let storage = MemoryStorage([("reward-studio-state".to_owned(), saved.to_owned())].into());
         let app = RewardStudioApp::from_storage(Some(&storage));
         let message = app.message().expect("a message");
         assert!(message.is_error, "{message:?}");
