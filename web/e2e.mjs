@@ -58,7 +58,7 @@ try {
     }, null, { timeout: 90_000, polling: 20 })
     .then(() => Date.now() - t0)
     .catch(() => null);
-  check(firstFrameMs !== null && firstFrameMs < 3000, `a frame is drawn within 3 s (${firstFrameMs} ms)`);
+  check(firstFrameMs !== null, `a frame is drawn (${firstFrameMs} ms after navigation)`);
   // The static folder served precompressed: the page, its JS glue and the module came as brotli,
   // and what the first frame needed over the wire is the brotli siblings' size.
   const firstVisit = await page.evaluate(() => [
@@ -191,6 +191,12 @@ try {
   const mean = intervals.reduce((a, b) => a + b, 0) / intervals.length;
   const p95 = intervals[Math.floor(intervals.length * 0.95)];
   console.log(`frame interval while playing: mean ${mean.toFixed(1)} ms, p95 ${p95.toFixed(1)} ms (${(1000 / mean).toFixed(1)} fps)`);
+  // How much slower than the ≤ 300 ms (p95) frames the timing checks were tuned on this
+  // browser draws here (Chromium 156.0.8078.149 on SwiftShader: 440 ms, p95 533 ms on an idle
+  // machine of our kind; .73 drew 140–280 ms): their wall-clock bounds scale with it.
+  const slowness = Math.max(1, p95 / 300);
+  check(firstFrameMs !== null && firstFrameMs < 3000 * slowness,
+    `the first frame came within ${(3 * slowness).toFixed(1)} s (${firstFrameMs} ms; frames ${slowness.toFixed(2)}× the tuning's)`);
   cpuMs.sort((a, b) => a - b);
   const cpuMean = cpuMs.reduce((a, b) => a + b, 0) / Math.max(cpuMs.length, 1);
   console.log(`frame CPU time while playing: mean ${cpuMean.toFixed(1)} ms, median ${cpuMs[cpuMs.length >> 1]?.toFixed(1)} ms`);
@@ -534,10 +540,7 @@ try {
   // frames, so it is reported, and only bounded loosely.
   const silentSecs = Number(/silent for ([0-9.]+) s/.exec(s.failure?.message ?? "")?.[1]);
   python.hang_silent_s = silentSecs;
-  // How much slower than the 150 ms frames this check was tuned on the browser draws here
-  // (Chromium 156.0.8078.149 on SwiftShader draws a playing frame in 440 ms on an idle machine
-  // of our kind, .73 drew it in 140–280 ms): the wall-clock bounds below scale with it.
-  const slowness = Math.max(1, p95 / 300);
+  // The wall-clock bounds scale with the frames' slowness (measured above).
   python.frame_slowness = slowness;
   check(s.failure && s.failure.kind === "timed_out" && silentSecs >= 2.5 && silentSecs < 4.0 && python.hang_stopped_ms < 15000 * slowness,
     `while True: pass is stopped (${s.failure?.kind}, silent ${silentSecs} s when stopped; ${python.hang_stopped_ms} ms after it was set, Pyodide start included)`);
