@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::deepracer::STEP_SECS;
 use crate::deepracer::action_space::Action;
 use crate::geom::polyline::Polyline;
-use crate::sim::car::{CarModel, CarState, REAR_AXLE_IN_CAR_M};
+use crate::sim::car::{CarModel, CarState, CarStepper, REAR_AXLE_IN_CAR_M};
 use crate::sim::{Driver, DriverView};
 use crate::track::Track;
 use crate::util::math;
@@ -51,6 +51,9 @@ pub struct PurePursuit {
     pub steering_lead: f64,
     /// The segment of the last projection (a hint for the next).
     last_segment: Option<usize>,
+    /// The prediction's car stepper and the model it was built for (built once, not per
+    /// predicted step: the same arithmetic as [`CarModel::step`]).
+    stepper: Option<(CarModel, CarStepper)>,
 }
 
 impl Default for PurePursuit {
@@ -79,6 +82,7 @@ impl PurePursuit {
             prediction_secs: 0.3,
             steering_lead: 1.5,
             last_segment: None,
+            stepper: None,
         }
     }
 
@@ -89,13 +93,14 @@ impl PurePursuit {
 
     /// The point the car steers at, for drawing.
     pub fn target_point_m(&mut self, track: &Track, car: &CarState) -> DVec2 {
-        self.target(track, car).1
+        let rear = car.pose.world_from_car(DVec2::new(REAR_AXLE_IN_CAR_M, 0.0));
+        self.target(track, car, rear).1
     }
 
-    /// (s of the rear axle on the line, the target point).
-    fn target(&mut self, track: &Track, car: &CarState) -> (f64, DVec2) {
+    /// (s of the rear axle on the line, the target point), for the car whose rear axle is at
+    /// `rear`.
+    fn target(&mut self, track: &Track, car: &CarState, rear: DVec2) -> (f64, DVec2) {
         let line = self.line.as_ref().unwrap_or(track.centre_line());
-        let rear = car.pose.world_from_car(DVec2::new(REAR_AXLE_IN_CAR_M, 0.0));
         let projection = match self.last_segment {
             Some(hint) if hint + 1 < line.points_m().len() => line.project_near(rear, hint),
             _ => line.project(rear),
@@ -104,15 +109,23 @@ impl PurePursuit {
         let length = line.length_m();
         let s = projection.s_m;
         let ahead_m = self.lookahead_m + self.lookahead_secs * car.speed_mps.max(0.0);
-        let target = line.interpolate((s + ahead_m.max(0.05)).rem_euclid(length));
+        let mut segment = projection.segment;
+        let target =
+            line.interpolate_walking((s + ahead_m.max(0.05)).rem_euclid(length), &mut segment);
         (s, target)
     }
 
     fn wanted(&mut self, track: &Track, model: &CarModel, car: &CarState) -> Action {
-        let (s, target) = self.target(track, car);
-        let rear = car.pose.world_from_car(DVec2::new(REAR_AXLE_IN_CAR_M, 0.0));
+        // One sine and cosine for the rear axle and the heading (libm's sincos returns sin's
+        // and cos's very bits: the same kernels on the same reduced argument).
+        let (sin, cos) = math::sin_cos(car.pose.yaw_rad);
+        let rear = DVec2::new(
+            car.pose.position_m.x + cos * REAR_AXLE_IN_CAR_M - sin * 0.0,
+            car.pose.position_m.y + sin * REAR_AXLE_IN_CAR_M + cos * 0.0,
+        );
+        let (s, target) = self.target(track, car, rear);
         let to_target = target - rear;
-        let heading = DVec2::new(math::cos(car.pose.yaw_rad), math::sin(car.pose.yaw_rad));
+        let heading = DVec2::new(cos, sin);
         // Angle from the heading to the target: perp_dot/dot atan2 (exact, unlike angle_to).
         let alpha = math::atan2(heading.perp_dot(to_target), heading.dot(to_target));
         let distance = to_target.length().max(1e-6);
@@ -153,13 +166,19 @@ impl Driver for PurePursuit {
         let mut predicted = *view.car;
         if let Some(last) = view.last_action {
             let steps = (self.prediction_secs.max(0.0) / STEP_SECS).round() as u32;
-            for _ in 0..steps {
-                predicted = view.model.step(
-                    &predicted,
-                    last.speed_mps,
-                    last.steering_angle_deg,
-                    STEP_SECS,
-                );
+            if steps > 0 {
+                let stepper = match &self.stepper {
+                    Some((model, stepper)) if model == view.model => stepper,
+                    _ => {
+                        &self
+                            .stepper
+                            .insert((view.model.clone(), view.model.stepper(STEP_SECS)))
+                            .1
+                    }
+                };
+                for _ in 0..steps {
+                    predicted = stepper.step(&predicted, last.speed_mps, last.steering_angle_deg);
+                }
             }
         }
         let mut wanted = self.wanted(view.track, view.model, &predicted);
@@ -204,7 +223,10 @@ fn least_speed_ahead(line: &Polyline, speed_mps: &[f64], s_m: f64, reach_m: f64)
 pub fn max_curvature_ahead(line: &Polyline, s_m: f64, preview_m: f64) -> f64 {
     const SPACING_M: f64 = 0.25;
     let length = line.length_m();
-    let at = |s: f64| line.interpolate(s.rem_euclid(length));
+    // The samples' points come in (mostly) increasing s: each search walks on from the last
+    // (the first bisects: a hint past the end is no hint).
+    let mut segment = usize::MAX;
+    let mut at = |s: f64| line.interpolate_walking(s.rem_euclid(length), &mut segment);
     let samples = (preview_m.max(0.0) / SPACING_M).ceil() as usize + 1;
     (0..samples)
         .map(|i| {

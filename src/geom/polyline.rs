@@ -518,6 +518,50 @@ impl Polyline {
             // length.
             arc.partition_point(|s| *s <= s_m) - 1
         };
+        self.point_on_segment(j, s_m)
+    }
+
+    /// [`Self::interpolate`] for a run of calls at (mostly) increasing `s_m`: the segment is
+    /// looked for from `hint` on, a few segments forward, before the arc-length table is
+    /// bisected, and `hint` is set to the segment found. The same point either way (the
+    /// segment with `arc[j] ≤ s < arc[j + 1]` is unique).
+    ///
+    /// ```
+    /// use glam::DVec2;
+    /// use reward_studio::geom::polyline::Polyline;
+    /// let line = Polyline::new(vec![DVec2::ZERO, DVec2::X, DVec2::new(1.0, 1.0)]);
+    /// let mut hint = 0;
+    /// for s in [0.25, 0.5, 1.25, 1.75, 0.1] {
+    ///     assert_eq!(line.interpolate_walking(s, &mut hint), line.interpolate(s));
+    /// }
+    /// assert_eq!(hint, 0);
+    /// ```
+    pub fn interpolate_walking(&self, s_m: f64, hint: &mut usize) -> DVec2 {
+        const MAX_WALK: usize = 8;
+        let n = self.points_m.len();
+        if n == 1 || s_m <= 0.0 || s_m.is_nan() {
+            return self.points_m[0];
+        }
+        if s_m >= self.length_m() {
+            return self.points_m[n - 1];
+        }
+        let arc = &self.arc_length_m;
+        let mut j = (*hint).min(n - 2);
+        if arc[j] <= s_m {
+            let last = (j + MAX_WALK).min(n - 2);
+            while j < last && arc[j + 1] <= s_m {
+                j += 1;
+            }
+        }
+        if !(arc[j] <= s_m && s_m < arc[j + 1]) {
+            j = arc.partition_point(|s| *s <= s_m) - 1;
+        }
+        *hint = j;
+        self.point_on_segment(j, s_m)
+    }
+
+    /// The point at arc length `s_m` on segment `j` (which holds it).
+    fn point_on_segment(&self, j: usize, s_m: f64) -> DVec2 {
         let (a, b) = (self.points_m[j], self.points_m[j + 1]);
         let frac = (s_m - self.arc_length_m[j]) / segment_length(a, b);
         if frac <= 0.0 {

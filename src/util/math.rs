@@ -55,3 +55,37 @@ pub fn ln(x: f64) -> f64 {
 pub fn tanh(x: f64) -> f64 {
     libm::tanh(x)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `sin_cos` is `(sin, cos)` to the bit (libm's sincos runs the same kernels on the same
+    /// reduced argument), so code may take one call for the two: the edges of its small-angle
+    /// branches, multiples of π/4 and a spread of magnitudes up to 1e6.
+    #[test]
+    fn sin_cos_is_sin_and_cos_bit_for_bit() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            1e-300,
+            2f64.powi(-27),
+            2f64.powi(-26),
+            0.7853981633974483,
+        ];
+        xs.extend((-400..=400).map(|k| f64::from(k) * std::f64::consts::FRAC_PI_4));
+        let mut x = 1e-9;
+        while x < 1e6 {
+            xs.extend([x, -x, x * (1.0 + 1e-12)]);
+            x *= 1.0137;
+        }
+        for x in xs {
+            let (s, c) = sin_cos(x);
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (sin(x).to_bits(), cos(x).to_bits()),
+                "{x}"
+            );
+        }
+    }
+}

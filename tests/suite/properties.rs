@@ -120,6 +120,38 @@ proptest! {
 /// three polylines the params use, from points on and around the road (up to 1.5 m out, past
 /// the lists' reach) and hints a few segments off, as a moving car gives them; and the hinted
 /// interpolation equals the plain one.
+/// The walking interpolation (pure pursuit's look-ahead and curvature preview) gives the very
+/// point of the bisecting one on the three lines of every official track, for runs of s that
+/// advance in steps shorter and longer than the segments, wrap past the end, and jump back.
+#[test]
+fn walking_interpolation_equals_the_bisecting_one_on_every_official_track() {
+    let mut checked = 0usize;
+    for entry in catalog::entries() {
+        let track = entry.load().unwrap();
+        for line in [track.centre_line(), track.inner_line(), track.outer_line()] {
+            let length = line.length_m();
+            for step_m in [0.037, 0.25, 0.9, 3.1] {
+                let mut hint = usize::MAX;
+                let mut s = -0.3;
+                while s < 1.5 * length {
+                    let wrapped = s.rem_euclid(length);
+                    let walked = line.interpolate_walking(wrapped, &mut hint);
+                    assert_eq!(
+                        walked,
+                        line.interpolate(wrapped),
+                        "{} s {s}",
+                        entry.file_stem
+                    );
+                    // Now and then a step back (a new look-ahead starts behind the last one).
+                    s += if checked % 7 == 3 { -step_m } else { step_m };
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked > 100_000, "{checked}");
+}
+
 #[test]
 fn fast_projection_equals_the_global_scan_on_every_official_track() {
     let mut checked = 0usize;
