@@ -22,8 +22,11 @@ const outDir = join(root, "target", "e2e");
 mkdirSync(outDir, { recursive: true });
 
 const failures = [];
+const started = Date.now();
 function check(ok, what) {
-  console.log(`${ok ? "ok  " : "FAIL"} ${what}`);
+  // The seconds since the start: where the run's time goes.
+  const at = ((Date.now() - started) / 1000).toFixed(1).padStart(6);
+  console.log(`${at} s ${ok ? "ok  " : "FAIL"} ${what}`);
   if (!ok) failures.push(what);
 }
 
@@ -165,7 +168,8 @@ try {
     const times = [];
     const tick = (t) => {
       times.push(t);
-      if (times.length < 120) requestAnimationFrame(tick);
+      // 40 frames: ~17 s at the 420 ms frames of Chromium 156 on SwiftShader (120 took 50 s).
+      if (times.length < 40) requestAnimationFrame(tick);
       else resolve(times.slice(1).map((x, i) => x - times[i]));
     };
     requestAnimationFrame(tick);
@@ -177,7 +181,7 @@ try {
     const tick = () => {
       const v = JSON.parse(window.reward_studio.status_json()).frame_cpu_ms;
       if (v !== null) samples.push(v);
-      if (samples.length < 60) requestAnimationFrame(tick);
+      if (samples.length < 20) requestAnimationFrame(tick);
       else resolve(samples);
     };
     requestAnimationFrame(tick);

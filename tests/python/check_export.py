@@ -16,6 +16,8 @@ Usage: python3 tests/python/check_export.py PATH/TO/reward-studio [RANDOM_DESIGN
 import importlib.util
 import json
 import math
+import multiprocessing
+import os
 import pathlib
 import random
 import subprocess
@@ -50,16 +52,20 @@ def fresh_module(path):
     return module
 
 
-def line_file(binary, track, workdir):
-    """A racing line of `track` from `reward-studio raceline`, found once: the line terms of
-    most traces measure against it."""
-    path = workdir / f"line-{pathlib.Path(track).stem}.json"
+def line_file(binary, track, lines):
+    """A racing line of `track` from `reward-studio raceline`, found once in the folder `lines`
+    that every design's worker shares: the line terms of most traces measure against it. Written
+    under a temporary name and renamed, so that a worker never reads another's half-written
+    file (two workers may both find a line; they find the same one)."""
+    path = lines / f"line-{pathlib.Path(track).stem}.json"
     if not path.exists():
-        run(binary, "raceline", "--track", track, "--out", str(path))
+        partial = lines / f"{path.stem}.{os.getpid()}.json"  # the CLI writes by extension
+        run(binary, "raceline", "--track", track, "--out", str(partial))
+        os.replace(partial, path)
     return path
 
 
-def traces(binary, design_args, workdir, full):
+def traces(binary, design_args, workdir, lines, full):
     """(label, track arguments, rows) of the traces for a design: all of them for a preset, one
     simulation and two real logs for a random design (the binary's JSON dominates the run
     time). The track arguments are what `export` needs for the trace's racing line: a preset
@@ -96,7 +102,7 @@ def traces(binary, design_args, workdir, full):
     def line_args(track, label):
         if full and label in computed:
             return []
-        return ["--raceline", str(line_file(binary, track, workdir))]
+        return ["--raceline", str(line_file(binary, track, lines))]
 
     for label, track_args, args in runs:
         track_args = track_args + line_args(track_args[1], label)
@@ -133,11 +139,11 @@ def export(binary, label, design, track_args, workdir, exports, failures):
     return exports[key]
 
 
-def parity(binary, label, design_args, workdir, full, stats):
+def parity(binary, label, design_args, workdir, lines, full, stats):
     failures = []
     exports = {}
     design = {"args": design_args, "json": json.loads(run(binary, "design", *design_args))}
-    for trace_label, track_args, rows in traces(binary, design_args, workdir, full):
+    for trace_label, track_args, rows in traces(binary, design_args, workdir, lines, full):
         py = export(binary, label, design, track_args, workdir, exports, failures)
         module = fresh_module(py)
         for k, row in enumerate(rows):
@@ -235,6 +241,17 @@ def summary(params):
     return {k: v for k, v in params.items() if k != "waypoints"}
 
 
+def check_design(job):
+    """One design's parity and adversarial checks, in its own folder (a worker process runs
+    several designs in turn): the statistics and the failures."""
+    binary, label, args, full, lines = job
+    stats = {"calls": 0, "max_diff": 0.0}
+    with tempfile.TemporaryDirectory() as tmp:
+        files, failures = parity(binary, label, args, pathlib.Path(tmp), lines, full, stats)
+        failures += adversarial(files[0], label)
+    return stats, failures
+
+
 def main():
     binary = sys.argv[1]
     random_designs = int(sys.argv[2]) if len(sys.argv) > 2 else 12
@@ -251,14 +268,20 @@ def main():
     designs = [(name, ["--preset", name], True) for name in PRESETS]
     with tempfile.TemporaryDirectory() as tmp:
         workdir = pathlib.Path(tmp)
+        lines = workdir / "lines"
+        lines.mkdir()
         for seed in range(random_designs):
             path = workdir / f"design-{seed}.json"
             path.write_text(run(binary, "design", "--random-design", str(seed)))
             designs.append((f"random design {seed}", ["--design", str(path)], False))
-        for label, args, full in designs:
-            files, problems = parity(binary, label, args, workdir, full, stats)
-            failures += problems
-            failures += adversarial(files[0], label)
+        # The designs are independent: one worker process per core (each design's checks are
+        # deterministic, and the results are gathered in the designs' order).
+        jobs = [(binary, label, args, full, lines) for label, args, full in designs]
+        with multiprocessing.Pool(os.cpu_count() or 1) as pool:
+            for design_stats, problems in pool.imap(check_design, jobs):
+                stats["calls"] += design_stats["calls"]
+                stats["max_diff"] = max(stats["max_diff"], design_stats["max_diff"])
+                failures += problems
     for f in failures[:20]:
         print("FAIL", f)
     print(f"check_export: {len(designs)} designs, {stats['calls']} reward calls compared "
