@@ -109,24 +109,26 @@ build_web() {
 }
 
 # What a first visit downloads before the first frame — the page, the JS glue and the module —
-# raw, gzip -9 and brotli 11 (from the siblings compress.mjs wrote). `page_weight BUDGET` also
-# fails when the three pass BUDGET bytes of brotli.
+# raw, gzip -9 and brotli 11 (from the siblings compress.mjs wrote). `page_weight BUDGET` (the
+# test command, after build_web printed the sizes) prints the first visit's total only and fails
+# when it passes BUDGET bytes of brotli.
 page_weight() {
     python3 - "$ROOT/target/site-sizes.json" "${1:-}" <<'PY'
 import json, sys
 sizes = {s["file"]: s for s in json.load(open(sys.argv[1]))}
 first = ["index.html", "reward_studio.js", "reward_studio_bg.wasm"]
 mb = lambda n: f"{n / 1e6:.2f} MB"
-for f in first:
+budget = int(sys.argv[2]) if sys.argv[2] else None
+for f in first if budget is None else []:
     s = sizes[f]
     print(f"page weight: {f}: {mb(s['raw'])} raw, {mb(s['gzip'])} gzip -9, {mb(s['brotli'])} brotli 11")
 total = {k: sum(sizes[f][k] for f in first) for k in ("raw", "gzip", "brotli")}
 print(f"page weight: first visit {mb(total['raw'])} raw, {mb(total['gzip'])} gzip, {mb(total['brotli'])} brotli")
 pyodide = [s for f, s in sizes.items() if f.startswith("pyodide/")]
-print(f"page weight: Pyodide, fetched with the first Python reward: "
-      f"{mb(sum(s['brotli'] for s in pyodide))} brotli of the compressed files")
-if sys.argv[2]:
-    budget = int(sys.argv[2])
+if budget is None:
+    print(f"page weight: Pyodide, fetched with the first Python reward: "
+          f"{mb(sum(s['brotli'] for s in pyodide))} brotli of the compressed files")
+else:
     if total["brotli"] > budget:
         sys.exit(f"page weight: {total['brotli']} bytes of brotli pass the budget of {budget}")
     print(f"page weight: within the budget of {mb(budget)} brotli")

@@ -14,7 +14,7 @@ import { existsSync, mkdirSync, readdirSync, readFileSync, statSync, writeFileSy
 import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
 import { PNG } from "pngjs";
-import { launchChromium, serveSite } from "./site.mjs";
+import { frameIntervalsMs, launchChromium, serveSite } from "./site.mjs";
 
 const root = join(dirname(fileURLToPath(import.meta.url)), "..");
 const site = join(root, "target", "site");
@@ -164,16 +164,8 @@ try {
   await page.waitForTimeout(300);
   const before = await screenshotPng("driving-1.png");
   const stepBefore = (await status_()).playback_step;
-  const intervals = await page.evaluate(() => new Promise((resolve) => {
-    const times = [];
-    const tick = (t) => {
-      times.push(t);
-      // 40 frames: ~17 s at the 420 ms frames of Chromium 156 on SwiftShader (120 took 50 s).
-      if (times.length < 40) requestAnimationFrame(tick);
-      else resolve(times.slice(1).map((x, i) => x - times[i]));
-    };
-    requestAnimationFrame(tick);
-  }));
+  // 40 frames: ~17 s at the 420 ms frames of Chromium 156 on SwiftShader (120 took 50 s).
+  const intervals = await frameIntervalsMs(page, 40);
   // The CPU side of a frame (egui's logic, tessellation and the WebGL calls) as eframe
   // measures it, sampled while playing.
   const cpuMs = await page.evaluate(() => new Promise((resolve) => {
@@ -191,7 +183,6 @@ try {
   const moved = differingPixels(before, after);
   check(s.playing && s.playback_step > stepBefore, `the car drives (step ${stepBefore} → ${s.playback_step})`);
   check(moved > 200, `the screen changes while it drives (${moved} px differ)`);
-  intervals.sort((a, b) => a - b);
   const mean = intervals.reduce((a, b) => a + b, 0) / intervals.length;
   const p95 = intervals[Math.floor(intervals.length * 0.95)];
   console.log(`frame interval while playing: mean ${mean.toFixed(1)} ms, p95 ${p95.toFixed(1)} ms (${(1000 / mean).toFixed(1)} fps)`);

@@ -5,7 +5,7 @@
 // Usage: node web/first_frame.mjs ROUNDS SITE_DIR [SITE_DIR…]   (prints each load and the medians)
 import { dirname, join, resolve } from "node:path";
 import { fileURLToPath } from "node:url";
-import { launchChromium, serveSite } from "./site.mjs";
+import { firstFrameMs, launchChromium, serveSite } from "./site.mjs";
 
 const root = join(dirname(fileURLToPath(import.meta.url)), "..");
 const [rounds, ...sites] = process.argv.slice(2);
@@ -21,13 +21,7 @@ try {
     for (const [i, { url }] of servers.entries()) {
       const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
       const page = await context.newPage();
-      const t0 = Date.now();
-      await page.goto(url, { waitUntil: "load" });
-      await page.waitForFunction(() => {
-        const s = window.reward_studio?.status_json();
-        return s && JSON.parse(s).frames >= 1;
-      }, null, { timeout: 60_000, polling: 20 });
-      times[i].push(Date.now() - t0);
+      times[i].push(await firstFrameMs(page, url));
       console.log(`${sites[i]}: ${times[i].at(-1)} ms`);
       await context.close();
     }

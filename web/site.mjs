@@ -20,18 +20,43 @@ export async function serveSite(root, site) {
   return { url, server };
 }
 
-export function launchChromium() {
-  return chromium.launch({
-    executablePath: "/usr/bin/chromium",
-    headless: true,
-    args: [
-      "--no-sandbox",
-      "--disable-gpu",
-      "--disable-quic",
-      "--no-first-run",
-      "--disable-background-networking",
-      "--disable-component-update",
-      "--disable-sync",
-    ],
-  });
+// Debian's Chromium headless: no sandbox (root in a container), no GPU (SwiftShader draws),
+// and nothing that calls home on a closed network.
+export const CHROMIUM_FLAGS = [
+  "--no-sandbox",
+  "--disable-gpu",
+  "--disable-quic",
+  "--no-first-run",
+  "--disable-background-networking",
+  "--disable-component-update",
+  "--disable-sync",
+];
+
+export function launchChromium(args = CHROMIUM_FLAGS) {
+  return chromium.launch({ executablePath: "/usr/bin/chromium", headless: true, args });
+}
+
+// Loads `url` in `page`; resolves to the milliseconds from navigation to the first frame the
+// app reports (its exported handle's `frames`).
+export async function firstFrameMs(page, url) {
+  const t0 = Date.now();
+  await page.goto(url, { waitUntil: "load" });
+  await page.waitForFunction(() => {
+    const s = window.reward_studio?.status_json();
+    return s && JSON.parse(s).frames >= 1;
+  }, null, { timeout: 60_000, polling: 20 });
+  return Date.now() - t0;
+}
+
+// The frame intervals (ms, sorted) of the next `count` animation frames of `page`.
+export function frameIntervalsMs(page, count) {
+  return page.evaluate((count) => new Promise((resolve) => {
+    const times = [];
+    const tick = (t) => {
+      times.push(t);
+      if (times.length <= count) requestAnimationFrame(tick);
+      else resolve(times.slice(1).map((x, i) => x - times[i]).sort((a, b) => a - b));
+    };
+    requestAnimationFrame(tick);
+  }), count);
 }

@@ -500,25 +500,7 @@ impl Polyline {
     /// [`Self::interpolate`], checking segment `hint` first (the segment a projection just
     /// returned) before searching the arc-length table: the same point either way.
     pub fn interpolate_near(&self, s_m: f64, hint: usize) -> DVec2 {
-        let n = self.points_m.len();
-        if n == 1 || s_m <= 0.0 || s_m.is_nan() {
-            return self.points_m[0];
-        }
-        if s_m >= self.length_m() {
-            return self.points_m[n - 1];
-        }
-        // GEOS (`LengthLocationMap::getLocationForward`) walks the segments in order and stops
-        // at the first whose end lies strictly beyond s; s on a waypoint starts the next segment.
-        // That segment j is the one with arc[j] ≤ s < arc[j + 1] (unique: arc is sorted).
-        let arc = &self.arc_length_m;
-        let j = if hint + 1 < n && arc[hint] <= s_m && s_m < arc[hint + 1] {
-            hint
-        } else {
-            // arc[0] = 0 ≤ s, so the partition point is ≥ 1; and arc[k] > s, so segment j has
-            // length.
-            arc.partition_point(|s| *s <= s_m) - 1
-        };
-        self.point_on_segment(j, s_m)
+        self.interpolate_from(s_m, &mut { hint }, 0)
     }
 
     /// [`Self::interpolate`] for a run of calls at (mostly) increasing `s_m`: the segment is
@@ -537,7 +519,12 @@ impl Polyline {
     /// assert_eq!(hint, 0);
     /// ```
     pub fn interpolate_walking(&self, s_m: f64, hint: &mut usize) -> DVec2 {
-        const MAX_WALK: usize = 8;
+        self.interpolate_from(s_m, hint, 8)
+    }
+
+    /// The point at `s_m`, its segment looked for at `hint` and up to `max_walk` segments
+    /// after it, then by bisection; `hint` is set to the segment found.
+    fn interpolate_from(&self, s_m: f64, hint: &mut usize, max_walk: usize) -> DVec2 {
         let n = self.points_m.len();
         if n == 1 || s_m <= 0.0 || s_m.is_nan() {
             return self.points_m[0];
@@ -545,15 +532,20 @@ impl Polyline {
         if s_m >= self.length_m() {
             return self.points_m[n - 1];
         }
+        // GEOS (`LengthLocationMap::getLocationForward`) walks the segments in order and stops
+        // at the first whose end lies strictly beyond s; s on a waypoint starts the next segment.
+        // That segment j is the one with arc[j] ≤ s < arc[j + 1] (unique: arc is sorted).
         let arc = &self.arc_length_m;
         let mut j = (*hint).min(n - 2);
         if arc[j] <= s_m {
-            let last = (j + MAX_WALK).min(n - 2);
+            let last = (j + max_walk).min(n - 2);
             while j < last && arc[j + 1] <= s_m {
                 j += 1;
             }
         }
         if !(arc[j] <= s_m && s_m < arc[j + 1]) {
+            // arc[0] = 0 ≤ s, so the partition point is ≥ 1; and arc[k] > s, so segment j has
+            // length.
             j = arc.partition_point(|s| *s <= s_m) - 1;
         }
         *hint = j;

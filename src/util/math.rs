@@ -65,15 +65,11 @@ mod tests {
     /// branches, multiples of π/4 and a spread of magnitudes up to 1e6.
     #[test]
     fn sin_cos_is_sin_and_cos_bit_for_bit() {
-        let mut xs = vec![
-            0.0,
-            -0.0,
-            1e-300,
-            2f64.powi(-27),
-            2f64.powi(-26),
-            0.7853981633974483,
-        ];
-        xs.extend((-400..=400).map(|k| f64::from(k) * std::f64::consts::FRAC_PI_4));
+        let mut xs = vec![0.0, -0.0, 1e-300, 2f64.powi(-27), 2f64.powi(-26)];
+        // π/4 and the next double: the two sides of the branch without argument reduction.
+        let quarter = std::f64::consts::FRAC_PI_4;
+        xs.extend([quarter, f64::from_bits(quarter.to_bits() + 1), -quarter]);
+        xs.extend((-400..=400).map(|k| f64::from(k) * quarter));
         let mut x = 1e-9;
         while x < 1e6 {
             xs.extend([x, -x, x * (1.0 + 1e-12)]);
