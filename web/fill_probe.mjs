@@ -5,22 +5,13 @@
 //    count (the CPU side of a frame is ~4 ms: see `frame_cpu_ms` in the e2e log).
 // 2. Raw WebGL 2 at 1280×800: full-screen blended quads with a plain shader and with a shader
 //    like egui's (a texture sample and sRGB conversions with pow per fragment).
-import { spawn } from "node:child_process";
 import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
-import { createInterface } from "node:readline";
-import { chromium } from "playwright-core";
+import { firstFrameMs, launchChromium, serveSite } from "./site.mjs";
 
 const root = join(dirname(fileURLToPath(import.meta.url)), "..");
-const server = spawn("python3", [join(root, "web", "serve.py"), "--dir", join(root, "target", "site"), "--port", "0"], {
-  stdio: ["ignore", "pipe", "ignore"],
-});
-const url = await new Promise((resolve) => createInterface({ input: server.stdout }).once("line", (l) => resolve(l.match(/http:\/\/\S+/)[0])));
-const browser = await chromium.launch({
-  executablePath: "/usr/bin/chromium",
-  headless: true,
-  args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync"],
-});
+const { url, server } = await serveSite(root, join(root, "target", "site"));
+const browser = await launchChromium();
 const meanInterval = (page, work) => page.evaluate((work) => new Promise((resolve) => {
   const draw = work ? new Function("return " + work)()() : () => {};
   const times = [];
@@ -37,8 +28,7 @@ const meanInterval = (page, work) => page.evaluate((work) => new Promise((resolv
 }), work);
 
 const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-await page.goto(url);
-await page.waitForFunction(() => window.reward_studio && JSON.parse(window.reward_studio.status_json()).frames >= 1, null, { timeout: 60_000 });
+await firstFrameMs(page, url);
 for (const [w, h] of [[1280, 800], [640, 400], [320, 200]]) {
   await page.setViewportSize({ width: w, height: h });
   await page.waitForTimeout(800);
