@@ -14,7 +14,7 @@ import { existsSync, mkdirSync, readdirSync, readFileSync, statSync, writeFileSy
 import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
 import { PNG } from "pngjs";
-import { frameIntervalsMs, launchChromium, serveSite } from "./site.mjs";
+import { frameIntervalsMs, launchChromium, serveSite, timeToFirstFrameMs } from "./site.mjs";
 
 const root = join(dirname(fileURLToPath(import.meta.url)), "..");
 const site = join(root, "target", "site");
@@ -52,15 +52,8 @@ try {
   });
 
   const t0 = Date.now();
-  await page.goto(url, { waitUntil: "load" });
   // Time to the first frame the app reports.
-  const firstFrameMs = await page
-    .waitForFunction(() => {
-      const s = window.reward_studio?.status_json();
-      return s && JSON.parse(s).frames >= 1;
-    }, null, { timeout: 90_000, polling: 20 })
-    .then(() => Date.now() - t0)
-    .catch(() => null);
+  const firstFrameMs = await timeToFirstFrameMs(page, url, 90_000).catch(() => null);
   check(firstFrameMs !== null, `a frame is drawn (${firstFrameMs} ms after navigation)`);
   // The static folder served precompressed: the page, its JS glue and the module came as brotli,
   // and what the first frame needed over the wire is the brotli siblings' size.

@@ -7,7 +7,7 @@
 //    like egui's (a texture sample and sRGB conversions with pow per fragment).
 import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
-import { firstFrameMs, launchChromium, serveSite } from "./site.mjs";
+import { timeToFirstFrameMs, launchChromium, serveSite } from "./site.mjs";
 
 const root = join(dirname(fileURLToPath(import.meta.url)), "..");
 const { url, server } = await serveSite(root, join(root, "target", "site"));
@@ -28,7 +28,7 @@ const meanInterval = (page, work) => page.evaluate((work) => new Promise((resolv
 }), work);
 
 const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-await firstFrameMs(page, url);
+await timeToFirstFrameMs(page, url);
 for (const [w, h] of [[1280, 800], [640, 400], [320, 200]]) {
   await page.setViewportSize({ width: w, height: h });
   await page.waitForTimeout(800);

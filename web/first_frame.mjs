@@ -5,7 +5,7 @@
 // Usage: node web/first_frame.mjs ROUNDS SITE_DIR [SITE_DIR…]   (prints each load and the medians)
 import { dirname, join, resolve } from "node:path";
 import { fileURLToPath } from "node:url";
-import { firstFrameMs, launchChromium, serveSite } from "./site.mjs";
+import { timeToFirstFrameMs, launchChromium, serveSite } from "./site.mjs";
 
 const root = join(dirname(fileURLToPath(import.meta.url)), "..");
 const [rounds, ...sites] = process.argv.slice(2);
@@ -21,7 +21,7 @@ try {
     for (const [i, { url }] of servers.entries()) {
       const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
       const page = await context.newPage();
-      times[i].push(await firstFrameMs(page, url));
+      times[i].push(await timeToFirstFrameMs(page, url));
       console.log(`${sites[i]}: ${times[i].at(-1)} ms`);
       await context.close();
     }

@@ -6,7 +6,7 @@
 //        WIDTH=640 HEIGHT=400 node web/flags_probe.mjs current   (another window size)
 import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
-import { CHROMIUM_FLAGS, firstFrameMs, frameIntervalsMs, launchChromium, serveSite } from "./site.mjs";
+import { CHROMIUM_FLAGS, timeToFirstFrameMs, frameIntervalsMs, launchChromium, serveSite } from "./site.mjs";
 
 const root = join(dirname(fileURLToPath(import.meta.url)), "..");
 const base = CHROMIUM_FLAGS.filter((f) => f !== "--disable-gpu");
@@ -27,13 +27,13 @@ try {
     const browser = await launchChromium(args);
     try {
       const page = await browser.newPage({ viewport });
-      const first = await firstFrameMs(page, url);
+      const first = await timeToFirstFrameMs(page, url);
       await page.evaluate(() => window.reward_studio.restart());
       await page.waitForTimeout(1000);
       const intervals = await frameIntervalsMs(page, 40);
       const cpu = JSON.parse(await page.evaluate(() => window.reward_studio.status_json())).frame_cpu_ms;
       const backend = await page.evaluate(async () => (navigator.gpu && await navigator.gpu.requestAdapter()) ? "WebGPU adapter" : "no WebGPU adapter");
-      console.log(`${name}: first frame ${first} ms, playing frames median ${intervals[20].toFixed(0)} ms, p95 ${intervals[37].toFixed(0)} ms, frame CPU ${cpu?.toFixed(1)} ms, ${backend}`);
+      console.log(`${name}: first frame ${first} ms, playing frames median ${intervals[20].toFixed(0)} ms, p95 ${intervals[Math.floor(intervals.length * 0.95)].toFixed(0)} ms, frame CPU ${cpu?.toFixed(1)} ms, ${backend}`);
     } catch (e) {
       console.log(`${name}: failed: ${e.message.split("\n")[0]}`);
     } finally {

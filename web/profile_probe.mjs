@@ -10,7 +10,7 @@
 //   node web/profile_probe.mjs /tmp/site_named
 import { dirname, join, resolve } from "node:path";
 import { fileURLToPath } from "node:url";
-import { firstFrameMs, launchChromium, serveSite } from "./site.mjs";
+import { timeToFirstFrameMs, launchChromium, serveSite } from "./site.mjs";
 
 const root = join(dirname(fileURLToPath(import.meta.url)), "..");
 const site = resolve(process.argv[2] ?? join(root, "target", "site"));
@@ -22,7 +22,7 @@ try {
   await cdp.send("Profiler.enable");
   await cdp.send("Profiler.setSamplingInterval", { interval: 200 });
   await cdp.send("Profiler.start");
-  const first = await firstFrameMs(page, url);
+  const first = await timeToFirstFrameMs(page, url);
   const { profile } = await cdp.send("Profiler.stop");
   const resources = await page.evaluate(() => performance.getEntriesByType("resource")
     .map((e) => `${e.name.split("/").pop()} ${Math.round(e.startTime)}–${Math.round(e.responseEnd)} ms`));

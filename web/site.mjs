@@ -37,14 +37,14 @@ export function launchChromium(args = CHROMIUM_FLAGS) {
 }
 
 // Loads `url` in `page`; resolves to the milliseconds from navigation to the first frame the
-// app reports (its exported handle's `frames`).
-export async function firstFrameMs(page, url) {
+// app reports (its exported handle's `frames`), or rejects after `timeoutMs`.
+export async function timeToFirstFrameMs(page, url, timeoutMs = 60_000) {
   const t0 = Date.now();
   await page.goto(url, { waitUntil: "load" });
   await page.waitForFunction(() => {
     const s = window.reward_studio?.status_json();
     return s && JSON.parse(s).frames >= 1;
-  }, null, { timeout: 60_000, polling: 20 });
+  }, null, { timeout: timeoutMs, polling: 20 });
   return Date.now() - t0;
 }
 

@@ -67,7 +67,15 @@ impl BasePose {
 
     /// [`Self::world_from_car`] as a function, for many points (one `sin_cos`).
     pub fn world_from_car_transform(&self) -> impl Fn(DVec2) -> DVec2 + use<> {
-        let (sin, cos) = math::sin_cos(self.yaw_rad);
+        self.world_from_car_transform_with(math::sin_cos(self.yaw_rad))
+    }
+
+    /// [`Self::world_from_car_transform`] from the yaw's `(sin, cos)`, for a caller that has
+    /// them already.
+    pub fn world_from_car_transform_with(
+        &self,
+        (sin, cos): (f64, f64),
+    ) -> impl Fn(DVec2) -> DVec2 + use<> {
         let position_m = self.position_m;
         // Same operation order as the simulator's `x + cos·dx − sin·dy`.
         move |p: DVec2| {

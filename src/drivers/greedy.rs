@@ -38,6 +38,8 @@ impl Greedy {
         let mut car = *view.car;
         let mut steps = view.steps;
         let mut total = 0.0;
+        // One stepper for the horizon (CarModel::step would build one per step).
+        let stepper = view.model.stepper(STEP_SECS);
         for _ in 0..self.horizon_steps.max(1) {
             let params = builder.params(
                 &car.pose,
@@ -51,9 +53,7 @@ impl Greedy {
                     Ok(breakdown) => total += breakdown.total,
                     Err(_) => return f64::NEG_INFINITY,
                 }
-                car = view
-                    .model
-                    .step(&car, action.speed_mps, action.steering_angle_deg, STEP_SECS);
+                car = stepper.step(&car, action.speed_mps, action.steering_angle_deg);
             }
             if params.is_offtrack {
                 break;

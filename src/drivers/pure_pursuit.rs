@@ -51,9 +51,9 @@ pub struct PurePursuit {
     pub steering_lead: f64,
     /// The segment of the last projection (a hint for the next).
     last_segment: Option<usize>,
-    /// The prediction's car stepper and the model it was built for (built once, not per
-    /// predicted step: the same arithmetic as [`CarModel::step`]).
-    stepper: Option<(CarModel, CarStepper)>,
+    /// The prediction's car stepper, kept while the model stays the one it steps (built once,
+    /// not per predicted step: the same arithmetic as [`CarModel::step`]).
+    stepper: Option<CarStepper>,
 }
 
 impl Default for PurePursuit {
@@ -119,10 +119,8 @@ impl PurePursuit {
         // One sine and cosine for the rear axle and the heading (libm's sincos returns sin's
         // and cos's very bits: the same kernels on the same reduced argument).
         let (sin, cos) = math::sin_cos(car.pose.yaw_rad);
-        let rear = DVec2::new(
-            car.pose.position_m.x + cos * REAR_AXLE_IN_CAR_M - sin * 0.0,
-            car.pose.position_m.y + sin * REAR_AXLE_IN_CAR_M + cos * 0.0,
-        );
+        let rear =
+            car.pose.world_from_car_transform_with((sin, cos))(DVec2::new(REAR_AXLE_IN_CAR_M, 0.0));
         let (s, target) = self.target(track, car, rear);
         let to_target = target - rear;
         let heading = DVec2::new(cos, sin);
@@ -168,13 +166,8 @@ impl Driver for PurePursuit {
             let steps = (self.prediction_secs.max(0.0) / STEP_SECS).round() as u32;
             if steps > 0 {
                 let stepper = match &self.stepper {
-                    Some((model, stepper)) if model == view.model => stepper,
-                    _ => {
-                        &self
-                            .stepper
-                            .insert((view.model.clone(), view.model.stepper(STEP_SECS)))
-                            .1
-                    }
+                    Some(stepper) if stepper.model() == view.model => stepper,
+                    _ => self.stepper.insert(view.model.stepper(STEP_SECS)),
                 };
                 for _ in 0..steps {
                     predicted = stepper.step(&predicted, last.speed_mps, last.steering_angle_deg);

@@ -194,6 +194,11 @@ pub struct CarStepper {
 }
 
 impl CarStepper {
+    /// The model this stepper steps.
+    pub fn model(&self) -> &CarModel {
+        &self.model
+    }
+
     /// Advance `state` by one step under the commanded speed and steering (clipped here).
     pub fn step(
         &self,

@@ -116,10 +116,6 @@ proptest! {
     }
 }
 
-/// The neighbour-list search equals shapely's global scan on every official track, for the
-/// three polylines the params use, from points on and around the road (up to 1.5 m out, past
-/// the lists' reach) and hints a few segments off, as a moving car gives them; and the hinted
-/// interpolation equals the plain one.
 /// The walking interpolation (pure pursuit's look-ahead and curvature preview) gives the very
 /// point of the bisecting one on the three lines of every official track, for runs of s that
 /// advance in steps shorter and longer than the segments, wrap past the end, and jump back.
@@ -152,6 +148,10 @@ fn walking_interpolation_equals_the_bisecting_one_on_every_official_track() {
     assert!(checked > 100_000, "{checked}");
 }
 
+/// The neighbour-list search equals shapely's global scan on every official track, for the
+/// three polylines the params use, from points on and around the road (up to 1.5 m out, past
+/// the lists' reach) and hints a few segments off, as a moving car gives them; and the hinted
+/// interpolation equals the plain one.
 #[test]
 fn fast_projection_equals_the_global_scan_on_every_official_track() {
     let mut checked = 0usize;
