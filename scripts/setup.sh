@@ -86,6 +86,9 @@ build_web() {
     wasm-bindgen --target web --no-typescript --remove-name-section --remove-producers-section \
         --out-dir "$SITE_DIR" "$ROOT/target/wasm32-unknown-unknown/web/reward_studio.wasm"
     cp "$ROOT/index.html" "$SITE_DIR/"
+    # The built-in tracks but the default one (which the module embeds), fetched when first used.
+    mkdir -p "$SITE_DIR/tracks"
+    cp "$ROOT"/tracks/*.npy "$SITE_DIR/tracks/"
     # GitHub Pages: serve the folder as it is (no Jekyll).
     touch "$SITE_DIR/.nojekyll"
     # Python rewards: the worker and Pyodide (npm `pyodide`, pinned in web/package.json), from

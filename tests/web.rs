@@ -8,13 +8,41 @@ use wasm_bindgen_test::*;
 
 wasm_bindgen_test_configure!(run_in_browser);
 
+// `ALL_TRACK_FILES`: every route file of `tracks/` (build.rs), which the page fetches.
+include!(concat!(env!("OUT_DIR"), "/all_track_files.rs"));
+
+/// Hand every route file to the catalog, as the page's downloads do (the web build embeds the
+/// default track only).
+fn provide_every_track() {
+    for &(stem, bytes) in ALL_TRACK_FILES {
+        let entry = catalog::find(stem).unwrap();
+        entry.provide(bytes.to_vec()).unwrap();
+    }
+}
+
 #[wasm_bindgen_test]
-fn embedded_tracks_load_with_the_same_lengths_in_wasm() {
+fn the_default_track_is_embedded_and_the_others_load_once_provided() {
     assert_eq!(catalog::entries().len(), 91);
+    assert_eq!(ALL_TRACK_FILES.len(), 91);
     let track = catalog::find("reinvent_base").unwrap().load().unwrap();
     assert_eq!(track.length_m(), 17.709159380834848);
+    let ace = catalog::find("2022_april_open_cw").unwrap();
+    // Tests share the module: another may have provided it already.
+    if !ace.is_available() {
+        assert!(matches!(
+            ace.load(),
+            Err(reward_studio::track::TrackError::NotDownloaded)
+        ));
+    }
+    provide_every_track();
     for entry in catalog::entries() {
-        assert!(entry.load().is_ok(), "{}", entry.file_stem);
+        let track = entry
+            .load()
+            .unwrap_or_else(|e| panic!("{}: {e}", entry.file_stem));
+        assert_eq!(
+            track.length_m().to_bits(),
+            entry.centre_length_m().to_bits()
+        );
     }
 }
 
@@ -32,6 +60,7 @@ async fn every_built_in_track_gets_a_closed_racing_line_inside_the_margin() {
     // The racing-line preset's export of each line: within the validator's rules and size.
     let design = reward_studio::reward::presets::preset("raceline").unwrap();
     let mut largest_export = (0, "");
+    provide_every_track();
     for entry in catalog::entries() {
         sleep_ms(0).await;
         let track = entry.load().unwrap();

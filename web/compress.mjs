@@ -1,5 +1,5 @@
 // Precompress the built site for serving: a `.br` (brotli, quality 11) and a `.gz` (gzip -9)
-// beside every text or wasm file above 1 kB, which web/serve.py sends with
+// beside every text, wasm or track (.npy) file above 1 kB, which web/serve.py sends with
 // `Content-Encoding` when the browser accepts it (nginx's `brotli_static`/`gzip_static` and
 // most static hosts do the same).
 //
@@ -14,7 +14,7 @@ import { join, relative } from "node:path";
 import { promisify } from "node:util";
 import { brotliCompress, constants, gzip } from "node:zlib";
 
-const COMPRESSED = [".wasm", ".js", ".mjs", ".html", ".json", ".css", ".svg"];
+const COMPRESSED = [".wasm", ".js", ".mjs", ".html", ".json", ".css", ".svg", ".npy"];
 const brotliAsync = promisify(brotliCompress);
 const gzipAsync = promisify(gzip);
 

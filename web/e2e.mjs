@@ -70,6 +70,8 @@ try {
     firstVisitBytes >= wasmBrotli && firstVisitBytes < wasmBrotli + 100_000,
     `the first frame fetched ${(firstVisitBytes / 1e6).toFixed(2)} MB over the wire (${firstVisit.length} files; the module's brotli ${(wasmBrotli / 1e6).toFixed(2)} MB)`,
   );
+  const tracksFetched = firstVisit.filter((e) => e.name.includes("/tracks/")).length;
+  check(tracksFetched === 0, `no track file is fetched before one is used (${tracksFetched})`);
 
   // 3. Wait for the app to draw frames (the exported handle reports them).
   const status = await page
@@ -150,6 +152,10 @@ try {
   await page.waitForFunction(() => JSON.parse(window.reward_studio.status_json()).track === "2022_april_open_cw", null, { timeout: 10_000 }).catch(() => {});
   let s = await status_();
   check(s.track === "2022_april_open_cw" && s.waypoints === 170, `Ace Speedway chosen (${s.track}, ${s.waypoints} waypoints)`);
+  // It was not in the module: the page fetched its route file (as brotli) when it was chosen.
+  const aceFile = "/tracks/2022_april_open_cw.npy";
+  check(encodings.get(aceFile) === "br" && s.downloading === null,
+    `its route file was fetched when chosen (${aceFile}: ${encodings.get(aceFile)}; downloading ${s.downloading})`);
 
   // 6. The car drives: playback from the start, two screenshots a moment apart differ, and the
   // frame interval while playing (with the live plots) is measured.
@@ -369,6 +375,41 @@ try {
     `the link opens the same state in a new page (${there?.track}, ${there?.waypoints} waypoints, total reward ${there?.episode?.total_reward} vs ${here.episode?.total_reward})`,
   );
   await other.close();
+
+  // 11b. A saved session and a link on a built-in track the module does not carry: each new
+  // page starts on the default track, fetches the file and then shows the track asked for.
+  const fresh = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+  const startsOn = async (address, saved, expected) => {
+    const p = await fresh.newPage();
+    p.on("pageerror", (err) => consoleErrors.push(`fresh page error: ${err.message}`));
+    if (saved) {
+      await p.addInitScript((state) => localStorage.setItem("reward-studio-state", state), saved);
+    }
+    await p.goto(address, { waitUntil: "load" });
+    await p
+      .waitForFunction((track) => {
+        const st = window.reward_studio?.status_json();
+        return st && JSON.parse(st).track === track && JSON.parse(st).downloading === null;
+      }, expected, { timeout: 60_000, polling: 100 })
+      .catch(() => {});
+    const st = await p.evaluate(() => window.reward_studio?.status_json()).then((t) => (t ? JSON.parse(t) : null));
+    return { page: p, status: st };
+  };
+  const restored = await startsOn(url, JSON.stringify({ track: { kind: "builtin", stem: "2022_april_pro_ccw" } }), "2022_april_pro_ccw");
+  check(
+    restored.status?.track === "2022_april_pro_ccw" && restored.status?.waypoints === 227 && restored.status?.message === null,
+    `a saved session on a fetched track restores it (${restored.status?.track}, ${restored.status?.waypoints} waypoints, message ${restored.status?.message})`,
+  );
+  const proLink = await restored.page.evaluate(() => window.reward_studio.copy_link());
+  await restored.page.close();
+  await fresh.clearCookies();
+  await fresh.addInitScript(() => localStorage.clear());
+  const linked = await startsOn(`${url}#${proLink}`, null, "2022_april_pro_ccw");
+  check(
+    linked.status?.track === "2022_april_pro_ccw" && linked.status?.waypoints === 227,
+    `a link on a fetched track opens it in a new page (${linked.status?.track}, ${linked.status?.waypoints} waypoints)`,
+  );
+  await fresh.close();
 
   // 12. Compare: pin A, change B, colour the trail by B − A.
   await page.evaluate(() => {

@@ -45,6 +45,7 @@ class Handler(http.server.SimpleHTTPRequestHandler):
         ".zip": "application/zip",
         ".html": "text/html; charset=utf-8",
         ".json": "application/json",
+        ".npy": "application/octet-stream",
     }
 
     def send_head(self):

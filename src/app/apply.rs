@@ -5,6 +5,7 @@ use crate::app::canvas::editor;
 use crate::app::io::file_kind::FileKind;
 use crate::app::io::files;
 use crate::app::io::log_job::{self, LoadedLog};
+use crate::app::io::track_downloads::Waiting;
 use crate::app::live::training;
 use crate::app::live::{self, Changes, Inputs, LoadedTrack};
 use crate::app::{Command, DesignOrigin, DriverKind, Message, RewardStudioApp, State};
@@ -19,8 +20,59 @@ use crate::track::file as track_file;
 use crate::track::source::TrackSource;
 
 impl RewardStudioApp {
-    /// Carry out one command.
+    /// Carry out one command — once the built-in tracks it needs are here (the web build
+    /// fetches them when first used) and the commands given before it were carried out.
     pub fn apply(&mut self, command: Command) {
+        let needs = self.tracks_needed(&command);
+        if self.downloads.is_waiting() || needs.iter().any(|e| !e.is_available()) {
+            return self.wait_for_tracks(Waiting::Command(command), needs);
+        }
+        self.apply_now(command);
+    }
+
+    /// Queue `work` until `needs` have come; the next frame (asked for now) starts the fetches.
+    fn wait_for_tracks(&mut self, work: Waiting, needs: Vec<&'static catalog::Entry>) {
+        self.downloads.wait(work, needs);
+        self.request_repaint();
+    }
+
+    /// The built-in tracks `command` loads: the one chosen, a link's.
+    fn tracks_needed(&self, command: &Command) -> Vec<&'static catalog::Entry> {
+        let stem = match command {
+            Command::SelectTrack(stem) => Some(stem.clone()),
+            Command::OpenLink(link) => {
+                let fragment = link.rsplit_once('#').map_or(link.as_str(), |(_, f)| f);
+                share::decode(fragment)
+                    .ok()
+                    .and_then(|shared| shared.track.builtin_stem().map(str::to_owned))
+            }
+            _ => None,
+        };
+        stem.and_then(|stem| catalog::find(&stem))
+            .into_iter()
+            .collect()
+    }
+
+    /// Start the track downloads waiting work needs, and carry out the work whose tracks came.
+    pub(super) fn advance_downloads(&mut self, ctx: &egui::Context) {
+        let advance = self.downloads.advance(ctx);
+        for error in advance.errors {
+            self.show_error(error);
+        }
+        for work in advance.ready {
+            match work {
+                Waiting::Command(command) => self.apply_now(command),
+                Waiting::Run { file, run } => self.use_run_now(file, *run),
+                Waiting::Restore(track) => {
+                    let view = self.state.view.clone();
+                    self.change_state(|s| s.track = track);
+                    self.state.view = view;
+                }
+            }
+        }
+    }
+
+    fn apply_now(&mut self, command: Command) {
         // A link in the address bar describes the state it was made of: once the state moves
         // on, it goes (a reload then restores the saved state, not the old link).
         let keeps_link = matches!(command, Command::CopyLink | Command::OpenLink(_));
@@ -610,8 +662,18 @@ impl RewardStudioApp {
     }
 
     /// A read run: replay it on the built-in track it was recorded on (found by its track_len,
-    /// else by its positions), with its action space; analyse it (the run window).
+    /// else by its positions), with its action space; analyse it (the run window). The web
+    /// build first fetches the tracks it may have been recorded on.
     pub(super) fn use_run(&mut self, file: String, run: Run) {
+        let (candidates, _) = track_match::candidates(&run.rows, run.facts.world_name.as_deref());
+        if self.downloads.is_waiting() || candidates.iter().any(|e| !e.is_available()) {
+            let run = Box::new(run);
+            return self.wait_for_tracks(Waiting::Run { file, run }, candidates);
+        }
+        self.use_run_now(file, run);
+    }
+
+    fn use_run_now(&mut self, file: String, run: Run) {
         let found = track_match::identify(&run.rows, run.facts.world_name.as_deref());
         let logged_m = run.rows.first().map_or(0.0, |r| r.track_len_m);
         let mut notes = Vec::new();

@@ -12,6 +12,7 @@ impl RewardStudioApp {
     /// Lay out the whole UI and return what the user asked for.
     pub fn draw(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
         self.ui.ctx = Some(ui.ctx().clone());
+        self.advance_downloads(ui.ctx());
         if let Some(text) = self.ui.pending_copy.take() {
             ui.ctx().copy_text(text);
         }
@@ -48,6 +49,7 @@ impl RewardStudioApp {
                 ui,
                 self.ui.message.as_ref(),
                 job,
+                self.downloading(),
                 &self.state,
                 &mut commands,
             );

@@ -29,12 +29,14 @@ pub use state::{
 use crate::app::canvas::editor;
 use crate::app::io::files;
 use crate::app::io::log_job::LogJob;
+use crate::app::io::track_downloads::{TrackDownloads, Waiting};
 use crate::app::live::{Inputs, Live};
 use crate::app::panels::playback::Playback;
 use crate::deepracer::action_space::ActionSpace;
 use crate::policy::Policy;
 use crate::reward::{Design, presets};
 use crate::sim::Episode;
+use crate::track::catalog;
 use crate::track::drawn::DrawnTrack;
 use crate::track::source::TrackSource;
 
@@ -60,6 +62,8 @@ pub struct RewardStudioApp {
     drawing_history: history::History<DrawnTrack>,
     /// A log being read, a piece per frame.
     log_job: Option<LogJob>,
+    /// Built-in tracks being fetched (the web), and the work waiting for them.
+    downloads: TrackDownloads,
     /// What the UI keeps between frames that is neither saved nor derived.
     ui: UiState,
 }
@@ -134,6 +138,15 @@ impl RewardStudioApp {
     /// Start from `state`; a saved track that no longer exists falls back to the default, with
     /// a message saying so.
     pub fn with_state(mut state: State) -> Self {
+        // A saved built-in track the web build has still to fetch: the default one until it
+        // has come.
+        let mut downloads = TrackDownloads::default();
+        if let Some(entry) = state.track.builtin_stem().and_then(catalog::find)
+            && !entry.is_available()
+        {
+            let saved = std::mem::take(&mut state.track);
+            downloads.wait(Waiting::Restore(saved), vec![entry]);
+        }
         let (track, message) = match LoadedTrack::from_state(&state) {
             Ok(track) => (track, None),
             Err(why) => {
@@ -184,6 +197,7 @@ impl RewardStudioApp {
             history: history::History::default(),
             drawing_history: history::History::default(),
             log_job: None,
+            downloads,
             ui,
         }
     }
@@ -226,6 +240,16 @@ impl RewardStudioApp {
     /// The share of the log being read (`None` when none is).
     pub fn loading_progress(&self) -> Option<f32> {
         self.log_job.as_ref().map(|j| j.progress())
+    }
+
+    /// The built-in tracks being fetched, by name, while work waits for them.
+    pub fn downloading(&self) -> Option<String> {
+        let names: Vec<String> = self
+            .downloads
+            .in_flight()
+            .map(|entry| entry.display_name())
+            .collect();
+        (!names.is_empty()).then(|| names.join(", "))
     }
 
     /// The file name of the policy loaded by the user.
@@ -310,6 +334,7 @@ impl RewardStudioApp {
             "action_space": self.state.action_space,
             "log": self.loaded_log().map(|(file, _)| file),
             "loading": self.loading_progress(),
+            "downloading": self.downloading(),
             "wasm_memory_bytes": wasm_memory_bytes(),
             "run": self.log.as_ref().map(|log| serde_json::json!({
                 "episodes": log.run.episodes.len(),

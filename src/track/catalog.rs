@@ -1,4 +1,6 @@
-//! The official DeepRacer tracks, embedded in the binary and the wasm module.
+//! The official DeepRacer tracks: every one embedded in the binary; in the wasm module the
+//! default one, the others fetched from the site's `tracks/` folder when first used
+//! ([`Entry::path`], [`Entry::provide`]).
 //!
 //! Each entry is one route file of `tracks/` (a two-direction track has a `_ccw` and a `_cw`
 //! file), named by the official display name from `tracks/tracks.json`.
@@ -55,7 +57,11 @@ pub struct Entry {
     pub direction: Direction,
     /// Whether the track ships in both directions (then `file_stem` carries `_cw`/`_ccw`).
     pub has_both_directions: bool,
-    bytes: &'static [u8],
+    centre_length_m: f64,
+    /// The route file when it is in the binary (every one natively, the default one on the web).
+    embedded: Option<&'static [u8]>,
+    /// The route file fetched since (the web), checked by [`Entry::provide`].
+    provided: OnceLock<Vec<u8>>,
 }
 
 impl Entry {
@@ -68,29 +74,62 @@ impl Entry {
         }
     }
 
-    /// Parse the embedded route file.
+    /// Parse the route file ([`TrackError::NotDownloaded`] while the web build has not
+    /// fetched it: [`Self::is_available`]).
     pub fn load(&self) -> Result<Track, TrackError> {
-        Track::from_npy(self.bytes)
+        Track::from_npy(self.npy_bytes().ok_or(TrackError::NotDownloaded)?)
     }
 
-    /// The centre line's length as [`Track::length_m`] sums it, without building the track
-    /// (its indexes): for matching a log's `track_len` against all tracks at once.
-    pub fn centre_length_m(&self) -> Option<f64> {
-        let m = crate::util::npy::read_f64_matrix(self.bytes).ok()?;
-        let centre: Vec<glam::DVec2> = (0..m.rows)
-            .map(|r| glam::DVec2::new(m.row(r)[0], m.row(r)[1]))
-            .collect();
-        Some(
-            centre
-                .windows(2)
-                .map(|w| crate::geom::polyline::segment_length(w[0], w[1]))
-                .fold(0.0, |s, l| s + l),
-        )
+    /// The centre line's length as [`Track::length_m`] sums it (`sqrt(dx² + dy²)` per segment,
+    /// in order), computed when the crate was built: for matching a log's `track_len` against
+    /// all tracks at once, before any of them is loaded or fetched.
+    pub fn centre_length_m(&self) -> f64 {
+        self.centre_length_m
     }
 
-    /// The raw `.npy` bytes, as shipped.
-    pub fn npy_bytes(&self) -> &'static [u8] {
-        self.bytes
+    /// The raw `.npy` bytes, as shipped; `None` while not fetched (the web).
+    pub fn npy_bytes(&self) -> Option<&[u8]> {
+        self.embedded
+            .or_else(|| self.provided.get().map(Vec::as_slice))
+    }
+
+    /// Whether [`Self::load`] can parse the route file now: always natively; on the web once
+    /// it is embedded or [provided](Self::provide).
+    pub fn is_available(&self) -> bool {
+        self.npy_bytes().is_some()
+    }
+
+    /// Where the site serves the route file, relative to the page: `tracks/<file stem>.npy`
+    /// (the web build copies `tracks/` there).
+    pub fn path(&self) -> String {
+        format!("tracks/{}.npy", self.file_stem)
+    }
+
+    /// Hand over the route file fetched from [`Self::path`]; it is kept when it parses as a
+    /// track with this entry's centre length (a server's error page or another file does not),
+    /// else the error says why. Giving it again changes nothing.
+    ///
+    /// ```
+    /// use reward_studio::track::{catalog, TrackError};
+    /// let oval = catalog::find("Oval_track").unwrap();
+    /// let bytes = oval.npy_bytes().unwrap().to_vec(); // natively every file is embedded
+    /// assert!(oval.provide(bytes).is_ok());
+    /// let other = catalog::find("reinvent_base").unwrap().npy_bytes().unwrap().to_vec();
+    /// assert!(matches!(oval.provide(other), Err(TrackError::NotThisTrack { .. })));
+    /// assert!(oval.provide(b"<html>404</html>".to_vec()).is_err());
+    /// ```
+    pub fn provide(&self, bytes: Vec<u8>) -> Result<(), TrackError> {
+        let found_m = Track::from_npy(&bytes)?.length_m();
+        if found_m.to_bits() != self.centre_length_m.to_bits() {
+            return Err(TrackError::NotThisTrack {
+                expected_m: self.centre_length_m,
+                found_m,
+            });
+        }
+        if self.embedded.is_none() {
+            let _ = self.provided.set(bytes);
+        }
+        Ok(())
     }
 }
 
@@ -127,7 +166,7 @@ fn build_entries() -> Vec<Entry> {
     let meta: TracksJson = serde_json::from_str(TRACKS_JSON).expect("tracks/tracks.json parses");
     let mut entries: Vec<Entry> = TRACK_FILES
         .iter()
-        .map(|&(file_stem, bytes)| {
+        .map(|&(file_stem, centre_length_m, embedded)| {
             let (base, suffix) = match file_stem.rsplit_once('_') {
                 Some((base, s @ ("cw" | "ccw"))) => (base, Some(s)),
                 _ => (file_stem, None),
@@ -153,7 +192,9 @@ fn build_entries() -> Vec<Entry> {
                 description: info.map(|t| t.description.clone()).unwrap_or_default(),
                 direction,
                 has_both_directions,
-                bytes,
+                centre_length_m,
+                embedded,
+                provided: OnceLock::new(),
             }
         })
         .collect();
@@ -197,10 +238,7 @@ pub fn recorded_on(
     let heading = glam::DVec2::from_angle(yaw_deg.to_radians());
     let mut best: Option<(&'static Entry, (bool, f64))> = None;
     for entry in entries() {
-        if entry
-            .centre_length_m()
-            .is_none_or(|l| !logged_length_matches(track_len_m, l))
-        {
+        if !logged_length_matches(track_len_m, entry.centre_length_m()) {
             continue;
         }
         let Ok(track) = entry.load() else { continue };

@@ -212,7 +212,7 @@ mod tests {
         let bytes = to_npy(&track);
         assert_eq!(load("albert.npy", &bytes).unwrap().track, track);
         // Byte-identical to the shipped file, apart from the header padding NumPy chose.
-        let shipped = catalog::find("Albert").unwrap().npy_bytes();
+        let shipped = catalog::find("Albert").unwrap().npy_bytes().unwrap();
         assert_eq!(
             &bytes[bytes.len() - 344 * 48..],
             &shipped[shipped.len() - 344 * 48..]

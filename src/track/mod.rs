@@ -65,6 +65,15 @@ pub enum TrackError {
         border_segment: usize,
         centre_segment: usize,
     },
+    /// A built-in track the web build has not fetched yet
+    /// ([`catalog::Entry::is_available`]).
+    NotDownloaded,
+    /// A fetched route file that is not the built-in track asked for (its centre line is
+    /// another length).
+    NotThisTrack {
+        expected_m: f64,
+        found_m: f64,
+    },
 }
 
 impl fmt::Display for TrackError {
@@ -92,6 +101,14 @@ impl fmt::Display for TrackError {
                  (segment {centre_segment}–{})",
                 border_segment + 1,
                 centre_segment + 1
+            ),
+            Self::NotDownloaded => write!(f, "not downloaded yet"),
+            Self::NotThisTrack {
+                expected_m,
+                found_m,
+            } => write!(
+                f,
+                "another track: its centre line is {found_m} m long, this one's {expected_m} m"
             ),
         }
     }

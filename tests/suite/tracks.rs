@@ -84,7 +84,10 @@ fn table_of_deepracer_md_2_4() {
 
 #[test]
 fn new_york_has_a_70_byte_header_and_still_loads() {
-    let bytes = catalog::find("New_York_Track").unwrap().npy_bytes();
+    let bytes = catalog::find("New_York_Track")
+        .unwrap()
+        .npy_bytes()
+        .unwrap();
     assert_eq!(u16::from_le_bytes([bytes[8], bytes[9]]), 70);
     assert!(Track::from_npy(bytes).is_ok());
 }
@@ -224,8 +227,8 @@ fn each_bad_track_file_gets_a_message_naming_file_and_problem() {
 fn the_quick_centre_length_equals_the_track_length_bit_for_bit() {
     for entry in catalog::entries() {
         assert_eq!(
-            entry.centre_length_m(),
-            Some(entry.load().unwrap().length_m()),
+            entry.centre_length_m().to_bits(),
+            entry.load().unwrap().length_m().to_bits(),
             "{}",
             entry.file_stem
         );
@@ -279,7 +282,7 @@ fn a_logs_first_row_finds_the_track_it_was_recorded_on() {
             }))
             .collect();
         let (rounded_len_m, found_rounded) = first_row_track(&rounded.join("\n"));
-        assert_ne!(rounded_len_m, found.unwrap().centre_length_m().unwrap());
+        assert_ne!(rounded_len_m, found.unwrap().centre_length_m());
         assert_eq!(
             found_rounded.map(|e| e.file_stem),
             Some(stem),

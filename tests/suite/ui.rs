@@ -117,6 +117,7 @@ fn a_dropped_track_file_is_used_and_a_bad_one_keeps_the_current_track() {
     let bytes = reward_studio::track::catalog::find("Oval_track")
         .unwrap()
         .npy_bytes()
+        .unwrap()
         .to_vec();
     harness
         .state_mut()

@@ -7,6 +7,7 @@ pub fn top_bar(
     ui: &mut egui::Ui,
     message: Option<&Message>,
     job: Option<(&str, f32)>,
+    downloading: Option<String>,
     state: &State,
     commands: &mut Vec<Command>,
 ) {
@@ -65,6 +66,14 @@ pub fn top_bar(
             {
                 commands.push(Command::CancelLoad);
             }
+        }
+        if let Some(tracks) = downloading {
+            ui.separator();
+            ui.spinner();
+            ui.label(format!("Downloading {tracks}…")).on_hover_text(
+                "The web app fetches a built-in track from the site the first time it is used; \
+                 what you asked for happens once it has come",
+            );
         }
         if let Some(message) = message {
             ui.separator();

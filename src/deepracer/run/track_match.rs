@@ -95,42 +95,7 @@ fn trim_float(v: f64) -> String {
 pub fn identify(rows: &[LogRow], world_name: Option<&str>) -> Option<TrackMatch> {
     let sample = sample_rows(rows);
     let logged = sample.first().copied().or(rows.first())?.track_len_m;
-    let by_length: Vec<&'static Entry> = catalog::entries()
-        .iter()
-        .filter(|e| {
-            e.centre_length_m()
-                .is_some_and(|l| logged_length_matches(logged, l))
-        })
-        .collect();
-    let (candidates, by) = if !by_length.is_empty() {
-        (by_length, MatchedBy::Length)
-    } else {
-        let named: Vec<&'static Entry> = world_name
-            .map(|name| {
-                catalog::entries()
-                    .iter()
-                    .filter(|e| {
-                        e.file_stem == name
-                            || e.file_stem
-                                .strip_prefix(name)
-                                .is_some_and(|rest| rest == "_cw" || rest == "_ccw")
-                    })
-                    .collect()
-            })
-            .unwrap_or_default();
-        let named = if named.is_empty() {
-            catalog::entries()
-                .iter()
-                .filter(|e| {
-                    e.centre_length_m()
-                        .is_some_and(|l| (l - logged).abs() <= 0.01 * logged)
-                })
-                .collect()
-        } else {
-            named
-        };
-        (named, MatchedBy::Positions)
-    };
+    let (candidates, by) = candidates_for(logged, world_name);
     let mut best: Option<(TrackMatch, (bool, f64))> = None;
     for entry in candidates {
         let Ok(track) = entry.load() else { continue };
@@ -150,6 +115,50 @@ pub fn identify(rows: &[LogRow], world_name: Option<&str>) -> Option<TrackMatch>
         }
     }
     best.map(|(found, _)| found)
+}
+
+/// The built-in tracks [`identify`] fits `rows` against, and how it would have found the one it
+/// picks: decided from the logged `track_len` and `world_name` and each entry's
+/// [`Entry::centre_length_m`] alone, so that the web app can fetch just these files first
+/// ([`Entry::is_available`]). Empty when `rows` is.
+pub fn candidates(rows: &[LogRow], world_name: Option<&str>) -> (Vec<&'static Entry>, MatchedBy) {
+    let sample = sample_rows(rows);
+    match sample.first().copied().or(rows.first()) {
+        Some(row) => candidates_for(row.track_len_m, world_name),
+        None => (Vec::new(), MatchedBy::Length),
+    }
+}
+
+fn candidates_for(logged: f64, world_name: Option<&str>) -> (Vec<&'static Entry>, MatchedBy) {
+    let by_length: Vec<&'static Entry> = catalog::entries()
+        .iter()
+        .filter(|e| logged_length_matches(logged, e.centre_length_m()))
+        .collect();
+    if !by_length.is_empty() {
+        return (by_length, MatchedBy::Length);
+    }
+    let named: Vec<&'static Entry> = world_name
+        .map(|name| {
+            catalog::entries()
+                .iter()
+                .filter(|e| {
+                    e.file_stem == name
+                        || e.file_stem
+                            .strip_prefix(name)
+                            .is_some_and(|rest| rest == "_cw" || rest == "_ccw")
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let named = if named.is_empty() {
+        catalog::entries()
+            .iter()
+            .filter(|e| (e.centre_length_m() - logged).abs() <= 0.01 * logged)
+            .collect()
+    } else {
+        named
+    };
+    (named, MatchedBy::Positions)
 }
 
 fn sample_rows(rows: &[LogRow]) -> Vec<&LogRow> {
