@@ -51,9 +51,9 @@ python_checks() {
 }
 timed "Python checks" python_checks
 timed "web build" build_web
-# The first visit's brotli bytes (page, JS glue, module): session 15 reached 2,135,762 (the
-# built-in tracks fetched on first use); plus 5 %.
-timed "page weight" page_weight 2242550
+# The first visit's brotli bytes (page, JS glue, module): session 15 reached 1,986,033 (the
+# built-in tracks fetched on first use, no RON in the page); plus 5 %.
+timed "page weight" page_weight 2085334
 # In the web profile, so the wasm tests reuse what the web build just compiled: only
 # tests/web.rs is compiled and linked. cargo runs the test with wasm-bindgen-test-runner, which
 # finds chromedriver in CHROMEDRIVER and reads ./webdriver.json for the Chromium binary and

@@ -121,7 +121,10 @@ impl RewardStudioApp {
         let state = if text.trim_start().starts_with('{') {
             serde_json::from_str::<State>(&text).map_err(|e| e.to_string())
         } else {
-            ron::from_str::<State>(&text).map_err(|e| e.to_string())
+            // Saved in RON (before session 13): read as the JSON it maps to.
+            crate::util::ron_to_json::ron_to_json(&text)
+                .map_err(|e| e.to_string())
+                .and_then(|json| serde_json::from_str::<State>(&json).map_err(|e| e.to_string()))
         };
         match state {
             Ok(state) => Self::with_state(state),
@@ -463,7 +466,8 @@ impl eframe::App for RewardStudioApp {
 
     /// The state as JSON, which the app reads and writes anyway (designs, links): RON, what
     /// eframe's `set_value` writes, would put a second serialiser of every state type in the
-    /// page (0.3 MB of the module).
+    /// page (0.3 MB of the module). On the web that is all that is kept: eframe's
+    /// `persistence` (egui's memory — panel sizes, windows — in RON) is the desktop's only.
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         match serde_json::to_string(&self.state) {
             Ok(text) => storage.set_string(STORAGE_KEY, text),

@@ -7,4 +7,5 @@ pub mod diff;
 pub mod math;
 pub mod npy;
 pub mod rng;
+pub mod ron_to_json;
 pub mod stats;

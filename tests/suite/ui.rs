@@ -1388,6 +1388,47 @@ fn a_state_saved_by_the_session_5_app_loads() {
     assert_eq!(reloaded.state(), app.state());
 }
 
+/// The session-5 RON save and states of today written as RON (what apps before session 13
+/// saved) read through `ron_to_json` and serde_json as RON's own deserialiser reads them.
+#[test]
+fn ron_saves_read_through_json_as_ron_reads_them() {
+    use reward_studio::reward::PythonSource;
+    use reward_studio::util::ron_to_json::ron_to_json;
+    let through_json = |ron_text: &str| -> State {
+        let json = ron_to_json(ron_text).unwrap_or_else(|e| panic!("{e}"));
+        serde_json::from_str(&json).unwrap_or_else(|e| panic!("{e}: {json}"))
+    };
+    let saved = include_str!("../data/saved-state-session5.ron");
+    let by_ron: State = ron::from_str(saved).unwrap();
+    assert_eq!(through_json(saved), by_ron);
+    // Today's fields, each track source, Python files, a discrete action space, odd strings.
+    let mut state = by_ron;
+    state.python = Some(PythonSource::new(
+        "reward_function.py",
+        "def reward_function(params):\n    \"\"\"±θ\\t\"\"\"\n    return 1e-3\n",
+    ));
+    state.use_python = true;
+    state.pinned_python = Some(PythonSource::new("a.py", "x = '\u{1F600}'"));
+    state.action_space =
+        reward_studio::deepracer::action_space::ActionSpace::discrete_grid(30.0, 5, 3.0, 2);
+    state.view.zoom = 0.1 + 0.2;
+    state.editor_frame_m = [-1e-300, f64::MIN_POSITIVE, 1.7976931348623157e308, -0.0];
+    let drawn = state.track.clone();
+    for track in [
+        TrackSource::builtin("2022_april_open_cw"),
+        TrackSource::File {
+            name: "my \"oval\".json".to_owned(),
+            json: r#"{"centre": [[0.0, 1.5]]}"#.to_owned(),
+        },
+        drawn,
+    ] {
+        state.track = track;
+        let ron_text = ron::to_string(&state).unwrap();
+        assert_eq!(ron::from_str::<State>(&ron_text).unwrap(), state);
+        assert_eq!(through_json(&ron_text), state, "{ron_text}");
+    }
+}
+
 #[test]
 fn a_saved_session_that_does_not_read_says_so_and_starts_fresh() {
     // An old RON save and a JSON one, each with a number where the track's stem goes.
