@@ -53,6 +53,12 @@ pub fn ron_to_json(text: &str) -> Result<String, RonError> {
     Ok(reader.out)
 }
 
+/// What [`Reader::items`] read.
+struct Items {
+    count: usize,
+    trailing_comma: bool,
+}
+
 struct Reader<'a> {
     text: &'a [u8],
     at: usize,
@@ -127,7 +133,7 @@ impl Reader<'_> {
             }
             Some(b'[') => {
                 self.at += 1;
-                self.sequence(b']', depth)
+                self.sequence(depth)
             }
             Some(b'{') => {
                 self.at += 1;
@@ -154,26 +160,8 @@ impl Reader<'_> {
             return self.fields(depth);
         }
         let start = self.out.len();
-        self.value(depth + 1)?;
-        let mut count = 1;
-        let mut trailing_comma = false;
-        loop {
-            if self.eat(b')')? {
-                break;
-            }
-            if !self.eat(b',')? {
-                return Err(self.error("`,` or `)` expected"));
-            }
-            trailing_comma = true;
-            if self.eat(b')')? {
-                break;
-            }
-            trailing_comma = false;
-            self.out.push(',');
-            self.value(depth + 1)?;
-            count += 1;
-        }
-        if count > 1 || trailing_comma {
+        let items = self.items(b')', |r| r.value(depth + 1))?;
+        if items.count > 1 || items.trailing_comma {
             self.out.insert(start, '[');
             self.out.push(']');
         }
@@ -192,56 +180,26 @@ impl Reader<'_> {
     /// `a: 1, b: 2)` as a JSON object.
     fn fields(&mut self, depth: usize) -> Result<(), RonError> {
         self.out.push('{');
-        let mut first = true;
-        loop {
-            if self.eat(b')')? {
-                break;
-            }
-            if !first && !self.eat(b',')? {
-                return Err(self.error("`,` or `)` expected"));
-            }
-            if !first && self.eat(b')')? {
-                break;
-            }
-            self.skip_blank()?;
-            let Some(name) = self.identifier() else {
-                return Err(self.error("a field name expected"));
+        self.items(b')', |r| {
+            r.skip_blank()?;
+            let Some(name) = r.identifier() else {
+                return Err(r.error("a field name expected"));
             };
-            if !self.eat(b':')? {
-                return Err(self.error("`:` expected after a field name"));
+            if !r.eat(b':')? {
+                return Err(r.error("`:` expected after a field name"));
             }
-            if !first {
-                self.out.push(',');
-            }
-            first = false;
-            self.push_string(&name);
-            self.out.push(':');
-            self.value(depth + 1)?;
-        }
+            r.push_string(&name);
+            r.out.push(':');
+            r.value(depth + 1)
+        })?;
         self.out.push('}');
         Ok(())
     }
 
-    /// After `[`: the values up to `close`, as a JSON array.
-    fn sequence(&mut self, close: u8, depth: usize) -> Result<(), RonError> {
+    /// After `[`: the values up to `]`, as a JSON array.
+    fn sequence(&mut self, depth: usize) -> Result<(), RonError> {
         self.out.push('[');
-        let mut first = true;
-        loop {
-            if self.eat(close)? {
-                break;
-            }
-            if !first {
-                if !self.eat(b',')? {
-                    return Err(self.error(format!("`,` or `{}` expected", close as char)));
-                }
-                if self.eat(close)? {
-                    break;
-                }
-                self.out.push(',');
-            }
-            first = false;
-            self.value(depth + 1)?;
-        }
+        self.items(b']', |r| r.value(depth + 1))?;
         self.out.push(']');
         Ok(())
     }
@@ -250,36 +208,52 @@ impl Reader<'_> {
     /// as one (serde_json reads number keys from strings).
     fn map(&mut self, depth: usize) -> Result<(), RonError> {
         self.out.push('{');
-        let mut first = true;
-        loop {
-            if self.eat(b'}')? {
-                break;
+        self.items(b'}', |r| {
+            r.skip_blank()?;
+            let key_start = r.out.len();
+            r.value(depth + 1)?;
+            if !r.out[key_start..].starts_with('"') {
+                let key = r.out.split_off(key_start);
+                r.push_string(&key);
             }
-            if !first {
+            if !r.eat(b':')? {
+                return Err(r.error("`:` expected after a map key"));
+            }
+            r.out.push(':');
+            r.value(depth + 1)
+        })?;
+        self.out.push('}');
+        Ok(())
+    }
+
+    /// Comma-separated items up to `close` (taken; a trailing comma allowed), each read by
+    /// `item`, with a `,` written between them.
+    fn items(
+        &mut self,
+        close: u8,
+        mut item: impl FnMut(&mut Self) -> Result<(), RonError>,
+    ) -> Result<Items, RonError> {
+        let mut items = Items {
+            count: 0,
+            trailing_comma: false,
+        };
+        loop {
+            if self.eat(close)? {
+                return Ok(items);
+            }
+            if items.count > 0 {
                 if !self.eat(b',')? {
-                    return Err(self.error("`,` or `}` expected"));
+                    return Err(self.error(format!("`,` or `{}` expected", close as char)));
                 }
-                if self.eat(b'}')? {
-                    break;
+                if self.eat(close)? {
+                    items.trailing_comma = true;
+                    return Ok(items);
                 }
                 self.out.push(',');
             }
-            first = false;
-            self.skip_blank()?;
-            let key_start = self.out.len();
-            self.value(depth + 1)?;
-            if !self.out[key_start..].starts_with('"') {
-                let key = self.out.split_off(key_start);
-                self.push_string(&key);
-            }
-            if !self.eat(b':')? {
-                return Err(self.error("`:` expected after a map key"));
-            }
-            self.out.push(':');
-            self.value(depth + 1)?;
+            item(self)?;
+            items.count += 1;
         }
-        self.out.push('}');
-        Ok(())
     }
 
     /// A bare word: `true`, `false`, `None`, `Some(x)`, a unit variant, or a variant with
