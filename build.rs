@@ -11,12 +11,18 @@
 
 use std::{env, fs, path::Path};
 
+// The crate's own `.npy` reader (std only), so that the build reads route files as the app does.
+#[path = "src/util/npy.rs"]
+#[allow(dead_code)]
+mod npy;
+
 /// The track the web build embeds: the catalog's `DEFAULT_TRACK`, what a first visit shows.
 const EMBEDDED_ON_THE_WEB: &str = "reinvent_base";
 
 fn main() {
     let dir = Path::new(&env::var("CARGO_MANIFEST_DIR").unwrap()).join("tracks");
     println!("cargo::rerun-if-changed={}", dir.display());
+    println!("cargo::rerun-if-changed=src/util/npy.rs");
     let web = env::var("CARGO_CFG_TARGET_ARCH").is_ok_and(|arch| arch == "wasm32");
     let mut stems: Vec<String> = fs::read_dir(&dir)
         .expect("tracks/ folder next to Cargo.toml")
@@ -52,44 +58,18 @@ fn main() {
     fs::write(out.join("all_track_files.rs"), all).unwrap();
 }
 
-/// The centre line's length of a route file (columns 0 and 1 of a little-endian `f8` matrix in
-/// C order), summed as `Entry::centre_length_m` documents: `sqrt(dx² + dy²)` per segment, in
-/// order, from 0. The catalog's tests check it against the loaded track's, bit for bit.
+/// The centre line's length of a route file (columns 0 and 1), summed as
+/// `Entry::centre_length_m` documents: `sqrt(dx² + dy²)` per segment, in order, from 0. The
+/// catalog's tests check it against the loaded track's, bit for bit.
 fn centre_length_m(bytes: &[u8]) -> Result<f64, String> {
-    if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" || bytes[6] != 1 {
-        return Err("not a version-1 .npy file".to_owned());
+    let m = npy::read_f64_matrix(bytes).map_err(|e| e.to_string())?;
+    if m.cols < 2 {
+        return Err(format!("{} columns", m.cols));
     }
-    let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
-    let header = std::str::from_utf8(bytes.get(10..10 + header_len).ok_or("short header")?)
-        .map_err(|_| "header is not text")?;
-    if !header.contains("'descr': '<f8'") || !header.contains("'fortran_order': False") {
-        return Err(format!("not a C-order <f8 matrix: {header}"));
-    }
-    let shape = header
-        .split("'shape': (")
-        .nth(1)
-        .and_then(|rest| rest.split(')').next())
-        .ok_or("no shape")?;
-    let dims: Vec<usize> = shape
-        .split(',')
-        .map(str::trim)
-        .filter(|d| !d.is_empty())
-        .map(|d| d.parse().map_err(|_| format!("shape {shape}")))
-        .collect::<Result<_, _>>()?;
-    let [rows, columns] = dims[..] else {
-        return Err(format!("shape {shape} is not two-dimensional"));
-    };
-    let data = &bytes[10 + header_len..];
-    if columns < 2 || data.len() != rows * columns * 8 {
-        return Err(format!("{} data bytes for shape {shape}", data.len()));
-    }
-    let at = |row: usize, column: usize| {
-        let i = (row * columns + column) * 8;
-        f64::from_le_bytes(data[i..i + 8].try_into().unwrap())
-    };
-    Ok((1..rows)
+    Ok((1..m.rows)
         .map(|r| {
-            let (dx, dy) = (at(r, 0) - at(r - 1, 0), at(r, 1) - at(r - 1, 1));
+            let (a, b) = (m.row(r - 1), m.row(r));
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
             (dx * dx + dy * dy).sqrt()
         })
         .fold(0.0, |s, l| s + l))

@@ -40,12 +40,9 @@ impl RewardStudioApp {
     fn tracks_needed(&self, command: &Command) -> Vec<&'static catalog::Entry> {
         let stem = match command {
             Command::SelectTrack(stem) => Some(stem.clone()),
-            Command::OpenLink(link) => {
-                let fragment = link.rsplit_once('#').map_or(link.as_str(), |(_, f)| f);
-                share::decode(fragment)
-                    .ok()
-                    .and_then(|shared| shared.track.builtin_stem().map(str::to_owned))
-            }
+            Command::OpenLink(link) => share::decode(link)
+                .ok()
+                .and_then(|shared| shared.track.builtin_stem().map(str::to_owned)),
             _ => None,
         };
         stem.and_then(|stem| catalog::find(&stem))
@@ -396,8 +393,7 @@ impl RewardStudioApp {
     /// Restore a share link's state; a link that fails leaves everything as it was and says
     /// which field is wrong.
     pub fn open_link(&mut self, link: &str) {
-        let fragment = link.rsplit_once('#').map_or(link, |(_, f)| f);
-        let shared = match share::decode(fragment) {
+        let shared = match share::decode(link) {
             Ok(shared) => shared,
             Err(e) => return self.show_error(e.to_string()),
         };

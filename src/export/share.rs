@@ -130,9 +130,10 @@ pub fn encode(state: &SharedState) -> String {
     format!("{PREFIX}{version}.{}", base64url_encode(&compressed))
 }
 
-/// The state of a fragment (with or without its `#`), every field checked.
-pub fn decode(fragment: &str) -> Result<SharedState, LinkError> {
-    let fragment = fragment.trim().trim_start_matches('#');
+/// The state of a link — a whole URL, or its fragment with or without the `#` — every field
+/// checked.
+pub fn decode(link: &str) -> Result<SharedState, LinkError> {
+    let fragment = link.rsplit_once('#').map_or(link, |(_, f)| f).trim();
     let (tag, payload) = fragment.split_once('.').ok_or(LinkError::NotALink)?;
     let version: u32 = tag
         .strip_prefix(PREFIX)
@@ -265,6 +266,8 @@ mod tests {
         let state = drawn_state();
         let fragment = encode(&state);
         assert_eq!(decode(&format!("#{fragment}")).unwrap(), state);
+        let url = format!("https://example.org/studio/#{fragment}");
+        assert_eq!(decode(&url).unwrap(), state);
         // A drawn track travels as its control points: the link stays short.
         assert!(fragment.len() < 2000, "{}", fragment.len());
     }

@@ -450,20 +450,10 @@ impl Reader<'_> {
         })
     }
 
+    /// `text` as a JSON string (serde_json's escaping).
     fn push_string(&mut self, text: &str) {
-        self.out.push('"');
-        for c in text.chars() {
-            match c {
-                '"' => self.out.push_str("\\\""),
-                '\\' => self.out.push_str("\\\\"),
-                '\n' => self.out.push_str("\\n"),
-                '\r' => self.out.push_str("\\r"),
-                '\t' => self.out.push_str("\\t"),
-                c if (c as u32) < 0x20 => self.out.push_str(&format!("\\u{:04x}", c as u32)),
-                c => self.out.push(c),
-            }
-        }
-        self.out.push('"');
+        self.out
+            .push_str(&serde_json::to_string(text).expect("a str serialises"));
     }
 }
 

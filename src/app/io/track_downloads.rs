@@ -66,7 +66,7 @@ impl<T> Line<T> {
     pub fn needed(&self) -> Vec<&'static Entry> {
         let mut needed: Vec<&'static Entry> = Vec::new();
         for entry in self.waiting.iter().flat_map(|(_, needs)| needs) {
-            if !needed.iter().any(|e| std::ptr::eq(*e, *entry)) {
+            if !holds(&needed, entry) {
                 needed.push(entry);
             }
         }
@@ -159,9 +159,10 @@ impl TrackDownloads {
             }
         }
         for entry in self.line.needed() {
-            let started = self.in_flight.iter().any(|e| std::ptr::eq(*e, entry));
-            let failed = self.failed.iter().any(|e| std::ptr::eq(*e, entry));
-            if !entry.is_available() && !started && !failed {
+            if !entry.is_available()
+                && !holds(&self.in_flight, entry)
+                && !holds(&self.failed, entry)
+            {
                 self.in_flight.push(entry);
                 self.fetch(entry, ctx);
             }
@@ -170,7 +171,7 @@ impl TrackDownloads {
         let ready = self.line.take_ready(|entry| {
             if entry.is_available() {
                 Arrival::Here
-            } else if failed.iter().any(|e| std::ptr::eq(*e, entry)) {
+            } else if holds(failed, entry) {
                 Arrival::Failed
             } else {
                 Arrival::Awaited
@@ -215,6 +216,11 @@ impl TrackDownloads {
         self.in_flight.retain(|e| !std::ptr::eq(*e, entry));
         self.failed.push(entry);
     }
+}
+
+/// Whether `entries` holds this very entry (entries are the catalog's statics).
+fn holds(entries: &[&'static Entry], entry: &Entry) -> bool {
+    entries.iter().any(|e| std::ptr::eq(*e, entry))
 }
 
 /// GET `path` (relative to the page) and its body.

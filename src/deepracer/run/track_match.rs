@@ -93,9 +93,9 @@ fn trim_float(v: f64) -> String {
 /// assert_eq!((found.by, found.note()), (MatchedBy::Length, None));
 /// ```
 pub fn identify(rows: &[LogRow], world_name: Option<&str>) -> Option<TrackMatch> {
-    let sample = sample_rows(rows);
-    let logged = sample.first().copied().or(rows.first())?.track_len_m;
+    let logged = logged_length_m(rows)?;
     let (candidates, by) = candidates_for(logged, world_name);
+    let sample = sample_rows(rows);
     let mut best: Option<(TrackMatch, (bool, f64))> = None;
     for entry in candidates {
         let Ok(track) = entry.load() else { continue };
@@ -122,11 +122,18 @@ pub fn identify(rows: &[LogRow], world_name: Option<&str>) -> Option<TrackMatch>
 /// [`Entry::centre_length_m`] alone, so that the web app can fetch just these files first
 /// ([`Entry::is_available`]). Empty when `rows` is.
 pub fn candidates(rows: &[LogRow], world_name: Option<&str>) -> (Vec<&'static Entry>, MatchedBy) {
-    let sample = sample_rows(rows);
-    match sample.first().copied().or(rows.first()) {
-        Some(row) => candidates_for(row.track_len_m, world_name),
+    match logged_length_m(rows) {
+        Some(logged) => candidates_for(logged, world_name),
         None => (Vec::new(), MatchedBy::Length),
     }
+}
+
+/// `track_len` as logged: the first driving row's (the first row's when none drives).
+fn logged_length_m(rows: &[LogRow]) -> Option<f64> {
+    rows.iter()
+        .find(|r| !r.is_prepare_or_pause())
+        .or(rows.first())
+        .map(|r| r.track_len_m)
 }
 
 fn candidates_for(logged: f64, world_name: Option<&str>) -> (Vec<&'static Entry>, MatchedBy) {
