@@ -256,7 +256,19 @@ fn arc_step(
 
 /// An angle wrapped to (−π, π].
 pub fn wrap_angle_rad(angle_rad: f64) -> f64 {
-    let wrapped = angle_rad.rem_euclid(std::f64::consts::TAU);
+    use std::f64::consts::TAU;
+    // `rem_euclid(TAU)` without its `fmod` where that is exact anyway: for |x| < 2π the
+    // remainder is x itself (fmod is exact), so only the sign fix-up is left.
+    let remainder = if angle_rad.abs() < TAU {
+        angle_rad
+    } else {
+        angle_rad % TAU
+    };
+    let wrapped = if remainder < 0.0 {
+        remainder + TAU
+    } else {
+        remainder
+    };
     if wrapped > std::f64::consts::PI {
         wrapped - std::f64::consts::TAU
     } else {
@@ -332,5 +344,43 @@ mod tests {
         assert_eq!(clip_command(0.0, -45.0), (0.1, -30.0));
         assert_eq!(clip_command(f64::NAN, f64::INFINITY), (0.1, 0.0));
         assert!((wrap_angle_rad(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
+    }
+
+    #[test]
+    fn wrapping_gives_the_bits_rem_euclid_gives() {
+        use std::f64::consts::{PI, TAU};
+        let by_rem_euclid = |x: f64| {
+            let w = x.rem_euclid(TAU);
+            if w > PI { w - TAU } else { w }
+        };
+        let mut angles = vec![
+            0.0,
+            -0.0,
+            PI,
+            -PI,
+            TAU,
+            -TAU,
+            TAU.next_down(),
+            (-TAU).next_up(),
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let mut x = 0.1234_f64;
+        for _ in 0..10_000 {
+            x = (x * 7919.0 + 0.577).fract();
+            angles.push((x - 0.5) * 8.0 * TAU);
+            angles.push((x - 0.5) * 2.0 * PI);
+        }
+        for a in angles {
+            assert_eq!(
+                wrap_angle_rad(a).to_bits(),
+                by_rem_euclid(a).to_bits(),
+                "{a:e}"
+            );
+        }
     }
 }

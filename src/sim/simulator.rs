@@ -174,25 +174,30 @@ impl<'t> Simulator<'t> {
                     step >= self.max_steps,
                 )
             };
-            let time_secs = f64::from(step - 1) * STEP_SECS;
-            // PREPARE (step 1) calls no reward; a failed call is the episode's last step.
-            let (breakdown, failure) = match (step >= 2).then(|| reward.call(&params)) {
-                None => (None, None),
-                Some(Ok(breakdown)) => (Some(breakdown), None),
-                Some(Err(failure)) => (None, Some(failure.at_call(&params))),
-            };
-            visit(TraceStep {
+            // The step is built once and the reward moved into it: a trace step is most of a
+            // kilobyte, and copies of it and its parts were an eighth of a step's cost. (Moving
+            // it whole into `visit` costs no copy so long as nothing borrows into it mutably
+            // across a call: a `&mut trace_step.reward` handed to the reward made one.)
+            let mut trace_step = TraceStep {
                 car,
                 action,
                 params,
-                reward: breakdown,
-                status: if failure.is_some() {
-                    Status::RewardError
-                } else {
-                    status
-                },
-                time_secs,
-            });
+                reward: None,
+                status,
+                time_secs: f64::from(step - 1) * STEP_SECS,
+            };
+            // PREPARE (step 1) calls no reward; a failed call is the episode's last step.
+            let mut failure = None;
+            if step >= 2 {
+                match reward.call(&trace_step.params) {
+                    Ok(breakdown) => trace_step.reward = Some(breakdown),
+                    Err(failed) => {
+                        failure = Some(failed.at_call(&trace_step.params));
+                        trace_step.status = Status::RewardError;
+                    }
+                }
+            }
+            visit(trace_step);
             if let Some(failure) = failure {
                 return Err(failure);
             }
