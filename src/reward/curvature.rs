@@ -20,6 +20,8 @@
 //! assert!((curvature_at_waypoint(&ring, 11, 2) - 0.5).abs() < 1e-12);
 //! ```
 
+use std::sync::Arc;
+
 use glam::DVec2;
 
 use crate::geom::segment::menger_curvature;
@@ -56,16 +58,98 @@ pub fn mean_curvature_around(
     half_width: usize,
     window: usize,
 ) -> f64 {
-    let n = loop_len(waypoints);
+    mean_around(loop_len(waypoints), i, half_width, |j| {
+        curvature_at_waypoint(waypoints, j, window)
+    })
+}
+
+/// The mean of `kappa_at` over the loop's indices `i − h … i + h`, summed in that order.
+fn mean_around(
+    n: usize,
+    i: usize,
+    half_width: usize,
+    mut kappa_at: impl FnMut(usize) -> f64,
+) -> f64 {
     if n < 3 {
         return 0.0;
     }
     let h = half_width.min(n / 2);
     let count = 2 * h + 1;
     (0..count)
-        .map(|k| curvature_at_waypoint(waypoints, (i % n + n - h + k) % n, window))
+        .map(|k| kappa_at((i % n + n - h + k) % n))
         .sum::<f64>()
         / count as f64
+}
+
+/// [`curvature_at_waypoint`] and [`mean_curvature_around`] for calls that share one waypoint
+/// list (a params builder shares one per episode): each waypoint's κ is computed once, the
+/// first time a call needs it, and the answers are those of the functions, bit for bit.
+///
+/// ```
+/// use std::sync::Arc;
+/// use glam::DVec2;
+/// use reward_studio::reward::curvature::{CurvatureCache, curvature_at_waypoint};
+/// let w: Arc<[DVec2]> = [(0.0, 0.0), (1.0, 0.0), (2.0, 1.0), (1.0, 2.0), (0.0, 1.0)]
+///     .map(|(x, y)| DVec2::new(x, y)).into();
+/// let mut cache = CurvatureCache::default();
+/// assert_eq!(cache.at(&w, 2, 1), curvature_at_waypoint(&w, 2, 1));
+/// ```
+#[derive(Clone, Debug, Default)]
+pub struct CurvatureCache {
+    waypoints: Option<Arc<[DVec2]>>,
+    window: usize,
+    /// NaN where not computed yet.
+    per_m: Vec<f64>,
+}
+
+impl CurvatureCache {
+    /// `curvature_at_waypoint(waypoints, i, window)`.
+    pub fn at(&mut self, waypoints: &Arc<[DVec2]>, i: usize, window: usize) -> f64 {
+        if i >= waypoints.len() {
+            return curvature_at_waypoint(waypoints, i, window);
+        }
+        self.bind(waypoints, window);
+        self.lookup(i)
+    }
+
+    /// `mean_curvature_around(waypoints, i, half_width, window)`.
+    pub fn mean_around(
+        &mut self,
+        waypoints: &Arc<[DVec2]>,
+        i: usize,
+        half_width: usize,
+        window: usize,
+    ) -> f64 {
+        self.bind(waypoints, window);
+        mean_around(loop_len(waypoints), i, half_width, |j| self.lookup(j))
+    }
+
+    /// Start over when the list (by pointer) or the window is another one.
+    fn bind(&mut self, waypoints: &Arc<[DVec2]>, window: usize) {
+        let same = self.window == window
+            && self
+                .waypoints
+                .as_ref()
+                .is_some_and(|w| Arc::ptr_eq(w, waypoints));
+        if !same {
+            self.waypoints = Some(waypoints.clone());
+            self.window = window;
+            self.per_m.clear();
+            self.per_m.resize(waypoints.len(), f64::NAN);
+        }
+    }
+
+    /// κ at `i` (< the bound list's length).
+    fn lookup(&mut self, i: usize) -> f64 {
+        let cached = self.per_m[i];
+        if !cached.is_nan() {
+            return cached;
+        }
+        let waypoints = self.waypoints.as_deref().expect("bound before a lookup");
+        let kappa = curvature_at_waypoint(waypoints, i, self.window);
+        self.per_m[i] = kappa;
+        kappa
+    }
 }
 
 /// Points of the loop: N − 1 when the last waypoint repeats the first.
@@ -89,6 +173,45 @@ mod tests {
         assert_eq!(curvature_at_waypoint(&line[..2], 0, 1), 0.0);
         let dup = [DVec2::ZERO, DVec2::ZERO, DVec2::X, DVec2::Y];
         assert_eq!(curvature_at_waypoint(&dup, 1, 1), 0.0);
+    }
+
+    #[test]
+    fn the_cache_answers_what_the_functions_answer_whatever_list_and_window_come() {
+        use crate::track::catalog;
+        let lists: Vec<Arc<[DVec2]>> = ["reinvent_base", "2022_april_pro_ccw"]
+            .iter()
+            .map(|stem| {
+                catalog::find(stem)
+                    .unwrap()
+                    .load()
+                    .unwrap()
+                    .waypoints_m()
+                    .into()
+            })
+            .collect();
+        // Equal points in another list (as each episode's params builder makes).
+        let copy: Arc<[DVec2]> = lists[0].to_vec().into();
+        let mut cache = CurvatureCache::default();
+        let mut state = 7_u64;
+        for k in 0..5000 {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let w = [&lists[0], &lists[1], &copy][(state >> 33) as usize % 3];
+            let i = (state >> 40) as usize % (w.len() + 2);
+            let window = 1 + (k / 700) % 4;
+            let h = (state >> 20) as usize % 6;
+            assert_eq!(
+                cache.at(w, i, window).to_bits(),
+                curvature_at_waypoint(w, i, window).to_bits(),
+                "at {i}, window {window}"
+            );
+            assert_eq!(
+                cache.mean_around(w, i, h, window).to_bits(),
+                mean_curvature_around(w, i, h, window).to_bits(),
+                "around {i} ± {h}, window {window}"
+            );
+        }
     }
 
     #[test]

@@ -41,7 +41,7 @@ use serde::ser::SerializeMap as _;
 
 use crate::deepracer::STEPS_PER_SEC;
 use crate::deepracer::params::Params;
-use crate::reward::curvature::{curvature_at_waypoint, mean_curvature, mean_curvature_around};
+use crate::reward::curvature::{CurvatureCache, mean_curvature};
 use crate::reward::design::{
     Design, EpsilonMode, EpsilonSettings, GammaMode, HeadingShape, HeadingTerm, OffTrackCondition,
     ProgressUnits, SegmentMode, SegmentWeights, SpeedScale, SteeringTerm, VelocityShape,
@@ -167,6 +167,8 @@ pub struct RewardState {
     previous: Option<PreviousCall>,
     recent_distances_m: VecDeque<f64>,
     track_mean: Option<TrackMeanCurvature>,
+    /// κ per waypoint of the params' list, for the curvature and the adaptive window γ.
+    curvatures: CurvatureCache,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -192,11 +194,14 @@ impl RewardState {
     }
 
     fn track_mean_curvature(&mut self, waypoints: &Arc<[DVec2]>, window: u32) -> f64 {
-        let cached = self.track_mean.as_ref().filter(|c| {
+        let cached = self.track_mean.as_mut().filter(|c| {
             c.window == window
                 && (Arc::ptr_eq(&c.waypoints, waypoints) || *c.waypoints == **waypoints)
         });
         if let Some(c) = cached {
+            // Equal points in another list (the next episode's params): from now on the
+            // pointers compare, not the points.
+            c.waypoints = waypoints.clone();
             return c.mean_per_m;
         }
         let mean_per_m = mean_curvature(waypoints, window as usize);
@@ -350,7 +355,7 @@ fn gamma(
         ),
         GammaMode::AdaptiveWindow => finite_or_zero(
             steering.gamma.alpha
-                * mean_curvature_around(
+                * state.curvatures.mean_around(
                     &params.waypoints,
                     params.closest_waypoints[1],
                     steering.gamma.half_window as usize,
@@ -547,7 +552,9 @@ pub fn evaluate(
 
     let curvature_window = design.curvature.window.max(1);
     let next = params.closest_waypoints[1];
-    let curvature_per_m = curvature_at_waypoint(&params.waypoints, next, curvature_window as usize);
+    let curvature_per_m = state
+        .curvatures
+        .at(&params.waypoints, next, curvature_window as usize);
 
     // Progress.
     let delta_progress = match design.progress.units {
