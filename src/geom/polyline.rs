@@ -25,6 +25,9 @@ use crate::geom::segment::segments_intersect;
 pub struct Polyline {
     points_m: Vec<DVec2>,
     arc_length_m: Vec<f64>,
+    /// Per segment, `[dx² + dy², its square root]` as GEOS's distance works them out: computed
+    /// once here instead of for every point measured against the segment.
+    segment_sizes: Vec<[f64; 2]>,
     grid: SegmentGrid,
     neighbours: Neighbours,
 }
@@ -306,11 +309,18 @@ impl Polyline {
     /// Panics on an empty point list (a programming error: tracks are validated first).
     pub fn new(points_m: Vec<DVec2>) -> Self {
         assert!(!points_m.is_empty(), "a polyline needs at least one point");
+        let segment_sizes: Vec<[f64; 2]> = points_m
+            .windows(2)
+            .map(|w| {
+                let length2 = squared_length(w[0], w[1]);
+                [length2, length2.sqrt()]
+            })
+            .collect();
         let mut arc_length_m = Vec::with_capacity(points_m.len());
         let mut s = 0.0;
         arc_length_m.push(s);
-        for w in points_m.windows(2) {
-            s += segment_length(w[0], w[1]);
+        for [_, length_m] in &segment_sizes {
+            s += length_m;
             arc_length_m.push(s);
         }
         let grid = SegmentGrid::new(&points_m);
@@ -318,6 +328,7 @@ impl Polyline {
         Self {
             points_m,
             arc_length_m,
+            segment_sizes,
             grid,
             neighbours,
         }
@@ -425,7 +436,10 @@ impl Polyline {
 
     /// Distance to segment `j`, as GEOS computes it.
     fn distance_to(&self, p: DVec2, j: usize) -> f64 {
-        geos_point_to_segment(p, self.points_m[j], self.points_m[j + 1])
+        let [length2, length_m] = self.segment_sizes[j];
+        geos_point_to_sized_segment(p, self.points_m[j], self.points_m[j + 1], length2, || {
+            length_m
+        })
     }
 
     /// The projection onto the nearest segment: the arc length of the closest point on it, as
@@ -436,7 +450,7 @@ impl Polyline {
         let (a, b) = (self.points_m[j], self.points_m[j + 1]);
         let fraction = geos_segment_fraction(p, a, b);
         Projection {
-            s_m: self.arc_length_m[j] + segment_length(a, b) * fraction,
+            s_m: self.arc_length_m[j] + self.segment_sizes[j][1] * fraction,
             segment: j,
             distance_m: nearest.distance_m,
         }
@@ -555,7 +569,7 @@ impl Polyline {
     /// The point at arc length `s_m` on segment `j` (which holds it).
     fn point_on_segment(&self, j: usize, s_m: f64) -> DVec2 {
         let (a, b) = (self.points_m[j], self.points_m[j + 1]);
-        let frac = (s_m - self.arc_length_m[j]) / segment_length(a, b);
+        let frac = (s_m - self.arc_length_m[j]) / self.segment_sizes[j][1];
         if frac <= 0.0 {
             return a;
         }
@@ -588,27 +602,40 @@ impl Nearest {
     }
 }
 
-/// `sqrt(dx² + dy²)`, as GEOS measures a segment.
-pub fn segment_length(a: DVec2, b: DVec2) -> f64 {
+/// `dx² + dy²` of the segment a–b, in GEOS's order of operations.
+fn squared_length(a: DVec2, b: DVec2) -> f64 {
     let (dx, dy) = (b.x - a.x, b.y - a.y);
-    (dx * dx + dy * dy).sqrt()
+    dx * dx + dy * dy
 }
 
 /// GEOS `Distance::pointToSegment`.
 fn geos_point_to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let length2 = squared_length(a, b);
+    geos_point_to_sized_segment(p, a, b, length2, || length2.sqrt())
+}
+
+/// [`geos_point_to_segment`] given the segment's `dx² + dy²` and (asked only when needed) its
+/// square root.
+#[inline]
+fn geos_point_to_sized_segment(
+    p: DVec2,
+    a: DVec2,
+    b: DVec2,
+    length2: f64,
+    length_m: impl FnOnce() -> f64,
+) -> f64 {
     if a == b {
         return p.distance(a);
     }
-    let len2 = (b.x - a.x) * (b.x - a.x) + (b.y - a.y) * (b.y - a.y);
-    let r = ((p.x - a.x) * (b.x - a.x) + (p.y - a.y) * (b.y - a.y)) / len2;
+    let r = ((p.x - a.x) * (b.x - a.x) + (p.y - a.y) * (b.y - a.y)) / length2;
     if r <= 0.0 {
         return p.distance(a);
     }
     if r >= 1.0 {
         return p.distance(b);
     }
-    let s = ((a.y - p.y) * (b.x - a.x) - (a.x - p.x) * (b.y - a.y)) / len2;
-    s.abs() * len2.sqrt()
+    let s = ((a.y - p.y) * (b.x - a.x) - (a.x - p.x) * (b.y - a.y)) / length2;
+    s.abs() * length_m()
 }
 
 /// GEOS `LineSegment::segmentFraction`: the projection factor clamped to [0, 1] (1 if undefined;
