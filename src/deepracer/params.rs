@@ -206,7 +206,7 @@ impl<'t> ParamsBuilder<'t> {
     pub fn new(track: &'t Track, start_fraction: f64) -> Self {
         Self {
             track,
-            waypoints: track.waypoints_m().into(),
+            waypoints: track.shared_waypoints_m().clone(),
             no_objects: Arc::from([]),
             start_fraction,
             prev_progress: 0.0,

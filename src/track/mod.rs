@@ -17,6 +17,7 @@ pub mod file;
 pub mod source;
 
 use std::fmt;
+use std::sync::Arc;
 
 use glam::DVec2;
 
@@ -29,6 +30,9 @@ use crate::util::npy::{self, NpyError};
 #[derive(Clone, Debug, PartialEq)]
 pub struct Track {
     centre: Polyline,
+    /// The centre line's points as every params dict on this track hands them out: one
+    /// shared list, so what a reward remembers per list (its curvatures) outlives an episode.
+    waypoints: Arc<[DVec2]>,
     inner: Polyline,
     outer: Polyline,
     /// Per centre segment, the border segments that can be nearest to a point on it.
@@ -223,6 +227,7 @@ impl Track {
         Ok(Self {
             inner_cover: inner.cover(&centre),
             outer_cover: outer.cover(&centre),
+            waypoints: centre.points_m().into(),
             centre,
             inner,
             outer,
@@ -328,6 +333,11 @@ impl Track {
     /// `params["waypoints"]`).
     pub fn waypoints_m(&self) -> &[DVec2] {
         self.centre.points_m()
+    }
+
+    /// [`Self::waypoints_m`] as the one list this track's params share.
+    pub fn shared_waypoints_m(&self) -> &Arc<[DVec2]> {
+        &self.waypoints
     }
 
     pub fn inner_border_m(&self) -> &[DVec2] {
