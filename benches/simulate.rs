@@ -1,7 +1,7 @@
 //! Simulated steps per second: the car model, the params dict and the composite reward (the
 //! paper preset), as the simulator runs them, with pure pursuit driving re:Invent 2018.
 //! Run with `cargo bench --bench simulate`; the wasm figure comes from the browser test
-//! `simulation_speed_in_the_browser` (tests/web.rs). Results are in the README.
+//! `simulation_speed_in_the_browser` (tests/web.rs). Results are in docs/measurements.md.
 
 #[cfg(not(target_arch = "wasm32"))]
 mod bench {
