@@ -41,14 +41,17 @@ pub fn curvature_at_waypoint(waypoints: &[DVec2], i: usize, window: usize) -> f6
 
 /// Mean |κ| over every waypoint of the loop (for the adaptive γ over the track).
 pub fn mean_curvature(waypoints: &[DVec2], window: usize) -> f64 {
-    let n = loop_len(waypoints);
+    mean_over_loop(loop_len(waypoints), |i| {
+        curvature_at_waypoint(waypoints, i, window)
+    })
+}
+
+/// The mean of `kappa_at` over the loop's indices `0 … n − 1`, summed in that order.
+fn mean_over_loop(n: usize, kappa_at: impl FnMut(usize) -> f64) -> f64 {
     if n < 3 {
         return 0.0;
     }
-    (0..n)
-        .map(|i| curvature_at_waypoint(waypoints, i, window))
-        .sum::<f64>()
-        / n as f64
+    (0..n).map(kappa_at).sum::<f64>() / n as f64
 }
 
 /// Mean |κ| over the waypoints `i − h … i + h` (for the adaptive γ over a window around the car).
@@ -81,7 +84,7 @@ fn mean_around(
         / count as f64
 }
 
-/// [`curvature_at_waypoint`] and [`mean_curvature_around`] for calls that share one waypoint
+/// [`curvature_at_waypoint`], [`mean_curvature`] and [`mean_curvature_around`] for calls that share one waypoint
 /// list (a params builder shares one per episode): each waypoint's κ is computed once, the
 /// first time a call needs it, and the answers are those of the functions, bit for bit.
 ///
@@ -100,6 +103,8 @@ pub struct CurvatureCache {
     window: usize,
     /// NaN where not computed yet.
     per_m: Vec<f64>,
+    /// The whole loop's mean, once asked for.
+    mean_per_m: Option<f64>,
 }
 
 impl CurvatureCache {
@@ -124,6 +129,17 @@ impl CurvatureCache {
         mean_around(loop_len(waypoints), i, half_width, |j| self.lookup(j))
     }
 
+    /// `mean_curvature(waypoints, window)`.
+    pub fn mean(&mut self, waypoints: &Arc<[DVec2]>, window: usize) -> f64 {
+        self.bind(waypoints, window);
+        if let Some(mean_per_m) = self.mean_per_m {
+            return mean_per_m;
+        }
+        let mean_per_m = mean_over_loop(loop_len(waypoints), |i| self.lookup(i));
+        self.mean_per_m = Some(mean_per_m);
+        mean_per_m
+    }
+
     /// Start over when the list (by pointer) or the window is another one.
     fn bind(&mut self, waypoints: &Arc<[DVec2]>, window: usize) {
         let same = self.window == window
@@ -136,6 +152,7 @@ impl CurvatureCache {
             self.window = window;
             self.per_m.clear();
             self.per_m.resize(waypoints.len(), f64::NAN);
+            self.mean_per_m = None;
         }
     }
 
@@ -205,6 +222,11 @@ mod tests {
                 cache.at(w, i, window).to_bits(),
                 curvature_at_waypoint(w, i, window).to_bits(),
                 "at {i}, window {window}"
+            );
+            assert_eq!(
+                cache.mean(w, window).to_bits(),
+                mean_curvature(w, window).to_bits(),
+                "mean, window {window}"
             );
             assert_eq!(
                 cache.mean_around(w, i, h, window).to_bits(),

@@ -41,7 +41,7 @@ use serde::ser::SerializeMap as _;
 
 use crate::deepracer::STEPS_PER_SEC;
 use crate::deepracer::params::Params;
-use crate::reward::curvature::{CurvatureCache, mean_curvature};
+use crate::reward::curvature::CurvatureCache;
 use crate::reward::design::{
     Design, EpsilonMode, EpsilonSettings, GammaMode, HeadingShape, HeadingTerm, OffTrackCondition,
     ProgressUnits, SegmentMode, SegmentWeights, SpeedScale, SteeringTerm, VelocityShape,
@@ -166,8 +166,8 @@ pub struct RewardState {
     calls: u64,
     previous: Option<PreviousCall>,
     recent_distances_m: VecDeque<f64>,
-    track_mean: Option<TrackMeanCurvature>,
-    /// κ per waypoint of the params' list, for the curvature and the adaptive window γ.
+    /// κ per waypoint of the params' list, for the curvature and the adaptive γ (the track's
+    /// mean or a window's).
     curvatures: CurvatureCache,
 }
 
@@ -179,38 +179,10 @@ struct PreviousCall {
     steering_deg: f64,
 }
 
-/// mean(κ) over the whole track, computed once per track (and window).
-#[derive(Clone, Debug)]
-struct TrackMeanCurvature {
-    waypoints: Arc<[DVec2]>,
-    window: u32,
-    mean_per_m: f64,
-}
-
 impl RewardState {
     /// The number of calls so far.
     pub fn calls(&self) -> u64 {
         self.calls
-    }
-
-    fn track_mean_curvature(&mut self, waypoints: &Arc<[DVec2]>, window: u32) -> f64 {
-        let cached = self.track_mean.as_mut().filter(|c| {
-            c.window == window
-                && (Arc::ptr_eq(&c.waypoints, waypoints) || *c.waypoints == **waypoints)
-        });
-        if let Some(c) = cached {
-            // Equal points in another list (the next episode's params): from now on the
-            // pointers compare, not the points.
-            c.waypoints = waypoints.clone();
-            return c.mean_per_m;
-        }
-        let mean_per_m = mean_curvature(waypoints, window as usize);
-        self.track_mean = Some(TrackMeanCurvature {
-            waypoints: waypoints.clone(),
-            window,
-            mean_per_m,
-        });
-        mean_per_m
     }
 }
 
@@ -351,7 +323,10 @@ fn gamma(
     match steering.gamma.mode {
         GammaMode::Fixed => steering.gamma.value,
         GammaMode::AdaptiveTrack => finite_or_zero(
-            steering.gamma.alpha * state.track_mean_curvature(&params.waypoints, curvature_window),
+            steering.gamma.alpha
+                * state
+                    .curvatures
+                    .mean(&params.waypoints, curvature_window as usize),
         ),
         GammaMode::AdaptiveWindow => finite_or_zero(
             steering.gamma.alpha

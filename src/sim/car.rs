@@ -256,7 +256,7 @@ fn arc_step(
 
 /// An angle wrapped to (−π, π].
 pub fn wrap_angle_rad(angle_rad: f64) -> f64 {
-    use std::f64::consts::TAU;
+    use std::f64::consts::{PI, TAU};
     // `rem_euclid(TAU)` without its `fmod` where that is exact anyway: for |x| < 2π the
     // remainder is x itself (fmod is exact), so only the sign fix-up is left.
     let remainder = if angle_rad.abs() < TAU {
@@ -269,11 +269,7 @@ pub fn wrap_angle_rad(angle_rad: f64) -> f64 {
     } else {
         remainder
     };
-    if wrapped > std::f64::consts::PI {
-        wrapped - std::f64::consts::TAU
-    } else {
-        wrapped
-    }
+    if wrapped > PI { wrapped - TAU } else { wrapped }
 }
 
 #[cfg(test)]
