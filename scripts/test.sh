@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Run every test, installing what is missing on a fresh machine first:
-#   fmt, clippy -D warnings (native and wasm), native unit/integration/doc tests (incl. egui_kittest
-#   UI tests), Python checks, the web build with its page-weight budget, wasm tests in headless
+#   fmt, clippy -D warnings (native, with the test build, and wasm), native unit/integration/doc
+#   tests (incl. egui_kittest UI tests), Python checks, the web build with its page-weight budget, wasm tests in headless
 #   Chromium (wasm-bindgen-test-runner), and an end-to-end run of the web build, served
 #   precompressed from its static folder, in headless Chromium (Playwright).
 # Nothing is skipped: a missing tool is installed, and any failure stops the run with non-zero exit.
@@ -28,9 +28,21 @@ ensure_node_packages
 ensure_python_packages
 
 timed "cargo fmt --check" cargo fmt --all -- --check
-timed "clippy (native)" cargo clippy --locked --all-targets -- -D warnings
+# Clippy natively lints the crate while it is built for the tests: `cargo clippy` runs clippy's
+# driver as the workspace's compiler wrapper in check mode, which compiles every dependency a
+# second time (metadata only, ~470 units); here the same driver is the wrapper of the test build
+# (`CLIPPY_ARGS` is how `cargo clippy` hands it `-D warnings`), so the dependencies are compiled
+# once and our crate's targets are linted and built in one pass. All targets, as `cargo clippy
+# --all-targets` lints them: the benches are built in test mode too. The tests run exactly as
+# fast (docs/measurements.md, "Test run times", session 18).
+clippy_driver=$(command -v clippy-driver) || { echo "clippy-driver not found" >&2; exit 1; }
+with_clippy() {
+    RUSTC_WORKSPACE_WRAPPER="$clippy_driver" \
+        CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__" "$@"
+}
+timed "clippy (native) + test build" with_clippy cargo test --locked --all-targets --no-run
 timed "clippy (wasm32)" cargo clippy --locked --all-targets --target wasm32-unknown-unknown -- -D warnings
-timed "native tests" cargo test --locked
+timed "native tests" with_clippy cargo test --locked
 python_checks() {
     python3 -m flake8 --max-line-length 110 tests/python web/serve.py
     # The export's template as a file, with the validator's flags (its filled copies are
