@@ -8,6 +8,8 @@
 //! let fonts = reward_studio::app::fonts::definitions();
 //! assert_eq!(fonts.families[&egui::FontFamily::Monospace][0], "Hack");
 //! assert_eq!(fonts.families[&egui::FontFamily::Proportional][0], "Ubuntu-Light");
+//! // Drawn unhinted: the cut-down copies have no hinting programs to run.
+//! assert!(fonts.font_data.values().all(|font| font.tweak.hinting == Some(false)));
 //! ```
 
 use std::sync::Arc;
@@ -25,9 +27,12 @@ pub const HACK_REGULAR: &[u8] = include_bytes!("../../fonts/Hack-Regular-subset.
 pub fn definitions() -> FontDefinitions {
     let mut fonts = FontDefinitions::empty();
     for (name, bytes) in [("Ubuntu-Light", UBUNTU_LIGHT), ("Hack", HACK_REGULAR)] {
-        fonts
-            .font_data
-            .insert(name.to_owned(), Arc::new(FontData::from_static(bytes)));
+        // Unhinted, as egui drew every font before 0.37: the cut-down copies carry no hinting
+        // programs, so egui's hinting would run skrifa's autohinter in their place, whose
+        // analysis of each font is part of the first frame (docs/measurements.md, "First frame").
+        let mut data = FontData::from_static(bytes);
+        data.tweak.hinting = Some(false);
+        fonts.font_data.insert(name.to_owned(), Arc::new(data));
     }
     let family = |names: [&str; 2]| names.map(str::to_owned).to_vec();
     fonts
