@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::deepracer::STEP_SECS;
 use crate::deepracer::action_space::Action;
 use crate::geom::polyline::Polyline;
-use crate::sim::car::{CarModel, CarState, CarStepper, REAR_AXLE_IN_CAR_M};
+use crate::sim::car::{CarModel, CarState, CarStepper, HeadingCache, REAR_AXLE_IN_CAR_M};
 use crate::sim::{Driver, DriverView};
 use crate::track::Track;
 use crate::util::math;
@@ -117,10 +117,16 @@ impl PurePursuit {
         (s, target)
     }
 
-    fn wanted(&mut self, track: &Track, model: &CarModel, car: &CarState) -> Action {
+    fn wanted(
+        &mut self,
+        track: &Track,
+        model: &CarModel,
+        car: &CarState,
+        heading: &mut HeadingCache,
+    ) -> Action {
         // One sine and cosine for the rear axle and the heading (libm's sincos returns sin's
         // and cos's very bits: the same kernels on the same reduced argument).
-        let (sin, cos) = math::sin_cos(car.pose.yaw_rad);
+        let (sin, cos) = heading.sin_cos(car.pose.yaw_rad);
         let rear =
             car.pose.world_from_car_transform_with((sin, cos))(DVec2::new(REAR_AXLE_IN_CAR_M, 0.0));
         let (s, target) = self.target(track, car, rear);
@@ -164,6 +170,8 @@ impl PurePursuit {
 impl Driver for PurePursuit {
     fn act(&mut self, view: &DriverView<'_>) -> Action {
         let mut predicted = *view.car;
+        // The prediction's last sine and cosine are the predicted heading's, for `wanted`.
+        let mut heading = HeadingCache::default();
         if let Some(last) = view.last_action {
             let steps = (self.prediction_secs.max(0.0) / STEP_SECS).round() as u32;
             if steps > 0 {
@@ -172,11 +180,16 @@ impl Driver for PurePursuit {
                     _ => self.stepper.insert(view.model.stepper(STEP_SECS)),
                 };
                 for _ in 0..steps {
-                    predicted = stepper.step(&predicted, last.speed_mps, last.steering_angle_deg);
+                    predicted = stepper.step_carrying(
+                        &predicted,
+                        last.speed_mps,
+                        last.steering_angle_deg,
+                        &mut heading,
+                    );
                 }
             }
         }
-        let mut wanted = self.wanted(view.track, view.model, &predicted);
+        let mut wanted = self.wanted(view.track, view.model, &predicted, &mut heading);
         let now_deg = predicted.steering_rad.to_degrees();
         wanted.steering_angle_deg =
             now_deg + (wanted.steering_angle_deg - now_deg) * self.steering_lead;

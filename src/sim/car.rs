@@ -206,19 +206,65 @@ impl CarStepper {
         speed_command_mps: f64,
         steering_command_deg: f64,
     ) -> CarState {
+        self.step_carrying(
+            state,
+            speed_command_mps,
+            steering_command_deg,
+            &mut HeadingCache::default(),
+        )
+    }
+
+    /// [`Self::step`], the same bits, for a caller that steps one car on: `heading` keeps the
+    /// sine and cosine the step ended on, which are the next step's start whenever wrapping
+    /// left the yaw's bits alone (one `sin_cos` of a step's five).
+    pub fn step_carrying(
+        &self,
+        state: &CarState,
+        speed_command_mps: f64,
+        steering_command_deg: f64,
+        heading: &mut HeadingCache,
+    ) -> CarState {
         let (speed_cmd, steering_cmd_deg) = clip_command(speed_command_mps, steering_command_deg);
         let target_speed = self.model.speed_gain * speed_cmd;
         let target_steering = steering_cmd_deg.to_radians();
         let mut s = *state;
         // The heading's sine and cosine carry from one substep's end to the next's start.
-        let mut heading = math::sin_cos(s.pose.yaw_rad);
+        let mut sin_cos = heading.sin_cos(s.pose.yaw_rad);
+        let mut end_yaw_rad = s.pose.yaw_rad;
         for _ in 0..self.substeps {
             s.speed_mps += (target_speed - s.speed_mps) * self.speed_blend;
             s.steering_rad += (target_steering - s.steering_rad) * self.steering_blend;
             let kappa = self.model.curvature_per_m(s.steering_rad, s.speed_mps);
-            (s.pose, heading) = arc_step(s.pose, heading, kappa, s.speed_mps * self.h_secs);
+            (s.pose, sin_cos, end_yaw_rad) =
+                arc_step(s.pose, sin_cos, kappa, s.speed_mps * self.h_secs);
         }
+        heading.remember(end_yaw_rad, sin_cos);
         s
+    }
+}
+
+/// The sine and cosine of one yaw, known by its bits: a step's last `sin_cos` is of the yaw it
+/// ends on before wrapping, and the next step starts from the wrapped yaw — the same bits
+/// except when the car crosses ±π, so [`CarStepper::step_carrying`] asks `sin_cos` again only
+/// then (the same function of the same bits gives the same bits).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct HeadingCache(Option<(u64, (f64, f64))>);
+
+impl HeadingCache {
+    /// `math::sin_cos(yaw_rad)`, from the cache when it holds this very yaw.
+    pub fn sin_cos(&mut self, yaw_rad: f64) -> (f64, f64) {
+        match self.0 {
+            Some((bits, sin_cos)) if bits == yaw_rad.to_bits() => sin_cos,
+            _ => {
+                let sin_cos = math::sin_cos(yaw_rad);
+                self.remember(yaw_rad, sin_cos);
+                sin_cos
+            }
+        }
+    }
+
+    fn remember(&mut self, yaw_rad: f64, sin_cos: (f64, f64)) {
+        self.0 = Some((yaw_rad.to_bits(), sin_cos));
     }
 }
 
@@ -229,16 +275,17 @@ pub fn advance_on_arc(pose: BasePose, kappa_per_m: f64, distance_m: f64) -> Base
 }
 
 /// [`advance_on_arc`] given the sine and cosine of the start yaw; also returns those of the
-/// end yaw (before wrapping), for the next substep.
+/// end yaw before wrapping, and that yaw, for the next substep.
 fn arc_step(
     pose: BasePose,
     (sin0, cos0): (f64, f64),
     kappa_per_m: f64,
     distance_m: f64,
-) -> (BasePose, (f64, f64)) {
+) -> (BasePose, (f64, f64), f64) {
     let yaw = pose.yaw_rad;
     let dyaw = kappa_per_m * distance_m;
-    let (sin1, cos1) = math::sin_cos(yaw + dyaw);
+    let end_yaw = yaw + dyaw;
+    let (sin1, cos1) = math::sin_cos(end_yaw);
     // The rear axle: base_link + R(yaw)·(REAR_AXLE_IN_CAR_M, 0).
     let rear = pose.position_m + DVec2::new(cos0, sin0) * REAR_AXLE_IN_CAR_M;
     let rear_next = if dyaw.abs() < 1e-9 {
@@ -249,9 +296,9 @@ fn arc_step(
     };
     let next = BasePose {
         position_m: rear_next - DVec2::new(cos1, sin1) * REAR_AXLE_IN_CAR_M,
-        yaw_rad: wrap_angle_rad(yaw + dyaw),
+        yaw_rad: wrap_angle_rad(end_yaw),
     };
-    (next, (sin1, cos1))
+    (next, (sin1, cos1), end_yaw)
 }
 
 /// An angle wrapped to (−π, π].
@@ -329,6 +376,53 @@ mod tests {
         assert_eq!(clip_command(0.0, -45.0), (0.1, -30.0));
         assert_eq!(clip_command(f64::NAN, f64::INFINITY), (0.1, 0.0));
         assert!((wrap_angle_rad(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
+    }
+
+    /// Stepping on with the heading carried gives every bit that stepping afresh gives: turns
+    /// both ways at full and partial lock with changing commands, through dozens of
+    /// crossings of ±π (where wrapping changes the yaw's bits and the cache must miss).
+    #[test]
+    fn carrying_the_heading_changes_no_bit() {
+        let bits = |c: &CarState| {
+            [
+                c.pose.position_m.x,
+                c.pose.position_m.y,
+                c.pose.yaw_rad,
+                c.speed_mps,
+                c.steering_rad,
+            ]
+            .map(f64::to_bits)
+        };
+        let stepper = CarModel::default().stepper(1.0 / 15.0);
+        let mut afresh = CarState::at_rest(BasePose {
+            position_m: DVec2::new(0.3, -1.2),
+            yaw_rad: 3.1,
+        });
+        let mut carried = afresh;
+        let mut heading = HeadingCache::default();
+        let mut crossings = 0;
+        for k in 0..6000 {
+            let steering_deg = [30.0, 17.5, -30.0, -4.25][k / 1500] + (k % 7) as f64 * 0.1;
+            let speed_mps = 0.5 + (k % 11) as f64 * 0.3;
+            let next = stepper.step(&afresh, speed_mps, steering_deg);
+            carried = stepper.step_carrying(&carried, speed_mps, steering_deg, &mut heading);
+            assert_eq!(bits(&carried), bits(&next), "step {k}");
+            if (next.pose.yaw_rad - afresh.pose.yaw_rad).abs() > std::f64::consts::PI {
+                crossings += 1;
+            }
+            afresh = next;
+        }
+        assert!(crossings >= 50, "{crossings} crossings of ±π");
+        // A yaw the cache holds comes back as sin_cos's own bits; another is asked for.
+        let mut cache = HeadingCache::default();
+        for yaw in [0.7, 0.7, -2.9, 0.7] {
+            let (sin, cos) = cache.sin_cos(yaw);
+            let (want_sin, want_cos) = math::sin_cos(yaw);
+            assert_eq!(
+                (sin.to_bits(), cos.to_bits()),
+                (want_sin.to_bits(), want_cos.to_bits())
+            );
+        }
     }
 
     #[test]

@@ -26,7 +26,7 @@ use crate::deepracer::STEP_SECS;
 use crate::deepracer::action_space::ActionSpace;
 use crate::deepracer::params::{BasePose, Params, ParamsBuilder, Progress};
 use crate::reward::{RewardFailure, RewardFunction};
-use crate::sim::car::{CarModel, CarState};
+use crate::sim::car::{CarModel, CarState, HeadingCache};
 use crate::sim::{Driver, DriverView, Episode, EpisodeSummary, Status, TraceStep};
 use crate::track::Track;
 use crate::util::rng::SplitMix64;
@@ -144,6 +144,7 @@ impl<'t> Simulator<'t> {
             self.seed ^ start_fraction.to_bits() ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15),
         );
         let stepper = self.model.stepper(STEP_SECS);
+        let mut heading = HeadingCache::default();
         for step in 1..=self.max_steps.max(2) {
             let steps_f = f64::from(step);
             let action = driver.act(&DriverView {
@@ -212,10 +213,11 @@ impl<'t> Simulator<'t> {
                 } else {
                     0.0
                 };
-                car = stepper.step(
+                car = stepper.step_carrying(
                     &car,
                     action.speed_mps,
                     action.steering_angle_deg + noise_deg,
+                    &mut heading,
                 );
                 last_action = Some(action);
             }
