@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Run every test, installing what is missing on a fresh machine first:
 #   fmt, clippy -D warnings (native, with the test build, and wasm), native unit/integration/doc
-#   tests (incl. egui_kittest UI tests), Python checks, the web build with its page-weight budget, wasm tests in headless
-#   Chromium (wasm-bindgen-test-runner), and an end-to-end run of the web build, served
-#   precompressed from its static folder, in headless Chromium (Playwright).
+#   tests (incl. egui_kittest UI tests), Python checks, the web build with its page-weight
+#   budget, wasm tests in headless Chromium (wasm-bindgen-test-runner), and an end-to-end run of
+#   the web build, served precompressed from its static folder, in headless Chromium (Playwright).
 # Nothing is skipped: a missing tool is installed, and any failure stops the run with non-zero exit.
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$ROOT"
