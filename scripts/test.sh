@@ -33,8 +33,8 @@ timed "cargo fmt --check" cargo fmt --all -- --check
 # second time (metadata only, ~470 units); here the same driver is the wrapper of the test build
 # (`CLIPPY_ARGS` is how `cargo clippy` hands it `-D warnings`), so the dependencies are compiled
 # once and our crate's targets are linted and built in one pass. All targets, as `cargo clippy
-# --all-targets` lints them: the benches are built in test mode too. The tests run exactly as
-# fast (docs/measurements.md, "Test run times", session 18).
+# --all-targets` lints them: the benches are built in test mode too. The tests run as fast,
+# within the noise (docs/measurements.md, "Test run times", session 18).
 clippy_driver=$(command -v clippy-driver) || { echo "clippy-driver not found" >&2; exit 1; }
 with_clippy() {
     RUSTC_WORKSPACE_WRAPPER="$clippy_driver" \

@@ -2,6 +2,7 @@
 
 use crate::deepracer::STEP_SECS;
 use crate::deepracer::action_space::Action;
+use crate::sim::car::HeadingCache;
 use crate::sim::{Driver, DriverView};
 
 /// The action with the highest reward over the next `horizon_steps` calls when held (this call
@@ -40,6 +41,7 @@ impl Greedy {
         let mut total = 0.0;
         // One stepper for the horizon (CarModel::step would build one per step).
         let stepper = view.model.stepper(STEP_SECS);
+        let mut heading = HeadingCache::default();
         for _ in 0..self.horizon_steps.max(1) {
             let params = builder.params(
                 &car.pose,
@@ -53,7 +55,12 @@ impl Greedy {
                     Ok(breakdown) => total += breakdown.total,
                     Err(_) => return f64::NEG_INFINITY,
                 }
-                car = stepper.step(&car, action.speed_mps, action.steering_angle_deg);
+                car = stepper.step_carrying(
+                    &car,
+                    action.speed_mps,
+                    action.steering_angle_deg,
+                    &mut heading,
+                );
             }
             if params.is_offtrack {
                 break;
