@@ -9,7 +9,7 @@
 //
 // Usage (from the repository root, after scripts/test.sh built target/site): node web/e2e.mjs
 
-import { spawnSync } from "node:child_process";
+import { execFile, spawnSync } from "node:child_process";
 import { existsSync, mkdirSync, readdirSync, readFileSync, statSync, writeFileSync } from "node:fs";
 import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
@@ -590,9 +590,13 @@ try {
       }, null, { timeout: 60_000, polling: 50 })
       .then(() => true)
       .catch(() => false);
+  // A command's standard output, run beside the page (the page's check works in its worker on
+  // one core while flake8 and `export --check` run natively on the other).
+  const output = (command, args) =>
+    new Promise((resolve) => execFile(command, args, { maxBuffer: 1 << 24 }, (_error, stdout) => resolve(String(stdout))));
   const nativeFlake8 = (path) =>
-    spawnSync("python3", ["-m", "flake8", "--select=E,F", "--ignore=E5,E226,E261", "--format=%(row)d:%(col)d: %(code)s %(text)s", path])
-      .stdout.toString().split("\n").filter((l) => l.trim());
+    output("python3", ["-m", "flake8", "--select=E,F", "--ignore=E5,E226,E261", "--format=%(row)d:%(col)d: %(code)s %(text)s", path])
+      .then((out) => out.split("\n").filter((l) => l.trim()));
   const exportsDir = join(outDir, "exports");
   mkdirSync(exportsDir, { recursive: true });
   const toCheck = readdirSync(rewardsDir).filter((f) => f.endsWith(".py")).sort().map((f) => [f, join(rewardsDir, f)]);
@@ -604,18 +608,22 @@ try {
   let agree = 0;
   t = Date.now();
   for (const [file, path] of toCheck) {
+    const natively = Promise.all([
+      nativeFlake8(path),
+      output(join(root, "target", "debug", "reward-studio"), ["export", "--check", path]),
+    ]);
     await page.evaluate(([f, c]) => { window.reward_studio.set_python(f, c); window.reward_studio.check_python(); }, [file, readFileSync(path, "utf8")]);
     const done = await checked();
+    const [native, cliOut] = await natively;
     s = await pyStatus();
     const inPage = done && s.verdict.flake8.Ok ? s.verdict.flake8.Ok : [`(no verdict: ${JSON.stringify(s.verdict?.flake8)})`];
-    const native = nativeFlake8(path);
     const same = JSON.stringify(inPage) === JSON.stringify(native);
     if (same) agree++;
     else check(false, `${file}: the page's flake8 says ${JSON.stringify(inPage)}, flake8 natively ${JSON.stringify(native)}`);
     // The runtime tests, as `export --check` runs them natively (timings aside); a file that
     // imports numpy cannot load in the page, which its FAIL line says.
     const strip = (lines) => lines.filter((l) => l.startsWith("pass:") || l.startsWith("FAIL")).map((l) => l.replace(/ \([0-9.]+ ms\)$/, ""));
-    const cli = spawnSync(join(root, "target", "debug", "reward-studio"), ["export", "--check", path]).stdout.toString().split("\n");
+    const cli = cliOut.split("\n");
     const pageRuntime = strip(s.verdict?.runtime?.Ok ?? []);
     if (readFileSync(path, "utf8").includes("import numpy")) {
       check(pageRuntime.length === 1 && pageRuntime[0].includes("numpy"), `${file}: the page's runtime tests say it cannot import numpy (${pageRuntime[0]})`);

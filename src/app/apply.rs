@@ -469,13 +469,14 @@ impl RewardStudioApp {
     }
 
     /// Take the Python host's answer for the live episode when it has come (the browser's
-    /// worker answers in a later frame); keep frames coming while it is awaited.
+    /// worker answers in a later frame, and its answer asks for that frame); look again every
+    /// [`crate::python::ANSWER_POLL`] meanwhile.
     pub(super) fn advance_python(&mut self, ctx: &egui::Context) {
         self.advance_tools(ctx);
         if !self.live.is_scoring() {
             return;
         }
-        ctx.request_repaint();
+        ctx.request_repaint_after(crate::python::ANSWER_POLL);
         self.update_live(|live, inputs| live.poll_python(inputs));
     }
 
@@ -483,7 +484,7 @@ impl RewardStudioApp {
     fn advance_tools(&mut self, ctx: &egui::Context) {
         let code = &mut self.ui.code;
         if let Some(check) = &mut code.pending_check {
-            ctx.request_repaint();
+            ctx.request_repaint_after(crate::python::ANSWER_POLL);
             if let Some(answer) = self.ui.tools.poll(check.lint) {
                 check.flake8 = Some(
                     answer
@@ -505,7 +506,7 @@ impl RewardStudioApp {
             }
         }
         if let Some(id) = code.pending_fix {
-            ctx.request_repaint();
+            ctx.request_repaint_after(crate::python::ANSWER_POLL);
             if let Some(answer) = self.ui.tools.poll(id) {
                 code.pending_fix = None;
                 match answer {

@@ -36,8 +36,11 @@ impl RewardStudioApp {
                 break going;
             }
         };
-        if self.log_job.is_some() || analysing {
+        if self.log_job.is_some() || analysing && !self.live.run_analysis.is_waiting() {
             ui.ctx().request_repaint();
+        } else if analysing {
+            // Waiting on a Python host: its answer asks for the frame.
+            ui.ctx().request_repaint_after(crate::python::ANSWER_POLL);
         }
         let mut commands = Vec::new();
         let job = self

@@ -108,6 +108,12 @@ impl RewardStudioApp {
         // (`fonts.rs`); the desktop keeps egui's whole ones.
         #[cfg(target_arch = "wasm32")]
         cc.egui_ctx.set_fonts(fonts::definitions());
+        // The Python worker's answers ask for the frame that takes them.
+        #[cfg(target_arch = "wasm32")]
+        crate::python::pyodide::on_answer({
+            let ctx = cc.egui_ctx.clone();
+            move || ctx.request_repaint()
+        });
         Self::from_storage(cc.storage)
     }
 

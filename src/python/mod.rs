@@ -31,6 +31,17 @@ pub const WORKER_FILE: &str = "<reward-studio worker>";
 /// The default limit of one call, in seconds: a reward that runs longer stops the run.
 pub const DEFAULT_TIME_LIMIT_SECS: f64 = 2.0;
 
+/// How often a UI waiting on a Python answer should look again. Natively the answer is there
+/// by the next frame (a python3 of its own answers at once); the browser's worker answers in a
+/// later frame and wakes the page when it does (`pyodide::on_answer`), so the page looks only
+/// this often meanwhile, for the silence watchdog — a frame drawn in software costs ~80 ms of
+/// CPU the worker could use (docs/measurements.md, "Frames while Python works").
+pub const ANSWER_POLL: std::time::Duration = if cfg!(target_arch = "wasm32") {
+    std::time::Duration::from_millis(250)
+} else {
+    std::time::Duration::ZERO
+};
+
 /// A host for the runs of `source`: natively a python3 worker of its own, which answers at
 /// once (the file is loaded here, so a file that does not load fails here).
 #[cfg(not(target_arch = "wasm32"))]

@@ -72,6 +72,27 @@ thread_local! {
     }));
 }
 
+thread_local! {
+    /// Called when the worker answers (see [`on_answer`]).
+    static ON_ANSWER: RefCell<Option<Box<dyn Fn()>>> = const { RefCell::new(None) };
+}
+
+/// Have `wake` called whenever the worker answers — a reply, its start, or its failure to
+/// start — so that a page waiting on it need not draw frames to find out (the UI asks for a
+/// repaint). Its heartbeats between calls wake nobody: the silence watchdog runs when the
+/// page polls, at [`super::ANSWER_POLL`].
+pub fn on_answer(wake: impl Fn() + 'static) {
+    ON_ANSWER.with(|slot| *slot.borrow_mut() = Some(Box::new(wake)));
+}
+
+fn wake() {
+    ON_ANSWER.with(|slot| {
+        if let Some(wake) = slot.borrow().as_ref() {
+            wake();
+        }
+    });
+}
+
 fn now_ms() -> f64 {
     web_sys::window()
         .and_then(|w| w.performance())
@@ -158,8 +179,9 @@ impl Shared {
                     self.broken.clone().unwrap_or_default(),
                 );
             }
-            _ => {}
+            _ => return,
         }
+        wake();
     }
 
     /// Send one request; its id (answers come to [`Shared::replies`] when `reply`; `tools`:
