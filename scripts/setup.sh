@@ -75,12 +75,20 @@ ensure_python_wheels() {
 # still prints its message and place), the page, the Python worker, Pyodide and the wheels,
 # and a brotli and a gzip copy of every text and wasm file — a self-contained static folder,
 # `target/site`, with relative URLs only (README "Publishing the web app").
+# Cargo for wasm32 with clippy's driver linting our crate beside rustc's compile (the wrapper is
+# in cargo's fingerprint: the web build and the wasm tests must both use it to share the lib).
+wasm_cargo() {
+    RUSTC_WORKSPACE_WRAPPER="$ROOT/scripts/clippy-beside-rustc.sh" cargo "$@"
+}
+
 build_web() {
     ensure_wasm_target
     ensure_wasm_bindgen
     ensure_node_packages
     step "building the web app (wasm, the web profile)"
-    (cd "$ROOT" && cargo build --profile web --locked --target wasm32-unknown-unknown --lib)
+    # Clippy checks our crate beside the compile (scripts/clippy-beside-rustc.sh): its
+    # warnings show here, and scripts/test.sh fails on them.
+    (cd "$ROOT" && wasm_cargo build --profile web --locked --target wasm32-unknown-unknown --lib)
     rm -rf "$SITE_DIR"
     mkdir -p "$SITE_DIR"
     wasm-bindgen --target web --no-typescript --remove-name-section --remove-producers-section \

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Run every test, installing what is missing on a fresh machine first:
-#   fmt, clippy -D warnings (native, with the test build, and wasm), native unit/integration/doc
-#   tests (incl. egui_kittest UI tests), Python checks, the web build with its page-weight
-#   budget, wasm tests in headless Chromium (wasm-bindgen-test-runner), and an end-to-end run of
-#   the web build, served precompressed from its static folder, in headless Chromium (Playwright).
+#   fmt, clippy -D warnings (native with the test build, wasm beside the web build's compile),
+#   native unit/integration/doc tests (incl. egui_kittest UI tests), Python checks, the web build
+#   with its page-weight budget, wasm tests in headless Chromium (wasm-bindgen-test-runner), and
+#   an end-to-end run of the web build, served precompressed from its static folder, in headless
+#   Chromium (Playwright).
 # Nothing is skipped: a missing tool is installed, and any failure stops the run with non-zero exit.
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$ROOT"
@@ -41,7 +42,6 @@ with_clippy() {
         CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__" "$@"
 }
 timed "clippy (native) + test build" with_clippy cargo test --locked --all-targets --no-run
-timed "clippy (wasm32)" cargo clippy --locked --all-targets --target wasm32-unknown-unknown -- -D warnings
 timed "native tests" with_clippy cargo test --locked
 python_checks() {
     python3 -m flake8 --max-line-length 110 tests/python web/serve.py
@@ -62,18 +62,35 @@ python_checks() {
     python3 tests/python/check_serve.py
 }
 timed "Python checks" python_checks
-timed "web build" build_web
+# The wasm code is linted as it is compiled (scripts/clippy-beside-rustc.sh, in build_web and
+# the wasm tests): clippy's and rustc's warnings there fail the step, as `-D warnings` would.
+# Cargo names a unit's warnings in a summary line, also when it replays them for a fresh one.
+without_warnings() {
+    local log
+    log=$(mktemp)
+    "$@" 2>&1 | tee "$log"
+    if sed 's/\x1b\[[0-9;]*m//g' "$log" | grep -q '^warning: `reward-studio` (.*) generated'; then
+        echo "warnings in the wasm build of reward-studio (above)" >&2
+        rm -f "$log"
+        return 1
+    fi
+    rm -f "$log"
+}
+timed "web build (and clippy, wasm32)" without_warnings build_web
 # The first visit's brotli bytes (page, JS glue, module): session 15 reached 1,986,033 (the
 # built-in tracks fetched on first use, no RON in the page); plus 5 %.
 timed "page weight" page_weight 2085334
-# In the web profile, so the wasm tests reuse what the web build just compiled: only
-# tests/web.rs is compiled and linked. cargo runs the test with wasm-bindgen-test-runner, which
+# In the web profile and through the same wrapper (it is in cargo's fingerprint), so the wasm
+# tests reuse what the web build just compiled: only tests/web.rs is compiled and linked. cargo runs the test with wasm-bindgen-test-runner, which
 # finds chromedriver in CHROMEDRIVER and reads ./webdriver.json for the Chromium binary and
 # flags. WASM_BINDGEN_TEST_TIMEOUT: the runner's limit for the whole run (default 20 s); the
 # racing lines of all 91 tracks take about 20 s alone.
-timed "wasm tests (headless Chromium)" env CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner \
-    CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_TIMEOUT=300 \
-    cargo test --profile web --locked --target wasm32-unknown-unknown --test web -- --nocapture
+wasm_tests() {
+    CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner \
+        CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_TIMEOUT=300 \
+        wasm_cargo test --profile web --locked --target wasm32-unknown-unknown --test web -- --nocapture
+}
+timed "wasm tests (headless Chromium)" without_warnings wasm_tests
 timed "end-to-end (headless Chromium)" node web/e2e.mjs
 
 step "all tests passed in $(($(date +%s) - started)) s"
