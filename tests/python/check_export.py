@@ -45,6 +45,33 @@ def run(binary, *args):
     return out.stdout
 
 
+def read_rows(text):
+    """The rows of a JSON-lines trace. Every row's params carry the track's waypoints, most of
+    its bytes and the same text on every row of a trace: that list is parsed once and shared
+    by the rows whose text of it is the same, as tuples (the simulator's params; the rest of a
+    row is parsed as it is). A row where the list cannot be cut out cleanly is parsed whole."""
+    rows = []
+    key = '"waypoints":'
+    known_text, known = None, None
+    for line in text.splitlines():
+        start = line.find(key + "[[")
+        end = line.find("]]", start) + 2 if start >= 0 else 1
+        if start < 0 or end < 2:
+            rows.append(json.loads(line))
+            continue
+        listed = line[start + len(key):end]
+        row = json.loads(line[:start + len(key)] + "null" + line[end:])
+        params = row.get("params")
+        if not isinstance(params, dict) or "waypoints" not in params or params["waypoints"] is not None:
+            rows.append(json.loads(line))
+            continue
+        if listed != known_text:
+            known_text, known = listed, [tuple(w) for w in json.loads(listed)]
+        params["waypoints"] = known
+        rows.append(row)
+    return rows
+
+
 def fresh_module(path):
     spec = importlib.util.spec_from_file_location("customer_reward_function", path)
     module = importlib.util.module_from_spec(spec)
@@ -109,11 +136,11 @@ def traces(binary, design_args, workdir, lines, full):
         out = workdir / "trace.jsonl"
         subprocess.run([binary, "simulate", *design_args, *track_args, *args, "--out", str(out)],
                        check=True, capture_output=True, text=True)
-        yield label, track_args, [json.loads(line) for line in out.read_text().splitlines()]
+        yield label, track_args, read_rows(out.read_text())
     for track, log in SCORED_LOGS if full else SCORED_LOGS[1::2]:
         track_args = ["--track", track] + line_args(track, "score")
         text = run(binary, "score", *track_args, *design_args, "--log", str(LOGS / log))
-        yield "score " + log, track_args, [json.loads(line) for line in text.splitlines()]
+        yield "score " + log, track_args, read_rows(text)
 
 
 LINE_TERMS = ["line_distance", "line_speed", "line_heading", "pace"]
@@ -150,7 +177,6 @@ def parity(binary, label, design_args, workdir, lines, full, stats):
             if row["breakdown"] is None:
                 continue  # PREPARE/pause rows: the simulator does not call the reward
             params = row["params"]
-            params["waypoints"] = [tuple(w) for w in params["waypoints"]]
             got = module.reward_function(params)
             want = row["reward"]
             stats["calls"] += 1
