@@ -81,14 +81,16 @@ timed "web build (and clippy, wasm32)" without_warnings build_web
 # built-in tracks fetched on first use, no RON in the page); plus 5 %.
 timed "page weight" page_weight 2085334
 # In the web profile and through the same wrapper (it is in cargo's fingerprint), so the wasm
-# tests reuse what the web build just compiled: only tests/web.rs is compiled and linked. cargo runs the test with wasm-bindgen-test-runner, which
-# finds chromedriver in CHROMEDRIVER and reads ./webdriver.json for the Chromium binary and
-# flags. WASM_BINDGEN_TEST_TIMEOUT: the runner's limit for the whole run (default 20 s); the
-# racing lines of all 91 tracks take about 20 s alone.
+# tests reuse what the web build just compiled: only tests/web.rs is compiled and linked. cargo
+# runs the test with wasm-bindgen-test-runner, which finds chromedriver in CHROMEDRIVER and
+# reads ./webdriver.json for the Chromium binary and flags. WASM_BINDGEN_TEST_TIMEOUT: the
+# runner's limit for the whole run (default 20 s); the racing lines of all 91 tracks take about
+# 20 s alone.
 wasm_tests() {
     CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner \
         CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_TIMEOUT=300 \
-        wasm_cargo test --profile web --locked --target wasm32-unknown-unknown --test web -- --nocapture
+        wasm_cargo test --profile web --locked --target wasm32-unknown-unknown --test web \
+        -- --nocapture
 }
 timed "wasm tests (headless Chromium)" without_warnings wasm_tests
 timed "end-to-end (headless Chromium)" node web/e2e.mjs

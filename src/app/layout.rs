@@ -36,7 +36,7 @@ impl RewardStudioApp {
                 break going;
             }
         };
-        if self.log_job.is_some() || analysing && !self.live.run_analysis.is_waiting() {
+        if self.log_job.is_some() || (analysing && !self.live.run_analysis.is_waiting()) {
             ui.ctx().request_repaint();
         } else if analysing {
             // Waiting on a Python host: its answer asks for the frame.
