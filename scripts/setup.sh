@@ -70,17 +70,17 @@ ensure_python_wheels() {
     fi
 }
 
-# The web build: the wasm module (the `web` profile of Cargo.toml: dependencies optimised for
-# size), its JS bindings without the debugging names (1.4 MB raw, 0.3 MB brotli; a panic
-# still prints its message and place), the page, the Python worker, Pyodide and the wheels,
-# and a brotli and a gzip copy of every text and wasm file — a self-contained static folder,
-# `target/site`, with relative URLs only (README "Publishing the web app").
 # Cargo for wasm32 with clippy's driver linting our crate beside rustc's compile (the wrapper is
 # in cargo's fingerprint: the web build and the wasm tests must both use it to share the lib).
 wasm_cargo() {
     RUSTC_WORKSPACE_WRAPPER="$ROOT/scripts/clippy-beside-rustc.sh" cargo "$@"
 }
 
+# The web build: the wasm module (the `web` profile of Cargo.toml: dependencies optimised for
+# size), its JS bindings without the debugging names (1.4 MB raw, 0.3 MB brotli; a panic
+# still prints its message and place), the page, the Python worker, Pyodide and the wheels,
+# and a brotli and a gzip copy of every text and wasm file — a self-contained static folder,
+# `target/site`, with relative URLs only (README "Publishing the web app").
 build_web() {
     ensure_wasm_target
     ensure_wasm_bindgen
