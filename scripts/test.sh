@@ -66,15 +66,17 @@ timed "Python checks" python_checks
 # the wasm tests): clippy's and rustc's warnings there fail the step, as `-D warnings` would.
 # Cargo names a unit's warnings in a summary line, also when it replays them for a fresh one.
 without_warnings() {
-    local log
+    local log warned=0
     log=$(mktemp)
     "$@" 2>&1 | tee "$log"
-    if sed 's/\x1b\[[0-9;]*m//g' "$log" | grep -q '^warning: `reward-studio` (.*) generated'; then
+    # grep reads sed's output through a file descriptor, not a pipe: under pipefail, sed
+    # killed by grep -q's early exit would fail the pipeline and hide a match.
+    grep -q '^warning: `reward-studio` (.*) generated' <(sed 's/\x1b\[[0-9;]*m//g' "$log") && warned=1
+    rm -f "$log"
+    if ((warned)); then
         echo "warnings in the wasm build of reward-studio (above)" >&2
-        rm -f "$log"
         return 1
     fi
-    rm -f "$log"
 }
 timed "web build (and clippy, wasm32)" without_warnings build_web
 # The first visit's brotli bytes (page, JS glue, module): session 15 reached 1,986,033 (the
