@@ -79,9 +79,10 @@ without_warnings() {
     fi
 }
 timed "web build (and clippy, wasm32)" without_warnings build_web
-# The first visit's brotli bytes (page, JS glue, module): session 15 reached 1,986,033 (the
-# built-in tracks fetched on first use, no RON in the page); plus 5 %.
-timed "page weight" page_weight 2085334
+# The first visit's brotli bytes (page, JS glue, module): session 20 reached 1,487,983 (the
+# built-in tracks fetched on first use, no RON, WebGL 2 through egui_glow rather than wgpu's
+# WebGL path); plus 5 %.
+timed "page weight" page_weight 1562382
 # In the web profile and through the same wrapper (it is in cargo's fingerprint), so the wasm
 # tests reuse what the web build just compiled: only tests/web.rs is compiled and linked. cargo
 # runs the test with wasm-bindgen-test-runner, which finds chromedriver in CHROMEDRIVER and

@@ -9,6 +9,7 @@ use crate::app::RewardStudioApp;
 #[wasm_bindgen]
 pub struct WebHandle {
     runner: eframe::WebRunner,
+    renderer: eframe::Renderer,
 }
 
 #[wasm_bindgen]
@@ -21,6 +22,11 @@ impl WebHandle {
     /// The panic message, if any.
     pub fn panic_message(&self) -> Option<String> {
         self.runner.panic_summary().map(|s| s.message())
+    }
+
+    /// What draws the page: `wgpu` (on the browser's WebGPU) or `glow` (WebGL 2).
+    pub fn renderer(&self) -> String {
+        self.renderer.to_string()
     }
 
     /// A JSON summary of the app's state (frames drawn, track in use…), for tests and scripts.
@@ -237,27 +243,52 @@ impl WebHandle {
 
 /// Start the app on the canvas with this id. Errors (no WebGPU and no WebGL, a missing canvas)
 /// are returned to JavaScript, which shows them on the page.
+///
+/// The renderer is wgpu where the browser's WebGPU gives an adapter and egui_glow on WebGL 2
+/// where it does not; `?renderer=glow` or `?renderer=wgpu` in the page's address asks for one.
+/// When wgpu cannot start after all, the page is drawn with glow on a fresh canvas.
 #[wasm_bindgen]
 pub async fn start(canvas_id: &str) -> Result<WebHandle, JsValue> {
     // Route `log` to the console once; a second start (tests) keeps the first logger.
     let _ = eframe::WebLogger::init(log::LevelFilter::Info);
-    let document = web_sys::window()
-        .and_then(|w| w.document())
+    let window = web_sys::window().ok_or_else(|| JsValue::from_str("no window"))?;
+    let document = window
+        .document()
         .ok_or_else(|| JsValue::from_str("no document"))?;
     let canvas = document
         .get_element_by_id(canvas_id)
         .ok_or_else(|| JsValue::from_str(&format!("no element with id {canvas_id:?}")))?
         .dyn_into::<web_sys::HtmlCanvasElement>()
         .map_err(|_| JsValue::from_str(&format!("#{canvas_id} is not a canvas")))?;
-    let runner = eframe::WebRunner::new();
-    runner
-        .start(
-            canvas,
-            eframe::WebOptions::default(),
-            Box::new(|cc| Ok(Box::new(RewardStudioApp::new(cc)))),
-        )
-        .await?;
-    let handle = WebHandle { runner };
+    let asked = window
+        .location()
+        .search()
+        .ok()
+        .and_then(|query| asked_renderer(&query));
+    let renderer = match asked {
+        Some(renderer) => renderer,
+        None if eframe::wgpu::util::is_browser_webgpu_supported().await => eframe::Renderer::Wgpu,
+        None => eframe::Renderer::Glow,
+    };
+    let (runner, renderer) = match start_runner(canvas.clone(), renderer).await {
+        Ok(runner) => (runner, renderer),
+        Err(error) if renderer == eframe::Renderer::Wgpu => {
+            log::warn!("WebGPU did not start ({error:?}); drawing with WebGL 2 instead");
+            // A canvas that has handed out a WebGPU context gives no WebGL one.
+            let fresh = canvas
+                .clone_node()?
+                .dyn_into::<web_sys::HtmlCanvasElement>()
+                .map_err(|_| JsValue::from_str("the canvas did not clone"))?;
+            canvas.replace_with_with_node_1(&fresh)?;
+            (
+                start_runner(fresh, eframe::Renderer::Glow).await?,
+                eframe::Renderer::Glow,
+            )
+        }
+        Err(error) => return Err(error),
+    };
+    log::info!("drawing with {renderer}");
+    let handle = WebHandle { runner, renderer };
     // A share link opened the page, or the fragment changes later (a link pasted into the
     // address bar of an open page).
     let location_hash = || {
@@ -286,4 +317,51 @@ pub async fn start(canvas_id: &str) -> Result<WebHandle, JsValue> {
     // The listener lives as long as the page.
     on_hash_change.forget();
     Ok(handle)
+}
+
+/// The renderer a page's query string asks for (`?renderer=glow`, `?renderer=wgpu`), if any.
+fn asked_renderer(query: &str) -> Option<eframe::Renderer> {
+    query
+        .trim_start_matches('?')
+        .split('&')
+        .find_map(|pair| pair.strip_prefix("renderer="))
+        .and_then(|name| name.parse().ok())
+}
+
+/// The app started on `canvas` with `renderer`.
+async fn start_runner(
+    canvas: web_sys::HtmlCanvasElement,
+    renderer: eframe::Renderer,
+) -> Result<eframe::WebRunner, JsValue> {
+    if renderer == eframe::Renderer::Glow {
+        webgl2_without_multisampling(&canvas)?;
+    }
+    let runner = eframe::WebRunner::new();
+    let options = eframe::WebOptions {
+        renderer,
+        ..eframe::WebOptions::default()
+    };
+    runner
+        .start(
+            canvas,
+            options,
+            Box::new(|cc| Ok(Box::new(RewardStudioApp::new(cc)))),
+        )
+        .await?;
+    Ok(runner)
+}
+
+/// Create the canvas's WebGL 2 context before eframe asks for it, without multisampling or a
+/// depth buffer: a canvas hands every later request its first context, and the defaults
+/// (4× multisampling, a depth buffer) cost a software rasteriser frames for nothing — egui
+/// feathers its own edges and draws no depth. (wgpu's WebGL backend asked for the same.)
+fn webgl2_without_multisampling(canvas: &web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
+    let attributes = js_sys::Object::new();
+    for (name, value) in [("antialias", false), ("depth", false)] {
+        js_sys::Reflect::set(&attributes, &name.into(), &value.into())?;
+    }
+    // None means no WebGL 2 here: eframe's own request then fails with its message (or falls
+    // back to WebGL 1).
+    let _context = canvas.get_context_with_context_options("webgl2", &attributes)?;
+    Ok(())
 }

@@ -4,8 +4,9 @@
 // asserts the app state (track, waypoints), that the canvas shows the track (not blank), picks a
 // track, watches the car drive, drops a .npy, compares the page's export download with the CLI's,
 // runs Python rewards in the page (Pyodide, against CPython, a raising and a hanging one, CEM to a
-// lap) and checks that the console shows no error. Writes screenshots and measurements.json into
-// target/e2e/.
+// lap), checks that the console shows no error, and that the page draws with each renderer:
+// glow on WebGL 2 without WebGPU (also when wgpu is asked for), wgpu where WebGPU is there.
+// Writes screenshots and measurements.json into target/e2e/.
 //
 // Usage (from the repository root, after scripts/test.sh built target/site): node web/e2e.mjs
 
@@ -14,7 +15,7 @@ import { existsSync, mkdirSync, readdirSync, readFileSync, statSync, writeFileSy
 import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
 import { PNG } from "pngjs";
-import { frameIntervalsMs, launchChromium, serveSite, timeToFirstFrameMs } from "./site.mjs";
+import { WEBGPU_FLAGS, frameIntervalsMs, launchChromium, serveSite, timeToFirstFrameMs } from "./site.mjs";
 
 const root = join(dirname(fileURLToPath(import.meta.url)), "..");
 const site = join(root, "target", "site");
@@ -28,6 +29,52 @@ function check(ok, what) {
   const at = ((Date.now() - started) / 1000).toFixed(1).padStart(6);
   console.log(`${at} s ${ok ? "ok  " : "FAIL"} ${what}`);
   if (!ok) failures.push(what);
+}
+
+// Whether a screenshot shows the opening view: the track, its centre line and the car's trail.
+function checkTrackDrawn(png, label) {
+  const counts = new Map();
+  let centreLine = 0;
+  let road = 0;
+  let trail = 0;
+  for (let i = 0; i < png.data.length; i += 4) {
+    const [r, g, b] = [png.data[i], png.data[i + 1], png.data[i + 2]];
+    const key = (r << 16) | (g << 8) | b;
+    counts.set(key, (counts.get(key) ?? 0) + 1);
+    if (r > 200 && g > 160 && b < 120) centreLine++; // yellow centre line / waypoints
+    if (Math.abs(r - g) < 8 && Math.abs(g - b) < 12 && r > 55 && r < 105) road++; // grey road
+    if (g > 150 && g - r > 40 && b < 200 && r < 190) trail++; // teal-to-green reward trail
+  }
+  const pixels = png.width * png.height;
+  const mostCommon = Math.max(...counts.values()) / pixels;
+  check(counts.size > 200, `${label}the screenshot is not blank (${counts.size} distinct colours)`);
+  check(mostCommon < 0.8, `${label}no single colour fills the page (${(mostCommon * 100).toFixed(1)} %)`);
+  check(centreLine > 300, `${label}the yellow centre line is drawn (${centreLine} px)`);
+  check(road > 20_000, `${label}the grey road is drawn (${road} px)`);
+  check(trail > 300, `${label}the car's reward-coloured trail is drawn (${trail} px)`);
+}
+
+// The page in a fresh context of `browser` at `query`: the renderer it reports and whether it
+// draws the opening view (a screenshot `name` in the output folder).
+async function checkRenderer(browser, query, expected, name, what) {
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+  try {
+    const page = await context.newPage();
+    const errors = [];
+    page.on("console", (msg) => { if (msg.type() === "error") errors.push(msg.text()); });
+    const ms = await timeToFirstFrameMs(page, url + query, 60_000).catch(() => null);
+    const renderer = ms === null ? null : await page.evaluate(() => window.reward_studio.renderer());
+    check(renderer === expected, `${what}: the page draws with ${renderer} (${ms} ms to the first frame)`);
+    // The opening episode plays on; wait for its trail, as step 4 does.
+    await page.waitForFunction(() => JSON.parse(window.reward_studio.status_json()).frames >= 3, null, { timeout: 30_000 }).catch(() => {});
+    await page.waitForTimeout(500);
+    const path = join(outDir, name);
+    await page.screenshot({ path });
+    checkTrackDrawn(PNG.sync.read(readFileSync(path)), `${name} (${expected}): `);
+    check(errors.length === 0, `${what}: no console errors${errors.length ? ": " + errors.join(" | ") : ""}`);
+  } finally {
+    await context.close();
+  }
 }
 
 // 1. Serve the build.
@@ -55,6 +102,9 @@ try {
   // Time to the first frame the app reports.
   const firstFrameMs = await timeToFirstFrameMs(page, url, 90_000).catch(() => null);
   check(firstFrameMs !== null, `a frame is drawn (${firstFrameMs} ms after navigation)`);
+  // Headless Chromium without a GPU offers no WebGPU adapter: the page draws on WebGL 2.
+  const renderer = await page.evaluate(() => window.reward_studio?.renderer());
+  check(renderer === "glow", `without WebGPU the page draws with glow on WebGL 2 (${renderer})`);
   // The static folder served precompressed: the page, its JS glue and the module came as brotli,
   // and what the first frame needed over the wire is the brotli siblings' size.
   const firstVisit = await page.evaluate(() => [
@@ -109,26 +159,7 @@ try {
   await page.waitForTimeout(500);
   const shot = join(outDir, "app.png");
   await page.screenshot({ path: shot });
-  const png = PNG.sync.read(readFileSync(shot));
-  const counts = new Map();
-  let centreLine = 0;
-  let road = 0;
-  let trail = 0;
-  for (let i = 0; i < png.data.length; i += 4) {
-    const [r, g, b] = [png.data[i], png.data[i + 1], png.data[i + 2]];
-    const key = (r << 16) | (g << 8) | b;
-    counts.set(key, (counts.get(key) ?? 0) + 1);
-    if (r > 200 && g > 160 && b < 120) centreLine++; // yellow centre line / waypoints
-    if (Math.abs(r - g) < 8 && Math.abs(g - b) < 12 && r > 55 && r < 105) road++; // grey road
-    if (g > 150 && g - r > 40 && b < 200 && r < 190) trail++; // teal-to-green reward trail
-  }
-  const pixels = png.width * png.height;
-  const mostCommon = Math.max(...counts.values()) / pixels;
-  check(counts.size > 200, `the screenshot is not blank (${counts.size} distinct colours)`);
-  check(mostCommon < 0.8, `no single colour fills the page (${(mostCommon * 100).toFixed(1)} %)`);
-  check(centreLine > 300, `the yellow centre line is drawn (${centreLine} px)`);
-  check(road > 20_000, `the grey road is drawn (${road} px)`);
-  check(trail > 300, `the car's reward-coloured trail is drawn (${trail} px)`);
+  checkTrackDrawn(PNG.sync.read(readFileSync(shot)), "");
   console.log(`screenshot: ${shot}`);
 
   const status_ = async () => JSON.parse(await page.evaluate(() => window.reward_studio.status_json()));
@@ -163,8 +194,7 @@ try {
   await page.waitForTimeout(300);
   const before = await screenshotPng("driving-1.png");
   const stepBefore = (await status_()).playback_step;
-  // 40 frames: ~5 s at the ~120 ms frames of Chromium 156 on SwiftShader (420 ms before the
-  // vendored egui-wgpu took its shader's untaken branch out: vendor/README.md).
+  // 40 frames: ~4 s at the ~85–120 ms frames of Chromium 156 on SwiftShader's WebGL 2.
   const intervals = await frameIntervalsMs(page, 40);
   // The CPU side of a frame (egui's logic, tessellation and the WebGL calls) as eframe
   // measures it, sampled while playing.
@@ -187,9 +217,9 @@ try {
   const p95 = intervals[Math.floor(intervals.length * 0.95)];
   console.log(`frame interval while playing: mean ${mean.toFixed(1)} ms, p95 ${p95.toFixed(1)} ms (${(1000 / mean).toFixed(1)} fps)`);
   // How much slower than the ≤ 300 ms (p95) frames the timing checks were tuned on this
-  // browser draws here (Chromium 156.0.8078.149 on SwiftShader: 112–124 ms with the vendored
-  // egui-wgpu, 440 ms, p95 533 ms with upstream's shader on an idle machine of our kind): their
-  // wall-clock bounds scale with it.
+  // browser draws here (Chromium 156.0.8078.149 on SwiftShader: 85–120 ms with glow, as with
+  // the vendored egui-wgpu on WebGL before; 440 ms, p95 533 ms with upstream's egui-wgpu shader
+  // on an idle machine of our kind): their wall-clock bounds scale with it.
   const slowness = Math.max(1, p95 / 300);
   check(firstFrameMs !== null && firstFrameMs < 3000 * slowness,
     `the first frame came within ${(3 * slowness).toFixed(1)} s (${firstFrameMs} ms; frames ${slowness.toFixed(2)}× the tuning's)`);
@@ -785,6 +815,16 @@ try {
   writeFileSync(join(outDir, "measurements.json"), JSON.stringify({ first_frame_ms: firstFrameMs, first_visit_bytes: firstVisitBytes, frame_interval_mean_ms: mean, frame_interval_p95_ms: p95, frame_cpu_mean_ms: cpuMean, wasm_raw: raw, wasm_gzip: gz, wasm_brotli: br, python, racing_line: racingLine }, null, 2));
 
   check(consoleErrors.length === 0, `no console errors${consoleErrors.length ? ": " + consoleErrors.join(" | ") : ""}`);
+
+  // 16. The other renderers: wgpu asked for where there is no WebGPU falls back to glow on a
+  // fresh canvas, and a Chromium with WebGPU (SwiftShader's Vulkan) draws with wgpu.
+  await checkRenderer(browser, "?renderer=wgpu", "glow", "fallback.png", "wgpu asked for without WebGPU");
+  const webgpuBrowser = await launchChromium(WEBGPU_FLAGS);
+  try {
+    await checkRenderer(webgpuBrowser, "", "wgpu", "webgpu.png", "with WebGPU");
+  } finally {
+    await webgpuBrowser.close();
+  }
   exitCode = failures.length === 0 ? 0 : 1;
 } catch (error) {
   console.error(`e2e: ${error.stack ?? error}`);

@@ -32,6 +32,15 @@ export const CHROMIUM_FLAGS = [
   "--disable-sync",
 ];
 
+// The same with WebGPU on SwiftShader's Vulkan (no `--disable-gpu`, which leaves WebGPU blank).
+export const WEBGPU_FLAGS = [
+  ...CHROMIUM_FLAGS.filter((flag) => flag !== "--disable-gpu"),
+  "--enable-unsafe-webgpu",
+  "--enable-features=Vulkan",
+  "--use-angle=swiftshader",
+  "--use-vulkan=swiftshader",
+];
+
 export function launchChromium(args = CHROMIUM_FLAGS) {
   return chromium.launch({ executablePath: "/usr/bin/chromium", headless: true, args });
 }
