@@ -73,11 +73,14 @@ mod bench {
             ..Default::default()
         };
         let frame = |app: &mut RewardStudioApp| {
-            let output = ctx.run_ui(input(), |ui| {
+            let mut output = ctx.run_ui(input(), |ui| {
                 for command in app.draw(ui) {
                     app.apply(command);
                 }
             });
+            // No renderer takes the font atlas here (epaint asserts, in debug builds, that
+            // someone did).
+            output.textures_delta.clear();
             let primitives = ctx.tessellate(output.shapes, output.pixels_per_point);
             primitives.len()
         };
