@@ -277,11 +277,9 @@ fn cem_learns_a_lap_from_a_python_reward() {
     let python: Rc<dyn RewardProgram> = Rc::new(program("drfc-default.py", &code).unwrap());
     let sim = Simulator::new(&track);
     let mut trainer = Trainer::new(&sim, python, TrainSettings::default());
-    let laps = (0..6)
-        .map(|_| trainer.iterate(&sim).unwrap().laps)
-        .max()
-        .unwrap();
-    assert!(laps >= 1, "no lap in 6 iterations");
+    // Stops at the first iteration with a lap (drfc-default.py laps in the second or third).
+    let lapped = (0..6).any(|_| trainer.iterate(&sim).unwrap().laps >= 1);
+    assert!(lapped, "no lap in 6 iterations");
 }
 
 fn reward_studio(args: &[&str]) -> Output {
@@ -370,6 +368,7 @@ fn the_class_based_community_reward_keeps_its_object_between_calls() {
 #[test]
 fn fix_makes_the_community_files_pass_flake8_names_what_it_cannot_and_keeps_what_they_pay() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let mut fixed_files = Vec::new();
     for (file, fixable) in [
         ("akielbowicz-RatesModel-K1.py", true),
         ("akielbowicz-RatesModel-L1.py", true),
@@ -394,17 +393,6 @@ fn fix_makes_the_community_files_pass_flake8_names_what_it_cannot_and_keeps_what
             assert!(stdout.contains("not fixed automatically: line"), "{stdout}");
             assert!(stdout.contains("imports \"time\""), "{stdout}");
         }
-        // flake8 itself, with the validator's flags, passes the fixed file.
-        let flake8 = Command::new("python3")
-            .args(["-m", "flake8", "--select=E,F", "--ignore=E5,E226,E261"])
-            .arg(&fixed)
-            .output()
-            .unwrap();
-        assert!(
-            flake8.status.success(),
-            "{file}: {}",
-            String::from_utf8_lossy(&flake8.stdout)
-        );
         // The fixed file pays what the original pays, call for call.
         let lap = |path: &std::path::Path| {
             let trace = dir.join("lap.jsonl");
@@ -429,7 +417,20 @@ fn fix_makes_the_community_files_pass_flake8_names_what_it_cannot_and_keeps_what
                 .collect::<Vec<_>>()
         };
         assert_eq!(lap(&fixed), lap(&original), "{file}");
+        fixed_files.push(fixed);
     }
+    // flake8 itself, with the validator's flags, passes every fixed file (one run: its
+    // messages name the file).
+    let flake8 = Command::new("python3")
+        .args(["-m", "flake8", "--select=E,F", "--ignore=E5,E226,E261"])
+        .args(&fixed_files)
+        .output()
+        .unwrap();
+    assert!(
+        flake8.status.success(),
+        "{}",
+        String::from_utf8_lossy(&flake8.stdout)
+    );
 }
 
 #[test]
