@@ -81,14 +81,28 @@ wasm_cargo() {
 # still prints its message and place), the page, the Python worker, Pyodide and the wheels,
 # and a brotli and a gzip copy of every text and wasm file — a self-contained static folder,
 # `target/site`, with relative URLs only (README "Publishing the web app").
+# What the site takes of npm's `pyodide` package.
+PYODIDE_FILES=(pyodide.mjs pyodide.asm.mjs pyodide.asm.wasm python_stdlib.zip pyodide-lock.json)
+
 build_web() {
     ensure_wasm_target
     ensure_wasm_bindgen
     ensure_node_packages
     step "building the web app (wasm, the web profile)"
+    # Pyodide's files do not depend on the module: their brotli and gzip siblings go into the
+    # compression cache while cargo compiles (brotli 11 of pyodide.asm.wasm is ~40 s of one
+    # core, which the compile leaves idle at times), and the precompress step below finds them
+    # there. Quietly: should it fail, that step compresses them itself.
+    local f pyodide=()
+    for f in "${PYODIDE_FILES[@]}"; do pyodide+=("$ROOT/web/node_modules/pyodide/$f"); done
+    node "$ROOT/web/compress.mjs" --warm "$ROOT/target/compressed" "${pyodide[@]}" \
+        > /dev/null 2>&1 &
+    local warming=$!
     # Clippy checks our crate beside the compile (scripts/clippy-beside-rustc.sh): its
     # warnings show here, and scripts/test.sh fails on them.
-    (cd "$ROOT" && wasm_cargo build --profile web --locked --target wasm32-unknown-unknown --lib)
+    (cd "$ROOT" && wasm_cargo build --profile web --locked --target wasm32-unknown-unknown --lib) \
+        || { wait "$warming"; return 1; }
+    wait "$warming" || true
     rm -rf "$SITE_DIR"
     mkdir -p "$SITE_DIR"
     wasm-bindgen --target web --no-typescript --remove-name-section --remove-producers-section \
@@ -103,10 +117,7 @@ build_web() {
     # the site's own origin; the page loads them only when a Python reward is first used.
     cp "$ROOT/web/python_worker.mjs" "$SITE_DIR/"
     mkdir -p "$SITE_DIR/pyodide"
-    local f
-    for f in pyodide.mjs pyodide.asm.mjs pyodide.asm.wasm python_stdlib.zip pyodide-lock.json; do
-        cp "$ROOT/web/node_modules/pyodide/$f" "$SITE_DIR/pyodide/"
-    done
+    cp "${pyodide[@]}" "$SITE_DIR/pyodide/"
     # The validator's flake8 and the fixer, as pure-Python wheels from PyPI (the versions the
     # DeepRacer-on-AWS validator runs), unpacked into Pyodide when first asked for.
     ensure_python_wheels

@@ -4,12 +4,15 @@
 // most static hosts do the same).
 //
 // Usage: node web/compress.mjs DIR [--cache CACHE_DIR] [--json OUT.json]
+//        node web/compress.mjs --warm CACHE_DIR FILE…
 //   Prints one line per file (raw, gzip and brotli bytes). With --cache, a file whose bytes
 //   were compressed before (same SHA-256) takes its siblings from CACHE_DIR instead of being
-//   compressed again: brotli 11 costs about 6 s of CPU a megabyte, and Pyodide's 13 MB never
+//   compressed again: brotli 11 costs about 4 s of CPU a megabyte, and Pyodide's 13 MB never
 //   change. Files are compressed in parallel on node's thread pool. --json writes the sizes.
+//   --warm only fills CACHE_DIR with the FILEs' siblings (nothing is written beside them): the
+//   web build runs it on Pyodide's files while cargo compiles the module.
 import { createHash } from "node:crypto";
-import { copyFileSync, existsSync, mkdirSync, readdirSync, readFileSync, statSync, writeFileSync } from "node:fs";
+import { copyFileSync, existsSync, mkdirSync, readdirSync, readFileSync, renameSync, statSync, writeFileSync } from "node:fs";
 import { join, relative } from "node:path";
 import { promisify } from "node:util";
 import { brotliCompress, constants, gzip } from "node:zlib";
@@ -34,52 +37,80 @@ function option(name) {
   return i > 0 ? process.argv[i + 1] : undefined;
 }
 
-const root = process.argv[2];
-if (!root || root.startsWith("--")) {
-  console.error("usage: node web/compress.mjs DIR [--cache CACHE_DIR] [--json OUT.json]");
+const warm = process.argv[2] === "--warm";
+const root = warm ? undefined : process.argv[2];
+const cache = warm ? process.argv[3] : option("--cache");
+const jsonOut = option("--json");
+if (warm ? !cache : !root || root.startsWith("--")) {
+  console.error("usage: node web/compress.mjs DIR [--cache CACHE_DIR] [--json OUT.json]\n" +
+    "       node web/compress.mjs --warm CACHE_DIR FILE…");
   process.exit(2);
 }
-const cache = option("--cache");
-const jsonOut = option("--json");
 if (cache) mkdirSync(cache, { recursive: true });
+
+// Written under a temporary name and renamed: a run killed halfway leaves no truncated file,
+// in the cache above all, where it would be copied into every later build.
+function writeWhole(path, bytes) {
+  writeFileSync(path + ".partial", bytes);
+  renameSync(path + ".partial", path);
+}
+
+// The file's siblings in the cache, compressed now unless its bytes were seen before.
+async function cached(bytes) {
+  const key = createHash("sha256").update(bytes).digest("hex");
+  const [br, gz] = [".br", ".gz"].map((suffix) => join(cache, key + suffix));
+  if (existsSync(br) && existsSync(gz)) return { br, gz, hit: true };
+  const [brBytes, gzBytes] = await compressed(bytes);
+  writeWhole(br, brBytes);
+  writeWhole(gz, gzBytes);
+  return { br, gz, hit: false };
+}
+
+function compressed(bytes) {
+  return Promise.all([
+    brotliAsync(bytes, {
+      params: {
+        [constants.BROTLI_PARAM_QUALITY]: 11,
+        [constants.BROTLI_PARAM_SIZE_HINT]: bytes.length,
+      },
+    }),
+    gzipAsync(bytes, { level: 9 }),
+  ]);
+}
 
 // The siblings of one file: from the cache when its bytes were seen, else compressed now.
 async function compress(path) {
   const bytes = readFileSync(path);
-  const key = createHash("sha256").update(bytes).digest("hex");
-  const cached = cache && [".br", ".gz"].every((s) => existsSync(join(cache, key + s)));
-  if (cached) {
-    copyFileSync(join(cache, key + ".br"), path + ".br");
-    copyFileSync(join(cache, key + ".gz"), path + ".gz");
+  let hit = false;
+  if (cache) {
+    const siblings = await cached(bytes);
+    copyFileSync(siblings.br, path + ".br");
+    copyFileSync(siblings.gz, path + ".gz");
+    hit = siblings.hit;
   } else {
-    const [br, gz] = await Promise.all([
-      brotliAsync(bytes, {
-        params: {
-          [constants.BROTLI_PARAM_QUALITY]: 11,
-          [constants.BROTLI_PARAM_SIZE_HINT]: bytes.length,
-        },
-      }),
-      gzipAsync(bytes, { level: 9 }),
-    ]);
-    writeFileSync(path + ".br", br);
-    writeFileSync(path + ".gz", gz);
-    if (cache) {
-      writeFileSync(join(cache, key + ".br"), br);
-      writeFileSync(join(cache, key + ".gz"), gz);
-    }
+    const [br, gz] = await compressed(bytes);
+    writeWhole(path + ".br", br);
+    writeWhole(path + ".gz", gz);
   }
   return {
     file: relative(root, path),
     raw: bytes.length,
     gzip: statSync(path + ".gz").size,
     brotli: statSync(path + ".br").size,
-    cached: Boolean(cached),
+    cached: hit,
   };
 }
 
-const wanted = [...files(root)].filter(
-  (path) => COMPRESSED.some((ext) => path.endsWith(ext)) && statSync(path).size >= 1024,
-);
+// What gets siblings: text, wasm and track files of 1 kB and more.
+const compressible = (path) => COMPRESSED.some((ext) => path.endsWith(ext)) && statSync(path).size >= 1024;
+
+if (warm) {
+  const paths = process.argv.slice(4).filter(compressible);
+  await Promise.all(paths.map((path) => cached(readFileSync(path))));
+  process.exit(0);
+}
+
+const wanted = [...files(root)].filter(compressible);
 const sizes = await Promise.all(wanted.map(compress));
 sizes.sort((a, b) => a.file.localeCompare(b.file));
 const mb = (n) => (n / 1e6).toFixed(2);
