@@ -353,8 +353,9 @@ async fn start_runner(
 
 /// Create the canvas's WebGL 2 context before eframe asks for it, without multisampling or a
 /// depth buffer: a canvas hands every later request its first context, and the defaults
-/// (4× multisampling, a depth buffer) cost a software rasteriser frames for nothing — egui
-/// feathers its own edges and draws no depth. (wgpu's WebGL backend asked for the same.)
+/// (multisampling, a depth buffer) cost a software rasteriser frames for nothing — egui
+/// feathers its own edges and draws no depth. (wgpu's WebGL backend asked for no multisampling
+/// either.)
 fn webgl2_without_multisampling(canvas: &web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
     let attributes = js_sys::Object::new();
     for (name, value) in [("antialias", false), ("depth", false)] {
