@@ -6,7 +6,7 @@
 #[cfg(not(target_arch = "wasm32"))]
 mod bench {
     use criterion::{Criterion, Throughput};
-    use reward_studio::deepracer::action_space::Action;
+    use reward_studio::deepracer::action_space::{Action, ActionSpace};
     use reward_studio::deepracer::params::ParamsBuilder;
     use reward_studio::drivers::{PurePursuit, Recorded};
     use reward_studio::reward::{RewardEngine, presets};
@@ -49,6 +49,30 @@ mod bench {
                 let mut engine = RewardEngine::new(design.clone());
                 black_box(
                     sim.run_episode(&mut PurePursuit::default(), &mut engine, 0.0)
+                        .steps
+                        .len(),
+                )
+            })
+        });
+        // A discrete space (the console's 7 × 2 grid): the driver keeps its action on some
+        // steps, and its prediction is then the last one moved on by a step.
+        let mut discrete = Simulator::new(&track);
+        discrete.action_space = ActionSpace::discrete_grid(30.0, 7, 2.0, 2);
+        let discrete_steps = discrete
+            .run_episode(
+                &mut PurePursuit::default(),
+                &mut RewardEngine::new(design.clone()),
+                0.0,
+            )
+            .steps
+            .len() as u64;
+        group.throughput(Throughput::Elements(discrete_steps));
+        group.bench_function("episode, pure pursuit driving, discrete actions", |b| {
+            b.iter(|| {
+                let mut engine = RewardEngine::new(design.clone());
+                black_box(
+                    discrete
+                        .run_episode(&mut PurePursuit::default(), &mut engine, 0.0)
                         .steps
                         .len(),
                 )

@@ -1,5 +1,7 @@
 //! [`PurePursuit`]: steer at a point ahead on a line, at a constant or curvature-based speed.
 
+use std::collections::VecDeque;
+
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
@@ -54,6 +56,94 @@ pub struct PurePursuit {
     /// The prediction's car stepper, kept while the model stays the one it steps (built once,
     /// not per predicted step: the same arithmetic as [`CarModel::step`]).
     stepper: Option<CarStepper>,
+    /// The last prediction, for the next step's.
+    prediction: Prediction,
+}
+
+/// The states a prediction stepped through, and the command it stepped them under.
+///
+/// When the car keeps its command (a discrete action space repeats an action for many steps),
+/// the car the next step starts from is, bit for bit, this prediction's first state — the
+/// simulator stepped the same state under the same command with the same stepper — so the
+/// next prediction is these states after the first, and one more step: one car step in place
+/// of five. The key is the state's bits and the command's, so a prediction is reused only
+/// where stepping afresh gives the very same states (a noisy step, a new episode or another
+/// command simply misses).
+#[derive(Clone, Debug, Default)]
+struct Prediction {
+    /// The speed's and the steering's bits.
+    command: Option<(u64, u64)>,
+    /// After each predicted step, in order.
+    states: VecDeque<CarState>,
+    /// The sine and cosine of the last state's step's end (a memo: any content is exact).
+    heading: HeadingCache,
+    /// How many predictions were the last one moved on by a step.
+    reused: u64,
+}
+
+impl Prediction {
+    /// The longest prediction kept (4 s at 15 Hz); a longer one is stepped afresh each time.
+    const KEPT_STEPS: u32 = 60;
+
+    /// `steps` steps of `stepper` from `car` under `command`, the last state and its heading.
+    fn predict(
+        &mut self,
+        stepper: &CarStepper,
+        car: &CarState,
+        command: Action,
+        steps: u32,
+    ) -> (CarState, HeadingCache) {
+        let step = |from: &CarState, heading: &mut HeadingCache| {
+            stepper.step_carrying(from, command.speed_mps, command.steering_angle_deg, heading)
+        };
+        if steps > Self::KEPT_STEPS {
+            let mut heading = HeadingCache::default();
+            let mut state = *car;
+            for _ in 0..steps {
+                state = step(&state, &mut heading);
+            }
+            return (state, heading);
+        }
+        let steps = steps as usize;
+        let key = Some((
+            command.speed_mps.to_bits(),
+            command.steering_angle_deg.to_bits(),
+        ));
+        let reusable = self.command == key
+            && self.states.len() == steps
+            && self
+                .states
+                .front()
+                .is_some_and(|first| same_bits(first, car));
+        if reusable {
+            self.states.pop_front();
+            self.reused += 1;
+        } else {
+            self.command = key;
+            self.states.clear();
+            self.heading = HeadingCache::default();
+        }
+        while self.states.len() < steps {
+            let next = step(self.states.back().unwrap_or(car), &mut self.heading);
+            self.states.push_back(next);
+        }
+        (*self.states.back().unwrap_or(car), self.heading)
+    }
+}
+
+/// Whether two car states are the same bits (`==` would equate −0 and 0).
+fn same_bits(a: &CarState, b: &CarState) -> bool {
+    let bits = |s: &CarState| {
+        [
+            s.pose.position_m.x,
+            s.pose.position_m.y,
+            s.pose.yaw_rad,
+            s.speed_mps,
+            s.steering_rad,
+        ]
+        .map(f64::to_bits)
+    };
+    bits(a) == bits(b)
 }
 
 impl Default for PurePursuit {
@@ -83,7 +173,14 @@ impl PurePursuit {
             steering_lead: 1.5,
             last_segment: None,
             stepper: None,
+            prediction: Prediction::default(),
         }
+    }
+
+    /// How many of this driver's predictions reused the one before (a step on from it rather
+    /// than five afresh).
+    pub fn predictions_reused(&self) -> u64 {
+        self.prediction.reused
     }
 
     pub fn with_line(mut self, line: Polyline) -> Self {
@@ -177,16 +274,12 @@ impl Driver for PurePursuit {
             if steps > 0 {
                 let stepper = match &self.stepper {
                     Some(stepper) if stepper.model() == view.model => stepper,
-                    _ => self.stepper.insert(view.model.stepper(STEP_SECS)),
+                    _ => {
+                        self.prediction.command = None;
+                        self.stepper.insert(view.model.stepper(STEP_SECS))
+                    }
                 };
-                for _ in 0..steps {
-                    predicted = stepper.step_carrying(
-                        &predicted,
-                        last.speed_mps,
-                        last.steering_angle_deg,
-                        &mut heading,
-                    );
-                }
+                (predicted, heading) = self.prediction.predict(stepper, view.car, last, steps);
             }
         }
         let mut wanted = self.wanted(view.track, view.model, &predicted, &mut heading);
@@ -263,6 +356,66 @@ pub fn max_curvature_ahead(line: &Polyline, s_m: f64, preview_m: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Reusing the last prediction changes no bit: every action of laps driven with it equals
+    /// the action a driver stepping its prediction afresh chooses from the same car — in a
+    /// discrete space (reused on most steps), a continuous one, and with steering noise (the car
+    /// is never where the prediction put it, so never reused).
+    #[test]
+    fn a_reused_prediction_chooses_the_very_actions_of_a_fresh_one() {
+        use crate::deepracer::action_space::ActionSpace;
+        use crate::deepracer::params::ParamsBuilder;
+        use crate::reward::{RewardEngine, presets};
+        use crate::sim::Simulator;
+        let track = crate::track::catalog::find("reinvent_base")
+            .and_then(|entry| entry.load().ok())
+            .expect("the embedded track");
+        let engine = RewardEngine::new(presets::preset("centerline").expect("a preset"));
+        let builder = ParamsBuilder::new(&track, 0.0);
+        let bits = |a: Action| (a.speed_mps.to_bits(), a.steering_angle_deg.to_bits());
+        let discrete = ActionSpace::discrete_grid(30.0, 7, 2.0, 2);
+        for (space, noise_deg, least_share) in [
+            (discrete.clone(), 0.0, 0.2),
+            (ActionSpace::default(), 0.0, 0.0),
+            (discrete, 2.0, 0.0),
+        ] {
+            let mut sim = Simulator::new(&track);
+            sim.action_space = space;
+            sim.steering_noise_deg = noise_deg;
+            sim.max_steps = 500;
+            let mut driver = PurePursuit::default();
+            let episode = sim.run_episode(&mut driver, &mut engine.clone(), 0.25);
+            let steps = &episode.steps;
+            let mut fresh = PurePursuit::default();
+            for (i, step) in steps.iter().enumerate() {
+                fresh.prediction = Prediction::default();
+                // The simulator hands step 3 on the action of the step before (PREPARE and
+                // step 2 have none).
+                let last_action = (i >= 2).then(|| steps[i - 1].action);
+                let view = DriverView {
+                    track: &track,
+                    model: &sim.model,
+                    action_space: &sim.action_space,
+                    car: &step.car,
+                    builder: &builder,
+                    reward: &engine,
+                    steps: (i + 1) as f64,
+                    last_action,
+                };
+                assert_eq!(bits(fresh.act(&view)), bits(step.action), "step {}", i + 1);
+                assert_eq!(fresh.predictions_reused(), 0);
+            }
+            // A discrete space keeps its action on a quarter of the steps here; a noisy step
+            // never lands where the prediction put the car.
+            let reused = driver.predictions_reused();
+            let share = reused as f64 / steps.len() as f64;
+            assert!(
+                share >= least_share && (noise_deg == 0.0 || reused == 0),
+                "{reused} of {} steps reused (noise {noise_deg}°)",
+                steps.len()
+            );
+        }
+    }
 
     #[test]
     fn the_profile_speed_is_the_least_between_here_and_the_preview() {
