@@ -162,12 +162,20 @@ impl ActionSpace {
         let Discrete { actions } = self else {
             return None;
         };
-        let cost = |a: &Action| a.scaled_distance2(wanted);
-        actions
-            .iter()
+        // Each cost once (`min_by` worked out both sides of every comparison). Costs are never
+        // NaN or −0, so `<` orders them as `total_cmp` does, and a strict `<` keeps the first.
+        let mut costs = actions.iter().map(|a| a.scaled_distance2(wanted));
+        let first = costs.next()?;
+        let (best, _) = costs
             .enumerate()
-            .min_by(|a, b| cost(a.1).total_cmp(&cost(b.1)))
-            .map(|(i, _)| i)
+            .fold((0, first), |(best, least), (i, cost)| {
+                if cost < least {
+                    (i + 1, cost)
+                } else {
+                    (best, least)
+                }
+            });
+        Some(best)
     }
 
     /// The action closest to `wanted`: the nearest discrete action
@@ -606,6 +614,57 @@ mod tests {
             speed_mps: 0.9,
         });
         assert_eq!((a.steering_angle_deg, a.speed_mps), (15.0, 1.0));
+    }
+
+    /// The nearest action is the first of the least costs, as `min_by` with `total_cmp` gave
+    /// it: wanted actions on and between the grid's (ties), outside it, and NaN or infinite.
+    #[test]
+    fn the_nearest_index_is_the_first_least_cost() {
+        let grid = ActionSpace::discrete_grid(30.0, 7, 2.0, 2);
+        let Discrete { actions } = &grid else {
+            unreachable!()
+        };
+        let by_min_by = |wanted: Action| {
+            let cost = |a: &Action| a.scaled_distance2(wanted);
+            actions
+                .iter()
+                .enumerate()
+                .min_by(|a, b| cost(a.1).total_cmp(&cost(b.1)))
+                .map(|(i, _)| i)
+        };
+        let mut count = 0;
+        let values = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0];
+        for i in -8..=8 {
+            for j in -2..=12 {
+                // Steps of 5° and 0.25 m/s: the grid's own actions and the midpoints between.
+                let mut wanted = vec![Action {
+                    steering_angle_deg: 5.0 * f64::from(i),
+                    speed_mps: 0.25 * f64::from(j),
+                }];
+                for v in values {
+                    wanted.push(Action {
+                        steering_angle_deg: v,
+                        speed_mps: 0.25 * f64::from(j),
+                    });
+                    wanted.push(Action {
+                        steering_angle_deg: 5.0 * f64::from(i),
+                        speed_mps: v,
+                    });
+                }
+                for w in wanted {
+                    assert_eq!(grid.nearest_index(w), by_min_by(w), "{w:?}");
+                    count += 1;
+                }
+            }
+        }
+        assert_eq!(count, 17 * 15 * 9);
+        // Ties: 15° lies halfway between the grid's 10° and 20°; the first wins.
+        let halfway = Action {
+            steering_angle_deg: 15.0,
+            speed_mps: 1.0,
+        };
+        assert_eq!(grid.nearest(halfway).steering_angle_deg, 10.0);
+        assert_eq!(ActionSpace::default().nearest_index(halfway), None);
     }
 
     #[test]
