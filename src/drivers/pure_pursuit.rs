@@ -114,7 +114,7 @@ impl Prediction {
             && self
                 .states
                 .front()
-                .is_some_and(|first| same_bits(first, car));
+                .is_some_and(|first| first.bits() == car.bits());
         if reusable {
             self.states.pop_front();
             self.reused += 1;
@@ -129,21 +129,6 @@ impl Prediction {
         }
         (*self.states.back().unwrap_or(car), self.heading)
     }
-}
-
-/// Whether two car states are the same bits (`==` would equate −0 and 0).
-fn same_bits(a: &CarState, b: &CarState) -> bool {
-    let bits = |s: &CarState| {
-        [
-            s.pose.position_m.x,
-            s.pose.position_m.y,
-            s.pose.yaw_rad,
-            s.speed_mps,
-            s.steering_rad,
-        ]
-        .map(f64::to_bits)
-    };
-    bits(a) == bits(b)
 }
 
 impl Default for PurePursuit {

@@ -93,6 +93,18 @@ impl CarState {
             steering_rad: 0.0,
         }
     }
+
+    /// Every field's bits, for comparing states exactly (`==` equates −0 and 0).
+    pub fn bits(&self) -> [u64; 5] {
+        [
+            self.pose.position_m.x,
+            self.pose.position_m.y,
+            self.pose.yaw_rad,
+            self.speed_mps,
+            self.steering_rad,
+        ]
+        .map(f64::to_bits)
+    }
 }
 
 /// The share of the way a first-order lag of time constant `tau_secs` moves in `h_secs`.
@@ -383,16 +395,6 @@ mod tests {
     /// crossings of ±π (where wrapping changes the yaw's bits and the cache must miss).
     #[test]
     fn carrying_the_heading_changes_no_bit() {
-        let bits = |c: &CarState| {
-            [
-                c.pose.position_m.x,
-                c.pose.position_m.y,
-                c.pose.yaw_rad,
-                c.speed_mps,
-                c.steering_rad,
-            ]
-            .map(f64::to_bits)
-        };
         let stepper = CarModel::default().stepper(1.0 / 15.0);
         let mut afresh = CarState::at_rest(BasePose {
             position_m: DVec2::new(0.3, -1.2),
@@ -406,7 +408,7 @@ mod tests {
             let speed_mps = 0.5 + (k % 11) as f64 * 0.3;
             let next = stepper.step(&afresh, speed_mps, steering_deg);
             carried = stepper.step_carrying(&carried, speed_mps, steering_deg, &mut heading);
-            assert_eq!(bits(&carried), bits(&next), "step {k}");
+            assert_eq!(carried.bits(), next.bits(), "step {k}");
             if (next.pose.yaw_rad - afresh.pose.yaw_rad).abs() > std::f64::consts::PI {
                 crossings += 1;
             }
