@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Run every test, installing what is missing on a fresh machine first:
 #   fmt, clippy -D warnings (native with the test build, wasm beside the web build's compile),
-#   native unit/integration/doc tests (incl. egui_kittest UI tests), Python checks, the web build
-#   with its page-weight budget, wasm tests in headless Chromium (wasm-bindgen-test-runner), and
-#   an end-to-end run of the web build, served precompressed from its static folder, in headless
-#   Chromium (Playwright).
+#   native unit/integration/doc tests (incl. egui_kittest UI tests) and each bench once, Python
+#   checks, the web build with its page-weight budget, wasm tests in headless Chromium
+#   (wasm-bindgen-test-runner), and an end-to-end run of the web build, served precompressed from
+#   its static folder, in headless Chromium (Playwright).
 # Nothing is skipped: a missing tool is installed, and any failure stops the run with non-zero exit.
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$ROOT"
@@ -42,7 +42,13 @@ with_clippy() {
         CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__" "$@"
 }
 timed "clippy (native) + test build" with_clippy cargo test --locked --all-targets --no-run
-timed "native tests" with_clippy cargo test --locked
+native_tests() {
+    with_clippy cargo test --locked
+    # Every benchmark once: without `--bench` on its command line criterion runs each a single
+    # time (~7 s in all), so a bench that panics fails here, not when someone measures.
+    with_clippy cargo test --locked --bench '*'
+}
+timed "native tests" native_tests
 python_checks() {
     python3 -m flake8 --max-line-length 110 tests/python web/serve.py
     # The export's template as a file, with the validator's flags (its filled copies are
