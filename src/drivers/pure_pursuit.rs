@@ -62,7 +62,7 @@ pub struct PurePursuit {
 
 /// The states a prediction stepped through, and the command it stepped them under.
 ///
-/// When the car keeps its command (a discrete action space repeats an action for many steps),
+/// When the car keeps its command (a discrete action space holds an action for a few steps),
 /// the car the next step starts from is, bit for bit, this prediction's first state — the
 /// simulator stepped the same state under the same command with the same stepper — so the
 /// next prediction is these states after the first, and one more step: one car step in place
@@ -344,8 +344,8 @@ mod tests {
 
     /// Reusing the last prediction changes no bit: every action of laps driven with it equals
     /// the action a driver stepping its prediction afresh chooses from the same car — in a
-    /// discrete space (reused on most steps), a continuous one, and with steering noise (the car
-    /// is never where the prediction put it, so never reused).
+    /// discrete space (reused on a quarter of the steps), a continuous one, and with steering
+    /// noise (the car is never where the prediction put it, so never reused).
     #[test]
     fn a_reused_prediction_chooses_the_very_actions_of_a_fresh_one() {
         use crate::deepracer::action_space::ActionSpace;
