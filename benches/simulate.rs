@@ -54,7 +54,7 @@ mod bench {
                 )
             })
         });
-        // A discrete space (the console's 7 × 2 grid): the driver keeps its action on some
+        // A discrete space (7 × 2, the console's generator): the driver keeps its action on some
         // steps, and its prediction is then the last one moved on by a step.
         let mut discrete = Simulator::new(&track);
         discrete.action_space = ActionSpace::discrete_grid(30.0, 7, 2.0, 2);

@@ -164,18 +164,14 @@ impl ActionSpace {
         };
         // Each cost once (`min_by` worked out both sides of every comparison). Costs are never
         // NaN or −0, so `<` orders them as `total_cmp` does, and a strict `<` keeps the first.
-        let mut costs = actions.iter().map(|a| a.scaled_distance2(wanted));
-        let first = costs.next()?;
-        let (best, _) = costs
-            .enumerate()
-            .fold((0, first), |(best, least), (i, cost)| {
-                if cost < least {
-                    (i + 1, cost)
-                } else {
-                    (best, least)
-                }
-            });
-        Some(best)
+        let mut best: Option<(usize, f64)> = None;
+        for (i, action) in actions.iter().enumerate() {
+            let cost = action.scaled_distance2(wanted);
+            if best.is_none_or(|(_, least)| cost < least) {
+                best = Some((i, cost));
+            }
+        }
+        best.map(|(i, _)| i)
     }
 
     /// The action closest to `wanted`: the nearest discrete action
