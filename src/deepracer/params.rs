@@ -242,7 +242,29 @@ impl<'t> ParamsBuilder<'t> {
         steps: f64,
         all_wheels_on_track: Option<bool>,
     ) -> Params {
-        let world_from_car = pose.world_from_car_transform();
+        let heading = math::sin_cos(pose.yaw_rad);
+        self.params_with_heading(
+            pose,
+            heading,
+            speed_mps,
+            steering_deg,
+            steps,
+            all_wheels_on_track,
+        )
+    }
+
+    /// [`Self::params`] given `math::sin_cos(pose.yaw_rad)`, for a caller that has it already
+    /// (the simulator: the car step before ended on it).
+    pub fn params_with_heading(
+        &mut self,
+        pose: &BasePose,
+        (sin, cos): (f64, f64),
+        speed_mps: f64,
+        steering_deg: f64,
+        steps: f64,
+        all_wheels_on_track: Option<bool>,
+    ) -> Params {
+        let world_from_car = pose.world_from_car_transform_with((sin, cos));
         let front = world_from_car(DVec2::new(FRONT_POINT_OFFSET_M, 0.0));
         let wheels = WHEEL_CENTRES_IN_CAR_M.map(&world_from_car);
         let wheels_in = wheels

@@ -158,8 +158,10 @@ impl<'t> Simulator<'t> {
                 last_action,
             });
             let prev_progress = builder.prev_progress();
-            let params = builder.params(
+            // The heading's sine and cosine are those the car step ended on (a `sin_cos` fewer).
+            let params = builder.params_with_heading(
                 &car.pose,
+                heading.sin_cos(car.pose.yaw_rad),
                 action.speed_mps,
                 action.steering_angle_deg,
                 steps_f,
@@ -292,6 +294,7 @@ impl Counters {
 mod tests {
     use super::*;
     use crate::track::catalog;
+    use std::f64::consts::PI;
 
     fn params_with_progress(progress: Progress, is_offtrack: bool) -> Params {
         let track = catalog::find("reinvent_base").unwrap().load().unwrap();
@@ -327,6 +330,39 @@ mod tests {
             assert_eq!(c.judge(&p, 5.1, 0.01, false), Status::InProgress);
         }
         assert_eq!(c.judge(&p, 5.1, 0.01, false), Status::Reversed);
+    }
+
+    #[test]
+    fn the_params_of_a_lap_are_those_built_afresh_from_its_poses() {
+        // The simulator hands the params the sine and cosine its car step ended on; a fresh
+        // builder fed the same poses in turn computes its own. A lap turns through ±π (the
+        // yaw's wrap, where the step's unwrapped end yaw is not the pose's): checked below.
+        let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+        let sim = Simulator::new(&track);
+        let design = crate::reward::presets::preset("paper").unwrap();
+        let lap = sim.run_episode(
+            &mut crate::drivers::PurePursuit::default(),
+            &mut crate::reward::RewardEngine::new(design),
+            0.0,
+        );
+        assert_eq!(lap.status, Status::LapComplete);
+        let crossings = lap
+            .steps
+            .windows(2)
+            .filter(|w| (w[1].car.pose.yaw_rad - w[0].car.pose.yaw_rad).abs() > PI)
+            .count();
+        assert!(crossings >= 1, "the lap never crosses ±π");
+        let mut builder = ParamsBuilder::new(&track, 0.0);
+        for (k, step) in lap.steps.iter().enumerate() {
+            let afresh = builder.params(
+                &step.car.pose,
+                step.action.speed_mps,
+                step.action.steering_angle_deg,
+                step.params.steps,
+                None,
+            );
+            assert_eq!(afresh, step.params, "step {}", k + 1);
+        }
     }
 
     #[test]
