@@ -173,7 +173,8 @@ async fn the_app_starts_on_a_canvas_and_draws_frames() {
 #[wasm_bindgen_test]
 fn simulation_speed_in_the_browser() {
     // The wasm half of `cargo bench --bench simulate`: a recorded pure-pursuit lap of re:Invent
-    // 2018 replayed through the car model, the params and the paper reward, for about a second.
+    // 2018 replayed through the car model, the params and the paper reward, for about a second;
+    // then pure pursuit driving it, for another.
     use reward_studio::deepracer::action_space::Action;
     use reward_studio::drivers::{PurePursuit, Recorded};
     use reward_studio::reward::{RewardEngine, presets};
@@ -201,6 +202,22 @@ fn simulation_speed_in_the_browser() {
     let secs = (js_sys::Date::now() - started) / 1000.0;
     console_log!(
         "simulate in wasm: {steps} steps in {secs:.2} s = {:.0} steps/s",
+        steps as f64 / secs
+    );
+    // The same lap with pure pursuit driving it, the driver's cost in the loop (the bench's
+    // "episode, pure pursuit driving").
+    let started = js_sys::Date::now();
+    let mut steps = 0usize;
+    while js_sys::Date::now() - started < 1000.0 {
+        let mut engine = RewardEngine::new(design.clone());
+        steps += sim
+            .run_episode(&mut PurePursuit::default(), &mut engine, 0.0)
+            .steps
+            .len();
+    }
+    let secs = (js_sys::Date::now() - started) / 1000.0;
+    console_log!(
+        "simulate in wasm, pure pursuit driving: {steps} steps in {secs:.2} s = {:.0} steps/s",
         steps as f64 / secs
     );
 }
