@@ -1,5 +1,6 @@
-//! Tests that run inside headless Chromium (`wasm-pack test --headless --chrome`): the core
-//! computes the same numbers in wasm, and the real eframe app starts on a canvas and draws.
+//! Tests that run inside headless Chromium (wasm-bindgen-test-runner, from `scripts/test.sh`):
+//! the core computes the same numbers in wasm, and the real eframe app starts on a canvas and
+//! draws.
 #![cfg(target_arch = "wasm32")]
 
 use reward_studio::track::catalog;
@@ -178,7 +179,7 @@ fn simulation_speed_in_the_browser() {
     use reward_studio::deepracer::action_space::Action;
     use reward_studio::drivers::{PurePursuit, Recorded};
     use reward_studio::reward::{RewardEngine, presets};
-    use reward_studio::sim::{Simulator, Status};
+    use reward_studio::sim::{Driver, Simulator, Status};
     let track = catalog::find("reinvent_base").unwrap().load().unwrap();
     let sim = Simulator::new(&track);
     let design = presets::preset("paper").unwrap();
@@ -190,36 +191,28 @@ fn simulation_speed_in_the_browser() {
     assert_eq!(lap.status, Status::LapComplete);
     assert!((260..280).contains(&lap.steps.len()), "{}", lap.steps.len());
     let actions: Vec<Action> = lap.steps.iter().map(|s| s.action).collect();
-    let started = js_sys::Date::now();
-    let mut steps = 0usize;
-    while js_sys::Date::now() - started < 1000.0 {
-        let mut engine = RewardEngine::new(design.clone());
-        steps += sim
-            .run_episode(&mut Recorded::new(actions.clone()), &mut engine, 0.0)
-            .steps
-            .len();
-    }
-    let secs = (js_sys::Date::now() - started) / 1000.0;
-    console_log!(
-        "simulate in wasm: {steps} steps in {secs:.2} s = {:.0} steps/s",
-        steps as f64 / secs
-    );
-    // The same lap with pure pursuit driving it, the driver's cost in the loop (the bench's
-    // "episode, pure pursuit driving").
-    let started = js_sys::Date::now();
-    let mut steps = 0usize;
-    while js_sys::Date::now() - started < 1000.0 {
-        let mut engine = RewardEngine::new(design.clone());
-        steps += sim
-            .run_episode(&mut PurePursuit::default(), &mut engine, 0.0)
-            .steps
-            .len();
-    }
-    let secs = (js_sys::Date::now() - started) / 1000.0;
-    console_log!(
-        "simulate in wasm, pure pursuit driving: {steps} steps in {secs:.2} s = {:.0} steps/s",
-        steps as f64 / secs
-    );
+    // Episodes for about a second with each driver: the lap's actions replayed, then pure
+    // pursuit driving it (its cost in the loop, as the bench's "episode, pure pursuit driving").
+    let steps_per_sec = |label: &str, new_driver: &dyn Fn() -> Box<dyn Driver>| {
+        let started = js_sys::Date::now();
+        let mut steps = 0usize;
+        while js_sys::Date::now() - started < 1000.0 {
+            let mut engine = RewardEngine::new(design.clone());
+            steps += sim
+                .run_episode(&mut *new_driver(), &mut engine, 0.0)
+                .steps
+                .len();
+        }
+        let secs = (js_sys::Date::now() - started) / 1000.0;
+        console_log!(
+            "simulate in wasm{label}: {steps} steps in {secs:.2} s = {:.0} steps/s",
+            steps as f64 / secs
+        );
+    };
+    steps_per_sec("", &|| Box::new(Recorded::new(actions.clone())));
+    steps_per_sec(", pure pursuit driving", &|| {
+        Box::new(PurePursuit::default())
+    });
 }
 
 #[wasm_bindgen_test]
