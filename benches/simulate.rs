@@ -44,39 +44,23 @@ mod bench {
                 black_box(sim.rollout(&mut driver, &mut engine, 0.0, 0).unwrap().steps)
             })
         });
+        // A lap driven by pure pursuit with a fresh engine: its length in steps.
+        let pure_pursuit_lap = |sim: &Simulator| {
+            let mut engine = RewardEngine::new(design.clone());
+            sim.run_episode(&mut PurePursuit::default(), &mut engine, 0.0)
+                .steps
+                .len()
+        };
         group.bench_function("episode, pure pursuit driving", |b| {
-            b.iter(|| {
-                let mut engine = RewardEngine::new(design.clone());
-                black_box(
-                    sim.run_episode(&mut PurePursuit::default(), &mut engine, 0.0)
-                        .steps
-                        .len(),
-                )
-            })
+            b.iter(|| black_box(pure_pursuit_lap(&sim)))
         });
         // A discrete space (7 × 2, the console's generator): the driver keeps its action on some
         // steps, and its prediction is then the last one moved on by a step.
         let mut discrete = Simulator::new(&track);
         discrete.action_space = ActionSpace::discrete_grid(30.0, 7, 2.0, 2);
-        let discrete_steps = discrete
-            .run_episode(
-                &mut PurePursuit::default(),
-                &mut RewardEngine::new(design.clone()),
-                0.0,
-            )
-            .steps
-            .len() as u64;
-        group.throughput(Throughput::Elements(discrete_steps));
+        group.throughput(Throughput::Elements(pure_pursuit_lap(&discrete) as u64));
         group.bench_function("episode, pure pursuit driving, discrete actions", |b| {
-            b.iter(|| {
-                let mut engine = RewardEngine::new(design.clone());
-                black_box(
-                    discrete
-                        .run_episode(&mut PurePursuit::default(), &mut engine, 0.0)
-                        .steps
-                        .len(),
-                )
-            })
+            b.iter(|| black_box(pure_pursuit_lap(&discrete)))
         });
         group.finish();
         // The driver's own cost per step: pure pursuit choosing the action of every step of
