@@ -9,7 +9,7 @@ use serde_json::{Value, json};
 
 use crate::analysis::run::{RunAnalysis, analyze, iterations_csv, number_or_dash as cell};
 use crate::deepracer::action_space::ActionSpace;
-use crate::deepracer::archive::Unpacker;
+use crate::deepracer::archive::{DEFAULT_UNPACK_LIMIT_BYTES, Unpacked, Unpacker, format_bytes};
 use crate::deepracer::run::track_match::{self, MatchedBy, TrackMatch};
 use crate::deepracer::run::{Phase, Run, RunReader};
 use crate::sim::Simulator;
@@ -41,10 +41,47 @@ pub struct AnalyzeArgs {
     /// Write the per-iteration table as CSV to this file.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
+    /// The most one archive or file may unpack to (`2GiB`, `512MiB`, `100kB`… or bytes);
+    /// one that would unpack to more is refused. The default is 2 GiB (2147483648 bytes).
+    #[arg(long, value_name = "SIZE", default_value_t = DEFAULT_UNPACK_LIMIT_BYTES, value_parser = parse_size)]
+    max_unpacked: u64,
 }
 
-/// Read every path into one run; errors name the file.
-pub fn read_run(paths: &[PathBuf]) -> Result<Run, String> {
+/// `2GiB`, `512 MiB`, `1.5GB`, `4096`: a size in bytes (binary units for `KiB`…, decimal for
+/// `kB`…).
+pub fn parse_size(text: &str) -> Result<u64, String> {
+    let text = text.trim();
+    let split = text
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(text.len());
+    let (number, unit) = text.split_at(split);
+    let scale: u64 = match unit.trim().to_ascii_lowercase().as_str() {
+        "" | "b" => 1,
+        "kb" => 1_000,
+        "mb" => 1_000_000,
+        "gb" => 1_000_000_000,
+        "kib" => 1 << 10,
+        "mib" => 1 << 20,
+        "gib" => 1 << 30,
+        other => {
+            return Err(format!(
+                "{other:?} is not a size unit (KiB, MiB, GiB, kB, MB, GB)"
+            ));
+        }
+    };
+    let value: f64 = number
+        .parse()
+        .map_err(|_| format!("{text:?} is not a size (for example 2GiB or 512MiB)"))?;
+    let bytes = value * scale as f64;
+    if !(bytes.is_finite() && bytes >= 1.0 && bytes <= u64::MAX as f64) {
+        return Err(format!("{text:?} is not a size of at least one byte"));
+    }
+    Ok(bytes as u64)
+}
+
+/// Read every path into one run, each unpacking to at most `limit_bytes`; errors name the
+/// file.
+pub fn read_run(paths: &[PathBuf], limit_bytes: u64) -> Result<Run, String> {
     let mut reader = RunReader::default();
     for path in paths {
         if path.is_dir() {
@@ -53,10 +90,10 @@ pub fn read_run(paths: &[PathBuf]) -> Result<Run, String> {
             files.sort();
             for file in files {
                 let inside = file.strip_prefix(path).unwrap_or(&file);
-                add_file(&mut reader, &file, &inside.to_string_lossy())?;
+                add_file(&mut reader, &file, &inside.to_string_lossy(), limit_bytes)?;
             }
         } else {
-            add_file(&mut reader, path, &path.to_string_lossy())?;
+            add_file(&mut reader, path, &path.to_string_lossy(), limit_bytes)?;
         }
     }
     let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
@@ -77,19 +114,40 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
     Ok(())
 }
 
-fn add_file(reader: &mut RunReader, file: &Path, name: &str) -> Result<(), String> {
+fn add_file(
+    reader: &mut RunReader,
+    file: &Path,
+    name: &str,
+    limit_bytes: u64,
+) -> Result<(), String> {
+    // A file larger than the limit would unpack to more than it: refused before it is read.
+    let size = std::fs::metadata(file)
+        .map_err(|e| format!("{}: {e}", file.display()))?
+        .len();
+    if size > limit_bytes {
+        return Err(format!(
+            "{}: {} bytes, more than the {} one file may unpack to (--max-unpacked)",
+            file.display(),
+            size,
+            format_bytes(limit_bytes)
+        ));
+    }
     let bytes = std::fs::read(file).map_err(|e| format!("{}: {e}", file.display()))?;
-    let mut unpacker = Unpacker::open(name, bytes).map_err(|e| e.to_string())?;
-    while let Some(member) = unpacker.next_member_under_name() {
-        match member {
-            Ok(member) => reader.add(member),
-            Err(e) => {
+    let mut unpacker = Unpacker::with_limit(name, bytes, limit_bytes)
+        .map_err(|e| e.to_string())?
+        .keeping(RunReader::wants);
+    loop {
+        match unpacker.advance_under_name(u64::MAX) {
+            Unpacked::Member(member) => reader.add(member),
+            Unpacked::Skipped(path) => reader.add_skipped(path),
+            Unpacked::Partial => {}
+            Unpacked::Failed(e) => {
                 eprintln!("reward-studio: {e} (the files before it are read)");
                 reader.add_error(&e);
             }
+            Unpacked::End => return Ok(()),
         }
     }
-    Ok(())
 }
 
 /// The track to replay on: `--track`, else the one the logs identify.
@@ -127,7 +185,7 @@ fn rescorer(args: &AnalyzeArgs) -> Result<Option<LoadedReward>, String> {
 }
 
 pub fn run(args: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), String> {
-    let run = read_run(&args.paths)?;
+    let run = read_run(&args.paths, args.max_unpacked)?;
     for (file, skipped) in &run.skipped {
         eprintln!("reward-studio: {file}: {skipped} (skipped)");
     }

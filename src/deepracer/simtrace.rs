@@ -244,6 +244,12 @@ impl fmt::Display for LogError {
 
 impl std::error::Error for LogError {}
 
+/// The largest episode number a row may carry. A worker's episodes are numbered from 0, and
+/// replaying a log makes a round-robin start for every number up to the largest
+/// ([`crate::sim::replay::round_robin_starts`]): a day of training is some thousands of
+/// episodes a worker, so a million is far above any real run and costs 8 MB of starts.
+pub const MAX_EPISODE: i64 = 1_000_000;
+
 /// The 17 columns every simtrace layout starts with, in order.
 const COLUMNS_17: [&str; 17] = [
     "episode",
@@ -510,9 +516,15 @@ fn row_from_fields(
         steering_deg = steering_deg.to_degrees();
     }
     let closest = int(12)?;
+    let episode = int(0)?;
+    if episode > MAX_EPISODE {
+        return Err(format!(
+            "episode is {episode}, more than the {MAX_EPISODE} a log can number"
+        ));
+    }
     Ok(LogRow {
         line,
-        episode: int(0)?,
+        episode,
         steps: num(1)?,
         x_m: num(2)?,
         y_m: num(3)?,

@@ -62,7 +62,9 @@ impl Corridor {
         if !track.is_closed() {
             return Err(RacelineError::NotALoop);
         }
-        let track = track.without_duplicate_waypoints();
+        let track = track
+            .without_duplicate_waypoints()
+            .map_err(RacelineError::Track)?;
         let centre = track.waypoints_m();
         let inner = track.inner_border_m();
         let outer = track.outer_border_m();

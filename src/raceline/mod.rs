@@ -119,6 +119,8 @@ pub enum RacelineError {
     Solver(String),
     /// The line still cuts within the margin after tightening, at `s_m`.
     Clearance { s_m: f64, clearance_m: f64 },
+    /// The track less its duplicate rows is no track (too few rows left).
+    Track(crate::track::TrackError),
 }
 
 impl fmt::Display for RacelineError {
@@ -144,6 +146,7 @@ impl fmt::Display for RacelineError {
                 "the racing line comes within {clearance_m:.3} m of a border {s_m:.2} m along \
                  the centre line, inside the margin"
             ),
+            Self::Track(e) => write!(f, "the track without its duplicate rows: {e}"),
         }
     }
 }

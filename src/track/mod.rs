@@ -251,7 +251,10 @@ impl Track {
     /// The community simulator's `_sanitize_waypoints` (≥ 2026-03-12): drop rows whose centre is
     /// within 1e-9 m of the previous row, keeping the closing row. AWS keeps duplicates; this is
     /// the switch for the newer behaviour.
-    pub fn without_duplicate_waypoints(&self) -> Self {
+    ///
+    /// What is left must still be a track: `[[0,0],[4,0],[4,0],[0,0]]` keeps three rows, too
+    /// few ([`TrackError::TooFewPoints`]).
+    pub fn without_duplicate_waypoints(&self) -> Result<Self, TrackError> {
         let n = self.waypoints_m().len();
         let keep: Vec<usize> = (0..n)
             .filter(|&i| {
@@ -262,7 +265,7 @@ impl Track {
             .collect();
         if keep.len() == n {
             // Nothing to drop: the track as it is (building one again costs its indexes).
-            return self.clone();
+            return Ok(self.clone());
         }
         let pick = |p: &[DVec2]| keep.iter().map(|&i| p[i]).collect::<Vec<_>>();
         Self::new(
@@ -270,7 +273,6 @@ impl Track {
             pick(self.inner_border_m()),
             pick(self.outer_border_m()),
         )
-        .expect("dropping duplicate rows keeps a valid track valid")
     }
 
     pub fn centre_line(&self) -> &Polyline {

@@ -35,8 +35,9 @@ impl F64Matrix {
 /// What is wrong with a `.npy` file.
 #[derive(Clone, Debug, PartialEq)]
 pub enum NpyError {
-    /// Fewer bytes than the fixed preamble needs.
-    Truncated { needed: usize, found: usize },
+    /// Fewer bytes than the preamble and the header it declares need (`u64`: a v2 header's
+    /// declared length can pass `usize` on 32-bit targets).
+    Truncated { needed: u64, found: u64 },
     /// The file does not start with `\x93NUMPY`.
     BadMagic,
     /// A format version other than 1.0, 2.0 or 3.0.
@@ -94,7 +95,7 @@ pub fn read_f64_matrix(bytes: &[u8]) -> Result<F64Matrix, NpyError> {
         if bytes.len() < MAGIC.len() && MAGIC.starts_with(bytes) {
             return Err(NpyError::Truncated {
                 needed: 10,
-                found: bytes.len(),
+                found: bytes.len() as u64,
             });
         }
         return Err(NpyError::BadMagic);
@@ -102,31 +103,33 @@ pub fn read_f64_matrix(bytes: &[u8]) -> Result<F64Matrix, NpyError> {
     if bytes.len() < 10 {
         return Err(NpyError::Truncated {
             needed: 10,
-            found: bytes.len(),
+            found: bytes.len() as u64,
         });
     }
     let (major, minor) = (bytes[6], bytes[7]);
     let (header_len, header_start) = match (major, minor) {
-        (1, 0) => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
+        (1, 0) => (u64::from(u16::from_le_bytes([bytes[8], bytes[9]])), 10u64),
         (2, 0) | (3, 0) => {
             if bytes.len() < 12 {
                 return Err(NpyError::Truncated {
                     needed: 12,
-                    found: bytes.len(),
+                    found: bytes.len() as u64,
                 });
             }
-            let len = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize;
-            (len, 12)
+            let len = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
+            (u64::from(len), 12)
         }
         _ => return Err(NpyError::UnsupportedVersion { major, minor }),
     };
-    let data_start = header_start + header_len;
-    if bytes.len() < data_start {
+    // In u64: 12 + a v2 header's 0xffff_ffff passes a 32-bit usize.
+    let needed = header_start + header_len;
+    if (bytes.len() as u64) < needed {
         return Err(NpyError::Truncated {
-            needed: data_start,
-            found: bytes.len(),
+            needed,
+            found: bytes.len() as u64,
         });
     }
+    let (header_start, data_start) = (header_start as usize, needed as usize);
     let header = std::str::from_utf8(&bytes[header_start..data_start])
         .map_err(|_| NpyError::BadHeader("header is not ASCII text".to_owned()))?;
     let header = Header::parse(header)?;
@@ -349,6 +352,20 @@ mod tests {
             Err(NpyError::DataLength {
                 expected: 96,
                 found: 40
+            })
+        );
+    }
+
+    /// A v2 header that declares 0xffff_ffff bytes: 12 + that overflowed a 32-bit `usize`
+    /// (wasm32) before the sum was taken in u64.
+    #[test]
+    fn a_header_length_past_the_file_is_truncated_not_an_overflow() {
+        let bytes = b"\x93NUMPY\x02\x00\xff\xff\xff\xff";
+        assert_eq!(
+            read_f64_matrix(bytes),
+            Err(NpyError::Truncated {
+                needed: 12 + 0xffff_ffff,
+                found: 12
             })
         );
     }

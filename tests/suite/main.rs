@@ -22,4 +22,5 @@ mod source;
 mod tracks;
 mod train;
 mod ui;
+mod untrusted;
 mod vendored;

@@ -255,7 +255,7 @@ fn oval_track_duplicate_waypoint_follows_the_simulator_rule() {
     assert_eq!(track.closest_waypoints(nd), [67, 68]);
     assert_eq!(track.closest_waypoints(nd - 1e-9), [65, 66]);
     // The community simulator's rule drops the copy: one waypoint fewer, same length.
-    let sanitized = track.without_duplicate_waypoints();
+    let sanitized = track.without_duplicate_waypoints().unwrap();
     assert_eq!(sanitized.waypoints_m().len(), 101);
     assert_eq!(sanitized.length_m(), track.length_m());
 }

@@ -5,7 +5,7 @@
 use std::collections::VecDeque;
 use std::rc::Rc;
 
-use crate::deepracer::archive::Unpacker;
+use crate::deepracer::archive::{DEFAULT_UNPACK_LIMIT_BYTES, Unpacked, Unpacker};
 use crate::deepracer::run::track_match::TrackMatch;
 use crate::deepracer::run::{Run, RunReader, StepFile};
 use crate::deepracer::simtrace::LogRow;
@@ -93,10 +93,14 @@ pub struct LogJob {
     current: Option<(u64, Unpacker)>,
     /// The unpacker's progress before the member being parsed was read.
     member_start: f64,
+    /// Where the member being unpacked began.
+    next_member_start: f64,
     steps: Option<StepFile>,
     reader: RunReader,
     /// Room for the run's steps was made from an estimate of its size.
     reserved: bool,
+    /// The most one input may unpack to.
+    limit_bytes: u64,
 }
 
 impl LogJob {
@@ -122,10 +126,18 @@ impl LogJob {
             done_bytes: 0,
             current: None,
             member_start: 0.0,
+            next_member_start: 0.0,
             steps: None,
             reader: RunReader::default(),
             reserved: false,
+            limit_bytes: DEFAULT_UNPACK_LIMIT_BYTES,
         }
+    }
+
+    /// Each input unpacks to at most `limit_bytes` ([`DEFAULT_UNPACK_LIMIT_BYTES`] unless set).
+    pub fn with_limit(mut self, limit_bytes: u64) -> Self {
+        self.limit_bytes = limit_bytes;
+        self
     }
 
     /// The share read, 0 to 1.
@@ -171,25 +183,36 @@ impl LogJob {
                 continue;
             }
             if let Some((size, unpacker)) = self.current.as_mut() {
-                self.member_start = unpacker.progress();
-                match unpacker.next_member_under_name() {
-                    Some(Ok(member)) => {
-                        spent += member.bytes.len();
+                // Bytes inflated count, whether a member is kept, read past or not yet whole.
+                let before = unpacker.unpacked_bytes();
+                let budget = (budget_bytes - spent) as u64;
+                let unpacked = unpacker.advance_under_name(budget);
+                spent += (unpacker.unpacked_bytes() - before) as usize;
+                let now = unpacker.progress();
+                match unpacked {
+                    Unpacked::Partial => continue,
+                    Unpacked::Member(member) => {
+                        self.member_start = self.next_member_start;
                         self.steps = self.reader.open(member);
                     }
-                    Some(Err(e)) => self.reader.add_error(&e),
-                    None => {
+                    Unpacked::Skipped(path) => self.reader.add_skipped(path),
+                    Unpacked::Failed(e) => self.reader.add_error(&e),
+                    Unpacked::End => {
                         self.done_bytes += *size;
                         self.current = None;
                     }
                 }
+                self.next_member_start = now;
                 continue;
             }
             match self.inputs.pop_front() {
                 Some((name, bytes)) => {
                     let size = bytes.len() as u64;
-                    match Unpacker::open(&name, bytes) {
-                        Ok(unpacker) => self.current = Some((size, unpacker)),
+                    match Unpacker::with_limit(&name, bytes, self.limit_bytes) {
+                        Ok(unpacker) => {
+                            self.next_member_start = 0.0;
+                            self.current = Some((size, unpacker.keeping(RunReader::wants)));
+                        }
                         Err(e) => {
                             self.done_bytes += size;
                             self.reader.add_error(&e);

@@ -508,7 +508,9 @@ impl LoadedTrack {
             }
         };
         let track = if state.drop_duplicate_waypoints {
-            track.without_duplicate_waypoints()
+            track
+                .without_duplicate_waypoints()
+                .map_err(|e| format!("{id} without its duplicate waypoints: {e}"))?
         } else {
             track
         };

@@ -369,18 +369,34 @@ impl RunReader {
             .reserve_exact(total.saturating_sub(self.rows.len()));
     }
 
+    /// Whether a run has a use for a file, from its path and its first bytes: text of a kind
+    /// it reads (by the name), with no NUL byte in its head (text never has one). The
+    /// [`Unpacker`](crate::deepracer::archive::Unpacker) filter: what is turned down is never
+    /// held in memory.
+    ///
+    /// ```
+    /// use reward_studio::deepracer::run::RunReader;
+    /// assert!(RunReader::wants("logs/robomaker.log", b"[INFO] SIM_TRACE_LOG:"));
+    /// assert!(!RunReader::wants("zeros", &[0; 512]));
+    /// assert!(!RunReader::wants("model/model.pb", b"\x08\x01"));
+    /// ```
+    pub fn wants(path: &str, head: &[u8]) -> bool {
+        let name = path.rsplit('/').next().unwrap_or(path);
+        is_text_kind(&name.to_lowercase()) && !head.contains(&0)
+    }
+
+    /// A file the unpacker read past ([`RunReader::wants`] turned it down): listed as not used.
+    pub fn add_skipped(&mut self, path: String) {
+        self.files.push(RunFile {
+            path,
+            kind: FileKind::NotUsed,
+        });
+    }
+
     fn read(&mut self, path: &str, bytes: Vec<u8>) -> Read {
         let name = path.rsplit('/').next().unwrap_or(path);
         let lower = name.to_lowercase();
-        let text_kind = lower.ends_with(".csv")
-            || lower.ends_with(".log")
-            || lower.ends_with(".txt")
-            || lower.ends_with(".json")
-            || lower.ends_with(".py")
-            || lower.ends_with(".yaml")
-            || lower.ends_with(".yml")
-            || !lower.contains('.');
-        if !text_kind {
+        if !is_text_kind(&lower) {
             return Read::Done(FileKind::NotUsed);
         }
         let text = match String::from_utf8(bytes) {
@@ -591,6 +607,15 @@ impl RunReader {
             reward_function: self.reward_function,
         })
     }
+}
+
+/// A file name (lower case) of a kind a run's files can be: CSV, log, text, JSON, Python,
+/// YAML, or no extension (robomaker's logs).
+fn is_text_kind(lower: &str) -> bool {
+    [".csv", ".log", ".txt", ".json", ".py", ".yaml", ".yml"]
+        .iter()
+        .any(|ext| lower.ends_with(ext))
+        || !lower.contains('.')
 }
 
 /// `12-iteration.csv` → 12.
