@@ -69,9 +69,10 @@ impl Default for DrawnTrack {
 pub const WIDTH_RANGE_M: (f64, f64) = (0.3, 3.0);
 /// Allowed waypoint spacings (m).
 pub const SPACING_RANGE_M: (f64, f64) = (0.05, 1.0);
-/// At most this many control points and waypoints.
+/// At most this many control points; the waypoints are held to the limit of every track
+/// ([`crate::track::MAX_WAYPOINTS`]).
 pub const MAX_CONTROLS: usize = 500;
-pub const MAX_WAYPOINTS: usize = 10_000;
+pub use crate::track::MAX_WAYPOINTS;
 /// Control points lie within this distance of the origin on each axis (10 km).
 pub const MAX_COORDINATE_M: f64 = 10_000.0;
 /// Spline samples per control segment before the even resampling.

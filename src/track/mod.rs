@@ -57,6 +57,10 @@ pub enum TrackError {
     TooFewPoints {
         found: usize,
     },
+    /// More rows than [`MAX_WAYPOINTS`].
+    TooManyPoints {
+        found: usize,
+    },
     /// A NaN or infinite value at `row` (0-based), in the named column.
     NonFinite {
         row: usize,
@@ -91,6 +95,11 @@ impl fmt::Display for TrackError {
             Self::TooFewPoints { found } => {
                 write!(f, "only {found} waypoints, a track needs at least 4")
             }
+            Self::TooManyPoints { found } => write!(
+                f,
+                "{found} waypoints, more than the {MAX_WAYPOINTS} a track may have (the \
+                 official tracks have at most 401)"
+            ),
             Self::NonFinite { row, column } => {
                 write!(f, "row {row}, column {column}: value is NaN or infinite")
             }
@@ -126,6 +135,12 @@ impl From<NpyError> for TrackError {
     }
 }
 
+/// The most rows a track may have: 25 times the official track with the most (Belille, 401),
+/// and what a drawing at the finest spacing reaches on a 500 m loop. Loading a track costs
+/// about linear time in its rows (the projections start at their own segment; the indexes are
+/// grids), so this bounds what a file or a link can make the app do: docs/design.md, "Limits".
+pub const MAX_WAYPOINTS: usize = 10_000;
+
 /// The window of the windowed Menger curvature the app shows and the drawn-track checks use
 /// (waypoints each side).
 pub const CURVATURE_WINDOW: usize = 2;
@@ -154,6 +169,9 @@ impl Track {
         if m.cols < 6 {
             return Err(TrackError::Columns { found: m.cols });
         }
+        if m.rows > MAX_WAYPOINTS {
+            return Err(TrackError::TooManyPoints { found: m.rows });
+        }
         // `new` checks every value (NaN, infinity) and names the row and column.
         let column = |c: usize| -> Vec<DVec2> {
             (0..m.rows)
@@ -172,6 +190,11 @@ impl Track {
         outer_m: Vec<DVec2>,
     ) -> Result<Self, TrackError> {
         assert!(centre_m.len() == inner_m.len() && centre_m.len() == outer_m.len());
+        if centre_m.len() > MAX_WAYPOINTS {
+            return Err(TrackError::TooManyPoints {
+                found: centre_m.len(),
+            });
+        }
         if centre_m.len() < 4 {
             return Err(TrackError::TooFewPoints {
                 found: centre_m.len(),
@@ -215,9 +238,12 @@ impl Track {
             }
         }
         let n = centre_m.len();
+        // Waypoint i starts segment i: the search from there is the global projection's
+        // answer (`project_near`), in about constant time rather than a scan of every segment.
         let mut ndists: Vec<f64> = centre_m[..n - 1]
             .iter()
-            .map(|q| centre.project(*q).s_m / length_m)
+            .enumerate()
+            .map(|(i, q)| centre.project_near(*q, i).s_m / length_m)
             .collect();
         ndists.push(1.0);
         let is_ccw = signed_area_m2(centre_m) > 0.0;

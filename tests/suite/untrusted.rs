@@ -5,7 +5,8 @@
 
 use reward_studio::analysis::run::analyze;
 use reward_studio::deepracer::archive::Member;
-use reward_studio::deepracer::run::RunReader;
+use reward_studio::deepracer::run::{MAX_WORKER_PREFIXES, RunReader, split_by_worker};
+use reward_studio::deepracer::simtrace::SkippedLine;
 use reward_studio::raceline::speed::CarLimits;
 use reward_studio::raceline::{LineSettings, RacelineError};
 use reward_studio::track::file as track_file;
@@ -95,4 +96,108 @@ fn a_npy_header_that_declares_four_gib_is_truncated() {
         "big.npy: file is truncated: a .npy header needs at least 4294967307 bytes, found 12"
     );
     let _ = Track::from_npy(bytes).unwrap_err();
+}
+
+fn trace_line(prefix: &str, step: usize) -> String {
+    format!(
+        "{prefix} | SIM_TRACE_LOG:0,{step},3.0,0.7,0.0,0.0,1.0,0,1.0,False,True,{step}.0,1,17.7,\
+         {step}.0,in_progress,0.0\n"
+    )
+}
+
+/// A log whose every line carries its own prefix: each prefix was a worker found by a linear
+/// search (O(lines²)). Now a map finds them, and past 64 prefixes the lines are counted and
+/// reported, not made into workers.
+#[test]
+fn a_log_of_a_different_prefix_on_every_line_is_split_into_at_most_64_workers() {
+    let text: String = (0..20_000)
+        .map(|k| trace_line(&format!("node-{}", base26(k)), 1))
+        .collect();
+    let workers = split_by_worker(&text).unwrap();
+    assert_eq!(workers.len(), MAX_WORKER_PREFIXES);
+    let skipped: Vec<&SkippedLine> = workers.iter().flat_map(|w| &w.log.skipped).collect();
+    assert_eq!(skipped.len(), 1);
+    assert_eq!(
+        skipped[0].to_string(),
+        "line 65: this line and 19935 more carry a line prefix after the first 64 (one worker \
+         each): skipped"
+    );
+}
+
+/// Prefixes as letters: `worker_key` leaves out tokens that are mostly digits.
+fn base26(mut k: usize) -> String {
+    let mut out = String::new();
+    loop {
+        out.push((b'a' + (k % 26) as u8) as char);
+        k /= 26;
+        if k == 0 {
+            return out;
+        }
+    }
+}
+
+/// A worker whose every line is malformed vanished without a word when another parsed.
+#[test]
+fn a_worker_whose_every_line_is_malformed_is_reported() {
+    let good = trace_line("robomaker-a", 1);
+    let bad = "robomaker-b | SIM_TRACE_LOG:0,1,3.0,oops,0.0,0.0,1.0,0,1.0,False,True,1.0,1,\
+               17.7,1.0,in_progress,0.0\n";
+    let workers = split_by_worker(&[good.as_str(), bad].concat()).unwrap();
+    assert_eq!(workers.len(), 1);
+    assert_eq!(
+        workers[0]
+            .log
+            .skipped
+            .iter()
+            .map(ToString::to_string)
+            .collect::<Vec<_>>(),
+        [
+            "line 2: Y is \"oops\", expected a finite number (of the worker \"robomaker-b |\", \
+          none of whose step lines reads)"
+        ]
+    );
+}
+
+/// A track of 200,000 rows: every waypoint's progress was a scan of every segment, O(rows²)
+/// (about 20 minutes). Now the projections are local, and past 10,000 rows a track is refused.
+#[test]
+fn a_track_of_200000_rows_is_refused_with_the_limit_and_10000_load() {
+    let ring = |n: usize, r: f64| -> Vec<[f64; 2]> {
+        let mut points: Vec<[f64; 2]> = (0..n)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / n as f64;
+                [r * t.cos(), r * t.sin()]
+            })
+            .collect();
+        points.push(points[0]);
+        points
+    };
+    let json = |n: usize| {
+        let r = n as f64 / 100.0;
+        serde_json::json!({
+            "format": "reward-studio-track", "version": 1, "name": "big",
+            "centre": ring(n, r), "inner": ring(n, r - 0.5), "outer": ring(n, r + 0.5),
+        })
+        .to_string()
+    };
+    assert_eq!(
+        track_file::load("big.json", json(200_000).as_bytes())
+            .unwrap_err()
+            .to_string(),
+        "big.json: 200001 waypoints, more than the 10000 a track may have (the official \
+         tracks have at most 401)"
+    );
+    let track = track_file::load("big.json", json(9_999).as_bytes())
+        .unwrap()
+        .track;
+    assert_eq!(track.waypoints_m().len(), 10_000);
+    // The local projections give the global scan's table.
+    let centre = track.centre_line();
+    for (i, q) in track.waypoints_m()[..9_999].iter().enumerate().step_by(97) {
+        assert_eq!(
+            track.ndists()[i],
+            centre.project(*q).s_m / track.length_m(),
+            "row {i}"
+        );
+    }
 }

@@ -22,7 +22,7 @@
 pub mod facts;
 pub mod track_match;
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::fmt;
 use std::ops::Range;
 
@@ -809,7 +809,15 @@ struct StepParser {
     template: LogParser,
     csv: bool,
     groups: Vec<(String, LogParser)>,
+    /// Each prefix's index in `groups` (a log of many prefixes costs a lookup a line).
+    index: HashMap<String, usize>,
+    /// Lines whose prefix came after [`MAX_WORKER_PREFIXES`] others: their count and the first.
+    overflow: Option<(usize, usize)>,
 }
+
+/// The most distinct line prefixes (workers) one log is split into; a line with a further
+/// prefix is counted and skipped. DRfC runs a handful of workers.
+pub const MAX_WORKER_PREFIXES: usize = 64;
 
 impl StepParser {
     /// The layout, from the text's header (CSV) or its `SIM_TRACE_LOG:` lines, and where the
@@ -826,6 +834,8 @@ impl StepParser {
                 template,
                 csv,
                 groups,
+                index: HashMap::new(),
+                overflow: None,
             },
             offset,
         ))
@@ -848,14 +858,20 @@ impl StepParser {
                 continue;
             };
             let key = worker_key(&line[..at]);
-            let parser = match self.groups.iter_mut().position(|(g, _)| *g == key) {
-                Some(i) => &mut self.groups[i].1,
+            let i = match self.index.get(&key) {
+                Some(&i) => i,
+                None if self.groups.len() >= MAX_WORKER_PREFIXES => {
+                    let (count, _) = self.overflow.get_or_insert((0, first_line_no + k));
+                    *count += 1;
+                    continue;
+                }
                 None => {
+                    self.index.insert(key.clone(), self.groups.len());
                     self.groups.push((key, self.template.clone()));
-                    &mut self.groups.last_mut().expect("pushed").1
+                    self.groups.len() - 1
                 }
             };
-            parser.feed(line, first_line_no + k);
+            self.groups[i].1.feed(line, first_line_no + k);
         }
     }
 
@@ -866,20 +882,48 @@ impl StepParser {
         }
         let mut out: Vec<WorkerLog> = Vec::new();
         let mut first_error = None;
+        // Lines of no worker that parsed: a worker whose every step line was malformed, and
+        // the prefixes past the limit. Reported with the first worker's, never dropped.
+        let mut lost: Vec<SkippedLine> = Vec::new();
         for (key, parser) in self.groups {
             match parser.finish() {
                 Ok(log) => out.push(WorkerLog { key, log }),
                 // A prefix with only summary lines (another node's) holds no steps.
                 Err(e) => {
+                    if let LogError::NoRows { skipped } = &e {
+                        lost.extend(skipped.iter().map(|s| SkippedLine {
+                            line: s.line,
+                            reason: format!(
+                                "{} (of the worker {key:?}, none of whose step lines reads)",
+                                s.reason
+                            ),
+                        }));
+                    }
                     first_error.get_or_insert(e);
                 }
             }
         }
+        if let Some((count, line)) = self.overflow {
+            lost.push(SkippedLine {
+                line,
+                reason: format!(
+                    "this line and {} more carry a line prefix after the first \
+                     {MAX_WORKER_PREFIXES} (one worker each): skipped",
+                    count - 1
+                ),
+            });
+        }
         if out.is_empty() {
-            return Err(first_error.unwrap_or(LogError::NotALog));
+            return Err(match first_error {
+                Some(LogError::NoRows { .. }) | None if !lost.is_empty() => {
+                    LogError::NoRows { skipped: lost }
+                }
+                other => other.unwrap_or(LogError::NotALog),
+            });
         }
         // The worker number the summaries state, else the prefix, orders the workers.
         out.sort_by(|a, b| (a.stated_worker(), &a.key).cmp(&(b.stated_worker(), &b.key)));
+        out[0].log.skipped.extend(lost);
         Ok(Parsed::Workers(out))
     }
 }
