@@ -107,7 +107,7 @@ build_web() {
     mkdir -p "$SITE_DIR"
     wasm-bindgen --target web --no-typescript --remove-name-section --remove-producers-section \
         --out-dir "$SITE_DIR" "$ROOT/target/wasm32-unknown-unknown/web/reward_studio.wasm"
-    cp "$ROOT/index.html" "$SITE_DIR/"
+    cp "$ROOT/index.html" "$ROOT/web/boot.mjs" "$SITE_DIR/"
     # The built-in tracks but the default one (which the module embeds), fetched when first used.
     mkdir -p "$SITE_DIR/tracks"
     cp "$ROOT"/tracks/*.npy "$SITE_DIR/tracks/"
@@ -130,15 +130,15 @@ build_web() {
     page_weight
 }
 
-# What a first visit downloads before the first frame — the page, the JS glue and the module —
-# raw, gzip -9 and brotli 11 (from the siblings compress.mjs wrote). `page_weight BUDGET` (the
-# test command, after build_web printed the sizes) prints the first visit's total only and fails
-# when it passes BUDGET bytes of brotli.
+# What a first visit downloads before the first frame — the page, its boot script, the JS glue
+# and the module — raw, gzip -9 and brotli 11 (from the siblings compress.mjs wrote).
+# `page_weight BUDGET` (the test command, after build_web printed the sizes) prints the first
+# visit's total only and fails when it passes BUDGET bytes of brotli.
 page_weight() {
     python3 - "$ROOT/target/site-sizes.json" "${1:-}" <<'PY'
 import json, sys
 sizes = {s["file"]: s for s in json.load(open(sys.argv[1]))}
-first = ["index.html", "reward_studio.js", "reward_studio_bg.wasm"]
+first = ["index.html", "boot.mjs", "reward_studio.js", "reward_studio_bg.wasm"]
 mb = lambda n: f"{n / 1e6:.2f} MB"
 budget = int(sys.argv[2]) if sys.argv[2] else None
 for f in first if budget is None else []:

@@ -111,7 +111,7 @@ try {
     { name: location.pathname, bytes: performance.getEntriesByType("navigation")[0]?.encodedBodySize ?? 0 },
     ...performance.getEntriesByType("resource").map((e) => ({ name: new URL(e.name).pathname, bytes: e.encodedBodySize })),
   ]);
-  for (const file of ["/", "/reward_studio.js", "/reward_studio_bg.wasm"]) {
+  for (const file of ["/", "/boot.mjs", "/reward_studio.js", "/reward_studio_bg.wasm"]) {
     check(encodings.get(file) === "br", `${file} is served as brotli (${encodings.get(file)})`);
   }
   const firstVisitBytes = firstVisit.reduce((n, e) => n + e.bytes, 0);
@@ -154,6 +154,29 @@ try {
   }
   const crashed = await page.evaluate(() => window.reward_studio?.has_panicked() ?? false);
   check(!crashed, "the app has not panicked");
+
+  // The page's Content-Security-Policy is in force (the <meta> tag, and serve.py's header with
+  // nosniff): a request to another origin is refused and reported as a violation of
+  // connect-src, and the app, its module and its boot script ran under it.
+  const headers = (await page.request.get(url)).headers();
+  check(
+    headers["content-security-policy"]?.includes("connect-src 'self'") &&
+      headers["content-security-policy"]?.includes("frame-ancestors 'none'") &&
+      headers["x-content-type-options"] === "nosniff",
+    `the page is sent with a Content-Security-Policy and nosniff (${headers["content-security-policy"]})`,
+  );
+  const errorsBefore = consoleErrors.length;
+  const violation = await page.evaluate(async () => {
+    const seen = new Promise((resolve) =>
+      document.addEventListener("securitypolicyviolation", (e) => resolve(e.effectiveDirective), { once: true }),
+    );
+    const fetched = await fetch("https://example.com/").then(() => "fetched", () => "refused");
+    return `${fetched}, ${await seen}`;
+  });
+  check(violation === "refused, connect-src", `a fetch of another origin is refused by connect-src (${violation})`);
+  // Chromium logs the refusal as a console error: the one this check caused.
+  const refusals = consoleErrors.splice(errorsBefore).filter((e) => !e.includes("Content Security Policy"));
+  consoleErrors.push(...refusals);
 
   // 4. Screenshot and look at the pixels: the canvas must show the track.
   await page.waitForTimeout(500);
