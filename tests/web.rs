@@ -315,3 +315,18 @@ fn a_saved_policy_drives_the_same_trajectory_as_natively() {
         cross_target::EXPECTED_TRAINING
     );
 }
+
+#[path = "common/untrusted_inputs.rs"]
+mod untrusted_inputs;
+
+/// The inputs of issue 38 that panicked, where `usize` is 32 bits wide: an episode number of
+/// 1e9 overflowed the capacity here, and a v2 `.npy` header length the addition.
+#[wasm_bindgen_test]
+fn the_inputs_that_panicked_are_errors_on_32_bit_usize_too() {
+    assert_eq!(usize::BITS, 32);
+    untrusted_inputs::a_huge_episode_number_is_refused_not_a_capacity_overflow();
+    untrusted_inputs::a_track_of_three_rows_once_its_duplicate_is_dropped_is_an_error();
+    untrusted_inputs::a_npy_header_that_declares_four_gib_is_truncated();
+    untrusted_inputs::a_track_of_200000_rows_is_refused_with_the_limit_and_10000_load();
+    untrusted_inputs::a_row_far_off_the_track_is_outside_the_heatmap_not_an_overflow();
+}

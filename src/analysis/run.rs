@@ -431,7 +431,9 @@ impl Heatmaps {
             return None;
         }
         let (c, r) = (q.x as usize, q.y as usize);
-        (c < self.columns && r < self.rows).then_some(r * self.columns + c)
+        // Lazily: a point far off the grid (a logged y of 1e308) saturates `r`, and the index
+        // would overflow.
+        (c < self.columns && r < self.rows).then(|| r * self.columns + c)
     }
 
     /// The centre of cell `k`.

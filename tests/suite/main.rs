@@ -7,9 +7,12 @@
 mod cross_target;
 #[path = "../common/raceline_check.rs"]
 mod raceline_check;
+#[path = "../common/untrusted_inputs.rs"]
+mod untrusted_inputs;
 
 mod calibration;
 mod cli;
+mod fuzz;
 mod logs;
 mod properties;
 mod python;
