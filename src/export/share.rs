@@ -126,13 +126,25 @@ pub fn encode(state: &SharedState) -> String {
     };
     let version = if state.python.is_some() { 2 } else { 1 };
     let json = serde_json::to_vec(&wire).expect("a link serialises");
-    let compressed = miniz_oxide::deflate::compress_to_vec_zlib(&json, 9);
+    fragment_of_json(version, &json)
+}
+
+/// The wire layer of a link: `rs<version>.` and the JSON, zlib-compressed and base64url-encoded.
+/// [`encode`] writes a state's JSON with it; tests write any JSON.
+///
+/// ```
+/// use reward_studio::export::share;
+/// let fragment = share::fragment_of_json(1, b"{}");
+/// assert_eq!(share::json_of_fragment(&fragment).unwrap(), (1, b"{}".to_vec()));
+/// ```
+pub fn fragment_of_json(version: u32, json: &[u8]) -> String {
+    let compressed = miniz_oxide::deflate::compress_to_vec_zlib(json, 9);
     format!("{PREFIX}{version}.{}", base64url_encode(&compressed))
 }
 
-/// The state of a link — a whole URL, or its fragment with or without the `#` — every field
-/// checked.
-pub fn decode(link: &str) -> Result<SharedState, LinkError> {
+/// The version and the JSON of a link — a whole URL, or its fragment with or without the `#` —
+/// unchecked: what [`decode`] reads before it checks every field.
+pub fn json_of_fragment(link: &str) -> Result<(u32, Vec<u8>), LinkError> {
     let fragment = link.rsplit_once('#').map_or(link, |(_, f)| f).trim();
     let (tag, payload) = fragment.split_once('.').ok_or(LinkError::NotALink)?;
     let version: u32 = tag
@@ -148,6 +160,13 @@ pub fn decode(link: &str) -> Result<SharedState, LinkError> {
     let compressed = base64url_decode(payload).map_err(LinkError::Damaged)?;
     let json = miniz_oxide::inflate::decompress_to_vec_zlib_with_limit(&compressed, MAX_JSON_BYTES)
         .map_err(|e| LinkError::Damaged(format!("zlib: {:?}", e.status)))?;
+    Ok((version, json))
+}
+
+/// The state of a link — a whole URL, or its fragment with or without the `#` — every field
+/// checked.
+pub fn decode(link: &str) -> Result<SharedState, LinkError> {
+    let (_, json) = json_of_fragment(link)?;
     let wire: LinkV1 = serde_json::from_slice(&json).map_err(|e| LinkError::Json(e.to_string()))?;
     let invalid = |field: &str, why: String| LinkError::Invalid {
         field: field.to_owned(),

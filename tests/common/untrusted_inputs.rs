@@ -2,9 +2,9 @@
 //! run natively (`tests/suite/untrusted.rs`) and in headless Chromium (`tests/web.rs`), where
 //! `usize` is 32 bits wide: each input's error, naming the file and the value.
 
-use reward_studio::analysis::run::analyze;
+use reward_studio::analysis::run::{RunAnalysis, analyze};
 use reward_studio::deepracer::archive::Member;
-use reward_studio::deepracer::run::RunReader;
+use reward_studio::deepracer::run::{Run, RunError, RunReader};
 use reward_studio::raceline::speed::CarLimits;
 use reward_studio::raceline::{LineSettings, RacelineError};
 use reward_studio::track::file as track_file;
@@ -13,6 +13,22 @@ use reward_studio::util::npy::{NpyError, read_f64_matrix};
 
 const SIMTRACE_HEADER: &str = "episode,steps,X,Y,yaw,steer,throttle,action,reward,done,\
     all_wheels_on_track,progress,closest_waypoint,track_len,tstamp,episode_status,pause_duration";
+
+/// A run of one simtrace CSV of `rows` under the header, at `path`.
+fn run_of_rows(path: &str, rows: &[String]) -> Result<Run, RunError> {
+    let mut reader = RunReader::default();
+    reader.add(Member {
+        path: path.to_owned(),
+        bytes: format!("{SIMTRACE_HEADER}\n{}\n", rows.join("\n")).into_bytes(),
+    });
+    reader.finish()
+}
+
+/// The run replayed on re:Invent 2018, as every run load does.
+fn replayed(run: &Run) -> RunAnalysis {
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    analyze(run, &track, None)
+}
 
 fn simtrace_row(episode: &str) -> String {
     format!("{episode},1,3.0,0.7,0.0,0.0,1.0,0,1.0,False,True,0.5,1,17.71,1.0,in_progress,0.0")
@@ -23,13 +39,10 @@ fn simtrace_row(episode: &str) -> String {
 /// with its value, and the run is no run, saying why.
 pub fn a_huge_episode_number_is_refused_not_a_capacity_overflow() {
     for episode in ["9000000000000000000", "1000000000", "1000001"] {
-        let text = format!("{SIMTRACE_HEADER}\n{}\n", simtrace_row(episode));
-        let mut reader = RunReader::default();
-        reader.add(Member {
-            path: "sim-trace/training/training-simtrace/0-iteration.csv".to_owned(),
-            bytes: text.into_bytes(),
-        });
-        let error = reader.finish().unwrap_err().to_string();
+        let path = "sim-trace/training/training-simtrace/0-iteration.csv";
+        let error = run_of_rows(path, &[simtrace_row(episode)])
+            .unwrap_err()
+            .to_string();
         assert!(
             error.contains(&format!(
                 "0-iteration.csv: no readable step rows (line 2: episode is {episode}, more \
@@ -39,19 +52,9 @@ pub fn a_huge_episode_number_is_refused_not_a_capacity_overflow() {
         );
     }
     // The largest allowed number replays (a run of one episode, its starts made).
-    let text = format!(
-        "{SIMTRACE_HEADER}\n{}\n",
-        simtrace_row(&reward_studio::deepracer::simtrace::MAX_EPISODE.to_string())
-    );
-    let mut reader = RunReader::default();
-    reader.add(Member {
-        path: "0-iteration.csv".to_owned(),
-        bytes: text.into_bytes(),
-    });
-    let run = reader.finish().unwrap();
-    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
-    let analysis = analyze(&run, &track, None);
-    assert_eq!(analysis.episodes.len(), 1);
+    let largest = simtrace_row(&reward_studio::deepracer::simtrace::MAX_EPISODE.to_string());
+    let run = run_of_rows("0-iteration.csv", &[largest]).unwrap();
+    assert_eq!(replayed(&run).episodes.len(), 1);
 }
 
 /// A JSON track whose centre line is `[[0,0],[4,0],[4,0],[0,0]]`: four rows, a valid track,
@@ -139,16 +142,9 @@ pub fn a_track_of_200000_rows_is_refused_with_the_limit_and_10000_load() {
 /// A row logged at y = 1e308, found by the fuzzing: its heatmap cell index was computed before
 /// the bounds check, and `usize::MAX` rows × the columns overflowed.
 pub fn a_row_far_off_the_track_is_outside_the_heatmap_not_an_overflow() {
-    let row = simtrace_row("0").replace(",3.0,0.7,", ",3.0,1e308,");
-    let text = format!("{SIMTRACE_HEADER}\n{row}\n{}\n", simtrace_row("0"));
-    let mut reader = RunReader::default();
-    reader.add(Member {
-        path: "0-iteration.csv".to_owned(),
-        bytes: text.into_bytes(),
-    });
-    let run = reader.finish().unwrap();
-    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
-    let analysis = analyze(&run, &track, None);
+    let far_row = simtrace_row("0").replace(",3.0,0.7,", ",3.0,1e308,");
+    let run = run_of_rows("0-iteration.csv", &[far_row, simtrace_row("0")]).unwrap();
+    let analysis = replayed(&run);
     assert_eq!(analysis.episodes.len(), 1);
     let far = glam::DVec2::new(3.0, 1e308);
     assert_eq!(analysis.heatmaps.cell(far), None);

@@ -194,26 +194,6 @@ proptest! {
     }
 }
 
-const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
-
-/// A link of any JSON: zlib, base64url, as `share::encode` writes one.
-fn link_of(version: u32, json: &[u8]) -> String {
-    let compressed = miniz_oxide::deflate::compress_to_vec_zlib(json, 6);
-    let mut out = format!("rs{version}.");
-    for chunk in compressed.chunks(3) {
-        let b = [
-            chunk[0],
-            *chunk.get(1).unwrap_or(&0),
-            *chunk.get(2).unwrap_or(&0),
-        ];
-        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-        for k in 0..=chunk.len() {
-            out.push(ALPHABET[(n >> (18 - 6 * k) & 63) as usize] as char);
-        }
-    }
-    out
-}
-
 /// The JSON inside real links: a built-in track, a drawn one, a track file, Python.
 fn link_seeds() -> Vec<Vec<u8>> {
     let mut drawn = reward_studio::track::drawn::DrawnTrack::default();
@@ -241,27 +221,8 @@ fn link_seeds() -> Vec<Vec<u8>> {
     ];
     states
         .iter()
-        .map(|state| {
-            let fragment = share::encode(state);
-            let payload = fragment.split_once('.').unwrap().1;
-            let compressed = base64url_decode(payload);
-            miniz_oxide::inflate::decompress_to_vec_zlib(&compressed).unwrap()
-        })
+        .map(|state| share::json_of_fragment(&share::encode(state)).unwrap().1)
         .collect()
-}
-
-fn base64url_decode(text: &str) -> Vec<u8> {
-    let (mut out, mut acc, mut bits) = (Vec::new(), 0u32, 0u32);
-    for c in text.bytes() {
-        acc = (acc << 6) | ALPHABET.iter().position(|a| *a == c).unwrap() as u32;
-        bits += 6;
-        if bits >= 8 {
-            bits -= 8;
-            out.push((acc >> bits) as u8);
-            acc &= (1 << bits) - 1;
-        }
-    }
-    out
 }
 
 proptest! {
@@ -269,7 +230,7 @@ proptest! {
 
     #[test]
     fn links_open_or_say_why(json in mutated(link_seeds()), version in 1u32..=2, cut in any::<u16>()) {
-        let link = link_of(version, &json);
+        let link = share::fragment_of_json(version, &json);
         if let Ok(state) = share::decode(&link) {
             prop_assert!(state.action_space.validate().is_ok());
         }
