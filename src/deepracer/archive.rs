@@ -261,11 +261,6 @@ impl Unpacker {
         self.kind
     }
 
-    /// The limit on what the archive may unpack to.
-    pub fn limit_bytes(&self) -> u64 {
-        self.limit_bytes
-    }
-
     /// Bytes unpacked so far.
     pub fn unpacked_bytes(&self) -> u64 {
         self.unpacked_bytes
@@ -309,7 +304,7 @@ impl Unpacker {
 
     /// The path under the archive's name (`run.tar.gz/logs/training/…`): members of several
     /// archives stay apart, and a plain file keeps its own name.
-    pub fn path_under_name(&self, path: &str) -> String {
+    fn path_under_name(&self, path: &str) -> String {
         if self.kind == ArchiveKind::Plain {
             path.to_owned()
         } else {
@@ -317,8 +312,8 @@ impl Unpacker {
         }
     }
 
-    /// [`Unpacker::advance`] with each path under the archive's name
-    /// ([`Unpacker::path_under_name`]).
+    /// [`Unpacker::advance`] with each path under the archive's name (`run.tar.gz/logs/…`; a
+    /// plain file keeps its own).
     pub fn advance_under_name(&mut self, budget_bytes: u64) -> Unpacked {
         match self.advance(budget_bytes) {
             Unpacked::Member(mut member) => {
@@ -328,16 +323,6 @@ impl Unpacker {
             Unpacked::Skipped(path) => Unpacked::Skipped(self.path_under_name(&path)),
             other => other,
         }
-    }
-
-    /// [`Unpacker::next_member`] with the member's path under the archive's name.
-    pub fn next_member_under_name(&mut self) -> Option<Result<Member, ArchiveError>> {
-        self.next_member().map(|member| {
-            member.map(|mut member| {
-                member.path = self.path_under_name(&member.path);
-                member
-            })
-        })
     }
 
     /// The share of the archive's bytes read so far, 0–1 (for a progress bar).
@@ -833,17 +818,12 @@ impl TarWalk {
 
 /// A whole block, or `false` at a clean end of input.
 fn read_block(reader: &mut dyn Read, block: &mut [u8; TAR_BLOCK]) -> Result<bool, String> {
-    let mut filled = 0;
-    while filled < TAR_BLOCK {
-        match reader.read(&mut block[filled..]) {
-            Ok(0) if filled == 0 => return Ok(false),
-            Ok(0) => return Err("the archive ends inside a tar header".to_owned()),
-            Ok(n) => filled += n,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(format!("could not read the archive: {e}")),
-        }
+    match read_some(reader, block) {
+        Ok(0) => Ok(false),
+        Ok(TAR_BLOCK) => Ok(true),
+        Ok(_) => Err("the archive ends inside a tar header".to_owned()),
+        Err(e) => Err(format!("could not read the archive: {e}")),
     }
-    Ok(true)
 }
 
 /// `./a\b` → `a/b`.
