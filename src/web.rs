@@ -76,6 +76,16 @@ impl WebHandle {
         )));
     }
 
+    /// What the prompt's buttons do for a Python file from a link: run it (true) or not.
+    pub fn answer_code_offer(&self, yes: bool) {
+        self.apply(Command::AnswerCodeOffer(yes));
+    }
+
+    /// What the Python panel's Undo does after a yes: bring back the previous file.
+    pub fn undo_code_offer(&self) {
+        self.apply(Command::UndoCodeOffer);
+    }
+
     /// The plots stacked beside the reward plot, by their names in the status JSON
     /// (`["speed", "return"]`); false for an unknown name.
     pub fn set_traces(&self, json: &str) -> bool {

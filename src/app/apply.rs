@@ -156,6 +156,8 @@ impl RewardStudioApp {
                 None => self.show_error(format!("there is no preset {name:?}")),
             },
             Command::SetPython(source) => self.set_python(source),
+            Command::AnswerCodeOffer(yes) => self.answer_code_offer(yes),
+            Command::UndoCodeOffer => self.undo_code_offer(),
             Command::CheckPython => {
                 let source = self.ui.code.source();
                 self.ui.code.pending_check = Some(crate::app::panels::code_panel::PendingCheck {
@@ -402,10 +404,24 @@ impl RewardStudioApp {
         next.action_space = shared.action_space;
         next.reverse = shared.reverse;
         next.drop_duplicate_waypoints = shared.drop_duplicate_waypoints;
-        // The link's reward: its Python file, else its design (a file of one's own is kept).
-        next.use_python = shared.python.is_some();
-        if let Some(python) = shared.python {
-            next.python = Some(python);
+        // The link's reward: its design, or its Python file once the user says yes to it (a
+        // file of one's own is kept meanwhile, and on no). A file the user has already taken
+        // — the link reopened by a reload — is in use at once.
+        let mut offer = None;
+        match shared.python {
+            None => next.use_python = false,
+            Some(python) => {
+                if self
+                    .state
+                    .python
+                    .as_ref()
+                    .is_some_and(|p| p.same_file(&python))
+                {
+                    next.use_python = true;
+                } else {
+                    offer = Some(crate::app::code_offer::CodeOffer { source: python });
+                }
+            }
         }
         let mut drawn_track = None;
         if let TrackSource::Drawn { drawn } = &shared.track {
@@ -433,8 +449,17 @@ impl RewardStudioApp {
                 );
                 // The page was opened on it (or the fragment changed): it is in the address bar.
                 self.ui.link_in_address_bar = true;
+                let waits = match &offer {
+                    Some(offer) => format!(
+                        " Its Python file, {}, has not run: it waits for your answer.",
+                        offer.source.short_name()
+                    ),
+                    None => String::new(),
+                };
+                // A newer link's file replaces an unanswered one.
+                self.ui.code_offer = offer;
                 self.notify(format!(
-                    "Opened the link: {} on {}.",
+                    "Opened the link: {} on {}.{waits}",
                     display_design_name(&self.state.design),
                     self.live.track.name
                 ));
@@ -532,9 +557,59 @@ impl RewardStudioApp {
         }
     }
 
+    /// Run the Python file waiting for an answer (`yes`), or let it go.
+    fn answer_code_offer(&mut self, yes: bool) {
+        let Some(offer) = self.ui.code_offer.take() else {
+            return;
+        };
+        let name = offer.source.short_name().to_owned();
+        if !yes {
+            let kept = match self.state.active_python() {
+                Some(python) => format!("{} still pays the car", python.short_name()),
+                None => "the design pays the car".to_owned(),
+            };
+            return self.notify(format!("Did not run {name} from {}: {kept}.", offer.from()));
+        }
+        let replaced = crate::app::code_offer::Replaced {
+            python: self.state.python.clone(),
+            use_python: self.state.use_python,
+            accepted: name,
+        };
+        self.set_python(offer.source);
+        if !self.ui.message.as_ref().is_some_and(|m| m.is_error) {
+            self.notify(format!(
+                "{} is the reward now, {}. Undo in the Python panel brings back {}.",
+                replaced.accepted,
+                crate::app::code_offer::WHERE_IT_RUNS
+                    .split(':')
+                    .next()
+                    .unwrap_or_default(),
+                replaced.restores()
+            ));
+        }
+        self.ui.replaced_python = Some(replaced);
+    }
+
+    /// Bring back what the last accepted offer replaced.
+    fn undo_code_offer(&mut self) {
+        let Some(replaced) = self.ui.replaced_python.take() else {
+            return;
+        };
+        let restores = replaced.restores();
+        self.state.python = replaced.python;
+        self.state.use_python = replaced.use_python;
+        self.ui.code.follow(self.state.python.as_ref());
+        self.refresh(Changes::DESIGN);
+        self.notify(format!("Undid {}: {restores} is back.", replaced.accepted));
+    }
+
     /// Make `source` the reward; say whether it loaded.
     fn set_python(&mut self, source: PythonSource) {
         let name = source.short_name().to_owned();
+        // The user's own file: what an accepted offer replaced is no longer one undo away.
+        if source.origin.is_own() {
+            self.ui.replaced_python = None;
+        }
         // The editor shows (and a check or fix that follows reads) the new file at once.
         self.ui.code.follow(Some(&source));
         self.state.python = Some(source);

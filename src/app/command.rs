@@ -43,6 +43,10 @@ pub enum Command {
     SelectPreset(String),
     /// Make this Python file the reward (opened, dropped, pasted or edited and applied).
     SetPython(PythonSource),
+    /// The user's answer to the Python file from elsewhere waiting for it: run it, or not.
+    AnswerCodeOffer(bool),
+    /// Bring back the Python file an accepted offer replaced.
+    UndoCodeOffer,
     /// Pay the car by the Python file (true) or by the design (false); the file is kept.
     UsePython(bool),
     /// Ask for the validator's verdict on the Python panel's text.

@@ -3,8 +3,8 @@
 
 use crate::app::canvas::{editor, track_view};
 use crate::app::panels::{
-    code_panel, compare, designer, driver_panel, export_panel, paper_view, playback, plot_panel,
-    run_view, side_panel, top_bar,
+    code_offer, code_panel, compare, designer, driver_panel, export_panel, paper_view, playback,
+    plot_panel, run_view, side_panel, top_bar,
 };
 use crate::app::{Command, DriverKind, RewardStudioApp};
 
@@ -69,6 +69,7 @@ impl RewardStudioApp {
                         self.live.python.as_ref(),
                         &self.live.episode,
                         &mut self.ui.code,
+                        self.ui.replaced_python.as_ref(),
                         &mut commands,
                     );
                 });
@@ -129,6 +130,9 @@ impl RewardStudioApp {
             self.drawing_history.end_gesture();
         }
         playback::help_window(ui.ctx(), &self.ui.playback, &mut commands);
+        if let Some(offer) = &self.ui.code_offer {
+            code_offer::prompt(ui.ctx(), offer, self.state.active_python(), &mut commands);
+        }
         let dt_secs = f64::from(ui.input(|i| i.stable_dt)).min(0.1);
         self.ui
             .playback

@@ -8,6 +8,7 @@
 
 mod apply;
 pub mod canvas;
+pub mod code_offer;
 mod command;
 pub mod fonts;
 mod history;
@@ -94,6 +95,9 @@ struct UiState {
     code: crate::app::panels::code_panel::CodeEditor,
     /// The validator's checks and the fixer, asked of a Python worker.
     tools: crate::python::Tools,
+    /// Python from elsewhere waiting for the user's yes, and what the last yes replaced.
+    code_offer: Option<code_offer::CodeOffer>,
+    replaced_python: Option<code_offer::Replaced>,
     /// When the drawing last changed, and when the editor last had the racing line
     /// computed: the line follows a drag at most every [`EDITOR_LINE_REFRESH_SECS`]
     /// and once the drawing has been still for [`EDITOR_LINE_SETTLE_SECS`].
@@ -323,6 +327,16 @@ impl RewardStudioApp {
         self.ui.message.as_ref()
     }
 
+    /// The Python file from elsewhere waiting for the user's answer.
+    pub fn code_offer(&self) -> Option<&code_offer::CodeOffer> {
+        self.ui.code_offer.as_ref()
+    }
+
+    /// What the last accepted offer replaced (its undo is available while this is `Some`).
+    pub fn replaced_python(&self) -> Option<&code_offer::Replaced> {
+        self.ui.replaced_python.as_ref()
+    }
+
     /// How many frames have been drawn: proof for the browser tests that the app runs.
     pub fn frames(&self) -> u64 {
         self.ui.frames
@@ -386,8 +400,15 @@ impl RewardStudioApp {
                 }),
                 Err(why) => serde_json::json!({ "error": why }),
             }),
+            "code_offer": self.ui.code_offer.as_ref().map(|o| serde_json::json!({
+                "file": o.source.file_name,
+                "from": o.from(),
+                "lines": o.source.code.lines().count(),
+            })),
+            "undo_code_offer": self.ui.replaced_python.as_ref().map(code_offer::Replaced::restores),
             "python": self.state.python.as_ref().map(|p| serde_json::json!({
                 "file": p.file_name,
+                "origin": p.origin,
                 "in_use": self.state.use_python,
                 "scoring": self.live.python.as_ref().is_some_and(|l| l.is_scoring()),
                 "last_scoring_ms": self.live.python.as_ref().and_then(|l| l.last_scoring_ms),

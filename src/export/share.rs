@@ -74,8 +74,20 @@ struct LinkV1 {
     #[serde(default)]
     drop_duplicate_waypoints: bool,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    python: Option<PythonSource>,
+    python: Option<LinkPython>,
 }
+
+/// A link's Python file: its name and text only. Whatever origin the sender's file had, a
+/// link's file is from elsewhere to whoever opens it ([`PythonSource::foreign`]).
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LinkPython {
+    file_name: String,
+    code: String,
+}
+
+/// Where a link's Python file comes from, as the app says it.
+pub const FROM_A_LINK: &str = "a link";
 
 /// Why a link does not restore.
 #[derive(Clone, Debug, PartialEq)]
@@ -122,7 +134,10 @@ pub fn encode(state: &SharedState) -> String {
         track: state.track.clone(),
         reverse: state.reverse,
         drop_duplicate_waypoints: state.drop_duplicate_waypoints,
-        python: state.python.clone(),
+        python: state.python.as_ref().map(|p| LinkPython {
+            file_name: p.file_name.clone(),
+            code: p.code.clone(),
+        }),
     };
     let version = if state.python.is_some() { 2 } else { 1 };
     let json = serde_json::to_vec(&wire).expect("a link serialises");
@@ -203,7 +218,9 @@ pub fn decode(link: &str) -> Result<SharedState, LinkError> {
         track: wire.track,
         reverse: wire.reverse,
         drop_duplicate_waypoints: wire.drop_duplicate_waypoints,
-        python: wire.python,
+        python: wire
+            .python
+            .map(|p| PythonSource::foreign(p.file_name, p.code, FROM_A_LINK)),
     })
 }
 
@@ -367,7 +384,36 @@ mod tests {
         state.python = Some(PythonSource::new("akielbowicz-RatesModel-L1.py", code));
         let fragment = encode(&state);
         assert!(fragment.starts_with("rs2."), "{fragment}");
-        assert_eq!(decode(&fragment).unwrap(), state);
+        // The file comes back, from elsewhere: whoever opens the link did not write it.
+        let decoded = decode(&fragment).unwrap();
+        let python = decoded.python.clone().unwrap();
+        assert!(python.same_file(state.python.as_ref().unwrap()));
+        assert_eq!(
+            python.origin,
+            crate::reward::CodeOrigin::Foreign {
+                from: FROM_A_LINK.to_owned()
+            }
+        );
+        assert_eq!(
+            SharedState {
+                python: None,
+                ..decoded
+            },
+            SharedState {
+                python: None,
+                ..state.clone()
+            }
+        );
+        // A link cannot say its file is the user's own: the field is refused.
+        let json = serde_json::json!({
+            "design": serde_json::to_value(&state.design).unwrap(),
+            "action_space": state.action_space,
+            "track": state.track,
+            "python": {"file_name": "a.py", "code": "x = 1", "origin": "own"},
+        });
+        let forged = fragment_of_json(2, json.to_string().as_bytes());
+        let error = decode(&forged).unwrap_err().to_string();
+        assert!(error.contains("unknown field `origin`"), "{error}");
         // The code is compressed: the link is shorter than the file and the design together.
         let without = encode(&SharedState::builtin("reinvent_base", "paper"));
         assert!(fragment.starts_with("rs2.") && without.starts_with("rs1."));

@@ -21,5 +21,5 @@ pub mod term;
 pub use design::Design;
 pub use engine::{Breakdown, RewardEngine};
 pub use function::{FailureKind, RewardFailure, RewardFunction, RewardProgram};
-pub use source::{PythonSource, RewardSource};
+pub use source::{CodeOrigin, PythonSource, RewardSource};
 pub use term::Term;

@@ -1590,32 +1590,133 @@ fn a_python_a_compares_with_a_python_b_on_the_same_trajectory_and_on_its_own() {
     assert_eq!(pays(&own), pays(&a));
 }
 
-#[test]
-fn a_link_carries_the_python_reward_and_opens_it_as_the_reward() {
-    use reward_studio::app::Command;
-    let code = "def reward_function(params):\n    return 0.25\n";
-    let mut harness = harness(State::default());
-    harness.state_mut().apply(Command::SetPython(
-        reward_studio::reward::PythonSource::new("quarter.py", code),
-    ));
-    harness.run();
-    let fragment = reward_studio::export::share::encode(&harness.state().shared_state());
-    assert!(fragment.starts_with("rs2."));
-    let mut other = self::harness(State::default());
-    other
-        .state_mut()
-        .apply(Command::OpenLink(format!("#{fragment}")));
-    other.run();
-    let app = other.state();
-    assert!(app.state().use_python);
-    assert_eq!(app.state().python.as_ref().unwrap().code, code);
-    let paid: Vec<f64> = app
-        .episode()
+/// The rewards the live episode was paid.
+fn paid(app: &RewardStudioApp) -> Vec<f64> {
+    app.episode()
         .steps
         .iter()
         .filter_map(|s| s.reward.as_ref().map(|r| r.total))
-        .collect();
-    assert!(paid.len() > 200 && paid.iter().all(|r| *r == 0.25));
+        .collect()
+}
+
+/// A link's Python waits behind a prompt that shows it; nothing of it runs (its import would
+/// write a file) until the user says yes; no keeps the user's file; yes runs it, and Undo
+/// brings the user's file back.
+#[test]
+fn a_links_python_runs_only_after_yes_and_undo_brings_back_the_users_file() {
+    use reward_studio::app::Command;
+    use reward_studio::reward::{CodeOrigin, PythonSource};
+    let marker = std::env::temp_dir().join(format!("reward-studio-ran-{}", std::process::id()));
+    let _ = std::fs::remove_file(&marker);
+    let code = format!(
+        "open({:?}, 'w').close()\n\n\ndef reward_function(params):\n    return 0.25\n",
+        marker.to_str().unwrap()
+    );
+    let mut sender = harness(State::default());
+    sender
+        .state_mut()
+        .apply(Command::SetPython(PythonSource::new(
+            "quarter.py",
+            code.clone(),
+        )));
+    let _ = std::fs::remove_file(&marker);
+    let fragment = reward_studio::export::share::encode(&sender.state().shared_state());
+    let mine = PythonSource::new("mine.py", "def reward_function(params):\n    return 0.5\n");
+    let mut harness = harness(State::default());
+    harness.state_mut().apply(Command::SetPython(mine.clone()));
+    harness.run();
+    let open = |harness: &mut Harness<'static, RewardStudioApp>| {
+        harness
+            .state_mut()
+            .apply(Command::OpenLink(format!("#{fragment}")));
+        harness.run();
+    };
+    open(&mut harness);
+    // The prompt: where the code runs, the code itself, and the two answers.
+    harness.get_by_label("Run Python code from elsewhere?");
+    let app = harness.state();
+    assert_eq!(app.code_offer().unwrap().source.code, code);
+    assert!(
+        harness
+            .query_by_label_contains("on this computer, as you, with your files")
+            .is_some()
+    );
+    assert!(harness.query_by_label_contains("return 0.25").is_some());
+    assert_eq!(app.state().python.as_ref(), Some(&mine));
+    assert!(paid(app).iter().all(|r| *r == 0.5), "{:?}", paid(app));
+    assert!(!marker.exists(), "the link's code ran before the answer");
+    harness.get_by_label("Don't run it (keep mine.py)").click();
+    harness.run();
+    let app = harness.state();
+    assert!(app.code_offer().is_none() && !marker.exists());
+    assert_eq!(app.state().python.as_ref(), Some(&mine));
+    assert!(app.state().use_python && paid(app).iter().all(|r| *r == 0.5));
+    // Yes, this time: it runs, from a link.
+    open(&mut harness);
+    harness.get_by_label("Run quarter.py").click();
+    harness.run();
+    let app = harness.state();
+    assert!(marker.exists(), "the accepted code did not run");
+    let python = app.state().python.clone().unwrap();
+    assert_eq!(python.code, code);
+    assert_eq!(
+        python.origin,
+        CodeOrigin::Foreign {
+            from: "a link".to_owned()
+        }
+    );
+    let rewards = paid(app);
+    assert!(rewards.len() > 200 && rewards.iter().all(|r| *r == 0.25));
+    // The same link again (a reload with the link in the address bar): no second question.
+    open(&mut harness);
+    assert!(harness.state().code_offer().is_none());
+    harness.get_by_label("Undo: back to mine.py").click();
+    harness.run();
+    let app = harness.state();
+    assert_eq!(app.state().python.as_ref(), Some(&mine));
+    assert!(app.state().use_python && paid(app).iter().all(|r| *r == 0.5));
+    assert!(app.replaced_python().is_none());
+    let _ = std::fs::remove_file(&marker);
+}
+
+/// A link's Python on a fresh start: the link's design pays until the answer, and no runs it
+/// not at all (no Python file is set).
+#[test]
+fn declining_a_links_python_on_a_fresh_start_leaves_the_design_paying() {
+    use reward_studio::app::Command;
+    use reward_studio::reward::PythonSource;
+    let mut sender = harness(State::default());
+    sender
+        .state_mut()
+        .apply(Command::SetPython(PythonSource::new(
+            "quarter.py",
+            "def reward_function(params):\n    return 0.25\n",
+        )));
+    let fragment = reward_studio::export::share::encode(&sender.state().shared_state());
+    let mut harness = harness(State::default());
+    let design_paid = paid(harness.state());
+    harness
+        .state_mut()
+        .apply(Command::OpenLink(format!("#{fragment}")));
+    harness.run();
+    let status: serde_json::Value = serde_json::from_str(&harness.state().status_json()).unwrap();
+    assert_eq!(status["code_offer"]["file"], "quarter.py");
+    assert_eq!(status["code_offer"]["from"], "a link");
+    assert_eq!(status["python"], serde_json::Value::Null);
+    assert_eq!(paid(harness.state()), design_paid);
+    harness.get_by_label("Don't run it").click();
+    harness.run();
+    let app = harness.state();
+    assert!(app.code_offer().is_none() && app.state().python.is_none());
+    assert!(!app.state().use_python);
+    let message = app.message().unwrap();
+    assert!(
+        message
+            .text
+            .contains("Did not run quarter.py from a link: the design pays the car"),
+        "{}",
+        message.text
+    );
 }
 
 #[test]

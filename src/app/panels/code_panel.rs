@@ -122,7 +122,16 @@ impl CodeEditor {
         } else {
             self.file_name.trim()
         };
-        PythonSource::new(name, self.text.clone())
+        // A file from elsewhere stays so when edited: in the browser it keeps its own worker.
+        let origin = self
+            .loaded_from
+            .as_ref()
+            .map(|s| s.origin.clone())
+            .unwrap_or_default();
+        PythonSource {
+            origin,
+            ..PythonSource::new(name, self.text.clone())
+        }
     }
 }
 
@@ -132,13 +141,30 @@ pub fn show(
     python: Option<&LivePython>,
     episode: &Episode,
     editor: &mut CodeEditor,
+    replaced: Option<&crate::app::code_offer::Replaced>,
     commands: &mut Vec<Command>,
 ) {
     ui.heading("Python reward");
-    ui.label(
-        "Your own reward_function.py, run by CPython as a DeepRacer worker runs it: one module \
-         per run, reward_function(params) once per step, its globals kept between calls.",
-    );
+    let whose = match editor.loaded_from.as_ref().map(|s| &s.origin) {
+        Some(crate::reward::CodeOrigin::Foreign { from }) => format!("A file from {from}"),
+        _ => "Your own reward_function.py".to_owned(),
+    };
+    ui.label(format!(
+        "{whose}, run by CPython as a DeepRacer worker runs it: one module per run, \
+         reward_function(params) once per step, its globals kept between calls."
+    ));
+    if let Some(replaced) = replaced {
+        ui.horizontal(|ui| {
+            ui.label(format!("You said yes to {}.", replaced.accepted));
+            if ui
+                .button(format!("Undo: back to {}", replaced.restores()))
+                .on_hover_text("Stop running it and bring back what it replaced")
+                .clicked()
+            {
+                commands.push(Command::UndoCodeOffer);
+            }
+        });
+    }
     let failure = python
         .and_then(LivePython::load_failure)
         .or(episode.failure.as_ref());

@@ -1,5 +1,6 @@
 //! The panels, one file each: they draw from the state and push [`Command`](crate::app::Command)s.
 
+pub mod code_offer;
 pub mod code_panel;
 pub mod compare;
 pub mod designer;
