@@ -124,6 +124,11 @@ impl WebHandle {
         crate::python::pyodide::load_ms()
     }
 
+    /// How many Python workers the page has started (a link's file runs in one of its own).
+    pub fn python_workers_started(&self) -> f64 {
+        crate::python::pyodide::workers_started() as f64
+    }
+
     /// How long the Python worker spent on its last request (ms): a batch of calls.
     pub fn python_request_ms(&self) -> Option<f64> {
         crate::python::pyodide::last_request_ms()

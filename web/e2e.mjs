@@ -14,6 +14,7 @@ import { execFile, spawnSync } from "node:child_process";
 import { existsSync, mkdirSync, readdirSync, readFileSync, statSync, writeFileSync } from "node:fs";
 import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
+import { deflateSync, inflateSync } from "node:zlib";
 import { PNG } from "pngjs";
 import { WEBGPU_FLAGS, frameIntervalsMs, launchChromium, serveSite, timeToFirstFrameMs } from "./site.mjs";
 
@@ -29,6 +30,14 @@ function check(ok, what) {
   const at = ((Date.now() - started) / 1000).toFixed(1).padStart(6);
   console.log(`${at} s ${ok ? "ok  " : "FAIL"} ${what}`);
   if (!ok) failures.push(what);
+}
+
+// The share link `fragment` with a Python file in it (format 2), as a page that had the file
+// would make it: the link's JSON, zlib-compressed, base64url without padding.
+function withPython(fragment, file, code) {
+  const json = JSON.parse(inflateSync(Buffer.from(fragment.split(".")[1], "base64url")).toString());
+  json.python = { file_name: file, code };
+  return `rs2.${deflateSync(Buffer.from(JSON.stringify(json))).toString("base64url")}`;
 }
 
 // Whether a screenshot shows the opening view: the track, its centre line and the car's trail.
@@ -465,6 +474,87 @@ try {
     `a link on a fetched track opens it in a new page (${linked.status?.track}, ${linked.status?.waypoints} waypoints)`,
   );
   await fresh.close();
+
+  // 11c. A link that carries Python: nothing of Pyodide is fetched and no worker starts until
+  // the prompt is answered yes; no keeps the page's own file; yes runs the link's file in a
+  // worker of its own, whose code cannot reach another origin (the CSP); Undo brings the
+  // previous file back, and that one runs in another worker.
+  {
+    // The worker's console gets the browser's own refusal only as a DevTools log entry, which
+    // Playwright does not pass on: the file reports the page's securitypolicyviolation event.
+    const reach = [
+      "import js",
+      "from pyodide.ffi import create_proxy",
+      "",
+      "",
+      "def report(event):",
+      "    js.console.error(f'Content-Security-Policy refused {event.blockedURI}: {event.violatedDirective}')",
+      "",
+      "",
+      "js.addEventListener('securitypolicyviolation', create_proxy(report))",
+      "",
+      "",
+      "def reward_function(params):",
+      "    request = js.XMLHttpRequest.new()",
+      "    request.open('GET', 'http://example.com/', False)",
+      "    request.send()",
+      "    return 1.0",
+      "",
+    ].join("\n");
+    const link = withPython(fragment, "reach.py", reach);
+    const mine = "def reward_function(params):\n    return 0.5\n";
+    const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+    await context.addInitScript((state) => localStorage.setItem("reward-studio-state", state),
+      JSON.stringify({ python: { file_name: "mine.py", code: mine }, use_python: false }));
+    const p = await context.newPage();
+    const pyodideRequests = [];
+    const workers = [];
+    const refusals = [];
+    p.on("request", (r) => { if (r.url().includes("/pyodide/")) pyodideRequests.push(r.url()); });
+    p.on("worker", (w) => workers.push(w.url()));
+    const refusal = (m) => { if (/Content.Security.Policy/i.test(m.text()) && !refusals.includes(m.text())) refusals.push(m.text()); };
+    p.on("console", refusal);
+    p.on("pageerror", (err) => consoleErrors.push(`link-python page error: ${err.message}`));
+    const st = async () => JSON.parse(await p.evaluate(() => window.reward_studio.status_json()));
+    await p.goto(`${url}#${link}`, { waitUntil: "load" });
+    await p.waitForFunction(() => {
+      const s = window.reward_studio?.status_json();
+      return s && JSON.parse(s).frames >= 3 && JSON.parse(s).code_offer;
+    }, null, { timeout: 60_000, polling: 100 }).catch(() => {});
+    await p.waitForTimeout(1500);
+    let ls = await st();
+    await p.screenshot({ path: join(outDir, "link-python-prompt.png") });
+    check(ls.code_offer?.file === "reach.py" && ls.code_offer?.from === "a link" && ls.python?.file === "mine.py" && !ls.python?.in_use,
+      `a link with Python opens its design and holds its file for an answer (${JSON.stringify(ls.code_offer)}; the page's own ${ls.python?.file} kept)`);
+    check(pyodideRequests.length === 0 && workers.length === 0,
+      `until the answer nothing under pyodide/ is fetched and no worker starts (${pyodideRequests.length} requests, ${workers.length} workers)`);
+    await p.evaluate(() => window.reward_studio.answer_code_offer(false));
+    await p.waitForTimeout(500);
+    ls = await st();
+    check(!ls.code_offer && ls.python?.file === "mine.py" && pyodideRequests.length === 0 && workers.length === 0,
+      `declining keeps mine.py and starts nothing (${ls.python?.file}; ${ls.message})`);
+    await p.evaluate((l) => window.reward_studio.open_link(l), link);
+    await p.evaluate(() => window.reward_studio.answer_code_offer(true));
+    await p.waitForFunction(() => JSON.parse(window.reward_studio.status_json()).failure !== null, null, { timeout: 90_000, polling: 200 }).catch(() => {});
+    ls = await st();
+    const started = await p.evaluate(() => window.reward_studio.python_workers_started());
+    check(ls.python?.file === "reach.py" && ls.python?.in_use && ls.python?.origin?.foreign?.from === "a link" && workers.length === 1 && started === 1,
+      `accepting runs reach.py in a worker of its own (${workers.length} worker: ${workers[0]}; origin ${JSON.stringify(ls.python?.origin)})`);
+    await p.waitForTimeout(500);
+    check(ls.failure && /XMLHttpRequest|NetworkError|Failed to load/.test(ls.failure.message) && refusals.some((r) => r.includes("example.com") && r.includes("connect-src")),
+      `its request to another origin is refused by the CSP (${ls.failure?.message?.slice(0, 100)}; console: ${refusals[0]?.slice(0, 120)})`);
+    await p.evaluate(() => window.reward_studio.undo_code_offer());
+    await p.waitForTimeout(300);
+    ls = await st();
+    check(ls.python?.file === "mine.py" && !ls.python?.in_use && ls.undo_code_offer === null,
+      `Undo brings back mine.py as it was (${ls.python?.file}, in use ${ls.python?.in_use}: ${ls.message})`);
+    await p.evaluate(() => window.reward_studio.use_python(true));
+    await p.waitForFunction(() => { const s = JSON.parse(window.reward_studio.status_json()); return s.python?.in_use && !s.python.scoring && !s.failure; }, null, { timeout: 90_000, polling: 200 }).catch(() => {});
+    ls = await st();
+    check(ls.python?.file === "mine.py" && !ls.failure && workers.length === 2 && ls.episode?.total_reward > 0,
+      `the page's own file then runs in another worker (${workers.length} workers, total reward ${ls.episode?.total_reward})`);
+    await context.close();
+  }
 
   // 12. Compare: pin A, change B, colour the trail by B − A.
   await page.evaluate(() => {

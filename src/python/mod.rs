@@ -124,37 +124,42 @@ pub struct Tools {
     next: u64,
     #[cfg(not(target_arch = "wasm32"))]
     answers: std::collections::HashMap<u64, Result<Reply, RewardFailure>>,
-    /// Our id → the page worker's request id.
+    /// Our id → the request with the worker of the file checked.
     #[cfg(target_arch = "wasm32")]
-    sent: std::collections::HashMap<u64, u64>,
+    sent: std::collections::HashMap<u64, pyodide::ToolRequest>,
 }
 
 impl Tools {
     /// flake8 with the validator's flags on `source`; the answer comes from [`Self::poll`].
     pub fn lint(&mut self, source: &PythonSource) -> u64 {
-        self.submit(&lint_request(source))
+        self.submit(source, &lint_request(source))
     }
 
     /// The validator's runtime tests on `source` with the inputs of `track`.
     pub fn validate(&mut self, source: &PythonSource, track: &crate::track::Track) -> u64 {
         let inputs = crate::export::validator::validator_inputs(track);
-        self.submit(&validate_request(source, &inputs))
+        self.submit(source, &validate_request(source, &inputs))
     }
 
     /// `source` rewritten for the validator; the answer comes from [`Self::poll`].
     pub fn fix(&mut self, source: &PythonSource) -> u64 {
-        self.submit(&fix_request(source))
+        self.submit(source, &fix_request(source))
     }
 
-    fn submit(&mut self, text: &str) -> u64 {
+    /// Send `text`, a request about `source`, where `source` runs (in the browser a file from
+    /// elsewhere is checked in its own worker: the validator's tests run its code).
+    fn submit(&mut self, source: &PythonSource, text: &str) -> u64 {
         self.next += 1;
+        #[cfg(not(target_arch = "wasm32"))]
+        let _ = source;
         #[cfg(not(target_arch = "wasm32"))]
         self.answers.insert(
             self.next,
             native::request_once(text, &native::PythonOptions::default()),
         );
         #[cfg(target_arch = "wasm32")]
-        self.sent.insert(self.next, pyodide::send_tool(text));
+        self.sent
+            .insert(self.next, pyodide::send_tool(source, text));
         self.next
     }
 
@@ -164,8 +169,7 @@ impl Tools {
         let answer = self.answers.remove(&id);
         #[cfg(target_arch = "wasm32")]
         let answer = {
-            let request = *self.sent.get(&id)?;
-            let text = pyodide::take_reply(request)?;
+            let text = self.sent.get(&id)?.take()?;
             self.sent.remove(&id);
             Some(Reply::parse(&text))
         };

@@ -3,8 +3,12 @@
 //! the site's own `pyodide/` folder, running the same worker script as natively.
 //!
 //! The page never waits on the worker: a batch goes out as one request per run and its
-//! answer is picked up by [`RewardHost::poll`] in a later frame. One worker serves every host
-//! of the page (the live episode, the comparison, training), each run its own module. A call
+//! answer is picked up by [`RewardHost::poll`] in a later frame. One worker serves the user's
+//! own files in every host of the page (the live episode, the comparison, training), each run
+//! its own module; a file from elsewhere (a link's, [`CodeOrigin::Foreign`]) gets a worker of
+//! its own, started for it, so that its code cannot see or change the user's files' modules
+//! or the worker's loader they share (the [`MAX_FOREIGN_WORKERS`] used last stay, the others
+//! stop when their last host goes). A call
 //! that runs past the time limit cannot be interrupted inside the worker, so the page stops
 //! the worker when it has been silent (it reports in between calls) for longer than the limit;
 //! the batches it was working on fail as timed out, and the next request starts a new one.
@@ -24,7 +28,7 @@ use super::{
 };
 use crate::deepracer::params::Params;
 use crate::reward::host::{Calls, RewardHost, RunId, Scored, Ticket};
-use crate::reward::{FailureKind, PythonSource};
+use crate::reward::{CodeOrigin, FailureKind, PythonSource};
 
 /// The worker script's URL, relative to the page.
 pub const WORKER_URL: &str = "./python_worker.mjs";
@@ -56,20 +60,61 @@ struct Shared {
     broken: Option<String>,
 }
 
+/// How many workers of files from elsewhere stay started when no host uses them.
+pub const MAX_FOREIGN_WORKERS: usize = 2;
+
+/// The page's workers: the user's files', and one per file from elsewhere.
+struct Workers {
+    own: Rc<RefCell<Shared>>,
+    /// By file (its name and text), the most recently used last.
+    foreign: Vec<(u64, Rc<RefCell<Shared>>)>,
+    /// The worker given work last (for the measurements the page reports).
+    last_used: std::rc::Weak<RefCell<Shared>>,
+}
+
 thread_local! {
-    static SHARED: Rc<RefCell<Shared>> = Rc::new(RefCell::new(Shared {
-        worker: None,
-        _on_message: None,
-        generation: 0,
-        next_request: 0,
-        next_run: 0,
-        replies: HashMap::new(),
-        outstanding: Vec::new(),
-        last_heard_ms: 0.0,
-        load_ms: None,
-        last_request_ms: None,
-        broken: None,
-    }));
+    static WORKERS: RefCell<Workers> = RefCell::new(Workers {
+        own: Rc::new(RefCell::new(Shared::default())),
+        foreign: Vec::new(),
+        last_used: std::rc::Weak::new(),
+    });
+}
+
+/// The worker `source` runs in: the user's files' one, or its own when it is from elsewhere.
+fn shared_for(source: &PythonSource) -> Rc<RefCell<Shared>> {
+    WORKERS.with(|workers| {
+        let mut workers = workers.borrow_mut();
+        let shared = match &source.origin {
+            CodeOrigin::Own => workers.own.clone(),
+            CodeOrigin::Foreign { .. } => {
+                use std::hash::{Hash as _, Hasher as _};
+                let mut hasher = std::collections::hash_map::DefaultHasher::new();
+                (&source.file_name, &source.code).hash(&mut hasher);
+                let key = hasher.finish();
+                let shared = match workers.foreign.iter().position(|(k, _)| *k == key) {
+                    Some(at) => workers.foreign.remove(at).1,
+                    None => Rc::new(RefCell::new(Shared::default())),
+                };
+                workers.foreign.push((key, shared.clone()));
+                if workers.foreign.len() > MAX_FOREIGN_WORKERS {
+                    // Its hosts keep it while they live; it stops with the last one.
+                    workers.foreign.remove(0);
+                }
+                shared
+            }
+        };
+        workers.last_used = Rc::downgrade(&shared);
+        shared
+    })
+}
+
+/// What the worker given work last reports.
+fn last_used<T>(read: impl FnOnce(&Shared) -> T) -> Option<T> {
+    WORKERS.with(|workers| {
+        let shared = workers.borrow().last_used.upgrade()?;
+        let shared = shared.borrow();
+        Some(read(&shared))
+    })
 }
 
 thread_local! {
@@ -99,30 +144,77 @@ fn now_ms() -> f64 {
         .map_or(0.0, |p| p.now())
 }
 
-/// How long Pyodide took to load in this page, once it has (for the docs' measurements).
+/// How long Pyodide took to load in the worker given work last, once it has (for the docs'
+/// measurements).
 pub fn load_ms() -> Option<f64> {
-    SHARED.with(|shared| shared.borrow().load_ms)
+    last_used(|shared| shared.load_ms).flatten()
 }
 
-/// Send a check or a fix to the worker; its answer comes to [`take_reply`].
-pub fn send_tool(text: &str) -> u64 {
-    SHARED.with(|shared| Shared::send(shared, text, true, true))
+/// How many Python workers the page has started (for the tests: a file from elsewhere starts
+/// one of its own).
+pub fn workers_started() -> u64 {
+    WORKERS_STARTED.with(std::cell::Cell::get)
 }
 
-/// The answer to a request, once it has come (taken); a silent worker is stopped meanwhile
-/// (its requests then answer as timed out).
-pub fn take_reply(id: u64) -> Option<String> {
-    SHARED.with(|shared| {
-        let mut shared = shared.borrow_mut();
+thread_local! {
+    static WORKERS_STARTED: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+/// A check or a fix with a worker: its answer comes to [`ToolRequest::take`].
+pub struct ToolRequest {
+    shared: Rc<RefCell<Shared>>,
+    id: u64,
+}
+
+/// Send a check or a fix of `source` (`text`, the request) to the worker `source` runs in.
+pub fn send_tool(source: &PythonSource, text: &str) -> ToolRequest {
+    let shared = shared_for(source);
+    let id = Shared::send(&shared, text, true, true);
+    ToolRequest { shared, id }
+}
+
+impl ToolRequest {
+    /// The answer, once it has come (taken); a silent worker is stopped meanwhile (its
+    /// requests then answer as timed out).
+    pub fn take(&self) -> Option<String> {
+        let mut shared = self.shared.borrow_mut();
         // A check or a fix may take a while (flake8 starts on the first): a generous limit.
         shared.watch(30.0);
-        shared.replies.remove(&id)
-    })
+        shared.replies.remove(&self.id)
+    }
 }
 
-/// How long the worker spent on its last answered request (ms): a batch's calls.
+/// How long the worker given work last spent on its last answered request (ms): a batch's
+/// calls.
 pub fn last_request_ms() -> Option<f64> {
-    SHARED.with(|shared| shared.borrow().last_request_ms)
+    last_used(|shared| shared.last_request_ms).flatten()
+}
+
+impl Default for Shared {
+    fn default() -> Self {
+        Self {
+            worker: None,
+            _on_message: None,
+            generation: 0,
+            next_request: 0,
+            next_run: 0,
+            replies: HashMap::new(),
+            outstanding: Vec::new(),
+            last_heard_ms: 0.0,
+            load_ms: None,
+            last_request_ms: None,
+            broken: None,
+        }
+    }
+}
+
+/// A worker no host uses any more stops (a `Worker` dropped in Rust would run on).
+impl Drop for Shared {
+    fn drop(&mut self) {
+        if let Some(worker) = self.worker.take() {
+            worker.terminate();
+        }
+    }
 }
 
 impl Shared {
@@ -151,6 +243,7 @@ impl Shared {
         worker
             .post_message(&init)
             .map_err(|e| format!("could not start the Python worker: {e:?}"))?;
+        WORKERS_STARTED.with(|n| n.set(n.get() + 1));
         let mut shared = this.borrow_mut();
         shared.worker = Some(worker);
         shared._on_message = Some(on_message);
@@ -310,7 +403,7 @@ pub struct PyodideHost {
 impl PyodideHost {
     pub fn new(source: &PythonSource) -> Self {
         Self {
-            shared: SHARED.with(Rc::clone),
+            shared: shared_for(source),
             source: source.clone(),
             time_limit_secs: DEFAULT_TIME_LIMIT_SECS,
             runs: HashMap::new(),
