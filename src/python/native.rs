@@ -3,15 +3,26 @@
 //! ([`RewardProgram::start`]) is its own module in that process, so a trainer's workers and its
 //! report episodes never share globals, and starting one costs a module load, not a process.
 //!
-//! The interpreter is `python3` on the `PATH`, or `REWARD_STUDIO_PYTHON`. The time limit of a
-//! call is enforced inside the worker with `SIGALRM` (a reward stuck in Python code is
-//! interrupted; one stuck inside a C extension is not).
+//! The interpreter is `python3` on the `PATH`, or `REWARD_STUDIO_PYTHON` (resolved once to the
+//! executable it runs, so that a shim such as pyenv's works without the environment). It runs
+//! isolated (`-I`: no `PYTHON*` variables, no user site-packages, not the current folder on
+//! `sys.path`), in a scratch folder of its own that is also its `HOME` and `TMPDIR`, with an
+//! environment reduced to the locale and the search paths: no credentials, no tokens.
+//!
+//! Limits: inside the worker, `SIGALRM` interrupts a call that runs past the time limit with a
+//! traceback. The reward can catch or cancel that, so the parent holds its own wall-clock
+//! deadlines, which the reward cannot touch: a call that stays silent past the limit plus
+//! [`CALL_SLACK_SECS`] (the worker reports between calls), and a batch that runs past
+//! [`PythonOptions::batch_limit_secs`], have the worker's whole process group killed; the
+//! program starts a fresh worker for its next run.
 
 use std::cell::RefCell;
-use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::io::{BufRead, BufReader, BufWriter, Read as _, Write};
+use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 use std::rc::Rc;
-use std::sync::Arc;
+use std::sync::{Arc, mpsc};
+use std::time::{Duration, Instant};
 
 use glam::DVec2;
 
@@ -27,13 +38,36 @@ use crate::reward::{
 /// The environment variable that names the Python interpreter (default `python3`).
 pub const PYTHON_ENV: &str = "REWARD_STUDIO_PYTHON";
 
+/// How long past the time limit a silent call runs before the parent kills its worker: the
+/// worker's own alarm comes first, and its answer needs a moment.
+pub const CALL_SLACK_SECS: f64 = 1.0;
+
+/// The default of [`PythonOptions::batch_base_secs`].
+pub const DEFAULT_BATCH_BASE_SECS: f64 = 5.0;
+
+/// The default of [`PythonOptions::batch_secs_per_call`]: a DeepRacer step is 1/15 s of sim
+/// time for the camera, the policy and the reward together, so a reward that needs 20 ms a
+/// call on average cannot train anyway.
+pub const DEFAULT_BATCH_SECS_PER_CALL: f64 = 0.02;
+
+/// The deadline of a check or a fix (flake8's start, the validator's eight tests of 5 s).
+pub const TOOL_LIMIT_SECS: f64 = 90.0;
+
+/// The longest line the worker may answer (a batch's rewards and its printed output are far
+/// less): a longer one is the worker's failure, not an allocation.
+pub const MAX_REPLY_BYTES: u64 = 64 << 20;
+
 /// How to run Python rewards.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PythonOptions {
     /// The interpreter; `None`: `REWARD_STUDIO_PYTHON`, else `python3`.
     pub interpreter: Option<String>,
-    /// The limit of one call (0: none).
+    /// The limit of one call, and of loading the file (0: no limit at all, not even the
+    /// batch's).
     pub time_limit_secs: f64,
+    /// A batch of n calls may take `batch_base_secs + n × batch_secs_per_call` in all.
+    pub batch_base_secs: f64,
+    pub batch_secs_per_call: f64,
     /// Copy what the reward prints to standard error (the CLI does; the app shows it).
     pub echo_output: bool,
 }
@@ -43,6 +77,8 @@ impl Default for PythonOptions {
         Self {
             interpreter: None,
             time_limit_secs: DEFAULT_TIME_LIMIT_SECS,
+            batch_base_secs: DEFAULT_BATCH_BASE_SECS,
+            batch_secs_per_call: DEFAULT_BATCH_SECS_PER_CALL,
             echo_output: false,
         }
     }
@@ -55,6 +91,29 @@ impl PythonOptions {
             .or_else(|| std::env::var(PYTHON_ENV).ok())
             .unwrap_or_else(|| "python3".to_owned())
     }
+
+    /// The wall-clock limit of a batch of `calls` calls (`None`: no limits).
+    ///
+    /// ```
+    /// use reward_studio::python::native::PythonOptions;
+    /// assert_eq!(PythonOptions::default().batch_limit_secs(3000), Some(65.0));
+    /// let unlimited = PythonOptions { time_limit_secs: 0.0, ..PythonOptions::default() };
+    /// assert_eq!(unlimited.batch_limit_secs(3000), None);
+    /// ```
+    pub fn batch_limit_secs(&self, calls: usize) -> Option<f64> {
+        (self.time_limit_secs > 0.0)
+            .then(|| self.batch_base_secs + calls as f64 * self.batch_secs_per_call)
+    }
+}
+
+/// What a request may take before the parent stops the worker.
+#[derive(Clone, Copy, Debug)]
+enum Deadline {
+    /// A load or a batch of this many calls: each call may be silent for the time limit
+    /// and the slack, the whole for [`PythonOptions::batch_limit_secs`].
+    Calls(usize),
+    /// A check or a fix: [`TOOL_LIMIT_SECS`] in all.
+    Tool,
 }
 
 /// A loaded `reward_function.py`: the worker process it runs in, and the file.
@@ -62,6 +121,7 @@ impl PythonOptions {
 pub struct PythonProgram {
     worker: Rc<RefCell<Worker>>,
     source: PythonSource,
+    options: PythonOptions,
 }
 
 impl PythonProgram {
@@ -69,7 +129,11 @@ impl PythonProgram {
     /// syntax error, a failed import, no `reward_function`) fails here, with its traceback.
     pub fn load(source: PythonSource, options: &PythonOptions) -> Result<Self, RewardFailure> {
         let worker = Rc::new(RefCell::new(Worker::spawn(options)?));
-        let program = Self { worker, source };
+        let program = Self {
+            worker,
+            source,
+            options: options.clone(),
+        };
         drop(program.start_run()?);
         Ok(program)
     }
@@ -79,21 +143,27 @@ impl PythonProgram {
     }
 
     /// A fresh run, as [`RewardProgram::start`] but of the concrete type (for batched calls).
+    /// A worker stopped at a deadline is replaced first: its runs are gone, not the file.
     pub fn start_run(&self) -> Result<PythonRun, RewardFailure> {
-        let run = {
+        if self.worker.borrow().gone.is_some() {
+            let fresh = Worker::spawn(&self.options)?;
+            *self.worker.borrow_mut() = fresh;
+        }
+        let (run, process) = {
             let mut worker = self.worker.borrow_mut();
             worker.next_run += 1;
-            worker.next_run
+            (worker.next_run, worker.process)
         };
         let mut reply = self
             .worker
             .borrow_mut()
-            .request(&load_request(run, &self.source))?;
+            .request(&load_request(run, &self.source), Deadline::Calls(1))?;
         if let Some(failure) = reply.failure() {
             return Err(failure);
         }
         Ok(PythonRun {
             worker: self.worker.clone(),
+            process,
             run,
             calls: 0,
             waypoints_sent: None,
@@ -107,9 +177,9 @@ impl RewardProgram for PythonProgram {
     }
 }
 
-/// One request to a python3 of its own, and its reply.
+/// One request to a python3 of its own, and its reply (within [`TOOL_LIMIT_SECS`]).
 pub fn request_once(text: &str, options: &PythonOptions) -> Result<Reply, RewardFailure> {
-    Worker::spawn(options)?.request(text)
+    Worker::spawn(options)?.request(text, Deadline::Tool)
 }
 
 /// flake8 with the DeepRacer-on-AWS validator's flags on `source`, in a python3 of its own.
@@ -137,6 +207,8 @@ pub fn fix(source: &PythonSource, options: &PythonOptions) -> Result<String, Rew
 /// One run of a Python reward: its module in the worker.
 pub struct PythonRun {
     worker: Rc<RefCell<Worker>>,
+    /// The worker process the module was loaded in ([`Worker::process`]).
+    process: u64,
     run: u64,
     calls: u64,
     /// The waypoints the worker holds for this run.
@@ -181,10 +253,17 @@ impl PythonRun {
         params: &[&Params],
         waypoints: &Arc<[DVec2]>,
     ) -> (Vec<f64>, Option<RewardFailure>) {
+        let mut worker = self.worker.borrow_mut();
+        if worker.process != self.process {
+            let why = "its python3 was stopped at a deadline: this run's module is gone";
+            return (
+                Vec::new(),
+                Some(RewardFailure::new(FailureKind::Runtime, why)),
+            );
+        }
         let send = waypoints_to_send(&mut self.waypoints_sent, waypoints);
         let request = call_request(self.run, params, send);
-        let mut worker = self.worker.borrow_mut();
-        let mut reply = match worker.request(&request) {
+        let mut reply = match worker.request(&request, Deadline::Calls(params.len())) {
             Ok(reply) => reply,
             Err(failure) => return (Vec::new(), Some(failure)),
         };
@@ -228,58 +307,93 @@ impl RewardFunction for PythonRun {
 
 impl Drop for PythonRun {
     fn drop(&mut self) {
-        // Fire and forget: the worker answers nothing, and a dead worker needs no drop.
-        let _ = self.worker.borrow_mut().send(&drop_request(self.run));
+        // Fire and forget: the worker answers nothing, and a dead or newer worker needs no
+        // drop of this run.
+        let Ok(mut worker) = self.worker.try_borrow_mut() else {
+            return;
+        };
+        if worker.process == self.process {
+            let _ = worker.send(&drop_request(self.run));
+        }
     }
 }
+
+/// A line from the worker, or why there is none.
+type Line = Result<String, String>;
 
 /// The `python3` process.
 struct Worker {
     child: Child,
     stdin: BufWriter<ChildStdin>,
-    stdout: BufReader<ChildStdout>,
+    /// Its lines, read by a thread of their own, so that the parent can wait with a deadline.
+    lines: mpsc::Receiver<Line>,
+    /// Its working folder, `HOME` and `TMPDIR` (removed when it is stopped).
+    folder: Scratch,
+    /// Which worker process this is, in this program's life (runs name theirs).
+    process: u64,
     next_run: u64,
     echo_output: bool,
+    time_limit_secs: f64,
+    options: PythonOptions,
     /// Set once the process is gone: every later request fails with it.
     gone: Option<RewardFailure>,
 }
 
+/// Numbers the worker processes.
+static PROCESSES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
 impl Worker {
     fn spawn(options: &PythonOptions) -> Result<Self, RewardFailure> {
         let interpreter = options.interpreter();
+        let not_started = |e: &dyn std::fmt::Display| {
+            RewardFailure::new(
+                FailureKind::Runtime,
+                format!(
+                    "could not start {interpreter} ({e}): Python rewards need Python 3 \
+                     (set {PYTHON_ENV} to its path)"
+                ),
+            )
+        };
+        let folder = Scratch::new().map_err(|e| not_started(&e))?;
         let bootstrap = format!(
             "import sys; exec(compile(sys.argv[1], {WORKER_FILE:?}, 'exec'), {{'__name__': '__main__'}})"
         );
-        let mut child = Command::new(&interpreter)
-            .arg("-c")
+        let mut command = Command::new(executable(&interpreter));
+        command
+            // Isolated, UTF-8 whatever the locale, no bytecode written beside anything.
+            .args(["-I", "-X", "utf8", "-B", "-c"])
             .arg(bootstrap)
             .arg(WORKER_PY)
-            .env("PYTHONUTF8", "1")
-            .env("PYTHONDONTWRITEBYTECODE", "1")
+            .current_dir(folder.path())
+            .env_clear()
+            .envs(reduced_environment(folder.path()))
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .map_err(|e| {
-                RewardFailure::new(
-                    FailureKind::Runtime,
-                    format!(
-                        "could not start {interpreter} ({e}): Python rewards need Python 3 \
-                         (set {PYTHON_ENV} to its path)"
-                    ),
-                )
-            })?;
+            .stderr(Stdio::inherit());
+        // Its own process group: what the reward starts is stopped with it.
+        #[cfg(unix)]
+        std::os::unix::process::CommandExt::process_group(&mut command, 0);
+        let mut child = command.spawn().map_err(|e| not_started(&e))?;
         let stdin = BufWriter::new(child.stdin.take().expect("piped above"));
-        let stdout = BufReader::new(child.stdout.take().expect("piped above"));
+        let stdout = child.stdout.take().expect("piped above");
+        let (sender, lines) = mpsc::channel();
+        std::thread::Builder::new()
+            .name("python worker reader".to_owned())
+            .spawn(move || read_lines(stdout, &sender))
+            .map_err(|e| not_started(&e))?;
         let mut worker = Self {
             child,
             stdin,
-            stdout,
+            lines,
+            folder,
+            process: PROCESSES.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
             next_run: 0,
             echo_output: options.echo_output,
+            time_limit_secs: options.time_limit_secs.max(0.0),
+            options: options.clone(),
             gone: None,
         };
-        worker.send(&limit_request(options.time_limit_secs.max(0.0)))?;
+        worker.send(&limit_request(worker.time_limit_secs))?;
         Ok(worker)
     }
 
@@ -296,15 +410,98 @@ impl Worker {
         written.map_err(|e| self.lost(&format!("could not write to it: {e}")))
     }
 
-    /// Write one request and read its reply.
-    fn request(&mut self, line: &str) -> Result<Reply, RewardFailure> {
+    /// Write one request and read its reply within `deadline`; past it, the worker is killed.
+    fn request(&mut self, line: &str, deadline: Deadline) -> Result<Reply, RewardFailure> {
         self.send(line)?;
-        let mut reply = String::new();
-        match self.stdout.read_line(&mut reply) {
-            Ok(0) => Err(self.lost("it exited")),
-            Ok(_) => Reply::parse(reply.trim_end()),
-            Err(e) => Err(self.lost(&format!("could not read from it: {e}"))),
+        let started = Instant::now();
+        let (whole_secs, silence_secs) = match deadline {
+            Deadline::Calls(calls) => (
+                self.options.batch_limit_secs(calls),
+                (self.time_limit_secs > 0.0).then_some(self.time_limit_secs + CALL_SLACK_SECS),
+            ),
+            Deadline::Tool => (Some(TOOL_LIMIT_SECS), None),
+        };
+        let whole = whole_secs.map(|secs| started + Duration::from_secs_f64(secs));
+        let mut heard = started;
+        loop {
+            let silence = silence_secs.map(|secs| heard + Duration::from_secs_f64(secs));
+            let next = match (whole, silence) {
+                (Some(a), Some(b)) => Some(a.min(b)),
+                (a, b) => a.or(b),
+            };
+            let line = match next {
+                Some(at) => {
+                    let now = Instant::now();
+                    if now >= at {
+                        let why = match (whole_secs, deadline) {
+                            (Some(secs), _) if whole.is_some_and(|w| now >= w) => {
+                                self.past_batch(secs, deadline)
+                            }
+                            _ => format!(
+                                "a call ran past {} s and did not stop at its alarm (it was \
+                                 silent for {:.1} s)",
+                                self.time_limit_secs,
+                                (now - heard).as_secs_f64()
+                            ),
+                        };
+                        return Err(self.stop(why));
+                    }
+                    match self.lines.recv_timeout(at - now) {
+                        Ok(line) => line,
+                        Err(mpsc::RecvTimeoutError::Timeout) => continue,
+                        Err(mpsc::RecvTimeoutError::Disconnected) => {
+                            return Err(self.lost("it exited"));
+                        }
+                    }
+                }
+                None => match self.lines.recv() {
+                    Ok(line) => line,
+                    Err(_) => return Err(self.lost("it exited")),
+                },
+            };
+            match line {
+                Ok(line) if line.trim() == ALIVE => heard = Instant::now(),
+                Ok(line) => return Reply::parse(line.trim_end()),
+                Err(why) => return Err(self.lost(&why)),
+            }
         }
+    }
+
+    /// Why a request ran past its whole deadline of `secs`.
+    fn past_batch(&self, secs: f64, deadline: Deadline) -> String {
+        match deadline {
+            Deadline::Calls(calls) => format!(
+                "{calls} calls ran past their {secs} s ({} s and {} ms a call)",
+                self.options.batch_base_secs,
+                self.options.batch_secs_per_call * 1e3
+            ),
+            Deadline::Tool => format!("the check ran past {secs} s"),
+        }
+    }
+
+    /// Kill the worker at a deadline: its whole process group, whatever it does with signals.
+    fn stop(&mut self, why: String) -> RewardFailure {
+        self.kill();
+        let failure = RewardFailure::new(
+            FailureKind::TimedOut,
+            format!("{why}: its python3 was stopped (the next run starts a fresh one)"),
+        );
+        self.gone = Some(failure.clone());
+        failure
+    }
+
+    fn kill(&mut self) {
+        #[cfg(unix)]
+        if let Ok(group) = libc::pid_t::try_from(self.child.id()) {
+            // SAFETY: killpg only sends a signal; the group is the worker's own (process_group
+            // above), led by the child we have not yet reaped, so its id is not reused.
+            unsafe {
+                libc::killpg(group, libc::SIGKILL);
+            }
+        }
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+        self.folder.remove();
     }
 
     /// The process is gone (or unusable): remember why.
@@ -324,7 +521,117 @@ impl Worker {
 
 impl Drop for Worker {
     fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
+        self.kill();
+    }
+}
+
+/// The worker's heartbeat between calls (`worker.py`), which no reply is.
+const ALIVE: &str = r#"{"alive": true}"#;
+
+/// Send the worker's lines to `sender` until it closes its output, a line is longer than
+/// [`MAX_REPLY_BYTES`], or nobody listens.
+fn read_lines(stdout: ChildStdout, sender: &mpsc::Sender<Line>) {
+    let mut reader = BufReader::new(stdout);
+    loop {
+        let mut line = String::new();
+        let read = (&mut reader).take(MAX_REPLY_BYTES).read_line(&mut line);
+        let line = match read {
+            Ok(0) => return,
+            Ok(_) if !line.ends_with('\n') && line.len() as u64 >= MAX_REPLY_BYTES => Err(format!(
+                "it answered a line longer than {}",
+                crate::deepracer::archive::format_bytes(MAX_REPLY_BYTES)
+            )),
+            Ok(_) => Ok(line),
+            Err(e) => Err(format!("could not read from it: {e}")),
+        };
+        let last = line.is_err();
+        if sender.send(line).is_err() || last {
+            return;
+        }
+    }
+}
+
+/// The executable `interpreter` runs, found once per interpreter (a pyenv or asdf shim is a
+/// script that needs the environment the worker does not get); `interpreter` itself when it
+/// does not say.
+fn executable(interpreter: &str) -> String {
+    static FOUND: std::sync::Mutex<Vec<(String, String)>> = std::sync::Mutex::new(Vec::new());
+    let mut found = FOUND
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some((_, exe)) = found.iter().find(|(name, _)| name == interpreter) {
+        return exe.clone();
+    }
+    let exe = Command::new(interpreter)
+        .args(["-I", "-c", "import sys; print(sys.executable)"])
+        .stdin(Stdio::null())
+        .stderr(Stdio::null())
+        .output()
+        .ok()
+        .filter(|out| out.status.success())
+        .and_then(|out| String::from_utf8(out.stdout).ok())
+        .map(|text| text.trim().to_owned())
+        .filter(|path| !path.is_empty() && Path::new(path).is_file())
+        .unwrap_or_else(|| interpreter.to_owned());
+    found.push((interpreter.to_owned(), exe.clone()));
+    exe
+}
+
+/// What the worker's environment keeps of ours: the locale, the search paths of programs
+/// and libraries, the time zone, and on Windows what a process needs to start; its home and
+/// temporary folder are `folder`. Nothing else — no keys, no tokens, no `AWS_*`.
+fn reduced_environment(folder: &Path) -> Vec<(String, std::ffi::OsString)> {
+    const KEPT: [&str; 12] = [
+        "PATH",
+        "LANG",
+        "LANGUAGE",
+        "LC_ALL",
+        "LC_CTYPE",
+        "TZ",
+        "LD_LIBRARY_PATH",
+        "DYLD_LIBRARY_PATH",
+        "SYSTEMROOT",
+        "WINDIR",
+        "COMSPEC",
+        "PATHEXT",
+    ];
+    let mut env: Vec<(String, std::ffi::OsString)> = KEPT
+        .iter()
+        .filter_map(|name| Some(((*name).to_owned(), std::env::var_os(name)?)))
+        .collect();
+    for name in ["HOME", "USERPROFILE", "TMPDIR", "TEMP", "TMP"] {
+        env.push((name.to_owned(), folder.as_os_str().to_owned()));
+    }
+    env
+}
+
+/// A folder of the worker's own under the system's temporary folder, removed with it.
+struct Scratch {
+    path: Option<PathBuf>,
+}
+
+impl Scratch {
+    fn new() -> std::io::Result<Self> {
+        static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let base = std::env::temp_dir();
+        loop {
+            let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let path = base.join(format!("reward-studio-python-{}-{n}", std::process::id()));
+            match std::fs::create_dir(&path) {
+                Ok(()) => return Ok(Self { path: Some(path) }),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+                Err(e) => return Err(e),
+            }
+        }
+    }
+
+    fn path(&self) -> &Path {
+        self.path.as_deref().unwrap_or(Path::new("."))
+    }
+
+    fn remove(&mut self) {
+        if let Some(path) = self.path.take() {
+            let _ = std::fs::remove_dir_all(path);
+        }
     }
 }

@@ -18,6 +18,8 @@ pipes; in the browser, strings passed by Pyodide). Requests:
 - {"op": "validate", "file": NAME, "code": TEXT, "inputs": {waypoints, cases}}: the validator's
   runtime tests -> {"ok": true, "results": ["pass: ..." | "FAIL ...", ...]}.
 
+Natively the worker also writes {"alive": true} between calls, at most every 0.1 s.
+
 Responses: {"ok": true} for a load; {"ok": true, "rewards": [...], "output": TEXT} for calls,
 or with "ok": false, the rewards before the failed call and "failure": {kind, message,
 traceback, line}. The value of a call is float(result), as DeepRacer's SIM computes it; NaN,
@@ -367,12 +369,27 @@ def main():
     # The protocol keeps the real standard output; anything else written to file descriptor 1
     # (a print outside a call, a C extension) goes to standard error instead.
     import os
+    import time
+    global progress
     protocol = os.fdopen(os.dup(1), "w", encoding="utf-8")
     os.dup2(2, 1)
     sys.stdout = sys.stderr
+    # Between calls, at most every 0.1 s, a line that says the worker is alive: the parent
+    # stops a worker silent for longer than a call may take.
+    last = [0.0]
+
+    def alive():
+        now = time.monotonic()
+        if now - last[0] >= 0.1:
+            last[0] = now
+            protocol.write('{"alive": true}\n')
+            protocol.flush()
+
+    progress = alive
     for line in sys.stdin:
         if not line.strip():
             continue
+        last[0] = time.monotonic()
         response = handle(line)
         if response is not None:
             protocol.write(response + "\n")

@@ -269,6 +269,139 @@ fn a_reward_that_never_returns_is_stopped_at_the_time_limit() {
     );
 }
 
+/// The calls of one pure-pursuit lap of re:Invent 2018, recorded (3000 of them, repeated).
+fn three_thousand_calls() -> Vec<reward_studio::deepracer::params::Params> {
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let mut recorder = reward_studio::reward::host::Recorder::default();
+    Simulator::new(&track).run_episode(&mut PurePursuit::default(), &mut recorder, 0.0);
+    recorder.params.iter().cycle().take(3000).cloned().collect()
+}
+
+/// Runs `code`'s reward over 3000 calls in one batch: the failure and how long it took.
+fn stopped_batch(
+    code: &str,
+    options: &PythonOptions,
+) -> (reward_studio::reward::RewardFailure, f64) {
+    let python = PythonProgram::load(PythonSource::new("stubborn.py", code), options).unwrap();
+    let calls = three_thousand_calls();
+    let params: Vec<_> = calls.iter().collect();
+    let mut run = python.start_run().unwrap();
+    let started = std::time::Instant::now();
+    let (rewards, failure) = run.totals(&params);
+    let secs = started.elapsed().as_secs_f64();
+    assert!(rewards.len() < 10, "{} calls answered", rewards.len());
+    // The program goes on: its next run gets a fresh python3.
+    drop(run);
+    assert!(python.start_run().is_ok());
+    (failure.expect("stopped"), secs)
+}
+
+/// The parent's deadlines hold whatever the reward does with its alarm: it cancels it, it
+/// swallows the timeout, or each call stays under the call limit and the batch goes on.
+#[test]
+fn a_reward_that_fights_its_alarm_is_stopped_at_the_parents_deadline() {
+    let options = PythonOptions {
+        time_limit_secs: 0.5,
+        ..PythonOptions::default()
+    };
+    let disarms = "import signal\n\n\ndef reward_function(params):\n    \
+                   signal.setitimer(signal.ITIMER_REAL, 0)\n    \
+                   signal.signal(signal.SIGALRM, signal.SIG_IGN)\n    while True:\n        pass\n";
+    let (failure, secs) = stopped_batch(disarms, &options);
+    assert_eq!(failure.kind, FailureKind::TimedOut, "{failure}");
+    assert!(
+        failure.message.contains("did not stop at its alarm"),
+        "{failure}"
+    );
+    // 0.5 s and the 1 s slack.
+    assert!((1.4..4.0).contains(&secs), "{secs} s");
+    let swallows = "def reward_function(params):\n    while True:\n        try:\n            \
+                    while True:\n                pass\n        except BaseException:\n            \
+                    pass\n";
+    let (failure, secs) = stopped_batch(swallows, &options);
+    assert_eq!(failure.kind, FailureKind::TimedOut, "{failure}");
+    assert!((1.4..4.0).contains(&secs), "{secs} s");
+    // 1.9 s a call, under the default 2 s limit: the batch's deadline stops it, here 3 s and
+    // 1 ms a call (6 s for 3000 calls; the default, 5 s and 20 ms a call, is 65 s).
+    let slow =
+        "import time\n\n\ndef reward_function(params):\n    time.sleep(1.9)\n    return 1.0\n";
+    let options = PythonOptions {
+        batch_base_secs: 3.0,
+        batch_secs_per_call: 0.001,
+        ..PythonOptions::default()
+    };
+    let (failure, secs) = stopped_batch(slow, &options);
+    assert_eq!(failure.kind, FailureKind::TimedOut, "{failure}");
+    assert!(
+        failure.message.contains("3000 calls ran past their 6 s"),
+        "{failure}"
+    );
+    assert!((5.9..9.0).contains(&secs), "{secs} s");
+}
+
+/// Killing the worker at a deadline kills what its reward started too (its process group).
+#[cfg(target_os = "linux")]
+#[test]
+fn a_stopped_worker_takes_what_it_started_with_it() {
+    let pid_file = std::env::temp_dir().join(format!("reward-studio-child-{}", std::process::id()));
+    let code = format!(
+        "import signal\nimport subprocess\n\n\ndef reward_function(params):\n    \
+         child = subprocess.Popen(['sleep', '600'])\n    \
+         open({:?}, 'w').write(str(child.pid))\n    \
+         signal.setitimer(signal.ITIMER_REAL, 0)\n    while True:\n        pass\n",
+        pid_file.to_str().unwrap()
+    );
+    let options = PythonOptions {
+        time_limit_secs: 0.3,
+        ..PythonOptions::default()
+    };
+    let (failure, _) = stopped_batch(&code, &options);
+    assert_eq!(failure.kind, FailureKind::TimedOut);
+    let pid = std::fs::read_to_string(&pid_file).unwrap();
+    let _ = std::fs::remove_file(&pid_file);
+    // Gone, or a zombie nobody reaps in a container: not sleeping on.
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let state = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
+    let state = state
+        .rsplit(')')
+        .next()
+        .unwrap_or("")
+        .trim_start()
+        .chars()
+        .next();
+    assert!(
+        matches!(state, None | Some('Z')),
+        "sleep {pid} is {state:?}"
+    );
+}
+
+/// The worker sees none of our environment but the locale and the paths, runs isolated, and
+/// works in a scratch folder that is also its home.
+#[test]
+fn the_worker_runs_isolated_in_a_scratch_folder_without_our_environment() {
+    assert!(
+        std::env::var_os("CARGO_MANIFEST_DIR").is_some(),
+        "cargo sets it for tests"
+    );
+    let code = format!(
+        "import os\nimport sys\n\n\ndef reward_function(params):\n    problems = []\n    \
+         if 'CARGO_MANIFEST_DIR' in os.environ or 'CARGO' in os.environ:\n        \
+         problems.append('our environment')\n    \
+         if not sys.flags.isolated:\n        problems.append('not isolated')\n    \
+         if os.getcwd() != os.environ.get('HOME'):\n        problems.append('home is not cwd')\n    \
+         if os.getcwd().startswith({:?}):\n        problems.append('in our folder')\n    \
+         if 'reward-studio-python-' not in os.getcwd():\n        problems.append(os.getcwd())\n    \
+         if problems:\n        raise ValueError(problems)\n    return 1.0\n",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let python = program("where.py", &code).unwrap();
+    let params = three_thousand_calls();
+    let mut run = python.start_run().unwrap();
+    let (rewards, failure) = run.totals(&[&params[0]]);
+    assert!(failure.is_none(), "{}", failure.unwrap().message);
+    assert_eq!(rewards, [1.0]);
+}
+
 #[test]
 fn cem_learns_a_lap_from_a_python_reward() {
     use reward_studio::train::{TrainSettings, Trainer};
