@@ -102,7 +102,7 @@ impl PythonOptions {
     /// ```
     pub fn batch_limit_secs(&self, calls: usize) -> Option<f64> {
         (self.time_limit_secs > 0.0)
-            .then(|| self.batch_base_secs + calls as f64 * self.batch_secs_per_call)
+            .then_some(self.batch_base_secs + calls as f64 * self.batch_secs_per_call)
     }
 }
 
