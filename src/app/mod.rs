@@ -112,9 +112,8 @@ impl RewardStudioApp {
         // (`fonts.rs`); the desktop keeps egui's whole ones.
         #[cfg(target_arch = "wasm32")]
         cc.egui_ctx.set_fonts(fonts::definitions());
-        // The Python worker's answers ask for the frame that takes them.
-        #[cfg(target_arch = "wasm32")]
-        crate::python::pyodide::on_answer({
+        // The Python hosts' answers ask for the frame that takes them.
+        crate::python::on_answer({
             let ctx = cc.egui_ctx.clone();
             move || ctx.request_repaint()
         });
@@ -325,6 +324,15 @@ impl RewardStudioApp {
 
     pub fn message(&self) -> Option<&Message> {
         self.ui.message.as_ref()
+    }
+
+    /// Whether something waits on a Python answer: the live episode's or design A's scoring,
+    /// a run's re-scoring, a check or a fix.
+    pub fn is_waiting_on_python(&self) -> bool {
+        self.live.is_scoring()
+            || self.live.run_analysis.is_waiting()
+            || self.ui.code.pending_check.is_some()
+            || self.ui.code.pending_fix.is_some()
     }
 
     /// The Python file from elsewhere waiting for the user's answer.

@@ -12,6 +12,11 @@
 pub mod native;
 #[cfg(target_arch = "wasm32")]
 pub mod pyodide;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod threaded;
+
+#[cfg(target_arch = "wasm32")]
+pub use pyodide::on_answer;
 
 use std::sync::Arc;
 
@@ -31,24 +36,52 @@ pub const WORKER_FILE: &str = "<reward-studio worker>";
 /// The default limit of one call, in seconds: a reward that runs longer stops the run.
 pub const DEFAULT_TIME_LIMIT_SECS: f64 = 2.0;
 
-/// How often a UI waiting on a Python answer should look again. Natively the answer is there
-/// by the next frame (a python3 of its own answers at once); the browser's worker answers in a
-/// later frame and wakes the page when it does (`pyodide::on_answer`), so the page looks only
-/// this often meanwhile, for the silence watchdog — a frame drawn in software costs ~80 ms of
-/// CPU the worker could use (docs/measurements.md, "Frames while Python works").
+/// How often a UI waiting on a Python answer should look again. Natively a thread drives the
+/// file's python3 and the browser's worker answers in a later frame; both wake the UI when an
+/// answer comes ([`on_answer`]), so the UI looks only this often meanwhile (in the browser for
+/// the silence watchdog — a frame drawn in software costs ~80 ms of CPU the worker could use:
+/// docs/measurements.md, "Frames while Python works").
 pub const ANSWER_POLL: std::time::Duration = if cfg!(target_arch = "wasm32") {
     std::time::Duration::from_millis(250)
 } else {
-    std::time::Duration::ZERO
+    std::time::Duration::from_millis(100)
 };
 
-/// A host for the runs of `source`: natively a python3 worker of its own, which answers at
-/// once (the file is loaded here, so a file that does not load fails here).
+/// Called when a Python answer comes (natively from the host's thread).
+#[cfg(not(target_arch = "wasm32"))]
+type Wake = std::sync::Arc<dyn Fn() + Send + Sync>;
+
+#[cfg(not(target_arch = "wasm32"))]
+static WAKE: std::sync::Mutex<Option<Wake>> = std::sync::Mutex::new(None);
+
+/// Have `wake` called whenever a Python host has an answer for a later frame, so that a UI
+/// waiting on it need not draw frames to find out (it asks for a repaint).
+#[cfg(not(target_arch = "wasm32"))]
+pub fn on_answer(wake: impl Fn() + Send + Sync + 'static) {
+    *WAKE
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner) = Some(std::sync::Arc::new(wake));
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+pub(crate) fn wake() {
+    let wake = WAKE
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .clone();
+    if let Some(wake) = wake {
+        wake();
+    }
+}
+
+/// A host for the runs of `source`: natively its python3, driven by a thread of its own, which
+/// answers in a later frame (a file that does not load fails its first batch).
 #[cfg(not(target_arch = "wasm32"))]
 pub fn host_for(source: &PythonSource) -> Result<Box<dyn RewardHost>, RewardFailure> {
-    let program = native::PythonProgram::load(source.clone(), &native::PythonOptions::default())?;
-    let program: std::rc::Rc<dyn crate::reward::RewardProgram> = std::rc::Rc::new(program);
-    Ok(Box::new(crate::reward::host::SyncHost::new(program)))
+    Ok(Box::new(threaded::ThreadHost::new(
+        source,
+        &native::PythonOptions::default(),
+    )))
 }
 
 /// In the browser: the page's Pyodide worker, which answers in a later frame (a file that does
@@ -117,13 +150,14 @@ pub fn validate_request(source: &PythonSource, inputs: &serde_json::Value) -> St
     .to_string()
 }
 
-/// Checks and fixes asked of a Python worker: answered at once natively (a python3 of their
-/// own), a few frames later in the browser (the page's Pyodide worker).
+/// Checks and fixes asked of a Python worker, answered a few frames later: natively by a
+/// python3 of their own, driven from a thread; in the browser by the page's Pyodide worker.
 #[derive(Default)]
 pub struct Tools {
     next: u64,
     #[cfg(not(target_arch = "wasm32"))]
-    answers: std::collections::HashMap<u64, Result<Reply, RewardFailure>>,
+    answers:
+        std::collections::HashMap<u64, std::sync::mpsc::Receiver<Result<Reply, RewardFailure>>>,
     /// Our id → the request with the worker of the file checked.
     #[cfg(target_arch = "wasm32")]
     sent: std::collections::HashMap<u64, pyodide::ToolRequest>,
@@ -151,12 +185,24 @@ impl Tools {
     fn submit(&mut self, source: &PythonSource, text: &str) -> u64 {
         self.next += 1;
         #[cfg(not(target_arch = "wasm32"))]
-        let _ = source;
-        #[cfg(not(target_arch = "wasm32"))]
-        self.answers.insert(
-            self.next,
-            native::request_once(text, &native::PythonOptions::default()),
-        );
+        {
+            let _ = source;
+            let (answer, answered) = std::sync::mpsc::channel();
+            let text = text.to_owned();
+            let started = std::thread::Builder::new()
+                .name("python check".to_owned())
+                .spawn(move || {
+                    let _ = answer.send(native::request_once(
+                        &text,
+                        &native::PythonOptions::default(),
+                    ));
+                    wake();
+                });
+            if let Err(e) = started {
+                log::warn!("could not start the Python check's thread: {e}");
+            }
+            self.answers.insert(self.next, answered);
+        }
         #[cfg(target_arch = "wasm32")]
         self.sent
             .insert(self.next, pyodide::send_tool(source, text));
@@ -166,7 +212,18 @@ impl Tools {
     /// The answer to `id`, once it has come (taken): the reply, or why there is none.
     pub fn poll(&mut self, id: u64) -> Option<Result<Reply, RewardFailure>> {
         #[cfg(not(target_arch = "wasm32"))]
-        let answer = self.answers.remove(&id);
+        let answer = {
+            let answer = match self.answers.get(&id)?.try_recv() {
+                Ok(answer) => answer,
+                Err(std::sync::mpsc::TryRecvError::Empty) => return None,
+                Err(std::sync::mpsc::TryRecvError::Disconnected) => Err(RewardFailure::new(
+                    FailureKind::Runtime,
+                    "the Python check's thread stopped without an answer",
+                )),
+            };
+            self.answers.remove(&id);
+            Some(answer)
+        };
         #[cfg(target_arch = "wasm32")]
         let answer = {
             let text = self.sent.get(&id)?.take()?;

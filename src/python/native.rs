@@ -70,7 +70,33 @@ pub struct PythonOptions {
     pub batch_secs_per_call: f64,
     /// Copy what the reward prints to standard error (the CLI does; the app shows it).
     pub echo_output: bool,
+    /// Set when the reward is no longer wanted: the request under way stops its worker.
+    pub stop: StopSignal,
 }
+
+/// Set from any thread to stop a worker's requests (the app's host of the file is gone).
+#[derive(Clone, Debug, Default)]
+pub struct StopSignal(Arc<std::sync::atomic::AtomicBool>);
+
+impl StopSignal {
+    pub fn set(&self) {
+        self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    pub fn is_set(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+}
+
+/// Options are equal when they stop together.
+impl PartialEq for StopSignal {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+/// How often a request waiting on the worker looks at its [`StopSignal`].
+const STOP_POLL: Duration = Duration::from_millis(100);
 
 impl Default for PythonOptions {
     fn default() -> Self {
@@ -80,6 +106,7 @@ impl Default for PythonOptions {
             batch_base_secs: DEFAULT_BATCH_BASE_SECS,
             batch_secs_per_call: DEFAULT_BATCH_SECS_PER_CALL,
             echo_output: false,
+            stop: StopSignal::default(),
         }
     }
 }
@@ -143,6 +170,7 @@ impl PythonProgram {
     }
 
     /// A fresh run, as [`RewardProgram::start`] but of the concrete type (for batched calls).
+    ///
     /// A worker stopped at a deadline is replaced first: its runs are gone, not the file.
     pub fn start_run(&self) -> Result<PythonRun, RewardFailure> {
         if self.worker.borrow().gone.is_some() {
@@ -429,6 +457,9 @@ impl Worker {
                 (Some(a), Some(b)) => Some(a.min(b)),
                 (a, b) => a.or(b),
             };
+            if self.options.stop.is_set() {
+                return Err(self.stop("the reward is no longer needed".to_owned()));
+            }
             let line = match next {
                 Some(at) => {
                     let now = Instant::now();
@@ -446,7 +477,7 @@ impl Worker {
                         };
                         return Err(self.stop(why));
                     }
-                    match self.lines.recv_timeout(at - now) {
+                    match self.lines.recv_timeout((at - now).min(STOP_POLL)) {
                         Ok(line) => line,
                         Err(mpsc::RecvTimeoutError::Timeout) => continue,
                         Err(mpsc::RecvTimeoutError::Disconnected) => {
@@ -454,9 +485,12 @@ impl Worker {
                         }
                     }
                 }
-                None => match self.lines.recv() {
+                None => match self.lines.recv_timeout(STOP_POLL) {
                     Ok(line) => line,
-                    Err(_) => return Err(self.lost("it exited")),
+                    Err(mpsc::RecvTimeoutError::Timeout) => continue,
+                    Err(mpsc::RecvTimeoutError::Disconnected) => {
+                        return Err(self.lost("it exited"));
+                    }
                 },
             };
             match line {

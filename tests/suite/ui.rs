@@ -18,8 +18,36 @@ fn harness(state: State) -> Harness<'static, RewardStudioApp> {
             },
             RewardStudioApp::with_state(state),
         );
-    harness.run();
+    settle(&mut harness);
     harness
+}
+
+/// Run frames until the app waits on nothing: Python answers come from other threads (and
+/// wake the UI), so frames go on in real time while something waits on one. The app asks for
+/// a frame every 100 ms meanwhile, which is not a UI that never settles.
+fn settle(harness: &mut Harness<'static, RewardStudioApp>) {
+    let started = std::time::Instant::now();
+    // Runs that did not settle with nothing waiting: the frames that took an answer ask for
+    // a few more; a UI that never settles fails.
+    let mut unsettled = 0;
+    loop {
+        assert!(
+            started.elapsed().as_secs() < 60,
+            "still waiting on Python after 60 s"
+        );
+        if harness.state().is_waiting_on_python() {
+            std::thread::sleep(std::time::Duration::from_millis(5));
+            harness.step();
+            continue;
+        }
+        match harness.try_run() {
+            Ok(_) if !harness.state().is_waiting_on_python() => return,
+            Ok(_) => {}
+            Err(_) if harness.state().is_waiting_on_python() => {}
+            Err(e) if unsettled >= 3 => panic!("{e}"),
+            Err(_) => unsettled += 1,
+        }
+    }
 }
 
 #[test]
@@ -41,9 +69,9 @@ fn opens_on_reinvent_2018_with_its_facts() {
 fn picking_a_track_in_the_list_switches_to_it() {
     let mut harness = harness(State::default());
     harness.get_by_label("Track").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("Ace Speedway (clockwise)").click();
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert_eq!(
         app.state().track,
@@ -125,7 +153,7 @@ fn a_dropped_track_file_is_used_and_a_bad_one_keeps_the_current_track() {
             file: "my_oval.npy".to_owned(),
             bytes,
         });
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().track().id, "my_oval.npy");
     assert_eq!(harness.state().track().track.waypoints_m().len(), 102);
     harness.get_by_label("my_oval.npy");
@@ -136,7 +164,7 @@ fn a_dropped_track_file_is_used_and_a_bad_one_keeps_the_current_track() {
             file: "broken.npy".to_owned(),
             bytes: b"\x93NUMPY\x01\x00".to_vec(),
         });
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert_eq!(
         app.track().id,
@@ -159,7 +187,7 @@ fn a_dropped_track_file_is_used_and_a_bad_one_keeps_the_current_track() {
 fn driving_in_reverse_reverses_the_waypoints() {
     let mut harness = harness(State::default());
     harness.get_by_label("Drive in reverse").click();
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert!(app.state().reverse);
     assert!(!app.track().track.is_ccw());
@@ -174,7 +202,7 @@ fn moving_a_slider_changes_the_design_and_the_plotted_reward() {
     harness
         .get_by_role_and_label(egui::accesskit::Role::Slider, "v_target")
         .set_value_accesskit(0.8);
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert!((app.state().design.velocity.target_mps - 0.8).abs() < 1e-9);
     // The episode re-ran: pure pursuit commands 1 m/s here, so every velocity term drops from
@@ -191,9 +219,9 @@ fn moving_a_slider_changes_the_design_and_the_plotted_reward() {
 fn switching_preset_replaces_the_design_and_reset_restores_it() {
     let mut harness = harness(State::default());
     harness.get_by_label("Preset").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("centerline").click();
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert_eq!(app.state().design_origin.preset(), Some("centerline"));
     assert!(app.state().design.centerline.enabled && !app.state().design.progress.enabled);
@@ -202,10 +230,10 @@ fn switching_preset_replaces_the_design_and_reset_restores_it() {
     assert!(m.mean_reward <= 1.0 && m.mean_reward > 0.5, "{m:?}");
     // Turn the step cost on, then reset to the preset.
     harness.get_by_label("Step cost on").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     assert!(harness.state().state().design.step_cost.enabled);
     harness.get_by_label("Reset to preset").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(
         harness.state().state().design,
         reward_studio::reward::presets::preset("centerline").unwrap()
@@ -216,20 +244,20 @@ fn switching_preset_replaces_the_design_and_reset_restores_it() {
 fn the_export_panel_shows_the_python_of_the_current_design() {
     let mut harness = harness(State::default());
     harness.get_by_label("Export").click();
-    harness.run();
+    settle(&mut harness);
     assert!(harness.state().state().show_export);
     // The rule check passed and the preview holds the entry point.
     harness.get_by_label_contains("Passes the validator's static rules");
     harness.get_by_label_contains("def reward_function(params):");
     harness.get_by_label("Copy to clipboard").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     let message = harness.state().message().expect("a message").text.clone();
     assert_eq!(message, "Copied reward_function.py.");
     // A design change is in the preview at once.
     harness.get_by_label("Preset").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("zigzag").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label_contains("ZIGZAG_ON = True");
 }
 
@@ -244,7 +272,7 @@ fn a_dropped_design_is_used_and_a_bad_one_keeps_the_current_design() {
             file: "mine.design.json".to_owned(),
             bytes: design.to_json().into_bytes(),
         });
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().state().design, design);
     assert_eq!(
         harness.state().state().design_origin,
@@ -262,7 +290,7 @@ fn a_dropped_design_is_used_and_a_bad_one_keeps_the_current_design() {
                 br#"{"format": "reward-studio-design", "version": 1, "borders": {"margin_m": 7}}"#
                     .to_vec(),
         });
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert_eq!(app.state().design, design);
     let message = app.message().expect("a message");
@@ -284,23 +312,23 @@ fn playback_buttons_and_keys_move_through_the_episode() {
     let (step, playing) = harness.state().playback();
     assert!(playing && step < steps / 2, "{step}");
     harness.key_press(egui::Key::Space);
-    harness.run();
+    settle(&mut harness);
     let (paused_at, playing) = harness.state().playback();
     assert!(!playing);
     harness.key_press(egui::Key::ArrowRight);
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().playback().0, paused_at + 1);
     harness.get_by_label("Step back").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().playback().0, paused_at);
     harness
         .get_by_role_and_label(egui::accesskit::Role::Slider, "Playback step")
         .set_value_accesskit(100.0);
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().playback(), (100, false));
     // The help overlay lists the shortcuts.
     harness.key_press(egui::Key::F1);
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("Keyboard shortcuts");
     harness.get_by_label("play / pause");
 }
@@ -311,15 +339,15 @@ fn the_second_plot_stacks_the_chosen_traces() {
     let mut harness = harness(State::default());
     assert_eq!(harness.state().state().traces, vec![TraceKind::Curvature]);
     harness.get_by_label("Second plot").click();
-    harness.run();
+    settle(&mut harness);
     harness
         .get_by_role_and_label(egui::accesskit::Role::CheckBox, "Steering")
         .click();
-    harness.run();
+    settle(&mut harness);
     harness
         .get_by_role_and_label(egui::accesskit::Role::CheckBox, "Speed")
         .click();
-    harness.run();
+    settle(&mut harness);
     // In the menu's order, whatever order they were ticked in.
     assert_eq!(
         harness.state().state().traces,
@@ -328,7 +356,7 @@ fn the_second_plot_stacks_the_chosen_traces() {
     harness
         .get_by_role_and_label(egui::accesskit::Role::CheckBox, "Centre-line curvature")
         .click();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(
         harness.state().state().traces,
         vec![TraceKind::Speed, TraceKind::Steering]
@@ -359,29 +387,29 @@ fn undo_and_redo_step_through_design_changes() {
     harness
         .get_by_role_and_label(egui::accesskit::Role::Slider, "v_target")
         .set_value_accesskit(0.8);
-    harness.run();
+    settle(&mut harness);
     let changed = harness.state().state().design.clone();
     assert_ne!(changed, original);
     let total_changed = harness.state().episode().total_reward();
     harness.get_by_label("Undo").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().state().design, original);
     assert_ne!(harness.state().episode().total_reward(), total_changed);
     harness.get_by_label("Redo").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().state().design, changed);
     assert_eq!(harness.state().episode().total_reward(), total_changed);
     // A preset switch is a step too, and Ctrl+Z undoes it.
     harness.get_by_label("Preset").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("zigzag").click();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().state().design.name, "zigzag");
     harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().state().design, changed);
     harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Y);
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().state().design.name, "zigzag");
 }
 
@@ -390,7 +418,7 @@ fn switching_the_driver_to_greedy_and_to_a_constant_speed() {
     let mut harness = harness(State::default());
     let pure_pursuit = harness.state().episode().clone();
     harness.get_by_label("Greedy").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert_eq!(
         app.state().driver.kind,
@@ -398,16 +426,16 @@ fn switching_the_driver_to_greedy_and_to_a_constant_speed() {
     );
     assert_ne!(app.episode().steps, pure_pursuit.steps);
     harness.get_by_label("Pure pursuit").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().episode().steps, pure_pursuit.steps);
     harness.get_by_label("Speed plan").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("Constant").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     harness
         .get_by_role_and_label(egui::accesskit::Role::Slider, "Speed")
         .set_value_accesskit(0.7);
-    harness.run();
+    settle(&mut harness);
     // Every command is 0.7 m/s (inside the default 0.5–1 m/s range).
     let episode = harness.state().episode();
     assert!(
@@ -428,14 +456,14 @@ fn a_dropped_log_is_replayed_on_its_track_and_re_scored() {
         .apply(reward_studio::app::Command::SelectTrack(
             "Monaco".to_owned(),
         ));
-    harness.run();
+    settle(&mut harness);
     harness
         .state_mut()
         .apply(reward_studio::app::Command::LoadFile {
             file: "eval.csv".to_owned(),
             bytes: shared("console-evaluation-simtrace-0-iteration.csv"),
         });
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert_eq!(app.track().id, "reinvent_base");
     assert_eq!(
@@ -458,9 +486,9 @@ fn a_dropped_log_is_replayed_on_its_track_and_re_scored() {
     }
     // Re-scored: another design changes the rewards, not the path.
     harness.get_by_label("Preset").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("centerline").click();
-    harness.run();
+    settle(&mut harness);
     let rescored = harness.state().episode();
     assert_ne!(rescored.total_reward(), episode.total_reward());
     assert_eq!(
@@ -469,11 +497,11 @@ fn a_dropped_log_is_replayed_on_its_track_and_re_scored() {
     );
     // The second episode is another lap.
     harness.get_by_label("Log episode").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     harness
         .get_by_label_contains("1: episode")
         .click_accesskit();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().state().driver.replay_episode, 1);
     assert_ne!(harness.state().episode().steps.len(), episode.steps.len());
     // A file that is not a log says so and keeps the replay.
@@ -483,7 +511,7 @@ fn a_dropped_log_is_replayed_on_its_track_and_re_scored() {
             file: "notes.txt".to_owned(),
             bytes: b"hello".to_vec(),
         });
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     let message = app.message().unwrap();
     assert!(
@@ -503,7 +531,7 @@ fn model_metadata_loads_into_the_action_space_and_a_bad_one_is_refused() {
             file: "model_metadata.json".to_owned(),
             bytes: shared("drfc-model_metadata.json"),
         });
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     let expected = reward_studio::deepracer::action_space::ModelMetadata::from_json(
         "m",
@@ -523,7 +551,7 @@ fn model_metadata_loads_into_the_action_space_and_a_bad_one_is_refused() {
             file: "bad_metadata.json".to_owned(),
             bytes: br#"{"action_space": {"speed": {"low": 0.5, "high": 9}, "steering_angle": {"low": -30, "high": 30}}, "action_space_type": "continuous"}"#.to_vec(),
         });
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     let message = app.message().unwrap();
     assert!(
@@ -538,9 +566,9 @@ fn model_metadata_loads_into_the_action_space_and_a_bad_one_is_refused() {
 fn the_action_space_editor_switches_to_a_discrete_list() {
     let mut harness = harness(State::default());
     harness.get_by_label("Action space").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("Discrete").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     let reward_studio::deepracer::action_space::ActionSpace::Discrete { actions } =
         &app.state().action_space
@@ -556,7 +584,7 @@ fn the_action_space_editor_switches_to_a_discrete_list() {
         .next()
         .unwrap()
         .click_accesskit();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(
         harness.state().state().action_space.candidates(1, 1).len(),
         9
@@ -569,11 +597,11 @@ fn the_action_space_panel_fits_the_racing_line_and_reports_the_fit() {
     use reward_studio::deepracer::action_space::ActionSpace;
     let mut harness = harness(State::default());
     harness.get_by_label("Action space").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     harness
         .get_by_label("Fit to the racing line")
         .click_accesskit();
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     let ActionSpace::Discrete { actions } = &app.state().action_space else {
         panic!("not discrete: {:?}", app.state().action_space);
@@ -604,12 +632,12 @@ fn the_action_space_panel_fits_the_racing_line_and_reports_the_fit() {
     let with_shares = steps_labels(&harness);
     // Continuous: the ranges holding every command.
     harness.get_by_label("Continuous fit").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     assert!(harness.state().state().action_fit.continuous);
     harness
         .get_by_label("Fit to the racing line")
         .click_accesskit();
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert!(matches!(
         app.state().action_space,
@@ -620,7 +648,7 @@ fn the_action_space_panel_fits_the_racing_line_and_reports_the_fit() {
     harness
         .state_mut()
         .apply(Command::SetActionSpace(ActionSpace::default()));
-    harness.run();
+    settle(&mut harness);
     assert!(harness.query_by_label_contains("of the line's").is_none());
     // (The editor's step-share column went with it.)
     assert_eq!(steps_labels(&harness), with_shares - 1);
@@ -633,7 +661,7 @@ fn the_action_space_panel_fits_the_racing_line_and_reports_the_fit() {
     });
     let settings = harness.state().state().action_fit.clone();
     harness.state_mut().apply(Command::FitActionSpace(settings));
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert_eq!(app.state().action_space, ActionSpace::default());
     let message = app.message().unwrap();
@@ -659,7 +687,7 @@ fn the_default_layout_fits_1280_by_720() {
             },
             RewardStudioApp::with_state(State::default()),
         );
-    harness.run();
+    settle(&mut harness);
     // The designer keeps its default width (no long line widens it), so the track view gets
     // most of the window, and the playback bar's last control is inside the window.
     let track_picker = harness.get_by_label("Track").rect();
@@ -680,13 +708,13 @@ fn track_overlays_switch_and_the_look_ahead_point_follows_the_driver() {
         CentreColour::Plain
     );
     harness.get_by_label("straight / curve").click();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(
         harness.state().state().view.centre_colour,
         CentreColour::Segments
     );
     harness.get_by_label("curvature").click();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(
         harness.state().state().view.centre_colour,
         CentreColour::Curvature
@@ -698,7 +726,7 @@ fn track_overlays_switch_and_the_look_ahead_point_follows_the_driver() {
     };
     assert!(!look_ahead(&harness));
     harness.get_by_label("Greedy").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     assert!(look_ahead(&harness), "greedy has no look-ahead point");
     // The overlay choice is part of the saved state.
     let json = serde_json::to_string(harness.state().state()).unwrap();
@@ -728,7 +756,7 @@ fn a_large_log_shows_its_progress_and_can_be_cancelled() {
     // The progress bar says what it reads.
     harness.get_by_label_contains("Reading big.csv:");
     harness.get_by_label("Cancel").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert!(app.loading_progress().is_none());
     assert!(app.loaded_log().is_none());
@@ -854,7 +882,7 @@ fn a_dropped_policy_drives_and_a_broken_one_is_refused() {
             file: "policy.json".to_owned(),
             bytes: policy.to_json().into_bytes(),
         });
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert_eq!(
         app.state().driver.kind,
@@ -876,7 +904,7 @@ fn a_dropped_policy_drives_and_a_broken_one_is_refused() {
             file: "broken.json".to_owned(),
             bytes: serde_json::to_vec(&broken).unwrap(),
         });
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     let message = app.message().unwrap();
     assert!(
@@ -907,14 +935,14 @@ fn click_at(harness: &mut Harness<'static, RewardStudioApp>, pos: egui::Pos2) {
         pressed: false,
         modifiers: egui::Modifiers::NONE,
     });
-    harness.run();
+    settle(harness);
 }
 
 #[test]
 fn drawing_a_track_by_clicking_five_points_drives_it_and_undo_takes_a_point_back() {
     let mut harness = harness(State::default());
     harness.get_by_label("Draw track").click();
-    harness.run();
+    settle(&mut harness);
     assert!(harness.state().state().editing);
     let canvas = harness.get_by_label("Track editor canvas").rect();
     let at = |fx: f32, fy: f32| {
@@ -944,11 +972,11 @@ fn drawing_a_track_by_clicking_five_points_drives_it_and_undo_takes_a_point_back
 
     // Undo takes the fifth point back (a four-point track), redo brings it again.
     harness.get_by_label("Undo drawing").click();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().state().drawn.controls.len(), 4);
     assert_ne!(harness.state().track().track.waypoints_m().len(), waypoints);
     harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Y);
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().state().drawn.controls.len(), 5);
     assert_eq!(harness.state().track().track.waypoints_m().len(), waypoints);
 
@@ -957,13 +985,13 @@ fn drawing_a_track_by_clicking_five_points_drives_it_and_undo_takes_a_point_back
     let from = at(0.8, 0.45);
     harness.hover_at(from);
     harness.drag_at(from);
-    harness.run();
+    settle(&mut harness);
     for k in 1..=5 {
         harness.hover_at(from + egui::vec2(8.0 * k as f32, -6.0 * k as f32));
-        harness.run();
+        settle(&mut harness);
     }
     harness.drop_at(from + egui::vec2(40.0, -30.0));
-    harness.run();
+    settle(&mut harness);
     let after = harness.state().state().drawn.controls[2];
     assert!(
         after.x_m > before.x_m && after.y_m > before.y_m,
@@ -974,19 +1002,19 @@ fn drawing_a_track_by_clicking_five_points_drives_it_and_undo_takes_a_point_back
     let from = from + egui::vec2(40.0, -30.0);
     harness.hover_at(from);
     harness.drag_at(from);
-    harness.run();
+    settle(&mut harness);
     for k in 1..=3 {
         harness.hover_at(from + egui::vec2(0.0, 10.0 * k as f32));
-        harness.run();
+        settle(&mut harness);
     }
     harness.drop_at(from + egui::vec2(0.0, 30.0));
-    harness.run();
+    settle(&mut harness);
     assert_ne!(harness.state().state().drawn.controls[2], moved);
     harness.get_by_label("Undo drawing").click();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().state().drawn.controls[2], moved);
     harness.get_by_label("Undo drawing").click();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().state().drawn.controls[2], before);
 
     // A right-click on a point deletes it.
@@ -1003,12 +1031,12 @@ fn drawing_a_track_by_clicking_five_points_drives_it_and_undo_takes_a_point_back
         pressed: false,
         modifiers: egui::Modifiers::NONE,
     });
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().state().drawn.controls.len(), 4);
 
     // Done: the track view again, on the drawn track.
     harness.get_by_label("Done").click();
-    harness.run();
+    settle(&mut harness);
     assert!(!harness.state().state().editing);
     assert_eq!(harness.state().track().id, "My track (drawn)");
 }
@@ -1017,7 +1045,7 @@ fn drawing_a_track_by_clicking_five_points_drives_it_and_undo_takes_a_point_back
 fn a_drawing_that_is_not_a_track_says_why_and_keeps_the_track_in_use() {
     let mut harness = harness(State::default());
     harness.get_by_label("Draw track").click();
-    harness.run();
+    settle(&mut harness);
     let canvas = harness.get_by_label("Track editor canvas").rect();
     click_at(&mut harness, canvas.center());
     click_at(&mut harness, canvas.center() + egui::vec2(100.0, 0.0));
@@ -1029,9 +1057,9 @@ fn a_drawing_that_is_not_a_track_says_why_and_keeps_the_track_in_use() {
 fn pinning_a_and_moving_a_slider_shows_the_difference_in_the_table() {
     let mut harness = harness(State::default());
     harness.get_by_label("Compare A/B").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("Pin as A").click();
-    harness.run();
+    settle(&mut harness);
     assert!(harness.state().state().pinned.is_some());
     // B = A so far: no difference.
     harness.get_by_label("B is the same as A: change a slider.");
@@ -1039,7 +1067,7 @@ fn pinning_a_and_moving_a_slider_shows_the_difference_in_the_table() {
     harness
         .get_by_role_and_label(egui::accesskit::Role::Slider, "v_target")
         .set_value_accesskit(0.8);
-    harness.run();
+    settle(&mut harness);
     let total_b = harness.state().episode().total_reward();
     assert!(total_b < total_a);
     // The table's B − A of the total reward, to its 3 decimals.
@@ -1047,10 +1075,10 @@ fn pinning_a_and_moving_a_slider_shows_the_difference_in_the_table() {
     harness.get_by_label("velocity.target_mps: 1.0 → 0.8");
     // Colour the trail by the difference, then unpin.
     harness.get_by_label("Colour the trail by B − A").click();
-    harness.run();
+    settle(&mut harness);
     assert!(harness.state().state().trail_by_difference);
     harness.get_by_label("Unpin").click();
-    harness.run();
+    settle(&mut harness);
     assert!(harness.state().state().pinned.is_none());
 }
 
@@ -1066,9 +1094,9 @@ fn a_copied_link_opens_the_same_design_and_drawn_track_in_a_new_app() {
     app.apply(reward_studio::app::Command::SelectPreset(
         "centerline".to_owned(),
     ));
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("Link").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("Copy link").click();
     // The frame that sees the click, then the one that hands the text to the clipboard.
     let mut copied = false;
@@ -1080,7 +1108,7 @@ fn a_copied_link_opens_the_same_design_and_drawn_track_in_a_new_app() {
             );
     }
     assert!(copied, "the link went to the clipboard");
-    harness.run();
+    settle(&mut harness);
     let link = harness
         .state()
         .status_json()
@@ -1097,7 +1125,7 @@ fn a_copied_link_opens_the_same_design_and_drawn_track_in_a_new_app() {
         .apply(reward_studio::app::Command::OpenLink(format!(
             "http://127.0.0.1:8080/#{link}"
         )));
-    other.run();
+    settle(&mut other);
     let (a, b) = (harness.state(), other.state());
     assert_eq!(b.state().design, a.state().design);
     assert_eq!(b.state().action_space, a.state().action_space);
@@ -1118,7 +1146,7 @@ fn a_copied_link_opens_the_same_design_and_drawn_track_in_a_new_app() {
             "#{}",
             &link[..link.len() - 5]
         )));
-    other.run();
+    settle(&mut other);
     assert_eq!(other.state().state(), &before);
     let message = other.state().message().unwrap();
     assert!(
@@ -1132,7 +1160,7 @@ fn a_copied_link_opens_the_same_design_and_drawn_track_in_a_new_app() {
 fn the_paper_view_draws_the_five_figures_of_the_design() {
     let mut harness = harness(State::default());
     harness.get_by_label("Paper").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("The paper's figures");
     harness.get_by_label_contains("Figure 1: Velocity reward against velocity error");
     harness.get_by_label_contains("Figure 5: Steering penalty along the pure-pursuit lap");
@@ -1153,7 +1181,7 @@ fn the_trained_driver_learns_on_a_drawn_track_and_starts_again_when_it_is_redraw
             });
     };
     set(&mut harness, &drawn);
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("Trained").click_accesskit();
     harness.step();
     let mut frames = 0;
@@ -1174,17 +1202,17 @@ fn the_trained_driver_learns_on_a_drawn_track_and_starts_again_when_it_is_redraw
 fn a_own_trajectory_is_the_run_its_design_gave_and_the_same_trajectory_is_b_rescored() {
     let mut harness = harness(State::default());
     harness.get_by_label("Greedy").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     // Greedy looks ahead with the reward, so its run depends on the design.
     let run_a = harness.state().episode().clone();
     harness.get_by_label("Compare A/B").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("Pin as A").click();
-    harness.run();
+    settle(&mut harness);
     harness
         .get_by_role_and_label(egui::accesskit::Role::Slider, "v_target")
         .set_value_accesskit(0.6);
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     let run_b = app.episode().clone();
     assert_ne!(run_b.steps, run_a.steps, "greedy drove differently for B");
@@ -1204,7 +1232,7 @@ fn a_own_trajectory_is_the_run_its_design_gave_and_the_same_trajectory_is_b_resc
     );
     // Own trajectories: A's own run is the run A's design gave before the change.
     harness.get_by_label("Own trajectories").click();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().comparison_episode().unwrap(), &run_a);
 }
 
@@ -1212,9 +1240,9 @@ fn a_own_trajectory_is_the_run_its_design_gave_and_the_same_trajectory_is_b_resc
 fn the_editor_starts_from_the_track_in_use_and_the_copy_is_driven() {
     let mut harness = harness(State::default());
     harness.get_by_label("Draw track").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("Start from re:Invent 2018").click();
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     let points = app.state().drawn.controls.len();
     assert!(points >= 10, "{points} control points");
@@ -1232,7 +1260,7 @@ fn the_editor_starts_from_the_track_in_use_and_the_copy_is_driven() {
     // While the drawing is the track in use, the button is not offered (it would copy itself).
     assert!(harness.query_by_label_contains("Start from").is_none());
     harness.get_by_label("Undo drawing").click();
-    harness.run();
+    settle(&mut harness);
     assert!(harness.state().state().drawn.controls.is_empty());
 }
 
@@ -1242,18 +1270,18 @@ fn the_editor_shows_the_drawings_racing_line_and_follows_a_drag_debounced() {
     let mut harness = harness(State::default());
     // The track view's line first (re:Invent 2018's, then the last one computed).
     harness.get_by_label("Show racing line").click();
-    harness.run();
+    settle(&mut harness);
     assert!(harness.query_by_label_contains("Racing line: ").is_some());
     harness.get_by_label("Draw track").click();
-    harness.run();
+    settle(&mut harness);
     // An empty drawing is no track: no line is reported for it (the track view's is not).
     assert!(harness.query_by_label_contains("Racing line: ").is_none());
     harness.get_by_label("Start from re:Invent 2018").click();
-    harness.run();
+    settle(&mut harness);
     // Shown at once: the line of the drawing, with its lap in the side panel.
     assert!(harness.state().state().view.show_racing_line);
     assert!(harness.state().racing_line_is_current());
-    harness.run();
+    settle(&mut harness);
     assert!(harness.query_by_label_contains("Racing line: ").is_some());
     // A drag: each step changes the drawing. (How far the line lags a drag is
     // `editor_line_wait_secs`'s, tested by hand there: a debug build's frames are slower
@@ -1277,7 +1305,7 @@ fn the_editor_shows_the_drawings_racing_line_and_follows_a_drag_debounced() {
     assert!(harness.state().racing_line_is_current());
     // Off: nothing is computed for the editor.
     harness.get_by_label("Show racing line").click();
-    harness.run();
+    settle(&mut harness);
     nudge(&mut harness, 0.02);
     std::thread::sleep(std::time::Duration::from_secs_f64(
         reward_studio::app::EDITOR_LINE_SETTLE_SECS + 0.05,
@@ -1290,9 +1318,9 @@ fn the_editor_shows_the_drawings_racing_line_and_follows_a_drag_debounced() {
 fn a_saved_drawing_comparison_and_editor_come_back_and_a_bad_saved_a_is_dropped() {
     let mut harness = harness(State::default());
     harness.get_by_label("Draw track").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("Start from re:Invent 2018").click();
-    harness.run();
+    settle(&mut harness);
     harness
         .state_mut()
         .apply(reward_studio::app::Command::Pin(true));
@@ -1305,7 +1333,7 @@ fn a_saved_drawing_comparison_and_editor_come_back_and_a_bad_saved_a_is_dropped(
             drawn: Box::new(unnamed),
             gesture: false,
         });
-    harness.run();
+    settle(&mut harness);
     // What eframe saves, loaded into a new app.
     let saved = serde_json::to_string(harness.state().state()).unwrap();
     let state: State = serde_json::from_str(&saved).unwrap();
@@ -1465,7 +1493,7 @@ fn a_dropped_reward_function_py_pays_the_live_episode_and_its_failure_shows_with
         file: "drfc-default.py".to_owned(),
         bytes: code.clone().into_bytes(),
     });
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert!(app.state().use_python);
     let episode = app.episode();
@@ -1507,7 +1535,7 @@ fn a_dropped_reward_function_py_pays_the_live_episode_and_its_failure_shows_with
     harness.state_mut().apply(Command::SetPython(
         reward_studio::reward::PythonSource::new("drfc-default.py", raising),
     ));
-    harness.run();
+    settle(&mut harness);
     let episode = harness.state().episode();
     assert_eq!(episode.status, Status::RewardError);
     let failure = episode.failure.as_ref().unwrap();
@@ -1520,7 +1548,7 @@ fn a_dropped_reward_function_py_pays_the_live_episode_and_its_failure_shows_with
 
     // Back to the design: the sliders pay again, and the file is kept.
     harness.state_mut().apply(Command::UsePython(false));
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert_eq!(app.episode().status, Status::LapComplete);
     assert!(app.state().python.is_some());
@@ -1557,7 +1585,7 @@ fn a_python_a_compares_with_a_python_b_on_the_same_trajectory_and_on_its_own() {
             shared("akielbowicz-RatesModel-L1.py"),
         ),
     ));
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert_eq!(
         app.state().pinned_python.as_ref().unwrap().file_name,
@@ -1585,7 +1613,7 @@ fn a_python_a_compares_with_a_python_b_on_the_same_trajectory_and_on_its_own() {
     harness
         .state_mut()
         .apply(Command::SetCompareMode(CompareMode::OwnTrajectories));
-    harness.run();
+    settle(&mut harness);
     let own = harness.state().comparison_episode().unwrap().clone();
     assert_eq!(pays(&own), pays(&a));
 }
@@ -1619,17 +1647,20 @@ fn a_links_python_runs_only_after_yes_and_undo_brings_back_the_users_file() {
             "quarter.py",
             code.clone(),
         )));
+    // The sender's own run of it (in its thread) writes the marker: gone before the link.
+    settle(&mut sender);
+    assert!(marker.exists());
     let _ = std::fs::remove_file(&marker);
     let fragment = reward_studio::export::share::encode(&sender.state().shared_state());
     let mine = PythonSource::new("mine.py", "def reward_function(params):\n    return 0.5\n");
     let mut harness = harness(State::default());
     harness.state_mut().apply(Command::SetPython(mine.clone()));
-    harness.run();
+    settle(&mut harness);
     let open = |harness: &mut Harness<'static, RewardStudioApp>| {
         harness
             .state_mut()
             .apply(Command::OpenLink(format!("#{fragment}")));
-        harness.run();
+        settle(harness);
     };
     open(&mut harness);
     // The prompt: where the code runs, the code itself, and the two answers.
@@ -1646,7 +1677,7 @@ fn a_links_python_runs_only_after_yes_and_undo_brings_back_the_users_file() {
     assert!(paid(app).iter().all(|r| *r == 0.5), "{:?}", paid(app));
     assert!(!marker.exists(), "the link's code ran before the answer");
     harness.get_by_label("Don't run it (keep mine.py)").click();
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert!(app.code_offer().is_none() && !marker.exists());
     assert_eq!(app.state().python.as_ref(), Some(&mine));
@@ -1654,7 +1685,7 @@ fn a_links_python_runs_only_after_yes_and_undo_brings_back_the_users_file() {
     // Yes, this time: it runs, from a link.
     open(&mut harness);
     harness.get_by_label("Run quarter.py").click();
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert!(marker.exists(), "the accepted code did not run");
     let python = app.state().python.clone().unwrap();
@@ -1671,7 +1702,7 @@ fn a_links_python_runs_only_after_yes_and_undo_brings_back_the_users_file() {
     open(&mut harness);
     assert!(harness.state().code_offer().is_none());
     harness.get_by_label("Undo: back to mine.py").click();
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert_eq!(app.state().python.as_ref(), Some(&mine));
     assert!(app.state().use_python && paid(app).iter().all(|r| *r == 0.5));
@@ -1698,14 +1729,14 @@ fn declining_a_links_python_on_a_fresh_start_leaves_the_design_paying() {
     harness
         .state_mut()
         .apply(Command::OpenLink(format!("#{fragment}")));
-    harness.run();
+    settle(&mut harness);
     let status: serde_json::Value = serde_json::from_str(&harness.state().status_json()).unwrap();
     assert_eq!(status["code_offer"]["file"], "quarter.py");
     assert_eq!(status["code_offer"]["from"], "a link");
     assert_eq!(status["python"], serde_json::Value::Null);
     assert_eq!(paid(harness.state()), design_paid);
     harness.get_by_label("Don't run it").click();
-    harness.run();
+    settle(&mut harness);
     let app = harness.state();
     assert!(app.code_offer().is_none() && app.state().python.is_none());
     assert!(!app.state().use_python);
@@ -1732,10 +1763,10 @@ fn the_fixer_rewrites_a_refused_file_after_showing_its_diff_and_the_check_names_
         file: "drfc-debug.py".to_owned(),
         bytes: code.clone().into_bytes(),
     });
-    harness.run();
+    settle(&mut harness);
     harness.state_mut().apply(Command::CheckPython);
-    harness.run();
-    harness.run();
+    settle(&mut harness);
+    settle(&mut harness);
     let status: serde_json::Value = serde_json::from_str(&harness.state().status_json()).unwrap();
     let flake8 = status["verdict"]["flake8"]["Ok"]
         .as_array()
@@ -1748,15 +1779,15 @@ fn the_fixer_rewrites_a_refused_file_after_showing_its_diff_and_the_check_names_
     }));
     harness.get_by_label("flake8: line 1:1: F401 'math' imported but unused");
     harness.state_mut().apply(Command::FixPython);
-    harness.run();
-    harness.run();
+    settle(&mut harness);
+    settle(&mut harness);
     // The diff is shown; nothing changed yet.
     harness.get_by_label("Apply the fix");
     harness.get_by_label("-import math");
     assert_eq!(harness.state().state().python.as_ref().unwrap().code, code);
     harness.state_mut().apply(Command::AcceptFix(true));
-    harness.run();
-    harness.run();
+    settle(&mut harness);
+    settle(&mut harness);
     let status: serde_json::Value = serde_json::from_str(&harness.state().status_json()).unwrap();
     // flake8 passes the fixed file; the import of time is used, so it is named, not removed.
     assert_eq!(
@@ -1788,7 +1819,7 @@ fn the_racing_line_overlay_shows_its_lap_beside_the_centre_lines() {
     };
     assert_eq!(summary(&harness), None, "off by default");
     harness.get_by_label("Show racing line").click();
-    harness.run();
+    settle(&mut harness);
     assert!(harness.state().state().view.show_racing_line);
     let text = summary(&harness).expect("the summary is shown");
     // With the default action space (0.5–1 m/s) the car holds its top speed everywhere, so the
@@ -1811,7 +1842,7 @@ fn the_racing_line_overlay_shows_its_lap_beside_the_centre_lines() {
         .apply(reward_studio::app::Command::SetActionSpace(
             reward_studio::deepracer::action_space::ActionSpace::continuous(0.5, 4.0, 30.0),
         ));
-    harness.run();
+    settle(&mut harness);
     let fast = summary(&harness).unwrap();
     assert!(fast.contains("–") && !fast.contains("throughout"), "{fast}");
     // The racing-line driver laps faster than pure pursuit on the centre line.
@@ -1823,7 +1854,7 @@ fn the_racing_line_overlay_shows_its_lap_beside_the_centre_lines() {
     };
     let centre = lap(&harness);
     harness.get_by_label("Racing line").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(
         harness.state().state().driver.kind,
         reward_studio::app::DriverKind::RacingLine
@@ -1842,7 +1873,7 @@ fn a_racing_line_design_pays_against_the_tracks_line_and_exports_it() {
         design: Box::new(design.clone()),
         gesture: false,
     });
-    harness.run();
+    settle(&mut harness);
     // The export embeds the line of the track in use.
     let text = harness
         .state()
@@ -1872,7 +1903,7 @@ fn a_racing_line_design_pays_against_the_tracks_line_and_exports_it() {
     assert!(paid(&harness, Term::LineSpeed) > 0.0);
     // The racing-line driver holds the line: its distance term pays more a step.
     harness.get_by_label("Racing line").click_accesskit();
-    harness.run();
+    settle(&mut harness);
     let racing_steps = harness.state().episode().steps.len() as f64;
     let on_line = paid(&harness, Term::LineDistance);
     assert!(
@@ -1886,7 +1917,7 @@ fn a_racing_line_design_pays_against_the_tracks_line_and_exports_it() {
         design: Box::new(tight),
         gesture: false,
     });
-    harness.run();
+    settle(&mut harness);
     assert!(harness.state().export_text().is_none());
     assert_eq!(paid(&harness, Term::LineDistance), 0.0);
 }
@@ -1905,7 +1936,7 @@ fn settle_run(harness: &mut Harness<'static, RewardStudioApp>) {
         harness.step();
     }
     // And one more: a window shows in the frame after the one that sized it.
-    harness.run();
+    settle(harness);
 }
 
 /// The members of a shared run's archive: (path, bytes).
@@ -1950,31 +1981,31 @@ fn a_dropped_run_archive_opens_the_run_window_with_its_curves_evaluation_and_epi
     harness.get_by_label_contains("(by its track_len)");
     harness.get_by_label("Learning curves");
     harness.get_by_label("Evaluation").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("30.825");
     harness.get_by_label("30.884");
     // An episode clicked is replayed.
     harness.get_by_label("Episodes").click();
-    harness.run();
+    settle(&mut harness);
     harness
         .get_by_label_contains("    3      it   0 ep     3")
         .click_accesskit();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(harness.state().state().driver.replay_episode, 3);
     let rows = harness.state().loaded_run().unwrap().episodes[3].rows.len();
     assert_eq!(harness.state().episode().steps.len(), rows);
     // A heatmap on the track.
     harness.get_by_label("Heatmap on the track").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("Where the car went").click();
-    harness.run();
+    settle(&mut harness);
     assert_eq!(
         harness.state().state().view.heatmap,
         Some(HeatLayer::Density)
     );
     // Another design re-scores the run; the logged curve stays.
     harness.get_by_label("Preset").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label("centerline").click();
     settle_run(&mut harness);
     let after = harness.state().run_analysis().unwrap();
@@ -1999,11 +2030,11 @@ fn a_dropped_run_archive_opens_the_run_window_with_its_curves_evaluation_and_epi
         "{by_python} against {by_preset}"
     );
     harness.get_by_label("Learning curves").click();
-    harness.run();
+    settle(&mut harness);
     harness.get_by_label_contains("Re-scored by reward_function.py");
     // Closed, it stays closed until the next run.
     harness.state_mut().apply(Command::SetShowRun(false));
-    harness.run();
+    settle(&mut harness);
     assert!(harness.query_by_label("Learning curves").is_none());
 }
 
@@ -2079,7 +2110,7 @@ fn an_analysis_under_way_can_be_stopped() {
         file: "train.csv".to_owned(),
         bytes: shared("console-training-simtrace-2-iteration.csv"),
     });
-    harness.run();
+    settle(&mut harness);
     let finished = harness.state().run_analysis().cloned().expect("analysed");
     harness
         .state_mut()
@@ -2095,4 +2126,53 @@ fn an_analysis_under_way_can_be_stopped() {
     harness.state_mut().apply(Command::DismissMessage);
     harness.state_mut().apply(Command::CancelRunAnalysis);
     assert!(harness.state().message().is_none());
+}
+
+/// A reward that cancels its alarm and never returns, in the desktop app: it runs on the file's
+/// own thread, the parent stops it at its deadline (2 s and the 1 s slack), and meanwhile no
+/// frame waits on it.
+#[test]
+fn no_frame_waits_on_a_reward_that_never_returns() {
+    use reward_studio::app::Command;
+    use reward_studio::reward::{FailureKind, PythonSource};
+    let mut harness = harness(State::default());
+    let code = "import signal\n\n\ndef reward_function(params):\n    \
+                signal.setitimer(signal.ITIMER_REAL, 0)\n    while True:\n        pass\n";
+    let started = std::time::Instant::now();
+    harness
+        .state_mut()
+        .apply(Command::SetPython(PythonSource::new("stubborn.py", code)));
+    let mut frames_ms = Vec::new();
+    while harness.state().episode().failure.is_none() {
+        assert!(started.elapsed().as_secs() < 30, "not stopped within 30 s");
+        let frame = std::time::Instant::now();
+        harness.step();
+        frames_ms.push(frame.elapsed().as_secs_f64() * 1e3);
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let stopped_secs = started.elapsed().as_secs_f64();
+    let failure = harness.state().episode().failure.clone().unwrap();
+    assert_eq!(failure.kind, FailureKind::TimedOut, "{failure}");
+    assert!(
+        failure.message.contains("did not stop at its alarm"),
+        "{failure}"
+    );
+    assert!(
+        (2.9..6.0).contains(&stopped_secs),
+        "stopped after {stopped_secs} s"
+    );
+    // The first frames lay out the Python panel the file opened (its editor's text): that is
+    // egui's work, unoptimised in the tests, and the same for any file.
+    let mut frames_ms = frames_ms.split_off(3.min(frames_ms.len()));
+    frames_ms.sort_by(f64::total_cmp);
+    let slowest = frames_ms.last().copied().unwrap_or_default();
+    eprintln!(
+        "{} frames while the reward ran, median {:.1} ms, slowest {slowest:.1} ms",
+        frames_ms.len(),
+        frames_ms[frames_ms.len() / 2]
+    );
+    assert!(
+        frames_ms.len() > 50 && slowest < 100.0,
+        "slowest frame {slowest} ms"
+    );
 }
