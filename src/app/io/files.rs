@@ -174,16 +174,87 @@ pub fn show_drop_hint(ctx: &egui::Context) {
 #[cfg(target_arch = "wasm32")]
 pub const DOWNLOAD_HINT: &str = "Save the file through the browser's download";
 #[cfg(not(target_arch = "wasm32"))]
-pub const DOWNLOAD_HINT: &str = "Write the file into the folder the app was started from";
+pub const DOWNLOAD_HINT: &str = "Write the file into the folder the app was started from (beside a file of that name, \
+     never over it)";
 
-/// Hand `text` to the user as a file named `file`: a browser download on the web, a file in
-/// the working folder natively. Returns what happened, for the message line.
+/// Hand `text` to the user as a file named `file` (cleaned by [`plain_file_name`]: a name can
+/// come from a link): a browser download on the web, a new file in the working folder natively
+/// ([`write_new_file`]). Returns what happened, for the message line.
 pub fn download(file: &str, text: &str) -> Result<String, String> {
     download_bytes(file, text.as_bytes())
 }
 
+/// `name` as a plain file name: its last path component, without control characters, the
+/// characters Windows refuses, or leading dots (no hidden files, no `..`), at most 120
+/// characters; "download" when nothing is left.
+///
+/// ```
+/// use reward_studio::app::io::files::plain_file_name;
+/// assert_eq!(plain_file_name("../../.bashrc"), "bashrc");
+/// assert_eq!(plain_file_name("C:\\Users\\me\\reward?.py"), "reward_.py");
+/// assert_eq!(plain_file_name("my track.json"), "my track.json");
+/// assert_eq!(plain_file_name("..."), "download");
+/// ```
+pub fn plain_file_name(name: &str) -> String {
+    let last = name.rsplit(['/', '\\']).next().unwrap_or_default();
+    let cleaned: String = last
+        .chars()
+        .filter(|c| !c.is_control())
+        .map(|c| if "<>:\"|?*".contains(c) { '_' } else { c })
+        .collect();
+    let cleaned = cleaned
+        .trim_start_matches(['.', ' '])
+        .trim_end_matches(['.', ' ']);
+    let cleaned: String = cleaned.chars().take(120).collect();
+    if cleaned.is_empty() {
+        "download".to_owned()
+    } else {
+        cleaned
+    }
+}
+
+/// Write `bytes` as a new file `name` in `folder`: beside one of that name, as `name (1).ext`,
+/// `name (2).ext`… (as browsers name their downloads), never over it. Returns the path.
+#[cfg(not(target_arch = "wasm32"))]
+pub fn write_new_file(
+    folder: &std::path::Path,
+    name: &str,
+    bytes: &[u8],
+) -> std::io::Result<std::path::PathBuf> {
+    use std::io::Write as _;
+    let (stem, extension) = match name.rsplit_once('.') {
+        Some((stem, extension)) if !stem.is_empty() => (stem, format!(".{extension}")),
+        _ => (name, String::new()),
+    };
+    for n in 0..1000 {
+        let candidate = if n == 0 {
+            name.to_owned()
+        } else {
+            format!("{stem} ({n}){extension}")
+        };
+        let path = folder.join(candidate);
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+        {
+            Ok(mut file) => {
+                file.write_all(bytes)?;
+                return Ok(path);
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(e),
+        }
+    }
+    Err(std::io::Error::new(
+        std::io::ErrorKind::AlreadyExists,
+        format!("{name} and 999 numbered copies exist already"),
+    ))
+}
+
 /// [`download`] for any bytes (a `.npy`).
 pub fn download_bytes(file: &str, bytes: &[u8]) -> Result<String, String> {
+    let file = &plain_file_name(file);
     #[cfg(target_arch = "wasm32")]
     {
         let fail = |what: &str| format!("{file}: the browser refused the download ({what})");
@@ -202,10 +273,9 @@ pub fn download_bytes(file: &str, bytes: &[u8]) -> Result<String, String> {
     }
     #[cfg(not(target_arch = "wasm32"))]
     {
-        let path = std::env::current_dir()
-            .map_err(|e| format!("{file}: {e}"))?
-            .join(file);
-        std::fs::write(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+        let folder = std::env::current_dir().map_err(|e| format!("{file}: {e}"))?;
+        let path = write_new_file(&folder, file, bytes)
+            .map_err(|e| format!("{}: {e}", folder.join(file).display()))?;
         Ok(format!("Wrote {}.", path.display()))
     }
 }
@@ -254,4 +324,34 @@ pub fn show_link_in_address_bar(fragment: &str) {
     }
     #[cfg(not(target_arch = "wasm32"))]
     let _ = fragment;
+}
+
+#[cfg(all(test, not(target_arch = "wasm32")))]
+mod tests {
+    use super::*;
+
+    /// A download beside a file of the same name is a numbered copy; the file stays as it was.
+    #[test]
+    fn a_download_never_overwrites_a_file() {
+        let folder = std::env::temp_dir().join(format!("reward-studio-dl-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&folder);
+        std::fs::create_dir_all(&folder).unwrap();
+        std::fs::write(folder.join("reward.py"), "mine").unwrap();
+        let first = write_new_file(&folder, "reward.py", b"theirs").unwrap();
+        let second = write_new_file(&folder, "reward.py", b"theirs").unwrap();
+        let bare = write_new_file(&folder, "bashrc", b"x").unwrap();
+        let again = write_new_file(&folder, "bashrc", b"x").unwrap();
+        assert_eq!(
+            std::fs::read_to_string(folder.join("reward.py")).unwrap(),
+            "mine"
+        );
+        assert_eq!(first, folder.join("reward (1).py"));
+        assert_eq!(second, folder.join("reward (2).py"));
+        assert_eq!(
+            (bare, again),
+            (folder.join("bashrc"), folder.join("bashrc (1)"))
+        );
+        assert_eq!(std::fs::read_to_string(first).unwrap(), "theirs");
+        std::fs::remove_dir_all(&folder).unwrap();
+    }
 }
