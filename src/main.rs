@@ -23,13 +23,13 @@ fn main() -> std::process::ExitCode {
 fn run_desktop_app() -> std::process::ExitCode {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
-            .with_title("Reward Studio")
+            .with_title(reward_studio::app::APP_NAME)
             .with_inner_size([1280.0, 800.0])
             .with_min_inner_size([640.0, 420.0]),
         ..Default::default()
     };
     match eframe::run_native(
-        "Reward Studio",
+        reward_studio::app::APP_NAME,
         options,
         Box::new(|cc| Ok(Box::new(reward_studio::RewardStudioApp::new(cc)))),
     ) {

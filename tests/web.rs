@@ -330,3 +330,34 @@ fn the_inputs_that_panicked_are_errors_on_32_bit_usize_too() {
     untrusted_inputs::a_track_of_200000_rows_is_refused_with_the_limit_and_10000_load();
     untrusted_inputs::a_row_far_off_the_track_is_outside_the_heatmap_not_an_overflow();
 }
+
+/// eframe's storage is not what the app writes with in the page (`files::store` writes local
+/// storage itself, to hear its refusal); this stands in for it.
+struct NoStorage;
+
+impl eframe::Storage for NoStorage {
+    fn get_string(&self, _: &str) -> Option<String> {
+        None
+    }
+    fn set_string(&mut self, _: &str, _: String) {}
+    fn remove_string(&mut self, _: &str) {}
+    fn flush(&mut self) {}
+}
+
+/// A save larger than the browser's local storage quota (5 MiB in Chromium) is an error that
+/// says how much and what the browser said; one that fits is stored.
+#[wasm_bindgen_test]
+fn a_save_over_the_storage_quota_says_so() {
+    use reward_studio::app::io::files::store;
+    let key = "reward-studio-test-quota";
+    store(&mut NoStorage, key, "{}").unwrap();
+    let local = web_sys::window().unwrap().local_storage().unwrap().unwrap();
+    assert_eq!(local.get_item(key).unwrap().as_deref(), Some("{}"));
+    let huge = "x".repeat(12 << 20);
+    let why = store(&mut NoStorage, key, &huge).unwrap_err();
+    assert!(
+        why.starts_with("the browser refused 12 MiB of it (QuotaExceededError"),
+        "{why}"
+    );
+    local.remove_item(key).unwrap();
+}

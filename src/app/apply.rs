@@ -829,6 +829,7 @@ impl RewardStudioApp {
         self.ui.message = Some(Message {
             text,
             is_error: false,
+            download: None,
         });
     }
 
@@ -837,6 +838,7 @@ impl RewardStudioApp {
         self.ui.message = Some(Message {
             text,
             is_error: true,
+            download: None,
         });
     }
 }

@@ -24,8 +24,13 @@ pub use layout::{EDITOR_LINE_REFRESH_SECS, EDITOR_LINE_SETTLE_SECS, editor_line_
 pub use live::LoadedTrack;
 pub use state::{
     ActionFitSettings, CompareMode, DEFAULT_PRESET, DesignOrigin, DriverKind, DriverSettings,
-    LegacyUserTrack, STORAGE_KEY, SpeedPlanKind, State,
+    LegacyUserTrack, STORAGE_KEY, SpeedPlanKind, State, UNREADABLE_SAVE_FILE,
+    UNREADABLE_STORAGE_KEY,
 };
+
+/// The app's name: the window's title, and natively where eframe keeps its save
+/// ([`eframe::storage_dir`]).
+pub const APP_NAME: &str = "Reward Studio";
 
 use crate::app::canvas::editor;
 use crate::app::io::files;
@@ -46,6 +51,8 @@ use crate::track::source::TrackSource;
 pub struct Message {
     pub text: String,
     pub is_error: bool,
+    /// A file the message offers for download: (name, text).
+    pub download: Option<(String, String)>,
 }
 
 pub struct RewardStudioApp {
@@ -98,6 +105,10 @@ struct UiState {
     /// Python from elsewhere waiting for the user's yes, and what the last yes replaced.
     code_offer: Option<code_offer::CodeOffer>,
     replaced_python: Option<code_offer::Replaced>,
+    /// A save that did not read, to keep aside at the next save (before it is saved over).
+    unreadable_save: Option<String>,
+    /// Why the last save failed, once it has been said.
+    save_problem: Option<String>,
     /// When the drawing last changed, and when the editor last had the racing line
     /// computed: the line follows a drag at most every [`EDITOR_LINE_REFRESH_SECS`]
     /// and once the drawing has been still for [`EDITOR_LINE_SETTLE_SECS`].
@@ -138,10 +149,16 @@ impl RewardStudioApp {
         match state {
             Ok(state) => Self::with_state(state),
             Err(e) => {
+                // The save is kept aside before anything is saved over it ([`Self::save`]).
                 let mut app = Self::with_state(State::default());
                 app.show_error(format!(
-                    "Could not restore the saved session ({e}); starting from the defaults."
+                    "Could not restore the saved session ({e}); starting from the defaults. \
+                     The save is kept aside, under {UNREADABLE_STORAGE_KEY}."
                 ));
+                if let Some(message) = &mut app.ui.message {
+                    message.download = Some((UNREADABLE_SAVE_FILE.to_owned(), text.clone()));
+                }
+                app.ui.unreadable_save = Some(text);
                 app
             }
         }
@@ -170,6 +187,7 @@ impl RewardStudioApp {
                         "Could not restore the saved track: {why}. Showing re:Invent 2018."
                     ),
                     is_error: true,
+                    download: None,
                 };
                 (track, Some(message))
             }
@@ -333,6 +351,19 @@ impl RewardStudioApp {
             || self.live.run_analysis.is_waiting()
             || self.ui.code.pending_check.is_some()
             || self.ui.code.pending_fix.is_some()
+    }
+
+    /// Say that the session was not saved, and why (once for each reason, not at every save).
+    fn save_failed(&mut self, why: String) {
+        if self.ui.save_problem.as_deref() == Some(why.as_str()) {
+            return;
+        }
+        self.show_error(format!(
+            "The session was not saved: {why}. What changed since the last save will not come \
+             back after a reload."
+        ));
+        self.ui.save_problem = Some(why);
+        self.request_repaint();
     }
 
     /// The Python file from elsewhere waiting for the user's answer.
@@ -503,11 +534,30 @@ impl eframe::App for RewardStudioApp {
     /// eframe's `set_value` writes, would put a second serialiser of every state type in the
     /// page (0.3 MB of the module). On the web that is all that is kept: eframe's
     /// `persistence` (egui's memory — panel sizes, windows — in RON) is the desktop's only.
+    ///
+    /// A save that did not read is first kept aside under [`UNREADABLE_STORAGE_KEY`], and the
+    /// state is not saved over it unless that worked; a save that fails says why in the app
+    /// (once per reason).
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        match serde_json::to_string(&self.state) {
-            Ok(text) => storage.set_string(STORAGE_KEY, text),
-            Err(e) => log::warn!("the state was not saved: {e}"),
+        if let Some(text) = self.ui.unreadable_save.take()
+            && let Err(why) = files::store(storage, UNREADABLE_STORAGE_KEY, &text)
+        {
+            self.ui.unreadable_save = Some(text);
+            return self.save_failed(why);
         }
+        let stored = serde_json::to_string(&self.state)
+            .map_err(|e| e.to_string())
+            .and_then(|text| files::store(storage, STORAGE_KEY, &text));
+        match stored {
+            Ok(()) => self.ui.save_problem = None,
+            Err(why) => self.save_failed(why),
+        }
+    }
+
+    /// eframe's default, spelt out: the session is saved this often, and when the page is
+    /// hidden or the window closes.
+    fn auto_save_interval(&self) -> std::time::Duration {
+        std::time::Duration::from_secs(30)
     }
 
     #[cfg(target_arch = "wasm32")]

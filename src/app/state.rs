@@ -16,6 +16,12 @@ use crate::train::ppo::Hyperparameters;
 /// The key of the saved state in eframe's storage (the browser's local storage).
 pub const STORAGE_KEY: &str = "reward-studio-state";
 
+/// Where a save that no longer reads is kept aside (never overwritten by the next save).
+pub const UNREADABLE_STORAGE_KEY: &str = "reward-studio-state-unreadable";
+
+/// The name that save downloads under.
+pub const UNREADABLE_SAVE_FILE: &str = "reward-studio-unreadable-save.json";
+
 /// Everything a user would lose on reload. `#[serde(default)]` keeps old saves loading after
 /// fields are added; saves whose fields were since replaced are migrated on load
 /// ([`State::migrate`]).

@@ -1464,9 +1464,10 @@ fn a_saved_session_that_does_not_read_says_so_and_starts_fresh() {
         "(track: Builtin(stem: 7))",
         r#"{"track": {"Builtin": {"stem": 7}}}"#,
     ] {
-        let storage = MemoryStorage([("reward-studio-state".to_owned(), saved.to_owned())].into());
-        let app = RewardStudioApp::from_storage(Some(&storage));
-        let message = app.message().expect("a message");
+        let mut storage =
+            MemoryStorage([("reward-studio-state".to_owned(), saved.to_owned())].into());
+        let mut app = RewardStudioApp::from_storage(Some(&storage));
+        let message = app.message().expect("a message").clone();
         assert!(message.is_error, "{message:?}");
         assert!(
             message
@@ -1476,6 +1477,25 @@ fn a_saved_session_that_does_not_read_says_so_and_starts_fresh() {
             message.text
         );
         assert_eq!(app.state(), &State::default());
+        // It can be downloaded from the message, and the next save keeps it aside before it
+        // saves the fresh state.
+        assert_eq!(
+            message.download,
+            Some((
+                "reward-studio-unreadable-save.json".to_owned(),
+                saved.to_owned()
+            ))
+        );
+        eframe::App::save(&mut app, &mut storage);
+        assert_eq!(storage.0["reward-studio-state-unreadable"], saved);
+        assert!(storage.0["reward-studio-state"].starts_with("{\"track\":"));
+        // A second save leaves the kept copy alone.
+        storage.0.insert(
+            "reward-studio-state-unreadable".to_owned(),
+            "kept".to_owned(),
+        );
+        eframe::App::save(&mut app, &mut storage);
+        assert_eq!(storage.0["reward-studio-state-unreadable"], "kept");
     }
 }
 

@@ -252,6 +252,45 @@ pub fn write_new_file(
     ))
 }
 
+/// Save `text` under `key` in the app's storage, or say why it could not be. In the browser
+/// local storage is written here, so a full quota or a storage the browser withholds is an
+/// error; natively eframe writes its file later, on a thread of its own, so this checks that
+/// its folder takes a file now.
+pub fn store(storage: &mut dyn eframe::Storage, key: &str, text: &str) -> Result<(), String> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        let _ = storage;
+        let local = web_sys::window()
+            .and_then(|w| w.local_storage().ok().flatten())
+            .ok_or("this browser gives the page no storage (a private window?)")?;
+        local.set_item(key, text).map_err(|e| {
+            let field = |name: &str| {
+                js_sys::Reflect::get(&e, &name.into())
+                    .ok()
+                    .and_then(|v| v.as_string())
+                    .unwrap_or_default()
+            };
+            format!(
+                "the browser refused {} of it ({}: {})",
+                crate::deepracer::archive::format_bytes(text.len() as u64),
+                field("name"),
+                field("message")
+            )
+        })
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        storage.set_string(key, text.to_owned());
+        let folder = eframe::storage_dir(crate::app::APP_NAME)
+            .ok_or("there is no folder for the app's data on this system")?;
+        let probe = folder.join(".reward-studio-save-check");
+        std::fs::create_dir_all(&folder)
+            .and_then(|()| std::fs::write(&probe, b"ok"))
+            .and_then(|()| std::fs::remove_file(&probe))
+            .map_err(|e| format!("{} takes no file ({e})", folder.display()))
+    }
+}
+
 /// [`download`] for any bytes (a `.npy`).
 pub fn download_bytes(file: &str, bytes: &[u8]) -> Result<String, String> {
     let file = &plain_file_name(file);

@@ -83,6 +83,17 @@ pub fn top_bar(
                 ui.visuals().text_color()
             };
             ui.colored_label(colour, &message.text);
+            if let Some((file, text)) = &message.download
+                && ui
+                    .small_button(format!("Download {file}"))
+                    .on_hover_text(crate::app::io::files::DOWNLOAD_HINT)
+                    .clicked()
+            {
+                commands.push(Command::Download {
+                    file: file.clone(),
+                    text: text.clone(),
+                });
+            }
             if ui.small_button("Dismiss").clicked() {
                 commands.push(Command::DismissMessage);
             }
