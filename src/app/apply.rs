@@ -156,6 +156,7 @@ impl RewardStudioApp {
                 None => self.show_error(format!("there is no preset {name:?}")),
             },
             Command::SetPython(source) => self.set_python(source),
+            Command::OfferPython(source) => self.offer_python(source),
             Command::AnswerCodeOffer(yes) => self.answer_code_offer(yes),
             Command::UndoCodeOffer => self.undo_code_offer(),
             Command::CheckPython => {
@@ -555,6 +556,23 @@ impl RewardStudioApp {
         if run.work(&sim, training::WORK_PER_FRAME_SECS) {
             self.refresh(Changes::POLICY);
         }
+    }
+
+    /// Hold `source` for the user's answer; a file already the reward's is used at once.
+    fn offer_python(&mut self, source: PythonSource) {
+        if source.origin.is_own() {
+            return self.set_python(source);
+        }
+        if self
+            .state
+            .python
+            .as_ref()
+            .is_some_and(|p| p.same_file(&source))
+        {
+            self.state.use_python = true;
+            return self.refresh(Changes::DESIGN);
+        }
+        self.ui.code_offer = Some(crate::app::code_offer::CodeOffer { source });
     }
 
     /// Run the Python file waiting for an answer (`yes`), or let it go.

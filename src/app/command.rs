@@ -43,6 +43,9 @@ pub enum Command {
     SelectPreset(String),
     /// Make this Python file the reward (opened, dropped, pasted or edited and applied).
     SetPython(PythonSource),
+    /// Ask the user whether to run a Python file from elsewhere (a run's `reward_function.py`):
+    /// the prompt shows it; it runs only on yes.
+    OfferPython(PythonSource),
     /// The user's answer to the Python file from elsewhere waiting for it: run it, or not.
     AnswerCodeOffer(bool),
     /// Bring back the Python file an accepted offer replaced.

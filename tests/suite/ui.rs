@@ -2196,3 +2196,69 @@ fn no_frame_waits_on_a_reward_that_never_returns() {
         "slowest frame {slowest} ms"
     );
 }
+
+/// A run's own `reward_function.py` is a file from elsewhere: its button shows the prompt, and
+/// only a yes makes it the reward that re-scores the run.
+#[test]
+fn a_runs_reward_function_is_offered_and_rescores_the_run_on_yes() {
+    use reward_studio::app::Command;
+    use reward_studio::reward::CodeOrigin;
+    use std::io::Write as _;
+    let code = "def reward_function(params):\n    return 0.125\n";
+    let mut tar = tar::Builder::new(Vec::new());
+    let mut members = shared_run_files("droa-2026-03-Spain_track.tar.gz");
+    members.push((
+        "model/reward_function.py".to_owned(),
+        code.as_bytes().to_vec(),
+    ));
+    for (path, bytes) in &members {
+        let mut header = tar::Header::new_gnu();
+        header.set_size(bytes.len() as u64);
+        header.set_mode(0o644);
+        header.set_cksum();
+        tar.append_data(&mut header, path, &bytes[..]).unwrap();
+    }
+    let mut gzip = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    gzip.write_all(&tar.into_inner().unwrap()).unwrap();
+    let mut harness = harness(State::default());
+    harness.state_mut().apply(Command::LoadFile {
+        file: "their-run.tar.gz".to_owned(),
+        bytes: gzip.finish().unwrap(),
+    });
+    settle_run(&mut harness);
+    let by_design = harness.state().run_analysis().unwrap().iterations[0]
+        .mean_reward_rescored
+        .unwrap();
+    harness
+        .get_by_label("Re-score with its reward_function.py…")
+        .click();
+    settle(&mut harness);
+    harness.get_by_label("Run Python code from elsewhere?");
+    assert!(
+        harness
+            .query_by_label_contains("their-run.tar.gz carries a Python reward")
+            .is_some()
+    );
+    assert!(harness.state().state().python.is_none());
+    harness.get_by_label("Run reward_function.py").click();
+    settle_run(&mut harness);
+    let app = harness.state();
+    let python = app.state().python.as_ref().unwrap();
+    assert_eq!(
+        python.origin,
+        CodeOrigin::Foreign {
+            from: "their-run.tar.gz".to_owned()
+        }
+    );
+    assert!(app.state().use_python);
+    let rescored = app.run_analysis().unwrap().iterations[0]
+        .mean_reward_rescored
+        .unwrap();
+    assert_ne!(rescored, by_design);
+    // The replayed episode is paid by the file: 0.125 a step.
+    let rewards = paid(app);
+    assert!(
+        !rewards.is_empty() && rewards.iter().all(|r| *r == 0.125),
+        "{rewards:?}"
+    );
+}

@@ -18,10 +18,14 @@ pub fn prompt(
         ui.set_max_width((screen.width() - 80.0).clamp(320.0, 760.0));
         ui.heading("Run Python code from elsewhere?");
         let source = &offer.source;
+        let (what, opened) = if offer.from() == crate::export::share::FROM_A_LINK {
+            ("This link", " Its track, design and action space are open;")
+        } else {
+            (offer.from(), " It is the reward the run was trained with;")
+        };
         ui.label(format!(
-            "{} carries a Python reward, {} ({} lines). Its track, design and action space \
-             are open; its code has not run. If you say yes, it runs {WHERE_IT_RUNS}.",
-            capitalised(offer.from()),
+            "{what} carries a Python reward, {} ({} lines).{opened} its code has not run. If \
+             you say yes, it runs {WHERE_IT_RUNS}.",
             source.short_name(),
             source.code.lines().count(),
         ));
@@ -51,7 +55,7 @@ pub fn prompt(
             };
             if ui
                 .button(keep)
-                .on_hover_text("Nothing runs; the link's design, track and action space stay")
+                .on_hover_text("Nothing runs, and your Python file stays as it is")
                 .clicked()
             {
                 commands.push(Command::AnswerCodeOffer(false));
@@ -62,12 +66,4 @@ pub fn prompt(
     if modal.should_close() {
         commands.push(Command::AnswerCodeOffer(false));
     }
-}
-
-fn capitalised(text: &str) -> String {
-    let mut chars = text.chars();
-    chars
-        .next()
-        .map(|c| c.to_uppercase().chain(chars).collect())
-        .unwrap_or_default()
 }

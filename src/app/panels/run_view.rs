@@ -56,7 +56,7 @@ pub fn window(ctx: &egui::Context, view: &RunView<'_>, commands: &mut Vec<Comman
 fn contents(ui: &mut egui::Ui, view: &RunView<'_>, commands: &mut Vec<Command>) {
     let run = &view.log.run;
     ui.label(egui::RichText::new(&view.log.file).strong());
-    facts(ui, view);
+    facts(ui, view, commands);
     if let Some(progress) = view.progress {
         ui.horizontal(|ui| {
             if ui
@@ -121,7 +121,7 @@ fn contents(ui: &mut egui::Ui, view: &RunView<'_>, commands: &mut Vec<Command>) 
     }
 }
 
-fn facts(ui: &mut egui::Ui, view: &RunView<'_>) {
+fn facts(ui: &mut egui::Ui, view: &RunView<'_>, commands: &mut Vec<Command>) {
     let run = &view.log.run;
     let dash = |v: &Option<String>| v.clone().unwrap_or_else(|| "–".to_owned());
     egui::Grid::new("run_facts")
@@ -200,6 +200,26 @@ fn facts(ui: &mut egui::Ui, view: &RunView<'_>) {
                     .map(|(k, v)| format!("{k} {v}"))
                     .collect();
                 ui.add(egui::Label::new(egui::RichText::new(text.join(", ")).small()).wrap());
+                ui.end_row();
+            }
+            if let Some((path, code)) = &run.reward_function {
+                ui.label("Reward")
+                    .on_hover_text("The reward_function.py the run holds");
+                let name = path.rsplit('/').next().unwrap_or(path);
+                if ui
+                    .button(format!("Re-score with its {name}…"))
+                    .on_hover_text(
+                        "Pay the car (and re-score the run) by the file the run was trained \
+                         with: it is shown first, and runs only if you say yes",
+                    )
+                    .clicked()
+                {
+                    commands.push(Command::OfferPython(crate::reward::PythonSource::foreign(
+                        name,
+                        code.clone(),
+                        &view.log.file,
+                    )));
+                }
                 ui.end_row();
             }
             let count = |phase| run.episodes_of(phase).count();
