@@ -33,11 +33,46 @@ impl Change {
     }
 }
 
-/// The changes that turn `old` into `new`, in order. Quadratic in the line counts: meant for
-/// files the size of a reward function (up to a few thousand lines).
+/// The most cells of the longest-common-subsequence table (lines of the old middle × lines of
+/// the new): 16 MB of counts. Past it the middle is shown as removed, then added.
+pub const MAX_TABLE_CELLS: usize = 4_000_000;
+
+/// The changes that turn `old` into `new`, in order. The lines the texts begin and end with
+/// are kept at once (a fix changes a few lines of a file); what differs between them is
+/// diffed by its longest common subsequence, quadratic in its line counts up to
+/// [`MAX_TABLE_CELLS`], and beyond that (a file from elsewhere may be huge) given as every old
+/// line removed and every new one added: still the right changes, no longer the fewest.
 pub fn diff_lines(old: &str, new: &str) -> Vec<Change> {
     let a: Vec<&str> = old.lines().collect();
     let b: Vec<&str> = new.lines().collect();
+    let prefix = a.iter().zip(&b).take_while(|(x, y)| x == y).count();
+    let suffix = a[prefix..]
+        .iter()
+        .rev()
+        .zip(b[prefix..].iter().rev())
+        .take_while(|(x, y)| x == y)
+        .count();
+    let mut out = Vec::with_capacity(a.len().max(b.len()));
+    for k in 0..prefix {
+        out.push(Change::Kept(k + 1, k + 1, a[k].to_owned()));
+    }
+    let (middle_a, middle_b) = (&a[prefix..a.len() - suffix], &b[prefix..b.len() - suffix]);
+    diff_middle(middle_a, middle_b, prefix, &mut out);
+    for k in 0..suffix {
+        let (i, j) = (a.len() - suffix + k, b.len() - suffix + k);
+        out.push(Change::Kept(i + 1, j + 1, a[i].to_owned()));
+    }
+    out
+}
+
+/// The changes between `a` and `b`, which start after `offset` equal lines.
+fn diff_middle(a: &[&str], b: &[&str], offset: usize, out: &mut Vec<Change>) {
+    let cells = (a.len() + 1).saturating_mul(b.len() + 1);
+    if cells > MAX_TABLE_CELLS {
+        out.extend((0..a.len()).map(|i| Change::Removed(offset + i + 1, a[i].to_owned())));
+        out.extend((0..b.len()).map(|j| Change::Added(offset + j + 1, b[j].to_owned())));
+        return;
+    }
     // lcs[i][j]: the longest common subsequence of a[i..] and b[j..].
     let mut lcs = vec![vec![0u32; b.len() + 1]; a.len() + 1];
     for i in (0..a.len()).rev() {
@@ -50,22 +85,24 @@ pub fn diff_lines(old: &str, new: &str) -> Vec<Change> {
         }
     }
     let (mut i, mut j) = (0, 0);
-    let mut out = Vec::with_capacity(a.len().max(b.len()));
     while i < a.len() || j < b.len() {
         if i < a.len() && j < b.len() && a[i] == b[j] {
-            out.push(Change::Kept(i + 1, j + 1, a[i].to_owned()));
+            out.push(Change::Kept(
+                offset + i + 1,
+                offset + j + 1,
+                a[i].to_owned(),
+            ));
             i += 1;
             j += 1;
         } else if i < a.len() && (j == b.len() || lcs[i + 1][j] >= lcs[i][j + 1]) {
             // Removals first, as a unified diff shows a changed line.
-            out.push(Change::Removed(i + 1, a[i].to_owned()));
+            out.push(Change::Removed(offset + i + 1, a[i].to_owned()));
             i += 1;
         } else {
-            out.push(Change::Added(j + 1, b[j].to_owned()));
+            out.push(Change::Added(offset + j + 1, b[j].to_owned()));
             j += 1;
         }
     }
-    out
 }
 
 #[cfg(test)]
@@ -92,5 +129,51 @@ mod tests {
                 .all(|c| !c.is_change())
         );
         assert_eq!(diff_lines("", "x"), [Change::Added(1, "x".into())]);
+    }
+
+    /// The texts a diff's lines rebuild: (old, new).
+    fn rebuilt(changes: &[Change]) -> (Vec<String>, Vec<String>) {
+        let (mut old, mut new) = (Vec::new(), Vec::new());
+        for change in changes {
+            match change {
+                Change::Kept(i, j, line) => {
+                    assert_eq!((old.len() + 1, new.len() + 1), (*i, *j));
+                    old.push(line.clone());
+                    new.push(line.clone());
+                }
+                Change::Removed(i, line) => {
+                    assert_eq!(old.len() + 1, *i);
+                    old.push(line.clone());
+                }
+                Change::Added(j, line) => {
+                    assert_eq!(new.len() + 1, *j);
+                    new.push(line.clone());
+                }
+            }
+        }
+        (old, new)
+    }
+
+    /// A huge file with one line changed is diffed by its ends, not a table of its lines
+    /// squared; two huge files that differ everywhere are removed and added, correctly.
+    #[test]
+    fn huge_files_diff_in_linear_memory_and_rebuild_both_texts() {
+        let old: String = (0..20_000).map(|k| format!("x{k} = {k}\n")).collect();
+        let new = old.replace("x10000 = 10000\n", "x10000 = 1\n");
+        let changes = diff_lines(&old, &new);
+        let changed: Vec<_> = changes.iter().filter(|c| c.is_change()).collect();
+        assert_eq!(
+            changed,
+            [
+                &Change::Removed(10_001, "x10000 = 10000".into()),
+                &Change::Added(10_001, "x10000 = 1".into())
+            ]
+        );
+        let other: String = (0..5_000).map(|k| format!("y{k}\n")).collect();
+        let changes = diff_lines(&old, &other);
+        let (a, b) = rebuilt(&changes);
+        assert_eq!((a.join("\n") + "\n", b.join("\n") + "\n"), (old, other));
+        let (a, b) = rebuilt(&diff_lines("a\nb\nc\nd\n", "a\nc\nd\ne\n"));
+        assert_eq!((a.len(), b.len()), (4, 4));
     }
 }
