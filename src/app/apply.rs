@@ -91,6 +91,10 @@ impl RewardStudioApp {
             Command::LoadFile { file, bytes } => self.load_file(file, bytes),
             Command::LoadFiles(files) => self.load_files(files),
             Command::SetShowRun(show) => self.state.show_run = show,
+            Command::SetUnpackLimit(mib) => {
+                let range = crate::app::state::UNPACK_LIMIT_RANGE_MIB;
+                self.state.unpack_limit_mib = mib.clamp(*range.start(), *range.end());
+            }
             Command::CancelRunAnalysis => {
                 if self.live.run_analysis.cancel() {
                     self.notify("Stopped analysing the run.".to_owned());
@@ -731,7 +735,8 @@ impl RewardStudioApp {
 
     /// Start reading files as one run (a small one is read at once).
     fn start_run(&mut self, files: Vec<(String, Vec<u8>)>) {
-        self.log_job = Some(log_job::LogJob::start(files));
+        let limit_bytes = self.state.unpack_limit_mib.saturating_mul(1 << 20);
+        self.log_job = Some(log_job::LogJob::start(files).with_limit(limit_bytes));
         self.advance_log_job();
     }
 
@@ -747,6 +752,9 @@ impl RewardStudioApp {
         self.log_job = None;
         match result {
             Ok(run) => self.use_run(file, run),
+            Err(e) if e.contains(crate::deepracer::archive::LIMIT_PHRASE) => self.show_error(
+                format!("{e}. Raise it with \"Unpack at most\" under the file buttons."),
+            ),
             Err(e) => self.show_error(e),
         }
     }

@@ -110,6 +110,8 @@ pub enum Command {
     SaveDrawing {
         npy: bool,
     },
+    /// The most one archive or file may unpack to, in MiB.
+    SetUnpackLimit(u64),
     /// Restore the state of a share link (a URL or its `#rs1.…` fragment).
     OpenLink(String),
     /// Put the share link of the current state on the clipboard (and in the address bar).

@@ -16,6 +16,17 @@ use crate::train::ppo::Hyperparameters;
 /// The key of the saved state in eframe's storage (the browser's local storage).
 pub const STORAGE_KEY: &str = "reward-studio-state";
 
+/// The default of [`State::unpack_limit_mib`]: 2 GiB natively, 512 MiB in the page.
+pub const DEFAULT_UNPACK_LIMIT_MIB: u64 =
+    crate::deepracer::archive::DEFAULT_UNPACK_LIMIT_BYTES >> 20;
+
+/// The range of [`State::unpack_limit_mib`]: the page's memory is 4 GiB in all.
+pub const UNPACK_LIMIT_RANGE_MIB: std::ops::RangeInclusive<u64> = if cfg!(target_arch = "wasm32") {
+    16..=2048
+} else {
+    16..=65_536
+};
+
 /// Where a save that no longer reads is kept aside (never overwritten by the next save).
 pub const UNREADABLE_STORAGE_KEY: &str = "reward-studio-state-unreadable";
 
@@ -62,6 +73,8 @@ pub struct State {
     pub pinned: Option<Design>,
     /// A is this Python file (pinned while it was the reward); `pinned` then keeps the design.
     pub pinned_python: Option<PythonSource>,
+    /// The most one archive or file may unpack to (MiB): a bomb stops there.
+    pub unpack_limit_mib: u64,
     pub compare_mode: CompareMode,
     /// Colour the trail by B − A (while a design is pinned) instead of by B's reward.
     pub trail_by_difference: bool,
@@ -213,6 +226,7 @@ impl Default for State {
             editor_frame_m: editor::DEFAULT_FRAME_M,
             pinned: None,
             pinned_python: None,
+            unpack_limit_mib: DEFAULT_UNPACK_LIMIT_MIB,
             compare_mode: CompareMode::default(),
             trail_by_difference: false,
             show_paper: false,

@@ -645,11 +645,13 @@ impl Unpacker {
     }
 }
 
+/// What every error of the unpack limit says (a UI can offer to change the limit).
+pub const LIMIT_PHRASE: &str = "the limit on what one archive or file may unpack to";
+
 /// "… would unpack to more than 2 GiB (the limit on what one archive or file may unpack to)".
 fn over_limit(what: &str, limit_bytes: u64) -> String {
     format!(
-        "{what} would unpack to more than {} (the limit on what one archive or file may \
-         unpack to)",
+        "{what} would unpack to more than {} ({LIMIT_PHRASE})",
         format_bytes(limit_bytes)
     )
 }

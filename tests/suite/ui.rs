@@ -2262,3 +2262,41 @@ fn a_runs_reward_function_is_offered_and_rescores_the_run_on_yes() {
         "{rewards:?}"
     );
 }
+
+/// The unpack limit is the user's to set: a file past it is refused with the limit named and
+/// where to change it; with a higher limit the same file is read.
+#[test]
+fn the_unpack_limit_is_a_setting_and_its_error_says_where() {
+    use reward_studio::app::Command;
+    use std::io::Write as _;
+    let mut gzip = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    let line = b"SIM_TRACE_LOG:0,1,2\n";
+    for _ in 0..(24 << 20) / line.len() {
+        gzip.write_all(line).unwrap();
+    }
+    let bytes = gzip.finish().unwrap();
+    let mut harness = harness(State::default());
+    harness.get_by_label("Unpack at most");
+    harness.state_mut().apply(Command::SetUnpackLimit(16));
+    harness.state_mut().apply(Command::LoadFile {
+        file: "big.log.gz".to_owned(),
+        bytes: bytes.clone(),
+    });
+    settle_run(&mut harness);
+    let message = harness.state().message().unwrap().text.clone();
+    assert!(
+        message.contains("would unpack to more than 16 MiB")
+            && message.contains("Raise it with \"Unpack at most\""),
+        "{message}"
+    );
+    harness.state_mut().apply(Command::SetUnpackLimit(64));
+    assert_eq!(harness.state().state().unpack_limit_mib, 64);
+    harness.state_mut().apply(Command::LoadFile {
+        file: "big.log.gz".to_owned(),
+        bytes,
+    });
+    settle_run(&mut harness);
+    let message = harness.state().message().unwrap().text.clone();
+    assert!(!message.contains("would unpack"), "{message}");
+    assert!(message.contains("no readable step rows"), "{message}");
+}

@@ -144,6 +144,33 @@ fn track_options(ui: &mut egui::Ui, state: &State, commands: &mut Vec<Command>) 
             }
         });
     }
+    let mut limit_mib = state.unpack_limit_mib;
+    ui.horizontal(|ui| {
+        let label = ui.label("Unpack at most");
+        let changed = ui
+            .add(
+                egui::DragValue::new(&mut limit_mib)
+                    .range(crate::app::state::UNPACK_LIMIT_RANGE_MIB)
+                    .speed(16.0)
+                    .suffix(" MiB"),
+            )
+            .labelled_by(label.id)
+            .on_hover_text(format!(
+                "The most one dropped archive or file (.tar.gz, .zip, .gz, a log) may unpack \
+                 to, in MiB: every byte inflated counts, so a zip bomb stops there with an \
+                 error naming the limit. Default {} MiB{}.",
+                crate::app::state::DEFAULT_UNPACK_LIMIT_MIB,
+                if cfg!(target_arch = "wasm32") {
+                    " (the page has 4 GiB of memory in all)"
+                } else {
+                    ""
+                }
+            ))
+            .changed();
+        if changed {
+            commands.push(Command::SetUnpackLimit(limit_mib));
+        }
+    });
     // A wrapping label: it must not widen the panel.
     ui.add(
         egui::Label::new(
