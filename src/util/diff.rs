@@ -53,8 +53,8 @@ pub fn diff_lines(old: &str, new: &str) -> Vec<Change> {
         .take_while(|(x, y)| x == y)
         .count();
     let mut out = Vec::with_capacity(a.len().max(b.len()));
-    for k in 0..prefix {
-        out.push(Change::Kept(k + 1, k + 1, a[k].to_owned()));
+    for (k, line) in a[..prefix].iter().enumerate() {
+        out.push(Change::Kept(k + 1, k + 1, (*line).to_owned()));
     }
     let (middle_a, middle_b) = (&a[prefix..a.len() - suffix], &b[prefix..b.len() - suffix]);
     diff_middle(middle_a, middle_b, prefix, &mut out);
