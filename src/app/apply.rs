@@ -609,12 +609,12 @@ impl RewardStudioApp {
                 replaced.restores()
             ));
         }
-        self.ui.replaced_python = Some(replaced);
+        self.state.replaced_python = Some(replaced);
     }
 
     /// Bring back what the last accepted offer replaced.
     fn undo_code_offer(&mut self) {
-        let Some(replaced) = self.ui.replaced_python.take() else {
+        let Some(replaced) = self.state.replaced_python.take() else {
             return;
         };
         let restores = replaced.restores();
@@ -630,7 +630,7 @@ impl RewardStudioApp {
         let name = source.short_name().to_owned();
         // The user's own file: what an accepted offer replaced is no longer one undo away.
         if source.origin.is_own() {
-            self.ui.replaced_python = None;
+            self.state.replaced_python = None;
         }
         // The editor shows (and a check or fix that follows reads) the new file at once.
         self.ui.code.follow(Some(&source));

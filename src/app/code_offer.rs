@@ -23,8 +23,8 @@ impl CodeOffer {
     }
 }
 
-/// What an accepted offer replaced, for its undo.
-#[derive(Clone, Debug, PartialEq)]
+/// What an accepted offer replaced, for its undo (saved with the state: a reload keeps it).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Replaced {
     /// The Python file before (`None`: there was none).
     pub python: Option<PythonSource>,

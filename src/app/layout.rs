@@ -69,7 +69,7 @@ impl RewardStudioApp {
                         self.live.python.as_ref(),
                         &self.live.episode,
                         &mut self.ui.code,
-                        self.ui.replaced_python.as_ref(),
+                        self.state.replaced_python.as_ref(),
                         &mut commands,
                     );
                 });

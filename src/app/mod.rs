@@ -102,9 +102,8 @@ struct UiState {
     code: crate::app::panels::code_panel::CodeEditor,
     /// The validator's checks and the fixer, asked of a Python worker.
     tools: crate::python::Tools,
-    /// Python from elsewhere waiting for the user's yes, and what the last yes replaced.
+    /// Python from elsewhere waiting for the user's yes.
     code_offer: Option<code_offer::CodeOffer>,
-    replaced_python: Option<code_offer::Replaced>,
     /// A save that did not read, to keep aside at the next save (before it is saved over).
     unreadable_save: Option<String>,
     /// Why the last save failed, once it has been said.
@@ -373,7 +372,7 @@ impl RewardStudioApp {
 
     /// What the last accepted offer replaced (its undo is available while this is `Some`).
     pub fn replaced_python(&self) -> Option<&code_offer::Replaced> {
-        self.ui.replaced_python.as_ref()
+        self.state.replaced_python.as_ref()
     }
 
     /// How many frames have been drawn: proof for the browser tests that the app runs.
@@ -444,7 +443,7 @@ impl RewardStudioApp {
                 "from": o.from(),
                 "lines": o.source.code.lines().count(),
             })),
-            "undo_code_offer": self.ui.replaced_python.as_ref().map(code_offer::Replaced::restores),
+            "undo_code_offer": self.state.replaced_python.as_ref().map(code_offer::Replaced::restores),
             "python": self.state.python.as_ref().map(|p| serde_json::json!({
                 "file": p.file_name,
                 "origin": p.origin,

@@ -73,6 +73,8 @@ pub struct State {
     pub pinned: Option<Design>,
     /// A is this Python file (pinned while it was the reward); `pinned` then keeps the design.
     pub pinned_python: Option<PythonSource>,
+    /// What the last yes to a Python file from elsewhere replaced, while its undo stands.
+    pub replaced_python: Option<crate::app::code_offer::Replaced>,
     /// The most one archive or file may unpack to (MiB): a bomb stops there.
     pub unpack_limit_mib: u64,
     pub compare_mode: CompareMode,
@@ -226,6 +228,7 @@ impl Default for State {
             editor_frame_m: editor::DEFAULT_FRAME_M,
             pinned: None,
             pinned_python: None,
+            replaced_python: None,
             unpack_limit_mib: DEFAULT_UNPACK_LIMIT_MIB,
             compare_mode: CompareMode::default(),
             trail_by_difference: false,

@@ -1721,6 +1721,14 @@ fn a_links_python_runs_only_after_yes_and_undo_brings_back_the_users_file() {
     // The same link again (a reload with the link in the address bar): no second question.
     open(&mut harness);
     assert!(harness.state().code_offer().is_none());
+    // The undo survives a reload.
+    let mut storage = MemoryStorage(Default::default());
+    eframe::App::save(harness.state_mut(), &mut storage);
+    let saved: State = serde_json::from_str(&storage.0["reward-studio-state"]).unwrap();
+    let mut reloaded = self::harness(saved);
+    reloaded.get_by_label("Undo: back to mine.py").click();
+    settle(&mut reloaded);
+    assert_eq!(reloaded.state().state().python.as_ref(), Some(&mine));
     harness.get_by_label("Undo: back to mine.py").click();
     settle(&mut harness);
     let app = harness.state();
