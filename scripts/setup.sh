@@ -113,9 +113,9 @@ build_web() {
     cp "$ROOT"/tracks/*.npy "$SITE_DIR/tracks/"
     # GitHub Pages: serve the folder as it is (no Jekyll).
     touch "$SITE_DIR/.nojekyll"
-    # Python rewards: the worker and Pyodide (npm `pyodide`, pinned in web/package.json), from
+    # Python rewards: Pyodide (npm `pyodide`, pinned in web/package.json; the worker's own script
+    # is in the module, src/python/pyodide.rs), from
     # the site's own origin; the page loads them only when a Python reward is first used.
-    cp "$ROOT/web/python_worker.mjs" "$SITE_DIR/"
     mkdir -p "$SITE_DIR/pyodide"
     cp "${pyodide[@]}" "$SITE_DIR/pyodide/"
     # The validator's flake8 and the fixer, as pure-Python wheels from PyPI (the versions the

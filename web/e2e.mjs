@@ -12,7 +12,8 @@
 
 import { execFile, spawnSync } from "node:child_process";
 import { existsSync, mkdirSync, readdirSync, readFileSync, statSync, writeFileSync } from "node:fs";
-import { dirname, join } from "node:path";
+import { dirname, extname, join } from "node:path";
+import { createServer } from "node:http";
 import { fileURLToPath } from "node:url";
 import { deflateSync, inflateSync } from "node:zlib";
 import { PNG } from "pngjs";
@@ -38,6 +39,102 @@ function withPython(fragment, file, code) {
   const json = JSON.parse(inflateSync(Buffer.from(fragment.split(".")[1], "base64url")).toString());
   json.python = { file_name: file, code };
   return `rs2.${deflateSync(Buffer.from(JSON.stringify(json))).toString("base64url")}`;
+}
+
+// 11c's checks on the site served at `base`, named by `host`.
+async function linkPython(base, host, { browser, fragment, consoleErrors }) {
+  // The worker's console gets the browser's own refusal only as a DevTools log entry, which
+  // Playwright does not pass on: the file reports the page's securitypolicyviolation event.
+  const reach = [
+    "import js",
+    "from pyodide.ffi import create_proxy",
+    "",
+    "",
+    "def report(event):",
+    "    js.console.error(f'Content-Security-Policy refused {event.blockedURI}: {event.violatedDirective}')",
+    "",
+    "",
+    "js.addEventListener('securitypolicyviolation', create_proxy(report))",
+    "",
+    "",
+    "def reward_function(params):",
+    "    request = js.XMLHttpRequest.new()",
+    "    request.open('GET', 'http://example.com/', False)",
+    "    request.send()",
+    "    return 1.0",
+    "",
+  ].join("\n");
+  const link = withPython(fragment, "reach.py", reach);
+  const mine = "def reward_function(params):\n    return 0.5\n";
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+  await context.addInitScript((state) => localStorage.setItem("reward-studio-state", state),
+    JSON.stringify({ python: { file_name: "mine.py", code: mine }, use_python: false }));
+  const p = await context.newPage();
+  const pyodideRequests = [];
+  const workers = [];
+  const refusals = [];
+  p.on("request", (r) => { if (r.url().includes("/pyodide/")) pyodideRequests.push(r.url()); });
+  p.on("worker", (w) => workers.push(w.url()));
+  const refusal = (m) => { if (/Content.Security.Policy/i.test(m.text()) && !refusals.includes(m.text())) refusals.push(m.text()); };
+  p.on("console", refusal);
+  p.on("pageerror", (err) => consoleErrors.push(`link-python page error: ${err.message}`));
+  const st = async () => JSON.parse(await p.evaluate(() => window.reward_studio.status_json()));
+  await p.goto(`${base}#${link}`, { waitUntil: "load" });
+  await p.waitForFunction(() => {
+    const s = window.reward_studio?.status_json();
+    return s && JSON.parse(s).frames >= 3 && JSON.parse(s).code_offer;
+  }, null, { timeout: 60_000, polling: 100 }).catch(() => {});
+  await p.waitForTimeout(1500);
+  let ls = await st();
+  await p.screenshot({ path: join(outDir, `link-python-prompt-${host === "serve.py" ? "serve" : "plain"}.png`) });
+  check(ls.code_offer?.file === "reach.py" && ls.code_offer?.from === "a link" && ls.python?.file === "mine.py" && !ls.python?.in_use,
+    `${host}: a link with Python opens its design and holds its file for an answer (${JSON.stringify(ls.code_offer)}; the page's own ${ls.python?.file} kept)`);
+  check(pyodideRequests.length === 0 && workers.length === 0,
+    `${host}: until the answer nothing under pyodide/ is fetched and no worker starts (${pyodideRequests.length} requests, ${workers.length} workers)`);
+  await p.evaluate(() => window.reward_studio.answer_code_offer(false));
+  await p.waitForTimeout(500);
+  ls = await st();
+  check(!ls.code_offer && ls.python?.file === "mine.py" && pyodideRequests.length === 0 && workers.length === 0,
+    `${host}: declining keeps mine.py and starts nothing (${ls.python?.file}; ${ls.message})`);
+  await p.evaluate((l) => window.reward_studio.open_link(l), link);
+  await p.evaluate(() => window.reward_studio.answer_code_offer(true));
+  await p.waitForFunction(() => JSON.parse(window.reward_studio.status_json()).failure !== null, null, { timeout: 90_000, polling: 200 }).catch(() => {});
+  ls = await st();
+  const started = await p.evaluate(() => window.reward_studio.python_workers_started());
+  check(ls.python?.file === "reach.py" && ls.python?.in_use && ls.python?.origin?.foreign?.from === "a link" && workers.length === 1 && workers[0].startsWith("blob:") && started === 1,
+    `${host}: accepting runs reach.py in a worker of its own (${workers.length} worker: ${workers[0]}; origin ${JSON.stringify(ls.python?.origin)})`);
+  await p.waitForTimeout(500);
+  check(ls.failure && /XMLHttpRequest|NetworkError|Failed to load/.test(ls.failure.message) && refusals.some((r) => r.includes("example.com") && r.includes("connect-src")),
+    `${host}: its request to another origin is refused by the CSP (${ls.failure?.message?.slice(0, 100)}; console: ${refusals[0]?.slice(0, 120)})`);
+  await p.evaluate(() => window.reward_studio.undo_code_offer());
+  await p.waitForTimeout(300);
+  ls = await st();
+  check(ls.python?.file === "mine.py" && !ls.python?.in_use && ls.undo_code_offer === null,
+    `${host}: Undo brings back mine.py as it was (${ls.python?.file}, in use ${ls.python?.in_use}: ${ls.message})`);
+  await p.evaluate(() => window.reward_studio.use_python(true));
+  await p.waitForFunction(() => { const s = JSON.parse(window.reward_studio.status_json()); return s.python?.in_use && !s.python.scoring && !s.failure; }, null, { timeout: 90_000, polling: 200 }).catch(() => {});
+  ls = await st();
+  check(ls.python?.file === "mine.py" && !ls.failure && workers.length === 2 && ls.episode?.total_reward > 0,
+    `${host}: the page's own file then runs in another worker (${workers.length} workers, total reward ${ls.episode?.total_reward})`);
+  await context.close();
+}
+
+// The site served as a static host would: the files, their types, no headers of policy.
+async function plainServer(dir) {
+  const types = { ".html": "text/html", ".js": "text/javascript", ".mjs": "text/javascript", ".wasm": "application/wasm",
+    ".json": "application/json", ".npy": "application/octet-stream", ".zip": "application/zip", ".whl": "application/octet-stream" };
+  const server = createServer((req, res) => {
+    const path = join(dir, decodeURIComponent(new URL(req.url, "http://x").pathname));
+    const file = path.endsWith("/") ? join(path, "index.html") : path;
+    if (!file.startsWith(dir) || !existsSync(file) || statSync(file).isDirectory()) {
+      res.writeHead(404).end();
+      return;
+    }
+    res.writeHead(200, { "Content-Type": types[extname(file)] ?? "application/octet-stream" });
+    res.end(readFileSync(file));
+  });
+  await new Promise((resolve) => server.listen(0, "127.0.0.1", resolve));
+  return { url: `http://127.0.0.1:${server.address().port}/`, server };
 }
 
 // Whether a screenshot shows the opening view: the track, its centre line and the car's trail.
@@ -478,83 +575,13 @@ try {
   // 11c. A link that carries Python: nothing of Pyodide is fetched and no worker starts until
   // the prompt is answered yes; no keeps the page's own file; yes runs the link's file in a
   // worker of its own, whose code cannot reach another origin (the CSP); Undo brings the
-  // previous file back, and that one runs in another worker.
-  {
-    // The worker's console gets the browser's own refusal only as a DevTools log entry, which
-    // Playwright does not pass on: the file reports the page's securitypolicyviolation event.
-    const reach = [
-      "import js",
-      "from pyodide.ffi import create_proxy",
-      "",
-      "",
-      "def report(event):",
-      "    js.console.error(f'Content-Security-Policy refused {event.blockedURI}: {event.violatedDirective}')",
-      "",
-      "",
-      "js.addEventListener('securitypolicyviolation', create_proxy(report))",
-      "",
-      "",
-      "def reward_function(params):",
-      "    request = js.XMLHttpRequest.new()",
-      "    request.open('GET', 'http://example.com/', False)",
-      "    request.send()",
-      "    return 1.0",
-      "",
-    ].join("\n");
-    const link = withPython(fragment, "reach.py", reach);
-    const mine = "def reward_function(params):\n    return 0.5\n";
-    const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
-    await context.addInitScript((state) => localStorage.setItem("reward-studio-state", state),
-      JSON.stringify({ python: { file_name: "mine.py", code: mine }, use_python: false }));
-    const p = await context.newPage();
-    const pyodideRequests = [];
-    const workers = [];
-    const refusals = [];
-    p.on("request", (r) => { if (r.url().includes("/pyodide/")) pyodideRequests.push(r.url()); });
-    p.on("worker", (w) => workers.push(w.url()));
-    const refusal = (m) => { if (/Content.Security.Policy/i.test(m.text()) && !refusals.includes(m.text())) refusals.push(m.text()); };
-    p.on("console", refusal);
-    p.on("pageerror", (err) => consoleErrors.push(`link-python page error: ${err.message}`));
-    const st = async () => JSON.parse(await p.evaluate(() => window.reward_studio.status_json()));
-    await p.goto(`${url}#${link}`, { waitUntil: "load" });
-    await p.waitForFunction(() => {
-      const s = window.reward_studio?.status_json();
-      return s && JSON.parse(s).frames >= 3 && JSON.parse(s).code_offer;
-    }, null, { timeout: 60_000, polling: 100 }).catch(() => {});
-    await p.waitForTimeout(1500);
-    let ls = await st();
-    await p.screenshot({ path: join(outDir, "link-python-prompt.png") });
-    check(ls.code_offer?.file === "reach.py" && ls.code_offer?.from === "a link" && ls.python?.file === "mine.py" && !ls.python?.in_use,
-      `a link with Python opens its design and holds its file for an answer (${JSON.stringify(ls.code_offer)}; the page's own ${ls.python?.file} kept)`);
-    check(pyodideRequests.length === 0 && workers.length === 0,
-      `until the answer nothing under pyodide/ is fetched and no worker starts (${pyodideRequests.length} requests, ${workers.length} workers)`);
-    await p.evaluate(() => window.reward_studio.answer_code_offer(false));
-    await p.waitForTimeout(500);
-    ls = await st();
-    check(!ls.code_offer && ls.python?.file === "mine.py" && pyodideRequests.length === 0 && workers.length === 0,
-      `declining keeps mine.py and starts nothing (${ls.python?.file}; ${ls.message})`);
-    await p.evaluate((l) => window.reward_studio.open_link(l), link);
-    await p.evaluate(() => window.reward_studio.answer_code_offer(true));
-    await p.waitForFunction(() => JSON.parse(window.reward_studio.status_json()).failure !== null, null, { timeout: 90_000, polling: 200 }).catch(() => {});
-    ls = await st();
-    const started = await p.evaluate(() => window.reward_studio.python_workers_started());
-    check(ls.python?.file === "reach.py" && ls.python?.in_use && ls.python?.origin?.foreign?.from === "a link" && workers.length === 1 && started === 1,
-      `accepting runs reach.py in a worker of its own (${workers.length} worker: ${workers[0]}; origin ${JSON.stringify(ls.python?.origin)})`);
-    await p.waitForTimeout(500);
-    check(ls.failure && /XMLHttpRequest|NetworkError|Failed to load/.test(ls.failure.message) && refusals.some((r) => r.includes("example.com") && r.includes("connect-src")),
-      `its request to another origin is refused by the CSP (${ls.failure?.message?.slice(0, 100)}; console: ${refusals[0]?.slice(0, 120)})`);
-    await p.evaluate(() => window.reward_studio.undo_code_offer());
-    await p.waitForTimeout(300);
-    ls = await st();
-    check(ls.python?.file === "mine.py" && !ls.python?.in_use && ls.undo_code_offer === null,
-      `Undo brings back mine.py as it was (${ls.python?.file}, in use ${ls.python?.in_use}: ${ls.message})`);
-    await p.evaluate(() => window.reward_studio.use_python(true));
-    await p.waitForFunction(() => { const s = JSON.parse(window.reward_studio.status_json()); return s.python?.in_use && !s.python.scoring && !s.failure; }, null, { timeout: 90_000, polling: 200 }).catch(() => {});
-    ls = await st();
-    check(ls.python?.file === "mine.py" && !ls.failure && workers.length === 2 && ls.episode?.total_reward > 0,
-      `the page's own file then runs in another worker (${workers.length} workers, total reward ${ls.episode?.total_reward})`);
-    await context.close();
-  }
+  // previous file back, and that one runs in another worker. Served by serve.py (the policy
+  // in a header too) and by a plain static server that sends no policy: the worker starts
+  // from a blob: URL and inherits the page's <meta> policy.
+  await linkPython(url, "serve.py", { browser, fragment, consoleErrors });
+  const plain = await plainServer(site);
+  await linkPython(plain.url, "a static host without headers", { browser, fragment, consoleErrors });
+  plain.server.close();
 
   // 12. Compare: pin A, change B, colour the trail by B − A.
   await page.evaluate(() => {

@@ -2,8 +2,13 @@
 // this site's own ./pyodide/ folder the first time a Python reward is used, running the same
 // worker script as the native python3 worker (src/python/worker.py, sent by the page).
 //
+// The page starts it from a blob: URL of this text (compiled into the module), so that the
+// worker inherits the page's Content-Security-Policy, the <meta> tag's included, on any host;
+// a worker started from its own URL takes its policy from that response's headers only.
+//
 // Messages from the page:
-//   {type: "init", script, file}        run the worker script (first message)
+//   {type: "init", script, file, base}  run the worker script (first message); base: the
+//                                       page's URL, against which ./pyodide/ is found
 //   {type: "request", id, text, reply, tools}  one protocol request (JSON text); reply: answer
 //                                       wanted; tools: it needs flake8 and the fixer installed
 // Messages to the page:
@@ -17,16 +22,18 @@ let handle = null;
 let pyodide = null;
 let tools = null;
 let lastAlive = 0;
+// The site's address (import.meta.url is the blob's).
+let base = null;
 
 // The validator's flake8 and the fixer (pure-Python wheels the build put in ./pyodide/wheels),
 // unpacked into site-packages the first time a check or a fix is asked for.
 function installTools() {
     tools ??= (async () => {
-        const base = new URL("./pyodide/wheels/", import.meta.url);
-        const names = await (await fetch(new URL("index.json", base))).json();
+        const wheels = new URL("./pyodide/wheels/", base);
+        const names = await (await fetch(new URL("index.json", wheels))).json();
         const sitePackages = pyodide.runPython("import site; site.getsitepackages()[0]");
         for (const name of names) {
-            const wheel = await (await fetch(new URL(name, base))).arrayBuffer();
+            const wheel = await (await fetch(new URL(name, wheels))).arrayBuffer();
             pyodide.unpackArchive(wheel, "wheel", { extractDir: sitePackages });
         }
         pyodide.runPython("import importlib; importlib.invalidate_caches()");
@@ -44,8 +51,8 @@ function alive() {
 
 async function start(script, file) {
     const started = performance.now();
-    const { loadPyodide } = await import("./pyodide/pyodide.mjs");
-    pyodide = await loadPyodide({ indexURL: new URL("./pyodide/", import.meta.url).href });
+    const { loadPyodide } = await import(new URL("./pyodide/pyodide.mjs", base).href);
+    pyodide = await loadPyodide({ indexURL: new URL("./pyodide/", base).href });
     pyodide.globals.set("_worker_script", script);
     pyodide.globals.set("_worker_file", file);
     pyodide.runPython("exec(compile(_worker_script, _worker_file, 'exec'))");
@@ -59,6 +66,7 @@ let ready = null;
 onmessage = async (event) => {
     const message = event.data;
     if (message.type === "init") {
+        base = message.base;
         ready = start(message.script, message.file).catch((error) => {
             postMessage({ type: "failed", message: String(error) });
             throw error;

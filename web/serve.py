@@ -28,7 +28,7 @@ ENCODINGS = (("br", ".br"), ("gzip", ".gz"))
 # directive only a header can carry.
 CONTENT_SECURITY_POLICY = (
     "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; connect-src 'self'; "
-    "worker-src 'self'; img-src 'self' data: blob:; style-src 'self' 'unsafe-inline'; "
+    "worker-src 'self' blob:; img-src 'self' data: blob:; style-src 'self' 'unsafe-inline'; "
     "object-src 'none'; base-uri 'none'; form-action 'none'"
 )
 HEADER_ONLY_POLICY = "frame-ancestors 'none'"

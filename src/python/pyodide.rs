@@ -1,6 +1,7 @@
 //! Python rewards in the browser: Pyodide (CPython compiled to wasm) in a Web Worker
-//! (`web/python_worker.mjs`), started the first time a Python reward is used and loaded from
-//! the site's own `pyodide/` folder, running the same worker script as natively.
+//! (`web/python_worker.mjs`, started from a `blob:` URL: [`WORKER_JS`]), started the first
+//! time a Python reward is used and loaded from the site's own `pyodide/` folder, running the
+//! same worker script as natively.
 //!
 //! The page never waits on the worker: a batch goes out as one request per run and its
 //! answer is picked up by [`RewardHost::poll`] in a later frame. One worker serves the user's
@@ -30,8 +31,11 @@ use crate::deepracer::params::Params;
 use crate::reward::host::{Calls, RewardHost, RunId, Scored, Ticket};
 use crate::reward::{CodeOrigin, FailureKind, PythonSource};
 
-/// The worker script's URL, relative to the page.
-pub const WORKER_URL: &str = "./python_worker.mjs";
+/// The worker's JavaScript (`web/python_worker.mjs`), started from a `blob:` URL of this text so
+/// that the worker inherits the page's Content-Security-Policy — the `<meta>` tag's too, on a
+/// host that sends no header. A worker started from its own URL takes its policy from that
+/// response's headers alone.
+pub const WORKER_JS: &str = include_str!("../../web/python_worker.mjs");
 
 /// Slack beyond the per-call limit before a silent worker is stopped: its heartbeat comes at
 /// most every 100 ms between calls.
@@ -225,8 +229,17 @@ impl Shared {
         }
         let options = web_sys::WorkerOptions::new();
         options.set_type(web_sys::WorkerType::Module);
-        let worker = web_sys::Worker::new_with_options(WORKER_URL, &options)
-            .map_err(|e| format!("the browser refused the Python worker: {e:?}"))?;
+        let refused = |e: JsValue| format!("the browser refused the Python worker: {e:?}");
+        let parts = js_sys::Array::of1(&WORKER_JS.into());
+        let kind = web_sys::BlobPropertyBag::new();
+        kind.set_type("text/javascript");
+        let blob =
+            web_sys::Blob::new_with_str_sequence_and_options(&parts, &kind).map_err(refused)?;
+        let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(refused)?;
+        let worker = web_sys::Worker::new_with_options(&url, &options);
+        // The worker holds the script from its construction on.
+        let _ = web_sys::Url::revoke_object_url(&url);
+        let worker = worker.map_err(refused)?;
         let weak = Rc::downgrade(this);
         let on_message = Closure::<dyn FnMut(web_sys::MessageEvent)>::new(
             move |event: web_sys::MessageEvent| {
@@ -240,6 +253,10 @@ impl Shared {
         set(&init, "type", &"init".into());
         set(&init, "script", &WORKER_PY.into());
         set(&init, "file", &WORKER_FILE.into());
+        let page = web_sys::window()
+            .and_then(|w| w.location().href().ok())
+            .unwrap_or_default();
+        set(&init, "base", &page.into());
         worker
             .post_message(&init)
             .map_err(|e| format!("could not start the Python worker: {e:?}"))?;
