@@ -196,7 +196,7 @@ mod tests {
 
     #[test]
     fn slower_than_the_racing_line_says_how_much_and_which_term_pays() {
-        use crate::reward::line::DesignOnTrack;
+        use crate::reward::DesignOnTrack;
         let track = catalog::find("reinvent_base").unwrap().load().unwrap();
         let sim = Simulator::new(&track);
         let limits = crate::drivers::racing_line::limits_of(&sim);

@@ -17,9 +17,9 @@ use crate::analysis::experiment::{
     differences, learning_curves,
 };
 use crate::analysis::figures::csv_field;
+use crate::reward::DesignOnTrack;
 use crate::reward::RewardProgram;
 use crate::reward::design::sweep::{Sweep, expand};
-use crate::reward::line::DesignOnTrack;
 use crate::sim::Simulator;
 use crate::sim::segments::SegmentSplit;
 use crate::train::LearnerSettings;

@@ -9,7 +9,8 @@ use std::sync::Arc;
 use crate::python::native::{PythonOptions, PythonProgram};
 use crate::raceline::CarLimits;
 use crate::raceline::file::RacelineFile;
-use crate::reward::line::{DesignOnTrack, LineTable};
+use crate::reward::DesignOnTrack;
+use crate::reward::line::LineTable;
 use crate::reward::{Design, PythonSource, RewardFailure, RewardProgram, presets};
 use crate::sim::Simulator;
 

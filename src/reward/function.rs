@@ -24,9 +24,14 @@ use std::rc::Rc;
 
 use serde::{Deserialize, Serialize};
 
+use std::sync::Arc;
+
 use crate::deepracer::params::Params;
+use crate::raceline::{CarLimits, RacelineError};
 use crate::reward::Design;
 use crate::reward::engine::{Breakdown, REWARD_LIMIT, RewardEngine};
+use crate::reward::line::LineTable;
+use crate::track::Track;
 
 /// `reward_function(params)` with the state of one run.
 pub trait RewardFunction {
@@ -210,5 +215,35 @@ fn python_repr(value: f64) -> &'static str {
         "inf"
     } else {
         "-inf"
+    }
+}
+/// A design with the racing line its line terms measure against: the program of a run on one
+/// track (every run shares the line).
+#[derive(Clone, Debug)]
+pub struct DesignOnTrack {
+    pub design: Design,
+    /// `None` when no line term is on.
+    pub line: Option<Arc<LineTable>>,
+}
+
+impl DesignOnTrack {
+    /// `design` on `track`: the line found only when a line term is on.
+    pub fn new(design: Design, track: &Track, limits: &CarLimits) -> Result<Self, RacelineError> {
+        let line = if design.uses_line() {
+            Some(Arc::new(LineTable::for_track(track, &design.line, limits)?))
+        } else {
+            None
+        };
+        Ok(Self { design, line })
+    }
+
+    pub fn engine(&self) -> RewardEngine {
+        RewardEngine::with_line(self.design.clone(), self.line.clone())
+    }
+}
+
+impl RewardProgram for DesignOnTrack {
+    fn start(&self) -> Result<Box<dyn RewardFunction>, RewardFailure> {
+        Ok(Box::new(self.engine()))
     }
 }

@@ -21,15 +21,11 @@
 //! assert_eq!(line.length_m(), 6.0);
 //! ```
 
-use std::sync::Arc;
-
 use glam::DVec2;
 
 use crate::raceline::file::RacelineFile;
 use crate::raceline::{self, CarLimits, LineSettings, RacelineError, RacingLine, SpeedProfile};
-use crate::reward::design::{Design, LineSection};
-use crate::reward::engine::RewardEngine;
-use crate::reward::function::{RewardFailure, RewardFunction, RewardProgram};
+use crate::reward::design::LineSection;
 use crate::track::Track;
 
 /// Digits after the point of the exported coordinates (millimetres).
@@ -253,37 +249,6 @@ impl LineTable {
             0.0
         };
         DVec2::new(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]))
-    }
-}
-
-/// A design with the racing line its line terms measure against: the program of a run on one
-/// track (every run shares the line).
-#[derive(Clone, Debug)]
-pub struct DesignOnTrack {
-    pub design: Design,
-    /// `None` when no line term is on.
-    pub line: Option<Arc<LineTable>>,
-}
-
-impl DesignOnTrack {
-    /// `design` on `track`: the line found only when a line term is on.
-    pub fn new(design: Design, track: &Track, limits: &CarLimits) -> Result<Self, RacelineError> {
-        let line = if design.uses_line() {
-            Some(Arc::new(LineTable::for_track(track, &design.line, limits)?))
-        } else {
-            None
-        };
-        Ok(Self { design, line })
-    }
-
-    pub fn engine(&self) -> RewardEngine {
-        RewardEngine::with_line(self.design.clone(), self.line.clone())
-    }
-}
-
-impl RewardProgram for DesignOnTrack {
-    fn start(&self) -> Result<Box<dyn RewardFunction>, RewardFailure> {
-        Ok(Box::new(self.engine()))
     }
 }
 

@@ -20,6 +20,6 @@ pub mod term;
 
 pub use design::Design;
 pub use engine::{Breakdown, RewardEngine};
-pub use function::{FailureKind, RewardFailure, RewardFunction, RewardProgram};
+pub use function::{DesignOnTrack, FailureKind, RewardFailure, RewardFunction, RewardProgram};
 pub use source::{CodeOrigin, PythonSource, RewardSource};
 pub use term::Term;

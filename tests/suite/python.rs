@@ -11,7 +11,7 @@ use reward_studio::drivers::PurePursuit;
 use reward_studio::export::{ExportLine, export_python_with_line};
 use reward_studio::policy::{Policy, PolicyDriver};
 use reward_studio::python::native::{PythonOptions, PythonProgram};
-use reward_studio::reward::line::DesignOnTrack;
+use reward_studio::reward::DesignOnTrack;
 use reward_studio::reward::{FailureKind, PythonSource, RewardProgram, presets};
 use reward_studio::sim::{Episode, Simulator, Status};
 use reward_studio::track::catalog;

@@ -7,8 +7,9 @@ use std::sync::Arc;
 
 use crate::analysis::run::{Analyzer, RunAnalysis};
 use crate::app::io::log_job::LoadedLog;
+use crate::reward::DesignOnTrack;
 use crate::reward::host::{RewardHost, SyncHost};
-use crate::reward::line::{DesignOnTrack, LineTable};
+use crate::reward::line::LineTable;
 use crate::reward::{RewardProgram, RewardSource};
 use crate::track::Track;
 
