@@ -11,7 +11,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::reward::{LoadedReward, describe_failure, load_named};
-use super::{CliCommand, load_track_arg, read_action_space};
+use super::{TrainerArgs, load_track_arg, read_action_space};
 use crate::analysis::experiment::{
     ALL_METRICS, COMPARED, Group, LAP_METRICS, SEGMENT_METRICS, STEER_CURVES, against_knob,
     differences, learning_curves,
@@ -72,8 +72,55 @@ impl Reward {
     }
 }
 
-pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
-    let CliCommand::Experiment {
+/// The arguments of `reward-studio experiment`.
+#[derive(Debug, clap::Args)]
+pub struct ExperimentArgs {
+    /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
+    #[arg(long)]
+    pub track: String,
+    /// Presets, design files or Python reward files, comma-separated
+    /// (`paper,paper-unweighted,my_reward.py`).
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub designs: Vec<String>,
+    /// Seeds per design (0, 1, …).
+    #[arg(long, default_value_t = 10)]
+    pub seeds: u64,
+    #[command(flatten)]
+    pub trainer: TrainerArgs,
+    /// Training iterations per run.
+    #[arg(long, default_value_t = 15)]
+    pub iterations: usize,
+    /// Also write one CSV row per run here.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// A `model_metadata.json` with the action space (default: continuous 0.5–1 m/s, ±30°).
+    #[arg(long)]
+    pub action_space: Option<PathBuf>,
+    /// Sweep a knob of every design: its path in a design file and the values
+    /// (`steering.k_per_deg=0.01,0.1,1`); give several for every combination.
+    #[arg(long, value_name = "PATH=V1,V2,…")]
+    pub sweep: Vec<Sweep>,
+    /// Worker threads (default: one per core); the results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Write everything into this folder: summary.txt, runs.csv, differences.csv,
+    /// learning_curves_by_run.csv, learning_curves.png/.csv and, for one swept knob,
+    /// steering_against_knob.png/.csv.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Curves are where κ ≥ this (1/m) (default: the first design's segment threshold,
+    /// `segments.threshold_per_m`).
+    #[arg(long, value_name = "PER_M")]
+    pub curve_threshold: Option<f64>,
+    /// Keep the runs already in `--out DIR` (DIR/runs/, one JSON each, written as each run
+    /// ends) whose settings match, and train only the others: an interrupted experiment
+    /// picks up where it stopped, and a finished one redraws its tables and figures.
+    #[arg(long, requires = "out")]
+    pub resume: bool,
+}
+
+pub fn experiment(args: &ExperimentArgs, out: &mut dyn Write) -> Result<(), String> {
+    let ExperimentArgs {
         track,
         designs,
         seeds,
@@ -86,10 +133,7 @@ pub fn experiment(command: &CliCommand, out: &mut dyn Write) -> Result<(), Strin
         out: out_dir,
         curve_threshold,
         resume,
-    } = command
-    else {
-        unreachable!("experiment is called with its own command")
-    };
+    } = args;
     let track_name = track.clone();
     let settings = trainer.settings()?;
     let track = load_track_arg(track)?;
@@ -217,7 +261,7 @@ fn variants(
             base = format!("{base} ({given})");
         }
         names.push(base.clone());
-        match &reward.design {
+        match reward.as_design() {
             Some(design) => {
                 for v in expand(&base, design, sweeps)? {
                     let reward = reward
@@ -255,7 +299,7 @@ fn display_name(reward: &LoadedReward, given: &str) -> String {
         path.file_stem()
             .map_or_else(|| given.to_owned(), |s| s.to_string_lossy().into_owned())
     };
-    match &reward.design {
+    match reward.as_design() {
         Some(design) if !design.name.trim().is_empty() => design.name.trim().to_owned(),
         Some(_) => stem(),
         None => path
@@ -273,7 +317,7 @@ fn segment_split(
 ) -> SegmentSplit {
     let reference = loaded
         .iter()
-        .find_map(|r| r.design.clone())
+        .find_map(|r| r.as_design().cloned())
         .unwrap_or_default();
     SegmentSplit::new(
         track,

@@ -2,11 +2,11 @@
 //! check any reward file as the DeepRacer console's validator would.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use super::load_track_arg;
 use super::reward::{load_design, reward_line};
-use super::{CliCommand, load_track_arg};
 use crate::deepracer::action_space::ActionSpace;
 use crate::deepracer::action_space::ModelMetadata;
 use crate::export::validator::validator_inputs;
@@ -14,8 +14,44 @@ use crate::export::{ExportLine, export_python, export_python_with_line, rules};
 use crate::sim::car::CarModel;
 use crate::track::Track;
 
-pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
-    let CliCommand::Export {
+/// The arguments of `reward-studio export`.
+#[derive(Debug, clap::Args)]
+pub struct ExportArgs {
+    /// A built-in preset.
+    #[arg(long, conflicts_with_all = ["design", "check"])]
+    pub preset: Option<String>,
+    /// A design JSON file.
+    #[arg(long, conflicts_with = "check")]
+    pub design: Option<PathBuf>,
+    /// Where to write the reward function (`-` for standard output).
+    #[arg(long, default_value = "reward_function.py", conflicts_with = "check")]
+    pub out: PathBuf,
+    /// Also write the action space of this `model_metadata.json` (validated) here.
+    #[arg(long, value_name = "FILE", requires = "action_space")]
+    pub metadata_out: Option<PathBuf>,
+    /// The `model_metadata.json` whose action space `--metadata-out` writes, and whose
+    /// speed range the racing line's speeds are found for.
+    #[arg(long, value_name = "FILE")]
+    pub action_space: Option<PathBuf>,
+    /// Check a reward file as the console's validator would: the static rules here, then
+    /// flake8 and the validator's five test inputs in CPython when python3 is installed.
+    #[arg(long, value_name = "FILE.py")]
+    pub check: Option<PathBuf>,
+    /// The track whose racing line a design's line terms embed (required for them); with
+    /// `--check`, the track whose data the test inputs use (default reinvent_base).
+    #[arg(long)]
+    pub track: Option<String>,
+    /// The line of the track driven in the other direction (as `simulate --reverse`).
+    #[arg(long, requires = "track")]
+    pub reverse: bool,
+    /// The racing line to embed instead of the one found for `--track`: a
+    /// `reward-studio raceline` .json, or an N×2 .npy or x,y .csv of points.
+    #[arg(long, value_name = "FILE", conflicts_with = "check")]
+    pub raceline: Option<PathBuf>,
+}
+
+pub fn run(args: &ExportArgs, out: &mut dyn Write) -> Result<(), String> {
+    let ExportArgs {
         preset,
         design,
         out: out_path,
@@ -25,10 +61,7 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         track: track_arg,
         reverse,
         raceline,
-    } = command
-    else {
-        unreachable!("export is called with its own command")
-    };
+    } = args;
     if let Some(file) = check {
         return check_file(file, track_arg.as_deref().unwrap_or("reinvent_base"), out);
     }

@@ -37,7 +37,6 @@ use crate::deepracer::action_space::ModelMetadata;
 use crate::deepracer::simtrace::parse_log;
 use crate::drivers::{DriverSpec, Greedy, SpeedChoice};
 use crate::reward::Term;
-use crate::reward::design::sweep::Sweep;
 use crate::reward::{FailureKind, RewardFailure, presets};
 use crate::sim::Simulator;
 use crate::sim::replay::replay;
@@ -81,61 +80,7 @@ pub enum CliCommand {
     },
     /// Drive episodes in the simulator and write every step (params, reward, each component,
     /// the car) as JSON lines; a summary of each episode goes to standard error.
-    Simulate {
-        /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
-        #[arg(long)]
-        track: String,
-        #[command(flatten)]
-        reward: RewardArg,
-        /// Who drives: `pure-pursuit` (on the centre line), `racing-line` (pure pursuit on the
-        /// racing line at its speed profile, for the car and this action space), `greedy`, or
-        /// `replay:LOG` (the poses and actions of a simtrace CSV or simulation log, re-scored).
-        #[arg(long, default_value = "pure-pursuit", value_parser = parse_driver)]
-        driver: DriverArg,
-        /// Pure pursuit: the look-ahead distance (m; default 0.5, on the racing line 0.3).
-        #[arg(long)]
-        lookahead: Option<f64>,
-        /// The racing-line driver: the share of the car's grip it corners at (0.05–1).
-        #[arg(long, default_value_t = crate::raceline::DEFAULT_GRIP_SHARE)]
-        grip_share: f64,
-        /// Pure pursuit: a constant speed (m/s) instead of the curvature speed plan.
-        #[arg(long)]
-        speed: Option<f64>,
-        /// Pure pursuit's speed plan: the lateral acceleration allowed (m/s²).
-        #[arg(long, default_value_t = 2.0)]
-        lateral_accel: f64,
-        /// A `model_metadata.json` with the action space (default: continuous, 0.5–1 m/s,
-        /// ±30°, as in the paper).
-        #[arg(long)]
-        action_space: Option<PathBuf>,
-        /// Episodes to run (one reward process: state carries over).
-        #[arg(long, default_value_t = 1)]
-        episodes: usize,
-        /// The first start, as a fraction of the lap.
-        #[arg(long, default_value_t = 0.0)]
-        start: f64,
-        /// Advance the start by 0.05 of the lap each episode, as DeepRacer training does.
-        #[arg(long)]
-        round_robin: bool,
-        /// Drive the track in the other direction (`is_reversed`).
-        #[arg(long)]
-        reverse: bool,
-        /// The step cap of an episode.
-        #[arg(long, default_value_t = crate::sim::DEFAULT_MAX_STEPS)]
-        max_steps: u32,
-        /// Actuator noise: σ of the executed steering around the command (degrees).
-        #[arg(long, default_value_t = 0.0)]
-        steering_noise: f64,
-        /// Seeds the noise (runs are deterministic for a seed).
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Print the episode summaries as JSON lines instead of a table.
-        #[arg(long)]
-        json: bool,
-        /// Where to write the JSON lines (`-` for standard output).
-        #[arg(long, default_value = "-")]
-        out: PathBuf,
-    },
+    Simulate(SimulateArgs),
     /// Write the paper's five figures, computed by the engine, as PNG and CSV into a folder.
     Figures {
         /// The folder (created if missing).
@@ -165,39 +110,7 @@ pub enum CliCommand {
     },
     /// Export a design as a `reward_function.py` for DeepRacer-on-AWS or DRfC (checked against
     /// the validator's rules before it is written), or check any reward file with `--check`.
-    Export {
-        /// A built-in preset.
-        #[arg(long, conflicts_with_all = ["design", "check"])]
-        preset: Option<String>,
-        /// A design JSON file.
-        #[arg(long, conflicts_with = "check")]
-        design: Option<PathBuf>,
-        /// Where to write the reward function (`-` for standard output).
-        #[arg(long, default_value = "reward_function.py", conflicts_with = "check")]
-        out: PathBuf,
-        /// Also write the action space of this `model_metadata.json` (validated) here.
-        #[arg(long, value_name = "FILE", requires = "action_space")]
-        metadata_out: Option<PathBuf>,
-        /// The `model_metadata.json` whose action space `--metadata-out` writes, and whose
-        /// speed range the racing line's speeds are found for.
-        #[arg(long, value_name = "FILE")]
-        action_space: Option<PathBuf>,
-        /// Check a reward file as the console's validator would: the static rules here, then
-        /// flake8 and the validator's five test inputs in CPython when python3 is installed.
-        #[arg(long, value_name = "FILE.py")]
-        check: Option<PathBuf>,
-        /// The track whose racing line a design's line terms embed (required for them); with
-        /// `--check`, the track whose data the test inputs use (default reinvent_base).
-        #[arg(long)]
-        track: Option<String>,
-        /// The line of the track driven in the other direction (as `simulate --reverse`).
-        #[arg(long, requires = "track")]
-        reverse: bool,
-        /// The racing line to embed instead of the one found for `--track`: a
-        /// `reward-studio raceline` .json, or an N×2 .npy or x,y .csv of points.
-        #[arg(long, value_name = "FILE", conflicts_with = "check")]
-        raceline: Option<PathBuf>,
-    },
+    Export(export::ExportArgs),
     /// Rewrite a reward file so that the DeepRacer-on-AWS validator accepts it, where a tool
     /// can: unused imports (autoflake), blank lines and whitespace (autopep8). Prints the diff,
     /// writes the file, and names what is left for you (a disallowed import the code uses).
@@ -211,132 +124,20 @@ pub enum CliCommand {
     /// Train a policy against the design's reward (`--algo cem`: the cross-entropy method, the
     /// fast preview; `--algo ppo`: clipped PPO with the console's hyperparameters); the learning
     /// curve goes to standard error, the policy to `--out`.
-    Train {
-        /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
-        #[arg(long)]
-        track: String,
-        #[command(flatten)]
-        reward: RewardArg,
-        #[command(flatten)]
-        trainer: TrainerArgs,
-        /// Stop after this many seconds of training.
-        #[arg(long, default_value_t = 60.0)]
-        seconds: f64,
-        /// Stop after this many iterations.
-        #[arg(long, default_value_t = 50)]
-        iterations: usize,
-        /// A `model_metadata.json` with the action space (default: continuous 0.5–1 m/s, ±30°).
-        #[arg(long)]
-        action_space: Option<PathBuf>,
-        /// Runs are deterministic for a seed.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Where to write the policy JSON.
-        #[arg(long)]
-        out: PathBuf,
-    },
+    Train(train::TrainArgs),
     /// The paper's experiment: train each design with N seeds, drive each trained policy from
     /// the 20 round-robin starts, and print completion, lap time, mean |Δsteering|,
     /// steering-rate RMS and cross-track RMS per design (mean ± sample standard deviation).
-    Experiment {
-        /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
-        #[arg(long)]
-        track: String,
-        /// Presets, design files or Python reward files, comma-separated
-        /// (`paper,paper-unweighted,my_reward.py`).
-        #[arg(long, value_delimiter = ',', required = true)]
-        designs: Vec<String>,
-        /// Seeds per design (0, 1, …).
-        #[arg(long, default_value_t = 10)]
-        seeds: u64,
-        #[command(flatten)]
-        trainer: TrainerArgs,
-        /// Training iterations per run.
-        #[arg(long, default_value_t = 15)]
-        iterations: usize,
-        /// Also write one CSV row per run here.
-        #[arg(long)]
-        csv: Option<PathBuf>,
-        /// A `model_metadata.json` with the action space (default: continuous 0.5–1 m/s, ±30°).
-        #[arg(long)]
-        action_space: Option<PathBuf>,
-        /// Sweep a knob of every design: its path in a design file and the values
-        /// (`steering.k_per_deg=0.01,0.1,1`); give several for every combination.
-        #[arg(long, value_name = "PATH=V1,V2,…")]
-        sweep: Vec<Sweep>,
-        /// Worker threads (default: one per core); the results do not depend on it.
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Write everything into this folder: summary.txt, runs.csv, differences.csv,
-        /// learning_curves_by_run.csv, learning_curves.png/.csv and, for one swept knob,
-        /// steering_against_knob.png/.csv.
-        #[arg(long, value_name = "DIR")]
-        out: Option<PathBuf>,
-        /// Curves are where κ ≥ this (1/m) (default: the first design's segment threshold,
-        /// `segments.threshold_per_m`).
-        #[arg(long, value_name = "PER_M")]
-        curve_threshold: Option<f64>,
-        /// Keep the runs already in `--out DIR` (DIR/runs/, one JSON each, written as each run
-        /// ends) whose settings match, and train only the others: an interrupted experiment
-        /// picks up where it stopped, and a finished one redraws its tables and figures.
-        #[arg(long, requires = "out")]
-        resume: bool,
-    },
+    Experiment(experiment::ExperimentArgs),
     /// Drive episodes with a saved policy and print their metrics.
-    Evaluate {
-        /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
-        #[arg(long)]
-        track: String,
-        /// A policy JSON written by `train`.
-        #[arg(long)]
-        policy: PathBuf,
-        /// Episodes, from starts evenly spread over the lap.
-        #[arg(long, default_value_t = 4)]
-        episodes: usize,
-        /// The design whose reward is reported (default: the paper preset).
-        #[arg(long, default_value = "paper")]
-        preset: String,
-        /// Report the reward of your own `reward_function.py` instead.
-        #[arg(long, value_name = "FILE.py", conflicts_with = "preset")]
-        python: Option<PathBuf>,
-        /// The step cap of an episode.
-        #[arg(long, default_value_t = crate::sim::DEFAULT_MAX_STEPS)]
-        max_steps: u32,
-        /// Print the summaries as JSON lines instead of a table.
-        #[arg(long)]
-        json: bool,
-    },
+    Evaluate(train::EvaluateArgs),
     /// List the built-in reward presets, one line each.
     Presets,
     /// Draw a track through control points (a closed centripetal Catmull-Rom spline, as the
     /// app's editor does) and write it as a DeepRacer route file (`.npy`) or our JSON track
     /// (`.json`), by the extension. The checks (crossings, turns too tight at --speed) go to
     /// standard error; the file is written unless the drawing is not a track.
-    Draw {
-        /// A control point `X,Y` or `X,Y,WIDTH` in metres; three or more, in driving order (the
-        /// first is the start line).
-        #[arg(
-            long = "point",
-            required = true,
-            value_name = "X,Y[,W]",
-            allow_hyphen_values = true
-        )]
-        points: Vec<String>,
-        /// Road width border to border where a point sets none (m).
-        #[arg(long, default_value_t = 0.76)]
-        width: f64,
-        /// Waypoint spacing along the centre line (m).
-        #[arg(long, default_value_t = 0.15)]
-        spacing: f64,
-        #[arg(long, default_value = "My track")]
-        name: String,
-        /// The speed of the tight-turn check (m/s).
-        #[arg(long, default_value_t = 1.0)]
-        speed: f64,
-        /// The file to write (`.npy` or `.json`).
-        #[arg(long)]
-        out: PathBuf,
-    },
+    Draw(DrawArgs),
     /// The racing line of a track: the fastest line the car can hold within the road less a
     /// margin, its speed profile and estimated lap time; prints its length, lap time and speed
     /// range, and writes it as `.json`, `.npy` or `.csv`.
@@ -436,7 +237,7 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
             log,
             out: out_path,
         } => score(track, &reward.load()?, log, out_path, out),
-        CliCommand::Simulate { .. } => simulate(command, out),
+        CliCommand::Simulate(args) => simulate(args, out),
         CliCommand::Figures {
             out: dir,
             track,
@@ -447,15 +248,15 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
             check,
             evaluations,
         } => calibrate(log, check, *evaluations, out),
-        CliCommand::Export { .. } => export::run(command, out),
+        CliCommand::Export(args) => export::run(args, out),
         CliCommand::Fix {
             file,
             out: out_path,
         } => export::fix(file, out_path, out),
-        CliCommand::Train { .. } => train::train(command, out),
-        CliCommand::Evaluate { .. } => train::evaluate(command, out),
-        CliCommand::Experiment { .. } => experiment::experiment(command, out),
-        CliCommand::Draw { .. } => draw(command, out),
+        CliCommand::Train(args) => train::train(args, out),
+        CliCommand::Evaluate(args) => train::evaluate(args, out),
+        CliCommand::Experiment(args) => experiment::experiment(args, out),
+        CliCommand::Draw(args) => draw(args, out),
         CliCommand::Raceline(args) => raceline::run(args, out),
         CliCommand::ActionSpace(args) => raceline::action_space(args, out),
         CliCommand::Analyze(args) => analyze::run(args, out),
@@ -486,19 +287,44 @@ pub fn load_track_arg(arg: &str) -> Result<Track, String> {
         .map_err(|e| e.to_string())
 }
 
+/// The arguments of `reward-studio draw`.
+#[derive(Debug, clap::Args)]
+pub struct DrawArgs {
+    /// A control point `X,Y` or `X,Y,WIDTH` in metres; three or more, in driving order (the
+    /// first is the start line).
+    #[arg(
+        long = "point",
+        required = true,
+        value_name = "X,Y[,W]",
+        allow_hyphen_values = true
+    )]
+    pub points: Vec<String>,
+    /// Road width border to border where a point sets none (m).
+    #[arg(long, default_value_t = 0.76)]
+    pub width: f64,
+    /// Waypoint spacing along the centre line (m).
+    #[arg(long, default_value_t = 0.15)]
+    pub spacing: f64,
+    #[arg(long, default_value = "My track")]
+    pub name: String,
+    /// The speed of the tight-turn check (m/s).
+    #[arg(long, default_value_t = 1.0)]
+    pub speed: f64,
+    /// The file to write (`.npy` or `.json`).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
 /// `reward-studio draw`.
-fn draw(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
-    let CliCommand::Draw {
+fn draw(args: &DrawArgs, out: &mut dyn Write) -> Result<(), String> {
+    let DrawArgs {
         points,
         width,
         spacing,
         name,
         speed,
         out: path,
-    } = command
-    else {
-        unreachable!("draw is called for the draw command")
-    };
+    } = args;
     let mut drawn = crate::track::drawn::DrawnTrack {
         name: name.clone(),
         width_m: *width,
@@ -552,8 +378,66 @@ fn draw(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
     .map_err(|e| format!("could not write: {e}"))
 }
 
-fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> {
-    let CliCommand::Simulate {
+/// The arguments of `reward-studio simulate`.
+#[derive(Debug, clap::Args)]
+pub struct SimulateArgs {
+    /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
+    #[arg(long)]
+    pub track: String,
+    #[command(flatten)]
+    pub reward: RewardArg,
+    /// Who drives: `pure-pursuit` (on the centre line), `racing-line` (pure pursuit on the
+    /// racing line at its speed profile, for the car and this action space), `greedy`, or
+    /// `replay:LOG` (the poses and actions of a simtrace CSV or simulation log, re-scored).
+    #[arg(long, default_value = "pure-pursuit", value_parser = parse_driver)]
+    pub driver: DriverArg,
+    /// Pure pursuit: the look-ahead distance (m; default 0.5, on the racing line 0.3).
+    #[arg(long)]
+    pub lookahead: Option<f64>,
+    /// The racing-line driver: the share of the car's grip it corners at (0.05–1).
+    #[arg(long, default_value_t = crate::raceline::DEFAULT_GRIP_SHARE)]
+    pub grip_share: f64,
+    /// Pure pursuit: a constant speed (m/s) instead of the curvature speed plan.
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// Pure pursuit's speed plan: the lateral acceleration allowed (m/s²).
+    #[arg(long, default_value_t = 2.0)]
+    pub lateral_accel: f64,
+    /// A `model_metadata.json` with the action space (default: continuous, 0.5–1 m/s,
+    /// ±30°, as in the paper).
+    #[arg(long)]
+    pub action_space: Option<PathBuf>,
+    /// Episodes to run (one reward process: state carries over).
+    #[arg(long, default_value_t = 1)]
+    pub episodes: usize,
+    /// The first start, as a fraction of the lap.
+    #[arg(long, default_value_t = 0.0)]
+    pub start: f64,
+    /// Advance the start by 0.05 of the lap each episode, as DeepRacer training does.
+    #[arg(long)]
+    pub round_robin: bool,
+    /// Drive the track in the other direction (`is_reversed`).
+    #[arg(long)]
+    pub reverse: bool,
+    /// The step cap of an episode.
+    #[arg(long, default_value_t = crate::sim::DEFAULT_MAX_STEPS)]
+    pub max_steps: u32,
+    /// Actuator noise: σ of the executed steering around the command (degrees).
+    #[arg(long, default_value_t = 0.0)]
+    pub steering_noise: f64,
+    /// Seeds the noise (runs are deterministic for a seed).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print the episode summaries as JSON lines instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Where to write the JSON lines (`-` for standard output).
+    #[arg(long, default_value = "-")]
+    pub out: PathBuf,
+}
+
+fn simulate(args: &SimulateArgs, stdout: &mut dyn Write) -> Result<(), String> {
+    let SimulateArgs {
         track,
         reward,
         driver,
@@ -571,17 +455,14 @@ fn simulate(command: &CliCommand, stdout: &mut dyn Write) -> Result<(), String> 
         seed,
         json,
         out,
-    } = command
-    else {
-        unreachable!("simulate is called with its own command")
-    };
+    } = args;
     let track_arg = track;
     let mut track = load_track_arg(track)?;
     if *reverse {
         track = track.reversed();
     }
     let reward = reward.load()?;
-    if *driver == DriverArg::Greedy && reward.python_file.is_some() {
+    if *driver == DriverArg::Greedy && reward.python_file().is_some() {
         return Err(format!(
             "{}: the greedy driver looks ahead with copies of the reward's state, and a Python \
              module's state cannot be copied; drive with pure-pursuit or replay:LOG",
@@ -1056,7 +937,7 @@ mod tests {
         ];
         all.extend_from_slice(args);
         match Cli::try_parse_from(all)?.command {
-            Some(CliCommand::Train { trainer, .. }) => Ok(trainer),
+            Some(CliCommand::Train(args)) => Ok(args.trainer),
             other => panic!("not train: {other:?}"),
         }
     }

@@ -98,14 +98,22 @@ pub struct RewardArg {
 pub struct LoadedReward {
     /// The design's name or the file's path.
     pub name: String,
-    /// A design (its runs need the track: its racing-line terms measure against its line).
-    pub design: Option<Design>,
-    /// The Python file's program.
-    python: Option<Rc<dyn RewardProgram>>,
-    /// The Python file's path, for messages.
-    pub python_file: Option<String>,
-    /// `--raceline FILE`.
-    line_file: Option<PathBuf>,
+    pub kind: LoadedKind,
+}
+
+/// What a [`LoadedReward`] is.
+pub enum LoadedKind {
+    /// A design (its runs need the track: its racing-line terms measure against its line),
+    /// with `--raceline FILE` when given.
+    Design {
+        design: Box<Design>,
+        line_file: Option<PathBuf>,
+    },
+    /// A Python file's program, and the file's path for messages.
+    Python {
+        program: Rc<dyn RewardProgram>,
+        file: String,
+    },
 }
 
 impl LoadedReward {
@@ -113,18 +121,41 @@ impl LoadedReward {
     pub(super) fn design(name: String, design: Design) -> Self {
         Self {
             name,
-            design: Some(design),
-            python: None,
-            python_file: None,
-            line_file: None,
+            kind: LoadedKind::Design {
+                design: Box::new(design),
+                line_file: None,
+            },
+        }
+    }
+
+    /// The design, when it is one.
+    pub fn as_design(&self) -> Option<&Design> {
+        match &self.kind {
+            LoadedKind::Design { design, .. } => Some(design.as_ref()),
+            LoadedKind::Python { .. } => None,
+        }
+    }
+
+    /// The Python file's path, when it is one.
+    pub fn python_file(&self) -> Option<&str> {
+        match &self.kind {
+            LoadedKind::Design { .. } => None,
+            LoadedKind::Python { file, .. } => Some(file),
         }
     }
 
     /// This reward with another design (a sweep's variant), its racing-line file kept.
     pub fn with_design(&self, design: Design) -> Self {
+        let line_file = match &self.kind {
+            LoadedKind::Design { line_file, .. } => line_file.clone(),
+            LoadedKind::Python { .. } => None,
+        };
         Self {
-            line_file: self.line_file.clone(),
-            ..Self::design(self.name.clone(), design)
+            name: self.name.clone(),
+            kind: LoadedKind::Design {
+                design: Box::new(design),
+                line_file,
+            },
         }
     }
 
@@ -132,33 +163,45 @@ impl LoadedReward {
     /// `--raceline` file's, or the one found for the simulator's track, car and action space);
     /// `None` for a Python file.
     pub fn design_on_track(&self, sim: &Simulator<'_>) -> Result<Option<DesignOnTrack>, String> {
-        let Some(design) = &self.design else {
-            return Ok(None);
-        };
-        let line = match design.uses_line() {
-            false => None,
-            true => Some(Arc::new(reward_line(
-                design,
-                Some(sim.track),
-                &crate::drivers::racing_line::limits_of(sim),
-                self.line_file.as_deref(),
-            )?)),
-        };
-        Ok(Some(DesignOnTrack {
-            design: design.clone(),
-            line,
-        }))
+        match &self.kind {
+            LoadedKind::Design { design, line_file } => {
+                bind(design, line_file.as_deref(), sim).map(Some)
+            }
+            LoadedKind::Python { .. } => Ok(None),
+        }
     }
 
     /// The program of runs on `sim`'s track: the design on its track
     /// ([`Self::design_on_track`]), or the Python file.
     pub fn program_for(&self, sim: &Simulator<'_>) -> Result<Rc<dyn RewardProgram>, String> {
-        match (self.design_on_track(sim)?, &self.python) {
-            (Some(design), _) => Ok(Rc::new(design)),
-            (None, Some(python)) => Ok(python.clone()),
-            (None, None) => unreachable!("a loaded reward is a design or a Python file"),
+        match &self.kind {
+            LoadedKind::Python { program, .. } => Ok(program.clone()),
+            LoadedKind::Design { design, line_file } => {
+                Ok(Rc::new(bind(design, line_file.as_deref(), sim)?))
+            }
         }
     }
+}
+
+/// `design` bound to its racing line on `sim`'s track: `line_file`'s, or the one found.
+fn bind(
+    design: &Design,
+    line_file: Option<&Path>,
+    sim: &Simulator<'_>,
+) -> Result<DesignOnTrack, String> {
+    let line = match design.uses_line() {
+        false => None,
+        true => Some(Arc::new(reward_line(
+            design,
+            Some(sim.track),
+            &crate::drivers::racing_line::limits_of(sim),
+            line_file,
+        )?)),
+    };
+    Ok(DesignOnTrack {
+        design: design.clone(),
+        line,
+    })
 }
 
 /// The racing line a design's line terms measure against: read from `file`, or found for
@@ -204,8 +247,11 @@ impl RewardArg {
             None => {
                 let design = self.design.load()?;
                 Ok(LoadedReward {
-                    line_file: self.raceline.clone(),
-                    ..LoadedReward::design(design.name.clone(), design)
+                    name: design.name.clone(),
+                    kind: LoadedKind::Design {
+                        design: Box::new(design),
+                        line_file: self.raceline.clone(),
+                    },
                 })
             }
         }
@@ -224,10 +270,10 @@ pub fn load_python(path: &Path) -> Result<LoadedReward, String> {
         .map_err(|failure| describe_failure(&name, &failure))?;
     Ok(LoadedReward {
         name: name.clone(),
-        design: None,
-        python: Some(Rc::new(program)),
-        python_file: Some(name),
-        line_file: None,
+        kind: LoadedKind::Python {
+            program: Rc::new(program),
+            file: name,
+        },
     })
 }
 

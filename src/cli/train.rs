@@ -1,11 +1,12 @@
 //! `reward-studio train` and `evaluate`.
 
 use std::io::Write;
+use std::path::PathBuf;
 use std::time::Instant;
 
 use super::TrainerArgs;
-use super::reward::{describe_failure, load_named, load_python};
-use super::{CliCommand, load_track_arg, print_summaries, read_action_space};
+use super::reward::{RewardArg, describe_failure, load_named, load_python};
+use super::{load_track_arg, print_summaries, read_action_space};
 use crate::policy::Policy;
 use crate::sim::Simulator;
 use crate::train::ppo::{Hyperparameters, LossType, PpoSettings};
@@ -92,8 +93,35 @@ impl TrainerArgs {
     }
 }
 
-pub fn train(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
-    let CliCommand::Train {
+/// The arguments of `reward-studio train`.
+#[derive(Debug, clap::Args)]
+pub struct TrainArgs {
+    /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
+    #[arg(long)]
+    pub track: String,
+    #[command(flatten)]
+    pub reward: RewardArg,
+    #[command(flatten)]
+    pub trainer: TrainerArgs,
+    /// Stop after this many seconds of training.
+    #[arg(long, default_value_t = 60.0)]
+    pub seconds: f64,
+    /// Stop after this many iterations.
+    #[arg(long, default_value_t = 50)]
+    pub iterations: usize,
+    /// A `model_metadata.json` with the action space (default: continuous 0.5–1 m/s, ±30°).
+    #[arg(long)]
+    pub action_space: Option<PathBuf>,
+    /// Runs are deterministic for a seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Where to write the policy JSON.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn train(args: &TrainArgs, out: &mut dyn Write) -> Result<(), String> {
+    let TrainArgs {
         track,
         reward,
         trainer,
@@ -102,10 +130,7 @@ pub fn train(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         action_space,
         seed,
         out: out_path,
-    } = command
-    else {
-        unreachable!("train is called with its own command")
-    };
+    } = args;
     let track_name = track.clone();
     let track = load_track_arg(track)?;
     let reward = reward.load()?;
@@ -216,8 +241,34 @@ impl Progress {
     }
 }
 
-pub fn evaluate(command: &CliCommand, _out: &mut dyn Write) -> Result<(), String> {
-    let CliCommand::Evaluate {
+/// The arguments of `reward-studio evaluate`.
+#[derive(Debug, clap::Args)]
+pub struct EvaluateArgs {
+    /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
+    #[arg(long)]
+    pub track: String,
+    /// A policy JSON written by `train`.
+    #[arg(long)]
+    pub policy: PathBuf,
+    /// Episodes, from starts evenly spread over the lap.
+    #[arg(long, default_value_t = 4)]
+    pub episodes: usize,
+    /// The design whose reward is reported (default: the paper preset).
+    #[arg(long, default_value = "paper")]
+    pub preset: String,
+    /// Report the reward of your own `reward_function.py` instead.
+    #[arg(long, value_name = "FILE.py", conflicts_with = "preset")]
+    pub python: Option<PathBuf>,
+    /// The step cap of an episode.
+    #[arg(long, default_value_t = crate::sim::DEFAULT_MAX_STEPS)]
+    pub max_steps: u32,
+    /// Print the summaries as JSON lines instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn evaluate(args: &EvaluateArgs, _out: &mut dyn Write) -> Result<(), String> {
+    let EvaluateArgs {
         track,
         policy,
         episodes,
@@ -225,10 +276,7 @@ pub fn evaluate(command: &CliCommand, _out: &mut dyn Write) -> Result<(), String
         python,
         max_steps,
         json,
-    } = command
-    else {
-        unreachable!("evaluate is called with its own command")
-    };
+    } = args;
     let track = load_track_arg(track)?;
     let name = policy.display().to_string();
     let text = std::fs::read_to_string(policy).map_err(|e| format!("{name}: {e}"))?;
