@@ -86,12 +86,6 @@ impl BasePose {
         }
     }
 
-    /// The four wheel centres in world coordinates.
-    pub fn wheel_centres_m(&self) -> [DVec2; 4] {
-        let world_from_car = self.world_from_car_transform();
-        WHEEL_CENTRES_IN_CAR_M.map(world_from_car)
-    }
-
     /// Spawn (DEEPRACER.md §5.3): base_link on the centre line at `start_fraction · L`, yaw
     /// pointing at the `next` waypoint of that point.
     pub fn spawn(track: &Track, start_fraction: f64) -> Self {

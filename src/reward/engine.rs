@@ -222,11 +222,6 @@ impl RewardEngine {
         &self.state
     }
 
-    /// Forget every earlier call (a fresh process).
-    pub fn reset(&mut self) {
-        self.state = RewardState::default();
-    }
-
     /// One call of `reward_function(params)`.
     pub fn reward(&mut self, params: &Params) -> Breakdown {
         evaluate(&self.design, self.line.as_deref(), &mut self.state, params)

@@ -92,13 +92,6 @@ impl RewardSource {
             Self::Python(_) => None,
         }
     }
-
-    pub fn python(&self) -> Option<&PythonSource> {
-        match self {
-            Self::Design(_) => None,
-            Self::Python(python) => Some(python),
-        }
-    }
 }
 
 impl From<Design> for RewardSource {

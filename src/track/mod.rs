@@ -506,19 +506,6 @@ impl Track {
         }
         out
     }
-
-    /// Curvature at arc length `s_m` along the centre line: the per-waypoint values of
-    /// [`Self::curvature_per_waypoint`] interpolated linearly in arc length.
-    pub fn curvature_at(&self, per_waypoint: &[f64], s_m: f64) -> f64 {
-        let s_table = self.arc_length_table_m();
-        let s_m = s_m.clamp(0.0, self.length_m());
-        let k = s_table
-            .partition_point(|s| *s <= s_m)
-            .clamp(1, s_table.len() - 1);
-        let (s0, s1) = (s_table[k - 1], s_table[k]);
-        let t = if s1 > s0 { (s_m - s0) / (s1 - s0) } else { 0.0 };
-        per_waypoint[k - 1] + t * (per_waypoint[k] - per_waypoint[k - 1])
-    }
 }
 
 /// Straight or curve, by |κ| against a threshold (1/m).
