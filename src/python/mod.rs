@@ -91,6 +91,25 @@ pub fn host_for(source: &PythonSource) -> Result<Box<dyn RewardHost>, RewardFail
     Ok(Box::new(pyodide::PyodideHost::new(source)))
 }
 
+/// A host for the runs of `reward`: a design's engine, answering at once (its line terms
+/// measuring against `line`), or a Python file's host ([`host_for`]).
+pub fn host_of(
+    reward: &crate::reward::RewardSource,
+    line: Option<Arc<crate::reward::line::LineTable>>,
+) -> Result<Box<dyn RewardHost>, RewardFailure> {
+    match reward {
+        crate::reward::RewardSource::Design(design) => {
+            let program: std::rc::Rc<dyn crate::reward::RewardProgram> =
+                std::rc::Rc::new(crate::reward::DesignOnTrack {
+                    design: (**design).clone(),
+                    line,
+                });
+            Ok(Box::new(crate::reward::host::SyncHost::new(program)))
+        }
+        crate::reward::RewardSource::Python(source) => host_for(source),
+    }
+}
+
 /// A run's module: `load` executes the file once for run `run`.
 pub fn load_request(run: u64, source: &PythonSource) -> String {
     serde_json::json!({

@@ -16,7 +16,6 @@
 //! changes, because a track that does not load leaves everything as it was.
 
 use std::ops::BitOr;
-use std::rc::Rc;
 use std::sync::Arc;
 
 pub mod comparison;
@@ -38,7 +37,6 @@ use crate::drivers::EpisodeSource;
 use crate::export::{ExportError, ExportLine, export_python_with_line};
 use crate::policy::Policy;
 use crate::raceline::RacingLine;
-use crate::reward::DesignOnTrack;
 use crate::reward::line::LineTable;
 use crate::reward::{Design, RewardEngine, RewardSource};
 use crate::sim::{Episode, Simulator};
@@ -357,24 +355,10 @@ impl Live {
                     )
                 }),
         };
-        let host: Box<dyn crate::reward::host::RewardHost> = match state.active_python() {
-            None => {
-                let design = DesignOnTrack {
-                    design: state.design.clone(),
-                    line: reward_line,
-                };
-                Box::new(crate::reward::host::SyncHost::new(
-                    Rc::new(design) as Rc<dyn crate::reward::RewardProgram>
-                ))
-            }
-            Some(source) => match crate::python::host_for(source) {
-                Ok(host) => host,
-                // The live episode shows why the file does not load.
-                Err(_) => {
-                    self.training = None;
-                    return;
-                }
-            },
+        let Ok(host) = crate::python::host_of(&state.reward(), reward_line) else {
+            // The live episode shows why the file does not load.
+            self.training = None;
+            return;
         };
         self.training = Some(training::TrainingRun::new(
             key,

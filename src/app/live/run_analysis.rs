@@ -7,10 +7,8 @@ use std::sync::Arc;
 
 use crate::analysis::run::{Analyzer, RunAnalysis};
 use crate::app::io::log_job::LoadedLog;
-use crate::reward::DesignOnTrack;
-use crate::reward::host::{RewardHost, SyncHost};
+use crate::reward::RewardSource;
 use crate::reward::line::LineTable;
-use crate::reward::{RewardProgram, RewardSource};
 use crate::track::Track;
 
 /// Rows analysed in one piece (a frame does pieces until its work budget is spent): a few
@@ -66,18 +64,9 @@ impl RunAnalysisCache {
         if self.done.as_ref().is_some_and(|(k, _)| k.run != key.run) {
             self.done = None;
         }
-        let host: Option<Box<dyn RewardHost>> = match &key.reward {
-            RewardSource::Design(design) => {
-                let program: Rc<dyn RewardProgram> = Rc::new(DesignOnTrack {
-                    design: (**design).clone(),
-                    line,
-                });
-                Some(Box::new(SyncHost::new(program)))
-            }
-            // A file that does not load fails the host's first batch, which the analysis
-            // reports; a host that cannot start at all re-scores nothing.
-            RewardSource::Python(source) => crate::python::host_for(source).ok(),
-        };
+        // A file that does not load fails the host's first batch, which the analysis reports;
+        // a host that cannot start at all re-scores nothing.
+        let host = crate::python::host_of(&key.reward, line).ok();
         let analyzer = Analyzer::new(&log.run, track, host);
         self.job = Some((key, analyzer));
     }
