@@ -1,10 +1,9 @@
 //! What a user would lose on reload: the persisted [`State`], saved in eframe's storage under
 //! [`STORAGE_KEY`] (JSON; RON before session 13, still read) and restored on the next start.
 
+use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
-use crate::app::canvas::{editor, track_view::TrackViewState};
-use crate::app::panels::plot_panel;
 use crate::deepracer::action_space::ActionSpace;
 use crate::drivers::{DriverSpec, Greedy, SpeedChoice};
 use crate::reward::{Design, PythonSource, RewardSource, presets};
@@ -60,7 +59,7 @@ pub struct State {
     /// The export panel is open.
     pub show_export: bool,
     /// The plots beside the reward plot, stacked (linked x axes).
-    pub traces: Vec<plot_panel::TraceKind>,
+    pub traces: Vec<TraceKind>,
     /// The track editor's drawing (kept while another track is in use).
     pub drawn: DrawnTrack,
     /// The centre of the window shows the track editor.
@@ -221,11 +220,11 @@ impl Default for State {
             driver: DriverSettings::default(),
             action_space: ActionSpace::default(),
             show_export: false,
-            traces: vec![plot_panel::TraceKind::default()],
+            traces: vec![TraceKind::default()],
             drawn: DrawnTrack::default(),
             editing: false,
             editor_view: TrackViewState::default(),
-            editor_frame_m: editor::DEFAULT_FRAME_M,
+            editor_frame_m: DEFAULT_FRAME_M,
             pinned: None,
             pinned_python: None,
             replaced_python: None,
@@ -387,3 +386,76 @@ pub enum CompareMode {
     /// different reward; pure pursuit and replays do not).
     OwnTrajectories,
 }
+
+/// Zoom and pan of the track view, persisted with the rest of the state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct TrackViewState {
+    /// Magnification relative to "fit the whole track": 1 = fit.
+    pub zoom: f64,
+    /// How far the view centre is moved from the track's centre, in metres.
+    pub pan_m: DVec2,
+    pub show_waypoints: bool,
+    /// What colours the centre line.
+    pub centre_colour: CentreColour,
+    /// Mark the pure-pursuit look-ahead point of the car shown.
+    pub show_lookahead: bool,
+    /// Draw the racing line, coloured by its speed.
+    pub show_racing_line: bool,
+    /// A loaded run's heatmap layer over the road, or none.
+    pub heatmap: Option<crate::analysis::run::HeatLayer>,
+}
+
+impl Default for TrackViewState {
+    fn default() -> Self {
+        Self {
+            zoom: 1.0,
+            pan_m: DVec2::ZERO,
+            show_waypoints: true,
+            centre_colour: CentreColour::Plain,
+            show_lookahead: true,
+            show_racing_line: false,
+            heatmap: None,
+        }
+    }
+}
+
+/// An overlay along the centre line.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CentreColour {
+    #[default]
+    Plain,
+    /// |κ| of the design's curvature estimator, white (straight) to red (the sharpest turn).
+    Curvature,
+    /// Straight (|κ| below the design's segment threshold) in blue, curve in orange.
+    Segments,
+}
+
+impl TrackViewState {
+    pub const MIN_ZOOM: f64 = 0.2;
+    pub const MAX_ZOOM: f64 = 40.0;
+
+    pub fn fit(&mut self) {
+        self.zoom = 1.0;
+        self.pan_m = DVec2::ZERO;
+    }
+}
+
+/// What a plot beside the reward plot shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TraceKind {
+    #[default]
+    Curvature,
+    Speed,
+    Steering,
+    Progress,
+    DistanceFromCentre,
+    /// The discounted return G_t along the episode.
+    Return,
+}
+
+/// The area a new drawing starts on (min x, min y, max x, max y): 14 × 10 m, about the size
+/// of a DeepRacer track's mat.
+pub const DEFAULT_FRAME_M: [f64; 4] = [-1.0, -1.0, 13.0, 9.0];

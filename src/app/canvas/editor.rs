@@ -16,9 +16,7 @@ use crate::track::drawn::{
     DrawnTrack, Polylines, SPACING_RANGE_M, WIDTH_RANGE_M, Warning, tight_turn,
 };
 
-/// The area a new drawing starts on (min x, min y, max x, max y): 14 × 10 m, about the size
-/// of a DeepRacer track's mat.
-pub const DEFAULT_FRAME_M: [f64; 4] = [-1.0, -1.0, 13.0, 9.0];
+pub use crate::app::state::DEFAULT_FRAME_M;
 
 /// Points within this many screen points of the pointer are hit.
 const HIT_RADIUS: f32 = 10.0;

@@ -2,55 +2,10 @@
 
 use egui::{Color32, Mesh, Pos2, Rect, Sense, Shape, Stroke, Vec2, pos2, vec2};
 use glam::DVec2;
-use serde::{Deserialize, Serialize};
 
 use crate::app::live::racing_line::LiveRacingLine;
+pub use crate::app::state::{CentreColour, TrackViewState};
 use crate::track::Track;
-
-/// Zoom and pan of the track view, persisted with the rest of the state.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct TrackViewState {
-    /// Magnification relative to "fit the whole track": 1 = fit.
-    pub zoom: f64,
-    /// How far the view centre is moved from the track's centre, in metres.
-    pub pan_m: DVec2,
-    pub show_waypoints: bool,
-    /// What colours the centre line.
-    pub centre_colour: CentreColour,
-    /// Mark the pure-pursuit look-ahead point of the car shown.
-    pub show_lookahead: bool,
-    /// Draw the racing line, coloured by its speed.
-    pub show_racing_line: bool,
-    /// A loaded run's heatmap layer over the road, or none.
-    pub heatmap: Option<crate::analysis::run::HeatLayer>,
-}
-
-impl Default for TrackViewState {
-    fn default() -> Self {
-        Self {
-            zoom: 1.0,
-            pan_m: DVec2::ZERO,
-            show_waypoints: true,
-            centre_colour: CentreColour::Plain,
-            show_lookahead: true,
-            show_racing_line: false,
-            heatmap: None,
-        }
-    }
-}
-
-/// An overlay along the centre line.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum CentreColour {
-    #[default]
-    Plain,
-    /// |κ| of the design's curvature estimator, white (straight) to red (the sharpest turn).
-    Curvature,
-    /// Straight (|κ| below the design's segment threshold) in blue, curve in orange.
-    Segments,
-}
 
 /// What the view draws besides the track and the episode.
 pub struct Extras<'a> {
@@ -74,16 +29,6 @@ pub struct Extras<'a> {
 pub struct Heat<'a> {
     pub maps: &'a crate::analysis::run::Heatmaps,
     pub layer: crate::analysis::run::HeatLayer,
-}
-
-impl TrackViewState {
-    pub const MIN_ZOOM: f64 = 0.2;
-    pub const MAX_ZOOM: f64 = 40.0;
-
-    pub fn fit(&mut self) {
-        self.zoom = 1.0;
-        self.pan_m = DVec2::ZERO;
-    }
 }
 
 /// Maps world metres (y up) to screen points (y down) for one frame.

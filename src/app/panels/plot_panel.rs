@@ -5,26 +5,12 @@
 
 use egui_plot::{Legend, Line, Plot, VLine};
 
-use serde::{Deserialize, Serialize};
-
 use crate::app::live::racing_line::{LinePoint, LiveRacingLine};
 use crate::app::{Command, LoadedTrack};
 use crate::reward::Term;
 use crate::sim::{Episode, TraceStep};
 
-/// What a plot beside the reward plot shows.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TraceKind {
-    #[default]
-    Curvature,
-    Speed,
-    Steering,
-    Progress,
-    DistanceFromCentre,
-    /// The discounted return G_t along the episode.
-    Return,
-}
+pub use crate::app::state::TraceKind;
 
 impl TraceKind {
     pub const ALL: [TraceKind; 6] = [
