@@ -809,7 +809,7 @@ impl RewardStudioApp {
             && *space != self.state.action_space
         {
             self.state.action_space = space.clone();
-            changes = changes | Changes::ACTION_SPACE;
+            changes |= Changes::ACTION_SPACE;
             notes.push(format!(
                 "Its action space (from {}) is in use now.",
                 run.facts
@@ -951,7 +951,8 @@ mod tests {
         assert!(Changes::TRACK.episode() && Changes::POLICY.episode());
         assert!(!Changes::DRAWING.episode() && !Changes::COMPARISON.episode());
         let both = Changes::DESIGN | Changes::DRAWING;
-        assert!(both.design && both.drawing && !both.track);
+        assert!(both.contains(Changes::DESIGN) && both.contains(Changes::DRAWING));
+        assert!(!both.contains(Changes::TRACK));
         assert_eq!(Changes::NONE | Changes::NONE, Changes::default());
     }
 }

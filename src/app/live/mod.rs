@@ -15,7 +15,6 @@
 //! The track itself is built by the caller ([`LoadedTrack::from_state_with`]) before the state
 //! changes, because a track that does not load leaves everything as it was.
 
-use std::ops::BitOr;
 use std::sync::Arc;
 
 pub mod comparison;
@@ -47,80 +46,33 @@ use crate::track::source::TrackSource;
 use crate::train::Algorithm;
 use crate::train::ppo::Hyperparameters;
 
-/// What a command changed among the inputs of the derived data.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Changes {
-    /// The track in use (`Live::track` is already the new one).
-    pub track: bool,
-    pub design: bool,
-    /// The driver settings, or a loaded log or policy file a driver uses.
-    pub driver: bool,
-    pub action_space: bool,
-    /// The editor's drawing.
-    pub drawing: bool,
-    /// The trained policy learned more, or was forgotten.
-    pub policy: bool,
-    /// Design A, the comparison's mode, or the policy kept for A.
-    pub comparison: bool,
-}
-
-impl Changes {
-    pub const NONE: Self = Self {
-        track: false,
-        design: false,
-        driver: false,
-        action_space: false,
-        drawing: false,
-        policy: false,
-        comparison: false,
-    };
-    pub const TRACK: Self = Self {
-        track: true,
-        ..Self::NONE
-    };
-    pub const DESIGN: Self = Self {
-        design: true,
-        ..Self::NONE
-    };
-    pub const DRIVER: Self = Self {
-        driver: true,
-        ..Self::NONE
-    };
-    pub const ACTION_SPACE: Self = Self {
-        action_space: true,
-        ..Self::NONE
-    };
-    pub const DRAWING: Self = Self {
-        drawing: true,
-        ..Self::NONE
-    };
-    pub const POLICY: Self = Self {
-        policy: true,
-        ..Self::NONE
-    };
-    pub const COMPARISON: Self = Self {
-        comparison: true,
-        ..Self::NONE
-    };
-
-    /// The live episode depends on what changed.
-    pub fn episode(self) -> bool {
-        self.track || self.design || self.driver || self.action_space || self.policy
+bitflags::bitflags! {
+    /// What a command changed among the inputs of the derived data.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub struct Changes: u8 {
+        /// The track in use (`Live::track` is already the new one).
+        const TRACK = 1;
+        const DESIGN = 1 << 1;
+        /// The driver settings, or a loaded log or policy file a driver uses.
+        const DRIVER = 1 << 2;
+        const ACTION_SPACE = 1 << 3;
+        /// The editor's drawing.
+        const DRAWING = 1 << 4;
+        /// The trained policy learned more, or was forgotten.
+        const POLICY = 1 << 5;
+        /// Design A, the comparison's mode, or the policy kept for A.
+        const COMPARISON = 1 << 6;
     }
 }
 
-impl BitOr for Changes {
-    type Output = Self;
-    fn bitor(self, other: Self) -> Self {
-        Self {
-            track: self.track || other.track,
-            design: self.design || other.design,
-            driver: self.driver || other.driver,
-            action_space: self.action_space || other.action_space,
-            drawing: self.drawing || other.drawing,
-            policy: self.policy || other.policy,
-            comparison: self.comparison || other.comparison,
-        }
+impl Changes {
+    pub const NONE: Self = Self::empty();
+
+    /// The live episode depends on what changed.
+    pub fn episode(self) -> bool {
+        self.intersects(
+            Self::TRACK | Self::DESIGN | Self::DRIVER | Self::ACTION_SPACE | Self::POLICY,
+        )
     }
 }
 
@@ -220,20 +172,23 @@ impl Live {
     /// Recompute what depends on `changes`; true when the live episode was run again.
     pub fn update(&mut self, changes: Changes, inputs: Inputs<'_>) -> bool {
         let state = inputs.state;
-        if changes.drawing || changes.action_space {
+        if changes.contains(Changes::DRAWING) || changes.contains(Changes::ACTION_SPACE) {
             self.drawing = DrawingStatus::of(&state.drawn, &state.action_space);
         }
-        if changes.track {
+        if changes.contains(Changes::TRACK) {
             // A fit describes the track it was made on.
             self.fitted_actions = None;
         }
-        if changes.design || changes.track || changes.action_space {
+        if changes.contains(Changes::DESIGN)
+            || changes.contains(Changes::TRACK)
+            || changes.contains(Changes::ACTION_SPACE)
+        {
             // The line terms' line is the track's, its speeds the action space's.
             let line = self.racing_line.reward_line(&self.track.track, state);
             let label = crate::export::track_label(&self.track.id, state.reverse);
             self.export = ExportPreview::of(&state.design, &line, &label);
         }
-        if changes.design {
+        if changes.contains(Changes::DESIGN) {
             self.python = match (state.active_python(), self.python.take()) {
                 (None, _) => None,
                 (Some(source), Some(live)) if live.source == *source => Some(live),
@@ -265,7 +220,7 @@ impl Live {
                 training::update_lesson(run, &self.episode);
             }
         }
-        if changes.episode() || changes.comparison {
+        if changes.episode() || changes.contains(Changes::COMPARISON) {
             self.update_comparison(inputs);
         }
         if changes.episode() {
