@@ -3,7 +3,7 @@
 //! # The layer map
 //!
 //! Each folder of `src/` is a layer. A layer uses only the layers below it, never one beside
-//! or above it; `tests/layers.rs` reads every `crate::` path in `src/` and fails on an edge
+//! or above it; `tests/suite/source.rs` (`every_import_runs_down_the_layer_map`) reads every `crate::` path in `src/` and fails on an edge
 //! that runs up this map. From the bottom:
 //!
 //! | layer | what it holds |

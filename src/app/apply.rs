@@ -315,7 +315,7 @@ impl RewardStudioApp {
         }
     }
 
-    /// Recompute what follows from `changes` (`live.rs` knows what that is); the playback
+    /// Recompute what follows from `changes` (`live/mod.rs` knows what that is); the playback
     /// stays at the end of the episode when it was there.
     fn refresh(&mut self, changes: Changes) {
         self.update_live(|live, inputs| live.update(changes, inputs));
@@ -915,7 +915,7 @@ mod tests {
         drawn
     }
 
-    /// The drawing's checks depend on the action space's top speed (`live.rs`'s table): a
+    /// The drawing's checks depend on the action space's top speed (`live/mod.rs`'s table): a
     /// faster action space re-checks the drawing at once.
     #[test]
     fn a_faster_action_space_rechecks_the_drawing() {

@@ -3,7 +3,7 @@
 //!
 //! Shape (after egui_demo_app and rerun's viewer): one persisted [`State`] (`state.rs`);
 //! panels (`panels/`, `canvas/`) draw from it and push [`Command`]s (`command.rs`), which
-//! `apply.rs` carries out after the frame; each handler says what it changed, and `live.rs`
+//! `apply.rs` carries out after the frame; each handler says what it changed, and `live/mod.rs`
 //! alone knows what is derived from what and recomputes it. Files, logs and links are in `io/`.
 
 mod apply;
@@ -58,7 +58,7 @@ pub struct Message {
 pub struct RewardStudioApp {
     /// What a reload restores.
     state: State,
-    /// What is derived from the state and the inputs below (`live.rs`).
+    /// What is derived from the state and the inputs below (`live/mod.rs`).
     live: Live,
     /// Inputs kept in memory only: a log loaded for replay, a policy file (with its name), and
     /// the trained policy at the moment design A was pinned.

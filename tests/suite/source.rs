@@ -435,3 +435,73 @@ fn every_doc_summary_is_its_own_paragraph() {
         found.join("\n")
     );
 }
+
+/// The entries of the source tree in `docs/design.md` (its first code block, under `src/`): each
+/// folder's name and the text beside it.
+fn design_tree(design_md: &str) -> Vec<(String, String)> {
+    let block = design_md
+        .split("```\nsrc/\n")
+        .nth(1)
+        .and_then(|rest| rest.split("```").next())
+        .expect("docs/design.md has the tree of src/");
+    let mut entries: Vec<(String, String)> = Vec::new();
+    for line in block.lines() {
+        match line.strip_prefix("  ") {
+            Some(rest) if !rest.starts_with(' ') => {
+                let (name, text) = rest.split_once(' ').unwrap_or((rest, ""));
+                entries.push((name.to_owned(), text.to_owned()));
+            }
+            // A continuation of the entry above; the lines after the tree of src/ end it.
+            Some(rest) => {
+                if let Some((_, text)) = entries.last_mut() {
+                    text.push(' ');
+                    text.push_str(rest);
+                }
+            }
+            None => break,
+        }
+    }
+    entries
+}
+
+/// The design notes' tree names every folder of `src/` and, in each (but `app/`, which has its
+/// own tree below it), every file and subfolder but `mod.rs`.
+#[test]
+fn the_design_notes_tree_is_the_source_tree() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let design = fs::read_to_string(root.join("docs/design.md")).unwrap();
+    let entries = design_tree(&design);
+    let mut missing = Vec::new();
+    for entry in fs::read_dir(root.join("src")).unwrap() {
+        let entry = entry.unwrap();
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let key = if entry.path().is_dir() {
+            format!("{name}/")
+        } else {
+            name.clone()
+        };
+        let Some((_, text)) = entries.iter().find(|(n, _)| *n == key) else {
+            missing.push(format!("src/{key}"));
+            continue;
+        };
+        if !entry.path().is_dir() || name == "app" {
+            continue;
+        }
+        for child in fs::read_dir(entry.path()).unwrap() {
+            let child = child.unwrap();
+            let child_name = child.file_name().to_string_lossy().into_owned();
+            let shown = if child.path().is_dir() {
+                format!("{child_name}/")
+            } else {
+                child_name.clone()
+            };
+            if child_name != "mod.rs" && !text.contains(&shown) {
+                missing.push(format!("src/{key}{shown}"));
+            }
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "docs/design.md's tree lacks: {missing:?}"
+    );
+}
