@@ -346,16 +346,12 @@ fn draw(args: &DrawArgs, out: &mut dyn Write) -> Result<(), String> {
             }
         }
     }
-    let lines = drawn.polylines().map_err(|e| e.to_string())?;
-    let mut warnings = lines.crossings();
-    let track = lines
-        .into_track()
-        .map_err(|e| format!("not drivable: {e}"))?;
-    warnings.extend(crate::track::drawn::tight_turn(
-        &track,
+    let checked = drawn.polylines().map_err(|e| e.to_string())?.checked(
         crate::sim::car::CarModel::default().max_curvature_per_m(*speed),
         *speed,
-    ));
+    );
+    let track = checked.track.map_err(|e| format!("not drivable: {e}"))?;
+    let warnings = checked.warnings;
     for warning in &warnings {
         eprintln!("warning: {warning}");
     }

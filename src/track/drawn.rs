@@ -186,6 +186,46 @@ impl fmt::Display for Warning {
     }
 }
 
+impl Warning {
+    /// The waypoints where it is, to mark.
+    pub fn waypoints(&self) -> Vec<usize> {
+        match self {
+            Self::CentreCrossesItself { waypoints }
+            | Self::BorderCrossesItself { waypoints, .. }
+            | Self::BordersCross { waypoints } => vec![waypoints.0, waypoints.1],
+            Self::TightTurn { waypoint, .. } => vec![*waypoint],
+        }
+    }
+}
+
+/// A drawing's polylines checked: the track they make, if they make one, and the warnings —
+/// what the editor shows and `reward-studio draw` prints.
+#[derive(Clone, Debug)]
+pub struct Checked {
+    pub polylines: Polylines,
+    /// The track, or why the polylines make none.
+    pub track: Result<Track, DrawError>,
+    /// Crossings, then a turn tighter than the car can make (when there is a track).
+    pub warnings: Vec<Warning>,
+}
+
+impl Polylines {
+    /// The checks of a drawing: crossings, and a turn tighter than `max_kappa_per_m`, the
+    /// largest curvature the car can drive at `speed_mps` ([`tight_turn`]).
+    pub fn checked(self, max_kappa_per_m: f64, speed_mps: f64) -> Checked {
+        let mut warnings = self.crossings();
+        let track = self.clone().into_track();
+        if let Ok(track) = &track {
+            warnings.extend(tight_turn(track, max_kappa_per_m, speed_mps));
+        }
+        Checked {
+            polylines: self,
+            track,
+            warnings,
+        }
+    }
+}
+
 /// The three polylines of a drawing, closed (last row = first row), in driving order.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Polylines {

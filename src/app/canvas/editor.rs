@@ -12,9 +12,7 @@ use crate::app::live::racing_line::LiveRacingLine;
 use crate::deepracer::action_space::ActionSpace;
 use crate::sim::car::CarModel;
 use crate::track::Track;
-use crate::track::drawn::{
-    DrawnTrack, Polylines, SPACING_RANGE_M, WIDTH_RANGE_M, Warning, tight_turn,
-};
+use crate::track::drawn::{DrawnTrack, Polylines, SPACING_RANGE_M, WIDTH_RANGE_M, Warning};
 
 pub use crate::app::state::DEFAULT_FRAME_M;
 
@@ -100,29 +98,22 @@ impl DrawingStatus {
                 return status;
             }
         };
-        let mut warnings = lines.crossings();
-        match lines.clone().into_track() {
-            Ok(track) => {
-                let speed_mps = action_space.max_speed_mps();
-                warnings.extend(tight_turn(
-                    &track,
-                    CarModel::default().max_curvature_per_m(speed_mps),
-                    speed_mps,
-                ));
-                status.track = Some(track);
-            }
+        let speed_mps = action_space.max_speed_mps();
+        let checked = lines.checked(
+            CarModel::default().max_curvature_per_m(speed_mps),
+            speed_mps,
+        );
+        match checked.track {
+            Ok(track) => status.track = Some(track),
             Err(e) => status.error = Some(format!("not drivable: {e}")),
         }
-        for w in &warnings {
-            status.marks.extend(match w {
-                Warning::CentreCrossesItself { waypoints }
-                | Warning::BorderCrossesItself { waypoints, .. }
-                | Warning::BordersCross { waypoints } => vec![waypoints.0, waypoints.1],
-                Warning::TightTurn { waypoint, .. } => vec![*waypoint],
-            });
-        }
-        status.warnings = warnings.iter().map(ToString::to_string).collect();
-        status.polylines = Some(lines);
+        status.marks = checked
+            .warnings
+            .iter()
+            .flat_map(Warning::waypoints)
+            .collect();
+        status.warnings = checked.warnings.iter().map(ToString::to_string).collect();
+        status.polylines = Some(checked.polylines);
         status
     }
 }
