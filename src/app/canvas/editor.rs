@@ -8,11 +8,10 @@ use glam::DVec2;
 
 use super::track_view::{self, Palette, ScreenFromWorld, TrackViewState};
 use crate::app::Command;
+pub use crate::app::live::drawing::{DrawingStatus, file_name};
 use crate::app::live::racing_line::LiveRacingLine;
-use crate::deepracer::action_space::ActionSpace;
-use crate::sim::car::CarModel;
 use crate::track::Track;
-use crate::track::drawn::{DrawnTrack, Polylines, SPACING_RANGE_M, WIDTH_RANGE_M, Warning};
+use crate::track::drawn::{DrawnTrack, SPACING_RANGE_M, WIDTH_RANGE_M};
 
 pub use crate::app::state::DEFAULT_FRAME_M;
 
@@ -41,19 +40,6 @@ pub fn frame_for(drawn: &DrawnTrack) -> [f64; 4] {
     ]
 }
 
-/// The name a drawing is shown under as the track in use.
-pub fn file_name(name: &str) -> String {
-    let name = name.trim();
-    format!(
-        "{} (drawn)",
-        if name.is_empty() {
-            "Unnamed track"
-        } else {
-            name
-        }
-    )
-}
-
 /// A file stem for the drawing's downloads: letters, digits and `_` only.
 pub fn file_stem(name: &str) -> String {
     let stem: String = name
@@ -72,49 +58,6 @@ pub fn file_stem(name: &str) -> String {
         "drawn_track".to_owned()
     } else {
         stem
-    }
-}
-
-/// What the editor knows of the drawing, rebuilt on every change.
-#[derive(Default)]
-pub struct DrawingStatus {
-    pub polylines: Option<Polylines>,
-    /// The track, when the drawing is one.
-    pub track: Option<Track>,
-    /// Why the drawing is not a track (yet).
-    pub error: Option<String>,
-    pub warnings: Vec<String>,
-    /// Waypoints to mark (where the warnings are).
-    pub marks: Vec<usize>,
-}
-
-impl DrawingStatus {
-    pub fn of(drawn: &DrawnTrack, action_space: &ActionSpace) -> Self {
-        let mut status = Self::default();
-        let lines = match drawn.polylines() {
-            Ok(lines) => lines,
-            Err(e) => {
-                status.error = Some(e.to_string());
-                return status;
-            }
-        };
-        let speed_mps = action_space.max_speed_mps();
-        let checked = lines.checked(
-            CarModel::default().max_curvature_per_m(speed_mps),
-            speed_mps,
-        );
-        match checked.track {
-            Ok(track) => status.track = Some(track),
-            Err(e) => status.error = Some(format!("not drivable: {e}")),
-        }
-        status.marks = checked
-            .warnings
-            .iter()
-            .flat_map(Warning::waypoints)
-            .collect();
-        status.warnings = checked.warnings.iter().map(ToString::to_string).collect();
-        status.polylines = Some(checked.polylines);
-        status
     }
 }
 
@@ -680,6 +623,7 @@ fn draw_grid(painter: &egui::Painter, transform: &ScreenFromWorld, rect: egui::R
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::deepracer::action_space::ActionSpace;
 
     #[test]
     fn file_stems_are_safe() {

@@ -18,6 +18,7 @@
 use std::sync::Arc;
 
 pub mod comparison;
+pub mod drawing;
 pub mod python;
 pub mod racing_line;
 pub mod run_analysis;
@@ -28,7 +29,7 @@ pub use python::LivePython;
 pub use training::TrainingRun;
 
 use crate::app::CompareMode;
-use crate::app::canvas::editor::{self, DrawingStatus};
+
 use crate::app::io::log_job::LoadedLog;
 use crate::app::{DriverKind, State};
 use crate::deepracer::action_space::ActionSpace;
@@ -122,7 +123,7 @@ pub struct Live {
     /// The exported Python of the current design.
     pub export: ExportPreview,
     /// What the editor knows of the drawing.
-    pub drawing: DrawingStatus,
+    pub drawing: drawing::DrawingStatus,
     /// A's episodes while a design is pinned.
     pub comparison: Option<Comparison>,
     /// The trainer's run, while the trained-policy driver is chosen.
@@ -155,7 +156,7 @@ impl Live {
             export: ExportPreview {
                 result: Err(ExportError::NoLine { why: String::new() }),
             },
-            drawing: DrawingStatus::of(&state.drawn, &state.action_space),
+            drawing: drawing::DrawingStatus::of(&state.drawn, &state.action_space),
             comparison: None,
             training: None,
             python: None,
@@ -173,7 +174,7 @@ impl Live {
     pub fn update(&mut self, changes: Changes, inputs: Inputs<'_>) -> bool {
         let state = inputs.state;
         if changes.contains(Changes::DRAWING) || changes.contains(Changes::ACTION_SPACE) {
-            self.drawing = DrawingStatus::of(&state.drawn, &state.action_space);
+            self.drawing = drawing::DrawingStatus::of(&state.drawn, &state.action_space);
         }
         if changes.contains(Changes::TRACK) {
             // A fit describes the track it was made on.
@@ -442,7 +443,7 @@ impl LoadedTrack {
                         .and_then(|lines| lines.into_track())
                         .map_err(|e| format!("the drawing: {e}"))?,
                 };
-                let file = editor::file_name(&drawn.name);
+                let file = drawing::file_name(&drawn.name);
                 let name = track_file::name_or_stem(&file, &drawn.name);
                 (file, name, String::new(), false, track)
             }
