@@ -295,7 +295,7 @@ impl PythonRun {
             Ok(reply) => reply,
             Err(failure) => return (Vec::new(), Some(failure)),
         };
-        if worker.echo_output && !reply.output.is_empty() {
+        if worker.options.echo_output && !reply.output.is_empty() {
             eprint!("{}", reply.output);
         }
         self.calls += reply.rewards.len() as u64;
@@ -360,11 +360,12 @@ struct Worker {
     /// Which worker process this is, in this program's life (runs name theirs).
     process: u64,
     next_run: u64,
-    echo_output: bool,
-    time_limit_secs: f64,
+    /// What it was started with (its time limit at least 0).
     options: PythonOptions,
     /// Set once the process is gone: every later request fails with it.
     gone: Option<RewardFailure>,
+    /// The child has been waited for: its id may belong to another process now.
+    reaped: bool,
 }
 
 /// Numbers the worker processes.
@@ -416,12 +417,14 @@ impl Worker {
             folder,
             process: PROCESSES.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
             next_run: 0,
-            echo_output: options.echo_output,
-            time_limit_secs: options.time_limit_secs.max(0.0),
-            options: options.clone(),
+            options: PythonOptions {
+                time_limit_secs: options.time_limit_secs.max(0.0),
+                ..options.clone()
+            },
             gone: None,
+            reaped: false,
         };
-        worker.send(&limit_request(worker.time_limit_secs))?;
+        worker.send(&limit_request(worker.options.time_limit_secs))?;
         Ok(worker)
     }
 
@@ -442,61 +445,48 @@ impl Worker {
     fn request(&mut self, line: &str, deadline: Deadline) -> Result<Reply, RewardFailure> {
         self.send(line)?;
         let started = Instant::now();
+        let limit_secs = self.options.time_limit_secs;
         let (whole_secs, silence_secs) = match deadline {
             Deadline::Calls(calls) => (
                 self.options.batch_limit_secs(calls),
-                (self.time_limit_secs > 0.0).then_some(self.time_limit_secs + CALL_SLACK_SECS),
+                (limit_secs > 0.0).then_some(limit_secs + CALL_SLACK_SECS),
             ),
             Deadline::Tool => (Some(TOOL_LIMIT_SECS), None),
         };
         let whole = whole_secs.map(|secs| started + Duration::from_secs_f64(secs));
         let mut heard = started;
         loop {
-            let silence = silence_secs.map(|secs| heard + Duration::from_secs_f64(secs));
-            let next = match (whole, silence) {
-                (Some(a), Some(b)) => Some(a.min(b)),
-                (a, b) => a.or(b),
-            };
             if self.options.stop.is_set() {
                 return Err(self.stop("the reward is no longer needed".to_owned()));
             }
-            let line = match next {
-                Some(at) => {
-                    let now = Instant::now();
-                    if now >= at {
-                        let why = match (whole_secs, deadline) {
-                            (Some(secs), _) if whole.is_some_and(|w| now >= w) => {
-                                self.past_batch(secs, deadline)
-                            }
-                            _ => format!(
-                                "a call ran past {} s and did not stop at its alarm (it was \
-                                 silent for {:.1} s)",
-                                self.time_limit_secs,
-                                (now - heard).as_secs_f64()
-                            ),
-                        };
-                        return Err(self.stop(why));
-                    }
-                    match self.lines.recv_timeout((at - now).min(STOP_POLL)) {
-                        Ok(line) => line,
-                        Err(mpsc::RecvTimeoutError::Timeout) => continue,
-                        Err(mpsc::RecvTimeoutError::Disconnected) => {
-                            return Err(self.lost("it exited"));
-                        }
-                    }
-                }
-                None => match self.lines.recv_timeout(STOP_POLL) {
-                    Ok(line) => line,
-                    Err(mpsc::RecvTimeoutError::Timeout) => continue,
-                    Err(mpsc::RecvTimeoutError::Disconnected) => {
-                        return Err(self.lost("it exited"));
-                    }
-                },
-            };
-            match line {
-                Ok(line) if line.trim() == ALIVE => heard = Instant::now(),
-                Ok(line) => return Reply::parse(line.trim_end()),
-                Err(why) => return Err(self.lost(&why)),
+            let now = Instant::now();
+            if let (Some(at), Some(secs)) = (whole, whole_secs)
+                && now >= at
+            {
+                let why = self.past_batch(secs, deadline);
+                return Err(self.stop(why));
+            }
+            let silence = silence_secs.map(|secs| heard + Duration::from_secs_f64(secs));
+            if silence.is_some_and(|at| now >= at) {
+                let why = format!(
+                    "a call ran past {limit_secs} s and did not stop at its alarm (it was silent \
+                     for {:.1} s)",
+                    (now - heard).as_secs_f64()
+                );
+                return Err(self.stop(why));
+            }
+            // Wake at the nearer deadline, and at least every STOP_POLL for the stop signal.
+            let wait = [whole, silence]
+                .into_iter()
+                .flatten()
+                .map(|at| at - now)
+                .fold(STOP_POLL, Duration::min);
+            match self.lines.recv_timeout(wait) {
+                Ok(Ok(line)) if line.trim() == ALIVE => heard = Instant::now(),
+                Ok(Ok(line)) => return Reply::parse(line.trim_end()),
+                Ok(Err(why)) => return Err(self.lost(&why)),
+                Err(mpsc::RecvTimeoutError::Timeout) => {}
+                Err(mpsc::RecvTimeoutError::Disconnected) => return Err(self.lost("it exited")),
             }
         }
     }
@@ -524,9 +514,13 @@ impl Worker {
         failure
     }
 
+    /// Kill the process group while its leader is not reaped (its id cannot be reused until
+    /// then), then the child, and reap it; a second call (a stop, then the drop) signals nothing.
     fn kill(&mut self) {
         #[cfg(unix)]
-        if let Ok(group) = libc::pid_t::try_from(self.child.id()) {
+        if !self.reaped
+            && let Ok(group) = libc::pid_t::try_from(self.child.id())
+        {
             // SAFETY: killpg only sends a signal; the group is the worker's own (process_group
             // above), led by the child we have not yet reaped, so its id is not reused.
             unsafe {
@@ -535,13 +529,17 @@ impl Worker {
         }
         let _ = self.child.kill();
         let _ = self.child.wait();
+        self.reaped = true;
         self.folder.remove();
     }
 
     /// The process is gone (or unusable): remember why.
     fn lost(&mut self, what: &str) -> RewardFailure {
         let status = match self.child.try_wait() {
-            Ok(Some(status)) => format!(" ({status})"),
+            Ok(Some(status)) => {
+                self.reaped = true;
+                format!(" ({status})")
+            }
             _ => String::new(),
         };
         let failure = RewardFailure::new(
