@@ -416,12 +416,7 @@ impl RewardStudioApp {
         match shared.python {
             None => next.use_python = false,
             Some(python) => {
-                if self
-                    .state
-                    .python
-                    .as_ref()
-                    .is_some_and(|p| p.same_file(&python))
-                {
+                if self.holds_python(&python) {
                     next.use_python = true;
                 } else {
                     offer = Some(crate::app::code_offer::CodeOffer { source: python });
@@ -562,17 +557,21 @@ impl RewardStudioApp {
         }
     }
 
+    /// Whether `source` is the state's Python file already (its name and text): a file from
+    /// elsewhere the user said yes to before, which needs no second question.
+    fn holds_python(&self, source: &PythonSource) -> bool {
+        self.state
+            .python
+            .as_ref()
+            .is_some_and(|p| p.same_file(source))
+    }
+
     /// Hold `source` for the user's answer; a file already the reward's is used at once.
     fn offer_python(&mut self, source: PythonSource) {
         if source.origin.is_own() {
             return self.set_python(source);
         }
-        if self
-            .state
-            .python
-            .as_ref()
-            .is_some_and(|p| p.same_file(&source))
-        {
+        if self.holds_python(&source) {
             self.state.use_python = true;
             return self.refresh(Changes::DESIGN);
         }
@@ -602,10 +601,7 @@ impl RewardStudioApp {
             self.notify(format!(
                 "{} is the reward now, {}. Undo in the Python panel brings back {}.",
                 replaced.accepted,
-                crate::app::code_offer::WHERE_IT_RUNS
-                    .split(':')
-                    .next()
-                    .unwrap_or_default(),
+                crate::app::code_offer::WHERE_IT_RUNS,
                 replaced.restores()
             ));
         }

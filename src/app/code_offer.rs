@@ -45,11 +45,16 @@ impl Replaced {
     }
 }
 
-/// Where an accepted file's code runs, in words for the prompt.
+/// Where an accepted file's code runs, in a few words (the prompt adds [`WHAT_IT_MAY_DO`]).
 pub const WHERE_IT_RUNS: &str = if cfg!(target_arch = "wasm32") {
-    "in this page's sandbox: a Python (Pyodide) worker of its own, apart from your files, that \
-     may reach no other site"
+    "in this page's sandbox"
 } else {
-    "on this computer, as you, with your files: python3 can read and change what you can, and \
-     start programs"
+    "on this computer, as you, with your files"
+};
+
+/// What the code may do there.
+pub const WHAT_IT_MAY_DO: &str = if cfg!(target_arch = "wasm32") {
+    "a Python (Pyodide) worker of its own, apart from your files, that may reach no other site"
+} else {
+    "python3 can read and change what you can, and start programs"
 };

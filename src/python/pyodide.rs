@@ -42,6 +42,7 @@ pub const WORKER_JS: &str = include_str!("../../web/python_worker.mjs");
 const SILENCE_SLACK_MS: f64 = 500.0;
 
 /// What the page knows of the worker.
+#[derive(Default)]
 struct Shared {
     worker: Option<web_sys::Worker>,
     /// Kept alive as long as the worker may call it.
@@ -192,24 +193,6 @@ impl ToolRequest {
 /// calls.
 pub fn last_request_ms() -> Option<f64> {
     last_used(|shared| shared.last_request_ms).flatten()
-}
-
-impl Default for Shared {
-    fn default() -> Self {
-        Self {
-            worker: None,
-            _on_message: None,
-            generation: 0,
-            next_request: 0,
-            next_run: 0,
-            replies: HashMap::new(),
-            outstanding: Vec::new(),
-            last_heard_ms: 0.0,
-            load_ms: None,
-            last_request_ms: None,
-            broken: None,
-        }
-    }
 }
 
 /// A worker no host uses any more stops (a `Worker` dropped in Rust would run on).

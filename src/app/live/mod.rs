@@ -29,7 +29,6 @@ pub use python::LivePython;
 pub use training::TrainingRun;
 
 use crate::app::CompareMode;
-
 use crate::app::io::log_job::LoadedLog;
 use crate::app::{DriverKind, State};
 use crate::deepracer::action_space::ActionSpace;

@@ -3,7 +3,7 @@
 //! the window waits behind it.
 
 use crate::app::Command;
-use crate::app::code_offer::{CodeOffer, WHERE_IT_RUNS};
+use crate::app::code_offer::{CodeOffer, WHAT_IT_MAY_DO, WHERE_IT_RUNS};
 use crate::reward::PythonSource;
 
 /// The prompt, while an offer waits; `current` is the user's Python file (kept on No).
@@ -25,7 +25,7 @@ pub fn prompt(
         };
         ui.label(format!(
             "{what} carries a Python reward, {} ({} lines).{opened} its code has not run. If \
-             you say yes, it runs {WHERE_IT_RUNS}.",
+             you say yes, it runs {WHERE_IT_RUNS}: {WHAT_IT_MAY_DO}.",
             source.short_name(),
             source.code.lines().count(),
         ));
