@@ -4,7 +4,7 @@
 # The real compile is plain rustc, untouched; beside it clippy's driver checks the same target
 # (metadata only, in a folder of its own) so that the wasm code is linted without compiling
 # every dependency a second time in check mode, as `cargo clippy --target wasm32-unknown-unknown`
-# did (docs/measurements.md, "Test run times", session 19). Clippy's messages reach cargo after
+# did (docs/measurements.md, "Test run times", 2026-12-22). Clippy's messages reach cargo after
 # the compile's, as the compile's own: cargo shows them, counts them in "generated N warnings"
 # and replays them while the unit stays fresh. Lints warn here; scripts/test.sh fails on them.
 set -uo pipefail

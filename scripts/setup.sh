@@ -80,7 +80,7 @@ wasm_cargo() {
 # size), its JS bindings without the debugging names (1.4 MB raw, 0.3 MB brotli; a panic
 # still prints its message and place), the page, the Python worker, Pyodide and the wheels,
 # and a brotli and a gzip copy of every text and wasm file — a self-contained static folder,
-# `target/site`, with relative URLs only (README "Publishing the web app").
+# `target/site`, with relative URLs only (docs/publishing.md).
 # What the site takes of npm's `pyodide` package.
 PYODIDE_FILES=(pyodide.mjs pyodide.asm.mjs pyodide.asm.wasm python_stdlib.zip pyodide-lock.json)
 

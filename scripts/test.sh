@@ -35,7 +35,7 @@ timed "cargo fmt --check" cargo fmt --all -- --check
 # (`CLIPPY_ARGS` is how `cargo clippy` hands it `-D warnings`), so the dependencies are compiled
 # once and our crate's targets are linted and built in one pass. All targets, as `cargo clippy
 # --all-targets` lints them: the benches are built in test mode too. The tests run as fast,
-# within the noise (docs/measurements.md, "Test run times", session 18).
+# within the noise (docs/measurements.md, "Test run times", 2026-12-21).
 clippy_driver=$(command -v clippy-driver) || { echo "clippy-driver not found" >&2; exit 1; }
 with_clippy() {
     RUSTC_WORKSPACE_WRAPPER="$clippy_driver" \
@@ -88,7 +88,7 @@ without_warnings() {
     fi
 }
 timed "web build (and clippy, wasm32)" without_warnings build_web
-# The first visit's brotli bytes (page, JS glue, module): session 20 reached 1,487,983 (the
+# The first visit's brotli bytes (page, JS glue, module): 0.4.0 reached 1,487,983 (the
 # built-in tracks fetched on first use, no RON, WebGL 2 through egui_glow rather than wgpu's
 # WebGL path); plus 5 %.
 timed "page weight" page_weight 1562382

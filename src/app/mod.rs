@@ -131,7 +131,7 @@ impl RewardStudioApp {
     }
 
     /// Start from the state saved in `storage` (the browser's local storage, or eframe's file
-    /// natively), or from the defaults: JSON, or RON as apps before session 13 saved it.
+    /// natively), or from the defaults: JSON, or RON as apps before 0.4.0 saved it.
     /// A save that no longer reads starts the defaults, with a message saying why.
     pub fn from_storage(storage: Option<&dyn eframe::Storage>) -> Self {
         let Some(text) = storage.and_then(|storage| storage.get_string(STORAGE_KEY)) else {
@@ -140,7 +140,7 @@ impl RewardStudioApp {
         let state = if text.trim_start().starts_with('{') {
             serde_json::from_str::<State>(&text).map_err(|e| e.to_string())
         } else {
-            // Saved in RON (before session 13): read as the JSON it maps to.
+            // Saved in RON (before 0.4.0): read as the JSON it maps to.
             crate::util::ron_to_json::ron_to_json(&text)
                 .map_err(|e| e.to_string())
                 .and_then(|json| serde_json::from_str::<State>(&json).map_err(|e| e.to_string()))

@@ -1,5 +1,5 @@
 //! What a user would lose on reload: the persisted [`State`], saved in eframe's storage under
-//! [`STORAGE_KEY`] (JSON; RON before session 13, still read) and restored on the next start.
+//! [`STORAGE_KEY`] (JSON; RON before 0.4.0, still read) and restored on the next start.
 
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -32,12 +32,20 @@ pub const UNREADABLE_STORAGE_KEY: &str = "reward-studio-state-unreadable";
 /// The name that save downloads under.
 pub const UNREADABLE_SAVE_FILE: &str = "reward-studio-unreadable-save.json";
 
+/// The save format this version writes, in [`State::save_format`]. 1: RON, Reward Studio
+/// 0.1.0–0.3.x (0.1.0's `track_stem`, `user_track` and `preset` migrate); 2: JSON without the
+/// field, 0.4.x; 3: JSON with it, from 0.5.0. A save of a later format is not read (it is kept
+/// aside, as an unreadable one is): its fields may mean something this version does not know.
+pub const SAVE_FORMAT: u32 = 3;
+
 /// Everything a user would lose on reload. `#[serde(default)]` keeps old saves loading after
 /// fields are added; saves whose fields were since replaced are migrated on load
 /// ([`State::migrate`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, remote = "Self")]
 pub struct State {
+    /// The format of the save ([`SAVE_FORMAT`]); saves before format 3 lack it.
+    pub save_format: u32,
     /// The track in use: a built-in one, a loaded file, or the drawing.
     pub track: TrackSource,
     /// Drive the track the other way (`REVERSE_DIR`: all polylines reversed, `is_reversed`).
@@ -85,7 +93,7 @@ pub struct State {
     pub action_fit: ActionFitSettings,
     /// The run window (a loaded run's facts, learning curves, episodes, evaluation).
     pub show_run: bool,
-    /// Saves of session 5 and before (read, never written; [`State::migrate`] moves them
+    /// Saves of 0.1.0 (read, never written; [`State::migrate`] moves them
     /// into `track` and `design_origin`). Plain strings, empty when absent, as RON wrote them
     /// (an `Option` would want `Some("…")`).
     #[doc(hidden)]
@@ -109,6 +117,13 @@ impl<'de> Deserialize<'de> for State {
     /// The fields as saved, then [`State::migrate`].
     fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         let mut state = State::deserialize(deserializer)?;
+        if state.save_format > SAVE_FORMAT {
+            return Err(serde::de::Error::custom(format!(
+                "it was saved by a newer Reward Studio (save format {}; this version reads up \
+                 to {SAVE_FORMAT})",
+                state.save_format
+            )));
+        }
         state.migrate();
         Ok(state)
     }
@@ -138,9 +153,10 @@ impl State {
     }
 
     /// Move what an older save holds into today's fields: `track_stem` and `user_track`
-    /// (session 5) become `track`, `preset` (a preset's name, `"link"` or a file's name)
+    /// (0.1.0) become `track`, `preset` (a preset's name, `"link"` or a file's name)
     /// becomes `design_origin`.
     pub fn migrate(&mut self) {
+        self.save_format = SAVE_FORMAT;
         let stem = std::mem::take(&mut self.legacy_track_stem);
         match self.legacy_user_track.take() {
             Some(LegacyUserTrack {
@@ -209,6 +225,7 @@ impl DesignOrigin {
 impl Default for State {
     fn default() -> Self {
         Self {
+            save_format: SAVE_FORMAT,
             track: TrackSource::default(),
             reverse: false,
             drop_duplicate_waypoints: false,
@@ -363,7 +380,7 @@ pub enum SpeedPlanKind {
     Constant,
 }
 
-/// A user's track as session 5 saved it (our JSON track, and the drawing it came from).
+/// A user's track as 0.1.0 saved it (our JSON track, and the drawing it came from).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LegacyUserTrack {
     /// The file it came from.

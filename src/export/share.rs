@@ -351,7 +351,7 @@ mod tests {
         );
     }
 
-    /// A link made by the first version (session 5). It must keep opening to the same state in
+    /// A link made by the first version (`rs1`, Reward Studio 0.1.0). It must keep opening to the same state in
     /// every later version: change the format by adding a version, never by editing this.
     const LINK_MADE_BY_VERSION_1: &str = "rs1.eNp9VEtu2zAQvYrAVYw6qdTESWCgqwLdtIsi26YVGHEkEZZIgaLsOLb3XRe5SBeFu_YBfIiepDOkLMsfdGNTw_m8efOGCyaglpli4wV70kaAqekIij8VINg45UUNQ1Zyk0kVl2wcXoWjIZuBzHLLxtFVuBqyBJQFU0gF52KPfBsz5bYxznUmldAzNn6HF6k2JUc3ZmDGjbisbSOkvmzhDVkOXEiVnaugG1tLAfGUFw0QRERY57zCM7O5gTrXhcAU3TkWgIki7OUYnuIlRVUYbDBCaQtICHsI3gezuNqst69fjM4wTf32Yvv6OXgTbH8P8HcW15v1xd8fPyeb9XL7uv2zxM8oQANeUc8w8G7TzRq-k-P213IaW-QVrHObLgfBhas7DB7ZB11WupYWggdHR_CxUYmVWj2yAeLSaWoNTybERqKVkHSFODv7cE-SNQ1y5Fl18wsjbLRq2zjg07tCVctCO0nwosp5y-gTWO7jw6hzCveaSOUziPYTHTLuBRMRyaUWRKtzQWy7uUdEeaOkJY5LsAiIHU-khqxEfTmgjkg67NG79LUFME4cESGdQqETaee7FG11JIeRr-E-_3_ThIdpRqu-fHBIvlEy76NagLFvwJkYbQU3p_PIeFnyHsXvqGLOizTekTM6oa3Vt29q4lA4IXvCDaRgQCUQ1xXQJKquL_ddJ7xwNOCanpBsoYoTXVsvKPr3SQ9XbdUnpYN-TTWO2tutHzxXWE9ZyQtaQCf3HrJDFFN8fZyOsfCLzF742W1PeWK1IYD3pys9wkSYibtdQSJ44vRi5w4NrgqOpdENyazH0oIVxLiTeY6IerS40cZcZQX4Eq3v5bV7Pbw3nalst5MTnCHWE4bP6O3y_2hvn5dPUiiY4wUBMrpACF8X7LldniGbt6fVsLXen7VGe-cbx6YUNvc7F3VOd53PbS_0phc5Wn3rxYZXd7dEDk-ocWeIRtScAZoPdHMQRlexaKpCJtyi6Pm80tItqtfKP2YbHIY";
 

@@ -1,4 +1,4 @@
-//! RON text as JSON text, for the saved states apps before session 13 wrote in RON: read as
+//! RON text as JSON text, for the saved states apps before 0.4.0 wrote in RON: read as
 //! JSON, they need no RON deserialiser of every state type in the page (RON's was ~0.8 MB of
 //! the wasm module with eframe's).
 //!

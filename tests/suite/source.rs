@@ -505,3 +505,207 @@ fn the_design_notes_tree_is_the_source_tree() {
         "docs/design.md's tree lacks: {missing:?}"
     );
 }
+
+/// The repository's own text files (not `target/`, the vendored crate, the tracks or data).
+fn repository_texts(root: &Path) -> Vec<(String, String)> {
+    const TEXT: [&str; 10] = [
+        "rs", "md", "toml", "sh", "mjs", "js", "py", "html", "txt", "run",
+    ];
+    let mut out = Vec::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        for entry in fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            let relative = path
+                .strip_prefix(root)
+                .unwrap()
+                .to_string_lossy()
+                .replace('\\', "/");
+            if path.is_dir() {
+                let skipped = [
+                    "target",
+                    "vendor",
+                    "tracks",
+                    "node_modules",
+                    ".git",
+                    "fonts",
+                ];
+                if !skipped.contains(&&name[..]) && relative != "tests/data" {
+                    stack.push(path);
+                }
+            } else if TEXT.contains(&path.extension().map_or(&name[..], |e| e.to_str().unwrap())) {
+                if let Ok(text) = fs::read_to_string(&path) {
+                    out.push((relative, text));
+                }
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// The word [`development_datings`] looks for, spelt so that this file does not hold it.
+const SITTING: &str = concat!("ses", "sion");
+
+/// Where `text` dates something by the history of its writing rather than by a version, a
+/// commit or a date: the word [`SITTING`] numbered ("… 5", "…s 16–18", "…-5") or relative
+/// ("this …", "the last …"). A user's saved one ("the saved …") is the app's own word and
+/// passes.
+fn development_datings(text: &str) -> Vec<String> {
+    let lower = text.to_lowercase();
+    let mut found = Vec::new();
+    for (at, _) in lower.match_indices(SITTING) {
+        let before = lower[..at].trim_end_matches(' ');
+        let after = lower[at + SITTING.len()..].trim_start_matches('s');
+        let after = after.trim_start_matches([' ', '-']);
+        let previous_word = before
+            .rsplit(|c: char| !c.is_alphanumeric())
+            .next()
+            .unwrap_or("");
+        let numbered = after.starts_with(|c: char| c.is_ascii_digit());
+        let relative = [
+            "this", "last", "next", "previous", "earlier", "later", "same", "that",
+        ]
+        .contains(&previous_word);
+        if numbered || relative {
+            let line = lower[..at].matches('\n').count() + 1;
+            let end = (at + 30).min(lower.len());
+            let end = (end..=lower.len())
+                .find(|&i| lower.is_char_boundary(i))
+                .unwrap();
+            found.push(format!("line {line}: …{}…", &text[at..end]));
+        }
+    }
+    found
+}
+
+#[test]
+fn the_dating_check_finds_history_and_passes_the_users_session() {
+    let w = SITTING;
+    assert_eq!(
+        development_datings(&format!("the saved {w}'s track")).len(),
+        0
+    );
+    assert_eq!(
+        development_datings(&format!("Could not restore the saved {w} (")).len(),
+        0
+    );
+    for dated in [
+        format!("before {w} 13"),
+        format!("S{}-5 save", &w[1..]),
+        format!("{w}s 16–18"),
+        format!("measured this {w}"),
+        format!("as the last {w} did"),
+        format!("({w} 4)"),
+    ] {
+        assert_eq!(development_datings(&dated).len(), 1, "{dated}");
+    }
+}
+
+/// Readers of the code and the docs have no development history: a version, a commit or a
+/// date says when.
+#[test]
+fn no_text_dates_anything_by_development_history() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let texts = repository_texts(root);
+    assert!(texts.iter().any(|(path, _)| path == "docs/measurements.md"));
+    let found: Vec<String> = texts
+        .iter()
+        .flat_map(|(path, text)| {
+            development_datings(text)
+                .into_iter()
+                .map(move |hit| format!("{path} {hit}"))
+        })
+        .collect();
+    assert!(
+        found.is_empty(),
+        "dated by development history:\n{}",
+        found.join("\n")
+    );
+}
+
+/// The changelog's latest version is the crate's (the app and every export show it).
+#[test]
+fn the_changelog_names_the_crates_version() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let changelog = fs::read_to_string(root.join("CHANGELOG.md")).unwrap();
+    let latest = changelog
+        .lines()
+        .filter_map(|line| line.strip_prefix("## ["))
+        .map(|rest| rest.split(']').next().unwrap())
+        .find(|version| *version != "Unreleased")
+        .expect("CHANGELOG.md has a released version");
+    assert_eq!(latest, env!("CARGO_PKG_VERSION"));
+}
+
+/// The relative link targets (`](path)`) and the backticked repository paths (`` `src/…` ``) of
+/// a Markdown text.
+fn named_paths(markdown: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for piece in markdown.split("](").skip(1) {
+        let target = piece.split([')', '#', ' ']).next().unwrap_or("");
+        if !target.is_empty() && !target.contains("://") && !target.starts_with("mailto:") {
+            out.push(target.to_owned());
+        }
+    }
+    for (i, piece) in markdown.split('`').enumerate() {
+        let roots = [
+            "src/", "tests/", "docs/", "scripts/", "web/", "benches/", "tracks/",
+        ];
+        let is_path = i % 2 == 1
+            && roots.iter().any(|r| piece.starts_with(r))
+            && !piece.contains([' ', '*', '{', '<', '…'])
+            && piece
+                .rsplit('/')
+                .next()
+                .is_some_and(|last| last.contains('.'));
+        if is_path {
+            out.push(piece.split(':').next().unwrap().to_owned());
+        }
+    }
+    out
+}
+
+/// No doc names a file that is not there: the README's and the docs' links, and the source
+/// paths they quote in backticks.
+#[test]
+fn every_file_the_docs_name_exists() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut docs = vec![root.join("README.md"), root.join("CHANGELOG.md")];
+    for entry in fs::read_dir(root.join("docs")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "md") {
+            docs.push(path);
+        }
+    }
+    let mut missing = Vec::new();
+    for doc in &docs {
+        let text = fs::read_to_string(doc).unwrap();
+        let here = doc.parent().unwrap();
+        for named in named_paths(&text) {
+            // Links are relative to the file; backticked paths to the repository's root.
+            if !here.join(&named).exists() && !root.join(&named).exists() {
+                missing.push(format!(
+                    "{}: {named}",
+                    doc.strip_prefix(root).unwrap().display()
+                ));
+            }
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "named but missing:\n{}",
+        missing.join("\n")
+    );
+}
+
+#[test]
+fn named_paths_reads_links_and_backticked_paths() {
+    let text = "See [the tests](docs/testing.md#x) and `src/reward/engine.rs`, not `src/{a,b}.rs`, \
+                [a site](https://example.com) or `reward-studio score`.";
+    assert_eq!(
+        named_paths(text),
+        ["docs/testing.md", "src/reward/engine.rs"]
+    );
+}

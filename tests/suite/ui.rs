@@ -1373,18 +1373,18 @@ impl eframe::Storage for MemoryStorage {
     fn flush(&mut self) {}
 }
 
-/// `tests/data/saved-state-session5.ron` is what the app of session 5 saved (its storage key
+/// `tests/data/saved-state-0.1.0.ron` is what the app of 0.1.0 saved (its storage key
 /// and RON, made by driving that app with commands): a drawn pentagon in use, reversed, design
 /// A pinned and B with k = 0.08/°, the greedy driver, the export open. A later app restores it.
 #[test]
-fn a_state_saved_by_the_session_5_app_loads() {
-    let saved = include_str!("../data/saved-state-session5.ron");
+fn a_state_saved_by_the_0_1_0_app_loads() {
+    let saved = include_str!("../data/saved-state-0.1.0.ron");
     let storage = MemoryStorage([("reward-studio-state".to_owned(), saved.to_owned())].into());
     let app = RewardStudioApp::from_storage(Some(&storage));
     assert!(app.message().is_none(), "{:?}", app.message());
     let state = app.state();
     assert_eq!(state.drawn.name, "Pentagon");
-    // Session 5's user_track (its JSON and its drawing) is now the drawn track source.
+    // 0.1.0's user_track (its JSON and its drawing) is now the drawn track source.
     assert_eq!(state.track.drawn().map(|d| &d.name[..]), Some("Pentagon"));
     assert_eq!(state.design_origin.preset(), Some("paper"));
     assert_eq!(app.track().name, "Pentagon");
@@ -1408,7 +1408,7 @@ fn a_state_saved_by_the_session_5_app_loads() {
     // Saved as JSON now (the page carries no RON writer for the state).
     let text = &again.0["reward-studio-state"];
     assert!(
-        text.starts_with("{\"track\":"),
+        text.starts_with("{\"save_format\":3,\"track\":"),
         "{}",
         &text[..text.len().min(80)]
     );
@@ -1416,7 +1416,7 @@ fn a_state_saved_by_the_session_5_app_loads() {
     assert_eq!(reloaded.state(), app.state());
 }
 
-/// The session-5 RON save and states of today written as RON (what apps before session 13
+/// The 0.1.0 RON save and states of today written as RON (what apps before 0.4.0
 /// saved) read through `ron_to_json` and serde_json as RON's own deserialiser reads them.
 #[test]
 fn ron_saves_read_through_json_as_ron_reads_them() {
@@ -1426,7 +1426,7 @@ fn ron_saves_read_through_json_as_ron_reads_them() {
         let json = ron_to_json(ron_text).unwrap_or_else(|e| panic!("{e}"));
         serde_json::from_str(&json).unwrap_or_else(|e| panic!("{e}: {json}"))
     };
-    let saved = include_str!("../data/saved-state-session5.ron");
+    let saved = include_str!("../data/saved-state-0.1.0.ron");
     let by_ron: State = ron::from_str(saved).unwrap();
     assert_eq!(through_json(saved), by_ron);
     // Today's fields, each track source, Python files, a discrete action space, odd strings.
@@ -1455,6 +1455,37 @@ fn ron_saves_read_through_json_as_ron_reads_them() {
         assert_eq!(ron::from_str::<State>(&ron_text).unwrap(), state);
         assert_eq!(through_json(&ron_text), state, "{ron_text}");
     }
+}
+
+/// A save of a later format than this version writes is not read as if it were today's: its
+/// fields may mean something else. It is kept aside as an unreadable save is.
+#[test]
+fn a_save_from_a_newer_version_is_kept_aside_and_not_read() {
+    let saved = r#"{"save_format": 4, "track": {"kind": "builtin", "stem": "2022_april_open_cw"}}"#;
+    let mut storage = MemoryStorage([("reward-studio-state".to_owned(), saved.to_owned())].into());
+    let mut app = RewardStudioApp::from_storage(Some(&storage));
+    let message = app.message().expect("a message").clone();
+    assert!(message.is_error, "{message:?}");
+    assert!(
+        message
+            .text
+            .contains("saved by a newer Reward Studio (save format 4; this version reads up to 3)"),
+        "{}",
+        message.text
+    );
+    assert_eq!(app.state(), &State::default());
+    eframe::App::save(&mut app, &mut storage);
+    assert_eq!(storage.0["reward-studio-state-unreadable"], saved);
+    // A save without the field (format 2, Reward Studio 0.4) reads, and is written as format 3.
+    let old = r#"{"track": {"kind": "builtin", "stem": "2022_april_open_cw"}}"#;
+    let storage = MemoryStorage([("reward-studio-state".to_owned(), old.to_owned())].into());
+    let app = RewardStudioApp::from_storage(Some(&storage));
+    assert!(app.message().is_none(), "{:?}", app.message());
+    assert_eq!(app.state().save_format, 3);
+    assert_eq!(
+        app.state().track,
+        TrackSource::builtin("2022_april_open_cw")
+    );
 }
 
 #[test]
@@ -1488,7 +1519,7 @@ fn a_saved_session_that_does_not_read_says_so_and_starts_fresh() {
         );
         eframe::App::save(&mut app, &mut storage);
         assert_eq!(storage.0["reward-studio-state-unreadable"], saved);
-        assert!(storage.0["reward-studio-state"].starts_with("{\"track\":"));
+        assert!(storage.0["reward-studio-state"].starts_with("{\"save_format\":3,\"track\":"));
         // A second save leaves the kept copy alone.
         storage.0.insert(
             "reward-studio-state-unreadable".to_owned(),
