@@ -10,8 +10,9 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use super::TrainerArgs;
+use super::inputs::{load_track_arg, read_action_space};
 use super::reward::{LoadedReward, describe_failure, load_named};
-use super::{TrainerArgs, load_track_arg, read_action_space};
 use crate::analysis::experiment::{
     ALL_METRICS, COMPARED, Group, LAP_METRICS, SEGMENT_METRICS, STEER_CURVES, against_knob,
     differences, learning_curves,
@@ -23,7 +24,7 @@ use crate::reward::design::sweep::{Sweep, expand};
 use crate::sim::Simulator;
 use crate::sim::segments::SegmentSplit;
 use crate::train::LearnerSettings;
-use crate::train::experiment::{EVALUATION_STARTS, Run, run};
+use crate::train::experiment::{self as training, EVALUATION_STARTS, Run};
 
 /// What a run is paid by, in a form every thread can start its own program from.
 enum Reward {
@@ -119,7 +120,7 @@ pub struct ExperimentArgs {
     pub resume: bool,
 }
 
-pub fn experiment(args: &ExperimentArgs, out: &mut dyn Write) -> Result<(), String> {
+pub fn run(args: &ExperimentArgs, out: &mut dyn Write) -> Result<(), String> {
     let ExperimentArgs {
         track,
         designs,
@@ -417,7 +418,7 @@ fn run_one(
         Reward::Design(design) => std::rc::Rc::new(design.as_ref().clone()),
         Reward::Python(path) => super::reward::load_python(path)?.program_for(sim)?,
     };
-    run(sim, &variant.name, &program, settings, iterations, split)
+    training::run(sim, &variant.name, &program, settings, iterations, split)
         .map_err(|failure| describe_failure(&variant.name, &failure))
 }
 

@@ -4,10 +4,8 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::TrainerArgs;
-use super::reward::{RewardArg, describe_failure, load_named, load_python};
-use super::{load_track_arg, print_summaries, read_action_space};
-use crate::policy::Policy;
+use super::inputs::{load_track_arg, read_action_space};
+use super::reward::{RewardArg, describe_failure};
 use crate::sim::Simulator;
 use crate::train::ppo::{Hyperparameters, LossType, PpoSettings};
 use crate::train::{Algorithm, LearnerSettings, TrainSettings};
@@ -93,6 +91,46 @@ impl TrainerArgs {
     }
 }
 
+/// How `train` and `experiment` train: the algorithm and its settings.
+#[derive(Clone, Debug, PartialEq, clap::Args)]
+pub struct TrainerArgs {
+    /// The trainer: `cem` (the fast preview) or `ppo` (DeepRacer-like clipped PPO).
+    #[arg(long, value_enum, default_value_t = Algorithm::Cem)]
+    pub algo: Algorithm,
+    /// Hidden layer sizes, comma-separated (empty: a linear policy; default: none for CEM, 32
+    /// for PPO).
+    #[arg(long)]
+    pub hidden: Option<String>,
+    /// The step cap of a training episode (default: 2.5 laps' worth at the top speed).
+    #[arg(long)]
+    pub max_steps: Option<u32>,
+    /// PPO: a DeepRacer `hyperparameters.json` (batch_size, num_epochs, lr, beta_entropy,
+    /// discount_factor, loss_type, num_episodes_between_training); the flags below override it.
+    #[arg(long)]
+    pub hyperparameters: Option<PathBuf>,
+    /// PPO: gradient descent batch size (console default 64).
+    #[arg(long)]
+    pub batch_size: Option<usize>,
+    /// PPO: number of epochs (console default 10).
+    #[arg(long)]
+    pub num_epochs: Option<usize>,
+    /// PPO: learning rate (console default 0.0003).
+    #[arg(long)]
+    pub lr: Option<f64>,
+    /// PPO: entropy β (console default 0.01).
+    #[arg(long)]
+    pub beta_entropy: Option<f64>,
+    /// PPO: discount factor (console default 0.999).
+    #[arg(long)]
+    pub discount_factor: Option<f64>,
+    /// PPO: `huber` (console default) or `mse`.
+    #[arg(long, value_enum)]
+    pub loss_type: Option<LossType>,
+    /// PPO: experience episodes between policy updates (console default 20).
+    #[arg(long)]
+    pub num_episodes_between_training: Option<usize>,
+}
+
 /// The arguments of `reward-studio train`.
 #[derive(Debug, clap::Args)]
 pub struct TrainArgs {
@@ -120,7 +158,7 @@ pub struct TrainArgs {
     pub out: PathBuf,
 }
 
-pub fn train(args: &TrainArgs, out: &mut dyn Write) -> Result<(), String> {
+pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<(), String> {
     let TrainArgs {
         track,
         reward,
@@ -239,64 +277,6 @@ impl Progress {
             eprint!("\r{}\r", " ".repeat(72));
         }
     }
-}
-
-/// The arguments of `reward-studio evaluate`.
-#[derive(Debug, clap::Args)]
-pub struct EvaluateArgs {
-    /// A built-in track id, or a path to a `.npy` route file or our `.json` track.
-    #[arg(long)]
-    pub track: String,
-    /// A policy JSON written by `train`.
-    #[arg(long)]
-    pub policy: PathBuf,
-    /// Episodes, from starts evenly spread over the lap.
-    #[arg(long, default_value_t = 4)]
-    pub episodes: usize,
-    /// The design whose reward is reported (default: the paper preset).
-    #[arg(long, default_value = "paper")]
-    pub preset: String,
-    /// Report the reward of your own `reward_function.py` instead.
-    #[arg(long, value_name = "FILE.py", conflicts_with = "preset")]
-    pub python: Option<PathBuf>,
-    /// The step cap of an episode.
-    #[arg(long, default_value_t = crate::sim::DEFAULT_MAX_STEPS)]
-    pub max_steps: u32,
-    /// Print the summaries as JSON lines instead of a table.
-    #[arg(long)]
-    pub json: bool,
-}
-
-pub fn evaluate(args: &EvaluateArgs, _out: &mut dyn Write) -> Result<(), String> {
-    let EvaluateArgs {
-        track,
-        policy,
-        episodes,
-        preset,
-        python,
-        max_steps,
-        json,
-    } = args;
-    let track = load_track_arg(track)?;
-    let name = policy.display().to_string();
-    let text = std::fs::read_to_string(policy).map_err(|e| format!("{name}: {e}"))?;
-    let policy = Policy::from_json(&name, &text).map_err(|e| e.to_string())?;
-    let reward = match python {
-        Some(path) => load_python(path)?,
-        None => load_named(preset)?,
-    };
-    let mut sim = Simulator::new(&track);
-    sim.action_space = policy.action_head.clone();
-    sim.max_steps = *max_steps;
-    let runs = crate::train::experiment::evaluate(
-        &sim,
-        &policy,
-        reward.program_for(&sim)?.as_ref(),
-        (*episodes).max(1),
-    )
-    .map_err(|failure| describe_failure(&reward.name, &failure))?;
-    print_summaries(&runs, *json);
-    Ok(())
 }
 
 // `--algo cem|ppo`, `--loss-type huber|mse`.
