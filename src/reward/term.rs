@@ -55,19 +55,45 @@ impl Term {
         }
     }
 
-    pub fn label(self) -> &'static str {
+    /// The term's one name, in the designer, the plots' legends and the traces' tables.
+    pub const fn label(self) -> &'static str {
         match self {
             Term::Progress => "Progress",
             Term::Velocity => "Velocity",
-            Term::Steering => "Steering smoothness",
+            Term::Steering => "Steering",
             Term::Centerline => "Centre line",
-            Term::Borders => "Inside the borders",
-            Term::Heading => "Heading alignment",
+            Term::Borders => "Borders",
+            Term::Heading => "Heading",
             Term::StepCost => "Step cost",
-            Term::LineDistance => "Racing-line distance",
-            Term::LineSpeed => "Racing-line speed",
-            Term::LineHeading => "Heading to the line ahead",
+            Term::LineDistance => "Line distance",
+            Term::LineSpeed => "Line speed",
+            Term::LineHeading => "Line heading",
             Term::Pace => "Lap pace",
+        }
+    }
+
+    /// What the term pays, as the designer's switch and the knobs that enter it say it.
+    pub const fn formula(self) -> &'static str {
+        match self {
+            Term::Progress => "R_progress = ΔProgress / (ΔL + ε)",
+            Term::Velocity => "R_velocity = e^(−α·|v_target − v|)",
+            Term::Steering => "R_steer = −k·|Δθ_steer|·(1 − w_curve)·v_scale",
+            Term::Centerline => "1 / 0.5 / 0.1 / 0.001 by distance from the centre",
+            Term::Borders => "1 inside the borders with a margin, else 0.001",
+            Term::Heading => "alignment with the centre line's direction",
+            Term::StepCost => "R ← R − cost on every call: time matters",
+            Term::LineDistance => {
+                "d = distance from (x, y) to the racing line: e^(−d²/(2w²)), max(0, 1 − d/w) or \
+                 a band"
+            }
+            Term::LineSpeed => {
+                "e^(−α·|v_line − v|): the speed against the line's where the car is on it"
+            }
+            Term::LineHeading => "alignment with the direction to the line L metres ahead",
+            Term::Pace => {
+                "the lap's projected steps N = steps·100/progress against the line's lap: \
+                 clamp((N_slow − N)/(N_slow − N_fast), 0, 1), × (1 + b·N_line) at the finish"
+            }
         }
     }
 

@@ -252,7 +252,7 @@ fn component(
     ui: &mut egui::Ui,
     d: &mut Design,
     title: &str,
-    switch: fn(&mut Design) -> &mut bool,
+    switch: impl Fn(&mut Design) -> &mut bool,
     formula: &str,
     body: impl FnOnce(&mut egui::Ui, &mut Design),
 ) {
@@ -271,68 +271,40 @@ fn component(
     *switch(d) = enabled;
 }
 
+/// A term's [`component`]: its one label and its formula (`Term::label`, `Term::formula`).
+fn term_component(
+    ui: &mut egui::Ui,
+    d: &mut Design,
+    term: Term,
+    body: impl FnOnce(&mut egui::Ui, &mut Design),
+) {
+    component(
+        ui,
+        d,
+        term.label(),
+        move |d| d.enabled_mut(term),
+        term.formula(),
+        body,
+    );
+}
+
 fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
     knob(ui, d, &knobs::CURVATURE_WINDOW);
-    component(
-        ui,
-        d,
-        "Progress",
-        |d| d.enabled_mut(Term::Progress),
-        "R_progress = ΔProgress / (ΔL + ε)",
-        progress_controls,
-    );
-    component(
-        ui,
-        d,
-        "Velocity",
-        |d| d.enabled_mut(Term::Velocity),
-        "R_velocity = e^(−α·|v_target − v|)",
-        velocity_controls,
-    );
-    component(
-        ui,
-        d,
-        "Steering",
-        |d| d.enabled_mut(Term::Steering),
-        "R_steer = −k·|Δθ|·(1 − w_curve)·v_scale",
-        steering_controls,
-    );
+    term_component(ui, d, Term::Progress, progress_controls);
+    term_component(ui, d, Term::Velocity, velocity_controls);
+    term_component(ui, d, Term::Steering, steering_controls);
     segment_controls(ui, d);
-    component(
-        ui,
-        d,
-        "Centre line",
-        |d| d.enabled_mut(Term::Centerline),
-        "1 / 0.5 / 0.1 / 0.001 by distance from the centre",
-        |ui, d| knob(ui, d, &knobs::CENTERLINE_WEIGHT),
-    );
-    component(
-        ui,
-        d,
-        "Borders",
-        |d| d.enabled_mut(Term::Borders),
-        "1 inside the borders with a margin, else 0.001",
-        |ui, d| {
-            knob(ui, d, &knobs::BORDERS_WEIGHT);
-            knob(ui, d, &knobs::BORDERS_MARGIN_M);
-        },
-    );
-    component(
-        ui,
-        d,
-        "Heading",
-        |d| d.enabled_mut(Term::Heading),
-        "alignment with the centre line's direction",
-        heading_controls,
-    );
-    component(
-        ui,
-        d,
-        "Step cost",
-        |d| d.enabled_mut(Term::StepCost),
-        "R ← R − cost on every call: time matters",
-        |ui, d| knob(ui, d, &knobs::STEP_COST_COST),
-    );
+    term_component(ui, d, Term::Centerline, |ui, d| {
+        knob(ui, d, &knobs::CENTERLINE_WEIGHT)
+    });
+    term_component(ui, d, Term::Borders, |ui, d| {
+        knob(ui, d, &knobs::BORDERS_WEIGHT);
+        knob(ui, d, &knobs::BORDERS_MARGIN_M);
+    });
+    term_component(ui, d, Term::Heading, heading_controls);
+    term_component(ui, d, Term::StepCost, |ui, d| {
+        knob(ui, d, &knobs::STEP_COST_COST)
+    });
     racing_line_controls(ui, d);
     component(
         ui,
@@ -551,89 +523,60 @@ fn racing_line_controls(ui: &mut egui::Ui, d: &mut Design) {
             );
             knob(ui, d, &knobs::LINE_GRIP_SHARE);
         });
-    component(
-        ui,
-        d,
-        "Line distance",
-        |d| d.enabled_mut(Term::LineDistance),
-        "d = distance from (x, y) to the racing line: e^(−d²/(2w²)), max(0, 1 − d/w) or a band",
-        |ui, d| {
-            knob(ui, d, &knobs::LINE_DISTANCE_WEIGHT);
-            choice(
-                ui,
-                "Distance shape",
-                &mut d.line_distance.shape,
-                &[
-                    (LineDistanceShape::Gaussian, "gaussian: e^(−d²/(2w²))"),
-                    (LineDistanceShape::Linear, "linear: max(0, 1 − d/w)"),
-                    (LineDistanceShape::Band, "band: 1 within w"),
-                ],
-            );
-            knob(ui, d, &knobs::LINE_DISTANCE_WIDTH_M);
-            if d.line_distance.shape == LineDistanceShape::Band {
-                knob(ui, d, &knobs::LINE_DISTANCE_OUTSIDE_VALUE);
-            }
-        },
-    );
-    component(
-        ui,
-        d,
-        "Line speed",
-        |d| d.enabled_mut(Term::LineSpeed),
-        "e^(−α·|v_line − v|): the speed against the line's where the car is on it",
-        |ui, d| {
-            knob(ui, d, &knobs::LINE_SPEED_WEIGHT);
-            choice(
-                ui,
-                "Line speed shape",
-                &mut d.line_speed.shape,
-                &[
-                    (VelocityShape::Exponential, "exponential"),
-                    (VelocityShape::Quadratic, "quadratic: max(0, 1 − α·e²)"),
-                ],
-            );
-            knob(ui, d, &knobs::LINE_SPEED_ALPHA);
-        },
-    );
-    component(
-        ui,
-        d,
-        "Line heading",
-        |d| d.enabled_mut(Term::LineHeading),
-        "alignment with the direction to the line L metres ahead",
-        |ui, d| {
-            knob(ui, d, &knobs::LINE_HEADING_WEIGHT);
-            knob(ui, d, &knobs::LINE_HEADING_LOOKAHEAD_M);
-            choice(
-                ui,
-                "Line heading shape",
-                &mut d.line_heading.shape,
-                &[
-                    (HeadingShape::Cosine, "max(0, cos error)"),
-                    (HeadingShape::Threshold, "threshold"),
-                ],
-            );
-            if d.line_heading.shape == HeadingShape::Threshold {
-                knob(ui, d, &knobs::LINE_HEADING_THRESHOLD_DEG);
-                knob(ui, d, &knobs::LINE_HEADING_OUTSIDE_VALUE);
-            }
-        },
-    );
-    component(
-        ui,
-        d,
-        "Lap pace",
-        |d| d.enabled_mut(Term::Pace),
-        "the lap's projected steps N = steps·100/progress against the line's lap: \
-         clamp((N_slow − N)/(N_slow − N_fast), 0, 1), × (1 + b·N_line) at the finish",
-        |ui, d| {
-            knob(ui, d, &knobs::PACE_WEIGHT);
-            knob(ui, d, &knobs::PACE_FAST_SHARE);
-            knob(ui, d, &knobs::PACE_SLOW_SHARE);
-            knob(ui, d, &knobs::PACE_MIN_PROGRESS_PCT);
-            knob(ui, d, &knobs::PACE_FINISH_BONUS_PER_STEP);
-        },
-    );
+    term_component(ui, d, Term::LineDistance, |ui, d| {
+        knob(ui, d, &knobs::LINE_DISTANCE_WEIGHT);
+        choice(
+            ui,
+            "Distance shape",
+            &mut d.line_distance.shape,
+            &[
+                (LineDistanceShape::Gaussian, "gaussian: e^(−d²/(2w²))"),
+                (LineDistanceShape::Linear, "linear: max(0, 1 − d/w)"),
+                (LineDistanceShape::Band, "band: 1 within w"),
+            ],
+        );
+        knob(ui, d, &knobs::LINE_DISTANCE_WIDTH_M);
+        if d.line_distance.shape == LineDistanceShape::Band {
+            knob(ui, d, &knobs::LINE_DISTANCE_OUTSIDE_VALUE);
+        }
+    });
+    term_component(ui, d, Term::LineSpeed, |ui, d| {
+        knob(ui, d, &knobs::LINE_SPEED_WEIGHT);
+        choice(
+            ui,
+            "Line speed shape",
+            &mut d.line_speed.shape,
+            &[
+                (VelocityShape::Exponential, "exponential"),
+                (VelocityShape::Quadratic, "quadratic: max(0, 1 − α·e²)"),
+            ],
+        );
+        knob(ui, d, &knobs::LINE_SPEED_ALPHA);
+    });
+    term_component(ui, d, Term::LineHeading, |ui, d| {
+        knob(ui, d, &knobs::LINE_HEADING_WEIGHT);
+        knob(ui, d, &knobs::LINE_HEADING_LOOKAHEAD_M);
+        choice(
+            ui,
+            "Line heading shape",
+            &mut d.line_heading.shape,
+            &[
+                (HeadingShape::Cosine, "max(0, cos error)"),
+                (HeadingShape::Threshold, "threshold"),
+            ],
+        );
+        if d.line_heading.shape == HeadingShape::Threshold {
+            knob(ui, d, &knobs::LINE_HEADING_THRESHOLD_DEG);
+            knob(ui, d, &knobs::LINE_HEADING_OUTSIDE_VALUE);
+        }
+    });
+    term_component(ui, d, Term::Pace, |ui, d| {
+        knob(ui, d, &knobs::PACE_WEIGHT);
+        knob(ui, d, &knobs::PACE_FAST_SHARE);
+        knob(ui, d, &knobs::PACE_SLOW_SHARE);
+        knob(ui, d, &knobs::PACE_MIN_PROGRESS_PCT);
+        knob(ui, d, &knobs::PACE_FINISH_BONUS_PER_STEP);
+    });
     ui.separator();
 }
 

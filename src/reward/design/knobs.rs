@@ -5,6 +5,7 @@
 use std::fmt;
 
 use crate::reward::design::Design;
+use crate::reward::term::Term;
 
 /// One numeric parameter of a design: where it lives, its range, units and the formula it
 /// enters. The validator and the app's sliders read the same table.
@@ -41,12 +42,12 @@ impl Knob {
 }
 
 macro_rules! knob {
-    ($path:literal, $label:literal, $unit:literal, $min:expr, $max:expr, $formula:literal,
+    ($path:literal, $label:literal, $unit:literal, $min:expr, $max:expr, $formula:expr,
      $($field:ident).+) => {
         knob!(@make $path, $label, $unit, $min, $max, $formula, false, $($field).+)
     };
     (@make $path:literal, $label:literal, $unit:literal, $min:expr, $max:expr,
-     $formula:literal, $log:expr, $($field:ident).+) => {
+     $formula:expr, $log:expr, $($field:ident).+) => {
         Knob {
             path: $path,
             label: $label,
@@ -64,7 +65,7 @@ macro_rules! knob {
 
 /// A knob on a logarithmic slider.
 macro_rules! log_knob {
-    ($path:literal, $label:literal, $unit:literal, $min:expr, $max:expr, $formula:literal,
+    ($path:literal, $label:literal, $unit:literal, $min:expr, $max:expr, $formula:expr,
      $($field:ident).+) => {
         knob!(@make $path, $label, $unit, $min, $max, $formula, true, $($field).+)
     };
@@ -72,7 +73,7 @@ macro_rules! log_knob {
 
 /// A knob over a count (stored as `u32`).
 macro_rules! count_knob {
-    ($path:literal, $label:literal, $unit:literal, $min:expr, $max:expr, $formula:literal,
+    ($path:literal, $label:literal, $unit:literal, $min:expr, $max:expr, $formula:expr,
      $($field:ident).+) => {
         Knob {
             path: $path,
@@ -117,7 +118,7 @@ pub const PROGRESS_EPSILON_FIXED_M: Knob = log_knob!(
     "m",
     0.0,
     10.0,
-    "R_progress = ΔProgress / (ΔL + ε)",
+    Term::Progress.formula(),
     progress.epsilon.fixed_m
 );
 
@@ -198,7 +199,7 @@ pub const VELOCITY_TARGET_MPS: Knob = knob!(
     "m/s",
     0.0,
     5.0,
-    "R_velocity = e^(−α·|v_target − v|)",
+    Term::Velocity.formula(),
     velocity.target_mps
 );
 
@@ -219,7 +220,7 @@ pub const STEERING_K_PER_DEG: Knob = log_knob!(
     "1/deg",
     0.0,
     10.0,
-    "R_steer = −k · |Δθ_steer| · (1 − w_curve) · v_scale",
+    Term::Steering.formula(),
     steering.k_per_deg
 );
 
