@@ -95,12 +95,12 @@ timed "page weight" page_weight 1562382
 # In the web profile and through the same wrapper (it is in cargo's fingerprint), so the wasm
 # tests reuse what the web build just compiled: only tests/web.rs is compiled and linked. cargo
 # runs the test with wasm-bindgen-test-runner, which finds chromedriver in CHROMEDRIVER and
-# reads ./webdriver.json for the Chromium binary and flags. WASM_BINDGEN_TEST_TIMEOUT: the
-# runner's limit for the whole run (default 20 s); the racing lines of all 91 tracks take about
-# 20 s alone.
+# reads ./webdriver.json for the Chromium binary and flags; the runner's limit for the whole
+# run, WASM_BINDGEN_TEST_TIMEOUT, is in .cargo/config.toml, which `wasm-pack test` reads too
+# (docs/testing.md).
 wasm_tests() {
     CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner \
-        CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_TIMEOUT=300 \
+        CHROMEDRIVER=/usr/bin/chromedriver \
         wasm_cargo test --profile web --locked --target wasm32-unknown-unknown --test web \
         -- --nocapture
 }
