@@ -60,7 +60,7 @@ impl Term {
         match self {
             Term::Progress => "Progress",
             Term::Velocity => "Velocity",
-            Term::Steering => "Steering",
+            Term::Steering => "Steering smoothness",
             Term::Centerline => "Centre line",
             Term::Borders => "Borders",
             Term::Heading => "Heading",

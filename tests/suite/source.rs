@@ -534,10 +534,10 @@ fn repository_texts(root: &Path) -> Vec<(String, String)> {
                 if !skipped.contains(&&name[..]) && relative != "tests/data" {
                     stack.push(path);
                 }
-            } else if TEXT.contains(&path.extension().map_or(&name[..], |e| e.to_str().unwrap())) {
-                if let Ok(text) = fs::read_to_string(&path) {
-                    out.push((relative, text));
-                }
+            } else if TEXT.contains(&path.extension().map_or(&name[..], |e| e.to_str().unwrap()))
+                && let Ok(text) = fs::read_to_string(&path)
+            {
+                out.push((relative, text));
             }
         }
     }
