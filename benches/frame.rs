@@ -74,6 +74,7 @@ mod bench {
         };
         let frame = |app: &mut RewardStudioApp| {
             let mut output = ctx.run_ui(input(), |ui| {
+                app.work(ui.ctx());
                 for command in app.draw(ui) {
                     app.apply(command);
                 }

@@ -2,13 +2,15 @@
 //! changed; [`Live::update`](crate::app::live::Live::update) recomputes what follows.
 
 use crate::app::canvas::editor;
+use crate::app::command::Command;
 use crate::app::io::file_kind::FileKind;
 use crate::app::io::files;
 use crate::app::io::log_job::{self, LoadedLog};
 use crate::app::io::track_downloads::Waiting;
-use crate::app::live::training;
 use crate::app::live::{self, Changes, Inputs, LoadedTrack};
-use crate::app::{Command, DesignOrigin, DriverKind, Message, RewardStudioApp, State};
+use crate::app::message::Message;
+use crate::app::state::{DesignOrigin, DriverKind, State};
+use crate::app::studio::RewardStudioApp;
 use crate::deepracer::action_space::ModelMetadata;
 use crate::deepracer::run::{Run, track_match};
 use crate::export::share;
@@ -50,26 +52,7 @@ impl RewardStudioApp {
             .collect()
     }
 
-    /// Start the track downloads waiting work needs, and carry out the work whose tracks came.
-    pub(super) fn advance_downloads(&mut self, ctx: &egui::Context) {
-        let advance = self.downloads.advance(ctx);
-        for error in advance.errors {
-            self.show_error(error);
-        }
-        for work in advance.ready {
-            match work {
-                Waiting::Command(command) => self.apply_now(command),
-                Waiting::Run { file, run } => self.use_run_now(file, *run),
-                Waiting::Restore(track) => {
-                    let view = self.state.view.clone();
-                    self.change_state(|s| s.track = track);
-                    self.state.view = view;
-                }
-            }
-        }
-    }
-
-    fn apply_now(&mut self, command: Command) {
+    pub(super) fn apply_now(&mut self, command: Command) {
         // A link in the address bar describes the state it was made of: once the state moves
         // on, it goes (a reload then restores the saved state, not the old link).
         let keeps_link = matches!(command, Command::CopyLink | Command::OpenLink(_));
@@ -130,49 +113,15 @@ impl RewardStudioApp {
             Command::SetDropDuplicateWaypoints(drop) => {
                 self.change_state(|s| s.drop_duplicate_waypoints = drop)
             }
-            Command::SetDesign { design, gesture } => match design.validate() {
-                Ok(()) => {
-                    self.history.record(&self.state.design, gesture);
-                    self.state.design = *design;
-                    self.refresh(Changes::DESIGN);
-                }
-                Err(problem) => self.show_error(format!("the design is not valid: {problem:?}")),
-            },
-            Command::Undo => {
-                if let Some(design) = self.history.undo(&self.state.design) {
-                    self.state.design = design;
-                    self.refresh(Changes::DESIGN);
-                }
-            }
-            Command::Redo => {
-                if let Some(design) = self.history.redo(&self.state.design) {
-                    self.state.design = design;
-                    self.refresh(Changes::DESIGN);
-                }
-            }
-            Command::SelectPreset(name) => match presets::preset(&name) {
-                Some(design) => {
-                    self.history.record(&self.state.design, false);
-                    self.state.design = design;
-                    self.state.design_origin = DesignOrigin::Preset { name };
-                    self.refresh(Changes::DESIGN);
-                }
-                None => self.show_error(format!("there is no preset {name:?}")),
-            },
+            Command::SetDesign { design, gesture } => self.set_design(*design, gesture),
+            Command::Undo => self.step_design(false),
+            Command::Redo => self.step_design(true),
+            Command::SelectPreset(name) => self.select_preset(name),
             Command::SetPython(source) => self.set_python(source),
             Command::OfferPython(source) => self.offer_python(source),
             Command::AnswerCodeOffer(yes) => self.answer_code_offer(yes),
             Command::UndoCodeOffer => self.undo_code_offer(),
-            Command::CheckPython => {
-                let source = self.ui.code.source();
-                self.ui.code.pending_check = Some(crate::app::panels::code_panel::PendingCheck {
-                    lint: self.ui.tools.lint(&source),
-                    validate: self.ui.tools.validate(&source, &self.live.track.track),
-                    code: source.code,
-                    flake8: None,
-                    runtime: None,
-                });
-            }
+            Command::CheckPython => self.check_python(),
             Command::FixPython => {
                 let id = self.ui.tools.fix(&self.ui.code.source());
                 self.ui.code.pending_fix = Some(id);
@@ -188,17 +137,7 @@ impl RewardStudioApp {
                 self.state.driver.hyperparameters.discount_factor = gamma.clamp(0.9, 1.0);
                 self.refresh(Changes::DRIVER);
             }
-            Command::UsePython(on) => {
-                if on && self.state.python.is_none() {
-                    let starter = PythonSource::new(
-                        "reward_function.py",
-                        crate::app::panels::code_panel::STARTER,
-                    );
-                    self.state.python = Some(starter);
-                }
-                self.state.use_python = on;
-                self.refresh(Changes::DESIGN);
-            }
+            Command::UsePython(on) => self.use_python(on),
             Command::SetDriver(driver) => {
                 self.state.driver = driver;
                 self.refresh(Changes::DRIVER);
@@ -213,29 +152,7 @@ impl RewardStudioApp {
                 }
             },
             Command::SetActionFit(settings) => self.state.action_fit = settings,
-            Command::FitActionSpace(settings) => {
-                self.state.action_fit = settings;
-                let fitted = self
-                    .live
-                    .racing_line
-                    .fit_actions(&self.live.track.track, &self.state);
-                match fitted {
-                    Ok(fitted) => {
-                        let laps = fitted.fitted_lap.status == Status::LapComplete;
-                        let space = fitted.space.clone();
-                        self.live.fitted_actions = Some(fitted);
-                        self.apply(Command::SetActionSpace(space));
-                        if !laps {
-                            self.show_error(
-                                "Within the fitted action space the racing-line driver does \
-                                 not lap: fit more actions."
-                                    .to_owned(),
-                            );
-                        }
-                    }
-                    Err(e) => self.show_error(format!("{}: {e}", self.live.track.id)),
-                }
-            }
+            Command::FitActionSpace(settings) => self.fit_action_space(settings),
             Command::SetShowExport(show) => self.state.show_export = show,
             Command::SetTraces(traces) => self.state.traces = traces,
             Command::Download { file, text } => match files::download(&file, &text) {
@@ -256,49 +173,20 @@ impl RewardStudioApp {
             // The line itself is computed by the next frame that draws it.
             Command::ShowRacingLine(on) => self.state.view.show_racing_line = on,
             Command::DismissMessage => self.ui.message = None,
-            Command::SetEditing(editing) => {
-                if editing && !self.state.editing {
-                    self.state.editor_frame_m = editor::frame_for(&self.state.drawn);
-                    self.state.editor_view.fit();
-                }
-                self.state.editing = editing;
-            }
+            Command::SetEditing(editing) => self.set_editing(editing),
             Command::SetDrawn { drawn, gesture } => {
                 self.ui.drawing_changed = Some(web_time::Instant::now());
                 self.drawing_history.record(&self.state.drawn, gesture);
                 self.state.drawn = *drawn;
                 self.use_drawing();
             }
-            Command::FitEditorView => {
-                self.state.editor_frame_m = editor::frame_for(&self.state.drawn);
-                self.state.editor_view.fit();
-            }
-            Command::UndoDrawing => {
-                if let Some(drawn) = self.drawing_history.undo(&self.state.drawn) {
-                    self.state.drawn = drawn;
-                    self.use_drawing();
-                }
-            }
-            Command::RedoDrawing => {
-                if let Some(drawn) = self.drawing_history.redo(&self.state.drawn) {
-                    self.state.drawn = drawn;
-                    self.use_drawing();
-                }
-            }
+            Command::FitEditorView => self.fit_editor_view(),
+            Command::UndoDrawing => self.step_drawing(false),
+            Command::RedoDrawing => self.step_drawing(true),
             Command::SaveDrawing { npy } => self.save_drawing(npy),
             Command::OpenLink(link) => self.open_link(&link),
             Command::CopyLink => self.copy_link(),
-            Command::Pin(pin) => {
-                self.state.pinned = pin.then(|| self.state.design.clone());
-                self.state.pinned_python = self.state.active_python().filter(|_| pin).cloned();
-                self.ui.reveal_compare = pin;
-                self.pinned_policy = if pin {
-                    self.live.training.as_ref().map(|run| run.policy.clone())
-                } else {
-                    None
-                };
-                self.refresh(Changes::COMPARISON);
-            }
+            Command::Pin(pin) => self.pin(pin),
             Command::SetCompareMode(mode) => {
                 self.state.compare_mode = mode;
                 self.refresh(Changes::COMPARISON);
@@ -315,15 +203,143 @@ impl RewardStudioApp {
         }
     }
 
+    /// A new design from the designer: recorded for undo unless it continues a gesture.
+    fn set_design(&mut self, design: Design, gesture: bool) {
+        match design.validate() {
+            Ok(()) => {
+                self.history.record(&self.state.design, gesture);
+                self.state.design = design;
+                self.refresh(Changes::DESIGN);
+            }
+            Err(problem) => self.show_error(format!("the design is not valid: {problem:?}")),
+        }
+    }
+
+    /// Undo (`forward` false) or redo a design change.
+    fn step_design(&mut self, forward: bool) {
+        let current = &self.state.design;
+        let next = if forward {
+            self.history.redo(current)
+        } else {
+            self.history.undo(current)
+        };
+        if let Some(design) = next {
+            self.state.design = design;
+            self.refresh(Changes::DESIGN);
+        }
+    }
+
+    fn select_preset(&mut self, name: String) {
+        match presets::preset(&name) {
+            Some(design) => {
+                self.history.record(&self.state.design, false);
+                self.state.design = design;
+                self.state.design_origin = DesignOrigin::Preset { name };
+                self.refresh(Changes::DESIGN);
+            }
+            None => self.show_error(format!("there is no preset {name:?}")),
+        }
+    }
+
+    /// Ask the validator's checks of the editor's text (answered in a later frame).
+    fn check_python(&mut self) {
+        let source = self.ui.code.source();
+        self.ui.code.pending_check = Some(crate::app::panels::code_panel::PendingCheck {
+            lint: self.ui.tools.lint(&source),
+            validate: self.ui.tools.validate(&source, &self.live.track.track),
+            code: source.code,
+            flake8: None,
+            runtime: None,
+        });
+    }
+
+    /// Pay the car with the Python file (the centre-line sample when there is none yet), or
+    /// with the design.
+    fn use_python(&mut self, on: bool) {
+        if on && self.state.python.is_none() {
+            let starter = PythonSource::new(
+                "reward_function.py",
+                crate::app::panels::code_panel::STARTER,
+            );
+            self.state.python = Some(starter);
+        }
+        self.state.use_python = on;
+        self.refresh(Changes::DESIGN);
+    }
+
+    /// Fit the action space to the racing line's commands, and use the fit.
+    fn fit_action_space(&mut self, settings: crate::app::state::ActionFitSettings) {
+        self.state.action_fit = settings;
+        let fitted = self
+            .live
+            .racing_line
+            .fit_actions(&self.live.track.track, &self.state);
+        match fitted {
+            Ok(fitted) => {
+                let laps = fitted.fitted_lap.status == Status::LapComplete;
+                let space = fitted.space.clone();
+                self.live.fitted_actions = Some(fitted);
+                self.apply(Command::SetActionSpace(space));
+                if !laps {
+                    self.show_error(
+                        "Within the fitted action space the racing-line driver does \
+                             not lap: fit more actions."
+                            .to_owned(),
+                    );
+                }
+            }
+            Err(e) => self.show_error(format!("{}: {e}", self.live.track.id)),
+        }
+    }
+
+    /// Pin the reward in use as A (with the trained policy of the moment), or unpin it.
+    fn pin(&mut self, pin: bool) {
+        self.state.pinned = pin.then(|| self.state.design.clone());
+        self.state.pinned_python = self.state.active_python().filter(|_| pin).cloned();
+        self.ui.reveal_compare = pin;
+        self.pinned_policy = if pin {
+            self.live.training.as_ref().map(|run| run.policy.clone())
+        } else {
+            None
+        };
+        self.refresh(Changes::COMPARISON);
+    }
+
+    fn set_editing(&mut self, editing: bool) {
+        if editing && !self.state.editing {
+            self.fit_editor_view();
+        }
+        self.state.editing = editing;
+    }
+
+    fn fit_editor_view(&mut self) {
+        self.state.editor_frame_m = editor::frame_for(&self.state.drawn);
+        self.state.editor_view.fit();
+    }
+
+    /// Undo (`forward` false) or redo a change of the drawing.
+    fn step_drawing(&mut self, forward: bool) {
+        let current = &self.state.drawn;
+        let next = if forward {
+            self.drawing_history.redo(current)
+        } else {
+            self.drawing_history.undo(current)
+        };
+        if let Some(drawn) = next {
+            self.state.drawn = drawn;
+            self.use_drawing();
+        }
+    }
+
     /// Recompute what follows from `changes` (`live/mod.rs` knows what that is); the playback
     /// stays at the end of the episode when it was there.
-    fn refresh(&mut self, changes: Changes) {
+    pub(super) fn refresh(&mut self, changes: Changes) {
         self.update_live(|live, inputs| live.update(changes, inputs));
     }
 
     /// Run `update` on the derived data; when it says the live episode changed, keep the
     /// playback at the end if it was there, else where it was (within the new episode).
-    fn update_live(&mut self, update: impl FnOnce(&mut live::Live, Inputs<'_>) -> bool) {
+    pub(super) fn update_live(&mut self, update: impl FnOnce(&mut live::Live, Inputs<'_>) -> bool) {
         let was_at_end = self.ui.playback.step + 1 >= self.live.episode.steps.len();
         let inputs = Inputs {
             state: &self.state,
@@ -470,7 +486,7 @@ impl RewardStudioApp {
 
     /// Change the track-defining state; if the result does not load, keep everything as it
     /// was and say why.
-    fn change_state(&mut self, change: impl FnOnce(&mut State)) {
+    pub(super) fn change_state(&mut self, change: impl FnOnce(&mut State)) {
         self.change_state_with(change, None);
     }
 
@@ -490,70 +506,6 @@ impl RewardStudioApp {
                 self.refresh(Changes::TRACK);
             }
             Err(text) => self.show_error(text),
-        }
-    }
-
-    /// Take the Python host's answer for the live episode when it has come (the browser's
-    /// worker answers in a later frame, and its answer asks for that frame); look again every
-    /// [`crate::python::ANSWER_POLL`] meanwhile.
-    pub(super) fn advance_python(&mut self, ctx: &egui::Context) {
-        self.advance_tools(ctx);
-        if !self.live.is_scoring() {
-            return;
-        }
-        ctx.request_repaint_after(crate::python::ANSWER_POLL);
-        self.update_live(|live, inputs| live.poll_python(inputs));
-    }
-
-    /// Take the validator's verdict and the fixer's rewrite when they have come.
-    fn advance_tools(&mut self, ctx: &egui::Context) {
-        let code = &mut self.ui.code;
-        if let Some(check) = &mut code.pending_check {
-            ctx.request_repaint_after(crate::python::ANSWER_POLL);
-            if let Some(answer) = self.ui.tools.poll(check.lint) {
-                check.flake8 = Some(
-                    answer
-                        .map(|reply| reply.problems)
-                        .map_err(|f| f.to_string()),
-                );
-            }
-            if let Some(answer) = self.ui.tools.poll(check.validate) {
-                check.runtime = Some(answer.map(|reply| reply.results).map_err(|f| f.to_string()));
-            }
-            if let (Some(flake8), Some(runtime)) = (&check.flake8, &check.runtime) {
-                code.verdict = Some(crate::app::panels::code_panel::Verdict {
-                    rules: crate::export::rules::check(&check.code),
-                    code: check.code.clone(),
-                    flake8: flake8.clone(),
-                    runtime: runtime.clone(),
-                });
-                code.pending_check = None;
-            }
-        }
-        if let Some(id) = code.pending_fix {
-            ctx.request_repaint_after(crate::python::ANSWER_POLL);
-            if let Some(answer) = self.ui.tools.poll(id) {
-                code.pending_fix = None;
-                match answer {
-                    Ok(reply) => code.proposed_fix = reply.code,
-                    Err(failure) => self.show_error(format!("The fixer could not run: {failure}")),
-                }
-            }
-        }
-    }
-
-    /// Score a few of the trainer's candidates; show the new policy after each iteration.
-    pub(super) fn advance_training(&mut self, ctx: &egui::Context) {
-        let Some(run) = &mut self.live.training else {
-            return;
-        };
-        if !run.is_running() {
-            return;
-        }
-        ctx.request_repaint();
-        let sim = live::simulator(&self.live.track.track, &self.state);
-        if run.work(&sim, training::WORK_PER_FRAME_SECS) {
-            self.refresh(Changes::POLICY);
         }
     }
 
@@ -736,25 +688,6 @@ impl RewardStudioApp {
         self.advance_log_job();
     }
 
-    /// Read the next piece of the run being loaded; use it once it is read.
-    pub(super) fn advance_log_job(&mut self) {
-        let Some(job) = self.log_job.as_mut() else {
-            return;
-        };
-        let Some(result) = job.advance(log_job::BYTES_PER_FRAME) else {
-            return;
-        };
-        let file = job.file.clone();
-        self.log_job = None;
-        match result {
-            Ok(run) => self.use_run(file, run),
-            Err(e) if e.contains(crate::deepracer::archive::LIMIT_PHRASE) => self.show_error(
-                format!("{e}. Raise it with \"Unpack at most\" under the file buttons."),
-            ),
-            Err(e) => self.show_error(e),
-        }
-    }
-
     /// A read run: replay it on the built-in track it was recorded on (found by its track_len,
     /// else by its positions), with its action space; analyse it (the run window). The web
     /// build first fetches the tracks it may have been recorded on.
@@ -767,7 +700,7 @@ impl RewardStudioApp {
         self.use_run_now(file, run);
     }
 
-    fn use_run_now(&mut self, file: String, run: Run) {
+    pub(super) fn use_run_now(&mut self, file: String, run: Run) {
         let found = track_match::identify(&run.rows, run.facts.world_name.as_deref());
         let logged_m = run.rows.first().map_or(0.0, |r| r.track_len_m);
         let mut notes = Vec::new();

@@ -1,9 +1,9 @@
 //! [`Command`]: what the user asked for in a frame. Panels push commands; the app applies
 //! them after the frame, in one place (`apply.rs`).
 
-use crate::app::CompareMode;
-use crate::app::panels::plot_panel;
-use crate::app::{ActionFitSettings, DriverSettings};
+use crate::app::state::CompareMode;
+use crate::app::state::TraceKind;
+use crate::app::state::{ActionFitSettings, DriverSettings};
 use crate::deepracer::action_space::ActionSpace;
 use crate::reward::{Design, PythonSource};
 use crate::track::drawn::DrawnTrack;
@@ -67,7 +67,7 @@ pub enum Command {
     /// Fit the action space to the racing line's lap as these settings say, and use it.
     FitActionSpace(ActionFitSettings),
     SetShowExport(bool),
-    SetTraces(Vec<plot_panel::TraceKind>),
+    SetTraces(Vec<TraceKind>),
     /// Offer a text as a file (a browser download; a file in the working folder natively).
     Download {
         file: String,

@@ -66,6 +66,21 @@ impl<T: Clone> History<T> {
     pub fn can_redo(&self) -> bool {
         !self.redo.is_empty()
     }
+
+    /// What the Undo and Redo buttons show.
+    pub fn undo_state(&self) -> UndoState {
+        UndoState {
+            can_undo: self.can_undo(),
+            can_redo: self.can_redo(),
+        }
+    }
+}
+
+/// Whether there is a change to undo and one to redo.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct UndoState {
+    pub can_undo: bool,
+    pub can_redo: bool,
 }
 
 #[cfg(test)]

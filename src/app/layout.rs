@@ -2,46 +2,17 @@
 //! pushing the commands the user gave.
 
 use crate::app::canvas::{editor, track_view};
+use crate::app::command::Command;
 use crate::app::panels::{
-    code_offer, code_panel, compare, designer, driver_panel, export_panel, paper_view, playback,
-    plot_panel, run_view, side_panel, top_bar,
+    PanelContext, code_offer, code_panel, compare, designer, driver_panel, episode, export_panel,
+    paper_view, playback, plot_panel, run_view, side_panel, top_bar,
 };
-use crate::app::{Command, DriverKind, RewardStudioApp};
+use crate::app::state::DriverKind;
+use crate::app::studio::RewardStudioApp;
 
 impl RewardStudioApp {
     /// Lay out the whole UI and return what the user asked for.
     pub fn draw(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
-        self.ui.ctx = Some(ui.ctx().clone());
-        self.advance_downloads(ui.ctx());
-        if let Some(text) = self.ui.pending_copy.take() {
-            ui.ctx().copy_text(text);
-        }
-        // A run being read or analysed works in pieces for up to FRAME_WORK_SECS a frame: a
-        // slow frame (headless Chromium draws in software) then still moves it on apace.
-        let started = web_time::Instant::now();
-        let within_budget = || started.elapsed().as_secs_f64() < FRAME_WORK_SECS;
-        while self.log_job.is_some() && within_budget() {
-            self.advance_log_job();
-        }
-        self.advance_python(ui.ctx());
-        self.advance_training(ui.ctx());
-        let analysing = loop {
-            let going = self.live.run_analysis.advance(
-                self.log.as_ref(),
-                &self.live.track.track,
-                crate::app::live::run_analysis::ROWS_PER_FRAME,
-            );
-            // A Python host answers in a later frame: no use asking again in this one.
-            if !going || !within_budget() || self.live.run_analysis.is_waiting() {
-                break going;
-            }
-        };
-        if self.log_job.is_some() || (analysing && !self.live.run_analysis.is_waiting()) {
-            ui.ctx().request_repaint();
-        } else if analysing {
-            // Waiting on a Python host: its answer asks for the frame.
-            ui.ctx().request_repaint_after(crate::python::ANSWER_POLL);
-        }
         let mut commands = Vec::new();
         let job = self
             .log_job
@@ -146,6 +117,14 @@ impl RewardStudioApp {
     /// The left panel: the track and its facts (or the editor's panel), the comparison, the
     /// designer.
     fn left_panel(&mut self, ui: &mut egui::Ui, commands: &mut Vec<Command>) {
+        let reveal_compare = std::mem::take(&mut self.ui.reveal_compare);
+        let cx = PanelContext {
+            state: &self.state,
+            live: &self.live,
+            log: self.log.as_ref(),
+            loaded_policy: self.loaded_policy.as_ref().map(|(file, _)| file.as_str()),
+            undo: self.history.undo_state(),
+        };
         egui::Panel::left("designer")
             .resizable(true)
             .default_size(300.0)
@@ -163,10 +142,7 @@ impl RewardStudioApp {
                                 status: &self.live.drawing,
                             },
                             &mut self.ui.editor,
-                            &editor::UndoState {
-                                can_undo: self.drawing_history.can_undo(),
-                                can_redo: self.drawing_history.can_redo(),
-                            },
+                            &self.drawing_history.undo_state(),
                             (
                                 self.state.view.show_racing_line,
                                 // A drawing that is no track has no line: the last one
@@ -180,47 +156,20 @@ impl RewardStudioApp {
                             commands,
                         );
                     } else {
-                        side_panel::show(ui, &self.state, &self.live.track, commands);
+                        side_panel::show(ui, &cx, commands);
                     }
                     ui.separator();
                     egui::CollapsingHeader::new("Compare A/B")
                         .default_open(self.state.pinned.is_some())
-                        .open(std::mem::take(&mut self.ui.reveal_compare).then_some(true))
-                        .show(ui, |ui| {
-                            compare::section(
-                                ui,
-                                self.state.reward_a().as_ref(),
-                                &self.state.reward(),
-                                self.state.compare_mode,
-                                self.state.trail_by_difference,
-                                self.live
-                                    .comparison
-                                    .as_ref()
-                                    .map(|c| (c.a(self.state.compare_mode), &self.live.episode)),
-                                commands,
-                            );
-                        });
+                        .open(reveal_compare.then_some(true))
+                        .show(ui, |ui| compare::section(ui, &cx, commands));
                     ui.separator();
-                    designer::show(
-                        ui,
-                        &self.state,
-                        &self.live.episode,
-                        &driver_panel::DriverContext {
-                            log: self.log.as_ref(),
-                            training: self.live.training.as_ref(),
-                            loaded_policy: self.loaded_policy.as_ref().map(|(f, _)| f.as_str()),
-                            fitted: self
-                                .live
-                                .fitted_actions
-                                .as_ref()
-                                .filter(|fit| fit.space == self.state.action_space),
-                        },
-                        &designer::UndoState {
-                            can_undo: self.history.can_undo(),
-                            can_redo: self.history.can_redo(),
-                        },
-                        commands,
-                    );
+                    designer::show(ui, &cx, commands);
+                    ui.separator();
+                    ui.heading("Driver");
+                    driver_panel::show(ui, &cx, commands);
+                    ui.separator();
+                    episode::stats(ui, &self.live.episode);
                 });
             });
     }
@@ -360,9 +309,6 @@ impl RewardStudioApp {
             .inner
     }
 }
-
-/// How long a frame works on reading or analysing a run before it draws.
-pub const FRAME_WORK_SECS: f64 = 0.04;
 
 /// While a drag changes the drawing, the editor's racing line is computed at most this often…
 pub const EDITOR_LINE_REFRESH_SECS: f64 = 0.3;

@@ -12,6 +12,10 @@ use crate::track::source::TrackSource;
 use crate::train::Algorithm;
 use crate::train::ppo::Hyperparameters;
 
+/// The app's name: the window's title, and natively where eframe keeps its save
+/// ([`eframe::storage_dir`]).
+pub const APP_NAME: &str = "Reward Studio";
+
 /// The key of the saved state in eframe's storage (the browser's local storage).
 pub const STORAGE_KEY: &str = "reward-studio-state";
 

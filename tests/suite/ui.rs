@@ -12,6 +12,7 @@ fn harness(state: State) -> Harness<'static, RewardStudioApp> {
         .with_size(egui::vec2(1280.0, 800.0))
         .build_ui_state(
             |ui, app: &mut RewardStudioApp| {
+                app.work(ui.ctx());
                 for command in app.draw(ui) {
                     app.apply(command);
                 }
@@ -681,6 +682,7 @@ fn the_default_layout_fits_1280_by_720() {
         .with_size(egui::vec2(1280.0, 720.0))
         .build_ui_state(
             |ui, app: &mut RewardStudioApp| {
+                app.work(ui.ctx());
                 for command in app.draw(ui) {
                     app.apply(command);
                 }

@@ -7,7 +7,8 @@ use egui::{Color32, Rect, Sense, Stroke, pos2, vec2};
 use glam::DVec2;
 
 use super::track_view::{self, Palette, ScreenFromWorld, TrackViewState};
-use crate::app::Command;
+use crate::app::command::Command;
+use crate::app::history::UndoState;
 pub use crate::app::live::drawing::{DrawingStatus, file_name};
 use crate::app::live::racing_line::LiveRacingLine;
 use crate::track::Track;
@@ -67,12 +68,6 @@ pub struct EditorUi {
     pub selected: Option<usize>,
     /// The point being dragged.
     pub dragging: Option<usize>,
-}
-
-/// Undo and redo availability of the drawing.
-pub struct UndoState {
-    pub can_undo: bool,
-    pub can_redo: bool,
 }
 
 /// The drawing and what the editor knows of it.

@@ -281,7 +281,7 @@ pub fn store(storage: &mut dyn eframe::Storage, key: &str, text: &str) -> Result
     #[cfg(not(target_arch = "wasm32"))]
     {
         storage.set_string(key, text.to_owned());
-        let folder = eframe::storage_dir(crate::app::APP_NAME)
+        let folder = eframe::storage_dir(crate::app::state::APP_NAME)
             .ok_or("there is no folder for the app's data on this system")?;
         let probe = folder.join(".reward-studio-save-check");
         std::fs::create_dir_all(&folder)

@@ -5,7 +5,7 @@
 
 use std::collections::VecDeque;
 
-use crate::app::Command;
+use crate::app::command::Command;
 use crate::deepracer::run::Run;
 use crate::track::catalog::Entry;
 use crate::track::source::TrackSource;

@@ -1,6 +1,6 @@
 //! A's episodes while a design is pinned.
 
-use crate::app::CompareMode;
+use crate::app::state::CompareMode;
 use crate::sim::Episode;
 
 /// A's episodes.

@@ -28,9 +28,9 @@ pub use comparison::Comparison;
 pub use python::LivePython;
 pub use training::TrainingRun;
 
-use crate::app::CompareMode;
 use crate::app::io::log_job::LoadedLog;
-use crate::app::{DriverKind, State};
+use crate::app::state::CompareMode;
+use crate::app::state::{DriverKind, State};
 use crate::deepracer::action_space::ActionSpace;
 use crate::drivers::EpisodeSource;
 use crate::export::{ExportError, ExportLine, export_python_with_line};

@@ -6,7 +6,7 @@
 
 use std::sync::Arc;
 
-use crate::app::{DriverKind, State};
+use crate::app::state::{DriverKind, State};
 use crate::deepracer::MIN_SPEED_MPS;
 use crate::drivers::racing_line::{LineActions, line_action_space};
 use crate::raceline::{self, CarLimits, LineMethod, LineSettings, Plan, RacingLine};

@@ -5,7 +5,7 @@
 //! while it learns. The panel that shows it is `panels/training.rs`.
 
 use crate::analysis::lesson::{Lesson, lesson};
-use crate::app::DriverSettings;
+use crate::app::state::DriverSettings;
 use crate::policy::Policy;
 use crate::sim::{Episode, Simulator};
 use crate::train::ppo::PpoSettings;

@@ -2,8 +2,8 @@
 //! the export panel colours it, where it would run, and Run it / Don't run it. The rest of
 //! the window waits behind it.
 
-use crate::app::Command;
 use crate::app::code_offer::{CodeOffer, WHAT_IT_MAY_DO, WHERE_IT_RUNS};
+use crate::app::command::Command;
 use crate::reward::PythonSource;
 
 /// The prompt, while an offer waits; `current` is the user's Python file (kept on No).

@@ -3,7 +3,7 @@
 //! exception, its line, the traceback, the step and that call's params — when the reward
 //! stopped the run.
 
-use crate::app::Command;
+use crate::app::command::Command;
 use crate::app::live::LivePython;
 use crate::app::panels::export_panel::highlight_marked;
 use crate::reward::{PythonSource, RewardFailure};

@@ -3,20 +3,21 @@
 //! with differences and, between two designs, a list of the parameters that differ.
 
 use crate::analysis::comparison::{changed_parameters, rows};
-use crate::app::{Command, CompareMode};
-use crate::reward::RewardSource;
-use crate::sim::Episode;
+use crate::app::command::Command;
+use crate::app::panels::PanelContext;
+use crate::app::state::CompareMode;
 
-/// The comparison section of the designer panel.
-pub fn section(
-    ui: &mut egui::Ui,
-    pinned: Option<&RewardSource>,
-    live: &RewardSource,
-    mode: CompareMode,
-    trail_by_difference: bool,
-    episodes: Option<(&Episode, &Episode)>,
-    commands: &mut Vec<Command>,
-) {
+/// The comparison section of the left panel.
+pub fn section(ui: &mut egui::Ui, cx: &PanelContext<'_>, commands: &mut Vec<Command>) {
+    let state = cx.state;
+    let (pinned, live) = (state.reward_a(), &state.reward());
+    let (mode, trail_by_difference) = (state.compare_mode, state.trail_by_difference);
+    let episodes = cx
+        .live
+        .comparison
+        .as_ref()
+        .map(|c| (c.a(mode), &cx.live.episode));
+    let pinned = pinned.as_ref();
     ui.horizontal(|ui| {
         if ui
             .button(if pinned.is_some() {

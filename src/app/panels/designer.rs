@@ -2,7 +2,9 @@
 //! parameters (sliders with typed entry, each tooltip giving the formula, the units and the
 //! range), the driver, and the live episode's statistics.
 
-use crate::app::{Command, State};
+use crate::app::command::Command;
+use crate::app::panels::PanelContext;
+use crate::app::state::State;
 use crate::raceline::LineMethod;
 use crate::reward::design::{
     CurveWeightingMode, EpsilonMode, GammaMode, HeadingShape, Knob, LineDistanceShape,
@@ -10,22 +12,10 @@ use crate::reward::design::{
 };
 use crate::reward::presets;
 use crate::reward::{Design, Term};
-use crate::sim::Episode;
 
-/// Whether there is a design change to undo and one to redo.
-pub struct UndoState {
-    pub can_undo: bool,
-    pub can_redo: bool,
-}
-
-pub fn show(
-    ui: &mut egui::Ui,
-    state: &State,
-    episode: &Episode,
-    drivers: &super::driver_panel::DriverContext<'_>,
-    undo: &UndoState,
-    commands: &mut Vec<Command>,
-) {
+/// The reward section: Undo and Redo, what pays the car, and the design's controls.
+pub fn show(ui: &mut egui::Ui, cx: &PanelContext<'_>, commands: &mut Vec<Command>) {
+    let (state, undo) = (cx.state, cx.undo);
     ui.horizontal(|ui| {
         ui.heading("Reward");
         if ui
@@ -64,11 +54,6 @@ pub fn show(
             });
         }
     }
-    ui.separator();
-    ui.heading("Driver");
-    super::driver_panel::show(ui, state, drivers, commands);
-    ui.separator();
-    episode_stats(ui, episode);
 }
 
 /// Which reward pays the car: the design, or the user's own Python file.
@@ -578,36 +563,4 @@ fn racing_line_controls(ui: &mut egui::Ui, d: &mut Design) {
         knob(ui, d, &knobs::PACE_FINISH_BONUS_PER_STEP);
     });
     ui.separator();
-}
-
-fn episode_stats(ui: &mut egui::Ui, episode: &Episode) {
-    let m = episode.metrics();
-    ui.heading("Episode");
-    egui::Grid::new("episode_stats")
-        .num_columns(2)
-        .striped(true)
-        .show(ui, |ui| {
-            let mut row = |name: &str, value: String| {
-                ui.label(name);
-                ui.label(value);
-                ui.end_row();
-            };
-            row("Status", m.status.label().to_owned());
-            row(
-                "Lap time",
-                m.lap_time_secs
-                    .map_or_else(|| "no lap".to_owned(), |t| format!("{t:.2} s")),
-            );
-            row("Completion", format!("{:.1} %", m.completion_pct));
-            row("Steps", m.steps.to_string());
-            row("Off-track excursions", m.off_track_count.to_string());
-            row(
-                "Mean |Δsteering|",
-                format!("{:.2}°", m.mean_abs_steering_change_deg),
-            );
-            row("Cross-track RMS", format!("{:.3} m", m.cross_track_rms_m));
-            row("Mean speed", format!("{:.2} m/s", m.mean_speed_mps));
-            row("Total reward", format!("{:.3}", m.total_reward));
-            row("Mean reward", format!("{:.4}", m.mean_reward));
-        });
 }

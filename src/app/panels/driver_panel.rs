@@ -1,9 +1,10 @@
 //! Who drives the live episode (pure pursuit, greedy, a replayed log) and the action space it
 //! drives with, with `model_metadata.json` save (load by dropping the file).
 
-use crate::app::{
-    ActionFitSettings, Command, DriverKind, DriverSettings, LoadedLog, SpeedPlanKind, State,
-};
+use crate::app::command::Command;
+use crate::app::io::log_job::LoadedLog;
+use crate::app::panels::PanelContext;
+use crate::app::state::{ActionFitSettings, DriverKind, DriverSettings, SpeedPlanKind};
 use crate::deepracer::action_fit::{COVER_SPEED_MPS, COVER_STEERING_DEG};
 use crate::deepracer::action_space::{
     Action, ActionSpace, Interval, MAX_DISCRETE_ACTIONS, MIN_DISCRETE_ACTIONS, ModelMetadata,
@@ -11,30 +12,17 @@ use crate::deepracer::action_space::{
 use crate::deepracer::{MAX_SPEED_MPS, MAX_STEERING_DEG, MIN_SPEED_MPS};
 use crate::drivers::racing_line::LineActions;
 use crate::sim::{EpisodeSummary, Status};
-
-/// What the drivers other than pure pursuit and greedy run on.
-pub struct DriverContext<'a> {
-    pub log: Option<&'a LoadedLog>,
-    pub training: Option<&'a crate::app::live::TrainingRun>,
-    /// The file name of the loaded policy.
-    pub loaded_policy: Option<&'a str>,
-    /// The fit to the racing line that made the action space in use, if one did.
-    pub fitted: Option<&'a LineActions>,
-}
-
-pub fn show(
-    ui: &mut egui::Ui,
-    state: &State,
-    context: &DriverContext<'_>,
-    commands: &mut Vec<Command>,
-) {
+/// The driver section: who drives, the trainer when it is the trained policy, and the action
+/// space.
+pub fn show(ui: &mut egui::Ui, cx: &PanelContext<'_>, commands: &mut Vec<Command>) {
+    let state = cx.state;
     let mut driver = state.driver.clone();
-    driver_controls(ui, &mut driver, context.log, context.loaded_policy);
+    driver_controls(ui, &mut driver, cx.log, cx.loaded_policy);
     if driver != state.driver {
         commands.push(Command::SetDriver(driver));
     }
     if state.driver.kind == DriverKind::Trained {
-        super::training::show(ui, context.training, commands);
+        super::training::show(ui, cx.live.training.as_ref(), commands);
     }
     ui.add_space(4.0);
     egui::CollapsingHeader::new("Action space")
@@ -42,7 +30,7 @@ pub fn show(
         .default_open(false)
         .show(ui, |ui| {
             let mut space = state.action_space.clone();
-            let usage = context.fitted.map(|fit| fit.usage.as_slice());
+            let usage = cx.fitted().map(|fit| fit.usage.as_slice());
             action_space_editor(ui, &mut space, usage);
             if space != state.action_space {
                 match space.validate() {
@@ -55,7 +43,7 @@ pub fn show(
             metadata_button(ui, &state.action_space, commands);
             ui.separator();
             fit_controls(ui, &state.action_fit, commands);
-            if let Some(fitted) = context.fitted {
+            if let Some(fitted) = cx.fitted() {
                 fit_report(ui, fitted);
             }
         });
@@ -174,6 +162,19 @@ fn driver_controls(
     log: Option<&LoadedLog>,
     loaded_policy: Option<&str>,
 ) {
+    driver_picker(ui, driver);
+    match driver.kind {
+        DriverKind::PurePursuit => pure_pursuit_controls(ui, driver),
+        DriverKind::RacingLine => racing_line_controls(ui, driver),
+        DriverKind::Greedy => greedy_controls(ui, driver),
+        DriverKind::Trained => super::training::trainer_controls(ui, driver),
+        DriverKind::LoadedPolicy => loaded_policy_note(ui, loaded_policy),
+        DriverKind::Replay => replay_controls(ui, driver, log),
+    }
+}
+
+/// Who drives: one button per driver, each with what it does.
+fn driver_picker(ui: &mut egui::Ui, driver: &mut DriverSettings) {
     ui.horizontal_wrapped(|ui| {
         for (kind, label, hint) in [
             (
@@ -216,142 +217,145 @@ fn driver_controls(
                 .on_hover_text(hint);
         }
     });
-    match driver.kind {
-        DriverKind::PurePursuit => {
+}
+
+/// Pure pursuit on the centre line: its look-ahead and its speed plan.
+fn pure_pursuit_controls(ui: &mut egui::Ui, driver: &mut DriverSettings) {
+    ui.add(
+        egui::Slider::new(&mut driver.lookahead_m, 0.1..=2.0)
+            .text("Look-ahead")
+            .suffix(" m"),
+    )
+    .on_hover_text(
+        "Pure pursuit steers at the centre-line point this far ahead of the rear axle: \
+             δ = atan(2·L·sin α / look-ahead) (m)",
+    );
+    egui::ComboBox::from_label("Speed plan")
+        .selected_text(match driver.speed_plan {
+            SpeedPlanKind::Curvature => "From curvature",
+            SpeedPlanKind::Constant => "Constant",
+        })
+        .show_ui(ui, |ui| {
+            ui.selectable_value(
+                &mut driver.speed_plan,
+                SpeedPlanKind::Curvature,
+                "From curvature",
+            );
+            ui.selectable_value(&mut driver.speed_plan, SpeedPlanKind::Constant, "Constant");
+        });
+    match driver.speed_plan {
+        SpeedPlanKind::Curvature => {
             ui.add(
-                egui::Slider::new(&mut driver.lookahead_m, 0.1..=2.0)
-                    .text("Look-ahead")
-                    .suffix(" m"),
+                egui::Slider::new(&mut driver.max_lateral_accel_mps2, 0.2..=6.0)
+                    .text("Corner grip plan")
+                    .suffix(" m/s²"),
             )
             .on_hover_text(
-                "Pure pursuit steers at the centre-line point this far ahead of the rear axle: \
-                 δ = atan(2·L·sin α / look-ahead) (m)",
+                "v = min(v_max, √(a_lat / κ_max)), κ_max the sharpest curvature of the \
+                     next metre; v_max the action space's top speed (m/s²)",
             );
-            egui::ComboBox::from_label("Speed plan")
-                .selected_text(match driver.speed_plan {
-                    SpeedPlanKind::Curvature => "From curvature",
-                    SpeedPlanKind::Constant => "Constant",
-                })
+        }
+        SpeedPlanKind::Constant => {
+            ui.add(
+                egui::Slider::new(
+                    &mut driver.constant_speed_mps,
+                    MIN_SPEED_MPS..=MAX_SPEED_MPS,
+                )
+                .text("Speed")
+                .suffix(" m/s"),
+            )
+            .on_hover_text(
+                "The commanded speed at every step, mapped onto the action space \
+                     (nearest discrete action, or clipped to the range) (m/s)",
+            );
+        }
+    }
+}
+
+/// The racing-line driver: its look-ahead and the share of the grip it corners at.
+fn racing_line_controls(ui: &mut egui::Ui, driver: &mut DriverSettings) {
+    ui.add(
+        egui::Slider::new(&mut driver.racing_line_lookahead_m, 0.1..=1.5)
+            .text("Look-ahead")
+            .suffix(" m"),
+    )
+    .on_hover_text(
+        "Steers at the racing-line point this far ahead of the rear axle: \
+             δ = atan(2·L·sin α / look-ahead) (m)",
+    );
+    ui.add(
+        egui::Slider::new(&mut driver.racing_line_grip_share, 0.2..=1.0)
+            .text("Corner grip share")
+            .fixed_decimals(2),
+    )
+    .on_hover_text(
+        "Corners at this share of the car's grip: v ≤ √(share · a_max / |κ|), a_max = \
+             2.3 m/s² fitted. The line's estimate uses all of it; with the car's 0.55 s \
+             steering lag pure pursuit needs about half to stay on the road (share, 0–1)",
+    );
+}
+
+/// The greedy driver's horizon.
+fn greedy_controls(ui: &mut egui::Ui, driver: &mut DriverSettings) {
+    ui.add(
+        egui::Slider::new(&mut driver.greedy_horizon_steps, 1..=10)
+            .text("Horizon")
+            .suffix(" steps"),
+    )
+    .on_hover_text(
+        "Each candidate action is held for this many steps and scored by the summed \
+             reward; the best one is taken (11 × 3 grid on a continuous space)",
+    );
+}
+
+/// Which policy file drives, or how to give one.
+fn loaded_policy_note(ui: &mut egui::Ui, loaded_policy: Option<&str>) {
+    match loaded_policy {
+        Some(file) => {
+            ui.label(format!("{file} drives (its own action head)."));
+        }
+        None => {
+            ui.label(
+                egui::RichText::new(
+                    "Drop a policy .json on the window (pure pursuit drives until then).",
+                )
+                .small(),
+            );
+        }
+    }
+}
+
+/// The replayed log and its episode, or how to give one.
+fn replay_controls(ui: &mut egui::Ui, driver: &mut DriverSettings, log: Option<&LoadedLog>) {
+    match log {
+        None => {
+            ui.label(
+                egui::RichText::new(
+                    "Drop a simtrace CSV or a robomaker log with SIM_TRACE_LOG lines on the \
+                     window: its episodes are replayed exactly and re-scored with this design.",
+                )
+                .small(),
+            );
+        }
+        Some(log) => {
+            ui.label(format!(
+                "{}: {} episodes, {} rows",
+                log.file,
+                log.episode_count(),
+                log.rows().len()
+            ));
+            let selected = driver
+                .replay_episode
+                .min(log.episode_count().saturating_sub(1));
+            egui::ComboBox::from_label("Log episode")
+                .selected_text(log.episode_label(selected))
+                .height(300.0)
                 .show_ui(ui, |ui| {
-                    ui.selectable_value(
-                        &mut driver.speed_plan,
-                        SpeedPlanKind::Curvature,
-                        "From curvature",
-                    );
-                    ui.selectable_value(
-                        &mut driver.speed_plan,
-                        SpeedPlanKind::Constant,
-                        "Constant",
-                    );
+                    for k in 0..log.episode_count() {
+                        ui.selectable_value(&mut driver.replay_episode, k, log.episode_label(k));
+                    }
                 });
-            match driver.speed_plan {
-                SpeedPlanKind::Curvature => {
-                    ui.add(
-                        egui::Slider::new(&mut driver.max_lateral_accel_mps2, 0.2..=6.0)
-                            .text("Corner grip plan")
-                            .suffix(" m/s²"),
-                    )
-                    .on_hover_text(
-                        "v = min(v_max, √(a_lat / κ_max)), κ_max the sharpest curvature of the \
-                         next metre; v_max the action space's top speed (m/s²)",
-                    );
-                }
-                SpeedPlanKind::Constant => {
-                    ui.add(
-                        egui::Slider::new(
-                            &mut driver.constant_speed_mps,
-                            MIN_SPEED_MPS..=MAX_SPEED_MPS,
-                        )
-                        .text("Speed")
-                        .suffix(" m/s"),
-                    )
-                    .on_hover_text(
-                        "The commanded speed at every step, mapped onto the action space \
-                         (nearest discrete action, or clipped to the range) (m/s)",
-                    );
-                }
-            }
         }
-        DriverKind::RacingLine => {
-            ui.add(
-                egui::Slider::new(&mut driver.racing_line_lookahead_m, 0.1..=1.5)
-                    .text("Look-ahead")
-                    .suffix(" m"),
-            )
-            .on_hover_text(
-                "Steers at the racing-line point this far ahead of the rear axle: \
-                 δ = atan(2·L·sin α / look-ahead) (m)",
-            );
-            ui.add(
-                egui::Slider::new(&mut driver.racing_line_grip_share, 0.2..=1.0)
-                    .text("Corner grip share")
-                    .fixed_decimals(2),
-            )
-            .on_hover_text(
-                "Corners at this share of the car's grip: v ≤ √(share · a_max / |κ|), a_max = \
-                 2.3 m/s² fitted. The line's estimate uses all of it; with the car's 0.55 s \
-                 steering lag pure pursuit needs about half to stay on the road (share, 0–1)",
-            );
-        }
-        DriverKind::Greedy => {
-            ui.add(
-                egui::Slider::new(&mut driver.greedy_horizon_steps, 1..=10)
-                    .text("Horizon")
-                    .suffix(" steps"),
-            )
-            .on_hover_text(
-                "Each candidate action is held for this many steps and scored by the summed \
-                 reward; the best one is taken (11 × 3 grid on a continuous space)",
-            );
-        }
-        DriverKind::Trained => super::training::trainer_controls(ui, driver),
-        DriverKind::LoadedPolicy => match loaded_policy {
-            Some(file) => {
-                ui.label(format!("{file} drives (its own action head)."));
-            }
-            None => {
-                ui.label(
-                    egui::RichText::new(
-                        "Drop a policy .json on the window (pure pursuit drives until then).",
-                    )
-                    .small(),
-                );
-            }
-        },
-        DriverKind::Replay => match log {
-            None => {
-                ui.label(
-                    egui::RichText::new(
-                        "Drop a simtrace CSV or a robomaker log with SIM_TRACE_LOG lines on the \
-                         window: its episodes are replayed exactly and re-scored with this design.",
-                    )
-                    .small(),
-                );
-            }
-            Some(log) => {
-                ui.label(format!(
-                    "{}: {} episodes, {} rows",
-                    log.file,
-                    log.episode_count(),
-                    log.rows().len()
-                ));
-                let selected = driver
-                    .replay_episode
-                    .min(log.episode_count().saturating_sub(1));
-                egui::ComboBox::from_label("Log episode")
-                    .selected_text(log.episode_label(selected))
-                    .height(300.0)
-                    .show_ui(ui, |ui| {
-                        for k in 0..log.episode_count() {
-                            ui.selectable_value(
-                                &mut driver.replay_episode,
-                                k,
-                                log.episode_label(k),
-                            );
-                        }
-                    });
-            }
-        },
     }
 }
 

@@ -4,7 +4,7 @@
 use egui::text::{LayoutJob, TextFormat};
 use egui::{Color32, FontId};
 
-use crate::app::Command;
+use crate::app::command::Command;
 use crate::app::live::ExportPreview;
 use crate::export::rules;
 

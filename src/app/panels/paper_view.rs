@@ -4,7 +4,8 @@
 use egui_plot::{Legend, Line, Plot, Points};
 
 use crate::analysis::figures::{self, Figure, FigureKind, FigureSettings};
-use crate::app::{Command, LoadedTrack};
+use crate::app::command::Command;
+use crate::app::live::LoadedTrack;
 use crate::reward::Design;
 use crate::sim::Episode;
 

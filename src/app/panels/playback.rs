@@ -1,7 +1,7 @@
 //! Playing the live episode back: play/pause, single steps, scrubbing, speed, keyboard
 //! shortcuts and their help overlay.
 
-use crate::app::Command;
+use crate::app::command::Command;
 use crate::deepracer::STEP_SECS;
 
 /// Where playback is (not persisted: a reload starts at the end of the lap).

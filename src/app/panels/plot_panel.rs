@@ -5,8 +5,9 @@
 
 use egui_plot::{Legend, Line, Plot, VLine};
 
+use crate::app::command::Command;
+use crate::app::live::LoadedTrack;
 use crate::app::live::racing_line::{LinePoint, LiveRacingLine};
-use crate::app::{Command, LoadedTrack};
 use crate::reward::Term;
 use crate::sim::{Episode, TraceStep};
 

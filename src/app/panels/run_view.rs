@@ -5,7 +5,9 @@
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
 use crate::analysis::run::{HeatLayer, RunAnalysis, iterations_csv, number_or_dash as cell};
-use crate::app::{Command, DriverSettings, LoadedLog};
+use crate::app::command::Command;
+use crate::app::io::log_job::LoadedLog;
+use crate::app::state::DriverSettings;
 use crate::deepracer::action_space::ActionSpace;
 use crate::deepracer::run::Phase;
 use crate::deepracer::run::track_match::MatchedBy;
@@ -455,7 +457,7 @@ fn episodes(
                     .clicked()
                 {
                     commands.push(Command::SetDriver(DriverSettings {
-                        kind: crate::app::DriverKind::Replay,
+                        kind: crate::app::state::DriverKind::Replay,
                         replay_episode: e.index,
                         ..view.driver.clone()
                     }));

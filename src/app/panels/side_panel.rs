@@ -1,9 +1,14 @@
 //! The designer panel on the left. For now: the track picker and the facts of the track in use.
 
-use crate::app::{Command, LoadedTrack, State};
+use crate::app::command::Command;
+use crate::app::live::LoadedTrack;
+use crate::app::panels::PanelContext;
+use crate::app::state::State;
 use crate::track::catalog;
 
-pub fn show(ui: &mut egui::Ui, state: &State, track: &LoadedTrack, commands: &mut Vec<Command>) {
+/// The track section: the picker, the track's facts and options, its official description.
+pub fn show(ui: &mut egui::Ui, cx: &PanelContext<'_>, commands: &mut Vec<Command>) {
+    let (state, track) = (cx.state, &cx.live.track);
     ui.add_space(4.0);
     track_picker(ui, state, track, commands);
     ui.add_space(6.0);

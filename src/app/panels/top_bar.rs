@@ -1,7 +1,9 @@
 //! The bar across the top: the app's name, messages, the log being read, the editor, the
 //! paper view, the share link and the theme.
 
-use crate::app::{Command, Message, State};
+use crate::app::command::Command;
+use crate::app::message::Message;
+use crate::app::state::State;
 
 pub fn top_bar(
     ui: &mut egui::Ui,

@@ -4,9 +4,9 @@
 
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
-use crate::app::Command;
-use crate::app::DriverSettings;
+use crate::app::command::Command;
 use crate::app::live::TrainingRun;
+use crate::app::state::DriverSettings;
 use crate::train::Algorithm;
 use crate::train::ppo::{Hyperparameters, LossType};
 
