@@ -217,13 +217,7 @@ impl RewardStudioApp {
 
     /// Undo (`forward` false) or redo a design change.
     fn step_design(&mut self, forward: bool) {
-        let current = &self.state.design;
-        let next = if forward {
-            self.history.redo(current)
-        } else {
-            self.history.undo(current)
-        };
-        if let Some(design) = next {
+        if let Some(design) = self.history.step(forward, &self.state.design) {
             self.state.design = design;
             self.refresh(Changes::DESIGN);
         }
@@ -319,13 +313,7 @@ impl RewardStudioApp {
 
     /// Undo (`forward` false) or redo a change of the drawing.
     fn step_drawing(&mut self, forward: bool) {
-        let current = &self.state.drawn;
-        let next = if forward {
-            self.drawing_history.redo(current)
-        } else {
-            self.drawing_history.undo(current)
-        };
-        if let Some(drawn) = next {
+        if let Some(drawn) = self.drawing_history.step(forward, &self.state.drawn) {
             self.state.drawn = drawn;
             self.use_drawing();
         }

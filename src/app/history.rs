@@ -59,6 +59,15 @@ impl<T: Clone> History<T> {
         Some(next)
     }
 
+    /// [`Self::redo`] when `forward`, else [`Self::undo`].
+    pub fn step(&mut self, forward: bool, current: &T) -> Option<T> {
+        if forward {
+            self.redo(current)
+        } else {
+            self.undo(current)
+        }
+    }
+
     pub fn can_undo(&self) -> bool {
         !self.undo.is_empty()
     }

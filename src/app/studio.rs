@@ -90,7 +90,7 @@ impl RewardStudioApp {
         // The web build carries cut-down fonts and lets the browser draw the rest
         // (`fonts.rs`); the desktop keeps egui's whole ones.
         #[cfg(target_arch = "wasm32")]
-        cc.egui_ctx.set_fonts(fonts::definitions());
+        cc.egui_ctx.set_fonts(crate::app::fonts::definitions());
         // The Python hosts' answers ask for the frame that takes them.
         crate::python::on_answer({
             let ctx = cc.egui_ctx.clone();

@@ -1459,23 +1459,29 @@ fn ron_saves_read_through_json_as_ron_reads_them() {
     }
 }
 
+/// An app started from `saved`, which does not restore: it says so in an error containing
+/// `says`, and starts from the defaults.
+fn restore_fails(saved: &str, says: &str) -> (RewardStudioApp, MemoryStorage) {
+    let storage = MemoryStorage([("reward-studio-state".to_owned(), saved.to_owned())].into());
+    let app = RewardStudioApp::from_storage(Some(&storage));
+    let message = app.message().expect("a message");
+    assert!(
+        message.is_error && message.text.contains(says),
+        "{message:?}"
+    );
+    assert_eq!(app.state(), &State::default());
+    (app, storage)
+}
+
 /// A save of a later format than this version writes is not read as if it were today's: its
 /// fields may mean something else. It is kept aside as an unreadable save is.
 #[test]
 fn a_save_from_a_newer_version_is_kept_aside_and_not_read() {
     let saved = r#"{"save_format": 4, "track": {"kind": "builtin", "stem": "2022_april_open_cw"}}"#;
-    let mut storage = MemoryStorage([("reward-studio-state".to_owned(), saved.to_owned())].into());
-    let mut app = RewardStudioApp::from_storage(Some(&storage));
-    let message = app.message().expect("a message").clone();
-    assert!(message.is_error, "{message:?}");
-    assert!(
-        message
-            .text
-            .contains("saved by a newer Reward Studio (save format 4; this version reads up to 3)"),
-        "{}",
-        message.text
+    let (mut app, mut storage) = restore_fails(
+        saved,
+        "saved by a newer Reward Studio (save format 4; this version reads up to 3)",
     );
-    assert_eq!(app.state(), &State::default());
     eframe::App::save(&mut app, &mut storage);
     assert_eq!(storage.0["reward-studio-state-unreadable"], saved);
     // A save without the field (format 2, Reward Studio 0.4) reads, and is written as format 3.
@@ -1497,19 +1503,8 @@ fn a_saved_session_that_does_not_read_says_so_and_starts_fresh() {
         "(track: Builtin(stem: 7))",
         r#"{"track": {"Builtin": {"stem": 7}}}"#,
     ] {
-        let mut storage =
-            MemoryStorage([("reward-studio-state".to_owned(), saved.to_owned())].into());
-        let mut app = RewardStudioApp::from_storage(Some(&storage));
+        let (mut app, mut storage) = restore_fails(saved, "Could not restore the saved session (");
         let message = app.message().expect("a message").clone();
-        assert!(message.is_error, "{message:?}");
-        assert!(
-            message
-                .text
-                .starts_with("Could not restore the saved session ("),
-            "{}",
-            message.text
-        );
-        assert_eq!(app.state(), &State::default());
         // It can be downloaded from the message, and the next save keeps it aside before it
         // saves the fresh state.
         assert_eq!(
@@ -2342,4 +2337,83 @@ fn the_unpack_limit_is_a_setting_and_its_error_says_where() {
     let message = harness.state().message().unwrap().text.clone();
     assert!(!message.contains("would unpack"), "{message}");
     assert!(message.contains("no readable step rows"), "{message}");
+}
+
+/// `tests/data/saved-state-87afc73.json` and `links-87afc73.txt` were written by the app at
+/// `87afc73` (before the rooms of 0.5.0 moved): Ace Speedway reversed, the paper design with
+/// k = 0.08/° and A pinned at 0.01/°, the greedy driver, a 5 × 2 discrete action space, the
+/// user's `mine.py` kept beside the design, the export open; then links of the design, of
+/// `mine.py` and of a drawn pentagon. This version restores the state and opens each link to
+/// the same state.
+#[test]
+fn a_state_saved_and_links_made_before_the_rooms_moved_open_the_same() {
+    use reward_studio::app::{Command, DriverKind};
+    use reward_studio::deepracer::action_space::ActionSpace;
+    let saved = include_str!("../data/saved-state-87afc73.json");
+    let storage = MemoryStorage([("reward-studio-state".to_owned(), saved.to_owned())].into());
+    let app = RewardStudioApp::from_storage(Some(&storage));
+    assert!(app.message().is_none(), "{:?}", app.message());
+    let state = app.state();
+    let space = ActionSpace::discrete_grid(30.0, 5, 3.0, 2);
+    assert_eq!(state.track, TrackSource::builtin("2022_april_open_cw"));
+    assert!(state.reverse && state.show_export && !state.use_python);
+    assert_eq!(state.design.steering.k_per_deg, 0.08);
+    assert_eq!(
+        state.pinned.as_ref().map(|a| a.steering.k_per_deg),
+        Some(0.01)
+    );
+    assert_eq!(state.driver.kind, DriverKind::Greedy);
+    assert_eq!(state.driver.lookahead_m, 0.7);
+    assert_eq!(state.action_space, space);
+    let python = state.python.as_ref().expect("mine.py kept");
+    assert_eq!(python.file_name, "mine.py");
+    assert_eq!(
+        python.code,
+        "def reward_function(params):\n    return float(params['speed'])\n"
+    );
+    assert_eq!(app.track().id, "2022_april_open_cw");
+    // Saved again, it reads back to the same state.
+    let mut again = MemoryStorage(Default::default());
+    let mut app = app;
+    eframe::App::save(&mut app, &mut again);
+    assert_eq!(
+        RewardStudioApp::from_storage(Some(&again)).state(),
+        app.state()
+    );
+
+    let links: Vec<&str> = include_str!("../data/links-87afc73.txt").lines().collect();
+    assert_eq!(links.len(), 3);
+    let opened = |link: &str| {
+        let mut app = RewardStudioApp::with_state(State::default());
+        app.apply(Command::OpenLink(link.to_owned()));
+        assert!(
+            app.message().is_none_or(|m| !m.is_error),
+            "{link}: {:?}",
+            app.message()
+        );
+        app
+    };
+    let design = opened(links[0]);
+    assert_eq!(
+        design.state().track,
+        TrackSource::builtin("2022_april_open_cw")
+    );
+    assert_eq!(design.state().design.steering.k_per_deg, 0.08);
+    assert_eq!(design.state().action_space, space);
+    assert!(!design.state().use_python);
+    // The link's Python waits for a yes, then pays the car.
+    let mut python = opened(links[1]);
+    assert_eq!(
+        python.code_offer().map(|offer| &offer.source.code[..]),
+        Some("def reward_function(params):\n    return float(params['speed'])\n")
+    );
+    python.apply(Command::AnswerCodeOffer(true));
+    assert!(python.state().use_python);
+    assert_eq!(python.state().action_space, space);
+    let drawn = opened(links[2]);
+    assert_eq!(
+        drawn.state().track.drawn().map(|d| d.controls.len()),
+        Some(5)
+    );
+    assert_eq!(drawn.state().design.steering.k_per_deg, 0.08);
 }
