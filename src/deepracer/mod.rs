@@ -5,6 +5,7 @@
 pub mod action_fit;
 pub mod action_space;
 pub mod archive;
+pub mod objects;
 pub mod params;
 pub mod run;
 pub mod simtrace;

@@ -351,6 +351,21 @@ impl Polyline {
         self.points_m.len() - 1
     }
 
+    /// Each point's projection onto the line over its length (`project(point) / L`), the last
+    /// pinned to 1: DeepRacer's `ndists`, the table [`bracketing`] bisects (DEEPRACER.md §3).
+    /// Point `i` starts segment `i`, so the search from there is the global projection's answer.
+    pub fn vertex_fractions(&self) -> Vec<f64> {
+        let n = self.points_m.len();
+        let length_m = self.length_m();
+        let mut fractions: Vec<f64> = self.points_m[..n.saturating_sub(1)]
+            .iter()
+            .enumerate()
+            .map(|(i, q)| self.project_near(*q, i).s_m / length_m)
+            .collect();
+        fractions.push(1.0);
+        fractions
+    }
+
     /// shapely's `project`: a global search over every segment, first strict minimum wins.
     pub fn project(&self, p: DVec2) -> Projection {
         if self.segment_count() == 0 {
@@ -657,6 +672,24 @@ fn geos_segment_fraction(p: DVec2, a: DVec2, b: DVec2) -> f64 {
     } else {
         r
     }
+}
+
+/// `[prev, next]` around the fraction `f` of a [`Polyline::vertex_fractions`] table:
+/// `next = bisect_right(fractions, f)`, `prev = next − 1`, wrapping −1 → N−1 and N → 0
+/// (DEEPRACER.md §3, the same rule for the centre line's waypoints and for a lane's vertices).
+///
+/// ```
+/// use reward_studio::geom::polyline::bracketing;
+/// let fractions = [0.0, 0.25, 0.5, 1.0];
+/// assert_eq!(bracketing(&fractions, 0.0), [0, 1]);
+/// assert_eq!(bracketing(&fractions, 0.3), [1, 2]);
+/// assert_eq!(bracketing(&fractions, 1.0), [3, 0]);
+/// ```
+pub fn bracketing(fractions: &[f64], f: f64) -> [usize; 2] {
+    let n_points = fractions.len();
+    let next = fractions.partition_point(|x| *x <= f);
+    let prev = if next == 0 { n_points - 1 } else { next - 1 };
+    [prev, if next == n_points { 0 } else { next }]
 }
 
 #[cfg(test)]

@@ -237,15 +237,7 @@ impl Track {
                 });
             }
         }
-        let n = centre_m.len();
-        // Waypoint i starts segment i: the search from there is the global projection's
-        // answer (`project_near`), in about constant time rather than a scan of every segment.
-        let mut ndists: Vec<f64> = centre_m[..n - 1]
-            .iter()
-            .enumerate()
-            .map(|(i, q)| centre.project_near(*q, i).s_m / length_m)
-            .collect();
-        ndists.push(1.0);
+        let ndists = centre.vertex_fractions();
         let is_ccw = signed_area_m2(centre_m) > 0.0;
         let road = RingWithHole::new(outer_m.clone(), inner_m.clone());
         let inner = Polyline::new(inner_m);
@@ -343,13 +335,7 @@ impl Track {
     /// assert_eq!(track.closest_waypoints(1.0), [118, 0]);
     /// ```
     pub fn closest_waypoints(&self, nd: f64) -> [usize; 2] {
-        let n_points = self.ndists.len();
-        let mut next = self.ndists.partition_point(|x| *x <= nd);
-        let prev = if next == 0 { n_points - 1 } else { next - 1 };
-        if next == n_points {
-            next = 0;
-        }
-        [prev, next]
+        crate::geom::polyline::bracketing(&self.ndists, nd)
     }
 
     /// Whether a point is strictly inside the road polygon.

@@ -14,6 +14,7 @@ mod calibration;
 mod cli;
 mod fuzz;
 mod logs;
+mod objects;
 mod properties;
 mod python;
 mod raceline;

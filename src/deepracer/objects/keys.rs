@@ -1,0 +1,190 @@
+//! The object keys of `params` (OBJECTS.md §6), computed as the simulator's
+//! `TrackData.get_object_reward_params` computes them, and their time-trial defaults.
+
+use glam::{DVec2, DVec3};
+
+use crate::geom::polygon::RingWithHole;
+use crate::track::Track;
+
+use super::camera::Cameras;
+use super::rect::{self, Rect};
+use super::{Object, ObjectKind};
+
+/// The object keys of one step's `params`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ObjectKeys {
+    /// `objects_location`: each object's pose position (a box's centre, a bot's base_link).
+    pub objects_location: Vec<[f64; 2]>,
+    /// `objects_distance`: each object's position along the centre line from waypoint 0 (m,
+    /// in [0, L]): not its distance from the car.
+    pub objects_distance: Vec<f64>,
+    /// `objects_distance_from_center` (m).
+    pub objects_distance_from_center: Vec<f64>,
+    pub objects_left_of_center: Vec<bool>,
+    /// `objects_heading`: each object's yaw in radians when bots are on the track (boxes
+    /// too), else 0.
+    pub objects_heading: Vec<f64>,
+    /// `objects_speed`: `BOT_CAR_SPEED` for every object when bots are on the track, else 0.
+    pub objects_speed: Vec<f64>,
+    /// `closest_objects`: `[prev, next]`, the objects that bracket the car along the centre
+    /// line (wrapping), not the nearest.
+    pub closest_objects: [usize; 2],
+    /// `object_in_camera` as the simulator computes it: whether the object *before* `next` in
+    /// the list is seen (its index shift, OBJECTS.md §8.2; false when `next` is 0).
+    pub object_in_camera: bool,
+}
+
+impl ObjectKeys {
+    /// A time trial's values (no objects): `closest_objects` [0, 0], empty lists, false.
+    pub fn time_trial() -> Self {
+        Self {
+            objects_location: Vec::new(),
+            objects_distance: Vec::new(),
+            objects_distance_from_center: Vec::new(),
+            objects_left_of_center: Vec::new(),
+            objects_heading: Vec::new(),
+            objects_speed: Vec::new(),
+            closest_objects: [0, 0],
+            object_in_camera: false,
+        }
+    }
+}
+
+/// The objects of an episode on a track, with what every step's keys need of them.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    objects: Vec<Object>,
+    /// Each object's projection onto the centre line: (arc length from waypoint 0, distance).
+    along: Vec<(f64, f64)>,
+    left_of_center: Vec<bool>,
+    /// The object indices in increasing `objects_distance` (ties in list order).
+    by_distance: Vec<usize>,
+    /// `NUMBER_OF_BOT_CARS` > 0, and the bots' `BOT_CAR_SPEED` as TrackData keeps it.
+    bot_speed_mps: Option<f64>,
+    pub cameras: Cameras,
+}
+
+impl Scene {
+    /// `objects` in list order on `track`; `bot_speed_mps` is `Some` when bot cars are on the
+    /// track ("bot mode": headings and speeds are then reported for every object).
+    pub fn new(track: &Track, objects: Vec<Object>, bot_speed_mps: Option<f64>) -> Self {
+        let centre = track.centre_line();
+        let along: Vec<(f64, f64)> = objects
+            .iter()
+            .map(|o| {
+                let projection = centre.project(o.pose.position_m);
+                (projection.s_m, projection.distance_m)
+            })
+            .collect();
+        // The ring between the centre line and the inner border (strict containment), XOR
+        // not is_ccw: inside it is left when driving counter-clockwise.
+        let inner_side = RingWithHole::new(
+            track.waypoints_m().to_vec(),
+            track.inner_border_m().to_vec(),
+        );
+        let left_of_center = objects
+            .iter()
+            .map(|o| inner_side.contains(o.pose.position_m) == track.is_ccw())
+            .collect();
+        let mut by_distance: Vec<usize> = (0..objects.len()).collect();
+        by_distance.sort_by(|a, b| along[*a].0.total_cmp(&along[*b].0));
+        Self {
+            objects,
+            along,
+            left_of_center,
+            by_distance,
+            bot_speed_mps,
+            cameras: Cameras::default(),
+        }
+    }
+
+    pub fn objects(&self) -> &[Object] {
+        &self.objects
+    }
+
+    /// `closest_objects` for a car whose front point projects `p_m` along the centre line:
+    /// `next` is the first object strictly beyond it in distance order (one exactly level
+    /// counts as behind), wrapping to the first; `prev` the one before, wrapping to the last.
+    pub fn closest(&self, p_m: f64) -> [usize; 2] {
+        let n = self.by_distance.len();
+        if n == 0 {
+            return [0, 0];
+        }
+        let k = self
+            .by_distance
+            .partition_point(|&i| self.along[i].0 <= p_m);
+        [self.by_distance[(k + n - 1) % n], self.by_distance[k % n]]
+    }
+
+    /// Whether the car (front point, heading) sees object `i`: one of its corners or its pose
+    /// point strictly inside a frustum.
+    pub fn sees(&self, front_m: DVec2, heading_rad: f64, i: usize) -> bool {
+        let car = Rect::of_car(front_m, heading_rad);
+        let object = &self.objects[i];
+        let height = object.height_m();
+        let point = |p: DVec2| DVec3::new(p.x, p.y, height);
+        let corners = object.rect().corners_m();
+        corners
+            .iter()
+            .copied()
+            .chain([object.pose.position_m])
+            .any(|p| self.cameras.sees(car.centre_m, heading_rad, point(p)))
+    }
+
+    /// What `object_in_camera` was meant to say: whether the next object is seen.
+    pub fn next_in_camera(&self, track: &Track, front_m: DVec2, heading_rad: f64) -> bool {
+        if self.objects.is_empty() {
+            return false;
+        }
+        let p_m = track.centre_line().project(front_m).s_m;
+        self.sees(front_m, heading_rad, self.closest(p_m)[1])
+    }
+
+    /// The first object, in list order, the car's rectangle runs into (OBJECTS.md §7.1).
+    pub fn collided(&self, front_m: DVec2, heading_rad: f64) -> Option<usize> {
+        let car = Rect::of_car(front_m, heading_rad);
+        rect::first_hit(&car, self.objects.iter().map(Object::rect))
+    }
+
+    /// The keys of a step whose car has its front point at `front_m`, heading `heading_rad`.
+    pub fn keys(&self, track: &Track, front_m: DVec2, heading_rad: f64) -> ObjectKeys {
+        if self.objects.is_empty() {
+            return ObjectKeys::time_trial();
+        }
+        let p_m = track.centre_line().project(front_m).s_m;
+        let closest = self.closest(p_m);
+        let bot_mode = self.bot_speed_mps.is_some();
+        ObjectKeys {
+            objects_location: self
+                .objects
+                .iter()
+                .map(|o| o.pose.position_m.to_array())
+                .collect(),
+            objects_distance: self.along.iter().map(|a| a.0).collect(),
+            objects_distance_from_center: self.along.iter().map(|a| a.1).collect(),
+            objects_left_of_center: self.left_of_center.clone(),
+            objects_heading: self
+                .objects
+                .iter()
+                .map(|o| if bot_mode { o.pose.yaw_rad } else { 0.0 })
+                .collect(),
+            objects_speed: vec![self.bot_speed_mps.unwrap_or(0.0); self.objects.len()],
+            closest_objects: closest,
+            // The full list starts with the racecar (never seen), so `next` names object
+            // next − 1.
+            object_in_camera: closest[1] >= 1 && self.sees(front_m, heading_rad, closest[1] - 1),
+        }
+    }
+}
+
+/// Boxes at fixed positions, as [`super::layout`] and [`super::Lanes`] place them.
+pub fn boxes(track: &Track, positions: &[(f64, super::Lane)]) -> Vec<Object> {
+    let lanes = super::Lanes::new(track);
+    positions
+        .iter()
+        .map(|&(distance_m, lane)| Object {
+            kind: ObjectKind::Box,
+            pose: lanes.place(track, distance_m, lane),
+        })
+        .collect()
+}

@@ -1,0 +1,331 @@
+//! The object keys, layouts and crash test against the hand-worked examples of
+//! `../shared/OBJECTS.md` (§4.3, §4.5, §6.1–6.3), which were checked by running the
+//! simulator's own functions.
+
+use glam::DVec2;
+use reward_studio::deepracer::objects::keys::boxes;
+use reward_studio::deepracer::objects::layout::{self, spacing_m};
+use reward_studio::deepracer::objects::{FixedObstacle, Lane, Lanes, Scene};
+use reward_studio::track::{Track, catalog};
+
+/// A row of a hand-worked table: the car's front point and heading (°), `closest_objects`,
+/// `object_in_camera` as the simulator computes it and as it was meant, and the crash.
+type Row<Crash> = ((f64, f64), f64, [usize; 2], bool, bool, Crash);
+
+/// OBJECTS.md §6.1: the 4 m square, counter-clockwise, a vertex every metre, 1 m wide.
+fn square() -> Track {
+    let mut centre = Vec::new();
+    let mut inner = Vec::new();
+    let mut outer = Vec::new();
+    // Walk the square's edges a metre at a time; each border point is the centre point pushed
+    // 0.5 m in or out (corners diagonally).
+    let corners = [(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0)];
+    for edge in 0..4 {
+        let (a, b) = (corners[edge], corners[(edge + 1) % 4]);
+        for k in 0..4 {
+            let t = f64::from(k) / 4.0;
+            let p = DVec2::new(a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t);
+            let towards_middle = |v: f64| {
+                if v < 2.0 {
+                    0.5
+                } else if v > 2.0 {
+                    -0.5
+                } else {
+                    0.0
+                }
+            };
+            // On an edge only the across coordinate moves; at a corner both do.
+            let on_vertical = (p.x - 0.0).abs() < 1e-12 || (p.x - 4.0).abs() < 1e-12;
+            let on_horizontal = (p.y - 0.0).abs() < 1e-12 || (p.y - 4.0).abs() < 1e-12;
+            let dx = if on_vertical {
+                towards_middle(p.x)
+            } else {
+                0.0
+            };
+            let dy = if on_horizontal {
+                towards_middle(p.y)
+            } else {
+                0.0
+            };
+            centre.push(p);
+            inner.push(p + DVec2::new(dx, dy));
+            outer.push(p - DVec2::new(dx, dy));
+        }
+    }
+    for line in [&mut centre, &mut inner, &mut outer] {
+        line.push(line[0]);
+    }
+    Track::new(centre, inner, outer).unwrap()
+}
+
+fn close(a: f64, b: f64, tolerance: f64) -> bool {
+    (a - b).abs() <= tolerance
+}
+
+#[test]
+fn the_square_places_its_two_boxes_as_the_hand_worked_example() {
+    let track = square();
+    assert!(track.is_ccw());
+    assert_eq!(track.length_m(), 16.0);
+    let positions: Vec<(f64, Lane)> = ["0.125,1", "0.375,-1"]
+        .iter()
+        .map(|entry| {
+            let fixed = FixedObstacle::parse(entry).unwrap();
+            (fixed.fraction * track.length_m(), fixed.lane)
+        })
+        .collect();
+    let scene = Scene::new(&track, boxes(&track, &positions), None);
+    let objects = scene.objects();
+    assert_eq!(objects[0].pose.position_m, DVec2::new(2.0, 0.25));
+    assert_eq!(objects[0].pose.yaw_rad, 0.0);
+    assert_eq!(objects[1].pose.position_m, DVec2::new(4.25, 2.0));
+    assert!(close(
+        objects[1].pose.yaw_rad,
+        std::f64::consts::FRAC_PI_2,
+        1e-15
+    ));
+    let keys = scene.keys(&track, DVec2::new(1.0, 0.25), 0.0);
+    assert_eq!(keys.objects_location, [[2.0, 0.25], [4.25, 2.0]]);
+    assert_eq!(keys.objects_distance, [2.0, 6.0]);
+    assert_eq!(keys.objects_distance_from_center, [0.25, 0.25]);
+    assert_eq!(keys.objects_left_of_center, [true, false]);
+    assert_eq!(keys.objects_heading, [0.0, 0.0]);
+    assert_eq!(keys.objects_speed, [0.0, 0.0]);
+    let rows: [Row<Option<usize>>; 6] = [
+        ((1.0, 0.25), 0.0, [1, 0], false, true, None),
+        ((2.0, 0.0), 0.0, [0, 1], true, false, Some(0)),
+        ((3.0, -0.25), 0.0, [0, 1], false, false, None),
+        ((0.0, 3.0), -90.0, [1, 0], false, true, None),
+        ((1.73824, 0.25), 0.0, [1, 0], false, true, Some(0)),
+        ((1.71824, 0.25), 0.0, [1, 0], false, true, None),
+    ];
+    for ((x, y), heading_deg, closest, in_camera, intended, crashed) in rows {
+        let (front, heading) = (DVec2::new(x, y), f64::to_radians(heading_deg));
+        let keys = scene.keys(&track, front, heading);
+        let at = format!("car at ({x}, {y}), {heading_deg}°");
+        assert_eq!(keys.closest_objects, closest, "{at}");
+        assert_eq!(keys.object_in_camera, in_camera, "{at}: object_in_camera");
+        assert_eq!(
+            scene.next_in_camera(&track, front, heading),
+            intended,
+            "{at}: intended"
+        );
+        assert_eq!(scene.collided(front, heading), crashed, "{at}: crash");
+    }
+}
+
+#[test]
+fn the_square_driven_clockwise_reads_left_and_distance_from_its_own_direction() {
+    let ccw = square();
+    // Rows reversed with row 0 still (0, 0): what a cw file of the same square holds.
+    let rows = |line: &[DVec2]| -> Vec<DVec2> {
+        let mut rows: Vec<DVec2> = line.iter().rev().copied().collect();
+        rows[0] = line[0];
+        rows
+    };
+    let track = Track::new(
+        rows(ccw.waypoints_m()),
+        rows(ccw.inner_border_m()),
+        rows(ccw.outer_border_m()),
+    )
+    .unwrap();
+    assert!(!track.is_ccw());
+    let objects = [(2.0, 0.25), (2.0, -0.25)]
+        .map(|(x, y)| reward_studio::deepracer::objects::Object {
+            kind: reward_studio::deepracer::objects::ObjectKind::Box,
+            pose: reward_studio::deepracer::objects::Pose {
+                position_m: DVec2::new(x, y),
+                yaw_rad: 0.0,
+            },
+        })
+        .to_vec();
+    let keys = Scene::new(&track, objects, None).keys(&track, DVec2::new(1.0, 0.0), 0.0);
+    assert_eq!(keys.objects_left_of_center, [false, true]);
+    assert_eq!(keys.objects_distance, [14.0, 14.0]);
+}
+
+#[test]
+fn droas_default_layout_on_a_to_z_speedway_is_the_hand_worked_example() {
+    let track = catalog::find("reInvent2019_wide_cw")
+        .unwrap()
+        .load()
+        .unwrap();
+    assert!(close(track.length_m(), 16.5981, 1e-4));
+    let positions: Vec<(f64, Lane)> = ["0.15, 1", "0.3, -1", "0.45, 1"]
+        .iter()
+        .map(|entry| {
+            let fixed = FixedObstacle::parse(entry).unwrap();
+            (fixed.fraction * track.length_m(), fixed.lane)
+        })
+        .collect();
+    let scene = Scene::new(&track, boxes(&track, &positions), None);
+    let expected = [
+        ((-2.5851, -0.2802), 1.7467, 2.4897, 0.2650, false),
+        ((-2.4226, 1.9766), 0.1439, 4.9764, 0.2636, true),
+        ((-0.4357, 0.7826), -0.9347, 7.4693, 0.2648, false),
+    ];
+    let keys = scene.keys(
+        &track,
+        DVec2::new(-2.7575, -0.8082),
+        100.68_f64.to_radians(),
+    );
+    for (i, ((x, y), yaw, distance, from_centre, left)) in expected.into_iter().enumerate() {
+        let pose = scene.objects()[i].pose;
+        assert!(
+            close(pose.position_m.x, x, 1e-4) && close(pose.position_m.y, y, 1e-4),
+            "box {i} at {:?}",
+            pose.position_m
+        );
+        assert!(
+            close(pose.yaw_rad, yaw, 1e-4),
+            "box {i} yaw {}",
+            pose.yaw_rad
+        );
+        assert!(close(keys.objects_distance[i], distance, 1e-4), "box {i}");
+        assert!(
+            close(keys.objects_distance_from_center[i], from_centre, 1e-4),
+            "box {i}"
+        );
+        assert_eq!(keys.objects_left_of_center[i], left, "box {i}");
+    }
+    let rows: [Row<bool>; 6] = [
+        ((-2.7575, -0.8082), 100.68, [2, 0], false, true, false),
+        ((-2.8128, -0.5134), 100.07, [2, 0], false, true, true),
+        ((-3.0737, -0.5597), 100.07, [2, 0], false, false, false),
+        ((-3.0690, 0.6586), 103.08, [0, 1], false, true, false),
+        ((0.1196, 0.5343), -50.71, [2, 0], false, false, true),
+        ((-1.2051, -1.7174), 179.00, [2, 0], false, false, false),
+    ];
+    for ((x, y), heading_deg, closest, in_camera, intended, crashed) in rows {
+        let (front, heading) = (DVec2::new(x, y), f64::to_radians(heading_deg));
+        let keys = scene.keys(&track, front, heading);
+        let at = format!("car at ({x}, {y}), {heading_deg}°");
+        assert_eq!(keys.closest_objects, closest, "{at}");
+        assert_eq!(keys.object_in_camera, in_camera, "{at}: object_in_camera");
+        assert_eq!(
+            scene.next_in_camera(&track, front, heading),
+            intended,
+            "{at}: intended"
+        );
+        assert_eq!(
+            scene.collided(front, heading).is_some(),
+            crashed,
+            "{at}: crash"
+        );
+    }
+}
+
+#[test]
+fn closest_objects_wrap_at_the_start_line() {
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let length = track.length_m();
+    let scene = Scene::new(
+        &track,
+        boxes(
+            &track,
+            &[(0.05 * length, Lane::Inner), (0.95 * length, Lane::Outer)],
+        ),
+        None,
+    );
+    let centre = track.centre_line();
+    for s in [0.05, length - 0.05] {
+        let front = centre.interpolate(s);
+        assert_eq!(
+            scene.keys(&track, front, 0.0).closest_objects,
+            [1, 0],
+            "at {s} m"
+        );
+    }
+}
+
+#[test]
+fn six_evenly_spaced_boxes_on_reinvent_base_are_the_tables() {
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let length = track.length_m();
+    let spacing = spacing_m(2.0, length, 1);
+    let even = layout::even(6, spacing, length);
+    let expected = [
+        (0.3542, Lane::Inner, 3.4139, 0.8739, 0.01),
+        (3.6252, Lane::Outer, 6.7631, 0.6171, 29.08),
+        (6.8962, Lane::Inner, 5.7878, 2.5804, -179.50),
+        (10.1672, Lane::Outer, 3.2989, 4.5409, 147.89),
+        (13.4382, Lane::Inner, 0.9144, 3.3748, -81.68),
+        (16.7092, Lane::Outer, 2.0448, 0.4922, -4.66),
+    ];
+    let lanes = Lanes::new(&track);
+    for (i, ((d, lane), (d_expected, lane_expected, x, y, yaw_deg))) in
+        even.iter().zip(expected).enumerate()
+    {
+        assert!(close(*d, d_expected, 1e-4), "box {i}: {d}");
+        assert_eq!(*lane, lane_expected, "box {i}");
+        let pose = lanes.place(&track, *d, *lane);
+        assert!(
+            close(pose.position_m.x, x, 1e-4) && close(pose.position_m.y, y, 1e-4),
+            "box {i}"
+        );
+        assert!(
+            close(pose.yaw_rad.to_degrees(), yaw_deg, 0.01),
+            "box {i}: {}",
+            pose.yaw_rad.to_degrees()
+        );
+    }
+    // The spacing shrinks at every reset (OBJECTS.md §4.5): 0.354, 0.0627, 0.0111 m.
+    // The table's figures, to the digits it gives.
+    for (calls, metres, digits) in [(1, 0.354, 5e-4), (2, 0.0627, 5e-5), (3, 0.0111, 5e-5)] {
+        let spacing = spacing_m(2.0, length, calls);
+        assert!(
+            close(spacing, metres, digits),
+            "after {calls} calls: {spacing}"
+        );
+    }
+    // On penbay_pro (89.235 m, the longest) it shrinks slowest: 1.785, 1.593, 1.421 m.
+    assert!(close(spacing_m(2.0, 89.235, 3), 1.421, 5e-4));
+}
+
+#[test]
+fn a_random_layout_keeps_its_order_and_spacing_and_repeats_from_its_seed() {
+    use reward_studio::util::rng::SplitMix64;
+    let length = 17.709;
+    let spacing = spacing_m(2.0, length, 1);
+    let draw = |seed| layout::random(6, spacing, length, &mut SplitMix64::new(seed));
+    let layout = draw(7);
+    assert_eq!(layout, draw(7));
+    assert_ne!(layout, draw(8));
+    for pair in layout.windows(2) {
+        assert!(pair[1].0 - pair[0].0 >= spacing - 1e-12, "{layout:?}");
+    }
+    assert!(layout[0].0 >= spacing && layout[5].0 <= length - 1.0);
+}
+
+/// OBJECTS.md §8.2: along the centre line in 2 cm steps, heading along it, with the evenly
+/// spaced layout, `object_in_camera` is true at a handful of positions (the simulator's index
+/// shift) where the next object is in view at most.
+#[test]
+fn object_in_camera_is_almost_never_true_where_the_next_object_is_in_view() {
+    for (track_id, n, sim_true, intended_true, positions) in [
+        ("reinvent_base", 6, 12, 692, 886),
+        ("reInvent2019_wide_cw", 3, 4, 388, 830),
+        ("2022_summit_speedway_ccw", 4, 7, 970, 1256),
+    ] {
+        let track = catalog::find(track_id).unwrap().load().unwrap();
+        let length = track.length_m();
+        let even = layout::even(n, spacing_m(2.0, length, 1), length);
+        let scene = Scene::new(&track, boxes(&track, &even), None);
+        let centre = track.centre_line();
+        let points = centre.points_m();
+        let (mut sim, mut intended, mut count) = (0, 0, 0);
+        let mut s = 0.0;
+        while s < length {
+            let front = centre.interpolate(s);
+            let segment = centre.project(front).segment;
+            let direction = points[segment + 1] - points[segment];
+            let heading = direction.y.atan2(direction.x);
+            sim += usize::from(scene.keys(&track, front, heading).object_in_camera);
+            intended += usize::from(scene.next_in_camera(&track, front, heading));
+            count += 1;
+            s = f64::from(count) * 0.02;
+        }
+        assert_eq!(count, positions, "{track_id}");
+        assert_eq!((sim, intended), (sim_true, intended_true), "{track_id}");
+    }
+}
