@@ -7,6 +7,7 @@ use crate::cli::inputs::{
     Output, load_track_arg, print_summaries, read_action_space, read_log, trace_line,
 };
 use crate::cli::reward::{self, RewardArg};
+use crate::deepracer::objects::{FixedObstacle, ObjectKind, ObstacleLayout, Obstacles, Scene};
 use crate::drivers::{DriverSpec, Greedy, SpeedChoice};
 use crate::sim::Simulator;
 
@@ -84,12 +85,90 @@ pub struct SimulateArgs {
     /// Seeds the noise (runs are deterministic for a seed).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// The race type: time-trial, or object-avoidance (boxes on the track; OBJECTS.md).
+    #[arg(long, value_enum, default_value_t = RaceTypeArg::TimeTrial)]
+    pub race_type: RaceTypeArg,
+    /// Object avoidance: NUMBER_OF_OBSTACLES, evenly spaced on alternating lanes unless
+    /// --obstacle-positions or --randomize-obstacles says otherwise.
+    #[arg(long, default_value_t = 3)]
+    pub obstacles: usize,
+    /// Object avoidance: OBJECT_POSITIONS, "fraction,lane;…" (a fraction of the centre line
+    /// from waypoint 0; lane -1 the outer lane, 1 the inner), e.g. "0.15,1;0.3,-1;0.45,1".
+    #[arg(long, value_name = "F,L;…", allow_hyphen_values = true)]
+    pub obstacle_positions: Option<String>,
+    /// Object avoidance: RANDOMIZE_OBSTACLE_LOCATIONS, a new layout every episode, drawn from
+    /// --seed (the simulator's own is unseeded).
+    #[arg(long, conflicts_with = "obstacle_positions")]
+    pub randomize_obstacles: bool,
+    /// Object avoidance: MIN_DISTANCE_BETWEEN_OBSTACLES, per cent of the centre line (not
+    /// metres); the simulator shrinks it at every reset (OBJECTS.md §4.5).
+    #[arg(long, default_value_t = 2.0)]
+    pub obstacle_gap_pct: f64,
     /// Print the episode summaries as JSON lines instead of a table.
     #[arg(long)]
     pub json: bool,
     /// Where to write the JSON lines (`-` for standard output).
     #[arg(long, default_value = "-")]
     pub out: PathBuf,
+}
+
+/// `--race-type`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum RaceTypeArg {
+    TimeTrial,
+    ObjectAvoidance,
+}
+
+/// The obstacles the flags describe (none in a time trial).
+fn obstacles_of(args: &SimulateArgs) -> Result<Option<Obstacles>, String> {
+    if args.race_type == RaceTypeArg::TimeTrial {
+        return Ok(None);
+    }
+    let layout = match &args.obstacle_positions {
+        Some(text) => ObstacleLayout::Fixed {
+            positions: text
+                .split(';')
+                .map(|entry| {
+                    FixedObstacle::parse(entry).map_err(|e| format!("--obstacle-positions: {e}"))
+                })
+                .collect::<Result<_, _>>()?,
+        },
+        None if args.randomize_obstacles => ObstacleLayout::Random,
+        None => ObstacleLayout::Even,
+    };
+    if !(args.obstacle_gap_pct.is_finite() && args.obstacle_gap_pct >= 0.0) {
+        return Err(format!(
+            "--obstacle-gap-pct {} is not a share of the centre line (0 or more per cent)",
+            args.obstacle_gap_pct
+        ));
+    }
+    Ok(Some(Obstacles {
+        count: args.obstacles,
+        layout,
+        min_gap_pct: args.obstacle_gap_pct,
+        shrinking_gap: true,
+        seed: args.seed,
+    }))
+}
+
+/// The objects of an episode as the simulator holds their poses, for a trace line.
+fn objects_json(scene: Option<&Scene>) -> serde_json::Value {
+    let objects = scene.map_or(&[][..], |scene| scene.objects());
+    objects
+        .iter()
+        .map(|o| {
+            serde_json::json!({
+                "kind": match o.kind {
+                    ObjectKind::Box => "box",
+                    ObjectKind::BotCar => "bot_car",
+                },
+                "x": o.pose.position_m.x,
+                "y": o.pose.position_m.y,
+                "heading": o.pose.yaw_rad,
+                "speed": 0.0,
+            })
+        })
+        .collect()
 }
 
 pub fn run(args: &SimulateArgs, stdout: &mut dyn Write) -> Result<(), String> {
@@ -111,6 +190,7 @@ pub fn run(args: &SimulateArgs, stdout: &mut dyn Write) -> Result<(), String> {
         seed,
         json,
         out,
+        ..
     } = args;
     let track_arg = track;
     let mut track = load_track_arg(track)?;
@@ -130,6 +210,7 @@ pub fn run(args: &SimulateArgs, stdout: &mut dyn Write) -> Result<(), String> {
     sim.max_steps = *max_steps;
     sim.steering_noise_deg = *steering_noise;
     sim.seed = *seed;
+    sim.obstacles = obstacles_of(args)?;
     if let Some(path) = action_space {
         sim.action_space = read_action_space(path)?;
     }
@@ -190,6 +271,11 @@ pub fn run(args: &SimulateArgs, stdout: &mut dyn Write) -> Result<(), String> {
     };
     let mut output = Output::open(out, stdout)?;
     for (episode_index, episode) in runs.iter().enumerate() {
+        let scene = sim
+            .obstacles
+            .as_ref()
+            .map(|obstacles| obstacles.scene(&track, episode_index as u64));
+        let objects = objects_json(scene.as_ref());
         // The steps before a failed call; the failure itself is the error below.
         for step in episode
             .steps
@@ -204,13 +290,15 @@ pub fn run(args: &SimulateArgs, stdout: &mut dyn Write) -> Result<(), String> {
                 "steering_rad": step.car.steering_rad,
                 "time_secs": step.time_secs,
             });
-            output.line(&trace_line(
+            let mut line = trace_line(
                 &step.params,
                 step.reward.as_ref(),
                 episode_index as i64,
                 step.status.label(),
                 Some(("car", car)),
-            ))?;
+            );
+            line["objects"] = objects.clone();
+            output.line(&line)?;
         }
     }
     output.finish()?;

@@ -23,6 +23,7 @@ use std::sync::Arc;
 use glam::DVec2;
 use serde::{Serialize, Serializer};
 
+use crate::deepracer::objects::{ObjectKeys, Scene};
 use crate::track::Track;
 
 /// Distance from base_link to the front point P that supplies `x`, `y` and every
@@ -186,7 +187,10 @@ fn serialize_points<S: Serializer>(points: &Arc<[DVec2]>, s: S) -> Result<S::Ok,
 pub struct ParamsBuilder<'t> {
     track: &'t Track,
     waypoints: Arc<[DVec2]>,
-    no_objects: Arc<[DVec2]>,
+    /// The objects on the track (none in a time trial), and their locations as the one list
+    /// every step's params share.
+    scene: Option<Arc<Scene>>,
+    object_locations: Arc<[DVec2]>,
     /// s0: the episode's start as a fraction of the lap.
     start_fraction: f64,
     /// Progress after the previous step (0 at the start and after a completed lap).
@@ -201,7 +205,8 @@ impl<'t> ParamsBuilder<'t> {
         Self {
             track,
             waypoints: track.shared_waypoints_m().clone(),
-            no_objects: Arc::from([]),
+            scene: None,
+            object_locations: Arc::from([]),
             start_fraction,
             prev_progress: 0.0,
             last_segment: None,
@@ -214,6 +219,22 @@ impl<'t> ParamsBuilder<'t> {
     pub fn with_is_reversed(mut self, is_reversed: bool) -> Self {
         self.is_reversed = is_reversed;
         self
+    }
+
+    /// Put `scene`'s objects on the track: every step's object keys then describe them
+    /// (OBJECTS.md §6).
+    pub fn with_scene(mut self, scene: Option<Arc<Scene>>) -> Self {
+        self.object_locations = scene
+            .as_ref()
+            .map(|s| s.objects().iter().map(|o| o.pose.position_m).collect())
+            .unwrap_or_else(|| Arc::from([]));
+        self.scene = scene;
+        self
+    }
+
+    /// The objects on the track, if any.
+    pub fn scene(&self) -> Option<&Scene> {
+        self.scene.as_deref()
     }
 
     pub fn start_fraction(&self) -> f64 {
@@ -307,6 +328,10 @@ impl<'t> ParamsBuilder<'t> {
         let d_in = front_m.distance(inner_point);
         let d_out = front_m.distance(outer_point);
         let is_ccw = track.is_ccw() != self.is_reversed;
+        let objects = match &self.scene {
+            Some(scene) => scene.keys_at(d_m, front_m, heading_deg.to_radians()),
+            None => ObjectKeys::time_trial(),
+        };
         let progress = progress(nd, self.start_fraction, self.prev_progress);
         self.prev_progress = match progress {
             Progress::Capped => 0.0,
@@ -332,14 +357,14 @@ impl<'t> ParamsBuilder<'t> {
             track_width: inner_point.distance(outer_point),
             waypoints: self.waypoints.clone(),
             closest_waypoints,
-            closest_objects: [0, 0],
-            objects_location: self.no_objects.clone(),
-            objects_left_of_center: Vec::new(),
-            objects_distance: Vec::new(),
-            objects_distance_from_center: Vec::new(),
-            objects_heading: Vec::new(),
-            objects_speed: Vec::new(),
-            object_in_camera: false,
+            closest_objects: objects.closest_objects,
+            objects_location: self.object_locations.clone(),
+            objects_left_of_center: objects.objects_left_of_center,
+            objects_distance: objects.objects_distance,
+            objects_distance_from_center: objects.objects_distance_from_center,
+            objects_heading: objects.objects_heading,
+            objects_speed: objects.objects_speed,
+            object_in_camera: objects.object_in_camera,
         }
     }
 }

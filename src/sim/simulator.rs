@@ -5,7 +5,8 @@
 //! state; the reward is called (from step 2 on — step 1 is PREPARE: no call, the car is held);
 //! then the car moves for 1/15 s under a_t.
 //!
-//! Termination: lap complete (progress ≥ 100) > off track (all four wheels off) > immobilised
+//! Termination: lap complete (progress ≥ 100) > crashed (the car's rectangle runs into an
+//! obstacle's, OBJECTS.md §7) > off track (all four wheels off) > immobilised
 //! (base_link moved ≤ 0.3 mm for 15 consecutive steps) > reversed (progress fell for 15
 //! consecutive steps) > the step cap. A reward call that fails ([`RewardFailure`]) ends the
 //! episode at that step with [`Status::RewardError`] (and a run of episodes with it), as it
@@ -23,7 +24,12 @@
 //! ```
 
 use crate::deepracer::STEP_SECS;
+use std::sync::Arc;
+
+use glam::DVec2;
+
 use crate::deepracer::action_space::ActionSpace;
+use crate::deepracer::objects::Obstacles;
 use crate::deepracer::params::{BasePose, Params, ParamsBuilder, Progress};
 use crate::reward::{RewardFailure, RewardFunction};
 use crate::sim::car::{CarModel, CarState, HeadingCache};
@@ -54,6 +60,8 @@ pub struct Simulator<'t> {
     pub seed: u64,
     /// Added to the spawn yaw (π starts the car facing backwards: a what-if, not DeepRacer).
     pub start_yaw_offset_rad: f64,
+    /// Boxes on the track (object avoidance); `None` is a time trial.
+    pub obstacles: Option<Obstacles>,
 }
 
 impl<'t> Simulator<'t> {
@@ -67,6 +75,7 @@ impl<'t> Simulator<'t> {
             steering_noise_deg: 0.0,
             seed: 0,
             start_yaw_offset_rad: 0.0,
+            obstacles: None,
         }
     }
 
@@ -135,8 +144,13 @@ impl<'t> Simulator<'t> {
         let mut spawn = BasePose::spawn(self.track, start_fraction);
         spawn.yaw_rad = crate::sim::car::wrap_angle_rad(spawn.yaw_rad + self.start_yaw_offset_rad);
         let mut car = CarState::at_rest(spawn);
-        let mut builder =
-            ParamsBuilder::new(self.track, start_fraction).with_is_reversed(self.is_reversed);
+        let scene = self
+            .obstacles
+            .as_ref()
+            .map(|obstacles| Arc::new(obstacles.scene(self.track, index)));
+        let mut builder = ParamsBuilder::new(self.track, start_fraction)
+            .with_is_reversed(self.is_reversed)
+            .with_scene(scene.clone());
         let mut counters = Counters::default();
         let mut previous_base_m = car.pose.position_m;
         let mut last_action = None;
@@ -159,7 +173,7 @@ impl<'t> Simulator<'t> {
             });
             let prev_progress = builder.prev_progress();
             // The heading's sine and cosine are those the car step ended on (a `sin_cos` fewer).
-            let params = builder.params_with_heading(
+            let mut params = builder.params_with_heading(
                 &car.pose,
                 heading.sin_cos(car.pose.yaw_rad),
                 action.speed_mps,
@@ -167,6 +181,14 @@ impl<'t> Simulator<'t> {
                 steps_f,
                 None,
             );
+            // The crash test runs on every step, but a contact counts only in RUN (not in
+            // PREPARE), and `is_crashed` is true only on the step it ends (OBJECTS.md §7).
+            let crashed = step >= 2
+                && scene.as_ref().is_some_and(|scene| {
+                    scene
+                        .collided(DVec2::new(params.x, params.y), car.pose.yaw_rad)
+                        .is_some()
+                });
             let status = if step == 1 {
                 Status::Prepare
             } else {
@@ -174,9 +196,11 @@ impl<'t> Simulator<'t> {
                     &params,
                     prev_progress,
                     car.pose.position_m.distance(previous_base_m),
+                    crashed,
                     step >= self.max_steps,
                 )
             };
+            params.is_crashed = status == Status::Crashed;
             // The step is built once and the reward moved into it: a trace step is most of a
             // kilobyte, and copies of it and its parts were an eighth of a step's cost. (Moving
             // it whole into `visit` costs no copy so long as nothing borrows into it mutably
@@ -262,7 +286,16 @@ struct Counters {
 }
 
 impl Counters {
-    fn judge(&mut self, params: &Params, prev_progress: f64, moved_m: f64, at_cap: bool) -> Status {
+    /// The step's status, by the simulator's precedence: lap complete > crashed > off track >
+    /// immobilised > reversed > the step cap.
+    fn judge(
+        &mut self,
+        params: &Params,
+        prev_progress: f64,
+        moved_m: f64,
+        crashed: bool,
+        at_cap: bool,
+    ) -> Status {
         self.immobile = if moved_m <= IMMOBILE_DISTANCE_M {
             self.immobile + 1
         } else {
@@ -276,6 +309,8 @@ impl Counters {
         };
         if params.progress == Progress::Capped || progress >= 100.0 {
             Status::LapComplete
+        } else if crashed {
+            Status::Crashed
         } else if params.is_offtrack {
             Status::OffTrack
         } else if self.immobile >= TERMINATION_COUNT {
@@ -315,21 +350,25 @@ mod tests {
         let mut c = Counters::default();
         let p = params_with_progress(Progress::Percent(5.0), false);
         for k in 1..TERMINATION_COUNT {
-            assert_eq!(c.judge(&p, 5.0, 0.0003, false), Status::InProgress, "{k}");
+            assert_eq!(
+                c.judge(&p, 5.0, 0.0003, false, false),
+                Status::InProgress,
+                "{k}"
+            );
         }
-        assert_eq!(c.judge(&p, 5.0, 0.0, false), Status::Immobilized);
+        assert_eq!(c.judge(&p, 5.0, 0.0, false, false), Status::Immobilized);
         // A step that moves resets the count.
         let mut c = Counters::default();
         for _ in 1..TERMINATION_COUNT {
-            c.judge(&p, 5.0, 0.0, false);
+            c.judge(&p, 5.0, 0.0, false, false);
         }
-        assert_eq!(c.judge(&p, 5.0, 0.01, false), Status::InProgress);
+        assert_eq!(c.judge(&p, 5.0, 0.01, false, false), Status::InProgress);
 
         let mut c = Counters::default();
         for _ in 1..TERMINATION_COUNT {
-            assert_eq!(c.judge(&p, 5.1, 0.01, false), Status::InProgress);
+            assert_eq!(c.judge(&p, 5.1, 0.01, false, false), Status::InProgress);
         }
-        assert_eq!(c.judge(&p, 5.1, 0.01, false), Status::Reversed);
+        assert_eq!(c.judge(&p, 5.1, 0.01, false, false), Status::Reversed);
     }
 
     #[test]
@@ -366,13 +405,15 @@ mod tests {
     }
 
     #[test]
-    fn precedence_lap_then_offtrack_then_the_cap() {
+    fn precedence_lap_then_crash_then_offtrack_then_the_cap() {
         let mut c = Counters::default();
         let lap = params_with_progress(Progress::Capped, true);
-        assert_eq!(c.judge(&lap, 99.0, 0.01, true), Status::LapComplete);
+        // A crash on the finishing step still counts as a lap (OBJECTS.md §7.2).
+        assert_eq!(c.judge(&lap, 99.0, 0.01, true, true), Status::LapComplete);
         let off = params_with_progress(Progress::Percent(50.0), true);
-        assert_eq!(c.judge(&off, 49.0, 0.01, true), Status::OffTrack);
+        assert_eq!(c.judge(&off, 49.0, 0.01, true, true), Status::Crashed);
+        assert_eq!(c.judge(&off, 49.0, 0.01, false, true), Status::OffTrack);
         let on = params_with_progress(Progress::Percent(50.0), false);
-        assert_eq!(c.judge(&on, 49.0, 0.01, true), Status::StepLimit);
+        assert_eq!(c.judge(&on, 49.0, 0.01, false, true), Status::StepLimit);
     }
 }

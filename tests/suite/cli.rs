@@ -1041,3 +1041,63 @@ fn a_racing_line_design_exports_the_tracks_line_or_a_given_one() {
         "{err}"
     );
 }
+
+#[test]
+fn simulate_with_boxes_writes_the_object_keys_and_poses_and_ends_on_the_crash() {
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("boxes.jsonl");
+    let run = reward_studio(&[
+        "simulate",
+        "--track",
+        "reinvent_base",
+        "--preset",
+        "paper",
+        "--race-type",
+        "object-avoidance",
+        "--obstacle-positions",
+        "0.15,1;0.3,-1;0.45,1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rows: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let last = rows.last().unwrap();
+    assert_eq!(last["status"], "crashed");
+    assert_eq!(last["params"]["is_crashed"], true);
+    assert!(
+        rows[..rows.len() - 1]
+            .iter()
+            .all(|r| r["params"]["is_crashed"] == false)
+    );
+    let objects = last["objects"].as_array().unwrap();
+    assert_eq!(objects.len(), 3);
+    // The poses are the boxes' as placed; objects_heading reports 0 for boxes all the same.
+    for (i, object) in objects.iter().enumerate() {
+        assert_eq!(object["x"], last["params"]["objects_location"][i][0]);
+        assert_eq!(last["params"]["objects_heading"][i], 0.0);
+    }
+    assert_ne!(objects[1]["heading"], 0.0);
+    assert_eq!(
+        last["params"]["objects_left_of_center"],
+        serde_json::json!([true, false, true])
+    );
+    // A lane of 1.0 stops the simulator's job: here it is an error naming the entry.
+    let bad = reward_studio(&[
+        "simulate",
+        "--track",
+        "reinvent_base",
+        "--preset",
+        "paper",
+        "--race-type",
+        "object-avoidance",
+        "--obstacle-positions",
+        "0.15,1.0",
+    ]);
+    fails_saying(
+        &bad,
+        "--obstacle-positions: \"0.15,1.0\": the lane \"1.0\" is not an integer",
+    );
+}

@@ -329,3 +329,63 @@ fn object_in_camera_is_almost_never_true_where_the_next_object_is_in_view() {
         assert_eq!((sim, intended), (sim_true, intended_true), "{track_id}");
     }
 }
+
+/// Pure pursuit on the centre line, which plans nothing around boxes, runs into the first
+/// lane box of DeepRacer-on-AWS's default layout on re:Invent 2018: the box rectangle crosses
+/// the centre line of a 0.76 m track (OBJECTS.md §7.1). The crash ends the episode, and
+/// `is_crashed` is true on that step alone.
+#[test]
+fn pure_pursuit_without_planning_crashes_into_the_first_box() {
+    use reward_studio::deepracer::objects::Obstacles;
+    use reward_studio::drivers::PurePursuit;
+    use reward_studio::reward::{RewardEngine, presets};
+    use reward_studio::sim::{Simulator, Status};
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let mut sim = Simulator::new(&track);
+    sim.obstacles = Some(Obstacles::default());
+    let mut engine = RewardEngine::new(presets::preset("paper").unwrap());
+    let episode = sim.run_episode(&mut PurePursuit::default(), &mut engine, 0.0);
+    assert_eq!(episode.status, Status::Crashed);
+    let (last, before) = episode.steps.split_last().unwrap();
+    assert!(last.params.is_crashed && before.iter().all(|s| !s.params.is_crashed));
+    // Into box 0, at 15 % of the lap on the inner lane: the car's front corners reach its rear
+    // edge (0.25 m behind its centre).
+    let scene = Obstacles::default().scene(&track, 0);
+    let front = DVec2::new(last.params.x, last.params.y);
+    assert_eq!(scene.collided(front, last.car.pose.yaw_rad), Some(0));
+    let box_at = last.params.objects_distance[0];
+    let car_at = last.params.projection_distance;
+    assert!(
+        box_at - car_at > 0.0 && box_at - car_at < 0.3,
+        "{car_at} m, box at {box_at} m"
+    );
+    // Every step's keys are the scene's at that step's car.
+    for step in &episode.steps {
+        let keys = scene.keys(
+            &track,
+            DVec2::new(step.params.x, step.params.y),
+            step.car.pose.yaw_rad,
+        );
+        assert_eq!(step.params.closest_objects, keys.closest_objects);
+        assert_eq!(step.params.objects_distance, keys.objects_distance);
+        assert_eq!(
+            step.params.objects_left_of_center,
+            keys.objects_left_of_center
+        );
+        assert_eq!(step.params.object_in_camera, keys.object_in_camera);
+        let location: Vec<[f64; 2]> = step
+            .params
+            .objects_location
+            .iter()
+            .map(|p| p.to_array())
+            .collect();
+        assert_eq!(location, keys.objects_location);
+    }
+    // Without obstacles the same lap completes, with the time trial's keys.
+    let mut engine = RewardEngine::new(presets::preset("paper").unwrap());
+    let lap = Simulator::new(&track).run_episode(&mut PurePursuit::default(), &mut engine, 0.0);
+    assert_eq!(lap.status, Status::LapComplete);
+    let params = &lap.steps[5].params;
+    assert_eq!(params.closest_objects, [0, 0]);
+    assert!(params.objects_location.is_empty() && params.objects_distance.is_empty());
+}

@@ -148,10 +148,18 @@ impl Scene {
 
     /// The keys of a step whose car has its front point at `front_m`, heading `heading_rad`.
     pub fn keys(&self, track: &Track, front_m: DVec2, heading_rad: f64) -> ObjectKeys {
+        self.keys_at(
+            track.centre_line().project(front_m).s_m,
+            front_m,
+            heading_rad,
+        )
+    }
+
+    /// [`Self::keys`] for a front point that projects `p_m` along the centre line.
+    pub fn keys_at(&self, p_m: f64, front_m: DVec2, heading_rad: f64) -> ObjectKeys {
         if self.objects.is_empty() {
             return ObjectKeys::time_trial();
         }
-        let p_m = track.centre_line().project(front_m).s_m;
         let closest = self.closest(p_m);
         let bot_mode = self.bot_speed_mps.is_some();
         ObjectKeys {

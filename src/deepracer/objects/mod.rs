@@ -11,10 +11,12 @@ pub mod keys;
 pub mod lanes;
 pub mod layout;
 pub mod rect;
+pub mod scenario;
 
 pub use keys::{ObjectKeys, Scene};
 pub use lanes::{Lane, Lanes, Pose};
 pub use layout::FixedObstacle;
+pub use scenario::{ObstacleLayout, Obstacles};
 
 /// What an object is: it sets its rectangle (OBJECTS.md §3) and how `params` reports it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
