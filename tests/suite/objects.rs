@@ -9,8 +9,26 @@ use reward_studio::deepracer::objects::{FixedObstacle, Lane, Lanes, Scene};
 use reward_studio::track::{Track, catalog};
 
 /// A row of a hand-worked table: the car's front point and heading (°), `closest_objects`,
-/// `object_in_camera` as the simulator computes it and as it was meant, and the crash.
-type Row<Crash> = ((f64, f64), f64, [usize; 2], bool, bool, Crash);
+/// `object_in_camera` as the simulator computes it and as it was meant, and the box it
+/// crashes into.
+type Row = ((f64, f64), f64, [usize; 2], bool, bool, Option<usize>);
+
+/// Each row of a hand-worked table holds for `scene` on `track`.
+fn check_rows(track: &Track, scene: &Scene, rows: &[Row]) {
+    for &((x, y), heading_deg, closest, in_camera, intended, crashed) in rows {
+        let (front, heading) = (DVec2::new(x, y), f64::to_radians(heading_deg));
+        let keys = scene.keys(track, front, heading);
+        let at = format!("car at ({x}, {y}), {heading_deg}°");
+        assert_eq!(keys.closest_objects, closest, "{at}");
+        assert_eq!(keys.object_in_camera, in_camera, "{at}: object_in_camera");
+        assert_eq!(
+            scene.next_in_camera(track, front, heading),
+            intended,
+            "{at}: intended"
+        );
+        assert_eq!(scene.collided(front, heading), crashed, "{at}: crash");
+    }
+}
 
 /// OBJECTS.md §6.1: the 4 m square, counter-clockwise, a vertex every metre, 1 m wide.
 fn square() -> Track {
@@ -91,7 +109,7 @@ fn the_square_places_its_two_boxes_as_the_hand_worked_example() {
     assert_eq!(keys.objects_left_of_center, [true, false]);
     assert_eq!(keys.objects_heading, [0.0, 0.0]);
     assert_eq!(keys.objects_speed, [0.0, 0.0]);
-    let rows: [Row<Option<usize>>; 6] = [
+    let rows: [Row; 6] = [
         ((1.0, 0.25), 0.0, [1, 0], false, true, None),
         ((2.0, 0.0), 0.0, [0, 1], true, false, Some(0)),
         ((3.0, -0.25), 0.0, [0, 1], false, false, None),
@@ -99,19 +117,7 @@ fn the_square_places_its_two_boxes_as_the_hand_worked_example() {
         ((1.73824, 0.25), 0.0, [1, 0], false, true, Some(0)),
         ((1.71824, 0.25), 0.0, [1, 0], false, true, None),
     ];
-    for ((x, y), heading_deg, closest, in_camera, intended, crashed) in rows {
-        let (front, heading) = (DVec2::new(x, y), f64::to_radians(heading_deg));
-        let keys = scene.keys(&track, front, heading);
-        let at = format!("car at ({x}, {y}), {heading_deg}°");
-        assert_eq!(keys.closest_objects, closest, "{at}");
-        assert_eq!(keys.object_in_camera, in_camera, "{at}: object_in_camera");
-        assert_eq!(
-            scene.next_in_camera(&track, front, heading),
-            intended,
-            "{at}: intended"
-        );
-        assert_eq!(scene.collided(front, heading), crashed, "{at}: crash");
-    }
+    check_rows(&track, &scene, &rows);
 }
 
 #[test]
@@ -188,31 +194,15 @@ fn droas_default_layout_on_a_to_z_speedway_is_the_hand_worked_example() {
         );
         assert_eq!(keys.objects_left_of_center[i], left, "box {i}");
     }
-    let rows: [Row<bool>; 6] = [
-        ((-2.7575, -0.8082), 100.68, [2, 0], false, true, false),
-        ((-2.8128, -0.5134), 100.07, [2, 0], false, true, true),
-        ((-3.0737, -0.5597), 100.07, [2, 0], false, false, false),
-        ((-3.0690, 0.6586), 103.08, [0, 1], false, true, false),
-        ((0.1196, 0.5343), -50.71, [2, 0], false, false, true),
-        ((-1.2051, -1.7174), 179.00, [2, 0], false, false, false),
+    let rows: [Row; 6] = [
+        ((-2.7575, -0.8082), 100.68, [2, 0], false, true, None),
+        ((-2.8128, -0.5134), 100.07, [2, 0], false, true, Some(0)),
+        ((-3.0737, -0.5597), 100.07, [2, 0], false, false, None),
+        ((-3.0690, 0.6586), 103.08, [0, 1], false, true, None),
+        ((0.1196, 0.5343), -50.71, [2, 0], false, false, Some(2)),
+        ((-1.2051, -1.7174), 179.00, [2, 0], false, false, None),
     ];
-    for ((x, y), heading_deg, closest, in_camera, intended, crashed) in rows {
-        let (front, heading) = (DVec2::new(x, y), f64::to_radians(heading_deg));
-        let keys = scene.keys(&track, front, heading);
-        let at = format!("car at ({x}, {y}), {heading_deg}°");
-        assert_eq!(keys.closest_objects, closest, "{at}");
-        assert_eq!(keys.object_in_camera, in_camera, "{at}: object_in_camera");
-        assert_eq!(
-            scene.next_in_camera(&track, front, heading),
-            intended,
-            "{at}: intended"
-        );
-        assert_eq!(
-            scene.collided(front, heading).is_some(),
-            crashed,
-            "{at}: crash"
-        );
-    }
+    check_rows(&track, &scene, &rows);
 }
 
 #[test]
