@@ -61,6 +61,8 @@ python_checks() {
     # analyze under a 512 MiB address-space limit: archives that would unpack to 4 GiB and
     # more are refused with the unpack limit named.
     python3 tests/python/check_limits.py target/debug/reward-studio
+    # simulate --race-type object-avoidance: every step's object keys recomputed with shapely.
+    python3 tests/python/check_objects.py target/debug/reward-studio
     # --python FILE: the community rewards run by our worker pay what CPython pays, bit for bit.
     python3 tests/python/check_python_rewards.py target/debug/reward-studio
     python3 -m flake8 --max-line-length 110 src/python/worker.py
