@@ -337,6 +337,7 @@ impl DriverSettings {
                         speed_mps: self.constant_speed_mps,
                     },
                 },
+                avoid_objects: true,
             },
         }
     }

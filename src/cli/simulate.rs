@@ -100,6 +100,10 @@ pub struct SimulateArgs {
     /// --seed (the simulator's own is unseeded).
     #[arg(long, conflicts_with = "obstacle_positions")]
     pub randomize_obstacles: bool,
+    /// Object avoidance: pure pursuit drives the centre line through the boxes instead of
+    /// steering into the free lane round each (and so crashes into the first lane box).
+    #[arg(long)]
+    pub no_object_planning: bool,
     /// Object avoidance: MIN_DISTANCE_BETWEEN_OBSTACLES, per cent of the centre line (not
     /// metres); the simulator shrinks it at every reset (OBJECTS.md §4.5).
     #[arg(long, default_value_t = 2.0)]
@@ -263,6 +267,7 @@ pub fn run(args: &SimulateArgs, stdout: &mut dyn Write) -> Result<(), String> {
                             max_lateral_accel_mps2: *lateral_accel,
                         },
                     },
+                    avoid_objects: !args.no_object_planning,
                 }
             };
             let mut driver = spec.build(&sim, None);

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::deepracer::STEP_SECS;
 use crate::deepracer::action_space::Action;
+use crate::deepracer::objects::{Lane, Lanes, Scene};
 use crate::geom::polyline::Polyline;
 use crate::sim::car::{CarModel, CarState, CarStepper, HeadingCache, REAR_AXLE_IN_CAR_M};
 use crate::sim::{Driver, DriverView};
@@ -49,6 +50,11 @@ pub struct PurePursuit {
     pub speed_plan: SpeedPlan,
     /// The line to follow (`None`: the track's centre line).
     pub line: Option<Polyline>,
+    /// On the centre line, steer round the boxes on the track: into the free lane before each
+    /// and back after it ([`avoiding_path`]). Off, it drives through them (and crashes).
+    pub avoid_objects: bool,
+    /// The path round the current boxes, and their positions it was planned for.
+    planned: Option<(Vec<DVec2>, Polyline)>,
     pub prediction_secs: f64,
     pub steering_lead: f64,
     /// The segment of the last projection (a hint for the next).
@@ -151,6 +157,8 @@ impl PurePursuit {
             lookahead_secs: 0.0,
             speed_plan,
             line: None,
+            avoid_objects: true,
+            planned: None,
             // Tuned on the fitted car: with these, pure pursuit laps all 91 built-in tracks from
             // the start line at the default speed plan; without prediction 10 of 24 test laps
             // fail (README "Car model").
@@ -173,6 +181,36 @@ impl PurePursuit {
         self
     }
 
+    /// The line the car follows: the given one, else the path round the boxes, else the
+    /// centre line.
+    fn path<'a>(&'a self, track: &'a Track) -> &'a Polyline {
+        path_of(&self.line, &self.planned, track)
+    }
+
+    /// Plan the path round `scene`'s boxes when they are not those planned for.
+    fn plan(&mut self, track: &Track, scene: Option<&Scene>) {
+        let objects: Vec<DVec2> = match scene {
+            Some(scene) if self.avoid_objects && self.line.is_none() => {
+                scene.objects().iter().map(|o| o.pose.position_m).collect()
+            }
+            _ => Vec::new(),
+        };
+        if objects.is_empty() {
+            self.planned = None;
+            return;
+        }
+        if self
+            .planned
+            .as_ref()
+            .is_some_and(|(planned, _)| *planned == objects)
+        {
+            return;
+        }
+        let path = avoiding_path(track, scene.expect("objects come from a scene"));
+        self.planned = Some((objects, path));
+        self.last_segment = None;
+    }
+
     /// The point the car steers at, for drawing.
     pub fn target_point_m(&mut self, track: &Track, car: &CarState) -> DVec2 {
         let rear = car.pose.world_from_car(DVec2::new(REAR_AXLE_IN_CAR_M, 0.0));
@@ -182,7 +220,7 @@ impl PurePursuit {
     /// (s of the rear axle on the line, the target point), for the car whose rear axle is at
     /// `rear`.
     fn target(&mut self, track: &Track, car: &CarState, rear: DVec2) -> (f64, DVec2) {
-        let line = self.line.as_ref().unwrap_or(track.centre_line());
+        let line = path_of(&self.line, &self.planned, track);
         let projection = match self.last_segment {
             Some(hint) if hint + 1 < line.points_m().len() => line.project_near(rear, hint),
             _ => line.project(rear),
@@ -225,7 +263,7 @@ impl PurePursuit {
                 max_lateral_accel_mps2,
                 preview_m,
             } => {
-                let line = self.line.as_ref().unwrap_or(track.centre_line());
+                let line = self.path(track);
                 let kappa = max_curvature_ahead(line, s, *preview_m);
                 if kappa > 1e-9 {
                     (max_lateral_accel_mps2 / kappa).sqrt().min(*max_speed_mps)
@@ -237,7 +275,7 @@ impl PurePursuit {
                 speed_mps,
                 preview_secs,
             } => {
-                let line = self.line.as_ref().unwrap_or(track.centre_line());
+                let line = self.path(track);
                 let reach_m = car.speed_mps.max(0.0) * preview_secs.max(0.0);
                 least_speed_ahead(line, speed_mps, s, reach_m)
             }
@@ -251,6 +289,7 @@ impl PurePursuit {
 
 impl Driver for PurePursuit {
     fn act(&mut self, view: &DriverView<'_>) -> Action {
+        self.plan(view.track, view.builder.scene());
         let mut predicted = *view.car;
         // The prediction's last sine and cosine are the predicted heading's, for `wanted`.
         let mut heading = HeadingCache::default();
@@ -273,6 +312,100 @@ impl Driver for PurePursuit {
             now_deg + (wanted.steering_angle_deg - now_deg) * self.steering_lead;
         view.action_space.nearest(wanted)
     }
+}
+
+/// [`PurePursuit::path`] from its fields (so that a caller may borrow others beside it).
+fn path_of<'a>(
+    line: &'a Option<Polyline>,
+    planned: &'a Option<(Vec<DVec2>, Polyline)>,
+    track: &'a Track,
+) -> &'a Polyline {
+    line.as_ref()
+        .or(planned.as_ref().map(|(_, path)| path))
+        .unwrap_or(track.centre_line())
+}
+
+/// How far before a box the path has reached the free lane, from how far before it leaves the
+/// centre line, and how far after the box it stays and comes back (m of centre line).
+const AVOID_REACHED_BEFORE_M: f64 = 1.0;
+const AVOID_LEAVE_BEFORE_M: f64 = 1.6;
+const AVOID_STAY_AFTER_M: f64 = 0.6;
+const AVOID_BACK_AFTER_M: f64 = 1.2;
+/// The path runs this far out beyond the free lane's line (a share of the lane's offset): the
+/// car's base_link must keep 0.2 − w/4 + 0.098 m beyond the centre line to pass a lane box
+/// (0.108 m on a 0.76 m track, OBJECTS.md §7.1), and the lane sits w/4 out.
+const AVOID_LANE_SHARE: f64 = 1.3;
+
+/// The centre line with each vertex moved towards the free lane near every box: the lane other
+/// than the box's, reached [`AVOID_REACHED_BEFORE_M`] before it and kept until
+/// [`AVOID_STAY_AFTER_M`] past it, with smooth ramps either side; where two boxes' stretches
+/// meet, the nearer box decides.
+pub fn avoiding_path(track: &Track, scene: &Scene) -> Polyline {
+    let centre = track.centre_line();
+    let length = centre.length_m();
+    let lanes = Lanes::new(track);
+    let boxes: Vec<(f64, Lane)> = scene
+        .objects()
+        .iter()
+        .map(|o| {
+            let s = centre.project(o.pose.position_m).s_m;
+            let inner = lanes
+                .line(Lane::Inner)
+                .project(o.pose.position_m)
+                .distance_m;
+            let outer = lanes
+                .line(Lane::Outer)
+                .project(o.pose.position_m)
+                .distance_m;
+            (
+                s,
+                if inner <= outer {
+                    Lane::Outer
+                } else {
+                    Lane::Inner
+                },
+            )
+        })
+        .collect();
+    let smooth = |t: f64| {
+        let t = t.clamp(0.0, 1.0);
+        t * t * (3.0 - 2.0 * t)
+    };
+    let weight = |ds: f64| {
+        if ds < -AVOID_REACHED_BEFORE_M {
+            smooth((ds + AVOID_LEAVE_BEFORE_M) / (AVOID_LEAVE_BEFORE_M - AVOID_REACHED_BEFORE_M))
+        } else if ds <= AVOID_STAY_AFTER_M {
+            1.0
+        } else {
+            smooth((AVOID_BACK_AFTER_M - ds) / (AVOID_BACK_AFTER_M - AVOID_STAY_AFTER_M))
+        }
+    };
+    let arc = centre.arc_length_table_m();
+    let points = centre
+        .points_m()
+        .iter()
+        .zip(arc)
+        .enumerate()
+        .map(|(i, (c, s))| {
+            // The nearest box along the track (wrapping), and how much it pulls.
+            let pull = boxes
+                .iter()
+                .map(|(s_box, free)| {
+                    let ds = math::rem_euclid(s - s_box + length / 2.0, length) - length / 2.0;
+                    (weight(ds), ds.abs(), *free)
+                })
+                .filter(|(w, _, _)| *w > 0.0)
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            match pull {
+                Some((w, _, free)) => {
+                    let lane_point = lanes.line(free).points_m()[i];
+                    *c + (lane_point - *c) * (w * AVOID_LANE_SHARE)
+                }
+                None => *c,
+            }
+        })
+        .collect();
+    Polyline::new(points)
 }
 
 /// The least of the per-point speeds `speed_mps` of a closed line (one per point, the

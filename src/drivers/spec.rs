@@ -32,12 +32,20 @@ pub enum DriverSpec {
     PurePursuit {
         lookahead_m: f64,
         speed: SpeedChoice,
+        /// Steer round the boxes on the track ([`PurePursuit::avoid_objects`]); settings saved
+        /// before it read as on.
+        #[serde(default = "avoids_objects")]
+        avoid_objects: bool,
     },
     /// The best reward over the next `horizon_steps` (1 to 10) when held.
     Greedy { horizon_steps: u32 },
     /// Pure pursuit on the racing line at its speed profile, cornering at `grip_share` of the
     /// car's grip (the reference lap; [`crate::raceline::DEFAULT_GRIP_SHARE`]).
     RacingLine { lookahead_m: f64, grip_share: f64 },
+}
+
+fn avoids_objects() -> bool {
+    true
 }
 
 impl Default for DriverSpec {
@@ -48,6 +56,7 @@ impl Default for DriverSpec {
             speed: SpeedChoice::Curvature {
                 max_lateral_accel_mps2: 2.0,
             },
+            avoid_objects: true,
         }
     }
 }
@@ -60,7 +69,11 @@ impl DriverSpec {
     pub fn build(&self, sim: &Simulator<'_>, line: Option<&RacingLine>) -> Box<dyn Driver> {
         let action_space = &sim.action_space;
         match *self {
-            Self::PurePursuit { lookahead_m, speed } => {
+            Self::PurePursuit {
+                lookahead_m,
+                speed,
+                avoid_objects,
+            } => {
                 let plan = match speed {
                     SpeedChoice::Curvature {
                         max_lateral_accel_mps2,
@@ -71,7 +84,9 @@ impl DriverSpec {
                     },
                     SpeedChoice::Constant { speed_mps } => SpeedPlan::Constant { speed_mps },
                 };
-                Box::new(PurePursuit::new(lookahead_m, plan))
+                let mut driver = PurePursuit::new(lookahead_m, plan);
+                driver.avoid_objects = avoid_objects;
+                Box::new(driver)
             }
             Self::Greedy { horizon_steps } => Box::new(Greedy {
                 horizon_steps: horizon_steps.clamp(1, 10),
@@ -171,6 +186,7 @@ mod tests {
         let constant = DriverSpec::PurePursuit {
             lookahead_m: 0.7,
             speed: SpeedChoice::Constant { speed_mps: 0.8 },
+            avoid_objects: true,
         };
         let mut by_hand = PurePursuit::new(0.7, SpeedPlan::Constant { speed_mps: 0.8 });
         assert_eq!(

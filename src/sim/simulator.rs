@@ -29,7 +29,7 @@ use std::sync::Arc;
 use glam::DVec2;
 
 use crate::deepracer::action_space::ActionSpace;
-use crate::deepracer::objects::Obstacles;
+use crate::deepracer::objects::{Lane, Lanes, Obstacles, Scene};
 use crate::deepracer::params::{BasePose, Params, ParamsBuilder, Progress};
 use crate::reward::{RewardFailure, RewardFunction};
 use crate::sim::car::{CarModel, CarState, HeadingCache};
@@ -41,6 +41,9 @@ use crate::util::rng::SplitMix64;
 pub const TERMINATION_COUNT: u32 = 15;
 /// base_link moving at most this far in a step counts as immobile.
 pub const IMMOBILE_DISTANCE_M: f64 = 0.0003;
+/// `CLOSEST_OBJ_GAP`: an object this near the start (m of centre line) moves the car's
+/// spawn onto the other lane.
+pub const START_OBJECT_GAP_M: f64 = 1.0;
 /// The default step cap of an episode (200 s of driving).
 pub const DEFAULT_MAX_STEPS: u32 = 3000;
 
@@ -141,13 +144,19 @@ impl<'t> Simulator<'t> {
         index: u64,
         visit: &mut dyn FnMut(TraceStep),
     ) -> Result<Status, RewardFailure> {
-        let mut spawn = BasePose::spawn(self.track, start_fraction);
-        spawn.yaw_rad = crate::sim::car::wrap_angle_rad(spawn.yaw_rad + self.start_yaw_offset_rad);
-        let mut car = CarState::at_rest(spawn);
         let scene = self
             .obstacles
             .as_ref()
             .map(|obstacles| Arc::new(obstacles.scene(self.track, index)));
+        let mut spawn = match scene
+            .as_deref()
+            .and_then(|scene| self.lane_start(scene, start_fraction))
+        {
+            Some(on_lane) => on_lane,
+            None => BasePose::spawn(self.track, start_fraction),
+        };
+        spawn.yaw_rad = crate::sim::car::wrap_angle_rad(spawn.yaw_rad + self.start_yaw_offset_rad);
+        let mut car = CarState::at_rest(spawn);
         let mut builder = ParamsBuilder::new(self.track, start_fraction)
             .with_is_reversed(self.is_reversed)
             .with_scene(scene.clone());
@@ -250,6 +259,38 @@ impl<'t> Simulator<'t> {
         }
         // The last step is at the cap, which is terminal.
         Ok(Status::StepLimit)
+    }
+
+    /// The training spawn's test (OBJECTS.md §4.6): with an object within 1 m of the start
+    /// along the centre line (|d_object − d_start|, no wrap at the line, as the simulator has
+    /// it), the car starts on the lane away from the nearest such object instead of on the
+    /// centre line. (The simulator reads the previous episode's poses there, which for random
+    /// layouts are stale; this reads the episode's own.)
+    fn lane_start(&self, scene: &Scene, start_fraction: f64) -> Option<BasePose> {
+        let centre = self.track.centre_line();
+        let start_m = start_fraction * self.track.length_m();
+        let nearest = scene
+            .objects()
+            .iter()
+            .map(|o| (centre.project(o.pose.position_m).s_m - start_m).abs())
+            .enumerate()
+            .filter(|(_, gap)| *gap <= START_OBJECT_GAP_M)
+            .min_by(|a, b| a.1.total_cmp(&b.1))?
+            .0;
+        let lanes = Lanes::new(self.track);
+        let at = scene.objects()[nearest].pose.position_m;
+        let inner = lanes.line(Lane::Inner).project(at).distance_m;
+        let outer = lanes.line(Lane::Outer).project(at).distance_m;
+        let away = if inner <= outer {
+            Lane::Outer
+        } else {
+            Lane::Inner
+        };
+        let pose = lanes.place(self.track, start_m, away);
+        Some(BasePose {
+            position_m: pose.position_m,
+            yaw_rad: pose.yaw_rad,
+        })
     }
 
     /// `count` episodes in a row with one reward function (one worker process), the start

@@ -217,21 +217,27 @@ def main():
     runs = [
         ("fixed ccw", "reinvent_base", False, ["--obstacle-positions", "0.15,1;0.3,-1;0.45,1"],
          [(0.15, "inner"), (0.3, "outer"), (0.45, "inner")], None),
-        ("fixed reversed", "reinvent_base", True, ["--obstacle-positions", "0.15,1;0.3,-1;0.45,1"],
+        ("fixed reversed, driven through", "reinvent_base", True,
+         ["--obstacle-positions", "0.15,1;0.3,-1;0.45,1", "--no-object-planning"],
          [(0.15, "inner"), (0.3, "outer"), (0.45, "inner")], None),
         ("random cw", "reInvent2019_wide_cw", False,
          ["--obstacles", "4", "--randomize-obstacles", "--seed", "3"], None, None),
-        ("even, shrinking", "reinvent_base", False, ["--obstacles", "6"], None, (6, 2.0)),
+        ("even, shrinking", "reinvent_base", False, ["--obstacles", "6", "--no-object-planning"],
+         None, (6, 2.0)),
     ]
     failures = []
     total = 0
+    total_crashes = 0
     for name, track_id, reverse, flags, fixed, even in runs:
         checked, crashes, wrapped, found = check_run(binary, name, track_id, reverse, flags, fixed, even)
         total += checked
         failures += found
         print(f"check_objects: {name}: {checked} steps, {crashes} crashes, wraps at the line: {wrapped}")
-        if checked == 0 or crashes == 0 or not wrapped:
-            failures.append(f"{name}: the run covers too little ({checked} steps, {crashes} crashes)")
+        total_crashes += crashes
+        if checked == 0 or not wrapped:
+            failures.append(f"{name}: the run covers too little ({checked} steps)")
+    if total_crashes == 0:
+        failures.append("no run ended on a crash")
     for failure in failures[:20]:
         print("FAIL", failure)
     print(f"check_objects: {total} steps recomputed with shapely, {len(failures)} failure(s)")

@@ -1055,6 +1055,7 @@ fn simulate_with_boxes_writes_the_object_keys_and_poses_and_ends_on_the_crash() 
         "object-avoidance",
         "--obstacle-positions",
         "0.15,1;0.3,-1;0.45,1",
+        "--no-object-planning",
         "--out",
         out.to_str().unwrap(),
     ]);

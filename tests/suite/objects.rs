@@ -320,7 +320,7 @@ fn object_in_camera_is_almost_never_true_where_the_next_object_is_in_view() {
     }
 }
 
-/// Pure pursuit on the centre line, which plans nothing around boxes, runs into the first
+/// Pure pursuit on the centre line, told not to plan round boxes, runs into the first
 /// lane box of DeepRacer-on-AWS's default layout on re:Invent 2018: the box rectangle crosses
 /// the centre line of a 0.76 m track (OBJECTS.md §7.1). The crash ends the episode, and
 /// `is_crashed` is true on that step alone.
@@ -334,7 +334,9 @@ fn pure_pursuit_without_planning_crashes_into_the_first_box() {
     let mut sim = Simulator::new(&track);
     sim.obstacles = Some(Obstacles::default());
     let mut engine = RewardEngine::new(presets::preset("paper").unwrap());
-    let episode = sim.run_episode(&mut PurePursuit::default(), &mut engine, 0.0);
+    let mut blind = PurePursuit::default();
+    blind.avoid_objects = false;
+    let episode = sim.run_episode(&mut blind, &mut engine, 0.0);
     assert_eq!(episode.status, Status::Crashed);
     let (last, before) = episode.steps.split_last().unwrap();
     assert!(last.params.is_crashed && before.iter().all(|s| !s.params.is_crashed));
@@ -378,4 +380,59 @@ fn pure_pursuit_without_planning_crashes_into_the_first_box() {
     let params = &lap.steps[5].params;
     assert_eq!(params.closest_objects, [0, 0]);
     assert!(params.objects_location.is_empty() && params.objects_distance.is_empty());
+}
+
+/// Pure pursuit that plans round the boxes laps re:Invent 2018, both ways, with DeepRacer-on-
+/// AWS's default three boxes and with six evenly spaced ones, without a crash; and the cw
+/// A to Z Speedway with the default three.
+#[test]
+fn pure_pursuit_that_plans_round_the_boxes_laps_without_a_crash() {
+    use reward_studio::deepracer::objects::{ObstacleLayout, Obstacles};
+    use reward_studio::drivers::PurePursuit;
+    use reward_studio::reward::{RewardEngine, presets};
+    use reward_studio::sim::{Simulator, Status};
+    let even = Obstacles {
+        count: 6,
+        layout: ObstacleLayout::Even,
+        ..Obstacles::default()
+    };
+    let base = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let wide = catalog::find("reInvent2019_wide_cw")
+        .unwrap()
+        .load()
+        .unwrap();
+    for (name, track, reverse, obstacles) in [
+        (
+            "re:Invent 2018, three boxes",
+            base.clone(),
+            false,
+            Obstacles::default(),
+        ),
+        (
+            "re:Invent 2018 reversed, three boxes",
+            base.reversed(),
+            true,
+            Obstacles::default(),
+        ),
+        (
+            "re:Invent 2018, six evenly spaced",
+            base.clone(),
+            false,
+            even,
+        ),
+        (
+            "A to Z Speedway cw, three boxes",
+            wide,
+            false,
+            Obstacles::default(),
+        ),
+    ] {
+        let mut sim = Simulator::new(&track);
+        sim.is_reversed = reverse;
+        sim.obstacles = Some(obstacles);
+        let mut engine = RewardEngine::new(presets::preset("paper").unwrap());
+        let episode = sim.run_episode(&mut PurePursuit::default(), &mut engine, 0.0);
+        assert_eq!(episode.status, Status::LapComplete, "{name}");
+        assert!(episode.steps.iter().all(|s| !s.params.is_crashed), "{name}");
+    }
 }
