@@ -13,6 +13,18 @@ use reward_studio::track::{Track, catalog};
 /// crashes into.
 type Row = ((f64, f64), f64, [usize; 2], bool, bool, Option<usize>);
 
+/// Boxes at `OBJECT_POSITIONS` entries on `track`.
+fn fixed_scene(track: &Track, entries: &[&str]) -> Scene {
+    let positions: Vec<(f64, Lane)> = entries
+        .iter()
+        .map(|entry| {
+            let fixed = FixedObstacle::parse(entry).unwrap();
+            (fixed.fraction * track.length_m(), fixed.lane)
+        })
+        .collect();
+    Scene::new(track, boxes(track, &positions), None)
+}
+
 /// Each row of a hand-worked table holds for `scene` on `track`.
 fn check_rows(track: &Track, scene: &Scene, rows: &[Row]) {
     for &((x, y), heading_deg, closest, in_camera, intended, crashed) in rows {
@@ -85,14 +97,7 @@ fn the_square_places_its_two_boxes_as_the_hand_worked_example() {
     let track = square();
     assert!(track.is_ccw());
     assert_eq!(track.length_m(), 16.0);
-    let positions: Vec<(f64, Lane)> = ["0.125,1", "0.375,-1"]
-        .iter()
-        .map(|entry| {
-            let fixed = FixedObstacle::parse(entry).unwrap();
-            (fixed.fraction * track.length_m(), fixed.lane)
-        })
-        .collect();
-    let scene = Scene::new(&track, boxes(&track, &positions), None);
+    let scene = fixed_scene(&track, &["0.125,1", "0.375,-1"]);
     let objects = scene.objects();
     assert_eq!(objects[0].pose.position_m, DVec2::new(2.0, 0.25));
     assert_eq!(objects[0].pose.yaw_rad, 0.0);
@@ -157,14 +162,7 @@ fn droas_default_layout_on_a_to_z_speedway_is_the_hand_worked_example() {
         .load()
         .unwrap();
     assert!(close(track.length_m(), 16.5981, 1e-4));
-    let positions: Vec<(f64, Lane)> = ["0.15, 1", "0.3, -1", "0.45, 1"]
-        .iter()
-        .map(|entry| {
-            let fixed = FixedObstacle::parse(entry).unwrap();
-            (fixed.fraction * track.length_m(), fixed.lane)
-        })
-        .collect();
-    let scene = Scene::new(&track, boxes(&track, &positions), None);
+    let scene = fixed_scene(&track, &["0.15, 1", "0.3, -1", "0.45, 1"]);
     let expected = [
         ((-2.5851, -0.2802), 1.7467, 2.4897, 0.2650, false),
         ((-2.4226, 1.9766), 0.1439, 4.9764, 0.2636, true),
