@@ -187,10 +187,10 @@ fn serialize_points<S: Serializer>(points: &Arc<[DVec2]>, s: S) -> Result<S::Ok,
 pub struct ParamsBuilder<'t> {
     track: &'t Track,
     waypoints: Arc<[DVec2]>,
-    /// The objects on the track (none in a time trial), and their locations as the one list
-    /// every step's params share.
+    /// The objects on the track (none in a time trial).
     scene: Option<Arc<Scene>>,
-    object_locations: Arc<[DVec2]>,
+    /// The time trial's empty `objects_location`, shared by every step.
+    no_objects: Arc<[DVec2]>,
     /// s0: the episode's start as a fraction of the lap.
     start_fraction: f64,
     /// Progress after the previous step (0 at the start and after a completed lap).
@@ -206,7 +206,7 @@ impl<'t> ParamsBuilder<'t> {
             track,
             waypoints: track.shared_waypoints_m().clone(),
             scene: None,
-            object_locations: Arc::from([]),
+            no_objects: Arc::from([]),
             start_fraction,
             prev_progress: 0.0,
             last_segment: None,
@@ -224,10 +224,6 @@ impl<'t> ParamsBuilder<'t> {
     /// Put `scene`'s objects on the track: every step's object keys then describe them
     /// (OBJECTS.md §6).
     pub fn with_scene(mut self, scene: Option<Arc<Scene>>) -> Self {
-        self.object_locations = scene
-            .as_ref()
-            .map(|s| s.objects().iter().map(|o| o.pose.position_m).collect())
-            .unwrap_or_else(|| Arc::from([]));
         self.scene = scene;
         self
     }
@@ -330,7 +326,7 @@ impl<'t> ParamsBuilder<'t> {
         let is_ccw = track.is_ccw() != self.is_reversed;
         let objects = match &self.scene {
             Some(scene) => scene.keys_at(d_m, front_m, heading_deg.to_radians()),
-            None => ObjectKeys::time_trial(),
+            None => ObjectKeys::time_trial(self.no_objects.clone()),
         };
         let progress = progress(nd, self.start_fraction, self.prev_progress);
         self.prev_progress = match progress {
@@ -358,7 +354,7 @@ impl<'t> ParamsBuilder<'t> {
             waypoints: self.waypoints.clone(),
             closest_waypoints,
             closest_objects: objects.closest_objects,
-            objects_location: self.object_locations.clone(),
+            objects_location: objects.objects_location,
             objects_left_of_center: objects.objects_left_of_center,
             objects_distance: objects.objects_distance,
             objects_distance_from_center: objects.objects_distance_from_center,

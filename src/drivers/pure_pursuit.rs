@@ -181,33 +181,24 @@ impl PurePursuit {
         self
     }
 
-    /// The line the car follows: the given one, else the path round the boxes, else the
-    /// centre line.
-    fn path<'a>(&'a self, track: &'a Track) -> &'a Polyline {
-        path_of(&self.line, &self.planned, track)
-    }
-
-    /// Plan the path round `scene`'s boxes when they are not those planned for.
+    /// Plan the path round `scene`'s boxes when they are not those planned for (a step of the
+    /// same episode compares the positions and allocates nothing).
     fn plan(&mut self, track: &Track, scene: Option<&Scene>) {
-        let objects: Vec<DVec2> = match scene {
-            Some(scene) if self.avoid_objects && self.line.is_none() => {
-                scene.objects().iter().map(|o| o.pose.position_m).collect()
-            }
-            _ => Vec::new(),
-        };
-        if objects.is_empty() {
+        let Some(scene) =
+            scene.filter(|s| self.avoid_objects && self.line.is_none() && !s.objects().is_empty())
+        else {
             self.planned = None;
             return;
-        }
+        };
+        let positions = || scene.objects().iter().map(|o| o.pose.position_m);
         if self
             .planned
             .as_ref()
-            .is_some_and(|(planned, _)| *planned == objects)
+            .is_some_and(|(planned, _)| planned.iter().copied().eq(positions()))
         {
             return;
         }
-        let path = avoiding_path(track, scene.expect("objects come from a scene"));
-        self.planned = Some((objects, path));
+        self.planned = Some((positions().collect(), avoiding_path(track, scene)));
         self.last_segment = None;
     }
 
@@ -263,7 +254,7 @@ impl PurePursuit {
                 max_lateral_accel_mps2,
                 preview_m,
             } => {
-                let line = self.path(track);
+                let line = path_of(&self.line, &self.planned, track);
                 let kappa = max_curvature_ahead(line, s, *preview_m);
                 if kappa > 1e-9 {
                     (max_lateral_accel_mps2 / kappa).sqrt().min(*max_speed_mps)
@@ -275,7 +266,7 @@ impl PurePursuit {
                 speed_mps,
                 preview_secs,
             } => {
-                let line = self.path(track);
+                let line = path_of(&self.line, &self.planned, track);
                 let reach_m = car.speed_mps.max(0.0) * preview_secs.max(0.0);
                 least_speed_ahead(line, speed_mps, s, reach_m)
             }
@@ -314,7 +305,8 @@ impl Driver for PurePursuit {
     }
 }
 
-/// [`PurePursuit::path`] from its fields (so that a caller may borrow others beside it).
+/// The line the car follows: the given one, else the path round the boxes, else the centre
+/// line (from the driver's fields, so that a caller may borrow others beside them).
 fn path_of<'a>(
     line: &'a Option<Polyline>,
     planned: &'a Option<(Vec<DVec2>, Polyline)>,
@@ -344,26 +336,15 @@ pub fn avoiding_path(track: &Track, scene: &Scene) -> Polyline {
     let centre = track.centre_line();
     let length = centre.length_m();
     let lanes = Lanes::new(track);
+    // Each box's place along the track, and the free lane beside it.
     let boxes: Vec<(f64, Lane)> = scene
         .objects()
         .iter()
-        .map(|o| {
-            let s = centre.project(o.pose.position_m).s_m;
-            let inner = lanes
-                .line(Lane::Inner)
-                .project(o.pose.position_m)
-                .distance_m;
-            let outer = lanes
-                .line(Lane::Outer)
-                .project(o.pose.position_m)
-                .distance_m;
+        .enumerate()
+        .map(|(i, o)| {
             (
-                s,
-                if inner <= outer {
-                    Lane::Outer
-                } else {
-                    Lane::Inner
-                },
+                scene.distance_along_m(i),
+                lanes.nearest(o.pose.position_m).other(),
             )
         })
         .collect();

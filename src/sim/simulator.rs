@@ -29,7 +29,7 @@ use std::sync::Arc;
 use glam::DVec2;
 
 use crate::deepracer::action_space::ActionSpace;
-use crate::deepracer::objects::{Lane, Lanes, Obstacles, Scene};
+use crate::deepracer::objects::{Lanes, Obstacles, Scene};
 use crate::deepracer::params::{BasePose, Params, ParamsBuilder, Progress};
 use crate::reward::{RewardFailure, RewardFunction};
 use crate::sim::car::{CarModel, CarState, HeadingCache};
@@ -267,25 +267,16 @@ impl<'t> Simulator<'t> {
     /// centre line. (The simulator reads the previous episode's poses there, which for random
     /// layouts are stale; this reads the episode's own.)
     fn lane_start(&self, scene: &Scene, start_fraction: f64) -> Option<BasePose> {
-        let centre = self.track.centre_line();
         let start_m = start_fraction * self.track.length_m();
-        let nearest = scene
-            .objects()
-            .iter()
-            .map(|o| (centre.project(o.pose.position_m).s_m - start_m).abs())
-            .enumerate()
+        let nearest = (0..scene.objects().len())
+            .map(|i| (i, (scene.distance_along_m(i) - start_m).abs()))
             .filter(|(_, gap)| *gap <= START_OBJECT_GAP_M)
             .min_by(|a, b| a.1.total_cmp(&b.1))?
             .0;
         let lanes = Lanes::new(self.track);
-        let at = scene.objects()[nearest].pose.position_m;
-        let inner = lanes.line(Lane::Inner).project(at).distance_m;
-        let outer = lanes.line(Lane::Outer).project(at).distance_m;
-        let away = if inner <= outer {
-            Lane::Outer
-        } else {
-            Lane::Inner
-        };
+        let away = lanes
+            .nearest(scene.objects()[nearest].pose.position_m)
+            .other();
         let pose = lanes.place(self.track, start_m, away);
         Some(BasePose {
             position_m: pose.position_m,

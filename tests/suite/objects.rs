@@ -108,7 +108,10 @@ fn the_square_places_its_two_boxes_as_the_hand_worked_example() {
         1e-15
     ));
     let keys = scene.keys(&track, DVec2::new(1.0, 0.25), 0.0);
-    assert_eq!(keys.objects_location, [[2.0, 0.25], [4.25, 2.0]]);
+    assert_eq!(
+        keys.objects_location[..],
+        [DVec2::new(2.0, 0.25), DVec2::new(4.25, 2.0)]
+    );
     assert_eq!(keys.objects_distance, [2.0, 6.0]);
     assert_eq!(keys.objects_distance_from_center, [0.25, 0.25]);
     assert_eq!(keys.objects_left_of_center, [true, false]);
@@ -363,13 +366,7 @@ fn pure_pursuit_without_planning_crashes_into_the_first_box() {
             keys.objects_left_of_center
         );
         assert_eq!(step.params.object_in_camera, keys.object_in_camera);
-        let location: Vec<[f64; 2]> = step
-            .params
-            .objects_location
-            .iter()
-            .map(|p| p.to_array())
-            .collect();
-        assert_eq!(location, keys.objects_location);
+        assert_eq!(step.params.objects_location, keys.objects_location);
     }
     // Without obstacles the same lap completes, with the time trial's keys.
     let mut engine = RewardEngine::new(presets::preset("paper").unwrap());

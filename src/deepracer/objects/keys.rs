@@ -1,6 +1,8 @@
 //! The object keys of `params` (OBJECTS.md §6), computed as the simulator's
 //! `TrackData.get_object_reward_params` computes them, and their time-trial defaults.
 
+use std::sync::Arc;
+
 use glam::{DVec2, DVec3};
 
 use crate::geom::polygon::RingWithHole;
@@ -11,10 +13,11 @@ use super::rect::{self, Rect};
 use super::{Object, ObjectKind};
 
 /// The object keys of one step's `params`.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct ObjectKeys {
-    /// `objects_location`: each object's pose position (a box's centre, a bot's base_link).
-    pub objects_location: Vec<[f64; 2]>,
+    /// `objects_location`: each object's pose position (a box's centre, a bot's base_link),
+    /// the one list the steps of an episode share.
+    pub objects_location: Arc<[DVec2]>,
     /// `objects_distance`: each object's position along the centre line from waypoint 0 (m,
     /// in [0, L]): not its distance from the car.
     pub objects_distance: Vec<f64>,
@@ -35,10 +38,11 @@ pub struct ObjectKeys {
 }
 
 impl ObjectKeys {
-    /// A time trial's values (no objects): `closest_objects` [0, 0], empty lists, false.
-    pub fn time_trial() -> Self {
+    /// A time trial's values (no objects): `closest_objects` [0, 0], empty lists, false;
+    /// `no_objects` is the empty location list to share.
+    pub fn time_trial(no_objects: Arc<[DVec2]>) -> Self {
         Self {
-            objects_location: Vec::new(),
+            objects_location: no_objects,
             objects_distance: Vec::new(),
             objects_distance_from_center: Vec::new(),
             objects_left_of_center: Vec::new(),
@@ -54,6 +58,8 @@ impl ObjectKeys {
 #[derive(Clone, Debug)]
 pub struct Scene {
     objects: Vec<Object>,
+    /// The objects' positions, as every step's `objects_location` shares them.
+    locations: Arc<[DVec2]>,
     /// Each object's projection onto the centre line: (arc length from waypoint 0, distance).
     along: Vec<(f64, f64)>,
     left_of_center: Vec<bool>,
@@ -89,6 +95,7 @@ impl Scene {
         let mut by_distance: Vec<usize> = (0..objects.len()).collect();
         by_distance.sort_by(|a, b| along[*a].0.total_cmp(&along[*b].0));
         Self {
+            locations: objects.iter().map(|o| o.pose.position_m).collect(),
             objects,
             along,
             left_of_center,
@@ -100,6 +107,11 @@ impl Scene {
 
     pub fn objects(&self) -> &[Object] {
         &self.objects
+    }
+
+    /// Object `i`'s position along the centre line from waypoint 0 (its `objects_distance`).
+    pub fn distance_along_m(&self, i: usize) -> f64 {
+        self.along[i].0
     }
 
     /// `closest_objects` for a car whose front point projects `p_m` along the centre line:
@@ -158,16 +170,12 @@ impl Scene {
     /// [`Self::keys`] for a front point that projects `p_m` along the centre line.
     pub fn keys_at(&self, p_m: f64, front_m: DVec2, heading_rad: f64) -> ObjectKeys {
         if self.objects.is_empty() {
-            return ObjectKeys::time_trial();
+            return ObjectKeys::time_trial(self.locations.clone());
         }
         let closest = self.closest(p_m);
         let bot_mode = self.bot_speed_mps.is_some();
         ObjectKeys {
-            objects_location: self
-                .objects
-                .iter()
-                .map(|o| o.pose.position_m.to_array())
-                .collect(),
+            objects_location: self.locations.clone(),
             objects_distance: self.along.iter().map(|a| a.0).collect(),
             objects_distance_from_center: self.along.iter().map(|a| a.1).collect(),
             objects_left_of_center: self.left_of_center.clone(),

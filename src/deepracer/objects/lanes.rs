@@ -23,6 +23,14 @@ impl Lane {
         if code == -1 { Self::Outer } else { Self::Inner }
     }
 
+    /// The other lane.
+    pub fn other(self) -> Self {
+        match self {
+            Self::Inner => Self::Outer,
+            Self::Outer => Self::Inner,
+        }
+    }
+
     /// The code a layout writes for it (DeepRacer-on-AWS's: 1 inside, -1 outside).
     pub fn code(self) -> i64 {
         match self {
@@ -75,6 +83,17 @@ impl Lanes {
         match lane {
             Lane::Inner => &self.inner,
             Lane::Outer => &self.outer,
+        }
+    }
+
+    /// The lane nearer to `p` (the inner one on a tie).
+    pub fn nearest(&self, p: DVec2) -> Lane {
+        let inner = self.inner.project(p).distance_m;
+        let outer = self.outer.project(p).distance_m;
+        if inner <= outer {
+            Lane::Inner
+        } else {
+            Lane::Outer
         }
     }
 
