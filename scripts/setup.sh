@@ -50,7 +50,7 @@ ensure_node_packages() {
 }
 
 ensure_python_packages() {
-    if ! python3 -c 'import numpy, flake8, autoflake, autopep8, shapely' 2>/dev/null; then
+    if ! python3 -c 'import numpy, flake8, autoflake, autopep8, shapely, scipy' 2>/dev/null; then
         step "installing the Python packages the checks use (tests/python/requirements.txt)"
         python3 -m pip install --quiet --disable-pip-version-check -r "$ROOT/tests/python/requirements.txt"
     fi

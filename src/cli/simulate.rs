@@ -7,7 +7,9 @@ use crate::cli::inputs::{
     Output, load_track_arg, print_summaries, read_action_space, read_log, trace_line,
 };
 use crate::cli::reward::{self, RewardArg};
-use crate::deepracer::objects::{FixedObstacle, ObjectKind, ObstacleLayout, Obstacles, Scene};
+use crate::deepracer::objects::{
+    Bots, FixedObstacle, ObjectKind, ObstacleLayout, Obstacles, Scene,
+};
 use crate::drivers::{DriverSpec, Greedy, SpeedChoice};
 use crate::sim::Simulator;
 
@@ -85,7 +87,8 @@ pub struct SimulateArgs {
     /// Seeds the noise (runs are deterministic for a seed).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// The race type: time-trial, or object-avoidance (boxes on the track; OBJECTS.md).
+    /// The race type: time-trial, object-avoidance (boxes on the track) or head-to-bot (bot
+    /// cars on their lanes); OBJECTS.md.
     #[arg(long, value_enum, default_value_t = RaceTypeArg::TimeTrial)]
     pub race_type: RaceTypeArg,
     /// Object avoidance: NUMBER_OF_OBSTACLES, evenly spaced on alternating lanes unless
@@ -108,6 +111,33 @@ pub struct SimulateArgs {
     /// metres); the simulator shrinks it at every reset (OBJECTS.md §4.5).
     #[arg(long, default_value_t = 2.0)]
     pub obstacle_gap_pct: f64,
+    /// Head-to-bot: NUMBER_OF_BOT_CARS, evenly spaced from --bot-gap on alternating lanes
+    /// unless --randomize-bots.
+    #[arg(long, default_value_t = 3)]
+    pub bots: usize,
+    /// Head-to-bot: BOT_CAR_SPEED, the rate of each bot's centre-line distance (m/s).
+    #[arg(long, default_value_t = 0.2)]
+    pub bot_speed: f64,
+    /// Head-to-bot: MIN_DISTANCE_BETWEEN_BOT_CARS (metres of centre line).
+    #[arg(long, default_value_t = 2.0)]
+    pub bot_gap: f64,
+    /// Head-to-bot: RANDOMIZE_BOT_CAR_LOCATIONS, a random start every episode, from --seed.
+    #[arg(long)]
+    pub randomize_bots: bool,
+    /// Head-to-bot: IS_LANE_CHANGE, the bots change lanes.
+    #[arg(long)]
+    pub lane_change: bool,
+    /// Head-to-bot: LOWER_LANE_CHANGE_TIME,UPPER_LANE_CHANGE_TIME, the cruise between lane
+    /// changes (s).
+    #[arg(long, value_name = "LOWER,UPPER", default_value = "3,5")]
+    pub lane_change_secs: String,
+    /// Head-to-bot: LANE_CHANGE_DISTANCE, the centre line a lane change covers (m).
+    #[arg(long, default_value_t = 1.0)]
+    pub lane_change_distance: f64,
+    /// Head-to-bot: PENALTY_SECONDS, how long all bots freeze after one hits the car from
+    /// behind (s).
+    #[arg(long, default_value_t = 2.0)]
+    pub bot_penalty: f64,
     /// Print the episode summaries as JSON lines instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -121,11 +151,12 @@ pub struct SimulateArgs {
 pub enum RaceTypeArg {
     TimeTrial,
     ObjectAvoidance,
+    HeadToBot,
 }
 
-/// The obstacles the flags describe (none in a time trial).
+/// The obstacles the flags describe (object avoidance only).
 fn obstacles_of(args: &SimulateArgs) -> Result<Option<Obstacles>, String> {
-    if args.race_type == RaceTypeArg::TimeTrial {
+    if args.race_type != RaceTypeArg::ObjectAvoidance {
         return Ok(None);
     }
     let layout = match &args.obstacle_positions {
@@ -155,21 +186,74 @@ fn obstacles_of(args: &SimulateArgs) -> Result<Option<Obstacles>, String> {
     }))
 }
 
-/// The objects of an episode as the simulator holds their poses, for a trace line.
+/// The bots the flags describe (head-to-bot only).
+fn bots_of(args: &SimulateArgs) -> Result<Option<Bots>, String> {
+    if args.race_type != RaceTypeArg::HeadToBot {
+        return Ok(None);
+    }
+    let positive = |name: &str, value: f64| {
+        if value.is_finite() && value > 0.0 {
+            Ok(value)
+        } else {
+            Err(format!("--{name} {value} must be a positive number"))
+        }
+    };
+    let lane_change_secs = match args
+        .lane_change_secs
+        .split(',')
+        .map(|part| part.trim().parse::<f64>())
+        .collect::<Result<Vec<_>, _>>()
+    {
+        Ok(pair) if pair.len() == 2 && pair.iter().all(|s| s.is_finite() && *s >= 0.0) => {
+            [pair[0], pair[1]]
+        }
+        _ => {
+            return Err(format!(
+                "--lane-change-secs {:?} is not LOWER,UPPER in seconds (e.g. 3,5)",
+                args.lane_change_secs
+            ));
+        }
+    };
+    Ok(Some(Bots {
+        count: args.bots,
+        speed_mps: positive("bot-speed", args.bot_speed)?,
+        min_gap_m: positive("bot-gap", args.bot_gap)?,
+        randomize: args.randomize_bots,
+        lane_change: args.lane_change,
+        lane_change_secs,
+        lane_change_distance_m: positive("lane-change-distance", args.lane_change_distance)?,
+        penalty_secs: if args.bot_penalty.is_finite() && args.bot_penalty >= 0.0 {
+            args.bot_penalty
+        } else {
+            return Err(format!(
+                "--bot-penalty {} must be 0 s or more",
+                args.bot_penalty
+            ));
+        },
+        seed: args.seed,
+    }))
+}
+
+/// The objects of a step as the simulator holds their poses, for a trace line: a box heads
+/// along its lane, a bot along its path, and a bot's speed is `BOT_CAR_SPEED`.
 fn objects_json(scene: Option<&Scene>) -> serde_json::Value {
-    let objects = scene.map_or(&[][..], |scene| scene.objects());
-    objects
+    let Some(scene) = scene else {
+        return serde_json::Value::Array(Vec::new());
+    };
+    scene
+        .objects()
         .iter()
         .map(|o| {
+            let (kind, speed) = match o.kind {
+                ObjectKind::Box => ("box", 0.0),
+                ObjectKind::BotCar => ("bot_car", scene.bot_speed_mps().unwrap_or(0.0)),
+            };
             serde_json::json!({
-                "kind": match o.kind {
-                    ObjectKind::Box => "box",
-                    ObjectKind::BotCar => "bot_car",
-                },
+                "kind": kind,
                 "x": o.pose.position_m.x,
                 "y": o.pose.position_m.y,
                 "heading": o.pose.yaw_rad,
-                "speed": 0.0,
+                "speed": speed,
             })
         })
         .collect()
@@ -215,6 +299,7 @@ pub fn run(args: &SimulateArgs, stdout: &mut dyn Write) -> Result<(), String> {
     sim.steering_noise_deg = *steering_noise;
     sim.seed = *seed;
     sim.obstacles = obstacles_of(args)?;
+    sim.bots = bots_of(args)?;
     if let Some(path) = action_space {
         sim.action_space = read_action_space(path)?;
     }
@@ -276,11 +361,6 @@ pub fn run(args: &SimulateArgs, stdout: &mut dyn Write) -> Result<(), String> {
     };
     let mut output = Output::open(out, stdout)?;
     for (episode_index, episode) in runs.iter().enumerate() {
-        let scene = sim
-            .obstacles
-            .as_ref()
-            .map(|obstacles| obstacles.scene(&track, episode_index as u64));
-        let objects = objects_json(scene.as_ref());
         // The steps before a failed call; the failure itself is the error below.
         for step in episode
             .steps
@@ -302,7 +382,7 @@ pub fn run(args: &SimulateArgs, stdout: &mut dyn Write) -> Result<(), String> {
                 step.status.label(),
                 Some(("car", car)),
             );
-            line["objects"] = objects.clone();
+            line["objects"] = objects_json(step.scene.as_deref());
             output.line(&line)?;
         }
     }

@@ -228,6 +228,11 @@ impl<'t> ParamsBuilder<'t> {
         self
     }
 
+    /// Move the objects to `scene` from this step on (bots move every step).
+    pub fn set_scene(&mut self, scene: Option<Arc<Scene>>) {
+        self.scene = scene;
+    }
+
     /// The objects on the track, if any.
     pub fn scene(&self) -> Option<&Scene> {
         self.scene.as_deref()

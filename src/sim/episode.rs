@@ -1,11 +1,14 @@
 //! An episode as the simulator records it: a [`TraceStep`] per step, the [`Status`] it ended
 //! with, and what is read off it ([`EpisodeSummary`], [`EpisodeMetrics`]).
 
+use std::sync::Arc;
+
 use glam::DVec2;
 use serde::Serialize;
 
 use crate::deepracer::STEP_SECS;
 use crate::deepracer::action_space::Action;
+use crate::deepracer::objects::Scene;
 use crate::deepracer::params::Params;
 use crate::reward::{Breakdown, RewardFailure, RewardFunction};
 use crate::sim::car::CarState;
@@ -85,6 +88,9 @@ pub struct TraceStep {
     pub status: Status,
     /// Simulated time of the reading, from the first step.
     pub time_secs: f64,
+    /// The objects on the track as this step's `params` saw them (`None` in a time trial):
+    /// one scene for a whole episode of boxes, a new one each step when bots move.
+    pub scene: Option<Arc<Scene>>,
 }
 
 /// A finished episode.

@@ -182,6 +182,7 @@ pub fn replay_episodes(
             reward: breakdown,
             status,
             time_secs,
+            scene: None,
         });
         episode.status = status;
         if failure.is_some() {

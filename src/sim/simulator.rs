@@ -29,7 +29,9 @@ use std::sync::Arc;
 use glam::DVec2;
 
 use crate::deepracer::action_space::ActionSpace;
-use crate::deepracer::objects::{Lanes, Obstacles, Scene};
+use crate::deepracer::objects::{
+    BotPaths, Bots, Lanes, Object, ObjectKind, Obstacles, Scene, Traffic, keys,
+};
 use crate::deepracer::params::{BasePose, Params, ParamsBuilder, Progress};
 use crate::reward::{RewardFailure, RewardFunction};
 use crate::sim::car::{CarModel, CarState, HeadingCache};
@@ -65,6 +67,8 @@ pub struct Simulator<'t> {
     pub start_yaw_offset_rad: f64,
     /// Boxes on the track (object avoidance); `None` is a time trial.
     pub obstacles: Option<Obstacles>,
+    /// Bot cars on the track (head-to-bot); `None` (or none of them) for no bots.
+    pub bots: Option<Bots>,
 }
 
 impl<'t> Simulator<'t> {
@@ -79,6 +83,7 @@ impl<'t> Simulator<'t> {
             seed: 0,
             start_yaw_offset_rad: 0.0,
             obstacles: None,
+            bots: None,
         }
     }
 
@@ -144,10 +149,8 @@ impl<'t> Simulator<'t> {
         index: u64,
         visit: &mut dyn FnMut(TraceStep),
     ) -> Result<Status, RewardFailure> {
-        let scene = self
-            .obstacles
-            .as_ref()
-            .map(|obstacles| Arc::new(obstacles.scene(self.track, index)));
+        let mut objects = ObjectsOnTrack::new(self, index);
+        let mut scene = objects.scene(self.track);
         let mut spawn = match scene
             .as_deref()
             .and_then(|scene| self.lane_start(scene, start_fraction))
@@ -170,6 +173,12 @@ impl<'t> Simulator<'t> {
         let mut heading = HeadingCache::default();
         for step in 1..=self.max_steps.max(2) {
             let steps_f = f64::from(step);
+            let time_secs = f64::from(step - 1) * STEP_SECS;
+            // Bots move first; `params` sees where they were a step ago (OBJECTS.md §5.5).
+            if objects.send_action(time_secs) {
+                scene = objects.scene(self.track);
+                builder.set_scene(scene.clone());
+            }
             let action = driver.act(&DriverView {
                 track: self.track,
                 model: &self.model,
@@ -191,13 +200,16 @@ impl<'t> Simulator<'t> {
                 None,
             );
             // The crash test runs on every step, but a contact counts only in RUN (not in
-            // PREPARE), and `is_crashed` is true only on the step it ends (OBJECTS.md §7).
-            let crashed = step >= 2
-                && scene.as_ref().is_some_and(|scene| {
-                    scene
-                        .collided(DVec2::new(params.x, params.y), car.pose.yaw_rad)
-                        .is_some()
-                });
+            // PREPARE), and `is_crashed` is true only on the step it ends (OBJECTS.md §7). A
+            // bot that runs into the car from behind is no crash: it freezes the bots (§5.4).
+            let contact = match (&scene, step >= 2) {
+                (Some(scene), true) => {
+                    objects.contact(self.track, scene, &params, car.pose.yaw_rad, start_fraction)
+                }
+                _ => Contact::None,
+            };
+            objects.update_agent();
+            let crashed = contact == Contact::Crash;
             let status = if step == 1 {
                 Status::Prepare
             } else {
@@ -210,6 +222,7 @@ impl<'t> Simulator<'t> {
                 )
             };
             params.is_crashed = status == Status::Crashed;
+            objects.judge(time_secs, contact == Contact::RearEnded);
             // The step is built once and the reward moved into it: a trace step is most of a
             // kilobyte, and copies of it and its parts were an eighth of a step's cost. (Moving
             // it whole into `visit` costs no copy so long as nothing borrows into it mutably
@@ -220,7 +233,8 @@ impl<'t> Simulator<'t> {
                 params,
                 reward: None,
                 status,
-                time_secs: f64::from(step - 1) * STEP_SECS,
+                time_secs,
+                scene: scene.clone(),
             };
             // PREPARE (step 1) calls no reward; a failed call is the episode's last step.
             let mut failure = None;
@@ -307,6 +321,124 @@ impl<'t> Simulator<'t> {
             start = (start + advance) % 1.0;
         }
         episodes
+    }
+}
+
+/// What the crash test found at a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Contact {
+    None,
+    /// A box, or a bot the car ran into from behind: the episode ends.
+    Crash,
+    /// A bot ran into the back of the car: no crash, the bots freeze.
+    RearEnded,
+}
+
+/// An episode's boxes and bots: the boxes stand still, the bots move every step.
+struct ObjectsOnTrack {
+    boxes: Vec<Object>,
+    /// The bots and their lane paths.
+    traffic: Option<(BotPaths, Traffic)>,
+    /// The box-only scene, built once.
+    still: Option<Arc<Scene>>,
+}
+
+impl ObjectsOnTrack {
+    fn new(sim: &Simulator<'_>, episode: u64) -> Self {
+        let track = sim.track;
+        let boxes = sim.obstacles.as_ref().map_or_else(Vec::new, |obstacles| {
+            keys::boxes(track, &obstacles.positions(track.length_m(), episode))
+        });
+        let traffic = sim.bots.as_ref().filter(|bots| bots.count > 0).map(|bots| {
+            let paths = BotPaths::new(track);
+            let traffic = Traffic::new(&paths, bots, episode);
+            (paths, traffic)
+        });
+        let still = (traffic.is_none() && sim.obstacles.is_some())
+            .then(|| Arc::new(Scene::new(track, boxes.clone(), None)));
+        Self {
+            boxes,
+            traffic,
+            still,
+        }
+    }
+
+    /// The objects as `params` sees them now: the boxes, then the bots (OBJECTS.md §4.7).
+    fn scene(&self, track: &Track) -> Option<Arc<Scene>> {
+        let Some((_, traffic)) = &self.traffic else {
+            return self.still.clone();
+        };
+        let objects = self
+            .boxes
+            .iter()
+            .copied()
+            .chain(traffic.tracked().iter().map(|pose| Object {
+                kind: ObjectKind::BotCar,
+                pose: *pose,
+            }))
+            .collect();
+        Some(Arc::new(Scene::new(
+            track,
+            objects,
+            Some(traffic.speed_mps()),
+        )))
+    }
+
+    /// The bots' move at `time_secs`; whether the objects `params` sees may have moved (they
+    /// show last step's move).
+    fn send_action(&mut self, time_secs: f64) -> bool {
+        match &mut self.traffic {
+            Some((paths, traffic)) => {
+                traffic.send_action(paths, time_secs);
+                true
+            }
+            None => false,
+        }
+    }
+
+    fn update_agent(&mut self) {
+        if let Some((_, traffic)) = &mut self.traffic {
+            traffic.update_agent();
+        }
+    }
+
+    fn judge(&mut self, time_secs: f64, rear_ended: bool) {
+        if let Some((_, traffic)) = &mut self.traffic {
+            traffic.judge(time_secs, rear_ended);
+        }
+    }
+
+    /// The crash test on `scene` for the car whose front point and progress `params` hold: the
+    /// first object in list order the car's rectangle runs into. A bot is a crash only when
+    /// the car is behind it: the car's progress from the start line's own origin against the
+    /// bot's (its pose along the centre line); ahead, the bot ran into it; level, neither.
+    fn contact(
+        &self,
+        track: &Track,
+        scene: &Scene,
+        params: &Params,
+        heading_rad: f64,
+        start_fraction: f64,
+    ) -> Contact {
+        let Some(hit) = scene.collided(DVec2::new(params.x, params.y), heading_rad) else {
+            return Contact::None;
+        };
+        let Some(bot) = hit.checked_sub(self.boxes.len()) else {
+            return Contact::Crash;
+        };
+        let Some((_, traffic)) = &self.traffic else {
+            return Contact::Crash;
+        };
+        let car =
+            crate::util::math::rem_euclid(params.progress.value() + 100.0 * start_fraction, 100.0);
+        let bot = traffic.progress_of(track, bot);
+        if car < bot {
+            Contact::Crash
+        } else if car > bot {
+            Contact::RearEnded
+        } else {
+            Contact::None
+        }
     }
 }
 

@@ -1102,3 +1102,66 @@ fn simulate_with_boxes_writes_the_object_keys_and_poses_and_ends_on_the_crash() 
         "--obstacle-positions: \"0.15,1.0\": the lane \"1.0\" is not an integer",
     );
 }
+
+#[test]
+fn simulate_with_bots_writes_their_moving_poses_and_bot_mode_keys() {
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("bots.jsonl");
+    let run = reward_studio(&[
+        "simulate",
+        "--track",
+        "reinvent_base",
+        "--preset",
+        "paper",
+        "--race-type",
+        "head-to-bot",
+        "--bots",
+        "3",
+        "--bot-speed",
+        "0.3",
+        "--lane-change",
+        "--seed",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    let rows: Vec<serde_json::Value> = std::fs::read_to_string(&out)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert!(rows.len() > 30);
+    let at = |k: usize| &rows[k]["objects"];
+    // Three bots, at 0.3 m/s; params report the speed and each bot's heading (bot mode).
+    let objects = at(20).as_array().unwrap();
+    assert_eq!(objects.len(), 3);
+    for (i, o) in objects.iter().enumerate() {
+        assert_eq!(o["kind"], "bot_car");
+        assert_eq!(o["speed"], 0.3);
+        assert_eq!(rows[20]["params"]["objects_speed"][i], 0.3);
+        let heading = rows[20]["params"]["objects_heading"][i].as_f64().unwrap();
+        assert!((heading - o["heading"].as_f64().unwrap()).abs() < 1e-12);
+        assert_eq!(o["x"], rows[20]["params"]["objects_location"][i][0]);
+    }
+    // They move: 0.3 m/s of centre line is about 0.02 m a step.
+    let dx = at(21)[0]["x"].as_f64().unwrap() - at(20)[0]["x"].as_f64().unwrap();
+    let dy = at(21)[0]["y"].as_f64().unwrap() - at(20)[0]["y"].as_f64().unwrap();
+    let step_m = dx.hypot(dy);
+    assert!((0.005..0.04).contains(&step_m), "{step_m} m in a step");
+    // Step 1 and step 2 see them at the reset (a step late, and they start on step 2).
+    assert_eq!(at(0), at(1));
+    assert_ne!(at(1), at(2));
+    // A bad lane-change window is an error that names the flag.
+    let bad = reward_studio(&[
+        "simulate",
+        "--track",
+        "reinvent_base",
+        "--preset",
+        "paper",
+        "--race-type",
+        "head-to-bot",
+        "--lane-change-secs",
+        "3",
+    ]);
+    fails_saying(&bad, "--lane-change-secs \"3\" is not LOWER,UPPER");
+}

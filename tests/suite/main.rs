@@ -10,6 +10,7 @@ mod raceline_check;
 #[path = "../common/untrusted_inputs.rs"]
 mod untrusted_inputs;
 
+mod bots;
 mod calibration;
 mod cli;
 mod fuzz;

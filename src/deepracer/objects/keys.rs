@@ -25,7 +25,7 @@ pub struct ObjectKeys {
     pub objects_distance_from_center: Vec<f64>,
     pub objects_left_of_center: Vec<bool>,
     /// `objects_heading`: each object's yaw in radians when bots are on the track (boxes
-    /// too), else 0.
+    /// too; through the simulator's quaternion, so an ulp may move), else 0.
     pub objects_heading: Vec<f64>,
     /// `objects_speed`: `BOT_CAR_SPEED` for every object when bots are on the track, else 0.
     pub objects_speed: Vec<f64>,
@@ -54,7 +54,8 @@ impl ObjectKeys {
     }
 }
 
-/// The objects of an episode on a track, with what every step's keys need of them.
+/// The objects on a track at one step (a box-only scene holds for a whole episode), with
+/// what every step's keys need of them.
 #[derive(Clone, Debug)]
 pub struct Scene {
     objects: Vec<Object>,
@@ -107,6 +108,11 @@ impl Scene {
 
     pub fn objects(&self) -> &[Object] {
         &self.objects
+    }
+
+    /// `BOT_CAR_SPEED` when bots are on the track.
+    pub fn bot_speed_mps(&self) -> Option<f64> {
+        self.bot_speed_mps
     }
 
     /// Object `i`'s position along the centre line from waypoint 0 (its `objects_distance`).
@@ -182,7 +188,13 @@ impl Scene {
             objects_heading: self
                 .objects
                 .iter()
-                .map(|o| if bot_mode { o.pose.yaw_rad } else { 0.0 })
+                .map(|o| {
+                    if bot_mode {
+                        super::bots::yaw_through_quaternion(o.pose.yaw_rad)
+                    } else {
+                        0.0
+                    }
+                })
                 .collect(),
             objects_speed: vec![self.bot_speed_mps.unwrap_or(0.0); self.objects.len()],
             closest_objects: closest,
@@ -190,6 +202,14 @@ impl Scene {
             // next − 1.
             object_in_camera: closest[1] >= 1 && self.sees(front_m, heading_rad, closest[1] - 1),
         }
+    }
+}
+
+/// Two scenes are equal when they hold the same objects at the same poses, with the same bot
+/// speed (the rest is derived from those).
+impl PartialEq for Scene {
+    fn eq(&self, other: &Self) -> bool {
+        self.objects == other.objects && self.bot_speed_mps == other.bot_speed_mps
     }
 }
 

@@ -1,11 +1,12 @@
 //! Boxes and bot cars on the track as DeepRacer's simulator has them (`OBJECTS.md`, the
 //! contract): the lanes they sit on ([`lanes`]), where a layout puts them ([`layout`]), the
 //! rectangles the crash test and the camera use ([`rect`]), the camera's frustum ([`camera`]),
-//! and the object keys of `params` ([`keys`]).
+//! the bot cars' motion ([`bots`]), and the object keys of `params` ([`keys`]).
 //!
 //! Objects are listed as the simulator lists them (OBJECTS.md §4.7): the obstacles in their
 //! layout's order, then the bot cars; index `i` of every `params` list is object `i`.
 
+pub mod bots;
 pub mod camera;
 pub mod keys;
 pub mod lanes;
@@ -13,6 +14,7 @@ pub mod layout;
 pub mod rect;
 pub mod scenario;
 
+pub use bots::{BotPaths, Bots, Traffic};
 pub use keys::{ObjectKeys, Scene};
 pub use lanes::{Lane, Lanes, Pose};
 pub use layout::FixedObstacle;
