@@ -57,6 +57,8 @@ pub struct IterationRow {
     pub iteration: usize,
     pub episodes: usize,
     pub laps_complete: usize,
+    /// Episodes that ended `crashed` (into a box, or into the back of a bot).
+    pub crashes: usize,
     pub completion_rate: f64,
     pub mean_progress: f64,
     pub mean_reward_logged: f64,
@@ -356,15 +358,18 @@ pub enum HeatLayer {
     Speed,
     /// Where episodes left the track (their last step).
     OffTrack,
+    /// Where episodes ended in a crash (their last step).
+    Crashes,
 }
 
 impl HeatLayer {
-    pub const ALL: [Self; 5] = [
+    pub const ALL: [Self; 6] = [
         Self::Density,
         Self::RewardLogged,
         Self::RewardRescored,
         Self::Speed,
         Self::OffTrack,
+        Self::Crashes,
     ];
 
     pub fn label(self) -> &'static str {
@@ -374,13 +379,14 @@ impl HeatLayer {
             Self::RewardRescored => "Reward, re-scored",
             Self::Speed => "Commanded speed",
             Self::OffTrack => "Off-track exits",
+            Self::Crashes => "Crashes",
         }
     }
 }
 
 /// Training steps binned on a square grid over the track (cells about 1 % of its larger
 /// side): per cell the step count, the sums of logged and re-scored reward and of commanded
-/// speed, and the off-track exits.
+/// speed, and where episodes left the track or crashed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Heatmaps {
     /// The grid's lower-left corner (m).
@@ -394,6 +400,7 @@ pub struct Heatmaps {
     reward_rescored: Vec<f64>,
     speed: Vec<f64>,
     exits: Vec<u32>,
+    crashes: Vec<u32>,
 }
 
 /// Cells along the track's larger side.
@@ -421,6 +428,7 @@ impl Heatmaps {
             reward_rescored: vec![0.0; n],
             speed: vec![0.0; n],
             exits: vec![0; n],
+            crashes: vec![0; n],
         }
     }
 
@@ -461,15 +469,20 @@ impl Heatmaps {
                 self.reward_rescored[cell] += r;
             }
         }
-        if let Some(last) = rows.last().filter(|r| r.status == "off_track")
+        if let Some(last) = rows.last()
             && let Some(cell) = self.cell(DVec2::new(last.x_m, last.y_m))
         {
-            self.exits[cell] += 1;
+            match last.status.as_str() {
+                "off_track" => self.exits[cell] += 1,
+                "crashed" => self.crashes[cell] += 1,
+                _ => {}
+            }
         }
     }
 
     /// The layer's value in every cell that has one (cell index, value): counts for
-    /// [`HeatLayer::Density`] and [`HeatLayer::OffTrack`], means for the others.
+    /// [`HeatLayer::Density`], [`HeatLayer::OffTrack`] and [`HeatLayer::Crashes`], means for
+    /// the others.
     pub fn values(&self, layer: HeatLayer) -> Vec<(usize, f64)> {
         let mean = |sums: &[f64], counts: &[u32]| -> Vec<(usize, f64)> {
             counts
@@ -493,6 +506,7 @@ impl Heatmaps {
             HeatLayer::RewardRescored => mean(&self.reward_rescored, &self.rescored_steps),
             HeatLayer::Speed => mean(&self.speed, &self.steps),
             HeatLayer::OffTrack => counts(&self.exits),
+            HeatLayer::Crashes => counts(&self.crashes),
         }
     }
 }
@@ -536,6 +550,7 @@ fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
 struct Group {
     episodes: usize,
     laps_complete: usize,
+    crashes: usize,
     mean_progress: f64,
     best_lap_secs: Option<f64>,
     mean_lap_secs: Option<f64>,
@@ -546,6 +561,7 @@ fn group(episodes: &[&EpisodeRecord]) -> Group {
     Group {
         episodes: episodes.len(),
         laps_complete: episodes.iter().filter(|e| e.complete()).count(),
+        crashes: episodes.iter().filter(|e| e.status == "crashed").count(),
         mean_progress: mean(episodes.iter().map(|e| e.progress)).unwrap_or(0.0),
         best_lap_secs: laps.iter().copied().reduce(f64::min),
         mean_lap_secs: mean(laps.iter().copied()),
@@ -572,6 +588,7 @@ fn iterations(training: &[&EpisodeRecord]) -> Vec<IterationRow> {
                 iteration,
                 episodes: g.episodes,
                 laps_complete: g.laps_complete,
+                crashes: g.crashes,
                 completion_rate: g.laps_complete as f64 / g.episodes as f64,
                 mean_progress: g.mean_progress,
                 mean_reward_logged: mean(episodes.iter().map(|e| e.reward_logged)).unwrap_or(0.0),
@@ -662,8 +679,8 @@ pub fn number_or_dash(v: Option<f64>, decimals: usize) -> String {
 /// The per-iteration table as CSV (empty cells where there is no value).
 pub fn iterations_csv(analysis: &RunAnalysis) -> String {
     let mut text = String::from(
-        "iteration,episodes,laps_complete,completion_rate,mean_progress,mean_reward_logged,\
-         mean_reward_rescored,best_lap_s,mean_lap_s,steps\n",
+        "iteration,episodes,laps_complete,crashes,completion_rate,mean_progress,\
+         mean_reward_logged,mean_reward_rescored,best_lap_s,mean_lap_s,steps\n",
     );
     let plain = |v: Option<f64>| {
         v.filter(|x| x.is_finite())
@@ -671,10 +688,11 @@ pub fn iterations_csv(analysis: &RunAnalysis) -> String {
     };
     for r in &analysis.iterations {
         text.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{}\n",
             r.iteration,
             r.episodes,
             r.laps_complete,
+            r.crashes,
             r.completion_rate,
             r.mean_progress,
             r.mean_reward_logged,

@@ -252,6 +252,12 @@ pub fn to_json(
         "logged_track_len": found.map(|f| f.logged_length_m),
         "world_name": facts.world_name,
         "race_type": facts.race_type,
+        // What the simulator put on the track, from its keys in the logs (OBJECTS.md §2.1).
+        "scenario": match facts.scenario() {
+            Ok(scenario) => serde_json::to_value(&scenario).unwrap_or(Value::Null),
+            Err(e) => json!({ "error": e }),
+        },
+        "scenario_keys": facts.scenario_keys,
         "algorithm": facts.algorithm,
         "started": facts.started,
         "workers": run.workers,
@@ -261,6 +267,7 @@ pub fn to_json(
         "reward_failure": analysis.reward_failure,
         "episodes": analysis.training().count(),
         "laps_complete": analysis.laps_complete(Phase::Training),
+        "crashed_episodes": analysis.training().filter(|e| e.status == "crashed").count(),
         "skipped_lines": run.skipped.len(),
         "files": run.files.iter().map(|f| json!({
             "path": f.path,
@@ -299,6 +306,13 @@ fn tables(run: &Run, analysis: &RunAnalysis, track: &str, found: Option<&TrackMa
         or_dash(&facts.algorithm)
     ));
     t.push_str(&format!(
+        "on the track: {}\n",
+        match facts.scenario() {
+            Ok(scenario) => scenario.summary(),
+            Err(e) => format!("unreadable ({e})"),
+        }
+    ));
+    t.push_str(&format!(
         "action space: {}\n",
         facts
             .action_space
@@ -314,20 +328,25 @@ fn tables(run: &Run, analysis: &RunAnalysis, track: &str, found: Option<&TrackMa
         t.push_str(&format!("hyperparameters: {}\n", pairs.join(", ")));
     }
     t.push_str(&format!(
-        "training: {} episodes, {} laps complete; {} malformed line(s) skipped\n\n",
+        "training: {} episodes, {} laps complete, {} crashed; {} malformed line(s) skipped\n\n",
         analysis.training().count(),
         analysis.laps_complete(Phase::Training),
+        analysis
+            .training()
+            .filter(|e| e.status == "crashed")
+            .count(),
         run.skipped.len()
     ));
     t.push_str(
-        "iteration  episodes  laps  completion  progress  reward (logged)  reward (re-scored)  best lap  mean lap  steps\n",
+        "iteration  episodes  laps  crashes  completion  progress  reward (logged)  reward (re-scored)  best lap  mean lap  steps\n",
     );
     for r in &analysis.iterations {
         t.push_str(&format!(
-            "{:>9}  {:>8}  {:>4}  {:>9.0} %  {:>6.1} %  {:>15.2}  {:>18}  {:>8}  {:>8}  {:>5}\n",
+            "{:>9}  {:>8}  {:>4}  {:>7}  {:>9.0} %  {:>6.1} %  {:>15.2}  {:>18}  {:>8}  {:>8}  {:>5}\n",
             r.iteration,
             r.episodes,
             r.laps_complete,
+            r.crashes,
             100.0 * r.completion_rate,
             r.mean_progress,
             r.mean_reward_logged,

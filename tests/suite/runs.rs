@@ -383,3 +383,54 @@ fn a_two_decimal_track_len_finds_its_built_in_track() {
         ("reinvent_base", MatchedBy::Length, None)
     );
 }
+
+/// A head-to-bot run (`tests/data/h2b-robomaker.log`, a simulated run written in the console
+/// robomaker log's format by `tests/python/make_h2b_log.py`): its facts say what was on the
+/// track, its crashed episodes are counted, and the crash heatmap holds one exit per crash.
+#[test]
+fn a_head_to_bot_run_reads_its_bots_and_counts_its_crashes() {
+    let log = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/h2b-robomaker.log");
+    let text = std::fs::read_to_string(&log).unwrap();
+    // The truth, from the lines themselves: episodes whose last step says crashed.
+    let crashed_lines = text
+        .lines()
+        .filter(|l| l.starts_with("SIM_TRACE_LOG:") && l.contains(",crashed,"))
+        .count();
+    assert!(crashed_lines >= 3, "{crashed_lines}");
+    let json = analyze_json(&[&log]);
+    assert_eq!(json["race_type"], "HEAD_TO_BOT");
+    assert_eq!(json["world_name"], "reinvent_base");
+    let bots = &json["scenario"]["bots"];
+    assert_eq!(bots["count"], 3);
+    assert_eq!(bots["speed_mps"], 0.4);
+    assert_eq!(bots["lane_change"], true);
+    assert_eq!(bots["lane_change_secs"], serde_json::json!([3.0, 5.0]));
+    assert_eq!(json["scenario"]["obstacles"], serde_json::Value::Null);
+    // The truncated value roslaunch printed is not read as a fact.
+    assert!(json["scenario_keys"].get("METRICS_S3_BUCKET").is_none());
+    assert_eq!(json["crashed_episodes"], crashed_lines);
+    let per_iteration: u64 = json["iterations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["crashes"].as_u64().unwrap())
+        .sum();
+    assert_eq!(per_iteration as usize, crashed_lines);
+    // The crash heatmap: one count per crash, in the cell of its last step.
+    let mut reader = RunReader::default();
+    reader.add(Member {
+        path: "logs/training/h2b-robomaker.log".to_owned(),
+        bytes: text.into_bytes(),
+    });
+    let run = reader.finish().unwrap();
+    let track = reward_studio::track::catalog::find("reinvent_base")
+        .unwrap()
+        .load()
+        .unwrap();
+    let analysis = analyze(&run, &track, None);
+    let crashes = analysis
+        .heatmaps
+        .values(reward_studio::analysis::run::HeatLayer::Crashes);
+    let total: f64 = crashes.iter().map(|(_, n)| n).sum();
+    assert_eq!(total as usize, crashed_lines);
+}

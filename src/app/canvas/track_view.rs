@@ -718,7 +718,10 @@ fn draw_heatmap(
 ) {
     use crate::analysis::run::HeatLayer;
     let values = heat.maps.values(heat.layer);
-    let counts = matches!(heat.layer, HeatLayer::Density | HeatLayer::OffTrack);
+    let counts = matches!(
+        heat.layer,
+        HeatLayer::Density | HeatLayer::OffTrack | HeatLayer::Crashes
+    );
     let Some((low, high)) = heat_range(&values, counts) else {
         return;
     };
@@ -735,6 +738,7 @@ fn draw_heatmap(
     let unit = match heat.layer {
         HeatLayer::Density => " steps",
         HeatLayer::OffTrack => " exits",
+        HeatLayer::Crashes => " crashes",
         HeatLayer::Speed => " m/s",
         HeatLayer::RewardLogged | HeatLayer::RewardRescored => "",
     };

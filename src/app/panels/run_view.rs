@@ -174,6 +174,19 @@ fn facts(ui: &mut egui::Ui, view: &RunView<'_>, commands: &mut Vec<Command>) {
             ui.label("Race type");
             ui.label(dash(&facts.race_type));
             ui.end_row();
+            ui.label("On the track").on_hover_text(
+                "The boxes and bots the simulator placed, read from its keys in the logs \
+                 (NUMBER_OF_OBSTACLES, OBJECT_POSITIONS, NUMBER_OF_BOT_CARS, BOT_CAR_SPEED, \
+                 IS_LANE_CHANGE…)",
+            );
+            ui.add(
+                egui::Label::new(match facts.scenario() {
+                    Ok(scenario) => scenario.summary(),
+                    Err(e) => format!("unreadable: {e}"),
+                })
+                .wrap(),
+            );
+            ui.end_row();
             ui.label("Workers")
                 .on_hover_text("Simulation workers whose steps the run holds");
             ui.label(run.workers.to_string());
@@ -362,6 +375,7 @@ fn iteration_table(ui: &mut egui::Ui, analysis: &RunAnalysis) {
                 "Iteration",
                 "Episodes",
                 "Laps",
+                "Crashes",
                 "Progress",
                 "Reward",
                 "Re-scored",
@@ -375,6 +389,7 @@ fn iteration_table(ui: &mut egui::Ui, analysis: &RunAnalysis) {
                 ui.label(r.iteration.to_string());
                 ui.label(r.episodes.to_string());
                 ui.label(r.laps_complete.to_string());
+                ui.label(r.crashes.to_string());
                 ui.label(format!("{:.1} %", r.mean_progress));
                 ui.label(format!("{:.2}", r.mean_reward_logged));
                 ui.label(cell(r.mean_reward_rescored, 2));

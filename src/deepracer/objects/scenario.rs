@@ -1,11 +1,13 @@
-//! An object-avoidance scenario's obstacles as the simulator's keys describe them
-//! (OBJECTS.md §2.1): how many, their layout, the minimum gap, and a seed for random layouts.
+//! What is on the track as the simulator's keys describe it (OBJECTS.md §2.1): an
+//! object-avoidance scenario's obstacles (how many, their layout, the minimum gap, a seed for
+//! random layouts), the bots beside them, and the race type they make.
 
 use serde::{Deserialize, Serialize};
 
 use crate::track::Track;
 use crate::util::rng::SplitMix64;
 
+use super::bots::Bots;
 use super::keys::{Scene, boxes};
 use super::lanes::Lane;
 use super::layout::{self, FixedObstacle};
@@ -95,5 +97,215 @@ impl Obstacles {
     pub fn scene(&self, track: &Track, episode: u64) -> Scene {
         let positions = self.positions(track.length_m(), episode);
         Scene::new(track, boxes(track, &positions), None)
+    }
+}
+
+/// DeepRacer's race types (the simulator only labels its video with the name: the objects
+/// come from the counts, OBJECTS.md §1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RaceType {
+    #[default]
+    TimeTrial,
+    ObjectAvoidance,
+    HeadToBot,
+}
+
+impl RaceType {
+    /// The name the simulator's `RACE_TYPE` and DRfC's `DR_RACE_TYPE` use.
+    pub fn code(self) -> &'static str {
+        match self {
+            Self::TimeTrial => "TIME_TRIAL",
+            Self::ObjectAvoidance => "OBJECT_AVOIDANCE",
+            Self::HeadToBot => "HEAD_TO_BOT",
+        }
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::TimeTrial => "Time trial",
+            Self::ObjectAvoidance => "Object avoidance",
+            Self::HeadToBot => "Head-to-bot",
+        }
+    }
+}
+
+/// What is on the track besides the racecar: boxes, bots, both (a hand-written YAML can mix
+/// them), or nothing (a time trial).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Scenario {
+    pub obstacles: Option<Obstacles>,
+    pub bots: Option<Bots>,
+}
+
+/// The simulator's keys of a scenario (OBJECTS.md §2.1), in the order a reader lists them.
+pub const SIM_KEYS: [&str; 15] = [
+    "NUMBER_OF_OBSTACLES",
+    "OBJECT_POSITIONS",
+    "MIN_DISTANCE_BETWEEN_OBSTACLES",
+    "RANDOMIZE_OBSTACLE_LOCATIONS",
+    "IS_OBSTACLE_BOT_CAR",
+    "OBSTACLE_TYPE",
+    "NUMBER_OF_BOT_CARS",
+    "MIN_DISTANCE_BETWEEN_BOT_CARS",
+    "RANDOMIZE_BOT_CAR_LOCATIONS",
+    "BOT_CAR_SPEED",
+    "IS_LANE_CHANGE",
+    "LOWER_LANE_CHANGE_TIME",
+    "UPPER_LANE_CHANGE_TIME",
+    "LANE_CHANGE_DISTANCE",
+    "PENALTY_SECONDS",
+];
+
+/// SIM's `str2bool`: only "true" and "false" (any case) are read as such; any other
+/// non-empty string is returned as it is, and so counts as true ("0", "no", "False ").
+///
+/// ```
+/// use reward_studio::deepracer::objects::scenario::str2bool;
+/// assert!(!str2bool("False") && !str2bool("false") && str2bool("TRUE"));
+/// assert!(str2bool("0") && str2bool("no") && !str2bool(""));
+/// ```
+pub fn str2bool(text: &str) -> bool {
+    match text.to_ascii_lowercase().as_str() {
+        "true" => true,
+        "false" => false,
+        other => !other.is_empty(),
+    }
+}
+
+impl Scenario {
+    /// The race type its objects make: bots make head-to-bot, boxes object avoidance.
+    pub fn race_type(&self) -> RaceType {
+        if self.bots.as_ref().is_some_and(|b| b.count > 0) {
+            RaceType::HeadToBot
+        } else if self.obstacles.is_some() {
+            RaceType::ObjectAvoidance
+        } else {
+            RaceType::TimeTrial
+        }
+    }
+
+    /// The scenario the simulator builds from its keys (`key` → the value as text, as a log
+    /// or a YAML states it), with its conversions: obstacles when `NUMBER_OF_OBSTACLES` > 0
+    /// or `OBJECT_POSITIONS` is not empty, bots when `NUMBER_OF_BOT_CARS` > 0, each missing
+    /// key at its default. `OBJECT_POSITIONS` is the entries joined by ";". An entry or
+    /// number the simulator could not read is an error naming the key.
+    pub fn from_sim_keys(get: &dyn Fn(&str) -> Option<String>) -> Result<Self, String> {
+        fn number<T: std::str::FromStr>(
+            get: &dyn Fn(&str) -> Option<String>,
+            key: &str,
+            default: T,
+        ) -> Result<T, String> {
+            match get(key) {
+                None => Ok(default),
+                Some(text) => text
+                    .trim()
+                    .parse()
+                    .map_err(|_| format!("{key}: {text:?} is not a number the simulator reads")),
+            }
+        }
+        let flag = |key: &str| get(key).is_some_and(|v| str2bool(v.trim()));
+        let positions: Vec<FixedObstacle> = match get("OBJECT_POSITIONS") {
+            Some(text) => text
+                .split(';')
+                .filter(|entry| !entry.trim().is_empty())
+                .map(|entry| {
+                    FixedObstacle::parse(entry).map_err(|e| format!("OBJECT_POSITIONS: {e}"))
+                })
+                .collect::<Result<_, _>>()?,
+            None => Vec::new(),
+        };
+        let count: usize = number(get, "NUMBER_OF_OBSTACLES", 0)?;
+        let min_gap_pct: f64 = number(get, "MIN_DISTANCE_BETWEEN_OBSTACLES", 2.0)?;
+        let obstacles = (count > 0 || !positions.is_empty()).then(|| Obstacles {
+            count: if positions.is_empty() {
+                count
+            } else {
+                positions.len()
+            },
+            layout: if !positions.is_empty() {
+                ObstacleLayout::Fixed { positions }
+            } else if flag("RANDOMIZE_OBSTACLE_LOCATIONS") {
+                ObstacleLayout::Random
+            } else {
+                ObstacleLayout::Even
+            },
+            min_gap_pct,
+            shrinking_gap: true,
+            seed: 0,
+        });
+        let defaults = Bots::default();
+        let bot_count: usize = number(get, "NUMBER_OF_BOT_CARS", 0)?;
+        let bots = if bot_count > 0 {
+            Some(Bots {
+                count: bot_count,
+                speed_mps: number(get, "BOT_CAR_SPEED", defaults.speed_mps)?,
+                min_gap_m: number(get, "MIN_DISTANCE_BETWEEN_BOT_CARS", defaults.min_gap_m)?,
+                randomize: flag("RANDOMIZE_BOT_CAR_LOCATIONS"),
+                lane_change: flag("IS_LANE_CHANGE"),
+                lane_change_secs: [
+                    number(get, "LOWER_LANE_CHANGE_TIME", defaults.lane_change_secs[0])?,
+                    number(get, "UPPER_LANE_CHANGE_TIME", defaults.lane_change_secs[1])?,
+                ],
+                lane_change_distance_m: number(
+                    get,
+                    "LANE_CHANGE_DISTANCE",
+                    defaults.lane_change_distance_m,
+                )?,
+                penalty_secs: number(get, "PENALTY_SECONDS", defaults.penalty_secs)?,
+                seed: 0,
+            })
+        } else {
+            None
+        };
+        Ok(Self { obstacles, bots })
+    }
+
+    /// One line for a person: what is on the track.
+    pub fn summary(&self) -> String {
+        let mut parts = Vec::new();
+        if let Some(o) = &self.obstacles {
+            let layout = match &o.layout {
+                ObstacleLayout::Fixed { positions } => format!(
+                    "at {}",
+                    positions
+                        .iter()
+                        .map(|p| format!(
+                            "{:.2} {}",
+                            p.fraction,
+                            match p.lane {
+                                Lane::Inner => "inside",
+                                Lane::Outer => "outside",
+                            }
+                        ))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+                ObstacleLayout::Even => format!("evenly spaced from {} %", o.min_gap_pct),
+                ObstacleLayout::Random => format!("random, {} % apart at least", o.min_gap_pct),
+            };
+            parts.push(format!("{} box(es) {layout}", o.count));
+        }
+        if let Some(b) = &self.bots {
+            parts.push(format!(
+                "{} bot(s) at {} m/s{}",
+                b.count,
+                b.speed_mps,
+                if b.lane_change {
+                    format!(
+                        ", changing lanes every {}–{} s over {} m",
+                        b.lane_change_secs[0], b.lane_change_secs[1], b.lane_change_distance_m
+                    )
+                } else {
+                    String::new()
+                }
+            ));
+        }
+        if parts.is_empty() {
+            "nothing on the track".to_owned()
+        } else {
+            parts.join("; ")
+        }
     }
 }

@@ -8,6 +8,8 @@ use std::collections::BTreeMap;
 use serde::Deserialize;
 
 use crate::deepracer::action_space::{ActionSpace, ModelMetadata};
+use crate::deepracer::objects::Scenario;
+use crate::deepracer::objects::scenario::SIM_KEYS;
 
 /// Facts read from a run's files; each is `None` when no file said.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -28,6 +30,10 @@ pub struct RunFacts {
     pub started: Option<String>,
     /// `simapp_version` (the simulation application's release).
     pub simapp_version: Option<String>,
+    /// The simulator's object keys as the logs state them (OBJECTS.md §2.1), as text;
+    /// `OBJECT_POSITIONS` is its entries joined by ";". A value the log truncated ("…") is
+    /// left out.
+    pub scenario_keys: BTreeMap<String, String>,
 }
 
 impl RunFacts {
@@ -53,6 +59,15 @@ impl RunFacts {
             (a, b) => a.or(b),
         };
         keep(&mut self.simapp_version, other.simapp_version);
+        for (key, value) in other.scenario_keys {
+            self.scenario_keys.entry(key).or_insert(value);
+        }
+    }
+
+    /// What the run had on its track, as the simulator reads these keys; `Err` names a key
+    /// whose value it could not read.
+    pub fn scenario(&self) -> Result<Scenario, String> {
+        Scenario::from_sim_keys(&|key| self.scenario_keys.get(key).cloned())
     }
 }
 
@@ -95,6 +110,13 @@ pub fn log_facts(path: &str, text: &str) -> RunFacts {
         ] {
             if slot.is_none() {
                 *slot = key_value(line, key).or_else(|| key_value(line, &key.to_lowercase()));
+            }
+        }
+        for key in SIM_KEYS {
+            if !facts.scenario_keys.contains_key(key)
+                && let Some(value) = scenario_value(line, key)
+            {
+                facts.scenario_keys.insert(key.to_owned(), value);
             }
         }
         if facts.world_name.is_none()
@@ -152,6 +174,38 @@ fn key_value(line: &str, key: &str) -> Option<String> {
     let rest = rest.strip_prefix(':').or_else(|| rest.strip_prefix('='))?;
     let rest = rest.trim_start().trim_start_matches(['\'', '"', '[']);
     first_token(rest)
+}
+
+/// A scenario key's value on `line`: the first token, or for `OBJECT_POSITIONS` the quoted
+/// entries of its list joined by ";". `None` when the line does not state it whole (a value
+/// roslaunch truncated ends in "...").
+fn scenario_value(line: &str, key: &str) -> Option<String> {
+    if key != "OBJECT_POSITIONS" {
+        return key_value(line, key).filter(|v| !v.ends_with("..."));
+    }
+    let at = line.find(key)?;
+    if line[..at]
+        .chars()
+        .next_back()
+        .is_some_and(|c| c.is_alphanumeric() || c == '_')
+    {
+        return None;
+    }
+    let rest = line[at + key.len()..]
+        .trim_start_matches(['\'', '"'])
+        .trim_start();
+    let rest = rest.strip_prefix(':')?.trim_start();
+    let list = rest.strip_prefix('[')?;
+    let list = &list[..list.find(']')?];
+    if list.contains("...") {
+        return None;
+    }
+    let entries: Vec<&str> = list
+        .split(['\'', '"'])
+        .map(str::trim)
+        .filter(|part| !part.is_empty() && *part != ",")
+        .collect();
+    Some(entries.join(";"))
 }
 
 /// The text up to the first space, quote, comma, bracket or brace; `None` when empty.
@@ -341,6 +395,34 @@ mod tests {
             python_to_json("{'a': True, 'b': None}"),
             "{\"a\": true, \"b\": null}"
         );
+    }
+
+    #[test]
+    fn scenario_keys_from_ros_lists_and_python_dicts() {
+        let text = " * /NUMBER_OF_BOT_CARS: 3\n * /BOT_CAR_SPEED: 0.4\n \
+                    * /IS_LANE_CHANGE: True\n * /OBJECT_POSITIONS: ['0.15, 1', '0.3...\n\
+                    {'OBJECT_POSITIONS': ['0.15, 1', '0.3, -1'], 'NUMBER_OF_OBSTACLES': 2, \
+                    'MIN_DISTANCE_BETWEEN_BOT_CARS': '2.5'}\n";
+        let facts = log_facts("x.log", text);
+        let keys = &facts.scenario_keys;
+        assert_eq!(keys["NUMBER_OF_BOT_CARS"], "3");
+        assert_eq!(keys["OBJECT_POSITIONS"], "0.15, 1;0.3, -1");
+        assert_eq!(keys["MIN_DISTANCE_BETWEEN_BOT_CARS"], "2.5");
+        let scenario = facts.scenario().unwrap();
+        let bots = scenario.bots.unwrap();
+        assert_eq!((bots.count, bots.speed_mps, bots.min_gap_m), (3, 0.4, 2.5));
+        assert!(bots.lane_change);
+        assert_eq!(scenario.obstacles.unwrap().count, 2);
+        // An empty list is no positions; a truncated value is not read at all.
+        let facts = log_facts(
+            "y.log",
+            " * /OBJECT_POSITIONS: []\n * /BOT_CAR_SPEED: 0.41...\n",
+        );
+        assert_eq!(facts.scenario_keys["OBJECT_POSITIONS"], "");
+        assert!(!facts.scenario_keys.contains_key("BOT_CAR_SPEED"));
+        assert_eq!(facts.scenario().unwrap(), Scenario::default());
+        let bad = log_facts("z.log", " * /NUMBER_OF_BOT_CARS: three\n");
+        assert!(bad.scenario().unwrap_err().contains("NUMBER_OF_BOT_CARS"));
     }
 
     #[test]
