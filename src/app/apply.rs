@@ -142,6 +142,15 @@ impl RewardStudioApp {
                 self.state.driver = driver;
                 self.refresh(Changes::DRIVER);
             }
+            Command::SetRace(race) => match race.validate() {
+                Ok(()) => {
+                    self.state.race = *race;
+                    self.refresh(Changes::DRIVER);
+                }
+                Err((field, why)) => self.show_error(format!("race: {field}: {why}")),
+            },
+            Command::BoxAt { point_m, remove } => self.box_at(point_m, remove),
+            Command::SetPlacingBoxes(on) => self.state.view.placing_boxes = on,
             Command::SetActionSpace(space) => match space.validate() {
                 Ok(()) => {
                     self.state.action_space = space;
@@ -383,7 +392,72 @@ impl RewardStudioApp {
             reverse: self.state.reverse,
             drop_duplicate_waypoints: self.state.drop_duplicate_waypoints,
             python: self.state.active_python().cloned(),
+            race: self.state.race.clone(),
         }
+    }
+
+    /// A click on the road while boxes are placed: add a box there (the layout becomes the
+    /// fixed one it was showing, if it was not), or remove the box nearest a right-click.
+    fn box_at(&mut self, point_m: glam::DVec2, remove: bool) {
+        use crate::deepracer::objects::{FixedObstacle, Lanes, ObstacleLayout, RaceType};
+        let track = &self.live.track.track;
+        let mut race = self.state.race.clone();
+        if race.race_type != RaceType::ObjectAvoidance {
+            return;
+        }
+        let length_m = track.length_m();
+        let mut positions: Vec<FixedObstacle> = match &race.obstacles.layout {
+            ObstacleLayout::Fixed { positions } => positions.clone(),
+            // The layout the first episode shows, kept as it is.
+            _ => race
+                .obstacles
+                .positions(length_m, 0)
+                .into_iter()
+                .map(|(d, lane)| FixedObstacle {
+                    fraction: d / length_m,
+                    lane,
+                })
+                .collect(),
+        };
+        let centre = track.centre_line();
+        if remove {
+            let lanes = Lanes::new(track);
+            let nearest = positions
+                .iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let pose = lanes.place(track, p.fraction * length_m, p.lane);
+                    (i, pose.position_m.distance(point_m))
+                })
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            match nearest {
+                Some((i, d)) if d < 0.5 => {
+                    positions.remove(i);
+                }
+                _ => {
+                    return self
+                        .notify("No box there to remove (right-click on a box).".to_owned());
+                }
+            }
+        } else {
+            let projection = centre.project(point_m);
+            if projection.distance_m > track.width_range_m().1 / 2.0 {
+                return self.notify("Boxes go on the road: click between the borders.".to_owned());
+            }
+            if positions.len() >= crate::deepracer::objects::scenario::MAX_OBJECTS {
+                return self.notify("That is as many boxes as a race may hold.".to_owned());
+            }
+            let fraction = (projection.s_m / length_m * 1000.0).round() / 1000.0;
+            positions.push(FixedObstacle {
+                fraction,
+                lane: Lanes::new(track).nearest(point_m),
+            });
+            // In track order, as DeepRacer-on-AWS stores them: list index = order along it.
+            positions.sort_by(|a, b| a.fraction.total_cmp(&b.fraction));
+        }
+        race.obstacles.count = positions.len();
+        race.obstacles.layout = ObstacleLayout::Fixed { positions };
+        self.apply(Command::SetRace(Box::new(race)));
     }
 
     /// Make the share link; copy it, and show it in the address bar on the web.
@@ -413,6 +487,7 @@ impl RewardStudioApp {
         next.action_space = shared.action_space;
         next.reverse = shared.reverse;
         next.drop_duplicate_waypoints = shared.drop_duplicate_waypoints;
+        next.race = shared.race;
         // The link's reward: its design, or its Python file once the user says yes to it (a
         // file of one's own is kept meanwhile, and on no). A file the user has already taken
         // — the link reopened by a reload — is in use at once.
@@ -735,6 +810,18 @@ impl RewardStudioApp {
                     .and_then(|p| p.rsplit('/').next())
                     .unwrap_or("its logs")
             ));
+        }
+        // What the run had on its track: the race its logs' keys describe.
+        match run.facts.scenario() {
+            Ok(scenario) if !run.facts.scenario_keys.is_empty() => {
+                let race = crate::deepracer::objects::Race::of(&scenario);
+                if race != self.state.race {
+                    notes.push(format!("On its track: {}.", scenario.summary()));
+                    self.state.race = race;
+                }
+            }
+            Ok(_) => {}
+            Err(e) => notes.push(format!("Its object settings are unreadable ({e}).")),
         }
         if let Some((path, skipped)) = run.skipped.first() {
             notes.push(format!(

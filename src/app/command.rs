@@ -59,6 +59,16 @@ pub enum Command {
     /// Apply the proposed fix (true) or dismiss it.
     AcceptFix(bool),
     SetDriver(DriverSettings),
+    /// The race type and its boxes' and bots' settings (checked before use).
+    SetRace(Box<crate::deepracer::objects::Race>),
+    /// Place a box at this point of the road (the fraction of the lap it projects to, on the
+    /// nearer lane), or with `remove` take away the box nearest it.
+    BoxAt {
+        point_m: glam::DVec2,
+        remove: bool,
+    },
+    /// Whether clicks on the track place and remove boxes.
+    SetPlacingBoxes(bool),
     /// γ of the discounted return (PPO's `discount_factor`).
     SetDiscountFactor(f64),
     SetActionSpace(ActionSpace),

@@ -5,7 +5,7 @@ use crate::app::canvas::{editor, track_view};
 use crate::app::command::Command;
 use crate::app::panels::{
     PanelContext, code_offer, code_panel, compare, designer, driver_panel, episode, export_panel,
-    paper_view, playback, plot_panel, run_view, side_panel, top_bar,
+    paper_view, playback, plot_panel, race_panel, run_view, side_panel, top_bar,
 };
 use crate::app::state::DriverKind;
 use crate::app::studio::RewardStudioApp;
@@ -159,6 +159,15 @@ impl RewardStudioApp {
                         side_panel::show(ui, &cx, commands);
                     }
                     ui.separator();
+                    // One header per race type: choosing boxes or bots opens it.
+                    egui::CollapsingHeader::new("Race")
+                        .id_salt(("race", self.state.race.race_type.code()))
+                        .default_open(
+                            self.state.race.race_type
+                                != crate::deepracer::objects::RaceType::TimeTrial,
+                        )
+                        .show(ui, |ui| race_panel::show(ui, &cx, commands));
+                    ui.separator();
                     egui::CollapsingHeader::new("Compare A/B")
                         .default_open(self.state.pinned.is_some())
                         .open(reveal_compare.then_some(true))
@@ -303,6 +312,13 @@ impl RewardStudioApp {
                 );
                 if response.fit_requested {
                     commands.push(Command::FitView);
+                }
+                if let Some((point_m, remove)) = response.clicked_m
+                    && self.state.view.placing_boxes
+                    && self.state.race.race_type
+                        == crate::deepracer::objects::RaceType::ObjectAvoidance
+                {
+                    commands.push(Command::BoxAt { point_m, remove });
                 }
                 response.hovered_waypoint
             })

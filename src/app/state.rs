@@ -68,6 +68,8 @@ pub struct State {
     pub driver: DriverSettings,
     /// The action space the driver maps its commands onto (and the export's metadata).
     pub action_space: ActionSpace,
+    /// The race: a time trial, or boxes or bots on the track (OBJECTS.md).
+    pub race: crate::deepracer::objects::Race,
     /// The export panel is open.
     pub show_export: bool,
     /// The plots beside the reward plot, stacked (linked x axes).
@@ -240,6 +242,7 @@ impl Default for State {
             use_python: false,
             driver: DriverSettings::default(),
             action_space: ActionSpace::default(),
+            race: crate::deepracer::objects::Race::default(),
             show_export: false,
             traces: vec![TraceKind::default()],
             drawn: DrawnTrack::default(),
@@ -313,6 +316,9 @@ pub struct DriverSettings {
     /// The racing-line driver's look-ahead and the share of the grip it corners at.
     pub racing_line_lookahead_m: f64,
     pub racing_line_grip_share: f64,
+    /// Pure pursuit steers into the free lane round boxes and bots; off, it drives the centre
+    /// line through them (and crashes).
+    pub plan_round_objects: bool,
 }
 
 impl DriverSettings {
@@ -337,7 +343,7 @@ impl DriverSettings {
                         speed_mps: self.constant_speed_mps,
                     },
                 },
-                avoid_objects: true,
+                avoid_objects: self.plan_round_objects,
             },
         }
     }
@@ -357,6 +363,7 @@ impl Default for DriverSettings {
             hyperparameters: Hyperparameters::default(),
             racing_line_lookahead_m: crate::drivers::racing_line::DEFAULT_LOOKAHEAD_M,
             racing_line_grip_share: crate::raceline::DEFAULT_GRIP_SHARE,
+            plan_round_objects: true,
         }
     }
 }
@@ -426,6 +433,9 @@ pub struct TrackViewState {
     pub show_racing_line: bool,
     /// A loaded run's heatmap layer over the road, or none.
     pub heatmap: Option<crate::analysis::run::HeatLayer>,
+    /// A click on the road places a box there, a right-click on one removes it (object
+    /// avoidance with fixed positions).
+    pub placing_boxes: bool,
 }
 
 impl Default for TrackViewState {
@@ -438,6 +448,7 @@ impl Default for TrackViewState {
             show_lookahead: true,
             show_racing_line: false,
             heatmap: None,
+            placing_boxes: false,
         }
     }
 }

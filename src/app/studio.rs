@@ -351,7 +351,16 @@ impl RewardStudioApp {
 
     /// A JSON summary of what is on screen, for end-to-end tests and scripting.
     pub fn status_json(&self) -> String {
-        serde_json::json!({
+        // Apart: the summary is already as deep as `json!` expands.
+        let race = serde_json::json!({
+            "type": self.state.race.race_type.code(),
+            "objects": self.live.episode.steps.first()
+                .and_then(|s| s.scene.as_ref())
+                .map_or(0, |scene| scene.objects().len()),
+            "placing_boxes": self.state.view.placing_boxes,
+            "plans_round_objects": self.state.driver.plan_round_objects,
+        });
+        let mut status = serde_json::json!({
             "frames": self.ui.frames,
             "frame_cpu_ms": self.ui.last_frame_cpu_secs.map(|s| f64::from(s) * 1e3),
             "track": self.live.track.id,
@@ -438,8 +447,9 @@ impl RewardStudioApp {
                 "steps": f.steps(),
                 "traceback": f.traceback,
             })),
-        })
-        .to_string()
+        });
+        status["race"] = race;
+        status.to_string()
     }
 
     /// The live episode's called steps as JSON lines, as `reward-studio score` writes them

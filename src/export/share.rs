@@ -3,8 +3,9 @@
 //!
 //! A fragment is `rs<version>.<payload>`: the payload is the state as JSON, zlib-compressed
 //! (its Adler-32 checksum catches a damaged link) and base64url-encoded without padding.
-//! Version 1 is the first; version 2 adds the Python file (a link without one is still written
-//! as version 1, so older apps open it). Every later version keeps reading the older ones, and
+//! Version 1 is the first; version 2 adds the Python file, version 3 the race (boxes or bots on
+//! the track). A link is written in the oldest version that holds it (a time trial without a
+//! Python file is still version 1), so older apps open what they can show. Every later version keeps reading the older ones, and
 //! a link from a newer Reward Studio fails with a message saying so, never silently.
 //!
 //! ```
@@ -21,12 +22,13 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use crate::deepracer::action_space::ActionSpace;
+use crate::deepracer::objects::{Race, RaceType};
 use crate::reward::{Design, PythonSource};
 use crate::track::catalog;
 use crate::track::file as track_file;
 use crate::track::source::TrackSource;
 
-pub const LINK_VERSION: u32 = 2;
+pub const LINK_VERSION: u32 = 3;
 const PREFIX: &str = "rs";
 /// A link never inflates to more than this (a drawn track of 500 points is ~30 kB).
 const MAX_JSON_BYTES: usize = 8 << 20;
@@ -42,6 +44,9 @@ pub struct SharedState {
     pub drop_duplicate_waypoints: bool,
     /// The Python file that is the reward, when it is (version 2).
     pub python: Option<PythonSource>,
+    /// The race: its type and the settings of its boxes and bots (version 3; a time trial
+    /// in older links).
+    pub race: Race,
 }
 
 impl SharedState {
@@ -57,11 +62,12 @@ impl SharedState {
             reverse: false,
             drop_duplicate_waypoints: false,
             python: None,
+            race: Race::default(),
         }
     }
 }
 
-/// The wire form of versions 1 and 2 (2 adds `python`). The design travels as its own
+/// The wire form of versions 1 to 3 (2 adds `python`, 3 `race`). The design travels as its own
 /// versioned document, so the design loader's checks (and its migrations, later) apply.
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -75,6 +81,8 @@ struct LinkV1 {
     drop_duplicate_waypoints: bool,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     python: Option<LinkPython>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    race: Option<Race>,
 }
 
 /// A link's Python file: its name and text only. Whatever origin the sender's file had, a
@@ -138,8 +146,15 @@ pub fn encode(state: &SharedState) -> String {
             file_name: p.file_name.clone(),
             code: p.code.clone(),
         }),
+        race: (state.race.race_type != RaceType::TimeTrial).then(|| state.race.clone()),
     };
-    let version = if state.python.is_some() { 2 } else { 1 };
+    let version = if wire.race.is_some() {
+        3
+    } else if state.python.is_some() {
+        2
+    } else {
+        1
+    };
     let json = serde_json::to_vec(&wire).expect("a link serialises");
     fragment_of_json(version, &json)
 }
@@ -212,7 +227,11 @@ pub fn decode(link: &str) -> Result<SharedState, LinkError> {
                 .map_err(|e| invalid("track.json", e.to_string()))?;
         }
     }
+    let race = wire.race.unwrap_or_default();
+    race.validate()
+        .map_err(|(field, why)| invalid(&format!("race.{field}"), why))?;
     Ok(SharedState {
+        race,
         design,
         action_space: wire.action_space,
         track: wire.track,
@@ -309,6 +328,30 @@ mod tests {
     }
 
     #[test]
+    fn a_race_travels_as_version_3_and_a_bad_one_names_its_field() {
+        use crate::deepracer::objects::{ObstacleLayout, RaceType};
+        let mut state = SharedState::builtin("reinvent_base", "paper");
+        state.race.race_type = RaceType::HeadToBot;
+        state.race.bots.lane_change = true;
+        let fragment = encode(&state);
+        assert!(fragment.starts_with("rs3."));
+        assert_eq!(decode(&fragment).unwrap(), state);
+        // A time trial keeps its settings out of the link, which stays version 1.
+        state.race.race_type = RaceType::TimeTrial;
+        assert!(encode(&state).starts_with("rs1."));
+        // A box past the end of the lap is refused, by name.
+        state.race.race_type = RaceType::ObjectAvoidance;
+        state.race.obstacles.layout = ObstacleLayout::Fixed {
+            positions: vec![crate::deepracer::objects::FixedObstacle {
+                fraction: 1.5,
+                lane: crate::deepracer::objects::Lane::Inner,
+            }],
+        };
+        let error = decode(&encode(&state)).unwrap_err().to_string();
+        assert!(error.contains("race.obstacles.layout.positions"), "{error}");
+    }
+
+    #[test]
     fn a_loaded_track_file_round_trips() {
         let track = catalog::find("Oval_track").unwrap().load().unwrap();
         let state = SharedState {
@@ -364,11 +407,11 @@ mod tests {
 
     #[test]
     fn a_newer_link_says_so() {
-        let e = decode("rs3.eJyrrgUAAXUA-Q").unwrap_err();
-        assert_eq!(e, LinkError::NewerVersion(3));
+        let e = decode("rs4.eJyrrgUAAXUA-Q").unwrap_err();
+        assert_eq!(e, LinkError::NewerVersion(4));
         assert_eq!(
             e.to_string(),
-            "link: made by a newer Reward Studio (link format 3; this one reads up to 2); update the app"
+            "link: made by a newer Reward Studio (link format 4; this one reads up to 3); update the app"
         );
     }
 

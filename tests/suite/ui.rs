@@ -2417,3 +2417,87 @@ fn a_state_saved_and_links_made_before_the_rooms_moved_open_the_same() {
     );
     assert_eq!(drawn.state().design.steering.k_per_deg, 0.08);
 }
+
+/// Object avoidance in the app: DeepRacer-on-AWS's three boxes go on the track, pure pursuit
+/// passes them, drives into the first with planning off, and clicks place and remove boxes.
+#[test]
+fn object_avoidance_puts_boxes_on_the_track_and_clicks_place_them() {
+    use reward_studio::app::Command;
+    use reward_studio::deepracer::objects::{ObstacleLayout, RaceType};
+    use reward_studio::sim::Status;
+    let mut harness = harness(State::default());
+    let app = harness.state_mut();
+    let mut race = app.state().race.clone();
+    race.race_type = RaceType::ObjectAvoidance;
+    app.apply(Command::SetRace(Box::new(race)));
+    settle(&mut harness);
+    let episode = harness.state().episode();
+    assert_eq!(episode.status, Status::LapComplete);
+    assert_eq!(episode.steps[0].scene.as_ref().unwrap().objects().len(), 3);
+    // The panel shows the race and its boxes.
+    harness.get_by_label("Place boxes by clicking the track");
+    // Planning off: the car runs into the first box.
+    let mut driver = harness.state().state().driver.clone();
+    driver.plan_round_objects = false;
+    harness.state_mut().apply(Command::SetDriver(driver));
+    settle(&mut harness);
+    let episode = harness.state().episode();
+    assert_eq!(episode.status, Status::Crashed);
+    assert!(episode.steps.last().unwrap().params.is_crashed);
+    // A click on the road at 80 % of the lap places a fourth box there, in track order.
+    let track = reward_studio::track::catalog::find("reinvent_base")
+        .unwrap()
+        .load()
+        .unwrap();
+    let at = track.centre_line().interpolate(0.8 * track.length_m());
+    harness.state_mut().apply(Command::BoxAt {
+        point_m: at,
+        remove: false,
+    });
+    settle(&mut harness);
+    let positions =
+        |h: &Harness<'static, RewardStudioApp>| match &h.state().state().race.obstacles.layout {
+            ObstacleLayout::Fixed { positions } => positions.clone(),
+            other => panic!("{other:?}"),
+        };
+    let placed = positions(&harness);
+    assert_eq!(placed.len(), 4);
+    assert!((placed[3].fraction - 0.8).abs() < 1e-3, "{placed:?}");
+    assert_eq!(
+        harness.state().episode().steps[0]
+            .scene
+            .as_ref()
+            .unwrap()
+            .objects()
+            .len(),
+        4
+    );
+    // A right-click on the second box removes it.
+    let second = harness.state().episode().steps[0]
+        .scene
+        .as_ref()
+        .unwrap()
+        .objects()[1]
+        .pose
+        .position_m;
+    harness.state_mut().apply(Command::BoxAt {
+        point_m: second,
+        remove: true,
+    });
+    settle(&mut harness);
+    let left = positions(&harness);
+    assert_eq!(left.len(), 3);
+    assert!((left[1].fraction - 0.45).abs() < 1e-9, "{left:?}");
+    // The race survives a reload, and travels in a share link (version 3).
+    let saved = serde_json::to_string(harness.state().state()).unwrap();
+    let restored: State = serde_json::from_str(&saved).unwrap();
+    assert_eq!(restored.race, harness.state().state().race);
+    let mut shared = reward_studio::export::share::SharedState::builtin("reinvent_base", "paper");
+    shared.race = restored.race.clone();
+    let link = reward_studio::export::share::encode(&shared);
+    assert!(link.starts_with("rs3."), "{link}");
+    assert_eq!(
+        reward_studio::export::share::decode(&link).unwrap().race,
+        restored.race
+    );
+}

@@ -128,6 +128,10 @@ pub struct Overlay {
     pub step: usize,
     /// The trail's values are a difference (B − A): a diverging scale centred on zero.
     pub difference: bool,
+    /// The boxes and bots at each trail point, as that step's `params` saw them.
+    pub scenes: Vec<Option<std::sync::Arc<crate::deepracer::objects::Scene>>>,
+    /// The step the episode crashed on, if it did.
+    pub crash: Option<usize>,
 }
 
 impl Overlay {
@@ -146,6 +150,9 @@ impl Overlay {
             poses: episode.steps.iter().map(|s| s.car.pose).collect(),
             step: episode.steps.len().saturating_sub(1),
             difference: false,
+            scenes: episode.steps.iter().map(|s| s.scene.clone()).collect(),
+            crash: (episode.status == crate::sim::Status::Crashed)
+                .then(|| episode.steps.len().saturating_sub(1)),
         }
     }
 
@@ -268,6 +275,8 @@ pub struct TrackViewResponse {
     pub hovered_waypoint: Option<usize>,
     /// The user asked to fit the track (double-click).
     pub fit_requested: bool,
+    /// Where a single click landed (world metres), and whether it was the secondary button.
+    pub clicked_m: Option<(DVec2, bool)>,
 }
 
 /// Draw `track` filling the available space; pan by dragging, zoom with the wheel or a pinch,
@@ -287,6 +296,13 @@ pub fn show(
     if response.double_clicked() {
         out.fit_requested = true;
     }
+    let clicked = if response.clicked() {
+        Some(false)
+    } else if response.secondary_clicked() {
+        Some(true)
+    } else {
+        None
+    };
     let transform = navigate(
         ui,
         &response,
@@ -340,6 +356,16 @@ pub fn show(
 
     // Labels in the theme's text colour (the white border colour vanishes on the light ground).
     let text_colour = ui.visuals().text_color();
+    let shown_step = overlay.step.min(overlay.scenes.len().saturating_sub(1));
+    if let Some(Some(scene)) = overlay.scenes.get(shown_step) {
+        draw_objects(&painter, &transform, scene);
+    }
+    if let Some(pose) = overlay.crash.and_then(|k| overlay.poses.get(k)) {
+        draw_crash(&painter, &transform, pose.front_point_m(), text_colour);
+    }
+    if let (Some(secondary), Some(pointer)) = (clicked, response.interact_pointer_pos()) {
+        out.clicked_m = Some((transform.invert(pointer), secondary));
+    }
     let car_index = draw_overlay(&painter, &transform, overlay, highlight, track, text_colour);
     if view.show_lookahead
         && let Some(lookahead_m) = extras.lookahead_m
@@ -551,6 +577,63 @@ fn draw_overlay(
         text_colour,
     );
     Some(index)
+}
+
+/// The boxes and bot cars to scale: a box as its 0.4 × 0.3 m model inside the 0.5 × 0.4 m
+/// rectangle the crash test uses (OBJECTS.md §3), a bot as its 0.32 × 0.20 m rectangle with its
+/// nose marked.
+fn draw_objects(
+    painter: &egui::Painter,
+    transform: &ScreenFromWorld,
+    scene: &crate::deepracer::objects::Scene,
+) {
+    use crate::deepracer::objects::{ObjectKind, rect::Rect as ObjectRect};
+    let outline = |r: &ObjectRect| -> Vec<Pos2> {
+        r.corners_m().iter().map(|c| transform.apply(*c)).collect()
+    };
+    for object in scene.objects() {
+        let pose = object.pose;
+        match object.kind {
+            ObjectKind::Box => {
+                let model = ObjectRect::new(pose.position_m, pose.yaw_rad, 0.4, 0.3);
+                painter.add(Shape::convex_polygon(
+                    outline(&model),
+                    Color32::from_rgb(196, 148, 84),
+                    Stroke::new(1.0, Color32::from_rgb(90, 60, 20)),
+                ));
+                painter.add(Shape::closed_line(
+                    outline(&object.rect()),
+                    Stroke::new(1.0, Color32::from_rgb(196, 148, 84)),
+                ));
+            }
+            ObjectKind::BotCar => {
+                painter.add(Shape::convex_polygon(
+                    outline(&object.rect()),
+                    Color32::from_rgb(70, 110, 220),
+                    Stroke::new(1.0, Color32::BLACK),
+                ));
+                let (sin, cos) = pose.yaw_rad.sin_cos();
+                let nose = pose.position_m + DVec2::new(cos, sin) * 0.16;
+                painter.circle_filled(transform.apply(nose), 2.5, Color32::WHITE);
+            }
+        }
+    }
+}
+
+/// Where the episode crashed: a red cross at the car's front point.
+fn draw_crash(painter: &egui::Painter, transform: &ScreenFromWorld, at_m: DVec2, text: Color32) {
+    let c = transform.apply(at_m);
+    let red = Color32::from_rgb(220, 40, 40);
+    for d in [vec2(7.0, 7.0), vec2(7.0, -7.0)] {
+        painter.line_segment([c - d, c + d], Stroke::new(3.0, red));
+    }
+    painter.text(
+        c + vec2(9.0, -9.0),
+        egui::Align2::LEFT_BOTTOM,
+        "crashed",
+        egui::FontId::proportional(12.0),
+        text,
+    );
 }
 
 /// The overlay switches, in a row above the view.

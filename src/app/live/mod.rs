@@ -555,11 +555,15 @@ fn greedy_refused(name: &str) -> Episode {
     }
 }
 
-/// The simulator of the live episode: the track in use, its direction, the action space.
+/// The simulator of the live episode: the track in use, its direction, the action space, and
+/// the race's boxes and bots.
 pub fn simulator<'t>(track: &'t Track, state: &State) -> Simulator<'t> {
     let mut sim = Simulator::new(track);
     sim.is_reversed = state.reverse;
     sim.action_space = state.action_space.clone();
+    let scenario = state.race.scenario();
+    sim.obstacles = scenario.obstacles;
+    sim.bots = scenario.bots;
     sim
 }
 
@@ -573,6 +577,7 @@ pub struct TrainingKey {
     drop_duplicate_waypoints: bool,
     reward: crate::reward::RewardSource,
     action_space: ActionSpace,
+    race: crate::deepracer::objects::Race,
     algorithm: Algorithm,
     /// PPO's; none for CEM (they do not enter it).
     hyperparameters: Option<Hyperparameters>,
@@ -587,6 +592,7 @@ impl TrainingKey {
             drop_duplicate_waypoints: state.drop_duplicate_waypoints,
             reward: state.reward(),
             action_space: state.action_space.clone(),
+            race: state.race.clone(),
             algorithm: state.driver.algorithm,
             hyperparameters: (state.driver.algorithm == Algorithm::Ppo)
                 .then(|| state.driver.hyperparameters.clone()),

@@ -10,6 +10,7 @@ pub mod export_panel;
 pub mod paper_view;
 pub mod playback;
 pub mod plot_panel;
+pub mod race_panel;
 pub mod run_view;
 pub mod side_panel;
 pub mod top_bar;

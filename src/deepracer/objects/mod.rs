@@ -18,7 +18,7 @@ pub use bots::{BotPaths, Bots, Traffic};
 pub use keys::{ObjectKeys, Scene};
 pub use lanes::{Lane, Lanes, Pose};
 pub use layout::FixedObstacle;
-pub use scenario::{ObstacleLayout, Obstacles, RaceType, Scenario};
+pub use scenario::{ObstacleLayout, Obstacles, Race, RaceType, Scenario};
 
 /// What an object is: it sets its rectangle (OBJECTS.md §3) and how `params` reports it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -309,3 +309,104 @@ impl Scenario {
         }
     }
 }
+
+/// A race as a user sets it up: its type, and the settings of both kinds of object, kept
+/// while the other type is chosen. [`Race::scenario`] is what goes on the track.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Race {
+    pub race_type: RaceType,
+    pub obstacles: Obstacles,
+    pub bots: Bots,
+}
+
+/// The most objects of each kind a race may hold (DeepRacer-on-AWS allows 6 boxes; DRfC
+/// takes any number, and the track runs out of room long before this).
+pub const MAX_OBJECTS: usize = 20;
+
+impl Race {
+    /// What its type puts on the track.
+    pub fn scenario(&self) -> Scenario {
+        Scenario {
+            obstacles: (self.race_type == RaceType::ObjectAvoidance)
+                .then(|| self.obstacles.clone()),
+            bots: (self.race_type == RaceType::HeadToBot).then(|| self.bots.clone()),
+        }
+    }
+
+    /// The race a scenario is (the settings it lacks at their defaults).
+    pub fn of(scenario: &Scenario) -> Self {
+        Self {
+            race_type: scenario.race_type(),
+            obstacles: scenario.obstacles.clone().unwrap_or_default(),
+            bots: scenario.bots.clone().unwrap_or_default(),
+        }
+    }
+
+    /// Whether every setting is one the simulator can run: `Err((field, why))` names the first
+    /// that is not.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let fail = |field: &str, why: String| Err((field.to_owned(), why));
+        let o = &self.obstacles;
+        if o.count > MAX_OBJECTS {
+            return fail(
+                "obstacles.count",
+                format!("{} boxes: at most {MAX_OBJECTS}", o.count),
+            );
+        }
+        if let ObstacleLayout::Fixed { positions } = &o.layout {
+            if positions.len() > MAX_OBJECTS {
+                return fail(
+                    "obstacles.layout.positions",
+                    format!("{} boxes: at most {MAX_OBJECTS}", positions.len()),
+                );
+            }
+            if let Some(p) = positions
+                .iter()
+                .find(|p| !(0.0..=1.0).contains(&p.fraction))
+            {
+                return fail(
+                    "obstacles.layout.positions",
+                    format!("{} is not a fraction of the lap (0 to 1)", p.fraction),
+                );
+            }
+        }
+        if !(o.min_gap_pct.is_finite() && o.min_gap_pct >= 0.0) {
+            return fail(
+                "obstacles.min_gap_pct",
+                format!("{} is not 0 % or more", o.min_gap_pct),
+            );
+        }
+        let b = &self.bots;
+        if b.count > MAX_OBJECTS {
+            return fail(
+                "bots.count",
+                format!("{} bots: at most {MAX_OBJECTS}", b.count),
+            );
+        }
+        let positive = |field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                fail(field, format!("{v} is not a positive number"))
+            }
+        };
+        positive("bots.speed_mps", b.speed_mps)?;
+        positive("bots.min_gap_m", b.min_gap_m)?;
+        positive("bots.lane_change_distance_m", b.lane_change_distance_m)?;
+        let [lower, upper] = b.lane_change_secs;
+        if !(lower.is_finite() && upper.is_finite() && 0.0 <= lower && lower <= upper) {
+            return fail(
+                "bots.lane_change_secs",
+                format!("[{lower}, {upper}] is not a window of seconds, the lower first"),
+            );
+        }
+        if !(b.penalty_secs.is_finite() && b.penalty_secs >= 0.0) {
+            return fail(
+                "bots.penalty_secs",
+                format!("{} is not 0 s or more", b.penalty_secs),
+            );
+        }
+        Ok(())
+    }
+}
