@@ -153,6 +153,40 @@ impl WebHandle {
         true
     }
 
+    /// Set the race from its JSON (`{"race_type": "object_avoidance", "obstacles": {…}}`, the
+    /// saved state's form; missing fields at their defaults). False for JSON that is not one.
+    pub fn set_race(&self, json: &str) -> bool {
+        match serde_json::from_str::<crate::deepracer::objects::Race>(json) {
+            Ok(race) => {
+                self.apply(Command::SetRace(Box::new(race)));
+                true
+            }
+            Err(_) => false,
+        }
+    }
+
+    /// What "Place boxes by clicking the track" does.
+    pub fn set_placing_boxes(&self, on: bool) {
+        self.apply(Command::SetPlacingBoxes(on));
+    }
+
+    /// What "Pure pursuit plans round them" does.
+    pub fn set_plan_round_objects(&self, on: bool) {
+        let Some(mut driver) = self.read(|app| app.state().driver.clone()) else {
+            return;
+        };
+        driver.plan_round_objects = on;
+        self.apply(Command::SetDriver(driver));
+    }
+
+    /// The page point `[x, y]` where the track view drew the centre line at `fraction` of the
+    /// lap, `offset_m` to its left (for scripts that click the road).
+    pub fn track_screen_point(&self, fraction: f64, offset_m: f64) -> Option<Vec<f32>> {
+        self.read(|app| app.track_screen_point(fraction, offset_m))
+            .flatten()
+            .map(|p| p.to_vec())
+    }
+
     /// Show the folder picker, as "Open folder..." does (the page needs a user's gesture
     /// shortly before: a click).
     pub fn open_folder(&self) {

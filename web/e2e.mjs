@@ -947,6 +947,102 @@ try {
   check(heat > 2000, `the density heatmap is drawn on the track (${heat} px changed)`);
   await page.evaluate(() => { window.reward_studio.set_heatmap("off"); window.reward_studio.show_run(false); });
 
+  // 14b. Object avoidance: three boxes placed by clicking the road, passed by pure pursuit and
+  // run into with its planning off; a Python object-avoidance reward paid on every step as
+  // CPython pays it from the page's own params; the race in a share link.
+  await page.evaluate(() => {
+    window.reward_studio.use_python(false);
+    window.reward_studio.set_driver("pure_pursuit");
+    window.reward_studio.select_track("reinvent_base");
+    window.reward_studio.set_race(JSON.stringify({
+      race_type: "object_avoidance",
+      obstacles: { count: 0, layout: { kind: "fixed", positions: [] } },
+    }));
+    window.reward_studio.set_placing_boxes(true);
+  });
+  await page.waitForTimeout(500);
+  // Inside at 15 %, outside at 30 %, inside at 45 % (re:Invent 2018 is driven counter-clockwise:
+  // the inner lane is on the left, + offsets).
+  for (const [f, offset] of [[0.15, 0.19], [0.3, -0.19], [0.45, 0.19]]) {
+    const at = await page.evaluate(([fr, o]) => window.reward_studio.track_screen_point(fr, o), [f, offset]);
+    if (at) await page.mouse.click(at[0], at[1]);
+    await page.waitForTimeout(400);
+  }
+  const raced = (objects, status) => page.waitForFunction(([n, st]) => {
+    const s = JSON.parse(window.reward_studio.status_json());
+    return s.race.objects === n && s.episode?.status === st;
+  }, [objects, status], { timeout: 60_000 }).then(() => true).catch(() => false);
+  let placed = await raced(3, "lap_complete");
+  s = await status_();
+  check(placed && s.race.type === "OBJECT_AVOIDANCE",
+    `three clicks on the road placed three boxes, and pure pursuit laps round them (${s.race.objects} objects, ${s.episode?.status})`);
+  await page.evaluate(() => window.reward_studio.restart());
+  await page.waitForTimeout(1200);
+  await screenshotPng("boxes.png");
+  await page.evaluate(() => window.reward_studio.set_plan_round_objects(false));
+  const ranInto = await raced(3, "crashed");
+  s = await status_();
+  check(ranInto && !s.race.plans_round_objects,
+    `with its planning off the car runs into a box (${s.episode?.status} after ${s.episode?.steps} steps)`);
+  await page.evaluate(() => window.reward_studio.seek(100000));
+  await page.waitForTimeout(400);
+  await screenshotPng("crash.png");
+  await page.evaluate(() => window.reward_studio.set_plan_round_objects(true));
+  await raced(3, "lap_complete");
+  const oaReward = [
+    "def reward_function(params):",
+    "    if params['is_crashed'] or not params['all_wheels_on_track']:",
+    "        return 1e-3",
+    "    reward = 1.0",
+    "    if params['objects_location']:",
+    "        _, nxt = params['closest_objects']",
+    "        # The gap ahead along the centre line, from the car's own projection (OBJECTS.md §6).",
+    "        gap = (params['objects_distance'][nxt] - params['projection_distance']) % params['track_length']",
+    "        if params['objects_left_of_center'][nxt] == params['is_left_of_center'] and gap < 0.8:",
+    "            reward = 0.2 + gap",
+    "    return float(reward)",
+    "",
+  ].join("\n");
+  await page.evaluate((code) => window.reward_studio.set_python("avoid.py", code), oaReward);
+  const oaScored = await scored("avoid.py");
+  s = await status_();
+  const oaPath = join(outDir, "avoid.py");
+  writeFileSync(oaPath, oaReward);
+  const oaTracePath = join(outDir, "avoid-trace.jsonl");
+  writeFileSync(oaTracePath, await page.evaluate(() => window.reward_studio.trace_json()));
+  const oaRun = spawnSync("python3", [join(root, "tests", "python", "rescore_trace.py"), oaPath, oaTracePath]);
+  let oaCpython = { calls: 0 };
+  try {
+    oaCpython = JSON.parse(oaRun.stdout.toString());
+  } catch {
+    oaCpython = { calls: 0, error: oaRun.stderr.toString() };
+  }
+  check(oaScored && !s.failure && oaCpython.calls > 200 && oaCpython.differ === 0,
+    `an object-avoidance Python reward: ${oaCpython.calls} calls round the boxes equal CPython's on the page's params (largest relative difference ${oaCpython.max_relative}${oaCpython.error ? "; " + oaCpython.error.slice(0, 200) : ""})`);
+  await page.evaluate(() => window.reward_studio.set_traces(JSON.stringify(["next_object", "speed"])));
+  await page.waitForTimeout(400);
+  await screenshotPng("avoid-traces.png");
+  await page.evaluate(() => window.reward_studio.use_python(false));
+  // The race travels in a share link: a new page opens on the same three boxes.
+  const raceFragment = await page.evaluate(() => window.reward_studio.copy_link());
+  const racePage = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+  await racePage.goto(`${url}#${raceFragment}`, { waitUntil: "load" });
+  const raceThere = await racePage
+    .waitForFunction(() => {
+      const st = window.reward_studio?.status_json();
+      return st && JSON.parse(st).race.objects === 3 ? st : null;
+    }, null, { timeout: 60_000, polling: 200 })
+    .then((h) => h.jsonValue().then(JSON.parse))
+    .catch(() => null);
+  check(raceFragment?.startsWith("rs3.") && raceThere?.race.type === "OBJECT_AVOIDANCE" && raceThere?.episode?.status === "lap_complete",
+    `the share link (${raceFragment?.slice(0, 4)}…) opens the same race in a new page (${raceThere?.race?.objects} boxes, ${raceThere?.episode?.status})`);
+  await racePage.close();
+  await page.evaluate(() => {
+    window.reward_studio.set_placing_boxes(false);
+    window.reward_studio.set_race(JSON.stringify({ race_type: "time_trial" }));
+    window.reward_studio.set_traces(JSON.stringify(["speed"]));
+  });
+
   // 15. Sizes of the shipped wasm: its precompressed siblings (the build wrote them).
   const wasmFile = "reward_studio_bg.wasm";
   const size = (f) => statSync(join(site, f)).size;

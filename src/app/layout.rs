@@ -313,6 +313,7 @@ impl RewardStudioApp {
                 if response.fit_requested {
                     commands.push(Command::FitView);
                 }
+                self.ui.track_transform = response.transform;
                 if let Some((point_m, remove)) = response.clicked_m
                     && self.state.view.placing_boxes
                     && self.state.race.race_type

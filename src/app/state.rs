@@ -487,6 +487,8 @@ pub enum TraceKind {
     DistanceFromCentre,
     /// The discounted return G_t along the episode.
     Return,
+    /// The next object ahead: its gap along the centre line and its offset from it.
+    NextObject,
 }
 
 /// The area a new drawing starts on (min x, min y, max x, max y): 14 × 10 m, about the size

@@ -82,6 +82,8 @@ pub(super) struct UiState {
     /// and once the drawing has been still for [`EDITOR_LINE_SETTLE_SECS`].
     pub(super) drawing_changed: Option<web_time::Instant>,
     pub(super) editor_line_computed: Option<web_time::Instant>,
+    /// How the track view mapped metres to the screen in the last frame.
+    pub(super) track_transform: Option<crate::app::canvas::track_view::ScreenFromWorld>,
 }
 
 impl RewardStudioApp {
@@ -347,6 +349,20 @@ impl RewardStudioApp {
     /// How many frames have been drawn: proof for the browser tests that the app runs.
     pub fn frames(&self) -> u64 {
         self.ui.frames
+    }
+
+    /// Where on the screen (points) the track view drew the centre-line point at `fraction`
+    /// of the lap, moved `offset_m` to its left: for scripts that click the track.
+    pub fn track_screen_point(&self, fraction: f64, offset_m: f64) -> Option<[f32; 2]> {
+        let transform = self.ui.track_transform?;
+        let centre = self.live.track.track.centre_line();
+        let length_m = centre.length_m();
+        let at = |f: f64| centre.interpolate(crate::util::math::rem_euclid(f, 1.0) * length_m);
+        let (here, ahead) = (at(fraction), at(fraction + 0.001));
+        let along = (ahead - here).try_normalize()?;
+        let point = here + along.perp() * offset_m;
+        let p = transform.apply(point);
+        Some([p.x, p.y])
     }
 
     /// A JSON summary of what is on screen, for end-to-end tests and scripting.

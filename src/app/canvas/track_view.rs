@@ -277,6 +277,8 @@ pub struct TrackViewResponse {
     pub fit_requested: bool,
     /// Where a single click landed (world metres), and whether it was the secondary button.
     pub clicked_m: Option<(DVec2, bool)>,
+    /// How this frame mapped metres to the screen.
+    pub transform: Option<ScreenFromWorld>,
 }
 
 /// Draw `track` filling the available space; pan by dragging, zoom with the wheel or a pinch,
@@ -363,6 +365,7 @@ pub fn show(
     if let Some(pose) = overlay.crash.and_then(|k| overlay.poses.get(k)) {
         draw_crash(&painter, &transform, pose.front_point_m(), text_colour);
     }
+    out.transform = Some(transform);
     if let (Some(secondary), Some(pointer)) = (clicked, response.interact_pointer_pos()) {
         out.clicked_m = Some((transform.invert(pointer), secondary));
     }

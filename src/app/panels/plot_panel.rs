@@ -14,13 +14,14 @@ use crate::sim::{Episode, TraceStep};
 pub use crate::app::state::TraceKind;
 
 impl TraceKind {
-    pub const ALL: [TraceKind; 6] = [
+    pub const ALL: [TraceKind; 7] = [
         TraceKind::Curvature,
         TraceKind::Speed,
         TraceKind::Steering,
         TraceKind::Progress,
         TraceKind::DistanceFromCentre,
         TraceKind::Return,
+        TraceKind::NextObject,
     ];
 
     pub fn label(self) -> &'static str {
@@ -31,6 +32,7 @@ impl TraceKind {
             TraceKind::Progress => "Progress",
             TraceKind::DistanceFromCentre => "Distance from centre",
             TraceKind::Return => "Discounted return G_t",
+            TraceKind::NextObject => "Next object",
         }
     }
 
@@ -42,6 +44,7 @@ impl TraceKind {
             TraceKind::Progress => "progress_plot",
             TraceKind::DistanceFromCentre => "distance_plot",
             TraceKind::Return => "return_plot",
+            TraceKind::NextObject => "next_object_plot",
         }
     }
 
@@ -53,6 +56,7 @@ impl TraceKind {
             TraceKind::Progress => "%",
             TraceKind::DistanceFromCentre => "m",
             TraceKind::Return => "G_t = Σ γ^k r_(t+k)",
+            TraceKind::NextObject => "m (offset + = left)",
         }
     }
 
@@ -65,6 +69,10 @@ impl TraceKind {
             TraceKind::Progress => &["progress"],
             TraceKind::DistanceFromCentre => &["distance from centre", "half the track width"],
             TraceKind::Return => &["discounted return G_t"],
+            TraceKind::NextObject => &[
+                "gap to the next object along the centre line",
+                "its offset from the centre line",
+            ],
         }
     }
 
@@ -79,6 +87,26 @@ impl TraceKind {
             (TraceKind::Progress, _) => p.progress.value(),
             (TraceKind::DistanceFromCentre, 0) => p.distance_from_center,
             (TraceKind::DistanceFromCentre, _) => 0.5 * p.track_width,
+            // closest_objects[1] is the next object along the centre line, wrapping; its gap
+            // is measured from the car's own projection (objects_distance is a position, not
+            // a distance from the car). No objects: nothing to plot (NaN is filtered out).
+            (TraceKind::NextObject, i) => {
+                let next = p.closest_objects[1];
+                match (p.objects_distance.get(next), i) {
+                    (None, _) => f64::NAN,
+                    (Some(d), 0) => {
+                        crate::util::math::rem_euclid(d - p.projection_distance, p.track_length)
+                    }
+                    (Some(_), _) => {
+                        let offset = p.objects_distance_from_center[next];
+                        if p.objects_left_of_center[next] {
+                            offset
+                        } else {
+                            -offset
+                        }
+                    }
+                }
+            }
             // Not a value of one step: see `trace_points`.
             (TraceKind::Curvature | TraceKind::Return, _) => 0.0,
         }
@@ -356,6 +384,7 @@ fn trace_plots(
                         let points: Vec<[f64; 2]> = called
                             .iter()
                             .map(|s| [axis.x(s), trace.value(i, s)])
+                            .filter(|p| p[1].is_finite())
                             .collect();
                         plot_ui.line(Line::new(*name, points));
                     }
@@ -374,6 +403,7 @@ fn trace_plots(
                             .iter()
                             .filter(|s| s.reward.is_some())
                             .map(|s| [axis.x(s), trace.value(last_series, s)])
+                            .filter(|p| p[1].is_finite())
                             .collect();
                         plot_ui.line(
                             Line::new(format!("A: {}", trace.series()[last_series]), points)
