@@ -1017,8 +1017,9 @@ try {
   } catch {
     oaCpython = { calls: 0, error: oaRun.stderr.toString() };
   }
-  check(oaScored && !s.failure && oaCpython.calls > 200 && oaCpython.differ === 0,
-    `an object-avoidance Python reward: ${oaCpython.calls} calls round the boxes equal CPython's on the page's params (largest relative difference ${oaCpython.max_relative}${oaCpython.error ? "; " + oaCpython.error.slice(0, 200) : ""})`);
+  // (The run loaded before left its 11-action space in use: a lap of fewer, faster steps.)
+  check(oaScored && !s.failure && s.episode?.status === "lap_complete" && oaCpython.calls > 100 && oaCpython.differ === 0,
+    `an object-avoidance Python reward: ${oaCpython.calls} calls of a lap round the boxes (${s.episode?.status}, ${s.episode?.steps} steps) equal CPython's on the page's params (largest relative difference ${oaCpython.max_relative}${oaCpython.error ? "; " + oaCpython.error.slice(0, 200) : ""})`);
   await page.evaluate(() => window.reward_studio.set_traces(JSON.stringify(["next_object", "speed"])));
   await page.waitForTimeout(400);
   await screenshotPng("avoid-traces.png");

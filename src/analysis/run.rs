@@ -20,7 +20,7 @@ use crate::deepracer::run::{MetricsEntry, Phase, Run, RunEpisode};
 use crate::deepracer::simtrace::LogRow;
 use crate::reward::host::{Calls, RewardHost, RunId, Scored, SyncHost, Ticket};
 use crate::reward::{Breakdown, RewardProgram};
-use crate::sim::replay::{replay_with_starts, round_robin_starts};
+use crate::sim::replay::{replay_in, replay_scene, round_robin_starts};
 use crate::track::Track;
 
 /// One episode of the run, summed up.
@@ -110,6 +110,8 @@ pub struct RunAnalysis {
     pub reward_failure: Option<String>,
     /// The training steps on the track.
     pub heatmaps: Heatmaps,
+    /// How the run's objects were replayed, when it had any.
+    pub objects_note: Option<String>,
 }
 
 impl RunAnalysis {
@@ -150,6 +152,9 @@ pub struct Analyzer {
     starts: Vec<f64>,
     /// A batch the host has not answered yet: its ticket and its episodes.
     pending: Option<(Ticket, Vec<Replayed>)>,
+    /// The run's boxes, put back on the track when its logs place them (a fixed layout).
+    scene: Option<std::sync::Arc<crate::deepracer::objects::Scene>>,
+    objects_note: Option<String>,
 }
 
 /// An episode replayed, waiting for its re-scored rewards.
@@ -162,7 +167,31 @@ struct Replayed {
 
 impl Analyzer {
     pub fn new(run: &Run, track: &Track, host: Option<Box<dyn RewardHost>>) -> Self {
+        let (scene, objects_note) = match run.facts.scenario().map_err(|e| {
+            format!("its object settings are unreadable ({e}): replayed without objects")
+        }) {
+            Err(note) => (None, Some(note)),
+            Ok(scenario) => match replay_scene(track, &scenario) {
+                Ok(Some(scene)) => {
+                    let note = format!(
+                        "replayed with its {} box(es) where its OBJECT_POSITIONS put them",
+                        scene.objects().len()
+                    );
+                    (Some(scene), Some(note))
+                }
+                Ok(None) => (None, None),
+                Err(why) => (
+                    None,
+                    Some(format!(
+                        "{why}: replayed without objects, so a reward that reads them is \
+                         paid as in a time trial"
+                    )),
+                ),
+            },
+        };
         Self {
+            scene,
+            objects_note,
             host,
             runs: BTreeMap::new(),
             failure: None,
@@ -206,7 +235,7 @@ impl Analyzer {
             }
             let rows = run.rows_of(episode);
             rows_now += rows.len();
-            let steps = replay_with_starts(track, rows, &self.starts);
+            let steps = replay_in(track, rows, &self.starts, self.scene.as_ref());
             let start_fraction = steps.first().map_or(0.0, |s| s.start_fraction);
             let run_id = self.run_for(episode);
             let scored = run_id.is_some();
@@ -325,6 +354,7 @@ impl Analyzer {
             episodes: self.episodes,
             reward_failure: self.failure,
             heatmaps: self.heatmaps,
+            objects_note: self.objects_note,
         }
     }
 }

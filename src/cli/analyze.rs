@@ -268,6 +268,7 @@ pub fn to_json(
         "episodes": analysis.training().count(),
         "laps_complete": analysis.laps_complete(Phase::Training),
         "crashed_episodes": analysis.training().filter(|e| e.status == "crashed").count(),
+        "objects_note": analysis.objects_note,
         "skipped_lines": run.skipped.len(),
         "files": run.files.iter().map(|f| json!({
             "path": f.path,
@@ -312,6 +313,9 @@ fn tables(run: &Run, analysis: &RunAnalysis, track: &str, found: Option<&TrackMa
             Err(e) => format!("unreadable ({e})"),
         }
     ));
+    if let Some(note) = &analysis.objects_note {
+        t.push_str(&format!("objects: {note}\n"));
+    }
     t.push_str(&format!(
         "action space: {}\n",
         facts

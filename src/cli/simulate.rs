@@ -314,7 +314,16 @@ pub fn run(args: &SimulateArgs, stdout: &mut dyn Write) -> Result<(), String> {
     };
     let runs = match driver {
         DriverArg::Replay(log) => {
-            crate::sim::replay::replay_episodes(&track, &read_log(log)?.rows, run.as_mut())
+            // A fixed layout is put back on the track; others cannot be (the logs hold no
+            // object poses).
+            let scene = crate::sim::replay::replay_scene(&track, &sim.scenario())
+                .map_err(|why| format!("--driver replay: {why}; give --obstacle-positions"))?;
+            crate::sim::replay::replay_episodes_in(
+                &track,
+                &read_log(log)?.rows,
+                run.as_mut(),
+                scene.as_ref(),
+            )
         }
         DriverArg::RacingLine => {
             let line = crate::drivers::racing_line::line_of(&sim)

@@ -9,7 +9,7 @@ use crate::drivers::{Greedy, PurePursuit, SpeedPlan, racing_line};
 use crate::policy::{Policy, PolicyDriver};
 use crate::raceline::RacingLine;
 use crate::reward::RewardFunction;
-use crate::sim::replay::replay_episodes;
+use crate::sim::replay::{replay_episodes_in, replay_scene};
 use crate::sim::{Driver, Episode, Simulator};
 
 /// How pure pursuit chooses its speed, before the action space is known.
@@ -139,10 +139,15 @@ impl EpisodeSource<'_> {
             Self::Policy(policy) => {
                 sim.run_episode(&mut PolicyDriver::new(policy, sim.track), engine, 0.0)
             }
-            Self::Replay(rows) => replay_episodes(sim.track, rows, engine)
-                .into_iter()
-                .next()
-                .unwrap_or_default(),
+            // The simulator's boxes on the replayed track when they are a fixed layout (the
+            // logs do not hold the objects' poses otherwise).
+            Self::Replay(rows) => {
+                let scene = replay_scene(sim.track, &sim.scenario()).ok().flatten();
+                replay_episodes_in(sim.track, rows, engine, scene.as_ref())
+            }
+            .into_iter()
+            .next()
+            .unwrap_or_default(),
         }
     }
 }

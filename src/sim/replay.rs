@@ -2,11 +2,14 @@
 //! (DEEPRACER.md §10.2): position, heading, steps, speed, steering and all_wheels_on_track are
 //! copied as logged; everything else is recomputed as the simulator computes it.
 
+use std::sync::Arc;
+
 use glam::DVec2;
 
 use crate::deepracer::STEP_SECS;
 use crate::deepracer::action_space::Action;
 use crate::deepracer::clip_steering_deg;
+use crate::deepracer::objects::{ObstacleLayout, Scenario, Scene};
 use crate::deepracer::params::{BasePose, Params, ParamsBuilder};
 use crate::deepracer::simtrace::LogRow;
 use crate::reward::RewardFunction;
@@ -52,14 +55,52 @@ pub fn replay(track: &Track, rows: &[LogRow]) -> Vec<ReplayedStep> {
 /// [`replay`] with the round-robin starts given (`round_robin_starts` of at least the largest
 /// episode number + 1): a caller replaying a long run an episode at a time makes them once.
 pub fn replay_with_starts(track: &Track, rows: &[LogRow], starts: &[f64]) -> Vec<ReplayedStep> {
+    replay_in(track, rows, starts, None)
+}
+
+/// The boxes a replay can put back where the run had them: a fixed layout only. The logs do
+/// not hold the objects' poses, an evenly spaced layout drifts with the simulator's count of
+/// resets (OBJECTS.md §4.5), a random one is drawn anew every episode, and bots move; `Err`
+/// says which of these it is. `Ok(None)`: nothing was on the track.
+pub fn replay_scene(track: &Track, scenario: &Scenario) -> Result<Option<Arc<Scene>>, String> {
+    if let Some(bots) = &scenario.bots {
+        return Err(format!(
+            "its {} bot car(s) moved, and the logs do not hold their poses",
+            bots.count
+        ));
+    }
+    let Some(obstacles) = &scenario.obstacles else {
+        return Ok(None);
+    };
+    match obstacles.layout {
+        ObstacleLayout::Fixed { .. } => Ok(Some(Arc::new(obstacles.scene(track, 0)))),
+        ObstacleLayout::Even => Err(
+            "its evenly spaced boxes drift towards the start line with every reset the \
+             simulator made, which the logs do not count"
+                .to_owned(),
+        ),
+        ObstacleLayout::Random => {
+            Err("its random boxes moved every episode, and the logs do not say where".to_owned())
+        }
+    }
+}
+
+/// [`replay_with_starts`] with `scene`'s objects on the track: every row's object keys then
+/// describe them, and `is_crashed` is true on a row the log says crashed.
+pub fn replay_in(
+    track: &Track,
+    rows: &[LogRow],
+    starts: &[f64],
+    scene: Option<&Arc<Scene>>,
+) -> Vec<ReplayedStep> {
     let mut out = Vec::with_capacity(rows.len());
     for range in crate::deepracer::simtrace::episode_ranges(rows) {
         let (i, end) = (range.start, range.end);
         let first = &rows[i];
         let start_fraction = infer_start(track, first, starts);
-        let mut builder = ParamsBuilder::new(track, start_fraction);
+        let mut builder = ParamsBuilder::new(track, start_fraction).with_scene(scene.cloned());
         for (k, row) in rows[i..end].iter().enumerate() {
-            let params = builder.params_at_front_point(
+            let mut params = builder.params_at_front_point(
                 DVec2::new(row.x_m, row.y_m),
                 row.yaw_deg,
                 row.speed_mps,
@@ -68,6 +109,7 @@ pub fn replay_with_starts(track: &Track, rows: &[LogRow], starts: &[f64]) -> Vec
                 row.all_wheels_on_track,
                 row.status == "off_track",
             );
+            params.is_crashed = row.status == "crashed";
             out.push(ReplayedStep {
                 row: i + k,
                 params,
@@ -130,7 +172,18 @@ pub fn replay_episodes(
     rows: &[LogRow],
     reward: &mut dyn RewardFunction,
 ) -> Vec<Episode> {
-    let replayed = replay(track, rows);
+    replay_episodes_in(track, rows, reward, None)
+}
+
+/// [`replay_episodes`] with `scene`'s objects on the track ([`replay_in`]).
+pub fn replay_episodes_in(
+    track: &Track,
+    rows: &[LogRow],
+    reward: &mut dyn RewardFunction,
+    scene: Option<&Arc<Scene>>,
+) -> Vec<Episode> {
+    let max_episode = rows.iter().map(|r| r.episode.max(0)).max().unwrap_or(0) as usize;
+    let replayed = replay_in(track, rows, &round_robin_starts(max_episode + 2), scene);
     let mut episodes: Vec<Episode> = Vec::new();
     for (k, step) in replayed.iter().enumerate() {
         let row = &rows[step.row];
@@ -182,7 +235,7 @@ pub fn replay_episodes(
             reward: breakdown,
             status,
             time_secs,
-            scene: None,
+            scene: scene.cloned(),
         });
         episode.status = status;
         if failure.is_some() {

@@ -87,6 +87,14 @@ impl<'t> Simulator<'t> {
         }
     }
 
+    /// What is on its track.
+    pub fn scenario(&self) -> crate::deepracer::objects::Scenario {
+        crate::deepracer::objects::Scenario {
+            obstacles: self.obstacles.clone(),
+            bots: self.bots.clone(),
+        }
+    }
+
     /// Run one episode from `start_fraction` of the lap.
     pub fn run_episode(
         &self,

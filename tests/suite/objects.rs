@@ -431,3 +431,97 @@ fn pure_pursuit_that_plans_round_the_boxes_laps_without_a_crash() {
         assert!(episode.steps.iter().all(|s| !s.params.is_crashed), "{name}");
     }
 }
+
+/// A log of an object-avoidance episode with fixed boxes replays with those boxes on the track:
+/// every row's object keys are the ones the simulator gave that step, and `is_crashed` is true
+/// on the row the log says crashed. Layouts the logs cannot place are said so.
+#[test]
+fn an_object_avoidance_log_replays_with_its_fixed_boxes() {
+    use reward_studio::deepracer::objects::{ObstacleLayout, Obstacles, Scenario};
+    use reward_studio::deepracer::simtrace::parse_log;
+    use reward_studio::drivers::PurePursuit;
+    use reward_studio::reward::{RewardEngine, presets};
+    use reward_studio::sim::replay::{replay_in, replay_scene, round_robin_starts};
+    use reward_studio::sim::{Simulator, Status};
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let mut sim = Simulator::new(&track);
+    sim.obstacles = Some(Obstacles::default());
+    let mut engine = RewardEngine::new(presets::preset("paper").unwrap());
+    let mut blind = PurePursuit::default();
+    blind.avoid_objects = false;
+    let episode = sim.run_episode(&mut blind, &mut engine, 0.0);
+    assert_eq!(episode.status, Status::Crashed);
+    // The episode as a simtrace CSV, at full precision.
+    let mut text = String::from(
+        "episode,steps,X,Y,yaw,steer,throttle,action,reward,done,all_wheels_on_track,progress,\
+         closest_waypoint,track_len,tstamp,episode_status,pause_duration\n",
+    );
+    for step in &episode.steps {
+        let p = &step.params;
+        text.push_str(&format!(
+            "0,{},{},{},{},{},{},0,{},{},{},{},{},{},{},{},0.0\n",
+            p.steps,
+            p.x,
+            p.y,
+            p.heading,
+            p.steering_angle,
+            p.speed,
+            step.reward.as_ref().map_or(0.0, |r| r.total),
+            if step.status.is_terminal() {
+                "True"
+            } else {
+                "False"
+            },
+            if p.all_wheels_on_track {
+                "True"
+            } else {
+                "False"
+            },
+            p.progress.value(),
+            p.closest_waypoints[1],
+            p.track_length,
+            step.time_secs,
+            step.status.label(),
+        ));
+    }
+    let log = parse_log(&text).unwrap();
+    let scenario = Scenario {
+        obstacles: Some(Obstacles::default()),
+        bots: None,
+    };
+    let scene = replay_scene(&track, &scenario).unwrap();
+    assert!(scene.is_some());
+    let replayed = replay_in(&track, &log.rows, &round_robin_starts(2), scene.as_ref());
+    assert_eq!(replayed.len(), episode.steps.len());
+    for (r, s) in replayed.iter().zip(&episode.steps) {
+        let (a, b) = (&r.params, &s.params);
+        assert_eq!(a.closest_objects, b.closest_objects, "step {}", b.steps);
+        assert_eq!(a.objects_location, b.objects_location);
+        assert_eq!(a.objects_left_of_center, b.objects_left_of_center);
+        assert_eq!(a.object_in_camera, b.object_in_camera, "step {}", b.steps);
+        for (x, y) in a.objects_distance.iter().zip(&b.objects_distance) {
+            assert!((x - y).abs() < 1e-9);
+        }
+        assert_eq!(a.is_crashed, b.is_crashed, "step {}", b.steps);
+    }
+    assert!(replayed.last().unwrap().params.is_crashed);
+    // What a replay cannot place, it says.
+    let even = Scenario {
+        obstacles: Some(Obstacles {
+            layout: ObstacleLayout::Even,
+            ..Obstacles::default()
+        }),
+        bots: None,
+    };
+    assert!(replay_scene(&track, &even).unwrap_err().contains("reset"));
+    let bots = Scenario {
+        obstacles: None,
+        bots: Some(reward_studio::deepracer::objects::Bots::default()),
+    };
+    assert!(replay_scene(&track, &bots).unwrap_err().contains("bot"));
+    assert!(
+        replay_scene(&track, &Scenario::default())
+            .unwrap()
+            .is_none()
+    );
+}

@@ -362,14 +362,15 @@ pub fn show(
     if let Some(Some(scene)) = overlay.scenes.get(shown_step) {
         draw_objects(&painter, &transform, scene);
     }
-    if let Some(pose) = overlay.crash.and_then(|k| overlay.poses.get(k)) {
-        draw_crash(&painter, &transform, pose.front_point_m(), text_colour);
-    }
     out.transform = Some(transform);
     if let (Some(secondary), Some(pointer)) = (clicked, response.interact_pointer_pos()) {
         out.clicked_m = Some((transform.invert(pointer), secondary));
     }
     let car_index = draw_overlay(&painter, &transform, overlay, highlight, track, text_colour);
+    // Over the car: where the episode crashed.
+    if let Some(pose) = overlay.crash.and_then(|k| overlay.poses.get(k)) {
+        draw_crash(&painter, &transform, pose.front_point_m(), text_colour);
+    }
     if view.show_lookahead
         && let Some(lookahead_m) = extras.lookahead_m
         && let Some(pose) = car_index.and_then(|k| overlay.poses.get(k))

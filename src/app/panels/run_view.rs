@@ -186,6 +186,11 @@ fn facts(ui: &mut egui::Ui, view: &RunView<'_>, commands: &mut Vec<Command>) {
                 })
                 .wrap(),
             );
+            if let Some(note) = view.analysis.and_then(|a| a.objects_note.as_deref()) {
+                ui.end_row();
+                ui.label("Replayed");
+                ui.add(egui::Label::new(egui::RichText::new(note).small()).wrap());
+            }
             ui.end_row();
             ui.label("Workers")
                 .on_hover_text("Simulation workers whose steps the run holds");
