@@ -1042,29 +1042,34 @@ fn a_racing_line_design_exports_the_tracks_line_or_a_given_one() {
     );
 }
 
-#[test]
-fn simulate_with_boxes_writes_the_object_keys_and_poses_and_ends_on_the_crash() {
-    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("boxes.jsonl");
-    let run = reward_studio(&[
-        "simulate",
-        "--track",
-        "reinvent_base",
-        "--preset",
-        "paper",
-        "--race-type",
-        "object-avoidance",
-        "--obstacle-positions",
-        "0.15,1;0.3,-1;0.45,1",
-        "--no-object-planning",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+/// The JSON lines of `simulate` on re:Invent 2018 paid by the paper's reward, with `extra`
+/// flags, written to `file` in the test directory.
+fn simulate_rows(file: &str, extra: &[&str]) -> Vec<serde_json::Value> {
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(file);
+    let mut args = vec!["simulate", "--track", "reinvent_base", "--preset", "paper"];
+    args.extend_from_slice(extra);
+    args.extend(["--out", out.to_str().unwrap()]);
+    let run = reward_studio(&args);
     assert!(run.status.success(), "{}", stderr(&run));
-    let text = std::fs::read_to_string(&out).unwrap();
-    let rows: Vec<serde_json::Value> = text
+    std::fs::read_to_string(&out)
+        .unwrap()
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+        .collect()
+}
+
+#[test]
+fn simulate_with_boxes_writes_the_object_keys_and_poses_and_ends_on_the_crash() {
+    let rows = simulate_rows(
+        "boxes.jsonl",
+        &[
+            "--race-type",
+            "object-avoidance",
+            "--obstacle-positions",
+            "0.15,1;0.3,-1;0.45,1",
+            "--no-object-planning",
+        ],
+    );
     let last = rows.last().unwrap();
     assert_eq!(last["status"], "crashed");
     assert_eq!(last["params"]["is_crashed"], true);
@@ -1105,31 +1110,20 @@ fn simulate_with_boxes_writes_the_object_keys_and_poses_and_ends_on_the_crash() 
 
 #[test]
 fn simulate_with_bots_writes_their_moving_poses_and_bot_mode_keys() {
-    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("bots.jsonl");
-    let run = reward_studio(&[
-        "simulate",
-        "--track",
-        "reinvent_base",
-        "--preset",
-        "paper",
-        "--race-type",
-        "head-to-bot",
-        "--bots",
-        "3",
-        "--bot-speed",
-        "0.3",
-        "--lane-change",
-        "--seed",
-        "4",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(run.status.success(), "{}", stderr(&run));
-    let rows: Vec<serde_json::Value> = std::fs::read_to_string(&out)
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let rows = simulate_rows(
+        "bots.jsonl",
+        &[
+            "--race-type",
+            "head-to-bot",
+            "--bots",
+            "3",
+            "--bot-speed",
+            "0.3",
+            "--lane-change",
+            "--seed",
+            "4",
+        ],
+    );
     assert!(rows.len() > 30);
     let at = |k: usize| &rows[k]["objects"];
     // Three bots, at 0.3 m/s; params report the speed and each bot's heading (bot mode).

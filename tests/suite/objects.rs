@@ -332,12 +332,7 @@ fn pure_pursuit_without_planning_crashes_into_the_first_box() {
     use reward_studio::reward::{RewardEngine, presets};
     use reward_studio::sim::{Simulator, Status};
     let track = catalog::find("reinvent_base").unwrap().load().unwrap();
-    let mut sim = Simulator::new(&track);
-    sim.obstacles = Some(Obstacles::default());
-    let mut engine = RewardEngine::new(presets::preset("paper").unwrap());
-    let mut blind = PurePursuit::default();
-    blind.avoid_objects = false;
-    let episode = sim.run_episode(&mut blind, &mut engine, 0.0);
+    let episode = blind_into_the_default_boxes(&track);
     assert_eq!(episode.status, Status::Crashed);
     let (last, before) = episode.steps.split_last().unwrap();
     assert!(last.params.is_crashed && before.iter().all(|s| !s.params.is_crashed));
@@ -375,6 +370,20 @@ fn pure_pursuit_without_planning_crashes_into_the_first_box() {
     let params = &lap.steps[5].params;
     assert_eq!(params.closest_objects, [0, 0]);
     assert!(params.objects_location.is_empty() && params.objects_distance.is_empty());
+}
+
+/// Pure pursuit without its planning, paid by the paper's reward, among DeepRacer-on-AWS's
+/// default three boxes on `track`, from the start line.
+fn blind_into_the_default_boxes(track: &Track) -> reward_studio::sim::Episode {
+    use reward_studio::deepracer::objects::Obstacles;
+    use reward_studio::drivers::PurePursuit;
+    use reward_studio::reward::{RewardEngine, presets};
+    let mut sim = reward_studio::sim::Simulator::new(track);
+    sim.obstacles = Some(Obstacles::default());
+    let mut engine = RewardEngine::new(presets::preset("paper").unwrap());
+    let mut blind = PurePursuit::default();
+    blind.avoid_objects = false;
+    sim.run_episode(&mut blind, &mut engine, 0.0)
 }
 
 /// Pure pursuit that plans round the boxes laps re:Invent 2018, both ways, with DeepRacer-on-
@@ -439,17 +448,10 @@ fn pure_pursuit_that_plans_round_the_boxes_laps_without_a_crash() {
 fn an_object_avoidance_log_replays_with_its_fixed_boxes() {
     use reward_studio::deepracer::objects::{ObstacleLayout, Obstacles, Scenario};
     use reward_studio::deepracer::simtrace::parse_log;
-    use reward_studio::drivers::PurePursuit;
-    use reward_studio::reward::{RewardEngine, presets};
+    use reward_studio::sim::Status;
     use reward_studio::sim::replay::{replay_in, replay_scene, round_robin_starts};
-    use reward_studio::sim::{Simulator, Status};
     let track = catalog::find("reinvent_base").unwrap().load().unwrap();
-    let mut sim = Simulator::new(&track);
-    sim.obstacles = Some(Obstacles::default());
-    let mut engine = RewardEngine::new(presets::preset("paper").unwrap());
-    let mut blind = PurePursuit::default();
-    blind.avoid_objects = false;
-    let episode = sim.run_episode(&mut blind, &mut engine, 0.0);
+    let episode = blind_into_the_default_boxes(&track);
     assert_eq!(episode.status, Status::Crashed);
     // The episode as a simtrace CSV, at full precision.
     let mut text = String::from(
