@@ -113,10 +113,8 @@ pub fn line_action_space(
     fit: ActionFit,
 ) -> Result<LineActions, FitError> {
     let lap = |space: ActionSpace| {
-        let sim = Simulator {
-            action_space: space,
-            ..sim.clone()
-        };
+        let mut sim = sim.clone();
+        sim.action_space = space;
         let mut driver = racing_line_driver(line, limits, DEFAULT_LOOKAHEAD_M, grip_share);
         // No reward steers this driver; a recorder answers the calls.
         sim.run_episode(&mut driver, &mut Recorder::default(), 0.0)

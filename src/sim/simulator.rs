@@ -69,6 +69,9 @@ pub struct Simulator<'t> {
     pub obstacles: Option<Obstacles>,
     /// Bot cars on the track (head-to-bot); `None` (or none of them) for no bots.
     pub bots: Option<Bots>,
+    /// The bots' lane splines on this track, fitted on the first episode with bots (they
+    /// depend on the track alone).
+    bot_paths: std::sync::OnceLock<Arc<BotPaths>>,
 }
 
 impl<'t> Simulator<'t> {
@@ -84,6 +87,7 @@ impl<'t> Simulator<'t> {
             start_yaw_offset_rad: 0.0,
             obstacles: None,
             bots: None,
+            bot_paths: std::sync::OnceLock::new(),
         }
     }
 
@@ -346,7 +350,7 @@ enum Contact {
 struct ObjectsOnTrack {
     boxes: Vec<Object>,
     /// The bots and their lane paths.
-    traffic: Option<(BotPaths, Traffic)>,
+    traffic: Option<(Arc<BotPaths>, Traffic)>,
     /// The box-only scene, built once.
     still: Option<Arc<Scene>>,
 }
@@ -358,7 +362,10 @@ impl ObjectsOnTrack {
             keys::boxes(track, &obstacles.positions(track.length_m(), episode))
         });
         let traffic = sim.bots.as_ref().filter(|bots| bots.count > 0).map(|bots| {
-            let paths = BotPaths::new(track);
+            let paths = sim
+                .bot_paths
+                .get_or_init(|| Arc::new(BotPaths::new(track)))
+                .clone();
             let traffic = Traffic::new(&paths, bots, episode);
             (paths, traffic)
         });
