@@ -179,6 +179,12 @@ impl RewardStudioApp {
                     driver_panel::show(ui, &cx, commands);
                     ui.separator();
                     episode::stats(ui, &self.live.episode);
+                    episode::objects(
+                        ui,
+                        &self.live.track.track,
+                        &self.live.episode,
+                        self.ui.playback.step,
+                    );
                 });
             });
     }

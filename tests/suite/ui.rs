@@ -2436,6 +2436,9 @@ fn object_avoidance_puts_boxes_on_the_track_and_clicks_place_them() {
     assert_eq!(episode.steps[0].scene.as_ref().unwrap().objects().len(), 3);
     // The panel shows the race and its boxes.
     harness.get_by_label("Place boxes by clicking the track");
+    // The step's object keys, object_in_camera beside what it was meant to say.
+    harness.get_by_label("closest_objects");
+    harness.get_by_label("object_in_camera");
     // Planning off: the car runs into the first box.
     let mut driver = harness.state().state().driver.clone();
     driver.plan_round_objects = false;
