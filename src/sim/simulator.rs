@@ -30,7 +30,7 @@ use glam::DVec2;
 
 use crate::deepracer::action_space::ActionSpace;
 use crate::deepracer::objects::{
-    BotPaths, Bots, Lanes, Object, ObjectKind, Obstacles, Scene, Traffic, keys,
+    BotPaths, Bots, Lanes, Object, ObjectKind, Obstacles, Scene, Traffic,
 };
 use crate::deepracer::params::{BasePose, Params, ParamsBuilder, Progress};
 use crate::reward::{RewardFailure, RewardFunction};
@@ -348,19 +348,19 @@ enum Contact {
 
 /// An episode's boxes and bots: the boxes stand still, the bots move every step.
 struct ObjectsOnTrack {
-    boxes: Vec<Object>,
+    /// The episode's boxes, as a scene of their own (the whole episode's when no bots move).
+    boxes: Option<Arc<Scene>>,
     /// The bots and their lane paths.
     traffic: Option<(Arc<BotPaths>, Traffic)>,
-    /// The box-only scene, built once.
-    still: Option<Arc<Scene>>,
 }
 
 impl ObjectsOnTrack {
     fn new(sim: &Simulator<'_>, episode: u64) -> Self {
         let track = sim.track;
-        let boxes = sim.obstacles.as_ref().map_or_else(Vec::new, |obstacles| {
-            keys::boxes(track, &obstacles.positions(track.length_m(), episode))
-        });
+        let boxes = sim
+            .obstacles
+            .as_ref()
+            .map(|obstacles| Arc::new(obstacles.scene(track, episode)));
         let traffic = sim.bots.as_ref().filter(|bots| bots.count > 0).map(|bots| {
             let paths = sim
                 .bot_paths
@@ -369,22 +369,21 @@ impl ObjectsOnTrack {
             let traffic = Traffic::new(&paths, bots, episode);
             (paths, traffic)
         });
-        let still = (traffic.is_none() && sim.obstacles.is_some())
-            .then(|| Arc::new(Scene::new(track, boxes.clone(), None)));
-        Self {
-            boxes,
-            traffic,
-            still,
-        }
+        Self { boxes, traffic }
+    }
+
+    /// The boxes, in list order (none without obstacles).
+    fn boxes(&self) -> &[Object] {
+        self.boxes.as_deref().map_or(&[], Scene::objects)
     }
 
     /// The objects as `params` sees them now: the boxes, then the bots (OBJECTS.md §4.7).
     fn scene(&self, track: &Track) -> Option<Arc<Scene>> {
-        let Some((_, traffic)) = &self.traffic else {
-            return self.still.clone();
+        let Some((paths, traffic)) = &self.traffic else {
+            return self.boxes.clone();
         };
         let objects = self
-            .boxes
+            .boxes()
             .iter()
             .copied()
             .chain(traffic.tracked().iter().map(|pose| Object {
@@ -392,10 +391,11 @@ impl ObjectsOnTrack {
                 pose: *pose,
             }))
             .collect();
-        Some(Arc::new(Scene::new(
+        Some(Arc::new(Scene::with_inner_side(
             track,
             objects,
             Some(traffic.speed_mps()),
+            paths.inner_side(),
         )))
     }
 
@@ -438,7 +438,7 @@ impl ObjectsOnTrack {
         let Some(hit) = scene.collided(DVec2::new(params.x, params.y), heading_rad) else {
             return Contact::None;
         };
-        let Some(bot) = hit.checked_sub(self.boxes.len()) else {
+        let Some(bot) = hit.checked_sub(self.boxes().len()) else {
             return Contact::Crash;
         };
         let Some((_, traffic)) = &self.traffic else {

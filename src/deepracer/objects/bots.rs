@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use glam::DVec2;
 
 use crate::geom::cubic::CubicSpline;
+use crate::geom::polygon::RingWithHole;
 use crate::geom::polyline::Polyline;
 use crate::track::Track;
 use crate::util::math;
@@ -207,12 +208,14 @@ fn bisect_right(a: &[f64], x: f64) -> usize {
     lo
 }
 
-/// Both lanes' paths on a track, in its driving direction.
+/// Both lanes' paths on a track, in its driving direction, and the ring the scenes of every
+/// step test `objects_left_of_center` against (all of it the track's alone).
 #[derive(Clone, Debug)]
 pub struct BotPaths {
     inner: LanePath,
     outer: LanePath,
     length_m: f64,
+    inner_side: RingWithHole,
 }
 
 impl BotPaths {
@@ -222,7 +225,13 @@ impl BotPaths {
             inner: LanePath::new(track, lanes.line(Lane::Inner)),
             outer: LanePath::new(track, lanes.line(Lane::Outer)),
             length_m: track.centre_line().length_m(),
+            inner_side: super::keys::inner_side(track),
         }
+    }
+
+    /// The track's [`super::keys::inner_side`].
+    pub fn inner_side(&self) -> &RingWithHole {
+        &self.inner_side
     }
 
     fn lane(&self, lane: Lane) -> &LanePath {

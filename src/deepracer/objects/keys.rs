@@ -71,10 +71,30 @@ pub struct Scene {
     pub cameras: Cameras,
 }
 
+/// The ring between a track's centre line and its inner border (strict containment), which
+/// `objects_left_of_center` tests: it depends on the track alone, so a caller that builds a
+/// scene every step builds it once.
+pub fn inner_side(track: &Track) -> RingWithHole {
+    RingWithHole::new(
+        track.waypoints_m().to_vec(),
+        track.inner_border_m().to_vec(),
+    )
+}
+
 impl Scene {
     /// `objects` in list order on `track`; `bot_speed_mps` is `Some` when bot cars are on the
     /// track ("bot mode": headings and speeds are then reported for every object).
     pub fn new(track: &Track, objects: Vec<Object>, bot_speed_mps: Option<f64>) -> Self {
+        Self::with_inner_side(track, objects, bot_speed_mps, &inner_side(track))
+    }
+
+    /// [`Self::new`] with the track's [`inner_side`] already built.
+    pub fn with_inner_side(
+        track: &Track,
+        objects: Vec<Object>,
+        bot_speed_mps: Option<f64>,
+        inner_side: &RingWithHole,
+    ) -> Self {
         let centre = track.centre_line();
         let along: Vec<(f64, f64)> = objects
             .iter()
@@ -83,12 +103,8 @@ impl Scene {
                 (projection.s_m, projection.distance_m)
             })
             .collect();
-        // The ring between the centre line and the inner border (strict containment), XOR
-        // not is_ccw: inside it is left when driving counter-clockwise.
-        let inner_side = RingWithHole::new(
-            track.waypoints_m().to_vec(),
-            track.inner_border_m().to_vec(),
-        );
+        // Inside the ring between the centre line and the inner border, XOR not is_ccw: inside
+        // it is left when driving counter-clockwise.
         let left_of_center = objects
             .iter()
             .map(|o| inner_side.contains(o.pose.position_m) == track.is_ccw())
