@@ -173,6 +173,43 @@ pub struct Params {
     pub object_in_camera: bool,
 }
 
+/// The next object ahead of the car, as a reward should read the keys (OBJECTS.md §6):
+/// `closest_objects[1]`, its gap measured from the car's own projection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NextObject {
+    /// Its index in the object lists.
+    pub index: usize,
+    /// How far ahead along the centre line: (objects_distance − projection_distance) mod
+    /// track_length (m; objects_distance is a position, not a distance from the car).
+    pub gap_m: f64,
+    /// Its distance from the centre line, + on the left (m).
+    pub offset_m: f64,
+    pub left_of_center: bool,
+}
+
+impl Params {
+    /// The next object ahead, `None` without objects (a time trial).
+    pub fn next_object(&self) -> Option<NextObject> {
+        let index = self.closest_objects[1];
+        let distance_m = *self.objects_distance.get(index)?;
+        let from_centre_m = *self.objects_distance_from_center.get(index)?;
+        let left_of_center = *self.objects_left_of_center.get(index)?;
+        Some(NextObject {
+            index,
+            gap_m: crate::util::math::rem_euclid(
+                distance_m - self.projection_distance,
+                self.track_length,
+            ),
+            offset_m: if left_of_center {
+                from_centre_m
+            } else {
+                -from_centre_m
+            },
+            left_of_center,
+        })
+    }
+}
+
 fn serialize_points<S: Serializer>(points: &Arc<[DVec2]>, s: S) -> Result<S::Ok, S::Error> {
     use serde::ser::SerializeSeq as _;
     let mut seq = s.serialize_seq(Some(points.len()))?;

@@ -55,13 +55,9 @@ pub fn objects(ui: &mut egui::Ui, track: &Track, episode: &Episode, step: usize)
     let p = &at.params;
     let [prev, next] = p.closest_objects;
     // The keys came from the same scene; a step without them shows nothing rather than panic.
-    let (Some(distance_m), Some(left)) = (
-        p.objects_distance.get(next),
-        p.objects_left_of_center.get(next),
-    ) else {
+    let Some(ahead) = p.next_object() else {
         return;
     };
-    let gap_m = crate::util::math::rem_euclid(distance_m - p.projection_distance, p.track_length);
     let side = |left: bool| if left { "left" } else { "right" };
     let intended = scene.next_in_camera(track, DVec2::new(p.x, p.y), at.car.pose.yaw_rad);
     ui.add_space(4.0);
@@ -80,7 +76,11 @@ pub fn objects(ui: &mut egui::Ui, track: &Track, episode: &Episode, step: usize)
                 "(objects_distance[next] − projection_distance) mod track_length: \
                  objects_distance is where the object is along the track, not how far away",
             );
-            ui.label(format!("{gap_m:.2} m, on the {}", side(*left)));
+            ui.label(format!(
+                "{:.2} m, on the {}",
+                ahead.gap_m,
+                side(ahead.left_of_center)
+            ));
             ui.end_row();
             ui.label("object_in_camera").on_hover_text(
                 "As the simulator computes it: whether the object before `next` in the list is \

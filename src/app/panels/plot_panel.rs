@@ -87,25 +87,15 @@ impl TraceKind {
             (TraceKind::Progress, _) => p.progress.value(),
             (TraceKind::DistanceFromCentre, 0) => p.distance_from_center,
             (TraceKind::DistanceFromCentre, _) => 0.5 * p.track_width,
-            // closest_objects[1] is the next object along the centre line, wrapping; its gap
-            // is measured from the car's own projection (objects_distance is a position, not
-            // a distance from the car). No objects: nothing to plot (NaN is filtered out).
+            // The next object along the centre line (wrapping), its gap from the car's own
+            // projection. No objects: nothing to plot (NaN is filtered out).
             (TraceKind::NextObject, i) => {
-                let next = p.closest_objects[1];
-                match (p.objects_distance.get(next), i) {
-                    (None, _) => f64::NAN,
-                    (Some(d), 0) => {
-                        crate::util::math::rem_euclid(d - p.projection_distance, p.track_length)
-                    }
-                    (Some(_), _) => {
-                        let offset = p.objects_distance_from_center[next];
-                        if p.objects_left_of_center[next] {
-                            offset
-                        } else {
-                            -offset
-                        }
-                    }
-                }
+                p.next_object().map_or(
+                    f64::NAN,
+                    |next| {
+                        if i == 0 { next.gap_m } else { next.offset_m }
+                    },
+                )
             }
             // Not a value of one step: see `trace_points`.
             (TraceKind::Curvature | TraceKind::Return, _) => 0.0,
