@@ -161,16 +161,24 @@ pub fn log_facts(path: &str, text: &str) -> RunFacts {
     facts
 }
 
-/// `KEY: value`, `'KEY': 'value'`, `"key": "value"`, `KEY=value` — the value's first token.
-fn key_value(line: &str, key: &str) -> Option<String> {
+/// The text after `key` on `line` (its closing quote and the spaces after it dropped), where
+/// `key` stands as a word of its own (not the end of `MY_KEY`).
+fn after_key<'a>(line: &'a str, key: &str) -> Option<&'a str> {
     let at = line.find(key)?;
     let before = line[..at].chars().next_back();
     if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
         return None;
     }
-    let rest = &line[at + key.len()..];
-    let rest = rest.trim_start_matches(['\'', '"']);
-    let rest = rest.trim_start();
+    Some(
+        line[at + key.len()..]
+            .trim_start_matches(['\'', '"'])
+            .trim_start(),
+    )
+}
+
+/// `KEY: value`, `'KEY': 'value'`, `"key": "value"`, `KEY=value` — the value's first token.
+fn key_value(line: &str, key: &str) -> Option<String> {
+    let rest = after_key(line, key)?;
     let rest = rest.strip_prefix(':').or_else(|| rest.strip_prefix('='))?;
     let rest = rest.trim_start().trim_start_matches(['\'', '"', '[']);
     first_token(rest)
@@ -183,18 +191,7 @@ fn scenario_value(line: &str, key: &str) -> Option<String> {
     if key != "OBJECT_POSITIONS" {
         return key_value(line, key).filter(|v| !v.ends_with("..."));
     }
-    let at = line.find(key)?;
-    if line[..at]
-        .chars()
-        .next_back()
-        .is_some_and(|c| c.is_alphanumeric() || c == '_')
-    {
-        return None;
-    }
-    let rest = line[at + key.len()..]
-        .trim_start_matches(['\'', '"'])
-        .trim_start();
-    let rest = rest.strip_prefix(':')?.trim_start();
+    let rest = after_key(line, key)?.strip_prefix(':')?.trim_start();
     let list = rest.strip_prefix('[')?;
     let list = &list[..list.find(']')?];
     if list.contains("...") {
