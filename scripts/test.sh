@@ -65,7 +65,8 @@ python_checks() {
     python3 tests/python/check_objects.py target/debug/reward-studio
     # --python FILE: the community rewards run by our worker pay what CPython pays, bit for bit.
     python3 tests/python/check_python_rewards.py target/debug/reward-studio
-    python3 -m flake8 --max-line-length 110 src/python/worker.py
+    python3 -m flake8 --max-line-length 110 src/python/worker.py src/python/object_keys.py
+    python3 -m flake8 --select=E,F --ignore=E5,E226,E261 src/reward/aws_object_avoidance.py tests/data/object_keys
     # Exported reward_function.py: parity with the engine to 1e-9 on simulated and real traces,
     # adversarial inputs, flake8 with the validator's flags.
     python3 tests/python/check_export.py target/debug/reward-studio

@@ -818,6 +818,18 @@ try {
   s = await pyStatus();
   check(s.verdict?.flake8?.Ok?.length === 0 && s.verdict.rules.length === 1 && s.verdict.rules[0].includes('imports "time"'),
     `after the fix flake8 passes; what is left is named: ${JSON.stringify(s.verdict?.rules)}`);
+  // The object-key checker in the page's Pyodide finds what `export --check` finds natively in
+  // the AWS sample object-avoidance reward: its avoid term never fires on the default layout.
+  const samplePath = join(root, "src", "reward", "aws_object_avoidance.py");
+  const sampleCli = output(join(root, "target", "debug", "reward-studio"), ["export", "--check", samplePath]);
+  await page.evaluate((c) => { window.reward_studio.set_python("reward_function.py", c); window.reward_studio.check_python(); }, readFileSync(samplePath, "utf8"));
+  await checked();
+  s = await pyStatus();
+  const pageFindings = Array.isArray(s.verdict?.object_keys) ? s.verdict.object_keys : [];
+  const cliFindings = (await sampleCli).split("\n").filter((l) => l.includes(": object keys: ")).map((l) => l.split(": object keys: ")[1]);
+  const shown = pageFindings.map((f) => `line ${f.line}: ${f.message} (${f.section})`);
+  check(JSON.stringify(shown) === JSON.stringify(cliFindings) && pageFindings.some((f) => f.rule === "term never fires" && f.message.includes("at all 2,061 positions")),
+    `the object-key checker in the page says what export --check says of the AWS object-avoidance sample (${pageFindings.map((f) => `${f.rule} @${f.line}`).join(", ") || JSON.stringify(s.verdict?.object_keys)})`);
   // Compare A/B between two Python files.
   await page.evaluate((code) => { window.reward_studio.set_python("drfc-default.py", code); window.reward_studio.pin(true); }, drfc);
   const l1 = readFileSync(join(rewardsDir, "akielbowicz-RatesModel-L1.py"), "utf8");

@@ -250,9 +250,11 @@ impl RewardStudioApp {
         self.ui.code.pending_check = Some(crate::app::panels::code_panel::PendingCheck {
             lint: self.ui.tools.lint(&source),
             validate: self.ui.tools.validate(&source, &self.live.track.track),
+            objects: self.ui.tools.object_keys(&source),
             code: source.code,
             flake8: None,
             runtime: None,
+            object_keys: None,
         });
     }
 

@@ -465,6 +465,13 @@ impl RewardStudioApp {
             })),
         });
         status["race"] = race;
+        if let Some(verdict) = &self.ui.code.verdict {
+            // The object-key checker's findings by rule and line (the macro is at its limit).
+            status["verdict"]["object_keys"] = match &verdict.object_keys {
+                Ok(findings) => serde_json::json!(findings),
+                Err(why) => serde_json::json!({ "error": why }),
+            };
+        }
         status.to_string()
     }
 

@@ -94,12 +94,22 @@ impl RewardStudioApp {
             if let Some(answer) = self.ui.tools.poll(check.validate) {
                 check.runtime = Some(answer.map(|reply| reply.results).map_err(|f| f.to_string()));
             }
-            if let (Some(flake8), Some(runtime)) = (&check.flake8, &check.runtime) {
+            if let Some(answer) = self.ui.tools.poll(check.objects) {
+                check.object_keys = Some(
+                    answer
+                        .map(|reply| reply.findings)
+                        .map_err(|f| f.to_string()),
+                );
+            }
+            if let (Some(flake8), Some(runtime), Some(object_keys)) =
+                (&check.flake8, &check.runtime, &check.object_keys)
+            {
                 code.verdict = Some(crate::app::panels::code_panel::Verdict {
                     rules: crate::export::rules::check(&check.code),
                     code: check.code.clone(),
                     flake8: flake8.clone(),
                     runtime: runtime.clone(),
+                    object_keys: object_keys.clone(),
                 });
                 code.pending_check = None;
             }

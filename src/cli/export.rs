@@ -140,6 +140,7 @@ fn check_file(file: &Path, track_arg: &str, out: &mut dyn Write) -> Result<(), S
     let name = file.display().to_string();
     let text = std::fs::read_to_string(file).map_err(|e| format!("{name}: {e}"))?;
     let mut failures = 0;
+    let mut warnings = 0;
     let mut say =
         |line: String| writeln!(out, "{line}").map_err(|e| format!("could not write: {e}"));
     let violations = rules::check(&text);
@@ -178,13 +179,42 @@ fn check_file(file: &Path, track_arg: &str, out: &mut dyn Write) -> Result<(), S
                 }
                 say(line)?;
             }
+            let findings = object_findings(file, &text)?;
+            warnings = findings.len();
+            for finding in findings {
+                say(format!("{name}: object keys: {finding}"))?;
+            }
         }
     }
-    if failures == 0 {
+    if failures == 0 && warnings > 0 {
+        say(format!(
+            "{name}: passes the validator's checks, with {warnings} object-key warning(s) above"
+        ))?;
+        Ok(())
+    } else if failures == 0 {
         say(format!("{name}: passes every check"))?;
         Ok(())
     } else {
         Err(format!("{name}: {failures} check(s) failed"))
+    }
+}
+
+/// The object-key checker's findings on `file` (OBJECTS.md §6–11), read and run on the
+/// standard layout in a python3 of its own.
+fn object_findings(file: &Path, code: &str) -> Result<Vec<crate::python::ObjectFinding>, String> {
+    let name = file.display().to_string();
+    let source = crate::reward::PythonSource::new(name.clone(), code.to_owned());
+    let layout = crate::export::object_layout::standard_layout()?;
+    let request = crate::python::object_keys_request(&source, Some(layout));
+    let options = crate::python::native::PythonOptions {
+        time_limit_secs: 0.0,
+        ..Default::default()
+    };
+    let mut reply = crate::python::native::request_once(&request, &options)
+        .map_err(|f| format!("{name}: the object-key checker: {f}"))?;
+    match reply.failure() {
+        Some(failure) => Err(format!("{name}: {failure}")),
+        None => Ok(reply.findings),
     }
 }
 

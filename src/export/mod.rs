@@ -11,6 +11,7 @@
 //! assert!(reward_studio::export::rules::check(&text).is_empty());
 //! ```
 
+pub mod object_layout;
 pub mod python;
 pub mod rules;
 pub mod share;

@@ -27,8 +27,13 @@ use crate::deepracer::params::Params;
 use crate::reward::host::RewardHost;
 use crate::reward::{Breakdown, FailureKind, PythonSource, RewardFailure};
 
-/// The worker script, run natively by `python3 -c` and in the browser by Pyodide.
-pub const WORKER_PY: &str = include_str!("worker.py");
+/// The worker script, run natively by `python3 -c` and in the browser by Pyodide: the
+/// object-key checker (`object_keys.py`), then the worker (`worker.py`).
+pub const WORKER_PY: &str = concat!(
+    include_str!("object_keys.py"),
+    "\n",
+    include_str!("worker.py")
+);
 
 /// The name tracebacks give the worker's own frames (it is compiled from a string).
 pub const WORKER_FILE: &str = "<reward-studio worker>";
@@ -169,6 +174,22 @@ pub fn validate_request(source: &PythonSource, inputs: &serde_json::Value) -> St
     .to_string()
 }
 
+/// The object-key checker on a file's text, with the standard layout to run it on
+/// ([`crate::export::object_layout`]; without one, only the reading's findings).
+pub fn object_keys_request(
+    source: &PythonSource,
+    layout: Option<&crate::export::object_layout::StandardLayout>,
+) -> String {
+    serde_json::json!({
+        "op": "objects",
+        "file": source.file_name,
+        "code": source.code,
+        "layout": layout.map(|l| &l.json),
+        "time_trial": layout.map(|l| &l.time_trial),
+    })
+    .to_string()
+}
+
 /// Checks and fixes asked of a Python worker, answered a few frames later: natively by a
 /// python3 of their own, driven from a thread; in the browser by the page's Pyodide worker.
 #[derive(Default)]
@@ -192,6 +213,14 @@ impl Tools {
     pub fn validate(&mut self, source: &PythonSource, track: &crate::track::Track) -> u64 {
         let inputs = crate::export::validator::validator_inputs(track);
         self.submit(source, &validate_request(source, &inputs))
+    }
+
+    /// The object-key checker on `source`, read and run on the standard layout.
+    pub fn object_keys(&mut self, source: &PythonSource) -> u64 {
+        let layout = crate::export::object_layout::standard_layout()
+            .inspect_err(|e| log::warn!("the object-key checker runs without a layout: {e}"))
+            .ok();
+        self.submit(source, &object_keys_request(source, layout))
     }
 
     /// `source` rewritten for the validator; the answer comes from [`Self::poll`].
@@ -337,6 +366,31 @@ pub struct Reply {
     /// `validate`: a line per runtime test.
     #[serde(default)]
     pub results: Vec<String>,
+    /// `objects`: what the object-key checker found.
+    #[serde(default)]
+    pub findings: Vec<ObjectFinding>,
+}
+
+/// A use of the object keys that their definition makes wrong (the object-key checker's
+/// finding), with the specification's section that says why.
+#[derive(Clone, Debug, PartialEq, Eq, Deserialize, serde::Serialize)]
+pub struct ObjectFinding {
+    /// 1-based; 0 for the whole file.
+    pub line: u32,
+    /// A short name: "objects_distance is not a distance", "term never fires", ….
+    pub rule: String,
+    /// Where the specification says it: "OBJECTS.md §6, §11.1".
+    pub section: String,
+    pub message: String,
+}
+
+impl std::fmt::Display for ObjectFinding {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.line > 0 {
+            write!(f, "line {}: ", self.line)?;
+        }
+        write!(f, "{} ({})", self.message, self.section)
+    }
 }
 
 /// A failure as the worker reports it.

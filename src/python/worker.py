@@ -17,6 +17,8 @@ pipes; in the browser, strings passed by Pyodide). Requests:
   -> {"ok": true, "code": TEXT}.
 - {"op": "validate", "file": NAME, "code": TEXT, "inputs": {waypoints, cases}}: the validator's
   runtime tests -> {"ok": true, "results": ["pass: ..." | "FAIL ...", ...]}.
+- {"op": "objects", "file": NAME, "code": TEXT, "layout": L, "time_trial": P}: the object-key
+  checker (object_keys.py, prepended to this file) -> {"ok": true, "findings": [...]}.
 
 Natively the worker also writes {"alive": true} between calls, at most every 0.1 s.
 
@@ -357,6 +359,8 @@ def handle(line):
         response = fix(request)
     elif op == "validate":
         response = validate(request)
+    elif op == "objects":
+        response = check_object_keys(request, progress)  # noqa: F821 - object_keys.py, prepended
     elif op == "limit":
         time_limit_secs = float(request["secs"])
         return None

@@ -2,6 +2,12 @@
 
 use crate::deepracer::params::Params;
 
+/// The AWS sample object-avoidance reward, as DeepRacer-on-AWS offers it for a new
+/// object-avoidance model (OBJECTS.md §10): a lane term and an avoid term that reads
+/// `objects_distance[next]` as the distance to the next object. It is the box's position along
+/// the track, so with DeepRacer-on-AWS's default layout the avoid term never fires.
+pub const AWS_OBJECT_AVOIDANCE_PY: &str = include_str!("aws_object_avoidance.py");
+
 /// Sample 1, "follow the centre line" — also the simulator's default reward and the one every
 /// evaluation is scored with. Markers at 0.1, 0.25 and 0.5 × track_width give 1.0, 0.5 and 0.1;
 /// beyond them 1e-3.

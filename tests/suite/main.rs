@@ -15,6 +15,7 @@ mod calibration;
 mod cli;
 mod fuzz;
 mod logs;
+mod object_keys;
 mod objects;
 mod properties;
 mod python;

@@ -1866,6 +1866,40 @@ fn the_fixer_rewrites_a_refused_file_after_showing_its_diff_and_the_check_names_
 }
 
 #[test]
+fn the_check_shows_the_object_key_findings_of_the_aws_object_avoidance_sample() {
+    use reward_studio::app::Command;
+    let mut harness = harness(State::default());
+    harness.state_mut().apply(Command::LoadFile {
+        file: "reward_function.py".to_owned(),
+        bytes: reward_studio::reward::samples::AWS_OBJECT_AVOIDANCE_PY
+            .as_bytes()
+            .to_vec(),
+    });
+    settle(&mut harness);
+    harness.state_mut().apply(Command::CheckPython);
+    settle(&mut harness);
+    settle(&mut harness);
+    let status: serde_json::Value = serde_json::from_str(&harness.state().status_json()).unwrap();
+    let rules: Vec<&str> = status["verdict"]["object_keys"]
+        .as_array()
+        .unwrap_or_else(|| panic!("{status}"))
+        .iter()
+        .map(|f| f["rule"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        rules,
+        [
+            "unguarded object index",
+            "objects_distance is not a distance",
+            "term never fires"
+        ]
+    );
+    // The validator accepts the file: the findings are warnings beside its pass.
+    assert_eq!(status["verdict"]["passes"], true);
+    harness.get_by_label_contains("object keys: line 35: The term reward_avoid never fires");
+}
+
+#[test]
 fn the_racing_line_overlay_shows_its_lap_beside_the_centre_lines() {
     let mut harness = harness(State::default());
     // A label's text is its AccessKit value.

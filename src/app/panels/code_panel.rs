@@ -60,9 +60,11 @@ pub struct CodeEditor {
 pub struct PendingCheck {
     pub lint: u64,
     pub validate: u64,
+    pub objects: u64,
     pub code: String,
     pub flake8: Option<Result<Vec<crate::python::LintProblem>, String>>,
     pub runtime: Option<Result<Vec<String>, String>>,
+    pub object_keys: Option<Result<Vec<crate::python::ObjectFinding>, String>>,
 }
 
 /// The DeepRacer-on-AWS validator's verdict on a text: its static rules (here), flake8 with its
@@ -75,6 +77,9 @@ pub struct Verdict {
     pub flake8: Result<Vec<crate::python::LintProblem>, String>,
     /// A line per runtime test (`pass: …`, `FAIL …`), or why they did not run.
     pub runtime: Result<Vec<String>, String>,
+    /// The object-key checker's findings (warnings: the validator accepts such files), or why
+    /// it did not run.
+    pub object_keys: Result<Vec<crate::python::ObjectFinding>, String>,
 }
 
 impl Verdict {
@@ -92,6 +97,9 @@ impl Verdict {
         let mut lines: Vec<u32> = self.rules.iter().map(|v| v.line as u32).collect();
         if let Ok(problems) = &self.flake8 {
             lines.extend(problems.iter().map(|p| p.line));
+        }
+        if let Ok(findings) = &self.object_keys {
+            lines.extend(findings.iter().map(|f| f.line).filter(|line| *line > 0));
         }
         lines
     }
@@ -239,8 +247,12 @@ fn validator(ui: &mut egui::Ui, editor: &CodeEditor, commands: &mut Vec<Command>
             .add_enabled(!busy, egui::Button::new("Check for the validator"))
             .on_hover_text(
                 "What DeepRacer-on-AWS's validator says of this text: its static rules (size, \
-                 forbidden words, the import allow-list, builtins) and flake8 7.3.0 with its \
-                 flags (--select=E,F --ignore=E5,E226,E261)",
+                 forbidden words, the import allow-list, builtins), flake8 7.3.0 with its \
+                 flags (--select=E,F --ignore=E5,E226,E261) and its five test inputs. Then the \
+                 object-key checker: the uses of objects_distance, objects_heading, \
+                 closest_objects and object_in_camera that the simulator's definitions make \
+                 wrong (OBJECTS.md), and the file run at 2,061 positions of DeepRacer-on-AWS's \
+                 default three boxes to find object terms that never fire",
             )
             .clicked()
         {
@@ -269,6 +281,17 @@ fn validator(ui: &mut egui::Ui, editor: &CodeEditor, commands: &mut Vec<Command>
     }
     if verdict.passes() {
         ui.label("The validator's static rules, flake8 and its runtime tests pass.");
+    }
+    let warn = ui.visuals().warn_fg_color;
+    match &verdict.object_keys {
+        Ok(findings) => {
+            for finding in findings {
+                ui.colored_label(warn, format!("object keys: {finding}"));
+            }
+        }
+        Err(why) => {
+            ui.colored_label(warn, format!("the object-key checker did not run: {why}"));
+        }
     }
     for rule in &verdict.rules {
         ui.colored_label(error, format!("validator: {rule}"));
