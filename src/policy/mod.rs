@@ -386,9 +386,12 @@ impl Driver for PolicyDriver<'_, '_> {
             // A new episode: forget the last projection.
             self.hint = None;
         }
-        let obs = self
-            .observer
-            .observe(view.car, view.last_action, &mut self.hint);
+        let obs = self.observer.observe(
+            view.car,
+            view.last_action,
+            &mut self.hint,
+            view.builder.scene(),
+        );
         self.policy.act(&obs)
     }
 }

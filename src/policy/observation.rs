@@ -9,14 +9,19 @@
 //! | … | `speed` | the car's speed over 4 m/s |
 //! | … | `previous_steering` | the previous commanded steering over 30° |
 //! | … | `progress_rate` | the speed along the centre line's direction over 4 m/s (negative when driving backwards) |
+//! | … | `object_<k>_proximity` | with `objects` in the spec: 1 − the gap along the centre line from the front point to the k-th nearest object in the window (from `behind_m` behind to `range_m` ahead) over `range_m`, 1 while alongside it; 0 for none |
+//! | … | `object_<k>_side` | that proximity times the object's signed offset from the centre line (+ = left) over the local half-width |
 //!
+//! The object entries read the objects as the step's `params` see them (a bot one step late),
+//! nearest first. A spec without `objects`, as every policy file before objects
+//! were seen, is blind to them.
 //! ```
 //! use reward_studio::{deepracer::params::BasePose, sim::car::CarState, track::catalog};
 //! use reward_studio::policy::observation::{ObservationSpec, Observer};
 //! let track = catalog::find("reinvent_base").unwrap().load().unwrap();
 //! let observer = Observer::new(&track, &ObservationSpec::default());
 //! let car = CarState::at_rest(BasePose::spawn(&track, 0.0));
-//! let obs = observer.observe(&car, None, &mut None);
+//! let obs = observer.observe(&car, None, &mut None, None);
 //! assert_eq!(obs.len(), ObservationSpec::default().len());
 //! assert!(obs[0].abs() < 0.5); // spawned on the centre line
 //! ```
@@ -26,28 +31,69 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use crate::deepracer::action_space::Action;
+use crate::deepracer::objects::Scene;
 use crate::deepracer::params::FRONT_POINT_OFFSET_M;
 use crate::sim::car::{CarState, wrap_angle_rad};
 use crate::track::Track;
 
-/// Which curvature look-aheads the observation holds (the rest of the vector is fixed).
+/// Which curvature look-aheads the observation holds, and whether it sees objects (the rest
+/// of the vector is fixed).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObservationSpec {
     pub curvature_ahead_m: Vec<f64>,
+    /// The objects the policy sees; `None` (and absent from older files): none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objects: Option<ObjectsSeen>,
 }
+
+/// How many of the objects near the car the observation holds, and how far it looks.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectsSeen {
+    /// Objects held (the nearest in the window first), 1 to [`MAX_OBJECTS_SEEN`].
+    pub count: usize,
+    /// How far ahead along the centre line an object is seen (m, in (0, 20]).
+    pub range_m: f64,
+    /// How far behind the front point an object still counts as alongside (m, in [0, 2]).
+    pub behind_m: f64,
+}
+
+impl Default for ObjectsSeen {
+    /// The next two objects within 2.5 m ahead, and one being passed (the car's body is about
+    /// 0.45 m behind its front point's 0.14 m lead, a box 0.4 m long).
+    fn default() -> Self {
+        Self {
+            count: 2,
+            range_m: 2.5,
+            behind_m: 0.5,
+        }
+    }
+}
+
+/// The most objects an observation holds.
+pub const MAX_OBJECTS_SEEN: usize = 4;
 
 impl Default for ObservationSpec {
     fn default() -> Self {
         Self {
             curvature_ahead_m: vec![0.3, 0.8, 1.5],
+            objects: None,
         }
     }
 }
 
 impl ObservationSpec {
+    /// The default spec, seeing objects when `sees_objects` (a track with boxes or bots).
+    pub fn seeing_objects(sees_objects: bool) -> Self {
+        Self {
+            objects: sees_objects.then(ObjectsSeen::default),
+            ..Self::default()
+        }
+    }
+
     pub fn len(&self) -> usize {
-        2 + self.curvature_ahead_m.len() + 3
+        2 + self.curvature_ahead_m.len() + 3 + 2 * self.objects.map_or(0, |o| o.count)
     }
 
     pub fn is_empty(&self) -> bool {
@@ -63,6 +109,10 @@ impl ObservationSpec {
                 .map(|d| format!("curvature_ahead_{d}m")),
         );
         names.extend(["speed", "previous_steering", "progress_rate"].map(str::to_owned));
+        for k in 0..self.objects.map_or(0, |o| o.count) {
+            names.push(format!("object_{k}_proximity"));
+            names.push(format!("object_{k}_side"));
+        }
         names
     }
 
@@ -81,7 +131,20 @@ impl ObservationSpec {
                 index,
                 distance_m: self.curvature_ahead_m[index],
             }),
-            None => Ok(()),
+            None => match self.objects {
+                Some(o) if !(1..=MAX_OBJECTS_SEEN).contains(&o.count) => {
+                    Err(ObservationProblem::ObjectCount { count: o.count })
+                }
+                Some(o) if !(o.range_m > 0.0 && o.range_m <= 20.0) => {
+                    Err(ObservationProblem::ObjectRange { range_m: o.range_m })
+                }
+                Some(o) if !(o.behind_m >= 0.0 && o.behind_m <= 2.0) => {
+                    Err(ObservationProblem::ObjectBehind {
+                        behind_m: o.behind_m,
+                    })
+                }
+                _ => Ok(()),
+            },
         }
     }
 }
@@ -100,6 +163,18 @@ pub enum ObservationProblem {
         index: usize,
         distance_m: f64,
     },
+    /// `objects.count` not in 1..=[`MAX_OBJECTS_SEEN`].
+    ObjectCount {
+        count: usize,
+    },
+    /// `objects.range_m` not in (0, 20] m.
+    ObjectRange {
+        range_m: f64,
+    },
+    /// `objects.behind_m` not in [0, 2] m.
+    ObjectBehind {
+        behind_m: f64,
+    },
 }
 
 impl std::fmt::Display for ObservationProblem {
@@ -112,6 +187,18 @@ impl std::fmt::Display for ObservationProblem {
             Self::LookAheadOutOfRange { index, distance_m } => write!(
                 f,
                 "observation.curvature_ahead_m[{index}] = {distance_m} is outside (0, 20] m"
+            ),
+            Self::ObjectCount { count } => write!(
+                f,
+                "observation.objects.count is {count}, not 1 to {MAX_OBJECTS_SEEN}"
+            ),
+            Self::ObjectRange { range_m } => write!(
+                f,
+                "observation.objects.range_m = {range_m} is outside (0, 20] m"
+            ),
+            Self::ObjectBehind { behind_m } => write!(
+                f,
+                "observation.objects.behind_m = {behind_m} is outside [0, 2] m"
             ),
         }
     }
@@ -148,7 +235,8 @@ impl<'t> Observer<'t> {
         &self.spec
     }
 
-    /// The observation of `car`; `hint` keeps the last centre-line segment between calls.
+    /// The observation of `car` among the objects of `scene` (what the step's `params` see;
+    /// `None` on an empty track); `hint` keeps the last centre-line segment between calls.
     ///
     /// Every entry is finite.
     pub fn observe(
@@ -156,6 +244,7 @@ impl<'t> Observer<'t> {
         car: &CarState,
         last_action: Option<Action>,
         hint: &mut Option<usize>,
+        scene: Option<&Scene>,
     ) -> Vec<f64> {
         let centre = self.track.centre_line();
         let points = centre.points_m();
@@ -194,6 +283,22 @@ impl<'t> Observer<'t> {
         obs.push(car.speed_mps / 4.0);
         obs.push(last_action.map_or(0.0, |a| a.steering_angle_deg / 30.0));
         obs.push(velocity.dot(direction) / 4.0);
+        if let Some(seen) = self.spec.objects {
+            let near = scene.map_or_else(Vec::new, |scene| {
+                scene.near(projection.s_m, length_m, seen.behind_m, seen.range_m)
+            });
+            for k in 0..seen.count {
+                match near.get(k) {
+                    Some(&(i, gap_m)) => {
+                        let proximity = 1.0 - gap_m.max(0.0) / seen.range_m;
+                        let offset_m = scene.map_or(0.0, |scene| scene.offset_m(i));
+                        obs.push(proximity);
+                        obs.push(proximity * offset_m / half_width_m);
+                    }
+                    None => obs.extend([0.0, 0.0]),
+                }
+            }
+        }
         for x in &mut obs {
             if !x.is_finite() {
                 *x = 0.0;

@@ -106,7 +106,9 @@ impl Trainer {
     ) -> Self {
         let max_steps = episode_cap(sim, settings.max_steps);
         let template = Policy::zeros(
-            ObservationSpec::default(),
+            ObservationSpec::seeing_objects(
+                sim.scenario().race_type() != crate::deepracer::objects::RaceType::TimeTrial,
+            ),
             &settings.hidden,
             sim.action_space.clone(),
         );

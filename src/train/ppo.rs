@@ -315,7 +315,9 @@ impl PpoTrainer {
         settings: PpoSettings,
     ) -> Self {
         let max_steps = episode_cap(sim, settings.max_steps);
-        let spec = ObservationSpec::default();
+        let spec = ObservationSpec::seeing_objects(
+            sim.scenario().race_type() != crate::deepracer::objects::RaceType::TimeTrial,
+        );
         let head = sim.action_space.clone();
         let outputs = match &head {
             ActionSpace::Continuous { .. } => 2,
@@ -819,9 +821,12 @@ struct SamplingDriver<'a, 't> {
 
 impl Driver for SamplingDriver<'_, '_> {
     fn act(&mut self, view: &DriverView<'_>) -> Action {
-        let observation = self
-            .observer
-            .observe(view.car, view.last_action, &mut self.hint);
+        let observation = self.observer.observe(
+            view.car,
+            view.last_action,
+            &mut self.hint,
+            view.builder.scene(),
+        );
         let value = self.value_net.forward(&observation, &mut self.tape)[0];
         let out = self.policy_net.forward(&observation, &mut self.tape);
         let (action, sampled) = match self.head {

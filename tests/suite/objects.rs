@@ -527,3 +527,103 @@ fn an_object_avoidance_log_replays_with_its_fixed_boxes() {
             .is_none()
     );
 }
+
+/// A policy sees the objects near it as the step's params do: the nearest in its window
+/// first, its proximity and its side; nothing beyond the window or on an empty track.
+#[test]
+fn the_observation_holds_the_objects_near_the_car_and_nothing_elsewhere() {
+    use reward_studio::deepracer::objects::Obstacles;
+    use reward_studio::deepracer::params::BasePose;
+    use reward_studio::policy::observation::{ObservationSpec, Observer};
+    use reward_studio::sim::car::CarState;
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let scene = Obstacles::default().scene(&track, 0);
+    let spec = ObservationSpec::seeing_objects(true);
+    assert_eq!(spec.len(), ObservationSpec::default().len() + 4);
+    let names = spec.names();
+    assert_eq!(
+        &names[names.len() - 4..],
+        [
+            "object_0_proximity",
+            "object_0_side",
+            "object_1_proximity",
+            "object_1_side"
+        ]
+    );
+    let observer = Observer::new(&track, &spec);
+    let box0_m = scene.distance_along_m(0);
+    let offset0_m = scene.offset_m(0);
+    // The first box is on the inner lane, on the left of a counter-clockwise lap.
+    assert!(track.is_ccw() && offset0_m > 0.1, "{offset0_m}");
+    let at = |front_s_m: f64| {
+        // BasePose::spawn puts base_link at the fraction; its front point is 0.14 m ahead.
+        let pose = BasePose::spawn(&track, (front_s_m - 0.14) / track.length_m());
+        CarState::at_rest(pose)
+    };
+    let n = ObservationSpec::default().len();
+    // 1 m before the box: proximity 1 − 1/2.5, the side the box's offset over the half-width.
+    let obs = observer.observe(&at(box0_m - 1.0), None, &mut None, Some(&scene));
+    assert!((obs[n] - 0.6).abs() < 0.01, "{:?}", &obs[n..]);
+    let half_width_m = 0.5 * track.inner_border_m()[0].distance(track.outer_border_m()[0]);
+    assert!(
+        (obs[n + 1] - 0.6 * offset0_m / half_width_m).abs() < 0.02,
+        "{:?}",
+        &obs[n..]
+    );
+    // The second box (30 %) is 2.5 m or more further: not seen.
+    assert_eq!(&obs[n + 2..], [0.0, 0.0]);
+    // Alongside the box (its centre 0.3 m behind the front point): proximity 1.
+    let alongside = observer.observe(&at(box0_m + 0.3), None, &mut None, Some(&scene));
+    assert!((alongside[n] - 1.0).abs() < 1e-12, "{:?}", &alongside[n..]);
+    // Between the last box (45 %) and the lap's end, and on an empty track: all zeros.
+    let far = observer.observe(&at(0.8 * track.length_m()), None, &mut None, Some(&scene));
+    assert_eq!(&far[n..], [0.0; 4]);
+    let empty = observer.observe(&at(box0_m - 1.0), None, &mut None, None);
+    assert_eq!(&empty[n..], [0.0; 4]);
+    assert_eq!(&empty[..n], &obs[..n]);
+}
+
+/// Trainers on a track with boxes learn policies that see them, and their files say so; a
+/// policy file from before objects were seen loads blind to them, and a bad object spec is
+/// refused with its field.
+#[test]
+fn policies_trained_with_boxes_record_that_they_see_objects_and_old_files_load() {
+    use reward_studio::deepracer::objects::Obstacles;
+    use reward_studio::policy::Policy;
+    use reward_studio::reward::presets;
+    use reward_studio::sim::Simulator;
+    use reward_studio::train::{TrainSettings, Trainer};
+    let old = Policy::from_json(
+        "reinvent_paper_policy.json",
+        crate::cross_target::POLICY_JSON,
+    )
+    .unwrap();
+    assert_eq!(old.observation.objects, None);
+    assert!(!old.to_json().contains("\"objects\""));
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let mut sim = Simulator::new(&track);
+    let settings = TrainSettings {
+        population: 4,
+        elite: 2,
+        starts: 1,
+        max_steps: Some(20),
+        ..TrainSettings::default()
+    };
+    let blind = Trainer::new(&sim, presets::preset("paper").unwrap(), settings.clone());
+    assert_eq!(blind.policy().observation.objects, None);
+    sim.obstacles = Some(Obstacles::default());
+    let mut seeing = Trainer::new(&sim, presets::preset("paper").unwrap(), settings);
+    seeing.iterate(&sim).unwrap();
+    let policy = seeing.policy();
+    let text = policy.to_json();
+    assert!(text.contains("\"objects\""), "{text}");
+    let again = Policy::from_json("seeing.json", &text).unwrap();
+    assert_eq!(again, policy);
+    let bad = text.replace("\"count\": 2", "\"count\": 0");
+    assert_ne!(bad, text);
+    let error = Policy::from_json("bad.json", &bad).unwrap_err().to_string();
+    assert!(
+        error.contains("bad.json") && error.contains("objects.count is 0"),
+        "{error}"
+    );
+}

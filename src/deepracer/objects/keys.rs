@@ -150,6 +150,46 @@ impl Scene {
         [self.by_distance[(k + n - 1) % n], self.by_distance[k % n]]
     }
 
+    /// The objects whose signed gap along the centre line from `p_m` (on a lap of `length_m`)
+    /// is in [−`behind_m`, `ahead_m`], nearest first (list order on ties): `(index, gap_m)`.
+    ///
+    /// ```
+    /// # use reward_studio::deepracer::objects::{keys::boxes, Lane, Scene};
+    /// # use reward_studio::track::catalog;
+    /// let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    /// let l = track.length_m();
+    /// let scene = Scene::new(&track, boxes(&track, &[(2.0, Lane::Inner), (0.5, Lane::Outer)]), None);
+    /// let near = scene.near(l - 0.5, l, 0.5, 2.0);
+    /// // Across the start line: box 1 first, 1 m ahead; box 0 is 2.5 m ahead, out of range.
+    /// assert_eq!(near.len(), 1);
+    /// assert_eq!(near[0].0, 1);
+    /// assert!((near[0].1 - 1.0).abs() < 0.01);
+    /// ```
+    pub fn near(&self, p_m: f64, length_m: f64, behind_m: f64, ahead_m: f64) -> Vec<(usize, f64)> {
+        let mut near: Vec<(usize, f64)> = self
+            .along
+            .iter()
+            .enumerate()
+            .filter_map(|(i, &(s_m, _))| {
+                // The signed gap in [−L/2, L/2).
+                let gap_m = (s_m - p_m + 0.5 * length_m).rem_euclid(length_m) - 0.5 * length_m;
+                (-behind_m..=ahead_m).contains(&gap_m).then_some((i, gap_m))
+            })
+            .collect();
+        near.sort_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
+        near
+    }
+
+    /// Object `i`'s signed offset from the centre line (m, + = left of the driving direction).
+    pub fn offset_m(&self, i: usize) -> f64 {
+        let (_, distance_m) = self.along[i];
+        if self.left_of_center[i] {
+            distance_m
+        } else {
+            -distance_m
+        }
+    }
+
     /// Whether the car (front point, heading) sees object `i`: one of its corners or its pose
     /// point strictly inside a frustum.
     pub fn sees(&self, front_m: DVec2, heading_rad: f64, i: usize) -> bool {
