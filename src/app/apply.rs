@@ -38,8 +38,15 @@ impl RewardStudioApp {
         self.request_repaint();
     }
 
-    /// The built-in tracks `command` loads: the one chosen, a link's.
+    /// The built-in tracks `command` loads: the one chosen, a link's, the object-key checker's
+    /// standard layout.
     fn tracks_needed(&self, command: &Command) -> Vec<&'static catalog::Entry> {
+        if matches!(command, Command::CheckPython) {
+            return crate::export::object_layout::LAYOUT_TRACKS
+                .iter()
+                .filter_map(|stem| catalog::find(stem))
+                .collect();
+        }
         let stem = match command {
             Command::SelectTrack(stem) => Some(stem.clone()),
             Command::OpenLink(link) => share::decode(link)

@@ -41,10 +41,15 @@ pub struct StandardLayout {
     pub time_trial: serde_json::Value,
 }
 
-/// The layout (built once; the tracks ship inside the binary).
+/// The layout, built once its tracks can be loaded (natively always; in the browser once
+/// they are fetched, which "Check for the validator" waits for): an error is not kept.
 pub fn standard_layout() -> Result<&'static StandardLayout, String> {
-    static LAYOUT: OnceLock<Result<StandardLayout, String>> = OnceLock::new();
-    LAYOUT.get_or_init(build).as_ref().map_err(Clone::clone)
+    static LAYOUT: OnceLock<StandardLayout> = OnceLock::new();
+    if let Some(layout) = LAYOUT.get() {
+        return Ok(layout);
+    }
+    let built = build()?;
+    Ok(LAYOUT.get_or_init(|| built))
 }
 
 fn build() -> Result<StandardLayout, String> {
