@@ -173,7 +173,7 @@ fn check_file(file: &Path, track_arg: &str, out: &mut dyn Write) -> Result<(), S
                 }
             }
             let track = load_track_arg(track_arg)?;
-            for line in runtime_tests(file, &track)? {
+            for line in runtime_tests(file, &text, &track)? {
                 if line.starts_with("FAIL") {
                     failures += 1;
                 }
@@ -206,12 +206,8 @@ fn object_findings(file: &Path, code: &str) -> Result<Vec<crate::python::ObjectF
     let source = crate::reward::PythonSource::new(name.clone(), code.to_owned());
     let layout = crate::export::object_layout::standard_layout()?;
     let request = crate::python::object_keys_request(&source, Some(layout));
-    let options = crate::python::native::PythonOptions {
-        time_limit_secs: 0.0,
-        ..Default::default()
-    };
-    let mut reply = crate::python::native::request_once(&request, &options)
-        .map_err(|f| format!("{name}: the object-key checker: {f}"))?;
+    let mut reply =
+        ask_worker(&request).map_err(|f| format!("{name}: the object-key checker: {f}"))?;
     match reply.failure() {
         Some(failure) => Err(format!("{name}: {failure}")),
         None => Ok(reply.findings),
@@ -255,19 +251,23 @@ fn flake8(file: &Path) -> Flake8 {
     }
 }
 
-/// The validator's runtime tests on `file` in a python3 of its own (the worker's `validate`,
-/// as the app runs it): one line per test.
-fn runtime_tests(file: &Path, track: &Track) -> Result<Vec<String>, String> {
-    let name = file.display().to_string();
-    let code = std::fs::read_to_string(file).map_err(|e| format!("{name}: {e}"))?;
-    let source = crate::reward::PythonSource::new(name.clone(), code);
-    let request = crate::python::validate_request(&source, &validator_inputs(track));
+/// One request to a worker in a python3 of its own, with no limit on a call's time (the
+/// validator's tests time their calls themselves).
+fn ask_worker(request: &str) -> Result<crate::python::Reply, crate::reward::RewardFailure> {
     let options = crate::python::native::PythonOptions {
         time_limit_secs: 0.0,
         ..Default::default()
     };
-    let mut reply = crate::python::native::request_once(&request, &options)
-        .map_err(|f| format!("{name}: {f}"))?;
+    crate::python::native::request_once(request, &options)
+}
+
+/// The validator's runtime tests on `file`'s text `code` in a python3 of its own (the worker's
+/// `validate`, as the app runs it): one line per test.
+fn runtime_tests(file: &Path, code: &str, track: &Track) -> Result<Vec<String>, String> {
+    let name = file.display().to_string();
+    let source = crate::reward::PythonSource::new(name.clone(), code.to_owned());
+    let request = crate::python::validate_request(&source, &validator_inputs(track));
+    let mut reply = ask_worker(&request).map_err(|f| format!("{name}: {f}"))?;
     match reply.failure() {
         Some(failure) => Ok(vec![format!(
             "FAIL the test harness itself failed: {failure}"

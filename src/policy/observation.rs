@@ -284,14 +284,18 @@ impl<'t> Observer<'t> {
         obs.push(last_action.map_or(0.0, |a| a.steering_angle_deg / 30.0));
         obs.push(velocity.dot(direction) / 4.0);
         if let Some(seen) = self.spec.objects {
-            let near = scene.map_or_else(Vec::new, |scene| {
-                scene.near(projection.s_m, length_m, seen.behind_m, seen.range_m)
+            // (gap, signed offset) of each object in the window, nearest first.
+            let near: Vec<(f64, f64)> = scene.map_or_else(Vec::new, |scene| {
+                scene
+                    .near(projection.s_m, length_m, seen.behind_m, seen.range_m)
+                    .into_iter()
+                    .map(|(i, gap_m)| (gap_m, scene.offset_m(i)))
+                    .collect()
             });
             for k in 0..seen.count {
                 match near.get(k) {
-                    Some(&(i, gap_m)) => {
+                    Some(&(gap_m, offset_m)) => {
                         let proximity = 1.0 - gap_m.max(0.0) / seen.range_m;
-                        let offset_m = scene.map_or(0.0, |scene| scene.offset_m(i));
                         obs.push(proximity);
                         obs.push(proximity * offset_m / half_width_m);
                     }

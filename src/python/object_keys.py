@@ -97,9 +97,8 @@ class Context:
 class Reading:
     """The findings of reading a file (the static half of the checker)."""
 
-    def __init__(self, tree, source_lines):
+    def __init__(self, tree):
         self.functions = {n.name: n for n in tree.body if isinstance(n, ast.FunctionDef)}
-        self.lines = source_lines
         self.findings = {}
         self.reads_objects = False
         self.used = set()
@@ -177,7 +176,7 @@ class Reading:
                 ctx.returns.add(self.expr(node.value, ctx) | ctx.control)
         elif isinstance(node, (ast.If, ast.While)):
             tags = self.expr(node.test, ctx)
-            guard = self.guards(node.test, ctx)
+            guard = self.guards(node.test, ctx, tags)
             if object_tags(tags) and node.body:
                 self.branches.append((ctx.function, node.lineno, node.body[0].lineno,
                                       self.text(node.test)))
@@ -255,9 +254,9 @@ class Reading:
                 out.add(tag)
         return frozenset(out)
 
-    def guards(self, test, ctx):
-        """Whether a test makes indexing the object lists safe: their length or their truth."""
-        tags = self.expr(test, ctx)
+    def guards(self, test, ctx, tags):
+        """Whether a test (whose value has `tags`) makes indexing the object lists safe: their
+        length or their truth."""
         if "count" in tags:
             return True
         operands = [test]
@@ -288,7 +287,7 @@ class Reading:
             return self.compare(node, ctx)
         if isinstance(node, ast.IfExp):
             test = self.expr(node.test, ctx)
-            guard = self.guards(node.test, ctx)
+            guard = self.guards(node.test, ctx, test)
             saved = ctx.guarded
             ctx.guarded = ctx.guarded or guard
             body = self.expr(node.body, ctx)
@@ -298,8 +297,9 @@ class Reading:
             out = NONE
             saved = ctx.guarded
             for value in node.values:
-                out = out | self.expr(value, ctx)
-                if isinstance(node.op, ast.And) and self.guards(value, ctx):
+                tags = self.expr(value, ctx)
+                out = out | tags
+                if isinstance(node.op, ast.And) and self.guards(value, ctx, tags):
                     ctx.guarded = True
             ctx.guarded = saved
             return out
@@ -496,7 +496,7 @@ def read_file(code, file_name):
         tree = ast.parse(code, file_name)
     except SyntaxError:
         return None
-    reading = Reading(tree, code.splitlines())
+    reading = Reading(tree)
     entry = reading.functions.get("reward_function")
     if entry is None:
         return None

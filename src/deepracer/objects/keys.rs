@@ -172,7 +172,8 @@ impl Scene {
             .enumerate()
             .filter_map(|(i, &(s_m, _))| {
                 // The signed gap in [−L/2, L/2).
-                let gap_m = (s_m - p_m + 0.5 * length_m).rem_euclid(length_m) - 0.5 * length_m;
+                let gap_m = crate::util::math::rem_euclid(s_m - p_m + 0.5 * length_m, length_m)
+                    - 0.5 * length_m;
                 (-behind_m..=ahead_m).contains(&gap_m).then_some((i, gap_m))
             })
             .collect();
