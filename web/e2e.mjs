@@ -825,6 +825,12 @@ try {
   await page.evaluate((c) => { window.reward_studio.set_python("reward_function.py", c); window.reward_studio.check_python(); }, readFileSync(samplePath, "utf8"));
   await checked();
   s = await pyStatus();
+  // The Run window of an earlier step closed for the picture, so that the Python panel's
+  // findings show, then opened again for the steps that follow.
+  await page.evaluate(() => window.reward_studio.show_run(false));
+  await page.waitForTimeout(300);
+  await screenshotPng("object-keys-check.png");
+  await page.evaluate(() => window.reward_studio.show_run(true));
   const pageFindings = Array.isArray(s.verdict?.object_keys) ? s.verdict.object_keys : [];
   const cliFindings = (await sampleCli).split("\n").filter((l) => l.includes(": object keys: ")).map((l) => l.split(": object keys: ")[1]);
   const shown = pageFindings.map((f) => `line ${f.line}: ${f.message} (${f.section})`);
