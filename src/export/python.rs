@@ -143,6 +143,10 @@ fn constants(d: &Design, line: Option<&LineTable>) -> Vec<(&'static str, String)
             py_bool(s.speed_scale == SpeedScale::Proportional).into(),
         ),
         ("REFERENCE_SPEED_MPS", py_float(s.reference_speed_mps)),
+        (
+            "STEERING_RELAX_NEAR_OBJECTS",
+            py_bool(s.relax_near_objects).into(),
+        ),
         ("SEGMENT_MODE", text(mode_name(&seg.mode))),
         ("SEGMENT_THRESHOLD_PER_M", py_float(seg.threshold_per_m)),
         ("STRAIGHT_FACTORS", triple(&seg.straight)),
@@ -218,6 +222,17 @@ fn constants(d: &Design, line: Option<&LineTable>) -> Vec<(&'static str, String)
             "RACING_LINE",
             line.map_or_else(|| "()".to_owned(), line_tuple),
         ),
+        (
+            "OBJECT_CLEARANCE_ON",
+            py_bool(d.enabled(Term::ObjectClearance)).into(),
+        ),
+        (
+            "OBJECT_CLEARANCE_WEIGHT",
+            py_float(d.object_clearance.weight),
+        ),
+        ("OBJECT_AHEAD_M", py_float(d.object_clearance.ahead_m)),
+        ("OBJECT_BEHIND_M", py_float(d.object_clearance.behind_m)),
+        ("OBJECT_CLEAR_M", py_float(d.object_clearance.clear_m)),
         ("ZIGZAG_ON", py_bool(d.zigzag.enabled).into()),
         ("ZIGZAG_THRESHOLD_DEG", py_float(d.zigzag.threshold_deg)),
         ("ZIGZAG_FACTOR", py_float(d.zigzag.factor)),

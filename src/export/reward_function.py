@@ -43,6 +43,7 @@ GAMMA_ALPHA = 2.0
 GAMMA_HALF_WINDOW = 5
 SPEED_SCALE_PROPORTIONAL = False  # v_scale = speed / v_ref, else 1
 REFERENCE_SPEED_MPS = 1.0
+STEERING_RELAX_NEAR_OBJECTS = False  # w_curve = max(w_curve, near) below
 
 # Segment factors on the three weights above: off, threshold (k >= K_C is a
 # curve), blend (by w_curve).
@@ -97,6 +98,18 @@ PACE_MIN_PROGRESS_PCT = 5.0
 PACE_FINISH_BONUS_PER_STEP = 20.0  # x (1 + b * LINE_LAP_S * 15) at progress 100
 LINE_LAP_S = 0.0
 RACING_LINE = ()
+
+# Object clearance: -(the max of near(g) * max(0, 1 - l / OBJECT_CLEAR_M)) over
+# the objects closest_objects names. g = the gap ahead along the centre line,
+# (objects_distance - projection_distance) mod track_length, less the length
+# past half of it (objects_distance is a position, not a distance from the
+# car); near = 1 from -OBJECT_BEHIND_M to 0, 1 - g / OBJECT_AHEAD_M ahead,
+# else 0; l = |car - object|, their offsets from the centre line (+ left).
+OBJECT_CLEARANCE_ON = False
+OBJECT_CLEARANCE_WEIGHT = 1.0
+OBJECT_AHEAD_M = 1.5
+OBJECT_BEHIND_M = 0.5
+OBJECT_CLEAR_M = 0.4
 
 ZIGZAG_ON = False
 ZIGZAG_THRESHOLD_DEG = 15.0
@@ -400,6 +413,57 @@ def _line_terms(x, y, speed, heading, steps, progress):
     return r_distance, r_speed, r_heading, _pace_term(steps, progress)
 
 
+def _near(gap):
+    if -OBJECT_BEHIND_M <= gap <= 0.0:
+        return 1.0
+    if 0.0 < gap < OBJECT_AHEAD_M:
+        return 1.0 - gap / OBJECT_AHEAD_M
+    return 0.0
+
+
+def _object_measures(params):
+    """(near, risk) of the objects bracketing the car; (0, 0) without them."""
+    length = _finite(params.get("track_length", 0.0))
+    projection = params.get("projection_distance", None)
+    if projection is None or not length > 0.0:
+        return 0.0, 0.0
+    projection = _finite(projection)
+    car = _finite(params.get("distance_from_center", 0.0))
+    if not bool(params.get("is_left_of_center", False)):
+        car = -car
+    try:
+        along = params.get("objects_distance", [])
+        offsets = params.get("objects_distance_from_center", [])
+        lefts = params.get("objects_left_of_center", [])
+        closest = params.get("closest_objects", [0, 0])
+        behind = int(closest[0])
+        ahead = int(closest[1])
+        count = min(len(along), len(offsets), len(lefts))
+    except (TypeError, ValueError, IndexError, KeyError):
+        return 0.0, 0.0
+    candidates = [ahead] if behind == ahead else [ahead, behind]
+    near = 0.0
+    risk = 0.0
+    first = True
+    for i in candidates:
+        if i < 0 or i >= count:
+            continue
+        gap = (_finite(along[i]) - projection) % length
+        if gap > 0.5 * length:
+            gap -= length
+        offset = _finite(offsets[i])
+        if not bool(lefts[i]):
+            offset = -offset
+        lateral = abs(car - offset)
+        near_i = _near(gap)
+        risk_i = near_i * max(1.0 - lateral / OBJECT_CLEAR_M, 0.0)
+        if first or risk_i > risk:
+            risk = risk_i
+        near = max(near, near_i)
+        first = False
+    return near, risk
+
+
 def _factor(share, i):
     if SEGMENT_MODE == "off":
         return 1.0
@@ -467,7 +531,11 @@ def _reward(params):
     r_velocity = _speed_match(VELOCITY_ALPHA, VELOCITY_QUADRATIC, VELOCITY_TARGET_MPS, speed)
     gamma = _gamma(waypoints, next_wp)
     w_curve = _curve_weight(gamma, kappa)
-    r_steering = _steering_term(d_steering, w_curve, speed)
+    near, risk = _object_measures(params)
+    w_steer = w_curve
+    if STEERING_RELAX_NEAR_OBJECTS:
+        w_steer = max(w_curve, near)
+    r_steering = _steering_term(d_steering, w_steer, speed)
 
     share = 0.0
     if SEGMENT_MODE == "threshold":
@@ -492,6 +560,7 @@ def _reward(params):
     total = _add(total, LINE_SPEED_ON, LINE_SPEED_WEIGHT, r_line[1])
     total = _add(total, LINE_HEADING_ON, LINE_HEADING_WEIGHT, r_line[2])
     total = _add(total, PACE_ON, PACE_WEIGHT, r_line[3])
+    total = _add(total, OBJECT_CLEARANCE_ON, OBJECT_CLEARANCE_WEIGHT, -risk)
     total = _finite(total)
     if ZIGZAG_ON and abs(steering) > ZIGZAG_THRESHOLD_DEG:
         total -= (1.0 - ZIGZAG_FACTOR) * abs(total)

@@ -17,7 +17,8 @@
 //! 4. **Terms**, each its weight × value when enabled: progress, velocity, steering (the
 //!    paper's three, with the segment factors), centre line, borders, heading, step cost, and
 //!    the racing-line terms — distance to the line, speed against the line's, heading to the
-//!    line ahead, lap pace — against the engine's [`LineTable`] (0 without one).
+//!    line ahead, lap pace — against the engine's [`LineTable`] (0 without one) — and the
+//!    object clearance ([`crate::reward::objects`]).
 //! 5. **Total** = the sum in that order; then the zig-zag rule, then the off-track rule; a
 //!    non-finite total becomes 0, and the result is clamped to ±1e5 (DeepRacer's limit).
 //!
@@ -53,6 +54,7 @@ use crate::reward::formulas::{
     velocity_quadratic,
 };
 use crate::reward::line::{LineProjection, LineTable};
+use crate::reward::objects::{self, ObjectMeasures};
 use crate::reward::samples;
 use crate::reward::term::Term;
 
@@ -99,6 +101,8 @@ pub struct Breakdown {
     pub heading_error_deg: f64,
     /// The racing-line measurements (0 without a line).
     pub line: LineMeasures,
+    /// The objects bracketing the car (0 without objects).
+    pub objects: ObjectMeasures,
     pub zigzag_applied: bool,
     pub offtrack_applied: bool,
 }
@@ -140,6 +144,7 @@ impl Breakdown {
             curve_share: 0.0,
             heading_error_deg: 0.0,
             line: LineMeasures::default(),
+            objects: ObjectMeasures::default(),
             zigzag_applied: false,
             offtrack_applied: false,
         }
@@ -562,8 +567,15 @@ pub fn evaluate(
             finite_or_zero(params.speed / steering.reference_speed_mps.max(f64::MIN_POSITIVE))
         }
     };
+    let object_measures = objects::measure(&design.object_clearance, params);
+    // The paper's path-aware adjustment: an object near relaxes the penalty as a curve does.
+    let w_steer = if steering.relax_near_objects {
+        w_curve.max(object_measures.near)
+    } else {
+        w_curve
+    };
     let steering_value =
-        steering_penalty(steering.k_per_deg, delta_steering_deg, w_curve, speed_scale);
+        steering_penalty(steering.k_per_deg, delta_steering_deg, w_steer, speed_scale);
 
     // Segment factors.
     let segments = &design.segments;
@@ -628,6 +640,11 @@ pub fn evaluate(
     set(Term::LineSpeed, design.line_speed.weight, line_speed);
     set(Term::LineHeading, design.line_heading.weight, line_heading);
     set(Term::Pace, design.pace.weight, pace);
+    set(
+        Term::ObjectClearance,
+        design.object_clearance.weight,
+        -object_measures.risk,
+    );
 
     let mut weighted_sum = 0.0;
     for term in &terms {
@@ -652,6 +669,7 @@ pub fn evaluate(
         curve_share,
         heading_error_deg,
         line: line_measures,
+        objects: object_measures,
         zigzag_applied,
         offtrack_applied,
     }

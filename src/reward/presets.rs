@@ -4,7 +4,9 @@
 //! ```
 //! use reward_studio::reward::presets;
 //! let names: Vec<_> = presets::PRESETS.iter().map(|p| p.name).collect();
-//! assert_eq!(names, ["paper", "paper-unweighted", "centerline", "borders", "zigzag", "raceline"]);
+//! assert_eq!(names, [
+//!     "paper", "paper-unweighted", "paper-objects", "centerline", "borders", "zigzag", "raceline",
+//! ]);
 //! assert!(presets::preset("paper").unwrap().steering.enabled);
 //! assert!(presets::preset("nope").is_none());
 //! ```
@@ -39,6 +41,13 @@ pub static PRESETS: &[Preset] = &[
         name: "paper-unweighted",
         summary: "The paper's composite without curvature weighting: −0.01·|Δθ| everywhere",
         build: paper_unweighted,
+    },
+    Preset {
+        name: "paper-objects",
+        summary: "The paper's composite for boxes and bot cars: − 2·near·overlap of the object \
+                  in the car's path (measured along the track, as the simulator defines the \
+                  keys), and the steering penalty relaxed near objects as in a curve",
+        build: paper_objects,
     },
     Preset {
         name: "centerline",
@@ -88,6 +97,18 @@ fn paper() -> Design {
 fn paper_unweighted() -> Design {
     let mut d = paper();
     d.steering.curve_weighting = CurveWeightingMode::None;
+    d
+}
+
+fn paper_objects() -> Design {
+    let mut d = paper();
+    d.notes = "The paper's composite, − w_o·max_i near(g_i)·max(0, 1 − l_i/c) for the objects \
+               bracketing the car, and w_curve ← max(w_curve, near) (the paper's path-aware \
+               adjustment)"
+        .to_owned();
+    d.object_clearance.enabled = true;
+    d.object_clearance.weight = 2.0;
+    d.steering.relax_near_objects = true;
     d
 }
 

@@ -18,11 +18,12 @@ pub enum Term {
     LineSpeed,
     LineHeading,
     Pace,
+    ObjectClearance,
 }
 
 impl Term {
     /// How many there are.
-    pub const COUNT: usize = 11;
+    pub const COUNT: usize = 12;
 
     pub const ALL: [Term; Term::COUNT] = [
         Term::Progress,
@@ -36,6 +37,7 @@ impl Term {
         Term::LineSpeed,
         Term::LineHeading,
         Term::Pace,
+        Term::ObjectClearance,
     ];
 
     /// The key in the design and in traces.
@@ -52,6 +54,7 @@ impl Term {
             Term::LineSpeed => "line_speed",
             Term::LineHeading => "line_heading",
             Term::Pace => "pace",
+            Term::ObjectClearance => "object_clearance",
         }
     }
 
@@ -69,6 +72,7 @@ impl Term {
             Term::LineSpeed => "Line speed",
             Term::LineHeading => "Line heading",
             Term::Pace => "Lap pace",
+            Term::ObjectClearance => "Object clearance",
         }
     }
 
@@ -93,6 +97,10 @@ impl Term {
             Term::Pace => {
                 "the lap's projected steps N = steps·100/progress against the line's lap: \
                  clamp((N_slow − N)/(N_slow − N_fast), 0, 1), × (1 + b·N_line) at the finish"
+            }
+            Term::ObjectClearance => {
+                "−max over the objects bracketing the car of near(g)·max(0, 1 − l/c): g the gap \
+                 along the centre line, l the lateral distance between car and object"
             }
         }
     }

@@ -28,7 +28,8 @@ import numpy
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 LOGS = ROOT.parent / "shared" / "logs"
-PRESETS = ["paper", "paper-unweighted", "centerline", "borders", "zigzag", "raceline"]
+PRESETS = ["paper", "paper-unweighted", "paper-objects", "centerline", "borders", "zigzag",
+           "raceline"]
 SCORED_LOGS = [
     ("reinvent_base", "console-evaluation-simtrace-0-iteration.csv"),
     ("reinvent_base", "drfc-training-simtrace-2-iteration.csv"),
@@ -93,8 +94,8 @@ def line_file(binary, track, lines):
 
 
 def traces(binary, design_args, workdir, lines, full):
-    """(label, track arguments, rows) of the traces for a design: all of them for a preset, one
-    simulation and two real logs for a random design (the binary's JSON dominates the run
+    """(label, track arguments, rows) of the traces for a design: all of them for a preset, two
+    simulations (one with boxes) and two real logs for a random design (the binary's JSON dominates the run
     time). The track arguments are what `export` needs for the trace's racing line: a preset
     finds the track's line, a random design reads a line file (`--raceline`)."""
     runs = [
@@ -112,14 +113,30 @@ def traces(binary, design_args, workdir, lines, full):
                     "--point", "7,6", "--point", "4,4.5", "--point", "1,6", "--out", str(drawn)],
                    check=True, capture_output=True, text=True)
     runs.append(("simulate a drawn track", ["--track", str(drawn)], []))
+    # Boxes and bot cars: the object keys the object clearance reads, and a crash.
+    objects = [
+        ("simulate reinvent_base three boxes x2",
+         ["--track", "reinvent_base"],
+         ["--race-type", "object-avoidance", "--obstacle-positions", "0.15,1;0.3,-1;0.45,1",
+          "--episodes", "2", "--round-robin"]),
+        ("simulate reInvent2019_wide_cw three bots changing lanes",
+         ["--track", "reInvent2019_wide_cw"],
+         ["--race-type", "head-to-bot", "--bots", "3", "--lane-change", "--bot-speed", "0.5",
+          "--max-steps", "400"]),
+        ("simulate reinvent_base reversed six boxes, no planning",
+         ["--track", "reinvent_base", "--reverse"],
+         ["--race-type", "object-avoidance", "--obstacles", "6", "--no-object-planning",
+          "--episodes", "2", "--round-robin", "--start", "0.9"]),
+    ]
     if full:
         runs.append(("simulate greedy", ["--track", "reinvent_base"],
                      ["--driver", "greedy", "--max-steps", "120"]))
         if "raceline" in design_args:
             runs.append(("simulate the racing-line driver", ["--track", "reinvent_base"],
                          ["--driver", "racing-line"]))
+        runs += objects
     else:
-        runs = runs[2:3]
+        runs = runs[2:3] + objects[:1]
 
     # The racing line: found by each command for the first two simulations (the engine's
     # line and the export's, found apart, must agree); read from a line file elsewhere (a

@@ -663,3 +663,69 @@ fn without_a_line_the_line_terms_pay_nothing() {
     assert_eq!(b.line.distance_m, 0.0);
     assert_eq!(b.term(Term::LineDistance).contribution, 1.0);
 }
+
+/// Two objects on a 16 m loop (as in OBJECTS.md §6.1): box 0 at 2 m along the centre line,
+/// 0.25 m left of it; box 1 at 15.5 m, 0.25 m right. `closest_objects` = [behind, ahead].
+fn with_objects(mut p: Params, projection_m: f64, closest: [usize; 2], car_m: f64) -> Params {
+    p.track_length = 16.0;
+    p.projection_distance = projection_m;
+    p.objects_location = vec![DVec2::new(2.0, 0.25), DVec2::new(15.5, -0.25)].into();
+    p.objects_distance = vec![2.0, 15.5];
+    p.objects_distance_from_center = vec![0.25, 0.25];
+    p.objects_left_of_center = vec![true, false];
+    p.objects_heading = vec![0.0, 0.0];
+    p.objects_speed = vec![0.0, 0.0];
+    p.closest_objects = closest;
+    p.distance_from_center = car_m.abs();
+    p.is_left_of_center = car_m > 0.0;
+    p
+}
+
+#[test]
+fn the_object_clearance_by_hand() {
+    let d = only(Term::ObjectClearance); // 1.5 m ahead, 0.5 m behind, 0.4 m across
+    let call = |p: Params| RewardEngine::new(d.clone()).reward(&p);
+    // The car 0.1 m right of the centre at 1 m: box 0 is 1 m ahead (near 1 − 1/1.5 = ⅓), 0.35 m
+    // to its side (overlap 1 − 0.35/0.4 = ⅛); box 1, 14.5 m on, is 1.5 m behind: passed.
+    let b = call(with_objects(params(Car::default()), 1.0, [1, 0], -0.1));
+    assert_close(b.objects.gap_m, 1.0);
+    assert_close(b.objects.lateral_m, 0.35);
+    assert_close(b.objects.near, 1.0 / 3.0);
+    assert_close(b.total, -(1.0 / 3.0) * 0.125);
+    // At 15.8 m: box 1 is 0.3 m behind the front point, alongside (near 1), 0.15 m across
+    // (overlap 0.625); box 0 wraps round to 2.2 m ahead, beyond the look-ahead.
+    let b = call(with_objects(params(Car::default()), 15.8, [1, 0], -0.1));
+    assert_close(b.objects.gap_m, -0.3);
+    assert_close(b.objects.lateral_m, 0.15);
+    assert_close(b.total, -0.625);
+    // On the other side of the centre line the same box is 0.35 m away: overlap ⅛.
+    let b = call(with_objects(params(Car::default()), 15.8, [1, 0], 0.1));
+    assert_close(b.total, -0.125);
+    // objects_distance is a position: read as a distance from the car (2 m, 15.5 m), neither
+    // box would ever be near. Right behind box 0 (gap −0.6 m) and 1 m before box 1 nothing
+    // counts either way the lane lies.
+    let b = call(with_objects(params(Car::default()), 2.6, [0, 1], 0.25));
+    assert_eq!((b.total, b.objects.near), (0.0, 0.0));
+    // A time trial's lists are empty: nothing is measured.
+    let b = call(params(Car::default()));
+    assert_eq!((b.total, b.objects.gap_m, b.objects.risk), (0.0, 0.0, 0.0));
+}
+
+#[test]
+fn the_steering_penalty_relaxes_near_an_object_when_asked() {
+    // −0.01·|Δθ| with w_curve 0 (no curve weighting): a 10° change costs 0.1; with box 0
+    // ⅓ near, (1 − ⅓) of it.
+    let mut d = only(Term::Steering);
+    d.steering.curve_weighting = CurveWeightingMode::None;
+    let penalty = |d: &Design| {
+        let mut engine = RewardEngine::new(d.clone());
+        let mut calls = two_steps().into_iter().map(params);
+        engine.reward(&with_objects(calls.next().unwrap(), 1.0, [1, 0], -0.1));
+        let mut second = with_objects(calls.next().unwrap(), 1.0, [1, 0], -0.1);
+        second.steering_angle = 10.0;
+        engine.reward(&second).total
+    };
+    assert_close(penalty(&d), -0.1);
+    d.steering.relax_near_objects = true;
+    assert_close(penalty(&d), -0.1 * (2.0 / 3.0));
+}

@@ -291,6 +291,21 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
         knob(ui, d, &knobs::STEP_COST_COST)
     });
     racing_line_controls(ui, d);
+    term_component(ui, d, Term::ObjectClearance, |ui, d| {
+        ui.label(
+            egui::RichText::new(
+                "Object avoidance and head-to-bot: 0 with no box or bot car in the car's path, \
+                 toward −1 as it closes on one in line with it. The keys are read as the \
+                 simulator defines them (objects_distance is a position along the track).",
+            )
+            .small()
+            .weak(),
+        );
+        knob(ui, d, &knobs::OBJECT_CLEARANCE_WEIGHT);
+        knob(ui, d, &knobs::OBJECT_CLEARANCE_AHEAD_M);
+        knob(ui, d, &knobs::OBJECT_CLEARANCE_BEHIND_M);
+        knob(ui, d, &knobs::OBJECT_CLEARANCE_CLEAR_M);
+    });
     component(
         ui,
         d,
@@ -426,6 +441,13 @@ fn steering_controls(ui: &mut egui::Ui, d: &mut Design) {
     if d.steering.speed_scale == SpeedScale::Proportional {
         knob(ui, d, &knobs::STEERING_REFERENCE_SPEED_MPS);
     }
+    ui.checkbox(&mut d.steering.relax_near_objects, "Relax near objects")
+        .on_hover_text(
+            "The paper's path-aware adjustment: w_curve ← max(w_curve, near), near = 1 alongside \
+         a box or bot car and 1 − g/ahead at g metres ahead along the centre line (the object \
+         clearance's look-ahead), so swerving round an object costs what steering into a \
+         curve costs.",
+        );
 }
 
 fn segment_controls(ui: &mut egui::Ui, d: &mut Design) {

@@ -567,6 +567,48 @@ pub const PACE_FINISH_BONUS_PER_STEP: Knob = log_knob!(
     pace.finish_bonus_per_step
 );
 
+// Objects.
+pub const OBJECT_CLEARANCE_WEIGHT: Knob = log_knob!(
+    "object_clearance.weight",
+    "Object clearance weight",
+    "",
+    0.0,
+    100.0,
+    "−max_i near(g_i)·max(0, 1 − l_i/c) over the objects bracketing the car",
+    object_clearance.weight
+);
+
+pub const OBJECT_CLEARANCE_AHEAD_M: Knob = knob!(
+    "object_clearance.ahead_m",
+    "Object look-ahead",
+    "m",
+    0.1,
+    10.0,
+    "near(g) = 1 − g/ahead for 0 < g < ahead: g the gap along the centre line, \
+     ((objects_distance − projection_distance) mod track_length)",
+    object_clearance.ahead_m
+);
+
+pub const OBJECT_CLEARANCE_BEHIND_M: Knob = knob!(
+    "object_clearance.behind_m",
+    "Object alongside",
+    "m",
+    0.0,
+    2.0,
+    "near(g) = 1 for −behind ≤ g ≤ 0: the object is beside the car's body",
+    object_clearance.behind_m
+);
+
+pub const OBJECT_CLEARANCE_CLEAR_M: Knob = knob!(
+    "object_clearance.clear_m",
+    "Lateral clearance",
+    "m",
+    0.05,
+    2.0,
+    "overlap(l) = max(0, 1 − l/clear), l = |car offset − object offset| from the centre line",
+    object_clearance.clear_m
+);
+
 pub const ZIGZAG_THRESHOLD_DEG: Knob = knob!(
     "zigzag.threshold_deg",
     "Zig-zag threshold",
@@ -646,6 +688,10 @@ pub static KNOBS: &[Knob] = &[
     PACE_SLOW_SHARE,
     PACE_MIN_PROGRESS_PCT,
     PACE_FINISH_BONUS_PER_STEP,
+    OBJECT_CLEARANCE_WEIGHT,
+    OBJECT_CLEARANCE_AHEAD_M,
+    OBJECT_CLEARANCE_BEHIND_M,
+    OBJECT_CLEARANCE_CLEAR_M,
     ZIGZAG_THRESHOLD_DEG,
     ZIGZAG_FACTOR,
     OFFTRACK_REWARD,

@@ -67,6 +67,7 @@ pub struct Design {
     pub line_speed: LineSpeedTerm,
     pub line_heading: LineHeadingTerm,
     pub pace: PaceTerm,
+    pub object_clearance: ObjectClearanceTerm,
     pub zigzag: ZigZagRule,
     pub offtrack: OffTrackRule,
 }
@@ -92,6 +93,7 @@ impl Default for Design {
             line_speed: LineSpeedTerm::default(),
             line_heading: LineHeadingTerm::default(),
             pace: PaceTerm::default(),
+            object_clearance: ObjectClearanceTerm::default(),
             zigzag: ZigZagRule::default(),
             offtrack: OffTrackRule::default(),
         }
@@ -230,6 +232,10 @@ pub struct SteeringTerm {
     pub speed_scale: SpeedScale,
     /// `proportional`: v_scale = speed / reference_speed_mps.
     pub reference_speed_mps: f64,
+    /// The paper's path-aware adjustment: near an object the penalty relaxes as in a curve,
+    /// w_curve ← max(w_curve, near), `near` as [`ObjectClearanceTerm`] measures it (1 alongside
+    /// an object, falling to 0 at `ahead_m`), whatever the lane.
+    pub relax_near_objects: bool,
 }
 
 impl Default for SteeringTerm {
@@ -242,6 +248,7 @@ impl Default for SteeringTerm {
             gamma: GammaSettings::default(),
             speed_scale: SpeedScale::One,
             reference_speed_mps: 1.0,
+            relax_near_objects: false,
         }
     }
 }
@@ -576,6 +583,47 @@ impl Default for PaceTerm {
     }
 }
 
+/// Room round the boxes and bot cars: `−max_i near(g_i)·overlap(l_i)` over the objects
+/// `closest_objects` names (the one behind the car and the one ahead), where, as OBJECTS.md §6
+/// defines the keys,
+/// - g = ((objects_distance[i] − projection_distance) mod track_length), less track_length
+///   past half of it: the object's gap ahead of the car along the centre line (m, < 0 behind);
+/// - near(g) = 1 for −behind_m ≤ g ≤ 0 (alongside), 1 − g/ahead_m for 0 < g < ahead_m, else 0;
+/// - l = |c − o|, c and o the car's and the object's offsets from the centre line
+///   (`distance_from_center`, `objects_distance_from_center`, + on the left);
+/// - overlap(l) = max(0, 1 − l/clear_m).
+///
+/// A penalty, as the paper's steering term is: 0 on an empty track and wherever no object is
+/// near in the car's path, falling toward −1 as the car closes on an object in line with it,
+/// so passing on the free side pays (and a slow car is not paid for the time it takes).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ObjectClearanceTerm {
+    pub enabled: bool,
+    pub weight: f64,
+    /// How far ahead along the centre line an object starts to count (m).
+    pub ahead_m: f64,
+    /// How far behind the car's front point an object still counts as alongside (m).
+    pub behind_m: f64,
+    /// The lateral distance at which an object stops counting (m).
+    pub clear_m: f64,
+}
+
+impl Default for ObjectClearanceTerm {
+    /// An object counts from 1.5 m ahead until 0.5 m behind the front point (the car's body and
+    /// half a box), and up to 0.4 m to the side: a box's rectangle is 0.4 m across and the car
+    /// 0.196 m (OBJECTS.md §3).
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            weight: 1.0,
+            ahead_m: 1.5,
+            behind_m: 0.5,
+            clear_m: 0.4,
+        }
+    }
+}
+
 /// AWS sample 3: above threshold_deg of |steering_angle| the total is lowered by (1 − factor)
 /// of its magnitude, `R ← R − (1 − factor)·|R|` (×factor for a positive R).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -639,6 +687,7 @@ impl Design {
             Term::LineSpeed => self.line_speed.enabled,
             Term::LineHeading => self.line_heading.enabled,
             Term::Pace => self.pace.enabled,
+            Term::ObjectClearance => self.object_clearance.enabled,
         }
     }
 
@@ -662,6 +711,7 @@ impl Design {
             Term::LineSpeed => &mut self.line_speed.enabled,
             Term::LineHeading => &mut self.line_heading.enabled,
             Term::Pace => &mut self.pace.enabled,
+            Term::ObjectClearance => &mut self.object_clearance.enabled,
         }
     }
 
@@ -695,6 +745,7 @@ impl Design {
         }
         d.zigzag.enabled = coin();
         d.offtrack.enabled = coin();
+        d.steering.relax_near_objects = coin();
         let mut pick = |n: u64| (rng.next_u64() % n) as usize;
         d.progress.units = [ProgressUnits::Percent, ProgressUnits::Metres][pick(2)];
         d.progress.epsilon.mode = [
