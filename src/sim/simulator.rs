@@ -30,7 +30,7 @@ use glam::DVec2;
 
 use crate::deepracer::action_space::ActionSpace;
 use crate::deepracer::objects::{
-    BotPaths, Bots, Lanes, Object, ObjectKind, Obstacles, Scene, Traffic,
+    BotPaths, Bots, Object, ObjectKind, Obstacles, Scene, TrackTables, Traffic,
 };
 use crate::deepracer::params::{BasePose, Params, ParamsBuilder, Progress};
 use crate::reward::{RewardFailure, RewardFunction};
@@ -70,8 +70,11 @@ pub struct Simulator<'t> {
     /// Bot cars on the track (head-to-bot); `None` (or none of them) for no bots.
     pub bots: Option<Bots>,
     /// The bots' lane splines on this track, fitted on the first episode with bots (they
-    /// depend on the track alone).
-    bot_paths: std::sync::OnceLock<Arc<BotPaths>>,
+    /// depend on the track alone), shared by the simulator's clones.
+    bot_paths: Arc<std::sync::OnceLock<Arc<BotPaths>>>,
+    /// The track's lanes and inner side, built on the first episode with objects and shared
+    /// by the clones (a trainer drives each candidate on a clone).
+    tables: Arc<std::sync::OnceLock<TrackTables>>,
 }
 
 impl<'t> Simulator<'t> {
@@ -87,8 +90,14 @@ impl<'t> Simulator<'t> {
             start_yaw_offset_rad: 0.0,
             obstacles: None,
             bots: None,
-            bot_paths: std::sync::OnceLock::new(),
+            bot_paths: Arc::default(),
+            tables: Arc::default(),
         }
+    }
+
+    /// The track's tables for placing and reading objects (built on the first call).
+    fn tables(&self) -> &TrackTables {
+        self.tables.get_or_init(|| TrackTables::new(self.track))
     }
 
     /// What is on its track.
@@ -299,7 +308,7 @@ impl<'t> Simulator<'t> {
             .filter(|(_, gap)| *gap <= START_OBJECT_GAP_M)
             .min_by(|a, b| a.1.total_cmp(&b.1))?
             .0;
-        let lanes = Lanes::new(self.track);
+        let lanes = &self.tables().lanes;
         let away = lanes
             .nearest(scene.objects()[nearest].pose.position_m)
             .other();
@@ -360,7 +369,7 @@ impl ObjectsOnTrack {
         let boxes = sim
             .obstacles
             .as_ref()
-            .map(|obstacles| Arc::new(obstacles.scene(track, episode)));
+            .map(|obstacles| Arc::new(obstacles.scene_on(track, sim.tables(), episode)));
         let traffic = sim.bots.as_ref().filter(|bots| bots.count > 0).map(|bots| {
             let paths = sim
                 .bot_paths

@@ -71,6 +71,23 @@ pub struct Scene {
     pub cameras: Cameras,
 }
 
+/// What placing boxes and reading the object keys need of a track, built once per track (a
+/// simulator keeps one for all its episodes): its lanes and its [`inner_side`].
+#[derive(Clone, Debug)]
+pub struct TrackTables {
+    pub lanes: super::Lanes,
+    pub inner_side: RingWithHole,
+}
+
+impl TrackTables {
+    pub fn new(track: &Track) -> Self {
+        Self {
+            lanes: super::Lanes::new(track),
+            inner_side: inner_side(track),
+        }
+    }
+}
+
 /// The ring between a track's centre line and its inner border (strict containment), which
 /// `objects_left_of_center` tests: it depends on the track alone, so a caller that builds a
 /// scene every step builds it once.
@@ -272,7 +289,15 @@ impl PartialEq for Scene {
 
 /// Boxes at fixed positions, as [`super::layout`] and [`super::Lanes`] place them.
 pub fn boxes(track: &Track, positions: &[(f64, super::Lane)]) -> Vec<Object> {
-    let lanes = super::Lanes::new(track);
+    boxes_on(track, &super::Lanes::new(track), positions)
+}
+
+/// [`boxes`] on the track's `lanes`, already built.
+pub fn boxes_on(
+    track: &Track,
+    lanes: &super::Lanes,
+    positions: &[(f64, super::Lane)],
+) -> Vec<Object> {
     positions
         .iter()
         .map(|&(distance_m, lane)| Object {

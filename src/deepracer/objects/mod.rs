@@ -15,7 +15,7 @@ pub mod rect;
 pub mod scenario;
 
 pub use bots::{BotPaths, Bots, Traffic};
-pub use keys::{ObjectKeys, Scene};
+pub use keys::{ObjectKeys, Scene, TrackTables};
 pub use lanes::{Lane, Lanes, Pose};
 pub use layout::FixedObstacle;
 pub use scenario::{ObstacleLayout, Obstacles, Race, RaceType, Scenario};

@@ -8,7 +8,7 @@ use crate::track::Track;
 use crate::util::rng::SplitMix64;
 
 use super::bots::Bots;
-use super::keys::{Scene, boxes};
+use super::keys::{Scene, TrackTables, boxes_on};
 use super::lanes::Lane;
 use super::layout::{self, FixedObstacle};
 
@@ -95,8 +95,18 @@ impl Obstacles {
 
     /// The boxes of episode `episode` on `track`.
     pub fn scene(&self, track: &Track, episode: u64) -> Scene {
+        self.scene_on(track, &TrackTables::new(track), episode)
+    }
+
+    /// [`Self::scene`] with the track's tables already built.
+    pub fn scene_on(&self, track: &Track, tables: &TrackTables, episode: u64) -> Scene {
         let positions = self.positions(track.length_m(), episode);
-        Scene::new(track, boxes(track, &positions), None)
+        Scene::with_inner_side(
+            track,
+            boxes_on(track, &tables.lanes, &positions),
+            None,
+            &tables.inner_side,
+        )
     }
 }
 
