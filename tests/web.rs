@@ -251,6 +251,30 @@ fn the_fast_trainer_in_the_browser() {
     );
 }
 
+#[path = "common/boxes_training.rs"]
+mod boxes_training;
+
+#[wasm_bindgen_test]
+fn the_fast_trainer_passes_three_boxes_in_the_browser() {
+    // DeepRacer-on-AWS's three default boxes on re:Invent 2018, the paper-objects preset and
+    // CEM's settings for a race with objects, as the native test
+    // (`cem_learns_to_pass_three_boxes_and_still_laps_the_empty_track`) runs them: the wall
+    // time until the mean policy laps from the first start without a crash and laps the empty
+    // track too (printed; docs/measurements.md keeps the figure).
+    use reward_studio::deepracer::objects::RaceType;
+    use reward_studio::train::{LearnerSettings, TrainSettings};
+    let started = js_sys::Date::now();
+    let iterations = boxes_training::iterations_to_pass_three_boxes(
+        LearnerSettings::Cem(TrainSettings::for_race(RaceType::ObjectAvoidance)),
+        15,
+    );
+    let ms = js_sys::Date::now() - started;
+    console_log!(
+        "fast trainer in wasm, three boxes: a crash-free lap after {iterations} iterations, \
+         {ms:.0} ms"
+    );
+}
+
 #[wasm_bindgen_test]
 fn ppo_in_the_browser() {
     // PPO with the console's hyperparameters in the paper's setting, as the native test runs

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use crate::cli::inputs::{load_track_arg, print_summaries};
 use crate::cli::reward::{describe_failure, load_named, load_python};
+use crate::cli::scenario::ScenarioArgs;
 use crate::policy::Policy;
 use crate::sim::Simulator;
 
@@ -29,6 +30,11 @@ pub struct EvaluateArgs {
     /// The step cap of an episode.
     #[arg(long, default_value_t = crate::sim::DEFAULT_MAX_STEPS)]
     pub max_steps: u32,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Seeds random layouts of boxes or bots.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
     /// Print the summaries as JSON lines instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -43,6 +49,8 @@ pub fn run(args: &EvaluateArgs, _out: &mut dyn Write) -> Result<(), String> {
         preset,
         python,
         max_steps,
+        scenario,
+        seed,
         json,
     } = args;
     let track = load_track_arg(track)?;
@@ -56,6 +64,7 @@ pub fn run(args: &EvaluateArgs, _out: &mut dyn Write) -> Result<(), String> {
     let mut sim = Simulator::new(&track);
     sim.action_space = policy.action_head.clone();
     sim.max_steps = *max_steps;
+    scenario.apply(&mut sim, *seed)?;
     let runs = crate::train::experiment::evaluate(
         &sim,
         &policy,

@@ -36,6 +36,7 @@ mod inputs;
 mod presets;
 mod raceline;
 mod reward;
+mod scenario;
 mod score;
 mod simulate;
 mod tracks;

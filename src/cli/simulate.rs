@@ -7,10 +7,10 @@ use crate::cli::inputs::{
     Output, load_track_arg, print_summaries, read_action_space, read_log, trace_line,
 };
 use crate::cli::reward::{self, RewardArg};
-use crate::deepracer::objects::{
-    Bots, FixedObstacle, ObjectKind, ObstacleLayout, Obstacles, Scene,
-};
+use crate::cli::scenario::ScenarioArgs;
+use crate::deepracer::objects::{ObjectKind, Scene};
 use crate::drivers::{DriverSpec, Greedy, SpeedChoice};
+use crate::policy::{Policy, PolicyDriver};
 use crate::sim::Simulator;
 
 /// `--driver`: a driver the flags describe, or a log to replay.
@@ -21,6 +21,8 @@ pub enum DriverArg {
     /// Pure pursuit on the racing line at its speed profile.
     RacingLine,
     Replay(PathBuf),
+    /// A policy file written by `train`.
+    Policy(PathBuf),
 }
 
 fn parse_driver(text: &str) -> Result<DriverArg, String> {
@@ -28,10 +30,12 @@ fn parse_driver(text: &str) -> Result<DriverArg, String> {
         "pure-pursuit" => Ok(DriverArg::PurePursuit),
         "greedy" => Ok(DriverArg::Greedy),
         "racing-line" => Ok(DriverArg::RacingLine),
-        _ => match text.strip_prefix("replay:") {
-            Some(path) if !path.is_empty() => Ok(DriverArg::Replay(PathBuf::from(path))),
+        _ => match (text.strip_prefix("replay:"), text.strip_prefix("policy:")) {
+            (Some(path), _) if !path.is_empty() => Ok(DriverArg::Replay(PathBuf::from(path))),
+            (_, Some(path)) if !path.is_empty() => Ok(DriverArg::Policy(PathBuf::from(path))),
             _ => Err(format!(
-                "{text:?} is not a driver: use pure-pursuit, greedy, racing-line or replay:LOG"
+                "{text:?} is not a driver: use pure-pursuit, greedy, racing-line, replay:LOG or \
+                 policy:FILE"
             )),
         },
     }
@@ -46,8 +50,9 @@ pub struct SimulateArgs {
     #[command(flatten)]
     pub reward: RewardArg,
     /// Who drives: `pure-pursuit` (on the centre line), `racing-line` (pure pursuit on the
-    /// racing line at its speed profile, for the car and this action space), `greedy`, or
-    /// `replay:LOG` (the poses and actions of a simtrace CSV or simulation log, re-scored).
+    /// racing line at its speed profile, for the car and this action space), `greedy`,
+    /// `replay:LOG` (the poses and actions of a simtrace CSV or simulation log, re-scored), or
+    /// `policy:FILE` (a policy written by `train`, in its own action space).
     #[arg(long, default_value = "pure-pursuit", value_parser = parse_driver)]
     pub driver: DriverArg,
     /// Pure pursuit: the look-ahead distance (m; default 0.5, on the racing line 0.3).
@@ -87,151 +92,18 @@ pub struct SimulateArgs {
     /// Seeds the noise (runs are deterministic for a seed).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// The race type: time-trial, object-avoidance (boxes on the track) or head-to-bot (bot
-    /// cars on their lanes); OBJECTS.md.
-    #[arg(long, value_enum, default_value_t = RaceTypeArg::TimeTrial)]
-    pub race_type: RaceTypeArg,
-    /// Object avoidance: NUMBER_OF_OBSTACLES, evenly spaced on alternating lanes unless
-    /// --obstacle-positions or --randomize-obstacles says otherwise.
-    #[arg(long, default_value_t = 3)]
-    pub obstacles: usize,
-    /// Object avoidance: OBJECT_POSITIONS, "fraction,lane;…" (a fraction of the centre line
-    /// from waypoint 0; lane -1 the outer lane, 1 the inner), e.g. "0.15,1;0.3,-1;0.45,1".
-    #[arg(long, value_name = "F,L;…", allow_hyphen_values = true)]
-    pub obstacle_positions: Option<String>,
-    /// Object avoidance: RANDOMIZE_OBSTACLE_LOCATIONS, a new layout every episode, drawn from
-    /// --seed (the simulator's own is unseeded).
-    #[arg(long, conflicts_with = "obstacle_positions")]
-    pub randomize_obstacles: bool,
     /// Object avoidance: pure pursuit drives the centre line through the boxes instead of
     /// steering into the free lane round each (and so crashes into the first lane box).
     #[arg(long)]
     pub no_object_planning: bool,
-    /// Object avoidance: MIN_DISTANCE_BETWEEN_OBSTACLES, per cent of the centre line (not
-    /// metres); the simulator shrinks it at every reset (OBJECTS.md §4.5).
-    #[arg(long, default_value_t = 2.0)]
-    pub obstacle_gap_pct: f64,
-    /// Head-to-bot: NUMBER_OF_BOT_CARS, evenly spaced from --bot-gap on alternating lanes
-    /// unless --randomize-bots.
-    #[arg(long, default_value_t = 3)]
-    pub bots: usize,
-    /// Head-to-bot: BOT_CAR_SPEED, the rate of each bot's centre-line distance (m/s).
-    #[arg(long, default_value_t = 0.2)]
-    pub bot_speed: f64,
-    /// Head-to-bot: MIN_DISTANCE_BETWEEN_BOT_CARS (metres of centre line).
-    #[arg(long, default_value_t = 2.0)]
-    pub bot_gap: f64,
-    /// Head-to-bot: RANDOMIZE_BOT_CAR_LOCATIONS, a random start every episode, from --seed.
-    #[arg(long)]
-    pub randomize_bots: bool,
-    /// Head-to-bot: IS_LANE_CHANGE, the bots change lanes.
-    #[arg(long)]
-    pub lane_change: bool,
-    /// Head-to-bot: LOWER_LANE_CHANGE_TIME,UPPER_LANE_CHANGE_TIME, the cruise between lane
-    /// changes (s).
-    #[arg(long, value_name = "LOWER,UPPER", default_value = "3,5")]
-    pub lane_change_secs: String,
-    /// Head-to-bot: LANE_CHANGE_DISTANCE, the centre line a lane change covers (m).
-    #[arg(long, default_value_t = 1.0)]
-    pub lane_change_distance: f64,
-    /// Head-to-bot: PENALTY_SECONDS, how long all bots freeze after one hits the car from
-    /// behind (s).
-    #[arg(long, default_value_t = 2.0)]
-    pub bot_penalty: f64,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
     /// Print the episode summaries as JSON lines instead of a table.
     #[arg(long)]
     pub json: bool,
     /// Where to write the JSON lines (`-` for standard output).
     #[arg(long, default_value = "-")]
     pub out: PathBuf,
-}
-
-/// `--race-type`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum RaceTypeArg {
-    TimeTrial,
-    ObjectAvoidance,
-    HeadToBot,
-}
-
-/// The obstacles the flags describe (object avoidance only).
-fn obstacles_of(args: &SimulateArgs) -> Result<Option<Obstacles>, String> {
-    if args.race_type != RaceTypeArg::ObjectAvoidance {
-        return Ok(None);
-    }
-    let layout = match &args.obstacle_positions {
-        Some(text) => ObstacleLayout::Fixed {
-            positions: text
-                .split(';')
-                .map(|entry| {
-                    FixedObstacle::parse(entry).map_err(|e| format!("--obstacle-positions: {e}"))
-                })
-                .collect::<Result<_, _>>()?,
-        },
-        None if args.randomize_obstacles => ObstacleLayout::Random,
-        None => ObstacleLayout::Even,
-    };
-    if !(args.obstacle_gap_pct.is_finite() && args.obstacle_gap_pct >= 0.0) {
-        return Err(format!(
-            "--obstacle-gap-pct {} is not a share of the centre line (0 or more per cent)",
-            args.obstacle_gap_pct
-        ));
-    }
-    Ok(Some(Obstacles {
-        count: args.obstacles,
-        layout,
-        min_gap_pct: args.obstacle_gap_pct,
-        shrinking_gap: true,
-        seed: args.seed,
-    }))
-}
-
-/// The bots the flags describe (head-to-bot only).
-fn bots_of(args: &SimulateArgs) -> Result<Option<Bots>, String> {
-    if args.race_type != RaceTypeArg::HeadToBot {
-        return Ok(None);
-    }
-    let positive = |name: &str, value: f64| {
-        if value.is_finite() && value > 0.0 {
-            Ok(value)
-        } else {
-            Err(format!("--{name} {value} must be a positive number"))
-        }
-    };
-    let lane_change_secs = match args
-        .lane_change_secs
-        .split(',')
-        .map(|part| part.trim().parse::<f64>())
-        .collect::<Result<Vec<_>, _>>()
-    {
-        Ok(pair) if pair.len() == 2 && pair.iter().all(|s| s.is_finite() && *s >= 0.0) => {
-            [pair[0], pair[1]]
-        }
-        _ => {
-            return Err(format!(
-                "--lane-change-secs {:?} is not LOWER,UPPER in seconds (e.g. 3,5)",
-                args.lane_change_secs
-            ));
-        }
-    };
-    Ok(Some(Bots {
-        count: args.bots,
-        speed_mps: positive("bot-speed", args.bot_speed)?,
-        min_gap_m: positive("bot-gap", args.bot_gap)?,
-        randomize: args.randomize_bots,
-        lane_change: args.lane_change,
-        lane_change_secs,
-        lane_change_distance_m: positive("lane-change-distance", args.lane_change_distance)?,
-        penalty_secs: if args.bot_penalty.is_finite() && args.bot_penalty >= 0.0 {
-            args.bot_penalty
-        } else {
-            return Err(format!(
-                "--bot-penalty {} must be 0 s or more",
-                args.bot_penalty
-            ));
-        },
-        seed: args.seed,
-    }))
 }
 
 /// The objects of a step as the simulator holds their poses, for a trace line: a box heads
@@ -298,11 +170,25 @@ pub fn run(args: &SimulateArgs, stdout: &mut dyn Write) -> Result<(), String> {
     sim.max_steps = *max_steps;
     sim.steering_noise_deg = *steering_noise;
     sim.seed = *seed;
-    sim.obstacles = obstacles_of(args)?;
-    sim.bots = bots_of(args)?;
+    args.scenario.apply(&mut sim, *seed)?;
     if let Some(path) = action_space {
         sim.action_space = read_action_space(path)?;
     }
+    let policy = match driver {
+        DriverArg::Policy(path) => {
+            let name = path.display().to_string();
+            let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+            let policy = Policy::from_json(&name, &text).map_err(|e| e.to_string())?;
+            if action_space.is_some() && sim.action_space != policy.action_head {
+                return Err(format!(
+                    "{name}: the policy acts in its own action space; leave out --action-space"
+                ));
+            }
+            sim.action_space = policy.action_head.clone();
+            Some(policy)
+        }
+        _ => None,
+    };
     let mut run = reward
         .program_for(&sim)?
         .start()
@@ -324,6 +210,11 @@ pub fn run(args: &SimulateArgs, stdout: &mut dyn Write) -> Result<(), String> {
                 run.as_mut(),
                 scene.as_ref(),
             )
+        }
+        DriverArg::Policy(_) => {
+            let policy = policy.as_ref().expect("read above");
+            let mut driver = PolicyDriver::new(policy, &track);
+            sim.run_episodes(&mut driver, run.as_mut(), *start, advance, *episodes)
         }
         DriverArg::RacingLine => {
             let line = crate::drivers::racing_line::line_of(&sim)

@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use super::inputs::{load_track_arg, read_action_space};
 use super::reward::{RewardArg, describe_failure};
+use super::scenario::ScenarioArgs;
 use crate::sim::Simulator;
 use crate::train::ppo::{Hyperparameters, LossType, PpoSettings};
 use crate::train::{Algorithm, LearnerSettings, TrainSettings};
@@ -153,6 +154,8 @@ pub struct TrainArgs {
     /// Runs are deterministic for a seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
     /// Where to write the policy JSON.
     #[arg(long)]
     pub out: PathBuf,
@@ -167,22 +170,34 @@ pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<(), String> {
         iterations,
         action_space,
         seed,
+        scenario,
         out: out_path,
     } = args;
     let track_name = track.clone();
     let track = load_track_arg(track)?;
     let reward = reward.load()?;
-    let settings = trainer.settings()?.with_seed(*seed);
     let mut sim = Simulator::new(&track);
     if let Some(path) = action_space {
         sim.action_space = read_action_space(path)?;
     }
+    scenario.apply(&mut sim, *seed)?;
+    let for_race = TrainSettings::for_race(sim.scenario().race_type());
+    let settings = match trainer.settings()? {
+        // CEM's population and elite for the race (no flag sets them).
+        LearnerSettings::Cem(cem) => LearnerSettings::Cem(TrainSettings {
+            population: for_race.population,
+            elite: for_race.elite,
+            ..cem
+        }),
+        other => other,
+    }
+    .with_seed(*seed);
     let mut learner = settings.build(&sim, reward.program_for(&sim)?);
     let starts = learner.report_starts();
     let started = Instant::now();
     let progress = Progress::new(*iterations, *seconds);
     eprintln!(
-        "{} on {}: {:>4} {:>12} {:>12} {:>7} {:>5} {:>7} {:>9} {:>7}",
+        "{} on {}: {:>4} {:>12} {:>12} {:>7} {:>5} {:>5} {:>7} {:>9} {:>7}",
         settings.algorithm().label(),
         track_name,
         "iter",
@@ -190,6 +205,7 @@ pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<(), String> {
         "best return",
         "prog %",
         "laps",
+        "crash",
         "lap s",
         "steps",
         "secs"
@@ -216,13 +232,14 @@ pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<(), String> {
             .lap_time_secs
             .map_or_else(|| "-".to_owned(), |t| format!("{t:.2}"));
         eprintln!(
-            "{:>4} {:>12.3} {:>12.3} {:>7.1} {:>2}/{:<2} {lap:>7} {:>9} {:>7.2}",
+            "{:>4} {:>12.3} {:>12.3} {:>7.1} {:>2}/{:<2} {:>5} {lap:>7} {:>9} {:>7.2}",
             it.index,
             it.mean_return,
             it.best_return,
             it.completion_pct,
             it.laps,
             starts,
+            it.crashes,
             it.steps,
             started.elapsed().as_secs_f64()
         );

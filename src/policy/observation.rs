@@ -11,6 +11,7 @@
 //! | … | `progress_rate` | the speed along the centre line's direction over 4 m/s (negative when driving backwards) |
 //! | … | `object_<k>_proximity` | with `objects` in the spec: 1 − the gap along the centre line from the front point to the k-th nearest object in the window (from `behind_m` behind to `range_m` ahead) over `range_m`, 1 while alongside it; 0 for none |
 //! | … | `object_<k>_side` | that proximity times the object's signed offset from the centre line (+ = left) over the local half-width |
+//! | … | `object_<k>_free_lane` | with `free_lane` in the spec: that proximity times the lateral way from the car to the lane the object leaves free — the centre of the other lane, a quarter of the width from the centre line on the side away from the object — over the local half-width (+ = to the left) |
 //!
 //! The object entries read the objects as the step's `params` see them (a bot one step late),
 //! nearest first. A spec without `objects`, as every policy file before objects
@@ -57,17 +58,30 @@ pub struct ObjectsSeen {
     pub range_m: f64,
     /// How far behind the front point an object still counts as alongside (m, in [0, 2]).
     pub behind_m: f64,
+    /// Each object also gives `object_<k>_free_lane`, the way to the free lane (absent from
+    /// files written before it: false).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub free_lane: bool,
 }
 
 impl Default for ObjectsSeen {
     /// The next two objects within 2.5 m ahead, and one being passed (the car's body is about
-    /// 0.45 m behind its front point's 0.14 m lead, a box 0.4 m long).
+    /// 0.45 m behind its front point's 0.14 m lead, a box 0.4 m long), with the way to each
+    /// one's free lane.
     fn default() -> Self {
         Self {
             count: 2,
             range_m: 2.5,
             behind_m: 0.5,
+            free_lane: true,
         }
+    }
+}
+
+impl ObjectsSeen {
+    /// The entries of each object.
+    pub fn per_object(&self) -> usize {
+        if self.free_lane { 3 } else { 2 }
     }
 }
 
@@ -93,7 +107,7 @@ impl ObservationSpec {
     }
 
     pub fn len(&self) -> usize {
-        2 + self.curvature_ahead_m.len() + 3 + 2 * self.objects.map_or(0, |o| o.count)
+        2 + self.curvature_ahead_m.len() + 3 + self.objects.map_or(0, |o| o.count * o.per_object())
     }
 
     pub fn is_empty(&self) -> bool {
@@ -109,9 +123,14 @@ impl ObservationSpec {
                 .map(|d| format!("curvature_ahead_{d}m")),
         );
         names.extend(["speed", "previous_steering", "progress_rate"].map(str::to_owned));
-        for k in 0..self.objects.map_or(0, |o| o.count) {
-            names.push(format!("object_{k}_proximity"));
-            names.push(format!("object_{k}_side"));
+        if let Some(seen) = self.objects {
+            for k in 0..seen.count {
+                names.push(format!("object_{k}_proximity"));
+                names.push(format!("object_{k}_side"));
+                if seen.free_lane {
+                    names.push(format!("object_{k}_free_lane"));
+                }
+            }
         }
         names
     }
@@ -296,10 +315,20 @@ impl<'t> Observer<'t> {
                 match near.get(k) {
                     Some(&(gap_m, offset_m)) => {
                         let proximity = 1.0 - gap_m.max(0.0) / seen.range_m;
+                        let object = offset_m / half_width_m;
                         obs.push(proximity);
-                        obs.push(proximity * offset_m / half_width_m);
+                        obs.push(proximity * object);
+                        if seen.free_lane {
+                            // The lanes are a quarter of the width (half the half-width) out.
+                            let free = if object > 0.0 || (object == 0.0 && offset < 0.0) {
+                                -0.5
+                            } else {
+                                0.5
+                            };
+                            obs.push(proximity * (free - offset));
+                        }
                     }
-                    None => obs.extend([0.0, 0.0]),
+                    None => obs.extend(std::iter::repeat_n(0.0, seen.per_object())),
                 }
             }
         }

@@ -21,6 +21,7 @@
 //! assert!(second.best_return.is_finite() && first.index == 0 && second.index == 1);
 //! ```
 
+use crate::deepracer::objects::RaceType;
 use crate::policy::Policy;
 use crate::policy::observation::ObservationSpec;
 use crate::reward::RewardFailure;
@@ -58,6 +59,24 @@ impl Default for TrainSettings {
             max_steps: None,
             hidden: Vec::new(),
             seed: 0,
+        }
+    }
+}
+
+impl TrainSettings {
+    /// The defaults for a race of `race_type`. With boxes or bots a population of 48 with an
+    /// elite of 8: early candidates crash at random near the objects, and 24 samples give too
+    /// noisy a ranking. On re:Invent 2018 with DeepRacer-on-AWS's three default boxes, 30
+    /// iterations lapped from the first start in 8 of 10 seeds, against 3 of 10 at 24
+    /// (docs/measurements.md).
+    pub fn for_race(race_type: RaceType) -> Self {
+        match race_type {
+            RaceType::TimeTrial => Self::default(),
+            RaceType::ObjectAvoidance | RaceType::HeadToBot => Self {
+                population: 48,
+                elite: 8,
+                ..Self::default()
+            },
         }
     }
 }
@@ -106,9 +125,7 @@ impl Trainer {
     ) -> Self {
         let max_steps = episode_cap(sim, settings.max_steps);
         let template = Policy::zeros(
-            ObservationSpec::seeing_objects(
-                sim.scenario().race_type() != crate::deepracer::objects::RaceType::TimeTrial,
-            ),
+            ObservationSpec::seeing_objects(sim.scenario().race_type() != RaceType::TimeTrial),
             &settings.hidden,
             sim.action_space.clone(),
         );

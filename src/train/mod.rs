@@ -39,6 +39,8 @@ pub struct Iteration {
     /// The mean policy (μ) from every start: mean completion (%), laps, mean lap time.
     pub completion_pct: f64,
     pub laps: usize,
+    /// The same episodes that ended in a crash (into a box or a bot car).
+    pub crashes: usize,
     pub lap_time_secs: Option<f64>,
     /// Simulated steps so far.
     pub steps: u64,
@@ -240,6 +242,10 @@ fn report(
         laps: summaries
             .iter()
             .filter(|s| s.status == Status::LapComplete)
+            .count(),
+        crashes: summaries
+            .iter()
+            .filter(|s| s.status == Status::Crashed)
             .count(),
         lap_time_secs: (!laps.is_empty()).then(|| laps.iter().sum::<f64>() / laps.len() as f64),
         steps,

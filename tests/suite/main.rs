@@ -3,6 +3,8 @@
 //! wasm32 alone.)
 #![cfg(not(target_arch = "wasm32"))]
 
+#[path = "../common/boxes_training.rs"]
+mod boxes_training;
 #[path = "../common/cross_target.rs"]
 mod cross_target;
 #[path = "../common/raceline_check.rs"]

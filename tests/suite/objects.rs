@@ -539,15 +539,17 @@ fn the_observation_holds_the_objects_near_the_car_and_nothing_elsewhere() {
     let track = catalog::find("reinvent_base").unwrap().load().unwrap();
     let scene = Obstacles::default().scene(&track, 0);
     let spec = ObservationSpec::seeing_objects(true);
-    assert_eq!(spec.len(), ObservationSpec::default().len() + 4);
+    assert_eq!(spec.len(), ObservationSpec::default().len() + 6);
     let names = spec.names();
     assert_eq!(
-        &names[names.len() - 4..],
+        &names[names.len() - 6..],
         [
             "object_0_proximity",
             "object_0_side",
+            "object_0_free_lane",
             "object_1_proximity",
-            "object_1_side"
+            "object_1_side",
+            "object_1_free_lane",
         ]
     );
     let observer = Observer::new(&track, &spec);
@@ -570,16 +572,23 @@ fn the_observation_holds_the_objects_near_the_car_and_nothing_elsewhere() {
         "{:?}",
         &obs[n..]
     );
+    // The way to the free lane: the box is on the left, so the right-hand lane, half the
+    // half-width right of the centre line, from the car's own offset.
+    assert!(
+        (obs[n + 2] - 0.6 * (-0.5 - obs[0])).abs() < 1e-12,
+        "{:?}",
+        &obs[n..]
+    );
     // The second box (30 %) is 2.5 m or more further: not seen.
-    assert_eq!(&obs[n + 2..], [0.0, 0.0]);
+    assert_eq!(&obs[n + 3..], [0.0, 0.0, 0.0]);
     // Alongside the box (its centre 0.3 m behind the front point): proximity 1.
     let alongside = observer.observe(&at(box0_m + 0.3), None, &mut None, Some(&scene));
     assert!((alongside[n] - 1.0).abs() < 1e-12, "{:?}", &alongside[n..]);
     // Between the last box (45 %) and the lap's end, and on an empty track: all zeros.
     let far = observer.observe(&at(0.8 * track.length_m()), None, &mut None, Some(&scene));
-    assert_eq!(&far[n..], [0.0; 4]);
+    assert_eq!(&far[n..], [0.0; 6]);
     let empty = observer.observe(&at(box0_m - 1.0), None, &mut None, None);
-    assert_eq!(&empty[n..], [0.0; 4]);
+    assert_eq!(&empty[n..], [0.0; 6]);
     assert_eq!(&empty[..n], &obs[..n]);
 }
 
@@ -619,6 +628,18 @@ fn policies_trained_with_boxes_record_that_they_see_objects_and_old_files_load()
     assert!(text.contains("\"objects\""), "{text}");
     let again = Policy::from_json("seeing.json", &text).unwrap();
     assert_eq!(again, policy);
+    // A file from before the free lane was seen reads as it was written: two entries each.
+    assert!(text.contains("\"free_lane\": true"), "{text}");
+    let before = Policy::from_json(
+        "before.json",
+        &text
+            .replace(",\n      \"free_lane\": true", "")
+            .replace("\"free_lane\": true", ""),
+    );
+    assert!(
+        matches!(&before, Err(e) if e.to_string().contains("columns")),
+        "the old spec is 4 entries short of the weights: {before:?}"
+    );
     let bad = text.replace("\"count\": 2", "\"count\": 0");
     assert_ne!(bad, text);
     let error = Policy::from_json("bad.json", &bad).unwrap_err().to_string();
@@ -626,4 +647,30 @@ fn policies_trained_with_boxes_record_that_they_see_objects_and_old_files_load()
         error.contains("bad.json") && error.contains("objects.count is 0"),
         "{error}"
     );
+}
+
+/// The CEM preview learns to pass the three default boxes at its settings for a race with
+/// objects; the browser runs the same training in `tests/web.rs`
+/// (`the_fast_trainer_passes_three_boxes_in_the_browser`).
+#[test]
+fn cem_learns_to_pass_three_boxes_and_still_laps_the_empty_track() {
+    use reward_studio::deepracer::objects::RaceType;
+    use reward_studio::train::{LearnerSettings, TrainSettings};
+    let settings = TrainSettings::for_race(RaceType::ObjectAvoidance);
+    assert_eq!((settings.population, settings.elite), (48, 8));
+    let iterations =
+        crate::boxes_training::iterations_to_pass_three_boxes(LearnerSettings::Cem(settings), 15);
+    eprintln!("CEM passed the three boxes after {iterations} iterations");
+}
+
+/// PPO with the console's hyperparameters does the same.
+#[test]
+fn ppo_learns_to_pass_three_boxes_and_still_laps_the_empty_track() {
+    use reward_studio::train::LearnerSettings;
+    use reward_studio::train::ppo::PpoSettings;
+    let iterations = crate::boxes_training::iterations_to_pass_three_boxes(
+        LearnerSettings::Ppo(PpoSettings::default()),
+        40,
+    );
+    eprintln!("PPO passed the three boxes after {iterations} iterations");
 }

@@ -320,7 +320,7 @@ impl Live {
             &sim,
             host,
             (reference, line_reference),
-            training::settings(&state.driver),
+            training::settings(&state.driver, sim.scenario().race_type()),
         ));
     }
 

@@ -6,6 +6,7 @@
 
 use crate::analysis::lesson::{Lesson, lesson};
 use crate::app::state::DriverSettings;
+use crate::deepracer::objects::RaceType;
 use crate::policy::Policy;
 use crate::sim::{Episode, Simulator};
 use crate::train::ppo::PpoSettings;
@@ -18,10 +19,10 @@ pub const PPO_ITERATIONS_PER_RUN: usize = 50;
 /// Training time per frame: the page stays responsive at 60 frames per second.
 pub const WORK_PER_FRAME_SECS: f64 = 0.008;
 
-/// The learner the driver settings ask for.
-pub fn settings(driver: &DriverSettings) -> LearnerSettings {
+/// The learner the driver settings ask for, in a race of `race_type`.
+pub fn settings(driver: &DriverSettings, race_type: RaceType) -> LearnerSettings {
     match driver.algorithm {
-        Algorithm::Cem => LearnerSettings::Cem(TrainSettings::default()),
+        Algorithm::Cem => LearnerSettings::Cem(TrainSettings::for_race(race_type)),
         Algorithm::Ppo => LearnerSettings::Ppo(PpoSettings {
             hyperparameters: driver.hyperparameters.clone(),
             ..PpoSettings::default()

@@ -116,7 +116,7 @@ pub fn show(ui: &mut egui::Ui, run: Option<&TrainingRun>, commands: &mut Vec<Com
     ui.label(match last {
         None => "Learning: the first iteration is under way...".to_owned(),
         Some(it) => format!(
-            "{} iteration {} of {}: {} of {} starts lap{}, completion {:.0} %, {} steps \
+            "{} iteration {} of {}: {} of {} starts lap{}{}, completion {:.0} %, {} steps \
              simulated",
             run.algorithm.label(),
             it.index + 1,
@@ -125,6 +125,11 @@ pub fn show(ui: &mut egui::Ui, run: Option<&TrainingRun>, commands: &mut Vec<Com
             run.learner.report_starts(),
             it.lap_time_secs
                 .map_or_else(String::new, |t| format!(" in {t:.1} s")),
+            if it.crashes > 0 {
+                format!(", {} crashed", it.crashes)
+            } else {
+                String::new()
+            },
             it.completion_pct,
             it.steps
         ),
