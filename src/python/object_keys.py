@@ -92,6 +92,8 @@ class Context:
         self.control = NONE
         self.guarded = guarded
         self.returns = set()
+        # Under a test of module constants alone (`if SOME_SWITCH:`): code a setting turns on.
+        self.switched = False
 
 
 class Reading:
@@ -99,6 +101,10 @@ class Reading:
 
     def __init__(self, tree):
         self.functions = {n.name: n for n in tree.body if isinstance(n, ast.FunctionDef)}
+        # Module-level names bound to literals: the file's settings.
+        self.constants = {t.id for n in tree.body if isinstance(n, ast.Assign)
+                          and isinstance(n.value, ast.Constant)
+                          for t in n.targets if isinstance(t, ast.Name)}
         self.findings = {}
         self.reads_objects = False
         self.used = set()
@@ -153,6 +159,12 @@ class Reading:
         for statement in body:
             self.statement(statement, ctx)
 
+    def is_setting(self, test):
+        """Whether `test` reads nothing but the file's module-level constants."""
+        names = [n for n in ast.walk(test) if isinstance(n, ast.Name)]
+        return bool(names) and all(n.id in self.constants for n in names) and not any(
+            isinstance(n, (ast.Call, ast.Subscript, ast.Attribute)) for n in ast.walk(test))
+
     def under(self, ctx, test_tags, guard, body):
         saved = (ctx.control, ctx.guarded)
         ctx.control = ctx.control | object_tags(test_tags)
@@ -180,8 +192,11 @@ class Reading:
             if object_tags(tags) and node.body:
                 self.branches.append((ctx.function, node.lineno, node.body[0].lineno,
                                       self.text(node.test)))
+            switched = ctx.switched
+            ctx.switched = switched or self.is_setting(node.test)
             self.under(ctx, tags, guard, node.body)
             self.under(ctx, tags, guard, node.orelse)
+            ctx.switched = switched
             if guard and ends_flow(node.body):
                 ctx.guarded = True
         elif isinstance(node, (ast.For, ast.AsyncFor)):
@@ -224,7 +239,9 @@ class Reading:
                 isinstance(n, ast.IfExp)
                 or (isinstance(n, ast.Call) and dotted(n.func) in ("min", "max"))
                 for n in ast.walk(value))
-            if object_tags(tags) and conditional:
+            # A count of objects (`n = min(len(a), len(b))`) is bookkeeping, not a term.
+            # Code a setting switches off says nothing about the object keys either.
+            if object_tags(tags) - {"count"} and conditional and not ctx.switched:
                 self.terms.setdefault((ctx.function, target.id), set()).add(target.lineno)
         elif isinstance(target, (ast.Tuple, ast.List)):
             for i, element in enumerate(target.elts):

@@ -47,6 +47,7 @@ fn presets_lists_every_preset_and_design_prints_valid_json() {
         [
             "paper",
             "paper-unweighted",
+            "paper-objects",
             "centerline",
             "borders",
             "zigzag",
@@ -916,7 +917,9 @@ fn simulate_drives_the_racing_line_faster_than_pure_pursuit_on_the_centre_line()
         "--driver",
         "racing",
     ]);
-    assert!(stderr(&out).contains("use pure-pursuit, greedy, racing-line or replay:LOG"));
+    assert!(
+        stderr(&out).contains("use pure-pursuit, greedy, racing-line, replay:LOG or policy:FILE")
+    );
 }
 
 #[test]
