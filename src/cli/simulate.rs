@@ -55,9 +55,13 @@ pub struct SimulateArgs {
     /// `policy:FILE` (a policy written by `train`, in its own action space).
     #[arg(long, default_value = "pure-pursuit", value_parser = parse_driver)]
     pub driver: DriverArg,
-    /// Pure pursuit: the look-ahead distance (m; default 0.5, on the racing line 0.3).
+    /// Pure pursuit: the look-ahead distance (m; default 0.5, on the racing line 0.35).
     #[arg(long)]
     pub lookahead: Option<f64>,
+    /// The greedy driver: how many steps ahead it sums the reward of each action (1–10).
+    #[arg(long, default_value_t = Greedy::default().horizon_steps,
+          value_parser = clap::value_parser!(u32).range(1..=10))]
+    pub horizon: u32,
     /// The racing-line driver: the share of the car's grip it corners at (0.05–1).
     #[arg(long, default_value_t = crate::raceline::DEFAULT_GRIP_SHARE)]
     pub grip_share: f64,
@@ -137,6 +141,7 @@ pub fn run(args: &SimulateArgs, stdout: &mut dyn Write) -> Result<(), String> {
         reward,
         driver,
         lookahead,
+        horizon,
         grip_share,
         speed,
         lateral_accel,
@@ -239,7 +244,7 @@ pub fn run(args: &SimulateArgs, stdout: &mut dyn Write) -> Result<(), String> {
         DriverArg::PurePursuit | DriverArg::Greedy => {
             let spec = if *driver == DriverArg::Greedy {
                 DriverSpec::Greedy {
-                    horizon_steps: Greedy::default().horizon_steps,
+                    horizon_steps: *horizon,
                 }
             } else {
                 DriverSpec::PurePursuit {

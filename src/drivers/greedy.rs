@@ -1,5 +1,7 @@
 //! [`Greedy`]: the action the reward pays most for over a short look-ahead.
 
+use glam::DVec2;
+
 use crate::deepracer::STEP_SECS;
 use crate::deepracer::action_space::Action;
 use crate::sim::car::HeadingCache;
@@ -8,7 +10,8 @@ use crate::sim::{Driver, DriverView};
 /// The action with the highest reward over the next `horizon_steps` calls when held (this call
 /// included): what the reward literally pays for, a short look-ahead deep. Ties go to the
 /// action closest to the previous steering, then to the earlier candidate. Continuous spaces
-/// are searched on a grid.
+/// are searched on a grid. It sees the boxes and bot cars as the reward does (their keys in
+/// `params`), and a crash into one ends the look-ahead.
 #[derive(Clone, Debug)]
 pub struct Greedy {
     pub steering_count: usize,
@@ -43,13 +46,23 @@ impl Greedy {
         let stepper = view.model.stepper(STEP_SECS);
         let mut heading = HeadingCache::default();
         for _ in 0..self.horizon_steps.max(1) {
-            let params = builder.params(
+            let mut params = builder.params(
                 &car.pose,
                 action.speed_mps,
                 action.steering_angle_deg,
                 steps,
                 None,
             );
+            // A box or bot car in the way ends the look-ahead, as a crash ends the episode:
+            // the rewards beyond it are not paid. (The objects hold still over the look-ahead;
+            // every contact counts, also a bot's from behind.)
+            let crashed = steps >= 2.0
+                && builder.scene().is_some_and(|scene| {
+                    scene
+                        .collided(DVec2::new(params.x, params.y), car.pose.yaw_rad)
+                        .is_some()
+                });
+            params.is_crashed = crashed;
             if steps >= 2.0 {
                 match reward.call(&params) {
                     Ok(breakdown) => total += breakdown.total,
@@ -62,7 +75,7 @@ impl Greedy {
                     &mut heading,
                 );
             }
-            if params.is_offtrack {
+            if params.is_offtrack || crashed {
                 break;
             }
             steps += 1.0;

@@ -9,6 +9,7 @@ use crate::deepracer::STEP_SECS;
 use crate::deepracer::action_space::Action;
 use crate::deepracer::objects::{Lane, Lanes, Scene};
 use crate::geom::polyline::Polyline;
+use crate::raceline::{CarLimits, SpeedProfile};
 use crate::sim::car::{CarModel, CarState, CarStepper, HeadingCache, REAR_AXLE_IN_CAR_M};
 use crate::sim::{Driver, DriverView};
 use crate::track::Track;
@@ -50,11 +51,17 @@ pub struct PurePursuit {
     pub speed_plan: SpeedPlan,
     /// The line to follow (`None`: the track's centre line).
     pub line: Option<Polyline>,
-    /// On the centre line, steer round the boxes on the track: into the free lane before each
-    /// and back after it ([`avoiding_path`]). Off, it drives through them (and crashes).
+    /// Steer round the boxes on the track. On the centre line: into the free lane before each
+    /// and back after it ([`avoiding_path`]); on a given line (the racing line): off it into
+    /// the free lane where it would pass a box on the box's side, and back onto it
+    /// ([`yielding_line`]). Off, it drives through them (and crashes).
     pub avoid_objects: bool,
-    /// The path round the current boxes, and their positions it was planned for.
-    planned: Option<(Vec<DVec2>, Polyline)>,
+    /// The limits a [`SpeedPlan::Profile`]'s speeds were found under (the racing-line
+    /// driver's, at its grip share): a path planned round boxes gets its own profile under
+    /// them, slower where it swerves. `None`: the line's speeds are kept, point for point.
+    pub profile_limits: Option<CarLimits>,
+    /// The path round the current boxes.
+    planned: Option<Planned>,
     pub prediction_secs: f64,
     pub steering_lead: f64,
     /// The segment of the last projection (a hint for the next).
@@ -64,6 +71,16 @@ pub struct PurePursuit {
     stepper: Option<CarStepper>,
     /// The last prediction, for the next step's.
     prediction: Prediction,
+}
+
+/// A path planned round a scene's boxes.
+#[derive(Clone, Debug)]
+struct Planned {
+    /// The boxes' positions it was planned for.
+    positions: Vec<DVec2>,
+    path: Polyline,
+    /// The speed commands per point of `path` under [`PurePursuit::profile_limits`].
+    speed_mps: Option<Vec<f64>>,
 }
 
 /// The states a prediction stepped through, and the command it stepped them under.
@@ -158,6 +175,7 @@ impl PurePursuit {
             speed_plan,
             line: None,
             avoid_objects: true,
+            profile_limits: None,
             planned: None,
             // Tuned on the fitted car: with these, pure pursuit laps all 91 built-in tracks from
             // the start line at the default speed plan; without prediction 10 of 24 test laps
@@ -184,9 +202,7 @@ impl PurePursuit {
     /// Plan the path round `scene`'s boxes when they are not those planned for (a step of the
     /// same episode compares the positions and allocates nothing).
     fn plan(&mut self, track: &Track, scene: Option<&Scene>) {
-        let Some(scene) =
-            scene.filter(|s| self.avoid_objects && self.line.is_none() && !s.objects().is_empty())
-        else {
+        let Some(scene) = scene.filter(|s| self.avoid_objects && !s.objects().is_empty()) else {
             self.planned = None;
             return;
         };
@@ -194,11 +210,23 @@ impl PurePursuit {
         if self
             .planned
             .as_ref()
-            .is_some_and(|(planned, _)| planned.iter().copied().eq(positions()))
+            .is_some_and(|planned| planned.positions.iter().copied().eq(positions()))
         {
             return;
         }
-        self.planned = Some((positions().collect(), avoiding_path(track, scene)));
+        let path = match &self.line {
+            None => avoiding_path(track, scene),
+            Some(line) => yielding_line(track, line, scene),
+        };
+        let speed_mps = match (&self.speed_plan, &self.profile_limits) {
+            (SpeedPlan::Profile { .. }, Some(limits)) => profile_commands(path.points_m(), limits),
+            _ => None,
+        };
+        self.planned = Some(Planned {
+            positions: positions().collect(),
+            path,
+            speed_mps,
+        });
         self.last_segment = None;
     }
 
@@ -267,6 +295,11 @@ impl PurePursuit {
                 preview_secs,
             } => {
                 let line = path_of(&self.line, &self.planned, track);
+                let speed_mps = self
+                    .planned
+                    .as_ref()
+                    .and_then(|planned| planned.speed_mps.as_deref())
+                    .unwrap_or(speed_mps);
                 let reach_m = car.speed_mps.max(0.0) * preview_secs.max(0.0);
                 least_speed_ahead(line, speed_mps, s, reach_m)
             }
@@ -305,16 +338,35 @@ impl Driver for PurePursuit {
     }
 }
 
-/// The line the car follows: the given one, else the path round the boxes, else the centre
+/// The line the car follows: the path round the boxes, else the given line, else the centre
 /// line (from the driver's fields, so that a caller may borrow others beside them).
 fn path_of<'a>(
     line: &'a Option<Polyline>,
-    planned: &'a Option<(Vec<DVec2>, Polyline)>,
+    planned: &'a Option<Planned>,
     track: &'a Track,
 ) -> &'a Polyline {
-    line.as_ref()
-        .or(planned.as_ref().map(|(_, path)| path))
+    planned
+        .as_ref()
+        .map(|planned| &planned.path)
+        .or(line.as_ref())
         .unwrap_or(track.centre_line())
+}
+
+/// The speed commands of the profile of the closed line through `closed_points_m` (the first
+/// point repeated at the end) under `limits`, one per point, the closing copy included: the
+/// commands that hold the profile's speeds. `None` for fewer than three distinct points.
+pub fn profile_commands(closed_points_m: &[DVec2], limits: &CarLimits) -> Option<Vec<f64>> {
+    let points = closed_points_m.split_last()?.1;
+    if points.len() < 3 {
+        return None;
+    }
+    let mut speed_mps: Vec<f64> = SpeedProfile::of_loop(points, limits)
+        .speed_mps
+        .iter()
+        .map(|v| limits.command_for_speed_mps(*v))
+        .collect();
+    speed_mps.extend(speed_mps.first().copied());
+    Some(speed_mps)
 }
 
 /// How far before a box the path has reached the free lane, from how far before it leaves the
@@ -334,59 +386,190 @@ const AVOID_LANE_SHARE: f64 = 1.3;
 /// meet, the nearer box decides.
 pub fn avoiding_path(track: &Track, scene: &Scene) -> Polyline {
     let centre = track.centre_line();
-    let length = centre.length_m();
     let lanes = Lanes::new(track);
-    // Each box's place along the track, and the free lane beside it.
-    let boxes: Vec<(f64, Lane)> = scene
-        .objects()
-        .iter()
-        .enumerate()
-        .map(|(i, o)| {
-            (
-                scene.distance_along_m(i),
-                lanes.nearest(o.pose.position_m).other(),
-            )
-        })
-        .collect();
-    let smooth = |t: f64| {
-        let t = t.clamp(0.0, 1.0);
-        t * t * (3.0 - 2.0 * t)
-    };
-    let weight = |ds: f64| {
-        if ds < -AVOID_REACHED_BEFORE_M {
-            smooth((ds + AVOID_LEAVE_BEFORE_M) / (AVOID_LEAVE_BEFORE_M - AVOID_REACHED_BEFORE_M))
-        } else if ds <= AVOID_STAY_AFTER_M {
-            1.0
-        } else {
-            smooth((AVOID_BACK_AFTER_M - ds) / (AVOID_BACK_AFTER_M - AVOID_STAY_AFTER_M))
-        }
-    };
-    let arc = centre.arc_length_table_m();
+    let pulls = Pulls::new(track, scene, &lanes);
     let points = centre
         .points_m()
         .iter()
-        .zip(arc)
+        .zip(centre.arc_length_table_m())
         .enumerate()
-        .map(|(i, (c, s))| {
-            // The nearest box along the track (wrapping), and how much it pulls.
-            let pull = boxes
-                .iter()
-                .map(|(s_box, free)| {
-                    let ds = math::rem_euclid(s - s_box + length / 2.0, length) - length / 2.0;
-                    (weight(ds), ds.abs(), *free)
-                })
-                .filter(|(w, _, _)| *w > 0.0)
-                .min_by(|a, b| a.1.total_cmp(&b.1));
-            match pull {
-                Some((w, _, free)) => {
-                    let lane_point = lanes.line(free).points_m()[i];
-                    *c + (lane_point - *c) * (w * AVOID_LANE_SHARE)
-                }
-                None => *c,
+        .map(|(i, (c, s))| match pulls.at(*s) {
+            Some((w, free)) => {
+                let lane_point = lanes.line(free).points_m()[i];
+                *c + (lane_point - *c) * (w * AVOID_LANE_SHARE)
             }
+            None => *c,
         })
         .collect();
     Polyline::new(points)
+}
+
+/// `line` (the racing line) yielding to the boxes. At each point of the line, with `d` its
+/// offset from the centre line towards the inner side, a box pulls with a weight `w` that
+/// ramps up over [`YIELD_RAMP_M`] to 1 at [`AVOID_REACHED_BEFORE_M`] before it, holds to
+/// [`AVOID_STAY_AFTER_M`] past it and ramps back down over [`YIELD_RAMP_M`]: the point's offset
+/// under that box is `d + w·(r − d)`, `r` the offset of the free lane's path round the box
+/// (or `d` itself where the line already runs farther out on that side). The two boxes
+/// nearest along the track share the point, the nearer alone until the two are within half
+/// of [`YIELD_HANDOVER_M`] of the same distance, then smoothly the other: so the point keeps
+/// the free lane beside a box, and the line changes lanes between two boxes whose stretches
+/// meet. The ramps are twice the centre line's ([`avoiding_path`]): the line may have to
+/// cross the whole road. The same number of points, in the same order.
+pub fn yielding_line(track: &Track, line: &Polyline, scene: &Scene) -> Polyline {
+    let centre = track.centre_line();
+    let lanes = Lanes::new(track);
+    let pulls = Pulls::new(track, scene, &lanes);
+    let arc = centre.arc_length_table_m();
+    let weight = |ds_m: f64| {
+        ramp_weight(
+            ds_m,
+            AVOID_REACHED_BEFORE_M + YIELD_RAMP_M,
+            AVOID_STAY_AFTER_M + YIELD_RAMP_M,
+        )
+    };
+    let points = line
+        .points_m()
+        .iter()
+        .map(|p| {
+            let projection = centre.project(*p);
+            // The two boxes nearest along the track.
+            let mut nearest: [Option<(f64, Lane)>; 2] = [None, None];
+            for (ds, free) in pulls.gaps(projection.s_m) {
+                match nearest {
+                    [Some(a), _] if ds.abs() >= a.0.abs() => {
+                        if nearest[1].is_none_or(|b| ds.abs() < b.0.abs()) {
+                            nearest[1] = Some((ds, free));
+                        }
+                    }
+                    _ => nearest = [Some((ds, free)), nearest[0]],
+                }
+            }
+            let [Some(a), second] = nearest else {
+                return *p;
+            };
+            if weight(a.0) <= 0.0 && second.is_none_or(|b| weight(b.0) <= 0.0) {
+                return *p;
+            }
+            // The centre and the lanes at the point's place (the lane lines' rows are the
+            // centre line's).
+            let j = projection.segment.min(arc.len().saturating_sub(2));
+            let span = arc.get(j + 1).map_or(0.0, |end| end - arc[j]);
+            let t = if span > 0.0 {
+                ((projection.s_m - arc[j]) / span).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let on = |points: &[DVec2]| match (points.get(j), points.get(j + 1)) {
+                (Some(a), Some(b)) => *a + (*b - *a) * t,
+                (Some(a), None) => *a,
+                _ => *p,
+            };
+            let c = on(centre.points_m());
+            let inner = on(lanes.line(Lane::Inner).points_m()) - c;
+            let outer = on(lanes.line(Lane::Outer).points_m()) - c;
+            let Some(n) = inner.try_normalize() else {
+                return *p;
+            };
+            let d = (*p - c).dot(n);
+            let under = |(ds, free): (f64, Lane)| {
+                let r = match free {
+                    Lane::Inner => d.max(inner.length() * AVOID_LANE_SHARE),
+                    Lane::Outer => d.min(-outer.length() * AVOID_LANE_SHARE),
+                };
+                d + weight(ds) * (r - d)
+            };
+            let moved = match second {
+                None => under(a),
+                Some(b) => {
+                    let share = smooth_step((a.0.abs() - b.0.abs()) / YIELD_HANDOVER_M + 0.5);
+                    under(a) * (1.0 - share) + under(b) * share
+                }
+            };
+            *p + n * (moved - d)
+        })
+        .collect();
+    Polyline::new(points)
+}
+
+/// How much longer than the centre line's each of the yielding line's ramps is (m).
+const YIELD_RAMP_M: f64 = 1.2;
+
+/// Over how much difference between its distances to two boxes a point of the yielding line
+/// passes from the nearer box's lane to the other's (m).
+const YIELD_HANDOVER_M: f64 = 1.0;
+
+/// 3t² − 2t³ of t clamped to [0, 1].
+fn smooth_step(t: f64) -> f64 {
+    let t = t.clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// Each box's place along the centre line and the free lane beside it: where the paths round
+/// the boxes pull, and to which side.
+struct Pulls {
+    boxes: Vec<(f64, Lane)>,
+    length_m: f64,
+}
+
+impl Pulls {
+    fn new(track: &Track, scene: &Scene, lanes: &Lanes) -> Self {
+        let boxes = scene
+            .objects()
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                (
+                    scene.distance_along_m(i),
+                    lanes.nearest(o.pose.position_m).other(),
+                )
+            })
+            .collect();
+        Self {
+            boxes,
+            length_m: track.centre_line().length_m(),
+        }
+    }
+
+    /// How much the nearest box along the track (wrapping) pulls at `s_m` along the centre
+    /// line (0–1), and to which lane; `None` where none does.
+    fn at(&self, s_m: f64) -> Option<(f64, Lane)> {
+        self.gaps(s_m)
+            .map(|(ds, free)| (avoid_weight(ds), ds.abs(), free))
+            .filter(|(w, _, _)| *w > 0.0)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(w, _, free)| (w, free))
+    }
+
+    /// The signed gap from `s_m` to each box along the track (wrapping: within half a lap),
+    /// with its free lane.
+    fn gaps(&self, s_m: f64) -> impl Iterator<Item = (f64, Lane)> + '_ {
+        let length = self.length_m;
+        self.boxes.iter().map(move |(s_box, free)| {
+            (
+                math::rem_euclid(s_m - s_box + length / 2.0, length) - length / 2.0,
+                *free,
+            )
+        })
+    }
+}
+
+/// How much a box `ds_m` ahead of a point (negative: behind it) pulls it into the free lane:
+/// 0 before [`AVOID_LEAVE_BEFORE_M`], a smooth ramp to 1 at [`AVOID_REACHED_BEFORE_M`], 1 to
+/// [`AVOID_STAY_AFTER_M`] past the box, and a ramp back to 0 at [`AVOID_BACK_AFTER_M`].
+fn avoid_weight(ds_m: f64) -> f64 {
+    ramp_weight(ds_m, AVOID_LEAVE_BEFORE_M, AVOID_BACK_AFTER_M)
+}
+
+/// [`avoid_weight`] with the ramps leaving `leave_before_m` before the box and back at
+/// `back_after_m` past it.
+fn ramp_weight(ds_m: f64, leave_before_m: f64, back_after_m: f64) -> f64 {
+    if ds_m < -AVOID_REACHED_BEFORE_M {
+        smooth_step((ds_m + leave_before_m) / (leave_before_m - AVOID_REACHED_BEFORE_M))
+    } else if ds_m <= AVOID_STAY_AFTER_M {
+        1.0
+    } else {
+        smooth_step((back_after_m - ds_m) / (back_after_m - AVOID_STAY_AFTER_M))
+    }
 }
 
 /// The least of the per-point speeds `speed_mps` of a closed line (one per point, the

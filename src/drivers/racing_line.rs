@@ -4,6 +4,7 @@
 use crate::deepracer::MAX_STEERING_DEG;
 use crate::deepracer::action_fit::{self, Coverage, FitError};
 use crate::deepracer::action_space::{Action, ActionSpace};
+use crate::drivers::pure_pursuit::profile_commands;
 use crate::drivers::{PurePursuit, SpeedPlan};
 use crate::geom::polyline::Polyline;
 use crate::raceline::{self, CarLimits, LineSettings, RacelineError, RacingLine};
@@ -37,20 +38,18 @@ pub fn line_of(sim: &Simulator<'_>) -> Result<RacingLine, RacelineError> {
 }
 
 /// Pure pursuit `lookahead_m` ahead on `line`, commanding its profile at `grip_share` of the
-/// grip ([`RacingLine::profile_at_grip`]).
+/// grip ([`RacingLine::profile_at_grip`]). It yields to boxes
+/// ([`PurePursuit::avoid_objects`]).
 pub fn racing_line_driver(
     line: &RacingLine,
     limits: &CarLimits,
     lookahead_m: f64,
     grip_share: f64,
 ) -> PurePursuit {
-    let mut speed_mps: Vec<f64> = line
-        .profile_at_grip(limits, grip_share)
-        .speed_mps
-        .iter()
-        .map(|v| limits.command_for_speed_mps(*v))
-        .collect();
-    speed_mps.extend(speed_mps.first().copied());
+    let at_grip = limits.at_grip_share(grip_share);
+    let closed = line.closed_points_m();
+    // A line has at least three points (the planner's corridor has many more).
+    let speed_mps = profile_commands(&closed, &at_grip).unwrap_or_default();
     let mut driver = PurePursuit::new(
         lookahead_m,
         SpeedPlan::Profile {
@@ -58,8 +57,10 @@ pub fn racing_line_driver(
             preview_secs: PROFILE_PREVIEW_SECS,
         },
     )
-    .with_line(Polyline::new(line.closed_points_m()));
+    .with_line(Polyline::new(closed));
     driver.steering_lead = STEERING_LEAD;
+    // Round boxes it yields, at a profile of its own under the same limits.
+    driver.profile_limits = Some(at_grip);
     driver
 }
 

@@ -441,6 +441,118 @@ fn pure_pursuit_that_plans_round_the_boxes_laps_without_a_crash() {
     }
 }
 
+/// The racing-line driver yields to the boxes: with DeepRacer-on-AWS's default three boxes on
+/// re:Invent 2018 (both ways), and with six evenly spaced ones,
+/// it laps without a crash (slower than on the empty track: the lap times are printed, and
+/// docs/measurements.md has them);
+/// blind (its planning off) it runs into a box on its line in at least one of them, so the
+/// boxes stand in its way.
+#[test]
+fn the_racing_line_driver_yields_to_the_boxes_and_laps_without_a_crash() {
+    use reward_studio::deepracer::objects::{ObstacleLayout, Obstacles};
+    use reward_studio::drivers::racing_line::{self, DEFAULT_LOOKAHEAD_M};
+    use reward_studio::raceline::DEFAULT_GRIP_SHARE;
+    use reward_studio::reward::host::Recorder;
+    use reward_studio::sim::{Simulator, Status};
+    let even = Obstacles {
+        count: 6,
+        layout: ObstacleLayout::Even,
+        ..Obstacles::default()
+    };
+    let base = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let mut blind_crashes = 0;
+    for (name, track, reverse, obstacles) in [
+        (
+            "re:Invent 2018, three boxes",
+            base.clone(),
+            false,
+            Obstacles::default(),
+        ),
+        (
+            "re:Invent 2018 reversed, three boxes",
+            base.reversed(),
+            true,
+            Obstacles::default(),
+        ),
+        (
+            "re:Invent 2018, six evenly spaced",
+            base.clone(),
+            false,
+            even,
+        ),
+    ] {
+        let mut sim = Simulator::new(&track);
+        sim.is_reversed = reverse;
+        sim.action_space =
+            reward_studio::deepracer::action_space::ActionSpace::continuous(0.5, 4.0, 30.0);
+        let line = racing_line::line_of(&sim).unwrap();
+        let limits = racing_line::limits_of(&sim);
+        let driver = || {
+            racing_line::racing_line_driver(&line, &limits, DEFAULT_LOOKAHEAD_M, DEFAULT_GRIP_SHARE)
+        };
+        let empty = sim.run_episode(&mut driver(), &mut Recorder::default(), 0.0);
+        assert_eq!(empty.status, Status::LapComplete, "{name}, empty");
+        let mut blind_driver = driver();
+        blind_driver.avoid_objects = false;
+        sim.obstacles = Some(obstacles);
+        let yielding = sim.run_episode(&mut driver(), &mut Recorder::default(), 0.0);
+        assert_eq!(
+            yielding.status,
+            Status::LapComplete,
+            "{name}: {:.1} %",
+            yielding.completion_pct()
+        );
+        assert!(
+            yielding.steps.iter().all(|s| !s.params.is_crashed),
+            "{name}"
+        );
+        let [with_secs, without_secs] = [&yielding, &empty].map(|e| e.lap_time_secs().unwrap());
+        println!("{name}: {with_secs:.2} s round the boxes, {without_secs:.2} s without");
+        assert!(
+            with_secs > without_secs,
+            "{name}: {with_secs} s, {without_secs} s"
+        );
+        let blind = sim.run_episode(&mut blind_driver, &mut Recorder::default(), 0.0);
+        blind_crashes += usize::from(blind.status == Status::Crashed);
+    }
+    assert!(blind_crashes > 0, "the boxes never stood on the line");
+}
+
+/// The greedy driver sees the boxes: a crash ends its look-ahead, so an action that runs into
+/// a box forgoes the rewards after it. Paid by the paper's reward (which pays nothing for the
+/// boxes themselves), with DeepRacer-on-AWS's default boxes on re:Invent 2018: ten steps ahead
+/// it steers round the first box (15 % of the lap) and drives on without a crash; five steps
+/// ahead (0.3 m at 1 m/s) it sees the box too late to get round it.
+#[test]
+fn the_greedy_driver_steers_round_a_box_it_sees_in_time() {
+    use reward_studio::deepracer::objects::Obstacles;
+    use reward_studio::drivers::Greedy;
+    use reward_studio::reward::{RewardEngine, presets};
+    use reward_studio::sim::{Simulator, Status};
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let mut sim = Simulator::new(&track);
+    sim.obstacles = Some(Obstacles::default());
+    let run = |horizon_steps: u32| {
+        let mut greedy = Greedy {
+            horizon_steps,
+            ..Greedy::default()
+        };
+        let mut engine = RewardEngine::new(presets::preset("paper").unwrap());
+        sim.run_episode(&mut greedy, &mut engine, 0.0)
+    };
+    let far = run(10);
+    assert_ne!(far.status, Status::Crashed);
+    assert!(far.steps.iter().all(|s| !s.params.is_crashed));
+    assert!(far.completion_pct() > 20.0, "{:.1} %", far.completion_pct());
+    let near = run(5);
+    assert_eq!(near.status, Status::Crashed);
+    assert!(
+        near.completion_pct() < 15.0,
+        "{:.1} %",
+        near.completion_pct()
+    );
+}
+
 /// A log of an object-avoidance episode with fixed boxes replays with those boxes on the track:
 /// every row's object keys are the ones the simulator gave that step, and `is_crashed` is true
 /// on the row the log says crashed. Layouts the logs cannot place are said so.
