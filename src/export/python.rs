@@ -37,14 +37,28 @@ fn py_bool(b: bool) -> &'static str {
 
 /// The template: a runnable `reward_function.py` (the `paper` preset's values) in which the
 /// exporter fills the slots — `# {header}`, the `{name}` words of the comments and the value
-/// of every design constant (`NAME = value` at the top level). The test command lints it with
-/// flake8 as a file.
+/// of every design constant (`NAME = value` at the top level) — and keeps the lines between
+/// `# {if name}` and `# {end name}` only where the design needs them ([`sections`]). The test
+/// command lints it with flake8 as a file.
 pub const TEMPLATE: &str = include_str!("reward_function.py");
 
 /// The file. `header` lines become comments (already sanitised by the caller); `line` becomes
 /// `RACING_LINE` and `LINE_LAP_S` (none: an empty line, and the line terms are 0).
 pub fn source(design: &Design, line: Option<&LineTable>, header: &[String]) -> String {
-    fill(TEMPLATE, header, &words(design), &constants(design, line))
+    fill(
+        TEMPLATE,
+        header,
+        &words(design),
+        &constants(design, line),
+        &sections(design),
+    )
+}
+
+/// The template's optional sections and whether `d` keeps each. The AWS sample's avoid term
+/// reads `objects_distance` as a gap, as the sample does: written into every file, it would
+/// make the object-key checker flag files that never use it.
+fn sections(d: &Design) -> Vec<(&'static str, bool)> {
+    vec![("sample_avoid", d.enabled(Term::SampleAvoid))]
 }
 
 /// `RACING_LINE`'s value: a tuple of `(x, y, speed)` tuples, one per line.
@@ -233,6 +247,12 @@ fn constants(d: &Design, line: Option<&LineTable>) -> Vec<(&'static str, String)
         ("OBJECT_AHEAD_M", py_float(d.object_clearance.ahead_m)),
         ("OBJECT_BEHIND_M", py_float(d.object_clearance.behind_m)),
         ("OBJECT_CLEAR_M", py_float(d.object_clearance.clear_m)),
+        (
+            "SAMPLE_AVOID_ON",
+            py_bool(d.enabled(Term::SampleAvoid)).into(),
+        ),
+        ("SAMPLE_AVOID_WEIGHT", py_float(d.sample_avoid.weight)),
+        ("BASE_REWARD", py_float(d.base_reward)),
         ("ZIGZAG_ON", py_bool(d.zigzag.enabled).into()),
         ("ZIGZAG_THRESHOLD_DEG", py_float(d.zigzag.threshold_deg)),
         ("ZIGZAG_FACTOR", py_float(d.zigzag.factor)),
@@ -260,16 +280,42 @@ fn constant_line(line: &str) -> Option<(&str, &str)> {
 }
 
 /// `template` with its slots filled: the `# {header}` line by the header, `{word}` in comment
-/// lines by `words`, and the value of each constant line named in `constants`.
+/// lines by `words`, and the value of each constant line named in `constants`; the lines of a
+/// section `sections` turns off are left out, and the section markers always.
 fn fill(
     template: &str,
     header: &[String],
     words: &[(&str, String)],
     constants: &[(&str, String)],
+    sections: &[(&str, bool)],
 ) -> String {
     let mut out = String::with_capacity(template.len() + 1024);
+    let mut skipping: Option<&str> = None;
     for line in template.split_inclusive('\n') {
         let (line, newline) = line.strip_suffix('\n').map_or((line, ""), |l| (l, "\n"));
+        let marker = line.trim_start();
+        if let Some(name) = marker
+            .strip_prefix("# {if ")
+            .and_then(|rest| rest.strip_suffix('}'))
+        {
+            let on = sections.iter().any(|(n, keep)| *n == name && *keep);
+            if !on {
+                skipping = Some(name);
+            }
+            continue;
+        }
+        if let Some(name) = marker
+            .strip_prefix("# {end ")
+            .and_then(|rest| rest.strip_suffix('}'))
+        {
+            if skipping == Some(name) {
+                skipping = None;
+            }
+            continue;
+        }
+        if skipping.is_some() {
+            continue;
+        }
         if line == "# {header}" {
             for text in header {
                 out.push('#');

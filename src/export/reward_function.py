@@ -1,12 +1,12 @@
 # {header}
 #
 # Terms on: {terms}. Rules on: {rules}.
-# R = the sum of the enabled terms (weight x value), then the zig-zag rule,
-# then the off-track rule; NaN or infinity becomes 0 and R is clamped to
-# [-{limit}, {limit}]. State between calls (one worker process) is kept in
-# _STATE. A new episode starts on the first call, when steps <= 2, when steps
-# did not grow, or when progress jumped by more than {jump} points; nothing
-# is then measured against the previous call.
+# R = BASE_REWARD + the sum of the enabled terms (weight x value), then the
+# zig-zag rule, then the off-track rule; NaN or infinity becomes 0 and R is
+# clamped to [-{limit}, {limit}]. State between calls (one worker process) is
+# kept in _STATE. A new episode starts on the first call, when steps <= 2,
+# when steps did not grow, or when progress jumped by more than {jump} points;
+# nothing is then measured against the previous call.
 import math
 
 # Curvature: Menger curvature of the circle through waypoints next - w,
@@ -110,6 +110,17 @@ OBJECT_CLEARANCE_WEIGHT = 1.0
 OBJECT_AHEAD_M = 1.5
 OBJECT_BEHIND_M = 0.5
 OBJECT_CLEAR_M = 0.4
+
+# Avoid (AWS sample), as the sample writes it: 1, or 0.5 / 0.2 / 0.001 while
+# the next object (closest_objects[1]) is on the car's side of the centre line
+# and objects_distance[next] is below 0.8 / 0.5 / 0.3. objects_distance is the
+# object's place along the track, not a gap: only a box within 0.8 m past the
+# start line lowers it. 1 where the sample would raise (no objects).
+SAMPLE_AVOID_ON = False
+SAMPLE_AVOID_WEIGHT = 4.0
+
+# Every call starts from BASE_REWARD before the terms are added.
+BASE_REWARD = 0.0
 
 ZIGZAG_ON = False
 ZIGZAG_THRESHOLD_DEG = 15.0
@@ -464,6 +475,30 @@ def _object_measures(params):
     return near, risk
 
 
+# {if sample_avoid}
+def _sample_avoid_term(params):
+    try:
+        nxt = int(params.get("closest_objects", [0, 0])[1])
+        along = params.get("objects_distance", [])
+        lefts = params.get("objects_left_of_center", [])
+        if nxt < 0 or nxt >= len(along) or nxt >= len(lefts):
+            return 1.0
+        distance = float(along[nxt])
+        same = bool(lefts[nxt]) == bool(params.get("is_left_of_center", False))
+    except (TypeError, ValueError, IndexError, KeyError):
+        return 1.0
+    if not same:
+        return 1.0
+    if 0.5 <= distance < 0.8:
+        return 0.5
+    if 0.3 <= distance < 0.5:
+        return 0.2
+    if distance < 0.3:
+        return 0.001
+    return 1.0
+
+
+# {end sample_avoid}
 def _factor(share, i):
     if SEGMENT_MODE == "off":
         return 1.0
@@ -548,7 +583,7 @@ def _reward(params):
     )
     r_line = _line_terms(x, y, speed, heading, steps, progress)
 
-    total = 0.0
+    total = _finite(BASE_REWARD)
     total = _add(total, PROGRESS_ON, PROGRESS_WEIGHT * _factor(share, 0), r_progress)
     total = _add(total, VELOCITY_ON, VELOCITY_WEIGHT * _factor(share, 2), r_velocity)
     total = _add(total, STEERING_ON, STEERING_WEIGHT * _factor(share, 1), r_steering)
@@ -561,6 +596,11 @@ def _reward(params):
     total = _add(total, LINE_HEADING_ON, LINE_HEADING_WEIGHT, r_line[2])
     total = _add(total, PACE_ON, PACE_WEIGHT, r_line[3])
     total = _add(total, OBJECT_CLEARANCE_ON, OBJECT_CLEARANCE_WEIGHT, -risk)
+    # {if sample_avoid}
+    total = _add(
+        total, SAMPLE_AVOID_ON, SAMPLE_AVOID_WEIGHT, _sample_avoid_term(params)
+    )
+    # {end sample_avoid}
     total = _finite(total)
     if ZIGZAG_ON and abs(steering) > ZIGZAG_THRESHOLD_DEG:
         total -= (1.0 - ZIGZAG_FACTOR) * abs(total)

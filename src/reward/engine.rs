@@ -645,8 +645,13 @@ pub fn evaluate(
         design.object_clearance.weight,
         -object_measures.risk,
     );
+    set(
+        Term::SampleAvoid,
+        design.sample_avoid.weight,
+        samples::aws_avoid(params),
+    );
 
-    let mut weighted_sum = 0.0;
+    let mut weighted_sum = finite_or_zero(design.base_reward);
     for term in &terms {
         weighted_sum += term.contribution;
     }

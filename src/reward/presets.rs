@@ -5,7 +5,8 @@
 //! use reward_studio::reward::presets;
 //! let names: Vec<_> = presets::PRESETS.iter().map(|p| p.name).collect();
 //! assert_eq!(names, [
-//!     "paper", "paper-unweighted", "paper-objects", "centerline", "borders", "zigzag", "raceline",
+//!     "paper", "paper-unweighted", "paper-objects", "centerline", "borders", "zigzag",
+//!     "aws-object-avoidance", "raceline",
 //! ]);
 //! assert!(presets::preset("paper").unwrap().steering.enabled);
 //! assert!(presets::preset("nope").is_none());
@@ -64,6 +65,14 @@ pub static PRESETS: &[Preset] = &[
         name: "zigzag",
         summary: "AWS sample 3: the centre-line reward, ×0.8 when |steering| > 15°",
         build: zigzag,
+    },
+    Preset {
+        name: "aws-object-avoidance",
+        summary: "AWS's object-avoidance sample, DeepRacer-on-AWS's default with boxes: 0.001 + \
+                  borders + 4·avoid, the avoid term as written. It reads objects_distance (the \
+                  box's place along the track) as a gap, so it never fires on a box more than \
+                  0.8 m past the start line: 5.001 wherever all wheels are on, 5 cm in",
+        build: aws_object_avoidance,
     },
     Preset {
         name: "raceline",
@@ -127,6 +136,23 @@ fn borders() -> Design {
 fn zigzag() -> Design {
     let mut d = centerline();
     d.zigzag.enabled = true;
+    d
+}
+
+fn aws_object_avoidance() -> Design {
+    let mut d = Design {
+        notes: "R = 0.001 + 1·lane + 4·avoid (AWS sample, OBJECTS.md §10): lane = 1 with all \
+                wheels on and 5 cm from the borders, else 0.001; avoid = 0.5 / 0.2 / 0.001 \
+                while the next object is in the car's lane and objects_distance[next] < 0.8 / \
+                0.5 / 0.3, else 1. objects_distance is the object's place along the track, not \
+                its distance from the car, so the avoid term does not see the boxes: the object \
+                clearance term measures the gap as the simulator defines it"
+            .to_owned(),
+        base_reward: 1e-3,
+        ..Design::default()
+    };
+    d.borders.enabled = true;
+    d.sample_avoid.enabled = true;
     d
 }
 

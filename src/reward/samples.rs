@@ -58,6 +58,48 @@ pub fn borders(params: &Params, margin_m: f64) -> f64 {
     }
 }
 
+/// The avoid term of [`AWS_OBJECT_AVOIDANCE_PY`], as written: 1.0, or 0.5 / 0.2 / 1e-3 when
+/// the object `closest_objects[1]` names is on the car's side of the centre line
+/// (`objects_left_of_center[next] == is_left_of_center`) and `objects_distance[next]` is in
+/// [0.5, 0.8) / [0.3, 0.5) / below 0.3. `objects_distance` is the object's place along the
+/// centre line from waypoint 0 (OBJECTS.md §6.3), so only a box within 0.8 m past the start
+/// line ever lowers it. Where the sample would raise (no objects: the time trial's empty
+/// lists, or an index outside them) it is 1.0.
+///
+/// ```
+/// # use reward_studio::{deepracer::params::{BasePose, ParamsBuilder}, reward::samples::aws_avoid, track::catalog};
+/// # let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+/// # let mut builder = ParamsBuilder::new(&track, 0.0);
+/// let mut params = builder.params(&BasePose::spawn(&track, 0.0), 1.0, 0.0, 2.0, None);
+/// assert_eq!(aws_avoid(&params), 1.0); // a time trial: no objects
+/// params.closest_objects = [0, 1];
+/// params.objects_distance = vec![0.2, 5.0];
+/// params.objects_left_of_center = vec![true, params.is_left_of_center];
+/// assert_eq!(aws_avoid(&params), 1.0); // the next box is 5 m along the track: never near
+/// params.objects_distance[1] = 0.6;
+/// assert_eq!(aws_avoid(&params), 0.5); // only a box 0.6 m past the start line counts
+/// ```
+pub fn aws_avoid(params: &Params) -> f64 {
+    let next = params.closest_objects[1];
+    let (Some(distance), Some(left)) = (
+        params.objects_distance.get(next),
+        params.objects_left_of_center.get(next),
+    ) else {
+        return 1.0;
+    };
+    if *left != params.is_left_of_center {
+        1.0
+    } else if (0.5..0.8).contains(distance) {
+        0.5
+    } else if (0.3..0.5).contains(distance) {
+        0.2
+    } else if *distance < 0.3 {
+        1e-3
+    } else {
+        1.0
+    }
+}
+
 /// Sample 3, "prevent zig-zag": the centre-line sample, ×0.8 when |steering_angle| > 15°.
 pub fn zig_zag(params: &Params) -> f64 {
     let reward = centre_line(params);

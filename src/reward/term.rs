@@ -19,11 +19,12 @@ pub enum Term {
     LineHeading,
     Pace,
     ObjectClearance,
+    SampleAvoid,
 }
 
 impl Term {
     /// How many there are.
-    pub const COUNT: usize = 12;
+    pub const COUNT: usize = 13;
 
     pub const ALL: [Term; Term::COUNT] = [
         Term::Progress,
@@ -38,6 +39,7 @@ impl Term {
         Term::LineHeading,
         Term::Pace,
         Term::ObjectClearance,
+        Term::SampleAvoid,
     ];
 
     /// The key in the design and in traces.
@@ -55,6 +57,7 @@ impl Term {
             Term::LineHeading => "line_heading",
             Term::Pace => "pace",
             Term::ObjectClearance => "object_clearance",
+            Term::SampleAvoid => "sample_avoid",
         }
     }
 
@@ -73,6 +76,7 @@ impl Term {
             Term::LineHeading => "Line heading",
             Term::Pace => "Lap pace",
             Term::ObjectClearance => "Object clearance",
+            Term::SampleAvoid => "Avoid (AWS sample)",
         }
     }
 
@@ -101,6 +105,12 @@ impl Term {
             Term::ObjectClearance => {
                 "−max over the objects bracketing the car of near(g)·max(0, 1 − l/c): g the gap \
                  along the centre line, l the lateral distance between car and object"
+            }
+            Term::SampleAvoid => {
+                "the AWS object-avoidance sample's avoid term as written: 1, or 0.5 / 0.2 / \
+                 0.001 while the next object is in the car's lane and objects_distance[next] < \
+                 0.8 / 0.5 / 0.3 — objects_distance is the object's place along the track, not a \
+                 gap, so it never fires on a box more than 0.8 m past the start line"
             }
         }
     }

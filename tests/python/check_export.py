@@ -29,7 +29,7 @@ import numpy
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 LOGS = ROOT.parent / "shared" / "logs"
 PRESETS = ["paper", "paper-unweighted", "paper-objects", "centerline", "borders", "zigzag",
-           "raceline"]
+           "aws-object-avoidance", "raceline"]
 SCORED_LOGS = [
     ("reinvent_base", "console-evaluation-simtrace-0-iteration.csv"),
     ("reinvent_base", "drfc-training-simtrace-2-iteration.csv"),
@@ -39,6 +39,11 @@ SCORED_LOGS = [
     ("reInvent2019_wide_cw", "drona-simulation-log-SIM_TRACE_LOG-first300.log"),
 ]
 TOLERANCE = 1e-9
+# The AWS sample object-avoidance reward, as DeepRacer-on-AWS offers it: the preset that
+# rebuilds it term for term must pay what it pays wherever there are objects (on an empty
+# track the sample raises an IndexError, and the preset pays its avoid term's 1).
+AWS_SAMPLE = ROOT / "src" / "reward" / "aws_object_avoidance.py"
+AWS_SAMPLE_PRESET = "aws-object-avoidance"
 
 
 def run(binary, *args):
@@ -190,6 +195,7 @@ def parity(binary, label, design_args, workdir, lines, full, stats):
     for trace_label, track_args, rows in traces(binary, design_args, workdir, lines, full):
         py = export(binary, label, design, track_args, workdir, exports, failures)
         module = fresh_module(py)
+        sample = fresh_module(AWS_SAMPLE) if label == AWS_SAMPLE_PRESET else None
         for k, row in enumerate(rows):
             if row["breakdown"] is None:
                 continue  # PREPARE/pause rows: the simulator does not call the reward
@@ -203,6 +209,13 @@ def parity(binary, label, design_args, workdir, lines, full, stats):
                 failures.append(
                     f"{label}, {trace_label}, row {k}: CPython {got!r}, engine {want!r}")
                 break
+            if sample is not None and params.get("objects_distance"):
+                theirs = sample.reward_function(params)
+                stats["sample_calls"] += 1
+                if abs(theirs - want) > TOLERANCE * max(1.0, abs(want)):
+                    failures.append(f"{label}, {trace_label}, row {k}: the AWS sample "
+                                    f"{theirs!r}, engine {want!r}")
+                    break
     return list(exports.values()), failures
 
 
@@ -288,7 +301,7 @@ def check_design(job):
     """One design's parity and adversarial checks, in its own folder (a worker process runs
     several designs in turn): the statistics and the failures."""
     binary, label, args, full, lines = job
-    stats = {"calls": 0, "max_diff": 0.0}
+    stats = {"calls": 0, "max_diff": 0.0, "sample_calls": 0}
     with tempfile.TemporaryDirectory() as tmp:
         files, failures = parity(binary, label, args, pathlib.Path(tmp), lines, full, stats)
         failures += adversarial(files[0], label)
@@ -307,7 +320,7 @@ def main():
     (ROOT / "target").mkdir(exist_ok=True)
     (ROOT / "target" / "check_export_tracks.json").write_text(json.dumps(sets))
     failures = []
-    stats = {"calls": 0, "max_diff": 0.0}
+    stats = {"calls": 0, "max_diff": 0.0, "sample_calls": 0}
     designs = [(name, ["--preset", name], True) for name in PRESETS]
     with tempfile.TemporaryDirectory() as tmp:
         workdir = pathlib.Path(tmp)
@@ -324,11 +337,15 @@ def main():
             for design_stats, problems in pool.imap(check_design, jobs):
                 stats["calls"] += design_stats["calls"]
                 stats["max_diff"] = max(stats["max_diff"], design_stats["max_diff"])
+                stats["sample_calls"] += design_stats["sample_calls"]
                 failures += problems
+    if stats["sample_calls"] == 0:
+        failures.append(f"{AWS_SAMPLE_PRESET}: no step with objects to compare with the sample")
     for f in failures[:20]:
         print("FAIL", f)
     print(f"check_export: {len(designs)} designs, {stats['calls']} reward calls compared "
-          f"(largest difference {stats['max_diff']:.3g}), {len(designs) * 2006} adversarial "
+          f"(largest difference {stats['max_diff']:.3g}; the AWS sample against its preset on "
+          f"{stats['sample_calls']} steps with objects), {len(designs) * 2006} adversarial "
           f"calls, {len(failures)} failure(s)")
     sys.exit(1 if failures else 0)
 

@@ -187,6 +187,15 @@ fn time_trial_rewards_raise_nothing() {
             continue; // the racing-line preset needs a track's line
         };
         let found = findings(preset.name, &text);
+        if preset.name == "aws-object-avoidance" {
+            // The sample's avoid term, kept as the sample writes it: flagged as the sample
+            // is (the other presets' files leave its function out).
+            assert!(
+                rules(&found).contains("objects_distance is not a distance"),
+                "{found:#?}"
+            );
+            continue;
+        }
         assert!(found.is_empty(), "{}: {found:#?}", preset.name);
     }
 }

@@ -729,3 +729,41 @@ fn the_steering_penalty_relaxes_near_an_object_when_asked() {
     d.steering.relax_near_objects = true;
     assert_close(penalty(&d), -0.1 * (2.0 / 3.0));
 }
+
+#[test]
+fn the_aws_object_avoidance_preset_pays_as_the_sample_writes_it() {
+    let call = |p: Params| {
+        RewardEngine::new(presets::preset("aws-object-avoidance").unwrap())
+            .reward(&p)
+            .total
+    };
+    // 0.001 + lane 1 (all wheels on, 0.4 − 0.25 ≥ 0.05 m from the border) + 4·avoid.
+    // The car 0.25 m left, 1 m before box 0 (2 m along the track, left): in its lane and
+    // 1 m away, but the sample reads objects_distance[0] = 2 m as the gap: avoid 1, 5.001.
+    let b = call(with_objects(params(Car::default()), 1.0, [1, 0], 0.25));
+    assert_close(b, 5.001);
+    // Alongside box 0, a crash a step away: still 5.001.
+    assert_close(
+        call(with_objects(params(Car::default()), 1.95, [1, 0], 0.25)),
+        5.001,
+    );
+    // Box 0 moved to 0.6 m along the track: the sample's 0.5 ≤ d < 0.8 band (wherever the car
+    // is along the track, in box 0's lane): 0.001 + 1 + 4·0.5. On the other side, 5.001.
+    let moved = |car_m: f64| {
+        let mut p = with_objects(params(Car::default()), 12.0, [1, 0], car_m);
+        p.objects_distance[0] = 0.6;
+        p
+    };
+    assert_close(call(moved(0.25)), 3.001);
+    assert_close(call(moved(-0.25)), 5.001);
+    let mut p = moved(0.25);
+    p.objects_distance[0] = 0.35;
+    assert_close(call(p.clone()), 1.801);
+    p.objects_distance[0] = 0.1;
+    assert_close(call(p.clone()), 1.005);
+    // A wheel off: lane 0.001.
+    p.all_wheels_on_track = false;
+    assert_close(call(p), 0.006);
+    // A time trial's empty lists: the sample raises an IndexError; the preset pays avoid 1.
+    assert_close(call(params(Car::default())), 5.001);
+}

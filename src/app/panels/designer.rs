@@ -275,6 +275,7 @@ fn term_component(
 
 fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
     knob(ui, d, &knobs::CURVATURE_WINDOW);
+    knob(ui, d, &knobs::BASE_REWARD);
     term_component(ui, d, Term::Progress, progress_controls);
     term_component(ui, d, Term::Velocity, velocity_controls);
     term_component(ui, d, Term::Steering, steering_controls);
@@ -305,6 +306,19 @@ fn design_controls(ui: &mut egui::Ui, d: &mut Design) {
         knob(ui, d, &knobs::OBJECT_CLEARANCE_AHEAD_M);
         knob(ui, d, &knobs::OBJECT_CLEARANCE_BEHIND_M);
         knob(ui, d, &knobs::OBJECT_CLEARANCE_CLEAR_M);
+    });
+    term_component(ui, d, Term::SampleAvoid, |ui, d| {
+        ui.label(
+            egui::RichText::new(
+                "The AWS object-avoidance sample's term, kept as it is written so that its \
+                 reward can be previewed as DeepRacer pays it: it takes objects_distance for the \
+                 gap to the next object, but that is the object's place along the track, so \
+                 it only fires near the start line. Object clearance measures the gap.",
+            )
+            .small()
+            .weak(),
+        );
+        knob(ui, d, &knobs::SAMPLE_AVOID_WEIGHT);
     });
     component(
         ui,

@@ -609,6 +609,27 @@ pub const OBJECT_CLEARANCE_CLEAR_M: Knob = knob!(
     object_clearance.clear_m
 );
 
+pub const SAMPLE_AVOID_WEIGHT: Knob = log_knob!(
+    "sample_avoid.weight",
+    "Avoid weight (AWS sample)",
+    "",
+    0.0,
+    100.0,
+    "weight × (1, or 0.5 / 0.2 / 0.001 with the next object in the car's lane and \
+     objects_distance[next] < 0.8 / 0.5 / 0.3 m — a place along the track, not a gap)",
+    sample_avoid.weight
+);
+
+pub const BASE_REWARD: Knob = knob!(
+    "base_reward",
+    "Base reward",
+    "",
+    -10.0,
+    10.0,
+    "R = base + Σ weight·term: every call starts from it (the AWS samples start from 0.001)",
+    base_reward
+);
+
 pub const ZIGZAG_THRESHOLD_DEG: Knob = knob!(
     "zigzag.threshold_deg",
     "Zig-zag threshold",
@@ -692,6 +713,8 @@ pub static KNOBS: &[Knob] = &[
     OBJECT_CLEARANCE_AHEAD_M,
     OBJECT_CLEARANCE_BEHIND_M,
     OBJECT_CLEARANCE_CLEAR_M,
+    SAMPLE_AVOID_WEIGHT,
+    BASE_REWARD,
     ZIGZAG_THRESHOLD_DEG,
     ZIGZAG_FACTOR,
     OFFTRACK_REWARD,

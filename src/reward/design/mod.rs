@@ -53,6 +53,9 @@ pub struct Design {
     /// Shown in the app and written into the exported file's header (escaped).
     pub name: String,
     pub notes: String,
+    /// What every call starts from, before the terms are added (the AWS object-avoidance
+    /// sample's 0.001).
+    pub base_reward: f64,
     pub curvature: CurvatureSettings,
     pub progress: ProgressTerm,
     pub velocity: VelocityTerm,
@@ -68,6 +71,7 @@ pub struct Design {
     pub line_heading: LineHeadingTerm,
     pub pace: PaceTerm,
     pub object_clearance: ObjectClearanceTerm,
+    pub sample_avoid: SampleAvoidTerm,
     pub zigzag: ZigZagRule,
     pub offtrack: OffTrackRule,
 }
@@ -79,6 +83,7 @@ impl Default for Design {
             version: DESIGN_VERSION,
             name: String::new(),
             notes: String::new(),
+            base_reward: 0.0,
             curvature: CurvatureSettings::default(),
             progress: ProgressTerm::default(),
             velocity: VelocityTerm::default(),
@@ -94,6 +99,7 @@ impl Default for Design {
             line_heading: LineHeadingTerm::default(),
             pace: PaceTerm::default(),
             object_clearance: ObjectClearanceTerm::default(),
+            sample_avoid: SampleAvoidTerm::default(),
             zigzag: ZigZagRule::default(),
             offtrack: OffTrackRule::default(),
         }
@@ -624,6 +630,27 @@ impl Default for ObjectClearanceTerm {
     }
 }
 
+/// The avoid term of the AWS sample object-avoidance reward (OBJECTS.md §10), as written
+/// ([`crate::reward::samples::aws_avoid`]): it reads `objects_distance[next]` as the distance
+/// to the next object, which it is not (it is the object's place along the track), so it
+/// fires only for a box within 0.8 m past the start line.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SampleAvoidTerm {
+    pub enabled: bool,
+    pub weight: f64,
+}
+
+impl Default for SampleAvoidTerm {
+    /// The sample's weight, 4.
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            weight: 4.0,
+        }
+    }
+}
+
 /// AWS sample 3: above threshold_deg of |steering_angle| the total is lowered by (1 − factor)
 /// of its magnitude, `R ← R − (1 − factor)·|R|` (×factor for a positive R).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -688,6 +715,7 @@ impl Design {
             Term::LineHeading => self.line_heading.enabled,
             Term::Pace => self.pace.enabled,
             Term::ObjectClearance => self.object_clearance.enabled,
+            Term::SampleAvoid => self.sample_avoid.enabled,
         }
     }
 
@@ -712,6 +740,7 @@ impl Design {
             Term::LineHeading => &mut self.line_heading.enabled,
             Term::Pace => &mut self.pace.enabled,
             Term::ObjectClearance => &mut self.object_clearance.enabled,
+            Term::SampleAvoid => &mut self.sample_avoid.enabled,
         }
     }
 
