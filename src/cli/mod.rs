@@ -34,6 +34,7 @@ mod figures;
 mod fix;
 mod inputs;
 mod presets;
+mod race;
 mod raceline;
 mod reward;
 mod scenario;
@@ -110,6 +111,12 @@ pub enum CliCommand {
     /// the learning curve per iteration — re-scored by `--preset`, `--design` or `--python`
     /// when given — the episodes by start position and the evaluation's lap times.
     Analyze(analyze::AnalyzeArgs),
+    /// The race the flags describe (`--race-type`, `--obstacles`, `--bots`, … as `simulate`
+    /// takes them) in the keys a training target reads: `--for drfc` prints `run.env` lines
+    /// (`DR_RACE_TYPE`, `DR_OA_*`, `DR_H2B_*`) in the units the simulator reads them in;
+    /// `--for droa` prints DeepRacer-on-AWS's `raceType` and `objectAvoidanceConfig`, or why
+    /// it cannot train the race (its limits: 1–6 boxes, 7–90 % of the lap, 13 % apart).
+    Race(race::RaceArgs),
     /// Print a preset's design JSON (a starting point for `--design FILE`), or check a design
     /// file.
     Design(DesignArg),
@@ -132,6 +139,7 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         CliCommand::Presets => presets::run(out),
         CliCommand::Draw(args) => draw::run(args, out),
         CliCommand::Raceline(args) => raceline::run(args, out),
+        CliCommand::Race(args) => race::run(args, out),
         CliCommand::ActionSpace(args) => action_space::run(args, out),
         CliCommand::Analyze(args) => analyze::run(args, out),
         CliCommand::Design(args) => presets::design(args, out),

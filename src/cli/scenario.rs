@@ -1,7 +1,7 @@
-//! The race-type flags of `simulate`, `train` and `evaluate`: the scenario the simulator
-//! drives in (OBJECTS.md gives the keys, defaults and units).
+//! The race-type flags of `simulate`, `train`, `evaluate` and `race`: the scenario the
+//! simulator drives in (OBJECTS.md gives the keys, defaults and units).
 
-use crate::deepracer::objects::{Bots, FixedObstacle, ObstacleLayout, Obstacles};
+use crate::deepracer::objects::{Bots, FixedObstacle, ObstacleLayout, Obstacles, Scenario};
 use crate::sim::Simulator;
 
 /// The race type and its settings, as flags.
@@ -59,9 +59,18 @@ pub struct ScenarioArgs {
 impl ScenarioArgs {
     /// Put the flags' boxes or bots on `sim`'s track; random layouts are drawn from `seed`.
     pub fn apply(&self, sim: &mut Simulator<'_>, seed: u64) -> Result<(), String> {
-        sim.obstacles = obstacles_of(self, seed)?;
-        sim.bots = bots_of(self, seed)?;
+        let scenario = self.scenario(seed)?;
+        sim.obstacles = scenario.obstacles;
+        sim.bots = scenario.bots;
         Ok(())
+    }
+
+    /// What the flags put on the track; random layouts are drawn from `seed`.
+    pub fn scenario(&self, seed: u64) -> Result<Scenario, String> {
+        Ok(Scenario {
+            obstacles: obstacles_of(self, seed)?,
+            bots: bots_of(self, seed)?,
+        })
     }
 }
 

@@ -1,7 +1,8 @@
 //! Exporting a design: a `reward_function.py` that DeepRacer's validator accepts and that
 //! computes what the engine computes ([`python`]), checked against the validator's static rules
 //! ([`rules`]) before anything is written; the validator's runtime inputs for any reward file
-//! ([`validator`]); and the action space as `model_metadata.json`.
+//! ([`validator`]); the race in the training targets' keys ([`race_keys`]); and the action
+//! space as `model_metadata.json`.
 //!
 //! ```
 //! use reward_studio::export::export_python;
@@ -13,6 +14,7 @@
 
 pub mod object_layout;
 pub mod python;
+pub mod race_keys;
 pub mod rules;
 pub mod share;
 pub mod validator;

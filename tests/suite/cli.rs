@@ -51,6 +51,7 @@ fn presets_lists_every_preset_and_design_prints_valid_json() {
             "centerline",
             "borders",
             "zigzag",
+            "aws-object-avoidance",
             "raceline"
         ]
     );
@@ -1161,4 +1162,46 @@ fn simulate_with_bots_writes_their_moving_poses_and_bot_mode_keys() {
         "3",
     ]);
     fails_saying(&bad, "--lane-change-secs \"3\" is not LOWER,UPPER");
+}
+
+#[test]
+fn race_prints_the_keys_a_target_reads_or_why_it_cannot() {
+    let out = reward_studio(&[
+        "race",
+        "--for",
+        "drfc",
+        "--race-type",
+        "object-avoidance",
+        "--obstacle-positions",
+        "0.15,1;0.3,-1;0.45,1",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    for line in [
+        "DR_RACE_TYPE=OBJECT_AVOIDANCE",
+        "DR_OA_NUMBER_OF_OBSTACLES=3",
+        "DR_OA_OBJECT_POSITIONS=\"0.15,1;0.3,-1;0.45,1\"",
+        "DR_OA_MIN_DISTANCE_BETWEEN_OBSTACLES=2.0",
+    ] {
+        assert!(text.lines().any(|l| l == line), "{line} not in\n{text}");
+    }
+    let out = reward_studio(&["race", "--for", "droa", "--race-type", "head-to-bot"]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("head-to-bot race needs DeepRacer for Cloud"));
+    let out = reward_studio(&[
+        "race",
+        "--for",
+        "droa",
+        "--race-type",
+        "object-avoidance",
+        "--randomize-obstacles",
+        "--obstacles",
+        "4",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(
+        json["objectAvoidanceConfig"],
+        serde_json::json!({"numberOfObjects": 4})
+    );
 }

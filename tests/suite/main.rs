@@ -21,6 +21,7 @@ mod object_keys;
 mod objects;
 mod properties;
 mod python;
+mod race_keys;
 mod raceline;
 mod reward;
 mod reward_properties;

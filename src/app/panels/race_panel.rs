@@ -5,7 +5,10 @@ use crate::app::command::Command;
 use crate::app::panels::PanelContext;
 use crate::app::state::DriverSettings;
 use crate::deepracer::objects::scenario::MAX_OBJECTS;
-use crate::deepracer::objects::{Bots, FixedObstacle, Lane, ObstacleLayout, Obstacles, RaceType};
+use crate::deepracer::objects::{
+    Bots, FixedObstacle, Lane, ObstacleLayout, Obstacles, RaceType, Scenario,
+};
+use crate::export::race_keys::{drfc_run_env, droa_race, run_env_text};
 
 /// The race section: its type, then the settings of its boxes or bots.
 pub fn show(ui: &mut egui::Ui, cx: &PanelContext<'_>, commands: &mut Vec<Command>) {
@@ -59,6 +62,63 @@ pub fn show(ui: &mut egui::Ui, cx: &PanelContext<'_>, commands: &mut Vec<Command
             }
         }
     }
+    target_keys(ui, &state.race.scenario(), commands);
+}
+
+/// The race in the keys the training targets read: DeepRacer for Cloud's `run.env` lines and
+/// DeepRacer-on-AWS's race JSON (or why it cannot train it), each with a copy button.
+fn target_keys(ui: &mut egui::Ui, scenario: &Scenario, commands: &mut Vec<Command>) {
+    egui::CollapsingHeader::new("The race for DeepRacer for Cloud and DeepRacer-on-AWS")
+        .id_salt("race_target_keys")
+        .show(ui, |ui| {
+            ui.label(
+                egui::RichText::new(
+                    "The keys in the units the simulator reads them in: the obstacles' gap is \
+                     a per cent of the centre line (DRfC's reference says metres), lane -1 is \
+                     the outside one.",
+                )
+                .small()
+                .weak(),
+            );
+            let run_env = run_env_text(&drfc_run_env(scenario));
+            ui.strong("DeepRacer for Cloud: run.env");
+            ui.label(egui::RichText::new(run_env.trim_end()).monospace().small());
+            if ui
+                .button("Copy the run.env lines")
+                .on_hover_text("Paste them into your experiment's run.env, over the same keys")
+                .clicked()
+            {
+                ui.ctx().copy_text(run_env);
+                commands.push(Command::Notify(
+                    "Copied the race's run.env lines.".to_owned(),
+                ));
+            }
+            ui.strong("DeepRacer-on-AWS: CreateModel's trainingConfig");
+            match droa_race(scenario) {
+                Ok(race) => {
+                    let json = serde_json::to_string_pretty(&race.json).unwrap_or_default();
+                    ui.label(egui::RichText::new(&json).monospace().small());
+                    for warning in &race.warnings {
+                        ui.colored_label(ui.visuals().warn_fg_color, warning);
+                    }
+                    if ui
+                        .button("Copy the JSON")
+                        .on_hover_text(
+                            "raceType and objectAvoidanceConfig, within DeepRacer-on-AWS's limits",
+                        )
+                        .clicked()
+                    {
+                        ui.ctx().copy_text(json);
+                        commands.push(Command::Notify("Copied the race's JSON.".to_owned()));
+                    }
+                }
+                Err(problems) => {
+                    for problem in problems {
+                        ui.colored_label(ui.visuals().error_fg_color, problem);
+                    }
+                }
+            }
+        });
 }
 
 fn obstacles(
@@ -147,8 +207,8 @@ fn obstacles(
     ui.checkbox(&mut placing_now, "Place boxes by clicking the track")
         .on_hover_text(
             "Click on the road to put a box there (snapped to the nearer lane at that fraction \
-             of the lap); right-click a box to remove it. An even or random layout becomes the \
-             fixed one it showed",
+             of the lap); drag a box to move it; right-click a box to remove it. An even or \
+             random layout becomes the fixed one it showed",
         );
     if placing_now != placing {
         commands.push(Command::SetPlacingBoxes(placing_now));
