@@ -994,6 +994,31 @@ try {
   s = await status_();
   check(placed && s.race.type === "OBJECT_AVOIDANCE",
     `three clicks on the road placed three boxes, and pure pursuit laps round them (${s.race.objects} objects, ${s.episode?.status})`);
+  // A drag carries the outside box at 30 % to the inside lane at 60 %, and back.
+  const dragBox = async ([f0, o0], [f1, o1]) => {
+    const [from, to] = await page.evaluate(([a, b]) => [
+      window.reward_studio.track_screen_point(a[0], a[1]),
+      window.reward_studio.track_screen_point(b[0], b[1]),
+    ], [[f0, o0], [f1, o1]]);
+    if (!from || !to) return;
+    await page.mouse.move(from[0], from[1]);
+    await page.mouse.down();
+    await page.mouse.move((from[0] + to[0]) / 2, (from[1] + to[1]) / 2, { steps: 6 });
+    await page.mouse.move(to[0], to[1], { steps: 6 });
+    await page.mouse.up();
+  };
+  const boxesAre = (wanted) => page.waitForFunction((w) => {
+    const got = JSON.parse(window.reward_studio.status_json()).race.positions ?? [];
+    return got.length === w.length
+      && got.every(([f, l], i) => Math.abs(f - w[i][0]) < 0.01 && l === w[i][1]);
+  }, wanted, { timeout: 20_000 }).then(() => true).catch(() => false);
+  await dragBox([0.3, -0.19], [0.6, 0.19]);
+  const carried = await boxesAre([[0.15, 1], [0.45, 1], [0.6, 1]]);
+  s = await status_();
+  check(carried,
+    `a drag carried the outside box at 30 % to the inside lane at 60 % (${JSON.stringify(s.race.positions)})`);
+  await dragBox([0.6, 0.19], [0.3, -0.19]);
+  await boxesAre([[0.15, 1], [0.3, -1], [0.45, 1]]);
   await page.evaluate(() => window.reward_studio.restart());
   await page.waitForTimeout(1200);
   await screenshotPng("boxes.png");

@@ -157,6 +157,7 @@ impl RewardStudioApp {
                 Err((field, why)) => self.show_error(format!("race: {field}: {why}")),
             },
             Command::BoxAt { point_m, remove } => self.box_at(point_m, remove),
+            Command::MoveBox { from_m, to_m } => self.move_box(from_m, to_m),
             Command::SetPlacingBoxes(on) => self.state.view.placing_boxes = on,
             Command::SetActionSpace(space) => match space.validate() {
                 Ok(()) => {
@@ -408,16 +409,53 @@ impl RewardStudioApp {
     /// A click on the road while boxes are placed: add a box there (the layout becomes the
     /// fixed one it was showing, if it was not), or remove the box nearest a right-click.
     fn box_at(&mut self, point_m: glam::DVec2, remove: bool) {
-        use crate::deepracer::objects::{FixedObstacle, Lanes, ObstacleLayout, RaceType};
-        let track = &self.live.track.track;
-        let mut race = self.state.race.clone();
-        if race.race_type != RaceType::ObjectAvoidance {
+        let Some(mut positions) = self.box_positions() else {
             return;
+        };
+        if remove {
+            let Some(i) = self.box_near(&positions, point_m) else {
+                return self.notify("No box there to remove (right-click on a box).".to_owned());
+            };
+            positions.remove(i);
+        } else {
+            if positions.len() >= crate::deepracer::objects::scenario::MAX_OBJECTS {
+                return self.notify("That is as many boxes as a race may hold.".to_owned());
+            }
+            match self.box_on_road(point_m) {
+                Ok(placed) => positions.push(placed),
+                Err(why) => return self.notify(why),
+            }
         }
-        let length_m = track.length_m();
-        let mut positions: Vec<FixedObstacle> = match &race.obstacles.layout {
+        self.set_boxes(positions);
+    }
+
+    /// A drag that carried the box nearest `from_m` to `to_m`: the box goes there, or, off the
+    /// road, stays where it was.
+    fn move_box(&mut self, from_m: glam::DVec2, to_m: glam::DVec2) {
+        let Some(mut positions) = self.box_positions() else {
+            return;
+        };
+        let Some(i) = self.box_near(&positions, from_m) else {
+            return self.notify("No box there to move (drag a box).".to_owned());
+        };
+        match self.box_on_road(to_m) {
+            Ok(moved) => positions[i] = moved,
+            Err(why) => return self.notify(format!("{why} The box stays where it was.")),
+        }
+        self.set_boxes(positions);
+    }
+
+    /// The boxes' fixed positions while the race is object avoidance: its fixed layout, or the
+    /// one the first episode of its other layout shows, kept as it is.
+    fn box_positions(&self) -> Option<Vec<crate::deepracer::objects::FixedObstacle>> {
+        use crate::deepracer::objects::{FixedObstacle, ObstacleLayout, RaceType};
+        let race = &self.state.race;
+        if race.race_type != RaceType::ObjectAvoidance {
+            return None;
+        }
+        let length_m = self.live.track.track.length_m();
+        Some(match &race.obstacles.layout {
             ObstacleLayout::Fixed { positions } => positions.clone(),
-            // The layout the first episode shows, kept as it is.
             _ => race
                 .obstacles
                 .positions(length_m, 0)
@@ -427,45 +465,54 @@ impl RewardStudioApp {
                     lane,
                 })
                 .collect(),
-        };
-        let centre = track.centre_line();
-        if remove {
-            let lanes = Lanes::new(track);
-            let nearest = positions
-                .iter()
-                .enumerate()
-                .map(|(i, p)| {
-                    let pose = lanes.place(track, p.fraction * length_m, p.lane);
-                    (i, pose.position_m.distance(point_m))
-                })
-                .min_by(|a, b| a.1.total_cmp(&b.1));
-            match nearest {
-                Some((i, d)) if d < 0.5 => {
-                    positions.remove(i);
-                }
-                _ => {
-                    return self
-                        .notify("No box there to remove (right-click on a box).".to_owned());
-                }
-            }
-        } else {
-            let projection = centre.project(point_m);
-            if projection.distance_m > track.width_range_m().1 / 2.0 {
-                return self.notify("Boxes go on the road: click between the borders.".to_owned());
-            }
-            if positions.len() >= crate::deepracer::objects::scenario::MAX_OBJECTS {
-                return self.notify("That is as many boxes as a race may hold.".to_owned());
-            }
-            let fraction = (projection.s_m / length_m * 1000.0).round() / 1000.0;
-            positions.push(FixedObstacle {
-                fraction,
-                lane: Lanes::new(track).nearest(point_m),
-            });
-            // In track order, as DeepRacer-on-AWS stores them: list index = order along it.
-            positions.sort_by(|a, b| a.fraction.total_cmp(&b.fraction));
+        })
+    }
+
+    /// The index of the box nearest `point_m`, if one stands within half a metre of it.
+    fn box_near(
+        &self,
+        positions: &[crate::deepracer::objects::FixedObstacle],
+        point_m: glam::DVec2,
+    ) -> Option<usize> {
+        let track = &self.live.track.track;
+        let length_m = track.length_m();
+        let lanes = crate::deepracer::objects::Lanes::new(track);
+        positions
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let pose = lanes.place(track, p.fraction * length_m, p.lane);
+                (i, pose.position_m.distance(point_m))
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .filter(|(_, d)| *d < 0.5)
+            .map(|(i, _)| i)
+    }
+
+    /// A box at `point_m`: the fraction of the lap it projects to (to 0.001) on the nearer
+    /// lane, or why not (off the road).
+    fn box_on_road(
+        &self,
+        point_m: glam::DVec2,
+    ) -> Result<crate::deepracer::objects::FixedObstacle, String> {
+        let track = &self.live.track.track;
+        let projection = track.centre_line().project(point_m);
+        if projection.distance_m > track.width_range_m().1 / 2.0 {
+            return Err("Boxes go on the road: click between the borders.".to_owned());
         }
+        Ok(crate::deepracer::objects::FixedObstacle {
+            fraction: (projection.s_m / track.length_m() * 1000.0).round() / 1000.0,
+            lane: crate::deepracer::objects::Lanes::new(track).nearest(point_m),
+        })
+    }
+
+    /// Make `positions` the race's fixed layout, in track order as DeepRacer-on-AWS stores
+    /// them (list index = order along it).
+    fn set_boxes(&mut self, mut positions: Vec<crate::deepracer::objects::FixedObstacle>) {
+        positions.sort_by(|a, b| a.fraction.total_cmp(&b.fraction));
+        let mut race = self.state.race.clone();
         race.obstacles.count = positions.len();
-        race.obstacles.layout = ObstacleLayout::Fixed { positions };
+        race.obstacles.layout = crate::deepracer::objects::ObstacleLayout::Fixed { positions };
         self.apply(Command::SetRace(Box::new(race)));
     }
 

@@ -67,6 +67,12 @@ pub enum Command {
         point_m: glam::DVec2,
         remove: bool,
     },
+    /// Move the box nearest `from_m` to the road at `to_m` (its fraction of the lap and
+    /// nearer lane), as a drag on the track does.
+    MoveBox {
+        from_m: glam::DVec2,
+        to_m: glam::DVec2,
+    },
     /// Whether clicks on the track place and remove boxes.
     SetPlacingBoxes(bool),
     /// γ of the discounted return (PPO's `discount_factor`).

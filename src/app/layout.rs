@@ -296,7 +296,11 @@ impl RewardStudioApp {
                         maps: &analysis.heatmaps,
                         layer,
                     });
+                let placing_boxes = self.state.view.placing_boxes
+                    && self.state.race.race_type
+                        == crate::deepracer::objects::RaceType::ObjectAvoidance;
                 let extras = track_view::Extras {
+                    placing_boxes,
                     heatmap,
                     racing_line,
                     curvature_per_m: &curvature_per_m,
@@ -321,11 +325,14 @@ impl RewardStudioApp {
                 }
                 self.ui.track_transform = response.transform;
                 if let Some((point_m, remove)) = response.clicked_m
-                    && self.state.view.placing_boxes
-                    && self.state.race.race_type
-                        == crate::deepracer::objects::RaceType::ObjectAvoidance
+                    && placing_boxes
                 {
                     commands.push(Command::BoxAt { point_m, remove });
+                }
+                if let Some((from_m, to_m)) = response.moved_box_m
+                    && placing_boxes
+                {
+                    commands.push(Command::MoveBox { from_m, to_m });
                 }
                 response.hovered_waypoint
             })

@@ -433,9 +433,12 @@ pub struct TrackViewState {
     pub show_racing_line: bool,
     /// A loaded run's heatmap layer over the road, or none.
     pub heatmap: Option<crate::analysis::run::HeatLayer>,
-    /// A click on the road places a box there, a right-click on one removes it (object
-    /// avoidance with fixed positions).
+    /// A click on the road places a box there, a right-click on one removes it, and a drag
+    /// moves it (object avoidance with fixed positions).
     pub placing_boxes: bool,
+    /// Where a drag that carries a box started (world m), while it lasts.
+    #[serde(skip)]
+    pub box_drag_m: Option<DVec2>,
 }
 
 impl Default for TrackViewState {
@@ -449,6 +452,7 @@ impl Default for TrackViewState {
             show_racing_line: false,
             heatmap: None,
             placing_boxes: false,
+            box_drag_m: None,
         }
     }
 }

@@ -374,6 +374,14 @@ impl RewardStudioApp {
                 .and_then(|s| s.scene.as_ref())
                 .map_or(0, |scene| scene.objects().len()),
             "placing_boxes": self.state.view.placing_boxes,
+            // A fixed layout's boxes: [fraction of the lap, lane code].
+            "positions": match &self.state.race.obstacles.layout {
+                crate::deepracer::objects::ObstacleLayout::Fixed { positions } => positions
+                    .iter()
+                    .map(|p| serde_json::json!([p.fraction, p.lane.code()]))
+                    .collect::<Vec<_>>(),
+                _ => Vec::new(),
+            },
             "plans_round_objects": self.state.driver.plan_round_objects,
         });
         let mut status = serde_json::json!({

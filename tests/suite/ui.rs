@@ -2457,7 +2457,7 @@ fn a_state_saved_and_links_made_before_the_rooms_moved_open_the_same() {
 #[test]
 fn object_avoidance_puts_boxes_on_the_track_and_clicks_place_them() {
     use reward_studio::app::Command;
-    use reward_studio::deepracer::objects::{ObstacleLayout, RaceType};
+    use reward_studio::deepracer::objects::{Lane, ObstacleLayout, RaceType};
     use reward_studio::sim::Status;
     let mut harness = harness(State::default());
     let app = harness.state_mut();
@@ -2525,6 +2525,41 @@ fn object_avoidance_puts_boxes_on_the_track_and_clicks_place_them() {
     let left = positions(&harness);
     assert_eq!(left.len(), 3);
     assert!((left[1].fraction - 0.45).abs() < 1e-9, "{left:?}");
+    // A drag carries the first box (0.15, inside) to the outside lane at 60 %; released off
+    // the road, a box stays where it was.
+    let first = harness.state().episode().steps[0]
+        .scene
+        .as_ref()
+        .unwrap()
+        .objects()[0]
+        .pose
+        .position_m;
+    let lanes = reward_studio::deepracer::objects::Lanes::new(&track);
+    let outside = lanes
+        .place(&track, 0.6 * track.length_m(), Lane::Outer)
+        .position_m;
+    harness.state_mut().apply(Command::MoveBox {
+        from_m: first + glam::DVec2::new(0.1, 0.0),
+        to_m: outside,
+    });
+    settle(&mut harness);
+    let moved = positions(&harness);
+    assert_eq!(moved.len(), 3);
+    assert!((moved[0].fraction - 0.45).abs() < 1e-9, "{moved:?}");
+    assert!((moved[1].fraction - 0.6).abs() < 1e-3, "{moved:?}");
+    assert_eq!(moved[1].lane, Lane::Outer);
+    harness.state_mut().apply(Command::MoveBox {
+        from_m: outside,
+        to_m: glam::DVec2::new(-100.0, -100.0),
+    });
+    settle(&mut harness);
+    assert_eq!(positions(&harness), moved);
+    assert!(
+        harness
+            .state()
+            .message()
+            .is_some_and(|m| m.text.contains("stays where it was"))
+    );
     // The race survives a reload, and travels in a share link (version 3).
     let saved = serde_json::to_string(harness.state().state()).unwrap();
     let restored: State = serde_json::from_str(&saved).unwrap();

@@ -22,7 +22,12 @@ pub struct Extras<'a> {
     pub racing_line: Option<&'a LiveRacingLine>,
     /// A loaded run's heatmap, when one is shown.
     pub heatmap: Option<Heat<'a>>,
+    /// Clicks and drags place, remove and move boxes.
+    pub placing_boxes: bool,
 }
+
+/// How near a box's centre a drag must start to carry it (m: the box is 0.4 × 0.3 m).
+pub const BOX_GRAB_M: f64 = 0.3;
 
 /// A run's heatmap layer, drawn over the road.
 #[derive(Clone, Copy)]
@@ -277,6 +282,8 @@ pub struct TrackViewResponse {
     pub fit_requested: bool,
     /// Where a single click landed (world metres), and whether it was the secondary button.
     pub clicked_m: Option<(DVec2, bool)>,
+    /// A box carried by a drag: where the drag started and where it was released (world m).
+    pub moved_box_m: Option<(DVec2, DVec2)>,
     /// How this frame mapped metres to the screen.
     pub transform: Option<ScreenFromWorld>,
 }
@@ -305,13 +312,32 @@ pub fn show(
     } else {
         None
     };
+    let shown_step = overlay.step.min(overlay.scenes.len().saturating_sub(1));
+    let shown_scene = overlay.scenes.get(shown_step).and_then(Option::as_deref);
+    // Placing boxes: a drag that starts on a box carries it instead of panning the view.
+    if response.drag_started() {
+        view.box_drag_m = None;
+        if extras.placing_boxes
+            && let (Some(scene), Some(origin)) =
+                (shown_scene, ui.input(|i| i.pointer.press_origin()))
+        {
+            let at_m = ScreenFromWorld::new(rect, track.bounds_m(), view).invert(origin);
+            if scene
+                .objects()
+                .iter()
+                .any(|o| o.pose.position_m.distance(at_m) < BOX_GRAB_M)
+            {
+                view.box_drag_m = Some(at_m);
+            }
+        }
+    }
     let transform = navigate(
         ui,
         &response,
         rect,
         track.bounds_m(),
         view,
-        response.dragged(),
+        response.dragged() && view.box_drag_m.is_none(),
     );
     let palette = Palette::new(ui.visuals().dark_mode);
     let painter = ui.painter_at(rect);
@@ -358,9 +384,25 @@ pub fn show(
 
     // Labels in the theme's text colour (the white border colour vanishes on the light ground).
     let text_colour = ui.visuals().text_color();
-    let shown_step = overlay.step.min(overlay.scenes.len().saturating_sub(1));
-    if let Some(Some(scene)) = overlay.scenes.get(shown_step) {
+    if let Some(scene) = shown_scene {
         draw_objects(&painter, &transform, scene);
+    }
+    if let Some(from_m) = view.box_drag_m {
+        let pointer = ui.input(|i| i.pointer.latest_pos());
+        if let Some(pointer) = pointer {
+            // Where the box would go.
+            painter.circle_stroke(
+                pointer,
+                (BOX_GRAB_M * transform.points_per_m()).clamp(4.0, 40.0) as f32,
+                Stroke::new(2.0, palette.highlight),
+            );
+        }
+        if response.drag_stopped() {
+            out.moved_box_m = pointer.map(|p| (from_m, transform.invert(p)));
+            view.box_drag_m = None;
+        } else if !response.dragged() {
+            view.box_drag_m = None;
+        }
     }
     out.transform = Some(transform);
     if let (Some(secondary), Some(pointer)) = (clicked, response.interact_pointer_pos()) {
