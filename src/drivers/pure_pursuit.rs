@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::deepracer::STEP_SECS;
 use crate::deepracer::action_space::Action;
+use crate::deepracer::objects::rect::{BOX_LENGTH_WIDTH_M, CAR_LENGTH_WIDTH_M};
 use crate::deepracer::objects::{Lane, Lanes, Scene};
 use crate::geom::polyline::Polyline;
 use crate::raceline::{CarLimits, SpeedProfile};
@@ -408,8 +409,9 @@ pub fn avoiding_path(track: &Track, scene: &Scene) -> Polyline {
 /// offset from the centre line towards the inner side, a box pulls with a weight `w` that
 /// ramps up over [`YIELD_RAMP_M`] to 1 at [`AVOID_REACHED_BEFORE_M`] before it, holds to
 /// [`AVOID_STAY_AFTER_M`] past it and ramps back down over [`YIELD_RAMP_M`]: the point's offset
-/// under that box is `d + w·(r − d)`, `r` the offset of the free lane's path round the box
-/// (or `d` itself where the line already runs farther out on that side). The two boxes
+/// under that box is `d + w·(r − d)`, `r` the least offset on the free side that clears the
+/// box's rectangle by [`YIELD_MARGIN_M`] (or `d` itself where the line already runs farther
+/// out on that side). The two boxes
 /// nearest along the track share the point, the nearer alone until the two are within half
 /// of [`YIELD_HANDOVER_M`] of the same distance, then smoothly the other: so the point keeps
 /// the free lane beside a box, and the line changes lanes between two boxes whose stretches
@@ -471,10 +473,13 @@ pub fn yielding_line(track: &Track, line: &Polyline, scene: &Scene) -> Polyline 
                 return *p;
             };
             let d = (*p - c).dot(n);
+            // The offset that clears a box in the other lane: its rectangle's half width and
+            // the car's beyond the box's lane, and a margin for the driver's error.
+            let clear_m = BOX_LENGTH_WIDTH_M.1 / 2.0 + CAR_LENGTH_WIDTH_M.1 / 2.0 + YIELD_MARGIN_M;
             let under = |(ds, free): (f64, Lane)| {
                 let r = match free {
-                    Lane::Inner => d.max(inner.length() * AVOID_LANE_SHARE),
-                    Lane::Outer => d.min(-outer.length() * AVOID_LANE_SHARE),
+                    Lane::Inner => d.max(clear_m - outer.length()),
+                    Lane::Outer => d.min(inner.length() - clear_m),
                 };
                 d + weight(ds) * (r - d)
             };
@@ -490,6 +495,10 @@ pub fn yielding_line(track: &Track, line: &Polyline, scene: &Scene) -> Polyline 
         .collect();
     Polyline::new(points)
 }
+
+/// How far beyond the least offset that clears a box the yielding line passes it (m): the
+/// driver's error at speed (the centre-line path runs 1.3 lane offsets out instead).
+const YIELD_MARGIN_M: f64 = 0.15;
 
 /// How much longer than the centre line's each of the yielding line's ramps is (m).
 const YIELD_RAMP_M: f64 = 1.2;
