@@ -35,6 +35,19 @@ pub struct EvaluateArgs {
     /// Seeds random layouts of boxes or bots.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// NUMBER_OF_RESETS: as DeepRacer's evaluation, a crash into a box pauses the car for
+    /// --collision-penalty and restarts it --reset-behind metres behind the box on the other
+    /// lane, this many times an episode (0: a crash ends it, as in training). An off-track
+    /// still ends the episode.
+    #[arg(long, default_value_t = 0)]
+    pub resets: u32,
+    /// COLLISION_PENALTY: the pause after a crash, with --resets (s; DRfC 5, DeepRacer-on-AWS's
+    /// race form 1).
+    #[arg(long, default_value_t = 5.0)]
+    pub collision_penalty: f64,
+    /// RESET_BEHIND_DIST: how far behind the box the car restarts, with --resets (m).
+    #[arg(long, default_value_t = 1.0)]
+    pub reset_behind: f64,
     /// Print the summaries as JSON lines instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -51,8 +64,19 @@ pub fn run(args: &EvaluateArgs, _out: &mut dyn Write) -> Result<(), String> {
         max_steps,
         scenario,
         seed,
+        resets,
+        collision_penalty,
+        reset_behind,
         json,
     } = args;
+    for (flag, value) in [
+        ("--collision-penalty", *collision_penalty),
+        ("--reset-behind", *reset_behind),
+    ] {
+        if !(value.is_finite() && value >= 0.0) {
+            return Err(format!("{flag} {value} must be 0 or more"));
+        }
+    }
     let track = load_track_arg(track)?;
     let name = policy.display().to_string();
     let text = std::fs::read_to_string(policy).map_err(|e| format!("{name}: {e}"))?;
@@ -65,6 +89,11 @@ pub fn run(args: &EvaluateArgs, _out: &mut dyn Write) -> Result<(), String> {
     sim.action_space = policy.action_head.clone();
     sim.max_steps = *max_steps;
     scenario.apply(&mut sim, *seed)?;
+    sim.crash_resets = (*resets > 0).then_some(crate::sim::CrashResets {
+        resets: *resets,
+        penalty_secs: *collision_penalty,
+        behind_m: *reset_behind,
+    });
     let runs = crate::train::experiment::evaluate(
         &sim,
         &policy,

@@ -59,7 +59,7 @@ pub(super) fn display_name(track_arg: &str) -> String {
 pub(super) fn print_summaries(episodes: &[crate::sim::Episode], json: bool) {
     if !json {
         eprintln!(
-            "{:>3} {:>5} {:<13} {:>5} {:>7} {:>7} {:>9} {:>8} {:>7} {:>11}",
+            "{:>3} {:>5} {:<13} {:>5} {:>7} {:>7} {:>9} {:>8} {:>7} {:>11} {:>7}",
             "ep",
             "start",
             "status",
@@ -69,7 +69,8 @@ pub(super) fn print_summaries(episodes: &[crate::sim::Episode], json: bool) {
             "|Δsteer|°",
             "xtrack m",
             "speed",
-            "reward"
+            "reward",
+            "crashes"
         );
     }
     for (i, episode) in episodes.iter().enumerate() {
@@ -86,7 +87,7 @@ pub(super) fn print_summaries(episodes: &[crate::sim::Episode], json: bool) {
                 .lap_time_secs
                 .map_or_else(|| "-".to_owned(), |t| format!("{t:.2}"));
             eprintln!(
-                "{i:>3} {:>5.2} {:<13} {:>5} {lap:>7} {:>7.1} {:>9.2} {:>8.3} {:>7.2} {:>11.3}",
+                "{i:>3} {:>5.2} {:<13} {:>5} {lap:>7} {:>7.1} {:>9.2} {:>8.3} {:>7.2} {:>11.3} {:>7}",
                 episode.start_fraction,
                 m.status.label(),
                 m.steps,
@@ -94,7 +95,8 @@ pub(super) fn print_summaries(episodes: &[crate::sim::Episode], json: bool) {
                 m.mean_abs_steering_change_deg,
                 m.cross_track_rms_m,
                 m.mean_speed_mps,
-                m.total_reward
+                m.total_reward,
+                m.crashes
             );
         }
     }

@@ -238,6 +238,11 @@ impl Episode {
             mean_speed_mps: mean(&|s| s.car.speed_mps),
             total_reward,
             mean_reward: if n == 0 { 0.0 } else { total_reward / n as f64 },
+            crashes: self
+                .steps
+                .iter()
+                .filter(|s| s.status == Status::Crashed)
+                .count(),
         }
     }
 }
@@ -291,6 +296,9 @@ pub struct EpisodeMetrics {
     pub mean_speed_mps: f64,
     pub total_reward: f64,
     pub mean_reward: f64,
+    /// Steps logged `crashed`: more than one only under the evaluation's restarts
+    /// ([`crate::sim::CrashResets`]).
+    pub crashes: usize,
 }
 
 /// G_t = Σ_k γ^k r_{t+k} for every t, computed backwards (G_t = r_t + γ·G_{t+1}; the episode

@@ -15,4 +15,6 @@ pub use driver::{Driver, DriverView};
 pub use episode::{
     Episode, EpisodeMetrics, EpisodeSummary, Status, TraceStep, discounted_returns, front_points_m,
 };
-pub use simulator::{DEFAULT_MAX_STEPS, IMMOBILE_DISTANCE_M, Simulator, TERMINATION_COUNT};
+pub use simulator::{
+    CrashResets, DEFAULT_MAX_STEPS, IMMOBILE_DISTANCE_M, Simulator, TERMINATION_COUNT,
+};

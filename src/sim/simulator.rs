@@ -28,7 +28,7 @@ use std::sync::Arc;
 
 use glam::DVec2;
 
-use crate::deepracer::action_space::ActionSpace;
+use crate::deepracer::action_space::{Action, ActionSpace};
 use crate::deepracer::objects::{
     BotPaths, Bots, Object, ObjectKind, Obstacles, Scene, TrackTables, Traffic,
 };
@@ -48,6 +48,40 @@ pub const IMMOBILE_DISTANCE_M: f64 = 0.0003;
 pub const START_OBJECT_GAP_M: f64 = 1.0;
 /// The default step cap of an episode (200 s of driving).
 pub const DEFAULT_MAX_STEPS: u32 = 3000;
+
+/// DeepRacer's evaluation after a crash (OBJECTS.md §7): while resets are left, a crash does
+/// not end the episode. The crash's step is logged `crashed` (the reward sees `is_crashed`),
+/// the car then pauses for `COLLISION_PENALTY` seconds (steps logged `pause`, no reward call,
+/// not collidable; the clock and the step count run on, so the lap time holds the penalty),
+/// and starts again from rest `RESET_BEHIND_DIST` behind the box it hit, on the lane away
+/// from it — or, after a bot, where it stands. Training has none (`NUMBER_OF_RESETS` 0).
+/// An off-track still ends the episode here: DEEPRACER.md does not say where DeepRacer's
+/// evaluation puts the car back after one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CrashResets {
+    /// `NUMBER_OF_RESETS`: the crashes the car may restart after.
+    pub resets: u32,
+    /// `COLLISION_PENALTY`: the pause after each (s).
+    pub penalty_secs: f64,
+    /// `RESET_BEHIND_DIST`: how far behind the box it restarts (m of centre line).
+    pub behind_m: f64,
+}
+
+impl Default for CrashResets {
+    /// DeepRacer for Cloud's evaluation: 100 resets (`DR_EVAL_MAX_RESETS`), 5 s
+    /// (`DR_COLLISION_PENALTY`), 1 m (`DR_EVAL_RESET_BEHIND_DIST`).
+    fn default() -> Self {
+        Self {
+            resets: 100,
+            penalty_secs: 5.0,
+            behind_m: 1.0,
+        }
+    }
+}
+
+/// How far along the centre line from the car a box may be to be the one a crash restarts
+/// behind (m, OBJECTS.md §7).
+pub const RESET_OBJECT_GAP_M: f64 = 1.0;
 
 /// A track, a car and an action space.
 #[derive(Clone, Debug)]
@@ -69,6 +103,8 @@ pub struct Simulator<'t> {
     pub obstacles: Option<Obstacles>,
     /// Bot cars on the track (head-to-bot); `None` (or none of them) for no bots.
     pub bots: Option<Bots>,
+    /// The evaluation's restarts after a crash; `None` (training): a crash ends the episode.
+    pub crash_resets: Option<CrashResets>,
     /// The bots' lane splines on this track, fitted on the first episode with bots (they
     /// depend on the track alone), shared by the simulator's clones.
     bot_paths: Arc<std::sync::OnceLock<Arc<BotPaths>>>,
@@ -90,6 +126,7 @@ impl<'t> Simulator<'t> {
             start_yaw_offset_rad: 0.0,
             obstacles: None,
             bots: None,
+            crash_resets: None,
             bot_paths: Arc::default(),
             tables: Arc::default(),
         }
@@ -192,6 +229,10 @@ impl<'t> Simulator<'t> {
         );
         let stepper = self.model.stepper(STEP_SECS);
         let mut heading = HeadingCache::default();
+        // The evaluation's restarts: how many were used, and the pause under way (the steps
+        // left, and the pose the car restarts from).
+        let mut resets_used = 0;
+        let mut paused: Option<(u32, BasePose)> = None;
         for step in 1..=self.max_steps.max(2) {
             let steps_f = f64::from(step);
             let time_secs = f64::from(step - 1) * STEP_SECS;
@@ -199,6 +240,48 @@ impl<'t> Simulator<'t> {
             if objects.send_action(time_secs) {
                 scene = objects.scene(self.track);
                 builder.set_scene(scene.clone());
+            }
+            if let Some((left, restart)) = paused {
+                // The pause sends zeros and calls no reward; nothing collides.
+                let params = builder.params_with_heading(
+                    &car.pose,
+                    heading.sin_cos(car.pose.yaw_rad),
+                    0.0,
+                    0.0,
+                    steps_f,
+                    None,
+                );
+                objects.update_agent();
+                objects.judge(time_secs, false);
+                let status = if step >= self.max_steps {
+                    Status::StepLimit
+                } else {
+                    Status::Pause
+                };
+                visit(TraceStep {
+                    car,
+                    action: Action {
+                        steering_angle_deg: 0.0,
+                        speed_mps: 0.0,
+                    },
+                    params,
+                    reward: None,
+                    status,
+                    time_secs,
+                    scene: scene.clone(),
+                });
+                if status.is_terminal() {
+                    return Ok(status);
+                }
+                paused = (left > 1).then_some((left - 1, restart));
+                if paused.is_none() {
+                    car = CarState::at_rest(restart);
+                    counters = Counters::default();
+                    previous_base_m = car.pose.position_m;
+                    last_action = None;
+                    heading = HeadingCache::default();
+                }
+                continue;
             }
             let action = driver.act(&DriverView {
                 track: self.track,
@@ -268,9 +351,30 @@ impl<'t> Simulator<'t> {
                     }
                 }
             }
+            let front_m = DVec2::new(trace_step.params.x, trace_step.params.y);
             visit(trace_step);
             if let Some(failure) = failure {
                 return Err(failure);
+            }
+            if status == Status::Crashed
+                && let Some(rules) = self.crash_resets.filter(|r| resets_used < r.resets)
+                && let Some(scene) = scene.as_deref()
+            {
+                resets_used += 1;
+                let restart = self
+                    .crash_restart(scene, front_m, rules.behind_m)
+                    .unwrap_or(car.pose);
+                let pause_steps = (rules.penalty_secs.max(0.0) / STEP_SECS).round() as u32;
+                if pause_steps == 0 {
+                    car = CarState::at_rest(restart);
+                    counters = Counters::default();
+                    previous_base_m = car.pose.position_m;
+                    last_action = None;
+                    heading = HeadingCache::default();
+                } else {
+                    paused = Some((pause_steps, restart));
+                }
+                continue;
             }
             if status.is_terminal() {
                 return Ok(status);
@@ -313,6 +417,40 @@ impl<'t> Simulator<'t> {
             .nearest(scene.objects()[nearest].pose.position_m)
             .other();
         let pose = lanes.place(self.track, start_m, away);
+        Some(BasePose {
+            position_m: pose.position_m,
+            yaw_rad: pose.yaw_rad,
+        })
+    }
+
+    /// Where the car restarts after a crash whose front point was at `front_m` (OBJECTS.md
+    /// §7): `behind_m` of centre line behind the nearest box within [`RESET_OBJECT_GAP_M`] of
+    /// its own place along the centre line, on the lane away from that box, heading along the
+    /// lane. `None` when no box is that near (a bot: the car restarts where it stands).
+    fn crash_restart(&self, scene: &Scene, front_m: DVec2, behind_m: f64) -> Option<BasePose> {
+        let centre = self.track.centre_line();
+        let length_m = centre.length_m();
+        let s_m = centre.project(front_m).s_m;
+        let gap = |i: usize| {
+            let d = crate::util::math::rem_euclid(
+                scene.distance_along_m(i) - s_m + length_m / 2.0,
+                length_m,
+            ) - length_m / 2.0;
+            d.abs()
+        };
+        let nearest = (0..scene.objects().len())
+            .filter(|i| scene.objects()[*i].kind == ObjectKind::Box)
+            .map(|i| (i, gap(i)))
+            .filter(|(_, gap)| *gap <= RESET_OBJECT_GAP_M)
+            .min_by(|a, b| a.1.total_cmp(&b.1))?
+            .0;
+        let lanes = &self.tables().lanes;
+        let away = lanes
+            .nearest(scene.objects()[nearest].pose.position_m)
+            .other();
+        let at_m =
+            crate::util::math::rem_euclid(scene.distance_along_m(nearest) - behind_m, length_m);
+        let pose = lanes.place(self.track, at_m, away);
         Some(BasePose {
             position_m: pose.position_m,
             yaw_rad: pose.yaw_rad,

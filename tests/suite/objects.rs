@@ -5,7 +5,9 @@
 use glam::DVec2;
 use reward_studio::deepracer::objects::keys::boxes;
 use reward_studio::deepracer::objects::layout::{self, spacing_m};
-use reward_studio::deepracer::objects::{FixedObstacle, Lane, Lanes, Scene};
+use reward_studio::deepracer::objects::{
+    FixedObstacle, Lane, Lanes, ObstacleLayout, Obstacles, Scene,
+};
 use reward_studio::track::{Track, catalog};
 
 /// A row of a hand-worked table: the car's front point and heading (°), `closest_objects`,
@@ -386,26 +388,16 @@ fn blind_into_the_default_boxes(track: &Track) -> reward_studio::sim::Episode {
     sim.run_episode(&mut blind, &mut engine, 0.0)
 }
 
-/// Pure pursuit that plans round the boxes laps re:Invent 2018, both ways, with DeepRacer-on-
-/// AWS's default three boxes and with six evenly spaced ones, without a crash; and the cw
-/// A to Z Speedway with the default three.
-#[test]
-fn pure_pursuit_that_plans_round_the_boxes_laps_without_a_crash() {
-    use reward_studio::deepracer::objects::{ObstacleLayout, Obstacles};
-    use reward_studio::drivers::PurePursuit;
-    use reward_studio::reward::{RewardEngine, presets};
-    use reward_studio::sim::{Simulator, Status};
+/// re:Invent 2018 with DeepRacer-on-AWS's default three boxes, both ways, and with six evenly
+/// spaced ones: (name, track, reversed, boxes).
+fn reinvent_box_cases() -> Vec<(&'static str, Track, bool, Obstacles)> {
     let even = Obstacles {
         count: 6,
         layout: ObstacleLayout::Even,
         ..Obstacles::default()
     };
     let base = catalog::find("reinvent_base").unwrap().load().unwrap();
-    let wide = catalog::find("reInvent2019_wide_cw")
-        .unwrap()
-        .load()
-        .unwrap();
-    for (name, track, reverse, obstacles) in [
+    vec![
         (
             "re:Invent 2018, three boxes",
             base.clone(),
@@ -418,19 +410,31 @@ fn pure_pursuit_that_plans_round_the_boxes_laps_without_a_crash() {
             true,
             Obstacles::default(),
         ),
-        (
-            "re:Invent 2018, six evenly spaced",
-            base.clone(),
-            false,
-            even,
-        ),
-        (
-            "A to Z Speedway cw, three boxes",
-            wide,
-            false,
-            Obstacles::default(),
-        ),
-    ] {
+        ("re:Invent 2018, six evenly spaced", base, false, even),
+    ]
+}
+
+/// Pure pursuit that plans round the boxes laps re:Invent 2018, both ways, with DeepRacer-on-
+/// AWS's default three boxes and with six evenly spaced ones, without a crash; and the cw
+/// A to Z Speedway with the default three.
+#[test]
+fn pure_pursuit_that_plans_round_the_boxes_laps_without_a_crash() {
+    use reward_studio::deepracer::objects::Obstacles;
+    use reward_studio::drivers::PurePursuit;
+    use reward_studio::reward::{RewardEngine, presets};
+    use reward_studio::sim::{Simulator, Status};
+    let wide = catalog::find("reInvent2019_wide_cw")
+        .unwrap()
+        .load()
+        .unwrap();
+    let mut cases = reinvent_box_cases();
+    cases.push((
+        "A to Z Speedway cw, three boxes",
+        wide,
+        false,
+        Obstacles::default(),
+    ));
+    for (name, track, reverse, obstacles) in cases {
         let mut sim = Simulator::new(&track);
         sim.is_reversed = reverse;
         sim.obstacles = Some(obstacles);
@@ -449,38 +453,12 @@ fn pure_pursuit_that_plans_round_the_boxes_laps_without_a_crash() {
 /// boxes stand in its way.
 #[test]
 fn the_racing_line_driver_yields_to_the_boxes_and_laps_without_a_crash() {
-    use reward_studio::deepracer::objects::{ObstacleLayout, Obstacles};
     use reward_studio::drivers::racing_line::{self, DEFAULT_LOOKAHEAD_M};
     use reward_studio::raceline::DEFAULT_GRIP_SHARE;
     use reward_studio::reward::host::Recorder;
     use reward_studio::sim::{Simulator, Status};
-    let even = Obstacles {
-        count: 6,
-        layout: ObstacleLayout::Even,
-        ..Obstacles::default()
-    };
-    let base = catalog::find("reinvent_base").unwrap().load().unwrap();
     let mut blind_crashes = 0;
-    for (name, track, reverse, obstacles) in [
-        (
-            "re:Invent 2018, three boxes",
-            base.clone(),
-            false,
-            Obstacles::default(),
-        ),
-        (
-            "re:Invent 2018 reversed, three boxes",
-            base.reversed(),
-            true,
-            Obstacles::default(),
-        ),
-        (
-            "re:Invent 2018, six evenly spaced",
-            base.clone(),
-            false,
-            even,
-        ),
-    ] {
+    for (name, track, reverse, obstacles) in reinvent_box_cases() {
         let mut sim = Simulator::new(&track);
         sim.is_reversed = reverse;
         sim.action_space =
@@ -785,4 +763,73 @@ fn ppo_learns_to_pass_three_boxes_and_still_laps_the_empty_track() {
         40,
     );
     eprintln!("PPO passed the three boxes after {iterations} iterations");
+}
+
+/// The evaluation's restarts after a crash (OBJECTS.md §7), with pure pursuit blind to the
+/// boxes (it steers back to the centre line and so into the box again): each crash is logged
+/// `crashed` with `is_crashed`, then `COLLISION_PENALTY` of `pause` steps with no reward call
+/// while the car stands, then a restart from rest `RESET_BEHIND_DIST` behind the box on the
+/// lane away from it; after the resets are used, the next crash ends the episode. Without
+/// resets the first crash ends it, as in training.
+#[test]
+fn the_evaluation_restarts_the_car_behind_the_box_after_a_pause() {
+    use reward_studio::deepracer::objects::Obstacles;
+    use reward_studio::drivers::PurePursuit;
+    use reward_studio::reward::host::Recorder;
+    use reward_studio::sim::{CrashResets, Simulator, Status};
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let mut sim = Simulator::new(&track);
+    sim.obstacles = Some(Obstacles::default());
+    let blind = || {
+        let mut driver = PurePursuit::default();
+        driver.avoid_objects = false;
+        driver
+    };
+    let training = sim.run_episode(&mut blind(), &mut Recorder::default(), 0.0);
+    assert_eq!(training.status, Status::Crashed);
+    assert_eq!(training.metrics().crashes, 1);
+    sim.crash_resets = Some(CrashResets {
+        resets: 2,
+        penalty_secs: 1.0,
+        behind_m: 1.0,
+    });
+    let evaluation = sim.run_episode(&mut blind(), &mut Recorder::default(), 0.0);
+    assert_eq!(evaluation.status, Status::Crashed);
+    assert_eq!(evaluation.metrics().crashes, 3);
+    // The first crash is training's, step for step.
+    let first = evaluation
+        .steps
+        .iter()
+        .position(|s| s.status == Status::Crashed)
+        .unwrap();
+    assert_eq!(first + 1, training.steps.len());
+    assert_eq!(evaluation.steps[first].params, training.steps[first].params);
+    assert!(evaluation.steps[first].reward.is_some());
+    // 15 pause steps (1 s at 15 Hz): no reward call, the car where it crashed, steps and time
+    // running on.
+    let pause = &evaluation.steps[first + 1..first + 16];
+    for (k, s) in pause.iter().enumerate() {
+        assert_eq!(s.status, Status::Pause, "pause step {k}");
+        assert!(s.reward.is_none() && !s.params.is_crashed);
+        assert_eq!(s.car.pose, evaluation.steps[first].car.pose);
+        assert_eq!(
+            s.params.steps,
+            evaluation.steps[first].params.steps + 1.0 + k as f64
+        );
+    }
+    // Then from rest 1 m behind the box it hit (the first, 15 % in, inside) on the outer lane.
+    let restart = &evaluation.steps[first + 16];
+    assert_eq!(restart.status, Status::InProgress);
+    assert_eq!(restart.car.speed_mps, 0.0);
+    let scene = restart.scene.as_ref().unwrap();
+    let lanes = Lanes::new(&track);
+    let behind = lanes.place(&track, scene.distance_along_m(0) - 1.0, Lane::Outer);
+    assert!(restart.car.pose.position_m.distance(behind.position_m) < 1e-12);
+    // Two pauses in all: the third crash ends the episode.
+    let pauses = evaluation
+        .steps
+        .iter()
+        .filter(|s| s.status == Status::Pause)
+        .count();
+    assert_eq!(pauses, 30);
 }
