@@ -412,15 +412,21 @@ impl<'t> Simulator<'t> {
             .filter(|(_, gap)| *gap <= START_OBJECT_GAP_M)
             .min_by(|a, b| a.1.total_cmp(&b.1))?
             .0;
+        Some(self.away_from(scene, nearest, start_m))
+    }
+
+    /// The pose `at_m` along the centre line on the lane away from `scene`'s object `object`,
+    /// heading along the lane.
+    fn away_from(&self, scene: &Scene, object: usize, at_m: f64) -> BasePose {
         let lanes = &self.tables().lanes;
         let away = lanes
-            .nearest(scene.objects()[nearest].pose.position_m)
+            .nearest(scene.objects()[object].pose.position_m)
             .other();
-        let pose = lanes.place(self.track, start_m, away);
-        Some(BasePose {
+        let pose = lanes.place(self.track, at_m, away);
+        BasePose {
             position_m: pose.position_m,
             yaw_rad: pose.yaw_rad,
-        })
+        }
     }
 
     /// Where the car restarts after a crash whose front point was at `front_m` (OBJECTS.md
@@ -444,17 +450,9 @@ impl<'t> Simulator<'t> {
             .filter(|(_, gap)| *gap <= RESET_OBJECT_GAP_M)
             .min_by(|a, b| a.1.total_cmp(&b.1))?
             .0;
-        let lanes = &self.tables().lanes;
-        let away = lanes
-            .nearest(scene.objects()[nearest].pose.position_m)
-            .other();
         let at_m =
             crate::util::math::rem_euclid(scene.distance_along_m(nearest) - behind_m, length_m);
-        let pose = lanes.place(self.track, at_m, away);
-        Some(BasePose {
-            position_m: pose.position_m,
-            yaw_rad: pose.yaw_rad,
-        })
+        Some(self.away_from(scene, nearest, at_m))
     }
 
     /// `count` episodes in a row with one reward function (one worker process), the start
