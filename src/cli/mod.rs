@@ -24,6 +24,7 @@ macro_rules! value_enum {
 
 mod action_space;
 mod analyze;
+mod audit;
 mod calibrate;
 mod draw;
 mod evaluate;
@@ -117,6 +118,12 @@ pub enum CliCommand {
     /// `--for droa` prints DeepRacer-on-AWS's `raceType` and `objectAvoidanceConfig`, or why
     /// it cannot train the race (its limits: 1–6 boxes, 7–90 % of the lap, 13 % apart).
     Race(race::RaceArgs),
+    /// What a reward pays for before any training: a battery of behaviours (the fast lap,
+    /// the centre line at constant speeds, the crawl, weaving, the border lines, running off at
+    /// 90 % and 50 %, standing still) driven from the start line and scored by the reward,
+    /// ranked by discounted return, with a warning for each trap and Kendall's τ between lap
+    /// time and discounted return.
+    Audit(audit::AuditArgs),
     /// Print a preset's design JSON (a starting point for `--design FILE`), or check a design
     /// file.
     Design(DesignArg),
@@ -140,6 +147,7 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         CliCommand::Draw(args) => draw::run(args, out),
         CliCommand::Raceline(args) => raceline::run(args, out),
         CliCommand::Race(args) => race::run(args, out),
+        CliCommand::Audit(args) => audit::run(args, out),
         CliCommand::ActionSpace(args) => action_space::run(args, out),
         CliCommand::Analyze(args) => analyze::run(args, out),
         CliCommand::Design(args) => presets::design(args, out),

@@ -1205,3 +1205,37 @@ fn race_prints_the_keys_a_target_reads_or_why_it_cannot() {
         serde_json::json!({"numberOfObjects": 4})
     );
 }
+
+#[test]
+fn audit_prints_the_behaviours_ranking_warnings_and_tau_as_json() {
+    let out = reward_studio(&[
+        "audit",
+        "--track",
+        "reinvent_base",
+        "--preset",
+        "centerline",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let behaviours = json["behaviours"].as_array().unwrap();
+    assert!(behaviours.len() >= 10, "{behaviours:?}");
+    for b in behaviours {
+        for key in [
+            "name",
+            "return",
+            "return_per_s",
+            "discounted_return",
+            "steps",
+            "lapped",
+            "lap_time_s",
+        ] {
+            assert!(b.get(key).is_some(), "{key} missing in {b}");
+        }
+    }
+    assert_eq!(json["ranking"].as_array().unwrap().len(), behaviours.len());
+    assert!(json["warnings"].is_array());
+    assert!(json.get("fast_lap_tau").is_some());
+    // Paid 1 a step near the centre, standing still at the start pays most.
+    assert_eq!(json["ranking"][0], "standing still");
+}

@@ -12,6 +12,7 @@ mod raceline_check;
 #[path = "../common/untrusted_inputs.rs"]
 mod untrusted_inputs;
 
+mod audit;
 mod bots;
 mod calibration;
 mod cli;
