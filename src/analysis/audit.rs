@@ -102,21 +102,14 @@ pub fn audit(
     line: Option<&RacingLine>,
     settings: &AuditSettings,
 ) -> Result<Audit, RewardFailure> {
-    let own;
-    let line = match line {
-        Some(line) => Some(line),
-        None => {
-            own = racing_line::line_of(sim).ok();
-            own.as_ref()
-        }
-    };
+    let line = racing_line::given_or_own(sim, line);
     let space = &sim.action_space;
     let (low, high) = (space.min_speed_mps(), space.max_speed_mps());
     let clip = |v: f64| v.clamp(low, high);
     let compare = clip(settings.compare_speed_mps);
     let track = sim.track;
     let mut battery: Vec<(String, Box<dyn Driver>)> = Vec::new();
-    if let Some(line) = line {
+    if let Some(line) = &line {
         let limits = racing_line::limits_of(sim);
         battery.push((
             FAST_LAP.to_owned(),

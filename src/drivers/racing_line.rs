@@ -37,6 +37,18 @@ pub fn line_of(sim: &Simulator<'_>) -> Result<RacingLine, RacelineError> {
     raceline::plan(sim.track, &LineSettings::default(), &limits_of(sim)).map(|plan| plan.line)
 }
 
+/// `line` when given (callers that run many episodes find it once), else the default line of
+/// `sim` ([`line_of`]); `None` where no line fits.
+pub fn given_or_own<'a>(
+    sim: &Simulator<'_>,
+    line: Option<&'a RacingLine>,
+) -> Option<std::borrow::Cow<'a, RacingLine>> {
+    match line {
+        Some(line) => Some(std::borrow::Cow::Borrowed(line)),
+        None => line_of(sim).ok().map(std::borrow::Cow::Owned),
+    }
+}
+
 /// Pure pursuit `lookahead_m` ahead on `line`, commanding its profile at `grip_share` of the
 /// grip ([`RacingLine::profile_at_grip`]). It yields to boxes
 /// ([`PurePursuit::avoid_objects`]).

@@ -97,17 +97,9 @@ impl DriverSpec {
                 grip_share,
             } => {
                 let limits = racing_line::limits_of(sim);
-                let own;
-                let line = match line {
-                    Some(line) => Some(line),
-                    None => {
-                        own = racing_line::line_of(sim).ok();
-                        own.as_ref()
-                    }
-                };
-                match line {
+                match racing_line::given_or_own(sim, line) {
                     Some(line) => Box::new(racing_line::racing_line_driver(
-                        line,
+                        &line,
                         &limits,
                         lookahead_m,
                         grip_share,
