@@ -473,13 +473,10 @@ pub fn yielding_line(track: &Track, line: &Polyline, scene: &Scene) -> Polyline 
                 return *p;
             };
             let d = (*p - c).dot(n);
-            // The offset that clears a box in the other lane: its rectangle's half width and
-            // the car's beyond the box's lane, and a margin for the driver's error.
-            let clear_m = BOX_LENGTH_WIDTH_M.1 / 2.0 + CAR_LENGTH_WIDTH_M.1 / 2.0 + YIELD_MARGIN_M;
             let under = |(ds, free): (f64, Lane)| {
                 let r = match free {
-                    Lane::Inner => d.max(clear_m - outer.length()),
-                    Lane::Outer => d.min(inner.length() - clear_m),
+                    Lane::Inner => d.max(YIELD_CLEAR_M - outer.length()),
+                    Lane::Outer => d.min(inner.length() - YIELD_CLEAR_M),
                 };
                 d + weight(ds) * (r - d)
             };
@@ -500,7 +497,11 @@ pub fn yielding_line(track: &Track, line: &Polyline, scene: &Scene) -> Polyline 
 /// driver's error at speed (the centre-line path runs 1.3 lane offsets out instead).
 const YIELD_MARGIN_M: f64 = 0.15;
 
-/// How much longer than the centre line's each of the yielding line's ramps is (m).
+/// How far beyond a box's lane the yielding line passes it (m): the box rectangle's half width
+/// and the car's, and [`YIELD_MARGIN_M`].
+const YIELD_CLEAR_M: f64 = BOX_LENGTH_WIDTH_M.1 / 2.0 + CAR_LENGTH_WIDTH_M.1 / 2.0 + YIELD_MARGIN_M;
+
+/// The length of each of the yielding line's ramps (m): twice the centre line's.
 const YIELD_RAMP_M: f64 = 1.2;
 
 /// Over how much difference between its distances to two boxes a point of the yielding line

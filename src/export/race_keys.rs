@@ -51,14 +51,10 @@ pub fn drfc_run_env(scenario: &Scenario) -> Vec<EnvLine> {
 }
 
 fn obstacle_lines(obstacles: &Obstacles) -> Vec<EnvLine> {
-    let (positions, randomize) = match &obstacles.layout {
-        ObstacleLayout::Fixed { positions } => (positions_text(positions), false),
-        ObstacleLayout::Even => (String::new(), false),
-        ObstacleLayout::Random => (String::new(), true),
-    };
-    let count = match &obstacles.layout {
-        ObstacleLayout::Fixed { positions } => positions.len(),
-        _ => obstacles.count,
+    let (count, positions, randomize) = match &obstacles.layout {
+        ObstacleLayout::Fixed { positions } => (positions.len(), positions_text(positions), false),
+        ObstacleLayout::Even => (obstacles.count, String::new(), false),
+        ObstacleLayout::Random => (obstacles.count, String::new(), true),
     };
     vec![
         EnvLine {

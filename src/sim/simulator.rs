@@ -229,8 +229,8 @@ impl<'t> Simulator<'t> {
         );
         let stepper = self.model.stepper(STEP_SECS);
         let mut heading = HeadingCache::default();
-        // The evaluation's restarts: how many were used, and the pause under way (the steps
-        // left, and the pose the car restarts from).
+        // The evaluation's restarts: how many were used, and the pause under way (the pause
+        // steps left, and the pose the car restarts from once none are).
         let mut resets_used = 0;
         let mut paused: Option<(u32, BasePose)> = None;
         for step in 1..=self.max_steps.max(2) {
@@ -240,6 +240,14 @@ impl<'t> Simulator<'t> {
             if objects.send_action(time_secs) {
                 scene = objects.scene(self.track);
                 builder.set_scene(scene.clone());
+            }
+            if let Some((0, restart)) = paused {
+                car = CarState::at_rest(restart);
+                counters = Counters::default();
+                previous_base_m = car.pose.position_m;
+                last_action = None;
+                heading = HeadingCache::default();
+                paused = None;
             }
             if let Some((left, restart)) = paused {
                 // The pause sends zeros and calls no reward; nothing collides.
@@ -273,14 +281,7 @@ impl<'t> Simulator<'t> {
                 if status.is_terminal() {
                     return Ok(status);
                 }
-                paused = (left > 1).then_some((left - 1, restart));
-                if paused.is_none() {
-                    car = CarState::at_rest(restart);
-                    counters = Counters::default();
-                    previous_base_m = car.pose.position_m;
-                    last_action = None;
-                    heading = HeadingCache::default();
-                }
+                paused = Some((left - 1, restart));
                 continue;
             }
             let action = driver.act(&DriverView {
@@ -365,15 +366,7 @@ impl<'t> Simulator<'t> {
                     .crash_restart(scene, front_m, rules.behind_m)
                     .unwrap_or(car.pose);
                 let pause_steps = (rules.penalty_secs.max(0.0) / STEP_SECS).round() as u32;
-                if pause_steps == 0 {
-                    car = CarState::at_rest(restart);
-                    counters = Counters::default();
-                    previous_base_m = car.pose.position_m;
-                    last_action = None;
-                    heading = HeadingCache::default();
-                } else {
-                    paused = Some((pause_steps, restart));
-                }
+                paused = Some((pause_steps, restart));
                 continue;
             }
             if status.is_terminal() {
@@ -437,19 +430,10 @@ impl<'t> Simulator<'t> {
         let centre = self.track.centre_line();
         let length_m = centre.length_m();
         let s_m = centre.project(front_m).s_m;
-        let gap = |i: usize| {
-            let d = crate::util::math::rem_euclid(
-                scene.distance_along_m(i) - s_m + length_m / 2.0,
-                length_m,
-            ) - length_m / 2.0;
-            d.abs()
-        };
-        let nearest = (0..scene.objects().len())
-            .filter(|i| scene.objects()[*i].kind == ObjectKind::Box)
-            .map(|i| (i, gap(i)))
-            .filter(|(_, gap)| *gap <= RESET_OBJECT_GAP_M)
-            .min_by(|a, b| a.1.total_cmp(&b.1))?
-            .0;
+        let (nearest, _) = scene
+            .near(s_m, length_m, RESET_OBJECT_GAP_M, RESET_OBJECT_GAP_M)
+            .into_iter()
+            .find(|(i, _)| scene.objects()[*i].kind == ObjectKind::Box)?;
         let at_m =
             crate::util::math::rem_euclid(scene.distance_along_m(nearest) - behind_m, length_m);
         Some(self.away_from(scene, nearest, at_m))
