@@ -22,13 +22,16 @@ use serde::Serialize;
 
 use crate::deepracer::STEP_SECS;
 use crate::deepracer::action_space::Action;
+use crate::deepracer::params::Params;
 use crate::deepracer::params::{BasePose, ParamsBuilder};
 use crate::drivers::racing_line::{self, DEFAULT_LOOKAHEAD_M};
 use crate::drivers::{PurePursuit, SpeedPlan};
 use crate::geom::polyline::Polyline;
 use crate::raceline::{DEFAULT_GRIP_SHARE, RacingLine};
-use crate::reward::{RewardFailure, RewardProgram};
-use crate::sim::{Driver, DriverView, Episode, Simulator, Status};
+use crate::reward::host::Recorder;
+use crate::reward::{Breakdown, RewardFailure, RewardProgram};
+use crate::sim::car::CarState;
+use crate::sim::{Driver, DriverView, Episode, Simulator, Status, TraceStep};
 use crate::track::Track;
 
 /// What the battery is driven with.
@@ -93,15 +96,33 @@ pub const FAST_LAP: &str = "fast lap (racing line)";
 pub const CRAWL: &str = "crawl";
 pub const STANDING: &str = "standing still";
 
-/// Drive the battery on `sim` (its track, car, action space and race) from the start line,
-/// each behaviour against a fresh run of `program`. `line` is the racing line (found for the
-/// simulator when `None`; without one the fast lap is left out).
-pub fn audit(
+/// The battery as driven, before any reward pays it: each behaviour's episode with the
+/// recorder's placeholder rewards. No behaviour steers by the reward, so one battery serves
+/// every reward on the same track, action space and race (the app re-scores it as the design
+/// changes), and a Python reward is paid by the batch ([`Battery::calls`]).
+#[derive(Clone, Debug)]
+pub struct Battery {
+    pub behaviours: Vec<Driven>,
+    /// The speed of the weaving, border and running-off behaviours (clipped to the space).
+    pub compare_mps: f64,
+}
+
+/// One behaviour, driven.
+#[derive(Clone, Debug)]
+pub struct Driven {
+    pub name: String,
+    /// Its steps, the called ones with placeholder rewards ([`Episode::paid`] pays them).
+    pub episode: Episode,
+}
+
+/// Drive the battery on `sim` (its track, car, action space and race) from the start line.
+/// `line` is the racing line (found for the simulator when `None`; without one the fast lap
+/// is left out).
+pub fn drive_battery(
     sim: &Simulator<'_>,
-    program: &dyn RewardProgram,
     line: Option<&RacingLine>,
     settings: &AuditSettings,
-) -> Result<Audit, RewardFailure> {
+) -> Battery {
     let line = racing_line::given_or_own(sim, line);
     let space = &sim.action_space;
     let (low, high) = (space.min_speed_mps(), space.max_speed_mps());
@@ -163,32 +184,87 @@ pub fn audit(
             }),
         ));
     }
-    let mut behaviours = Vec::with_capacity(battery.len() + 1);
-    for (name, mut driver) in battery {
-        let mut reward = program.start()?;
-        let episode = sim.run_episode(driver.as_mut(), reward.as_mut(), 0.0);
-        if let Some(failure) = episode.failure.clone() {
-            return Err(failure);
-        }
-        behaviours.push(score(name, &episode, settings.gamma));
+    let mut behaviours: Vec<Driven> = battery
+        .into_iter()
+        .map(|(name, mut driver)| {
+            let mut recorder = Recorder::default();
+            let episode = sim.run_episode(driver.as_mut(), &mut recorder, 0.0);
+            Driven { name, episode }
+        })
+        .collect();
+    behaviours.push(standing_still(sim));
+    Battery {
+        behaviours,
+        compare_mps: compare,
     }
-    behaviours.push(standing_still(sim, program, settings.gamma)?);
-    Ok(verdict(behaviours, compare))
+}
+
+impl Battery {
+    /// The params of each behaviour's reward calls, in step order: one run's calls each.
+    pub fn calls(&self) -> Vec<Vec<Params>> {
+        self.behaviours
+            .iter()
+            .map(|b| {
+                b.episode
+                    .steps
+                    .iter()
+                    .filter(|s| s.reward.is_some())
+                    .map(|s| s.params.clone())
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The audit, each behaviour paid `rewards[k]` (its calls' totals, in order).
+    pub fn score(&self, rewards: &[Vec<f64>], gamma: f64) -> Audit {
+        let behaviours = self
+            .behaviours
+            .iter()
+            .zip(rewards)
+            .map(|(b, r)| score(b, r, gamma))
+            .collect();
+        verdict(behaviours, self.compare_mps)
+    }
+
+    /// Each behaviour paid by a fresh run of `program`: the calls of a run in one
+    /// [`RewardFunction::call_many`] (one request for a Python file).
+    pub fn pay(&self, program: &dyn RewardProgram) -> Result<Vec<Vec<f64>>, RewardFailure> {
+        self.calls()
+            .iter()
+            .map(|calls| {
+                let mut run = program.start()?;
+                let refs: Vec<&Params> = calls.iter().collect();
+                match run.call_many(&refs) {
+                    (_, Some(failure)) => Err(failure),
+                    (paid, None) => Ok(paid.iter().map(|b| b.total).collect()),
+                }
+            })
+            .collect()
+    }
+}
+
+/// Drive the battery on `sim` and pay it with `program`: [`drive_battery`], then a fresh run
+/// of the program per behaviour.
+pub fn audit(
+    sim: &Simulator<'_>,
+    program: &dyn RewardProgram,
+    line: Option<&RacingLine>,
+    settings: &AuditSettings,
+) -> Result<Audit, RewardFailure> {
+    let battery = drive_battery(sim, line, settings);
+    let rewards = battery.pay(program)?;
+    Ok(battery.score(&rewards, settings.gamma))
 }
 
 fn centre_name(speed_mps: f64) -> String {
     format!("centre line at {speed_mps} m/s")
 }
 
-/// The car held at the start until the step cap, paid step by step: what a policy that
-/// stalls would earn. (DeepRacer's cars cannot do it, their least speed being above 0, and its
-/// simulator would end the episode as immobilised after 15 steps; the question is whether the
-/// reward pays for not moving.)
-fn standing_still(
-    sim: &Simulator<'_>,
-    program: &dyn RewardProgram,
-    gamma: f64,
-) -> Result<BehaviourScore, RewardFailure> {
+/// The car held at the start until the step cap: what a policy that stalls would earn.
+/// (DeepRacer's cars cannot do it, their least speed being above 0, and its simulator would
+/// end the episode as immobilised after 15 steps; the question is whether the reward pays
+/// for not moving.) Step 1 is PREPARE (no call), as in an episode.
+fn standing_still(sim: &Simulator<'_>) -> Driven {
     let track = sim.track;
     let scene = sim
         .obstacles
@@ -196,41 +272,53 @@ fn standing_still(
         .map(|obstacles| std::sync::Arc::new(obstacles.scene(track, 0)));
     let mut builder = ParamsBuilder::new(track, 0.0)
         .with_is_reversed(sim.is_reversed)
-        .with_scene(scene);
+        .with_scene(scene.clone());
     let pose = BasePose::spawn(track, 0.0);
-    let mut reward = program.start()?;
-    let mut rewards = Vec::new();
-    // Step 1 is PREPARE (no call), as in an episode.
-    for step in 2..=sim.max_steps.max(2) {
-        let params = builder.params(&pose, 0.0, 0.0, f64::from(step), None);
-        rewards.push(reward.call(&params)?.total);
+    let last = sim.max_steps.max(2);
+    let steps = (1..=last)
+        .map(|step| {
+            let params = builder.params(&pose, 0.0, 0.0, f64::from(step), None);
+            let status = match step {
+                1 => Status::Prepare,
+                _ if step == last => Status::StepLimit,
+                _ => Status::InProgress,
+            };
+            TraceStep {
+                car: CarState::at_rest(pose),
+                action: Action {
+                    steering_angle_deg: 0.0,
+                    speed_mps: 0.0,
+                },
+                params,
+                reward: (step > 1).then(|| Breakdown::total_only(0.0, u64::from(step - 2))),
+                status,
+                time_secs: f64::from(step - 1) * STEP_SECS,
+                scene: scene.clone(),
+            }
+        })
+        .collect();
+    Driven {
+        name: STANDING.to_owned(),
+        episode: Episode {
+            start_fraction: 0.0,
+            steps,
+            status: Status::StepLimit,
+            failure: None,
+        },
     }
-    Ok(figures(
-        STANDING.to_owned(),
-        &rewards,
-        0.0,
-        sim.max_steps.max(2) as usize,
-        None,
-        Status::StepLimit,
-        gamma,
-    ))
 }
 
-/// One behaviour's figures from its episode.
-fn score(name: String, episode: &Episode, gamma: f64) -> BehaviourScore {
-    let rewards: Vec<f64> = episode
-        .steps
-        .iter()
-        .filter_map(|s| s.reward.as_ref().map(|b| b.total))
-        .collect();
+/// One behaviour's figures from its episode, its calls paid `rewards`.
+fn score(driven: &Driven, rewards: &[f64], gamma: f64) -> BehaviourScore {
+    let episode = &driven.episode;
     let metres: f64 = episode
         .steps
         .windows(2)
         .map(|w| w[0].car.pose.position_m.distance(w[1].car.pose.position_m))
         .sum();
     figures(
-        name,
-        &rewards,
+        driven.name.clone(),
+        rewards,
         metres,
         episode.steps.len(),
         episode.lap_time_secs(),
@@ -319,11 +407,16 @@ fn verdict(behaviours: Vec<BehaviourScore>, compare_mps: f64) -> Audit {
             }
         }
     }
-    if let Some(still) = find(STANDING)
+    // (When standing still ranks first, the slow-car warning above has said it.)
+    if let (Some(still), Some(fast)) = (find(STANDING), fast)
+        && order.first().is_some_and(|top| top.name != STANDING)
         && still.discounted_return > 0.0
-        && order.first().is_some_and(|top| top.name == STANDING)
+        && still.discounted_return > fast.discounted_return
     {
-        warnings.push("standing still pays".to_owned());
+        warnings.push(format!(
+            "standing still pays {} the fast lap",
+            ratio_words(still.discounted_return, fast.discounted_return)
+        ));
     }
     let laps: Vec<(f64, f64)> = behaviours
         .iter()

@@ -8,5 +8,6 @@ pub mod audit;
 pub mod comparison;
 pub mod experiment;
 pub mod figures;
+pub mod landscape;
 pub mod lesson;
 pub mod run;

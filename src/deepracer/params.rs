@@ -279,6 +279,13 @@ impl<'t> ParamsBuilder<'t> {
         self.start_fraction
     }
 
+    /// An episode under way: `pct` was the progress after the previous step (it tells a lap
+    /// behind the start from one far into the lap).
+    pub fn with_prev_progress(mut self, pct: f64) -> Self {
+        self.prev_progress = pct;
+        self
+    }
+
     pub fn prev_progress(&self) -> f64 {
         self.prev_progress
     }

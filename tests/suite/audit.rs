@@ -120,3 +120,164 @@ fn the_aws_centre_line_sample_ranks_the_centre_line_above_both_border_lines() {
         );
     }
 }
+
+#[test]
+fn the_audit_pays_each_behaviour_from_a_fresh_run_and_says_standing_still_once() {
+    let design = Design {
+        base_reward: 1.0,
+        ..Design::default()
+    };
+    let report = audit_on(&design);
+    // Every call pays 1: a behaviour's return is its count of calls (steps less PREPARE).
+    for b in &report.behaviours {
+        assert_eq!(b.total, (b.steps - 1) as f64, "{}", b.name);
+    }
+    let standing = report
+        .warnings
+        .iter()
+        .filter(|w| w.contains("standing still"))
+        .count();
+    assert_eq!(standing, 1, "{:?}", report.warnings);
+}
+
+mod landscape {
+    use reward_studio::analysis::landscape::{
+        LandscapeSettings, action_grid, calls_in_one_run, from_one_run, landscape_grid, pay,
+    };
+    use reward_studio::deepracer::action_space::ActionSpace;
+    use reward_studio::reward::{RewardEngine, RewardFunction, presets};
+    use reward_studio::sim::Simulator;
+    use reward_studio::track::catalog;
+
+    fn reinvent() -> reward_studio::track::Track {
+        catalog::find("reinvent_base").unwrap().load().unwrap()
+    }
+
+    #[test]
+    fn the_probes_stand_where_the_grid_says_heading_and_speed_as_asked() {
+        let track = reinvent();
+        let sim = Simulator::new(&track);
+        let settings = LandscapeSettings {
+            speed_mps: 2.0,
+            heading_offset_deg: 10.0,
+            ..LandscapeSettings::default()
+        };
+        let grid = landscape_grid(&sim, &settings);
+        assert_eq!(grid.shares.len(), 11);
+        assert_eq!(grid.probes.len(), grid.stations_m.len() * 11);
+        let mut last_progress = 0.0;
+        for (i, s_m) in grid.stations_m.iter().enumerate() {
+            let centre = &grid.probes[grid.index(i, 5)].at;
+            // The centre share is on the centre line, its progress the station's share of
+            // the lap (past the first step's travel: before it the episode starts a step
+            // behind the line), rising station by station.
+            assert!(
+                centre.distance_from_center < 1e-9,
+                "{}",
+                centre.distance_from_center
+            );
+            if *s_m > 2.0 / 15.0 {
+                let expected = 100.0 * s_m / track.length_m();
+                let got = centre.progress.value();
+                assert!((got - expected).abs() < 0.05, "{i}: {got} for {expected}");
+                assert!(centre.progress.value() > last_progress);
+                last_progress = centre.progress.value();
+            }
+            for (j, share) in grid.shares.iter().enumerate() {
+                let p = &grid.probes[grid.index(i, j)];
+                assert_eq!(p.at.speed, 2.0);
+                assert_eq!(p.at.steering_angle, 0.0);
+                assert_eq!(p.at.steps, p.before.steps + 1.0);
+                if share.abs() > 0.05 {
+                    assert_eq!(p.at.is_left_of_center, *share > 0.0, "{i} {share}");
+                }
+                // The step before is a step's travel (2 m/s × 1/15 s) behind on the heading.
+                let before = glam::DVec2::new(p.before.x, p.before.y);
+                let at = glam::DVec2::new(p.at.x, p.at.y);
+                assert!((before.distance(at) - 2.0 / 15.0).abs() < 1e-9);
+                assert!(p.at.heading == p.before.heading);
+            }
+            // Half the width to each side at ±1 (within the border's bends).
+            let left = &grid.probes[grid.index(i, 10)].at;
+            let right = &grid.probes[grid.index(i, 0)].at;
+            let across = left.distance_from_center + right.distance_from_center;
+            assert!(
+                (across - centre.track_width).abs() < 0.05 * centre.track_width,
+                "{i}: {across} across a road {} wide",
+                centre.track_width
+            );
+        }
+        // Heading: the centre line's direction plus 10° (first station, on a straight).
+        let first = &grid.probes[grid.index(0, 5)].at;
+        let [a, b] = first.closest_waypoints;
+        let w = &track.waypoints_m();
+        let direction = (w[b].y - w[a].y).atan2(w[b].x - w[a].x).to_degrees();
+        assert!(
+            (first.heading - direction - 10.0).abs() < 1.0,
+            "{}",
+            first.heading
+        );
+    }
+
+    #[test]
+    fn the_centre_line_sample_pays_its_markers_across_the_road() {
+        let track = reinvent();
+        let sim = Simulator::new(&track);
+        let grid = landscape_grid(&sim, &LandscapeSettings::default());
+        let values = pay(&presets::preset("centerline").unwrap(), &grid.probes).unwrap();
+        // AWS: 1 within 0.1 of the width, 0.5 within 0.25, 0.1 within 0.5, else 1e-3.
+        // Shares 0, ±0.4 and ±0.8 of the half width are 0, 0.2 and 0.4 of the width.
+        for i in 0..grid.stations_m.len() {
+            for (j, expected) in [(5, 1.0), (3, 0.5), (7, 0.5), (1, 0.1), (9, 0.1)] {
+                assert_eq!(values[grid.index(i, j)], expected, "station {i} share {j}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_design_pays_each_probe_as_a_fresh_engine_does() {
+        let track = reinvent();
+        let sim = Simulator::new(&track);
+        let design = presets::preset("paper").unwrap();
+        let grid = landscape_grid(&sim, &LandscapeSettings::default());
+        let values = pay(&design, &grid.probes).unwrap();
+        for (k, probe) in grid.probes.iter().enumerate().step_by(37) {
+            let mut engine = RewardEngine::new(design.clone());
+            engine.call(&probe.before).unwrap();
+            let expected = engine.call(&probe.at).unwrap().total;
+            assert!((values[k] - expected).abs() <= 1e-9, "{k}");
+            assert!(values[k].is_finite());
+        }
+        // One run through all the probes pays otherwise: the paper keeps a history.
+        let mut engine = RewardEngine::new(design);
+        let calls = calls_in_one_run(&grid.probes);
+        let one_run: Vec<f64> = calls
+            .iter()
+            .map(|p| engine.call(p).unwrap().total)
+            .collect();
+        assert_eq!(from_one_run(&one_run).len(), values.len());
+        assert_eq!(from_one_run(&one_run)[0], values[0]);
+    }
+
+    #[test]
+    fn the_action_grid_spans_the_space_and_the_paper_charges_for_steering() {
+        let track = reinvent();
+        let sim = Simulator::new(&track);
+        let space = ActionSpace::discrete_grid(30.0, 3, 3.0, 2);
+        let grid = action_grid(&sim, 1.0, 0.0, 0.0, &space);
+        assert_eq!(grid.steerings_deg.first(), Some(&-30.0));
+        assert_eq!(grid.steerings_deg.last(), Some(&30.0));
+        assert_eq!(
+            grid.speeds_mps,
+            (0..9).map(|i| 1.5 + 0.1875 * i as f64).collect::<Vec<_>>()
+        );
+        assert_eq!(grid.actions.len(), 6);
+        let values = pay(&presets::preset("paper").unwrap(), &grid.probes).unwrap();
+        let n = grid.steerings_deg.len();
+        for i in 0..grid.speeds_mps.len() {
+            let straight = values[i * n + n / 2];
+            assert!(straight > values[i * n], "speed row {i}");
+            assert!(straight > values[i * n + n - 1], "speed row {i}");
+        }
+    }
+}

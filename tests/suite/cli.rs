@@ -1239,3 +1239,35 @@ fn audit_prints_the_behaviours_ranking_warnings_and_tau_as_json() {
     // Paid 1 a step near the centre, standing still at the start pays most.
     assert_eq!(json["ranking"][0], "standing still");
 }
+
+#[test]
+fn audit_runs_on_every_preset_with_finite_figures() {
+    for preset in reward_studio::reward::presets::PRESETS {
+        let out = reward_studio(&[
+            "audit",
+            "--track",
+            "reinvent_base",
+            "--preset",
+            preset.name,
+            "--json",
+        ]);
+        assert!(out.status.success(), "{}: {}", preset.name, stderr(&out));
+        let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+        let behaviours = json["behaviours"].as_array().unwrap();
+        assert!(behaviours.len() >= 10, "{}", preset.name);
+        for b in behaviours {
+            for key in [
+                "return",
+                "return_per_s",
+                "return_per_m",
+                "discounted_return",
+            ] {
+                assert!(
+                    b[key].as_f64().is_some_and(f64::is_finite),
+                    "{}: {b}",
+                    preset.name
+                );
+            }
+        }
+    }
+}
