@@ -40,6 +40,7 @@ use crate::deepracer::action_space::{Action, ActionSpace};
 use crate::deepracer::params::{BasePose, Params, ParamsBuilder};
 use crate::reward::{RewardFailure, RewardProgram};
 use crate::sim::Simulator;
+use crate::track::Track;
 use crate::util::math;
 
 /// The grid of a landscape.
@@ -106,8 +107,8 @@ pub fn landscape_grid(sim: &Simulator<'_>, settings: &LandscapeSettings) -> Land
     let mut probes = Vec::with_capacity(stations_m.len() * shares.len());
     for &s_m in &stations_m {
         for &share in &shares {
-            let point_m = spot(sim, s_m, share);
-            let yaw_rad = centre_yaw_rad(sim, s_m) + heading_offset_rad;
+            let point_m = spot(sim.track, s_m, share);
+            let yaw_rad = centre_yaw_rad(sim.track, s_m) + heading_offset_rad;
             probes.push(probe(sim, point_m, yaw_rad, s_m, settings.speed_mps, 0.0));
         }
     }
@@ -150,8 +151,8 @@ pub fn action_grid(
     };
     let steerings_deg = spread(low_deg, high_deg, 13);
     let speeds_mps = spread(low_mps, high_mps, 9);
-    let point_m = spot(sim, s_m, share);
-    let yaw_rad = centre_yaw_rad(sim, s_m) + heading_offset_deg.to_radians();
+    let point_m = spot(sim.track, s_m, share);
+    let yaw_rad = centre_yaw_rad(sim.track, s_m) + heading_offset_deg.to_radians();
     let mut probes = Vec::with_capacity(steerings_deg.len() * speeds_mps.len());
     for &speed in &speeds_mps {
         for &steering in &steerings_deg {
@@ -183,13 +184,12 @@ fn steering_range_deg(space: &ActionSpace) -> (f64, f64) {
 
 /// The point `share` of the half width to the left (+) or right (−) of the centre line at arc
 /// length `s_m`, the half width measured to that side's border.
-pub fn spot(sim: &Simulator<'_>, s_m: f64, share: f64) -> DVec2 {
-    let track = sim.track;
+pub fn spot(track: &Track, s_m: f64, share: f64) -> DVec2 {
     let centre = track.centre_line();
     let projection = centre.project(centre.interpolate(s_m));
     let point = centre.interpolate_near(s_m, projection.segment);
     let (inner, outer) = track.border_points_m(point, projection.segment);
-    let left = centre_yaw_rad(sim, s_m);
+    let left = centre_yaw_rad(track, s_m);
     let normal = DVec2::new(-math::sin(left), math::cos(left));
     let (left_m, right_m) = if (inner - point).dot(normal) > 0.0 {
         (inner, outer)
@@ -200,9 +200,29 @@ pub fn spot(sim: &Simulator<'_>, s_m: f64, share: f64) -> DVec2 {
     point + (border - point) * share.abs()
 }
 
+/// The station (arc length along the centre line, m) and the share of the half width (+ to
+/// the left) of the point `p_m`, the share clamped to ±1: the inverse of [`spot`] on the road.
+pub fn spot_of(track: &Track, p_m: DVec2) -> (f64, f64) {
+    let centre = track.centre_line();
+    let projection = centre.project(p_m);
+    let s_m = projection.s_m;
+    let on = centre.interpolate_near(s_m, projection.segment);
+    let yaw = centre_yaw_rad(track, s_m);
+    let normal = DVec2::new(-math::sin(yaw), math::cos(yaw));
+    let left = (p_m - on).dot(normal) >= 0.0;
+    let border = spot(track, s_m, if left { 1.0 } else { -1.0 });
+    let half_m = border.distance(on);
+    let share = if half_m > 0.0 {
+        (projection.distance_m / half_m).min(1.0)
+    } else {
+        0.0
+    };
+    (s_m, if left { share } else { -share })
+}
+
 /// The centre line's direction at arc length `s_m` (radians).
-fn centre_yaw_rad(sim: &Simulator<'_>, s_m: f64) -> f64 {
-    let centre = sim.track.centre_line();
+fn centre_yaw_rad(track: &Track, s_m: f64) -> f64 {
+    let centre = track.centre_line();
     let length = centre.length_m();
     let ahead = centre.interpolate((s_m + 0.05).min(length));
     let behind = centre.interpolate((s_m - 0.05).max(0.0));

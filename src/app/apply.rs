@@ -59,6 +59,23 @@ impl RewardStudioApp {
             .collect()
     }
 
+    /// Play the audit's behaviour `k` as the live episode (until what the episode depends on
+    /// changes).
+    fn play_behaviour(&mut self, k: usize) {
+        let name = self.live.audit.names().get(k).cloned().unwrap_or_default();
+        match self.live.audit.episode(k) {
+            Some(episode) => {
+                self.live.episode = episode;
+                self.ui.playback.step = 0;
+                self.ui.playback.playing = true;
+                self.notify(format!(
+                    "Playing the audit's {name:?}; change any setting to go back to the driver's lap."
+                ));
+            }
+            None => self.notify("The audit is still being paid.".to_owned()),
+        }
+    }
+
     pub(super) fn apply_now(&mut self, command: Command) {
         // A link in the address bar describes the state it was made of: once the state moves
         // on, it goes (a reload then restores the saved state, not the old link).
@@ -210,6 +227,9 @@ impl RewardStudioApp {
             }
             Command::SetTrailByDifference(on) => self.state.trail_by_difference = on,
             Command::SetShowPaper(show) => self.state.show_paper = show,
+            Command::SetShowAudit(show) => self.state.show_audit = show,
+            Command::SetLandscape(view) => self.state.view.landscape = view,
+            Command::PlayBehaviour(k) => self.play_behaviour(k),
             Command::OpenFile => {
                 if let Some(ctx) = &self.ui.ctx
                     && let Err(why) = self.ui.inbox.open_dialog(ctx)

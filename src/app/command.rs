@@ -137,4 +137,10 @@ pub enum Command {
     SetCompareMode(CompareMode),
     SetTrailByDifference(bool),
     SetShowPaper(bool),
+    /// The reward audit's window.
+    SetShowAudit(bool),
+    /// The landscape layer and its speed and heading.
+    SetLandscape(crate::app::state::LandscapeView),
+    /// Play the audit's behaviour (its index in the battery) as the live episode.
+    PlayBehaviour(usize),
 }

@@ -4,8 +4,8 @@
 use crate::app::canvas::{editor, track_view};
 use crate::app::command::Command;
 use crate::app::panels::{
-    PanelContext, code_offer, code_panel, compare, designer, driver_panel, episode, export_panel,
-    paper_view, playback, plot_panel, race_panel, run_view, side_panel, top_bar,
+    PanelContext, audit_view, code_offer, code_panel, compare, designer, driver_panel, episode,
+    export_panel, paper_view, playback, plot_panel, race_panel, run_view, side_panel, top_bar,
 };
 use crate::app::state::DriverKind;
 use crate::app::studio::RewardStudioApp;
@@ -75,6 +75,15 @@ impl RewardStudioApp {
         }
         if self.state.use_python {
             code_panel::fix_window(ui.ctx(), &self.ui.code, &mut commands);
+        }
+        if self.state.show_audit && !self.state.editing {
+            audit_view::window(
+                ui.ctx(),
+                &self.live.audit,
+                &self.state,
+                &mut self.ui.audit_sort,
+                &mut commands,
+            );
         }
         if self.state.show_run
             && !self.state.editing
@@ -299,7 +308,12 @@ impl RewardStudioApp {
                 let placing_boxes = self.state.view.placing_boxes
                     && self.state.race.race_type
                         == crate::deepracer::objects::RaceType::ObjectAvoidance;
+                let landscape = match self.live.audit.landscape() {
+                    Some(Ok(paid)) if self.state.view.landscape.shown => Some(paid),
+                    _ => None,
+                };
                 let extras = track_view::Extras {
+                    landscape,
                     placing_boxes,
                     heatmap,
                     racing_line,
@@ -324,6 +338,14 @@ impl RewardStudioApp {
                     commands.push(Command::FitView);
                 }
                 self.ui.track_transform = response.transform;
+                if self.state.view.landscape.shown
+                    && let Some(p_m) = response.hovered_m
+                {
+                    self.ui.audit_spot = Some(crate::analysis::landscape::spot_of(
+                        &self.live.track.track,
+                        p_m,
+                    ));
+                }
                 if let Some((point_m, remove)) = response.clicked_m
                     && placing_boxes
                 {

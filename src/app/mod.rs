@@ -31,7 +31,7 @@ pub use live::LoadedTrack;
 pub use message::Message;
 pub use state::{
     APP_NAME, ActionFitSettings, CompareMode, DEFAULT_PRESET, DesignOrigin, DriverKind,
-    DriverSettings, LegacyUserTrack, STORAGE_KEY, SpeedPlanKind, State, UNREADABLE_SAVE_FILE,
-    UNREADABLE_STORAGE_KEY,
+    DriverSettings, LandscapeView, LegacyUserTrack, STORAGE_KEY, SpeedPlanKind, State,
+    UNREADABLE_SAVE_FILE, UNREADABLE_STORAGE_KEY,
 };
 pub use studio::RewardStudioApp;

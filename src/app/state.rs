@@ -95,6 +95,8 @@ pub struct State {
     pub trail_by_difference: bool,
     /// The paper's figures, drawn from the live design.
     pub show_paper: bool,
+    /// The reward audit's window.
+    pub show_audit: bool,
     /// How the action-space panel fits an action space to the racing line.
     pub action_fit: ActionFitSettings,
     /// The run window (a loaded run's facts, learning curves, episodes, evaluation).
@@ -256,6 +258,7 @@ impl Default for State {
             compare_mode: CompareMode::default(),
             trail_by_difference: false,
             show_paper: false,
+            show_audit: false,
             action_fit: ActionFitSettings::default(),
             show_run: true,
             legacy_track_stem: String::new(),
@@ -439,6 +442,44 @@ pub struct TrackViewState {
     /// Where a drag that carries a box started (world m), while it lasts.
     #[serde(skip)]
     pub box_drag_m: Option<DVec2>,
+    /// The reward landscape's layer over the road, and its speed and heading.
+    pub landscape: LandscapeView,
+}
+
+/// The reward landscape's layer: what one step pays over the track.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct LandscapeView {
+    pub shown: bool,
+    /// The probes' speed (m/s); `None`: the action space's top speed.
+    pub speed_mps: Option<f64>,
+    /// The car's heading against the centre line (degrees, + = left).
+    pub heading_offset_deg: f64,
+}
+
+impl Default for LandscapeView {
+    fn default() -> Self {
+        Self {
+            shown: false,
+            speed_mps: None,
+            heading_offset_deg: 0.0,
+        }
+    }
+}
+
+impl LandscapeView {
+    /// The landscape's settings in `space` (the speed clamped to its range).
+    pub fn settings(
+        &self,
+        space: &crate::deepracer::action_space::ActionSpace,
+    ) -> crate::analysis::landscape::LandscapeSettings {
+        let (low, high) = (space.min_speed_mps(), space.max_speed_mps());
+        crate::analysis::landscape::LandscapeSettings {
+            speed_mps: self.speed_mps.unwrap_or(high).clamp(low, high),
+            heading_offset_deg: self.heading_offset_deg.clamp(-90.0, 90.0),
+            ..Default::default()
+        }
+    }
 }
 
 impl Default for TrackViewState {
@@ -453,6 +494,7 @@ impl Default for TrackViewState {
             heatmap: None,
             placing_boxes: false,
             box_drag_m: None,
+            landscape: LandscapeView::default(),
         }
     }
 }

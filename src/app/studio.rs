@@ -82,6 +82,11 @@ pub(super) struct UiState {
     /// and once the drawing has been still for [`EDITOR_LINE_SETTLE_SECS`].
     pub(super) drawing_changed: Option<web_time::Instant>,
     pub(super) editor_line_computed: Option<web_time::Instant>,
+    /// The spot the audit's steering × speed grid is for (station m, share of the half
+    /// width): the one last hovered while the landscape is shown.
+    pub(super) audit_spot: Option<(f64, f64)>,
+    /// How the audit's table is sorted.
+    pub(super) audit_sort: crate::app::panels::audit_view::Sort,
     /// How the track view mapped metres to the screen in the last frame.
     pub(super) track_transform: Option<crate::app::canvas::track_view::ScreenFromWorld>,
 }
@@ -318,6 +323,7 @@ impl RewardStudioApp {
     /// a run's re-scoring, a check or a fix.
     pub fn is_waiting_on_python(&self) -> bool {
         self.live.is_scoring()
+            || self.live.audit.is_waiting()
             || self.live.run_analysis.is_waiting()
             || self.ui.code.pending_check.is_some()
             || self.ui.code.pending_fix.is_some()
@@ -473,6 +479,7 @@ impl RewardStudioApp {
             })),
         });
         status["race"] = race;
+        status["audit"] = self.audit_json();
         if let Some(verdict) = &self.ui.code.verdict {
             // The object-key checker's findings by rule and line (the macro is at its limit).
             status["verdict"]["object_keys"] = match &verdict.object_keys {
@@ -481,6 +488,38 @@ impl RewardStudioApp {
             };
         }
         status.to_string()
+    }
+
+    /// The audit as the page's scripts read it: shown, its ranking and warnings (or why the
+    /// reward failed), and the landscape drawn.
+    fn audit_json(&self) -> serde_json::Value {
+        let audit = &self.live.audit;
+        let battery = audit.battery().map(|paid| match paid {
+            Ok(paid) => serde_json::json!({
+                "ranking": paid.audit.ranking,
+                "warnings": paid.audit.warnings,
+                "fast_lap_tau": paid.audit.fast_lap_tau,
+                "paid_ms": audit.battery_ms(),
+            }),
+            Err(failure) => serde_json::json!({ "error": failure.to_string() }),
+        });
+        let landscape = audit.landscape().map(|paid| match paid {
+            Ok(paid) => serde_json::json!({
+                "probes": paid.values.len(),
+                "low": paid.values.iter().copied().fold(f64::INFINITY, f64::min),
+                "high": paid.values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                "speed_mps": paid.settings.speed_mps,
+            }),
+            Err(failure) => serde_json::json!({ "error": failure.to_string() }),
+        });
+        serde_json::json!({
+            "shown": self.state.show_audit,
+            "waiting": audit.is_waiting(),
+            "battery": battery,
+            "landscape_shown": self.state.view.landscape.shown,
+            "landscape": landscape,
+            "actions": audit.actions().map(|a| a.as_ref().map(|a| a.values.len()).ok()),
+        })
     }
 
     /// The live episode's called steps as JSON lines, as `reward-studio score` writes them

@@ -28,6 +28,7 @@ impl RewardStudioApp {
             self.advance_log_job();
         }
         self.advance_python(ctx);
+        self.advance_audit(ctx);
         self.advance_training(ctx);
         let analysing = loop {
             let going = self.live.run_analysis.advance(
@@ -64,6 +65,39 @@ impl RewardStudioApp {
                     self.state.view = view;
                 }
             }
+        }
+    }
+
+    /// Bring the audit and its landscape up to date while they are shown (a design's at once,
+    /// a Python file's when its host answers).
+    fn advance_audit(&mut self, ctx: &egui::Context) {
+        let view = &self.state.view.landscape;
+        let landscape = view.shown.then(|| view.settings(&self.state.action_space));
+        if self.state.editing || (!self.state.show_audit && landscape.is_none()) {
+            return;
+        }
+        let track = &self.live.track.track;
+        let line = self
+            .live
+            .racing_line
+            .get(track, &self.state)
+            .plan
+            .as_ref()
+            .ok()
+            .map(|plan| plan.line.clone());
+        let reward_line = match self.state.active_python() {
+            Some(_) => None,
+            None => self.live.racing_line.paying_line(track, &self.state),
+        };
+        let wanted = live::audit::Wanted {
+            battery: self.state.show_audit,
+            landscape,
+            spot: self.ui.audit_spot,
+            line: line.as_ref(),
+            reward_line,
+        };
+        if self.live.audit.advance(track, &self.state, wanted) {
+            ctx.request_repaint_after(crate::python::ANSWER_POLL);
         }
     }
 

@@ -2573,3 +2573,93 @@ fn object_avoidance_puts_boxes_on_the_track_and_clicks_place_them() {
         restored.race
     );
 }
+
+/// The audit as the status reports it.
+fn audit_status(harness: &Harness<'static, RewardStudioApp>) -> serde_json::Value {
+    let status: serde_json::Value = serde_json::from_str(&harness.state().status_json()).unwrap();
+    status["audit"].clone()
+}
+
+fn ranking(audit: &serde_json::Value) -> Vec<String> {
+    audit["battery"]["ranking"]
+        .as_array()
+        .unwrap_or_else(|| panic!("no ranking in {audit}"))
+        .iter()
+        .map(|n| n.as_str().unwrap().to_owned())
+        .collect()
+}
+
+#[test]
+fn the_audit_window_ranks_the_behaviours_follows_the_reward_and_plays_one() {
+    use reward_studio::app::Command;
+    let mut harness = harness(State::default());
+    harness.get_by_label("Audit").click();
+    settle(&mut harness);
+    harness.get_by_label("Audit: what does the reward pay for?");
+    let paper = ranking(&audit_status(&harness));
+    // The default space (0.5–1 m/s): the centre line at 1 m/s is its only constant speed
+    // above the crawl, so 10 behaviours.
+    assert_eq!(paper.len(), 10, "{paper:?}");
+    // The table: a Watch button per behaviour.
+    assert_eq!(harness.query_all_by_label("Watch").count(), 10);
+
+    // A design change re-pays the same trajectories at once.
+    harness
+        .state_mut()
+        .apply(Command::SelectPreset("centerline".to_owned()));
+    settle(&mut harness);
+    let centre = ranking(&audit_status(&harness));
+    assert_ne!(centre, paper);
+    assert_eq!(centre[0], "standing still");
+
+    // A Python file pays the battery through its host: `return 1.0` pays each call 1.
+    harness.state_mut().apply(Command::SetPython(
+        reward_studio::reward::PythonSource::new(
+            "one.py",
+            "def reward_function(params):\n    return 1.0\n".to_owned(),
+        ),
+    ));
+    settle(&mut harness);
+    let audit = audit_status(&harness);
+    let warnings = audit["battery"]["warnings"].as_array().unwrap();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("expect a slow car")),
+        "{audit}"
+    );
+
+    // Play the first behaviour of the table (sorted by discounted return: the top one).
+    let top = ranking(&audit_status(&harness))[0].clone();
+    assert_eq!(top, "standing still");
+    harness.get_all_by_label("Watch").next().unwrap().click();
+    // It plays (so the UI repaints while it does).
+    harness.run_steps(2);
+    assert!(harness.state().status_json().contains(r#""playing":true"#));
+    let episode = harness.state().episode();
+    assert_eq!(
+        episode.steps.len(),
+        3000,
+        "standing still runs to the step cap"
+    );
+    assert!(
+        episode
+            .steps
+            .iter()
+            .skip(1)
+            .all(|s| s.reward.as_ref().is_some_and(|r| r.total == 1.0))
+    );
+
+    // The landscape: drawn over the track, a value per probe.
+    harness.state_mut().apply(Command::Play(false));
+    harness
+        .state_mut()
+        .apply(Command::SetLandscape(reward_studio::app::LandscapeView {
+            shown: true,
+            ..Default::default()
+        }));
+    settle(&mut harness);
+    let audit = audit_status(&harness);
+    assert_eq!(audit["landscape"]["probes"], 177 * 11, "{audit}");
+    assert_eq!(audit["landscape"]["low"], 1.0);
+}

@@ -24,6 +24,8 @@ pub struct Extras<'a> {
     pub heatmap: Option<Heat<'a>>,
     /// Clicks and drags place, remove and move boxes.
     pub placing_boxes: bool,
+    /// The reward landscape, when its layer is on and it has been paid.
+    pub landscape: Option<&'a crate::app::live::audit::PaidLandscape>,
 }
 
 /// How near a box's centre a drag must start to carry it (m: the box is 0.4 × 0.3 m).
@@ -182,7 +184,7 @@ impl Overlay {
 
 /// A colour for t in [0, 1]: dark blue → teal → light green (readable on grey road and
 /// on both themes' ground).
-fn reward_colour(t: f64) -> Color32 {
+pub(crate) fn reward_colour(t: f64) -> Color32 {
     let t = if t.is_finite() {
         t.clamp(0.0, 1.0)
     } else {
@@ -286,6 +288,8 @@ pub struct TrackViewResponse {
     pub moved_box_m: Option<(DVec2, DVec2)>,
     /// How this frame mapped metres to the screen.
     pub transform: Option<ScreenFromWorld>,
+    /// The world point under the pointer (m), if any.
+    pub hovered_m: Option<DVec2>,
 }
 
 /// Draw `track` filling the available space; pan by dragging, zoom with the wheel or a pinch,
@@ -359,6 +363,15 @@ pub fn show(
     if let Some(heat) = extras.heatmap {
         draw_heatmap(&painter, &transform, heat, rect, ui.visuals().text_color());
     }
+    if let Some(landscape) = extras.landscape {
+        draw_landscape(
+            &painter,
+            &transform,
+            landscape,
+            rect,
+            ui.visuals().text_color(),
+        );
+    }
     draw_centre_line(&painter, &palette, &centre);
 
     draw_start_line(&painter, &inner, &outer, &centre);
@@ -405,6 +418,7 @@ pub fn show(
         }
     }
     out.transform = Some(transform);
+    out.hovered_m = response.hover_pos().map(|p| transform.invert(p));
     if let (Some(secondary), Some(pointer)) = (clicked, response.interact_pointer_pos()) {
         out.clicked_m = Some((transform.invert(pointer), secondary));
     }
@@ -877,6 +891,55 @@ fn draw_heatmap(
         format!(
             "{}: {low:.2}–{high:.2}{unit} (blue to green)",
             heat.layer.label()
+        ),
+        egui::FontId::proportional(12.0),
+        text_colour,
+    );
+}
+
+/// The reward landscape over the road: the probes' grid as a mesh, each vertex coloured by
+/// what its probe pays, from the lowest (blue) to the highest (green), with the range written
+/// in the lower left corner above the scale bar.
+fn draw_landscape(
+    painter: &egui::Painter,
+    transform: &ScreenFromWorld,
+    paid: &crate::app::live::audit::PaidLandscape,
+    rect: Rect,
+    text_colour: Color32,
+) {
+    let grid = &paid.grid;
+    let (stations, shares) = (grid.stations_m.len(), grid.shares.len());
+    if stations < 2 || shares < 2 || paid.values.len() != stations * shares {
+        return;
+    }
+    let finite = paid.values.iter().copied().filter(|v| v.is_finite());
+    let low = finite.clone().fold(f64::INFINITY, f64::min);
+    let high = finite.fold(f64::NEG_INFINITY, f64::max);
+    if !low.is_finite() {
+        return;
+    }
+    let span = (high - low).max(1e-12);
+    let mut mesh = Mesh::default();
+    for (probe, value) in grid.probes.iter().zip(&paid.values) {
+        let colour = reward_colour((value - low) / span).gamma_multiply(0.85);
+        mesh.colored_vertex(transform.apply(probe.point_m), colour);
+    }
+    let at = |i: usize, j: usize| (i % stations * shares + j) as u32;
+    // Round the lap: the last station joins the first.
+    for i in 0..stations {
+        for j in 0..shares - 1 {
+            let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+            mesh.add_triangle(a, b, c);
+            mesh.add_triangle(a, c, d);
+        }
+    }
+    painter.add(Shape::mesh(mesh));
+    painter.text(
+        rect.left_bottom() + vec2(16.0, -40.0),
+        egui::Align2::LEFT_BOTTOM,
+        format!(
+            "One step's reward at {:.2} m/s, heading {:+.0}°: {low:.3} (blue) to {high:.3} (green)",
+            paid.settings.speed_mps, paid.settings.heading_offset_deg
         ),
         egui::FontId::proportional(12.0),
         text_colour,

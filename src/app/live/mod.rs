@@ -17,6 +17,7 @@
 
 use std::sync::Arc;
 
+pub mod audit;
 pub mod comparison;
 pub mod drawing;
 pub mod python;
@@ -137,6 +138,8 @@ pub struct Live {
     pub fitted_actions: Option<crate::drivers::racing_line::LineActions>,
     /// The loaded run's analysis (learning curves, heatmaps), re-scored by the design.
     pub run_analysis: run_analysis::RunAnalysisCache,
+    /// The reward audit and its landscape, while shown.
+    pub audit: audit::LiveAudit,
 }
 
 /// A Python A's scorers.
@@ -163,6 +166,7 @@ impl Live {
             racing_line: racing_line::RacingLineCache::default(),
             fitted_actions: None,
             run_analysis: run_analysis::RunAnalysisCache::default(),
+            audit: audit::LiveAudit::default(),
         };
         // The drawing is done; the rest follows from the track.
         live.update(Changes::TRACK | Changes::COMPARISON, inputs);

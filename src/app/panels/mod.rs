@@ -1,5 +1,6 @@
 //! The panels, one file each: they draw from the state and push [`Command`](crate::app::command::Command)s.
 
+pub mod audit_view;
 pub mod code_offer;
 pub mod code_panel;
 pub mod compare;

@@ -53,6 +53,18 @@ pub fn top_bar(
         {
             commands.push(Command::SetShowPaper(!state.show_paper));
         }
+        if ui
+            .selectable_label(state.show_audit, "Audit")
+            .on_hover_text(
+                "What the reward pays for before any training: a battery of behaviours (the fast \
+                 lap, the crawl, the centre line at each speed, weaving, the border lines, \
+                 running off, standing still) ranked by the discounted return, the traps found, \
+                 and the landscape of one step's reward over the track",
+            )
+            .clicked()
+        {
+            commands.push(Command::SetShowAudit(!state.show_audit));
+        }
         link_menu(ui, commands);
         if let Some((file, progress)) = job {
             ui.separator();

@@ -1,0 +1,325 @@
+//! The reward audit while its window or the landscape layer is shown: the battery driven once
+//! per track, action space and race, paid by the reward in use (at once for a design, by the
+//! batch through the file's host for a Python reward, a few frames later in the browser); the
+//! landscape over the track at the chosen speed and heading; the steering × speed grid at the
+//! hovered spot.
+//!
+//! Each of the three is a job with a key: when what it was computed for changes, the next
+//! frame starts it again (the one under way is dropped), so a slider drag re-pays the battery
+//! from the kept trajectories, and a design's answers come in the same frame.
+
+use std::sync::Arc;
+
+use crate::analysis::audit::{self, Audit, AuditSettings, Battery};
+use crate::analysis::landscape::{self, ActionGrid, LandscapeGrid, LandscapeSettings, Probe};
+use crate::app::state::State;
+use crate::deepracer::action_space::ActionSpace;
+use crate::deepracer::objects::Race;
+use crate::deepracer::params::Params;
+use crate::raceline::RacingLine;
+use crate::reward::host::{Calls, RewardHost, RunId, Ticket};
+use crate::reward::line::LineTable;
+use crate::reward::{Breakdown, RewardFailure, RewardSource};
+use crate::sim::Episode;
+use crate::track::Track;
+
+/// What the battery's trajectories depend on.
+#[derive(Clone, Debug, PartialEq)]
+struct DriveKey {
+    geometry: u64,
+    reverse: bool,
+    action_space: ActionSpace,
+    race: Race,
+    /// The racing line's lap (its bits), or none without a line.
+    line: Option<u64>,
+}
+
+/// Calls sent to a host, waiting for the answer.
+struct HostJob {
+    host: Box<dyn RewardHost>,
+    runs: Vec<RunId>,
+    ticket: Ticket,
+    started: web_time::Instant,
+}
+
+impl HostJob {
+    /// Each list of calls in a run of its own.
+    fn start(mut host: Box<dyn RewardHost>, calls: Vec<Vec<Params>>) -> Self {
+        let runs: Vec<RunId> = calls.iter().map(|_| host.open_run()).collect();
+        let batch = runs
+            .iter()
+            .zip(calls)
+            .map(|(run, params)| Calls { run: *run, params })
+            .collect();
+        let ticket = host.submit(batch);
+        Self {
+            host,
+            runs,
+            ticket,
+            started: web_time::Instant::now(),
+        }
+    }
+
+    fn poll(&mut self) -> Option<Result<Vec<Vec<Breakdown>>, RewardFailure>> {
+        let scored = self.host.poll(self.ticket)?;
+        for run in self.runs.drain(..) {
+            self.host.close_run(run);
+        }
+        Some(scored.into_result())
+    }
+}
+
+/// A job's answer, or the job under way.
+enum Job<T> {
+    Waiting(HostJob, Box<dyn FnOnce(Vec<Vec<Breakdown>>) -> T>),
+    Done(Result<T, RewardFailure>, f64),
+}
+
+impl<T> Job<T> {
+    fn advance(&mut self) -> bool {
+        let Job::Waiting(job, _) = self else {
+            return false;
+        };
+        let Some(answer) = job.poll() else {
+            return true;
+        };
+        let ms = job.started.elapsed().as_secs_f64() * 1e3;
+        let Job::Waiting(_, finish) = std::mem::replace(self, Job::Done(Err(no_answer()), ms))
+        else {
+            return false;
+        };
+        *self = Job::Done(answer.map(finish), ms);
+        false
+    }
+
+    fn done(&self) -> Option<&Result<T, RewardFailure>> {
+        match self {
+            Job::Done(result, _) => Some(result),
+            Job::Waiting(..) => None,
+        }
+    }
+}
+
+fn no_answer() -> RewardFailure {
+    RewardFailure::new(crate::reward::FailureKind::Runtime, "no answer")
+}
+
+/// The battery paid: the audit, and each behaviour's calls' breakdowns (to play it).
+pub struct PaidBattery {
+    pub audit: Audit,
+    pub rewards: Vec<Vec<Breakdown>>,
+}
+
+/// The landscape as drawn over the track.
+pub struct PaidLandscape {
+    pub grid: LandscapeGrid,
+    pub values: Vec<f64>,
+    pub settings: LandscapeSettings,
+}
+
+/// The steering × speed grid at a spot.
+pub struct PaidActions {
+    pub grid: ActionGrid,
+    pub values: Vec<f64>,
+    /// The spot: station (m) and share of the half width.
+    pub spot: (f64, f64),
+}
+
+/// What the audit window and the landscape layer show.
+#[derive(Default)]
+pub struct LiveAudit {
+    drive: Option<(DriveKey, Arc<Battery>)>,
+    battery: Option<(String, Job<PaidBattery>)>,
+    landscape: Option<(String, Job<PaidLandscape>)>,
+    actions: Option<(String, Job<PaidActions>)>,
+}
+
+/// What the audit is asked for this frame.
+pub struct Wanted<'a> {
+    pub battery: bool,
+    pub landscape: Option<LandscapeSettings>,
+    /// The hovered spot for the steering × speed grid (station m, share).
+    pub spot: Option<(f64, f64)>,
+    pub line: Option<&'a RacingLine>,
+    pub reward_line: Option<Arc<LineTable>>,
+}
+
+impl LiveAudit {
+    /// Start what is wanted and out of date, and take the answers that came; true while an
+    /// answer is awaited.
+    pub fn advance(&mut self, track: &Track, state: &State, wanted: Wanted<'_>) -> bool {
+        let sim = crate::app::live::simulator(track, state);
+        let reward = state.reward();
+        let reward_key = format!("{reward:?}");
+        let mut waiting = false;
+        if wanted.battery {
+            let key = DriveKey {
+                geometry: track.geometry_digest(),
+                reverse: state.reverse,
+                action_space: state.action_space.clone(),
+                race: state.race.clone(),
+                line: wanted
+                    .line
+                    .map(|l| (l.lap_time_secs() + l.length_m()).to_bits()),
+            };
+            if self.drive.as_ref().is_none_or(|(k, _)| *k != key) {
+                let battery = audit::drive_battery(&sim, wanted.line, &AuditSettings::default());
+                self.drive = Some((key.clone(), Arc::new(battery)));
+                self.battery = None;
+            }
+            let pay_key = format!("{key:?}{reward_key}");
+            if self.battery.as_ref().is_none_or(|(k, _)| *k != pay_key) {
+                let battery = self.drive.as_ref().map(|(_, b)| b.clone());
+                if let Some(battery) = battery {
+                    let job = start(&reward, &wanted.reward_line, battery.calls(), move |r| {
+                        let totals: Vec<Vec<f64>> = r
+                            .iter()
+                            .map(|run| run.iter().map(|b| b.total).collect())
+                            .collect();
+                        PaidBattery {
+                            audit: battery.score(&totals, AuditSettings::default().gamma),
+                            rewards: r,
+                        }
+                    });
+                    self.battery = Some((pay_key, job));
+                }
+            }
+        }
+        let scene_key = format!(
+            "{}{}{:?}{:?}{reward_key}",
+            track.geometry_digest(),
+            state.reverse,
+            state.race,
+            state.action_space
+        );
+        if let Some(settings) = wanted.landscape {
+            let heading = settings.heading_offset_deg;
+            let key = format!("{scene_key}{settings:?}");
+            if self.landscape.as_ref().is_none_or(|(k, _)| *k != key) {
+                let grid = landscape::landscape_grid(&sim, &settings);
+                let calls = probe_calls(&reward, &grid.probes);
+                let job = start(&reward, &wanted.reward_line, calls, move |r| {
+                    let values = probe_values(&r);
+                    PaidLandscape {
+                        grid,
+                        values,
+                        settings,
+                    }
+                });
+                self.landscape = Some((key, job));
+            }
+            if let Some((s_m, share)) = wanted.spot {
+                // To the landscape's tenths: a pointer's every move is not a new grid.
+                let (s_m, share) = ((s_m * 10.0).round() / 10.0, (share * 10.0).round() / 10.0);
+                let key = format!("{scene_key}{s_m}{share}{heading}");
+                if self.actions.as_ref().is_none_or(|(k, _)| *k != key) {
+                    let grid = landscape::action_grid(&sim, s_m, share, heading, &sim.action_space);
+                    let calls = probe_calls(&reward, &grid.probes);
+                    let job = start(&reward, &wanted.reward_line, calls, move |r| PaidActions {
+                        values: probe_values(&r),
+                        grid,
+                        spot: (s_m, share),
+                    });
+                    self.actions = Some((key, job));
+                }
+            }
+        }
+        for job in [
+            self.battery.as_mut().map(|(_, j)| j.advance()),
+            self.landscape.as_mut().map(|(_, j)| j.advance()),
+            self.actions.as_mut().map(|(_, j)| j.advance()),
+        ]
+        .into_iter()
+        .flatten()
+        {
+            waiting |= job;
+        }
+        waiting
+    }
+
+    /// True while a job waits on a host's answer.
+    pub fn is_waiting(&self) -> bool {
+        let waiting = |job: Option<bool>| job.unwrap_or(false);
+        waiting(self.battery.as_ref().map(|(_, j)| j.done().is_none()))
+            || waiting(self.landscape.as_ref().map(|(_, j)| j.done().is_none()))
+            || waiting(self.actions.as_ref().map(|(_, j)| j.done().is_none()))
+    }
+
+    /// The paid battery, or why it could not be paid; `None` while it is being paid.
+    pub fn battery(&self) -> Option<&Result<PaidBattery, RewardFailure>> {
+        self.battery.as_ref()?.1.done()
+    }
+
+    /// How long the battery took to be paid (ms), once it was.
+    pub fn battery_ms(&self) -> Option<f64> {
+        match &self.battery.as_ref()?.1 {
+            Job::Done(_, ms) => Some(*ms),
+            Job::Waiting(..) => None,
+        }
+    }
+
+    pub fn landscape(&self) -> Option<&Result<PaidLandscape, RewardFailure>> {
+        self.landscape.as_ref()?.1.done()
+    }
+
+    pub fn actions(&self) -> Option<&Result<PaidActions, RewardFailure>> {
+        self.actions.as_ref()?.1.done()
+    }
+
+    /// Behaviour `k` paid, to play.
+    pub fn episode(&self, k: usize) -> Option<Episode> {
+        let (_, battery) = self.drive.as_ref()?;
+        let Some(Ok(paid)) = self.battery() else {
+            return None;
+        };
+        let driven = battery.behaviours.get(k)?;
+        Some(
+            driven
+                .episode
+                .clone()
+                .paid(paid.rewards.get(k)?.clone(), None),
+        )
+    }
+
+    /// The battery's behaviour names, in battery order.
+    pub fn names(&self) -> Vec<String> {
+        self.drive.as_ref().map_or_else(Vec::new, |(_, b)| {
+            b.behaviours.iter().map(|d| d.name.clone()).collect()
+        })
+    }
+}
+
+/// Start paying `calls` (one run each) with `reward`'s host.
+fn start<T: 'static>(
+    reward: &RewardSource,
+    line: &Option<Arc<LineTable>>,
+    calls: Vec<Vec<Params>>,
+    finish: impl FnOnce(Vec<Vec<Breakdown>>) -> T + 'static,
+) -> Job<T> {
+    match crate::python::host_of(reward, line.clone()) {
+        Ok(host) => Job::Waiting(HostJob::start(host, calls), Box::new(finish)),
+        Err(failure) => Job::Done(Err(failure), 0.0),
+    }
+}
+
+/// The probes' calls: a run per probe for a design, one run for them all for a Python file
+/// (a module per run costs a load).
+fn probe_calls(reward: &RewardSource, probes: &[Probe]) -> Vec<Vec<Params>> {
+    match reward {
+        RewardSource::Design(_) => probes
+            .iter()
+            .map(|p| vec![p.before.clone(), p.at.clone()])
+            .collect(),
+        RewardSource::Python(_) => vec![landscape::calls_in_one_run(probes)],
+    }
+}
+
+/// The probes' values from the runs' answers (each run's every second call).
+fn probe_values(runs: &[Vec<Breakdown>]) -> Vec<f64> {
+    runs.iter()
+        .flat_map(|run| {
+            let totals: Vec<f64> = run.iter().map(|b| b.total).collect();
+            landscape::from_one_run(&totals)
+        })
+        .collect()
+}
