@@ -213,6 +213,21 @@ impl WebHandle {
         self.apply(Command::SetHeatmap(layer));
     }
 
+    /// Open or close the audit window (the status JSON's `audit`).
+    pub fn show_audit(&self, on: bool) {
+        self.apply(Command::SetShowAudit(on));
+    }
+
+    /// The reward landscape over the track, or none; at `speed_mps` (≤ 0: the action space's
+    /// top speed) and `heading_offset_deg`.
+    pub fn set_landscape(&self, on: bool, speed_mps: f64, heading_offset_deg: f64) {
+        self.apply(Command::SetLandscape(crate::app::LandscapeView {
+            shown: on,
+            speed_mps: (speed_mps > 0.0).then_some(speed_mps),
+            heading_offset_deg,
+        }));
+    }
+
     /// Draw the racing line on the track view, or stop (the status JSON's `racing_line`).
     pub fn show_racing_line(&self, on: bool) {
         self.apply(Command::ShowRacingLine(on));

@@ -1087,6 +1087,65 @@ try {
     window.reward_studio.set_traces(JSON.stringify(["speed"]));
   });
 
+  // 14c. The reward audit: every preset and every community file ranked in the page (the files
+  // in Pyodide: the centre-line sample as a file ranks as its preset does), the ranking
+  // following the reward, and the landscape drawn over the track.
+  await page.evaluate(() => {
+    window.reward_studio.select_track("reinvent_base");
+    window.reward_studio.set_driver("pure_pursuit");
+    window.reward_studio.show_audit(true);
+  });
+  const audited = (name) => page.waitForFunction((n) => {
+    const s = JSON.parse(window.reward_studio.status_json());
+    const reward = s.python?.in_use ? s.python.file : s.design;
+    return reward === n && s.audit.shown && !s.audit.waiting && s.audit.battery ? s.audit.battery : null;
+  }, name, { timeout: 90_000, polling: 50 }).then((h) => h.jsonValue()).catch(() => null);
+  const rankings = {};
+  for (const preset of ["paper", "paper-unweighted", "paper-objects", "centerline", "borders", "zigzag",
+    "aws-object-avoidance", "raceline"]) {
+    await page.evaluate((p) => window.reward_studio.select_preset(p), preset);
+    rankings[preset] = await audited(preset);
+  }
+  const presetsRanked = Object.entries(rankings).filter(([, b]) => b?.ranking?.length >= 10);
+  check(presetsRanked.length === 8,
+    `the audit ranks the behaviours for every preset in the page (${presetsRanked.map(([p, b]) => `${p}: ${b.ranking[0]} first in ${b.paid_ms?.toFixed(0)} ms`).join("; ")})`);
+  check(JSON.stringify(rankings.paper?.ranking) !== JSON.stringify(rankings.centerline?.ranking),
+    `switching the reward changes the ranking (paper: ${rankings.paper?.ranking?.slice(0, 3).join(", ")}; centerline: ${rankings.centerline?.ranking?.slice(0, 3).join(", ")})`);
+  const filesAudited = [];
+  for (const file of readdirSync(rewardsDir).filter((f) => f.endsWith(".py")).sort()) {
+    await page.evaluate(([f, code]) => window.reward_studio.set_python(f, code), [file, readFileSync(join(rewardsDir, file), "utf8")]);
+    const battery = await audited(file);
+    filesAudited.push([file, battery]);
+  }
+  // drfc-debug.py imports numpy, which the browser's Python does not have: the audit says so.
+  const filesRanked = filesAudited.filter(([f, b]) => b?.ranking?.length >= 10
+    || (f === "drfc-debug.py" && (b?.error ?? "").includes("numpy")));
+  check(filesRanked.length === 6,
+    `the audit runs on the six community files in Pyodide (${filesAudited.map(([f, b]) => `${f}: ${b?.ranking?.[0] ?? b?.error?.slice(0, 60)}${b?.paid_ms ? ` in ${b.paid_ms.toFixed(0)} ms` : ""}`).join("; ")})`);
+  await page.evaluate((code) => window.reward_studio.set_python("centre-sample.py", code),
+    readFileSync(join(root, "..", "shared", "logs", "drfc-reward_function.py"), "utf8"));
+  const asFile = await audited("centre-sample.py");
+  check(asFile && JSON.stringify(asFile.ranking) === JSON.stringify(rankings.centerline?.ranking),
+    `the AWS centre-line sample as a file in Pyodide ranks the behaviours as the centerline preset does (${asFile?.ranking?.slice(0, 3).join(", ")})`);
+  await page.evaluate(() => window.reward_studio.set_landscape(false, 0, 0));
+  await page.waitForTimeout(400);
+  const noLandscape = await screenshotPng("audit-no-landscape.png");
+  await page.evaluate(() => window.reward_studio.set_landscape(true, 0, 0));
+  const landscape = await page.waitForFunction(() => {
+    const s = JSON.parse(window.reward_studio.status_json());
+    return s.audit.landscape && !s.audit.waiting ? s.audit.landscape : null;
+  }, null, { timeout: 60_000, polling: 50 }).then((h) => h.jsonValue()).catch(() => null);
+  await page.waitForTimeout(400);
+  const landscapeShot = await screenshotPng("audit.png");
+  const landscapeDrawn = differingPixels(noLandscape, landscapeShot);
+  check(landscape?.probes > 1000 && landscape.high > landscape.low && landscapeDrawn > 2000,
+    `the landscape of the Python file is drawn over the track (${landscape?.probes} probes, ${landscape?.low}…${landscape?.high}, ${landscapeDrawn} px changed)`);
+  await page.evaluate(() => {
+    window.reward_studio.set_landscape(false, 0, 0);
+    window.reward_studio.use_python(false);
+    window.reward_studio.show_audit(false);
+  });
+
   // 15. Sizes of the shipped wasm: its precompressed siblings (the build wrote them).
   const wasmFile = "reward_studio_bg.wasm";
   const size = (f) => statSync(join(site, f)).size;
