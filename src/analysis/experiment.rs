@@ -64,6 +64,7 @@ pub const STEER_RATE: Metric = metric!("steering_rate_rms_degps", "steer rate °
 pub const CROSS_TRACK: Metric = metric!("cross_track_rms_m", "xtrack m", 1.0, 4, |r| Some(
     r.cross_track_rms_m
 ));
+pub const SPEED: Metric = metric!("mean_speed_mps", "speed m/s", 1.0, 3, |r| r.mean_speed_mps);
 pub const CURVE_SHARE: Metric = metric!("curve_step_share", "curve steps %", 100.0, 1, |r| Some(
     r.by_segment.curve_step_share()
 ));
@@ -109,7 +110,7 @@ pub const CROSS_STRAIGHTS: Metric = metric!(
 );
 
 /// The whole-lap table's columns.
-pub const LAP_METRICS: [Metric; 5] = [COMPLETION, LAP, STEER, STEER_RATE, CROSS_TRACK];
+pub const LAP_METRICS: [Metric; 6] = [COMPLETION, LAP, SPEED, STEER, STEER_RATE, CROSS_TRACK];
 /// The by-segment table's columns.
 pub const SEGMENT_METRICS: [Metric; 7] = [
     CURVE_SHARE,
@@ -131,9 +132,10 @@ pub const COMPARED: [Metric; 7] = [
     CROSS_CURVES,
 ];
 /// Every column of the per-run CSV after design and seed.
-pub const ALL_METRICS: [Metric; 11] = [
+pub const ALL_METRICS: [Metric; 12] = [
     COMPLETION,
     LAP,
+    SPEED,
     STEER,
     STEER_RATE,
     CROSS_TRACK,
@@ -385,6 +387,7 @@ mod tests {
             mean_abs_steering_change_deg: steer,
             steering_rate_rms_degps: 0.0,
             cross_track_rms_m: 0.0,
+            mean_speed_mps: Some(1.0),
             by_segment: SegmentSmoothness::default(),
             training_steps: 0,
             learning_curve: vec![seed as f64, 2.0 * seed as f64],

@@ -25,10 +25,10 @@
 //! let sim = Simulator::new(&track);
 //! let grid = landscape_grid(&sim, &LandscapeSettings::default());
 //! let values = pay(&presets::preset("centerline").unwrap(), &grid.probes).unwrap();
-//! // The centre-line sample pays 1 on the centre line and 0.001 at the borders.
+//! // The centre-line sample pays 1 on the centre line and 0.1 at 80 % of the half width.
 //! let centre = grid.shares.len() / 2;
 //! assert_eq!(values[grid.index(3, centre)], 1.0);
-//! assert_eq!(values[grid.index(3, 0)], 1e-3);
+//! assert_eq!(values[grid.index(3, 1)], 0.1);
 //! ```
 
 use std::sync::Arc;

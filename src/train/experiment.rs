@@ -31,6 +31,10 @@ pub struct Run {
     pub mean_abs_steering_change_deg: f64,
     pub steering_rate_rms_degps: f64,
     pub cross_track_rms_m: f64,
+    /// The mean actual speed over the starts' called steps (m/s; none in runs saved before
+    /// it was kept).
+    #[serde(default)]
+    pub mean_speed_mps: Option<f64>,
     /// Pooled over the starts' steps, split by segment ([`SegmentSplit`]).
     pub by_segment: SegmentSmoothness,
     pub training_steps: u64,
@@ -80,6 +84,7 @@ pub fn run(
         mean_abs_steering_change_deg: mean(&|m| m.mean_abs_steering_change_deg),
         steering_rate_rms_degps: mean(&|m| m.steering_rate_rms_degps),
         cross_track_rms_m: mean(&|m| m.cross_track_rms_m),
+        mean_speed_mps: Some(mean(&|m| m.mean_speed_mps)),
         by_segment,
         training_steps: steps,
         learning_curve,
