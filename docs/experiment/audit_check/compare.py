@@ -7,10 +7,15 @@ and the figures of docs/experiment.md § The audit against training:
 - the audit's preferred speed (the speed of the crawl or the centre-line behaviour that pays
   the most discounted return) against the trained policies' mean speed: Spearman's ρ over the
   rewards, with a 95 % bootstrap interval (rewards resampled, 10,000 draws);
-- weaving: the trained mean |Δsteering| of the rewards whose audit says weaving pays more than
-  the centre line, against the others (the difference of means, Welch's 95 % interval over the
-  seeds);
-- the rewards whose audit ranks the fast lap first, against the others: trained lap time.
+- weaving: the audit's best weaving return over the centre line's at the same speed against the
+  trained mean |Δsteering| (Spearman's ρ), and, when the audit warns of weaving for some
+  rewards, the difference of trained |Δsteering| between those and the others (Welch);
+- running off: the place of "off track at 90 %" in the audit's ranking against the trained
+  completion (Spearman's ρ);
+- the audit's τ (lap time against discounted return) against the trained lap time.
+
+Rewards that trained identically (the same function under two names: a preset and the file it
+rebuilds, or a preset whose extra terms are idle in a time trial) count once in the figures.
 
 Usage: python3 docs/experiment/audit_check/compare.py DIR
 """
@@ -93,8 +98,13 @@ def main():
     for design, seeds in sorted(runs.items()):
         audit = json.loads((out / "audit" / (pathlib.Path(design).stem + ".json")).read_text())
         num = lambda key: [float(r[key]) for r in seeds if r[key] not in ("", "nan")]  # noqa: E731
+        behaviours = {b["name"]: b for b in audit["behaviours"]}
+        centre = behaviours.get("centre line at 1 m/s", {}).get("return", 0.0)
+        weaves = [b["return"] for n, b in behaviours.items() if n.startswith("weaving")]
         rows.append({
             "design": pathlib.Path(design).name,
+            "weave_ratio": max(weaves) / centre if centre > 0 and weaves else float("nan"),
+            "off_rank": audit["ranking"].index("off track at 90 %") + 1,
             "top": audit["ranking"][0],
             "preferred_mps": preferred_speed(audit),
             "weave_warned": any(w.startswith("weaving") for w in audit["warnings"]),
@@ -105,24 +115,44 @@ def main():
             "completion": num("completion_rate"),
             "lap": num("lap_time_secs"),
         })
-    print("| reward | audit ranks first | preferred speed m/s | weaving pays | τ | trained speed m/s "
-          "| trained \\|Δsteer\\| ° | completion % | lap s |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| reward | audit ranks first | preferred speed m/s | weaving / centre | off at 90 % ranks | τ "
+          "| trained speed m/s | trained \\|Δsteer\\| ° | completion % | lap s |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     sd = lambda v: statistics.stdev(v) if len(v) > 1 else 0.0  # noqa: E731
     for r in rows:
         lap = f"{statistics.fmean(r['lap']):.2f} ± {sd(r['lap']):.2f}" if r["lap"] else "no lap"
         tau = f"{r['tau']:+.2f}" if r["tau"] is not None else "–"
         print(f"| {r['design']} | {r['top']} | {r['preferred_mps']:g} | "
-              f"{'yes' if r['weave_warned'] else 'no'} | {tau} | "
+              f"{r['weave_ratio']:.3f} | {r['off_rank']} | {tau} | "
               f"{statistics.fmean(r['speed']):.2f} ± {sd(r['speed']):.2f} | "
               f"{statistics.fmean(r['steer']):.2f} ± {sd(r['steer']):.2f} | "
               f"{100 * statistics.fmean(r['completion']):.0f} | {lap} |")
+    distinct, seen = [], set()
+    for r in rows:
+        key = (tuple(r["speed"]), tuple(r["steer"]))
+        if key not in seen:
+            seen.add(key)
+            distinct.append(r)
+    print(f"\n{len(distinct)} distinct rewards of {len(rows)} "
+          f"(identical runs: {', '.join(r['design'] for r in rows if r not in distinct)})")
+    rows = distinct
     x = [r["preferred_mps"] for r in rows]
     y = [statistics.fmean(r["speed"]) for r in rows]
     rho = spearman(x, y)
     low, high = bootstrap(x, y)
-    print(f"\nSpearman's ρ, preferred speed against trained mean speed over {len(rows)} rewards: "
+    print(f"Spearman's ρ, preferred speed against trained mean speed over {len(rows)} rewards: "
           f"{rho:+.2f} (95 % bootstrap interval {low:+.2f} to {high:+.2f})")
+    pairs = [(r["weave_ratio"], statistics.fmean(r["steer"])) for r in rows
+             if not math.isnan(r["weave_ratio"])]
+    rho_w = spearman([a for a, _ in pairs], [b for _, b in pairs])
+    low_w, high_w = bootstrap([a for a, _ in pairs], [b for _, b in pairs])
+    print(f"Spearman's ρ, the audit's weaving over centre-line return against trained |Δsteer| over "
+          f"{len(pairs)} rewards: {rho_w:+.2f} (95 % bootstrap interval {low_w:+.2f} to {high_w:+.2f})")
+    off = [(r["off_rank"], statistics.fmean(r["completion"])) for r in rows]
+    rho_o = spearman([a for a, _ in off], [b for _, b in off])
+    low_o, high_o = bootstrap([a for a, _ in off], [b for _, b in off])
+    print(f"Spearman's ρ, the place of running off at 90 % in the ranking against trained completion: "
+          f"{rho_o:+.2f} (95 % bootstrap interval {low_o:+.2f} to {high_o:+.2f})")
     weave = [s for r in rows if r["weave_warned"] for s in r["steer"]]
     calm = [s for r in rows if not r["weave_warned"] for s in r["steer"]]
     if len(weave) > 1 and len(calm) > 1:
