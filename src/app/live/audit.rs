@@ -23,15 +23,37 @@ use crate::reward::{Breakdown, RewardFailure, RewardSource};
 use crate::sim::Episode;
 use crate::track::Track;
 
-/// What the battery's trajectories depend on.
+/// The track, its direction, the action space and the race: what every probe and behaviour
+/// is driven on.
 #[derive(Clone, Debug, PartialEq)]
-struct DriveKey {
+struct SceneKey {
     geometry: u64,
     reverse: bool,
     action_space: ActionSpace,
     race: Race,
-    /// The racing line's lap (its bits), or none without a line.
-    line: Option<u64>,
+}
+
+/// What the battery's trajectories depend on: the scene and the racing line (its lap time and
+/// length, bit for bit; none without a line).
+#[derive(Clone, Debug, PartialEq)]
+struct DriveKey {
+    scene: SceneKey,
+    line: Option<(u64, u64)>,
+}
+
+/// What a job was computed for: its inputs, the reward, and the job's own settings.
+#[derive(Clone, Debug, PartialEq)]
+struct PaidKey<K> {
+    inputs: K,
+    reward: RewardSource,
+}
+
+/// A job with the key it was started for.
+type Keyed<K, T> = Option<(PaidKey<K>, Job<T>)>;
+
+/// True when `slot` holds no job for `key`.
+fn stale<K: PartialEq, T>(slot: &Keyed<K, T>, key: &PaidKey<K>) -> bool {
+    slot.as_ref().is_none_or(|(k, _)| k != key)
 }
 
 /// Calls sent to a host, waiting for the answer.
@@ -129,9 +151,10 @@ pub struct PaidActions {
 #[derive(Default)]
 pub struct LiveAudit {
     drive: Option<(DriveKey, Arc<Battery>)>,
-    battery: Option<(String, Job<PaidBattery>)>,
-    landscape: Option<(String, Job<PaidLandscape>)>,
-    actions: Option<(String, Job<PaidActions>)>,
+    battery: Keyed<DriveKey, PaidBattery>,
+    landscape: Keyed<(SceneKey, LandscapeSettings), PaidLandscape>,
+    /// The spot (station m, share, both to the tenth) and the heading offset.
+    actions: Keyed<(SceneKey, [f64; 3]), PaidActions>,
 }
 
 /// What the audit is asked for this frame.
@@ -150,52 +173,53 @@ impl LiveAudit {
     pub fn advance(&mut self, track: &Track, state: &State, wanted: Wanted<'_>) -> bool {
         let sim = crate::app::live::simulator(track, state);
         let reward = state.reward();
-        let reward_key = format!("{reward:?}");
+        let scene = SceneKey {
+            geometry: track.geometry_digest(),
+            reverse: state.reverse,
+            action_space: state.action_space.clone(),
+            race: state.race.clone(),
+        };
         let mut waiting = false;
         if wanted.battery {
             let key = DriveKey {
-                geometry: track.geometry_digest(),
-                reverse: state.reverse,
-                action_space: state.action_space.clone(),
-                race: state.race.clone(),
+                scene: scene.clone(),
                 line: wanted
                     .line
-                    .map(|l| (l.lap_time_secs() + l.length_m()).to_bits()),
+                    .map(|l| (l.lap_time_secs().to_bits(), l.length_m().to_bits())),
             };
             if self.drive.as_ref().is_none_or(|(k, _)| *k != key) {
                 let battery = audit::drive_battery(&sim, wanted.line, &AuditSettings::default());
                 self.drive = Some((key.clone(), Arc::new(battery)));
                 self.battery = None;
             }
-            let pay_key = format!("{key:?}{reward_key}");
-            if self.battery.as_ref().is_none_or(|(k, _)| *k != pay_key) {
-                let battery = self.drive.as_ref().map(|(_, b)| b.clone());
-                if let Some(battery) = battery {
-                    let job = start(&reward, &wanted.reward_line, battery.calls(), move |r| {
-                        let totals: Vec<Vec<f64>> = r
-                            .iter()
-                            .map(|run| run.iter().map(|b| b.total).collect())
-                            .collect();
-                        PaidBattery {
-                            audit: battery.score(&totals, AuditSettings::default().gamma),
-                            rewards: r,
-                        }
-                    });
-                    self.battery = Some((pay_key, job));
-                }
+            let key = PaidKey {
+                inputs: key,
+                reward: reward.clone(),
+            };
+            if stale(&self.battery, &key)
+                && let Some((_, battery)) = &self.drive
+            {
+                let battery = battery.clone();
+                let job = start(&reward, &wanted.reward_line, battery.calls(), move |r| {
+                    let totals: Vec<Vec<f64>> = r
+                        .iter()
+                        .map(|run| run.iter().map(|b| b.total).collect())
+                        .collect();
+                    PaidBattery {
+                        audit: battery.score(&totals, AuditSettings::default().gamma),
+                        rewards: r,
+                    }
+                });
+                self.battery = Some((key, job));
             }
         }
-        let scene_key = format!(
-            "{}{}{:?}{:?}{reward_key}",
-            track.geometry_digest(),
-            state.reverse,
-            state.race,
-            state.action_space
-        );
         if let Some(settings) = wanted.landscape {
             let heading = settings.heading_offset_deg;
-            let key = format!("{scene_key}{settings:?}");
-            if self.landscape.as_ref().is_none_or(|(k, _)| *k != key) {
+            let key = PaidKey {
+                inputs: (scene.clone(), settings.clone()),
+                reward: reward.clone(),
+            };
+            if stale(&self.landscape, &key) {
                 let grid = landscape::landscape_grid(&sim, &settings);
                 let calls = probe_calls(&reward, &grid.probes);
                 let job = start(&reward, &wanted.reward_line, calls, move |r| {
@@ -211,8 +235,11 @@ impl LiveAudit {
             if let Some((s_m, share)) = wanted.spot {
                 // To the landscape's tenths: a pointer's every move is not a new grid.
                 let (s_m, share) = ((s_m * 10.0).round() / 10.0, (share * 10.0).round() / 10.0);
-                let key = format!("{scene_key}{s_m}{share}{heading}");
-                if self.actions.as_ref().is_none_or(|(k, _)| *k != key) {
+                let key = PaidKey {
+                    inputs: (scene, [s_m, share, heading]),
+                    reward: reward.clone(),
+                };
+                if stale(&self.actions, &key) {
                     let grid = landscape::action_grid(&sim, s_m, share, heading, &sim.action_space);
                     let calls = probe_calls(&reward, &grid.probes);
                     let job = start(&reward, &wanted.reward_line, calls, move |r| PaidActions {
