@@ -1098,7 +1098,8 @@ try {
   const audited = (name) => page.waitForFunction((n) => {
     const s = JSON.parse(window.reward_studio.status_json());
     const reward = s.python?.in_use ? s.python.file : s.design;
-    return reward === n && s.audit.shown && !s.audit.waiting && s.audit.battery ? s.audit.battery : null;
+    return reward === n && s.audit.reward === n && s.audit.shown && !s.audit.waiting && s.audit.battery
+      ? s.audit.battery : null;
   }, name, { timeout: 90_000, polling: 50 }).then((h) => h.jsonValue()).catch(() => null);
   const rankings = {};
   for (const preset of ["paper", "paper-unweighted", "paper-objects", "centerline", "borders", "zigzag",
@@ -1140,6 +1141,14 @@ try {
   const landscapeDrawn = differingPixels(noLandscape, landscapeShot);
   check(landscape?.probes > 1000 && landscape.high > landscape.low && landscapeDrawn > 2000,
     `the landscape of the Python file is drawn over the track (${landscape?.probes} probes, ${landscape?.low}…${landscape?.high}, ${landscapeDrawn} px changed)`);
+  // Hovering the road gives the steering × speed grid there.
+  const spot = await page.evaluate(() => window.reward_studio.track_screen_point(0.3, 0.1));
+  if (spot) await page.mouse.move(spot[0], spot[1], { steps: 4 });
+  const actions = await page.waitForFunction(() => {
+    const s = JSON.parse(window.reward_studio.status_json());
+    return s.audit.actions && !s.audit.waiting ? s.audit.actions : null;
+  }, null, { timeout: 30_000, polling: 50 }).then((h) => h.jsonValue()).catch(() => null);
+  check(actions >= 9, `hovering the road shows the reward against steering and speed there (${actions} actions)`);
   await page.evaluate(() => {
     window.reward_studio.set_landscape(false, 0, 0);
     window.reward_studio.use_python(false);

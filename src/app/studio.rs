@@ -513,6 +513,7 @@ impl RewardStudioApp {
             Err(failure) => serde_json::json!({ "error": failure.to_string() }),
         });
         serde_json::json!({
+            "reward": audit.battery_reward().map(|r| r.name().to_owned()),
             "shown": self.state.show_audit,
             "waiting": audit.is_waiting(),
             "battery": battery,

@@ -66,7 +66,11 @@ struct HostJob {
 
 impl HostJob {
     /// Each list of calls in a run of its own.
-    fn start(mut host: Box<dyn RewardHost>, calls: Vec<Vec<Params>>) -> Self {
+    fn start(
+        mut host: Box<dyn RewardHost>,
+        calls: Vec<Vec<Params>>,
+        started: web_time::Instant,
+    ) -> Self {
         let runs: Vec<RunId> = calls.iter().map(|_| host.open_run()).collect();
         let batch = runs
             .iter()
@@ -78,7 +82,7 @@ impl HostJob {
             host,
             runs,
             ticket,
-            started: web_time::Instant::now(),
+            started,
         }
     }
 
@@ -171,6 +175,7 @@ impl LiveAudit {
     /// Start what is wanted and out of date, and take the answers that came; true while an
     /// answer is awaited.
     pub fn advance(&mut self, track: &Track, state: &State, wanted: Wanted<'_>) -> bool {
+        let started = web_time::Instant::now();
         let sim = crate::app::live::simulator(track, state);
         let reward = state.reward();
         let scene = SceneKey {
@@ -200,16 +205,22 @@ impl LiveAudit {
                 && let Some((_, battery)) = &self.drive
             {
                 let battery = battery.clone();
-                let job = start(&reward, &wanted.reward_line, battery.calls(), move |r| {
-                    let totals: Vec<Vec<f64>> = r
-                        .iter()
-                        .map(|run| run.iter().map(|b| b.total).collect())
-                        .collect();
-                    PaidBattery {
-                        audit: battery.score(&totals, AuditSettings::default().gamma),
-                        rewards: r,
-                    }
-                });
+                let job = start(
+                    started,
+                    &reward,
+                    &wanted.reward_line,
+                    battery.calls(),
+                    move |r| {
+                        let totals: Vec<Vec<f64>> = r
+                            .iter()
+                            .map(|run| run.iter().map(|b| b.total).collect())
+                            .collect();
+                        PaidBattery {
+                            audit: battery.score(&totals, AuditSettings::default().gamma),
+                            rewards: r,
+                        }
+                    },
+                );
                 self.battery = Some((key, job));
             }
         }
@@ -222,7 +233,7 @@ impl LiveAudit {
             if stale(&self.landscape, &key) {
                 let grid = landscape::landscape_grid(&sim, &settings);
                 let calls = probe_calls(&reward, &grid.probes);
-                let job = start(&reward, &wanted.reward_line, calls, move |r| {
+                let job = start(started, &reward, &wanted.reward_line, calls, move |r| {
                     let values = probe_values(&r);
                     PaidLandscape {
                         grid,
@@ -242,10 +253,12 @@ impl LiveAudit {
                 if stale(&self.actions, &key) {
                     let grid = landscape::action_grid(&sim, s_m, share, heading, &sim.action_space);
                     let calls = probe_calls(&reward, &grid.probes);
-                    let job = start(&reward, &wanted.reward_line, calls, move |r| PaidActions {
-                        values: probe_values(&r),
-                        grid,
-                        spot: (s_m, share),
+                    let job = start(started, &reward, &wanted.reward_line, calls, move |r| {
+                        PaidActions {
+                            values: probe_values(&r),
+                            grid,
+                            spot: (s_m, share),
+                        }
                     });
                     self.actions = Some((key, job));
                 }
@@ -277,7 +290,13 @@ impl LiveAudit {
         self.battery.as_ref()?.1.done()
     }
 
-    /// How long the battery took to be paid (ms), once it was.
+    /// The reward the battery shown was paid by (or is being paid by).
+    pub fn battery_reward(&self) -> Option<&RewardSource> {
+        self.battery.as_ref().map(|(key, _)| &key.reward)
+    }
+
+    /// How long the battery took to be paid (ms), once it was: from the frame that started
+    /// it, driving the behaviours included when they were driven again.
     pub fn battery_ms(&self) -> Option<f64> {
         match &self.battery.as_ref()?.1 {
             Job::Done(_, ms) => Some(*ms),
@@ -318,13 +337,14 @@ impl LiveAudit {
 
 /// Start paying `calls` (one run each) with `reward`'s host.
 fn start<T: 'static>(
+    started: web_time::Instant,
     reward: &RewardSource,
     line: &Option<Arc<LineTable>>,
     calls: Vec<Vec<Params>>,
     finish: impl FnOnce(Vec<Vec<Breakdown>>) -> T + 'static,
 ) -> Job<T> {
     match crate::python::host_of(reward, line.clone()) {
-        Ok(host) => Job::Waiting(HostJob::start(host, calls), Box::new(finish)),
+        Ok(host) => Job::Waiting(HostJob::start(host, calls, started), Box::new(finish)),
         Err(failure) => Job::Done(Err(failure), 0.0),
     }
 }
