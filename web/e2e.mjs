@@ -1139,9 +1139,12 @@ try {
   await page.waitForTimeout(400);
   const landscapeShot = await screenshotPng("audit.png");
   const landscapeDrawn = differingPixels(noLandscape, landscapeShot);
-  check(landscape?.probes > 1000 && landscape.high > landscape.low && landscapeDrawn > 2000,
-    `the landscape of the Python file is drawn over the track (${landscape?.probes} probes, ${landscape?.low}…${landscape?.high}, ${landscapeDrawn} px changed)`);
-  // Hovering the road gives the steering × speed grid there.
+  check(landscape?.probes > 1000 && landscape.range?.[1] > landscape.range?.[0] && landscapeDrawn > 2000,
+    `the landscape of the Python file is drawn over the track (${landscape?.probes} probes, ${landscape?.range?.[0]}…${landscape?.range?.[1]}, ${landscapeDrawn} px changed)`);
+  // Hovering the road gives the steering × speed grid there (the window closed: it may cover
+  // the spot; the landscape layer stays).
+  await page.evaluate(() => window.reward_studio.show_audit(false));
+  await page.waitForTimeout(300);
   const spot = await page.evaluate(() => window.reward_studio.track_screen_point(0.3, 0.1));
   if (spot) await page.mouse.move(spot[0], spot[1], { steps: 4 });
   const actions = await page.waitForFunction(() => {

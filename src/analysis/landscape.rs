@@ -313,6 +313,24 @@ pub fn pay(program: &dyn RewardProgram, probes: &[Probe]) -> Result<Vec<f64>, Re
     Ok(values)
 }
 
+/// The least and the greatest finite value (what a map's colours span), `None` when none is.
+///
+/// ```
+/// use reward_studio::analysis::landscape::finite_range;
+/// assert_eq!(finite_range(&[2.0, f64::NAN, -1.0, 0.5]), Some((-1.0, 2.0)));
+/// assert_eq!(finite_range(&[f64::INFINITY]), None);
+/// ```
+pub fn finite_range(values: &[f64]) -> Option<(f64, f64)> {
+    values
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(None, |range, v| match range {
+            None => Some((v, v)),
+            Some((low, high)) => Some((f64::min(low, v), f64::max(high, v))),
+        })
+}
+
 /// The probes' calls in one run: before, at, before, at….
 pub fn calls_in_one_run(probes: &[Probe]) -> Vec<Params> {
     probes

@@ -506,8 +506,7 @@ impl RewardStudioApp {
         let landscape = audit.landscape().map(|paid| match paid {
             Ok(paid) => serde_json::json!({
                 "probes": paid.values.len(),
-                "low": paid.values.iter().copied().fold(f64::INFINITY, f64::min),
-                "high": paid.values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                "range": crate::analysis::landscape::finite_range(&paid.values),
                 "speed_mps": paid.settings.speed_mps,
             }),
             Err(failure) => serde_json::json!({ "error": failure.to_string() }),

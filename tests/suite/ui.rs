@@ -2661,5 +2661,5 @@ fn the_audit_window_ranks_the_behaviours_follows_the_reward_and_plays_one() {
     settle(&mut harness);
     let audit = audit_status(&harness);
     assert_eq!(audit["landscape"]["probes"], 177 * 11, "{audit}");
-    assert_eq!(audit["landscape"]["low"], 1.0);
+    assert_eq!(audit["landscape"]["range"], serde_json::json!([1.0, 1.0]));
 }

@@ -912,12 +912,9 @@ fn draw_landscape(
     if stations < 2 || shares < 2 || paid.values.len() != stations * shares {
         return;
     }
-    let finite = paid.values.iter().copied().filter(|v| v.is_finite());
-    let low = finite.clone().fold(f64::INFINITY, f64::min);
-    let high = finite.fold(f64::NEG_INFINITY, f64::max);
-    if !low.is_finite() {
+    let Some((low, high)) = crate::analysis::landscape::finite_range(&paid.values) else {
         return;
-    }
+    };
     let span = (high - low).max(1e-12);
     let mut mesh = Mesh::default();
     for (probe, value) in grid.probes.iter().zip(&paid.values) {

@@ -400,9 +400,9 @@ fn action_grid(ui: &mut egui::Ui, paid: &PaidActions, space: &ActionSpace) {
         share.abs() * 100.0,
         if share >= 0.0 { "left" } else { "right" }
     ));
-    let finite = paid.values.iter().copied().filter(|v| v.is_finite());
-    let low = finite.clone().fold(f64::INFINITY, f64::min);
-    let high = finite.fold(f64::NEG_INFINITY, f64::max);
+    let Some((low, high)) = crate::analysis::landscape::finite_range(&paid.values) else {
+        return;
+    };
     let span = (high - low).max(1e-12);
     let (nx, ny) = (grid.steerings_deg.len(), grid.speeds_mps.len());
     let size = vec2(ui.available_width().min(420.0), 180.0);
