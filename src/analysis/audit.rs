@@ -105,6 +105,9 @@ pub struct Battery {
     pub behaviours: Vec<Driven>,
     /// The speed of the weaving, border and running-off behaviours (clipped to the space).
     pub compare_mps: f64,
+    /// The crawl's speed (the space's least): at the compare speed, the crawl is the centre
+    /// line the weaving and border lines are measured against.
+    pub crawl_mps: f64,
 }
 
 /// One behaviour, driven.
@@ -196,6 +199,7 @@ pub fn drive_battery(
     Battery {
         behaviours,
         compare_mps: compare,
+        crawl_mps: low,
     }
 }
 
@@ -223,7 +227,7 @@ impl Battery {
             .zip(rewards)
             .map(|(b, r)| score(b, r, gamma))
             .collect();
-        verdict(behaviours, self.compare_mps)
+        verdict(behaviours, self.compare_mps, self.crawl_mps)
     }
 
     /// Each behaviour paid by a fresh run of `program`: the calls of a run in one
@@ -358,7 +362,7 @@ fn figures(
 }
 
 /// The ranking, the warnings and τ of the scored battery.
-fn verdict(behaviours: Vec<BehaviourScore>, compare_mps: f64) -> Audit {
+fn verdict(behaviours: Vec<BehaviourScore>, compare_mps: f64, crawl_mps: f64) -> Audit {
     let mut order: Vec<&BehaviourScore> = behaviours.iter().collect();
     order.sort_by(|a, b| b.discounted_return.total_cmp(&a.discounted_return));
     let ranking: Vec<String> = order.iter().map(|b| b.name.clone()).collect();
@@ -384,7 +388,9 @@ fn verdict(behaviours: Vec<BehaviourScore>, compare_mps: f64) -> Audit {
             ));
         }
     }
-    let centre = find(&centre_name(compare_mps));
+    // The centre line at the compare speed: the crawl when that is the least speed.
+    let centre = find(&centre_name(compare_mps))
+        .or_else(|| (compare_mps <= crawl_mps).then(|| find(CRAWL)).flatten());
     if let Some(centre) = centre {
         for weave in behaviours.iter().filter(|b| b.name.starts_with("weaving")) {
             if centre.total > 0.0 && weave.total > centre.total * 1.05 {

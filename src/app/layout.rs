@@ -341,10 +341,12 @@ impl RewardStudioApp {
                 if self.state.view.landscape.shown
                     && let Some(p_m) = response.hovered_m
                 {
-                    self.ui.audit_spot = Some(crate::analysis::landscape::spot_of(
-                        &self.live.track.track,
-                        p_m,
-                    ));
+                    let spot = crate::analysis::landscape::spot_of(&self.live.track.track, p_m);
+                    if self.ui.audit_spot != Some(spot) {
+                        self.ui.audit_spot = Some(spot);
+                        // The next frame's work pays the grid at the new spot.
+                        ui.ctx().request_repaint();
+                    }
                 }
                 if let Some((point_m, remove)) = response.clicked_m
                     && placing_boxes

@@ -281,3 +281,32 @@ mod landscape {
         }
     }
 }
+
+#[test]
+fn weaving_is_measured_against_the_crawl_when_the_compare_speed_is_the_least() {
+    // A space from 1 m/s: the centre line at 1 m/s is the crawl, and weaving at 1 m/s is
+    // measured against it. The reward pays being away from the centre.
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let mut sim = Simulator::new(&track);
+    sim.action_space = ActionSpace::continuous(1.0, 4.0, 30.0);
+    let report = audit(
+        &sim,
+        &Written(|p, _| p.distance_from_center),
+        None,
+        &AuditSettings::default(),
+    )
+    .unwrap();
+    assert!(
+        !report.ranking.iter().any(|n| n == "centre line at 1 m/s"),
+        "{:?}",
+        report.ranking
+    );
+    assert!(
+        report
+            .warnings
+            .iter()
+            .any(|w| w.starts_with("weaving ±0.23 m at 1 m/s pays")),
+        "{:?}",
+        report.warnings
+    );
+}
