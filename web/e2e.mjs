@@ -1142,10 +1142,17 @@ try {
   check(landscape?.probes > 1000 && landscape.range?.[1] > landscape.range?.[0] && landscapeDrawn > 2000,
     `the landscape of the Python file is drawn over the track (${landscape?.probes} probes, ${landscape?.range?.[0]}…${landscape?.range?.[1]}, ${landscapeDrawn} px changed)`);
   // Hovering the road gives the steering × speed grid there (the window closed: it may cover
-  // the spot; the landscape layer stays).
+  // the spot; the landscape layer stays). A spot of the road in the middle of the view, clear
+  // of the side panels (the Python panel is open on the right).
   await page.evaluate(() => window.reward_studio.show_audit(false));
   await page.waitForTimeout(300);
-  const spot = await page.evaluate(() => window.reward_studio.track_screen_point(0.3, 0.1));
+  const spot = await page.evaluate(() => {
+    for (let k = 0; k < 40; k++) {
+      const p = window.reward_studio.track_screen_point(k / 40, 0.1);
+      if (p && p[0] > 360 && p[0] < 760 && p[1] > 80 && p[1] < 520) return p;
+    }
+    return null;
+  });
   if (spot) await page.mouse.move(spot[0], spot[1], { steps: 4 });
   const actions = await page.waitForFunction(() => {
     const s = JSON.parse(window.reward_studio.status_json());
