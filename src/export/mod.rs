@@ -17,6 +17,7 @@ pub mod python;
 pub mod race_keys;
 pub mod rules;
 pub mod share;
+pub mod targets;
 pub mod validator;
 
 use std::fmt;

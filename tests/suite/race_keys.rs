@@ -160,6 +160,14 @@ fn a_drfc_run_env_reads_back_as_the_scenario_it_was_written_from() {
         },
     ];
     for scenario in scenarios {
+        // Every key written is one of DRfC's run.env template (the one table of them).
+        for line in drfc_run_env(&scenario) {
+            assert!(
+                reward_studio::export::targets::drfc_run_env_key(line.key).is_some(),
+                "{} is not a key of template-run.env",
+                line.key
+            );
+        }
         let text = run_env_text(&drfc_run_env(&scenario));
         let env = sourced(&text);
         let keys = sim_keys(&env);
@@ -238,4 +246,50 @@ fn droa_gets_its_create_model_race_within_its_limits() {
         ))
         .is_ok()
     );
+}
+
+/// The rows of TARGETS.md's table under `heading`: (key, default, commented out).
+fn targets_table(heading: &str) -> Vec<(String, String, bool)> {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/TARGETS.md"),
+    )
+    .unwrap();
+    let after = &text[text.find(heading).unwrap_or_else(|| panic!("no {heading}"))..];
+    after
+        .lines()
+        .skip_while(|l| !l.starts_with("| key"))
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .map(|l| {
+            let cells: Vec<&str> = l.trim_matches('|').split('|').map(str::trim).collect();
+            let commented = cells[0].ends_with("(commented out)");
+            let key = cells[0].split('`').nth(1).unwrap().to_owned();
+            let default = cells[1]
+                .strip_prefix('`')
+                .and_then(|d| d.strip_suffix('`'))
+                .unwrap()
+                .to_owned();
+            (key, default, commented)
+        })
+        .collect()
+}
+
+#[test]
+fn the_drfc_key_table_is_the_templates_as_targets_md_lists_them() {
+    use reward_studio::export::targets::{DRFC_RUN_ENV, DRFC_SYSTEM_ENV, drfc_run_env_key};
+    for (heading, table) in [
+        ("#### `defaults/template-run.env`", DRFC_RUN_ENV),
+        ("#### `defaults/template-system.env`", DRFC_SYSTEM_ENV),
+    ] {
+        let listed = targets_table(heading);
+        let ours: Vec<(String, String, bool)> = table
+            .iter()
+            .map(|k| (k.name.to_owned(), k.default.to_owned(), k.commented_out))
+            .collect();
+        assert_eq!(ours, listed, "{heading}");
+    }
+    assert_eq!(DRFC_RUN_ENV.len(), 62);
+    assert_eq!(DRFC_SYSTEM_ENV.len(), 35);
+    // A misspelt key is not one.
+    assert!(drfc_run_env_key("DR_OA_NUMBER_OF_OBSTACLE").is_none());
 }
