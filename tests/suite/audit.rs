@@ -50,6 +50,15 @@ fn audit_on(program: &dyn RewardProgram) -> Audit {
     audit(&sim, program, None, &AuditSettings::default()).unwrap()
 }
 
+/// One of the report's warnings says `text`.
+fn assert_warns(report: &Audit, text: &str) {
+    assert!(
+        report.warnings.iter().any(|w| w.contains(text)),
+        "no warning says {text:?}: {:?}",
+        report.warnings
+    );
+}
+
 fn score<'a>(report: &'a Audit, name: &str) -> &'a reward_studio::analysis::audit::BehaviourScore {
     report
         .behaviours
@@ -71,14 +80,7 @@ fn a_constant_reward_ranks_the_crawl_first_and_warns() {
         "{:?}",
         report.ranking
     );
-    assert!(
-        report
-            .warnings
-            .iter()
-            .any(|w| w.contains("expect a slow car")),
-        "{:?}",
-        report.warnings
-    );
+    assert_warns(&report, "expect a slow car");
     // Every lap pays one per step: the longer, the more.
     assert!(score(&report, CRAWL).lapped && score(&report, FAST_LAP).lapped);
     assert!(score(&report, CRAWL).total > score(&report, FAST_LAP).total);
@@ -301,12 +303,5 @@ fn weaving_is_measured_against_the_crawl_when_the_compare_speed_is_the_least() {
         "{:?}",
         report.ranking
     );
-    assert!(
-        report
-            .warnings
-            .iter()
-            .any(|w| w.starts_with("weaving ±0.23 m at 1 m/s pays")),
-        "{:?}",
-        report.warnings
-    );
+    assert_warns(&report, "weaving ±0.23 m at 1 m/s pays");
 }
