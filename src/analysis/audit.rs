@@ -208,14 +208,7 @@ impl Battery {
     pub fn calls(&self) -> Vec<Vec<Params>> {
         self.behaviours
             .iter()
-            .map(|b| {
-                b.episode
-                    .steps
-                    .iter()
-                    .filter(|s| s.reward.is_some())
-                    .map(|s| s.params.clone())
-                    .collect()
-            })
+            .map(|b| b.episode.called_params().cloned().collect())
             .collect()
     }
 
@@ -270,10 +263,7 @@ fn centre_name(speed_mps: f64) -> String {
 /// for not moving.) Step 1 is PREPARE (no call), as in an episode.
 fn standing_still(sim: &Simulator<'_>) -> Driven {
     let track = sim.track;
-    let scene = sim
-        .obstacles
-        .as_ref()
-        .map(|obstacles| std::sync::Arc::new(obstacles.scene(track, 0)));
+    let scene = sim.scene_at_start(0);
     let mut builder = ParamsBuilder::new(track, 0.0)
         .with_is_reversed(sim.is_reversed)
         .with_scene(scene.clone());
@@ -320,27 +310,6 @@ fn score(driven: &Driven, rewards: &[f64], gamma: f64) -> BehaviourScore {
         .windows(2)
         .map(|w| w[0].car.pose.position_m.distance(w[1].car.pose.position_m))
         .sum();
-    figures(
-        driven.name.clone(),
-        rewards,
-        metres,
-        episode.steps.len(),
-        episode.lap_time_secs(),
-        episode.status,
-        gamma,
-    )
-}
-
-/// The figures of a behaviour paid `rewards` over `metres` driven in `steps` steps.
-fn figures(
-    name: String,
-    rewards: &[f64],
-    metres: f64,
-    steps: usize,
-    lap_time_s: Option<f64>,
-    status: Status,
-    gamma: f64,
-) -> BehaviourScore {
     let total: f64 = rewards.iter().sum();
     let secs = rewards.len() as f64 * STEP_SECS;
     let discounted = crate::sim::discounted_returns(rewards, gamma)
@@ -348,16 +317,17 @@ fn figures(
         .copied()
         .unwrap_or(0.0);
     let per = |x: f64| if x > 0.0 { total / x } else { 0.0 };
+    let lap_time_s = episode.lap_time_secs();
     BehaviourScore {
-        name,
+        name: driven.name.clone(),
         total,
         return_per_s: per(secs),
         return_per_m: per(metres),
         discounted_return: discounted,
-        steps,
+        steps: episode.steps.len(),
         lapped: lap_time_s.is_some(),
         lap_time_s,
-        status,
+        status: episode.status,
     }
 }
 

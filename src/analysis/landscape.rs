@@ -37,6 +37,7 @@ use glam::DVec2;
 
 use crate::deepracer::STEP_SECS;
 use crate::deepracer::action_space::{Action, ActionSpace};
+use crate::deepracer::objects::Scene;
 use crate::deepracer::params::{BasePose, Params, ParamsBuilder};
 use crate::reward::{RewardFailure, RewardProgram};
 use crate::sim::Simulator;
@@ -104,12 +105,21 @@ pub fn landscape_grid(sim: &Simulator<'_>, settings: &LandscapeSettings) -> Land
         .map(|j| -1.0 + 2.0 * j as f64 / (n - 1) as f64)
         .collect();
     let heading_offset_rad = settings.heading_offset_deg.to_radians();
+    let scene = sim.scene_at_start(0);
     let mut probes = Vec::with_capacity(stations_m.len() * shares.len());
     for &s_m in &stations_m {
         for &share in &shares {
             let point_m = spot(sim.track, s_m, share);
             let yaw_rad = centre_yaw_rad(sim.track, s_m) + heading_offset_rad;
-            probes.push(probe(sim, point_m, yaw_rad, s_m, settings.speed_mps, 0.0));
+            probes.push(probe(
+                sim,
+                &scene,
+                point_m,
+                yaw_rad,
+                s_m,
+                settings.speed_mps,
+                0.0,
+            ));
         }
     }
     LandscapeGrid {
@@ -153,10 +163,11 @@ pub fn action_grid(
     let speeds_mps = spread(low_mps, high_mps, 9);
     let point_m = spot(sim.track, s_m, share);
     let yaw_rad = centre_yaw_rad(sim.track, s_m) + heading_offset_deg.to_radians();
+    let scene = sim.scene_at_start(0);
     let mut probes = Vec::with_capacity(steerings_deg.len() * speeds_mps.len());
     for &speed in &speeds_mps {
         for &steering in &steerings_deg {
-            probes.push(probe(sim, point_m, yaw_rad, s_m, speed, steering));
+            probes.push(probe(sim, &scene, point_m, yaw_rad, s_m, speed, steering));
         }
     }
     let actions = match space {
@@ -231,9 +242,11 @@ fn centre_yaw_rad(track: &Track, s_m: f64) -> f64 {
 }
 
 /// The probe of the car's front point at `point_m`, heading `yaw_rad`, commanding
-/// `speed_mps` and `steering_deg`, its step before a step's travel behind, steering straight.
+/// `speed_mps` and `steering_deg`, its step before a step's travel behind, steering straight;
+/// the objects of `scene` on the track.
 fn probe(
     sim: &Simulator<'_>,
+    scene: &Option<Arc<Scene>>,
     point_m: DVec2,
     yaw_rad: f64,
     s_m: f64,
@@ -257,15 +270,11 @@ fn probe(
     } else {
         2.0
     };
-    let scene = sim
-        .obstacles
-        .as_ref()
-        .map(|obstacles| Arc::new(obstacles.scene(track, 0)));
     // The progress a step before the step before: the episode is under way.
     let earlier_pct = (100.0 * (s_before_m - travel_m) / length_m).max(0.0);
     let mut builder = ParamsBuilder::new(track, start_fraction)
         .with_is_reversed(sim.is_reversed)
-        .with_scene(scene)
+        .with_scene(scene.clone())
         .with_prev_progress(earlier_pct);
     let before = builder.params(
         &BasePose::from_front_point(before_m, yaw_rad),
@@ -291,26 +300,41 @@ fn probe(
 /// What `program` pays at each probe: a fresh run per probe, or, for a reward whose calls
 /// are better sent in batches (a Python file), one run for them all, in order.
 pub fn pay(program: &dyn RewardProgram, probes: &[Probe]) -> Result<Vec<f64>, RewardFailure> {
-    let mut run = program.start()?;
-    if run.prefers_batches() {
-        let calls = calls_in_one_run(probes);
-        let refs: Vec<&Params> = calls.iter().collect();
-        return match run.call_many(&refs) {
-            (_, Some(failure)) => Err(failure),
-            (paid, None) => Ok(from_one_run(
-                &paid.iter().map(|b| b.total).collect::<Vec<_>>(),
-            )),
+    let first = program.start()?;
+    let runs = probe_runs(probes, first.prefers_batches());
+    let mut first = Some(first);
+    let mut totals = Vec::with_capacity(runs.len());
+    for calls in &runs {
+        let mut run = match first.take() {
+            Some(run) => run,
+            None => program.start()?,
         };
-    }
-    let mut values = Vec::with_capacity(probes.len());
-    for (k, p) in probes.iter().enumerate() {
-        if k > 0 {
-            run = program.start()?;
+        let refs: Vec<&Params> = calls.iter().collect();
+        match run.call_many(&refs) {
+            (_, Some(failure)) => return Err(failure),
+            (paid, None) => totals.push(paid.iter().map(|b| b.total).collect()),
         }
-        run.call(&p.before).map_err(|f| f.at_call(&p.before))?;
-        values.push(run.call(&p.at).map_err(|f| f.at_call(&p.at))?.total);
     }
-    Ok(values)
+    Ok(values_of_runs(&totals))
+}
+
+/// The probes' calls as runs: a run of two calls (before, at) per probe, or, `in_one_run`,
+/// one run of them all (before, at, before, at…).
+pub fn probe_runs(probes: &[Probe], in_one_run: bool) -> Vec<Vec<Params>> {
+    let pair = |p: &Probe| [p.before.clone(), p.at.clone()];
+    if in_one_run {
+        vec![probes.iter().flat_map(pair).collect()]
+    } else {
+        probes.iter().map(|p| pair(p).to_vec()).collect()
+    }
+}
+
+/// The probes' values from the totals of [`probe_runs`]'s runs, in order: each run's every
+/// second call.
+pub fn values_of_runs(runs: &[Vec<f64>]) -> Vec<f64> {
+    runs.iter()
+        .flat_map(|run| run.iter().skip(1).step_by(2).copied())
+        .collect()
 }
 
 /// The least and the greatest finite value (what a map's colours span), `None` when none is.
@@ -329,17 +353,4 @@ pub fn finite_range(values: &[f64]) -> Option<(f64, f64)> {
             None => Some((v, v)),
             Some((low, high)) => Some((f64::min(low, v), f64::max(high, v))),
         })
-}
-
-/// The probes' calls in one run: before, at, before, at….
-pub fn calls_in_one_run(probes: &[Probe]) -> Vec<Params> {
-    probes
-        .iter()
-        .flat_map(|p| [p.before.clone(), p.at.clone()])
-        .collect()
-}
-
-/// The probes' values from the totals of [`calls_in_one_run`]'s calls.
-pub fn from_one_run(totals: &[f64]) -> Vec<f64> {
-    totals.iter().skip(1).step_by(2).copied().collect()
 }

@@ -77,6 +77,11 @@ impl RewardStudioApp {
             return;
         }
         let track = &self.live.track.track;
+        let reward_line = match self.state.active_python() {
+            Some(_) => None,
+            None => self.live.racing_line.paying_line(track, &self.state),
+        };
+        // Borrowed, not copied: this runs every frame while the audit is shown.
         let line = self
             .live
             .racing_line
@@ -84,16 +89,12 @@ impl RewardStudioApp {
             .plan
             .as_ref()
             .ok()
-            .map(|plan| plan.line.clone());
-        let reward_line = match self.state.active_python() {
-            Some(_) => None,
-            None => self.live.racing_line.paying_line(track, &self.state),
-        };
+            .map(|plan| &plan.line);
         let wanted = live::audit::Wanted {
             battery: self.state.show_audit,
             landscape,
             spot: self.ui.audit_spot,
-            line: line.as_ref(),
+            line,
             reward_line,
         };
         if self.live.audit.advance(track, &self.state, wanted) {

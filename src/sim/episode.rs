@@ -126,17 +126,20 @@ impl Episode {
             .fold(0.0, f64::max)
     }
 
+    /// The params of the steps the reward function was called on, in order.
+    pub fn called_params(&self) -> impl Iterator<Item = &Params> {
+        self.steps
+            .iter()
+            .filter(|s| s.reward.is_some())
+            .map(|s| &s.params)
+    }
+
     /// The same trajectory scored by another reward function from its current state (restart
     /// it first for a fresh process): every called step's breakdown replaced, the rest kept. A
     /// failed call ends the copy there, as it would have ended the episode (an episode that
     /// another reward already ended keeps its end).
     pub fn rescored(&self, reward: &mut dyn RewardFunction) -> Episode {
-        let called: Vec<&Params> = self
-            .steps
-            .iter()
-            .filter(|s| s.reward.is_some())
-            .map(|s| &s.params)
-            .collect();
+        let called: Vec<&Params> = self.called_params().collect();
         let (rewards, failure) = reward.call_many(&called);
         self.clone().paid(rewards, failure)
     }

@@ -145,6 +145,13 @@ impl<'t> Simulator<'t> {
         }
     }
 
+    /// The objects as the first step of episode `index` sees them: its boxes, then its bots
+    /// where they start (`None` in a time trial). What a probe of the track that is not
+    /// driven (the audit's standing still, its landscape) puts on it.
+    pub fn scene_at_start(&self, index: u64) -> Option<Arc<crate::deepracer::objects::Scene>> {
+        ObjectsOnTrack::new(self, index).scene(self.track)
+    }
+
     /// Run one episode from `start_fraction` of the lap.
     pub fn run_episode(
         &self,

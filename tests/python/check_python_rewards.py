@@ -53,8 +53,9 @@ AUDIT_KEYS = {"name", "return", "return_per_s", "return_per_m", "discounted_retu
 
 
 def call_quietly(module, params):
+    """float(reward_function(params)) of the params reward-studio wrote (waypoints as tuples,
+    as the simulator gives them), what the file prints and warns kept out of the way."""
     params["waypoints"] = [tuple(w) for w in params["waypoints"]]
-    params["objects_location"] = [tuple(w) for w in params["objects_location"]]
     with contextlib.redirect_stdout(io.StringIO()), warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return float(module.reward_function(params))
@@ -102,11 +103,7 @@ def main():
                 if not called:
                     failures.append(f"{reward.name} {label}: no called step")
                 for k, line in enumerate(called):
-                    params = line["params"]
-                    params["waypoints"] = [tuple(w) for w in params["waypoints"]]
-                    with contextlib.redirect_stdout(io.StringIO()), warnings.catch_warnings():
-                        warnings.simplefilter("ignore")
-                        expected = float(module.reward_function(params))
+                    expected = call_quietly(module, line["params"])
                     calls += 1
                     if expected != line["reward"]:
                         failures.append(

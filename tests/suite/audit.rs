@@ -144,7 +144,7 @@ fn the_audit_pays_each_behaviour_from_a_fresh_run_and_says_standing_still_once()
 
 mod landscape {
     use reward_studio::analysis::landscape::{
-        LandscapeSettings, action_grid, calls_in_one_run, from_one_run, landscape_grid, pay,
+        LandscapeSettings, action_grid, landscape_grid, pay, probe_runs, values_of_runs,
     };
     use reward_studio::deepracer::action_space::ActionSpace;
     use reward_studio::reward::{RewardEngine, RewardFunction, presets};
@@ -252,13 +252,31 @@ mod landscape {
         }
         // One run through all the probes pays otherwise: the paper keeps a history.
         let mut engine = RewardEngine::new(design);
-        let calls = calls_in_one_run(&grid.probes);
+        let [calls]: [Vec<_>; 1] = probe_runs(&grid.probes, true).try_into().unwrap();
         let one_run: Vec<f64> = calls
             .iter()
             .map(|p| engine.call(p).unwrap().total)
             .collect();
-        assert_eq!(from_one_run(&one_run).len(), values.len());
-        assert_eq!(from_one_run(&one_run)[0], values[0]);
+        let from_one_run = values_of_runs(&[one_run]);
+        assert_eq!(from_one_run.len(), values.len());
+        assert_eq!(from_one_run[0], values[0]);
+    }
+
+    #[test]
+    fn the_probes_see_the_objects_where_the_first_step_of_an_episode_sees_them() {
+        use reward_studio::deepracer::objects::Bots;
+        let track = reinvent();
+        let mut sim = Simulator::new(&track);
+        sim.bots = Some(Bots::default());
+        let mut recorder = reward_studio::reward::host::Recorder::default();
+        let mut driver = reward_studio::drivers::PurePursuit::default();
+        let episode = sim.run_episode(&mut driver, &mut recorder, 0.0);
+        let first = &episode.steps[0].params;
+        assert_eq!(first.objects_location.len(), 3);
+        let grid = landscape_grid(&sim, &LandscapeSettings::default());
+        for probe in grid.probes.iter().step_by(101) {
+            assert_eq!(probe.at.objects_location, first.objects_location);
+        }
     }
 
     #[test]

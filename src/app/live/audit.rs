@@ -210,15 +210,9 @@ impl LiveAudit {
                     &reward,
                     &wanted.reward_line,
                     battery.calls(),
-                    move |r| {
-                        let totals: Vec<Vec<f64>> = r
-                            .iter()
-                            .map(|run| run.iter().map(|b| b.total).collect())
-                            .collect();
-                        PaidBattery {
-                            audit: battery.score(&totals, AuditSettings::default().gamma),
-                            rewards: r,
-                        }
+                    move |r| PaidBattery {
+                        audit: battery.score(&totals(&r), AuditSettings::default().gamma),
+                        rewards: r,
                     },
                 );
                 self.battery = Some((key, job));
@@ -352,21 +346,17 @@ fn start<T: 'static>(
 /// The probes' calls: a run per probe for a design, one run for them all for a Python file
 /// (a module per run costs a load).
 fn probe_calls(reward: &RewardSource, probes: &[Probe]) -> Vec<Vec<Params>> {
-    match reward {
-        RewardSource::Design(_) => probes
-            .iter()
-            .map(|p| vec![p.before.clone(), p.at.clone()])
-            .collect(),
-        RewardSource::Python(_) => vec![landscape::calls_in_one_run(probes)],
-    }
+    landscape::probe_runs(probes, matches!(reward, RewardSource::Python(_)))
 }
 
-/// The probes' values from the runs' answers (each run's every second call).
+/// The probes' values from the runs' answers.
 fn probe_values(runs: &[Vec<Breakdown>]) -> Vec<f64> {
+    landscape::values_of_runs(&totals(runs))
+}
+
+/// Each run's totals.
+fn totals(runs: &[Vec<Breakdown>]) -> Vec<Vec<f64>> {
     runs.iter()
-        .flat_map(|run| {
-            let totals: Vec<f64> = run.iter().map(|b| b.total).collect();
-            landscape::from_one_run(&totals)
-        })
+        .map(|run| run.iter().map(|b| b.total).collect())
         .collect()
 }

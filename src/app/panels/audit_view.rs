@@ -134,12 +134,7 @@ pub fn window(
                         ui.label("Paying the behaviours…");
                     });
                 }
-                Some(Err(failure)) => {
-                    ui.colored_label(
-                        ui.visuals().error_fg_color,
-                        format!("The reward {}: {}", failure.kind.label(), failure.message),
-                    );
-                }
+                Some(Err(failure)) => failed(ui, failure),
                 Some(Ok(paid)) => {
                     verdict(ui, &paid.audit);
                     ui.separator();
@@ -164,6 +159,11 @@ pub fn window(
     if !open {
         commands.push(Command::SetShowAudit(false));
     }
+}
+
+/// Why the reward could not pay, as the rest of the app says it (its line and call).
+fn failed(ui: &mut egui::Ui, failure: &crate::reward::RewardFailure) {
+    ui.colored_label(ui.visuals().error_fg_color, failure.to_string());
 }
 
 fn verdict(ui: &mut egui::Ui, audit: &crate::analysis::audit::Audit) {
@@ -381,12 +381,7 @@ fn action_panel(ui: &mut egui::Ui, audit: &LiveAudit, space: &ActionSpace) {
         None => {
             ui.label("Hover the track to see what the reward pays for each action there.");
         }
-        Some(Err(failure)) => {
-            ui.colored_label(
-                ui.visuals().error_fg_color,
-                format!("The reward {}: {}", failure.kind.label(), failure.message),
-            );
-        }
+        Some(Err(failure)) => failed(ui, failure),
         Some(Ok(paid)) => action_grid(ui, paid, space),
     }
 }
