@@ -74,38 +74,58 @@ pub fn run(args: &ExportArgs, out: &mut dyn Write) -> Result<(), String> {
             ModelMetadata::from_json(&name, &json).map_err(|e| e.to_string())
         })
         .transpose()?;
-    let text = if design.uses_line() {
-        let mut track = track_arg.as_deref().map(load_track_arg).transpose()?;
-        if *reverse {
-            track = track.map(|t| t.reversed());
-        }
-        let mut action_space = ActionSpace::default();
-        if let Some(metadata) = &metadata {
-            action_space = metadata.action_space.clone();
-        }
-        let limits =
-            CarModel::default().limits(action_space.min_speed_mps(), action_space.max_speed_mps());
-        let table = reward_line(&design, track.as_ref(), &limits, raceline.as_deref())?;
-        let label = match (raceline, track) {
-            (Some(file), _) => file.display().to_string(),
-            (None, _) => track_arg_label(track_arg.as_deref(), *reverse),
-        };
-        let line = ExportLine {
-            table: &table,
-            track: &label,
-        };
-        export_python_with_line(&design, Some(line)).map_err(|e| e.to_string())?
-    } else {
-        if raceline.is_some() {
-            eprintln!("reward-studio: the design has no racing-line term; --raceline is not used");
-        }
-        export_python(&design).map_err(|e| e.to_string())?
+    let track = match track_arg.as_deref() {
+        Some(arg) if design.uses_line() => Some(load_track_arg(arg)?),
+        _ => None,
     };
+    let action_space = metadata
+        .as_ref()
+        .map_or_else(ActionSpace::default, |m| m.action_space.clone());
+    let text = design_python(
+        &design,
+        track.as_ref(),
+        track_arg.as_deref(),
+        *reverse,
+        &action_space,
+        raceline.as_deref(),
+    )?;
     write_text(out_path, &text, out)?;
     if let (Some(meta_path), Some(metadata)) = (metadata_out, metadata) {
         write_text(meta_path, &metadata.to_json(), out)?;
     }
     Ok(())
+}
+
+/// A design's `reward_function.py`; its racing-line terms embed the line of `track` (named
+/// by `track_arg`, driven the other way when `reverse`) found for `action_space`'s speeds, or
+/// of the `raceline` file.
+pub(super) fn design_python(
+    design: &crate::reward::Design,
+    track: Option<&Track>,
+    track_arg: Option<&str>,
+    reverse: bool,
+    action_space: &ActionSpace,
+    raceline: Option<&Path>,
+) -> Result<String, String> {
+    if !design.uses_line() {
+        if raceline.is_some() {
+            eprintln!("reward-studio: the design has no racing-line term; --raceline is not used");
+        }
+        return export_python(design).map_err(|e| e.to_string());
+    }
+    let track = track.map(|t| if reverse { t.reversed() } else { t.clone() });
+    let limits =
+        CarModel::default().limits(action_space.min_speed_mps(), action_space.max_speed_mps());
+    let table = reward_line(design, track.as_ref(), &limits, raceline)?;
+    let label = match raceline {
+        Some(file) => file.display().to_string(),
+        None => track_arg_label(track_arg, reverse),
+    };
+    let line = ExportLine {
+        table: &table,
+        track: &label,
+    };
+    export_python_with_line(design, Some(line)).map_err(|e| e.to_string())
 }
 
 /// The track as the exported header names it: a built-in id, or a file's name without its
@@ -136,7 +156,7 @@ pub(super) fn write_text(path: &Path, text: &str, stdout: &mut dyn Write) -> Res
 
 /// The static rules, then flake8 and CPython when present; a report on `out`, an error if any
 /// check failed.
-fn check_file(file: &Path, track_arg: &str, out: &mut dyn Write) -> Result<(), String> {
+pub(super) fn check_file(file: &Path, track_arg: &str, out: &mut dyn Write) -> Result<(), String> {
     let name = file.display().to_string();
     let text = std::fs::read_to_string(file).map_err(|e| format!("{name}: {e}"))?;
     let mut failures = 0;

@@ -25,6 +25,7 @@ macro_rules! value_enum {
 mod action_space;
 mod analyze;
 mod audit;
+mod bundle;
 mod calibrate;
 mod draw;
 mod evaluate;
@@ -124,6 +125,13 @@ pub enum CliCommand {
     /// ranked by discounted return, with a warning for each trap and Kendall's τ between lap
     /// time and discounted return.
     Audit(audit::AuditArgs),
+    /// Hand a training to the real trainers: `--for drfc` writes a DeepRacer for Cloud
+    /// experiment folder (run.env with every template key, system.env's DR_WORKERS and
+    /// DR_EXPERIMENT_NAME, custom_files/ with reward_function.py, model_metadata.json and
+    /// hyperparameters.json, a README with the commands); `--for droa` writes
+    /// DeepRacer-on-AWS's CreateModel request body and the same files. A folder, or a `.zip`
+    /// with `--out NAME.zip`; what a target cannot take is refused with its limit named.
+    Bundle(bundle::BundleArgs),
     /// Print a preset's design JSON (a starting point for `--design FILE`), or check a design
     /// file.
     Design(DesignArg),
@@ -148,6 +156,7 @@ pub fn run(command: &CliCommand, out: &mut dyn Write) -> Result<(), String> {
         CliCommand::Raceline(args) => raceline::run(args, out),
         CliCommand::Race(args) => race::run(args, out),
         CliCommand::Audit(args) => audit::run(args, out),
+        CliCommand::Bundle(args) => bundle::run(args, out),
         CliCommand::ActionSpace(args) => action_space::run(args, out),
         CliCommand::Analyze(args) => analyze::run(args, out),
         CliCommand::Design(args) => presets::design(args, out),
@@ -183,7 +192,7 @@ mod tests {
         assert_eq!(trainer(&[]).unwrap().algo, Algorithm::Cem);
         assert_eq!(trainer(&["--algo", "ppo"]).unwrap().algo, Algorithm::Ppo);
         let args = trainer(&["--algo", "ppo", "--loss-type", "mse"]).unwrap();
-        assert_eq!(args.loss_type, Some(LossType::MeanSquaredError));
+        assert_eq!(args.ppo.loss_type, Some(LossType::MeanSquaredError));
         let e = trainer(&["--algo", "sgd"]).unwrap_err().to_string();
         assert!(
             e.contains("'sgd'") && e.contains("cem") && e.contains("ppo"),

@@ -239,6 +239,41 @@ pub fn reward_line(
 }
 
 impl RewardArg {
+    /// The reward as a `reward_function.py`, and what it is for people ("the paper preset",
+    /// a file's name): a Python file as it is, or the design's export with its racing line
+    /// found on `track` (`track_arg` names it) for `action_space`'s speeds.
+    pub fn python_code(
+        &self,
+        track: &crate::track::Track,
+        track_arg: &str,
+        reverse: bool,
+        action_space: &crate::deepracer::action_space::ActionSpace,
+    ) -> Result<(String, String), String> {
+        if let Some(path) = &self.python {
+            let name = path.display().to_string();
+            let code = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+            let origin = path
+                .file_name()
+                .map_or_else(|| name.clone(), |f| f.to_string_lossy().into_owned());
+            return Ok((code, origin));
+        }
+        let design = self.design.load()?;
+        let origin = match (&self.design.preset, design.name.is_empty()) {
+            (Some(preset), _) => format!("the {preset} preset"),
+            (None, false) => format!("the design {}", design.name),
+            (None, true) => "a design".to_owned(),
+        };
+        let code = super::export::design_python(
+            &design,
+            Some(track),
+            Some(track_arg),
+            reverse,
+            action_space,
+            self.raceline.as_deref(),
+        )?;
+        Ok((code, origin))
+    }
+
     /// The design, or the Python file loaded once in a python3 worker; errors name the preset
     /// or the file (a file that does not load, with its traceback).
     pub fn load(&self) -> Result<LoadedReward, String> {

@@ -30,38 +30,7 @@ impl TrainerArgs {
             .transpose()?;
         match self.algo {
             Algorithm::Ppo => {
-                let mut h = match &self.hyperparameters {
-                    Some(path) => {
-                        let name = path.display().to_string();
-                        let text =
-                            std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
-                        Hyperparameters::from_json(&name, &text).map_err(|e| e.to_string())?
-                    }
-                    None => Hyperparameters::default(),
-                };
-                if let Some(v) = self.batch_size {
-                    h.batch_size = v;
-                }
-                if let Some(v) = self.num_epochs {
-                    h.num_epochs = v;
-                }
-                if let Some(v) = self.lr {
-                    h.lr = v;
-                }
-                if let Some(v) = self.beta_entropy {
-                    h.beta_entropy = v;
-                }
-                if let Some(v) = self.discount_factor {
-                    h.discount_factor = v;
-                }
-                if let Some(v) = self.loss_type {
-                    h.loss_type = v;
-                }
-                if let Some(v) = self.num_episodes_between_training {
-                    h.num_episodes_between_training = v;
-                }
-                h.validate()
-                    .map_err(|e| format!("PPO hyperparameters: {e}"))?;
+                let h = self.ppo.hyperparameters()?;
                 let defaults = PpoSettings::default();
                 Ok(LearnerSettings::Ppo(PpoSettings {
                     hyperparameters: h,
@@ -71,15 +40,7 @@ impl TrainerArgs {
                 }))
             }
             Algorithm::Cem => {
-                let ppo_only = self.hyperparameters.is_some()
-                    || self.batch_size.is_some()
-                    || self.num_epochs.is_some()
-                    || self.lr.is_some()
-                    || self.beta_entropy.is_some()
-                    || self.discount_factor.is_some()
-                    || self.loss_type.is_some()
-                    || self.num_episodes_between_training.is_some();
-                if ppo_only {
+                if self.ppo.any() {
                     return Err("the PPO hyperparameters need --algo ppo".to_owned());
                 }
                 Ok(LearnerSettings::Cem(TrainSettings {
@@ -105,6 +66,13 @@ pub struct TrainerArgs {
     /// The step cap of a training episode (default: 2.5 laps' worth at the top speed).
     #[arg(long)]
     pub max_steps: Option<u32>,
+    #[command(flatten)]
+    pub ppo: HyperparameterArgs,
+}
+
+/// PPO's hyperparameters as flags (`train`, `experiment`, `bundle`).
+#[derive(Clone, Debug, PartialEq, clap::Args)]
+pub struct HyperparameterArgs {
     /// PPO: a DeepRacer `hyperparameters.json` (batch_size, num_epochs, lr, beta_entropy,
     /// discount_factor, loss_type, num_episodes_between_training); the flags below override it.
     #[arg(long)]
@@ -130,6 +98,57 @@ pub struct TrainerArgs {
     /// PPO: experience episodes between policy updates (console default 20).
     #[arg(long)]
     pub num_episodes_between_training: Option<usize>,
+}
+
+impl HyperparameterArgs {
+    /// Whether any flag is given.
+    pub fn any(&self) -> bool {
+        self.hyperparameters.is_some()
+            || self.batch_size.is_some()
+            || self.num_epochs.is_some()
+            || self.lr.is_some()
+            || self.beta_entropy.is_some()
+            || self.discount_factor.is_some()
+            || self.loss_type.is_some()
+            || self.num_episodes_between_training.is_some()
+    }
+
+    /// The file's hyperparameters (the console's defaults without one), the flags over them,
+    /// checked against the console's ranges.
+    pub fn hyperparameters(&self) -> Result<Hyperparameters, String> {
+        let mut h = match &self.hyperparameters {
+            Some(path) => {
+                let name = path.display().to_string();
+                let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+                Hyperparameters::from_json(&name, &text).map_err(|e| e.to_string())?
+            }
+            None => Hyperparameters::default(),
+        };
+        if let Some(v) = self.batch_size {
+            h.batch_size = v;
+        }
+        if let Some(v) = self.num_epochs {
+            h.num_epochs = v;
+        }
+        if let Some(v) = self.lr {
+            h.lr = v;
+        }
+        if let Some(v) = self.beta_entropy {
+            h.beta_entropy = v;
+        }
+        if let Some(v) = self.discount_factor {
+            h.discount_factor = v;
+        }
+        if let Some(v) = self.loss_type {
+            h.loss_type = v;
+        }
+        if let Some(v) = self.num_episodes_between_training {
+            h.num_episodes_between_training = v;
+        }
+        h.validate()
+            .map_err(|e| format!("PPO hyperparameters: {e}"))?;
+        Ok(h)
+    }
 }
 
 /// The arguments of `reward-studio train`.

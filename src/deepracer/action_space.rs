@@ -544,6 +544,16 @@ impl ModelMetadata {
 
     /// The file as the console writes it (discrete actions carry their index).
     pub fn to_json(&self) -> String {
+        self.json_with_indices(true)
+    }
+
+    /// The file as DeepRacer for Cloud's defaults write it: discrete actions without their
+    /// index (the simulator numbers them by their place in the list).
+    pub fn to_json_without_indices(&self) -> String {
+        self.json_with_indices(false)
+    }
+
+    fn json_with_indices(&self, indices: bool) -> String {
         let (action_space, kind) = match &self.action_space {
             Discrete { actions } => (
                 serde_json::to_value(
@@ -553,7 +563,7 @@ impl ModelMetadata {
                         .map(|(i, a)| RawDiscreteAction {
                             steering_angle: a.steering_angle_deg,
                             speed: a.speed_mps,
-                            index: Some(i),
+                            index: indices.then_some(i),
                         })
                         .collect::<Vec<_>>(),
                 ),

@@ -12,6 +12,7 @@
 //! assert!(reward_studio::export::rules::check(&text).is_empty());
 //! ```
 
+pub mod bundle;
 pub mod object_layout;
 pub mod python;
 pub mod race_keys;

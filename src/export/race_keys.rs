@@ -271,7 +271,7 @@ fn positions_text(positions: &[FixedObstacle]) -> String {
 
 /// A number as the simulator's keys take it: the shortest text that reads back to it, with a
 /// decimal point on a whole number of a float key ("2.0").
-fn number(value: f64) -> String {
+pub(crate) fn number(value: f64) -> String {
     let text = value.to_string();
     if text.contains(['.', 'e', 'E']) || !value.is_finite() {
         text

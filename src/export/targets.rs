@@ -13,7 +13,10 @@
 //! assert!(drfc_run_env_key("DR_WORKERS").is_none()); // a system.env key
 //! ```
 
-/// The DRfC snapshot the tables were read from.
+/// The DRfC snapshot the tables were read from, without its files.
+pub const DRFC_SNAPSHOT: &str = "aws-deepracer-community/deepracer-for-cloud @2eb1a1f (2026-05-04)";
+
+/// The DRfC snapshot the tables were read from, and its files.
 pub const DRFC_SOURCE: &str = "aws-deepracer-community/deepracer-for-cloud @2eb1a1f (2026-05-04), \
      defaults/template-run.env and defaults/template-system.env";
 
@@ -189,3 +192,130 @@ pub fn drfc_run_env_key(name: &str) -> Option<&'static DrfcKey> {
 pub fn drfc_system_env_key(name: &str) -> Option<&'static DrfcKey> {
     DRFC_SYSTEM_ENV.iter().find(|k| k.name == name)
 }
+
+/// The DeepRacer-on-AWS snapshot the `CreateModel` limits below were read from.
+pub const DROA_SOURCE: &str = "aws-solutions/deepracer-on-aws @61af778 (v1.2.5), the Smithy API \
+     model under source/libs/model/src/main/smithy/ (operations/create-model.smithy, \
+     types/model.smithy, types/race.smithy, types/tracks.smithy, types/common.smithy)";
+
+/// The limits of DeepRacer-on-AWS's `CreateModel` that a bundle can break, each with the
+/// shape that holds it (TARGETS.md §2). The race's own (boxes, positions) are
+/// [`crate::export::race_keys`]'s.
+pub mod droa {
+    /// `ModelName`: length 1–64, `^[a-zA-Z0-9-]+$`.
+    pub const NAME_MAX_CHARS: usize = 64;
+    /// `ModelDescription`: length 1–255, `^[a-zA-Z0-9- ]+$`.
+    pub const DESCRIPTION_MAX_CHARS: usize = 255;
+    /// `RewardFunctionCode`: length 1–140,000 characters.
+    pub const REWARD_MAX_CHARS: usize = 140_000;
+    /// `ContinuousSpeedValue`: 0.5–4 m/s, both ends of a continuous speed range.
+    pub const CONTINUOUS_SPEED_MPS: (f64, f64) = (0.5, 4.0);
+    /// `ContinuousSteeringAngleLow` −30–0°, `ContinuousSteeringAngleHigh` 0–30°.
+    pub const CONTINUOUS_STEERING_LOW_DEG: (f64, f64) = (-30.0, 0.0);
+    pub const CONTINUOUS_STEERING_HIGH_DEG: (f64, f64) = (0.0, 30.0);
+    /// `DiscreteActionSpace`: 2–30 actions.
+    pub const DISCRETE_ACTIONS: (usize, usize) = (2, 30);
+    /// `DiscreteSpeed` 0.1–4 m/s, `DiscreteSteeringAngle` −30–30°.
+    pub const DISCRETE_SPEED_MPS: (f64, f64) = (0.1, 4.0);
+    pub const DISCRETE_STEERING_DEG: (f64, f64) = (-30.0, 30.0);
+    /// `Hyperparameters.num_epochs`: 3–10.
+    pub const NUM_EPOCHS: (usize, usize) = (3, 10);
+    /// `Hyperparameters.lr`: 1e-8–0.001.
+    pub const LR: (f64, f64) = (1e-8, 0.001);
+    /// `Hyperparameters.num_episodes_between_training`: 1–100.
+    pub const EPISODES_BETWEEN_TRAINING: (usize, usize) = (1, 100);
+    /// `TrackId`: the tracks DeepRacer-on-AWS trains on (62), in the API model's order.
+    pub const TRACK_IDS: &[&str] = &[
+        "reInvent2019_wide",
+        "2022_april_open",
+        "2022_april_pro",
+        "Austin",
+        "Singapore",
+        "Singapore_building",
+        "Vegas_track",
+        "AmericasGeneratedInclStart",
+        "dubai_pro",
+        "dubai_open",
+        "Bowtie_track",
+        "2022_june_open",
+        "2022_june_pro",
+        "Spain_track",
+        "jyllandsringen_pro",
+        "jyllandsringen_open",
+        "Mexico_track",
+        "Belille",
+        "2022_july_open",
+        "2022_july_pro",
+        "New_York_Track",
+        "Monaco",
+        "Monaco_building",
+        "red_star_open",
+        "red_star_pro",
+        "2024_reinvent_champ",
+        "FS_June2020",
+        "arctic_open",
+        "arctic_pro",
+        "2022_october_open",
+        "2022_october_pro",
+        "2022_august_pro",
+        "2022_august_open",
+        "hamption_open",
+        "hamption_pro",
+        "Tokyo_Training_track",
+        "thunder_hill_pro",
+        "thunder_hill_open",
+        "Virtual_May19_Train_track",
+        "Oval_track",
+        "morgan_open",
+        "morgan_pro",
+        "penbay_open",
+        "penbay_pro",
+        "reinvent_base",
+        "2022_reinvent_champ",
+        "2022_summit_speedway",
+        "July_2020",
+        "2022_september_open",
+        "2022_september_pro",
+        "2022_march_open",
+        "2022_march_pro",
+        "2022_may_open",
+        "2022_may_pro",
+        "China_track",
+        "reInvent2019_track",
+        "LGSWide",
+        "Aragon",
+        "Canada_Training",
+        "caecer_loop",
+        "caecer_gp",
+        "Albert",
+    ];
+}
+
+/// DRfC's `defaults/hyperparameters.json` (TARGETS.md §1), as JSON values: what a bundle's
+/// `hyperparameters.json` holds, ours replacing the seven the preview trains with.
+pub const DRFC_HYPERPARAMETERS: &[(&str, &str)] = &[
+    ("batch_size", "64"),
+    ("beta_entropy", "0.01"),
+    ("discount_factor", "0.99"),
+    ("e_greedy_value", "0.05"),
+    ("epsilon_steps", "10000"),
+    ("exploration_type", "\"categorical\""),
+    ("loss_type", "\"huber\""),
+    ("lr", "0.0003"),
+    ("num_episodes_between_training", "20"),
+    ("num_epochs", "5"),
+    ("stack_size", "1"),
+    ("term_cond_avg_score", "350.0"),
+    ("term_cond_max_episodes", "1000"),
+    ("sac_alpha", "0.2"),
+];
+
+/// The keys of DRfC's `defaults/model_metadata.json` and `model_metadata_cont.json`.
+pub const DRFC_MODEL_METADATA_KEYS: &[&str] = &[
+    "action_space",
+    "sensor",
+    "neural_network",
+    "training_algorithm",
+    "action_space_type",
+    "version",
+];

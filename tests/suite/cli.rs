@@ -6,18 +6,18 @@ use std::process::{Command, Output};
 
 use reward_studio::reward::Design;
 
-fn reward_studio(args: &[&str]) -> Output {
+pub(crate) fn reward_studio(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_reward-studio"))
         .args(args)
         .output()
         .expect("the binary runs")
 }
 
-fn stdout(output: &Output) -> String {
+pub(crate) fn stdout(output: &Output) -> String {
     String::from_utf8(output.stdout.clone()).unwrap()
 }
 
-fn stderr(output: &Output) -> String {
+pub(crate) fn stderr(output: &Output) -> String {
     String::from_utf8(output.stderr.clone()).unwrap()
 }
 

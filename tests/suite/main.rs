@@ -14,6 +14,7 @@ mod untrusted_inputs;
 
 mod audit;
 mod bots;
+mod bundle;
 mod calibration;
 mod cli;
 mod fuzz;

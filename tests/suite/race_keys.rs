@@ -13,7 +13,7 @@ use reward_studio::export::race_keys::{drfc_run_env, droa_race, run_env_text};
 use serde_json::json;
 
 /// The `DR_*` variables bash sets when it sources `run_env` (as DRfC's scripts do).
-fn sourced(run_env: &str) -> HashMap<String, String> {
+pub(crate) fn sourced(run_env: &str) -> HashMap<String, String> {
     use std::io::Write;
     use std::process::Stdio;
     let mut child = Command::new("bash")
@@ -249,7 +249,7 @@ fn droa_gets_its_create_model_race_within_its_limits() {
 }
 
 /// The rows of TARGETS.md's table under `heading`: (key, default, commented out).
-fn targets_table(heading: &str) -> Vec<(String, String, bool)> {
+pub(crate) fn targets_table(heading: &str) -> Vec<(String, String, bool)> {
     let text = std::fs::read_to_string(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/TARGETS.md"),
     )
