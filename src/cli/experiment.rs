@@ -118,6 +118,41 @@ pub struct ExperimentArgs {
     /// picks up where it stopped, and a finished one redraws its tables and figures.
     #[arg(long, requires = "out")]
     pub resume: bool,
+    /// Run only a deterministic share of the runs, for several machines: of the run list
+    /// (designs × sweep points × seeds, in that order) the J-th when J mod N = I, counted from
+    /// 0 as a Kubernetes Indexed Job's JOB_COMPLETION_INDEX. The runs go to --out DIR/runs/
+    /// and no report is written; `--resume` without --shard on the union of every shard's
+    /// runs/ writes the whole experiment's, byte for byte as one machine's.
+    #[arg(long, value_name = "I/N", requires = "out", value_parser = Shard::parse)]
+    pub shard: Option<Shard>,
+}
+
+/// `--shard I/N`: this machine's share of the run list.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    fn parse(text: &str) -> Result<Self, String> {
+        let parsed = text
+            .split_once('/')
+            .and_then(|(i, n)| Some((i.trim().parse().ok()?, n.trim().parse().ok()?)));
+        match parsed {
+            Some((index, count)) if index < count => Ok(Self { index, count }),
+            Some((index, count)) => Err(format!(
+                "shard {index} of {count}: shards are numbered 0 to {}",
+                count.saturating_sub(1)
+            )),
+            None => Err(format!("{text:?} is not I/N (0/4, 1/4, …)")),
+        }
+    }
+
+    /// Whether the `j`-th run of the list is this shard's.
+    fn takes(self, j: usize) -> bool {
+        j % self.count == self.index
+    }
 }
 
 pub fn run(args: &ExperimentArgs, out: &mut dyn Write) -> Result<(), String> {
@@ -134,6 +169,7 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn Write) -> Result<(), String> {
         out: out_dir,
         curve_threshold,
         resume,
+        shard,
     } = args;
     let track_name = track.clone();
     let settings = trainer.settings()?;
@@ -148,8 +184,12 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn Write) -> Result<(), String> {
         .collect::<Result<_, _>>()?;
     let variants = variants(&loaded, designs, sweep, &sim)?;
     let split = segment_split(&loaded, &track, *curve_threshold);
+    let all_jobs = variants.len() * *seeds as usize;
     let jobs: Vec<(usize, u64)> = (0..variants.len())
         .flat_map(|v| (0..*seeds).map(move |seed| (v, seed)))
+        .enumerate()
+        .filter(|(j, _)| shard.is_none_or(|s| s.takes(*j)))
+        .map(|(_, job)| job)
         .collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
@@ -198,6 +238,20 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn Write) -> Result<(), String> {
             })
             .collect::<Result<Vec<Run>, String>>()
     })?;
+    if let (Some(shard), Some(dir)) = (shard, out_dir) {
+        let text = format!(
+            "shard {}/{}: {} of the experiment's {all_jobs} runs are in {}; when every shard \
+             is done, put their runs/ folders' files in one DIR/runs/ and run the same command \
+             with --out DIR --resume and without --shard for the report\n",
+            shard.index,
+            shard.count,
+            runs.len(),
+            dir.join("runs").display()
+        );
+        return out
+            .write_all(text.as_bytes())
+            .map_err(|e| format!("could not write: {e}"));
+    }
     let groups: Vec<Group<'_>> = variants
         .iter()
         .map(|v| Group {

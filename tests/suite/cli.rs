@@ -425,6 +425,97 @@ fn experiment_resumes_from_the_runs_it_wrote() {
     assert!(stderr(&bad).contains("--out"), "{}", stderr(&bad));
 }
 
+#[test]
+fn two_shards_and_resume_give_one_machines_experiment_byte_for_byte() {
+    let root = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("experiment_shards");
+    let _ = std::fs::remove_dir_all(&root);
+    let run = |dir: &std::path::Path, extra: &[&str]| {
+        let mut args = vec![
+            "experiment",
+            "--track",
+            "reinvent_base",
+            "--designs",
+            "paper,paper-unweighted",
+            "--seeds",
+            "3",
+            "--iterations",
+            "2",
+            "--out",
+            dir.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let out = reward_studio(&args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        (stdout(&out), stderr(&out))
+    };
+    let single = root.join("single");
+    let (report, _) = run(&single, &[]);
+    // Two machines: each trains its share (3 of the 6 runs) and writes no report.
+    let mut shard_runs = Vec::new();
+    for i in 0..2 {
+        let dir = root.join(format!("shard{i}"));
+        let shard = format!("{i}/2");
+        let (said, log) = run(&dir, &["--shard", &shard]);
+        assert!(said.contains("3 of the experiment's 6 runs"), "{said}");
+        assert_eq!(log.matches(" seed ").count(), 3, "{log}");
+        assert!(!dir.join("summary.txt").exists());
+        for entry in std::fs::read_dir(dir.join("runs")).unwrap() {
+            shard_runs.push(entry.unwrap().path());
+        }
+    }
+    assert_eq!(
+        shard_runs.len(),
+        6,
+        "the shards share the runs without overlap"
+    );
+    // Their union, resumed: every run kept, and every file as one machine wrote it.
+    let merged = root.join("merged");
+    std::fs::create_dir_all(merged.join("runs")).unwrap();
+    for path in &shard_runs {
+        std::fs::copy(path, merged.join("runs").join(path.file_name().unwrap())).unwrap();
+    }
+    let (resumed, log) = run(&merged, &["--resume"]);
+    assert_eq!(log.matches(", kept]").count(), 6, "{log}");
+    assert_eq!(resumed, report);
+    let files = |dir: &std::path::Path| {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n != "runs")
+            .collect();
+        names.sort();
+        names
+    };
+    let names = files(&single);
+    assert!(names.contains(&"summary.txt".to_owned()), "{names:?}");
+    assert!(
+        names.contains(&"learning_curves.png".to_owned()),
+        "{names:?}"
+    );
+    assert_eq!(files(&merged), names);
+    for name in &names {
+        assert!(
+            std::fs::read(single.join(name)).unwrap() == std::fs::read(merged.join(name)).unwrap(),
+            "{name} differs"
+        );
+    }
+    for bad in ["2/2", "a/b", "1"] {
+        let out = reward_studio(&[
+            "experiment",
+            "--track",
+            "reinvent_base",
+            "--designs",
+            "paper",
+            "--out",
+            root.to_str().unwrap(),
+            "--shard",
+            bad,
+        ]);
+        assert!(!out.status.success(), "{bad}");
+        assert!(stderr(&out).contains("--shard"), "{}", stderr(&out));
+    }
+}
+
 /// The lines of a report's section: from the line after its title to the next blank line.
 fn section<'a>(report: &'a str, title: &str) -> Vec<&'a str> {
     report
