@@ -10,4 +10,5 @@ pub mod experiment;
 pub mod figures;
 pub mod landscape;
 pub mod lesson;
+pub mod preview;
 pub mod run;

@@ -15,7 +15,9 @@ use crate::deepracer::run::{Phase, Run, RunReader};
 use crate::sim::Simulator;
 use crate::track::Track;
 
-use super::reward::{LoadedReward, load_design, load_python};
+use super::reward::{LoadedReward, load_design, load_python, load_python_code};
+use crate::analysis::preview::{PreviewComparison, RealSource, compare, preview_run, real_curve};
+use crate::train::ppo::Hyperparameters;
 
 #[derive(Debug, clap::Args)]
 pub struct AnalyzeArgs {
@@ -45,6 +47,182 @@ pub struct AnalyzeArgs {
     /// one that would unpack to more is refused. The default is 2 GiB (2147483648 bytes).
     #[arg(long, value_name = "SIZE", default_value_t = DEFAULT_UNPACK_LIMIT_BYTES, value_parser = parse_size)]
     max_unpacked: u64,
+    /// Train the preview as the run was trained (its track, action space, race and
+    /// hyperparameters; the run's reward_function.py, else --preset, --design or --python)
+    /// with PPO in the simulator, as many iterations as the run has, and set its exploring
+    /// episodes' completion and progress and its policy's lap beside the run's.
+    #[arg(long)]
+    compare_preview: bool,
+    /// The preview's seeds (their means are compared).
+    #[arg(long, default_value_t = 3, requires = "compare_preview")]
+    preview_seeds: u64,
+    /// The preview's iterations (default: as many as the run's).
+    #[arg(long, requires = "compare_preview")]
+    preview_iterations: Option<usize>,
+}
+
+/// The preview's side of `--compare-preview`: how it was trained, and the comparison.
+struct Preview {
+    reward: String,
+    seeds: u64,
+    iterations: usize,
+    action_space: String,
+    hyperparameters: Hyperparameters,
+    notes: Vec<String>,
+    comparison: PreviewComparison,
+}
+
+/// Train the preview as `run` was trained, and compare.
+fn compare_preview(
+    args: &AnalyzeArgs,
+    run: &Run,
+    track: &Track,
+    analysis: &RunAnalysis,
+    rescorer: Option<&LoadedReward>,
+) -> Result<Preview, String> {
+    let mut notes = Vec::new();
+    let own;
+    let reward = match (&run.reward_function, rescorer) {
+        (Some((path, code)), _) => {
+            own = load_python_code(path.clone(), code.clone())?;
+            &own
+        }
+        (None, Some(given)) => given,
+        (None, None) => {
+            return Err(
+                "the run holds no reward_function.py: give --preset, --design or --python for \
+                 the preview's training"
+                    .to_owned(),
+            );
+        }
+    };
+    if run.reward_function.is_some() && rescorer.is_some() {
+        notes.push("the preview trains with the run's own reward_function.py".to_owned());
+    }
+    let mut sim = Simulator::new(track);
+    match &run.facts.action_space {
+        Some(space) => sim.action_space = space.clone(),
+        None => notes.push(format!(
+            "the run does not say its action space: the preview's default ({})",
+            sim.action_space.summary()
+        )),
+    }
+    match run.facts.scenario() {
+        Ok(scenario) => {
+            sim.obstacles = scenario.obstacles;
+            sim.bots = scenario.bots;
+        }
+        Err(e) => notes.push(format!("the run's race is unreadable ({e}): a time trial")),
+    }
+    let text = serde_json::to_string(&run.facts.hyperparameters).unwrap_or_default();
+    let hyperparameters = if run.facts.hyperparameters.is_empty() {
+        notes.push("the run does not say its hyperparameters: the console's defaults".to_owned());
+        Hyperparameters::default()
+    } else {
+        Hyperparameters::from_json("the run's hyperparameters", &text).unwrap_or_else(|e| {
+            notes.push(format!("{e}: the console's defaults instead"));
+            Hyperparameters::default()
+        })
+    };
+    let per_iteration = hyperparameters.num_episodes_between_training / run.workers.max(1);
+    let (real, source) = real_curve(&analysis.iterations, &run.training_metrics, per_iteration);
+    if source == RealSource::Metrics {
+        notes.push(format!(
+            "the real curve is the training metrics' ({} iterations of {per_iteration} \
+             episodes; the simtrace holds {})",
+            real.len(),
+            analysis.iterations.len()
+        ));
+    }
+    let iterations = args.preview_iterations.unwrap_or(real.len()).max(1);
+    let program = reward.program_for(&sim)?;
+    let mut runs = Vec::new();
+    for seed in 0..args.preview_seeds.max(1) {
+        let started = std::time::Instant::now();
+        let preview = preview_run(&sim, program.clone(), &hyperparameters, iterations, seed)
+            .map_err(|failure| super::reward::describe_failure(&reward.name, &failure))?;
+        eprintln!(
+            "reward-studio: preview seed {seed}: {iterations} iteration(s) in {:.1} s, lap {}",
+            started.elapsed().as_secs_f64(),
+            preview
+                .lap_secs
+                .map_or_else(|| "–".to_owned(), |t| format!("{t:.2} s"))
+        );
+        runs.push(preview);
+    }
+    Ok(Preview {
+        reward: reward.name.clone(),
+        seeds: args.preview_seeds.max(1),
+        iterations,
+        action_space: sim.action_space.summary(),
+        hyperparameters,
+        notes,
+        comparison: compare(&real, &analysis.evaluation, &runs),
+    })
+}
+
+fn preview_json(preview: &Preview) -> Value {
+    json!({
+        "reward": preview.reward,
+        "seeds": preview.seeds,
+        "iterations": preview.iterations,
+        "action_space": preview.action_space,
+        "hyperparameters": preview.hyperparameters,
+        "notes": preview.notes,
+        "comparison": preview.comparison,
+    })
+}
+
+fn preview_tables(preview: &Preview) -> String {
+    let h = &preview.hyperparameters;
+    let mut t = format!(
+        "\npreview: PPO in the simulator, {} seed(s) × {} iteration(s), reward {}, {}, {} \
+         episodes per iteration, batch {}, {} epochs, lr {}, discount {}\n",
+        preview.seeds,
+        preview.iterations,
+        preview.reward,
+        preview.action_space,
+        h.num_episodes_between_training,
+        h.batch_size,
+        h.num_epochs,
+        h.lr,
+        h.discount_factor
+    );
+    for note in &preview.notes {
+        t.push_str(&format!("note: {note}\n"));
+    }
+    t.push_str(
+        "iteration  real episodes  real completion  real progress  preview completion  preview progress  (seeds' range)\n",
+    );
+    for i in &preview.comparison.iterations {
+        t.push_str(&format!(
+            "{:>9}  {:>13}  {:>13.0} %  {:>11.1} %  {:>18}  {:>16}  {}\n",
+            i.iteration,
+            i.real_episodes,
+            i.real_completion_pct,
+            i.real_progress_pct,
+            i.preview_completion_pct
+                .map_or_else(|| "–".to_owned(), |v| format!("{v:.0} %")),
+            i.preview_progress_pct
+                .map_or_else(|| "–".to_owned(), |v| format!("{v:.1} %")),
+            i.preview_progress_range_pct
+                .map_or_else(String::new, |(low, high)| format!("{low:.1}–{high:.1} %"))
+        ));
+    }
+    let laps: Vec<String> = preview
+        .comparison
+        .preview_laps_secs
+        .iter()
+        .map(|t| t.map_or_else(|| "–".to_owned(), |t| format!("{t:.2} s")))
+        .collect();
+    t.push_str(&format!(
+        "preview laps from the start line, by seed: {}\n",
+        laps.join(", ")
+    ));
+    for finding in &preview.comparison.findings {
+        t.push_str(&format!("- {finding}\n"));
+    }
+    t
 }
 
 /// `2GiB`, `512 MiB`, `1.5GB`, `4096`: a size in bytes (binary units for `KiB`…, decimal for
@@ -209,21 +387,39 @@ pub fn run(args: &AnalyzeArgs, out: &mut dyn Write) -> Result<(), String> {
         || args.track.clone().unwrap_or_default(),
         |f| f.entry.file_stem.to_owned(),
     );
+    let preview = if args.compare_preview {
+        Some(compare_preview(
+            args,
+            &run,
+            &track,
+            &analysis,
+            reward.as_ref(),
+        )?)
+    } else {
+        None
+    };
     let write = |out: &mut dyn Write, text: String| {
         out.write_all(text.as_bytes())
             .map_err(|e| format!("could not write the output: {e}"))
     };
     if args.json {
-        let value = to_json(
+        let mut value = to_json(
             &run,
             &analysis,
             &track_name,
             found.as_ref(),
             reward.as_ref(),
         );
+        if let Some(preview) = &preview {
+            value["preview"] = preview_json(preview);
+        }
         write(out, format!("{value:#}\n"))
     } else {
-        write(out, tables(&run, &analysis, &track_name, found.as_ref()))
+        let mut text = tables(&run, &analysis, &track_name, found.as_ref());
+        if let Some(preview) = &preview {
+            text.push_str(&preview_tables(preview));
+        }
+        write(out, text)
     }
 }
 

@@ -297,6 +297,12 @@ impl RewardArg {
 pub fn load_python(path: &Path) -> Result<LoadedReward, String> {
     let name = path.display().to_string();
     let code = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+    load_python_code(name, code)
+}
+
+/// Python code named `name` (a file's path, or where in a run it was found), loaded as
+/// [`load_python`] loads a file.
+pub fn load_python_code(name: String, code: String) -> Result<LoadedReward, String> {
     let options = PythonOptions {
         echo_output: true,
         ..PythonOptions::default()

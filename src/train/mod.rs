@@ -44,6 +44,34 @@ pub struct Iteration {
     pub lap_time_secs: Option<f64>,
     /// Simulated steps so far.
     pub steps: u64,
+    /// The iteration's exploring episodes, the ones it learnt from (PPO's; DeepRacer's logs
+    /// show these).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub explored: Option<Explored>,
+}
+
+/// What an iteration's exploring episodes did: the stochastic policy's, from the round-robin
+/// starts, as a DeepRacer training log records them.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Explored {
+    pub episodes: usize,
+    /// Share of them that lapped (%).
+    pub completion_pct: f64,
+    /// Their mean progress at the end (%).
+    pub mean_progress_pct: f64,
+}
+
+impl Explored {
+    /// Of (progress %, lapped) per episode; `None` with no episode.
+    pub fn of(episodes: &[(f64, bool)]) -> Option<Self> {
+        let n = episodes.len();
+        (n > 0).then(|| Self {
+            episodes: n,
+            completion_pct: 100.0 * episodes.iter().filter(|(_, lap)| *lap).count() as f64
+                / n as f64,
+            mean_progress_pct: episodes.iter().map(|(p, _)| p).sum::<f64>() / n as f64,
+        })
+    }
 }
 
 /// 2.5 times the steps of a lap at the action space's top speed: room for a slower lap, not
@@ -249,6 +277,7 @@ fn report(
             .count(),
         lap_time_secs: (!laps.is_empty()).then(|| laps.iter().sum::<f64>() / laps.len() as f64),
         steps,
+        explored: None,
     }
 }
 

@@ -40,7 +40,7 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use super::{Iteration, Pending, Rollouts, episode_cap, report, whole_iteration};
+use super::{Explored, Iteration, Pending, Rollouts, episode_cap, report, whole_iteration};
 use crate::deepracer::action_space::{Action, ActionSpace};
 use crate::policy::observation::{ObservationSpec, Observer};
 use crate::policy::{Policy, continuous_action};
@@ -271,6 +271,8 @@ enum Phase {
 /// was called inline, else waiting for them.
 struct Collected {
     samples: Vec<Sample>,
+    /// The progress its last step reported (%).
+    progress_pct: f64,
     /// Its reward calls (steps 2…).
     calls: usize,
     status: Status,
@@ -305,6 +307,8 @@ pub struct PpoTrainer {
     targets: Vec<f64>,
     /// Raw returns of this iteration's episodes.
     returns: Vec<f64>,
+    /// This iteration's explored episodes: (progress %, a lap).
+    explored: Vec<(f64, bool)>,
     return_scale: RunningStd,
 }
 
@@ -357,6 +361,7 @@ impl PpoTrainer {
             advantages: Vec::new(),
             targets: Vec::new(),
             returns: Vec::new(),
+            explored: Vec::new(),
             return_scale: RunningStd::default(),
             settings,
         }
@@ -508,15 +513,18 @@ impl PpoTrainer {
         };
         let episode = self.episodes;
         self.episodes += 1;
+        let mut progress_pct = 0.0;
         if let Some(reward) = self.host.inline(run) {
             let mut rewards = Vec::new();
             let status = sim.drive(&mut driver, reward, start, episode, &mut |step| {
+                progress_pct = step.params.progress.value();
                 if let Some(r) = step.reward {
                     rewards.push(r.total);
                 }
             })?;
             self.collected.push(Collected {
                 samples: driver.samples,
+                progress_pct,
                 calls: rewards.len(),
                 status,
                 rewards: Some(rewards),
@@ -525,10 +533,13 @@ impl PpoTrainer {
         }
         let mut recorder = Recorder::default();
         let status = sim
-            .drive(&mut driver, &mut recorder, start, episode, &mut |_| {})
+            .drive(&mut driver, &mut recorder, start, episode, &mut |step| {
+                progress_pct = step.params.progress.value();
+            })
             .expect("a recorder never fails");
         self.collected.push(Collected {
             samples: driver.samples,
+            progress_pct,
             calls: recorder.params.len(),
             status,
             rewards: None,
@@ -542,8 +553,11 @@ impl PpoTrainer {
         let Collected {
             mut samples,
             status,
+            progress_pct,
             ..
         } = episode;
+        self.explored
+            .push((progress_pct, status == Status::LapComplete));
         // Steps 2… are recorded and paid, one for one.
         samples.truncate(rewards.len());
         let mut total = 0.0;
@@ -749,13 +763,18 @@ impl PpoTrainer {
             .copied()
             .fold(f64::NEG_INFINITY, f64::max);
         self.returns.clear();
+        let explored = Explored::of(&self.explored);
+        self.explored.clear();
         self.samples.clear();
         self.advantages.clear();
         self.targets.clear();
         self.phase = Phase::Collect;
         let index = self.iteration;
         self.iteration += 1;
-        report(index, mean_return, best_return, summaries, self.steps)
+        Iteration {
+            explored,
+            ..report(index, mean_return, best_return, summaries, self.steps)
+        }
     }
 }
 

@@ -434,3 +434,122 @@ fn a_head_to_bot_run_reads_its_bots_and_counts_its_crashes() {
     let total: f64 = crashes.iter().map(|(_, n)| n).sum();
     assert_eq!(total as usize, crashed_lines);
 }
+
+fn reward_studio(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_reward-studio"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// `analyze --compare-preview` on both whole runs: the real curve beside the preview's. The
+/// DeepRacer-on-AWS archive's simtrace holds two iterations, its training metrics all 29
+/// (580 episodes): the real side is the metrics', hand-counted here from the JSON; the
+/// console's metrics hold no more than its simtrace, so its side is the simtrace's.
+#[test]
+fn compare_preview_sets_the_preview_beside_both_real_runs() {
+    let droa = shared("runs/droa-2026-03-Spain_track.tar.gz");
+    let args = |path: &std::path::Path, json: bool| {
+        let mut a = vec![
+            "analyze".to_owned(),
+            path.to_string_lossy().into_owned(),
+            "--preset".to_owned(),
+            "centerline".to_owned(),
+            "--compare-preview".to_owned(),
+            "--preview-seeds".to_owned(),
+            "1".to_owned(),
+        ];
+        if json {
+            a.push("--json".to_owned());
+        }
+        a
+    };
+    let run = |a: Vec<String>| {
+        let refs: Vec<&str> = a.iter().map(String::as_str).collect();
+        let out = reward_studio(&refs);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let value: serde_json::Value = serde_json::from_str(&run(args(&droa, true))).unwrap();
+    let preview = &value["preview"];
+    assert_eq!(preview["seeds"], 1);
+    assert_eq!(preview["iterations"], 29);
+    // The run's own hyperparameters: 3 epochs, γ 0.95.
+    assert_eq!(preview["hyperparameters"]["num_epochs"], 3);
+    assert_eq!(preview["hyperparameters"]["discount_factor"], 0.95);
+    let rows = preview["comparison"]["iterations"].as_array().unwrap();
+    assert_eq!(rows.len(), 29);
+    // Iteration 28, episodes 561–580 of the metrics file: 8 of 20 laps, mean progress 64.3 %
+    // (counted from the metrics JSON with python3's json module).
+    assert_eq!(rows[28]["real_completion_pct"], 40.0);
+    let progress = rows[28]["real_progress_pct"].as_f64().unwrap();
+    assert!((progress - 64.3).abs() < 0.05, "{progress}");
+    assert_eq!(
+        rows[0]["real_progress_pct"]
+            .as_f64()
+            .map(|p| (p * 10.0).round()),
+        Some(24.0)
+    );
+    for row in rows {
+        let p = row["preview_progress_pct"].as_f64().unwrap();
+        assert!(p.is_finite() && (0.0..=100.0).contains(&p), "{row}");
+    }
+    assert_eq!(
+        preview["comparison"]["real_laps_s"],
+        serde_json::json!([30.884, 28.573, 28.312])
+    );
+    let findings = preview["comparison"]["findings"].as_array().unwrap();
+    assert_eq!(findings.len(), 3, "{findings:?}");
+    assert!(
+        findings[0]
+            .as_str()
+            .unwrap()
+            .contains("real completion peaked at 40 % (iteration 28)"),
+        "{findings:?}"
+    );
+    assert!(
+        findings[2]
+            .as_str()
+            .unwrap()
+            .contains("the real best lap is 28.31 s"),
+        "{findings:?}"
+    );
+    let table = run(args(&droa, false));
+    assert!(
+        table.contains("preview: PPO in the simulator, 1 seed(s) × 29 iteration(s)"),
+        "{table}"
+    );
+    assert!(
+        table.contains("the real curve is the training metrics'"),
+        "{table}"
+    );
+    // The console run: three iterations from the simtrace, no evaluation.
+    let console = shared("runs/console-training-2022_august_open.tar.gz");
+    let value: serde_json::Value = serde_json::from_str(&run(args(&console, true))).unwrap();
+    let rows = value["preview"]["comparison"]["iterations"]
+        .as_array()
+        .unwrap();
+    assert_eq!(rows.len(), 3);
+    assert_eq!(
+        rows[1]["real_progress_pct"],
+        value["iterations"][1]["mean_progress"]
+    );
+    assert!(
+        value["preview"]["comparison"]["findings"][2]
+            .as_str()
+            .unwrap()
+            .contains("no evaluation lap")
+    );
+    // Without a reward the run does not hold, the preview cannot train.
+    let out = reward_studio(&["analyze", console.to_str().unwrap(), "--compare-preview"]);
+    assert!(!out.status.success());
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("holds no reward_function.py"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
