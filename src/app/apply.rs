@@ -193,6 +193,10 @@ impl RewardStudioApp {
                 Ok(done) => self.notify(done),
                 Err(e) => self.show_error(e),
             },
+            Command::DownloadBytes { file, bytes } => match files::download_bytes(&file, &bytes) {
+                Ok(done) => self.notify(done),
+                Err(e) => self.show_error(e),
+            },
             Command::Play(_)
             | Command::SeekStep(_)
             | Command::StepBy(_)
@@ -228,6 +232,8 @@ impl RewardStudioApp {
             Command::SetTrailByDifference(on) => self.state.trail_by_difference = on,
             Command::SetShowPaper(show) => self.state.show_paper = show,
             Command::SetShowAudit(show) => self.state.show_audit = show,
+            Command::SetShowBundle(show) => self.state.show_bundle = show,
+            Command::SetBundle(settings) => self.state.bundle = settings,
             Command::SetLandscape(view) => self.state.view.landscape = view,
             Command::PlayBehaviour(k) => self.play_behaviour(k),
             Command::OpenFile => {

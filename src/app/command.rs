@@ -89,6 +89,11 @@ pub enum Command {
         file: String,
         text: String,
     },
+    /// Offer bytes as a file (a `.zip`).
+    DownloadBytes {
+        file: String,
+        bytes: Vec<u8>,
+    },
     /// Show a plain message.
     Notify(String),
     /// Playback of the live episode.
@@ -139,6 +144,10 @@ pub enum Command {
     SetShowPaper(bool),
     /// The reward audit's window.
     SetShowAudit(bool),
+    /// The "Train for real" window.
+    SetShowBundle(bool),
+    /// What the bundle writes beside the preview's own settings.
+    SetBundle(crate::export::bundle::BundleSettings),
     /// The landscape layer and its speed and heading.
     SetLandscape(crate::app::state::LandscapeView),
     /// Play the audit's behaviour (its index in the battery) as the live episode.

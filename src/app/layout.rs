@@ -4,8 +4,9 @@
 use crate::app::canvas::{editor, track_view};
 use crate::app::command::Command;
 use crate::app::panels::{
-    PanelContext, audit_view, code_offer, code_panel, compare, designer, driver_panel, episode,
-    export_panel, paper_view, playback, plot_panel, race_panel, run_view, side_panel, top_bar,
+    PanelContext, audit_view, bundle_view, code_offer, code_panel, compare, designer, driver_panel,
+    episode, export_panel, paper_view, playback, plot_panel, race_panel, run_view, side_panel,
+    top_bar,
 };
 use crate::app::state::DriverKind;
 use crate::app::studio::RewardStudioApp;
@@ -82,6 +83,19 @@ impl RewardStudioApp {
                 &self.live.audit,
                 &self.state,
                 &mut self.ui.audit_sort,
+                &mut commands,
+            );
+        }
+        if self.state.show_bundle && !self.state.editing {
+            let request = crate::app::live::bundle::request_of(&self.state, &self.live.export);
+            let built = request.as_ref().ok().map(|r| self.live.bundle.get(r));
+            bundle_view::window(
+                ui.ctx(),
+                &bundle_view::BundleView {
+                    settings: &self.state.bundle,
+                    request: &request,
+                    built,
+                },
                 &mut commands,
             );
         }

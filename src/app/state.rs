@@ -97,6 +97,9 @@ pub struct State {
     pub show_paper: bool,
     /// The reward audit's window.
     pub show_audit: bool,
+    /// The "Train for real" window, and what it writes beside the preview's own settings.
+    pub show_bundle: bool,
+    pub bundle: crate::export::bundle::BundleSettings,
     /// How the action-space panel fits an action space to the racing line.
     pub action_fit: ActionFitSettings,
     /// The run window (a loaded run's facts, learning curves, episodes, evaluation).
@@ -259,6 +262,8 @@ impl Default for State {
             trail_by_difference: false,
             show_paper: false,
             show_audit: false,
+            show_bundle: false,
+            bundle: Default::default(),
             action_fit: ActionFitSettings::default(),
             show_run: true,
             legacy_track_stem: String::new(),

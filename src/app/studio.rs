@@ -319,6 +319,13 @@ impl RewardStudioApp {
         self.ui.message.as_ref()
     }
 
+    /// The "Train for real" window's last bundle (or why the target refused it).
+    pub fn bundle(
+        &self,
+    ) -> Option<&Result<crate::export::bundle::Bundle, crate::export::bundle::BundleError>> {
+        self.live.bundle.last()
+    }
+
     /// Whether something waits on a Python answer: the live episode's or design A's scoring,
     /// a run's re-scoring, a check or a fix.
     pub fn is_waiting_on_python(&self) -> bool {

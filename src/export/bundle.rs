@@ -126,6 +126,49 @@ pub struct BundleRequest {
     pub minutes: u32,
 }
 
+/// What the user gives beside the preview's own settings: the target, the name, the workers,
+/// the time and the sensors (the "Train for real" window's, saved with the app's state).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct BundleSettings {
+    pub target: Target,
+    /// Empty: made from the reward and the track ([`name_of`]).
+    pub name: String,
+    /// DRfC's `DR_WORKERS` (DeepRacer-on-AWS chooses its own).
+    pub workers: usize,
+    pub minutes: u32,
+    pub sensors: Sensors,
+}
+
+impl Default for BundleSettings {
+    fn default() -> Self {
+        Self {
+            target: Target::Drfc,
+            name: String::new(),
+            workers: 1,
+            minutes: 60,
+            sensors: Sensors::default(),
+        }
+    }
+}
+
+impl PartialEq for BundleRequest {
+    fn eq(&self, other: &Self) -> bool {
+        self.target == other.target
+            && self.name == other.name
+            && self.track.file_stem == other.track.file_stem
+            && self.reversed == other.reversed
+            && self.reward == other.reward
+            && self.reward_origin == other.reward_origin
+            && self.action_space == other.action_space
+            && self.sensors == other.sensors
+            && self.hyperparameters == other.hyperparameters
+            && self.scenario == other.scenario
+            && self.workers == other.workers
+            && self.minutes == other.minutes
+    }
+}
+
 /// The input a finding is about (the panel shows it there).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Input {

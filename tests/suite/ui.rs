@@ -2663,3 +2663,109 @@ fn the_audit_window_ranks_the_behaviours_follows_the_reward_and_plays_one() {
     assert_eq!(audit["landscape"]["probes"], 177 * 11, "{audit}");
     assert_eq!(audit["landscape"]["range"], serde_json::json!([1.0, 1.0]));
 }
+
+/// The "Train for real" window: every value it shows is the zip's, each on its key's row, and
+/// each warning and refusal sits under the input that raised it (between that input's row and
+/// the next one's).
+#[test]
+fn train_for_real_shows_the_zips_values_and_each_finding_on_its_input() {
+    use reward_studio::export::bundle::{Input, Target};
+    let mut state = State {
+        show_bundle: true,
+        ..State::default()
+    };
+    // 20 episodes over 3 workers: a warning on the workers.
+    state.bundle.workers = 3;
+    let mut harness = harness(state);
+    let bundle = harness
+        .state()
+        .bundle()
+        .expect("the window built its bundle")
+        .clone()
+        .expect("DRfC takes it");
+    assert_eq!(bundle.target, Target::Drfc);
+    // The values are the zip's files'.
+    let bytes = bundle.zip().unwrap();
+    let mut archive = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
+    let mut files = std::collections::HashMap::new();
+    for i in 0..archive.len() {
+        let mut entry = archive.by_index(i).unwrap();
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut entry, &mut text).unwrap();
+        let path = entry.name().unwrap().split_once('/').unwrap().1.to_owned();
+        files.insert(path, text);
+    }
+    assert_eq!(files.len(), 6);
+    for value in &bundle.values {
+        let text = &files[value.file];
+        if value.file.ends_with(".env") {
+            assert!(
+                text.contains(&format!("\n{}={}\n", value.key, value.value)),
+                "{} {}",
+                value.file,
+                value.key
+            );
+        } else {
+            let json: serde_json::Value = serde_json::from_str(text).unwrap();
+            assert_eq!(json.pointer(&value.key).unwrap().to_string(), value.value);
+        }
+        // Shown: the key, and its value on the same row.
+        let key = harness.get_by_label(&value.key);
+        let row = key.rect().center().y;
+        assert!(
+            harness
+                .get_all_by_label(&value.value)
+                .any(|v| (v.rect().center().y - row).abs() < 2.0),
+            "{} = {} is not on its row",
+            value.key,
+            value.value
+        );
+    }
+    let warning = bundle
+        .warnings
+        .iter()
+        .find(|w| w.input == Input::Workers)
+        .expect("a warning on the workers");
+    let under = |shown: egui::Rect, input: egui::Rect, next: egui::Rect, what: &str| {
+        let y = shown.center().y;
+        assert!(
+            input.top() < y && y < next.top(),
+            "{what} at y {y} is not between its input ({}) and the next ({})",
+            input.top(),
+            next.top()
+        );
+    };
+    under(
+        harness
+            .get_by_label(&format!("Warning: {}", warning.text))
+            .rect(),
+        harness.get_by_label("Workers").rect(),
+        harness.get_by_label("Training time").rect(),
+        "the workers' warning",
+    );
+    // DeepRacer-on-AWS with 2 epochs: refused, under the PPO row.
+    harness.get_by_label("DeepRacer-on-AWS").click();
+    settle(&mut harness);
+    let mut state = harness.state().state().clone();
+    state.driver.hyperparameters.num_epochs = 2;
+    let mut harness = self::harness(state);
+    let refused = match harness.state().bundle().unwrap() {
+        Err(e) => e.clone(),
+        Ok(_) => panic!("DeepRacer-on-AWS took 2 epochs"),
+    };
+    let problem = refused
+        .problems
+        .iter()
+        .find(|p| p.input == Input::Hyperparameters)
+        .expect("a refusal on the hyperparameters");
+    under(
+        harness.get_by_label(&format!("Refused: {problem}")).rect(),
+        harness
+            .get_by_label_contains("PPO (the Trained driver's settings)")
+            .rect(),
+        harness.get_by_label("Race: TIME_TRIAL").rect(),
+        "the epochs' refusal",
+    );
+    assert!(harness.query_by_label_contains("Download").is_none());
+    settle(&mut harness);
+}

@@ -18,6 +18,7 @@
 use std::sync::Arc;
 
 pub mod audit;
+pub mod bundle;
 pub mod comparison;
 pub mod drawing;
 pub mod python;
@@ -140,6 +141,8 @@ pub struct Live {
     pub run_analysis: run_analysis::RunAnalysisCache,
     /// The reward audit and its landscape, while shown.
     pub audit: audit::LiveAudit,
+    /// The "Train for real" window's bundle, while shown.
+    pub bundle: bundle::LiveBundle,
 }
 
 /// A Python A's scorers.
@@ -167,6 +170,7 @@ impl Live {
             fitted_actions: None,
             run_analysis: run_analysis::RunAnalysisCache::default(),
             audit: audit::LiveAudit::default(),
+            bundle: bundle::LiveBundle::default(),
         };
         // The drawing is done; the rest follows from the track.
         live.update(Changes::TRACK | Changes::COMPARISON, inputs);

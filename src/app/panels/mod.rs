@@ -1,6 +1,7 @@
 //! The panels, one file each: they draw from the state and push [`Command`](crate::app::command::Command)s.
 
 pub mod audit_view;
+pub mod bundle_view;
 pub mod code_offer;
 pub mod code_panel;
 pub mod compare;

@@ -65,6 +65,16 @@ pub fn top_bar(
         {
             commands.push(Command::SetShowAudit(!state.show_audit));
         }
+        if ui
+            .selectable_label(state.show_bundle, "Train for real")
+            .on_hover_text(
+                "Hand this training to DeepRacer for Cloud (an experiment folder) or \
+                 DeepRacer-on-AWS (its CreateModel request): every value shown, with warnings",
+            )
+            .clicked()
+        {
+            commands.push(Command::SetShowBundle(!state.show_bundle));
+        }
         link_menu(ui, commands);
         if let Some((file, progress)) = job {
             ui.separator();
