@@ -93,9 +93,10 @@ without_warnings() {
 timed "web build (and clippy, wasm32)" without_warnings build_web
 # The first visit's brotli bytes (page, JS glue, module): 0.4.0 reached 1,487,983 (the
 # built-in tracks fetched on first use, no RON, WebGL 2 through egui_glow rather than wgpu's
-# WebGL path), and the object-avoidance work of 0.6.0 (boxes, bots, the checker, the
-# object terms and the race's target keys) 1,570,117; plus 2 % (docs/measurements.md).
-timed "page weight" page_weight 1601519
+# WebGL path), the object-avoidance work of 0.6.0 (boxes, bots, the checker, the
+# object terms and the race's target keys) 1,570,117, and the hand-off to real training (the
+# bundle and its window, the audit before it) 1,622,036; plus 2 % (docs/measurements.md).
+timed "page weight" page_weight 1654477
 # In the web profile and through the same wrapper (it is in cargo's fingerprint), so the wasm
 # tests reuse what the web build just compiled: only tests/web.rs is compiled and linked. cargo
 # runs the test with wasm-bindgen-test-runner, which finds chromedriver in CHROMEDRIVER and

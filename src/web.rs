@@ -213,6 +213,35 @@ impl WebHandle {
         self.apply(Command::SetHeatmap(layer));
     }
 
+    /// Open or close the "Train for real" window (the status JSON's `bundle`).
+    pub fn show_bundle(&self, on: bool) {
+        self.apply(Command::SetShowBundle(on));
+    }
+
+    /// The bundle's own settings as JSON (`{"target": "Drfc" | "Droa", "workers": 3, …}`,
+    /// the rest at their defaults); ignored when they do not read.
+    pub fn set_bundle(&self, json: &str) {
+        if let Ok(settings) = serde_json::from_str(json) {
+            self.apply(Command::SetBundle(settings));
+        }
+    }
+
+    /// Download the window's `.zip` as its button does (nothing when it has none).
+    pub fn download_bundle(&self) {
+        let zip = self
+            .read(|app| match app.bundle() {
+                Some(Ok(bundle)) => bundle
+                    .zip()
+                    .ok()
+                    .map(|bytes| (format!("{}.zip", bundle.name), bytes)),
+                _ => None,
+            })
+            .flatten();
+        if let Some((file, bytes)) = zip {
+            self.apply(Command::DownloadBytes { file, bytes });
+        }
+    }
+
     /// Open or close the audit window (the status JSON's `audit`).
     pub fn show_audit(&self, on: bool) {
         self.apply(Command::SetShowAudit(on));

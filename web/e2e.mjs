@@ -1165,6 +1165,54 @@ try {
     window.reward_studio.show_audit(false);
   });
 
+  // 14d. Train for real: the page's .zip holds every value the window shows, and the warning
+  // of 20 episodes over 3 workers is on the workers.
+  await page.evaluate(() => {
+    window.reward_studio.select_track("reinvent_base");
+    window.reward_studio.select_preset("paper");
+    window.reward_studio.set_bundle(JSON.stringify({ target: "Drfc", workers: 3 }));
+    window.reward_studio.show_bundle(true);
+  });
+  const bundleShown = await page.waitForFunction(() => {
+    const s = JSON.parse(window.reward_studio.status_json());
+    return s.bundle?.shown && s.bundle.values?.length > 0 ? s.bundle : null;
+  }, null, { timeout: 30_000, polling: 50 }).then((h) => h.jsonValue()).catch(() => null);
+  await page.waitForTimeout(300);
+  await screenshotPng("bundle.png");
+  const [bundleDownload] = await Promise.all([
+    page.waitForEvent("download", { timeout: 30_000 }).catch(() => null),
+    page.evaluate(() => window.reward_studio.download_bundle()),
+  ]);
+  const bundleZip = join(outDir, "bundle.zip");
+  if (bundleDownload) await bundleDownload.saveAs(bundleZip);
+  // Unzipped by Python's zipfile, not by the app.
+  const unzipped = bundleDownload ? spawnSync("python3", ["-c",
+    "import json, sys, zipfile\n" +
+    "z = zipfile.ZipFile(sys.argv[1])\n" +
+    "print(json.dumps({n.split('/', 1)[1]: z.read(n).decode() for n in z.namelist()}))", bundleZip]) : null;
+  const zipFiles = unzipped?.status === 0 ? JSON.parse(unzipped.stdout.toString()) : {};
+  const pointer = (value, path) => path.split("/").slice(1).reduce((v, k) => v?.[k], value);
+  const unshown = (bundleShown?.values ?? []).filter((v) => {
+    const text = zipFiles[v.file];
+    if (text === undefined) return true;
+    if (v.file.endsWith(".env")) return !text.includes(`\n${v.key}=${v.value}\n`);
+    // Both sides through JavaScript's JSON: 1.0 in the file and in the window is 1 to both.
+    return JSON.stringify(pointer(JSON.parse(text), v.key)) !== JSON.stringify(JSON.parse(v.value));
+  });
+  check(bundleShown && Object.keys(zipFiles).length === 6 && unshown.length === 0,
+    `the page's bundle .zip holds every value the Train for real window shows (${bundleShown?.values?.length} values in ${Object.keys(zipFiles).join(", ")}; ${unshown.length} differ${unshown.length ? ": " + unshown.map((v) => v.key).join(", ") : ""})`);
+  const workersWarning = bundleShown?.warnings?.find((w) => w.input === "Workers");
+  check(workersWarning?.text.includes("18 or 21"),
+    `20 episodes over 3 workers warn on the workers input (${workersWarning?.text})`);
+  await page.evaluate(() => window.reward_studio.set_bundle(JSON.stringify({ target: "Droa" })));
+  const droaShown = await page.waitForFunction(() => {
+    const s = JSON.parse(window.reward_studio.status_json());
+    return s.bundle?.target === "Droa" && s.bundle.files?.length ? s.bundle : null;
+  }, null, { timeout: 30_000, polling: 50 }).then((h) => h.jsonValue()).catch(() => null);
+  check(droaShown?.files?.includes("create_model.json") && droaShown.problems.length === 0,
+    `for DeepRacer-on-AWS the window writes create_model.json (${droaShown?.files?.join(", ")})`);
+  await page.evaluate(() => window.reward_studio.show_bundle(false));
+
   // 15. Sizes of the shipped wasm: its precompressed siblings (the build wrote them).
   const wasmFile = "reward_studio_bg.wasm";
   const size = (f) => statSync(join(site, f)).size;

@@ -380,6 +380,7 @@ impl RewardStudioApp {
 
     /// A JSON summary of what is on screen, for end-to-end tests and scripting.
     pub fn status_json(&self) -> String {
+        let bundle = self.bundle_status();
         // Apart: the summary is already as deep as `json!` expands.
         let race = serde_json::json!({
             "type": self.state.race.race_type.code(),
@@ -487,6 +488,7 @@ impl RewardStudioApp {
         });
         status["race"] = race;
         status["audit"] = self.audit_json();
+        status["bundle"] = bundle;
         if let Some(verdict) = &self.ui.code.verdict {
             // The object-key checker's findings by rule and line (the macro is at its limit).
             status["verdict"]["object_keys"] = match &verdict.object_keys {
@@ -495,6 +497,39 @@ impl RewardStudioApp {
             };
         }
         status.to_string()
+    }
+
+    /// The "Train for real" window as the page's scripts read it: its target, the values and
+    /// findings it shows, the files it writes.
+    fn bundle_status(&self) -> serde_json::Value {
+        let finding = |f: &crate::export::bundle::Finding| serde_json::json!({ "input": format!("{:?}", f.input), "text": f.text });
+        let (values, warnings, problems, files) = match self.live.bundle.last() {
+            Some(Ok(bundle)) => (
+                bundle
+                    .values
+                    .iter()
+                    .map(|v| serde_json::json!({ "file": v.file, "key": v.key, "value": v.value }))
+                    .collect(),
+                bundle.warnings.iter().map(finding).collect(),
+                Vec::new(),
+                bundle.files.iter().map(|f| f.path).collect(),
+            ),
+            Some(Err(e)) => (
+                Vec::new(),
+                Vec::new(),
+                e.problems.iter().map(finding).collect(),
+                Vec::new(),
+            ),
+            None => (Vec::new(), Vec::new(), Vec::new(), Vec::new()),
+        };
+        serde_json::json!({
+            "shown": self.state.show_bundle,
+            "target": self.state.bundle.target,
+            "values": values,
+            "warnings": warnings,
+            "problems": problems,
+            "files": files,
+        })
     }
 
     /// The audit as the page's scripts read it: shown, its ranking and warnings (or why the

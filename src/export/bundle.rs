@@ -263,23 +263,17 @@ impl Bundle {
     /// The bundle as a `.zip`: every file under `<name>/`, deflated, dated 1980-01-01 (the
     /// same settings give the same bytes).
     pub fn zip(&self) -> Result<Vec<u8>, String> {
-        use std::io::Write;
-        use zip::write::SimpleFileOptions;
-        let mut writer = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
-        let options = SimpleFileOptions::default()
-            .compression_method(zip::CompressionMethod::Deflated)
-            .last_modified_time(zip::DateTime::default())
-            .unix_permissions(0o644);
-        for file in &self.files {
-            writer
-                .start_file(format!("{}/{}", self.name, file.path), options)
-                .and_then(|()| writer.write_all(file.text.as_bytes()).map_err(Into::into))
-                .map_err(|e| format!("{}/{}: {e}", self.name, file.path))?;
-        }
-        let cursor = writer
-            .finish()
-            .map_err(|e| format!("the bundle's zip: {e}"))?;
-        Ok(cursor.into_inner())
+        let paths: Vec<String> = self
+            .files
+            .iter()
+            .map(|f| format!("{}/{}", self.name, f.path))
+            .collect();
+        let files: Vec<(&str, &[u8])> = paths
+            .iter()
+            .zip(&self.files)
+            .map(|(path, f)| (path.as_str(), f.text.as_bytes()))
+            .collect();
+        crate::util::zip_writer::zip(&files).map_err(|e| format!("the bundle's zip: {e}"))
     }
 }
 

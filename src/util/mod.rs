@@ -1,7 +1,7 @@
 //! The bottom layer: helpers with no domain in them — one implementation of the transcendental
 //! functions on every target ([`math`]), a seeded random number generator ([`rng`]), NumPy
-//! `.npy` files ([`npy`]), a line diff of two texts ([`diff`]) and small-sample statistics
-//! ([`stats`]).
+//! `.npy` files ([`npy`]), a line diff of two texts ([`diff`]), small-sample statistics ([`stats`]) and
+//! a small `.zip` writer ([`zip_writer`]).
 
 pub mod diff;
 pub mod math;
@@ -9,3 +9,4 @@ pub mod npy;
 pub mod rng;
 pub mod ron_to_json;
 pub mod stats;
+pub mod zip_writer;
