@@ -639,35 +639,45 @@ fn drfc(
     ));
     values.extend(json_values("custom_files/model_metadata.json", &metadata));
     let readme = drfc_readme(request, warnings);
-    Some((
-        vec![
-            BundleFile {
-                path: "README.md",
-                text: readme,
-            },
-            BundleFile {
-                path: "run.env",
-                text: run_env,
-            },
-            BundleFile {
-                path: "system.env",
-                text: system_env,
-            },
-            BundleFile {
-                path: "custom_files/reward_function.py",
-                text: request.reward.clone(),
-            },
-            BundleFile {
-                path: "custom_files/model_metadata.json",
-                text: metadata,
-            },
-            BundleFile {
-                path: "custom_files/hyperparameters.json",
-                text: hyperparameters,
-            },
-        ],
-        values,
-    ))
+    let mut files = vec![
+        BundleFile {
+            path: "README.md",
+            text: readme,
+        },
+        BundleFile {
+            path: "run.env",
+            text: run_env,
+        },
+        BundleFile {
+            path: "system.env",
+            text: system_env,
+        },
+    ];
+    files.extend(custom_files(request, metadata, hyperparameters));
+    Some((files, values))
+}
+
+/// `custom_files/`: the reward, `model_metadata.json` and `hyperparameters.json`, as both
+/// targets take them.
+fn custom_files(
+    request: &BundleRequest,
+    metadata: String,
+    hyperparameters: String,
+) -> [BundleFile; 3] {
+    [
+        BundleFile {
+            path: "custom_files/reward_function.py",
+            text: request.reward.clone(),
+        },
+        BundleFile {
+            path: "custom_files/model_metadata.json",
+            text: metadata,
+        },
+        BundleFile {
+            path: "custom_files/hyperparameters.json",
+            text: hyperparameters,
+        },
+    ]
 }
 
 fn metadata_of(request: &BundleRequest) -> ModelMetadata {
@@ -1091,31 +1101,18 @@ fn droa_bundle(
     let hyperparameters_file = drfc_hyperparameters(&request.hyperparameters);
     values.extend(json_values("custom_files/model_metadata.json", &metadata));
     let readme = droa_readme(request, warnings);
-    Some((
-        vec![
-            BundleFile {
-                path: "README.md",
-                text: readme,
-            },
-            BundleFile {
-                path: "create_model.json",
-                text: create_model,
-            },
-            BundleFile {
-                path: "custom_files/reward_function.py",
-                text: request.reward.clone(),
-            },
-            BundleFile {
-                path: "custom_files/model_metadata.json",
-                text: metadata,
-            },
-            BundleFile {
-                path: "custom_files/hyperparameters.json",
-                text: hyperparameters_file,
-            },
-        ],
-        values,
-    ))
+    let mut files = vec![
+        BundleFile {
+            path: "README.md",
+            text: readme,
+        },
+        BundleFile {
+            path: "create_model.json",
+            text: create_model,
+        },
+    ];
+    files.extend(custom_files(request, metadata, hyperparameters_file));
+    Some((files, values))
 }
 
 fn droa_readme(request: &BundleRequest, warnings: &[Finding]) -> String {

@@ -311,6 +311,26 @@ fn check_drfc(bundle: &Bundle, request: &BundleRequest) {
     }
 }
 
+/// Every value the bundle lists is in its file as listed: `KEY=value` in an env file, the leaf
+/// at the JSON pointer in a JSON file (`file_text` gives a file's text by its path).
+pub(crate) fn values_are_the_files(bundle: &Bundle, file_text: impl Fn(&str) -> String) {
+    assert!(!bundle.values.is_empty());
+    for value in &bundle.values {
+        let text = file_text(value.file);
+        if value.file.ends_with(".env") {
+            assert!(
+                text.contains(&format!("\n{}={}\n", value.key, value.value)),
+                "{} {}",
+                value.file,
+                value.key
+            );
+        } else {
+            let json: Value = serde_json::from_str(&text).unwrap();
+            assert_eq!(json.pointer(&value.key).unwrap().to_string(), value.value);
+        }
+    }
+}
+
 #[test]
 fn drfc_bundles_keep_to_the_templates_and_the_multi_worker_rule() {
     let all = cases(Target::Drfc);
@@ -318,21 +338,7 @@ fn drfc_bundles_keep_to_the_templates_and_the_multi_worker_rule() {
     for request in &all {
         let bundle = bundle(request).unwrap_or_else(|e| panic!("{e}"));
         check_drfc(&bundle, request);
-        // The values shown are the files' values.
-        for value in &bundle.values {
-            let text = bundle.file(value.file).unwrap();
-            if value.file.ends_with(".env") {
-                assert!(
-                    text.contains(&format!("\n{}={}\n", value.key, value.value)),
-                    "{} {}",
-                    value.file,
-                    value.key
-                );
-            } else {
-                let json: Value = serde_json::from_str(text).unwrap();
-                assert_eq!(json.pointer(&value.key).unwrap().to_string(), value.value);
-            }
-        }
+        values_are_the_files(&bundle, |path| bundle.file(path).unwrap().to_owned());
     }
 }
 

@@ -2696,19 +2696,8 @@ fn train_for_real_shows_the_zips_values_and_each_finding_on_its_input() {
         files.insert(path, text);
     }
     assert_eq!(files.len(), 6);
+    super::bundle::values_are_the_files(&bundle, |path| files[path].clone());
     for value in &bundle.values {
-        let text = &files[value.file];
-        if value.file.ends_with(".env") {
-            assert!(
-                text.contains(&format!("\n{}={}\n", value.key, value.value)),
-                "{} {}",
-                value.file,
-                value.key
-            );
-        } else {
-            let json: serde_json::Value = serde_json::from_str(text).unwrap();
-            assert_eq!(json.pointer(&value.key).unwrap().to_string(), value.value);
-        }
         // Shown: the key, and its value on the same row.
         let key = harness.get_by_label(&value.key);
         let row = key.rect().center().y;
