@@ -52,7 +52,7 @@ pub fn request_of(state: &State, export: &ExportPreview) -> Result<BundleRequest
                 let short = if name.is_empty() { "design" } else { name };
                 (
                     text.clone(),
-                    format!("the design {short}"),
+                    format!("the {short} design"),
                     short.to_owned(),
                 )
             }
