@@ -79,7 +79,10 @@ impl RewardStudioApp {
     pub(super) fn apply_now(&mut self, command: Command) {
         // A link in the address bar describes the state it was made of: once the state moves
         // on, it goes (a reload then restores the saved state, not the old link).
-        let keeps_link = matches!(command, Command::CopyLink | Command::OpenLink(_));
+        let keeps_link = matches!(
+            command,
+            Command::CopyLink | Command::CopyBundleLink | Command::OpenLink(_)
+        );
         let before = (self.ui.link_in_address_bar && !keeps_link).then(|| self.state.clone());
         self.apply_command(command);
         if let Some(before) = before
@@ -223,7 +226,8 @@ impl RewardStudioApp {
             Command::RedoDrawing => self.step_drawing(true),
             Command::SaveDrawing { npy } => self.save_drawing(npy),
             Command::OpenLink(link) => self.open_link(&link),
-            Command::CopyLink => self.copy_link(),
+            Command::CopyLink => self.copy_link(false),
+            Command::CopyBundleLink => self.copy_link(true),
             Command::Pin(pin) => self.pin(pin),
             Command::SetCompareMode(mode) => {
                 self.state.compare_mode = mode;
@@ -429,6 +433,7 @@ impl RewardStudioApp {
             drop_duplicate_waypoints: self.state.drop_duplicate_waypoints,
             python: self.state.active_python().cloned(),
             race: self.state.race.clone(),
+            training: None,
         }
     }
 
@@ -543,8 +548,15 @@ impl RewardStudioApp {
     }
 
     /// Make the share link; copy it, and show it in the address bar on the web.
-    fn copy_link(&mut self) {
-        let fragment = share::encode(&self.shared_state());
+    fn copy_link(&mut self, training: bool) {
+        let mut shared = self.shared_state();
+        if training {
+            shared.training = Some(share::SharedTraining {
+                bundle: self.state.bundle.clone(),
+                hyperparameters: self.state.driver.hyperparameters.clone(),
+            });
+        }
+        let fragment = share::encode(&shared);
         let url = format!("{}#{fragment}", files::page_url());
         files::show_link_in_address_bar(&fragment);
         self.ui.link_in_address_bar = true;
@@ -570,6 +582,11 @@ impl RewardStudioApp {
         next.reverse = shared.reverse;
         next.drop_duplicate_waypoints = shared.drop_duplicate_waypoints;
         next.race = shared.race;
+        if let Some(training) = shared.training {
+            next.bundle = training.bundle;
+            next.driver.hyperparameters = training.hyperparameters;
+            next.show_bundle = true;
+        }
         // The link's reward: its design, or its Python file once the user says yes to it (a
         // file of one's own is kept meanwhile, and on no). A file the user has already taken
         // — the link reopened by a reload — is in use at once.

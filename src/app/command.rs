@@ -137,6 +137,9 @@ pub enum Command {
     OpenLink(String),
     /// Put the share link of the current state on the clipboard (and in the address bar).
     CopyLink,
+    /// Copy a link that also carries the "Train for real" window's settings and PPO's
+    /// hyperparameters (opening it opens the window on the same bundle).
+    CopyBundleLink,
     /// Pin the live design as A of a comparison (None: unpin).
     Pin(bool),
     SetCompareMode(CompareMode),

@@ -4,7 +4,8 @@
 //! A fragment is `rs<version>.<payload>`: the payload is the state as JSON, zlib-compressed
 //! (its Adler-32 checksum catches a damaged link) and base64url-encoded without padding.
 //! Version 1 is the first; version 2 adds the Python file, version 3 the race (boxes or bots on
-//! the track). A link is written in the oldest version that holds it (a time trial without a
+//! the track), version 4 the training handed to a real trainer (the "Train for real" window's
+//! settings and PPO's hyperparameters). A link is written in the oldest version that holds it (a time trial without a
 //! Python file is still version 1), so older apps open what they can show. Every later version keeps reading the older ones, and
 //! a link from a newer Reward Studio fails with a message saying so, never silently.
 //!
@@ -23,12 +24,14 @@ use serde::{Deserialize, Serialize};
 
 use crate::deepracer::action_space::ActionSpace;
 use crate::deepracer::objects::{Race, RaceType};
+use crate::export::bundle::BundleSettings;
 use crate::reward::{Design, PythonSource};
 use crate::track::catalog;
 use crate::track::file as track_file;
 use crate::track::source::TrackSource;
+use crate::train::ppo::Hyperparameters;
 
-pub const LINK_VERSION: u32 = 3;
+pub const LINK_VERSION: u32 = 4;
 const PREFIX: &str = "rs";
 /// A link never inflates to more than this (a drawn track of 500 points is ~30 kB).
 const MAX_JSON_BYTES: usize = 8 << 20;
@@ -47,6 +50,18 @@ pub struct SharedState {
     /// The race: its type and the settings of its boxes and bots (version 3; a time trial
     /// in older links).
     pub race: Race,
+    /// The training handed to a real trainer, when the link is the "Train for real" window's
+    /// (version 4).
+    pub training: Option<SharedTraining>,
+}
+
+/// What a "Train for real" link adds: the window's settings and PPO's hyperparameters, so that
+/// it opens on the same bundle.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SharedTraining {
+    pub bundle: BundleSettings,
+    pub hyperparameters: Hyperparameters,
 }
 
 impl SharedState {
@@ -63,6 +78,7 @@ impl SharedState {
             drop_duplicate_waypoints: false,
             python: None,
             race: Race::default(),
+            training: None,
         }
     }
 }
@@ -83,6 +99,8 @@ struct LinkV1 {
     python: Option<LinkPython>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     race: Option<Race>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    training: Option<SharedTraining>,
 }
 
 /// A link's Python file: its name and text only. Whatever origin the sender's file had, a
@@ -147,8 +165,11 @@ pub fn encode(state: &SharedState) -> String {
             code: p.code.clone(),
         }),
         race: (state.race.race_type != RaceType::TimeTrial).then(|| state.race.clone()),
+        training: state.training.clone(),
     };
-    let version = if wire.race.is_some() {
+    let version = if wire.training.is_some() {
+        4
+    } else if wire.race.is_some() {
         3
     } else if state.python.is_some() {
         2
@@ -230,7 +251,30 @@ pub fn decode(link: &str) -> Result<SharedState, LinkError> {
     let race = wire.race.unwrap_or_default();
     race.validate()
         .map_err(|(field, why)| invalid(&format!("race.{field}"), why))?;
+    if let Some(training) = &wire.training {
+        training
+            .hyperparameters
+            .validate()
+            .map_err(|why| invalid("training.hyperparameters", why.to_string()))?;
+        let bundle = &training.bundle;
+        if bundle.name.chars().count() > crate::export::targets::droa::NAME_MAX_CHARS {
+            return Err(invalid(
+                "training.bundle.name",
+                "longer than 64 characters".to_owned(),
+            ));
+        }
+        if !(1..=100).contains(&bundle.workers) {
+            return Err(invalid(
+                "training.bundle.workers",
+                format!("{} is not 1 to 100", bundle.workers),
+            ));
+        }
+        if bundle.minutes == 0 {
+            return Err(invalid("training.bundle.minutes", "0 minutes".to_owned()));
+        }
+    }
     Ok(SharedState {
+        training: wire.training,
         race,
         design,
         action_space: wire.action_space,
@@ -407,11 +451,45 @@ mod tests {
 
     #[test]
     fn a_newer_link_says_so() {
-        let e = decode("rs4.eJyrrgUAAXUA-Q").unwrap_err();
-        assert_eq!(e, LinkError::NewerVersion(4));
+        let e = decode("rs5.eJyrrgUAAXUA-Q").unwrap_err();
+        assert_eq!(e, LinkError::NewerVersion(5));
         assert_eq!(
             e.to_string(),
-            "link: made by a newer Reward Studio (link format 4; this one reads up to 3); update the app"
+            "link: made by a newer Reward Studio (link format 5; this one reads up to 4); update the app"
+        );
+    }
+
+    #[test]
+    fn a_train_for_real_link_carries_its_settings_in_version_4() {
+        let mut state = SharedState::builtin("reinvent_base", "paper");
+        let training = SharedTraining {
+            bundle: BundleSettings {
+                target: crate::export::bundle::Target::Droa,
+                name: "my-model".to_owned(),
+                workers: 3,
+                minutes: 120,
+                ..BundleSettings::default()
+            },
+            hyperparameters: Hyperparameters {
+                num_epochs: 3,
+                ..Hyperparameters::default()
+            },
+        };
+        state.training = Some(training.clone());
+        let fragment = encode(&state);
+        assert!(fragment.starts_with("rs4."), "{fragment}");
+        assert_eq!(decode(&fragment).unwrap(), state);
+        // Without it, the same state is a version 1 link still.
+        state.training = None;
+        assert!(encode(&state).starts_with("rs1."));
+        // Its fields are checked as the rest are.
+        let mut bad = training;
+        bad.bundle.workers = 0;
+        state.training = Some(bad);
+        let e = decode(&encode(&state)).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "link: training.bundle.workers: 0 is not 1 to 100"
         );
     }
 

@@ -218,6 +218,17 @@ fn link_seeds() -> Vec<Vec<u8>> {
             )),
             ..SharedState::builtin("reinvent_base", "centerline")
         },
+        SharedState {
+            training: Some(share::SharedTraining {
+                bundle: reward_studio::export::bundle::BundleSettings {
+                    workers: 3,
+                    name: "a-run".to_owned(),
+                    ..Default::default()
+                },
+                hyperparameters: Default::default(),
+            }),
+            ..SharedState::builtin("reinvent_base", "paper")
+        },
     ];
     states
         .iter()

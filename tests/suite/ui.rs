@@ -2758,3 +2758,30 @@ fn train_for_real_shows_the_zips_values_and_each_finding_on_its_input() {
     assert!(harness.query_by_label_contains("Download").is_none());
     settle(&mut harness);
 }
+
+/// A "Train for real" link (version 4) opens the window on the same bundle: the same files,
+/// byte for byte, from a fresh app.
+#[test]
+fn a_train_for_real_link_opens_the_window_on_the_same_bundle() {
+    let mut state = State {
+        show_bundle: true,
+        ..State::default()
+    };
+    state.bundle.workers = 3;
+    state.bundle.name = "shared-run".to_owned();
+    state.driver.hyperparameters.num_episodes_between_training = 30;
+    let mut sender = harness(state);
+    sender.get_by_label("Copy link to these settings").click();
+    settle(&mut sender);
+    let link = sender.state().last_link().expect("a link").to_owned();
+    assert!(link.starts_with("rs4."), "{link}");
+    let sent = sender.state().bundle().unwrap().clone().unwrap();
+    assert_eq!(sent.name, "shared-run");
+    let mut receiver = harness(State::default());
+    assert!(!receiver.state().state().show_bundle);
+    receiver.state_mut().open_link(&link);
+    settle(&mut receiver);
+    assert!(receiver.state().state().show_bundle);
+    let got = receiver.state().bundle().unwrap().clone().unwrap();
+    assert_eq!(got.files, sent.files);
+}

@@ -253,6 +253,16 @@ fn downloads(ui: &mut egui::Ui, bundle: &Bundle, commands: &mut Vec<Command>) {
                 Err(e) => commands.push(Command::Notify(e)),
             }
         }
+        if ui
+            .button("Copy link to these settings")
+            .on_hover_text(
+                "A link to this design, track and race with the window's settings and PPO's \
+                 hyperparameters: opening it opens this window on the same bundle",
+            )
+            .clicked()
+        {
+            commands.push(Command::CopyBundleLink);
+        }
         if let (Target::Droa, Some(text)) = (bundle.target, bundle.file("create_model.json"))
             && ui
                 .button("Download create_model.json")
