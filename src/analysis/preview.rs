@@ -14,7 +14,6 @@ use crate::analysis::run::{EvaluationRow, IterationRow};
 use crate::deepracer::run::facts::MetricsEntry;
 use crate::reward::{RewardFailure, RewardProgram};
 use crate::sim::Simulator;
-use crate::train::experiment::evaluate;
 use crate::train::ppo::{Hyperparameters, PpoSettings};
 use crate::train::{Iteration, LearnerSettings};
 
@@ -48,14 +47,26 @@ pub fn preview_run(
     for _ in 0..iterations {
         curve.push(learner.iterate(sim)?);
     }
-    let episodes = evaluate(sim, &learner.policy(), program.as_ref(), 1)?;
-    let lap = episodes.first();
-    Ok(PreviewRun {
+    Ok(finish_run(sim, seed, curve, &learner.policy()))
+}
+
+/// A finished preview training: `policy` driven once from the start line for its lap (the lap
+/// does not depend on the reward, so no reward is called).
+pub fn finish_run(
+    sim: &Simulator<'_>,
+    seed: u64,
+    iterations: Vec<Iteration>,
+    policy: &crate::policy::Policy,
+) -> PreviewRun {
+    let mut driver = crate::policy::PolicyDriver::new(policy, sim.track);
+    let mut recorder = crate::reward::host::Recorder::default();
+    let lap = sim.run_numbered_episode(&mut driver, &mut recorder, 0.0, 0);
+    PreviewRun {
         seed,
-        iterations: curve,
-        lap_secs: lap.and_then(crate::sim::Episode::lap_time_secs),
-        lap_progress_pct: lap.map_or(0.0, crate::sim::Episode::completion_pct),
-    })
+        iterations,
+        lap_secs: lap.lap_time_secs(),
+        lap_progress_pct: lap.completion_pct(),
+    }
 }
 
 /// One iteration of the real run's training: its episodes' share of laps and mean progress.

@@ -105,6 +105,8 @@ impl RewardStudioApp {
                 let range = crate::app::state::UNPACK_LIMIT_RANGE_MIB;
                 self.state.unpack_limit_mib = mib.clamp(*range.start(), *range.end());
             }
+            Command::ComparePreview => self.compare_preview(),
+            Command::CancelPreview => self.live.preview.cancel(),
             Command::CancelRunAnalysis => {
                 if self.live.run_analysis.cancel() {
                     self.notify("Stopped analysing the run.".to_owned());
@@ -421,6 +423,34 @@ impl RewardStudioApp {
             Ok(done) => self.notify(done),
             Err(e) => self.show_error(e),
         }
+    }
+
+    /// Train the preview as the loaded run was trained (its analysis made first), paid by the
+    /// reward in use on the track in use.
+    fn compare_preview(&mut self) {
+        let (Some(log), Some(analysis)) = (&self.log, self.live.run_analysis.analysis()) else {
+            return self.notify("The run is still being analysed.".to_owned());
+        };
+        let line = match self.state.active_python() {
+            Some(_) => None,
+            None => self
+                .live
+                .racing_line
+                .paying_line(&self.live.track.track, &self.state),
+        };
+        let analysis = analysis.clone();
+        self.live.preview.start(
+            log,
+            &analysis,
+            &self.live.track.track,
+            self.state.reward(),
+            line,
+        );
+        if let Some(why) = self.live.preview.failure() {
+            let why = why.to_owned();
+            self.show_error(format!("The preview cannot train: {why}"));
+        }
+        self.request_repaint();
     }
 
     /// What a share link of the current state holds.

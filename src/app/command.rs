@@ -25,6 +25,10 @@ pub enum Command {
     SetShowRun(bool),
     /// Stop analysing the run (until the next change).
     CancelRunAnalysis,
+    /// Train the preview as the loaded run was trained, and compare (the run window).
+    ComparePreview,
+    /// Stop that training.
+    CancelPreview,
     /// The run's heatmap layer on the track view, or none.
     SetHeatmap(Option<crate::analysis::run::HeatLayer>),
     /// Show the browser's folder picker (a run as unpacked).

@@ -114,6 +114,15 @@ impl RewardStudioApp {
                     track_name: &self.live.track.name,
                     heatmap: self.state.view.heatmap,
                     driver: &self.state.driver,
+                    preview: run_view::PreviewView {
+                        comparison: self.live.preview.comparison(
+                            log,
+                            &self.live.track.track,
+                            &self.state.reward(),
+                        ),
+                        progress: self.live.preview.progress(),
+                        failure: self.live.preview.failure(),
+                    },
                 },
                 &mut commands,
             );

@@ -319,6 +319,16 @@ impl RewardStudioApp {
         self.ui.message.as_ref()
     }
 
+    /// The last comparison of the loaded run with the preview's training of it.
+    pub fn preview(&self) -> Option<&crate::analysis::preview::PreviewComparison> {
+        self.live.preview.last()
+    }
+
+    /// The preview's training under way: (seed, iterations done, iterations a seed).
+    pub fn preview_progress(&self) -> Option<(u64, usize, usize)> {
+        self.live.preview.progress()
+    }
+
     /// The "Train for real" window's last bundle (or why the target refused it).
     pub fn bundle(
         &self,
@@ -332,6 +342,7 @@ impl RewardStudioApp {
         self.live.is_scoring()
             || self.live.audit.is_waiting()
             || self.live.run_analysis.is_waiting()
+            || self.live.preview.is_waiting()
             || self.ui.code.pending_check.is_some()
             || self.ui.code.pending_fix.is_some()
     }
@@ -489,6 +500,13 @@ impl RewardStudioApp {
         status["race"] = race;
         status["audit"] = self.audit_json();
         status["bundle"] = bundle;
+        if self.log.is_some() {
+            status["run"]["preview"] = serde_json::json!({
+                "progress": self.live.preview.progress(),
+                "failure": self.live.preview.failure(),
+                "comparison": self.live.preview.last(),
+            });
+        }
         if let Some(verdict) = &self.ui.code.verdict {
             // The object-key checker's findings by rule and line (the macro is at its limit).
             status["verdict"]["object_keys"] = match &verdict.object_keys {

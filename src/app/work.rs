@@ -30,6 +30,17 @@ impl RewardStudioApp {
         self.advance_python(ctx);
         self.advance_audit(ctx);
         self.advance_training(ctx);
+        if self
+            .live
+            .preview
+            .advance(&self.live.track.track, FRAME_WORK_SECS)
+        {
+            if self.live.preview.is_waiting() {
+                ctx.request_repaint_after(crate::python::ANSWER_POLL);
+            } else {
+                ctx.request_repaint();
+            }
+        }
         let analysing = loop {
             let going = self.live.run_analysis.advance(
                 self.log.as_ref(),

@@ -2785,3 +2785,60 @@ fn a_train_for_real_link_opens_the_window_on_the_same_bundle() {
     let got = receiver.state().bundle().unwrap().clone().unwrap();
     assert_eq!(got.files, sent.files);
 }
+
+/// The run window trains the preview as the run was trained and sets it beside the real curve:
+/// the console run's three iterations, three seeds of the preview, and the findings
+/// `analyze --compare-preview` prints (the same analysis::preview).
+#[test]
+fn the_run_window_sets_the_preview_beside_the_real_run() {
+    use reward_studio::app::Command;
+    let mut harness = harness(State::default());
+    harness
+        .state_mut()
+        .apply(Command::LoadFiles(shared_run_files(
+            "console-training-2022_august_open.tar.gz",
+        )));
+    settle_run(&mut harness);
+    let real: Vec<f64> = harness
+        .state()
+        .run_analysis()
+        .expect("analysed")
+        .iterations
+        .iter()
+        .map(|r| r.mean_progress)
+        .collect();
+    assert_eq!(real.len(), 3);
+    // Below the curves, out of the window's view: clicked through AccessKit.
+    harness
+        .get_by_label("Train the preview as this run was trained")
+        .click_accesskit();
+    let started = std::time::Instant::now();
+    while harness.state().preview().is_none() {
+        assert!(
+            started.elapsed().as_secs() < 120,
+            "the preview did not finish: {:?} {:?}",
+            harness.state().preview_progress(),
+            harness.state().message().map(|m| m.text.clone())
+        );
+        harness.step();
+    }
+    settle(&mut harness);
+    let comparison = harness.state().preview().unwrap().clone();
+    let shown: Vec<f64> = comparison
+        .iterations
+        .iter()
+        .map(|i| i.real_progress_pct)
+        .collect();
+    assert_eq!(shown, real, "the real side is the run's own curve");
+    assert!(
+        comparison
+            .iterations
+            .iter()
+            .all(|i| i.preview_progress_pct.is_some_and(|p| p > 0.0 && p < 100.0))
+    );
+    assert_eq!(comparison.preview_laps_secs.len(), 3);
+    assert_eq!(comparison.findings.len(), 3);
+    for finding in &comparison.findings {
+        harness.get_by_label(&format!("- {finding}"));
+    }
+}

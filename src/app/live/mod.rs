@@ -21,6 +21,7 @@ pub mod audit;
 pub mod bundle;
 pub mod comparison;
 pub mod drawing;
+pub mod preview;
 pub mod python;
 pub mod racing_line;
 pub mod run_analysis;
@@ -143,6 +144,8 @@ pub struct Live {
     pub audit: audit::LiveAudit,
     /// The "Train for real" window's bundle, while shown.
     pub bundle: bundle::LiveBundle,
+    /// The loaded run against the preview's training of it, when asked for.
+    pub preview: preview::LivePreview,
 }
 
 /// A Python A's scorers.
@@ -171,6 +174,7 @@ impl Live {
             run_analysis: run_analysis::RunAnalysisCache::default(),
             audit: audit::LiveAudit::default(),
             bundle: bundle::LiveBundle::default(),
+            preview: preview::LivePreview::default(),
         };
         // The drawing is done; the rest follows from the track.
         live.update(Changes::TRACK | Changes::COMPARISON, inputs);

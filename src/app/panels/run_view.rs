@@ -26,6 +26,16 @@ pub struct RunView<'a> {
     pub track_name: &'a str,
     pub heatmap: Option<HeatLayer>,
     pub driver: &'a DriverSettings,
+    /// The run against the preview's training of it.
+    pub preview: PreviewView<'a>,
+}
+
+/// The preview's side: its comparison for this run, track and reward, its training under way
+/// (seed, iterations done, iterations a seed), and why it stopped short.
+pub struct PreviewView<'a> {
+    pub comparison: Option<&'a crate::analysis::preview::PreviewComparison>,
+    pub progress: Option<(u64, usize, usize)>,
+    pub failure: Option<&'a str>,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -115,7 +125,11 @@ fn contents(ui: &mut egui::Ui, view: &RunView<'_>, commands: &mut Vec<Command>) 
         return;
     };
     match tab {
-        Tab::Curves => curves(ui, analysis, view.rescored_by, commands),
+        Tab::Curves => {
+            curves(ui, analysis, view.rescored_by, commands);
+            ui.separator();
+            against_the_preview(ui, &view.preview, commands);
+        }
         Tab::Starts => starts(ui, analysis),
         Tab::Episodes => episodes(ui, view, analysis, commands),
         Tab::Evaluation => evaluation(ui, analysis),
@@ -540,4 +554,65 @@ fn files(ui: &mut egui::Ui, view: &RunView<'_>) {
             ui.end_row();
         }
     });
+}
+
+/// The run against the preview trained as it was: the mean progress of both per iteration, and
+/// where they agree and part.
+fn against_the_preview(ui: &mut egui::Ui, preview: &PreviewView<'_>, commands: &mut Vec<Command>) {
+    ui.label(egui::RichText::new("Against the preview").strong());
+    if let Some((seed, done, per_seed)) = preview.progress {
+        ui.horizontal(|ui| {
+            if ui.button("Stop").clicked() {
+                commands.push(Command::CancelPreview);
+            }
+            let seeds = crate::app::live::preview::PREVIEW_SEEDS;
+            let share = (seed as f32 * per_seed as f32 + done as f32)
+                / (seeds as f32 * per_seed as f32).max(1.0);
+            ui.add(egui::ProgressBar::new(share).text(format!(
+                "Training the preview: seed {} of {seeds}, iteration {done} of {per_seed}",
+                seed + 1
+            )));
+        });
+        return;
+    }
+    if let Some(why) = preview.failure {
+        ui.colored_label(ui.visuals().error_fg_color, why);
+    }
+    if ui
+        .button("Train the preview as this run was trained")
+        .on_hover_text(
+            "PPO in the simulator with the run's action space, race and hyperparameters, paid \
+             by the reward in use, for as many iterations as the run has (3 seeds); then its \
+             exploring episodes beside the run's, iteration for iteration, and its lap beside \
+             the evaluation's",
+        )
+        .clicked()
+    {
+        commands.push(Command::ComparePreview);
+    }
+    let Some(comparison) = preview.comparison else {
+        return;
+    };
+    let real: PlotPoints = comparison
+        .iterations
+        .iter()
+        .map(|i| [i.iteration as f64, i.real_progress_pct])
+        .collect();
+    let ours: PlotPoints = comparison
+        .iterations
+        .iter()
+        .filter_map(|i| i.preview_progress_pct.map(|p| [i.iteration as f64, p]))
+        .collect();
+    Plot::new("run_against_preview")
+        .height(150.0)
+        .legend(Legend::default())
+        .x_axis_label("iteration")
+        .y_axis_label("mean progress %")
+        .show(ui, |plot| {
+            plot.line(Line::new("real", real));
+            plot.line(Line::new("preview", ours));
+        });
+    for finding in &comparison.findings {
+        ui.label(format!("- {finding}"));
+    }
 }
