@@ -230,10 +230,7 @@ impl WebHandle {
     pub fn download_bundle(&self) {
         let zip = self
             .read(|app| match app.bundle() {
-                Some(Ok(bundle)) => bundle
-                    .zip()
-                    .ok()
-                    .map(|bytes| (format!("{}.zip", bundle.name), bytes)),
+                Some(Ok(bundle)) => bundle.zip().ok().map(|bytes| (bundle.zip_name(), bytes)),
                 _ => None,
             })
             .flatten();

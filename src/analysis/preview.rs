@@ -11,11 +11,95 @@
 use std::rc::Rc;
 
 use crate::analysis::run::{EvaluationRow, IterationRow};
+use crate::deepracer::action_space::ActionSpace;
+use crate::deepracer::objects::Scenario;
+use crate::deepracer::run::Run;
 use crate::deepracer::run::facts::MetricsEntry;
 use crate::reward::{RewardFailure, RewardProgram};
 use crate::sim::Simulator;
+use crate::track::Track;
 use crate::train::ppo::{Hyperparameters, PpoSettings};
 use crate::train::{Iteration, LearnerSettings};
+
+/// How a run was trained, as the preview trains it again, and what had to be assumed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSetup {
+    pub action_space: ActionSpace,
+    pub scenario: Scenario,
+    pub hyperparameters: Hyperparameters,
+    /// The real learning curve ([`real_curve`]) and where it was read from.
+    pub real: Vec<RealIteration>,
+    pub source: RealSource,
+    /// What the run did not say, or not readably, and what the preview takes instead.
+    pub notes: Vec<String>,
+}
+
+impl RunSetup {
+    /// `run`'s setup; `rows` its analysed training iterations (the simtrace's).
+    pub fn of(run: &Run, rows: &[IterationRow]) -> Self {
+        let mut notes = Vec::new();
+        let action_space = run.facts.action_space.clone().unwrap_or_else(|| {
+            let default = ActionSpace::default();
+            notes.push(format!(
+                "the run does not say its action space: the preview's default ({})",
+                default.summary()
+            ));
+            default
+        });
+        let scenario = run.facts.scenario().unwrap_or_else(|e| {
+            notes.push(format!("the run's race is unreadable ({e}): a time trial"));
+            Scenario::default()
+        });
+        let hyperparameters = if run.facts.hyperparameters.is_empty() {
+            notes.push(
+                "the run does not say its hyperparameters: the console's defaults".to_owned(),
+            );
+            Hyperparameters::default()
+        } else {
+            let text = serde_json::to_string(&run.facts.hyperparameters).unwrap_or_default();
+            Hyperparameters::from_json("the run's hyperparameters", &text).unwrap_or_else(|e| {
+                notes.push(format!("{e}: the console's defaults instead"));
+                Hyperparameters::default()
+            })
+        };
+        let per_iteration = hyperparameters.num_episodes_between_training / run.workers.max(1);
+        let (real, source) = real_curve(rows, &run.training_metrics, per_iteration);
+        if source == RealSource::Metrics {
+            notes.push(format!(
+                "the real curve is the training metrics' ({} iterations of {per_iteration} \
+                 episodes; the simtrace holds {})",
+                real.len(),
+                rows.len()
+            ));
+        }
+        Self {
+            action_space,
+            scenario,
+            hyperparameters,
+            real,
+            source,
+            notes,
+        }
+    }
+
+    /// The simulator of the preview's training on `track`.
+    pub fn simulator<'t>(&self, track: &'t Track) -> Simulator<'t> {
+        let mut sim = Simulator::new(track);
+        sim.action_space = self.action_space.clone();
+        sim.obstacles = self.scenario.obstacles.clone();
+        sim.bots = self.scenario.bots.clone();
+        sim
+    }
+
+    /// PPO at the run's hyperparameters, with `seed`.
+    pub fn learner_settings(&self, seed: u64) -> LearnerSettings {
+        LearnerSettings::Ppo(PpoSettings {
+            hyperparameters: self.hyperparameters.clone(),
+            seed,
+            ..PpoSettings::default()
+        })
+    }
+}
 
 /// One preview training: a seed's learning curve and its policy's lap from the start line.
 #[derive(Clone, Debug, PartialEq)]
@@ -28,21 +112,16 @@ pub struct PreviewRun {
     pub lap_progress_pct: f64,
 }
 
-/// Train the preview on `sim` for `iterations` with PPO at `hyperparameters` and `seed`, then
-/// drive its policy once from the start line.
+/// Train the preview as `setup` says on `sim` ([`RunSetup::simulator`]) for `iterations` with
+/// `seed`, then drive its policy once from the start line.
 pub fn preview_run(
+    setup: &RunSetup,
     sim: &Simulator<'_>,
     program: Rc<dyn RewardProgram>,
-    hyperparameters: &Hyperparameters,
     iterations: usize,
     seed: u64,
 ) -> Result<PreviewRun, RewardFailure> {
-    let settings = LearnerSettings::Ppo(PpoSettings {
-        hyperparameters: hyperparameters.clone(),
-        seed,
-        ..PpoSettings::default()
-    });
-    let mut learner = settings.build(sim, program.clone());
+    let mut learner = setup.learner_settings(seed).build(sim, program);
     let mut curve = Vec::with_capacity(iterations);
     for _ in 0..iterations {
         curve.push(learner.iterate(sim)?);

@@ -428,20 +428,16 @@ impl RewardStudioApp {
     /// Train the preview as the loaded run was trained (its analysis made first), paid by the
     /// reward in use on the track in use.
     fn compare_preview(&mut self) {
+        let line = self
+            .live
+            .racing_line
+            .line_of_reward(&self.live.track.track, &self.state);
         let (Some(log), Some(analysis)) = (&self.log, self.live.run_analysis.analysis()) else {
             return self.notify("The run is still being analysed.".to_owned());
         };
-        let line = match self.state.active_python() {
-            Some(_) => None,
-            None => self
-                .live
-                .racing_line
-                .paying_line(&self.live.track.track, &self.state),
-        };
-        let analysis = analysis.clone();
         self.live.preview.start(
             log,
-            &analysis,
+            analysis,
             &self.live.track.track,
             self.state.reward(),
             line,

@@ -88,10 +88,7 @@ impl RewardStudioApp {
             return;
         }
         let track = &self.live.track.track;
-        let reward_line = match self.state.active_python() {
-            Some(_) => None,
-            None => self.live.racing_line.paying_line(track, &self.state),
-        };
+        let reward_line = self.live.racing_line.line_of_reward(track, &self.state);
         // Borrowed, not copied: this runs every frame while the audit is shown.
         let line = self
             .live

@@ -16,7 +16,7 @@ use crate::sim::Simulator;
 use crate::track::Track;
 
 use super::reward::{LoadedReward, load_design, load_python, load_python_code};
-use crate::analysis::preview::{PreviewComparison, RealSource, compare, preview_run, real_curve};
+use crate::analysis::preview::{PreviewComparison, RunSetup, compare, preview_run};
 use crate::train::ppo::Hyperparameters;
 
 #[derive(Debug, clap::Args)]
@@ -99,47 +99,16 @@ fn compare_preview(
     if run.reward_function.is_some() && rescorer.is_some() {
         notes.push("the preview trains with the run's own reward_function.py".to_owned());
     }
-    let mut sim = Simulator::new(track);
-    match &run.facts.action_space {
-        Some(space) => sim.action_space = space.clone(),
-        None => notes.push(format!(
-            "the run does not say its action space: the preview's default ({})",
-            sim.action_space.summary()
-        )),
-    }
-    match run.facts.scenario() {
-        Ok(scenario) => {
-            sim.obstacles = scenario.obstacles;
-            sim.bots = scenario.bots;
-        }
-        Err(e) => notes.push(format!("the run's race is unreadable ({e}): a time trial")),
-    }
-    let text = serde_json::to_string(&run.facts.hyperparameters).unwrap_or_default();
-    let hyperparameters = if run.facts.hyperparameters.is_empty() {
-        notes.push("the run does not say its hyperparameters: the console's defaults".to_owned());
-        Hyperparameters::default()
-    } else {
-        Hyperparameters::from_json("the run's hyperparameters", &text).unwrap_or_else(|e| {
-            notes.push(format!("{e}: the console's defaults instead"));
-            Hyperparameters::default()
-        })
-    };
-    let per_iteration = hyperparameters.num_episodes_between_training / run.workers.max(1);
-    let (real, source) = real_curve(&analysis.iterations, &run.training_metrics, per_iteration);
-    if source == RealSource::Metrics {
-        notes.push(format!(
-            "the real curve is the training metrics' ({} iterations of {per_iteration} \
-             episodes; the simtrace holds {})",
-            real.len(),
-            analysis.iterations.len()
-        ));
-    }
+    let setup = RunSetup::of(run, &analysis.iterations);
+    notes.extend(setup.notes.iter().cloned());
+    let sim = setup.simulator(track);
+    let real = &setup.real;
     let iterations = args.preview_iterations.unwrap_or(real.len()).max(1);
     let program = reward.program_for(&sim)?;
     let mut runs = Vec::new();
     for seed in 0..args.preview_seeds.max(1) {
         let started = std::time::Instant::now();
-        let preview = preview_run(&sim, program.clone(), &hyperparameters, iterations, seed)
+        let preview = preview_run(&setup, &sim, program.clone(), iterations, seed)
             .map_err(|failure| super::reward::describe_failure(&reward.name, &failure))?;
         eprintln!(
             "reward-studio: preview seed {seed}: {iterations} iteration(s) in {:.1} s, lap {}",
@@ -155,9 +124,9 @@ fn compare_preview(
         seeds: args.preview_seeds.max(1),
         iterations,
         action_space: sim.action_space.summary(),
-        hyperparameters,
+        hyperparameters: setup.hyperparameters.clone(),
         notes,
-        comparison: compare(&real, &analysis.evaluation, &runs),
+        comparison: compare(real, &analysis.evaluation, &runs),
     })
 }
 

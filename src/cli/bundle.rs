@@ -102,7 +102,7 @@ pub fn run(args: &BundleArgs, out: &mut dyn Write) -> Result<(), String> {
         minutes: args.minutes,
     };
     let bundle = bundle(&request).map_err(|e| e.to_string())?;
-    check_reward(&bundle)?;
+    check_reward(&request.reward, request.track.file_stem, bundle.target)?;
     let out_path = args
         .out
         .clone()
@@ -111,23 +111,21 @@ pub fn run(args: &BundleArgs, out: &mut dyn Write) -> Result<(), String> {
     report(&bundle, args.json, out)
 }
 
-/// The validator's checks on the bundle's reward (`export --check`) in a python3 of their own,
-/// reported on standard error: DeepRacer-on-AWS refuses a file that fails them.
-fn check_reward(bundle: &Bundle) -> Result<(), String> {
-    let Some(code) = bundle.file("custom_files/reward_function.py") else {
-        return Ok(());
-    };
+/// The validator's checks on the bundle's reward `code` (`export --check`, its test inputs on
+/// the built-in track `track`) in a python3 of their own, reported on standard error:
+/// DeepRacer-on-AWS refuses a file that fails them.
+fn check_reward(code: &str, track: &str, target: Target) -> Result<(), String> {
     let folder = std::env::temp_dir().join(format!("reward-studio-bundle-{}", std::process::id()));
     std::fs::create_dir_all(&folder).map_err(|e| format!("{}: {e}", folder.display()))?;
     let file = folder.join("reward_function.py");
     std::fs::write(&file, code).map_err(|e| format!("{}: {e}", file.display()))?;
     let mut report = Vec::new();
-    let checked = super::export::check_file(&file, &bundle_track(bundle), &mut report);
+    let checked = super::export::check_file(&file, track, &mut report);
     let _ = std::fs::remove_dir_all(&folder);
     for line in String::from_utf8_lossy(&report).lines() {
         eprintln!("reward-studio: check: {line}");
     }
-    match (checked, bundle.target) {
+    match (checked, target) {
         (Ok(()), _) => Ok(()),
         (Err(e), Target::Droa) => Err(format!(
             "the reward function fails DeepRacer's validator ({e}): DeepRacer-on-AWS would \
@@ -141,17 +139,6 @@ fn check_reward(bundle: &Bundle) -> Result<(), String> {
             Ok(())
         }
     }
-}
-
-/// The track the bundle trains on, for the validator's test inputs.
-fn bundle_track(bundle: &Bundle) -> String {
-    bundle
-        .values
-        .iter()
-        .find(|v| v.key == "DR_WORLD_NAME" || v.key.ends_with("/trackId"))
-        .map(|v| v.value.trim_matches('"').to_owned())
-        .filter(|id| catalog::find(id).is_some())
-        .unwrap_or_else(|| catalog::DEFAULT_TRACK.to_owned())
 }
 
 /// The bundle as a folder at `path`, or a `.zip` there when its name ends so.

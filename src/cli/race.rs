@@ -4,22 +4,15 @@
 use std::io::Write;
 
 use crate::deepracer::objects::Scenario;
+use crate::export::bundle::Target;
 use crate::export::race_keys::{drfc_run_env, droa_race, run_env_text};
 
 use super::scenario::ScenarioArgs;
 
-/// The training target.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Target {
-    /// DeepRacer for Cloud: `run.env` lines.
-    Drfc,
-    /// DeepRacer-on-AWS: `trainingConfig`'s `raceType` and `objectAvoidanceConfig`.
-    Droa,
-}
-
 #[derive(Debug, clap::Args)]
 pub struct RaceArgs {
-    /// Who trains: drfc (DeepRacer for Cloud) or droa (DeepRacer-on-AWS).
+    /// Who trains: drfc (DeepRacer for Cloud: `run.env` lines) or droa (DeepRacer-on-AWS:
+    /// `trainingConfig`'s `raceType` and `objectAvoidanceConfig`).
     #[arg(long = "for", value_enum)]
     pub target: Target,
     #[command(flatten)]

@@ -260,6 +260,11 @@ impl Bundle {
             .map(|f| f.text.as_str())
     }
 
+    /// The `.zip`'s file name: the bundle's name.
+    pub fn zip_name(&self) -> String {
+        format!("{}.zip", self.name)
+    }
+
     /// The bundle as a `.zip`: every file under `<name>/`, deflated, dated 1980-01-01 (the
     /// same settings give the same bytes).
     pub fn zip(&self) -> Result<Vec<u8>, String> {
@@ -609,28 +614,36 @@ fn drfc(
             }
         }
     }
-    let system_env = format!(
+    let mut system_env = format!(
         "# DeepRacer for Cloud system.env lines of the experiment {name}: set these two in your\n\
-         # installation's system.env (the rest of that file is your machine's, left as it is).\n\
-         # Number of RoboMaker workers; the episodes of an iteration are shared among them.\n\
-         DR_WORKERS={workers}\n\
-         # The experiment folder (experiments/{name}/) DRfC reads run.env and custom_files from.\n\
-         DR_EXPERIMENT_NAME={name}\n",
+         # installation's system.env (the rest of that file is your machine's, left as it is).\n",
         name = request.name,
-        workers = request.workers,
     );
-    values.push(BundleValue {
-        file: "system.env",
-        key: "DR_WORKERS".to_owned(),
-        value: request.workers.to_string(),
-        note: "RoboMaker workers sharing the episodes of an iteration".to_owned(),
-    });
-    values.push(BundleValue {
-        file: "system.env",
-        key: "DR_EXPERIMENT_NAME".to_owned(),
-        value: request.name.clone(),
-        note: "the experiment folder DRfC reads".to_owned(),
-    });
+    for (key, value, note) in [
+        (
+            "DR_WORKERS",
+            request.workers.to_string(),
+            "Number of RoboMaker workers; the episodes of an iteration are shared among them."
+                .to_owned(),
+        ),
+        (
+            "DR_EXPERIMENT_NAME",
+            request.name.clone(),
+            format!(
+                "The experiment folder (experiments/{}/) DRfC reads run.env and custom_files \
+                 from.",
+                request.name
+            ),
+        ),
+    ] {
+        system_env.push_str(&format!("# {note}\n{key}={value}\n"));
+        values.push(BundleValue {
+            file: "system.env",
+            key: key.to_owned(),
+            value,
+            note,
+        });
+    }
     let hyperparameters = drfc_hyperparameters(&request.hyperparameters);
     let metadata = metadata_of(request).to_json_without_indices();
     values.extend(json_values(
@@ -691,18 +704,25 @@ fn metadata_of(request: &BundleRequest) -> ModelMetadata {
     metadata
 }
 
-/// `hyperparameters.json` as DRfC's defaults write it: its 14 keys, ours in place of the
-/// seven the preview trains with.
-fn drfc_hyperparameters(h: &Hyperparameters) -> String {
+/// DRfC's 14 hyperparameters: ours in place of the seven the preview trains with, DRfC's
+/// defaults for the rest.
+fn hyperparameter_map(h: &Hyperparameters) -> Map<String, Value> {
     let ours = serde_json::to_value(h).expect("hyperparameters serialise");
-    let mut map = Map::new();
-    for (key, default) in DRFC_HYPERPARAMETERS {
-        let value = ours
-            .get(*key)
-            .cloned()
-            .unwrap_or_else(|| serde_json::from_str(default).expect("the table's JSON"));
-        map.insert((*key).to_owned(), value);
-    }
+    DRFC_HYPERPARAMETERS
+        .iter()
+        .map(|(key, default)| {
+            let value = ours
+                .get(*key)
+                .cloned()
+                .unwrap_or_else(|| serde_json::from_str(default).expect("the table's JSON"));
+            ((*key).to_owned(), value)
+        })
+        .collect()
+}
+
+/// `hyperparameters.json` as DRfC's defaults write it ([`hyperparameter_map`]).
+fn drfc_hyperparameters(h: &Hyperparameters) -> String {
+    let map = hyperparameter_map(h);
     let mut text = serde_json::to_string_pretty(&Value::Object(map)).expect("JSON serialises");
     text.push('\n');
     text
@@ -975,22 +995,17 @@ fn droa_hyperparameters(h: &Hyperparameters, problems: &mut Vec<Finding>) -> Val
             ),
         ));
     }
-    json!({
-        "batch_size": h.batch_size,
-        "num_epochs": h.num_epochs,
-        "stack_size": 1,
-        "lr": h.lr,
-        "beta_entropy": h.beta_entropy,
-        "e_greedy_value": 0.05,
-        "epsilon_steps": 10000,
-        "discount_factor": h.discount_factor,
-        "loss_type": match h.loss_type {
+    // DRfC's file less what DROA's PPO does not take, its loss in DROA's spelling.
+    let mut map = hyperparameter_map(h);
+    map.retain(|key, _| droa::PPO_HYPERPARAMETERS.contains(&key.as_str()));
+    map.insert(
+        "loss_type".to_owned(),
+        json!(match h.loss_type {
             LossType::Huber => "huber",
             LossType::MeanSquaredError => "mean_squared_error",
-        },
-        "num_episodes_between_training": h.num_episodes_between_training,
-        "exploration_type": "categorical",
-    })
+        }),
+    );
+    Value::Object(map)
 }
 
 /// DROA's `Sensors` of ours.

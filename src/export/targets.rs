@@ -13,12 +13,21 @@
 //! assert!(drfc_run_env_key("DR_WORKERS").is_none()); // a system.env key
 //! ```
 
+/// The snapshot, written once for both constants below.
+macro_rules! drfc_snapshot {
+    () => {
+        "aws-deepracer-community/deepracer-for-cloud @2eb1a1f (2026-05-04)"
+    };
+}
+
 /// The DRfC snapshot the tables were read from, without its files.
-pub const DRFC_SNAPSHOT: &str = "aws-deepracer-community/deepracer-for-cloud @2eb1a1f (2026-05-04)";
+pub const DRFC_SNAPSHOT: &str = drfc_snapshot!();
 
 /// The DRfC snapshot the tables were read from, and its files.
-pub const DRFC_SOURCE: &str = "aws-deepracer-community/deepracer-for-cloud @2eb1a1f (2026-05-04), \
-     defaults/template-run.env and defaults/template-system.env";
+pub const DRFC_SOURCE: &str = concat!(
+    drfc_snapshot!(),
+    ", defaults/template-run.env and defaults/template-system.env"
+);
 
 /// One key of a DRfC env template.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -224,6 +233,20 @@ pub mod droa {
     pub const LR: (f64, f64) = (1e-8, 0.001);
     /// `Hyperparameters.num_episodes_between_training`: 1–100.
     pub const EPISODES_BETWEEN_TRAINING: (usize, usize) = (1, 100);
+    /// `Hyperparameters`' members a PPO model sends (all but `sac_alpha`, SAC's).
+    pub const PPO_HYPERPARAMETERS: &[&str] = &[
+        "batch_size",
+        "num_epochs",
+        "stack_size",
+        "lr",
+        "beta_entropy",
+        "e_greedy_value",
+        "epsilon_steps",
+        "discount_factor",
+        "loss_type",
+        "num_episodes_between_training",
+        "exploration_type",
+    ];
     /// `TrackId`: the tracks DeepRacer-on-AWS trains on (62), in the API model's order.
     pub const TRACK_IDS: &[&str] = &[
         "reInvent2019_wide",
@@ -308,14 +331,4 @@ pub const DRFC_HYPERPARAMETERS: &[(&str, &str)] = &[
     ("term_cond_avg_score", "350.0"),
     ("term_cond_max_episodes", "1000"),
     ("sac_alpha", "0.2"),
-];
-
-/// The keys of DRfC's `defaults/model_metadata.json` and `model_metadata_cont.json`.
-pub const DRFC_MODEL_METADATA_KEYS: &[&str] = &[
-    "action_space",
-    "sensor",
-    "neural_network",
-    "training_algorithm",
-    "action_space_type",
-    "version",
 ];

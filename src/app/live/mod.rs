@@ -236,10 +236,7 @@ impl Live {
             self.update_comparison(inputs);
         }
         if changes.episode() {
-            let line = match state.active_python() {
-                Some(_) => None,
-                None => self.racing_line.paying_line(&self.track.track, state),
-            };
+            let line = self.racing_line.line_of_reward(&self.track.track, state);
             self.run_analysis
                 .sync(inputs.log, &self.track.track, state.reward(), line);
         }

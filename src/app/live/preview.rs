@@ -6,19 +6,14 @@
 use std::rc::Rc;
 use std::sync::Arc;
 
-use crate::analysis::preview::{
-    PreviewComparison, PreviewRun, RealIteration, compare, finish_run, real_curve,
-};
-use crate::analysis::run::RunAnalysis;
+use crate::analysis::preview::{PreviewComparison, PreviewRun, RunSetup, compare, finish_run};
+use crate::analysis::run::{EvaluationRow, RunAnalysis};
 use crate::app::io::log_job::LoadedLog;
-use crate::deepracer::action_space::ActionSpace;
-use crate::deepracer::objects::Scenario;
 use crate::reward::RewardSource;
 use crate::reward::line::LineTable;
 use crate::sim::Simulator;
 use crate::track::Track;
-use crate::train::ppo::{Hyperparameters, PpoSettings};
-use crate::train::{Iteration, Learner, LearnerSettings};
+use crate::train::{Iteration, Learner};
 
 /// Seeds of the preview's training (their means are compared).
 pub const PREVIEW_SEEDS: u64 = 3;
@@ -31,18 +26,10 @@ struct Key {
     reward: RewardSource,
 }
 
-/// How the run was trained, as the preview trains it.
-struct Setup {
-    action_space: ActionSpace,
-    scenario: Scenario,
-    hyperparameters: Hyperparameters,
-    real: Vec<RealIteration>,
-    evaluation: Vec<crate::analysis::run::EvaluationRow>,
-}
-
 struct Job {
     key: Key,
-    setup: Setup,
+    setup: RunSetup,
+    evaluation: Vec<EvaluationRow>,
     line: Option<Arc<LineTable>>,
     seed: u64,
     learner: Learner,
@@ -58,35 +45,21 @@ pub struct LivePreview {
     failure: Option<String>,
 }
 
-impl Setup {
-    fn sim<'t>(&self, track: &'t Track) -> Simulator<'t> {
-        let mut sim = Simulator::new(track);
-        sim.action_space = self.action_space.clone();
-        sim.obstacles = self.scenario.obstacles.clone();
-        sim.bots = self.scenario.bots.clone();
-        sim
-    }
-
-    fn learner(
-        &self,
-        sim: &Simulator<'_>,
-        key: &Key,
-        line: Option<Arc<LineTable>>,
-        seed: u64,
-    ) -> Result<Learner, String> {
-        let host = crate::python::host_of(&key.reward, line).map_err(|e| e.to_string())?;
-        let settings = LearnerSettings::Ppo(PpoSettings {
-            hyperparameters: self.hyperparameters.clone(),
-            seed,
-            ..PpoSettings::default()
-        });
-        Ok(settings.build(sim, host))
-    }
+/// PPO as `setup` says, paid by `key`'s reward through its host.
+fn learner(
+    setup: &RunSetup,
+    sim: &Simulator<'_>,
+    key: &Key,
+    line: Option<Arc<LineTable>>,
+    seed: u64,
+) -> Result<Learner, String> {
+    let host = crate::python::host_of(&key.reward, line).map_err(|e| e.to_string())?;
+    Ok(setup.learner_settings(seed).build(sim, host))
 }
 
 impl LivePreview {
-    /// Train the preview as `log`'s run was trained, paid by `reward`, and compare with
-    /// `analysis` (the run's own).
+    /// Train the preview as `log`'s run was trained, paid by `reward`, and compare with its
+    /// `analysis` (its training iterations and its evaluation).
     pub fn start(
         &mut self,
         log: &LoadedLog,
@@ -95,32 +68,20 @@ impl LivePreview {
         reward: RewardSource,
         line: Option<Arc<LineTable>>,
     ) {
-        let run = &log.run;
-        let hyperparameters = serde_json::to_string(&run.facts.hyperparameters)
-            .ok()
-            .filter(|_| !run.facts.hyperparameters.is_empty())
-            .and_then(|text| Hyperparameters::from_json("the run", &text).ok())
-            .unwrap_or_default();
-        let per_iteration = hyperparameters.num_episodes_between_training / run.workers.max(1);
-        let (real, _) = real_curve(&analysis.iterations, &run.training_metrics, per_iteration);
-        let setup = Setup {
-            action_space: run.facts.action_space.clone().unwrap_or_default(),
-            scenario: run.facts.scenario().unwrap_or_default(),
-            hyperparameters,
-            real,
-            evaluation: analysis.evaluation.clone(),
-        };
+        let setup = RunSetup::of(&log.run, &analysis.iterations);
+        let evaluation = analysis.evaluation.clone();
         let key = Key {
             run: Rc::as_ptr(&log.run) as usize,
             track: track.geometry_digest(),
             reward,
         };
         self.failure = None;
-        match setup.learner(&setup.sim(track), &key, line.clone(), 0) {
+        match learner(&setup, &setup.simulator(track), &key, line.clone(), 0) {
             Ok(learner) => {
                 self.job = Some(Job {
                     key,
                     setup,
+                    evaluation,
                     line,
                     seed: 0,
                     learner,
@@ -139,7 +100,7 @@ impl LivePreview {
         };
         let started = web_time::Instant::now();
         let iterations = job.setup.real.len().max(1);
-        let sim = job.setup.sim(track);
+        let sim = job.setup.simulator(track);
         loop {
             match job.learner.advance(&sim, 1) {
                 Ok(Some(iteration)) => {
@@ -151,15 +112,11 @@ impl LivePreview {
                         job.seed += 1;
                         if job.seed >= PREVIEW_SEEDS {
                             let job = self.job.take().expect("checked above");
-                            let comparison =
-                                compare(&job.setup.real, &job.setup.evaluation, &job.runs);
+                            let comparison = compare(&job.setup.real, &job.evaluation, &job.runs);
                             self.done = Some((job.key, comparison));
                             return false;
                         }
-                        match job
-                            .setup
-                            .learner(&sim, &job.key, job.line.clone(), job.seed)
-                        {
+                        match learner(&job.setup, &sim, &job.key, job.line.clone(), job.seed) {
                             Ok(learner) => job.learner = learner,
                             Err(why) => {
                                 self.failure = Some(why);

@@ -164,6 +164,15 @@ impl RacingLineCache {
         self.reward_line(track, state).ok().flatten()
     }
 
+    /// The line the reward in use pays against: [`Self::paying_line`] for the design, none for
+    /// a Python file (it carries its own).
+    pub fn line_of_reward(&mut self, track: &Track, state: &State) -> Option<Arc<LineTable>> {
+        match state.active_python() {
+            Some(_) => None,
+            None => self.paying_line(track, state),
+        }
+    }
+
     /// The line `state`'s design measures its line terms against (its speeds at the design's
     /// grip share): `Ok(None)` when no line term is on, `Err` when no line fits.
     pub fn reward_line(

@@ -234,7 +234,7 @@ fn body(ui: &mut egui::Ui, view: &BundleView<'_>, commands: &mut Vec<Command>) {
 
 fn downloads(ui: &mut egui::Ui, bundle: &Bundle, commands: &mut Vec<Command>) {
     ui.horizontal(|ui| {
-        let zip_name = format!("{}.zip", bundle.name);
+        let zip_name = bundle.zip_name();
         if ui
             .button(format!("Download {zip_name}"))
             .on_hover_text(match bundle.target {
