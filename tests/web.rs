@@ -314,6 +314,34 @@ fn ppo_in_the_browser() {
     }
 }
 
+#[wasm_bindgen_test]
+fn ppo_speed_in_the_browser() {
+    // What the native `ppo` bench's whole iteration measures: PPO with the console's
+    // hyperparameters on re:Invent 2018 (paper preset, 32 tanh units), environment steps per
+    // second over its first five iterations (printed; docs/measurements.md keeps the figures).
+    use reward_studio::reward::presets;
+    use reward_studio::sim::Simulator;
+    use reward_studio::train::ppo::{PpoSettings, PpoTrainer};
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let sim = Simulator::new(&track);
+    let mut trainer = PpoTrainer::new(
+        &sim,
+        presets::preset("paper").unwrap(),
+        PpoSettings::default(),
+    );
+    let started = js_sys::Date::now();
+    let mut steps = 0;
+    for _ in 0..5 {
+        steps = trainer.iterate(&sim).unwrap().steps;
+    }
+    let ms = js_sys::Date::now() - started;
+    assert!(steps > 0);
+    console_log!(
+        "PPO speed in wasm: {steps} steps in 5 iterations, {ms:.0} ms, {:.0} steps/s",
+        steps as f64 / ms * 1e3
+    );
+}
+
 async fn sleep_ms(ms: i32) {
     let promise = js_sys::Promise::new(&mut |resolve, _| {
         web_sys::window()
@@ -337,6 +365,11 @@ fn a_saved_policy_drives_the_same_trajectory_as_natively() {
     assert_eq!(
         cross_target::short_training(),
         cross_target::EXPECTED_TRAINING
+    );
+    // PPO's batched layers, tanh and Adam: the same parameters bit for bit.
+    assert_eq!(
+        cross_target::short_ppo_training(),
+        cross_target::EXPECTED_PPO
     );
 }
 

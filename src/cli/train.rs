@@ -7,6 +7,7 @@ use std::time::Instant;
 use super::inputs::{load_track_arg, read_action_space};
 use super::reward::{RewardArg, describe_failure};
 use super::scenario::ScenarioArgs;
+use crate::policy::Activation;
 use crate::sim::Simulator;
 use crate::train::ppo::{Hyperparameters, LossType, PpoSettings};
 use crate::train::{Algorithm, LearnerSettings, TrainSettings};
@@ -35,13 +36,16 @@ impl TrainerArgs {
                 Ok(LearnerSettings::Ppo(PpoSettings {
                     hyperparameters: h,
                     hidden: hidden.unwrap_or(defaults.hidden),
+                    activation: self.activation.unwrap_or(defaults.activation),
                     max_steps: self.max_steps,
                     ..defaults
                 }))
             }
             Algorithm::Cem => {
-                if self.ppo.any() {
-                    return Err("the PPO hyperparameters need --algo ppo".to_owned());
+                if self.ppo.any() || self.activation.is_some() {
+                    return Err(
+                        "the PPO hyperparameters and --activation need --algo ppo".to_owned()
+                    );
                 }
                 Ok(LearnerSettings::Cem(TrainSettings {
                     max_steps: self.max_steps,
@@ -63,6 +67,10 @@ pub struct TrainerArgs {
     /// for PPO).
     #[arg(long)]
     pub hidden: Option<String>,
+    /// PPO: the hidden layers' activation, `tanh` (default) or `relu` (DeepRacer's own
+    /// networks'); the policy file records it.
+    #[arg(long, value_enum)]
+    pub activation: Option<Activation>,
     /// The step cap of a training episode (default: 2.5 laps' worth at the top speed).
     #[arg(long)]
     pub max_steps: Option<u32>,
@@ -230,9 +238,10 @@ pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<(), String> {
         "secs"
     );
     for _ in 0..*iterations {
-        // Small pieces, so the progress bar moves within an iteration.
+        // Pieces of a few milliseconds, so the progress bar moves within an iteration (PPO's
+        // pieces are episodes, minibatches of its update or the report).
         let it = loop {
-            match learner.advance(&sim, 4) {
+            match learner.advance(&sim, 32) {
                 Ok(Some(it)) => break it,
                 Ok(None) => {}
                 Err(failure) => {
@@ -315,6 +324,7 @@ impl Progress {
     }
 }
 
-// `--algo cem|ppo`, `--loss-type huber|mse`.
+// `--algo cem|ppo`, `--loss-type huber|mse`, `--activation tanh|relu`.
 value_enum!(Algorithm { Cem => "cem", Ppo => "ppo" });
 value_enum!(LossType { Huber => "huber", MeanSquaredError => "mse" });
+value_enum!(Activation { Tanh => "tanh", Relu => "relu" });

@@ -23,6 +23,7 @@ use serde::Serialize;
 
 pub use cem::{TrainSettings, Trainer};
 
+use crate::deepracer::params::Params;
 use crate::policy::Policy;
 use crate::reward::Breakdown;
 use crate::reward::RewardFailure;
@@ -114,7 +115,8 @@ pub(crate) struct Rollouts {
 
 impl Rollouts {
     /// The episodes of `policy` from `starts` evenly spread over the lap (0, 1/k, …), capped
-    /// at `max_steps`, as the calls of `run`.
+    /// at `max_steps`, as the calls of `run`. They are driven apart (natively on every core),
+    /// each with a recorder, then paid in order from the run when the host lends it.
     fn from_starts(
         sim: &Simulator<'_>,
         policy: &Policy,
@@ -125,39 +127,51 @@ impl Rollouts {
     ) -> Self {
         let mut sim = sim.clone();
         sim.max_steps = max_steps;
-        let mut driver = crate::policy::PolicyDriver::new(policy, sim.track);
         let k = starts.max(1);
+        // Each start's episode once driven: its summary and its calls.
+        type Driven = Option<(EpisodeSummary, Vec<Params>)>;
+        let mut episodes: Vec<(usize, Driven)> = (0..k).map(|i| (i, None)).collect();
+        let sim = &sim;
+        crate::util::par::for_each_mut(&mut episodes, |(i, driven)| {
+            let mut driver = crate::policy::PolicyDriver::new(policy, sim.track);
+            let mut recorder = Recorder::default();
+            let summary = sim
+                .rollout(&mut driver, &mut recorder, *i as f64 / k as f64, *i as u64)
+                .expect("a recorder never fails");
+            *driven = Some((summary, recorder.params));
+        });
         let mut rollouts = Self {
             summaries: Vec::with_capacity(k),
             calls: Vec::with_capacity(k),
             params: Vec::new(),
             inline: None,
         };
-        let start = |i: usize| i as f64 / k as f64;
+        for (_, driven) in episodes {
+            let (summary, params) = driven.expect("every episode is driven");
+            rollouts.summaries.push(summary);
+            rollouts.calls.push(params.len());
+            rollouts.params.extend(params);
+        }
         if let Some(reward) = host.inline(run) {
+            let params = std::mem::take(&mut rollouts.params);
+            let mut calls = params.iter();
             let mut failure = None;
-            for i in 0..k {
-                match sim.rollout(&mut driver, reward, start(i), i as u64) {
-                    Ok(summary) => rollouts.summaries.push(summary),
-                    Err(f) => {
-                        failure = Some(f);
-                        break;
+            'episodes: for (summary, count) in rollouts.summaries.iter_mut().zip(&rollouts.calls) {
+                // As the episode's steps summed it: PREPARE's nothing, then each call.
+                let mut total = 0.0;
+                for params in calls.by_ref().take(*count) {
+                    match reward.call(params) {
+                        Ok(b) => total += b.total,
+                        Err(failed) => {
+                            failure = Some(failed.at_call(params));
+                            break 'episodes;
+                        }
                     }
                 }
+                summary.total_reward = total;
             }
             rollouts.inline = Some(failure);
-            return rollouts;
         }
-        let mut recorder = Recorder::default();
-        for i in 0..k {
-            let before = recorder.params.len();
-            let summary = sim
-                .rollout(&mut driver, &mut recorder, start(i), i as u64)
-                .expect("a recorder never fails");
-            rollouts.summaries.push(summary);
-            rollouts.calls.push(recorder.params.len() - before);
-        }
-        rollouts.params = recorder.params;
         rollouts
     }
 

@@ -1,9 +1,18 @@
-//! A small multilayer perceptron with hand-written backpropagation, and Adam: the numerics of
-//! the PPO trainer ([`crate::train::ppo`]).
+//! A small multilayer perceptron with hand-written backpropagation over batches, and Adam: the
+//! numerics of the PPO trainer ([`crate::train::ppo`]).
 //!
 //! The parameters sit in one flat vector in the order of [`crate::policy::Policy::parameters`]
 //! (per layer the weights row by row, `out × in`, then the bias), so a trained network becomes
-//! a policy file with `set_parameters`. Hidden layers use tanh; the last layer is linear.
+//! a policy file with `set_parameters`. Hidden layers use the [`Activation`] (tanh by default,
+//! [`math::tanh`]; ReLU as DeepRacer's own networks); the last layer is linear.
+//!
+//! A batch is laid out unit-major: a layer's values are `units × n`, sample `j` in column `j`,
+//! so every inner loop runs along the samples, contiguous, and vectorises. Each output still
+//! sums its inputs in their order (`0 + w₀x₀ + w₁x₁ + … + b`, as `Policy::act` does), so a
+//! batch of one is the policy's forward pass bit for bit. Sums over the samples (the weights'
+//! gradients) run in four interleaved lanes added pairwise at the end: a fixed order, the same
+//! on every target. No operation is fused (Rust never contracts `a × b + c`), so natively and
+//! in wasm the numbers are the same.
 //!
 //! ```
 //! use reward_studio::train::nn::{Mlp, Tape};
@@ -12,7 +21,7 @@
 //! let mut tape = Tape::default();
 //! let y = net.forward(&[0.1, -0.2, 0.3], &mut tape).to_vec();
 //! let mut grad = vec![0.0; net.params.len()];
-//! net.backward(&tape, &[1.0, 0.0], &mut grad); // d y[0] / d params
+//! net.backward(&mut tape, &[1.0, 0.0], &mut grad); // d y[0] / d params
 //! // Check one weight against a finite difference.
 //! let mut moved = net.clone();
 //! moved.params[5] += 1e-6;
@@ -20,6 +29,7 @@
 //! assert!(((y2 - y[0]) / 1e-6 - grad[5]).abs() < 1e-5);
 //! ```
 
+pub use crate::policy::Activation;
 use crate::util::math;
 use crate::util::rng::SplitMix64;
 
@@ -28,31 +38,56 @@ pub struct Mlp {
     /// Input size, hidden sizes, output size.
     pub sizes: Vec<usize>,
     pub params: Vec<f64>,
+    /// The hidden layers' activation.
+    pub activation: Activation,
 }
 
-/// What a forward pass keeps for the backward pass: every layer's output (after tanh for the
-/// hidden ones), the input first.
+/// What a forward pass keeps for the backward pass: every layer's values (after the activation
+/// for the hidden ones), the input first, each `units × n`; and the backward pass's scratch.
 #[derive(Clone, Debug, Default)]
 pub struct Tape {
+    /// Samples in the pass.
+    n: usize,
     activations: Vec<Vec<f64>>,
+    delta: Vec<f64>,
+    previous: Vec<f64>,
 }
 
 impl Mlp {
     /// Weights drawn from N(0, 1/fan_in) (the last layer's scaled by `last_scale`: small for a
-    /// policy head, so the first policy is nearly uniform), biases zero.
+    /// policy head, so the first policy is nearly uniform), biases zero; tanh hidden layers.
     pub fn new(sizes: &[usize], rng: &mut SplitMix64, last_scale: f64) -> Self {
+        Self::with_activation(sizes, rng, last_scale, Activation::Tanh)
+    }
+
+    /// [`Self::new`] with the hidden layers' activation; ReLU layers are drawn from
+    /// N(0, 2/fan_in) (He et al. 2015), so that their outputs keep their spread.
+    pub fn with_activation(
+        sizes: &[usize],
+        rng: &mut SplitMix64,
+        last_scale: f64,
+        activation: Activation,
+    ) -> Self {
+        let gain = match activation {
+            Activation::Tanh => 1.0,
+            Activation::Relu => 2.0,
+        };
         let mut params = Vec::new();
         let layers = sizes.len() - 1;
         for (l, w) in sizes.windows(2).enumerate() {
             let (inputs, outputs) = (w[0], w[1]);
-            let scale = (1.0 / inputs.max(1) as f64).sqrt()
-                * if l + 1 == layers { last_scale } else { 1.0 };
+            let scale = if l + 1 == layers {
+                (1.0 / inputs.max(1) as f64).sqrt() * last_scale
+            } else {
+                (gain / inputs.max(1) as f64).sqrt()
+            };
             params.extend((0..inputs * outputs).map(|_| scale * rng.normal()));
             params.extend(std::iter::repeat_n(0.0, outputs));
         }
         Self {
             sizes: sizes.to_vec(),
             params,
+            activation,
         }
     }
 
@@ -60,76 +95,301 @@ impl Mlp {
         *self.sizes.last().expect("an MLP has sizes")
     }
 
-    /// The output for `x`; the tape keeps what [`Self::backward`] needs.
+    pub fn inputs(&self) -> usize {
+        self.sizes[0]
+    }
+
+    /// Layer `l`'s weights (`out × in`) and bias.
+    fn layer(&self, l: usize) -> (&[f64], &[f64]) {
+        let offset = self.offset(l);
+        let (inputs, outputs) = (self.sizes[l], self.sizes[l + 1]);
+        let (weights, rest) = self.params[offset..].split_at(inputs * outputs);
+        (weights, &rest[..outputs])
+    }
+
+    /// Where layer `l` starts in [`Self::params`].
+    fn offset(&self, l: usize) -> usize {
+        self.sizes
+            .windows(2)
+            .take(l)
+            .map(|w| w[0] * w[1] + w[1])
+            .sum()
+    }
+
+    /// The output for one input `x`; the tape keeps what [`Self::backward`] needs.
     pub fn forward<'t>(&self, x: &[f64], tape: &'t mut Tape) -> &'t [f64] {
+        self.forward_batch(x, 1, tape)
+    }
+
+    /// The outputs (`outputs × n`, unit-major) for `n` inputs given unit-major (`inputs × n`:
+    /// input unit `i` of sample `j` at `i·n + j`).
+    pub fn forward_batch<'t>(&self, inputs: &[f64], n: usize, tape: &'t mut Tape) -> &'t [f64] {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { avx2::forward_batch(self, inputs, n, tape) };
+        }
+        self.forward_batch_here(inputs, n, tape)
+    }
+
+    #[inline(always)]
+    fn forward_batch_here<'t>(&self, inputs: &[f64], n: usize, tape: &'t mut Tape) -> &'t [f64] {
         let layers = self.sizes.len() - 1;
+        tape.n = n;
         tape.activations.resize_with(layers + 1, Vec::new);
         tape.activations[0].clear();
-        tape.activations[0].extend_from_slice(x);
-        let mut offset = 0;
+        tape.activations[0].extend_from_slice(&inputs[..self.sizes[0] * n]);
         for l in 0..layers {
-            let (inputs, outputs) = (self.sizes[l], self.sizes[l + 1]);
+            let (weights, bias) = self.layer(l);
             let (done, rest) = tape.activations.split_at_mut(l + 1);
-            let input = &done[l];
             let out = &mut rest[0];
-            out.clear();
-            let weights = &self.params[offset..offset + inputs * outputs];
-            let bias = &self.params[offset + inputs * outputs..offset + inputs * outputs + outputs];
-            for k in 0..outputs {
-                let row = &weights[k * inputs..(k + 1) * inputs];
-                let z = row.iter().zip(input).map(|(w, v)| w * v).sum::<f64>() + bias[k];
-                out.push(if l + 1 < layers { math::tanh(z) } else { z });
+            // Every value is written below.
+            out.resize(self.sizes[l + 1] * n, 0.0);
+            affine(weights, bias, &done[l], n, out);
+            if l + 1 < layers {
+                activate(self.activation, out);
             }
-            offset += inputs * outputs + outputs;
         }
         &tape.activations[layers]
     }
 
-    /// Add d(Σ grad_out · output)/d params to `grad`, for the pass recorded on `tape`.
-    pub fn backward(&self, tape: &Tape, grad_out: &[f64], grad: &mut [f64]) {
-        let layers = self.sizes.len() - 1;
-        let mut offsets = Vec::with_capacity(layers);
-        let mut offset = 0;
-        for l in 0..layers {
-            offsets.push(offset);
-            offset += self.sizes[l] * self.sizes[l + 1] + self.sizes[l + 1];
+    /// Add d(Σ grad_out · output)/d params to `grad`, for the pass recorded on `tape`;
+    /// `grad_out` is unit-major as the outputs are.
+    pub fn backward(&self, tape: &mut Tape, grad_out: &[f64], grad: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { avx2::backward(self, tape, grad_out, grad) };
         }
+        self.backward_here(tape, grad_out, grad);
+    }
+
+    #[inline(always)]
+    fn backward_here(&self, tape: &mut Tape, grad_out: &[f64], grad: &mut [f64]) {
+        let layers = self.sizes.len() - 1;
+        let n = tape.n;
+        let Tape {
+            activations,
+            delta,
+            previous,
+            ..
+        } = tape;
         // d loss / d z of the current layer (the last layer is linear).
-        let mut delta = grad_out.to_vec();
+        delta.clear();
+        delta.extend_from_slice(&grad_out[..self.outputs() * n]);
         for l in (0..layers).rev() {
+            let offset = self.offset(l);
             let (inputs, outputs) = (self.sizes[l], self.sizes[l + 1]);
-            let offset = offsets[l];
-            let input = &tape.activations[l];
-            for k in 0..outputs {
-                let d = delta[k];
-                if d == 0.0 {
-                    continue;
-                }
-                let row = &mut grad[offset + k * inputs..offset + (k + 1) * inputs];
-                row.iter_mut().zip(input).for_each(|(g, v)| *g += d * v);
-                grad[offset + inputs * outputs + k] += d;
-            }
+            let (grad_w, rest) = grad[offset..].split_at_mut(inputs * outputs);
+            add_weight_gradients(delta, &activations[l], n, grad_w, &mut rest[..outputs]);
             if l == 0 {
                 break;
             }
-            // Through the weights, then through tanh (its output is the stored activation).
-            let weights = &self.params[offset..offset + inputs * outputs];
-            let mut previous = vec![0.0; inputs];
-            for k in 0..outputs {
-                let d = delta[k];
-                if d == 0.0 {
-                    continue;
-                }
-                let row = &weights[k * inputs..(k + 1) * inputs];
-                previous.iter_mut().zip(row).for_each(|(p, w)| *p += d * w);
-            }
-            previous
-                .iter_mut()
-                .zip(input)
-                .for_each(|(p, a)| *p *= 1.0 - a * a);
-            delta = previous;
+            // Through the weights, then through the activation (from its stored output).
+            let (weights, _) = self.layer(l);
+            previous.clear();
+            previous.resize(inputs * n, 0.0);
+            back_through(weights, delta, n, previous);
+            activation_derivative(self.activation, &activations[l], previous);
+            std::mem::swap(delta, previous);
         }
     }
+}
+
+/// The passes compiled for AVX2, taken where the CPU has it (natively on x86-64): the layers'
+/// loops then take four columns per instruction instead of SSE2's two. The operations are the
+/// same IEEE ones, one by one and in the same order (no FMA: Rust never fuses `a × b + c`), so
+/// the numbers are too; wasm's `simd128` takes two columns.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{Mlp, Tape};
+
+    #[target_feature(enable = "avx2")]
+    pub(super) fn forward_batch<'t>(
+        net: &Mlp,
+        inputs: &[f64],
+        n: usize,
+        tape: &'t mut Tape,
+    ) -> &'t [f64] {
+        net.forward_batch_here(inputs, n, tape)
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub(super) fn backward(net: &Mlp, tape: &mut Tape, grad_out: &[f64], grad: &mut [f64]) {
+        net.backward_here(tape, grad_out, grad);
+    }
+}
+
+/// Columns a layer's loops take at once: a block of the minibatch, held in registers.
+const COLUMNS: usize = 16;
+
+/// `out = W x + b` over a batch (`x`: `in × n`, `out`: `out × n`, unit-major); each output
+/// sums from −0 (as `Iterator::sum` does) in its inputs' order, then adds the bias, so every
+/// column is what a batch of one gives.
+#[inline(always)]
+fn affine(weights: &[f64], bias: &[f64], x: &[f64], n: usize, out: &mut [f64]) {
+    let inputs = x.len() / n.max(1);
+    for ((z_row, w_row), b) in out
+        .chunks_exact_mut(n)
+        .zip(weights.chunks_exact(inputs))
+        .zip(bias)
+    {
+        let mut c = 0;
+        while c + COLUMNS <= n {
+            let mut z = [-0.0; COLUMNS];
+            for (i, w) in w_row.iter().enumerate() {
+                let xs = columns(x, i * n + c);
+                for j in 0..COLUMNS {
+                    z[j] += w * xs[j];
+                }
+            }
+            let out = columns_mut(z_row, c);
+            for j in 0..COLUMNS {
+                out[j] = z[j] + b;
+            }
+            c += COLUMNS;
+        }
+        for (j, out) in z_row.iter_mut().enumerate().skip(c) {
+            let mut z = -0.0;
+            for (i, w) in w_row.iter().enumerate() {
+                z += w * x[i * n + j];
+            }
+            *out = z + b;
+        }
+    }
+}
+
+/// The [`COLUMNS`] values of `values` from `at`, as an array (so that the loops over them
+/// unroll into vector operations).
+#[inline(always)]
+fn columns(values: &[f64], at: usize) -> &[f64; COLUMNS] {
+    values[at..at + COLUMNS]
+        .try_into()
+        .expect("a slice of COLUMNS values")
+}
+
+#[inline(always)]
+fn columns_mut(values: &mut [f64], at: usize) -> &mut [f64; COLUMNS] {
+    (&mut values[at..at + COLUMNS])
+        .try_into()
+        .expect("a slice of COLUMNS values")
+}
+
+#[inline(always)]
+fn activate(activation: Activation, values: &mut [f64]) {
+    match activation {
+        Activation::Tanh => values.iter_mut().for_each(|v| *v = math::tanh(*v)),
+        Activation::Relu => values
+            .iter_mut()
+            .for_each(|v| *v = if *v > 0.0 { *v } else { 0.0 }),
+    }
+}
+
+/// `d` times the activation's derivative, from the activation's output `a`.
+#[inline(always)]
+fn activation_derivative(activation: Activation, a: &[f64], d: &mut [f64]) {
+    match activation {
+        Activation::Tanh => d.iter_mut().zip(a).for_each(|(d, a)| *d *= 1.0 - a * a),
+        Activation::Relu => d
+            .iter_mut()
+            .zip(a)
+            .for_each(|(d, a)| *d = if *a > 0.0 { *d } else { 0.0 }),
+    }
+}
+
+/// `grad_w[k][i] += Σⱼ δ[k][j] x[i][j]` and `grad_b[k] += Σⱼ δ[k][j]`.
+#[inline(always)]
+fn add_weight_gradients(
+    delta: &[f64],
+    x: &[f64],
+    n: usize,
+    grad_w: &mut [f64],
+    grad_b: &mut [f64],
+) {
+    let inputs = x.len() / n.max(1);
+    for ((d, g_row), g_b) in delta
+        .chunks_exact(n)
+        .zip(grad_w.chunks_exact_mut(inputs))
+        .zip(grad_b)
+    {
+        *g_b += lane_sum(d);
+        for (g, x) in g_row.iter_mut().zip(x.chunks_exact(n)) {
+            *g += lane_dot(d, x);
+        }
+    }
+}
+
+/// `previous[i][j] += Σₖ W[k][i] δ[k][j]`, k in order.
+#[inline(always)]
+fn back_through(weights: &[f64], delta: &[f64], n: usize, previous: &mut [f64]) {
+    let inputs = previous.len() / n.max(1);
+    let outputs = delta.len() / n.max(1);
+    for (i, p_row) in previous.chunks_exact_mut(n).enumerate() {
+        let mut c = 0;
+        while c + COLUMNS <= n {
+            let mut p = *columns(p_row, c);
+            for k in 0..outputs {
+                let w = weights[k * inputs + i];
+                let d = columns(delta, k * n + c);
+                for j in 0..COLUMNS {
+                    p[j] += w * d[j];
+                }
+            }
+            *columns_mut(p_row, c) = p;
+            c += COLUMNS;
+        }
+        for (j, p) in p_row.iter_mut().enumerate().skip(c) {
+            for k in 0..outputs {
+                *p += weights[k * inputs + i] * delta[k * n + j];
+            }
+        }
+    }
+}
+
+/// Lanes of the sums over a batch: element `j` goes to lane `j mod 4`.
+const LANES: usize = 4;
+
+/// Σ aⱼ bⱼ in four lanes, added as (l₀ + l₁) + (l₂ + l₃).
+#[inline(always)]
+fn lane_dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; LANES];
+    let (a_blocks, a_rest) = a.as_chunks::<COLUMNS>();
+    let (b_blocks, b_rest) = b.as_chunks::<COLUMNS>();
+    for (x, y) in a_blocks.iter().zip(b_blocks) {
+        for q in 0..COLUMNS / LANES {
+            for l in 0..LANES {
+                acc[l] += x[q * LANES + l] * y[q * LANES + l];
+            }
+        }
+    }
+    // (The lanes of a block are its columns mod 4, as for the rest below.)
+    let (a_chunks, a_rest) = a_rest.as_chunks::<LANES>();
+    let (b_chunks, b_rest) = b_rest.as_chunks::<LANES>();
+    for (x, y) in a_chunks.iter().zip(b_chunks) {
+        for l in 0..LANES {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    for (l, (x, y)) in a_rest.iter().zip(b_rest).enumerate() {
+        acc[l] += x * y;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
+
+/// Σ aⱼ in the lanes of [`lane_dot`].
+#[inline(always)]
+fn lane_sum(a: &[f64]) -> f64 {
+    let mut acc = [0.0; LANES];
+    let (chunks, rest) = a.as_chunks::<LANES>();
+    for x in chunks {
+        for l in 0..LANES {
+            acc[l] += x[l];
+        }
+    }
+    for (l, x) in rest.iter().enumerate() {
+        acc[l] += x;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
 /// Kingma and Ba's Adam (β₁ 0.9, β₂ 0.999, ε 1e-8).
@@ -186,32 +446,78 @@ pub fn clip_norm(grad: &mut [f64], max_norm: f64) {
 mod tests {
     use super::*;
 
+    /// Seven samples unit-major (so the lanes' remainder is used), and a loss Σ c · y.
+    fn batch_of_seven(inputs: usize) -> (Vec<Vec<f64>>, Vec<f64>) {
+        let mut rng = SplitMix64::new(17);
+        let samples: Vec<Vec<f64>> = (0..7)
+            .map(|_| (0..inputs).map(|_| rng.normal()).collect())
+            .collect();
+        let unit_major = (0..inputs)
+            .flat_map(|i| samples.iter().map(move |s| s[i]))
+            .collect();
+        (samples, unit_major)
+    }
+
     #[test]
-    fn gradients_match_finite_differences_through_two_hidden_layers() {
-        let mut rng = SplitMix64::new(3);
-        let net = Mlp::new(&[4, 5, 3, 2], &mut rng, 1.0);
-        let x = [0.3, -0.7, 0.2, 0.9];
-        let weights_out = [0.6, -1.3];
-        let loss = |n: &Mlp| {
+    fn batch_gradients_match_finite_differences_through_two_hidden_layers() {
+        for activation in [Activation::Tanh, Activation::Relu] {
+            let mut rng = SplitMix64::new(3);
+            let mut net = Mlp::with_activation(&[4, 5, 3, 2], &mut rng, 1.0, activation);
+            // Biases off zero too: a sample whose ReLU units are all off would sit on the
+            // next layer's kink at exactly 0.
+            net.params.iter_mut().for_each(|p| *p += 0.1 * rng.normal());
+            let (_, x) = batch_of_seven(4);
+            let weights_out: Vec<f64> = (0..14).map(|k| 0.3 * k as f64 - 1.9).collect();
+            let loss = |n: &Mlp| {
+                let mut tape = Tape::default();
+                let y = n.forward_batch(&x, 7, &mut tape);
+                y.iter().zip(&weights_out).map(|(y, c)| y * c).sum::<f64>()
+            };
             let mut tape = Tape::default();
-            let y = n.forward(&x, &mut tape);
-            y[0] * weights_out[0] + y[1] * weights_out[1]
-        };
+            net.forward_batch(&x, 7, &mut tape);
+            let mut grad = vec![0.0; net.params.len()];
+            net.backward(&mut tape, &weights_out, &mut grad);
+            for (i, analytic) in grad.iter().enumerate() {
+                let h = 1e-6;
+                let mut plus = net.clone();
+                plus.params[i] += h;
+                let mut minus = net.clone();
+                minus.params[i] -= h;
+                let numeric = (loss(&plus) - loss(&minus)) / (2.0 * h);
+                assert!(
+                    (numeric - analytic).abs() < 1e-7,
+                    "{activation:?} param {i}: {numeric} vs {analytic}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_batch_is_its_samples_one_by_one() {
+        let mut rng = SplitMix64::new(4);
+        let net = Mlp::new(&[6, 9, 3], &mut rng, 1.0);
+        let (samples, x) = batch_of_seven(6);
         let mut tape = Tape::default();
-        net.forward(&x, &mut tape);
+        let batch = net.forward_batch(&x, 7, &mut tape).to_vec();
+        let mut one = Tape::default();
+        let mut summed = vec![0.0; net.params.len()];
+        for (j, sample) in samples.iter().enumerate() {
+            let y = net.forward(sample, &mut one).to_vec();
+            for (k, y) in y.iter().enumerate() {
+                // Bit for bit: each output sums its inputs in the same order.
+                assert_eq!(y.to_bits(), batch[k * 7 + j].to_bits());
+            }
+            net.backward(&mut one, &[1.0, -2.0, 0.5], &mut summed);
+        }
+        let grad_out: Vec<f64> = [1.0, -2.0, 0.5]
+            .iter()
+            .flat_map(|c| std::iter::repeat_n(*c, 7))
+            .collect();
         let mut grad = vec![0.0; net.params.len()];
-        net.backward(&tape, &weights_out, &mut grad);
-        for (i, analytic) in grad.iter().enumerate() {
-            let h = 1e-6;
-            let mut plus = net.clone();
-            plus.params[i] += h;
-            let mut minus = net.clone();
-            minus.params[i] -= h;
-            let numeric = (loss(&plus) - loss(&minus)) / (2.0 * h);
-            assert!(
-                (numeric - analytic).abs() < 1e-7,
-                "param {i}: {numeric} vs {analytic}"
-            );
+        net.backward(&mut tape, &grad_out, &mut grad);
+        // The lanes sum in another order: equal to rounding.
+        for (a, b) in grad.iter().zip(&summed) {
+            assert!((a - b).abs() <= 1e-14 * b.abs().max(1.0), "{a} vs {b}");
         }
     }
 

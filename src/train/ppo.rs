@@ -48,8 +48,9 @@ use crate::reward::RewardFailure;
 use crate::reward::host::{Calls, Recorder, RewardHost, RunId};
 use crate::sim::{Driver, DriverView};
 use crate::sim::{Simulator, Status};
-use crate::train::nn::{Adam, Mlp, Tape, clip_norm};
+use crate::train::nn::{Activation, Adam, Mlp, Tape, clip_norm};
 use crate::util::math;
+use crate::util::par;
 use crate::util::rng::SplitMix64;
 
 /// The learning curve's starts (0, ¼, ½, ¾ of the lap).
@@ -217,8 +218,10 @@ impl std::error::Error for HyperparameterError {}
 #[derive(Clone, Debug, PartialEq)]
 pub struct PpoSettings {
     pub hyperparameters: Hyperparameters,
-    /// Hidden layer sizes of both networks (tanh).
+    /// Hidden layer sizes of both networks.
     pub hidden: Vec<usize>,
+    /// The hidden layers' activation: tanh, or ReLU as DeepRacer's own networks.
+    pub activation: Activation,
     /// σ of the continuous head at the start (before tanh).
     pub initial_std: f64,
     /// The step cap of a training episode; `None`: [`super::auto_max_steps`].
@@ -231,6 +234,7 @@ impl Default for PpoSettings {
         Self {
             hyperparameters: Hyperparameters::default(),
             hidden: vec![32],
+            activation: Activation::Tanh,
             initial_std: 0.5,
             max_steps: None,
             seed: 0,
@@ -238,10 +242,10 @@ impl Default for PpoSettings {
     }
 }
 
-/// One step the learner drove: what it saw, what it did and what that was worth.
-#[derive(Clone, Debug)]
+/// One step the learner drove: what it did and what that was worth (what it saw is row `i` of
+/// the observations beside it).
+#[derive(Clone, Copy, Debug)]
 struct Sample {
-    observation: Vec<f64>,
     /// The pre-tanh Gaussian sample (steering, speed), or the action's index.
     action: [f64; 2],
     log_prob: f64,
@@ -254,11 +258,8 @@ enum Phase {
     Collect,
     /// The collected episodes' calls are with the host.
     Scoring(Pending),
-    Update {
-        epoch: usize,
-        order: Vec<usize>,
-        cursor: usize,
-    },
+    /// Minibatches ([`Learning::minibatches`]).
+    Update,
     Report,
     /// The report episodes are with the host.
     Reporting {
@@ -271,6 +272,8 @@ enum Phase {
 /// was called inline, else waiting for them.
 struct Collected {
     samples: Vec<Sample>,
+    /// What it saw at each sample, a row of the observation's length each.
+    observations: Vec<f64>,
     /// The progress its last step reported (%).
     progress_pct: f64,
     /// Its reward calls (steps 2…).
@@ -279,32 +282,32 @@ struct Collected {
     rewards: Option<Vec<f64>>,
 }
 
+/// An episode of the iteration: its number, start and sampler seed (drawn in order), and once
+/// driven, its samples and reward calls.
+struct Episode {
+    number: u64,
+    start: f64,
+    seed: u64,
+    driven: Option<(Collected, Vec<crate::deepracer::params::Params>)>,
+}
+
 pub struct PpoTrainer {
     host: Box<dyn RewardHost>,
     settings: PpoSettings,
     max_steps: u32,
     spec: ObservationSpec,
     head: ActionSpace,
-    policy_net: Mlp,
-    value_net: Mlp,
-    /// log σ of the continuous head (steering, speed); unused for a discrete one.
-    log_std: [f64; 2],
-    policy_adam: Adam,
-    value_adam: Adam,
+    learning: Learning,
     /// The training worker's run of the reward, opened by the first episode and kept.
     worker: Option<RunId>,
     /// This iteration's episodes before their rewards came, and their calls.
     collected: Vec<Collected>,
     collected_calls: Vec<crate::deepracer::params::Params>,
     waiting: bool,
-    rng: SplitMix64,
     episodes: u64,
     iteration: usize,
     steps: u64,
     phase: Phase,
-    samples: Vec<Sample>,
-    advantages: Vec<f64>,
-    targets: Vec<f64>,
     /// Raw returns of this iteration's episodes.
     returns: Vec<f64>,
     /// This iteration's explored episodes: (progress %, a lap).
@@ -334,16 +337,30 @@ impl PpoTrainer {
         policy_sizes.push(outputs);
         let mut value_sizes = sizes;
         value_sizes.push(1);
-        let policy_net = Mlp::new(&policy_sizes, &mut rng, 0.01);
-        let value_net = Mlp::new(&value_sizes, &mut rng, 1.0);
+        let policy_net = Mlp::with_activation(&policy_sizes, &mut rng, 0.01, settings.activation);
+        let value_net = Mlp::with_activation(&value_sizes, &mut rng, 1.0, settings.activation);
         let lr = settings.hyperparameters.lr;
         let log_std = math::ln(settings.initial_std.clamp(0.05, 1.5));
         Self {
-            policy_adam: Adam::new(policy_net.params.len() + 2, lr),
-            value_adam: Adam::new(value_net.params.len(), lr),
-            policy_net,
-            value_net,
-            log_std: [log_std; 2],
+            learning: Learning {
+                policy_adam: Adam::new(policy_net.params.len() + 2, lr),
+                value_adam: Adam::new(value_net.params.len(), lr),
+                policy_net,
+                value_net,
+                log_std: [log_std; 2],
+                head: head.clone(),
+                hyperparameters: settings.hyperparameters.clone(),
+                width: spec.len(),
+                rng,
+                samples: Vec::new(),
+                observations: Vec::new(),
+                advantages: Vec::new(),
+                targets: Vec::new(),
+                work: UpdateWork::default(),
+                epoch: 0,
+                order: Vec::new(),
+                cursor: 0,
+            },
             worker: None,
             collected: Vec::new(),
             collected_calls: Vec::new(),
@@ -352,14 +369,10 @@ impl PpoTrainer {
             max_steps,
             spec,
             head,
-            rng,
             episodes: 0,
             iteration: 0,
             steps: 0,
             phase: Phase::Collect,
-            samples: Vec::new(),
-            advantages: Vec::new(),
-            targets: Vec::new(),
             returns: Vec::new(),
             explored: Vec::new(),
             return_scale: RunningStd::default(),
@@ -379,7 +392,8 @@ impl PpoTrainer {
     /// The deterministic policy: the Gaussian's mean, or the most likely action.
     pub fn policy(&self) -> Policy {
         let mut policy = Policy::zeros(self.spec.clone(), &self.settings.hidden, self.head.clone());
-        policy.set_parameters(&self.policy_net.params);
+        policy.activation = self.settings.activation;
+        policy.set_parameters(&self.learning.policy_net.params);
         policy
     }
 
@@ -403,10 +417,12 @@ impl PpoTrainer {
     ) -> Result<Option<Iteration>, RewardFailure> {
         self.waiting = false;
         let observer = Observer::new(sim.track, &self.spec);
-        for _ in 0..budget.max(1) {
+        let mut left = budget.max(1);
+        while left > 0 {
+            left -= 1;
             match &self.phase {
                 Phase::Collect => {
-                    self.collect_episode(sim, &observer)?;
+                    self.collect_episodes(sim, &observer)?;
                     let wanted = self.settings.hyperparameters.num_episodes_between_training;
                     if self.collected.len() >= wanted.max(1) {
                         let params = std::mem::take(&mut self.collected_calls);
@@ -451,9 +467,19 @@ impl PpoTrainer {
                         };
                         self.learn_from(episode, &rewards);
                     }
-                    self.prepare_update();
+                    self.learning.prepare();
+                    self.phase = Phase::Update;
                 }
-                Phase::Update { .. } => self.update_minibatch(),
+                Phase::Update => {
+                    // The rest of the budget in the pool natively: its threads share each
+                    // minibatch's blocks with no wait for the calling thread between them.
+                    let learning = &mut self.learning;
+                    let (used, done) = par::in_pool(|| learning.minibatches(left + 1));
+                    left = (left + 1).saturating_sub(used);
+                    if done {
+                        self.phase = Phase::Report;
+                    }
+                }
                 Phase::Report => {
                     let run = self.host.open_run();
                     let rollouts = Rollouts::from_starts(
@@ -489,62 +515,95 @@ impl PpoTrainer {
         Ok(None)
     }
 
-    /// One episode with the stochastic policy, on the worker's run: paid as it is driven when
-    /// the host lends the run, else recorded for the host.
-    fn collect_episode(
+    /// Episodes with the stochastic policy, as many at once as there are threads (natively;
+    /// one in the browser), up to the iteration's count. Each is driven on its own with a
+    /// recorder; then, in order, they are paid from the worker's run when the host lends it,
+    /// else their calls wait for the host. Each episode's start and sampler seed are drawn in
+    /// order, so the thread count changes nothing.
+    fn collect_episodes(
         &mut self,
         sim: &Simulator<'_>,
         observer: &Observer<'_>,
     ) -> Result<(), RewardFailure> {
         let run = *self.worker.get_or_insert_with(|| self.host.open_run());
+        let wanted = self
+            .settings
+            .hyperparameters
+            .num_episodes_between_training
+            .max(1);
+        let count = par::threads().clamp(1, wanted.saturating_sub(self.collected.len()).max(1));
+        let mut episodes: Vec<Episode> = (0..count)
+            .map(|_| {
+                let number = self.episodes;
+                self.episodes += 1;
+                Episode {
+                    number,
+                    start: (number as f64 * START_ADVANCE).fract(),
+                    seed: self.learning.rng.next_u64(),
+                    driven: None,
+                }
+            })
+            .collect();
         let mut sim = sim.clone();
         sim.max_steps = self.max_steps;
-        let start = (self.episodes as f64 * START_ADVANCE).fract();
-        let mut driver = SamplingDriver {
-            policy_net: &self.policy_net,
-            value_net: &self.value_net,
-            log_std: self.log_std,
-            head: &self.head,
-            observer,
-            hint: None,
-            rng: SplitMix64::new(self.rng.next_u64()),
-            tape: Tape::default(),
-            samples: Vec::new(),
-        };
-        let episode = self.episodes;
-        self.episodes += 1;
-        let mut progress_pct = 0.0;
-        if let Some(reward) = self.host.inline(run) {
-            let mut rewards = Vec::new();
-            let status = sim.drive(&mut driver, reward, start, episode, &mut |step| {
-                progress_pct = step.params.progress.value();
-                if let Some(r) = step.reward {
-                    rewards.push(r.total);
-                }
-            })?;
-            self.collected.push(Collected {
-                samples: driver.samples,
-                progress_pct,
-                calls: rewards.len(),
-                status,
-                rewards: Some(rewards),
-            });
-            return Ok(());
-        }
-        let mut recorder = Recorder::default();
-        let status = sim
-            .drive(&mut driver, &mut recorder, start, episode, &mut |step| {
-                progress_pct = step.params.progress.value();
-            })
-            .expect("a recorder never fails");
-        self.collected.push(Collected {
-            samples: driver.samples,
-            progress_pct,
-            calls: recorder.params.len(),
-            status,
-            rewards: None,
+        let (sim, policy_net, value_net) =
+            (&sim, &self.learning.policy_net, &self.learning.value_net);
+        let (log_std, head, width) = (self.learning.log_std, &self.head, self.spec.len());
+        par::for_each_mut(&mut episodes, |episode| {
+            let mut driver = SamplingDriver {
+                policy_net,
+                value_net,
+                log_std,
+                head,
+                observer,
+                hint: None,
+                rng: SplitMix64::new(episode.seed),
+                tape: Tape::default(),
+                samples: Vec::new(),
+                observations: Vec::with_capacity(width * sim.max_steps as usize),
+                probs: Vec::new(),
+            };
+            let mut recorder = Recorder::default();
+            let mut progress_pct = 0.0;
+            let status = sim
+                .drive(
+                    &mut driver,
+                    &mut recorder,
+                    episode.start,
+                    episode.number,
+                    &mut |step| progress_pct = step.params.progress.value(),
+                )
+                .expect("a recorder never fails");
+            episode.driven = Some((
+                Collected {
+                    samples: driver.samples,
+                    observations: driver.observations,
+                    progress_pct,
+                    calls: recorder.params.len(),
+                    status,
+                    rewards: None,
+                },
+                recorder.params,
+            ));
         });
-        self.collected_calls.extend(recorder.params);
+        for episode in episodes {
+            let (mut collected, calls) = episode.driven.expect("every episode is driven");
+            if let Some(reward) = self.host.inline(run) {
+                let rewards = calls
+                    .iter()
+                    .map(|params| {
+                        reward
+                            .call(params)
+                            .map(|b| b.total)
+                            .map_err(|failed| failed.at_call(params))
+                    })
+                    .collect::<Result<Vec<f64>, _>>()?;
+                collected.rewards = Some(rewards);
+            } else {
+                self.collected_calls.extend(calls);
+            }
+            self.collected.push(collected);
+        }
         Ok(())
     }
 
@@ -552,6 +611,7 @@ impl PpoTrainer {
     fn learn_from(&mut self, episode: Collected, rewards: &[f64]) {
         let Collected {
             mut samples,
+            observations,
             status,
             progress_pct,
             ..
@@ -560,6 +620,10 @@ impl PpoTrainer {
             .push((progress_pct, status == Status::LapComplete));
         // Steps 2… are recorded and paid, one for one.
         samples.truncate(rewards.len());
+        let learning = &mut self.learning;
+        learning
+            .observations
+            .extend_from_slice(&observations[..samples.len() * learning.width]);
         let mut total = 0.0;
         for (sample, reward) in samples.iter_mut().zip(rewards) {
             let r = if reward.is_finite() { *reward } else { 0.0 };
@@ -577,180 +641,22 @@ impl PpoTrainer {
         }
         let scale = self.return_scale.std().max(1e-6);
         let truncated = status == Status::StepLimit;
-        let mut next_value = match samples.last() {
+        let next_value = match samples.last() {
             Some(last) if truncated => last.value,
             _ => 0.0,
         };
-        let mut gae = 0.0;
-        let mut advantages = vec![0.0; samples.len()];
-        for (t, s) in samples.iter().enumerate().rev() {
-            let delta = s.reward / scale + gamma * next_value - s.value;
-            gae = delta + gamma * GAE_LAMBDA * gae;
-            advantages[t] = gae;
-            next_value = s.value;
+        let from = learning.advantages.len();
+        advantages(
+            samples.iter().map(|s| (s.reward / scale, s.value)),
+            next_value,
+            gamma,
+            GAE_LAMBDA,
+            &mut learning.advantages,
+        );
+        for (s, a) in samples.iter().zip(&learning.advantages[from..]) {
+            learning.targets.push(a + s.value);
         }
-        for (s, a) in samples.iter().zip(&advantages) {
-            self.targets.push(a + s.value);
-        }
-        self.advantages.extend(advantages);
-        self.samples.extend(samples);
-    }
-
-    fn prepare_update(&mut self) {
-        let n = self.advantages.len().max(1) as f64;
-        let mean = self.advantages.iter().sum::<f64>() / n;
-        let std = (self
-            .advantages
-            .iter()
-            .map(|a| (a - mean).powi(2))
-            .sum::<f64>()
-            / n)
-            .sqrt();
-        for a in &mut self.advantages {
-            *a = (*a - mean) / (std + 1e-8);
-        }
-        let order = self.shuffled();
-        self.phase = Phase::Update {
-            epoch: 0,
-            order,
-            cursor: 0,
-        };
-    }
-
-    fn shuffled(&mut self) -> Vec<usize> {
-        let mut order: Vec<usize> = (0..self.samples.len()).collect();
-        for i in (1..order.len()).rev() {
-            let j = (self.rng.next_u64() % (i as u64 + 1)) as usize;
-            order.swap(i, j);
-        }
-        order
-    }
-
-    fn update_minibatch(&mut self) {
-        let Phase::Update {
-            epoch,
-            order,
-            cursor,
-        } = &mut self.phase
-        else {
-            return;
-        };
-        let h = &self.settings.hyperparameters;
-        let end = (*cursor + h.batch_size.max(1)).min(order.len());
-        let batch: Vec<usize> = order[*cursor..end].to_vec();
-        *cursor = end;
-        let epoch_done = *cursor >= order.len();
-        let (epoch_now, epochs) = (*epoch, h.num_epochs.max(1));
-        if !batch.is_empty() {
-            self.gradient_step(&batch);
-        }
-        if epoch_done {
-            if epoch_now + 1 >= epochs {
-                self.phase = Phase::Report;
-            } else {
-                let order = self.shuffled();
-                self.phase = Phase::Update {
-                    epoch: epoch_now + 1,
-                    order,
-                    cursor: 0,
-                };
-            }
-        }
-    }
-
-    fn gradient_step(&mut self, batch: &[usize]) {
-        let policy_len = self.policy_net.params.len();
-        let mut grads = self.losses(batch);
-        clip_norm(&mut grads.policy_grad, MAX_GRAD_NORM);
-        clip_norm(&mut grads.value_grad, MAX_GRAD_NORM);
-        let mut params = std::mem::take(&mut self.policy_net.params);
-        params.extend_from_slice(&self.log_std);
-        self.policy_adam.step(&mut params, &grads.policy_grad);
-        for (d, log_std) in self.log_std.iter_mut().enumerate() {
-            *log_std = params[policy_len + d].clamp(LOG_STD_RANGE.0, LOG_STD_RANGE.1);
-        }
-        params.truncate(policy_len);
-        self.policy_net.params = params;
-        self.value_adam
-            .step(&mut self.value_net.params, &grads.value_grad);
-    }
-
-    /// The minibatch's losses and their gradients: the policy's (clipped surrogate and entropy
-    /// bonus; the network's parameters, then the two log σ) and the value network's.
-    fn losses(&self, batch: &[usize]) -> Losses {
-        let h = &self.settings.hyperparameters;
-        let n = batch.len().max(1) as f64;
-        let policy_len = self.policy_net.params.len();
-        let mut out = Losses {
-            policy_loss: 0.0,
-            policy_grad: vec![0.0; policy_len + 2],
-            value_loss: 0.0,
-            value_grad: vec![0.0; self.value_net.params.len()],
-        };
-        let mut tape = Tape::default();
-        let mut d_out = vec![0.0; self.policy_net.outputs()];
-        let sigma = [math::exp(self.log_std[0]), math::exp(self.log_std[1])];
-        for &i in batch {
-            let sample = &self.samples[i];
-            let advantage = self.advantages[i];
-            let head_out = self.policy_net.forward(&sample.observation, &mut tape);
-            let (log_prob, probs) = log_prob(&self.head, head_out, &self.log_std, sample.action);
-            let ratio = math::exp((log_prob - sample.log_prob).clamp(-20.0, 20.0));
-            let surrogate = (ratio * advantage)
-                .min(ratio.clamp(1.0 - CLIP_EPSILON, 1.0 + CLIP_EPSILON) * advantage);
-            out.policy_loss -= surrogate / n;
-            let clipped = (advantage > 0.0 && ratio > 1.0 + CLIP_EPSILON)
-                || (advantage < 0.0 && ratio < 1.0 - CLIP_EPSILON);
-            // d loss / d log π(a|s).
-            let g = if clipped { 0.0 } else { -ratio * advantage / n };
-            match &self.head {
-                ActionSpace::Continuous { .. } => {
-                    for d in 0..2 {
-                        let z = (sample.action[d] - head_out[d]) / sigma[d];
-                        d_out[d] = g * z / sigma[d];
-                        out.policy_grad[policy_len + d] += g * (z * z - 1.0);
-                    }
-                }
-                ActionSpace::Discrete { .. } => {
-                    let entropy = discrete_entropy(&probs);
-                    out.policy_loss -= h.beta_entropy * entropy / n;
-                    let a = sample.action[0] as usize;
-                    for (j, p) in probs.iter().enumerate() {
-                        let indicator = if j == a { 1.0 } else { 0.0 };
-                        // −β H: d H / d logit_j = −p_j (ln p_j + H).
-                        let d_entropy = if *p > 0.0 {
-                            -p * (math::ln(*p) + entropy)
-                        } else {
-                            0.0
-                        };
-                        d_out[j] = g * (indicator - p) - h.beta_entropy * d_entropy / n;
-                    }
-                }
-            }
-            self.policy_net
-                .backward(&tape, &d_out, &mut out.policy_grad[..policy_len]);
-            let value = self.value_net.forward(&sample.observation, &mut tape)[0];
-            let error = value - self.targets[i];
-            let (loss, d_value) = match h.loss_type {
-                LossType::Huber if error.abs() > 1.0 => (error.abs() - 0.5, error.signum()),
-                LossType::Huber | LossType::MeanSquaredError => (0.5 * error * error, error),
-            };
-            out.value_loss += loss / n;
-            self.value_net
-                .backward(&tape, &[d_value / n], &mut out.value_grad);
-        }
-        if matches!(self.head, ActionSpace::Continuous { .. }) {
-            // The Gaussian's entropy, Σ (ln σ + ln(2πe)/2), grows by 1 per unit of log σ.
-            let entropy: f64 = self
-                .log_std
-                .iter()
-                .map(|l| l + 0.5 * (1.0 + math::ln(std::f64::consts::TAU)))
-                .sum();
-            out.policy_loss -= h.beta_entropy * entropy;
-            out.policy_grad[policy_len] -= h.beta_entropy;
-            out.policy_grad[policy_len + 1] -= h.beta_entropy;
-        }
-        out
+        learning.samples.extend(samples);
     }
 
     fn finish_iteration(&mut self, summaries: &[crate::sim::EpisodeSummary]) -> Iteration {
@@ -765,9 +671,7 @@ impl PpoTrainer {
         self.returns.clear();
         let explored = Explored::of(&self.explored);
         self.explored.clear();
-        self.samples.clear();
-        self.advantages.clear();
-        self.targets.clear();
+        self.learning.clear();
         self.phase = Phase::Collect;
         let index = self.iteration;
         self.iteration += 1;
@@ -778,12 +682,366 @@ impl PpoTrainer {
     }
 }
 
+/// The update's side of the trainer: the networks, their optimisers, the iteration's samples
+/// and where the update is. It owns nothing of the reward's host, so natively it runs in the
+/// thread pool ([`par::in_pool`]).
+struct Learning {
+    policy_net: Mlp,
+    value_net: Mlp,
+    /// log σ of the continuous head (steering, speed); unused for a discrete one.
+    log_std: [f64; 2],
+    policy_adam: Adam,
+    value_adam: Adam,
+    head: ActionSpace,
+    hyperparameters: Hyperparameters,
+    /// The observation's length.
+    width: usize,
+    /// The trainer's one generator: the episodes' sampler seeds and the minibatches' order.
+    rng: SplitMix64,
+    samples: Vec<Sample>,
+    /// The samples' observations, row by row.
+    observations: Vec<f64>,
+    advantages: Vec<f64>,
+    targets: Vec<f64>,
+    /// The update's buffers, kept from one minibatch to the next.
+    work: UpdateWork,
+    /// The epoch under way, its order of the samples and the next minibatch's start.
+    epoch: usize,
+    order: Vec<usize>,
+    cursor: usize,
+}
+
+impl Learning {
+    /// Advantages normalised, the first epoch's order drawn.
+    fn prepare(&mut self) {
+        let n = self.advantages.len().max(1) as f64;
+        let mean = self.advantages.iter().sum::<f64>() / n;
+        let std = (self
+            .advantages
+            .iter()
+            .map(|a| (a - mean).powi(2))
+            .sum::<f64>()
+            / n)
+            .sqrt();
+        for a in &mut self.advantages {
+            *a = (*a - mean) / (std + 1e-8);
+        }
+        self.epoch = 0;
+        self.cursor = 0;
+        self.shuffle();
+    }
+
+    /// The samples' indices in a new random order.
+    fn shuffle(&mut self) {
+        let order = &mut self.order;
+        order.clear();
+        order.extend(0..self.samples.len());
+        for i in (1..order.len()).rev() {
+            let j = (self.rng.next_u64() % (i as u64 + 1)) as usize;
+            order.swap(i, j);
+        }
+    }
+
+    fn clear(&mut self) {
+        self.samples.clear();
+        self.observations.clear();
+        self.advantages.clear();
+        self.targets.clear();
+    }
+
+    /// Up to `budget` minibatches: how many ran, and whether that was the update's last.
+    fn minibatches(&mut self, budget: usize) -> (usize, bool) {
+        for used in 1..=budget.max(1) {
+            if self.minibatch() {
+                return (used, true);
+            }
+        }
+        (budget.max(1), false)
+    }
+
+    /// One minibatch's step; true once the last epoch is done.
+    fn minibatch(&mut self) -> bool {
+        let h = &self.hyperparameters;
+        let (start, epochs) = (self.cursor, h.num_epochs.max(1));
+        let end = (start + h.batch_size.max(1)).min(self.order.len());
+        self.cursor = end;
+        if start < end {
+            let order = std::mem::take(&mut self.order);
+            self.gradient_step(&order[start..end]);
+            self.order = order;
+        }
+        if end < self.order.len() {
+            return false;
+        }
+        self.epoch += 1;
+        if self.epoch >= epochs {
+            return true;
+        }
+        self.cursor = 0;
+        self.shuffle();
+        false
+    }
+
+    fn gradient_step(&mut self, batch: &[usize]) {
+        let policy_len = self.policy_net.params.len();
+        let mut work = std::mem::take(&mut self.work);
+        let grads = self.losses(batch, &mut work);
+        clip_norm(&mut grads.policy_grad, MAX_GRAD_NORM);
+        clip_norm(&mut grads.value_grad, MAX_GRAD_NORM);
+        let mut params = std::mem::take(&mut self.policy_net.params);
+        params.extend_from_slice(&self.log_std);
+        self.policy_adam.step(&mut params, &grads.policy_grad);
+        for (d, log_std) in self.log_std.iter_mut().enumerate() {
+            *log_std = params[policy_len + d].clamp(LOG_STD_RANGE.0, LOG_STD_RANGE.1);
+        }
+        params.truncate(policy_len);
+        self.policy_net.params = params;
+        self.value_adam
+            .step(&mut self.value_net.params, &grads.value_grad);
+        self.work = work;
+    }
+
+    /// The minibatch's losses and their gradients: the policy's (clipped surrogate and entropy
+    /// bonus; the network's parameters, then the two log σ) and the value network's. The
+    /// minibatch is cut into blocks of [`BLOCK`] samples, computed apart (natively on every
+    /// core) and added in order.
+    fn losses<'w>(&self, batch: &[usize], work: &'w mut UpdateWork) -> &'w mut Losses {
+        let h = &self.hyperparameters;
+        let policy_len = self.policy_net.params.len();
+        let inputs = LossInputs {
+            policy_net: &self.policy_net,
+            value_net: &self.value_net,
+            head: &self.head,
+            log_std: self.log_std,
+            hyperparameters: h,
+            samples: &self.samples,
+            observations: &self.observations,
+            width: self.width,
+            advantages: &self.advantages,
+            targets: &self.targets,
+            n: batch.len().max(1) as f64,
+        };
+        let blocks = batch.len().div_ceil(BLOCK);
+        work.blocks.resize_with(blocks, BlockWork::default);
+        for (block, indices) in work.blocks.iter_mut().zip(batch.chunks(BLOCK)) {
+            block.indices.clear();
+            block.indices.extend_from_slice(indices);
+        }
+        par::for_each_mut(&mut work.blocks, |block| block_losses(&inputs, block));
+        let total = &mut work.total;
+        total.policy_loss = 0.0;
+        total.value_loss = 0.0;
+        total.policy_grad.clear();
+        total.policy_grad.resize(policy_len + 2, 0.0);
+        total.value_grad.clear();
+        total.value_grad.resize(self.value_net.params.len(), 0.0);
+        for block in &work.blocks {
+            let part = &block.losses;
+            total.policy_loss += part.policy_loss;
+            total.value_loss += part.value_loss;
+            add_to(&mut total.policy_grad, &part.policy_grad);
+            add_to(&mut total.value_grad, &part.value_grad);
+        }
+        if matches!(self.head, ActionSpace::Continuous { .. }) {
+            // The Gaussian's entropy, Σ (ln σ + ln(2πe)/2), grows by 1 per unit of log σ.
+            let entropy: f64 = self
+                .log_std
+                .iter()
+                .map(|l| l + 0.5 * (1.0 + math::ln(std::f64::consts::TAU)))
+                .sum();
+            total.policy_loss -= h.beta_entropy * entropy;
+            total.policy_grad[policy_len] -= h.beta_entropy;
+            total.policy_grad[policy_len + 1] -= h.beta_entropy;
+        }
+        total
+    }
+}
+
+/// Samples per block of a minibatch: the blocks are computed apart and their gradients added
+/// in order, so the thread count changes nothing.
+pub const BLOCK: usize = 16;
+
 /// A minibatch's losses and gradients.
+#[derive(Clone, Debug, Default)]
 struct Losses {
     policy_loss: f64,
     policy_grad: Vec<f64>,
     value_loss: f64,
     value_grad: Vec<f64>,
+}
+
+/// The update's buffers, kept from one minibatch to the next.
+#[derive(Debug, Default)]
+struct UpdateWork {
+    blocks: Vec<BlockWork>,
+    total: Losses,
+}
+
+/// One block's samples, its batch laid out for the networks, and its share of the losses.
+#[derive(Debug, Default)]
+struct BlockWork {
+    indices: Vec<usize>,
+    /// The observations unit-major (`width × n`).
+    inputs: Vec<f64>,
+    tape: Tape,
+    /// d loss / d head output, unit-major.
+    d_out: Vec<f64>,
+    d_value: Vec<f64>,
+    /// One sample's head outputs, and a discrete head's probabilities.
+    column: Vec<f64>,
+    probs: Vec<f64>,
+    losses: Losses,
+}
+
+/// What a block's losses read.
+struct LossInputs<'a> {
+    policy_net: &'a Mlp,
+    value_net: &'a Mlp,
+    head: &'a ActionSpace,
+    log_std: [f64; 2],
+    hyperparameters: &'a Hyperparameters,
+    samples: &'a [Sample],
+    observations: &'a [f64],
+    width: usize,
+    advantages: &'a [f64],
+    targets: &'a [f64],
+    /// The minibatch's size (each sample's share is 1/n).
+    n: f64,
+}
+
+/// A block's share of the minibatch's losses and gradients (the continuous head's entropy
+/// bonus, which does not depend on the samples, is the caller's).
+fn block_losses(inputs: &LossInputs<'_>, block: &mut BlockWork) {
+    let LossInputs {
+        policy_net,
+        value_net,
+        head,
+        log_std,
+        hyperparameters: h,
+        width,
+        n,
+        ..
+    } = *inputs;
+    let m = block.indices.len();
+    block.inputs.clear();
+    block.inputs.resize(width * m, 0.0);
+    for (j, &i) in block.indices.iter().enumerate() {
+        let row = &inputs.observations[i * width..(i + 1) * width];
+        for (u, x) in row.iter().enumerate() {
+            block.inputs[u * m + j] = *x;
+        }
+    }
+    let policy_len = policy_net.params.len();
+    let out = &mut block.losses;
+    out.policy_loss = 0.0;
+    out.value_loss = 0.0;
+    out.policy_grad.clear();
+    out.policy_grad.resize(policy_len + 2, 0.0);
+    out.value_grad.clear();
+    out.value_grad.resize(value_net.params.len(), 0.0);
+    let outputs = policy_net.outputs();
+    block.d_out.clear();
+    block.d_out.resize(outputs * m, 0.0);
+    let sigma = [math::exp(log_std[0]), math::exp(log_std[1])];
+    let head_out = policy_net.forward_batch(&block.inputs, m, &mut block.tape);
+    for (j, &i) in block.indices.iter().enumerate() {
+        let sample = &inputs.samples[i];
+        let advantage = inputs.advantages[i];
+        block.column.clear();
+        block
+            .column
+            .extend((0..outputs).map(|k| head_out[k * m + j]));
+        let column = &block.column;
+        let log_prob = log_prob(
+            head,
+            column,
+            (log_std, sigma),
+            sample.action,
+            &mut block.probs,
+        );
+        let ratio = math::exp((log_prob - sample.log_prob).clamp(-20.0, 20.0));
+        let surrogate = (ratio * advantage)
+            .min(ratio.clamp(1.0 - CLIP_EPSILON, 1.0 + CLIP_EPSILON) * advantage);
+        out.policy_loss -= surrogate / n;
+        let clipped = (advantage > 0.0 && ratio > 1.0 + CLIP_EPSILON)
+            || (advantage < 0.0 && ratio < 1.0 - CLIP_EPSILON);
+        // d loss / d log π(a|s).
+        let g = if clipped { 0.0 } else { -ratio * advantage / n };
+        match head {
+            ActionSpace::Continuous { .. } => {
+                for d in 0..2 {
+                    let z = (sample.action[d] - column[d]) / sigma[d];
+                    block.d_out[d * m + j] = g * z / sigma[d];
+                    out.policy_grad[policy_len + d] += g * (z * z - 1.0);
+                }
+            }
+            ActionSpace::Discrete { .. } => {
+                let probs = &block.probs;
+                let entropy = discrete_entropy(probs);
+                out.policy_loss -= h.beta_entropy * entropy / n;
+                let a = sample.action[0] as usize;
+                for (k, p) in probs.iter().enumerate() {
+                    let indicator = if k == a { 1.0 } else { 0.0 };
+                    // −β H: d H / d logit_k = −p_k (ln p_k + H).
+                    let d_entropy = if *p > 0.0 {
+                        -p * (math::ln(*p) + entropy)
+                    } else {
+                        0.0
+                    };
+                    block.d_out[k * m + j] = g * (indicator - p) - h.beta_entropy * d_entropy / n;
+                }
+            }
+        }
+    }
+    policy_net.backward(
+        &mut block.tape,
+        &block.d_out,
+        &mut out.policy_grad[..policy_len],
+    );
+    let values = value_net.forward_batch(&block.inputs, m, &mut block.tape);
+    block.d_value.clear();
+    for (j, &i) in block.indices.iter().enumerate() {
+        let error = values[j] - inputs.targets[i];
+        let (loss, d_value) = match h.loss_type {
+            LossType::Huber if error.abs() > 1.0 => (error.abs() - 0.5, error.signum()),
+            LossType::Huber | LossType::MeanSquaredError => (0.5 * error * error, error),
+        };
+        out.value_loss += loss / n;
+        block.d_value.push(d_value / n);
+    }
+    value_net.backward(&mut block.tape, &block.d_value, &mut out.value_grad);
+}
+
+/// `into += from`, element by element.
+fn add_to(into: &mut [f64], from: &[f64]) {
+    into.iter_mut().zip(from).for_each(|(a, b)| *a += b);
+}
+
+/// Generalised advantage estimation (Schulman et al. 2016) over one episode's steps, given as
+/// (reward, value) in order and appended to `out`: `Aₜ = δₜ + γλ Aₜ₊₁` with
+/// `δₜ = rₜ + γ Vₜ₊₁ − Vₜ`, `bootstrap` the value after the last step (0 at an episode's end).
+///
+/// ```
+/// use reward_studio::train::ppo::advantages;
+/// let mut out = Vec::new();
+/// advantages([(1.0, 0.5), (2.0, 1.0)].into_iter(), 0.0, 0.9, 0.5, &mut out);
+/// // δ₁ = 2 − 1 = 1; δ₀ = 1 + 0.9 · 1 − 0.5 = 1.4; A₀ = 1.4 + 0.45 · 1.
+/// assert_eq!(out, vec![1.4 + 0.45, 1.0]);
+/// ```
+pub fn advantages<I>(steps: I, bootstrap: f64, gamma: f64, lambda: f64, out: &mut Vec<f64>)
+where
+    I: DoubleEndedIterator<Item = (f64, f64)> + ExactSizeIterator,
+{
+    let from = out.len();
+    out.resize(from + steps.len(), 0.0);
+    let mut next_value = bootstrap;
+    let mut gae = 0.0;
+    for (slot, (reward, value)) in out[from..].iter_mut().rev().zip(steps.rev()) {
+        let delta = reward + gamma * next_value - value;
+        gae = delta + gamma * lambda * gae;
+        *slot = gae;
+        next_value = value;
+    }
 }
 
 fn discrete_entropy(probs: &[f64]) -> f64 {
@@ -793,36 +1051,39 @@ fn discrete_entropy(probs: &[f64]) -> f64 {
         .sum::<f64>()
 }
 
-/// log π(action | state) for the head's outputs, and the softmax of a discrete head (empty for
-/// a continuous one).
+/// log π(action | state) for the head's outputs; a discrete head's softmax is left in `probs`.
+/// `sigma` is `exp(log_std)`, computed once by the caller.
 fn log_prob(
     head: &ActionSpace,
     out: &[f64],
-    log_std: &[f64; 2],
+    (log_std, sigma): ([f64; 2], [f64; 2]),
     action: [f64; 2],
-) -> (f64, Vec<f64>) {
+    probs: &mut Vec<f64>,
+) -> f64 {
     match head {
         ActionSpace::Continuous { .. } => {
             let mut lp = 0.0;
             for d in 0..2 {
-                let z = (action[d] - out[d]) / math::exp(log_std[d]);
+                let z = (action[d] - out[d]) / sigma[d];
                 lp += -0.5 * z * z - log_std[d] - 0.5 * math::ln(std::f64::consts::TAU);
             }
-            (lp, Vec::new())
+            lp
         }
         ActionSpace::Discrete { .. } => {
-            let probs = softmax(out);
+            softmax(out, probs);
             let a = (action[0] as usize).min(probs.len() - 1);
-            (math::ln(probs[a].max(1e-300)), probs)
+            math::ln(probs[a].max(1e-300))
         }
     }
 }
 
-fn softmax(logits: &[f64]) -> Vec<f64> {
+/// The softmax of `logits`, into `probs`.
+fn softmax(logits: &[f64], probs: &mut Vec<f64>) {
     let max = logits.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let exps: Vec<f64> = logits.iter().map(|l| math::exp(l - max)).collect();
-    let sum: f64 = exps.iter().sum();
-    exps.iter().map(|e| e / sum).collect()
+    probs.clear();
+    probs.extend(logits.iter().map(|l| math::exp(l - max)));
+    let sum: f64 = probs.iter().sum();
+    probs.iter_mut().for_each(|e| *e /= sum);
 }
 
 /// The stochastic policy while collecting: it samples, and records what it saw and did.
@@ -836,6 +1097,10 @@ struct SamplingDriver<'a, 't> {
     rng: SplitMix64,
     tape: Tape,
     samples: Vec<Sample>,
+    /// What it saw at each sample, row by row.
+    observations: Vec<f64>,
+    /// A discrete head's probabilities.
+    probs: Vec<f64>,
 }
 
 impl Driver for SamplingDriver<'_, '_> {
@@ -860,7 +1125,8 @@ impl Driver for SamplingDriver<'_, '_> {
                 (continuous_action(speed_mps, steering_angle_deg, u), u)
             }
             ActionSpace::Discrete { actions } => {
-                let probs = softmax(out);
+                let probs = &mut self.probs;
+                softmax(out, probs);
                 let x = self.rng.next_f64();
                 let mut acc = 0.0;
                 let mut pick = probs.len() - 1;
@@ -876,9 +1142,16 @@ impl Driver for SamplingDriver<'_, '_> {
         };
         // PREPARE (step 1) is neither paid nor learnt from.
         if view.steps >= 2.0 {
-            let (log_prob, _) = log_prob(self.head, out, &self.log_std, sampled);
+            let sigma = [math::exp(self.log_std[0]), math::exp(self.log_std[1])];
+            let log_prob = log_prob(
+                self.head,
+                out,
+                (self.log_std, sigma),
+                sampled,
+                &mut self.probs,
+            );
+            self.observations.extend_from_slice(&observation);
             self.samples.push(Sample {
-                observation,
                 action: sampled,
                 log_prob,
                 value,
@@ -967,11 +1240,11 @@ mod tests {
         // One iteration moves the networks off their start, then collect again.
         trainer.iterate(&sim).unwrap();
         // Collect and score two episodes, up to the first minibatch.
-        while !matches!(trainer.phase, Phase::Update { .. }) {
+        while !matches!(trainer.phase, Phase::Update) {
             trainer.advance(&sim, 1).unwrap();
         }
         // Move the policy a little, so the ratios are not all 1.
-        for p in &mut trainer.policy_net.params {
+        for p in &mut trainer.learning.policy_net.params {
             *p *= 1.05;
         }
         (track, trainer)
@@ -984,26 +1257,32 @@ mod tests {
             ActionSpace::discrete_grid(30.0, 3, 1.0, 2),
         ] {
             let (_track, mut trainer) = collected(space.clone());
-            let batch: Vec<usize> = (0..trainer.samples.len().min(16)).collect();
-            let grads = trainer.losses(&batch);
-            let policy_len = trainer.policy_net.params.len();
+            let learning = &mut trainer.learning;
+            // Three blocks, the last a part one.
+            assert!(learning.samples.len() >= 2 * BLOCK + 5);
+            let batch: Vec<usize> = (0..2 * BLOCK + 5)
+                .map(|i| (i * 7) % learning.samples.len())
+                .collect();
+            let mut work = UpdateWork::default();
+            let grads = learning.losses(&batch, &mut work).clone();
+            let policy_len = learning.policy_net.params.len();
             let h = 1e-6;
             for i in 0..policy_len + 2 {
                 if i >= policy_len && matches!(space, ActionSpace::Discrete { .. }) {
                     continue;
                 }
-                let nudge = |t: &mut PpoTrainer, by: f64| {
+                let nudge = |t: &mut Learning, by: f64| {
                     if i < policy_len {
                         t.policy_net.params[i] += by;
                     } else {
                         t.log_std[i - policy_len] += by;
                     }
                 };
-                nudge(&mut trainer, h);
-                let plus = trainer.losses(&batch).policy_loss;
-                nudge(&mut trainer, -2.0 * h);
-                let minus = trainer.losses(&batch).policy_loss;
-                nudge(&mut trainer, h);
+                nudge(learning, h);
+                let plus = learning.losses(&batch, &mut work).policy_loss;
+                nudge(learning, -2.0 * h);
+                let minus = learning.losses(&batch, &mut work).policy_loss;
+                nudge(learning, h);
                 let numeric = (plus - minus) / (2.0 * h);
                 assert!(
                     (numeric - grads.policy_grad[i]).abs() < 1e-6,
@@ -1011,12 +1290,12 @@ mod tests {
                     grads.policy_grad[i]
                 );
             }
-            for i in 0..trainer.value_net.params.len() {
-                trainer.value_net.params[i] += h;
-                let plus = trainer.losses(&batch).value_loss;
-                trainer.value_net.params[i] -= 2.0 * h;
-                let minus = trainer.losses(&batch).value_loss;
-                trainer.value_net.params[i] += h;
+            for i in 0..learning.value_net.params.len() {
+                learning.value_net.params[i] += h;
+                let plus = learning.losses(&batch, &mut work).value_loss;
+                learning.value_net.params[i] -= 2.0 * h;
+                let minus = learning.losses(&batch, &mut work).value_loss;
+                learning.value_net.params[i] += h;
                 let numeric = (plus - minus) / (2.0 * h);
                 assert!(
                     (numeric - grads.value_grad[i]).abs() < 1e-6,
@@ -1027,19 +1306,78 @@ mod tests {
         }
     }
 
+    /// Two iterations trained on one thread and on three give the same networks bit for bit,
+    /// for both heads and both activations: the episodes' seeds are drawn in order and the
+    /// minibatches' blocks added in order, whoever computed them.
+    #[test]
+    fn the_thread_count_changes_nothing() {
+        let train = |threads: usize, space: ActionSpace, activation: Activation| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| {
+                    let track = crate::track::catalog::find("reinvent_base")
+                        .unwrap()
+                        .load()
+                        .unwrap();
+                    let mut sim = Simulator::new(&track);
+                    sim.action_space = space;
+                    let mut settings = PpoSettings {
+                        hidden: vec![8],
+                        activation,
+                        max_steps: Some(60),
+                        seed: 3,
+                        ..PpoSettings::default()
+                    };
+                    settings.hyperparameters.num_episodes_between_training = 5;
+                    settings.hyperparameters.num_epochs = 2;
+                    let design = crate::reward::presets::preset("paper").unwrap();
+                    let mut trainer = PpoTrainer::new(&sim, design, settings);
+                    let curve: Vec<u64> = (0..2)
+                        .map(|_| trainer.iterate(&sim).unwrap().mean_return.to_bits())
+                        .collect();
+                    let l = &trainer.learning;
+                    let bits = |v: &[f64]| v.iter().map(|p| p.to_bits()).collect::<Vec<_>>();
+                    (
+                        curve,
+                        bits(&l.policy_net.params),
+                        bits(&l.value_net.params),
+                        bits(&l.log_std),
+                    )
+                })
+        };
+        for space in [
+            ActionSpace::default(),
+            ActionSpace::discrete_grid(30.0, 3, 1.0, 2),
+        ] {
+            for activation in [Activation::Tanh, Activation::Relu] {
+                let one = train(1, space.clone(), activation);
+                assert_eq!(
+                    one,
+                    train(3, space.clone(), activation),
+                    "{space:?} {activation:?}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn discrete_log_probabilities_and_softmax() {
-        let p = softmax(&[0.0, (2.0f64).ln()]);
+        let mut p = Vec::new();
+        softmax(&[0.0, (2.0f64).ln()], &mut p);
         assert!((p[0] - 1.0 / 3.0).abs() < 1e-15 && (p[1] - 2.0 / 3.0).abs() < 1e-15);
         let head = ActionSpace::discrete_grid(30.0, 3, 1.0, 1);
-        let (lp, _) = log_prob(&head, &[0.0, 0.0, 0.0], &[0.0; 2], [2.0, 0.0]);
+        let unit = ([0.0; 2], [1.0; 2]);
+        let lp = log_prob(&head, &[0.0, 0.0, 0.0], unit, [2.0, 0.0], &mut p);
         assert!((lp - (1.0f64 / 3.0).ln()).abs() < 1e-12);
         // A standard normal at its mean: −ln(2π)/2 per dimension.
-        let (lp, _) = log_prob(
+        let lp = log_prob(
             &ActionSpace::default(),
             &[0.5, -0.5],
-            &[0.0; 2],
+            unit,
             [0.5, -0.5],
+            &mut p,
         );
         assert!((lp + std::f64::consts::TAU.ln()).abs() < 1e-12);
     }

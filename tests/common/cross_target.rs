@@ -1,5 +1,5 @@
-//! The same numbers natively and in the browser: a saved policy's episode and a short CEM run,
-//! reduced to digests of their exact bits. `tests/train.rs` checks them natively and
+//! The same numbers natively and in the browser: a saved policy's episode, a short CEM run and
+//! a short PPO run (its batched layers, tanh and Adam), reduced to digests of their exact bits. `tests/train.rs` checks them natively and
 //! `tests/web.rs` in headless Chromium, both against the constants below, so the two targets
 //! agree bit for bit (`src/math.rs` is why they can).
 //!
@@ -91,6 +91,45 @@ pub fn short_training() -> Digest {
     digest
 }
 
+/// Two PPO iterations with the console's hyperparameters but 6 episodes and 3 epochs, a
+/// hidden layer of 32 (tanh), the step cap at 200, on the paper preset, continuous and then
+/// DRfC-style discrete: the digest of both learning curves and every learnt parameter (the
+/// policy file's, and the value network's through the curve).
+pub fn short_ppo_training() -> Digest {
+    use reward_studio::deepracer::action_space::ActionSpace;
+    use reward_studio::train::ppo::{PpoSettings, PpoTrainer};
+    let track = catalog::find("reinvent_base").unwrap().load().unwrap();
+    let mut digest = Digest::new();
+    for space in [
+        ActionSpace::default(),
+        ActionSpace::discrete_grid(30.0, 5, 1.0, 2),
+    ] {
+        let mut sim = Simulator::new(&track);
+        sim.action_space = space;
+        let mut settings = PpoSettings {
+            max_steps: Some(200),
+            seed: 9,
+            ..PpoSettings::default()
+        };
+        settings.hyperparameters.num_episodes_between_training = 6;
+        settings.hyperparameters.num_epochs = 3;
+        let mut trainer = PpoTrainer::new(&sim, presets::preset("paper").unwrap(), settings);
+        for _ in 0..2 {
+            let it = trainer.iterate(&sim).unwrap();
+            digest.add(it.mean_return);
+            digest.add(it.best_return);
+            digest.add(it.completion_pct);
+        }
+        trainer
+            .policy()
+            .parameters()
+            .into_iter()
+            .for_each(|p| digest.add(p));
+    }
+    digest
+}
+
 pub const EXPECTED_EPISODE: (Status, usize, Digest) =
-    (Status::LapComplete, 304, Digest(5_418_252_968_723_608_011));
-pub const EXPECTED_TRAINING: Digest = Digest(13_953_481_217_986_907_244);
+    (Status::LapComplete, 304, Digest(17_573_697_374_036_696_043));
+pub const EXPECTED_TRAINING: Digest = Digest(16_484_449_560_182_452_103);
+pub const EXPECTED_PPO: Digest = Digest(16_724_766_199_115_447_135);

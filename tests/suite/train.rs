@@ -92,11 +92,13 @@ use crate::cross_target;
 fn a_saved_policy_and_a_training_run_give_the_digests_the_browser_checks() {
     let episode = cross_target::policy_episode();
     let training = cross_target::short_training();
+    let ppo = cross_target::short_ppo_training();
     assert_eq!(
-        (episode, training),
+        (episode, training, ppo),
         (
             cross_target::EXPECTED_EPISODE,
-            cross_target::EXPECTED_TRAINING
+            cross_target::EXPECTED_TRAINING,
+            cross_target::EXPECTED_PPO
         ),
         "new digests (update tests/common/cross_target.rs if the change is deliberate)"
     );
