@@ -31,6 +31,10 @@ impl Digest {
             self.0 = (self.0 ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
         }
     }
+
+    fn add_all(&mut self, values: impl IntoIterator<Item = f64>) {
+        values.into_iter().for_each(|v| self.add(v));
+    }
 }
 
 /// The saved policy's episode on re:Invent 2018 from 35 % of the lap with 2° of seeded
@@ -80,14 +84,9 @@ pub fn short_training() -> Digest {
     let mut digest = Digest::new();
     for _ in 0..3 {
         let it = trainer.iterate(&sim).unwrap();
-        digest.add(it.mean_return);
-        digest.add(it.best_return);
+        digest.add_all([it.mean_return, it.best_return]);
     }
-    trainer
-        .policy()
-        .parameters()
-        .into_iter()
-        .for_each(|p| digest.add(p));
+    digest.add_all(trainer.policy().parameters());
     digest
 }
 
@@ -116,15 +115,9 @@ pub fn short_ppo_training() -> Digest {
         let mut trainer = PpoTrainer::new(&sim, presets::preset("paper").unwrap(), settings);
         for _ in 0..2 {
             let it = trainer.iterate(&sim).unwrap();
-            digest.add(it.mean_return);
-            digest.add(it.best_return);
-            digest.add(it.completion_pct);
+            digest.add_all([it.mean_return, it.best_return, it.completion_pct]);
         }
-        trainer
-            .policy()
-            .parameters()
-            .into_iter()
-            .for_each(|p| digest.add(p));
+        digest.add_all(trainer.policy().parameters());
     }
     digest
 }
