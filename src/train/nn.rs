@@ -95,10 +95,6 @@ impl Mlp {
         *self.sizes.last().expect("an MLP has sizes")
     }
 
-    pub fn inputs(&self) -> usize {
-        self.sizes[0]
-    }
-
     /// Layer `l`'s weights (`out × in`) and bias.
     fn layer(&self, l: usize) -> (&[f64], &[f64]) {
         let offset = self.offset(l);

@@ -549,11 +549,13 @@ impl PpoTrainer {
         let (sim, policy_net, value_net) =
             (&sim, &self.learning.policy_net, &self.learning.value_net);
         let (log_std, head, width) = (self.learning.log_std, &self.head, self.spec.len());
+        let sigma = [math::exp(log_std[0]), math::exp(log_std[1])];
         par::for_each_mut(&mut episodes, |episode| {
             let mut driver = SamplingDriver {
                 policy_net,
                 value_net,
                 log_std,
+                sigma,
                 head,
                 observer,
                 hint: None,
@@ -1091,6 +1093,8 @@ struct SamplingDriver<'a, 't> {
     policy_net: &'a Mlp,
     value_net: &'a Mlp,
     log_std: [f64; 2],
+    /// `exp(log_std)`, fixed while the episodes are driven.
+    sigma: [f64; 2],
     head: &'a ActionSpace,
     observer: &'a Observer<'t>,
     hint: Option<usize>,
@@ -1119,8 +1123,8 @@ impl Driver for SamplingDriver<'_, '_> {
                 steering_angle_deg,
             } => {
                 let u = [
-                    out[0] + math::exp(self.log_std[0]) * self.rng.normal(),
-                    out[1] + math::exp(self.log_std[1]) * self.rng.normal(),
+                    out[0] + self.sigma[0] * self.rng.normal(),
+                    out[1] + self.sigma[1] * self.rng.normal(),
                 ];
                 (continuous_action(speed_mps, steering_angle_deg, u), u)
             }
@@ -1142,11 +1146,10 @@ impl Driver for SamplingDriver<'_, '_> {
         };
         // PREPARE (step 1) is neither paid nor learnt from.
         if view.steps >= 2.0 {
-            let sigma = [math::exp(self.log_std[0]), math::exp(self.log_std[1])];
             let log_prob = log_prob(
                 self.head,
                 out,
-                (self.log_std, sigma),
+                (self.log_std, self.sigma),
                 sampled,
                 &mut self.probs,
             );
