@@ -18,7 +18,11 @@ mod bench {
         group.sample_size(10);
         for name in ["reinvent_base", "Spain_track", "2022_reinvent_champ_ccw"] {
             let track = catalog::find(name).unwrap().load().unwrap();
-            for method in [LineMethod::MinCurvature, LineMethod::MinTime] {
+            for method in [
+                LineMethod::MinCurvature,
+                LineMethod::MinTime,
+                LineMethod::K1999,
+            ] {
                 let settings = LineSettings {
                     method,
                     ..LineSettings::default()

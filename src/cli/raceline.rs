@@ -22,7 +22,8 @@ pub struct LineArgs {
     /// heading (the wheel centres' circle round the car's centre, 0.1155 m).
     #[arg(long)]
     pub margin: Option<f64>,
-    /// `min-time` (the fastest lap of the curvature–length family) or `min-curvature`.
+    /// `min-time` (the fastest lap of the curvature–length family, or K1999's line where
+    /// that is faster), `min-curvature`, or `k1999` (Coulom's smoothing alone).
     #[arg(long, value_enum, default_value = "min-time")]
     pub method: LineMethod,
     /// Distance between the line's points (m).
@@ -42,6 +43,11 @@ pub struct RacelineArgs {
     /// Write the line: `.json`, `.npy` (N×2 points) or `.csv` (x_m, y_m, speed_mps).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Print a Markdown table of the estimated flying laps of the centre line, K1999's line,
+    /// the curvature–length family's and the line kept; `--track all` for every built-in
+    /// track.
+    #[arg(long, conflicts_with = "out")]
+    pub compare: bool,
 }
 
 /// A line found: the track, the settings and limits it was found under, and the time it took.
@@ -102,7 +108,7 @@ pub(super) fn write_rows(out: &mut dyn Write, rows: Vec<String>) -> Result<(), S
         .map_err(|e| format!("could not write: {e}"))
 }
 
-value_enum!(LineMethod { MinTime => "min-time", MinCurvature => "min-curvature" });
+value_enum!(LineMethod { MinTime => "min-time", MinCurvature => "min-curvature", K1999 => "k1999" });
 
 /// The car limits for a command range: an action space's, or DeepRacer's whole range.
 pub fn car_limits(action_space: Option<&Path>) -> Result<CarLimits, String> {
@@ -117,6 +123,9 @@ pub fn car_limits(action_space: Option<&Path>) -> Result<CarLimits, String> {
 }
 
 pub fn run(args: &RacelineArgs, out: &mut dyn Write) -> Result<(), String> {
+    if args.compare {
+        return compare(&args.line, out);
+    }
     let found = args.line.find()?;
     let Found {
         track,
@@ -145,6 +154,7 @@ pub fn run(args: &RacelineArgs, out: &mut dyn Write) -> Result<(), String> {
                 plan.centre.lap_time_secs
             ),
         ),
+        row("found by", tried_label(plan)),
         row("speed command", format!("{slowest:.2}–{fastest:.2} m/s")),
         row("computed in", format!("{:.0} ms", found.compute_ms)),
     ]);
@@ -164,4 +174,99 @@ pub fn run(args: &RacelineArgs, out: &mut dyn Write) -> Result<(), String> {
         lines.push(row("written", path.display().to_string()));
     }
     write_rows(out, lines)
+}
+
+/// Which method's line was kept, and the others' laps.
+fn tried_label(plan: &Plan) -> String {
+    let kept = plan.line.method;
+    let others: Vec<String> = plan
+        .tried
+        .iter()
+        .filter(|(method, _)| *method != kept)
+        .map(|(method, lap)| match lap {
+            Ok(secs) => format!("{} {secs:.3} s", method.label()),
+            Err(e) => format!("{}: {e}", method.label()),
+        })
+        .collect();
+    if others.is_empty() {
+        kept.label().to_owned()
+    } else {
+        format!("{} (also tried: {})", kept.label(), others.join(", "))
+    }
+}
+
+/// `--compare`: one row a track of the laps each method makes, and a summary.
+fn compare(args: &LineArgs, out: &mut dyn Write) -> Result<(), String> {
+    let tracks: Vec<String> = if args.track == "all" {
+        crate::track::catalog::entries()
+            .iter()
+            .map(|e| e.file_stem.to_owned())
+            .collect()
+    } else {
+        vec![args.track.clone()]
+    };
+    let mut rows = vec![
+        "| track | centre line | K1999 | curvature–length | kept | kept / K1999 | kept / centre |"
+            .to_owned(),
+        "|---|---|---|---|---|---|---|".to_owned(),
+    ];
+    let mut ratios = Vec::new();
+    let mut k1999_kept = 0;
+    for track in &tracks {
+        let one = LineArgs {
+            track: track.clone(),
+            margin: args.margin,
+            method: LineMethod::MinTime,
+            spacing: args.spacing,
+            action_space: args.action_space.clone(),
+        };
+        let found = match one.find() {
+            Ok(found) => found,
+            Err(e) => {
+                rows.push(format!("| {track} | {e} | | | | | |"));
+                continue;
+            }
+        };
+        let plan = &found.plan;
+        let lap = |method: LineMethod| match plan.tried.iter().find(|(m, _)| *m == method) {
+            Some((_, Ok(secs))) => format!("{secs:.3} s"),
+            Some((_, Err(e))) => format!("none ({e})"),
+            None => "—".to_owned(),
+        };
+        let kept = plan.line.lap_time_secs();
+        let k1999 = plan.tried.iter().find_map(|(m, lap)| {
+            (*m == LineMethod::K1999)
+                .then(|| lap.clone().ok())
+                .flatten()
+        });
+        let ratio = k1999.map(|k| kept / k);
+        ratios.extend(ratio);
+        k1999_kept += usize::from(plan.line.method == LineMethod::K1999);
+        rows.push(format!(
+            "| {track} | {:.3} s | {} | {} | {kept:.3} s ({}) | {} | {:.3} |",
+            plan.centre.lap_time_secs,
+            lap(LineMethod::K1999),
+            lap(LineMethod::MinTime),
+            if plan.line.method == LineMethod::K1999 {
+                "K1999"
+            } else {
+                "curvature–length"
+            },
+            ratio.map_or("—".to_owned(), |r| format!("{r:.4}")),
+            kept / plan.centre.lap_time_secs,
+        ));
+    }
+    if !ratios.is_empty() {
+        ratios.sort_by(f64::total_cmp);
+        rows.push(String::new());
+        rows.push(format!(
+            "kept / K1999 over {} tracks: best {:.4}, median {:.4}, worst {:.4}; K1999's line \
+             kept on {k1999_kept} (where the curvature–length family's laps slower or fails)",
+            ratios.len(),
+            ratios[0],
+            ratios[ratios.len() / 2],
+            ratios[ratios.len() - 1],
+        ));
+    }
+    write_rows(out, rows)
 }

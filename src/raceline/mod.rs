@@ -28,6 +28,7 @@
 
 pub mod corridor;
 pub mod file;
+pub mod k1999;
 pub mod qp;
 pub mod speed;
 
@@ -66,9 +67,13 @@ pub fn default_margin_m() -> f64 {
 pub enum LineMethod {
     /// The least Σκ²: smooth, wide corners; it may run longer than it needs.
     MinCurvature,
-    /// The fastest estimated lap of the curvature–length family.
+    /// The fastest estimated lap of the curvature–length family, or K1999's line where that
+    /// laps faster.
     #[default]
     MinTime,
+    /// Coulom's K1999 smoothing alone ([`k1999`]): curvature made to vary linearly along
+    /// the line, within the road.
+    K1999,
 }
 
 impl LineMethod {
@@ -76,6 +81,7 @@ impl LineMethod {
         match self {
             Self::MinCurvature => "minimum curvature",
             Self::MinTime => "minimum time",
+            Self::K1999 => "K1999",
         }
     }
 }
@@ -168,7 +174,7 @@ pub struct RacingLine {
     pub points_m: Vec<DVec2>,
     pub profile: SpeedProfile,
     pub method: LineMethod,
-    /// The length share λ it was found with (0: minimum curvature).
+    /// The length share λ it was found with (0: minimum curvature, and K1999's line).
     pub length_share: f64,
     pub margin_m: f64,
 }
@@ -207,11 +213,15 @@ pub struct Plan {
     /// The centre line, resampled as the line is, and its profile under the same limits.
     pub centre_points_m: Vec<DVec2>,
     pub centre: SpeedProfile,
+    /// Every line tried, by what found it, and its estimated flying lap (or why it failed):
+    /// the minimum-time line is the faster of the curvature–length family's and K1999's.
+    pub tried: Vec<(LineMethod, Result<f64, RacelineError>)>,
 }
 
 /// The racing line of `track` under `limits`, found as [`LineSettings`] says: the search
 /// for the length share settles loosely ([`qp::Settling::SEARCH`]), the line kept is solved
-/// once more from the search's best, to the millimetre.
+/// once more from the search's best, to the millimetre; for the minimum-time line, K1999's
+/// line is found too and kept where it laps faster.
 pub fn plan(
     track: &Track,
     settings: &LineSettings,
@@ -220,29 +230,77 @@ pub fn plan(
     check_settings(settings)?;
     let corridor = Corridor::new(track, settings.spacing_m, settings.margin_m)?;
     let centre = SpeedProfile::of_loop(&corridor.centre_m, limits);
-    let cap = curvature_cap_per_m(limits);
-    let from_centre = qp::Start::centre(&corridor);
-    let (share, searched) = search(&corridor, &from_centre, cap, settings.method, limits)?;
-    let t = qp::solve(
-        &corridor,
-        &from_centre.near(searched),
-        share,
-        &corridor.lo,
-        &corridor.hi,
-        cap,
-    )?;
-    let line = checked_line(
-        &corridor,
-        &from_centre.near(t),
-        share,
-        limits,
-        settings.method,
-    )?;
+    let mut found = Vec::new();
+    if settings.method != LineMethod::K1999 {
+        found.push(family_line(&corridor, settings.method, limits));
+    }
+    if settings.method != LineMethod::MinCurvature {
+        found.push(k1999_line(&corridor, limits));
+    }
+    let tried = found
+        .iter()
+        .map(|(method, line)| {
+            (
+                *method,
+                line.as_ref()
+                    .map(|l| l.lap_time_secs())
+                    .map_err(Clone::clone),
+            )
+        })
+        .collect();
+    let line = found
+        .into_iter()
+        .map(|(_, line)| line)
+        .reduce(|kept, other| match (&kept, &other) {
+            (Ok(a), Ok(b)) if faster(b, a) => other,
+            (Err(_), Ok(_)) => other,
+            _ => kept,
+        })
+        .expect("one method at least")?;
     Ok(Plan {
         line,
         centre_points_m: corridor.centre_m.clone(),
         centre,
+        tried,
     })
+}
+
+/// Whether line `a` laps faster than `b` and turns nowhere tighter than the car can where
+/// `b` does not.
+fn faster(a: &RacingLine, b: &RacingLine) -> bool {
+    a.lap_time_secs() < b.lap_time_secs() && a.profile.too_tight <= b.profile.too_tight
+}
+
+/// The line of the curvature–length family `method` asks for, checked against the margin.
+fn family_line(
+    corridor: &Corridor,
+    method: LineMethod,
+    limits: &CarLimits,
+) -> (LineMethod, Result<RacingLine, RacelineError>) {
+    let line = (|| {
+        let cap = curvature_cap_per_m(limits);
+        let from_centre = qp::Start::centre(corridor);
+        let (share, searched) = search(corridor, &from_centre, cap, method, limits)?;
+        let (lo, hi) = (&corridor.lo, &corridor.hi);
+        let t = qp::solve(corridor, &from_centre.near(searched), share, lo, hi, cap)?;
+        checked_line(corridor, t, limits, method, share, |t, lo, hi| {
+            qp::solve(corridor, &from_centre.near(t.to_vec()), share, lo, hi, cap)
+        })
+    })();
+    (method, line)
+}
+
+/// K1999's line from the centre, checked against the margin.
+fn k1999_line(
+    corridor: &Corridor,
+    limits: &CarLimits,
+) -> (LineMethod, Result<RacingLine, RacelineError>) {
+    let (lo, hi) = (&corridor.lo, &corridor.hi);
+    let t = k1999::smooth(corridor, &corridor.centre_t, lo, hi, k1999::MAX_STRIDE);
+    let line = checked_line(corridor, t, limits, LineMethod::K1999, 0.0, |t, lo, hi| {
+        Ok(k1999::resmooth(corridor, t, lo, hi))
+    });
+    (LineMethod::K1999, line)
 }
 
 /// The length share λ of `method` on `corridor` and its line's offsets, solving from
@@ -336,18 +394,17 @@ fn check_settings(settings: &LineSettings) -> Result<(), RacelineError> {
     Ok(())
 }
 
-/// The line for length share `share` from `start`, checked against the margin between its
-/// points and re-solved with tighter bounds where it cut closer.
+/// The line through offsets `t`, checked against the margin between its points and found
+/// again by `resolve` (from the offsets so far, within tighter bounds) where it cut closer.
 fn checked_line(
     corridor: &Corridor,
-    start: &qp::Start,
-    share: f64,
+    mut t: Vec<f64>,
     limits: &CarLimits,
     method: LineMethod,
+    share: f64,
+    resolve: impl Fn(&[f64], &[f64], &[f64]) -> Result<Vec<f64>, RacelineError>,
 ) -> Result<RacingLine, RacelineError> {
     let (mut lo, mut hi) = (corridor.lo.clone(), corridor.hi.clone());
-    let cap = curvature_cap_per_m(limits);
-    let mut t = start.t.clone();
     for round in 0..=CLEARANCE_ROUNDS {
         let points_m = corridor.points(&t);
         let cuts = clearance_cuts(corridor, &points_m);
@@ -378,7 +435,7 @@ fn checked_line(
                 }
             }
         }
-        t = qp::solve(corridor, &start.near(t), share, &lo, &hi, cap)?;
+        t = resolve(&t, &lo, &hi)?;
     }
     unreachable!("the last round returns")
 }

@@ -89,6 +89,22 @@ pub fn check(name: &str, track: &Track) -> (Vec<String>, Option<(Plan, f64)>) {
             "{name}: line {line_s} s slower than centre {centre_s} s"
         ));
     }
+    // The line kept laps no slower than any line tried, K1999's among them (which must
+    // exist: it is the baseline the line is held to).
+    let mut k1999_found = false;
+    for (method, lap) in &plan.tried {
+        match lap {
+            Ok(secs) if line_s > *secs => failures.push(format!(
+                "{name}: the line kept laps in {line_s} s, the {} line in {secs} s",
+                method.label()
+            )),
+            Ok(_) => k1999_found |= *method == raceline::LineMethod::K1999,
+            Err(e) => failures.push(format!("{name}: no {} line: {e}", method.label())),
+        }
+    }
+    if !k1999_found {
+        failures.push(format!("{name}: K1999's line was not tried"));
+    }
     if plan.line.profile.too_tight > 0 {
         failures.push(format!(
             "{name}: {} points tighter than the car turns",

@@ -799,6 +799,40 @@ fn continuous_metadata(name: &str, low: f64, high: f64) -> PathBuf {
 }
 
 #[test]
+fn raceline_compare_prints_every_methods_lap_and_keeps_the_fastest() {
+    let out = raceline(&["--compare"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    let row = text
+        .lines()
+        .find(|l| l.starts_with("| reinvent_base |"))
+        .unwrap_or_else(|| panic!("no row in {text}"));
+    // | track | centre | K1999 | curvature–length | kept (which) | kept / K1999 | kept / centre |
+    let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+    let secs = |cell: &str| -> f64 { cell.split(' ').next().unwrap().parse().unwrap() };
+    let (centre, k1999, family, kept) = (
+        secs(cells[2]),
+        secs(cells[3]),
+        secs(cells[4]),
+        secs(cells[5]),
+    );
+    assert_eq!(kept, k1999.min(family), "{row}");
+    assert!(kept < centre, "{row}");
+    let which = if kept == k1999 {
+        "(K1999)"
+    } else {
+        "(curvature–length)"
+    };
+    assert!(cells[5].ends_with(which), "{row}");
+    let ratio: f64 = cells[6].parse().unwrap();
+    assert!((ratio - kept / k1999).abs() < 1e-3, "{row}");
+    assert!(text.contains("kept / K1999 over 1 tracks: "), "{text}");
+    // The line itself is not written beside a comparison.
+    let both = raceline(&["--compare", "--out", "x.json"]);
+    assert!(!both.status.success());
+}
+
+#[test]
 fn raceline_writes_json_npy_and_csv_and_prints_the_lap() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
     let json_path = dir.join("line.json");

@@ -540,6 +540,7 @@ fn racing_line_controls(ui: &mut egui::Ui, d: &mut Design) {
                 &[
                     (LineMethod::MinTime, "minimum time"),
                     (LineMethod::MinCurvature, "minimum curvature"),
+                    (LineMethod::K1999, "K1999"),
                 ],
             );
             knob(ui, d, &knobs::LINE_GRIP_SHARE);

@@ -798,7 +798,11 @@ impl Design {
         d.steering.speed_scale = [SpeedScale::One, SpeedScale::Proportional][pick(2)];
         d.segments.mode = [SegmentMode::Off, SegmentMode::Threshold, SegmentMode::Blend][pick(3)];
         d.heading.shape = [HeadingShape::Cosine, HeadingShape::Threshold][pick(2)];
-        d.line.method = [LineMethod::MinTime, LineMethod::MinCurvature][pick(2)];
+        d.line.method = [
+            LineMethod::MinTime,
+            LineMethod::MinCurvature,
+            LineMethod::K1999,
+        ][pick(3)];
         d.line_distance.shape = [
             LineDistanceShape::Gaussian,
             LineDistanceShape::Linear,
