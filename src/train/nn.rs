@@ -221,37 +221,71 @@ const COLUMNS: usize = 16;
 
 /// `out = W x + b` over a batch (`x`: `in × n`, `out`: `out × n`, unit-major); each output
 /// sums from −0 (as `Iterator::sum` does) in its inputs' order, then adds the bias, so every
-/// column is what a batch of one gives.
+/// column is what a batch of one gives. Two outputs are taken at once (two independent sums
+/// that share the loads of `x`).
 #[inline(always)]
 fn affine(weights: &[f64], bias: &[f64], x: &[f64], n: usize, out: &mut [f64]) {
     let inputs = x.len() / n.max(1);
-    for ((z_row, w_row), b) in out
+    let mut rows = out
         .chunks_exact_mut(n)
         .zip(weights.chunks_exact(inputs))
-        .zip(bias)
-    {
-        let mut c = 0;
-        while c + COLUMNS <= n {
-            let mut z = [-0.0; COLUMNS];
-            for (i, w) in w_row.iter().enumerate() {
-                let xs = columns(x, i * n + c);
-                for j in 0..COLUMNS {
-                    z[j] += w * xs[j];
+        .zip(bias);
+    loop {
+        match (rows.next(), rows.next()) {
+            (Some(((z0, w0), b0)), Some(((z1, w1), b1))) => {
+                let mut c = 0;
+                while c + COLUMNS <= n {
+                    let (mut s0, mut s1) = ([-0.0; COLUMNS], [-0.0; COLUMNS]);
+                    for (i, (a0, a1)) in w0.iter().zip(w1).enumerate() {
+                        let xs = columns(x, i * n + c);
+                        for j in 0..COLUMNS {
+                            s0[j] += a0 * xs[j];
+                            s1[j] += a1 * xs[j];
+                        }
+                    }
+                    let (o0, o1) = (columns_mut(z0, c), columns_mut(z1, c));
+                    for j in 0..COLUMNS {
+                        o0[j] = s0[j] + b0;
+                        o1[j] = s1[j] + b1;
+                    }
+                    c += COLUMNS;
                 }
+                affine_rest(w0, *b0, x, n, c, z0);
+                affine_rest(w1, *b1, x, n, c, z1);
             }
-            let out = columns_mut(z_row, c);
-            for j in 0..COLUMNS {
-                out[j] = z[j] + b;
+            (Some(((z, w), b)), None) => {
+                let mut c = 0;
+                while c + COLUMNS <= n {
+                    let mut s = [-0.0; COLUMNS];
+                    for (i, a) in w.iter().enumerate() {
+                        let xs = columns(x, i * n + c);
+                        for j in 0..COLUMNS {
+                            s[j] += a * xs[j];
+                        }
+                    }
+                    let o = columns_mut(z, c);
+                    for j in 0..COLUMNS {
+                        o[j] = s[j] + b;
+                    }
+                    c += COLUMNS;
+                }
+                affine_rest(w, *b, x, n, c, z);
+                return;
             }
-            c += COLUMNS;
+            _ => return,
         }
-        for (j, out) in z_row.iter_mut().enumerate().skip(c) {
-            let mut z = -0.0;
-            for (i, w) in w_row.iter().enumerate() {
-                z += w * x[i * n + j];
-            }
-            *out = z + b;
+    }
+}
+
+/// The columns from `c` on of one output row of [`affine`], one by one.
+#[inline(always)]
+fn affine_rest(w_row: &[f64], b: f64, x: &[f64], n: usize, c: usize, z_row: &mut [f64]) {
+    for (j, out) in z_row.iter_mut().enumerate().skip(c) {
+        let mut z = -0.0;
+        for (i, w) in w_row.iter().enumerate() {
+            z += w * x[i * n + j];
         }
+        *out = z + b;
     }
 }
 
@@ -293,7 +327,8 @@ fn activation_derivative(activation: Activation, a: &[f64], d: &mut [f64]) {
     }
 }
 
-/// `grad_w[k][i] += Σⱼ δ[k][j] x[i][j]` and `grad_b[k] += Σⱼ δ[k][j]`.
+/// `grad_w[k][i] += Σⱼ δ[k][j] x[i][j]` and `grad_b[k] += Σⱼ δ[k][j]`; four inputs at a time
+/// (four independent sums that share the loads of δ).
 #[inline(always)]
 fn add_weight_gradients(
     delta: &[f64],
@@ -309,8 +344,18 @@ fn add_weight_gradients(
         .zip(grad_b)
     {
         *g_b += lane_sum(d);
-        for (g, x) in g_row.iter_mut().zip(x.chunks_exact(n)) {
-            *g += lane_dot(d, x);
+        let (quads, rest) = g_row.as_chunks_mut::<4>();
+        for (q, g) in quads.iter_mut().enumerate() {
+            let row = |r: usize| &x[(4 * q + r) * n..(4 * q + r + 1) * n];
+            let sums = lane_dots(d, [row(0), row(1), row(2), row(3)]);
+            for (g, s) in g.iter_mut().zip(sums) {
+                *g += s;
+            }
+        }
+        let done = quads.len() * 4;
+        for (r, g) in rest.iter_mut().enumerate() {
+            let i = done + r;
+            *g += lane_dots(d, [&x[i * n..(i + 1) * n]])[0];
         }
     }
 }
@@ -345,34 +390,41 @@ fn back_through(weights: &[f64], delta: &[f64], n: usize, previous: &mut [f64]) 
 /// Lanes of the sums over a batch: element `j` goes to lane `j mod 4`.
 const LANES: usize = 4;
 
-/// Σ aⱼ bⱼ in four lanes, added as (l₀ + l₁) + (l₂ + l₃).
+/// Σⱼ aⱼ bᵣⱼ for each of the `R` rows `b`, each in four lanes added as (l₀ + l₁) + (l₂ + l₃);
+/// the rows' sums are independent (they only share the loads of `a`), each in the same order
+/// whatever `R`.
 #[inline(always)]
-fn lane_dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0; LANES];
+fn lane_dots<const R: usize>(a: &[f64], b: [&[f64]; R]) -> [f64; R] {
+    let mut acc = [[0.0; LANES]; R];
     let (a_blocks, a_rest) = a.as_chunks::<COLUMNS>();
-    let (b_blocks, b_rest) = b.as_chunks::<COLUMNS>();
-    for (x, y) in a_blocks.iter().zip(b_blocks) {
-        for q in 0..COLUMNS / LANES {
-            for l in 0..LANES {
-                acc[l] += x[q * LANES + l] * y[q * LANES + l];
+    for (q, x) in a_blocks.iter().enumerate() {
+        let y = b.map(|b| columns(b, q * COLUMNS));
+        for p in 0..COLUMNS / LANES {
+            for r in 0..R {
+                for l in 0..LANES {
+                    acc[r][l] += x[p * LANES + l] * y[r][p * LANES + l];
+                }
             }
         }
     }
     // (The lanes of a block are its columns mod 4, as for the rest below.)
-    let (a_chunks, a_rest) = a_rest.as_chunks::<LANES>();
-    let (b_chunks, b_rest) = b_rest.as_chunks::<LANES>();
-    for (x, y) in a_chunks.iter().zip(b_chunks) {
-        for l in 0..LANES {
-            acc[l] += x[l] * y[l];
+    let done = a_blocks.len() * COLUMNS;
+    let (a_chunks, a_tail) = a_rest.as_chunks::<LANES>();
+    for r in 0..R {
+        let (b_chunks, b_tail) = b[r][done..].as_chunks::<LANES>();
+        for (x, y) in a_chunks.iter().zip(b_chunks) {
+            for l in 0..LANES {
+                acc[r][l] += x[l] * y[l];
+            }
+        }
+        for (l, (x, y)) in a_tail.iter().zip(b_tail).enumerate() {
+            acc[r][l] += x * y;
         }
     }
-    for (l, (x, y)) in a_rest.iter().zip(b_rest).enumerate() {
-        acc[l] += x * y;
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3])
+    acc.map(|a| (a[0] + a[1]) + (a[2] + a[3]))
 }
 
-/// Σ aⱼ in the lanes of [`lane_dot`].
+/// Σ aⱼ in the lanes of [`lane_dots`].
 #[inline(always)]
 fn lane_sum(a: &[f64]) -> f64 {
     let mut acc = [0.0; LANES];

@@ -356,10 +356,12 @@ impl PpoTrainer {
                 observations: Vec::new(),
                 advantages: Vec::new(),
                 targets: Vec::new(),
-                work: UpdateWork::default(),
+                policy_work: SideWork::default(),
+                value_work: SideWork::default(),
                 epoch: 0,
-                order: Vec::new(),
+                orders: Vec::new(),
                 cursor: 0,
+                planned: Vec::new(),
             },
             worker: None,
             collected: Vec::new(),
@@ -471,8 +473,9 @@ impl PpoTrainer {
                     self.phase = Phase::Update;
                 }
                 Phase::Update => {
-                    // The rest of the budget in the pool natively: its threads share each
-                    // minibatch's blocks with no wait for the calling thread between them.
+                    // The rest of the budget in the pool natively: the two networks' updates
+                    // on two of its threads, with no wait for the calling thread between
+                    // minibatches.
                     let learning = &mut self.learning;
                     let (used, done) = par::in_pool(|| learning.minibatches(left + 1));
                     left = (left + 1).saturating_sub(used);
@@ -687,6 +690,12 @@ impl PpoTrainer {
 /// The update's side of the trainer: the networks, their optimisers, the iteration's samples
 /// and where the update is. It owns nothing of the reward's host, so natively it runs in the
 /// thread pool ([`par::in_pool`]).
+///
+/// The policy's loss reads only the policy network and log σ, the value loss only the value
+/// network, so the two networks' updates share nothing but the samples and the minibatches'
+/// order: natively they run apart on two threads through the same minibatches
+/// ([`par::join`]), each minibatch's blocks shared further where there are more threads, and
+/// the numbers are the same as one after the other.
 struct Learning {
     policy_net: Mlp,
     value_net: Mlp,
@@ -705,16 +714,20 @@ struct Learning {
     observations: Vec<f64>,
     advantages: Vec<f64>,
     targets: Vec<f64>,
-    /// The update's buffers, kept from one minibatch to the next.
-    work: UpdateWork,
-    /// The epoch under way, its order of the samples and the next minibatch's start.
+    /// Each network's buffers, kept from one minibatch to the next.
+    policy_work: SideWork,
+    value_work: SideWork,
+    /// The epoch under way, every epoch's order of the samples (drawn when the update
+    /// starts) and the next minibatch's start.
     epoch: usize,
-    order: Vec<usize>,
+    orders: Vec<Vec<usize>>,
     cursor: usize,
+    /// The minibatches of one call, (epoch, start, end).
+    planned: Vec<(usize, usize, usize)>,
 }
 
 impl Learning {
-    /// Advantages normalised, the first epoch's order drawn.
+    /// Advantages normalised, every epoch's order drawn.
     fn prepare(&mut self) {
         let n = self.advantages.len().max(1) as f64;
         let mean = self.advantages.iter().sum::<f64>() / n;
@@ -730,12 +743,19 @@ impl Learning {
         }
         self.epoch = 0;
         self.cursor = 0;
-        self.shuffle();
+        // Nothing else draws from the generator during the update, so drawing the epochs'
+        // orders here gives what drawing each as its epoch starts would.
+        let epochs = self.hyperparameters.num_epochs.max(1);
+        self.orders.resize_with(epochs, Vec::new);
+        for e in 0..epochs {
+            let mut order = std::mem::take(&mut self.orders[e]);
+            self.shuffle(&mut order);
+            self.orders[e] = order;
+        }
     }
 
     /// The samples' indices in a new random order.
-    fn shuffle(&mut self) {
-        let order = &mut self.order;
+    fn shuffle(&mut self, order: &mut Vec<usize>) {
         order.clear();
         order.extend(0..self.samples.len());
         for i in (1..order.len()).rev() {
@@ -753,109 +773,100 @@ impl Learning {
 
     /// Up to `budget` minibatches: how many ran, and whether that was the update's last.
     fn minibatches(&mut self, budget: usize) -> (usize, bool) {
-        for used in 1..=budget.max(1) {
-            if self.minibatch() {
+        let (used, done) = self.plan(budget.max(1));
+        let Self {
+            policy_net,
+            value_net,
+            log_std,
+            policy_adam,
+            value_adam,
+            head,
+            hyperparameters,
+            width,
+            samples,
+            observations,
+            advantages,
+            targets,
+            policy_work,
+            value_work,
+            orders,
+            planned,
+            ..
+        } = self;
+        let shared = Shared {
+            head,
+            hyperparameters,
+            samples,
+            observations,
+            width: *width,
+            advantages,
+            targets,
+        };
+        let batches = || {
+            planned
+                .iter()
+                .map(|&(e, start, end)| &orders[e][start..end])
+        };
+        par::join(
+            || {
+                for batch in batches() {
+                    let policy = (&mut *policy_net, &mut *log_std, &mut *policy_adam);
+                    policy_step(&shared, policy, policy_work, batch);
+                }
+            },
+            || {
+                for batch in batches() {
+                    value_step(
+                        &shared,
+                        (&mut *value_net, &mut *value_adam),
+                        value_work,
+                        batch,
+                    );
+                }
+            },
+        );
+        (used, done)
+    }
+
+    /// The next `budget` minibatches into `planned`, the epochs and the cursor moved past
+    /// them: how many, and whether the update ends with them.
+    fn plan(&mut self, budget: usize) -> (usize, bool) {
+        let h = &self.hyperparameters;
+        let (size, epochs) = (h.batch_size.max(1), h.num_epochs.max(1));
+        let total = self.samples.len();
+        self.planned.clear();
+        for used in 1..=budget {
+            let start = self.cursor;
+            let end = (start + size).min(total);
+            self.cursor = end;
+            if start < end {
+                self.planned.push((self.epoch, start, end));
+            }
+            if end < total {
+                continue;
+            }
+            self.epoch += 1;
+            if self.epoch >= epochs {
                 return (used, true);
             }
+            self.cursor = 0;
         }
-        (budget.max(1), false)
+        (budget, false)
     }
 
-    /// One minibatch's step; true once the last epoch is done.
-    fn minibatch(&mut self) -> bool {
-        let h = &self.hyperparameters;
-        let (start, epochs) = (self.cursor, h.num_epochs.max(1));
-        let end = (start + h.batch_size.max(1)).min(self.order.len());
-        self.cursor = end;
-        if start < end {
-            let order = std::mem::take(&mut self.order);
-            self.gradient_step(&order[start..end]);
-            self.order = order;
-        }
-        if end < self.order.len() {
-            return false;
-        }
-        self.epoch += 1;
-        if self.epoch >= epochs {
-            return true;
-        }
-        self.cursor = 0;
-        self.shuffle();
-        false
-    }
-
-    fn gradient_step(&mut self, batch: &[usize]) {
-        let policy_len = self.policy_net.params.len();
-        let mut work = std::mem::take(&mut self.work);
-        let grads = self.losses(batch, &mut work);
-        clip_norm(&mut grads.policy_grad, MAX_GRAD_NORM);
-        clip_norm(&mut grads.value_grad, MAX_GRAD_NORM);
-        let mut params = std::mem::take(&mut self.policy_net.params);
-        params.extend_from_slice(&self.log_std);
-        self.policy_adam.step(&mut params, &grads.policy_grad);
-        for (d, log_std) in self.log_std.iter_mut().enumerate() {
-            *log_std = params[policy_len + d].clamp(LOG_STD_RANGE.0, LOG_STD_RANGE.1);
-        }
-        params.truncate(policy_len);
-        self.policy_net.params = params;
-        self.value_adam
-            .step(&mut self.value_net.params, &grads.value_grad);
-        self.work = work;
-    }
-
-    /// The minibatch's losses and their gradients: the policy's (clipped surrogate and entropy
-    /// bonus; the network's parameters, then the two log σ) and the value network's. The
-    /// minibatch is cut into blocks of [`BLOCK`] samples, computed apart (natively on every
-    /// core) and added in order.
-    fn losses<'w>(&self, batch: &[usize], work: &'w mut UpdateWork) -> &'w mut Losses {
-        let h = &self.hyperparameters;
-        let policy_len = self.policy_net.params.len();
-        let inputs = LossInputs {
-            policy_net: &self.policy_net,
-            value_net: &self.value_net,
+    /// What both losses read ([`Self::minibatches`] takes it field by field, beside the
+    /// networks it changes).
+    #[cfg(test)]
+    fn shared(&self) -> Shared<'_> {
+        Shared {
             head: &self.head,
-            log_std: self.log_std,
-            hyperparameters: h,
+            hyperparameters: &self.hyperparameters,
             samples: &self.samples,
             observations: &self.observations,
             width: self.width,
             advantages: &self.advantages,
             targets: &self.targets,
-            n: batch.len().max(1) as f64,
-        };
-        let blocks = batch.len().div_ceil(BLOCK);
-        work.blocks.resize_with(blocks, BlockWork::default);
-        for (block, indices) in work.blocks.iter_mut().zip(batch.chunks(BLOCK)) {
-            block.indices.clear();
-            block.indices.extend_from_slice(indices);
         }
-        par::for_each_mut(&mut work.blocks, |block| block_losses(&inputs, block));
-        let total = &mut work.total;
-        total.policy_loss = 0.0;
-        total.value_loss = 0.0;
-        total.policy_grad.clear();
-        total.policy_grad.resize(policy_len + 2, 0.0);
-        total.value_grad.clear();
-        total.value_grad.resize(self.value_net.params.len(), 0.0);
-        for block in &work.blocks {
-            let part = &block.losses;
-            total.policy_loss += part.policy_loss;
-            total.value_loss += part.value_loss;
-            add_to(&mut total.policy_grad, &part.policy_grad);
-            add_to(&mut total.value_grad, &part.value_grad);
-        }
-        if matches!(self.head, ActionSpace::Continuous { .. }) {
-            // The Gaussian's entropy, Σ (ln σ + ln(2πe)/2), grows by 1 per unit of log σ.
-            let entropy: f64 = self
-                .log_std
-                .iter()
-                .map(|l| l + 0.5 * (1.0 + math::ln(std::f64::consts::TAU)))
-                .sum();
-            total.policy_loss -= h.beta_entropy * entropy;
-            total.policy_grad[policy_len] -= h.beta_entropy;
-            total.policy_grad[policy_len + 1] -= h.beta_entropy;
-        }
-        total
     }
 }
 
@@ -863,92 +874,168 @@ impl Learning {
 /// in order, so the thread count changes nothing.
 pub const BLOCK: usize = 16;
 
-/// A minibatch's losses and gradients.
-#[derive(Clone, Debug, Default)]
-struct Losses {
-    policy_loss: f64,
-    policy_grad: Vec<f64>,
-    value_loss: f64,
-    value_grad: Vec<f64>,
-}
-
-/// The update's buffers, kept from one minibatch to the next.
-#[derive(Debug, Default)]
-struct UpdateWork {
-    blocks: Vec<BlockWork>,
-    total: Losses,
-}
-
-/// One block's samples, its batch laid out for the networks, and its share of the losses.
-#[derive(Debug, Default)]
-struct BlockWork {
-    indices: Vec<usize>,
-    /// The observations unit-major (`width × n`).
-    inputs: Vec<f64>,
-    tape: Tape,
-    /// d loss / d head output, unit-major.
-    d_out: Vec<f64>,
-    d_value: Vec<f64>,
-    /// One sample's head outputs, and a discrete head's probabilities.
-    column: Vec<f64>,
-    probs: Vec<f64>,
-    losses: Losses,
-}
-
-/// What a block's losses read.
-struct LossInputs<'a> {
-    policy_net: &'a Mlp,
-    value_net: &'a Mlp,
+/// What both networks' losses read: the iteration's samples.
+struct Shared<'a> {
     head: &'a ActionSpace,
-    log_std: [f64; 2],
     hyperparameters: &'a Hyperparameters,
     samples: &'a [Sample],
     observations: &'a [f64],
     width: usize,
     advantages: &'a [f64],
     targets: &'a [f64],
-    /// The minibatch's size (each sample's share is 1/n).
-    n: f64,
 }
 
-/// A block's share of the minibatch's losses and gradients (the continuous head's entropy
-/// bonus, which does not depend on the samples, is the caller's).
-fn block_losses(inputs: &LossInputs<'_>, block: &mut BlockWork) {
-    let LossInputs {
-        policy_net,
-        value_net,
-        head,
-        log_std,
-        hyperparameters: h,
-        width,
-        n,
-        ..
-    } = *inputs;
-    let m = block.indices.len();
-    block.inputs.clear();
-    block.inputs.resize(width * m, 0.0);
-    for (j, &i) in block.indices.iter().enumerate() {
-        let row = &inputs.observations[i * width..(i + 1) * width];
-        for (u, x) in row.iter().enumerate() {
-            block.inputs[u * m + j] = *x;
+/// One network's update buffers, kept from one minibatch to the next: its blocks and the
+/// minibatch's loss and gradient.
+#[derive(Clone, Debug, Default)]
+struct SideWork {
+    blocks: Vec<BlockWork>,
+    loss: f64,
+    grad: Vec<f64>,
+}
+
+/// One block's samples, its batch laid out for a network, and its share of the loss.
+#[derive(Clone, Debug, Default)]
+struct BlockWork {
+    indices: Vec<usize>,
+    /// The observations unit-major (`width × n`).
+    inputs: Vec<f64>,
+    tape: Tape,
+    /// d loss / d the network's outputs, unit-major.
+    d_out: Vec<f64>,
+    /// One sample's head outputs, and a discrete head's probabilities.
+    column: Vec<f64>,
+    probs: Vec<f64>,
+    loss: f64,
+    grad: Vec<f64>,
+}
+
+impl SideWork {
+    /// `batch` cut into blocks of [`BLOCK`], each given to `block` (natively on every thread
+    /// there is) with a gradient of `len` zeros, then the blocks' losses and gradients added
+    /// in order.
+    fn run(
+        &mut self,
+        shared: &Shared<'_>,
+        batch: &[usize],
+        len: usize,
+        block: impl Fn(&Shared<'_>, &mut BlockWork) + Sync + Send,
+    ) {
+        let blocks = batch.len().div_ceil(BLOCK);
+        self.blocks.resize_with(blocks, BlockWork::default);
+        for (work, indices) in self.blocks.iter_mut().zip(batch.chunks(BLOCK)) {
+            work.indices.clear();
+            work.indices.extend_from_slice(indices);
+            work.loss = 0.0;
+            work.grad.clear();
+            work.grad.resize(len, 0.0);
+            work.inputs.clear();
+            work.inputs.resize(shared.width * indices.len(), 0.0);
+            let m = indices.len();
+            for (j, &i) in indices.iter().enumerate() {
+                let row = &shared.observations[i * shared.width..(i + 1) * shared.width];
+                for (u, x) in row.iter().enumerate() {
+                    work.inputs[u * m + j] = *x;
+                }
+            }
+        }
+        par::for_each_mut(&mut self.blocks, |work| block(shared, work));
+        self.loss = 0.0;
+        self.grad.clear();
+        self.grad.resize(len, 0.0);
+        for work in &self.blocks {
+            self.loss += work.loss;
+            add_to(&mut self.grad, &work.grad);
         }
     }
-    let policy_len = policy_net.params.len();
-    let out = &mut block.losses;
-    out.policy_loss = 0.0;
-    out.value_loss = 0.0;
-    out.policy_grad.clear();
-    out.policy_grad.resize(policy_len + 2, 0.0);
-    out.value_grad.clear();
-    out.value_grad.resize(value_net.params.len(), 0.0);
-    let outputs = policy_net.outputs();
+}
+
+/// The policy's loss on `batch` (clipped surrogate and entropy bonus) and its gradient (the
+/// network's parameters, then the two log σ) into `work`.
+fn policy_losses(
+    shared: &Shared<'_>,
+    (net, log_std): (&Mlp, [f64; 2]),
+    work: &mut SideWork,
+    batch: &[usize],
+) {
+    let h = shared.hyperparameters;
+    let policy_len = net.params.len();
+    let n = batch.len().max(1) as f64;
+    let sigma = [math::exp(log_std[0]), math::exp(log_std[1])];
+    work.run(shared, batch, policy_len + 2, |shared, block| {
+        policy_block(shared, net, (log_std, sigma), n, block);
+    });
+    if matches!(shared.head, ActionSpace::Continuous { .. }) {
+        // The Gaussian's entropy, Σ (ln σ + ln(2πe)/2), grows by 1 per unit of log σ.
+        let entropy: f64 = log_std
+            .iter()
+            .map(|l| l + 0.5 * (1.0 + math::ln(std::f64::consts::TAU)))
+            .sum();
+        work.loss -= h.beta_entropy * entropy;
+        work.grad[policy_len] -= h.beta_entropy;
+        work.grad[policy_len + 1] -= h.beta_entropy;
+    }
+}
+
+/// The value network's loss on `batch` and its gradient into `work`.
+fn value_losses(shared: &Shared<'_>, net: &Mlp, work: &mut SideWork, batch: &[usize]) {
+    let n = batch.len().max(1) as f64;
+    work.run(shared, batch, net.params.len(), |shared, block| {
+        value_block(shared, net, n, block);
+    });
+}
+
+/// One descent step of the policy (network and log σ) on `batch`.
+fn policy_step(
+    shared: &Shared<'_>,
+    (net, log_std, adam): (&mut Mlp, &mut [f64; 2], &mut Adam),
+    work: &mut SideWork,
+    batch: &[usize],
+) {
+    policy_losses(shared, (net, *log_std), work, batch);
+    clip_norm(&mut work.grad, MAX_GRAD_NORM);
+    let policy_len = net.params.len();
+    let mut params = std::mem::take(&mut net.params);
+    params.extend_from_slice(log_std);
+    adam.step(&mut params, &work.grad);
+    for (d, log_std) in log_std.iter_mut().enumerate() {
+        *log_std = params[policy_len + d].clamp(LOG_STD_RANGE.0, LOG_STD_RANGE.1);
+    }
+    params.truncate(policy_len);
+    net.params = params;
+}
+
+/// One descent step of the value network on `batch`.
+fn value_step(
+    shared: &Shared<'_>,
+    (net, adam): (&mut Mlp, &mut Adam),
+    work: &mut SideWork,
+    batch: &[usize],
+) {
+    value_losses(shared, net, work, batch);
+    clip_norm(&mut work.grad, MAX_GRAD_NORM);
+    adam.step(&mut net.params, &work.grad);
+}
+
+/// A block's share of the policy's loss and gradient (the continuous head's entropy bonus,
+/// which does not depend on the samples, is the caller's); `n` is the minibatch's size.
+fn policy_block(
+    shared: &Shared<'_>,
+    net: &Mlp,
+    (log_std, sigma): ([f64; 2], [f64; 2]),
+    n: f64,
+    block: &mut BlockWork,
+) {
+    let (head, h) = (shared.head, shared.hyperparameters);
+    let m = block.indices.len();
+    let policy_len = net.params.len();
+    let outputs = net.outputs();
     block.d_out.clear();
     block.d_out.resize(outputs * m, 0.0);
-    let sigma = [math::exp(log_std[0]), math::exp(log_std[1])];
-    let head_out = policy_net.forward_batch(&block.inputs, m, &mut block.tape);
+    let head_out = net.forward_batch(&block.inputs, m, &mut block.tape);
     for (j, &i) in block.indices.iter().enumerate() {
-        let sample = &inputs.samples[i];
-        let advantage = inputs.advantages[i];
+        let sample = &shared.samples[i];
+        let advantage = shared.advantages[i];
         block.column.clear();
         block
             .column
@@ -964,7 +1051,7 @@ fn block_losses(inputs: &LossInputs<'_>, block: &mut BlockWork) {
         let ratio = math::exp((log_prob - sample.log_prob).clamp(-20.0, 20.0));
         let surrogate = (ratio * advantage)
             .min(ratio.clamp(1.0 - CLIP_EPSILON, 1.0 + CLIP_EPSILON) * advantage);
-        out.policy_loss -= surrogate / n;
+        block.loss -= surrogate / n;
         let clipped = (advantage > 0.0 && ratio > 1.0 + CLIP_EPSILON)
             || (advantage < 0.0 && ratio < 1.0 - CLIP_EPSILON);
         // d loss / d log π(a|s).
@@ -974,13 +1061,13 @@ fn block_losses(inputs: &LossInputs<'_>, block: &mut BlockWork) {
                 for d in 0..2 {
                     let z = (sample.action[d] - column[d]) / sigma[d];
                     block.d_out[d * m + j] = g * z / sigma[d];
-                    out.policy_grad[policy_len + d] += g * (z * z - 1.0);
+                    block.grad[policy_len + d] += g * (z * z - 1.0);
                 }
             }
             ActionSpace::Discrete { .. } => {
                 let probs = &block.probs;
                 let entropy = discrete_entropy(probs);
-                out.policy_loss -= h.beta_entropy * entropy / n;
+                block.loss -= h.beta_entropy * entropy / n;
                 let a = sample.action[0] as usize;
                 for (k, p) in probs.iter().enumerate() {
                     let indicator = if k == a { 1.0 } else { 0.0 };
@@ -995,23 +1082,25 @@ fn block_losses(inputs: &LossInputs<'_>, block: &mut BlockWork) {
             }
         }
     }
-    policy_net.backward(
-        &mut block.tape,
-        &block.d_out,
-        &mut out.policy_grad[..policy_len],
-    );
-    let values = value_net.forward_batch(&block.inputs, m, &mut block.tape);
-    block.d_value.clear();
+    net.backward(&mut block.tape, &block.d_out, &mut block.grad[..policy_len]);
+}
+
+/// A block's share of the value network's loss and gradient; `n` is the minibatch's size.
+fn value_block(shared: &Shared<'_>, net: &Mlp, n: f64, block: &mut BlockWork) {
+    let h = shared.hyperparameters;
+    let m = block.indices.len();
+    let values = net.forward_batch(&block.inputs, m, &mut block.tape);
+    block.d_out.clear();
     for (j, &i) in block.indices.iter().enumerate() {
-        let error = values[j] - inputs.targets[i];
+        let error = values[j] - shared.targets[i];
         let (loss, d_value) = match h.loss_type {
             LossType::Huber if error.abs() > 1.0 => (error.abs() - 0.5, error.signum()),
             LossType::Huber | LossType::MeanSquaredError => (0.5 * error * error, error),
         };
-        out.value_loss += loss / n;
-        block.d_value.push(d_value / n);
+        block.loss += loss / n;
+        block.d_out.push(d_value / n);
     }
-    value_net.backward(&mut block.tape, &block.d_value, &mut out.value_grad);
+    net.backward(&mut block.tape, &block.d_out, &mut block.grad);
 }
 
 /// `into += from`, element by element.
@@ -1253,6 +1342,29 @@ mod tests {
         (track, trainer)
     }
 
+    /// A minibatch's losses and gradients.
+    struct Losses {
+        policy_loss: f64,
+        policy_grad: Vec<f64>,
+        value_loss: f64,
+        value_grad: Vec<f64>,
+    }
+
+    /// Both networks' losses and gradients on `batch`, with no step taken.
+    fn losses(learning: &Learning, batch: &[usize]) -> Losses {
+        let shared = learning.shared();
+        let (mut policy, mut value) = (SideWork::default(), SideWork::default());
+        let policy_net = (&learning.policy_net, learning.log_std);
+        policy_losses(&shared, policy_net, &mut policy, batch);
+        value_losses(&shared, &learning.value_net, &mut value, batch);
+        Losses {
+            policy_loss: policy.loss,
+            policy_grad: policy.grad,
+            value_loss: value.loss,
+            value_grad: value.grad,
+        }
+    }
+
     #[test]
     fn the_loss_gradients_match_finite_differences() {
         for space in [
@@ -1266,8 +1378,7 @@ mod tests {
             let batch: Vec<usize> = (0..2 * BLOCK + 5)
                 .map(|i| (i * 7) % learning.samples.len())
                 .collect();
-            let mut work = UpdateWork::default();
-            let grads = learning.losses(&batch, &mut work).clone();
+            let grads = losses(learning, &batch);
             let policy_len = learning.policy_net.params.len();
             let h = 1e-6;
             for i in 0..policy_len + 2 {
@@ -1282,9 +1393,9 @@ mod tests {
                     }
                 };
                 nudge(learning, h);
-                let plus = learning.losses(&batch, &mut work).policy_loss;
+                let plus = losses(learning, &batch).policy_loss;
                 nudge(learning, -2.0 * h);
-                let minus = learning.losses(&batch, &mut work).policy_loss;
+                let minus = losses(learning, &batch).policy_loss;
                 nudge(learning, h);
                 let numeric = (plus - minus) / (2.0 * h);
                 assert!(
@@ -1295,9 +1406,9 @@ mod tests {
             }
             for i in 0..learning.value_net.params.len() {
                 learning.value_net.params[i] += h;
-                let plus = learning.losses(&batch, &mut work).value_loss;
+                let plus = losses(learning, &batch).value_loss;
                 learning.value_net.params[i] -= 2.0 * h;
-                let minus = learning.losses(&batch, &mut work).value_loss;
+                let minus = losses(learning, &batch).value_loss;
                 learning.value_net.params[i] += h;
                 let numeric = (plus - minus) / (2.0 * h);
                 assert!(

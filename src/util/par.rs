@@ -34,6 +34,20 @@ pub fn in_pool<R: Send>(work: impl FnOnce() -> R + Send) -> R {
     work()
 }
 
+/// `a` and `b`, natively on two threads when the pool has them (from inside the pool: see
+/// [`in_pool`]); in the browser one after the other. Each must own what it changes, so the
+/// results do not depend on which ran where.
+pub fn join<A: Send, B: Send>(
+    a: impl FnOnce() -> A + Send,
+    b: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    #[cfg(not(target_arch = "wasm32"))]
+    if rayon::current_num_threads() > 1 {
+        return rayon::join(a, b);
+    }
+    (a(), b())
+}
+
 /// How many items [`for_each_mut`] works on at once.
 pub fn threads() -> usize {
     #[cfg(not(target_arch = "wasm32"))]
