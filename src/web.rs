@@ -153,6 +153,20 @@ impl WebHandle {
         true
     }
 
+    /// Choose the trained driver's trainer: "cem" or "ppo" (the saved state's names). False
+    /// for an unknown name.
+    pub fn set_algorithm(&self, algorithm: &str) -> bool {
+        let Ok(algorithm) = serde_json::from_value(serde_json::Value::from(algorithm)) else {
+            return false;
+        };
+        let Some(mut driver) = self.read(|app| app.state().driver.clone()) else {
+            return false;
+        };
+        driver.algorithm = algorithm;
+        self.apply(Command::SetDriver(driver));
+        true
+    }
+
     /// Set the race from its JSON (`{"race_type": "object_avoidance", "obstacles": {…}}`, the
     /// saved state's form; missing fields at their defaults). False for JSON that is not one.
     pub fn set_race(&self, json: &str) -> bool {

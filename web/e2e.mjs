@@ -607,6 +607,7 @@ try {
 
   // 13. Python rewards (Pyodide in a Web Worker, loaded on first use from the site itself).
   const python = {};
+  const training = {};
   const rewardsDir = join(root, "..", "shared", "rewards");
   const pyStatus = () => status_();
   const scored = (file) =>
@@ -865,6 +866,28 @@ try {
   check(lapped, `CEM learns a lap from drfc-default.py in the page (${s.training_iterations} iterations, ${python.cem_to_lap_ms} ms)`);
   await page.evaluate(() => { window.reward_studio.set_driver("pure_pursuit"); window.reward_studio.use_python(false); });
   console.log(`python: ${JSON.stringify(python)}`);
+
+  // PPO to a lap in the page: the built-in paper preset, the trained driver on PPO (the
+  // console's hyperparameters), from a fresh start until its shown episode is a whole lap.
+  await page.evaluate(() => { window.reward_studio.select_preset("paper"); });
+  check(await page.evaluate(() => window.reward_studio.set_algorithm("ppo")), "the page takes the PPO trainer");
+  check(!(await page.evaluate(() => window.reward_studio.set_algorithm("sac"))), "the page refuses a trainer it does not have");
+  t = Date.now();
+  await page.evaluate(() => window.reward_studio.set_driver("trained"));
+  const ppoLapped = await page
+    .waitForFunction(() => {
+      const s = JSON.parse(window.reward_studio.status_json());
+      return s.driver === "trained" && s.algorithm === "ppo" && s.training_iterations > 0 && s.episode.status === "lap_complete";
+    }, null, { timeout: 120_000, polling: 100 })
+    .then(() => true)
+    .catch(() => false);
+  training.ppo_to_lap_ms = Date.now() - t;
+  s = await status_();
+  training.ppo_iterations = s.training_iterations;
+  training.ppo_track = s.track;
+  check(ppoLapped, `PPO learns a lap of the paper preset in the page (${s.track}: ${s.training_iterations} iterations, ${training.ppo_to_lap_ms} ms)`);
+  await page.evaluate(() => { window.reward_studio.set_driver("pure_pursuit"); window.reward_studio.set_algorithm("cem"); });
+  console.log(`training: ${JSON.stringify(training)}`);
 
   // 14. Whole runs as downloaded, dropped on the page: both archives of ../shared/logs/runs
   // load as they are, find their track (the console run's older version noted), set the
@@ -1219,7 +1242,7 @@ try {
   const [raw, gz, br] = [size(wasmFile), size(wasmFile + ".gz"), size(wasmFile + ".br")];
   const mb = (n) => (n / 1e6).toFixed(2);
   console.log(`wasm ${wasmFile}: ${mb(raw)} MB raw, ${mb(gz)} MB gzip -9, ${mb(br)} MB brotli 11`);
-  writeFileSync(join(outDir, "measurements.json"), JSON.stringify({ first_frame_ms: firstFrameMs, first_visit_bytes: firstVisitBytes, frame_interval_mean_ms: mean, frame_interval_p95_ms: p95, frame_cpu_mean_ms: cpuMean, wasm_raw: raw, wasm_gzip: gz, wasm_brotli: br, python, racing_line: racingLine }, null, 2));
+  writeFileSync(join(outDir, "measurements.json"), JSON.stringify({ first_frame_ms: firstFrameMs, first_visit_bytes: firstVisitBytes, frame_interval_mean_ms: mean, frame_interval_p95_ms: p95, frame_cpu_mean_ms: cpuMean, wasm_raw: raw, wasm_gzip: gz, wasm_brotli: br, python, racing_line: racingLine, training }, null, 2));
 
   check(consoleErrors.length === 0, `no console errors${consoleErrors.length ? ": " + consoleErrors.join(" | ") : ""}`);
 

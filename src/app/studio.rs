@@ -514,6 +514,8 @@ impl RewardStudioApp {
                 Err(why) => serde_json::json!({ "error": why }),
             };
         }
+        // The trained driver's trainer (the macro is at its limit).
+        status["algorithm"] = serde_json::json!(self.state.driver.algorithm);
         status.to_string()
     }
 
