@@ -142,13 +142,23 @@ impl WebHandle {
     /// Choose the driver: "pure_pursuit", "racing_line", "greedy", "replay", "trained" or
     /// "loaded_policy" (the names of the status JSON). False for an unknown name.
     pub fn set_driver(&self, kind: &str) -> bool {
-        let Ok(kind) = serde_json::from_value(serde_json::Value::from(kind)) else {
+        self.change_driver(kind, |driver, kind| driver.kind = kind)
+    }
+
+    /// The driver settings with `name` (a saved-state name, read as `T`) set by `set`; false
+    /// when `name` is no `T` or the app is not up.
+    fn change_driver<T: serde::de::DeserializeOwned>(
+        &self,
+        name: &str,
+        set: impl FnOnce(&mut crate::app::DriverSettings, T),
+    ) -> bool {
+        let Ok(value) = serde_json::from_value(serde_json::Value::from(name)) else {
             return false;
         };
         let Some(mut driver) = self.read(|app| app.state().driver.clone()) else {
             return false;
         };
-        driver.kind = kind;
+        set(&mut driver, value);
         self.apply(Command::SetDriver(driver));
         true
     }
@@ -156,15 +166,7 @@ impl WebHandle {
     /// Choose the trained driver's trainer: "cem" or "ppo" (the saved state's names). False
     /// for an unknown name.
     pub fn set_algorithm(&self, algorithm: &str) -> bool {
-        let Ok(algorithm) = serde_json::from_value(serde_json::Value::from(algorithm)) else {
-            return false;
-        };
-        let Some(mut driver) = self.read(|app| app.state().driver.clone()) else {
-            return false;
-        };
-        driver.algorithm = algorithm;
-        self.apply(Command::SetDriver(driver));
-        true
+        self.change_driver(algorithm, |driver, algorithm| driver.algorithm = algorithm)
     }
 
     /// Set the race from its JSON (`{"race_type": "object_avoidance", "obstacles": {…}}`, the

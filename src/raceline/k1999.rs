@@ -51,14 +51,7 @@ pub fn smooth(
     max_stride: usize,
 ) -> Vec<f64> {
     let n = corridor.len();
-    let mut line = Line {
-        corridor,
-        lo,
-        hi,
-        t: (0..n).map(|i| start[i].clamp(lo[i], hi[i])).collect(),
-        p: Vec::new(),
-    };
-    line.p = corridor.points(&line.t);
+    let mut line = Line::new(corridor, start, lo, hi);
     let top = max_stride.clamp(1, (n / 8).max(1));
     let mut stride = 1usize << (usize::BITS - 1 - top.leading_zeros());
     loop {
@@ -79,15 +72,7 @@ pub fn smooth(
 
 /// More sweeps at stride 1 from `t` (after the bounds were tightened).
 pub fn resmooth(corridor: &Corridor, t: &[f64], lo: &[f64], hi: &[f64]) -> Vec<f64> {
-    let n = corridor.len();
-    let mut line = Line {
-        corridor,
-        lo,
-        hi,
-        t: (0..n).map(|i| t[i].clamp(lo[i], hi[i])).collect(),
-        p: Vec::new(),
-    };
-    line.p = corridor.points(&line.t);
+    let mut line = Line::new(corridor, t, lo, hi);
     for _ in 0..RESWEEPS {
         if line.sweep(1) < SETTLED_M {
             break;
@@ -105,7 +90,21 @@ struct Line<'a> {
     p: Vec<DVec2>,
 }
 
-impl Line<'_> {
+impl<'a> Line<'a> {
+    /// The line through offsets `t`, each held to `[lo, hi]`.
+    fn new(corridor: &'a Corridor, t: &[f64], lo: &'a [f64], hi: &'a [f64]) -> Self {
+        let t: Vec<f64> = (0..corridor.len())
+            .map(|i| t[i].clamp(lo[i], hi[i]))
+            .collect();
+        Self {
+            p: corridor.points(&t),
+            corridor,
+            lo,
+            hi,
+            t,
+        }
+    }
+
     /// The strided points: 0, s, 2s, … while a whole stride is left before the lap closes.
     fn strided(&self, stride: usize) -> Vec<usize> {
         let n = self.t.len();
