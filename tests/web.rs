@@ -316,9 +316,10 @@ fn ppo_in_the_browser() {
 
 #[wasm_bindgen_test]
 fn ppo_speed_in_the_browser() {
-    // What the native `ppo` bench's whole iteration measures: PPO with the console's
-    // hyperparameters on re:Invent 2018 (paper preset, 32 tanh units), environment steps per
-    // second over its first five iterations (printed; docs/measurements.md keeps the figures).
+    // PPO with the console's hyperparameters on re:Invent 2018 (paper preset, 32 tanh
+    // units): environment steps per second over five iterations after three untimed ones,
+    // which give the engine time to move the hot code from its baseline compiler to its
+    // optimising one (printed; docs/measurements.md keeps the figures).
     use reward_studio::reward::presets;
     use reward_studio::sim::Simulator;
     use reward_studio::train::ppo::{PpoSettings, PpoTrainer};
@@ -329,15 +330,19 @@ fn ppo_speed_in_the_browser() {
         presets::preset("paper").unwrap(),
         PpoSettings::default(),
     );
+    let mut before = 0;
+    for _ in 0..3 {
+        before = trainer.iterate(&sim).unwrap().steps;
+    }
     let started = js_sys::Date::now();
     let mut steps = 0;
     for _ in 0..5 {
-        steps = trainer.iterate(&sim).unwrap().steps;
+        steps = trainer.iterate(&sim).unwrap().steps - before;
     }
     let ms = js_sys::Date::now() - started;
     assert!(steps > 0);
     console_log!(
-        "PPO speed in wasm: {steps} steps in 5 iterations, {ms:.0} ms, {:.0} steps/s",
+        "PPO speed in wasm: {steps} steps in 5 iterations after 3, {ms:.0} ms, {:.0} steps/s",
         steps as f64 / ms * 1e3
     );
 }
