@@ -233,47 +233,49 @@ fn affine(weights: &[f64], bias: &[f64], x: &[f64], n: usize, out: &mut [f64]) {
     loop {
         match (rows.next(), rows.next()) {
             (Some(((z0, w0), b0)), Some(((z1, w1), b1))) => {
-                let mut c = 0;
-                while c + COLUMNS <= n {
-                    let (mut s0, mut s1) = ([-0.0; COLUMNS], [-0.0; COLUMNS]);
-                    for (i, (a0, a1)) in w0.iter().zip(w1).enumerate() {
-                        let xs = columns(x, i * n + c);
-                        for j in 0..COLUMNS {
-                            s0[j] += a0 * xs[j];
-                            s1[j] += a1 * xs[j];
-                        }
-                    }
-                    let (o0, o1) = (columns_mut(z0, c), columns_mut(z1, c));
-                    for j in 0..COLUMNS {
-                        o0[j] = s0[j] + b0;
-                        o1[j] = s1[j] + b1;
-                    }
-                    c += COLUMNS;
-                }
-                affine_rest(w0, *b0, x, n, c, z0);
-                affine_rest(w1, *b1, x, n, c, z1);
+                affine_rows([w0, w1], [*b0, *b1], x, n, [z0, z1]);
             }
             (Some(((z, w), b)), None) => {
-                let mut c = 0;
-                while c + COLUMNS <= n {
-                    let mut s = [-0.0; COLUMNS];
-                    for (i, a) in w.iter().enumerate() {
-                        let xs = columns(x, i * n + c);
-                        for j in 0..COLUMNS {
-                            s[j] += a * xs[j];
-                        }
-                    }
-                    let o = columns_mut(z, c);
-                    for j in 0..COLUMNS {
-                        o[j] = s[j] + b;
-                    }
-                    c += COLUMNS;
-                }
-                affine_rest(w, *b, x, n, c, z);
+                affine_rows([w], [*b], x, n, [z]);
                 return;
             }
             _ => return,
         }
+    }
+}
+
+/// `R` output rows of [`affine`]: [`COLUMNS`] columns at a time, the rows' sums independent
+/// and each in its inputs' order, then the columns left one by one.
+#[inline(always)]
+fn affine_rows<const R: usize>(
+    w: [&[f64]; R],
+    b: [f64; R],
+    x: &[f64],
+    n: usize,
+    z: [&mut [f64]; R],
+) {
+    let mut c = 0;
+    while c + COLUMNS <= n {
+        let mut s = [[-0.0; COLUMNS]; R];
+        for (i, x_row) in x.chunks_exact(n).enumerate() {
+            let xs = columns(x_row, c);
+            for r in 0..R {
+                let a = w[r][i];
+                for j in 0..COLUMNS {
+                    s[r][j] += a * xs[j];
+                }
+            }
+        }
+        for r in 0..R {
+            let o = columns_mut(z[r], c);
+            for j in 0..COLUMNS {
+                o[j] = s[r][j] + b[r];
+            }
+        }
+        c += COLUMNS;
+    }
+    for r in 0..R {
+        affine_rest(w[r], b[r], x, n, c, z[r]);
     }
 }
 
