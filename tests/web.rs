@@ -317,9 +317,10 @@ fn ppo_in_the_browser() {
 #[wasm_bindgen_test]
 fn ppo_speed_in_the_browser() {
     // PPO with the console's hyperparameters on re:Invent 2018 (paper preset, 32 tanh
-    // units): environment steps per second over five iterations after three untimed ones,
-    // which give the engine time to move the hot code from its baseline compiler to its
-    // optimising one (printed; docs/measurements.md keeps the figures).
+    // units): environment steps per second over five iterations after three untimed ones
+    // (timed from the start, one module's figure swung 155–275 ms between runs, likely the
+    // engine's baseline-compiled code before it optimised the hot functions; printed,
+    // docs/measurements.md keeps the figures).
     use reward_studio::reward::presets;
     use reward_studio::sim::Simulator;
     use reward_studio::train::ppo::{PpoSettings, PpoTrainer};

@@ -228,18 +228,16 @@ fn compare(args: &LineArgs, out: &mut dyn Write) -> Result<(), String> {
             }
         };
         let plan = &found.plan;
-        let lap = |method: LineMethod| match plan.tried.iter().find(|(m, _)| *m == method) {
-            Some((_, Ok(secs))) => format!("{secs:.3} s"),
-            Some((_, Err(e))) => format!("none ({e})"),
+        let lap = |method: LineMethod| match plan.tried_lap(method) {
+            Some(Ok(secs)) => format!("{secs:.3} s"),
+            Some(Err(e)) => format!("none ({e})"),
             None => "—".to_owned(),
         };
         let kept = plan.line.lap_time_secs();
-        let k1999 = plan.tried.iter().find_map(|(m, lap)| {
-            (*m == LineMethod::K1999)
-                .then(|| lap.clone().ok())
-                .flatten()
-        });
-        let ratio = k1999.map(|k| kept / k);
+        let ratio = match plan.tried_lap(LineMethod::K1999) {
+            Some(Ok(k1999)) => Some(kept / k1999),
+            _ => None,
+        };
         ratios.extend(ratio);
         k1999_kept += usize::from(plan.line.method == LineMethod::K1999);
         rows.push(format!(

@@ -218,6 +218,15 @@ pub struct Plan {
     pub tried: Vec<(LineMethod, Result<f64, RacelineError>)>,
 }
 
+impl Plan {
+    /// The estimated flying lap of `method`'s line (or why it failed), if it was tried.
+    pub fn tried_lap(&self, method: LineMethod) -> Option<&Result<f64, RacelineError>> {
+        self.tried
+            .iter()
+            .find_map(|(m, lap)| (*m == method).then_some(lap))
+    }
+}
+
 /// The racing line of `track` under `limits`, found as [`LineSettings`] says: the search
 /// for the length share settles loosely ([`qp::Settling::SEARCH`]), the line kept is solved
 /// once more from the search's best, to the millimetre; for the minimum-time line, K1999's

@@ -85,13 +85,7 @@ fn the_minimum_time_line_keeps_k1999s_where_it_laps_faster() {
     for (name, k1999_kept) in [("arctic_open_ccw", true), ("reinvent_base", false)] {
         let track = catalog::find(name).unwrap().load().unwrap();
         let plan = raceline::plan(&track, &LineSettings::default(), &limits).unwrap();
-        let lap = |method| {
-            plan.tried
-                .iter()
-                .find(|(m, _)| *m == method)
-                .map(|(_, lap)| lap.clone().unwrap())
-                .unwrap()
-        };
+        let lap = |method| plan.tried_lap(method).unwrap().clone().unwrap();
         let (family, k1999) = (lap(LineMethod::MinTime), lap(LineMethod::K1999));
         assert_eq!(plan.line.lap_time_secs(), family.min(k1999), "{name}");
         assert_eq!(
