@@ -52,9 +52,11 @@ mod bench {
             })
         });
         let samples = 64;
-        let block: Vec<f64> = (0..INPUTS * BLOCK).map(|_| rng.normal()).collect();
-        let grad_policy: Vec<f64> = (0..2 * BLOCK).map(|_| rng.normal()).collect();
-        let grad_value: Vec<f64> = (0..BLOCK).map(|_| rng.normal()).collect();
+        let mut single =
+            |len: usize| -> Vec<f32> { (0..len).map(|_| rng.normal() as f32).collect() };
+        let block = single(INPUTS * BLOCK);
+        let grad_policy = single(2 * BLOCK);
+        let grad_value = single(BLOCK);
         group.throughput(Throughput::Elements(samples as u64));
         group.bench_function(
             "minibatch forward + backward (64 samples, both networks)",
@@ -76,7 +78,7 @@ mod bench {
         group.bench_function("minibatch forward only (64 samples, both networks)", |b| {
             let mut tape = Tape::default();
             b.iter(|| {
-                let mut sum = 0.0;
+                let mut sum = 0.0f32;
                 for _ in 0..samples / BLOCK {
                     sum += policy.forward_batch(black_box(&block), BLOCK, &mut tape)[0];
                     sum += value.forward_batch(black_box(&block), BLOCK, &mut tape)[0];

@@ -15,7 +15,8 @@
 //! `weights` is `out × in` (row k holds the weights into output k). Hidden layers use the
 //! activation; the last layer is the head: for a continuous space two outputs (steering,
 //! speed), squashed by tanh onto the ranges; for a discrete list one logit per action, the
-//! largest wins (the first on ties).
+//! largest wins (the first on ties). `"precision": "f32"` (written by the PPO trainer) runs
+//! the network in single precision ([`Precision`]); without it, double.
 
 pub mod observation;
 
@@ -45,6 +46,31 @@ impl Activation {
             Self::Relu => x.max(0.0),
         }
     }
+
+    fn apply_f32(self, x: f32) -> f32 {
+        match self {
+            Self::Tanh => math::tanh_f32(x),
+            Self::Relu => x.max(0.0),
+        }
+    }
+}
+
+/// The arithmetic a policy's network runs in. `F64` is every file without the field (and the
+/// cross-entropy trainer's); `F32` is the PPO trainer's network (DeepRacer's train in float32
+/// too): the observation, weights and biases rounded to single precision, every sum and
+/// activation ([`math::tanh_f32`]) in it, the outputs widened again for the head.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Precision {
+    #[default]
+    F64,
+    F32,
+}
+
+impl Precision {
+    fn is_f64(&self) -> bool {
+        *self == Self::F64
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -72,6 +98,14 @@ impl Layer {
                 .map(|(row, b)| row.iter().zip(x).map(|(w, v)| w * v).sum::<f64>() + b),
         );
     }
+
+    /// [`Self::forward`] in single precision ([`Precision::F32`]).
+    fn forward_f32(&self, x: &[f32], out: &mut Vec<f32>) {
+        out.clear();
+        out.extend(self.weights.iter().zip(&self.bias).map(|(row, b)| {
+            row.iter().zip(x).map(|(w, v)| *w as f32 * v).sum::<f32>() + *b as f32
+        }));
+    }
 }
 
 /// A validated policy.
@@ -82,6 +116,9 @@ pub struct Policy {
     pub version: u32,
     pub observation: ObservationSpec,
     pub activation: Activation,
+    /// Absent in the file when `f64`, so such files are as before.
+    #[serde(default, skip_serializing_if = "Precision::is_f64")]
+    pub precision: Precision,
     pub layers: Vec<Layer>,
     pub action_head: ActionSpace,
 }
@@ -200,6 +237,7 @@ impl Policy {
             version: POLICY_VERSION,
             observation: spec,
             activation: Activation::Tanh,
+            precision: Precision::F64,
             layers: sizes.windows(2).map(|w| Layer::zeros(w[0], w[1])).collect(),
             action_head,
         }
@@ -288,16 +326,7 @@ impl Policy {
 
     /// The action for an observation.
     pub fn act(&self, observation: &[f64]) -> Action {
-        let mut x = observation.to_vec();
-        let mut y = Vec::new();
-        let last = self.layers.len() - 1;
-        for (i, layer) in self.layers.iter().enumerate() {
-            layer.forward(&x, &mut y);
-            if i < last {
-                y.iter_mut().for_each(|v| *v = self.activation.apply(*v));
-            }
-            std::mem::swap(&mut x, &mut y);
-        }
+        let x = self.outputs(observation);
         match &self.action_head {
             ActionSpace::Continuous {
                 speed_mps,
@@ -312,6 +341,38 @@ impl Policy {
                     })
                     .0;
                 actions[best.min(actions.len() - 1)]
+            }
+        }
+    }
+
+    /// The network's outputs (the head's inputs) for an observation, in the policy's
+    /// [`Precision`].
+    pub fn outputs(&self, observation: &[f64]) -> Vec<f64> {
+        let last = self.layers.len() - 1;
+        match self.precision {
+            Precision::F64 => {
+                let (mut x, mut y) = (observation.to_vec(), Vec::new());
+                for (i, layer) in self.layers.iter().enumerate() {
+                    layer.forward(&x, &mut y);
+                    if i < last {
+                        y.iter_mut().for_each(|v| *v = self.activation.apply(*v));
+                    }
+                    std::mem::swap(&mut x, &mut y);
+                }
+                x
+            }
+            Precision::F32 => {
+                let mut x: Vec<f32> = observation.iter().map(|v| *v as f32).collect();
+                let mut y = Vec::new();
+                for (i, layer) in self.layers.iter().enumerate() {
+                    layer.forward_f32(&x, &mut y);
+                    if i < last {
+                        y.iter_mut()
+                            .for_each(|v| *v = self.activation.apply_f32(*v));
+                    }
+                    std::mem::swap(&mut x, &mut y);
+                }
+                x.into_iter().map(f64::from).collect()
             }
         }
     }

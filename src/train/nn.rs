@@ -1,16 +1,24 @@
 //! A small multilayer perceptron with hand-written backpropagation over batches, and Adam: the
 //! numerics of the PPO trainer ([`crate::train::ppo`]).
 //!
-//! The parameters sit in one flat vector in the order of [`crate::policy::Policy::parameters`]
-//! (per layer the weights row by row, `out × in`, then the bias), so a trained network becomes
-//! a policy file with `set_parameters`. Hidden layers use the [`Activation`] (tanh by default,
-//! [`math::tanh`]; ReLU as DeepRacer's own networks); the last layer is linear.
+//! The parameters sit in one flat vector of `f64` in the order of
+//! [`crate::policy::Policy::parameters`] (per layer the weights row by row, `out × in`, then
+//! the bias), so a trained network becomes a policy file with `set_parameters`; Adam keeps
+//! them in double precision. Hidden layers use the [`Activation`] (tanh by default,
+//! [`math::tanh_f32`]; ReLU as DeepRacer's own networks); the last layer is linear.
+//!
+//! The passes run in single precision, as DeepRacer's networks train (TensorFlow's float32):
+//! the inputs and each weight as it is used are rounded to `f32`, the activations and every
+//! sum are `f32`, and a pass's weight gradients are added to the `f64` gradient at its end.
+//! Twice the lanes of double precision per instruction (eight in AVX2, four in `simd128`) and
+//! a tanh of half the terms; a policy file says so (`"precision": "f32"`,
+//! [`crate::policy::Precision`]) and drives with the same arithmetic.
 //!
 //! A batch is laid out unit-major: a layer's values are `units × n`, sample `j` in column `j`,
 //! so every inner loop runs along the samples, contiguous, and vectorises. Each output still
 //! sums its inputs in their order (`0 + w₀x₀ + w₁x₁ + … + b`, as `Policy::act` does), so a
 //! batch of one is the policy's forward pass bit for bit. Sums over the samples (the weights'
-//! gradients) run in four interleaved lanes added pairwise at the end: a fixed order, the same
+//! gradients) run in eight interleaved lanes added pairwise at the end: a fixed order, the same
 //! on every target. No operation is fused (Rust never contracts `a × b + c`), so natively and
 //! in wasm the numbers are the same.
 //!
@@ -22,11 +30,11 @@
 //! let y = net.forward(&[0.1, -0.2, 0.3], &mut tape).to_vec();
 //! let mut grad = vec![0.0; net.params.len()];
 //! net.backward(&mut tape, &[1.0, 0.0], &mut grad); // d y[0] / d params
-//! // Check one weight against a finite difference.
+//! // Check one weight against a finite difference (wide enough for single precision).
 //! let mut moved = net.clone();
-//! moved.params[5] += 1e-6;
+//! moved.params[5] += 1e-3;
 //! let y2 = moved.forward(&[0.1, -0.2, 0.3], &mut tape)[0];
-//! assert!(((y2 - y[0]) / 1e-6 - grad[5]).abs() < 1e-5);
+//! assert!((f64::from(y2 - y[0]) / 1e-3 - grad[5]).abs() < 1e-3);
 //! ```
 
 pub use crate::policy::Activation;
@@ -48,9 +56,23 @@ pub struct Mlp {
 pub struct Tape {
     /// Samples in the pass.
     n: usize,
-    activations: Vec<Vec<f64>>,
-    delta: Vec<f64>,
-    previous: Vec<f64>,
+    activations: Vec<Vec<f32>>,
+    delta: Vec<f32>,
+    previous: Vec<f32>,
+    /// A layer's input sample-major, and its weight gradients before they are widened.
+    transposed: Vec<f32>,
+    weight_gradients: Vec<f32>,
+}
+
+impl Tape {
+    /// The input of a pass of `n` samples through `net`, emptied for the caller to fill.
+    fn input(&mut self, net: &Mlp, n: usize) -> &mut Vec<f32> {
+        self.n = n;
+        self.activations.resize_with(net.sizes.len(), Vec::new);
+        let input = &mut self.activations[0];
+        input.clear();
+        input
+    }
 }
 
 impl Mlp {
@@ -112,29 +134,36 @@ impl Mlp {
             .sum()
     }
 
-    /// The output for one input `x`; the tape keeps what [`Self::backward`] needs.
-    pub fn forward<'t>(&self, x: &[f64], tape: &'t mut Tape) -> &'t [f64] {
-        self.forward_batch(x, 1, tape)
+    /// The output for one input `x` (rounded to single precision); the tape keeps what
+    /// [`Self::backward`] needs.
+    pub fn forward<'t>(&self, x: &[f64], tape: &'t mut Tape) -> &'t [f32] {
+        let input = tape.input(self, 1);
+        input.extend(x[..self.sizes[0]].iter().map(|v| *v as f32));
+        self.run(tape)
     }
 
     /// The outputs (`outputs × n`, unit-major) for `n` inputs given unit-major (`inputs × n`:
     /// input unit `i` of sample `j` at `i·n + j`).
-    pub fn forward_batch<'t>(&self, inputs: &[f64], n: usize, tape: &'t mut Tape) -> &'t [f64] {
+    pub fn forward_batch<'t>(&self, inputs: &[f32], n: usize, tape: &'t mut Tape) -> &'t [f32] {
+        let input = tape.input(self, n);
+        input.extend_from_slice(&inputs[..self.sizes[0] * n]);
+        self.run(tape)
+    }
+
+    /// The layers over the input on the tape.
+    fn run<'t>(&self, tape: &'t mut Tape) -> &'t [f32] {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2, checked just above.
-            return unsafe { avx2::forward_batch(self, inputs, n, tape) };
+            return unsafe { avx2::run(self, tape) };
         }
-        self.forward_batch_here(inputs, n, tape)
+        self.run_here(tape)
     }
 
     #[inline(always)]
-    fn forward_batch_here<'t>(&self, inputs: &[f64], n: usize, tape: &'t mut Tape) -> &'t [f64] {
+    fn run_here<'t>(&self, tape: &'t mut Tape) -> &'t [f32] {
         let layers = self.sizes.len() - 1;
-        tape.n = n;
-        tape.activations.resize_with(layers + 1, Vec::new);
-        tape.activations[0].clear();
-        tape.activations[0].extend_from_slice(&inputs[..self.sizes[0] * n]);
+        let n = tape.n;
         for l in 0..layers {
             let (weights, bias) = self.layer(l);
             let (done, rest) = tape.activations.split_at_mut(l + 1);
@@ -151,7 +180,7 @@ impl Mlp {
 
     /// Add d(Σ grad_out · output)/d params to `grad`, for the pass recorded on `tape`;
     /// `grad_out` is unit-major as the outputs are.
-    pub fn backward(&self, tape: &mut Tape, grad_out: &[f64], grad: &mut [f64]) {
+    pub fn backward(&self, tape: &mut Tape, grad_out: &[f32], grad: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2, checked just above.
@@ -161,13 +190,15 @@ impl Mlp {
     }
 
     #[inline(always)]
-    fn backward_here(&self, tape: &mut Tape, grad_out: &[f64], grad: &mut [f64]) {
+    fn backward_here(&self, tape: &mut Tape, grad_out: &[f32], grad: &mut [f64]) {
         let layers = self.sizes.len() - 1;
         let n = tape.n;
         let Tape {
             activations,
             delta,
             previous,
+            transposed,
+            weight_gradients,
             ..
         } = tape;
         // d loss / d z of the current layer (the last layer is linear).
@@ -177,7 +208,14 @@ impl Mlp {
             let offset = self.offset(l);
             let (inputs, outputs) = (self.sizes[l], self.sizes[l + 1]);
             let (grad_w, rest) = grad[offset..].split_at_mut(inputs * outputs);
-            add_weight_gradients(delta, &activations[l], n, grad_w, &mut rest[..outputs]);
+            let grad_b = &mut rest[..outputs];
+            add_bias_gradients(delta, n, grad_b);
+            if outputs >= WIDE {
+                let scratch = (&mut *transposed, &mut *weight_gradients);
+                add_wide_weight_gradients(delta, &activations[l], n, scratch, grad_w);
+            } else {
+                add_weight_gradients(delta, &activations[l], n, grad_w);
+            }
             if l == 0 {
                 break;
             }
@@ -193,25 +231,20 @@ impl Mlp {
 }
 
 /// The passes compiled for AVX2, taken where the CPU has it (natively on x86-64): the layers'
-/// loops then take four columns per instruction instead of SSE2's two. The operations are the
+/// loops then take eight columns per instruction instead of SSE2's four. The operations are the
 /// same IEEE ones, one by one and in the same order (no FMA: Rust never fuses `a × b + c`), so
-/// the numbers are too; wasm's `simd128` takes two columns.
+/// the numbers are too; wasm's `simd128` takes four columns.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{Mlp, Tape};
 
     #[target_feature(enable = "avx2")]
-    pub(super) fn forward_batch<'t>(
-        net: &Mlp,
-        inputs: &[f64],
-        n: usize,
-        tape: &'t mut Tape,
-    ) -> &'t [f64] {
-        net.forward_batch_here(inputs, n, tape)
+    pub(super) fn run<'t>(net: &Mlp, tape: &'t mut Tape) -> &'t [f32] {
+        net.run_here(tape)
     }
 
     #[target_feature(enable = "avx2")]
-    pub(super) fn backward(net: &Mlp, tape: &mut Tape, grad_out: &[f64], grad: &mut [f64]) {
+    pub(super) fn backward(net: &Mlp, tape: &mut Tape, grad_out: &[f32], grad: &mut [f64]) {
         net.backward_here(tape, grad_out, grad);
     }
 }
@@ -219,12 +252,12 @@ mod avx2 {
 /// Columns a layer's loops take at once: a block of the minibatch, held in registers.
 const COLUMNS: usize = 16;
 
-/// `out = W x + b` over a batch (`x`: `in × n`, `out`: `out × n`, unit-major); each output
-/// sums from −0 (as `Iterator::sum` does) in its inputs' order, then adds the bias, so every
-/// column is what a batch of one gives. Two outputs are taken at once (two independent sums
-/// that share the loads of `x`).
+/// `out = W x + b` over a batch (`x`: `in × n`, `out`: `out × n`, unit-major), each weight and
+/// bias rounded to `f32` as it is used; each output sums from −0 (as `Iterator::sum` does) in
+/// its inputs' order, then adds the bias, so every column is what a batch of one gives. Two
+/// outputs are taken at once (two independent sums that share the loads of `x`).
 #[inline(always)]
-fn affine(weights: &[f64], bias: &[f64], x: &[f64], n: usize, out: &mut [f64]) {
+fn affine(weights: &[f64], bias: &[f64], x: &[f32], n: usize, out: &mut [f32]) {
     let inputs = x.len() / n.max(1);
     let mut rows = out
         .chunks_exact_mut(n)
@@ -250,17 +283,18 @@ fn affine(weights: &[f64], bias: &[f64], x: &[f64], n: usize, out: &mut [f64]) {
 fn affine_rows<const R: usize>(
     w: [&[f64]; R],
     b: [f64; R],
-    x: &[f64],
+    x: &[f32],
     n: usize,
-    z: [&mut [f64]; R],
+    z: [&mut [f32]; R],
 ) {
+    let b = b.map(|b| b as f32);
     let mut c = 0;
     while c + COLUMNS <= n {
         let mut s = [[-0.0; COLUMNS]; R];
         for (i, x_row) in x.chunks_exact(n).enumerate() {
             let xs = columns(x_row, c);
             for r in 0..R {
-                let a = w[r][i];
+                let a = w[r][i] as f32;
                 for j in 0..COLUMNS {
                     s[r][j] += a * xs[j];
                 }
@@ -281,11 +315,11 @@ fn affine_rows<const R: usize>(
 
 /// The columns from `c` on of one output row of [`affine`], one by one.
 #[inline(always)]
-fn affine_rest(w_row: &[f64], b: f64, x: &[f64], n: usize, c: usize, z_row: &mut [f64]) {
+fn affine_rest(w_row: &[f64], b: f32, x: &[f32], n: usize, c: usize, z_row: &mut [f32]) {
     for (j, out) in z_row.iter_mut().enumerate().skip(c) {
         let mut z = -0.0;
         for (i, w) in w_row.iter().enumerate() {
-            z += w * x[i * n + j];
+            z += *w as f32 * x[i * n + j];
         }
         *out = z + b;
     }
@@ -294,23 +328,23 @@ fn affine_rest(w_row: &[f64], b: f64, x: &[f64], n: usize, c: usize, z_row: &mut
 /// The [`COLUMNS`] values of `values` from `at`, as an array (so that the loops over them
 /// unroll into vector operations).
 #[inline(always)]
-fn columns(values: &[f64], at: usize) -> &[f64; COLUMNS] {
+fn columns(values: &[f32], at: usize) -> &[f32; COLUMNS] {
     values[at..at + COLUMNS]
         .try_into()
         .expect("a slice of COLUMNS values")
 }
 
 #[inline(always)]
-fn columns_mut(values: &mut [f64], at: usize) -> &mut [f64; COLUMNS] {
+fn columns_mut(values: &mut [f32], at: usize) -> &mut [f32; COLUMNS] {
     (&mut values[at..at + COLUMNS])
         .try_into()
         .expect("a slice of COLUMNS values")
 }
 
 #[inline(always)]
-fn activate(activation: Activation, values: &mut [f64]) {
+fn activate(activation: Activation, values: &mut [f32]) {
     match activation {
-        Activation::Tanh => values.iter_mut().for_each(|v| *v = math::tanh(*v)),
+        Activation::Tanh => values.iter_mut().for_each(|v| *v = math::tanh_f32(*v)),
         Activation::Relu => values
             .iter_mut()
             .for_each(|v| *v = if *v > 0.0 { *v } else { 0.0 }),
@@ -319,7 +353,7 @@ fn activate(activation: Activation, values: &mut [f64]) {
 
 /// `d` times the activation's derivative, from the activation's output `a`.
 #[inline(always)]
-fn activation_derivative(activation: Activation, a: &[f64], d: &mut [f64]) {
+fn activation_derivative(activation: Activation, a: &[f32], d: &mut [f32]) {
     match activation {
         Activation::Tanh => d.iter_mut().zip(a).for_each(|(d, a)| *d *= 1.0 - a * a),
         Activation::Relu => d
@@ -329,42 +363,120 @@ fn activation_derivative(activation: Activation, a: &[f64], d: &mut [f64]) {
     }
 }
 
-/// `grad_w[k][i] += Σⱼ δ[k][j] x[i][j]` and `grad_b[k] += Σⱼ δ[k][j]`; four inputs at a time
-/// (four independent sums that share the loads of δ).
+/// `grad_b[k] += Σⱼ δ[k][j]`, each sum in `f32` ([`lane_sum`]).
 #[inline(always)]
-fn add_weight_gradients(
-    delta: &[f64],
-    x: &[f64],
-    n: usize,
-    grad_w: &mut [f64],
-    grad_b: &mut [f64],
-) {
+fn add_bias_gradients(delta: &[f32], n: usize, grad_b: &mut [f64]) {
+    for (d, g_b) in delta.chunks_exact(n).zip(grad_b) {
+        *g_b += f64::from(lane_sum(d));
+    }
+}
+
+/// `grad_w[k][i] += Σⱼ δ[k][j] x[i][j]` for a layer of few outputs (below [`WIDE`]): each sum
+/// along the samples in [`lane_dots`]' lanes, four inputs at a time (four independent sums that
+/// share the loads of δ).
+#[inline(always)]
+fn add_weight_gradients(delta: &[f32], x: &[f32], n: usize, grad_w: &mut [f64]) {
     let inputs = x.len() / n.max(1);
-    for ((d, g_row), g_b) in delta
-        .chunks_exact(n)
-        .zip(grad_w.chunks_exact_mut(inputs))
-        .zip(grad_b)
-    {
-        *g_b += lane_sum(d);
+    for (d, g_row) in delta.chunks_exact(n).zip(grad_w.chunks_exact_mut(inputs)) {
         let (quads, rest) = g_row.as_chunks_mut::<4>();
         for (q, g) in quads.iter_mut().enumerate() {
             let row = |r: usize| &x[(4 * q + r) * n..(4 * q + r + 1) * n];
             let sums = lane_dots(d, [row(0), row(1), row(2), row(3)]);
             for (g, s) in g.iter_mut().zip(sums) {
-                *g += s;
+                *g += f64::from(s);
             }
         }
         let done = quads.len() * 4;
         for (r, g) in rest.iter_mut().enumerate() {
             let i = done + r;
-            *g += lane_dots(d, [&x[i * n..(i + 1) * n]])[0];
+            *g += f64::from(lane_dots(d, [&x[i * n..(i + 1) * n]])[0]);
         }
     }
 }
 
-/// `previous[i][j] += Σₖ W[k][i] δ[k][j]`, k in order.
+/// Outputs from which a layer's weight gradients are a matrix product over its input
+/// transposed ([`add_wide_weight_gradients`]) rather than sums along the samples.
+const WIDE: usize = 8;
+
+/// [`add_weight_gradients`] for a layer of many outputs, as the matrix product `δ xᵀ`: the
+/// input sample-major (rows of [`LANES`]-padded width), then for four outputs at a time and
+/// [`LANES`] inputs at a time, `Σⱼ δ[k][j] · xᵀ[j][i..]` with the samples in order, in `f32`
+/// into `scratch` and then widened onto `grad_w`.
 #[inline(always)]
-fn back_through(weights: &[f64], delta: &[f64], n: usize, previous: &mut [f64]) {
+fn add_wide_weight_gradients(
+    delta: &[f32],
+    x: &[f32],
+    n: usize,
+    (transposed, scratch): (&mut Vec<f32>, &mut Vec<f32>),
+    grad_w: &mut [f64],
+) {
+    let inputs = x.len() / n.max(1);
+    let outputs = delta.len() / n.max(1);
+    let stride = inputs.next_multiple_of(LANES);
+    transposed.clear();
+    transposed.resize(n * stride, 0.0);
+    for (i, row) in x.chunks_exact(n).enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            transposed[j * stride + i] = *v;
+        }
+    }
+    scratch.clear();
+    scratch.resize(outputs * stride, 0.0);
+    let delta_row = |k: usize| &delta[k * n..(k + 1) * n];
+    let mut rows = scratch.chunks_exact_mut(stride);
+    let mut k = 0;
+    while k + 4 <= outputs {
+        let mut g = || rows.next().expect("a row per output");
+        let g = [g(), g(), g(), g()];
+        let d = [0, 1, 2, 3].map(|r| delta_row(k + r));
+        outer_rows(d, transposed, n, stride, g);
+        k += 4;
+    }
+    for g in rows {
+        outer_rows([delta_row(k)], transposed, n, stride, [g]);
+        k += 1;
+    }
+    for (g_row, s_row) in grad_w
+        .chunks_exact_mut(inputs)
+        .zip(scratch.chunks_exact(stride))
+    {
+        for (g, s) in g_row.iter_mut().zip(s_row) {
+            *g += f64::from(*s);
+        }
+    }
+}
+
+/// `g[r][i] = Σⱼ d[r][j] · xᵀ[j][i]` for `R` rows, [`LANES`] inputs at a time.
+#[inline(always)]
+fn outer_rows<const R: usize>(
+    d: [&[f32]; R],
+    transposed: &[f32],
+    n: usize,
+    stride: usize,
+    g: [&mut [f32]; R],
+) {
+    let mut c = 0;
+    while c < stride {
+        let mut acc = [[0.0; LANES]; R];
+        for j in 0..n {
+            let xs = lanes(&transposed[j * stride + c..]);
+            for r in 0..R {
+                let dj = d[r][j];
+                for l in 0..LANES {
+                    acc[r][l] += dj * xs[l];
+                }
+            }
+        }
+        for r in 0..R {
+            *lanes_mut(&mut g[r][c..]) = acc[r];
+        }
+        c += LANES;
+    }
+}
+
+/// `previous[i][j] += Σₖ W[k][i] δ[k][j]`, k in order, the weights rounded to `f32`.
+#[inline(always)]
+fn back_through(weights: &[f64], delta: &[f32], n: usize, previous: &mut [f32]) {
     let inputs = previous.len() / n.max(1);
     let outputs = delta.len() / n.max(1);
     for (i, p_row) in previous.chunks_exact_mut(n).enumerate() {
@@ -372,7 +484,7 @@ fn back_through(weights: &[f64], delta: &[f64], n: usize, previous: &mut [f64]) 
         while c + COLUMNS <= n {
             let mut p = *columns(p_row, c);
             for k in 0..outputs {
-                let w = weights[k * inputs + i];
+                let w = weights[k * inputs + i] as f32;
                 let d = columns(delta, k * n + c);
                 for j in 0..COLUMNS {
                     p[j] += w * d[j];
@@ -383,52 +495,76 @@ fn back_through(weights: &[f64], delta: &[f64], n: usize, previous: &mut [f64]) 
         }
         for (j, p) in p_row.iter_mut().enumerate().skip(c) {
             for k in 0..outputs {
-                *p += weights[k * inputs + i] * delta[k * n + j];
+                *p += weights[k * inputs + i] as f32 * delta[k * n + j];
             }
         }
     }
 }
 
-/// Lanes of the sums over a batch: element `j` goes to lane `j mod 4`.
-const LANES: usize = 4;
+/// Lanes of the sums over a batch: element `j` goes to lane `j mod 8`.
+const LANES: usize = 8;
 
-/// Σⱼ aⱼ bᵣⱼ for each of the `R` rows `b`, each in four lanes added as (l₀ + l₁) + (l₂ + l₃);
-/// the rows' sums are independent (they only share the loads of `a`), each in the same order
-/// whatever `R`.
+/// Σⱼ aⱼ bᵣⱼ for each of the `R` rows `b`, each in eight lanes added pairwise
+/// ([`add_lanes`]); the rows' sums are independent (they only share the loads of `a`), each
+/// in the same order whatever `R`.
 #[inline(always)]
-fn lane_dots<const R: usize>(a: &[f64], b: [&[f64]; R]) -> [f64; R] {
+fn lane_dots<const R: usize>(a: &[f32], b: [&[f32]; R]) -> [f32; R] {
     let mut acc = [[0.0; LANES]; R];
-    let (a_blocks, a_rest) = a.as_chunks::<COLUMNS>();
-    for (q, x) in a_blocks.iter().enumerate() {
-        let y = b.map(|b| columns(b, q * COLUMNS));
-        for p in 0..COLUMNS / LANES {
-            for r in 0..R {
-                for l in 0..LANES {
-                    acc[r][l] += x[p * LANES + l] * y[r][p * LANES + l];
-                }
-            }
-        }
-    }
-    // (The lanes of a block are its columns mod 4, as for the rest below.)
-    let done = a_blocks.len() * COLUMNS;
-    let (a_chunks, a_tail) = a_rest.as_chunks::<LANES>();
-    for r in 0..R {
-        let (b_chunks, b_tail) = b[r][done..].as_chunks::<LANES>();
-        for (x, y) in a_chunks.iter().zip(b_chunks) {
+    let (a_chunks, a_tail) = a.as_chunks::<LANES>();
+    for (q, x) in a_chunks.iter().enumerate() {
+        for r in 0..R {
+            let y = lanes(&b[r][q * LANES..]);
             for l in 0..LANES {
                 acc[r][l] += x[l] * y[l];
             }
         }
-        for (l, (x, y)) in a_tail.iter().zip(b_tail).enumerate() {
-            acc[r][l] += x * y;
+    }
+    // The rest padded with zeros, which add nothing (and keep every index fixed, so the
+    // accumulators stay in registers).
+    if !a_tail.is_empty() {
+        let done = a_chunks.len() * LANES;
+        let x = padded(a_tail);
+        for r in 0..R {
+            let y = padded(&b[r][done..]);
+            for l in 0..LANES {
+                acc[r][l] += x[l] * y[l];
+            }
         }
     }
-    acc.map(|a| (a[0] + a[1]) + (a[2] + a[3]))
+    acc.map(add_lanes)
+}
+
+/// The first [`LANES`] values of `values`.
+#[inline(always)]
+fn lanes(values: &[f32]) -> &[f32; LANES] {
+    values[..LANES].try_into().expect("a slice of LANES values")
+}
+
+#[inline(always)]
+fn lanes_mut(values: &mut [f32]) -> &mut [f32; LANES] {
+    (&mut values[..LANES])
+        .try_into()
+        .expect("a slice of LANES values")
+}
+
+/// Up to [`LANES`] values, then zeros.
+#[inline(always)]
+fn padded(values: &[f32]) -> [f32; LANES] {
+    let mut out = [0.0; LANES];
+    let n = values.len().min(LANES);
+    out[..n].copy_from_slice(&values[..n]);
+    out
+}
+
+/// `((l₀ + l₁) + (l₂ + l₃)) + ((l₄ + l₅) + (l₆ + l₇))`.
+#[inline(always)]
+fn add_lanes(l: [f32; LANES]) -> f32 {
+    ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7]))
 }
 
 /// Σ aⱼ in the lanes of [`lane_dots`].
 #[inline(always)]
-fn lane_sum(a: &[f64]) -> f64 {
+fn lane_sum(a: &[f32]) -> f32 {
     let mut acc = [0.0; LANES];
     let (chunks, rest) = a.as_chunks::<LANES>();
     for x in chunks {
@@ -436,10 +572,13 @@ fn lane_sum(a: &[f64]) -> f64 {
             acc[l] += x[l];
         }
     }
-    for (l, x) in rest.iter().enumerate() {
-        acc[l] += x;
+    if !rest.is_empty() {
+        let x = padded(rest);
+        for l in 0..LANES {
+            acc[l] += x[l];
+        }
     }
-    (acc[0] + acc[1]) + (acc[2] + acc[3])
+    add_lanes(acc)
 }
 
 /// Kingma and Ba's Adam (β₁ 0.9, β₂ 0.999, ε 1e-8).
@@ -496,14 +635,19 @@ pub fn clip_norm(grad: &mut [f64], max_norm: f64) {
 mod tests {
     use super::*;
 
-    /// Seven samples unit-major (so the lanes' remainder is used), and a loss Σ c · y.
-    fn batch_of_seven(inputs: usize) -> (Vec<Vec<f64>>, Vec<f64>) {
+    /// Seven samples (values of `f32`), and the same unit-major (so the lanes' remainder is
+    /// used).
+    fn batch_of_seven(inputs: usize) -> (Vec<Vec<f64>>, Vec<f32>) {
         let mut rng = SplitMix64::new(17);
         let samples: Vec<Vec<f64>> = (0..7)
-            .map(|_| (0..inputs).map(|_| rng.normal()).collect())
+            .map(|_| {
+                (0..inputs)
+                    .map(|_| f64::from(rng.normal() as f32))
+                    .collect()
+            })
             .collect();
         let unit_major = (0..inputs)
-            .flat_map(|i| samples.iter().map(move |s| s[i]))
+            .flat_map(|i| samples.iter().map(move |s| s[i] as f32))
             .collect();
         (samples, unit_major)
     }
@@ -512,30 +656,37 @@ mod tests {
     fn batch_gradients_match_finite_differences_through_two_hidden_layers() {
         for activation in [Activation::Tanh, Activation::Relu] {
             let mut rng = SplitMix64::new(3);
-            let mut net = Mlp::with_activation(&[4, 5, 3, 2], &mut rng, 1.0, activation);
+            // A first layer of nine outputs (a matrix product, one row past the fours), the
+            // others of few (sums along the samples).
+            let mut net = Mlp::with_activation(&[4, 9, 3, 2], &mut rng, 1.0, activation);
             // Biases off zero too: a sample whose ReLU units are all off would sit on the
             // next layer's kink at exactly 0.
             net.params.iter_mut().for_each(|p| *p += 0.1 * rng.normal());
             let (_, x) = batch_of_seven(4);
-            let weights_out: Vec<f64> = (0..14).map(|k| 0.3 * k as f64 - 1.9).collect();
+            let weights_out: Vec<f32> = (0..14).map(|k| 0.3 * k as f32 - 1.9).collect();
             let loss = |n: &Mlp| {
                 let mut tape = Tape::default();
                 let y = n.forward_batch(&x, 7, &mut tape);
-                y.iter().zip(&weights_out).map(|(y, c)| y * c).sum::<f64>()
+                y.iter()
+                    .zip(&weights_out)
+                    .map(|(y, c)| f64::from(*y) * f64::from(*c))
+                    .sum::<f64>()
             };
             let mut tape = Tape::default();
             net.forward_batch(&x, 7, &mut tape);
             let mut grad = vec![0.0; net.params.len()];
             net.backward(&mut tape, &weights_out, &mut grad);
+            // Steps wide enough for single precision: the loss is good to ~1e-6, so the
+            // difference quotient to ~1e-3; a wrong gradient is off by its own size.
             for (i, analytic) in grad.iter().enumerate() {
-                let h = 1e-6;
+                let h = 1e-3;
                 let mut plus = net.clone();
                 plus.params[i] += h;
                 let mut minus = net.clone();
                 minus.params[i] -= h;
                 let numeric = (loss(&plus) - loss(&minus)) / (2.0 * h);
                 assert!(
-                    (numeric - analytic).abs() < 1e-7,
+                    (numeric - analytic).abs() < 2e-3 * analytic.abs().max(1.0),
                     "{activation:?} param {i}: {numeric} vs {analytic}"
                 );
             }
@@ -559,15 +710,15 @@ mod tests {
             }
             net.backward(&mut one, &[1.0, -2.0, 0.5], &mut summed);
         }
-        let grad_out: Vec<f64> = [1.0, -2.0, 0.5]
+        let grad_out: Vec<f32> = [1.0, -2.0, 0.5]
             .iter()
             .flat_map(|c| std::iter::repeat_n(*c, 7))
             .collect();
         let mut grad = vec![0.0; net.params.len()];
         net.backward(&mut tape, &grad_out, &mut grad);
-        // The lanes sum in another order: equal to rounding.
+        // The lanes sum in another order, in single precision: equal to its rounding.
         for (a, b) in grad.iter().zip(&summed) {
-            assert!((a - b).abs() <= 1e-14 * b.abs().max(1.0), "{a} vs {b}");
+            assert!((a - b).abs() <= 1e-6 * b.abs().max(1.0), "{a} vs {b}");
         }
     }
 
@@ -580,6 +731,7 @@ mod tests {
         let mut rng = SplitMix64::new(9);
         let net = Mlp::new(&[spec.len(), 6, 2], &mut rng, 1.0);
         let mut policy = Policy::zeros(spec.clone(), &[6], ActionSpace::default());
+        policy.precision = crate::policy::Precision::F32;
         policy.set_parameters(&net.params);
         let x: Vec<f64> = (0..spec.len()).map(|i| 0.1 * i as f64 - 0.3).collect();
         let y = net.forward(&x, &mut Tape::default()).to_vec();
@@ -594,9 +746,10 @@ mod tests {
         };
         assert_eq!(
             action.steering_angle_deg,
-            steering_angle_deg.from_unit(math::tanh(y[0]))
+            steering_angle_deg.from_unit(math::tanh(f64::from(y[0])))
         );
-        assert_eq!(action.speed_mps, speed_mps.from_unit(math::tanh(y[1])));
+        let speed = speed_mps.from_unit(math::tanh(f64::from(y[1])));
+        assert_eq!(action.speed_mps, speed);
     }
 
     #[test]

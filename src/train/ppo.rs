@@ -43,7 +43,7 @@ use serde::{Deserialize, Serialize};
 use super::{Explored, Iteration, Pending, Rollouts, episode_cap, report, whole_iteration};
 use crate::deepracer::action_space::{Action, ActionSpace};
 use crate::policy::observation::{ObservationSpec, Observer};
-use crate::policy::{Policy, continuous_action};
+use crate::policy::{Policy, Precision, continuous_action};
 use crate::reward::RewardFailure;
 use crate::reward::host::{Calls, Recorder, RewardHost, RunId};
 use crate::sim::{Driver, DriverView};
@@ -395,6 +395,7 @@ impl PpoTrainer {
     pub fn policy(&self) -> Policy {
         let mut policy = Policy::zeros(self.spec.clone(), &self.settings.hidden, self.head.clone());
         policy.activation = self.settings.activation;
+        policy.precision = Precision::F32;
         policy.set_parameters(&self.learning.policy_net.params);
         policy
     }
@@ -567,6 +568,7 @@ impl PpoTrainer {
                 samples: Vec::new(),
                 observations: Vec::with_capacity(width * sim.max_steps as usize),
                 probs: Vec::new(),
+                outputs: Vec::new(),
             };
             let mut recorder = Recorder::default();
             let mut progress_pct = 0.0;
@@ -898,11 +900,11 @@ struct SideWork {
 #[derive(Clone, Debug, Default)]
 struct BlockWork {
     indices: Vec<usize>,
-    /// The observations unit-major (`width × n`).
-    inputs: Vec<f64>,
+    /// The observations unit-major (`width × n`), in the network's single precision.
+    inputs: Vec<f32>,
     tape: Tape,
     /// d loss / d the network's outputs, unit-major.
-    d_out: Vec<f64>,
+    d_out: Vec<f32>,
     /// One sample's head outputs, and a discrete head's probabilities.
     column: Vec<f64>,
     probs: Vec<f64>,
@@ -935,7 +937,7 @@ impl SideWork {
             for (j, &i) in indices.iter().enumerate() {
                 let row = &shared.observations[i * shared.width..(i + 1) * shared.width];
                 for (u, x) in row.iter().enumerate() {
-                    work.inputs[u * m + j] = *x;
+                    work.inputs[u * m + j] = *x as f32;
                 }
             }
         }
@@ -1039,7 +1041,7 @@ fn policy_block(
         block.column.clear();
         block
             .column
-            .extend((0..outputs).map(|k| head_out[k * m + j]));
+            .extend((0..outputs).map(|k| f64::from(head_out[k * m + j])));
         let column = &block.column;
         let log_prob = log_prob(
             head,
@@ -1060,7 +1062,7 @@ fn policy_block(
             ActionSpace::Continuous { .. } => {
                 for d in 0..2 {
                     let z = (sample.action[d] - column[d]) / sigma[d];
-                    block.d_out[d * m + j] = g * z / sigma[d];
+                    block.d_out[d * m + j] = (g * z / sigma[d]) as f32;
                     block.grad[policy_len + d] += g * (z * z - 1.0);
                 }
             }
@@ -1077,7 +1079,8 @@ fn policy_block(
                     } else {
                         0.0
                     };
-                    block.d_out[k * m + j] = g * (indicator - p) - h.beta_entropy * d_entropy / n;
+                    block.d_out[k * m + j] =
+                        (g * (indicator - p) - h.beta_entropy * d_entropy / n) as f32;
                 }
             }
         }
@@ -1092,13 +1095,13 @@ fn value_block(shared: &Shared<'_>, net: &Mlp, n: f64, block: &mut BlockWork) {
     let values = net.forward_batch(&block.inputs, m, &mut block.tape);
     block.d_out.clear();
     for (j, &i) in block.indices.iter().enumerate() {
-        let error = values[j] - shared.targets[i];
+        let error = f64::from(values[j]) - shared.targets[i];
         let (loss, d_value) = match h.loss_type {
             LossType::Huber if error.abs() > 1.0 => (error.abs() - 0.5, error.signum()),
             LossType::Huber | LossType::MeanSquaredError => (0.5 * error * error, error),
         };
         block.loss += loss / n;
-        block.d_out.push(d_value / n);
+        block.d_out.push((d_value / n) as f32);
     }
     net.backward(&mut block.tape, &block.d_out, &mut block.grad);
 }
@@ -1194,6 +1197,8 @@ struct SamplingDriver<'a, 't> {
     observations: Vec<f64>,
     /// A discrete head's probabilities.
     probs: Vec<f64>,
+    /// The policy network's outputs, widened.
+    outputs: Vec<f64>,
 }
 
 impl Driver for SamplingDriver<'_, '_> {
@@ -1204,8 +1209,11 @@ impl Driver for SamplingDriver<'_, '_> {
             &mut self.hint,
             view.builder.scene(),
         );
-        let value = self.value_net.forward(&observation, &mut self.tape)[0];
-        let out = self.policy_net.forward(&observation, &mut self.tape);
+        let value = f64::from(self.value_net.forward(&observation, &mut self.tape)[0]);
+        let single = self.policy_net.forward(&observation, &mut self.tape);
+        self.outputs.clear();
+        self.outputs.extend(single.iter().map(|y| f64::from(*y)));
+        let out = &self.outputs;
         let (action, sampled) = match self.head {
             ActionSpace::Continuous {
                 speed_mps,
@@ -1380,7 +1388,9 @@ mod tests {
                 .collect();
             let grads = losses(learning, &batch);
             let policy_len = learning.policy_net.params.len();
-            let h = 1e-6;
+            // A step wide enough for the networks' single precision (the gradients reach 0.85;
+            // the worst difference at this step is 7e-6).
+            let h = 1e-3;
             for i in 0..policy_len + 2 {
                 if i >= policy_len && matches!(space, ActionSpace::Discrete { .. }) {
                     continue;
@@ -1399,7 +1409,7 @@ mod tests {
                 nudge(learning, h);
                 let numeric = (plus - minus) / (2.0 * h);
                 assert!(
-                    (numeric - grads.policy_grad[i]).abs() < 1e-6,
+                    (numeric - grads.policy_grad[i]).abs() < 2e-5,
                     "{space:?} policy parameter {i}: {numeric} vs {}",
                     grads.policy_grad[i]
                 );
@@ -1412,7 +1422,7 @@ mod tests {
                 learning.value_net.params[i] += h;
                 let numeric = (plus - minus) / (2.0 * h);
                 assert!(
-                    (numeric - grads.value_grad[i]).abs() < 1e-6,
+                    (numeric - grads.value_grad[i]).abs() < 2e-5,
                     "value parameter {i}: {numeric} vs {}",
                     grads.value_grad[i]
                 );

@@ -132,6 +132,58 @@ pub fn tanh(x: f64) -> f64 {
     f64::from_bits(t.to_bits() | (x.to_bits() & SIGN))
 }
 
+/// [`tanh`] in single precision, for the trainer's network (DeepRacer's networks train in
+/// float32 too): the same form from IEEE `+ − × ÷` and bit operations alone, so the same bits
+/// on every target, and eight lanes an AVX2 instruction (four in `simd128`) instead of four.
+/// Within 9 × 10⁻⁸ and 4 ulp of the exact value, 3 or 4 only below |x| ≈ 0.12, where the
+/// polynomial's roundings add up (`tanh_f32_is_within_its_stated_error` below: a sweep of ±12
+/// against `libm::tanh` in double precision); odd, ±1 past |x| ≈ 9, NaN for NaN.
+///
+/// As [`tanh`]: `2a = k ln 2 + r` (fdlibm's two-part ln 2 for `expf`), `eʳ − 1` by its Taylor
+/// series to r⁷ (the next term is below 2 × 10⁻⁸ of it), `tanh a = N / (N + 2)` with
+/// `N = 2ᵏ (eʳ − 1) + (2ᵏ − 1)`.
+///
+/// ```
+/// use reward_studio::util::math;
+/// assert_eq!(math::tanh_f32(0.0), 0.0);
+/// assert!((math::tanh_f32(0.5) - 0.46211716).abs() < 1e-7);
+/// assert_eq!(math::tanh_f32(-30.0), -1.0);
+/// assert!(math::tanh_f32(f32::NAN).is_nan());
+/// ```
+#[inline(always)]
+pub fn tanh_f32(x: f32) -> f32 {
+    const LOG2_E: f32 = std::f32::consts::LOG2_E;
+    // ln 2 in two parts: the high one has its last 12 bits zero, so k × LN2_HI is exact for
+    // the k here (k ≤ 26).
+    const LN2_HI: f32 = f32::from_bits(0x3f31_7180);
+    const LN2_LO: f32 = f32::from_bits(0x3717_f7d1);
+    const ROUND: f32 = 12_582_912.0;
+    const SIGN: u32 = 1 << 31;
+    // tanh 9 is 1 in f32 (1 − 3 × 10⁻⁸); a NaN stays NaN through the comparison.
+    let a = f32::from_bits(x.to_bits() & !SIGN);
+    let a = if a > 9.0 { 9.0 } else { a };
+    let y = 2.0 * a;
+    let rounded = y * LOG2_E + ROUND;
+    let k = rounded - ROUND;
+    let r = (y - k * LN2_HI) - k * LN2_LO;
+    // eʳ − 1 = r (1 + r/2! + … + r⁶/7!), by Estrin's scheme.
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let pairs = [
+        1.0 + r * (1.0 / 2.0),
+        (1.0 / 6.0) + r * (1.0 / 24.0),
+        (1.0 / 120.0) + r * (1.0 / 720.0),
+    ];
+    let low = pairs[0] + pairs[1] * r2;
+    let high = pairs[2] + (1.0 / 5_040.0) * r2;
+    let q = (low + high * r4) * r;
+    // 2ᵏ from the rounded sum's low bits (0 ≤ k ≤ 26).
+    let scale = f32::from_bits(rounded.to_bits().wrapping_add(127) << 23);
+    let numerator = scale * q + (scale - 1.0);
+    let t = numerator / (numerator + 2.0);
+    f32::from_bits(t.to_bits() | (x.to_bits() & SIGN))
+}
+
 /// `x.rem_euclid(period)` without its `fmod` where that is exact anyway: for `|x| < |period|`
 /// `fmod` returns `x` itself, so only the sign fix-up is left. The same bits as `rem_euclid`
 /// for every input (−0, NaN and infinities included); an arc length along a closed line, or a
@@ -189,6 +241,41 @@ mod tests {
         assert_eq!((tanh(19.5), tanh(1e300)), (1.0, 1.0));
         assert!(tanh(f64::NAN).is_nan());
         assert_eq!(tanh(5e-324), 5e-324);
+    }
+
+    /// The stated bounds of [`tanh_f32`], against the exact value (libm's double precision,
+    /// within 1 ulp of it) on a dense grid over ±12 and at the edges: 9e-8 absolute and
+    /// 4 ulp of the exact value rounded to f32, bit-exact oddness, ±0, ±∞, NaN.
+    #[test]
+    fn tanh_f32_is_within_its_stated_error() {
+        let mut worst_abs = 0.0f64;
+        let mut worst_ulps = 0u32;
+        let ulps = |a: f32, b: f32| (a.to_bits() as i32 - b.to_bits() as i32).unsigned_abs();
+        let n = 1_200_000;
+        for i in 0..=n {
+            let x = -12.0 + 24.0 * i as f64 / n as f64;
+            for x in [x, x * 1e-3, x * 1e-6, x * 1e-20] {
+                let x = x as f32;
+                let exact = libm::tanh(f64::from(x));
+                let ours = tanh_f32(x);
+                worst_abs = worst_abs.max((f64::from(ours) - exact).abs());
+                if exact != 0.0 {
+                    worst_ulps = worst_ulps.max(ulps(ours, exact as f32));
+                }
+                assert_eq!(tanh_f32(-x).to_bits(), (-ours).to_bits(), "odd at {x}");
+            }
+        }
+        assert!(worst_abs <= 9e-8, "{worst_abs:e}");
+        assert!(worst_ulps <= 4, "{worst_ulps} ulp");
+        assert_eq!(tanh_f32(0.0).to_bits(), 0.0f32.to_bits());
+        assert_eq!(tanh_f32(-0.0).to_bits(), (-0.0f32).to_bits());
+        assert_eq!(
+            (tanh_f32(f32::INFINITY), tanh_f32(f32::NEG_INFINITY)),
+            (1.0, -1.0)
+        );
+        assert_eq!((tanh_f32(9.02), tanh_f32(1e30)), (1.0, 1.0));
+        assert!(tanh_f32(f32::NAN).is_nan());
+        assert_eq!(tanh_f32(1e-45), 1e-45);
     }
 
     /// The shortcut gives `rem_euclid`'s bits: in range, at its ends and their neighbours, past

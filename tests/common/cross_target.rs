@@ -125,4 +125,4 @@ pub fn short_ppo_training() -> Digest {
 pub const EXPECTED_EPISODE: (Status, usize, Digest) =
     (Status::LapComplete, 304, Digest(17_573_697_374_036_696_043));
 pub const EXPECTED_TRAINING: Digest = Digest(16_484_449_560_182_452_103);
-pub const EXPECTED_PPO: Digest = Digest(16_724_766_199_115_447_135);
+pub const EXPECTED_PPO: Digest = Digest(10_169_445_003_878_066_244);
