@@ -2,15 +2,22 @@
 """Markdown tables for docs/experiment.md from `reward-studio experiment --out DIR` folders.
 
     python3 scripts/experiment_tables.py docs/experiment/sweep/*_ppo docs/experiment/sweep/*_cem
+    python3 scripts/experiment_tables.py --compare BEFORE_DIR AFTER_DIR
 
 For each folder (one track, one trainer, a sweep of one knob over two designs): one row per
 swept value with each design's completion, lap time and mean |Δsteering| on curves and on
 straights (mean ± sample sd over seeds, computed here from runs.csv), and the difference of the
 second design from the first on curves with its 95 % Welch interval and the seeds that would
 resolve it (from differences.csv, as the CLI computed them).
+
+With --compare, one row per design of two runs of the same sweep (say before and after a change
+of the trainer's numerics): completion, lap time and |Δsteering| on curves, before → after,
+with the 95 % Welch interval of after − before where the two differ (bold where it leaves out
+0).
 """
 
 import csv
+import math
 import statistics
 import sys
 from pathlib import Path
@@ -83,7 +90,82 @@ def table(folder):
     return "\n".join(out)
 
 
+def t_quantile(p, df):
+    """The p quantile of Student's t with df degrees of freedom (bisection on its CDF, the
+    density integrated by Simpson's rule)."""
+    c = math.exp(math.lgamma((df + 1) / 2) - math.lgamma(df / 2)) / math.sqrt(df * math.pi)
+
+    def cdf(t):
+        n = 2000
+        h = t / n
+        f = lambda x: c * (1 + x * x / df) ** (-(df + 1) / 2)
+        total = f(0) + f(t) + sum((4 if i % 2 else 2) * f(i * h) for i in range(1, n))
+        return 0.5 + total * h / 3
+
+    lo, hi = 0.0, 50.0
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if cdf(mid) < p else (lo, mid)
+    return (lo + hi) / 2
+
+
+def welch(before, after):
+    """after − before and its 95 % Welch interval, or None where both are constant."""
+    (n1, n2) = (len(before), len(after))
+    if n1 < 2 or n2 < 2:
+        return None
+    v1, v2 = statistics.variance(before) / n1, statistics.variance(after) / n2
+    d = statistics.fmean(after) - statistics.fmean(before)
+    if v1 + v2 == 0:
+        return None
+    df = (v1 + v2) ** 2 / (v1 * v1 / (n1 - 1) + v2 * v2 / (n2 - 1))
+    half = t_quantile(0.975, df) * math.sqrt(v1 + v2)
+    return d, d - half, d + half
+
+
+def compare(before_dir, after_dir):
+    load = lambda folder: list(csv.DictReader(open(folder / "runs.csv", encoding="utf-8")))
+    before, after = load(before_dir), load(after_dir)
+    designs = []
+    for r in before:
+        if r["design"] not in designs:
+            designs.append(r["design"])
+    metrics = [
+        ("completion_rate", 100.0, 1),
+        ("lap_time_secs", 1.0, 2),
+        ("curves_mean_abs_steering_change_deg", 1.0, 3),
+    ]
+    out = [
+        "| design | completion % before → after | lap s before → after [95 % of the difference]"
+        " | \\|Δsteer\\| ° curves before → after [95 %] |",
+        "|---|---|---|---|",
+    ]
+    for design in designs:
+        row = [design]
+        for key, scale, digits in metrics:
+            values = lambda runs: [
+                float(r[key]) * scale for r in runs if r["design"] == design and r[key] != ""
+            ]
+            b, a = values(before), values(after)
+            if not b or not a:
+                row.append("-")
+                continue
+            cell = f"{statistics.fmean(b):.{digits}f} → {statistics.fmean(a):.{digits}f}"
+            w = welch(b, a)
+            if w is not None:
+                d, lo, hi = w
+                cell += f" [{lo:+.{digits}f}, {hi:+.{digits}f}]"
+                if lo > 0 or hi < 0:
+                    cell = f"**{cell}**"
+            row.append(cell)
+        out.append("| " + " | ".join(row) + " |")
+    return "\n".join(out)
+
+
 def main():
+    if sys.argv[1:2] == ["--compare"]:
+        print(compare(Path(sys.argv[2]), Path(sys.argv[3])))
+        return
     for folder in sys.argv[1:]:
         print(table(Path(folder)))
         print()

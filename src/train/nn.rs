@@ -230,13 +230,96 @@ impl Mlp {
     }
 }
 
+/// A network's weights fixed for acting, one observation at a time (the rollout's driving):
+/// each layer's weights transposed and rounded to `f32` once, so a pass runs along a layer's
+/// outputs, [`LANES`] at a time. The same operations in the same order as [`Mlp::forward`] —
+/// each output sums from −0 over its inputs in order, then adds the bias — so the same bits.
+#[derive(Clone, Debug)]
+pub struct Frozen {
+    activation: Activation,
+    /// Per layer: the outputs, the weights `in × out` (input-major) and the bias.
+    layers: Vec<(usize, Vec<f32>, Vec<f32>)>,
+}
+
+impl Frozen {
+    pub fn new(net: &Mlp) -> Self {
+        let layers = (0..net.sizes.len() - 1)
+            .map(|l| {
+                let (inputs, outputs) = (net.sizes[l], net.sizes[l + 1]);
+                let (weights, bias) = net.layer(l);
+                let transposed = (0..inputs * outputs)
+                    .map(|t| weights[(t % outputs) * inputs + t / outputs] as f32)
+                    .collect();
+                (
+                    outputs,
+                    transposed,
+                    bias.iter().map(|b| *b as f32).collect(),
+                )
+            })
+            .collect();
+        Self {
+            activation: net.activation,
+            layers,
+        }
+    }
+
+    /// The outputs for one input `x` (rounded to single precision), as [`Mlp::forward`]
+    /// gives them; `scratch` holds the layers' values.
+    pub fn forward<'s>(&self, x: &[f64], scratch: &'s mut (Vec<f32>, Vec<f32>)) -> &'s [f32] {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { avx2::frozen_forward(self, x, scratch) };
+        }
+        self.forward_here(x, scratch)
+    }
+
+    #[inline(always)]
+    fn forward_here<'s>(&self, x: &[f64], scratch: &'s mut (Vec<f32>, Vec<f32>)) -> &'s [f32] {
+        let (input, output) = scratch;
+        let inputs = self
+            .layers
+            .first()
+            .map_or(0, |(o, w, _)| w.len() / (*o).max(1));
+        input.clear();
+        input.extend(x[..inputs].iter().map(|v| *v as f32));
+        let last = self.layers.len() - 1;
+        for (l, (outputs, weights, bias)) in self.layers.iter().enumerate() {
+            output.clear();
+            output.resize(*outputs, -0.0);
+            for (v, row) in input.iter().zip(weights.chunks_exact(*outputs)) {
+                for (z, w) in output.iter_mut().zip(row) {
+                    *z += w * v;
+                }
+            }
+            for (z, b) in output.iter_mut().zip(bias) {
+                *z += b;
+            }
+            if l < last {
+                activate(self.activation, output);
+            }
+            std::mem::swap(input, output);
+        }
+        input
+    }
+}
+
 /// The passes compiled for AVX2, taken where the CPU has it (natively on x86-64): the layers'
 /// loops then take eight columns per instruction instead of SSE2's four. The operations are the
 /// same IEEE ones, one by one and in the same order (no FMA: Rust never fuses `a × b + c`), so
 /// the numbers are too; wasm's `simd128` takes four columns.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{Mlp, Tape};
+    use super::{Frozen, Mlp, Tape};
+
+    #[target_feature(enable = "avx2")]
+    pub(super) fn frozen_forward<'s>(
+        net: &Frozen,
+        x: &[f64],
+        scratch: &'s mut (Vec<f32>, Vec<f32>),
+    ) -> &'s [f32] {
+        net.forward_here(x, scratch)
+    }
 
     #[target_feature(enable = "avx2")]
     pub(super) fn run<'t>(net: &Mlp, tape: &'t mut Tape) -> &'t [f32] {
@@ -719,6 +802,30 @@ mod tests {
         // The lanes sum in another order, in single precision: equal to its rounding.
         for (a, b) in grad.iter().zip(&summed) {
             assert!((a - b).abs() <= 1e-6 * b.abs().max(1.0), "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn a_frozen_network_acts_as_the_network_bit_for_bit() {
+        for activation in [Activation::Tanh, Activation::Relu] {
+            let mut rng = SplitMix64::new(6);
+            let net = Mlp::with_activation(&[6, 11, 9, 3], &mut rng, 1.0, activation);
+            let frozen = Frozen::new(&net);
+            let (samples, _) = batch_of_seven(6);
+            let (mut tape, mut scratch) = (Tape::default(), Default::default());
+            for sample in &samples {
+                let expected: Vec<u32> = net
+                    .forward(sample, &mut tape)
+                    .iter()
+                    .map(|y| y.to_bits())
+                    .collect();
+                let got: Vec<u32> = frozen
+                    .forward(sample, &mut scratch)
+                    .iter()
+                    .map(|y| y.to_bits())
+                    .collect();
+                assert_eq!(got, expected, "{activation:?}");
+            }
         }
     }
 

@@ -48,7 +48,7 @@ use crate::reward::RewardFailure;
 use crate::reward::host::{Calls, Recorder, RewardHost, RunId};
 use crate::sim::{Driver, DriverView};
 use crate::sim::{Simulator, Status};
-use crate::train::nn::{Activation, Adam, Mlp, Tape, clip_norm};
+use crate::train::nn::{Activation, Adam, Frozen, Mlp, Tape, clip_norm};
 use crate::util::math;
 use crate::util::par;
 use crate::util::rng::SplitMix64;
@@ -550,8 +550,9 @@ impl PpoTrainer {
             .collect();
         let mut sim = sim.clone();
         sim.max_steps = self.max_steps;
-        let (sim, policy_net, value_net) =
-            (&sim, &self.learning.policy_net, &self.learning.value_net);
+        let policy_net = &Frozen::new(&self.learning.policy_net);
+        let value_net = &Frozen::new(&self.learning.value_net);
+        let sim = &sim;
         let (log_std, head, width) = (self.learning.log_std, &self.head, self.spec.len());
         let sigma = [math::exp(log_std[0]), math::exp(log_std[1])];
         par::for_each_mut(&mut episodes, |episode| {
@@ -564,7 +565,7 @@ impl PpoTrainer {
                 observer,
                 hint: None,
                 rng: SplitMix64::new(episode.seed),
-                tape: Tape::default(),
+                scratch: Default::default(),
                 samples: Vec::new(),
                 observations: Vec::with_capacity(width * sim.max_steps as usize),
                 probs: Vec::new(),
@@ -1145,6 +1146,10 @@ fn discrete_entropy(probs: &[f64]) -> f64 {
         .sum::<f64>()
 }
 
+/// ½ ln 2π, the Gaussian's normaliser: the bits of `0.5 * math::ln(TAU)` (a test checks),
+/// which was a libm call per sample and dimension.
+const HALF_LN_TAU: f64 = 0.918_938_533_204_672_7;
+
 /// log π(action | state) for the head's outputs; a discrete head's softmax is left in `probs`.
 /// `sigma` is `exp(log_std)`, computed once by the caller.
 fn log_prob(
@@ -1159,7 +1164,7 @@ fn log_prob(
             let mut lp = 0.0;
             for d in 0..2 {
                 let z = (action[d] - out[d]) / sigma[d];
-                lp += -0.5 * z * z - log_std[d] - 0.5 * math::ln(std::f64::consts::TAU);
+                lp += -0.5 * z * z - log_std[d] - HALF_LN_TAU;
             }
             lp
         }
@@ -1182,8 +1187,8 @@ fn softmax(logits: &[f64], probs: &mut Vec<f64>) {
 
 /// The stochastic policy while collecting: it samples, and records what it saw and did.
 struct SamplingDriver<'a, 't> {
-    policy_net: &'a Mlp,
-    value_net: &'a Mlp,
+    policy_net: &'a Frozen,
+    value_net: &'a Frozen,
     log_std: [f64; 2],
     /// `exp(log_std)`, fixed while the episodes are driven.
     sigma: [f64; 2],
@@ -1191,7 +1196,8 @@ struct SamplingDriver<'a, 't> {
     observer: &'a Observer<'t>,
     hint: Option<usize>,
     rng: SplitMix64,
-    tape: Tape,
+    /// The networks' values while acting.
+    scratch: (Vec<f32>, Vec<f32>),
     samples: Vec<Sample>,
     /// What it saw at each sample, row by row.
     observations: Vec<f64>,
@@ -1209,8 +1215,8 @@ impl Driver for SamplingDriver<'_, '_> {
             &mut self.hint,
             view.builder.scene(),
         );
-        let value = f64::from(self.value_net.forward(&observation, &mut self.tape)[0]);
-        let single = self.policy_net.forward(&observation, &mut self.tape);
+        let value = f64::from(self.value_net.forward(&observation, &mut self.scratch)[0]);
+        let single = self.policy_net.forward(&observation, &mut self.scratch);
         self.outputs.clear();
         self.outputs.extend(single.iter().map(|y| f64::from(*y)));
         let out = &self.outputs;
@@ -1371,6 +1377,12 @@ mod tests {
             value_loss: value.loss,
             value_grad: value.grad,
         }
+    }
+
+    #[test]
+    fn half_ln_tau_is_what_libm_gives() {
+        let libm = 0.5 * math::ln(std::f64::consts::TAU);
+        assert_eq!(HALF_LN_TAU.to_bits(), libm.to_bits());
     }
 
     #[test]
