@@ -304,13 +304,18 @@ impl Frozen {
     }
 }
 
-/// The passes compiled for AVX2, taken where the CPU has it (natively on x86-64): the layers'
-/// loops then take eight columns per instruction instead of SSE2's four. The operations are the
-/// same IEEE ones, one by one and in the same order (no FMA: Rust never fuses `a × b + c`), so
-/// the numbers are too; wasm's `simd128` takes four columns.
+/// The passes and Adam's step compiled for AVX2, taken where the CPU has it (natively on
+/// x86-64): the layers' loops then take eight columns per instruction instead of SSE2's four.
+/// The operations are the same IEEE ones, one by one and in the same order (no FMA: Rust never
+/// fuses `a × b + c`), so the numbers are too; wasm's `simd128` takes four columns.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{Frozen, Mlp, Tape};
+    use super::{Adam, Frozen, Mlp, Tape};
+
+    #[target_feature(enable = "avx2")]
+    pub(super) fn adam_step(adam: &mut Adam, params: &mut [f64], grad: &[f64]) {
+        adam.step_here(params, grad);
+    }
 
     #[target_feature(enable = "avx2")]
     pub(super) fn frozen_forward<'s>(
@@ -685,6 +690,16 @@ impl Adam {
 
     /// One descent step along `grad` (the gradient of the loss to minimise).
     pub fn step(&mut self, params: &mut [f64], grad: &[f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { avx2::adam_step(self, params, grad) };
+        }
+        self.step_here(params, grad);
+    }
+
+    #[inline(always)]
+    fn step_here(&mut self, params: &mut [f64], grad: &[f64]) {
         const B1: f64 = 0.9;
         const B2: f64 = 0.999;
         self.t = self.t.saturating_add(1);

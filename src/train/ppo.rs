@@ -273,7 +273,7 @@ enum Phase {
 struct Collected {
     samples: Vec<Sample>,
     /// What it saw at each sample, a row of the observation's length each.
-    observations: Vec<f64>,
+    observations: Vec<f32>,
     /// The progress its last step reported (%).
     progress_pct: f64,
     /// Its reward calls (steps 2…).
@@ -714,7 +714,7 @@ struct Learning {
     rng: SplitMix64,
     samples: Vec<Sample>,
     /// The samples' observations, row by row.
-    observations: Vec<f64>,
+    observations: Vec<f32>,
     advantages: Vec<f64>,
     targets: Vec<f64>,
     /// Each network's buffers, kept from one minibatch to the next.
@@ -882,7 +882,7 @@ struct Shared<'a> {
     head: &'a ActionSpace,
     hyperparameters: &'a Hyperparameters,
     samples: &'a [Sample],
-    observations: &'a [f64],
+    observations: &'a [f32],
     width: usize,
     advantages: &'a [f64],
     targets: &'a [f64],
@@ -938,7 +938,7 @@ impl SideWork {
             for (j, &i) in indices.iter().enumerate() {
                 let row = &shared.observations[i * shared.width..(i + 1) * shared.width];
                 for (u, x) in row.iter().enumerate() {
-                    work.inputs[u * m + j] = *x as f32;
+                    work.inputs[u * m + j] = *x;
                 }
             }
         }
@@ -1200,7 +1200,7 @@ struct SamplingDriver<'a, 't> {
     scratch: (Vec<f32>, Vec<f32>),
     samples: Vec<Sample>,
     /// What it saw at each sample, row by row.
-    observations: Vec<f64>,
+    observations: Vec<f32>,
     /// A discrete head's probabilities.
     probs: Vec<f64>,
     /// The policy network's outputs, widened.
@@ -1256,7 +1256,9 @@ impl Driver for SamplingDriver<'_, '_> {
                 sampled,
                 &mut self.probs,
             );
-            self.observations.extend_from_slice(&observation);
+            // Rounded to the network's precision once, here, not at every epoch's pass.
+            self.observations
+                .extend(observation.iter().map(|v| *v as f32));
             self.samples.push(Sample {
                 action: sampled,
                 log_prob,
