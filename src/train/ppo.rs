@@ -410,9 +410,9 @@ impl PpoTrainer {
         self.waiting
     }
 
-    /// Up to `budget` units of work: an episode while collecting, handing the episodes to the
-    /// host and taking its answer, a minibatch while updating, the four report episodes at the
-    /// end. The iteration's report once it is done.
+    /// Up to `budget` units of work: a round of episodes while collecting (one in the
+    /// browser), handing the episodes to the host and taking its answer, a minibatch while
+    /// updating, the four report episodes at the end. The iteration's report once it is done.
     pub fn advance(
         &mut self,
         sim: &Simulator<'_>,
@@ -519,8 +519,8 @@ impl PpoTrainer {
         Ok(None)
     }
 
-    /// Episodes with the stochastic policy, as many at once as there are threads (natively;
-    /// one in the browser), up to the iteration's count. Each is driven on its own with a
+    /// Episodes with the stochastic policy, [`EPISODES_PER_THREAD`] a thread at once natively
+    /// (one in the browser), up to the iteration's count. Each is driven on its own with a
     /// recorder; then, in order, they are paid from the worker's run when the host lends it,
     /// else their calls wait for the host. Each episode's start and sampler seed are drawn in
     /// order, so the thread count changes nothing.
@@ -535,7 +535,14 @@ impl PpoTrainer {
             .hyperparameters
             .num_episodes_between_training
             .max(1);
-        let count = par::threads().clamp(1, wanted.saturating_sub(self.collected.len()).max(1));
+        // Natively several episodes a thread, so that the threads share out episodes of uneven
+        // length (a crash after 30 steps, a lap after 300) rather than wait on the longer of
+        // each pair; in the browser one, to keep within a frame's budget.
+        let per_call = match par::threads() {
+            1 => 1,
+            threads => threads * EPISODES_PER_THREAD,
+        };
+        let count = per_call.clamp(1, wanted.saturating_sub(self.collected.len()).max(1));
         let mut episodes: Vec<Episode> = (0..count)
             .map(|_| {
                 let number = self.episodes;
@@ -1145,6 +1152,9 @@ fn discrete_entropy(probs: &[f64]) -> f64 {
         .map(|p| if *p > 0.0 { p * math::ln(*p) } else { 0.0 })
         .sum::<f64>()
 }
+
+/// Episodes a thread takes per call of the collection, natively ([`PpoTrainer::advance`]).
+const EPISODES_PER_THREAD: usize = 4;
 
 /// ½ ln 2π, the Gaussian's normaliser: the bits of `0.5 * math::ln(TAU)` (a test checks),
 /// which was a libm call per sample and dimension.
