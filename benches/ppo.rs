@@ -1,5 +1,6 @@
 //! Where PPO's time goes, part by part, and a whole iteration: the rollout's forward passes
-//! (one observation through the policy and the value network, as each driven step does), GAE
+//! (one observation through the policy and the value network, as each driven step does:
+//! through `Mlp::forward` and through the frozen weights the rollout uses), GAE
 //! over an episode, a minibatch's forward and backward passes (64 samples in blocks of 16, both
 //! networks), Adam's step, and `PpoTrainer::iterate` with the console's hyperparameters on
 //! re:Invent 2018 (the paper preset, 32 hidden units). Run with `cargo bench --bench ppo`
@@ -12,7 +13,7 @@ mod bench {
     use reward_studio::reward::presets;
     use reward_studio::sim::Simulator;
     use reward_studio::track::catalog;
-    use reward_studio::train::nn::{Adam, Mlp, Tape};
+    use reward_studio::train::nn::{Adam, Frozen, Mlp, Tape};
     use reward_studio::train::ppo::{BLOCK, PpoSettings, PpoTrainer, advantages};
     use reward_studio::util::rng::SplitMix64;
     use std::hint::black_box;
@@ -33,6 +34,14 @@ mod bench {
             b.iter(|| {
                 let v = value.forward(black_box(&observation), &mut tape)[0];
                 black_box(policy.forward(black_box(&observation), &mut tape)[0] + v)
+            })
+        });
+        group.bench_function("rollout forward, frozen (policy + value, one step)", |b| {
+            let (frozen_policy, frozen_value) = (Frozen::new(&policy), Frozen::new(&value));
+            let mut scratch = Default::default();
+            b.iter(|| {
+                let v = frozen_value.forward(black_box(&observation), &mut scratch)[0];
+                black_box(frozen_policy.forward(black_box(&observation), &mut scratch)[0] + v)
             })
         });
         let rewards: Vec<(f64, f64)> = (0..300).map(|_| (rng.normal(), rng.normal())).collect();
