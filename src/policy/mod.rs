@@ -348,33 +348,38 @@ impl Policy {
     /// The network's outputs (the head's inputs) for an observation, in the policy's
     /// [`Precision`].
     pub fn outputs(&self, observation: &[f64]) -> Vec<f64> {
-        let last = self.layers.len() - 1;
+        let activation = self.activation;
         match self.precision {
-            Precision::F64 => {
-                let (mut x, mut y) = (observation.to_vec(), Vec::new());
-                for (i, layer) in self.layers.iter().enumerate() {
-                    layer.forward(&x, &mut y);
-                    if i < last {
-                        y.iter_mut().for_each(|v| *v = self.activation.apply(*v));
-                    }
-                    std::mem::swap(&mut x, &mut y);
-                }
-                x
-            }
+            Precision::F64 => self.through_layers(observation.to_vec(), Layer::forward, |v| {
+                activation.apply(v)
+            }),
             Precision::F32 => {
-                let mut x: Vec<f32> = observation.iter().map(|v| *v as f32).collect();
-                let mut y = Vec::new();
-                for (i, layer) in self.layers.iter().enumerate() {
-                    layer.forward_f32(&x, &mut y);
-                    if i < last {
-                        y.iter_mut()
-                            .for_each(|v| *v = self.activation.apply_f32(*v));
-                    }
-                    std::mem::swap(&mut x, &mut y);
-                }
-                x.into_iter().map(f64::from).collect()
+                let x = observation.iter().map(|v| *v as f32).collect();
+                self.through_layers(x, Layer::forward_f32, |v| activation.apply_f32(v))
+                    .into_iter()
+                    .map(f64::from)
+                    .collect()
             }
         }
+    }
+
+    /// `x` through every layer (`forward`), the hidden ones' values through `activate`.
+    fn through_layers<T: Copy>(
+        &self,
+        mut x: Vec<T>,
+        forward: impl Fn(&Layer, &[T], &mut Vec<T>),
+        activate: impl Fn(T) -> T,
+    ) -> Vec<T> {
+        let last = self.layers.len() - 1;
+        let mut y = Vec::new();
+        for (i, layer) in self.layers.iter().enumerate() {
+            forward(layer, &x, &mut y);
+            if i < last {
+                y.iter_mut().for_each(|v| *v = activate(*v));
+            }
+            std::mem::swap(&mut x, &mut y);
+        }
+        x
     }
 
     /// Every weight and bias, layer after layer (rows of weights, then the bias).

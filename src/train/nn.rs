@@ -231,8 +231,8 @@ impl Mlp {
 }
 
 /// A network's weights fixed for acting, one observation at a time (the rollout's driving):
-/// each layer's weights transposed and rounded to `f32` once, so a pass runs along a layer's
-/// outputs, [`LANES`] at a time. The same operations in the same order as [`Mlp::forward`] —
+/// each layer's weights transposed and rounded to `f32` once, so a pass's loops run along a
+/// layer's outputs and vectorise. The same operations in the same order as [`Mlp::forward`] —
 /// each output sums from −0 over its inputs in order, then adds the bias — so the same bits.
 #[derive(Clone, Debug)]
 pub struct Frozen {
@@ -380,7 +380,7 @@ fn affine_rows<const R: usize>(
     while c + COLUMNS <= n {
         let mut s = [[-0.0; COLUMNS]; R];
         for (i, x_row) in x.chunks_exact(n).enumerate() {
-            let xs = columns(x_row, c);
+            let xs = array::<COLUMNS>(x_row, c);
             for r in 0..R {
                 let a = w[r][i] as f32;
                 for j in 0..COLUMNS {
@@ -389,7 +389,7 @@ fn affine_rows<const R: usize>(
             }
         }
         for r in 0..R {
-            let o = columns_mut(z[r], c);
+            let o = array_mut::<COLUMNS>(z[r], c);
             for j in 0..COLUMNS {
                 o[j] = s[r][j] + b[r];
             }
@@ -413,20 +413,18 @@ fn affine_rest(w_row: &[f64], b: f32, x: &[f32], n: usize, c: usize, z_row: &mut
     }
 }
 
-/// The [`COLUMNS`] values of `values` from `at`, as an array (so that the loops over them
-/// unroll into vector operations).
+/// The `N` values of `values` from `at`, as an array (so that the loops over them unroll into
+/// vector operations): [`COLUMNS`] of a row, or [`LANES`].
 #[inline(always)]
-fn columns(values: &[f32], at: usize) -> &[f32; COLUMNS] {
-    values[at..at + COLUMNS]
-        .try_into()
-        .expect("a slice of COLUMNS values")
+fn array<const N: usize>(values: &[f32], at: usize) -> &[f32; N] {
+    values[at..at + N].try_into().expect("a slice of N values")
 }
 
 #[inline(always)]
-fn columns_mut(values: &mut [f32], at: usize) -> &mut [f32; COLUMNS] {
-    (&mut values[at..at + COLUMNS])
+fn array_mut<const N: usize>(values: &mut [f32], at: usize) -> &mut [f32; N] {
+    (&mut values[at..at + N])
         .try_into()
-        .expect("a slice of COLUMNS values")
+        .expect("a slice of N values")
 }
 
 #[inline(always)]
@@ -546,8 +544,8 @@ fn outer_rows<const R: usize>(
     let mut c = 0;
     while c < stride {
         let mut acc = [[0.0; LANES]; R];
-        for j in 0..n {
-            let xs = lanes(&transposed[j * stride + c..]);
+        for (j, row) in transposed.chunks_exact(stride).take(n).enumerate() {
+            let xs = array::<LANES>(row, c);
             for r in 0..R {
                 let dj = d[r][j];
                 for l in 0..LANES {
@@ -556,7 +554,7 @@ fn outer_rows<const R: usize>(
             }
         }
         for r in 0..R {
-            *lanes_mut(&mut g[r][c..]) = acc[r];
+            *array_mut::<LANES>(g[r], c) = acc[r];
         }
         c += LANES;
     }
@@ -570,15 +568,15 @@ fn back_through(weights: &[f64], delta: &[f32], n: usize, previous: &mut [f32]) 
     for (i, p_row) in previous.chunks_exact_mut(n).enumerate() {
         let mut c = 0;
         while c + COLUMNS <= n {
-            let mut p = *columns(p_row, c);
+            let mut p = *array::<COLUMNS>(p_row, c);
             for k in 0..outputs {
                 let w = weights[k * inputs + i] as f32;
-                let d = columns(delta, k * n + c);
+                let d = array::<COLUMNS>(delta, k * n + c);
                 for j in 0..COLUMNS {
                     p[j] += w * d[j];
                 }
             }
-            *columns_mut(p_row, c) = p;
+            *array_mut::<COLUMNS>(p_row, c) = p;
             c += COLUMNS;
         }
         for (j, p) in p_row.iter_mut().enumerate().skip(c) {
@@ -601,7 +599,7 @@ fn lane_dots<const R: usize>(a: &[f32], b: [&[f32]; R]) -> [f32; R] {
     let (a_chunks, a_tail) = a.as_chunks::<LANES>();
     for (q, x) in a_chunks.iter().enumerate() {
         for r in 0..R {
-            let y = lanes(&b[r][q * LANES..]);
+            let y = array::<LANES>(b[r], q * LANES);
             for l in 0..LANES {
                 acc[r][l] += x[l] * y[l];
             }
@@ -620,19 +618,6 @@ fn lane_dots<const R: usize>(a: &[f32], b: [&[f32]; R]) -> [f32; R] {
         }
     }
     acc.map(add_lanes)
-}
-
-/// The first [`LANES`] values of `values`.
-#[inline(always)]
-fn lanes(values: &[f32]) -> &[f32; LANES] {
-    values[..LANES].try_into().expect("a slice of LANES values")
-}
-
-#[inline(always)]
-fn lanes_mut(values: &mut [f32]) -> &mut [f32; LANES] {
-    (&mut values[..LANES])
-        .try_into()
-        .expect("a slice of LANES values")
 }
 
 /// Up to [`LANES`] values, then zeros.
