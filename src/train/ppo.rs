@@ -410,9 +410,10 @@ impl PpoTrainer {
         self.waiting
     }
 
-    /// Up to `budget` units of work: a round of episodes while collecting (one in the
-    /// browser), handing the episodes to the host and taking its answer, a minibatch while
-    /// updating, the four report episodes at the end. The iteration's report once it is done.
+    /// Up to `budget` units of work: a round of episodes while collecting (one episode on one
+    /// thread and in the browser; a budget of several takes as many rounds at once), handing
+    /// the episodes to the host and taking its answer, a minibatch while updating, the four
+    /// report episodes at the end. The iteration's report once it is done.
     pub fn advance(
         &mut self,
         sim: &Simulator<'_>,
@@ -425,7 +426,8 @@ impl PpoTrainer {
             left -= 1;
             match &self.phase {
                 Phase::Collect => {
-                    self.collect_episodes(sim, &observer)?;
+                    let rounds = self.collect_episodes(sim, &observer, left + 1)?;
+                    left = (left + 1).saturating_sub(rounds);
                     let wanted = self.settings.hyperparameters.num_episodes_between_training;
                     if self.collected.len() >= wanted.max(1) {
                         let params = std::mem::take(&mut self.collected_calls);
@@ -519,16 +521,20 @@ impl PpoTrainer {
         Ok(None)
     }
 
-    /// Episodes with the stochastic policy, [`EPISODES_PER_THREAD`] a thread at once natively
-    /// (one in the browser), up to the iteration's count. Each is driven on its own with a
-    /// recorder; then, in order, they are paid from the worker's run when the host lends it,
-    /// else their calls wait for the host. Each episode's start and sampler seed are drawn in
-    /// order, so the thread count changes nothing.
+    /// Episodes with the stochastic policy, `budget` rounds of them at once (a round is
+    /// [`EPISODES_PER_THREAD`] a thread natively, one episode on one thread and in the
+    /// browser), up to the iteration's count: how many rounds that was. A whole iteration
+    /// (`PpoTrainer::iterate`) drives all its episodes in one go, so the threads wait for each
+    /// other once. Each is driven on its own with a recorder; then, in order, they are paid
+    /// from the worker's run when the host lends it, else their calls wait for the host. Each
+    /// episode's start and sampler seed are drawn in order, so neither the thread count nor
+    /// the budget changes anything.
     fn collect_episodes(
         &mut self,
         sim: &Simulator<'_>,
         observer: &Observer<'_>,
-    ) -> Result<(), RewardFailure> {
+        budget: usize,
+    ) -> Result<usize, RewardFailure> {
         let run = *self.worker.get_or_insert_with(|| self.host.open_run());
         let wanted = self
             .settings
@@ -538,11 +544,12 @@ impl PpoTrainer {
         // Natively several episodes a thread, so that the threads share out episodes of uneven
         // length (a crash after 30 steps, a lap after 300) rather than wait on the longer of
         // each pair; in the browser one, to keep within a frame's budget.
-        let per_call = match par::threads() {
+        let per_round = match par::threads() {
             1 => 1,
             threads => threads * EPISODES_PER_THREAD,
         };
-        let count = per_call.clamp(1, wanted.saturating_sub(self.collected.len()).max(1));
+        let remaining = wanted.saturating_sub(self.collected.len()).max(1);
+        let count = per_round.saturating_mul(budget).clamp(1, remaining);
         let mut episodes: Vec<Episode> = (0..count)
             .map(|_| {
                 let number = self.episodes;
@@ -619,7 +626,7 @@ impl PpoTrainer {
             }
             self.collected.push(collected);
         }
-        Ok(())
+        Ok(count.div_ceil(per_round))
     }
 
     /// An episode's samples paid by its rewards: the return, and GAE.
@@ -917,45 +924,67 @@ struct BlockWork {
     column: Vec<f64>,
     probs: Vec<f64>,
     loss: f64,
+    /// The block's own gradient, when blocks run on several threads ([`SideWork::run`]).
     grad: Vec<f64>,
 }
 
 impl SideWork {
-    /// `batch` cut into blocks of [`BLOCK`], each given to `block` (natively on every thread
-    /// there is) with a gradient of `len` zeros, then the blocks' losses and gradients added
-    /// in order.
+    /// `batch` cut into blocks of [`BLOCK`], each given to `block` with the gradient to add
+    /// its share onto, then the blocks' losses added in order. Natively on several threads
+    /// each block has a gradient of its own, of `len` zeros, added to the minibatch's in the
+    /// blocks' order; on one thread (and in the browser) the blocks add onto the minibatch's
+    /// in that same order: the same sums to the bit (a copy starts from zeros), without the
+    /// copies.
     fn run(
         &mut self,
         shared: &Shared<'_>,
         batch: &[usize],
         len: usize,
-        block: impl Fn(&Shared<'_>, &mut BlockWork) + Sync + Send,
+        block: impl Fn(&Shared<'_>, &mut BlockWork, &mut [f64]) + Sync + Send,
     ) {
         let blocks = batch.len().div_ceil(BLOCK);
+        let apart = blocks > 1 && par::threads() > 1;
         self.blocks.resize_with(blocks, BlockWork::default);
         for (work, indices) in self.blocks.iter_mut().zip(batch.chunks(BLOCK)) {
-            work.indices.clear();
-            work.indices.extend_from_slice(indices);
+            work.set_samples(shared, indices);
             work.loss = 0.0;
-            work.grad.clear();
-            work.grad.resize(len, 0.0);
-            work.inputs.clear();
-            work.inputs.resize(shared.width * indices.len(), 0.0);
-            let m = indices.len();
-            for (j, &i) in indices.iter().enumerate() {
-                let row = &shared.observations[i * shared.width..(i + 1) * shared.width];
-                for (u, x) in row.iter().enumerate() {
-                    work.inputs[u * m + j] = *x;
-                }
+            if apart {
+                work.grad.clear();
+                work.grad.resize(len, 0.0);
             }
         }
-        par::for_each_mut(&mut self.blocks, |work| block(shared, work));
-        self.loss = 0.0;
         self.grad.clear();
         self.grad.resize(len, 0.0);
-        for work in &self.blocks {
-            self.loss += work.loss;
-            add_to(&mut self.grad, &work.grad);
+        if apart {
+            par::for_each_mut(&mut self.blocks, |work| {
+                let mut grad = std::mem::take(&mut work.grad);
+                block(shared, work, &mut grad);
+                work.grad = grad;
+            });
+            for work in &self.blocks {
+                add_to(&mut self.grad, &work.grad);
+            }
+        } else {
+            for work in &mut self.blocks {
+                block(shared, work, &mut self.grad);
+            }
+        }
+        self.loss = self.blocks.iter().fold(0.0, |loss, work| loss + work.loss);
+    }
+}
+
+impl BlockWork {
+    /// `indices` and their observations unit-major.
+    fn set_samples(&mut self, shared: &Shared<'_>, indices: &[usize]) {
+        let (m, width) = (indices.len(), shared.width);
+        self.indices.clear();
+        self.indices.extend_from_slice(indices);
+        self.inputs.clear();
+        self.inputs.resize(width * m, 0.0);
+        for (j, &i) in indices.iter().enumerate() {
+            let row = &shared.observations[i * width..(i + 1) * width];
+            let column = self.inputs[j..].iter_mut().step_by(m);
+            column.zip(row).for_each(|(x, o)| *x = *o);
         }
     }
 }
@@ -972,8 +1001,8 @@ fn policy_losses(
     let policy_len = net.params.len();
     let n = batch.len().max(1) as f64;
     let sigma = [math::exp(log_std[0]), math::exp(log_std[1])];
-    work.run(shared, batch, policy_len + 2, |shared, block| {
-        policy_block(shared, net, (log_std, sigma), n, block);
+    work.run(shared, batch, policy_len + 2, |shared, block, grad| {
+        policy_block(shared, net, (log_std, sigma), n, block, grad);
     });
     if matches!(shared.head, ActionSpace::Continuous { .. }) {
         // The Gaussian's entropy, Σ (ln σ + ln(2πe)/2), grows by 1 per unit of log σ.
@@ -990,8 +1019,8 @@ fn policy_losses(
 /// The value network's loss on `batch` and its gradient into `work`.
 fn value_losses(shared: &Shared<'_>, net: &Mlp, work: &mut SideWork, batch: &[usize]) {
     let n = batch.len().max(1) as f64;
-    work.run(shared, batch, net.params.len(), |shared, block| {
-        value_block(shared, net, n, block);
+    work.run(shared, batch, net.params.len(), |shared, block, grad| {
+        value_block(shared, net, n, block, grad);
     });
 }
 
@@ -1035,6 +1064,7 @@ fn policy_block(
     (log_std, sigma): ([f64; 2], [f64; 2]),
     n: f64,
     block: &mut BlockWork,
+    grad: &mut [f64],
 ) {
     let (head, h) = (shared.head, shared.hyperparameters);
     let m = block.indices.len();
@@ -1043,6 +1073,8 @@ fn policy_block(
     block.d_out.clear();
     block.d_out.resize(outputs * m, 0.0);
     let head_out = net.forward_batch(&block.inputs, m, &mut block.tape);
+    // d loss / d log σ over the block's samples.
+    let mut d_log_std = [0.0; 2];
     for (j, &i) in block.indices.iter().enumerate() {
         let sample = &shared.samples[i];
         let advantage = shared.advantages[i];
@@ -1071,7 +1103,7 @@ fn policy_block(
                 for d in 0..2 {
                     let z = (sample.action[d] - column[d]) / sigma[d];
                     block.d_out[d * m + j] = (g * z / sigma[d]) as f32;
-                    block.grad[policy_len + d] += g * (z * z - 1.0);
+                    d_log_std[d] += g * (z * z - 1.0);
                 }
             }
             ActionSpace::Discrete { .. } => {
@@ -1093,11 +1125,15 @@ fn policy_block(
             }
         }
     }
-    net.backward(&mut block.tape, &block.d_out, &mut block.grad[..policy_len]);
+    if matches!(head, ActionSpace::Continuous { .. }) {
+        grad[policy_len] += d_log_std[0];
+        grad[policy_len + 1] += d_log_std[1];
+    }
+    net.backward(&mut block.tape, &block.d_out, &mut grad[..policy_len]);
 }
 
 /// A block's share of the value network's loss and gradient; `n` is the minibatch's size.
-fn value_block(shared: &Shared<'_>, net: &Mlp, n: f64, block: &mut BlockWork) {
+fn value_block(shared: &Shared<'_>, net: &Mlp, n: f64, block: &mut BlockWork, grad: &mut [f64]) {
     let h = shared.hyperparameters;
     let m = block.indices.len();
     let values = net.forward_batch(&block.inputs, m, &mut block.tape);
@@ -1111,7 +1147,7 @@ fn value_block(shared: &Shared<'_>, net: &Mlp, n: f64, block: &mut BlockWork) {
         block.loss += loss / n;
         block.d_out.push((d_value / n) as f32);
     }
-    net.backward(&mut block.tape, &block.d_out, &mut block.grad);
+    net.backward(&mut block.tape, &block.d_out, grad);
 }
 
 /// `into += from`, element by element.
@@ -1153,7 +1189,7 @@ fn discrete_entropy(probs: &[f64]) -> f64 {
         .sum::<f64>()
 }
 
-/// Episodes a thread takes per call of the collection, natively ([`PpoTrainer::advance`]).
+/// Episodes a thread takes per round of the collection, natively ([`PpoTrainer::advance`]).
 const EPISODES_PER_THREAD: usize = 4;
 
 /// ½ ln 2π, the Gaussian's normaliser: the bits of `0.5 * math::ln(TAU)` (a test checks),
