@@ -316,11 +316,12 @@ fn ppo_in_the_browser() {
 
 #[wasm_bindgen_test]
 fn ppo_speed_in_the_browser() {
-    // PPO with the console's hyperparameters on re:Invent 2018 (paper preset, 32 tanh
-    // units): environment steps per second over five iterations after three untimed ones
-    // (timed from the start, one module's figure swung 155–275 ms between runs, likely the
-    // engine's baseline-compiled code before it optimised the hot functions; printed,
-    // docs/measurements.md keeps the figures).
+    // The native speed run in the browser: PPO with the console's hyperparameters on
+    // re:Invent 2018 (paper preset, 32 tanh units), 40 iterations from a fresh start, as
+    // `train --algo ppo --track reinvent_base --preset paper --iterations 40` (the same
+    // 262,355 steps). Printed; docs/measurements.md keeps the figures. The whole run is
+    // timed: a window of the first few iterations (8,612 steps, about 100 ms) swung by half
+    // between runs of one module and weighs the short episodes of an untrained policy.
     use reward_studio::reward::presets;
     use reward_studio::sim::Simulator;
     use reward_studio::train::ppo::{PpoSettings, PpoTrainer};
@@ -331,19 +332,15 @@ fn ppo_speed_in_the_browser() {
         presets::preset("paper").unwrap(),
         PpoSettings::default(),
     );
-    let mut before = 0;
-    for _ in 0..3 {
-        before = trainer.iterate(&sim).unwrap().steps;
-    }
     let started = js_sys::Date::now();
     let mut steps = 0;
-    for _ in 0..5 {
-        steps = trainer.iterate(&sim).unwrap().steps - before;
+    for _ in 0..40 {
+        steps = trainer.iterate(&sim).unwrap().steps;
     }
     let ms = js_sys::Date::now() - started;
     assert!(steps > 0);
     console_log!(
-        "PPO speed in wasm: {steps} steps in 5 iterations after 3, {ms:.0} ms, {:.0} steps/s",
+        "PPO speed in wasm: {steps} steps in 40 iterations, {ms:.0} ms, {:.0} steps/s",
         steps as f64 / ms * 1e3
     );
 }
