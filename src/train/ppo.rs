@@ -1073,8 +1073,21 @@ fn policy_block(
     block.d_out.clear();
     block.d_out.resize(outputs * m, 0.0);
     let head_out = net.forward_batch(&block.inputs, m, &mut block.tape);
-    // d loss / d log σ over the block's samples.
-    let mut d_log_std = [0.0; 2];
+    if matches!(head, ActionSpace::Continuous { .. }) {
+        let (loss, d_log_std) = gaussian_block(
+            shared,
+            (log_std, sigma),
+            n,
+            &block.indices,
+            head_out,
+            &mut block.d_out,
+        );
+        block.loss += loss;
+        grad[policy_len] += d_log_std[0];
+        grad[policy_len + 1] += d_log_std[1];
+        net.backward(&mut block.tape, &block.d_out, &mut grad[..policy_len]);
+        return;
+    }
     for (j, &i) in block.indices.iter().enumerate() {
         let sample = &shared.samples[i];
         let advantage = shared.advantages[i];
@@ -1094,42 +1107,96 @@ fn policy_block(
         let surrogate = (ratio * advantage)
             .min(ratio.clamp(1.0 - CLIP_EPSILON, 1.0 + CLIP_EPSILON) * advantage);
         block.loss -= surrogate / n;
-        let clipped = (advantage > 0.0 && ratio > 1.0 + CLIP_EPSILON)
-            || (advantage < 0.0 && ratio < 1.0 - CLIP_EPSILON);
         // d loss / d log π(a|s).
-        let g = if clipped { 0.0 } else { -ratio * advantage / n };
-        match head {
-            ActionSpace::Continuous { .. } => {
-                for d in 0..2 {
-                    let z = (sample.action[d] - column[d]) / sigma[d];
-                    block.d_out[d * m + j] = (g * z / sigma[d]) as f32;
-                    d_log_std[d] += g * (z * z - 1.0);
-                }
-            }
-            ActionSpace::Discrete { .. } => {
-                let probs = &block.probs;
-                let entropy = discrete_entropy(probs);
-                block.loss -= h.beta_entropy * entropy / n;
-                let a = sample.action[0] as usize;
-                for (k, p) in probs.iter().enumerate() {
-                    let indicator = if k == a { 1.0 } else { 0.0 };
-                    // −β H: d H / d logit_k = −p_k (ln p_k + H).
-                    let d_entropy = if *p > 0.0 {
-                        -p * (math::ln(*p) + entropy)
-                    } else {
-                        0.0
-                    };
-                    block.d_out[k * m + j] =
-                        (g * (indicator - p) - h.beta_entropy * d_entropy / n) as f32;
-                }
-            }
+        let g = surrogate_gradient(ratio, advantage, n);
+        let probs = &block.probs;
+        let entropy = discrete_entropy(probs);
+        block.loss -= h.beta_entropy * entropy / n;
+        let a = sample.action[0] as usize;
+        for (k, p) in probs.iter().enumerate() {
+            let indicator = if k == a { 1.0 } else { 0.0 };
+            // −β H: d H / d logit_k = −p_k (ln p_k + H).
+            let d_entropy = if *p > 0.0 {
+                -p * (math::ln(*p) + entropy)
+            } else {
+                0.0
+            };
+            block.d_out[k * m + j] = (g * (indicator - p) - h.beta_entropy * d_entropy / n) as f32;
         }
     }
-    if matches!(head, ActionSpace::Continuous { .. }) {
-        grad[policy_len] += d_log_std[0];
-        grad[policy_len + 1] += d_log_std[1];
-    }
     net.backward(&mut block.tape, &block.d_out, &mut grad[..policy_len]);
+}
+
+/// d loss / d log π(a|s) of the clipped surrogate for one sample: zero where the clip holds
+/// the ratio.
+#[inline(always)]
+fn surrogate_gradient(ratio: f64, advantage: f64, n: f64) -> f64 {
+    let clipped = (advantage > 0.0 && ratio > 1.0 + CLIP_EPSILON)
+        || (advantage < 0.0 && ratio < 1.0 - CLIP_EPSILON);
+    if clipped { 0.0 } else { -ratio * advantage / n }
+}
+
+/// The Gaussian head's share of a block of at most [`BLOCK`] samples: its surrogate loss, and
+/// d loss / d log σ, with d loss / d the head's outputs into `d_out`. A stage at a time over
+/// the block's samples, so the divisions run in vector lanes; each sample's operations are
+/// those of [`log_prob`] and of the discrete head's loop in the same order, and the two sums
+/// run over the samples in order, so the numbers are those of one sample at a time.
+fn gaussian_block(
+    shared: &Shared<'_>,
+    (log_std, sigma): ([f64; 2], [f64; 2]),
+    n: f64,
+    indices: &[usize],
+    head_out: &[f32],
+    d_out: &mut [f32],
+) -> (f64, [f64; 2]) {
+    let m = indices.len();
+    debug_assert!(m <= BLOCK);
+    let mut z = [[0.0; BLOCK]; 2];
+    let mut old_log_prob = [0.0; BLOCK];
+    let mut advantage = [0.0; BLOCK];
+    for (j, &i) in indices.iter().enumerate() {
+        let sample = &shared.samples[i];
+        z[0][j] = sample.action[0];
+        z[1][j] = sample.action[1];
+        old_log_prob[j] = sample.log_prob;
+        advantage[j] = shared.advantages[i];
+    }
+    for d in 0..2 {
+        let mean = &head_out[d * m..(d + 1) * m];
+        z[d].iter_mut()
+            .zip(mean)
+            .for_each(|(z, mean)| *z -= f64::from(*mean));
+        z[d].iter_mut().for_each(|z| *z /= sigma[d]);
+    }
+    // log π − log π_old, clamped: log π sums its two terms from 0, as `log_prob` does.
+    let mut ratio = [0.0; BLOCK];
+    for j in 0..BLOCK {
+        let term = |d: usize| -0.5 * z[d][j] * z[d][j] - log_std[d] - HALF_LN_TAU;
+        let log_prob = 0.0 + term(0) + term(1);
+        ratio[j] = (log_prob - old_log_prob[j]).clamp(-20.0, 20.0);
+    }
+    ratio[..m].iter_mut().for_each(|r| *r = math::exp(*r));
+    let mut surrogate = [0.0; BLOCK];
+    let mut g = [0.0; BLOCK];
+    for j in 0..BLOCK {
+        let (r, a) = (ratio[j], advantage[j]);
+        surrogate[j] = (r * a).min(r.clamp(1.0 - CLIP_EPSILON, 1.0 + CLIP_EPSILON) * a) / n;
+        g[j] = surrogate_gradient(r, a, n);
+    }
+    let loss = surrogate[..m].iter().fold(0.0, |loss, s| loss - s);
+    let mut d_log_std = [0.0; 2];
+    for d in 0..2 {
+        let mut term = [0.0; BLOCK];
+        for j in 0..BLOCK {
+            term[j] = g[j] * (z[d][j] * z[d][j] - 1.0);
+        }
+        d_log_std[d] = term[..m].iter().fold(0.0, |sum, t| sum + t);
+        let out = &mut d_out[d * m..(d + 1) * m];
+        for (j, out) in out.iter_mut().enumerate() {
+            *out = (g[j] * z[d][j] / sigma[d]) as f32;
+        }
+    }
+    (loss, d_log_std)
 }
 
 /// A block's share of the value network's loss and gradient; `n` is the minibatch's size.
