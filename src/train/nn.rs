@@ -221,7 +221,7 @@ impl Mlp {
             }
             // Through the weights, then through the activation (from its stored output).
             let (weights, _) = self.layer(l);
-            previous.clear();
+            // Every value is written below.
             previous.resize(inputs * n, 0.0);
             back_through(weights, delta, n, previous);
             activation_derivative(self.activation, &activations[l], previous);
@@ -499,14 +499,19 @@ fn add_wide_weight_gradients(
     let inputs = x.len() / n.max(1);
     let outputs = delta.len() / n.max(1);
     let stride = inputs.next_multiple_of(LANES);
-    transposed.clear();
+    // Every value is written below (the padding too, zeros), and every one of `scratch` by
+    // `outer_rows`: no buffer is cleared first.
     transposed.resize(n * stride, 0.0);
     for (i, row) in x.chunks_exact(n).enumerate() {
         for (j, v) in row.iter().enumerate() {
             transposed[j * stride + i] = *v;
         }
     }
-    scratch.clear();
+    if stride > inputs {
+        for row in transposed.chunks_exact_mut(stride) {
+            row[inputs..].fill(0.0);
+        }
+    }
     scratch.resize(outputs * stride, 0.0);
     let delta_row = |k: usize| &delta[k * n..(k + 1) * n];
     let mut rows = scratch.chunks_exact_mut(stride);
@@ -560,7 +565,8 @@ fn outer_rows<const R: usize>(
     }
 }
 
-/// `previous[i][j] += Σₖ W[k][i] δ[k][j]`, k in order, the weights rounded to `f32`.
+/// `previous[i][j] = Σₖ W[k][i] δ[k][j]`, each sum from +0 with k in order, the weights
+/// rounded to `f32`.
 #[inline(always)]
 fn back_through(weights: &[f64], delta: &[f32], n: usize, previous: &mut [f32]) {
     let inputs = previous.len() / n.max(1);
@@ -568,7 +574,7 @@ fn back_through(weights: &[f64], delta: &[f32], n: usize, previous: &mut [f32]) 
     for (i, p_row) in previous.chunks_exact_mut(n).enumerate() {
         let mut c = 0;
         while c + COLUMNS <= n {
-            let mut p = *array::<COLUMNS>(p_row, c);
+            let mut p = [0.0; COLUMNS];
             for k in 0..outputs {
                 let w = weights[k * inputs + i] as f32;
                 let d = array::<COLUMNS>(delta, k * n + c);
@@ -580,9 +586,11 @@ fn back_through(weights: &[f64], delta: &[f32], n: usize, previous: &mut [f32]) 
             c += COLUMNS;
         }
         for (j, p) in p_row.iter_mut().enumerate().skip(c) {
+            let mut sum = 0.0;
             for k in 0..outputs {
-                *p += weights[k * inputs + i] as f32 * delta[k * n + j];
+                sum += weights[k * inputs + i] as f32 * delta[k * n + j];
             }
+            *p = sum;
         }
     }
 }

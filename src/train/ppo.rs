@@ -979,7 +979,7 @@ impl BlockWork {
         let (m, width) = (indices.len(), shared.width);
         self.indices.clear();
         self.indices.extend_from_slice(indices);
-        self.inputs.clear();
+        // Every value is written below.
         self.inputs.resize(width * m, 0.0);
         for (j, &i) in indices.iter().enumerate() {
             let row = &shared.observations[i * width..(i + 1) * width];
@@ -1070,7 +1070,7 @@ fn policy_block(
     let m = block.indices.len();
     let policy_len = net.params.len();
     let outputs = net.outputs();
-    block.d_out.clear();
+    // Every value is written below, for either head.
     block.d_out.resize(outputs * m, 0.0);
     let head_out = net.forward_batch(&block.inputs, m, &mut block.tape);
     if matches!(head, ActionSpace::Continuous { .. }) {
