@@ -930,11 +930,11 @@ struct BlockWork {
 
 impl SideWork {
     /// `batch` cut into blocks of [`BLOCK`], each given to `block` with the gradient to add
-    /// its share onto, then the blocks' losses added in order. Natively on several threads
-    /// each block has a gradient of its own, of `len` zeros, added to the minibatch's in the
-    /// blocks' order; on one thread (and in the browser) the blocks add onto the minibatch's
-    /// in that same order: the same sums to the bit (a copy starts from zeros), without the
-    /// copies.
+    /// its share onto, then the blocks' losses added in order. Natively on more than two
+    /// threads each block has a gradient of its own, of `len` zeros, added to the minibatch's
+    /// in the blocks' order; on one or two threads (and in the browser) the blocks add onto the
+    /// minibatch's in that same order: the same sums to the bit (a copy starts from zeros),
+    /// without the copies.
     fn run(
         &mut self,
         shared: &Shared<'_>,
@@ -943,7 +943,9 @@ impl SideWork {
         block: impl Fn(&Shared<'_>, &mut BlockWork, &mut [f64]) + Sync + Send,
     ) {
         let blocks = batch.len().div_ceil(BLOCK);
-        let apart = blocks > 1 && par::threads() > 1;
+        // The two networks' updates already run on two threads (`Learning::minibatches`):
+        // with two, each side's blocks in order cost less than the hand-overs of sharing them.
+        let apart = blocks > 1 && par::threads() > 2;
         self.blocks.resize_with(blocks, BlockWork::default);
         for (work, indices) in self.blocks.iter_mut().zip(batch.chunks(BLOCK)) {
             work.set_samples(shared, indices);
