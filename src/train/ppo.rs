@@ -924,7 +924,8 @@ struct BlockWork {
     column: Vec<f64>,
     probs: Vec<f64>,
     loss: f64,
-    /// The block's own gradient, when blocks run on several threads ([`SideWork::run`]).
+    /// The block's own gradient, when blocks run on more than two threads
+    /// ([`SideWork::run`]).
     grad: Vec<f64>,
 }
 
@@ -1068,52 +1069,57 @@ fn policy_block(
     block: &mut BlockWork,
     grad: &mut [f64],
 ) {
-    let (head, h) = (shared.head, shared.hyperparameters);
+    let head = shared.head;
     let m = block.indices.len();
     let policy_len = net.params.len();
     let outputs = net.outputs();
     // Every value is written below, for either head.
     block.d_out.resize(outputs * m, 0.0);
     let head_out = net.forward_batch(&block.inputs, m, &mut block.tape);
-    if matches!(head, ActionSpace::Continuous { .. }) {
-        let (loss, d_log_std) = gaussian_block(
-            shared,
-            (log_std, sigma),
-            n,
-            &block.indices,
-            head_out,
-            &mut block.d_out,
-        );
-        block.loss += loss;
-        grad[policy_len] += d_log_std[0];
-        grad[policy_len + 1] += d_log_std[1];
-        net.backward(&mut block.tape, &block.d_out, &mut grad[..policy_len]);
-        return;
+    let d_out = &mut block.d_out;
+    match head {
+        ActionSpace::Continuous { .. } => {
+            let indices = &block.indices;
+            let (loss, d_log_std) =
+                gaussian_block(shared, (log_std, sigma), n, indices, head_out, d_out);
+            block.loss += loss;
+            grad[policy_len] += d_log_std[0];
+            grad[policy_len + 1] += d_log_std[1];
+        }
+        ActionSpace::Discrete { .. } => {
+            let scratch = (&mut block.column, &mut block.probs);
+            block.loss += discrete_block(shared, n, &block.indices, head_out, d_out, scratch);
+        }
     }
-    for (j, &i) in block.indices.iter().enumerate() {
+    net.backward(&mut block.tape, &block.d_out, &mut grad[..policy_len]);
+}
+
+/// The discrete head's share of a block: its surrogate loss and entropy bonus, with d loss /
+/// d the logits into `d_out`, one sample at a time (`column` and `probs` are scratch).
+fn discrete_block(
+    shared: &Shared<'_>,
+    n: f64,
+    indices: &[usize],
+    head_out: &[f32],
+    d_out: &mut [f32],
+    (column, probs): (&mut Vec<f64>, &mut Vec<f64>),
+) -> f64 {
+    let h = shared.hyperparameters;
+    let m = indices.len();
+    let outputs = head_out.len() / m.max(1);
+    let mut loss = 0.0;
+    for (j, &i) in indices.iter().enumerate() {
         let sample = &shared.samples[i];
         let advantage = shared.advantages[i];
-        block.column.clear();
-        block
-            .column
-            .extend((0..outputs).map(|k| f64::from(head_out[k * m + j])));
-        let column = &block.column;
-        let log_prob = log_prob(
-            head,
-            column,
-            (log_std, sigma),
-            sample.action,
-            &mut block.probs,
-        );
+        column.clear();
+        column.extend((0..outputs).map(|k| f64::from(head_out[k * m + j])));
+        let log_prob = discrete_log_prob(column, sample.action, probs);
         let ratio = math::exp((log_prob - sample.log_prob).clamp(-20.0, 20.0));
-        let surrogate = (ratio * advantage)
-            .min(ratio.clamp(1.0 - CLIP_EPSILON, 1.0 + CLIP_EPSILON) * advantage);
-        block.loss -= surrogate / n;
+        loss -= clipped_surrogate(ratio, advantage) / n;
         // d loss / d log π(a|s).
         let g = surrogate_gradient(ratio, advantage, n);
-        let probs = &block.probs;
         let entropy = discrete_entropy(probs);
-        block.loss -= h.beta_entropy * entropy / n;
+        loss -= h.beta_entropy * entropy / n;
         let a = sample.action[0] as usize;
         for (k, p) in probs.iter().enumerate() {
             let indicator = if k == a { 1.0 } else { 0.0 };
@@ -1123,10 +1129,17 @@ fn policy_block(
             } else {
                 0.0
             };
-            block.d_out[k * m + j] = (g * (indicator - p) - h.beta_entropy * d_entropy / n) as f32;
+            d_out[k * m + j] = (g * (indicator - p) - h.beta_entropy * d_entropy / n) as f32;
         }
     }
-    net.backward(&mut block.tape, &block.d_out, &mut grad[..policy_len]);
+    loss
+}
+
+/// PPO's clipped surrogate for one sample: the lesser of the ratio's and the clipped ratio's
+/// gain.
+#[inline(always)]
+fn clipped_surrogate(ratio: f64, advantage: f64) -> f64 {
+    (ratio * advantage).min(ratio.clamp(1.0 - CLIP_EPSILON, 1.0 + CLIP_EPSILON) * advantage)
 }
 
 /// d loss / d log π(a|s) of the clipped surrogate for one sample: zero where the clip holds
@@ -1141,8 +1154,9 @@ fn surrogate_gradient(ratio: f64, advantage: f64, n: f64) -> f64 {
 /// The Gaussian head's share of a block of at most [`BLOCK`] samples: its surrogate loss, and
 /// d loss / d log σ, with d loss / d the head's outputs into `d_out`. A stage at a time over
 /// the block's samples, so the divisions run in vector lanes; each sample's operations are
-/// those of [`log_prob`] and of the discrete head's loop in the same order, and the two sums
-/// run over the samples in order, so the numbers are those of one sample at a time.
+/// those of one sample at a time ([`log_prob`]'s [`gaussian_term`], [`clipped_surrogate`],
+/// [`surrogate_gradient`]) in the same order, and the two sums run over the samples in order,
+/// so the numbers are too.
 fn gaussian_block(
     shared: &Shared<'_>,
     (log_std, sigma): ([f64; 2], [f64; 2]),
@@ -1173,7 +1187,7 @@ fn gaussian_block(
     // log π − log π_old, clamped: log π sums its two terms from 0, as `log_prob` does.
     let mut ratio = [0.0; BLOCK];
     for j in 0..BLOCK {
-        let term = |d: usize| -0.5 * z[d][j] * z[d][j] - log_std[d] - HALF_LN_TAU;
+        let term = |d: usize| gaussian_term(z[d][j], log_std[d]);
         let log_prob = 0.0 + term(0) + term(1);
         ratio[j] = (log_prob - old_log_prob[j]).clamp(-20.0, 20.0);
     }
@@ -1182,7 +1196,7 @@ fn gaussian_block(
     let mut g = [0.0; BLOCK];
     for j in 0..BLOCK {
         let (r, a) = (ratio[j], advantage[j]);
-        surrogate[j] = (r * a).min(r.clamp(1.0 - CLIP_EPSILON, 1.0 + CLIP_EPSILON) * a) / n;
+        surrogate[j] = clipped_surrogate(r, a) / n;
         g[j] = surrogate_gradient(r, a, n);
     }
     let loss = surrogate[..m].iter().fold(0.0, |loss, s| loss - s);
@@ -1278,17 +1292,26 @@ fn log_prob(
         ActionSpace::Continuous { .. } => {
             let mut lp = 0.0;
             for d in 0..2 {
-                let z = (action[d] - out[d]) / sigma[d];
-                lp += -0.5 * z * z - log_std[d] - HALF_LN_TAU;
+                lp += gaussian_term((action[d] - out[d]) / sigma[d], log_std[d]);
             }
             lp
         }
-        ActionSpace::Discrete { .. } => {
-            softmax(out, probs);
-            let a = (action[0] as usize).min(probs.len() - 1);
-            math::ln(probs[a].max(1e-300))
-        }
+        ActionSpace::Discrete { .. } => discrete_log_prob(out, action, probs),
     }
+}
+
+/// [`log_prob`] for a discrete head: the action's log-probability under the logits' softmax,
+/// which is left in `probs`.
+fn discrete_log_prob(logits: &[f64], action: [f64; 2], probs: &mut Vec<f64>) -> f64 {
+    softmax(logits, probs);
+    let a = (action[0] as usize).min(probs.len() - 1);
+    math::ln(probs[a].max(1e-300))
+}
+
+/// One dimension's share of a Gaussian's log-density: `z` standard deviations from the mean.
+#[inline(always)]
+fn gaussian_term(z: f64, log_std: f64) -> f64 {
+    -0.5 * z * z - log_std - HALF_LN_TAU
 }
 
 /// The softmax of `logits`, into `probs`.
