@@ -116,7 +116,8 @@ pub(crate) struct Rollouts {
 impl Rollouts {
     /// The episodes of `policy` from `starts` evenly spread over the lap (0, 1/k, …), capped
     /// at `max_steps`, as the calls of `run`. They are driven apart (natively on every core),
-    /// each with a recorder, then paid in order from the run when the host lends it.
+    /// each with a recorder, and paid in order from the run when the host lends it (natively
+    /// on this thread as the pool finishes them).
     fn from_starts(
         sim: &Simulator<'_>,
         policy: &Policy,
@@ -132,44 +133,50 @@ impl Rollouts {
         type Driven = Option<(EpisodeSummary, Vec<Params>)>;
         let mut episodes: Vec<(usize, Driven)> = (0..k).map(|i| (i, None)).collect();
         let sim = &sim;
-        crate::util::par::for_each_mut(&mut episodes, |(i, driven)| {
-            let mut driver = crate::policy::PolicyDriver::new(policy, sim.track);
-            let mut recorder = Recorder::default();
-            let summary = sim
-                .rollout(&mut driver, &mut recorder, *i as f64 / k as f64, *i as u64)
-                .expect("a recorder never fails");
-            *driven = Some((summary, recorder.params));
-        });
         let mut rollouts = Self {
             summaries: Vec::with_capacity(k),
             calls: Vec::with_capacity(k),
             params: Vec::new(),
             inline: None,
         };
-        for (_, driven) in episodes {
-            let (summary, params) = driven.expect("every episode is driven");
-            rollouts.summaries.push(summary);
+        let mut reward = host.inline(run);
+        let mut failure = None;
+        let drive = |(i, driven): &mut (usize, Driven)| {
+            let mut driver = crate::policy::PolicyDriver::new(policy, sim.track);
+            let mut recorder = Recorder::default();
+            let summary = sim
+                .rollout(&mut driver, &mut recorder, *i as f64 / k as f64, *i as u64)
+                .expect("a recorder never fails");
+            *driven = Some((summary, recorder.params));
+        };
+        // In order on this thread while the pool drives the rest: the run's calls, each
+        // episode's total summed as its steps summed it (PREPARE's nothing, then each call).
+        let pay = |(_, driven): &mut (usize, Driven)| {
+            let (mut summary, params) = driven.take().expect("every episode is driven");
             rollouts.calls.push(params.len());
-            rollouts.params.extend(params);
-        }
-        if let Some(reward) = host.inline(run) {
-            let params = std::mem::take(&mut rollouts.params);
-            let mut calls = params.iter();
-            let mut failure = None;
-            'episodes: for (summary, count) in rollouts.summaries.iter_mut().zip(&rollouts.calls) {
-                // As the episode's steps summed it: PREPARE's nothing, then each call.
-                let mut total = 0.0;
-                for params in calls.by_ref().take(*count) {
-                    match reward.call(params) {
-                        Ok(b) => total += b.total,
-                        Err(failed) => {
-                            failure = Some(failed.at_call(params));
-                            break 'episodes;
+            match &mut reward {
+                Some(reward) if failure.is_none() => {
+                    let mut total = 0.0;
+                    for params in &params {
+                        match reward.call(params) {
+                            Ok(b) => total += b.total,
+                            Err(failed) => {
+                                failure = Some(failed.at_call(params));
+                                break;
+                            }
                         }
                     }
+                    if failure.is_none() {
+                        summary.total_reward = total;
+                    }
                 }
-                summary.total_reward = total;
+                Some(_) => {}
+                None => rollouts.params.extend(params),
             }
+            rollouts.summaries.push(summary);
+        };
+        crate::util::par::for_each_mut_then(&mut episodes, drive, pay);
+        if reward.is_some() {
             rollouts.inline = Some(failure);
         }
         rollouts

@@ -525,8 +525,9 @@ impl PpoTrainer {
     /// [`EPISODES_PER_THREAD`] a thread natively, one episode on one thread and in the
     /// browser), up to the iteration's count: how many rounds that was. A whole iteration
     /// (`PpoTrainer::iterate`) drives all its episodes in one go, so the threads wait for each
-    /// other once. Each is driven on its own with a recorder; then, in order, they are paid
-    /// from the worker's run when the host lends it, else their calls wait for the host. Each
+    /// other once. Each is driven on its own with a recorder, and paid in order from the
+    /// worker's run when the host lends it (natively by this thread as the pool's threads
+    /// finish them: [`par::for_each_mut_then`]), else its calls wait for the host. Each
     /// episode's start and sampler seed are drawn in order, so neither the thread count nor
     /// the budget changes anything.
     fn collect_episodes(
@@ -569,7 +570,13 @@ impl PpoTrainer {
         let sim = &sim;
         let (log_std, head, width) = (self.learning.log_std, &self.head, self.spec.len());
         let sigma = [math::exp(log_std[0]), math::exp(log_std[1])];
-        par::for_each_mut(&mut episodes, |episode| {
+        let (host, collected, collected_calls) = (
+            &mut self.host,
+            &mut self.collected,
+            &mut self.collected_calls,
+        );
+        let mut failure = None;
+        let drive = |episode: &mut Episode| {
             let mut driver = SamplingDriver {
                 policy_net,
                 value_net,
@@ -607,10 +614,14 @@ impl PpoTrainer {
                 },
                 recorder.params,
             ));
-        });
-        for episode in episodes {
-            let (mut collected, calls) = episode.driven.expect("every episode is driven");
-            if let Some(reward) = self.host.inline(run) {
+        };
+        // Paid in order on this thread while the pool drives the rest.
+        let pay = |episode: &mut Episode| {
+            if failure.is_some() {
+                return;
+            }
+            let (mut driven, calls) = episode.driven.take().expect("every episode is driven");
+            if let Some(reward) = host.inline(run) {
                 let rewards = calls
                     .iter()
                     .map(|params| {
@@ -619,12 +630,22 @@ impl PpoTrainer {
                             .map(|b| b.total)
                             .map_err(|failed| failed.at_call(params))
                     })
-                    .collect::<Result<Vec<f64>, _>>()?;
-                collected.rewards = Some(rewards);
+                    .collect::<Result<Vec<f64>, _>>();
+                match rewards {
+                    Ok(rewards) => driven.rewards = Some(rewards),
+                    Err(failed) => {
+                        failure = Some(failed);
+                        return;
+                    }
+                }
             } else {
-                self.collected_calls.extend(calls);
+                collected_calls.extend(calls);
             }
-            self.collected.push(collected);
+            collected.push(driven);
+        };
+        par::for_each_mut_then(&mut episodes, drive, pay);
+        if let Some(failed) = failure {
+            return Err(failed);
         }
         Ok(count.div_ceil(per_round))
     }
@@ -1582,58 +1603,67 @@ mod tests {
         }
     }
 
-    /// Two iterations trained on one thread and on three give the same networks bit for bit,
-    /// for both heads and both activations: the episodes' seeds are drawn in order and the
-    /// minibatches' blocks added in order, whoever computed them.
+    /// Two iterations trained on one thread, on three and from outside the pool give the same
+    /// networks bit for bit, for both heads and both activations: the episodes' seeds are
+    /// drawn and their rewards paid in order, and the minibatches' blocks added in order,
+    /// whoever computed them.
     #[test]
     fn the_thread_count_changes_nothing() {
-        let train = |threads: usize, space: ActionSpace, activation: Activation| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| {
-                    let track = crate::track::catalog::find("reinvent_base")
-                        .unwrap()
-                        .load()
-                        .unwrap();
-                    let mut sim = Simulator::new(&track);
-                    sim.action_space = space;
-                    let mut settings = PpoSettings {
-                        hidden: vec![8],
-                        activation,
-                        max_steps: Some(60),
-                        seed: 3,
-                        ..PpoSettings::default()
-                    };
-                    settings.hyperparameters.num_episodes_between_training = 5;
-                    settings.hyperparameters.num_epochs = 2;
-                    let design = crate::reward::presets::preset("paper").unwrap();
-                    let mut trainer = PpoTrainer::new(&sim, design, settings);
-                    let curve: Vec<u64> = (0..2)
-                        .map(|_| trainer.iterate(&sim).unwrap().mean_return.to_bits())
-                        .collect();
-                    let l = &trainer.learning;
-                    let bits = |v: &[f64]| v.iter().map(|p| p.to_bits()).collect::<Vec<_>>();
-                    (
-                        curve,
-                        bits(&l.policy_net.params),
-                        bits(&l.value_net.params),
-                        bits(&l.log_std),
-                    )
-                })
+        // `None`: from this thread, with the global pool (where the episodes' rewards are
+        // paid on this thread as the pool drives them); else inside a pool of that many.
+        let train = |threads: Option<usize>, space: ActionSpace, activation: Activation| {
+            let run = || {
+                let track = crate::track::catalog::find("reinvent_base")
+                    .unwrap()
+                    .load()
+                    .unwrap();
+                let mut sim = Simulator::new(&track);
+                sim.action_space = space;
+                let mut settings = PpoSettings {
+                    hidden: vec![8],
+                    activation,
+                    max_steps: Some(60),
+                    seed: 3,
+                    ..PpoSettings::default()
+                };
+                settings.hyperparameters.num_episodes_between_training = 5;
+                settings.hyperparameters.num_epochs = 2;
+                let design = crate::reward::presets::preset("paper").unwrap();
+                let mut trainer = PpoTrainer::new(&sim, design, settings);
+                let curve: Vec<u64> = (0..2)
+                    .map(|_| trainer.iterate(&sim).unwrap().mean_return.to_bits())
+                    .collect();
+                let l = &trainer.learning;
+                let bits = |v: &[f64]| v.iter().map(|p| p.to_bits()).collect::<Vec<_>>();
+                (
+                    curve,
+                    bits(&l.policy_net.params),
+                    bits(&l.value_net.params),
+                    bits(&l.log_std),
+                )
+            };
+            match threads {
+                Some(threads) => rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap()
+                    .install(run),
+                None => run(),
+            }
         };
         for space in [
             ActionSpace::default(),
             ActionSpace::discrete_grid(30.0, 3, 1.0, 2),
         ] {
             for activation in [Activation::Tanh, Activation::Relu] {
-                let one = train(1, space.clone(), activation);
-                assert_eq!(
-                    one,
-                    train(3, space.clone(), activation),
-                    "{space:?} {activation:?}"
-                );
+                let one = train(Some(1), space.clone(), activation);
+                for threads in [Some(3), None] {
+                    assert_eq!(
+                        one,
+                        train(threads, space.clone(), activation),
+                        "{space:?} {activation:?} {threads:?}"
+                    );
+                }
             }
         }
     }
