@@ -1003,12 +1003,16 @@ impl BlockWork {
         let (m, width) = (indices.len(), shared.width);
         self.indices.clear();
         self.indices.extend_from_slice(indices);
-        // Every value is written below.
+        if m == 0 {
+            return;
+        }
+        // Every value is written below, a unit at a time: a gather from the block's rows, its
+        // loads independent of each other (row by row, `step_by` divided once per row).
         self.inputs.resize(width * m, 0.0);
-        for (j, &i) in indices.iter().enumerate() {
-            let row = &shared.observations[i * width..(i + 1) * width];
-            let column = self.inputs[j..].iter_mut().step_by(m);
-            column.zip(row).for_each(|(x, o)| *x = *o);
+        for (u, unit) in self.inputs.chunks_exact_mut(m).enumerate() {
+            for (x, &i) in unit.iter_mut().zip(indices) {
+                *x = shared.observations[i * width + u];
+            }
         }
     }
 }
