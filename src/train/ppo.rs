@@ -280,6 +280,8 @@ struct Collected {
     calls: usize,
     status: Status,
     rewards: Option<Vec<f64>>,
+    /// The vector its calls were recorded in, emptied once they are paid or handed on.
+    spare_calls: Vec<crate::deepracer::params::Params>,
 }
 
 /// An episode of the iteration: its number, start and sampler seed (drawn in order), and once
@@ -288,7 +290,19 @@ struct Episode {
     number: u64,
     start: f64,
     seed: u64,
+    /// Before it is driven, the buffers to drive into; then its samples and calls.
+    buffers: Spare,
     driven: Option<(Collected, Vec<crate::deepracer::params::Params>)>,
+}
+
+/// An episode's buffers, emptied: handed back once its calls are paid and its samples learnt
+/// from, so that the next iteration's episodes fill memory already grown and touched rather
+/// than growing (and page-faulting) new vectors step by step.
+#[derive(Default)]
+struct Spare {
+    samples: Vec<Sample>,
+    observations: Vec<f32>,
+    calls: Vec<crate::deepracer::params::Params>,
 }
 
 pub struct PpoTrainer {
@@ -303,6 +317,8 @@ pub struct PpoTrainer {
     /// This iteration's episodes before their rewards came, and their calls.
     collected: Vec<Collected>,
     collected_calls: Vec<crate::deepracer::params::Params>,
+    /// The buffers of episodes done with, for the next ones ([`Spare`]).
+    spare: Vec<Spare>,
     waiting: bool,
     episodes: u64,
     iteration: usize,
@@ -366,6 +382,7 @@ impl PpoTrainer {
             worker: None,
             collected: Vec::new(),
             collected_calls: Vec::new(),
+            spare: Vec::new(),
             waiting: false,
             host: host.into(),
             max_steps,
@@ -559,6 +576,7 @@ impl PpoTrainer {
                     number,
                     start: (number as f64 * START_ADVANCE).fract(),
                     seed: self.learning.rng.next_u64(),
+                    buffers: self.spare.pop().unwrap_or_default(),
                     driven: None,
                 }
             })
@@ -577,6 +595,12 @@ impl PpoTrainer {
         );
         let mut failure = None;
         let drive = |episode: &mut Episode| {
+            let Spare {
+                samples,
+                mut observations,
+                calls,
+            } = std::mem::take(&mut episode.buffers);
+            observations.reserve(width * sim.max_steps as usize);
             let mut driver = SamplingDriver {
                 policy_net,
                 value_net,
@@ -587,12 +611,12 @@ impl PpoTrainer {
                 hint: None,
                 rng: SplitMix64::new(episode.seed),
                 scratch: Default::default(),
-                samples: Vec::new(),
-                observations: Vec::with_capacity(width * sim.max_steps as usize),
+                samples,
+                observations,
                 probs: Vec::new(),
                 outputs: Vec::new(),
             };
-            let mut recorder = Recorder::default();
+            let mut recorder = Recorder { params: calls };
             let mut progress_pct = 0.0;
             let status = sim
                 .drive(
@@ -611,6 +635,7 @@ impl PpoTrainer {
                     calls: recorder.params.len(),
                     status,
                     rewards: None,
+                    spare_calls: Vec::new(),
                 },
                 recorder.params,
             ));
@@ -620,7 +645,7 @@ impl PpoTrainer {
             if failure.is_some() {
                 return;
             }
-            let (mut driven, calls) = episode.driven.take().expect("every episode is driven");
+            let (mut driven, mut calls) = episode.driven.take().expect("every episode is driven");
             if let Some(reward) = host.inline(run) {
                 let rewards = calls
                     .iter()
@@ -638,9 +663,11 @@ impl PpoTrainer {
                         return;
                     }
                 }
+                calls.clear();
             } else {
-                collected_calls.extend(calls);
+                collected_calls.append(&mut calls);
             }
+            driven.spare_calls = calls;
             collected.push(driven);
         };
         par::for_each_mut_then(&mut episodes, drive, pay);
@@ -654,9 +681,10 @@ impl PpoTrainer {
     fn learn_from(&mut self, episode: Collected, rewards: &[f64]) {
         let Collected {
             mut samples,
-            observations,
+            mut observations,
             status,
             progress_pct,
+            spare_calls,
             ..
         } = episode;
         self.explored
@@ -699,7 +727,13 @@ impl PpoTrainer {
         for (s, a) in samples.iter().zip(&learning.advantages[from..]) {
             learning.targets.push(a + s.value);
         }
-        learning.samples.extend(samples);
+        learning.samples.append(&mut samples);
+        observations.clear();
+        self.spare.push(Spare {
+            samples,
+            observations,
+            calls: spare_calls,
+        });
     }
 
     fn finish_iteration(&mut self, summaries: &[crate::sim::EpisodeSummary]) -> Iteration {
