@@ -268,8 +268,8 @@ enum Phase {
     },
 }
 
-/// An episode collected with the stochastic policy, with its rewards when the worker's run
-/// was called inline, else waiting for them.
+/// An episode collected with the stochastic policy: learnt from once its rewards come (at
+/// once when the worker's run is called inline, else from the host).
 struct Collected {
     samples: Vec<Sample>,
     /// What it saw at each sample, a row of the observation's length each.
@@ -279,7 +279,6 @@ struct Collected {
     /// Its reward calls (steps 2…).
     calls: usize,
     status: Status,
-    rewards: Option<Vec<f64>>,
     /// The vector its calls were recorded in, emptied once they are paid or handed on.
     spare_calls: Vec<crate::deepracer::params::Params>,
 }
@@ -314,21 +313,96 @@ pub struct PpoTrainer {
     learning: Learning,
     /// The training worker's run of the reward, opened by the first episode and kept.
     worker: Option<RunId>,
-    /// This iteration's episodes before their rewards came, and their calls.
+    /// This iteration's episodes so far, learnt from or waiting for their rewards.
+    gathered: usize,
+    /// This iteration's episodes waiting for their rewards from the host, and their calls.
     collected: Vec<Collected>,
     collected_calls: Vec<crate::deepracer::params::Params>,
-    /// The buffers of episodes done with, for the next ones ([`Spare`]).
-    spare: Vec<Spare>,
     waiting: bool,
     episodes: u64,
     iteration: usize,
-    steps: u64,
     phase: Phase,
+    ledger: Ledger,
+}
+
+/// What learning from an episode updates beside [`Learning`]'s samples: the steps so far, the
+/// iteration's returns and explored episodes, the running spread of returns that scales the
+/// rewards, and the buffers of episodes done with.
+#[derive(Default)]
+struct Ledger {
+    steps: u64,
     /// Raw returns of this iteration's episodes.
     returns: Vec<f64>,
     /// This iteration's explored episodes: (progress %, a lap).
     explored: Vec<(f64, bool)>,
     return_scale: RunningStd,
+    /// The buffers of episodes done with, for the next ones ([`Spare`]).
+    spare: Vec<Spare>,
+}
+
+impl Ledger {
+    /// An episode's samples paid by its rewards: the return, and GAE.
+    fn learn_from(
+        &mut self,
+        learning: &mut Learning,
+        gamma: f64,
+        episode: Collected,
+        rewards: &[f64],
+    ) {
+        let Collected {
+            mut samples,
+            mut observations,
+            status,
+            progress_pct,
+            spare_calls,
+            ..
+        } = episode;
+        self.explored
+            .push((progress_pct, status == Status::LapComplete));
+        // Steps 2… are recorded and paid, one for one.
+        samples.truncate(rewards.len());
+        learning
+            .observations
+            .extend_from_slice(&observations[..samples.len() * learning.width]);
+        let mut total = 0.0;
+        for (sample, reward) in samples.iter_mut().zip(rewards) {
+            let r = if reward.is_finite() { *reward } else { 0.0 };
+            sample.reward = r;
+            total += r;
+        }
+        self.steps += rewards.len() as u64 + 1;
+        self.returns.push(total);
+        // GAE over the episode, with rewards scaled by the running return spread.
+        let mut discounted = 0.0;
+        for s in &samples {
+            discounted = gamma * discounted + s.reward;
+            self.return_scale.add(discounted);
+        }
+        let scale = self.return_scale.std().max(1e-6);
+        let truncated = status == Status::StepLimit;
+        let next_value = match samples.last() {
+            Some(last) if truncated => last.value,
+            _ => 0.0,
+        };
+        let from = learning.advantages.len();
+        advantages(
+            samples.iter().map(|s| (s.reward / scale, s.value)),
+            next_value,
+            gamma,
+            GAE_LAMBDA,
+            &mut learning.advantages,
+        );
+        for (s, a) in samples.iter().zip(&learning.advantages[from..]) {
+            learning.targets.push(a + s.value);
+        }
+        learning.samples.append(&mut samples);
+        observations.clear();
+        self.spare.push(Spare {
+            samples,
+            observations,
+            calls: spare_calls,
+        });
+    }
 }
 
 impl PpoTrainer {
@@ -380,9 +454,9 @@ impl PpoTrainer {
                 planned: Vec::new(),
             },
             worker: None,
+            gathered: 0,
             collected: Vec::new(),
             collected_calls: Vec::new(),
-            spare: Vec::new(),
             waiting: false,
             host: host.into(),
             max_steps,
@@ -390,11 +464,8 @@ impl PpoTrainer {
             head,
             episodes: 0,
             iteration: 0,
-            steps: 0,
             phase: Phase::Collect,
-            returns: Vec::new(),
-            explored: Vec::new(),
-            return_scale: RunningStd::default(),
+            ledger: Ledger::default(),
             settings,
         }
     }
@@ -446,7 +517,8 @@ impl PpoTrainer {
                     let rounds = self.collect_episodes(sim, &observer, left + 1)?;
                     left = (left + 1).saturating_sub(rounds);
                     let wanted = self.settings.hyperparameters.num_episodes_between_training;
-                    if self.collected.len() >= wanted.max(1) {
+                    if self.gathered >= wanted.max(1) {
+                        self.gathered = 0;
                         let params = std::mem::take(&mut self.collected_calls);
                         let ticket = match (self.worker, params.is_empty()) {
                             (Some(run), false) => {
@@ -477,17 +549,13 @@ impl PpoTrainer {
                         .map(|b| b.total)
                         .collect();
                     let mut offset = 0;
-                    for mut episode in std::mem::take(&mut self.collected) {
-                        let rewards = match episode.rewards.take() {
-                            Some(inline) => inline,
-                            None => {
-                                let end = (offset + episode.calls).min(recorded.len());
-                                let slice = recorded[offset..end].to_vec();
-                                offset = end;
-                                slice
-                            }
-                        };
-                        self.learn_from(episode, &rewards);
+                    let gamma = self.settings.hyperparameters.discount_factor;
+                    for episode in std::mem::take(&mut self.collected) {
+                        let end = (offset + episode.calls).min(recorded.len());
+                        let rewards = &recorded[offset..end];
+                        offset = end;
+                        self.ledger
+                            .learn_from(&mut self.learning, gamma, episode, rewards);
                     }
                     self.learning.prepare();
                     self.phase = Phase::Update;
@@ -542,9 +610,10 @@ impl PpoTrainer {
     /// [`EPISODES_PER_THREAD`] a thread natively, one episode on one thread and in the
     /// browser), up to the iteration's count: how many rounds that was. A whole iteration
     /// (`PpoTrainer::iterate`) drives all its episodes in one go, so the threads wait for each
-    /// other once. Each is driven on its own with a recorder, and paid in order from the
-    /// worker's run when the host lends it (natively by this thread as the pool's threads
-    /// finish them: [`par::for_each_mut_then`]), else its calls wait for the host. Each
+    /// other once. Each is driven on its own with a recorder, then paid from the worker's run
+    /// and learnt from (its return, GAE), in order, when the host lends the run (natively by
+    /// this thread as the pool's threads finish them: [`par::for_each_mut_then`]), else its
+    /// calls wait for the host and it for [`Phase::Scoring`]. Each
     /// episode's start and sampler seed are drawn in order, so neither the thread count nor
     /// the budget changes anything.
     fn collect_episodes(
@@ -566,7 +635,7 @@ impl PpoTrainer {
             1 => 1,
             threads => threads * EPISODES_PER_THREAD,
         };
-        let remaining = wanted.saturating_sub(self.collected.len()).max(1);
+        let remaining = wanted.saturating_sub(self.gathered).max(1);
         let count = per_round.saturating_mul(budget).clamp(1, remaining);
         let mut episodes: Vec<Episode> = (0..count)
             .map(|_| {
@@ -576,7 +645,7 @@ impl PpoTrainer {
                     number,
                     start: (number as f64 * START_ADVANCE).fract(),
                     seed: self.learning.rng.next_u64(),
-                    buffers: self.spare.pop().unwrap_or_default(),
+                    buffers: self.ledger.spare.pop().unwrap_or_default(),
                     driven: None,
                 }
             })
@@ -588,11 +657,14 @@ impl PpoTrainer {
         let sim = &sim;
         let (log_std, head, width) = (self.learning.log_std, &self.head, self.spec.len());
         let sigma = [math::exp(log_std[0]), math::exp(log_std[1])];
+        let gamma = self.settings.hyperparameters.discount_factor;
         let (host, collected, collected_calls) = (
             &mut self.host,
             &mut self.collected,
             &mut self.collected_calls,
         );
+        let (learning, ledger, gathered) =
+            (&mut self.learning, &mut self.ledger, &mut self.gathered);
         let mut failure = None;
         let drive = |episode: &mut Episode| {
             let Spare {
@@ -634,13 +706,12 @@ impl PpoTrainer {
                     progress_pct,
                     calls: recorder.params.len(),
                     status,
-                    rewards: None,
                     spare_calls: Vec::new(),
                 },
                 recorder.params,
             ));
         };
-        // Paid in order on this thread while the pool drives the rest.
+        // Paid and learnt from in order, on this thread while the pool drives the rest.
         let pay = |episode: &mut Episode| {
             if failure.is_some() {
                 return;
@@ -656,19 +727,22 @@ impl PpoTrainer {
                             .map_err(|failed| failed.at_call(params))
                     })
                     .collect::<Result<Vec<f64>, _>>();
-                match rewards {
-                    Ok(rewards) => driven.rewards = Some(rewards),
+                let rewards = match rewards {
+                    Ok(rewards) => rewards,
                     Err(failed) => {
                         failure = Some(failed);
                         return;
                     }
-                }
+                };
                 calls.clear();
+                driven.spare_calls = calls;
+                ledger.learn_from(learning, gamma, driven, &rewards);
             } else {
                 collected_calls.append(&mut calls);
+                driven.spare_calls = calls;
+                collected.push(driven);
             }
-            driven.spare_calls = calls;
-            collected.push(driven);
+            *gathered += 1;
         };
         par::for_each_mut_then(&mut episodes, drive, pay);
         if let Some(failed) = failure {
@@ -677,84 +751,32 @@ impl PpoTrainer {
         Ok(count.div_ceil(per_round))
     }
 
-    /// An episode's samples paid by its rewards: the return, and GAE.
-    fn learn_from(&mut self, episode: Collected, rewards: &[f64]) {
-        let Collected {
-            mut samples,
-            mut observations,
-            status,
-            progress_pct,
-            spare_calls,
-            ..
-        } = episode;
-        self.explored
-            .push((progress_pct, status == Status::LapComplete));
-        // Steps 2… are recorded and paid, one for one.
-        samples.truncate(rewards.len());
-        let learning = &mut self.learning;
-        learning
-            .observations
-            .extend_from_slice(&observations[..samples.len() * learning.width]);
-        let mut total = 0.0;
-        for (sample, reward) in samples.iter_mut().zip(rewards) {
-            let r = if reward.is_finite() { *reward } else { 0.0 };
-            sample.reward = r;
-            total += r;
-        }
-        self.steps += rewards.len() as u64 + 1;
-        self.returns.push(total);
-        // GAE over the episode, with rewards scaled by the running return spread.
-        let gamma = self.settings.hyperparameters.discount_factor;
-        let mut discounted = 0.0;
-        for s in &samples {
-            discounted = gamma * discounted + s.reward;
-            self.return_scale.add(discounted);
-        }
-        let scale = self.return_scale.std().max(1e-6);
-        let truncated = status == Status::StepLimit;
-        let next_value = match samples.last() {
-            Some(last) if truncated => last.value,
-            _ => 0.0,
-        };
-        let from = learning.advantages.len();
-        advantages(
-            samples.iter().map(|s| (s.reward / scale, s.value)),
-            next_value,
-            gamma,
-            GAE_LAMBDA,
-            &mut learning.advantages,
-        );
-        for (s, a) in samples.iter().zip(&learning.advantages[from..]) {
-            learning.targets.push(a + s.value);
-        }
-        learning.samples.append(&mut samples);
-        observations.clear();
-        self.spare.push(Spare {
-            samples,
-            observations,
-            calls: spare_calls,
-        });
-    }
-
     fn finish_iteration(&mut self, summaries: &[crate::sim::EpisodeSummary]) -> Iteration {
-        self.steps += summaries.iter().map(|s| s.steps as u64).sum::<u64>();
-        let n = self.returns.len().max(1) as f64;
-        let mean_return = self.returns.iter().sum::<f64>() / n;
-        let best_return = self
+        let ledger = &mut self.ledger;
+        ledger.steps += summaries.iter().map(|s| s.steps as u64).sum::<u64>();
+        let n = ledger.returns.len().max(1) as f64;
+        let mean_return = ledger.returns.iter().sum::<f64>() / n;
+        let best_return = ledger
             .returns
             .iter()
             .copied()
             .fold(f64::NEG_INFINITY, f64::max);
-        self.returns.clear();
-        let explored = Explored::of(&self.explored);
-        self.explored.clear();
+        ledger.returns.clear();
+        let explored = Explored::of(&ledger.explored);
+        ledger.explored.clear();
         self.learning.clear();
         self.phase = Phase::Collect;
         let index = self.iteration;
         self.iteration += 1;
         Iteration {
             explored,
-            ..report(index, mean_return, best_return, summaries, self.steps)
+            ..report(
+                index,
+                mean_return,
+                best_return,
+                summaries,
+                self.ledger.steps,
+            )
         }
     }
 }
