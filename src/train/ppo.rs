@@ -37,6 +37,7 @@
 //! ```
 
 use std::fmt;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use serde::{Deserialize, Serialize};
 
@@ -901,15 +902,21 @@ impl Learning {
                 .iter()
                 .map(|&(e, start, end)| &orders[e][start..end])
         };
+        // Whichever side ends first leaves its thread idle: from then on the other shares
+        // each minibatch's blocks with it (`SideWork::alone`), which changes no bit.
+        let (policy_done, value_done) = (AtomicBool::new(false), AtomicBool::new(false));
         par::join(
             || {
                 for batch in batches() {
+                    policy_work.alone = value_done.load(Ordering::Relaxed);
                     let policy = (&mut *policy_net, &mut *log_std, &mut *policy_adam);
                     policy_step(&shared, policy, policy_work, batch);
                 }
+                policy_done.store(true, Ordering::Relaxed);
             },
             || {
                 for batch in batches() {
+                    value_work.alone = policy_done.load(Ordering::Relaxed);
                     value_step(
                         &shared,
                         (&mut *value_net, &mut *value_adam),
@@ -917,8 +924,11 @@ impl Learning {
                         batch,
                     );
                 }
+                value_done.store(true, Ordering::Relaxed);
             },
         );
+        policy_work.alone = false;
+        value_work.alone = false;
         (used, done)
     }
 
@@ -986,6 +996,9 @@ struct SideWork {
     blocks: Vec<BlockWork>,
     loss: f64,
     grad: Vec<f64>,
+    /// The other network's update is over, so its thread is idle: this side's blocks are
+    /// shared out even on two threads.
+    alone: bool,
 }
 
 /// One block's samples, its batch laid out for a network, and its share of the loss.
@@ -1009,10 +1022,10 @@ struct BlockWork {
 impl SideWork {
     /// `batch` cut into blocks of [`BLOCK`], each given to `block` with the gradient to add
     /// its share onto, then the blocks' losses added in order. Natively on more than two
-    /// threads each block has a gradient of its own, of `len` zeros, added to the minibatch's
-    /// in the blocks' order; on one or two threads (and in the browser) the blocks add onto the
-    /// minibatch's in that same order: the same sums to the bit (a copy starts from zeros),
-    /// without the copies.
+    /// threads, or on two once the other side is done ([`Self::alone`]), each block has a
+    /// gradient of its own, of `len` zeros, added to the minibatch's in the blocks' order;
+    /// otherwise (and in the browser) the blocks add onto the minibatch's in that same order:
+    /// the same sums to the bit (a copy starts from zeros), without the copies.
     fn run(
         &mut self,
         shared: &Shared<'_>,
@@ -1022,8 +1035,9 @@ impl SideWork {
     ) {
         let blocks = batch.len().div_ceil(BLOCK);
         // The two networks' updates already run on two threads (`Learning::minibatches`):
-        // with two, each side's blocks in order cost less than the hand-overs of sharing them.
-        let apart = blocks > 1 && par::threads() > 2;
+        // with two, each side's blocks in order cost less than the hand-overs of sharing them,
+        // until one side is done and its thread would idle.
+        let apart = blocks > 1 && (par::threads() > 2 || (self.alone && par::threads() > 1));
         self.blocks.resize_with(blocks, BlockWork::default);
         for (work, indices) in self.blocks.iter_mut().zip(batch.chunks(BLOCK)) {
             work.set_samples(shared, indices);
@@ -1717,7 +1731,7 @@ mod tests {
         ] {
             for activation in [Activation::Tanh, Activation::Relu] {
                 let one = train(Some(1), space.clone(), activation);
-                for threads in [Some(3), None] {
+                for threads in [Some(2), Some(3), None] {
                     assert_eq!(
                         one,
                         train(threads, space.clone(), activation),
