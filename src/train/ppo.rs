@@ -245,7 +245,7 @@ impl Default for PpoSettings {
 
 /// One step the learner drove: what it did and what that was worth (what it saw is row `i` of
 /// the observations beside it).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 struct Sample {
     /// The pre-tanh Gaussian sample (steering, speed), or the action's index.
     action: [f64; 2],
@@ -282,6 +282,8 @@ struct Collected {
     status: Status,
     /// The vector its calls were recorded in, emptied once they are paid or handed on.
     spare_calls: Vec<crate::deepracer::params::Params>,
+    /// The buffers its values were computed in ([`ValuePass`]).
+    value_pass: ValuePass,
 }
 
 /// An episode of the iteration: its number, start and sampler seed (drawn in order), and once
@@ -303,6 +305,39 @@ struct Spare {
     samples: Vec<Sample>,
     observations: Vec<f32>,
     calls: Vec<crate::deepracer::params::Params>,
+    value_pass: ValuePass,
+}
+
+/// The value network over an episode's observations once it is driven, in one batched pass
+/// (`Mlp::forward_batch`) rather than one sample at a time as it drives: the same sums in the
+/// same order as [`Frozen::forward`], so the same values to the bit, in a fraction of the
+/// time. Its buffers are kept with the episode's ([`Spare`]).
+#[derive(Default)]
+struct ValuePass {
+    /// The observations unit-major (`width × n`).
+    inputs: Vec<f32>,
+    tape: Tape,
+}
+
+impl ValuePass {
+    /// Each sample's value from its row of `observations` (`width` each, one per sample).
+    fn run(&mut self, net: &Mlp, width: usize, observations: &[f32], samples: &mut [Sample]) {
+        let n = samples.len();
+        if n == 0 {
+            return;
+        }
+        // Every value is written below, a unit at a time.
+        self.inputs.resize(width * n, 0.0);
+        for (u, unit) in self.inputs.chunks_exact_mut(n).enumerate() {
+            for (x, row) in unit.iter_mut().zip(observations.chunks_exact(width)) {
+                *x = row[u];
+            }
+        }
+        let values = net.forward_batch(&self.inputs, n, &mut self.tape);
+        for (sample, value) in samples.iter_mut().zip(values) {
+            sample.value = f64::from(*value);
+        }
+    }
 }
 
 pub struct PpoTrainer {
@@ -356,6 +391,7 @@ impl Ledger {
             status,
             progress_pct,
             spare_calls,
+            value_pass,
             ..
         } = episode;
         self.explored
@@ -402,6 +438,7 @@ impl Ledger {
             samples,
             observations,
             calls: spare_calls,
+            value_pass,
         });
     }
 }
@@ -654,7 +691,8 @@ impl PpoTrainer {
         let mut sim = sim.clone();
         sim.max_steps = self.max_steps;
         let policy_net = &Frozen::new(&self.learning.policy_net);
-        let value_net = &Frozen::new(&self.learning.value_net);
+        // A copy: the calling thread learns from paid episodes while the pool drives.
+        let value_net = &self.learning.value_net.clone();
         let sim = &sim;
         let (log_std, head, width) = (self.learning.log_std, &self.head, self.spec.len());
         let sigma = [math::exp(log_std[0]), math::exp(log_std[1])];
@@ -672,11 +710,11 @@ impl PpoTrainer {
                 samples,
                 mut observations,
                 calls,
+                mut value_pass,
             } = std::mem::take(&mut episode.buffers);
             observations.reserve(width * sim.max_steps as usize);
             let mut driver = SamplingDriver {
                 policy_net,
-                value_net,
                 log_std,
                 sigma,
                 head,
@@ -700,14 +738,17 @@ impl PpoTrainer {
                     &mut |step| progress_pct = step.params.progress.value(),
                 )
                 .expect("a recorder never fails");
+            let (mut samples, observations) = (driver.samples, driver.observations);
+            value_pass.run(value_net, width, &observations, &mut samples);
             episode.driven = Some((
                 Collected {
-                    samples: driver.samples,
-                    observations: driver.observations,
+                    samples,
+                    observations,
                     progress_pct,
                     calls: recorder.params.len(),
                     status,
                     spare_calls: Vec::new(),
+                    value_pass,
                 },
                 recorder.params,
             ));
@@ -1421,7 +1462,6 @@ fn softmax(logits: &[f64], probs: &mut Vec<f64>) {
 /// The stochastic policy while collecting: it samples, and records what it saw and did.
 struct SamplingDriver<'a, 't> {
     policy_net: &'a Frozen,
-    value_net: &'a Frozen,
     log_std: [f64; 2],
     /// `exp(log_std)`, fixed while the episodes are driven.
     sigma: [f64; 2],
@@ -1448,7 +1488,6 @@ impl Driver for SamplingDriver<'_, '_> {
             &mut self.hint,
             view.builder.scene(),
         );
-        let value = f64::from(self.value_net.forward(&observation, &mut self.scratch)[0]);
         let single = self.policy_net.forward(&observation, &mut self.scratch);
         self.outputs.clear();
         self.outputs.extend(single.iter().map(|y| f64::from(*y)));
@@ -1492,10 +1531,11 @@ impl Driver for SamplingDriver<'_, '_> {
             // Rounded to the network's precision once, here, not at every epoch's pass.
             self.observations
                 .extend(observation.iter().map(|v| *v as f32));
+            // The value is the episode's batched pass's (`ValuePass`).
             self.samples.push(Sample {
                 action: sampled,
                 log_prob,
-                value,
+                value: 0.0,
                 reward: 0.0,
             });
         }
@@ -1611,6 +1651,27 @@ mod tests {
             policy_grad: policy.grad,
             value_loss: value.loss,
             value_grad: value.grad,
+        }
+    }
+
+    /// An episode's values in one batched pass are those of the step-by-step frozen pass, bit
+    /// for bit, over more samples than a pass takes at once (37: two runs of 16 columns and
+    /// five left), for both activations.
+    #[test]
+    fn the_batched_values_are_the_frozen_ones() {
+        for activation in [Activation::Tanh, Activation::Relu] {
+            let mut rng = SplitMix64::new(9);
+            let (width, n) = (8, 37);
+            let net = Mlp::with_activation(&[width, 32, 32, 1], &mut rng, 1.0, activation);
+            let observations: Vec<f32> = (0..width * n).map(|_| rng.normal() as f32).collect();
+            let mut samples = vec![Sample::default(); n];
+            ValuePass::default().run(&net, width, &observations, &mut samples);
+            let (frozen, mut scratch) = (Frozen::new(&net), Default::default());
+            for (row, sample) in observations.chunks_exact(width).zip(&samples) {
+                let x: Vec<f64> = row.iter().map(|v| f64::from(*v)).collect();
+                let expected = f64::from(frozen.forward(&x, &mut scratch)[0]);
+                assert_eq!(sample.value.to_bits(), expected.to_bits(), "{activation:?}");
+            }
         }
     }
 
