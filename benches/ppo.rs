@@ -3,7 +3,8 @@
 //! through `Mlp::forward` and through the frozen weights the rollout uses), GAE
 //! over an episode, a minibatch's forward and backward passes (64 samples in blocks of 16, both
 //! networks), Adam's step, and `PpoTrainer::iterate` with the console's hyperparameters on
-//! re:Invent 2018 (the paper preset, 32 hidden units). Run with `cargo bench --bench ppo`
+//! re:Invent 2018 (the paper preset, 32 hidden units), its first iteration and the 40 of the
+//! speed run. Run with `cargo bench --bench ppo`
 //! (`RAYON_NUM_THREADS=1` for one core); the wasm figure comes from the browser test
 //! `ppo_speed_in_the_browser` (tests/web.rs). Results are in docs/measurements.md.
 
@@ -128,6 +129,21 @@ mod bench {
                 let mut trainer = PpoTrainer::new(&sim, design.clone(), PpoSettings::default());
                 black_box(trainer.iterate(&sim).unwrap().steps)
             })
+        });
+        // The speed run of docs/measurements.md (`train --algo ppo --track reinvent_base
+        // --preset paper --iterations 40`) without the process around it: the first
+        // iteration's short episodes of an untrained policy leave two threads little to share.
+        let speed_run = || {
+            let mut trainer = PpoTrainer::new(&sim, design.clone(), PpoSettings::default());
+            let mut steps = 0;
+            for _ in 0..40 {
+                steps = trainer.iterate(&sim).unwrap().steps;
+            }
+            steps
+        };
+        group.throughput(Throughput::Elements(speed_run()));
+        group.bench_function("the speed run (40 iterations)", |b| {
+            b.iter(|| black_box(speed_run()))
         });
         group.finish();
     }
