@@ -326,13 +326,7 @@ impl ValuePass {
         if n == 0 {
             return;
         }
-        // Every value is written below, a unit at a time.
-        self.inputs.resize(width * n, 0.0);
-        for (u, unit) in self.inputs.chunks_exact_mut(n).enumerate() {
-            for (x, row) in unit.iter_mut().zip(observations.chunks_exact(width)) {
-                *x = row[u];
-            }
-        }
+        unit_major(observations, width, 0..n, &mut self.inputs);
         let values = net.forward_batch(&self.inputs, n, &mut self.tape);
         for (sample, value) in samples.iter_mut().zip(values) {
             sample.value = f64::from(*value);
@@ -1117,13 +1111,29 @@ impl BlockWork {
         if m == 0 {
             return;
         }
-        // Every value is written below, a unit at a time: a gather from the block's rows, its
-        // loads independent of each other (row by row, `step_by` divided once per row).
-        self.inputs.resize(width * m, 0.0);
-        for (u, unit) in self.inputs.chunks_exact_mut(m).enumerate() {
-            for (x, &i) in unit.iter_mut().zip(indices) {
-                *x = shared.observations[i * width + u];
-            }
+        unit_major(
+            shared.observations,
+            width,
+            indices.iter().copied(),
+            &mut self.inputs,
+        );
+    }
+}
+
+/// The observations' `rows` (of `width` each) laid out unit-major in `out` (`width × rows`), as
+/// the networks' batched passes take them. Every value is written, a unit at a time: a gather
+/// from the rows, its loads independent of each other.
+fn unit_major(
+    observations: &[f32],
+    width: usize,
+    rows: impl ExactSizeIterator<Item = usize> + Clone,
+    out: &mut Vec<f32>,
+) {
+    let n = rows.len();
+    out.resize(width * n, 0.0);
+    for (u, unit) in out.chunks_exact_mut(n.max(1)).enumerate() {
+        for (x, i) in unit.iter_mut().zip(rows.clone()) {
+            *x = observations[i * width + u];
         }
     }
 }
